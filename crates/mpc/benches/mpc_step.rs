@@ -180,8 +180,14 @@ fn settings() -> MpcSettings {
     }
     MpcSettings {
         backend: Backend::Native(ns),
+        reduce_rows: reduce_rows(),
         ..MpcSettings::default()
     }
+}
+
+/// `MPC_NO_REDUCE=1` switches the exact row presolve off (`MpcSettings::reduce_rows`).
+fn reduce_rows() -> bool {
+    std::env::var("MPC_NO_REDUCE").map_or(true, |v| v != "1")
 }
 
 /// One controller per horizon with its recorded closed loop, built once and shared by the
@@ -292,10 +298,11 @@ fn replay_report(plant: &Plant, cases: &mut [Case]) {
         "replay of a {RECORD_STEPS}-step closed loop, native backend, per step = fill + solve (warm)"
     );
     println!(
-        "{:>12} {:>6} {:>6} {:>10} {:>10} {:>10} {:>10} {:>9} {:>9} {:>6} {:>6} {:>6} {:>9} {:>9}",
+        "{:>12} {:>6} {:>6} {:>6} {:>10} {:>10} {:>10} {:>10} {:>9} {:>9} {:>6} {:>6} {:>6} {:>9} {:>9}",
         "(Np,Nc)",
         "n",
         "m",
+        "m_solv",
         "median_us",
         "p99_us",
         "max_us",
@@ -314,22 +321,28 @@ fn replay_report(plant: &Plant, cases: &mut [Case]) {
         let cond = Condensed::new(plant, np, nc, &weights(), &bounds()).unwrap();
         let cond_ms = t0.elapsed().as_secs_f64() * 1e3;
         let t1 = Instant::now();
+        let keep = if reduce_rows() {
+            mca_mpc::presolve::kept_rows(&cond).unwrap()
+        } else {
+            (0..cond.num_constraints()).collect()
+        };
+        let presolve_ms = t1.elapsed().as_secs_f64() * 1e3;
+        let a_kept = faer::Mat::from_fn(keep.len(), cond.num_variables(), |i, j| {
+            cond.a()[(keep[i], j)]
+        });
+        let t1 = Instant::now();
         let hard =
-            mca_mpc::native::NativeSolver::new(cond.h(), cond.a(), Default::default()).unwrap();
+            mca_mpc::native::NativeSolver::new(cond.h(), a_kept.as_ref(), Default::default())
+                .unwrap();
         let hard_ms = t1.elapsed().as_secs_f64() * 1e3;
-        let t1 = Instant::now();
-        let sp = cond.soften(&Default::default()).unwrap();
-        let soften_ms = t1.elapsed().as_secs_f64() * 1e3;
-        let t1 = Instant::now();
-        let soft = mca_mpc::native::NativeSolver::new(sp.h(), sp.a(), Default::default()).unwrap();
-        let soft_ms = t1.elapsed().as_secs_f64() * 1e3;
         eprintln!(
-            "({np},{nc}) set-up parts: hard native solver {hard_ms:.1} ms (screening rank {}), \
-             soften {soften_ms:.1} ms, soft native solver {soft_ms:.1} ms (rank {})",
+            "({np},{nc}) set-up parts: presolve {presolve_ms:.1} ms ({} of {} rows kept), \
+             hard native solver {hard_ms:.1} ms (screening rank {})",
+            keep.len(),
+            cond.num_constraints(),
             hard.screening_rank(),
-            soft.screening_rank()
         );
-        drop((hard, soft));
+        drop(hard);
         let (mpc, rec) = (&mut case.mpc, &case.rec);
         let mut times = Vec::with_capacity(repeats() * RECORD_STEPS);
         let mut iters = Vec::with_capacity(repeats() * RECORD_STEPS);
@@ -362,16 +375,18 @@ fn replay_report(plant: &Plant, cases: &mut [Case]) {
         iters.sort_unstable();
         let nsteps = (repeats() * RECORD_STEPS) as f64;
         eprintln!(
-            "({np},{nc}): per step {:.1} rows evaluated exactly, {:.3} full refreshes",
+            "({np},{nc}): per step {:.1} rows evaluated exactly, {:.3} full refreshes, mean {:.2} us",
             evals as f64 / nsteps,
-            refreshes as f64 / nsteps
+            refreshes as f64 / nsteps,
+            times.iter().sum::<f64>() / times.len() as f64
         );
         let pct = |p: f64| times[((times.len() - 1) as f64 * p).round() as usize];
         println!(
-            "{:>12} {:>6} {:>6} {:>10.2} {:>10.2} {:>10.2} {:>10.1} {:>9.1} {:>9.1} {:>6} {:>6} {:>6} {:>9.2} {:>9.2}",
+            "{:>12} {:>6} {:>6} {:>6} {:>10.2} {:>10.2} {:>10.2} {:>10.1} {:>9.1} {:>9.1} {:>6} {:>6} {:>6} {:>9.2} {:>9.2}",
             format!("({np},{nc})"),
             cond.num_variables(),
             cond.num_constraints(),
+            mpc.solver_rows(),
             pct(0.5),
             pct(0.99),
             times[times.len() - 1],

@@ -6,7 +6,8 @@ use crate::error::MpcError;
 use crate::native::NativeSolver;
 use crate::parametric::Parametric;
 use crate::plant::{Plant, check_vec};
-use crate::qp::{QpSolver, QpStatus, SolveInfo};
+use crate::qp::{ActiveConstraint, QpSolver, QpStatus, SolveInfo};
+use faer::{Mat, MatRef};
 use std::time::{Duration, Instant};
 
 /// Settings of an [`Mpc`].
@@ -17,6 +18,10 @@ pub struct MpcSettings {
     /// Penalty of the softened fallback problem; `None` disables the fallback (an infeasible
     /// step is then an error). Default: `Some(SoftPenalty::default())`.
     pub soft: Option<SoftPenalty>,
+    /// Drop the output rows implied by two others before building the solvers (exact; see
+    /// [`crate::presolve`]). Default `true`. [`Mpc::active_set`] still reports rows of
+    /// [`Condensed::a`] / [`SoftProblem::a`].
+    pub reduce_rows: bool,
 }
 
 impl Default for MpcSettings {
@@ -24,6 +29,7 @@ impl Default for MpcSettings {
         Self {
             backend: Backend::default(),
             soft: Some(SoftPenalty::default()),
+            reduce_rows: true,
         }
     }
 }
@@ -78,6 +84,15 @@ pub struct Mpc {
     parametric: Option<Parametric>,
     use_parametric: bool,
     soft: Option<(SoftProblem, Box<dyn QpSolver + Send>)>,
+    /// Rows of `A` (and of the softened `A`) the solvers see, increasing (`None`: all).
+    keep: Option<Vec<usize>>,
+    soft_keep: Option<Vec<usize>>,
+    /// Data of the kept rows (generic path) and the active set mapped back to full rows.
+    lo_r: Vec<f64>,
+    hi_r: Vec<f64>,
+    los_r: Vec<f64>,
+    his_r: Vec<f64>,
+    active_full: Vec<ActiveConstraint>,
     g: Vec<f64>,
     lo: Vec<f64>,
     hi: Vec<f64>,
@@ -151,26 +166,63 @@ impl Mpc {
         if let Some(pen) = &settings.soft {
             pen.validate()?;
         }
+        let m_full = problem.num_constraints();
+        let keep = if settings.reduce_rows {
+            let k = crate::presolve::kept_rows(&problem)?;
+            (k.len() < m_full).then_some(k)
+        } else {
+            None
+        };
+        let a_hard = keep.as_ref().map(|k| select_rows(problem.a(), k));
+        let a_hard_ref = a_hard.as_ref().map_or(problem.a(), |a| a.as_ref());
         let (hard, parametric) = match &settings.backend {
             Backend::Native(s) => {
-                let solver = NativeSolver::new(problem.h(), problem.a(), s.clone())?;
-                let par = Parametric::new(&problem, &solver)?;
+                let solver = NativeSolver::new(problem.h(), a_hard_ref, s.clone())?;
+                let par = Parametric::new(&problem, &solver, keep.as_deref())?;
                 (Hard::Native(Box::new(solver)), par)
             }
-            other => (Hard::Other(other.build(problem.h(), problem.a())?), None),
+            other => (Hard::Other(other.build(problem.h(), a_hard_ref)?), None),
         };
+        drop(a_hard);
+        let mut soft_keep = None;
         let soft = match &settings.soft {
             Some(pen) if !problem.layout().y_channels.is_empty() => {
                 let sp = problem.soften(pen)?;
+                // Soft rows copying a dropped hard row are dropped too (implied the same way).
+                let mut sources = sp.row_sources();
+                if let Some(k) = &keep {
+                    let mut reduced = vec![usize::MAX; m_full];
+                    for (r, &i) in k.iter().enumerate() {
+                        reduced[i] = r;
+                    }
+                    let mut kept_soft = Vec::with_capacity(sources.len());
+                    let mut kept_sources = Vec::with_capacity(sources.len());
+                    for (i, &(src, slack)) in sources.iter().enumerate() {
+                        match src {
+                            Some(s) if reduced[s] == usize::MAX => {}
+                            _ => {
+                                kept_soft.push(i);
+                                kept_sources.push((src.map(|s| reduced[s]), slack));
+                            }
+                        }
+                    }
+                    sources = kept_sources;
+                    soft_keep = Some(kept_soft);
+                }
                 let solver: Box<dyn QpSolver + Send> = match &hard {
                     // blockdiag(H, μI): reuse the hard factor and M rows (no refactoring).
                     Hard::Native(h) => Box::new(NativeSolver::augmented(
                         h,
                         sp.num_slacks(),
                         sp.quadratic_penalty(),
-                        &sp.row_sources(),
+                        &sources,
                     )),
-                    Hard::Other(_) => settings.backend.build(sp.h(), sp.a())?,
+                    Hard::Other(_) => match &soft_keep {
+                        Some(k) => settings
+                            .backend
+                            .build(sp.h(), select_rows(sp.a(), k).as_ref())?,
+                        None => settings.backend.build(sp.h(), sp.a())?,
+                    },
                 };
                 Some((sp, solver))
             }
@@ -187,6 +239,13 @@ impl Mpc {
             use_parametric: parametric.is_some(),
             parametric,
             soft,
+            lo_r: vec![0.0; keep.as_ref().map_or(0, |k| k.len())],
+            hi_r: vec![0.0; keep.as_ref().map_or(0, |k| k.len())],
+            los_r: vec![0.0; soft_keep.as_ref().map_or(0, |k| k.len())],
+            his_r: vec![0.0; soft_keep.as_ref().map_or(0, |k| k.len())],
+            active_full: Vec::with_capacity(ns.max(n)),
+            keep,
+            soft_keep,
             g: vec![0.0; n],
             lo: vec![0.0; m],
             hi: vec![0.0; m],
@@ -206,6 +265,14 @@ impl Mpc {
     /// The condensed problem.
     pub fn problem(&self) -> &Condensed {
         &self.problem
+    }
+
+    /// Number of constraint rows the hard solver works on: [`Condensed::num_constraints`] less
+    /// the implied rows dropped by [`MpcSettings::reduce_rows`].
+    pub fn solver_rows(&self) -> usize {
+        self.keep
+            .as_ref()
+            .map_or(self.problem.num_constraints(), |k| k.len())
     }
 
     /// Counters (steps, fallbacks).
@@ -250,11 +317,8 @@ impl Mpc {
 
     /// Active set of the QP whose solution the last successful step applied (row indices into
     /// [`Condensed::a`] or, after a fallback, [`SoftProblem::a`]).
-    pub fn active_set(&self) -> &[crate::qp::ActiveConstraint] {
-        match (&self.soft, self.last_soft) {
-            (Some((_, s)), true) => s.active_set(),
-            _ => self.hard.get().active_set(),
-        }
+    pub fn active_set(&self) -> &[ActiveConstraint] {
+        &self.active_full
     }
 
     /// Whether the last successful step used the softened problem.
@@ -264,6 +328,7 @@ impl Mpc {
 
     /// Forgets the solvers' warm starts.
     pub fn reset(&mut self) {
+        self.active_full.clear();
         self.hard.get_mut().reset();
         if let Some((_, s)) = self.soft.as_mut() {
             s.reset();
@@ -315,8 +380,16 @@ impl Mpc {
                     &mut self.lo,
                     &mut self.hi,
                 )?;
+                let (lo, hi) = match &self.keep {
+                    Some(k) => {
+                        gather(k, &self.lo, &mut self.lo_r);
+                        gather(k, &self.hi, &mut self.hi_r);
+                        (&self.lo_r[..], &self.hi_r[..])
+                    }
+                    None => (&self.lo[..], &self.hi[..]),
+                };
                 let t0 = Instant::now();
-                let info = hard.get_mut().solve(&self.g, &self.lo, &self.hi)?;
+                let info = hard.get_mut().solve(&self.g, lo, hi)?;
                 (info, true, t0)
             }
         };
@@ -344,7 +417,15 @@ impl Mpc {
                 &mut self.los,
                 &mut self.his,
             )?;
-            let si = solver.solve(&self.gs, &self.los, &self.his)?;
+            let (los, his) = match &self.soft_keep {
+                Some(k) => {
+                    gather(k, &self.los, &mut self.los_r);
+                    gather(k, &self.his, &mut self.his_r);
+                    (&self.los_r[..], &self.his_r[..])
+                }
+                None => (&self.los[..], &self.his[..]),
+            };
+            let si = solver.solve(&self.gs, los, his)?;
             iterations += si.iterations;
             if !si.status.is_solved() {
                 self.hard.get_mut().reset();
@@ -394,6 +475,17 @@ impl Mpc {
         }
         self.stats.steps += 1;
         self.last_soft = soft_used;
+        // The active set in rows of the full problem (Condensed::a or SoftProblem::a).
+        let (set, map) = match (&self.soft, soft_used) {
+            (Some((_, s)), true) => (s.active_set(), self.soft_keep.as_deref()),
+            _ => (self.hard.get().active_set(), self.keep.as_deref()),
+        };
+        self.active_full.clear();
+        self.active_full
+            .extend(set.iter().map(|a| ActiveConstraint {
+                row: map.map_or(a.row, |k| k[a.row]),
+                side: a.side,
+            }));
         if soft_used {
             self.stats.soft_fallbacks += 1;
         }
@@ -409,5 +501,17 @@ impl Mpc {
                 solve_time,
             },
         })
+    }
+}
+
+/// The rows `keep` of `a`.
+fn select_rows(a: MatRef<'_, f64>, keep: &[usize]) -> Mat<f64> {
+    Mat::from_fn(keep.len(), a.ncols(), |i, j| a[(keep[i], j)])
+}
+
+/// `out[r] = full[keep[r]]`.
+fn gather(keep: &[usize], full: &[f64], out: &mut [f64]) {
+    for (o, &i) in out.iter_mut().zip(keep) {
+        *o = full[i];
     }
 }

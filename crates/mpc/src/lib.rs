@@ -147,6 +147,7 @@ pub mod controller;
 pub mod error;
 mod parametric;
 pub mod plant;
+pub mod presolve;
 pub mod qp;
 
 pub use backend::Backend;

@@ -55,15 +55,19 @@ impl Parametric {
     /// Builds the maps from the condensed problem and the hard native solver set up on its
     /// `(H, A)`. Returns `Ok(None)` if the data are not affine with a shared bound offset (which
     /// [`Condensed::fill`] guarantees; the check guards against a future change of it).
+    /// `keep` lists the rows of `problem.a()` the solver was set up on (`None`: all).
     pub(crate) fn new(
         problem: &Condensed,
         solver: &NativeSolver,
+        keep: Option<&[usize]>,
     ) -> Result<Option<Self>, MpcError> {
         let (nx, nu, ny) = (problem.nx(), problem.nu(), problem.ny());
-        let (n, m) = (problem.num_variables(), problem.num_constraints());
+        let n = problem.num_variables();
+        let m_full = problem.num_constraints();
+        let m = keep.map_or(m_full, |k| k.len());
         let dp = nx + nu + ny;
         let mut pv = vec![0.0; dp];
-        let (mut g, mut lo, mut hi) = (vec![0.0; n], vec![0.0; m], vec![0.0; m]);
+        let (mut g, mut lo, mut hi) = (vec![0.0; n], vec![0.0; m_full], vec![0.0; m_full]);
         let mut mw = vec![0.0; m];
         // Evaluates (w₀, lo − M w₀, hi − M w₀) at p.
         let mut eval =
@@ -82,8 +86,9 @@ impl Parametric {
                 solver.apply_l_inv(w)?;
                 solver.constraint_values(w, &mut mw)?;
                 for i in 0..m {
-                    l[i] = lo[i] - mw[i];
-                    h[i] = hi[i] - mw[i];
+                    let f = keep.map_or(i, |k| k[i]);
+                    l[i] = lo[f] - mw[i];
+                    h[i] = hi[f] - mw[i];
                 }
                 Ok(())
             };

@@ -386,6 +386,7 @@ fn bad_input_is_a_typed_error() {
                         quadratic: 1.0
                     }),
                     backend: backend.clone(),
+                    reduce_rows: true,
                 }
             ),
             // validated even though no output is constrained (no softened problem is built)
@@ -406,6 +407,7 @@ fn bad_input_is_a_typed_error() {
                         quadratic: 1.0
                     }),
                     backend,
+                    reduce_rows: true,
                 }
             ),
             Err(MpcError::InvalidSetting { .. })
