@@ -135,6 +135,7 @@ impl MpcCueing {
                     l1: cfg.weights().slack,
                     quadratic: 1.0,
                 }),
+                ..MpcSettings::default()
             },
         )?;
         let reference = ReferenceGenerator::new(&models, *cfg.scaling(), cfg.dt())?;
@@ -189,8 +190,8 @@ impl MpcCueing {
     pub fn last_qp(&self) -> (&[f64], &[f64], &[f64]) {
         (&self.g, &self.lo, &self.hi)
     }
-    /// The move sequence `ΔU` of the last successful step.
-    pub fn last_solution(&self) -> &[f64] {
+    /// The move sequence `ΔU` of the last successful step (`&mut`: see [`Mpc::moves`]).
+    pub fn last_solution(&mut self) -> &[f64] {
         self.mpc.moves()
     }
     /// Name of the QP backend.
@@ -317,8 +318,10 @@ impl CueingAlgorithm for MpcCueing {
             Err(e) => return Err(e.into()),
         };
         if self.record_qp && !diag.infeasible {
-            diag.objective =
-                mca_mpc::qp::objective(self.mpc.problem().h(), &self.g, self.mpc.moves());
+            self.mpc.moves(); // completes ΔU (the fast path recovers only the first move)
+            if let Some(z) = self.mpc.moves_ref() {
+                diag.objective = mca_mpc::qp::objective(self.mpc.problem().h(), &self.g, z);
+            }
         }
         let u = u.unwrap_or_else(|| self.safe_command());
         self.model.advance(&u);

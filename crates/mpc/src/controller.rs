@@ -93,6 +93,9 @@ pub struct Mpc {
     los_r: Vec<f64>,
     his_r: Vec<f64>,
     active_full: Vec<ActiveConstraint>,
+    /// `sol` holds the whole `ΔU` (else only its first move: the parametric path recovers the
+    /// rest on demand, see [`Mpc::moves`]).
+    sol_complete: bool,
     g: Vec<f64>,
     lo: Vec<f64>,
     hi: Vec<f64>,
@@ -177,7 +180,8 @@ impl Mpc {
         let a_hard_ref = a_hard.as_ref().map_or(problem.a(), |a| a.as_ref());
         let (hard, parametric) = match &settings.backend {
             Backend::Native(s) => {
-                let solver = NativeSolver::new(problem.h(), a_hard_ref, s.clone())?;
+                let mut solver = NativeSolver::new(problem.h(), a_hard_ref, s.clone())?;
+                solver.set_solution_head(problem.nu());
                 let par = Parametric::new(&problem, &solver, keep.as_deref())?;
                 (Hard::Native(Box::new(solver)), par)
             }
@@ -244,6 +248,7 @@ impl Mpc {
             los_r: vec![0.0; soft_keep.as_ref().map_or(0, |k| k.len())],
             his_r: vec![0.0; soft_keep.as_ref().map_or(0, |k| k.len())],
             active_full: Vec::with_capacity(ns.max(n)),
+            sol_complete: true,
             keep,
             soft_keep,
             g: vec![0.0; n],
@@ -311,8 +316,30 @@ impl Mpc {
     }
 
     /// The whole move sequence `ΔU` (length `Nc·nu`) of the last successful step.
-    pub fn moves(&self) -> &[f64] {
+    ///
+    /// `&mut` because the parametric fast path recovers only the first move during
+    /// [`Mpc::step`] (the applied input needs no more); the rest is computed here, once, the
+    /// first time it is asked for (an `O(n²)` back substitution).
+    pub fn moves(&mut self) -> &[f64] {
+        self.complete_moves();
         &self.sol
+    }
+
+    /// [`Mpc::moves`] without the completion: the whole `ΔU` only if [`Mpc::moves`] was called
+    /// since the last step (or the step did not take the parametric path), otherwise only its
+    /// first move is current (`None` then).
+    pub fn moves_ref(&self) -> Option<&[f64]> {
+        self.sol_complete.then_some(&self.sol[..])
+    }
+
+    fn complete_moves(&mut self) {
+        if !self.sol_complete {
+            if let Hard::Native(s) = &mut self.hard {
+                s.complete_solution();
+                self.sol.copy_from_slice(s.solution());
+            }
+            self.sol_complete = true;
+        }
     }
 
     /// Active set of the QP whose solution the last successful step applied (row indices into
@@ -368,7 +395,7 @@ impl Mpc {
                     });
                 }
                 let t0 = Instant::now();
-                let info: SolveInfo = solver.solve_shifted_trusted(&par.w0, &par.blo, &par.bhi);
+                let info: SolveInfo = solver.solve_shifted_head(&par.w0, &par.blo, &par.bhi);
                 (info, false, t0)
             }
             (hard, _, reference) => {
@@ -396,7 +423,19 @@ impl Mpc {
         let mut iterations = info.iterations;
         let hard_status = info.status;
         let (status, soft_used, max_slack) = if hard_status.is_solved() {
-            self.sol.copy_from_slice(self.hard.get().solution());
+            match (&mut self.hard, filled) {
+                // the parametric path recovered only the first move (see `Mpc::moves`)
+                (Hard::Native(h), false) => {
+                    let nu = self.problem.nu();
+                    self.sol[..nu].copy_from_slice(&h.solution_head()[..nu]);
+                    h.keep_head_solve();
+                    self.sol_complete = false;
+                }
+                _ => {
+                    self.sol.copy_from_slice(self.hard.get().solution());
+                    self.sol_complete = true;
+                }
+            }
             (hard_status, false, 0.0)
         } else if let Some((sp, solver)) = self.soft.as_mut() {
             if !filled {
@@ -438,6 +477,7 @@ impl Mpc {
             let z = solver.solution();
             let n = self.sol.len();
             self.sol.copy_from_slice(&z[..n]);
+            self.sol_complete = true;
             let max_slack = z[n..].iter().fold(0.0f64, |a, &b| a.max(b));
             // the hard solver's warm start came from an infeasible run: start it cold next time
             self.hard.get_mut().reset();

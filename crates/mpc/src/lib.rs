@@ -79,10 +79,22 @@
 //! `hi − M w₀ = c_hi + K p` (`M = A L⁻ᵀ`, `H = L Lᵀ`). [`Mpc::new`] precomputes `W` (n × dim p)
 //! and `K` (m × dim p) by evaluating [`Condensed::fill`] at `p = 0` and the unit vectors; a
 //! step then costs `(n + m)·dim p` multiply-adds (zero entries of `p` skipped) and calls
-//! [`native::NativeSolver::solve_shifted`] — no `g`/`lo`/`hi`, no `O(n²)` substitution. The
+//! [`native::NativeSolver::solve_shifted`]'s first-move variant — no `g`/`lo`/`hi`, no `O(n²)` substitution. The
 //! generic path (fill + [`QpSolver::solve`]) stays for trajectories, for Clarabel, for the
 //! softened fallback and when switched off with [`Mpc::set_parametric`]; both paths agree to
 //! rounding (tested).
+//!
+//! **Implied rows** ([`presolve`], [`MpcSettings::reduce_rows`], on by default). An output row
+//! of M3 is `lo_c ≤ [G_i, Φ_i, S_i]·[ΔU; x(k); u(k−1)] ≤ hi_c` with bounds that do not depend
+//! on `i`; where this extended row is affine in `i` over a run of steps (a constrained output
+//! that integrates a held input, e.g. a platform's velocity or tilt beyond `Nc`), the run's two
+//! end rows imply every row between them for all data, so [`Mpc::new`] drops them before
+//! building the solvers (verified row by row to 1e-11 relative). On the motion-cueing plant the
+//! velocity and pitch tails go: at `(570, 18)` 660 of 1,764 rows remain. The optimum is
+//! unchanged; [`Mpc::active_set`] reports rows of the full [`Condensed::a`].
+//!
+//! **First move only.** On the fast path the solver recovers only `Δu(k)` (`z_j = t_jᵀ w` with
+//! `k` precomputed rows of `L⁻ᵀ`, `O(nu·n)`); [`Mpc::moves`] completes `ΔU` on demand.
 //!
 //! **Set-up.** The softened problem's Hessian is `blockdiag(H, μI)` and its rows are hard rows
 //! plus a slack entry, so its native solver reuses the hard factor and the hard `M` rows

@@ -140,6 +140,7 @@ impl Parametric {
             k_first = 0;
             k_last = 0;
         }
+        let (blo_init, bhi_init) = (lo_const.clone(), hi_const.clone());
         Ok(Some(Self {
             n,
             m,
@@ -156,8 +157,8 @@ impl Parametric {
             k_last,
             p: vec![0.0; dp],
             w0: vec![0.0; n],
-            blo: vec![0.0; m],
-            bhi: vec![0.0; m],
+            blo: blo_init,
+            bhi: bhi_init,
         }))
     }
 
@@ -167,6 +168,16 @@ impl Parametric {
     /// `blo ≤ bhi` row by row with no NaN (the two sides share one finite offset).
     #[must_use]
     pub(crate) fn fill(&mut self, x0: &[f64], u_prev: &[f64], r: &[f64]) -> bool {
+        // Compiled for the best instruction set the CPU has (AVX2/FMA where present), like the
+        // solver's row loop: the `K p` product vectorises at 4 lanes instead of SSE2's 2.
+        faer::traits::pulp::Arch::new().dispatch(
+            #[inline(always)]
+            || self.fill_impl(x0, u_prev, r),
+        )
+    }
+
+    #[inline(always)]
+    fn fill_impl(&mut self, x0: &[f64], u_prev: &[f64], r: &[f64]) -> bool {
         let (n, m, nx, nu) = (self.n, self.m, self.nx, self.nu);
         self.p[..nx].copy_from_slice(x0);
         self.p[nx..nx + nu].copy_from_slice(u_prev);
@@ -205,10 +216,7 @@ impl Parametric {
             *l = cl + o;
             *h = ch + o;
         }
-        self.blo[..a].copy_from_slice(&self.lo_const[..a]);
-        self.bhi[..a].copy_from_slice(&self.hi_const[..a]);
-        self.blo[b..].copy_from_slice(&self.lo_const[b..]);
-        self.bhi[b..].copy_from_slice(&self.hi_const[b..]);
+        // Rows outside k_first..k_last never move: set once in `new`.
         finite
     }
 }

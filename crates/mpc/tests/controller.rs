@@ -59,6 +59,7 @@ fn unconstrained_step_is_the_stationary_point() {
         assert!(!out.report.soft);
         let u = out.u.to_vec();
         // H z + g = 0 at the unconstrained optimum
+        let z = mpc.moves().to_vec();
         let prob = mpc.problem();
         let n = prob.num_variables();
         let mut g = vec![0.0; n];
@@ -71,7 +72,6 @@ fn unconstrained_step_is_the_stationary_point() {
             &mut [],
         )
         .unwrap();
-        let z = mpc.moves();
         let h = prob.h();
         for i in 0..n {
             let grad: f64 = (0..n).map(|j| h[(i, j)] * z[j]).sum::<f64>() + g[i];

@@ -205,3 +205,27 @@ fn trajectory_reference_and_bad_input_still_work_with_parametric_on() {
     c.set_parametric(true);
     assert!(!c.uses_parametric());
 }
+
+/// The fast path recovers only the first move during `step`; `moves` recovers the rest later,
+/// and it is the sequence of the last *successful* step even after a failed one.
+#[test]
+fn moves_after_a_failed_step_are_those_of_the_last_successful_step() {
+    let p = plant();
+    let settings = MpcSettings {
+        soft: None,
+        ..MpcSettings::default()
+    };
+    let mk = || Mpc::new(&p, 30, 5, &weights(), &bounds(), &settings).unwrap();
+    let (mut a, mut b) = (mk(), mk());
+    let r = [0.3, 0.0, 0.1];
+    let x_ok = [0.1, 0.05, 0.0];
+    let ua = a.step(&x_ok, &[0.0; 2], Reference::Constant(&r)).unwrap().u.to_vec();
+    b.step(&x_ok, &[0.0; 2], Reference::Constant(&r)).unwrap();
+    let expected = b.moves().to_vec();
+    assert!(expected.iter().any(|v| v.abs() > 1e-6));
+    // far beyond the velocity bound: the hard QP is infeasible, no fallback → an error
+    assert!(a.step(&[0.0, 5.0, 0.0], &ua, Reference::Constant(&r)).is_err());
+    for (x, y) in a.moves().iter().zip(&expected) {
+        assert!((x - y).abs() < 1e-12, "{x} vs {y}");
+    }
+}

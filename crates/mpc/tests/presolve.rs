@@ -199,9 +199,10 @@ fn reduced_equals_full() {
             red.problem()
                 .fill(&x, &u, Reference::Constant(&r), &mut g, &mut lo, &mut hi)
                 .unwrap();
+            let zr = red.moves().to_vec();
             let am = red.problem().a();
             for ac in red.active_set() {
-                let v: f64 = (0..nz).map(|j| am[(ac.row, j)] * red.moves()[j]).sum();
+                let v: f64 = (0..nz).map(|j| am[(ac.row, j)] * zr[j]).sum();
                 let bound = match ac.side {
                     mca_mpc::Side::Lower => lo[ac.row],
                     _ => hi[ac.row],

@@ -383,6 +383,13 @@ pub struct NativeSolver {
     stats: NativeStats,
     /// The next feasibility check evaluates every row and moves the screening reference.
     full_next: bool,
+    /// Rows `t_j = L⁻¹ e_j` (j < `head`), so that `z_j = t_jᵀ w` (see
+    /// [`NativeSolver::solve_shifted_head`]), and whether `z` holds the whole solution.
+    head: usize,
+    head_rows: Vec<f64>,
+    z_complete: bool,
+    /// `w` of the solve whose `z` [`NativeSolver::complete_solution`] recovers.
+    w_kept: Vec<f64>,
 }
 
 /// Work counters of the last solve (for profiling and benchmarks).
@@ -501,7 +508,70 @@ impl NativeSolver {
             active: Vec::with_capacity(n),
             stats: NativeStats::default(),
             full_next: false,
+            head: 0,
+            head_rows: Vec::new(),
+            z_complete: true,
+            w_kept: vec![0.0; n],
         }
+    }
+
+    /// Precomputes what [`NativeSolver::solve_shifted_head`] needs to return the first `k`
+    /// entries of the solution without the `O(n²)` back substitution (`k` rows of `L⁻ᵀ`,
+    /// `O(k n²)` once). Allocates; call at set-up.
+    pub(crate) fn set_solution_head(&mut self, k: usize) {
+        let (n, k) = (self.n, k.min(self.n));
+        self.head = k;
+        self.head_rows = vec![0.0; k * n];
+        for j in 0..k {
+            let t = &mut self.head_rows[j * n..(j + 1) * n];
+            t[j] = 1.0;
+            // forward substitution L t = e_j (t_i = 0 for i < j)
+            for i in j..n {
+                let row = &self.chol[i * n..i * n + i + 1];
+                let s = dot(&row[j..i], &t[j..i]);
+                t[i] = (t[i] - s) / row[i];
+            }
+        }
+    }
+
+    /// [`NativeSolver::solve_shifted_trusted`] that recovers only the first
+    /// [`NativeSolver::set_solution_head`] entries of `z` (`z_j = t_jᵀ w`, `O(k n)`); the rest
+    /// of `z` is stale until [`NativeSolver::complete_solution`]. Status, objective, active set
+    /// and warm start are those of the full solve.
+    pub(crate) fn solve_shifted_head(&mut self, w0: &[f64], blo: &[f64], bhi: &[f64]) -> SolveInfo {
+        debug_assert!(validate_data(w0, blo, bhi, self.n, self.m).is_ok());
+        self.w0.iter_mut().for_each(|v| *v = 0.0);
+        let (exit, iterations) = self.run(blo, bhi);
+        for (w, c) in self.w.iter_mut().zip(w0) {
+            *w += c;
+        }
+        self.w0.copy_from_slice(w0);
+        let n = self.n;
+        for j in 0..self.head {
+            self.z[j] = dot(&self.head_rows[j * n..(j + 1) * n], &self.w);
+        }
+        self.z_complete = self.head >= n;
+        self.finish_status(exit, iterations)
+    }
+
+    /// The first entries of `z` (valid after any solve; only these after a head-only solve).
+    pub(crate) fn solution_head(&self) -> &[f64] {
+        &self.z[..self.head.max(if self.z_complete { self.n } else { 0 })]
+    }
+
+    /// Keeps the current point for a later [`NativeSolver::complete_solution`] (a caller
+    /// calls this once it accepts the head-only solve: a later failed solve then does not
+    /// spoil the accepted solution).
+    pub(crate) fn keep_head_solve(&mut self) {
+        self.w_kept.copy_from_slice(&self.w);
+    }
+
+    /// `z` of the solve last kept by [`NativeSolver::keep_head_solve`], in full (`O(n²)`).
+    pub(crate) fn complete_solution(&mut self) {
+        let w = std::mem::take(&mut self.w);
+        self.w = std::mem::take(&mut self.w_kept);
+        self.recover_z();
+        self.w_kept = std::mem::replace(&mut self.w, w);
     }
 
     /// Sets up the solver of an augmented problem without refactoring: variables `[z; s]`
@@ -659,6 +729,11 @@ impl NativeSolver {
     /// final point and centre.
     fn finish(&mut self, exit: Exit, iterations: usize) -> SolveInfo {
         self.recover_z();
+        self.finish_status(exit, iterations)
+    }
+
+    /// Status, active set and objective from `self.w`, `self.w0` (`z` not touched).
+    fn finish_status(&mut self, exit: Exit, iterations: usize) -> SolveInfo {
         let status = match exit {
             Exit::Optimal => QpStatus::Solved,
             Exit::Infeasible => QpStatus::Infeasible,
@@ -731,21 +806,10 @@ impl NativeSolver {
         // Second, fixed reference at w = 0 (exact values 0): certifies rows at no cost whenever
         // w is small, e.g. the shifted iterate y = 0 of a step with no active constraint.
         let r0 = dot(&self.w, &self.w).sqrt() * (1.0 + 1e-12);
+        // The tier-2 projection α = V_p δ (O(p n)) is computed lazily, at the first row that
+        // tier 1 does not certify: steps whose iterate did not move never need it.
         let mut eperp = 0.0;
-        if p > 0 {
-            for k in 0..p {
-                self.alpha[k] = dot(&self.vp[k * n..(k + 1) * n], &self.delta);
-            }
-            let mut e2 = 0.0;
-            for j in 0..n {
-                let mut d = self.delta[j];
-                for k in 0..p {
-                    d -= self.vp[k * n + j] * self.alpha[k];
-                }
-                e2 += d * d;
-            }
-            eperp = e2.sqrt() * (1.0 + 1e-12) + 1e-15 * r;
-        }
+        let mut alpha_ready = false;
         self.stats.checks += 1;
         let full = self.full_next;
         if full {
@@ -772,6 +836,19 @@ impl NativeSolver {
             } {
                 continue;
             } else if p > 0 {
+                if !alpha_ready {
+                    alpha_ready = true;
+                    for k in 0..p {
+                        self.alpha[k] = dot(&self.vp[k * n..(k + 1) * n], &self.delta);
+                    }
+                    // ‖δ⊥‖² = ‖δ‖² − ‖α‖² (the rows of V_p are orthonormal): O(p) instead of
+                    // the O(n p) of forming δ⊥. The margin covers the cancellation (≈ 1e-16 ‖δ‖²)
+                    // and the orthogonality error of the eigenvectors (≈ 1e-14), so `eperp`
+                    // stays an upper bound.
+                    let a2 = dot(&self.alpha[..p], &self.alpha[..p]);
+                    let e2 = (r2 - a2).max(0.0) + 1e-12 * r2;
+                    eperp = e2.sqrt() * (1.0 + 1e-12);
+                }
                 let est = self.c_ref[i] + dot(&self.pp[i * p..(i + 1) * p], &self.alpha[..p]);
                 let rad = self.rho[i] * eperp;
                 if est + rad <= hi[i] + tol && est - rad >= lo[i] - tol {
@@ -981,6 +1058,7 @@ impl NativeSolver {
 
     /// `z = L⁻ᵀ w`.
     fn recover_z(&mut self) {
+        self.z_complete = true;
         let n = self.n;
         self.scratch[..n].copy_from_slice(&self.w);
         for i in (0..n).rev() {
@@ -1030,6 +1108,7 @@ impl QpSolver for NativeSolver {
     }
 
     fn solution(&self) -> &[f64] {
+        debug_assert!(self.z_complete, "solution read after a head-only solve");
         &self.z
     }
 
