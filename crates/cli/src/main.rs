@@ -147,6 +147,10 @@ struct ExportArgs {
     /// Closed-loop steps to export (at most the 3501 samples of the built-in drive).
     #[arg(long, default_value_t = 500)]
     steps: usize,
+    /// Export only the rows the solver works on (the output rows implied by others, which
+    /// the MPC's exact presolve drops, left out): the same QPs with fewer rows.
+    #[arg(long)]
+    reduced: bool,
     #[command(flatten)]
     controller: ControllerArgs,
     /// Output directory (created if missing).
@@ -461,10 +465,13 @@ fn cmd_export(a: ExportArgs) -> Result<()> {
     if cfg.reference() == ReferenceMode::Preview {
         mpc.load_preview(&scenario)?;
     }
-    let (n, m) = (
-        mpc.condensed().num_variables(),
-        mpc.condensed().num_constraints(),
-    );
+    let n = mpc.condensed().num_variables();
+    let m_full = mpc.condensed().num_constraints();
+    let rows: Vec<usize> = match (a.reduced, mpc.kept_rows()) {
+        (true, Some(k)) => k.to_vec(),
+        _ => (0..m_full).collect(),
+    };
+    let m = rows.len();
     let (mut g, mut lo, mut hi, mut z) = (
         Vec::with_capacity(steps * n),
         Vec::with_capacity(steps * m),
@@ -484,8 +491,8 @@ fn cmd_export(a: ExportArgs) -> Result<()> {
         }
         let (gk, lk, hk) = mpc.last_qp();
         g.extend_from_slice(gk);
-        lo.extend_from_slice(lk);
-        hi.extend_from_slice(hk);
+        lo.extend(rows.iter().map(|&i| lk[i]));
+        hi.extend(rows.iter().map(|&i| hk[i]));
         z.extend_from_slice(mpc.last_solution());
         objective.push(d.objective);
     }
@@ -503,7 +510,7 @@ fn cmd_export(a: ExportArgs) -> Result<()> {
     let h = mpc.condensed().h();
     let am = mpc.condensed().a();
     let hflat: Vec<f64> = (0..n * n).map(|k| h[(k / n, k % n)]).collect();
-    let aflat: Vec<f64> = (0..m * n).map(|k| am[(k / n, k % n)]).collect();
+    let aflat: Vec<f64> = (0..m * n).map(|k| am[(rows[k / n], k % n)]).collect();
     let mut st = Staging::new(&a.out)?;
     let arrays: [(&str, &[f64], usize, Option<usize>); 8] = [
         ("H.npy", &hflat, n, Some(n)),
@@ -523,6 +530,8 @@ fn cmd_export(a: ExportArgs) -> Result<()> {
     let meta = serde_json::json!({
         "problem": "min 0.5 z'Hz + g'z  s.t.  lo <= A z <= hi (one row of g, lo, hi, z per step)",
         "np": cfg.np(), "nc": cfg.nc(), "n": n, "m": m, "steps": steps,
+        "m_full": m_full, "reduced": m < m_full,
+        "rows": "A, lo, hi hold the rows of the full condensed problem listed in rows.json (all of them unless reduced)",
         "dt": cfg.dt(), "scenario": scenario.name(),
         "solver": cfg.solver().as_str(), "reference": cfg.reference().as_str(),
         "step_us": "wall-clock time of the whole controller step (reference, g/lo/hi filled, QP solved)",
@@ -530,9 +539,10 @@ fn cmd_export(a: ExportArgs) -> Result<()> {
         "config": cfg.config(),
     });
     std::fs::write(st.path("meta.json"), serde_json::to_string_pretty(&meta)?)?;
+    std::fs::write(st.path("rows.json"), serde_json::to_string(&rows)?)?;
     st.commit()?;
     println!(
-        "exported {steps} QPs (n = {n}, m = {m}) of Np={} Nc={} to {}",
+        "exported {steps} QPs (n = {n}, m = {m} of {m_full} rows) of Np={} Nc={} to {}",
         cfg.np(),
         cfg.nc(),
         a.out.display()

@@ -219,6 +219,64 @@ fn bench_json_and_export() {
     let header = std::str::from_utf8(&g[10..10 + hl]).unwrap();
     assert!(header.contains("(20, 6)"), "{header}");
     assert_eq!(g.len() - 10 - hl, 20 * 6 * 8);
+
+    // --reduced: the same QPs on the rows the solver keeps (the implied rows left out).
+    let red = tmpdir("export-reduced");
+    let st = mca()
+        .args([
+            "export-qp",
+            "--np",
+            "60",
+            "--nc",
+            "3",
+            "--steps",
+            "20",
+            "--reduced",
+            "--out",
+        ])
+        .arg(&red)
+        .status()
+        .unwrap();
+    assert!(st.success());
+    let meta = |d: &std::path::Path| -> serde_json::Value {
+        serde_json::from_str(&std::fs::read_to_string(d.join("meta.json")).unwrap()).unwrap()
+    };
+    let (mf, mr) = (meta(&out), meta(&red));
+    let m_full = mf["m"].as_u64().unwrap() as usize;
+    let m_red = mr["m"].as_u64().unwrap() as usize;
+    assert_eq!(mf["m_full"].as_u64(), Some(m_full as u64));
+    assert_eq!(mr["m_full"].as_u64(), Some(m_full as u64));
+    assert!(m_red < m_full, "{m_red} of {m_full}");
+    let rows: Vec<usize> =
+        serde_json::from_str(&std::fs::read_to_string(red.join("rows.json")).unwrap()).unwrap();
+    assert_eq!(rows.len(), m_red);
+    assert!(rows.windows(2).all(|w| w[0] < w[1]) && rows[m_red - 1] < m_full);
+    // same closed loop, same solutions; the kept bounds are the full ones at `rows`
+    let data = |d: &std::path::Path, f: &str| -> Vec<f64> {
+        let b = std::fs::read(d.join(f)).unwrap();
+        let hl = u16::from_le_bytes([b[8], b[9]]) as usize;
+        b[10 + hl..]
+            .chunks_exact(8)
+            .map(|c| f64::from_le_bytes(c.try_into().unwrap()))
+            .collect()
+    };
+    assert_eq!(data(&out, "z.npy"), data(&red, "z.npy"));
+    for f in ["lo.npy", "hi.npy"] {
+        let (full, kept) = (data(&out, f), data(&red, f));
+        assert_eq!(kept.len(), 20 * m_red);
+        for k in 0..20 {
+            for (r, &i) in rows.iter().enumerate() {
+                assert_eq!(
+                    kept[k * m_red + r].to_bits(),
+                    full[k * m_full + i].to_bits()
+                );
+            }
+        }
+    }
+    let (af, ar) = (data(&out, "A.npy"), data(&red, "A.npy"));
+    for (r, &i) in rows.iter().enumerate() {
+        assert_eq!(ar[r * 6..(r + 1) * 6], af[i * 6..(i + 1) * 6]);
+    }
 }
 
 #[test]

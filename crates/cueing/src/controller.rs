@@ -194,6 +194,11 @@ impl MpcCueing {
     pub fn last_solution(&mut self) -> &[f64] {
         self.mpc.moves()
     }
+    /// Rows of [`MpcCueing::condensed`]'s `A` the solver works on (`None`: all), see
+    /// [`Mpc::kept_rows`].
+    pub fn kept_rows(&self) -> Option<&[usize]> {
+        self.mpc.kept_rows()
+    }
     /// Name of the QP backend.
     pub fn solver_name(&self) -> &'static str {
         self.mpc.backend_name()

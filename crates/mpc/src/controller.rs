@@ -272,6 +272,12 @@ impl Mpc {
         &self.problem
     }
 
+    /// The rows of [`Condensed::a`] the hard solver works on, increasing (`None`: all of them,
+    /// the presolve dropped nothing or was switched off).
+    pub fn kept_rows(&self) -> Option<&[usize]> {
+        self.keep.as_deref()
+    }
+
     /// Number of constraint rows the hard solver works on: [`Condensed::num_constraints`] less
     /// the implied rows dropped by [`MpcSettings::reduce_rows`].
     pub fn solver_rows(&self) -> usize {

@@ -219,12 +219,19 @@ fn moves_after_a_failed_step_are_those_of_the_last_successful_step() {
     let (mut a, mut b) = (mk(), mk());
     let r = [0.3, 0.0, 0.1];
     let x_ok = [0.1, 0.05, 0.0];
-    let ua = a.step(&x_ok, &[0.0; 2], Reference::Constant(&r)).unwrap().u.to_vec();
+    let ua = a
+        .step(&x_ok, &[0.0; 2], Reference::Constant(&r))
+        .unwrap()
+        .u
+        .to_vec();
     b.step(&x_ok, &[0.0; 2], Reference::Constant(&r)).unwrap();
     let expected = b.moves().to_vec();
     assert!(expected.iter().any(|v| v.abs() > 1e-6));
     // far beyond the velocity bound: the hard QP is infeasible, no fallback → an error
-    assert!(a.step(&[0.0, 5.0, 0.0], &ua, Reference::Constant(&r)).is_err());
+    assert!(
+        a.step(&[0.0, 5.0, 0.0], &ua, Reference::Constant(&r))
+            .is_err()
+    );
     for (x, y) in a.moves().iter().zip(&expected) {
         assert!((x - y).abs() < 1e-12, "{x} vs {y}");
     }
