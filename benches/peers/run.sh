@@ -4,6 +4,10 @@
 #
 #   bash benches/peers/run.sh [HORIZONS] [STEPS]      e.g. bash benches/peers/run.sh 300x3,570x18 1000
 #
+# REDUCED=1 exports the QPs on the rows our solver keeps (`mca export-qp --reduced`: the output
+# rows implied by others left out), so the peers solve exactly the problem our solver solves.
+# NO_CLARABEL=1 skips the Clarabel pass (slow at large horizons).
+#
 # Creates a virtual environment in benches/peers/.venv (numpy, daqp, quadprog from PyPI), builds
 # `mca` in release mode, exports each horizon's QPs with `mca export-qp` and replays them.
 set -euo pipefail
@@ -24,9 +28,13 @@ trap 'rm -rf "$work"' EXIT
 IFS=',' read -ra hs <<< "$horizons"
 for h in "${hs[@]}"; do
     np="${h%x*}"; nc="${h#*x}"
-    "$mca" export-qp --np "$np" --nc "$nc" --steps "$steps" --out "$work/$h" > /dev/null
+    extra=()
+    if [ "${REDUCED:-0}" = "1" ]; then extra=(--reduced); fi
+    "$mca" export-qp --np "$np" --nc "$nc" --steps "$steps" "${extra[@]}" --out "$work/$h" > /dev/null
     "$venv/bin/python" "$here/replay.py" "$work/$h"
     echo
 done
-echo "Clarabel on the same closed loop (mca bench-qp --solver clarabel, $steps steps):"
-"$mca" bench-qp --horizons "$horizons" --steps "$steps" --solver clarabel
+if [ "${NO_CLARABEL:-0}" != "1" ]; then
+    echo "Clarabel on the same closed loop (mca bench-qp --solver clarabel, $steps steps):"
+    "$mca" bench-qp --horizons "$horizons" --steps "$steps" --solver clarabel
+fi
