@@ -116,41 +116,10 @@ pub const TRIAL_AND_ERROR: (usize, usize) = (300, 3);
 /// matters without swamping the sensation error.
 pub const DEFAULT_W_COM: f64 = 0.01;
 
-/// The error type of horizon tuning and studies.
-///
-/// (It wraps [`CueingError`] and the optimiser's error; a single crate-level enum would need a
-/// variant for [`mca_metaheuristics::Error`] in `error.rs`.)
-#[derive(Debug, thiserror::Error)]
-#[non_exhaustive]
-pub enum TuningError {
-    /// Building or running the cueing controller failed, or a configuration is invalid.
-    #[error(transparent)]
-    Cueing(#[from] CueingError),
-    /// The optimiser rejected its set-up or failed (e.g. every candidate was rejected).
-    #[error("optimiser: {0}")]
-    Optimiser(#[from] mca_metaheuristics::Error),
-    /// A tuning setting is out of range.
-    #[error("tuning setting `{field}` = {value}: {reason}")]
-    InvalidSetting {
-        /// The setting, e.g. `"np_range"`.
-        field: &'static str,
-        /// The value given, as text.
-        value: String,
-        /// Why it is invalid.
-        reason: String,
-    },
-    /// The scenario cannot be used for tuning (see [`HorizonProblem::new`]).
-    #[error("scenario `{scenario}` unusable for tuning: {reason}")]
-    UnusableScenario {
-        /// The scenario's name.
-        scenario: String,
-        /// Why.
-        reason: String,
-    },
-    /// The run was interrupted (Ctrl-C) before it finished.
-    #[error("interrupted")]
-    Interrupted,
-}
+/// The error type of horizon tuning and studies: the crate's one error enum,
+/// [`CueingError`] (its variants `Optimiser`, `InvalidSetting`, `UnusableScenario` and
+/// `Interrupted` are the tuning ones). Kept as an alias for readability of signatures.
+pub type TuningError = CueingError;
 
 /// The nine influence factors of eq. 17 (see the [module documentation](self) for the defaults).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -718,7 +687,7 @@ impl HorizonProblem {
                 ),
             ));
         }
-        Ok(self.cfg.with_horizons(np, nc)?)
+        self.cfg.with_horizons(np, nc)
     }
 
     /// Evaluate one candidate: the closed-loop run with early abort, eq. 16–18.
