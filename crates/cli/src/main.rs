@@ -387,11 +387,12 @@ fn cmd_bench(a: BenchArgs) -> Result<()> {
     let steps = a.steps.min(scenario.len());
     if !a.json {
         println!(
-            "{:>6} {:>5} {:>5} {:>6} {:>10} {:>10} {:>10} {:>10} {:>6}  ({} steps, {} solver, {} reference)",
+            "{:>6} {:>5} {:>5} {:>6} {:>6} {:>10} {:>10} {:>10} {:>10} {:>6}  ({} steps, {} solver, {} reference)",
             "Np",
             "Nc",
             "n",
             "m",
+            "m_solv",
             "setup ms",
             "median us",
             "p99 us",
@@ -420,6 +421,10 @@ fn cmd_bench(a: BenchArgs) -> Result<()> {
         }
         let ts = TimingStats::from_samples(&times);
         let it = TimingStats::from_samples(&iters);
+        // rows the solver works on (the implied rows dropped by the MPC's presolve)
+        let m_solver = mpc
+            .kept_rows()
+            .map_or(mpc.condensed().num_constraints(), |k| k.len());
         let (n, m) = (
             mpc.condensed().num_variables(),
             mpc.condensed().num_constraints(),
@@ -428,7 +433,7 @@ fn cmd_bench(a: BenchArgs) -> Result<()> {
             println!(
                 "{}",
                 serde_json::json!({
-                    "np": cfg.np(), "nc": cfg.nc(), "n": n, "m": m,
+                    "np": cfg.np(), "nc": cfg.nc(), "n": n, "m": m, "m_solver": m_solver,
                     "setup_ms": setup_ms, "median_us": ts.median, "p99_us": ts.p99,
                     "max_us": ts.max, "iterations_median": it.median,
                     "solver": cfg.solver().as_str(), "reference": cfg.reference().as_str(),
@@ -437,11 +442,12 @@ fn cmd_bench(a: BenchArgs) -> Result<()> {
             );
         } else {
             println!(
-                "{:>6} {:>5} {:>5} {:>6} {:>10.2} {:>10.2} {:>10.2} {:>10.2} {:>6}",
+                "{:>6} {:>5} {:>5} {:>6} {:>6} {:>10.2} {:>10.2} {:>10.2} {:>10.2} {:>6}",
                 cfg.np(),
                 cfg.nc(),
                 n,
                 m,
+                m_solver,
                 setup_ms,
                 ts.median,
                 ts.p99,
