@@ -27,6 +27,9 @@ pub struct StepDiagnostics {
     pub infeasible: bool,
     /// Objective value of the solved problem (NaN if not applicable).
     pub objective: f64,
+    /// Largest output-constraint slack the softened fallback accepted (0 when the hard problem
+    /// was solved): the worst *predicted* violation of a workspace limit at this step.
+    pub max_slack: f64,
 }
 
 /// A motion cueing algorithm in streaming form: one call per vehicle sample, in time order.

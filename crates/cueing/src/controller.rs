@@ -303,11 +303,13 @@ impl CueingAlgorithm for MpcCueing {
             iterations: 0,
             infeasible: false,
             objective: f64::NAN,
+            max_slack: 0.0,
         };
         let u = match self.mpc.step(x0, &self.u_prev, reference) {
             Ok(out) => {
                 diag.iterations = out.report.iterations;
                 diag.infeasible = out.report.soft;
+                diag.max_slack = out.report.max_slack;
                 let du = [out.du[0], out.du[1]];
                 let u = self.accept(&du);
                 if u.is_none() {

@@ -55,6 +55,8 @@ pub struct Trajectory {
     pub iterations: Vec<usize>,
     /// Whether the step needed the infeasibility fallback.
     pub infeasible: Vec<bool>,
+    /// Largest output-constraint slack accepted by the softened fallback (0 if not used).
+    pub max_slack: Vec<f64>,
     /// Hexapod inverse-kinematics check, if run ([`check_hexapod`]).
     pub hexapod: Option<HexapodCheck>,
 }
@@ -79,6 +81,7 @@ impl Trajectory {
             step_us: v(),
             iterations: Vec::with_capacity(n),
             infeasible: Vec::with_capacity(n),
+            max_slack: Vec::with_capacity(n),
             hexapod: None,
         }
     }
@@ -115,7 +118,7 @@ impl Trajectory {
     }
 
     /// The columns of `trajectory.csv`, in order.
-    pub const CSV_COLUMNS: [&'static str; 13] = [
+    pub const CSV_COLUMNS: [&'static str; 14] = [
         "t",
         "a_x_cmd",
         "w_pitch_cmd",
@@ -129,6 +132,7 @@ impl Trajectory {
         "step_us",
         "iterations",
         "infeasible",
+        "max_slack",
     ];
 
     /// Write the trajectory as CSV (header [`Trajectory::CSV_COLUMNS`]).
@@ -137,7 +141,7 @@ impl Trajectory {
         for k in 0..self.len() {
             writeln!(
                 w,
-                "{},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:.3},{},{}",
+                "{},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:.3},{},{},{:e}",
                 self.t[k],
                 self.a_x_cmd[k],
                 self.w_pitch_cmd[k],
@@ -151,6 +155,7 @@ impl Trajectory {
                 self.step_us.get(k).copied().unwrap_or(0.0),
                 self.iterations.get(k).copied().unwrap_or(0),
                 u8::from(self.infeasible.get(k).copied().unwrap_or(false)),
+                self.max_slack.get(k).copied().unwrap_or(0.0),
             )?;
         }
         Ok(())
@@ -236,6 +241,7 @@ impl ClosedLoop {
             traj.step_us.push(us);
             traj.iterations.push(d.iterations);
             traj.infeasible.push(d.infeasible);
+            traj.max_slack.push(d.max_slack);
             sim.advance(&u);
         }
         Ok(traj)

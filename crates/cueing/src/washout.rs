@@ -660,6 +660,7 @@ impl CueingAlgorithm for Washout {
             iterations: 0,
             infeasible: false,
             objective: f64::NAN,
+            max_slack: 0.0,
         }
     }
 }

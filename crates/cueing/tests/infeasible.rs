@@ -14,10 +14,11 @@
 //! (pitch, velocity and inputs stay far from their limits here). That is the independent check of
 //! the controller's `infeasible` flag.
 //!
-//! The cueing controller does not expose the slack of the softened problem, so a mirror
-//! [`mca_mpc::Mpc`], built the way `MpcCueing::new` builds its own and fed the same
-//! `(x_k, u_{k−1}, r_k)`, reports it (`StepReport::max_slack`); the closed loop's own plant
-//! simulation then gives the realised violations.
+//! A mirror [`mca_mpc::Mpc`], built the way `MpcCueing::new` builds its own and fed the same
+//! `(x_k, u_{k−1}, r_k)`, is the independent record of each step (softened or not, its slack
+//! `StepReport::max_slack`, its move); the controller's own report (`StepDiagnostics::
+//! max_slack`, the trajectory's `max_slack` column) must agree with it, and the closed loop's
+//! own plant simulation gives the realised violations.
 
 use mca_cueing::controller::mpc_weights_and_bounds;
 use mca_cueing::{
@@ -218,6 +219,19 @@ fn check_run(
         // The flag is "the hard QP was not solved" (the mirror needed its softened problem).
         let mirror = mirror.unwrap_or_else(|| panic!("step {k}: even the softened QP failed"));
         assert_eq!(diag.infeasible, mirror.soft, "step {k}: flag vs mirror");
+        // The reported slack is the softened problem's (0 on a hard step).
+        assert!(
+            (diag.max_slack - mirror.max_slack).abs() <= 1e-9 * (1.0 + mirror.max_slack),
+            "step {k}: reported slack {} vs mirror {}",
+            diag.max_slack,
+            mirror.max_slack
+        );
+        assert_eq!(
+            tr.max_slack[k].to_bits(),
+            diag.max_slack.to_bits(),
+            "step {k}"
+        );
+        assert!(diag.infeasible || diag.max_slack == 0.0, "step {k}");
         // The command is the MPC's first move (projected onto the box within round-off).
         for (i, &u) in [tr.a_x_cmd[k], tr.w_pitch_cmd[k]].iter().enumerate() {
             let d = (u - mirror.u[i]).abs();
