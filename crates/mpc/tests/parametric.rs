@@ -4,42 +4,12 @@
 
 use faer::Mat;
 use mca_mpc::native::{NativeSettings, NativeSolver};
-use mca_mpc::{Bounds, Mpc, MpcSettings, Plant, QpSolver, Reference, Weights};
+use mca_mpc::{Mpc, MpcSettings, QpSolver, Reference};
 use rand::{Rng, SeedableRng};
 use rand_xoshiro::Xoshiro256PlusPlus;
 
-const DT: f64 = 0.05;
-
-/// 3 states (position, velocity, a lagged tilt), 2 inputs, D ≠ 0 on the third output.
-fn plant() -> Plant {
-    let a = faer::mat![[1.0, DT, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 0.9]];
-    let b = faer::mat![[0.5 * DT * DT, 0.0], [DT, 0.0], [0.0, 0.1]];
-    let c = faer::mat![[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
-    let d = faer::mat![[0.0, 0.0], [0.0, 0.0], [0.0, 0.5]];
-    Plant::new(a.as_ref(), b.as_ref(), c.as_ref(), d.as_ref()).unwrap()
-}
-
-fn weights() -> Weights {
-    Weights {
-        q: vec![10.0, 0.1, 1.0],
-        s: vec![1e-3, 1e-3],
-        r: vec![1e-2, 1e-2],
-    }
-}
-
-fn bounds() -> Bounds {
-    let mut b = Bounds::unbounded(2, 3);
-    b.u_min = vec![-2.0, -1.0];
-    b.u_max = vec![2.0, 1.0];
-    b.du_min[1] = -0.2;
-    b.du_max[1] = 0.2;
-    b.y_min[0] = -0.5;
-    b.y_max[0] = 0.5;
-    b.y_min[1] = -0.4;
-    b.y_max[1] = 0.4;
-    b.y_max[2] = 0.3; // one-sided
-    b
-}
+mod common;
+use common::{bounds, plant, weights};
 
 #[test]
 fn solve_shifted_equals_solve_on_random_qps() {

@@ -8,39 +8,8 @@ use mca_mpc::{Backend, Bounds, Condensed, Mpc, MpcSettings, Plant, Reference, We
 use rand::{Rng, SeedableRng};
 use rand_xoshiro::Xoshiro256PlusPlus;
 
-const DT: f64 = 0.05;
-
-/// Position, velocity (double integrator of input 0) and a lagged tilt driven by input 1, with
-/// feed-through on the tilt output.
-fn plant() -> Plant {
-    let a = faer::mat![[1.0, DT, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 0.9]];
-    let b = faer::mat![[0.5 * DT * DT, 0.0], [DT, 0.0], [0.0, 0.1]];
-    let c = faer::mat![[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
-    let d = faer::mat![[0.0, 0.0], [0.0, 0.0], [0.0, 0.5]];
-    Plant::new(a.as_ref(), b.as_ref(), c.as_ref(), d.as_ref()).unwrap()
-}
-
-fn weights() -> Weights {
-    Weights {
-        q: vec![10.0, 0.1, 1.0],
-        s: vec![1e-3, 1e-3],
-        r: vec![1e-2, 1e-2],
-    }
-}
-
-fn bounds() -> Bounds {
-    let mut b = Bounds::unbounded(2, 3);
-    b.u_min = vec![-2.0, -1.0];
-    b.u_max = vec![2.0, 1.0];
-    b.du_min[1] = -0.2;
-    b.du_max[1] = 0.2;
-    b.y_min[0] = -0.5;
-    b.y_max[0] = 0.5;
-    b.y_min[1] = -0.4;
-    b.y_max[1] = 0.4;
-    b.y_max[2] = 0.3;
-    b
-}
+mod common;
+use common::{bounds, plant, weights};
 
 /// `a_iᵀz − lo_i` (or `− hi_i` for a row without lower bound): with `lo_i = y_min − f_i(x0,
 /// u_prev)` this is `y_i(z, x0, u_prev) − y_min`, the quantity the presolve claims is affine
@@ -289,4 +258,122 @@ fn reduced_clarabel_is_as_accurate_as_full_clarabel() {
         worst[2],
         worst[1]
     );
+}
+
+/// Random plants: a chain of `k` integrators on input 0 (position … velocity, all measured and
+/// bounded, so some rows are affine in the step and some are not) next to a random stable
+/// first-order state on input 1 (measured, bounded, with feed-through), random horizons,
+/// weights and states. The presolved controller and the full one take the same first step:
+/// the same status and fallback, the same move.
+mod random_plants {
+    use super::*;
+    use proptest::prelude::*;
+
+    #[derive(Debug, Clone)]
+    struct Case {
+        chain: usize,
+        pole: f64,
+        np: usize,
+        nc: usize,
+        q: Vec<f64>,
+        x0: Vec<f64>,
+        u0: Vec<f64>,
+        r: Vec<f64>,
+        ylim: Vec<f64>,
+    }
+
+    fn case() -> impl Strategy<Value = Case> {
+        (1usize..=3, -0.9f64..0.95, 3usize..80).prop_flat_map(|(chain, pole, np)| {
+            let ny = chain + 1;
+            (
+                Just(chain),
+                Just(pole),
+                Just(np),
+                1usize..=np.min(12),
+                prop::collection::vec(0.01f64..10.0, ny),
+                prop::collection::vec(-0.3f64..0.3, ny),
+                prop::collection::vec(-0.5f64..0.5, 2),
+                prop::collection::vec(-2.0f64..2.0, ny),
+                prop::collection::vec(0.4f64..3.0, ny),
+            )
+                .prop_map(|(chain, pole, np, nc, q, x0, u0, r, ylim)| Case {
+                    chain,
+                    pole,
+                    np,
+                    nc,
+                    q,
+                    x0,
+                    u0,
+                    r,
+                    ylim,
+                })
+        })
+    }
+
+    fn build(c: &Case) -> Plant {
+        let (k, dt) = (c.chain, 0.1_f64);
+        let nx = k + 1;
+        // states 0..k: x_0 = position, x_{k-1} = the integrator driven by u_0 (exact ZOH of
+        // a pure integrator chain: x⁺ = e^{N dt} x + ∫ e^{N s} ds B)
+        let fact = |n: usize| (1..=n).product::<usize>() as f64;
+        let a = faer::Mat::from_fn(nx, nx, |i, j| {
+            if i < k && j < k && j >= i {
+                dt.powi((j - i) as i32) / fact(j - i)
+            } else if i == k && j == k {
+                c.pole
+            } else {
+                0.0
+            }
+        });
+        let b = faer::Mat::from_fn(nx, 2, |i, j| match (i < k, j) {
+            (true, 0) => dt.powi((k - i) as i32) / fact(k - i),
+            (false, 1) => 1.0 - c.pole,
+            _ => 0.0,
+        });
+        let cm = faer::Mat::from_fn(nx, nx, |i, j| if i == j { 1.0 } else { 0.0 });
+        let d = faer::Mat::from_fn(nx, 2, |i, j| if i == k && j == 1 { 0.3 } else { 0.0 });
+        Plant::new(a.as_ref(), b.as_ref(), cm.as_ref(), d.as_ref()).unwrap()
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(64))]
+
+        #[test]
+        fn presolved_step_equals_full_step(c in case()) {
+            let p = build(&c);
+            let ny = c.chain + 1;
+            let w = Weights { q: c.q.clone(), s: vec![1e-3; 2], r: vec![1e-2; 2] };
+            let mut b = Bounds::unbounded(2, ny);
+            b.u_min = vec![-1.0; 2];
+            b.u_max = vec![1.0; 2];
+            b.du_min = vec![-0.3; 2];
+            b.du_max = vec![0.3; 2];
+            b.y_min = c.ylim.iter().map(|v| -v).collect();
+            b.y_max = c.ylim.clone();
+            let mk = |reduce_rows: bool| {
+                let s = MpcSettings { reduce_rows, ..MpcSettings::default() };
+                Mpc::new(&p, c.np, c.nc, &w, &b, &s).unwrap()
+            };
+            let (mut red, mut full) = (mk(true), mk(false));
+            let cond = Condensed::new(&p, c.np, c.nc, &w, &b).unwrap();
+            prop_assert_eq!(red.solver_rows(), kept_rows(&cond).unwrap().len());
+            // the integrator driven directly by u_0 is affine in the step once the input is
+            // held, so something goes whenever the tail is long enough
+            if c.np >= c.nc + 3 {
+                prop_assert!(red.solver_rows() < full.solver_rows());
+            }
+            let ra = red.step(&c.x0, &c.u0, Reference::Constant(&c.r));
+            let fa = full.step(&c.x0, &c.u0, Reference::Constant(&c.r));
+            match (ra, fa) {
+                (Ok(a), Ok(f)) => {
+                    prop_assert_eq!(a.report.soft, f.report.soft);
+                    for (x, y) in a.u.iter().zip(f.u) {
+                        prop_assert!((x - y).abs() < 1e-7, "{} vs {}", x, y);
+                    }
+                }
+                (Err(_), Err(_)) => {}
+                (a, f) => prop_assert!(false, "reduced {:?} vs full {:?}", a.is_ok(), f.is_ok()),
+            }
+        }
+    }
 }
