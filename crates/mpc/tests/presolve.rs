@@ -197,6 +197,50 @@ fn reduced_controller_equals_full_controller_native() {
     reduced_equals_full();
 }
 
+/// The generic path (a trajectory reference: `Condensed::fill` + `QpSolver::solve` on the
+/// gathered rows) gives the same moves with and without the presolve.
+#[test]
+fn trajectory_reference_reduced_equals_full() {
+    let p = plant();
+    let (np, nc) = (50, 5);
+    let (w, b) = (weights(), bounds());
+    let mk = |reduce_rows: bool| {
+        let s = MpcSettings {
+            reduce_rows,
+            ..MpcSettings::default()
+        };
+        Mpc::new(&p, np, nc, &w, &b, &s).unwrap()
+    };
+    let (mut red, mut full) = (mk(true), mk(false));
+    assert!(red.solver_rows() < full.solver_rows());
+    let (mut x, mut u, mut xn) = (vec![0.0; 3], vec![0.0; 2], vec![0.0; 3]);
+    let mut active = 0;
+    for k in 0..120 {
+        // a preview of a step up and back down
+        let traj: Vec<f64> = (0..np)
+            .flat_map(|i| {
+                let t = k + i;
+                let v = if (20..70).contains(&t) { 1.0 } else { -0.3 };
+                [v, 0.0, 0.5 * v]
+            })
+            .collect();
+        let a = red.step(&x, &u, Reference::Trajectory(&traj)).unwrap();
+        let ua = a.u.to_vec();
+        let f = full.step(&x, &u, Reference::Trajectory(&traj)).unwrap();
+        for (ea, eb) in ua.iter().zip(f.u) {
+            assert!((ea - eb).abs() < 1e-8, "step {k}: {ea} vs {eb}");
+        }
+        for (ea, eb) in red.moves().iter().zip(full.moves()) {
+            assert!((ea - eb).abs() < 1e-8, "step {k}: moves {ea} vs {eb}");
+        }
+        active += usize::from(!red.active_set().is_empty());
+        u.copy_from_slice(&ua);
+        p.step(&x, &u, &mut xn).unwrap();
+        x.copy_from_slice(&xn);
+    }
+    assert!(active > 10, "constraints active in only {active} steps");
+}
+
 /// Clarabel, reduced and full, along the native controller's closed loop. On this weakly
 /// weighted problem the interior-point solution is itself only accurate to a few 1e-3 against
 /// the native active-set solution (measured: 3.7e-3 for the full problem), so the reduced
