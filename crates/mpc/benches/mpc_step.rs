@@ -163,9 +163,19 @@ fn record(plant: &Plant, mpc: &mut Mpc) -> Record {
     rec
 }
 
-/// Native settings; `MPC_REFRESH=f` and `MPC_SCREEN_TOL=t` override the screening knobs.
+/// Native settings; `MPC_REFRESH=f` and `MPC_SCREEN_TOL=t` override the screening knobs;
+/// `MPC_SUBSPACE=1` switches the optional subspace screening tier on.
 fn settings() -> MpcSettings {
-    let mut ns = mca_mpc::native::NativeSettings::default();
+    MpcSettings {
+        backend: Backend::Native(native_settings()),
+        reduce_rows: reduce_rows(),
+        ..MpcSettings::default()
+    }
+}
+
+fn native_settings() -> mca_mpc::native::NativeSettings {
+    let mut ns = mca_mpc::native::NativeSettings::default()
+        .subspace_screening(std::env::var("MPC_SUBSPACE").is_ok_and(|v| v == "1"));
     if let Some(v) = std::env::var("MPC_REFRESH")
         .ok()
         .and_then(|v| v.parse().ok())
@@ -178,11 +188,7 @@ fn settings() -> MpcSettings {
     {
         ns = ns.screen_tol(v);
     }
-    MpcSettings {
-        backend: Backend::Native(ns),
-        reduce_rows: reduce_rows(),
-        ..MpcSettings::default()
-    }
+    ns
 }
 
 /// `MPC_NO_REDUCE=1` switches the exact row presolve off (`MpcSettings::reduce_rows`).
@@ -331,9 +337,8 @@ fn replay_report(plant: &Plant, cases: &mut [Case]) {
             cond.a()[(keep[i], j)]
         });
         let t1 = Instant::now();
-        let hard =
-            mca_mpc::native::NativeSolver::new(cond.h(), a_kept.as_ref(), Default::default())
-                .unwrap();
+        let hard = mca_mpc::native::NativeSolver::new(cond.h(), a_kept.as_ref(), native_settings())
+            .unwrap();
         let hard_ms = t1.elapsed().as_secs_f64() * 1e3;
         eprintln!(
             "({np},{nc}) set-up parts: presolve {presolve_ms:.1} ms ({} of {} rows kept), \

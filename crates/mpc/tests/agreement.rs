@@ -181,8 +181,11 @@ fn kkt_residual(q: &Qp, s: &NativeSolver) -> f64 {
 }
 
 fn solvers(q: &Qp) -> (NativeSolver, ClarabelSolver) {
-    let nat = NativeSolver::new(q.h.as_ref(), q.a.as_ref(), NativeSettings::default())
-        .expect("native set-up");
+    // Half of the random cases (by the parity of m + n) also run the optional subspace
+    // screening tier, so both check paths are held to the same answers.
+    let screen = (q.a.nrows() + q.a.ncols()) % 2 == 0;
+    let settings = NativeSettings::default().subspace_screening(screen);
+    let nat = NativeSolver::new(q.h.as_ref(), q.a.as_ref(), settings).expect("native set-up");
     let cla = ClarabelSolver::new(q.h.as_ref(), q.a.as_ref(), ClarabelSettings::default())
         .expect("clarabel set-up");
     (nat, cla)
@@ -405,13 +408,19 @@ fn mpc_like_problem_agrees() {
         lo[i] = -0.5;
         hi[i] = 0.5;
     }
-    let (mut nat, mut cla) = solvers(&Qp {
+    let (_, mut cla) = solvers(&Qp {
         h: h.clone(),
         a: a.clone(),
         g: vec![],
         lo: vec![],
         hi: vec![],
     });
+    let mut nat = NativeSolver::new(
+        h.as_ref(),
+        a.as_ref(),
+        NativeSettings::default().subspace_screening(true),
+    )
+    .unwrap();
     // The dense rows have low rank: the subspace screening tier is in use.
     assert!(nat.screening_rank() > 0);
     let mut evaluated = 0;

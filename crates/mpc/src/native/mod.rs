@@ -142,9 +142,15 @@ pub struct NativeSettings {
     pub refresh_fraction: f64,
     /// Start each call from the previous call's working set (default `true`).
     pub warm_start: bool,
+    /// Build the screening subspace (tier 2 of the feasibility check, see
+    /// [`NativeSolver::screening_rank`]) at set-up (default `false`). It costs two `m n²`
+    /// products and an `n × n` eigendecomposition at set-up and `O(p)` per uncertain row per
+    /// check; measured on the MPC replay of `benches/mpc_step.rs` it no longer pays for itself
+    /// (docs/performance.md), so it is off unless asked for.
+    pub subspace_screening: bool,
     /// Relative residual that fixes the rank `p` of the screening subspace: the smallest `p`
     /// with `‖m_i (I − V_p V_pᵀ)‖ ≤ screen_tol · ‖m_i‖` for 90 % of the rows, at most `n/2`
-    /// (default 0.05).
+    /// (default 0.05; used only with [`NativeSettings::subspace_screening`]).
     pub screen_tol: f64,
 }
 
@@ -158,6 +164,7 @@ impl Default for NativeSettings {
             zero_row_tol: 1e-13,
             refresh_fraction: 0.25,
             warm_start: true,
+            subspace_screening: false,
             screen_tol: 0.05,
         }
     }
@@ -192,6 +199,11 @@ impl NativeSettings {
     /// Sets [`NativeSettings::refresh_fraction`].
     pub fn refresh_fraction(mut self, v: f64) -> Self {
         self.refresh_fraction = v;
+        self
+    }
+    /// Sets [`NativeSettings::subspace_screening`].
+    pub fn subspace_screening(mut self, v: bool) -> Self {
+        self.subspace_screening = v;
         self
     }
     /// Sets [`NativeSettings::screen_tol`].
@@ -437,7 +449,8 @@ impl NativeSolver {
             }
         }
         drop(x);
-        Ok(Self::from_parts(n, m, chol, mm, settings, true))
+        let screen = settings.subspace_screening;
+        Ok(Self::from_parts(n, m, chol, mm, settings, screen))
     }
 
     /// Set-up from a validated factor (`chol`, row-major lower n×n) and `M = A L⁻ᵀ` (row-major
