@@ -73,7 +73,10 @@
 //! without a dot product. Only uncertain rows are evaluated; when more than `refresh_fraction · m`
 //! are uncertain the reference is moved to the current point (one full `M w`). A second, fixed
 //! reference at `w = 0` (values exactly 0) certifies a row when `‖m_i‖ ‖w‖` is below its slack
-//! at 0. In an MPC the solution moves little between steps, so most rows are never touched. The loop is compiled for
+//! at 0. In an MPC the solution moves little between steps, so most rows are never touched.
+//! An optional middle tier ([`NativeSettings::subspace_screening`], off by default: measured, it
+//! no longer pays once [`crate::Mpc`] drops the implied rows) bounds each row through its
+//! projection on the leading eigenvectors of `MᵀM`. The loop is compiled for
 //! the best instruction set the CPU offers (AVX2 where present) through `pulp`'s runtime dispatch
 //! (re-exported by faer).
 //!
