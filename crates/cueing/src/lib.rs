@@ -13,7 +13,7 @@
 //!   eq. 3–4), the otolith driven by the tilt-coordinated specific force `f_x = a_x + gθ`
 //!   (eq. 1, 15.a) and the canal driven by `ω_θ` (eq. 15.b); outputs `y = [f̂_x, ω̂_θ, x, v, θ]`
 //!   with the canal's feed-through `D`; discretised exactly by zero-order hold.
-//! * [`reference`]: `f̂_ref = Otolith{0.2·(a_x + gθ)}`, `ω̂_ref = Canal{0.5·ω}` of the vehicle
+//! * [`mod@reference`]: `f̂_ref = Otolith{0.2·(a_x + gθ)}`, `ω̂_ref = Canal{0.5·ω}` of the vehicle
 //!   (paper §IV pre-scaling), held constant over the horizon or previewed.
 //! * [`MpcCueing`]: the receding-horizon controller, cost eq. 10 / 13
 //!   `J = (R_ref − Y)ᵀQ(R_ref − Y) + UᵀSU + ΔUᵀRΔU`, constraints eq. 14 with Table I's limits,
