@@ -413,14 +413,11 @@ impl Mpc {
                     &mut self.lo,
                     &mut self.hi,
                 )?;
-                let (lo, hi) = match &self.keep {
-                    Some(k) => {
-                        gather(k, &self.lo, &mut self.lo_r);
-                        gather(k, &self.hi, &mut self.hi_r);
-                        (&self.lo_r[..], &self.hi_r[..])
-                    }
-                    None => (&self.lo[..], &self.hi[..]),
-                };
+                let (lo, hi) = kept_bounds(
+                    self.keep.as_deref(),
+                    (&self.lo, &self.hi),
+                    (&mut self.lo_r, &mut self.hi_r),
+                );
                 let t0 = Instant::now();
                 let info = hard.get_mut().solve(&self.g, lo, hi)?;
                 (info, true, t0)
@@ -462,14 +459,11 @@ impl Mpc {
                 &mut self.los,
                 &mut self.his,
             )?;
-            let (los, his) = match &self.soft_keep {
-                Some(k) => {
-                    gather(k, &self.los, &mut self.los_r);
-                    gather(k, &self.his, &mut self.his_r);
-                    (&self.los_r[..], &self.his_r[..])
-                }
-                None => (&self.los[..], &self.his[..]),
-            };
+            let (los, his) = kept_bounds(
+                self.soft_keep.as_deref(),
+                (&self.los, &self.his),
+                (&mut self.los_r, &mut self.his_r),
+            );
             let si = solver.solve(&self.gs, los, his)?;
             iterations += si.iterations;
             if !si.status.is_solved() {
@@ -555,9 +549,17 @@ fn select_rows(a: MatRef<'_, f64>, keep: &[usize]) -> Mat<f64> {
     Mat::from_fn(keep.len(), a.ncols(), |i, j| a[(keep[i], j)])
 }
 
-/// `out[r] = full[keep[r]]`.
-fn gather(keep: &[usize], full: &[f64], out: &mut [f64]) {
-    for (o, &i) in out.iter_mut().zip(keep) {
-        *o = full[i];
+/// The bounds of the rows the solver sees: `full` itself, or its rows `keep` gathered into
+/// the preallocated `out` (no allocation).
+fn kept_bounds<'a>(
+    keep: Option<&[usize]>,
+    full: (&'a [f64], &'a [f64]),
+    out: (&'a mut [f64], &'a mut [f64]),
+) -> (&'a [f64], &'a [f64]) {
+    let Some(keep) = keep else { return full };
+    for ((l, h), &i) in out.0.iter_mut().zip(out.1.iter_mut()).zip(keep) {
+        *l = full.0[i];
+        *h = full.1[i];
     }
+    (out.0, out.1)
 }

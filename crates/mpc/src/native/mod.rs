@@ -570,9 +570,9 @@ impl NativeSolver {
         self.finish_status(exit, iterations)
     }
 
-    /// The first entries of `z` (valid after any solve; only these after a head-only solve).
+    /// The first [`NativeSolver::set_solution_head`] entries of `z` (valid after any solve).
     pub(crate) fn solution_head(&self) -> &[f64] {
-        &self.z[..self.head.max(if self.z_complete { self.n } else { 0 })]
+        &self.z[..self.head]
     }
 
     /// Keeps the current point for a later [`NativeSolver::complete_solution`] (a caller
@@ -584,10 +584,8 @@ impl NativeSolver {
 
     /// `z` of the solve last kept by [`NativeSolver::keep_head_solve`], in full (`O(n²)`).
     pub(crate) fn complete_solution(&mut self) {
-        let w = std::mem::take(&mut self.w);
-        self.w = std::mem::take(&mut self.w_kept);
-        self.recover_z();
-        self.w_kept = std::mem::replace(&mut self.w, w);
+        self.scratch[..self.n].copy_from_slice(&self.w_kept);
+        self.back_substitute();
     }
 
     /// Sets up the solver of an augmented problem without refactoring: variables `[z; s]`
@@ -1074,9 +1072,14 @@ impl NativeSolver {
 
     /// `z = L⁻ᵀ w`.
     fn recover_z(&mut self) {
+        self.scratch[..self.n].copy_from_slice(&self.w);
+        self.back_substitute();
+    }
+
+    /// `z = L⁻ᵀ v` for `v` in `scratch` (overwritten).
+    fn back_substitute(&mut self) {
         self.z_complete = true;
         let n = self.n;
-        self.scratch[..n].copy_from_slice(&self.w);
         for i in (0..n).rev() {
             let row = &self.chol[i * n..i * n + i + 1];
             let zi = self.scratch[i] / row[i];
