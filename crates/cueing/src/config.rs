@@ -255,6 +255,7 @@ pub(crate) fn read_toml<T: serde::de::DeserializeOwned>(
     path: &std::path::Path,
 ) -> Result<T, CueingError> {
     let text = std::fs::read_to_string(path).map_err(|source| CueingError::Io {
+        what: "configuration",
         path: path.display().to_string(),
         source,
     })?;

@@ -9,9 +9,15 @@ use thiserror::Error;
 #[derive(Debug, Error)]
 #[non_exhaustive]
 pub enum CueingError {
-    /// A scenario file could not be read at all.
-    #[error("cannot read scenario {path}: {source}")]
+    /// A file (a scenario CSV, a configuration TOML) could not be read at all.
+    ///
+    /// The OS error is the [`std::error::Error::source`] and not repeated in the message, so a
+    /// chain printer (`anyhow`'s `{:#}`) shows it once: `cannot read configuration c.toml: No
+    /// such file or directory (os error 2)`.
+    #[error("cannot read {what} {path}")]
     Io {
+        /// What the file was meant to be: `"scenario"`, `"configuration"`.
+        what: &'static str,
         /// The file that was being read.
         path: String,
         /// The underlying I/O error.
@@ -22,17 +28,73 @@ pub enum CueingError {
     /// or a time that does not increase.
     #[error("scenario CSV line {line}, column `{column}`: {reason}")]
     Csv {
-        /// 1-based line number in the file (the header is line 1).
+        /// 1-based line number in the file, counting comment and blank lines (a UTF-8 byte
+        /// order mark is not a line).
         line: u64,
         /// Column name (from the header) or `"*"` for a whole-line problem.
         column: String,
         /// What is wrong.
         reason: String,
     },
-    /// The CSV header lacks a required column (`t`, `a_x`, `w_pitch`) or repeats one.
-    #[error("scenario CSV header (line 1): {reason}")]
+    /// The CSV header is missing, names an unknown column (shown with invisible characters
+    /// escaped, e.g. `\u{a0}`), lacks a required column (`t`, `a_x`, `w_pitch`) or repeats one.
+    #[error("scenario CSV header (line {line}): {reason}")]
     CsvHeader {
+        /// 1-based line number of the header (after any comment and blank lines).
+        line: u64,
         /// What is wrong with the header.
+        reason: String,
+    },
+    /// Two consecutive CSV rows are further apart than the reader accepts
+    /// ([`crate::scenario::ReadOptions::max_gap`]); resampling would bridge the hole with a
+    /// straight line.
+    #[error(
+        "scenario CSV line {line}, column `t`: gap of {} s since the previous row \
+         (t = {} -> {}) exceeds max_gap = {} s; a hole this long would be bridged \
+         by a straight line: fill or split the recording, or raise max_gap \
+         (ReadOptions::max_gap, `mca --max-gap`) to accept it",
+        num(*.gap), num(*.prev_t), num(*.t), num(*.max_gap)
+    )]
+    CsvGap {
+        /// 1-based line number of the row after the gap.
+        line: u64,
+        /// The gap `t − prev_t` (s).
+        gap: f64,
+        /// Time stamp of the previous row (s).
+        prev_t: f64,
+        /// Time stamp of this row (s).
+        t: f64,
+        /// The largest accepted gap (s).
+        max_gap: f64,
+    },
+    /// The recording, resampled at `dt`, would have more samples than the reader accepts
+    /// ([`crate::scenario::ReadOptions::max_samples`]). Checked before anything is allocated.
+    #[error(
+        "scenario CSV line {line}, column `t`: the recording spans {} s, which resampled \
+         at dt = {} s gives {} samples, more than max_samples = {max_samples}; \
+         raise max_samples (ReadOptions::max_samples, `mca --max-samples`) or use a larger dt",
+        num(*.span), num(*.dt), num(*.samples)
+    )]
+    CsvTooLong {
+        /// 1-based line number of the last data row.
+        line: u64,
+        /// `t_last − t_0` (s).
+        span: f64,
+        /// The sample time asked for (s).
+        dt: f64,
+        /// The number of samples resampling would produce (a float: it may exceed `usize`).
+        samples: f64,
+        /// The largest accepted number of samples.
+        max_samples: usize,
+    },
+    /// A scenario reader option ([`crate::scenario::ReadOptions`]) is out of range.
+    #[error("scenario reader option `{field}` = {value}: {reason}")]
+    InvalidReadOption {
+        /// `"max_samples"` or `"max_gap"`.
+        field: &'static str,
+        /// The value given, as text.
+        value: String,
+        /// Why it is invalid.
         reason: String,
     },
     /// A scenario is unusable as a whole (too short, wrong `dt`, ...).
@@ -122,4 +184,15 @@ pub enum CueingError {
     /// Tuning: the run was interrupted (Ctrl-C) before it finished.
     #[error("interrupted")]
     Interrupted,
+}
+
+/// A number for an error message: plain for everyday magnitudes, scientific (`1e300`) for huge
+/// or tiny ones, so that a message never holds a 300-digit number.
+pub(crate) fn num(x: f64) -> String {
+    let a = x.abs();
+    if a.is_finite() && a != 0.0 && !(1e-4..1e7).contains(&a) {
+        format!("{x:e}")
+    } else {
+        format!("{x}")
+    }
 }

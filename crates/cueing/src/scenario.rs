@@ -37,7 +37,7 @@
 //! `t₀ + k·dt ≤ t_last`. A malformed line, a non-finite value, a non-increasing time or a
 //! missing column is a [`CueingError`] naming the line and the column.
 
-use crate::error::CueingError;
+use crate::error::{CueingError, num};
 
 /// Gravitational acceleration (m/s²) used in tilt coordination, paper eq. (1).
 pub const G: f64 = 9.81;
@@ -99,6 +99,7 @@ pub struct Scenario {
     a_x: Vec<f64>,
     w_pitch: Vec<f64>,
     theta: Option<Vec<f64>>,
+    warnings: Vec<String>,
 }
 
 /// One raised-cosine transition of the built-in acceleration profile:
@@ -218,6 +219,7 @@ impl Scenario {
             a_x,
             w_pitch,
             theta,
+            warnings: Vec::new(),
         })
     }
 
@@ -266,7 +268,9 @@ impl Scenario {
         Self::from_samples("builtin", dt, 0.0, a_x, w_pitch, Some(theta))
     }
 
-    /// Read a CSV recording from text and resample it to `dt` (see the module docs).
+    /// Read a CSV recording from text and resample it to `dt`, with the default
+    /// [`ReadOptions`] (at most [`MAX_SAMPLES`] samples, gaps of at most [`MAX_GAP`] s); see
+    /// the module docs.
     ///
     /// ```
     /// let csv = "t,w_pitch,a_x\n0.0,0.0,0.0\n0.02,0.1,1.0\n";
@@ -275,126 +279,68 @@ impl Scenario {
     /// assert!((s.a_x()[1] - 0.5).abs() < 1e-12);
     /// ```
     pub fn from_csv_str(text: &str, dt: f64, name: &str) -> Result<Self, CueingError> {
+        Self::from_csv_str_with(text, dt, name, &ReadOptions::default())
+    }
+
+    /// Read a CSV recording from text and resample it to `dt`, with explicit limits
+    /// ([`ReadOptions`]: the largest number of samples after resampling and the largest gap
+    /// between consecutive rows). Gaps that are accepted but notable are listed in
+    /// [`Scenario::warnings`].
+    ///
+    /// ```
+    /// use mca_cueing::scenario::ReadOptions;
+    /// use mca_cueing::{CueingError, Scenario};
+    ///
+    /// // A 3 s hole between the second and the third row.
+    /// let csv = "t,a_x,w_pitch\n0,0,0\n0.5,1,0\n3.5,1,0\n4,0,0\n";
+    /// let e = Scenario::from_csv_str(csv, 0.01, "holey").unwrap_err();
+    /// assert!(matches!(e, CueingError::CsvGap { line: 4, .. }), "{e}");
+    /// // Accept it explicitly: it is bridged by a straight line and reported.
+    /// let opts = ReadOptions::default().with_max_gap(5.0);
+    /// let s = Scenario::from_csv_str_with(csv, 0.01, "holey", &opts).unwrap();
+    /// assert_eq!(s.len(), 401);
+    /// assert!(s.warnings()[0].starts_with("line 4: gap of 3 s"), "{:?}", s.warnings());
+    /// // A cap on the resampled length, checked before anything is allocated.
+    /// let opts = ReadOptions::default().with_max_gap(5.0).with_max_samples(100);
+    /// let e = Scenario::from_csv_str_with(csv, 0.01, "holey", &opts).unwrap_err();
+    /// assert!(matches!(e, CueingError::CsvTooLong { line: 5, max_samples: 100, .. }), "{e}");
+    /// ```
+    pub fn from_csv_str_with(
+        text: &str,
+        dt: f64,
+        name: &str,
+        opts: &ReadOptions,
+    ) -> Result<Self, CueingError> {
         if !(dt.is_finite() && dt > 0.0) {
             return Err(CueingError::InvalidScenario {
                 reason: format!("dt must be finite and > 0, got {dt}"),
             });
         }
-        let mut lines = text
-            .lines()
-            .enumerate()
-            .map(|(i, l)| (i as u64 + 1, l.trim()))
-            .filter(|(_, l)| !l.is_empty() && !l.starts_with('#'));
-        let (header_line, header) = lines.next().ok_or_else(|| CueingError::CsvHeader {
-            reason: "file is empty (expected a header `t,a_x,w_pitch[,theta]`)".into(),
-        })?;
-        let names: Vec<String> = header.split(',').map(|s| s.trim().to_string()).collect();
-        let mut idx: [Option<usize>; 4] = [None; 4]; // t, a_x, w_pitch, theta
-        const KNOWN: [&str; 4] = ["t", "a_x", "w_pitch", "theta"];
-        for (c, nm) in names.iter().enumerate() {
-            let Some(which) = KNOWN.iter().position(|k| k == nm) else {
-                return Err(CueingError::CsvHeader {
-                    reason: format!(
-                        "line {header_line}: unknown column `{nm}` (allowed: t, a_x, w_pitch, theta)"
-                    ),
-                });
-            };
-            if idx[which].is_some() {
-                return Err(CueingError::CsvHeader {
-                    reason: format!("line {header_line}: column `{nm}` appears twice"),
-                });
-            }
-            idx[which] = Some(c);
-        }
-        for (which, req) in KNOWN.iter().enumerate().take(3) {
-            if idx[which].is_none() {
-                return Err(CueingError::CsvHeader {
-                    reason: format!("line {header_line}: missing required column `{req}`"),
-                });
-            }
-        }
-        let ncols = names.len();
-        let has_theta = idx[3].is_some();
-        let mut raw: [Vec<f64>; 4] = Default::default();
-        let mut prev_t: Option<f64> = None;
-        for (line, l) in lines {
-            let fields: Vec<&str> = l.split(',').map(str::trim).collect();
-            if fields.len() != ncols {
-                return Err(CueingError::Csv {
-                    line,
-                    column: "*".into(),
-                    reason: format!("expected {ncols} fields, found {}", fields.len()),
-                });
-            }
-            for (which, slot) in idx.iter().enumerate() {
-                let Some(c) = *slot else { continue };
-                let s = fields[c];
-                let v: f64 = s.parse().map_err(|_| CueingError::Csv {
-                    line,
-                    column: names[c].clone(),
-                    reason: format!("`{s}` is not a number"),
-                })?;
-                if !v.is_finite() {
-                    return Err(CueingError::Csv {
-                        line,
-                        column: names[c].clone(),
-                        reason: format!("value {v} is not finite"),
-                    });
-                }
-                if which == 0 {
-                    if let Some(p) = prev_t {
-                        if v <= p {
-                            return Err(CueingError::Csv {
-                                line,
-                                column: names[c].clone(),
-                                reason: format!("time {v} does not increase (previous {p})"),
-                            });
-                        }
-                    }
-                    prev_t = Some(v);
-                }
-                raw[which].push(v);
-            }
-        }
-        let [rt, ra, rw, rth] = raw;
-        if rt.len() < 2 {
-            return Err(CueingError::InvalidScenario {
-                reason: format!("`{name}` has {} data rows; need at least 2", rt.len()),
-            });
-        }
-        let t0 = rt[0];
-        let span = rt[rt.len() - 1] - t0;
-        let n = (span / dt + 1e-9).floor() as usize + 1;
-        if n < 2 {
-            return Err(CueingError::InvalidScenario {
-                reason: format!("`{name}` spans {span} s, shorter than one dt = {dt}"),
-            });
-        }
-        let mut a_x = Vec::with_capacity(n);
-        let mut w_pitch = Vec::with_capacity(n);
-        let mut theta = has_theta.then(|| Vec::with_capacity(n));
-        let mut j = 0usize;
-        for k in 0..n {
-            let t = t0 + k as f64 * dt;
-            while j + 2 < rt.len() && rt[j + 1] < t {
-                j += 1;
-            }
-            let (ta, tb) = (rt[j], rt[j + 1]);
-            let s = ((t - ta) / (tb - ta)).clamp(0.0, 1.0);
-            let lerp = |c: &[f64]| c[j] + s * (c[j + 1] - c[j]);
-            a_x.push(lerp(&ra));
-            w_pitch.push(lerp(&rw));
-            if let Some(th) = theta.as_mut() {
-                th.push(lerp(&rth));
-            }
-        }
-        Self::from_samples(name, dt, t0, a_x, w_pitch, theta)
+        opts.validate()?;
+        // A UTF-8 byte order mark (Excel writes one) is not part of the first column's name.
+        let text = text.strip_prefix('\u{feff}').unwrap_or(text);
+        let rec = Recording::parse(text, name)?;
+        let mut warnings = Vec::new();
+        let n = rec.check_times(dt, name, opts, &mut warnings)?;
+        rec.resample(name, dt, n, warnings)
     }
 
-    /// Read a CSV recording from a file and resample it to `dt`.
+    /// Read a CSV recording from a file and resample it to `dt`, with the default
+    /// [`ReadOptions`].
     pub fn from_csv_path(path: impl AsRef<std::path::Path>, dt: f64) -> Result<Self, CueingError> {
+        Self::from_csv_path_with(path, dt, &ReadOptions::default())
+    }
+
+    /// Read a CSV recording from a file and resample it to `dt`, with explicit limits
+    /// ([`ReadOptions`]). The scenario is named after the file stem.
+    pub fn from_csv_path_with(
+        path: impl AsRef<std::path::Path>,
+        dt: f64,
+        opts: &ReadOptions,
+    ) -> Result<Self, CueingError> {
         let path = path.as_ref();
         let text = std::fs::read_to_string(path).map_err(|source| CueingError::Io {
+            what: "scenario",
             path: path.display().to_string(),
             source,
         })?;
@@ -402,20 +348,32 @@ impl Scenario {
             .file_stem()
             .map(|s| s.to_string_lossy().into_owned())
             .unwrap_or_else(|| "csv".into());
-        Self::from_csv_str(&text, dt, &name)
+        Self::from_csv_str_with(&text, dt, &name, opts)
     }
 
     /// Keep only the first `n` samples (at least 2). Useful for short benchmark runs.
+    /// The reader's [`warnings`](Scenario::warnings) are kept.
     pub fn truncated(&self, n: usize) -> Result<Self, CueingError> {
         let n = n.min(self.len());
-        Self::from_samples(
+        let mut s = Self::from_samples(
             self.name.clone(),
             self.dt,
             self.t[0],
             self.a_x[..n].to_vec(),
             self.w_pitch[..n].to_vec(),
             self.theta.as_ref().map(|t| t[..n].to_vec()),
-        )
+        )?;
+        s.warnings = self.warnings.clone();
+        Ok(s)
+    }
+
+    /// What the CSV reader found notable but accepted, one message per line (at most
+    /// [`MAX_GAP_WARNINGS`] gaps and a summary): gaps between rows larger than
+    /// `max(10·dt, 1.5 × median row step)` and a median row step larger than `10·dt`. Each
+    /// names the line, e.g. `line 4: gap of 3 s since the previous row (t = 1 -> 4) is bridged
+    /// by a straight line …`. Empty for the built-in drive and [`Scenario::from_samples`].
+    pub fn warnings(&self) -> &[String] {
+        &self.warnings
     }
 
     /// Name (`"builtin"` or the CSV file stem).
@@ -466,6 +424,490 @@ impl Scenario {
     /// Iterate over the samples.
     pub fn samples(&self) -> impl Iterator<Item = VehicleSample> + '_ {
         (0..self.len()).map(|k| self.sample(k))
+    }
+}
+
+/// Default cap on the length of a CSV scenario after resampling: 1,000,000 samples (≈ 2.8 h at
+/// 100 Hz, 32 MB for the four columns). Raise it with [`ReadOptions::with_max_samples`]
+/// (`mca --max-samples`).
+pub const MAX_SAMPLES: usize = 1_000_000;
+
+/// Default largest gap (s) between two consecutive CSV rows; a larger hole is an error
+/// ([`CueingError::CsvGap`]) rather than a silent straight line. Raise it with
+/// [`ReadOptions::with_max_gap`] (`mca --max-gap`).
+pub const MAX_GAP: f64 = 1.0;
+
+/// A gap between rows is reported in [`Scenario::warnings`] when it exceeds `GAP_WARN_STEPS · dt`
+/// (and [`GAP_WARN_MEDIAN`] times the median row step, so that a regular but coarse recording
+/// does not warn on every row).
+pub const GAP_WARN_STEPS: f64 = 10.0;
+
+/// See [`GAP_WARN_STEPS`].
+pub const GAP_WARN_MEDIAN: f64 = 1.5;
+
+/// At most this many gaps are listed one by one in [`Scenario::warnings`]; the rest are
+/// summarised in one more message.
+pub const MAX_GAP_WARNINGS: usize = 20;
+
+/// Limits of the CSV reader ([`Scenario::from_csv_str_with`], [`Scenario::from_csv_path_with`]).
+///
+/// Both bound what a recording can make the reader do: `max_samples` the memory and time of the
+/// resampling (checked before anything is allocated), `max_gap` how long a hole in the recording
+/// may be bridged by linear interpolation.
+///
+/// ```
+/// use mca_cueing::scenario::{ReadOptions, MAX_GAP, MAX_SAMPLES};
+///
+/// let d = ReadOptions::default();
+/// assert_eq!((d.max_samples, d.max_gap), (MAX_SAMPLES, MAX_GAP));
+/// let o = ReadOptions::default().with_max_samples(5_000_000).with_max_gap(f64::INFINITY);
+/// assert!(o.validate().is_ok());
+/// assert!(ReadOptions::default().with_max_gap(0.0).validate().is_err());
+/// ```
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[non_exhaustive]
+pub struct ReadOptions {
+    /// Largest number of samples after resampling (≥ 2). Default [`MAX_SAMPLES`].
+    pub max_samples: usize,
+    /// Largest accepted gap between consecutive rows (s, > 0; `f64::INFINITY` accepts any).
+    /// Default [`MAX_GAP`].
+    pub max_gap: f64,
+}
+
+impl Default for ReadOptions {
+    fn default() -> Self {
+        Self {
+            max_samples: MAX_SAMPLES,
+            max_gap: MAX_GAP,
+        }
+    }
+}
+
+impl ReadOptions {
+    /// Set [`ReadOptions::max_samples`].
+    pub fn with_max_samples(mut self, max_samples: usize) -> Self {
+        self.max_samples = max_samples;
+        self
+    }
+
+    /// Set [`ReadOptions::max_gap`] (s).
+    pub fn with_max_gap(mut self, max_gap: f64) -> Self {
+        self.max_gap = max_gap;
+        self
+    }
+
+    /// Check the options ([`CueingError::InvalidReadOption`]): `max_samples ≥ 2`,
+    /// `max_gap > 0` (not NaN; infinity allowed).
+    pub fn validate(&self) -> Result<(), CueingError> {
+        if self.max_samples < 2 {
+            return Err(CueingError::InvalidReadOption {
+                field: "max_samples",
+                value: self.max_samples.to_string(),
+                reason: "a scenario needs at least 2 samples".into(),
+            });
+        }
+        if !(self.max_gap > 0.0) {
+            return Err(CueingError::InvalidReadOption {
+                field: "max_gap",
+                value: self.max_gap.to_string(),
+                reason: "must be > 0 s (inf accepts any gap)".into(),
+            });
+        }
+        Ok(())
+    }
+}
+
+/// The columns a scenario CSV may have, in the reader's order.
+const KNOWN: [&str; 4] = ["t", "a_x", "w_pitch", "theta"];
+
+/// Text from a file for an error message: invisible and control characters escaped
+/// (`\u{feff}`, `\t`, `\u{a0}`), at most 40 characters.
+fn shown(s: &str) -> String {
+    let mut out = String::new();
+    for (i, c) in s.chars().enumerate() {
+        if i == 40 {
+            out.push('…');
+            break;
+        }
+        let esc = c.escape_debug();
+        if esc.len() == 1 || matches!(c, '"' | '\'' | '\\') {
+            out.push(c);
+        } else {
+            out.extend(esc);
+        }
+    }
+    out
+}
+
+/// The rows of a CSV recording as read, before resampling.
+struct Recording {
+    /// 1-based file line of each row.
+    lines: Vec<u64>,
+    /// `t`, `a_x`, `w_pitch`, `theta` (the last empty when absent).
+    cols: [Vec<f64>; 4],
+    has_theta: bool,
+}
+
+impl Recording {
+    /// Header and rows: every value finite, times strictly increasing, the specific force
+    /// `a_x + g θ` of every row finite, at least two rows.
+    fn parse(text: &str, name: &str) -> Result<Self, CueingError> {
+        let mut lines = text
+            .lines()
+            .enumerate()
+            .map(|(i, l)| (i as u64 + 1, l.trim()))
+            .filter(|(_, l)| !l.is_empty() && !l.starts_with('#'));
+        let Some((header_line, header)) = lines.next() else {
+            let n = text.lines().count() as u64;
+            let what = if n == 0 {
+                "file is empty"
+            } else {
+                "file holds only blank and comment lines"
+            };
+            return Err(CueingError::CsvHeader {
+                line: n + 1,
+                reason: format!("{what} (expected a header `t,a_x,w_pitch[,theta]`)"),
+            });
+        };
+        let header_err = |reason: String| CueingError::CsvHeader {
+            line: header_line,
+            reason,
+        };
+        let names: Vec<&str> = header.split(',').map(str::trim).collect();
+        let mut idx: [Option<usize>; 4] = [None; 4];
+        for (c, nm) in names.iter().enumerate() {
+            let Some(which) = KNOWN.iter().position(|k| k == nm) else {
+                let shown_nm = shown(nm);
+                let hint = if nm.is_empty() {
+                    " (an empty name: a stray comma?)".to_string()
+                } else if shown_nm != *nm {
+                    " (it contains invisible characters, shown escaped)".to_string()
+                } else if let Some(k) = KNOWN.iter().find(|k| k.eq_ignore_ascii_case(nm)) {
+                    format!(" (names are case-sensitive: `{k}`?)")
+                } else {
+                    String::new()
+                };
+                return Err(header_err(format!(
+                    "unknown column {} `{shown_nm}`{hint} (allowed: t, a_x, w_pitch, theta)",
+                    c + 1
+                )));
+            };
+            if idx[which].is_some() {
+                return Err(header_err(format!("column `{nm}` appears twice")));
+            }
+            idx[which] = Some(c);
+        }
+        for (which, req) in KNOWN.iter().enumerate().take(3) {
+            if idx[which].is_none() {
+                return Err(header_err(format!("missing required column `{req}`")));
+            }
+        }
+        let ncols = names.len();
+        let has_theta = idx[3].is_some();
+        let mut rec = Recording {
+            lines: Vec::new(),
+            cols: Default::default(),
+            has_theta,
+        };
+        let mut fields: Vec<&str> = Vec::with_capacity(ncols);
+        for (line, l) in lines {
+            fields.clear();
+            fields.extend(l.split(',').map(str::trim));
+            if fields.len() != ncols {
+                return Err(CueingError::Csv {
+                    line,
+                    column: "*".into(),
+                    reason: format!("expected {ncols} fields, found {}", fields.len()),
+                });
+            }
+            let mut row = [0.0f64; 4];
+            for (which, slot) in idx.iter().enumerate() {
+                let Some(c) = *slot else { continue };
+                let s = fields[c];
+                let err = |reason: String| CueingError::Csv {
+                    line,
+                    column: KNOWN[which].into(),
+                    reason,
+                };
+                let v: f64 = s
+                    .parse()
+                    .map_err(|_| err(format!("`{}` is not a number", shown(s))))?;
+                if !v.is_finite() {
+                    return Err(err(format!("`{}` is not finite (reads as {v})", shown(s))));
+                }
+                row[which] = v;
+            }
+            if let Some(&p) = rec.cols[0].last() {
+                if row[0] <= p {
+                    return Err(CueingError::Csv {
+                        line,
+                        column: "t".into(),
+                        reason: format!(
+                            "time {} does not increase (previous {})",
+                            num(row[0]),
+                            num(p)
+                        ),
+                    });
+                }
+            }
+            if has_theta && !(row[1] + G * row[3]).is_finite() {
+                return Err(CueingError::Csv {
+                    line,
+                    column: "theta".into(),
+                    reason: format!(
+                        "the specific force a_x + g·theta overflows (a_x = {}, theta = {})",
+                        num(row[1]),
+                        num(row[3])
+                    ),
+                });
+            }
+            rec.lines.push(line);
+            for (which, col) in rec.cols.iter_mut().enumerate() {
+                if which < 3 || has_theta {
+                    col.push(row[which]);
+                }
+            }
+        }
+        let rows = rec.lines.len();
+        if rows < 2 {
+            return Err(CueingError::InvalidScenario {
+                reason: format!("`{name}` has {rows} data rows; need at least 2"),
+            });
+        }
+        Ok(rec)
+    }
+
+    /// Check the time stamps against `dt` and the options; the number of samples after
+    /// resampling (2 ≤ n ≤ `max_samples`). Notable gaps are pushed onto `warnings`.
+    fn check_times(
+        &self,
+        dt: f64,
+        name: &str,
+        opts: &ReadOptions,
+        warnings: &mut Vec<String>,
+    ) -> Result<usize, CueingError> {
+        let t = &self.cols[0];
+        let rows = t.len();
+        let last = rows - 1;
+        let steps: Vec<f64> = t.windows(2).map(|w| w[1] - w[0]).collect();
+        let median = {
+            let mut s = steps.clone();
+            let mid = s.len() / 2;
+            *s.select_nth_unstable_by(mid, f64::total_cmp).1
+        };
+        let span = t[last] - t[0];
+        // Time stamps in a smaller unit than seconds: whole-number time stamps, rows ≥ 1 apart
+        // (median), which the default gap limit would reject anyway.
+        if rows >= 3
+            && median >= 1.0
+            && median >= opts.max_gap
+            && t.iter().all(|v| v.fract() == 0.0)
+        {
+            let unit = if median < 1e3 {
+                "milliseconds"
+            } else if median < 1e6 {
+                "microseconds"
+            } else {
+                "nanoseconds"
+            };
+            return Err(CueingError::Csv {
+                line: self.lines[1],
+                column: "t".into(),
+                reason: format!(
+                    "time stamps look like {unit} (median step {} between rows, {rows} rows \
+                     spanning {}): t must be in seconds; if the rows really are {} s apart, \
+                     raise max_gap above that (ReadOptions::max_gap, `mca --max-gap`)",
+                    num(median),
+                    num(span),
+                    num(median)
+                ),
+            });
+        }
+        if let Some(i) = steps.iter().position(|&d| d > opts.max_gap) {
+            return Err(CueingError::CsvGap {
+                line: self.lines[i + 1],
+                gap: steps[i],
+                prev_t: t[i],
+                t: t[i + 1],
+                max_gap: opts.max_gap,
+            });
+        }
+        // The resampled length, in floating point so that no span can overflow it, checked
+        // before anything is allocated.
+        let samples = (span / dt + 1e-9).floor() + 1.0;
+        if !(samples <= opts.max_samples as f64) {
+            return Err(CueingError::CsvTooLong {
+                line: self.lines[last],
+                span,
+                dt,
+                samples,
+                max_samples: opts.max_samples,
+            });
+        }
+        if samples < 2.0 {
+            return Err(CueingError::InvalidScenario {
+                reason: format!(
+                    "`{name}` spans {} s, shorter than one dt = {} s",
+                    num(span),
+                    num(dt)
+                ),
+            });
+        }
+        // `t₀ + k·dt` must be representable: double precision resolves about |t|·2⁻⁵² s.
+        let (big_line, big_t) = if t[0].abs() >= t[last].abs() {
+            (self.lines[0], t[0])
+        } else {
+            (self.lines[last], t[last])
+        };
+        let resolution = big_t.abs() * f64::EPSILON;
+        if resolution > 1e-2 * dt {
+            return Err(CueingError::Csv {
+                line: big_line,
+                column: "t".into(),
+                reason: format!(
+                    "time stamp {} s is too large to resample at dt = {} s (double precision \
+                     resolves only {} s there): subtract the start time",
+                    num(big_t),
+                    num(dt),
+                    num(resolution)
+                ),
+            });
+        }
+        let warn_above = (GAP_WARN_STEPS * dt).max(GAP_WARN_MEDIAN * median);
+        let mut count = 0usize;
+        let mut largest = (0.0f64, 0u64);
+        for (i, &d) in steps.iter().enumerate() {
+            if d <= warn_above {
+                continue;
+            }
+            count += 1;
+            if d > largest.0 {
+                largest = (d, self.lines[i + 1]);
+            }
+            if count <= MAX_GAP_WARNINGS {
+                warnings.push(format!(
+                    "line {}: gap of {} s since the previous row (t = {} -> {}) is bridged by a \
+                     straight line (gaps above max({GAP_WARN_STEPS}·dt, {GAP_WARN_MEDIAN} × \
+                     median row step) = {} s are reported)",
+                    self.lines[i + 1],
+                    num(d),
+                    num(t[i]),
+                    num(t[i + 1]),
+                    num(warn_above)
+                ));
+            }
+        }
+        if count > MAX_GAP_WARNINGS {
+            warnings.push(format!(
+                "… and {} more gaps above {} s (the largest {} s, at line {})",
+                count - MAX_GAP_WARNINGS,
+                num(warn_above),
+                num(largest.0),
+                largest.1
+            ));
+        }
+        if median > GAP_WARN_STEPS * dt {
+            warnings.push(format!(
+                "rows are {} s apart (median), more than {GAP_WARN_STEPS}·dt = {} s: the \
+                 resampled signal is a straight line between them",
+                num(median),
+                num(GAP_WARN_STEPS * dt)
+            ));
+        }
+        // 2 ≤ samples ≤ max_samples: exact in usize.
+        Ok(samples as usize)
+    }
+
+    /// Linear interpolation onto `t₀ + k·dt`, `k < n`; every value (and the specific force)
+    /// checked finite, naming the rows it came from.
+    fn resample(
+        self,
+        name: &str,
+        dt: f64,
+        n: usize,
+        warnings: Vec<String>,
+    ) -> Result<Scenario, CueingError> {
+        let alloc = |e: std::collections::TryReserveError| CueingError::InvalidScenario {
+            reason: format!("`{name}`: cannot allocate {n} samples: {e}"),
+        };
+        let column = |n_cols: usize| -> Result<Vec<f64>, CueingError> {
+            let mut v = Vec::new();
+            v.try_reserve_exact(n_cols).map_err(alloc)?;
+            Ok(v)
+        };
+        let (mut t, mut a_x, mut w_pitch) = (column(n)?, column(n)?, column(n)?);
+        let mut theta = if self.has_theta {
+            Some(column(n)?)
+        } else {
+            None
+        };
+        let [rt, ra, rw, rth] = &self.cols;
+        let lines = &self.lines;
+        let t0 = rt[0];
+        let mut j = 0usize;
+        for k in 0..n {
+            let tk = t0 + k as f64 * dt;
+            while j + 2 < rt.len() && rt[j + 1] < tk {
+                j += 1;
+            }
+            let (ta, tb) = (rt[j], rt[j + 1]);
+            let s = ((tk - ta) / (tb - ta)).clamp(0.0, 1.0);
+            let lerp = |c: &[f64], which: usize| -> Result<f64, CueingError> {
+                let (a, b) = (c[j], c[j + 1]);
+                let d = b - a;
+                // `a + s (b − a)` unless `b − a` overflows; the convex combination cannot
+                // (but for rounding at the very edge of the range, which is reported).
+                let v = if d.is_finite() {
+                    a + s * d
+                } else {
+                    (1.0 - s) * a + s * b
+                };
+                if v.is_finite() {
+                    Ok(v)
+                } else {
+                    Err(CueingError::Csv {
+                        line: lines[j + 1],
+                        column: KNOWN[which].into(),
+                        reason: format!(
+                            "interpolating between line {} ({}) and this line ({}) overflows",
+                            lines[j],
+                            num(a),
+                            num(b)
+                        ),
+                    })
+                }
+            };
+            let a = lerp(ra, 1)?;
+            t.push(tk);
+            a_x.push(a);
+            w_pitch.push(lerp(rw, 2)?);
+            if let Some(th) = theta.as_mut() {
+                let v = lerp(rth, 3)?;
+                if !(a + G * v).is_finite() {
+                    return Err(CueingError::Csv {
+                        line: lines[j + 1],
+                        column: "theta".into(),
+                        reason: format!(
+                            "the specific force a_x + g·theta interpolated between line {} and \
+                             this line overflows (a_x = {}, theta = {})",
+                            lines[j],
+                            num(a),
+                            num(v)
+                        ),
+                    });
+                }
+                th.push(v);
+            }
+        }
+        Ok(Scenario {
+            name: name.to_string(),
+            dt,
+            t,
+            a_x,
+            w_pitch,
+            theta,
+            warnings,
+        })
     }
 }
 
