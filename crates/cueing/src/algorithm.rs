@@ -30,6 +30,12 @@ pub struct StepDiagnostics {
     /// Largest output-constraint slack the softened fallback accepted (0 when the hard problem
     /// was solved): the worst *predicted* violation of a workspace limit at this step.
     pub max_slack: f64,
+    /// `true` if the safety envelope ([`crate::envelope`]) changed the command the algorithm
+    /// wanted, to keep the platform stoppable inside its limits.
+    pub envelope: bool,
+    /// `true` if the vehicle sample was physically implausible and the plausibility guard
+    /// ([`crate::envelope::Plausibility`]) clipped or replaced it before use.
+    pub implausible: bool,
 }
 
 /// A motion cueing algorithm in streaming form: one call per vehicle sample, in time order.

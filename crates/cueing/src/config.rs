@@ -17,6 +17,7 @@
 //! assert!(bad.validate().is_err());
 //! ```
 
+use crate::envelope::Plausibility;
 use crate::error::CueingError;
 use serde::{Deserialize, Serialize};
 
@@ -221,6 +222,9 @@ pub struct CueingConfig {
     pub limits: Limits,
     /// MPC cost weights.
     pub weights: Weights,
+    /// Bounds of a physically plausible vehicle sample (the plausibility guard,
+    /// [`crate::envelope`]).
+    pub plausible: Plausibility,
 }
 
 impl Default for CueingConfig {
@@ -235,6 +239,7 @@ impl Default for CueingConfig {
             vestibular: VestibularConfig::default(),
             limits: Limits::default(),
             weights: Weights::default(),
+            plausible: Plausibility::default(),
         }
     }
 }
@@ -286,11 +291,22 @@ fn positive(field: &str, v: f64) -> Result<(), CueingError> {
     }
 }
 
+/// Largest accepted pre-scaling factor (`scaling.*`).
+pub const MAX_SCALING: f64 = 10.0;
+
+/// Largest accepted cost weight (`weights.*`): above it `H = 2(GᵀQG + R + TᵀST)` loses every digit
+/// of the smaller terms and its factorisation fails.
+pub const MAX_WEIGHT: f64 = 1e12;
+
 fn nonneg(field: &str, v: f64) -> Result<(), CueingError> {
-    if v.is_finite() && v >= 0.0 {
+    if v.is_finite() && (0.0..=MAX_WEIGHT).contains(&v) {
         Ok(())
     } else {
-        Err(field_err(field, v, "weights must be finite and ≥ 0"))
+        Err(field_err(
+            field,
+            v,
+            &format!("weights must be finite and in [0, {MAX_WEIGHT:e}]"),
+        ))
     }
 }
 
@@ -336,8 +352,12 @@ impl CueingConfig {
             ("scaling.translational", s.translational),
             ("scaling.rotational", s.rotational),
         ] {
-            if !(v.is_finite() && v >= 0.0) {
-                return Err(field_err(f, v, "must be finite and ≥ 0"));
+            if !(v.is_finite() && (0.0..=MAX_SCALING).contains(&v)) {
+                return Err(field_err(
+                    f,
+                    v,
+                    &format!("must be in [0, {MAX_SCALING}] (a scale factor, 1 = full scale)"),
+                ));
             }
         }
         let l = &self.limits;
@@ -367,11 +387,11 @@ impl CueingConfig {
         ] {
             nonneg(f, v)?;
         }
-        if !(w.slack.is_finite() && w.slack > 0.0) {
+        if !(w.slack.is_finite() && w.slack > 0.0 && w.slack <= MAX_WEIGHT) {
             return Err(field_err(
                 "weights.slack",
                 w.slack,
-                "must be finite and > 0",
+                &format!("must be finite and in (0, {MAX_WEIGHT:e}]"),
             ));
         }
         if w.da_x + w.a_x <= 0.0 {
@@ -388,6 +408,7 @@ impl CueingConfig {
                 "weights.dw_pitch and weights.w_pitch cannot both be 0 (the QP must be strictly convex)",
             ));
         }
+        self.plausible.validate("plausible")?;
         Ok(ValidatedConfig {
             inner: self.clone(),
         })
@@ -434,6 +455,10 @@ impl ValidatedConfig {
     /// QP backend.
     pub fn solver(&self) -> SolverKind {
         self.inner.solver
+    }
+    /// Plausibility bounds of the vehicle samples.
+    pub fn plausible(&self) -> &Plausibility {
+        &self.inner.plausible
     }
     /// A copy with other horizons, validated again.
     pub fn with_horizons(&self, np: usize, nc: usize) -> Result<ValidatedConfig, CueingError> {

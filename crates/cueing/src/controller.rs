@@ -25,9 +25,10 @@
 
 use crate::algorithm::{CueingAlgorithm, PlatformCommand, StepDiagnostics};
 use crate::config::{Limits, ReferenceMode, SolverKind, ValidatedConfig};
+use crate::envelope::Envelope;
 use crate::error::CueingError;
 use crate::plant::{McaPlant, NU, NY, PlantSim, VestibularModels};
-use crate::reference::{ReferenceGenerator, reference_sequence};
+use crate::reference::{ReferenceGenerator, reference_sequence_with};
 use crate::scenario::{Scenario, VehicleSample};
 use mca_mpc::{
     Bounds, Condensed, Mpc, MpcError, MpcSettings, QpSolver, Reference, SoftPenalty, Weights,
@@ -90,6 +91,7 @@ pub struct MpcCueing {
     model: PlantSim,
     u_prev: [f64; NU],
     du_lim: [f64; NU],
+    envelope: Envelope,
     // Preview reference of the loaded recording, `[f̂_ref, ω̂_ref]` per sample.
     preview: Option<Vec<[f64; 2]>>,
     k: usize,
@@ -138,12 +140,14 @@ impl MpcCueing {
                 ..MpcSettings::default()
             },
         )?;
-        let reference = ReferenceGenerator::new(&models, *cfg.scaling(), cfg.dt())?;
+        let reference = ReferenceGenerator::new(&models, *cfg.scaling(), cfg.dt())?
+            .with_plausibility(*cfg.plausible());
         let name = format!("mpc-{}x{}", cfg.np(), cfg.nc());
         Ok(Self {
             name,
             cfg: cfg.clone(),
             du_lim: [bounds.du_max[0], bounds.du_max[1]],
+            envelope: Envelope::new(cfg.limits(), cfg.dt()),
             model: PlantSim::new(plant.discrete()),
             mpc,
             r_traj: vec![0.0; cfg.np() * NY],
@@ -166,7 +170,12 @@ impl MpcCueing {
             self.cfg.vestibular().otolith,
             self.cfg.vestibular().canal,
         );
-        let (f, w) = reference_sequence(scenario, &models, *self.cfg.scaling())?;
+        let (f, w) = reference_sequence_with(
+            scenario,
+            &models,
+            *self.cfg.scaling(),
+            *self.cfg.plausible(),
+        )?;
         self.preview = Some(f.into_iter().zip(w).map(|(a, b)| [a, b]).collect());
         Ok(())
     }
@@ -210,16 +219,6 @@ impl MpcCueing {
     /// The internal plant state `x_k`.
     pub fn plant_state(&self) -> &[f64] {
         self.model.state()
-    }
-
-    fn safe_command(&self) -> [f64; NU] {
-        // Move the previous input towards zero by at most the rate limit.
-        let mut u = [0.0; NU];
-        for i in 0..NU {
-            let lim = self.du_lim[i];
-            u[i] = self.u_prev[i] - self.u_prev[i].clamp(-lim, lim);
-        }
-        u
     }
 
     /// The first move `u_prev + Δu₀` if it is inside the input and rate limits (up to a
@@ -271,6 +270,7 @@ impl CueingAlgorithm for MpcCueing {
             }
         }
         let r = self.reference.step(sample)?;
+        let implausible = self.reference.last_implausible();
         let x0 = self.model.state();
         let reference = match (&self.preview, self.cfg.reference()) {
             (Some(pv), ReferenceMode::Preview) => {
@@ -304,6 +304,8 @@ impl CueingAlgorithm for MpcCueing {
             infeasible: false,
             objective: f64::NAN,
             max_slack: 0.0,
+            envelope: false,
+            implausible,
         };
         let u = match self.mpc.step(x0, &self.u_prev, reference) {
             Ok(out) => {
@@ -330,7 +332,13 @@ impl CueingAlgorithm for MpcCueing {
                 diag.objective = mca_mpc::qp::objective(self.mpc.problem().h(), &self.g, z);
             }
         }
-        let u = u.unwrap_or_else(|| self.safe_command());
+        let wanted = u.unwrap_or_else(|| self.envelope.brake());
+        // The safety envelope has the last word (module `envelope`): whatever the QP, its
+        // softened fallback or the safe command asked for, the platform stays stoppable inside
+        // its limits.
+        let (u, changed) = self.envelope.filter(wanted);
+        diag.envelope = changed;
+        self.envelope.commit(u);
         self.model.advance(&u);
         self.u_prev = u;
         self.k += 1;
@@ -343,6 +351,7 @@ impl CueingAlgorithm for MpcCueing {
 
     fn reset(&mut self) {
         self.reference.reset();
+        self.envelope.reset();
         self.model.reset();
         self.mpc.reset();
         self.u_prev = [0.0; NU];

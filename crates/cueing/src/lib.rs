@@ -42,6 +42,7 @@
 pub mod algorithm;
 pub mod config;
 pub mod controller;
+pub mod envelope;
 pub mod error;
 pub mod metrics;
 pub mod plant;
@@ -58,10 +59,11 @@ pub use config::{
     ValidatedConfig, VestibularConfig, Weights,
 };
 pub use controller::{MpcCueing, make_solver};
+pub use envelope::{Envelope, ImplausiblePolicy, Plausibility, SampleGuard};
 pub use error::CueingError;
 pub use metrics::Metrics;
 pub use plant::{McaPlant, PlantSim, VestibularModels};
-pub use reference::{ReferenceGenerator, reference_sequence};
+pub use reference::{ReferenceGenerator, reference_sequence, reference_sequence_with};
 pub use runner::{ClosedLoop, Simulation, Trajectory, check_hexapod, run_closed_loop, simulate};
 pub use scenario::{Scenario, VehicleSample};
 pub use washout::{Washout, WashoutConfig, WashoutParams, simulate_washout};

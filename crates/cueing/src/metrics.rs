@@ -151,6 +151,12 @@ pub struct Metrics {
     pub w_threshold: f64,
     /// Steps at which the hard-constrained QP was infeasible (softened fallback used).
     pub infeasible_steps: usize,
+    /// Steps at which the safety envelope ([`crate::envelope`]) changed the algorithm's command
+    /// (0 on a healthy run: the controller's own constraints already kept it stoppable).
+    pub envelope_steps: usize,
+    /// Vehicle samples the plausibility guard clipped or replaced
+    /// ([`crate::envelope::Plausibility`]).
+    pub implausible_samples: usize,
     /// Per-step computation time of the algorithm (µs).
     pub step_us: TimingStats,
     /// Hexapod inverse-kinematics check, if one was run.
@@ -207,6 +213,8 @@ impl Metrics {
             time_above_w_threshold: above as f64 * dt,
             w_threshold: PITCH_RATE_THRESHOLD,
             infeasible_steps: traj.infeasible.iter().filter(|b| **b).count(),
+            envelope_steps: traj.envelope.iter().filter(|b| **b).count(),
+            implausible_samples: traj.implausible.iter().filter(|b| **b).count(),
             step_us: TimingStats::from_samples(&traj.step_us),
             hexapod: traj.hexapod.clone(),
         }

@@ -11,8 +11,13 @@
 //!
 //! Output `k` is `C ξ_k + D u_k` with the vehicle sample `u_k` at `t_k` (so the canal's
 //! feed-through acts at once), exactly like the plant outputs.
+//!
+//! Every sample first passes the plausibility guard ([`crate::envelope::SampleGuard`]): a finite
+//! but physically impossible value (`a_x = 1e10`) is clipped or held and counted
+//! ([`ReferenceGenerator::last_implausible`]) so that it cannot poison the filters' states.
 
 use crate::config::Scaling;
+use crate::envelope::{Plausibility, SampleGuard};
 use crate::error::CueingError;
 use crate::plant::VestibularModels;
 use crate::scenario::{Scenario, VehicleSample};
@@ -24,28 +29,47 @@ pub struct ReferenceGenerator {
     otolith: DiscreteFilter,
     canal: DiscreteFilter,
     scaling: Scaling,
+    guard: SampleGuard,
+    implausible: bool,
 }
 
 impl ReferenceGenerator {
-    /// Build the two filters at sample time `dt`.
+    /// Build the two filters at sample time `dt`, with the default plausibility bounds.
     pub fn new(models: &VestibularModels, scaling: Scaling, dt: f64) -> Result<Self, CueingError> {
         Ok(Self {
             otolith: models.otolith.state_space().discretize(dt)?.filter()?,
             canal: models.canal.state_space().discretize(dt)?.filter()?,
             scaling,
+            guard: SampleGuard::new(Plausibility::default()),
+            implausible: false,
         })
+    }
+
+    /// The same with other plausibility bounds.
+    pub fn with_plausibility(mut self, bounds: Plausibility) -> Self {
+        self.guard = SampleGuard::new(bounds);
+        self
+    }
+
+    /// Whether the last sample was implausible (clipped or held by the guard).
+    pub fn last_implausible(&self) -> bool {
+        self.implausible
     }
 
     /// The reference `[f̂_ref, ω̂_ref]` at this sample; advances the filters. A non-finite sample
     /// is an error and leaves the state untouched.
     pub fn step(&mut self, sample: &VehicleSample) -> Result<[f64; 2], CueingError> {
         sample.validate()?;
+        let mut guard = self.guard;
+        let (sample, implausible) = guard.guard(sample);
         let f = self.scaling.translational * sample.specific_force();
         let w = self.scaling.rotational * sample.w_pitch;
-        // Both inputs are finite (validated above), so the filters only fail on an overflow of
-        // their state, which for these stable models needs absurd inputs.
+        // Both inputs are finite and bounded by the guard (its bounds are capped, see
+        // `Plausibility::validate`) and the models are stable, so neither filter can overflow.
         let f_hat = self.otolith.step(f)?;
         let w_hat = self.canal.step(w)?;
+        self.guard = guard;
+        self.implausible = implausible;
         Ok([f_hat, w_hat])
     }
 
@@ -53,16 +77,30 @@ impl ReferenceGenerator {
     pub fn reset(&mut self) {
         self.otolith.reset();
         self.canal.reset();
+        self.guard.reset();
+        self.implausible = false;
     }
 }
 
-/// The whole reference of a scenario: `(f̂_ref, ω̂_ref)`, one value per sample.
+/// The whole reference of a scenario: `(f̂_ref, ω̂_ref)`, one value per sample (default
+/// plausibility bounds).
 pub fn reference_sequence(
     scenario: &Scenario,
     models: &VestibularModels,
     scaling: Scaling,
 ) -> Result<(Vec<f64>, Vec<f64>), CueingError> {
-    let mut generator = ReferenceGenerator::new(models, scaling, scenario.dt())?;
+    reference_sequence_with(scenario, models, scaling, Plausibility::default())
+}
+
+/// [`reference_sequence`] with other plausibility bounds.
+pub fn reference_sequence_with(
+    scenario: &Scenario,
+    models: &VestibularModels,
+    scaling: Scaling,
+    bounds: Plausibility,
+) -> Result<(Vec<f64>, Vec<f64>), CueingError> {
+    let mut generator =
+        ReferenceGenerator::new(models, scaling, scenario.dt())?.with_plausibility(bounds);
     let mut f = Vec::with_capacity(scenario.len());
     let mut w = Vec::with_capacity(scenario.len());
     for s in scenario.samples() {

@@ -14,6 +14,7 @@
 use crate::algorithm::CueingAlgorithm;
 use crate::config::{Scaling, ValidatedConfig};
 use crate::controller::MpcCueing;
+use crate::envelope::Plausibility;
 use crate::error::CueingError;
 use crate::metrics::{HexapodCheck, Metrics};
 use crate::plant::{McaPlant, NY, PlantSim, VestibularModels, Y_F_HAT, Y_THETA, Y_V, Y_W_HAT, Y_X};
@@ -57,6 +58,10 @@ pub struct Trajectory {
     pub infeasible: Vec<bool>,
     /// Largest output-constraint slack accepted by the softened fallback (0 if not used).
     pub max_slack: Vec<f64>,
+    /// Whether the safety envelope changed the algorithm's command at this step.
+    pub envelope: Vec<bool>,
+    /// Whether the vehicle sample was implausible (clipped or replaced by the guard).
+    pub implausible: Vec<bool>,
     /// Hexapod inverse-kinematics check, if run ([`check_hexapod`]).
     pub hexapod: Option<HexapodCheck>,
 }
@@ -82,6 +87,8 @@ impl Trajectory {
             iterations: Vec::with_capacity(n),
             infeasible: Vec::with_capacity(n),
             max_slack: Vec::with_capacity(n),
+            envelope: Vec::with_capacity(n),
+            implausible: Vec::with_capacity(n),
             hexapod: None,
         }
     }
@@ -118,7 +125,7 @@ impl Trajectory {
     }
 
     /// The columns of `trajectory.csv`, in order.
-    pub const CSV_COLUMNS: [&'static str; 14] = [
+    pub const CSV_COLUMNS: [&'static str; 16] = [
         "t",
         "a_x_cmd",
         "w_pitch_cmd",
@@ -133,6 +140,8 @@ impl Trajectory {
         "iterations",
         "infeasible",
         "max_slack",
+        "envelope",
+        "implausible",
     ];
 
     /// Write the trajectory as CSV (header [`Trajectory::CSV_COLUMNS`]).
@@ -141,7 +150,7 @@ impl Trajectory {
         for k in 0..self.len() {
             writeln!(
                 w,
-                "{},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:.3},{},{},{:e}",
+                "{},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:.3},{},{},{:e},{},{}",
                 self.t[k],
                 self.a_x_cmd[k],
                 self.w_pitch_cmd[k],
@@ -156,6 +165,8 @@ impl Trajectory {
                 self.iterations.get(k).copied().unwrap_or(0),
                 u8::from(self.infeasible.get(k).copied().unwrap_or(false)),
                 self.max_slack.get(k).copied().unwrap_or(0.0),
+                u8::from(self.envelope.get(k).copied().unwrap_or(false)),
+                u8::from(self.implausible.get(k).copied().unwrap_or(false)),
             )?;
         }
         Ok(())
@@ -168,6 +179,7 @@ pub struct ClosedLoop {
     plant: McaPlant,
     models: VestibularModels,
     scaling: Scaling,
+    plausible: Plausibility,
 }
 
 impl ClosedLoop {
@@ -177,17 +189,26 @@ impl ClosedLoop {
             plant: McaPlant::new(&models, dt)?,
             models,
             scaling,
+            plausible: Plausibility::default(),
         })
+    }
+
+    /// The same with other plausibility bounds for the reference sensations (the vehicle
+    /// samples are guarded as the controllers guard them, [`crate::envelope`]).
+    pub fn with_plausibility(mut self, bounds: Plausibility) -> Self {
+        self.plausible = bounds;
+        self
     }
 
     /// The closed loop a configuration describes.
     pub fn from_config(cfg: &ValidatedConfig) -> Result<Self, CueingError> {
         let v = cfg.vestibular();
-        Self::new(
+        Ok(Self::new(
             VestibularModels::from_presets(v.otolith, v.canal),
             *cfg.scaling(),
             cfg.dt(),
-        )
+        )?
+        .with_plausibility(*cfg.plausible()))
     }
 
     /// The simulated plant.
@@ -211,7 +232,8 @@ impl ClosedLoop {
             });
         }
         algo.reset();
-        let mut reference = ReferenceGenerator::new(&self.models, self.scaling, dt)?;
+        let mut reference = ReferenceGenerator::new(&self.models, self.scaling, dt)?
+            .with_plausibility(self.plausible);
         let mut sim = PlantSim::new(self.plant.discrete());
         let mut traj = Trajectory::with_capacity(algo.name(), dt, scenario.len());
         let mut y = [0.0; NY];
@@ -242,6 +264,8 @@ impl ClosedLoop {
             traj.iterations.push(d.iterations);
             traj.infeasible.push(d.infeasible);
             traj.max_slack.push(d.max_slack);
+            traj.envelope.push(d.envelope);
+            traj.implausible.push(d.implausible);
             sim.advance(&u);
         }
         Ok(traj)

@@ -101,7 +101,8 @@
 //! ```
 
 use crate::algorithm::{CueingAlgorithm, PlatformCommand, StepDiagnostics};
-use crate::config::{Scaling, field_err, parse_toml, read_toml};
+use crate::config::{Limits, Scaling, field_err, parse_toml, read_toml};
+use crate::envelope::{Envelope, Plausibility, SampleGuard};
 use crate::error::CueingError;
 use crate::scenario::{G, VehicleSample};
 use mca_vestibular::TransferFunction;
@@ -234,6 +235,9 @@ pub struct WashoutConfig {
     pub tilt: TiltCoordination,
     /// Pitch-rate high-pass filter.
     pub rotational: RotationalHighPass,
+    /// Bounds of a physically plausible vehicle sample (the plausibility guard,
+    /// [`crate::envelope`]).
+    pub plausible: Plausibility,
 }
 
 /// A washout configuration that passed [`WashoutConfig::validate`].
@@ -324,6 +328,7 @@ impl WashoutConfig {
         } else if !r.zeta.is_finite() {
             return Err(field_err("rotational.zeta", r.zeta, "must be finite"));
         }
+        self.plausible.validate("plausible")?;
         Ok(WashoutParams { inner: *self })
     }
 
@@ -514,10 +519,15 @@ pub struct Washout {
     state: WashoutState,
     info: WashoutStepInfo,
     counters: WashoutCounters,
+    guard: SampleGuard,
+    envelope: Envelope,
+    implausible: bool,
+    intervened: bool,
 }
 
 impl Washout {
-    /// Build the filters for sample time `dt` (s).
+    /// Build the filters for sample time `dt` (s), with the safety envelope of the default
+    /// workspace limits (paper Table I; see [`Washout::with_limits`]).
     ///
     /// # Errors
     /// [`CueingError::InvalidConfig`] naming `"dt"` if `dt` is not finite and in `(0, 0.1]`;
@@ -536,7 +546,19 @@ impl Washout {
             state: WashoutState::default(),
             info: WashoutStepInfo::default(),
             counters: WashoutCounters::default(),
+            guard: SampleGuard::new(cfg.plausible),
+            envelope: Envelope::new(&Limits::default(), dt),
+            implausible: false,
+            intervened: false,
         })
+    }
+
+    /// The same algorithm with the safety envelope of other workspace limits (validated, e.g.
+    /// from [`crate::ValidatedConfig::limits`]); the platform is put back at rest.
+    pub fn with_limits(mut self, limits: &Limits) -> Self {
+        self.envelope = Envelope::new(limits, self.dt);
+        self.reset();
+        self
     }
 
     /// Validate `cfg` and build the algorithm: [`WashoutConfig::validate`] then
@@ -577,6 +599,9 @@ impl CueingAlgorithm for Washout {
     /// [`CueingError::NonFiniteSample`] and leaves the state untouched.
     fn step(&mut self, sample: &VehicleSample) -> Result<PlatformCommand, CueingError> {
         sample.validate()?;
+        let mut guard = self.guard;
+        let (sample, implausible) = guard.guard(sample);
+        let sample = &sample;
         let cfg = self.params.config();
         let dt = self.dt;
         let (f_s, f_clipped) = scale_clip(
@@ -614,7 +639,18 @@ impl CueingAlgorithm for Washout {
             });
         }
 
+        // The safety envelope has the last word (the filters know nothing of the workspace). A
+        // pitch-rate correction is taken from the tilt channel, whose state then follows the
+        // platform's real tilt.
+        let (u, intervened) = self.envelope.filter([a_x, w_pitch]);
+        let [a_x, w_pitch] = u;
+        let w_tilt = w_pitch - w_rot;
+        self.envelope.commit(u);
+
         // Commit.
+        self.guard = guard;
+        self.implausible = implausible;
+        self.intervened = intervened;
         self.velocity.xi = vel_next;
         self.tilt.xi = tilt_next;
         self.rotation.xi = rot_next;
@@ -649,6 +685,10 @@ impl CueingAlgorithm for Washout {
         self.state = WashoutState::default();
         self.info = WashoutStepInfo::default();
         self.counters = WashoutCounters::default();
+        self.guard.reset();
+        self.envelope.reset();
+        self.implausible = false;
+        self.intervened = false;
     }
 
     fn name(&self) -> &str {
@@ -661,6 +701,8 @@ impl CueingAlgorithm for Washout {
             infeasible: false,
             objective: f64::NAN,
             max_slack: 0.0,
+            envelope: self.intervened,
+            implausible: self.implausible,
         }
     }
 }
@@ -712,7 +754,7 @@ pub fn simulate_washout(
         ));
     }
     let start = std::time::Instant::now();
-    let mut washout = Washout::new(params, cfg.dt())?;
+    let mut washout = Washout::new(params, cfg.dt())?.with_limits(cfg.limits());
     let setup_ms = start.elapsed().as_secs_f64() * 1e3;
     let (trajectory, metrics) = crate::runner::run_closed_loop(&mut washout, scenario, cfg)?;
     Ok(crate::runner::Simulation {
