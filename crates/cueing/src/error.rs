@@ -53,7 +53,7 @@ pub enum CueingError {
          (t = {} -> {}) exceeds max_gap = {} s; a hole this long would be bridged \
          by a straight line: fill or split the recording, or raise max_gap \
          (ReadOptions::max_gap, `mca --max-gap`) to accept it",
-        num(*.gap), num(*.prev_t), num(*.t), num(*.max_gap)
+        num(*.gap), num_exact(*.prev_t), num_exact(*.t), num(*.max_gap)
     )]
     CsvGap {
         /// 1-based line number of the row after the gap.
@@ -186,9 +186,20 @@ pub enum CueingError {
     Interrupted,
 }
 
-/// A number for an error message: plain for everyday magnitudes, scientific (`1e300`) for huge
-/// or tiny ones, so that a message never holds a 300-digit number.
+/// A number for an error message, to 12 significant digits (so that a difference of time
+/// stamps reads `0.2`, not `0.19999999999999996`): plain for everyday magnitudes, scientific
+/// (`1e300`) for huge or tiny ones, so that a message never holds a 300-digit number.
 pub(crate) fn num(x: f64) -> String {
+    let rounded = if x.is_finite() {
+        format!("{x:.11e}").parse().unwrap_or(x)
+    } else {
+        x
+    };
+    num_exact(rounded)
+}
+
+/// Like [`num`] but with every digit (the shortest text that reads back as `x`).
+pub(crate) fn num_exact(x: f64) -> String {
     let a = x.abs();
     if a.is_finite() && a != 0.0 && !(1e-4..1e7).contains(&a) {
         format!("{x:e}")

@@ -37,7 +37,7 @@
 //! `t₀ + k·dt ≤ t_last`. A malformed line, a non-finite value, a non-increasing time or a
 //! missing column is a [`CueingError`] naming the line and the column.
 
-use crate::error::{CueingError, num};
+use crate::error::{CueingError, num, num_exact};
 
 /// Gravitational acceleration (m/s²) used in tilt coordination, paper eq. (1).
 pub const G: f64 = 9.81;
@@ -339,11 +339,12 @@ impl Scenario {
         opts: &ReadOptions,
     ) -> Result<Self, CueingError> {
         let path = path.as_ref();
-        let text = std::fs::read_to_string(path).map_err(|source| CueingError::Io {
+        let bytes = std::fs::read(path).map_err(|source| CueingError::Io {
             what: "scenario",
             path: path.display().to_string(),
             source,
         })?;
+        let text = utf8_text(bytes)?;
         let name = path
             .file_stem()
             .map(|s| s.to_string_lossy().into_owned())
@@ -539,6 +540,32 @@ fn shown(s: &str) -> String {
     out
 }
 
+/// The bytes of a CSV file as text; not UTF-8 is a [`CueingError::Csv`] naming the line.
+fn utf8_text(bytes: Vec<u8>) -> Result<String, CueingError> {
+    if bytes.starts_with(&[0xff, 0xfe]) || bytes.starts_with(&[0xfe, 0xff]) {
+        return Err(CueingError::Csv {
+            line: 1,
+            column: "*".into(),
+            reason: "the file is UTF-16 (it starts with a UTF-16 byte order mark): save it as \
+                     UTF-8"
+                .into(),
+        });
+    }
+    String::from_utf8(bytes).map_err(|e| {
+        let at = e.utf8_error().valid_up_to();
+        let bytes = e.as_bytes();
+        let line = bytes[..at].iter().filter(|&&b| b == b'\n').count() as u64 + 1;
+        CueingError::Csv {
+            line,
+            column: "*".into(),
+            reason: format!(
+                "not valid UTF-8 (byte {:#04x} at offset {at}): save the file as UTF-8",
+                bytes[at]
+            ),
+        }
+    })
+}
+
 /// The rows of a CSV recording as read, before resampling.
 struct Recording {
     /// 1-based file line of each row.
@@ -644,8 +671,8 @@ impl Recording {
                         column: "t".into(),
                         reason: format!(
                             "time {} does not increase (previous {})",
-                            num(row[0]),
-                            num(p)
+                            num_exact(row[0]),
+                            num_exact(p)
                         ),
                     });
                 }
@@ -767,7 +794,7 @@ impl Recording {
                 reason: format!(
                     "time stamp {} s is too large to resample at dt = {} s (double precision \
                      resolves only {} s there): subtract the start time",
-                    num(big_t),
+                    num_exact(big_t),
                     num(dt),
                     num(resolution)
                 ),
@@ -791,8 +818,8 @@ impl Recording {
                      median row step) = {} s are reported)",
                     self.lines[i + 1],
                     num(d),
-                    num(t[i]),
-                    num(t[i + 1]),
+                    num_exact(t[i]),
+                    num_exact(t[i + 1]),
                     num(warn_above)
                 ));
             }
