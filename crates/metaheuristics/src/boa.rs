@@ -156,7 +156,7 @@ impl Boa {
     }
 
     /// Builds the trial position of butterfly `i` into `self.trial` (eq. 19 or 20, clamp,
-    /// integer rounding, constraint repair towards its current position).
+    /// integer rounding, repair of the linear and cheap constraints towards its current position).
     fn build_trial(&mut self, ctx: &mut Context<'_>, i: usize, a: f64) {
         let d = ctx.space.dimension();
         let n = self.population;
@@ -185,9 +185,7 @@ impl Boa {
         }
         ctx.space.clamp(trial);
         ctx.space.round_integers(trial);
-        if ctx.space.has_constraints() {
-            ctx.space.repair(trial, x, &mut self.scratch);
-        }
+        ctx.repair(trial, x, &mut self.scratch);
     }
 
     /// Greedy replacement (`≤`) of butterfly `i` and of the global best.
@@ -265,7 +263,7 @@ impl Algorithm for Boa {
         self.pos = vec![0.0; n * d];
         self.fit = vec![0.0; n];
         self.scratch = vec![0.0; d];
-        ctx.space.sample_population(&mut ctx.rng, &mut self.pos)?;
+        ctx.sample_population(&mut self.pos)?;
         ctx.evaluator.evaluate_batch(&self.pos, &mut self.fit)?;
         self.trial = self.pos.clone();
         self.trial_fit = self.fit.clone();

@@ -79,14 +79,31 @@ pub enum Error {
         /// Right-hand side `b`.
         rhs: f64,
     },
-    /// Each constraint alone is satisfiable but no point satisfying all of them was found by
-    /// uniform sampling of the box.
+    /// No point of the feasible region (the box, integrality, every linear constraint and the
+    /// problem's cheap constraints, [`Problem::cheap_feasible`](crate::Problem::cheap_feasible))
+    /// was found for the initial population: neither by uniform sampling nor by the
+    /// deterministic scan that follows it
+    /// ([`SearchSpace::sample_population_with`](crate::SearchSpace::sample_population_with)).
+    /// The [`Runner`](crate::Runner) returns it inside [`Error::RunFailed`].
     #[error(
-        "no point satisfying all linear constraints found in {tries} uniform samples of the box"
+        "no feasible point found: {tries} uniform samples and {scanned} grid points{}; {linear_violations} outside the bounds or linear constraints, {cheap_violations} outside the cheap constraints ({cheap_constraint})",
+        if *exhaustive { " (every point of the box: the feasible region is empty)" } else { "" }
     )]
     NoFeasiblePointFound {
-        /// Number of samples drawn.
+        /// Uniform samples of the box drawn.
         tries: usize,
+        /// Grid points checked by the deterministic scan after the samples.
+        scanned: usize,
+        /// Whether the scan covered every point of the box (an integer box of at most 2²⁰
+        /// points): then the feasible region is provably empty.
+        exhaustive: bool,
+        /// Samples and grid points that violated the bounds, integrality or a linear constraint.
+        linear_violations: usize,
+        /// Samples and grid points that met those but violated the cheap constraints.
+        cheap_violations: usize,
+        /// [`Problem::describe_cheap_constraints`](crate::Problem::describe_cheap_constraints)
+        /// (empty when the sampler was called directly).
+        cheap_constraint: String,
     },
     /// The population is too small for the algorithm (zero, or below the algorithm's minimum).
     #[error("population {population} is too small for {algorithm}: need at least {minimum}")]
@@ -128,12 +145,39 @@ pub enum Error {
         /// First continuous variable.
         index: usize,
     },
-    /// Every evaluated candidate was rejected, so there is no best point.
+    /// Every evaluated candidate was rejected, so there is no best point. The
+    /// [`Runner`](crate::Runner) returns it inside [`Error::RunFailed`].
     #[error("all {evaluations} evaluated candidates were rejected (last reason: {last_reason})")]
     AllRejected {
         /// Objective calls made.
         evaluations: usize,
         /// The last rejection reason.
         last_reason: String,
+    },
+    /// **One run failed** to produce a best point although its set-up was valid: `cause` is
+    /// [`Error::AllRejected`] (every evaluated candidate was rejected) or
+    /// [`Error::NoFeasiblePointFound`] (no initial point in the feasible region). This is the
+    /// error a caller running many seeded runs (a study) can record and continue from: match
+    /// `Error::RunFailed { .. }`; every other variant is a set-up error (bad bounds,
+    /// parameters or budget: all runs would fail alike) or a broken objective
+    /// ([`Error::NonFiniteFitness`]).
+    #[error(
+        "{algorithm} run with seed {seed} failed after {iterations} iterations ({evaluations} objective calls, {cache_hits} cache hits, {rejections} rejected): {cause}"
+    )]
+    RunFailed {
+        /// The algorithm's name ([`Algorithm::name`](crate::Algorithm::name): `"GA"`, `"BOA"`).
+        algorithm: &'static str,
+        /// The run's seed.
+        seed: u64,
+        /// Iterations completed after the initial population (0 if it could not be drawn).
+        iterations: usize,
+        /// Objective calls made.
+        evaluations: usize,
+        /// Cache hits.
+        cache_hits: usize,
+        /// Rejected objective calls.
+        rejections: usize,
+        /// Why: [`Error::AllRejected`] or [`Error::NoFeasiblePointFound`].
+        cause: Box<Error>,
     },
 }

@@ -208,7 +208,7 @@ impl Ga {
             child[i] = x[i] + self.direction[i];
         }
         ctx.space.round_integers(child);
-        ctx.space.repair(child, x, &mut self.scratch);
+        ctx.repair(child, x, &mut self.scratch);
     }
 }
 
@@ -286,7 +286,7 @@ impl Algorithm for Ga {
         self.perm = Vec::with_capacity(d);
         self.best_history = Vec::with_capacity(ctx.planned_iterations.min(100_000) + 1);
         self.step_size = 1.0;
-        ctx.space.sample_population(&mut ctx.rng, &mut self.pop)?;
+        ctx.sample_population(&mut self.pop)?;
         ctx.evaluator.evaluate_batch(&self.pop, &mut self.scores)?;
         self.best_history
             .push(self.scores.iter().copied().fold(f64::INFINITY, f64::min));
@@ -361,7 +361,7 @@ impl Algorithm for Ga {
                     ctx.space.round_integers(child);
                 }
             }
-            ctx.space.repair(child, x1, &mut self.scratch);
+            ctx.repair(child, x1, &mut self.scratch);
         }
         // Mutation children.
         for k in 0..n_mut {
@@ -397,7 +397,7 @@ impl Algorithm for Ga {
                     }
                     ctx.space.clamp(child);
                     ctx.space.truncate_integers(child, &mut ctx.rng);
-                    ctx.space.repair(child, x, &mut self.scratch);
+                    ctx.repair(child, x, &mut self.scratch);
                 }
                 _ => self.adaptive_feasible(ctx, p, row),
             }

@@ -59,6 +59,29 @@ pub trait Problem: Sync {
     }
     /// The objective at `x` (smaller is better), or a rejection.
     fn evaluate(&self, x: &[f64]) -> Evaluation;
+    /// **Cheap constraints**: whether `x` satisfies the constraints that can be decided without
+    /// evaluating the objective (for the horizon tuning: the bound `J_com(Np, Nc) ≤ Max` of
+    /// eq. 18). Default: always `true` (no cheap constraints).
+    ///
+    /// The optimisers never *generate* a point that fails it: the initial population is drawn
+    /// inside the region where it holds (rejection sampling, see
+    /// [`SearchSpace::sample_population_with`]) and every child or trial point is repaired
+    /// towards a feasible parent ([`SearchSpace::repair_with`]), exactly as for the linear
+    /// constraints. So it is only ever called on points that are in the box, integral where
+    /// required and satisfy the linear constraints; it is called often (up to about 40 times per
+    /// repaired candidate, and in the worst case ~10⁶ times when sampling a nearly empty
+    /// region), so it must be cheap, deterministic and must not allocate. Unlike the linear
+    /// constraints the region may be non-convex: the repair still returns a feasible point (at
+    /// worst the parent itself).
+    fn cheap_feasible(&self, x: &[f64]) -> bool {
+        let _ = x;
+        true
+    }
+    /// A short description of the cheap constraints for error messages, e.g.
+    /// `"J_com(Np, Nc) ≤ 1000 (eq. 18)"` (default: `"none declared"`).
+    fn describe_cheap_constraints(&self) -> String {
+        "none declared".to_string()
+    }
 }
 
 /// A [`Problem`]'s bounds, integer mask and constraints, validated once before a run.
@@ -76,6 +99,12 @@ pub struct SearchSpace {
 const FEAS_TOL: f64 = 1e-9;
 /// Bisection steps of the constraint repair.
 const REPAIR_STEPS: usize = 40;
+/// Uniform tries for the first feasible point of a population.
+const FIRST_TRIES: usize = 10_000;
+/// Uniform tries for each further point before it is repaired towards an earlier one.
+const ROW_TRIES: usize = 1_000;
+/// Largest number of grid points of the deterministic scan (the fallback for the first point).
+const SCAN_POINTS: usize = 1 << 20;
 
 impl SearchSpace {
     /// Validates a problem's description.
@@ -284,7 +313,8 @@ impl SearchSpace {
         }
     }
 
-    /// Feasibility repair by bisection towards a feasible `anchor`.
+    /// Feasibility repair by bisection towards a feasible `anchor` (bounds, integrality and
+    /// linear constraints; see [`SearchSpace::repair_with`] for cheap constraints too).
     ///
     /// If `x` (already clamped/integral as the caller wants) is feasible it is left unchanged.
     /// Otherwise `x` is replaced by the point `anchor + λ(x − anchor)` (integer variables rounded
@@ -292,21 +322,38 @@ impl SearchSpace {
     /// box and the constraints are convex and the anchor is feasible, the result is always
     /// feasible (at worst `λ = 0`, the anchor itself). `scratch` has length `d`; nothing allocates.
     pub fn repair(&self, x: &mut [f64], anchor: &[f64], scratch: &mut [f64]) {
-        if self.is_feasible(x) {
+        self.repair_with(x, anchor, scratch, &|_: &[f64]| true);
+    }
+
+    /// [`SearchSpace::repair`] inside the region where also `cheap` holds (a problem's
+    /// [`Problem::cheap_feasible`]); `anchor` must satisfy it.
+    ///
+    /// The bisection keeps its lower end feasible, so the result is feasible even when the
+    /// `cheap` region is not convex (then `λ` is *a* feasible step, not necessarily the largest).
+    /// `cheap` is only called on points that pass [`SearchSpace::is_feasible`].
+    pub fn repair_with<F: Fn(&[f64]) -> bool + ?Sized>(
+        &self,
+        x: &mut [f64],
+        anchor: &[f64],
+        scratch: &mut [f64],
+        cheap: &F,
+    ) {
+        let ok = |y: &[f64]| self.is_feasible(y) && cheap(y);
+        if ok(x) {
             return;
         }
         let (mut lo, mut hi) = (0.0_f64, 1.0_f64);
         for _ in 0..REPAIR_STEPS {
             let mid = 0.5 * (lo + hi);
             self.segment_point(anchor, x, mid, scratch);
-            if self.is_feasible(scratch) {
+            if ok(scratch) {
                 lo = mid;
             } else {
                 hi = mid;
             }
         }
         self.segment_point(anchor, x, lo, scratch);
-        if !self.is_feasible(scratch) {
+        if !ok(scratch) {
             scratch.copy_from_slice(anchor);
         }
         x.copy_from_slice(scratch);
@@ -361,40 +408,182 @@ impl SearchSpace {
         }
     }
 
-    /// Fills `population` (`n × d`, row-major) with feasible points: uniform in the box;
-    /// with constraints, up to 100 uniform tries per point (10 000 for the first one), then a
-    /// [`repair`](SearchSpace::repair) towards the first feasible point.
+    /// Fills `population` (`n × d`, row-major) with points that satisfy the bounds, the
+    /// integrality and the linear constraints (see [`SearchSpace::sample_population_with`]).
     ///
     /// # Errors
-    /// [`Error::NoFeasiblePointFound`] if no sample of the box satisfies all constraints.
+    /// [`Error::NoFeasiblePointFound`] if no point of the box satisfies all constraints.
     pub fn sample_population<R: Rng + ?Sized>(
         &self,
         rng: &mut R,
         population: &mut [f64],
     ) -> Result<(), Error> {
+        self.sample_population_with(rng, population, &|_: &[f64]| true)
+    }
+
+    /// Fills `population` (`n × d`, row-major) with points of the feasible region: the box,
+    /// the integrality, the linear constraints **and** `cheap` (a problem's
+    /// [`Problem::cheap_feasible`]), by rejection sampling:
+    ///
+    /// 1. the first point: up to 10 000 uniform samples of the box; if none is feasible, a
+    ///    **deterministic scan** of a grid of at most 2²⁰ points (every integer point of an
+    ///    integer box that small, e.g. all 397 000 pairs of `[5, 2000] × [2, 200]`; otherwise
+    ///    evenly spaced levels including the bounds), in lexicographic order;
+    /// 2. every further point: up to 1 000 uniform samples; if none is feasible, the last
+    ///    sample is [repaired](SearchSpace::repair_with) towards an earlier point of the
+    ///    population chosen uniformly (so a thin feasible region still gets a spread population).
+    ///
+    /// When every sample is feasible (no constraints, or constraints that the first sample
+    /// meets) this draws exactly one box sample per point. All draws come from `rng`.
+    ///
+    /// # Errors
+    /// [`Error::NoFeasiblePointFound`] when the samples and the scan found no feasible point
+    /// (`exhaustive: true`: the scan covered every point of the box, so the region is empty);
+    /// its `cheap_constraint` field is left empty here (the [`Runner`](crate::Runner) fills
+    /// in [`Problem::describe_cheap_constraints`]).
+    pub fn sample_population_with<R: Rng + ?Sized, F: Fn(&[f64]) -> bool + ?Sized>(
+        &self,
+        rng: &mut R,
+        population: &mut [f64],
+        cheap: &F,
+    ) -> Result<(), Error> {
         let d = self.dimension();
-        let mut first: Option<Vec<f64>> = None;
         let mut scratch = vec![0.0; d];
-        for row in population.chunks_exact_mut(d) {
-            self.sample_box(rng, row);
-            if !self.has_constraints() {
+        let (mut linear_violations, mut cheap_violations) = (0usize, 0usize);
+        let mut check = |y: &[f64]| {
+            if !self.is_feasible(y) {
+                linear_violations += 1;
+                false
+            } else if !cheap(y) {
+                cheap_violations += 1;
+                false
+            } else {
+                true
+            }
+        };
+        let n = population.len() / d;
+        for r in 0..n {
+            let (done, rest) = population.split_at_mut(r * d);
+            let row = &mut rest[..d];
+            let tries = if r == 0 { FIRST_TRIES } else { ROW_TRIES };
+            let mut ok = false;
+            for _ in 0..tries {
+                self.sample_box(rng, row);
+                if check(row) {
+                    ok = true;
+                    break;
+                }
+            }
+            if ok {
                 continue;
             }
-            let tries = if first.is_none() { 10_000 } else { 100 };
-            let mut ok = self.is_feasible(row);
-            let mut t = 1;
-            while !ok && t < tries {
-                self.sample_box(rng, row);
-                ok = self.is_feasible(row);
-                t += 1;
-            }
-            match (&first, ok) {
-                (None, true) => first = Some(row.to_vec()),
-                (None, false) => return Err(Error::NoFeasiblePointFound { tries }),
-                (Some(anchor), false) => self.repair(row, anchor, &mut scratch),
-                (Some(_), true) => {}
+            if r == 0 {
+                let scan = self.scan(row, &mut check);
+                if !scan.found {
+                    return Err(Error::NoFeasiblePointFound {
+                        tries,
+                        scanned: scan.scanned,
+                        exhaustive: scan.exhaustive,
+                        linear_violations,
+                        cheap_violations,
+                        cheap_constraint: String::new(),
+                    });
+                }
+            } else {
+                let j = rng.random_range(0..r);
+                let anchor = &done[j * d..(j + 1) * d];
+                self.repair_with(row, anchor, &mut scratch, cheap);
             }
         }
         Ok(())
     }
+
+    /// The deterministic fallback of the sampler: checks the points of a grid over the box in
+    /// lexicographic order until `check` accepts one (left in `out`).
+    fn scan(&self, out: &mut [f64], check: &mut dyn FnMut(&[f64]) -> bool) -> Scan {
+        let d = self.dimension();
+        // Distinct values per variable (usize::MAX: a continuous interval).
+        let count: Vec<usize> = (0..d)
+            .map(|i| {
+                let (l, u) = (self.lower[i], self.upper[i]);
+                if self.integer[i] {
+                    let span = u.floor() - l.ceil() + 1.0;
+                    if span >= usize::MAX as f64 {
+                        usize::MAX
+                    } else {
+                        span as usize
+                    }
+                } else if l == u {
+                    1
+                } else {
+                    usize::MAX
+                }
+            })
+            .collect();
+        // Levels per variable: the fewest-valued variables first take all their values, the
+        // rest share the remaining budget evenly.
+        let mut order: Vec<usize> = (0..d).collect();
+        order.sort_by_key(|&i| count[i]);
+        let mut levels = vec![1usize; d];
+        let mut product = 1usize;
+        for (rank, &i) in order.iter().enumerate() {
+            let remaining = (d - rank) as f64;
+            let share = ((SCAN_POINTS / product) as f64).powf(1.0 / remaining) + 1e-9;
+            levels[i] = count[i].min(share.floor().max(1.0) as usize);
+            product *= levels[i];
+        }
+        let exhaustive = levels == count;
+        let value = |i: usize, j: usize| -> f64 {
+            let (l, u) = (self.lower[i], self.upper[i]);
+            if self.integer[i] {
+                let (li, ui) = (l.ceil(), u.floor());
+                if levels[i] == count[i] {
+                    li + j as f64
+                } else if levels[i] == 1 {
+                    (0.5 * (li + ui)).round()
+                } else {
+                    (li + j as f64 * (ui - li) / (levels[i] - 1) as f64)
+                        .round()
+                        .clamp(li, ui)
+                }
+            } else if levels[i] == 1 {
+                0.5 * (l + u)
+            } else {
+                l + j as f64 * (u - l) / (levels[i] - 1) as f64
+            }
+        };
+        let mut index = vec![0usize; d];
+        for scanned in 1..=product {
+            for i in 0..d {
+                out[i] = value(i, index[i]);
+            }
+            if check(out) {
+                return Scan {
+                    found: true,
+                    scanned,
+                    exhaustive,
+                };
+            }
+            // Odometer step, last variable fastest.
+            for i in (0..d).rev() {
+                index[i] += 1;
+                if index[i] < levels[i] {
+                    break;
+                }
+                index[i] = 0;
+            }
+        }
+        Scan {
+            found: false,
+            scanned: product,
+            exhaustive,
+        }
+    }
+}
+
+/// Outcome of [`SearchSpace::scan`].
+struct Scan {
+    found: bool,
+    scanned: usize,
+    exhaustive: bool,
 }

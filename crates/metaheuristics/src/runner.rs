@@ -40,9 +40,15 @@ pub trait Algorithm {
 }
 
 /// What an algorithm sees during a run.
+///
+/// An algorithm draws and repairs its candidates through [`Context::sample_population`] and
+/// [`Context::repair`], which keep them inside the whole feasible region (bounds, integrality,
+/// linear constraints and the problem's cheap constraints, [`Problem::cheap_feasible`]).
 pub struct Context<'a> {
     /// The validated search space.
     pub space: &'a SearchSpace,
+    /// The problem (for its cheap constraints; evaluate through [`Context::evaluator`]).
+    pub problem: &'a dyn Problem,
     /// Evaluates points (parallel, cached, counted).
     pub evaluator: Evaluator<'a>,
     /// The run's random number generator.
@@ -52,6 +58,55 @@ pub struct Context<'a> {
     /// The number of iterations the run is planned for (`T` in the BOA's updates): the
     /// iteration budget, or `⌈(max_evaluations − pop)/pop⌉` if only evaluations are limited.
     pub planned_iterations: usize,
+}
+
+impl Context<'_> {
+    /// Whether `x` is in the feasible region: [`SearchSpace::is_feasible`] and
+    /// [`Problem::cheap_feasible`].
+    pub fn is_feasible(&self, x: &[f64]) -> bool {
+        self.space.is_feasible(x) && self.problem.cheap_feasible(x)
+    }
+
+    /// [`SearchSpace::repair_with`] with the problem's cheap constraints: makes `x` feasible by
+    /// bisection towards the feasible `anchor` (unchanged if already feasible).
+    pub fn repair(&self, x: &mut [f64], anchor: &[f64], scratch: &mut [f64]) {
+        let problem = self.problem;
+        self.space
+            .repair_with(x, anchor, scratch, &|y: &[f64]| problem.cheap_feasible(y));
+    }
+
+    /// Fills `population` (`n × d`, row-major) with points of the feasible region drawn from
+    /// [`Context::rng`] ([`SearchSpace::sample_population_with`] with the problem's cheap
+    /// constraints).
+    ///
+    /// # Errors
+    /// [`Error::NoFeasiblePointFound`] (naming the cheap constraints) if no feasible point was
+    /// found; the runner wraps it in [`Error::RunFailed`].
+    pub fn sample_population(&mut self, population: &mut [f64]) -> Result<(), Error> {
+        let problem = self.problem;
+        self.space
+            .sample_population_with(&mut self.rng, population, &|y: &[f64]| {
+                problem.cheap_feasible(y)
+            })
+            .map_err(|e| match e {
+                Error::NoFeasiblePointFound {
+                    tries,
+                    scanned,
+                    exhaustive,
+                    linear_violations,
+                    cheap_violations,
+                    ..
+                } => Error::NoFeasiblePointFound {
+                    tries,
+                    scanned,
+                    exhaustive,
+                    linear_violations,
+                    cheap_violations,
+                    cheap_constraint: problem.describe_cheap_constraints(),
+                },
+                other => other,
+            })
+    }
 }
 
 /// Evaluates batches of points: in parallel with rayon (order kept), through the memo cache for
@@ -411,7 +466,9 @@ impl<'a, P: Problem> Runner<'a, P> {
     ///
     /// # Errors
     /// Invalid search space, budget or parameters ([`Error`]), a non-finite fitness, or
-    /// [`Error::AllRejected`] if no candidate was accepted.
+    /// [`Error::RunFailed`] (with the algorithm, the seed and the counts) if the run found no
+    /// acceptable point: its `cause` is [`Error::NoFeasiblePointFound`] (no initial point in the
+    /// feasible region) or [`Error::AllRejected`] (every evaluated candidate was rejected).
     pub fn run<A: Algorithm>(self, mut algorithm: A) -> Result<RunReport, Error> {
         self.run_mut(&mut algorithm)
     }
@@ -465,13 +522,31 @@ impl<'a, P: Problem> Runner<'a, P> {
         let problem: &dyn Problem = self.problem;
         let mut ctx = Context {
             space: &space,
+            problem,
             evaluator: Evaluator::new(problem, space.dimension(), cache.as_deref()),
             rng: Xoshiro256PlusPlus::seed_from_u64(self.seed),
             iteration: 0,
             planned_iterations,
         };
         let mut history = Vec::with_capacity(planned_iterations.min(100_000) + 1);
-        algorithm.initialise(&mut ctx)?;
+        let (name, seed) = (algorithm.name(), self.seed);
+        let run_failed = |cause: Error, ctx: &Context<'_>| {
+            let ev = &ctx.evaluator;
+            Error::RunFailed {
+                algorithm: name,
+                seed,
+                iterations: ctx.iteration,
+                evaluations: ev.evaluations(),
+                cache_hits: ev.cache_hits(),
+                rejections: ev.rejections(),
+                cause: Box::new(cause),
+            }
+        };
+        match algorithm.initialise(&mut ctx) {
+            Ok(()) => {}
+            Err(e @ Error::NoFeasiblePointFound { .. }) => return Err(run_failed(e, &ctx)),
+            Err(e) => return Err(e),
+        }
         self.record(&ctx, &*algorithm, &mut history);
         let stop_reason = loop {
             if self.max_iterations.is_some_and(|t| ctx.iteration >= t) {
@@ -492,10 +567,11 @@ impl<'a, P: Problem> Runner<'a, P> {
         };
         let ev = &ctx.evaluator;
         if !ev.best_fitness().is_finite() {
-            return Err(Error::AllRejected {
+            let cause = Error::AllRejected {
                 evaluations: ev.evaluations(),
                 last_reason: ev.last_reason.clone(),
-            });
+            };
+            return Err(run_failed(cause, &ctx));
         }
         Ok(RunReport {
             algorithm: algorithm.name(),

@@ -173,26 +173,48 @@ impl Problem for AllRejected {
 }
 
 #[test]
-fn all_rejected_is_an_error() {
+fn all_rejected_is_a_failed_run_with_its_context() {
     let e = Runner::new(&AllRejected)
         .max_iterations(3)
+        .seed(11)
         .run(Boa::new(4))
         .unwrap_err();
-    assert!(
-        matches!(
-            e,
+    match &e {
+        Error::RunFailed {
+            algorithm: "BOA",
+            seed: 11,
+            iterations: 3,
+            evaluations: 16,
+            cache_hits: 0,
+            rejections: 16,
+            cause,
+        } => assert_eq!(
+            **cause,
             Error::AllRejected {
                 evaluations: 16,
-                ..
+                last_reason: "always".into()
             }
         ),
-        "{e}"
+        other => panic!("{other}"),
+    }
+    let text = e.to_string();
+    assert!(
+        text.contains("BOA run with seed 11") && text.contains("always"),
+        "{text}"
     );
     let e = Runner::new(&AllRejected)
         .max_iterations(3)
         .run(Ga::new(4))
         .unwrap_err();
-    assert!(matches!(e, Error::AllRejected { .. }), "{e}");
+    match e {
+        Error::RunFailed {
+            algorithm: "GA",
+            seed: 0,
+            cause,
+            ..
+        } => assert!(matches!(*cause, Error::AllRejected { .. })),
+        other => panic!("{other}"),
+    }
 }
 
 #[test]
@@ -351,7 +373,12 @@ fn bad(lower: Vec<f64>, upper: Vec<f64>) -> Bad {
     }
 }
 
+/// The error of both algorithms on `p` (the cause of a failed run), which must agree.
 fn err(p: &Bad) -> Error {
+    let cause = |e: Error| match e {
+        Error::RunFailed { cause, .. } => *cause,
+        other => other,
+    };
     let a = Runner::new(p)
         .max_iterations(3)
         .run(Boa::new(4))
@@ -360,6 +387,7 @@ fn err(p: &Bad) -> Error {
         .max_iterations(3)
         .run(Ga::new(4))
         .unwrap_err();
+    let (a, b) = (cause(a), cause(b));
     assert_eq!(format!("{a:?}"), format!("{b:?}"));
     a
 }
@@ -424,7 +452,43 @@ fn bad_input_gives_typed_errors() {
             b: -0.6,
         },
     ];
-    assert!(matches!(err(&p), Error::NoFeasiblePointFound { .. }));
+    match err(&p) {
+        Error::NoFeasiblePointFound {
+            tries: 10_000,
+            scanned,
+            exhaustive: false,
+            linear_violations,
+            cheap_violations: 0,
+            ..
+        } => {
+            // Continuous: the scan is a grid of 2^20 points, not a proof.
+            assert_eq!(scanned, 1 << 20);
+            assert_eq!(linear_violations, 10_000 + (1 << 20));
+        }
+        e => panic!("{e}"),
+    }
+    // The same on the integers 0..=10 (x ≤ 3.3 and x ≥ 6.6): the scan covers the box, so the
+    // region is proved empty.
+    let mut p = bad(vec![0.0], vec![10.0]);
+    p.integer = Some(vec![true]);
+    p.cons = vec![
+        LinearConstraint {
+            a: vec![1.0],
+            b: 3.3,
+        },
+        LinearConstraint {
+            a: vec![-1.0],
+            b: -6.6,
+        },
+    ];
+    match err(&p) {
+        Error::NoFeasiblePointFound {
+            scanned: 11,
+            exhaustive: true,
+            ..
+        } => {}
+        e => panic!("{e}"),
+    }
     let mut p = bad(vec![0.0], vec![1.0]);
     p.cons = vec![LinearConstraint {
         a: vec![1.0, 2.0],
