@@ -271,10 +271,13 @@ pub(crate) fn read_toml<T: serde::de::DeserializeOwned>(
 }
 
 /// An [`CueingError::InvalidConfig`] naming the field, its value and why it is invalid.
-pub(crate) fn field_err(field: &str, value: impl std::fmt::Display, reason: &str) -> CueingError {
+///
+/// The value is shown in its `Debug` form, which for floats is the shortest round-trip text in
+/// exponent notation where that is shorter (`1e300`, not 301 digits).
+pub(crate) fn field_err(field: &str, value: impl std::fmt::Debug, reason: &str) -> CueingError {
     CueingError::InvalidConfig {
         field: field.to_string(),
-        value: value.to_string(),
+        value: format!("{value:?}"),
         reason: reason.to_string(),
     }
 }
@@ -494,6 +497,24 @@ mod tests {
         assert_eq!(CueingConfig::from_toml_str("").unwrap(), c);
         let back = CueingConfig::from_toml_str(&c.to_toml_string()).unwrap();
         assert_eq!(back, c);
+    }
+
+    #[test]
+    fn absurd_values_are_named_compactly() {
+        let mut c = CueingConfig::default();
+        c.weights.f_hat = 1e300;
+        let e = c.validate().unwrap_err();
+        assert!(e.to_string().len() < 200, "{e}");
+        assert!(e.to_string().contains("`weights.f_hat` = 1e300"), "{e}");
+        c = CueingConfig::default();
+        c.scaling.translational = 1e10;
+        assert_eq!(field_of(c.validate().unwrap_err()), "scaling.translational");
+        c = CueingConfig::default();
+        c.plausible.a_max = f64::INFINITY;
+        assert_eq!(field_of(c.validate().unwrap_err()), "plausible.a_max");
+        c = CueingConfig::default();
+        c.weights.slack = 1e13;
+        assert_eq!(field_of(c.validate().unwrap_err()), "weights.slack");
     }
 
     #[test]

@@ -82,6 +82,21 @@ pub fn mpc_weights_and_bounds(cfg: &ValidatedConfig) -> (Weights, Bounds) {
     (weights, bounds)
 }
 
+/// A Hessian the backend cannot factor comes from the cost weights: name them.
+fn weights_error(e: MpcError) -> CueingError {
+    match e {
+        MpcError::InvalidHessian { reason } => crate::config::field_err(
+            "weights",
+            "[weights]",
+            &format!(
+                "the cost weights make H = 2(GᵀQG + R + TᵀST) numerically singular ({reason}); \
+                 raise weights.da_x / weights.dw_pitch or lower the largest weight"
+            ),
+        ),
+        e => e.into(),
+    }
+}
+
 /// The MPC-based MCA as a streaming [`CueingAlgorithm`].
 pub struct MpcCueing {
     name: String,
@@ -126,7 +141,8 @@ impl MpcCueing {
             VestibularModels::from_presets(cfg.vestibular().otolith, cfg.vestibular().canal);
         let plant = McaPlant::new(&models, cfg.dt())?;
         let (weights, bounds) = mpc_weights_and_bounds(cfg);
-        let condensed = Condensed::new(&plant.mpc_plant()?, cfg.np(), cfg.nc(), &weights, &bounds)?;
+        let condensed = Condensed::new(&plant.mpc_plant()?, cfg.np(), cfg.nc(), &weights, &bounds)
+            .map_err(weights_error)?;
         let n = condensed.num_variables();
         let m = condensed.num_constraints();
         let mpc = Mpc::from_problem(
@@ -139,7 +155,8 @@ impl MpcCueing {
                 }),
                 ..MpcSettings::default()
             },
-        )?;
+        )
+        .map_err(weights_error)?;
         let reference = ReferenceGenerator::new(&models, *cfg.scaling(), cfg.dt())?
             .with_plausibility(*cfg.plausible());
         let name = format!("mpc-{}x{}", cfg.np(), cfg.nc());

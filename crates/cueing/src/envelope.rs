@@ -267,10 +267,18 @@ impl Envelope {
     pub fn filter(&self, wanted: [f64; 2]) -> ([f64; 2], bool) {
         let (alo, ahi) = self.surge_interval();
         let (wlo, whi) = self.pitch_interval();
-        let pick = |w: f64, lo: f64, hi: f64| if w.is_finite() { w.clamp(lo, hi) } else { 0.0f64.clamp(lo, hi) };
+        let pick = |w: f64, lo: f64, hi: f64| {
+            if w.is_finite() {
+                w.clamp(lo, hi)
+            } else {
+                0.0f64.clamp(lo, hi)
+            }
+        };
         let a = pick(wanted[0], alo, ahi);
         let w = pick(wanted[1], wlo, whi);
-        let moved = |u: f64, want: f64, lim: f64| !want.is_finite() || (u - want).abs() > INTERVENTION_TOL * lim;
+        let moved = |u: f64, want: f64, lim: f64| {
+            !want.is_finite() || (u - want).abs() > INTERVENTION_TOL * lim
+        };
         let changed = moved(a, wanted[0], self.a_max) || moved(w, wanted[1], self.w_max);
         ([a, w], changed)
     }
@@ -379,11 +387,17 @@ impl Envelope {
                 break;
             }
             let target = -sgn * self.a_max.min((2.0 * j * (sgn * v).max(0.0)).sqrt());
-            let a_next = target.clamp(a - self.da_max, a + self.da_max).clamp(-self.a_max, self.a_max);
+            let a_next = target
+                .clamp(a - self.da_max, a + self.da_max)
+                .clamp(-self.a_max, self.a_max);
             x += v * dt + 0.5 * a_next * dt * dt;
             v += a_next * dt;
             a = a_next;
-            extreme = if sgn > 0.0 { extreme.max(x) } else { extreme.min(x) };
+            extreme = if sgn > 0.0 {
+                extreme.max(x)
+            } else {
+                extreme.min(x)
+            };
         }
         extreme
     }
@@ -415,7 +429,13 @@ impl Envelope {
         let s = &self.state;
         let lo = (-self.w_max).max(s.w_pitch - self.dw_max);
         let hi = self.w_max.min(s.w_pitch + self.dw_max);
-        let w = if s.theta > 0.0 { lo } else if s.theta < 0.0 { hi } else { 0.0f64.clamp(lo, hi) };
+        let w = if s.theta > 0.0 {
+            lo
+        } else if s.theta < 0.0 {
+            hi
+        } else {
+            0.0f64.clamp(lo, hi)
+        };
         (w, w)
     }
 }
@@ -423,13 +443,7 @@ impl Envelope {
 /// Shrink `[lo, hi]` to the commands whose stopping position `stop(u)` lies in `[pmin, pmax]`,
 /// assuming it is monotone non-decreasing in `u`. Returns an empty
 /// interval (`lo > hi`) when none qualifies.
-fn shrink(
-    mut lo: f64,
-    mut hi: f64,
-    stop: impl Fn(f64) -> f64,
-    pmin: f64,
-    pmax: f64,
-) -> (f64, f64) {
+fn shrink(mut lo: f64, mut hi: f64, stop: impl Fn(f64) -> f64, pmin: f64, pmax: f64) -> (f64, f64) {
     // Upper end: largest u with stop(u).max ≤ pmax.
     if stop(hi) > pmax {
         if stop(lo) > pmax {
