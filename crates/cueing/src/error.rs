@@ -201,7 +201,7 @@ pub(crate) fn num(x: f64) -> String {
 /// Like [`num`] but with every digit (the shortest text that reads back as `x`).
 pub(crate) fn num_exact(x: f64) -> String {
     let a = x.abs();
-    if a.is_finite() && a != 0.0 && !(1e-4..1e7).contains(&a) {
+    if a.is_finite() && a != 0.0 && !(1e-3..1e7).contains(&a) {
         format!("{x:e}")
     } else {
         format!("{x}")

@@ -31,11 +31,32 @@
 //! # CSV recordings ([`Scenario::from_csv_str`], [`Scenario::from_csv_path`])
 //!
 //! A header line with the columns `t,a_x,w_pitch` and optionally `theta`, in any order (other
-//! columns are an error, so typos are caught); then one numeric row per sample. Blank lines
-//! and lines starting with `#` are skipped. Times must increase strictly. The recording is
-//! resampled to `dt` by linear interpolation onto `t₀ + k·dt` for all `k` with
-//! `t₀ + k·dt ≤ t_last`. A malformed line, a non-finite value, a non-increasing time or a
-//! missing column is a [`CueingError`] naming the line and the column.
+//! columns are an error, so typos are caught); then one numeric row per sample, `t` in
+//! seconds. Blank lines and lines starting with `#` are skipped; a UTF-8 byte order mark and
+//! CRLF line ends are accepted. Times must increase strictly. The recording is resampled to
+//! `dt` by linear interpolation onto `t₀ + k·dt` for all `k` with `t₀ + k·dt ≤ t_last`.
+//!
+//! The reader's work is bounded ([`ReadOptions`], used by the `*_with` variants; the plain
+//! functions use the defaults):
+//!
+//! * **Length.** At most [`ReadOptions::max_samples`] samples after resampling (default
+//!   [`MAX_SAMPLES`] = 1,000,000, ≈ 2.8 h at 100 Hz, 32 MB), computed in floating point and
+//!   checked before anything is allocated ([`CueingError::CsvTooLong`]); allocation itself is
+//!   fallible, so even a raised cap gives an error, never an abort.
+//! * **Gaps.** Two consecutive rows further apart than [`ReadOptions::max_gap`] (default
+//!   [`MAX_GAP`] = 1 s) are an error naming the line and the gap ([`CueingError::CsvGap`]):
+//!   resampling would bridge the hole with a straight line. Accepted gaps larger than
+//!   `max(10·dt, 1.5 × median row step)` ([`GAP_WARN_STEPS`], [`GAP_WARN_MEDIAN`]) and a median
+//!   row step larger than `10·dt` are listed in [`Scenario::warnings`].
+//! * **Units.** Whole-number time stamps whose median step is ≥ 1 and ≥ `max_gap` look like
+//!   milliseconds (or µs, ns) and are an error saying so; raising `max_gap` above the step
+//!   accepts them as seconds. Time stamps so large that double precision cannot resolve
+//!   `dt/100` (|t| ≳ 4.5·10¹¹ s at 100 Hz) are an error too.
+//!
+//! A malformed line, a value that is not a finite number, a row whose specific force
+//! `a_x + g θ` overflows, a non-increasing time, a missing or unknown column (shown with
+//! invisible characters escaped, `\u{feff}`) or a file that is not UTF-8 is a [`CueingError`]
+//! naming the line (1-based, counting comment and blank lines) and the column.
 
 use crate::error::{CueingError, num, num_exact};
 
