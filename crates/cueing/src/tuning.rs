@@ -50,7 +50,14 @@
 //! 1. **(optional, before simulating)** its eq. 18 cost exceeds the bound `J_com ≤ Max`
 //!    ([`TuningSettings::j_com_max`]; the paper: "to avoid the results with high simulation
 //!    time"). The eq. 18 value is used even with the measured cost model, because the bound must
-//!    be decided before the run;
+//!    be decided before the run. The bound is also declared to the optimisers as a **cheap
+//!    constraint** ([`Problem::cheap_feasible`]): the GA and the BOA draw their initial
+//!    populations inside it and repair every child or trial point back into it, exactly as
+//!    for `Nc ≤ Np`, so no optimiser candidate is ever spent on (or rejected for) it — only a
+//!    direct [`HorizonProblem::assess`] of an out-of-bound pair gets this rejection. (Before,
+//!    the initial population was drawn in the whole box and a small study, e.g. population 8,
+//!    could lose a run to a population entirely above the bound.) A bound below the smallest
+//!    `J_com` of the search space is an [`TuningError::InvalidSetting`];
 //! 2. **it leaves the workspace**: at some sample a platform state `x, v, θ`, a command `a_x, ω_θ`
 //!    or the pitch acceleration `|Δω_θ|/dt` exceeds its limit (Table I; relative tolerance
 //!    `10⁻⁹`, exactly the test of [`crate::Metrics::workspace_violations`]);
@@ -379,6 +386,20 @@ impl TuningSettings {
             if !(m.is_finite() && m > 0.0) {
                 return Err(setting_err("j_com_max", m, "must be finite and > 0"));
             }
+            // eq. 18 increases in Np and Nc, so its minimum over the pairs with Nc ≤ Np is at
+            // the smallest Nc and the smallest Np ≥ that Nc.
+            let (np, nc) = (lo.max(clo), clo);
+            let least = j_com_paper(np, nc);
+            if m < least {
+                return Err(setting_err(
+                    "j_com_max",
+                    m,
+                    &format!(
+                        "below the smallest J_com of the search space, J_com({np}, {nc}) = \
+                         {least:.3}: no pair would be feasible"
+                    ),
+                ));
+            }
         }
         Ok(())
     }
@@ -690,6 +711,15 @@ impl HorizonProblem {
         self.cfg.with_horizons(np, nc)
     }
 
+    /// The `J_com ≤ Max` test (eq. 18, [`TuningSettings::j_com_max`]): the rejection if the
+    /// pair exceeds the bound. This is the problem's cheap constraint
+    /// ([`Problem::cheap_feasible`]), decided without simulating.
+    pub fn computational_bound(&self, np: usize, nc: usize) -> Option<Rejection> {
+        let max = self.settings.j_com_max?;
+        let j_com = j_com_paper(np, nc);
+        (j_com > max).then_some(Rejection::ComputationalBound { j_com, max })
+    }
+
     /// Evaluate one candidate: the closed-loop run with early abort, eq. 16–18.
     ///
     /// # Errors
@@ -697,16 +727,11 @@ impl HorizonProblem {
     pub fn assess(&self, np: usize, nc: usize) -> Result<Assessment, TuningError> {
         let cfg = self.candidate_config(np, nc)?;
         let j_com_eq18 = j_com_paper(np, nc);
-        if let Some(max) = self.settings.j_com_max {
-            if j_com_eq18 > max {
-                return Ok(Assessment::Rejected {
-                    rejection: Rejection::ComputationalBound {
-                        j_com: j_com_eq18,
-                        max,
-                    },
-                    steps_simulated: 0,
-                });
-            }
+        if let Some(rejection) = self.computational_bound(np, nc) {
+            return Ok(Assessment::Rejected {
+                rejection,
+                steps_simulated: 0,
+            });
         }
         if self.interrupted() {
             return Ok(Assessment::Rejected {
@@ -881,6 +906,19 @@ impl Problem for HorizonProblem {
         // Nc − Np ≤ 0.
         vec![LinearConstraint::less_equal(2, 1, 0)]
     }
+    /// The `J_com ≤ Max` bound ([`HorizonProblem::computational_bound`]); always `true`
+    /// without a bound.
+    fn cheap_feasible(&self, x: &[f64]) -> bool {
+        let (np, nc) = (x[0].round(), x[1].round());
+        // The optimisers only ask about points of the (integer, non-negative) box.
+        self.computational_bound(np as usize, nc as usize).is_none()
+    }
+    fn describe_cheap_constraints(&self) -> String {
+        match self.settings.j_com_max {
+            Some(max) => format!("J_com(Np, Nc) ≤ {max} (eq. 18)"),
+            None => "none (no J_com bound)".into(),
+        }
+    }
     fn evaluate(&self, x: &[f64]) -> Evaluation {
         let (np, nc) = (x[0].round(), x[1].round());
         if !(np.is_finite() && nc.is_finite() && np >= 0.0 && nc >= 0.0) {
@@ -957,5 +995,33 @@ mod tests {
             ..TuningSettings::default()
         };
         assert!(bad.validate().is_err());
+        // The smallest J_com of the default space is J_com(5, 2) = 0.3475: a bound below it
+        // leaves no feasible pair; at it, exactly one.
+        let least = j_com_paper(NP_MIN, NC_MIN);
+        assert!((least - (0.15 + 0.156 + 0.0135 + 0.028)).abs() < 1e-12);
+        for (max, ok) in [(least * 0.999, false), (least, true)] {
+            let s = TuningSettings {
+                j_com_max: Some(max),
+                ..TuningSettings::default()
+            };
+            match s.validate() {
+                Ok(()) => assert!(ok),
+                Err(CueingError::InvalidSetting { field, reason, .. }) => {
+                    assert!(
+                        !ok && field == "j_com_max" && reason.contains("smallest"),
+                        "{reason}"
+                    );
+                }
+                Err(e) => panic!("{e}"),
+            }
+        }
+        // With Nc ≥ 30 > Np's lower end the smallest pair is (30, 30).
+        let s = TuningSettings {
+            np_range: (5, 100),
+            nc_range: (30, 40),
+            j_com_max: Some(j_com_paper(30, 30) - 1e-9),
+            ..TuningSettings::default()
+        };
+        assert!(s.validate().is_err());
     }
 }

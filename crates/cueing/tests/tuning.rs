@@ -6,7 +6,7 @@ use mca_cueing::tuning::{
     Assessment, HorizonProblem, Rejection, ThresholdRule, TuningError, TuningSettings, j_com_paper,
 };
 use mca_cueing::{CueingConfig, Scenario, ValidatedConfig, simulate};
-use mca_metaheuristics::{EvalCache, Evaluation, Problem};
+use mca_metaheuristics::{Boa, Error, EvalCache, Evaluation, Ga, GaOperators, Problem, Runner};
 use std::sync::Arc;
 use std::sync::atomic::AtomicBool;
 
@@ -230,9 +230,13 @@ fn tiny() -> StudySettings {
 
 #[test]
 fn tiny_study_best_is_the_best_evaluated_and_never_rejected() {
-    // The J_com ≤ Max bound rejects part of the space, so rejected points occur.
+    // A threshold just above the neutral platform's peak error (0.0112 rad/s on this drive)
+    // rejects the longer horizons (peak 0.0125 at (100, 8)), so rejected points occur; the
+    // J_com ≤ Max bound cuts the space further but, as a cheap constraint, is never evaluated.
+    let max = j_com_paper(115, 5);
     let p = problem(TuningSettings {
-        j_com_max: Some(j_com_paper(70, 5)),
+        j_com_max: Some(max),
+        w_threshold: 0.012,
         ..small_settings()
     });
     let s = tiny();
@@ -247,7 +251,12 @@ fn tiny_study_best_is_the_best_evaluated_and_never_rejected() {
     let overall = runs.iter().map(|r| r.fitness).fold(f64::INFINITY, f64::min);
     for np in 5..=120usize {
         for nc in 2..=8usize.min(np) {
-            match cache.fitness(&[np as i64, nc as i64]) {
+            let key = [np as i64, nc as i64];
+            if j_com_paper(np, nc) > max {
+                assert_eq!(cache.fitness(&key), None, "({np}, {nc}) is above the bound");
+                continue;
+            }
+            match cache.fitness(&key) {
                 Some(Some(f)) => {
                     accepted += 1;
                     assert!(
@@ -355,5 +364,107 @@ fn an_interrupt_discards_the_run() {
     assert!(matches!(
         run_algorithm(&p, Algo::Ga, 0, &tiny(), &cache, None, Some(&flag)),
         Err(TuningError::Interrupted)
+    ));
+}
+
+/// `HorizonProblem` without its cheap constraint: the `J_com` bound only rejects in `evaluate`,
+/// as before issue 11 (the optimisers then draw and move candidates in the whole box).
+struct Undeclared<'a>(&'a HorizonProblem);
+impl Problem for Undeclared<'_> {
+    fn dimension(&self) -> usize {
+        self.0.dimension()
+    }
+    fn bounds(&self) -> (Vec<f64>, Vec<f64>) {
+        self.0.bounds()
+    }
+    fn integer_variables(&self) -> Option<Vec<bool>> {
+        self.0.integer_variables()
+    }
+    fn linear_constraints(&self) -> Vec<mca_metaheuristics::LinearConstraint> {
+        self.0.linear_constraints()
+    }
+    fn evaluate(&self, x: &[f64]) -> Evaluation {
+        self.0.evaluate(x)
+    }
+}
+
+#[test]
+fn tiny_populations_on_the_paper_space_with_the_j_com_bound_find_a_feasible_best() {
+    // Issue 11: `mca study --runs 2 --pop 8 --iters 4` with J_com ≤ 1000 on the paper's space
+    // [5, 2000] × [2, 200]. The initial populations and every later candidate are drawn inside
+    // the bound, so no candidate is spent on it and each run ends with an accepted best.
+    let max = 1000.0;
+    let p = problem(TuningSettings {
+        j_com_max: Some(max),
+        ..TuningSettings::default()
+    });
+    assert!(p.cheap_feasible(&[1000.0, 73.0]) && !p.cheap_feasible(&[1500.0, 10.0]));
+    assert!(p.describe_cheap_constraints().contains("1000"));
+    let s = StudySettings {
+        runs: 2,
+        population: 8,
+        iterations: 4,
+        base_seed: 1,
+    };
+    let cache = Arc::new(EvalCache::new());
+    for run in 0..s.runs {
+        for algo in [Algo::Ga, Algo::Boa] {
+            let r = run_algorithm(&p, algo, run, &s, &cache, None, None).unwrap();
+            assert!(r.fitness.is_finite() && r.j_com <= max && r.nc <= r.np);
+            assert_eq!(
+                cache.fitness(&[r.np as i64, r.nc as i64]),
+                Some(Some(r.fitness))
+            );
+        }
+    }
+    // Nothing above the bound was ever evaluated (the cache holds every evaluated pair).
+    let mut inside = 0;
+    for np in 5..=2000usize {
+        for nc in 2..=200usize.min(np) {
+            if cache.fitness(&[np as i64, nc as i64]).is_some() {
+                assert!(j_com_paper(np, nc) <= max, "({np}, {nc}) evaluated");
+                inside += 1;
+            }
+        }
+    }
+    assert_eq!(inside, cache.len());
+
+    // The same GA and BOA runs on the problem without the cheap constraint (the old
+    // behaviour) spend candidates on pairs above the bound.
+    let old = Undeclared(&p);
+    let mut wasted = 0;
+    for run in 0..s.runs as u64 {
+        for r in [
+            Runner::new(&old)
+                .seed(1 + run)
+                .max_iterations(4)
+                .run(Ga::new(8).operators(GaOperators::Continuous)),
+            Runner::new(&old)
+                .seed(1001 + run)
+                .max_evaluations(s.candidate_budget())
+                .run(Boa::paper(8)),
+        ] {
+            match r {
+                Ok(r) => wasted += r.rejections,
+                Err(Error::RunFailed { rejections, .. }) => wasted += rejections,
+                Err(e) => panic!("{e}"),
+            }
+        }
+    }
+    assert!(wasted > 0, "the old runs never met the bound");
+}
+
+#[test]
+fn an_empty_j_com_region_is_refused_up_front() {
+    let s = TuningSettings {
+        j_com_max: Some(j_com_paper(5, 2) / 2.0),
+        ..TuningSettings::default()
+    };
+    assert!(matches!(
+        HorizonProblem::new(&cfg(), scenario(), s),
+        Err(TuningError::InvalidSetting {
+            field: "j_com_max",
+            ..
+        })
     ));
 }
