@@ -22,26 +22,44 @@
 //! (objective calls plus cache hits); each report gives both numbers.
 //!
 //! ## Rejected candidates and bad values
-//! [`Evaluation::Rejected`] ranks as `+∞`: it never becomes the best point (the runner reports
-//! [`Error::AllRejected`] if nothing was accepted), the GA gives it zero selection expectation,
+//! [`Evaluation::Rejected`] ranks as `+∞`: it never becomes the best point (if nothing was
+//! accepted the run fails with [`Error::RunFailed`], cause [`Error::AllRejected`]), the GA gives
+//! it zero selection expectation,
 //! and the BOA keeps it only where the butterfly's retained point was itself rejected. A NaN or
 //! infinite [`Evaluation::Fitness`] is a typed error ([`Error::NonFiniteFitness`]), not ranked.
 //!
-//! ## Integer variables, the memo cache and linear constraints
+//! ## Integer variables, the memo cache, linear and cheap constraints
 //! Trial points are made integral where required (BOA: rounding to nearest; GA: rounding after
 //! scattered crossover / adaptive-feasible mutation, Deep's stochastic truncation in MI-LXPM).
 //! For all-integer problems an [`EvalCache`] keyed by the integer point avoids re-evaluation;
 //! share one `Arc<EvalCache>` across runs on the same problem.
 //!
-//! Linear constraints `Ax ≤ b` (e.g. `Nc ≤ Np`, [`LinearConstraint::less_equal`]) are kept by
-//! **repair**: every operator produces a child from a feasible parent (BOA: the butterfly's
-//! current position; GA: the first parent); if the child violates a bound or a constraint it is
-//! pulled back along the segment towards that parent by bisection ([`SearchSpace::repair`]),
-//! integer coordinates rounded at every trial, down to the parent itself in the worst case. The
-//! initial population is sampled uniformly in the box with rejection (then repaired). Hence
-//! **every evaluated point satisfies the bounds, the integrality and all constraints**. Before a
-//! run each row is checked against the box: if `min_{x∈box} aᵀx > b` the run fails with
-//! [`Error::InfeasibleConstraint`].
+//! The **feasible region** is the box, the integrality, the linear constraints `Ax ≤ b` (e.g.
+//! `Nc ≤ Np`, [`LinearConstraint::less_equal`]) and the problem's optional **cheap constraints**
+//! [`Problem::cheap_feasible`]: conditions decidable without evaluating the objective (for the
+//! horizon tuning, `J_com(Np, Nc) ≤ Max` of eq. 18; default: none). It is kept by **repair**:
+//! every operator produces a child from a feasible parent (BOA: the butterfly's current
+//! position; GA: the first parent); if the child is infeasible it is pulled back along the
+//! segment towards that parent by bisection ([`SearchSpace::repair_with`], through
+//! [`Context::repair`]), integer coordinates rounded at every trial, down to the parent itself in
+//! the worst case (so this also holds for a non-convex cheap region). The initial population is
+//! drawn by **rejection sampling** inside the region ([`SearchSpace::sample_population_with`]):
+//! up to 10 000 uniform samples for the first point, then a deterministic scan of at most 2²⁰
+//! grid points (every point of a small integer box); up to 1 000 samples for each further point,
+//! then a repair towards an earlier one. Hence **every evaluated point satisfies the bounds, the
+//! integrality, all linear and all cheap constraints**, and a cheap constraint that holds
+//! wherever the samples fall changes nothing (the same draws, the same run). Before a run each
+//! linear row is checked against the box: if `min_{x∈box} aᵀx > b` the run fails with
+//! [`Error::InfeasibleConstraint`]; if no feasible point is found at all, with
+//! [`Error::RunFailed`] (cause [`Error::NoFeasiblePointFound`], naming the cheap constraints
+//! and saying whether the scan proved the region empty).
+//!
+//! ## Failed runs
+//! [`Error::RunFailed`] `{ algorithm, seed, iterations, evaluations, cache_hits, rejections,
+//! cause }` is the one error of a *valid* run that produced no best point (cause
+//! [`Error::AllRejected`] or [`Error::NoFeasiblePointFound`]); a study can record it and go on
+//! with its next run. Every other variant is a set-up error that all runs would share, or a
+//! broken objective ([`Error::NonFiniteFitness`]).
 //!
 //! ## BOA (Arora & Singh 2019; paper eq. 19–20)
 //! `n` butterflies `x_i` with fitness `F_i`, trial points `s_i` (initially `s_i = x_i`),

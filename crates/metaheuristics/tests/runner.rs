@@ -197,10 +197,11 @@ fn all_rejected_is_a_failed_run_with_its_context() {
         ),
         other => panic!("{other}"),
     }
-    let text = e.to_string();
-    assert!(
-        text.contains("BOA run with seed 11") && text.contains("always"),
-        "{text}"
+    // The message quoted in docs/metaheuristics.md.
+    assert_eq!(
+        e.to_string(),
+        "BOA run with seed 11 failed after 3 iterations (16 objective calls, 0 cache hits, 16 \
+         rejected): all 16 evaluated candidates were rejected (last reason: always)"
     );
     let e = Runner::new(&AllRejected)
         .max_iterations(3)
