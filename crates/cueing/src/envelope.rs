@@ -57,7 +57,9 @@
 //!
 //! Each stopping position is monotone in the command, so the admissible commands of each axis are
 //! an interval, found by bisection at its ends (60 halvings, only when the wanted command is
-//! outside it). The envelope returns the admissible command nearest the wanted one — the wanted
+//! outside it). A wanted command is judged against the limits themselves (plus 1e-12 round-off);
+//! a bisected end is placed 1e-6 of the limit inside them, so that a path riding the limit stays
+//! admissible from the next state despite round-off. The envelope returns the admissible command nearest the wanted one — the wanted
 //! command itself when it is admissible, which is always the case for an MPC whose predicted
 //! trajectory respects its constraints (its own plan is a way to stop). A change of more than
 //! 1e-6 of the limit counts as an intervention ([`crate::StepDiagnostics::envelope`]); smaller
@@ -352,7 +354,7 @@ impl Envelope {
     }
 
     /// Stopping position after applying `a` over this step, then braking.
-    fn surge_stop(&self, a: f64) -> f64 {
+    fn surge_stop(&self, a: f64) -> (f64, f64) {
         let s = &self.state;
         let dt = self.dt;
         let x1 = s.x + s.v * dt + 0.5 * a * dt * dt;
@@ -361,45 +363,34 @@ impl Envelope {
             return self.surge_extent_jerk(x1, v1, a);
         }
         let d = braking_distance_accel(v1.abs(), self.a_max, dt);
-        if v1 >= 0.0 { x1 + d } else { x1 - d }
+        let p = if v1 >= 0.0 { x1 + d } else { x1 - d };
+        (p, p)
     }
 
-    /// Jerk-limited braking from `(x, v, a)`: the extreme position reached in the direction of
-    /// motion.
-    fn surge_extent_jerk(&self, mut x: f64, mut v: f64, mut a: f64) -> f64 {
+    /// Jerk-limited braking from `(x, v, a)` to rest: the lowest and highest positions on the
+    /// way. The policy is Markov (the next acceleration depends on the state only), so from any
+    /// state on its path it continues the same path: the set of states it brings to rest inside
+    /// the limits is invariant.
+    fn surge_extent_jerk(&self, mut x: f64, mut v: f64, mut a: f64) -> (f64, f64) {
         let dt = self.dt;
-        let sgn = if v > 0.0 || (v == 0.0 && a > 0.0) {
-            1.0
-        } else if v < 0.0 || a < 0.0 {
-            -1.0
-        } else {
-            return x;
-        };
-        let j = self.da_max / dt;
-        // Bounded: at most the time to ramp the acceleration over 2·a_max and to brake from
-        // v_max at a_max, plus slack.
-        let steps = ((2.0 * self.a_max / self.da_max) + self.v_max / (self.a_max * dt)).ceil()
-            as usize
-            + 10;
-        let mut extreme = x;
+        let da = self.da_max;
+        let j = da / dt;
+        let (mut lo, mut hi) = (x, x);
+        // Bounded: ramping the acceleration over 2·a_max twice and braking from v_max, plus
+        // slack for the final approach.
+        let steps = (4.0 * self.a_max / da + self.v_max / (self.a_max * dt)).ceil() as usize + 64;
         for _ in 0..steps.min(1_000_000) {
-            if sgn * v <= 0.0 && sgn * a <= 0.0 {
+            if v == 0.0 && a == 0.0 {
                 break;
             }
-            let target = -sgn * self.a_max.min((2.0 * j * (sgn * v).max(0.0)).sqrt());
-            let a_next = target
-                .clamp(a - self.da_max, a + self.da_max)
-                .clamp(-self.a_max, self.a_max);
+            let a_next = jerk_braking_accel(v, a, self.a_max, da, j, dt);
             x += v * dt + 0.5 * a_next * dt * dt;
             v += a_next * dt;
             a = a_next;
-            extreme = if sgn > 0.0 {
-                extreme.max(x)
-            } else {
-                extreme.min(x)
-            };
+            lo = lo.min(x);
+            hi = hi.max(x);
         }
-        extreme
+        (lo, hi)
     }
 
     /// The interval of admissible pitch rates from the current state.
@@ -416,7 +407,8 @@ impl Envelope {
         let stop = |w: f64| {
             let th1 = s.theta + w * dt;
             let d = braking_distance_rate(w.abs(), self.dw_max, dt);
-            if w >= 0.0 { th1 + d } else { th1 - d }
+            let p = if w >= 0.0 { th1 + d } else { th1 - d };
+            (p, p)
         };
         let (lo, hi) = shrink(lo, hi, stop, -self.theta_max, self.theta_max);
         if lo > hi {
@@ -440,19 +432,31 @@ impl Envelope {
     }
 }
 
-/// Shrink `[lo, hi]` to the commands whose stopping position `stop(u)` lies in `[pmin, pmax]`,
-/// assuming it is monotone non-decreasing in `u`. Returns an empty
+/// Shrink `[lo, hi]` to the commands whose braking extent `stop(u) = (lowest, highest)`
+/// position lies in `[pmin, pmax]`, assuming both ends are monotone non-decreasing in `u`. Returns an empty
 /// interval (`lo > hi`) when none qualifies.
-fn shrink(mut lo: f64, mut hi: f64, stop: impl Fn(f64) -> f64, pmin: f64, pmax: f64) -> (f64, f64) {
-    // Upper end: largest u with stop(u).max ≤ pmax.
-    if stop(hi) > pmax {
-        if stop(lo) > pmax {
+fn shrink(
+    mut lo: f64,
+    mut hi: f64,
+    stop: impl Fn(f64) -> (f64, f64),
+    pmin: f64,
+    pmax: f64,
+) -> (f64, f64) {
+    // A wanted command is judged against the limits themselves (plus round-off); a boundary is
+    // placed a hair (1e-6 of the half-range) inside them, so that a path riding the limit
+    // stays admissible from the next state despite round-off.
+    let half = 0.5 * (pmax - pmin);
+    let (cmin, cmax) = (pmin - 1e-12 * half, pmax + 1e-12 * half);
+    let (tmin, tmax) = (pmin + 1e-6 * half, pmax - 1e-6 * half);
+    // Upper end: the wanted range's top if admissible, else the largest u reaching ≤ tmax.
+    if stop(hi).1 > cmax {
+        if stop(lo).1 > tmax {
             return (1.0, 0.0);
         }
         let (mut a, mut b) = (lo, hi);
         for _ in 0..HALVINGS {
             let m = 0.5 * (a + b);
-            if stop(m) > pmax {
+            if stop(m).1 > tmax {
                 b = m;
             } else {
                 a = m;
@@ -460,15 +464,15 @@ fn shrink(mut lo: f64, mut hi: f64, stop: impl Fn(f64) -> f64, pmin: f64, pmax: 
         }
         hi = a;
     }
-    // Lower end: smallest u with stop(u).min ≥ pmin.
-    if stop(lo) < pmin {
-        if stop(hi) < pmin {
+    // Lower end, likewise.
+    if stop(lo).0 < cmin {
+        if stop(hi).0 < tmin {
             return (1.0, 0.0);
         }
         let (mut a, mut b) = (lo, hi);
         for _ in 0..HALVINGS {
             let m = 0.5 * (a + b);
-            if stop(m) < pmin {
+            if stop(m).0 < tmin {
                 a = m;
             } else {
                 b = m;
@@ -477,6 +481,22 @@ fn shrink(mut lo: f64, mut hi: f64, stop: impl Fn(f64) -> f64, pmin: f64, pmax: 
         lo = b;
     }
     (lo, hi)
+}
+
+/// The next acceleration of the jerk-limited braking policy from `(v, a)`: the time-optimal
+/// switching curve `a* = −sign(v)·min(a_max, √(2 j |v|))` (reaching `v = 0` together with
+/// `a = 0`), approached at the jerk limit `da` per step. Close to rest, where one step can land
+/// exactly, it lands: the acceleration that zeroes the velocity in this step if the jerk limit
+/// allows, and 0 once the velocity is 0.
+fn jerk_braking_accel(v: f64, a: f64, a_max: f64, da: f64, j: f64, dt: f64) -> f64 {
+    let (lo, hi) = ((a - da).max(-a_max), (a + da).min(a_max));
+    let stop_now = -v / dt;
+    if (lo..=hi).contains(&stop_now) && (stop_now.abs() <= da) {
+        // Zero the velocity with an acceleration small enough to be jerked back to 0 next.
+        return stop_now;
+    }
+    let target = -v.signum() * a_max.min((2.0 * j * v.abs()).sqrt());
+    target.clamp(lo, hi)
 }
 
 /// Distance travelled braking from speed `v ≥ 0` with held accelerations of at most `a_max`
@@ -507,4 +527,158 @@ pub fn braking_distance_accel(v: f64, a_max: f64, dt: f64) -> f64 {
 pub fn braking_distance_rate(w: f64, dw_max: f64, dt: f64) -> f64 {
     let n = (w / dw_max).floor();
     dt * (n * w - dw_max * n * (n + 1.0) / 2.0)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn sample(a_x: f64, w_pitch: f64, theta: Option<f64>) -> VehicleSample {
+        VehicleSample {
+            t: 0.0,
+            a_x,
+            w_pitch,
+            theta,
+        }
+    }
+
+    #[test]
+    fn guard_clips_or_holds_and_counts() {
+        let mut g = SampleGuard::new(Plausibility::default());
+        let (s, bad) = g.guard(&sample(3.0, -0.1, Some(0.05)));
+        assert!(!bad);
+        assert_eq!(s, sample(3.0, -0.1, Some(0.05)));
+        let (s, bad) = g.guard(&sample(1e10, -f64::MAX, Some(-7.0)));
+        assert!(bad);
+        assert_eq!(s, sample(100.0, -10.0, Some(-std::f64::consts::FRAC_PI_2)));
+
+        let mut g = SampleGuard::new(Plausibility {
+            policy: ImplausiblePolicy::Hold,
+            ..Plausibility::default()
+        });
+        let (s, bad) = g.guard(&sample(1e10, 0.2, None));
+        assert!(bad);
+        assert_eq!(s, sample(0.0, 0.2, None), "nothing plausible yet: 0");
+        g.guard(&sample(2.5, 0.3, Some(0.01)));
+        let (s, bad) = g.guard(&sample(-1e300, 0.4, Some(9.0)));
+        assert!(bad);
+        assert_eq!(s, sample(2.5, 0.4, Some(0.01)), "the last plausible values");
+        g.reset();
+        assert_eq!(g.guard(&sample(1e9, 0.0, None)).0.a_x, 0.0);
+    }
+
+    #[test]
+    fn plausibility_bounds_are_validated() {
+        assert!(Plausibility::default().validate("plausible").is_ok());
+        for bad in [0.0, -1.0, f64::NAN, 1e4] {
+            let p = Plausibility {
+                a_max: bad,
+                ..Plausibility::default()
+            };
+            let e = p.validate("plausible").unwrap_err();
+            assert!(e.to_string().contains("plausible.a_max"), "{e}");
+        }
+    }
+
+    /// An admissible command is passed through bit for bit, so a controller that respects its
+    /// own constraints is not changed at all.
+    #[test]
+    fn admissible_commands_pass_unchanged() {
+        let env = Envelope::new(&Limits::default(), 0.01);
+        for u in [[0.0, 0.0], [1.5, 0.3], [-35.0, -0.4363]] {
+            assert_eq!(env.filter(u), (u, false));
+        }
+        // Beyond the rate limit from rest: clipped, counted.
+        let (u, changed) = env.filter([0.0, 1.0]);
+        assert!(changed);
+        assert!((u[1] - 43.63 * 0.01).abs() < 1e-15);
+    }
+
+    /// Driving at the wall as hard as allowed: the envelope brakes in time, the platform stops
+    /// inside, every command stays within the input and rate limits.
+    #[test]
+    fn stops_at_the_walls() {
+        for jerk in [None, Some(500.0)] {
+            let limits = Limits {
+                jerk_max: jerk,
+                ..Limits::default()
+            };
+            let dt = 0.01;
+            let mut env = Envelope::new(&limits, dt);
+            let mut prev = [0.0, 0.0];
+            let mut peak = [0.0f64; 2];
+            for k in 0..3000 {
+                let sign = if k < 1500 { 1.0 } else { -1.0 };
+                let (u, _) = env.filter([sign * 1e3, sign * 1e3]);
+                assert!(u[0].abs() <= limits.a_max && u[1].abs() <= limits.w_max);
+                assert!((u[1] - prev[1]).abs() <= limits.alpha_max * dt * (1.0 + 1e-12));
+                if let Some(j) = jerk {
+                    assert!((u[0] - prev[0]).abs() <= j * dt * (1.0 + 1e-12), "k = {k}");
+                }
+                env.commit(u);
+                prev = u;
+                let s = env.state();
+                peak = [peak[0].max(s.x.abs()), peak[1].max(s.theta.abs())];
+                assert!(
+                    s.x.abs() <= limits.x_max * (1.0 + 1e-9),
+                    "k = {k}: x = {}",
+                    s.x
+                );
+                assert!(s.theta.abs() <= limits.theta_max * (1.0 + 1e-9), "k = {k}");
+            }
+            // It used the workspace (the check is not vacuous).
+            assert!(peak[0] > 0.99 * limits.x_max && peak[1] > 0.99 * limits.theta_max);
+        }
+    }
+
+    /// The closed-form braking distances equal a step-by-step simulation of the braking.
+    #[test]
+    fn braking_distances_match_simulation() {
+        let dt = 0.01;
+        for &v0 in &[0.0, 0.001, 0.35, 0.36, 1.0, 7.77] {
+            let a: f64 = 35.0;
+            let (mut x, mut v) = (0.0, v0);
+            while v > 0.0 {
+                let u = -(a.min(v / dt));
+                x += v * dt + 0.5 * u * dt * dt;
+                v += u * dt;
+            }
+            assert!(
+                (braking_distance_accel(v0, a, dt) - x).abs() < 1e-12,
+                "v0 = {v0}"
+            );
+        }
+        for &w0 in &[0.0, 0.1, 0.4363, 0.5, 2.35] {
+            let dw: f64 = 0.4363;
+            let (mut th, mut w): (f64, f64) = (0.0, w0);
+            while w > 0.0 {
+                w = (w - dw).max(0.0);
+                th += w * dt;
+            }
+            assert!(
+                (braking_distance_rate(w0, dw, dt) - th).abs() < 1e-12,
+                "w0 = {w0}"
+            );
+        }
+    }
+
+    /// From outside the admissible set (which the envelope never reaches from rest) it still
+    /// returns the hardest braking, inside the input and rate limits.
+    #[test]
+    fn brakes_from_an_unsafe_state() {
+        let limits = Limits::default();
+        let mut env = Envelope::new(&limits, 0.01);
+        env.state = EnvelopeState {
+            x: 0.149,
+            v: 2.0,
+            theta: 0.1,
+            a_x: 0.0,
+            w_pitch: 2.0,
+        };
+        let (u, changed) = env.filter([0.0, 0.0]);
+        assert!(changed);
+        assert_eq!(u[0], -limits.a_max);
+        assert!((u[1] - (2.0 - limits.alpha_max * 0.01)).abs() < 1e-12);
+        assert_eq!(env.brake(), u);
+    }
 }

@@ -75,8 +75,14 @@
 //! second-order surge position filter `1/(s² + 2ζ_t ω_t s + ω_t²)` are non-negative, so the clip
 //! bounds them: `|θ_tilt| ≤ f_max/g` (the rate limiter only moves towards the target) and, for
 //! the second-order high-pass, `|x| ≤ f_max/ω_t²`. The third-order surge position and the
-//! rotational channel have no such simple bound. The algorithm never clamps the platform state:
-//! the closed-loop runner's [`crate::Metrics`] report any violation of the Table I limits.
+//! rotational channel have no such simple bound. The filters know nothing of the workspace, so,
+//! like the MPC, the washout passes its command through the safety envelope
+//! ([`crate::envelope`]; limits from [`Washout::with_limits`], Table I by default), which keeps
+//! the platform stoppable inside the limits and counts every step at which it had to change the
+//! command ([`crate::StepDiagnostics::envelope`]); a pitch-rate correction is taken from the tilt
+//! channel. The vehicle samples first pass the plausibility guard
+//! ([`WashoutConfig::plausible`]). With the default parameters on realistic drives the envelope
+//! never acts; the closed-loop runner's [`crate::Metrics`] report its interventions.
 //!
 //! # Example
 //!
