@@ -4,8 +4,9 @@
 //! pitch) of a hexapod (design page §2–5, §7; user guide `docs/cueing.md`):
 //!
 //! ```text
-//! Scenario ─► reference (scaling, vestibular eq. 15) ─┐
-//! McaPlant (eq. 1–4, 15; exact ZOH) ─► Condensed QP (eq. 7–14) ─► QP solver ─► PlatformCommand
+//! Scenario ─► plausibility guard ─► reference (scaling, vestibular eq. 15) ─┐
+//! McaPlant (eq. 1–4, 15; exact ZOH) ─► Condensed QP (eq. 7–14) ─► QP solver ─► safety envelope
+//!                                                                        ─► PlatformCommand
 //!                     ClosedLoop::run ─► Trajectory ─► Metrics (Table IV) + hexapod IK check
 //! ```
 //!
@@ -18,6 +19,9 @@
 //! * [`MpcCueing`]: the receding-horizon controller, cost eq. 10 / 13
 //!   `J = (R_ref − Y)ᵀQ(R_ref − Y) + UᵀSU + ΔUᵀRΔU`, constraints eq. 14 with Table I's limits,
 //!   a softened fallback when infeasible; implements [`CueingAlgorithm`].
+//! * [`mod@envelope`]: what keeps a person safe whatever comes in — the plausibility guard on
+//!   every vehicle sample and the safety envelope on every command (stoppability: the platform
+//!   can always brake to rest inside its limits), applied by the MPC and the washout alike.
 //! * [`ClosedLoop`] / [`simulate`] / [`run_closed_loop`]: the offline runner for any
 //!   [`CueingAlgorithm`]; [`Metrics`]: RMSE and correlation of the sensations (Table IV), workspace
 //!   use, threshold time, per-step timing.
