@@ -60,8 +60,10 @@
 //! outside it). A wanted command is judged against the limits themselves (plus 1e-12 round-off);
 //! a bisected end is placed 1e-6 of the limit inside them, so that a path riding the limit stays
 //! admissible from the next state despite round-off. The envelope returns the admissible command nearest the wanted one — the wanted
-//! command itself when it is admissible, which is always the case for an MPC whose predicted
-//! trajectory respects its constraints (its own plan is a way to stop). A change of more than
+//! command itself when it is admissible. That is the case for an MPC whose predicted trajectory
+//! respects its constraints *and comes to rest within the horizon* (its own plan is then a way
+//! to stop) — true of the long horizons of the paper; a short horizon's plan can end with the
+//! platform still moving, and then the envelope brakes. A change of more than
 //! 1e-6 of the limit counts as an intervention ([`crate::StepDiagnostics::envelope`]); smaller
 //! ones are the solver's numerical tolerance. Because the braking command is always admissible
 //! from an admissible state, starting at rest the set is invariant: **every** command keeps the
@@ -329,7 +331,8 @@ impl Envelope {
         }
         let stop = |a: f64| self.surge_stop(a);
         // Stopping positions are monotone in a: bisect the ends that violate.
-        let (lo, hi) = shrink(lo, hi, stop, -self.x_max, self.x_max);
+        // The extents are in units of the limits (position and, with a jerk limit, speed).
+        let (lo, hi) = shrink(lo, hi, stop, -1.0, 1.0);
         if lo > hi {
             return self.surge_braking_only();
         }
@@ -354,6 +357,10 @@ impl Envelope {
     }
 
     /// Stopping position after applying `a` over this step, then braking.
+    /// The braking extent after applying `a` over this step, in units of the limits: the lowest
+    /// and highest of `x/x_max` and `v/v_max` on the way to rest. Without a jerk limit braking
+    /// only slows the platform, so the speed is that after this step (bounded linearly in
+    /// [`Envelope::surge_interval`]) and the position extreme is where it stops.
     fn surge_stop(&self, a: f64) -> (f64, f64) {
         let s = &self.state;
         let dt = self.dt;
@@ -364,20 +371,22 @@ impl Envelope {
         }
         let d = braking_distance_accel(v1.abs(), self.a_max, dt);
         let p = if v1 >= 0.0 { x1 + d } else { x1 - d };
-        (p, p)
+        (p / self.x_max, p / self.x_max)
     }
 
-    /// Jerk-limited braking from `(x, v, a)` to rest: the lowest and highest positions on the
-    /// way. The policy is Markov (the next acceleration depends on the state only), so from any
+    /// Jerk-limited braking from `(x, v, a)` to rest: the lowest and highest of `x/x_max` and
+    /// `v/v_max` on the way (the speed still grows while the acceleration is jerked down). The policy is Markov (the next acceleration depends on the state only), so from any
     /// state on its path it continues the same path: the set of states it brings to rest inside
     /// the limits is invariant.
     fn surge_extent_jerk(&self, mut x: f64, mut v: f64, mut a: f64) -> (f64, f64) {
         let dt = self.dt;
         let da = self.da_max;
         let j = da / dt;
-        let (mut lo, mut hi) = (x, x);
+        let (sx, sv) = (1.0 / self.x_max, 1.0 / self.v_max);
+        let (mut lo, mut hi) = ((x * sx).min(v * sv), (x * sx).max(v * sv));
         // Bounded: ramping the acceleration over 2·a_max twice and braking from v_max, plus
-        // slack for the final approach.
+        // slack for the final approach (`jerk_max ≥ 1 m/s³` is validated, so at most ~14 000
+        // steps at a_max = 35 m/s²).
         let steps = (4.0 * self.a_max / da + self.v_max / (self.a_max * dt)).ceil() as usize + 64;
         for _ in 0..steps.min(1_000_000) {
             if v == 0.0 && a == 0.0 {
@@ -387,8 +396,8 @@ impl Envelope {
             x += v * dt + 0.5 * a_next * dt * dt;
             v += a_next * dt;
             a = a_next;
-            lo = lo.min(x);
-            hi = hi.max(x);
+            lo = lo.min(x * sx).min(v * sv);
+            hi = hi.max(x * sx).max(v * sv);
         }
         (lo, hi)
     }

@@ -152,7 +152,8 @@ pub struct Metrics {
     /// Steps at which the hard-constrained QP was infeasible (softened fallback used).
     pub infeasible_steps: usize,
     /// Steps at which the safety envelope ([`crate::envelope`]) changed the algorithm's command
-    /// (0 on a healthy run: the controller's own constraints already kept it stoppable).
+    /// (0 when the controller's own plan already kept the platform stoppable, as the MPC at long
+    /// horizons does on realistic drives; short horizons, whose plans may end in motion, need it).
     pub envelope_steps: usize,
     /// Vehicle samples the plausibility guard clipped or replaced
     /// ([`crate::envelope::Plausibility`]).
