@@ -28,16 +28,27 @@ pub enum ReferenceMode {
     /// Hold the current reference over the horizon (causal; what a live simulator can do).
     #[default]
     Constant,
-    /// Read the future reference from the recording (offline only).
+    /// Read the future reference from the recording (offline only; the upper bound of what a
+    /// causal predictor can reach).
     Preview,
+    /// Let the held reference decay to zero with time constant `decay_tau`:
+    /// `r(k+i) = r_k·e^{−i·dt/τ}` (causal). The usual way to let an MPC use the surge stroke
+    /// for onset cues instead of treating every onset as a sustained demand.
+    Decay,
+    /// Hold the scaled *vehicle* signals and propagate them through the vestibular models from
+    /// the reference filters' current states: what the otolith and canal will feel if the
+    /// vehicle's specific force and pitch rate persist (causal).
+    Vehicle,
 }
 
 impl ReferenceMode {
-    /// `"constant"` or `"preview"`.
+    /// `"constant"`, `"preview"`, `"decay"` or `"vehicle"`.
     pub fn as_str(self) -> &'static str {
         match self {
             ReferenceMode::Constant => "constant",
             ReferenceMode::Preview => "preview",
+            ReferenceMode::Decay => "decay",
+            ReferenceMode::Vehicle => "vehicle",
         }
     }
 }
@@ -136,7 +147,8 @@ pub struct Limits {
     pub w_max: f64,
     /// Pitch acceleration `|Δω_θ|/dt` (rad/s²), enforced as an input-rate limit. Table I: 43.63.
     pub alpha_max: f64,
-    /// Optional surge jerk limit `|Δa_x|/dt` (m/s³); absent = no limit (the paper has none).
+    /// Optional surge jerk limit `|Δa_x|/dt` (m/s³), ≥ 1; absent = no limit (the paper has
+    /// none).
     pub jerk_max: Option<f64>,
 }
 
@@ -210,8 +222,11 @@ pub struct CueingConfig {
     pub np: usize,
     /// Control horizon `Nc` (steps, `1 ≤ Nc ≤ Np`). Default 18.
     pub nc: usize,
-    /// Reference over the horizon: `"constant"` (default) or `"preview"`.
+    /// Reference over the horizon: `"constant"` (default), `"preview"`, `"decay"` or
+    /// `"vehicle"` ([`ReferenceMode`]).
     pub reference: ReferenceMode,
+    /// Time constant of the `"decay"` reference (s), finite and > 0. Default 1.0.
+    pub decay_tau: f64,
     /// QP backend: `"native"` (default) or `"clarabel"`.
     pub solver: SolverKind,
     /// Vehicle-signal pre-scaling.
@@ -234,6 +249,7 @@ impl Default for CueingConfig {
             np: 570,
             nc: 18,
             reference: ReferenceMode::Constant,
+            decay_tau: 1.0,
             solver: SolverKind::Native,
             scaling: Scaling::default(),
             vestibular: VestibularConfig::default(),
@@ -350,6 +366,13 @@ impl CueingConfig {
         if self.np > 5000 {
             return Err(field_err("np", self.np, "must be ≤ 5000"));
         }
+        if !(self.decay_tau.is_finite() && self.decay_tau > 0.0 && self.decay_tau <= 1e6) {
+            return Err(field_err(
+                "decay_tau",
+                self.decay_tau,
+                "must be in (0, 1e6] s",
+            ));
+        }
         let s = &self.scaling;
         for (f, v) in [
             ("scaling.translational", s.translational),
@@ -371,7 +394,13 @@ impl CueingConfig {
         positive("limits.w_max", l.w_max)?;
         positive("limits.alpha_max", l.alpha_max)?;
         if let Some(j) = l.jerk_max {
-            positive("limits.jerk_max", j)?;
+            if !(j.is_finite() && j >= 1.0) {
+                return Err(field_err(
+                    "limits.jerk_max",
+                    j,
+                    "must be finite and ≥ 1 m/s³ (or absent: no jerk limit)",
+                ));
+            }
         }
         if l.theta_max >= std::f64::consts::FRAC_PI_2 {
             return Err(field_err("limits.theta_max", l.theta_max, "must be < π/2"));
@@ -454,6 +483,20 @@ impl ValidatedConfig {
     /// Reference mode.
     pub fn reference(&self) -> ReferenceMode {
         self.inner.reference
+    }
+    /// Time constant of the `decay` reference (s).
+    pub fn decay_tau(&self) -> f64 {
+        self.inner.decay_tau
+    }
+    /// The reference predictor carried as plant states, for the modes that have one.
+    pub fn predictor(&self) -> Option<crate::plant::Predictor> {
+        match self.inner.reference {
+            ReferenceMode::Constant | ReferenceMode::Preview => None,
+            ReferenceMode::Decay => Some(crate::plant::Predictor::Decay {
+                tau: self.inner.decay_tau,
+            }),
+            ReferenceMode::Vehicle => Some(crate::plant::Predictor::VehicleHold),
+        }
     }
     /// QP backend.
     pub fn solver(&self) -> SolverKind {

@@ -110,6 +110,10 @@ pub struct MpcCueing {
     // Preview reference of the loaded recording, `[f̂_ref, ω̂_ref]` per sample.
     preview: Option<Vec<[f64; 2]>>,
     k: usize,
+    // The predictor's states in the internal model (`McaPlant::with_predictor`): offset and a
+    // buffer for their initial values.
+    pred_offset: usize,
+    pred: Vec<f64>,
     // Per-step buffers.
     r_traj: Vec<f64>,
     // The last step's hard-QP data, filled only when recording (`set_record_qp`).
@@ -139,7 +143,10 @@ impl MpcCueing {
     pub fn new(cfg: &ValidatedConfig) -> Result<Self, CueingError> {
         let models =
             VestibularModels::from_presets(cfg.vestibular().otolith, cfg.vestibular().canal);
-        let plant = McaPlant::new(&models, cfg.dt())?;
+        let plant = match cfg.predictor() {
+            None => McaPlant::new(&models, cfg.dt())?,
+            Some(p) => McaPlant::with_predictor(&models, cfg.dt(), p)?,
+        };
         let (weights, bounds) = mpc_weights_and_bounds(cfg);
         let condensed = Condensed::new(&plant.mpc_plant()?, cfg.np(), cfg.nc(), &weights, &bounds)
             .map_err(weights_error)?;
@@ -160,7 +167,10 @@ impl MpcCueing {
         let reference = ReferenceGenerator::new(&models, *cfg.scaling(), cfg.dt())?
             .with_plausibility(*cfg.plausible());
         let name = format!("mpc-{}x{}", cfg.np(), cfg.nc());
+        let pred_offset = plant.predictor_offset();
         Ok(Self {
+            pred_offset,
+            pred: vec![0.0; plant.predictor_states()],
             name,
             cfg: cfg.clone(),
             du_lim: [bounds.du_max[0], bounds.du_max[1]],
@@ -286,8 +296,26 @@ impl CueingAlgorithm for MpcCueing {
                 });
             }
         }
+        // The vehicle-hold predictor starts from the reference filters' states *before* this
+        // sample (so that its first output is this step's reference).
+        if self.cfg.reference() == ReferenceMode::Vehicle {
+            let (o, c) = self.reference.filter_states();
+            self.pred[..o.len()].copy_from_slice(o);
+            self.pred[o.len()..o.len() + c.len()].copy_from_slice(c);
+        }
         let r = self.reference.step(sample)?;
         let implausible = self.reference.last_implausible();
+        match self.cfg.reference() {
+            ReferenceMode::Decay => self.pred.copy_from_slice(&r),
+            ReferenceMode::Vehicle => {
+                let n = self.pred.len();
+                self.pred[n - 2..].copy_from_slice(&self.reference.last_inputs());
+            }
+            ReferenceMode::Constant | ReferenceMode::Preview => {}
+        }
+        if !self.pred.is_empty() {
+            self.model.set_states(self.pred_offset, &self.pred);
+        }
         let x0 = self.model.state();
         let reference = match (&self.preview, self.cfg.reference()) {
             (Some(pv), ReferenceMode::Preview) => {
@@ -300,6 +328,11 @@ impl CueingAlgorithm for MpcCueing {
                     row[2..].fill(0.0);
                 }
                 Reference::Trajectory(&self.r_traj)
+            }
+            // With a predictor the sensation outputs are tracking errors: reference 0.
+            _ if !self.pred.is_empty() => {
+                self.r_traj[..NY].fill(0.0);
+                Reference::Constant(&self.r_traj[..NY])
             }
             _ => {
                 self.r_traj[..NY].copy_from_slice(&[r[0], r[1], 0.0, 0.0, 0.0]);

@@ -72,6 +72,23 @@ impl VestibularModels {
     }
 }
 
+/// A causal model of the future reference sensations, carried as extra plant states
+/// (design §4; see [`McaPlant::with_predictor`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Predictor {
+    /// The held reference `r_k` decays to zero with time constant `tau` (s):
+    /// `r(k+i) = r_k·e^{−i·dt/τ}` (states `[r_f, r_ω]`, `ṙ = −r/τ`).
+    Decay {
+        /// Time constant (s), finite and > 0.
+        tau: f64,
+    },
+    /// The scaled *vehicle* signals are held and propagated through the vestibular models from
+    /// the reference filters' current states: what the otolith and canal will feel if the
+    /// vehicle's specific force and pitch rate persist (states: otolith and canal reference
+    /// states, then the held inputs `f_v = s_t·(a_x + gθ)`, `w_v = s_r·ω`).
+    VehicleHold,
+}
+
 /// The continuous and discrete MCA plant.
 #[derive(Clone, Debug)]
 pub struct McaPlant {
@@ -79,15 +96,67 @@ pub struct McaPlant {
     discrete: DiscreteStateSpace,
     n_oto: usize,
     n_canal: usize,
+    predictor: Option<Predictor>,
+    n_pred: usize,
 }
 
 impl McaPlant {
     /// Assemble the plant from vestibular models and discretise it with sample time `dt`.
     pub fn new(models: &VestibularModels, dt: f64) -> Result<Self, CueingError> {
+        Self::build(models, dt, None)
+    }
+
+    /// The plant augmented with a reference predictor: the predictor's states follow the
+    /// platform states (`ξ = [x, v, θ, o, c, ρ]`, [`McaPlant::predictor_offset`]), evolve
+    /// autonomously (no plant input reaches them), and the two sensation outputs become the
+    /// **tracking errors** `e_f = f̂ − r̂_f`, `e_ω = ω̂ − r̂_ω` against the predicted reference
+    /// `r̂ = C_ρ ρ`. The MPC then tracks the reference `0` for them, held constant — the
+    /// condensed QP stays affine in `(ξ_k, u_{k−1})` and the parametric fast path applies. The
+    /// controller writes the predictor's initial state each step:
+    ///
+    /// * [`Predictor::Decay`]: `ρ = [f̂_ref,k, ω̂_ref,k]`, `ρ̇ = −ρ/τ`;
+    /// * [`Predictor::VehicleHold`]: `ρ = [ξ_o,k, ξ_c,k, f_v,k, w_v,k]`, the reference filters'
+    ///   states before sample `k` and the sample's scaled inputs, with `ξ̇_o = A_o ξ_o + B_o f_v`,
+    ///   `ξ̇_c = A_c ξ_c + B_c w_v`, `ḟ_v = ẇ_v = 0`, `r̂ = [C_o ξ_o + D_o f_v, C_c ξ_c + D_c w_v]`
+    ///   (the same realisations as [`crate::ReferenceGenerator`]'s filters).
+    ///
+    /// ```
+    /// use mca_cueing::{McaPlant, VestibularModels, plant::Predictor};
+    /// let p = McaPlant::with_predictor(&VestibularModels::paper(), 0.01, Predictor::Decay { tau: 2.0 })?;
+    /// assert_eq!((p.nx(), p.predictor_offset(), p.predictor_states()), (9, 7, 2));
+    /// # Ok::<(), mca_cueing::CueingError>(())
+    /// ```
+    pub fn with_predictor(
+        models: &VestibularModels,
+        dt: f64,
+        predictor: Predictor,
+    ) -> Result<Self, CueingError> {
+        if let Predictor::Decay { tau } = predictor {
+            if !(tau.is_finite() && tau > 0.0) {
+                return Err(crate::config::field_err(
+                    "decay_tau",
+                    tau,
+                    "must be finite and > 0",
+                ));
+            }
+        }
+        Self::build(models, dt, Some(predictor))
+    }
+
+    fn build(
+        models: &VestibularModels,
+        dt: f64,
+        predictor: Option<Predictor>,
+    ) -> Result<Self, CueingError> {
         let oto = models.otolith.state_space();
         let can = models.canal.state_space();
         let (no, nc) = (oto.n_states(), can.n_states());
-        let nx = 3 + no + nc;
+        let n_pred = match predictor {
+            None => 0,
+            Some(Predictor::Decay { .. }) => 2,
+            Some(Predictor::VehicleHold) => no + nc + 2,
+        };
+        let nx = 3 + no + nc + n_pred;
         let (o0, c0) = (3, 3 + no);
         let mut a = Mat::<f64>::zeros(nx, nx);
         let mut b = Mat::<f64>::zeros(nx, NU);
@@ -125,6 +194,36 @@ impl McaPlant {
         c[(Y_X, 0)] = 1.0;
         c[(Y_V, 1)] = 1.0;
         c[(Y_THETA, 2)] = 1.0;
+        // The predictor: autonomous states, subtracted from the sensation outputs.
+        let r0 = 3 + no + nc;
+        match predictor {
+            None => {}
+            Some(Predictor::Decay { tau }) => {
+                a[(r0, r0)] = -1.0 / tau;
+                a[(r0 + 1, r0 + 1)] = -1.0 / tau;
+                c[(Y_F_HAT, r0)] = -1.0;
+                c[(Y_W_HAT, r0 + 1)] = -1.0;
+            }
+            Some(Predictor::VehicleHold) => {
+                let (po, pc, pf, pw) = (r0, r0 + no, r0 + no + nc, r0 + no + nc + 1);
+                for i in 0..no {
+                    for j in 0..no {
+                        a[(po + i, po + j)] = oto.a()[(i, j)];
+                    }
+                    a[(po + i, pf)] = oto.b()[(i, 0)];
+                    c[(Y_F_HAT, po + i)] = -oto.c()[(0, i)];
+                }
+                c[(Y_F_HAT, pf)] = -oto.d()[(0, 0)];
+                for i in 0..nc {
+                    for j in 0..nc {
+                        a[(pc + i, pc + j)] = can.a()[(i, j)];
+                    }
+                    a[(pc + i, pw)] = can.b()[(i, 0)];
+                    c[(Y_W_HAT, pc + i)] = -can.c()[(0, i)];
+                }
+                c[(Y_W_HAT, pw)] = -can.d()[(0, 0)];
+            }
+        }
         let continuous = StateSpace::new(a, b, c, d)?;
         let discrete = continuous.discretize(dt)?;
         Ok(Self {
@@ -132,7 +231,22 @@ impl McaPlant {
             discrete,
             n_oto: no,
             n_canal: nc,
+            predictor,
+            n_pred,
         })
+    }
+
+    /// The reference predictor carried in the states, if any.
+    pub fn predictor(&self) -> Option<Predictor> {
+        self.predictor
+    }
+    /// Index of the first predictor state (`3 + n_otolith + n_canal`).
+    pub fn predictor_offset(&self) -> usize {
+        3 + self.n_oto + self.n_canal
+    }
+    /// Number of predictor states (0 without a predictor).
+    pub fn predictor_states(&self) -> usize {
+        self.n_pred
     }
 
     /// The paper's plant (eq. 15 models) at sample time `dt`.
@@ -149,7 +263,7 @@ impl McaPlant {
 
     /// Number of states.
     pub fn nx(&self) -> usize {
-        3 + self.n_oto + self.n_canal
+        3 + self.n_oto + self.n_canal + self.n_pred
     }
     /// Number of otolith states.
     pub fn n_otolith_states(&self) -> usize {
@@ -221,6 +335,13 @@ impl PlantSim {
     /// Set the state to zero.
     pub fn reset(&mut self) {
         self.x.fill(0.0);
+    }
+    /// Overwrite the states `offset..offset + values.len()` (e.g. a predictor's initial state).
+    ///
+    /// # Panics
+    /// If the range is outside the state (a programming error, not bad input).
+    pub fn set_states(&mut self, offset: usize, values: &[f64]) {
+        self.x[offset..offset + values.len()].copy_from_slice(values);
     }
     /// Write `y = C x + D u` for the current state into `y` (lengths must match).
     pub fn output(&self, u: &[f64], y: &mut [f64]) {

@@ -31,6 +31,7 @@ pub struct ReferenceGenerator {
     scaling: Scaling,
     guard: SampleGuard,
     implausible: bool,
+    inputs: [f64; 2],
 }
 
 impl ReferenceGenerator {
@@ -42,6 +43,7 @@ impl ReferenceGenerator {
             scaling,
             guard: SampleGuard::new(Plausibility::default()),
             implausible: false,
+            inputs: [0.0; 2],
         })
     }
 
@@ -54,6 +56,16 @@ impl ReferenceGenerator {
     /// Whether the last sample was implausible (clipped or held by the guard).
     pub fn last_implausible(&self) -> bool {
         self.implausible
+    }
+
+    /// The otolith and canal filter states `ξ_k` (before the next sample is consumed).
+    pub fn filter_states(&self) -> (&[f64], &[f64]) {
+        (self.otolith.state(), self.canal.state())
+    }
+
+    /// The scaled filter inputs `[s_t·(a_x + gθ), s_r·ω]` of the last sample (after the guard).
+    pub fn last_inputs(&self) -> [f64; 2] {
+        self.inputs
     }
 
     /// The reference `[f̂_ref, ω̂_ref]` at this sample; advances the filters. A non-finite sample
@@ -70,6 +82,7 @@ impl ReferenceGenerator {
         let w_hat = self.canal.step(w)?;
         self.guard = guard;
         self.implausible = implausible;
+        self.inputs = [f, w];
         Ok([f_hat, w_hat])
     }
 
@@ -79,6 +92,7 @@ impl ReferenceGenerator {
         self.canal.reset();
         self.guard.reset();
         self.implausible = false;
+        self.inputs = [0.0; 2];
     }
 }
 

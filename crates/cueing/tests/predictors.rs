@@ -1,0 +1,140 @@
+//! The causal reference predictors (issue 12, point 2) against an independent computation.
+//!
+//! `MpcCueing` carries the `decay` and `vehicle` predictors as extra plant states
+//! (`McaPlant::with_predictor`) and tracks the error outputs against 0 on its parametric fast
+//! path. The independent computation builds the plain plant (`McaPlant::new`), forms the
+//! predicted reference trajectory explicitly — `r_k·e^{−i·dt/τ}` for `decay`; for `vehicle` a
+//! clone of the reference generator stepped `Np` times with the vehicle sample held, i.e. the
+//! vestibular crate's own discrete filters instead of the augmented plant's matrix exponential —
+//! and solves the same QP through `mca_mpc::Mpc` with `Reference::Trajectory` (the generic
+//! path). The commands must agree step by step, and the predicted references must equal the
+//! plant's predictor outputs.
+
+use mca_cueing::controller::mpc_weights_and_bounds;
+use mca_cueing::{
+    CueingAlgorithm, CueingConfig, McaPlant, MpcCueing, ReferenceGenerator, ReferenceMode,
+    Scenario, ValidatedConfig, VehicleSample, VestibularModels,
+};
+use mca_mpc::{Backend, Mpc, MpcSettings, Reference, SoftPenalty};
+
+const NP: usize = 200;
+const NC: usize = 5;
+
+fn config(reference: ReferenceMode, tau: f64) -> ValidatedConfig {
+    CueingConfig {
+        np: NP,
+        nc: NC,
+        reference,
+        decay_tau: tau,
+        ..CueingConfig::default()
+    }
+    .validate()
+    .unwrap()
+}
+
+/// The explicit reference trajectory (`Np` rows of `[f̂, ω̂, 0, 0, 0]`) of the mode at sample
+/// `s`, with `generator` positioned *before* `s`.
+fn explicit_reference(
+    mode: ReferenceMode,
+    tau: f64,
+    dt: f64,
+    generator: &ReferenceGenerator,
+    s: &VehicleSample,
+    out: &mut [f64],
+) {
+    match mode {
+        ReferenceMode::Decay => {
+            let mut g = generator.clone();
+            let r = g.step(s).unwrap();
+            for i in 1..=NP {
+                let k = (-(i as f64) * dt / tau).exp();
+                out[(i - 1) * 5..i * 5].copy_from_slice(&[r[0] * k, r[1] * k, 0.0, 0.0, 0.0]);
+            }
+        }
+        ReferenceMode::Vehicle => {
+            let mut g = generator.clone();
+            g.step(s).unwrap();
+            for i in 1..=NP {
+                let r = g.step(s).unwrap();
+                out[(i - 1) * 5..i * 5].copy_from_slice(&[r[0], r[1], 0.0, 0.0, 0.0]);
+            }
+        }
+        _ => unreachable!(),
+    }
+}
+
+fn agree(mode: ReferenceMode, tau: f64) {
+    let cfg = config(mode, tau);
+    let dt = cfg.dt();
+    let models = VestibularModels::paper();
+    let plain = McaPlant::new(&models, dt).unwrap();
+    let (weights, bounds) = mpc_weights_and_bounds(&cfg);
+    let mut mirror = Mpc::new(
+        &plain.mpc_plant().unwrap(),
+        NP,
+        NC,
+        &weights,
+        &bounds,
+        &MpcSettings {
+            backend: Backend::native(),
+            soft: Some(SoftPenalty {
+                l1: cfg.weights().slack,
+                quadratic: 1.0,
+            }),
+            ..MpcSettings::default()
+        },
+    )
+    .unwrap();
+    let mut mpc = MpcCueing::new(&cfg).unwrap();
+    let mut generator = ReferenceGenerator::new(&models, *cfg.scaling(), dt).unwrap();
+    let drive = Scenario::builtin(dt).unwrap().truncated(1200).unwrap();
+    let mut r_traj = vec![0.0; NP * 5];
+    let mut u_prev = [0.0; 2];
+    let mut worst = 0.0f64;
+    let mut moving = 0;
+    for s in drive.samples() {
+        let x_plain = mpc.plant_state()[..plain.nx()].to_vec();
+        explicit_reference(mode, tau, dt, &generator, &s, &mut r_traj);
+        let out = mirror
+            .step(&x_plain, &u_prev, Reference::Trajectory(&r_traj))
+            .unwrap();
+        let want = [out.u[0], out.u[1]];
+        let cmd = mpc.step(&s).unwrap();
+        assert!(!mpc.diagnostics().envelope && !mpc.diagnostics().infeasible);
+        generator.step(&s).unwrap();
+        for (a, b) in [cmd.a_x, cmd.w_pitch].iter().zip(want) {
+            worst = worst.max((a - b).abs());
+        }
+        if cmd.a_x.abs() > 1e-3 {
+            moving += 1;
+        }
+        u_prev = [cmd.a_x, cmd.w_pitch];
+    }
+    assert!(
+        moving > 100,
+        "the drive must excite the controller ({moving})"
+    );
+    assert!(worst < 1e-7, "{mode:?}: worst command difference {worst:e}");
+}
+
+#[test]
+fn decay_predictor_equals_the_explicit_decaying_reference() {
+    agree(ReferenceMode::Decay, 0.7);
+}
+
+#[test]
+fn vehicle_predictor_equals_the_filters_driven_by_the_held_sample() {
+    agree(ReferenceMode::Vehicle, 1.0);
+}
+
+/// A very long decay time constant is the constant hold.
+#[test]
+fn decay_with_a_long_time_constant_is_the_constant_hold() {
+    let drive = Scenario::builtin(0.01).unwrap().truncated(600).unwrap();
+    let mut a = MpcCueing::new(&config(ReferenceMode::Decay, 1e6)).unwrap();
+    let mut b = MpcCueing::new(&config(ReferenceMode::Constant, 1.0)).unwrap();
+    for s in drive.samples() {
+        let (ca, cb) = (a.step(&s).unwrap(), b.step(&s).unwrap());
+        assert!((ca.a_x - cb.a_x).abs() < 1e-4 && (ca.w_pitch - cb.w_pitch).abs() < 1e-5);
+    }
+}
