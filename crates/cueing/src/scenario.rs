@@ -528,7 +528,7 @@ impl ReadOptions {
                 reason: "a scenario needs at least 2 samples".into(),
             });
         }
-        if !(self.max_gap > 0.0) {
+        if self.max_gap.is_nan() || self.max_gap <= 0.0 {
             return Err(CueingError::InvalidReadOption {
                 field: "max_gap",
                 value: self.max_gap.to_string(),
@@ -783,7 +783,7 @@ impl Recording {
         // The resampled length, in floating point so that no span can overflow it, checked
         // before anything is allocated.
         let samples = (span / dt + 1e-9).floor() + 1.0;
-        if !(samples <= opts.max_samples as f64) {
+        if samples.is_nan() || samples > opts.max_samples as f64 {
             return Err(CueingError::CsvTooLong {
                 line: self.lines[last],
                 span,

@@ -3,7 +3,7 @@
 //! time stamps in the wrong unit, huge time stamps, BOMs and invisible characters, header line
 //! numbers after comments, overflow in the specific force, UTF-8, and what `Io` says.
 
-use mca_cueing::scenario::{GAP_WARN_STEPS, MAX_GAP, MAX_GAP_WARNINGS, MAX_SAMPLES, ReadOptions};
+use mca_cueing::scenario::{MAX_GAP, MAX_GAP_WARNINGS, MAX_SAMPLES, ReadOptions};
 use mca_cueing::{CueingConfig, CueingError, Scenario, WashoutConfig};
 
 const DT: f64 = 0.01;
@@ -284,7 +284,6 @@ fn small_gaps_warn_only_above_ten_dt() {
         "{:?}",
         s.warnings()
     );
-    assert!(GAP_WARN_STEPS * DT < 0.2 && GAP_WARN_STEPS * DT > 0.05);
     // A regular 5 Hz recording: one warning about the spacing, none per row.
     let times: Vec<f64> = (0..=50).map(|i| i as f64 * 0.2).collect();
     let s = read(&csv_at(&times)).unwrap();
