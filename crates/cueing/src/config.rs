@@ -150,6 +150,14 @@ pub struct Limits {
     /// Optional surge jerk limit `|Δa_x|/dt` (m/s³), ≥ 1; absent = no limit (the paper has
     /// none).
     pub jerk_max: Option<f64>,
+    /// Optional **tilt-rate limit** (rad/s): perception-aware tilt. When set, the MPC splits the
+    /// platform pitch rate into a tilt-coordination input `ω_tilt`, bounded by
+    /// `|ω_tilt| ≤ tilt_rate_max` (set it below the 3.6 °/s pitch-rate perception threshold; the
+    /// classical washout's 3 °/s = 0.0524 rad/s is the usual choice), and a rotation input
+    /// `ω_rot` for the vehicle's own pitch; `|ω_tilt + ω_rot| ≤ w_max` and the pitch-acceleration
+    /// limit apply to the sum ([`crate::McaPlant::with_options`]). Absent = one pitch-rate input
+    /// (the paper).
+    pub tilt_rate_max: Option<f64>,
 }
 
 impl Default for Limits {
@@ -162,6 +170,7 @@ impl Default for Limits {
             w_max: 2.35,
             alpha_max: 43.63,
             jerk_max: None,
+            tilt_rate_max: None,
         }
     }
 }
@@ -192,6 +201,11 @@ pub struct Weights {
     /// Penalty on the slack of the output constraints when they have to be softened (used
     /// only when the hard-constrained QP is infeasible).
     pub slack: f64,
+    /// `S` on the tilt-coordination input `ω_tilt` (only with `limits.tilt_rate_max`; then
+    /// `w_pitch` and `dw_pitch` weigh the rotation input `ω_rot`). Default 0.
+    pub w_tilt: f64,
+    /// `R` on the tilt-rate increment `Δω_tilt` (only with `limits.tilt_rate_max`). Default 1.
+    pub dw_tilt: f64,
 }
 
 impl Default for Weights {
@@ -207,6 +221,8 @@ impl Default for Weights {
             da_x: 1e-2,
             dw_pitch: 1.0,
             slack: 1e6,
+            w_tilt: 0.0,
+            dw_tilt: 1.0,
         }
     }
 }
@@ -416,8 +432,26 @@ impl CueingConfig {
             ("weights.w_pitch", w.w_pitch),
             ("weights.da_x", w.da_x),
             ("weights.dw_pitch", w.dw_pitch),
+            ("weights.w_tilt", w.w_tilt),
+            ("weights.dw_tilt", w.dw_tilt),
         ] {
             nonneg(f, v)?;
+        }
+        if let Some(r) = l.tilt_rate_max {
+            if !(r.is_finite() && r > 0.0 && r <= l.w_max) {
+                return Err(field_err(
+                    "limits.tilt_rate_max",
+                    r,
+                    &format!("must be finite, > 0 and ≤ limits.w_max = {}", l.w_max),
+                ));
+            }
+            if w.dw_tilt + w.w_tilt <= 0.0 {
+                return Err(field_err(
+                    "weights.dw_tilt",
+                    w.dw_tilt,
+                    "weights.dw_tilt and weights.w_tilt cannot both be 0 (the QP must be strictly convex)",
+                ));
+            }
         }
         if !(w.slack.is_finite() && w.slack > 0.0 && w.slack <= MAX_WEIGHT) {
             return Err(field_err(

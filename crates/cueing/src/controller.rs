@@ -27,7 +27,7 @@ use crate::algorithm::{CueingAlgorithm, PlatformCommand, StepDiagnostics};
 use crate::config::{Limits, ReferenceMode, SolverKind, ValidatedConfig};
 use crate::envelope::Envelope;
 use crate::error::CueingError;
-use crate::plant::{McaPlant, NU, NY, PlantSim, VestibularModels};
+use crate::plant::{McaPlant, PlantSim, VestibularModels};
 use crate::reference::{ReferenceGenerator, reference_sequence_with};
 use crate::scenario::{Scenario, VehicleSample};
 use mca_mpc::{
@@ -55,31 +55,80 @@ fn backend_of(kind: SolverKind) -> mca_mpc::Backend {
 }
 
 /// The condensed-QP weights and bounds of a configuration (design §5).
+///
+/// With a tilt-rate limit (`limits.tilt_rate_max = r`, perception-aware tilt) the inputs are
+/// `[a_x, ω_tilt, ω_rot]` and the outputs gain the total pitch rate
+/// ([`crate::McaPlant::with_options`]): `|ω_tilt| ≤ r`, `|ω_rot| ≤ w_max + r`,
+/// `|ω_tilt + ω_rot| ≤ w_max` (an output row); the pitch-acceleration limit `α_max·dt` is split
+/// between the increments, `|Δω_tilt| ≤ δ_t = min(2r, α_max·dt/2)` and
+/// `|Δω_rot| ≤ α_max·dt − δ_t`, so that the sum keeps it.
 pub fn mpc_weights_and_bounds(cfg: &ValidatedConfig) -> (Weights, Bounds) {
     let w = cfg.weights();
     let l: &Limits = cfg.limits();
     let dt = cfg.dt();
-    let weights = Weights {
-        q: vec![w.f_hat, w.w_hat, w.x, w.v, w.theta],
-        s: vec![w.a_x, w.w_pitch],
-        r: vec![w.da_x, w.dw_pitch],
-    };
     let jerk = l.jerk_max.map_or(f64::INFINITY, |j| j * dt);
-    let bounds = Bounds {
-        du_min: vec![-jerk, -l.alpha_max * dt],
-        du_max: vec![jerk, l.alpha_max * dt],
-        u_min: vec![-l.a_max, -l.w_max],
-        u_max: vec![l.a_max, l.w_max],
-        y_min: vec![
-            f64::NEG_INFINITY,
-            f64::NEG_INFINITY,
-            -l.x_max,
-            -l.v_max,
-            -l.theta_max,
-        ],
-        y_max: vec![f64::INFINITY, f64::INFINITY, l.x_max, l.v_max, l.theta_max],
+    let y_min = vec![
+        f64::NEG_INFINITY,
+        f64::NEG_INFINITY,
+        -l.x_max,
+        -l.v_max,
+        -l.theta_max,
+    ];
+    let y_max = vec![f64::INFINITY, f64::INFINITY, l.x_max, l.v_max, l.theta_max];
+    let q = vec![w.f_hat, w.w_hat, w.x, w.v, w.theta];
+    let (weights, bounds) = match l.tilt_rate_max {
+        None => (
+            Weights {
+                q,
+                s: vec![w.a_x, w.w_pitch],
+                r: vec![w.da_x, w.dw_pitch],
+            },
+            Bounds {
+                du_min: vec![-jerk, -l.alpha_max * dt],
+                du_max: vec![jerk, l.alpha_max * dt],
+                u_min: vec![-l.a_max, -l.w_max],
+                u_max: vec![l.a_max, l.w_max],
+                y_min,
+                y_max,
+            },
+        ),
+        Some(r) => {
+            let dw = l.alpha_max * dt;
+            let dt_tilt = (2.0 * r).min(0.5 * dw);
+            let dt_rot = dw - dt_tilt;
+            let mut q = q;
+            q.push(0.0);
+            let (mut y_min, mut y_max) = (y_min, y_max);
+            y_min.push(-l.w_max);
+            y_max.push(l.w_max);
+            (
+                Weights {
+                    q,
+                    s: vec![w.a_x, w.w_tilt, w.w_pitch],
+                    r: vec![w.da_x, w.dw_tilt, w.dw_pitch],
+                },
+                Bounds {
+                    du_min: vec![-jerk, -dt_tilt, -dt_rot],
+                    du_max: vec![jerk, dt_tilt, dt_rot],
+                    u_min: vec![-l.a_max, -r, -(l.w_max + r)],
+                    u_max: vec![l.a_max, r, l.w_max + r],
+                    y_min,
+                    y_max,
+                },
+            )
+        }
     };
     (weights, bounds)
+}
+
+/// Most MPC inputs of any configuration (`[a_x, ω_tilt, ω_rot]`).
+const MAX_NU: usize = 3;
+
+/// `v` padded with zeros to [`MAX_NU`] entries.
+fn padded(v: &[f64]) -> [f64; MAX_NU] {
+    let mut out = [0.0; MAX_NU];
+    out[..v.len()].copy_from_slice(v);
+    out
 }
 
 /// A Hessian the backend cannot factor comes from the cost weights: name them.
@@ -104,8 +153,12 @@ pub struct MpcCueing {
     mpc: Mpc,
     reference: ReferenceGenerator,
     model: PlantSim,
-    u_prev: [f64; NU],
-    du_lim: [f64; NU],
+    // The MPC's inputs: `[a_x, ω_θ]`, or `[a_x, ω_tilt, ω_rot]` with a tilt-rate limit (`nu`).
+    nu: usize,
+    ny: usize,
+    u_prev: [f64; MAX_NU],
+    du_lim: [f64; MAX_NU],
+    u_lim: [f64; MAX_NU],
     envelope: Envelope,
     // Preview reference of the loaded recording, `[f̂_ref, ω̂_ref]` per sample.
     preview: Option<Vec<[f64; 2]>>,
@@ -143,10 +196,12 @@ impl MpcCueing {
     pub fn new(cfg: &ValidatedConfig) -> Result<Self, CueingError> {
         let models =
             VestibularModels::from_presets(cfg.vestibular().otolith, cfg.vestibular().canal);
-        let plant = match cfg.predictor() {
-            None => McaPlant::new(&models, cfg.dt())?,
-            Some(p) => McaPlant::with_predictor(&models, cfg.dt(), p)?,
-        };
+        let plant = McaPlant::with_options(
+            &models,
+            cfg.dt(),
+            cfg.predictor(),
+            cfg.limits().tilt_rate_max.is_some(),
+        )?;
         let (weights, bounds) = mpc_weights_and_bounds(cfg);
         let condensed = Condensed::new(&plant.mpc_plant()?, cfg.np(), cfg.nc(), &weights, &bounds)
             .map_err(weights_error)?;
@@ -173,17 +228,20 @@ impl MpcCueing {
             pred: vec![0.0; plant.predictor_states()],
             name,
             cfg: cfg.clone(),
-            du_lim: [bounds.du_max[0], bounds.du_max[1]],
+            nu: bounds.u_max.len(),
+            ny: bounds.y_max.len(),
+            du_lim: padded(&bounds.du_max),
+            u_lim: padded(&bounds.u_max),
             envelope: Envelope::new(cfg.limits(), cfg.dt()),
             model: PlantSim::new(plant.discrete()),
             mpc,
-            r_traj: vec![0.0; cfg.np() * NY],
+            r_traj: vec![0.0; cfg.np() * bounds.y_max.len()],
             record_qp: false,
             g: vec![0.0; n],
             lo: vec![0.0; m],
             hi: vec![0.0; m],
             reference,
-            u_prev: [0.0; NU],
+            u_prev: [0.0; MAX_NU],
             preview: None,
             k: 0,
             last: StepDiagnostics::default(),
@@ -250,11 +308,9 @@ impl MpcCueing {
 
     /// The first move `u_prev + Δu₀` if it is inside the input and rate limits (up to a
     /// numerical tolerance of 1e-6 relative, within which it is projected onto the box).
-    fn accept(&self, du: &[f64]) -> Option<[f64; NU]> {
-        let l = self.cfg.limits();
-        let umax = [l.a_max, l.w_max];
-        let mut u = [0.0; NU];
-        for i in 0..NU {
+    fn accept(&self, du: &[f64]) -> Option<[f64; MAX_NU]> {
+        let mut u = [0.0; MAX_NU];
+        for i in 0..self.nu {
             if !du[i].is_finite() {
                 return None;
             }
@@ -267,12 +323,36 @@ impl MpcCueing {
                 d = d.clamp(-dl, dl);
             }
             let v = self.u_prev[i] + d;
-            if v.abs() > umax[i] * (1.0 + 1e-6) {
+            let ul = self.u_lim[i];
+            if v.abs() > ul * (1.0 + 1e-6) {
                 return None;
             }
-            u[i] = v.clamp(-umax[i], umax[i]);
+            u[i] = v.clamp(-ul, ul);
         }
         Some(u)
+    }
+
+    /// The platform command `[a_x, ω_θ]` of the MPC's inputs.
+    fn platform(&self, u: &[f64; MAX_NU]) -> [f64; 2] {
+        if self.nu == 3 {
+            [u[0], u[1] + u[2]]
+        } else {
+            [u[0], u[1]]
+        }
+    }
+
+    /// The MPC's inputs after the envelope sent `sent` instead of `platform(wanted)`: with the
+    /// tilt split, the tilt input is kept (it is inside its bound) and the rotation input takes
+    /// the difference, so the inputs add up to what the platform does.
+    fn inputs_of(&self, wanted: &[f64; MAX_NU], sent: [f64; 2]) -> [f64; MAX_NU] {
+        let mut u = *wanted;
+        u[0] = sent[0];
+        if self.nu == 3 {
+            u[2] = sent[1] - u[1];
+        } else {
+            u[1] = sent[1];
+        }
+        u
     }
 }
 
@@ -317,12 +397,13 @@ impl CueingAlgorithm for MpcCueing {
             self.model.set_states(self.pred_offset, &self.pred);
         }
         let x0 = self.model.state();
+        let ny = self.ny;
         let reference = match (&self.preview, self.cfg.reference()) {
             (Some(pv), ReferenceMode::Preview) => {
                 let last = pv.len() - 1;
                 for i in 1..=np {
                     let rr = pv[(self.k + i).min(last)];
-                    let row = &mut self.r_traj[(i - 1) * NY..i * NY];
+                    let row = &mut self.r_traj[(i - 1) * ny..i * ny];
                     row[0] = rr[0];
                     row[1] = rr[1];
                     row[2..].fill(0.0);
@@ -331,18 +412,19 @@ impl CueingAlgorithm for MpcCueing {
             }
             // With a predictor the sensation outputs are tracking errors: reference 0.
             _ if !self.pred.is_empty() => {
-                self.r_traj[..NY].fill(0.0);
-                Reference::Constant(&self.r_traj[..NY])
+                self.r_traj[..ny].fill(0.0);
+                Reference::Constant(&self.r_traj[..ny])
             }
             _ => {
-                self.r_traj[..NY].copy_from_slice(&[r[0], r[1], 0.0, 0.0, 0.0]);
-                Reference::Constant(&self.r_traj[..NY])
+                self.r_traj[..ny].fill(0.0);
+                self.r_traj[..2].copy_from_slice(&r);
+                Reference::Constant(&self.r_traj[..ny])
             }
         };
         if self.record_qp {
             self.mpc.problem().fill(
                 x0,
-                &self.u_prev,
+                &self.u_prev[..self.nu],
                 reference,
                 &mut self.g,
                 &mut self.lo,
@@ -357,12 +439,12 @@ impl CueingAlgorithm for MpcCueing {
             envelope: false,
             implausible,
         };
-        let u = match self.mpc.step(x0, &self.u_prev, reference) {
+        let u = match self.mpc.step(x0, &self.u_prev[..self.nu], reference) {
             Ok(out) => {
                 diag.iterations = out.report.iterations;
                 diag.infeasible = out.report.soft;
                 diag.max_slack = out.report.max_slack;
-                let du = [out.du[0], out.du[1]];
+                let du = padded(&out.du[..self.nu]);
                 let u = self.accept(&du);
                 if u.is_none() {
                     diag.infeasible = true;
@@ -382,20 +464,22 @@ impl CueingAlgorithm for MpcCueing {
                 diag.objective = mca_mpc::qp::objective(self.mpc.problem().h(), &self.g, z);
             }
         }
-        let wanted = u.unwrap_or_else(|| self.envelope.brake());
+        // Neither QP gave a valid move: the envelope's braking command, with no tilt input.
+        let wanted = u.unwrap_or_else(|| self.inputs_of(&[0.0; MAX_NU], self.envelope.brake()));
         // The safety envelope has the last word (module `envelope`): whatever the QP, its
-        // softened fallback or the safe command asked for, the platform stays stoppable inside
-        // its limits.
-        let (u, changed) = self.envelope.filter(wanted);
+        // softened fallback or the braking command asked for, the platform stays stoppable
+        // inside its limits.
+        let (sent, changed) = self.envelope.filter(self.platform(&wanted));
         diag.envelope = changed;
-        self.envelope.commit(u);
-        self.model.advance(&u);
+        self.envelope.commit(sent);
+        let u = self.inputs_of(&wanted, sent);
+        self.model.advance(&u[..self.nu]);
         self.u_prev = u;
         self.k += 1;
         self.last = diag;
         Ok(PlatformCommand {
-            a_x: u[0],
-            w_pitch: u[1],
+            a_x: sent[0],
+            w_pitch: sent[1],
         })
     }
 
@@ -404,7 +488,7 @@ impl CueingAlgorithm for MpcCueing {
         self.envelope.reset();
         self.model.reset();
         self.mpc.reset();
-        self.u_prev = [0.0; NU];
+        self.u_prev = [0.0; MAX_NU];
         self.k = 0;
         self.last = StepDiagnostics::default();
     }

@@ -31,10 +31,12 @@ pub const Y_X: usize = 2;
 pub const Y_V: usize = 3;
 /// Index of `θ` in the output vector.
 pub const Y_THETA: usize = 4;
-/// Number of outputs.
+/// Number of outputs (of the plain plant; the tilt-split plant adds [`Y_W_TOTAL`]).
 pub const NY: usize = 5;
-/// Number of inputs.
+/// Number of inputs (of the plain plant; the tilt-split plant has 3).
 pub const NU: usize = 2;
+/// Index of the total pitch rate `ω_tilt + ω_rot` in the outputs of the tilt-split plant.
+pub const Y_W_TOTAL: usize = 5;
 
 /// The vestibular transfer functions used by the plant and by the reference.
 #[derive(Clone, Debug, PartialEq)]
@@ -98,12 +100,53 @@ pub struct McaPlant {
     n_canal: usize,
     predictor: Option<Predictor>,
     n_pred: usize,
+    tilt_split: bool,
 }
 
 impl McaPlant {
     /// Assemble the plant from vestibular models and discretise it with sample time `dt`.
     pub fn new(models: &VestibularModels, dt: f64) -> Result<Self, CueingError> {
-        Self::build(models, dt, None)
+        Self::build(models, dt, None, false)
+    }
+
+    /// The plant with any predictor and, if `tilt_split`, the pitch rate split into a
+    /// **tilt-coordination** input and a **rotation** input (perception-aware tilt, issue 12):
+    /// `u = [a_x, ω_tilt, ω_rot]`, `θ̇ = ω_tilt + ω_rot`, the canal driven by the sum, and a sixth
+    /// output `y₅ = ω_tilt + ω_rot` ([`Y_W_TOTAL`]) so that the total rate can be bounded. The
+    /// tilt input gets its own bound (below the rotational perception threshold) and its own
+    /// weights, so the MPC may tilt freely but slowly, and use fast rotation only where the
+    /// sensed pitch-rate term asks for it (the vehicle's own pitch).
+    ///
+    /// ```
+    /// use mca_cueing::{McaPlant, VestibularModels};
+    /// let p = McaPlant::with_options(&VestibularModels::paper(), 0.01, None, true)?;
+    /// let d = p.discrete();
+    /// assert_eq!((d.n_inputs(), d.n_outputs()), (3, 6));
+    /// // Both pitch inputs reach the canal's feed-through and the total-rate output alike.
+    /// assert_eq!((d.d()[(1, 1)], d.d()[(1, 2)], d.d()[(5, 1)], d.d()[(5, 2)]), (1.0, 1.0, 1.0, 1.0));
+    /// # Ok::<(), mca_cueing::CueingError>(())
+    /// ```
+    pub fn with_options(
+        models: &VestibularModels,
+        dt: f64,
+        predictor: Option<Predictor>,
+        tilt_split: bool,
+    ) -> Result<Self, CueingError> {
+        if let Some(Predictor::Decay { tau }) = predictor {
+            if !(tau.is_finite() && tau > 0.0) {
+                return Err(crate::config::field_err(
+                    "decay_tau",
+                    tau,
+                    "must be finite and > 0",
+                ));
+            }
+        }
+        Self::build(models, dt, predictor, tilt_split)
+    }
+
+    /// Whether the pitch rate is split into tilt and rotation inputs.
+    pub fn tilt_split(&self) -> bool {
+        self.tilt_split
     }
 
     /// The plant augmented with a reference predictor: the predictor's states follow the
@@ -131,22 +174,14 @@ impl McaPlant {
         dt: f64,
         predictor: Predictor,
     ) -> Result<Self, CueingError> {
-        if let Predictor::Decay { tau } = predictor {
-            if !(tau.is_finite() && tau > 0.0) {
-                return Err(crate::config::field_err(
-                    "decay_tau",
-                    tau,
-                    "must be finite and > 0",
-                ));
-            }
-        }
-        Self::build(models, dt, Some(predictor))
+        Self::with_options(models, dt, Some(predictor), false)
     }
 
     fn build(
         models: &VestibularModels,
         dt: f64,
         predictor: Option<Predictor>,
+        tilt_split: bool,
     ) -> Result<Self, CueingError> {
         let oto = models.otolith.state_space();
         let can = models.canal.state_space();
@@ -159,13 +194,18 @@ impl McaPlant {
         let nx = 3 + no + nc + n_pred;
         let (o0, c0) = (3, 3 + no);
         let mut a = Mat::<f64>::zeros(nx, nx);
-        let mut b = Mat::<f64>::zeros(nx, NU);
-        let mut c = Mat::<f64>::zeros(NY, nx);
-        let mut d = Mat::<f64>::zeros(NY, NU);
+        let (nu, ny) = if tilt_split { (3, 6) } else { (NU, NY) };
+        // Columns of B (and D) the pitch rate enters: ω, or ω_tilt and ω_rot.
+        let pitch: &[usize] = if tilt_split { &[1, 2] } else { &[1] };
+        let mut b = Mat::<f64>::zeros(nx, nu);
+        let mut c = Mat::<f64>::zeros(ny, nx);
+        let mut d = Mat::<f64>::zeros(ny, nu);
         // Platform integrators.
         a[(0, 1)] = 1.0;
         b[(1, 0)] = 1.0;
-        b[(2, 1)] = 1.0;
+        for &j in pitch {
+            b[(2, j)] = 1.0;
+        }
         // Otolith driven by f = a_x + g θ.
         for i in 0..no {
             for j in 0..no {
@@ -179,7 +219,9 @@ impl McaPlant {
             for j in 0..nc {
                 a[(c0 + i, c0 + j)] = can.a()[(i, j)];
             }
-            b[(c0 + i, 1)] = can.b()[(i, 0)];
+            for &j in pitch {
+                b[(c0 + i, j)] = can.b()[(i, 0)];
+            }
         }
         // Outputs.
         for j in 0..no {
@@ -190,7 +232,13 @@ impl McaPlant {
         for j in 0..nc {
             c[(Y_W_HAT, c0 + j)] = can.c()[(0, j)];
         }
-        d[(Y_W_HAT, 1)] = can.d()[(0, 0)];
+        for &j in pitch {
+            d[(Y_W_HAT, j)] = can.d()[(0, 0)];
+        }
+        if tilt_split {
+            d[(Y_W_TOTAL, 1)] = 1.0;
+            d[(Y_W_TOTAL, 2)] = 1.0;
+        }
         c[(Y_X, 0)] = 1.0;
         c[(Y_V, 1)] = 1.0;
         c[(Y_THETA, 2)] = 1.0;
@@ -233,6 +281,7 @@ impl McaPlant {
             n_canal: nc,
             predictor,
             n_pred,
+            tilt_split,
         })
     }
 
@@ -409,6 +458,36 @@ mod tests {
         sim.output(&[0.0, 0.0], &mut y);
         assert!((y[Y_X] - 0.15).abs() < 1e-12);
         assert!((y[Y_V] - 0.3).abs() < 1e-12);
+    }
+
+    /// The tilt-split plant driven by `[a, ω₁, ω₂]` is the plain plant driven by `[a, ω₁ + ω₂]`
+    /// (outputs 0–4), and its sixth output is `ω₁ + ω₂`.
+    #[test]
+    fn tilt_split_is_the_plain_plant_on_the_sum() {
+        let m = VestibularModels::paper();
+        let plain = McaPlant::new(&m, 0.01).unwrap();
+        let split = McaPlant::with_options(&m, 0.01, None, true).unwrap();
+        let (mut a, mut b) = (
+            PlantSim::new(plain.discrete()),
+            PlantSim::new(split.discrete()),
+        );
+        let (mut ya, mut yb) = ([0.0; NY], [0.0; NY + 1]);
+        for k in 0..2000 {
+            let t = k as f64 * 0.01;
+            let u = [
+                0.3 * t.sin(),
+                0.02 * (0.7 * t).cos(),
+                0.05 * (2.3 * t).sin(),
+            ];
+            a.output(&[u[0], u[1] + u[2]], &mut ya);
+            b.output(&u, &mut yb);
+            for i in 0..NY {
+                assert!((ya[i] - yb[i]).abs() < 1e-12, "k={k} output {i}");
+            }
+            assert!((yb[Y_W_TOTAL] - (u[1] + u[2])).abs() < 1e-15);
+            a.advance(&[u[0], u[1] + u[2]]);
+            b.advance(&u);
+        }
     }
 
     /// Canal feed-through: a pitch-rate step is sensed immediately with gain 1.

@@ -79,8 +79,8 @@
 //! like the MPC, the washout passes its command through the safety envelope
 //! ([`crate::envelope`]; limits from [`Washout::with_limits`], Table I by default), which keeps
 //! the platform stoppable inside the limits and counts every step at which it had to change the
-//! command ([`crate::StepDiagnostics::envelope`]); a pitch-rate correction is taken from the tilt
-//! channel. The vehicle samples first pass the plausibility guard
+//! command ([`crate::StepDiagnostics::envelope`]); a pitch-rate correction is taken from the
+//! rotational channel (the tilt keeps its rate limit). The vehicle samples first pass the plausibility guard
 //! ([`WashoutConfig::plausible`]). With the default parameters on realistic drives the envelope
 //! never acts; the closed-loop runner's [`crate::Metrics`] report its interventions.
 //!
@@ -646,11 +646,11 @@ impl CueingAlgorithm for Washout {
         }
 
         // The safety envelope has the last word (the filters know nothing of the workspace). A
-        // pitch-rate correction is taken from the tilt channel, whose state then follows the
-        // platform's real tilt.
+        // pitch-rate correction is taken from the rotational channel, so the tilt keeps its rate
+        // limit and the channel states follow the platform's real pitch.
         let (u, intervened) = self.envelope.filter([a_x, w_pitch]);
         let [a_x, w_pitch] = u;
-        let w_tilt = w_pitch - w_rot;
+        let w_rot = w_pitch - w_tilt;
         self.envelope.commit(u);
 
         // Commit.

@@ -86,6 +86,7 @@ fn limits_and_dt() -> impl Strategy<Value = (Limits, f64)> {
                     w_max,
                     alpha_max,
                     jerk_max,
+                    tilt_rate_max: None,
                 };
                 // Valid by the configuration's own rules.
                 CueingConfig {

@@ -244,10 +244,11 @@ fn second_order_position_bound_holds_on_builtin() {
     assert_eq!(m.workspace_violations, 0);
 }
 
-/// Without the limiting stage the washout leaves the workspace on the hard stop, and the
-/// metrics report it: the algorithm itself never clamps the platform.
+/// Without the limiting stage the washout would leave the workspace on the hard stop (as it did
+/// before the safety envelope: peak |x| beyond 0.15 m); now the envelope brakes instead, the
+/// platform stays inside, and the metrics report the interventions.
 #[test]
-fn without_clip_violation_is_reported_by_metrics() {
+fn without_clip_the_envelope_brakes_and_reports_it() {
     let cfg = CueingConfig::default().validate().unwrap();
     let scenario = Scenario::builtin(cfg.dt()).unwrap();
     let mut wc = WashoutConfig::default();
@@ -256,8 +257,24 @@ fn without_clip_violation_is_reported_by_metrics() {
     wc.translational.omega_n = 1.5;
     let mut w = washout(&wc);
     let (_, m) = run_closed_loop(&mut w, &scenario, &cfg).unwrap();
-    assert!(m.workspace_violations > 0, "{m:?}");
-    assert!(m.peak_x > 0.15 || m.peak_theta > 0.1047);
+    assert_eq!(m.workspace_violations, 0, "{m:?}");
+    assert!(m.envelope_steps > 0, "{m:?}");
+    // It used the workspace up to the limit (so the envelope really was needed).
+    assert!(
+        m.peak_x > 0.99 * 0.15 || m.peak_theta > 0.99 * 0.1047,
+        "{m:?}"
+    );
+    // The same filters with the envelope's limits lifted leave the Table I box: the check above
+    // is not vacuous.
+    let mut free = washout(&wc).with_limits(&mca_cueing::Limits {
+        x_max: 1e3,
+        v_max: 1e3,
+        theta_max: 1.5,
+        ..mca_cueing::Limits::default()
+    });
+    let (_, m_free) = run_closed_loop(&mut free, &scenario, &cfg).unwrap();
+    assert!(m_free.workspace_violations > 0, "{m_free:?}");
+    assert_eq!(m_free.envelope_steps, 0);
 }
 
 /// Rotational channel: a sustained vehicle pitch-rate step `W` (scaled `w_s = s_r W`). With the

@@ -1,0 +1,76 @@
+//! Perception-aware tilt (issue 12, point 3): with a tilt-rate limit the MPC renders a sustained
+//! specific force by tilting, and the tilt is not perceived as a rotation.
+//!
+//! The vehicle accelerates at a steady 2 m/s² for 30 s (no vehicle pitch), so the reference is
+//! a sustained specific force `0.2·2 = 0.4 m/s²` through the otolith, and no rotation at all:
+//! every sensed pitch rate is a false cue. With `limits.tilt_rate_max = 3 °/s` the platform tilts
+//! to `θ = 0.4/g` at no more than 3 °/s, so the sensed pitch-rate error stays below the 3.6 °/s
+//! perception threshold, and at the end the platform's sensed specific force equals the
+//! reference. Without the split, the one pitch-rate input carries the default weight
+//! `w_pitch = 300` against tilting at all; with a weak weight (`w_pitch = 1`) the same MPC tilts
+//! faster than the threshold — the contrast shows what the split does: the tilt input is free
+//! but slow, and `w_pitch` weighs only the rotation input.
+
+use mca_cueing::metrics::PITCH_RATE_THRESHOLD;
+use mca_cueing::scenario::G;
+use mca_cueing::{CueingConfig, Scenario, simulate};
+
+fn step_drive() -> Scenario {
+    let n = 3000;
+    let a_x: Vec<f64> = (0..n).map(|k| if k < 50 { 0.0 } else { 2.0 }).collect();
+    Scenario::from_samples("step", 0.01, 0.0, a_x, vec![0.0; n], None).unwrap()
+}
+
+fn config(tilt: Option<f64>, w_pitch: f64) -> CueingConfig {
+    let mut c = CueingConfig {
+        np: 300,
+        nc: 10,
+        ..CueingConfig::default()
+    };
+    c.limits.tilt_rate_max = tilt;
+    c.weights.w_pitch = w_pitch;
+    c
+}
+
+#[test]
+fn tilt_rate_limit_keeps_the_tilt_below_the_rotation_threshold() {
+    let drive = step_drive();
+    let r = 3.0f64.to_radians();
+    // `w_pitch` (the default 300) now weighs only the rotation input: the tilt input is free.
+    let sim = simulate(&config(Some(r), 300.0).validate().unwrap(), &drive).unwrap();
+    let tr = &sim.trajectory;
+    let worst = (0..tr.len())
+        .map(|k| (tr.w_hat[k] - tr.w_hat_ref[k]).abs())
+        .fold(0.0f64, f64::max);
+    assert!(
+        worst < PITCH_RATE_THRESHOLD,
+        "sensed pitch-rate error {worst} ≥ threshold {PITCH_RATE_THRESHOLD}"
+    );
+    assert_eq!(sim.metrics.time_above_w_threshold, 0.0);
+    // The commanded pitch rate is essentially tilt: the heavily weighted rotation input adds
+    // little to the 3 °/s (0.0524 rad/s), the total stays below the threshold.
+    let peak_w = tr.w_pitch_cmd.iter().fold(0.0f64, |m, w| m.max(w.abs()));
+    assert!(peak_w < PITCH_RATE_THRESHOLD, "peak ω = {peak_w}");
+    // The sustained specific force is rendered: the platform has tilted to 0.4/g and senses
+    // what the reference senses.
+    let last = tr.len() - 1;
+    assert!(
+        (tr.theta[last] - 0.4 / G).abs() < 2e-3,
+        "θ = {}",
+        tr.theta[last]
+    );
+    let e = (tr.f_hat[last] - tr.f_hat_ref[last]).abs();
+    assert!(
+        e < 0.01 * tr.f_hat_ref[last].abs(),
+        "f̂ error at the end {e}"
+    );
+    assert_eq!(sim.metrics.workspace_violations, 0);
+    assert_eq!(sim.metrics.infeasible_steps, 0);
+
+    // The contrast: the same weights without the split tilt faster than perceived.
+    let free = simulate(&config(None, 1.0).validate().unwrap(), &drive).unwrap();
+    assert!(
+        free.metrics.time_above_w_threshold > 0.0,
+        "without the tilt-rate limit the tilt should be perceived"
+    );
+}
