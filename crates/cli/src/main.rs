@@ -1,25 +1,39 @@
 //! The `mca` command: simulate the MPC-based motion cueing algorithm, benchmark its QPs and
-//! export them for peer solvers. See `docs/cli.md`.
+//! export them for peer solvers, tune its horizons. See `docs/cli.md`.
+//!
+//! Every command checks its output directory and estimates its cost before any work, shows
+//! progress of long work (also when stderr is not a terminal) and exits with a status that tells
+//! whether the platform stayed safe ([`status`]).
 
+mod cost;
 mod npy;
+mod output;
 mod plots;
+mod progress;
+mod status;
 mod study;
 mod tune;
 
-use anyhow::{Context, Result, anyhow, bail};
+use anyhow::{Result, anyhow, bail};
 use clap::{Args, Parser, Subcommand, ValueEnum};
+use mca_cueing::scenario::{BUILTIN_DURATION, ReadOptions};
 use mca_cueing::{
-    CueingAlgorithm, CueingConfig, MpcCueing, ReferenceMode, Scenario, SolverKind, ValidatedConfig,
-    metrics::TimingStats, simulate,
+    CueingAlgorithm, CueingConfig, CueingError, MpcCueing, PlatformCommand, ReferenceMode,
+    Scenario, SolverKind, StepDiagnostics, ValidatedConfig, VehicleSample, metrics::TimingStats,
+    run_closed_loop,
 };
-use std::path::{Path, PathBuf};
+use output::{Input, OnInterrupt};
+use progress::Status;
+use status::Safety;
+use std::path::PathBuf;
 use std::time::Instant;
 
 #[derive(Parser, Debug)]
 #[command(
     name = "mca",
     version,
-    about = "Model-predictive motion cueing: simulate, benchmark and export the MPC-based MCA"
+    about = "Model-predictive motion cueing: simulate, benchmark and export the MPC-based MCA, tune its horizons",
+    after_help = status::EXIT_STATUS_HELP
 )]
 struct Cli {
     #[command(subcommand)]
@@ -29,14 +43,19 @@ struct Cli {
 #[derive(Subcommand, Debug)]
 enum Command {
     /// Run the MCA in closed loop over a scenario; write trajectory.csv, metrics.json and SVG plots.
+    #[command(after_help = status::EXIT_STATUS_HELP)]
     Simulate(SimulateArgs),
     /// Time the per-step QP (bounds and g filled, QP solved) on the real MCA plant and built-in drive.
+    #[command(after_help = status::EXIT_STATUS_HELP)]
     BenchQp(BenchArgs),
     /// Export the QPs a closed-loop run solved as NumPy .npy files for peer solvers.
+    #[command(after_help = status::EXIT_STATUS_HELP)]
     ExportQp(ExportArgs),
     /// Tune the horizons (Np, Nc) with BOA or GA, or evaluate the trial-and-error pair (300, 3).
+    #[command(after_help = status::EXIT_STATUS_HELP)]
     Tune(tune::TuneArgs),
     /// Reproduce the paper's study: seeded GA and BOA runs, Tables III–IV, Figs. 2–7.
+    #[command(after_help = status::EXIT_STATUS_HELP)]
     Study(study::StudyArgs),
 }
 
@@ -44,7 +63,7 @@ enum Command {
 enum SolverArg {
     /// The workspace's dense dual active-set solver.
     Native,
-    /// The Clarabel interior-point solver.
+    /// The Clarabel interior-point solver (about 1000× slower per step).
     Clarabel,
 }
 
@@ -88,6 +107,46 @@ struct ControllerArgs {
     reference: Option<ReferenceArg>,
 }
 
+/// Limits of the scenario reader, shared by every command that reads a scenario.
+#[derive(Args, Debug, Clone)]
+pub struct ReadArgs {
+    /// Largest scenario length after resampling to dt (samples); also caps the built-in drive
+    /// at a small dt.
+    #[arg(long, value_name = "N", default_value_t = mca_cueing::scenario::MAX_SAMPLES)]
+    pub max_samples: usize,
+    /// Largest gap between two rows of a CSV recording (s; `inf` accepts any); a larger hole is
+    /// an error rather than a silent straight line.
+    #[arg(long, value_name = "SECONDS", default_value_t = mca_cueing::scenario::MAX_GAP)]
+    pub max_gap: f64,
+}
+
+impl ReadArgs {
+    /// Read `builtin` or a CSV file at `dt`, printing the reader's warnings on stderr.
+    pub fn load(&self, spec: &str, dt: f64) -> Result<Scenario> {
+        let opts = ReadOptions::default()
+            .with_max_samples(self.max_samples)
+            .with_max_gap(self.max_gap);
+        opts.validate()?;
+        let s = if spec == "builtin" {
+            let n = (BUILTIN_DURATION / dt).round() + 1.0;
+            if n > self.max_samples as f64 {
+                bail!(
+                    "the built-in {BUILTIN_DURATION} s drive at dt = {dt} s has {n:.0} samples, \
+                     more than --max-samples = {}; raise --max-samples or use a larger dt",
+                    self.max_samples
+                );
+            }
+            Scenario::builtin(dt)?
+        } else {
+            Scenario::from_csv_path_with(spec, dt, &opts)?
+        };
+        for w in s.warnings() {
+            eprintln!("warning: scenario {}: {w}", s.name());
+        }
+        Ok(s)
+    }
+}
+
 #[derive(Args, Debug)]
 struct SimulateArgs {
     /// `builtin` for the built-in 35 s drive, or a CSV file with columns t,a_x,w_pitch[,theta].
@@ -108,7 +167,15 @@ struct SimulateArgs {
     /// `--algorithm washout`. Default: the published values.
     #[arg(long, value_name = "FILE")]
     washout_config: Option<PathBuf>,
-    /// Output directory (created if missing).
+    #[command(flatten)]
+    read: ReadArgs,
+    /// Run even if the estimated cost exceeds 1 GB of memory or 60 s.
+    #[arg(long)]
+    allow_expensive: bool,
+    /// Replace the results an earlier run left in the output directory.
+    #[arg(long)]
+    force: bool,
+    /// Output directory (created if missing; refused if it holds results, unless --force).
     #[arg(long, value_name = "DIR")]
     out: PathBuf,
 }
@@ -134,6 +201,9 @@ struct BenchArgs {
     json: bool,
     #[command(flatten)]
     controller: ControllerArgs,
+    /// Run even if the estimated cost exceeds 1 GB of memory or 60 s.
+    #[arg(long)]
+    allow_expensive: bool,
 }
 
 #[derive(Args, Debug)]
@@ -153,13 +223,40 @@ struct ExportArgs {
     reduced: bool,
     #[command(flatten)]
     controller: ControllerArgs,
-    /// Output directory (created if missing).
+    /// Run even if the estimated cost exceeds 1 GB of memory or 60 s.
+    #[arg(long)]
+    allow_expensive: bool,
+    /// Replace the results an earlier export left in the output directory.
+    #[arg(long)]
+    force: bool,
+    /// Output directory (created if missing; refused if it holds results, unless --force).
     #[arg(long, value_name = "DIR")]
     out: PathBuf,
 }
 
+/// Set when a graceful interrupt (tune, study) stopped the work.
+#[derive(Debug)]
+pub struct Interrupted(pub String);
+
+impl std::fmt::Display for Interrupted {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+impl std::error::Error for Interrupted {}
+
 fn main() {
-    let cli = Cli::parse();
+    let cli = Cli::try_parse().unwrap_or_else(|e| {
+        // `--help` and `--version` are "errors" printed on stdout with status 0.
+        let code = if e.use_stderr() {
+            status::USAGE
+        } else {
+            status::OK
+        };
+        let _ = e.print();
+        std::process::exit(code)
+    });
     let res = match cli.command {
         Command::Simulate(a) => cmd_simulate(a),
         Command::BenchQp(a) => cmd_bench(a),
@@ -167,10 +264,35 @@ fn main() {
         Command::Tune(a) => tune::run(a),
         Command::Study(a) => study::run(a),
     };
-    if let Err(e) = res {
-        eprintln!("error: {e:#}");
-        std::process::exit(1);
+    let code = match res {
+        Ok(code) => code,
+        Err(e) => {
+            eprintln!("error: {}", error_chain(&e));
+            if e.downcast_ref::<Interrupted>().is_some() {
+                output::INTERRUPTED
+            } else {
+                status::ERROR
+            }
+        }
+    };
+    std::process::exit(code);
+}
+
+/// The error and its causes, `: `-separated, each cause once: a cause whose text the message
+/// already holds (a library error that repeats its source) is not printed again.
+fn error_chain(e: &anyhow::Error) -> String {
+    let mut s = String::new();
+    for cause in e.chain() {
+        let text = cause.to_string();
+        if text.is_empty() || s.contains(&text) {
+            continue;
+        }
+        if !s.is_empty() {
+            s.push_str(": ");
+        }
+        s.push_str(&text);
     }
+    s
 }
 
 /// Configuration from the file (or defaults) with the command-line overrides, validated.
@@ -198,95 +320,136 @@ fn build_config(
     Ok(cfg.validate()?)
 }
 
-fn load_scenario(spec: &str, dt: f64) -> Result<Scenario> {
-    if spec == "builtin" {
-        Ok(Scenario::builtin(dt)?)
-    } else {
-        Ok(Scenario::from_csv_path(spec, dt)?)
+/// Samples of the built-in drive at `dt`.
+fn builtin_len(dt: f64) -> usize {
+    ((BUILTIN_DURATION / dt).round() as usize).saturating_add(1)
+}
+
+/// Refuse a built-in drive too long to build at this `dt` (before building it).
+fn check_builtin(dt: f64, allow: bool) -> Result<()> {
+    let n = builtin_len(dt);
+    let bytes = n as f64 * 40.0;
+    if !allow && (n > mca_cueing::scenario::MAX_SAMPLES || bytes > cost::MAX_BYTES) {
+        bail!(
+            "refusing to start: the built-in {BUILTIN_DURATION} s drive at dt = {dt} s has {n} \
+             samples (more than {}); use a larger dt, or pass --allow-expensive",
+            mca_cueing::scenario::MAX_SAMPLES
+        );
+    }
+    Ok(())
+}
+
+/// A controller that counts its steps for the progress display.
+struct Counted<'a, A: CueingAlgorithm + ?Sized> {
+    inner: &'a mut A,
+    status: &'a Status,
+}
+
+impl<A: CueingAlgorithm + ?Sized> CueingAlgorithm for Counted<'_, A> {
+    fn step(&mut self, sample: &VehicleSample) -> Result<PlatformCommand, CueingError> {
+        self.status.inc();
+        self.inner.step(sample)
+    }
+    fn reset(&mut self) {
+        self.inner.reset()
+    }
+    fn name(&self) -> &str {
+        self.inner.name()
+    }
+    fn diagnostics(&self) -> StepDiagnostics {
+        self.inner.diagnostics()
     }
 }
 
-/// Files are written into a hidden staging directory inside the output directory and moved into
-/// place only when everything succeeded, so a failed run leaves no output that looks complete.
-struct Staging {
-    out: PathBuf,
-    dir: PathBuf,
-    files: Vec<String>,
-    committed: bool,
-}
+/// The files `simulate` writes.
+const SIMULATE_FILES: [&str; 5] = [
+    "trajectory.csv",
+    "metrics.json",
+    "sensations.svg",
+    "errors.svg",
+    "platform.svg",
+];
 
-impl Staging {
-    fn new(out: &Path) -> Result<Self> {
-        std::fs::create_dir_all(out)
-            .with_context(|| format!("cannot create output directory {}", out.display()))?;
-        let dir = out.join(format!(".mca-partial-{}", std::process::id()));
-        std::fs::create_dir_all(&dir)
-            .with_context(|| format!("cannot create {}", dir.display()))?;
-        Ok(Self {
-            out: out.to_path_buf(),
-            dir,
-            files: Vec::new(),
-            committed: false,
-        })
-    }
-    fn path(&mut self, name: &str) -> PathBuf {
-        self.files.push(name.to_string());
-        self.dir.join(name)
-    }
-    fn create(&mut self, name: &str) -> Result<std::io::BufWriter<std::fs::File>> {
-        let p = self.path(name);
-        let f =
-            std::fs::File::create(&p).with_context(|| format!("cannot create {}", p.display()))?;
-        Ok(std::io::BufWriter::new(f))
-    }
-    fn commit(mut self) -> Result<()> {
-        for f in &self.files {
-            let dst = self.out.join(f);
-            std::fs::rename(self.dir.join(f), &dst)
-                .with_context(|| format!("cannot move {} into place", dst.display()))?;
-        }
-        self.committed = true;
-        let _ = std::fs::remove_dir(&self.dir);
-        Ok(())
-    }
-}
-
-impl Drop for Staging {
-    fn drop(&mut self) {
-        if !self.committed {
-            let _ = std::fs::remove_dir_all(&self.dir);
-        }
-    }
-}
-
-fn cmd_simulate(a: SimulateArgs) -> Result<()> {
+fn cmd_simulate(a: SimulateArgs) -> Result<i32> {
+    output::install_interrupt(OnInterrupt::Exit)?;
     let cfg = build_config(&a.controller, a.np, a.nc)?;
-    let scenario = load_scenario(&a.scenario, cfg.dt())?;
     if a.washout_config.is_some() && a.algorithm != AlgorithmArg::Washout {
-        anyhow::bail!("--washout-config is only used with --algorithm washout");
+        bail!("--washout-config is only used with --algorithm washout");
     }
-    let sim = match a.algorithm {
-        AlgorithmArg::Mpc => simulate(&cfg, &scenario)?,
-        AlgorithmArg::Washout => {
-            let wcfg = match &a.washout_config {
-                Some(p) => mca_cueing::WashoutConfig::from_toml_path(p)?,
-                None => mca_cueing::WashoutConfig::default(),
+    let wcfg = match (&a.washout_config, a.algorithm) {
+        (Some(p), _) => Some(mca_cueing::WashoutConfig::from_toml_path(p)?.validate()?),
+        (None, AlgorithmArg::Washout) => Some(mca_cueing::WashoutConfig::default().validate()?),
+        (None, AlgorithmArg::Mpc) => None,
+    };
+    let scenario_path = (a.scenario != "builtin").then(|| PathBuf::from(&a.scenario));
+    let mut inputs: Vec<Input<'_>> = Vec::new();
+    if let Some(p) = &scenario_path {
+        inputs.push(("--scenario", p));
+    }
+    if let Some(p) = &a.controller.config {
+        inputs.push(("--config", p));
+    }
+    if let Some(p) = &a.washout_config {
+        inputs.push(("--washout-config", p));
+    }
+    output::check(&a.out, &SIMULATE_FILES, &inputs, a.force)?;
+    let scenario = a.read.load(&a.scenario, cfg.dt())?;
+    let estimate = match a.algorithm {
+        AlgorithmArg::Mpc => cost::simulate_mpc(cfg.np(), cfg.nc(), cfg.solver(), scenario.len()),
+        AlgorithmArg::Washout => cost::simulate_washout(scenario.len()),
+    };
+    estimate.check(a.allow_expensive)?;
+    // The output directory is created and checked before the run.
+    let mut st = output::prepare(&a.out, &SIMULATE_FILES, &inputs, a.force)?;
+
+    let status = Status::new("simulate: setting up the controller");
+    let ticker = status.ticker();
+    let sim = match &wcfg {
+        None => {
+            status.set(format!(
+                "simulate: setting up the controller (Np={}, Nc={})",
+                cfg.np(),
+                cfg.nc()
+            ));
+            let start = Instant::now();
+            let mut mpc = MpcCueing::new(&cfg)?;
+            if cfg.reference() == ReferenceMode::Preview {
+                mpc.load_preview(&scenario)?;
+            }
+            let setup_ms = start.elapsed().as_secs_f64() * 1e3;
+            status.count("simulate: step", scenario.len());
+            let mut counted = Counted {
+                inner: &mut mpc,
+                status: &status,
             };
-            mca_cueing::simulate_washout(&cfg, &wcfg.validate()?, &scenario)?
+            let (trajectory, metrics) = run_closed_loop(&mut counted, &scenario, &cfg)?;
+            mca_cueing::Simulation {
+                trajectory,
+                metrics,
+                setup_ms,
+            }
+        }
+        Some(w) => {
+            status.set(format!(
+                "simulate: washout filter over {} samples",
+                scenario.len()
+            ));
+            mca_cueing::simulate_washout(&cfg, w, &scenario)?
         }
     };
     let algorithm = match a.algorithm {
         AlgorithmArg::Mpc => "mpc",
         AlgorithmArg::Washout => "washout",
     };
-    let mut st = Staging::new(&a.out)?;
     {
         use std::io::Write;
+        status.set("simulate: writing trajectory.csv");
         let mut w = st.create("trajectory.csv")?;
         sim.trajectory.write_csv(&mut w)?;
         w.flush()?;
     }
     let runs = [&sim.trajectory];
+    status.set("simulate: writing the plots");
     plots::sensations(&st.path("sensations.svg"), &runs)?;
     plots::errors(&st.path("errors.svg"), &runs)?;
     plots::platform(&st.path("platform.svg"), &runs)?;
@@ -301,6 +464,7 @@ fn cmd_simulate(a: SimulateArgs) -> Result<()> {
         "reference": cfg.reference().as_str(),
         "setup_ms": sim.setup_ms,
         "metrics": m,
+        "scenario_warnings": scenario.warnings(),
         "config": cfg.config(),
     });
     std::fs::write(
@@ -308,6 +472,7 @@ fn cmd_simulate(a: SimulateArgs) -> Result<()> {
         serde_json::to_string_pretty(&json)?,
     )?;
     st.commit()?;
+    drop(ticker);
     let cc = |c: Option<f64>| c.map_or("n/a".into(), |v| format!("{v:.4}"));
     if a.algorithm == AlgorithmArg::Washout {
         println!(
@@ -334,7 +499,7 @@ fn cmd_simulate(a: SimulateArgs) -> Result<()> {
         cc(m.cc_f_hat)
     );
     println!(
-        "peak |x| {:.4} m ({:.0}%), |v| {:.4} m/s ({:.1}%), |theta| {:.4} rad ({:.0}%); violations {}, infeasible steps {}, hexapod leg violations {}",
+        "peak |x| {:.4} m ({:.0}%), |v| {:.4} m/s ({:.1}%), |theta| {:.4} rad ({:.0}%); violations {}, infeasible steps {}, envelope steps {}, implausible samples {}, hexapod leg violations {}",
         m.peak_x,
         100.0 * m.usage_x,
         m.peak_v,
@@ -343,6 +508,8 @@ fn cmd_simulate(a: SimulateArgs) -> Result<()> {
         100.0 * m.usage_theta,
         m.workspace_violations,
         m.infeasible_steps,
+        m.envelope_steps,
+        m.implausible_samples,
         m.hexapod.as_ref().map_or(0, |h| h.violations)
     );
     println!(
@@ -352,7 +519,7 @@ fn cmd_simulate(a: SimulateArgs) -> Result<()> {
         m.step_us.max,
         a.out.display()
     );
-    Ok(())
+    Ok(Safety::of(m).report("simulate", scenario.len()))
 }
 
 fn parse_horizons(s: &str) -> Result<Vec<(usize, usize)>> {
@@ -373,7 +540,15 @@ fn parse_horizons(s: &str) -> Result<Vec<(usize, usize)>> {
         .collect()
 }
 
-fn cmd_bench(a: BenchArgs) -> Result<()> {
+/// Count the safety diagnostics of one controller step.
+fn tally(s: &mut Safety, d: &StepDiagnostics) {
+    s.infeasible += usize::from(d.infeasible);
+    s.envelope += usize::from(d.envelope);
+    s.implausible += usize::from(d.implausible);
+}
+
+fn cmd_bench(a: BenchArgs) -> Result<i32> {
+    output::install_interrupt(OnInterrupt::Exit)?;
     let horizons = parse_horizons(&a.horizons)?;
     if a.steps == 0 {
         bail!("--steps must be ≥ 1");
@@ -383,8 +558,14 @@ fn cmd_bench(a: BenchArgs) -> Result<()> {
         .iter()
         .map(|&(np, nc)| build_config(&a.controller, Some(np), Some(nc)))
         .collect::<Result<_>>()?;
-    let scenario = Scenario::builtin(cfgs[0].dt())?;
+    let dt = cfgs[0].dt();
+    check_builtin(dt, a.allow_expensive)?;
+    let steps = a.steps.min(builtin_len(dt));
+    cost::bench(&horizons, cfgs[0].solver(), steps, builtin_len(dt)).check(a.allow_expensive)?;
+    let scenario = Scenario::builtin(dt)?;
     let steps = a.steps.min(scenario.len());
+    let status = Status::new("bench-qp");
+    let ticker = status.ticker();
     if !a.json {
         println!(
             "{:>6} {:>5} {:>5} {:>6} {:>6} {:>10} {:>10} {:>10} {:>10} {:>6}  ({} steps, {} solver, {} reference)",
@@ -403,21 +584,35 @@ fn cmd_bench(a: BenchArgs) -> Result<()> {
             cfgs[0].reference().as_str()
         );
     }
+    let mut code = status::OK;
     for cfg in &cfgs {
+        status.set(format!(
+            "bench-qp: setting up Np={} Nc={}",
+            cfg.np(),
+            cfg.nc()
+        ));
         let t0 = Instant::now();
         let mut mpc = MpcCueing::new(cfg)?;
         if cfg.reference() == ReferenceMode::Preview {
             mpc.load_preview(&scenario)?;
         }
         let setup_ms = t0.elapsed().as_secs_f64() * 1e3;
+        status.count(
+            format!("bench-qp: Np={} Nc={} step", cfg.np(), cfg.nc()),
+            steps,
+        );
         let mut times = Vec::with_capacity(steps);
         let mut iters = Vec::with_capacity(steps);
+        let mut safety = Safety::default();
         for k in 0..steps {
             let s = scenario.sample(k);
             let t = Instant::now();
             mpc.step(&s)?;
             times.push(t.elapsed().as_secs_f64() * 1e6);
-            iters.push(mpc.diagnostics().iterations as f64);
+            let d = mpc.diagnostics();
+            iters.push(d.iterations as f64);
+            tally(&mut safety, &d);
+            status.inc();
         }
         let ts = TimingStats::from_samples(&times);
         let it = TimingStats::from_samples(&iters);
@@ -437,7 +632,8 @@ fn cmd_bench(a: BenchArgs) -> Result<()> {
                     "setup_ms": setup_ms, "median_us": ts.median, "p99_us": ts.p99,
                     "max_us": ts.max, "iterations_median": it.median,
                     "solver": cfg.solver().as_str(), "reference": cfg.reference().as_str(),
-                    "steps": steps,
+                    "steps": steps, "infeasible_steps": safety.infeasible,
+                    "envelope_steps": safety.envelope, "implausible_samples": safety.implausible,
                 })
             );
         } else {
@@ -455,18 +651,58 @@ fn cmd_bench(a: BenchArgs) -> Result<()> {
                 it.median
             );
         }
+        let who = format!("bench-qp {}x{}", cfg.np(), cfg.nc());
+        code = status::worst(code, safety.report(&who, steps));
     }
-    Ok(())
+    drop(ticker);
+    Ok(code)
 }
 
-fn cmd_export(a: ExportArgs) -> Result<()> {
+/// The files `export-qp` writes.
+const EXPORT_FILES: [&str; 10] = [
+    "H.npy",
+    "A.npy",
+    "g.npy",
+    "lo.npy",
+    "hi.npy",
+    "z.npy",
+    "step_us.npy",
+    "objective.npy",
+    "meta.json",
+    "rows.json",
+];
+
+fn cmd_export(a: ExportArgs) -> Result<i32> {
     use std::io::Write;
+    output::install_interrupt(OnInterrupt::Exit)?;
     let cfg = build_config(&a.controller, Some(a.np), Some(a.nc))?;
     if a.steps == 0 {
         bail!("--steps must be ≥ 1");
     }
+    let mut inputs: Vec<Input<'_>> = Vec::new();
+    if let Some(p) = &a.controller.config {
+        inputs.push(("--config", p));
+    }
+    output::check(&a.out, &EXPORT_FILES, &inputs, a.force)?;
+    check_builtin(cfg.dt(), a.allow_expensive)?;
+    let steps = a.steps.min(builtin_len(cfg.dt()));
+    cost::export(
+        cfg.np(),
+        cfg.nc(),
+        cfg.solver(),
+        steps,
+        builtin_len(cfg.dt()),
+    )
+    .check(a.allow_expensive)?;
+    let mut st = output::prepare(&a.out, &EXPORT_FILES, &inputs, a.force)?;
     let scenario = Scenario::builtin(cfg.dt())?;
     let steps = a.steps.min(scenario.len());
+    let status = Status::new(format!(
+        "export-qp: setting up Np={} Nc={}",
+        cfg.np(),
+        cfg.nc()
+    ));
+    let ticker = status.ticker();
     let mut mpc = MpcCueing::new(&cfg)?;
     if cfg.reference() == ReferenceMode::Preview {
         mpc.load_preview(&scenario)?;
@@ -487,7 +723,9 @@ fn cmd_export(a: ExportArgs) -> Result<()> {
     let mut step_us = Vec::with_capacity(steps);
     let mut objective = Vec::with_capacity(steps);
     let mut infeasible = Vec::new();
+    let mut safety = Safety::default();
     mpc.set_record_qp(true);
+    status.count("export-qp: recording step", steps);
     for k in 0..steps {
         let s = scenario.sample(k);
         mpc.step(&s)?;
@@ -495,29 +733,33 @@ fn cmd_export(a: ExportArgs) -> Result<()> {
         if d.infeasible {
             infeasible.push(k);
         }
+        tally(&mut safety, &d);
         let (gk, lk, hk) = mpc.last_qp();
         g.extend_from_slice(gk);
         lo.extend(rows.iter().map(|&i| lk[i]));
         hi.extend(rows.iter().map(|&i| hk[i]));
         z.extend_from_slice(mpc.last_solution());
         objective.push(d.objective);
+        status.inc();
     }
     // Time the same closed loop again without recording: the recording fills `g, lo, hi`
     // explicitly, which the native solver's parametric fast path never needs. The run is
     // deterministic, so it solves exactly the QPs exported above.
     mpc.reset();
     mpc.set_record_qp(false);
+    status.count("export-qp: timing step", steps);
     for k in 0..steps {
         let s = scenario.sample(k);
         let t = Instant::now();
         mpc.step(&s)?;
         step_us.push(t.elapsed().as_secs_f64() * 1e6);
+        status.inc();
     }
+    status.set("export-qp: writing the arrays");
     let h = mpc.condensed().h();
     let am = mpc.condensed().a();
     let hflat: Vec<f64> = (0..n * n).map(|k| h[(k / n, k % n)]).collect();
     let aflat: Vec<f64> = (0..m * n).map(|k| am[(rows[k / n], k % n)]).collect();
-    let mut st = Staging::new(&a.out)?;
     let arrays: [(&str, &[f64], usize, Option<usize>); 8] = [
         ("H.npy", &hflat, n, Some(n)),
         ("A.npy", &aflat, m, Some(n)),
@@ -542,16 +784,19 @@ fn cmd_export(a: ExportArgs) -> Result<()> {
         "solver": cfg.solver().as_str(), "reference": cfg.reference().as_str(),
         "step_us": "wall-clock time of the whole controller step (reference, g/lo/hi filled, QP solved)",
         "infeasible_steps": infeasible,
+        "envelope_steps": safety.envelope,
+        "implausible_samples": safety.implausible,
         "config": cfg.config(),
     });
     std::fs::write(st.path("meta.json"), serde_json::to_string_pretty(&meta)?)?;
     std::fs::write(st.path("rows.json"), serde_json::to_string(&rows)?)?;
     st.commit()?;
+    drop(ticker);
     println!(
         "exported {steps} QPs (n = {n}, m = {m} of {m_full} rows) of Np={} Nc={} to {}",
         cfg.np(),
         cfg.nc(),
         a.out.display()
     );
-    Ok(())
+    Ok(safety.report("export-qp", steps))
 }

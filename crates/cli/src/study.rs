@@ -5,11 +5,13 @@
 //! and Figs. 2–7 as SVG; `DIR/study.md` puts every number beside the paper's, `DIR/study.json`
 //! holds them all. An interrupted study (Ctrl-C) keeps its completed runs, marked incomplete.
 
-use crate::plots;
+use crate::status::{self, Safety};
 use crate::tune::{
-    BudgetArgs, FitnessArgs, Progress, interrupt_flag, planned_candidates, run_many,
-    study_settings, write_atomic, write_convergence_csv, write_runs_csv,
+    BudgetArgs, FailedRun, FitnessArgs, Ledger, Progress, RESULT_FILES, ResultArgs, Results,
+    convergence_csv, interrupt_flag, planned_candidates, report_failed, resume_key, run_many,
+    runs_csv, study_settings,
 };
+use crate::{Interrupted, cost, output, plots};
 use anyhow::{Context, Result, bail};
 use clap::Args;
 use mca_cueing::study::{
@@ -48,10 +50,24 @@ pub struct StudyArgs {
     pub budget: BudgetArgs,
     #[command(flatten)]
     pub fitness: FitnessArgs,
-    /// Output directory (created if missing).
+    #[command(flatten)]
+    pub results: ResultArgs,
+    /// Output directory (created if missing; refused if it holds results, unless --force or
+    /// --resume).
     #[arg(long, value_name = "DIR")]
     pub out: PathBuf,
 }
+
+/// The files written again at the end of a study (removed when a resumed study starts).
+const FINAL_FILES: [&str; 7] = [
+    "study.md",
+    "fig2_convergence.svg",
+    "fig3_boxplot.svg",
+    "fig4_reference.svg",
+    "fig5_sensations.svg",
+    "fig6_errors.svg",
+    "fig7_platform.svg",
+];
 
 /// Summary of one algorithm's runs (Table III).
 #[derive(Debug, Serialize)]
@@ -102,6 +118,7 @@ struct StudyJson<'a> {
     solver: &'static str,
     runs: &'a [RunRecord],
     tae: Option<&'a RunRecord>,
+    failed: &'a [FailedRun],
     ga: AlgoSummary,
     boa: AlgoSummary,
     rank_sum_boa_vs_ga: Option<RankSum>,
@@ -112,11 +129,12 @@ struct StudyJson<'a> {
     cache_hit_rate: f64,
     wall_seconds: f64,
     evaluations_per_second: f64,
+    resume: &'a serde_json::Value,
 }
 
 struct Outputs<'a> {
-    dir: &'a Path,
     settings: &'a StudySettings,
+    key: &'a serde_json::Value,
     problem: &'a HorizonProblem,
     cache: &'a EvalCache,
     start: Instant,
@@ -125,23 +143,22 @@ struct Outputs<'a> {
 impl Outputs<'_> {
     fn write(
         &self,
-        runs: &[RunRecord],
-        tae: Option<&RunRecord>,
+        results: &mut Results,
+        ledger: &Ledger,
         table4: &[ControllerRow],
         complete: bool,
     ) -> Result<()> {
-        let all: Vec<RunRecord> = tae
-            .into_iter()
-            .cloned()
-            .chain(runs.iter().cloned())
-            .collect();
-        write_runs_csv(&self.dir.join("runs.csv"), &all)?;
-        write_convergence_csv(&self.dir.join("convergence.csv"), runs)?;
+        let runs = ledger.done(false);
+        let tae = ledger.tae();
+        let failed = ledger.failed();
+        let all = ledger.done(true);
+        results.write("runs.csv", &runs_csv(ledger.outcomes())?)?;
+        results.write("convergence.csv", &convergence_csv(&runs))?;
         let evaluations: usize = all.iter().map(|r| r.evaluations).sum();
         let cache_hits: usize = all.iter().map(|r| r.cache_hits).sum();
         let wall = self.start.elapsed().as_secs_f64();
-        let ga: Vec<f64> = fitness_of(runs, Algo::Ga);
-        let boa: Vec<f64> = fitness_of(runs, Algo::Boa);
+        let ga: Vec<f64> = fitness_of(&runs, Algo::Ga);
+        let boa: Vec<f64> = fitness_of(&runs, Algo::Boa);
         let json = StudyJson {
             complete,
             budget: self.settings,
@@ -150,10 +167,11 @@ impl Outputs<'_> {
             scenario: self.problem.scenario().name(),
             scenario_samples: self.problem.scenario().len(),
             solver: self.problem.config().solver().as_str(),
-            runs,
-            tae,
-            ga: summary(runs, Algo::Ga),
-            boa: summary(runs, Algo::Boa),
+            runs: &runs,
+            tae: tae.as_ref(),
+            failed: &failed,
+            ga: summary(&runs, Algo::Ga),
+            boa: summary(&runs, Algo::Boa),
             rank_sum_boa_vs_ga: rank_sum(&boa, &ga),
             table4,
             evaluations,
@@ -162,9 +180,10 @@ impl Outputs<'_> {
             cache_hit_rate: cache_hits as f64 / (evaluations + cache_hits).max(1) as f64,
             wall_seconds: wall,
             evaluations_per_second: evaluations as f64 / wall.max(1e-9),
+            resume: self.key,
         };
-        write_atomic(
-            &self.dir.join("study.json"),
+        results.write(
+            "study.json",
             serde_json::to_string_pretty(&json)?.as_bytes(),
         )
     }
@@ -188,20 +207,45 @@ fn quick_settings(seed: u64) -> StudySettings {
 }
 
 /// `mca study`.
-pub fn run(args: StudyArgs) -> Result<()> {
+pub fn run(args: StudyArgs) -> Result<i32> {
     let settings = if args.quick {
         quick_settings(args.budget.seed)
     } else {
         study_settings(&args.budget, args.runs.unwrap_or(10))?
     };
     let interrupt = interrupt_flag()?;
+    let inputs = args.fitness.inputs();
+    // Cheap checks of the output directory first (a bad --out is found before any work).
+    output::check_inputs_outside(&args.out, &inputs)?;
+    if !args.results.force && !args.results.resume {
+        let old = output::existing(&args.out, &RESULT_FILES);
+        if !old.is_empty() {
+            bail!(
+                "--out {} already holds results ({}); pass --resume to continue its runs, \
+                 --force to replace them, or choose another directory",
+                args.out.display(),
+                output::list(&old)
+            );
+        }
+    }
     let problem = args.fitness.problem(&interrupt)?;
-    std::fs::create_dir_all(&args.out)
-        .with_context(|| format!("cannot create {}", args.out.display()))?;
+    let key = resume_key("study", None, &settings, &problem)?;
+    let (mut results, resumed) = Results::open(
+        &args.out,
+        &inputs,
+        &args.results,
+        "study.json",
+        &key,
+        &FINAL_FILES,
+    )?;
+    let mut ledger = match resumed {
+        Some(r) => Ledger::from_parts(r.done, r.failed),
+        None => Ledger::default(),
+    };
     let cache = Arc::new(EvalCache::new());
     let outputs = Outputs {
-        dir: &args.out,
         settings: &settings,
+        key: &key,
         problem: &problem,
         cache: &cache,
         start: Instant::now(),
@@ -213,16 +257,6 @@ pub fn run(args: StudyArgs) -> Result<()> {
     } else {
         "a custom budget"
     };
-    eprintln!(
-        "study on `{}` ({} samples): {} runs × (GA + BOA), population {}, {} GA generations = {} \
-         candidates per run [{budget_note}]",
-        problem.scenario().name(),
-        problem.scenario().len(),
-        settings.runs,
-        settings.population,
-        settings.iterations,
-        settings.candidate_budget()
-    );
 
     // Trial and error first (it is also a sanity check of the scenario).
     let (tnp, tnc) = TRIAL_AND_ERROR;
@@ -230,36 +264,44 @@ pub fn run(args: StudyArgs) -> Result<()> {
     let tae_in_space = (s.np_range.0..=s.np_range.1).contains(&tnp)
         && (s.nc_range.0..=s.nc_range.1).contains(&tnc);
     let mut jobs: Vec<(Algo, usize)> = Vec::new();
+    if tae_in_space {
+        jobs.push((Algo::Tae, 0));
+    }
     for r in 0..settings.runs {
         jobs.push((Algo::Ga, r));
         jobs.push((Algo::Boa, r));
     }
-    let total: u64 = jobs
+    let todo: Vec<(Algo, usize)> = jobs.iter().copied().filter(|&j| !ledger.has(j)).collect();
+    cost::tuning(
+        problem.settings(),
+        problem.config().solver(),
+        problem.scenario().len(),
+        &settings,
+        &todo,
+        4,
+    )
+    .check(args.results.allow_expensive)?;
+    eprintln!(
+        "study on `{}` ({} samples): {} runs × (GA + BOA), population {}, {} GA generations = {} \
+         candidates per run [{budget_note}]{}",
+        problem.scenario().name(),
+        problem.scenario().len(),
+        settings.runs,
+        settings.population,
+        settings.iterations,
+        settings.candidate_budget(),
+        if todo.len() < jobs.len() {
+            format!("; {} of {} runs still to do", todo.len(), jobs.len())
+        } else {
+            String::new()
+        }
+    );
+    let total: u64 = todo
         .iter()
         .map(|&(a, _)| planned_candidates(a, &settings))
-        .sum::<u64>()
-        + u64::from(tae_in_space);
+        .sum();
     let mut progress = Progress::new(total);
-    let mut tae: Option<RunRecord> = None;
-    if tae_in_space {
-        let (t, complete) = run_many(
-            &problem,
-            &[(Algo::Tae, 0)],
-            1,
-            &settings,
-            &cache,
-            &mut progress,
-            &interrupt,
-            &mut |_| Ok(()),
-        )?;
-        if !complete {
-            outputs.write(&[], None, &[], false)?;
-            bail!("interrupted before the first run; nothing to keep");
-        }
-        tae = t.into_iter().next();
-    }
-    let mut done: Vec<RunRecord> = Vec::new();
-    let (runs, complete) = run_many(
+    let complete = run_many(
         &problem,
         &jobs,
         settings.runs,
@@ -267,21 +309,31 @@ pub fn run(args: StudyArgs) -> Result<()> {
         &cache,
         &mut progress,
         &interrupt,
-        &mut |rec| {
-            done.push(rec.clone());
-            outputs.write(&done, tae.as_ref(), &[], false)
-        },
+        &mut ledger,
+        &mut |l| outputs.write(&mut results, l, &[], false),
     )?;
-    progress.bar().finish_and_clear();
+    progress.finish();
     let tuning_seconds = outputs.start.elapsed().as_secs_f64();
+    let runs = ledger.done(false);
+    let tae = ledger.tae();
+    let failed = ledger.failed();
     if !complete {
-        outputs.write(&runs, tae.as_ref(), &[], false)?;
-        bail!(
-            "interrupted after {} of {} runs; the completed runs are in {} (study.json: \"complete\": false)",
-            runs.len(),
+        let recorded = ledger.outcomes().len();
+        if recorded == 0 {
+            return Err(Interrupted(format!(
+                "interrupted before any run completed; nothing written to {}",
+                args.out.display()
+            ))
+            .into());
+        }
+        outputs.write(&mut results, &ledger, &[], false)?;
+        return Err(Interrupted(format!(
+            "interrupted after {recorded} of {} runs; the completed runs are in {} (study.json: \
+             \"complete\": false); continue them with --resume",
             jobs.len(),
             args.out.display()
-        );
+        ))
+        .into());
     }
 
     // Table IV and Figs. 4–7: the three controllers (and the washout baseline).
@@ -310,21 +362,33 @@ pub fn run(args: StudyArgs) -> Result<()> {
         Ok(sim) => sims.push(("washout".into(), None, sim)),
         Err(e) => washout_note = format!("(washout baseline not run: {e})"),
     }
+    let mut code = status::OK;
+    for (label, _, sim) in &sims {
+        let who = format!("study, {label}");
+        code = status::worst(
+            code,
+            Safety::of(&sim.metrics).report(&who, sim.trajectory.len()),
+        );
+    }
     let table4: Vec<ControllerRow> = sims
         .iter()
         .map(|(l, h, s)| ControllerRow::from_metrics(l, *h, &s.metrics))
         .collect();
-    outputs.write(&runs, tae.as_ref(), &table4, true)?;
+    outputs.write(&mut results, &ledger, &table4, true)?;
 
     // Figures.
-    let dir = &args.out;
-    fig2_convergence(&dir.join("fig2_convergence.svg"), &runs)?;
-    fig3_boxplot(&dir.join("fig3_boxplot.svg"), &runs)?;
-    fig4_reference(&dir.join("fig4_reference.svg"), scenario)?;
+    let mut figures_note = String::new();
+    if runs.is_empty() {
+        figures_note = "Figs. 2–3 are not drawn: no GA or BOA run completed.".into();
+    } else {
+        results.render("fig2_convergence.svg", |p| fig2_convergence(p, &runs))?;
+        results.render("fig3_boxplot.svg", |p| fig3_boxplot(p, &runs))?;
+    }
+    results.render("fig4_reference.svg", |p| fig4_reference(p, scenario))?;
     let trajs: Vec<&mca_cueing::Trajectory> = sims.iter().map(|(_, _, s)| &s.trajectory).collect();
-    plots::sensations(&dir.join("fig5_sensations.svg"), &trajs)?;
-    plots::errors(&dir.join("fig6_errors.svg"), &trajs)?;
-    plots::platform(&dir.join("fig7_platform.svg"), &trajs)?;
+    results.render("fig5_sensations.svg", |p| plots::sensations(p, &trajs))?;
+    results.render("fig6_errors.svg", |p| plots::errors(p, &trajs))?;
+    results.render("fig7_platform.svg", |p| plots::platform(p, &trajs))?;
 
     let md = study_md(
         &settings,
@@ -332,15 +396,16 @@ pub fn run(args: StudyArgs) -> Result<()> {
         &problem,
         &runs,
         tae.as_ref(),
+        &failed,
         &table4,
-        &washout_note,
+        &format!("{washout_note}{figures_note}"),
         &cache,
         outputs.start.elapsed().as_secs_f64(),
         tuning_seconds,
     );
-    write_atomic(&dir.join("study.md"), md.as_bytes())?;
-    println!("study written to {}/study.md", dir.display());
-    Ok(())
+    results.write("study.md", md.as_bytes())?;
+    println!("study written to {}/study.md", results.dir().display());
+    Ok(status::worst(code, report_failed(&failed, jobs.len())))
 }
 
 fn opt(v: Option<f64>) -> String {
@@ -354,6 +419,7 @@ fn study_md(
     problem: &HorizonProblem,
     runs: &[RunRecord],
     tae: Option<&RunRecord>,
+    failed: &[FailedRun],
     table4: &[ControllerRow],
     washout_note: &str,
     cache: &EvalCache,
@@ -402,14 +468,23 @@ fn study_md(
     let _ = writeln!(m, "|---:|---:|---:|---:|---:|");
     let ga = fitness_of(runs, Algo::Ga);
     let boa = fitness_of(runs, Algo::Boa);
+    let ours = |algo: Algo, i: usize| -> String {
+        if let Some(r) = runs.iter().find(|r| r.algo == algo && r.run == i) {
+            format!("{:.4}", r.fitness)
+        } else if failed.iter().any(|f| f.algo == algo && f.run == i) {
+            "failed".into()
+        } else {
+            String::new()
+        }
+    };
     for i in 0..s.runs.max(10) {
         let cell = |v: Option<&f64>| v.map_or("".into(), |x| format!("{x:.4}"));
         let _ = writeln!(
             m,
             "| {} | {} | {} | {} | {} |",
             i + 1,
-            cell(ga.get(i)),
-            cell(boa.get(i)),
+            ours(Algo::Ga, i),
+            ours(Algo::Boa, i),
             cell(paper::TABLE3_GA.get(i)),
             cell(paper::TABLE3_BOA.get(i)),
         );
@@ -438,6 +513,25 @@ fn study_md(
             t.tie_groups,
             rank_sum(&paper::TABLE3_BOA, &paper::TABLE3_GA).map_or(f64::NAN, |p| p.p_value),
         );
+    }
+    if !failed.is_empty() {
+        let _ = writeln!(
+            m,
+            "**{} run(s) failed** (no feasible candidate found); the statistics are over the \
+             completed runs:\n",
+            failed.len()
+        );
+        for f in failed {
+            let _ = writeln!(
+                m,
+                "- {} run {} (seed {}): {}",
+                f.algo.as_str().to_uppercase(),
+                f.run + 1,
+                f.seed,
+                f.reason
+            );
+        }
+        let _ = writeln!(m);
     }
     let _ = writeln!(m, "## Horizons found\n");
     let _ = writeln!(m, "| method | best (Np, Nc) | all runs | paper |");

@@ -1,10 +1,14 @@
 //! `mca tune`: seeded BOA / GA runs of the horizon tuning (paper §III, eq. 16–18), or the
-//! trial-and-error pair, with a progress bar; writes `runs.csv`, `convergence.csv`, `best.json`.
+//! trial-and-error pair, with progress; writes `runs.csv`, `convergence.csv`, `best.json`.
 //!
-//! The pieces shared with `mca study` (fitness options, problem construction, progress bar,
-//! CSV writers, Ctrl-C flag) live here too.
+//! The pieces shared with `mca study` (fitness options, problem construction, progress, the
+//! run loop that records failed runs and goes on, the result directory with `--force` and
+//! `--resume`, CSV writers) live here too.
 
-use anyhow::{Context, Result, bail};
+use crate::output::{self, Input, write_atomic};
+use crate::progress::{Ticker, clock, stderr_is_terminal};
+use crate::{Interrupted, ReadArgs, cost, status};
+use anyhow::{Result, bail};
 use clap::{Args, ValueEnum};
 use indicatif::{ProgressBar, ProgressStyle};
 use mca_cueing::study::{Algo, RunRecord, StudySettings, run_algorithm};
@@ -14,11 +18,11 @@ use mca_cueing::tuning::{
 };
 use mca_cueing::{CueingConfig, Scenario, ValidatedConfig};
 use mca_metaheuristics::{EvalCache, IterationInfo};
-use std::io::Write;
+use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
-use std::sync::atomic::{AtomicBool, Ordering};
-use std::time::Instant;
+use std::sync::atomic::AtomicBool;
+use std::time::{Duration, Instant};
 
 /// Tuning method on the command line.
 #[derive(Clone, Copy, Debug, ValueEnum, PartialEq, Eq)]
@@ -70,6 +74,8 @@ pub struct FitnessArgs {
     /// Keep only the first N samples of the scenario (for quick experiments).
     #[arg(long, value_name = "N")]
     pub samples: Option<usize>,
+    #[command(flatten)]
+    pub read: ReadArgs,
     /// TOML configuration of the controller (weights, limits, solver); np/nc are ignored.
     #[arg(long, value_name = "FILE")]
     pub config: Option<PathBuf>,
@@ -112,14 +118,21 @@ impl FitnessArgs {
         Ok(cfg.validate()?)
     }
 
+    /// The input files (scenario, configuration), for the output-directory check.
+    pub fn inputs(&self) -> Vec<Input<'_>> {
+        let mut v: Vec<Input<'_>> = Vec::new();
+        if self.scenario != "builtin" {
+            v.push(("--scenario", Path::new(&self.scenario)));
+        }
+        if let Some(p) = &self.config {
+            v.push(("--config", p));
+        }
+        v
+    }
+
     /// The scenario.
     pub fn load_scenario(&self, dt: f64) -> Result<Scenario> {
-        let s = if self.scenario == "builtin" {
-            Scenario::builtin(dt)?
-        } else {
-            Scenario::from_csv_path(&self.scenario, dt)
-                .with_context(|| format!("scenario {}", self.scenario))?
-        };
+        let s = self.read.load(&self.scenario, dt)?;
         Ok(match self.samples {
             Some(n) if n < 2 => bail!("--samples must be ≥ 2"),
             Some(n) => s.truncated(n)?,
@@ -190,6 +203,23 @@ pub struct BudgetArgs {
     pub seed: u64,
 }
 
+/// What to do with earlier results in the output directory (`tune`, `study`).
+#[derive(Args, Debug, Clone)]
+pub struct ResultArgs {
+    /// Replace the results of an earlier tune or study in the output directory (they are
+    /// removed when the first new run completes).
+    #[arg(long, conflicts_with = "resume")]
+    pub force: bool,
+    /// Continue from the completed (and failed) runs recorded in the output directory: the
+    /// recorded settings (seed, population, iterations, fitness, scenario, configuration) must
+    /// match; the runs still missing are run, then the summary is written again.
+    #[arg(long)]
+    pub resume: bool,
+    /// Run even if the estimated cost exceeds 1 GB of memory or 60 s.
+    #[arg(long)]
+    pub allow_expensive: bool,
+}
+
 /// `mca tune` arguments.
 #[derive(Args, Debug)]
 pub struct TuneArgs {
@@ -203,35 +233,25 @@ pub struct TuneArgs {
     pub budget: BudgetArgs,
     #[command(flatten)]
     pub fitness: FitnessArgs,
-    /// Output directory (created if missing).
+    #[command(flatten)]
+    pub results: ResultArgs,
+    /// Output directory (created if missing; refused if it holds results, unless --force or
+    /// --resume).
     #[arg(long, value_name = "DIR")]
     pub out: PathBuf,
 }
 
-/// Install the Ctrl-C handler (once per process) and return its flag.
+/// Install the Ctrl-C handler for tune and study: the first Ctrl-C finishes the current
+/// evaluations and keeps the completed runs, a second one exits at once.
 pub fn interrupt_flag() -> Result<Arc<AtomicBool>> {
-    static FLAG: std::sync::OnceLock<Arc<AtomicBool>> = std::sync::OnceLock::new();
-    if let Some(f) = FLAG.get() {
-        return Ok(f.clone());
-    }
-    let flag = Arc::new(AtomicBool::new(false));
-    let f = flag.clone();
-    ctrlc::set_handler(move || {
-        if f.swap(true, Ordering::SeqCst) {
-            // Second Ctrl-C: give up at once.
-            std::process::exit(130);
-        }
-        eprintln!("\ninterrupted: finishing the current evaluations, keeping completed runs …");
-    })
-    .context("cannot install the Ctrl-C handler")?;
-    let _ = FLAG.set(flag.clone());
-    Ok(flag)
+    output::install_interrupt(output::OnInterrupt::Finish)
 }
 
 /// A progress bar over all candidates of a set of runs, showing evaluations, cache hits and the
-/// best fitness so far.
+/// best fitness so far; when stderr is not a terminal, a plain line every few seconds.
 pub struct Progress {
     bar: ProgressBar,
+    ticker: Option<Ticker>,
     done: u64,
     evaluations: usize,
     hits: usize,
@@ -248,8 +268,24 @@ impl Progress {
             )
             .unwrap_or_else(|_| ProgressStyle::default_bar()),
         );
+        let ticker = if bar.is_hidden() || !stderr_is_terminal() {
+            let b = bar.clone();
+            Some(Ticker::start(move || {
+                let (pos, len) = (b.position(), b.length().unwrap_or(0));
+                let eta = if pos > 0 && pos < len {
+                    format!(", ETA {}", clock(b.eta()))
+                } else {
+                    String::new()
+                };
+                format!("{pos}/{len} candidates{eta} {}", b.message())
+            }))
+        } else {
+            bar.enable_steady_tick(Duration::from_millis(250));
+            None
+        };
         Self {
             bar,
+            ticker,
             done: 0,
             evaluations: 0,
             hits: 0,
@@ -259,16 +295,16 @@ impl Progress {
 
     /// Print a line above the bar (to stderr when the bar is hidden, e.g. not a terminal).
     pub fn line(&self, text: String) {
-        if self.bar.is_hidden() {
-            eprintln!("{text}");
-        } else {
-            self.bar.println(text);
+        match &self.ticker {
+            Some(t) => t.line(&text),
+            None => self.bar.println(text),
         }
     }
 
-    /// The bar itself (e.g. to print above it).
-    pub fn bar(&self) -> &ProgressBar {
-        &self.bar
+    /// Stop showing progress.
+    pub fn finish(&mut self) {
+        self.ticker = None;
+        self.bar.finish_and_clear();
     }
 
     /// Update from a running run (`label` e.g. "GA 3/10").
@@ -284,6 +320,16 @@ impl Progress {
             "| {label} it {} | {ev} evals, {hits} cache hits | best {}",
             info.iteration,
             fmt_best(best)
+        ));
+    }
+
+    /// A run is starting (before its first iteration is reported).
+    pub fn start_run(&mut self, label: &str) {
+        self.bar.set_message(format!(
+            "| {label}: initial population | {} evals, {} cache hits | best {}",
+            self.evaluations,
+            self.hits,
+            fmt_best(self.best)
         ));
     }
 
@@ -308,6 +354,27 @@ impl Progress {
             rec.seconds
         ));
     }
+
+    /// A run failed.
+    pub fn fail_run(&mut self, f: &FailedRun, planned: u64) {
+        self.done += planned;
+        self.evaluations += f.evaluations;
+        self.hits += f.cache_hits;
+        self.bar.set_position(self.done);
+        self.line(format!(
+            "warning: {} run {} (seed {}) failed: {}; continuing with the other runs",
+            f.algo.as_str().to_uppercase(),
+            f.run,
+            f.seed,
+            f.reason
+        ));
+    }
+}
+
+impl Drop for Progress {
+    fn drop(&mut self) {
+        self.finish();
+    }
 }
 
 fn fmt_best(b: f64) -> String {
@@ -331,9 +398,138 @@ pub fn planned_candidates(algo: Algo, s: &StudySettings) -> u64 {
     }
 }
 
-/// Run the seeded runs `jobs` (`(algo, run)`, `runs` per algorithm, for the labels), feeding the
-/// progress bar and calling `on_run` after each; stops at an interrupt.
-/// Returns the completed runs and whether all of them completed.
+/// A seeded run that produced no result: it found no feasible candidate (every candidate
+/// rejected, or no feasible initial point). Recorded with its reason; the other runs go on.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct FailedRun {
+    /// Which method.
+    pub algo: Algo,
+    /// Run number (0-based).
+    pub run: usize,
+    /// Seed.
+    pub seed: u64,
+    /// Objective calls made before it gave up.
+    pub evaluations: usize,
+    /// Cache hits.
+    pub cache_hits: usize,
+    /// Wall time (s).
+    pub seconds: f64,
+    /// Why (the optimiser's error).
+    pub reason: String,
+}
+
+/// The outcome of one seeded run.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Outcome {
+    /// It completed with a best point.
+    Done(RunRecord),
+    /// It failed; see [`FailedRun`].
+    Failed(FailedRun),
+}
+
+impl Outcome {
+    /// `(algo, run)`.
+    pub fn key(&self) -> (Algo, usize) {
+        match self {
+            Outcome::Done(r) => (r.algo, r.run),
+            Outcome::Failed(f) => (f.algo, f.run),
+        }
+    }
+}
+
+/// Order of the runs in the outputs: trial and error, then run by run GA before BOA.
+fn order(k: (Algo, usize)) -> (u8, usize, u8) {
+    match k.0 {
+        Algo::Tae => (0, k.1, 0),
+        Algo::Ga => (1, k.1, 0),
+        Algo::Boa => (1, k.1, 1),
+    }
+}
+
+/// The runs of a tune or study so far, in output order.
+#[derive(Clone, Debug, Default)]
+pub struct Ledger {
+    outcomes: Vec<Outcome>,
+}
+
+impl Ledger {
+    /// From recorded completed and failed runs (a resumed directory).
+    pub fn from_parts(done: Vec<RunRecord>, failed: Vec<FailedRun>) -> Self {
+        let mut l = Self::default();
+        for r in done {
+            l.push(Outcome::Done(r));
+        }
+        for f in failed {
+            l.push(Outcome::Failed(f));
+        }
+        l
+    }
+    /// Add an outcome (replacing one of the same run).
+    pub fn push(&mut self, o: Outcome) {
+        let k = o.key();
+        self.outcomes.retain(|x| x.key() != k);
+        self.outcomes.push(o);
+        self.outcomes.sort_by_key(|o| order(o.key()));
+    }
+    /// Whether run `(algo, run)` is recorded.
+    pub fn has(&self, k: (Algo, usize)) -> bool {
+        self.outcomes.iter().any(|o| o.key() == k)
+    }
+    /// All outcomes.
+    pub fn outcomes(&self) -> &[Outcome] {
+        &self.outcomes
+    }
+    /// The completed runs (trial and error excluded unless `tae`).
+    pub fn done(&self, tae: bool) -> Vec<RunRecord> {
+        self.outcomes
+            .iter()
+            .filter_map(|o| match o {
+                Outcome::Done(r) if tae || r.algo != Algo::Tae => Some(r.clone()),
+                _ => None,
+            })
+            .collect()
+    }
+    /// The failed runs.
+    pub fn failed(&self) -> Vec<FailedRun> {
+        self.outcomes
+            .iter()
+            .filter_map(|o| match o {
+                Outcome::Failed(f) => Some(f.clone()),
+                _ => None,
+            })
+            .collect()
+    }
+    /// The trial-and-error run, if recorded.
+    pub fn tae(&self) -> Option<RunRecord> {
+        self.done(true).into_iter().find(|r| r.algo == Algo::Tae)
+    }
+}
+
+/// Whether a run's error is that run's own failure (recorded, the others go on) rather than a
+/// set-up error that every run would share (the command stops).
+fn run_failure(e: &TuningError) -> Option<(usize, usize)> {
+    use mca_metaheuristics::Error as M;
+    match e {
+        TuningError::Optimiser(M::RunFailed {
+            evaluations,
+            cache_hits,
+            ..
+        }) => Some((*evaluations, *cache_hits)),
+        TuningError::Optimiser(M::AllRejected { evaluations, .. }) => Some((*evaluations, 0)),
+        TuningError::Optimiser(M::NoFeasiblePointFound { .. }) => Some((0, 0)),
+        // The trial-and-error pair rejected, or a reported best rejected on re-evaluation.
+        TuningError::InvalidSetting {
+            field: "tae" | "best",
+            ..
+        } => Some((1, 0)),
+        _ => None,
+    }
+}
+
+/// Run the seeded runs `jobs` (`(algo, run)`, `runs` per algorithm, for the labels) that the
+/// ledger does not hold yet, feeding the progress bar and calling `on_run` after each (completed
+/// or failed); stops at an interrupt. Returns whether every job has an outcome.
+#[allow(clippy::too_many_arguments)]
 pub fn run_many(
     problem: &HorizonProblem,
     jobs: &[(Algo, usize)],
@@ -342,12 +538,17 @@ pub fn run_many(
     cache: &Arc<EvalCache>,
     progress: &mut Progress,
     interrupt: &AtomicBool,
-    on_run: &mut dyn FnMut(&RunRecord) -> Result<()>,
-) -> Result<(Vec<RunRecord>, bool)> {
-    let mut out = Vec::with_capacity(jobs.len());
+    ledger: &mut Ledger,
+    on_run: &mut dyn FnMut(&Ledger) -> Result<()>,
+) -> Result<bool> {
     for &(algo, run) in jobs {
+        if ledger.has((algo, run)) {
+            continue;
+        }
         let planned = planned_candidates(algo, settings);
         let label = format!("{} {}/{}", algo.as_str().to_uppercase(), run + 1, runs);
+        progress.start_run(&label);
+        let start = Instant::now();
         let mut obs = |info: &IterationInfo<'_>| progress.observe(&label, info);
         let res = run_algorithm(
             problem,
@@ -361,52 +562,81 @@ pub fn run_many(
         match res {
             Ok(rec) => {
                 progress.finish_run(&rec, planned);
-                on_run(&rec)?;
-                out.push(rec);
+                ledger.push(Outcome::Done(rec));
             }
-            Err(TuningError::Interrupted) => return Ok((out, false)),
-            Err(TuningError::Optimiser(mca_metaheuristics::Error::AllRejected {
-                evaluations,
-                last_reason,
-            })) => {
-                bail!(
-                    "{} run {run}: all {evaluations} candidates were rejected (last: {last_reason}); \
-                     the scenario may be too strong for the workspace limits or the threshold rule \
-                     (see --threshold, [scaling] in --config)",
-                    algo.as_str()
-                )
-            }
-            Err(e) => return Err(e.into()),
+            Err(TuningError::Interrupted) => return Ok(false),
+            Err(e) => match run_failure(&e) {
+                Some((evaluations, cache_hits)) => {
+                    let f = FailedRun {
+                        algo,
+                        run,
+                        seed: settings.seed(algo, run),
+                        evaluations,
+                        cache_hits,
+                        seconds: start.elapsed().as_secs_f64(),
+                        reason: e.to_string(),
+                    };
+                    progress.fail_run(&f, planned);
+                    ledger.push(Outcome::Failed(f));
+                }
+                None => return Err(e.into()),
+            },
+        }
+        on_run(ledger)?;
+    }
+    Ok(true)
+}
+
+/// Header of `runs.csv`.
+pub const RUNS_HEADER: &str =
+    "algo,run,seed,np,nc,fitness,j_mca,j_com,evaluations,cache_hits,seconds,status,reason";
+
+/// Write `runs.csv` (`algo,run,seed,np,nc,fitness,j_mca,j_com,evaluations,cache_hits,seconds,
+/// status,reason`; a failed run has `status` `failed`, its reason, and empty horizons and
+/// fitness).
+pub fn runs_csv(outcomes: &[Outcome]) -> Result<Vec<u8>> {
+    let mut w = csv::Writer::from_writer(Vec::new());
+    w.write_record(RUNS_HEADER.split(','))?;
+    for o in outcomes {
+        match o {
+            Outcome::Done(r) => w.write_record([
+                r.algo.as_str().to_string(),
+                r.run.to_string(),
+                r.seed.to_string(),
+                r.np.to_string(),
+                r.nc.to_string(),
+                r.fitness.to_string(),
+                r.j_mca.to_string(),
+                r.j_com.to_string(),
+                r.evaluations.to_string(),
+                r.cache_hits.to_string(),
+                format!("{:.3}", r.seconds),
+                "ok".into(),
+                String::new(),
+            ])?,
+            Outcome::Failed(f) => w.write_record([
+                f.algo.as_str().to_string(),
+                f.run.to_string(),
+                f.seed.to_string(),
+                String::new(),
+                String::new(),
+                String::new(),
+                String::new(),
+                String::new(),
+                f.evaluations.to_string(),
+                f.cache_hits.to_string(),
+                format!("{:.3}", f.seconds),
+                "failed".into(),
+                f.reason.clone(),
+            ])?,
         }
     }
-    Ok((out, true))
+    Ok(w.into_inner()
+        .map_err(|e| anyhow::anyhow!("runs.csv: {e}"))?)
 }
 
-/// Write `runs.csv` (`algo,run,seed,np,nc,fitness,j_mca,j_com,evaluations,cache_hits,seconds`).
-pub fn write_runs_csv(path: &Path, runs: &[RunRecord]) -> Result<()> {
-    let mut s =
-        String::from("algo,run,seed,np,nc,fitness,j_mca,j_com,evaluations,cache_hits,seconds\n");
-    for r in runs {
-        s.push_str(&format!(
-            "{},{},{},{},{},{},{},{},{},{},{:.3}\n",
-            r.algo.as_str(),
-            r.run,
-            r.seed,
-            r.np,
-            r.nc,
-            r.fitness,
-            r.j_mca,
-            r.j_com,
-            r.evaluations,
-            r.cache_hits,
-            r.seconds
-        ));
-    }
-    write_atomic(path, s.as_bytes())
-}
-
-/// Write `convergence.csv` (`algo,run,iteration,best,mean`; empty fields for `+∞`).
-pub fn write_convergence_csv(path: &Path, runs: &[RunRecord]) -> Result<()> {
+/// `convergence.csv` (`algo,run,iteration,best,mean`; empty fields for `+∞`).
+pub fn convergence_csv(runs: &[RunRecord]) -> Vec<u8> {
     let mut s = String::from("algo,run,iteration,best,mean\n");
     let f = |v: f64| {
         if v.is_finite() {
@@ -427,19 +657,249 @@ pub fn write_convergence_csv(path: &Path, runs: &[RunRecord]) -> Result<()> {
             ));
         }
     }
-    write_atomic(path, s.as_bytes())
+    s.into_bytes()
 }
 
-/// Write a file via a temporary name and a rename, so a reader never sees half a file.
-pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
-    let tmp = path.with_extension("partial");
-    {
-        let mut f = std::fs::File::create(&tmp)
-            .with_context(|| format!("cannot create {}", tmp.display()))?;
-        f.write_all(bytes)?;
+/// Every file a tune or a study writes (an output directory holding any of them holds results).
+pub const RESULT_FILES: [&str; 11] = [
+    "runs.csv",
+    "convergence.csv",
+    "best.json",
+    "study.json",
+    "study.md",
+    "fig2_convergence.svg",
+    "fig3_boxplot.svg",
+    "fig4_reference.svg",
+    "fig5_sensations.svg",
+    "fig6_errors.svg",
+    "fig7_platform.svg",
+];
+
+/// A 64-bit FNV-1a fingerprint of a scenario's samples (for `--resume`).
+pub fn fingerprint(s: &Scenario) -> String {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    let mut eat = |x: f64| {
+        for b in x.to_bits().to_le_bytes() {
+            h ^= u64::from(b);
+            h = h.wrapping_mul(0x0100_0000_01b3);
+        }
+    };
+    eat(s.dt());
+    for k in 0..s.len() {
+        eat(s.t()[k]);
+        eat(s.a_x()[k]);
+        eat(s.w_pitch()[k]);
+        if let Some(th) = s.theta() {
+            eat(th[k]);
+        }
     }
-    std::fs::rename(&tmp, path).with_context(|| format!("cannot write {}", path.display()))?;
-    Ok(())
+    format!("{h:016x}")
+}
+
+/// What must be the same for `--resume` to continue a directory's runs.
+pub fn resume_key(
+    command: &str,
+    algo: Option<Algo>,
+    budget: &StudySettings,
+    problem: &HorizonProblem,
+) -> Result<serde_json::Value> {
+    let v = serde_json::json!({
+        "command": command,
+        "algo": algo,
+        "population": budget.population,
+        "iterations": budget.iterations,
+        "seed": budget.base_seed,
+        "fitness": problem.settings(),
+        "scenario": problem.scenario().name(),
+        "scenario_samples": problem.scenario().len(),
+        "scenario_fingerprint": fingerprint(problem.scenario()),
+        "config": problem.config().config(),
+    });
+    // Through text, as it will be read back from the file.
+    Ok(serde_json::from_str(&serde_json::to_string(&v)?)?)
+}
+
+/// A tune's or study's output directory: earlier results refused unless `--force` (removed at
+/// the first write) or `--resume` (continued).
+pub struct Results {
+    dir: PathBuf,
+    stale: Vec<PathBuf>,
+}
+
+/// The runs recorded in a directory being resumed.
+pub struct Resumed {
+    /// Completed runs (the trial-and-error run included).
+    pub done: Vec<RunRecord>,
+    /// Failed runs.
+    pub failed: Vec<FailedRun>,
+}
+
+impl Results {
+    /// Check `dir` before any work. With `resume`, `state` (e.g. `best.json`) must hold a
+    /// `resume` record equal to `key`; its runs are returned. `regenerated` are files written
+    /// again at the end, removed at the first write when resuming.
+    pub fn open(
+        dir: &Path,
+        inputs: &[Input<'_>],
+        r: &ResultArgs,
+        state: &str,
+        key: &serde_json::Value,
+        regenerated: &[&str],
+    ) -> Result<(Self, Option<Resumed>)> {
+        output::check_inputs_outside(dir, inputs)?;
+        let old = output::existing(dir, &RESULT_FILES);
+        let mut resumed = None;
+        let mut stale = Vec::new();
+        if !old.is_empty() {
+            if r.resume {
+                resumed = Some(read_state(dir, state, key)?);
+                stale = regenerated
+                    .iter()
+                    .map(|n| dir.join(n))
+                    .filter(|p| p.exists())
+                    .collect();
+            } else if r.force {
+                stale = old.iter().map(|n| dir.join(n)).collect();
+            } else {
+                bail!(
+                    "--out {} already holds results ({}); pass --resume to continue its runs, \
+                     --force to replace them, or choose another directory",
+                    dir.display(),
+                    output::list(&old)
+                );
+            }
+        } else if r.resume {
+            eprintln!(
+                "--resume: {} holds no earlier results; starting from the first run",
+                dir.display()
+            );
+        }
+        output::create_writable(dir)?;
+        Ok((
+            Self {
+                dir: dir.to_path_buf(),
+                stale,
+            },
+            resumed,
+        ))
+    }
+
+    /// The directory.
+    pub fn dir(&self) -> &Path {
+        &self.dir
+    }
+
+    fn clear_stale(&mut self) -> Result<()> {
+        for p in self.stale.drain(..) {
+            match std::fs::remove_file(&p) {
+                Ok(()) => {}
+                Err(e) if e.kind() == std::io::ErrorKind::NotFound => {}
+                Err(e) => {
+                    return Err(anyhow::Error::new(e)
+                        .context(format!("cannot remove the earlier result {}", p.display())));
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// Write `name` atomically (removing the earlier results first, once).
+    pub fn write(&mut self, name: &str, bytes: &[u8]) -> Result<()> {
+        self.clear_stale()?;
+        write_atomic(&self.dir.join(name), bytes)
+    }
+
+    /// Render `name` with `f` into a temporary file, then move it into place.
+    pub fn render(&mut self, name: &str, f: impl FnOnce(&Path) -> Result<()>) -> Result<()> {
+        self.clear_stale()?;
+        output::render_atomic(&self.dir.join(name), f)
+    }
+}
+
+fn read_state(dir: &Path, state: &str, key: &serde_json::Value) -> Result<Resumed> {
+    let path = dir.join(state);
+    let text = std::fs::read_to_string(&path).map_err(|e| {
+        anyhow::anyhow!(
+            "cannot resume {}: cannot read {} ({e}); without it the completed runs cannot be \
+             checked (use --force to replace the results)",
+            dir.display(),
+            path.display()
+        )
+    })?;
+    let v: serde_json::Value = serde_json::from_str(&text).map_err(|e| {
+        anyhow::anyhow!(
+            "cannot resume {}: {} is not valid JSON ({e})",
+            dir.display(),
+            path.display()
+        )
+    })?;
+    let Some(stored) = v.get("resume") else {
+        bail!(
+            "cannot resume {}: {} has no `resume` record (written by another command or an older \
+             mca); use --force to replace the results",
+            dir.display(),
+            path.display()
+        );
+    };
+    if stored != key {
+        let mut diff = Vec::new();
+        if let (Some(a), Some(b)) = (stored.as_object(), key.as_object()) {
+            for (k, bv) in b {
+                if a.get(k) != Some(bv) {
+                    let was = a.get(k).map_or("missing".to_string(), short);
+                    diff.push(format!("{k}: recorded {was}, now {}", short(bv)));
+                }
+            }
+        }
+        bail!(
+            "cannot resume {}: its runs were made with other settings ({}); use the same \
+             settings, --force to replace them, or another directory",
+            dir.display(),
+            if diff.is_empty() {
+                "the resume record differs".into()
+            } else {
+                diff.join("; ")
+            }
+        );
+    }
+    let runs = |field: &str| -> Result<Vec<serde_json::Value>> {
+        Ok(v.get(field)
+            .and_then(|x| x.as_array())
+            .cloned()
+            .unwrap_or_default())
+    };
+    let mut done: Vec<RunRecord> = runs("runs")?
+        .into_iter()
+        .map(serde_json::from_value)
+        .collect::<std::result::Result<_, _>>()
+        .map_err(|e| anyhow::anyhow!("cannot resume: {} `runs`: {e}", path.display()))?;
+    if let Some(t) = v.get("tae").filter(|t| !t.is_null()) {
+        done.push(
+            serde_json::from_value(t.clone())
+                .map_err(|e| anyhow::anyhow!("cannot resume: {} `tae`: {e}", path.display()))?,
+        );
+    }
+    let failed: Vec<FailedRun> = runs("failed")?
+        .into_iter()
+        .map(serde_json::from_value)
+        .collect::<std::result::Result<_, _>>()
+        .map_err(|e| anyhow::anyhow!("cannot resume: {} `failed`: {e}", path.display()))?;
+    eprintln!(
+        "--resume: {} completed and {} failed runs recorded in {}",
+        done.len(),
+        failed.len(),
+        dir.display()
+    );
+    Ok(Resumed { done, failed })
+}
+
+fn short(v: &serde_json::Value) -> String {
+    let s = v.to_string();
+    if s.chars().count() > 60 {
+        format!("{}…", s.chars().take(60).collect::<String>())
+    } else {
+        s
+    }
 }
 
 /// Study settings from the budget flags (paper defaults) and a run count.
@@ -461,21 +921,88 @@ pub fn study_settings(b: &BudgetArgs, runs: usize) -> Result<StudySettings> {
 }
 
 /// `mca tune`.
-pub fn run(args: TuneArgs) -> Result<()> {
+pub fn run(args: TuneArgs) -> Result<i32> {
     let settings = study_settings(&args.budget, args.runs)?;
     let interrupt = interrupt_flag()?;
+    let inputs = args.fitness.inputs();
+    // Cheap checks of the output directory first (a bad --out is found before any work).
+    output::check_inputs_outside(&args.out, &inputs)?;
+    if !args.results.force && !args.results.resume {
+        let old = output::existing(&args.out, &RESULT_FILES);
+        if !old.is_empty() {
+            bail!(
+                "--out {} already holds results ({}); pass --resume to continue its runs, \
+                 --force to replace them, or choose another directory",
+                args.out.display(),
+                output::list(&old)
+            );
+        }
+    }
     let problem = args.fitness.problem(&interrupt)?;
-    std::fs::create_dir_all(&args.out)
-        .with_context(|| format!("cannot create {}", args.out.display()))?;
     let algo: Algo = args.algo.into();
+    let jobs: Vec<(Algo, usize)> = (0..args.runs).map(|r| (algo, r)).collect();
+    let key = resume_key("tune", Some(algo), &settings, &problem)?;
+    let (mut results, resumed) =
+        Results::open(&args.out, &inputs, &args.results, "best.json", &key, &[])?;
+    let mut ledger = match resumed {
+        Some(r) => Ledger::from_parts(r.done, r.failed),
+        None => Ledger::default(),
+    };
+    let todo: Vec<(Algo, usize)> = jobs.iter().copied().filter(|&j| !ledger.has(j)).collect();
+    cost::tuning(
+        problem.settings(),
+        problem.config().solver(),
+        problem.scenario().len(),
+        &settings,
+        &todo,
+        0,
+    )
+    .check(args.results.allow_expensive)?;
     let cache = Arc::new(EvalCache::new());
-    let total = planned_candidates(algo, &settings) * args.runs as u64;
+    let total: u64 = todo
+        .iter()
+        .map(|&(a, _)| planned_candidates(a, &settings))
+        .sum();
     let mut progress = Progress::new(total);
     let start = Instant::now();
-    let out = args.out.clone();
-    let mut done: Vec<RunRecord> = Vec::new();
-    let jobs: Vec<(Algo, usize)> = (0..args.runs).map(|r| (algo, r)).collect();
-    let (runs, complete) = run_many(
+    let summary = |ledger: &Ledger, complete: bool, breakdown: Option<serde_json::Value>| {
+        let runs = ledger.done(true);
+        let failed = ledger.failed();
+        let best = runs.iter().min_by(|a, b| a.fitness.total_cmp(&b.fitness));
+        let evals: usize = runs.iter().map(|r| r.evaluations).sum();
+        let hits: usize = runs.iter().map(|r| r.cache_hits).sum();
+        serde_json::json!({
+            "complete": complete,
+            "algo": algo.as_str(),
+            "runs_requested": args.runs,
+            "runs_completed": runs.len(),
+            "runs_failed": failed.len(),
+            "budget": settings,
+            "fitness": problem.settings(),
+            "scenario": problem.scenario().name(),
+            "scenario_samples": problem.scenario().len(),
+            "best": best,
+            "best_breakdown": breakdown,
+            "evaluations": evals,
+            "cache_hits": hits,
+            "distinct_points": cache.len(),
+            "wall_seconds": start.elapsed().as_secs_f64(),
+            "runs": runs,
+            "failed": failed,
+            "resume": key,
+        })
+    };
+    let write_all = |results: &mut Results,
+                     ledger: &Ledger,
+                     complete: bool,
+                     breakdown: Option<serde_json::Value>|
+     -> Result<()> {
+        results.write("runs.csv", &runs_csv(ledger.outcomes())?)?;
+        results.write("convergence.csv", &convergence_csv(&ledger.done(true)))?;
+        let json = summary(ledger, complete, breakdown);
+        results.write("best.json", serde_json::to_string_pretty(&json)?.as_bytes())
+    };
+    let complete = run_many(
         &problem,
         &jobs,
         args.runs,
@@ -483,46 +1010,42 @@ pub fn run(args: TuneArgs) -> Result<()> {
         &cache,
         &mut progress,
         &interrupt,
-        &mut |rec| {
-            done.push(rec.clone());
-            write_runs_csv(&out.join("runs.csv"), &done)?;
-            write_convergence_csv(&out.join("convergence.csv"), &done)
-        },
+        &mut ledger,
+        &mut |l| write_all(&mut results, l, false, None),
     )?;
-    progress.bar().finish_and_clear();
-    let wall = start.elapsed().as_secs_f64();
-    write_runs_csv(&args.out.join("runs.csv"), &runs)?;
-    write_convergence_csv(&args.out.join("convergence.csv"), &runs)?;
+    progress.finish();
+    let runs = ledger.done(true);
+    let failed = ledger.failed();
+    if !complete {
+        if runs.is_empty() && failed.is_empty() {
+            return Err(Interrupted(format!(
+                "interrupted before any run completed; nothing written to {}",
+                args.out.display()
+            ))
+            .into());
+        }
+        return Err(Interrupted(format!(
+            "interrupted after {} of {} runs ({} failed); the completed runs are in {} \
+             (best.json: \"complete\": false); continue them with --resume",
+            runs.len() + failed.len(),
+            args.runs,
+            failed.len(),
+            args.out.display()
+        ))
+        .into());
+    }
     let best = runs.iter().min_by(|a, b| a.fitness.total_cmp(&b.fitness));
     let breakdown = match best {
         Some(b) => match problem.assess(b.np, b.nc)? {
-            Assessment::Accepted(x) => Some(x),
+            Assessment::Accepted(x) => Some(serde_json::to_value(x)?),
             Assessment::Rejected { .. } => None,
         },
         None => None,
     };
+    write_all(&mut results, &ledger, true, breakdown)?;
+    let wall = start.elapsed().as_secs_f64();
     let evals: usize = runs.iter().map(|r| r.evaluations).sum();
     let hits: usize = runs.iter().map(|r| r.cache_hits).sum();
-    let json = serde_json::json!({
-        "complete": complete,
-        "algo": algo.as_str(),
-        "runs_requested": args.runs,
-        "runs_completed": runs.len(),
-        "budget": settings,
-        "fitness": problem.settings(),
-        "scenario": problem.scenario().name(),
-        "scenario_samples": problem.scenario().len(),
-        "best": best,
-        "best_breakdown": breakdown,
-        "evaluations": evals,
-        "cache_hits": hits,
-        "distinct_points": cache.len(),
-        "wall_seconds": wall,
-    });
-    write_atomic(
-        &args.out.join("best.json"),
-        serde_json::to_string_pretty(&json)?.as_bytes(),
-    )?;
     if let Some(b) = best {
         println!(
             "best: {} run {} Np = {}, Nc = {}, J = {:.4} (J_MCA {:.4} + w_com·J_com, J_com {:.1}); \
@@ -537,13 +1060,23 @@ pub fn run(args: TuneArgs) -> Result<()> {
             args.out.display()
         );
     }
-    if !complete {
-        bail!(
-            "interrupted after {} of {} runs; the completed runs are in {} (best.json: \"complete\": false)",
-            runs.len(),
-            args.runs,
-            args.out.display()
-        );
+    Ok(report_failed(&failed, args.runs))
+}
+
+/// One stderr line for the failed runs; the exit status.
+pub fn report_failed(failed: &[FailedRun], total: usize) -> i32 {
+    if failed.is_empty() {
+        return status::OK;
     }
-    Ok(())
+    let which: Vec<String> = failed
+        .iter()
+        .map(|f| format!("{} run {}", f.algo.as_str(), f.run))
+        .collect();
+    eprintln!(
+        "warning: {} of {total} runs failed ({}); their reasons are in runs.csv (exit status {})",
+        failed.len(),
+        which.join(", "),
+        status::RUNS_FAILED
+    );
+    status::RUNS_FAILED
 }

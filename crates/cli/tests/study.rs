@@ -35,7 +35,7 @@ fn read_runs_csv(path: &Path) -> Vec<Vec<String>> {
     let mut lines = text.lines();
     assert_eq!(
         lines.next().unwrap(),
-        "algo,run,seed,np,nc,fitness,j_mca,j_com,evaluations,cache_hits,seconds"
+        "algo,run,seed,np,nc,fitness,j_mca,j_com,evaluations,cache_hits,seconds,status,reason"
     );
     lines
         .map(|l| l.split(',').map(str::to_string).collect())

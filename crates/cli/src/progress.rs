@@ -1,0 +1,168 @@
+//! Progress of long work, also when stderr is not a terminal.
+//!
+//! On a terminal a spinner (or the caller's `indicatif` bar) is redrawn a few times a second;
+//! otherwise, where `indicatif` hides itself (a pipe, a log file, CI), a plain line
+//! `[mm:ss] status` is printed every few seconds (default 5 s; the environment variable
+//! `MCA_PROGRESS_INTERVAL` sets it in seconds). Short work prints nothing: the first line comes
+//! after one interval.
+
+use indicatif::{ProgressBar, ProgressStyle};
+use std::io::IsTerminal;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::thread::JoinHandle;
+use std::time::{Duration, Instant};
+
+/// Default interval between plain progress lines (s).
+pub const DEFAULT_INTERVAL: f64 = 5.0;
+
+/// The interval between plain progress lines: `MCA_PROGRESS_INTERVAL` (s) or 5 s.
+pub fn interval() -> Duration {
+    std::env::var("MCA_PROGRESS_INTERVAL")
+        .ok()
+        .and_then(|s| s.trim().parse::<f64>().ok())
+        .filter(|v| v.is_finite() && *v > 0.0)
+        .map_or(Duration::from_secs_f64(DEFAULT_INTERVAL), |v| {
+            Duration::from_secs_f64(v.max(0.01))
+        })
+}
+
+/// Whether stderr is a terminal (then `indicatif` draws; otherwise it hides itself).
+pub fn stderr_is_terminal() -> bool {
+    std::io::stderr().is_terminal()
+}
+
+/// `mm:ss` (or `h:mm:ss`).
+pub fn clock(d: Duration) -> String {
+    let s = d.as_secs();
+    if s >= 3600 {
+        format!("{}:{:02}:{:02}", s / 3600, (s / 60) % 60, s % 60)
+    } else {
+        format!("{:02}:{:02}", s / 60, s % 60)
+    }
+}
+
+/// A background thread that shows `status()` while it lives: a spinner on a terminal, a
+/// plain line every [`interval`] otherwise. Stopped (and the spinner cleared) on drop.
+pub struct Ticker {
+    stop: Arc<AtomicBool>,
+    handle: Option<JoinHandle<()>>,
+    spinner: Option<ProgressBar>,
+}
+
+impl Ticker {
+    /// Start showing `status`.
+    pub fn start(status: impl Fn() -> String + Send + 'static) -> Self {
+        let stop = Arc::new(AtomicBool::new(false));
+        let spinner = stderr_is_terminal().then(|| {
+            let s = ProgressBar::new_spinner();
+            s.set_style(
+                ProgressStyle::with_template("{spinner} [{elapsed_precise}] {msg}")
+                    .unwrap_or_else(|_| ProgressStyle::default_spinner()),
+            );
+            s.enable_steady_tick(Duration::from_millis(200));
+            s
+        });
+        let (flag, bar) = (stop.clone(), spinner.clone());
+        let every = interval();
+        let handle = std::thread::spawn(move || {
+            let start = Instant::now();
+            let mut next = every;
+            let tick = Duration::from_millis(20);
+            while !flag.load(Ordering::Relaxed) {
+                std::thread::sleep(tick);
+                match &bar {
+                    Some(b) => b.set_message(status()),
+                    None => {
+                        let t = start.elapsed();
+                        if t >= next && !flag.load(Ordering::Relaxed) {
+                            eprintln!("[{}] {}", clock(t), status());
+                            next = t + every;
+                        }
+                    }
+                }
+            }
+        });
+        Self {
+            stop,
+            handle: Some(handle),
+            spinner,
+        }
+    }
+
+    /// Print a line (above the spinner on a terminal).
+    pub fn line(&self, text: &str) {
+        match &self.spinner {
+            Some(s) => s.println(text),
+            None => eprintln!("{text}"),
+        }
+    }
+}
+
+impl Drop for Ticker {
+    fn drop(&mut self) {
+        self.stop.store(true, Ordering::Relaxed);
+        if let Some(h) = self.handle.take() {
+            let _ = h.join();
+        }
+        if let Some(s) = &self.spinner {
+            s.finish_and_clear();
+        }
+    }
+}
+
+/// A shared, cheap status for a [`Ticker`]: a phase text and a step counter.
+#[derive(Clone, Debug, Default)]
+pub struct Status {
+    text: Arc<std::sync::Mutex<String>>,
+    done: Arc<std::sync::atomic::AtomicUsize>,
+    total: Arc<std::sync::atomic::AtomicUsize>,
+}
+
+impl Status {
+    /// A status showing `text`.
+    pub fn new(text: impl Into<String>) -> Self {
+        let s = Self::default();
+        s.set(text);
+        s
+    }
+
+    /// Show `text` (and no counter).
+    pub fn set(&self, text: impl Into<String>) {
+        *self.text.lock().unwrap_or_else(|e| e.into_inner()) = text.into();
+        self.total.store(0, Ordering::Relaxed);
+    }
+
+    /// Show `text` and a counter `done/total` from 0.
+    pub fn count(&self, text: impl Into<String>, total: usize) {
+        self.set(text);
+        self.done.store(0, Ordering::Relaxed);
+        self.total.store(total, Ordering::Relaxed);
+    }
+
+    /// Advance the counter.
+    pub fn inc(&self) {
+        self.done.fetch_add(1, Ordering::Relaxed);
+    }
+
+    /// The text shown.
+    pub fn render(&self) -> String {
+        let text = self.text.lock().unwrap_or_else(|e| e.into_inner()).clone();
+        let total = self.total.load(Ordering::Relaxed);
+        if total == 0 {
+            text
+        } else {
+            let done = self.done.load(Ordering::Relaxed);
+            format!(
+                "{text} {done}/{total} ({:.0}%)",
+                100.0 * done as f64 / total as f64
+            )
+        }
+    }
+
+    /// A [`Ticker`] showing this status.
+    pub fn ticker(&self) -> Ticker {
+        let s = self.clone();
+        Ticker::start(move || s.render())
+    }
+}
