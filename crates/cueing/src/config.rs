@@ -241,8 +241,12 @@ pub struct CueingConfig {
     /// Reference over the horizon: `"constant"` (default), `"preview"`, `"decay"` or
     /// `"vehicle"` ([`ReferenceMode`]).
     pub reference: ReferenceMode,
-    /// Time constant of the `"decay"` reference (s), finite and > 0. Default 1.0.
+    /// Time constant of the `"decay"` reference's specific force (s), in (0, 1e6]. Default 1.0.
     pub decay_tau: f64,
+    /// Time constant of the `"decay"` reference's pitch rate (s), in (0, 1e6]; absent = the same
+    /// as `decay_tau`. Vehicle pitch rates are short (bumps, pitching on braking), specific
+    /// forces are often sustained: a short `decay_tau_w` with a long `decay_tau` predicts both.
+    pub decay_tau_w: Option<f64>,
     /// QP backend: `"native"` (default) or `"clarabel"`.
     pub solver: SolverKind,
     /// Vehicle-signal pre-scaling.
@@ -266,6 +270,7 @@ impl Default for CueingConfig {
             nc: 18,
             reference: ReferenceMode::Constant,
             decay_tau: 1.0,
+            decay_tau_w: None,
             solver: SolverKind::Native,
             scaling: Scaling::default(),
             vestibular: VestibularConfig::default(),
@@ -382,12 +387,15 @@ impl CueingConfig {
         if self.np > 5000 {
             return Err(field_err("np", self.np, "must be ≤ 5000"));
         }
-        if !(self.decay_tau.is_finite() && self.decay_tau > 0.0 && self.decay_tau <= 1e6) {
-            return Err(field_err(
-                "decay_tau",
-                self.decay_tau,
-                "must be in (0, 1e6] s",
-            ));
+        for (f, t) in [
+            ("decay_tau", Some(self.decay_tau)),
+            ("decay_tau_w", self.decay_tau_w),
+        ] {
+            if let Some(t) = t {
+                if !(t.is_finite() && t > 0.0 && t <= 1e6) {
+                    return Err(field_err(f, t, "must be in (0, 1e6] s"));
+                }
+            }
         }
         let s = &self.scaling;
         for (f, v) in [
@@ -528,6 +536,7 @@ impl ValidatedConfig {
             ReferenceMode::Constant | ReferenceMode::Preview => None,
             ReferenceMode::Decay => Some(crate::plant::Predictor::Decay {
                 tau: self.inner.decay_tau,
+                tau_w: self.inner.decay_tau_w.unwrap_or(self.inner.decay_tau),
             }),
             ReferenceMode::Vehicle => Some(crate::plant::Predictor::VehicleHold),
         }

@@ -78,11 +78,14 @@ impl VestibularModels {
 /// (design §4; see [`McaPlant::with_predictor`]).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Predictor {
-    /// The held reference `r_k` decays to zero with time constant `tau` (s):
-    /// `r(k+i) = r_k·e^{−i·dt/τ}` (states `[r_f, r_ω]`, `ṙ = −r/τ`).
+    /// The held reference `r_k` decays to zero, each sensation with its own time constant (s):
+    /// `r_f(k+i) = r_f,k·e^{−i·dt/τ_f}`, `r_ω(k+i) = r_ω,k·e^{−i·dt/τ_ω}` (states `[r_f, r_ω]`,
+    /// `ṙ = −r/τ`).
     Decay {
-        /// Time constant (s), finite and > 0.
+        /// Time constant of the specific force (s), finite and > 0.
         tau: f64,
+        /// Time constant of the pitch rate (s), finite and > 0.
+        tau_w: f64,
     },
     /// The scaled *vehicle* signals are held and propagated through the vestibular models from
     /// the reference filters' current states: what the otolith and canal will feel if the
@@ -132,13 +135,11 @@ impl McaPlant {
         predictor: Option<Predictor>,
         tilt_split: bool,
     ) -> Result<Self, CueingError> {
-        if let Some(Predictor::Decay { tau }) = predictor {
-            if !(tau.is_finite() && tau > 0.0) {
-                return Err(crate::config::field_err(
-                    "decay_tau",
-                    tau,
-                    "must be finite and > 0",
-                ));
+        if let Some(Predictor::Decay { tau, tau_w }) = predictor {
+            for (f, t) in [("decay_tau", tau), ("decay_tau_w", tau_w)] {
+                if !(t.is_finite() && t > 0.0) {
+                    return Err(crate::config::field_err(f, t, "must be finite and > 0"));
+                }
             }
         }
         Self::build(models, dt, predictor, tilt_split)
@@ -157,7 +158,7 @@ impl McaPlant {
     /// condensed QP stays affine in `(ξ_k, u_{k−1})` and the parametric fast path applies. The
     /// controller writes the predictor's initial state each step:
     ///
-    /// * [`Predictor::Decay`]: `ρ = [f̂_ref,k, ω̂_ref,k]`, `ρ̇ = −ρ/τ`;
+    /// * [`Predictor::Decay`]: `ρ = [f̂_ref,k, ω̂_ref,k]`, `ρ̇ = −diag(1/τ_f, 1/τ_ω)·ρ`;
     /// * [`Predictor::VehicleHold`]: `ρ = [ξ_o,k, ξ_c,k, f_v,k, w_v,k]`, the reference filters'
     ///   states before sample `k` and the sample's scaled inputs, with `ξ̇_o = A_o ξ_o + B_o f_v`,
     ///   `ξ̇_c = A_c ξ_c + B_c w_v`, `ḟ_v = ẇ_v = 0`, `r̂ = [C_o ξ_o + D_o f_v, C_c ξ_c + D_c w_v]`
@@ -165,7 +166,7 @@ impl McaPlant {
     ///
     /// ```
     /// use mca_cueing::{McaPlant, VestibularModels, plant::Predictor};
-    /// let p = McaPlant::with_predictor(&VestibularModels::paper(), 0.01, Predictor::Decay { tau: 2.0 })?;
+    /// let p = McaPlant::with_predictor(&VestibularModels::paper(), 0.01, Predictor::Decay { tau: 2.0, tau_w: 0.5 })?;
     /// assert_eq!((p.nx(), p.predictor_offset(), p.predictor_states()), (9, 7, 2));
     /// # Ok::<(), mca_cueing::CueingError>(())
     /// ```
@@ -246,9 +247,9 @@ impl McaPlant {
         let r0 = 3 + no + nc;
         match predictor {
             None => {}
-            Some(Predictor::Decay { tau }) => {
+            Some(Predictor::Decay { tau, tau_w }) => {
                 a[(r0, r0)] = -1.0 / tau;
-                a[(r0 + 1, r0 + 1)] = -1.0 / tau;
+                a[(r0 + 1, r0 + 1)] = -1.0 / tau_w;
                 c[(Y_F_HAT, r0)] = -1.0;
                 c[(Y_W_HAT, r0 + 1)] = -1.0;
             }

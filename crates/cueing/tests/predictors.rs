@@ -19,6 +19,8 @@ use mca_mpc::{Backend, Mpc, MpcSettings, Reference, SoftPenalty};
 
 const NP: usize = 200;
 const NC: usize = 5;
+/// The pitch-rate time constant of the decay predictor, relative to the specific force's.
+const TAU_W_RATIO: f64 = 0.3;
 
 fn config(reference: ReferenceMode, tau: f64) -> ValidatedConfig {
     CueingConfig {
@@ -26,6 +28,7 @@ fn config(reference: ReferenceMode, tau: f64) -> ValidatedConfig {
         nc: NC,
         reference,
         decay_tau: tau,
+        decay_tau_w: Some(TAU_W_RATIO * tau),
         ..CueingConfig::default()
     }
     .validate()
@@ -47,8 +50,9 @@ fn explicit_reference(
             let mut g = generator.clone();
             let r = g.step(s).unwrap();
             for i in 1..=NP {
-                let k = (-(i as f64) * dt / tau).exp();
-                out[(i - 1) * 5..i * 5].copy_from_slice(&[r[0] * k, r[1] * k, 0.0, 0.0, 0.0]);
+                let kf = (-(i as f64) * dt / tau).exp();
+                let kw = (-(i as f64) * dt / (TAU_W_RATIO * tau)).exp();
+                out[(i - 1) * 5..i * 5].copy_from_slice(&[r[0] * kf, r[1] * kw, 0.0, 0.0, 0.0]);
             }
         }
         ReferenceMode::Vehicle => {
