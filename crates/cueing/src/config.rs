@@ -206,6 +206,10 @@ pub struct Weights {
     pub w_tilt: f64,
     /// `R` on the tilt-rate increment `Δω_tilt` (only with `limits.tilt_rate_max`). Default 1.
     pub dw_tilt: f64,
+    /// `Q` on the rotation input's deviation from the scaled vehicle pitch rate,
+    /// `ω_rot − s_r·ω^veh` (only with `limits.tilt_rate_max`): the rotation input is there to
+    /// reproduce the vehicle's own pitch, not to tilt. Default 0.
+    pub w_rot: f64,
 }
 
 impl Default for Weights {
@@ -223,6 +227,7 @@ impl Default for Weights {
             slack: 1e6,
             w_tilt: 0.0,
             dw_tilt: 1.0,
+            w_rot: 0.0,
         }
     }
 }
@@ -442,6 +447,7 @@ impl CueingConfig {
             ("weights.dw_pitch", w.dw_pitch),
             ("weights.w_tilt", w.w_tilt),
             ("weights.dw_tilt", w.dw_tilt),
+            ("weights.w_rot", w.w_rot),
         ] {
             nonneg(f, v)?;
         }

@@ -27,7 +27,7 @@ use crate::algorithm::{CueingAlgorithm, PlatformCommand, StepDiagnostics};
 use crate::config::{Limits, ReferenceMode, SolverKind, ValidatedConfig};
 use crate::envelope::Envelope;
 use crate::error::CueingError;
-use crate::plant::{McaPlant, PlantSim, VestibularModels};
+use crate::plant::{McaPlant, PlantSim, VestibularModels, Y_W_ROT};
 use crate::reference::{ReferenceGenerator, reference_sequence_with};
 use crate::scenario::{Scenario, VehicleSample};
 use mca_mpc::{
@@ -58,7 +58,8 @@ fn backend_of(kind: SolverKind) -> mca_mpc::Backend {
 ///
 /// With a tilt-rate limit (`limits.tilt_rate_max = r`, perception-aware tilt) the inputs are
 /// `[a_x, ω_tilt, ω_rot]` and the outputs gain the total pitch rate
-/// ([`crate::McaPlant::with_options`]): `|ω_tilt| ≤ r`, `|ω_rot| ≤ w_max + r`,
+/// and the rotation input's tracking output ([`crate::McaPlant::with_options`]), weighed by
+/// `weights.w_rot`: `|ω_tilt| ≤ r`, `|ω_rot| ≤ w_max + r`,
 /// `|ω_tilt + ω_rot| ≤ w_max` (an output row); the pitch-acceleration limit `α_max·dt` is split
 /// between the increments, `|Δω_tilt| ≤ δ_t = min(2r, α_max·dt/2)` and
 /// `|Δω_rot| ≤ α_max·dt − δ_t`, so that the sum keeps it.
@@ -97,10 +98,10 @@ pub fn mpc_weights_and_bounds(cfg: &ValidatedConfig) -> (Weights, Bounds) {
             let dt_tilt = (2.0 * r).min(0.5 * dw);
             let dt_rot = dw - dt_tilt;
             let mut q = q;
-            q.push(0.0);
+            q.extend([0.0, w.w_rot]);
             let (mut y_min, mut y_max) = (y_min, y_max);
-            y_min.push(-l.w_max);
-            y_max.push(l.w_max);
+            y_min.extend([-l.w_max, f64::NEG_INFINITY]);
+            y_max.extend([l.w_max, f64::INFINITY]);
             (
                 Weights {
                     q,
@@ -160,8 +161,8 @@ pub struct MpcCueing {
     du_lim: [f64; MAX_NU],
     u_lim: [f64; MAX_NU],
     envelope: Envelope,
-    // Preview reference of the loaded recording, `[f̂_ref, ω̂_ref]` per sample.
-    preview: Option<Vec<[f64; 2]>>,
+    // Preview reference of the loaded recording, `[f̂_ref, ω̂_ref, s_r·ω^veh]` per sample.
+    preview: Option<Vec<[f64; 3]>>,
     k: usize,
     // The predictor's states in the internal model (`McaPlant::with_predictor`): offset and a
     // buffer for their initial values.
@@ -261,7 +262,20 @@ impl MpcCueing {
             *self.cfg.scaling(),
             *self.cfg.plausible(),
         )?;
-        self.preview = Some(f.into_iter().zip(w).map(|(a, b)| [a, b]).collect());
+        // The scaled vehicle pitch rate the rotation input tracks (tilt split), guarded as the
+        // stream will be.
+        let mut guard = crate::envelope::SampleGuard::new(*self.cfg.plausible());
+        let s_r = self.cfg.scaling().rotational;
+        let rot = scenario
+            .samples()
+            .map(|smp| s_r * guard.guard(&smp).0.w_pitch);
+        self.preview = Some(
+            f.into_iter()
+                .zip(w)
+                .zip(rot)
+                .map(|((a, b), c)| [a, b, c])
+                .collect(),
+        );
         Ok(())
     }
 
@@ -385,8 +399,14 @@ impl CueingAlgorithm for MpcCueing {
         }
         let r = self.reference.step(sample)?;
         let implausible = self.reference.last_implausible();
+        let w_scaled = self.reference.last_inputs()[1];
         match self.cfg.reference() {
-            ReferenceMode::Decay => self.pred.copy_from_slice(&r),
+            ReferenceMode::Decay => {
+                self.pred[..2].copy_from_slice(&r);
+                if self.nu == 3 {
+                    self.pred[2] = w_scaled;
+                }
+            }
             ReferenceMode::Vehicle => {
                 let n = self.pred.len();
                 self.pred[n - 2..].copy_from_slice(&self.reference.last_inputs());
@@ -407,6 +427,9 @@ impl CueingAlgorithm for MpcCueing {
                     row[0] = rr[0];
                     row[1] = rr[1];
                     row[2..].fill(0.0);
+                    if ny > Y_W_ROT {
+                        row[Y_W_ROT] = rr[2];
+                    }
                 }
                 Reference::Trajectory(&self.r_traj)
             }
@@ -418,6 +441,9 @@ impl CueingAlgorithm for MpcCueing {
             _ => {
                 self.r_traj[..ny].fill(0.0);
                 self.r_traj[..2].copy_from_slice(&r);
+                if ny > Y_W_ROT {
+                    self.r_traj[Y_W_ROT] = w_scaled;
+                }
                 Reference::Constant(&self.r_traj[..ny])
             }
         };

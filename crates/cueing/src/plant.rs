@@ -37,6 +37,9 @@ pub const NY: usize = 5;
 pub const NU: usize = 2;
 /// Index of the total pitch rate `ω_tilt + ω_rot` in the outputs of the tilt-split plant.
 pub const Y_W_TOTAL: usize = 5;
+/// Index of the rotation input `ω_rot` (minus its predicted reference, with a predictor) in the
+/// outputs of the tilt-split plant: the rotation input tracks the scaled vehicle pitch rate.
+pub const Y_W_ROT: usize = 6;
 
 /// The vestibular transfer functions used by the plant and by the reference.
 #[derive(Clone, Debug, PartialEq)]
@@ -115,16 +118,18 @@ impl McaPlant {
     /// The plant with any predictor and, if `tilt_split`, the pitch rate split into a
     /// **tilt-coordination** input and a **rotation** input (perception-aware tilt, issue 12):
     /// `u = [a_x, ω_tilt, ω_rot]`, `θ̇ = ω_tilt + ω_rot`, the canal driven by the sum, and a sixth
-    /// output `y₅ = ω_tilt + ω_rot` ([`Y_W_TOTAL`]) so that the total rate can be bounded. The
+    /// output `y₅ = ω_tilt + ω_rot` ([`Y_W_TOTAL`]) so that the total rate can be bounded, and a
+    /// seventh `y₆ = ω_rot` ([`Y_W_ROT`]; with a predictor `ω_rot − ρ_rot`, the predicted scaled
+    /// vehicle pitch rate) so that the rotation input can track the vehicle's own rotation. The
     /// tilt input gets its own bound (below the rotational perception threshold) and its own
-    /// weights, so the MPC may tilt freely but slowly, and use fast rotation only where the
-    /// sensed pitch-rate term asks for it (the vehicle's own pitch).
+    /// weights, so the MPC may tilt freely but slowly, while the rotation input is there for the
+    /// vehicle's pitch (not for tilting).
     ///
     /// ```
     /// use mca_cueing::{McaPlant, VestibularModels};
     /// let p = McaPlant::with_options(&VestibularModels::paper(), 0.01, None, true)?;
     /// let d = p.discrete();
-    /// assert_eq!((d.n_inputs(), d.n_outputs()), (3, 6));
+    /// assert_eq!((d.n_inputs(), d.n_outputs()), (3, 7));
     /// // Both pitch inputs reach the canal's feed-through and the total-rate output alike.
     /// assert_eq!((d.d()[(1, 1)], d.d()[(1, 2)], d.d()[(5, 1)], d.d()[(5, 2)]), (1.0, 1.0, 1.0, 1.0));
     /// # Ok::<(), mca_cueing::CueingError>(())
@@ -158,7 +163,8 @@ impl McaPlant {
     /// condensed QP stays affine in `(ξ_k, u_{k−1})` and the parametric fast path applies. The
     /// controller writes the predictor's initial state each step:
     ///
-    /// * [`Predictor::Decay`]: `ρ = [f̂_ref,k, ω̂_ref,k]`, `ρ̇ = −diag(1/τ_f, 1/τ_ω)·ρ`;
+    /// * [`Predictor::Decay`]: `ρ = [f̂_ref,k, ω̂_ref,k]`, `ρ̇ = −diag(1/τ_f, 1/τ_ω)·ρ` (with the
+    ///   tilt split also `ρ_rot = s_r ω_k`, decaying with `τ_ω`);
     /// * [`Predictor::VehicleHold`]: `ρ = [ξ_o,k, ξ_c,k, f_v,k, w_v,k]`, the reference filters'
     ///   states before sample `k` and the sample's scaled inputs, with `ξ̇_o = A_o ξ_o + B_o f_v`,
     ///   `ξ̇_c = A_c ξ_c + B_c w_v`, `ḟ_v = ẇ_v = 0`, `r̂ = [C_o ξ_o + D_o f_v, C_c ξ_c + D_c w_v]`
@@ -187,15 +193,17 @@ impl McaPlant {
         let oto = models.otolith.state_space();
         let can = models.canal.state_space();
         let (no, nc) = (oto.n_states(), can.n_states());
+        // With the tilt split the decay predictor also carries the rotation's reference ρ_rot
+        // (the vehicle-hold predictor has it already: its held pitch rate w_v).
         let n_pred = match predictor {
             None => 0,
-            Some(Predictor::Decay { .. }) => 2,
+            Some(Predictor::Decay { .. }) => 2 + usize::from(tilt_split),
             Some(Predictor::VehicleHold) => no + nc + 2,
         };
         let nx = 3 + no + nc + n_pred;
         let (o0, c0) = (3, 3 + no);
         let mut a = Mat::<f64>::zeros(nx, nx);
-        let (nu, ny) = if tilt_split { (3, 6) } else { (NU, NY) };
+        let (nu, ny) = if tilt_split { (3, 7) } else { (NU, NY) };
         // Columns of B (and D) the pitch rate enters: ω, or ω_tilt and ω_rot.
         let pitch: &[usize] = if tilt_split { &[1, 2] } else { &[1] };
         let mut b = Mat::<f64>::zeros(nx, nu);
@@ -239,6 +247,7 @@ impl McaPlant {
         if tilt_split {
             d[(Y_W_TOTAL, 1)] = 1.0;
             d[(Y_W_TOTAL, 2)] = 1.0;
+            d[(Y_W_ROT, 2)] = 1.0;
         }
         c[(Y_X, 0)] = 1.0;
         c[(Y_V, 1)] = 1.0;
@@ -252,6 +261,10 @@ impl McaPlant {
                 a[(r0 + 1, r0 + 1)] = -1.0 / tau_w;
                 c[(Y_F_HAT, r0)] = -1.0;
                 c[(Y_W_HAT, r0 + 1)] = -1.0;
+                if tilt_split {
+                    a[(r0 + 2, r0 + 2)] = -1.0 / tau_w;
+                    c[(Y_W_ROT, r0 + 2)] = -1.0;
+                }
             }
             Some(Predictor::VehicleHold) => {
                 let (po, pc, pf, pw) = (r0, r0 + no, r0 + no + nc, r0 + no + nc + 1);
@@ -271,6 +284,9 @@ impl McaPlant {
                     c[(Y_W_HAT, pc + i)] = -can.c()[(0, i)];
                 }
                 c[(Y_W_HAT, pw)] = -can.d()[(0, 0)];
+                if tilt_split {
+                    c[(Y_W_ROT, pw)] = -1.0;
+                }
             }
         }
         let continuous = StateSpace::new(a, b, c, d)?;
@@ -462,7 +478,7 @@ mod tests {
     }
 
     /// The tilt-split plant driven by `[a, ω₁, ω₂]` is the plain plant driven by `[a, ω₁ + ω₂]`
-    /// (outputs 0–4), and its sixth output is `ω₁ + ω₂`.
+    /// (outputs 0–4), its sixth output is `ω₁ + ω₂` and its seventh `ω₂`.
     #[test]
     fn tilt_split_is_the_plain_plant_on_the_sum() {
         let m = VestibularModels::paper();
@@ -472,7 +488,7 @@ mod tests {
             PlantSim::new(plain.discrete()),
             PlantSim::new(split.discrete()),
         );
-        let (mut ya, mut yb) = ([0.0; NY], [0.0; NY + 1]);
+        let (mut ya, mut yb) = ([0.0; NY], [0.0; NY + 2]);
         for k in 0..2000 {
             let t = k as f64 * 0.01;
             let u = [
@@ -486,6 +502,7 @@ mod tests {
                 assert!((ya[i] - yb[i]).abs() < 1e-12, "k={k} output {i}");
             }
             assert!((yb[Y_W_TOTAL] - (u[1] + u[2])).abs() < 1e-15);
+            assert_eq!(yb[Y_W_ROT], u[2]);
             a.advance(&[u[0], u[1] + u[2]]);
             b.advance(&u);
         }

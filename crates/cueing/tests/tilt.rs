@@ -74,3 +74,51 @@ fn tilt_rate_limit_keeps_the_tilt_below_the_rotation_threshold() {
         "without the tilt-rate limit the tilt should be perceived"
     );
 }
+
+/// The rotation input tracks the scaled vehicle pitch rate when `weights.w_rot` asks for it,
+/// and does not when only the input weight `w_pitch` speaks. With the `decay` predictor (a
+/// pitch-rate pulse is predicted to fade) and with `preview`; the `constant` and `vehicle`
+/// holds predict a rotation held for the whole horizon, which would run the platform into its
+/// pitch limit, so the MPC does not follow a 0.5 Hz sine with them (their plans cancel it with
+/// the tilt input; the command error then exceeds the signal) — a property of the prediction.
+#[test]
+fn rotation_input_tracks_the_vehicle_pitch_rate() {
+    use mca_cueing::ReferenceMode;
+    let n = 1500;
+    let w: Vec<f64> = (0..n)
+        .map(|k| 0.2 * (2.0 * std::f64::consts::PI * 0.5 * k as f64 * 0.01).sin())
+        .collect();
+    let drive = Scenario::from_samples("pitch", 0.01, 0.0, vec![0.0; n], w.clone(), None).unwrap();
+    let rms = |v: &[f64]| (v.iter().map(|x| x * x).sum::<f64>() / v.len() as f64).sqrt();
+    let target: Vec<f64> = w.iter().map(|x| 0.5 * x).collect();
+    for mode in [ReferenceMode::Decay, ReferenceMode::Preview] {
+        let run = |w_rot: f64, w_pitch: f64| {
+            let mut c = config(Some(3.0f64.to_radians()), w_pitch);
+            c.reference = mode;
+            c.decay_tau_w = Some(0.2);
+            c.weights.w_rot = w_rot;
+            c.weights.w_hat = 0.0;
+            c.weights.f_hat = 0.0;
+            c.weights.w_tilt = 1e3;
+            let sim = simulate(&c.validate().unwrap(), &drive).unwrap();
+            let err: Vec<f64> = sim
+                .trajectory
+                .w_pitch_cmd
+                .iter()
+                .zip(&target)
+                .map(|(a, b)| a - b)
+                .collect();
+            rms(&err) / rms(&target)
+        };
+        let tracking = run(1e4, 0.0);
+        let idle = run(0.0, 300.0);
+        assert!(
+            tracking < 0.2,
+            "{mode:?}: relative tracking error {tracking}"
+        );
+        assert!(
+            idle > 0.8,
+            "{mode:?}: without w_rot the rotation should stay off ({idle})"
+        );
+    }
+}
