@@ -11,8 +11,11 @@
 //! A shift `s` moves the optimum to `s` in every coordinate: `f_s(x) = f(x − s + x*)` with `x*`
 //! the unshifted optimum. Because the BOA's global move pulls towards the origin (see the
 //! crate docs), shifted functions are the honest test of it.
+//!
+//! For multi-objective optimisers ([`Nsga2`](crate::Nsga2)) the bi-objective **ZDT** problems
+//! ([`Zdt`], [`ZdtBenchmark`]) of Zitzler, Deb & Thiele (2000) are here too.
 
-use crate::problem::{Evaluation, Problem};
+use crate::problem::{Evaluation, MultiObjectiveProblem, Problem, Rejection};
 use std::f64::consts::{E, PI};
 use std::fmt;
 use std::str::FromStr;
@@ -189,5 +192,94 @@ impl Problem for Benchmark {
     }
     fn evaluate(&self, x: &[f64]) -> Evaluation {
         Evaluation::Fitness(self.function.shifted_value(x, self.shift))
+    }
+}
+
+/// The bi-objective ZDT test problems (E. Zitzler, K. Deb, L. Thiele, "Comparison of
+/// multiobjective evolutionary algorithms: empirical results", *Evolutionary Computation* 8(2),
+/// 173–195, 2000) on `x ∈ [0, 1]ⁿ`, both objectives minimised:
+///
+/// `f₁ = x₁`, `g = 1 + 9/(n − 1) · Σᵢ₌₂ⁿ xᵢ` (`g = 1` when `n = 1`), `f₂ = g · h(f₁, g)` with
+///
+/// | problem | `h(f₁, g)` | Pareto-optimal front (`g = 1`, i.e. `x₂ = … = xₙ = 0`) |
+/// |---|---|---|
+/// | ZDT1 | `1 − √(f₁/g)` | `f₂ = 1 − √f₁`, convex |
+/// | ZDT2 | `1 − (f₁/g)²` | `f₂ = 1 − f₁²`, non-convex |
+/// | ZDT3 | `1 − √(f₁/g) − (f₁/g) sin(10π f₁)` | the non-dominated parts of `f₂ = 1 − √f₁ − f₁ sin(10π f₁)`, disconnected |
+///
+/// The standard setting is `n = 30`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Zdt {
+    /// Convex front `f₂ = 1 − √f₁`.
+    Zdt1,
+    /// Non-convex front `f₂ = 1 − f₁²`.
+    Zdt2,
+    /// Disconnected front.
+    Zdt3,
+}
+
+impl Zdt {
+    /// Writes `(f₁, f₂)` at `x` (`x` non-empty, in `[0, 1]ⁿ`) into `out[0..2]`.
+    pub fn value(self, x: &[f64], out: &mut [f64]) {
+        let n = x.len();
+        let f1 = x[0];
+        let g = if n > 1 {
+            1.0 + 9.0 * x[1..].iter().sum::<f64>() / (n - 1) as f64
+        } else {
+            1.0
+        };
+        let r = f1 / g;
+        let h = match self {
+            Self::Zdt1 => 1.0 - r.sqrt(),
+            Self::Zdt2 => 1.0 - r * r,
+            Self::Zdt3 => 1.0 - r.sqrt() - r * (10.0 * PI * f1).sin(),
+        };
+        out[0] = f1;
+        out[1] = g * h;
+    }
+
+    /// Lower-case name (`zdt1`, `zdt2`, `zdt3`).
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Zdt1 => "zdt1",
+            Self::Zdt2 => "zdt2",
+            Self::Zdt3 => "zdt3",
+        }
+    }
+}
+
+/// A ZDT problem in `dimension` variables on `[0, 1]^dimension` as a
+/// [`MultiObjectiveProblem`] with two objectives.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ZdtBenchmark {
+    /// The problem.
+    pub function: Zdt,
+    /// Number of variables (standard: 30).
+    pub dimension: usize,
+}
+
+impl ZdtBenchmark {
+    /// `function` in `dimension` variables.
+    pub fn new(function: Zdt, dimension: usize) -> Self {
+        Self {
+            function,
+            dimension,
+        }
+    }
+}
+
+impl MultiObjectiveProblem for ZdtBenchmark {
+    fn dimension(&self) -> usize {
+        self.dimension
+    }
+    fn bounds(&self) -> (Vec<f64>, Vec<f64>) {
+        (vec![0.0; self.dimension], vec![1.0; self.dimension])
+    }
+    fn num_objectives(&self) -> usize {
+        2
+    }
+    fn evaluate(&self, x: &[f64], objectives: &mut [f64]) -> Result<(), Rejection> {
+        self.function.value(x, objectives);
+        Ok(())
     }
 }

@@ -170,6 +170,7 @@ mod cache;
 mod error;
 pub mod functions;
 mod ga;
+mod nsga2;
 mod problem;
 mod runner;
 
@@ -177,7 +178,14 @@ pub use boa::{Boa, BoaSchedule, PowerExponent};
 pub use cache::EvalCache;
 pub use error::Error;
 pub use ga::{Ga, GaOperators};
-pub use problem::{Evaluation, LinearConstraint, Problem, SearchSpace};
+pub use nsga2::{
+    FrontObserver, GenerationInfo, GenerationRecord, Nsga2, ParetoPoint, ParetoReport,
+    constrained_non_dominated_fronts, crowding_distance, dominates, hypervolume,
+    non_dominated_fronts,
+};
+pub use problem::{
+    Evaluation, LinearConstraint, MultiObjectiveProblem, Problem, Rejection, SearchSpace,
+};
 pub use runner::{
     Algorithm, Context, ConvergenceRecorder, Evaluator, HistoryPoint, IterationInfo, Observer, Rng,
     RunReport, Runner, Stall, StopReason,

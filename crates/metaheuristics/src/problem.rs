@@ -587,3 +587,78 @@ struct Scan {
     scanned: usize,
     exhaustive: bool,
 }
+
+/// Why a candidate of a [`MultiObjectiveProblem`] was rejected, with an optional **degree of
+/// constraint violation** for Deb's constrained domination (see [`Nsga2`](crate::Nsga2)).
+///
+/// `violation` is `> 0`: `+∞` (the default of [`Rejection::new`]) means "rejected, degree
+/// unknown"; a finite value (e.g. how far a trajectory left the workspace) lets the optimiser
+/// prefer the *less* infeasible of two rejected candidates. A rejected candidate is never part
+/// of a returned Pareto front, whatever its objectives would have been.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Rejection {
+    /// Why it was rejected.
+    pub reason: String,
+    /// Degree of constraint violation, `> 0` (`+∞`: unknown). NaN, zero or a negative value is
+    /// an error ([`Error::InvalidParameter`] named `"violation"`) when the optimiser sees it.
+    pub violation: f64,
+}
+
+impl Rejection {
+    /// A rejection of unknown degree (`violation = +∞`).
+    pub fn new(reason: impl Into<String>) -> Self {
+        Self {
+            reason: reason.into(),
+            violation: f64::INFINITY,
+        }
+    }
+    /// A rejection whose constraint violation is `violation > 0`.
+    pub fn with_violation(reason: impl Into<String>, violation: f64) -> Self {
+        Self {
+            reason: reason.into(),
+            violation,
+        }
+    }
+}
+
+/// A **multi-objective** minimisation problem over the same kind of feasible region as
+/// [`Problem`]: a box, optional integer variables, linear inequalities `Aᵀx ≤ b` and optional
+/// cheap constraints. Solved by [`Nsga2`](crate::Nsga2).
+///
+/// Like [`Problem`] it is `Sync` (a population is evaluated in parallel with rayon) and must be
+/// deterministic (the 1-vs-2-thread reproducibility relies on it).
+pub trait MultiObjectiveProblem: Sync {
+    /// Number of variables.
+    fn dimension(&self) -> usize;
+    /// Lower and upper bounds, one entry per variable (finite, `lower ≤ upper`).
+    fn bounds(&self) -> (Vec<f64>, Vec<f64>);
+    /// Which variables are integers; `None` (the default) means all continuous.
+    fn integer_variables(&self) -> Option<Vec<bool>> {
+        None
+    }
+    /// Linear inequality constraints `aᵀx ≤ b` (default: none).
+    fn linear_constraints(&self) -> Vec<LinearConstraint> {
+        Vec::new()
+    }
+    /// Number of objectives `M ≥ 1` (all minimised).
+    fn num_objectives(&self) -> usize;
+    /// Writes the `M` objective values at `x` into `objectives` (every entry: the slice holds
+    /// stale values from an earlier candidate), or rejects `x`. NaN or ±∞ objectives are an
+    /// error ([`Error::NonFiniteFitness`]); reject instead.
+    ///
+    /// # Errors
+    /// A [`Rejection`]: the candidate is unacceptable (its `objectives` are ignored).
+    fn evaluate(&self, x: &[f64], objectives: &mut [f64]) -> Result<(), Rejection>;
+    /// Cheap constraints, exactly as [`Problem::cheap_feasible`]: decidable without
+    /// evaluating, honoured by sampling and repair, so never violated by an evaluated point.
+    /// Default: always `true`.
+    fn cheap_feasible(&self, x: &[f64]) -> bool {
+        let _ = x;
+        true
+    }
+    /// A short description of the cheap constraints for error messages (default:
+    /// `"none declared"`).
+    fn describe_cheap_constraints(&self) -> String {
+        "none declared".to_string()
+    }
+}
