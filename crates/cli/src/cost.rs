@@ -17,7 +17,7 @@
 //! * a tuning run: its expected objective calls (GA: `pop + (pop − elites)·min(iters, 6)`, as
 //!   the GA's re-proposals are answered by the memo cache; BOA: its whole budget) times the mean
 //!   candidate cost over the search space (set-up + samples × step; 0 for pairs above the
-//!   `J_com` bound), times [`TUNING_FACTOR`] (early aborts), over the worker threads.
+//!   `J_com` bound), over the worker threads.
 
 use crate::tune::planned_candidates;
 use anyhow::{Result, bail};
@@ -29,6 +29,8 @@ use mca_cueing::tuning::{TuningSettings, j_com_paper};
 pub const MAX_BYTES: f64 = 1e9;
 /// Largest estimated time (s) a command may take without `--allow-expensive`.
 pub const MAX_SECONDS: f64 = 60.0;
+/// Memory per sample of a scenario being read or built (bytes; four columns and the rows).
+pub const SCENARIO_BYTES: f64 = 40.0;
 /// Memory per sample of a closed-loop run with its outputs (bytes).
 pub const SAMPLE_BYTES: f64 = 250.0;
 /// Time per sample of a closed-loop run besides the controller step (s).
@@ -37,9 +39,6 @@ pub const SAMPLE_SECONDS: f64 = 6e-6;
 pub const WASHOUT_STEP: f64 = 0.3e-6;
 /// Process base memory (bytes).
 pub const BASE_BYTES: f64 = 8e6;
-/// Measured tuning time over the model's (early aborts of rejected candidates, cache hits
-/// beyond the GA's re-proposals).
-pub const TUNING_FACTOR: f64 = 0.5;
 
 fn rows(np: usize, nc: usize) -> (f64, f64) {
     (2.0 * nc as f64, 3.0 * (np + nc) as f64)
@@ -197,7 +196,7 @@ pub fn bench(
         seconds += t;
     }
     Estimate {
-        bytes: bytes + samples as f64 * 40.0,
+        bytes: bytes + samples as f64 * SCENARIO_BYTES,
         seconds,
         detail: format!(
             "{} horizons, {steps} steps each, {} solver; slowest {}x{}: {}",
@@ -220,7 +219,7 @@ pub fn export(np: usize, nc: usize, solver: SolverKind, steps: usize, samples: u
     // Writing the arrays: ~ 200 MB/s.
     let write = 2.0 * arrays / 2e8;
     Estimate {
-        bytes: controller_bytes(np, nc) + 2.0 * arrays + samples as f64 * 40.0,
+        bytes: controller_bytes(np, nc) + 2.0 * arrays + samples as f64 * SCENARIO_BYTES,
         seconds: setup + 2.0 * k * step + write,
         detail: format!(
             "Np={np} Nc={nc} {}: set-up {} + 2 × {steps} steps × {} + {} of arrays",
@@ -284,7 +283,7 @@ pub fn tuning(
         .iter()
         .map(|&(a, _)| planned_candidates(a, budget))
         .sum();
-    let tuning = evals * per_candidate * TUNING_FACTOR / threads;
+    let tuning = evals * per_candidate / threads;
     let s = samples as f64;
     let sims = final_sims as f64
         * (setup_seconds(NP_TYPICAL, NC_TYPICAL, solver)
@@ -302,7 +301,7 @@ pub fn tuning(
             "{} runs, ~{evals:.0} simulations of {samples} samples at {} each on {threads} \
              threads{}",
             jobs.len(),
-            fmt_seconds(per_candidate * TUNING_FACTOR),
+            fmt_seconds(per_candidate),
             if final_sims > 0 {
                 format!(" + {final_sims} closed-loop runs with outputs")
             } else {

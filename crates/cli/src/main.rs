@@ -121,23 +121,47 @@ pub struct ReadArgs {
 }
 
 impl ReadArgs {
-    /// Read `builtin` or a CSV file at `dt`, printing the reader's warnings on stderr.
-    pub fn load(&self, spec: &str, dt: f64) -> Result<Scenario> {
+    /// Refuse a built-in drive of `n` samples above `--max-samples`.
+    pub fn check_builtin(&self, n: usize, dt: f64) -> Result<()> {
+        if n > self.max_samples {
+            bail!(
+                "the built-in {BUILTIN_DURATION} s drive at dt = {dt} s has {n} samples, more \
+                 than --max-samples = {}; raise --max-samples or use a larger dt",
+                self.max_samples
+            );
+        }
+        Ok(())
+    }
+
+    /// Read `builtin` or a CSV file at `dt`, printing the reader's warnings on stderr. Reading
+    /// is bounded by `--max-samples` (checked before anything is allocated); a cap so high that
+    /// reading alone could exceed the memory limit needs `allow_expensive`.
+    pub fn load(&self, spec: &str, dt: f64, allow_expensive: bool) -> Result<Scenario> {
         let opts = ReadOptions::default()
             .with_max_samples(self.max_samples)
             .with_max_gap(self.max_gap);
         opts.validate()?;
+        let reading = |n: f64| n * cost::SCENARIO_BYTES;
         let s = if spec == "builtin" {
-            let n = (BUILTIN_DURATION / dt).round() + 1.0;
-            if n > self.max_samples as f64 {
+            let n = builtin_len(dt);
+            self.check_builtin(n, dt)?;
+            if reading(n as f64) > cost::MAX_BYTES && !allow_expensive {
                 bail!(
-                    "the built-in {BUILTIN_DURATION} s drive at dt = {dt} s has {n:.0} samples, \
-                     more than --max-samples = {}; raise --max-samples or use a larger dt",
-                    self.max_samples
+                    "refusing to start: the built-in drive at dt = {dt} s has {n} samples ({} to \
+                     hold); use a larger dt, or pass --allow-expensive",
+                    cost::fmt_bytes(reading(n as f64))
                 );
             }
             Scenario::builtin(dt)?
         } else {
+            if reading(self.max_samples as f64) > cost::MAX_BYTES && !allow_expensive {
+                bail!(
+                    "refusing to start: --max-samples {} lets the recording take up to {} \
+                     before any check; pass --allow-expensive as well",
+                    self.max_samples,
+                    cost::fmt_bytes(reading(self.max_samples as f64))
+                );
+            }
             Scenario::from_csv_path_with(spec, dt, &opts)?
         };
         for w in s.warnings() {
@@ -393,12 +417,21 @@ fn cmd_simulate(a: SimulateArgs) -> Result<i32> {
         inputs.push(("--washout-config", p));
     }
     output::check(&a.out, &SIMULATE_FILES, &inputs, a.force)?;
-    let scenario = a.read.load(&a.scenario, cfg.dt())?;
-    let estimate = match a.algorithm {
-        AlgorithmArg::Mpc => cost::simulate_mpc(cfg.np(), cfg.nc(), cfg.solver(), scenario.len()),
-        AlgorithmArg::Washout => cost::simulate_washout(scenario.len()),
+    let estimate = |n: usize| match a.algorithm {
+        AlgorithmArg::Mpc => cost::simulate_mpc(cfg.np(), cfg.nc(), cfg.solver(), n),
+        AlgorithmArg::Washout => cost::simulate_washout(n),
     };
-    estimate.check(a.allow_expensive)?;
+    // The built-in drive's length is known before it is built; a recording's after reading
+    // (which --max-samples bounds).
+    let builtin = (a.scenario == "builtin").then(|| builtin_len(cfg.dt()));
+    if let Some(n) = builtin {
+        a.read.check_builtin(n, cfg.dt())?;
+        estimate(n).check(a.allow_expensive)?;
+    }
+    let scenario = a.read.load(&a.scenario, cfg.dt(), a.allow_expensive)?;
+    if builtin.is_none() {
+        estimate(scenario.len()).check(a.allow_expensive)?;
+    }
     // The output directory is created and checked before the run.
     let mut st = output::prepare(&a.out, &SIMULATE_FILES, &inputs, a.force)?;
 

@@ -22,19 +22,24 @@ use std::sync::{Arc, Mutex, MutexGuard, OnceLock};
 /// Exit status of an interrupted command (128 + SIGINT).
 pub const INTERRUPTED: i32 = 130;
 
-/// Paths to remove if the process is interrupted (staging directories, temporary files).
-static CLEANUP: Mutex<Vec<PathBuf>> = Mutex::new(Vec::new());
+/// Paths to remove if the process is interrupted: staging directories and temporary files
+/// (`false`), and output directories this process created, removed only if empty (`true`).
+static CLEANUP: Mutex<Vec<(PathBuf, bool)>> = Mutex::new(Vec::new());
 
-fn cleanup_list() -> MutexGuard<'static, Vec<PathBuf>> {
+fn cleanup_list() -> MutexGuard<'static, Vec<(PathBuf, bool)>> {
     CLEANUP.lock().unwrap_or_else(|e| e.into_inner())
 }
 
 fn register(p: &Path) {
-    cleanup_list().push(p.to_path_buf());
+    cleanup_list().push((p.to_path_buf(), false));
 }
 
-fn deregister(list: &mut Vec<PathBuf>, p: &Path) {
-    list.retain(|q| q != p);
+fn register_if_empty(p: &Path) {
+    cleanup_list().push((p.to_path_buf(), true));
+}
+
+fn deregister(list: &mut Vec<(PathBuf, bool)>, p: &Path) {
+    list.retain(|(q, _)| q != p);
 }
 
 /// Remove a staging directory or temporary file; retried, since the main thread may be
@@ -81,10 +86,13 @@ pub fn install_interrupt(mode: OnInterrupt) -> Result<Arc<AtomicBool>> {
         // Waits for a move into place in progress (it holds the lock), then removes what is
         // staged; the process exits while holding the lock, so nothing is staged after this.
         let list = cleanup_list();
-        for p in list.iter() {
+        for (p, _) in list.iter().filter(|(_, if_empty)| !if_empty) {
             remove_path(p);
         }
-        eprintln!("\ninterrupted: no output written");
+        for (p, _) in list.iter().filter(|(_, if_empty)| *if_empty) {
+            let _ = std::fs::remove_dir(p);
+        }
+        eprintln!("\ninterrupted: partial output removed");
         std::process::exit(INTERRUPTED);
     })
     .context("cannot install the Ctrl-C handler")?;

@@ -228,7 +228,9 @@ pub fn run(args: StudyArgs) -> Result<i32> {
             );
         }
     }
-    let problem = args.fitness.problem(&interrupt)?;
+    let problem = args
+        .fitness
+        .problem(&interrupt, args.results.allow_expensive)?;
     let key = resume_key("study", None, &settings, &problem)?;
     let (mut results, resumed) = Results::open(
         &args.out,
@@ -281,6 +283,7 @@ pub fn run(args: StudyArgs) -> Result<i32> {
         4,
     )
     .check(args.results.allow_expensive)?;
+    results.create()?;
     eprintln!(
         "study on `{}` ({} samples): {} runs × (GA + BOA), population {}, {} GA generations = {} \
          candidates per run [{budget_note}]{}",
@@ -493,9 +496,20 @@ fn study_md(
     let (bm, bs) = mean_std(&boa);
     let (pgm, pgs) = mean_std(&paper::TABLE3_GA);
     let (pbm, pbs) = mean_std(&paper::TABLE3_BOA);
+    let num = |v: f64| {
+        if v.is_finite() {
+            format!("{v:.4}")
+        } else {
+            "—".into()
+        }
+    };
     let _ = writeln!(
         m,
-        "| mean | {gm:.4} | {bm:.4} | {pgm:.4} | {pbm:.4} |\n| std | {gs:.4} | {bs:.4} | {pgs:.4} | {pbs:.4} |\n"
+        "| mean | {} | {} | {pgm:.4} | {pbm:.4} |\n| std | {} | {} | {pgs:.4} | {pbs:.4} |\n",
+        num(gm),
+        num(bm),
+        num(gs),
+        num(bs)
     );
     if let Some(t) = rank_sum(&boa, &ga) {
         let _ = writeln!(
@@ -524,9 +538,10 @@ fn study_md(
         for f in failed {
             let _ = writeln!(
                 m,
-                "- {} run {} (seed {}): {}",
+                "- {} run {} (`run` {} in runs.csv, seed {}): {}",
                 f.algo.as_str().to_uppercase(),
                 f.run + 1,
+                f.run,
                 f.seed,
                 f.reason
             );
@@ -548,10 +563,12 @@ fn study_md(
             .collect();
         let _ = writeln!(
             m,
-            "| {} | ({}, {}) | {} | ({}, {}) |",
+            "| {} | {} | {} | ({}, {}) |",
             algo.as_str().to_uppercase(),
-            sm.best_np.unwrap_or(0),
-            sm.best_nc.unwrap_or(0),
+            match (sm.best_np, sm.best_nc) {
+                (Some(np), Some(nc)) => format!("({np}, {nc})"),
+                _ => "— (no completed run)".into(),
+            },
             all.join(" "),
             p.0,
             p.1

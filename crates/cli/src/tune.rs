@@ -130,9 +130,9 @@ impl FitnessArgs {
         v
     }
 
-    /// The scenario.
-    pub fn load_scenario(&self, dt: f64) -> Result<Scenario> {
-        let s = self.read.load(&self.scenario, dt)?;
+    /// The scenario (`allow_expensive`: see [`ReadArgs::load`]).
+    pub fn load_scenario(&self, dt: f64, allow_expensive: bool) -> Result<Scenario> {
+        let s = self.read.load(&self.scenario, dt, allow_expensive)?;
         Ok(match self.samples {
             Some(n) if n < 2 => bail!("--samples must be ≥ 2"),
             Some(n) => s.truncated(n)?,
@@ -161,9 +161,13 @@ impl FitnessArgs {
     }
 
     /// Configuration, scenario and problem, with the interrupt flag attached.
-    pub fn problem(&self, interrupt: &Arc<AtomicBool>) -> Result<HorizonProblem> {
+    pub fn problem(
+        &self,
+        interrupt: &Arc<AtomicBool>,
+        allow_expensive: bool,
+    ) -> Result<HorizonProblem> {
         let cfg = self.config()?;
-        let scenario = self.load_scenario(cfg.dt())?;
+        let scenario = self.load_scenario(cfg.dt(), allow_expensive)?;
         let problem = HorizonProblem::new(&cfg, scenario, self.settings())
             .map_err(|e| match e {
                 TuningError::InvalidSetting { .. } => {
@@ -735,7 +739,7 @@ pub struct Resumed {
 }
 
 impl Results {
-    /// Check `dir` before any work. With `resume`, `state` (e.g. `best.json`) must hold a
+    /// Check `dir` before any work (it is created by [`Results::create`]). With `resume`, `state` (e.g. `best.json`) must hold a
     /// `resume` record equal to `key`; its runs are returned. `regenerated` are files written
     /// again at the end, removed at the first write when resuming.
     pub fn open(
@@ -774,7 +778,6 @@ impl Results {
                 dir.display()
             );
         }
-        output::create_writable(dir)?;
         Ok((
             Self {
                 dir: dir.to_path_buf(),
@@ -782,6 +785,12 @@ impl Results {
             },
             resumed,
         ))
+    }
+
+    /// Create the directory and check that it is writable (after the cost estimate passed,
+    /// before any run).
+    pub fn create(&self) -> Result<()> {
+        output::create_writable(&self.dir).map(|_| ())
     }
 
     /// The directory.
@@ -843,14 +852,7 @@ fn read_state(dir: &Path, state: &str, key: &serde_json::Value) -> Result<Resume
     };
     if stored != key {
         let mut diff = Vec::new();
-        if let (Some(a), Some(b)) = (stored.as_object(), key.as_object()) {
-            for (k, bv) in b {
-                if a.get(k) != Some(bv) {
-                    let was = a.get(k).map_or("missing".to_string(), short);
-                    diff.push(format!("{k}: recorded {was}, now {}", short(bv)));
-                }
-            }
-        }
+        differences("", stored, key, &mut diff);
         bail!(
             "cannot resume {}: its runs were made with other settings ({}); use the same \
              settings, --force to replace them, or another directory",
@@ -891,6 +893,36 @@ fn read_state(dir: &Path, state: &str, key: &serde_json::Value) -> Result<Resume
         dir.display()
     );
     Ok(Resumed { done, failed })
+}
+
+/// The leaves where `now` differs from `was`, as `path: recorded …, now …`.
+fn differences(
+    path: &str,
+    was: &serde_json::Value,
+    now: &serde_json::Value,
+    out: &mut Vec<String>,
+) {
+    match (was.as_object(), now.as_object()) {
+        (Some(a), Some(b)) => {
+            for (k, bv) in b {
+                let p = if path.is_empty() {
+                    k.clone()
+                } else {
+                    format!("{path}.{k}")
+                };
+                match a.get(k) {
+                    Some(av) => differences(&p, av, bv, out),
+                    None => out.push(format!("{p}: not recorded, now {}", short(bv))),
+                }
+            }
+        }
+        _ if was != now => out.push(format!(
+            "{path}: recorded {}, now {}",
+            short(was),
+            short(now)
+        )),
+        _ => {}
+    }
 }
 
 fn short(v: &serde_json::Value) -> String {
@@ -938,7 +970,9 @@ pub fn run(args: TuneArgs) -> Result<i32> {
             );
         }
     }
-    let problem = args.fitness.problem(&interrupt)?;
+    let problem = args
+        .fitness
+        .problem(&interrupt, args.results.allow_expensive)?;
     let algo: Algo = args.algo.into();
     let jobs: Vec<(Algo, usize)> = (0..args.runs).map(|r| (algo, r)).collect();
     let key = resume_key("tune", Some(algo), &settings, &problem)?;
@@ -958,6 +992,7 @@ pub fn run(args: TuneArgs) -> Result<i32> {
         0,
     )
     .check(args.results.allow_expensive)?;
+    results.create()?;
     let cache = Arc::new(EvalCache::new());
     let total: u64 = todo
         .iter()
