@@ -61,6 +61,25 @@
 //! with its next run. Every other variant is a set-up error that all runs would share, or a
 //! broken objective ([`Error::NonFiniteFitness`]).
 //!
+//! ## NSGA-II: the multi-objective optimiser (Deb et al. 2002)
+//! For trade-offs (issue 12: specific-force error against pitch-rate error) the crate also has
+//! **NSGA-II** ([`Nsga2`]; the maths — constrained domination, fast non-dominated sorting,
+//! crowding distance, SBX and polynomial mutation, hypervolume — is written out in the
+//! [`nsga2`] module docs). [`MultiObjectiveProblem`] mirrors [`Problem`]: the same box, integer
+//! mask, linear and cheap constraints, but `evaluate(x, objectives)` writes `M` objective values
+//! or returns a [`Rejection`] (with an optional degree of violation). [`Nsga2::new`]`(population,
+//! generations)` (population ≥ 4, generations ≥ 1; defaults `p_c = 0.9`, `η_c = 20`,
+//! `p_m = 1/n`, `η_m = 20`; `.seed(..)`, `.reference_point(..)`) → [`Nsga2::run`] /
+//! [`Nsga2::run_with`] (a [`FrontObserver`] per generation) → [`ParetoReport`]: the final
+//! non-dominated front ([`ParetoPoint`]: decision and objective vectors), objective calls,
+//! rejections and a per-generation [`GenerationRecord`] (front size, hypervolume). Deb's
+//! constrained domination ranks every accepted candidate before every rejected one and rejected
+//! ones by violation alone, so **a rejected candidate is never in the front**; children are
+//! rounded to nearest (as by the GA's continuous operators) and repaired into the feasible
+//! region by the same bisection as in the GA and BOA; the population is one
+//! rayon batch per generation, with the same determinism (1 or 2 threads, same front). The ZDT
+//! problems are in [`functions`]; measured convergence is in `docs/metaheuristics.md`.
+//!
 //! ## BOA (Arora & Singh 2019; paper eq. 19–20)
 //! `n` butterflies `x_i` with fitness `F_i`, trial points `s_i` (initially `s_i = x_i`),
 //! global best `g*`. Each iteration `t = 0..T−1`, for each butterfly:
@@ -170,7 +189,7 @@ mod cache;
 mod error;
 pub mod functions;
 mod ga;
-mod nsga2;
+pub mod nsga2;
 mod problem;
 mod runner;
 

@@ -964,3 +964,57 @@ fn zdt_values_by_hand() {
     assert_eq!(p.bounds(), (vec![0.0; 30], vec![1.0; 30]));
     assert_eq!((p.dimension(), p.num_objectives()), (30, 2));
 }
+
+/// The example of `docs/metaheuristics.md`: `f₁ = ‖x − 1‖²`, `f₂ = ‖x + 1‖²`, whose Pareto set
+/// is the segment `x = t·(1, 1, 1)`, `t ∈ [−1, 1]`, and front `(3(t − 1)², 3(t + 1)²)`.
+struct Tradeoff;
+impl MultiObjectiveProblem for Tradeoff {
+    fn dimension(&self) -> usize {
+        3
+    }
+    fn bounds(&self) -> (Vec<f64>, Vec<f64>) {
+        (vec![-3.0; 3], vec![3.0; 3])
+    }
+    fn num_objectives(&self) -> usize {
+        2
+    }
+    fn evaluate(&self, x: &[f64], objectives: &mut [f64]) -> Result<(), Rejection> {
+        objectives[0] = x.iter().map(|v| (v - 1.0).powi(2)).sum();
+        objectives[1] = x.iter().map(|v| (v + 1.0).powi(2)).sum();
+        Ok(())
+    }
+}
+
+#[test]
+fn docs_example_finds_the_pareto_segment() {
+    let mut generations = 0;
+    let report = Nsga2::new(100, 45)
+        .seed(1)
+        .reference_point(vec![40.0, 40.0])
+        .run_with(&Tradeoff, &mut |g: &GenerationInfo<'_>| {
+            generations = g.record.generation;
+        })
+        .unwrap();
+    assert_eq!(generations, 45);
+    assert!(report.front.len() >= 90);
+    // Off the segment by z (Σz = 0) both objectives exceed the front by exactly ‖z‖².
+    let (mut worst, mut sum): (f64, f64) = (0.0, 0.0);
+    for p in &report.front {
+        let t = p.x.iter().sum::<f64>() / 3.0;
+        let z2: f64 = p.x.iter().map(|v| (v - t).powi(2)).sum();
+        assert!((p.objectives[0] - 3.0 * (t - 1.0).powi(2) - z2).abs() < 1e-9);
+        assert!((p.objectives[1] - 3.0 * (t + 1.0).powi(2) - z2).abs() < 1e-9);
+        assert!((-1.05..=1.05).contains(&t), "{p:?}");
+        worst = worst.max(z2);
+        sum += z2;
+    }
+    let mean = sum / report.front.len() as f64;
+    println!(
+        "docs example: {} front points, objective excess ‖z‖² mean {mean:.2e}, max {worst:.2e}",
+        report.front.len()
+    );
+    // Measured 1.3e-2 / 7.6e-2. Finite-population limit: with 100 points along a front of
+    // length ≈ 17 in objective space, a point off the segment by ‖z‖² is only dominated by a
+    // population member within ≈ ‖z‖²/12 of it in t. The objectives span [0, 12].
+    assert!(mean < 0.03 && worst < 0.2, "{mean} {worst}");
+}
