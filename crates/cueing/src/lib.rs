@@ -48,6 +48,7 @@ pub mod config;
 pub mod controller;
 pub mod envelope;
 pub mod error;
+pub mod fidelity;
 pub mod metrics;
 pub mod plant;
 pub mod reference;

@@ -1,0 +1,717 @@
+//! Tuning the cueing controller itself — its weights, predictor and horizons, or the washout's
+//! filters — for perceptual fidelity over several drives (issue 12, points 4–6).
+//!
+//! The paper tuned its MPC weights by trial and error and tuned only the horizons with the BOA
+//! and the GA ([`crate::tuning`]). Here any set of configuration fields is a search variable
+//! ([`Param`], e.g. `weights.w_tilt` on a log scale, `decay_tau_w`, `np`), and a candidate is
+//! judged on a set of **training drives** at once, never on the drives it is compared on.
+//!
+//! # The objective
+//!
+//! For candidate `c` and training drive `d` the closed loop ([`crate::run_closed_loop`], the
+//! same plant, reference and metrics as every comparison) gives the RMSE of the sensed specific
+//! force `E_f(c, d)`, of the sensed pitch rate `E_ω(c, d)`, and the time `T_>(c, d)` with the
+//! sensed pitch-rate error above the 3.6 °/s perception threshold. Each error is **normalised
+//! per drive by the default classical washout's** on the same drive (computed once, when the
+//! problem is built), so every drive weighs the same and `1` means "as good as the washout":
+//!
+//! ```text
+//! e_f(c) = (1/D) Σ_d E_f(c, d) / E_f(washout, d)
+//! e_ω(c) = (1/D) Σ_d E_ω(c, d) / E_ω(washout, d) + λ · (1/D) Σ_d T_>(c, d) / T(d)
+//! J(c)   = e_f(c) + e_ω(c)                                 (single objective, BOA / GA)
+//! ```
+//!
+//! with `λ` = [`FidelitySettings::lambda_above`] (default 10: one percent of the drive above
+//! the threshold costs as much as a 10 % larger pitch-rate error). The multi-objective form is
+//! the pair `(e_f, e_ω)` ([`FidelityProblem::objectives`], for NSGA-II).
+//!
+//! **Rejection.** A candidate whose run on any training drive leaves the workspace
+//! (`Metrics::workspace_violations`), puts a leg outside its stroke, needs the MPC's infeasible
+//! fallback (`infeasible_steps`) or the safety envelope (`envelope_steps`) is rejected: a tuned
+//! controller must be safe by itself, not by its safety net. So is one whose configuration does
+//! not validate (e.g. `Nc > Np`).
+//!
+//! ```
+//! use mca_cueing::fidelity::{Candidate, FidelityProblem, FidelitySettings, Param};
+//! use mca_cueing::{CueingConfig, Scenario};
+//! let drive = Scenario::builtin(0.01)?.truncated(400)?;
+//! let base = Candidate::Mpc(CueingConfig { np: 60, nc: 3, ..CueingConfig::default() });
+//! let params = vec![Param::log("weights.w_pitch", 1e-1, 1e3)];
+//! let p = FidelityProblem::new(base, params, vec![drive], FidelitySettings::default())?;
+//! let score = p.score(&[2.0])?; // w_pitch = 10^2
+//! assert!(score.accepted() && score.e_f > 0.0 && score.e_w > 0.0);
+//! # Ok::<(), mca_cueing::CueingError>(())
+//! ```
+
+use crate::config::{CueingConfig, ValidatedConfig, field_err};
+use crate::error::CueingError;
+use crate::metrics::Metrics;
+use crate::runner::simulate;
+use crate::scenario::Scenario;
+use crate::washout::{WashoutConfig, simulate_washout};
+use mca_metaheuristics::{Evaluation, MultiObjectiveProblem, Problem, Rejection};
+use serde::Serialize;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+
+/// One search variable: a configuration field (dotted TOML path) and its range. A log-scaled
+/// parameter is searched as `log10(value)` in `[log10(lo), log10(hi)]`.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Param {
+    /// Dotted field path, e.g. `"weights.f_hat"`, `"limits.tilt_rate_max"`, `"np"`, or for the
+    /// washout `"tilt.rate_max"` ([`Candidate::set`] lists them).
+    pub name: String,
+    /// Lower bound of the value.
+    pub lo: f64,
+    /// Upper bound of the value.
+    pub hi: f64,
+    /// Searched on a log scale.
+    pub log: bool,
+    /// An integer field (`np`, `nc`, filter orders).
+    pub integer: bool,
+}
+
+impl Param {
+    /// A linearly searched real parameter.
+    pub fn linear(name: &str, lo: f64, hi: f64) -> Self {
+        Self {
+            name: name.into(),
+            lo,
+            hi,
+            log: false,
+            integer: false,
+        }
+    }
+    /// A log-scaled real parameter (`0 < lo < hi`).
+    pub fn log(name: &str, lo: f64, hi: f64) -> Self {
+        Self {
+            log: true,
+            ..Self::linear(name, lo, hi)
+        }
+    }
+    /// An integer parameter.
+    pub fn integer(name: &str, lo: usize, hi: usize) -> Self {
+        Self {
+            integer: true,
+            ..Self::linear(name, lo as f64, hi as f64)
+        }
+    }
+    /// The search bounds (log10 of the value bounds for a log parameter).
+    pub fn search_bounds(&self) -> (f64, f64) {
+        if self.log {
+            (self.lo.log10(), self.hi.log10())
+        } else {
+            (self.lo, self.hi)
+        }
+    }
+    /// The field value of a search coordinate.
+    pub fn value(&self, x: f64) -> f64 {
+        if self.log {
+            10f64.powf(x)
+        } else if self.integer {
+            x.round()
+        } else {
+            x
+        }
+    }
+    fn validate(&self) -> Result<(), CueingError> {
+        let ok = self.lo.is_finite()
+            && self.hi.is_finite()
+            && self.lo <= self.hi
+            && (!self.log || self.lo > 0.0)
+            && (!self.integer || (self.lo >= 0.0 && !self.log));
+        if ok {
+            Ok(())
+        } else {
+            Err(CueingError::InvalidSetting {
+                field: "param",
+                value: format!(
+                    "{} in [{}, {}] (log: {})",
+                    self.name, self.lo, self.hi, self.log
+                ),
+                reason: "bounds must be finite with lo ≤ hi (lo > 0 on a log scale; integers ≥ 0, \
+                         not log)"
+                    .into(),
+            })
+        }
+    }
+}
+
+/// What is tuned: an MPC cueing configuration or a classical washout configuration, with its
+/// base values for every field that is not a search variable.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Candidate {
+    /// The MPC cueing controller ([`crate::MpcCueing`]).
+    Mpc(CueingConfig),
+    /// The classical washout ([`crate::Washout`]); closed loop, limits and reference of the
+    /// default [`CueingConfig`] (with the washout's scaling).
+    Washout(WashoutConfig),
+}
+
+impl Candidate {
+    /// Set one field by its dotted path.
+    ///
+    /// MPC: `np`, `nc`, `decay_tau`, `decay_tau_w`, `weights.{f_hat, w_hat, x, v, theta, a_x,
+    /// w_pitch, da_x, dw_pitch, w_tilt, dw_tilt, w_rot}`, `limits.tilt_rate_max`.
+    /// Washout: `translational.{omega_n, zeta, omega_b}`, `tilt.{omega_n, zeta, rate_max}`,
+    /// `rotational.{omega_n, zeta}`, `limits.{f_max, w_max}`.
+    ///
+    /// # Errors
+    /// [`CueingError::InvalidConfig`] naming an unknown field.
+    pub fn set(&mut self, name: &str, v: f64) -> Result<(), CueingError> {
+        let unknown = || field_err(name, v, "not a tunable field");
+        match self {
+            Candidate::Mpc(c) => {
+                let w = &mut c.weights;
+                match name {
+                    "np" => c.np = v.round().max(0.0) as usize,
+                    "nc" => c.nc = v.round().max(0.0) as usize,
+                    "decay_tau" => c.decay_tau = v,
+                    "decay_tau_w" => c.decay_tau_w = Some(v),
+                    "limits.tilt_rate_max" => c.limits.tilt_rate_max = Some(v),
+                    "weights.f_hat" => w.f_hat = v,
+                    "weights.w_hat" => w.w_hat = v,
+                    "weights.x" => w.x = v,
+                    "weights.v" => w.v = v,
+                    "weights.theta" => w.theta = v,
+                    "weights.a_x" => w.a_x = v,
+                    "weights.w_pitch" => w.w_pitch = v,
+                    "weights.da_x" => w.da_x = v,
+                    "weights.dw_pitch" => w.dw_pitch = v,
+                    "weights.w_tilt" => w.w_tilt = v,
+                    "weights.dw_tilt" => w.dw_tilt = v,
+                    "weights.w_rot" => w.w_rot = v,
+                    _ => return Err(unknown()),
+                }
+            }
+            Candidate::Washout(c) => match name {
+                "translational.omega_n" => c.translational.omega_n = v,
+                "translational.zeta" => c.translational.zeta = v,
+                "translational.omega_b" => c.translational.omega_b = v,
+                "tilt.omega_n" => c.tilt.omega_n = v,
+                "tilt.zeta" => c.tilt.zeta = v,
+                "tilt.rate_max" => c.tilt.rate_max = v,
+                "rotational.omega_n" => c.rotational.omega_n = v,
+                "rotational.zeta" => c.rotational.zeta = v,
+                "limits.f_max" => c.limits.f_max = v,
+                "limits.w_max" => c.limits.w_max = v,
+                _ => return Err(unknown()),
+            },
+        }
+        Ok(())
+    }
+
+    /// The configuration as TOML, accepted as is by `mca simulate --config` (MPC) or
+    /// `--washout-config` (washout).
+    pub fn to_toml_string(&self) -> String {
+        match self {
+            Candidate::Mpc(c) => c.to_toml_string(),
+            Candidate::Washout(c) => c.to_toml_string(),
+        }
+    }
+
+    /// Run the candidate over one drive through the common closed loop.
+    pub fn run(&self, drive: &Scenario) -> Result<Metrics, CueingError> {
+        match self {
+            Candidate::Mpc(c) => Ok(simulate(&c.validate()?, drive)?.metrics),
+            Candidate::Washout(w) => {
+                let cfg = washout_loop(w)?;
+                Ok(simulate_washout(&cfg, &w.validate()?, drive)?.metrics)
+            }
+        }
+    }
+}
+
+/// The closed loop the washout is judged in: the default MPC configuration's (plant, Table I
+/// limits, reference) with the washout's scaling.
+fn washout_loop(w: &WashoutConfig) -> Result<ValidatedConfig, CueingError> {
+    CueingConfig {
+        scaling: w.scaling,
+        plausible: w.plausible,
+        ..CueingConfig::default()
+    }
+    .validate()
+}
+
+/// Settings of the fidelity objective.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct FidelitySettings {
+    /// Weight `λ` of the fraction of time above the pitch-rate threshold. Default 10.
+    pub lambda_above: f64,
+}
+
+impl Default for FidelitySettings {
+    fn default() -> Self {
+        Self { lambda_above: 10.0 }
+    }
+}
+
+/// One drive's result for a candidate.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct DriveScore {
+    /// The drive's name.
+    pub drive: String,
+    /// `E_f / E_f(washout)`.
+    pub n_f: f64,
+    /// `E_ω / E_ω(washout)`.
+    pub n_w: f64,
+    /// Fraction of the drive above the pitch-rate threshold.
+    pub above: f64,
+    /// The run's metrics.
+    pub metrics: Metrics,
+}
+
+/// A candidate's score over the training drives.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Score {
+    /// `e_f` (see the module docs); `+∞` if rejected.
+    pub e_f: f64,
+    /// `e_ω` including the threshold term; `+∞` if rejected.
+    pub e_w: f64,
+    /// Why the candidate was rejected, if it was.
+    pub rejected: Option<String>,
+    /// Per-drive results (up to the drive that rejected it).
+    pub drives: Vec<DriveScore>,
+}
+
+impl Score {
+    /// `true` if the candidate was accepted.
+    pub fn accepted(&self) -> bool {
+        self.rejected.is_none()
+    }
+    /// The single objective `J = e_f + e_ω`.
+    pub fn fitness(&self) -> f64 {
+        self.e_f + self.e_w
+    }
+    fn rejected(reason: String, drives: Vec<DriveScore>) -> Self {
+        Self {
+            e_f: f64::INFINITY,
+            e_w: f64::INFINITY,
+            rejected: Some(reason),
+            drives,
+        }
+    }
+}
+
+/// The fidelity-tuning problem (see the module docs): a [`Problem`] for the BOA and the GA.
+#[derive(Debug)]
+pub struct FidelityProblem {
+    base: Candidate,
+    params: Vec<Param>,
+    drives: Vec<Scenario>,
+    /// Per drive: the default washout's `(E_f, E_ω)`.
+    baseline: Vec<(f64, f64)>,
+    settings: FidelitySettings,
+    interrupt: Option<Arc<AtomicBool>>,
+}
+
+impl FidelityProblem {
+    /// Build the problem; runs the default washout once per drive for the normalisation.
+    ///
+    /// # Errors
+    /// [`CueingError::InvalidSetting`] for no drives, no parameters, bad bounds or a settings
+    /// value out of range; [`CueingError::InvalidConfig`] for an unknown field;
+    /// [`CueingError::UnusableScenario`] for a drive on which the washout's error is 0 (nothing
+    /// to normalise by).
+    pub fn new(
+        base: Candidate,
+        params: Vec<Param>,
+        drives: Vec<Scenario>,
+        settings: FidelitySettings,
+    ) -> Result<Self, CueingError> {
+        if drives.is_empty() {
+            return Err(CueingError::InvalidSetting {
+                field: "drives",
+                value: "[]".into(),
+                reason: "at least one training drive is needed".into(),
+            });
+        }
+        if params.is_empty() {
+            return Err(CueingError::InvalidSetting {
+                field: "params",
+                value: "[]".into(),
+                reason: "at least one parameter to tune is needed".into(),
+            });
+        }
+        if !(settings.lambda_above.is_finite() && settings.lambda_above >= 0.0) {
+            return Err(CueingError::InvalidSetting {
+                field: "lambda_above",
+                value: format!("{:?}", settings.lambda_above),
+                reason: "must be finite and ≥ 0".into(),
+            });
+        }
+        let mut probe = base.clone();
+        for p in &params {
+            p.validate()?;
+            probe.set(&p.name, p.value(p.search_bounds().0))?;
+        }
+        let washout = Candidate::Washout(WashoutConfig::default());
+        let mut baseline = Vec::with_capacity(drives.len());
+        for d in &drives {
+            let m = washout.run(d)?;
+            if !(m.rmse_f_hat > 0.0 && m.rmse_w_hat > 0.0) {
+                return Err(CueingError::UnusableScenario {
+                    scenario: d.name().to_string(),
+                    reason: "the default washout's sensation errors are 0: nothing to normalise by"
+                        .into(),
+                });
+            }
+            baseline.push((m.rmse_f_hat, m.rmse_w_hat));
+        }
+        Ok(Self {
+            base,
+            params,
+            drives,
+            baseline,
+            settings,
+            interrupt: None,
+        })
+    }
+
+    /// Make evaluations reject as soon as `flag` is set (Ctrl-C); such results must be
+    /// discarded.
+    pub fn with_interrupt(mut self, flag: Arc<AtomicBool>) -> Self {
+        self.interrupt = Some(flag);
+        self
+    }
+
+    /// The search variables.
+    pub fn params(&self) -> &[Param] {
+        &self.params
+    }
+    /// The training drives.
+    pub fn drives(&self) -> &[Scenario] {
+        &self.drives
+    }
+    /// The default washout's `(E_f, E_ω)` per drive.
+    pub fn baseline(&self) -> &[(f64, f64)] {
+        &self.baseline
+    }
+
+    /// The candidate at search point `x` (one coordinate per parameter).
+    ///
+    /// # Errors
+    /// [`CueingError::InvalidSetting`] for a wrong length.
+    pub fn candidate(&self, x: &[f64]) -> Result<Candidate, CueingError> {
+        if x.len() != self.params.len() {
+            return Err(CueingError::InvalidSetting {
+                field: "x",
+                value: format!("{} coordinates", x.len()),
+                reason: format!("the problem has {} parameters", self.params.len()),
+            });
+        }
+        let mut c = self.base.clone();
+        for (p, &xi) in self.params.iter().zip(x) {
+            c.set(&p.name, p.value(xi))?;
+        }
+        Ok(c)
+    }
+
+    /// Score the candidate at `x` over every training drive (stops at the first drive that
+    /// rejects it). A configuration that does not validate is a rejection, not an error.
+    ///
+    /// # Errors
+    /// A wrong `x` length; a failure of the closed loop that is not the candidate's fault.
+    pub fn score(&self, x: &[f64]) -> Result<Score, CueingError> {
+        let c = self.candidate(x)?;
+        let mut drives = Vec::with_capacity(self.drives.len());
+        let (mut sf, mut sw, mut sa) = (0.0, 0.0, 0.0);
+        for (d, &(bf, bw)) in self.drives.iter().zip(&self.baseline) {
+            if self
+                .interrupt
+                .as_ref()
+                .is_some_and(|f| f.load(Ordering::Relaxed))
+            {
+                return Ok(Score::rejected("interrupted".into(), drives));
+            }
+            let m = match c.run(d) {
+                Ok(m) => m,
+                Err(e @ (CueingError::InvalidConfig { .. } | CueingError::Mpc(_))) => {
+                    return Ok(Score::rejected(format!("invalid candidate: {e}"), drives));
+                }
+                Err(e) => return Err(e),
+            };
+            let legs = m.hexapod.as_ref().map_or(0, |h| h.violations);
+            let why = [
+                (m.workspace_violations, "workspace violations"),
+                (legs, "leg violations"),
+                (m.infeasible_steps, "infeasible steps"),
+                (m.envelope_steps, "safety-envelope interventions"),
+            ]
+            .into_iter()
+            .find(|(n, _)| *n > 0);
+            if let Some((n, what)) = why {
+                return Ok(Score::rejected(
+                    format!("{n} {what} on drive `{}`", d.name()),
+                    drives,
+                ));
+            }
+            let above = m.time_above_w_threshold / d.duration().max(d.dt());
+            let s = DriveScore {
+                drive: d.name().to_string(),
+                n_f: m.rmse_f_hat / bf,
+                n_w: m.rmse_w_hat / bw,
+                above,
+                metrics: m,
+            };
+            sf += s.n_f;
+            sw += s.n_w;
+            sa += s.above;
+            drives.push(s);
+        }
+        let nd = self.drives.len() as f64;
+        Ok(Score {
+            e_f: sf / nd,
+            e_w: sw / nd + self.settings.lambda_above * sa / nd,
+            rejected: None,
+            drives,
+        })
+    }
+
+    /// The two objectives `(e_f, e_ω)` at `x`, or the rejection reason.
+    pub fn objectives(&self, x: &[f64]) -> Result<[f64; 2], String> {
+        match self.score(x) {
+            Ok(s) if s.accepted() => Ok([s.e_f, s.e_w]),
+            Ok(s) => Err(s.rejected.unwrap_or_default()),
+            Err(e) => Err(format!("evaluation failed: {e}")),
+        }
+    }
+}
+
+impl Problem for FidelityProblem {
+    fn dimension(&self) -> usize {
+        self.params.len()
+    }
+    fn bounds(&self) -> (Vec<f64>, Vec<f64>) {
+        self.params.iter().map(Param::search_bounds).unzip()
+    }
+    fn integer_variables(&self) -> Option<Vec<bool>> {
+        self.params
+            .iter()
+            .any(|p| p.integer)
+            .then(|| self.params.iter().map(|p| p.integer).collect())
+    }
+    fn evaluate(&self, x: &[f64]) -> Evaluation {
+        match self.score(x) {
+            Ok(s) if s.accepted() => Evaluation::Fitness(s.fitness()),
+            Ok(s) => Evaluation::Rejected {
+                reason: s.rejected.unwrap_or_default(),
+            },
+            Err(e) => Evaluation::Rejected {
+                reason: format!("evaluation failed: {e}"),
+            },
+        }
+    }
+}
+
+/// The bi-objective form `(e_f, e_ω)` for NSGA-II: the trade-off between specific-force and
+/// pitch-rate fidelity over the training drives (issue 12, point 5).
+impl MultiObjectiveProblem for FidelityProblem {
+    fn dimension(&self) -> usize {
+        self.params.len()
+    }
+    fn bounds(&self) -> (Vec<f64>, Vec<f64>) {
+        Problem::bounds(self)
+    }
+    fn integer_variables(&self) -> Option<Vec<bool>> {
+        Problem::integer_variables(self)
+    }
+    fn num_objectives(&self) -> usize {
+        2
+    }
+    fn evaluate(&self, x: &[f64], objectives: &mut [f64]) -> Result<(), Rejection> {
+        let o = self.objectives(x).map_err(Rejection::new)?;
+        objectives.copy_from_slice(&o);
+        Ok(())
+    }
+}
+
+/// The parameters of a named tuning target (`mca tune --tune …`).
+///
+/// * `"weights"`: the MPC cost weights `f_hat, w_hat, x, v, theta, w_pitch, dw_pitch` on log
+///   scales over four to six decades around the defaults, plus `w_tilt, dw_tilt, w_rot` when
+///   the base has a tilt-rate limit;
+/// * `"predictor"`: `decay_tau` and `decay_tau_w` (log, 0.02–1e3 s);
+/// * `"horizons"`: `np` in 50–1000, `nc` in 2–30;
+/// * `"washout"`: the washout's break frequencies, damping ratios and tilt-rate limit.
+///
+/// # Errors
+/// [`CueingError::InvalidSetting`] for an unknown target.
+pub fn target_params(target: &str, base: &Candidate) -> Result<Vec<Param>, CueingError> {
+    let split = matches!(base, Candidate::Mpc(c) if c.limits.tilt_rate_max.is_some());
+    Ok(match (target, base) {
+        ("weights", Candidate::Mpc(_)) => {
+            let mut v = vec![
+                Param::log("weights.f_hat", 1e-2, 1e3),
+                Param::log("weights.w_hat", 1e-2, 1e3),
+                Param::log("weights.x", 1e-3, 1e2),
+                Param::log("weights.v", 1e-3, 1e2),
+                Param::log("weights.theta", 1e-3, 1e2),
+                Param::log("weights.w_pitch", 1e-2, 1e4),
+                Param::log("weights.dw_pitch", 1e-3, 1e2),
+            ];
+            if split {
+                v.extend([
+                    Param::log("weights.w_tilt", 1e-3, 1e4),
+                    Param::log("weights.dw_tilt", 1e-3, 1e2),
+                    Param::log("weights.w_rot", 1e-2, 1e5),
+                ]);
+            }
+            v
+        }
+        ("predictor", Candidate::Mpc(_)) => vec![
+            Param::log("decay_tau", 2e-2, 1e3),
+            Param::log("decay_tau_w", 2e-2, 1e3),
+        ],
+        ("horizons", Candidate::Mpc(_)) => {
+            vec![Param::integer("np", 50, 1000), Param::integer("nc", 2, 30)]
+        }
+        ("washout", Candidate::Washout(_)) => vec![
+            Param::log("translational.omega_n", 0.3, 10.0),
+            Param::linear("translational.zeta", 0.5, 2.0),
+            Param::log("translational.omega_b", 0.01, 2.0),
+            Param::log("tilt.omega_n", 0.3, 10.0),
+            Param::linear("tilt.zeta", 1.0, 2.0),
+            Param::log("tilt.rate_max", 0.01, 0.0628),
+            Param::log("rotational.omega_n", 0.05, 5.0),
+            Param::linear("rotational.zeta", 0.5, 2.0),
+        ],
+        _ => {
+            return Err(CueingError::InvalidSetting {
+                field: "tune",
+                value: target.to_string(),
+                reason: "targets: weights, predictor, horizons (MPC), washout (washout)".into(),
+            });
+        }
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn drive() -> Scenario {
+        Scenario::builtin(0.01).unwrap().truncated(500).unwrap()
+    }
+
+    #[test]
+    fn params_map_to_fields_and_round_trip_through_toml() {
+        let base = Candidate::Mpc(CueingConfig {
+            np: 60,
+            nc: 3,
+            ..CueingConfig::default()
+        });
+        let params = vec![
+            Param::log("weights.w_pitch", 1e-1, 1e3),
+            Param::integer("nc", 2, 10),
+            Param::linear("decay_tau", 0.5, 2.0),
+        ];
+        let p =
+            FidelityProblem::new(base, params, vec![drive()], FidelitySettings::default()).unwrap();
+        let Candidate::Mpc(c) = p.candidate(&[1.0, 4.4, 1.5]).unwrap() else {
+            unreachable!()
+        };
+        assert!((c.weights.w_pitch - 10.0).abs() < 1e-12);
+        assert_eq!((c.nc, c.decay_tau), (4, 1.5));
+        let back = CueingConfig::from_toml_str(&c.to_toml_string()).unwrap();
+        assert_eq!(back, c);
+        assert_eq!(
+            Problem::bounds(&p),
+            (vec![-1.0, 2.0, 0.5], vec![3.0, 10.0, 2.0])
+        );
+        assert_eq!(
+            Problem::integer_variables(&p),
+            Some(vec![false, true, false])
+        );
+    }
+
+    #[test]
+    fn bad_set_ups_are_typed_errors() {
+        let base = Candidate::Mpc(CueingConfig::default());
+        let d = || vec![drive()];
+        let s = FidelitySettings::default();
+        let e = FidelityProblem::new(base.clone(), vec![], d(), s).unwrap_err();
+        assert!(matches!(
+            e,
+            CueingError::InvalidSetting {
+                field: "params",
+                ..
+            }
+        ));
+        let e = FidelityProblem::new(base.clone(), vec![Param::linear("np", 1.0, 2.0)], vec![], s)
+            .unwrap_err();
+        assert!(matches!(
+            e,
+            CueingError::InvalidSetting {
+                field: "drives",
+                ..
+            }
+        ));
+        let e = FidelityProblem::new(
+            base.clone(),
+            vec![Param::log("weights.nope", 1.0, 2.0)],
+            d(),
+            s,
+        )
+        .unwrap_err();
+        assert!(e.to_string().contains("weights.nope"), "{e}");
+        let e = FidelityProblem::new(
+            base.clone(),
+            vec![Param::log("weights.x", 0.0, 2.0)],
+            d(),
+            s,
+        )
+        .unwrap_err();
+        assert!(matches!(
+            e,
+            CueingError::InvalidSetting { field: "param", .. }
+        ));
+        assert!(target_params("everything", &base).is_err());
+        assert_eq!(target_params("horizons", &base).unwrap().len(), 2);
+    }
+
+    /// The washout scored against itself is exactly 1 + 1 (+ its threshold time).
+    #[test]
+    fn the_default_washout_scores_one() {
+        let base = Candidate::Washout(WashoutConfig::default());
+        let rate = WashoutConfig::default().tilt.rate_max;
+        let p = FidelityProblem::new(
+            base,
+            vec![Param::linear("tilt.rate_max", rate, rate)],
+            vec![drive(), Scenario::builtin(0.01).unwrap()],
+            FidelitySettings::default(),
+        )
+        .unwrap();
+        let s = p.score(&[rate]).unwrap();
+        assert!(s.accepted());
+        assert!((s.e_f - 1.0).abs() < 1e-12, "{}", s.e_f);
+        let above: f64 = s.drives.iter().map(|d| d.above).sum::<f64>() / 2.0;
+        assert!((s.e_w - 1.0 - 10.0 * above).abs() < 1e-12);
+    }
+
+    /// A candidate that needs the safety envelope is rejected, naming it.
+    #[test]
+    fn unsafe_candidates_are_rejected() {
+        let base = Candidate::Mpc(CueingConfig {
+            np: 2,
+            nc: 1,
+            ..CueingConfig::default()
+        });
+        let p = FidelityProblem::new(
+            base,
+            vec![Param::log("weights.x", 1e-3, 1.0)],
+            vec![Scenario::builtin(0.01).unwrap()],
+            FidelitySettings::default(),
+        )
+        .unwrap();
+        let s = p.score(&[-3.0]).unwrap();
+        assert!(!s.accepted());
+        assert!(s.rejected.as_deref().unwrap().contains("on drive"), "{s:?}");
+        assert!(matches!(
+            Problem::evaluate(&p, &[-3.0]),
+            Evaluation::Rejected { .. }
+        ));
+        let mut o = [0.0; 2];
+        assert!(MultiObjectiveProblem::evaluate(&p, &[-3.0], &mut o).is_err());
+    }
+}

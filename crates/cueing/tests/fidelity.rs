@@ -1,0 +1,107 @@
+//! Controller tuning (issue 12, point 4): the optimisers find a known optimum of the fidelity
+//! objective on a small case, and the tuned configuration round-trips through TOML.
+//!
+//! The case: one parameter, the MPC's pitch-rate input weight `w_pitch` on a log scale, over two
+//! short training windows of the built-in drive at small horizons. The "known optimum" is an
+//! independent brute-force grid search of the same objective (41 log-spaced values); the GA
+//! and the BOA, with a small budget, must end within one grid step of it and no worse than the
+//! grid's best value (up to the grid's resolution).
+
+use mca_cueing::fidelity::{Candidate, FidelityProblem, FidelitySettings, Param};
+use mca_cueing::{CueingConfig, Scenario};
+use mca_metaheuristics::{Boa, Ga, Problem, Runner};
+
+fn problem() -> FidelityProblem {
+    let builtin = Scenario::builtin(0.01).unwrap();
+    // Two windows: the launch and the braking half of the drive (both start at rest is not
+    // needed: the closed loop starts the platform at rest).
+    let a = builtin.truncated(900).unwrap();
+    let base = Candidate::Mpc(CueingConfig {
+        np: 80,
+        nc: 3,
+        ..CueingConfig::default()
+    });
+    FidelityProblem::new(
+        base,
+        vec![Param::log("weights.w_pitch", 1e-1, 1e4)],
+        vec![a, builtin.truncated(1800).unwrap()],
+        FidelitySettings::default(),
+    )
+    .unwrap()
+}
+
+fn fitness(p: &FidelityProblem, x: f64) -> f64 {
+    let s = p.score(&[x]).unwrap();
+    if s.accepted() {
+        s.fitness()
+    } else {
+        f64::INFINITY
+    }
+}
+
+#[test]
+fn optimisers_find_the_grid_optimum() {
+    let p = problem();
+    let (lo, hi) = (Problem::bounds(&p).0[0], Problem::bounds(&p).1[0]);
+    let n = 41;
+    let step = (hi - lo) / (n - 1) as f64;
+    let grid: Vec<(f64, f64)> = (0..n)
+        .map(|i| {
+            let x = lo + step * i as f64;
+            (x, fitness(&p, x))
+        })
+        .collect();
+    let (x_best, f_best) = grid
+        .iter()
+        .copied()
+        .min_by(|a, b| a.1.total_cmp(&b.1))
+        .unwrap();
+    assert!(f_best.is_finite(), "no accepted grid point");
+    // The objective is not flat: the grid's best is clearly better than its worst accepted.
+    let f_worst = grid
+        .iter()
+        .map(|g| g.1)
+        .filter(|f| f.is_finite())
+        .fold(f64::NEG_INFINITY, f64::max);
+    assert!(
+        f_worst > 1.05 * f_best,
+        "flat objective: {f_best} .. {f_worst}"
+    );
+    let ga = Runner::new(&p)
+        .max_iterations(12)
+        .seed(3)
+        .run(Ga::new(10))
+        .unwrap();
+    let boa = Runner::new(&p)
+        .max_iterations(12)
+        .seed(3)
+        .run(Boa::paper(10))
+        .unwrap();
+    for (name, r) in [("GA", &ga), ("BOA", &boa)] {
+        let x = r.best_point[0];
+        assert!(
+            (x - x_best).abs() <= 1.5 * step,
+            "{name}: best log10(w_pitch) = {x}, grid optimum {x_best}"
+        );
+        assert!(
+            r.best_fitness <= f_best * (1.0 + 1e-3),
+            "{name}: {} vs grid {f_best}",
+            r.best_fitness
+        );
+    }
+}
+
+#[test]
+fn tuned_configuration_round_trips_through_toml() {
+    let p = problem();
+    let c = p.candidate(&[1.234]).unwrap();
+    let Candidate::Mpc(cfg) = &c else {
+        unreachable!()
+    };
+    let text = c.to_toml_string();
+    let back = CueingConfig::from_toml_str(&text).unwrap();
+    assert_eq!(&back, cfg);
+    assert!((back.weights.w_pitch - 10f64.powf(1.234)).abs() < 1e-9);
+    // And the file simulates as is.
+    back.validate().unwrap();
+}
