@@ -5,7 +5,8 @@
 //! back, so the warm start sees what it would see in the loop. After criterion, a plain replay
 //! prints the median, p99 and max per-step time and how often constraints were active.
 //!
-//! Run: `cargo bench -p mca-mpc --bench mpc_step`
+//! Run: `cargo bench -p mca-mpc --bench mpc_step`; `MPC_REWEIGHT_ONLY=1` prints only what a
+//! weight-tuning candidate costs (`Mpc::new` against `Mpc::with_weights`).
 
 use criterion::{BenchmarkId, Criterion};
 use faer::Mat;
@@ -81,6 +82,51 @@ fn mca_like_plant() -> Plant {
     c[(3, 1)] = 1.0;
     c[(4, 2)] = 1.0;
     Plant::new(ad.as_ref(), bd.as_ref(), c.as_ref(), d.as_ref()).unwrap()
+}
+
+/// The tilt-split variant (as `mca-cueing`'s `limits.tilt_rate_max`): inputs
+/// `[a_x, ω_tilt, ω_rot]`, `θ̇ = ω_tilt + ω_rot` (the canal sees both), outputs
+/// `[f̂, ω̂, x, v, θ, ω_tilt + ω_rot]`; 7 states, 3 inputs, 6 outputs of which 4 constrained.
+fn mca_tilt_plant() -> Plant {
+    let p = mca_like_plant();
+    let (a, b, c, d) = (p.a(), p.b(), p.c(), p.d());
+    // ZOH of the split input is the pitch-rate column twice (the same continuous column).
+    let b3 = Mat::from_fn(7, 3, |i, j| b[(i, j.min(1))]);
+    let c6 = Mat::from_fn(6, 7, |i, j| if i < 5 { c[(i, j)] } else { 0.0 });
+    let d6 = Mat::from_fn(6, 3, |i, j| match i {
+        5 => f64::from(u8::from(j > 0)),
+        _ => d[(i, j.min(1))],
+    });
+    Plant::new(a, b3.as_ref(), c6.as_ref(), d6.as_ref()).unwrap()
+}
+
+fn tilt_weights() -> Weights {
+    Weights {
+        q: vec![10.0, 10.0, 1.0, 0.1, 1.0, 0.0],
+        s: vec![1e-3, 1e-3, 1e-1],
+        r: vec![1e-2, 1e-2, 1e-2],
+    }
+}
+
+/// Table I bounds for the tilt-split plant: tilt rate within 0.05 rad/s (about 3 °/s), the
+/// total pitch rate within the paper's 2.35 rad/s, the acceleration limit split 1 : 3.
+fn tilt_bounds() -> Bounds {
+    let b2 = bounds();
+    let dw = 43.63 * DT;
+    let mut b = Bounds::unbounded(3, 6);
+    b.u_min = vec![-35.0, -0.05, -2.35];
+    b.u_max = vec![35.0, 0.05, 2.35];
+    b.du_min[1] = -0.25 * dw;
+    b.du_max[1] = 0.25 * dw;
+    b.du_min[2] = -0.75 * dw;
+    b.du_max[2] = 0.75 * dw;
+    for c in 2..5 {
+        b.y_min[c] = b2.y_min[c];
+        b.y_max[c] = b2.y_max[c];
+    }
+    b.y_min[5] = -2.35;
+    b.y_max[5] = 2.35;
+    b
 }
 
 fn weights() -> Weights {
@@ -442,8 +488,218 @@ fn bench_fill(c: &mut Criterion, cases: &[Case]) {
     group.finish();
 }
 
+/// The plants of the re-weighting measurements: name, plant, weights, bounds.
+fn reweight_plants() -> Vec<(&'static str, Plant, Weights, Bounds)> {
+    vec![
+        ("nu2ny5", mca_like_plant(), weights(), bounds()),
+        ("nu3ny6", mca_tilt_plant(), tilt_weights(), tilt_bounds()),
+    ]
+}
+
+/// Horizons of the re-weighting measurements (`MPC_REWEIGHT_HORIZONS`, default 300x3,570x18).
+fn reweight_horizons() -> Vec<(usize, usize)> {
+    match std::env::var("MPC_REWEIGHT_HORIZONS") {
+        Ok(v) => v
+            .split(',')
+            .filter_map(|h| {
+                let (a, b) = h.split_once('x')?;
+                Some((a.trim().parse().ok()?, b.trim().parse().ok()?))
+            })
+            .collect(),
+        Err(_) => vec![(300, 3), (570, 18)],
+    }
+}
+
+/// Weight candidates as a log-scaled tuner proposes them: every weight of `base` times
+/// `10^u`, `u` uniform in [−1, 1] (zeros stay zero), from a fixed seed.
+fn candidates(base: &Weights, k: usize) -> Vec<Weights> {
+    use rand::{Rng, SeedableRng};
+    let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(2024);
+    let mut scale = |v: &[f64]| -> Vec<f64> {
+        v.iter()
+            .map(|x| x * 10f64.powf(rng.random_range(-1.0..1.0)))
+            .collect()
+    };
+    (0..k)
+        .map(|_| Weights {
+            q: scale(&base.q),
+            s: scale(&base.s),
+            r: scale(&base.r),
+        })
+        .collect()
+}
+
+fn median(v: &mut [f64]) -> f64 {
+    v.sort_by(f64::total_cmp);
+    v[(v.len() - 1) / 2]
+}
+
+/// Runs the 1,000-step closed loop of `record` with `mpc`, timing every step; returns the
+/// applied inputs and the per-step times (µs).
+fn timed_loop(
+    plant: &Plant,
+    mpc: &mut Mpc,
+    r_of: impl Fn(usize) -> Vec<f64>,
+) -> (Vec<f64>, Vec<f64>) {
+    let (nx, nu) = (plant.nx(), plant.nu());
+    let (mut x, mut u, mut xn) = (vec![0.0; nx], vec![0.0; nu], vec![0.0; nx]);
+    let mut inputs = Vec::with_capacity(RECORD_STEPS * nu);
+    let mut times = Vec::with_capacity(RECORD_STEPS);
+    for k in 0..RECORD_STEPS {
+        let r = r_of(k);
+        let t = Instant::now();
+        let out = mpc.step(&x, &u, Reference::Constant(&r)).unwrap();
+        times.push(t.elapsed().as_secs_f64() * 1e6);
+        u.copy_from_slice(out.u);
+        inputs.extend_from_slice(&u);
+        plant.step(&x, &u, &mut xn).unwrap();
+        x.copy_from_slice(&xn);
+    }
+    (inputs, times)
+}
+
+/// `MPC_REWEIGHT_ONLY=1`: what a weight-tuning candidate costs. Per plant and horizon,
+/// `MPC_REWEIGHT_REPS` (default 20) log-scaled weight candidates, each built with `Mpc::new`
+/// and with `Mpc::with_weights` from one base controller (medians; the first re-weighting also
+/// builds the per-channel basis and is shown apart), the condensed part alone, and the
+/// per-step time of the 1,000-step closed loop of both controllers of the first candidate
+/// (their inputs checked equal to 1e-9).
+fn reweight_report() {
+    let reps: usize = std::env::var("MPC_REWEIGHT_REPS")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(20);
+    println!();
+    println!(
+        "weight-tuning candidate: Mpc::new vs Mpc::with_weights (median of {reps} candidates)"
+    );
+    println!(
+        "{:>8} {:>10} {:>4} {:>5} {:>9} {:>9} {:>9} {:>9} {:>9} {:>9} {:>9} {:>9} {:>8}",
+        "plant",
+        "(Np,Nc)",
+        "n",
+        "m_sv",
+        "new_ms",
+        "rew_ms",
+        "first_ms",
+        "tmpl_ms",
+        "cnew_ms",
+        "crew_ms",
+        "step_new",
+        "step_rew",
+        "max_du"
+    );
+    let s = settings();
+    for (name, plant, w0, b) in reweight_plants() {
+        let ny = plant.ny();
+        let r_of = |k: usize| {
+            let mut r = reference(k).to_vec();
+            r.resize(ny, 0.0);
+            r
+        };
+        for (np, nc) in reweight_horizons() {
+            let cands = candidates(&w0, reps);
+            let ms = |t: Instant| t.elapsed().as_secs_f64() * 1e3;
+            let mut t_new = Vec::new();
+            for w in &cands {
+                let t = Instant::now();
+                black_box(Mpc::new(&plant, np, nc, w, &b, &s).unwrap());
+                t_new.push(ms(t));
+            }
+            let base = Mpc::new(&plant, np, nc, &w0, &b, &s).unwrap();
+            let t = Instant::now();
+            black_box(base.with_weights(&cands[0]).unwrap());
+            let first = ms(t);
+            let mut t_re = Vec::new();
+            for w in &cands {
+                let t = Instant::now();
+                black_box(base.with_weights(w).unwrap());
+                t_re.push(ms(t));
+            }
+            let template = base.template();
+            let mut t_tm = Vec::new();
+            for w in &cands {
+                let t = Instant::now();
+                black_box(template.with_weights(w).unwrap());
+                t_tm.push(ms(t));
+            }
+            let (mut c_new, mut c_re) = (Vec::new(), Vec::new());
+            for w in &cands {
+                let t = Instant::now();
+                black_box(Condensed::new(&plant, np, nc, w, &b).unwrap());
+                c_new.push(ms(t));
+                let t = Instant::now();
+                black_box(base.problem().with_weights(w).unwrap());
+                c_re.push(ms(t));
+            }
+            let mut fresh = Mpc::new(&plant, np, nc, &cands[0], &b, &s).unwrap();
+            let mut re = base.with_weights(&cands[0]).unwrap();
+            let (u_a, mut st_a) = timed_loop(&plant, &mut fresh, r_of);
+            let (u_b, mut st_b) = timed_loop(&plant, &mut re, r_of);
+            let max_du = u_a
+                .iter()
+                .zip(&u_b)
+                .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+            assert!(
+                max_du <= 1e-9,
+                "{name} ({np},{nc}): inputs differ by {max_du:e}"
+            );
+            println!(
+                "{:>8} {:>10} {:>4} {:>5} {:>9.3} {:>9.3} {:>9.3} {:>9.3} {:>9.3} {:>9.3} {:>9.2} {:>9.2} {:>8.1e}",
+                name,
+                format!("({np},{nc})"),
+                base.problem().num_variables(),
+                base.solver_rows(),
+                median(&mut t_new),
+                median(&mut t_re),
+                first,
+                median(&mut t_tm),
+                median(&mut c_new),
+                median(&mut c_re),
+                median(&mut st_a),
+                median(&mut st_b),
+                max_du
+            );
+        }
+    }
+}
+
+/// Criterion: `Mpc::new` against `Mpc::with_weights` per plant and horizon.
+fn bench_reweight(c: &mut Criterion) {
+    let mut group = c.benchmark_group("mpc_reweight");
+    group.sample_size(10);
+    group.measurement_time(Duration::from_secs(3));
+    group.warm_up_time(Duration::from_millis(500));
+    let s = settings();
+    for (name, plant, w0, b) in reweight_plants() {
+        for (np, nc) in reweight_horizons() {
+            let cands = candidates(&w0, 16);
+            let id = format!("{name}_Np{np}_Nc{nc}");
+            let mut i = 0usize;
+            group.bench_function(BenchmarkId::new("new", &id), |bch| {
+                bch.iter(|| {
+                    i += 1;
+                    black_box(Mpc::new(&plant, np, nc, &cands[i % 16], &b, &s).unwrap())
+                })
+            });
+            let base = Mpc::new(&plant, np, nc, &w0, &b, &s).unwrap();
+            group.bench_function(BenchmarkId::new("with_weights", &id), |bch| {
+                bch.iter(|| {
+                    i += 1;
+                    black_box(base.with_weights(&cands[i % 16]).unwrap())
+                })
+            });
+        }
+    }
+    group.finish();
+}
+
 /// Runs the criterion groups, then the plain replay report.
 fn main() {
+    if std::env::var_os("MPC_REWEIGHT_ONLY").is_some() {
+        reweight_report();
+        return;
+    }
     let plant = mca_like_plant();
     let mut cases = cases(&plant);
     if std::env::var_os("MPC_REPLAY_ONLY").is_some() {
@@ -454,6 +710,7 @@ fn main() {
     bench_step(&mut c, &mut cases);
     bench_fill(&mut c, &cases);
     bench_setup(&mut c);
+    bench_reweight(&mut c);
     c.final_summary();
     replay_report(&plant, &mut cases);
 }

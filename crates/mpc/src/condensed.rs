@@ -7,6 +7,7 @@
 use crate::error::MpcError;
 use crate::plant::{Plant, check_len, check_vec};
 use faer::{Mat, MatRef};
+use std::sync::{Arc, OnceLock};
 
 /// Diagonal weights of the cost (paper eq. 10): `Q` on the outputs, `S` on the inputs and `R` on
 /// the input increments, one entry per channel, repeated over the horizon.
@@ -93,6 +94,10 @@ impl RowLayout {
 /// Everything that does not change from step to step is precomputed here: the step-response
 /// blocks `S_t`, `H`, `A`, and the small affine maps that give `g`, `lo` and `hi` from
 /// `(x0, u_prev, reference)`.
+///
+/// The part that does not depend on the [`Weights`] (the prediction `Φ_i`, `S_t`, the
+/// constraint matrix `A` and the output-row offsets) is held behind an [`Arc`]: a clone, and a
+/// problem re-weighted with [`Condensed::with_weights`], share it instead of copying it.
 #[derive(Clone, Debug)]
 pub struct Condensed {
     nx: usize,
@@ -101,20 +106,56 @@ pub struct Condensed {
     np: usize,
     nc: usize,
     weights: Weights,
+    /// The weight-independent data, shared by re-weighted copies.
+    fixed: Arc<Fixed>,
+    h: Mat<f64>,
+    /// `g = Kg [x0; u_prev; r]`, column-major `n × (nx+nu+ny)`.
+    kg: Vec<f64>,
+}
+
+/// What a [`Condensed`] problem holds that does not depend on the weights.
+#[derive(Debug)]
+struct Fixed {
     bounds: Bounds,
     layout: RowLayout,
     /// `S_t = D + Σ_{s<t} C A^s B` for `t = 0..=Np`, each `ny×nu` row-major.
     step_resp: Vec<f64>,
     /// `Φ_i = C A^i` for `i = 1..=Np`, each `ny×nx` row-major.
     phi: Vec<f64>,
-    h: Mat<f64>,
+    /// The plant's `A` (`nx×nx`) and `C` (`ny×nx`), row-major (for the weight basis).
+    am: Vec<f64>,
+    cm: Vec<f64>,
     a: Mat<f64>,
-    /// `g = Kg [x0; u_prev; r]`, column-major `n × (nx+nu+ny)`.
-    kg: Vec<f64>,
     /// Output-row offsets `Ko [x0; u_prev]`, column-major `n_out × (nx+nu)`.
     ko: Vec<f64>,
     y_lo_rows: Vec<f64>,
     y_hi_rows: Vec<f64>,
+    /// The per-channel pieces of `H` and `Kg` ([`WeightBasis`]), built by the first
+    /// [`Condensed::with_weights`].
+    basis: OnceLock<WeightBasis>,
+}
+
+/// `H` and the gradient maps split by weight (see [`Condensed::with_weights`]): everything
+/// they contain is linear in `q_c` (one unweighted piece per output channel `c`), in `s` and in
+/// `r`, so a new set of weights costs weighted sums of these instead of a pass over the
+/// horizon.
+#[derive(Debug)]
+struct WeightBasis {
+    /// `W_c(l, l') = Σ_i S_{i−l}[c,:]ᵀ S_{i−l'}[c,:]` (the block `(l, l')` of `G_cᵀG_c`, `G_c`
+    /// the `Np` rows of `G` of output `c`) for `l ≤ l'`: entry `(i, j)` of block `(l, l')` of
+    /// channel `c` at `((tri(l, l')·nu + i)·nu + j)·ny + c`.
+    w: Vec<f64>,
+    /// `Z_c(l) = Σ_i S_{i−l}[c,:]ᵀ Φ_i[c,:]` (`nu×nx`, the `x0` column block of `Kg` per unit
+    /// `q_c`, halved): entry `(i, j)` of move `l` of channel `c` at `((l·nu + i)·nx + j)·ny + c`.
+    z: Vec<f64>,
+    /// `Σ_t S_t` over `t = max(1−l, 0)..=Np−l` (`ny×nu` row-major) per move `l` (for `K_r`).
+    kr: Vec<f64>,
+}
+
+/// Index of block `(l, l')`, `l ≤ l' < nc`, in row-major upper-triangular order.
+fn tri(nc: usize, l: usize, lp: usize) -> usize {
+    debug_assert!(l <= lp && lp < nc);
+    l * (2 * nc - l + 1) / 2 + (lp - l)
 }
 
 fn check_weights(what: &str, w: &[f64], len: usize) -> Result<(), MpcError> {
@@ -435,6 +476,7 @@ impl Condensed {
             }
         }
 
+        let am_rows = (0..nx * nx).map(|e| am[(e / nx, e % nx)]).collect();
         Ok(Self {
             nx,
             nu,
@@ -442,17 +484,232 @@ impl Condensed {
             np,
             nc,
             weights: weights.clone(),
-            bounds: bounds.clone(),
-            layout,
-            step_resp,
-            phi,
+            fixed: Arc::new(Fixed {
+                bounds: bounds.clone(),
+                layout,
+                step_resp,
+                phi,
+                am: am_rows,
+                cm: cmat,
+                a,
+                ko,
+                y_lo_rows,
+                y_hi_rows,
+                basis: OnceLock::new(),
+            }),
             h,
-            a,
             kg,
-            ko,
-            y_lo_rows,
-            y_hi_rows,
         })
+    }
+
+    /// The same problem with other weights: same plant, horizons and bounds, new `Q`, `S`, `R`.
+    ///
+    /// Only what depends on the weights is computed: `H = 2(GᵀQG + R + TᵀST)` and the
+    /// gradient maps `K_x`, `K_u`, `K_r` of `g`. The prediction (`Φ_i`, `S_t`), `A` and the
+    /// output-row offsets are shared with `self` (not copied; see
+    /// [`Condensed::shares_prediction_with`]). Because `GᵀQG = Σ_c q_c G_cᵀG_c` (`G_c` the `Np`
+    /// rows of `G` of output `c`) and `K_x = 2 Σ_c q_c G_cᵀΦ_c`, the first call on a family of
+    /// problems computes the unweighted per-channel blocks `G_cᵀG_c` and `G_cᵀΦ_c` once (one
+    /// pass over the horizon, the cost of building `H` in [`Condensed::new`] plus
+    /// `O(ny·Nc·nu·nx²)`; memory `ny·Nc(Nc+1)/2·nu² + ny·Nc·nu·nx` numbers) and shares them with
+    /// every problem re-weighted from it; each call then costs `O(ny·Nc²·nu²/2)` for `H` and
+    /// `O(ny·Nc·nu·(nx + nu))` for the maps, independent of `Np`.
+    ///
+    /// The result equals a fresh [`Condensed::new`] with the new weights up to rounding (the sums
+    /// run in another order; tested to 1e-10 relative), not bit for bit.
+    ///
+    /// # Errors
+    /// As [`Condensed::new`] for the weights: [`MpcError::Dimension`] for a weight vector of
+    /// the wrong length, [`MpcError::InvalidWeight`] for a negative or non-finite weight.
+    pub fn with_weights(&self, weights: &Weights) -> Result<Self, MpcError> {
+        let (nx, nu, ny, nc) = (self.nx, self.nu, self.ny, self.nc);
+        check_weights("Q", &weights.q, ny)?;
+        check_weights("S", &weights.s, nu)?;
+        check_weights("R", &weights.r, nu)?;
+        let basis = self.fixed.basis.get_or_init(|| self.weight_basis());
+        let (n, bb, q) = (nc * nu, nu * nu, &weights.q);
+        // Weighted sum over the channels of one basis entry.
+        let wsum = |v: &[f64]| -> f64 { v.iter().zip(q).map(|(a, b)| a * b).sum() };
+        // H, block by block, exactly as in `new` (upper blocks mirrored).
+        let mut h = Mat::<f64>::zeros(n, n);
+        let mut blk = vec![0.0; bb];
+        for l in 0..nc {
+            for lp in l..nc {
+                let base = tri(nc, l, lp) * bb;
+                for (e, v) in blk.iter_mut().enumerate() {
+                    *v = wsum(&basis.w[(base + e) * ny..(base + e + 1) * ny]);
+                }
+                for i in 0..nu {
+                    for j in 0..nu {
+                        let mut v = blk[i * nu + j];
+                        if i == j {
+                            v += (nc - lp) as f64 * weights.s[i];
+                            if l == lp {
+                                v += weights.r[i];
+                            }
+                        }
+                        h[(l * nu + i, lp * nu + j)] = 2.0 * v;
+                        h[(lp * nu + j, l * nu + i)] = 2.0 * v;
+                    }
+                }
+            }
+        }
+        // Kg = [Kx | Ku | Kr] (column-major n × (nx+nu+ny)).
+        let mut kg = vec![0.0; n * (nx + nu + ny)];
+        let blk_y = ny * nu;
+        for l in 0..nc {
+            for i in 0..nu {
+                for j in 0..nx {
+                    let e = (l * nu + i) * nx + j;
+                    kg[j * n + l * nu + i] = 2.0 * wsum(&basis.z[e * ny..(e + 1) * ny]);
+                }
+            }
+            let base = tri(nc, 0, l) * bb;
+            for i in 0..nu {
+                for a in 0..nu {
+                    let e = base + a * nu + i; // W(0, l)[a][i]
+                    let mut v = wsum(&basis.w[e * ny..(e + 1) * ny]);
+                    if i == a {
+                        v += (nc - l) as f64 * weights.s[i];
+                    }
+                    kg[(nx + a) * n + l * nu + i] = 2.0 * v;
+                }
+            }
+            let sum = &basis.kr[l * blk_y..(l + 1) * blk_y];
+            for i in 0..nu {
+                for c in 0..ny {
+                    kg[(nx + nu + c) * n + l * nu + i] = -2.0 * sum[c * nu + i] * q[c];
+                }
+            }
+        }
+        Ok(Self {
+            nx,
+            nu,
+            ny,
+            np: self.np,
+            nc,
+            weights: weights.clone(),
+            fixed: Arc::clone(&self.fixed),
+            h,
+            kg,
+        })
+    }
+
+    /// Whether `self` and `other` share their weight-independent data (prediction, `A`,
+    /// bounds): true for a clone and for problems obtained from one another by
+    /// [`Condensed::with_weights`].
+    pub fn shares_prediction_with(&self, other: &Condensed) -> bool {
+        Arc::ptr_eq(&self.fixed, &other.fixed)
+    }
+
+    /// The unweighted per-channel pieces of `H` and `Kg` (see [`WeightBasis`]), by the same
+    /// Toeplitz recursions as [`Condensed::new`] with `Q = e_c` for every channel at once.
+    fn weight_basis(&self) -> WeightBasis {
+        let (nx, nu, ny, np, nc) = (self.nx, self.nu, self.ny, self.np, self.nc);
+        let f = &*self.fixed;
+        let blk_y = ny * nu;
+        let blk_x = ny * nx;
+        let sblk = |t: usize| &f.step_resp[t * blk_y..(t + 1) * blk_y];
+        let phi_blk = |i: usize| -> &[f64] { &f.phi[(i - 1) * blk_x..i * blk_x] };
+        let bb = nu * nu;
+        // out[(i·nu + j)·ny + c] += sign · sa[c,i] sb[c,j]
+        let stsc = |sa: &[f64], sb: &[f64], out: &mut [f64], sign: f64| {
+            for i in 0..nu {
+                for j in 0..nu {
+                    let o = &mut out[(i * nu + j) * ny..(i * nu + j + 1) * ny];
+                    for c in 0..ny {
+                        o[c] += sign * (sa[c * nu + i] * sb[c * nu + j]);
+                    }
+                }
+            }
+        };
+        let wb = bb * ny; // one block, all channels
+        let mut w = vec![0.0; nc * (nc + 1) / 2 * wb];
+        for lp in 0..nc {
+            let base = tri(nc, 0, lp) * wb;
+            let out = &mut w[base..base + wb];
+            for i in lp.max(1)..=np {
+                stsc(sblk(i), sblk(i - lp), out, 1.0);
+            }
+        }
+        let mut tmp = vec![0.0; wb];
+        for l in 0..nc - 1 {
+            for lp in l..nc - 1 {
+                let src = tri(nc, l, lp) * wb;
+                tmp.copy_from_slice(&w[src..src + wb]);
+                if l == 0 && lp == 0 {
+                    stsc(sblk(0), sblk(0), &mut tmp, 1.0);
+                }
+                stsc(sblk(np - l), sblk(np - lp), &mut tmp, -1.0);
+                let dst = tri(nc, l + 1, lp + 1) * wb;
+                w[dst..dst + wb].copy_from_slice(&tmp);
+            }
+        }
+        // out[(i·nx + j)·ny + c] += sign · sa[c,i] ph[c,j]
+        let stpc = |sa: &[f64], ph: &[f64], out: &mut [f64], sign: f64| {
+            for i in 0..nu {
+                for j in 0..nx {
+                    let o = &mut out[(i * nx + j) * ny..(i * nx + j + 1) * ny];
+                    for c in 0..ny {
+                        o[c] += sign * (sa[c * nu + i] * ph[c * nx + j]);
+                    }
+                }
+            }
+        };
+        let zb = nu * nx * ny;
+        let mut z = vec![0.0; nc * zb];
+        let mut cur = vec![0.0; zb];
+        for i in 1..=np {
+            stpc(sblk(i), phi_blk(i), &mut cur, 1.0);
+        }
+        let mut zt = vec![0.0; zb];
+        for l in 0..nc {
+            z[l * zb..(l + 1) * zb].copy_from_slice(&cur);
+            if l + 1 < nc {
+                zt.copy_from_slice(&cur);
+                if l == 0 {
+                    stpc(sblk(0), &f.cm, &mut zt, 1.0);
+                }
+                stpc(sblk(np - l), phi_blk(np), &mut zt, -1.0);
+                // cur = zt · A (per channel)
+                cur.fill(0.0);
+                for i in 0..nu {
+                    for k in 0..nx {
+                        let src = &zt[(i * nx + k) * ny..(i * nx + k + 1) * ny];
+                        for j in 0..nx {
+                            let akj = f.am[k * nx + j];
+                            if akj == 0.0 {
+                                continue;
+                            }
+                            let o = &mut cur[(i * nx + j) * ny..(i * nx + j + 1) * ny];
+                            for c in 0..ny {
+                                o[c] += src[c] * akj;
+                            }
+                        }
+                    }
+                }
+            }
+        }
+        // Kr sums, as in `new`.
+        let mut prefix = vec![0.0; (np + 1) * blk_y];
+        prefix[..blk_y].copy_from_slice(sblk(0));
+        for t in 1..=np {
+            for e in 0..blk_y {
+                prefix[t * blk_y + e] = prefix[(t - 1) * blk_y + e] + f.step_resp[t * blk_y + e];
+            }
+        }
+        let mut kr = vec![0.0; nc * blk_y];
+        for l in 0..nc {
+            let dst = &mut kr[l * blk_y..(l + 1) * blk_y];
+            if l == 0 {
+                for e in 0..blk_y {
+                    dst[e] = prefix[np * blk_y + e] - f.step_resp[e];
+                }
+            } else {
+                dst.copy_from_slice(&prefix[(np - l) * blk_y..(np - l + 1) * blk_y]);
+            }
+        }
+        WeightBasis { w, z, kr }
     }
 
     /// Number of states.
@@ -481,7 +738,7 @@ impl Condensed {
     }
     /// Number of constraint rows of `A`.
     pub fn num_constraints(&self) -> usize {
-        self.a.nrows()
+        self.fixed.a.nrows()
     }
     /// The weights the problem was built with.
     pub fn weights(&self) -> &Weights {
@@ -489,11 +746,11 @@ impl Condensed {
     }
     /// The bounds the problem was built with.
     pub fn bounds(&self) -> &Bounds {
-        &self.bounds
+        &self.fixed.bounds
     }
     /// Which rows of `A` hold which constraints.
     pub fn layout(&self) -> &RowLayout {
-        &self.layout
+        &self.fixed.layout
     }
     /// The Hessian `H = 2(GᵀQG + R + TᵀST)` (eq. 13).
     pub fn h(&self) -> MatRef<'_, f64> {
@@ -501,13 +758,13 @@ impl Condensed {
     }
     /// The constraint matrix `A` (eq. 14 as two-sided rows).
     pub fn a(&self) -> MatRef<'_, f64> {
-        self.a.as_ref()
+        self.fixed.a.as_ref()
     }
     /// Step-response block `S_t = D + Σ_{s<t} C A^s B` (`ny×nu`, row-major), `t = 0..=Np`.
     /// Block `(i, l)` of `G` (eq. 9.b with the feed-through) is `S_{i−l}`.
     pub fn step_response(&self, t: usize) -> Option<&[f64]> {
         let b = self.ny * self.nu;
-        self.step_resp.get(t * b..(t + 1) * b)
+        self.fixed.step_resp.get(t * b..(t + 1) * b)
     }
 
     /// The dense prediction matrix `G` (`Np·ny × Nc·nu`, eq. 8–9). Allocates; for analysis and
@@ -520,7 +777,7 @@ impl Condensed {
             if l > i {
                 0.0
             } else {
-                self.step_resp[(i - l) * ny * nu + c * nu + b]
+                self.fixed.step_resp[(i - l) * ny * nu + c * nu + b]
             }
         })
     }
@@ -536,8 +793,8 @@ impl Condensed {
         check_len("f", f.len(), self.np * self.ny)?;
         let (nx, nu, ny) = (self.nx, self.nu, self.ny);
         for i in 1..=self.np {
-            let ph = &self.phi[(i - 1) * ny * nx..i * ny * nx];
-            let s = &self.step_resp[i * ny * nu..(i + 1) * ny * nu];
+            let ph = &self.fixed.phi[(i - 1) * ny * nx..i * ny * nx];
+            let s = &self.fixed.step_resp[i * ny * nu..(i + 1) * ny * nu];
             for c in 0..ny {
                 let mut v = 0.0;
                 for j in 0..nx {
@@ -570,7 +827,7 @@ impl Condensed {
         let (nu, ny) = (self.nu, self.ny);
         for i in 1..=self.np {
             for l in 0..self.nc.min(i + 1) {
-                let s = &self.step_resp[(i - l) * ny * nu..(i - l + 1) * ny * nu];
+                let s = &self.fixed.step_resp[(i - l) * ny * nu..(i - l + 1) * ny * nu];
                 for c in 0..ny {
                     let mut v = 0.0;
                     for b in 0..nu {
@@ -640,7 +897,7 @@ impl Condensed {
                 let blk = ny * nu;
                 for l in 0..self.nc {
                     for i in l.max(1)..=self.np {
-                        let s = &self.step_resp[(i - l) * blk..(i - l + 1) * blk];
+                        let s = &self.fixed.step_resp[(i - l) * blk..(i - l + 1) * blk];
                         let ri = &r[(i - 1) * ny..i * ny];
                         for c in 0..ny {
                             let qr = -2.0 * q[c] * ri[c];
@@ -654,13 +911,13 @@ impl Condensed {
         }
 
         // Δu rows: constant bounds.
-        let lay = &self.layout;
+        let lay = &self.fixed.layout;
         let ndu = lay.du_channels.len();
         let mut row = 0;
         for _ in 0..self.nc {
             for &ch in &lay.du_channels {
-                lo[row] = self.bounds.du_min[ch];
-                hi[row] = self.bounds.du_max[ch];
+                lo[row] = self.fixed.bounds.du_min[ch];
+                hi[row] = self.fixed.bounds.du_max[ch];
                 row += 1;
             }
         }
@@ -668,29 +925,29 @@ impl Condensed {
         // u rows: u_min − u_prev ≤ Σ_{l≤j} Δu_l ≤ u_max − u_prev.
         for _ in 0..self.nc {
             for &ch in &lay.u_channels {
-                lo[row] = self.bounds.u_min[ch] - u_prev[ch];
-                hi[row] = self.bounds.u_max[ch] - u_prev[ch];
+                lo[row] = self.fixed.bounds.u_min[ch] - u_prev[ch];
+                hi[row] = self.fixed.bounds.u_max[ch] - u_prev[ch];
                 row += 1;
             }
         }
         // output rows: y_min − (Φ_i x0 + S_i u_prev) ≤ (GΔU)_row ≤ y_max − (…)
-        let n_out = self.y_lo_rows.len();
+        let n_out = self.fixed.y_lo_rows.len();
         let (lo_y, hi_y) = (&mut lo[row..], &mut hi[row..]);
         lo_y.fill(0.0);
         for j in 0..nx {
-            axpy(lo_y, &self.ko[j * n_out..(j + 1) * n_out], -x0[j]);
+            axpy(lo_y, &self.fixed.ko[j * n_out..(j + 1) * n_out], -x0[j]);
         }
         for b in 0..nu {
             axpy(
                 lo_y,
-                &self.ko[(nx + b) * n_out..(nx + b + 1) * n_out],
+                &self.fixed.ko[(nx + b) * n_out..(nx + b + 1) * n_out],
                 -u_prev[b],
             );
         }
         for r in 0..n_out {
             let off = lo_y[r];
-            hi_y[r] = self.y_hi_rows[r] + off;
-            lo_y[r] = self.y_lo_rows[r] + off;
+            hi_y[r] = self.fixed.y_hi_rows[r] + off;
+            lo_y[r] = self.fixed.y_lo_rows[r] + off;
         }
         Ok(())
     }
@@ -765,7 +1022,8 @@ impl Default for SoftPenalty {
 #[derive(Clone, Debug)]
 pub struct SoftProblem {
     h: Mat<f64>,
-    a: Mat<f64>,
+    /// Does not depend on the weights: shared by the softened problems of re-weighted copies.
+    a: Arc<Mat<f64>>,
     n: usize,
     ns: usize,
     n_in: usize,
@@ -781,15 +1039,15 @@ impl SoftProblem {
     fn new(p: &Condensed, pen: &SoftPenalty) -> Result<Self, MpcError> {
         pen.validate()?;
         let n = p.num_variables();
-        let lay = &p.layout;
+        let lay = &p.fixed.layout;
         let ns = lay.y_channels.len();
         let nyc = ns;
         // positions (within y_channels) of channels with a finite lower / upper bound
         let lower_ch: Vec<usize> = (0..nyc)
-            .filter(|&k| p.bounds.y_min[lay.y_channels[k]].is_finite())
+            .filter(|&k| p.fixed.bounds.y_min[lay.y_channels[k]].is_finite())
             .collect();
         let upper_ch: Vec<usize> = (0..nyc)
-            .filter(|&k| p.bounds.y_max[lay.y_channels[k]].is_finite())
+            .filter(|&k| p.fixed.bounds.y_max[lay.y_channels[k]].is_finite())
             .collect();
         let n_in = lay.y_start(p.nc);
         let np = p.np;
@@ -807,7 +1065,7 @@ impl SoftProblem {
         let mut a = Mat::<f64>::zeros(m, nz);
         for j in 0..n {
             for i in 0..n_in {
-                a[(i, j)] = p.a[(i, j)];
+                a[(i, j)] = p.fixed.a[(i, j)];
             }
         }
         let mut row = n_in;
@@ -816,7 +1074,7 @@ impl SoftProblem {
                 for &k in list.iter() {
                     let src = n_in + i * nyc + k;
                     for j in 0..n {
-                        a[(row, j)] = p.a[(src, j)];
+                        a[(row, j)] = p.fixed.a[(src, j)];
                     }
                     a[(row, n + k)] = sign;
                     row += 1;
@@ -830,7 +1088,7 @@ impl SoftProblem {
         debug_assert_eq!(row, m);
         Ok(Self {
             h,
-            a,
+            a: Arc::new(a),
             n,
             ns,
             n_in,
@@ -843,13 +1101,44 @@ impl SoftProblem {
         })
     }
 
+    /// The softened problem of `p`, a re-weighted copy (see [`Condensed::with_weights`]) of the
+    /// problem `self` was built from: the new Hessian `blockdiag(H, μI)`, everything else
+    /// (rows, slack layout, penalty) shared with or copied from `self`.
+    pub(crate) fn with_hessian_of(&self, p: &Condensed) -> Self {
+        let n = p.num_variables();
+        debug_assert_eq!(n, self.n);
+        let nz = n + self.ns;
+        let mut h = Mat::<f64>::zeros(nz, nz);
+        for j in 0..n {
+            for i in 0..n {
+                h[(i, j)] = p.h[(i, j)];
+            }
+        }
+        for k in 0..self.ns {
+            h[(n + k, n + k)] = self.mu;
+        }
+        Self {
+            h,
+            a: Arc::clone(&self.a),
+            n,
+            ns: self.ns,
+            n_in: self.n_in,
+            lower_ch: self.lower_ch.clone(),
+            upper_ch: self.upper_ch.clone(),
+            nyc: self.nyc,
+            np: self.np,
+            l1: self.l1,
+            mu: self.mu,
+        }
+    }
+
     /// Hessian of the softened problem, `blockdiag(H, μ I)`.
     pub fn h(&self) -> MatRef<'_, f64> {
         self.h.as_ref()
     }
     /// Constraint matrix of the softened problem.
     pub fn a(&self) -> MatRef<'_, f64> {
-        self.a.as_ref()
+        (*self.a).as_ref()
     }
     /// The quadratic slack penalty `μ` (the slack block of the Hessian is `μ I`).
     pub(crate) fn quadratic_penalty(&self) -> f64 {

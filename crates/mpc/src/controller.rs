@@ -3,11 +3,12 @@
 use crate::backend::Backend;
 use crate::condensed::{Bounds, Condensed, Reference, SoftPenalty, SoftProblem, Weights};
 use crate::error::MpcError;
-use crate::native::NativeSolver;
+use crate::native::{AugRow, NativeSolver};
 use crate::parametric::Parametric;
 use crate::plant::{Plant, check_vec};
 use crate::qp::{ActiveConstraint, QpSolver, QpStatus, SolveInfo};
 use faer::{Mat, MatRef};
+use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 /// Settings of an [`Mpc`].
@@ -84,9 +85,10 @@ pub struct Mpc {
     parametric: Option<Parametric>,
     use_parametric: bool,
     soft: Option<(SoftProblem, Box<dyn QpSolver + Send>)>,
-    /// Rows of `A` (and of the softened `A`) the solvers see, increasing (`None`: all).
-    keep: Option<Vec<usize>>,
-    soft_keep: Option<Vec<usize>>,
+    /// Rows of `A` (and of the softened `A`) the solvers see; shared with re-weighted copies.
+    rows: Arc<RowPlan>,
+    /// The settings it was built with (for [`Mpc::with_weights`]).
+    settings: MpcSettings,
     /// Data of the kept rows (generic path) and the active set mapped back to full rows.
     lo_r: Vec<f64>,
     hi_r: Vec<f64>,
@@ -166,62 +168,91 @@ impl Mpc {
     /// # Errors
     /// As [`Condensed::soften`] and the backend's constructor.
     pub fn from_problem(problem: Condensed, settings: &MpcSettings) -> Result<Self, MpcError> {
-        if let Some(pen) = &settings.soft {
-            pen.validate()?;
+        let MpcTemplate {
+            problem,
+            rows,
+            soft,
+            settings,
+        } = MpcTemplate::new(problem, settings)?;
+        Self::assemble(problem, rows, soft, settings)
+    }
+
+    /// The same controller with other weights (same plant, horizons, bounds and
+    /// [`MpcSettings`]): a fresh controller, with its own solvers, statistics and cold warm
+    /// start, built from [`Condensed::with_weights`] of this one's problem.
+    ///
+    /// Reused, not recomputed: the prediction and `A` (shared with this controller's problem),
+    /// the kept rows of the presolve (they depend only on the constraint rows) and the rows of
+    /// the softened problem. Recomputed: `H` and the gradient maps (weighted sums of
+    /// per-channel pieces, see [`Condensed::with_weights`]), the Cholesky factor of `H` and
+    /// `M = A L⁻ᵀ` on the kept rows, the softened solver (from the new factor) and the
+    /// parametric maps. The result equals [`Mpc::new`] with the new weights up to rounding
+    /// (tested: same moves to 1e-9 along closed loops, with the fallback and the fast path).
+    /// What it costs: docs/performance.md. To build re-weighted controllers on several
+    /// threads, share an [`MpcTemplate`] ([`Mpc::template`]) instead.
+    ///
+    /// # Errors
+    /// As [`Condensed::with_weights`] for the weights, and as the backend's constructor for
+    /// the new `H` (e.g. [`MpcError::InvalidHessian`] if the weights make it singular) — the
+    /// errors [`Mpc::new`] would give.
+    pub fn with_weights(&self, weights: &Weights) -> Result<Self, MpcError> {
+        reweighted(
+            &self.problem,
+            &self.rows,
+            self.soft.as_ref().map(|(sp, _)| sp),
+            &self.settings,
+            weights,
+        )
+    }
+
+    /// Everything of this controller that does not depend on the weights, as a cheap,
+    /// shareable ([`Send`] + [`Sync`]) value to build re-weighted controllers from (see
+    /// [`MpcTemplate::with_weights`]). Copies `H` and the gradient maps; shares the rest.
+    pub fn template(&self) -> MpcTemplate {
+        MpcTemplate {
+            problem: self.problem.clone(),
+            rows: Arc::clone(&self.rows),
+            soft: self.soft.as_ref().map(|(sp, _)| sp.clone()),
+            settings: self.settings.clone(),
         }
-        let m_full = problem.num_constraints();
-        let keep = if settings.reduce_rows {
-            let k = crate::presolve::kept_rows(&problem)?;
-            (k.len() < m_full).then_some(k)
-        } else {
-            None
-        };
-        let a_hard = keep.as_ref().map(|k| select_rows(problem.a(), k));
+    }
+
+    /// The settings the controller was built with.
+    pub fn settings(&self) -> &MpcSettings {
+        &self.settings
+    }
+
+    /// Builds the solvers on `problem` (its `H`) and the rows of `rows`, and the buffers.
+    fn assemble(
+        problem: Condensed,
+        rows: Arc<RowPlan>,
+        soft: Option<SoftProblem>,
+        settings: MpcSettings,
+    ) -> Result<Self, MpcError> {
+        let keep = rows.keep.as_deref();
+        let a_hard = keep.map(|k| select_rows(problem.a(), k));
         let a_hard_ref = a_hard.as_ref().map_or(problem.a(), |a| a.as_ref());
         let (hard, parametric) = match &settings.backend {
             Backend::Native(s) => {
                 let mut solver = NativeSolver::new(problem.h(), a_hard_ref, s.clone())?;
                 solver.set_solution_head(problem.nu());
-                let par = Parametric::new(&problem, &solver, keep.as_deref())?;
+                let par = Parametric::new(&problem, &solver, keep)?;
                 (Hard::Native(Box::new(solver)), par)
             }
             other => (Hard::Other(other.build(problem.h(), a_hard_ref)?), None),
         };
         drop(a_hard);
-        let mut soft_keep = None;
-        let soft = match &settings.soft {
-            Some(pen) if !problem.layout().y_channels.is_empty() => {
-                let sp = problem.soften(pen)?;
-                // Soft rows copying a dropped hard row are dropped too (implied the same way).
-                let mut sources = sp.row_sources();
-                if let Some(k) = &keep {
-                    let mut reduced = vec![usize::MAX; m_full];
-                    for (r, &i) in k.iter().enumerate() {
-                        reduced[i] = r;
-                    }
-                    let mut kept_soft = Vec::with_capacity(sources.len());
-                    let mut kept_sources = Vec::with_capacity(sources.len());
-                    for (i, &(src, slack)) in sources.iter().enumerate() {
-                        match src {
-                            Some(s) if reduced[s] == usize::MAX => {}
-                            _ => {
-                                kept_soft.push(i);
-                                kept_sources.push((src.map(|s| reduced[s]), slack));
-                            }
-                        }
-                    }
-                    sources = kept_sources;
-                    soft_keep = Some(kept_soft);
-                }
+        let soft = match soft {
+            Some(sp) => {
                 let solver: Box<dyn QpSolver + Send> = match &hard {
                     // blockdiag(H, μI): reuse the hard factor and M rows (no refactoring).
                     Hard::Native(h) => Box::new(NativeSolver::augmented(
                         h,
                         sp.num_slacks(),
                         sp.quadratic_penalty(),
-                        &sources,
+                        &rows.soft_sources,
                     )),
-                    Hard::Other(_) => match &soft_keep {
+                    Hard::Other(_) => match &rows.soft_keep {
                         Some(k) => settings
                             .backend
                             .build(sp.h(), select_rows(sp.a(), k).as_ref())?,
@@ -230,7 +261,7 @@ impl Mpc {
                 };
                 Some((sp, solver))
             }
-            _ => None,
+            None => None,
         };
         let n = problem.num_variables();
         let m = problem.num_constraints();
@@ -238,19 +269,20 @@ impl Mpc {
             .as_ref()
             .map_or((0, 0), |(sp, _)| (sp.num_variables(), sp.num_constraints()));
         let nu = problem.nu();
+        let kept = |k: &Option<Vec<usize>>| k.as_ref().map_or(0, |k| k.len());
         Ok(Self {
             hard,
             use_parametric: parametric.is_some(),
             parametric,
             soft,
-            lo_r: vec![0.0; keep.as_ref().map_or(0, |k| k.len())],
-            hi_r: vec![0.0; keep.as_ref().map_or(0, |k| k.len())],
-            los_r: vec![0.0; soft_keep.as_ref().map_or(0, |k| k.len())],
-            his_r: vec![0.0; soft_keep.as_ref().map_or(0, |k| k.len())],
+            lo_r: vec![0.0; kept(&rows.keep)],
+            hi_r: vec![0.0; kept(&rows.keep)],
+            los_r: vec![0.0; kept(&rows.soft_keep)],
+            his_r: vec![0.0; kept(&rows.soft_keep)],
             active_full: Vec::with_capacity(ns.max(n)),
             sol_complete: true,
-            keep,
-            soft_keep,
+            rows,
+            settings,
             g: vec![0.0; n],
             lo: vec![0.0; m],
             hi: vec![0.0; m],
@@ -275,13 +307,14 @@ impl Mpc {
     /// The rows of [`Condensed::a`] the hard solver works on, increasing (`None`: all of them,
     /// the presolve dropped nothing or was switched off).
     pub fn kept_rows(&self) -> Option<&[usize]> {
-        self.keep.as_deref()
+        self.rows.keep.as_deref()
     }
 
     /// Number of constraint rows the hard solver works on: [`Condensed::num_constraints`] less
     /// the implied rows dropped by [`MpcSettings::reduce_rows`].
     pub fn solver_rows(&self) -> usize {
-        self.keep
+        self.rows
+            .keep
             .as_ref()
             .map_or(self.problem.num_constraints(), |k| k.len())
     }
@@ -414,7 +447,7 @@ impl Mpc {
                     &mut self.hi,
                 )?;
                 let (lo, hi) = kept_bounds(
-                    self.keep.as_deref(),
+                    self.rows.keep.as_deref(),
                     (&self.lo, &self.hi),
                     (&mut self.lo_r, &mut self.hi_r),
                 );
@@ -460,7 +493,7 @@ impl Mpc {
                 &mut self.his,
             )?;
             let (los, his) = kept_bounds(
-                self.soft_keep.as_deref(),
+                self.rows.soft_keep.as_deref(),
                 (&self.los, &self.his),
                 (&mut self.los_r, &mut self.his_r),
             );
@@ -517,8 +550,8 @@ impl Mpc {
         self.last_soft = soft_used;
         // The active set in rows of the full problem (Condensed::a or SoftProblem::a).
         let (set, map) = match (&self.soft, soft_used) {
-            (Some((_, s)), true) => (s.active_set(), self.soft_keep.as_deref()),
-            _ => (self.hard.get().active_set(), self.keep.as_deref()),
+            (Some((_, s)), true) => (s.active_set(), self.rows.soft_keep.as_deref()),
+            _ => (self.hard.get().active_set(), self.rows.keep.as_deref()),
         };
         self.active_full.clear();
         self.active_full
@@ -542,6 +575,172 @@ impl Mpc {
             },
         })
     }
+}
+
+/// The weight-independent rows an [`Mpc`]'s solvers are set up on.
+#[derive(Debug)]
+struct RowPlan {
+    /// Rows of [`Condensed::a`] the hard solver sees, increasing (`None`: all).
+    keep: Option<Vec<usize>>,
+    /// Rows of [`SoftProblem::a`] the softened solver sees (`None`: all), and per such row the
+    /// kept hard row it copies and its slack entry.
+    soft_keep: Option<Vec<usize>>,
+    soft_sources: Vec<AugRow>,
+}
+
+/// Everything of an [`Mpc`] that does not depend on the weights: the condensed prediction
+/// and `A` ([`Condensed`], shared), the rows the presolve keeps, the softened problem's rows
+/// and the [`MpcSettings`] — no solver. Cheap to clone, [`Send`] + [`Sync`]: share one per
+/// horizon between threads and call [`MpcTemplate::with_weights`] for every weight candidate.
+///
+/// ```
+/// use mca_mpc::{Bounds, Condensed, MpcSettings, MpcTemplate, Plant, Reference, Weights};
+///
+/// let a = faer::mat![[1.0, 0.1], [0.0, 1.0]];
+/// let b = faer::mat![[0.005], [0.1]];
+/// let c = faer::mat![[1.0, 0.0], [0.0, 1.0]];
+/// let plant = Plant::strictly_proper(a.as_ref(), b.as_ref(), c.as_ref())?;
+/// let mut bounds = Bounds::unbounded(1, 2);
+/// bounds.y_min[1] = -0.5;
+/// bounds.y_max[1] = 0.5;
+/// let w0 = Weights { q: vec![1.0, 0.0], s: vec![0.0], r: vec![0.1] };
+/// let problem = Condensed::new(&plant, 50, 5, &w0, &bounds)?;
+/// let template = MpcTemplate::new(problem, &MpcSettings::default())?; // presolve once
+/// for r in [0.01, 0.1, 1.0] {
+///     let w = Weights { q: vec![1.0, 0.0], s: vec![0.0], r: vec![r] };
+///     let mut mpc = template.with_weights(&w)?; // H, gradient maps, factor, maps
+///     assert!(mpc.problem().shares_prediction_with(template.problem()));
+///     let out = mpc.step(&[0.0, 0.0], &[0.0], Reference::Constant(&[1.0, 0.0]))?;
+///     assert!(out.u[0] > 0.0);
+/// }
+/// # Ok::<(), mca_mpc::MpcError>(())
+/// ```
+#[derive(Clone, Debug)]
+pub struct MpcTemplate {
+    problem: Condensed,
+    rows: Arc<RowPlan>,
+    soft: Option<SoftProblem>,
+    settings: MpcSettings,
+}
+
+impl MpcTemplate {
+    /// Runs what [`Mpc::from_problem`] does before building solvers: validates the settings'
+    /// soft penalty, runs the presolve ([`MpcSettings::reduce_rows`]) and builds the softened
+    /// problem's rows. `problem`'s weights are those of [`MpcTemplate::build`]; any valid
+    /// weights do for [`MpcTemplate::with_weights`] (no factorisation happens here, so `H` need
+    /// not be positive definite).
+    ///
+    /// # Errors
+    /// [`MpcError::InvalidSetting`] for a bad soft penalty.
+    pub fn new(problem: Condensed, settings: &MpcSettings) -> Result<Self, MpcError> {
+        if let Some(pen) = &settings.soft {
+            pen.validate()?;
+        }
+        let m_full = problem.num_constraints();
+        let keep = if settings.reduce_rows {
+            let k = crate::presolve::kept_rows(&problem)?;
+            (k.len() < m_full).then_some(k)
+        } else {
+            None
+        };
+        let mut soft_keep = None;
+        let mut soft_sources = Vec::new();
+        let soft = match &settings.soft {
+            Some(pen) if !problem.layout().y_channels.is_empty() => {
+                let sp = problem.soften(pen)?;
+                // Soft rows copying a dropped hard row are dropped too (implied the same way).
+                let mut sources = sp.row_sources();
+                if let Some(k) = &keep {
+                    let mut reduced = vec![usize::MAX; m_full];
+                    for (r, &i) in k.iter().enumerate() {
+                        reduced[i] = r;
+                    }
+                    let mut kept_soft = Vec::with_capacity(sources.len());
+                    let mut kept_sources = Vec::with_capacity(sources.len());
+                    for (i, &(src, slack)) in sources.iter().enumerate() {
+                        match src {
+                            Some(s) if reduced[s] == usize::MAX => {}
+                            _ => {
+                                kept_soft.push(i);
+                                kept_sources.push((src.map(|s| reduced[s]), slack));
+                            }
+                        }
+                    }
+                    sources = kept_sources;
+                    soft_keep = Some(kept_soft);
+                }
+                soft_sources = sources;
+                Some(sp)
+            }
+            _ => None,
+        };
+        Ok(Self {
+            problem,
+            rows: Arc::new(RowPlan {
+                keep,
+                soft_keep,
+                soft_sources,
+            }),
+            soft,
+            settings: settings.clone(),
+        })
+    }
+
+    /// A controller with other weights: as [`Mpc::with_weights`] (same result, same errors).
+    ///
+    /// # Errors
+    /// As [`Mpc::with_weights`].
+    pub fn with_weights(&self, weights: &Weights) -> Result<Mpc, MpcError> {
+        reweighted(
+            &self.problem,
+            &self.rows,
+            self.soft.as_ref(),
+            &self.settings,
+            weights,
+        )
+    }
+
+    /// The controller of the template's own problem (its weights as given to
+    /// [`MpcTemplate::new`]): the same as [`Mpc::from_problem`].
+    ///
+    /// # Errors
+    /// As the backend's constructor.
+    pub fn build(&self) -> Result<Mpc, MpcError> {
+        Mpc::assemble(
+            self.problem.clone(),
+            Arc::clone(&self.rows),
+            self.soft.clone(),
+            self.settings.clone(),
+        )
+    }
+
+    /// The condensed problem (with the weights given to [`MpcTemplate::new`]).
+    pub fn problem(&self) -> &Condensed {
+        &self.problem
+    }
+
+    /// The settings.
+    pub fn settings(&self) -> &MpcSettings {
+        &self.settings
+    }
+
+    /// The rows of [`Condensed::a`] the hard solvers work on, as [`Mpc::kept_rows`].
+    pub fn kept_rows(&self) -> Option<&[usize]> {
+        self.rows.keep.as_deref()
+    }
+}
+
+/// [`Mpc::with_weights`] from the weight-independent parts.
+fn reweighted(
+    problem: &Condensed,
+    rows: &Arc<RowPlan>,
+    soft: Option<&SoftProblem>,
+    settings: &MpcSettings,
+    weights: &Weights,
+) -> Result<Mpc, MpcError> {
+    let problem = problem.with_weights(weights)?;
+    let soft = soft.map(|sp| sp.with_hessian_of(&problem));
+    Mpc::assemble(problem, Arc::clone(rows), soft, settings.clone())
 }
 
 /// The rows `keep` of `a`.

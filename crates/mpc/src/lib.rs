@@ -164,7 +164,7 @@ pub mod qp;
 
 pub use backend::Backend;
 pub use condensed::{Bounds, Condensed, Reference, RowLayout, SoftPenalty, SoftProblem, Weights};
-pub use controller::{Mpc, MpcSettings, MpcStats, StepOutput, StepReport};
+pub use controller::{Mpc, MpcSettings, MpcStats, MpcTemplate, StepOutput, StepReport};
 pub use error::MpcError;
 pub use plant::Plant;
 pub use qp::{ActiveConstraint, QpSolver, QpStatus, Side, SolveInfo};

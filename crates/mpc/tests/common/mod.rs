@@ -36,3 +36,34 @@ pub fn bounds() -> Bounds {
     b.y_max[2] = 0.3;
     b
 }
+
+/// A random stable plant with feed-through: `nx` states, `nu` inputs, `ny` outputs, `A` scaled to
+/// spectral radius ≤ 0.95 (a Gershgorin bound), entries of `B`, `C`, `D` uniform in [−1, 1].
+pub fn random_plant(rng: &mut impl rand::Rng, nx: usize, nu: usize, ny: usize) -> Plant {
+    let mut u = |r: usize, c: usize| faer::Mat::from_fn(r, c, |_, _| rng.random_range(-1.0..1.0));
+    let a = u(nx, nx);
+    let row_sum = (0..nx)
+        .map(|i| (0..nx).map(|j| f64::abs(a[(i, j)])).sum::<f64>())
+        .fold(0.0, f64::max);
+    let a = faer::Mat::from_fn(nx, nx, |i, j| 0.95 * a[(i, j)] / row_sum.max(1e-9));
+    let (b, c, d) = (u(nx, nu), u(ny, nx), u(ny, nu));
+    Plant::new(a.as_ref(), b.as_ref(), c.as_ref(), d.as_ref()).unwrap()
+}
+
+/// Random weights: `q` in [0, 2] with every third output weight 0, `s` in [0, 0.1], `r` in
+/// [0.01, 0.5] (so `H` stays positive definite).
+pub fn random_weights(rng: &mut impl rand::Rng, nu: usize, ny: usize) -> Weights {
+    Weights {
+        q: (0..ny)
+            .map(|c| {
+                if c % 3 == 2 {
+                    0.0
+                } else {
+                    rng.random_range(0.0..2.0)
+                }
+            })
+            .collect(),
+        s: (0..nu).map(|_| rng.random_range(0.0..0.1)).collect(),
+        r: (0..nu).map(|_| rng.random_range(0.01..0.5)).collect(),
+    }
+}
