@@ -6,7 +6,7 @@
 //! `mca bench-qp` on a 2-core machine), with `n = 2·Nc` QP variables and
 //! `m = 3·(Np + Nc)` constraint rows:
 //!
-//! * controller memory `8 MB + 8 B·(4.5·m·n + 6·n²)` — the condensed matrices (`G`, the
+//! * controller memory `10 MB + 8 B·(4.6·m·n + 6·n²)` — the condensed matrices (`G`, the
 //!   constraint matrix and its presolved and softened copies, `H` and its factors);
 //! * set-up `(0.6·Np·Nc + 0.0035·Np·Nc²) µs` (native; ×1.5 for Clarabel);
 //! * per step, native `(2 + 0.006·Np + 1.6e-4·n² + 5e-6·m·n) µs`; Clarabel
@@ -38,7 +38,7 @@ pub const SAMPLE_SECONDS: f64 = 6e-6;
 /// Per-step time of the classical washout filter (s).
 pub const WASHOUT_STEP: f64 = 0.3e-6;
 /// Process base memory (bytes).
-pub const BASE_BYTES: f64 = 8e6;
+pub const BASE_BYTES: f64 = 10e6;
 
 fn rows(np: usize, nc: usize) -> (f64, f64) {
     (2.0 * nc as f64, 3.0 * (np + nc) as f64)
@@ -47,7 +47,7 @@ fn rows(np: usize, nc: usize) -> (f64, f64) {
 /// Memory of one MPC controller (bytes).
 pub fn controller_bytes(np: usize, nc: usize) -> f64 {
     let (n, m) = rows(np, nc);
-    BASE_BYTES + 8.0 * (4.5 * m * n + 6.0 * n * n)
+    BASE_BYTES + 8.0 * (4.6 * m * n + 6.0 * n * n)
 }
 
 /// Set-up time of one MPC controller (s).

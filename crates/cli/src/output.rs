@@ -196,6 +196,9 @@ pub fn create_writable(out: &Path) -> Result<bool> {
         return Err(e)
             .with_context(|| format!("cannot write into output directory {}", out.display()));
     }
+    if created {
+        register_if_empty(out);
+    }
     Ok(created)
 }
 

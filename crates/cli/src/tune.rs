@@ -635,8 +635,7 @@ pub fn runs_csv(outcomes: &[Outcome]) -> Result<Vec<u8>> {
             ])?,
         }
     }
-    Ok(w.into_inner()
-        .map_err(|e| anyhow::anyhow!("runs.csv: {e}"))?)
+    w.into_inner().map_err(|e| anyhow::anyhow!("runs.csv: {e}"))
 }
 
 /// `convergence.csv` (`algo,run,iteration,best,mean`; empty fields for `+∞`).

@@ -720,6 +720,8 @@ fn ctrl_c_cleans_up_the_staging_directory() {
         assert!(seen, "{phase}: no staging directory seen");
         sigint(&child);
         let st = child.wait().unwrap();
+        // The run phase lasts long enough for the signal to arrive in it.
+        assert!(phase != "run" || st.code() == Some(130), "{phase}: {st:?}");
         if st.code() == Some(130) {
             assert!(
                 partial_dirs(&out).is_empty(),
@@ -759,7 +761,7 @@ fn interrupted_tune_keeps_completed_runs_and_old_results() {
     assert_eq!(code(&args("1").output().unwrap()), 0);
     let old = std::fs::read(out.join("best.json")).unwrap();
     // --force, interrupted before its first run completes: the old results stay.
-    let mut child = args("3")
+    let child = args("3")
         .arg("--force")
         .stdout(Stdio::null())
         .stderr(Stdio::piped())
@@ -773,7 +775,7 @@ fn interrupted_tune_keeps_completed_runs_and_old_results() {
     }
     assert!(partial_dirs(&out).is_empty(), "{:?}", partial_dirs(&out));
     // Interrupted after its first run: the completed runs are kept and marked incomplete.
-    let mut child = args("3")
+    let child = args("3")
         .arg("--force")
         .stdout(Stdio::null())
         .stderr(Stdio::piped())
@@ -792,7 +794,7 @@ fn interrupted_tune_keeps_completed_runs_and_old_results() {
         assert!(b["runs_completed"].as_u64().unwrap() >= 1);
         assert!(!b["best"].is_null());
         assert!(stderr(&o).contains("--resume"), "{}", stderr(&o));
-        assert!(runs_rows(&out.join("runs.csv")).len() >= 1);
+        assert!(!runs_rows(&out.join("runs.csv")).is_empty());
         // ... and --resume finishes them.
         let o = args("3").arg("--resume").output().unwrap();
         assert_eq!(code(&o), 0, "{}", stderr(&o));
