@@ -76,6 +76,28 @@ fn sigint(child: &std::process::Child) {
     assert!(st.success());
 }
 
+/// Spawn `c` with its stderr read line by line by a thread; the lines arrive on the receiver
+/// (an empty string marks the end).
+fn spawn_watching(c: &mut Command) -> (std::process::Child, std::sync::mpsc::Receiver<String>) {
+    use std::io::BufRead;
+    let mut child = c
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let err = child.stderr.take().unwrap();
+    let (tx, rx) = std::sync::mpsc::channel();
+    std::thread::spawn(move || {
+        for line in std::io::BufReader::new(err).lines().map_while(Result::ok) {
+            if tx.send(line).is_err() {
+                return;
+            }
+        }
+        let _ = tx.send(String::new());
+    });
+    (child, rx)
+}
+
 fn wait_for(what: impl Fn() -> bool, limit: Duration) -> bool {
     let t = Instant::now();
     while t.elapsed() < limit {
@@ -761,16 +783,18 @@ fn interrupted_tune_keeps_completed_runs_and_old_results() {
     assert_eq!(code(&args("1").output().unwrap()), 0);
     let old = std::fs::read(out.join("best.json")).unwrap();
     // --force, interrupted before its first run completes: the old results stay.
-    let child = args("3")
-        .arg("--force")
-        .stdout(Stdio::null())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
-    std::thread::sleep(Duration::from_millis(300));
+    let (child, lines) = spawn_watching(args("3").arg("--force"));
+    // The estimate is printed after the Ctrl-C handler is installed, before the first run.
+    let started = lines
+        .iter()
+        .take_while(|l| !l.is_empty())
+        .any(|l| l.contains("cost estimate"));
+    assert!(started);
     sigint(&child);
     let o = child.wait_with_output().unwrap();
-    if code(&o) == 130 && stderr(&o).contains("nothing written") {
+    let err: String = lines.iter().collect::<Vec<_>>().join("\n");
+    assert_eq!(code(&o), 130, "{err}");
+    if err.contains("nothing written") {
         assert_eq!(std::fs::read(out.join("best.json")).unwrap(), old);
     }
     assert!(partial_dirs(&out).is_empty(), "{:?}", partial_dirs(&out));
