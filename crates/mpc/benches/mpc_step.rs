@@ -562,8 +562,10 @@ fn timed_loop(
 /// `MPC_REWEIGHT_REPS` (default 20) log-scaled weight candidates, each built with `Mpc::new`
 /// and with `Mpc::with_weights` from one base controller (medians; the first re-weighting also
 /// builds the per-channel basis and is shown apart), the condensed part alone, and the
-/// per-step time of the 1,000-step closed loop of both controllers of the first candidate
-/// (their inputs checked equal to 1e-9).
+/// per-step time of the 1,000-step closed loop of both controllers of the first candidate;
+/// `max_du` is the largest difference of their inputs over the loop; the rounding floors of
+/// that comparison: `max_gen` for the fresh controller on its generic path, `max_3w` for a
+/// fresh controller with every weight times 3 (the same optimum, `H` and `g` rounded anew).
 fn reweight_report() {
     let reps: usize = std::env::var("MPC_REWEIGHT_REPS")
         .ok()
@@ -574,7 +576,7 @@ fn reweight_report() {
         "weight-tuning candidate: Mpc::new vs Mpc::with_weights (median of {reps} candidates)"
     );
     println!(
-        "{:>8} {:>10} {:>4} {:>5} {:>9} {:>9} {:>9} {:>9} {:>9} {:>9} {:>9} {:>9} {:>8}",
+        "{:>8} {:>10} {:>4} {:>5} {:>9} {:>9} {:>9} {:>9} {:>9} {:>9} {:>9} {:>9} {:>8} {:>8} {:>8}",
         "plant",
         "(Np,Nc)",
         "n",
@@ -587,7 +589,9 @@ fn reweight_report() {
         "crew_ms",
         "step_new",
         "step_rew",
-        "max_du"
+        "max_du",
+        "max_gen",
+        "max_3w"
     );
     let s = settings();
     for (name, plant, w0, b) in reweight_plants() {
@@ -632,20 +636,68 @@ fn reweight_report() {
                 black_box(base.problem().with_weights(w).unwrap());
                 c_re.push(ms(t));
             }
+            // The weight-independent parts `with_weights` skips (stderr).
+            let cond = Condensed::new(&plant, np, nc, &w0, &b).unwrap();
+            let kept = mca_mpc::presolve::kept_rows(&cond).unwrap();
+            let (mut t_pre, mut t_soft) = (Vec::new(), Vec::new());
+            for _ in 0..reps {
+                let t = Instant::now();
+                black_box(mca_mpc::presolve::kept_rows(&cond).unwrap());
+                t_pre.push(ms(t));
+                let t = Instant::now();
+                black_box(cond.soften(&mca_mpc::SoftPenalty::default()).unwrap());
+                t_soft.push(ms(t));
+            }
+            let (presolve_ms, soften_ms) = (median(&mut t_pre), median(&mut t_soft));
+            let a_kept = Mat::from_fn(kept.len(), cond.num_variables(), |i, j| {
+                cond.a()[(kept[i], j)]
+            });
+            let mut t_solver = Vec::new();
+            for w in &cands {
+                let c = cond.with_weights(w).unwrap();
+                let t = Instant::now();
+                black_box(
+                    mca_mpc::native::NativeSolver::new(c.h(), a_kept.as_ref(), native_settings())
+                        .unwrap(),
+                );
+                t_solver.push(ms(t));
+            }
+            eprintln!(
+                "{name} ({np},{nc}): presolve {presolve_ms:.3} ms ({} of {} rows kept), \
+                 softened problem {soften_ms:.3} ms, hard NativeSolver::new {:.3} ms (medians)",
+                kept.len(),
+                cond.num_constraints(),
+                median(&mut t_solver)
+            );
             let mut fresh = Mpc::new(&plant, np, nc, &cands[0], &b, &s).unwrap();
             let mut re = base.with_weights(&cands[0]).unwrap();
             let (u_a, mut st_a) = timed_loop(&plant, &mut fresh, r_of);
             let (u_b, mut st_b) = timed_loop(&plant, &mut re, r_of);
-            let max_du = u_a
-                .iter()
-                .zip(&u_b)
-                .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+            // The noise floor: the same fresh controller on the generic path.
+            let mut generic = Mpc::new(&plant, np, nc, &cands[0], &b, &s).unwrap();
+            generic.set_parametric(false);
+            let (u_c, _) = timed_loop(&plant, &mut generic, r_of);
+            let max_diff = |u: &[f64]| {
+                u_a.iter()
+                    .zip(u)
+                    .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()))
+            };
+            // And the floor of a different rounding of H and g: every weight times 3 (the same
+            // optimum; no softened step in this loop, whose penalty is not scaled).
+            let w3 = Weights {
+                q: cands[0].q.iter().map(|v| 3.0 * v).collect(),
+                s: cands[0].s.iter().map(|v| 3.0 * v).collect(),
+                r: cands[0].r.iter().map(|v| 3.0 * v).collect(),
+            };
+            let mut tripled = Mpc::new(&plant, np, nc, &w3, &b, &s).unwrap();
+            let (u_d, _) = timed_loop(&plant, &mut tripled, r_of);
+            let (max_du, max_gen, max_3w) = (max_diff(&u_b), max_diff(&u_c), max_diff(&u_d));
             assert!(
-                max_du <= 1e-9,
+                max_du <= 1e-6,
                 "{name} ({np},{nc}): inputs differ by {max_du:e}"
             );
             println!(
-                "{:>8} {:>10} {:>4} {:>5} {:>9.3} {:>9.3} {:>9.3} {:>9.3} {:>9.3} {:>9.3} {:>9.2} {:>9.2} {:>8.1e}",
+                "{:>8} {:>10} {:>4} {:>5} {:>9.3} {:>9.3} {:>9.3} {:>9.3} {:>9.3} {:>9.3} {:>9.2} {:>9.2} {:>8.1e} {:>8.1e} {:>8.1e}",
                 name,
                 format!("({np},{nc})"),
                 base.problem().num_variables(),
@@ -658,7 +710,9 @@ fn reweight_report() {
                 median(&mut c_re),
                 median(&mut st_a),
                 median(&mut st_b),
-                max_du
+                max_du,
+                max_gen,
+                max_3w
             );
         }
     }

@@ -1022,8 +1022,12 @@ impl Default for SoftPenalty {
 #[derive(Clone, Debug)]
 pub struct SoftProblem {
     h: Mat<f64>,
-    /// Does not depend on the weights: shared by the softened problems of re-weighted copies.
-    a: Arc<Mat<f64>>,
+    /// The hard problem's weight-independent data (its `A`, from which the rows are copied).
+    fixed: Arc<Fixed>,
+    /// The constraint matrix, built on first use ([`SoftProblem::a`]; the native solver never
+    /// needs it) and shared by the softened problems of re-weighted copies.
+    a: Arc<OnceLock<Mat<f64>>>,
+    m: usize,
     n: usize,
     ns: usize,
     n_in: usize,
@@ -1062,33 +1066,11 @@ impl SoftProblem {
         for k in 0..ns {
             h[(n + k, n + k)] = pen.quadratic;
         }
-        let mut a = Mat::<f64>::zeros(m, nz);
-        for j in 0..n {
-            for i in 0..n_in {
-                a[(i, j)] = p.fixed.a[(i, j)];
-            }
-        }
-        let mut row = n_in;
-        for (list, sign) in [(&lower_ch, 1.0), (&upper_ch, -1.0)] {
-            for i in 0..np {
-                for &k in list.iter() {
-                    let src = n_in + i * nyc + k;
-                    for j in 0..n {
-                        a[(row, j)] = p.fixed.a[(src, j)];
-                    }
-                    a[(row, n + k)] = sign;
-                    row += 1;
-                }
-            }
-        }
-        for k in 0..ns {
-            a[(row, n + k)] = 1.0;
-            row += 1;
-        }
-        debug_assert_eq!(row, m);
         Ok(Self {
             h,
-            a: Arc::new(a),
+            fixed: Arc::clone(&p.fixed),
+            a: Arc::new(OnceLock::new()),
+            m,
             n,
             ns,
             n_in,
@@ -1099,6 +1081,38 @@ impl SoftProblem {
             l1: pen.l1,
             mu: pen.quadratic,
         })
+    }
+
+    /// The softened constraint matrix (rows as listed in the type's documentation).
+    fn build_a(&self) -> Mat<f64> {
+        let (n, ns, n_in, nyc, np) = (self.n, self.ns, self.n_in, self.nyc, self.np);
+        let nz = n + ns;
+        let hard = &self.fixed.a;
+        let mut a = Mat::<f64>::zeros(self.m, nz);
+        for j in 0..n {
+            for i in 0..n_in {
+                a[(i, j)] = hard[(i, j)];
+            }
+        }
+        let mut row = n_in;
+        for (list, sign) in [(&self.lower_ch, 1.0), (&self.upper_ch, -1.0)] {
+            for i in 0..np {
+                for &k in list.iter() {
+                    let src = n_in + i * nyc + k;
+                    for j in 0..n {
+                        a[(row, j)] = hard[(src, j)];
+                    }
+                    a[(row, n + k)] = sign;
+                    row += 1;
+                }
+            }
+        }
+        for k in 0..ns {
+            a[(row, n + k)] = 1.0;
+            row += 1;
+        }
+        debug_assert_eq!(row, self.m);
+        a
     }
 
     /// The softened problem of `p`, a re-weighted copy (see [`Condensed::with_weights`]) of the
@@ -1119,7 +1133,9 @@ impl SoftProblem {
         }
         Self {
             h,
+            fixed: Arc::clone(&self.fixed),
             a: Arc::clone(&self.a),
+            m: self.m,
             n,
             ns: self.ns,
             n_in: self.n_in,
@@ -1136,9 +1152,10 @@ impl SoftProblem {
     pub fn h(&self) -> MatRef<'_, f64> {
         self.h.as_ref()
     }
-    /// Constraint matrix of the softened problem.
+    /// Constraint matrix of the softened problem (built on the first call, `O(m·n)`; the
+    /// native solver works from the hard problem's rows and never asks for it).
     pub fn a(&self) -> MatRef<'_, f64> {
-        (*self.a).as_ref()
+        self.a.get_or_init(|| self.build_a()).as_ref()
     }
     /// The quadratic slack penalty `μ` (the slack block of the Hessian is `μ I`).
     pub(crate) fn quadratic_penalty(&self) -> f64 {
@@ -1173,7 +1190,7 @@ impl SoftProblem {
     }
     /// Number of constraint rows.
     pub fn num_constraints(&self) -> usize {
-        self.a.nrows()
+        self.m
     }
 
     /// Derives the softened QP data from the hard problem's `(g, lo, hi)` (as filled by

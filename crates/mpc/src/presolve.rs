@@ -101,20 +101,22 @@ pub fn kept_rows(problem: &Condensed) -> Result<Vec<usize>, MpcError> {
         }
     }
     let a = problem.a();
-    // Extended row of output row index r (relative to y0), written into `out`.
-    let ext = |r: usize, out: &mut [f64]| {
-        for (j, o) in out[..n].iter_mut().enumerate() {
-            *o = a[(y0 + r, j)];
-        }
-        out[n..].copy_from_slice(&kb[r * dp..(r + 1) * dp]);
-    };
     let len = n + dp;
     let inf_norm = |v: &[f64]| v.iter().fold(0.0_f64, |s, x| s.max(x.abs()));
     let mut rows: Vec<Vec<f64>> = (0..np).map(|_| vec![0.0; len]).collect();
     for c in 0..nyc {
         let row_of = |i: usize| i * nyc + c; // step i = 0..np-1 (prediction step i + 1)
+        // Extended rows [G_i, Φ_i, S_i] of the channel's output rows (`A` is column-major:
+        // read it column by column, which is nearly sequential, not row by row).
+        for j in 0..n {
+            let col = a.col(j);
+            for (i, e) in rows.iter_mut().enumerate() {
+                e[j] = col[y0 + row_of(i)];
+            }
+        }
         for (i, e) in rows.iter_mut().enumerate() {
-            ext(row_of(i), e);
+            let r = row_of(i);
+            e[n..].copy_from_slice(&kb[r * dp..(r + 1) * dp]);
         }
         let same_bounds = |i: usize, k: usize| {
             let (ri, rk) = (y0 + row_of(i), y0 + row_of(k));
