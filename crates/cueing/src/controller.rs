@@ -147,6 +147,104 @@ fn weights_error(e: MpcError) -> CueingError {
     }
 }
 
+/// The vestibular models and the (possibly augmented) plant of a configuration.
+fn plant_of(cfg: &ValidatedConfig) -> Result<(VestibularModels, McaPlant), CueingError> {
+    let models = VestibularModels::from_presets(cfg.vestibular().otolith, cfg.vestibular().canal);
+    let plant = McaPlant::with_options(
+        &models,
+        cfg.dt(),
+        cfg.predictor(),
+        cfg.limits().tilt_rate_max.is_some(),
+    )?;
+    Ok((models, plant))
+}
+
+/// The `mca-mpc` settings of a configuration (backend, softened fallback).
+fn mpc_settings(cfg: &ValidatedConfig) -> MpcSettings {
+    MpcSettings {
+        backend: backend_of(cfg.solver()),
+        soft: Some(SoftPenalty {
+            l1: cfg.weights().slack,
+            quadratic: 1.0,
+        }),
+        ..MpcSettings::default()
+    }
+}
+
+/// Everything of an [`MpcCueing`] that does not depend on its cost weights — plant, prediction,
+/// constraint rows and their presolve ([`mca_mpc::MpcTemplate`]) — so that controllers with
+/// other weights cost only their `H`, factorisation and gradient maps (weight tuning,
+/// [`crate::fidelity`]).
+///
+/// ```
+/// use mca_cueing::{CueingConfig, controller::CueingTemplate};
+/// let base = CueingConfig { np: 100, nc: 4, ..CueingConfig::default() };
+/// let template = CueingTemplate::new(&base.validate()?)?;
+/// let mut other = base.clone();
+/// other.weights.w_pitch = 3.0;
+/// let mpc = template.controller(&other.validate()?)?;
+/// // Anything but the weights must match the template:
+/// let horizons = CueingConfig { np: 90, ..base };
+/// assert!(template.controller(&horizons.validate()?).is_err());
+/// # Ok::<(), mca_cueing::CueingError>(())
+/// ```
+pub struct CueingTemplate {
+    cfg: ValidatedConfig,
+    models: VestibularModels,
+    plant: McaPlant,
+    mpc: mca_mpc::MpcTemplate,
+}
+
+impl std::fmt::Debug for CueingTemplate {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("CueingTemplate")
+            .field("np", &self.cfg.np())
+            .field("nc", &self.cfg.nc())
+            .finish()
+    }
+}
+
+impl CueingTemplate {
+    /// The template of `cfg` (its weights are the template's own).
+    pub fn new(cfg: &ValidatedConfig) -> Result<Self, CueingError> {
+        let (models, plant) = plant_of(cfg)?;
+        let (weights, bounds) = mpc_weights_and_bounds(cfg);
+        let condensed = Condensed::new(&plant.mpc_plant()?, cfg.np(), cfg.nc(), &weights, &bounds)
+            .map_err(weights_error)?;
+        let mpc = mca_mpc::MpcTemplate::new(condensed, &mpc_settings(cfg))?;
+        Ok(Self {
+            cfg: cfg.clone(),
+            models,
+            plant,
+            mpc,
+        })
+    }
+
+    /// The controller of `cfg`, which must equal the template's configuration in everything
+    /// but the cost weights `Q`, `S`, `R` (`weights.slack` included in "everything").
+    ///
+    /// # Errors
+    /// [`CueingError::InvalidConfig`] naming the mismatch; the weights' own errors as
+    /// [`MpcCueing::new`].
+    pub fn controller(&self, cfg: &ValidatedConfig) -> Result<MpcCueing, CueingError> {
+        let mut same = cfg.config().clone();
+        same.weights = crate::config::Weights {
+            slack: cfg.weights().slack,
+            ..*self.cfg.weights()
+        };
+        if &same != self.cfg.config() {
+            return Err(crate::config::field_err(
+                "template",
+                "…",
+                "the configuration differs from the template's in more than its weights",
+            ));
+        }
+        let (weights, _) = mpc_weights_and_bounds(cfg);
+        let mpc = self.mpc.with_weights(&weights).map_err(weights_error)?;
+        MpcCueing::assemble(cfg, &self.models, &self.plant, mpc)
+    }
+}
+
 /// The MPC-based MCA as a streaming [`CueingAlgorithm`].
 pub struct MpcCueing {
     name: String,
@@ -195,32 +293,25 @@ impl MpcCueing {
     /// configuration asks for `preview`, in which case [`MpcCueing::load_preview`] must be called
     /// before stepping).
     pub fn new(cfg: &ValidatedConfig) -> Result<Self, CueingError> {
-        let models =
-            VestibularModels::from_presets(cfg.vestibular().otolith, cfg.vestibular().canal);
-        let plant = McaPlant::with_options(
-            &models,
-            cfg.dt(),
-            cfg.predictor(),
-            cfg.limits().tilt_rate_max.is_some(),
-        )?;
+        let (models, plant) = plant_of(cfg)?;
         let (weights, bounds) = mpc_weights_and_bounds(cfg);
         let condensed = Condensed::new(&plant.mpc_plant()?, cfg.np(), cfg.nc(), &weights, &bounds)
             .map_err(weights_error)?;
-        let n = condensed.num_variables();
-        let m = condensed.num_constraints();
-        let mpc = Mpc::from_problem(
-            condensed,
-            &MpcSettings {
-                backend: backend_of(cfg.solver()),
-                soft: Some(SoftPenalty {
-                    l1: cfg.weights().slack,
-                    quadratic: 1.0,
-                }),
-                ..MpcSettings::default()
-            },
-        )
-        .map_err(weights_error)?;
-        let reference = ReferenceGenerator::new(&models, *cfg.scaling(), cfg.dt())?
+        let mpc = Mpc::from_problem(condensed, &mpc_settings(cfg)).map_err(weights_error)?;
+        Self::assemble(cfg, &models, &plant, mpc)
+    }
+
+    /// The controller around a built `Mpc` of `cfg`'s plant, weights and bounds.
+    fn assemble(
+        cfg: &ValidatedConfig,
+        models: &VestibularModels,
+        plant: &McaPlant,
+        mpc: Mpc,
+    ) -> Result<Self, CueingError> {
+        let (_, bounds) = mpc_weights_and_bounds(cfg);
+        let n = mpc.problem().num_variables();
+        let m = mpc.problem().num_constraints();
+        let reference = ReferenceGenerator::new(models, *cfg.scaling(), cfg.dt())?
             .with_plausibility(*cfg.plausible());
         let name = format!("mpc-{}x{}", cfg.np(), cfg.nc());
         let pred_offset = plant.predictor_offset();

@@ -43,10 +43,11 @@
 //! # Ok::<(), mca_cueing::CueingError>(())
 //! ```
 
-use crate::config::{CueingConfig, ValidatedConfig, field_err};
+use crate::config::{CueingConfig, ReferenceMode, ValidatedConfig, field_err};
+use crate::controller::{CueingTemplate, MpcCueing};
 use crate::error::CueingError;
 use crate::metrics::Metrics;
-use crate::runner::simulate;
+use crate::runner::run_closed_loop;
 use crate::scenario::Scenario;
 use crate::washout::{WashoutConfig, simulate_washout};
 use mca_metaheuristics::{Evaluation, MultiObjectiveProblem, Problem, Rejection};
@@ -212,13 +213,59 @@ impl Candidate {
 
     /// Run the candidate over one drive through the common closed loop.
     pub fn run(&self, drive: &Scenario) -> Result<Metrics, CueingError> {
+        Ok(self.run_all(std::slice::from_ref(drive), None)?.remove(0))
+    }
+
+    /// Run the candidate over several drives (one controller set-up, from `template` if given:
+    /// see [`CueingTemplate`]), stopping after the first drive for which `stop` is true.
+    fn run_all_until(
+        &self,
+        drives: &[Scenario],
+        template: Option<&CueingTemplate>,
+        mut stop: impl FnMut(&Metrics) -> bool,
+    ) -> Result<Vec<Metrics>, CueingError> {
+        let mut out = Vec::with_capacity(drives.len());
         match self {
-            Candidate::Mpc(c) => Ok(simulate(&c.validate()?, drive)?.metrics),
+            Candidate::Mpc(c) => {
+                let cfg = c.validate()?;
+                let mut mpc = match template {
+                    Some(t) => t.controller(&cfg)?,
+                    None => MpcCueing::new(&cfg)?,
+                };
+                for d in drives {
+                    if cfg.reference() == ReferenceMode::Preview {
+                        mpc.load_preview(d)?;
+                    }
+                    let (_, m) = run_closed_loop(&mut mpc, d, &cfg)?;
+                    let done = stop(&m);
+                    out.push(m);
+                    if done {
+                        break;
+                    }
+                }
+            }
             Candidate::Washout(w) => {
                 let cfg = washout_loop(w)?;
-                Ok(simulate_washout(&cfg, &w.validate()?, drive)?.metrics)
+                let params = w.validate()?;
+                for d in drives {
+                    let m = simulate_washout(&cfg, &params, d)?.metrics;
+                    let done = stop(&m);
+                    out.push(m);
+                    if done {
+                        break;
+                    }
+                }
             }
         }
+        Ok(out)
+    }
+
+    fn run_all(
+        &self,
+        drives: &[Scenario],
+        template: Option<&CueingTemplate>,
+    ) -> Result<Vec<Metrics>, CueingError> {
+        self.run_all_until(drives, template, |_| false)
     }
 }
 
@@ -303,6 +350,9 @@ pub struct FidelityProblem {
     baseline: Vec<(f64, f64)>,
     settings: FidelitySettings,
     interrupt: Option<Arc<AtomicBool>>,
+    /// When only cost weights are tuned: the weight-independent part of every candidate's MPC,
+    /// built once (prediction, constraint rows, presolve).
+    template: Option<CueingTemplate>,
 }
 
 impl FidelityProblem {
@@ -358,6 +408,14 @@ impl FidelityProblem {
             }
             baseline.push((m.rmse_f_hat, m.rmse_w_hat));
         }
+        // Weight-only searches share one template (the slack penalty is not a cost weight).
+        let weights_only = params
+            .iter()
+            .all(|p| p.name.starts_with("weights.") && p.name != "weights.slack");
+        let template = match &probe {
+            Candidate::Mpc(c) if weights_only => Some(CueingTemplate::new(&c.validate()?)?),
+            _ => None,
+        };
         Ok(Self {
             base,
             params,
@@ -365,6 +423,7 @@ impl FidelityProblem {
             baseline,
             settings,
             interrupt: None,
+            template,
         })
     }
 
@@ -414,35 +473,39 @@ impl FidelityProblem {
     /// A wrong `x` length; a failure of the closed loop that is not the candidate's fault.
     pub fn score(&self, x: &[f64]) -> Result<Score, CueingError> {
         let c = self.candidate(x)?;
-        let mut drives = Vec::with_capacity(self.drives.len());
-        let (mut sf, mut sw, mut sa) = (0.0, 0.0, 0.0);
-        for (d, &(bf, bw)) in self.drives.iter().zip(&self.baseline) {
-            if self
-                .interrupt
-                .as_ref()
-                .is_some_and(|f| f.load(Ordering::Relaxed))
-            {
-                return Ok(Score::rejected("interrupted".into(), drives));
-            }
-            let m = match c.run(d) {
-                Ok(m) => m,
-                Err(e @ (CueingError::InvalidConfig { .. } | CueingError::Mpc(_))) => {
-                    return Ok(Score::rejected(format!("invalid candidate: {e}"), drives));
-                }
-                Err(e) => return Err(e),
-            };
+        if self.interrupted() {
+            return Ok(Score::rejected("interrupted".into(), Vec::new()));
+        }
+        let unsafe_run = |m: &Metrics| -> Option<String> {
             let legs = m.hexapod.as_ref().map_or(0, |h| h.violations);
-            let why = [
+            [
                 (m.workspace_violations, "workspace violations"),
                 (legs, "leg violations"),
                 (m.infeasible_steps, "infeasible steps"),
                 (m.envelope_steps, "safety-envelope interventions"),
             ]
             .into_iter()
-            .find(|(n, _)| *n > 0);
-            if let Some((n, what)) = why {
+            .find(|(n, _)| *n > 0)
+            .map(|(n, what)| format!("{n} {what}"))
+        };
+        let runs = match c.run_all_until(&self.drives, self.template.as_ref(), |m| {
+            unsafe_run(m).is_some() || self.interrupted()
+        }) {
+            Ok(r) => r,
+            Err(e @ (CueingError::InvalidConfig { .. } | CueingError::Mpc(_))) => {
                 return Ok(Score::rejected(
-                    format!("{n} {what} on drive `{}`", d.name()),
+                    format!("invalid candidate: {e}"),
+                    Vec::new(),
+                ));
+            }
+            Err(e) => return Err(e),
+        };
+        let mut drives = Vec::with_capacity(runs.len());
+        let (mut sf, mut sw, mut sa) = (0.0, 0.0, 0.0);
+        for ((m, d), &(bf, bw)) in runs.into_iter().zip(&self.drives).zip(&self.baseline) {
+            if let Some(why) = unsafe_run(&m) {
+                return Ok(Score::rejected(
+                    format!("{why} on drive `{}`", d.name()),
                     drives,
                 ));
             }
@@ -459,6 +522,9 @@ impl FidelityProblem {
             sa += s.above;
             drives.push(s);
         }
+        if drives.len() < self.drives.len() {
+            return Ok(Score::rejected("interrupted".into(), drives));
+        }
         let nd = self.drives.len() as f64;
         Ok(Score {
             e_f: sf / nd,
@@ -466,6 +532,12 @@ impl FidelityProblem {
             rejected: None,
             drives,
         })
+    }
+
+    fn interrupted(&self) -> bool {
+        self.interrupt
+            .as_ref()
+            .is_some_and(|f| f.load(Ordering::Relaxed))
     }
 
     /// The two objectives `(e_f, e_ω)` at `x`, or the rejection reason.
@@ -687,6 +759,46 @@ mod tests {
         assert!((s.e_f - 1.0).abs() < 1e-12, "{}", s.e_f);
         let above: f64 = s.drives.iter().map(|d| d.above).sum::<f64>() / 2.0;
         assert!((s.e_w - 1.0 - 10.0 * above).abs() < 1e-12);
+    }
+
+    /// Weight-only searches build candidates from one template; the scores equal those of
+    /// controllers built from scratch (a search that also has a horizon "parameter" pinned to
+    /// the base value builds every candidate fresh).
+    #[test]
+    fn template_candidates_equal_fresh_ones() {
+        let base = Candidate::Mpc(CueingConfig {
+            np: 120,
+            nc: 4,
+            ..CueingConfig::default()
+        });
+        let drives = vec![drive()];
+        let s = FidelitySettings::default();
+        let w = Param::log("weights.w_pitch", 1e-1, 1e3);
+        let shared =
+            FidelityProblem::new(base.clone(), vec![w.clone()], drives.clone(), s).unwrap();
+        assert!(shared.template.is_some());
+        let fresh =
+            FidelityProblem::new(base, vec![w, Param::integer("np", 120, 120)], drives, s).unwrap();
+        assert!(fresh.template.is_none());
+        for x in [-1.0, 0.5, 2.0] {
+            let (a, b) = (
+                shared.score(&[x]).unwrap(),
+                fresh.score(&[x, 120.0]).unwrap(),
+            );
+            assert!(a.accepted() && b.accepted());
+            assert!(
+                (a.e_f - b.e_f).abs() < 1e-9 * b.e_f,
+                "{} vs {}",
+                a.e_f,
+                b.e_f
+            );
+            assert!(
+                (a.e_w - b.e_w).abs() < 1e-9 * b.e_w,
+                "{} vs {}",
+                a.e_w,
+                b.e_w
+            );
+        }
     }
 
     /// A candidate that needs the safety envelope is rejected, naming it.
