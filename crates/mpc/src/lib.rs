@@ -98,7 +98,28 @@
 //!
 //! **Set-up.** The softened problem's Hessian is `blockdiag(H, μI)` and its rows are hard rows
 //! plus a slack entry, so its native solver reuses the hard factor and the hard `M` rows
-//! (`O(m n)` instead of refactoring and re-solving `O(m n²)`).
+//! (`O(m n)` instead of refactoring and re-solving `O(m n²)`); its dense constraint matrix
+//! ([`SoftProblem::a`]) is only built when asked for (the Clarabel backend).
+//!
+//! **New weights, same horizon** ([`Condensed::with_weights`], [`Mpc::with_weights`],
+//! [`MpcTemplate`]). Of the set-up only `H`, the gradient maps `K_x, K_u, K_r`, the factor
+//! `L`, `M = A L⁻ᵀ`, the softened solver and the parametric maps depend on the weights; the
+//! prediction (`Φ_i`, `S_t`), `A`, the output-row offsets, the presolve's kept rows and the
+//! softened rows do not, and a re-weighted problem shares them. With `G_c` the `Np` rows of `G`
+//! of output `c` and `Φ_c` those of `Φ`,
+//!
+//! ```text
+//! GᵀQG = Σ_c q_c G_cᵀG_c,          K_x = 2 Σ_c q_c G_cᵀΦ_c,
+//! K_u,l = 2 W(0, l)ᵀ + 2 (Nc − l) S  (W(0, l) the block (0, l) of GᵀQG),
+//! K_r,l = −2 (Σ_t S_t)ᵀ Q            (t = max(1 − l, 0)..=Np − l, sums fixed per horizon),
+//! ```
+//!
+//! so the first re-weighting of a horizon computes the unweighted `G_cᵀG_c` (block `(l, l')` is
+//! `Σ_i S_{i−l}[c,:]ᵀ S_{i−l'}[c,:]`, by the same Toeplitz recursion as `H`) and `G_cᵀΦ_c` once
+//! for all channels, and every re-weighting after it forms `H` and `K_g` as weighted sums of
+//! them: `O(ny·Nc²·nu²/2 + ny·Nc·nu·(nx+nu))`, independent of `Np`. What is left of a
+//! re-weighted [`Mpc`] is the solver set-up (`O(n³/3 + m n²/2)` for `L` and `M`) and the
+//! parametric maps (`O((dim p)·(m n + n²))`). The result equals a fresh build up to rounding.
 //!
 //! # Infeasibility: the softened problem
 //!

@@ -446,3 +446,46 @@ fn template_is_shared_between_threads() {
         .unwrap();
     assert_eq!(a, e.u, "same weights, same data: bit for bit");
 }
+
+/// One controller per candidate is enough for several drives: after `reset` a controller
+/// gives, bit for bit, the inputs of a fresh one (only its statistics keep counting).
+#[test]
+fn reset_controller_replays_a_fresh_one_bit_for_bit() {
+    let p = plant();
+    let b = bounds();
+    let run = |mpc: &mut Mpc, seed: u64| -> Vec<f64> {
+        let mut rng = Xoshiro256PlusPlus::seed_from_u64(seed);
+        let mut x = vec![0.0; 3];
+        let mut u = vec![0.0; 2];
+        let mut xn = vec![0.0; 3];
+        let mut r = [0.0; 3];
+        let mut out = Vec::new();
+        for k in 0..250 {
+            if k % 30 == 0 {
+                r.iter_mut().for_each(|v| *v = rng.random_range(-1.5..1.5));
+            }
+            if k == 180 {
+                x[1] = 0.6; // the fallback
+            }
+            let s = mpc.step(&x, &u, Reference::Constant(&r)).unwrap();
+            u.copy_from_slice(s.u);
+            out.extend_from_slice(&u);
+            p.step(&x, &u, &mut xn).unwrap();
+            x.copy_from_slice(&xn);
+        }
+        out
+    };
+    let base = Mpc::new(&p, 60, 10, &weights(), &b, &MpcSettings::default()).unwrap();
+    let w1 = Weights {
+        q: vec![4.0, 0.5, 2.0],
+        s: vec![1e-2, 0.0],
+        r: vec![5e-2, 1e-3],
+    };
+    let mut reused = base.with_weights(&w1).unwrap();
+    let first = run(&mut reused, 1);
+    reused.reset();
+    let second = run(&mut reused, 2);
+    let mut fresh = base.with_weights(&w1).unwrap();
+    assert_eq!(run(&mut fresh, 2), second);
+    assert_ne!(first, second);
+}
