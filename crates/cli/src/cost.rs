@@ -17,13 +17,22 @@
 //! * a tuning run: its expected objective calls (GA: `pop + (pop − elites)·min(iters, 6)`, as
 //!   the GA's re-proposals are answered by the memo cache; BOA: its whole budget) times the mean
 //!   candidate cost over the search space (set-up + samples × step; 0 for pairs above the
-//!   `J_com` bound), over the worker threads.
+//!   `J_com` bound), over the worker threads;
+//! * a fidelity candidate (`tune --tune weights…`, [`fidelity_candidate`]): per training drive
+//!   one MPC set-up and the closed loop (`samples × (step + 5 µs)`, the 5 µs being the loop
+//!   without outputs: reference, plant, metrics, hexapod check), with `n = 3·Nc` and
+//!   `m = 4·Np + 4·Nc` under the tilt split; the `preview` reference takes the generic path,
+//!   `+ 2.8 ns·m·n` per step; a washout candidate `samples × (0.3 + 5) µs`. A tuning run is its
+//!   objective calls (GA `pop + iters·(pop − elites)`, BOA its budget, NSGA-II
+//!   `pop·(iters + 1)`) × that cost, over the worker threads ([`fidelity_tuning`]); `compare`
+//!   is the sum of its runs ([`compare`]).
 
 use crate::tune::planned_candidates;
 use anyhow::{Result, bail};
-use mca_cueing::SolverKind;
+use mca_cueing::fidelity::{Candidate, Param};
 use mca_cueing::study::{Algo, StudySettings};
 use mca_cueing::tuning::{TuningSettings, j_com_paper};
+use mca_cueing::{CueingConfig, ReferenceMode, SolverKind};
 
 /// Largest estimated memory (bytes) a command may use without `--allow-expensive`.
 pub const MAX_BYTES: f64 = 1e9;
@@ -39,6 +48,15 @@ pub const SAMPLE_SECONDS: f64 = 6e-6;
 pub const WASHOUT_STEP: f64 = 0.3e-6;
 /// Process base memory (bytes).
 pub const BASE_BYTES: f64 = 10e6;
+/// Time per sample of a closed loop without outputs besides the controller step (s):
+/// reference, plant, trajectory, metrics and hexapod check (measured: 4.8–5.5 µs).
+pub const LOOP_SECONDS: f64 = 5e-6;
+/// Memory per sample of a closed loop without outputs (trajectory and metrics; bytes).
+pub const LOOP_BYTES: f64 = 160.0;
+/// Extra time per step of the `preview` reference (the generic path: the reference
+/// trajectory's gradient and a full solve), per entry of the `m × n` constraint matrix (s;
+/// measured 180 µs per step at 570×18 against 3.4 µs on the fast path).
+pub const PREVIEW_SECONDS_PER_MN: f64 = 2.8e-9;
 
 fn rows(np: usize, nc: usize) -> (f64, f64) {
     (2.0 * nc as f64, 3.0 * (np + nc) as f64)
@@ -307,6 +325,149 @@ pub fn tuning(
             } else {
                 String::new()
             }
+        ),
+    }
+}
+
+/// QP variables and constraint rows of an MPC (`n = 2·Nc`, `m = 3·(Np + Nc)`; with the tilt
+/// split three inputs and the total-rate row: `n = 3·Nc`, `m = 4·(Np + Nc)`).
+fn dims(np: usize, nc: usize, split: bool) -> (f64, f64) {
+    if split {
+        (3.0 * nc as f64, 4.0 * (np + nc) as f64)
+    } else {
+        rows(np, nc)
+    }
+}
+
+/// Mean time of one step of the MPC `cfg` at horizons `(np, nc)` (s).
+fn mpc_step(cfg: &CueingConfig, np: usize, nc: usize) -> f64 {
+    let split = cfg.limits.tilt_rate_max.is_some();
+    let (n, m) = dims(np, nc, split);
+    let step = match cfg.solver {
+        SolverKind::Clarabel => {
+            let ms = ((np + 5 * nc) as f64).min(m);
+            1e-3 + (12.0 * n * n + 200.0 * n) * ms * 1e-9
+        }
+        _ => (2.0 + 0.006 * np as f64 + 1.6e-4 * n * n + 5e-6 * m * n) * 1e-6,
+    };
+    if cfg.reference == ReferenceMode::Preview {
+        step + PREVIEW_SECONDS_PER_MN * m * n
+    } else {
+        step
+    }
+}
+
+/// Controller memory of the MPC `cfg` at `(np, nc)` (bytes, without the process base).
+fn mpc_bytes(cfg: &CueingConfig, np: usize, nc: usize) -> f64 {
+    let (n, m) = dims(np, nc, cfg.limits.tilt_rate_max.is_some());
+    8.0 * (4.6 * m * n + 6.0 * n * n)
+}
+
+/// One closed loop without outputs of the MPC `cfg` over `samples` samples: time (s) and
+/// controller memory (bytes).
+pub fn mpc_run(cfg: &CueingConfig, samples: usize) -> (f64, f64) {
+    let s = setup_seconds(cfg.np, cfg.nc, cfg.solver)
+        + samples as f64 * (mpc_step(cfg, cfg.np, cfg.nc) + LOOP_SECONDS);
+    (s, mpc_bytes(cfg, cfg.np, cfg.nc))
+}
+
+/// One closed loop without outputs of the washout over `samples` samples (s).
+pub fn washout_run(samples: usize) -> f64 {
+    samples as f64 * (WASHOUT_STEP + LOOP_SECONDS)
+}
+
+/// Mean cost (s, one thread) of one candidate of a fidelity tuning over drives of
+/// `samples` samples — for the MPC one set-up and one closed loop per drive — and the
+/// largest controller memory. If the horizons are searched, the mean over their ranges
+/// (`Nc ≤ Np`).
+pub fn fidelity_candidate(base: &Candidate, params: &[Param], samples: &[usize]) -> (f64, f64) {
+    let total: usize = samples.iter().sum();
+    match base {
+        Candidate::Washout(_) => (washout_run(total), 0.0),
+        Candidate::Mpc(cfg) => {
+            let range = |name: &str, fixed: usize| {
+                params
+                    .iter()
+                    .find(|p| p.name == name)
+                    .map_or((fixed, fixed), |p| {
+                        (
+                            p.lo.round().max(1.0) as usize,
+                            p.hi.round().max(1.0) as usize,
+                        )
+                    })
+            };
+            let (plo, phi) = range("np", cfg.np);
+            let (clo, chi) = range("nc", cfg.nc);
+            // At most ~100 values of each, evenly spread.
+            let grid = |lo: usize, hi: usize| {
+                let step = ((hi - lo) / 100).max(1);
+                (lo..=hi).step_by(step).collect::<Vec<_>>()
+            };
+            let (mut sum, mut count, mut bytes) = (0.0, 0usize, 0.0f64);
+            for &np in &grid(plo, phi) {
+                for &nc in grid(clo, chi).iter().filter(|&&nc| nc <= np) {
+                    let per_drive = setup_seconds(np, nc, cfg.solver);
+                    sum += samples.len() as f64 * per_drive
+                        + total as f64 * (mpc_step(cfg, np, nc) + LOOP_SECONDS);
+                    bytes = bytes.max(mpc_bytes(cfg, np, nc));
+                    count += 1;
+                }
+            }
+            (sum / count.max(1) as f64, bytes)
+        }
+    }
+}
+
+/// A fidelity tuning: `evaluations` candidates of `per_candidate` seconds (and
+/// `candidate_bytes` controller memory) on the worker threads, plus `extra` candidates run
+/// alone (re-scoring the best, the washouts), over drives of `samples` samples.
+pub fn fidelity_tuning(
+    per_candidate: f64,
+    candidate_bytes: f64,
+    evaluations: f64,
+    extra: f64,
+    samples: &[usize],
+    detail: &str,
+) -> Estimate {
+    let threads = threads() as f64;
+    let total: usize = samples.iter().sum();
+    let longest = samples.iter().copied().max().unwrap_or(0) as f64;
+    Estimate {
+        bytes: BASE_BYTES
+            + threads * (candidate_bytes + longest * LOOP_BYTES)
+            + total as f64 * SCENARIO_BYTES
+            + evaluations * 200.0,
+        seconds: (evaluations / threads + extra) * per_candidate,
+        detail: format!(
+            "{detail}: ~{evaluations:.0} candidates × {} ({} drives, {total} samples; a \
+             candidate is one set-up and closed loop per drive) on {threads} threads",
+            fmt_seconds(per_candidate),
+            samples.len()
+        ),
+    }
+}
+
+/// `compare`: closed loops of the MPC configurations `mpcs` (each over every drive) and
+/// `washouts` washouts, one after the other.
+pub fn compare(mpcs: &[&CueingConfig], washouts: usize, samples: &[usize]) -> Estimate {
+    let total: usize = samples.iter().sum();
+    let longest = samples.iter().copied().max().unwrap_or(0) as f64;
+    let (mut seconds, mut bytes) = (0.0, 0.0f64);
+    for cfg in mpcs {
+        for &n in samples {
+            let (s, b) = mpc_run(cfg, n);
+            seconds += s;
+            bytes = bytes.max(b);
+        }
+    }
+    seconds += washouts as f64 * washout_run(total);
+    Estimate {
+        bytes: BASE_BYTES + bytes + longest * LOOP_BYTES + total as f64 * SCENARIO_BYTES,
+        seconds,
+        detail: format!(
+            "{} MPC and {washouts} washout runs over each of {} drives ({total} samples)",
+            mpcs.len(),
+            samples.len()
         ),
     }
 }

@@ -1,11 +1,16 @@
 //! The `mca` command: simulate the MPC-based motion cueing algorithm, benchmark its QPs and
-//! export them for peer solvers, tune its horizons. See `docs/cli.md`.
+//! export them for peer solvers, tune its horizons or its weights, predictor and the washout
+//! for perceptual fidelity, and compare the cueing algorithms on a drive library. See
+//! `docs/cli.md`.
 //!
 //! Every command checks its output directory and estimates its cost before any work, shows
 //! progress of long work (also when stderr is not a terminal) and exits with a status that tells
 //! whether the platform stayed safe ([`status`]).
 
+mod compare;
 mod cost;
+mod drives;
+mod fidelity;
 mod npy;
 mod output;
 mod plots;
@@ -15,7 +20,7 @@ mod study;
 mod tune;
 
 use anyhow::{Result, anyhow, bail};
-use clap::{Args, Parser, Subcommand, ValueEnum};
+use clap::{Args, CommandFactory, FromArgMatches, Parser, Subcommand, ValueEnum};
 use mca_cueing::scenario::{BUILTIN_DURATION, ReadOptions};
 use mca_cueing::{
     CueingAlgorithm, CueingConfig, CueingError, MpcCueing, PlatformCommand, ReferenceMode,
@@ -32,7 +37,7 @@ use std::time::Instant;
 #[command(
     name = "mca",
     version,
-    about = "Model-predictive motion cueing: simulate, benchmark and export the MPC-based MCA, tune its horizons",
+    about = "Model-predictive motion cueing: simulate, benchmark and export the MPC-based MCA, tune it, compare it with the washout",
     after_help = status::EXIT_STATUS_HELP
 )]
 struct Cli {
@@ -51,9 +56,15 @@ enum Command {
     /// Export the QPs a closed-loop run solved as NumPy .npy files for peer solvers.
     #[command(after_help = status::EXIT_STATUS_HELP)]
     ExportQp(ExportArgs),
-    /// Tune the horizons (Np, Nc) with BOA or GA, or evaluate the trial-and-error pair (300, 3).
+    /// Tune the horizons (Np, Nc) with BOA or GA (or evaluate the trial-and-error pair), or —
+    /// with --tune weights|predictor|horizons|washout — the controller for perceptual fidelity
+    /// over training drives with BOA, GA or NSGA-II.
     #[command(after_help = status::EXIT_STATUS_HELP)]
     Tune(tune::TuneArgs),
+    /// Compare the MPC (default, given configurations, preview) with the classical washout
+    /// (default, given) on every drive: compare.md and compare.json.
+    #[command(after_help = status::EXIT_STATUS_HELP)]
+    Compare(compare::CompareArgs),
     /// Reproduce the paper's study: seeded GA and BOA runs, Tables III–IV, Figs. 2–7.
     #[command(after_help = status::EXIT_STATUS_HELP)]
     Study(study::StudyArgs),
@@ -270,8 +281,19 @@ impl std::fmt::Display for Interrupted {
 
 impl std::error::Error for Interrupted {}
 
+/// The ids of the arguments of subcommand `name` given on the command line (not defaulted).
+fn given_args(matches: &clap::ArgMatches, name: &str) -> Vec<String> {
+    let Some(m) = matches.subcommand_matches(name) else {
+        return Vec::new();
+    };
+    m.ids()
+        .filter(|id| m.value_source(id.as_str()) == Some(clap::parser::ValueSource::CommandLine))
+        .map(|id| id.as_str().to_string())
+        .collect()
+}
+
 fn main() {
-    let cli = Cli::try_parse().unwrap_or_else(|e| {
+    let usage = |e: clap::Error| -> ! {
         // `--help` and `--version` are "errors" printed on stdout with status 0.
         let code = if e.use_stderr() {
             status::USAGE
@@ -280,13 +302,18 @@ fn main() {
         };
         let _ = e.print();
         std::process::exit(code)
-    });
+    };
+    let matches = Cli::command()
+        .try_get_matches()
+        .unwrap_or_else(|e| usage(e));
+    let cli = Cli::from_arg_matches(&matches).unwrap_or_else(|e| usage(e));
     let res = match cli.command {
         Command::Simulate(a) => cmd_simulate(a),
         Command::BenchQp(a) => cmd_bench(a),
         Command::ExportQp(a) => cmd_export(a),
-        Command::Tune(a) => tune::run(a),
+        Command::Tune(a) => tune::run(a, &given_args(&matches, "tune")),
         Command::Study(a) => study::run(a),
+        Command::Compare(a) => compare::run(a),
     };
     let code = match res {
         Ok(code) => code,

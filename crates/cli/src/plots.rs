@@ -184,3 +184,92 @@ pub fn platform(path: &Path, runs: &[&Trajectory]) -> Result<()> {
         ("Platform surge", "x (m)", mk(|r| &r.x)),
     )
 }
+
+/// A labelled point drawn on the Pareto plot (e.g. the default washout's).
+pub struct Marker {
+    /// Legend text.
+    pub label: String,
+    /// `(e_f, e_ω)`.
+    pub point: (f64, f64),
+}
+
+/// The Pareto front of `mca tune --algo nsga2`: `front` as `(e_f, e_ω)` points joined in
+/// order of `e_f`, and `markers` (the washouts' points) on the same axes.
+pub fn pareto(path: &Path, front: &[(f64, f64)], markers: &[Marker]) -> Result<()> {
+    let err = |e: &dyn std::fmt::Display| anyhow::anyhow!("plot {}: {e}", path.display());
+    let all: Vec<(f64, f64)> = front
+        .iter()
+        .copied()
+        .chain(markers.iter().map(|m| m.point))
+        .filter(|(a, b)| a.is_finite() && b.is_finite())
+        .collect();
+    let (mut x0, mut x1, mut y0, mut y1) = (
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+    );
+    for &(x, y) in &all {
+        x0 = x0.min(x);
+        x1 = x1.max(x);
+        y0 = y0.min(y);
+        y1 = y1.max(y);
+    }
+    if all.is_empty() {
+        (x0, x1, y0, y1) = (0.0, 1.0, 0.0, 1.0);
+    }
+    let pad = |lo: f64, hi: f64| ((hi - lo) * 0.08).max(1e-3 * hi.abs().max(1.0));
+    let (px, py) = (pad(x0, x1), pad(y0, y1));
+    let root = SVGBackend::new(path, (900, 700)).into_drawing_area();
+    root.fill(&WHITE).map_err(|e| err(&e))?;
+    let mut chart = ChartBuilder::on(&root)
+        .caption(
+            "Pareto front over the training drives (1 = the default washout)",
+            ("sans-serif", 18),
+        )
+        .margin(15)
+        .x_label_area_size(45)
+        .y_label_area_size(70)
+        .build_cartesian_2d((x0 - px)..(x1 + px), (y0 - py)..(y1 + py))
+        .map_err(|e| err(&e))?;
+    chart
+        .configure_mesh()
+        .x_desc("e_f: specific-force RMSE / washout's, mean over drives")
+        .y_desc("e_w: pitch-rate RMSE / washout's + lambda * time above threshold")
+        .draw()
+        .map_err(|e| err(&e))?;
+    let mut sorted: Vec<(f64, f64)> = front.to_vec();
+    sorted.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let c = COLORS[0];
+    chart
+        .draw_series(LineSeries::new(sorted.iter().copied(), c.stroke_width(1)))
+        .map_err(|e| err(&e))?;
+    chart
+        .draw_series(sorted.iter().map(|&p| Circle::new(p, 4, c.filled())))
+        .map_err(|e| err(&e))?
+        .label(format!("NSGA-II front ({} points)", front.len()))
+        .legend(move |(x, y)| Circle::new((x + 9, y), 4, c.filled()));
+    for (i, m) in markers.iter().enumerate() {
+        let col = COLORS[(i + 1) % COLORS.len()];
+        chart
+            .draw_series(std::iter::once(TriangleMarker::new(
+                m.point,
+                8,
+                col.filled(),
+            )))
+            .map_err(|e| err(&e))?
+            .label(format!("{} ({:.3}, {:.3})", m.label, m.point.0, m.point.1))
+            .legend(move |(x, y)| TriangleMarker::new((x + 9, y), 6, col.filled()));
+    }
+    chart
+        .configure_series_labels()
+        .position(SeriesLabelPosition::UpperRight)
+        .background_style(WHITE.mix(0.8))
+        .border_style(BLACK)
+        .draw()
+        .map_err(|e| err(&e))?;
+    root.present()
+        .map_err(|e| err(&e))
+        .with_context(|| format!("writing {}", path.display()))?;
+    Ok(())
+}

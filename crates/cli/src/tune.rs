@@ -1,5 +1,7 @@
 //! `mca tune`: seeded BOA / GA runs of the horizon tuning (paper §III, eq. 16–18), or the
 //! trial-and-error pair, with progress; writes `runs.csv`, `convergence.csv`, `best.json`.
+//! With `--tune weights|predictor|horizons|washout` it tunes the controller for perceptual
+//! fidelity over several drives instead ([`crate::fidelity`]).
 //!
 //! The pieces shared with `mca study` (fitness options, problem construction, progress, the
 //! run loop that records failed runs and goes on, the result directory with `--force` and
@@ -31,16 +33,61 @@ pub enum AlgoArg {
     Boa,
     /// Genetic algorithm.
     Ga,
-    /// The trial-and-error pair (300, 3).
+    /// The trial-and-error pair (300, 3) (paper horizons only).
     Tae,
+    /// NSGA-II: the Pareto front of specific-force against pitch-rate error (fidelity targets
+    /// only).
+    Nsga2,
 }
 
-impl From<AlgoArg> for Algo {
-    fn from(a: AlgoArg) -> Self {
-        match a {
-            AlgoArg::Boa => Algo::Boa,
-            AlgoArg::Ga => Algo::Ga,
-            AlgoArg::Tae => Algo::Tae,
+impl AlgoArg {
+    /// `boa`, `ga`, `tae` or `nsga2`.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            AlgoArg::Boa => "boa",
+            AlgoArg::Ga => "ga",
+            AlgoArg::Tae => "tae",
+            AlgoArg::Nsga2 => "nsga2",
+        }
+    }
+
+    /// The study's algorithm (`None` for NSGA-II, which the horizon study does not have).
+    pub fn study_algo(self) -> Option<Algo> {
+        match self {
+            AlgoArg::Boa => Some(Algo::Boa),
+            AlgoArg::Ga => Some(Algo::Ga),
+            AlgoArg::Tae => Some(Algo::Tae),
+            AlgoArg::Nsga2 => None,
+        }
+    }
+}
+
+/// What `mca tune` tunes (`--tune`, comma-separated targets may be combined).
+#[derive(Clone, Copy, Debug, ValueEnum, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum TuneTarget {
+    /// The paper's horizon tuning: (Np, Nc) by the fitness of eq. 16–18 on one scenario
+    /// (default; what `mca study` runs).
+    PaperHorizons,
+    /// The MPC cost weights (log scales), for perceptual fidelity over the drives.
+    Weights,
+    /// The decay predictor's time constants `decay_tau`, `decay_tau_w` (log scales).
+    Predictor,
+    /// The horizons `np`, `nc` for perceptual fidelity over the drives.
+    Horizons,
+    /// The classical washout's break frequencies, damping ratios and tilt-rate limit.
+    Washout,
+}
+
+impl TuneTarget {
+    /// The name used on the command line and by `mca_cueing::fidelity::target_params`.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            TuneTarget::PaperHorizons => "paper-horizons",
+            TuneTarget::Weights => "weights",
+            TuneTarget::Predictor => "predictor",
+            TuneTarget::Horizons => "horizons",
+            TuneTarget::Washout => "washout",
         }
     }
 }
@@ -68,10 +115,12 @@ pub enum CostArg {
 /// Fitness, scenario and search-space options shared by `tune` and `study`.
 #[derive(Args, Debug, Clone)]
 pub struct FitnessArgs {
-    /// `builtin` (the 35 s drive) or a CSV file with columns t,a_x,w_pitch[,theta].
-    #[arg(long, default_value = "builtin")]
-    pub scenario: String,
-    /// Keep only the first N samples of the scenario (for quick experiments).
+    /// `builtin` (the 35 s drive) or a CSV file with columns t,a_x,w_pitch[,theta]. With a
+    /// fidelity target (`tune --tune weights…`) the training drives: repeat it, or give a
+    /// directory (all its .csv files), e.g. `--scenario data/drives/train`.
+    #[arg(long, value_name = "builtin|FILE|DIR", default_value = "builtin")]
+    pub scenario: Vec<String>,
+    /// Keep only the first N samples of the scenario (of each drive; for quick experiments).
     #[arg(long, value_name = "N")]
     pub samples: Option<usize>,
     #[command(flatten)]
@@ -118,21 +167,36 @@ impl FitnessArgs {
         Ok(cfg.validate()?)
     }
 
-    /// The input files (scenario, configuration), for the output-directory check.
+    /// The input files (scenarios, configuration), for the output-directory check.
     pub fn inputs(&self) -> Vec<Input<'_>> {
-        let mut v: Vec<Input<'_>> = Vec::new();
-        if self.scenario != "builtin" {
-            v.push(("--scenario", Path::new(&self.scenario)));
-        }
+        let mut v = crate::drives::inputs(&self.scenario);
         if let Some(p) = &self.config {
             v.push(("--config", p));
         }
         v
     }
 
+    /// The one scenario of the horizon tuning and the study (`builtin` or a CSV file).
+    pub fn single_scenario(&self) -> Result<&str> {
+        match self.scenario.as_slice() {
+            [s] if !Path::new(s).is_dir() => Ok(s),
+            [s] => bail!(
+                "--scenario {s} is a directory: the paper's horizon tuning and the study take one                  scenario (a directory of training drives is for `mca tune --tune weights|\
+                 predictor|horizons|washout`)"
+            ),
+            _ => bail!(
+                "--scenario is given {} times: the paper's horizon tuning and the study take one                  scenario (several training drives are for `mca tune --tune weights|predictor|\
+                 horizons|washout`)",
+                self.scenario.len()
+            ),
+        }
+    }
+
     /// The scenario (`allow_expensive`: see [`ReadArgs::load`]).
     pub fn load_scenario(&self, dt: f64, allow_expensive: bool) -> Result<Scenario> {
-        let s = self.read.load(&self.scenario, dt, allow_expensive)?;
+        let s = self
+            .read
+            .load(self.single_scenario()?, dt, allow_expensive)?;
         Ok(match self.samples {
             Some(n) if n < 2 => bail!("--samples must be ≥ 2"),
             Some(n) => s.truncated(n)?,
@@ -227,9 +291,29 @@ pub struct ResultArgs {
 /// `mca tune` arguments.
 #[derive(Args, Debug)]
 pub struct TuneArgs {
-    /// Tuning method.
+    /// What to tune: the paper's horizons (default, eq. 16–18 on one scenario), or — for
+    /// perceptual fidelity over the training drives (docs/fidelity.md) — the MPC's `weights`,
+    /// its `predictor`, its `horizons` (combine them with commas, e.g. `weights,predictor`),
+    /// or the classical `washout`.
+    #[arg(
+        long,
+        value_enum,
+        value_delimiter = ',',
+        default_value = "paper-horizons"
+    )]
+    pub tune: Vec<TuneTarget>,
+    /// Tuning method (`tae` only for the paper's horizons, `nsga2` only for the fidelity
+    /// targets).
     #[arg(long, value_enum)]
     pub algo: AlgoArg,
+    /// Fidelity targets: the classical washout's TOML file — the base of `--tune washout`, or
+    /// (MPC targets) a tuned washout scored on the same drives and drawn in pareto.svg.
+    #[arg(long, value_name = "FILE")]
+    pub washout_config: Option<PathBuf>,
+    /// Fidelity targets: weight λ of the fraction of time above the 3.6 °/s pitch-rate
+    /// threshold in the pitch-rate objective.
+    #[arg(long, value_name = "LAMBDA", default_value_t = 10.0)]
+    pub lambda_above: f64,
     /// Number of seeded runs.
     #[arg(long, default_value_t = 1)]
     pub runs: usize,
@@ -325,6 +409,19 @@ impl Progress {
             info.iteration,
             fmt_best(best)
         ));
+    }
+
+    /// Show `pos` candidates done in the current run and a message (any algorithm).
+    pub fn update(&mut self, pos: u64, message: String) {
+        self.bar.set_position(self.done + pos);
+        self.bar.set_message(message);
+    }
+
+    /// A run ended (completed or failed) after `planned` candidates; `text` is printed.
+    pub fn end_run(&mut self, planned: u64, text: String) {
+        self.done += planned;
+        self.bar.set_position(self.done);
+        self.line(text);
     }
 
     /// A run is starting (before its first iteration is reported).
@@ -663,11 +760,16 @@ pub fn convergence_csv(runs: &[RunRecord]) -> Vec<u8> {
     s.into_bytes()
 }
 
-/// Every file a tune or a study writes (an output directory holding any of them holds results).
-pub const RESULT_FILES: [&str; 11] = [
+/// Every file a tune or a study writes (an output directory holding any of them holds results;
+/// `front` is the directory of the Pareto front's configurations).
+pub const RESULT_FILES: [&str; 15] = [
     "runs.csv",
     "convergence.csv",
     "best.json",
+    "best.toml",
+    "pareto.csv",
+    "pareto.svg",
+    "front",
     "study.json",
     "study.md",
     "fig2_convergence.svg",
@@ -749,13 +851,31 @@ impl Results {
         key: &serde_json::Value,
         regenerated: &[&str],
     ) -> Result<(Self, Option<Resumed>)> {
+        let (results, state) = Self::open_raw(dir, inputs, r, state, key, regenerated)?;
+        let resumed = match state {
+            Some((path, v)) => Some(parse_runs(&path, &v)?),
+            None => None,
+        };
+        Ok((results, resumed))
+    }
+
+    /// As [`Results::open`], returning the resumed state file (its path and JSON, whose
+    /// `resume` record equals `key`) for the caller to parse.
+    pub fn open_raw(
+        dir: &Path,
+        inputs: &[Input<'_>],
+        r: &ResultArgs,
+        state: &str,
+        key: &serde_json::Value,
+        regenerated: &[&str],
+    ) -> Result<(Self, Option<(PathBuf, serde_json::Value)>)> {
         output::check_inputs_outside(dir, inputs)?;
         let old = output::existing(dir, &RESULT_FILES);
         let mut resumed = None;
         let mut stale = Vec::new();
         if !old.is_empty() {
             if r.resume {
-                resumed = Some(read_state(dir, state, key)?);
+                resumed = Some((dir.join(state), read_state(dir, state, key)?));
                 stale = regenerated
                     .iter()
                     .map(|n| dir.join(n))
@@ -799,7 +919,12 @@ impl Results {
 
     fn clear_stale(&mut self) -> Result<()> {
         for p in self.stale.drain(..) {
-            match std::fs::remove_file(&p) {
+            let removed = if p.is_dir() {
+                std::fs::remove_dir_all(&p)
+            } else {
+                std::fs::remove_file(&p)
+            };
+            match removed {
                 Ok(()) => {}
                 Err(e) if e.kind() == std::io::ErrorKind::NotFound => {}
                 Err(e) => {
@@ -824,7 +949,8 @@ impl Results {
     }
 }
 
-fn read_state(dir: &Path, state: &str, key: &serde_json::Value) -> Result<Resumed> {
+/// Read `dir/state` and check its `resume` record against `key`.
+fn read_state(dir: &Path, state: &str, key: &serde_json::Value) -> Result<serde_json::Value> {
     let path = dir.join(state);
     let text = std::fs::read_to_string(&path).map_err(|e| {
         anyhow::anyhow!(
@@ -863,6 +989,11 @@ fn read_state(dir: &Path, state: &str, key: &serde_json::Value) -> Result<Resume
             }
         );
     }
+    Ok(v)
+}
+
+/// The completed and failed horizon-tuning runs recorded in a state file.
+fn parse_runs(path: &Path, v: &serde_json::Value) -> Result<Resumed> {
     let runs = |field: &str| -> Result<Vec<serde_json::Value>> {
         Ok(v.get(field)
             .and_then(|x| x.as_array())
@@ -889,7 +1020,7 @@ fn read_state(dir: &Path, state: &str, key: &serde_json::Value) -> Result<Resume
         "--resume: {} completed and {} failed runs recorded in {}",
         done.len(),
         failed.len(),
-        dir.display()
+        path.parent().unwrap_or(path).display()
     );
     Ok(Resumed { done, failed })
 }
@@ -952,7 +1083,31 @@ pub fn study_settings(b: &BudgetArgs, runs: usize) -> Result<StudySettings> {
 }
 
 /// `mca tune`.
-pub fn run(args: TuneArgs) -> Result<i32> {
+///
+/// `given` holds the ids of the flags given on the command line (to refuse flags that do not
+/// apply to the chosen target rather than ignore them).
+pub fn run(args: TuneArgs, given: &[String]) -> Result<i32> {
+    if args.tune.iter().any(|t| *t != TuneTarget::PaperHorizons) {
+        return crate::fidelity::run(args, given);
+    }
+    let algo = match args.algo.study_algo() {
+        Some(a) => a,
+        None => bail!(
+            "--algo nsga2 tunes for perceptual fidelity: give a fidelity target, e.g. --tune \
+             weights (the paper's horizon tuning, --tune paper-horizons, uses boa, ga or tae)"
+        ),
+    };
+    for (id, flag) in [
+        ("washout_config", "--washout-config"),
+        ("lambda_above", "--lambda-above"),
+    ] {
+        if given.iter().any(|g| g == id) {
+            bail!(
+                "{flag} applies to the fidelity targets (--tune weights|predictor|horizons|\
+                 washout), not to the paper's horizon tuning"
+            );
+        }
+    }
     let settings = study_settings(&args.budget, args.runs)?;
     let interrupt = interrupt_flag()?;
     let inputs = args.fitness.inputs();
@@ -972,7 +1127,6 @@ pub fn run(args: TuneArgs) -> Result<i32> {
     let problem = args
         .fitness
         .problem(&interrupt, args.results.allow_expensive)?;
-    let algo: Algo = args.algo.into();
     let jobs: Vec<(Algo, usize)> = (0..args.runs).map(|r| (algo, r)).collect();
     let key = resume_key("tune", Some(algo), &settings, &problem)?;
     let (mut results, resumed) =

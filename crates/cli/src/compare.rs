@@ -1,0 +1,546 @@
+//! `mca compare`: the cueing algorithms side by side on a set of drives — the default MPC, each
+//! given MPC configuration, the MPC with the offline `preview` reference, the default washout
+//! and each given washout — through the same closed loop and metrics as the tuning
+//! ([`mca_cueing::fidelity::Candidate::run`]). Writes `compare.md` (one table per drive and a
+//! summary of the wins on the validation drives) and `compare.json`.
+
+use crate::drives::{self, Drive, Split};
+use crate::output::{self, Input};
+use crate::progress::Status;
+use crate::status::{self, Safety};
+use crate::{ReadArgs, cost};
+use anyhow::{Context, Result};
+use clap::Args;
+use mca_cueing::fidelity::Candidate;
+use mca_cueing::{CueingConfig, Metrics, ReferenceMode, Scenario, WashoutConfig};
+use serde::Serialize;
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+/// The drives compared when no `--scenario` is given.
+pub const DEFAULT_SCENARIOS: [&str; 3] = ["builtin", "data/drives/train", "data/drives/validation"];
+
+/// The files `compare` writes.
+const FILES: [&str; 2] = ["compare.md", "compare.json"];
+
+/// `mca compare` arguments.
+#[derive(Args, Debug)]
+pub struct CompareArgs {
+    /// An MPC configuration (TOML) to compare; repeat for several. The default MPC
+    /// (`CueingConfig::default()`) is always compared.
+    #[arg(long, value_name = "FILE")]
+    pub config: Vec<PathBuf>,
+    /// A washout configuration (TOML) to compare; repeat for several. The default washout is
+    /// always compared.
+    #[arg(long, value_name = "FILE")]
+    pub washout_config: Vec<PathBuf>,
+    /// Drives: `builtin`, a CSV file or a directory of them (repeat). A file in a `train/`
+    /// directory is a training drive, in `validation/` a validation drive. Default: builtin,
+    /// data/drives/train and data/drives/validation (relative to the current directory).
+    #[arg(long, value_name = "builtin|FILE|DIR")]
+    pub scenario: Vec<String>,
+    /// Leave out the MPC with the offline `preview` reference (its generic path is about 50×
+    /// slower per step than the causal predictors').
+    #[arg(long)]
+    pub no_preview: bool,
+    /// Keep only the first N samples of each drive (for quick experiments).
+    #[arg(long, value_name = "N")]
+    pub samples: Option<usize>,
+    #[command(flatten)]
+    pub read: ReadArgs,
+    /// Run even if the estimated cost exceeds 1 GB of memory or 60 s.
+    #[arg(long)]
+    pub allow_expensive: bool,
+    /// Replace the results an earlier compare left in the output directory.
+    #[arg(long)]
+    pub force: bool,
+    /// Output directory (created if missing; refused if it holds results, unless --force).
+    #[arg(long, value_name = "DIR")]
+    pub out: PathBuf,
+}
+
+/// One compared algorithm.
+#[derive(Clone, Debug)]
+struct Row {
+    label: String,
+    candidate: Candidate,
+    /// Causal (not `preview`).
+    causal: bool,
+    /// The file it came from (`None`: a default).
+    file: Option<PathBuf>,
+}
+
+impl Row {
+    fn kind(&self) -> &'static str {
+        match self.candidate {
+            Candidate::Mpc(_) => "mpc",
+            Candidate::Washout(_) => "washout",
+        }
+    }
+    fn dt(&self) -> f64 {
+        match &self.candidate {
+            Candidate::Mpc(c) => c.dt,
+            Candidate::Washout(_) => CueingConfig::default().dt,
+        }
+    }
+}
+
+/// The numbers of one algorithm on one drive.
+#[derive(Clone, Debug, Serialize)]
+struct Cell {
+    row: String,
+    rmse_f_hat: f64,
+    cc_f_hat: Option<f64>,
+    rmse_w_hat: f64,
+    cc_w_hat: Option<f64>,
+    time_above_w_threshold: f64,
+    usage_x: f64,
+    usage_theta: f64,
+    envelope_steps: usize,
+    infeasible_steps: usize,
+    workspace_violations: usize,
+    leg_violations: usize,
+    implausible_samples: usize,
+    step_us_median: f64,
+    metrics: Metrics,
+}
+
+impl Cell {
+    fn of(row: &str, m: Metrics) -> Self {
+        Self {
+            row: row.to_string(),
+            rmse_f_hat: m.rmse_f_hat,
+            cc_f_hat: m.cc_f_hat,
+            rmse_w_hat: m.rmse_w_hat,
+            cc_w_hat: m.cc_w_hat,
+            time_above_w_threshold: m.time_above_w_threshold,
+            usage_x: m.usage_x,
+            usage_theta: m.usage_theta,
+            envelope_steps: m.envelope_steps,
+            infeasible_steps: m.infeasible_steps,
+            workspace_violations: m.workspace_violations,
+            leg_violations: m.hexapod.as_ref().map_or(0, |h| h.violations),
+            implausible_samples: m.implausible_samples,
+            step_us_median: m.step_us.median,
+            metrics: m,
+        }
+    }
+}
+
+fn stem(p: &Path) -> String {
+    p.file_stem().map_or_else(
+        || p.display().to_string(),
+        |s| s.to_string_lossy().into_owned(),
+    )
+}
+
+/// The rows: default MPC, the given MPCs, the preview MPC, default washout, given washouts.
+fn rows(a: &CompareArgs) -> Result<Vec<Row>> {
+    let mut rows = vec![Row {
+        label: "MPC default".into(),
+        candidate: Candidate::Mpc(CueingConfig::default()),
+        causal: true,
+        file: None,
+    }];
+    let mut first: Option<(String, CueingConfig)> = None;
+    for p in &a.config {
+        let c = CueingConfig::from_toml_path(p)?;
+        c.validate()
+            .with_context(|| format!("--config {}", p.display()))?;
+        let causal = c.reference != ReferenceMode::Preview;
+        if first.is_none() {
+            first = Some((stem(p), c.clone()));
+        }
+        rows.push(Row {
+            label: format!("MPC {}", stem(p)),
+            candidate: Candidate::Mpc(c),
+            causal,
+            file: Some(p.clone()),
+        });
+    }
+    if !a.no_preview {
+        let (name, mut c) = first.unwrap_or_else(|| ("default".into(), CueingConfig::default()));
+        c.reference = ReferenceMode::Preview;
+        rows.push(Row {
+            label: format!("MPC {name}, preview (offline)"),
+            candidate: Candidate::Mpc(c),
+            causal: false,
+            file: None,
+        });
+    }
+    rows.push(Row {
+        label: "washout default".into(),
+        candidate: Candidate::Washout(WashoutConfig::default()),
+        causal: true,
+        file: None,
+    });
+    for p in &a.washout_config {
+        let w = WashoutConfig::from_toml_path(p)?;
+        w.validate()
+            .with_context(|| format!("--washout-config {}", p.display()))?;
+        rows.push(Row {
+            label: format!("washout {}", stem(p)),
+            candidate: Candidate::Washout(w),
+            causal: true,
+            file: Some(p.clone()),
+        });
+    }
+    // Labels are keys: make repeated ones unique.
+    for i in 1..rows.len() {
+        let mut k = 2;
+        let base = rows[i].label.clone();
+        while rows[..i].iter().any(|r| r.label == rows[i].label) {
+            rows[i].label = format!("{base} ({k})");
+            k += 1;
+        }
+    }
+    Ok(rows)
+}
+
+fn f(v: f64, d: usize) -> String {
+    if v.is_finite() {
+        format!("{v:.d$}")
+    } else {
+        "—".into()
+    }
+}
+
+fn o(v: Option<f64>) -> String {
+    v.map_or("n/a".into(), |v| format!("{v:.3}"))
+}
+
+/// Rows that win a criterion (smallest value; ties all win) among `idx`.
+fn winners(cells: &[Cell], idx: &[usize], key: impl Fn(&Cell) -> f64) -> Vec<usize> {
+    let best = idx
+        .iter()
+        .map(|&i| key(&cells[i]))
+        .fold(f64::INFINITY, f64::min);
+    idx.iter()
+        .copied()
+        .filter(|&i| key(&cells[i]) <= best)
+        .collect()
+}
+
+/// Pairwise comparison of an MPC row against a washout row over a set of drives.
+#[derive(Clone, Debug, Default, Serialize)]
+struct Pair {
+    mpc: String,
+    washout: String,
+    drives: usize,
+    lower_rmse_f: usize,
+    lower_rmse_w: usize,
+    cc_f_not_lower: usize,
+    cc_w_not_lower: usize,
+    time_above_not_more: usize,
+    mpc_safe: usize,
+}
+
+/// `mca compare`.
+pub fn run(a: CompareArgs) -> Result<i32> {
+    output::install_interrupt(output::OnInterrupt::Exit)?;
+    let defaulted = a.scenario.is_empty();
+    let scen: Vec<String> = if defaulted {
+        DEFAULT_SCENARIOS.iter().map(|s| s.to_string()).collect()
+    } else {
+        a.scenario.clone()
+    };
+    let mut inputs: Vec<Input<'_>> = drives::inputs(&scen);
+    for p in &a.config {
+        inputs.push(("--config", p));
+    }
+    for p in &a.washout_config {
+        inputs.push(("--washout-config", p));
+    }
+    output::check(&a.out, &FILES, &inputs, a.force)?;
+    let rows = rows(&a)?;
+    let specs = drives::expand(&scen).map_err(|e| {
+        if defaulted {
+            e.context(
+                "the default drives (builtin, data/drives/train, data/drives/validation) are \
+                 relative to the current directory: run from the repository root or pass \
+                 --scenario",
+            )
+        } else {
+            e
+        }
+    })?;
+    // The drives at every sample time the rows use.
+    let mut by_dt: BTreeMap<u64, Vec<Drive>> = BTreeMap::new();
+    for r in &rows {
+        let dt = r.dt();
+        if let std::collections::btree_map::Entry::Vacant(e) = by_dt.entry(dt.to_bits()) {
+            e.insert(drives::load(
+                &specs,
+                &a.read,
+                dt,
+                a.samples,
+                a.allow_expensive,
+            )?);
+        }
+    }
+    let drives0 = &by_dt[&rows[0].dt().to_bits()];
+    let samples: Vec<usize> = drives0.iter().map(|d| d.scenario.len()).collect();
+    let mpcs: Vec<&CueingConfig> = rows
+        .iter()
+        .filter_map(|r| match &r.candidate {
+            Candidate::Mpc(c) => Some(c),
+            Candidate::Washout(_) => None,
+        })
+        .collect();
+    let washouts = rows.len() - mpcs.len();
+    cost::compare(&mpcs, washouts, &samples).check(a.allow_expensive)?;
+    let mut st = output::prepare(&a.out, &FILES, &inputs, a.force)?;
+
+    let status = Status::new("compare: starting");
+    let ticker = status.ticker();
+    let total = rows.len() * drives0.len();
+    let mut code = status::OK;
+    // cells[drive][row]
+    let mut cells: Vec<Vec<Cell>> = Vec::with_capacity(drives0.len());
+    let mut k = 0;
+    for di in 0..drives0.len() {
+        let mut line = Vec::with_capacity(rows.len());
+        for r in &rows {
+            k += 1;
+            let drive: &Scenario = &by_dt[&r.dt().to_bits()][di].scenario;
+            status.set(format!(
+                "compare: run {k}/{total}: {} on {} ({} samples)",
+                r.label,
+                drive.name(),
+                drive.len()
+            ));
+            let m = r
+                .candidate
+                .run(drive)
+                .with_context(|| format!("{} on drive {}", r.label, drive.name()))?;
+            let who = format!("compare: {} on {}", r.label, drive.name());
+            code = status::worst(code, Safety::of(&m).report(&who, drive.len()));
+            line.push(Cell::of(&r.label, m));
+        }
+        cells.push(line);
+    }
+    drop(ticker);
+
+    // Summary: wins among the causal rows; MPC against washout, pairwise.
+    let causal: Vec<usize> = (0..rows.len()).filter(|&i| rows[i].causal).collect();
+    let groups: [(&str, Vec<usize>); 2] = [
+        (
+            "validation",
+            (0..drives0.len())
+                .filter(|&i| drives0[i].split == Split::Validation)
+                .collect(),
+        ),
+        ("all", (0..drives0.len()).collect()),
+    ];
+    let mut wins = vec![[0usize; 4]; rows.len()];
+    for (g, (_, set)) in groups.iter().enumerate() {
+        for &di in set {
+            for i in winners(&cells[di], &causal, |c| c.rmse_f_hat) {
+                wins[i][2 * g] += 1;
+            }
+            for i in winners(&cells[di], &causal, |c| c.rmse_w_hat) {
+                wins[i][2 * g + 1] += 1;
+            }
+        }
+    }
+    let mut pairs: Vec<(&str, Pair)> = Vec::new();
+    for (gname, set) in &groups {
+        for (mi, m) in rows
+            .iter()
+            .enumerate()
+            .filter(|(_, r)| r.kind() == "mpc" && r.causal)
+        {
+            for (wi, w) in rows
+                .iter()
+                .enumerate()
+                .filter(|(_, r)| r.kind() == "washout")
+            {
+                let mut p = Pair {
+                    mpc: m.label.clone(),
+                    washout: w.label.clone(),
+                    drives: set.len(),
+                    ..Pair::default()
+                };
+                for &di in set {
+                    let (cm, cw) = (&cells[di][mi], &cells[di][wi]);
+                    p.lower_rmse_f += usize::from(cm.rmse_f_hat < cw.rmse_f_hat);
+                    p.lower_rmse_w += usize::from(cm.rmse_w_hat < cw.rmse_w_hat);
+                    let ge = |a: Option<f64>, b: Option<f64>| match (a, b) {
+                        (Some(a), Some(b)) => a >= b,
+                        (_, None) => true,
+                        (None, Some(_)) => false,
+                    };
+                    p.cc_f_not_lower += usize::from(ge(cm.cc_f_hat, cw.cc_f_hat));
+                    p.cc_w_not_lower += usize::from(ge(cm.cc_w_hat, cw.cc_w_hat));
+                    p.time_above_not_more +=
+                        usize::from(cm.time_above_w_threshold <= cw.time_above_w_threshold);
+                    p.mpc_safe += usize::from(
+                        cm.workspace_violations
+                            + cm.leg_violations
+                            + cm.infeasible_steps
+                            + cm.envelope_steps
+                            == 0,
+                    );
+                }
+                pairs.push((gname, p));
+            }
+        }
+    }
+
+    // compare.md
+    let mut md = String::from("# Cueing algorithms compared (`mca compare`)\n\n");
+    let cmd: Vec<String> = std::env::args().skip(1).collect();
+    md.push_str(&format!("Command: `mca {}`\n\n", cmd.join(" ")));
+    md.push_str(
+        "Every algorithm runs in the same closed loop (plant, vestibular models, Table I limits, \
+         plausibility guard and safety envelope) as `mca simulate` and the tuning. f̂: sensed \
+         specific force (m/s²), ω̂: sensed pitch rate (rad/s), RMSE and Pearson CC against the \
+         scaled vehicle's; *above*: seconds with |ω̂ − ω̂_ref| above 3.6 °/s; *x*, *θ*: peak \
+         |x|/x_max, |θ|/θ_max; *env.*, *inf.*, *viol.*: steps changed by the safety envelope, \
+         infeasible-QP steps, samples outside the workspace or leg strokes; *step*: median \
+         step time (µs). `preview` reads the future from the recording (offline upper bound, not \
+         causal).\n\n",
+    );
+    md.push_str("| algorithm | configuration |\n|---|---|\n");
+    for r in &rows {
+        let what = match (&r.file, &r.candidate) {
+            (Some(p), _) => format!("`{}`", p.display()),
+            (None, Candidate::Mpc(c)) if c.reference == ReferenceMode::Preview => {
+                "the first `--config` (or the default) with `reference = \"preview\"`".into()
+            }
+            (None, Candidate::Mpc(_)) => "`CueingConfig::default()`".into(),
+            (None, Candidate::Washout(_)) => "`WashoutConfig::default()`".into(),
+        };
+        md.push_str(&format!("| {} | {what} |\n", r.label));
+    }
+    md.push('\n');
+    for (di, d) in drives0.iter().enumerate() {
+        md.push_str(&format!(
+            "## {} ({}, {:.1} s, {} samples{})\n\n",
+            d.scenario.name(),
+            d.split.as_str(),
+            d.scenario.duration(),
+            d.scenario.len(),
+            if d.scenario.theta().is_some() {
+                ", vehicle pitch recorded"
+            } else {
+                ""
+            }
+        ));
+        md.push_str(
+            "| algorithm | f̂ RMSE | f̂ CC | ω̂ RMSE | ω̂ CC | above (s) | x | θ | env. | inf. | viol. | step (µs) |\n\
+             |---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n",
+        );
+        for c in &cells[di] {
+            md.push_str(&format!(
+                "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |\n",
+                c.row,
+                f(c.rmse_f_hat, 4),
+                o(c.cc_f_hat),
+                f(c.rmse_w_hat, 5),
+                o(c.cc_w_hat),
+                f(c.time_above_w_threshold, 2),
+                f(c.usage_x, 2),
+                f(c.usage_theta, 2),
+                c.envelope_steps,
+                c.infeasible_steps,
+                c.workspace_violations + c.leg_violations,
+                f(c.step_us_median, 1)
+            ));
+        }
+        md.push('\n');
+    }
+    let nv = groups[0].1.len();
+    md.push_str(&format!(
+        "## Summary\n\nWins: the number of drives on which an algorithm has the lowest RMSE among \
+         the causal algorithms (the preview MPC excluded; ties count for each), on the {nv} \
+         validation drives and on all {} drives.\n\n",
+        drives0.len()
+    ));
+    md.push_str(
+        "| algorithm | f̂ RMSE wins (validation) | ω̂ RMSE wins (validation) | f̂ RMSE wins (all) | ω̂ RMSE wins (all) |\n\
+         |---|---:|---:|---:|---:|\n",
+    );
+    for &i in &causal {
+        let w = wins[i];
+        md.push_str(&format!(
+            "| {} | {} | {} | {} | {} |\n",
+            rows[i].label, w[0], w[1], w[2], w[3]
+        ));
+    }
+    md.push_str(
+        "\nEach causal MPC against each washout: on how many drives the MPC has the lower f̂ \
+         and ω̂ RMSE, a CC not lower, no more time above the threshold, and is safe by itself: no \
+         workspace or leg violation and no fallback (infeasible step or safety-envelope \
+         intervention; exit statuses 3 and 4).\n\n\
+         | drives | MPC | washout | lower f̂ RMSE | lower ω̂ RMSE | f̂ CC ≥ | ω̂ CC ≥ | above ≤ | MPC safe |\n\
+         |---|---|---|---:|---:|---:|---:|---:|---:|\n",
+    );
+    for (g, p) in &pairs {
+        let n = p.drives;
+        md.push_str(&format!(
+            "| {g} ({n}) | {} | {} | {}/{n} | {}/{n} | {}/{n} | {}/{n} | {}/{n} | {}/{n} |\n",
+            p.mpc,
+            p.washout,
+            p.lower_rmse_f,
+            p.lower_rmse_w,
+            p.cc_f_not_lower,
+            p.cc_w_not_lower,
+            p.time_above_not_more,
+            p.mpc_safe
+        ));
+    }
+    std::fs::write(st.path("compare.md"), md)?;
+
+    let json = serde_json::json!({
+        "command": cmd,
+        "rows": rows.iter().map(|r| serde_json::json!({
+            "label": r.label,
+            "kind": r.kind(),
+            "causal": r.causal,
+            "file": r.file.as_ref().map(|p| p.display().to_string()),
+            "config": r.candidate.to_toml_string(),
+        })).collect::<Vec<_>>(),
+        "drives": drives0.iter().zip(&cells).map(|(d, c)| serde_json::json!({
+            "name": d.scenario.name(),
+            "file": d.path.as_ref().map(|p| p.display().to_string()),
+            "split": d.split,
+            "samples": d.scenario.len(),
+            "duration_s": d.scenario.duration(),
+            "theta_recorded": d.scenario.theta().is_some(),
+            "results": c,
+        })).collect::<Vec<_>>(),
+        "wins": causal.iter().map(|&i| serde_json::json!({
+            "row": rows[i].label,
+            "validation_rmse_f": wins[i][0],
+            "validation_rmse_w": wins[i][1],
+            "all_rmse_f": wins[i][2],
+            "all_rmse_w": wins[i][3],
+        })).collect::<Vec<_>>(),
+        "pairs": pairs.iter().map(|(g, p)| {
+            let mut v = serde_json::to_value(p).unwrap_or_default();
+            v["drives_group"] = serde_json::json!(g);
+            v
+        }).collect::<Vec<_>>(),
+        "exit_status": code,
+    });
+    std::fs::write(
+        st.path("compare.json"),
+        serde_json::to_string_pretty(&json)?,
+    )?;
+    st.commit()?;
+    println!(
+        "compared {} algorithms on {} drives ({} validation) → {}",
+        rows.len(),
+        drives0.len(),
+        nv,
+        a.out.join("compare.md").display()
+    );
+    for &i in &causal {
+        println!(
+            "  {:<36} lowest f̂ RMSE on {}/{nv} validation drives, lowest ω̂ RMSE on {}/{nv}",
+            rows[i].label, wins[i][0], wins[i][1]
+        );
+    }
+    Ok(code)
+}
