@@ -134,6 +134,19 @@ fn stem(p: &Path) -> String {
     )
 }
 
+/// A short name of `p` among `all`: its file stem, or `parent/stem` if another file has the
+/// same stem (e.g. two tunings' `best.toml`, an MPC's and a washout's).
+fn short_name(p: &Path, all: &[PathBuf]) -> String {
+    let s = stem(p);
+    if all.iter().filter(|q| stem(q) == s).count() < 2 {
+        return s;
+    }
+    match p.parent().and_then(|d| d.file_name()) {
+        Some(d) => format!("{}/{s}", d.to_string_lossy()),
+        None => s,
+    }
+}
+
 /// The rows: default MPC, the given MPCs, the preview MPC, default washout, given washouts.
 fn rows(a: &CompareArgs) -> Result<Vec<Row>> {
     let mut rows = vec![Row {
@@ -143,16 +156,18 @@ fn rows(a: &CompareArgs) -> Result<Vec<Row>> {
         file: None,
     }];
     let mut first: Option<(String, CueingConfig)> = None;
+    let files: Vec<PathBuf> = a.config.iter().chain(&a.washout_config).cloned().collect();
     for p in &a.config {
         let c = CueingConfig::from_toml_path(p)?;
         c.validate()
             .with_context(|| format!("--config {}", p.display()))?;
         let causal = c.reference != ReferenceMode::Preview;
+        let name = short_name(p, &files);
         if first.is_none() {
-            first = Some((stem(p), c.clone()));
+            first = Some((name.clone(), c.clone()));
         }
         rows.push(Row {
-            label: format!("MPC {}", stem(p)),
+            label: format!("MPC {name}"),
             candidate: Candidate::Mpc(c),
             causal,
             file: Some(p.clone()),
@@ -179,7 +194,7 @@ fn rows(a: &CompareArgs) -> Result<Vec<Row>> {
         w.validate()
             .with_context(|| format!("--washout-config {}", p.display()))?;
         rows.push(Row {
-            label: format!("washout {}", stem(p)),
+            label: format!("washout {}", short_name(p, &files)),
             candidate: Candidate::Washout(w),
             causal: true,
             file: Some(p.clone()),

@@ -19,10 +19,10 @@
 //!   candidate cost over the search space (set-up + samples × step; 0 for pairs above the
 //!   `J_com` bound), over the worker threads;
 //! * a fidelity candidate (`tune --tune weights…`, [`fidelity_candidate`]): per training drive
-//!   one MPC set-up and the closed loop (`samples × (step + 5 µs)`, the 5 µs being the loop
-//!   without outputs: reference, plant, metrics, hexapod check), with `n = 3·Nc` and
+//!   one MPC set-up and the closed loop (`samples × (step + 0.3 µs)`, the 0.3 µs being the
+//!   loop without outputs: reference, plant, metrics, hexapod check), with `n = 3·Nc` and
 //!   `m = 4·Np + 4·Nc` under the tilt split; the `preview` reference takes the generic path,
-//!   `+ 2.8 ns·m·n` per step; a washout candidate `samples × (0.3 + 5) µs`. A tuning run is its
+//!   `+ 2.8 ns·m·n` per step; a washout candidate `samples × (0.3 + 0.3) µs`. A tuning run is its
 //!   objective calls (GA `pop + iters·(pop − elites)`, BOA its budget, NSGA-II
 //!   `pop·(iters + 1)`) × that cost, over the worker threads ([`fidelity_tuning`]); `compare`
 //!   is the sum of its runs ([`compare`]).
@@ -49,8 +49,9 @@ pub const WASHOUT_STEP: f64 = 0.3e-6;
 /// Process base memory (bytes).
 pub const BASE_BYTES: f64 = 10e6;
 /// Time per sample of a closed loop without outputs besides the controller step (s):
-/// reference, plant, trajectory, metrics and hexapod check (measured: 4.8–5.5 µs).
-pub const LOOP_SECONDS: f64 = 5e-6;
+/// reference, plant, trajectory, metrics and hexapod check (a washout tuning over the training
+/// drives measured 0.34 µs per sample for the loop and the washout's step together).
+pub const LOOP_SECONDS: f64 = 0.3e-6;
 /// Memory per sample of a closed loop without outputs (trajectory and metrics; bytes).
 pub const LOOP_BYTES: f64 = 160.0;
 /// Extra time per step of the `preview` reference (the generic path: the reference
