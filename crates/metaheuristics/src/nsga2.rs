@@ -97,6 +97,7 @@
 use crate::Error;
 use crate::problem::{MultiObjectiveProblem, Rejection, SearchSpace};
 use crate::runner::Rng;
+use crate::runner::name_cheap_constraint;
 use rand::{Rng as _, SeedableRng};
 use rayon::prelude::*;
 use std::cmp::Ordering;
@@ -515,24 +516,7 @@ impl<'a, P: MultiObjectiveProblem + ?Sized> Run<'a, P> {
             .sample_population_with(&mut self.rng, &mut self.x[..n * d], &|y: &[f64]| {
                 problem.cheap_feasible(y)
             })
-            .map_err(|e| match e {
-                Error::NoFeasiblePointFound {
-                    tries,
-                    scanned,
-                    exhaustive,
-                    linear_violations,
-                    cheap_violations,
-                    ..
-                } => Error::NoFeasiblePointFound {
-                    tries,
-                    scanned,
-                    exhaustive,
-                    linear_violations,
-                    cheap_violations,
-                    cheap_constraint: problem.describe_cheap_constraints(),
-                },
-                other => other,
-            })?;
+            .map_err(|e| name_cheap_constraint(e, || problem.describe_cheap_constraints()))?;
         self.evaluate_rows(0, n)?;
         // Rank and crowding of P₀ for the first tournament.
         self.sorter

@@ -88,24 +88,7 @@ impl Context<'_> {
             .sample_population_with(&mut self.rng, population, &|y: &[f64]| {
                 problem.cheap_feasible(y)
             })
-            .map_err(|e| match e {
-                Error::NoFeasiblePointFound {
-                    tries,
-                    scanned,
-                    exhaustive,
-                    linear_violations,
-                    cheap_violations,
-                    ..
-                } => Error::NoFeasiblePointFound {
-                    tries,
-                    scanned,
-                    exhaustive,
-                    linear_violations,
-                    cheap_violations,
-                    cheap_constraint: problem.describe_cheap_constraints(),
-                },
-                other => other,
-            })
+            .map_err(|e| name_cheap_constraint(e, || problem.describe_cheap_constraints()))
     }
 }
 
@@ -647,4 +630,16 @@ pub(crate) fn finite_mean(values: &[f64]) -> f64 {
     } else {
         sum / n as f64
     }
+}
+
+/// A [`Error::NoFeasiblePointFound`] from [`SearchSpace`] sampling, with the problem's own
+/// description of its cheap constraints filled in (other errors pass unchanged).
+pub(crate) fn name_cheap_constraint(mut e: Error, describe: impl FnOnce() -> String) -> Error {
+    if let Error::NoFeasiblePointFound {
+        cheap_constraint, ..
+    } = &mut e
+    {
+        *cheap_constraint = describe();
+    }
+    e
 }
