@@ -332,22 +332,8 @@ fn resume_key(
 
 /// Parse the runs of a resumed `best.json`.
 fn parse_ledger(path: &Path, v: &serde_json::Value) -> Result<Ledger> {
-    let list = |field: &str| {
-        v.get(field)
-            .and_then(|x| x.as_array())
-            .cloned()
-            .unwrap_or_default()
-    };
-    let done: Vec<RunOut> = list("runs")
-        .into_iter()
-        .map(serde_json::from_value)
-        .collect::<std::result::Result<_, _>>()
-        .map_err(|e| anyhow::anyhow!("cannot resume: {} `runs`: {e}", path.display()))?;
-    let failed: Vec<FailedOut> = list("failed")
-        .into_iter()
-        .map(serde_json::from_value)
-        .collect::<std::result::Result<_, _>>()
-        .map_err(|e| anyhow::anyhow!("cannot resume: {} `failed`: {e}", path.display()))?;
+    let done: Vec<RunOut> = tune::resume_list(path, v, "runs")?;
+    let failed: Vec<FailedOut> = tune::resume_list(path, v, "failed")?;
     eprintln!(
         "--resume: {} completed and {} failed runs recorded in {}",
         done.len(),

@@ -992,30 +992,32 @@ fn read_state(dir: &Path, state: &str, key: &serde_json::Value) -> Result<serde_
     Ok(v)
 }
 
-/// The completed and failed horizon-tuning runs recorded in a state file.
-fn parse_runs(path: &Path, v: &serde_json::Value) -> Result<Resumed> {
-    let runs = |field: &str| -> Result<Vec<serde_json::Value>> {
-        Ok(v.get(field)
-            .and_then(|x| x.as_array())
-            .cloned()
-            .unwrap_or_default())
-    };
-    let mut done: Vec<RunRecord> = runs("runs")?
+/// The records of list `field` of a resume state file (`[]` if absent), each parsed as `T`.
+pub fn resume_list<T: serde::de::DeserializeOwned>(
+    path: &Path,
+    v: &serde_json::Value,
+    field: &str,
+) -> Result<Vec<T>> {
+    v.get(field)
+        .and_then(|x| x.as_array())
+        .cloned()
+        .unwrap_or_default()
         .into_iter()
         .map(serde_json::from_value)
         .collect::<std::result::Result<_, _>>()
-        .map_err(|e| anyhow::anyhow!("cannot resume: {} `runs`: {e}", path.display()))?;
+        .map_err(|e| anyhow::anyhow!("cannot resume: {} `{field}`: {e}", path.display()))
+}
+
+/// The completed and failed horizon-tuning runs recorded in a state file.
+fn parse_runs(path: &Path, v: &serde_json::Value) -> Result<Resumed> {
+    let mut done: Vec<RunRecord> = resume_list(path, v, "runs")?;
     if let Some(t) = v.get("tae").filter(|t| !t.is_null()) {
         done.push(
             serde_json::from_value(t.clone())
                 .map_err(|e| anyhow::anyhow!("cannot resume: {} `tae`: {e}", path.display()))?,
         );
     }
-    let failed: Vec<FailedRun> = runs("failed")?
-        .into_iter()
-        .map(serde_json::from_value)
-        .collect::<std::result::Result<_, _>>()
-        .map_err(|e| anyhow::anyhow!("cannot resume: {} `failed`: {e}", path.display()))?;
+    let failed: Vec<FailedRun> = resume_list(path, v, "failed")?;
     eprintln!(
         "--resume: {} completed and {} failed runs recorded in {}",
         done.len(),
