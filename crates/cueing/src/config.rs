@@ -17,6 +17,7 @@
 //! assert!(bad.validate().is_err());
 //! ```
 
+use crate::channel::Channel;
 use crate::envelope::Plausibility;
 use crate::error::CueingError;
 use serde::{Deserialize, Serialize};
@@ -322,6 +323,12 @@ pub const TUNED_DECAY_TAU: (f64, f64) = (852.2185021910932, 0.06893872985722943)
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct CueingConfig {
+    /// The channel this configuration cues ([`crate::channel`]): `"longitudinal"` (default;
+    /// surge and pitch, the paper's), `"lateral"` (sway and roll), `"vertical"` (heave) or
+    /// `"yaw"`. It selects the per-axis vestibular models and the tilt gain; the limits and
+    /// weights are read in the channel frame (`x`/`a_x` = the channel's translation, `θ`/`ω_θ` =
+    /// its rotation).
+    pub channel: Channel,
     /// Sample time (s). Default 0.01 (100 Hz).
     pub dt: f64,
     /// Prediction horizon `Np` (steps). Default 570 (the paper's BOA result).
@@ -362,6 +369,7 @@ impl CueingConfig {
     /// before issue 12.
     pub fn paper() -> Self {
         Self {
+            channel: Channel::Longitudinal,
             dt: crate::scenario::DEFAULT_DT,
             np: 570,
             nc: 18,
@@ -560,6 +568,16 @@ impl CueingConfig {
         ] {
             nonneg(f, v)?;
         }
+        if let (Some(r), false) = (l.tilt_rate_max, self.channel.has_tilt()) {
+            return Err(field_err(
+                "limits.tilt_rate_max",
+                r,
+                &format!(
+                    "the {} channel has no tilt coordination: set it to \"off\"",
+                    self.channel
+                ),
+            ));
+        }
         if let Some(r) = l.tilt_rate_max {
             if !(r.is_finite() && r > 0.0 && r <= l.w_max) {
                 return Err(field_err(
@@ -608,6 +626,15 @@ impl ValidatedConfig {
     /// The underlying configuration.
     pub fn config(&self) -> &CueingConfig {
         &self.inner
+    }
+    /// The channel it cues.
+    pub fn channel(&self) -> Channel {
+        self.inner.channel
+    }
+    /// The vestibular models (and tilt gain) of its channel and presets.
+    pub fn models(&self) -> crate::plant::VestibularModels {
+        let v = &self.inner.vestibular;
+        crate::plant::VestibularModels::for_channel(self.inner.channel, v.otolith, v.canal)
     }
     /// Sample time (s).
     pub fn dt(&self) -> f64 {

@@ -149,7 +149,7 @@ fn weights_error(e: MpcError) -> CueingError {
 
 /// The vestibular models and the (possibly augmented) plant of a configuration.
 fn plant_of(cfg: &ValidatedConfig) -> Result<(VestibularModels, McaPlant), CueingError> {
-    let models = VestibularModels::from_presets(cfg.vestibular().otolith, cfg.vestibular().canal);
+    let models = cfg.models();
     let plant = McaPlant::with_options(
         &models,
         cfg.dt(),
@@ -343,10 +343,7 @@ impl MpcCueing {
     /// Load the recording whose future reference the `preview` mode reads. The controller then
     /// expects that recording's samples in order (it checks the time stamps).
     pub fn load_preview(&mut self, scenario: &Scenario) -> Result<(), CueingError> {
-        let models = VestibularModels::from_presets(
-            self.cfg.vestibular().otolith,
-            self.cfg.vestibular().canal,
-        );
+        let models = self.cfg.models();
         let (f, w) = reference_sequence_with(
             scenario,
             &models,

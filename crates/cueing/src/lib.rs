@@ -44,12 +44,15 @@
 //! ```
 
 pub mod algorithm;
+pub mod channel;
 pub mod config;
 pub mod controller;
 pub mod envelope;
 pub mod error;
 pub mod fidelity;
+pub mod lap;
 pub mod metrics;
+pub mod motion;
 pub mod omct;
 pub mod plant;
 pub mod reference;
@@ -60,6 +63,7 @@ pub mod tuning;
 pub mod washout;
 
 pub use algorithm::{CueingAlgorithm, PlatformCommand, StepDiagnostics};
+pub use channel::Channel;
 pub use config::{
     CanalPreset, CueingConfig, Limits, OtolithPreset, ReferenceMode, Scaling, SolverKind,
     ValidatedConfig, VestibularConfig, Weights,
@@ -68,6 +72,7 @@ pub use controller::{MpcCueing, make_solver};
 pub use envelope::{Envelope, ImplausiblePolicy, Plausibility, SampleGuard};
 pub use error::CueingError;
 pub use metrics::Metrics;
+pub use motion::{MotionCommand, MotionSample, MotionScenario};
 pub use plant::{McaPlant, PlantSim, VestibularModels};
 pub use reference::{ReferenceGenerator, reference_sequence, reference_sequence_with};
 pub use runner::{ClosedLoop, Simulation, Trajectory, check_hexapod, run_closed_loop, simulate};

@@ -9,17 +9,30 @@
 //!   (`None`) when either signal is constant.
 //! * Peaks `max |x|, |v|, |θ|` and their use of the limits (`peak / limit`), peak commands
 //!   `|a_x|`, `|ω_θ|` and pitch acceleration `|Δω_θ|/dt`, and the number of steps at which any
-//!   of these exceeds its limit (workspace violations; tolerance 1e-9 relative).
+//!   of these, or the jerk `|Δa_x|/dt` when `limits.jerk_max` is set, exceeds its limit
+//!   (workspace violations; tolerance 1e-9 relative).
 //! * The time during which the sensed angular-velocity error exceeds the perception threshold
-//!   (3.6 °/s in pitch, Reid & Nahon; design §1).
+//!   of the trajectory's channel ([`rate_threshold`]: 3.6 °/s in pitch, 3.0 °/s in roll, 2.6 °/s
+//!   in yaw, Reid & Nahon; design §1).
 //! * Per-step computation time of the algorithm (median, 99th percentile, maximum, µs).
 
 use crate::config::Limits;
 use crate::runner::Trajectory;
 use serde::Serialize;
 
-/// Perception threshold of angular velocity in pitch (rad/s): 3.6 °/s (Reid & Nahon).
-pub const PITCH_RATE_THRESHOLD: f64 = 3.6 * std::f64::consts::PI / 180.0;
+/// Perception threshold of angular velocity in pitch (rad/s): 3.6 °/s (Reid & Nahon; the
+/// vestibular crate's [`mca_vestibular::thresholds::ANGULAR_VELOCITY_PITCH`]).
+pub const PITCH_RATE_THRESHOLD: f64 = mca_vestibular::thresholds::ANGULAR_VELOCITY_PITCH;
+
+/// The angular-velocity perception threshold of a channel's rotation (rad/s; Reid & Nahon:
+/// roll 3.0, pitch 3.6, yaw 2.6 °/s), the pitch one for the vertical channel (which has no
+/// rotation: its `ω̂` is zero).
+pub fn rate_threshold(channel: crate::channel::Channel) -> f64 {
+    channel.rotation().map_or(
+        PITCH_RATE_THRESHOLD,
+        mca_vestibular::thresholds::angular_velocity,
+    )
+}
 
 /// Root-mean-square of `a − b`. `NaN` for empty input.
 pub fn rmse(a: &[f64], b: &[f64]) -> f64 {
@@ -174,21 +187,27 @@ impl Metrics {
         let mut violations = 0usize;
         let mut peak_alpha = 0.0f64;
         let mut prev_w = 0.0;
+        let mut prev_a = 0.0;
         let mut above = 0usize;
+        let threshold = rate_threshold(traj.channel);
+        let jerk_max = limits.jerk_max.unwrap_or(f64::INFINITY);
         for k in 0..n {
             let alpha = (traj.w_pitch_cmd[k] - prev_w).abs() / dt;
+            let jerk = (traj.a_x_cmd[k] - prev_a).abs() / dt;
             prev_w = traj.w_pitch_cmd[k];
+            prev_a = traj.a_x_cmd[k];
             peak_alpha = peak_alpha.max(alpha);
             let bad = traj.x[k].abs() > tol(limits.x_max)
                 || traj.v[k].abs() > tol(limits.v_max)
                 || traj.theta[k].abs() > tol(limits.theta_max)
                 || traj.a_x_cmd[k].abs() > tol(limits.a_max)
                 || traj.w_pitch_cmd[k].abs() > tol(limits.w_max)
-                || alpha > tol(limits.alpha_max);
+                || alpha > tol(limits.alpha_max)
+                || jerk > tol(jerk_max);
             if bad {
                 violations += 1;
             }
-            if (traj.w_hat[k] - traj.w_hat_ref[k]).abs() > PITCH_RATE_THRESHOLD {
+            if (traj.w_hat[k] - traj.w_hat_ref[k]).abs() > threshold {
                 above += 1;
             }
         }
@@ -212,7 +231,7 @@ impl Metrics {
             usage_theta: peak_theta / limits.theta_max,
             workspace_violations: violations,
             time_above_w_threshold: above as f64 * dt,
-            w_threshold: PITCH_RATE_THRESHOLD,
+            w_threshold: threshold,
             infeasible_steps: traj.infeasible.iter().filter(|b| **b).count(),
             envelope_steps: traj.envelope.iter().filter(|b| **b).count(),
             implausible_samples: traj.implausible.iter().filter(|b| **b).count(),

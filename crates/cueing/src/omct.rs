@@ -898,12 +898,11 @@ impl Omct {
     /// errors.
     pub fn new(cfg: &ValidatedConfig, settings: OmctSettings) -> Result<Self, CueingError> {
         settings.validate(cfg.dt())?;
-        let v = cfg.vestibular();
         Ok(Self {
             settings,
             lookahead: 0,
             closed_loop: ClosedLoop::from_config(cfg)?,
-            models: VestibularModels::from_presets(v.otolith, v.canal),
+            models: cfg.models(),
             limits: *cfg.limits(),
             dt: cfg.dt(),
         })

@@ -15,11 +15,14 @@
 //! transfer functions and discretised exactly with its zero-order hold
 //! (`exp([[A, B], [0, 0]]·dt)`); `C` and `D` carry over unchanged.
 
+use crate::channel::Channel;
 use crate::config::{CanalPreset, OtolithPreset};
 use crate::error::CueingError;
-use crate::scenario::G;
 use faer::Mat;
-use mca_vestibular::{CanalModel, DiscreteStateSpace, OtolithModel, StateSpace, TransferFunction};
+use mca_vestibular::{
+    CanalModel, DiscreteStateSpace, OtolithModel, RotationAxis, StateSpace, TransferFunction,
+    TranslationAxis,
+};
 
 /// Index of `f̂_x` in the output vector.
 pub const Y_F_HAT: usize = 0;
@@ -41,13 +44,17 @@ pub const Y_W_TOTAL: usize = 5;
 /// outputs of the tilt-split plant: the rotation input tracks the scaled vehicle pitch rate.
 pub const Y_W_ROT: usize = 6;
 
-/// The vestibular transfer functions used by the plant and by the reference.
+/// The vestibular transfer functions used by the plant and by the reference, and the tilt gain
+/// of the channel they belong to.
 #[derive(Clone, Debug, PartialEq)]
 pub struct VestibularModels {
     /// Otolith: specific force → sensed specific force.
     pub otolith: TransferFunction,
     /// Semicircular canal (pitch): angular velocity → sensed angular velocity.
     pub canal: TransferFunction,
+    /// Tilt gain `g_c` of the plant's specific force `f = a + g_c θ` ([`Channel::tilt_gain`]:
+    /// `g` for the longitudinal and lateral channels, 0 for the vertical and yaw channels).
+    pub tilt_gain: f64,
 }
 
 impl VestibularModels {
@@ -58,21 +65,34 @@ impl VestibularModels {
         Self::from_presets(OtolithPreset::Paper, CanalPreset::Paper)
     }
 
-    /// Models from named presets of the vestibular crate.
+    /// Models of the longitudinal channel from named presets of the vestibular crate.
     pub fn from_presets(otolith: OtolithPreset, canal: CanalPreset) -> Self {
+        Self::for_channel(Channel::Longitudinal, otolith, canal)
+    }
+
+    /// Models of a channel ([`crate::channel`]) from named presets: the preset's otolith for the
+    /// channel's translation axis and its canal for the channel's rotation axis (the
+    /// per-axis presets of the vestibular crate: `paper_axis`, `young_meiry_axis`,
+    /// `reid_nahon_axis`; Telban & Cardullo give one model, used on every axis), with the
+    /// channel's tilt gain. A channel without a translation (yaw) or rotation (vertical) still
+    /// gets the preset's x otolith or pitch canal for its unused half, which is driven by zero.
+    pub fn for_channel(channel: Channel, otolith: OtolithPreset, canal: CanalPreset) -> Self {
+        let ta = channel.translation().unwrap_or(TranslationAxis::X);
+        let ra = channel.rotation().unwrap_or(RotationAxis::Pitch);
         let oto = match otolith {
-            OtolithPreset::Paper => OtolithModel::paper(),
-            OtolithPreset::YoungMeiry => OtolithModel::young_meiry(),
+            OtolithPreset::Paper => OtolithModel::paper_axis(ta),
+            OtolithPreset::YoungMeiry => OtolithModel::young_meiry_axis(ta),
             OtolithPreset::TelbanCardullo => OtolithModel::telban_cardullo(),
         };
         let can = match canal {
-            CanalPreset::Paper => CanalModel::paper(),
-            CanalPreset::ReidNahon => CanalModel::reid_nahon(),
+            CanalPreset::Paper => CanalModel::paper_axis(ra),
+            CanalPreset::ReidNahon => CanalModel::reid_nahon_axis(ra),
             CanalPreset::TelbanCardullo => CanalModel::telban_cardullo(),
         };
         Self {
             otolith: oto.transfer_function(),
             canal: can.transfer_function(),
+            tilt_gain: channel.tilt_gain(),
         }
     }
 }
@@ -192,6 +212,7 @@ impl McaPlant {
     ) -> Result<Self, CueingError> {
         let oto = models.otolith.state_space();
         let can = models.canal.state_space();
+        let g = models.tilt_gain;
         let (no, nc) = (oto.n_states(), can.n_states());
         // With the tilt split the decay predictor also carries the rotation's reference ρ_rot
         // (the vehicle-hold predictor has it already: its held pitch rate w_v).
@@ -215,12 +236,12 @@ impl McaPlant {
         for &j in pitch {
             b[(2, j)] = 1.0;
         }
-        // Otolith driven by f = a_x + g θ.
+        // Otolith driven by f = a_x + g_c θ.
         for i in 0..no {
             for j in 0..no {
                 a[(o0 + i, o0 + j)] = oto.a()[(i, j)];
             }
-            a[(o0 + i, 2)] = G * oto.b()[(i, 0)];
+            a[(o0 + i, 2)] = g * oto.b()[(i, 0)];
             b[(o0 + i, 0)] = oto.b()[(i, 0)];
         }
         // Canal driven by ω.
@@ -236,7 +257,7 @@ impl McaPlant {
         for j in 0..no {
             c[(Y_F_HAT, o0 + j)] = oto.c()[(0, j)];
         }
-        c[(Y_F_HAT, 2)] = G * oto.d()[(0, 0)];
+        c[(Y_F_HAT, 2)] = g * oto.d()[(0, 0)];
         d[(Y_F_HAT, 0)] = oto.d()[(0, 0)];
         for j in 0..nc {
             c[(Y_W_HAT, c0 + j)] = can.c()[(0, j)];
@@ -441,6 +462,7 @@ impl PlantSim {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::scenario::G;
 
     /// Steady state of the continuous plant under constant tilt: with θ = θ₀ held (ω = 0,
     /// a_x = 0) the otolith senses K·g·θ₀ after its transients.

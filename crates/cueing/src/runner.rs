@@ -12,6 +12,7 @@
 //! each `step` call is recorded (µs), as are the algorithm's diagnostics.
 
 use crate::algorithm::CueingAlgorithm;
+use crate::channel::Channel;
 use crate::config::{Scaling, ValidatedConfig};
 use crate::controller::MpcCueing;
 use crate::envelope::Plausibility;
@@ -28,6 +29,8 @@ use std::time::Instant;
 pub struct Trajectory {
     /// Name of the algorithm that produced it.
     pub algorithm: String,
+    /// The channel it belongs to ([`crate::channel`]; the columns are in its channel frame).
+    pub channel: Channel,
     /// Sample time (s).
     pub dt: f64,
     /// Sample times `t_k` (s).
@@ -72,6 +75,7 @@ impl Trajectory {
         let v = || Vec::with_capacity(n);
         Self {
             algorithm: algorithm.to_string(),
+            channel: Channel::Longitudinal,
             dt,
             t: v(),
             a_x_cmd: v(),
@@ -176,6 +180,7 @@ impl Trajectory {
 /// Everything the runner needs besides the algorithm: the plant to simulate and the reference.
 #[derive(Clone, Debug)]
 pub struct ClosedLoop {
+    channel: Channel,
     plant: McaPlant,
     models: VestibularModels,
     scaling: Scaling,
@@ -186,6 +191,7 @@ impl ClosedLoop {
     /// A closed loop with the given vestibular models, scaling and sample time.
     pub fn new(models: VestibularModels, scaling: Scaling, dt: f64) -> Result<Self, CueingError> {
         Ok(Self {
+            channel: Channel::Longitudinal,
             plant: McaPlant::new(&models, dt)?,
             models,
             scaling,
@@ -202,13 +208,17 @@ impl ClosedLoop {
 
     /// The closed loop a configuration describes.
     pub fn from_config(cfg: &ValidatedConfig) -> Result<Self, CueingError> {
-        let v = cfg.vestibular();
-        Ok(Self::new(
-            VestibularModels::from_presets(v.otolith, v.canal),
-            *cfg.scaling(),
-            cfg.dt(),
-        )?
-        .with_plausibility(*cfg.plausible()))
+        Ok(Self::new(cfg.models(), *cfg.scaling(), cfg.dt())?
+            .with_plausibility(*cfg.plausible())
+            .for_channel(cfg.channel()))
+    }
+
+    /// The same loop labelled as `channel`'s (its trajectories carry it, and the metrics use
+    /// that channel's perception threshold). The models must be the channel's
+    /// ([`VestibularModels::for_channel`]).
+    pub fn for_channel(mut self, channel: Channel) -> Self {
+        self.channel = channel;
+        self
     }
 
     /// The simulated plant.
@@ -222,53 +232,117 @@ impl ClosedLoop {
         algo: &mut A,
         scenario: &Scenario,
     ) -> Result<Trajectory, CueingError> {
-        let dt = self.plant.dt();
-        if (scenario.dt() - dt).abs() > 1e-12 * dt.max(1.0) {
-            return Err(CueingError::InvalidScenario {
-                reason: format!(
-                    "scenario dt = {} differs from the controller's dt = {dt}",
-                    scenario.dt()
-                ),
-            });
-        }
+        self.check_dt(scenario.dt())?;
         algo.reset();
-        let mut reference = ReferenceGenerator::new(&self.models, self.scaling, dt)?
-            .with_plausibility(self.plausible);
-        let mut sim = PlantSim::new(self.plant.discrete());
-        let mut traj = Trajectory::with_capacity(algo.name(), dt, scenario.len());
-        let mut y = [0.0; NY];
+        let mut rec = self.recorder(algo.name(), scenario.len())?;
         for k in 0..scenario.len() {
             let s = scenario.sample(k);
             let start = Instant::now();
             let cmd = algo.step(&s)?;
             let us = start.elapsed().as_secs_f64() * 1e6;
-            let u = [cmd.a_x, cmd.w_pitch];
-            if !(u[0].is_finite() && u[1].is_finite()) {
-                return Err(CueingError::Stream {
-                    index: k,
-                    t: s.t,
-                    reason: format!("algorithm {} returned a non-finite command", algo.name()),
-                });
-            }
-            let r = reference.step(&s)?;
-            sim.output(&u, &mut y);
-            traj.push_row(
-                s.t,
-                u,
-                r,
-                [y[Y_F_HAT], y[Y_W_HAT]],
-                [y[Y_X], y[Y_V], y[Y_THETA]],
-            );
-            let d = algo.diagnostics();
-            traj.step_us.push(us);
-            traj.iterations.push(d.iterations);
-            traj.infeasible.push(d.infeasible);
-            traj.max_slack.push(d.max_slack);
-            traj.envelope.push(d.envelope);
-            traj.implausible.push(d.implausible);
-            sim.advance(&u);
+            rec.record(&s, cmd, algo.diagnostics(), us, algo.name())?;
         }
-        Ok(traj)
+        Ok(rec.finish())
+    }
+
+    /// An error unless `dt` is the loop's sample time.
+    pub fn check_dt(&self, dt: f64) -> Result<(), CueingError> {
+        let own = self.plant.dt();
+        if (dt - own).abs() > 1e-12 * own.max(1.0) {
+            return Err(CueingError::InvalidScenario {
+                reason: format!("scenario dt = {dt} differs from the controller's dt = {own}"),
+            });
+        }
+        Ok(())
+    }
+
+    /// The closed loop in streaming form: feed it each sample with the command an algorithm
+    /// returned for it ([`LoopRecorder::record`]), in time order from rest, and it simulates the
+    /// plant and appends the trajectory row. [`ClosedLoop::run`] is this around one algorithm; the
+    /// 6-DoF runner ([`crate::sixdof`]) drives one recorder per channel.
+    pub fn recorder(&self, algorithm: &str, capacity: usize) -> Result<LoopRecorder, CueingError> {
+        let dt = self.plant.dt();
+        Ok(LoopRecorder {
+            reference: ReferenceGenerator::new(&self.models, self.scaling, dt)?
+                .with_plausibility(self.plausible),
+            sim: PlantSim::new(self.plant.discrete()),
+            y: [0.0; NY],
+            traj: Trajectory {
+                channel: self.channel,
+                ..Trajectory::with_capacity(algorithm, dt, capacity)
+            },
+        })
+    }
+}
+
+/// One closed loop in streaming form ([`ClosedLoop::recorder`]).
+#[derive(Clone, Debug)]
+pub struct LoopRecorder {
+    reference: ReferenceGenerator,
+    sim: PlantSim,
+    y: [f64; NY],
+    traj: Trajectory,
+}
+
+impl LoopRecorder {
+    /// Record sample `s`, the command `cmd` the algorithm returned for it (held over
+    /// `[t_k, t_k + dt)`), its diagnostics and step time (µs); advance the plant.
+    ///
+    /// # Errors
+    /// [`CueingError::Stream`] for a non-finite command (naming `algorithm`); the reference's
+    /// errors for a non-finite sample.
+    pub fn record(
+        &mut self,
+        s: &crate::scenario::VehicleSample,
+        cmd: crate::algorithm::PlatformCommand,
+        d: crate::algorithm::StepDiagnostics,
+        us: f64,
+        algorithm: &str,
+    ) -> Result<(), CueingError> {
+        let k = self.traj.len();
+        let u = [cmd.a_x, cmd.w_pitch];
+        if !(u[0].is_finite() && u[1].is_finite()) {
+            return Err(CueingError::Stream {
+                index: k,
+                t: s.t,
+                reason: format!("algorithm {algorithm} returned a non-finite command"),
+            });
+        }
+        let r = self.reference.step(s)?;
+        let y = &mut self.y;
+        self.sim.output(&u, y);
+        self.traj.push_row(
+            s.t,
+            u,
+            r,
+            [y[Y_F_HAT], y[Y_W_HAT]],
+            [y[Y_X], y[Y_V], y[Y_THETA]],
+        );
+        let traj = &mut self.traj;
+        traj.step_us.push(us);
+        traj.iterations.push(d.iterations);
+        traj.infeasible.push(d.infeasible);
+        traj.max_slack.push(d.max_slack);
+        traj.envelope.push(d.envelope);
+        traj.implausible.push(d.implausible);
+        self.sim.advance(&u);
+        Ok(())
+    }
+
+    /// The trajectory so far.
+    pub fn trajectory(&self) -> &Trajectory {
+        &self.traj
+    }
+
+    /// The platform states `[x, v, θ]` after the last recorded step (at `t_k + dt`).
+    pub fn platform_state(&self) -> [f64; 3] {
+        let x = self.sim.state();
+        [x[0], x[1], x[2]]
+    }
+
+    /// The recorded trajectory.
+    pub fn finish(self) -> Trajectory {
+        self.traj
     }
 }
 

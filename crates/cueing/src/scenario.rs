@@ -60,8 +60,9 @@
 
 use crate::error::{CueingError, num, num_exact};
 
-/// Gravitational acceleration (m/s²) used in tilt coordination, paper eq. (1).
-pub const G: f64 = 9.81;
+/// Gravitational acceleration (m/s²) used in tilt coordination, paper eq. (1): the vestibular
+/// crate's [`mca_vestibular::thresholds::G`] (one source for the workspace).
+pub const G: f64 = mca_vestibular::thresholds::G;
 
 /// Default sample time of the study: 100 Hz.
 pub const DEFAULT_DT: f64 = 0.01;
@@ -393,6 +394,13 @@ impl Scenario {
     /// [`MAX_GAP_WARNINGS`] gaps and a summary): gaps between rows larger than
     /// `max(10·dt, 1.5 × median row step)` and a median row step larger than `10·dt`. Each
     /// names the line, e.g. `line 4: gap of 3 s since the previous row (t = 1 -> 4) is bridged
+    /// The same recording with these reader warnings (the 6-DoF reader's, for a projected
+    /// channel, [`crate::motion::MotionScenario::channel`]).
+    pub fn with_warnings(mut self, warnings: Vec<String>) -> Self {
+        self.warnings = warnings;
+        self
+    }
+
     /// by a straight line …`. Empty for the built-in drive and [`Scenario::from_samples`].
     pub fn warnings(&self) -> &[String] {
         &self.warnings

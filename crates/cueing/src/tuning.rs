@@ -96,7 +96,7 @@ use crate::config::{ReferenceMode, ValidatedConfig};
 use crate::controller::MpcCueing;
 use crate::error::CueingError;
 use crate::metrics::{PITCH_RATE_THRESHOLD, TimingStats};
-use crate::plant::{McaPlant, NY, PlantSim, VestibularModels, Y_F_HAT, Y_THETA, Y_V, Y_W_HAT, Y_X};
+use crate::plant::{McaPlant, NY, PlantSim, Y_F_HAT, Y_THETA, Y_V, Y_W_HAT, Y_X};
 use crate::reference::reference_sequence;
 use crate::scenario::Scenario;
 use mca_metaheuristics::{Evaluation, LinearConstraint, Problem};
@@ -601,8 +601,7 @@ impl HorizonProblem {
                 "the tuner runs the causal `constant` reference mode only",
             ));
         }
-        let v = cfg.vestibular();
-        let models = VestibularModels::from_presets(v.otolith, v.canal);
+        let models = cfg.models();
         let plant = McaPlant::new(&models, cfg.dt())?;
         let (f_ref, w_ref) = reference_sequence(&scenario, &models, *cfg.scaling())?;
         let problem = Self {

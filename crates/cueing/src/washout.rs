@@ -177,7 +177,8 @@ pub struct TiltCoordination {
     /// Damping ratio `ζ_l` (–). Default 1.0 (critically damped: no overshoot of the tilt).
     pub zeta: f64,
     /// Tilt-rate limit `r_max` (rad/s). Default 3 °/s = 0.05236 rad/s, below the pitch-rate
-    /// perception threshold of 3.6 °/s.
+    /// perception threshold of 3.6 °/s. `0` turns tilt coordination off (the tilt stays at
+    /// neutral; the 6-DoF washout's vertical and yaw channels).
     pub rate_max: f64,
 }
 
@@ -323,7 +324,14 @@ impl WashoutConfig {
         }
         positive("tilt.omega_n", self.tilt.omega_n)?;
         positive("tilt.zeta", self.tilt.zeta)?;
-        positive("tilt.rate_max", self.tilt.rate_max)?;
+        // 0 = no tilt coordination (the vertical and yaw channels, `crate::sixdof`).
+        if !(self.tilt.rate_max.is_finite() && self.tilt.rate_max >= 0.0) {
+            return Err(field_err(
+                "tilt.rate_max",
+                self.tilt.rate_max,
+                "must be finite and ≥ 0 (0 = no tilt coordination)",
+            ));
+        }
         let r = &self.rotational;
         if !(r.order == 1 || r.order == 2) {
             return Err(field_err("rotational.order", r.order, "must be 1 or 2"));

@@ -347,7 +347,7 @@ fn bad_parameters_are_typed_errors_naming_the_field() {
         ("translational.order", |c| c.translational.order = 4),
         ("tilt.omega_n", |c| c.tilt.omega_n = -2.0),
         ("tilt.zeta", |c| c.tilt.zeta = f64::NAN),
-        ("tilt.rate_max", |c| c.tilt.rate_max = 0.0),
+        ("tilt.rate_max", |c| c.tilt.rate_max = -0.01),
         ("tilt.rate_max", |c| c.tilt.rate_max = f64::INFINITY),
         ("rotational.omega_n", |c| c.rotational.omega_n = 0.0),
         ("rotational.zeta", |c| c.rotational.zeta = -1.0),

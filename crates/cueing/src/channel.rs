@@ -1,0 +1,218 @@
+//! The four cueing **channels** of a six-degree-of-freedom platform (design §8, issue 13).
+//!
+//! A channel couples one translation, the rotation that tilt-coordinates it, and their
+//! vestibular models. Body axes (model.md §8): `x` forward, `y` right, `z` down; `θ` positive
+//! nose up, `φ` positive right side down, `ψ` positive nose right. The specific force is
+//! `f = a − g_body`, in small angles
+//!
+//! ```text
+//! f_x = a_x + g θ        (paper eq. 1)          longitudinal: surge x + pitch θ
+//! f_y = a_y − g φ                               lateral:      sway y + roll φ
+//! f_z = a_z − g          (sensed about 1 g)     vertical:     heave z, no tilt
+//!                                               yaw:          ψ, no specific force
+//! ```
+//!
+//! Every channel is cued by the same controller and plant as the longitudinal one, in the
+//! **channel frame**: translation `q` with acceleration `a`, rotation `ρ` with rate `ω`, and the
+//! otolith driven by `f = a + g_c ρ` with the channel's tilt gain `g_c` ([`Channel::tilt_gain`]):
+//!
+//! | channel | `a` | `ω` | `ρ` | `g_c` | otolith | canal |
+//! |---|---|---|---|---|---|---|
+//! | longitudinal | `a_x` | `ω_θ` | `θ` | `g` | x | pitch |
+//! | lateral | `a_y` | `−ω_φ` | `−φ` | `g` | y | roll |
+//! | vertical | `a_z` | — (0) | — | 0 | z (about 1 g) | — |
+//! | yaw | — (0) | `ω_ψ` | `ψ` | 0 | — | yaw |
+//!
+//! The lateral channel's rotation is the *negative* roll so that `f_y = a_y − gφ = a + gρ` has
+//! the longitudinal form: a lateral recording then gives exactly the longitudinal channel's
+//! commands with `a_y ↔ a_x`, `−ω_φ ↔ ω_θ` (test `tests/six_dof.rs`). The vertical and yaw
+//! channels have no tilt (`g_c = 0`), so their plant separates into the translation and the
+//! rotation half; the unused half is driven by zero and stays at rest (the QP is separable and its
+//! optimum for that half is exactly zero from rest), and its command is not sent.
+//!
+//! ```
+//! use mca_cueing::channel::Channel;
+//! use mca_cueing::motion::MotionSample;
+//! let s = MotionSample {
+//!     a: [1.0, 2.0, 3.0],
+//!     w: [0.1, 0.2, 0.3],
+//!     att: [0.01, 0.02, 0.03],
+//!     att_known: [true; 3],
+//!     ..MotionSample::rest(0.0)
+//! };
+//! let lat = Channel::Lateral.project(&s);
+//! assert_eq!((lat.a_x, lat.w_pitch, lat.theta), (2.0, -0.1, Some(-0.01)));
+//! // f_y = a_y − gφ, the longitudinal form a + g·ρ in the channel frame:
+//! assert!((lat.specific_force() - (2.0 - 9.81 * 0.01)).abs() < 1e-15);
+//! assert_eq!(Channel::Vertical.project(&s).w_pitch, 0.0);
+//! # Ok::<(), mca_cueing::CueingError>(())
+//! ```
+
+use crate::algorithm::PlatformCommand;
+use crate::motion::{MotionCommand, MotionSample};
+use crate::scenario::{G, VehicleSample};
+use mca_hexapod::Axis;
+use mca_vestibular::{RotationAxis, TranslationAxis};
+use serde::{Deserialize, Serialize};
+
+/// One cueing channel (module docs).
+#[derive(
+    Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize, Default,
+)]
+#[serde(rename_all = "lowercase")]
+pub enum Channel {
+    /// Surge `x` and pitch `θ` (the paper's channel; tilt coordination `f_x = a_x + gθ`).
+    #[default]
+    Longitudinal,
+    /// Sway `y` and roll `φ` (tilt coordination `f_y = a_y − gφ`).
+    Lateral,
+    /// Heave `z` (no tilt).
+    Vertical,
+    /// Yaw `ψ` (no specific force).
+    Yaw,
+}
+
+impl Channel {
+    /// The four channels, in the order of every per-channel array.
+    pub const ALL: [Channel; 4] = [
+        Channel::Longitudinal,
+        Channel::Lateral,
+        Channel::Vertical,
+        Channel::Yaw,
+    ];
+
+    /// Position in [`Channel::ALL`].
+    pub const fn index(self) -> usize {
+        match self {
+            Channel::Longitudinal => 0,
+            Channel::Lateral => 1,
+            Channel::Vertical => 2,
+            Channel::Yaw => 3,
+        }
+    }
+
+    /// `"longitudinal"`, `"lateral"`, `"vertical"` or `"yaw"`.
+    pub const fn name(self) -> &'static str {
+        match self {
+            Channel::Longitudinal => "longitudinal",
+            Channel::Lateral => "lateral",
+            Channel::Vertical => "vertical",
+            Channel::Yaw => "yaw",
+        }
+    }
+
+    /// The channel of a name ([`Channel::name`]).
+    pub fn from_name(name: &str) -> Option<Self> {
+        Self::ALL.into_iter().find(|c| c.name() == name)
+    }
+
+    /// The translation the channel cues (its otolith axis), if any.
+    pub const fn translation(self) -> Option<TranslationAxis> {
+        match self {
+            Channel::Longitudinal => Some(TranslationAxis::X),
+            Channel::Lateral => Some(TranslationAxis::Y),
+            Channel::Vertical => Some(TranslationAxis::Z),
+            Channel::Yaw => None,
+        }
+    }
+
+    /// The rotation the channel cues (its canal axis), if any.
+    pub const fn rotation(self) -> Option<RotationAxis> {
+        match self {
+            Channel::Longitudinal => Some(RotationAxis::Pitch),
+            Channel::Lateral => Some(RotationAxis::Roll),
+            Channel::Vertical => None,
+            Channel::Yaw => Some(RotationAxis::Yaw),
+        }
+    }
+
+    /// The tilt gain `g_c` of `f = a + g_c ρ` in the channel frame: `g` for the longitudinal and
+    /// lateral channels, `0` for the vertical and yaw channels.
+    pub const fn tilt_gain(self) -> f64 {
+        match self {
+            Channel::Longitudinal | Channel::Lateral => G,
+            Channel::Vertical | Channel::Yaw => 0.0,
+        }
+    }
+
+    /// Whether the channel has tilt coordination (`g_c ≠ 0`).
+    pub const fn has_tilt(self) -> bool {
+        matches!(self, Channel::Longitudinal | Channel::Lateral)
+    }
+
+    /// Sign of the channel rotation `ρ` relative to the body rotation: `−1` for the lateral
+    /// channel (`ρ = −φ`), `+1` otherwise.
+    pub const fn rotation_sign(self) -> f64 {
+        match self {
+            Channel::Lateral => -1.0,
+            _ => 1.0,
+        }
+    }
+
+    /// The hexapod axes of the channel's translation and rotation ([`mca_hexapod::Axis`]).
+    pub const fn hexapod_axes(self) -> (Option<Axis>, Option<Axis>) {
+        match self {
+            Channel::Longitudinal => (Some(Axis::X), Some(Axis::Pitch)),
+            Channel::Lateral => (Some(Axis::Y), Some(Axis::Roll)),
+            Channel::Vertical => (Some(Axis::Z), None),
+            Channel::Yaw => (None, Some(Axis::Yaw)),
+        }
+    }
+
+    /// The channel-frame sample of a 6-DoF vehicle sample (module docs' table): the
+    /// longitudinal-form [`VehicleSample`] the channel's controller consumes. The attitude enters
+    /// as the tilt angle only where the channel has tilt and the recording has the attitude.
+    pub fn project(self, s: &MotionSample) -> VehicleSample {
+        let sign = self.rotation_sign();
+        let (a, w, tilt) = match self {
+            Channel::Longitudinal => (s.a[0], s.w[1], s.att_known[1].then_some(s.att[1])),
+            Channel::Lateral => (
+                s.a[1],
+                sign * s.w[0],
+                s.att_known[0].then_some(sign * s.att[0]),
+            ),
+            Channel::Vertical => (s.a[2], 0.0, None),
+            Channel::Yaw => (0.0, s.w[2], None),
+        };
+        VehicleSample {
+            t: s.t,
+            a_x: a,
+            w_pitch: w,
+            theta: tilt,
+        }
+    }
+
+    /// Write the channel's command (channel frame) into the 6-DoF command (body frame); the
+    /// unused half of the vertical and yaw channels is dropped.
+    pub fn write_command(self, cmd: &PlatformCommand, out: &mut MotionCommand) {
+        match self {
+            Channel::Longitudinal => {
+                out.a[0] = cmd.a_x;
+                out.w[1] = cmd.w_pitch;
+            }
+            Channel::Lateral => {
+                out.a[1] = cmd.a_x;
+                out.w[0] = self.rotation_sign() * cmd.w_pitch;
+            }
+            Channel::Vertical => out.a[2] = cmd.a_x,
+            Channel::Yaw => out.w[2] = cmd.w_pitch,
+        }
+    }
+
+    /// The body-frame value of the channel-frame translation and rotation (positions, speeds or
+    /// accelerations alike): `(translation, rotation)`, `None` for the unused half.
+    pub fn to_body(self, translation: f64, rotation: f64) -> (Option<f64>, Option<f64>) {
+        match self {
+            Channel::Longitudinal => (Some(translation), Some(rotation)),
+            Channel::Lateral => (Some(translation), Some(self.rotation_sign() * rotation)),
+            Channel::Vertical => (Some(translation), None),
+            Channel::Yaw => (None, Some(rotation)),
+        }
+    }
+}
+
+impl std::fmt::Display for Channel {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}

@@ -1,0 +1,1 @@
+//! The built-in 6-DoF lap (being written).

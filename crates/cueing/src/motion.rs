@@ -1,0 +1,329 @@
+//! Six-degree-of-freedom vehicle motion: samples, recordings and platform commands (issue 13).
+//!
+//! Body axes (model.md §8): `x` forward, `y` right, `z` down; roll `φ` positive right side down,
+//! pitch `θ` positive nose up, yaw `ψ` positive nose right. Arrays are indexed
+//! `[x, y, z]` for translations and `[roll, pitch, yaw]` for rotations ([`TRANSLATIONS`],
+//! [`ROTATIONS`]). A vehicle sample holds
+//!
+//! * `a` — the body accelerations `a_x, a_y, a_z` (m/s²) **without gravity**; for `z` the
+//!   vertical acceleration about rest (a road bump), so the specific force is `f_z = a_z − g`
+//!   and the otolith senses its deviation from 1 g, `a_z`;
+//! * `w` — the body angular rates `ω_φ, ω_θ, ω_ψ` (rad/s);
+//! * `att` — the attitude `φ, θ, ψ` (rad), when recorded (`att_known`): roll and pitch add the
+//!   tilt of gravity to the specific force, `f_x = a_x + gθ`, `f_y = a_y − gφ` (small angles);
+//!   without them `a_x`, `a_y` are taken as the specific forces themselves (as the longitudinal
+//!   reader does without `theta`).
+//!
+//! A [`MotionScenario`] is a uniformly sampled recording of them; [`MotionScenario::channel`]
+//! gives one channel's longitudinal-form [`Scenario`] ([`crate::channel`]), so that a
+//! longitudinal-only recording projected on the longitudinal channel *is* the [`Scenario`] the
+//! longitudinal reader gives.
+
+use crate::channel::Channel;
+use crate::error::CueingError;
+use crate::scenario::Scenario;
+
+/// Names of the translation axes, the order of `a` (`"x"`, `"y"`, `"z"`).
+pub const TRANSLATIONS: [&str; 3] = ["x", "y", "z"];
+/// Names of the rotation axes, the order of `w` and `att` (`"roll"`, `"pitch"`, `"yaw"`).
+pub const ROTATIONS: [&str; 3] = ["roll", "pitch", "yaw"];
+
+/// One 6-DoF vehicle sample (module docs for axes and units).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct MotionSample {
+    /// Time stamp (s).
+    pub t: f64,
+    /// Body accelerations `[a_x, a_y, a_z]` without gravity (m/s²).
+    pub a: [f64; 3],
+    /// Body rates `[ω_φ, ω_θ, ω_ψ]` (rad/s).
+    pub w: [f64; 3],
+    /// Attitude `[φ, θ, ψ]` (rad); an entry is used only where `att_known` says it was recorded.
+    pub att: [f64; 3],
+    /// Which attitude angles were recorded.
+    pub att_known: [bool; 3],
+}
+
+impl MotionSample {
+    /// The vehicle at rest at time `t` (no attitude recorded).
+    pub const fn rest(t: f64) -> Self {
+        Self {
+            t,
+            a: [0.0; 3],
+            w: [0.0; 3],
+            att: [0.0; 3],
+            att_known: [false; 3],
+        }
+    }
+
+    /// Check that every field is finite; names the first bad one.
+    pub fn validate(&self) -> Result<(), CueingError> {
+        const A: [&str; 3] = ["a_x", "a_y", "a_z"];
+        const W: [&str; 3] = ["w_roll", "w_pitch", "w_yaw"];
+        const ATT: [&str; 3] = ["phi", "theta", "psi"];
+        let bad = |field: &'static str, value: f64| CueingError::NonFiniteSample {
+            t: self.t,
+            field,
+            value,
+        };
+        if !self.t.is_finite() {
+            return Err(bad("t", self.t));
+        }
+        for i in 0..3 {
+            if !self.a[i].is_finite() {
+                return Err(bad(A[i], self.a[i]));
+            }
+            if !self.w[i].is_finite() {
+                return Err(bad(W[i], self.w[i]));
+            }
+            if self.att_known[i] && !self.att[i].is_finite() {
+                return Err(bad(ATT[i], self.att[i]));
+            }
+        }
+        Ok(())
+    }
+
+    /// This sample mirrored in `y` (the reflection `y → −y`): `a_y`, `ω_φ`, `ω_ψ`, `φ`, `ψ`
+    /// change sign. A left-hand corner becomes the same right-hand corner.
+    pub fn mirrored_y(&self) -> Self {
+        let mut m = *self;
+        m.a[1] = -m.a[1];
+        m.w[0] = -m.w[0];
+        m.w[2] = -m.w[2];
+        m.att[0] = -m.att[0];
+        m.att[2] = -m.att[2];
+        m
+    }
+}
+
+/// The platform command of a 6-DoF cueing algorithm for one sample period (body frame):
+/// accelerations `[a_x, a_y, a_z]` (m/s²) and rates `[ω_φ, ω_θ, ω_ψ]` (rad/s), held over
+/// `[t_k, t_k + dt)`.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct MotionCommand {
+    /// Platform accelerations `[a_x, a_y, a_z]` (m/s²).
+    pub a: [f64; 3],
+    /// Platform body rates `[ω_φ, ω_θ, ω_ψ]` (rad/s).
+    pub w: [f64; 3],
+}
+
+impl MotionCommand {
+    /// The command mirrored in `y` (as [`MotionSample::mirrored_y`]).
+    pub fn mirrored_y(&self) -> Self {
+        Self {
+            a: [self.a[0], -self.a[1], self.a[2]],
+            w: [-self.w[0], self.w[1], -self.w[2]],
+        }
+    }
+}
+
+/// A uniformly sampled 6-DoF vehicle recording.
+#[derive(Clone, Debug, PartialEq)]
+pub struct MotionScenario {
+    name: String,
+    dt: f64,
+    t: Vec<f64>,
+    a: [Vec<f64>; 3],
+    w: [Vec<f64>; 3],
+    att: [Option<Vec<f64>>; 3],
+    warnings: Vec<String>,
+}
+
+impl MotionScenario {
+    /// Build a recording from uniformly sampled columns starting at `t0` (validated: equal
+    /// lengths ≥ 2, finite values, `dt > 0`); an absent attitude column is "not recorded".
+    pub fn from_columns(
+        name: impl Into<String>,
+        dt: f64,
+        t0: f64,
+        a: [Vec<f64>; 3],
+        w: [Vec<f64>; 3],
+        att: [Option<Vec<f64>>; 3],
+    ) -> Result<Self, CueingError> {
+        let invalid = |reason: String| CueingError::InvalidScenario { reason };
+        if !(dt.is_finite() && dt > 0.0) {
+            return Err(invalid(format!("dt must be finite and > 0, got {dt}")));
+        }
+        if !t0.is_finite() {
+            return Err(invalid(format!("start time must be finite, got {t0}")));
+        }
+        let n = a[0].len();
+        if n < 2 {
+            return Err(invalid(format!("need at least 2 samples, got {n}")));
+        }
+        let names = [
+            "a_x", "a_y", "a_z", "w_roll", "w_pitch", "w_yaw", "phi", "theta", "psi",
+        ];
+        let cols = a
+            .iter()
+            .chain(&w)
+            .map(Some)
+            .chain(att.iter().map(Option::as_ref));
+        for (name, col) in names.iter().zip(cols) {
+            let Some(col) = col else { continue };
+            if col.len() != n {
+                return Err(invalid(format!(
+                    "{name} has {} samples, a_x has {n}",
+                    col.len()
+                )));
+            }
+            if let Some((k, v)) = col.iter().enumerate().find(|(_, v)| !v.is_finite()) {
+                return Err(invalid(format!("{name}[{k}] = {v} is not finite")));
+            }
+        }
+        let t = (0..n).map(|k| t0 + k as f64 * dt).collect();
+        Ok(Self {
+            name: name.into(),
+            dt,
+            t,
+            a,
+            w,
+            att,
+            warnings: Vec::new(),
+        })
+    }
+
+    /// A longitudinal recording as a 6-DoF one (the other axes zero, `theta` recorded iff the
+    /// scenario has it).
+    pub fn from_longitudinal(s: &Scenario) -> Self {
+        let n = s.len();
+        let z = || vec![0.0; n];
+        Self {
+            name: s.name().to_string(),
+            dt: s.dt(),
+            t: s.t().to_vec(),
+            a: [s.a_x().to_vec(), z(), z()],
+            w: [z(), s.w_pitch().to_vec(), z()],
+            att: [None, s.theta().map(<[f64]>::to_vec), None],
+            warnings: s.warnings().to_vec(),
+        }
+    }
+
+    /// The same recording with other warnings (the CSV reader's).
+    pub fn with_warnings(mut self, warnings: Vec<String>) -> Self {
+        self.warnings = warnings;
+        self
+    }
+
+    /// The same recording under another name.
+    pub fn named(mut self, name: impl Into<String>) -> Self {
+        self.name = name.into();
+        self
+    }
+
+    /// Warnings of the reader (large gaps, coarse sampling).
+    pub fn warnings(&self) -> &[String] {
+        &self.warnings
+    }
+    /// Name (file stem or `"builtin-lap"`).
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+    /// Sample time (s).
+    pub fn dt(&self) -> f64 {
+        self.dt
+    }
+    /// Number of samples.
+    pub fn len(&self) -> usize {
+        self.t.len()
+    }
+    /// `true` if there are no samples.
+    pub fn is_empty(&self) -> bool {
+        self.t.is_empty()
+    }
+    /// Duration `t_last − t_0` (s).
+    pub fn duration(&self) -> f64 {
+        self.t.last().copied().unwrap_or(0.0) - self.t.first().copied().unwrap_or(0.0)
+    }
+    /// Sample times (s).
+    pub fn t(&self) -> &[f64] {
+        &self.t
+    }
+    /// Acceleration column of translation axis `i` (0 = x, 1 = y, 2 = z).
+    pub fn a(&self, i: usize) -> &[f64] {
+        &self.a[i]
+    }
+    /// Rate column of rotation axis `i` (0 = roll, 1 = pitch, 2 = yaw).
+    pub fn w(&self, i: usize) -> &[f64] {
+        &self.w[i]
+    }
+    /// Attitude column of rotation axis `i`, if recorded.
+    pub fn att(&self, i: usize) -> Option<&[f64]> {
+        self.att[i].as_deref()
+    }
+
+    /// Sample `k` (panics if out of range, like slice indexing).
+    pub fn sample(&self, k: usize) -> MotionSample {
+        let att_known = [0, 1, 2].map(|i| self.att[i].is_some());
+        MotionSample {
+            t: self.t[k],
+            a: [0, 1, 2].map(|i| self.a[i][k]),
+            w: [0, 1, 2].map(|i| self.w[i][k]),
+            att: [0, 1, 2].map(|i| self.att[i].as_ref().map_or(0.0, |c| c[k])),
+            att_known,
+        }
+    }
+
+    /// All samples in order.
+    pub fn samples(&self) -> impl Iterator<Item = MotionSample> + '_ {
+        (0..self.len()).map(|k| self.sample(k))
+    }
+
+    /// The first `n` samples (`2 ≤ n`; more than there are is the whole recording).
+    pub fn truncated(&self, n: usize) -> Result<Self, CueingError> {
+        let n = n.min(self.len());
+        let cut = |c: &Vec<f64>| c[..n].to_vec();
+        Self::from_columns(
+            self.name.clone(),
+            self.dt,
+            self.t[0],
+            self.a.each_ref().map(cut),
+            self.w.each_ref().map(cut),
+            self.att.each_ref().map(|c| c.as_ref().map(cut)),
+        )
+        .map(|s| s.with_warnings(self.warnings.clone()))
+    }
+
+    /// The recording mirrored in `y` ([`MotionSample::mirrored_y`]).
+    pub fn mirrored_y(&self) -> Self {
+        let neg = |c: &Vec<f64>| c.iter().map(|v| -v).collect::<Vec<_>>();
+        let mut m = self.clone();
+        m.a[1] = neg(&self.a[1]);
+        m.w[0] = neg(&self.w[0]);
+        m.w[2] = neg(&self.w[2]);
+        m.att[0] = self.att[0].as_ref().map(neg);
+        m.att[2] = self.att[2].as_ref().map(neg);
+        m.name = format!("{}-mirrored", self.name);
+        m
+    }
+
+    /// One channel's longitudinal-form recording ([`Channel::project`] of every sample): the
+    /// [`Scenario`] its controller, the tuning and the metrics work on.
+    pub fn channel(&self, channel: Channel) -> Result<Scenario, CueingError> {
+        let n = self.len();
+        let (mut a, mut w) = (Vec::with_capacity(n), Vec::with_capacity(n));
+        let has_tilt = channel
+            .rotation()
+            .is_some_and(|_| channel.has_tilt() && self.sample(0).att_known[rot_index(channel)]);
+        let mut th = has_tilt.then(|| Vec::with_capacity(n));
+        for s in self.samples() {
+            let v = channel.project(&s);
+            a.push(v.a_x);
+            w.push(v.w_pitch);
+            if let (Some(th), Some(x)) = (th.as_mut(), v.theta) {
+                th.push(x);
+            }
+        }
+        let name = if channel == Channel::Longitudinal {
+            self.name.clone()
+        } else {
+            format!("{}-{}", self.name, channel.name())
+        };
+        let s = Scenario::from_samples(name, self.dt, self.t[0], a, w, th)?;
+        Ok(s.with_warnings(self.warnings.clone()))
+    }
+}
+
+/// Index in `[roll, pitch, yaw]` of a channel's rotation (0 for the vertical channel, unused).
+fn rot_index(channel: Channel) -> usize {
+    channel.rotation().map_or(0, |r| r.index())
+}
