@@ -58,6 +58,7 @@ pub mod plant;
 pub mod reference;
 pub mod runner;
 pub mod scenario;
+pub mod sixdof;
 pub mod study;
 pub mod tuning;
 pub mod washout;

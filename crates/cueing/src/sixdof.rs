@@ -1,0 +1,758 @@
+//! Six-degree-of-freedom cueing: one controller per channel, one platform (issue 13).
+//!
+//! ```text
+//! MotionSample ─► Channel::project ─► 4 × CueingAlgorithm (MPC or washout, channel frame)
+//!              ─► MotionCommand (body frame) ─► pose integration ─► hexapod IK check (counted)
+//! ```
+//!
+//! * **Channels.** The longitudinal (surge + pitch), lateral (sway + roll), vertical (heave) and
+//!   yaw channels ([`crate::channel`]) are cued independently, each by its own condensed QP (the
+//!   plant of each channel is the paper's, eq. 1–4 and 15, with the channel's per-axis vestibular
+//!   models and tilt gain). Small-angle decoupling: with `|φ|, |θ| ≤ 0.1 rad` the cross terms of the
+//!   gravity projection (`g·sinθ·cosφ` vs `gθ`) are below 0.5 % and are neglected, as in the
+//!   classical washout.
+//! * **Limits from the whole platform** ([`derive_box`], [`SixDofConfig::default`]). Axes that are
+//!   each inside their limit can together push a leg out of its stroke. The per-channel
+//!   position limits form a box `|q_k| ≤ h_k` about neutral that is **certified** against the
+//!   hexapod's leg strokes by [`mca_hexapod::Geometry::check_box`] (a branch-and-bound proof on a
+//!   Lipschitz bound of the inverse kinematics): every combination of positions inside the limits
+//!   keeps every leg inside its stroke. The longitudinal channel keeps Table I (`|x| ≤ 0.15 m`,
+//!   `|θ| ≤ 0.1047 rad`); the other four axes share the largest common scale of a shape that
+//!   keeps the box certified with a stroke margin. [`SixDofConfig::validate`] re-checks the box of
+//!   any user configuration and rejects one that is not certified.
+//! * **Pose.** The commands are integrated exactly as the channel plants integrate them
+//!   (zero-order hold: `q ← q + v·dt + a·dt²/2`, `v ← v + a·dt`, `ρ ← ρ + ω·dt`) into the pose
+//!   `(x, y, z, φ, θ, ψ)` at `t_{k+1}`, converted to the hexapod's frame (`y` left, `z` up, yaw nose
+//!   left: [`to_hexapod_pose`]) and checked by inverse kinematics at every step: leg lengths
+//!   outside the stroke and positions outside the channel limits are counted
+//!   ([`SixDofStep`], [`SixDofRun`]).
+//!
+//! ```
+//! use mca_cueing::sixdof::{SixDof, SixDofConfig};
+//! use mca_cueing::MotionScenario;
+//! let cfg = SixDofConfig::default().with_horizons(60, 3).validate()?;
+//! let drive = MotionScenario::builtin_lap(cfg.dt())?.truncated(300)?;
+//! let run = mca_cueing::sixdof::simulate(&cfg, &drive)?;
+//! assert_eq!((run.leg_violations, run.cartesian_violations), (0, 0));
+//! # Ok::<(), mca_cueing::CueingError>(())
+//! ```
+
+use crate::algorithm::{CueingAlgorithm, PlatformCommand, StepDiagnostics};
+use crate::channel::Channel;
+use crate::config::{CueingConfig, Limits, ValidatedConfig};
+use crate::controller::MpcCueing;
+use crate::error::CueingError;
+use crate::metrics::Metrics;
+use crate::motion::{MotionCommand, MotionSample, MotionScenario};
+use crate::runner::{ClosedLoop, Trajectory};
+use crate::washout::{Washout, WashoutConfig};
+use mca_hexapod::{Axis, BoxCheck, Geometry, InscribedBoxSettings, Pose};
+use serde::Serialize;
+use std::time::Instant;
+
+/// Stroke margin (m) of the derived box: legs stay at least 1 cm from their end stops.
+pub const STROKE_MARGIN: f64 = 0.01;
+
+/// The shape of the derived box on the axes other than the longitudinal ones (`y`, `z`, `φ`,
+/// `ψ`; m and rad): Table I's proportions (0.15 m, 0.1047 rad) for each, scaled together by
+/// [`derive_box`].
+pub const BOX_SHAPE: [(Axis, f64); 4] = [
+    (Axis::Y, 0.15),
+    (Axis::Z, 0.15),
+    (Axis::Roll, 0.1047),
+    (Axis::Yaw, 0.1047),
+];
+
+/// The per-axis position limits (order `x, y, z, roll, pitch, yaw`) of a box about neutral that
+/// keeps Table I's longitudinal limits (`x`, `θ`, from [`Limits::paper`]) and scales
+/// [`BOX_SHAPE`] by the largest factor `s ≤ 1` (to a relative 1e-3, by bisection) for which
+/// [`Geometry::check_box`] certifies the whole box with the stroke margin `margin`.
+///
+/// # Errors
+/// [`CueingError::InvalidConfig`] if even `s = 0` (Table I's longitudinal box alone) is not
+/// certified for this geometry; the hexapod's errors for invalid settings.
+pub fn derive_box(geometry: &Geometry, margin: f64) -> Result<[f64; 6], CueingError> {
+    let settings = InscribedBoxSettings {
+        stroke_margin: margin,
+        ..InscribedBoxSettings::default()
+    };
+    let table = Limits::paper();
+    let at = |s: f64| {
+        let mut h = [0.0; 6];
+        h[Axis::X.index()] = table.x_max;
+        h[Axis::Pitch.index()] = table.theta_max;
+        for (axis, w) in BOX_SHAPE {
+            h[axis.index()] = s * w;
+        }
+        h
+    };
+    let ok = |s: f64| -> Result<bool, CueingError> {
+        Ok(geometry.check_box(&at(s), &settings)?.is_certified())
+    };
+    if !ok(0.0)? {
+        return Err(crate::config::field_err(
+            "geometry",
+            "…",
+            "Table I's longitudinal box is not inside the legs' strokes",
+        ));
+    }
+    if ok(1.0)? {
+        return Ok(at(1.0));
+    }
+    let (mut lo, mut hi) = (0.0, 1.0);
+    while hi - lo > 1e-3 * hi {
+        let mid = 0.5 * (lo + hi);
+        if ok(mid)? {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    Ok(at(lo))
+}
+
+/// [`derive_box`] for the crate's midsize geometry ([`Geometry::midsize`]) with
+/// [`STROKE_MARGIN`] (scale 0.2986 of [`BOX_SHAPE`]), rounded down to 4 digits: the position
+/// limits of [`SixDofConfig::default`] (order `x, y, z, roll, pitch, yaw`; m and rad: sway and
+/// heave ±4.47 cm, roll and yaw ±1.79°). A test re-derives them; [`SixDofConfig::validate`]
+/// certifies them.
+pub const MIDSIZE_BOX: [f64; 6] = [0.15, 0.0447, 0.0447, 0.0312, 0.1047, 0.0312];
+
+/// The per-channel configurations of a 6-DoF controller, one table each in TOML
+/// (`[longitudinal]`, `[lateral]`, `[vertical]`, `[yaw]`, each a [`CueingConfig`]). A missing
+/// table or field takes **that channel's** default ([`channel_default`]; e.g. `[lateral]` with
+/// only `np = 300` keeps the lateral limits of [`MIDSIZE_BOX`]); unknown tables and fields are
+/// errors naming them.
+///
+/// ```
+/// use mca_cueing::sixdof::{SixDofConfig, MIDSIZE_BOX};
+/// let c = SixDofConfig::from_toml_str("[lateral]\nnp = 300\n[lateral.weights]\nf_hat = 2.0\n")?;
+/// assert_eq!((c.lateral.np, c.lateral.weights.f_hat), (300, 2.0));
+/// assert_eq!(c.lateral.limits.x_max, MIDSIZE_BOX[1]);
+/// assert!(SixDofConfig::from_toml_str("[lateral]\nnp_typo = 1\n").is_err());
+/// # Ok::<(), mca_cueing::CueingError>(())
+/// ```
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct SixDofConfig {
+    /// Surge and pitch.
+    pub longitudinal: CueingConfig,
+    /// Sway and roll.
+    pub lateral: CueingConfig,
+    /// Heave.
+    pub vertical: CueingConfig,
+    /// Yaw.
+    pub yaw: CueingConfig,
+}
+
+/// The shipped 6-DoF default: the longitudinal channel is [`CueingConfig::default`] (Table I,
+/// the fidelity-tuned controller); the other channels use the same controller with their
+/// position limits from [`MIDSIZE_BOX`] (the rate and acceleration limits of Table I) and the
+/// per-channel weights of [`channel_default`].
+impl Default for SixDofConfig {
+    fn default() -> Self {
+        Self {
+            longitudinal: channel_default(Channel::Longitudinal),
+            lateral: channel_default(Channel::Lateral),
+            vertical: channel_default(Channel::Vertical),
+            yaw: channel_default(Channel::Yaw),
+        }
+    }
+}
+
+/// The shipped default configuration of one channel (see [`SixDofConfig::default`]).
+pub fn channel_default(channel: Channel) -> CueingConfig {
+    let base = CueingConfig::default();
+    let (t, r) = channel.hexapod_axes();
+    let mut limits = base.limits;
+    if let Some(t) = t {
+        limits.x_max = MIDSIZE_BOX[t.index()];
+    }
+    if let Some(r) = r {
+        limits.theta_max = MIDSIZE_BOX[r.index()];
+    }
+    if !channel.has_tilt() {
+        limits.tilt_rate_max = None;
+    }
+    CueingConfig {
+        channel,
+        limits,
+        ..base
+    }
+}
+
+impl SixDofConfig {
+    /// The configuration of `channel`.
+    pub fn get(&self, channel: Channel) -> &CueingConfig {
+        match channel {
+            Channel::Longitudinal => &self.longitudinal,
+            Channel::Lateral => &self.lateral,
+            Channel::Vertical => &self.vertical,
+            Channel::Yaw => &self.yaw,
+        }
+    }
+
+    /// The configuration of `channel`, mutably.
+    pub fn get_mut(&mut self, channel: Channel) -> &mut CueingConfig {
+        match channel {
+            Channel::Longitudinal => &mut self.longitudinal,
+            Channel::Lateral => &mut self.lateral,
+            Channel::Vertical => &mut self.vertical,
+            Channel::Yaw => &mut self.yaw,
+        }
+    }
+
+    /// The same with horizons `(np, nc)` on every channel (tests, quick runs).
+    pub fn with_horizons(mut self, np: usize, nc: usize) -> Self {
+        for c in Channel::ALL {
+            let cfg = self.get_mut(c);
+            cfg.np = np;
+            cfg.nc = nc;
+        }
+        self
+    }
+
+    /// Parse TOML text (see the type's docs for the per-channel defaults).
+    pub fn from_toml_str(text: &str) -> Result<Self, CueingError> {
+        let parse = |m: String| CueingError::ConfigParse(m);
+        let mut root: toml::Table = crate::config::parse_toml(text)?;
+        if let Some(k) = root.keys().find(|k| Channel::from_name(k).is_none()) {
+            return Err(parse(format!(
+                "unknown table `{k}` (expected longitudinal, lateral, vertical, yaw)"
+            )));
+        }
+        let mut out = Self::default();
+        for c in Channel::ALL {
+            let Some(user) = root.remove(c.name()) else {
+                continue;
+            };
+            let toml::Value::Table(user) = user else {
+                return Err(parse(format!("`{c}` must be a table ([{c}])")));
+            };
+            let mut base = match toml::Value::try_from(channel_default(c)) {
+                Ok(toml::Value::Table(t)) => t,
+                _ => unreachable!("a configuration serialises to a table"),
+            };
+            merge(&mut base, user);
+            *out.get_mut(c) = toml::Value::Table(base)
+                .try_into()
+                .map_err(|e: toml::de::Error| parse(format!("[{c}]: {}", e.message())))?;
+        }
+        Ok(out)
+    }
+
+    /// Read and parse a TOML file.
+    pub fn from_toml_path(path: impl AsRef<std::path::Path>) -> Result<Self, CueingError> {
+        let path = path.as_ref();
+        let text = std::fs::read_to_string(path).map_err(|source| CueingError::Io {
+            what: "configuration",
+            path: path.display().to_string(),
+            source,
+        })?;
+        Self::from_toml_str(&text).map_err(|e| match e {
+            CueingError::ConfigParse(m) => {
+                CueingError::ConfigParse(format!("{}: {m}", path.display()))
+            }
+            e => e,
+        })
+    }
+
+    /// Serialise to TOML.
+    pub fn to_toml_string(&self) -> String {
+        toml::to_string_pretty(self).unwrap_or_default()
+    }
+
+    /// Validate every channel (errors name the channel: `lateral.limits.x_max`), check that they
+    /// share one `dt` and that each table's `channel` is its own (or left at the default), and
+    /// certify the position box of the limits against the midsize hexapod
+    /// ([`SixDofConfig::validate_for`]).
+    pub fn validate(&self) -> Result<ValidatedSixDof, CueingError> {
+        self.validate_for(&Geometry::midsize())
+    }
+
+    /// [`SixDofConfig::validate`] against another geometry.
+    pub fn validate_for(&self, geometry: &Geometry) -> Result<ValidatedSixDof, CueingError> {
+        let prefix = |c: Channel, e: CueingError| match e {
+            CueingError::InvalidConfig {
+                field,
+                value,
+                reason,
+            } => CueingError::InvalidConfig {
+                field: format!("{c}.{field}"),
+                value,
+                reason,
+            },
+            e => e,
+        };
+        let mut out = Vec::with_capacity(4);
+        for c in Channel::ALL {
+            let mut cfg = self.get(c).clone();
+            if cfg.channel != c && cfg.channel != Channel::default() {
+                return Err(crate::config::field_err(
+                    &format!("{c}.channel"),
+                    cfg.channel.name(),
+                    &format!("the [{c}] table configures the {c} channel"),
+                ));
+            }
+            cfg.channel = c;
+            out.push(cfg.validate().map_err(|e| prefix(c, e))?);
+        }
+        let dt = out[0].dt();
+        for (c, v) in Channel::ALL.iter().zip(&out) {
+            if v.dt() != dt {
+                return Err(crate::config::field_err(
+                    &format!("{c}.dt"),
+                    v.dt(),
+                    &format!("every channel must share longitudinal.dt = {dt}"),
+                ));
+            }
+        }
+        let channels: [ValidatedConfig; 4] = match out.try_into() {
+            Ok(a) => a,
+            Err(_) => unreachable!("four channels"),
+        };
+        let half_widths = position_box(&channels);
+        let settings = InscribedBoxSettings {
+            stroke_margin: STROKE_MARGIN,
+            ..InscribedBoxSettings::default()
+        };
+        match geometry.check_box(&half_widths, &settings)? {
+            BoxCheck::Certified { .. } => {}
+            other => {
+                return Err(crate::config::field_err(
+                    "limits",
+                    half_widths,
+                    &format!(
+                        "the channels' position limits (x, y, z, roll, pitch, yaw) are not \
+                         certified inside the hexapod's leg strokes with a {STROKE_MARGIN} m \
+                         margin ({}); lower them (the default is {MIDSIZE_BOX:?})",
+                        match other {
+                            BoxCheck::Violated { violation, .. } => format!(
+                                "leg {} reaches {:.4} m at pose {:?}",
+                                violation.leg + 1,
+                                violation.length,
+                                violation.pose.to_array()
+                            ),
+                            _ => "undecided within the search budget".to_string(),
+                        }
+                    ),
+                ));
+            }
+        }
+        Ok(ValidatedSixDof {
+            channels,
+            geometry: geometry.clone(),
+            half_widths,
+        })
+    }
+}
+
+/// Merge `user` into `base`, recursively for tables (the user's values win).
+fn merge(base: &mut toml::Table, user: toml::Table) {
+    for (k, v) in user {
+        match (base.get_mut(&k), v) {
+            (Some(toml::Value::Table(b)), toml::Value::Table(u)) => merge(b, u),
+            (_, v) => {
+                base.insert(k, v);
+            }
+        }
+    }
+}
+
+/// The position box (order `x, y, z, roll, pitch, yaw`) of the channels' limits.
+fn position_box(channels: &[ValidatedConfig; 4]) -> [f64; 6] {
+    let mut h = [0.0; 6];
+    for (c, cfg) in Channel::ALL.iter().zip(channels) {
+        let (t, r) = c.hexapod_axes();
+        if let Some(t) = t {
+            h[t.index()] = cfg.limits().x_max;
+        }
+        if let Some(r) = r {
+            h[r.index()] = cfg.limits().theta_max;
+        }
+    }
+    h
+}
+
+/// A validated [`SixDofConfig`]: four validated channel configurations and the certified box.
+#[derive(Clone, Debug)]
+pub struct ValidatedSixDof {
+    channels: [ValidatedConfig; 4],
+    geometry: Geometry,
+    half_widths: [f64; 6],
+}
+
+impl ValidatedSixDof {
+    /// The validated configuration of `channel`.
+    pub fn channel(&self, channel: Channel) -> &ValidatedConfig {
+        &self.channels[channel.index()]
+    }
+    /// The four channel configurations, in [`Channel::ALL`] order.
+    pub fn channels(&self) -> &[ValidatedConfig; 4] {
+        &self.channels
+    }
+    /// Sample time (s).
+    pub fn dt(&self) -> f64 {
+        self.channels[0].dt()
+    }
+    /// The hexapod the box was certified for.
+    pub fn geometry(&self) -> &Geometry {
+        &self.geometry
+    }
+    /// The certified position box (order `x, y, z, roll, pitch, yaw`; m, rad).
+    pub fn half_widths(&self) -> &[f64; 6] {
+        &self.half_widths
+    }
+}
+
+/// The hexapod pose (its frame: `y` left, `z` up, yaw nose left) of a body-frame pose
+/// `[x, y, z, φ, θ, ψ]` (`y` right, `z` down, yaw nose right; model.md §8).
+pub fn to_hexapod_pose(q: &[f64; 6]) -> Pose {
+    Pose::new(q[0], -q[1], -q[2], q[3], q[4], -q[5])
+}
+
+/// What one 6-DoF step did besides its command.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct SixDofStep {
+    /// The pose `[x, y, z, φ, θ, ψ]` (body frame, m and rad) at `t_{k+1}`, after the command.
+    pub pose: [f64; 6],
+    /// The six actuator lengths (m) at that pose.
+    pub legs: [f64; 6],
+    /// Whether a leg is outside its stroke `[L_min, L_max]` at that pose.
+    pub leg_violation: bool,
+    /// Whether a position is outside its channel limit (tolerance 1e-9 relative).
+    pub cartesian_violation: bool,
+    /// The channels' commands (channel frame, [`Channel::project`]'s frame).
+    pub commands: [PlatformCommand; 4],
+    /// The channels' diagnostics.
+    pub diagnostics: [StepDiagnostics; 4],
+    /// Wall-clock time of each channel's step (µs).
+    pub channel_us: [f64; 4],
+}
+
+/// A 6-DoF cueing algorithm: one [`CueingAlgorithm`] per channel (in [`Channel::ALL`] order),
+/// the pose integration and the inverse-kinematics check of every commanded pose.
+pub struct SixDof<A> {
+    channels: [A; 4],
+    name: String,
+    dt: f64,
+    geometry: Geometry,
+    half_widths: [f64; 6],
+    // Body-frame positions and speeds `[x, y, z, φ, θ, ψ]` and their rates.
+    pos: [f64; 6],
+    vel: [f64; 3],
+    last: SixDofStep,
+}
+
+impl<A> std::fmt::Debug for SixDof<A> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("SixDof")
+            .field("name", &self.name)
+            .field("dt", &self.dt)
+            .finish()
+    }
+}
+
+/// Body-frame pose index of a hexapod axis.
+const fn body_index(axis: Axis) -> usize {
+    axis.index()
+}
+
+impl<A: CueingAlgorithm> SixDof<A> {
+    /// The 6-DoF algorithm of four channel algorithms (in [`Channel::ALL`] order) at sample time
+    /// `dt`, checked against `geometry` and the position box `half_widths` (order `x, y, z,
+    /// roll, pitch, yaw`).
+    pub fn new(
+        name: impl Into<String>,
+        channels: [A; 4],
+        dt: f64,
+        geometry: Geometry,
+        half_widths: [f64; 6],
+    ) -> Self {
+        Self {
+            channels,
+            name: name.into(),
+            dt,
+            geometry,
+            half_widths,
+            pos: [0.0; 6],
+            vel: [0.0; 3],
+            last: SixDofStep::default(),
+        }
+    }
+
+    /// The channel algorithms.
+    pub fn channels(&self) -> &[A; 4] {
+        &self.channels
+    }
+    /// The channel algorithms, mutably (e.g. to load a preview).
+    pub fn channels_mut(&mut self) -> &mut [A; 4] {
+        &mut self.channels
+    }
+    /// Name for reports.
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+    /// What the last step did.
+    pub fn last(&self) -> &SixDofStep {
+        &self.last
+    }
+
+    /// Consume a 6-DoF vehicle sample and return the platform command for `[t_k, t_k + dt)`.
+    /// A non-finite sample is an error and changes nothing; otherwise every channel steps (each
+    /// keeps its own safety envelope), and the resulting pose is checked.
+    pub fn step(&mut self, sample: &MotionSample) -> Result<MotionCommand, CueingError> {
+        sample.validate()?;
+        let mut cmd = MotionCommand::default();
+        for (c, algo) in Channel::ALL.iter().zip(self.channels.iter_mut()) {
+            let start = Instant::now();
+            let u = algo.step(&c.project(sample))?;
+            self.last.channel_us[c.index()] = start.elapsed().as_secs_f64() * 1e6;
+            c.write_command(&u, &mut cmd);
+            self.last.commands[c.index()] = u;
+            self.last.diagnostics[c.index()] = algo.diagnostics();
+        }
+        // Exact integration of the held command (the channel plants' integrators).
+        let dt = self.dt;
+        for i in 0..3 {
+            self.pos[i] += self.vel[i] * dt + 0.5 * cmd.a[i] * dt * dt;
+            self.vel[i] += cmd.a[i] * dt;
+            self.pos[3 + i] += cmd.w[i] * dt;
+        }
+        self.last.pose = self.pos;
+        let mut cart = false;
+        for axis in Axis::ALL {
+            let h = self.half_widths[axis.index()];
+            cart |= self.pos[body_index(axis)].abs() > h * (1.0 + 1e-9) + 1e-12;
+        }
+        self.last.cartesian_violation = cart;
+        let legs = self.geometry.leg_lengths(&to_hexapod_pose(&self.pos))?;
+        let act = self.geometry.actuators();
+        self.last.legs = legs;
+        self.last.leg_violation = legs
+            .iter()
+            .any(|&l| l < act.min_length || l > act.max_length);
+        Ok(cmd)
+    }
+
+    /// Return every channel and the pose to rest.
+    pub fn reset(&mut self) {
+        for a in &mut self.channels {
+            a.reset();
+        }
+        self.pos = [0.0; 6];
+        self.vel = [0.0; 3];
+        self.last = SixDofStep::default();
+    }
+}
+
+/// The 6-DoF MPC of a validated configuration (one [`MpcCueing`] per channel). A channel in
+/// `preview` mode needs [`SixDof::channels_mut`]`[i].load_preview(&scenario.channel(c)?)`
+/// ([`simulate`] does it).
+pub fn mpc(cfg: &ValidatedSixDof) -> Result<SixDof<MpcCueing>, CueingError> {
+    let mut v = Vec::with_capacity(4);
+    for c in cfg.channels() {
+        v.push(MpcCueing::new(c)?);
+    }
+    let channels: [MpcCueing; 4] = match v.try_into() {
+        Ok(a) => a,
+        Err(_) => unreachable!("four channels"),
+    };
+    let name = format!("mpc6-{}x{}", cfg.channels[0].np(), cfg.channels[0].nc());
+    Ok(SixDof::new(
+        name,
+        channels,
+        cfg.dt(),
+        cfg.geometry.clone(),
+        cfg.half_widths,
+    ))
+}
+
+/// The 6-DoF classical washout (Reid & Nahon): the washout of `washout` on every channel, in the
+/// channel frame — translational high-pass, tilt coordination with its rate limit on the
+/// longitudinal and lateral channels (none on the vertical and yaw channels: `tilt.rate_max = 0`),
+/// rotational high-pass — each through the safety envelope of its channel's limits in `cfg`;
+/// the pose check is the same as the MPC's.
+pub fn washout(
+    cfg: &ValidatedSixDof,
+    washout: &WashoutConfig,
+) -> Result<SixDof<Washout>, CueingError> {
+    let mut v = Vec::with_capacity(4);
+    for (c, ch) in Channel::ALL.iter().zip(cfg.channels()) {
+        let mut w = *washout;
+        if !c.has_tilt() {
+            w.tilt.rate_max = 0.0;
+        }
+        v.push(Washout::new(&w.validate()?, cfg.dt())?.with_limits(ch.limits()));
+    }
+    let channels: [Washout; 4] = match v.try_into() {
+        Ok(a) => a,
+        Err(_) => unreachable!("four channels"),
+    };
+    Ok(SixDof::new(
+        "washout6",
+        channels,
+        cfg.dt(),
+        cfg.geometry.clone(),
+        cfg.half_widths,
+    ))
+}
+
+/// A 6-DoF closed-loop run: the channel trajectories (each in its channel frame, as the
+/// longitudinal runner makes them), the pose and actuator lengths per step, the violation counts
+/// and per-channel metrics.
+#[derive(Clone, Debug)]
+pub struct SixDofRun {
+    /// Name of the algorithm.
+    pub algorithm: String,
+    /// The channel trajectories, in [`Channel::ALL`] order.
+    pub channels: [Trajectory; 4],
+    /// Their metrics.
+    pub metrics: [Metrics; 4],
+    /// The pose `[x, y, z, φ, θ, ψ]` (body frame) at `t_k`, one row per sample (row 0 neutral).
+    pub pose: Vec<[f64; 6]>,
+    /// The actuator lengths at that pose (m).
+    pub legs: Vec<[f64; 6]>,
+    /// Wall-clock time of each whole 6-DoF step (all channels and the pose check), µs.
+    pub step_us: Vec<f64>,
+    /// Steps at which a leg was outside its stroke.
+    pub leg_violations: usize,
+    /// Steps at which a position was outside its channel limit.
+    pub cartesian_violations: usize,
+    /// Shortest and longest leg over the run (m).
+    pub leg_range: (f64, f64),
+}
+
+impl SixDofRun {
+    /// The trajectory of `channel`.
+    pub fn trajectory(&self, channel: Channel) -> &Trajectory {
+        &self.channels[channel.index()]
+    }
+    /// The metrics of `channel`.
+    pub fn metrics(&self, channel: Channel) -> &Metrics {
+        &self.metrics[channel.index()]
+    }
+    /// Total workspace violations, infeasible, envelope steps over the channels and the two
+    /// pose checks: 0 for a safe run.
+    pub fn violations(&self) -> usize {
+        self.leg_violations
+            + self.cartesian_violations
+            + self
+                .metrics
+                .iter()
+                .map(|m| m.workspace_violations)
+                .sum::<usize>()
+    }
+
+    /// The columns of the pose CSV ([`SixDofRun::write_pose_csv`]).
+    pub const POSE_COLUMNS: [&'static str; 14] = [
+        "t", "x", "y", "z", "roll", "pitch", "yaw", "leg1", "leg2", "leg3", "leg4", "leg5", "leg6",
+        "step_us",
+    ];
+
+    /// Write `t`, the pose and the six actuator lengths per step as CSV.
+    pub fn write_pose_csv<W: std::io::Write>(&self, mut w: W) -> std::io::Result<()> {
+        writeln!(w, "{}", Self::POSE_COLUMNS.join(","))?;
+        let t = &self.channels[0].t;
+        for k in 0..self.pose.len() {
+            write!(w, "{}", t[k])?;
+            for v in self.pose[k].iter().chain(&self.legs[k]) {
+                write!(w, ",{v:e}")?;
+            }
+            writeln!(w, ",{:.3}", self.step_us[k])?;
+        }
+        Ok(())
+    }
+}
+
+/// Run a 6-DoF algorithm over a recording (after [`SixDof::reset`]): every channel's closed loop
+/// ([`ClosedLoop::recorder`], the runner every other command uses) records its trajectory from
+/// the channel's own commands; the pose and legs are those the algorithm checked, aligned to
+/// `t_k` (row 0 is neutral). `cfg` gives the channel loops (models, scaling, limits for the
+/// metrics).
+pub fn run<A: CueingAlgorithm>(
+    algo: &mut SixDof<A>,
+    scenario: &MotionScenario,
+    cfg: &ValidatedSixDof,
+) -> Result<SixDofRun, CueingError> {
+    let n = scenario.len();
+    let loops = Channel::ALL.map(|c| ClosedLoop::from_config(cfg.channel(c)));
+    let mut recs = Vec::with_capacity(4);
+    for (c, l) in Channel::ALL.iter().zip(loops) {
+        let l = l?;
+        l.check_dt(scenario.dt())?;
+        recs.push(l.recorder(&format!("{}-{c}", algo.name()), n)?);
+    }
+    algo.reset();
+    let neutral = cfg.geometry.leg_lengths(&Pose::NEUTRAL)?;
+    let mut pose = Vec::with_capacity(n);
+    let mut legs = Vec::with_capacity(n);
+    let mut step_us = Vec::with_capacity(n);
+    let (mut prev_pose, mut prev_legs) = ([0.0; 6], neutral);
+    let (mut leg_v, mut cart_v) = (0, 0);
+    let (mut lmin, mut lmax) = (f64::INFINITY, f64::NEG_INFINITY);
+    for k in 0..n {
+        let s = scenario.sample(k);
+        let start = Instant::now();
+        algo.step(&s)?;
+        let us = start.elapsed().as_secs_f64() * 1e6;
+        let st = *algo.last();
+        for ((c, rec), a) in Channel::ALL.iter().zip(&mut recs).zip(algo.channels.iter()) {
+            let i = c.index();
+            rec.record(
+                &c.project(&s),
+                st.commands[i],
+                st.diagnostics[i],
+                st.channel_us[i],
+                a.name(),
+            )?;
+        }
+        pose.push(prev_pose);
+        legs.push(prev_legs);
+        step_us.push(us);
+        leg_v += usize::from(st.leg_violation);
+        cart_v += usize::from(st.cartesian_violation);
+        for &l in &st.legs {
+            lmin = lmin.min(l);
+            lmax = lmax.max(l);
+        }
+        prev_pose = st.pose;
+        prev_legs = st.legs;
+    }
+    let channels: [Trajectory; 4] = match recs
+        .into_iter()
+        .map(|r| r.finish())
+        .collect::<Vec<_>>()
+        .try_into()
+    {
+        Ok(a) => a,
+        Err(_) => unreachable!("four channels"),
+    };
+    let metrics =
+        Channel::ALL.map(|c| Metrics::compute(&channels[c.index()], cfg.channel(c).limits()));
+    Ok(SixDofRun {
+        algorithm: algo.name().to_string(),
+        channels,
+        metrics,
+        pose,
+        legs,
+        step_us,
+        leg_violations: leg_v,
+        cartesian_violations: cart_v,
+        leg_range: (lmin, lmax),
+    })
+}
+
+/// Build the 6-DoF MPC of `cfg` (loading the preview of channels in `preview` mode) and run it
+/// over `scenario`.
+pub fn simulate(
+    cfg: &ValidatedSixDof,
+    scenario: &MotionScenario,
+) -> Result<SixDofRun, CueingError> {
+    let mut algo = mpc(cfg)?;
+    for (c, a) in Channel::ALL.iter().zip(algo.channels_mut().iter_mut()) {
+        if cfg.channel(*c).reference() == crate::config::ReferenceMode::Preview {
+            a.load_preview(&scenario.channel(*c)?)?;
+        }
+    }
+    run(&mut algo, scenario, cfg)
+}

@@ -1,0 +1,275 @@
+//! The 6-DoF path (issue 13): the longitudinal channel through it is today's longitudinal
+//! controller, the lateral channel is its analogue, mirrored input gives mirrored commands, and
+//! whatever comes in, no leg leaves its stroke and no axis its limit.
+
+use mca_cueing::channel::Channel;
+use mca_cueing::sixdof::{self, MIDSIZE_BOX, SixDofConfig, derive_box};
+use mca_cueing::{
+    CueingAlgorithm, CueingConfig, MotionSample, MotionScenario, MpcCueing, Scenario,
+};
+
+const DT: f64 = 0.01;
+
+/// A 6-DoF drive made from the built-in longitudinal one plus corners, a lane change and bumps.
+fn synthetic(n: usize) -> MotionScenario {
+    let long = Scenario::builtin(DT).unwrap();
+    let n = n.min(long.len());
+    let t: Vec<f64> = (0..n).map(|k| k as f64 * DT).collect();
+    let a_y: Vec<f64> = t
+        .iter()
+        .map(|&t| 4.0 * (0.4 * t).sin() + 1.5 * (1.7 * t).sin())
+        .collect();
+    let w_roll: Vec<f64> = t.iter().map(|&t| -0.02 * (0.4 * t).cos()).collect();
+    let phi: Vec<f64> = t.iter().map(|&t| -0.05 * (0.4 * t).sin()).collect();
+    let w_yaw: Vec<f64> = t.iter().map(|&t| 0.2 * (0.4 * t).sin()).collect();
+    let a_z: Vec<f64> = t
+        .iter()
+        .map(|&t| {
+            let b = (t - 6.0) / 0.15;
+            -3.0 * (-b * b).exp() * (8.0 * t).sin()
+        })
+        .collect();
+    MotionScenario::from_columns(
+        "synthetic",
+        DT,
+        0.0,
+        [long.a_x()[..n].to_vec(), a_y, a_z],
+        [w_roll, long.w_pitch()[..n].to_vec(), w_yaw],
+        [Some(phi), Some(long.theta().unwrap()[..n].to_vec()), None],
+    )
+    .unwrap()
+}
+
+fn quick() -> SixDofConfig {
+    SixDofConfig::default().with_horizons(100, 4)
+}
+
+#[test]
+fn the_default_box_is_derived_and_certified() {
+    let b = derive_box(&mca_hexapod::Geometry::midsize(), sixdof::STROKE_MARGIN).unwrap();
+    for k in 0..6 {
+        assert!(
+            MIDSIZE_BOX[k] <= b[k] && b[k] < MIDSIZE_BOX[k] * 1.01 + 1e-4,
+            "{k}: {b:?}"
+        );
+    }
+    // Table I stays the longitudinal default.
+    assert_eq!((MIDSIZE_BOX[0], MIDSIZE_BOX[4]), (0.15, 0.1047));
+    SixDofConfig::default().validate().unwrap();
+    // A box a little larger than the derived one is refused, naming the limits.
+    let mut cfg = SixDofConfig::default();
+    cfg.lateral.limits.x_max = 0.15;
+    cfg.lateral.limits.theta_max = 0.1047;
+    let e = cfg.validate().unwrap_err().to_string();
+    assert!(e.contains("limits") && e.contains("certified"), "{e}");
+}
+
+#[test]
+fn a_longitudinal_recording_gives_todays_trajectory() {
+    let long = Scenario::builtin(DT).unwrap().truncated(1500).unwrap();
+    let cfg = quick().validate().unwrap();
+    let lc = cfg.channel(Channel::Longitudinal).clone();
+    let today = mca_cueing::simulate(&lc, &long).unwrap().trajectory;
+    let run = sixdof::simulate(&cfg, &MotionScenario::from_longitudinal(&long)).unwrap();
+    let six = run.trajectory(Channel::Longitudinal);
+    assert_eq!(six.len(), today.len());
+    let cols = |t: &mca_cueing::Trajectory| {
+        vec![
+            t.a_x_cmd.clone(),
+            t.w_pitch_cmd.clone(),
+            t.f_hat_ref.clone(),
+            t.w_hat_ref.clone(),
+            t.f_hat.clone(),
+            t.w_hat.clone(),
+            t.x.clone(),
+            t.v.clone(),
+            t.theta.clone(),
+        ]
+    };
+    for (i, (a, b)) in cols(six).iter().zip(cols(&today)).enumerate() {
+        for k in 0..a.len() {
+            assert!(
+                (a[k] - b[k]).abs() <= 1e-9,
+                "column {i} row {k}: {} vs {}",
+                a[k],
+                b[k]
+            );
+        }
+    }
+    // The other channels had nothing to do.
+    for c in [Channel::Lateral, Channel::Vertical, Channel::Yaw] {
+        let t = run.trajectory(c);
+        assert!(
+            t.a_x_cmd
+                .iter()
+                .chain(&t.w_pitch_cmd)
+                .all(|v| v.abs() < 1e-12)
+        );
+    }
+    // The pose is the longitudinal plant's (x, θ) one step later.
+    for k in 1..run.pose.len() {
+        assert!((run.pose[k][0] - today.x[k]).abs() < 1e-12);
+        assert!((run.pose[k][4] - today.theta[k]).abs() < 1e-12);
+    }
+}
+
+#[test]
+fn sway_and_roll_are_the_analogue_of_surge_and_pitch() {
+    // With the longitudinal controller's settings (Table I, the same paper models on every
+    // axis), the lateral channel fed a_y = a_x, φ = −θ, ω_φ = −ω_θ commands a_y = a_x and
+    // ω_φ = −ω_θ.
+    let long = Scenario::builtin(DT).unwrap().truncated(1200).unwrap();
+    let base = CueingConfig {
+        np: 100,
+        nc: 4,
+        ..CueingConfig::default()
+    };
+    let lat_cfg = CueingConfig {
+        channel: Channel::Lateral,
+        ..base.clone()
+    };
+    let mut lon = MpcCueing::new(&base.validate().unwrap()).unwrap();
+    let mut lat = MpcCueing::new(&lat_cfg.validate().unwrap()).unwrap();
+    for s in long.samples() {
+        let m = MotionSample {
+            t: s.t,
+            a: [0.0, s.a_x, 0.0],
+            w: [-s.w_pitch, 0.0, 0.0],
+            att: [-s.theta.unwrap(), 0.0, 0.0],
+            att_known: [true, false, false],
+        };
+        let a = lon.step(&s).unwrap();
+        let b = lat.step(&Channel::Lateral.project(&m)).unwrap();
+        let mut cmd = mca_cueing::MotionCommand::default();
+        Channel::Lateral.write_command(&b, &mut cmd);
+        assert!((cmd.a[1] - a.a_x).abs() < 1e-12, "t = {}", s.t);
+        assert!((cmd.w[0] + a.w_pitch).abs() < 1e-12, "t = {}", s.t);
+    }
+}
+
+#[test]
+fn a_mirrored_recording_gives_mirrored_commands() {
+    let drive = synthetic(2500);
+    let cfg = quick().validate().unwrap();
+    let mut a = sixdof::mpc(&cfg).unwrap();
+    let mut b = sixdof::mpc(&cfg).unwrap();
+    let mut worst = 0.0f64;
+    for s in drive.samples() {
+        let u = a.step(&s).unwrap();
+        let m = b.step(&s.mirrored_y()).unwrap().mirrored_y();
+        for i in 0..3 {
+            worst = worst
+                .max((u.a[i] - m.a[i]).abs())
+                .max((u.w[i] - m.w[i]).abs());
+        }
+        let (p, q) = (a.last().pose, b.last().pose);
+        for (i, sign) in [1.0, -1.0, 1.0, -1.0, 1.0, -1.0].iter().enumerate() {
+            assert!((p[i] - sign * q[i]).abs() < 1e-9, "pose {i} at t = {}", s.t);
+        }
+    }
+    assert!(worst < 1e-9, "largest mirror mismatch {worst}");
+    // And the lateral channel did move.
+    let run = sixdof::simulate(&cfg, &drive).unwrap();
+    assert!(run.metrics(Channel::Lateral).peak_x > 1e-3);
+}
+
+#[test]
+fn the_synthetic_drive_is_cued_without_violations() {
+    let drive = synthetic(3500);
+    let cfg = quick().validate().unwrap();
+    for run in [
+        sixdof::simulate(&cfg, &drive).unwrap(),
+        sixdof::run(
+            &mut sixdof::washout(&cfg, &Default::default()).unwrap(),
+            &drive,
+            &cfg,
+        )
+        .unwrap(),
+    ] {
+        assert_eq!(run.leg_violations, 0, "{}", run.algorithm);
+        assert_eq!(run.cartesian_violations, 0, "{}", run.algorithm);
+        assert_eq!(run.violations(), 0, "{}", run.algorithm);
+        let g = mca_hexapod::Geometry::midsize();
+        let act = g.actuators();
+        assert!(run.leg_range.0 >= act.min_length && run.leg_range.1 <= act.max_length);
+        // The legs written are the inverse kinematics of the pose written.
+        for k in (0..run.pose.len()).step_by(97) {
+            let l = g
+                .leg_lengths(&sixdof::to_hexapod_pose(&run.pose[k]))
+                .unwrap();
+            assert_eq!(l, run.legs[k]);
+        }
+        // Every channel with input moved.
+        for c in Channel::ALL {
+            let m = run.metrics(c);
+            assert!(
+                m.peak_x > 0.0 || m.peak_theta > 0.0,
+                "{} {c}",
+                run.algorithm
+            );
+        }
+    }
+}
+
+#[test]
+fn garbage_input_is_refused_and_the_platform_stays_inside() {
+    let cfg = quick().validate().unwrap();
+    let mut algo = sixdof::mpc(&cfg).unwrap();
+    let mut s = MotionSample::rest(0.0);
+    s.a[1] = f64::NAN;
+    let e = algo.step(&s).unwrap_err().to_string();
+    assert!(e.contains("a_y"), "{e}");
+    // Huge finite values on every axis for 20 s: the guard and the envelopes keep every axis
+    // and leg inside.
+    let g = mca_hexapod::Geometry::midsize();
+    for k in 0..2000 {
+        let sign = if (k / 37) % 2 == 0 { 1.0 } else { -1.0 };
+        let s = MotionSample {
+            t: k as f64 * DT,
+            a: [sign * 1e9, -sign * 1e6, sign * 50.0],
+            w: [sign * 1e3, -sign * 30.0, sign * 1e8],
+            att: [sign, -sign, 0.0],
+            att_known: [true, true, true],
+        };
+        algo.step(&s).unwrap();
+        let st = algo.last();
+        assert!(!st.leg_violation && !st.cartesian_violation, "k = {k}");
+        let l = g.leg_lengths(&sixdof::to_hexapod_pose(&st.pose)).unwrap();
+        assert_eq!(l, st.legs);
+    }
+    // A table configuring another channel, and differing dt, are refused.
+    let mut bad = SixDofConfig::default();
+    bad.yaw.channel = Channel::Lateral;
+    assert!(
+        bad.validate()
+            .unwrap_err()
+            .to_string()
+            .contains("yaw.channel")
+    );
+    let mut bad = SixDofConfig::default();
+    bad.vertical.dt = 0.02;
+    assert!(
+        bad.validate()
+            .unwrap_err()
+            .to_string()
+            .contains("vertical.dt")
+    );
+    // A tilt limit on a channel without tilt names the channel.
+    let mut bad = SixDofConfig::default();
+    bad.vertical.limits.tilt_rate_max = Some(0.03);
+    let e = bad.validate().unwrap_err().to_string();
+    assert!(e.contains("vertical.limits.tilt_rate_max"), "{e}");
+}
+
+#[test]
+fn the_six_dof_config_round_trips_through_toml() {
+    let d = SixDofConfig::default();
+    let back = SixDofConfig::from_toml_str(&d.to_toml_string()).unwrap();
+    assert_eq!(back, d);
+    // A partial file overrides only what it names.
+    let p =
+        SixDofConfig::from_toml_str("[lateral]\nnp = 300\n[yaw.limits]\nw_max = 1.0\n").unwrap();
+    assert_eq!(p.lateral.np, 300);
+    assert_eq!(p.yaw.limits.w_max, 1.0);
+    assert!(SixDofConfig::from_toml_str("[sideways]\nnp = 3\n").is_err());
+}
