@@ -1,4 +1,5 @@
-//! Vehicle motion scenarios: the built-in 35 s longitudinal drive and a CSV reader.
+//! Vehicle motion scenarios: the built-in 35 s longitudinal drive and the CSV readers
+//! (longitudinal and 6-DoF).
 //!
 //! A [`Scenario`] is a uniformly sampled vehicle recording at `dt`: longitudinal acceleration
 //! `a_x` (m/s², forward positive), body pitch rate `w_pitch` (rad/s, nose-up positive) and,
@@ -57,8 +58,50 @@
 //! `a_x + g θ` overflows, a non-increasing time, a missing or unknown column (shown with
 //! invisible characters escaped, `\u{feff}`) or a file that is not UTF-8 is a [`CueingError`]
 //! naming the line (1-based, counting comment and blank lines) and the column.
+//!
+//! # 6-DoF CSV recordings ([`MotionScenario::from_csv_str`], [`MotionScenario::from_csv_path`])
+//!
+//! The six-degree-of-freedom reader (issue 13) reads the same kind of file with a larger column
+//! set, [`MOTION_COLUMNS`], in any order. Body axes (model.md §8): `x` forward, `y` right, `z`
+//! down.
+//!
+//! | column | quantity | unit | positive |
+//! |---|---|---|---|
+//! | `t` | time (required) | s | — |
+//! | `a_x` | longitudinal acceleration | m/s² | forward |
+//! | `a_y` | lateral acceleration | m/s² | to the right (a right turn) |
+//! | `a_z` | vertical acceleration about rest, **without gravity** | m/s² | down |
+//! | `w_roll` | roll rate `ω_φ` | rad/s | right side down |
+//! | `w_pitch` | pitch rate `ω_θ` | rad/s | nose up |
+//! | `w_yaw` | yaw rate `ω_ψ` | rad/s | nose right |
+//! | `phi` | roll angle `φ` | rad | right side down |
+//! | `theta` | pitch angle `θ` | rad | nose up |
+//! | `psi` | yaw angle (heading) `ψ` | rad | nose right |
+//!
+//! `t` is required, plus **any** non-empty subset of the others: a missing acceleration or rate
+//! column is **zero**, a missing attitude column is "not recorded" (the channel then takes the
+//! acceleration as the specific force, [`crate::motion`]). Roll and pitch enter the specific
+//! force by tilt coordination, `f_x = a_x + g θ`, `f_y = a_y − g φ`; a row (or an interpolated
+//! sample) where either overflows is an error naming `theta` or `phi`. Everything else — comments,
+//! BOM, CRLF, the typed errors with line and column, the limits of [`ReadOptions`], the gap and
+//! unit checks, the resampling and the [warnings](MotionScenario::warnings) — is exactly the
+//! longitudinal reader's. Today's longitudinal files (`t,a_x,w_pitch[,theta]`) are valid 6-DoF
+//! files unchanged: their longitudinal channel
+//! ([`MotionScenario::channel`]`(`[`Channel::Longitudinal`](crate::channel::Channel)`)`) is
+//! bit for bit the [`Scenario`] of [`Scenario::from_csv_str`], which keeps accepting only those
+//! four columns (an `a_y` there is an unknown column).
+//!
+//! ```
+//! use mca_cueing::{Channel, MotionScenario, Scenario};
+//! let csv = "t,a_x,w_pitch,theta\n0,0,0,0\n0.05,1,0.1,0.003\n0.1,1,0,0.003\n";
+//! let six = MotionScenario::from_csv_str(csv, 0.01, "drive")?;
+//! assert_eq!(six.channel(Channel::Longitudinal)?, Scenario::from_csv_str(csv, 0.01, "drive")?);
+//! assert!(six.a(1).iter().all(|&v| v == 0.0) && six.att(0).is_none());
+//! # Ok::<(), mca_cueing::CueingError>(())
+//! ```
 
 use crate::error::{CueingError, num, num_exact};
+use crate::motion::MotionScenario;
 
 /// Gravitational acceleration (m/s²) used in tilt coordination, paper eq. (1): the vestibular
 /// crate's [`mca_vestibular::thresholds::G`] (one source for the workspace).
@@ -333,18 +376,17 @@ impl Scenario {
         name: &str,
         opts: &ReadOptions,
     ) -> Result<Self, CueingError> {
-        if !(dt.is_finite() && dt > 0.0) {
-            return Err(CueingError::InvalidScenario {
-                reason: format!("dt must be finite and > 0, got {dt}"),
-            });
-        }
-        opts.validate()?;
-        // A UTF-8 byte order mark (Excel writes one) is not part of the first column's name.
-        let text = text.strip_prefix('\u{feff}').unwrap_or(text);
-        let rec = Recording::parse(text, name)?;
-        let mut warnings = Vec::new();
-        let n = rec.check_times(dt, name, opts, &mut warnings)?;
-        rec.resample(name, dt, n, warnings)
+        let (mut cols, warnings) = read_columns(text, dt, name, opts, &LONGITUDINAL)?;
+        let mut take = |which: usize| cols[which].take().unwrap_or_default();
+        Ok(Scenario {
+            name: name.to_string(),
+            dt,
+            t: take(0),
+            a_x: take(1),
+            w_pitch: take(2),
+            theta: cols[3].take(),
+            warnings,
+        })
     }
 
     /// Read a CSV recording from a file and resample it to `dt`, with the default
@@ -360,17 +402,7 @@ impl Scenario {
         dt: f64,
         opts: &ReadOptions,
     ) -> Result<Self, CueingError> {
-        let path = path.as_ref();
-        let bytes = std::fs::read(path).map_err(|source| CueingError::Io {
-            what: "scenario",
-            path: path.display().to_string(),
-            source,
-        })?;
-        let text = utf8_text(bytes)?;
-        let name = path
-            .file_stem()
-            .map(|s| s.to_string_lossy().into_owned())
-            .unwrap_or_else(|| "csv".into());
+        let (text, name) = read_file(path.as_ref())?;
         Self::from_csv_str_with(&text, dt, &name, opts)
     }
 
@@ -547,8 +579,80 @@ impl ReadOptions {
     }
 }
 
-/// The columns a scenario CSV may have, in the reader's order.
-const KNOWN: [&str; 4] = ["t", "a_x", "w_pitch", "theta"];
+/// A tilt-coordinated specific force `acc + sign·g·att` the reader checks for overflow.
+struct Tilt {
+    /// Index of the acceleration column in [`Columns::names`].
+    acc: usize,
+    /// Index of the attitude column.
+    att: usize,
+    /// `+1` for `a_x + g θ`, `−1` for `a_y − g φ`.
+    sign: f64,
+    /// The formula, for messages.
+    formula: &'static str,
+}
+
+/// The column set of a CSV reader: the names in the reader's order (`t` first), which are
+/// required, and the tilt-coordinated specific forces to check.
+struct Columns {
+    names: &'static [&'static str],
+    /// The first `required` names must be present.
+    required: usize,
+    /// At least one name after `t` must be present (the 6-DoF reader).
+    need_motion: bool,
+    /// The header the reader expects, for the message about a file without one.
+    expected: &'static str,
+    /// The allowed names, for the unknown-column message.
+    allowed: &'static str,
+    tilts: &'static [Tilt],
+}
+
+/// The longitudinal reader's columns ([`Scenario::from_csv_str`]).
+const LONGITUDINAL: Columns = Columns {
+    names: &["t", "a_x", "w_pitch", "theta"],
+    required: 3,
+    need_motion: false,
+    expected: "a header `t,a_x,w_pitch[,theta]`",
+    allowed: "t, a_x, w_pitch, theta",
+    tilts: &[Tilt {
+        acc: 1,
+        att: 3,
+        sign: 1.0,
+        formula: "a_x + g·theta",
+    }],
+};
+
+/// The columns of a 6-DoF recording, in the reader's order: `t`, the accelerations, the rates
+/// and the attitude ([`MotionScenario::from_csv_str`]; module docs for units and signs).
+pub const MOTION_COLUMNS: [&str; 10] = [
+    "t", "a_x", "a_y", "a_z", "w_roll", "w_pitch", "w_yaw", "phi", "theta", "psi",
+];
+
+/// The 6-DoF reader's columns.
+const MOTION: Columns = Columns {
+    names: &MOTION_COLUMNS,
+    required: 1,
+    need_motion: true,
+    expected: "a header with `t` and any of `a_x, a_y, a_z, w_roll, w_pitch, w_yaw, phi, \
+               theta, psi`",
+    allowed: "t, a_x, a_y, a_z, w_roll, w_pitch, w_yaw, phi, theta, psi",
+    tilts: &[
+        Tilt {
+            acc: 1,
+            att: 8,
+            sign: 1.0,
+            formula: "a_x + g·theta",
+        },
+        Tilt {
+            acc: 2,
+            att: 7,
+            sign: -1.0,
+            formula: "a_y − g·phi",
+        },
+    ],
+};
+
+/// The largest number of columns of any reader.
+const MAX_COLUMNS: usize = MOTION_COLUMNS.len();
 
 /// Text from a file for an error message: invisible and control characters escaped
 /// (`\u{feff}`, `\t`, `\u{a0}`), at most 40 characters.
@@ -597,17 +701,74 @@ fn utf8_text(bytes: Vec<u8>) -> Result<String, CueingError> {
 
 /// The rows of a CSV recording as read, before resampling.
 struct Recording {
+    /// The reader's column set.
+    spec: &'static Columns,
     /// 1-based file line of each row.
     lines: Vec<u64>,
-    /// `t`, `a_x`, `w_pitch`, `theta` (the last empty when absent).
-    cols: [Vec<f64>; 4],
-    has_theta: bool,
+    /// One column per name of `spec` (empty when absent), `t` first.
+    cols: Vec<Vec<f64>>,
+    /// Which of `spec`'s columns the file has.
+    present: Vec<bool>,
+}
+
+/// The resampled columns of a recording: `t` and one per name of the reader's column set
+/// (`None` when absent from the file).
+type Resampled = Vec<Option<Vec<f64>>>;
+
+/// Read, check and resample a recording with one reader's column set; the columns and the
+/// reader's warnings.
+fn read_columns(
+    text: &str,
+    dt: f64,
+    name: &str,
+    opts: &ReadOptions,
+    spec: &'static Columns,
+) -> Result<(Resampled, Vec<String>), CueingError> {
+    if !(dt.is_finite() && dt > 0.0) {
+        return Err(CueingError::InvalidScenario {
+            reason: format!("dt must be finite and > 0, got {dt}"),
+        });
+    }
+    opts.validate()?;
+    // A UTF-8 byte order mark (Excel writes one) is not part of the first column's name.
+    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
+    let rec = Recording::parse(text, name, spec)?;
+    let mut warnings = Vec::new();
+    let n = rec.check_times(dt, name, opts, &mut warnings)?;
+    Ok((rec.resample(name, dt, n)?, warnings))
+}
+
+/// The text of a CSV file and the name of its recording (the file stem).
+fn read_file(path: &std::path::Path) -> Result<(String, String), CueingError> {
+    let bytes = std::fs::read(path).map_err(|source| CueingError::Io {
+        what: "scenario",
+        path: path.display().to_string(),
+        source,
+    })?;
+    let text = utf8_text(bytes)?;
+    let name = path
+        .file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "csv".into());
+    Ok((text, name))
+}
+
+/// A zero column of `n` samples, allocated fallibly.
+fn zeros(name: &str, n: usize) -> Result<Vec<f64>, CueingError> {
+    let mut v = Vec::new();
+    v.try_reserve_exact(n)
+        .map_err(|e| CueingError::InvalidScenario {
+            reason: format!("`{name}`: cannot allocate {n} samples: {e}"),
+        })?;
+    v.resize(n, 0.0);
+    Ok(v)
 }
 
 impl Recording {
-    /// Header and rows: every value finite, times strictly increasing, the specific force
-    /// `a_x + g θ` of every row finite, at least two rows.
-    fn parse(text: &str, name: &str) -> Result<Self, CueingError> {
+    /// Header and rows: every value finite, times strictly increasing, the tilt-coordinated
+    /// specific forces (`a_x + g θ`, `a_y − g φ`) of every row finite, at least two rows.
+    fn parse(text: &str, name: &str, spec: &'static Columns) -> Result<Self, CueingError> {
+        let known = spec.names;
         let mut lines = text
             .lines()
             .enumerate()
@@ -622,7 +783,7 @@ impl Recording {
             };
             return Err(CueingError::CsvHeader {
                 line: n + 1,
-                reason: format!("{what} (expected a header `t,a_x,w_pitch[,theta]`)"),
+                reason: format!("{what} (expected {})", spec.expected),
             });
         };
         let header_err = |reason: String| CueingError::CsvHeader {
@@ -630,22 +791,23 @@ impl Recording {
             reason,
         };
         let names: Vec<&str> = header.split(',').map(str::trim).collect();
-        let mut idx: [Option<usize>; 4] = [None; 4];
+        let mut idx: [Option<usize>; MAX_COLUMNS] = [None; MAX_COLUMNS];
         for (c, nm) in names.iter().enumerate() {
-            let Some(which) = KNOWN.iter().position(|k| k == nm) else {
+            let Some(which) = known.iter().position(|k| k == nm) else {
                 let shown_nm = shown(nm);
                 let hint = if nm.is_empty() {
                     " (an empty name: a stray comma?)".to_string()
                 } else if shown_nm != *nm {
                     " (it contains invisible characters, shown escaped)".to_string()
-                } else if let Some(k) = KNOWN.iter().find(|k| k.eq_ignore_ascii_case(nm)) {
+                } else if let Some(k) = known.iter().find(|k| k.eq_ignore_ascii_case(nm)) {
                     format!(" (names are case-sensitive: `{k}`?)")
                 } else {
                     String::new()
                 };
                 return Err(header_err(format!(
-                    "unknown column {} `{shown_nm}`{hint} (allowed: t, a_x, w_pitch, theta)",
-                    c + 1
+                    "unknown column {} `{shown_nm}`{hint} (allowed: {})",
+                    c + 1,
+                    spec.allowed
                 )));
             };
             if idx[which].is_some() {
@@ -653,17 +815,25 @@ impl Recording {
             }
             idx[which] = Some(c);
         }
-        for (which, req) in KNOWN.iter().enumerate().take(3) {
+        for (which, req) in known.iter().enumerate().take(spec.required) {
             if idx[which].is_none() {
                 return Err(header_err(format!("missing required column `{req}`")));
             }
         }
+        if spec.need_motion && idx[1..known.len()].iter().all(Option::is_none) {
+            return Err(header_err(format!(
+                "no motion column: need `t` and at least one of {}",
+                known[1..].join(", ")
+            )));
+        }
         let ncols = names.len();
-        let has_theta = idx[3].is_some();
+        let idx = &idx[..known.len()];
+        let present: Vec<bool> = idx.iter().map(Option::is_some).collect();
         let mut rec = Recording {
+            spec,
             lines: Vec::new(),
-            cols: Default::default(),
-            has_theta,
+            cols: vec![Vec::new(); known.len()],
+            present,
         };
         let mut fields: Vec<&str> = Vec::with_capacity(ncols);
         for (line, l) in lines {
@@ -676,13 +846,13 @@ impl Recording {
                     reason: format!("expected {ncols} fields, found {}", fields.len()),
                 });
             }
-            let mut row = [0.0f64; 4];
+            let mut row = [0.0f64; MAX_COLUMNS];
             for (which, slot) in idx.iter().enumerate() {
                 let Some(c) = *slot else { continue };
                 let s = fields[c];
                 let err = |reason: String| CueingError::Csv {
                     line,
-                    column: KNOWN[which].into(),
+                    column: known[which].into(),
                     reason,
                 };
                 let v: f64 = s
@@ -706,20 +876,27 @@ impl Recording {
                     });
                 }
             }
-            if has_theta && !(row[1] + G * row[3]).is_finite() {
-                return Err(CueingError::Csv {
-                    line,
-                    column: "theta".into(),
-                    reason: format!(
-                        "the specific force a_x + g·theta overflows (a_x = {}, theta = {})",
-                        num(row[1]),
-                        num(row[3])
-                    ),
-                });
+            for tilt in spec.tilts {
+                // An absent acceleration column is zero.
+                let (a, v) = (row[tilt.acc], row[tilt.att]);
+                if rec.present[tilt.att] && !(a + tilt.sign * G * v).is_finite() {
+                    return Err(CueingError::Csv {
+                        line,
+                        column: known[tilt.att].into(),
+                        reason: format!(
+                            "the specific force {} overflows ({} = {}, {} = {})",
+                            tilt.formula,
+                            known[tilt.acc],
+                            num(a),
+                            known[tilt.att],
+                            num(v)
+                        ),
+                    });
+                }
             }
             rec.lines.push(line);
             for (which, col) in rec.cols.iter_mut().enumerate() {
-                if which < 3 || has_theta {
+                if rec.present[which] {
                     col.push(row[which]);
                 }
             }
@@ -874,30 +1051,24 @@ impl Recording {
         Ok(samples as usize)
     }
 
-    /// Linear interpolation onto `t₀ + k·dt`, `k < n`; every value (and the specific force)
-    /// checked finite, naming the rows it came from.
-    fn resample(
-        self,
-        name: &str,
-        dt: f64,
-        n: usize,
-        warnings: Vec<String>,
-    ) -> Result<Scenario, CueingError> {
+    /// Linear interpolation onto `t₀ + k·dt`, `k < n`; every value (and the specific forces)
+    /// checked finite, naming the rows it came from. `t` and every column the file has.
+    fn resample(self, name: &str, dt: f64, n: usize) -> Result<Resampled, CueingError> {
         let alloc = |e: std::collections::TryReserveError| CueingError::InvalidScenario {
             reason: format!("`{name}`: cannot allocate {n} samples: {e}"),
         };
-        let column = |n_cols: usize| -> Result<Vec<f64>, CueingError> {
-            let mut v = Vec::new();
-            v.try_reserve_exact(n_cols).map_err(alloc)?;
-            Ok(v)
-        };
-        let (mut t, mut a_x, mut w_pitch) = (column(n)?, column(n)?, column(n)?);
-        let mut theta = if self.has_theta {
-            Some(column(n)?)
-        } else {
-            None
-        };
-        let [rt, ra, rw, rth] = &self.cols;
+        let known = self.spec.names;
+        let mut out: Resampled = Vec::with_capacity(known.len());
+        for which in 0..known.len() {
+            out.push(if which == 0 || self.present[which] {
+                let mut v = Vec::new();
+                v.try_reserve_exact(n).map_err(alloc)?;
+                Some(v)
+            } else {
+                None
+            });
+        }
+        let rt = &self.cols[0];
         let lines = &self.lines;
         let t0 = rt[0];
         let mut j = 0usize;
@@ -923,7 +1094,7 @@ impl Recording {
                 } else {
                     Err(CueingError::Csv {
                         line: lines[j + 1],
-                        column: KNOWN[which].into(),
+                        column: known[which].into(),
                         reason: format!(
                             "interpolating between line {} ({}) and this line ({}) overflows",
                             lines[j],
@@ -933,37 +1104,99 @@ impl Recording {
                     })
                 }
             };
-            let a = lerp(ra, 1)?;
-            t.push(tk);
-            a_x.push(a);
-            w_pitch.push(lerp(rw, 2)?);
-            if let Some(th) = theta.as_mut() {
-                let v = lerp(rth, 3)?;
-                if !(a + G * v).is_finite() {
+            let mut row = [0.0f64; MAX_COLUMNS];
+            row[0] = tk;
+            for which in 1..known.len() {
+                if self.present[which] {
+                    row[which] = lerp(&self.cols[which], which)?;
+                }
+            }
+            for tilt in self.spec.tilts {
+                let (a, v) = (row[tilt.acc], row[tilt.att]);
+                if self.present[tilt.att] && !(a + tilt.sign * G * v).is_finite() {
                     return Err(CueingError::Csv {
                         line: lines[j + 1],
-                        column: "theta".into(),
+                        column: known[tilt.att].into(),
                         reason: format!(
-                            "the specific force a_x + g·theta interpolated between line {} and \
-                             this line overflows (a_x = {}, theta = {})",
+                            "the specific force {} interpolated between line {} and this line \
+                             overflows ({} = {}, {} = {})",
+                            tilt.formula,
                             lines[j],
+                            known[tilt.acc],
                             num(a),
+                            known[tilt.att],
                             num(v)
                         ),
                     });
                 }
-                th.push(v);
+            }
+            for (col, v) in out.iter_mut().zip(row) {
+                if let Some(col) = col {
+                    col.push(v);
+                }
             }
         }
-        Ok(Scenario {
-            name: name.to_string(),
-            dt,
-            t,
-            a_x,
-            w_pitch,
-            theta,
-            warnings,
-        })
+        Ok(out)
+    }
+}
+
+impl MotionScenario {
+    /// Read a 6-DoF CSV recording from text and resample it to `dt`, with the default
+    /// [`ReadOptions`]: a header with `t` and any of [`MOTION_COLUMNS`] in any order (missing
+    /// accelerations and rates are zero, missing attitude angles are not recorded); see the
+    /// module docs.
+    ///
+    /// ```
+    /// use mca_cueing::MotionScenario;
+    /// let csv = "t,a_y,phi\n0,0,0\n0.02,2,-0.01\n";
+    /// let s = MotionScenario::from_csv_str(csv, 0.01, "demo").unwrap();
+    /// assert_eq!(s.len(), 3);
+    /// assert!((s.a(1)[1] - 1.0).abs() < 1e-12);
+    /// assert_eq!(s.a(0), &[0.0; 3]);
+    /// assert!(s.att(0).is_some() && s.att(1).is_none());
+    /// ```
+    pub fn from_csv_str(text: &str, dt: f64, name: &str) -> Result<Self, CueingError> {
+        Self::from_csv_str_with(text, dt, name, &ReadOptions::default())
+    }
+
+    /// Read a 6-DoF CSV recording from text and resample it to `dt`, with explicit limits
+    /// ([`ReadOptions`]); the hardening of [`Scenario::from_csv_str_with`].
+    pub fn from_csv_str_with(
+        text: &str,
+        dt: f64,
+        name: &str,
+        opts: &ReadOptions,
+    ) -> Result<Self, CueingError> {
+        let (mut cols, warnings) = read_columns(text, dt, name, opts, &MOTION)?;
+        let n = cols[0].as_ref().map_or(0, Vec::len);
+        let t0 = cols[0].as_ref().map_or(0.0, |t| t[0]);
+        let mut take = |which: usize| cols[which].take();
+        let zero_or = |c: Option<Vec<f64>>| c.map_or_else(|| zeros(name, n), Ok);
+        let a = [take(1), take(2), take(3)];
+        let w = [take(4), take(5), take(6)];
+        let att = [take(7), take(8), take(9)];
+        let [ax, ay, az] = a;
+        let [wr, wp, wy] = w;
+        let a = [zero_or(ax)?, zero_or(ay)?, zero_or(az)?];
+        let w = [zero_or(wr)?, zero_or(wp)?, zero_or(wy)?];
+        Ok(MotionScenario::from_columns(name, dt, t0, a, w, att)?.with_warnings(warnings))
+    }
+
+    /// Read a 6-DoF CSV recording from a file and resample it to `dt`, with the default
+    /// [`ReadOptions`]. The recording is named after the file stem.
+    pub fn from_csv_path(path: impl AsRef<std::path::Path>, dt: f64) -> Result<Self, CueingError> {
+        Self::from_csv_path_with(path, dt, &ReadOptions::default())
+    }
+
+    /// Read a 6-DoF CSV recording from a file and resample it to `dt`, with explicit limits
+    /// ([`ReadOptions`]). The recording is named after the file stem.
+    pub fn from_csv_path_with(
+        path: impl AsRef<std::path::Path>,
+        dt: f64,
+        opts: &ReadOptions,
+    ) -> Result<Self, CueingError> {
+        let (text, name) = read_file(path.as_ref())?;
+        Self::from_csv_str_with(&text, dt, &name, opts)
     }
 }
 

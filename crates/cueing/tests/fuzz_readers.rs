@@ -478,3 +478,179 @@ fn defaults_round_trip() {
     assert_eq!(w, WashoutConfig::default());
     assert!(w.validate().is_ok());
 }
+
+// ---- The 6-DoF reader (issue 13): `MotionScenario::from_csv_*`. ----
+
+use mca_cueing::{Channel, MotionScenario};
+
+/// The properties of one 6-DoF reader call on a file of `n_lines` lines: those of
+/// [`check_scenario`], for every column and both tilt-coordinated specific forces.
+fn check_motion(
+    res: Result<MotionScenario, CueingError>,
+    opts: &ReadOptions,
+    n_lines: usize,
+) -> Result<(), TestCaseError> {
+    match res {
+        Ok(s) => {
+            let n = s.len();
+            prop_assert!(n >= 2 && n <= opts.max_samples, "{n}");
+            prop_assert!(
+                s.t().windows(2).all(|w| w[1] > w[0]),
+                "times not increasing"
+            );
+            for i in 0..3 {
+                prop_assert_eq!(s.a(i).len(), n);
+                prop_assert_eq!(s.w(i).len(), n);
+                prop_assert!(s.a(i).iter().chain(s.w(i)).all(|v| v.is_finite()));
+                if let Some(att) = s.att(i) {
+                    prop_assert_eq!(att.len(), n);
+                    prop_assert!(att.iter().all(|v| v.is_finite()));
+                }
+            }
+            if let Some(th) = s.att(1) {
+                prop_assert!(
+                    s.a(0)
+                        .iter()
+                        .zip(th)
+                        .all(|(a, th)| (a + G * th).is_finite())
+                );
+            }
+            if let Some(phi) = s.att(0) {
+                prop_assert!(s.a(1).iter().zip(phi).all(|(a, p)| (a - G * p).is_finite()));
+            }
+            prop_assert!(s.samples().all(|v| v.validate().is_ok()));
+            prop_assert!(s.warnings().len() <= MAX_GAP_WARNINGS + 2);
+            for c in Channel::ALL {
+                prop_assert!(s.channel(c).is_ok());
+            }
+        }
+        Err(e) => {
+            let msg = e.to_string();
+            prop_assert!(!msg.is_empty() && msg.len() < 1000, "{msg}");
+            let line = match &e {
+                CueingError::Csv { line, .. }
+                | CueingError::CsvHeader { line, .. }
+                | CueingError::CsvGap { line, .. }
+                | CueingError::CsvTooLong { line, .. } => Some(*line),
+                CueingError::InvalidScenario { .. } => None,
+                e => return Err(TestCaseError::fail(format!("unexpected error {e:?}"))),
+            };
+            if let Some(line) = line {
+                prop_assert!(line >= 1 && line as usize <= n_lines + 1, "{msg}");
+            }
+        }
+    }
+    Ok(())
+}
+
+fn read_motion_bytes(bytes: &[u8], dt: f64, opts: &ReadOptions) -> Result<(), TestCaseError> {
+    let text = String::from_utf8_lossy(bytes);
+    let res = MotionScenario::from_csv_str_with(&text, dt, "fuzz", opts);
+    check_motion(res, opts, text.lines().count())
+}
+
+/// Tokens of the 6-DoF header.
+const MOTION_TOKENS: &[&str] = &[
+    "a_y",
+    "a_z",
+    "w_roll",
+    "w_yaw",
+    "phi",
+    "psi",
+    "t,a_y,phi\n",
+    "t,a_z\n",
+    ",phi",
+    ",a_y",
+];
+
+/// A valid 6-DoF recording: a random non-empty subset of the nine motion columns in a random
+/// order, 2–40 rows.
+fn valid_motion_csv() -> impl Strategy<Value = String> {
+    (
+        Just(mca_cueing::scenario::MOTION_COLUMNS.to_vec()).prop_shuffle(),
+        prop::collection::vec(any::<bool>(), 9),
+        prop::collection::vec(
+            (0.001f64..0.05, prop::collection::vec(-5.0f64..5.0, 9)),
+            2..40,
+        ),
+    )
+        .prop_map(|(order, keep, rows)| {
+            let all = mca_cueing::scenario::MOTION_COLUMNS;
+            let kept = |c: &str| {
+                let i = all.iter().position(|k| *k == c).unwrap();
+                i == 0 || keep[i - 1] || (i == 1 && keep.iter().all(|k| !k))
+            };
+            let cols: Vec<&str> = order.into_iter().filter(|c| kept(c)).collect();
+            let mut s = cols.join(",") + "\n";
+            let mut t = 0.0;
+            for (dt, vals) in rows {
+                let fields: Vec<String> = cols
+                    .iter()
+                    .map(|c| {
+                        let i = all.iter().position(|k| k == c).unwrap();
+                        if i == 0 {
+                            t.to_string()
+                        } else {
+                            (vals[i - 1] * 0.1).to_string()
+                        }
+                    })
+                    .collect();
+                s += &(fields.join(",") + "\n");
+                t += dt;
+            }
+            s
+        })
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 256, failure_persistence: None, ..ProptestConfig::default() })]
+
+    #[test]
+    fn motion_csv_random_bytes(bytes in prop::collection::vec(any::<u8>(), 0..400), dt in dt()) {
+        read_motion_bytes(&bytes, dt, &ReadOptions::default())?;
+        let mut with_header = b"t,a_x,a_y,a_z,w_roll,w_pitch,w_yaw,phi,theta,psi\n".to_vec();
+        with_header.extend_from_slice(&bytes);
+        read_motion_bytes(&with_header, dt, &ReadOptions::default())?;
+    }
+
+    #[test]
+    fn motion_csv_random_tokens(toks in prop::collection::vec(any::<Index>(), 0..80), dt in dt()) {
+        let mut text = String::from("t,a_y,phi,a_x,theta\n");
+        for k in toks {
+            let i = k.index(TOKENS.len() + MOTION_TOKENS.len());
+            text.push_str(if i < TOKENS.len() { TOKENS[i] } else { MOTION_TOKENS[i - TOKENS.len()] });
+        }
+        read_motion_bytes(text.as_bytes(), dt, &ReadOptions::default())?;
+    }
+
+    #[test]
+    fn motion_csv_mutated_files(
+        csv in valid_motion_csv(),
+        muts in prop::collection::vec(mutation(), 0..8),
+        opts in options(),
+        dt in dt(),
+    ) {
+        let bytes = apply(csv.into_bytes(), &muts);
+        read_motion_bytes(&bytes, dt, &opts)?;
+    }
+
+    /// Arbitrary mutations of longitudinal files: whatever the longitudinal reader accepts, the
+    /// 6-DoF reader accepts too, and its longitudinal channel is the same scenario.
+    #[test]
+    fn motion_csv_reads_longitudinal_files_alike(
+        csv in valid_csv(),
+        muts in prop::collection::vec(mutation(), 0..6),
+        opts in options(),
+        dt in dt(),
+    ) {
+        let bytes = apply(csv.into_bytes(), &muts);
+        let text = String::from_utf8_lossy(&bytes);
+        let six = MotionScenario::from_csv_str_with(&text, dt, "f", &opts);
+        if let Ok(old) = Scenario::from_csv_str_with(&text, dt, "f", &opts) {
+            let six = six.map_err(|e| TestCaseError::fail(e.to_string()))?;
+            prop_assert_eq!(six.channel(Channel::Longitudinal).ok(), Some(old));
+        } else {
+            check_motion(six, &opts, text.lines().count())?;
+        }
+    }
+}
