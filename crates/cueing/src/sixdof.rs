@@ -569,7 +569,8 @@ pub fn mpc(cfg: &ValidatedSixDof) -> Result<SixDof<MpcCueing>, CueingError> {
 
 /// The 6-DoF classical washout (Reid & Nahon): the washout of `washout` on every channel, in the
 /// channel frame — translational high-pass, tilt coordination with its rate limit on the
-/// longitudinal and lateral channels (none on the vertical and yaw channels: `tilt.rate_max = 0`),
+/// longitudinal and lateral channels (none on the vertical and yaw channels, which have no tilt
+/// axis: [`WashoutConfig::channel`]),
 /// rotational high-pass — each through the safety envelope of its channel's limits in `cfg`;
 /// the pose check is the same as the MPC's.
 pub fn washout(
@@ -578,10 +579,10 @@ pub fn washout(
 ) -> Result<SixDof<Washout>, CueingError> {
     let mut v = Vec::with_capacity(4);
     for (c, ch) in Channel::ALL.iter().zip(cfg.channels()) {
-        let mut w = *washout;
-        if !c.has_tilt() {
-            w.tilt.rate_max = 0.0;
-        }
+        let w = WashoutConfig {
+            channel: *c,
+            ..*washout
+        };
         v.push(Washout::new(&w.validate()?, cfg.dt())?.with_limits(ch.limits()));
     }
     let channels: [Washout; 4] = match v.try_into() {

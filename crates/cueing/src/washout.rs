@@ -232,6 +232,11 @@ impl Default for RotationalHighPass {
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize, Default)]
 #[serde(deny_unknown_fields, default)]
 pub struct WashoutConfig {
+    /// The channel it cues ([`crate::channel`]; default `"longitudinal"`): the washout works in
+    /// that channel's frame ([`crate::channel::Channel::project`]). The vertical and yaw
+    /// channels have no tilt axis, so their washout has no tilt coordination (the `tilt`
+    /// parameters are not used there).
+    pub channel: crate::channel::Channel,
     /// Pre-scaling of the vehicle signals; default the paper's 0.2 / 0.5, as the MPC reference.
     pub scaling: Scaling,
     /// Clip of the scaled signals.
@@ -632,7 +637,11 @@ impl CueingAlgorithm for Washout {
 
         // Tilt coordination with rate limit.
         let (tilt_next, target) = self.tilt.predict(f_s);
-        let r = cfg.tilt.rate_max;
+        let r = if cfg.channel.has_tilt() {
+            cfg.tilt.rate_max
+        } else {
+            0.0
+        };
         let w_wanted = (target - self.state.theta_tilt) / dt;
         let tilt_rate_limited = w_wanted.abs() > r;
         let w_tilt = w_wanted.clamp(-r, r);
