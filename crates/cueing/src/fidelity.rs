@@ -325,13 +325,14 @@ impl Candidate {
     }
 }
 
-/// The closed loop the washout is judged in: the default MPC configuration's (plant, Table I
-/// limits, reference) with the washout's scaling.
+/// The closed loop the washout is judged in: the default MPC configuration of its channel
+/// (plant, limits, reference; [`crate::sixdof::channel_default`], for the longitudinal channel
+/// [`CueingConfig::default`] with Table I) with the washout's scaling.
 fn washout_loop(w: &WashoutConfig) -> Result<ValidatedConfig, CueingError> {
     CueingConfig {
         scaling: w.scaling,
         plausible: w.plausible,
-        ..CueingConfig::default()
+        ..crate::sixdof::channel_default(w.channel)
     }
     .validate()
 }
@@ -492,7 +493,15 @@ impl FidelityProblem {
             p.validate()?;
             probe.set(&p.name, p.value(p.search_bounds().0))?;
         }
-        let washout = Candidate::Washout(WashoutConfig::default());
+        // The baseline: the default washout of the candidate's channel.
+        let channel = match &base {
+            Candidate::Mpc(c) => c.channel,
+            Candidate::Washout(w) => w.channel,
+        };
+        let washout = Candidate::Washout(WashoutConfig {
+            channel,
+            ..WashoutConfig::default()
+        });
         let mut baseline = Vec::with_capacity(drives.len());
         let mut baseline_cc = Vec::with_capacity(drives.len());
         for d in &drives {
