@@ -346,8 +346,9 @@ impl LoopRecorder {
     }
 }
 
-/// Check the platform trajectory through the hexapod inverse kinematics: the pose
-/// `(x_k, θ_k)` (surge, pitch; other axes neutral) must put every leg inside its range.
+/// Check the platform trajectory through the hexapod inverse kinematics: the pose of the
+/// trajectory's channel (`(x_k, θ_k)` on its translation and rotation axes, e.g. surge and pitch;
+/// the other axes neutral) must put every leg inside its range.
 pub fn check_hexapod(traj: &Trajectory, geometry: &Geometry) -> Result<HexapodCheck, CueingError> {
     let act = geometry.actuators();
     let mut c = HexapodCheck {
@@ -358,7 +359,7 @@ pub fn check_hexapod(traj: &Trajectory, geometry: &Geometry) -> Result<HexapodCh
         violations: 0,
     };
     for k in 0..traj.len() {
-        let pose = Pose::surge_pitch(traj.x[k], traj.theta[k]);
+        let pose = channel_pose(traj.channel, traj.x[k], traj.theta[k]);
         let legs = geometry.leg_lengths(&pose)?;
         let mut bad = false;
         for l in legs {
@@ -369,6 +370,21 @@ pub fn check_hexapod(traj: &Trajectory, geometry: &Geometry) -> Result<HexapodCh
         c.violations += usize::from(bad);
     }
     Ok(c)
+}
+
+/// The hexapod pose of a channel's translation `q` and rotation `ρ` (channel frame), the other
+/// axes neutral.
+fn channel_pose(channel: Channel, q: f64, rho: f64) -> Pose {
+    let (t, r) = channel.to_body(q, rho);
+    let mut body = [0.0; 6];
+    let (ta, ra) = channel.hexapod_axes();
+    if let (Some(a), Some(v)) = (ta, t) {
+        body[a.index()] = v;
+    }
+    if let (Some(a), Some(v)) = (ra, r) {
+        body[a.index()] = v;
+    }
+    crate::sixdof::to_hexapod_pose(&body)
 }
 
 /// Result of [`simulate`]: the trajectory and its metrics.
