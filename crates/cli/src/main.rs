@@ -17,6 +17,7 @@ mod omct;
 mod output;
 mod plots;
 mod progress;
+mod six_dof;
 mod status;
 mod study;
 mod tune;
@@ -83,6 +84,17 @@ enum Command {
     /// Benchmark the live loop on localhost: missed deadlines, jitter percentiles.
     #[command(after_help = status::EXIT_STATUS_HELP)]
     BenchLive(live::BenchLiveArgs),
+    /// Run the 6-DoF cueing (four channels, pose and leg checks) over a drive; write the
+    /// per-channel trajectories, pose.csv, metrics.json and SVG sheets (docs/six-dof-cli.md).
+    #[command(after_help = status::EXIT_STATUS_HELP)]
+    Simulate6(six_dof::Simulate6Args),
+    /// Compare the 6-DoF MPC with the 6-DoF washout on a drive, per channel: compare6.md and
+    /// compare6.json.
+    #[command(after_help = status::EXIT_STATUS_HELP)]
+    Compare6(six_dof::Compare6Args),
+    /// Time one whole 6-DoF step (four channels, pose integration, IK check) per horizon pair.
+    #[command(after_help = status::EXIT_STATUS_HELP)]
+    BenchSixDof(six_dof::BenchSixArgs),
 }
 
 #[derive(Clone, Copy, Debug, ValueEnum)]
@@ -339,6 +351,9 @@ fn main() {
         Command::Live(a) => live::run_live(a),
         Command::Send(a) => live::run_send(a),
         Command::BenchLive(a) => live::run_bench(a),
+        Command::Simulate6(a) => six_dof::run_simulate(a),
+        Command::Compare6(a) => six_dof::run_compare(a),
+        Command::BenchSixDof(a) => six_dof::run_bench(a),
     };
     let code = match res {
         Ok(code) => code,

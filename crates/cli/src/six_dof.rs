@@ -1,0 +1,1211 @@
+//! The 6-DoF commands (issue 13, docs/six-dof-cli.md):
+//!
+//! * `mca simulate6` — the 6-DoF closed loop ([`mca_cueing::sixdof::run`]) of the MPC or the
+//!   classical washout over a 6-DoF recording: one `trajectory-<channel>.csv` per channel (its
+//!   channel frame), `pose.csv` (body-frame pose and the six leg lengths per step),
+//!   `metrics.json` and one SVG sheet per channel; `--write-config` writes the default
+//!   [`SixDofConfig`] as TOML.
+//! * `mca compare6` — the 6-DoF MPC against the 6-DoF washout on one drive, per channel:
+//!   `compare6.md` and `compare6.json`.
+//! * `mca bench-six-dof` — wall-clock time of one whole 6-DoF step ([`SixDof::step`]: four
+//!   channel controllers, the pose integration and the inverse-kinematics check) per horizon
+//!   pair, after a warm-up.
+//!
+//! Every command follows `simulate`'s conventions: output directories are checked before any
+//! work and never overwritten without `--force` ([`crate::output`]), the cost is estimated up
+//! front ([`crate::cost`]), long work shows progress, and the exit status tells whether the
+//! platform stayed safe ([`crate::status`]): each channel's workspace violations, infeasible
+//! and envelope steps and implausible samples, and the pose checks (positions outside the
+//! certified box, legs outside their strokes) of the whole platform.
+
+use crate::output::{self, Input, OnInterrupt};
+use crate::progress::Status;
+use crate::status::{self, Safety};
+use crate::{AlgorithmArg, ReadArgs, cost, plots};
+use anyhow::{Context, Result, bail};
+use clap::Args;
+use mca_cueing::scenario::ReadOptions;
+use mca_cueing::sixdof::{self, MIDSIZE_BOX, SixDof, SixDofConfig, SixDofRun, ValidatedSixDof};
+use mca_cueing::{
+    Channel, CueingAlgorithm, CueingError, Metrics, MotionScenario, MpcCueing, PlatformCommand,
+    ReferenceMode, StepDiagnostics, Trajectory, VehicleSample, WashoutConfig,
+};
+use plotters::prelude::*;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+/// Memory per sample of a 6-DoF recording being read (bytes): the longitudinal reader's
+/// [`cost::SCENARIO_BYTES`] for four columns, scaled to the ten of the 6-DoF reader.
+const MOTION_SAMPLE_BYTES: f64 = cost::SCENARIO_BYTES * 2.5;
+
+/// The scenario of the 6-DoF commands.
+#[derive(Args, Debug, Clone)]
+pub(crate) struct SixScenarioArgs {
+    /// `builtin-lap` (the built-in 6-DoF lap), `builtin` (the built-in 35 s longitudinal drive,
+    /// the other axes at rest) or a CSV recording (columns t and any of a_x, a_y, a_z, w_roll,
+    /// w_pitch, w_yaw, phi, theta, psi; docs/six-dof-cli.md).
+    #[arg(
+        long,
+        default_value = "builtin-lap",
+        value_name = "builtin-lap|builtin|FILE"
+    )]
+    scenario: String,
+    /// Keep only the first N samples of the drive (quick runs).
+    #[arg(long, value_name = "N")]
+    samples: Option<usize>,
+    #[command(flatten)]
+    read: ReadArgs,
+}
+
+/// The 6-DoF controller configuration.
+#[derive(Args, Debug, Clone)]
+pub(crate) struct SixConfigArgs {
+    /// 6-DoF configuration (TOML with [longitudinal], [lateral], [vertical], [yaw] tables; a
+    /// missing table or field takes that channel's default; `mca simulate6 --write-config`
+    /// writes the default).
+    #[arg(long, value_name = "FILE")]
+    config: Option<PathBuf>,
+    /// Prediction horizon Np of every channel (default: the configuration's).
+    #[arg(long)]
+    np: Option<usize>,
+    /// Control horizon Nc of every channel (default: the configuration's).
+    #[arg(long)]
+    nc: Option<usize>,
+}
+
+/// `mca simulate6` arguments.
+#[derive(Args, Debug)]
+pub(crate) struct Simulate6Args {
+    #[command(flatten)]
+    scenario: SixScenarioArgs,
+    #[command(flatten)]
+    config: SixConfigArgs,
+    /// Cueing algorithm of every channel: the MPC or the classical washout.
+    #[arg(long, value_enum, default_value = "mpc")]
+    algorithm: AlgorithmArg,
+    /// TOML file with the washout filter's parameters (docs/washout.md), used on every channel
+    /// (no tilt on the vertical and yaw channels); only with `--algorithm washout`.
+    #[arg(long, value_name = "FILE")]
+    washout_config: Option<PathBuf>,
+    /// Do not write the SVG sheets.
+    #[arg(long)]
+    no_plots: bool,
+    /// Write the default 6-DoF configuration as TOML to FILE (never over an existing file)
+    /// and exit.
+    #[arg(long, value_name = "FILE", conflicts_with = "out")]
+    write_config: Option<PathBuf>,
+    /// Run even if the estimated cost exceeds 1 GB of memory or 60 s.
+    #[arg(long)]
+    allow_expensive: bool,
+    /// Replace the results an earlier run left in the output directory.
+    #[arg(long)]
+    force: bool,
+    /// Output directory (created if missing; refused if it holds results, unless --force).
+    #[arg(long, value_name = "DIR", required_unless_present = "write_config")]
+    out: Option<PathBuf>,
+}
+
+/// `mca compare6` arguments.
+#[derive(Args, Debug)]
+pub(crate) struct Compare6Args {
+    #[command(flatten)]
+    scenario: SixScenarioArgs,
+    #[command(flatten)]
+    config: SixConfigArgs,
+    /// TOML file with the washout filter's parameters (default: the published values).
+    #[arg(long, value_name = "FILE")]
+    washout_config: Option<PathBuf>,
+    /// Run even if the estimated cost exceeds 1 GB of memory or 60 s.
+    #[arg(long)]
+    allow_expensive: bool,
+    /// Replace the results an earlier compare6 left in the output directory.
+    #[arg(long)]
+    force: bool,
+    /// Output directory (created if missing; refused if it holds results, unless --force).
+    #[arg(long, value_name = "DIR")]
+    out: PathBuf,
+}
+
+/// `mca bench-six-dof` arguments.
+#[derive(Args, Debug)]
+pub(crate) struct BenchSixArgs {
+    /// Comma-separated horizons NPxNC, set on every channel.
+    #[arg(long, default_value = "300x3,450x9,570x18")]
+    horizons: String,
+    /// Timed 6-DoF steps per horizon (at most the drive's length).
+    #[arg(long, default_value_t = 3501)]
+    steps: usize,
+    /// Untimed steps over the start of the drive before the timed pass (the controllers are
+    /// reset in between).
+    #[arg(long, default_value_t = 500)]
+    warmup: usize,
+    #[command(flatten)]
+    scenario: SixScenarioArgs,
+    /// 6-DoF configuration (TOML); its horizons are replaced by each --horizons pair.
+    #[arg(long, value_name = "FILE")]
+    config: Option<PathBuf>,
+    /// Print one JSON object per horizon instead of a table.
+    #[arg(long)]
+    json: bool,
+    /// Run even if the estimated cost exceeds 1 GB of memory or 60 s.
+    #[arg(long)]
+    allow_expensive: bool,
+}
+
+impl SixScenarioArgs {
+    /// The CSV file, if the scenario is one (an input the output directory may not hold).
+    fn path(&self) -> Option<PathBuf> {
+        (!matches!(self.scenario.as_str(), "builtin" | "builtin-lap"))
+            .then(|| PathBuf::from(&self.scenario))
+    }
+
+    /// Read the drive at `dt` (bounded by `--max-samples`), print the reader's warnings and
+    /// truncate it to `--samples`.
+    fn load(&self, dt: f64, allow_expensive: bool) -> Result<MotionScenario> {
+        if self.samples.is_some_and(|n| n < 2) {
+            bail!("--samples must be ≥ 2");
+        }
+        let s = match self.scenario.as_str() {
+            "builtin-lap" => {
+                // The built-in 6-DoF lap (lap.rs) is not in the library yet: until it is, the
+                // longitudinal built-in drive stands in for it.
+                eprintln!(
+                    "note: the built-in 6-DoF lap is not available yet; using the built-in \
+                     longitudinal drive (the other axes at rest)"
+                );
+                MotionScenario::from_longitudinal(&self.read.load(
+                    "builtin",
+                    dt,
+                    allow_expensive,
+                )?)
+            }
+            "builtin" => MotionScenario::from_longitudinal(&self.read.load(
+                "builtin",
+                dt,
+                allow_expensive,
+            )?),
+            path => {
+                let opts = ReadOptions::default()
+                    .with_max_samples(self.read.max_samples)
+                    .with_max_gap(self.read.max_gap);
+                opts.validate()?;
+                let bytes = self.read.max_samples as f64 * MOTION_SAMPLE_BYTES;
+                if bytes > cost::MAX_BYTES && !allow_expensive {
+                    bail!(
+                        "refusing to start: --max-samples {} lets the recording take up to {} \
+                         before any check; pass --allow-expensive as well",
+                        self.read.max_samples,
+                        cost::fmt_bytes(bytes)
+                    );
+                }
+                let s = MotionScenario::from_csv_path_with(path, dt, &opts)?;
+                for w in s.warnings() {
+                    eprintln!("warning: scenario {}: {w}", s.name());
+                }
+                s
+            }
+        };
+        Ok(match self.samples {
+            Some(n) => s.truncated(n)?,
+            None => s,
+        })
+    }
+}
+
+impl SixConfigArgs {
+    fn inputs(&self) -> Vec<Input<'_>> {
+        self.config
+            .iter()
+            .map(|p| ("--config", p.as_path()))
+            .collect()
+    }
+
+    /// The configuration from the file (or the default) with the horizon overrides, validated.
+    fn build(&self) -> Result<ValidatedSixDof> {
+        build_config(self.config.as_deref(), self.np, self.nc)
+    }
+}
+
+/// Read (or default) a 6-DoF configuration, set the horizons of every channel and validate it;
+/// a box that is not certified names the channel limits above the shipped default's.
+fn build_config(
+    path: Option<&Path>,
+    np: Option<usize>,
+    nc: Option<usize>,
+) -> Result<ValidatedSixDof> {
+    let mut cfg = match path {
+        Some(p) => SixDofConfig::from_toml_path(p)?,
+        None => SixDofConfig::default(),
+    };
+    for c in Channel::ALL {
+        let ch = cfg.get_mut(c);
+        if let Some(np) = np {
+            ch.np = np;
+        }
+        if let Some(nc) = nc {
+            ch.nc = nc;
+        }
+    }
+    let what = path.map_or("the default 6-DoF configuration".to_string(), |p| {
+        format!("--config {}", p.display())
+    });
+    cfg.validate().map_err(|e| {
+        let hint = match &e {
+            CueingError::InvalidConfig { field, .. } if field == "limits" => above_box(&cfg),
+            _ => String::new(),
+        };
+        anyhow::Error::new(e).context(format!("{what}{hint}"))
+    })
+}
+
+/// The channel position limits above the certified default box ([`MIDSIZE_BOX`]), for the
+/// message of a configuration whose box is not certified: ` (lateral.limits.x_max = 0.5 is
+/// above the default 0.0447, …)`.
+fn above_box(cfg: &SixDofConfig) -> String {
+    let mut out = Vec::new();
+    for c in Channel::ALL {
+        let (t, r) = c.hexapod_axes();
+        let l = &cfg.get(c).limits;
+        if let Some(t) = t
+            && l.x_max > MIDSIZE_BOX[t.index()]
+        {
+            out.push(format!(
+                "{c}.limits.x_max = {} is above the default {}",
+                l.x_max,
+                MIDSIZE_BOX[t.index()]
+            ));
+        }
+        if let Some(r) = r
+            && l.theta_max > MIDSIZE_BOX[r.index()]
+        {
+            out.push(format!(
+                "{c}.limits.theta_max = {} is above the default {}",
+                l.theta_max,
+                MIDSIZE_BOX[r.index()]
+            ));
+        }
+    }
+    if out.is_empty() {
+        String::new()
+    } else {
+        format!(" ({})", out.join(", "))
+    }
+}
+
+/// The washout of `path` (or the default), validated, with the scaling every channel's loop
+/// uses (the reference the washout is measured against).
+fn washout_config(path: Option<&Path>, cfg: &ValidatedSixDof) -> Result<WashoutConfig> {
+    let w = match path {
+        Some(p) => WashoutConfig::from_toml_path(p)?,
+        None => WashoutConfig::default(),
+    };
+    let what = path.map_or("the default washout".to_string(), |p| {
+        format!("--washout-config {}", p.display())
+    });
+    w.validate().with_context(|| what.clone())?;
+    for c in Channel::ALL {
+        let s = cfg.channel(c).scaling();
+        if w.scaling != *s {
+            bail!(
+                "{what}: its scaling ({}, {}) must equal the {c} channel's ({}, {}) of the 6-DoF \
+                 configuration, the reference both are measured against",
+                w.scaling.translational,
+                w.scaling.rotational,
+                s.translational,
+                s.rotational
+            );
+        }
+    }
+    Ok(w)
+}
+
+/// The estimated cost of the 6-DoF MPC over `samples` samples with outputs: four channel
+/// controllers ([`cost::simulate_mpc`] each).
+fn estimate_mpc(cfg: &ValidatedSixDof, samples: usize, runs: usize) -> cost::Estimate {
+    let mut e = cost::Estimate {
+        bytes: 0.0,
+        seconds: 0.0,
+        detail: String::new(),
+    };
+    let mut parts = Vec::new();
+    for c in Channel::ALL {
+        let ch = cfg.channel(c);
+        let one = cost::simulate_mpc(ch.np(), ch.nc(), ch.solver(), samples);
+        e.bytes += one.bytes;
+        e.seconds += one.seconds;
+        parts.push(format!("{c} {}x{}", ch.np(), ch.nc()));
+    }
+    e.seconds *= runs as f64;
+    e.detail = format!(
+        "4 channel MPCs ({}) over {samples} samples{}",
+        parts.join(", "),
+        if runs > 1 {
+            format!(", {runs} runs")
+        } else {
+            String::new()
+        }
+    );
+    e
+}
+
+/// A channel controller that advances a progress counter (only the first channel's counts, so
+/// the counter is the 6-DoF step).
+struct Ticking<A> {
+    inner: A,
+    status: Option<Status>,
+}
+
+impl<A: CueingAlgorithm> CueingAlgorithm for Ticking<A> {
+    fn step(&mut self, sample: &VehicleSample) -> Result<PlatformCommand, CueingError> {
+        if let Some(s) = &self.status {
+            s.inc();
+        }
+        self.inner.step(sample)
+    }
+    fn reset(&mut self) {
+        self.inner.reset()
+    }
+    fn name(&self) -> &str {
+        self.inner.name()
+    }
+    fn diagnostics(&self) -> StepDiagnostics {
+        self.inner.diagnostics()
+    }
+}
+
+/// The 6-DoF MPC of `cfg` with the preview of the channels in `preview` mode loaded, its first
+/// channel counting the steps on `status` (if given); and its set-up time (ms).
+fn mpc_counted(
+    cfg: &ValidatedSixDof,
+    scenario: &MotionScenario,
+    status: Option<&Status>,
+) -> Result<(SixDof<Ticking<MpcCueing>>, f64)> {
+    let start = Instant::now();
+    let mut v = Vec::with_capacity(4);
+    for c in Channel::ALL {
+        let ch = cfg.channel(c);
+        let mut m = MpcCueing::new(ch).with_context(|| format!("the {c} channel"))?;
+        if ch.reference() == ReferenceMode::Preview {
+            m.load_preview(&scenario.channel(c)?)?;
+        }
+        v.push(Ticking {
+            inner: m,
+            status: (c == Channel::Longitudinal)
+                .then(|| status.cloned())
+                .flatten(),
+        });
+    }
+    let setup_ms = start.elapsed().as_secs_f64() * 1e3;
+    let channels: [Ticking<MpcCueing>; 4] = match v.try_into() {
+        Ok(a) => a,
+        Err(_) => unreachable!("four channels"),
+    };
+    let l = cfg.channel(Channel::Longitudinal);
+    let algo = SixDof::new(
+        format!("mpc6-{}x{}", l.np(), l.nc()),
+        channels,
+        cfg.dt(),
+        cfg.geometry().clone(),
+        *cfg.half_widths(),
+    );
+    Ok((algo, setup_ms))
+}
+
+/// Run the 6-DoF MPC (`washout: None`) or washout over `scenario`, counting steps on `status`;
+/// the run and the set-up time (ms).
+fn run_algorithm(
+    cfg: &ValidatedSixDof,
+    washout: Option<&WashoutConfig>,
+    scenario: &MotionScenario,
+    status: &Status,
+    who: &str,
+) -> Result<(SixDofRun, f64)> {
+    match washout {
+        None => {
+            let l = cfg.channel(Channel::Longitudinal);
+            status.set(format!(
+                "{who}: setting up the 4 channel MPCs (Np={}, Nc={})",
+                l.np(),
+                l.nc()
+            ));
+            let (mut algo, setup_ms) = mpc_counted(cfg, scenario, Some(status))?;
+            status.count(format!("{who}: MPC 6-DoF step"), scenario.len());
+            Ok((sixdof::run(&mut algo, scenario, cfg)?, setup_ms))
+        }
+        Some(w) => {
+            status.set(format!(
+                "{who}: washout 6-DoF over {} samples",
+                scenario.len()
+            ));
+            let start = Instant::now();
+            let mut algo = sixdof::washout(cfg, w)?;
+            let setup_ms = start.elapsed().as_secs_f64() * 1e3;
+            Ok((sixdof::run(&mut algo, scenario, cfg)?, setup_ms))
+        }
+    }
+}
+
+/// Nearest-rank percentile `p` (0–1) of sorted samples (0 for none).
+fn percentile(sorted: &[f64], p: f64) -> f64 {
+    if sorted.is_empty() {
+        return 0.0;
+    }
+    let n = sorted.len();
+    let rank = ((p * n as f64).ceil() as usize).clamp(1, n);
+    sorted[rank - 1]
+}
+
+/// Median, p90, p99 and max of a set of timings (µs).
+#[derive(Clone, Copy, Debug, Default, serde::Serialize)]
+struct Timing {
+    median: f64,
+    p90: f64,
+    p99: f64,
+    max: f64,
+}
+
+impl Timing {
+    fn of(samples: &[f64]) -> Self {
+        let mut s = samples.to_vec();
+        s.sort_by(f64::total_cmp);
+        Self {
+            median: mca_cueing::metrics::TimingStats::from_samples(&s).median,
+            p90: percentile(&s, 0.90),
+            p99: percentile(&s, 0.99),
+            max: s.last().copied().unwrap_or(0.0),
+        }
+    }
+}
+
+/// What a 6-DoF run needed to stay safe, reported on stderr per channel and for the pose
+/// checks; the most severe exit status.
+fn report(run: &SixDofRun, who: &str, samples: usize) -> i32 {
+    let mut code = status::OK;
+    for c in Channel::ALL {
+        code = status::worst(
+            code,
+            Safety::of(run.metrics(c)).report(&format!("{who} ({c} channel)"), samples),
+        );
+    }
+    let pose = Safety {
+        workspace: run.cartesian_violations,
+        legs: run.leg_violations,
+        ..Safety::default()
+    };
+    status::worst(code, pose.report(&format!("{who} (pose)"), samples))
+}
+
+/// The channel-frame names of a channel's translation and rotation (`None`: unused half).
+fn axis_names(c: Channel) -> (Option<&'static str>, Option<&'static str>) {
+    match c {
+        Channel::Longitudinal => (Some("x"), Some("theta")),
+        Channel::Lateral => (Some("y"), Some("-phi")),
+        Channel::Vertical => (Some("z"), None),
+        Channel::Yaw => (None, Some("psi")),
+    }
+}
+
+/// The per-channel JSON of a run's metrics.
+fn channel_json(cfg: &ValidatedSixDof, run: &SixDofRun) -> serde_json::Value {
+    let mut out = serde_json::Map::new();
+    for c in Channel::ALL {
+        let ch = cfg.channel(c);
+        let (t, r) = axis_names(c);
+        out.insert(
+            c.name().to_string(),
+            serde_json::json!({
+                "np": ch.np(),
+                "nc": ch.nc(),
+                "solver": ch.solver().as_str(),
+                "reference": ch.reference().as_str(),
+                "translation": t,
+                "rotation": r,
+                "metrics": run.metrics(c),
+            }),
+        );
+    }
+    serde_json::Value::Object(out)
+}
+
+/// `1.2345` or `n/a`.
+fn cc(v: Option<f64>) -> String {
+    v.map_or("n/a".into(), |v| format!("{v:.4}"))
+}
+
+/// Print the per-channel summary of a run.
+fn print_summary(run: &SixDofRun) {
+    println!(
+        "{:<13} {:>11} {:>8} {:>11} {:>8} {:>16} {:>16} {:>5} {:>5} {:>5}",
+        "channel",
+        "f_hat RMSE",
+        "f_hat CC",
+        "w_hat RMSE",
+        "w_hat CC",
+        "peak trans (use)",
+        "peak rot (use)",
+        "viol",
+        "inf",
+        "env"
+    );
+    for c in Channel::ALL {
+        let m = run.metrics(c);
+        let (t, r) = axis_names(c);
+        let peak = |name: Option<&str>, v: f64, u: f64| {
+            name.map_or("—".to_string(), |_| format!("{v:.4} ({:.0}%)", 100.0 * u))
+        };
+        println!(
+            "{:<13} {:>11.5} {:>8} {:>11.5} {:>8} {:>16} {:>16} {:>5} {:>5} {:>5}",
+            c.name(),
+            m.rmse_f_hat,
+            cc(m.cc_f_hat),
+            m.rmse_w_hat,
+            cc(m.cc_w_hat),
+            peak(t, m.peak_x, m.usage_x),
+            peak(r, m.peak_theta, m.usage_theta),
+            m.workspace_violations,
+            m.infeasible_steps,
+            m.envelope_steps
+        );
+    }
+}
+
+/// The files `simulate6` writes (the plots unless `--no-plots`).
+fn simulate6_files(plots: bool) -> Vec<String> {
+    let mut v: Vec<String> = Channel::ALL
+        .iter()
+        .map(|c| format!("trajectory-{c}.csv"))
+        .collect();
+    v.push("pose.csv".into());
+    v.push("metrics.json".into());
+    if plots {
+        v.extend(Channel::ALL.iter().map(|c| format!("sensations-{c}.svg")));
+    }
+    v
+}
+
+/// Write the default configuration to `path`, never over an existing file.
+fn write_default_config(path: &Path) -> Result<i32> {
+    let text = format!(
+        "# mca simulate6 --write-config: the default 6-DoF configuration (docs/six-dof-cli.md).\n\
+         # Every channel is a cueing configuration (docs/cueing.md); the position limits of the\n\
+         # four channels form a box certified against the hexapod's leg strokes.\n{}",
+        SixDofConfig::default().to_toml_string()
+    );
+    let mut f = std::fs::OpenOptions::new()
+        .write(true)
+        .create_new(true)
+        .open(path)
+        .map_err(|e| {
+            if e.kind() == std::io::ErrorKind::AlreadyExists {
+                anyhow::anyhow!(
+                    "--write-config {} already exists; refusing to replace it (remove it or \
+                     choose another name)",
+                    path.display()
+                )
+            } else {
+                anyhow::Error::new(e).context(format!("cannot create {}", path.display()))
+            }
+        })?;
+    f.write_all(text.as_bytes())
+        .with_context(|| format!("cannot write {}", path.display()))?;
+    println!(
+        "wrote the default 6-DoF configuration to {}",
+        path.display()
+    );
+    Ok(status::OK)
+}
+
+/// `mca simulate6`.
+pub(crate) fn run_simulate(a: Simulate6Args) -> Result<i32> {
+    if let Some(p) = &a.write_config {
+        return write_default_config(p);
+    }
+    let Some(out) = a.out.as_deref() else {
+        bail!("--out is required");
+    };
+    output::install_interrupt(OnInterrupt::Exit)?;
+    if a.washout_config.is_some() && a.algorithm != AlgorithmArg::Washout {
+        bail!("--washout-config is only used with --algorithm washout");
+    }
+    let cfg = a.config.build()?;
+    let wcfg = match a.algorithm {
+        AlgorithmArg::Washout => Some(washout_config(a.washout_config.as_deref(), &cfg)?),
+        AlgorithmArg::Mpc => None,
+    };
+    let scenario_path = a.scenario.path();
+    let mut inputs: Vec<Input<'_>> = a.config.inputs();
+    if let Some(p) = &scenario_path {
+        inputs.push(("--scenario", p));
+    }
+    if let Some(p) = &a.washout_config {
+        inputs.push(("--washout-config", p));
+    }
+    let files = simulate6_files(!a.no_plots);
+    let names: Vec<&str> = files.iter().map(String::as_str).collect();
+    output::check(out, &names, &inputs, a.force)?;
+    let scenario = a.scenario.load(cfg.dt(), a.allow_expensive)?;
+    let n = scenario.len();
+    match &wcfg {
+        None => estimate_mpc(&cfg, n, 1),
+        Some(_) => {
+            let mut e = cost::simulate_washout(n);
+            e.seconds *= 4.0;
+            e.detail = format!("4 channel washout filters: {n} steps with outputs");
+            e
+        }
+    }
+    .check(a.allow_expensive)?;
+    let mut st = output::prepare(out, &names, &inputs, a.force)?;
+
+    let status = Status::new("simulate6: setting up");
+    let ticker = status.ticker();
+    let (run, setup_ms) = run_algorithm(&cfg, wcfg.as_ref(), &scenario, &status, "simulate6")?;
+    for c in Channel::ALL {
+        status.set(format!("simulate6: writing trajectory-{c}.csv"));
+        let mut w = st.create(&format!("trajectory-{c}.csv"))?;
+        run.trajectory(c).write_csv(&mut w)?;
+        w.flush()?;
+    }
+    status.set("simulate6: writing pose.csv");
+    {
+        let mut w = st.create("pose.csv")?;
+        run.write_pose_csv(&mut w)?;
+        w.flush()?;
+    }
+    if !a.no_plots {
+        status.set("simulate6: writing the plots");
+        for c in Channel::ALL {
+            let path = st.path(&format!("sensations-{c}.svg"));
+            channel_sheet(&path, c, &[run.trajectory(c)])?;
+        }
+    }
+    let act = cfg.geometry().actuators();
+    let algorithm = match a.algorithm {
+        AlgorithmArg::Mpc => "mpc",
+        AlgorithmArg::Washout => "washout",
+    };
+    let json = serde_json::json!({
+        "algorithm": algorithm,
+        "name": run.algorithm,
+        "scenario": scenario.name(),
+        "samples": n,
+        "dt": cfg.dt(),
+        "setup_ms": setup_ms,
+        "channels": channel_json(&cfg, &run),
+        "leg_violations": run.leg_violations,
+        "cartesian_violations": run.cartesian_violations,
+        "violations": run.violations(),
+        "leg_range_m": [run.leg_range.0, run.leg_range.1],
+        "leg_stroke_m": [act.min_length, act.max_length],
+        "position_box": cfg.half_widths(),
+        "position_box_axes": ["x", "y", "z", "roll", "pitch", "yaw"],
+        "step_us": Timing::of(&run.step_us),
+        "scenario_warnings": scenario.warnings(),
+        "washout": wcfg,
+        "config": six_config(&cfg),
+    });
+    std::fs::write(
+        st.path("metrics.json"),
+        serde_json::to_string_pretty(&json)?,
+    )?;
+    st.commit()?;
+    drop(ticker);
+    let l = cfg.channel(Channel::Longitudinal);
+    match a.algorithm {
+        AlgorithmArg::Washout => println!(
+            "{} ({n} samples), 6-DoF classical washout filter",
+            scenario.name()
+        ),
+        AlgorithmArg::Mpc => println!(
+            "{} ({n} samples), 6-DoF MPC, longitudinal Np={} Nc={}, {} solver, {} reference",
+            scenario.name(),
+            l.np(),
+            l.nc(),
+            l.solver().as_str(),
+            l.reference().as_str()
+        ),
+    }
+    print_summary(&run);
+    let t = Timing::of(&run.step_us);
+    println!(
+        "pose: {} cartesian violations, {} leg violations; legs {:.4}–{:.4} m (stroke {:.4}–{:.4} m)",
+        run.cartesian_violations,
+        run.leg_violations,
+        run.leg_range.0,
+        run.leg_range.1,
+        act.min_length,
+        act.max_length
+    );
+    println!(
+        "6-DoF step time median {:.1} us, p90 {:.1} us, p99 {:.1} us, max {:.1} us; wrote {}",
+        t.median,
+        t.p90,
+        t.p99,
+        t.max,
+        out.display()
+    );
+    Ok(report(&run, "simulate6", n))
+}
+
+/// The configuration of a validated 6-DoF configuration (its channel tables).
+fn six_config(cfg: &ValidatedSixDof) -> SixDofConfig {
+    let get = |c: Channel| cfg.channel(c).config().clone();
+    SixDofConfig {
+        longitudinal: get(Channel::Longitudinal),
+        lateral: get(Channel::Lateral),
+        vertical: get(Channel::Vertical),
+        yaw: get(Channel::Yaw),
+    }
+}
+
+/// One series of a panel.
+struct Series<'a> {
+    label: String,
+    t: &'a [f64],
+    y: Vec<f64>,
+    color: RGBColor,
+}
+
+fn panel(
+    area: &DrawingArea<SVGBackend<'_>, plotters::coord::Shift>,
+    title: &str,
+    y_label: &str,
+    series: &[Series<'_>],
+) -> Result<()> {
+    let err = |e: &dyn std::fmt::Display| anyhow::anyhow!("plot {title}: {e}");
+    let (mut t0, mut t1, mut lo, mut hi) = (
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+    );
+    for s in series {
+        for (&t, &y) in s.t.iter().zip(&s.y) {
+            t0 = t0.min(t);
+            t1 = t1.max(t);
+            lo = lo.min(y);
+            hi = hi.max(y);
+        }
+    }
+    if !(t0.is_finite() && t1.is_finite()) || t1 <= t0 {
+        t0 = 0.0;
+        t1 = 1.0;
+    }
+    if !(lo.is_finite() && hi.is_finite()) {
+        (lo, hi) = (-1.0, 1.0);
+    }
+    let pad = ((hi - lo) * 0.08).max(1e-9);
+    let (lo, hi) = (lo - pad, hi + pad);
+    let mut chart = ChartBuilder::on(area)
+        .caption(title, ("sans-serif", 18))
+        .margin(10)
+        .x_label_area_size(35)
+        .y_label_area_size(60)
+        .build_cartesian_2d(t0..t1, lo..hi)
+        .map_err(|e| err(&e))?;
+    chart
+        .configure_mesh()
+        .x_desc("t (s)")
+        .y_desc(y_label)
+        .draw()
+        .map_err(|e| err(&e))?;
+    for s in series {
+        let color = s.color;
+        chart
+            .draw_series(LineSeries::new(
+                s.t.iter().copied().zip(s.y.iter().copied()),
+                color.stroke_width(1),
+            ))
+            .map_err(|e| err(&e))?
+            .label(s.label.clone())
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], color));
+    }
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.8))
+        .border_style(BLACK)
+        .draw()
+        .map_err(|e| err(&e))?;
+    Ok(())
+}
+
+/// The SVG sheet of one channel: for the longitudinal channel `plots::sensations` (the paper's
+/// Fig. 5); for the others the same two panels in the channel's own terms (sensed roll or yaw
+/// rate and sensed lateral or vertical specific force against the reference), the heave and the
+/// yaw angle in place of the sensation the channel does not cue.
+fn channel_sheet(path: &Path, c: Channel, runs: &[&Trajectory]) -> Result<()> {
+    if c == Channel::Longitudinal {
+        return plots::sensations(path, runs);
+    }
+    type Pick = fn(&Trajectory) -> &Vec<f64>;
+    let with_ref = |pick: Pick, pick_ref: Pick| {
+        let mut v = vec![Series {
+            label: "reference".into(),
+            t: &runs[0].t,
+            y: pick_ref(runs[0]).clone(),
+            color: BLACK,
+        }];
+        for (i, r) in runs.iter().enumerate() {
+            v.push(Series {
+                label: r.algorithm.clone(),
+                t: &r.t,
+                y: pick(r).clone(),
+                color: plots::COLORS[i % plots::COLORS.len()],
+            });
+        }
+        v
+    };
+    let alone = |pick: Pick| {
+        runs.iter()
+            .enumerate()
+            .map(|(i, r)| Series {
+                label: r.algorithm.clone(),
+                t: &r.t,
+                y: pick(r).clone(),
+                color: plots::COLORS[i % plots::COLORS.len()],
+            })
+            .collect::<Vec<_>>()
+    };
+    let w = with_ref(|r| &r.w_hat, |r| &r.w_hat_ref);
+    let f = with_ref(|r| &r.f_hat, |r| &r.f_hat_ref);
+    let (top, bottom) = match c {
+        Channel::Lateral => (
+            (
+                "Sensed roll rate (channel frame: -roll)",
+                "w_hat (rad/s)",
+                w,
+            ),
+            ("Sensed specific force (y)", "f_hat (m/s^2)", f),
+        ),
+        Channel::Vertical => (
+            ("Platform heave", "z (m, down)", alone(|r| &r.x)),
+            ("Sensed specific force (z, about 1 g)", "f_hat (m/s^2)", f),
+        ),
+        _ => (
+            ("Sensed yaw rate", "w_hat (rad/s)", w),
+            ("Platform yaw", "psi (rad)", alone(|r| &r.theta)),
+        ),
+    };
+    let root = SVGBackend::new(path, (1000, 720)).into_drawing_area();
+    root.fill(&WHITE)
+        .map_err(|e| anyhow::anyhow!("plot {}: {e}", path.display()))?;
+    let areas = root.split_evenly((2, 1));
+    panel(&areas[0], top.0, top.1, &top.2)?;
+    panel(&areas[1], bottom.0, bottom.1, &bottom.2)?;
+    root.present()
+        .map_err(|e| anyhow::anyhow!("plot {}: {e}", path.display()))
+        .with_context(|| format!("writing {}", path.display()))?;
+    Ok(())
+}
+
+/// The files `compare6` writes.
+const COMPARE6_FILES: [&str; 2] = ["compare6.md", "compare6.json"];
+
+/// Who wins a criterion: `"mpc"`, `"washout"`, `"tie"` or `"n/a"` (undefined for either).
+fn winner(mpc: Option<f64>, washout: Option<f64>, lower_is_better: bool) -> &'static str {
+    match (mpc, washout) {
+        (Some(m), Some(w)) if m.is_finite() && w.is_finite() => {
+            let (m, w) = if lower_is_better { (m, w) } else { (-m, -w) };
+            if m < w {
+                "mpc"
+            } else if w < m {
+                "washout"
+            } else {
+                "tie"
+            }
+        }
+        _ => "n/a",
+    }
+}
+
+/// A criterion of `compare6`: its JSON key, whether lower is better, and the value.
+type Criterion = (&'static str, bool, fn(&Metrics) -> Option<f64>);
+
+/// The four criteria of `compare6`.
+const CRITERIA: [Criterion; 4] = [
+    ("rmse_f_hat", true, |m| Some(m.rmse_f_hat)),
+    ("cc_f_hat", false, |m| m.cc_f_hat),
+    ("rmse_w_hat", true, |m| Some(m.rmse_w_hat)),
+    ("cc_w_hat", false, |m| m.cc_w_hat),
+];
+
+/// `mca compare6`.
+pub(crate) fn run_compare(a: Compare6Args) -> Result<i32> {
+    output::install_interrupt(OnInterrupt::Exit)?;
+    let cfg = a.config.build()?;
+    let wcfg = washout_config(a.washout_config.as_deref(), &cfg)?;
+    let scenario_path = a.scenario.path();
+    let mut inputs: Vec<Input<'_>> = a.config.inputs();
+    if let Some(p) = &scenario_path {
+        inputs.push(("--scenario", p));
+    }
+    if let Some(p) = &a.washout_config {
+        inputs.push(("--washout-config", p));
+    }
+    output::check(&a.out, &COMPARE6_FILES, &inputs, a.force)?;
+    let scenario = a.scenario.load(cfg.dt(), a.allow_expensive)?;
+    let n = scenario.len();
+    let mut e = estimate_mpc(&cfg, n, 1);
+    e.seconds += 4.0 * cost::simulate_washout(n).seconds;
+    e.detail.push_str(", and 4 channel washout filters");
+    e.check(a.allow_expensive)?;
+    let mut st = output::prepare(&a.out, &COMPARE6_FILES, &inputs, a.force)?;
+
+    let status = Status::new("compare6: setting up");
+    let ticker = status.ticker();
+    let (mpc, _) = run_algorithm(&cfg, None, &scenario, &status, "compare6 MPC")?;
+    let (wo, _) = run_algorithm(&cfg, Some(&wcfg), &scenario, &status, "compare6 washout")?;
+    drop(ticker);
+    let code = status::worst(
+        report(&mpc, "compare6 MPC", n),
+        report(&wo, "compare6 washout", n),
+    );
+
+    let cmd: Vec<String> = std::env::args().skip(1).collect();
+    let mut md = String::from("# 6-DoF MPC and washout compared (`mca compare6`)\n\n");
+    md.push_str(&format!("Command: `mca {}`\n\n", cmd.join(" ")));
+    md.push_str(&format!(
+        "Drive {} ({n} samples, {:.1} s). Both algorithms run per channel in the same 6-DoF \
+         closed loop (`mca simulate6`). Per channel, in its channel frame: f̂ the sensed specific \
+         force (m/s²), ω̂ the sensed angular rate (rad/s), RMSE and Pearson CC against the \
+         scaled vehicle's; the winner has the lower RMSE or the higher CC (*n/a*: undefined, \
+         e.g. the CC of a sensation the channel does not cue). *viol.*, *inf.*, *env.*: \
+         workspace violations, infeasible-QP steps and safety-envelope steps of the channel.\n\n",
+        scenario.name(),
+        scenario.duration()
+    ));
+    md.push_str(
+        "| channel | algorithm | f̂ RMSE | f̂ CC | ω̂ RMSE | ω̂ CC | viol. | inf. | env. |\n\
+         |---|---|---:|---:|---:|---:|---:|---:|---:|\n",
+    );
+    let o = |v: Option<f64>| v.map_or("n/a".to_string(), |v| format!("{v:.4}"));
+    let mut channels = serde_json::Map::new();
+    let mut table = Vec::new();
+    for c in Channel::ALL {
+        let (mm, mw) = (mpc.metrics(c), wo.metrics(c));
+        for (name, m) in [("MPC", mm), ("washout", mw)] {
+            md.push_str(&format!(
+                "| {c} | {name} | {:.5} | {} | {:.5} | {} | {} | {} | {} |\n",
+                m.rmse_f_hat,
+                o(m.cc_f_hat),
+                m.rmse_w_hat,
+                o(m.cc_w_hat),
+                m.workspace_violations,
+                m.infeasible_steps,
+                m.envelope_steps
+            ));
+        }
+        let wins: Vec<(&str, &str)> = CRITERIA
+            .iter()
+            .map(|(k, lower, get)| (*k, winner(get(mm), get(mw), *lower)))
+            .collect();
+        table.push((c, wins.clone()));
+        channels.insert(
+            c.name().to_string(),
+            serde_json::json!({
+                "mpc": mm,
+                "washout": mw,
+                "winner": wins.iter().map(|(k, w)| (k.to_string(), serde_json::json!(w)))
+                    .collect::<serde_json::Map<_, _>>(),
+            }),
+        );
+    }
+    md.push_str(
+        "\n## Winners\n\n| channel | f̂ RMSE | f̂ CC | ω̂ RMSE | ω̂ CC |\n|---|---|---|---|---|\n",
+    );
+    for (c, wins) in &table {
+        md.push_str(&format!(
+            "| {c} | {} | {} | {} | {} |\n",
+            wins[0].1, wins[1].1, wins[2].1, wins[3].1
+        ));
+    }
+    md.push_str(&format!(
+        "\nPose checks: MPC {} cartesian / {} leg violations, washout {} / {}.\n",
+        mpc.cartesian_violations, mpc.leg_violations, wo.cartesian_violations, wo.leg_violations
+    ));
+    std::fs::write(st.path("compare6.md"), &md)?;
+    let json = serde_json::json!({
+        "command": cmd,
+        "scenario": scenario.name(),
+        "samples": n,
+        "dt": cfg.dt(),
+        "mpc": mpc.algorithm,
+        "washout": wo.algorithm,
+        "channels": channels,
+        "pose": {
+            "mpc": {"leg_violations": mpc.leg_violations, "cartesian_violations": mpc.cartesian_violations,
+                    "leg_range_m": [mpc.leg_range.0, mpc.leg_range.1]},
+            "washout": {"leg_violations": wo.leg_violations, "cartesian_violations": wo.cartesian_violations,
+                        "leg_range_m": [wo.leg_range.0, wo.leg_range.1]},
+        },
+        "config": six_config(&cfg),
+        "washout_config": wcfg,
+        "exit_status": code,
+    });
+    std::fs::write(
+        st.path("compare6.json"),
+        serde_json::to_string_pretty(&json)?,
+    )?;
+    st.commit()?;
+    println!(
+        "{} ({n} samples): 6-DoF MPC ({}) vs washout",
+        scenario.name(),
+        mpc.algorithm
+    );
+    println!(
+        "{:<13} {:>12} {:>12} {:>12} {:>12}   winners (f RMSE, f CC, w RMSE, w CC)",
+        "channel", "f_hat RMSE", "f_hat CC", "w_hat RMSE", "w_hat CC"
+    );
+    for (c, wins) in &table {
+        let (mm, mw) = (mpc.metrics(*c), wo.metrics(*c));
+        println!(
+            "{:<13} {:>5.4}/{:<6.4} {:>5}/{:<6} {:>5.5}/{:<6.5} {:>5}/{:<6}   {}, {}, {}, {}",
+            c.name(),
+            mm.rmse_f_hat,
+            mw.rmse_f_hat,
+            o(mm.cc_f_hat),
+            o(mw.cc_f_hat),
+            mm.rmse_w_hat,
+            mw.rmse_w_hat,
+            o(mm.cc_w_hat),
+            o(mw.cc_w_hat),
+            wins[0].1,
+            wins[1].1,
+            wins[2].1,
+            wins[3].1
+        );
+    }
+    println!(
+        "(MPC/washout); wrote {}",
+        a.out.join("compare6.md").display()
+    );
+    Ok(code)
+}
+
+/// `mca bench-six-dof`.
+pub(crate) fn run_bench(a: BenchSixArgs) -> Result<i32> {
+    output::install_interrupt(OnInterrupt::Exit)?;
+    let horizons = crate::parse_horizons(&a.horizons)?;
+    if a.steps == 0 {
+        bail!("--steps must be ≥ 1");
+    }
+    let cfgs: Vec<ValidatedSixDof> = horizons
+        .iter()
+        .map(|&(np, nc)| build_config(a.config.as_deref(), Some(np), Some(nc)))
+        .collect::<Result<_>>()?;
+    let scenario = a.scenario.load(cfgs[0].dt(), a.allow_expensive)?;
+    let steps = a.steps.min(scenario.len());
+    let warmup = a.warmup.min(scenario.len());
+    let mut e = cost::Estimate {
+        bytes: 0.0,
+        seconds: 0.0,
+        detail: format!(
+            "{} horizons × 4 channels, {warmup} warm-up + {steps} steps each",
+            horizons.len()
+        ),
+    };
+    for cfg in &cfgs {
+        let mut bytes = 0.0;
+        for ch in cfg.channels() {
+            let (np, nc, s) = (ch.np(), ch.nc(), ch.solver());
+            bytes += cost::controller_bytes(np, nc);
+            e.seconds += cost::setup_seconds(np, nc, s)
+                + (steps + warmup) as f64 * cost::step_seconds(np, nc, s);
+        }
+        e.bytes = e.bytes.max(bytes);
+    }
+    e.bytes += scenario.len() as f64 * cost::SCENARIO_BYTES;
+    e.check(a.allow_expensive)?;
+
+    let status = Status::new("bench-six-dof");
+    let ticker = status.ticker();
+    let l0 = cfgs[0].channel(Channel::Longitudinal);
+    if !a.json {
+        println!(
+            "{:>6} {:>5} {:>9} {:>10} {:>9} {:>9} {:>9}  {:>8} {:>8} {:>8} {:>8}  ({} steps after {} warm-up on {}, {} solver, {} reference)",
+            "Np",
+            "Nc",
+            "setup ms",
+            "median us",
+            "p90 us",
+            "p99 us",
+            "max us",
+            "long",
+            "lat",
+            "vert",
+            "yaw",
+            steps,
+            warmup,
+            scenario.name(),
+            l0.solver().as_str(),
+            l0.reference().as_str()
+        );
+    }
+    let mut code = status::OK;
+    for (cfg, &(np, nc)) in cfgs.iter().zip(&horizons) {
+        status.set(format!("bench-six-dof: setting up Np={np} Nc={nc}"));
+        let (mut algo, setup_ms) = mpc_counted(cfg, &scenario, None)?;
+        status.count(
+            format!("bench-six-dof: Np={np} Nc={nc} warm-up step"),
+            warmup,
+        );
+        for k in 0..warmup {
+            algo.step(&scenario.sample(k))?;
+            status.inc();
+        }
+        algo.reset();
+        status.count(format!("bench-six-dof: Np={np} Nc={nc} step"), steps);
+        let mut times = Vec::with_capacity(steps);
+        let mut per: [Vec<f64>; 4] = std::array::from_fn(|_| Vec::with_capacity(steps));
+        let mut safety = Safety::default();
+        for k in 0..steps {
+            let s = scenario.sample(k);
+            let t = Instant::now();
+            algo.step(&s)?;
+            times.push(t.elapsed().as_secs_f64() * 1e6);
+            let last = algo.last();
+            for c in Channel::ALL {
+                per[c.index()].push(last.channel_us[c.index()]);
+                crate::tally(&mut safety, &last.diagnostics[c.index()]);
+            }
+            safety.legs += usize::from(last.leg_violation);
+            safety.workspace += usize::from(last.cartesian_violation);
+            status.inc();
+        }
+        let t = Timing::of(&times);
+        let med: Vec<f64> = per.iter().map(|v| Timing::of(v).median).collect();
+        if a.json {
+            println!(
+                "{}",
+                serde_json::json!({
+                    "np": np, "nc": nc, "setup_ms": setup_ms, "steps": steps, "warmup": warmup,
+                    "scenario": scenario.name(),
+                    "median_us": t.median, "p90_us": t.p90, "p99_us": t.p99, "max_us": t.max,
+                    "channel_median_us": Channel::ALL.iter().map(|c| (c.name().to_string(),
+                        serde_json::json!(med[c.index()]))).collect::<serde_json::Map<_, _>>(),
+                    "solver": l0.solver().as_str(), "reference": l0.reference().as_str(),
+                    "infeasible_steps": safety.infeasible, "envelope_steps": safety.envelope,
+                    "implausible_samples": safety.implausible,
+                    "leg_violations": safety.legs, "cartesian_violations": safety.workspace,
+                })
+            );
+        } else {
+            println!(
+                "{:>6} {:>5} {:>9.2} {:>10.2} {:>9.2} {:>9.2} {:>9.2}  {:>8.2} {:>8.2} {:>8.2} {:>8.2}",
+                np, nc, setup_ms, t.median, t.p90, t.p99, t.max, med[0], med[1], med[2], med[3]
+            );
+        }
+        code = status::worst(
+            code,
+            safety.report(&format!("bench-six-dof {np}x{nc}"), steps),
+        );
+    }
+    drop(ticker);
+    if !a.json {
+        println!(
+            "(whole 6-DoF step: 4 channel controllers, pose integration and IK check; long/lat/vert/yaw: per-channel median us)"
+        );
+    }
+    Ok(code)
+}
