@@ -422,10 +422,6 @@ impl Scenario {
         Ok(s)
     }
 
-    /// What the CSV reader found notable but accepted, one message per line (at most
-    /// [`MAX_GAP_WARNINGS`] gaps and a summary): gaps between rows larger than
-    /// `max(10·dt, 1.5 × median row step)` and a median row step larger than `10·dt`. Each
-    /// names the line, e.g. `line 4: gap of 3 s since the previous row (t = 1 -> 4) is bridged
     /// The same recording with these reader warnings (the 6-DoF reader's, for a projected
     /// channel, [`crate::motion::MotionScenario::channel`]).
     pub fn with_warnings(mut self, warnings: Vec<String>) -> Self {
@@ -433,6 +429,10 @@ impl Scenario {
         self
     }
 
+    /// What the CSV reader found notable but accepted, one message per line (at most
+    /// [`MAX_GAP_WARNINGS`] gaps and a summary): gaps between rows larger than
+    /// `max(10·dt, 1.5 × median row step)` and a median row step larger than `10·dt`. Each
+    /// names the line, e.g. `line 4: gap of 3 s since the previous row (t = 1 -> 4) is bridged
     /// by a straight line …`. Empty for the built-in drive and [`Scenario::from_samples`].
     pub fn warnings(&self) -> &[String] {
         &self.warnings
@@ -490,7 +490,8 @@ impl Scenario {
 }
 
 /// Default cap on the length of a CSV scenario after resampling: 1,000,000 samples (≈ 2.8 h at
-/// 100 Hz, 32 MB for the four columns). Raise it with [`ReadOptions::with_max_samples`]
+/// 100 Hz, 32 MB for the four columns of the longitudinal reader, 80 MB for the ten of the
+/// 6-DoF reader). Raise it with [`ReadOptions::with_max_samples`]
 /// (`mca --max-samples`).
 pub const MAX_SAMPLES: usize = 1_000_000;
 
@@ -511,7 +512,8 @@ pub const GAP_WARN_MEDIAN: f64 = 1.5;
 /// summarised in one more message.
 pub const MAX_GAP_WARNINGS: usize = 20;
 
-/// Limits of the CSV reader ([`Scenario::from_csv_str_with`], [`Scenario::from_csv_path_with`]).
+/// Limits of the CSV readers ([`Scenario::from_csv_str_with`], [`Scenario::from_csv_path_with`],
+/// and the 6-DoF [`MotionScenario::from_csv_str_with`], [`MotionScenario::from_csv_path_with`]).
 ///
 /// Both bound what a recording can make the reader do: `max_samples` the memory and time of the
 /// resampling (checked before anything is allocated), `max_gap` how long a hole in the recording
@@ -1170,6 +1172,8 @@ impl MotionScenario {
         let (mut cols, warnings) = read_columns(text, dt, name, opts, &MOTION)?;
         let n = cols[0].as_ref().map_or(0, Vec::len);
         let t0 = cols[0].as_ref().map_or(0.0, |t| t[0]);
+        // `from_columns` makes its own `t₀ + k·dt`: free this copy first (peak memory).
+        drop(cols[0].take());
         let mut take = |which: usize| cols[which].take();
         let zero_or = |c: Option<Vec<f64>>| c.map_or_else(|| zeros(name, n), Ok);
         let a = [take(1), take(2), take(3)];
