@@ -11,8 +11,10 @@
 //!
 //! `J_MCA` is computed from one closed-loop run of the MPC cueing controller
 //! ([`crate::MpcCueing`], configured by the base [`ValidatedConfig`] with the candidate's
-//! horizons) over the whole scenario, the integrals as rectangle sums `Σ e_k² · dt` over the
-//! `N` samples. The nine terms of eq. 17 ([`FitnessWeights`]) are, per sample `k`:
+//! horizons) over the whole scenario — the runner's closed loop in streaming form
+//! ([`ClosedLoop::recorder`], the plant and reference of [`ClosedLoop::from_config`], as for
+//! `mca simulate`), its rows read as they are recorded — the integrals as rectangle sums
+//! `Σ e_k² · dt` over the `N` samples. The nine terms of eq. 17 ([`FitnessWeights`]) are, per sample `k`:
 //! the sensed specific-force error `f̂ − f̂_ref`, the sensed pitch-rate error `ω̂ − ω̂_ref`
 //! (the paper writes `∫(f̂ − f) dt`; squared errors are meant, design §6), the platform surge
 //! `x`, surge velocity `v`, pitch `θ`, the commanded pitch rate `ω_θ`, the commanded surge
@@ -27,7 +29,8 @@
 //! so `w_f = 1/0.17²`, `w_ω = 1/(3.6 °/s)²`; a platform or input term is measured in units of its
 //! Table I limit with weight `10⁻²` (`w_x = 10⁻²/0.15²`, `w_θ = 10⁻²/0.1047²`,
 //! `w_ωθ = 10⁻²/2.35²`, `w_ax = 10⁻²/35²`, `w_α = 10⁻²/43.63²`) — they only break ties in
-//! favour of a calmer platform. The surge velocity limit of Table I (15 m/s) is a typo (design
+//! favour of a calmer platform. The values are read from their one source: the thresholds from
+//! [`mca_vestibular::thresholds`], the limits from [`Limits::paper`]. The surge velocity limit of Table I (15 m/s) is a typo (design
 //! §5), so `w_v = 10⁻²/1 (m/s)⁻²`; Table I has no jerk limit, so `w_jerk = 0`.
 //!
 //! `w_com` ([`TuningSettings::w_com`], default [`DEFAULT_W_COM`]) trades the sensation error
@@ -58,9 +61,10 @@
 //!    the initial population was drawn in the whole box and a small study, e.g. population 8,
 //!    could lose a run to a population entirely above the bound.) A bound below the smallest
 //!    `J_com` of the search space is an [`TuningError::InvalidSetting`];
-//! 2. **it leaves the workspace**: at some sample a platform state `x, v, θ`, a command `a_x, ω_θ`
-//!    or the pitch acceleration `|Δω_θ|/dt` exceeds its limit (Table I; relative tolerance
-//!    `10⁻⁹`, exactly the test of [`crate::Metrics::workspace_violations`]);
+//! 2. **it leaves the workspace**: at some sample a platform state `x, v, θ`, a command `a_x, ω_θ`,
+//!    the pitch acceleration `|Δω_θ|/dt` or — with a jerk limit ([`Limits::jerk_max`]) — the
+//!    surge jerk `|Δa_x|/dt` exceeds its limit (Table I; relative tolerance `10⁻⁹`, the test of
+//!    [`crate::Metrics::workspace_violations`], [`workspace_violation`]);
 //! 3. **its sensed pitch-rate error exceeds the perception threshold** (3.6 °/s), read according
 //!    to [`ThresholdRule`]: by default the paper's literal reading, the peak
 //!    `max_k |ω̂ − ω̂_ref|` ([`ThresholdRule::Peak`]); the RMS ([`ThresholdRule::Rms`]) and a
@@ -92,12 +96,12 @@
 //! ```
 
 use crate::algorithm::CueingAlgorithm;
-use crate::config::{ReferenceMode, ValidatedConfig};
+use crate::config::{Limits, ReferenceMode, ValidatedConfig};
 use crate::controller::MpcCueing;
 use crate::error::CueingError;
 use crate::metrics::{PITCH_RATE_THRESHOLD, TimingStats};
-use crate::plant::{McaPlant, NY, PlantSim, Y_F_HAT, Y_THETA, Y_V, Y_W_HAT, Y_X};
-use crate::reference::reference_sequence;
+use crate::reference::reference_sequence_with;
+use crate::runner::{ClosedLoop, Trajectory};
 use crate::scenario::Scenario;
 use mca_metaheuristics::{Evaluation, LinearConstraint, Problem};
 use serde::{Deserialize, Serialize};
@@ -155,15 +159,17 @@ pub struct FitnessWeights {
 impl Default for FitnessWeights {
     fn default() -> Self {
         let tie = 1e-2;
+        let f_thr = mca_vestibular::thresholds::SPECIFIC_FORCE_X;
+        let table_i = Limits::paper();
         Self {
-            f_hat: 1.0 / (0.17 * 0.17),
+            f_hat: 1.0 / (f_thr * f_thr),
             w_hat: 1.0 / (PITCH_RATE_THRESHOLD * PITCH_RATE_THRESHOLD),
-            x: tie / (0.15 * 0.15),
+            x: tie / (table_i.x_max * table_i.x_max),
             v: tie,
-            theta: tie / (0.1047 * 0.1047),
-            w_pitch: tie / (2.35 * 2.35),
-            a_x: tie / (35.0 * 35.0),
-            alpha: tie / (43.63 * 43.63),
+            theta: tie / (table_i.theta_max * table_i.theta_max),
+            w_pitch: tie / (table_i.w_max * table_i.w_max),
+            a_x: tie / (table_i.a_max * table_i.a_max),
+            alpha: tie / (table_i.alpha_max * table_i.alpha_max),
             jerk: 0.0,
         }
     }
@@ -543,8 +549,7 @@ pub struct HorizonProblem {
     cfg: ValidatedConfig,
     scenario: Scenario,
     settings: TuningSettings,
-    plant: McaPlant,
-    f_ref: Vec<f64>,
+    closed_loop: ClosedLoop,
     w_ref: Vec<f64>,
     interrupt: Option<Arc<AtomicBool>>,
 }
@@ -601,15 +606,16 @@ impl HorizonProblem {
                 "the tuner runs the causal `constant` reference mode only",
             ));
         }
-        let models = cfg.models();
-        let plant = McaPlant::new(&models, cfg.dt())?;
-        let (f_ref, w_ref) = reference_sequence(&scenario, &models, *cfg.scaling())?;
+        let closed_loop = ClosedLoop::from_config(cfg)?;
+        // The reference of the closed loop's recorder (same models, scaling and plausibility
+        // bounds), for the neutral-platform check.
+        let (_, w_ref) =
+            reference_sequence_with(&scenario, &cfg.models(), *cfg.scaling(), *cfg.plausible())?;
         let problem = Self {
             cfg: cfg.clone(),
             scenario,
             settings,
-            plant,
-            f_ref,
+            closed_loop,
             w_ref,
             interrupt: None,
         };
@@ -753,17 +759,11 @@ impl HorizonProblem {
             _ => f64::INFINITY,
         };
         let measure = self.settings.cost == CostModel::Measured;
-        let mut step_us = if measure {
-            Vec::with_capacity(n)
-        } else {
-            Vec::new()
-        };
-        let mut sim = PlantSim::new(self.plant.discrete());
-        let mut y = [0.0; NY];
+        // The plant is simulated by the runner's closed loop; the verdict reads its rows.
+        let mut rec = self.closed_loop.recorder(mpc.name(), n)?;
         let mut sums = [0.0f64; 9];
         let mut peak_w = 0.0f64;
         let mut above = 0usize;
-        let mut prev = [0.0f64; 2];
         for k in 0..n {
             if k % 100 == 0 && self.interrupted() {
                 return Ok(Assessment::Rejected {
@@ -774,23 +774,28 @@ impl HorizonProblem {
             let s = self.scenario.sample(k);
             let t0 = measure.then(Instant::now);
             let cmd = mpc.step(&s)?;
-            if let Some(t0) = t0 {
-                step_us.push(t0.elapsed().as_secs_f64() * 1e6);
-            }
-            let u = [cmd.a_x, cmd.w_pitch];
-            sim.output(&u, &mut y);
-            let alpha = (u[1] - prev[1]) / dt;
-            let jerk = (u[0] - prev[0]) / dt;
-            prev = u;
-            if let Some(rejection) = workspace_check(&limits, &y, u, alpha, k, s.t) {
+            let us = t0.map_or(0.0, |t0| t0.elapsed().as_secs_f64() * 1e6);
+            rec.record(&s, cmd, mpc.diagnostics(), us, mpc.name())?;
+            let tr = rec.trajectory();
+            if let Some(rejection) = workspace_violation(tr, k, &limits) {
                 return Ok(Assessment::Rejected {
                     rejection,
                     steps_simulated: k + 1,
                 });
             }
-            let ef = y[Y_F_HAT] - self.f_ref[k];
-            let ew = y[Y_W_HAT] - self.w_ref[k];
-            let e = [ef, ew, y[Y_X], y[Y_V], y[Y_THETA], u[1], u[0], alpha, jerk];
+            let (alpha, jerk) = input_rates(tr, k);
+            let ew = tr.w_hat[k] - tr.w_hat_ref[k];
+            let e = [
+                tr.f_hat[k] - tr.f_hat_ref[k],
+                ew,
+                tr.x[k],
+                tr.v[k],
+                tr.theta[k],
+                tr.w_pitch_cmd[k],
+                tr.a_x_cmd[k],
+                alpha,
+                jerk,
+            ];
             for (acc, v) in sums.iter_mut().zip(e) {
                 *acc += v * v;
             }
@@ -818,7 +823,6 @@ impl HorizonProblem {
                     steps_simulated: k + 1,
                 });
             }
-            sim.advance(&u);
         }
         let terms = JmcaTerms {
             f_hat: sums[0] * dt,
@@ -832,7 +836,7 @@ impl HorizonProblem {
             jerk: sums[8] * dt,
         };
         let median_step_us = if measure {
-            TimingStats::from_samples(&step_us).median
+            TimingStats::from_samples(&rec.trajectory().step_us).median
         } else {
             f64::NAN
         };
@@ -856,31 +860,42 @@ impl HorizonProblem {
     }
 }
 
-/// The workspace test of one sample (Table I; the tolerance of [`crate::Metrics`]): the first
-/// quantity outside its limit, if any.
-fn workspace_check(
-    limits: &crate::config::Limits,
-    y: &[f64; NY],
-    u: [f64; 2],
-    alpha: f64,
-    step: usize,
-    t: f64,
-) -> Option<Rejection> {
+/// The pitch acceleration `α = Δω_θ/dt` and the surge jerk `Δa_x/dt` of row `k` of a
+/// trajectory, the first command counted from rest (as in [`crate::Metrics`]).
+fn input_rates(tr: &Trajectory, k: usize) -> (f64, f64) {
+    let prev = |v: &[f64]| if k == 0 { 0.0 } else { v[k - 1] };
+    (
+        (tr.w_pitch_cmd[k] - prev(&tr.w_pitch_cmd)) / tr.dt,
+        (tr.a_x_cmd[k] - prev(&tr.a_x_cmd)) / tr.dt,
+    )
+}
+
+/// The workspace test of row `k` of a closed-loop trajectory: the first quantity outside its
+/// limit, if any, as a [`Rejection::Workspace`].
+///
+/// This is the rule of [`crate::Metrics::workspace_violations`]: the platform states `x, v, θ`,
+/// the commands `a_x, ω_θ`, the pitch acceleration `|Δω_θ|/dt` and, when
+/// [`Limits::jerk_max`](crate::config::Limits::jerk_max) is set, the surge jerk `|Δa_x|/dt`
+/// (both counted from rest) against their limits with the relative tolerance `10⁻⁹` (plus
+/// `10⁻¹²`); a `NaN` is outside.
+pub fn workspace_violation(tr: &Trajectory, k: usize, limits: &Limits) -> Option<Rejection> {
     let tol = |lim: f64| lim * (1.0 + 1e-9) + 1e-12;
+    let (alpha, jerk) = input_rates(tr, k);
     let checks = [
-        ("x", y[Y_X], limits.x_max),
-        ("v", y[Y_V], limits.v_max),
-        ("theta", y[Y_THETA], limits.theta_max),
-        ("a_x", u[0], limits.a_max),
-        ("w_pitch", u[1], limits.w_max),
+        ("x", tr.x[k], limits.x_max),
+        ("v", tr.v[k], limits.v_max),
+        ("theta", tr.theta[k], limits.theta_max),
+        ("a_x", tr.a_x_cmd[k], limits.a_max),
+        ("w_pitch", tr.w_pitch_cmd[k], limits.w_max),
         ("alpha", alpha, limits.alpha_max),
+        ("jerk", jerk, limits.jerk_max.unwrap_or(f64::INFINITY)),
     ];
     checks
         .into_iter()
         .find(|(_, value, limit)| value.is_nan() || value.abs() > tol(*limit))
         .map(|(what, value, limit)| Rejection::Workspace {
-            step,
-            t,
+            step: k,
+            t: tr.t[k],
             what,
             value: value.abs(),
             limit,
@@ -942,41 +957,80 @@ impl Problem for HorizonProblem {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::config::Limits;
+
+    /// A trajectory of `rows` (`[a_x, ω_θ]` commands, `[x, v, θ]` states) at dt = 0.01 s.
+    fn rows(rows: &[([f64; 2], [f64; 3])]) -> Trajectory {
+        let mut tr = Trajectory::with_capacity("test", 0.01, rows.len());
+        for (k, (u, x)) in rows.iter().enumerate() {
+            tr.push_row(k as f64 * 0.01, *u, [0.0; 2], [0.0; 2], *x);
+        }
+        tr
+    }
 
     #[test]
-    fn workspace_check_names_the_first_violation() {
-        let l = Limits::default();
-        let mut y = [0.0; NY];
-        assert_eq!(workspace_check(&l, &y, [0.0, 0.0], 0.0, 3, 0.03), None);
+    fn workspace_violation_names_the_first_violation() {
+        let l = Limits::paper();
+        let rest = ([0.0; 2], [0.0; 3]);
+        let tr = rows(&[rest; 4]);
+        assert_eq!(workspace_violation(&tr, 3, &l), None);
         // At the limit (within the relative tolerance) is inside.
-        y[Y_X] = 0.15 * (1.0 + 1e-10);
-        assert_eq!(workspace_check(&l, &y, [0.0, 0.0], 0.0, 3, 0.03), None);
-        y[Y_X] = -0.1501;
-        match workspace_check(&l, &y, [0.0, 0.0], 0.0, 3, 0.03) {
+        let tr = rows(&[
+            rest,
+            rest,
+            rest,
+            ([0.0; 2], [l.x_max * (1.0 + 1e-10), 0.0, 0.0]),
+        ]);
+        assert_eq!(workspace_violation(&tr, 3, &l), None);
+        let tr = rows(&[rest, rest, rest, ([0.0; 2], [-0.1501, 0.0, 0.0])]);
+        match workspace_violation(&tr, 3, &l) {
             Some(Rejection::Workspace {
                 step: 3,
                 what: "x",
                 value,
                 limit,
-                ..
-            }) => assert!(value > limit),
+                t,
+            }) => assert!(value > limit && (t - 0.03).abs() < 1e-15),
             other => panic!("{other:?}"),
         }
-        y[Y_X] = 0.0;
-        for (u, alpha, what) in [
-            ([35.1, 0.0], 0.0, "a_x"),
-            ([0.0, -2.4], 0.0, "w_pitch"),
-            ([0.0, 0.0], 44.0, "alpha"),
-            ([0.0, 0.0], f64::NAN, "alpha"),
+        // α = Δω_θ/dt from rest: 0.44 rad/s in one step of 0.01 s is 44 rad/s² > 43.63.
+        for (u, what) in [
+            ([35.1, 0.0], "a_x"),
+            ([0.0, -2.4], "w_pitch"),
+            ([0.0, 0.44], "alpha"),
+            ([0.0, f64::NAN], "w_pitch"),
         ] {
-            match workspace_check(&l, &y, u, alpha, 0, 0.0) {
+            match workspace_violation(&rows(&[(u, [0.0; 3])]), 0, &l) {
                 Some(Rejection::Workspace { what: w, .. }) => assert_eq!(w, what),
                 other => panic!("{other:?}"),
             }
         }
-        y[Y_THETA] = 0.2;
-        let r = workspace_check(&l, &y, [0.0, 0.0], 0.0, 7, 0.07).unwrap();
+        // The jerk counts only with a jerk limit (as in `Metrics::compute`).
+        let tr = rows(&[rest, ([1.0, 0.0], [0.0; 3])]);
+        assert_eq!(workspace_violation(&tr, 1, &l), None);
+        let jerky = Limits {
+            jerk_max: Some(50.0),
+            ..l
+        };
+        match workspace_violation(&tr, 1, &jerky) {
+            Some(Rejection::Workspace {
+                what: "jerk",
+                value,
+                limit,
+                ..
+            }) => assert!((value - 100.0).abs() < 1e-9 && limit == 50.0),
+            other => panic!("{other:?}"),
+        }
+        let tr = rows(&[
+            rest,
+            rest,
+            rest,
+            rest,
+            rest,
+            rest,
+            rest,
+            ([0.0; 2], [0.0, 0.0, 0.2]),
+        ]);
+        let r = workspace_violation(&tr, 7, &l).unwrap();
         assert!(r.to_string().contains("theta") && r.to_string().contains("step 7"));
     }
 

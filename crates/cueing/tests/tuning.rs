@@ -4,6 +4,7 @@
 use mca_cueing::study::{Algo, StudySettings, best_run, run_algorithm};
 use mca_cueing::tuning::{
     Assessment, HorizonProblem, Rejection, ThresholdRule, TuningError, TuningSettings, j_com_paper,
+    workspace_violation,
 };
 use mca_cueing::{CueingConfig, Scenario, ValidatedConfig, simulate};
 use mca_metaheuristics::{Boa, Error, EvalCache, Evaluation, Ga, GaOperators, Problem, Runner};
@@ -142,22 +143,42 @@ fn workspace_rejection_agrees_with_the_full_run_metrics() {
     // The hard-constrained MPC keeps the platform inside the box (the unit test of the check
     // itself is in `tuning.rs`); a candidate is rejected for the workspace exactly when the
     // full closed-loop run counts a violation.
-    let c = cfg();
-    let p = HorizonProblem::new(&c, scenario(), small_settings()).unwrap();
-    for (np, nc) in [(5, 2), (20, 3), (120, 8)] {
-        let sim = simulate(&c.with_horizons(np, nc).unwrap(), p.scenario()).unwrap();
-        let rejected_for_workspace = matches!(
-            p.assess(np, nc).unwrap(),
-            Assessment::Rejected {
-                rejection: Rejection::Workspace { .. },
-                ..
+    // The same with a jerk limit, which both count (`Metrics::compute`, `workspace_violation`).
+    let jerky = {
+        let mut c = CueingConfig::paper();
+        c.limits.jerk_max = Some(1.0);
+        c.validate().unwrap()
+    };
+    for c in [cfg(), jerky] {
+        let p = HorizonProblem::new(&c, scenario(), small_settings()).unwrap();
+        for (np, nc) in [(5, 2), (20, 3), (120, 8)] {
+            let sim = simulate(&c.with_horizons(np, nc).unwrap(), p.scenario()).unwrap();
+            let tr = &sim.trajectory;
+            let first = (0..tr.len()).find(|&k| workspace_violation(tr, k, c.limits()).is_some());
+            match (p.assess(np, nc).unwrap(), first) {
+                (
+                    Assessment::Rejected {
+                        rejection: Rejection::Workspace { step, .. },
+                        steps_simulated,
+                    },
+                    Some(k),
+                ) => assert_eq!((step, steps_simulated), (k, k + 1), "({np}, {nc})"),
+                (Assessment::Rejected { rejection, .. }, None) => {
+                    assert!(
+                        !matches!(rejection, Rejection::Workspace { .. }),
+                        "({np}, {nc})"
+                    );
+                    assert_eq!(sim.metrics.workspace_violations, 0);
+                }
+                (Assessment::Accepted(_), None) => assert_eq!(sim.metrics.workspace_violations, 0),
+                (a, f) => panic!("({np}, {nc}): {a:?} vs first violation {f:?}"),
             }
-        );
-        assert_eq!(
-            rejected_for_workspace,
-            sim.metrics.workspace_violations > 0,
-            "({np}, {nc})"
-        );
+            assert_eq!(
+                first.is_some(),
+                sim.metrics.workspace_violations > 0,
+                "({np}, {nc})"
+            );
+        }
     }
 }
 
