@@ -24,6 +24,7 @@ use crate::status::{self, Safety};
 use crate::{AlgorithmArg, ReadArgs, cost, plots};
 use anyhow::{Context, Result, bail};
 use clap::Args;
+use mca_cueing::lap::LAP_DURATION;
 use mca_cueing::scenario::ReadOptions;
 use mca_cueing::sixdof::{self, MIDSIZE_BOX, SixDof, SixDofConfig, SixDofRun, ValidatedSixDof};
 use mca_cueing::{
@@ -42,7 +43,7 @@ const MOTION_SAMPLE_BYTES: f64 = cost::SCENARIO_BYTES * 2.5;
 /// The scenario of the 6-DoF commands.
 #[derive(Args, Debug, Clone)]
 pub(crate) struct SixScenarioArgs {
-    /// `builtin-lap` (the built-in 6-DoF lap), `builtin` (the built-in 35 s longitudinal drive,
+    /// `builtin-lap` (the built-in 85 s 6-DoF lap), `builtin` (the built-in 35 s longitudinal drive,
     /// the other axes at rest) or a CSV recording (columns t and any of a_x, a_y, a_z, w_roll,
     /// w_pitch, w_yaw, phi, theta, psi; docs/six-dof-cli.md).
     #[arg(
@@ -133,9 +134,9 @@ pub(crate) struct BenchSixArgs {
     /// Comma-separated horizons NPxNC, set on every channel.
     #[arg(long, default_value = "300x3,450x9,570x18")]
     horizons: String,
-    /// Timed 6-DoF steps per horizon (at most the drive's length).
-    #[arg(long, default_value_t = 3501)]
-    steps: usize,
+    /// Timed 6-DoF steps per horizon (default and at most: the whole drive).
+    #[arg(long, value_name = "N")]
+    steps: Option<usize>,
     /// Untimed steps over the start of the drive before the timed pass (the controllers are
     /// reset in between).
     #[arg(long, default_value_t = 500)]
@@ -168,17 +169,22 @@ impl SixScenarioArgs {
         }
         let s = match self.scenario.as_str() {
             "builtin-lap" => {
-                // The built-in 6-DoF lap (lap.rs) is not in the library yet: until it is, the
-                // longitudinal built-in drive stands in for it.
-                eprintln!(
-                    "note: the built-in 6-DoF lap is not available yet; using the built-in \
-                     longitudinal drive (the other axes at rest)"
-                );
-                MotionScenario::from_longitudinal(&self.read.load(
-                    "builtin",
-                    dt,
-                    allow_expensive,
-                )?)
+                let n = ((LAP_DURATION / dt).round() as usize).saturating_add(1);
+                if n > self.read.max_samples {
+                    bail!(
+                        "the built-in {LAP_DURATION} s lap at dt = {dt} s has {n} samples, more \
+                         than --max-samples = {}; raise --max-samples or use a larger dt",
+                        self.read.max_samples
+                    );
+                }
+                if n as f64 * MOTION_SAMPLE_BYTES > cost::MAX_BYTES && !allow_expensive {
+                    bail!(
+                        "refusing to start: the built-in lap at dt = {dt} s has {n} samples ({} \
+                         to hold); use a larger dt, or pass --allow-expensive",
+                        cost::fmt_bytes(n as f64 * MOTION_SAMPLE_BYTES)
+                    );
+                }
+                MotionScenario::builtin_lap(dt)?
             }
             "builtin" => MotionScenario::from_longitudinal(&self.read.load(
                 "builtin",
@@ -1087,7 +1093,7 @@ pub(crate) fn run_compare(a: Compare6Args) -> Result<i32> {
 pub(crate) fn run_bench(a: BenchSixArgs) -> Result<i32> {
     output::install_interrupt(OnInterrupt::Exit)?;
     let horizons = crate::parse_horizons(&a.horizons)?;
-    if a.steps == 0 {
+    if a.steps == Some(0) {
         bail!("--steps must be ≥ 1");
     }
     let cfgs: Vec<ValidatedSixDof> = horizons
@@ -1095,7 +1101,7 @@ pub(crate) fn run_bench(a: BenchSixArgs) -> Result<i32> {
         .map(|&(np, nc)| build_config(a.config.as_deref(), Some(np), Some(nc)))
         .collect::<Result<_>>()?;
     let scenario = a.scenario.load(cfgs[0].dt(), a.allow_expensive)?;
-    let steps = a.steps.min(scenario.len());
+    let steps = a.steps.map_or(scenario.len(), |k| k.min(scenario.len()));
     let warmup = a.warmup.min(scenario.len());
     let mut e = cost::Estimate {
         bytes: 0.0,
