@@ -1060,22 +1060,25 @@ pub(crate) fn run_compare(a: Compare6Args) -> Result<i32> {
         mpc.algorithm
     );
     println!(
-        "{:<13} {:>12} {:>12} {:>12} {:>12}   winners (f RMSE, f CC, w RMSE, w CC)",
+        "{:<13} {:>17} {:>17} {:>17} {:>17}   winners: f_hat RMSE, f_hat CC, w_hat RMSE, w_hat CC",
         "channel", "f_hat RMSE", "f_hat CC", "w_hat RMSE", "w_hat CC"
     );
+    let pair = |m: String, w: String| format!("{m} / {w}");
     for (c, wins) in &table {
         let (mm, mw) = (mpc.metrics(*c), wo.metrics(*c));
         println!(
-            "{:<13} {:>5.4}/{:<6.4} {:>5}/{:<6} {:>5.5}/{:<6.5} {:>5}/{:<6}   {}, {}, {}, {}",
+            "{:<13} {:>17} {:>17} {:>17} {:>17}   {}, {}, {}, {}",
             c.name(),
-            mm.rmse_f_hat,
-            mw.rmse_f_hat,
-            o(mm.cc_f_hat),
-            o(mw.cc_f_hat),
-            mm.rmse_w_hat,
-            mw.rmse_w_hat,
-            o(mm.cc_w_hat),
-            o(mw.cc_w_hat),
+            pair(
+                format!("{:.4}", mm.rmse_f_hat),
+                format!("{:.4}", mw.rmse_f_hat)
+            ),
+            pair(o(mm.cc_f_hat), o(mw.cc_f_hat)),
+            pair(
+                format!("{:.5}", mm.rmse_w_hat),
+                format!("{:.5}", mw.rmse_w_hat)
+            ),
+            pair(o(mm.cc_w_hat), o(mw.cc_w_hat)),
             wins[0].1,
             wins[1].1,
             wins[2].1,
