@@ -72,7 +72,7 @@ use crate::error::CueingError;
 use crate::motion::MotionScenario;
 #[cfg(doc)]
 use crate::scenario::Scenario;
-use crate::scenario::{PITCH_GAIN, PITCH_OMEGA_N, PITCH_ZETA};
+use crate::scenario::{MAX_SAMPLES, PITCH_GAIN, PITCH_OMEGA_N, PITCH_ZETA};
 use std::f64::consts::PI;
 
 /// Duration of the lap (s).
@@ -134,14 +134,190 @@ pub const HEAVE_OMEGA_N: f64 = 2.0 * PI * 1.3;
 /// Damping ratio of the lap's heave model.
 pub const HEAVE_ZETA: f64 = 0.35;
 
+/// One entry of a [`LapSpec`]'s acceleration profile.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum AccelSegment {
+    /// A raised-cosine transition from the current level to `level` (m/s²) over `duration` (s)
+    /// from `start` (s); the level holds until the next entry.
+    Ramp {
+        /// Start time (s).
+        start: f64,
+        /// Duration of the transition (s, > 0).
+        duration: f64,
+        /// The level reached (m/s²).
+        level: f64,
+    },
+    /// A stop in the middle of the drive: the current (braking, `< 0`) level holds until, released
+    /// to 0 over `release` (s), it brings the car exactly to rest (the instant is computed, as
+    /// for the final stop). The next entry starts at the earliest when the car is at rest.
+    Stop {
+        /// Duration of the release (s, > 0).
+        release: f64,
+    },
+}
+
+/// A corner of a [`LapSpec`]: a raised-cosine ramp of the curvature from 0 to `curvature` over
+/// `ramp`, the hold at constant radius for `hold`, the same ramp back to 0. With `hold = 0`
+/// it is one cosine bell of curvature (a slalom gate).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Corner {
+    /// Start time (s).
+    pub start: f64,
+    /// Duration of each ramp (s, > 0).
+    pub ramp: f64,
+    /// Duration at constant curvature (s, ≥ 0).
+    pub hold: f64,
+    /// Curvature `1/R` (1/m), positive turning right.
+    pub curvature: f64,
+}
+
+/// A lane change of a [`LapSpec`]: one period of `κ = c sin(2π s/period)` (a lane to the right
+/// for `c > 0`, to the left for `c < 0`: lateral offset `v² |c| period²/(2π)`, the heading back
+/// to where it was) and, for a double lane change, after `pause` one period of
+/// `κ = −c sin(2π s/period)` (back to the first lane).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LaneChange {
+    /// Start time (s).
+    pub start: f64,
+    /// Duration of each lane change (s, > 0).
+    pub period: f64,
+    /// The curvature amplitude `c` (1/m), positive to the right first.
+    pub curvature: f64,
+    /// `Some(pause)` (s, ≥ 0): a double lane change, back after `pause` in the other lane;
+    /// `None`: a single lane change.
+    pub pause: Option<f64>,
+}
+
+impl LaneChange {
+    /// When the (double) lane change is over (s).
+    pub fn end(&self) -> f64 {
+        match self.pause {
+            Some(p) => self.start + self.period + p + self.period,
+            None => self.start + self.period,
+        }
+    }
+}
+
+/// A road bump of a [`LapSpec`] under the front axle: a half-sine height profile
+/// `h = height sin(π s/duration)`, met by the rear axle [`LAP_WHEELBASE`]` / v(start)` later.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Bump {
+    /// Time the front axle meets it (s).
+    pub start: f64,
+    /// Duration under one axle (s, > 0).
+    pub duration: f64,
+    /// Height (m): positive a bump, negative a pothole or a dip.
+    pub height: f64,
+}
+
+/// Whether a drive of [`LapSpec::library`] is for tuning or for validation.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Split {
+    /// Used by tuning.
+    Train,
+    /// Never used by tuning; results are reported on it.
+    Validation,
+}
+
+impl Split {
+    /// `"train"` or `"validation"` (the directory under `data/drives6/`).
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Split::Train => "train",
+            Split::Validation => "validation",
+        }
+    }
+}
+
+/// A drive of the lap's vehicle model (module docs): the tables of its inputs. The model
+/// (suspension, heave, wheelbase, integration) is the same for every spec;
+/// [`MotionScenario::from_lap_spec`] validates and samples it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct LapSpec {
+    /// Name of the drive (the scenario's name and the CSV file's stem).
+    pub name: String,
+    /// One line on what the drive contains.
+    pub description: String,
+    /// Duration (s, > 0); samples at `k·dt` for `k = 0..=round(duration/dt)`.
+    pub duration: f64,
+    /// The acceleration profile from 0 m/s² at rest, in time order; the last entry must be a
+    /// [`AccelSegment::Ramp`] to a braking (`< 0`) level: the final stop.
+    pub accel: Vec<AccelSegment>,
+    /// Duration of the release of the final stop (s, > 0), at the instant that brings the car
+    /// exactly to rest.
+    pub stop_release: f64,
+    /// The corners, in time order, not overlapping.
+    pub corners: Vec<Corner>,
+    /// The lane changes, in time order, not overlapping.
+    pub lane_changes: Vec<LaneChange>,
+    /// The road bumps, in time order.
+    pub bumps: Vec<Bump>,
+}
+
+impl LapSpec {
+    /// The built-in lap, [`MotionScenario::builtin_lap`]: the `pub const` tables of this module
+    /// ([`LAP_ACCEL_SEGMENTS`], [`LAP_STOP_RELEASE`], [`LAP_CORNERS`], [`LAP_LANE_CHANGE`],
+    /// [`LAP_BUMPS`], [`LAP_DURATION`]), named `"builtin-lap"`.
+    pub fn builtin() -> Self {
+        let (lc_start, lc_period, lc_pause, lc_amp) = LAP_LANE_CHANGE;
+        Self {
+            name: "builtin-lap".into(),
+            description: "launch, four corners (two right, two left), braking into a corner, a \
+                          double lane change, road bumps and a pothole, a stop"
+                .into(),
+            duration: LAP_DURATION,
+            accel: LAP_ACCEL_SEGMENTS
+                .iter()
+                .map(|&(start, duration, level)| AccelSegment::Ramp {
+                    start,
+                    duration,
+                    level,
+                })
+                .collect(),
+            stop_release: LAP_STOP_RELEASE,
+            corners: LAP_CORNERS
+                .iter()
+                .map(|&(start, ramp, hold, curvature)| Corner {
+                    start,
+                    ramp,
+                    hold,
+                    curvature,
+                })
+                .collect(),
+            // To the left first: κ = −κ_lc sin, then +κ_lc sin.
+            lane_changes: vec![LaneChange {
+                start: lc_start,
+                period: lc_period,
+                curvature: -lc_amp,
+                pause: Some(lc_pause),
+            }],
+            bumps: LAP_BUMPS
+                .iter()
+                .map(|&(start, duration, height)| Bump {
+                    start,
+                    duration,
+                    height,
+                })
+                .collect(),
+        }
+    }
+}
+
 /// The inputs of the lap's vehicle model as functions of time (module docs): acceleration,
-/// speed, curvature and road height.
+/// speed, curvature and road height, of the built-in lap ([`LapProfile::new`]) or of any
+/// [`LapSpec`] ([`LapProfile::from_spec`]).
 #[derive(Clone, Debug, PartialEq)]
 pub struct LapProfile {
-    /// The acceleration transitions, the final release included.
+    /// The acceleration transitions, the stop releases included: `(start, duration, level)`.
     segs: Vec<(f64, f64, f64)>,
     /// The bumps with the rear axle's delay: `(time, duration, height, delay)`.
     bumps: Vec<(f64, f64, f64, f64)>,
+    /// The corners.
+    corners: Vec<Corner>,
+    /// The lane changes.
+    lane_changes: Vec<LaneChange>,
+    /// Duration (s).
+    duration: f64,
 }
 
 impl Default for LapProfile {
@@ -155,30 +331,261 @@ fn raised(s: f64) -> f64 {
     0.5 * (1.0 - (PI * s).cos())
 }
 
+/// Slack allowed between consecutive times (s): `5.0 + 0.3` is `5.3` to within rounding.
+const TIME_SLACK: f64 = 1e-9;
+
 impl LapProfile {
-    /// The lap's profile ([`LAP_ACCEL_SEGMENTS`] with the computed stop release, the bumps).
+    /// The built-in lap's profile ([`LapSpec::builtin`]).
     pub fn new() -> Self {
-        let mut segs: Vec<(f64, f64, f64)> = LAP_ACCEL_SEGMENTS.to_vec();
-        // The speed at the end of the last listed transition, exactly: a transition from a0 to
-        // a1 over T adds T (a0 + a1)/2, a hold at a adds a·duration.
-        let (mut v, mut level, mut t) = (0.0, 0.0, 0.0);
-        for &(t0, dur, a1) in &segs {
-            v += level * (t0 - t) + dur * 0.5 * (level + a1);
-            level = a1;
-            t = t0 + dur;
+        Self::from_spec(&LapSpec::builtin()).expect("the built-in lap is a valid spec")
+    }
+
+    /// The profile of `spec`, validated: every value finite; durations, ramps and periods > 0,
+    /// holds and pauses ≥ 0; every table in time order and starting at ≥ 0, transitions,
+    /// corners and lane changes not overlapping; everything over by `spec.duration`; a stop
+    /// only from a braking level; the speed never negative (never clamped: a spec whose speed
+    /// would go negative is an error); no bump met at less than 1 m/s. Errors are
+    /// [`CueingError::InvalidScenario`] naming the spec and what is wrong.
+    pub fn from_spec(spec: &LapSpec) -> Result<Self, CueingError> {
+        let name = &spec.name;
+        let bad = |what: String| CueingError::InvalidScenario {
+            reason: format!("lap spec {name:?}: {what}"),
+        };
+        let finite = |what: &str, v: f64| -> Result<(), CueingError> {
+            if v.is_finite() {
+                Ok(())
+            } else {
+                Err(bad(format!("{what} = {v} is not finite")))
+            }
+        };
+        let positive = |what: &str, v: f64| -> Result<(), CueingError> {
+            finite(what, v)?;
+            if v > 0.0 {
+                Ok(())
+            } else {
+                Err(bad(format!("{what} = {v} must be > 0")))
+            }
+        };
+        let non_negative = |what: &str, v: f64| -> Result<(), CueingError> {
+            finite(what, v)?;
+            if v >= 0.0 {
+                Ok(())
+            } else {
+                Err(bad(format!("{what} = {v} must be ≥ 0")))
+            }
+        };
+        if name.trim().is_empty() {
+            return Err(bad("the name is empty".into()));
         }
-        // Hold at `level` (< 0) for h, then release to 0: v + level·h + level·R/2 = 0.
-        let hold = -(v + level * 0.5 * LAP_STOP_RELEASE) / level;
-        segs.push((t + hold, LAP_STOP_RELEASE, 0.0));
+        positive("duration", spec.duration)?;
+        positive("stop_release", spec.stop_release)?;
+        let dur = spec.duration;
+        let within = |what: &str, end: f64| -> Result<(), CueingError> {
+            if end <= dur + TIME_SLACK {
+                Ok(())
+            } else {
+                Err(bad(format!(
+                    "{what} ends at {end} s, after the duration {dur} s"
+                )))
+            }
+        };
+
+        // The acceleration profile, the stops resolved. The speed at the end of each
+        // transition, exactly: a transition from a0 to a1 over T adds T (a0 + a1)/2, a hold at
+        // a adds a·duration.
+        let Some(&AccelSegment::Ramp { level: last, .. }) = spec.accel.last() else {
+            return Err(bad(
+                "the acceleration profile must end with a ramp to a braking level (the final \
+                 stop)"
+                    .into(),
+            ));
+        };
+        if last >= 0.0 {
+            return Err(bad(format!(
+                "the last acceleration level is {last} m/s²: the final stop needs a braking \
+                 level < 0"
+            )));
+        }
+        let mut segs: Vec<(f64, f64, f64)> = Vec::with_capacity(spec.accel.len() + 1);
+        let (mut v, mut level, mut t) = (0.0, 0.0, 0.0);
+        let stop = |i: &dyn std::fmt::Display,
+                    v: f64,
+                    level: f64,
+                    t: f64,
+                    release: f64|
+         -> Result<f64, CueingError> {
+            if level >= 0.0 {
+                return Err(bad(format!(
+                    "{i}: a stop needs a braking level < 0, the level is {level} m/s²"
+                )));
+            }
+            // Hold at `level` (< 0) for h, then release to 0: v + level·h + level·R/2 = 0.
+            let hold = -(v + level * 0.5 * release) / level;
+            if hold < -TIME_SLACK {
+                return Err(bad(format!(
+                    "{i}: the speed would become negative ({v} m/s at {t} s is too slow to \
+                     release the brake over {release} s): the car would reverse"
+                )));
+            }
+            Ok(t + hold)
+        };
+        for (i, seg) in spec.accel.iter().enumerate() {
+            let (t0, d, a1) = match *seg {
+                AccelSegment::Ramp {
+                    start,
+                    duration,
+                    level,
+                } => {
+                    non_negative(&format!("accel[{i}].start"), start)?;
+                    positive(&format!("accel[{i}].duration"), duration)?;
+                    finite(&format!("accel[{i}].level"), level)?;
+                    (start, duration, level)
+                }
+                AccelSegment::Stop { release } => {
+                    positive(&format!("accel[{i}].release"), release)?;
+                    let t0 = stop(&format_args!("accel[{i}] (stop)"), v, level, t, release)?;
+                    (t0, release, 0.0)
+                }
+            };
+            if t0 < t - TIME_SLACK {
+                return Err(bad(format!(
+                    "accel[{i}] starts at {t0} s, before the previous transition ends at {t} s \
+                     (times must increase)"
+                )));
+            }
+            segs.push((t0, d, a1));
+            v += level * (t0 - t) + d * 0.5 * (level + a1);
+            level = a1;
+            t = t0 + d;
+        }
+        let t0 = stop(&"the final stop", v, level, t, spec.stop_release)?;
+        segs.push((t0, spec.stop_release, 0.0));
+        within("the final stop", t0 + spec.stop_release)?;
+
+        for (i, c) in spec.corners.iter().enumerate() {
+            non_negative(&format!("corners[{i}].start"), c.start)?;
+            positive(&format!("corners[{i}].ramp"), c.ramp)?;
+            non_negative(&format!("corners[{i}].hold"), c.hold)?;
+            finite(&format!("corners[{i}].curvature"), c.curvature)?;
+            if c.curvature.abs() > 0.2 {
+                return Err(bad(format!(
+                    "corners[{i}].curvature = {} 1/m: a radius under 5 m",
+                    c.curvature
+                )));
+            }
+            if i > 0 {
+                let p = &spec.corners[i - 1];
+                let end = p.start + 2.0 * p.ramp + p.hold;
+                if c.start < end - TIME_SLACK {
+                    return Err(bad(format!(
+                        "corners[{i}] starts at {} s, before corners[{}] ends at {end} s \
+                         (times must increase)",
+                        c.start,
+                        i - 1
+                    )));
+                }
+            }
+            within(&format!("corners[{i}]"), c.start + 2.0 * c.ramp + c.hold)?;
+        }
+        for (i, l) in spec.lane_changes.iter().enumerate() {
+            non_negative(&format!("lane_changes[{i}].start"), l.start)?;
+            positive(&format!("lane_changes[{i}].period"), l.period)?;
+            finite(&format!("lane_changes[{i}].curvature"), l.curvature)?;
+            if l.curvature.abs() > 0.2 {
+                return Err(bad(format!(
+                    "lane_changes[{i}].curvature = {} 1/m: a radius under 5 m",
+                    l.curvature
+                )));
+            }
+            if let Some(p) = l.pause {
+                non_negative(&format!("lane_changes[{i}].pause"), p)?;
+            }
+            if i > 0 {
+                let end = spec.lane_changes[i - 1].end();
+                if l.start < end - TIME_SLACK {
+                    return Err(bad(format!(
+                        "lane_changes[{i}] starts at {} s, before lane_changes[{}] ends at \
+                         {end} s (times must increase)",
+                        l.start,
+                        i - 1
+                    )));
+                }
+            }
+            within(&format!("lane_changes[{i}]"), l.end())?;
+        }
+        for (i, b) in spec.bumps.iter().enumerate() {
+            non_negative(&format!("bumps[{i}].start"), b.start)?;
+            positive(&format!("bumps[{i}].duration"), b.duration)?;
+            finite(&format!("bumps[{i}].height"), b.height)?;
+            if b.height.abs() > 1.0 {
+                return Err(bad(format!(
+                    "bumps[{i}].height = {} m: more than 1 m",
+                    b.height
+                )));
+            }
+            if i > 0 && b.start <= spec.bumps[i - 1].start {
+                return Err(bad(format!(
+                    "bumps[{i}] at {} s is not after bumps[{}] at {} s (times must increase)",
+                    b.start,
+                    i - 1,
+                    spec.bumps[i - 1].start
+                )));
+            }
+        }
+
         let mut p = Self {
             segs,
             bumps: Vec::new(),
+            corners: spec.corners.clone(),
+            lane_changes: spec.lane_changes.clone(),
+            duration: dur,
         };
-        p.bumps = LAP_BUMPS
+        // The speed never negative: its minima are where a_x turns from < 0 to ≥ 0 — at the
+        // ends of transitions or where a transition crosses 0 — or at the ends of the drive.
+        let mut candidates = vec![0.0, dur];
+        let mut a0 = 0.0;
+        for &(t0, d, a1) in &p.segs {
+            candidates.extend([t0, t0 + d]);
+            if a0 < 0.0 && a1 > 0.0 {
+                let r: f64 = -a0 / (a1 - a0);
+                candidates.push(t0 + d * (1.0 - 2.0 * r).acos() / PI);
+            }
+            a0 = a1;
+        }
+        let vmax = candidates
             .iter()
-            .map(|&(t0, dur, h)| (t0, dur, h, LAP_WHEELBASE / p.speed(t0).max(1.0)))
-            .collect();
-        p
+            .map(|&t| p.raw_speed(t).abs())
+            .fold(0.0, f64::max);
+        for &t in &candidates {
+            let v = p.raw_speed(t);
+            if v < -1e-9 * (1.0 + vmax) {
+                return Err(bad(format!(
+                    "the speed would become negative ({v} m/s at {t} s): the car would reverse"
+                )));
+            }
+        }
+        let mut bumps = Vec::with_capacity(spec.bumps.len());
+        for (i, b) in spec.bumps.iter().enumerate() {
+            let v = p.speed(b.start);
+            if v < 1.0 {
+                return Err(bad(format!(
+                    "bumps[{i}] at {} s is met at {v} m/s: the car must move (≥ 1 m/s)",
+                    b.start
+                )));
+            }
+            bumps.push((b.start, b.duration, b.height, LAP_WHEELBASE / v.max(1.0)));
+            within(
+                &format!("bumps[{i}] (rear axle)"),
+                b.start + b.duration + LAP_WHEELBASE / v,
+            )?;
+        }
+        p.bumps = bumps;
+        Ok(p)
+    }
+
+    /// Duration of the drive (s).
+    pub fn duration(&self) -> f64 {
+        self.duration
     }
 
     /// Longitudinal acceleration `a_x(t)` (m/s²).
@@ -197,30 +604,36 @@ impl LapProfile {
     }
 
     /// Speed `v(t) = ∫₀ᵗ a_x` (m/s), in closed form; never negative (rounding at rest is
-    /// clamped to 0).
+    /// clamped to 0; [`LapProfile::from_spec`] refuses a spec whose speed would go negative).
     pub fn speed(&self, t: f64) -> f64 {
+        self.raw_speed(t).max(0.0)
+    }
+
+    /// The closed-form speed, not clamped.
+    fn raw_speed(&self, t: f64) -> f64 {
         let (mut v, mut level, mut tp) = (0.0, 0.0, 0.0);
         for &(t0, dur, a1) in &self.segs {
             if t < t0 {
-                return (v + level * (t - tp)).max(0.0);
+                return v + level * (t - tp);
             }
             v += level * (t0 - tp);
             if t < t0 + dur {
                 let tau = t - t0;
                 let ramp = tau - dur / PI * (PI * tau / dur).sin();
-                return (v + level * tau + 0.5 * (a1 - level) * ramp).max(0.0);
+                return v + level * tau + 0.5 * (a1 - level) * ramp;
             }
             v += dur * 0.5 * (level + a1);
             level = a1;
             tp = t0 + dur;
         }
-        (v + level * (t - tp)).max(0.0)
+        v + level * (t - tp)
     }
 
-    /// Path curvature `κ(t)` (1/m, positive turning right): the corners and the lane change.
+    /// Path curvature `κ(t)` (1/m, positive turning right): the corners and the lane changes.
     pub fn curvature(&self, t: f64) -> f64 {
         let mut k = 0.0;
-        for &(t0, ramp, hold, kc) in &LAP_CORNERS {
+        for c in &self.corners {
+            let (t0, ramp, hold, kc) = (c.start, c.ramp, c.hold, c.curvature);
             let s = t - t0;
             k += if s < 0.0 || s >= 2.0 * ramp + hold {
                 0.0
@@ -232,14 +645,18 @@ impl LapProfile {
                 kc * (1.0 - raised((s - ramp - hold) / ramp))
             };
         }
-        let (t0, period, pause, amp) = LAP_LANE_CHANGE;
-        let s = t - t0;
-        if (0.0..period).contains(&s) {
-            k -= amp * (2.0 * PI * s / period).sin();
-        }
-        let s = t - t0 - period - pause;
-        if (0.0..period).contains(&s) {
-            k += amp * (2.0 * PI * s / period).sin();
+        for l in &self.lane_changes {
+            let (t0, period, amp) = (l.start, l.period, l.curvature);
+            let s = t - t0;
+            if (0.0..period).contains(&s) {
+                k += amp * (2.0 * PI * s / period).sin();
+            }
+            if let Some(pause) = l.pause {
+                let s = t - t0 - period - pause;
+                if (0.0..period).contains(&s) {
+                    k -= amp * (2.0 * PI * s / period).sin();
+                }
+            }
         }
         k
     }
@@ -293,15 +710,34 @@ impl LapProfile {
 impl MotionScenario {
     /// The built-in 85 s 6-DoF lap sampled at `dt` (`0 < dt ≤ 0.1`), named `"builtin-lap"`;
     /// see [`crate::lap`] for how it is made. Samples at `t_k = k·dt` for
-    /// `k = 0..=round(85/dt)`, all three attitude angles recorded.
+    /// `k = 0..=round(85/dt)`, all three attitude angles recorded. The same as
+    /// [`MotionScenario::from_lap_spec`]`(&`[`LapSpec::builtin`]`(), dt)`.
     pub fn builtin_lap(dt: f64) -> Result<MotionScenario, CueingError> {
+        Self::from_lap_spec(&LapSpec::builtin(), dt)
+    }
+
+    /// The drive `spec` of the lap's vehicle model (module docs) sampled at `dt`
+    /// (`0 < dt ≤ 0.1`), named `spec.name`: samples at `t_k = k·dt` for
+    /// `k = 0..=round(spec.duration/dt)`, all three attitude angles recorded. The spec is
+    /// validated first ([`LapProfile::from_spec`]); errors are
+    /// [`CueingError::InvalidScenario`].
+    pub fn from_lap_spec(spec: &LapSpec, dt: f64) -> Result<MotionScenario, CueingError> {
         if !(dt.is_finite() && dt > 0.0 && dt <= 0.1) {
             return Err(CueingError::InvalidScenario {
-                reason: format!("built-in lap needs 0 < dt ≤ 0.1, got {dt}"),
+                reason: format!("lap {:?} needs 0 < dt ≤ 0.1, got {dt}", spec.name),
             });
         }
-        let p = LapProfile::new();
-        let n = (LAP_DURATION / dt).round() as usize + 1;
+        let p = LapProfile::from_spec(spec)?;
+        let steps = (spec.duration / dt).round();
+        if steps >= MAX_SAMPLES as f64 {
+            return Err(CueingError::InvalidScenario {
+                reason: format!(
+                    "lap {:?}: {} s at dt = {dt} s is more than {MAX_SAMPLES} samples",
+                    spec.name, spec.duration
+                ),
+            });
+        }
+        let n = steps as usize + 1;
         let sub = 10usize;
         let h = dt / sub as f64;
         let col = || Vec::with_capacity(n);
@@ -341,7 +777,7 @@ impl MotionScenario {
         }
         let [phi, theta, psi] = att;
         MotionScenario::from_columns(
-            "builtin-lap",
+            spec.name.as_str(),
             dt,
             0.0,
             a,

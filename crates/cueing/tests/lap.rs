@@ -2,7 +2,7 @@
 //! consistency of its vehicle model.
 
 use mca_cueing::lap::{
-    LAP_BUMPS, LAP_CORNERS, LAP_DURATION, LAP_LANE_CHANGE, LapProfile, ROLL_GAIN,
+    LAP_BUMPS, LAP_CORNERS, LAP_DURATION, LAP_LANE_CHANGE, LapProfile, LapSpec, ROLL_GAIN,
 };
 use mca_cueing::{Channel, CueingError, MotionScenario};
 
@@ -188,4 +188,149 @@ fn dt_out_of_range_is_an_error() {
             "dt={dt}"
         );
     }
+}
+
+/// FNV-1a (64 bit) over the little-endian bits of every sample, column by column (`a_x, a_y,
+/// a_z, w_roll, w_pitch, w_yaw, phi, theta, psi`), and the sums of squares per column.
+fn checksum(s: &MotionScenario) -> (u64, Vec<f64>) {
+    let mut cols: Vec<&[f64]> = vec![s.a(0), s.a(1), s.a(2), s.w(0), s.w(1), s.w(2)];
+    for i in 0..3 {
+        cols.push(s.att(i).unwrap());
+    }
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    let mut sums = Vec::new();
+    for c in &cols {
+        let mut sum = 0.0f64;
+        for &v in c.iter() {
+            sum += v * v;
+            for b in v.to_bits().to_le_bytes() {
+                h ^= b as u64;
+                h = h.wrapping_mul(0x0000_0100_0000_01b3);
+            }
+        }
+        sums.push(sum);
+    }
+    (h, sums)
+}
+
+/// `builtin_lap` is bit for bit what it was before the model was parameterised by `LapSpec`:
+/// the constants below were printed by the implementation of commit bd89600 (the hard-coded
+/// tables), running this `checksum` and `{:?}` of the samples, before the refactoring.
+#[test]
+fn bit_for_bit_the_pre_lap_spec_output() {
+    let expected: [(f64, usize, u64, [f64; 9]); 3] = [
+        (
+            0.01,
+            8501,
+            0x5ddc_f667_9fc0_6740,
+            [
+                25615.30000000008,
+                55798.63166498427,
+                295.05529139856804,
+                2.6787185808783853,
+                0.548369408035779,
+                214.4395512117255,
+                3.6256024305437604,
+                0.23847787133490636,
+                5407.437733903096,
+            ],
+        ),
+        (
+            0.02,
+            4251,
+            0x9b1d_b8e1_39a0_52fb,
+            [
+                12807.651371169955,
+                27899.315833238008,
+                150.2907616611537,
+                1.3393593257935454,
+                0.2741681661490209,
+                107.21977560930767,
+                1.812801216800117,
+                0.11923893563738194,
+                2703.718976084766,
+            ],
+        ),
+        (
+            0.005,
+            17001,
+            0xaad7_ae95_1342_4060,
+            [
+                51230.600000000115,
+                111597.26332977541,
+                582.2122980078356,
+                5.357437153000761,
+                1.096738857623766,
+                428.8791024226085,
+                7.2512048607050845,
+                0.4769557431965653,
+                10814.875249165043,
+            ],
+        ),
+    ];
+    for (dt, n, hash, sums) in expected {
+        let s = MotionScenario::builtin_lap(dt).unwrap();
+        assert_eq!(s.len(), n, "dt={dt}");
+        let (h, ss) = checksum(&s);
+        assert_eq!(ss, sums, "dt={dt}");
+        assert_eq!(h, hash, "dt={dt}: {h:#018x}");
+    }
+    // A few exact samples at dt = 0.01.
+    let s = lap();
+    let m = s.sample(1234);
+    assert_eq!(m.a, [0.0, 0.6568425670774223, -0.0]);
+    assert_eq!(
+        m.w,
+        [
+            -0.012435693484185618,
+            -5.769449013712874e-6,
+            0.03647099206426553
+        ]
+    );
+    assert_eq!(
+        m.att,
+        [
+            -0.0012414318312621202,
+            -4.5768357627845754e-7,
+            0.004204530984169564
+        ]
+    );
+    let m = s.sample(4321);
+    assert_eq!(m.a, [0.0, -1.772082340030106, -0.0]);
+    assert_eq!(
+        m.w,
+        [
+            0.03529709350693323,
+            7.814795502248347e-6,
+            -0.0818135891057297
+        ]
+    );
+    assert_eq!(
+        m.att,
+        [
+            0.002909357742385883,
+            -2.2597114178434477e-7,
+            -0.5441346197850018
+        ]
+    );
+    let m = s.sample(5120);
+    assert_eq!(m.a, [0.0, 0.0, 1.0504747647836683]);
+    assert_eq!(m.w, [0.0002783560405317819, 0.042402643822801823, 0.0]);
+    assert_eq!(
+        m.att,
+        [
+            -6.563349138408263e-5,
+            0.007532866057962186,
+            -0.5353390647455205
+        ]
+    );
+    // The spec route is the same function.
+    assert_eq!(
+        MotionScenario::from_lap_spec(&LapSpec::builtin(), 0.01).unwrap(),
+        s
+    );
+    assert_eq!(
+        LapProfile::from_spec(&LapSpec::builtin()).unwrap(),
+        LapProfile::new()
+    );
 }
