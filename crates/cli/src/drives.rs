@@ -6,7 +6,8 @@
 use crate::ReadArgs;
 use crate::output::Input;
 use anyhow::{Context, Result, bail};
-use mca_cueing::Scenario;
+use mca_cueing::scenario::ReadOptions;
+use mca_cueing::{Channel, MotionScenario, Scenario};
 use serde::Serialize;
 use std::path::{Path, PathBuf};
 
@@ -144,19 +145,53 @@ pub fn load(
     samples: Option<usize>,
     allow_expensive: bool,
 ) -> Result<Vec<Drive>> {
+    load_channel(
+        specs,
+        read,
+        dt,
+        samples,
+        allow_expensive,
+        Channel::Longitudinal,
+    )
+}
+
+/// [`load`] for one cueing channel: the longitudinal channel reads longitudinal recordings
+/// (`builtin` = the built-in 35 s drive) as [`load`] does; any other channel reads 6-DoF
+/// recordings (`builtin` = the built-in lap, [`MotionScenario::builtin_lap`]) and projects
+/// them on the channel ([`MotionScenario::channel`]).
+pub fn load_channel(
+    specs: &[DriveSpec],
+    read: &ReadArgs,
+    dt: f64,
+    samples: Option<usize>,
+    allow_expensive: bool,
+    channel: Channel,
+) -> Result<Vec<Drive>> {
     let mut out: Vec<Drive> = Vec::with_capacity(specs.len());
+    if samples.is_some_and(|n| n < 2) {
+        bail!("--samples must be ≥ 2");
+    }
     for d in specs {
         let spec = d
             .path
             .as_ref()
             .map_or_else(|| "builtin".to_string(), |p| p.display().to_string());
-        let s = read
-            .load(&spec, dt, allow_expensive)
-            .with_context(|| format!("drive {spec}"))?;
-        let s = match samples {
-            Some(n) if n < 2 => bail!("--samples must be ≥ 2"),
-            Some(n) => s.truncated(n)?,
-            None => s,
+        let s = if channel == Channel::Longitudinal {
+            let s = read
+                .load(&spec, dt, allow_expensive)
+                .with_context(|| format!("drive {spec}"))?;
+            match samples {
+                Some(n) => s.truncated(n)?,
+                None => s,
+            }
+        } else {
+            let m = load_motion(read, d.path.as_deref(), dt)
+                .with_context(|| format!("drive {spec}"))?;
+            let m = match samples {
+                Some(n) => m.truncated(n)?,
+                None => m,
+            };
+            m.channel(channel)?
         };
         if let Some(o) = out.iter().find(|o| o.scenario.name() == s.name()) {
             bail!(
@@ -175,6 +210,33 @@ pub fn load(
         });
     }
     Ok(out)
+}
+
+/// Read a 6-DoF recording (`None`: the built-in lap) within `--max-samples` / `--max-gap`,
+/// printing the reader's warnings on stderr.
+pub fn load_motion(read: &ReadArgs, path: Option<&Path>, dt: f64) -> Result<MotionScenario> {
+    let opts = ReadOptions::default()
+        .with_max_samples(read.max_samples)
+        .with_max_gap(read.max_gap);
+    opts.validate()?;
+    let m = match path {
+        None => {
+            let m = MotionScenario::builtin_lap(dt)?;
+            if m.len() > read.max_samples {
+                bail!(
+                    "the built-in lap at dt = {dt} s has {} samples, more than --max-samples = {}",
+                    m.len(),
+                    read.max_samples
+                );
+            }
+            m
+        }
+        Some(p) => MotionScenario::from_csv_path_with(p, dt, &opts)?,
+    };
+    for w in m.warnings() {
+        eprintln!("warning: scenario {}: {w}", m.name());
+    }
+    Ok(m)
 }
 
 #[cfg(test)]

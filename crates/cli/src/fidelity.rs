@@ -184,6 +184,19 @@ fn fin(v: f64) -> Option<f64> {
     v.is_finite().then_some(v)
 }
 
+/// The channel of a base configuration file: `--channel`'s, which the file may state
+/// (`channel = "…"`) or leave at the default.
+fn own_channel(
+    file: mca_cueing::Channel,
+    wanted: mca_cueing::Channel,
+    flag: &str,
+) -> Result<mca_cueing::Channel> {
+    if file != wanted && file != mca_cueing::Channel::default() {
+        bail!("{flag} configures the {file} channel, but --channel is {wanted}");
+    }
+    Ok(wanted)
+}
+
 /// Score one fixed candidate on the drives (normalised by the default washout, as the tuning).
 fn score_fixed(c: &Candidate, drives: &[Scenario], s: FidelitySettings) -> Result<Score> {
     // A parameter set to the value the candidate already has.
@@ -240,6 +253,7 @@ fn set_up(args: &TuneArgs, given: &[String]) -> Result<(Candidate, Vec<Param>)> 
             bail!("{flag} bounds the searched horizons: only with --tune horizons");
         }
     }
+    let channel = mca_cueing::Channel::from(args.channel);
     let base = if washout {
         if args.fitness.config.is_some() {
             bail!(
@@ -247,15 +261,19 @@ fn set_up(args: &TuneArgs, given: &[String]) -> Result<(Candidate, Vec<Param>)> 
                  --washout-config FILE (default: the published values)"
             );
         }
-        Candidate::Washout(match &args.washout_config {
+        let mut w = match &args.washout_config {
             Some(p) => WashoutConfig::from_toml_path(p)?,
             None => WashoutConfig::default(),
-        })
+        };
+        w.channel = own_channel(w.channel, channel, "--washout-config")?;
+        Candidate::Washout(w)
     } else {
-        Candidate::Mpc(match &args.fitness.config {
+        let mut c = match &args.fitness.config {
             Some(p) => CueingConfig::from_toml_path(p)?,
-            None => CueingConfig::default(),
-        })
+            None => mca_cueing::sixdof::channel_default(channel),
+        };
+        c.channel = own_channel(c.channel, channel, "--config")?;
+        Candidate::Mpc(c)
     };
     // Validate the base now (a bad file is named before any work).
     match &base {
@@ -744,12 +762,13 @@ pub fn run(args: TuneArgs, given: &[String]) -> Result<i32> {
         Candidate::Washout(_) => CueingConfig::default().dt,
     };
     let specs = drives::expand(&args.fitness.scenario)?;
-    let drives = drives::load(
+    let drives = drives::load_channel(
         &specs,
         &args.fitness.read,
         dt,
         args.fitness.samples,
         args.results.allow_expensive,
+        mca_cueing::Channel::from(args.channel),
     )?;
     let scenarios: Vec<Scenario> = drives.iter().map(|d| d.scenario.clone()).collect();
     let fs = FidelitySettings {

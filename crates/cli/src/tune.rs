@@ -95,6 +95,30 @@ impl TuneTarget {
     }
 }
 
+/// The cueing channel the fidelity targets tune (`--channel`, issue 13).
+#[derive(Clone, Copy, Debug, ValueEnum, PartialEq, Eq)]
+pub enum ChannelArg {
+    /// Surge and pitch (longitudinal drives).
+    Longitudinal,
+    /// Sway and roll.
+    Lateral,
+    /// Heave.
+    Vertical,
+    /// Yaw.
+    Yaw,
+}
+
+impl From<ChannelArg> for mca_cueing::Channel {
+    fn from(c: ChannelArg) -> Self {
+        match c {
+            ChannelArg::Longitudinal => Self::Longitudinal,
+            ChannelArg::Lateral => Self::Lateral,
+            ChannelArg::Vertical => Self::Vertical,
+            ChannelArg::Yaw => Self::Yaw,
+        }
+    }
+}
+
 /// The single objective of the fidelity tuning (`--objective`).
 #[derive(Clone, Copy, Debug, ValueEnum, PartialEq, Eq)]
 pub enum ObjectiveArg {
@@ -333,6 +357,12 @@ pub struct TuneArgs {
     /// (MPC targets) a tuned washout scored on the same drives and drawn in pareto.svg.
     #[arg(long, value_name = "FILE")]
     pub washout_config: Option<PathBuf>,
+    /// Fidelity targets: the channel to tune — `longitudinal` (default), or `lateral`,
+    /// `vertical`, `yaw`: the drives are then read as 6-DoF recordings (`builtin` = the
+    /// built-in lap) and projected on the channel, the base configuration defaults to the
+    /// channel's shipped default and the baseline is the channel's washout (docs/six-dof.md).
+    #[arg(long, value_enum, default_value = "longitudinal")]
+    pub channel: ChannelArg,
     /// Fidelity targets: weight λ of the fraction of time above the 3.6 °/s pitch-rate
     /// threshold in the pitch-rate objective.
     #[arg(long, value_name = "LAMBDA", default_value_t = 10.0)]

@@ -635,3 +635,66 @@ fn fidelity_tuning_shows_progress_without_a_terminal() {
         "{e}"
     );
 }
+
+/// Issue 13 point 7: `--channel` tunes another channel of a 6-DoF drive against that channel's
+/// washout, from that channel's default; a base file for another channel is refused.
+#[test]
+fn tune_tunes_one_channel_of_a_six_dof_drive() {
+    let d = tmp("channel");
+    let f = d.join("six.csv");
+    let mut s = String::from("t,a_y,a_z,w_roll,w_yaw,phi\n");
+    for k in 0..=600 {
+        let t = k as f64 * 0.01;
+        s.push_str(&format!(
+            "{t},{},{},{},{},{}\n",
+            2.0 * (0.8 * t).sin(),
+            1.5 * (9.0 * t).sin() * (-(t - 3.0) * (t - 3.0)).exp(),
+            0.01 * (0.8 * t).cos(),
+            0.1 * (0.8 * t).sin(),
+            -0.02 * (0.8 * t).sin()
+        ));
+    }
+    std::fs::write(&f, s).unwrap();
+    for channel in ["lateral", "vertical", "yaw"] {
+        let out = d.join(format!("out-{channel}"));
+        let o = mca()
+            .args(["tune", "--tune", "weights", "--channel", channel])
+            .args(["--algo", "boa", "--pop", "4", "--iters", "2", "--runs", "1"])
+            .arg("--scenario")
+            .arg(&f)
+            .arg("--out")
+            .arg(&out)
+            .output()
+            .unwrap();
+        assert_eq!(code(&o), 0, "{channel}: {}", stderr(&o));
+        let best = std::fs::read_to_string(out.join("best.toml")).unwrap();
+        assert!(best.contains(&format!("channel = \"{channel}\"")), "{best}");
+        // The tuned file is a configuration of that channel.
+        let c = mca_cueing::CueingConfig::from_toml_str(&best).unwrap();
+        assert_eq!(c.channel.name(), channel);
+        c.validate().unwrap();
+    }
+    let other = d.join("lateral.toml");
+    std::fs::write(&other, "channel = \"lateral\"\n").unwrap();
+    let o = mca()
+        .args([
+            "tune",
+            "--tune",
+            "weights",
+            "--channel",
+            "yaw",
+            "--algo",
+            "boa",
+        ])
+        .arg("--config")
+        .arg(&other)
+        .arg("--scenario")
+        .arg(&f)
+        .arg("--out")
+        .arg(d.join("bad"))
+        .output()
+        .unwrap();
+    assert_ne!(code(&o), 0);
+    assert!(stderr(&o).contains("lateral channel"), "{}", stderr(&o));
+    let _ = std::fs::remove_dir_all(&d);
+}

@@ -504,17 +504,40 @@ impl FidelityProblem {
         });
         let mut baseline = Vec::with_capacity(drives.len());
         let mut baseline_cc = Vec::with_capacity(drives.len());
+        // A channel without a translation (yaw) or a rotation (vertical) has no such sensation:
+        // its terms are left out of the objective.
+        let (has_f, has_w) = (
+            channel.translation().is_some(),
+            channel.rotation().is_some(),
+        );
         for d in &drives {
             let m = washout.run(d)?;
-            if !(m.rmse_f_hat > 0.0 && m.rmse_w_hat > 0.0) {
+            if !((m.rmse_f_hat > 0.0 || !has_f) && (m.rmse_w_hat > 0.0 || !has_w)) {
                 return Err(CueingError::UnusableScenario {
                     scenario: d.name().to_string(),
-                    reason: "the default washout's sensation errors are 0: nothing to normalise by"
-                        .into(),
+                    reason: format!(
+                        "the default washout's sensation errors on the {channel} channel are 0: \
+                         nothing to normalise by"
+                    ),
                 });
             }
-            baseline.push((m.rmse_f_hat, m.rmse_w_hat));
-            baseline_cc.push((m.cc_f_hat.unwrap_or(0.0), m.cc_w_hat.unwrap_or(0.0)));
+            // An absent sensation: baseline ∞ (its normalised error is 0) and CC −1 (no gap).
+            baseline.push((
+                if has_f { m.rmse_f_hat } else { f64::INFINITY },
+                if has_w { m.rmse_w_hat } else { f64::INFINITY },
+            ));
+            baseline_cc.push((
+                if has_f {
+                    m.cc_f_hat.unwrap_or(0.0)
+                } else {
+                    -1.0
+                },
+                if has_w {
+                    m.cc_w_hat.unwrap_or(0.0)
+                } else {
+                    -1.0
+                },
+            ));
         }
         // Weight-only searches share one template (the slack penalty is not a cost weight).
         let weights_only = params
