@@ -512,7 +512,7 @@ impl FidelityProblem {
         );
         for d in &drives {
             let m = washout.run(d)?;
-            if !((m.rmse_f_hat > 0.0 || !has_f) && (m.rmse_w_hat > 0.0 || !has_w)) {
+            if (has_f && m.rmse_f_hat <= 0.0) || (has_w && m.rmse_w_hat <= 0.0) {
                 return Err(CueingError::UnusableScenario {
                     scenario: d.name().to_string(),
                     reason: format!(
