@@ -37,7 +37,8 @@ pub enum CueingError {
         reason: String,
     },
     /// The CSV header is missing, names an unknown column (shown with invisible characters
-    /// escaped, e.g. `\u{a0}`), lacks a required column (`t`, `a_x`, `w_pitch`) or repeats one.
+    /// escaped, e.g. `\u{a0}`), lacks a required column (the longitudinal reader: `t`, `a_x`,
+    /// `w_pitch`; the 6-DoF reader: `t` and at least one motion column) or repeats one.
     #[error("scenario CSV header (line {line}): {reason}")]
     CsvHeader {
         /// 1-based line number of the header (after any comment and blank lines).
