@@ -67,6 +67,75 @@
 //! assert!(lateral.a_x().iter().any(|&a| a > 5.0) && lateral.a_x().iter().any(|&a| a < -5.0));
 //! # Ok::<(), mca_cueing::CueingError>(())
 //! ```
+//!
+//! # Other drives: [`LapSpec`]
+//!
+//! The tables above are [`LapSpec::builtin`]; any [`LapSpec`] — its own acceleration entries
+//! ([`AccelSegment::Ramp`] and mid-drive stops [`AccelSegment::Stop`], released at the instant
+//! the car reaches rest, as the final stop), [`Corner`]s, single or double [`LaneChange`]s,
+//! [`Bump`]s (half-sine as the lap's, or a smooth [`BumpShape::Cosine`] crest or dip), a
+//! duration and the final stop's release — goes through the same model with
+//! [`MotionScenario::from_lap_spec`]. The spec is validated ([`LapProfile::from_spec`]):
+//! finite values, times in order, durations > 0, everything over by the duration, the speed
+//! never negative (an error, never clamped), no bump met below 1 m/s;
+//! [`MotionScenario::builtin_lap`] is `from_lap_spec(&LapSpec::builtin(), dt)`, unchanged bit
+//! for bit.
+//!
+//! # The drive library ([`LapSpec::library`], `data/drives6/`)
+//!
+//! Six more drives of the same model for tuning and validating the cueing per channel; the
+//! tuning drives never share a drive (or a manoeuvre's numbers) with the validation ones. The
+//! files `data/drives6/<split>/<name>.csv` are these drives at `dt = 0.01`
+//! (`cargo run --release --example make_drives6`). Every drive starts and ends at rest; speeds
+//! change by raised-cosine ramps to a level, a hold and a ramp back to 0 ("to `v` at `a`");
+//! corners are given by radius (positive right) and heading change at constant speed.
+//!
+//! **Training** ([`Split::Train`]):
+//!
+//! - **`slalom`** (34 s): launch at 2 s to 15 m/s at 2.5 m/s² (ramps 0.8 s); from 10.8 s a
+//!   slalom through 11 cones 18 m apart — one cosine bell of curvature per cone (1.2 s each),
+//!   alternating, peak curvature 0.028 1/m (R 35.7 m, `|a_y|` 6.3 m/s²), the first and last at
+//!   half amplitude so that the heading swings symmetrically (±0.13 rad) and ends at 0: the
+//!   car weaves ±0.97 m about the cone line; the stop at −5 m/s² from 26 s.
+//! - **`city`** (79 s, 6–9 m/s): launch to 9 m/s at 2 m/s²; slow to 7 m/s, a 90° right corner
+//!   R 15 m (`a_y` 3.3 m/s²); to 9 m/s; slow to 6 m/s over a 7 cm speed hump 3.7 m long
+//!   (0.62 s); to 8 m/s; a stop at a junction (−3 m/s²), 3 s waiting; launch to 8 m/s at
+//!   2.2 m/s², a 90° left corner R 20 m (3.2 m/s²); a 4 cm pothole (0.125 s); slow to 6 m/s, a
+//!   90° right corner R 12 m (3.0 m/s²); to 9 m/s; slow to 7 m/s over a 10 cm hump 4 m long
+//!   (0.57 s); a stop (−3.5 m/s²), 2.5 s; launch to 9 m/s at 2.5 m/s², a 60° left corner
+//!   R 25 m (3.2 m/s²); the stop at −3.5 m/s².
+//! - **`highway`** (90 s, 28–33 m/s): merge to 28 m/s at 2.5 m/s² (ramps 1 s); a right curve
+//!   R 600 m (ramps 3 s, 6 s held, 1.3 m/s²); a single lane change 3.5 m to the left over 4 s
+//!   (1.4 m/s²); to 33 m/s at 1.2 m/s², two expansion joints (8 mm, 1.6 m, 1 s apart); a left
+//!   curve R 900 m (3 s, 7 s, 1.2 m/s²); a single lane change 3.5 m to the right over 4.5 s
+//!   (1.1 m/s²); to 30 m/s at −1 m/s², a right curve R 400 m (3 s, 5 s, 2.25 m/s²) with two
+//!   joints (1 cm, 1.5 m, 1.5 s apart); the stop at −3 m/s² (ramps 1 s and 0.8 s).
+//! - **`country`** (77 s, 15–22 m/s): launch to 20 m/s at 2.5 m/s²; alternating corners —
+//!   right R 120 m (ramps 1.5 s, 2.5 s held, 3.3 m/s²), left R 180 m (1.5 s, 2 s, 2.2 m/s²);
+//!   to 22 m/s at 1 m/s², a 40 cm crest 55 m long (cosine, 2.5 s); **braking** to 15 m/s at
+//!   −4 m/s², right R 70 m (1.2 s, 2 s, 3.2 m/s²); to 20 m/s at 2 m/s², a 30 cm dip 40 m long
+//!   (2 s); left R 100 m (1.5 s, 2 s, 4.0 m/s²); **braking** to 16 m/s at −4.5 m/s², right
+//!   R 80 m (1.2 s, 2.5 s, 3.2 m/s²); to 21 m/s at 2 m/s², left R 150 m (1.5 s, 3 s,
+//!   2.9 m/s²); the stop at −3.5 m/s².
+//!
+//! **Validation** ([`Split::Validation`], besides the built-in lap):
+//!
+//! - **`mountain`** (78 s): four 180° hairpins, each after **hard braking** (ramps 0.5 s) and
+//!   left **accelerating** at 3 m/s² (from 0.5 s before the corner's end): launch to 18 m/s at
+//!   3 m/s² (a 4 cm bump on the climb at 5 s); braking to 7 m/s at −7 m/s² (a 4 cm bump under
+//!   the brakes), right hairpin R 15 m (ramps 1 s, 3.3 m/s²); to 17 m/s; braking to 9 m/s at
+//!   −6.5 m/s², left hairpin R 25 m (1.2 s, 3.2 m/s²); to 18 m/s (a 5 cm bump on the climb);
+//!   braking to 8 m/s at −7 m/s², right hairpin R 20 m (1 s, 3.2 m/s²); to 16 m/s; braking to
+//!   10 m/s at −6 m/s² (a 4 cm pothole under the brakes), left hairpin R 30 m (1.2 s,
+//!   3.3 m/s²); to 15 m/s; the stop at −5 m/s².
+//! - **`double_lane_change`** (55 s): an ISO 3888-style double lane change, 3.5 m to the left
+//!   and back, at 20 m/s (launch at 3 m/s²; lane changes of 1.8 s = 36 m, 1.25 s = 25 m in
+//!   the other lane; `|a_y|` 6.8 m/s²), a stop at −5 m/s², 3 s at rest, the same at 25 m/s
+//!   (2 s = 50 m, 1 s = 25 m; 5.5 m/s²), the stop at −5 m/s². (ISO 3888-1's first section is
+//!   30 m; at 20 m/s that would be 9.8 m/s², beyond a road car's 8.)
+//!
+//! All seven drives keep `|a_x|`, `|a_y|` ≤ 8 m/s², `√(a_x² + a_y²)` ≤ 9 m/s², `|a_z|` ≤ 5 m/s²
+//! (`tests/drives6.rs`).
 
 use crate::error::CueingError;
 use crate::motion::MotionScenario;
@@ -198,8 +267,18 @@ impl LaneChange {
     }
 }
 
-/// A road bump of a [`LapSpec`] under the front axle: a half-sine height profile
-/// `h = height sin(π s/duration)`, met by the rear axle [`LAP_WHEELBASE`]` / v(start)` later.
+/// The height profile of a [`Bump`] over `s` in `[0, duration)`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum BumpShape {
+    /// `h = height sin(π s/duration)`: a sharp edge (the road's slope jumps at both ends), a
+    /// bump, a speed hump, a pothole, a joint.
+    HalfSine,
+    /// `h = height (1 − cos(2π s/duration))/2`: smooth everywhere, a crest or a dip.
+    Cosine,
+}
+
+/// A road bump of a [`LapSpec`] under the front axle, a height profile ([`BumpShape`]) met by
+/// the rear axle [`LAP_WHEELBASE`]` / v(start)` later.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Bump {
     /// Time the front axle meets it (s).
@@ -208,6 +287,8 @@ pub struct Bump {
     pub duration: f64,
     /// Height (m): positive a bump, negative a pothole or a dip.
     pub height: f64,
+    /// The profile.
+    pub shape: BumpShape,
 }
 
 /// Whether a drive of [`LapSpec::library`] is for tuning or for validation.
@@ -297,6 +378,7 @@ impl LapSpec {
                     start,
                     duration,
                     height,
+                    shape: BumpShape::HalfSine,
                 })
                 .collect(),
         }
@@ -310,8 +392,8 @@ impl LapSpec {
 pub struct LapProfile {
     /// The acceleration transitions, the stop releases included: `(start, duration, level)`.
     segs: Vec<(f64, f64, f64)>,
-    /// The bumps with the rear axle's delay: `(time, duration, height, delay)`.
-    bumps: Vec<(f64, f64, f64, f64)>,
+    /// The bumps with the rear axle's delay: `(time, duration, height, delay, shape)`.
+    bumps: Vec<(f64, f64, f64, f64, BumpShape)>,
     /// The corners.
     corners: Vec<Corner>,
     /// The lane changes.
@@ -573,7 +655,13 @@ impl LapProfile {
                     b.start
                 )));
             }
-            bumps.push((b.start, b.duration, b.height, LAP_WHEELBASE / v.max(1.0)));
+            bumps.push((
+                b.start,
+                b.duration,
+                b.height,
+                LAP_WHEELBASE / v.max(1.0),
+                b.shape,
+            ));
             within(
                 &format!("bumps[{i}] (rear axle)"),
                 b.start + b.duration + LAP_WHEELBASE / v,
@@ -664,18 +752,25 @@ impl LapProfile {
     /// Road height under the front and the rear axle and their rates:
     /// `(h_f, h_r, ḣ_f, ḣ_r)` (m, m/s; up positive).
     pub fn road(&self, t: f64) -> (f64, f64, f64, f64) {
-        let half_sine = |s: f64, dur: f64, h: f64| -> (f64, f64) {
-            if (0.0..dur).contains(&s) {
-                let x = PI * s / dur;
-                (h * x.sin(), h * PI / dur * x.cos())
-            } else {
-                (0.0, 0.0)
+        let profile = |s: f64, dur: f64, h: f64, shape: BumpShape| -> (f64, f64) {
+            if !(0.0..dur).contains(&s) {
+                return (0.0, 0.0);
+            }
+            match shape {
+                BumpShape::HalfSine => {
+                    let x = PI * s / dur;
+                    (h * x.sin(), h * PI / dur * x.cos())
+                }
+                BumpShape::Cosine => {
+                    let x = 2.0 * PI * s / dur;
+                    (0.5 * h * (1.0 - x.cos()), h * PI / dur * x.sin())
+                }
             }
         };
         let mut out = (0.0, 0.0, 0.0, 0.0);
-        for &(t0, dur, h, delay) in &self.bumps {
-            let (hf, df) = half_sine(t - t0, dur, h);
-            let (hr, dr) = half_sine(t - t0 - delay, dur, h);
+        for &(t0, dur, h, delay, shape) in &self.bumps {
+            let (hf, df) = profile(t - t0, dur, h, shape);
+            let (hr, dr) = profile(t - t0 - delay, dur, h, shape);
             out.0 += hf;
             out.1 += hr;
             out.2 += df;
@@ -784,5 +879,390 @@ impl MotionScenario {
             w,
             [Some(phi), Some(theta), Some(psi)],
         )
+    }
+}
+
+/// A drive of [`LapSpec::library`] written down as the driver does it: a cursor time and the
+/// speed at it; every manoeuvre starts at the cursor and moves it on.
+struct Plan {
+    spec: LapSpec,
+    /// Cursor (s).
+    t: f64,
+    /// Speed at the cursor (m/s), the exact value in exact arithmetic.
+    v: f64,
+}
+
+impl Plan {
+    /// At rest until `launch` (s).
+    fn new(name: &str, description: &str, launch: f64) -> Self {
+        Self {
+            spec: LapSpec {
+                name: name.into(),
+                description: description.into(),
+                duration: 0.0,
+                accel: Vec::new(),
+                stop_release: 0.0,
+                corners: Vec::new(),
+                lane_changes: Vec::new(),
+                bumps: Vec::new(),
+            },
+            t: launch,
+            v: 0.0,
+        }
+    }
+
+    /// Keep the speed for `dt` (s); a negative `dt` moves the cursor back (the next manoeuvre
+    /// overlaps the end of the previous one: trail braking, accelerating out of a corner).
+    fn cruise(&mut self, dt: f64) -> &mut Self {
+        self.t += dt;
+        self
+    }
+
+    /// Change the speed to `v1` at the level `a` (m/s², its sign that of `v1 − v`): a
+    /// raised-cosine ramp to `a` over `ramp`, the hold, the ramp back to 0 over `ramp`.
+    fn speed_to(&mut self, v1: f64, a: f64, ramp: f64) -> &mut Self {
+        let hold = (v1 - self.v) / a - ramp;
+        assert!(
+            hold >= 0.0,
+            "{}: speed_to({v1}, {a}, {ramp})",
+            self.spec.name
+        );
+        self.spec.accel.push(AccelSegment::Ramp {
+            start: self.t,
+            duration: ramp,
+            level: a,
+        });
+        self.spec.accel.push(AccelSegment::Ramp {
+            start: self.t + ramp + hold,
+            duration: ramp,
+            level: 0.0,
+        });
+        self.t += 2.0 * ramp + hold;
+        self.v = v1;
+        self
+    }
+
+    /// When braking at `a` (< 0, reached over `ramp`) and releasing over `release` brings the
+    /// car to rest: `(ramp + hold + release)`.
+    fn stop_time(&self, a: f64, ramp: f64, release: f64) -> f64 {
+        let v_r = self.v + 0.5 * a * ramp;
+        ramp - (v_r + 0.5 * a * release) / a + release
+    }
+
+    /// Stop in the middle of the drive ([`AccelSegment::Stop`]).
+    fn stop(&mut self, a: f64, ramp: f64, release: f64) -> &mut Self {
+        self.spec.accel.push(AccelSegment::Ramp {
+            start: self.t,
+            duration: ramp,
+            level: a,
+        });
+        self.spec.accel.push(AccelSegment::Stop { release });
+        self.t += self.stop_time(a, ramp, release);
+        self.v = 0.0;
+        self
+    }
+
+    /// A corner of radius `radius` (m, positive to the right, negative to the left) turning
+    /// the heading by `degrees` at the cursor's speed: ramps of `ramp`, the hold what the
+    /// angle needs.
+    fn corner(&mut self, radius: f64, degrees: f64, ramp: f64) -> &mut Self {
+        let hold = degrees.to_radians() / (self.v / radius.abs()) - ramp;
+        assert!(
+            hold >= 0.0,
+            "{}: corner({radius}, {degrees})",
+            self.spec.name
+        );
+        self.curve(radius, ramp, hold)
+    }
+
+    /// A corner of radius `radius` (m, signed as [`Plan::corner`]) with ramps of `ramp` and a
+    /// hold of `hold` (s).
+    fn curve(&mut self, radius: f64, ramp: f64, hold: f64) -> &mut Self {
+        self.spec.corners.push(Corner {
+            start: self.t,
+            ramp,
+            hold,
+            curvature: 1.0 / radius,
+        });
+        self.t += 2.0 * ramp + hold;
+        self
+    }
+
+    /// A slalom at the cursor's speed through `gates` cones `spacing` (m) apart: one cosine
+    /// bell of curvature per cone ([`Corner`] with no hold), alternating, of amplitude
+    /// `curvature` (1/m, the first to the right if > 0), the first and the last at half
+    /// amplitude so that the heading swings symmetrically and ends where it began. `gates`
+    /// must be odd.
+    fn slalom(&mut self, gates: usize, spacing: f64, curvature: f64) -> &mut Self {
+        assert!(gates % 2 == 1 && gates >= 3);
+        let ramp = 0.5 * spacing / self.v;
+        for g in 0..gates {
+            let sign = if g % 2 == 0 { 1.0 } else { -1.0 };
+            let scale = if g == 0 || g == gates - 1 { 0.5 } else { 1.0 };
+            self.spec.corners.push(Corner {
+                start: self.t,
+                ramp,
+                hold: 0.0,
+                curvature: sign * scale * curvature,
+            });
+            self.t += 2.0 * ramp;
+        }
+        self
+    }
+
+    /// A lane change at the cursor's speed by `offset` (m, positive to the right) over
+    /// `period` (s); with `pause = Some(p)`, back after `p` s (a double lane change).
+    fn lane_change(&mut self, offset: f64, period: f64, pause: Option<f64>) -> &mut Self {
+        let c = 2.0 * PI * offset / (self.v * self.v * period * period);
+        let l = LaneChange {
+            start: self.t,
+            period,
+            curvature: c,
+            pause,
+        };
+        self.t = l.end();
+        self.spec.lane_changes.push(l);
+        self
+    }
+
+    /// A road bump of `height` (m) under the front axle `after` (s) from the cursor, `length`
+    /// (m) long at the cursor's speed; the cursor does not move.
+    fn bump(&mut self, after: f64, length: f64, height: f64) -> &mut Self {
+        self.spec.bumps.push(Bump {
+            start: self.t + after,
+            duration: length / self.v,
+            height,
+            shape: BumpShape::HalfSine,
+        });
+        self
+    }
+
+    /// A crest (`height > 0`) or a dip (`< 0`) of [`BumpShape::Cosine`], `length` (m) long at
+    /// the cursor's speed, `after` (s) from the cursor; the cursor does not move.
+    fn crest(&mut self, after: f64, length: f64, height: f64) -> &mut Self {
+        self.spec.bumps.push(Bump {
+            start: self.t + after,
+            duration: length / self.v,
+            height,
+            shape: BumpShape::Cosine,
+        });
+        self
+    }
+
+    /// A road bump of `height` (m) under the front axle `after` (s) from the cursor, lasting
+    /// `duration` (s) under one axle (for a bump met while the speed changes); the cursor does
+    /// not move.
+    fn bump_for(&mut self, after: f64, duration: f64, height: f64) -> &mut Self {
+        self.spec.bumps.push(Bump {
+            start: self.t + after,
+            duration,
+            height,
+            shape: BumpShape::HalfSine,
+        });
+        self
+    }
+
+    /// The final stop (braking at `a` < 0 reached over `ramp`, released over `release`), then
+    /// `rest` s at rest.
+    fn finish(mut self, a: f64, ramp: f64, release: f64, rest: f64) -> LapSpec {
+        self.spec.accel.push(AccelSegment::Ramp {
+            start: self.t,
+            duration: ramp,
+            level: a,
+        });
+        self.spec.stop_release = release;
+        self.spec.duration = (self.t + self.stop_time(a, ramp, release) + rest).ceil();
+        self.spec.bumps.sort_by(|a, b| a.start.total_cmp(&b.start));
+        self.spec
+    }
+}
+
+impl LapSpec {
+    /// The library of 6-DoF drives of the lap's model besides the built-in lap (module docs,
+    /// "The drive library"): four for tuning ([`Split::Train`]: `slalom`, `city`, `highway`,
+    /// `country`) and two for validation ([`Split::Validation`]: `mountain`,
+    /// `double_lane_change`; the built-in lap is validation too and is not listed). Every
+    /// spec is valid; the files of `data/drives6/` are these drives at `dt = 0.01`.
+    pub fn library() -> Vec<(LapSpec, Split)> {
+        vec![
+            (Self::slalom(), Split::Train),
+            (Self::city(), Split::Train),
+            (Self::highway(), Split::Train),
+            (Self::country(), Split::Train),
+            (Self::mountain(), Split::Validation),
+            (Self::double_lane_change(), Split::Validation),
+        ]
+    }
+
+    /// `slalom` (training): module docs.
+    pub fn slalom() -> Self {
+        let mut p = Plan::new(
+            "slalom",
+            "launch to 15 m/s, a slalom through 11 cones 18 m apart, a stop",
+            2.0,
+        );
+        p.speed_to(15.0, 2.5, 0.8)
+            .cruise(2.0)
+            .slalom(11, 18.0, 0.028)
+            .cruise(2.0);
+        p.finish(-5.0, 0.8, 0.6, 4.0)
+    }
+
+    /// `city` (training): module docs.
+    pub fn city() -> Self {
+        let mut p = Plan::new(
+            "city",
+            "low speed: launches and stops at junctions, four tight corners R 12-25 m at \
+             6-9 m/s, two speed humps (7 and 10 cm), a pothole, a stop",
+            2.0,
+        );
+        p.speed_to(9.0, 2.0, 0.8)
+            .cruise(1.5)
+            .speed_to(7.0, -2.0, 0.6)
+            .corner(15.0, 90.0, 1.0)
+            .speed_to(9.0, 1.8, 0.6)
+            .cruise(1.0)
+            .speed_to(6.0, -2.0, 0.6)
+            .bump(0.5, 3.7, 0.07)
+            .cruise(2.0)
+            .speed_to(8.0, 1.5, 0.6)
+            .cruise(1.5)
+            .stop(-3.0, 0.6, 0.5)
+            .cruise(3.0)
+            .speed_to(8.0, 2.2, 0.8)
+            .corner(-20.0, 90.0, 1.0)
+            .cruise(1.5)
+            .bump(0.5, 1.0, -0.04)
+            .cruise(1.5)
+            .speed_to(6.0, -2.0, 0.6)
+            .corner(12.0, 90.0, 1.0)
+            .speed_to(9.0, 2.0, 0.6)
+            .cruise(1.5)
+            .speed_to(7.0, -2.0, 0.6)
+            .bump(0.5, 4.0, 0.10)
+            .cruise(2.0)
+            .stop(-3.5, 0.6, 0.5)
+            .cruise(2.5)
+            .speed_to(9.0, 2.5, 0.8)
+            .corner(-25.0, 60.0, 1.0)
+            .cruise(1.5);
+        p.finish(-3.5, 0.6, 0.5, 4.0)
+    }
+
+    /// `highway` (training): module docs.
+    pub fn highway() -> Self {
+        let mut p = Plan::new(
+            "highway",
+            "merge to 28 m/s, 28-33 m/s on long curves R 400-900 m, two single lane changes, \
+             expansion joints, a stop",
+            2.0,
+        );
+        p.speed_to(28.0, 2.5, 1.0)
+            .cruise(1.0)
+            .curve(600.0, 3.0, 6.0)
+            .cruise(1.5)
+            .lane_change(-3.5, 4.0, None)
+            .speed_to(33.0, 1.2, 1.0)
+            .bump(0.5, 1.6, 0.008)
+            .bump(1.5, 1.6, 0.008)
+            .cruise(2.0)
+            .curve(-900.0, 3.0, 7.0)
+            .cruise(1.0)
+            .lane_change(3.5, 4.5, None)
+            .speed_to(30.0, -1.0, 1.0)
+            .curve(400.0, 3.0, 5.0)
+            .bump(1.0, 1.5, 0.01)
+            .bump(2.5, 1.5, 0.01)
+            .cruise(1.0);
+        p.finish(-3.0, 1.0, 0.8, 4.0)
+    }
+
+    /// `country` (training): module docs.
+    pub fn country() -> Self {
+        let mut p = Plan::new(
+            "country",
+            "alternating corners R 70-180 m at 15-22 m/s, braking before two of them, a crest \
+             and a dip, a stop",
+            2.0,
+        );
+        p.speed_to(20.0, 2.5, 0.8)
+            .cruise(1.5)
+            .curve(120.0, 1.5, 2.5)
+            .cruise(1.0)
+            .curve(-180.0, 1.5, 2.0)
+            .speed_to(22.0, 1.0, 0.8)
+            .crest(0.5, 55.0, 0.4)
+            .cruise(3.5)
+            .speed_to(15.0, -4.0, 0.6)
+            .curve(70.0, 1.2, 2.0)
+            .speed_to(20.0, 2.0, 0.8)
+            .crest(0.5, 40.0, -0.3)
+            .cruise(3.0)
+            .curve(-100.0, 1.5, 2.0)
+            .cruise(0.5)
+            .speed_to(16.0, -4.5, 0.6)
+            .curve(80.0, 1.2, 2.5)
+            .speed_to(21.0, 2.0, 0.8)
+            .curve(-150.0, 1.5, 3.0)
+            .cruise(1.5);
+        p.finish(-3.5, 0.8, 0.6, 4.0)
+    }
+
+    /// `mountain` (validation): module docs.
+    pub fn mountain() -> Self {
+        let mut p = Plan::new(
+            "mountain",
+            "four hairpins R 15-30 m, hard braking (6-7 m/s²) before each and accelerating out \
+             (3 m/s²), bumps on the climbs and on the descents, a stop",
+            2.0,
+        );
+        p.bump_for(3.0, 0.2, 0.04) // on the climb, while accelerating
+            .speed_to(18.0, 3.0, 0.8)
+            .cruise(1.0)
+            .bump_for(0.3, 0.17, 0.04) // on the descent, while braking
+            .speed_to(7.0, -7.0, 0.5)
+            .corner(15.0, 180.0, 1.0)
+            .cruise(-0.5)
+            .speed_to(17.0, 3.0, 0.8)
+            .cruise(1.0)
+            .speed_to(9.0, -6.5, 0.5)
+            .corner(-25.0, 180.0, 1.2)
+            .cruise(-0.5)
+            .bump_for(1.5, 0.12, 0.05) // on the climb
+            .speed_to(18.0, 3.0, 0.8)
+            .cruise(1.0)
+            .speed_to(8.0, -7.0, 0.5)
+            .corner(20.0, 180.0, 1.0)
+            .cruise(-0.5)
+            .speed_to(16.0, 3.0, 0.8)
+            .cruise(1.0)
+            .bump_for(0.3, 0.19, -0.04) // a pothole on the descent, braking
+            .speed_to(10.0, -6.0, 0.5)
+            .corner(-30.0, 180.0, 1.2)
+            .cruise(-0.5)
+            .speed_to(15.0, 3.0, 0.8)
+            .cruise(1.0);
+        p.finish(-5.0, 0.6, 0.6, 4.0)
+    }
+
+    /// `double_lane_change` (validation): module docs.
+    pub fn double_lane_change() -> Self {
+        let mut p = Plan::new(
+            "double_lane_change",
+            "ISO 3888-style double lane change (3.5 m to the left and back) at 20 m/s, a stop, \
+             the same at 25 m/s, a stop",
+            2.0,
+        );
+        p.speed_to(20.0, 3.0, 0.8)
+            .cruise(2.0)
+            .lane_change(-3.5, 1.8, Some(1.25))
+            .cruise(2.5)
+            .stop(-5.0, 0.6, 0.5)
+            .cruise(3.0)
+            .speed_to(25.0, 3.0, 0.8)
+            .cruise(2.0)
+            .lane_change(-3.5, 2.0, Some(1.0))
+            .cruise(2.5);
+        p.finish(-5.0, 0.6, 0.5, 4.0)
     }
 }
