@@ -776,25 +776,17 @@ impl HorizonProblem {
             let cmd = mpc.step(&s)?;
             let us = t0.map_or(0.0, |t0| t0.elapsed().as_secs_f64() * 1e6);
             rec.record(&s, cmd, mpc.diagnostics(), us, mpc.name())?;
-            let tr = rec.trajectory();
-            if let Some(rejection) = workspace_violation(tr, k, &limits) {
+            let row = Row::of(rec.trajectory(), k);
+            if let Some(rejection) = row.violation(k, &limits) {
                 return Ok(Assessment::Rejected {
                     rejection,
                     steps_simulated: k + 1,
                 });
             }
-            let (alpha, jerk) = input_rates(tr, k);
-            let ew = tr.w_hat[k] - tr.w_hat_ref[k];
+            let ew = row.e_w;
+            let [x, v, theta] = row.states;
             let e = [
-                tr.f_hat[k] - tr.f_hat_ref[k],
-                ew,
-                tr.x[k],
-                tr.v[k],
-                tr.theta[k],
-                tr.w_pitch_cmd[k],
-                tr.a_x_cmd[k],
-                alpha,
-                jerk,
+                row.e_f, ew, x, v, theta, row.u[1], row.u[0], row.alpha, row.jerk,
             ];
             for (acc, v) in sums.iter_mut().zip(e) {
                 *acc += v * v;
@@ -860,14 +852,65 @@ impl HorizonProblem {
     }
 }
 
-/// The pitch acceleration `α = Δω_θ/dt` and the surge jerk `Δa_x/dt` of row `k` of a
-/// trajectory, the first command counted from rest (as in [`crate::Metrics`]).
-fn input_rates(tr: &Trajectory, k: usize) -> (f64, f64) {
-    let prev = |v: &[f64]| if k == 0 { 0.0 } else { v[k - 1] };
-    (
-        (tr.w_pitch_cmd[k] - prev(&tr.w_pitch_cmd)) / tr.dt,
-        (tr.a_x_cmd[k] - prev(&tr.a_x_cmd)) / tr.dt,
-    )
+/// Row `k` of a closed-loop trajectory, with the pitch acceleration `α = Δω_θ/dt` and the
+/// surge jerk `Δa_x/dt` (the first command counted from rest, as in [`crate::Metrics`]).
+struct Row {
+    t: f64,
+    /// `[a_x, ω_θ]`.
+    u: [f64; 2],
+    /// `[x, v, θ]`.
+    states: [f64; 3],
+    /// `f̂ − f̂_ref`.
+    e_f: f64,
+    /// `ω̂ − ω̂_ref`.
+    e_w: f64,
+    alpha: f64,
+    jerk: f64,
+}
+
+impl Row {
+    fn of(tr: &Trajectory, k: usize) -> Self {
+        let u = [tr.a_x_cmd[k], tr.w_pitch_cmd[k]];
+        let prev = if k == 0 {
+            [0.0; 2]
+        } else {
+            [tr.a_x_cmd[k - 1], tr.w_pitch_cmd[k - 1]]
+        };
+        Self {
+            t: tr.t[k],
+            u,
+            states: [tr.x[k], tr.v[k], tr.theta[k]],
+            e_f: tr.f_hat[k] - tr.f_hat_ref[k],
+            e_w: tr.w_hat[k] - tr.w_hat_ref[k],
+            alpha: (u[1] - prev[1]) / tr.dt,
+            jerk: (u[0] - prev[0]) / tr.dt,
+        }
+    }
+
+    /// The first quantity outside its limit ([`workspace_violation`]).
+    fn violation(&self, step: usize, limits: &Limits) -> Option<Rejection> {
+        let tol = |lim: f64| lim * (1.0 + 1e-9) + 1e-12;
+        let [x, v, theta] = self.states;
+        let checks = [
+            ("x", x, limits.x_max),
+            ("v", v, limits.v_max),
+            ("theta", theta, limits.theta_max),
+            ("a_x", self.u[0], limits.a_max),
+            ("w_pitch", self.u[1], limits.w_max),
+            ("alpha", self.alpha, limits.alpha_max),
+            ("jerk", self.jerk, limits.jerk_max.unwrap_or(f64::INFINITY)),
+        ];
+        checks
+            .into_iter()
+            .find(|(_, value, limit)| value.is_nan() || value.abs() > tol(*limit))
+            .map(|(what, value, limit)| Rejection::Workspace {
+                step,
+                t: self.t,
+                what,
+                value: value.abs(),
+                limit,
+            })
+    }
 }
 
 /// The workspace test of row `k` of a closed-loop trajectory: the first quantity outside its
@@ -879,27 +922,7 @@ fn input_rates(tr: &Trajectory, k: usize) -> (f64, f64) {
 /// (both counted from rest) against their limits with the relative tolerance `10⁻⁹` (plus
 /// `10⁻¹²`); a `NaN` is outside.
 pub fn workspace_violation(tr: &Trajectory, k: usize, limits: &Limits) -> Option<Rejection> {
-    let tol = |lim: f64| lim * (1.0 + 1e-9) + 1e-12;
-    let (alpha, jerk) = input_rates(tr, k);
-    let checks = [
-        ("x", tr.x[k], limits.x_max),
-        ("v", tr.v[k], limits.v_max),
-        ("theta", tr.theta[k], limits.theta_max),
-        ("a_x", tr.a_x_cmd[k], limits.a_max),
-        ("w_pitch", tr.w_pitch_cmd[k], limits.w_max),
-        ("alpha", alpha, limits.alpha_max),
-        ("jerk", jerk, limits.jerk_max.unwrap_or(f64::INFINITY)),
-    ];
-    checks
-        .into_iter()
-        .find(|(_, value, limit)| value.is_nan() || value.abs() > tol(*limit))
-        .map(|(what, value, limit)| Rejection::Workspace {
-            step: k,
-            t: tr.t[k],
-            what,
-            value: value.abs(),
-            limit,
-        })
+    Row::of(tr, k).violation(k, limits)
 }
 
 impl Problem for HorizonProblem {
