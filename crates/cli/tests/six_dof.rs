@@ -310,3 +310,33 @@ fn bench_six_dof_prints_numbers() {
     assert_eq!(j["channel_median_us"].as_object().unwrap().len(), 4);
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn simulate6_runs_the_builtin_lap_by_default() {
+    let dir = inputs("lap");
+    let out = dir.join("out");
+    let (code, stdout, stderr) = run(mca()
+        .arg("simulate6")
+        .arg("--config")
+        .arg(dir.join("six.toml"))
+        .args(["--samples", "1500", "--no-plots", "--out"])
+        .arg(&out));
+    assert_eq!(code, Some(0), "{stdout}\n{stderr}");
+    let m: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("metrics.json")).unwrap()).unwrap();
+    assert_eq!(m["scenario"], "builtin-lap");
+    assert_eq!(m["samples"], 1500);
+    assert_eq!(m["violations"], 0);
+    // By 15 s the lap has launched and turned: the longitudinal, lateral and yaw channels move.
+    for (c, key) in [
+        ("longitudinal", "rmse_f_hat"),
+        ("lateral", "rmse_f_hat"),
+        ("yaw", "rmse_w_hat"),
+    ] {
+        assert!(
+            m["channels"][c]["metrics"][key].as_f64().unwrap() > 0.0,
+            "{c}"
+        );
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
