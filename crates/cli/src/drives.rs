@@ -145,27 +145,21 @@ pub fn load(
     samples: Option<usize>,
     allow_expensive: bool,
 ) -> Result<Vec<Drive>> {
-    load_channel(
-        specs,
-        read,
-        dt,
-        samples,
-        allow_expensive,
-        Channel::Longitudinal,
-    )
+    load_channel(specs, read, dt, samples, allow_expensive, None)
 }
 
-/// [`load`] for one cueing channel: the longitudinal channel reads longitudinal recordings
-/// (`builtin` = the built-in 35 s drive) as [`load`] does; any other channel reads 6-DoF
-/// recordings (`builtin` = the built-in lap, [`MotionScenario::builtin_lap`]) and projects
-/// them on the channel ([`MotionScenario::channel`]).
+/// [`load`] for one cueing channel: without a channel, longitudinal recordings (`builtin` = the
+/// built-in 35 s drive) as [`load`] does; with one, 6-DoF recordings (`builtin` = the built-in
+/// lap, [`MotionScenario::builtin_lap`]) projected on the channel ([`MotionScenario::channel`];
+/// a longitudinal recording projected on the longitudinal channel is bit for bit what the
+/// longitudinal reader gives).
 pub fn load_channel(
     specs: &[DriveSpec],
     read: &ReadArgs,
     dt: f64,
     samples: Option<usize>,
     allow_expensive: bool,
-    channel: Channel,
+    channel: Option<Channel>,
 ) -> Result<Vec<Drive>> {
     let mut out: Vec<Drive> = Vec::with_capacity(specs.len());
     if samples.is_some_and(|n| n < 2) {
@@ -176,15 +170,7 @@ pub fn load_channel(
             .path
             .as_ref()
             .map_or_else(|| "builtin".to_string(), |p| p.display().to_string());
-        let s = if channel == Channel::Longitudinal {
-            let s = read
-                .load(&spec, dt, allow_expensive)
-                .with_context(|| format!("drive {spec}"))?;
-            match samples {
-                Some(n) => s.truncated(n)?,
-                None => s,
-            }
-        } else {
+        let s = if let Some(channel) = channel {
             let m = load_motion(read, d.path.as_deref(), dt)
                 .with_context(|| format!("drive {spec}"))?;
             let m = match samples {
@@ -192,6 +178,14 @@ pub fn load_channel(
                 None => m,
             };
             m.channel(channel)?
+        } else {
+            let s = read
+                .load(&spec, dt, allow_expensive)
+                .with_context(|| format!("drive {spec}"))?;
+            match samples {
+                Some(n) => s.truncated(n)?,
+                None => s,
+            }
         };
         if let Some(o) = out.iter().find(|o| o.scenario.name() == s.name()) {
             bail!(

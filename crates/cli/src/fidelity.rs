@@ -253,7 +253,9 @@ fn set_up(args: &TuneArgs, given: &[String]) -> Result<(Candidate, Vec<Param>)> 
             bail!("{flag} bounds the searched horizons: only with --tune horizons");
         }
     }
-    let channel = mca_cueing::Channel::from(args.channel);
+    let channel = args
+        .channel
+        .map_or(mca_cueing::Channel::Longitudinal, Into::into);
     let base = if washout {
         if args.fitness.config.is_some() {
             bail!(
@@ -768,7 +770,7 @@ pub fn run(args: TuneArgs, given: &[String]) -> Result<i32> {
         dt,
         args.fitness.samples,
         args.results.allow_expensive,
-        mca_cueing::Channel::from(args.channel),
+        args.channel.map(Into::into),
     )?;
     let scenarios: Vec<Scenario> = drives.iter().map(|d| d.scenario.clone()).collect();
     let fs = FidelitySettings {

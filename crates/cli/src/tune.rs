@@ -357,12 +357,13 @@ pub struct TuneArgs {
     /// (MPC targets) a tuned washout scored on the same drives and drawn in pareto.svg.
     #[arg(long, value_name = "FILE")]
     pub washout_config: Option<PathBuf>,
-    /// Fidelity targets: the channel to tune — `longitudinal` (default), or `lateral`,
-    /// `vertical`, `yaw`: the drives are then read as 6-DoF recordings (`builtin` = the
-    /// built-in lap) and projected on the channel, the base configuration defaults to the
-    /// channel's shipped default and the baseline is the channel's washout (docs/six-dof.md).
-    #[arg(long, value_enum, default_value = "longitudinal")]
-    pub channel: ChannelArg,
+    /// Fidelity targets: the channel of 6-DoF drives to tune — `longitudinal`, `lateral`,
+    /// `vertical` or `yaw`: the drives are read as 6-DoF recordings (`builtin` = the built-in
+    /// lap) and projected on the channel, the base configuration defaults to the channel's
+    /// shipped default and the baseline is the channel's washout (docs/six-dof.md). Without it:
+    /// longitudinal recordings (`builtin` = the built-in 35 s drive), as before.
+    #[arg(long, value_enum)]
+    pub channel: Option<ChannelArg>,
     /// Fidelity targets: weight λ of the fraction of time above the 3.6 °/s pitch-rate
     /// threshold in the pitch-rate objective.
     #[arg(long, value_name = "LAMBDA", default_value_t = 10.0)]
