@@ -4,7 +4,8 @@
 //!
 //! `cargo run --release --example make_drives6 [-- --force] [-- --out DIR]`
 //!
-//! An existing file is not replaced unless `--force` is given. Values are written with 7
+//! An existing file is not replaced unless `--force` is given (the others are written and the
+//! exit status is non-zero). Values are written with 7
 //! significant digits (`{:.6e}`, exact zeros as `0`), the time as `k/100` with two decimals.
 
 use mca::cueing::MotionScenario;
@@ -85,6 +86,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
          peak combined m/s² | peak speed m/s | situations |"
     );
     println!("|---|---|---|---|---|---|---|---|---|");
+    let mut refused: Vec<String> = Vec::new();
     for (spec, split) in LapSpec::library() {
         let s = MotionScenario::from_lap_spec(&spec, DT)?;
         let p = LapProfile::from_spec(&spec)?;
@@ -109,11 +111,21 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 "{} exists: not replaced (--force replaces it)",
                 path.display()
             );
+            refused.push(path.display().to_string());
             continue;
         }
         std::fs::create_dir_all(path.parent().expect("a file in a directory"))?;
         std::fs::write(&path, csv(&spec, split.as_str(), &s))?;
         eprintln!("wrote {}", path.display());
     }
-    Ok(())
+    if refused.is_empty() {
+        Ok(())
+    } else {
+        Err(format!(
+            "{} existing file(s) not replaced (use --force): {}",
+            refused.len(),
+            refused.join(", ")
+        )
+        .into())
+    }
 }

@@ -1,6 +1,7 @@
 //! The built-in 6-DoF drive, [`MotionScenario::builtin_lap`] (issue 13): an 85 s lap of a road
 //! car with a launch from standstill, four corners (two right, two left), braking into a
-//! corner, a double lane change, road bumps and a pothole, and a stop.
+//! corner, a double lane change, road bumps and a pothole, and a stop; and the other drives of
+//! its vehicle model, [`LapSpec`] and the drive library [`LapSpec::library`] (below).
 //!
 //! Body axes (model.md §8): `x` forward, `y` right, `z` down; roll `φ` positive right side
 //! down, pitch `θ` positive nose up, yaw `ψ` positive nose right; accelerations without gravity.
