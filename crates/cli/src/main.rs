@@ -122,6 +122,9 @@ enum ReferenceArg {
     Preview,
     /// Let the held reference decay to zero with the configuration's `decay_tau` (causal).
     Decay,
+    /// As `decay`, from the reference one sample ahead with the current sample held (causal;
+    /// for sharp inputs such as road bumps).
+    DecayNext,
     /// Hold the scaled vehicle signals and propagate them through the vestibular models (causal).
     Vehicle,
 }
@@ -132,6 +135,7 @@ impl From<ReferenceArg> for ReferenceMode {
             ReferenceArg::Constant => ReferenceMode::Constant,
             ReferenceArg::Preview => ReferenceMode::Preview,
             ReferenceArg::Decay => ReferenceMode::Decay,
+            ReferenceArg::DecayNext => ReferenceMode::DecayNext,
             ReferenceArg::Vehicle => ReferenceMode::Vehicle,
         }
     }

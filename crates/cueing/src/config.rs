@@ -36,6 +36,14 @@ pub enum ReferenceMode {
     /// `r(k+i) = r_k·e^{−i·dt/τ}` (causal). The usual way to let an MPC use the surge stroke
     /// for onset cues instead of treating every onset as a sustained demand.
     Decay,
+    /// As `Decay`, but the decay starts one sample ahead: from the reference at `t_{k+1}` if
+    /// the current vehicle sample is held (`r̂_{k+1|k}`, the reference filters advanced by sample
+    /// `k`), `r(k+i) = r̂_{k+1|k}·e^{−(i−1)·dt/τ}` (causal). `Decay` predicts from `r_k`, which does
+    /// not yet feel sample `k` (the otolith is strictly proper), so its first predicted value
+    /// lags the vehicle by one sample — irrelevant for slow specific forces, decisive for a road
+    /// bump of a few samples (the vertical channel, docs/six-dof.md).
+    #[serde(rename = "decay-next")]
+    DecayNext,
     /// Hold the scaled *vehicle* signals and propagate them through the vestibular models from
     /// the reference filters' current states: what the otolith and canal will feel if the
     /// vehicle's specific force and pitch rate persist (causal).
@@ -43,12 +51,13 @@ pub enum ReferenceMode {
 }
 
 impl ReferenceMode {
-    /// `"constant"`, `"preview"`, `"decay"` or `"vehicle"`.
+    /// `"constant"`, `"preview"`, `"decay"`, `"decay-next"` or `"vehicle"`.
     pub fn as_str(self) -> &'static str {
         match self {
             ReferenceMode::Constant => "constant",
             ReferenceMode::Preview => "preview",
             ReferenceMode::Decay => "decay",
+            ReferenceMode::DecayNext => "decay-next",
             ReferenceMode::Vehicle => "vehicle",
         }
     }
@@ -676,10 +685,12 @@ impl ValidatedConfig {
     pub fn predictor(&self) -> Option<crate::plant::Predictor> {
         match self.inner.reference {
             ReferenceMode::Constant | ReferenceMode::Preview => None,
-            ReferenceMode::Decay => Some(crate::plant::Predictor::Decay {
-                tau: self.inner.decay_tau,
-                tau_w: self.inner.decay_tau_w.unwrap_or(self.inner.decay_tau),
-            }),
+            ReferenceMode::Decay | ReferenceMode::DecayNext => {
+                Some(crate::plant::Predictor::Decay {
+                    tau: self.inner.decay_tau,
+                    tau_w: self.inner.decay_tau_w.unwrap_or(self.inner.decay_tau),
+                })
+            }
             ReferenceMode::Vehicle => Some(crate::plant::Predictor::VehicleHold),
         }
     }

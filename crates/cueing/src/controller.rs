@@ -266,6 +266,9 @@ pub struct MpcCueing {
     // buffer for their initial values.
     pred_offset: usize,
     pred: Vec<f64>,
+    // `decay-next`: `[e^{dt/τ_f}, e^{dt/τ_ω}]`, the factors that put the first predicted value at
+    // the one-step-ahead reference.
+    lead: [f64; 2],
     // Per-step buffers.
     r_traj: Vec<f64>,
     // The last step's hard-QP data, filled only when recording (`set_record_qp`).
@@ -328,6 +331,12 @@ impl MpcCueing {
             model: PlantSim::new(plant.discrete()),
             mpc,
             r_traj: vec![0.0; cfg.np() * bounds.y_max.len()],
+            lead: match cfg.predictor() {
+                Some(crate::plant::Predictor::Decay { tau, tau_w }) => {
+                    [(cfg.dt() / tau).exp(), (cfg.dt() / tau_w).exp()]
+                }
+                _ => [1.0; 2],
+            },
             record_qp: false,
             g: vec![0.0; n],
             lo: vec![0.0; m],
@@ -491,6 +500,15 @@ impl CueingAlgorithm for MpcCueing {
         match self.cfg.reference() {
             ReferenceMode::Decay => {
                 self.pred[..2].copy_from_slice(&r);
+                if self.nu == 3 {
+                    self.pred[2] = w_scaled;
+                }
+            }
+            ReferenceMode::DecayNext => {
+                // ρ_k = r̂_{k+1|k}·e^{dt/τ}, so that the first predicted value is r̂_{k+1|k}.
+                let next = self.reference.next_held();
+                self.pred[0] = next[0] * self.lead[0];
+                self.pred[1] = next[1] * self.lead[1];
                 if self.nu == 3 {
                     self.pred[2] = w_scaled;
                 }

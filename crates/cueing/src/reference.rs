@@ -68,6 +68,16 @@ impl ReferenceGenerator {
         self.inputs
     }
 
+    /// The reference one sample ahead if the last sample is held, `[f̂_ref, ω̂_ref]` at
+    /// `t_{k+1}` for the vehicle inputs of sample `k` (after [`ReferenceGenerator::step`] of
+    /// sample `k`; what the `decay-next` predictor starts from, [`crate::ReferenceMode`]).
+    pub fn next_held(&self) -> [f64; 2] {
+        [
+            self.otolith.output(self.inputs[0]),
+            self.canal.output(self.inputs[1]),
+        ]
+    }
+
     /// The reference `[f̂_ref, ω̂_ref]` at this sample; advances the filters. A non-finite sample
     /// is an error and leaves the state untouched.
     pub fn step(&mut self, sample: &VehicleSample) -> Result<[f64; 2], CueingError> {

@@ -3,7 +3,8 @@
 //! `MpcCueing` carries the `decay` and `vehicle` predictors as extra plant states
 //! (`McaPlant::with_predictor`) and tracks the error outputs against 0 on its parametric fast
 //! path. The independent computation builds the plain plant (`McaPlant::new`), forms the
-//! predicted reference trajectory explicitly — `r_k·e^{−i·dt/τ}` for `decay`; for `vehicle` a
+//! predicted reference trajectory explicitly — `r_k·e^{−i·dt/τ}` for `decay`, `r̂_{k+1|k}·e^{−(i−1)·dt/τ}`
+//! (`r̂_{k+1|k}`: the generator stepped twice with the sample held) for `decay-next`; for `vehicle` a
 //! clone of the reference generator stepped `Np` times with the vehicle sample held, i.e. the
 //! vestibular crate's own discrete filters instead of the augmented plant's matrix exponential —
 //! and solves the same QP through `mca_mpc::Mpc` with `Reference::Trajectory` (the generic
@@ -52,6 +53,17 @@ fn explicit_reference(
             for i in 1..=NP {
                 let kf = (-(i as f64) * dt / tau).exp();
                 let kw = (-(i as f64) * dt / (TAU_W_RATIO * tau)).exp();
+                out[(i - 1) * 5..i * 5].copy_from_slice(&[r[0] * kf, r[1] * kw, 0.0, 0.0, 0.0]);
+            }
+        }
+        ReferenceMode::DecayNext => {
+            // The reference at t_{k+1} with sample k held, then the decay.
+            let mut g = generator.clone();
+            g.step(s).unwrap();
+            let r = g.step(s).unwrap();
+            for i in 1..=NP {
+                let kf = (-((i - 1) as f64) * dt / tau).exp();
+                let kw = (-((i - 1) as f64) * dt / (TAU_W_RATIO * tau)).exp();
                 out[(i - 1) * 5..i * 5].copy_from_slice(&[r[0] * kf, r[1] * kw, 0.0, 0.0, 0.0]);
             }
         }
@@ -124,6 +136,13 @@ fn agree(mode: ReferenceMode, tau: f64) {
 #[test]
 fn decay_predictor_equals_the_explicit_decaying_reference() {
     agree(ReferenceMode::Decay, 0.7);
+}
+
+#[test]
+fn decay_next_predictor_equals_the_explicit_reference_one_sample_ahead() {
+    for tau in [0.7, 5.0] {
+        agree(ReferenceMode::DecayNext, tau);
+    }
 }
 
 #[test]

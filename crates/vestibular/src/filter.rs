@@ -118,6 +118,26 @@ impl DiscreteFilter {
         Ok(y)
     }
 
+    /// The output `c·x + d u` of the current state for input `u`, without advancing (e.g. the
+    /// next sample's output if the last input is held: `output(u_k)` after `step(u_k)` is
+    /// `y[k+1]` for `u[k+1] = u[k]`).
+    ///
+    /// ```
+    /// use mca_vestibular::OtolithModel;
+    /// let mut f = OtolithModel::paper().filter(0.01)?;
+    /// f.step(1.0)?;
+    /// let ahead = f.output(1.0);
+    /// assert_eq!(f.step(1.0)?, ahead);
+    /// # Ok::<(), mca_vestibular::VestibularError>(())
+    /// ```
+    pub fn output(&self, u: f64) -> f64 {
+        let mut y = self.d * u;
+        for (cj, xj) in self.c.iter().zip(&self.x) {
+            y += cj * xj;
+        }
+        y
+    }
+
     /// Advances one sample: returns `y[k] = c·x[k] + d u[k]` and moves the state to `x[k+1]`.
     ///
     /// # Errors
