@@ -211,15 +211,17 @@ keyword_option!(tilt_rate_serde, "limits.tilt_rate_max", "off");
 keyword_option!(decay_tau_w_serde, "decay_tau_w", "same");
 
 impl Limits {
-    /// Table I exactly: no jerk limit, no tilt split (the paper's single pitch-rate input).
+    /// Table I exactly (the hexapod crate's `CartesianLimits::TABLE_I_*`, the one source): no
+    /// jerk limit, no tilt split (the paper's single pitch-rate input).
     pub fn paper() -> Self {
+        use mca_hexapod::CartesianLimits as T1;
         Self {
-            x_max: 0.15,
-            v_max: 15.0,
-            a_max: 35.0,
-            theta_max: 0.1047,
-            w_max: 2.35,
-            alpha_max: 43.63,
+            x_max: T1::TABLE_I_X_POSITION,
+            v_max: T1::TABLE_I_X_VELOCITY,
+            a_max: T1::TABLE_I_X_ACCELERATION,
+            theta_max: T1::TABLE_I_PITCH_POSITION,
+            w_max: T1::TABLE_I_PITCH_VELOCITY,
+            alpha_max: T1::TABLE_I_PITCH_ACCELERATION,
             jerk_max: None,
             tilt_rate_max: None,
         }

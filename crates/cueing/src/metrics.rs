@@ -182,28 +182,18 @@ impl Metrics {
     pub fn compute(traj: &Trajectory, limits: &Limits) -> Self {
         let n = traj.len();
         let dt = traj.dt;
-        let tol = |lim: f64| lim * (1.0 + 1e-9) + 1e-12;
         let peak = |v: &[f64]| v.iter().fold(0.0f64, |m, x| m.max(x.abs()));
         let mut violations = 0usize;
         let mut peak_alpha = 0.0f64;
         let mut prev_w = 0.0;
-        let mut prev_a = 0.0;
         let mut above = 0usize;
         let threshold = rate_threshold(traj.channel);
-        let jerk_max = limits.jerk_max.unwrap_or(f64::INFINITY);
         for k in 0..n {
             let alpha = (traj.w_pitch_cmd[k] - prev_w).abs() / dt;
-            let jerk = (traj.a_x_cmd[k] - prev_a).abs() / dt;
             prev_w = traj.w_pitch_cmd[k];
-            prev_a = traj.a_x_cmd[k];
             peak_alpha = peak_alpha.max(alpha);
-            let bad = traj.x[k].abs() > tol(limits.x_max)
-                || traj.v[k].abs() > tol(limits.v_max)
-                || traj.theta[k].abs() > tol(limits.theta_max)
-                || traj.a_x_cmd[k].abs() > tol(limits.a_max)
-                || traj.w_pitch_cmd[k].abs() > tol(limits.w_max)
-                || alpha > tol(limits.alpha_max)
-                || jerk > tol(jerk_max);
+            // The one workspace rule (the tuner rejects a candidate by the same function).
+            let bad = crate::tuning::workspace_violation(traj, k, limits).is_some();
             if bad {
                 violations += 1;
             }

@@ -46,7 +46,7 @@ use crate::metrics::Metrics;
 use crate::motion::{MotionCommand, MotionSample, MotionScenario};
 use crate::runner::{ClosedLoop, Trajectory};
 use crate::washout::{Washout, WashoutConfig};
-use mca_hexapod::{Axis, BoxCheck, Geometry, InscribedBoxSettings, Pose};
+use mca_hexapod::{Axis, BoxCheck, CartesianLimits, Geometry, InscribedBoxSettings, Pose};
 use serde::Serialize;
 use std::time::Instant;
 
@@ -57,10 +57,10 @@ pub const STROKE_MARGIN: f64 = 0.01;
 /// `ψ`; m and rad): Table I's proportions (0.15 m, 0.1047 rad) for each, scaled together by
 /// [`derive_box`].
 pub const BOX_SHAPE: [(Axis, f64); 4] = [
-    (Axis::Y, 0.15),
-    (Axis::Z, 0.15),
-    (Axis::Roll, 0.1047),
-    (Axis::Yaw, 0.1047),
+    (Axis::Y, CartesianLimits::TABLE_I_X_POSITION),
+    (Axis::Z, CartesianLimits::TABLE_I_X_POSITION),
+    (Axis::Roll, CartesianLimits::TABLE_I_PITCH_POSITION),
+    (Axis::Yaw, CartesianLimits::TABLE_I_PITCH_POSITION),
 ];
 
 /// The per-axis position limits (order `x, y, z, roll, pitch, yaw`) of a box about neutral that
@@ -116,7 +116,14 @@ pub fn derive_box(geometry: &Geometry, margin: f64) -> Result<[f64; 6], CueingEr
 /// limits of [`SixDofConfig::default`] (order `x, y, z, roll, pitch, yaw`; m and rad: sway and
 /// heave ±4.47 cm, roll and yaw ±1.79°). A test re-derives them; [`SixDofConfig::validate`]
 /// certifies them.
-pub const MIDSIZE_BOX: [f64; 6] = [0.15, 0.0447, 0.0447, 0.0312, 0.1047, 0.0312];
+pub const MIDSIZE_BOX: [f64; 6] = [
+    CartesianLimits::TABLE_I_X_POSITION,
+    0.0447,
+    0.0447,
+    0.0312,
+    CartesianLimits::TABLE_I_PITCH_POSITION,
+    0.0312,
+];
 
 /// The per-channel configurations of a 6-DoF controller, one table each in TOML
 /// (`[longitudinal]`, `[lateral]`, `[vertical]`, `[yaw]`, each a [`CueingConfig`]). A missing
