@@ -166,7 +166,9 @@ impl Default for SixDofConfig {
     }
 }
 
-/// The shipped default configuration of one channel (see [`SixDofConfig::default`]).
+/// The shipped default configuration of one channel (see [`SixDofConfig::default`]): the
+/// channel's limits from [`MIDSIZE_BOX`] and Table I's rates, and the controller of
+/// [`tuned_channel`].
 pub fn channel_default(channel: Channel) -> CueingConfig {
     let base = CueingConfig::default();
     let (t, r) = channel.hexapod_axes();
@@ -180,12 +182,92 @@ pub fn channel_default(channel: Channel) -> CueingConfig {
     if !channel.has_tilt() {
         limits.tilt_rate_max = None;
     }
-    CueingConfig {
+    let mut cfg = CueingConfig {
         channel,
         limits,
         ..base
+    };
+    tuned_channel(&mut cfg);
+    cfg
+}
+
+/// The per-channel controllers of the shipped 6-DoF default, from the fidelity tuning of each
+/// channel (docs/six-dof.md §7 gives the commands and the results): every channel uses the
+/// `decay-next` predictor with tuned time constants and weights. The lateral, vertical and yaw
+/// channels were tuned on the 6-DoF training drives `data/drives6/train` (the vertical channel
+/// on the three with road bumps), the lateral tilt rate then set to 0.05 rad/s (2.86 °/s, below
+/// the 3.0 °/s roll threshold); the longitudinal channel was refined from
+/// [`CueingConfig::default`] (the longitudinal-only default, unchanged) on those four drives and
+/// the five longitudinal training drives `data/drives/train`. Fields a channel does not use (the
+/// vertical channel's rotation weights, the yaw channel's translation weights) keep
+/// [`CueingConfig::default`]'s values.
+pub fn tuned_channel(cfg: &mut CueingConfig) {
+    use crate::config::ReferenceMode::DecayNext;
+    let w = &mut cfg.weights;
+    match cfg.channel {
+        Channel::Longitudinal => {
+            cfg.reference = DecayNext;
+            cfg.decay_tau = 408.27837018256577;
+            cfg.decay_tau_w = Some(0.15847983963770537);
+            cfg.limits.tilt_rate_max = Some(0.03942935257669403);
+            w.f_hat = 0.022308119575466766;
+            w.w_hat = 0.13822338822297014;
+            w.x = 2.5335941631100996;
+            w.v = 1.4870775090898403;
+            w.theta = 0.10276306240096247;
+            w.w_pitch = 0.647753639503508;
+            w.dw_pitch = 35.16698485469944;
+            w.w_tilt = 0.5056314400055457;
+            w.dw_tilt = 0.03901071168590517;
+            w.w_rot = 7147.986109091923;
+        }
+        Channel::Lateral => {
+            cfg.reference = DecayNext;
+            cfg.decay_tau = 1.906978484780401;
+            cfg.decay_tau_w = Some(0.22449165289339038);
+            cfg.limits.tilt_rate_max = Some(LATERAL_TILT_RATE_MAX);
+            w.f_hat = 0.4742556442889838;
+            w.w_hat = 4.194614764921392;
+            w.x = 10.05208120103098;
+            w.v = 0.02815766517594894;
+            w.theta = 2.2234058219004904;
+            w.w_pitch = 92.48957613583018;
+            w.dw_pitch = 0.16159509919443232;
+            w.w_tilt = 5.749152244603709;
+            w.dw_tilt = 0.009518440557674618;
+            w.w_rot = 94.34165622506242;
+        }
+        Channel::Vertical => {
+            cfg.reference = DecayNext;
+            cfg.decay_tau = 0.0215802715411291;
+            cfg.decay_tau_w = Some(0.08454380059339187);
+            w.f_hat = 243.29694241385715;
+            w.w_hat = 0.6955047292143715;
+            w.x = 74.01619559208164;
+            w.v = 0.4690032280590611;
+            w.theta = 0.1936741444138803;
+            w.w_pitch = 0.15872265932034077;
+            w.dw_pitch = 0.08659762464766076;
+        }
+        Channel::Yaw => {
+            cfg.reference = DecayNext;
+            cfg.decay_tau = 0.12512271738763767;
+            cfg.decay_tau_w = Some(0.5122938310136548);
+            w.f_hat = 0.09455763758631147;
+            w.w_hat = 0.05963526856421857;
+            w.x = 0.36130437831303974;
+            w.v = 2.667662951922128;
+            w.theta = 0.020391099013699718;
+            w.w_pitch = 0.3588284347260198;
+            w.dw_pitch = 4.248464351071059;
+        }
     }
 }
+
+/// The lateral channel's tilt-rate limit in the shipped default (rad/s, 2.86 °/s): below Reid &
+/// Nahon's 3.0 °/s roll threshold (the tuning's bound of 0.0524 rad/s was the pitch channel's
+/// 3 °/s, a hair above it).
+pub const LATERAL_TILT_RATE_MAX: f64 = 0.05;
 
 impl SixDofConfig {
     /// The configuration of `channel`.

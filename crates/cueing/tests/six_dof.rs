@@ -273,3 +273,95 @@ fn the_six_dof_config_round_trips_through_toml() {
     assert_eq!(p.yaw.limits.w_max, 1.0);
     assert!(SixDofConfig::from_toml_str("[sideways]\nnp = 3\n").is_err());
 }
+
+/// Issue 13's must-reach on the built-in 6-DoF drive (a validation drive: the tuning never saw
+/// it): the shipped 6-DoF MPC beats the 6-DoF washout on every channel, in RMSE and CC of the
+/// channel's sensed specific force and rate, with no violation, fallback or envelope action.
+#[test]
+fn the_default_beats_the_washout_on_every_channel_of_the_lap() {
+    let cfg = SixDofConfig::default().validate().unwrap();
+    let lap = MotionScenario::builtin_lap(cfg.dt()).unwrap();
+    let mpc = sixdof::simulate(&cfg, &lap).unwrap();
+    let wo = sixdof::run(
+        &mut sixdof::washout(&cfg, &Default::default()).unwrap(),
+        &lap,
+        &cfg,
+    )
+    .unwrap();
+    assert_eq!(mpc.violations(), 0);
+    for c in Channel::ALL {
+        let (m, w) = (mpc.metrics(c), wo.metrics(c));
+        assert_eq!((m.infeasible_steps, m.envelope_steps), (0, 0), "{c}");
+        if c.translation().is_some() {
+            assert!(
+                m.rmse_f_hat < w.rmse_f_hat,
+                "{c}: f̂ RMSE {} vs {}",
+                m.rmse_f_hat,
+                w.rmse_f_hat
+            );
+            assert!(m.cc_f_hat.unwrap() > w.cc_f_hat.unwrap(), "{c}: f̂ CC");
+        }
+        if c.rotation().is_some() {
+            assert!(
+                m.rmse_w_hat < w.rmse_w_hat,
+                "{c}: ω̂ RMSE {} vs {}",
+                m.rmse_w_hat,
+                w.rmse_w_hat
+            );
+            assert!(m.cc_w_hat.unwrap() > w.cc_w_hat.unwrap(), "{c}: ω̂ CC");
+        }
+    }
+}
+
+/// Every 6-DoF drive of the library, and the built-in lap: the shipped default keeps every
+/// leg in its stroke and every axis in its limit, without fallback.
+#[test]
+fn every_library_drive_is_cued_inside_the_platform() {
+    let cfg = SixDofConfig::default().validate().unwrap();
+    let dir = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../data/drives6");
+    let mut drives = vec![MotionScenario::builtin_lap(cfg.dt()).unwrap()];
+    for split in ["train", "validation"] {
+        let mut files: Vec<_> = std::fs::read_dir(dir.join(split))
+            .unwrap()
+            .map(|e| e.unwrap().path())
+            .filter(|p| p.extension().is_some_and(|e| e == "csv"))
+            .collect();
+        files.sort();
+        for f in files {
+            drives.push(MotionScenario::from_csv_path(&f, cfg.dt()).unwrap());
+        }
+    }
+    assert_eq!(drives.len(), 7);
+    for d in &drives {
+        let run = sixdof::simulate(&cfg, d).unwrap();
+        assert_eq!(
+            (
+                run.leg_violations,
+                run.cartesian_violations,
+                run.violations()
+            ),
+            (0, 0, 0),
+            "{}",
+            d.name()
+        );
+        for c in Channel::ALL {
+            let m = run.metrics(c);
+            assert_eq!(
+                (m.infeasible_steps, m.envelope_steps),
+                (0, 0),
+                "{} {c}",
+                d.name()
+            );
+        }
+    }
+}
+
+/// `configs/six-dof.toml` is exactly the shipped 6-DoF default (`mca simulate6 --write-config`).
+#[test]
+fn the_shipped_six_dof_file_is_the_default() {
+    let p = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../configs/six-dof.toml");
+    assert_eq!(
+        SixDofConfig::from_toml_path(p).unwrap(),
+        SixDofConfig::default()
+    );
+}
