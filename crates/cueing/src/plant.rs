@@ -20,8 +20,7 @@ use crate::config::{CanalPreset, OtolithPreset};
 use crate::error::CueingError;
 use faer::Mat;
 use mca_vestibular::{
-    CanalModel, DiscreteStateSpace, OtolithModel, RotationAxis, StateSpace, TransferFunction,
-    TranslationAxis,
+    CanalModel, OtolithModel, RotationAxis, StateSpace, TransferFunction, TranslationAxis,
 };
 
 /// Index of `f̂_x` in the output vector.
@@ -121,7 +120,9 @@ pub enum Predictor {
 #[derive(Clone, Debug)]
 pub struct McaPlant {
     continuous: StateSpace,
-    discrete: DiscreteStateSpace,
+    // The one discrete model: the MPC predicts with it and `PlantSim` simulates it.
+    discrete: mca_mpc::Plant,
+    dt: f64,
     n_oto: usize,
     n_canal: usize,
     predictor: Option<Predictor>,
@@ -149,7 +150,7 @@ impl McaPlant {
     /// use mca_cueing::{McaPlant, VestibularModels};
     /// let p = McaPlant::with_options(&VestibularModels::paper(), 0.01, None, true)?;
     /// let d = p.discrete();
-    /// assert_eq!((d.n_inputs(), d.n_outputs()), (3, 7));
+    /// assert_eq!((d.nu(), d.ny()), (3, 7));
     /// // Both pitch inputs reach the canal's feed-through and the total-rate output alike.
     /// assert_eq!((d.d()[(1, 1)], d.d()[(1, 2)], d.d()[(5, 1)], d.d()[(5, 2)]), (1.0, 1.0, 1.0, 1.0));
     /// # Ok::<(), mca_cueing::CueingError>(())
@@ -311,10 +312,12 @@ impl McaPlant {
             }
         }
         let continuous = StateSpace::new(a, b, c, d)?;
-        let discrete = continuous.discretize(dt)?;
+        let zoh = continuous.discretize(dt)?;
+        let discrete = mca_mpc::Plant::new(zoh.a(), zoh.b(), zoh.c(), zoh.d())?;
         Ok(Self {
             continuous,
             discrete,
+            dt,
             n_oto: no,
             n_canal: nc,
             predictor,
@@ -340,7 +343,7 @@ impl McaPlant {
     ///
     /// ```
     /// let p = mca_cueing::McaPlant::paper(0.01).unwrap();
-    /// assert_eq!((p.nx(), p.discrete().n_inputs(), p.discrete().n_outputs()), (7, 2, 5));
+    /// assert_eq!((p.nx(), p.discrete().nu(), p.discrete().ny()), (7, 2, 5));
     /// // The canal's feed-through survives the discretisation.
     /// assert_eq!(p.discrete().d()[(1, 1)], 1.0);
     /// ```
@@ -364,23 +367,25 @@ impl McaPlant {
     pub fn continuous(&self) -> &StateSpace {
         &self.continuous
     }
-    /// The exact ZOH discretisation.
-    pub fn discrete(&self) -> &DiscreteStateSpace {
+    /// The exact ZOH discretisation, as the MPC crate's [`mca_mpc::Plant`]: the one discrete model
+    /// (the MPC predicts with it, [`PlantSim`] simulates it).
+    pub fn discrete(&self) -> &mca_mpc::Plant {
         &self.discrete
     }
     /// Sample time (s).
     pub fn dt(&self) -> f64 {
-        self.discrete.dt()
+        self.dt
     }
     /// The discrete model as the MPC crate's [`mca_mpc::Plant`].
     pub fn mpc_plant(&self) -> Result<mca_mpc::Plant, CueingError> {
-        let d = &self.discrete;
-        Ok(mca_mpc::Plant::new(d.a(), d.b(), d.c(), d.d())?)
+        Ok(self.discrete.clone())
     }
 }
 
-/// A small allocation-free simulator of a discrete model, `y_k = C x_k + D u_k`,
-/// `x_{k+1} = A x_k + B u_k`, with the matrices stored row-major.
+/// A small allocation-free simulator of the discrete plant ([`McaPlant::discrete`], the MPC's
+/// own model), `y_k = C x_k + D u_k`, `x_{k+1} = A x_k + B u_k`: the state and a row-major copy
+/// of the matrices (the same sums, in the same order, as [`mca_mpc::Plant::step`] and
+/// [`mca_mpc::Plant::output`], without their per-call checks).
 #[derive(Clone, Debug)]
 pub struct PlantSim {
     nx: usize,
@@ -396,8 +401,8 @@ pub struct PlantSim {
 
 impl PlantSim {
     /// A simulator of `model` starting at `x = 0`.
-    pub fn new(model: &DiscreteStateSpace) -> Self {
-        let (nx, nu, ny) = (model.n_states(), model.n_inputs(), model.n_outputs());
+    pub fn new(model: &mca_mpc::Plant) -> Self {
+        let (nx, nu, ny) = (model.nx(), model.nu(), model.ny());
         let flat = |m: faer::MatRef<'_, f64>| -> Vec<f64> {
             (0..m.nrows() * m.ncols())
                 .map(|k| m[(k / m.ncols(), k % m.ncols())])
