@@ -114,8 +114,9 @@ use crate::scenario::{G, VehicleSample};
 use mca_vestibular::TransferFunction;
 use serde::{Deserialize, Serialize};
 
-/// 3 °/s in rad/s: the default tilt-rate limit.
-pub const DEFAULT_TILT_RATE_MAX: f64 = 3.0 * std::f64::consts::PI / 180.0;
+/// 3 °/s in rad/s: the default tilt-rate limit (the vestibular crate's
+/// [`mca_vestibular::thresholds::TILT_RATE_LIMIT`], the one source).
+pub const DEFAULT_TILT_RATE_MAX: f64 = mca_vestibular::thresholds::TILT_RATE_LIMIT;
 
 /// Limits applied to the *scaled* vehicle signals before filtering (the "limiting" stage of the
 /// classical algorithm). Our defaults, derived from the paper's Table I workspace, not
