@@ -411,7 +411,10 @@ impl SixDofConfig {
                     "limits",
                     half_widths,
                     &format!(
-                        "the channels' position limits (x, y, z, roll, pitch, yaw) are not \
+                        "the channels' position limits (x, y, z, roll, pitch, yaw) = \
+                         (longitudinal.limits.x_max, lateral.limits.x_max, \
+                         vertical.limits.x_max, lateral.limits.theta_max, \
+                         longitudinal.limits.theta_max, yaw.limits.theta_max) are not \
                          certified inside the hexapod's leg strokes with a {STROKE_MARGIN} m \
                          margin ({}); lower them (the default is {MIDSIZE_BOX:?})",
                         match other {
