@@ -821,13 +821,24 @@ pub fn run(args: TuneArgs, given: &[String]) -> Result<i32> {
 
     let start = Instant::now();
     // The washouts' points (cheap): the default (1, 1 + λ·above) and a tuned one.
+    // The washouts are judged on the tuned channel (the drives are projected on it).
+    let channel = args
+        .channel
+        .map_or(mca_cueing::Channel::Longitudinal, Into::into);
     let default_washout = score_fixed(
-        &Candidate::Washout(WashoutConfig::default()),
+        &Candidate::Washout(WashoutConfig {
+            channel,
+            ..WashoutConfig::default()
+        }),
         &scenarios,
         fs,
     )?;
     let tuned_washout_score = match &tuned_washout {
-        Some(w) => Some(score_fixed(&Candidate::Washout(*w), &scenarios, fs)?),
+        Some(w) => Some(score_fixed(
+            &Candidate::Washout(WashoutConfig { channel, ..*w }),
+            &scenarios,
+            fs,
+        )?),
         None => None,
     };
     // Hypervolume reference: twice the default washout's objectives.
@@ -1055,12 +1066,13 @@ pub fn run(args: TuneArgs, given: &[String]) -> Result<i32> {
     let evals: usize = ledger.done.iter().map(|r| r.evaluations).sum();
     if let Some((sc, run)) = &best_line {
         println!(
-            "best: {} run {run}: J = {:.4} (e_f {:.4}, e_w {:.4}; the default washout: e_f 1, \
+            "best: {} run {run}: J = {:.4} (e_f {:.4}, e_w {:.4}; the default washout: e_f {:.4}, \
              e_w {:.4}); {evals} evaluations, {wall:.1} s → {}",
             label(args.algo),
             sc.fitness(),
             sc.e_f,
             sc.e_w,
+            default_washout.e_f,
             default_washout.e_w,
             args.out.join("best.toml").display()
         );
