@@ -365,3 +365,45 @@ fn the_shipped_six_dof_file_is_the_default() {
         SixDofConfig::default()
     );
 }
+
+mod any_input {
+    use super::*;
+    use proptest::prelude::*;
+
+    /// A value anywhere from tiny to absurd, either sign.
+    fn wild() -> impl Strategy<Value = f64> {
+        prop_oneof![-20.0..20.0f64, -1e12..1e12f64, Just(0.0), -1e3..1e3f64]
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig { cases: 24, ..ProptestConfig::default() })]
+
+        /// Whatever finite motion comes in, on every axis, every commanded pose keeps every leg
+        /// in its stroke and every axis inside its limit (the guard, the per-channel envelopes
+        /// and the certified box together).
+        #[test]
+        fn no_finite_input_moves_the_platform_out(
+            rows in proptest::collection::vec(proptest::array::uniform9(wild()), 1..40),
+            hold in 1usize..25,
+        ) {
+            let cfg = SixDofConfig::default().with_horizons(60, 3).validate().unwrap();
+            let mut algo = sixdof::mpc(&cfg).unwrap();
+            let mut k = 0usize;
+            for r in &rows {
+                for _ in 0..hold {
+                    let s = MotionSample {
+                        t: k as f64 * DT,
+                        a: [r[0], r[1], r[2]],
+                        w: [r[3], r[4], r[5]],
+                        att: [r[6], r[7], r[8]],
+                        att_known: [true, true, true],
+                    };
+                    algo.step(&s).unwrap();
+                    let st = algo.last();
+                    prop_assert!(!st.leg_violation && !st.cartesian_violation, "step {k}: {:?}", st.pose);
+                    k += 1;
+                }
+            }
+        }
+    }
+}
