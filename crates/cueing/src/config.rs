@@ -346,13 +346,13 @@ pub struct CueingConfig {
     pub np: usize,
     /// Control horizon `Nc` (steps, `1 ≤ Nc ≤ Np`). Default 18.
     pub nc: usize,
-    /// Reference over the horizon: `"constant"` (the paper's), `"preview"`, `"decay"` (the
-    /// default) or `"vehicle"` ([`ReferenceMode`]).
+    /// Reference over the horizon: `"constant"` (the paper's), `"preview"`, `"decay"`,
+    /// `"decay-next"` (the default) or `"vehicle"` ([`ReferenceMode`]).
     pub reference: ReferenceMode,
-    /// Time constant of the `"decay"` reference's specific force (s), in (0, 1e6]. Default
+    /// Time constant of the `"decay"`/`"decay-next"` reference's specific force (s), in (0, 1e6]. Default
     /// `TUNED_DECAY_TAU.0` (the paper's controller: 1.0, unused with its constant reference).
     pub decay_tau: f64,
-    /// Time constant of the `"decay"` reference's pitch rate (s), in (0, 1e6]; absent = the same
+    /// Time constant of the `"decay"`/`"decay-next"` reference's pitch rate (s), in (0, 1e6]; absent = the same
     /// as `decay_tau`. Vehicle pitch rates are short (bumps, pitching on braking), specific
     /// forces are often sustained: a short `decay_tau_w` with a long `decay_tau` predicts both.
     /// `"same"` in TOML (`None`) = `decay_tau`. Default `TUNED_DECAY_TAU.1`.
@@ -398,13 +398,15 @@ impl CueingConfig {
 }
 
 /// The shipped default: the MPC tuned for perceptual fidelity on the training drives
-/// (docs/fidelity.md, issue 12): `(Np, Nc) = (570, 18)`, the causal `decay` predictor
-/// ([`TUNED_DECAY_TAU`]), the perception-aware tilt split ([`TUNED_TILT_RATE_MAX`]) and the
-/// tuned weights ([`Weights::default`]). [`CueingConfig::paper`] is the study's controller.
+/// (docs/fidelity.md, issue 12): `(Np, Nc) = (570, 18)`, the causal `decay-next` predictor
+/// ([`TUNED_DECAY_TAU`]; the weights were tuned with `decay`, and `decay-next` with the same
+/// weights scores better on the training drives, docs/fidelity.md §4), the perception-aware tilt
+/// split ([`TUNED_TILT_RATE_MAX`]) and the tuned weights ([`Weights::default`]).
+/// [`CueingConfig::paper`] is the study's controller.
 impl Default for CueingConfig {
     fn default() -> Self {
         Self {
-            reference: ReferenceMode::Decay,
+            reference: ReferenceMode::DecayNext,
             decay_tau: TUNED_DECAY_TAU.0,
             decay_tau_w: Some(TUNED_DECAY_TAU.1),
             limits: Limits::default(),

@@ -197,7 +197,8 @@ pub fn channel_default(channel: Channel) -> CueingConfig {
 /// channels were tuned on the 6-DoF training drives `data/drives6/train` (the vertical channel
 /// on the three with road bumps), the lateral tilt rate then set to 0.05 rad/s (2.86 °/s, below
 /// the 3.0 °/s roll threshold); the longitudinal channel was refined from
-/// [`CueingConfig::default`] (the longitudinal-only default, unchanged) on those four drives and
+/// [`CueingConfig::default`] (the longitudinal-only default, which keeps its own weights) on
+/// those four drives and
 /// the five longitudinal training drives `data/drives/train`. Fields a channel does not use (the
 /// vertical channel's rotation weights, the yaw channel's translation weights) keep
 /// [`CueingConfig::default`]'s values.

@@ -27,7 +27,7 @@ fn the_shipped_files_are_the_defaults() {
 #[test]
 fn the_default_is_causal_with_the_tilt_split_and_the_paper_is_not() {
     let d = CueingConfig::default();
-    assert_eq!(d.reference, ReferenceMode::Decay);
+    assert_eq!(d.reference, ReferenceMode::DecayNext);
     assert_eq!(d.limits.tilt_rate_max, Some(TUNED_TILT_RATE_MAX));
     // Below the 3.6 °/s pitch-rate threshold.
     assert!(TUNED_TILT_RATE_MAX < 3.6_f64.to_radians());
