@@ -434,15 +434,18 @@ fn check_builtin(dt: f64, allow: bool) -> Result<()> {
     Ok(())
 }
 
-/// A controller that counts its steps for the progress display.
-struct Counted<'a, A: CueingAlgorithm + ?Sized> {
-    inner: &'a mut A,
-    status: &'a Status,
+/// A controller that counts its steps on a progress display (`None`: counts nothing; the 6-DoF
+/// commands give it to their first channel only, so the count is the 6-DoF step).
+pub(crate) struct Counted<A> {
+    pub(crate) inner: A,
+    pub(crate) status: Option<Status>,
 }
 
-impl<A: CueingAlgorithm + ?Sized> CueingAlgorithm for Counted<'_, A> {
+impl<A: CueingAlgorithm> CueingAlgorithm for Counted<A> {
     fn step(&mut self, sample: &VehicleSample) -> Result<PlatformCommand, CueingError> {
-        self.status.inc();
+        if let Some(s) = &self.status {
+            s.inc();
+        }
         self.inner.step(sample)
     }
     fn reset(&mut self) {
@@ -524,7 +527,7 @@ fn cmd_simulate(a: SimulateArgs) -> Result<i32> {
             status.count("simulate: step", scenario.len());
             let mut counted = Counted {
                 inner: &mut mpc,
-                status: &status,
+                status: Some(status.clone()),
             };
             let (trajectory, metrics) = run_closed_loop(&mut counted, &scenario, &cfg)?;
             mca_cueing::Simulation {

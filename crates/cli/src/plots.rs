@@ -45,8 +45,13 @@ fn panel(
             hi = hi.max(y);
         }
     }
-    if t1.is_nan() || t0.is_nan() || t1 <= t0 {
+    if !(t0.is_finite() && t1.is_finite()) {
+        (t0, t1) = (0.0, 1.0);
+    } else if t1 <= t0 {
         t1 = t0 + 1.0;
+    }
+    if !(lo.is_finite() && hi.is_finite()) {
+        (lo, hi) = (-1.0, 1.0);
     }
     let pad = ((hi - lo) * 0.08).max(1e-9);
     let (lo, hi) = (lo - pad, hi + pad);
@@ -133,6 +138,66 @@ pub fn sensations(path: &Path, runs: &[&Trajectory]) -> Result<()> {
             mk(|r| &r.f_hat, |r| &r.f_hat_ref),
         ),
     )
+}
+
+/// The SVG sheet of one channel: for the longitudinal channel `plots::sensations` (the paper's
+/// Fig. 5); for the others the same two panels in the channel's own terms (sensed roll or yaw
+/// rate and sensed lateral or vertical specific force against the reference), the heave and the
+/// yaw angle in place of the sensation the channel does not cue.
+pub fn channel_sensations(path: &Path, c: mca_cueing::Channel, runs: &[&Trajectory]) -> Result<()> {
+    if c == mca_cueing::Channel::Longitudinal {
+        return sensations(path, runs);
+    }
+    type Pick = fn(&Trajectory) -> &Vec<f64>;
+    let with_ref = |pick: Pick, pick_ref: Pick| {
+        let mut v = vec![Series {
+            label: "reference".into(),
+            t: &runs[0].t,
+            y: pick_ref(runs[0]).clone(),
+            color: BLACK,
+        }];
+        for (i, r) in runs.iter().enumerate() {
+            v.push(Series {
+                label: r.algorithm.clone(),
+                t: &r.t,
+                y: pick(r).clone(),
+                color: COLORS[i % COLORS.len()],
+            });
+        }
+        v
+    };
+    let alone = |pick: Pick| {
+        runs.iter()
+            .enumerate()
+            .map(|(i, r)| Series {
+                label: r.algorithm.clone(),
+                t: &r.t,
+                y: pick(r).clone(),
+                color: COLORS[i % COLORS.len()],
+            })
+            .collect::<Vec<_>>()
+    };
+    let w = with_ref(|r| &r.w_hat, |r| &r.w_hat_ref);
+    let f = with_ref(|r| &r.f_hat, |r| &r.f_hat_ref);
+    let (top, bottom) = match c {
+        mca_cueing::Channel::Lateral => (
+            (
+                "Sensed roll rate (channel frame: -roll)",
+                "w_hat (rad/s)",
+                w,
+            ),
+            ("Sensed specific force (y)", "f_hat (m/s^2)", f),
+        ),
+        mca_cueing::Channel::Vertical => (
+            ("Platform heave", "z (m, down)", alone(|r| &r.x)),
+            ("Sensed specific force (z, about 1 g)", "f_hat (m/s^2)", f),
+        ),
+        _ => (
+            ("Sensed yaw rate", "w_hat (rad/s)", w),
+            ("Platform yaw", "psi (rad)", alone(|r| &r.theta)),
+        ),
+    };
+    two_panels(path, top, bottom)
 }
 
 /// Fig. 6: sensation errors `ω̂ − ω̂_ref` and `f̂ − f̂_ref`.

@@ -21,17 +21,13 @@
 use crate::output::{self, Input, OnInterrupt};
 use crate::progress::Status;
 use crate::status::{self, Safety};
-use crate::{AlgorithmArg, ReadArgs, cost, plots};
+use crate::{AlgorithmArg, Counted, ReadArgs, cost, plots};
 use anyhow::{Context, Result, bail};
 use clap::Args;
 use mca_cueing::lap::LAP_DURATION;
 use mca_cueing::scenario::ReadOptions;
 use mca_cueing::sixdof::{self, MIDSIZE_BOX, SixDof, SixDofConfig, SixDofRun, ValidatedSixDof};
-use mca_cueing::{
-    Channel, CueingAlgorithm, CueingError, Metrics, MotionScenario, MpcCueing, PlatformCommand,
-    ReferenceMode, StepDiagnostics, Trajectory, VehicleSample, WashoutConfig,
-};
-use plotters::prelude::*;
+use mca_cueing::{Channel, CueingError, Metrics, MotionScenario, MpcCueing, WashoutConfig};
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -355,67 +351,24 @@ fn estimate_mpc(cfg: &ValidatedSixDof, samples: usize, runs: usize) -> cost::Est
     e
 }
 
-/// A channel controller that advances a progress counter (only the first channel's counts, so
-/// the counter is the 6-DoF step).
-struct Ticking<A> {
-    inner: A,
-    status: Option<Status>,
-}
-
-impl<A: CueingAlgorithm> CueingAlgorithm for Ticking<A> {
-    fn step(&mut self, sample: &VehicleSample) -> Result<PlatformCommand, CueingError> {
-        if let Some(s) = &self.status {
-            s.inc();
-        }
-        self.inner.step(sample)
-    }
-    fn reset(&mut self) {
-        self.inner.reset()
-    }
-    fn name(&self) -> &str {
-        self.inner.name()
-    }
-    fn diagnostics(&self) -> StepDiagnostics {
-        self.inner.diagnostics()
-    }
-}
-
 /// The 6-DoF MPC of `cfg` with the preview of the channels in `preview` mode loaded, its first
 /// channel counting the steps on `status` (if given); and its set-up time (ms).
 fn mpc_counted(
     cfg: &ValidatedSixDof,
     scenario: &MotionScenario,
     status: Option<&Status>,
-) -> Result<(SixDof<Ticking<MpcCueing>>, f64)> {
+) -> Result<(SixDof<Counted<MpcCueing>>, f64)> {
     let start = Instant::now();
-    let mut v = Vec::with_capacity(4);
-    for c in Channel::ALL {
-        let ch = cfg.channel(c);
-        let mut m = MpcCueing::new(ch).with_context(|| format!("the {c} channel"))?;
-        if ch.reference() == ReferenceMode::Preview {
-            m.load_preview(&scenario.channel(c)?)?;
-        }
-        v.push(Ticking {
-            inner: m,
-            status: (c == Channel::Longitudinal)
-                .then(|| status.cloned())
-                .flatten(),
-        });
-    }
+    let mpcs = sixdof::channel_mpcs(cfg, Some(scenario)).context("setting up the channel MPCs")?;
     let setup_ms = start.elapsed().as_secs_f64() * 1e3;
-    let channels: [Ticking<MpcCueing>; 4] = match v.try_into() {
-        Ok(a) => a,
-        Err(_) => unreachable!("four channels"),
-    };
-    let l = cfg.channel(Channel::Longitudinal);
-    let algo = SixDof::new(
-        format!("mpc6-{}x{}", l.np(), l.nc()),
-        channels,
-        cfg.dt(),
-        cfg.geometry().clone(),
-        *cfg.half_widths(),
-    );
-    Ok((algo, setup_ms))
+    let mut first = true;
+    let channels = mpcs.map(|inner| Counted {
+        inner,
+        status: std::mem::take(&mut first)
+            .then(|| status.cloned())
+            .flatten(),
+    });
+    Ok((cfg.platform(sixdof::mpc_name(cfg), channels), setup_ms))
 }
 
 /// Run the 6-DoF MPC (`washout: None`) or washout over `scenario`, counting steps on `status`;
@@ -683,7 +636,7 @@ pub(crate) fn run_simulate(a: Simulate6Args) -> Result<i32> {
         status.set("simulate6: writing the plots");
         for c in Channel::ALL {
             let path = st.path(&format!("sensations-{c}.svg"));
-            channel_sheet(&path, c, &[run.trajectory(c)])?;
+            plots::channel_sensations(&path, c, &[run.trajectory(c)])?;
         }
     }
     let act = cfg.geometry().actuators();
@@ -763,146 +716,6 @@ fn six_config(cfg: &ValidatedSixDof) -> SixDofConfig {
         vertical: get(Channel::Vertical),
         yaw: get(Channel::Yaw),
     }
-}
-
-/// One series of a panel.
-struct Series<'a> {
-    label: String,
-    t: &'a [f64],
-    y: Vec<f64>,
-    color: RGBColor,
-}
-
-fn panel(
-    area: &DrawingArea<SVGBackend<'_>, plotters::coord::Shift>,
-    title: &str,
-    y_label: &str,
-    series: &[Series<'_>],
-) -> Result<()> {
-    let err = |e: &dyn std::fmt::Display| anyhow::anyhow!("plot {title}: {e}");
-    let (mut t0, mut t1, mut lo, mut hi) = (
-        f64::INFINITY,
-        f64::NEG_INFINITY,
-        f64::INFINITY,
-        f64::NEG_INFINITY,
-    );
-    for s in series {
-        for (&t, &y) in s.t.iter().zip(&s.y) {
-            t0 = t0.min(t);
-            t1 = t1.max(t);
-            lo = lo.min(y);
-            hi = hi.max(y);
-        }
-    }
-    if !(t0.is_finite() && t1.is_finite()) || t1 <= t0 {
-        t0 = 0.0;
-        t1 = 1.0;
-    }
-    if !(lo.is_finite() && hi.is_finite()) {
-        (lo, hi) = (-1.0, 1.0);
-    }
-    let pad = ((hi - lo) * 0.08).max(1e-9);
-    let (lo, hi) = (lo - pad, hi + pad);
-    let mut chart = ChartBuilder::on(area)
-        .caption(title, ("sans-serif", 18))
-        .margin(10)
-        .x_label_area_size(35)
-        .y_label_area_size(60)
-        .build_cartesian_2d(t0..t1, lo..hi)
-        .map_err(|e| err(&e))?;
-    chart
-        .configure_mesh()
-        .x_desc("t (s)")
-        .y_desc(y_label)
-        .draw()
-        .map_err(|e| err(&e))?;
-    for s in series {
-        let color = s.color;
-        chart
-            .draw_series(LineSeries::new(
-                s.t.iter().copied().zip(s.y.iter().copied()),
-                color.stroke_width(1),
-            ))
-            .map_err(|e| err(&e))?
-            .label(s.label.clone())
-            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], color));
-    }
-    chart
-        .configure_series_labels()
-        .background_style(WHITE.mix(0.8))
-        .border_style(BLACK)
-        .draw()
-        .map_err(|e| err(&e))?;
-    Ok(())
-}
-
-/// The SVG sheet of one channel: for the longitudinal channel `plots::sensations` (the paper's
-/// Fig. 5); for the others the same two panels in the channel's own terms (sensed roll or yaw
-/// rate and sensed lateral or vertical specific force against the reference), the heave and the
-/// yaw angle in place of the sensation the channel does not cue.
-fn channel_sheet(path: &Path, c: Channel, runs: &[&Trajectory]) -> Result<()> {
-    if c == Channel::Longitudinal {
-        return plots::sensations(path, runs);
-    }
-    type Pick = fn(&Trajectory) -> &Vec<f64>;
-    let with_ref = |pick: Pick, pick_ref: Pick| {
-        let mut v = vec![Series {
-            label: "reference".into(),
-            t: &runs[0].t,
-            y: pick_ref(runs[0]).clone(),
-            color: BLACK,
-        }];
-        for (i, r) in runs.iter().enumerate() {
-            v.push(Series {
-                label: r.algorithm.clone(),
-                t: &r.t,
-                y: pick(r).clone(),
-                color: plots::COLORS[i % plots::COLORS.len()],
-            });
-        }
-        v
-    };
-    let alone = |pick: Pick| {
-        runs.iter()
-            .enumerate()
-            .map(|(i, r)| Series {
-                label: r.algorithm.clone(),
-                t: &r.t,
-                y: pick(r).clone(),
-                color: plots::COLORS[i % plots::COLORS.len()],
-            })
-            .collect::<Vec<_>>()
-    };
-    let w = with_ref(|r| &r.w_hat, |r| &r.w_hat_ref);
-    let f = with_ref(|r| &r.f_hat, |r| &r.f_hat_ref);
-    let (top, bottom) = match c {
-        Channel::Lateral => (
-            (
-                "Sensed roll rate (channel frame: -roll)",
-                "w_hat (rad/s)",
-                w,
-            ),
-            ("Sensed specific force (y)", "f_hat (m/s^2)", f),
-        ),
-        Channel::Vertical => (
-            ("Platform heave", "z (m, down)", alone(|r| &r.x)),
-            ("Sensed specific force (z, about 1 g)", "f_hat (m/s^2)", f),
-        ),
-        _ => (
-            ("Sensed yaw rate", "w_hat (rad/s)", w),
-            ("Platform yaw", "psi (rad)", alone(|r| &r.theta)),
-        ),
-    };
-    let root = SVGBackend::new(path, (1000, 720)).into_drawing_area();
-    root.fill(&WHITE)
-        .map_err(|e| anyhow::anyhow!("plot {}: {e}", path.display()))?;
-    let areas = root.split_evenly((2, 1));
-    panel(&areas[0], top.0, top.1, &top.2)?;
-    panel(&areas[1], bottom.0, bottom.1, &bottom.2)?;
-    root.present()
-        .map_err(|e| anyhow::anyhow!("plot {}: {e}", path.display()))
-        .with_context(|| format!("writing {}", path.display()))?;
-    Ok(())
 }
 
 /// The files `compare6` writes.

@@ -76,3 +76,19 @@ impl<T: CueingAlgorithm + ?Sized> CueingAlgorithm for Box<T> {
         (**self).diagnostics()
     }
 }
+
+/// A borrowed algorithm is an algorithm (e.g. to wrap one for a while without giving it up).
+impl<T: CueingAlgorithm + ?Sized> CueingAlgorithm for &mut T {
+    fn step(&mut self, sample: &VehicleSample) -> Result<PlatformCommand, CueingError> {
+        (**self).step(sample)
+    }
+    fn reset(&mut self) {
+        (**self).reset()
+    }
+    fn name(&self) -> &str {
+        (**self).name()
+    }
+    fn diagnostics(&self) -> StepDiagnostics {
+        (**self).diagnostics()
+    }
+}

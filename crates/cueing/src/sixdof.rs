@@ -373,8 +373,7 @@ impl SixDofConfig {
             },
             e => e,
         };
-        let mut out = Vec::with_capacity(4);
-        for c in Channel::ALL {
+        let channels = per_channel(|c| {
             let mut cfg = self.get(c).clone();
             if cfg.channel != c && cfg.channel != Channel::default() {
                 return Err(crate::config::field_err(
@@ -384,10 +383,10 @@ impl SixDofConfig {
                 ));
             }
             cfg.channel = c;
-            out.push(cfg.validate().map_err(|e| prefix(c, e))?);
-        }
-        let dt = out[0].dt();
-        for (c, v) in Channel::ALL.iter().zip(&out) {
+            cfg.validate().map_err(|e| prefix(c, e))
+        })?;
+        let dt = channels[0].dt();
+        for (c, v) in Channel::ALL.iter().zip(&channels) {
             if v.dt() != dt {
                 return Err(crate::config::field_err(
                     &format!("{c}.dt"),
@@ -396,10 +395,6 @@ impl SixDofConfig {
                 ));
             }
         }
-        let channels: [ValidatedConfig; 4] = match out.try_into() {
-            Ok(a) => a,
-            Err(_) => unreachable!("four channels"),
-        };
         let half_widths = position_box(&channels);
         let settings = InscribedBoxSettings {
             stroke_margin: STROKE_MARGIN,
@@ -451,6 +446,12 @@ fn merge(base: &mut toml::Table, user: toml::Table) {
     }
 }
 
+/// `f` of every channel, in [`Channel::ALL`] order, or its first error.
+fn per_channel<T, E>(mut f: impl FnMut(Channel) -> Result<T, E>) -> Result<[T; 4], E> {
+    let [a, b, c, d] = Channel::ALL;
+    Ok([f(a)?, f(b)?, f(c)?, f(d)?])
+}
+
 /// The position box (order `x, y, z, roll, pitch, yaw`) of the channels' limits.
 fn position_box(channels: &[ValidatedConfig; 4]) -> [f64; 6] {
     let mut h = [0.0; 6];
@@ -494,6 +495,21 @@ impl ValidatedSixDof {
     /// The certified position box (order `x, y, z, roll, pitch, yaw`; m, rad).
     pub fn half_widths(&self) -> &[f64; 6] {
         &self.half_widths
+    }
+    /// The 6-DoF algorithm of four channel algorithms (in [`Channel::ALL`] order) on this
+    /// configuration's platform: its `dt`, geometry and certified box ([`SixDof::new`]).
+    pub fn platform<A: CueingAlgorithm>(
+        &self,
+        name: impl Into<String>,
+        channels: [A; 4],
+    ) -> SixDof<A> {
+        SixDof::new(
+            name,
+            channels,
+            self.dt(),
+            self.geometry.clone(),
+            self.half_widths,
+        )
     }
 }
 
@@ -638,26 +654,34 @@ impl<A: CueingAlgorithm> SixDof<A> {
     }
 }
 
-/// The 6-DoF MPC of a validated configuration (one [`MpcCueing`] per channel). A channel in
-/// `preview` mode needs [`SixDof::channels_mut`]`[i].load_preview(&scenario.channel(c)?)`
-/// ([`simulate`] does it).
+/// The four channel MPCs of a validated configuration, in [`Channel::ALL`] order; a channel in
+/// `preview` mode reads its future from `preview` (without a recording it needs
+/// [`MpcCueing::load_preview`] before stepping).
+pub fn channel_mpcs(
+    cfg: &ValidatedSixDof,
+    preview: Option<&MotionScenario>,
+) -> Result<[MpcCueing; 4], CueingError> {
+    per_channel(|c| {
+        let ch = cfg.channel(c);
+        let mut m = MpcCueing::new(ch)?;
+        if let (Some(s), crate::config::ReferenceMode::Preview) = (preview, ch.reference()) {
+            m.load_preview(&s.channel(c)?)?;
+        }
+        Ok(m)
+    })
+}
+
+/// The name of the 6-DoF MPC of `cfg` (`mpc6-NPxNC`, the longitudinal channel's horizons).
+pub fn mpc_name(cfg: &ValidatedSixDof) -> String {
+    let l = cfg.channel(Channel::Longitudinal);
+    format!("mpc6-{}x{}", l.np(), l.nc())
+}
+
+/// The 6-DoF MPC of a validated configuration (one [`MpcCueing`] per channel,
+/// [`channel_mpcs`]). A channel in `preview` mode needs
+/// [`SixDof::channels_mut`]`[i].load_preview(&scenario.channel(c)?)` ([`simulate`] does it).
 pub fn mpc(cfg: &ValidatedSixDof) -> Result<SixDof<MpcCueing>, CueingError> {
-    let mut v = Vec::with_capacity(4);
-    for c in cfg.channels() {
-        v.push(MpcCueing::new(c)?);
-    }
-    let channels: [MpcCueing; 4] = match v.try_into() {
-        Ok(a) => a,
-        Err(_) => unreachable!("four channels"),
-    };
-    let name = format!("mpc6-{}x{}", cfg.channels[0].np(), cfg.channels[0].nc());
-    Ok(SixDof::new(
-        name,
-        channels,
-        cfg.dt(),
-        cfg.geometry.clone(),
-        cfg.half_widths,
-    ))
+    Ok(cfg.platform(mpc_name(cfg), channel_mpcs(cfg, None)?))
 }
 
 /// The 6-DoF classical washout (Reid & Nahon): the washout of `washout` on every channel, in the
@@ -670,25 +694,16 @@ pub fn washout(
     cfg: &ValidatedSixDof,
     washout: &WashoutConfig,
 ) -> Result<SixDof<Washout>, CueingError> {
-    let mut v = Vec::with_capacity(4);
-    for (c, ch) in Channel::ALL.iter().zip(cfg.channels()) {
+    let channels = per_channel(|c| {
         let w = WashoutConfig {
-            channel: *c,
+            channel: c,
             ..*washout
         };
-        v.push(Washout::new(&w.validate()?, cfg.dt())?.with_limits(ch.limits()));
-    }
-    let channels: [Washout; 4] = match v.try_into() {
-        Ok(a) => a,
-        Err(_) => unreachable!("four channels"),
-    };
-    Ok(SixDof::new(
-        "washout6",
-        channels,
-        cfg.dt(),
-        cfg.geometry.clone(),
-        cfg.half_widths,
-    ))
+        Ok::<_, CueingError>(
+            Washout::new(&w.validate()?, cfg.dt())?.with_limits(cfg.channel(c).limits()),
+        )
+    })?;
+    Ok(cfg.platform("washout6", channels))
 }
 
 /// A 6-DoF closed-loop run: the channel trajectories (each in its channel frame, as the
@@ -769,13 +784,11 @@ pub fn run<A: CueingAlgorithm>(
     cfg: &ValidatedSixDof,
 ) -> Result<SixDofRun, CueingError> {
     let n = scenario.len();
-    let loops = Channel::ALL.map(|c| ClosedLoop::from_config(cfg.channel(c)));
-    let mut recs = Vec::with_capacity(4);
-    for (c, l) in Channel::ALL.iter().zip(loops) {
-        let l = l?;
+    let mut recs = per_channel(|c| {
+        let l = ClosedLoop::from_config(cfg.channel(c))?;
         l.check_dt(scenario.dt())?;
-        recs.push(l.recorder(&format!("{}-{c}", algo.name()), n)?);
-    }
+        l.recorder(&format!("{}-{c}", algo.name()), n)
+    })?;
     algo.reset();
     let neutral = cfg.geometry.leg_lengths(&Pose::NEUTRAL)?;
     let mut pose = Vec::with_capacity(n);
@@ -812,15 +825,7 @@ pub fn run<A: CueingAlgorithm>(
         prev_pose = st.pose;
         prev_legs = st.legs;
     }
-    let channels: [Trajectory; 4] = match recs
-        .into_iter()
-        .map(|r| r.finish())
-        .collect::<Vec<_>>()
-        .try_into()
-    {
-        Ok(a) => a,
-        Err(_) => unreachable!("four channels"),
-    };
+    let channels: [Trajectory; 4] = recs.map(|r| r.finish());
     let metrics =
         Channel::ALL.map(|c| Metrics::compute(&channels[c.index()], cfg.channel(c).limits()));
     Ok(SixDofRun {
@@ -842,11 +847,6 @@ pub fn simulate(
     cfg: &ValidatedSixDof,
     scenario: &MotionScenario,
 ) -> Result<SixDofRun, CueingError> {
-    let mut algo = mpc(cfg)?;
-    for (c, a) in Channel::ALL.iter().zip(algo.channels_mut().iter_mut()) {
-        if cfg.channel(*c).reference() == crate::config::ReferenceMode::Preview {
-            a.load_preview(&scenario.channel(*c)?)?;
-        }
-    }
+    let mut algo = cfg.platform(mpc_name(cfg), channel_mpcs(cfg, Some(scenario))?);
     run(&mut algo, scenario, cfg)
 }
