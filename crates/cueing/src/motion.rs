@@ -300,19 +300,15 @@ impl MotionScenario {
     /// [`Scenario`] its controller, the tuning and the metrics work on.
     pub fn channel(&self, channel: Channel) -> Result<Scenario, CueingError> {
         let n = self.len();
-        let (mut a, mut w) = (Vec::with_capacity(n), Vec::with_capacity(n));
-        let has_tilt = channel
-            .rotation()
-            .is_some_and(|_| channel.has_tilt() && self.sample(0).att_known[rot_index(channel)]);
-        let mut th = has_tilt.then(|| Vec::with_capacity(n));
+        let (mut a, mut w, mut th) = (Vec::with_capacity(n), Vec::with_capacity(n), Vec::new());
         for s in self.samples() {
             let v = channel.project(&s);
             a.push(v.a_x);
             w.push(v.w_pitch);
-            if let (Some(th), Some(x)) = (th.as_mut(), v.theta) {
-                th.push(x);
-            }
+            // The tilt angle is there on every sample or on none (a recorded column).
+            th.extend(v.theta);
         }
+        let th = (!th.is_empty()).then_some(th);
         let name = if channel == Channel::Longitudinal {
             self.name.clone()
         } else {
@@ -321,9 +317,4 @@ impl MotionScenario {
         let s = Scenario::from_samples(name, self.dt, self.t[0], a, w, th)?;
         Ok(s.with_warnings(self.warnings.clone()))
     }
-}
-
-/// Index in `[roll, pitch, yaw]` of a channel's rotation (0 for the vertical channel, unused).
-fn rot_index(channel: Channel) -> usize {
-    channel.rotation().map_or(0, |r| r.index())
 }

@@ -561,11 +561,6 @@ impl<A> std::fmt::Debug for SixDof<A> {
     }
 }
 
-/// Body-frame pose index of a hexapod axis.
-const fn body_index(axis: Axis) -> usize {
-    axis.index()
-}
-
 impl<A: CueingAlgorithm> SixDof<A> {
     /// The 6-DoF algorithm of four channel algorithms (in [`Channel::ALL`] order) at sample time
     /// `dt`, checked against `geometry` and the position box `half_widths` (order `x, y, z,
@@ -628,12 +623,12 @@ impl<A: CueingAlgorithm> SixDof<A> {
             self.pos[3 + i] += cmd.w[i] * dt;
         }
         self.last.pose = self.pos;
-        let mut cart = false;
-        for axis in Axis::ALL {
-            let h = self.half_widths[axis.index()];
-            cart |= self.pos[body_index(axis)].abs() > h * (1.0 + 1e-9) + 1e-12;
-        }
-        self.last.cartesian_violation = cart;
+        // Body-frame pose and box share the order x, y, z, roll, pitch, yaw.
+        self.last.cartesian_violation = self
+            .pos
+            .iter()
+            .zip(&self.half_widths)
+            .any(|(q, h)| q.abs() > h * (1.0 + 1e-9) + 1e-12);
         let legs = self.geometry.leg_lengths(&to_hexapod_pose(&self.pos))?;
         let act = self.geometry.actuators();
         self.last.legs = legs;
