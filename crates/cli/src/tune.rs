@@ -77,6 +77,9 @@ pub enum TuneTarget {
     Horizons,
     /// The perception-aware tilt's rate limit `limits.tilt_rate_max` (log scale).
     Tilt,
+    /// The time constant `pitch_target_tau` of the MPC's specific-force target for rendered
+    /// vehicle pitch (log scale).
+    PitchTarget,
     /// The classical washout's break frequencies, damping ratios and tilt-rate limit.
     Washout,
 }
@@ -90,6 +93,7 @@ impl TuneTarget {
             TuneTarget::Predictor => "predictor",
             TuneTarget::Horizons => "horizons",
             TuneTarget::Tilt => "tilt",
+            TuneTarget::PitchTarget => "pitch-target",
             TuneTarget::Washout => "washout",
         }
     }

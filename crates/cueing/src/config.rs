@@ -209,6 +209,8 @@ macro_rules! keyword_option {
 keyword_option!(tilt_rate_serde, "limits.tilt_rate_max", "off");
 // `decay_tau_w`: a time constant (s) or "same" (= decay_tau).
 keyword_option!(decay_tau_w_serde, "decay_tau_w", "same");
+// `pitch_target_tau`: a time constant (s) or "off" (the MPC tracks the reference as it is).
+keyword_option!(pitch_target_serde, "pitch_target_tau", "off");
 
 impl Limits {
     /// Table I exactly (the hexapod crate's `CartesianLimits::TABLE_I_*`, the one source): no
@@ -358,6 +360,16 @@ pub struct CueingConfig {
     /// `"same"` in TOML (`None`) = `decay_tau`. Default `TUNED_DECAY_TAU.1`.
     #[serde(with = "decay_tau_w_serde")]
     pub decay_tau_w: Option<f64>,
+    /// The MPC's specific-force target for the vehicle pitch it renders (s, in (0, 1e6]; `"off"`
+    /// in TOML = `None`, the paper's). The rotation is pre-scaled by `s_r`, the specific force by
+    /// `s_t`, so a faithfully rendered vehicle pitch `θ` tilts the platform's gravity vector by
+    /// `s_r·θ` where the reference expects `s_t·θ`. With a time constant `τ` the MPC tracks
+    /// `f̂_ref + Otolith{(s_r − s_t)·g·HP_τ(θ^veh)}` instead of `f̂_ref`: pitch faster than `τ`
+    /// (road bumps) keeps its gravity component, slow pitch (grades) is still rendered at `s_t`.
+    /// The metrics always judge by `f̂_ref` (design §4). Needs `reference` = `"constant"`,
+    /// `"decay"` or `"decay-next"` ([`crate::reference::PitchTarget`]).
+    #[serde(with = "pitch_target_serde")]
+    pub pitch_target_tau: Option<f64>,
     /// QP backend: `"native"` (default) or `"clarabel"`.
     pub solver: SolverKind,
     /// Vehicle-signal pre-scaling.
@@ -387,6 +399,7 @@ impl CueingConfig {
             reference: ReferenceMode::Constant,
             decay_tau: 1.0,
             decay_tau_w: None,
+            pitch_target_tau: None,
             solver: SolverKind::Native,
             scaling: Scaling::default(),
             vestibular: VestibularConfig::default(),
@@ -525,12 +538,22 @@ impl CueingConfig {
         for (f, t) in [
             ("decay_tau", Some(self.decay_tau)),
             ("decay_tau_w", self.decay_tau_w),
+            ("pitch_target_tau", self.pitch_target_tau),
         ] {
             if let Some(t) = t {
                 if !(t.is_finite() && t > 0.0 && t <= 1e6) {
                     return Err(field_err(f, t, "must be in (0, 1e6] s"));
                 }
             }
+        }
+        if let (Some(t), ReferenceMode::Vehicle | ReferenceMode::Preview) =
+            (self.pitch_target_tau, self.reference)
+        {
+            return Err(field_err(
+                "pitch_target_tau",
+                t,
+                "needs reference = \"constant\", \"decay\" or \"decay-next\" (or \"off\")",
+            ));
         }
         let s = &self.scaling;
         for (f, v) in [
@@ -680,6 +703,10 @@ impl ValidatedConfig {
     /// Reference mode.
     pub fn reference(&self) -> ReferenceMode {
         self.inner.reference
+    }
+    /// Time constant of the MPC's pitch target (`pitch_target_tau`), if on.
+    pub fn pitch_target_tau(&self) -> Option<f64> {
+        self.inner.pitch_target_tau
     }
     /// Time constant of the `decay` reference (s).
     pub fn decay_tau(&self) -> f64 {

@@ -28,7 +28,7 @@ use crate::config::{Limits, ReferenceMode, SolverKind, ValidatedConfig};
 use crate::envelope::Envelope;
 use crate::error::CueingError;
 use crate::plant::{McaPlant, PlantSim, VestibularModels, Y_W_ROT};
-use crate::reference::{ReferenceGenerator, reference_sequence_with};
+use crate::reference::{PitchTarget, ReferenceGenerator, reference_sequence_with};
 use crate::scenario::{Scenario, VehicleSample};
 use mca_mpc::{
     Bounds, Condensed, Mpc, MpcError, MpcSettings, QpSolver, Reference, SoftPenalty, Weights,
@@ -251,6 +251,8 @@ pub struct MpcCueing {
     cfg: ValidatedConfig,
     mpc: Mpc,
     reference: ReferenceGenerator,
+    // The MPC's extra specific-force target for rendered vehicle pitch (`pitch_target_tau`).
+    pitch_target: Option<PitchTarget>,
     model: PlantSim,
     // The MPC's inputs: `[a_x, ω_θ]`, or `[a_x, ω_tilt, ω_rot]` with a tilt-rate limit (`nu`).
     nu: usize,
@@ -342,6 +344,10 @@ impl MpcCueing {
             lo: vec![0.0; m],
             hi: vec![0.0; m],
             reference,
+            pitch_target: match cfg.pitch_target_tau() {
+                Some(tau) => Some(PitchTarget::new(models, *cfg.scaling(), tau, cfg.dt())?),
+                None => None,
+            },
             u_prev: [0.0; MAX_NU],
             preview: None,
             k: 0,
@@ -494,7 +500,12 @@ impl CueingAlgorithm for MpcCueing {
             self.pred[..o.len()].copy_from_slice(o);
             self.pred[o.len()..o.len() + c.len()].copy_from_slice(c);
         }
-        let r = self.reference.step(sample)?;
+        let mut r = self.reference.step(sample)?;
+        let mut extra_next = 0.0;
+        if let Some(pt) = self.pitch_target.as_mut() {
+            r[0] += pt.step(self.reference.last_theta())?;
+            extra_next = pt.next_held();
+        }
         let implausible = self.reference.last_implausible();
         let w_scaled = self.reference.last_inputs()[1];
         match self.cfg.reference() {
@@ -507,7 +518,7 @@ impl CueingAlgorithm for MpcCueing {
             ReferenceMode::DecayNext => {
                 // ρ_k = r̂_{k+1|k}·e^{dt/τ}, so that the first predicted value is r̂_{k+1|k}.
                 let next = self.reference.next_held();
-                self.pred[0] = next[0] * self.lead[0];
+                self.pred[0] = (next[0] + extra_next) * self.lead[0];
                 self.pred[1] = next[1] * self.lead[1];
                 if self.nu == 3 {
                     self.pred[2] = w_scaled;
@@ -617,6 +628,9 @@ impl CueingAlgorithm for MpcCueing {
 
     fn reset(&mut self) {
         self.reference.reset();
+        if let Some(pt) = self.pitch_target.as_mut() {
+            pt.reset();
+        }
         self.envelope.reset();
         self.model.reset();
         self.mpc.reset();

@@ -197,6 +197,7 @@ impl Candidate {
                     "nc" => Slot::Count(&mut c.nc),
                     "decay_tau" => Slot::Real(&mut c.decay_tau),
                     "decay_tau_w" => Slot::Optional(&mut c.decay_tau_w),
+                    "pitch_target_tau" => Slot::Optional(&mut c.pitch_target_tau),
                     "limits.tilt_rate_max" => Slot::Optional(&mut c.limits.tilt_rate_max),
                     "weights.f_hat" => Slot::Real(&mut w.f_hat),
                     "weights.w_hat" => Slot::Real(&mut w.w_hat),
@@ -754,6 +755,8 @@ impl MultiObjectiveProblem for FidelityProblem {
 ///   scales over four to six decades around the defaults, plus `w_tilt, dw_tilt, w_rot` when
 ///   the base has a tilt-rate limit;
 /// * `"predictor"`: `decay_tau` and `decay_tau_w` (log, 0.02–1e3 s);
+/// * `"tilt"`: `limits.tilt_rate_max` (log, 0.005–0.0524 rad/s);
+/// * `"pitch-target"`: `pitch_target_tau` (log, 0.02–100 s);
 /// * `"horizons"`: `np` in 50–1000, `nc` in 2–30;
 /// * `"washout"`: the washout's break frequencies, damping ratios and tilt-rate limit.
 ///
@@ -786,6 +789,7 @@ pub fn target_params(target: &str, base: &Candidate) -> Result<Vec<Param>, Cuein
             Param::log("decay_tau_w", 2e-3, 1e3),
         ],
         ("tilt", Candidate::Mpc(_)) => vec![Param::log("limits.tilt_rate_max", 5e-3, 0.0524)],
+        ("pitch-target", Candidate::Mpc(_)) => vec![Param::log("pitch_target_tau", 2e-2, 1e2)],
         ("horizons", Candidate::Mpc(_)) => {
             vec![Param::integer("np", 50, 1000), Param::integer("nc", 2, 30)]
         }

@@ -32,6 +32,7 @@ pub struct ReferenceGenerator {
     guard: SampleGuard,
     implausible: bool,
     inputs: [f64; 2],
+    theta: f64,
 }
 
 impl ReferenceGenerator {
@@ -44,6 +45,7 @@ impl ReferenceGenerator {
             guard: SampleGuard::new(Plausibility::default()),
             implausible: false,
             inputs: [0.0; 2],
+            theta: 0.0,
         })
     }
 
@@ -66,6 +68,11 @@ impl ReferenceGenerator {
     /// The scaled filter inputs `[s_t·(a_x + gθ), s_r·ω]` of the last sample (after the guard).
     pub fn last_inputs(&self) -> [f64; 2] {
         self.inputs
+    }
+
+    /// The vehicle pitch `θ^veh` of the last sample after the guard (0 when not recorded).
+    pub fn last_theta(&self) -> f64 {
+        self.theta
     }
 
     /// The reference one sample ahead if the last sample is held, `[f̂_ref, ω̂_ref]` at
@@ -93,6 +100,7 @@ impl ReferenceGenerator {
         self.guard = guard;
         self.implausible = implausible;
         self.inputs = [f, w];
+        self.theta = sample.theta.unwrap_or(0.0);
         Ok([f_hat, w_hat])
     }
 
@@ -103,6 +111,7 @@ impl ReferenceGenerator {
         self.guard.reset();
         self.implausible = false;
         self.inputs = [0.0; 2];
+        self.theta = 0.0;
     }
 }
 
@@ -133,4 +142,59 @@ pub fn reference_sequence_with(
         w.push(b);
     }
     Ok((f, w))
+}
+
+/// The MPC's extra specific-force target for the vehicle pitch it renders at the rotational
+/// scale: `Otolith{ (s_r − s_t)·g_c·HP_τ(θ^veh) }`, with `HP_τ(θ) = θ − LP_τ(θ)` the complement of
+/// the exact first-order low-pass of time constant `τ` (`τ = ∞`: the whole pitch). Added to the
+/// specific-force reference the MPC tracks (never to the one the metrics judge by), it stops the
+/// MPC from fighting the gravity component of a faithfully rendered pitch (road bumps) that the
+/// `s_t`-scaled reference does not contain, while slow pitch (grades) stays at `s_t`.
+#[derive(Clone, Debug)]
+pub struct PitchTarget {
+    alpha: f64,
+    lp: f64,
+    gain: f64,
+    otolith: DiscreteFilter,
+    input: f64,
+}
+
+impl PitchTarget {
+    /// The target for time constant `tau` (s, > 0, may be infinite) at sample time `dt`.
+    pub fn new(
+        models: &VestibularModels,
+        scaling: Scaling,
+        tau: f64,
+        dt: f64,
+    ) -> Result<Self, CueingError> {
+        Ok(Self {
+            alpha: (-dt / tau).exp(),
+            lp: 0.0,
+            gain: (scaling.rotational - scaling.translational) * models.tilt_gain,
+            otolith: models.otolith.state_space().discretize(dt)?.filter()?,
+            input: 0.0,
+        })
+    }
+
+    /// The extra target at this sample for the guarded vehicle pitch `theta`; advances.
+    pub fn step(&mut self, theta: f64) -> Result<f64, CueingError> {
+        let lp = self.alpha * self.lp + (1.0 - self.alpha) * theta;
+        let u = self.gain * (theta - lp);
+        let y = self.otolith.step(u)?;
+        self.lp = lp;
+        self.input = u;
+        Ok(y)
+    }
+
+    /// The extra target one sample ahead with the last sample held.
+    pub fn next_held(&self) -> f64 {
+        self.otolith.output(self.input)
+    }
+
+    /// Back to rest.
+    pub fn reset(&mut self) {
+        self.lp = 0.0;
+        self.input = 0.0;
+        self.otolith.reset();
+    }
 }
