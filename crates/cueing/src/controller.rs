@@ -521,7 +521,9 @@ impl CueingAlgorithm for MpcCueing {
                 self.pred[0] = (next[0] + extra_next) * self.lead[0];
                 self.pred[1] = next[1] * self.lead[1];
                 if self.nu == 3 {
-                    self.pred[2] = w_scaled;
+                    // The rotation's reference too starts from its one-step-ahead value, the
+                    // held scaled vehicle pitch rate.
+                    self.pred[2] = w_scaled * self.lead[1];
                 }
             }
             ReferenceMode::Vehicle => {

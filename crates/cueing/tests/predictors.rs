@@ -161,3 +161,121 @@ fn decay_with_a_long_time_constant_is_the_constant_hold() {
         assert!((ca.a_x - cb.a_x).abs() < 1e-4 && (ca.w_pitch - cb.w_pitch).abs() < 1e-5);
     }
 }
+
+/// With the tilt split the predictors also carry the rotation input's reference (the scaled
+/// vehicle pitch rate `s_r·ω_k`, decaying with `τ_ω`), and with `pitch_target_tau` the
+/// specific-force target gains the pitch target ([`mca_cueing::reference::PitchTarget`], tested
+/// against its own independent filter in `tests/pitch_target.rs`). The explicit trajectory has
+/// the split plant's seven outputs `[f̂, ω̂, x, v, θ, ω_tilt + ω_rot, ω_rot]`:
+///
+/// * `decay`: `(r_f + p_k)·e^{−i·dt/τ}`, `r_ω·e^{−i·dt/τ_ω}`, `s_r ω_k·e^{−i·dt/τ_ω}`;
+/// * `decay-next`: `(r̂_f,k+1|k + p_{k+1|k})·e^{−(i−1)·dt/τ}`, `r̂_ω,k+1|k·e^{−(i−1)·dt/τ_ω}`,
+///   `s_r ω_k·e^{−(i−1)·dt/τ_ω}` — every reference starts from its one-step-ahead value with
+///   the sample held (for the rotation input that is the held sample itself).
+fn agree_split(mode: ReferenceMode, tau: f64, pitch_tau: Option<f64>) {
+    use mca_cueing::reference::PitchTarget;
+    const NY: usize = 7;
+    let mut c = config(mode, tau).config().clone();
+    c.limits.tilt_rate_max = Some(0.05);
+    c.weights.w_rot = 100.0;
+    c.weights.w_tilt = 0.5;
+    c.pitch_target_tau = pitch_tau;
+    let cfg = c.validate().unwrap();
+    let dt = cfg.dt();
+    let s_r = cfg.scaling().rotational;
+    let tau_w = TAU_W_RATIO * tau;
+    let models = VestibularModels::paper();
+    let plain = McaPlant::with_options(&models, dt, None, true).unwrap();
+    let (weights, bounds) = mpc_weights_and_bounds(&cfg);
+    let mut mirror = Mpc::new(
+        &plain.mpc_plant().unwrap(),
+        NP,
+        NC,
+        &weights,
+        &bounds,
+        &MpcSettings {
+            backend: Backend::native(),
+            soft: Some(SoftPenalty {
+                l1: cfg.weights().slack,
+                quadratic: 1.0,
+            }),
+            ..MpcSettings::default()
+        },
+    )
+    .unwrap();
+    let mut mpc = MpcCueing::new(&cfg).unwrap();
+    let mut generator = ReferenceGenerator::new(&models, *cfg.scaling(), dt).unwrap();
+    let mut target = pitch_tau.map(|t| PitchTarget::new(&models, *cfg.scaling(), t, dt).unwrap());
+    let drive = Scenario::builtin(dt).unwrap().truncated(1200).unwrap();
+    assert!(drive.samples().any(|s| s.theta.unwrap_or(0.0) != 0.0));
+    let mut r_traj = vec![0.0; NP * NY];
+    let mut u_prev = [0.0; 3];
+    let (mut worst, mut rotating) = (0.0f64, 0);
+    for s in drive.samples() {
+        let x_plain = mpc.plant_state()[..plain.nx()].to_vec();
+        // The reference and the pitch target at this sample, and one sample ahead held.
+        let mut g = generator.clone();
+        let now = g.step(&s).unwrap();
+        let next = g.step(&s).unwrap();
+        let (p_now, p_next) = match target.as_mut() {
+            Some(t) => {
+                let p = t.step(s.theta.unwrap_or(0.0)).unwrap();
+                (p, t.next_held())
+            }
+            None => (0.0, 0.0),
+        };
+        let w = s_r * s.w_pitch;
+        for i in 1..=NP {
+            let (f0, w0, lag) = match mode {
+                ReferenceMode::Decay => (now[0] + p_now, now[1], i as f64),
+                ReferenceMode::DecayNext => (next[0] + p_next, next[1], (i - 1) as f64),
+                _ => unreachable!(),
+            };
+            let (kf, kw) = ((-lag * dt / tau).exp(), (-lag * dt / tau_w).exp());
+            r_traj[(i - 1) * NY..i * NY].copy_from_slice(&[
+                f0 * kf,
+                w0 * kw,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                w * kw,
+            ]);
+        }
+        let out = mirror
+            .step(&x_plain, &u_prev, Reference::Trajectory(&r_traj))
+            .unwrap();
+        let cmd = mpc.step(&s).unwrap();
+        assert!(!mpc.diagnostics().envelope && !mpc.diagnostics().infeasible);
+        generator.step(&s).unwrap();
+        let want = [out.u[0], out.u[1] + out.u[2]];
+        for (a, b) in [cmd.a_x, cmd.w_pitch].iter().zip(want) {
+            worst = worst.max((a - b).abs());
+        }
+        if out.u[2].abs() > 1e-3 {
+            rotating += 1;
+        }
+        u_prev = [out.u[0], out.u[1], out.u[2]];
+    }
+    assert!(
+        rotating > 100,
+        "the rotation input must be used ({rotating})"
+    );
+    assert!(
+        worst < 1e-7,
+        "{mode:?}, pitch target {pitch_tau:?}: worst command difference {worst:e}"
+    );
+}
+
+#[test]
+fn split_predictors_equal_the_explicit_reference_with_the_rotation_and_the_pitch_target() {
+    for (mode, pitch) in [
+        (ReferenceMode::Decay, None),
+        (ReferenceMode::DecayNext, None),
+        (ReferenceMode::Decay, Some(0.2)),
+        (ReferenceMode::DecayNext, Some(0.2)),
+        (ReferenceMode::DecayNext, Some(5.0)),
+    ] {
+        agree_split(mode, 2.0, pitch);
+    }
+}
