@@ -362,6 +362,11 @@ fn resume_key(
             "fingerprint": tune::fingerprint(&d.scenario),
         })).collect::<Vec<_>>(),
     });
+    let mut v = v;
+    // Only when set, so that the key of a run without it is what it was before --margin.
+    if args.margin != 0.0 {
+        v["margin"] = serde_json::json!(args.margin);
+    }
     Ok(serde_json::from_str(&serde_json::to_string(&v)?)?)
 }
 
@@ -776,6 +781,7 @@ pub fn run(args: TuneArgs, given: &[String]) -> Result<i32> {
     let fs = FidelitySettings {
         lambda_above: args.lambda_above,
         objective: args.objective.into(),
+        margin: args.margin,
     };
     let problem = FidelityProblem::new(base.clone(), params.clone(), scenarios.clone(), fs)?
         .with_interrupt(interrupt.clone());
@@ -860,8 +866,9 @@ pub fn run(args: TuneArgs, given: &[String]) -> Result<i32> {
             "lambda_above": args.lambda_above,
             "objective": match fs.objective {
                 mca_cueing::fidelity::Objective::Sum => "J = e_f + e_w; e_f = mean_d E_f/E_f(washout), e_w = mean_d E_w/E_w(washout) + lambda * mean_d T_above/T (mca_cueing::fidelity)",
-                mca_cueing::fidelity::Objective::Worst => "J = max_d max(E_f/E_f(washout), E_w/E_w(washout) + lambda * T_above/T) (mca_cueing::fidelity, Objective::Worst)",
+                mca_cueing::fidelity::Objective::Worst => "J = max_d max(E_f/E_f(washout) + margin, E_w/E_w(washout) + margin + lambda * T_above/T, 1 + dCC_f, 1 + dCC_w) (mca_cueing::fidelity, Objective::Worst)",
             },
+            "margin": fs.margin,
             "params": params,
             "drives": drives.iter().zip(problem.baseline()).map(|(d, b)| serde_json::json!({
                 "name": d.scenario.name(),

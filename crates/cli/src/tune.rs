@@ -377,6 +377,11 @@ pub struct TuneArgs {
     /// washout on every training drive).
     #[arg(long, value_enum, default_value = "sum")]
     pub objective: ObjectiveArg,
+    /// Fidelity targets, `--objective worst`: the margin M every training RMSE ratio must keep
+    /// below the default washout's (the ratios enter the minimax as ratio + M; 0.05: J ≤ 1
+    /// means every RMSE at least 5 % below the washout's). In [0, 0.5].
+    #[arg(long, value_name = "M", default_value_t = 0.0)]
+    pub margin: f64,
     /// Fidelity targets: search only near the base configuration's values — log parameters
     /// within ±SPAN decades, linear ones within ±SPAN half-ranges (a local refinement of a
     /// good configuration).
@@ -1166,6 +1171,7 @@ pub fn run(args: TuneArgs, given: &[String]) -> Result<i32> {
         ("washout_config", "--washout-config"),
         ("lambda_above", "--lambda-above"),
         ("objective", "--objective"),
+        ("margin", "--margin"),
         ("span", "--span"),
     ] {
         if given.iter().any(|g| g == id) {

@@ -23,7 +23,8 @@
 //!
 //! or, with [`Objective::Worst`], the worst normalised error over drives and sensations,
 //! `J(c) = max_d max(E_f(c,d)/E_f(washout,d), E_ω(c,d)/E_ω(washout,d) + λ·T_>(c,d)/T(d),
-//! 1 + ΔCC_f(c,d), 1 + ΔCC_ω(c,d))`, `ΔCC = max(0, CC(washout) − CC(c))`
+//! 1 + ΔCC_f(c,d), 1 + ΔCC_ω(c,d))`, `ΔCC = max(0, CC(washout) − CC(c))`, the RMSE ratios
+//! raised by a margin `m` if asked ([`FidelitySettings::margin`])
 //! (`J < 1`: better than the washout in both RMSEs on every training drive), with `λ` = [`FidelitySettings::lambda_above`] (default 10: one percent of the drive above
 //! the threshold costs as much as a 10 % larger pitch-rate error). The multi-objective form is
 //! the pair `(e_f, e_ω)` ([`FidelityProblem::objectives`], for NSGA-II).
@@ -371,6 +372,11 @@ pub struct FidelitySettings {
     pub lambda_above: f64,
     /// What the BOA and the GA minimise. Default [`Objective::Sum`].
     pub objective: Objective,
+    /// [`Objective::Worst`] only: the margin `m` the RMSE ratios must keep below the default
+    /// washout's — the terms `n_f(d)`, `n_ω(d) + λ·above(d)` become `n_f(d) + m`,
+    /// `n_ω(d) + m + λ·above(d)`, so `J ≤ 1` means every training RMSE at least `m` below the
+    /// washout's (room for drives the tuning never saw). In `[0, 0.5]`; default 0.
+    pub margin: f64,
 }
 
 impl Default for FidelitySettings {
@@ -378,6 +384,7 @@ impl Default for FidelitySettings {
         Self {
             lambda_above: 10.0,
             objective: Objective::Sum,
+            margin: 0.0,
         }
     }
 }
@@ -487,6 +494,13 @@ impl FidelityProblem {
                 field: "lambda_above",
                 value: format!("{:?}", settings.lambda_above),
                 reason: "must be finite and ≥ 0".into(),
+            });
+        }
+        if !(settings.margin.is_finite() && (0.0..=0.5).contains(&settings.margin)) {
+            return Err(CueingError::InvalidSetting {
+                field: "margin",
+                value: format!("{:?}", settings.margin),
+                reason: "must be in [0, 0.5]".into(),
             });
         }
         let mut probe = base.clone();
@@ -660,9 +674,10 @@ impl FidelityProblem {
             sw += s.n_w;
             sa += s.above;
             let cc_gap = |cc: Option<f64>, base: f64| 1.0 + (base - cc.unwrap_or(0.0)).max(0.0);
+            let m = self.settings.margin;
             worst = worst
-                .max(s.n_f)
-                .max(s.n_w + lambda * s.above)
+                .max(s.n_f + m)
+                .max(s.n_w + m + lambda * s.above)
                 .max(cc_gap(s.metrics.cc_f_hat, cf))
                 .max(cc_gap(s.metrics.cc_w_hat, cw));
             drives.push(s);
