@@ -80,6 +80,8 @@ pub enum TuneTarget {
     /// The time constant `pitch_target_tau` of the MPC's specific-force target for rendered
     /// vehicle pitch (log scale).
     PitchTarget,
+    /// The decay predictor's excess split `excess_above`, `excess_tau` (log scales).
+    Excess,
     /// The classical washout's break frequencies, damping ratios and tilt-rate limit.
     Washout,
 }
@@ -94,6 +96,7 @@ impl TuneTarget {
             TuneTarget::Horizons => "horizons",
             TuneTarget::Tilt => "tilt",
             TuneTarget::PitchTarget => "pitch-target",
+            TuneTarget::Excess => "excess",
             TuneTarget::Washout => "washout",
         }
     }

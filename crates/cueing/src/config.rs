@@ -211,6 +211,8 @@ keyword_option!(tilt_rate_serde, "limits.tilt_rate_max", "off");
 keyword_option!(decay_tau_w_serde, "decay_tau_w", "same");
 // `pitch_target_tau`: a time constant (s) or "off" (the MPC tracks the reference as it is).
 keyword_option!(pitch_target_serde, "pitch_target_tau", "off");
+// `excess_above`: a sensed specific force (m/s²) or "off" (no excess split).
+keyword_option!(excess_above_serde, "excess_above", "off");
 
 impl Limits {
     /// Table I exactly (the hexapod crate's `CartesianLimits::TABLE_I_*`, the one source): no
@@ -370,6 +372,18 @@ pub struct CueingConfig {
     /// `"decay"` or `"decay-next"` ([`crate::reference::PitchTarget`]).
     #[serde(with = "pitch_target_serde")]
     pub pitch_target_tau: Option<f64>,
+    /// The `"decay"`/`"decay-next"` predictor's **excess split** (m/s² of sensed specific force,
+    /// in (0, 100]; `"off"` in TOML = `None`, the default before issue 12's last round). The
+    /// predicted specific force becomes `clamp(r, ±a)·e^{−t/τ} + (r − clamp(r, ±a))·e^{−t/τ_x}`
+    /// (`a = excess_above`, `τ = decay_tau`, `τ_x = excess_tau`): the part of the reference
+    /// beyond what the platform is to sustain by tilt is predicted to pass, so the MPC renders
+    /// its onset with the surge stroke instead of planning the stroke for a demand it can never
+    /// hold (a hard stop, a hard launch). Needs `reference = "decay"` or `"decay-next"`.
+    #[serde(with = "excess_above_serde")]
+    pub excess_above: Option<f64>,
+    /// Time constant (s, in (0, 1e6]) of the excess's decay ([`CueingConfig::excess_above`]).
+    /// Default 0.5 (used only with `excess_above`).
+    pub excess_tau: f64,
     /// QP backend: `"native"` (default) or `"clarabel"`.
     pub solver: SolverKind,
     /// Vehicle-signal pre-scaling.
@@ -400,6 +414,8 @@ impl CueingConfig {
             decay_tau: 1.0,
             decay_tau_w: None,
             pitch_target_tau: None,
+            excess_above: None,
+            excess_tau: 0.5,
             solver: SolverKind::Native,
             scaling: Scaling::default(),
             vestibular: VestibularConfig::default(),
@@ -539,6 +555,7 @@ impl CueingConfig {
             ("decay_tau", Some(self.decay_tau)),
             ("decay_tau_w", self.decay_tau_w),
             ("pitch_target_tau", self.pitch_target_tau),
+            ("excess_tau", Some(self.excess_tau)),
         ] {
             if let Some(t) = t {
                 if !(t.is_finite() && t > 0.0 && t <= 1e6) {
@@ -554,6 +571,25 @@ impl CueingConfig {
                 t,
                 "needs reference = \"constant\", \"decay\" or \"decay-next\" (or \"off\")",
             ));
+        }
+        if let Some(a) = self.excess_above {
+            if !(a.is_finite() && a > 0.0 && a <= 100.0) {
+                return Err(field_err(
+                    "excess_above",
+                    a,
+                    "must be in (0, 100] m/s² (or \"off\")",
+                ));
+            }
+            if !matches!(
+                self.reference,
+                ReferenceMode::Decay | ReferenceMode::DecayNext
+            ) {
+                return Err(field_err(
+                    "excess_above",
+                    a,
+                    "needs reference = \"decay\" or \"decay-next\" (or \"off\")",
+                ));
+            }
         }
         let s = &self.scaling;
         for (f, v) in [
@@ -704,6 +740,10 @@ impl ValidatedConfig {
     pub fn reference(&self) -> ReferenceMode {
         self.inner.reference
     }
+    /// The excess split's level and time constant (`excess_above`, `excess_tau`), if on.
+    pub fn excess(&self) -> Option<(f64, f64)> {
+        self.inner.excess_above.map(|a| (a, self.inner.excess_tau))
+    }
     /// Time constant of the MPC's pitch target (`pitch_target_tau`), if on.
     pub fn pitch_target_tau(&self) -> Option<f64> {
         self.inner.pitch_target_tau
@@ -720,6 +760,7 @@ impl ValidatedConfig {
                 Some(crate::plant::Predictor::Decay {
                     tau: self.inner.decay_tau,
                     tau_w: self.inner.decay_tau_w.unwrap_or(self.inner.decay_tau),
+                    tau_excess: self.inner.excess_above.map(|_| self.inner.excess_tau),
                 })
             }
             ReferenceMode::Vehicle => Some(crate::plant::Predictor::VehicleHold),

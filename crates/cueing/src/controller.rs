@@ -253,6 +253,9 @@ pub struct MpcCueing {
     reference: ReferenceGenerator,
     // The MPC's extra specific-force target for rendered vehicle pitch (`pitch_target_tau`).
     pitch_target: Option<PitchTarget>,
+    // The excess split (`excess_above`): the level held and `e^{dt/τ_x}` (its state is the
+    // predictor's last).
+    excess: Option<(f64, f64)>,
     model: PlantSim,
     // The MPC's inputs: `[a_x, ω_θ]`, or `[a_x, ω_tilt, ω_rot]` with a tilt-rate limit (`nu`).
     nu: usize,
@@ -334,11 +337,12 @@ impl MpcCueing {
             mpc,
             r_traj: vec![0.0; cfg.np() * bounds.y_max.len()],
             lead: match cfg.predictor() {
-                Some(crate::plant::Predictor::Decay { tau, tau_w }) => {
+                Some(crate::plant::Predictor::Decay { tau, tau_w, .. }) => {
                     [(cfg.dt() / tau).exp(), (cfg.dt() / tau_w).exp()]
                 }
                 _ => [1.0; 2],
             },
+            excess: cfg.excess().map(|(a, tx)| (a, (cfg.dt() / tx).exp())),
             record_qp: false,
             g: vec![0.0; n],
             lo: vec![0.0; m],
@@ -514,6 +518,12 @@ impl CueingAlgorithm for MpcCueing {
                 if self.nu == 3 {
                     self.pred[2] = w_scaled;
                 }
+                if let Some((a, _)) = self.excess {
+                    let held = r[0].clamp(-a, a);
+                    let n = self.pred.len();
+                    self.pred[0] = held;
+                    self.pred[n - 1] = r[0] - held;
+                }
             }
             ReferenceMode::DecayNext => {
                 // ρ_k = r̂_{k+1|k}·e^{dt/τ}, so that the first predicted value is r̂_{k+1|k}.
@@ -524,6 +534,14 @@ impl CueingAlgorithm for MpcCueing {
                     // The rotation's reference too starts from its one-step-ahead value, the
                     // held scaled vehicle pitch rate.
                     self.pred[2] = w_scaled * self.lead[1];
+                }
+                if let Some((a, lead_x)) = self.excess {
+                    // The part beyond ±a decays with τ_x from the same one-step-ahead value.
+                    let f = next[0] + extra_next;
+                    let held = f.clamp(-a, a);
+                    let n = self.pred.len();
+                    self.pred[0] = held * self.lead[0];
+                    self.pred[n - 1] = (f - held) * lead_x;
                 }
             }
             ReferenceMode::Vehicle => {

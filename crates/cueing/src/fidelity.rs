@@ -199,6 +199,8 @@ impl Candidate {
                     "decay_tau" => Slot::Real(&mut c.decay_tau),
                     "decay_tau_w" => Slot::Optional(&mut c.decay_tau_w),
                     "pitch_target_tau" => Slot::Optional(&mut c.pitch_target_tau),
+                    "excess_above" => Slot::Optional(&mut c.excess_above),
+                    "excess_tau" => Slot::Real(&mut c.excess_tau),
                     "limits.tilt_rate_max" => Slot::Optional(&mut c.limits.tilt_rate_max),
                     "weights.f_hat" => Slot::Real(&mut w.f_hat),
                     "weights.w_hat" => Slot::Real(&mut w.w_hat),
@@ -772,6 +774,7 @@ impl MultiObjectiveProblem for FidelityProblem {
 /// * `"predictor"`: `decay_tau` and `decay_tau_w` (log, 0.02–1e3 s);
 /// * `"tilt"`: `limits.tilt_rate_max` (log, 0.005–0.0524 rad/s);
 /// * `"pitch-target"`: `pitch_target_tau` (log, 0.02–100 s);
+/// * `"excess"`: `excess_above` (log, 0.05–2 m/s²) and `excess_tau` (log, 0.05–10 s);
 /// * `"horizons"`: `np` in 50–1000, `nc` in 2–30;
 /// * `"washout"`: the washout's break frequencies, damping ratios and tilt-rate limit.
 ///
@@ -805,6 +808,10 @@ pub fn target_params(target: &str, base: &Candidate) -> Result<Vec<Param>, Cuein
         ],
         ("tilt", Candidate::Mpc(_)) => vec![Param::log("limits.tilt_rate_max", 5e-3, 0.0524)],
         ("pitch-target", Candidate::Mpc(_)) => vec![Param::log("pitch_target_tau", 2e-2, 1e2)],
+        ("excess", Candidate::Mpc(_)) => vec![
+            Param::log("excess_above", 0.05, 2.0),
+            Param::log("excess_tau", 0.05, 10.0),
+        ],
         ("horizons", Candidate::Mpc(_)) => {
             vec![Param::integer("np", 50, 1000), Param::integer("nc", 2, 30)]
         }

@@ -108,6 +108,12 @@ pub enum Predictor {
         tau: f64,
         /// Time constant of the pitch rate (s), finite and > 0.
         tau_w: f64,
+        /// With an excess split (`excess_above`, [`crate::CueingConfig`]), the time constant (s)
+        /// of the specific force's **excess** state `r_x`, `ṙ_x = −r_x/τ_x`: the predicted
+        /// specific force is `r_f + r_x`, where the controller puts the part of the reference
+        /// beyond the level it holds into `r_x` (the part the platform cannot sustain, predicted
+        /// to pass). The state follows the others (and `ρ_rot` with the tilt split).
+        tau_excess: Option<f64>,
     },
     /// The scaled *vehicle* signals are held and propagated through the vestibular models from
     /// the reference filters' current states: what the otolith and canal will feel if the
@@ -161,8 +167,17 @@ impl McaPlant {
         predictor: Option<Predictor>,
         tilt_split: bool,
     ) -> Result<Self, CueingError> {
-        if let Some(Predictor::Decay { tau, tau_w }) = predictor {
-            for (f, t) in [("decay_tau", tau), ("decay_tau_w", tau_w)] {
+        if let Some(Predictor::Decay {
+            tau,
+            tau_w,
+            tau_excess,
+        }) = predictor
+        {
+            for (f, t) in [
+                ("decay_tau", tau),
+                ("decay_tau_w", tau_w),
+                ("excess_tau", tau_excess.unwrap_or(1.0)),
+            ] {
                 if !(t.is_finite() && t > 0.0) {
                     return Err(crate::config::field_err(f, t, "must be finite and > 0"));
                 }
@@ -185,7 +200,8 @@ impl McaPlant {
     /// controller writes the predictor's initial state each step:
     ///
     /// * [`Predictor::Decay`]: `ρ = [f̂_ref,k, ω̂_ref,k]`, `ρ̇ = −diag(1/τ_f, 1/τ_ω)·ρ` (with the
-    ///   tilt split also `ρ_rot = s_r ω_k`, decaying with `τ_ω`);
+    ///   tilt split also `ρ_rot = s_r ω_k`, decaying with `τ_ω`; with `tau_excess` also the
+    ///   excess `r_x`, decaying with `τ_x`, added to the specific force's prediction);
     /// * [`Predictor::VehicleHold`]: `ρ = [ξ_o,k, ξ_c,k, f_v,k, w_v,k]`, the reference filters'
     ///   states before sample `k` and the sample's scaled inputs, with `ξ̇_o = A_o ξ_o + B_o f_v`,
     ///   `ξ̇_c = A_c ξ_c + B_c w_v`, `ḟ_v = ẇ_v = 0`, `r̂ = [C_o ξ_o + D_o f_v, C_c ξ_c + D_c w_v]`
@@ -193,7 +209,7 @@ impl McaPlant {
     ///
     /// ```
     /// use mca_cueing::{McaPlant, VestibularModels, plant::Predictor};
-    /// let p = McaPlant::with_predictor(&VestibularModels::paper(), 0.01, Predictor::Decay { tau: 2.0, tau_w: 0.5 })?;
+    /// let p = McaPlant::with_predictor(&VestibularModels::paper(), 0.01, Predictor::Decay { tau: 2.0, tau_w: 0.5, tau_excess: None })?;
     /// assert_eq!((p.nx(), p.predictor_offset(), p.predictor_states()), (9, 7, 2));
     /// # Ok::<(), mca_cueing::CueingError>(())
     /// ```
@@ -219,7 +235,9 @@ impl McaPlant {
         // (the vehicle-hold predictor has it already: its held pitch rate w_v).
         let n_pred = match predictor {
             None => 0,
-            Some(Predictor::Decay { .. }) => 2 + usize::from(tilt_split),
+            Some(Predictor::Decay { tau_excess, .. }) => {
+                2 + usize::from(tilt_split) + usize::from(tau_excess.is_some())
+            }
             Some(Predictor::VehicleHold) => no + nc + 2,
         };
         let nx = 3 + no + nc + n_pred;
@@ -278,7 +296,11 @@ impl McaPlant {
         let r0 = 3 + no + nc;
         match predictor {
             None => {}
-            Some(Predictor::Decay { tau, tau_w }) => {
+            Some(Predictor::Decay {
+                tau,
+                tau_w,
+                tau_excess,
+            }) => {
                 a[(r0, r0)] = -1.0 / tau;
                 a[(r0 + 1, r0 + 1)] = -1.0 / tau_w;
                 c[(Y_F_HAT, r0)] = -1.0;
@@ -286,6 +308,11 @@ impl McaPlant {
                 if tilt_split {
                     a[(r0 + 2, r0 + 2)] = -1.0 / tau_w;
                     c[(Y_W_ROT, r0 + 2)] = -1.0;
+                }
+                if let Some(tx) = tau_excess {
+                    let i = r0 + 2 + usize::from(tilt_split);
+                    a[(i, i)] = -1.0 / tx;
+                    c[(Y_F_HAT, i)] = -1.0;
                 }
             }
             Some(Predictor::VehicleHold) => {

@@ -24,3 +24,33 @@ fn singular_hessian_names_the_weights() {
         Ok(_) => panic!("a singular H was accepted"),
     }
 }
+
+/// The predictor's excess split (`excess_above`, `excess_tau`) names its field for a bad value
+/// and for a reference mode without the decay predictor; `"off"` round-trips.
+#[test]
+fn excess_split_settings_are_checked() {
+    let field_of = |toml: &str| match CueingConfig::from_toml_str(toml).unwrap().validate() {
+        Err(CueingError::InvalidConfig { field, .. }) => field,
+        Err(e) => panic!("{toml}: unexpected error {e}"),
+        Ok(_) => panic!("{toml}: accepted"),
+    };
+    for bad in [
+        "excess_above = 0.0",
+        "excess_above = -1.0",
+        "excess_above = 1e3",
+    ] {
+        assert_eq!(field_of(bad), "excess_above", "{bad}");
+    }
+    assert_eq!(field_of("excess_tau = 0.0"), "excess_tau");
+    for mode in ["constant", "vehicle", "preview"] {
+        let toml = format!("reference = \"{mode}\"\nexcess_above = 0.5");
+        assert_eq!(field_of(&toml), "excess_above", "{toml}");
+    }
+    let c = CueingConfig::from_toml_str("excess_above = 0.4\nexcess_tau = 0.7").unwrap();
+    assert_eq!((c.excess_above, c.excess_tau), (Some(0.4), 0.7));
+    assert!(c.validate().is_ok());
+    let off = CueingConfig::from_toml_str("excess_above = \"off\"").unwrap();
+    assert_eq!(off.excess_above, None);
+    let back = CueingConfig::from_toml_str(&c.to_toml_string()).unwrap();
+    assert_eq!(back, c);
+}

@@ -171,8 +171,10 @@ fn decay_with_a_long_time_constant_is_the_constant_hold() {
 /// * `decay`: `(r_f + p_k)·e^{−i·dt/τ}`, `r_ω·e^{−i·dt/τ_ω}`, `s_r ω_k·e^{−i·dt/τ_ω}`;
 /// * `decay-next`: `(r̂_f,k+1|k + p_{k+1|k})·e^{−(i−1)·dt/τ}`, `r̂_ω,k+1|k·e^{−(i−1)·dt/τ_ω}`,
 ///   `s_r ω_k·e^{−(i−1)·dt/τ_ω}` — every reference starts from its one-step-ahead value with
-///   the sample held (for the rotation input that is the held sample itself).
-fn agree_split(mode: ReferenceMode, tau: f64, pitch_tau: Option<f64>) {
+///   the sample held (for the rotation input that is the held sample itself);
+/// * with `excess_above = a`: the specific force's start value `f₀` splits into
+///   `clamp(f₀, ±a)·e^{−lag·dt/τ} + (f₀ − clamp(f₀, ±a))·e^{−lag·dt/τ_x}`.
+fn agree_split(mode: ReferenceMode, tau: f64, pitch_tau: Option<f64>, excess: Option<(f64, f64)>) {
     use mca_cueing::reference::PitchTarget;
     const NY: usize = 7;
     let mut c = config(mode, tau).config().clone();
@@ -180,6 +182,10 @@ fn agree_split(mode: ReferenceMode, tau: f64, pitch_tau: Option<f64>) {
     c.weights.w_rot = 100.0;
     c.weights.w_tilt = 0.5;
     c.pitch_target_tau = pitch_tau;
+    if let Some((a, tx)) = excess {
+        c.excess_above = Some(a);
+        c.excess_tau = tx;
+    }
     let cfg = c.validate().unwrap();
     let dt = cfg.dt();
     let s_r = cfg.scaling().rotational;
@@ -232,15 +238,15 @@ fn agree_split(mode: ReferenceMode, tau: f64, pitch_tau: Option<f64>) {
                 _ => unreachable!(),
             };
             let (kf, kw) = ((-lag * dt / tau).exp(), (-lag * dt / tau_w).exp());
-            r_traj[(i - 1) * NY..i * NY].copy_from_slice(&[
-                f0 * kf,
-                w0 * kw,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                w * kw,
-            ]);
+            // The excess split: the part beyond ±a decays with its own time constant.
+            let f = match excess {
+                Some((a, tx)) => {
+                    let held = f0.clamp(-a, a);
+                    held * kf + (f0 - held) * (-lag * dt / tx).exp()
+                }
+                None => f0 * kf,
+            };
+            r_traj[(i - 1) * NY..i * NY].copy_from_slice(&[f, w0 * kw, 0.0, 0.0, 0.0, 0.0, w * kw]);
         }
         let out = mirror
             .step(&x_plain, &u_prev, Reference::Trajectory(&r_traj))
@@ -268,14 +274,17 @@ fn agree_split(mode: ReferenceMode, tau: f64, pitch_tau: Option<f64>) {
 }
 
 #[test]
-fn split_predictors_equal_the_explicit_reference_with_the_rotation_and_the_pitch_target() {
-    for (mode, pitch) in [
-        (ReferenceMode::Decay, None),
-        (ReferenceMode::DecayNext, None),
-        (ReferenceMode::Decay, Some(0.2)),
-        (ReferenceMode::DecayNext, Some(0.2)),
-        (ReferenceMode::DecayNext, Some(5.0)),
+fn split_predictors_equal_the_explicit_reference_with_the_rotation_pitch_target_and_excess() {
+    for (mode, pitch, excess) in [
+        (ReferenceMode::Decay, None, None),
+        (ReferenceMode::DecayNext, None, None),
+        (ReferenceMode::Decay, Some(0.2), None),
+        (ReferenceMode::DecayNext, Some(0.2), None),
+        (ReferenceMode::DecayNext, Some(5.0), None),
+        // The built-in drive's reference reaches ≈ 0.7 m/s² on the launch: 0.5 splits it.
+        (ReferenceMode::Decay, None, Some((0.5, 1.0))),
+        (ReferenceMode::DecayNext, Some(0.2), Some((0.5, 1.0))),
     ] {
-        agree_split(mode, 2.0, pitch);
+        agree_split(mode, 2.0, pitch, excess);
     }
 }
