@@ -183,8 +183,9 @@ fn rows(a: &CompareArgs) -> Result<Vec<Row>> {
         });
     }
     if !a.no_preview {
-        let (name, mut c) = first.unwrap_or_else(|| ("default".into(), CueingConfig::default()));
-        c.reference = ReferenceMode::Preview;
+        let (name, c) = first.unwrap_or_else(|| ("default".into(), CueingConfig::default()));
+        // The excess split is a predictor's: the preview knows the future.
+        let (c, _) = c.with_reference(ReferenceMode::Preview);
         rows.push(Row {
             label: format!("MPC {name}, preview (offline)"),
             candidate: Candidate::Mpc(c),
@@ -430,7 +431,7 @@ pub fn run(a: CompareArgs) -> Result<i32> {
         let what = match (&r.file, &r.candidate) {
             (Some(p), _) => format!("`{}`", p.display()),
             (None, Candidate::Mpc(c)) if c.reference == ReferenceMode::Preview => {
-                "the first `--config` (or the default) with `reference = \"preview\"`".into()
+                "the first `--config` (or the default) with `reference = \"preview\"` (and no excess split)".into()
             }
             (None, Candidate::Mpc(c)) if *c == CueingConfig::paper() => {
                 "`CueingConfig::paper()` (the study's fixed weights)".into()

@@ -410,7 +410,15 @@ fn build_config(
         cfg.solver = s.into();
     }
     if let Some(r) = c.reference {
-        cfg.reference = r.into();
+        let (with, off) = cfg.with_reference(r.into());
+        if !off.is_empty() {
+            eprintln!(
+                "note: --reference {}: {} turned off (not defined for this reference mode)",
+                with.reference.as_str(),
+                off.join(", ")
+            );
+        }
+        cfg = with;
     }
     Ok(cfg.validate()?)
 }

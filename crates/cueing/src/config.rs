@@ -169,7 +169,19 @@ pub struct Limits {
     /// one pitch-rate input (the paper, [`Limits::paper`]). Default [`TUNED_TILT_RATE_MAX`].
     #[serde(with = "tilt_rate_serde")]
     pub tilt_rate_max: Option<f64>,
+    /// Relative margin, in `[0, 0.1]`, by which the MPC *plans* inside the output limits `x_max`,
+    /// `v_max`, `theta_max` (its QP bounds are the limits × `(1 − plan_margin)`; the envelope and
+    /// the metrics still use the limits themselves). A plan that runs the surge up to `x_max` at
+    /// speed (a short horizon, or weights that make the stroke cheap) is inside the QP's
+    /// constraints at every sample but not stoppable by the envelope's exact test (which also
+    /// counts the braking distance between two samples), and the envelope then corrects the
+    /// command. Default [`DEFAULT_PLAN_MARGIN`] (0.15 mm of the 15 cm stroke); the paper's
+    /// controller 0 ([`Limits::paper`], so that the study's tables stay as they are).
+    pub plan_margin: f64,
 }
+
+/// The default [`Limits::plan_margin`] (relative).
+pub const DEFAULT_PLAN_MARGIN: f64 = 1e-3;
 
 /// An optional number in TOML whose absence has a keyword (TOML has no null, and a missing
 /// field takes the default, which may be `Some`): `keyword_option!(module, "field", "keyword")`.
@@ -228,16 +240,19 @@ impl Limits {
             alpha_max: T1::TABLE_I_PITCH_ACCELERATION,
             jerk_max: None,
             tilt_rate_max: None,
+            plan_margin: 0.0,
         }
     }
 }
 
 /// Table I ([`Limits::paper`]) plus the tuned perception-aware tilt-rate limit
-/// [`TUNED_TILT_RATE_MAX`] (the shipped default since issue 12; docs/fidelity.md).
+/// [`TUNED_TILT_RATE_MAX`] (the shipped default since issue 12; docs/fidelity.md) and the
+/// planning margin [`DEFAULT_PLAN_MARGIN`].
 impl Default for Limits {
     fn default() -> Self {
         Self {
             tilt_rate_max: Some(TUNED_TILT_RATE_MAX),
+            plan_margin: DEFAULT_PLAN_MARGIN,
             ..Self::paper()
         }
     }
@@ -270,13 +285,13 @@ pub struct Weights {
     /// only when the hard-constrained QP is infeasible).
     pub slack: f64,
     /// `S` on the tilt-coordination input `ω_tilt` (only with `limits.tilt_rate_max`; then
-    /// `w_pitch` and `dw_pitch` weigh the rotation input `ω_rot`). Paper 0 ([`Weights::paper`]); tuned default ≈ 0.86.
+    /// `w_pitch` and `dw_pitch` weigh the rotation input `ω_rot`). Paper 0 ([`Weights::paper`]); tuned default ≈ 0.96.
     pub w_tilt: f64,
-    /// `R` on the tilt-rate increment `Δω_tilt` (only with `limits.tilt_rate_max`). Paper 1; tuned default ≈ 0.062.
+    /// `R` on the tilt-rate increment `Δω_tilt` (only with `limits.tilt_rate_max`). Paper 1; tuned default ≈ 1.55.
     pub dw_tilt: f64,
     /// `Q` on the rotation input's deviation from the scaled vehicle pitch rate,
     /// `ω_rot − s_r·ω^veh` (only with `limits.tilt_rate_max`): the rotation input is there to
-    /// reproduce the vehicle's own pitch, not to tilt. Paper 0; tuned default ≈ 12064.
+    /// reproduce the vehicle's own pitch, not to tilt. Paper 0; tuned default 1e6.
     pub w_rot: f64,
 }
 
@@ -304,34 +319,43 @@ impl Weights {
 }
 
 /// The tuned weights of the shipped default ([`CueingConfig::default`]): the fidelity tuning of
-/// docs/fidelity.md on the training drives of `data/drives/train` (issue 12, point 7).
+/// docs/fidelity.md §5 on the training drives of `data/drives/train` (issue 12, point 7).
 impl Default for Weights {
     fn default() -> Self {
         Self {
-            f_hat: 0.029480750895206725,
-            w_hat: 0.13056811505154192,
-            x: 3.580133246728846,
-            v: 3.0332037560972527,
-            theta: 0.07759266467428444,
+            f_hat: 0.040351908592122586,
+            w_hat: 1.8430791003878115,
+            x: 0.003162277660170507,
+            v: 0.12291746399397917,
+            theta: 0.03490157272482915,
             a_x: 1e-3,
-            w_pitch: 0.33227610838618704,
+            w_pitch: 0.010000000000003804,
             da_x: 1e-2,
-            dw_pitch: 46.00378358235068,
+            dw_pitch: 99.99999999993078,
             slack: 1e6,
-            w_tilt: 0.8636882209458739,
-            dw_tilt: 0.06215303127178859,
-            w_rot: 12064.17443731975,
+            w_tilt: 0.9622998037608805,
+            dw_tilt: 1.5499309506485885,
+            w_rot: 999999.9999988241,
         }
     }
 }
 
-/// The tilt-rate limit of the shipped default (rad/s, ≈ 2.08 °/s), from the same tuning as
+/// The tilt-rate limit of the shipped default (rad/s, ≈ 2.21 °/s), from the same tuning as
 /// [`Weights::default`].
-pub const TUNED_TILT_RATE_MAX: f64 = 0.036359757663746106;
+pub const TUNED_TILT_RATE_MAX: f64 = 0.03854718258692448;
 
 /// The decay predictor's time constants of the shipped default `(decay_tau, decay_tau_w)` (s),
 /// from the same tuning as [`Weights::default`].
-pub const TUNED_DECAY_TAU: (f64, f64) = (852.2185021910932, 0.06893872985722943);
+pub const TUNED_DECAY_TAU: (f64, f64) = (77.64138162713488, 0.0020000000000005035);
+
+/// The excess split of the shipped default `(excess_above, excess_tau)` (m/s², s), from the same
+/// tuning as [`Weights::default`].
+pub const TUNED_EXCESS: (f64, f64) = (0.5396611308954321, 0.31850510319659514);
+
+/// The pitch target's time constant of the shipped default (s), from the same tuning as
+/// [`Weights::default`] (the lower bound of the search: the tuning wanted only the fastest pitch
+/// — road joints, bump edges — kept with its gravity).
+pub const TUNED_PITCH_TARGET_TAU: f64 = 0.020000000000003643;
 
 /// The raw configuration as read from TOML. Every field has a default ([`CueingConfig::default`]);
 /// unknown fields are an error. Call [`CueingConfig::validate`] before use.
@@ -368,8 +392,8 @@ pub struct CueingConfig {
     /// `s_r·θ` where the reference expects `s_t·θ`. With a time constant `τ` the MPC tracks
     /// `f̂_ref + Otolith{(s_r − s_t)·g·HP_τ(θ^veh)}` instead of `f̂_ref`: pitch faster than `τ`
     /// (road bumps) keeps its gravity component, slow pitch (grades) is still rendered at `s_t`.
-    /// The metrics always judge by `f̂_ref` (design §4). Needs `reference` = `"constant"`,
-    /// `"decay"` or `"decay-next"` ([`crate::reference::PitchTarget`]).
+    /// The metrics always judge by `f̂_ref` (design §4). Not with `reference = "vehicle"`
+    /// ([`crate::reference::PitchTarget`]).
     #[serde(with = "pitch_target_serde")]
     pub pitch_target_tau: Option<f64>,
     /// The `"decay"`/`"decay-next"` predictor's **excess split** (m/s² of sensed specific force,
@@ -427,17 +451,20 @@ impl CueingConfig {
 }
 
 /// The shipped default: the MPC tuned for perceptual fidelity on the training drives
-/// (docs/fidelity.md, issue 12): `(Np, Nc) = (570, 18)`, the causal `decay-next` predictor
-/// ([`TUNED_DECAY_TAU`]; the weights were tuned with `decay`, and `decay-next` with the same
-/// weights scores better on the training drives, docs/fidelity.md §4), the perception-aware tilt
-/// split ([`TUNED_TILT_RATE_MAX`]) and the tuned weights ([`Weights::default`]).
-/// [`CueingConfig::paper`] is the study's controller.
+/// (docs/fidelity.md §5, issue 12): `(Np, Nc) = (570, 18)`, the causal `decay-next` predictor
+/// ([`TUNED_DECAY_TAU`]) with the excess split ([`TUNED_EXCESS`]), the pitch target
+/// ([`TUNED_PITCH_TARGET_TAU`]), the perception-aware tilt split ([`TUNED_TILT_RATE_MAX`]) and
+/// the tuned weights ([`Weights::default`]) — the GA's best on the training drives with the
+/// minimax objective and a 5 % margin. [`CueingConfig::paper`] is the study's controller.
 impl Default for CueingConfig {
     fn default() -> Self {
         Self {
             reference: ReferenceMode::DecayNext,
             decay_tau: TUNED_DECAY_TAU.0,
             decay_tau_w: Some(TUNED_DECAY_TAU.1),
+            pitch_target_tau: Some(TUNED_PITCH_TARGET_TAU),
+            excess_above: Some(TUNED_EXCESS.0),
+            excess_tau: TUNED_EXCESS.1,
             limits: Limits::default(),
             weights: Weights::default(),
             ..Self::paper()
@@ -515,6 +542,34 @@ fn nonneg(field: &str, v: f64) -> Result<(), CueingError> {
 }
 
 impl CueingConfig {
+    /// The same configuration with another reference mode, without the options that mode does
+    /// not have: the excess split (`excess_above`) exists only for `"decay"` and `"decay-next"`,
+    /// the pitch target (`pitch_target_tau`) not for `"vehicle"`. Returns the names of the
+    /// options it turned off (for a caller to report), e.g. `mca simulate --reference vehicle` on
+    /// the default.
+    ///
+    /// ```
+    /// use mca_cueing::{CueingConfig, ReferenceMode};
+    /// let (c, off) = CueingConfig::default().with_reference(ReferenceMode::Vehicle);
+    /// assert_eq!(off, ["excess_above", "pitch_target_tau"]);
+    /// assert!(c.validate().is_ok());
+    /// ```
+    pub fn with_reference(mut self, mode: ReferenceMode) -> (Self, Vec<&'static str>) {
+        let mut off = Vec::new();
+        self.reference = mode;
+        if self.excess_above.is_some()
+            && !matches!(mode, ReferenceMode::Decay | ReferenceMode::DecayNext)
+        {
+            self.excess_above = None;
+            off.push("excess_above");
+        }
+        if self.pitch_target_tau.is_some() && mode == ReferenceMode::Vehicle {
+            self.pitch_target_tau = None;
+            off.push("pitch_target_tau");
+        }
+        (self, off)
+    }
+
     /// Parse TOML text (unknown fields are an error naming the field).
     pub fn from_toml_str(text: &str) -> Result<Self, CueingError> {
         parse_toml(text)
@@ -563,13 +618,11 @@ impl CueingConfig {
                 }
             }
         }
-        if let (Some(t), ReferenceMode::Vehicle | ReferenceMode::Preview) =
-            (self.pitch_target_tau, self.reference)
-        {
+        if let (Some(t), ReferenceMode::Vehicle) = (self.pitch_target_tau, self.reference) {
             return Err(field_err(
                 "pitch_target_tau",
                 t,
-                "needs reference = \"constant\", \"decay\" or \"decay-next\" (or \"off\")",
+                "does not apply to reference = \"vehicle\" (set it \"off\", or use \"constant\",                  \"decay\", \"decay-next\" or \"preview\")",
             ));
         }
         if let Some(a) = self.excess_above {
@@ -611,6 +664,13 @@ impl CueingConfig {
         positive("limits.theta_max", l.theta_max)?;
         positive("limits.w_max", l.w_max)?;
         positive("limits.alpha_max", l.alpha_max)?;
+        if !(l.plan_margin.is_finite() && (0.0..=0.1).contains(&l.plan_margin)) {
+            return Err(field_err(
+                "limits.plan_margin",
+                l.plan_margin,
+                "must be in [0, 0.1] (a fraction of each limit)",
+            ));
+        }
         if let Some(j) = l.jerk_max {
             if !(j.is_finite() && j >= 1.0) {
                 return Err(field_err(

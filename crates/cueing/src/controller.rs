@@ -54,7 +54,8 @@ fn backend_of(kind: SolverKind) -> mca_mpc::Backend {
     }
 }
 
-/// The condensed-QP weights and bounds of a configuration (design §5).
+/// The condensed-QP weights and bounds of a configuration (design §5), with the output bounds
+/// `limits.plan_margin` inside the limits ([`crate::Limits::plan_margin`]).
 ///
 /// With a tilt-rate limit (`limits.tilt_rate_max = r`, perception-aware tilt) the inputs are
 /// `[a_x, ω_tilt, ω_rot]` and the outputs gain the total pitch rate
@@ -68,14 +69,13 @@ pub fn mpc_weights_and_bounds(cfg: &ValidatedConfig) -> (Weights, Bounds) {
     let l: &Limits = cfg.limits();
     let dt = cfg.dt();
     let jerk = l.jerk_max.map_or(f64::INFINITY, |j| j * dt);
-    let y_min = vec![
-        f64::NEG_INFINITY,
-        f64::NEG_INFINITY,
-        -l.x_max,
-        -l.v_max,
-        -l.theta_max,
-    ];
-    let y_max = vec![f64::INFINITY, f64::INFINITY, l.x_max, l.v_max, l.theta_max];
+    // The MPC plans inside the limits less the planning margin, so that the envelope's exact
+    // stoppability check (which also counts the braking distance between two samples) does not
+    // have to correct a plan that touches a limit.
+    let keep = 1.0 - l.plan_margin;
+    let (xm, vm, tm) = (l.x_max * keep, l.v_max * keep, l.theta_max * keep);
+    let y_min = vec![f64::NEG_INFINITY, f64::NEG_INFINITY, -xm, -vm, -tm];
+    let y_max = vec![f64::INFINITY, f64::INFINITY, xm, vm, tm];
     let q = vec![w.f_hat, w.w_hat, w.x, w.v, w.theta];
     let (weights, bounds) = match l.tilt_rate_max {
         None => (
@@ -363,12 +363,20 @@ impl MpcCueing {
     /// expects that recording's samples in order (it checks the time stamps).
     pub fn load_preview(&mut self, scenario: &Scenario) -> Result<(), CueingError> {
         let models = self.cfg.models();
-        let (f, w) = reference_sequence_with(
+        let (mut f, w) = reference_sequence_with(
             scenario,
             &models,
             *self.cfg.scaling(),
             *self.cfg.plausible(),
         )?;
+        // The pitch target of the recording's (guarded) vehicle pitch, as the stream would add it.
+        if let Some(tau) = self.cfg.pitch_target_tau() {
+            let mut pt = PitchTarget::new(&models, *self.cfg.scaling(), tau, self.cfg.dt())?;
+            let mut guard = crate::envelope::SampleGuard::new(*self.cfg.plausible());
+            for (fk, smp) in f.iter_mut().zip(scenario.samples()) {
+                *fk += pt.step(guard.guard(&smp).0.theta.unwrap_or(0.0))?;
+            }
+        }
         // The scaled vehicle pitch rate the rotation input tracks (tilt split), guarded as the
         // stream will be.
         let mut guard = crate::envelope::SampleGuard::new(*self.cfg.plausible());

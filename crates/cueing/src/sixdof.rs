@@ -182,12 +182,22 @@ pub fn channel_default(channel: Channel) -> CueingConfig {
     if !channel.has_tilt() {
         limits.tilt_rate_max = None;
     }
+    // The channels were tuned without the longitudinal default's pitch target and excess split.
     let mut cfg = CueingConfig {
         channel,
         limits,
+        pitch_target_tau: None,
+        excess_above: None,
         ..base
     };
     tuned_channel(&mut cfg);
+    if !channel.has_tilt() {
+        // Unused without a tilt split; pinned to the longitudinal default's values at the time
+        // of the 6-DoF tuning so that the 6-DoF default does not follow later longitudinal ones.
+        let w = &mut cfg.weights;
+        (w.w_tilt, w.dw_tilt, w.w_rot) =
+            (0.8636882209458739, 0.06215303127178859, 12064.17443731975);
+    }
     cfg
 }
 

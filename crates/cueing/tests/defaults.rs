@@ -1,5 +1,5 @@
 //! The shipped configurations: `configs/default.toml` is exactly `CueingConfig::default()` (the
-//! tuning's output, docs/fidelity.md §4) and `configs/paper.toml` exactly `CueingConfig::paper()`
+//! tuning's output, docs/fidelity.md §5) and `configs/paper.toml` exactly `CueingConfig::paper()`
 //! (the study's controller); the default uses the causal decay predictor and the tilt split.
 
 use mca_cueing::config::{ReferenceMode, TUNED_TILT_RATE_MAX};
@@ -16,7 +16,12 @@ fn the_shipped_files_are_the_defaults() {
     assert_eq!(d, CueingConfig::default());
     let p = CueingConfig::from_toml_path(configs().join("paper.toml")).unwrap();
     assert_eq!(p, CueingConfig::paper());
-    for f in ["fidelity-start.toml", "fidelity-stage2.toml"] {
+    for f in [
+        "fidelity-start.toml",
+        "fidelity-stage2.toml",
+        "fidelity-stage5-start.toml",
+        "fidelity-stage5a.toml",
+    ] {
         CueingConfig::from_toml_path(configs().join(f))
             .unwrap()
             .validate()
@@ -31,15 +36,22 @@ fn the_default_is_causal_with_the_tilt_split_and_the_paper_is_not() {
     assert_eq!(d.limits.tilt_rate_max, Some(TUNED_TILT_RATE_MAX));
     // Below the 3.6 °/s pitch-rate threshold.
     assert!(TUNED_TILT_RATE_MAX < 3.6_f64.to_radians());
+    assert!(d.excess_above.is_some() && d.pitch_target_tau.is_some());
+    assert_eq!(
+        d.limits.plan_margin,
+        mca_cueing::config::DEFAULT_PLAN_MARGIN
+    );
     let p = CueingConfig::paper();
     assert_eq!(p.reference, ReferenceMode::Constant);
     assert_eq!(p.limits.tilt_rate_max, None);
+    assert_eq!((p.excess_above, p.pitch_target_tau), (None, None));
     // Only the controller differs: the same plant, limits of Table I, scaling, horizons.
     assert_eq!((d.np, d.nc, d.dt), (p.np, p.nc, p.dt));
     assert_eq!(d.scaling, p.scaling);
     assert_eq!(
         mca_cueing::Limits {
             tilt_rate_max: None,
+            plan_margin: 0.0,
             ..d.limits
         },
         p.limits

@@ -87,6 +87,7 @@ fn limits_and_dt() -> impl Strategy<Value = (Limits, f64)> {
                     alpha_max,
                     jerk_max,
                     tilt_rate_max: None,
+                    plan_margin: 0.0,
                 };
                 // Valid by the configuration's own rules.
                 CueingConfig {

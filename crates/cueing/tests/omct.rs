@@ -17,7 +17,8 @@ use mca_cueing::omct::{
 };
 use mca_cueing::washout::{WashoutConfig, WashoutParams};
 use mca_cueing::{
-    CueingAlgorithm, CueingConfig, CueingError, PlatformCommand, ValidatedConfig, VehicleSample,
+    CueingAlgorithm, CueingConfig, CueingError, PlatformCommand, ReferenceMode, ValidatedConfig,
+    VehicleSample,
 };
 use mca_vestibular::c64;
 
@@ -363,7 +364,11 @@ fn results_do_not_depend_on_the_thread_count() {
 #[test]
 fn mpc_predictors_run() {
     for reference in ["preview", "decay", "vehicle"] {
-        let cfg: CueingConfig = toml::from_str(&format!("reference = \"{reference}\"")).unwrap();
+        let mode: ReferenceMode =
+            toml::from_str::<CueingConfig>(&format!("reference = \"{reference}\""))
+                .unwrap()
+                .reference;
+        let (cfg, _) = CueingConfig::default().with_reference(mode);
         let cfg = cfg.validate().unwrap();
         let settings = OmctSettings {
             frequencies: vec![omct_frequencies()[11]],

@@ -92,7 +92,8 @@ fn on_road_bumps_the_pitch_target_renders_more_of_the_pitch() {
 }
 
 /// A grade far slower than `τ` is still rendered at the translational scale: the specific-force
-/// error barely changes.
+/// error barely changes (by less than 1 % of the reference), while tracking the whole pitch at
+/// `s_r` (`τ` = 1e6 s) makes it several times larger.
 #[test]
 fn a_slow_grade_is_left_to_the_translational_scale() {
     let n = 4000;
@@ -124,9 +125,15 @@ fn a_slow_grade_is_left_to_the_translational_scale() {
         on.metrics.rmse_f_hat,
         whole.metrics.rmse_f_hat,
     );
+    // Barely changed: by less than 1 % of the sensed specific force the grade asks for.
+    let peak = off
+        .trajectory
+        .f_hat_ref
+        .iter()
+        .fold(0.0f64, |m, f| m.max(f.abs()));
     assert!(
-        e_on < 1.1 * e_off + 1e-4,
-        "f̂ RMSE with τ = 0.2 s {e_on}, without {e_off}"
+        (e_on - e_off).abs() < 0.01 * peak,
+        "f̂ RMSE with τ = 0.2 s {e_on}, without {e_off} (peak reference {peak})"
     );
     // Tracking the whole pitch at s_r would render the grade 2.5× too strong.
     assert!(
