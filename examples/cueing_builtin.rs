@@ -19,10 +19,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     } else {
         SolverKind::Native
     };
+    // The paper's controller (the study's fixed weights, no tilt split): Table IV's comparison.
     let base = CueingConfig {
         reference,
         solver,
-        ..CueingConfig::default()
+        ..CueingConfig::paper()
     };
     let scenario = Scenario::builtin(base.dt)?;
     println!(

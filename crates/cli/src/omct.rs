@@ -148,10 +148,14 @@ pub fn run(a: OmctArgs) -> Result<i32> {
             if refs[..i].contains(&r) {
                 bail!("--reference {} is given twice", r.as_str());
             }
-            let c = CueingConfig {
-                reference: r,
-                ..base.clone()
-            };
+            let (c, off) = base.clone().with_reference(r);
+            if !off.is_empty() {
+                eprintln!(
+                    "note: --reference {}: {} turned off (not defined for this reference mode)",
+                    r.as_str(),
+                    off.join(", ")
+                );
+            }
             let v = c.validate()?;
             lines.push(Line {
                 label: format!("mpc {}x{} ({})", v.np(), v.nc(), r.as_str()),

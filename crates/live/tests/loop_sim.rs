@@ -577,8 +577,10 @@ fn every_format_drives_the_loop() {
             .map(|(o, a)| (o.command.a_x - a).abs())
             .fold(0.0f64, f64::max);
         let peak = off.a_x_cmd.iter().fold(0.0f64, |m, a| m.max(a.abs()));
-        // F1 sends no rates: its decoder differentiates the angles (one packet of lag).
-        let tol = if name == "f1" { 0.1 } else { 0.02 };
+        // F1 sends no rates: its decoder differentiates the angles (one packet of lag), and the
+        // MPC's rotation input follows the pitch rate's lead sample (decay-next since commit
+        // 0a2fd82): 10.1 % of the peak measured with the tests' controller.
+        let tol = if name == "f1" { 0.15 } else { 0.02 };
         assert!(
             worst <= tol * peak,
             "{name}: surge command off by {worst} (peak {peak})"

@@ -8,13 +8,19 @@ use mca_live::rt::{Core, CoreSettings};
 use mca_live::safety::SafetySettings;
 use mca_live::{Encoder, source::decoder_for};
 
-/// A small, fast MPC (the tests' controller).
+/// A small, fast MPC (the tests' controller): the stage-4 default's controller structure (the
+/// tilt split, `decay-next`) with fixed weights, so that the loop's tests do not move with each
+/// re-tuning of the shipped default (whose rotation tracking follows the vehicle pitch rate so
+/// closely that F1's differentiated rates move its surge by more than the tolerance below).
 pub fn cfg() -> ValidatedConfig {
-    CueingConfig {
-        np: 150,
-        nc: 4,
-        ..CueingConfig::default()
-    }
+    CueingConfig::from_toml_str(
+        "np = 150\nnc = 4\nreference = \"decay-next\"\ndecay_tau = 852.2\ndecay_tau_w = 0.069\n\
+         pitch_target_tau = \"off\"\nexcess_above = \"off\"\n\
+         [limits]\ntilt_rate_max = 0.0364\nplan_margin = 0.001\n\
+         [weights]\nf_hat = 0.0295\nw_hat = 0.131\nx = 3.58\nv = 3.03\ntheta = 0.0776\n\
+         w_pitch = 0.332\ndw_pitch = 46.0\nw_tilt = 0.864\ndw_tilt = 0.0622\nw_rot = 12064.0\n",
+    )
+    .unwrap()
     .validate()
     .unwrap()
 }
