@@ -66,6 +66,15 @@ pub enum LiveError {
         #[source]
         source: std::io::Error,
     },
+    /// Sending a datagram failed (built without allocating: the loop may meet it every step).
+    #[error("cannot send to {to}")]
+    Send {
+        /// The destination.
+        to: std::net::SocketAddr,
+        /// The underlying I/O error.
+        #[source]
+        source: std::io::Error,
+    },
     /// The cueing library reported an error (configuration, controller, envelope).
     #[error(transparent)]
     Cueing(#[from] mca_cueing::CueingError),

@@ -491,8 +491,8 @@ impl Sink for UdpSink {
         self.socket
             .send_to(&self.buf, self.to)
             .map(|_| ())
-            .map_err(|source| LiveError::Io {
-                context: format!("cannot send to {}", self.to),
+            .map_err(|source| LiveError::Send {
+                to: self.to,
                 source,
             })
     }

@@ -1,5 +1,5 @@
-//! No allocation inside the live loop: a counting global allocator, and a sink that reads the
-//! count at its first and last send of a run through ramp, cueing, a telemetry loss, the
+//! No allocation inside the live loop: a counting global allocator (counting the loop's thread),
+//! and a sink that reads the count at its first and last send of a run through ramp, cueing, a telemetry loss, the
 //! neutral return, a new ramp and the final stop — with the UDP sink in the text form and the
 //! recorder writing.
 #![allow(unsafe_code)]
@@ -18,17 +18,36 @@ use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 struct Counting;
 
 static ALLOCS: AtomicU64 = AtomicU64::new(0);
+/// The thread whose allocations count (the loop's: the test thread), as the address of a
+/// thread-local (no allocation to find out). Other threads — e.g. a thread pool that the
+/// controller's set-up started, whose workers finish initialising in the background, at any time
+/// on a loaded machine — are not the loop.
+static LOOP_THREAD: AtomicU64 = AtomicU64::new(0);
+
+thread_local! {
+    static MARK: u8 = const { 0 };
+}
+
+fn this_thread() -> u64 {
+    MARK.try_with(|m| m as *const u8 as u64).unwrap_or(0)
+}
+
+fn count() {
+    if this_thread() == LOOP_THREAD.load(Ordering::SeqCst) {
+        ALLOCS.fetch_add(1, Ordering::SeqCst);
+    }
+}
 
 unsafe impl GlobalAlloc for Counting {
     unsafe fn alloc(&self, l: Layout) -> *mut u8 {
-        ALLOCS.fetch_add(1, Ordering::SeqCst);
+        count();
         unsafe { System.alloc(l) }
     }
     unsafe fn dealloc(&self, p: *mut u8, l: Layout) {
         unsafe { System.dealloc(p, l) }
     }
     unsafe fn realloc(&self, p: *mut u8, l: Layout, n: usize) -> *mut u8 {
-        ALLOCS.fetch_add(1, Ordering::SeqCst);
+        count();
         unsafe { System.realloc(p, l, n) }
     }
 }
@@ -61,6 +80,7 @@ impl Sink for Probe {
 
 #[test]
 fn the_loop_does_not_allocate() {
+    LOOP_THREAD.store(this_thread(), Ordering::SeqCst);
     let cfg = cfg();
     let s = lively(&cfg, 1200);
     let pk: Vec<_> = packets(&s, false)
