@@ -363,9 +363,12 @@ fn resume_key(
         })).collect::<Vec<_>>(),
     });
     let mut v = v;
-    // Only when set, so that the key of a run without it is what it was before --margin.
+    // Only when set, so that the key of a run without them is what it was before.
     if args.margin != 0.0 {
         v["margin"] = serde_json::json!(args.margin);
+    }
+    if args.normalise_by == tune::NormaliseArg::Tuned {
+        v["normalise_by"] = serde_json::json!("tuned");
     }
     Ok(serde_json::from_str(&serde_json::to_string(&v)?)?)
 }
@@ -778,10 +781,19 @@ pub fn run(args: TuneArgs, given: &[String]) -> Result<i32> {
         args.channel.map(Into::into),
     )?;
     let scenarios: Vec<Scenario> = drives.iter().map(|d| d.scenario.clone()).collect();
+    let normalise_by = match (args.normalise_by, &tuned_washout) {
+        (tune::NormaliseArg::Default, _) => None,
+        (tune::NormaliseArg::Tuned, Some(w)) => Some(*w),
+        (tune::NormaliseArg::Tuned, None) => bail!(
+            "--normalise-by tuned needs an MPC target and --washout-config FILE (the washout to \
+             normalise by)"
+        ),
+    };
     let fs = FidelitySettings {
         lambda_above: args.lambda_above,
         objective: args.objective.into(),
         margin: args.margin,
+        normalise_by,
     };
     let problem = FidelityProblem::new(base.clone(), params.clone(), scenarios.clone(), fs)?
         .with_interrupt(interrupt.clone());
@@ -869,6 +881,7 @@ pub fn run(args: TuneArgs, given: &[String]) -> Result<i32> {
                 mca_cueing::fidelity::Objective::Worst => "J = max_d max(E_f/E_f(washout) + margin, E_w/E_w(washout) + margin + lambda * T_above/T, 1 + dCC_f, 1 + dCC_w) (mca_cueing::fidelity, Objective::Worst)",
             },
             "margin": fs.margin,
+            "normalised_by": if fs.normalise_by.is_some() { "the --washout-config washout" } else { "the default washout" },
             "params": params,
             "drives": drives.iter().zip(problem.baseline()).map(|(d, b)| serde_json::json!({
                 "name": d.scenario.name(),

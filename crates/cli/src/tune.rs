@@ -102,6 +102,15 @@ impl TuneTarget {
     }
 }
 
+/// The washout the fidelity objective normalises by (`--normalise-by`).
+#[derive(Clone, Copy, Debug, ValueEnum, PartialEq, Eq)]
+pub enum NormaliseArg {
+    /// The default washout (`WashoutConfig::default()`).
+    Default,
+    /// The washout of `--washout-config`.
+    Tuned,
+}
+
 /// The cueing channel the fidelity targets tune (`--channel`, issue 13).
 #[derive(Clone, Copy, Debug, ValueEnum, PartialEq, Eq)]
 pub enum ChannelArg {
@@ -385,6 +394,11 @@ pub struct TuneArgs {
     /// means every RMSE at least 5 % below the washout's). In [0, 0.5].
     #[arg(long, value_name = "M", default_value_t = 0.0)]
     pub margin: f64,
+    /// Fidelity targets: the washout every error is normalised by — `default` (the default
+    /// washout, the issue's bar) or `tuned` (the `--washout-config` washout, for its "beyond"
+    /// bar: `J ≤ 1` with `--objective worst` then means better than that washout).
+    #[arg(long, value_enum, default_value = "default")]
+    pub normalise_by: NormaliseArg,
     /// Fidelity targets: search only near the base configuration's values — log parameters
     /// within ±SPAN decades, linear ones within ±SPAN half-ranges (a local refinement of a
     /// good configuration).
@@ -1175,6 +1189,7 @@ pub fn run(args: TuneArgs, given: &[String]) -> Result<i32> {
         ("lambda_above", "--lambda-above"),
         ("objective", "--objective"),
         ("margin", "--margin"),
+        ("normalise_by", "--normalise-by"),
         ("span", "--span"),
     ] {
         if given.iter().any(|g| g == id) {

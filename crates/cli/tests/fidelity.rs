@@ -529,7 +529,7 @@ fn bad_input_is_named() {
             .output()
             .unwrap()
     };
-    let cases: [(&[&str], &Path, i32, &str); 9] = [
+    let cases: [(&[&str], &Path, i32, &str); 11] = [
         (
             &["tune", "--tune", "everything", "--algo", "ga"],
             &train,
@@ -577,6 +577,36 @@ fn bad_input_is_named() {
             "--np-max",
         ),
         (&["tune", "--algo", "nsga2"], &train, 1, "nsga2"),
+        (
+            &[
+                "tune",
+                "--tune",
+                "weights",
+                "--algo",
+                "ga",
+                "--normalise-by",
+                "tuned",
+            ],
+            &train,
+            1,
+            "--normalise-by tuned needs",
+        ),
+        (
+            &[
+                "tune",
+                "--tune",
+                "weights",
+                "--algo",
+                "ga",
+                "--objective",
+                "worst",
+                "--margin",
+                "0.9",
+            ],
+            &train,
+            1,
+            "margin",
+        ),
         (&["compare"], &bad, 1, "zz"),
     ];
     for (args, scenario, status, says) in cases {

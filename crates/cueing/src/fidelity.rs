@@ -379,6 +379,10 @@ pub struct FidelitySettings {
     /// `n_ω(d) + m + λ·above(d)`, so `J ≤ 1` means every training RMSE at least `m` below the
     /// washout's (room for drives the tuning never saw). In `[0, 0.5]`; default 0.
     pub margin: f64,
+    /// The washout every error is normalised by (its channel is the candidate's): `None` = the
+    /// default washout ([`WashoutConfig::default`], the issue's bar); `Some(w)` = e.g. the washout
+    /// tuned on the same drives, to tune for the issue's "beyond" bar. Default `None`.
+    pub normalise_by: Option<WashoutConfig>,
 }
 
 impl Default for FidelitySettings {
@@ -387,6 +391,7 @@ impl Default for FidelitySettings {
             lambda_above: 10.0,
             objective: Objective::Sum,
             margin: 0.0,
+            normalise_by: None,
         }
     }
 }
@@ -510,14 +515,14 @@ impl FidelityProblem {
             p.validate()?;
             probe.set(&p.name, p.value(p.search_bounds().0))?;
         }
-        // The baseline: the default washout of the candidate's channel.
+        // The baseline: the default washout of the candidate's channel (or the one asked for).
         let channel = match &base {
             Candidate::Mpc(c) => c.channel,
             Candidate::Washout(w) => w.channel,
         };
         let washout = Candidate::Washout(WashoutConfig {
             channel,
-            ..WashoutConfig::default()
+            ..settings.normalise_by.unwrap_or_default()
         });
         let mut baseline = Vec::with_capacity(drives.len());
         let mut baseline_cc = Vec::with_capacity(drives.len());
@@ -533,8 +538,8 @@ impl FidelityProblem {
                 return Err(CueingError::UnusableScenario {
                     scenario: d.name().to_string(),
                     reason: format!(
-                        "the default washout's sensation errors on the {channel} channel are 0: \
-                         nothing to normalise by"
+                        "the normalising washout's sensation errors on the {channel} channel are \
+                         0: nothing to normalise by"
                     ),
                 });
             }
@@ -962,6 +967,31 @@ mod tests {
         let t = q.score(&[0.02]).unwrap();
         assert!((t.fitness() - (t.e_f + t.e_w)).abs() < 1e-15);
         assert_eq!(t.worst, s.worst);
+    }
+
+    /// Normalised by another washout, that washout scores exactly 1 on every drive and a
+    /// different one does not.
+    #[test]
+    fn the_normalising_washout_scores_one() {
+        let mut tuned = WashoutConfig::default();
+        tuned.tilt.rate_max = 0.02;
+        tuned.translational.omega_n *= 2.0;
+        let drives = vec![drive(), Scenario::builtin(0.01).unwrap()];
+        let params = vec![Param::linear("tilt.rate_max", 0.01, 0.06)];
+        let s = FidelitySettings {
+            normalise_by: Some(tuned),
+            ..FidelitySettings::default()
+        };
+        let p = FidelityProblem::new(Candidate::Washout(tuned), params, drives, s).unwrap();
+        let own = p.score(&[0.02]).unwrap();
+        for d in &own.drives {
+            assert!(
+                (d.n_f - 1.0).abs() < 1e-12 && (d.n_w - 1.0).abs() < 1e-12,
+                "{d:?}"
+            );
+        }
+        let other = p.score(&[0.05]).unwrap();
+        assert!(other.drives.iter().any(|d| (d.n_f - 1.0).abs() > 1e-3));
     }
 
     #[test]
