@@ -21,6 +21,7 @@ fn the_shipped_files_are_the_defaults() {
         "fidelity-stage2.toml",
         "fidelity-stage5-start.toml",
         "fidelity-stage5a.toml",
+        "fidelity-beyond.toml",
     ] {
         CueingConfig::from_toml_path(configs().join(f))
             .unwrap()
