@@ -367,8 +367,10 @@ fn resume_key(
     if args.margin != 0.0 {
         v["margin"] = serde_json::json!(args.margin);
     }
-    if args.normalise_by == tune::NormaliseArg::Tuned {
-        v["normalise_by"] = serde_json::json!("tuned");
+    match args.normalise_by {
+        tune::NormaliseArg::Default => {}
+        tune::NormaliseArg::Tuned => v["normalise_by"] = serde_json::json!("tuned"),
+        tune::NormaliseArg::Both => v["normalise_by"] = serde_json::json!("both"),
     }
     Ok(serde_json::from_str(&serde_json::to_string(&v)?)?)
 }
@@ -783,10 +785,15 @@ pub fn run(args: TuneArgs, given: &[String]) -> Result<i32> {
     let scenarios: Vec<Scenario> = drives.iter().map(|d| d.scenario.clone()).collect();
     let normalise_by = match (args.normalise_by, &tuned_washout) {
         (tune::NormaliseArg::Default, _) => None,
-        (tune::NormaliseArg::Tuned, Some(w)) => Some(*w),
-        (tune::NormaliseArg::Tuned, None) => bail!(
-            "--normalise-by tuned needs an MPC target and --washout-config FILE (the washout to \
-             normalise by)"
+        (tune::NormaliseArg::Tuned | tune::NormaliseArg::Both, Some(w)) => Some(*w),
+        (arg @ (tune::NormaliseArg::Tuned | tune::NormaliseArg::Both), None) => bail!(
+            "--normalise-by {} needs an MPC target and --washout-config FILE (the washout to \
+             normalise by)",
+            if arg == tune::NormaliseArg::Tuned {
+                "tuned"
+            } else {
+                "both"
+            }
         ),
     };
     let fs = FidelitySettings {
@@ -794,6 +801,7 @@ pub fn run(args: TuneArgs, given: &[String]) -> Result<i32> {
         objective: args.objective.into(),
         margin: args.margin,
         normalise_by,
+        best_of_default: args.normalise_by == tune::NormaliseArg::Both,
     };
     let problem = FidelityProblem::new(base.clone(), params.clone(), scenarios.clone(), fs)?
         .with_interrupt(interrupt.clone());
@@ -881,7 +889,11 @@ pub fn run(args: TuneArgs, given: &[String]) -> Result<i32> {
                 mca_cueing::fidelity::Objective::Worst => "J = max_d max(E_f/E_f(washout) + margin, E_w/E_w(washout) + margin + lambda * T_above/T, 1 + dCC_f, 1 + dCC_w) (mca_cueing::fidelity, Objective::Worst)",
             },
             "margin": fs.margin,
-            "normalised_by": if fs.normalise_by.is_some() { "the --washout-config washout" } else { "the default washout" },
+            "normalised_by": match (fs.normalise_by.is_some(), fs.best_of_default) {
+                (false, _) => "the default washout",
+                (true, false) => "the --washout-config washout",
+                (true, true) => "per drive and sensation the better of the default and the --washout-config washout",
+            },
             "params": params,
             "drives": drives.iter().zip(problem.baseline()).map(|(d, b)| serde_json::json!({
                 "name": d.scenario.name(),

@@ -109,6 +109,8 @@ pub enum NormaliseArg {
     Default,
     /// The washout of `--washout-config`.
     Tuned,
+    /// The better of the two per drive and sensation (lower RMSE, higher CC): both bars at once.
+    Both,
 }
 
 /// The cueing channel the fidelity targets tune (`--channel`, issue 13).
@@ -395,8 +397,9 @@ pub struct TuneArgs {
     #[arg(long, value_name = "M", default_value_t = 0.0)]
     pub margin: f64,
     /// Fidelity targets: the washout every error is normalised by — `default` (the default
-    /// washout, the issue's bar) or `tuned` (the `--washout-config` washout, for its "beyond"
-    /// bar: `J ≤ 1` with `--objective worst` then means better than that washout).
+    /// washout, the issue's bar), `tuned` (the `--washout-config` washout, for its "beyond"
+    /// bar: `J ≤ 1` with `--objective worst` then means better than that washout) or `both`
+    /// (per drive and sensation the better of the two: `J ≤ 1` means better than both).
     #[arg(long, value_enum, default_value = "default")]
     pub normalise_by: NormaliseArg,
     /// Fidelity targets: search only near the base configuration's values — log parameters

@@ -182,6 +182,89 @@ fn weight_tuning_writes_a_config_that_simulate_accepts() {
     }
 }
 
+/// `--normalise-by both`: every per-drive ratio is the candidate's RMSE over the lower of the
+/// two washouts' RMSEs, each washout run separately by `mca simulate --algorithm washout`.
+#[test]
+fn normalise_by_both_divides_by_the_better_washout() {
+    let d = tmp("both");
+    let (train, _, cfg) = library(&d);
+    let tuned = d.join("tuned-washout.toml");
+    std::fs::write(
+        &tuned,
+        "[translational]\nomega_n = 5.0\n[tilt]\nrate_max = 0.02\n",
+    )
+    .unwrap();
+    let out = d.join("tune");
+    let o = mca()
+        .args(["tune", "--tune", "weights", "--algo", "ga", "--pop", "4"])
+        .args([
+            "--iters",
+            "1",
+            "--objective",
+            "worst",
+            "--normalise-by",
+            "both",
+        ])
+        .arg("--config")
+        .arg(&cfg)
+        .arg("--washout-config")
+        .arg(&tuned)
+        .arg("--scenario")
+        .arg(&train)
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert_eq!(code(&o), 0, "{}", stderr(&o));
+    let b = json(&out.join("best.json"));
+    assert!(
+        b["normalised_by"]
+            .as_str()
+            .unwrap()
+            .contains("the better of"),
+        "{}",
+        b["normalised_by"]
+    );
+    let drives = b["best"]["score"]["drives"].as_array().unwrap();
+    let mut differs = false;
+    for (i, name) in ["a", "b"].iter().enumerate() {
+        let washout = |extra: Option<&Path>, tag: &str| {
+            let sim = d.join(format!("w-{tag}-{name}"));
+            let mut c = mca();
+            c.args(["simulate", "--algorithm", "washout", "--scenario"])
+                .arg(train.join(format!("{name}.csv")))
+                .arg("--out")
+                .arg(&sim);
+            if let Some(f) = extra {
+                c.arg("--washout-config").arg(f);
+            }
+            let o = c.output().unwrap();
+            assert_eq!(code(&o), 0, "{}", stderr(&o));
+            let m = json(&sim.join("metrics.json"));
+            (
+                m["metrics"]["rmse_f_hat"].as_f64().unwrap(),
+                m["metrics"]["rmse_w_hat"].as_f64().unwrap(),
+            )
+        };
+        let (def, tun) = (washout(None, "default"), washout(Some(&tuned), "tuned"));
+        differs |= def.0 != tun.0 && def.1 != tun.1;
+        let m = &drives[i]["metrics"];
+        for (k, n, a, t) in [
+            ("rmse_f_hat", "n_f", def.0, tun.0),
+            ("rmse_w_hat", "n_w", def.1, tun.1),
+        ] {
+            let want = m[k].as_f64().unwrap() / a.min(t);
+            let got = drives[i][n].as_f64().unwrap();
+            assert!(
+                (got - want).abs() <= 1e-9 * want,
+                "{name} {n}: {got} vs {want}"
+            );
+        }
+    }
+    // The test means something only if the two washouts differ.
+    assert!(differs, "the two washouts give the same RMSEs");
+}
+
 /// The washout tuned with the BOA; its `best.toml` runs as `--washout-config`.
 #[test]
 fn washout_tuning_round_trips_through_washout_config() {
@@ -529,7 +612,7 @@ fn bad_input_is_named() {
             .output()
             .unwrap()
     };
-    let cases: [(&[&str], &Path, i32, &str); 11] = [
+    let cases: [(&[&str], &Path, i32, &str); 12] = [
         (
             &["tune", "--tune", "everything", "--algo", "ga"],
             &train,
@@ -590,6 +673,20 @@ fn bad_input_is_named() {
             &train,
             1,
             "--normalise-by tuned needs",
+        ),
+        (
+            &[
+                "tune",
+                "--tune",
+                "weights",
+                "--algo",
+                "ga",
+                "--normalise-by",
+                "both",
+            ],
+            &train,
+            1,
+            "--normalise-by both needs",
         ),
         (
             &[

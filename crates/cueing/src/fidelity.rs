@@ -24,7 +24,10 @@
 //! or, with [`Objective::Worst`], the worst normalised error over drives and sensations,
 //! `J(c) = max_d max(E_f(c,d)/E_f(washout,d), E_ω(c,d)/E_ω(washout,d) + λ·T_>(c,d)/T(d),
 //! 1 + ΔCC_f(c,d), 1 + ΔCC_ω(c,d))`, `ΔCC = max(0, CC(washout) − CC(c))`, the RMSE ratios
-//! raised by a margin `m` if asked ([`FidelitySettings::margin`])
+//! raised by a margin `m` if asked ([`FidelitySettings::margin`]). The normalising washout can
+//! be another one ([`FidelitySettings::normalise_by`], e.g. the washout tuned on the same
+//! drives), or the better of that one and the default per drive and sensation (lower RMSE,
+//! higher CC: [`FidelitySettings::best_of_default`], both bars at once)
 //! (`J < 1`: better than the washout in both RMSEs on every training drive), with `λ` = [`FidelitySettings::lambda_above`] (default 10: one percent of the drive above
 //! the threshold costs as much as a 10 % larger pitch-rate error). The multi-objective form is
 //! the pair `(e_f, e_ω)` ([`FidelityProblem::objectives`], for NSGA-II).
@@ -383,6 +386,13 @@ pub struct FidelitySettings {
     /// default washout ([`WashoutConfig::default`], the bar); `Some(w)` = e.g. the washout
     /// tuned on the same drives, to tune for the "beyond" bar. Default `None`.
     pub normalise_by: Option<WashoutConfig>,
+    /// With [`normalise_by`](Self::normalise_by) set: normalise by the **better** of that
+    /// washout and the default one, per drive and sensation (the lower RMSE, the higher
+    /// correlation coefficient), so that `J ≤ 1` with [`Objective::Worst`] means beating both
+    /// washouts on every training drive — the bar and its "beyond" bar at once.
+    /// Without `normalise_by` it changes nothing (the default washout is the only one).
+    /// Default `false`.
+    pub best_of_default: bool,
 }
 
 impl Default for FidelitySettings {
@@ -392,6 +402,7 @@ impl Default for FidelitySettings {
             objective: Objective::Sum,
             margin: 0.0,
             normalise_by: None,
+            best_of_default: false,
         }
     }
 }
@@ -520,10 +531,16 @@ impl FidelityProblem {
             Candidate::Mpc(c) => c.channel,
             Candidate::Washout(w) => w.channel,
         };
-        let washout = Candidate::Washout(WashoutConfig {
+        let mut washouts = vec![Candidate::Washout(WashoutConfig {
             channel,
             ..settings.normalise_by.unwrap_or_default()
-        });
+        })];
+        if settings.best_of_default && settings.normalise_by.is_some() {
+            washouts.push(Candidate::Washout(WashoutConfig {
+                channel,
+                ..WashoutConfig::default()
+            }));
+        }
         let mut baseline = Vec::with_capacity(drives.len());
         let mut baseline_cc = Vec::with_capacity(drives.len());
         // A channel without a translation (yaw) or a rotation (vertical) has no such sensation:
@@ -533,8 +550,17 @@ impl FidelityProblem {
             channel.rotation().is_some(),
         );
         for d in &drives {
-            let m = washout.run(d)?;
-            if (has_f && m.rmse_f_hat <= 0.0) || (has_w && m.rmse_w_hat <= 0.0) {
+            // The bar per sensation: the lowest RMSE and the highest CC of the washouts.
+            let (mut rf, mut rw) = (f64::INFINITY, f64::INFINITY);
+            let (mut ccf, mut ccw) = (f64::NEG_INFINITY, f64::NEG_INFINITY);
+            for w in &washouts {
+                let m = w.run(d)?;
+                rf = rf.min(m.rmse_f_hat);
+                rw = rw.min(m.rmse_w_hat);
+                ccf = ccf.max(m.cc_f_hat.unwrap_or(0.0));
+                ccw = ccw.max(m.cc_w_hat.unwrap_or(0.0));
+            }
+            if (has_f && rf <= 0.0) || (has_w && rw <= 0.0) {
                 return Err(CueingError::UnusableScenario {
                     scenario: d.name().to_string(),
                     reason: format!(
@@ -545,20 +571,12 @@ impl FidelityProblem {
             }
             // An absent sensation: baseline ∞ (its normalised error is 0) and CC −1 (no gap).
             baseline.push((
-                if has_f { m.rmse_f_hat } else { f64::INFINITY },
-                if has_w { m.rmse_w_hat } else { f64::INFINITY },
+                if has_f { rf } else { f64::INFINITY },
+                if has_w { rw } else { f64::INFINITY },
             ));
             baseline_cc.push((
-                if has_f {
-                    m.cc_f_hat.unwrap_or(0.0)
-                } else {
-                    -1.0
-                },
-                if has_w {
-                    m.cc_w_hat.unwrap_or(0.0)
-                } else {
-                    -1.0
-                },
+                if has_f { ccf } else { -1.0 },
+                if has_w { ccw } else { -1.0 },
             ));
         }
         // Weight-only searches share one template (the slack penalty is not a cost weight).
@@ -992,6 +1010,57 @@ mod tests {
         }
         let other = p.score(&[0.05]).unwrap();
         assert!(other.drives.iter().any(|d| (d.n_f - 1.0).abs() > 1e-3));
+    }
+
+    /// Normalised by the better of two washouts, the bar per drive and sensation is the lower
+    /// RMSE and the higher CC of the two, each computed by its own problem.
+    #[test]
+    fn best_of_two_washouts_is_the_elementwise_better() {
+        let mut tuned = WashoutConfig::default();
+        tuned.tilt.rate_max = 0.02;
+        tuned.translational.omega_n *= 2.0;
+        let drives = vec![drive(), Scenario::builtin(0.01).unwrap()];
+        let params = vec![Param::linear("tilt.rate_max", 0.01, 0.06)];
+        let base = Candidate::Washout(tuned);
+        let with = |normalise_by, best_of_default| FidelitySettings {
+            normalise_by,
+            best_of_default,
+            objective: Objective::Worst,
+            ..FidelitySettings::default()
+        };
+        let mk = |s| FidelityProblem::new(base.clone(), params.clone(), drives.clone(), s).unwrap();
+        let (only_default, only_tuned) = (mk(with(None, false)), mk(with(Some(tuned), false)));
+        let both = mk(with(Some(tuned), true));
+        // Without a second washout the flag changes nothing.
+        assert_eq!(mk(with(None, true)).baseline, only_default.baseline);
+        let mut differs = false;
+        for i in 0..drives.len() {
+            let (a, b, c) = (
+                only_default.baseline[i],
+                only_tuned.baseline[i],
+                both.baseline[i],
+            );
+            assert_eq!(c, (a.0.min(b.0), a.1.min(b.1)));
+            let (a, b, c) = (
+                only_default.baseline_cc[i],
+                only_tuned.baseline_cc[i],
+                both.baseline_cc[i],
+            );
+            assert_eq!(c, (a.0.max(b.0), a.1.max(b.1)));
+            differs |= only_default.baseline[i] != only_tuned.baseline[i];
+        }
+        assert!(
+            differs,
+            "the two washouts must differ for the test to mean anything"
+        );
+        // The bar is at least as hard as either: J is the largest of the three.
+        let x = [0.04];
+        let (jd, jt, jb) = (
+            only_default.score(&x).unwrap().j,
+            only_tuned.score(&x).unwrap().j,
+            both.score(&x).unwrap().j,
+        );
+        assert!(jb >= jd.max(jt) - 1e-12, "{jb} vs {jd}, {jt}");
     }
 
     #[test]
