@@ -290,6 +290,43 @@ fn set_up(args: &TuneArgs, given: &[String]) -> Result<(Candidate, Vec<Param>)> 
     for target in t {
         params.extend(target_params(target.as_str(), &base)?);
     }
+    for spec in &args.range {
+        let bad = |why: &str| anyhow::anyhow!("--range {spec:?}: {why}");
+        let (name, lohi) = spec
+            .split_once('=')
+            .ok_or_else(|| bad("expected NAME=LO:HI, e.g. weights.w_rot=1e-2:1e8"))?;
+        let (lo, hi) = lohi
+            .split_once(':')
+            .ok_or_else(|| bad("expected NAME=LO:HI, e.g. weights.w_rot=1e-2:1e8"))?;
+        let num = |v: &str| {
+            v.trim()
+                .parse::<f64>()
+                .ok()
+                .filter(|x| x.is_finite())
+                .ok_or_else(|| bad(&format!("{v:?} is not a finite number")))
+        };
+        let (lo, hi) = (num(lo)?, num(hi)?);
+        let names = params.iter().map(|p| p.name.clone()).collect::<Vec<_>>();
+        let Some(p) = params.iter_mut().find(|p| p.name == name.trim()) else {
+            return Err(bad(&format!(
+                "not a tuned variable of this --tune; they are: {}",
+                names.join(", ")
+            )));
+        };
+        if lo >= hi
+            || (p.log && lo <= 0.0)
+            || (p.integer && (lo < 1.0 || lo.fract() != 0.0 || hi.fract() != 0.0))
+        {
+            return Err(bad(if p.log {
+                "need 0 < LO < HI (a log-scaled variable)"
+            } else if p.integer {
+                "need integers 1 ≤ LO < HI"
+            } else {
+                "need LO < HI"
+            }));
+        }
+        (p.lo, p.hi) = (lo, hi);
+    }
     if let Some(span) = args.span {
         if !(span.is_finite() && span > 0.0) {
             bail!("--span {span}: must be a positive number (decades for log parameters)");

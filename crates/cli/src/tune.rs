@@ -407,6 +407,11 @@ pub struct TuneArgs {
     /// good configuration).
     #[arg(long, value_name = "SPAN")]
     pub span: Option<f64>,
+    /// Fidelity targets: replace the search range of one tuned variable, `NAME=LO:HI` (e.g.
+    /// `weights.w_rot=1e-2:1e8`; its scale stays log, linear or integer); repeatable, applied
+    /// before `--span`. The built-in ranges are in docs/fidelity.md §1.
+    #[arg(long = "range", value_name = "NAME=LO:HI")]
+    pub range: Vec<String>,
     /// Number of seeded runs.
     #[arg(long, default_value_t = 1)]
     pub runs: usize,
@@ -1194,6 +1199,7 @@ pub fn run(args: TuneArgs, given: &[String]) -> Result<i32> {
         ("margin", "--margin"),
         ("normalise_by", "--normalise-by"),
         ("span", "--span"),
+        ("range", "--range"),
     ] {
         if given.iter().any(|g| g == id) {
             bail!(

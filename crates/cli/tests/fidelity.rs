@@ -205,6 +205,7 @@ fn normalise_by_both_divides_by_the_better_washout() {
             "--normalise-by",
             "both",
         ])
+        .args(["--range", "weights.w_rot=1e-3:1e7"])
         .arg("--config")
         .arg(&cfg)
         .arg("--washout-config")
@@ -224,6 +225,24 @@ fn normalise_by_both_divides_by_the_better_washout() {
             .contains("the better of"),
         "{}",
         b["normalised_by"]
+    );
+    // --range replaced that variable's search range, and only that one.
+    let params = b["params"].as_array().unwrap();
+    let rot = params
+        .iter()
+        .find(|p| p["name"] == "weights.w_rot")
+        .unwrap();
+    assert_eq!(
+        (rot["lo"].as_f64(), rot["hi"].as_f64()),
+        (Some(1e-3), Some(1e7))
+    );
+    let f = params
+        .iter()
+        .find(|p| p["name"] == "weights.f_hat")
+        .unwrap();
+    assert_eq!(
+        (f["lo"].as_f64(), f["hi"].as_f64()),
+        (Some(1e-2), Some(1e3))
     );
     let drives = b["best"]["score"]["drives"].as_array().unwrap();
     let mut differs = false;
@@ -612,7 +631,7 @@ fn bad_input_is_named() {
             .output()
             .unwrap()
     };
-    let cases: [(&[&str], &Path, i32, &str); 12] = [
+    let cases: [(&[&str], &Path, i32, &str); 17] = [
         (
             &["tune", "--tune", "everything", "--algo", "ga"],
             &train,
@@ -703,6 +722,68 @@ fn bad_input_is_named() {
             &train,
             1,
             "margin",
+        ),
+        (
+            &[
+                "tune",
+                "--tune",
+                "weights",
+                "--algo",
+                "ga",
+                "--range",
+                "weights.w_rot",
+            ],
+            &train,
+            1,
+            "expected NAME=LO:HI",
+        ),
+        (
+            &[
+                "tune",
+                "--tune",
+                "weights",
+                "--algo",
+                "ga",
+                "--range",
+                "decay_tau=1:2",
+            ],
+            &train,
+            1,
+            "not a tuned variable",
+        ),
+        (
+            &[
+                "tune",
+                "--tune",
+                "weights",
+                "--algo",
+                "ga",
+                "--range",
+                "weights.x=0:1",
+            ],
+            &train,
+            1,
+            "need 0 < LO < HI",
+        ),
+        (
+            &[
+                "tune",
+                "--tune",
+                "weights",
+                "--algo",
+                "ga",
+                "--range",
+                "weights.x=1:inf",
+            ],
+            &train,
+            1,
+            "not a finite number",
+        ),
+        (
+            &["tune", "--algo", "ga", "--range", "np=60:70"],
+            &train,
+            1,
+            "--range applies",
         ),
         (&["compare"], &bad, 1, "zz"),
     ];
