@@ -79,13 +79,11 @@ fn explicit_reference(
     }
 }
 
-fn agree(mode: ReferenceMode, tau: f64) {
-    let cfg = config(mode, tau);
-    let dt = cfg.dt();
-    let models = VestibularModels::paper();
-    let plain = McaPlant::new(&models, dt).unwrap();
-    let (weights, bounds) = mpc_weights_and_bounds(&cfg);
-    let mut mirror = Mpc::new(
+/// The controller's MPC rebuilt from its parts on `plain` (the plant without predictor states),
+/// fed the explicit reference trajectory by the tests.
+fn mirror_mpc(plain: &McaPlant, cfg: &ValidatedConfig) -> Mpc {
+    let (weights, bounds) = mpc_weights_and_bounds(cfg);
+    Mpc::new(
         &plain.mpc_plant().unwrap(),
         NP,
         NC,
@@ -100,7 +98,15 @@ fn agree(mode: ReferenceMode, tau: f64) {
             ..MpcSettings::default()
         },
     )
-    .unwrap();
+    .unwrap()
+}
+
+fn agree(mode: ReferenceMode, tau: f64) {
+    let cfg = config(mode, tau);
+    let dt = cfg.dt();
+    let models = VestibularModels::paper();
+    let plain = McaPlant::new(&models, dt).unwrap();
+    let mut mirror = mirror_mpc(&plain, &cfg);
     let mut mpc = MpcCueing::new(&cfg).unwrap();
     let mut generator = ReferenceGenerator::new(&models, *cfg.scaling(), dt).unwrap();
     let drive = Scenario::builtin(dt).unwrap().truncated(1200).unwrap();
@@ -192,23 +198,7 @@ fn agree_split(mode: ReferenceMode, tau: f64, pitch_tau: Option<f64>, excess: Op
     let tau_w = TAU_W_RATIO * tau;
     let models = VestibularModels::paper();
     let plain = McaPlant::with_options(&models, dt, None, true).unwrap();
-    let (weights, bounds) = mpc_weights_and_bounds(&cfg);
-    let mut mirror = Mpc::new(
-        &plain.mpc_plant().unwrap(),
-        NP,
-        NC,
-        &weights,
-        &bounds,
-        &MpcSettings {
-            backend: Backend::native(),
-            soft: Some(SoftPenalty {
-                l1: cfg.weights().slack,
-                quadratic: 1.0,
-            }),
-            ..MpcSettings::default()
-        },
-    )
-    .unwrap();
+    let mut mirror = mirror_mpc(&plain, &cfg);
     let mut mpc = MpcCueing::new(&cfg).unwrap();
     let mut generator = ReferenceGenerator::new(&models, *cfg.scaling(), dt).unwrap();
     let mut target = pitch_tau.map(|t| PitchTarget::new(&models, *cfg.scaling(), t, dt).unwrap());
