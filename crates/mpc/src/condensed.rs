@@ -120,6 +120,10 @@ struct Fixed {
     layout: RowLayout,
     /// `S_t = D + Σ_{s<t} C A^s B` for `t = 0..=Np`, each `ny×nu` row-major.
     step_resp: Vec<f64>,
+    /// The same per output channel and in reverse time, for the trajectory term of
+    /// [`Condensed::fill`]: `S_{Np−j}[c, b]` at `(c·(Np+1) + j)·nu + b`, so that the moves
+    /// `l = 0, 1, …` of one reference sample `i` read `S_{i−l}[c, :]` contiguously.
+    step_resp_rev: Vec<f64>,
     /// `Φ_i = C A^i` for `i = 1..=Np`, each `ny×nx` row-major.
     phi: Vec<f64>,
     /// The plant's `A` (`nx×nx`) and `C` (`ny×nx`), row-major (for the weight basis).
@@ -487,6 +491,15 @@ impl Condensed {
             fixed: Arc::new(Fixed {
                 bounds: bounds.clone(),
                 layout,
+                step_resp_rev: (0..ny)
+                    .flat_map(|c| {
+                        let step_resp = &step_resp;
+                        (0..=np).flat_map(move |j| {
+                            let k = np - j;
+                            step_resp[k * blk_y + c * nu..][..nu].iter().copied()
+                        })
+                    })
+                    .collect(),
                 step_resp,
                 phi,
                 am: am_rows,
@@ -892,18 +905,24 @@ impl Condensed {
                 }
             }
             Reference::Trajectory(r) => {
-                // −2 Σ_i S_{i−l}ᵀ Q r_i
-                let q = &self.weights.q;
-                let blk = ny * nu;
-                for l in 0..self.nc {
-                    for i in l.max(1)..=self.np {
-                        let s = &self.fixed.step_resp[(i - l) * blk..(i - l + 1) * blk];
-                        let ri = &r[(i - 1) * ny..i * ny];
-                        for c in 0..ny {
-                            let qr = -2.0 * q[c] * ri[c];
-                            for b in 0..nu {
-                                g[l * nu + b] += s[c * nu + b] * qr;
-                            }
+                // −2 Σ_i S_{i−l}ᵀ Q r_i, over the pairs i ≥ max(l, 1). Each g[l·nu + b] receives
+                // its terms in the order (i, c), as a loop over l outside would give; terms
+                // with Q_c r_{i,c} = 0 (outputs without a weight or with a zero reference, e.g.
+                // the platform's washout targets) are skipped: they add exactly zero.
+                let (q, np) = (&self.weights.q, self.np);
+                let rev = &self.fixed.step_resp_rev;
+                for i in 1..=np {
+                    let ri = &r[(i - 1) * ny..i * ny];
+                    let len = self.nc.min(i + 1) * nu;
+                    for c in 0..ny {
+                        let qr = -2.0 * q[c] * ri[c];
+                        if qr == 0.0 {
+                            continue;
+                        }
+                        // S_{i−l}[c, :] for l = 0..len/nu, one after the other.
+                        let s = &rev[(c * (np + 1) + np - i) * nu..][..len];
+                        for (gb, sb) in g[..len].iter_mut().zip(s) {
+                            *gb += sb * qr;
                         }
                     }
                 }
