@@ -22,7 +22,7 @@
 //!   one MPC set-up and the closed loop (`samples × (step + 0.3 µs)`, the 0.3 µs being the
 //!   loop without outputs: reference, plant, metrics, hexapod check), with `n = 3·Nc` and
 //!   `m = 4·Np + 4·Nc` under the tilt split; the `preview` reference takes the generic path,
-//!   `+ 2.8 ns·m·n` per step; a washout candidate `samples × (0.3 + 0.3) µs`. A tuning run is its
+//!   `+ 0.35 ns·m·n` per step; a washout candidate `samples × (0.3 + 0.3) µs`. A tuning run is its
 //!   objective calls (GA `pop + iters·(pop − elites)`, BOA its budget, NSGA-II
 //!   `pop·(iters + 1)`) × that cost, over the worker threads ([`fidelity_tuning`]); `compare`
 //!   is the sum of its runs ([`compare`]).
@@ -55,9 +55,10 @@ pub const LOOP_SECONDS: f64 = 0.3e-6;
 /// Memory per sample of a closed loop without outputs (trajectory and metrics; bytes).
 pub const LOOP_BYTES: f64 = 160.0;
 /// Extra time per step of the `preview` reference (the generic path: the reference
-/// trajectory's gradient and a full solve), per entry of the `m × n` constraint matrix (s;
-/// measured 180 µs per step at 570×18 against 3.4 µs on the fast path).
-pub const PREVIEW_SECONDS_PER_MN: f64 = 2.8e-9;
+/// trajectory's gradient and the whole fill), per entry of the `m × n` constraint matrix (s;
+/// measured 44 µs per step at 570×18 and 1.6 ms at 2000×200 with the tilt split,
+/// docs/performance.md "The preview reference").
+pub const PREVIEW_SECONDS_PER_MN: f64 = 0.35e-9;
 
 fn rows(np: usize, nc: usize) -> (f64, f64) {
     (2.0 * nc as f64, 3.0 * (np + nc) as f64)
