@@ -22,6 +22,8 @@ fn the_shipped_files_are_the_defaults() {
         "fidelity-stage5-start.toml",
         "fidelity-stage5a.toml",
         "fidelity-beyond.toml",
+        "preview-start.toml",
+        "preview-tuned.toml",
     ] {
         CueingConfig::from_toml_path(configs().join(f))
             .unwrap()
