@@ -105,26 +105,38 @@ fn two_panels(
     Ok(())
 }
 
+/// A column of a trajectory.
+type Pick = fn(&Trajectory) -> &Vec<f64>;
+
+/// One series per run (its algorithm's label and colour).
+fn per_run<'a>(runs: &[&'a Trajectory], pick: Pick) -> Vec<Series<'a>> {
+    runs.iter()
+        .enumerate()
+        .map(|(i, r)| Series {
+            label: r.algorithm.clone(),
+            t: &r.t,
+            y: pick(r).clone(),
+            color: COLORS[i % COLORS.len()],
+        })
+        .collect()
+}
+
+/// The first run's reference (black), then one series per run.
+fn with_reference<'a>(runs: &[&'a Trajectory], pick: Pick, pick_ref: Pick) -> Vec<Series<'a>> {
+    let mut v = vec![Series {
+        label: "reference".into(),
+        t: &runs[0].t,
+        y: pick_ref(runs[0]).clone(),
+        color: BLACK,
+    }];
+    v.extend(per_run(runs, pick));
+    v
+}
+
 /// Fig. 5: sensed pitch rate and sensed specific force of the platform user against the
 /// reference (the first trajectory's reference is drawn).
 pub fn sensations(path: &Path, runs: &[&Trajectory]) -> Result<()> {
-    let mk = |pick: fn(&Trajectory) -> &Vec<f64>, pick_ref: fn(&Trajectory) -> &Vec<f64>| {
-        let mut v = vec![Series {
-            label: "reference".into(),
-            t: &runs[0].t,
-            y: pick_ref(runs[0]).clone(),
-            color: BLACK,
-        }];
-        for (i, r) in runs.iter().enumerate() {
-            v.push(Series {
-                label: r.algorithm.clone(),
-                t: &r.t,
-                y: pick(r).clone(),
-                color: COLORS[i % COLORS.len()],
-            });
-        }
-        v
-    };
+    let mk = |pick: Pick, pick_ref: Pick| with_reference(runs, pick, pick_ref);
     two_panels(
         path,
         (
@@ -148,37 +160,8 @@ pub fn channel_sensations(path: &Path, c: mca_cueing::Channel, runs: &[&Trajecto
     if c == mca_cueing::Channel::Longitudinal {
         return sensations(path, runs);
     }
-    type Pick = fn(&Trajectory) -> &Vec<f64>;
-    let with_ref = |pick: Pick, pick_ref: Pick| {
-        let mut v = vec![Series {
-            label: "reference".into(),
-            t: &runs[0].t,
-            y: pick_ref(runs[0]).clone(),
-            color: BLACK,
-        }];
-        for (i, r) in runs.iter().enumerate() {
-            v.push(Series {
-                label: r.algorithm.clone(),
-                t: &r.t,
-                y: pick(r).clone(),
-                color: COLORS[i % COLORS.len()],
-            });
-        }
-        v
-    };
-    let alone = |pick: Pick| {
-        runs.iter()
-            .enumerate()
-            .map(|(i, r)| Series {
-                label: r.algorithm.clone(),
-                t: &r.t,
-                y: pick(r).clone(),
-                color: COLORS[i % COLORS.len()],
-            })
-            .collect::<Vec<_>>()
-    };
-    let w = with_ref(|r| &r.w_hat, |r| &r.w_hat_ref);
-    let f = with_ref(|r| &r.f_hat, |r| &r.f_hat_ref);
+    let w = with_reference(runs, |r| &r.w_hat, |r| &r.w_hat_ref);
+    let f = with_reference(runs, |r| &r.f_hat, |r| &r.f_hat_ref);
     let (top, bottom) = match c {
         mca_cueing::Channel::Lateral => (
             (
@@ -189,12 +172,12 @@ pub fn channel_sensations(path: &Path, c: mca_cueing::Channel, runs: &[&Trajecto
             ("Sensed specific force (y)", "f_hat (m/s^2)", f),
         ),
         mca_cueing::Channel::Vertical => (
-            ("Platform heave", "z (m, down)", alone(|r| &r.x)),
+            ("Platform heave", "z (m, down)", per_run(runs, |r| &r.x)),
             ("Sensed specific force (z, about 1 g)", "f_hat (m/s^2)", f),
         ),
         _ => (
             ("Sensed yaw rate", "w_hat (rad/s)", w),
-            ("Platform yaw", "psi (rad)", alone(|r| &r.theta)),
+            ("Platform yaw", "psi (rad)", per_run(runs, |r| &r.theta)),
         ),
     };
     two_panels(path, top, bottom)
