@@ -363,34 +363,36 @@ impl MpcCueing {
     /// expects that recording's samples in order (it checks the time stamps).
     pub fn load_preview(&mut self, scenario: &Scenario) -> Result<(), CueingError> {
         let models = self.cfg.models();
-        let (mut f, w) = reference_sequence_with(
+        let (f, w) = reference_sequence_with(
             scenario,
             &models,
             *self.cfg.scaling(),
             *self.cfg.plausible(),
         )?;
-        // The pitch target of the recording's (guarded) vehicle pitch, as the stream would add it.
-        if let Some(tau) = self.cfg.pitch_target_tau() {
-            let mut pt = PitchTarget::new(&models, *self.cfg.scaling(), tau, self.cfg.dt())?;
-            let mut guard = crate::envelope::SampleGuard::new(*self.cfg.plausible());
-            for (fk, smp) in f.iter_mut().zip(scenario.samples()) {
-                *fk += pt.step(guard.guard(&smp).0.theta.unwrap_or(0.0))?;
-            }
-        }
-        // The scaled vehicle pitch rate the rotation input tracks (tilt split), guarded as the
-        // stream will be.
+        // One guarded pass over the recording, as the stream will see it: the pitch target of
+        // the vehicle pitch (added to the specific force) and the scaled vehicle pitch rate the
+        // rotation input tracks (tilt split).
+        let mut target = match self.cfg.pitch_target_tau() {
+            Some(tau) => Some(PitchTarget::new(
+                &models,
+                *self.cfg.scaling(),
+                tau,
+                self.cfg.dt(),
+            )?),
+            None => None,
+        };
         let mut guard = crate::envelope::SampleGuard::new(*self.cfg.plausible());
         let s_r = self.cfg.scaling().rotational;
-        let rot = scenario
-            .samples()
-            .map(|smp| s_r * guard.guard(&smp).0.w_pitch);
-        self.preview = Some(
-            f.into_iter()
-                .zip(w)
-                .zip(rot)
-                .map(|((a, b), c)| [a, b, c])
-                .collect(),
-        );
+        let mut preview = Vec::with_capacity(f.len());
+        for ((fk, wk), smp) in f.into_iter().zip(w).zip(scenario.samples()) {
+            let g = guard.guard(&smp).0;
+            let fk = match target.as_mut() {
+                Some(pt) => fk + pt.step(g.theta.unwrap_or(0.0))?,
+                None => fk,
+            };
+            preview.push([fk, wk, s_r * g.w_pitch]);
+        }
+        self.preview = Some(preview);
         Ok(())
     }
 
