@@ -406,7 +406,7 @@ pub struct CueingConfig {
     #[serde(with = "excess_above_serde")]
     pub excess_above: Option<f64>,
     /// Time constant (s, in (0, 1e6]) of the excess's decay ([`CueingConfig::excess_above`]).
-    /// Default 0.5 (used only with `excess_above`).
+    /// Default `TUNED_EXCESS.1` ([`CueingConfig::paper`]: 0.5; used only with `excess_above`).
     pub excess_tau: f64,
     /// QP backend: `"native"` (default) or `"clarabel"`.
     pub solver: SolverKind,
