@@ -206,9 +206,8 @@ fn needs(name: &str) -> Option<&'static str> {
         | "weights.w_tilt"
         | "weights.dw_tilt"
         | "weights.w_rot" => Some("tilt"),
-        "excess_above" | "excess_tau" | "weights.f_hat" | "weights.x" | "weights.v" => {
-            Some("translation")
-        }
+        "excess_above" | "excess_tau" | "transient_hz" | "weights.f_hat" | "weights.x"
+        | "weights.v" => Some("translation"),
         "weights.w_hat" | "weights.theta" | "weights.w_pitch" | "weights.dw_pitch"
         | "decay_tau_w" => Some("rotation"),
         n if n.starts_with("tilt.") => Some("tilt"),
@@ -521,6 +520,9 @@ fn resume_key(
     // Only when set, so that the key of a run without them is what it was before.
     if args.margin != 0.0 {
         v["margin"] = serde_json::json!(args.margin);
+    }
+    if args.error != mca_cueing::fidelity::ErrorMeasure::Rmse {
+        v["error"] = serde_json::json!(args.error.as_str());
     }
     match args.normalise_by {
         tune::NormaliseArg::Default => {}
@@ -957,6 +959,7 @@ pub fn run(args: TuneArgs, given: &[String]) -> Result<i32> {
         margin: args.margin,
         normalise_by,
         best_of_default: args.normalise_by == tune::NormaliseArg::Both,
+        error: args.error,
     };
     let problem = FidelityProblem::new(base.clone(), params.clone(), scenarios.clone(), fs)?
         .with_interrupt(interrupt.clone());
@@ -1048,6 +1051,10 @@ pub fn run(args: TuneArgs, given: &[String]) -> Result<i32> {
                 mca_cueing::fidelity::Objective::Worst => "J = max_d max(E_f/E_f(washout) + margin, E_w/E_w(washout) + margin + lambda * T_above/T, 1 + dCC_f, 1 + dCC_w) (mca_cueing::fidelity, Objective::Worst)",
             },
             "margin": fs.margin,
+            "error": match fs.error {
+                mca_cueing::fidelity::ErrorMeasure::Rmse => "E = RMSE",
+                mca_cueing::fidelity::ErrorMeasure::Perceptual => "E = perceptual RMS (errors below the perception threshold weighted 0.25; mca_cueing::metrics::perceptual_error)",
+            },
             "normalised_by": match (fs.normalise_by.is_some(), fs.best_of_default) {
                 (false, _) => "the default washout",
                 (true, false) => "the --washout-config washout",

@@ -82,6 +82,9 @@ pub enum TuneTarget {
     PitchTarget,
     /// The decay predictor's excess split `excess_above`, `excess_tau` (log scales).
     Excess,
+    /// The decay predictor's frequency split `transient_hz`, `excess_tau` (log scales): the
+    /// part of the specific force above the cut-off is predicted to pass.
+    Transient,
     /// The washout prior's weight `washout_prior.lambda` (log scale, 1e-3–1e12; its washout is
     /// the base configuration's `[washout_prior.washout]`).
     Prior,
@@ -100,6 +103,7 @@ impl TuneTarget {
             TuneTarget::Tilt => "tilt",
             TuneTarget::PitchTarget => "pitch-target",
             TuneTarget::Excess => "excess",
+            TuneTarget::Transient => "transient",
             TuneTarget::Prior => "prior",
             TuneTarget::Washout => "washout",
         }
@@ -409,6 +413,11 @@ pub struct TuneArgs {
     /// (per drive and sensation the better of the two: `J ≤ 1` means better than both).
     #[arg(long, value_enum, default_value = "default")]
     pub normalise_by: NormaliseArg,
+    /// Fidelity targets: the error of each sensation — `rmse`, or `perceptual` (errors below
+    /// the channel's perception threshold count a quarter, the part above it fully;
+    /// docs/fidelity.md §1), for the candidate and its normalising washout alike.
+    #[arg(long, value_enum, default_value = "rmse")]
+    pub error: mca_cueing::fidelity::ErrorMeasure,
     /// Fidelity targets: search only near the base configuration's values — log parameters
     /// within ±SPAN decades, linear ones within ±SPAN half-ranges (a local refinement of a
     /// good configuration).
@@ -1206,6 +1215,7 @@ pub fn run(args: TuneArgs, given: &[String]) -> Result<i32> {
         ("objective", "--objective"),
         ("margin", "--margin"),
         ("normalise_by", "--normalise-by"),
+        ("error", "--error"),
         ("span", "--span"),
         ("range", "--range"),
     ] {

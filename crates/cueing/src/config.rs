@@ -225,6 +225,8 @@ keyword_option!(decay_tau_w_serde, "decay_tau_w", "same");
 keyword_option!(pitch_target_serde, "pitch_target_tau", "off");
 // `excess_above`: a sensed specific force (m/s²) or "off" (no excess split).
 keyword_option!(excess_above_serde, "excess_above", "off");
+// `transient_hz`: a cut-off frequency (Hz) or "off" (no frequency split).
+keyword_option!(transient_hz_serde, "transient_hz", "off");
 
 impl Limits {
     /// Table I's positions (the hexapod crate's `CartesianLimits::TABLE_I_*`, the one source)
@@ -417,9 +419,21 @@ pub struct CueingConfig {
     /// hold (a hard stop, a hard launch). Needs `reference = "decay"` or `"decay-next"`.
     #[serde(with = "excess_above_serde")]
     pub excess_above: Option<f64>,
-    /// Time constant (s, in (0, 1e6]) of the excess's decay ([`CueingConfig::excess_above`]).
-    /// Default `TUNED_EXCESS.1` ([`CueingConfig::paper`]: 0.5; used only with `excess_above`).
+    /// Time constant (s, in (0, 1e6]) of the excess's decay ([`CueingConfig::excess_above`],
+    /// [`CueingConfig::transient_hz`]). Default `TUNED_EXCESS.1` ([`CueingConfig::paper`]: 0.5;
+    /// used only with `excess_above` or `transient_hz`).
     pub excess_tau: f64,
+    /// The `"decay"`/`"decay-next"` predictor's **frequency split** (Hz, in (0, 1/(2·dt))];
+    /// `"off"` in TOML = `None`, the default): the predicted specific force holds (decays with
+    /// `decay_tau`) only the first-order low-pass `r̄` of the reference at this cut-off, and
+    /// predicts the rest `r − r̄` — road, ride and powertrain vibration, sensor noise — to pass
+    /// with `excess_tau`, in the excess state: `r̄·e^{−t/τ} + (r − r̄)·e^{−t/τ_x}` (with
+    /// `excess_above` too: `clamp(r̄, ±a)` is held). A vibration is then rendered by the
+    /// translation while it lasts instead of being planned for as a sustained demand (which
+    /// the MPC would meet by tilting: a false cue). Needs `reference = "decay"` or
+    /// `"decay-next"`.
+    #[serde(with = "transient_hz_serde", skip_serializing_if = "Option::is_none")]
+    pub transient_hz: Option<f64>,
     /// QP backend: `"native"` (default) or `"clarabel"`.
     pub solver: SolverKind,
     /// Vehicle-signal pre-scaling.
@@ -463,6 +477,7 @@ impl CueingConfig {
             pitch_target_tau: None,
             excess_above: None,
             excess_tau: 0.5,
+            transient_hz: None,
             solver: SolverKind::Native,
             scaling: Scaling::default(),
             vestibular: VestibularConfig::default(),
@@ -584,6 +599,12 @@ impl CueingConfig {
             self.excess_above = None;
             off.push("excess_above");
         }
+        if self.transient_hz.is_some()
+            && !matches!(mode, ReferenceMode::Decay | ReferenceMode::DecayNext)
+        {
+            self.transient_hz = None;
+            off.push("transient_hz");
+        }
         if self.pitch_target_tau.is_some() && mode == ReferenceMode::Vehicle {
             self.pitch_target_tau = None;
             off.push("pitch_target_tau");
@@ -696,6 +717,28 @@ impl CueingConfig {
                 return Err(field_err(
                     "excess_above",
                     a,
+                    "needs reference = \"decay\" or \"decay-next\" (or \"off\")",
+                ));
+            }
+        }
+        if let Some(f) = self.transient_hz {
+            let nyquist = 0.5 / self.dt;
+            if !(f.is_finite() && f > 0.0 && f <= nyquist) {
+                return Err(field_err(
+                    "transient_hz",
+                    f,
+                    &format!(
+                        "must be in (0, {nyquist}] Hz, below the Nyquist frequency of dt (or \"off\")"
+                    ),
+                ));
+            }
+            if !matches!(
+                self.reference,
+                ReferenceMode::Decay | ReferenceMode::DecayNext
+            ) {
+                return Err(field_err(
+                    "transient_hz",
+                    f,
                     "needs reference = \"decay\" or \"decay-next\" (or \"off\")",
                 ));
             }
@@ -857,9 +900,18 @@ impl ValidatedConfig {
     pub fn reference(&self) -> ReferenceMode {
         self.inner.reference
     }
-    /// The excess split's level and time constant (`excess_above`, `excess_tau`), if on.
+    /// The excess state's level and time constant (`excess_above`, `excess_tau`), if the
+    /// predictor has one: the level is `+∞` with only the frequency split (`transient_hz`).
     pub fn excess(&self) -> Option<(f64, f64)> {
-        self.inner.excess_above.map(|a| (a, self.inner.excess_tau))
+        match (self.inner.excess_above, self.inner.transient_hz) {
+            (Some(a), _) => Some((a, self.inner.excess_tau)),
+            (None, Some(_)) => Some((f64::INFINITY, self.inner.excess_tau)),
+            (None, None) => None,
+        }
+    }
+    /// The frequency split's cut-off (`transient_hz`, Hz), if on.
+    pub fn transient_hz(&self) -> Option<f64> {
+        self.inner.transient_hz
     }
     /// Time constant of the MPC's pitch target (`pitch_target_tau`), if on.
     pub fn pitch_target_tau(&self) -> Option<f64> {
@@ -877,7 +929,9 @@ impl ValidatedConfig {
                 Some(crate::plant::Predictor::Decay {
                     tau: self.inner.decay_tau,
                     tau_w: self.inner.decay_tau_w.unwrap_or(self.inner.decay_tau),
-                    tau_excess: self.inner.excess_above.map(|_| self.inner.excess_tau),
+                    tau_excess: (self.inner.excess_above.is_some()
+                        || self.inner.transient_hz.is_some())
+                    .then_some(self.inner.excess_tau),
                 })
             }
             ReferenceMode::Vehicle => Some(crate::plant::Predictor::VehicleHold),

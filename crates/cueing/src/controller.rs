@@ -272,9 +272,12 @@ pub struct MpcCueing {
     reference: ReferenceGenerator,
     // The MPC's extra specific-force target for rendered vehicle pitch (`pitch_target_tau`).
     pitch_target: Option<PitchTarget>,
-    // The excess split (`excess_above`): the level held and `e^{dt/τ_x}` (its state is the
-    // predictor's last).
+    // The excess split (`excess_above`, or `+∞` with only `transient_hz`): the level held and
+    // `e^{dt/τ_x}` (its state is the predictor's last).
     excess: Option<(f64, f64)>,
+    // The frequency split (`transient_hz`): the low-pass gain `1 − e^{−2π f_c dt}` and the
+    // low-pass state `r̄` of the predicted specific force.
+    transient: Option<(f64, f64)>,
     model: PlantSim,
     // The MPC's inputs: `[a_x, ω_θ]`, or `[a_x, ω_tilt, ω_rot]` with a tilt-rate limit (`nu`).
     nu: usize,
@@ -368,6 +371,12 @@ impl MpcCueing {
                 _ => [1.0; 2],
             },
             excess: cfg.excess().map(|(a, tx)| (a, (cfg.dt() / tx).exp())),
+            transient: cfg.transient_hz().map(|fc| {
+                (
+                    1.0 - (-2.0 * std::f64::consts::PI * fc * cfg.dt()).exp(),
+                    0.0,
+                )
+            }),
             record_qp: false,
             g: vec![0.0; n],
             lo: vec![0.0; m],
@@ -383,6 +392,18 @@ impl MpcCueing {
             last: StepDiagnostics::default(),
             prior,
         })
+    }
+
+    /// One step of the frequency split's first-order low-pass `r̄ ← r̄ + α(f − r̄)` (the
+    /// identity without `transient_hz`): the part of the specific force the predictor holds.
+    fn low_pass(transient: &mut Option<(f64, f64)>, f: f64) -> f64 {
+        match transient {
+            Some((alpha, state)) => {
+                *state += *alpha * (f - *state);
+                *state
+            }
+            None => f,
+        }
     }
 
     /// Load the recording whose future reference the `preview` mode reads. The controller then
@@ -562,7 +583,7 @@ impl CueingAlgorithm for MpcCueing {
                     self.pred[2] = w_scaled;
                 }
                 if let Some((a, _)) = self.excess {
-                    let held = r[0].clamp(-a, a);
+                    let held = Self::low_pass(&mut self.transient, r[0]).clamp(-a, a);
                     let n = self.pred.len();
                     self.pred[0] = held;
                     self.pred[n - 1] = r[0] - held;
@@ -581,7 +602,7 @@ impl CueingAlgorithm for MpcCueing {
                 if let Some((a, lead_x)) = self.excess {
                     // The part beyond ±a decays with τ_x from the same one-step-ahead value.
                     let f = next[0] + extra_next;
-                    let held = f.clamp(-a, a);
+                    let held = Self::low_pass(&mut self.transient, f).clamp(-a, a);
                     let n = self.pred.len();
                     self.pred[0] = held * self.lead[0];
                     self.pred[n - 1] = (f - held) * lead_x;
@@ -715,6 +736,9 @@ impl CueingAlgorithm for MpcCueing {
         self.envelope.reset();
         self.model.reset();
         self.mpc.reset();
+        if let Some((_, state)) = self.transient.as_mut() {
+            *state = 0.0;
+        }
         if let Some(p) = self.prior.as_mut() {
             p.reset();
         }

@@ -32,6 +32,12 @@
 //! the threshold costs as much as a 10 % larger pitch-rate error). The multi-objective form is
 //! the pair `(e_f, e_ω)` ([`FidelityProblem::objectives`], for NSGA-II).
 //!
+//! **Error measure.** `E` is the RMSE by default; with [`ErrorMeasure::Perceptual`] it is the
+//! perceptual RMS of [`crate::metrics::perceptual_error`] — an error below the channel's
+//! perception threshold counts a quarter, the part above it fully — for both the candidate and
+//! its normalising washout, so that errors a rider cannot feel (left-out vibration, sub-threshold
+//! tilt) weigh less than false or missing cues. The correlation terms are unchanged.
+//!
 //! **Rejection.** A candidate whose run on any training drive leaves the workspace
 //! (`Metrics::workspace_violations`), puts a leg outside its stroke, needs the MPC's infeasible
 //! fallback (`infeasible_steps`) or the safety envelope (`envelope_steps`) is rejected: a tuned
@@ -204,6 +210,7 @@ impl Candidate {
                     "pitch_target_tau" => Slot::Optional(&mut c.pitch_target_tau),
                     "excess_above" => Slot::Optional(&mut c.excess_above),
                     "excess_tau" => Slot::Real(&mut c.excess_tau),
+                    "transient_hz" => Slot::Optional(&mut c.transient_hz),
                     "limits.tilt_rate_max" => Slot::Optional(&mut c.limits.tilt_rate_max),
                     "weights.f_hat" => Slot::Real(&mut w.f_hat),
                     "weights.w_hat" => Slot::Real(&mut w.w_hat),
@@ -239,9 +246,9 @@ impl Candidate {
 
     /// Set one field by its dotted path.
     ///
-    /// MPC: `np`, `nc`, `decay_tau`, `decay_tau_w`, `weights.{f_hat, w_hat, x, v, theta, a_x,
-    /// w_pitch, da_x, dw_pitch, w_tilt, dw_tilt, w_rot}`, `limits.tilt_rate_max`,
-    /// `washout_prior.lambda`.
+    /// MPC: `np`, `nc`, `decay_tau`, `decay_tau_w`, `pitch_target_tau`, `excess_above`,
+    /// `excess_tau`, `transient_hz`, `weights.{f_hat, w_hat, x, v, theta, a_x, w_pitch, da_x,
+    /// dw_pitch, w_tilt, dw_tilt, w_rot}`, `limits.tilt_rate_max`, `washout_prior.lambda`.
     /// Washout: `translational.{omega_n, zeta, omega_b}`, `tilt.{omega_n, zeta, rate_max}`,
     /// `rotational.{omega_n, zeta}`, `limits.{f_max, w_max}`.
     ///
@@ -377,6 +384,36 @@ impl Objective {
     }
 }
 
+/// Which error of each sensation the objective normalises and sums (`mca tune --error`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
+pub enum ErrorMeasure {
+    /// The RMSE of each sensation (the default).
+    #[default]
+    Rmse,
+    /// The perceptual RMS: errors below the perception threshold count a quarter, the part
+    /// above it fully (`metrics::perceptual_error`).
+    Perceptual,
+}
+
+impl ErrorMeasure {
+    /// `"rmse"` or `"perceptual"`.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            ErrorMeasure::Rmse => "rmse",
+            ErrorMeasure::Perceptual => "perceptual",
+        }
+    }
+    /// The measure's `(E_f, E_ω)` of a run.
+    pub fn errors(self, m: &Metrics) -> (f64, f64) {
+        match self {
+            ErrorMeasure::Rmse => (m.rmse_f_hat, m.rmse_w_hat),
+            ErrorMeasure::Perceptual => (m.perceptual_f_hat, m.perceptual_w_hat),
+        }
+    }
+}
+
 /// Settings of the fidelity objective.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 pub struct FidelitySettings {
@@ -400,6 +437,9 @@ pub struct FidelitySettings {
     /// Without `normalise_by` it changes nothing (the default washout is the only one).
     /// Default `false`.
     pub best_of_default: bool,
+    /// The error measure `E` of each sensation (the RMSE, or the perceptual RMS that counts
+    /// errors below the perception threshold less). Default [`ErrorMeasure::Rmse`].
+    pub error: ErrorMeasure,
 }
 
 impl Default for FidelitySettings {
@@ -410,6 +450,7 @@ impl Default for FidelitySettings {
             margin: 0.0,
             normalise_by: None,
             best_of_default: false,
+            error: ErrorMeasure::Rmse,
         }
     }
 }
@@ -562,8 +603,9 @@ impl FidelityProblem {
             let (mut ccf, mut ccw) = (f64::NEG_INFINITY, f64::NEG_INFINITY);
             for w in &washouts {
                 let m = w.run(d)?;
-                rf = rf.min(m.rmse_f_hat);
-                rw = rw.min(m.rmse_w_hat);
+                let (ef, ew) = settings.error.errors(&m);
+                rf = rf.min(ef);
+                rw = rw.min(ew);
                 ccf = ccf.max(m.cc_f_hat.unwrap_or(0.0));
                 ccw = ccw.max(m.cc_w_hat.unwrap_or(0.0));
             }
@@ -695,10 +737,11 @@ impl FidelityProblem {
                 ));
             }
             let above = m.time_above_w_threshold / d.duration().max(d.dt());
+            let (ef, ew) = self.settings.error.errors(&m);
             let s = DriveScore {
                 drive: d.name().to_string(),
-                n_f: m.rmse_f_hat / bf,
-                n_w: m.rmse_w_hat / bw,
+                n_f: ef / bf,
+                n_w: ew / bw,
                 above,
                 metrics: m,
             };
@@ -805,6 +848,8 @@ impl MultiObjectiveProblem for FidelityProblem {
 /// * `"tilt"`: `limits.tilt_rate_max` (log, 0.005–0.0524 rad/s);
 /// * `"pitch-target"`: `pitch_target_tau` (log, 0.02–100 s);
 /// * `"excess"`: `excess_above` (log, 0.05–2 m/s²) and `excess_tau` (log, 0.05–10 s);
+/// * `"transient"`: the frequency split `transient_hz` (log, 0.05–10 Hz) and `excess_tau`
+///   (log, 0.01–10 s);
 /// * `"horizons"`: `np` in 50–1000, `nc` in 2–30;
 /// * `"prior"`: the washout prior's weight `washout_prior.lambda` (log, 1e-3–1e12; the top of
 ///   the range reproduces the prior's washout where the QP's constraints allow,
@@ -845,6 +890,10 @@ pub fn target_params(target: &str, base: &Candidate) -> Result<Vec<Param>, Cuein
             Param::log("excess_above", 0.05, 2.0),
             Param::log("excess_tau", 0.05, 10.0),
         ],
+        ("transient", Candidate::Mpc(_)) => vec![
+            Param::log("transient_hz", 0.05, 10.0),
+            Param::log("excess_tau", 0.01, 10.0),
+        ],
         ("horizons", Candidate::Mpc(_)) => {
             vec![Param::integer("np", 50, 1000), Param::integer("nc", 2, 30)]
         }
@@ -863,7 +912,8 @@ pub fn target_params(target: &str, base: &Candidate) -> Result<Vec<Param>, Cuein
             return Err(CueingError::InvalidSetting {
                 field: "tune",
                 value: target.to_string(),
-                reason: "targets: weights, predictor, tilt, pitch-target, excess, horizons, prior \
+                reason: "targets: weights, predictor, tilt, pitch-target, excess, transient, \
+                         horizons, prior \
                          (MPC), washout (washout)"
                     .into(),
             });

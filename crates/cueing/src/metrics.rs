@@ -15,6 +15,14 @@
 //!   of the trajectory's channel ([`rate_threshold`]: 3.6 °/s in pitch, 3.0 °/s in roll, 2.6 °/s
 //!   in yaw, Reid & Nahon; design §1).
 //! * Per-step computation time of the algorithm (median, 99th percentile, maximum, µs).
+//! * The **perceptual** RMS of each sensation error ([`perceptual_error`]): an error below the
+//!   channel's perception threshold `τ` (the specific force's of the translation axis, the
+//!   angular velocity's of the rotation axis) counts with the weight
+//!   [`SUBTHRESHOLD_WEIGHT`] `β`, the part above it fully —
+//!   `p(e) = β·e` for `|e| ≤ τ`, `p(e) = sign(e)·(β·τ + |e| − τ)` above — and
+//!   `P = sqrt(Σ p(e_k)² / N)`. A fidelity objective built on `P` instead of the RMSE
+//!   ([`crate::fidelity::ErrorMeasure::Perceptual`]) cares less about errors a rider cannot
+//!   feel (e.g. vibration the platform leaves out) than about those above the threshold.
 
 use crate::config::Limits;
 use crate::runner::Trajectory;
@@ -31,6 +39,53 @@ pub fn rate_threshold(channel: crate::channel::Channel) -> f64 {
     channel.rotation().map_or(
         PITCH_RATE_THRESHOLD,
         mca_vestibular::thresholds::angular_velocity,
+    )
+}
+
+/// Weight `β` of an error below the perception threshold in [`perceptual_error`]: 0.25 (our
+/// choice: a sub-threshold error is not felt as such, but it still adds to the errors beside it,
+/// so it is counted at a quarter rather than not at all; `β = 1` is the plain error).
+pub const SUBTHRESHOLD_WEIGHT: f64 = 0.25;
+
+/// The perceptual error of one sample: slope `β` up to the threshold `τ`, slope 1 beyond it,
+/// continuous at `τ`: `p(e) = β·e` for `|e| ≤ τ`, `sign(e)·(β·τ + |e| − τ)` above.
+///
+/// ```
+/// use mca_cueing::metrics::perceptual_error;
+/// assert_eq!(perceptual_error(0.1, 0.2, 0.25), 0.025);
+/// assert!((perceptual_error(-0.5, 0.2, 0.25) + (0.05 + 0.3)).abs() < 1e-15);
+/// ```
+pub fn perceptual_error(e: f64, threshold: f64, beta: f64) -> f64 {
+    let a = e.abs();
+    if a <= threshold {
+        beta * e
+    } else {
+        (beta * threshold + a - threshold).copysign(e)
+    }
+}
+
+/// Root-mean-square of the perceptual error ([`perceptual_error`]) of `a − b`. `NaN` for empty
+/// input.
+pub fn perceptual_rms(a: &[f64], b: &[f64], threshold: f64, beta: f64) -> f64 {
+    let n = a.len().min(b.len());
+    if n == 0 {
+        return f64::NAN;
+    }
+    let s: f64 = a
+        .iter()
+        .zip(b)
+        .map(|(x, y)| perceptual_error(x - y, threshold, beta).powi(2))
+        .sum();
+    (s / n as f64).sqrt()
+}
+
+/// The specific-force perception threshold of a channel's translation (m/s²; Reid & Nahon:
+/// 0.17 in x and y, 0.28 in z), the x one for the yaw channel (which has no translation: its
+/// `f̂` is zero).
+pub fn force_threshold(channel: crate::channel::Channel) -> f64 {
+    channel.translation().map_or(
+        mca_vestibular::thresholds::SPECIFIC_FORCE_X,
+        mca_vestibular::thresholds::specific_force,
     )
 }
 
@@ -151,6 +206,13 @@ pub struct Metrics {
     pub rmse_f_hat: f64,
     /// Pearson CC of `f̂` and `f̂_ref`.
     pub cc_f_hat: Option<f64>,
+    /// Perceptual RMS of `f̂ − f̂_ref` (m/s²; [`perceptual_rms`] with [`SUBTHRESHOLD_WEIGHT`]
+    /// and [`Metrics::f_threshold`]).
+    pub perceptual_f_hat: f64,
+    /// Perceptual RMS of `ω̂ − ω̂_ref` (rad/s; threshold [`Metrics::w_threshold`]).
+    pub perceptual_w_hat: f64,
+    /// The specific-force perception threshold used ([`force_threshold`], m/s²).
+    pub f_threshold: f64,
     /// `max |x|` (m).
     pub peak_x: f64,
     /// `max |v|` (m/s).
@@ -201,6 +263,7 @@ impl Metrics {
         let mut prev_w = 0.0;
         let mut above = 0usize;
         let threshold = rate_threshold(traj.channel);
+        let f_threshold = force_threshold(traj.channel);
         for k in 0..n {
             let alpha = (traj.w_pitch_cmd[k] - prev_w).abs() / dt;
             prev_w = traj.w_pitch_cmd[k];
@@ -223,6 +286,19 @@ impl Metrics {
             cc_w_hat: pearson(&traj.w_hat, &traj.w_hat_ref),
             rmse_f_hat: rmse(&traj.f_hat, &traj.f_hat_ref),
             cc_f_hat: pearson(&traj.f_hat, &traj.f_hat_ref),
+            perceptual_f_hat: perceptual_rms(
+                &traj.f_hat,
+                &traj.f_hat_ref,
+                f_threshold,
+                SUBTHRESHOLD_WEIGHT,
+            ),
+            perceptual_w_hat: perceptual_rms(
+                &traj.w_hat,
+                &traj.w_hat_ref,
+                threshold,
+                SUBTHRESHOLD_WEIGHT,
+            ),
+            f_threshold,
             peak_x,
             peak_v,
             peak_theta,
@@ -305,5 +381,29 @@ mod tests {
         assert_eq!(m.infeasible_steps, 1);
         assert!((m.usage_x - 0.2 / 0.15).abs() < 1e-12);
         assert!(m.to_json().contains("rmse_w_hat"));
+        // The perceptual ω̂ error: 0.1 > 3.6 °/s on 3 of 4 samples, by an independent formula.
+        let p = SUBTHRESHOLD_WEIGHT * PITCH_RATE_THRESHOLD + (0.1 - PITCH_RATE_THRESHOLD);
+        assert!((m.perceptual_w_hat - (3.0 * p * p / 4.0).sqrt()).abs() < 1e-15);
+        assert_eq!(m.perceptual_f_hat, 0.0);
+    }
+
+    #[test]
+    fn perceptual_error_is_continuous_odd_and_weighted() {
+        let (tau, beta) = (0.17, SUBTHRESHOLD_WEIGHT);
+        for e in [0.0, 0.01, 0.1, 0.17, 0.2, 1.0, 5.0] {
+            assert_eq!(
+                perceptual_error(-e, tau, beta),
+                -perceptual_error(e, tau, beta)
+            );
+        }
+        // Continuous at the threshold, slope β below and 1 above it.
+        let at = perceptual_error(tau, tau, beta);
+        assert!((perceptual_error(tau + 1e-9, tau, beta) - at).abs() < 2e-9);
+        assert!((perceptual_error(0.1, tau, beta) - beta * 0.1).abs() < 1e-15);
+        assert!((perceptual_error(1.17, tau, beta) - (at + 1.0)).abs() < 1e-12);
+        // β = 1 is the plain error, so the perceptual RMS is the RMSE.
+        let (a, b) = ([0.3, -0.05, 0.9, 0.0], [0.0, 0.1, -0.2, 0.01]);
+        assert!((perceptual_rms(&a, &b, tau, 1.0) - rmse(&a, &b)).abs() < 1e-15);
+        assert!(perceptual_rms(&a, &b, tau, beta) < rmse(&a, &b));
     }
 }

@@ -28,6 +28,58 @@ fn singular_hessian_names_the_weights() {
 /// The predictor's excess split (`excess_above`, `excess_tau`) names its field for a bad value
 /// and for a reference mode without the decay predictor; `"off"` round-trips.
 #[test]
+fn frequency_split_settings_are_checked() {
+    let field_of = |toml: &str| match CueingConfig::from_toml_str(toml).unwrap().validate() {
+        Err(CueingError::InvalidConfig { field, .. }) => field,
+        Err(e) => panic!("{toml}: unexpected error {e}"),
+        Ok(_) => panic!("{toml}: accepted"),
+    };
+    // At dt = 0.01 the cut-off must be in (0, 50] Hz.
+    for bad in [
+        "transient_hz = 0.0",
+        "transient_hz = -1.0",
+        "transient_hz = 50.5",
+    ] {
+        assert_eq!(field_of(bad), "transient_hz", "{bad}");
+    }
+    assert!(
+        CueingConfig::from_toml_str("transient_hz = 50.0")
+            .unwrap()
+            .validate()
+            .is_ok()
+    );
+    for mode in ["constant", "vehicle", "preview"] {
+        let toml = format!(
+            "reference = \"{mode}\"\npitch_target_tau = \"off\"\nexcess_above = \"off\"\n\
+             transient_hz = 0.5"
+        );
+        assert_eq!(field_of(&toml), "transient_hz", "{toml}");
+    }
+    // The frequency split alone gives the predictor its excess state, level unbounded.
+    let c =
+        CueingConfig::from_toml_str("excess_above = \"off\"\ntransient_hz = 0.3\nexcess_tau = 0.2")
+            .unwrap();
+    let v = c.validate().unwrap();
+    assert_eq!(v.excess(), Some((f64::INFINITY, 0.2)));
+    assert_eq!(v.transient_hz(), Some(0.3));
+    assert!(matches!(
+        v.predictor(),
+        Some(mca_cueing::plant::Predictor::Decay { tau_excess: Some(t), .. }) if t == 0.2
+    ));
+    let back = CueingConfig::from_toml_str(&c.to_toml_string()).unwrap();
+    assert_eq!(back, c);
+    // Off: not written, so configurations without it read and write as before.
+    assert!(
+        !CueingConfig::default()
+            .to_toml_string()
+            .contains("transient_hz")
+    );
+    assert_eq!(CueingConfig::default().transient_hz, None);
+    let (off, names) = c.with_reference(mca_cueing::ReferenceMode::Constant);
+    assert_eq!((off.transient_hz, names), (None, vec!["transient_hz"]));
+}
+
+#[test]
 fn excess_split_settings_are_checked() {
     let field_of = |toml: &str| match CueingConfig::from_toml_str(toml).unwrap().validate() {
         Err(CueingError::InvalidConfig { field, .. }) => field,

@@ -105,3 +105,50 @@ fn tuned_configuration_round_trips_through_toml() {
     // And the file simulates as is.
     back.validate().unwrap();
 }
+
+/// The perceptual error measure: every drive's normalised errors are the candidate's perceptual
+/// RMS over the default washout's, recomputed here from the two closed loops' metrics; the
+/// objective then differs from the RMSE one (the drives' errors are partly below threshold).
+#[test]
+fn perceptual_measure_normalises_by_the_washouts_perceptual_errors() {
+    use mca_cueing::WashoutConfig;
+    use mca_cueing::fidelity::ErrorMeasure;
+    let builtin = Scenario::builtin(0.01).unwrap();
+    let drives = vec![
+        builtin.truncated(900).unwrap(),
+        builtin.truncated(1800).unwrap(),
+    ];
+    let base = Candidate::Mpc(CueingConfig {
+        np: 80,
+        nc: 3,
+        ..CueingConfig::paper()
+    });
+    let params = vec![Param::log("weights.w_pitch", 1e-1, 1e4)];
+    let make = |error| {
+        FidelityProblem::new(
+            base.clone(),
+            params.clone(),
+            drives.clone(),
+            FidelitySettings {
+                error,
+                ..FidelitySettings::default()
+            },
+        )
+        .unwrap()
+    };
+    let (plain, perceptual) = (make(ErrorMeasure::Rmse), make(ErrorMeasure::Perceptual));
+    let x = 1.5;
+    let (sp, sq) = (plain.score(&[x]).unwrap(), perceptual.score(&[x]).unwrap());
+    assert!(sp.accepted() && sq.accepted());
+    let washout = Candidate::Washout(WashoutConfig::default());
+    for (d, (a, b)) in drives.iter().zip(sp.drives.iter().zip(&sq.drives)) {
+        let w = washout.run(d).unwrap();
+        let m = &b.metrics;
+        assert!((b.n_f - m.perceptual_f_hat / w.perceptual_f_hat).abs() < 1e-12);
+        assert!((b.n_w - m.perceptual_w_hat / w.perceptual_w_hat).abs() < 1e-12);
+        assert!((a.n_f - m.rmse_f_hat / w.rmse_f_hat).abs() < 1e-12);
+        // Below-threshold errors count less: the perceptual RMS is below the RMSE.
+        assert!(m.perceptual_f_hat < m.rmse_f_hat && m.perceptual_w_hat < m.rmse_w_hat);
+    }
+    assert!((sp.fitness() - sq.fitness()).abs() > 1e-6);
+}

@@ -180,7 +180,13 @@ fn decay_with_a_long_time_constant_is_the_constant_hold() {
 ///   the sample held (for the rotation input that is the held sample itself);
 /// * with `excess_above = a`: the specific force's start value `f₀` splits into
 ///   `clamp(f₀, ±a)·e^{−lag·dt/τ} + (f₀ − clamp(f₀, ±a))·e^{−lag·dt/τ_x}`.
-fn agree_split(mode: ReferenceMode, tau: f64, pitch_tau: Option<f64>, excess: Option<(f64, f64)>) {
+fn agree_split(
+    mode: ReferenceMode,
+    tau: f64,
+    pitch_tau: Option<f64>,
+    excess: Option<(f64, f64)>,
+    transient: Option<f64>,
+) {
     use mca_cueing::reference::PitchTarget;
     const NY: usize = 7;
     let mut c = config(mode, tau).config().clone();
@@ -192,6 +198,13 @@ fn agree_split(mode: ReferenceMode, tau: f64, pitch_tau: Option<f64>, excess: Op
         c.excess_above = Some(a);
         c.excess_tau = tx;
     }
+    c.transient_hz = transient;
+    // With the frequency split alone the excess decays with excess_tau, the level is ±∞.
+    let (level, tx) = match (excess, transient) {
+        (Some(e), _) => (e.0, e.1),
+        (None, _) => (f64::INFINITY, c.excess_tau),
+    };
+    let split = excess.is_some() || transient.is_some();
     let cfg = c.validate().unwrap();
     let dt = cfg.dt();
     let s_r = cfg.scaling().rotational;
@@ -207,6 +220,9 @@ fn agree_split(mode: ReferenceMode, tau: f64, pitch_tau: Option<f64>, excess: Op
     let mut r_traj = vec![0.0; NP * NY];
     let mut u_prev = [0.0; 3];
     let (mut worst, mut rotating) = (0.0f64, 0);
+    // The frequency split's low-pass of the predicted specific force, by its definition
+    // r̄_k = r̄_{k−1} + (1 − e^{−2π f_c dt})(f_k − r̄_{k−1}), r̄_{−1} = 0.
+    let mut low = 0.0f64;
     for s in drive.samples() {
         let x_plain = mpc.plant_state()[..plain.nx()].to_vec();
         // The reference and the pitch target at this sample, and one sample ahead held.
@@ -228,13 +244,19 @@ fn agree_split(mode: ReferenceMode, tau: f64, pitch_tau: Option<f64>, excess: Op
                 _ => unreachable!(),
             };
             let (kf, kw) = ((-lag * dt / tau).exp(), (-lag * dt / tau_w).exp());
-            // The excess split: the part beyond ±a decays with its own time constant.
-            let f = match excess {
-                Some((a, tx)) => {
-                    let held = f0.clamp(-a, a);
-                    held * kf + (f0 - held) * (-lag * dt / tx).exp()
+            if i == 1 {
+                if let Some(fc) = transient {
+                    low += (1.0 - (-2.0 * std::f64::consts::PI * fc * dt).exp()) * (f0 - low);
                 }
-                None => f0 * kf,
+            }
+            let base = if transient.is_some() { low } else { f0 };
+            // The excess split: the part beyond ±a (and, with the frequency split, above the
+            // cut-off) decays with its own time constant.
+            let f = if split {
+                let held = base.clamp(-level, level);
+                held * kf + (f0 - held) * (-lag * dt / tx).exp()
+            } else {
+                f0 * kf
             };
             r_traj[(i - 1) * NY..i * NY].copy_from_slice(&[f, w0 * kw, 0.0, 0.0, 0.0, 0.0, w * kw]);
         }
@@ -242,7 +264,12 @@ fn agree_split(mode: ReferenceMode, tau: f64, pitch_tau: Option<f64>, excess: Op
             .step(&x_plain, &u_prev, Reference::Trajectory(&r_traj))
             .unwrap();
         let cmd = mpc.step(&s).unwrap();
-        assert!(!mpc.diagnostics().envelope && !mpc.diagnostics().infeasible);
+        assert!(
+            !mpc.diagnostics().envelope && !mpc.diagnostics().infeasible,
+            "{mode:?} {pitch_tau:?} {excess:?} {transient:?} at t = {}: {:?}",
+            s.t,
+            mpc.diagnostics()
+        );
         generator.step(&s).unwrap();
         let want = [out.u[0], out.u[1] + out.u[2]];
         for (a, b) in [cmd.a_x, cmd.w_pitch].iter().zip(want) {
@@ -265,16 +292,25 @@ fn agree_split(mode: ReferenceMode, tau: f64, pitch_tau: Option<f64>, excess: Op
 
 #[test]
 fn split_predictors_equal_the_explicit_reference_with_the_rotation_pitch_target_and_excess() {
-    for (mode, pitch, excess) in [
-        (ReferenceMode::Decay, None, None),
-        (ReferenceMode::DecayNext, None, None),
-        (ReferenceMode::Decay, Some(0.2), None),
-        (ReferenceMode::DecayNext, Some(0.2), None),
-        (ReferenceMode::DecayNext, Some(5.0), None),
+    for (mode, pitch, excess, transient) in [
+        (ReferenceMode::Decay, None, None, None),
+        (ReferenceMode::DecayNext, None, None, None),
+        (ReferenceMode::Decay, Some(0.2), None, None),
+        (ReferenceMode::DecayNext, Some(0.2), None, None),
+        (ReferenceMode::DecayNext, Some(5.0), None, None),
         // The built-in drive's reference reaches ≈ 0.7 m/s² on the launch: 0.5 splits it.
-        (ReferenceMode::Decay, None, Some((0.5, 1.0))),
-        (ReferenceMode::DecayNext, Some(0.2), Some((0.5, 1.0))),
+        (ReferenceMode::Decay, None, Some((0.5, 1.0)), None),
+        (ReferenceMode::DecayNext, Some(0.2), Some((0.5, 1.0)), None),
+        // The frequency split, alone and with the level split.
+        (ReferenceMode::Decay, None, None, Some(0.3)),
+        (ReferenceMode::DecayNext, Some(0.2), None, Some(1.5)),
+        (
+            ReferenceMode::DecayNext,
+            Some(0.2),
+            Some((0.5, 1.0)),
+            Some(0.3),
+        ),
     ] {
-        agree_split(mode, 2.0, pitch, excess);
+        agree_split(mode, 2.0, pitch, excess, transient);
     }
 }

@@ -1,0 +1,105 @@
+#!/usr/bin/env python3
+"""Run `mca compare6` on every drive of a split and tabulate who wins each criterion.
+
+    python3 scripts/compare_split.py --mca target/release/mca --split data/drives-v2/validation \
+        [--config six.toml] [--washout-config W.toml] --out DIR
+
+Per drive and channel it reads compare6.json and prints, for the MPC against the washout:
+f̂ RMSE, f̂ CC, ω̂ RMSE, ω̂ CC and the time above the rotation threshold, and whether the MPC
+meets the issue's bar on that channel (lower RMSEs, no lower CC, no more time above the
+threshold, zero violations). A channel counts as excited by a drive when the washout's scaled
+reference of the sensation is not zero (its RMSE against a platform at rest would be > 0:
+here, when either compare6 RMSE of the sensation is above 1e-9). Writes DIR/summary.json.
+"""
+import argparse
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+CH = ["longitudinal", "lateral", "vertical", "yaw"]
+
+
+def run(mca, drive, out, config, washout):
+    cmd = [mca, "compare6", "--scenario", str(drive), "--out", str(out), "--force"]
+    if config:
+        cmd += ["--config", config]
+    if washout:
+        cmd += ["--washout-config", washout]
+    r = subprocess.run(cmd, capture_output=True, text=True)
+    if r.returncode not in (0, 4):
+        sys.exit(f"{' '.join(cmd)}: exit {r.returncode}\n{r.stderr}")
+    return json.loads((out / "compare6.json").read_text())
+
+
+def judge(m, w):
+    """Per criterion: True if the MPC wins or ties, None if undefined."""
+    def lower(a, b):
+        return a <= b + 1e-12
+    def cc(a, b):
+        if a is None or b is None:
+            return None
+        return a >= b - 1e-12
+    has_f = max(m["rmse_f_hat"], w["rmse_f_hat"]) > 1e-9
+    has_w = max(m["rmse_w_hat"], w["rmse_w_hat"]) > 1e-9
+    crit = {}
+    if has_f:
+        crit["f_rmse"] = lower(m["rmse_f_hat"], w["rmse_f_hat"])
+        crit["f_cc"] = cc(m.get("cc_f_hat"), w.get("cc_f_hat"))
+    if has_w:
+        crit["w_rmse"] = lower(m["rmse_w_hat"], w["rmse_w_hat"])
+        crit["w_cc"] = cc(m.get("cc_w_hat"), w.get("cc_w_hat"))
+        crit["above"] = m["time_above_w_threshold"] <= w["time_above_w_threshold"] + 1e-12
+    crit["safe"] = m["workspace_violations"] == 0 and m["infeasible_steps"] == 0
+    return crit
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--mca", default="target/release/mca")
+    ap.add_argument("--split", required=True, nargs="+", help="directories or CSV files")
+    ap.add_argument("--config")
+    ap.add_argument("--washout-config")
+    ap.add_argument("--out", required=True, type=Path)
+    a = ap.parse_args()
+    drives = []
+    for s in a.split:
+        p = Path(s)
+        drives += sorted(p.glob("*.csv")) if p.is_dir() else [p]
+    a.out.mkdir(parents=True, exist_ok=True)
+    rows, tally = [], {c: [0, 0] for c in CH}
+    won = {c: {} for c in CH}
+    for d in drives:
+        j = run(a.mca, d, a.out / d.stem, a.config, a.washout_config)
+        for c in CH:
+            m, w = j["channels"][c]["mpc"], j["channels"][c]["washout"]
+            crit = judge(m, w)
+            defined = {k: v for k, v in crit.items() if v is not None}
+            ok = all(defined.values())
+            if len(defined) > 1:  # the channel is excited (more than the safety criterion)
+                tally[c][0] += ok
+                tally[c][1] += 1
+            for k, v in defined.items():
+                won[c].setdefault(k, [0, 0])
+                won[c][k][0] += v
+                won[c][k][1] += 1
+            rows.append({"drive": d.stem, "channel": c, "meets_bar": ok, "criteria": crit,
+                         "mpc": {k: m[k] for k in ("rmse_f_hat", "cc_f_hat", "rmse_w_hat", "cc_w_hat", "time_above_w_threshold", "usage_x", "usage_theta")},
+                         "washout": {k: w[k] for k in ("rmse_f_hat", "cc_f_hat", "rmse_w_hat", "cc_w_hat", "time_above_w_threshold", "usage_x", "usage_theta")}})
+    print(f"{'drive':44s} " + " ".join(f"{c[:4]:>22s}" for c in CH))
+    for d in drives:
+        line = f"{d.stem:44s} "
+        for c in CH:
+            r = next(r for r in rows if r["drive"] == d.stem and r["channel"] == c)
+            mark = "".join({True: "+", False: "-", None: "."}[r["criteria"].get(k)] for k in ("f_rmse", "f_cc", "w_rmse", "w_cc", "above", "safe") if k in r["criteria"])
+            line += f"{('OK ' if r['meets_bar'] else '   ') + mark:>22s}"
+        print(line)
+    print("criteria order: f RMSE, f CC, w RMSE, w CC, time above, safe (+ MPC wins or ties)")
+    for c in CH:
+        print(f"{c:13s} meets the bar on {tally[c][0]}/{tally[c][1]} excited drives; criteria won: "
+              + ", ".join(f"{k} {v[0]}/{v[1]}" for k, v in won[c].items()))
+    (a.out / "summary.json").write_text(json.dumps({"rows": rows, "tally": tally, "won": won}, indent=1))
+
+
+if __name__ == "__main__":
+    main()
