@@ -187,6 +187,10 @@ enum Slot<'a> {
 /// What is tuned: an MPC cueing configuration or a classical washout configuration, with its
 /// base values for every field that is not a search variable.
 #[derive(Clone, Debug, PartialEq)]
+#[allow(
+    clippy::large_enum_variant,
+    reason = "one value per tuning candidate, built and read outside the closed loop"
+)]
 pub enum Candidate {
     /// The MPC cueing controller ([`crate::MpcCueing`]).
     Mpc(CueingConfig),
