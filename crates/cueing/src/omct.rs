@@ -5,15 +5,26 @@
 //!
 //! # The runs
 //!
-//! At each frequency `ω` (default the twelve OMCT frequencies `ω_k = 10^(−1 + 0.2k)` rad/s,
-//! `k = 0 … 11`, [`omct_frequencies`]) and for each input [`Axis`], one closed-loop run
-//! ([`ClosedLoop::run`]: the plant simulated independently of the algorithm, as in every other
-//! command) is driven by a sinusoid sampled at `t_k = k·dt`, starting at rest at `t_0 = 0`:
+//! An [`Omct`] tests one cueing channel ([`crate::channel`]), the channel of the configuration
+//! it is built from: the longitudinal one of [`crate::CueingConfig`], or any channel of a 6-DoF
+//! configuration ([`ValidatedSixDof::channel`]; [`omct_six_dof_mpc`], [`omct_six_dof_washout`]
+//! test several and merge the reports, [`OmctReport::merge`]). The channels of the 6-DoF
+//! controller are independent (small-angle decoupling, [`crate::sixdof`]), so a run excites one
+//! channel and its closed loop is that channel's alone.
 //!
-//! * [`Axis::Surge`]: vehicle specific force `f_v(t) = A sin ωt` (`a_x = f_v`, no pitch);
-//! * [`Axis::Pitch`]: vehicle pitch `θ_v(t) = B sin ωt`, i.e. pitch rate `ω_v = Bω cos ωt`, with
-//!   the vehicle's specific force unchanged (`a_x = 0`, the pitch angle not recorded): a pure
-//!   rotation, so that the surge channel's response to it is a false cue.
+//! At each frequency `ω` (default the twelve OMCT frequencies `ω_k = 10^(−1 + 0.2k)` rad/s,
+//! `k = 0 … 11`, [`omct_frequencies`]) and for each input [`Axis`] of the channel, one
+//! closed-loop run ([`ClosedLoop::run`]: the plant simulated independently of the algorithm, as
+//! in every other command) is driven by a sinusoid sampled at `t_k = k·dt`, starting at rest at
+//! `t_0 = 0`. The input is the body-frame vehicle sample of [`Axis::vehicle_sample`] projected
+//! into the channel's frame by [`Channel::project`], as the 6-DoF controller feeds its channels:
+//!
+//! * translations ([`Axis::Surge`], [`Axis::Sway`], [`Axis::Heave`]): vehicle specific force
+//!   (for heave the acceleration about 1 g) `f_v(t) = A sin ωt`, no rotation;
+//! * rotations ([`Axis::Pitch`], [`Axis::Roll`], [`Axis::Yaw`]): vehicle angle
+//!   `ρ_v(t) = B sin ωt`, i.e. rate `ω_v = Bω cos ωt`, with the vehicle's specific force
+//!   unchanged (the angle not recorded): a pure rotation, so that the translation's response to
+//!   it is a false cue. The lateral channel's rotation is `−φ` ([`Axis::channel_sign`]).
 //!
 //! Each run first **settles** for `max(settle_periods·P, settle_min)` seconds (`P = 2π/ω`; by
 //! default 2 periods and at least 60 s, 15 time constants of the slowest washout filter and
@@ -39,14 +50,16 @@
 //!
 //! # The platform's signals
 //!
-//! The platform moves in continuous time: the commands `u_k = [a_x, ω_θ]` are held over
-//! `[t_k, t_k + dt)` (zero-order hold) and the platform's pitch `θ(t)` is the integral of the
-//! held rate, linear between the samples. The direct and cross-coupling tests take the
+//! The platform moves in continuous time: the commands `u_k = [a, ω]` (channel frame: for the
+//! longitudinal channel `[a_x, ω_θ]`) are held over `[t_k, t_k + dt)` (zero-order hold) and the
+//! platform's rotation `ρ(t)` (pitch `θ`) is the integral of the held rate, linear between the
+//! samples. The direct and cross-coupling tests take the
 //! fundamental of these *continuous* signals, computed exactly from the sampled fits: a held
 //! sequence with phasor `Y` has the continuous fundamental `Y·e^{−jωdt/2}·sinc(ωdt/2)`
 //! ([`hold_factor`]), a sequence joined by straight lines `Y·sinc²(ωdt/2)` ([`ramp_factor`]),
 //! with `sinc x = sin x / x`. So the platform specific force `f_x(t) = a_x(t) + g θ(t)` (paper
-//! eq. 1) has the fundamental `F = h_hold·A_x + g·h_ramp·Θ`, and the hold's half-sample delay
+//! eq. 1; in the channel frame `f = a + g_c ρ`, [`Channel::tilt_gain`]: `f_y = a_y − gφ`,
+//! `f_z = a_z`) has the fundamental `F = h_hold·A_x + g·h_ramp·Θ`, and the hold's half-sample delay
 //! (5 ms at 100 Hz: 4.5° of phase at 15.85 rad/s) is part of the measured response, as on a
 //! real simulator.
 //!
@@ -58,10 +71,20 @@
 //! | `pitch` | pitch | `Ω_p / Ω_v`: platform pitch rate against vehicle pitch rate |
 //! | `pitch-to-surge` | pitch | `F_x / (g Θ_v)`: the false specific force of a pure vehicle rotation, against the gravity component a platform pitch of `θ_v` would add |
 //! | `surge-to-pitch` | surge | `Θ_p / (F_v / g)`: tilt coordination, the platform pitch against the pitch that would supply the whole vehicle specific force |
+//! | `sway` | sway | `F_y / F_y,v`: platform `f_y = a_y − gφ` against the vehicle's |
+//! | `roll` | roll | `Ω_φ,p / Ω_φ,v`: platform roll rate against the vehicle's |
+//! | `roll-to-sway` | roll | `F_y / (−g Φ_v)`: the false lateral specific force of a pure vehicle roll, against the gravity component a platform roll of `φ_v` would add |
+//! | `sway-to-roll` | sway | `Φ_p / (−F_y,v / g)`: tilt coordination, against the roll that would supply the whole `f_y` |
+//! | `heave` | heave | `A_z / A_z,v`: platform vertical acceleration against the vehicle's |
+//! | `yaw` | yaw | `Ω_ψ,p / Ω_ψ,v`: platform yaw rate against the vehicle's |
 //! | `sensed-…` | as above | the same ratios on the **sensations**: the platform's sensed `f̂`, `ω̂` (the plant's otolith and canal, sampled) against the vehicle's sensed signal (the same vestibular models, unit scaling, sampled) of the corresponding input (`f_v`, `ω_v`, `g θ_v`, `ḟ_v / g`) |
 //!
-//! The direct tests are the OMCT's surge and pitch tests, the cross-coupling tests its
-//! pitch-to-surge and surge-to-pitch tests (see `docs/omct.md`). The sensed tests compare the
+//! Each test is one [`TestKind`] on one channel, computed by the same code for every channel
+//! (in the channel frame, where the lateral ratios equal the body-frame ones above: numerator
+//! and denominator change sign together). The direct tests are the OMCT's surge, pitch, sway,
+//! roll, heave and yaw tests, the cross-coupling tests its pitch-to-surge, surge-to-pitch,
+//! roll-to-sway and sway-to-roll tests (see `docs/omct.md`); the vertical and yaw channels have
+//! no tilt, so no cross-coupling test. The sensed tests compare the
 //! signals the MPC's cost compares (up to the scale factors). Where the closed loop is linear,
 //! the same vestibular model stands on both sides of a sensed ratio and cancels: a sensed test
 //! then equals its direct test, but for the sampling convention (sample instants on both sides,
@@ -82,12 +105,9 @@
 //! linear frequency response. Workspace violations are counted too ([`OmctRun::is_safe`]); the
 //! simulated plant itself is linear and unbounded, so they make a run unsafe, not nonlinear.
 //!
-//! # Six degrees of freedom
-//!
-//! [`Axis`] and [`OmctTest`] are `#[non_exhaustive]` and the runner iterates over
-//! [`Axis::LONGITUDINAL`] and [`OmctTest::LONGITUDINAL`]: the sway, heave, roll and yaw tests and
-//! the lateral cross-coupling tests (roll-to-sway, sway-to-roll) are new entries, inputs and
-//! responses once the plant has those channels.
+//! The simulated closed loop is a channel's; the 6-DoF platform's pose integration and leg
+//! checks ([`crate::sixdof::SixDof`]) are not run (a test in `tests/omct.rs` checks that the
+//! 6-DoF washout platform's body-frame pose gives the same responses).
 //!
 //! ```
 //! use mca_cueing::omct::{Omct, OmctSettings, OmctTest};
@@ -106,14 +126,17 @@
 //! ```
 
 use crate::algorithm::CueingAlgorithm;
+use crate::channel::Channel;
 use crate::config::{Limits, Scaling, ValidatedConfig};
 use crate::controller::MpcCueing;
 use crate::error::CueingError;
 use crate::metrics::Metrics;
+use crate::motion::MotionSample;
 use crate::plant::VestibularModels;
 use crate::reference::ReferenceGenerator;
 use crate::runner::{ClosedLoop, Trajectory};
 use crate::scenario::{G, Scenario, VehicleSample};
+use crate::sixdof::ValidatedSixDof;
 use crate::washout::Washout;
 use mca_vestibular::c64;
 use rayon::prelude::*;
@@ -134,8 +157,9 @@ pub fn omct_frequencies() -> [f64; OMCT_FREQUENCY_COUNT] {
     std::array::from_fn(|k| 10f64.powf(-1.0 + 0.2 * k as f64))
 }
 
-/// An input axis of the vehicle. Only the longitudinal channel exists so far; sway, heave, roll
-/// and yaw come with the six-degree-of-freedom plant.
+/// An input axis of the vehicle (body frame, [`crate::channel`]: `x` forward, `y` right, `z`
+/// down; roll positive right side down, pitch nose up, yaw nose right). Each belongs to one
+/// cueing channel ([`Axis::channel`]).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize)]
 #[serde(rename_all = "lowercase")]
 #[non_exhaustive]
@@ -144,27 +168,119 @@ pub enum Axis {
     Surge,
     /// Rotation about y: `θ_v = B sin ωt` (rad), `ω_v = Bω cos ωt`.
     Pitch,
+    /// Specific force along y: `f_y = A sin ωt` (m/s²).
+    Sway,
+    /// Rotation about x: `φ_v = B sin ωt` (rad), `ω_φ = Bω cos ωt`.
+    Roll,
+    /// Acceleration along z (about the 1 g of gravity): `a_z = A sin ωt` (m/s²).
+    Heave,
+    /// Rotation about z: `ψ_v = B sin ωt` (rad), `ω_ψ = Bω cos ωt`.
+    Yaw,
 }
 
 impl Axis {
     /// The axes of the longitudinal channel.
     pub const LONGITUDINAL: [Axis; 2] = [Axis::Surge, Axis::Pitch];
 
-    /// `"surge"` or `"pitch"`.
+    /// Every axis, channel by channel ([`Channel::ALL`] order).
+    pub const ALL: [Axis; 6] = [
+        Axis::Surge,
+        Axis::Pitch,
+        Axis::Sway,
+        Axis::Roll,
+        Axis::Heave,
+        Axis::Yaw,
+    ];
+
+    /// The axes of `channel`, translation first: surge and pitch, sway and roll, heave, yaw.
+    pub fn of(channel: Channel) -> impl Iterator<Item = Axis> {
+        Self::ALL
+            .into_iter()
+            .filter(move |a| a.channel() == channel)
+    }
+
+    /// The channel that cues this axis.
+    pub fn channel(self) -> Channel {
+        match self {
+            Axis::Surge | Axis::Pitch => Channel::Longitudinal,
+            Axis::Sway | Axis::Roll => Channel::Lateral,
+            Axis::Heave => Channel::Vertical,
+            Axis::Yaw => Channel::Yaw,
+        }
+    }
+
+    /// Whether the input is a rotation (pitch, roll, yaw) rather than a specific force.
+    pub fn is_rotation(self) -> bool {
+        matches!(self, Axis::Pitch | Axis::Roll | Axis::Yaw)
+    }
+
+    /// `"surge"`, `"pitch"`, `"sway"`, `"roll"`, `"heave"` or `"yaw"`.
     pub fn as_str(self) -> &'static str {
         match self {
             Axis::Surge => "surge",
             Axis::Pitch => "pitch",
+            Axis::Sway => "sway",
+            Axis::Roll => "roll",
+            Axis::Heave => "heave",
+            Axis::Yaw => "yaw",
         }
     }
 
     /// Unit of the input amplitude: `"m/s²"` (specific force) or `"rad"` (angle).
     pub fn unit(self) -> &'static str {
+        if self.is_rotation() { "rad" } else { "m/s²" }
+    }
+
+    /// The body-frame vehicle sample of the run of this axis with amplitude `amp` at `omega`,
+    /// time `t`: the translation's acceleration `amp·sin ωt`, or the rotation's rate
+    /// `amp·ω·cos ωt` with its angle not recorded (a pure rotation: the vehicle's specific
+    /// force unchanged).
+    pub fn vehicle_sample(self, amp: f64, omega: f64, t: f64) -> MotionSample {
+        let (s, c) = (omega * t).sin_cos();
+        let mut m = MotionSample::rest(t);
         match self {
-            Axis::Surge => "m/s²",
-            Axis::Pitch => "rad",
+            Axis::Surge => m.a[0] = amp * s,
+            Axis::Sway => m.a[1] = amp * s,
+            Axis::Heave => m.a[2] = amp * s,
+            Axis::Roll => m.w[0] = amp * omega * c,
+            Axis::Pitch => m.w[1] = amp * omega * c,
+            Axis::Yaw => m.w[2] = amp * omega * c,
+        }
+        m
+    }
+
+    /// The sign of the channel-frame input relative to the body-frame one, as
+    /// [`Channel::project`] maps a unit sample: `−1` for roll (the lateral channel's rotation is
+    /// `ρ = −φ`), `+1` otherwise.
+    pub fn channel_sign(self) -> f64 {
+        // At ωt = π/4 both the sine and the cosine are 1/√2.
+        let s = self
+            .channel()
+            .project(&self.vehicle_sample(1.0, 1.0, 0.25 * PI));
+        if self.is_rotation() {
+            s.w_pitch.signum()
+        } else {
+            s.a_x.signum()
         }
     }
+}
+
+/// What a test compares, in its channel's frame ([`crate::channel`]: translation `q`, rotation
+/// `ρ`, specific force `f = a + g_c ρ`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize)]
+#[serde(rename_all = "kebab-case")]
+#[non_exhaustive]
+pub enum TestKind {
+    /// Platform specific force against the vehicle's, translational input (surge, sway, heave).
+    Translational,
+    /// Platform rotation rate against the vehicle's, rotational input (pitch, roll, yaw).
+    Rotational,
+    /// Platform specific force against `g·ρ_v`, rotational input (pitch-to-surge, roll-to-sway:
+    /// the false specific force of a pure rotation).
+    RotationToTranslation,
+    /// Platform rotation against `f_v / g`, translational input (surge-to-pitch, sway-to-roll:
+    /// tilt coordination).
+    TranslationToRotation,
 }
 
 /// One OMCT test: an input axis and the response measured (see the module docs).
@@ -188,7 +304,200 @@ pub enum OmctTest {
     SensedPitchToSurge,
     /// Sensed pitch rate against the canal's response to `ḟ_v / g`, surge input.
     SensedSurgeToPitch,
+    /// Platform specific force `f_y = a_y − gφ` against the vehicle's, sway input.
+    Sway,
+    /// Platform roll rate against the vehicle's, roll input.
+    Roll,
+    /// Platform `f_y` against `−g φ_v`, roll input (cross-coupling: false cue).
+    RollToSway,
+    /// Platform roll against `−f_y,v / g`, sway input (cross-coupling: tilt coordination).
+    SwayToRoll,
+    /// Sensed lateral specific force against the vehicle's, sway input.
+    SensedSway,
+    /// Sensed roll rate against the vehicle's, roll input.
+    SensedRoll,
+    /// Sensed lateral specific force against the otolith's response to `−g φ_v`, roll input.
+    SensedRollToSway,
+    /// Sensed roll rate against the canal's response to `−ḟ_y,v / g`, sway input.
+    SensedSwayToRoll,
+    /// Platform vertical acceleration `a_z` against the vehicle's, heave input.
+    Heave,
+    /// Sensed vertical specific force against the vehicle's, heave input.
+    SensedHeave,
+    /// Platform yaw rate against the vehicle's, yaw input.
+    Yaw,
+    /// Sensed yaw rate against the vehicle's, yaw input.
+    SensedYaw,
 }
+
+/// Every test: `(test, id, channel, kind, sensed, description)`, in report order.
+const TESTS: [(OmctTest, &str, Channel, TestKind, bool, &str); 20] = {
+    use Channel::{Lateral, Longitudinal, Vertical, Yaw};
+    use TestKind::Translational;
+    use TestKind::{RotationToTranslation as R2T, Rotational, TranslationToRotation as T2R};
+    [
+        (
+            OmctTest::Surge,
+            "surge",
+            Longitudinal,
+            Translational,
+            false,
+            "surge: platform f_x = a_x + gθ / vehicle f_x",
+        ),
+        (
+            OmctTest::Pitch,
+            "pitch",
+            Longitudinal,
+            Rotational,
+            false,
+            "pitch: platform pitch rate / vehicle pitch rate",
+        ),
+        (
+            OmctTest::PitchToSurge,
+            "pitch-to-surge",
+            Longitudinal,
+            R2T,
+            false,
+            "pitch to surge: platform f_x / (g θ_vehicle), pitch input",
+        ),
+        (
+            OmctTest::SurgeToPitch,
+            "surge-to-pitch",
+            Longitudinal,
+            T2R,
+            false,
+            "surge to pitch: platform θ / (f_vehicle / g), surge input",
+        ),
+        (
+            OmctTest::SensedSurge,
+            "sensed-surge",
+            Longitudinal,
+            Translational,
+            true,
+            "sensed surge: platform f̂ / vehicle f̂",
+        ),
+        (
+            OmctTest::SensedPitch,
+            "sensed-pitch",
+            Longitudinal,
+            Rotational,
+            true,
+            "sensed pitch: platform ω̂ / vehicle ω̂",
+        ),
+        (
+            OmctTest::SensedPitchToSurge,
+            "sensed-pitch-to-surge",
+            Longitudinal,
+            R2T,
+            true,
+            "sensed pitch to surge: platform f̂ / otolith(g θ_vehicle), pitch input",
+        ),
+        (
+            OmctTest::SensedSurgeToPitch,
+            "sensed-surge-to-pitch",
+            Longitudinal,
+            T2R,
+            true,
+            "sensed surge to pitch: platform ω̂ / canal(ḟ_vehicle / g), surge input",
+        ),
+        (
+            OmctTest::Sway,
+            "sway",
+            Lateral,
+            Translational,
+            false,
+            "sway: platform f_y = a_y − gφ / vehicle f_y",
+        ),
+        (
+            OmctTest::Roll,
+            "roll",
+            Lateral,
+            Rotational,
+            false,
+            "roll: platform roll rate / vehicle roll rate",
+        ),
+        (
+            OmctTest::RollToSway,
+            "roll-to-sway",
+            Lateral,
+            R2T,
+            false,
+            "roll to sway: platform f_y / (−g φ_vehicle), roll input",
+        ),
+        (
+            OmctTest::SwayToRoll,
+            "sway-to-roll",
+            Lateral,
+            T2R,
+            false,
+            "sway to roll: platform φ / (−f_y,vehicle / g), sway input",
+        ),
+        (
+            OmctTest::SensedSway,
+            "sensed-sway",
+            Lateral,
+            Translational,
+            true,
+            "sensed sway: platform f̂_y / vehicle f̂_y",
+        ),
+        (
+            OmctTest::SensedRoll,
+            "sensed-roll",
+            Lateral,
+            Rotational,
+            true,
+            "sensed roll: platform ω̂_φ / vehicle ω̂_φ",
+        ),
+        (
+            OmctTest::SensedRollToSway,
+            "sensed-roll-to-sway",
+            Lateral,
+            R2T,
+            true,
+            "sensed roll to sway: platform f̂_y / otolith(−g φ_vehicle), roll input",
+        ),
+        (
+            OmctTest::SensedSwayToRoll,
+            "sensed-sway-to-roll",
+            Lateral,
+            T2R,
+            true,
+            "sensed sway to roll: platform ω̂_φ / canal(−ḟ_y,vehicle / g), sway input",
+        ),
+        (
+            OmctTest::Heave,
+            "heave",
+            Vertical,
+            Translational,
+            false,
+            "heave: platform a_z / vehicle a_z",
+        ),
+        (
+            OmctTest::SensedHeave,
+            "sensed-heave",
+            Vertical,
+            Translational,
+            true,
+            "sensed heave: platform f̂_z / vehicle f̂_z",
+        ),
+        (
+            OmctTest::Yaw,
+            "yaw",
+            Yaw,
+            Rotational,
+            false,
+            "yaw: platform yaw rate / vehicle yaw rate",
+        ),
+        (
+            OmctTest::SensedYaw,
+            "sensed-yaw",
+            Yaw,
+            Rotational,
+            true,
+            "sensed yaw: platform ω̂_ψ / vehicle ω̂_ψ",
+        ),
+    ]
+};
 
 impl OmctTest {
     /// The tests of the longitudinal channel, in report order: direct, cross-coupling, sensed.
@@ -203,78 +512,90 @@ impl OmctTest {
         OmctTest::SensedSurgeToPitch,
     ];
 
-    /// Identifier used in files: `"surge"`, `"pitch"`, `"pitch-to-surge"`, `"surge-to-pitch"`,
-    /// `"sensed-surge"`, ….
-    pub fn id(self) -> &'static str {
-        match self {
-            OmctTest::Surge => "surge",
-            OmctTest::Pitch => "pitch",
-            OmctTest::PitchToSurge => "pitch-to-surge",
-            OmctTest::SurgeToPitch => "surge-to-pitch",
-            OmctTest::SensedSurge => "sensed-surge",
-            OmctTest::SensedPitch => "sensed-pitch",
-            OmctTest::SensedPitchToSurge => "sensed-pitch-to-surge",
-            OmctTest::SensedSurgeToPitch => "sensed-surge-to-pitch",
+    /// Every test, in report order: channel by channel ([`Channel::ALL`]), within a channel
+    /// direct, cross-coupling, sensed.
+    pub const ALL: [OmctTest; 20] = {
+        let mut out = [OmctTest::Surge; 20];
+        let mut i = 0;
+        while i < 20 {
+            // `row` indexes the table by discriminant.
+            assert!(TESTS[i].0 as usize == i);
+            out[i] = TESTS[i].0;
+            i += 1;
         }
+        out
+    };
+
+    /// The tests of `channel`, in report order.
+    pub fn of(channel: Channel) -> impl Iterator<Item = OmctTest> {
+        Self::ALL
+            .into_iter()
+            .filter(move |t| t.channel() == channel)
+    }
+
+    fn row(
+        self,
+    ) -> &'static (
+        OmctTest,
+        &'static str,
+        Channel,
+        TestKind,
+        bool,
+        &'static str,
+    ) {
+        // The table is in discriminant order (checked at compile time in `ALL`).
+        &TESTS[self as usize]
+    }
+
+    /// Identifier used in files: `"surge"`, `"pitch"`, `"pitch-to-surge"`, `"surge-to-pitch"`,
+    /// `"sensed-surge"`, …, `"roll-to-sway"`, `"heave"`, `"sensed-yaw"`.
+    pub fn id(self) -> &'static str {
+        self.row().1
     }
 
     /// The test with identifier `id` ([`OmctTest::id`]).
     pub fn from_id(id: &str) -> Option<Self> {
-        Self::LONGITUDINAL.into_iter().find(|t| t.id() == id)
+        Self::ALL.into_iter().find(|t| t.id() == id)
     }
 
-    /// The input axis of the run the test is measured on.
+    /// The channel the test belongs to.
+    pub fn channel(self) -> Channel {
+        self.row().2
+    }
+
+    /// What the test compares.
+    pub fn kind(self) -> TestKind {
+        self.row().3
+    }
+
+    /// The input axis of the run the test is measured on: the channel's translation for the
+    /// translational and translation-to-rotation tests, its rotation for the others.
     pub fn input(self) -> Axis {
-        match self {
-            OmctTest::Surge
-            | OmctTest::SurgeToPitch
-            | OmctTest::SensedSurge
-            | OmctTest::SensedSurgeToPitch => Axis::Surge,
-            OmctTest::Pitch
-            | OmctTest::PitchToSurge
-            | OmctTest::SensedPitch
-            | OmctTest::SensedPitchToSurge => Axis::Pitch,
-        }
+        let rotation = matches!(
+            self.kind(),
+            TestKind::Rotational | TestKind::RotationToTranslation
+        );
+        Axis::of(self.channel())
+            .find(|a| a.is_rotation() == rotation)
+            .unwrap_or(Axis::Surge)
     }
 
     /// Whether the test is on the sensations (through the vestibular models).
     pub fn is_sensed(self) -> bool {
-        matches!(
-            self,
-            OmctTest::SensedSurge
-                | OmctTest::SensedPitch
-                | OmctTest::SensedPitchToSurge
-                | OmctTest::SensedSurgeToPitch
-        )
+        self.row().4
     }
 
     /// Whether the test is a cross-coupling test (response in another channel than the input).
     pub fn is_cross(self) -> bool {
         matches!(
-            self,
-            OmctTest::PitchToSurge
-                | OmctTest::SurgeToPitch
-                | OmctTest::SensedPitchToSurge
-                | OmctTest::SensedSurgeToPitch
+            self.kind(),
+            TestKind::RotationToTranslation | TestKind::TranslationToRotation
         )
     }
 
     /// What the response is, for reports and plot titles.
     pub fn description(self) -> &'static str {
-        match self {
-            OmctTest::Surge => "surge: platform f_x = a_x + gθ / vehicle f_x",
-            OmctTest::Pitch => "pitch: platform pitch rate / vehicle pitch rate",
-            OmctTest::PitchToSurge => "pitch to surge: platform f_x / (g θ_vehicle), pitch input",
-            OmctTest::SurgeToPitch => "surge to pitch: platform θ / (f_vehicle / g), surge input",
-            OmctTest::SensedSurge => "sensed surge: platform f̂ / vehicle f̂",
-            OmctTest::SensedPitch => "sensed pitch: platform ω̂ / vehicle ω̂",
-            OmctTest::SensedPitchToSurge => {
-                "sensed pitch to surge: platform f̂ / otolith(g θ_vehicle), pitch input"
-            }
-            OmctTest::SensedSurgeToPitch => {
-                "sensed surge to pitch: platform ω̂ / canal(ḟ_vehicle / g), surge input"
-            }
-        }
+        self.row().5
     }
 }
 
@@ -290,6 +611,16 @@ pub struct OmctSettings {
     /// pitch rate `Bω`, 0.032 rad/s at 15.85 rad/s: a platform that followed it at the scale
     /// factor 0.5 would stay below a 3 °/s tilt-rate limit).
     pub pitch_amplitude: f64,
+    /// Amplitude of the vehicle lateral specific force of the sway runs (m/s²). Default 0.5, as
+    /// surge.
+    pub sway_amplitude: f64,
+    /// Amplitude of the vehicle roll angle of the roll runs (rad). Default 0.002, as pitch.
+    pub roll_amplitude: f64,
+    /// Amplitude of the vehicle vertical acceleration of the heave runs (m/s²). Default 0.15
+    /// (the shipped 6-DoF vertical MPC uses about two thirds of its ±4.47 cm stroke for it).
+    pub heave_amplitude: f64,
+    /// Amplitude of the vehicle yaw angle of the yaw runs (rad). Default 0.002, as pitch.
+    pub yaw_amplitude: f64,
     /// Settling: at least this many periods before the analysis window. Default 2.
     pub settle_periods: f64,
     /// Settling: at least this long (s). Default 60.
@@ -307,6 +638,10 @@ impl Default for OmctSettings {
             frequencies: omct_frequencies().to_vec(),
             surge_amplitude: 0.5,
             pitch_amplitude: 0.002,
+            sway_amplitude: 0.5,
+            roll_amplitude: 0.002,
+            heave_amplitude: 0.15,
+            yaw_amplitude: 0.002,
             settle_periods: 2.0,
             settle_min: 60.0,
             analysis_periods: 2,
@@ -413,6 +748,10 @@ impl OmctSettings {
         for (field, v) in [
             ("surge_amplitude", self.surge_amplitude),
             ("pitch_amplitude", self.pitch_amplitude),
+            ("sway_amplitude", self.sway_amplitude),
+            ("roll_amplitude", self.roll_amplitude),
+            ("heave_amplitude", self.heave_amplitude),
+            ("yaw_amplitude", self.yaw_amplitude),
         ] {
             if !(v.is_finite() && v > 0.0) {
                 return Err(invalid(field, v, "must be finite and > 0"));
@@ -452,11 +791,15 @@ impl OmctSettings {
         Ok(())
     }
 
-    /// The input amplitude of `axis` (m/s² for surge, rad for pitch).
+    /// The input amplitude of `axis` (m/s² for a translation, rad for a rotation).
     pub fn amplitude(&self, axis: Axis) -> f64 {
         match axis {
             Axis::Surge => self.surge_amplitude,
             Axis::Pitch => self.pitch_amplitude,
+            Axis::Sway => self.sway_amplitude,
+            Axis::Roll => self.roll_amplitude,
+            Axis::Heave => self.heave_amplitude,
+            Axis::Yaw => self.yaw_amplitude,
         }
     }
 }
@@ -494,14 +837,24 @@ impl OmctProbe for Washout {
     fn activity(&mut self) -> LimitActivity {
         let s = self.last_step();
         let c = self.params().config();
+        // Without a tilt axis (the vertical and yaw channels) or with `tilt.rate_max = 0` the
+        // tilt rate is held at 0: no tilt coordination, not a limiter acting.
+        let tilt = c.channel.has_tilt() && c.tilt.rate_max > 0.0;
         let mut a = LimitActivity {
-            active: s.f_clipped || s.w_clipped || s.tilt_rate_limited,
+            active: s.f_clipped || s.w_clipped || (tilt && s.tilt_rate_limited),
             ..LimitActivity::default()
         };
         for (limit, usage) in [
             ("f_s clip", s.f_scaled.abs() / c.limits.f_max),
             ("w_s clip", s.w_scaled.abs() / c.limits.w_max),
-            ("tilt rate", s.w_tilt.abs() / c.tilt.rate_max),
+            (
+                "tilt rate",
+                if tilt {
+                    s.w_tilt.abs() / c.tilt.rate_max
+                } else {
+                    0.0
+                },
+            ),
         ] {
             if usage > a.usage {
                 (a.usage, a.limit) = (usage, limit);
@@ -765,7 +1118,7 @@ pub struct OmctRun {
     pub input: Axis,
     /// Frequency (rad/s).
     pub frequency: f64,
-    /// Input amplitude (m/s² for surge, rad for pitch).
+    /// Input amplitude (m/s² for a translation, rad for a rotation).
     pub amplitude: f64,
     /// Samples of the run, of its settling and of its analysis window, and the whole periods
     /// of the window.
@@ -785,9 +1138,10 @@ pub struct OmctRun {
     pub implausible_samples: usize,
     /// Samples of the whole run outside the workspace limits ([`Metrics::workspace_violations`]).
     pub workspace_violations: usize,
-    /// Peak `|x|/x_max` over the analysis window.
+    /// Peak `|q|/x_max` of the channel's translation over the analysis window (the
+    /// longitudinal channel's `x`, the lateral's `y`, the vertical's `z`).
     pub usage_x: f64,
-    /// Peak `|θ|/θ_max` over the analysis window.
+    /// Peak `|ρ|/θ_max` of the channel's rotation over the analysis window (pitch, roll, yaw).
     pub usage_theta: f64,
 }
 
@@ -818,19 +1172,90 @@ pub struct OmctReport {
     pub settings: OmctSettings,
     /// Sample time (s).
     pub dt: f64,
-    /// Points, test by test ([`OmctTest::LONGITUDINAL`] order), frequency by frequency.
+    /// Points, test by test ([`OmctTest::ALL`] order, the tests of the channels measured),
+    /// frequency by frequency.
     pub points: Vec<OmctPoint>,
-    /// Runs, axis by axis ([`Axis::LONGITUDINAL`] order), frequency by frequency.
+    /// Runs, axis by axis ([`Axis::ALL`] order, the axes of the channels measured), frequency
+    /// by frequency.
     pub runs: Vec<OmctRun>,
 }
 
 impl OmctReport {
-    /// The point of `test` at the `index`-th frequency.
+    /// The point of `test` at the `index`-th frequency (`None` if the test's channel was not
+    /// measured).
     pub fn point(&self, test: OmctTest, index: usize) -> Option<&OmctPoint> {
-        let ti = OmctTest::LONGITUDINAL.iter().position(|&t| t == test)?;
-        self.points
-            .get(ti * self.settings.frequencies.len() + index)
-            .filter(|p| p.test == test)
+        let f = *self.settings.frequencies.get(index)?;
+        self.points_of(test).find(|p| p.frequency == f)
+    }
+
+    /// The channels measured, in [`Channel::ALL`] order.
+    pub fn channels(&self) -> Vec<Channel> {
+        Channel::ALL
+            .into_iter()
+            .filter(|&c| self.runs.iter().any(|r| r.input.channel() == c))
+            .collect()
+    }
+
+    /// The tests measured, in report order.
+    pub fn tests(&self) -> Vec<OmctTest> {
+        OmctTest::ALL
+            .into_iter()
+            .filter(|&t| self.points.iter().any(|p| p.test == t))
+            .collect()
+    }
+
+    /// One report of the reports of the same algorithm on different channels (e.g. the four
+    /// channels of a 6-DoF controller, [`omct_six_dof_mpc`]): their points and runs in report
+    /// order, the first report's algorithm name.
+    ///
+    /// # Errors
+    /// [`CueingError::InvalidOmctSetting`] if there is no report, if two measure the same
+    /// channel, or if their settings or sample times differ.
+    pub fn merge(reports: Vec<OmctReport>) -> Result<OmctReport, CueingError> {
+        let Some(first) = reports.first() else {
+            return Err(invalid("channels", "[]", "no report to merge"));
+        };
+        let (settings, dt, algorithm) = (first.settings.clone(), first.dt, first.algorithm.clone());
+        let mut seen: Vec<Channel> = Vec::new();
+        for r in &reports {
+            if r.dt != dt {
+                return Err(invalid(
+                    "dt",
+                    r.dt,
+                    &format!("the channels must share one sample time (the first has {dt} s)"),
+                ));
+            }
+            if r.settings != settings {
+                return Err(invalid(
+                    "settings",
+                    r.algorithm.clone(),
+                    "the reports were measured with different settings",
+                ));
+            }
+            for c in r.channels() {
+                if seen.contains(&c) {
+                    return Err(invalid("channels", c, "measured twice"));
+                }
+                seen.push(c);
+            }
+        }
+        let mut points: Vec<OmctPoint> = Vec::new();
+        let mut runs: Vec<OmctRun> = Vec::new();
+        for r in reports {
+            points.extend(r.points);
+            runs.extend(r.runs);
+        }
+        let rank = |t: OmctTest| t as usize;
+        points.sort_by_key(|p| rank(p.test));
+        let axis_rank = |a: Axis| Axis::ALL.iter().position(|&b| b == a).unwrap_or(usize::MAX);
+        runs.sort_by_key(|r| axis_rank(r.input));
+        Ok(OmctReport {
+            algorithm,
+            settings,
+            dt,
+            points,
+            runs,
+        })
     }
 
     /// The points of `test`, by frequency.
@@ -884,11 +1309,12 @@ struct RunResult {
 const NO_RESPONSE: f64 = 1e-9;
 
 /// The OMCT runner for one closed loop (plant, vestibular models and limits of a cueing
-/// configuration).
+/// configuration) and the tests of its channel ([`ValidatedConfig::channel`]).
 #[derive(Clone, Debug)]
 pub struct Omct {
     settings: OmctSettings,
     lookahead: usize,
+    channel: Channel,
     closed_loop: ClosedLoop,
     models: VestibularModels,
     limits: Limits,
@@ -897,7 +1323,9 @@ pub struct Omct {
 
 impl Omct {
     /// The OMCT with the closed loop of `cfg` ([`ClosedLoop::from_config`]: plant, vestibular
-    /// models, sample time) and its workspace limits.
+    /// models, sample time) and its workspace limits: the tests of `cfg`'s channel (the
+    /// longitudinal channel's for [`CueingConfig::default`](crate::CueingConfig), a 6-DoF
+    /// channel's for [`ValidatedSixDof::channel`]).
     ///
     /// # Errors
     /// [`CueingError::InvalidOmctSetting`] naming the first bad setting; the closed loop's
@@ -907,6 +1335,7 @@ impl Omct {
         Ok(Self {
             settings,
             lookahead: 0,
+            channel: cfg.channel(),
             closed_loop: ClosedLoop::from_config(cfg)?,
             models: cfg.models(),
             limits: *cfg.limits(),
@@ -929,6 +1358,16 @@ impl Omct {
         &self.settings
     }
 
+    /// The channel tested.
+    pub fn channel(&self) -> Channel {
+        self.channel
+    }
+
+    /// The input axes of the channel tested ([`Axis::of`]).
+    pub fn axes(&self) -> impl Iterator<Item = Axis> {
+        Axis::of(self.channel)
+    }
+
     /// The sample counts of the run at `omega`.
     pub fn plan(&self, omega: f64) -> RunPlan {
         RunPlan {
@@ -937,16 +1376,36 @@ impl Omct {
         }
     }
 
-    /// The vehicle input of the run of `axis` at `omega` (see the module docs).
+    /// The vehicle input of the run of `axis` at `omega`, in the channel's frame: the
+    /// body-frame samples of [`Axis::vehicle_sample`] projected by [`Channel::project`], as the
+    /// 6-DoF controller ([`crate::sixdof`]) feeds its channels.
+    ///
+    /// # Errors
+    /// [`CueingError::InvalidOmctSetting`] naming `axis` if it is not an axis of the channel
+    /// tested.
     pub fn input(&self, axis: Axis, omega: f64) -> Result<Scenario, CueingError> {
+        if axis.channel() != self.channel {
+            return Err(invalid(
+                "axis",
+                axis.as_str(),
+                &format!(
+                    "an axis of the {} channel; this OMCT tests the {} channel",
+                    axis.channel(),
+                    self.channel
+                ),
+            ));
+        }
         let n = self.plan(omega).samples();
         let amp = self.settings.amplitude(axis);
         let dt = self.dt;
-        let ph = |k: usize| (omega * k as f64 * dt).sin_cos();
-        let (a_x, w): (Vec<f64>, Vec<f64>) = match axis {
-            Axis::Surge => (0..n).map(|k| (amp * ph(k).0, 0.0)).unzip(),
-            Axis::Pitch => (0..n).map(|k| (0.0, amp * omega * ph(k).1)).unzip(),
-        };
+        let (a_x, w): (Vec<f64>, Vec<f64>) = (0..n)
+            .map(|k| {
+                let s = self
+                    .channel
+                    .project(&axis.vehicle_sample(amp, omega, k as f64 * dt));
+                (s.a_x, s.w_pitch)
+            })
+            .unzip();
         Scenario::from_samples(
             format!("omct-{}-{omega:.4}", axis.as_str()),
             dt,
@@ -957,9 +1416,10 @@ impl Omct {
         )
     }
 
-    /// Run the OMCT of the algorithms `make` builds (one per run, given the run's input, e.g. to
-    /// load it as the preview of an MPC): every axis at every frequency, in parallel over the
-    /// runs (rayon; the result does not depend on the number of threads).
+    /// Run the OMCT of the algorithms `make` builds (one per run, given the run's input in the
+    /// channel's frame, e.g. to load it as the preview of an MPC): every axis of the channel at
+    /// every frequency, in parallel over the runs (rayon; the result does not depend on the
+    /// number of threads).
     ///
     /// # Errors
     /// `make`'s errors and the closed loop's.
@@ -968,9 +1428,9 @@ impl Omct {
         A: OmctProbe,
         F: Fn(&Scenario) -> Result<A, CueingError> + Sync,
     {
-        let jobs: Vec<(Axis, f64)> = Axis::LONGITUDINAL
-            .iter()
-            .flat_map(|&a| self.settings.frequencies.iter().map(move |&w| (a, w)))
+        let jobs: Vec<(Axis, f64)> = self
+            .axes()
+            .flat_map(|a| self.settings.frequencies.iter().map(move |&w| (a, w)))
             .collect();
         let results = jobs
             .par_iter()
@@ -981,8 +1441,8 @@ impl Omct {
             })
             .collect::<Result<Vec<_>, _>>()?;
         let nf = self.settings.frequencies.len();
-        let mut points = Vec::with_capacity(OmctTest::LONGITUDINAL.len() * nf);
-        for test in OmctTest::LONGITUDINAL {
+        let mut points = Vec::with_capacity(OmctTest::of(self.channel).count() * nf);
+        for test in OmctTest::of(self.channel) {
             let mut prev: Option<f64> = None;
             for r in results.iter().filter(|r| r.run.input == test.input()) {
                 let Some(&(_, h, distortion, settling)) =
@@ -1025,12 +1485,23 @@ impl Omct {
     /// `on_run` as each run starts (e.g. for progress).
     ///
     /// # Errors
-    /// The MPC's errors and the closed loop's.
+    /// [`CueingError::InvalidOmctSetting`] naming `channel` if `cfg` is for another channel
+    /// than the one tested; the MPC's errors and the closed loop's.
     pub fn measure_mpc(
         &self,
         cfg: &ValidatedConfig,
         on_run: impl Fn() + Sync,
     ) -> Result<OmctReport, CueingError> {
+        if cfg.channel() != self.channel {
+            return Err(invalid(
+                "channel",
+                cfg.channel(),
+                &format!(
+                    "the MPC's channel; this OMCT tests the {} channel",
+                    self.channel
+                ),
+            ));
+        }
         let preview = cfg.reference() == crate::config::ReferenceMode::Preview;
         let make = |scenario: &Scenario| {
             on_run();
@@ -1047,8 +1518,10 @@ impl Omct {
         }
     }
 
-    /// [`measure`](Self::measure) of the washout of `params` at this OMCT's sample time and with
-    /// its workspace limits (for the safety envelope), calling `on_run` as each run starts.
+    /// [`measure`](Self::measure) of the washout of `params` on the channel tested (its
+    /// `channel` set to it, as [`crate::sixdof::washout`] builds each channel's washout from
+    /// one configuration) at this OMCT's sample time and with its workspace limits (for the
+    /// safety envelope), calling `on_run` as each run starts.
     ///
     /// # Errors
     /// The washout's errors and the closed loop's.
@@ -1057,9 +1530,14 @@ impl Omct {
         params: &crate::washout::WashoutParams,
         on_run: impl Fn() + Sync,
     ) -> Result<OmctReport, CueingError> {
+        let params = crate::washout::WashoutConfig {
+            channel: self.channel,
+            ..*params.config()
+        }
+        .validate()?;
         self.measure(|_| {
             on_run();
-            Ok(Washout::new(params, self.dt)?.with_limits(&self.limits))
+            Ok(Washout::new(&params, self.dt)?.with_limits(&self.limits))
         })
     }
 
@@ -1086,8 +1564,9 @@ impl Omct {
         let metrics = Metrics::compute(&traj, &self.limits);
 
         // The vehicle's own sensations (unit scaling) of the inputs the sensed tests compare
-        // with: for a surge run f_v and ḟ_v/g, for a pitch run g·θ_v and ω_v.
-        let amp = self.settings.amplitude(axis);
+        // with, in the channel frame (`amp` signed as `Channel::project` maps the input): for a
+        // translational run f_v and ḟ_v/g, for a rotational run g·ρ_v and ω_v.
+        let amp = self.settings.amplitude(axis) * axis.channel_sign();
         let mut vehicle = ReferenceGenerator::new(
             &self.models,
             Scaling {
@@ -1100,9 +1579,10 @@ impl Omct {
         let (mut f_hat_v, mut w_hat_v) = (Vec::with_capacity(n), Vec::with_capacity(n));
         for k in 0..n {
             let (s, c) = (omega * k as f64 * dt).sin_cos();
-            let (f, w) = match axis {
-                Axis::Surge => (amp * s, amp * omega * c / G),
-                Axis::Pitch => (G * amp * s, amp * omega * c),
+            let (f, w) = if axis.is_rotation() {
+                (G * amp * s, amp * omega * c)
+            } else {
+                (amp * s, amp * omega * c / G)
             };
             let [fh, wh] = vehicle.step(&VehicleSample {
                 t: k as f64 * dt,
@@ -1113,14 +1593,17 @@ impl Omct {
             f_hat_v.push(fh);
             w_hat_v.push(wh);
         }
+        // The platform's specific force in the channel frame, `a + g_c ρ`.
+        let g_c = self.models.tilt_gain;
         let f_x: Vec<f64> = traj
             .a_x_cmd
             .iter()
             .zip(&traj.theta)
-            .map(|(a, th)| a + G * th)
+            .map(|(a, th)| a + g_c * th)
             .collect();
         let signals = Signals {
             traj: &traj,
+            g_c,
             f_x: &f_x,
             f_hat_v: &f_hat_v,
             w_hat_v: &w_hat_v,
@@ -1129,10 +1612,7 @@ impl Omct {
         let (lo, hi) = (plan.window().start, plan.window().end);
         let mid = lo + plan.analysis / 2;
         let mut points = Vec::new();
-        for test in OmctTest::LONGITUDINAL
-            .into_iter()
-            .filter(|t| t.input() == axis)
-        {
+        for test in OmctTest::of(self.channel).filter(|t| t.input() == axis) {
             let (h, distortion) = signals.response(test, lo..hi, omega, dt, amp);
             let (h1, _) = signals.response(test, lo..mid, omega, dt, amp);
             let (h2, _) = signals.response(test, mid..hi, omega, dt, amp);
@@ -1150,7 +1630,7 @@ impl Omct {
             run: OmctRun {
                 input: axis,
                 frequency: omega,
-                amplitude: amp,
+                amplitude: self.settings.amplitude(axis),
                 plan,
                 limited_steps: limited,
                 peak_limit_usage: peak_limit.usage,
@@ -1172,17 +1652,20 @@ impl Omct {
     }
 }
 
-/// The signals of one run the tests are computed from.
+/// The signals of one run the tests are computed from (channel frame).
 struct Signals<'a> {
     traj: &'a Trajectory,
-    /// `a_x[k] + g θ[k]` (for the distortion of the specific force).
+    /// The channel's tilt gain `g_c` ([`Channel::tilt_gain`]).
+    g_c: f64,
+    /// `a[k] + g_c ρ[k]` (for the distortion of the specific force).
     f_x: &'a [f64],
     f_hat_v: &'a [f64],
     w_hat_v: &'a [f64],
 }
 
 impl Signals<'_> {
-    /// `H(jω)` of `test` over `range` and the distortion of its response signal.
+    /// `H(jω)` of `test` over `range` and the distortion of its response signal; `amp` is the
+    /// channel-frame input amplitude (signed).
     fn response(
         &self,
         test: OmctTest,
@@ -1198,10 +1681,13 @@ impl Signals<'_> {
         let (hold, ramp) = (hold_factor(omega, dt), ramp_factor(omega, dt));
         // Input phasors: A sin ωt → −jA; Bω cos ωt → Bω.
         let sine = |a: f64| c64::new(0.0, -a);
-        // The platform's continuous specific force a_x(t) + g θ(t).
+        // The platform's continuous specific force a(t) + g_c ρ(t).
         let specific_force = || {
             let (a, th) = (fit(&t.a_x_cmd), fit(&t.theta));
-            (hold * a.phasor + th.phasor * (G * ramp), fit(self.f_x))
+            (
+                hold * a.phasor + th.phasor * (self.g_c * ramp),
+                fit(self.f_x),
+            )
         };
         let ratio = |num: &[f64], den: &[f64]| {
             let (n, d) = (fit(num), fit(den));
@@ -1212,25 +1698,29 @@ impl Signals<'_> {
             };
             (h, distortion(&n))
         };
-        match test {
-            OmctTest::Surge => {
+        match (test.kind(), test.is_sensed()) {
+            (TestKind::Translational, false) => {
                 let (f, whole) = specific_force();
                 (f / sine(amp), distortion(&whole))
             }
-            OmctTest::PitchToSurge => {
+            (TestKind::RotationToTranslation, false) => {
                 let (f, whole) = specific_force();
                 (f / sine(G * amp), distortion(&whole))
             }
-            OmctTest::Pitch => {
+            (TestKind::Rotational, false) => {
                 let w = fit(&t.w_pitch_cmd);
                 (hold * w.phasor / c64::new(amp * omega, 0.0), distortion(&w))
             }
-            OmctTest::SurgeToPitch => {
+            (TestKind::TranslationToRotation, false) => {
                 let th = fit(&t.theta);
                 (th.phasor * ramp / sine(amp / G), distortion(&th))
             }
-            OmctTest::SensedSurge | OmctTest::SensedPitchToSurge => ratio(&t.f_hat, self.f_hat_v),
-            OmctTest::SensedPitch | OmctTest::SensedSurgeToPitch => ratio(&t.w_hat, self.w_hat_v),
+            (TestKind::Translational | TestKind::RotationToTranslation, true) => {
+                ratio(&t.f_hat, self.f_hat_v)
+            }
+            (TestKind::Rotational | TestKind::TranslationToRotation, true) => {
+                ratio(&t.w_hat, self.w_hat_v)
+            }
         }
     }
 }
@@ -1249,6 +1739,43 @@ pub fn omct_washout(
     settings: OmctSettings,
 ) -> Result<OmctReport, CueingError> {
     Omct::new(cfg, settings)?.measure_washout(params, || {})
+}
+
+/// The OMCT of the 6-DoF MPC of `cfg` on `channels` (each channel's MPC in its own closed loop,
+/// [`ValidatedSixDof::channel`]: the channels of a 6-DoF controller are independent, so each
+/// test excites one channel and the others stay at rest), one merged report
+/// ([`OmctReport::merge`]).
+///
+/// # Errors
+/// [`OmctReport::merge`]'s (no channel, a channel twice) and [`Omct::measure_mpc`]'s.
+pub fn omct_six_dof_mpc(
+    cfg: &ValidatedSixDof,
+    channels: &[Channel],
+    settings: OmctSettings,
+) -> Result<OmctReport, CueingError> {
+    let reports = channels
+        .iter()
+        .map(|&c| Omct::new(cfg.channel(c), settings.clone())?.measure_mpc(cfg.channel(c), || {}))
+        .collect::<Result<Vec<_>, _>>()?;
+    OmctReport::merge(reports)
+}
+
+/// The OMCT of the 6-DoF washout of `params` ([`crate::sixdof::washout`]: `params` on every
+/// channel, in each channel's closed loop and with its limits) on `channels`, one merged report.
+///
+/// # Errors
+/// [`OmctReport::merge`]'s and [`Omct::measure_washout`]'s.
+pub fn omct_six_dof_washout(
+    cfg: &ValidatedSixDof,
+    params: &crate::washout::WashoutParams,
+    channels: &[Channel],
+    settings: OmctSettings,
+) -> Result<OmctReport, CueingError> {
+    let reports = channels
+        .iter()
+        .map(|&c| Omct::new(cfg.channel(c), settings.clone())?.measure_washout(params, || {}))
+        .collect::<Result<Vec<_>, _>>()?;
+    OmctReport::merge(reports)
 }
 
 #[cfg(test)]

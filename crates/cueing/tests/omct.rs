@@ -4,7 +4,11 @@
 //!   (`WashoutConfig::velocity_filter`, `tilt_filter`, `rotation_filter`) evaluated at `jω`,
 //!   times the zero-order hold's half-sample delay `e^{−jωdt/2}` — within 1 % in gain and 1° in
 //!   phase at all twelve OMCT frequencies (issue 15), and a check that the hold's delay is
-//!   significant there (without it the check fails);
+//!   significant there (without it the check fails); the same for the 6-DoF washout on every
+//!   channel of `SixDofConfig::default()` (issue 23: sway, roll, roll-to-sway, sway-to-roll,
+//!   heave, yaw), whose vertical and yaw channels have no tilt;
+//! * the body frame: the OMCT's lateral, vertical and yaw responses equal those of the 6-DoF
+//!   platform itself (`sixdof::washout`, `sixdof::run`) fitted from its pose;
 //! * a pure-gain system: the direct tests measure exactly the gain times the hold
 //!   (`K·e^{−jωdt/2}·sinc(ωdt/2)`), the sensed tests exactly the gain, phase 0;
 //! * the limit-activity report: no activity at the default amplitudes, activity and distortion
@@ -12,21 +16,26 @@
 //! * determinism over thread counts, and typed errors for bad settings.
 
 use mca_cueing::omct::{
-    Axis, Omct, OmctProbe, OmctReport, OmctSettings, OmctTest, hold_factor, omct_frequencies,
-    omct_mpc, omct_washout,
+    Axis, Omct, OmctProbe, OmctReport, OmctSettings, OmctTest, TestKind, hold_factor,
+    omct_frequencies, omct_mpc, omct_six_dof_mpc, omct_six_dof_washout, omct_washout, ramp_factor,
 };
+use mca_cueing::sixdof::SixDofConfig;
 use mca_cueing::washout::{WashoutConfig, WashoutParams};
 use mca_cueing::{
-    CueingAlgorithm, CueingConfig, CueingError, PlatformCommand, ReferenceMode, ValidatedConfig,
-    VehicleSample,
+    Channel, CueingAlgorithm, CueingConfig, CueingError, MotionScenario, PlatformCommand,
+    ReferenceMode, ValidatedConfig, VehicleSample,
 };
 use mca_vestibular::c64;
 
 const G: f64 = 9.81;
 
-/// The washout's analytic response of a direct or cross-coupling test, continuous time:
-/// `s_t·(jω·V + g·L)`, `s_r·jω·R`, `g·s_t·L`, `s_r·jω·R` for surge, pitch, surge-to-pitch,
-/// pitch-to-surge (`V = HP_t/s`, `L = LP/g`, `R = HP_r/s`), without the hold.
+/// The washout's analytic response of a direct or cross-coupling test of any channel,
+/// continuous time, by the test's kind: translational `s_t·(jω·V + g_c·L)`, rotational
+/// `s_r·jω·R`, translation-to-rotation `g·s_t·L`, rotation-to-translation `s_r·jω·R` (the
+/// platform's `g·ρ` uncompensated) — e.g. surge, pitch, surge-to-pitch, pitch-to-surge, and
+/// sway, roll, sway-to-roll, roll-to-sway; heave `s_t·jω·V` and yaw `s_r·jω·R` (`V = HP_t/s`,
+/// `L = LP/g`, `R = HP_r/s`; `g_c = g` where the channel has tilt coordination, 0 on the
+/// vertical channel), without the hold.
 fn washout_analytic(w: &WashoutConfig, test: OmctTest, omega: f64) -> c64 {
     let jw = c64::new(0.0, omega);
     let v = w
@@ -41,12 +50,14 @@ fn washout_analytic(w: &WashoutConfig, test: OmctTest, omega: f64) -> c64 {
         .frequency_response(omega)
         .unwrap();
     let (st, sr) = (w.scaling.translational, w.scaling.rotational);
-    match test {
-        OmctTest::Surge | OmctTest::SensedSurge => (jw * v + l * G) * st,
-        OmctTest::Pitch | OmctTest::SensedPitch => jw * r * sr,
-        OmctTest::SurgeToPitch | OmctTest::SensedSurgeToPitch => l * (G * st),
-        OmctTest::PitchToSurge | OmctTest::SensedPitchToSurge => jw * r * sr,
-        _ => unreachable!("longitudinal tests only"),
+    let tilt = test.channel().has_tilt() && w.tilt.rate_max > 0.0;
+    let g_c = if tilt { G } else { 0.0 };
+    match test.kind() {
+        TestKind::Translational => (jw * v + l * g_c) * st,
+        TestKind::Rotational => jw * r * sr,
+        TestKind::TranslationToRotation => l * (G * st),
+        TestKind::RotationToTranslation => jw * r * sr,
+        other => panic!("no analytic response for {other:?}"),
     }
 }
 
@@ -74,7 +85,8 @@ fn worst_errors(
 ) -> (f64, f64) {
     let dt = report.dt;
     let (mut eg, mut ep) = (0.0f64, 0.0f64);
-    for test in OmctTest::LONGITUDINAL
+    for test in report
+        .tests()
         .into_iter()
         .filter(|t| t.is_sensed() == sensed)
     {
@@ -474,4 +486,427 @@ fn bad_settings_are_errors() {
         })
         .unwrap_err();
     assert!(e.to_string().contains("limits.f_max"), "{e}");
+}
+
+/// The 6-DoF washout (`sixdof::washout`: the default washout on every channel of
+/// `SixDofConfig::default()`, each with its channel's limits) against its transfer functions,
+/// channel by channel: the sway, roll, roll-to-sway and sway-to-roll tests are the lateral
+/// channel's, heave the vertical channel's (no tilt: `s_t·HP_t`), yaw the yaw channel's; all 20
+/// tests at all twelve frequencies, linear, within 1 % and 1° (in fact the same 0.5 % and 0.1°
+/// as the longitudinal channel), the sensed ones without the hold's delay.
+#[test]
+fn six_dof_washout_omct_equals_its_transfer_functions() {
+    let cfg = SixDofConfig::default().validate().unwrap();
+    for (name, w) in [
+        ("default", WashoutConfig::default()),
+        ("2nd-order translation, 1st-order rotation", {
+            let mut w = WashoutConfig::default();
+            w.translational.order = 2;
+            w.rotational.order = 1;
+            w.rotational.omega_n = 0.5;
+            w
+        }),
+    ] {
+        let report = omct_six_dof_washout(
+            &cfg,
+            &w.validate().unwrap(),
+            &Channel::ALL,
+            OmctSettings::default(),
+        )
+        .unwrap();
+        assert!(report.is_linear(), "{name}: {:?}", report.runs);
+        assert_eq!(report.tests(), OmctTest::ALL.to_vec());
+        assert_eq!(report.points.len(), 20 * 12);
+        assert_eq!(report.runs.len(), 6 * 12);
+        for c in Channel::ALL {
+            let mut only = report.clone();
+            only.points.retain(|p| p.test.channel() == c);
+            let (eg, ep) = worst_errors(&w, &only, false, true);
+            println!("{name}, {c}: worst gain error {eg:.2e}, worst phase error {ep:.4}°");
+            assert!(eg < 0.01 && ep < 1.0, "{name} {c}: {eg} {ep}");
+            assert!(eg < 5e-3 && ep < 0.1, "{name} {c}: {eg} {ep}");
+            let (sg, sp) = worst_errors(&w, &only, true, false);
+            println!("{name}, {c}: sensed, worst gain error {sg:.2e}, worst phase error {sp:.4}°");
+            assert!(sg < 0.01 && sp < 1.0, "{name} {c}: {sg} {sp}");
+        }
+        assert!(
+            report.max_distortion() < 1e-3,
+            "{}",
+            report.max_distortion()
+        );
+        assert!(report.max_settling() < 1e-3, "{}", report.max_settling());
+    }
+}
+
+/// The lateral washout's cross-coupling tests are not copies of the direct ones: without tilt
+/// coordination (`tilt.rate_max = 0`) the sway-to-roll response vanishes and the sway response
+/// loses the tilt path (at 0.1 rad/s it is the translational high-pass alone, far below the
+/// tilt's 0.2), and both still equal their transfer functions.
+#[test]
+fn lateral_washout_without_tilt_has_no_sway_to_roll() {
+    let cfg = SixDofConfig::default().validate().unwrap();
+    let mut w = WashoutConfig::default();
+    w.tilt.rate_max = 0.0;
+    let report = omct_six_dof_washout(
+        &cfg,
+        &w.validate().unwrap(),
+        &[Channel::Lateral],
+        OmctSettings {
+            frequencies: vec![0.1, 1.0, 10.0],
+            ..OmctSettings::default()
+        },
+    )
+    .unwrap();
+    assert!(report.is_linear(), "{:?}", report.runs);
+    for p in report.points_of(OmctTest::SwayToRoll) {
+        assert_eq!(p.gain, 0.0, "{p:?}");
+    }
+    for p in report.points_of(OmctTest::SensedSwayToRoll) {
+        assert_eq!(p.gain, 0.0, "{p:?}");
+    }
+    let sway = report.point(OmctTest::Sway, 0).unwrap();
+    assert!(sway.gain < 0.01, "{sway:?}");
+    let mut rest = report.clone();
+    rest.points
+        .retain(|p| p.test.kind() != TestKind::TranslationToRotation);
+    let (eg, ep) = worst_errors(&w, &rest, false, true);
+    assert!(eg < 5e-3 && ep < 0.1, "{eg} {ep}");
+}
+
+/// Least-squares phasor `Y` of `y_k ≈ c₀ + Re(Y e^{jωt_k})` over `range` (the test's own fit:
+/// normal equations solved by Cramer's rule).
+fn phasor(y: &[f64], range: std::ops::Range<usize>, omega: f64, dt: f64) -> c64 {
+    let mut m = [[0.0f64; 3]; 3];
+    let mut b = [0.0f64; 3];
+    for k in range {
+        let (s, c) = (omega * k as f64 * dt).sin_cos();
+        let phi = [c, s, 1.0];
+        for i in 0..3 {
+            for j in 0..3 {
+                m[i][j] += phi[i] * phi[j];
+            }
+            b[i] += phi[i] * y[k];
+        }
+    }
+    let det = |m: &[[f64; 3]; 3]| {
+        m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1])
+            - m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0])
+            + m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0])
+    };
+    let d = det(&m);
+    let column = |j: usize| {
+        let mut mj = m;
+        for i in 0..3 {
+            mj[i][j] = b[i];
+        }
+        det(&mj) / d
+    };
+    c64::new(column(0), -column(1))
+}
+
+/// The body frame: each 6-DoF test measured by the OMCT (channel frame, `Channel::project`'s
+/// signs) equals the response of the 6-DoF washout platform itself (`sixdof::washout` run by
+/// `sixdof::run` on the body-frame sinusoid of the axis, all four channels stepping) fitted
+/// from its body-frame pose `[x, y, z, φ, θ, ψ]` at the sample instants: the rotations'
+/// angles (`H_rot = sinc²(ωdt/2)·Φ_p/Φ_v`), the translations' specific force
+/// `f = q̈ + g_c·(tilt angle)` in the body frame (`f_y = ÿ − gφ`, `f_z` = `z̈`, `f_x = ẍ + gθ`,
+/// `q̈` from the sampled position, `−ω²Q`), and the cross tests against `−gφ_v` and
+/// `−f_y,v/g` (the body-frame roll that would supply `f_y`). At 1 and 2.5 rad/s, where the
+/// sampled position's aliasing is below 10⁻³.
+#[test]
+fn six_dof_tests_equal_the_platform_pose_in_the_body_frame() {
+    let cfg = SixDofConfig::default().validate().unwrap();
+    let wcfg = WashoutConfig::default();
+    let settings = OmctSettings {
+        frequencies: vec![1.0, 2.512],
+        ..OmctSettings::default()
+    };
+    let report = omct_six_dof_washout(
+        &cfg,
+        &wcfg.validate().unwrap(),
+        &Channel::ALL,
+        settings.clone(),
+    )
+    .unwrap();
+    let dt = cfg.dt();
+    let mut platform = mca_cueing::sixdof::washout(&cfg, &wcfg).unwrap();
+    // Body-frame pose indices and the sign of gravity in each translation's specific force:
+    // f_x = ẍ + gθ, f_y = ÿ − gφ, f_z = z̈ (no tilt).
+    let tilt_of = |axis: Axis| match axis {
+        Axis::Surge => Some((4usize, G)),
+        Axis::Sway => Some((3, -G)),
+        _ => None,
+    };
+    let pose_index = |axis: Axis| match axis {
+        Axis::Surge => 0,
+        Axis::Sway => 1,
+        Axis::Heave => 2,
+        Axis::Roll => 3,
+        Axis::Pitch => 4,
+        _ => 5,
+    };
+    let mut checked = 0;
+    for (i, &omega) in settings.frequencies.iter().enumerate() {
+        let plan = settings.plan(omega, dt);
+        let n = plan.samples();
+        for axis in Axis::ALL {
+            let amp = settings.amplitude(axis);
+            let samples: Vec<_> = (0..n)
+                .map(|k| axis.vehicle_sample(amp, omega, k as f64 * dt))
+                .collect();
+            let col = |f: &dyn Fn(&mca_cueing::MotionSample) -> f64| -> Vec<f64> {
+                samples.iter().map(f).collect()
+            };
+            let scenario = MotionScenario::from_columns(
+                format!("{}-{omega}", axis.as_str()),
+                dt,
+                0.0,
+                [col(&|s| s.a[0]), col(&|s| s.a[1]), col(&|s| s.a[2])],
+                [col(&|s| s.w[0]), col(&|s| s.w[1]), col(&|s| s.w[2])],
+                [None, None, None],
+            )
+            .unwrap();
+            let run = mca_cueing::sixdof::run(&mut platform, &scenario, &cfg).unwrap();
+            assert_eq!(run.violations(), 0, "{axis:?} {omega}");
+            let window = plan.window();
+            let pose = |j: usize| -> Vec<f64> { run.pose.iter().map(|q| q[j]).collect() };
+            let fit = |y: &[f64]| phasor(y, window.clone(), omega, dt);
+            let sine = |a: f64| c64::new(0.0, -a);
+            let mut check = |test: OmctTest, measured: c64| {
+                let want = report.point(test, i).unwrap().response();
+                let err = (measured - want).norm() / want.norm().max(1e-3);
+                println!(
+                    "{:<14} ω = {omega:.3}: OMCT {:.5} ∠ {:+.2}°, pose {:.5} ∠ {:+.2}°, rel. diff {err:.1e}",
+                    test.id(),
+                    want.norm(),
+                    want.arg().to_degrees(),
+                    measured.norm(),
+                    measured.arg().to_degrees()
+                );
+                assert!(err < 1e-3, "{test:?} {omega}: {err}");
+                checked += 1;
+            };
+            let ramp = ramp_factor(omega, dt);
+            if axis.is_rotation() {
+                // Platform angle against the vehicle's `amp·sin ωt` (the same sign convention
+                // in the body frame as the vehicle's).
+                let rho = fit(&pose(pose_index(axis))) * ramp;
+                let direct = OmctTest::ALL
+                    .into_iter()
+                    .find(|t| {
+                        t.input() == axis && t.kind() == TestKind::Rotational && !t.is_sensed()
+                    })
+                    .unwrap();
+                check(direct, rho / sine(amp));
+                if let Some(t) = OmctTest::ALL.into_iter().find(|t| {
+                    t.input() == axis
+                        && t.kind() == TestKind::RotationToTranslation
+                        && !t.is_sensed()
+                }) {
+                    // f = q̈ + (±g)·tilt angle, against the gravity component (±g)·ρ_v.
+                    let tr = match axis {
+                        Axis::Pitch => Axis::Surge,
+                        _ => Axis::Sway,
+                    };
+                    let (ti, gs) = tilt_of(tr).unwrap();
+                    let f = fit(&pose(pose_index(tr))) * (-omega * omega)
+                        + fit(&pose(ti)) * (gs * ramp);
+                    check(t, f / sine(gs * amp));
+                }
+            } else {
+                let q = fit(&pose(pose_index(axis))) * (-omega * omega);
+                let tilt = tilt_of(axis);
+                let f = match tilt {
+                    Some((ti, gs)) => q + fit(&pose(ti)) * (gs * ramp),
+                    None => q,
+                };
+                let direct = OmctTest::ALL
+                    .into_iter()
+                    .find(|t| {
+                        t.input() == axis && t.kind() == TestKind::Translational && !t.is_sensed()
+                    })
+                    .unwrap();
+                check(direct, f / sine(amp));
+                if let Some((ti, gs)) = tilt {
+                    // The tilt angle against the one that would supply f_v: (±g)·ρ = f_v.
+                    let t = OmctTest::ALL
+                        .into_iter()
+                        .find(|t| {
+                            t.input() == axis
+                                && t.kind() == TestKind::TranslationToRotation
+                                && !t.is_sensed()
+                        })
+                        .unwrap();
+                    check(t, fit(&pose(ti)) * ramp / sine(amp / gs));
+                }
+            }
+        }
+    }
+    assert_eq!(checked, 2 * 10);
+}
+
+/// A pure gain on every channel of the 6-DoF default: the direct and cross tests measure
+/// exactly the gain times the hold, the sensed ones exactly the gain (the vertical channel's
+/// otolith and the roll and yaw canals included); without tilt (vertical, yaw) there is no
+/// cross test at all.
+#[test]
+fn a_pure_gain_measures_its_gain_on_every_channel() {
+    let (k_t, k_r) = (0.4, 0.7);
+    let cfg = SixDofConfig::default().validate().unwrap();
+    let settings = OmctSettings {
+        frequencies: vec![0.251, 3.981],
+        ..OmctSettings::default()
+    };
+    for c in Channel::ALL {
+        let omct = Omct::new(cfg.channel(c), settings.clone()).unwrap();
+        assert_eq!(omct.channel(), c);
+        let report = omct.measure(|_| Ok(PureGain { k_t, k_r })).unwrap();
+        assert!(report.is_linear());
+        assert_eq!(report.channels(), vec![c]);
+        let tests = report.tests();
+        assert_eq!(tests, OmctTest::of(c).collect::<Vec<_>>());
+        assert_eq!(tests.len(), if c.has_tilt() { 8 } else { 2 });
+        let dt = cfg.dt();
+        for (i, &w) in settings.frequencies.iter().enumerate() {
+            for test in &tests {
+                let p = report.point(*test, i).unwrap();
+                let k = match test.kind() {
+                    TestKind::Translational => k_t,
+                    TestKind::TranslationToRotation => continue,
+                    _ => k_r,
+                };
+                if test.is_sensed() {
+                    if test.kind() == TestKind::RotationToTranslation {
+                        continue; // the otolith's ramp against held samples, checked above
+                    }
+                    assert!((p.gain - k).abs() < 1e-9 * k, "{test:?} {w}: {p:?}");
+                    assert!(p.phase_deg.unwrap().abs() < 1e-7, "{test:?} {w}: {p:?}");
+                } else {
+                    let want = hold_factor(w, dt) * k;
+                    assert!(
+                        (p.response() - want).norm() < 1e-9 * k,
+                        "{test:?} {w}: {p:?}"
+                    );
+                }
+            }
+        }
+    }
+}
+
+/// The 6-DoF MPC (`SixDofConfig::default()`'s tuned channels) at the default amplitudes: linear
+/// on every channel (no constraint at its bound over the horizon, no envelope, no fallback,
+/// largest use below 0.8), undistorted and settled; its merged report has every test.
+#[test]
+fn six_dof_mpc_is_linear_at_the_default_amplitudes() {
+    let cfg = SixDofConfig::default().validate().unwrap();
+    let settings = OmctSettings {
+        frequencies: vec![0.398, 15.849],
+        ..OmctSettings::default()
+    };
+    let report = omct_six_dof_mpc(
+        &cfg,
+        &[Channel::Lateral, Channel::Vertical, Channel::Yaw],
+        settings,
+    )
+    .unwrap();
+    for r in &report.runs {
+        println!(
+            "{:?} {:.3}: peak {:.3} ({:?})",
+            r.input, r.frequency, r.peak_limit_usage, r.peak_limit
+        );
+        assert!(r.is_linear() && r.is_safe(), "{r:?}");
+        assert!(r.peak_limit_usage < 0.8, "{r:?}");
+    }
+    assert_eq!(report.points.len(), 12 * 2);
+    assert!(
+        report.max_distortion() < 1e-3,
+        "{}",
+        report.max_distortion()
+    );
+    assert!(report.max_settling() < 1e-2, "{}", report.max_settling());
+    for p in &report.points {
+        assert!(p.gain.is_finite() && p.gain > 0.0, "{p:?}");
+    }
+}
+
+/// Mismatches are typed errors: an axis or an MPC of another channel, merging reports of one
+/// channel twice, of different sample times or of none; a bad new amplitude names its field.
+#[test]
+fn channel_mismatches_are_errors() {
+    let cfg = SixDofConfig::default().validate().unwrap();
+    let settings = OmctSettings {
+        frequencies: vec![1.0],
+        ..OmctSettings::default()
+    };
+    let lateral = Omct::new(cfg.channel(Channel::Lateral), settings.clone()).unwrap();
+    let field = |e: CueingError| match e {
+        CueingError::InvalidOmctSetting { field, .. } => field,
+        other => panic!("{other:?}"),
+    };
+    assert_eq!(field(lateral.input(Axis::Surge, 1.0).unwrap_err()), "axis");
+    assert_eq!(
+        field(
+            lateral
+                .measure_mpc(cfg.channel(Channel::Yaw), || {})
+                .unwrap_err()
+        ),
+        "channel"
+    );
+    let w = WashoutConfig::default().validate().unwrap();
+    let one = lateral.measure_washout(&w, || {}).unwrap();
+    assert_eq!(
+        field(OmctReport::merge(vec![one.clone(), one.clone()]).unwrap_err()),
+        "channels"
+    );
+    assert_eq!(field(OmctReport::merge(vec![]).unwrap_err()), "channels");
+    let mut other_dt = one.clone();
+    other_dt.dt = 0.02;
+    assert_eq!(
+        field(OmctReport::merge(vec![one.clone(), other_dt]).unwrap_err()),
+        "dt"
+    );
+    for (name, s) in [
+        (
+            "sway_amplitude",
+            OmctSettings {
+                sway_amplitude: 0.0,
+                ..settings.clone()
+            },
+        ),
+        (
+            "roll_amplitude",
+            OmctSettings {
+                roll_amplitude: f64::NAN,
+                ..settings.clone()
+            },
+        ),
+        (
+            "heave_amplitude",
+            OmctSettings {
+                heave_amplitude: -1.0,
+                ..settings.clone()
+            },
+        ),
+        (
+            "yaw_amplitude",
+            OmctSettings {
+                yaw_amplitude: f64::INFINITY,
+                ..settings.clone()
+            },
+        ),
+    ] {
+        assert_eq!(
+            field(Omct::new(cfg.channel(Channel::Lateral), s).unwrap_err()),
+            name
+        );
+    }
+    // The washout of a longitudinal configuration measured on the lateral channel takes the
+    // lateral channel (as sixdof::washout does): the same responses as a lateral one.
+    let lat = WashoutConfig {
+        channel: Channel::Lateral,
+        ..WashoutConfig::default()
+    }
+    .validate()
+    .unwrap();
+    assert_eq!(lateral.measure_washout(&lat, || {}).unwrap(), one);
 }
