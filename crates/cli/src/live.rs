@@ -1,13 +1,26 @@
-//! `mca live`, `mca send` and `mca bench-live`: the cueing in real time between a driving
-//! simulator and a motion platform, a recording played as a stand-in simulator, and the
-//! localhost benchmark of the loop's timing (see `docs/live.md`).
+//! `mca live`, `mca send` and `mca bench-live`: the 6-DoF cueing in real time between a
+//! driving simulator and a motion platform, a 6-DoF recording played as a stand-in simulator,
+//! and the localhost benchmark of the loop's timing (see `docs/live.md`).
+//!
+//! The controller is the 6-DoF algorithm of `mca_cueing::sixdof` (`mca_live::Controller`):
+//! the default 6-DoF configuration, or a 6-DoF `--config` (the `mca simulate6 --write-config`
+//! format); a longitudinal `--config` (the format of `mca simulate`, what `mca live` read
+//! before it drove six degrees of freedom) or `--channels longitudinal` runs the same
+//! algorithm with the longitudinal channel alone.
 
 use crate::status::{self, Safety};
-use crate::{ControllerArgs, ReadArgs, build_config};
+use crate::{ControllerArgs, ReadArgs, build_config, cost};
 use anyhow::{Context, Result, bail};
 use clap::{Args, ValueEnum};
-use mca_cueing::{CueingAlgorithm, MpcCueing, Scenario, ValidatedConfig, Washout, WashoutConfig};
+use mca_cueing::lap::LAP_DURATION;
+use mca_cueing::scenario::ReadOptions;
+use mca_cueing::sixdof::{SixDofConfig, ValidatedSixDof};
+use mca_cueing::{
+    Channel, CueingAlgorithm, CueingConfig, CueingError, MotionScenario, MpcCueing, Washout,
+    WashoutConfig,
+};
 use mca_hexapod::Geometry;
+use mca_live::Controller;
 use mca_live::replay::{SendOptions, send_scenario};
 use mca_live::rt::{Report, SpinClock, run};
 use mca_live::safety::{Mode, ReturnLimits, SafetySettings};
@@ -50,6 +63,15 @@ pub enum SamplingArg {
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum ChannelsArg {
+    /// All four channels (surge+pitch, sway+roll, heave, yaw) of the 6-DoF configuration.
+    Six,
+    /// The longitudinal channel (surge+pitch) alone, of a longitudinal configuration; the
+    /// other axes stay at neutral.
+    Longitudinal,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
 pub enum LiveAlgorithm {
     /// The MPC-based motion cueing algorithm.
     Mpc,
@@ -60,14 +82,21 @@ pub enum LiveAlgorithm {
 /// Options of the controller and its safety shared by `live` and `bench-live`.
 #[derive(Args, Debug, Clone)]
 pub struct LoopArgs {
-    /// Prediction horizon Np (default: the configuration's, else 570).
+    /// Prediction horizon Np of every channel (default: the configuration's, else 570).
     #[arg(long)]
     np: Option<usize>,
-    /// Control horizon Nc (default: the configuration's, else 18).
+    /// Control horizon Nc of every channel (default: the configuration's, else 18).
     #[arg(long)]
     nc: Option<usize>,
+    /// `--config` is a 6-DoF configuration (TOML with [longitudinal], [lateral], [vertical],
+    /// [yaw] tables, `mca simulate6 --write-config`) or a longitudinal one (`mca simulate`'s);
+    /// --solver and --reference apply to every channel.
     #[command(flatten)]
     controller: ControllerArgs,
+    /// The channels that cue: `six` (default; the 6-DoF configuration) or `longitudinal`
+    /// (surge and pitch alone, the longitudinal configuration). Default: what --config is.
+    #[arg(long, value_enum)]
+    channels: Option<ChannelsArg>,
     /// Cueing algorithm.
     #[arg(long, value_enum, default_value = "mpc")]
     algorithm: LiveAlgorithm,
@@ -146,8 +175,14 @@ pub struct LiveArgs {
 
 #[derive(Args, Debug)]
 pub struct SendArgs {
-    /// `builtin` or a CSV recording (t,a_x,w_pitch[,theta]), e.g. one from mca live --record.
-    #[arg(long, default_value = "builtin")]
+    /// `builtin` (the 35 s longitudinal drive), `builtin-lap` (the 85 s 6-DoF lap) or a CSV
+    /// recording (columns t and any of a_x, a_y, a_z, w_roll, w_pitch, w_yaw, phi, theta, psi),
+    /// e.g. one from mca live --record; every axis is sent (psi is not: no format carries it).
+    #[arg(
+        long,
+        default_value = "builtin",
+        value_name = "builtin|builtin-lap|FILE"
+    )]
     scenario: String,
     /// UDP address to send to (mca live --listen).
     #[arg(long, value_name = "ADDR")]
@@ -204,30 +239,173 @@ fn safety_of(a: &LoopArgs) -> SafetySettings {
     }
 }
 
-/// The configuration and the controller of the common options.
-fn controller(a: &LoopArgs) -> Result<(ValidatedConfig, Box<dyn CueingAlgorithm + Send>)> {
-    let cfg = build_config(&a.controller, a.np, a.nc)?;
+/// The controller of the common options, ready for a core.
+struct Built {
+    controller: Controller,
+    /// The text form's pose ranges (`±` per axis, order x, y, z, roll, pitch, yaw).
+    scale: TextScale,
+    /// The longitudinal channel alone (a longitudinal configuration).
+    longitudinal: bool,
+    dt: f64,
+}
+
+/// What kind of configuration `--config` holds: a 6-DoF one (`Ok(Some)`), a longitudinal one
+/// (`Ok(None)`), or neither (the error of the kind it looks like).
+fn read_live_config(p: &std::path::Path) -> Result<Option<SixDofConfig>> {
+    let six = match SixDofConfig::from_toml_path(p) {
+        Ok(c) => return Ok(Some(c)),
+        Err(e) => e,
+    };
+    match CueingConfig::from_toml_path(p) {
+        Ok(_) => Ok(None),
+        // A channel table is an unknown field of the longitudinal format: the file is a 6-DoF
+        // configuration, and the 6-DoF reader's error is the one that names its mistake.
+        Err(CueingError::ConfigParse(m))
+            if Channel::ALL
+                .iter()
+                .any(|c| m.contains(&format!("unknown field `{}`", c.name()))) =>
+        {
+            Err(anyhow::Error::new(six).context(format!("--config {}", p.display())))
+        }
+        Err(e) => Err(anyhow::Error::new(e).context(format!(
+            "--config {} (read as a longitudinal configuration: it has no [longitudinal], \
+             [lateral], [vertical] or [yaw] table)",
+            p.display()
+        ))),
+    }
+}
+
+/// The 6-DoF configuration of `six` (or the default) with the common options' horizons,
+/// solver and reference on every channel, validated.
+fn six_config(a: &LoopArgs, six: Option<SixDofConfig>) -> Result<ValidatedSixDof> {
+    let what = a
+        .controller
+        .config
+        .as_ref()
+        .map_or("the default 6-DoF configuration".to_string(), |p| {
+            format!("--config {}", p.display())
+        });
+    let mut cfg = six.unwrap_or_default();
+    for c in Channel::ALL {
+        let ch = cfg.get(c);
+        crate::check_horizon_flags(
+            a.np,
+            a.nc,
+            (ch.np, ch.nc),
+            &format!("the {c} channel of {what}"),
+        )?;
+        let ch = cfg.get_mut(c);
+        if let Some(np) = a.np {
+            ch.np = np;
+        }
+        if let Some(nc) = a.nc {
+            ch.nc = nc;
+        }
+        if let Some(s) = a.controller.solver {
+            ch.solver = s.into();
+        }
+        if let Some(r) = a.controller.reference {
+            let (with, off) = ch.clone().with_reference(r.into());
+            if !off.is_empty() {
+                eprintln!(
+                    "note: --reference {} on the {c} channel: {} turned off (not defined for \
+                     this reference mode)",
+                    with.reference.as_str(),
+                    off.join(", ")
+                );
+            }
+            *ch = with;
+        }
+    }
+    cfg.validate().with_context(|| what.clone())
+}
+
+/// The controller of the common options: the 6-DoF one, or the longitudinal channel alone (a
+/// longitudinal `--config` or `--channels longitudinal`).
+fn controller(a: &LoopArgs) -> Result<Built> {
     if a.washout_config.is_some() && a.algorithm != LiveAlgorithm::Washout {
         bail!("--washout-config is only used with --algorithm washout");
     }
-    let algo: Box<dyn CueingAlgorithm + Send> = match a.algorithm {
-        LiveAlgorithm::Mpc => Box::new(MpcCueing::new(&cfg)?),
-        LiveAlgorithm::Washout => {
-            let w = match &a.washout_config {
-                Some(p) => WashoutConfig::from_toml_path(p)?,
-                None => WashoutConfig::default(),
-            };
-            Box::new(Washout::new(&w.validate()?, cfg.dt())?.with_limits(cfg.limits()))
-        }
+    let six = match &a.controller.config {
+        Some(p) => match (read_live_config(p)?, a.channels) {
+            (Some(_), Some(ChannelsArg::Longitudinal)) => bail!(
+                "--channels longitudinal needs a longitudinal --config (mca simulate's format); \
+                 {} is a 6-DoF configuration",
+                p.display()
+            ),
+            (None, Some(ChannelsArg::Six)) => bail!(
+                "--channels six needs a 6-DoF --config ([longitudinal], [lateral], [vertical], \
+                 [yaw] tables, mca simulate6 --write-config); {} is a longitudinal one",
+                p.display()
+            ),
+            (Some(c), _) => Some(Some(c)),
+            (None, _) => {
+                if a.channels.is_none() {
+                    eprintln!(
+                        "note: --config {} is a longitudinal configuration: cueing surge and \
+                         pitch alone (the other axes stay at neutral)",
+                        p.display()
+                    );
+                }
+                None
+            }
+        },
+        None if a.channels == Some(ChannelsArg::Longitudinal) => None,
+        None => Some(None),
     };
-    Ok((cfg, algo))
+    let washout = || -> Result<WashoutConfig> {
+        Ok(match &a.washout_config {
+            Some(p) => WashoutConfig::from_toml_path(p)?,
+            None => WashoutConfig::default(),
+        })
+    };
+    let geometry = Geometry::midsize();
+    Ok(match six {
+        Some(six) => {
+            let cfg = six_config(a, six)?;
+            let controller = match a.algorithm {
+                LiveAlgorithm::Mpc => Controller::mpc(&cfg)?,
+                LiveAlgorithm::Washout => Controller::washout(&cfg, &washout()?)?,
+            };
+            Built {
+                controller,
+                scale: TextScale::of_box(cfg.half_widths(), &geometry),
+                longitudinal: false,
+                dt: cfg.dt(),
+            }
+        }
+        None => {
+            let cfg = build_config(&a.controller, a.np, a.nc)?;
+            let algo: Box<dyn CueingAlgorithm + Send> = match a.algorithm {
+                LiveAlgorithm::Mpc => Box::new(MpcCueing::new(&cfg)?),
+                LiveAlgorithm::Washout => Box::new(
+                    Washout::new(&washout()?.validate()?, cfg.dt())?.with_limits(cfg.limits()),
+                ),
+            };
+            Built {
+                controller: Controller::longitudinal(&cfg, algo, &geometry)?,
+                scale: TextScale::new(cfg.limits(), &geometry),
+                longitudinal: true,
+                dt: cfg.dt(),
+            }
+        }
+    })
+}
+
+/// The channels a controller cues, for the start line: `6-DoF` or `longitudinal only`.
+fn channels_text(b: &Built) -> &'static str {
+    if b.longitudinal {
+        "longitudinal channel only"
+    } else {
+        "6-DoF: longitudinal, lateral, vertical, yaw"
+    }
 }
 
 fn output_format(
     o: OutputArg,
     template: Option<&str>,
     range: &str,
-    cfg: &ValidatedConfig,
+    scale: TextScale,
 ) -> Result<OutputFormat> {
     if template.is_some() && o != OutputArg::Text {
         bail!("--template is only used with --output text");
@@ -239,7 +417,7 @@ fn output_format(
             let r = parse_range(range, None).context("--range")?;
             let t =
                 Template::parse(template.unwrap_or(DEFAULT_TEMPLATE), r).context("--template")?;
-            OutputFormat::Text(t, TextScale::new(cfg.limits(), &Geometry::midsize()))
+            OutputFormat::Text(t, scale)
         }
     })
 }
@@ -305,7 +483,7 @@ fn status_line(r: &Report) -> String {
     };
     format!(
         "[{}] live: {}, {} steps; packets {} ({} bad, {} out of order, ~{} missing), losses {}; \
-         {timing}; x {:+.4} m, theta {:+.4} rad",
+         {timing}; pose x {:+.4} y {:+.4} z {:+.4} m, roll {:+.4} pitch {:+.4} yaw {:+.4} rad",
         clock_mmss(r.elapsed),
         r.mode.as_str(),
         c.steps,
@@ -314,8 +492,12 @@ fn status_line(r: &Report) -> String {
         c.out_of_order,
         c.missing,
         c.losses,
-        r.platform.x,
-        r.platform.theta,
+        r.pose[0],
+        r.pose[1],
+        r.pose[2],
+        r.pose[3],
+        r.pose[4],
+        r.pose[5],
     )
 }
 
@@ -442,9 +624,9 @@ fn run_options(
 
 pub fn run_live(a: LiveArgs) -> Result<i32> {
     let stop = install_stop("returning the platform to neutral, then exiting")?;
-    let (cfg, algo) = controller(&a.common)?;
+    let built = controller(&a.common)?;
     let decoder = decoder_for(&a.input)?;
-    let format = output_format(a.output, a.template.as_deref(), &a.range, &cfg)?;
+    let format = output_format(a.output, a.template.as_deref(), &a.range, built.scale)?;
     let settings = CoreSettings {
         safety: safety_of(&a.common),
         sampling: match a.sampling {
@@ -461,27 +643,29 @@ pub fn run_live(a: LiveArgs) -> Result<i32> {
         bail!("--sampling interpolate needs --mode fixed-rate (lock-step steps on each packet)");
     }
     let opts = run_options(&a.common, mode, a.duration, a.once)?;
-    let mut core = Core::new(&cfg, algo, decoder, settings)?;
+    let (dt, longitudinal, channels) = (built.dt, built.longitudinal, channels_text(&built));
+    let mut core = Core::with_controller(built.controller, decoder, settings)?;
     let mut source = UdpSource::bind(a.listen)?;
     let listen = source.local_addr()?;
     let mut sink = UdpSink::new(a.to, format)?;
     let mut recorder = match &a.record {
-        Some(p) => Some(mca_live::record::Recorder::create(
-            p,
-            cfg.dt(),
-            a.force,
-            &format!(
-                "mca live recording: input {} on {listen}, {} at dt = {} s",
+        Some(p) => {
+            let comment = format!(
+                "mca live recording: input {} on {listen}, {} ({channels}) at dt = {dt} s",
                 a.input,
                 core.controller_name(),
-                cfg.dt()
-            ),
-        )?),
+            );
+            Some(if longitudinal {
+                mca_live::record::Recorder::create_longitudinal(p, dt, a.force, &comment)?
+            } else {
+                mca_live::record::Recorder::create(p, dt, a.force, &comment)?
+            })
+        }
         None => None,
     };
     eprintln!(
-        "live: listening on {listen} ({}), sending {} to {}; {} at {} Hz ({}); loss timeout {} \
-         s, ramp {} s; Ctrl-C returns to neutral and exits",
+        "live: listening on {listen} ({}), sending {} to {}; {} ({channels}) at {} Hz ({}); \
+         loss timeout {} s, ramp {} s; Ctrl-C returns to neutral and exits",
         a.input,
         match a.output {
             OutputArg::Pose => "pose",
@@ -490,7 +674,7 @@ pub fn run_live(a: LiveArgs) -> Result<i32> {
         },
         a.to,
         core.controller_name(),
-        1.0 / cfg.dt(),
+        1.0 / dt,
         match mode {
             LoopMode::FixedRate => "fixed rate",
             LoopMode::LockStep => "lock-step",
@@ -531,6 +715,50 @@ pub fn run_live(a: LiveArgs) -> Result<i32> {
     })
 }
 
+/// `builtin` (the longitudinal drive, the other axes at rest), `builtin-lap` (the 6-DoF lap)
+/// or a CSV recording with any of the 6-DoF columns, read at `dt` within the reader's limits.
+fn load_motion(read: &ReadArgs, spec: &str, dt: f64) -> Result<MotionScenario> {
+    match spec {
+        "builtin" => Ok(MotionScenario::from_longitudinal(
+            &read.load("builtin", dt, false)?,
+        )),
+        "builtin-lap" => {
+            let n = ((LAP_DURATION / dt).round() as usize).saturating_add(1);
+            if n > read.max_samples {
+                bail!(
+                    "the built-in {LAP_DURATION} s lap at {} Hz has {n} samples, more than \
+                     --max-samples = {}; raise --max-samples or lower --rate",
+                    1.0 / dt,
+                    read.max_samples
+                );
+            }
+            Ok(MotionScenario::builtin_lap(dt)?)
+        }
+        path => {
+            let opts = ReadOptions::default()
+                .with_max_samples(read.max_samples)
+                .with_max_gap(read.max_gap);
+            opts.validate()?;
+            // Ten columns where the longitudinal reader's estimate counts four.
+            let bytes = read.max_samples as f64 * cost::SCENARIO_BYTES * 2.5;
+            if bytes > cost::MAX_BYTES {
+                bail!(
+                    "refusing to start: --max-samples {} lets the recording take up to {} \
+                     before any check; lower --max-samples",
+                    read.max_samples,
+                    cost::fmt_bytes(bytes)
+                );
+            }
+            let s = MotionScenario::from_csv_path_with(path, dt, &opts)
+                .with_context(|| format!("--scenario {path}"))?;
+            for w in s.warnings() {
+                eprintln!("warning: scenario {}: {w}", s.name());
+            }
+            Ok(s)
+        }
+    }
+}
+
 pub fn run_send(a: SendArgs) -> Result<i32> {
     let stop = install_stop("stopping the sender")?;
     if !(a.rate.is_finite() && a.rate >= 10.0 && a.rate <= 10_000.0) {
@@ -546,7 +774,7 @@ pub fn run_send(a: SendArgs) -> Result<i32> {
     if a.specific_force && a.format != "generic" {
         bail!("--specific-force is only used with --format generic");
     }
-    let scenario: Scenario = a.read.load(&a.scenario, 1.0 / a.rate, false)?;
+    let scenario = load_motion(&a.read, &a.scenario, 1.0 / a.rate)?;
     let socket = UdpSocket::bind(if a.to.is_ipv4() {
         "0.0.0.0:0"
     } else {
@@ -601,11 +829,11 @@ pub fn run_bench(a: BenchLiveArgs) -> Result<i32> {
     if !(a.telemetry_rate.is_finite() && (10.0..=1000.0).contains(&a.telemetry_rate)) {
         bail!("--telemetry-rate must be in [10, 1000] Hz");
     }
-    let (cfg, algo) = controller(&a.common)?;
-    let format = output_format(a.output, None, "0:65535", &cfg)?;
-    let mut core = Core::new(
-        &cfg,
-        algo,
+    let built = controller(&a.common)?;
+    let format = output_format(a.output, None, "0:65535", built.scale)?;
+    let (dt, longitudinal, channels) = (built.dt, built.longitudinal, channels_text(&built));
+    let mut core = Core::with_controller(
+        built.controller,
         decoder_for("generic")?,
         CoreSettings {
             safety: safety_of(&a.common),
@@ -635,9 +863,15 @@ pub fn run_bench(a: BenchLiveArgs) -> Result<i32> {
             }
         })
     };
-    // The game: the built-in drive at the telemetry rate, repeated over the run.
-    let drive = Scenario::builtin(1.0 / a.telemetry_rate)?;
+    // The game: the built-in 6-DoF lap (the longitudinal drive for a longitudinal
+    // controller) at the telemetry rate, repeated over the run.
+    let drive = if longitudinal {
+        MotionScenario::from_longitudinal(&mca_cueing::Scenario::builtin(1.0 / a.telemetry_rate)?)
+    } else {
+        MotionScenario::builtin_lap(1.0 / a.telemetry_rate)?
+    };
     let repeat = (a.duration / drive.duration()).ceil() as u32 + 1;
+    let drive_name = drive.name().to_string();
     let sender = {
         let done = done.clone();
         std::thread::spawn(move || -> Result<u64> {
@@ -663,10 +897,12 @@ pub fn run_bench(a: BenchLiveArgs) -> Result<i32> {
     };
     let opts = run_options(&a.common, LoopMode::FixedRate, Some(a.duration), false)?;
     eprintln!(
-        "bench-live: {} at {} Hz for {} s; stand-in game at {} Hz on {listen}, platform on {to}",
+        "bench-live: {} ({channels}) at {} Hz for {} s; stand-in game ({}) at {} Hz on {listen}, \
+         platform on {to}",
         core.controller_name(),
-        1.0 / cfg.dt(),
+        1.0 / dt,
         a.duration,
+        drive_name,
         a.telemetry_rate
     );
     set_rt_priority(a.common.rt_priority);
@@ -696,7 +932,9 @@ pub fn run_bench(a: BenchLiveArgs) -> Result<i32> {
         println!(
             "{}",
             serde_json::json!({
-                "controller": core.controller_name(), "dt": cfg.dt(),
+                "controller": core.controller_name(), "dt": dt,
+                "channels": Channel::ALL.iter().zip(core.controller().active())
+                    .filter(|(_, a)| *a).map(|(c, _)| c.name()).collect::<Vec<_>>(),
                 "duration_s": rep.elapsed, "steps": rep.counters.steps,
                 "missed_deadlines": rep.missed, "late_steps": rep.late,
                 "jitter": p(&rep.jitter), "work": p(&rep.work),

@@ -1,7 +1,9 @@
-//! `mca live` and `mca send` through real UDP sockets on 127.0.0.1: a recording sent by
-//! `mca send` into `mca live --mode lockstep` gives the poses of `mca simulate` on that
-//! recording; `--record` writes a scenario that `mca simulate` reads and refuses to overwrite;
-//! Ctrl-C returns to neutral and exits 130; bad options are refused.
+//! `mca live` and `mca send` through real UDP sockets on 127.0.0.1: a 6-DoF recording sent by
+//! `mca send` into `mca live --mode lockstep` gives the poses of `mca simulate6` on that
+//! recording on all six axes, and the live recording replays through `mca simulate6` to the
+//! same commands; the longitudinal-only mode does the same against `mca simulate`;
+//! `--record` refuses to overwrite; Ctrl-C returns to neutral and exits 130; bad options are
+//! refused.
 
 use std::io::{BufRead, BufReader};
 use std::net::UdpSocket;
@@ -37,6 +39,45 @@ fn drive(path: &Path) {
         ));
     }
     std::fs::write(path, s).unwrap();
+}
+
+/// A 4 s 6-DoF drive at 100 Hz that moves every axis from the start, with the attitude.
+fn drive6(path: &Path) {
+    let mut s = String::from("t,a_x,a_y,a_z,w_roll,w_pitch,w_yaw,phi,theta\n");
+    for k in 0..400 {
+        let t = k as f64 * 0.01;
+        s.push_str(&format!(
+            "{t},{},{},{},{},{},{},{},{}\n",
+            2.0 * (1.3 * t).sin() + 0.5,
+            1.5 * (0.9 * t).sin(),
+            0.8 * (5.0 * t).sin(),
+            0.03 * (1.7 * t).cos(),
+            0.04 * (2.0 * t).cos(),
+            0.2 * (0.8 * t).sin(),
+            0.02 * (1.7 * t).sin(),
+            0.01 * (2.0 * t).sin()
+        ));
+    }
+    std::fs::write(path, s).unwrap();
+}
+
+/// The columns `names` of a CSV written by the binaries (`#` lines skipped).
+fn columns(path: &Path, names: &[&str]) -> Vec<Vec<f64>> {
+    let text = std::fs::read_to_string(path).unwrap();
+    let mut lines = text.lines().filter(|l| !l.starts_with('#'));
+    let head: Vec<_> = lines.next().unwrap().split(',').collect();
+    let ix: Vec<usize> = names
+        .iter()
+        .map(|n| head.iter().position(|h| h == n).unwrap())
+        .collect();
+    let mut out = vec![Vec::new(); names.len()];
+    for l in lines {
+        let v: Vec<&str> = l.split(',').collect();
+        for (o, &i) in out.iter_mut().zip(&ix) {
+            o.push(v[i].parse().unwrap());
+        }
+    }
+    out
 }
 
 /// Decoded pose packets `(seq, mode, values)` collected until `done`.
@@ -158,6 +199,8 @@ fn send_into_live_gives_the_poses_of_simulate() {
         "--ramp",
         "0",
         "--once",
+        "--channels",
+        "longitudinal",
     ];
     args.extend(CTRL);
     args.extend(["--record", rec.to_str().unwrap(), "--status-interval", "0"]);
@@ -258,6 +301,112 @@ fn send_into_live_gives_the_poses_of_simulate() {
     let e = String::from_utf8_lossy(&o.stderr);
     assert!(e.contains("already exists") && e.contains("--force"), "{e}");
     assert_eq!(std::fs::read(&rec).unwrap(), before);
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+/// The 6-DoF replay: `mca send` plays a 6-DoF recording (acceleration form: the generic
+/// packet carries every f64 exactly) into `mca live --mode lockstep --ramp 0`, which runs the
+/// 6-DoF MPC; its poses on all six axes equal `mca simulate6`'s on that recording (to 1e-9;
+/// the pose is the exact integration of the commands, so the commands are equal too), and its
+/// nine-column `--record` replays through `mca simulate6` to the same commands of every
+/// channel as the original recording.
+#[test]
+fn six_dof_send_into_live_replays_through_simulate6() {
+    let d = tmp("six");
+    let csv = d.join("drive6.csv");
+    drive6(&csv);
+    let rec = d.join("rec6.csv");
+    let platform = Platform::new();
+    let mut args = vec![
+        "--to",
+        &platform.addr,
+        "--mode",
+        "lockstep",
+        "--ramp",
+        "0",
+        "--once",
+    ];
+    args.extend(CTRL);
+    args.extend(["--record", rec.to_str().unwrap(), "--status-interval", "0"]);
+    let (child, addr, err) = spawn_live(&args);
+    let s = mca()
+        .args(["send", "--scenario"])
+        .arg(&csv)
+        .args(["--to", &addr, "--rate", "100", "--speed", "2"])
+        .output()
+        .unwrap();
+    assert!(s.status.success(), "{}", String::from_utf8_lossy(&s.stderr));
+    assert!(String::from_utf8_lossy(&s.stdout).contains("sent 400 packets"));
+    let o = child.wait_with_output().unwrap();
+    let err = err.join().unwrap();
+    assert_eq!(o.status.code(), Some(0), "{err}");
+    assert!(err.contains("mpc6-150x4 (6-DoF"), "{err}");
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        out.contains("accepted 400,") && out.contains("missing ~0"),
+        "{out}"
+    );
+    assert!(out.contains("recorded 400 rows"), "{out}");
+    let got = platform.packets();
+    let simulate6 = |scenario: &Path, dir: &str| {
+        let o = mca()
+            .args(["simulate6", "--no-plots", "--scenario"])
+            .arg(scenario)
+            .args(CTRL)
+            .arg("--out")
+            .arg(d.join(dir))
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    };
+    simulate6(&csv, "sim");
+    simulate6(&rec, "sim-rec");
+    let axes = ["x", "y", "z", "roll", "pitch", "yaw"];
+    let pose = columns(&d.join("sim/pose.csv"), &axes);
+    let active: Vec<_> = got.iter().filter(|p| p.1 == 2).collect();
+    assert_eq!(active.len(), 400, "one active step per packet");
+    let mut moved = [0.0f64; 6];
+    for (k, p) in active.iter().enumerate().take(399) {
+        for i in 0..6 {
+            // Live sends the pose at the end of step k; simulate6's row k + 1 is that time.
+            assert!(
+                (p.2[i] - pose[i][k + 1]).abs() <= 1e-9,
+                "{} at step {k}: live {} vs simulate6 {}",
+                axes[i],
+                p.2[i],
+                pose[i][k + 1]
+            );
+            moved[i] = moved[i].max(p.2[i].abs());
+        }
+    }
+    assert!(
+        moved.iter().all(|&m| m > 1e-4),
+        "every axis moves: {moved:?}"
+    );
+    assert_eq!(got.last().unwrap().2, [0.0; 6], "ends at neutral");
+    // The recording has the nine columns and replays to the same commands on every channel.
+    let head = std::fs::read_to_string(&rec).unwrap();
+    assert!(
+        head.lines()
+            .any(|l| l == "t,a_x,a_y,a_z,w_roll,w_pitch,w_yaw,phi,theta"),
+        "{head:.300}"
+    );
+    for c in ["longitudinal", "lateral", "vertical", "yaw"] {
+        let f = format!("trajectory-{c}.csv");
+        let want = columns(&d.join("sim").join(&f), &["a_x_cmd", "w_pitch_cmd"]);
+        let from_rec = columns(&d.join("sim-rec").join(&f), &["a_x_cmd", "w_pitch_cmd"]);
+        assert!(from_rec[0].len() >= 400, "{c}");
+        for k in 0..400 {
+            for j in 0..2 {
+                assert!(
+                    (from_rec[j][k] - want[j][k]).abs() <= 1e-9,
+                    "{c} command {j} at {k}: {} vs {}",
+                    from_rec[j][k],
+                    want[j][k]
+                );
+            }
+        }
+    }
     let _ = std::fs::remove_dir_all(&d);
 }
 

@@ -1,44 +1,52 @@
 //! Real-time I/O for motion cueing: telemetry sources, platform sinks and the fixed-rate loop.
 //!
 //! I/O stays out of `mca-cueing`: this crate decodes what a driving simulator sends
-//! ([`telemetry::Decoder`]), runs the cueing controller at a fixed rate, and encodes what a
-//! motion platform controller expects.
+//! ([`telemetry::Decoder`]), runs the 6-DoF cueing controller of `mca_cueing::sixdof`
+//! ([`controller::Controller`]) at a fixed rate, and encodes what a motion platform controller
+//! expects.
 //!
 //! ```text
 //! game ─UDP─► Source ─► Decoder ─► Core::receive (validate, count, hold)
-//!                                   Core::step every dt: ramp / controller / neutral return
-//!                                   ─► safety envelope ─► pose, legs ─► Sink ─UDP─► platform
+//!                                   Core::step every dt: ramp / 6-DoF controller / neutral return
+//!                                   ─► 4 channel envelopes ─► pose (6 axes), legs ─► Sink ─UDP─► platform
 //! ```
 //!
 //! * [`generic`]: the documented generic telemetry packet; [`formats`]: game formats.
 //! * [`source`]: the [`Source`] trait, UDP and in-memory sources, format lookup
 //!   ([`source::decoder_for`]).
 //! * [`sink`]: the [`Sink`] trait, the binary pose/legs packet, the text template.
+//! * [`controller`]: the [`Controller`]: the 6-DoF MPC or washout, or a longitudinal
+//!   controller as the 6-DoF algorithm with one active channel.
 //! * [`rt`]: the deterministic [`rt::Core`] and the real-time [`rt::run`] with its
 //!   [`rt::Clock`]; [`safety`]: ramp, loss, neutral return; [`record`]: `--record`.
 //!
 //! ```
-//! use mca_cueing::{CueingConfig, MpcCueing, Scenario};
+//! use mca_cueing::sixdof::SixDofConfig;
+//! use mca_cueing::MotionScenario;
 //! use mca_live::generic::GenericEncoder;
 //! use mca_live::rt::{Core, CoreSettings};
-//! use mca_live::Encoder;
+//! use mca_live::{Controller, Encoder};
 //!
-//! let cfg = CueingConfig { np: 100, nc: 3, ..CueingConfig::default() }.validate()?;
-//! let mut core = Core::new(&cfg, Box::new(MpcCueing::new(&cfg)?),
+//! let cfg = SixDofConfig::default().with_horizons(60, 3).validate()?;
+//! let mut core = Core::with_controller(Controller::mpc(&cfg)?,
 //!     mca_live::source::decoder_for("generic")?, CoreSettings::default())?;
-//! let drive = Scenario::builtin(cfg.dt())?.truncated(300)?;
+//! let lap = MotionScenario::builtin_lap(cfg.dt())?.truncated(300)?;
 //! let (mut enc, mut buf) = (GenericEncoder::default(), Vec::new());
-//! for (k, s) in drive.samples().enumerate() {
+//! for (k, s) in lap.samples().enumerate() {
 //!     let t = k as f64 * cfg.dt();
-//!     enc.encode(&mca_live::replay::telemetry_of(&s), &mut buf)?;
+//!     enc.encode(&mca_live::replay::telemetry_of_motion(&s), &mut buf)?;
 //!     core.receive(&buf, t);
 //!     let out = core.step(t)?;
-//!     assert!(out.pose[0].abs() <= cfg.limits().x_max);
+//!     for (q, h) in out.pose.iter().zip(cfg.half_widths()) {
+//!         assert!(q.abs() <= h * (1.0 + 1e-9));
+//!     }
 //! }
 //! assert_eq!(core.counters().accepted, 300);
+//! assert_eq!(core.counters().legs, 0);
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 
+pub mod controller;
 pub mod error;
 pub mod formats;
 pub mod generic;
@@ -51,6 +59,7 @@ pub mod source;
 pub mod stats;
 pub mod telemetry;
 
+pub use controller::{Controller, Still};
 pub use error::LiveError;
 pub use rt::{Core, CoreSettings, LoopMode, RunOptions, Sampling};
 pub use sink::{OutputFormat, PlatformOutput, Sink, Template, TemplateError};

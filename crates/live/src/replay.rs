@@ -1,6 +1,8 @@
-//! `mca send`: play a recording as a stand-in simulator, paced by a [`Clock`].
+//! `mca send`: play a 6-DoF recording as a stand-in simulator, paced by a [`Clock`].
 //!
-//! Sample `k` of the scenario (resampled to the send rate by the caller) is sent at
+//! Every axis of the recording goes into the telemetry ([`telemetry_of_motion`]): the
+//! accelerations `a_x, a_y, a_z`, the rates `ω_φ, ω_θ, ω_ψ` and the attitude `φ, θ` (the
+//! formats carry no yaw angle, and no channel uses it). Sample `k` of the scenario (resampled to the send rate by the caller) is sent at
 //! `k·dt / speed` after the start, stamped with its recording time (plus the recording's length
 //! on each repeat, so that the time stamps keep increasing).
 
@@ -8,7 +10,7 @@ use crate::error::LiveError;
 use crate::rt::Clock;
 use crate::stats::{Histogram, Percentiles};
 use crate::telemetry::{Encoder, Telemetry};
-use mca_cueing::{Scenario, VehicleSample};
+use mca_cueing::{MotionSample, MotionScenario, VehicleSample};
 use std::net::{SocketAddr, UdpSocket};
 use std::sync::atomic::{AtomicBool, Ordering};
 
@@ -20,6 +22,19 @@ pub fn telemetry_of(s: &VehicleSample) -> Telemetry {
         a: [s.a_x, 0.0, 0.0],
         w: [0.0, s.w_pitch, 0.0],
         attitude: s.theta.map(|th| [0.0, th]),
+    }
+}
+
+/// The §8 telemetry of a 6-DoF sample: `a`, `ω`, and the attitude `(φ, θ)` when either is
+/// known (the other then 0: the formats send both or neither). The yaw angle is not sent.
+pub fn telemetry_of_motion(s: &MotionSample) -> Telemetry {
+    let known = s.att_known[0] || s.att_known[1];
+    let att = |i: usize| if s.att_known[i] { s.att[i] } else { 0.0 };
+    Telemetry {
+        t: s.t,
+        a: s.a,
+        w: s.w,
+        attitude: known.then(|| [att(0), att(1)]),
     }
 }
 
@@ -61,7 +76,7 @@ pub struct SendReport {
 /// Send `scenario` to `to` through `socket` in `encoder`'s format (see the module docs). Stops
 /// early when `stop` is set.
 pub fn send_scenario(
-    scenario: &Scenario,
+    scenario: &MotionScenario,
     encoder: &mut dyn Encoder,
     socket: &UdpSocket,
     to: SocketAddr,
@@ -91,7 +106,7 @@ pub fn send_scenario(
             if opts.duration.is_some_and(|d| at - start >= d) {
                 break 'outer;
             }
-            let mut s = telemetry_of(&scenario.sample(k));
+            let mut s = telemetry_of_motion(&scenario.sample(k));
             s.t += f64::from(rep) * period;
             encoder.encode(&s, &mut buf)?;
             clock.sleep_until(at);

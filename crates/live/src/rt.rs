@@ -31,17 +31,19 @@
 //! No allocation happens inside the loop once it runs (checked by a test with a counting
 //! allocator): buffers, the histograms and the recorder's buffer are allocated before.
 
+use crate::controller::Controller;
 use crate::error::LiveError;
 use crate::record::Recorder;
 use crate::safety::{Mode, NeutralReturn, SafetySettings, at_neutral, ramp_gain};
-use crate::sink::{PlatformOutput, Sink, hexapod_pose};
+use crate::sink::{PlatformOutput, Sink};
 use crate::source::{MAX_DATAGRAM, Source};
 use crate::stats::{Histogram, Percentiles};
 use crate::telemetry::{Decoder, Telemetry};
 use mca_cueing::envelope::EnvelopeState;
+use mca_cueing::sixdof::to_hexapod_pose;
 use mca_cueing::{
-    CueingAlgorithm, Envelope, Limits, PlatformCommand, ReferenceMode, ValidatedConfig,
-    VehicleSample,
+    Channel, CueingAlgorithm, Envelope, Limits, MotionCommand, MotionSample, PlatformCommand,
+    ValidatedConfig,
 };
 use mca_hexapod::Geometry;
 use std::sync::Arc;
@@ -143,17 +145,24 @@ pub struct Counters {
     pub record_errors: u64,
 }
 
-/// The loop's deterministic part: decoding and counting, the hold, the safety modes, the
-/// controller and the envelope. Fed by [`Core::receive`] and stepped by [`Core::step`] with the
-/// loop's time (s); it never reads a clock itself.
-pub struct Core {
-    dt: f64,
+/// The channel loop's envelope and neutral return (channel frame).
+#[derive(Clone, Debug)]
+struct ChannelLoop {
     limits: Limits,
-    settings: CoreSettings,
-    controller: Box<dyn CueingAlgorithm + Send>,
-    decoder: Box<dyn Decoder>,
     env: Envelope,
     ret: NeutralReturn,
+}
+
+/// The loop's deterministic part: decoding and counting, the hold, the safety modes, the
+/// controller (the 6-DoF algorithm of [`Controller`]) and one envelope per channel. Fed by
+/// [`Core::receive`] and stepped by [`Core::step`] with the loop's time (s); it never reads a
+/// clock itself.
+pub struct Core {
+    dt: f64,
+    settings: CoreSettings,
+    controller: Controller,
+    decoder: Box<dyn Decoder>,
+    channels: [ChannelLoop; 4],
     mode: Mode,
     ramp_k: usize,
     ramp_n: usize,
@@ -164,8 +173,9 @@ pub struct Core {
     stop: bool,
     finished: bool,
     counters: Counters,
-    last_sample: Option<VehicleSample>,
+    last_sample: Option<MotionSample>,
     last_error: Option<&'static str>,
+    pose: [f64; 6],
     rates: mca_hexapod::LegRateMonitor,
 }
 
@@ -192,25 +202,31 @@ pub enum Received {
 }
 
 impl Core {
-    /// A core around `controller` (built from `cfg`, in its initial state) reading `decoder`'s
-    /// format. The preview reference cannot run live (it reads the future of a recording).
+    /// A longitudinal core: `controller` (built from `cfg`, in its initial state) as the one
+    /// active channel of the 6-DoF algorithm ([`Controller::longitudinal`], on
+    /// `settings.geometry`), reading `decoder`'s format. The preview reference cannot run live
+    /// (it reads the future of a recording).
     pub fn new(
         cfg: &ValidatedConfig,
         controller: Box<dyn CueingAlgorithm + Send>,
         decoder: Box<dyn Decoder>,
         settings: CoreSettings,
     ) -> Result<Self, LiveError> {
-        if cfg.reference() == ReferenceMode::Preview {
-            return Err(LiveError::InvalidConfig {
-                field: "reference",
-                reason: "the preview reference reads the future of a recording and cannot run \
-                         live; use constant, decay or vehicle"
-                    .into(),
-            });
-        }
+        let c = Controller::longitudinal(cfg, controller, &settings.geometry)?;
+        Self::with_controller(c, decoder, settings)
+    }
+
+    /// A core around a [`Controller`] (e.g. [`Controller::mpc`] of a 6-DoF configuration), in
+    /// its initial state, reading `decoder`'s format. The loop checks the legs of
+    /// `settings.geometry`: a controller certified for another geometry can drive them out of
+    /// their stroke, and [`Counters::legs`] counts it.
+    pub fn with_controller(
+        controller: Controller,
+        decoder: Box<dyn Decoder>,
+        settings: CoreSettings,
+    ) -> Result<Self, LiveError> {
         settings.safety.validate()?;
-        let dt = cfg.dt();
-        let limits = *cfg.limits();
+        let dt = controller.dt();
         let rates = mca_hexapod::LegRateMonitor::new(&settings.geometry, dt)
             .and_then(
                 |m| Ok(m.at_rest(settings.geometry.leg_lengths(&mca_hexapod::Pose::NEUTRAL)?)),
@@ -219,13 +235,16 @@ impl Core {
                 field: "geometry",
                 reason: e.to_string(),
             })?;
+        let channels = controller.limits.map(|limits| ChannelLoop {
+            limits,
+            env: Envelope::new(&limits, dt),
+            ret: NeutralReturn::new(settings.safety.ret, dt),
+        });
         Ok(Self {
             rates,
             dt,
-            limits,
             ramp_n: (settings.safety.ramp / dt).round() as usize,
-            ret: NeutralReturn::new(settings.safety.ret, dt),
-            env: Envelope::new(&limits, dt),
+            channels,
             settings,
             controller,
             decoder,
@@ -240,6 +259,7 @@ impl Core {
             counters: Counters::default(),
             last_sample: None,
             last_error: None,
+            pose: [0.0; 6],
         })
     }
 
@@ -255,13 +275,21 @@ impl Core {
     pub fn counters(&self) -> &Counters {
         &self.counters
     }
-    /// The platform state the loop's envelope tracks (after the last step).
-    pub fn platform(&self) -> EnvelopeState {
-        self.env.state()
+    /// The state of `channel` the loop's envelope tracks (channel frame, after the last step).
+    pub fn platform(&self, channel: Channel) -> EnvelopeState {
+        self.channels[channel.index()].env.state()
     }
-    /// The platform limits.
-    pub fn limits(&self) -> &Limits {
-        &self.limits
+    /// The pose `[x, y, z, φ, θ, ψ]` (body frame, m and rad) after the last step.
+    pub fn pose(&self) -> [f64; 6] {
+        self.pose
+    }
+    /// The envelope limits of `channel` (channel frame).
+    pub fn limits(&self, channel: Channel) -> &Limits {
+        &self.channels[channel.index()].limits
+    }
+    /// The controller.
+    pub fn controller(&self) -> &Controller {
+        &self.controller
     }
     /// The settings.
     pub fn settings(&self) -> &CoreSettings {
@@ -275,13 +303,14 @@ impl Core {
     pub fn input_name(&self) -> &'static str {
         self.decoder.name()
     }
-    /// The neutral return (its planned duration and progress).
+    /// The neutral return (its planned duration and progress; every channel's return shares
+    /// the duration, this is the longitudinal channel's).
     pub fn neutral_return(&self) -> &NeutralReturn {
-        &self.ret
+        &self.channels[0].ret
     }
     /// The vehicle sample the controller was handed at the last step (before the ramp's
     /// fade), if it ran.
-    pub fn last_sample(&self) -> Option<VehicleSample> {
+    pub fn last_sample(&self) -> Option<MotionSample> {
         self.last_sample
     }
     /// The kind of the last dropped packet's error, for status lines.
@@ -405,9 +434,18 @@ impl Core {
         Some(s)
     }
 
+    /// Start the neutral return of every channel, with the longest duration any of them
+    /// needs, so that the platform lands on all axes at once.
     fn begin_return(&mut self, mode: Mode) {
         self.mode = mode;
-        self.ret.start(&self.env.state());
+        let t = self
+            .channels
+            .iter()
+            .map(|c| c.ret.plan(&c.env.state()))
+            .fold(0.0, f64::max);
+        for c in &mut self.channels {
+            c.ret.start_for(&c.env.state(), t);
+        }
     }
 
     /// One controller step at loop time `now` (s): mode changes, the controller (or the
@@ -448,32 +486,45 @@ impl Core {
         }
         let mode = self.mode;
         self.last_sample = None;
-        let wanted = match mode {
-            Mode::Idle => [0.0, 0.0],
+        // The channel-frame commands each channel wants, and whether its controller ran.
+        let mut wanted = [[0.0; 2]; 4];
+        let mut ran = false;
+        match mode {
+            Mode::Idle => {}
             Mode::Ramp | Mode::Active => {
                 // `fresh` holds here, so there is a sample.
-                let tel = self.sample_at(now).unwrap_or_default();
-                let vs = tel.longitudinal();
-                self.last_sample = Some(vs);
+                let ms = self.sample_at(now).unwrap_or_default().motion();
+                self.last_sample = Some(ms);
                 let g = ramp_gain(self.ramp_k, self.ramp_n);
-                let fed = VehicleSample {
-                    t: vs.t,
-                    a_x: g * vs.a_x,
-                    w_pitch: g * vs.w_pitch,
-                    theta: vs.theta.map(|th| g * th),
+                let fed = MotionSample {
+                    a: ms.a.map(|v| g * v),
+                    w: ms.w.map(|v| g * v),
+                    att: ms.att.map(|v| g * v),
+                    ..ms
                 };
-                match self.controller.step(&fed) {
-                    Ok(cmd) => {
-                        let d = self.controller.diagnostics();
+                match self.controller.algo.step(&fed) {
+                    Ok(_) => {
+                        let last = self.controller.algo.last();
+                        let d = &last.diagnostics;
                         let c = &mut self.counters;
-                        c.infeasible += u64::from(d.infeasible);
-                        c.envelope += u64::from(d.envelope);
-                        c.implausible += u64::from(d.implausible);
+                        c.infeasible += u64::from(d.iter().any(|d| d.infeasible));
+                        c.envelope += u64::from(d.iter().any(|d| d.envelope));
+                        c.implausible += u64::from(d.iter().any(|d| d.implausible));
+                        for ch in Channel::ALL {
+                            let u = last.commands[ch.index()];
+                            // The unused half of the vertical and yaw channels is not sent
+                            // (as the 6-DoF algorithm drops it).
+                            let (t, r) = ch.hexapod_axes();
+                            wanted[ch.index()] = [
+                                if t.is_some() { u.a_x } else { 0.0 },
+                                if r.is_some() { u.w_pitch } else { 0.0 },
+                            ];
+                        }
+                        ran = true;
                         self.ramp_k += 1;
                         if self.ramp_k >= self.ramp_n {
                             self.mode = Mode::Active;
                         }
-                        [cmd.a_x, cmd.w_pitch]
                     }
                     // Never expected (samples are validated on receipt): the platform goes
                     // home rather than the loop stopping with it in motion.
@@ -481,39 +532,61 @@ impl Core {
                         self.counters.controller_errors += 1;
                         self.last_sample = None;
                         self.begin_return(Mode::Returning);
-                        self.ret.command(&self.env.state())
+                        for (w, c) in wanted.iter_mut().zip(&mut self.channels) {
+                            *w = c.ret.command(&c.env.state());
+                        }
                     }
                 }
             }
-            Mode::Returning | Mode::Stopping => self.ret.command(&self.env.state()),
-        };
-        let (sent, changed) = self.env.filter(wanted);
-        // The MPC's admissible commands pass bit for bit; a change here is the loop's envelope
-        // acting on its own (return path, or a controller that ignored its own envelope).
-        if changed
-            && !(matches!(mode, Mode::Ramp | Mode::Active)
-                && self.controller.diagnostics().envelope)
-        {
-            self.counters.envelope += 1;
+            Mode::Returning | Mode::Stopping => {
+                for (w, c) in wanted.iter_mut().zip(&mut self.channels) {
+                    *w = c.ret.command(&c.env.state());
+                }
+            }
         }
-        self.env.commit(sent);
-        let s = self.env.state();
-        let l = &self.limits;
         let tol = |lim: f64| lim * (1.0 + 1e-9) + 1e-12;
-        if s.x.abs() > tol(l.x_max)
-            || s.v.abs() > tol(l.v_max)
-            || s.theta.abs() > tol(l.theta_max)
-            || sent[0].abs() > tol(l.a_max)
-            || sent[1].abs() > tol(l.w_max)
-        {
-            self.counters.workspace += 1;
+        let (mut acted, mut outside) = (false, false);
+        let mut command = MotionCommand::default();
+        for ch in Channel::ALL {
+            let c = &mut self.channels[ch.index()];
+            let (sent, changed) = c.env.filter(wanted[ch.index()]);
+            // The MPC's admissible commands pass bit for bit; a change here is the loop's
+            // envelope acting on its own (return path, or a controller that ignored its own
+            // envelope).
+            acted |=
+                changed && !(ran && self.controller.algo.last().diagnostics[ch.index()].envelope);
+            c.env.commit(sent);
+            let s = c.env.state();
+            let l = &c.limits;
+            outside |= s.x.abs() > tol(l.x_max)
+                || s.v.abs() > tol(l.v_max)
+                || s.theta.abs() > tol(l.theta_max)
+                || sent[0].abs() > tol(l.a_max)
+                || sent[1].abs() > tol(l.w_max);
+            ch.write_command(
+                &PlatformCommand {
+                    a_x: sent[0],
+                    w_pitch: sent[1],
+                },
+                &mut command,
+            );
         }
-        if matches!(mode, Mode::Returning | Mode::Stopping) && self.ret.done() {
-            if at_neutral(&s, &self.limits) {
+        self.counters.envelope += u64::from(acted);
+        self.counters.workspace += u64::from(outside);
+        if matches!(mode, Mode::Returning | Mode::Stopping)
+            && self.channels.iter().all(|c| c.ret.done())
+        {
+            if self
+                .channels
+                .iter()
+                .all(|c| at_neutral(&c.env.state(), &c.limits))
+            {
                 // Round-off of the landing (below 1e-12 of each limit) is dropped: the
                 // platform and the reset controller agree on the neutral pose exactly.
-                self.env.reset();
-                self.controller.reset();
+                for c in &mut self.channels {
+                    c.env.reset();
+                }
+                self.controller.algo.reset();
                 self.counters.returns += 1;
                 self.mode = Mode::Idle;
                 if mode == Mode::Stopping || self.stop {
@@ -521,15 +594,27 @@ impl Core {
                 }
             } else {
                 // The envelope bent the path: plan again from here.
-                self.ret.start(&s);
+                self.begin_return(mode);
             }
         }
-        let s = self.env.state();
-        let pose = [s.x, 0.0, 0.0, 0.0, s.theta, 0.0];
+        // The pose of the channels' states (body frame), one entry per hexapod axis.
+        let mut pose = [0.0; 6];
+        for ch in Channel::ALL {
+            let s = self.channels[ch.index()].env.state();
+            let (t, r) = ch.hexapod_axes();
+            let (qt, qr) = ch.to_body(s.x, s.theta);
+            if let (Some(axis), Some(q)) = (t, qt) {
+                pose[axis.index()] = q;
+            }
+            if let (Some(axis), Some(q)) = (r, qr) {
+                pose[axis.index()] = q;
+            }
+        }
+        self.pose = pose;
         let legs = self
             .settings
             .geometry
-            .leg_lengths(&hexapod_pose(&pose))
+            .leg_lengths(&to_hexapod_pose(&pose))
             .unwrap_or([f64::NAN; 6]);
         let act = self.settings.geometry.actuators();
         let r = self.rates.push(&legs);
@@ -546,10 +631,7 @@ impl Core {
             step: self.counters.steps,
             t: now,
             mode,
-            command: PlatformCommand {
-                a_x: sent[0],
-                w_pitch: sent[1],
-            },
+            command,
             pose,
             legs,
         };
@@ -689,8 +771,8 @@ pub struct Report {
     pub late: u64,
     /// Steps whose output left after the next deadline.
     pub missed: u64,
-    /// Platform state.
-    pub platform: EnvelopeState,
+    /// The platform's pose `[x, y, z, φ, θ, ψ]` (body frame, m and rad).
+    pub pose: [f64; 6],
     /// Rows recorded.
     pub recorded: u64,
     /// `true` in the final report.
@@ -720,7 +802,7 @@ fn report(
         work: t.work.percentiles(),
         late: t.late,
         missed: t.missed,
-        platform: core.platform(),
+        pose: core.pose(),
         recorded: rec.as_ref().map_or(0, |r| r.rows()),
         finished,
     }

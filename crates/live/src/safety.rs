@@ -198,7 +198,8 @@ fn quintic_peaks(p0: f64, v0: f64, a0: f64, t: f64) -> (f64, f64, f64) {
     (vel, acc, jerk)
 }
 
-/// The neutral return of the longitudinal channel (see the module docs).
+/// The neutral return of one channel, in its channel frame (translation `x`, rotation `θ`;
+/// see the module docs). The live loop runs one per channel with a common duration.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct NeutralReturn {
     limits: ReturnLimits,
@@ -238,8 +239,16 @@ impl NeutralReturn {
         self.k
     }
 
-    /// Begin a return from the platform state `s`: choose the duration.
+    /// Begin a return from the platform state `s`: choose the duration ([`NeutralReturn::plan`]).
     pub fn start(&mut self, s: &EnvelopeState) {
+        let t = self.plan(s);
+        self.start_for(s, t);
+    }
+
+    /// The duration (s) a return from `s` would take: the shortest of the 0.25 s grid from
+    /// [`ReturnLimits::min_time`] whose path keeps the return's limits, at most
+    /// [`ReturnLimits::max_time`].
+    pub fn plan(&self, s: &EnvelopeState) -> f64 {
         let l = &self.limits;
         let mut t = l.min_time;
         loop {
@@ -251,8 +260,14 @@ impl NeutralReturn {
             }
             t = (t + 0.25).min(l.max_time);
         }
-        // A whole number of steps, at least 3 (the dead-beat landing takes the last two).
-        let n = ((t / self.dt).ceil() as usize).max(3);
+        t
+    }
+
+    /// Begin a return from `s` that takes `duration` (s; e.g. the longest
+    /// [`NeutralReturn::plan`] of all channels, so that the platform lands at once), rounded up
+    /// to a whole number of steps, at least 3 (the dead-beat landing takes the last two).
+    pub fn start_for(&mut self, s: &EnvelopeState, duration: f64) {
+        let n = ((duration / self.dt).ceil() as usize).max(3);
         self.duration = n as f64 * self.dt;
         self.k = 0;
         self.surge_acc = s.a_x;

@@ -51,7 +51,7 @@
 use crate::error::LiveError;
 use crate::formats::wire::{f64_at, u16_at, u32_at};
 use crate::safety::Mode;
-use mca_cueing::{Limits, PlatformCommand};
+use mca_cueing::{Limits, MotionCommand};
 use mca_hexapod::{Geometry, Pose};
 use std::io::Write;
 use std::net::{SocketAddr, UdpSocket};
@@ -66,8 +66,9 @@ pub struct PlatformOutput {
     pub t: f64,
     /// What the loop was doing.
     pub mode: Mode,
-    /// The command `[a_x, ω_θ]` held over the step (after the safety envelope).
-    pub command: PlatformCommand,
+    /// The command held over the step (body frame, after the channels' safety envelopes):
+    /// accelerations `[a_x, a_y, a_z]` and rates `[ω_φ, ω_θ, ω_ψ]`.
+    pub command: MotionCommand,
     /// The pose at the end of the step, `[x, y, z, φ, θ, ψ]` (m, rad; design §8 axes).
     pub pose: [f64; 6],
     /// The six leg lengths at that pose (m).
@@ -85,9 +86,10 @@ pub const KIND_POSE: u16 = 1;
 /// `kind` of a leg-lengths packet.
 pub const KIND_LEGS: u16 = 2;
 
-/// The hexapod crate's pose (y left, z up, yaw nose left) of a design-axes pose.
+/// The hexapod crate's pose (y left, z up, yaw nose left) of a design-axes pose: the frame
+/// change of the 6-DoF core, [`mca_cueing::sixdof::to_hexapod_pose`].
 pub fn hexapod_pose(p: &[f64; 6]) -> Pose {
-    Pose::new(p[0], -p[1], -p[2], p[3], p[4], -p[5])
+    mca_cueing::sixdof::to_hexapod_pose(p)
 }
 
 /// A decoded binary output packet (for listeners and tests).
@@ -398,12 +400,20 @@ pub struct TextScale {
 }
 
 impl TextScale {
-    /// The ranges of the platform's limits and the geometry's actuators.
+    /// The ranges of a longitudinal platform's limits (x, y, z: `±x_max`; roll, pitch, yaw:
+    /// `±theta_max`) and the geometry's actuators.
     pub fn new(limits: &Limits, geometry: &Geometry) -> Self {
         let (x, th) = (limits.x_max, limits.theta_max);
+        Self::of_box(&[x, x, x, th, th, th], geometry)
+    }
+
+    /// The ranges `±half_widths[i]` of each pose axis (order `x, y, z, roll, pitch, yaw`: the
+    /// 6-DoF position box, [`mca_cueing::sixdof::ValidatedSixDof::half_widths`]) and the
+    /// geometry's actuators.
+    pub fn of_box(half_widths: &[f64; 6], geometry: &Geometry) -> Self {
         let a = geometry.actuators();
         Self {
-            pose: [(-x, x), (-x, x), (-x, x), (-th, th), (-th, th), (-th, th)],
+            pose: half_widths.map(|h| (-h, h)),
             legs: (a.min_length, a.max_length),
         }
     }

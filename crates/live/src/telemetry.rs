@@ -8,6 +8,7 @@
 
 use crate::error::LiveError;
 use mca_cueing::scenario::VehicleSample;
+use mca_cueing::{Channel, MotionSample};
 
 /// One telemetry sample in body axes (design page §8).
 #[derive(Clone, Copy, Debug, PartialEq, Default)]
@@ -57,15 +58,24 @@ impl Telemetry {
         Ok(())
     }
 
-    /// The longitudinal sample the cueing controller takes today (surge + pitch channel):
+    /// The 6-DoF vehicle sample the controller takes: `a`, `ω` and, if sent, the attitude
+    /// `φ, θ` (the yaw angle is never sent: no channel uses it).
+    pub fn motion(&self) -> MotionSample {
+        let known = self.attitude.is_some();
+        let [phi, theta] = self.attitude.unwrap_or([0.0, 0.0]);
+        MotionSample {
+            t: self.t,
+            a: self.a,
+            w: self.w,
+            att: [phi, theta, 0.0],
+            att_known: [known, known, false],
+        }
+    }
+
+    /// The longitudinal channel's sample ([`Channel::project`] of [`Telemetry::motion`]):
     /// `a_x`, `ω_y` and, if known, `θ`.
     pub fn longitudinal(&self) -> VehicleSample {
-        VehicleSample {
-            t: self.t,
-            a_x: self.a[0],
-            w_pitch: self.w[1],
-            theta: self.attitude.map(|a| a[1]),
-        }
+        Channel::Longitudinal.project(&self.motion())
     }
 }
 

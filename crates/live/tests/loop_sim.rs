@@ -43,7 +43,7 @@ fn assert_same_as_offline(outs: &[PlatformOutput], off: &mca_cueing::Trajectory,
     for (k, o) in active.iter().take(off.len()).enumerate() {
         let (a, w) = (off.a_x_cmd[k], off.w_pitch_cmd[k]);
         assert!(
-            (o.command.a_x - a).abs() <= tol && (o.command.w_pitch - w).abs() <= tol,
+            (o.command.a[0] - a).abs() <= tol && (o.command.w[1] - w).abs() <= tol,
             "step {k}: live {:?} offline ({a}, {w})",
             o.command
         );
@@ -165,7 +165,7 @@ fn telemetry_rate_is_independent_of_the_loop_rate() {
             // fewer repeated samples than with the hold.
             assert!(
                 outs.windows(2)
-                    .all(|w| (w[1].command.w_pitch - w[0].command.w_pitch).abs()
+                    .all(|w| (w[1].command.w[1] - w[0].command.w[1]).abs()
                         <= Limits::default().alpha_max * 0.01 * (1.0 + 1e-9))
             );
         }
@@ -177,7 +177,7 @@ fn check_limits(outs: &[PlatformOutput]) {
     let l = Limits::default();
     let mut prev = [0.0f64; 2];
     for o in outs {
-        let (a, w) = (o.command.a_x, o.command.w_pitch);
+        let (a, w) = (o.command.a[0], o.command.w[1]);
         assert!(a.abs() <= l.a_max && w.abs() <= l.w_max, "step {}", o.step);
         assert!(
             (w - prev[1]).abs() <= l.alpha_max * 0.01 * (1.0 + 1e-9),
@@ -245,18 +245,15 @@ fn telemetry_loss_returns_to_neutral_and_resumes() {
     let ret_steps = &outs[first_ret..back];
     let peak_a = ret_steps
         .iter()
-        .fold(0.0f64, |m, o| m.max(o.command.a_x.abs()));
+        .fold(0.0f64, |m, o| m.max(o.command.a[0].abs()));
     let peak_w = ret_steps
         .iter()
-        .fold(0.0f64, |m, o| m.max(o.command.w_pitch.abs()));
+        .fold(0.0f64, |m, o| m.max(o.command.w[1].abs()));
     // (or the platform's own acceleration and pitch rate at the loss, which the path starts
     // from and brings down)
     let start = &outs[first_ret - 1].command;
-    assert!(peak_a <= ret.accel.max(start.a_x.abs()) * 1.05, "{peak_a}");
-    assert!(
-        peak_w <= ret.rate.max(start.w_pitch.abs()) * 1.05,
-        "{peak_w}"
-    );
+    assert!(peak_a <= ret.accel.max(start.a[0].abs()) * 1.05, "{peak_a}");
+    assert!(peak_w <= ret.rate.max(start.w[1].abs()) * 1.05, "{peak_w}");
     // Packets resume at 11.0 s: a fresh ramp from neutral, then cueing again.
     let ramp = outs
         .iter()
@@ -460,7 +457,7 @@ fn start_up_ramp_fades_in() {
         );
         outs[..20]
             .iter()
-            .fold(0.0f64, |m, o| m.max(o.command.a_x.abs()))
+            .fold(0.0f64, |m, o| m.max(o.command.a[0].abs()))
     };
     let (ramped, abrupt) = (peak(2.0), peak(0.0));
     assert!(ramped < 0.05 * abrupt, "ramped {ramped}, abrupt {abrupt}");
@@ -482,7 +479,8 @@ fn the_recording_replays_offline_to_the_same_commands() {
     std::fs::create_dir_all(&dir).unwrap();
     let path = dir.join("run.csv");
     let _ = std::fs::remove_file(&path);
-    let mut rec = Recorder::create(&path, 0.01, false, "mca live test\nsecond line").unwrap();
+    let mut rec =
+        Recorder::create_longitudinal(&path, 0.01, false, "mca live test\nsecond line").unwrap();
     let mut core = core(&cfg, 0.0, 0.2);
     let clock = SimClock::new();
     let mut src = MemorySource::timed(&clock, pk);
@@ -517,8 +515,8 @@ fn the_recording_replays_offline_to_the_same_commands() {
     assert_eq!(replay.len(), cueing.len());
     let off = offline(&cfg, &replay);
     for (k, o) in cueing.iter().enumerate() {
-        assert_eq!(o.command.a_x, off.a_x_cmd[k], "step {k}");
-        assert_eq!(o.command.w_pitch, off.w_pitch_cmd[k], "step {k}");
+        assert_eq!(o.command.a[0], off.a_x_cmd[k], "step {k}");
+        assert_eq!(o.command.w[1], off.w_pitch_cmd[k], "step {k}");
     }
     // Never overwritten without force.
     let e = Recorder::create(&path, 0.01, false, "").unwrap_err();
@@ -574,7 +572,7 @@ fn every_format_drives_the_loop() {
         let worst = active
             .iter()
             .zip(&off.a_x_cmd)
-            .map(|(o, a)| (o.command.a_x - a).abs())
+            .map(|(o, a)| (o.command.a[0] - a).abs())
             .fold(0.0f64, f64::max);
         let peak = off.a_x_cmd.iter().fold(0.0f64, |m, a| m.max(a.abs()));
         // F1 sends no rates: its decoder differentiates the angles (one packet of lag), and the

@@ -1,7 +1,7 @@
 //! The platform outputs: the binary pose/legs packet byte for byte, the text template's
 //! rendering and its typed refusals.
 
-use mca_cueing::PlatformCommand;
+use mca_cueing::MotionCommand;
 use mca_live::safety::Mode;
 use mca_live::sink::{
     OutputFormat, PlatformOutput, Template, TemplateError, TextScale, decode_output, map_to_int,
@@ -12,9 +12,9 @@ fn output() -> PlatformOutput {
         step: 0x0102_0304,
         t: 2.5,
         mode: Mode::Active,
-        command: PlatformCommand {
-            a_x: 0.3,
-            w_pitch: -0.01,
+        command: MotionCommand {
+            a: [0.3, 0.0, 0.0],
+            w: [0.0, -0.01, 0.0],
         },
         pose: [0.05, 0.0, 0.0, 0.0, -0.02, 0.0],
         legs: [0.9, 1.0, 1.05, 1.1, 1.2, 1.25],

@@ -96,7 +96,7 @@ fn send_generic(
         ..SendOptions::default()
     };
     send_scenario(
-        scenario,
+        &mca_cueing::MotionScenario::from_longitudinal(scenario),
         &mut enc,
         &sock,
         addr,
@@ -161,9 +161,12 @@ fn a_recording_through_udp_gives_the_offline_commands() {
     let active: Vec<_> = outs.iter().filter(|o| o.mode == Mode::Active).collect();
     assert_eq!(active.len(), 800);
     for (k, o) in active.iter().enumerate() {
-        assert!((o.command.a_x - off.a_x_cmd[k]).abs() <= 1e-9, "a_x at {k}");
         assert!(
-            (o.command.w_pitch - off.w_pitch_cmd[k]).abs() <= 1e-9,
+            (o.command.a[0] - off.a_x_cmd[k]).abs() <= 1e-9,
+            "a_x at {k}"
+        );
+        assert!(
+            (o.command.w[1] - off.w_pitch_cmd[k]).abs() <= 1e-9,
             "w at {k}"
         );
     }

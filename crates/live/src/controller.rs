@@ -1,0 +1,194 @@
+//! The controller a live [`crate::Core`] runs: the 6-DoF algorithm of `mca_cueing::sixdof`
+//! ([`SixDof`]: one cueing algorithm per channel, the channels' projections of the vehicle
+//! sample and their commands in the body frame), with the limits of each channel's safety
+//! envelope in the loop.
+//!
+//! * [`Controller::mpc`]: the four channel MPCs of a 6-DoF configuration
+//!   ([`mca_cueing::sixdof::channel_mpcs`], what `mca simulate6` runs).
+//! * [`Controller::washout`]: the classical washout on every channel (as
+//!   [`mca_cueing::sixdof::washout`]).
+//! * [`Controller::longitudinal`]: a longitudinal configuration (surge and pitch only, what
+//!   `mca live` ran before it drove six degrees of freedom): the **same** 6-DoF algorithm with
+//!   one active channel; the lateral, vertical and yaw channels run [`Still`] (zero commands),
+//!   so their axes stay at neutral exactly.
+//!
+//! The preview reference reads the future of a recording and cannot run live: every
+//! constructor refuses it, naming the channel.
+
+use crate::error::LiveError;
+use mca_cueing::sixdof::{SixDof, ValidatedSixDof, channel_default, channel_mpcs, mpc_name};
+use mca_cueing::{
+    Channel, CueingAlgorithm, CueingError, Limits, PlatformCommand, ReferenceMode, ValidatedConfig,
+    VehicleSample, Washout, WashoutConfig,
+};
+use mca_hexapod::Geometry;
+
+/// A boxed channel algorithm the loop can move to its thread.
+pub type ChannelAlgorithm = Box<dyn CueingAlgorithm + Send>;
+
+/// A channel algorithm that never moves the platform: the inactive channels of
+/// [`Controller::longitudinal`]. It validates its sample like every algorithm and commands zero.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Still;
+
+impl CueingAlgorithm for Still {
+    fn step(&mut self, sample: &VehicleSample) -> Result<PlatformCommand, CueingError> {
+        sample.validate()?;
+        Ok(PlatformCommand::default())
+    }
+    fn reset(&mut self) {}
+    fn name(&self) -> &str {
+        "still"
+    }
+}
+
+/// The 6-DoF algorithm of a live core and its channels' envelope limits (module docs).
+pub struct Controller {
+    pub(crate) algo: SixDof<ChannelAlgorithm>,
+    pub(crate) limits: [Limits; 4],
+    pub(crate) active: [bool; 4],
+    pub(crate) dt: f64,
+}
+
+impl std::fmt::Debug for Controller {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Controller")
+            .field("name", &self.algo.name())
+            .field("active", &self.active)
+            .field("dt", &self.dt)
+            .finish()
+    }
+}
+
+/// Refuse the preview reference (`channel` names the table in the message).
+fn refuse_preview(cfg: &ValidatedConfig, channel: Option<Channel>) -> Result<(), LiveError> {
+    if cfg.reference() == ReferenceMode::Preview {
+        let at = channel.map_or(String::new(), |c| format!(" ({c} channel)"));
+        return Err(LiveError::InvalidConfig {
+            field: "reference",
+            reason: format!(
+                "the preview reference{at} reads the future of a recording and cannot run \
+                 live; use constant, decay, decay-next or vehicle"
+            ),
+        });
+    }
+    Ok(())
+}
+
+impl Controller {
+    /// Four channel algorithms (in [`Channel::ALL`] order) on the platform of `cfg` (its `dt`,
+    /// geometry and certified box), each channel's envelope in the loop with that channel's
+    /// limits. `name` is for reports.
+    ///
+    /// # Errors
+    /// A channel in the preview reference; the cueing library's errors.
+    pub fn six_dof(
+        cfg: &ValidatedSixDof,
+        name: impl Into<String>,
+        channels: [ChannelAlgorithm; 4],
+    ) -> Result<Self, LiveError> {
+        for c in Channel::ALL {
+            refuse_preview(cfg.channel(c), Some(c))?;
+        }
+        Ok(Self {
+            algo: cfg.platform(name, channels)?,
+            limits: Channel::ALL.map(|c| *cfg.channel(c).limits()),
+            active: [true; 4],
+            dt: cfg.dt(),
+        })
+    }
+
+    /// The 6-DoF MPC of `cfg` ([`channel_mpcs`], named [`mpc_name`]).
+    pub fn mpc(cfg: &ValidatedSixDof) -> Result<Self, LiveError> {
+        for c in Channel::ALL {
+            refuse_preview(cfg.channel(c), Some(c))?;
+        }
+        let mpcs = channel_mpcs(cfg, None)?;
+        Self::six_dof(
+            cfg,
+            mpc_name(cfg),
+            mpcs.map(|m| Box::new(m) as ChannelAlgorithm),
+        )
+    }
+
+    /// The classical washout of `washout` on every channel, in the channel frame, each through
+    /// the envelope of its channel's limits in `cfg` (as [`mca_cueing::sixdof::washout`]).
+    pub fn washout(cfg: &ValidatedSixDof, washout: &WashoutConfig) -> Result<Self, LiveError> {
+        let mut made = Vec::with_capacity(4);
+        for c in Channel::ALL {
+            let w = WashoutConfig {
+                channel: c,
+                ..*washout
+            };
+            let algo = Washout::new(&w.validate()?, cfg.dt())?.with_limits(cfg.channel(c).limits());
+            made.push(Box::new(algo) as ChannelAlgorithm);
+        }
+        let channels: [ChannelAlgorithm; 4] = match made.try_into() {
+            Ok(a) => a,
+            Err(_) => unreachable!("one algorithm per channel"),
+        };
+        Self::six_dof(cfg, "washout6", channels)
+    }
+
+    /// A longitudinal controller `algo` of the configuration `cfg` (surge and pitch) as the
+    /// 6-DoF algorithm with one active channel: the other three run [`Still`]; the position box
+    /// of the pose check is `cfg`'s `x_max` and `theta_max` (the other axes 0). The inactive
+    /// channels' envelopes take their shipped default limits
+    /// ([`mca_cueing::sixdof::channel_default`]; their commands are zero, so they never act).
+    ///
+    /// # Errors
+    /// The preview reference; a configuration of another channel; the cueing library's errors.
+    pub fn longitudinal(
+        cfg: &ValidatedConfig,
+        algo: ChannelAlgorithm,
+        geometry: &Geometry,
+    ) -> Result<Self, LiveError> {
+        refuse_preview(cfg, None)?;
+        if cfg.channel() != Channel::Longitudinal {
+            return Err(LiveError::InvalidConfig {
+                field: "channel",
+                reason: format!(
+                    "a longitudinal controller needs a longitudinal configuration, got channel \
+                     = \"{}\" (a 6-DoF configuration runs every channel)",
+                    cfg.channel()
+                ),
+            });
+        }
+        let l = *cfg.limits();
+        let half_widths = [l.x_max, 0.0, 0.0, 0.0, l.theta_max, 0.0];
+        let name = algo.name().to_string();
+        let channels: [ChannelAlgorithm; 4] =
+            [algo, Box::new(Still), Box::new(Still), Box::new(Still)];
+        let algo = SixDof::new(name, channels, cfg.dt(), geometry.clone(), half_widths)?;
+        Ok(Self {
+            algo,
+            limits: Channel::ALL.map(|c| match c {
+                Channel::Longitudinal => l,
+                c => channel_default(c).limits,
+            }),
+            active: [true, false, false, false],
+            dt: cfg.dt(),
+        })
+    }
+
+    /// The sample time (s).
+    pub fn dt(&self) -> f64 {
+        self.dt
+    }
+    /// The name for reports (`mpc6-570x18`, `washout6`, or the longitudinal algorithm's).
+    pub fn name(&self) -> &str {
+        self.algo.name()
+    }
+    /// Which channels (in [`Channel::ALL`] order) cue; the others command zero.
+    pub fn active(&self) -> [bool; 4] {
+        self.active
+    }
+    /// The envelope limits of `channel` (channel frame).
+    pub fn limits(&self, channel: Channel) -> &Limits {
+        &self.limits[channel.index()]
+    }
+    /// The 6-DoF algorithm.
+    pub fn algorithm(&self) -> &SixDof<ChannelAlgorithm> {
+        &self.algo
+    }
+}
