@@ -8,9 +8,10 @@
 //! printed exactly (shortest round-trip form). While the telemetry was lost the loop does not
 //! run the controller, so those steps have no row: a recording with a loss longer than 1 s
 //! needs `--max-gap inf` to be read (the gap is then bridged by a straight line). With no loss
-//! and `--ramp 0`, `mca simulate6` on the recording gives exactly the commands of the run (of
-//! a longitudinal run: `mca simulate`, which reads the `t,a_x,w_pitch,theta` columns and
-//! refuses the others): [`Recorder::create_longitudinal`] writes its four columns
+//! and `--ramp 0`, `mca simulate6` on the recording gives the commands of the run to round-off
+//! (1e-9; the reader's resampling onto `k·dt` returns a value to an ulp, and the tests check
+//! it; of a longitudinal run: `mca simulate`, which reads the `t,a_x,w_pitch,theta` columns
+//! and refuses the others): [`Recorder::create_longitudinal`] writes its four columns
 //! [`LONGITUDINAL_COLUMNS`], `t,a_x,w_pitch,theta`.
 //!
 //! An existing file is never overwritten unless `force` (then it is replaced): the file is
