@@ -109,10 +109,10 @@ pub struct LoopArgs {
     /// Start-up ramp: the telemetry is faded in over this long (s; 0 = none).
     #[arg(long, value_name = "SECONDS", default_value_t = 2.0)]
     ramp: f64,
-    /// Largest pitch rate of the neutral return (rad/s).
+    /// Largest rotation rate (pitch, roll, yaw) of the neutral return (rad/s).
     #[arg(long, value_name = "RAD_PER_S", default_value_t = ReturnLimits::default().rate)]
     return_rate: f64,
-    /// Largest surge acceleration of the neutral return (m/s²).
+    /// Largest translation acceleration (surge, sway, heave) of the neutral return (m/s²).
     #[arg(long, value_name = "M_PER_S2", default_value_t = ReturnLimits::default().accel)]
     return_accel: f64,
     /// Busy-wait this long before each deadline after sleeping (µs): precision against CPU.

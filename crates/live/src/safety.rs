@@ -10,13 +10,16 @@
 //!   rest, re-planned every step from the platform's state and landed exactly by a two-step
 //!   dead-beat, in the shortest duration `T` of a 0.25 s grid in
 //!   [[`ReturnLimits::min_time`], [`ReturnLimits::max_time`]] whose path keeps the gentle
-//!   [`ReturnLimits`] (surge acceleration and jerk, pitch rate and pitch acceleration). It ends
+//!   [`ReturnLimits`] (translation acceleration and jerk, rotation rate and acceleration). The
+//!   loop runs one return per channel (in the channel frame: surge and pitch, sway and roll,
+//!   heave, yaw), all with the longest duration any channel needs, so that the six axes land
+//!   together. It ends
 //!   in the neutral pose at rest, exactly ([`at_neutral`]); the controller is then reset and a
 //!   new start-up ramp begins as soon as packets are back. Packets that come back during a
 //!   return wait for its end.
 //! * **Ctrl-C** (or `--duration` reached) starts the same return; the loop exits at neutral.
 //! * **The envelope.** Every command the loop sends — the controller's, the return's, the idle
-//!   zero — passes through a safety envelope of `mca-cueing` ([`mca_cueing::Envelope`]) that
+//!   zero — passes through the safety envelope of its channel ([`mca_cueing::Envelope`]) that
 //!   tracks the platform from the commands actually sent: no command ever leaves it, whatever
 //!   the controller or the return path asked for. (The MPC's commands are already inside its own
 //!   identical envelope and pass unchanged, bit for bit.)
@@ -64,14 +67,14 @@ impl Mode {
 /// are enforced by the envelope in any case).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ReturnLimits {
-    /// Largest surge acceleration of the path (m/s²). Default 1.0.
+    /// Largest translation (surge, sway, heave) acceleration of the path (m/s²). Default 1.0.
     pub accel: f64,
-    /// Largest surge jerk of the path (m/s³). Default 5.0.
+    /// Largest translation jerk of the path (m/s³). Default 5.0.
     pub jerk: f64,
-    /// Largest pitch rate of the path (rad/s). Default 0.05 (below the 3.6 °/s = 0.063 rad/s
-    /// pitch-rate perception threshold).
+    /// Largest rotation (pitch, roll, yaw) rate of the path (rad/s). Default 0.05 (below the
+    /// 3.6 °/s = 0.063 rad/s pitch-rate perception threshold).
     pub rate: f64,
-    /// Largest pitch acceleration of the path (rad/s²). Default 0.5.
+    /// Largest rotation acceleration of the path (rad/s²). Default 0.5.
     pub alpha: f64,
     /// Shortest return (s). Default 0.5.
     pub min_time: f64,

@@ -82,24 +82,43 @@ impl Sink for Probe {
 fn the_loop_does_not_allocate() {
     LOOP_THREAD.store(this_thread(), Ordering::SeqCst);
     let cfg = cfg();
-    let s = lively(&cfg, 1200);
+    let base = core(&cfg, 0.5, 0.2);
+    let settings = CoreSettings {
+        sampling: Sampling::Interpolate,
+        ..base.settings().clone()
+    };
+    // The longitudinal core (the 6-DoF algorithm with one active channel) and the 6-DoF MPC.
+    let long = mca_live::Core::new(
+        &cfg,
+        Box::new(mca_cueing::MpcCueing::new(&cfg).unwrap()),
+        mca_live::decoder_for("generic").unwrap(),
+        settings.clone(),
+    )
+    .unwrap();
+    check(long, &cfg, "longitudinal");
+    let six = mca_cueing::sixdof::SixDofConfig::default()
+        .with_horizons(60, 3)
+        .validate()
+        .unwrap();
+    let six = mca_live::Core::with_controller(
+        mca_live::Controller::mpc(&six).unwrap(),
+        mca_live::decoder_for("generic").unwrap(),
+        settings,
+    )
+    .unwrap();
+    check(six, &cfg, "six-dof");
+}
+
+/// Run `core` over ramp, cueing, a loss, the return, a new ramp and the stop, counting the
+/// allocations of the loop's thread between its second and its last send.
+fn check(mut core: mca_live::Core, cfg: &mca_cueing::ValidatedConfig, what: &str) {
+    let s = lively(cfg, 1200);
     let pk: Vec<_> = packets(&s, false)
         .into_iter()
         .enumerate()
         .filter(|(k, _)| !(400..700).contains(k))
         .map(|(k, p)| (k as f64 * 0.01 + 0.004, p))
         .collect();
-    let base = core(&cfg, 0.5, 0.2);
-    let mut core = mca_live::Core::new(
-        &cfg,
-        Box::new(mca_cueing::MpcCueing::new(&cfg).unwrap()),
-        mca_live::decoder_for("generic").unwrap(),
-        CoreSettings {
-            sampling: Sampling::Interpolate,
-            ..base.settings().clone()
-        },
-    )
-    .unwrap();
     let listener = std::net::UdpSocket::bind("127.0.0.1:0").unwrap();
     let template =
         Template::parse("A{l1}B{l2}C{l3}D{l4}E{l5}F{l6}X{x}P{pitch}\\n", (0, 65535)).unwrap();
@@ -116,7 +135,7 @@ fn the_loop_does_not_allocate() {
     };
     let dir = std::env::temp_dir().join(format!("mca-live-alloc-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
-    let path = dir.join("rec.csv");
+    let path = dir.join(format!("rec-{what}.csv"));
     let mut rec = Recorder::create(&path, 0.01, true, "alloc test").unwrap();
     let clock = SimClock::new();
     let mut src = MemorySource::timed(&clock, pk);
@@ -148,7 +167,7 @@ fn the_loop_does_not_allocate() {
     assert_eq!(
         probe.at_end - probe.at_start,
         0,
-        "allocations inside the loop over {} steps",
+        "{what}: allocations inside the loop over {} steps",
         probe.sends
     );
     let _ = std::fs::remove_dir_all(&dir);
