@@ -1,7 +1,9 @@
 //! `mca omct`: the Objective Motion Cueing Test of the MPC (with any reference predictors) and
 //! the classical washout — gain, phase, distortion and limit activity of every test at every
-//! frequency ([`mca_cueing::omct`]); writes `omct.csv`, `omct.json` and one Bode sheet per test
-//! (`<test>.svg`, one line per algorithm). See `docs/omct.md`.
+//! frequency ([`mca_cueing::omct`]) on the longitudinal channel (`--config`) and the lateral,
+//! vertical and yaw channels of the 6-DoF configuration (`--six-dof-config`); writes
+//! `omct.csv`, `omct.json` and one Bode sheet per test (`<test>.svg`, one line per algorithm).
+//! See `docs/omct.md`.
 
 use crate::output::{self, Input};
 use crate::progress::Status;
@@ -10,8 +12,9 @@ use crate::{ReferenceArg, SolverArg, cost};
 use anyhow::{Context, Result, bail};
 use clap::{Args, ValueEnum};
 use mca_cueing::omct::{Axis, Omct, OmctReport, OmctSettings, OmctTest};
+use mca_cueing::sixdof::{SixDofConfig, channel_default};
 use mca_cueing::washout::WashoutConfig;
-use mca_cueing::{CueingConfig, ReferenceMode, ValidatedConfig};
+use mca_cueing::{Channel, CueingConfig, ReferenceMode, ValidatedConfig};
 use plotters::prelude::*;
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -28,16 +31,49 @@ pub enum AlgorithmsArg {
     Both,
 }
 
+/// A cueing channel whose tests `mca omct` runs.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum ChannelArg {
+    /// Surge and pitch: surge, pitch, pitch-to-surge, surge-to-pitch (`--config`).
+    Longitudinal,
+    /// Sway and roll: sway, roll, roll-to-sway, sway-to-roll (`--six-dof-config`).
+    Lateral,
+    /// Heave (`--six-dof-config`).
+    Vertical,
+    /// Yaw (`--six-dof-config`).
+    Yaw,
+}
+
+impl From<ChannelArg> for Channel {
+    fn from(c: ChannelArg) -> Self {
+        match c {
+            ChannelArg::Longitudinal => Channel::Longitudinal,
+            ChannelArg::Lateral => Channel::Lateral,
+            ChannelArg::Vertical => Channel::Vertical,
+            ChannelArg::Yaw => Channel::Yaw,
+        }
+    }
+}
+
 /// `mca omct` arguments.
 #[derive(Args, Debug)]
 pub struct OmctArgs {
     /// The algorithms to test; `both` puts the MPC and the washout on one sheet per test.
     #[arg(long, value_enum, default_value = "both")]
     pub algorithm: AlgorithmsArg,
-    /// MPC configuration (TOML, docs/cueing.md). It also gives the closed loop every algorithm
-    /// runs in (dt, vestibular models, limits). Default: `CueingConfig::default()`.
+    /// The channels to test, comma-separated or repeated. Default: all four.
+    #[arg(long, value_enum, value_delimiter = ',')]
+    pub channels: Vec<ChannelArg>,
+    /// MPC configuration of the longitudinal channel (TOML, docs/cueing.md). It also gives the
+    /// closed loop every algorithm runs in on that channel (dt, vestibular models, limits).
+    /// Default: `CueingConfig::default()`.
     #[arg(long, value_name = "FILE")]
     pub config: Option<PathBuf>,
+    /// 6-DoF configuration (TOML, docs/six-dof.md) of the lateral, vertical and yaw channels:
+    /// their MPCs and closed loops. Its `[longitudinal]` table is not used (the longitudinal
+    /// tests take `--config`) and must be left out. Default: `SixDofConfig::default()`.
+    #[arg(long, value_name = "FILE")]
+    pub six_dof_config: Option<PathBuf>,
     /// Washout configuration (TOML, docs/washout.md). Default: `WashoutConfig::default()`.
     #[arg(long, value_name = "FILE")]
     pub washout_config: Option<PathBuf>,
@@ -59,6 +95,18 @@ pub struct OmctArgs {
     /// Amplitude of the vehicle pitch angle of the pitch runs (rad).
     #[arg(long, value_name = "RAD", default_value_t = OmctSettings::default().pitch_amplitude)]
     pub pitch_amplitude: f64,
+    /// Amplitude of the vehicle lateral specific force of the sway runs (m/s²).
+    #[arg(long, value_name = "M/S2", default_value_t = OmctSettings::default().sway_amplitude)]
+    pub sway_amplitude: f64,
+    /// Amplitude of the vehicle roll angle of the roll runs (rad).
+    #[arg(long, value_name = "RAD", default_value_t = OmctSettings::default().roll_amplitude)]
+    pub roll_amplitude: f64,
+    /// Amplitude of the vehicle vertical acceleration of the heave runs (m/s²).
+    #[arg(long, value_name = "M/S2", default_value_t = OmctSettings::default().heave_amplitude)]
+    pub heave_amplitude: f64,
+    /// Amplitude of the vehicle yaw angle of the yaw runs (rad).
+    #[arg(long, value_name = "RAD", default_value_t = OmctSettings::default().yaw_amplitude)]
+    pub yaw_amplitude: f64,
     /// Run even if the estimated cost exceeds 1 GB of memory or 60 s.
     #[arg(long)]
     pub allow_expensive: bool,
@@ -70,20 +118,17 @@ pub struct OmctArgs {
     pub out: PathBuf,
 }
 
-/// The files `mca omct` writes.
+/// The files `mca omct` can write (a sheet per test of every channel; a run writes those of
+/// the channels it tests, and `--force` replaces all of them).
 fn files() -> Vec<String> {
     let mut f = vec!["omct.csv".to_string(), "omct.json".to_string()];
-    f.extend(
-        OmctTest::LONGITUDINAL
-            .iter()
-            .map(|t| format!("{}.svg", t.id())),
-    );
+    f.extend(OmctTest::ALL.iter().map(|t| format!("{}.svg", t.id())));
     f
 }
 
-/// One measured algorithm.
+/// One measured algorithm: for the MPC one validated configuration per channel tested.
 enum Subject {
-    Mpc(Box<ValidatedConfig>),
+    Mpc(Vec<ValidatedConfig>),
     Washout(mca_cueing::WashoutParams),
 }
 
@@ -111,6 +156,9 @@ pub fn run(a: OmctArgs) -> Result<i32> {
     if let Some(p) = &a.washout_config {
         inputs.push(("--washout-config", p));
     }
+    if let Some(p) = &a.six_dof_config {
+        inputs.push(("--six-dof-config", p));
+    }
     let names = files();
     let name_refs: Vec<&str> = names.iter().map(String::as_str).collect();
     output::check(&a.out, &name_refs, &inputs, a.force)?;
@@ -123,6 +171,51 @@ pub fn run(a: OmctArgs) -> Result<i32> {
     if !washout_wanted && a.washout_config.is_some() {
         bail!("--washout-config is not used with --algorithm mpc");
     }
+    let mut channels: Vec<Channel> = Vec::new();
+    for &c in &a.channels {
+        let c = Channel::from(c);
+        if channels.contains(&c) {
+            bail!("--channels {c} is given twice");
+        }
+        channels.push(c);
+    }
+    if channels.is_empty() {
+        channels = Channel::ALL.to_vec();
+    }
+    channels.sort();
+    let longitudinal = channels.contains(&Channel::Longitudinal);
+    let six_dof_wanted = channels.iter().any(|&c| c != Channel::Longitudinal);
+    if !longitudinal && a.config.is_some() {
+        bail!("--config configures the longitudinal channel, which --channels leaves out");
+    }
+    if !six_dof_wanted && a.six_dof_config.is_some() {
+        bail!(
+            "--six-dof-config configures the lateral, vertical and yaw channels, which \
+             --channels leaves out"
+        );
+    }
+    let six = match &a.six_dof_config {
+        Some(p) => {
+            let six = SixDofConfig::from_toml_path(p)?;
+            if six.longitudinal != channel_default(Channel::Longitudinal) {
+                bail!(
+                    "--six-dof-config {}: its [longitudinal] table is not used by mca omct (the \
+                     longitudinal tests take --config FILE, one channel's configuration); \
+                     leave it out",
+                    p.display()
+                );
+            }
+            six
+        }
+        None => SixDofConfig::default(),
+    };
+    let six_what = || {
+        a.six_dof_config
+            .as_ref()
+            .map_or("the default 6-DoF configuration".into(), |p| {
+                format!("--six-dof-config {}", p.display())
+            })
+    };
     let mut base = match &a.config {
         Some(p) => crate::read_config(p, None)?,
         None => CueingConfig::default(),
@@ -130,36 +223,102 @@ pub fn run(a: OmctArgs) -> Result<i32> {
     if let Some(s) = a.solver {
         base.solver = s.into();
     }
-    let closed_loop = base.validate().with_context(|| {
+    let mut six = six;
+    if let Some(s) = a.solver {
+        for c in Channel::ALL {
+            six.get_mut(c).solver = s.into();
+        }
+    }
+    let config_what = || {
         a.config
             .as_ref()
             .map_or("the default configuration".into(), |p| {
                 format!("--config {}", p.display())
             })
-    })?;
+    };
+    // The closed loop of every channel tested, in `channels` order.
+    let mut loops: Vec<ValidatedConfig> = Vec::new();
+    let six_valid = if six_dof_wanted {
+        Some(six.validate().with_context(six_what)?)
+    } else {
+        None
+    };
+    for &c in &channels {
+        loops.push(match (&six_valid, c) {
+            (_, Channel::Longitudinal) => base.validate().with_context(config_what)?,
+            (Some(v), c) => v.channel(c).clone(),
+            (None, _) => unreachable!("six_dof_wanted"),
+        });
+    }
     let mut lines = Vec::new();
     if mpc_wanted {
-        let refs: Vec<ReferenceMode> = if a.reference.is_empty() {
-            vec![base.reference]
+        let refs: Vec<Option<ReferenceMode>> = if a.reference.is_empty() {
+            vec![None]
         } else {
-            a.reference.iter().map(|&r| r.into()).collect()
+            a.reference.iter().map(|&r| Some(r.into())).collect()
         };
         for (i, &r) in refs.iter().enumerate() {
             if refs[..i].contains(&r) {
-                bail!("--reference {} is given twice", r.as_str());
-            }
-            let (c, off) = base.clone().with_reference(r);
-            if !off.is_empty() {
-                eprintln!(
-                    "note: --reference {}: {} turned off (not defined for this reference mode)",
-                    r.as_str(),
-                    off.join(", ")
+                bail!(
+                    "--reference {} is given twice",
+                    r.map_or("", ReferenceMode::as_str)
                 );
             }
-            let v = c.validate()?;
+            let cfgs = match r {
+                None => loops.clone(),
+                Some(r) => {
+                    // The longitudinal channel from --config, the others from the 6-DoF
+                    // configuration (validated together: their box is certified as one).
+                    let mut six_r = six.clone();
+                    let mut long_r = base.clone();
+                    let mut notes = Vec::new();
+                    for &c in &channels {
+                        let slot = if c == Channel::Longitudinal {
+                            &mut long_r
+                        } else {
+                            six_r.get_mut(c)
+                        };
+                        let (cfg, off) = slot.clone().with_reference(r);
+                        if !off.is_empty() {
+                            notes.push(format!("{c}: {}", off.join(", ")));
+                        }
+                        *slot = cfg;
+                    }
+                    if !notes.is_empty() {
+                        eprintln!(
+                            "note: --reference {}: turned off (not defined for this reference \
+                             mode): {}",
+                            r.as_str(),
+                            notes.join("; ")
+                        );
+                    }
+                    let v6 = if six_dof_wanted {
+                        Some(six_r.validate().with_context(six_what)?)
+                    } else {
+                        None
+                    };
+                    let mut cfgs = Vec::new();
+                    for &c in &channels {
+                        cfgs.push(match (&v6, c) {
+                            (_, Channel::Longitudinal) => {
+                                long_r.validate().with_context(config_what)?
+                            }
+                            (Some(v), c) => v.channel(c).clone(),
+                            (None, _) => unreachable!("six_dof_wanted"),
+                        });
+                    }
+                    cfgs
+                }
+            };
+            let first = &cfgs[0];
             lines.push(Line {
-                label: format!("mpc {}x{} ({})", v.np(), v.nc(), r.as_str()),
-                subject: Subject::Mpc(Box::new(v)),
+                label: format!(
+                    "mpc {}x{} ({})",
+                    first.np(),
+                    first.nc(),
+                    first.reference().as_str()
+                ),
+                subject: Subject::Mpc(cfgs),
             });
         }
     }
@@ -180,18 +339,37 @@ pub fn run(a: OmctArgs) -> Result<i32> {
     let mut settings = OmctSettings {
         surge_amplitude: a.surge_amplitude,
         pitch_amplitude: a.pitch_amplitude,
+        sway_amplitude: a.sway_amplitude,
+        roll_amplitude: a.roll_amplitude,
+        heave_amplitude: a.heave_amplitude,
+        yaw_amplitude: a.yaw_amplitude,
         ..OmctSettings::default()
     };
     if !a.frequencies.is_empty() {
         settings.frequencies = a.frequencies.clone();
     }
-    let omct = Omct::new(&closed_loop, settings)?;
-    estimate(&omct, &lines).check(a.allow_expensive)?;
+    let omcts: Vec<Omct> = loops
+        .iter()
+        .map(|l| Omct::new(l, settings.clone()))
+        .collect::<Result<_, _>>()?;
+    if let Some(l) = loops.iter().find(|l| l.dt() != loops[0].dt()) {
+        bail!(
+            "the {} channel's dt = {} s differs from the {} channel's {} s (--config and \
+             --six-dof-config must share one sample time)",
+            l.channel(),
+            l.dt(),
+            loops[0].channel(),
+            loops[0].dt()
+        );
+    }
+    let omct = &omcts[0];
+    estimate(&omcts, &lines).check(a.allow_expensive)?;
     let mut st = output::prepare(&a.out, &name_refs, &inputs, a.force)?;
 
     let status = Status::new("omct: starting");
     let ticker = status.ticker();
-    let runs_per_line = 2 * omct.settings().frequencies.len();
+    let axes: Vec<Axis> = omcts.iter().flat_map(|o| o.axes()).collect();
+    let runs_per_line = axes.len() * omct.settings().frequencies.len();
     let total = runs_per_line * lines.len();
     let started = AtomicUsize::new(0);
     let start = std::time::Instant::now();
@@ -202,11 +380,17 @@ pub fn run(a: OmctArgs) -> Result<i32> {
             let k = started.fetch_add(1, Ordering::Relaxed) + 1;
             status.set(format!("omct: {}: {k}/{total} runs started", line.label));
         };
-        let report = match &line.subject {
-            Subject::Mpc(cfg) => omct.measure_mpc(cfg, progress),
-            Subject::Washout(w) => omct.measure_washout(w, progress),
-        }
-        .with_context(|| format!("OMCT of {}", line.label))?;
+        let per_channel = omcts
+            .iter()
+            .enumerate()
+            .map(|(i, o)| match &line.subject {
+                Subject::Mpc(cfgs) => o.measure_mpc(&cfgs[i], progress),
+                Subject::Washout(w) => o.measure_washout(w, progress),
+            })
+            .collect::<Result<Vec<_>, _>>()
+            .and_then(OmctReport::merge)
+            .with_context(|| format!("OMCT of {}", line.label))?;
+        let report = per_channel;
         reports.push((line, report, t0.elapsed().as_secs_f64()));
     }
     let elapsed = start.elapsed().as_secs_f64();
@@ -233,7 +417,7 @@ pub fn run(a: OmctArgs) -> Result<i32> {
                 "warning: omct: {}: a limit acted in {} of {} runs ({steps} of their {window} \
                  analysed steps; e.g. its limit `{}` acted in the {} run at the input frequency \
                  ω = {:.4} rad/s): those points are describing functions of the amplitude, not \
-                 the linear response; lower --surge-amplitude or --pitch-amplitude to measure \
+                 the linear response; lower the input's amplitude (--{}-amplitude) to measure \
                  the linear one",
                 line.label,
                 limited.len(),
@@ -241,9 +425,15 @@ pub fn run(a: OmctArgs) -> Result<i32> {
                 limited[0].peak_limit.as_deref().unwrap_or("a limit"),
                 limited[0].input.as_str(),
                 limited[0].frequency,
+                limited[0].input.as_str(),
             );
         }
     }
+
+    let tests: Vec<OmctTest> = OmctTest::ALL
+        .into_iter()
+        .filter(|t| channels.contains(&t.channel()))
+        .collect();
 
     // omct.csv
     {
@@ -252,7 +442,7 @@ pub fn run(a: OmctArgs) -> Result<i32> {
             w,
             "test,algorithm,frequency_rad_s,gain,gain_db,phase_deg,distortion,settling,re,im,\
              input,amplitude,limited_steps,peak_limit_usage,peak_limit,envelope_steps,\
-             infeasible_steps,workspace_violations"
+             infeasible_steps,workspace_violations,channel"
         )?;
         for (line, r, _) in &reports {
             for p in &r.points {
@@ -260,7 +450,7 @@ pub fn run(a: OmctArgs) -> Result<i32> {
                 let opt = |v: Option<f64>| v.map_or(String::new(), |v| format!("{v:e}"));
                 writeln!(
                     w,
-                    "{},{},{},{:e},{},{},{},{},{:e},{:e},{},{},{},{},{},{},{},{}",
+                    "{},{},{},{:e},{},{},{},{},{:e},{:e},{},{},{},{},{},{},{},{},{}",
                     p.test.id(),
                     line.label,
                     p.frequency,
@@ -283,6 +473,7 @@ pub fn run(a: OmctArgs) -> Result<i32> {
                     run.map_or(0, |x| x.envelope_steps),
                     run.map_or(0, |x| x.infeasible_steps),
                     run.map_or(0, |x| x.workspace_violations),
+                    p.test.channel(),
                 )?;
             }
         }
@@ -293,14 +484,18 @@ pub fn run(a: OmctArgs) -> Result<i32> {
     let cmd: Vec<String> = std::env::args().skip(1).collect();
     let json = serde_json::json!({
         "command": cmd,
+        "channels": channels.iter().map(|c| c.name()).collect::<Vec<_>>(),
         "config_file": a.config.as_ref().map(|p| p.display().to_string()),
-        "config": closed_loop.config().to_toml_string(),
+        "config": longitudinal.then(|| base.to_toml_string()),
+        "six_dof_config_file": a.six_dof_config.as_ref().map(|p| p.display().to_string()),
+        "six_dof_config": six_dof_wanted.then(|| six.to_toml_string()),
         "washout_config_file": a.washout_config.as_ref().map(|p| p.display().to_string()),
         "washout_config": washout_wanted.then(|| wcfg.to_toml_string()),
         "settings": omct.settings(),
-        "dt": closed_loop.dt(),
-        "tests": OmctTest::LONGITUDINAL.iter().map(|t| serde_json::json!({
+        "dt": loops[0].dt(),
+        "tests": tests.iter().map(|t| serde_json::json!({
             "id": t.id(),
+            "channel": t.channel().name(),
             "input": t.input().as_str(),
             "sensed": t.is_sensed(),
             "cross_coupling": t.is_cross(),
@@ -310,8 +505,17 @@ pub fn run(a: OmctArgs) -> Result<i32> {
             "label": line.label,
             "kind": line.kind(),
             "reference": match &line.subject {
-                Subject::Mpc(c) => Some(c.reference().as_str()),
+                Subject::Mpc(c) => Some(c[0].reference().as_str()),
                 Subject::Washout(_) => None,
+            },
+            "channel_mpcs": match &line.subject {
+                Subject::Mpc(c) => c.iter().map(|v| serde_json::json!({
+                    "channel": v.channel().name(),
+                    "np": v.np(),
+                    "nc": v.nc(),
+                    "reference": v.reference().as_str(),
+                })).collect::<Vec<_>>(),
+                Subject::Washout(_) => Vec::new(),
             },
             "linear": r.is_linear(),
             "safe": r.is_safe(),
@@ -326,7 +530,7 @@ pub fn run(a: OmctArgs) -> Result<i32> {
     std::fs::write(st.path("omct.json"), serde_json::to_string_pretty(&json)?)?;
 
     // Bode sheets.
-    for test in OmctTest::LONGITUDINAL {
+    for &test in &tests {
         let series: Vec<(&str, &OmctReport)> = reports
             .iter()
             .map(|(l, r, _)| (l.label.as_str(), r))
@@ -335,17 +539,30 @@ pub fn run(a: OmctArgs) -> Result<i32> {
     }
     st.commit()?;
 
-    // Summary on stdout: the four OMCT tests, one table each.
+    // Summary on stdout: the direct and cross-coupling tests, one table each.
     println!(
-        "OMCT of {} at {} frequencies (surge amplitude {} m/s², pitch amplitude {} rad) in {:.1} s → {}",
+        "OMCT of {} on the {} channel{} at {} frequencies (amplitudes {}) in {:.1} s → {}",
         reports
             .iter()
             .map(|(l, ..)| l.label.as_str())
             .collect::<Vec<_>>()
             .join(", "),
+        channels
+            .iter()
+            .map(|c| c.name())
+            .collect::<Vec<_>>()
+            .join(", "),
+        if channels.len() > 1 { "s" } else { "" },
         omct.settings().frequencies.len(),
-        omct.settings().surge_amplitude,
-        omct.settings().pitch_amplitude,
+        axes.iter()
+            .map(|&x| format!(
+                "{} {} {}",
+                x.as_str(),
+                omct.settings().amplitude(x),
+                x.unit()
+            ))
+            .collect::<Vec<_>>()
+            .join(", "),
         elapsed,
         a.out.display()
     );
@@ -370,10 +587,7 @@ pub fn run(a: OmctArgs) -> Result<i32> {
             r.max_settling()
         );
     }
-    for test in OmctTest::LONGITUDINAL
-        .into_iter()
-        .filter(|t| !t.is_sensed())
-    {
+    for &test in tests.iter().filter(|t| !t.is_sensed()) {
         println!("\n{}", test.description());
         let mut head = String::from("| ω (rad/s) |");
         let mut rule = String::from("|---:|");
@@ -406,17 +620,24 @@ pub fn run(a: OmctArgs) -> Result<i32> {
 const CHECK_SECONDS_PER_MN: f64 = 0.3e-9;
 
 /// Time and memory: every run (settling, analysis, a preview MPC's lookahead) of every
-/// algorithm, over the worker threads; for the MPC also a controller set-up per run and the
-/// limit check of each analysed step ([`CHECK_SECONDS_PER_MN`]).
-fn estimate(omct: &Omct, lines: &[Line]) -> cost::Estimate {
+/// algorithm on every axis of the channels tested, over the worker threads; for the MPC also a
+/// controller set-up per run and the limit check of each analysed step
+/// ([`CHECK_SECONDS_PER_MN`]).
+fn estimate(omcts: &[Omct], lines: &[Line]) -> cost::Estimate {
     let threads = cost::threads() as f64;
     let (mut seconds, mut bytes, mut samples, mut steps) = (0.0, 0.0f64, 0usize, 0.0);
+    let mut runs = 0usize;
     for line in lines {
-        for _axis in Axis::LONGITUDINAL {
-            for &w in &omct.settings().frequencies {
+        for (i, omct) in omcts.iter().enumerate() {
+            for (_axis, &w) in omct
+                .axes()
+                .flat_map(|x| omct.settings().frequencies.iter().map(move |w| (x, w)))
+            {
+                runs += 1;
                 let plan = omct.plan(w);
                 match &line.subject {
-                    Subject::Mpc(cfg) => {
+                    Subject::Mpc(cfgs) => {
+                        let cfg = &cfgs[i];
                         let c = cfg.config();
                         let n = plan.samples()
                             + if cfg.reference() == ReferenceMode::Preview {
@@ -453,10 +674,16 @@ fn estimate(omct: &Omct, lines: &[Line]) -> cost::Estimate {
         steps,
         samples,
         detail: format!(
-            "{} algorithm(s) × {} runs (surge and pitch at {} frequencies) on {threads} threads",
+            "{} algorithm(s) × {} runs ({} at {} frequencies) on {threads} threads",
             lines.len(),
-            2 * omct.settings().frequencies.len(),
-            omct.settings().frequencies.len()
+            runs / lines.len().max(1),
+            omcts
+                .iter()
+                .flat_map(|o| o.axes())
+                .map(Axis::as_str)
+                .collect::<Vec<_>>()
+                .join(", "),
+            omcts.first().map_or(0, |o| o.settings().frequencies.len())
         ),
     }
 }
@@ -473,7 +700,8 @@ struct BodePoint {
 }
 
 /// One Bode sheet: gain (ratio, log axis) over phase (degrees), log frequency, one line per
-/// algorithm; a point whose run had a limit acting is drawn hollow.
+/// algorithm; a point whose run had a limit acting is drawn hollow. The legend is a panel of its
+/// own to the right of the charts, so that it never covers a curve.
 fn bode(path: &Path, test: OmctTest, series: &[(&str, &OmctReport)]) -> Result<()> {
     let err = |e: &dyn std::fmt::Display| anyhow::anyhow!("plot {}: {e}", path.display());
     let points: Vec<Vec<BodePoint>> = series
@@ -536,9 +764,10 @@ fn bode(path: &Path, test: OmctTest, series: &[(&str, &OmctReport)]) -> Result<(
         (p1 / 30.0).ceil() * 30.0 + 15.0,
     );
 
-    let root = SVGBackend::new(path, (1000, 760)).into_drawing_area();
+    let root = SVGBackend::new(path, (1160, 760)).into_drawing_area();
     root.fill(&WHITE).map_err(|e| err(&e))?;
-    let (top, bottom) = root.split_vertically(380);
+    let (charts, legend) = root.split_horizontally(900);
+    let (top, bottom) = charts.split_vertically(380);
     let title = format!("OMCT {} — gain", test.description());
     let mut gain = ChartBuilder::on(&top)
         .caption(title, ("sans-serif", 17))
@@ -554,7 +783,7 @@ fn bode(path: &Path, test: OmctTest, series: &[(&str, &OmctReport)]) -> Result<(
         .x_label_formatter(&|v| format!("{v:.2}"))
         .draw()
         .map_err(|e| err(&e))?;
-    for (i, ((label, _), pts)) in series.iter().zip(&points).enumerate() {
+    for (i, pts) in points.iter().enumerate() {
         let c = COLORS[i % COLORS.len()];
         let line: Vec<(f64, f64)> = pts
             .iter()
@@ -562,9 +791,7 @@ fn bode(path: &Path, test: OmctTest, series: &[(&str, &OmctReport)]) -> Result<(
             .map(|p| (p.w, p.gain))
             .collect();
         gain.draw_series(LineSeries::new(line, c.stroke_width(2)))
-            .map_err(|e| err(&e))?
-            .label(label.to_string())
-            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], c.stroke_width(2)));
+            .map_err(|e| err(&e))?;
         gain.draw_series(
             pts.iter()
                 .filter(|p| p.gain > 0.0 && p.gain.is_finite())
@@ -579,18 +806,38 @@ fn bode(path: &Path, test: OmctTest, series: &[(&str, &OmctReport)]) -> Result<(
         )
         .map_err(|e| err(&e))?;
     }
-    gain.configure_series_labels()
-        .position(SeriesLabelPosition::LowerRight)
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK)
-        .draw()
-        .map_err(|e| err(&e))?;
+    // The legend panel: one entry per algorithm, then what the markers mean.
+    let font = ("sans-serif", 14).into_font();
+    let mut y = 60;
+    for (i, (label, _)) in series.iter().enumerate() {
+        let c = COLORS[i % COLORS.len()];
+        legend
+            .draw(&PathElement::new(vec![(8, y), (36, y)], c.stroke_width(2)))
+            .map_err(|e| err(&e))?;
+        legend
+            .draw(&Circle::new((22, y), 4, c.filled()))
+            .map_err(|e| err(&e))?;
+        legend
+            .draw(&Text::new(label.to_string(), (44, y - 8), font.clone()))
+            .map_err(|e| err(&e))?;
+        y += 26;
+    }
+    let small = ("sans-serif", 12).into_font();
+    for (k, note) in [
+        "filled marker: linear point",
+        "hollow marker: a limit acted",
+        "(describing function)",
+    ]
+    .into_iter()
+    .enumerate()
+    {
+        legend
+            .draw(&Text::new(note, (8, y + 10 + 18 * k as i32), small.clone()))
+            .map_err(|e| err(&e))?;
+    }
 
     let mut phase = ChartBuilder::on(&bottom)
-        .caption(
-            "phase (hollow marker: a limit acted in that run — describing function)",
-            ("sans-serif", 15),
-        )
+        .caption("phase", ("sans-serif", 15))
         .margin(10)
         .x_label_area_size(35)
         .y_label_area_size(65)

@@ -1,5 +1,6 @@
-//! `mca omct` end to end: the outputs (CSV rows and columns, JSON, one Bode sheet per test),
-//! the refusal to replace results without `--force`, and bad input as errors (status 1).
+//! `mca omct` end to end: the outputs (CSV rows and columns, JSON, one Bode sheet per test of
+//! every channel tested, the legend beside the charts), `--channels`, the refusal to replace
+//! results without `--force`, and bad input as errors (status 1).
 
 use std::path::PathBuf;
 use std::process::Command;
@@ -14,7 +15,7 @@ fn tmpdir(name: &str) -> PathBuf {
     d
 }
 
-const TESTS: [&str; 8] = [
+const TESTS: [&str; 20] = [
     "surge",
     "pitch",
     "pitch-to-surge",
@@ -23,6 +24,30 @@ const TESTS: [&str; 8] = [
     "sensed-pitch",
     "sensed-pitch-to-surge",
     "sensed-surge-to-pitch",
+    "sway",
+    "roll",
+    "roll-to-sway",
+    "sway-to-roll",
+    "sensed-sway",
+    "sensed-roll",
+    "sensed-roll-to-sway",
+    "sensed-sway-to-roll",
+    "heave",
+    "sensed-heave",
+    "yaw",
+    "sensed-yaw",
+];
+
+/// The tests of the lateral channel.
+const LATERAL: [&str; 8] = [
+    "sway",
+    "roll",
+    "roll-to-sway",
+    "sway-to-roll",
+    "sensed-sway",
+    "sensed-roll",
+    "sensed-roll-to-sway",
+    "sensed-sway-to-roll",
 ];
 
 #[test]
@@ -57,8 +82,9 @@ fn omct_writes_csv_json_and_bode_sheets_and_refuses_to_overwrite() {
         assert!(header.contains(&c), "missing column {c}");
     }
     let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
-    // 8 tests × 2 frequencies × 2 algorithms (the MPC of the configuration and the washout).
-    assert_eq!(rows.len(), 8 * 2 * 2);
+    // 20 tests of the four channels × 2 frequencies × 2 algorithms (the MPC of the
+    // configurations and the washout).
+    assert_eq!(rows.len(), 20 * 2 * 2);
     let col = |name: &str| header.iter().position(|c| *c == name).unwrap();
     let (it, ia, ig, iw) = (
         col("test"),
@@ -77,6 +103,30 @@ fn omct_writes_csv_json_and_bode_sheets_and_refuses_to_overwrite() {
         .parse()
         .unwrap();
     assert!(g > 0.1 && g < 0.2, "{g}");
+    // The washout is the same on the lateral channel (its frame is the longitudinal form): the
+    // sway test measures what the surge test does.
+    let gain = |t: &str, a: &str, w: &str| -> f64 {
+        rows.iter()
+            .find(|r| r[it] == t && r[ia] == a && r[iw] == w)
+            .unwrap()[ig]
+            .parse()
+            .unwrap()
+    };
+    assert_eq!(gain("sway", "washout", "10"), g);
+    // Each row names its channel and its input.
+    let (ic, ii) = (col("channel"), col("input"));
+    for r in &rows {
+        let (c, i) = match r[it].trim_start_matches("sensed-") {
+            "surge" | "surge-to-pitch" => ("longitudinal", "surge"),
+            "pitch" | "pitch-to-surge" => ("longitudinal", "pitch"),
+            "sway" | "sway-to-roll" => ("lateral", "sway"),
+            "roll" | "roll-to-sway" => ("lateral", "roll"),
+            "heave" => ("vertical", "heave"),
+            "yaw" => ("yaw", "yaw"),
+            other => panic!("{other}"),
+        };
+        assert_eq!((r[ic], r[ii]), (c, i), "{r:?}");
+    }
 
     let json: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("omct.json")).unwrap()).unwrap();
@@ -86,13 +136,34 @@ fn omct_writes_csv_json_and_bode_sheets_and_refuses_to_overwrite() {
     assert_eq!(algos[1]["linear"], true);
     assert_eq!(
         algos[1]["report"]["points"].as_array().unwrap().len(),
-        8 * 2
+        20 * 2
     );
+    assert_eq!(algos[0]["channel_mpcs"].as_array().unwrap().len(), 4);
     assert!(json["config"].as_str().unwrap().contains("np"));
+    assert!(
+        json["six_dof_config"]
+            .as_str()
+            .unwrap()
+            .contains("[lateral")
+    );
+    assert_eq!(json["tests"].as_array().unwrap().len(), 20);
     for t in TESTS {
         let s = std::fs::read_to_string(out.join(format!("{t}.svg"))).unwrap();
         assert!(s.starts_with("<svg") && s.contains("polyline"), "{t}");
         assert!(s.contains("washout"), "{t}: legend");
+        // The legend's labels are drawn right of the charts (x > 900 of 1160 px), off the
+        // curves.
+        let at = s
+            .find("washout\n</text>")
+            .unwrap_or_else(|| panic!("{t}: no legend label"));
+        let tag = &s[s[..at].rfind("<text").unwrap()..at];
+        let x: f64 = tag
+            .split("x=\"")
+            .nth(1)
+            .and_then(|v| v.split('"').next())
+            .and_then(|v| v.parse().ok())
+            .unwrap_or_else(|| panic!("{t}: {tag}"));
+        assert!(x > 900.0, "{t}: legend at x = {x}");
     }
 
     // Results are not replaced without --force.
@@ -131,7 +202,44 @@ fn omct_writes_csv_json_and_bode_sheets_and_refuses_to_overwrite() {
         String::from_utf8_lossy(&o.stderr)
     );
     let csv = std::fs::read_to_string(out.join("omct.csv")).unwrap();
+    assert_eq!(csv.lines().count(), 1 + 20);
+
+    // One channel: its tests only, and --force removes the sheets of the others.
+    let o = mca()
+        .args([
+            "omct",
+            "--algorithm",
+            "washout",
+            "--channels",
+            "lateral",
+            "--frequencies",
+            "1",
+            "--force",
+            "--out",
+        ])
+        .arg(&out)
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    assert!(
+        stdout.contains("roll to sway") && !stdout.contains("surge"),
+        "{stdout}"
+    );
+    let csv = std::fs::read_to_string(out.join("omct.csv")).unwrap();
     assert_eq!(csv.lines().count(), 1 + 8);
+    for t in TESTS {
+        assert_eq!(
+            out.join(format!("{t}.svg")).exists(),
+            LATERAL.contains(&t),
+            "{t}"
+        );
+    }
     let _ = std::fs::remove_dir_all(&out);
 }
 
@@ -169,6 +277,30 @@ fn omct_reports_limits_that_acted() {
             "{csv}"
         );
     }
+    // A roll amplitude beyond the lateral MPC's limits: the warning names the roll input and
+    // its flag.
+    let o = mca()
+        .args([
+            "omct",
+            "--algorithm",
+            "mpc",
+            "--channels",
+            "lateral",
+            "--frequencies",
+            "3",
+            "--roll-amplitude",
+            "0.05",
+            "--force",
+            "--out",
+        ])
+        .arg(&out)
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        stderr.contains("describing function") && stderr.contains("--roll-amplitude"),
+        "{stderr}"
+    );
     let _ = std::fs::remove_dir_all(&out);
 }
 
@@ -177,6 +309,11 @@ fn omct_bad_input_is_an_error() {
     let out = tmpdir("bad");
     let cfg = std::env::temp_dir().join(format!("mca-cli-omct-{}-bad.toml", std::process::id()));
     std::fs::write(&cfg, "np = 3\nnc = 5\n").unwrap();
+    let six = std::env::temp_dir().join(format!("mca-cli-omct-{}-six.toml", std::process::id()));
+    std::fs::write(&six, "[lateral.limits]\nx_max = 0.5\n").unwrap();
+    let six_long =
+        std::env::temp_dir().join(format!("mca-cli-omct-{}-six-long.toml", std::process::id()));
+    std::fs::write(&six_long, "[longitudinal]\nnp = 300\n").unwrap();
     let cases: Vec<(Vec<String>, &str)> = vec![
         (vec!["--frequencies".into(), "1,0.5".into()], "increase"),
         (vec!["--frequencies".into(), "abc".into()], "abc"),
@@ -204,6 +341,47 @@ fn omct_bad_input_is_an_error() {
             "--reference",
         ),
         (vec!["--reference".into(), "decay,decay".into()], "twice"),
+        (vec!["--channels".into(), "yaw,yaw".into()], "twice"),
+        (vec!["--channels".into(), "pitch".into()], "pitch"),
+        (
+            vec!["--sway-amplitude".into(), "0".into()],
+            "sway_amplitude",
+        ),
+        (vec!["--roll-amplitude=-1".into()], "roll_amplitude"),
+        (
+            vec!["--heave-amplitude".into(), "inf".into()],
+            "heave_amplitude",
+        ),
+        (
+            vec!["--yaw-amplitude".into(), "NaN".into()],
+            "yaw_amplitude",
+        ),
+        (
+            vec!["--six-dof-config".into(), six.display().to_string()],
+            "lateral.limits",
+        ),
+        (
+            vec!["--six-dof-config".into(), six_long.display().to_string()],
+            "[longitudinal]",
+        ),
+        (
+            vec![
+                "--channels".into(),
+                "lateral".into(),
+                "--config".into(),
+                cfg.display().to_string(),
+            ],
+            "--config",
+        ),
+        (
+            vec![
+                "--channels".into(),
+                "longitudinal".into(),
+                "--six-dof-config".into(),
+                six.display().to_string(),
+            ],
+            "--six-dof-config",
+        ),
     ];
     for (args, needle) in cases {
         let o = mca()
@@ -224,5 +402,7 @@ fn omct_bad_input_is_an_error() {
         assert!(!out.join("omct.csv").exists(), "{args:?}");
     }
     let _ = std::fs::remove_file(&cfg);
+    let _ = std::fs::remove_file(&six);
+    let _ = std::fs::remove_file(&six_long);
     let _ = std::fs::remove_dir_all(&out);
 }

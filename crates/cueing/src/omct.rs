@@ -1085,8 +1085,9 @@ pub struct OmctPoint {
     pub frequency: f64,
     /// Gain `|H(jω)|` (ratio).
     pub gain: f64,
-    /// Phase `arg H(jω)` (degrees), unwrapped along the frequencies of the test from its
-    /// principal value at the lowest; `None` if the gain is below 1e-9 (no response).
+    /// Phase `arg H(jω)` (degrees), unwrapped along the frequencies of the test (no jump of more
+    /// than 180° between neighbours), the whole curve shifted by the multiple of 360° that
+    /// brings its mean nearest 0; `None` if the gain is below 1e-9 (no response).
     pub phase_deg: Option<f64>,
     /// Distortion of the response signal: RMS of everything but the fundamental and the mean,
     /// over the RMS of the fundamental; `None` without a response.
@@ -1443,6 +1444,7 @@ impl Omct {
         let nf = self.settings.frequencies.len();
         let mut points = Vec::with_capacity(OmctTest::of(self.channel).count() * nf);
         for test in OmctTest::of(self.channel) {
+            let first = points.len();
             let mut prev: Option<f64> = None;
             for r in results.iter().filter(|r| r.run.input == test.input()) {
                 let Some(&(_, h, distortion, settling)) =
@@ -1469,6 +1471,18 @@ impl Omct {
                     re: h.re,
                     im: h.im,
                 });
+            }
+            // Of the unwrapped curve's 360° shifts, the one whose mean phase is nearest 0 (a
+            // third-order high-pass reads +244° at low frequency, not −116°).
+            let phases: Vec<f64> = points[first..].iter().filter_map(|p| p.phase_deg).collect();
+            if !phases.is_empty() {
+                let mean = phases.iter().sum::<f64>() / phases.len() as f64;
+                let shift = 360.0 * (mean / 360.0).round();
+                for p in &mut points[first..] {
+                    if let Some(ph) = p.phase_deg.as_mut() {
+                        *ph -= shift;
+                    }
+                }
             }
         }
         Ok(OmctReport {
