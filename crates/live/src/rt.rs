@@ -24,8 +24,10 @@
 //!
 //! Each accepted sample drives exactly one controller step, at once; nothing is held or
 //! interpolated. With a sender at the controller's rate and no loss this is exactly the
-//! offline closed loop over the same samples (`mca simulate`, [`mca_cueing::ClosedLoop`]):
-//! the tests check it to 1e-9 through real sockets. A telemetry loss still returns the
+//! offline closed loop over the same samples (`mca simulate6`,
+//! [`mca_cueing::sixdof::simulate`]; for a longitudinal controller `mca simulate`,
+//! [`mca_cueing::ClosedLoop`]): the tests check it bit for bit in memory and to 1e-9 through
+//! real sockets. A telemetry loss still returns the
 //! platform to neutral — on the clock, at `dt` — and the loop waits for packets again.
 //!
 //! No allocation happens inside the loop once it runs (checked by a test with a counting
