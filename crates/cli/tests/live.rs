@@ -504,4 +504,41 @@ fn bad_options_are_refused() {
     assert!(e.contains("unknown telemetry format"), "{e}");
     let (c, _) = run(&["send", "--to", "127.0.0.1:9", "--rate", "1"]);
     assert_eq!(c, Some(1));
+    // The two kinds of --config and --channels.
+    let d = tmp("configs");
+    let six = d.join("six.toml");
+    let long = d.join("long.toml");
+    let typo = d.join("typo.toml");
+    std::fs::write(&six, "[lateral]\nnp = 150\nnc = 4\n").unwrap();
+    std::fs::write(&long, "np = 150\nnc = 4\n").unwrap();
+    std::fs::write(&typo, "[lateral]\nnp_typo = 150\n").unwrap();
+    let cfg = |p: &Path, extra: &[&str]| {
+        let mut a = base.to_vec();
+        a.extend(["--config", p.to_str().unwrap()]);
+        a.extend(extra);
+        run(&a)
+    };
+    let (c, e) = cfg(&six, &["--channels", "longitudinal"]);
+    assert_eq!(c, Some(1));
+    assert!(e.contains("is a 6-DoF configuration"), "{e}");
+    let (c, e) = cfg(&long, &["--channels", "six"]);
+    assert_eq!(c, Some(1));
+    assert!(e.contains("is a longitudinal one"), "{e}");
+    let (c, e) = cfg(&typo, &[]);
+    assert_eq!(c, Some(1));
+    assert!(e.contains("[lateral]") && e.contains("np_typo"), "{e}");
+    // A 6-DoF file runs all four channels; a longitudinal one the longitudinal channel alone.
+    let (c, e) = cfg(&six, &["--duration", "0.1", "--status-interval", "0"]);
+    assert_eq!(c, Some(0), "{e}");
+    assert!(
+        e.contains("(6-DoF: longitudinal, lateral, vertical, yaw)"),
+        "{e}"
+    );
+    let (c, e) = cfg(&long, &["--duration", "0.1", "--status-interval", "0"]);
+    assert_eq!(c, Some(0), "{e}");
+    assert!(
+        e.contains("is a longitudinal configuration") && e.contains("mpc-150x4 (longitudinal"),
+        "{e}"
+    );
+    let _ = std::fs::remove_dir_all(&d);
 }
