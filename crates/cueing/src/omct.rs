@@ -94,9 +94,11 @@
 //! # Describing function
 //!
 //! The MPC is nonlinear when a constraint is active, so what is measured is a describing
-//! function of the chosen amplitudes (defaults `A = 0.5 m/s²`, `B = 0.002 rad`, well inside the
-//! limits (Table I's positions, rates certified against the legs), the tilt-rate limit of a
-//! perception-aware MPC and the washout's clip and tilt-rate limits). Every run therefore reports, over its analysis window, the steps at
+//! function of the chosen amplitudes (defaults `A = 0.5 m/s²` for surge and sway, 0.15 m/s² for
+//! heave, `B = 0.002 rad` for pitch, roll and yaw, inside the limits (Table I's positions or the
+//! 6-DoF box, rates certified against the legs), the tilt-rate limit of a perception-aware MPC and
+//! the washout's clip and tilt-rate limits, for the shipped defaults: the largest use is 0.76, the
+//! lateral MPC's tilt rate). Every run therefore reports, over its analysis window, the steps at
 //! which a limit acted ([`OmctRun::limited_steps`], via [`OmctProbe`]: for the MPC a constraint
 //! of its QP at its bound anywhere over the horizon, for the washout its clip or tilt-rate
 //! limiter) and the peak use of any limit ([`OmctRun::peak_limit_usage`], 1 = at the limit), and
