@@ -146,6 +146,16 @@ impl Line {
     }
 }
 
+/// The validated configuration of a 6-DoF channel `c` (not the longitudinal one, which comes
+/// from `--config`).
+fn of_six(
+    six: Option<&mca_cueing::sixdof::ValidatedSixDof>,
+    c: Channel,
+) -> Result<ValidatedConfig> {
+    six.map(|v| v.channel(c).clone())
+        .with_context(|| format!("the {c} channel needs the 6-DoF configuration"))
+}
+
 /// `mca omct`.
 pub fn run(a: OmctArgs) -> Result<i32> {
     output::install_interrupt(output::OnInterrupt::Exit)?;
@@ -194,7 +204,7 @@ pub fn run(a: OmctArgs) -> Result<i32> {
              --channels leaves out"
         );
     }
-    let six = match &a.six_dof_config {
+    let mut six = match &a.six_dof_config {
         Some(p) => {
             let six = SixDofConfig::from_toml_path(p)?;
             if six.longitudinal != channel_default(Channel::Longitudinal) {
@@ -223,7 +233,6 @@ pub fn run(a: OmctArgs) -> Result<i32> {
     if let Some(s) = a.solver {
         base.solver = s.into();
     }
-    let mut six = six;
     if let Some(s) = a.solver {
         for c in Channel::ALL {
             six.get_mut(c).solver = s.into();
@@ -244,10 +253,9 @@ pub fn run(a: OmctArgs) -> Result<i32> {
         None
     };
     for &c in &channels {
-        loops.push(match (&six_valid, c) {
-            (_, Channel::Longitudinal) => base.validate().with_context(config_what)?,
-            (Some(v), c) => v.channel(c).clone(),
-            (None, _) => unreachable!("six_dof_wanted"),
+        loops.push(match c {
+            Channel::Longitudinal => base.validate().with_context(config_what)?,
+            c => of_six(six_valid.as_ref(), c)?,
         });
     }
     let mut lines = Vec::new();
@@ -299,12 +307,9 @@ pub fn run(a: OmctArgs) -> Result<i32> {
                     };
                     let mut cfgs = Vec::new();
                     for &c in &channels {
-                        cfgs.push(match (&v6, c) {
-                            (_, Channel::Longitudinal) => {
-                                long_r.validate().with_context(config_what)?
-                            }
-                            (Some(v), c) => v.channel(c).clone(),
-                            (None, _) => unreachable!("six_dof_wanted"),
+                        cfgs.push(match c {
+                            Channel::Longitudinal => long_r.validate().with_context(config_what)?,
+                            c => of_six(v6.as_ref(), c)?,
                         });
                     }
                     cfgs
