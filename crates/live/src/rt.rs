@@ -510,7 +510,6 @@ impl Core {
                         let d = &last.diagnostics;
                         let c = &mut self.counters;
                         c.infeasible += u64::from(d.iter().any(|d| d.infeasible));
-                        c.envelope += u64::from(d.iter().any(|d| d.envelope));
                         c.implausible += u64::from(d.iter().any(|d| d.implausible));
                         for ch in Channel::ALL {
                             let u = last.commands[ch.index()];
@@ -573,7 +572,16 @@ impl Core {
                 &mut command,
             );
         }
-        self.counters.envelope += u64::from(acted);
+        // One count per step: a channel controller's own envelope acted, or the loop's did.
+        let own = ran
+            && self
+                .controller
+                .algo
+                .last()
+                .diagnostics
+                .iter()
+                .any(|d| d.envelope);
+        self.counters.envelope += u64::from(own || acted);
         self.counters.workspace += u64::from(outside);
         if matches!(mode, Mode::Returning | Mode::Stopping)
             && self.channels.iter().all(|c| c.ret.done())
