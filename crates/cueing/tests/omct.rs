@@ -795,7 +795,8 @@ fn a_pure_gain_measures_its_gain_on_every_channel() {
 
 /// The 6-DoF MPC (`SixDofConfig::default()`'s tuned channels) at the default amplitudes: linear
 /// on every channel (no constraint at its bound over the horizon, no envelope, no fallback,
-/// largest use below 0.8), undistorted and settled; its merged report has every test.
+/// largest use below 0.8), undistorted and settled; its merged report has every test; and the
+/// response is the same at half the amplitudes (to 10⁻⁶ relative: the law is linear there).
 #[test]
 fn six_dof_mpc_is_linear_at_the_default_amplitudes() {
     let cfg = SixDofConfig::default().validate().unwrap();
@@ -803,12 +804,29 @@ fn six_dof_mpc_is_linear_at_the_default_amplitudes() {
         frequencies: vec![0.398, 15.849],
         ..OmctSettings::default()
     };
-    let report = omct_six_dof_mpc(
-        &cfg,
-        &[Channel::Lateral, Channel::Vertical, Channel::Yaw],
-        settings,
-    )
-    .unwrap();
+    let channels = [Channel::Lateral, Channel::Vertical, Channel::Yaw];
+    let report = omct_six_dof_mpc(&cfg, &channels, settings.clone()).unwrap();
+    let d = OmctSettings::default();
+    let half = OmctSettings {
+        sway_amplitude: 0.5 * d.sway_amplitude,
+        roll_amplitude: 0.5 * d.roll_amplitude,
+        heave_amplitude: 0.5 * d.heave_amplitude,
+        yaw_amplitude: 0.5 * d.yaw_amplitude,
+        ..settings
+    };
+    let small = omct_six_dof_mpc(&cfg, &channels, half).unwrap();
+    for (r, q) in report.runs.iter().zip(&small.runs) {
+        assert_eq!(q.amplitude, 0.5 * r.amplitude, "{:?}", r.input);
+    }
+    for (p, q) in report.points.iter().zip(&small.points) {
+        assert_eq!((p.test, p.frequency), (q.test, q.frequency));
+        assert!(
+            (p.response() - q.response()).norm() < 1e-6 * p.gain.max(1e-6),
+            "{:?} {}: {p:?} vs {q:?}",
+            p.test,
+            p.frequency
+        );
+    }
     for r in &report.runs {
         println!(
             "{:?} {:.3}: peak {:.3} ({:?})",
