@@ -784,7 +784,14 @@ fn bode(path: &Path, test: OmctTest, series: &[(&str, &OmctReport)]) -> Result<(
     gain.configure_mesh()
         .x_desc("ω (rad/s)")
         .y_desc("gain |H| (ratio)")
-        .y_label_formatter(&|v| format!("{v:.3}"))
+        .y_label_formatter(&|v| {
+            // Gains below 10⁻³ (e.g. a third-order high-pass at 0.1 rad/s) in exponent form.
+            if *v >= 1e-3 {
+                format!("{v:.3}")
+            } else {
+                format!("{v:.0e}")
+            }
+        })
         .x_label_formatter(&|v| format!("{v:.2}"))
         .draw()
         .map_err(|e| err(&e))?;
