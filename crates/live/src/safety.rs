@@ -10,13 +10,16 @@
 //!   rest, re-planned every step from the platform's state and landed exactly by a two-step
 //!   dead-beat, in the shortest duration `T` of a 0.25 s grid in
 //!   [[`ReturnLimits::min_time`], [`ReturnLimits::max_time`]] whose path keeps the gentle
-//!   [`ReturnLimits`] (surge acceleration and jerk, pitch rate and pitch acceleration). It ends
+//!   [`ReturnLimits`] (translation acceleration and jerk, rotation rate and acceleration). The
+//!   loop runs one return per channel (in the channel frame: surge and pitch, sway and roll,
+//!   heave, yaw), all with the longest duration any channel needs, so that the six axes land
+//!   together. It ends
 //!   in the neutral pose at rest, exactly ([`at_neutral`]); the controller is then reset and a
 //!   new start-up ramp begins as soon as packets are back. Packets that come back during a
 //!   return wait for its end.
 //! * **Ctrl-C** (or `--duration` reached) starts the same return; the loop exits at neutral.
 //! * **The envelope.** Every command the loop sends — the controller's, the return's, the idle
-//!   zero — passes through a safety envelope of `mca-cueing` ([`mca_cueing::Envelope`]) that
+//!   zero — passes through the safety envelope of its channel ([`mca_cueing::Envelope`]) that
 //!   tracks the platform from the commands actually sent: no command ever leaves it, whatever
 //!   the controller or the return path asked for. (The MPC's commands are already inside its own
 //!   identical envelope and pass unchanged, bit for bit.)
@@ -64,14 +67,14 @@ impl Mode {
 /// are enforced by the envelope in any case).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ReturnLimits {
-    /// Largest surge acceleration of the path (m/s²). Default 1.0.
+    /// Largest translation (surge, sway, heave) acceleration of the path (m/s²). Default 1.0.
     pub accel: f64,
-    /// Largest surge jerk of the path (m/s³). Default 5.0.
+    /// Largest translation jerk of the path (m/s³). Default 5.0.
     pub jerk: f64,
-    /// Largest pitch rate of the path (rad/s). Default 0.05 (below the 3.6 °/s = 0.063 rad/s
-    /// pitch-rate perception threshold).
+    /// Largest rotation (pitch, roll, yaw) rate of the path (rad/s). Default 0.05 (below the
+    /// 3.6 °/s = 0.063 rad/s pitch-rate perception threshold).
     pub rate: f64,
-    /// Largest pitch acceleration of the path (rad/s²). Default 0.5.
+    /// Largest rotation acceleration of the path (rad/s²). Default 0.5.
     pub alpha: f64,
     /// Shortest return (s). Default 0.5.
     pub min_time: f64,
@@ -198,7 +201,8 @@ fn quintic_peaks(p0: f64, v0: f64, a0: f64, t: f64) -> (f64, f64, f64) {
     (vel, acc, jerk)
 }
 
-/// The neutral return of the longitudinal channel (see the module docs).
+/// The neutral return of one channel, in its channel frame (translation `x`, rotation `θ`;
+/// see the module docs). The live loop runs one per channel with a common duration.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct NeutralReturn {
     limits: ReturnLimits,
@@ -238,8 +242,16 @@ impl NeutralReturn {
         self.k
     }
 
-    /// Begin a return from the platform state `s`: choose the duration.
+    /// Begin a return from the platform state `s`: choose the duration ([`NeutralReturn::plan`]).
     pub fn start(&mut self, s: &EnvelopeState) {
+        let t = self.plan(s);
+        self.start_for(s, t);
+    }
+
+    /// The duration (s) a return from `s` would take: the shortest of the 0.25 s grid from
+    /// [`ReturnLimits::min_time`] whose path keeps the return's limits, at most
+    /// [`ReturnLimits::max_time`].
+    pub fn plan(&self, s: &EnvelopeState) -> f64 {
         let l = &self.limits;
         let mut t = l.min_time;
         loop {
@@ -251,8 +263,14 @@ impl NeutralReturn {
             }
             t = (t + 0.25).min(l.max_time);
         }
-        // A whole number of steps, at least 3 (the dead-beat landing takes the last two).
-        let n = ((t / self.dt).ceil() as usize).max(3);
+        t
+    }
+
+    /// Begin a return from `s` that takes `duration` (s; e.g. the longest
+    /// [`NeutralReturn::plan`] of all channels, so that the platform lands at once), rounded up
+    /// to a whole number of steps, at least 3 (the dead-beat landing takes the last two).
+    pub fn start_for(&mut self, s: &EnvelopeState, duration: f64) {
+        let n = ((duration / self.dt).ceil() as usize).max(3);
         self.duration = n as f64 * self.dt;
         self.k = 0;
         self.surge_acc = s.a_x;
