@@ -455,9 +455,12 @@ pub struct CueingConfig {
     pub washout_prior: crate::prior::WashoutPriorConfig,
 }
 
-/// Whether a washout prior is the default one (λ = 0, the default washout).
+/// Whether a washout prior is the default one (λ = 0, the default washout on any channel: a
+/// 6-DoF channel's default prior is its own channel's washout, [`crate::sixdof::channel_default`]).
 pub(crate) fn is_default_prior(p: &crate::prior::WashoutPriorConfig) -> bool {
-    *p == crate::prior::WashoutPriorConfig::default()
+    let mut d = crate::prior::WashoutPriorConfig::default();
+    d.washout.channel = p.washout.channel;
+    *p == d
 }
 
 impl CueingConfig {

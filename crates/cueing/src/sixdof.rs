@@ -269,6 +269,9 @@ pub fn channel_default(channel: Channel) -> CueingConfig {
         ..base
     };
     tuned_channel(&mut cfg);
+    // The washout prior's washout (off, λ = 0) is the channel's, so that a channel table that
+    // only sets `[C.washout_prior] lambda` pulls towards its own channel's washout.
+    cfg.washout_prior.washout.channel = channel;
     if !channel.has_tilt() {
         // Unused without a tilt split; pinned to the longitudinal default's values at the time
         // of the 6-DoF tuning so that the 6-DoF default does not follow later longitudinal ones.
@@ -410,10 +413,20 @@ impl SixDofConfig {
                 Ok(toml::Value::Table(t)) => t,
                 _ => unreachable!("a configuration serialises to a table"),
             };
+            // The prior's washout is the channel's unless the table names another channel.
+            let prior_channel = user
+                .get("washout_prior")
+                .and_then(|p| p.get("washout"))
+                .and_then(|w| w.get("channel"))
+                .is_some();
             merge(&mut base, user);
-            *out.get_mut(c) = toml::Value::Table(base)
+            let cfg = out.get_mut(c);
+            *cfg = toml::Value::Table(base)
                 .try_into()
                 .map_err(|e: toml::de::Error| parse(format!("[{c}]: {}", e.message())))?;
+            if !prior_channel {
+                cfg.washout_prior.washout.channel = c;
+            }
         }
         Ok(out)
     }

@@ -288,3 +288,29 @@ fn survey_the_limit() {
         );
     }
 }
+
+/// A 6-DoF channel table that only sets `lambda` pulls towards its own channel's washout (the
+/// default prior's washout follows the channel); naming another channel is refused by name.
+#[test]
+fn six_dof_channel_prior_uses_its_channels_washout() {
+    use mca_cueing::{Channel, sixdof::SixDofConfig};
+    let six = SixDofConfig::from_toml_str("[lateral.washout_prior]\nlambda = 1.0\n").unwrap();
+    assert_eq!(six.lateral.washout_prior.washout.channel, Channel::Lateral);
+    assert_eq!(six.yaw.washout_prior.washout.channel, Channel::Yaw);
+    six.validate().unwrap();
+    // Off: the default prior is not written, on any channel.
+    let d = SixDofConfig::default();
+    for c in Channel::ALL {
+        assert!(!d.get(c).to_toml_string().contains("washout_prior"), "{c}");
+    }
+    let bad = SixDofConfig::from_toml_str(
+        "[lateral.washout_prior]\nlambda = 1.0\n[lateral.washout_prior.washout]\nchannel = \"yaw\"\n",
+    )
+    .unwrap();
+    match bad.validate() {
+        Err(CueingError::InvalidConfig { field, .. }) => {
+            assert_eq!(field, "lateral.washout_prior.washout.channel")
+        }
+        other => panic!("expected the channel refused, got {other:?}"),
+    }
+}
