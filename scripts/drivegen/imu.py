@@ -16,7 +16,7 @@ the logger's decimation to 100 Hz.
   (a boxcar decimation filter, zero phase); the attitude columns (the vehicle's true roll and
   pitch, as an attitude filter would give) are averaged over the same window.
 
-The output columns are accelerations *without gravity* (model.md §8): an accelerometer measures
+The output columns are accelerations *without gravity* (docs/model.md §8): an accelerometer measures
 ``f = a − g_body``; the error terms are the same for ``f`` and ``a``, so they are added to ``a``.
 """
 

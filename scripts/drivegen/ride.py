@@ -1,7 +1,7 @@
 """Seven-degree-of-freedom full-car ride model (heave, pitch, roll of the sprung mass; the
 vertical motion of the four unsprung masses), linear, parameters [CR] (params.py).
 
-Body axes x forward, y right, z down (model.md §8). Coordinates (all about static equilibrium,
+Body axes x forward, y right, z down (docs/model.md §8). Coordinates (all about static equilibrium,
 displacements down +): body heave ``z`` at the sprung-mass CG, pitch ``θ`` (nose up +), roll
 ``φ`` (right side down +), wheel displacements ``z_u,i``. Wheels i = FL, FR, RL, RR at
 ``x_i = (+a, +a, −b, −b)``, ``y_i = (−T_f/2, +T_f/2, −T_r/2, +T_r/2)``. A body point above

@@ -8,7 +8,7 @@ use crate::error::CueingError;
 use crate::scenario::VehicleSample;
 
 /// The command a cueing algorithm sends to the platform for one sample period: held over
-/// `[t_k, t_k + dt)` (zero-order hold), the inputs `u = [a_x, ω_θ]` of the MCA plant (design §3).
+/// `[t_k, t_k + dt)` (zero-order hold), the inputs `u = [a_x, ω_θ]` of the MCA plant (docs/model.md §3).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct PlatformCommand {
     /// Platform surge acceleration (m/s²).

@@ -1,7 +1,7 @@
-//! The four cueing **channels** of a six-degree-of-freedom platform (design §8, issue 13).
+//! The four cueing **channels** of a six-degree-of-freedom platform (docs/model.md §8, issue 13).
 //!
 //! A channel couples one translation, the rotation that tilt-coordinates it, and their
-//! vestibular models. Body axes (model.md §8): `x` forward, `y` right, `z` down; `θ` positive
+//! vestibular models. Body axes (docs/model.md §8): `x` forward, `y` right, `z` down; `θ` positive
 //! nose up, `φ` positive right side down, `ψ` positive nose right. The specific force is
 //! `f = a − g_body`, in small angles
 //!

@@ -27,7 +27,7 @@
 //! # The safety envelope
 //!
 //! The platform's longitudinal channel is two chains of integrators driven by the held command
-//! `u = [a_x, ω_θ]` (design §3): `ẋ = v, v̇ = a_x` and `θ̇ = ω_θ`. Under the zero-order hold,
+//! `u = [a_x, ω_θ]` (docs/model.md §3): `ẋ = v, v̇ = a_x` and `θ̇ = ω_θ`. Under the zero-order hold,
 //! exactly,
 //!
 //! ```text

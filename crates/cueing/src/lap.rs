@@ -3,7 +3,7 @@
 //! corner, a double lane change, road bumps and a pothole, and a stop; and the other drives of
 //! its vehicle model, [`LapSpec`] and the drive library [`LapSpec::library`] (below).
 //!
-//! Body axes (model.md §8): `x` forward, `y` right, `z` down; roll `φ` positive right side
+//! Body axes (docs/model.md §8): `x` forward, `y` right, `z` down; roll `φ` positive right side
 //! down, pitch `θ` positive nose up, yaw `ψ` positive nose right; accelerations without gravity.
 //! Everything is deterministic and made from a simple vehicle model whose numbers are the
 //! `pub const`s of this module ([`LapProfile`] evaluates its inputs):

@@ -1,7 +1,7 @@
 //! # mca-cueing — the MPC-based motion cueing algorithm, end to end
 //!
 //! Connects the workspace's crates into the paper's MCA for the longitudinal channel (surge and
-//! pitch) of a hexapod (design page §2–5, §7; user guide `docs/cueing.md`):
+//! pitch) of a hexapod (docs/model.md §2–5, §7; user guide `docs/cueing.md`):
 //!
 //! ```text
 //! Scenario ─► plausibility guard ─► reference (scaling, vestibular eq. 15) ─┐

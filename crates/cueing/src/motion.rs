@@ -1,6 +1,6 @@
 //! Six-degree-of-freedom vehicle motion: samples, recordings and platform commands (issue 13).
 //!
-//! Body axes (model.md §8): `x` forward, `y` right, `z` down; roll `φ` positive right side down,
+//! Body axes (docs/model.md §8): `x` forward, `y` right, `z` down; roll `φ` positive right side down,
 //! pitch `θ` positive nose up, yaw `ψ` positive nose right. Arrays are indexed
 //! `[x, y, z]` for translations and `[roll, pitch, yaw]` for rotations ([`TRANSLATIONS`],
 //! [`ROTATIONS`]). A vehicle sample holds

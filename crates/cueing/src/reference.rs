@@ -1,4 +1,4 @@
-//! The reference sensations the platform user should feel (design §4).
+//! The reference sensations the platform user should feel (docs/model.md §4).
 //!
 //! The vehicle's specific force `f_x^veh = a_x^veh + g θ^veh` (just `a_x^veh` when the vehicle
 //! pitch is not recorded; paper eq. 1) is scaled by the translational factor (paper: 0.2) and

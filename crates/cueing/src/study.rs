@@ -1,4 +1,4 @@
-//! The paper's study (section IV; design §7): seeded BOA and GA runs of the horizon tuning
+//! The paper's study (section IV; docs/model.md §7): seeded BOA and GA runs of the horizon tuning
 //! ([`crate::tuning`]), their statistics, and the comparison of the tuned controllers.
 //!
 //! * [`run_algorithm`] runs one seeded tuning run of [`Algo::Boa`] or [`Algo::Ga`] (or

@@ -1,5 +1,5 @@
 //! Horizon tuning: the fitness of a pair of MPC horizons `(Np, Nc)` (paper §III.A, eq. 16–18;
-//! design §6), as a [`mca_metaheuristics::Problem`] for the BOA and the GA.
+//! docs/model.md §6), as a [`mca_metaheuristics::Problem`] for the BOA and the GA.
 //!
 //! # The fitness
 //!
@@ -16,7 +16,7 @@
 //! `mca simulate`), its rows read as they are recorded — the integrals as rectangle sums
 //! `Σ e_k² · dt` over the `N` samples. The nine terms of eq. 17 ([`FitnessWeights`]) are, per sample `k`:
 //! the sensed specific-force error `f̂ − f̂_ref`, the sensed pitch-rate error `ω̂ − ω̂_ref`
-//! (the paper writes `∫(f̂ − f) dt`; squared errors are meant, design §6), the platform surge
+//! (the paper writes `∫(f̂ − f) dt`; squared errors are meant, docs/model.md §6), the platform surge
 //! `x`, surge velocity `v`, pitch `θ`, the commanded pitch rate `ω_θ`, the commanded surge
 //! acceleration `a_x`, the pitch acceleration `α = Δω_θ/dt` and the surge jerk `Δa_x/dt`
 //! (both counted from rest, like [`crate::Metrics`]).
@@ -25,12 +25,12 @@
 //!
 //! The paper only says the weights were found by trial and error. Our defaults make every term
 //! dimensionless: a sensation error is measured in units of its perception threshold (Reid &
-//! Nahon, design §1: 0.17 m/s² for the specific force, 3.6 °/s for the pitch rate) with weight 1,
+//! Nahon, docs/model.md §1: 0.17 m/s² for the specific force, 3.6 °/s for the pitch rate) with weight 1,
 //! so `w_f = 1/0.17²`, `w_ω = 1/(3.6 °/s)²`; a platform or input term is measured in units of its
 //! Table I limit with weight `10⁻²` (`w_x = 10⁻²/0.15²`, `w_θ = 10⁻²/0.1047²`,
 //! `w_ωθ = 10⁻²/2.35²`, `w_ax = 10⁻²/35²`, `w_α = 10⁻²/43.63²`) — they only break ties in
 //! favour of a calmer platform. The values are read from their one source: the thresholds from
-//! [`mca_vestibular::thresholds`], the limits from [`Limits::paper`]. The surge velocity limit of Table I (15 m/s) is a typo (design
+//! [`mca_vestibular::thresholds`], the limits from [`Limits::paper`]. The surge velocity limit of Table I (15 m/s) is a typo (docs/model.md
 //! §5), so `w_v = 10⁻²/1 (m/s)⁻²`; Table I has no jerk limit, so `w_jerk = 0`.
 //!
 //! `w_com` ([`TuningSettings::w_com`], default [`DEFAULT_W_COM`]) trades the sensation error

@@ -5,7 +5,7 @@
 //!
 //! Driven by the same [`VehicleSample`] stream as the MPC cueing ([`crate::MpcCueing`]) and
 //! returning the same command `u = [a_x, ω_θ]` (platform surge acceleration and pitch rate, the
-//! inputs of the MCA plant, design §3):
+//! inputs of the MCA plant, docs/model.md §3):
 //!
 //! ```text
 //!              ┌──────────────┐   f_s  ┌───────────────┐  a_hp                 a_x
@@ -22,7 +22,7 @@
 //!
 //! 1. **Scaling and limiting.** The vehicle specific force `f^veh = a_x + g θ^veh` (paper eq. 1;
 //!    `a_x` alone without a recorded pitch) and pitch rate `ω^veh` are scaled like the MPC's
-//!    reference (design §4: `s_t = 0.2`, `s_r = 0.5`) and clipped, `f_s = clip(s_t f^veh,
+//!    reference (docs/model.md §4: `s_t = 0.2`, `s_r = 0.5`) and clipped, `f_s = clip(s_t f^veh,
 //!    ±f_max)`, `w_s = clip(s_r ω^veh, ±w_max)`. The washout has no constraint handling: the clip
 //!    is what keeps the platform inside its workspace (see *Workspace* below).
 //! 2. **Translational high-pass** on the specific force (Reid & Nahon's surge channel), second

@@ -18,7 +18,7 @@
 //! ```
 //!
 //! The minus sign makes **pitch θ positive nose-up** (with `z` up a right-handed rotation about
-//! `+y` would lower the nose), matching the design's `θ` and the tilt-coordination relation
+//! `+y` would lower the nose), matching the `θ` of docs/model.md §8 and the tilt-coordination relation
 //! `f_x = a_x + g θ` (paper eq. 1).
 //!
 //! # Inverse kinematics

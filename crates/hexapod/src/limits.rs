@@ -144,7 +144,7 @@ impl CartesianLimits {
     /// Surge position bound of Table I (m).
     pub const TABLE_I_X_POSITION: f64 = 0.15;
     /// Surge velocity bound of Table I (m/s). The paper prints 15 m/s, which looks like a typo for a
-    /// platform with ±0.15 m of travel; it is kept as the default (see `design/model.md` §5).
+    /// platform with ±0.15 m of travel; it is kept as the default (see docs/model.md §5).
     pub const TABLE_I_X_VELOCITY: f64 = 15.0;
     /// Surge acceleration bound of Table I (m/s²).
     pub const TABLE_I_X_ACCELERATION: f64 = 35.0;

@@ -79,7 +79,7 @@ impl core::fmt::Display for Axis {
 ///
 ///   where `Rk(α)` is the right-handed rotation by `α` about base axis `k`. Pitch enters with a
 ///   minus sign so that **positive pitch is nose-up** (the platform's `x` axis turns towards `+z`),
-///   as in the design (`θ` nose-up positive, tilt coordination `f_x = a_x + g θ`, paper eq. 1) —
+///   as in docs/model.md §2, §8 (`θ` nose-up positive, tilt coordination `f_x = a_x + g θ`, paper eq. 1) —
 ///   with `z` up, a positive right-handed rotation about `+y` would be nose-down.
 ///   Positive roll lowers the right (`−y`) side; positive yaw turns the nose left.
 ///

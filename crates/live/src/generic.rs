@@ -15,7 +15,7 @@
 //! | 48     | 24   | `f64[3]` | ω       | roll, pitch, yaw rates ω_x, ω_y, ω_z (rad/s)                   |
 //! | 72     | 16   | `f64[2]` | φ, θ    | roll (right side down +), pitch (nose up +) (rad); only with `ATTITUDE` |
 //!
-//! Axes, signs and units are those of the design page §8 ([`crate::telemetry`]). Without
+//! Axes, signs and units are those of docs/model.md §8 ([`crate::telemetry`]). Without
 //! `SPECIFIC_FORCE` the three values at offset 24 are the vehicle's **acceleration** without
 //! gravity (0 at rest). With it they are the **specific force** `f = a − g_body` (what an
 //! accelerometer measures, `f_z = −g` at rest), converted on decoding as the game formats are

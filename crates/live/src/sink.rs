@@ -19,7 +19,7 @@
 //! | 24     | 48   | `f64[6]` | values   | pose `x, y, z` (m), `φ, θ, ψ` (rad); or legs `l1…l6` (m)   |
 //!
 //! The pose is the platform's position **at the end of the step** (`t + dt`), the set-point the
-//! platform should reach by the next packet, in the axes of the design page §8 (x forward,
+//! platform should reach by the next packet, in the axes of docs/model.md §8 (x forward,
 //! y right, z down; roll right side down, pitch nose up, yaw nose right), relative to the
 //! neutral pose. Today only x and θ move (the longitudinal channel). The leg lengths are those
 //! of the hexapod geometry at that pose (absolute, m; the `midsize` geometry of `mca-hexapod`
@@ -69,7 +69,7 @@ pub struct PlatformOutput {
     /// The command held over the step (body frame, after the channels' safety envelopes):
     /// accelerations `[a_x, a_y, a_z]` and rates `[ω_φ, ω_θ, ω_ψ]`.
     pub command: MotionCommand,
-    /// The pose at the end of the step, `[x, y, z, φ, θ, ψ]` (m, rad; design §8 axes).
+    /// The pose at the end of the step, `[x, y, z, φ, θ, ψ]` (m, rad; the body axes of docs/model.md §8).
     pub pose: [f64; 6],
     /// The six leg lengths at that pose (m).
     pub legs: [f64; 6],
@@ -86,7 +86,7 @@ pub const KIND_POSE: u16 = 1;
 /// `kind` of a leg-lengths packet.
 pub const KIND_LEGS: u16 = 2;
 
-/// The hexapod crate's pose (y left, z up, yaw nose left) of a design-axes pose: the frame
+/// The hexapod crate's pose (y left, z up, yaw nose left) of a body-axes pose (docs/model.md §8): the frame
 /// change of the 6-DoF core, [`mca_cueing::sixdof::to_hexapod_pose`].
 pub fn hexapod_pose(p: &[f64; 6]) -> Pose {
     mca_cueing::sixdof::to_hexapod_pose(p)

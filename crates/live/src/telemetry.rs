@@ -1,4 +1,4 @@
-//! The vehicle sample every source decodes to, in the conventions of the design page §8.
+//! The vehicle sample every source decodes to, in the conventions of docs/model.md §8.
 //!
 //! Body axes x forward, y right, z down; roll φ positive right side down, pitch θ positive nose
 //! up, yaw ψ positive nose right; rates `ω = (ω_x, ω_y, ω_z)` in rad/s. The acceleration `a` is
@@ -10,7 +10,7 @@ use crate::error::LiveError;
 use mca_cueing::scenario::VehicleSample;
 use mca_cueing::{Channel, MotionSample};
 
-/// One telemetry sample in body axes (design page §8).
+/// One telemetry sample in body axes (docs/model.md §8).
 #[derive(Clone, Copy, Debug, PartialEq, Default)]
 pub struct Telemetry {
     /// The source's time stamp (s), if the format has one; otherwise the receive time.

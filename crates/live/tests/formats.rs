@@ -1,6 +1,6 @@
 //! The public wire formats: byte-exact fixtures written from the published layouts (field by
-//! field, never with the crate's own encoders), the axis and unit conversions to the design
-//! page §8, encode → decode round trips, refusals of bad packets, no allocation per decode, and
+//! field, never with the crate's own encoders), the axis and unit conversions to the body
+//! axes of docs/model.md §8, encode → decode round trips, refusals of bad packets, no allocation per decode, and
 //! fuzzing (no byte string makes a decoder panic).
 
 use std::alloc::{GlobalAlloc, Layout, System};

@@ -1,4 +1,4 @@
-//! The condensed Δu formulation (paper eq. 7–14, design page §3 and §5).
+//! The condensed Δu formulation (paper eq. 7–14, docs/model.md §3 and §5).
 //!
 //! See the crate documentation for the mathematics. [`Condensed`] is built once per horizon
 //! `(Np, Nc)`; [`Condensed::fill`] then turns `(x0, u_prev, reference)` into the QP data

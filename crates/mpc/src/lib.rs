@@ -10,7 +10,7 @@
 //!
 //! # Formulation
 //!
-//! **Plant** (paper eq. 2, plus the feed-through the design page §3 requires):
+//! **Plant** (paper eq. 2, plus the feed-through docs/model.md §3 requires):
 //!
 //! ```text
 //! x(k+1) = A x(k) + B u(k),      y(k) = C x(k) + D u(k)

@@ -5,7 +5,7 @@
 //! y(k)   = C x(k) + D u(k)
 //! ```
 //!
-//! The paper writes `y = C x` (eq. 2.b); the design page (§3) keeps `D` because the semicircular
+//! The paper writes `y = C x` (eq. 2.b); docs/model.md §3 keeps `D` because the semicircular
 //! canal model is biproper. `D = 0` recovers the paper's model.
 
 use crate::error::MpcError;

@@ -1,6 +1,6 @@
 //! Body axes for the per-axis vestibular models and perception thresholds.
 //!
-//! Conventions (`../shared/design/model.md` §8): body axes x forward, y right, z down; roll φ
+//! Conventions (docs/model.md §8): body axes x forward, y right, z down; roll φ
 //! about x (positive right side down), pitch θ about y (positive nose up), yaw ψ about z
 //! (positive nose right). The otoliths sense the specific force along [`TranslationAxis`], the
 //! semicircular canals the angular velocity about [`RotationAxis`]. The paper's longitudinal

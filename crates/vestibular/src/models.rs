@@ -95,7 +95,7 @@ impl OtolithModel {
     /// Young–Meiry otolith: Young, L. R. and Meiry, J. L. (1968), *"A revised dynamic otolith
     /// model"*, Aerospace Medicine 39(6), 606–608, usually written
     /// `1.5 (s + 0.076) / ((s + 0.19)(s + 1.5))`, i.e. `K = 0.4`, `τa = 13.2 s`, `τL = 5.3 s`,
-    /// `τs = 0.66 s` (the design page's reading; the paper's τs = 0.016 s differs only in the short
+    /// `τs = 0.66 s` (the reading of docs/model.md §1; the paper's τs = 0.016 s differs only in the short
     /// time constant).
     pub fn young_meiry() -> Self {
         Self {
@@ -124,7 +124,7 @@ impl OtolithModel {
     /// (eq. 15.a) is longitudinal only and gives one otolith model, for `x`; it states nothing
     /// per axis, so the same parameters are used for `y` and `z` (an assumption of this crate,
     /// not of the paper). For `z` the input is the specific force about its 1 g rest value,
-    /// `f_z + g` (model.md §8).
+    /// `f_z + g` (docs/model.md §8).
     pub fn paper_axis(axis: TranslationAxis) -> Self {
         match axis {
             TranslationAxis::X | TranslationAxis::Y | TranslationAxis::Z => Self::paper(),
@@ -260,7 +260,7 @@ impl CanalModel {
 
     /// Three-pole canal of Reid & Nahon (1985), *"Flight simulation motion-base drive algorithms:
     /// part 1"*, UTIAS Report 296, pitch axis: `τa τL s² / ((τa s + 1)(τL s + 1)(τs s + 1))` with
-    /// `τL = 5.3 s`, `τs = 0.1 s`, `τa = 30 s` (the values fixed by the design page; other axes use a
+    /// `τL = 5.3 s`, `τs = 0.1 s`, `τa = 30 s` (the values of docs/model.md §1; other axes use a
     /// different `τL`: see [`CanalModel::reid_nahon_axis`]).
     pub fn reid_nahon() -> Self {
         Self {

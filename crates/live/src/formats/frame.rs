@@ -1,4 +1,4 @@
-//! Rotations between a simulator's axes and the body axes of the design page §8.
+//! Rotations between a simulator's axes and the body axes of docs/model.md §8.
 //!
 //! Body axes x forward, y right, z down; the attitude is the aerospace z-y-x sequence: yaw ψ
 //! about the local vertical (nose right positive), then pitch θ (nose up positive), then roll φ

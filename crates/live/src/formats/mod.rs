@@ -8,7 +8,7 @@
 //! | `xplane` | X-Plane 12, data output | `DATA` with sets 4, 16, 17 (and 1) |
 //! | `xplane11` | X-Plane 11, data output | the same, set 16 in X-Plane 11's order and unit |
 //!
-//! Each decoder converts to the body axes and units of the design page §8 ([`Telemetry`]); each
+//! Each decoder converts to the body axes and units of docs/model.md §8 ([`Telemetry`]); each
 //! encoder is its inverse, for `mca send` standing in for the game. The layouts, their sources
 //! and the conversions are in each module and in `docs/live-formats.md`.
 //!
