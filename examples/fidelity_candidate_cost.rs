@@ -1,4 +1,4 @@
-//! What one weight-tuning candidate costs (issue 12, "speed of tuning"): scores a few weight
+//! What one weight-tuning candidate costs: scores a few weight
 //! vectors of the fidelity objective over the training drives (`data/drives/train`), once with
 //! the shared template (the weight-only search: prediction, constraint rows and presolve built
 //! once) and once building every controller from scratch, and prints the wall time per

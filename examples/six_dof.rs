@@ -1,6 +1,6 @@
 //! Runs the 6-DoF MPC and the 6-DoF classical washout on a 6-DoF drive and prints, per channel,
 //! the RMSE and correlation of the sensed specific force and rate, the workspace use and the
-//! pose-check counts (issue 13).
+//! pose-check counts.
 //!
 //! `cargo run --release --example six_dof [-- DRIVE.csv] [-- --config SIX.toml]`
 

@@ -1,4 +1,4 @@
-//! The 6-DoF commands (issue 13, docs/six-dof-cli.md):
+//! The 6-DoF commands (docs/six-dof-cli.md):
 //!
 //! * `mca simulate6` — the 6-DoF closed loop ([`mca_cueing::sixdof::run`]) of the MPC or the
 //!   classical washout over a 6-DoF recording: one `trajectory-<channel>.csv` per channel (its

@@ -1,5 +1,6 @@
-//! The performance target of issue 5: the built-in 35 s drive simulated at (Np, Nc) = (570, 18)
-//! with the constant reference — controller set-up plus 3501 closed-loop steps — in under 35 ms.
+//! The performance target: the built-in 35 s drive simulated at (Np, Nc) = (570, 18) with the
+//! default configuration (`CueingConfig::default()`, reference `decay-next`) — controller set-up
+//! plus 3501 closed-loop steps — in under 35 ms; also at (300, 3) and (450, 9).
 //!
 //! `cargo bench -p mca-cueing --bench closed_loop`
 

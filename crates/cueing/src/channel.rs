@@ -1,4 +1,4 @@
-//! The four cueing **channels** of a six-degree-of-freedom platform (docs/model.md §8, issue 13).
+//! The four cueing **channels** of a six-degree-of-freedom platform (docs/model.md §8).
 //!
 //! A channel couples one translation, the rotation that tilt-coordinates it, and their
 //! vestibular models. Body axes (docs/model.md §8): `x` forward, `y` right, `z` down; `θ` positive

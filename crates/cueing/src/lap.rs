@@ -1,4 +1,4 @@
-//! The built-in 6-DoF drive, [`MotionScenario::builtin_lap`] (issue 13): an 85 s lap of a road
+//! The built-in 6-DoF drive, [`MotionScenario::builtin_lap`]: an 85 s lap of a road
 //! car with a launch from standstill, four corners (two right, two left), braking into a
 //! corner, a double lane change, road bumps and a pothole, and a stop; and the other drives of
 //! its vehicle model, [`LapSpec`] and the drive library [`LapSpec::library`] (below).

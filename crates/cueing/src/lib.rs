@@ -23,7 +23,7 @@
 //!   every vehicle sample and the safety envelope on every command (stoppability: the platform
 //!   can always brake to rest inside its limits), applied by the MPC and the washout alike.
 //! * [`mod@channel`], [`mod@motion`], [`mod@sixdof`], [`mod@lap`]: six degrees of freedom
-//!   (issue 13, `docs/six-dof.md`) — the longitudinal, lateral, vertical and yaw channels, each
+//!   (`docs/six-dof.md`) — the longitudinal, lateral, vertical and yaw channels, each
 //!   the controller above in its channel frame (`f = a + g_c ρ`: `f_x = a_x + gθ`,
 //!   `f_y = a_y − gφ`, `f_z + g = a_z`), 6-DoF samples and recordings, the 6-DoF runner with the
 //!   pose checked by the hexapod's inverse kinematics at every step inside per-channel limits

@@ -1,4 +1,4 @@
-//! Six-degree-of-freedom vehicle motion: samples, recordings and platform commands (issue 13).
+//! Six-degree-of-freedom vehicle motion: samples, recordings and platform commands.
 //!
 //! Body axes (docs/model.md §8): `x` forward, `y` right, `z` down; roll `φ` positive right side down,
 //! pitch `θ` positive nose up, yaw `ψ` positive nose right. Arrays are indexed

@@ -1,4 +1,4 @@
-//! The **washout prior**: an MPC whose family contains the classical washout (issue 22.4).
+//! The **washout prior**: an MPC whose family contains the classical washout.
 //!
 //! With `washout_prior.lambda = λ > 0` ([`crate::CueingConfig::washout_prior`]) the MPC's cost
 //! gains a term that pulls the planned inputs towards what a classical washout
@@ -11,7 +11,7 @@
 //! `J` is the MPC's own cost (paper eq. 10), `u_{k+j}` its planned inputs over the control
 //! horizon and `S_p` normalises each input by its limit (`a_max` for the surge acceleration,
 //! `w_max` for every pitch-rate input), so that one dimensionless λ weighs both channels.
-//! `λ = 0` is the MPC as it was (the same code path, bit for bit); `λ → ∞` makes the MPC's first
+//! `λ = 0` is the MPC without the prior (the same code path, bit for bit); `λ → ∞` makes the MPC's first
 //! move the washout's command whenever that command is inside the QP's constraints (below).
 //!
 //! # The prior over the horizon

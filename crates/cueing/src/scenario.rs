@@ -68,7 +68,7 @@
 //!
 //! # 6-DoF CSV recordings ([`MotionScenario::from_csv_str`], [`MotionScenario::from_csv_path`])
 //!
-//! The six-degree-of-freedom reader (issue 13) reads the same kind of file with a larger column
+//! The six-degree-of-freedom reader ([`crate::motion`]) reads the same kind of file with a larger column
 //! set, [`MOTION_COLUMNS`], in any order. Body axes (docs/model.md §8): `x` forward, `y` right, `z`
 //! down.
 //!

@@ -57,9 +57,8 @@
 //!    constraint** ([`Problem::cheap_feasible`]): the GA and the BOA draw their initial
 //!    populations inside it and repair every child or trial point back into it, exactly as
 //!    for `Nc ≤ Np`, so no optimiser candidate is ever spent on (or rejected for) it — only a
-//!    direct [`HorizonProblem::assess`] of an out-of-bound pair gets this rejection. (Before,
-//!    the initial population was drawn in the whole box and a small study, e.g. population 8,
-//!    could lose a run to a population entirely above the bound.) A bound below the smallest
+//!    direct [`HorizonProblem::assess`] of an out-of-bound pair gets this rejection (so a small study, e.g. population 8, cannot
+//!    lose a run to an initial population entirely above the bound). A bound below the smallest
 //!    `J_com` of the search space is an [`TuningError::InvalidSetting`];
 //! 2. **it leaves the workspace**: at some sample a platform state `x, v, θ`, a command `a_x, ω_θ`,
 //!    the pitch acceleration `|Δω_θ|/dt` or — with a jerk limit ([`Limits::jerk_max`]) — the
@@ -257,9 +256,9 @@ pub enum CostModel {
 /// The default is the paper's literal reading, [`ThresholdRule::Peak`]: the error must stay
 /// below 3.6 °/s at every sample. With the controller weights of this workspace it rejects a
 /// real part of the search space on the built-in drive but not nearly all of it (the
-/// trial-and-error pair peaks at 0.034 rad/s = 1.9 °/s; see `docs/study.md`). Were it to reject
-/// nearly every candidate (an earlier weighting of the controller did: the hard-stop pitch
-/// rebound made every peak exceed 0.4 rad/s), the RMS reading [`ThresholdRule::Rms`] is the one
+/// trial-and-error pair peaks at 0.034 rad/s = 1.9 °/s; see `docs/study.md`). Where it rejects
+/// nearly every candidate (as it does for a weighting whose hard-stop pitch rebound makes every
+/// peak exceed 0.4 rad/s), the RMS reading [`ThresholdRule::Rms`] is the one
 /// consistent with the paper's Table IV, whose RMS errors (0.0075–0.0193 rad/s) are what a
 /// threshold on a typical error would admit.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize, Default)]

@@ -62,7 +62,7 @@
 //! broken objective ([`Error::NonFiniteFitness`]).
 //!
 //! ## NSGA-II: the multi-objective optimiser (Deb et al. 2002)
-//! For trade-offs (issue 12: specific-force error against pitch-rate error) the crate also has
+//! For trade-offs (e.g. specific-force error against pitch-rate error) the crate also has
 //! **NSGA-II** ([`Nsga2`]; the maths — constrained domination, fast non-dominated sorting,
 //! crowding distance, SBX and polynomial mutation, hypervolume — is written out in the
 //! [`nsga2`] module docs). [`MultiObjectiveProblem`] mirrors [`Problem`]: the same box, integer

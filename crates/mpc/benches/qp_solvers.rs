@@ -4,7 +4,7 @@
 //! integrator and pitch integrator, 2 inputs), in Δu form with `Nc` moves over `Np` steps:
 //! box rows on Δu, input rows (cumulative sums), and output rows `x, v, θ` at every prediction
 //! step — at `(Np, Nc) = (570, 18)` that is n = 36 variables and m = 36 + 36 + 1710 = 1782
-//! two-sided rows, the size quoted in issue 3. The sequence is generated once with the native
+//! two-sided rows. The sequence is generated once with the native
 //! solver, then replayed back to back (warm) by each backend.
 //!
 //! Run: `cargo bench -p mca-mpc --bench qp_solvers`. Besides criterion's estimates it prints
