@@ -11,8 +11,9 @@
 //! `J` is the MPC's own cost (paper eq. 10), `u_{k+j}` its planned inputs over the control
 //! horizon and `S_p` normalises each input by its limit (`a_max` for the surge acceleration,
 //! `w_max` for every pitch-rate input), so that one dimensionless λ weighs both channels.
-//! `λ = 0` is the MPC without the prior (the same code path, bit for bit); `λ → ∞` makes the MPC's first
-//! move the washout's command whenever that command is inside the QP's constraints (below).
+//! `λ = 0` is the MPC without the prior (the same code path, bit for bit); `λ → ∞` makes the
+//! MPC's first move the washout's command whenever that command is inside the QP's constraints
+//! (below).
 //!
 //! # The prior over the horizon
 //!

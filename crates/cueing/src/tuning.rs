@@ -57,8 +57,9 @@
 //!    constraint** ([`Problem::cheap_feasible`]): the GA and the BOA draw their initial
 //!    populations inside it and repair every child or trial point back into it, exactly as
 //!    for `Nc ≤ Np`, so no optimiser candidate is ever spent on (or rejected for) it — only a
-//!    direct [`HorizonProblem::assess`] of an out-of-bound pair gets this rejection (so a small study, e.g. population 8, cannot
-//!    lose a run to an initial population entirely above the bound). A bound below the smallest
+//!    direct [`HorizonProblem::assess`] of an out-of-bound pair gets this rejection (so a small
+//!    study, e.g. population 8, cannot lose a run to an initial population entirely above the
+//!    bound). A bound below the smallest
 //!    `J_com` of the search space is an [`TuningError::InvalidSetting`];
 //! 2. **it leaves the workspace**: at some sample a platform state `x, v, θ`, a command `a_x, ω_θ`,
 //!    the pitch acceleration `|Δω_θ|/dt` or — with a jerk limit ([`Limits::jerk_max`]) — the
