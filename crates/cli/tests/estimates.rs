@@ -1,6 +1,6 @@
-//! Issue 21, "estimates that hold": the up-front cost estimate of every command against a
-//! measured run of the release binary, and the three misses of the issue refused without
-//! `--allow-expensive`.
+//! Estimates that hold: the up-front cost estimate of every command against a measured run of
+//! the release binary, and three costly cases (`the_three_misses_are_refused`) refused
+//! without `--allow-expensive`.
 //!
 //! The estimates are calibrated for the optimised binary, so these tests exist only in an
 //! optimised build: `cargo test --release -p mca-cli --test estimates` (`.ci/run` runs it after
@@ -217,7 +217,7 @@ fn recording(path: &Path, rows: usize, step: f64) {
     std::fs::write(path, s).unwrap();
 }
 
-/// A lateral recording `t,a_x,a_y,w_roll` of random rows 0.99 s apart (the issue's sparse
+/// A lateral recording `t,a_x,a_y,w_roll` of random rows 0.99 s apart (a sparse
 /// recording): `rows` rows.
 fn sparse_lateral(path: &Path, rows: usize) {
     let mut s = String::from("t,a_x,a_y,w_roll\n");
@@ -580,7 +580,7 @@ fn compare_and_omct_estimates_hold() {
     let _ = std::fs::remove_dir_all(&d);
 }
 
-/// The issue's three misses: each is refused up front without `--allow-expensive`.
+/// Three costly cases: each is refused up front without `--allow-expensive`.
 #[test]
 fn the_three_misses_are_refused() {
     let d = tmp("misses");

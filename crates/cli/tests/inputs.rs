@@ -1,4 +1,4 @@
-//! Issue 21, bounded reads: every input file goes through one bounded reader
+//! Bounded reads: every input file goes through one bounded reader
 //! (`mca_cueing::input`): devices refused, FIFOs and process substitution read up to the cap,
 //! files over the cap refused naming `--max-input-bytes`, files under it read as before.
 

@@ -1,4 +1,4 @@
-//! Issue 21, output directories: `--force` replaces the whole result set of the command (no
+//! Output directories: `--force` replaces the whole result set of the command (no
 //! file of an earlier run stays beside the new ones; a user's other files are kept), and SIGTERM
 //! and SIGHUP clean up like Ctrl-C.
 

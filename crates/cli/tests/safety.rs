@@ -1,4 +1,4 @@
-//! Issue 11 through the `mca` binary: the exit status tells the truth, work is bounded and
+//! Safety through the `mca` binary: the exit status tells the truth, work is bounded and
 //! estimated up front, results and inputs are never overwritten, interrupted runs clean up, a
 //! failed tuning run does not stop the study, and the messages name what went wrong once.
 

@@ -1,4 +1,4 @@
-//! Issue 21, deliverable 6 through the `mca` binary: exit statuses and messages — a tuning
+//! Through the `mca` binary: exit statuses and messages — a tuning
 //! target the channel lacks is refused up front, every `best.toml` of `mca tune` loads in the
 //! command the docs name, implausible samples of a tuning drive give status 5, finite values are
 //! clipped by the plausibility guard whichever column they are in, and the messages name the

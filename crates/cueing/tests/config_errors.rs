@@ -1,4 +1,4 @@
-//! Configuration errors name the field (issue 11, point 8).
+//! Configuration errors name the field.
 
 use mca_cueing::{CueingConfig, CueingError, MpcCueing};
 

@@ -1,4 +1,4 @@
-//! Fuzzing of every reader (issue 11, point 7): random bytes and random mutations of valid files
+//! Fuzzing of every reader: random bytes and random mutations of valid files
 //! (inserted, deleted and replaced bytes, duplicated, dropped and swapped lines, huge and tiny
 //! numbers, NaN/inf text, byte order marks, CRLF, comments) thrown at the CSV scenario reader
 //! (from text and from a file) and at the TOML readers (`CueingConfig` and `WashoutConfig`,

@@ -1,6 +1,6 @@
 //! Integration tests of the MPC cueing controller's infeasibility fallback and of the safety
-//! envelope behind it (issue 5, item 3: "it reports infeasible steps and never commands outside
-//! the workspace limits").
+//! envelope behind it: it reports infeasible steps and never commands outside the workspace
+//! limits.
 //!
 //! # The contract
 //!
@@ -21,12 +21,12 @@
 //!
 //! # The drives
 //!
-//! **Surge** (the old fallback test): ±1 g steps of the vehicle, a 5 cm surge limit, a 1 m/s²
-//! acceleration bound and `Np = 10`, `Nc = 2` (0.1 s of look-ahead). Before the envelope, the
-//! controller drove the platform towards the surge limit, saw it too late to stop and the
-//! softened fallback let it overshoot. Now the envelope keeps the platform stoppable: when the
-//! QP's 0.1 s plan would leave the platform too fast to brake before the wall (which the
-//! horizon does not see), it brakes instead (`envelope_steps > 0`). From a stoppable state the
+//! **Surge**: ±1 g steps of the vehicle, a 5 cm surge limit, a 1 m/s² acceleration bound and
+//! `Np = 10`, `Nc = 2` (0.1 s of look-ahead). Without the envelope the controller would drive
+//! the platform towards the surge limit, see it too late to stop and the softened fallback would
+//! let it overshoot. The envelope keeps the platform stoppable: when the QP's 0.1 s plan would
+//! leave the platform too fast to brake before the wall (which the horizon does not see), it
+//! brakes instead (`envelope_steps > 0`). From a stoppable state the
 //! hard QP is always feasible — braking at `a_max` is the closed-form witness of
 //! [`brake_margin`], and the envelope's braking distance is at least that trajectory's
 //! overshoot — so the closed-form test judges every step feasible and **no** step is flagged

@@ -1,4 +1,4 @@
-//! The built-in 6-DoF lap ([`MotionScenario::builtin_lap`], issue 13): shape, realism and the
+//! The built-in 6-DoF lap ([`MotionScenario::builtin_lap`]): shape, realism and the
 //! consistency of its vehicle model.
 
 use mca_cueing::lap::{

@@ -1,4 +1,4 @@
-//! The 6-DoF CSV reader (`MotionScenario::from_csv_*`, issue 13): a longitudinal file read by it
+//! The 6-DoF CSV reader (`MotionScenario::from_csv_*`): a longitudinal file read by it
 //! and projected on the longitudinal channel is bit for bit what the longitudinal reader gives;
 //! all ten columns round-trip; missing columns are zero or not recorded; bad input is a typed
 //! error naming the line and the column.

@@ -3,9 +3,9 @@
 //! * the classical washout, linear below its limits, against its own transfer functions
 //!   (`WashoutConfig::velocity_filter`, `tilt_filter`, `rotation_filter`) evaluated at `jω`,
 //!   times the zero-order hold's half-sample delay `e^{−jωdt/2}` — within 1 % in gain and 1° in
-//!   phase at all twelve OMCT frequencies (issue 15), and a check that the hold's delay is
+//!   phase at all twelve OMCT frequencies, and a check that the hold's delay is
 //!   significant there (without it the check fails); the same for the 6-DoF washout on every
-//!   channel of `SixDofConfig::default()` (issue 23: sway, roll, roll-to-sway, sway-to-roll,
+//!   channel of `SixDofConfig::default()` (sway, roll, roll-to-sway, sway-to-roll,
 //!   heave, yaw), whose vertical and yaw channels have no tilt;
 //! * the body frame: the OMCT's lateral, vertical and yaw responses equal those of the 6-DoF
 //!   platform itself (`sixdof::washout`, `sixdof::run`) fitted from its pose;
@@ -117,7 +117,7 @@ fn worst_errors(
     (eg, ep)
 }
 
-/// Issue 15: the washout's measured OMCT equals its analytic frequency response within 1 % in
+/// The washout's measured OMCT equals its analytic frequency response within 1 % in
 /// gain and 1° in phase at all twelve frequencies (direct and cross-coupling tests, the hold's
 /// half-sample delay included); the measured runs are linear (no clip, no rate limit, no
 /// envelope).

@@ -1,4 +1,4 @@
-//! The MPC's pitch target (`pitch_target_tau`, issue 12): with the paper's pre-scaling a
+//! The MPC's pitch target (`pitch_target_tau`): with the paper's pre-scaling a
 //! faithfully rendered vehicle pitch `s_r·θ` tilts the platform's gravity vector by `s_r·g·θ`
 //! while the specific-force reference holds only `s_t·g·θ`; the MPC then spends its tilt input
 //! cancelling the difference on every road bump, and the rendered bump is too small. The pitch

@@ -1,4 +1,4 @@
-//! The causal reference predictors (issue 12, point 2) against an independent computation.
+//! The causal reference predictors against an independent computation.
 //!
 //! `MpcCueing` carries the `decay` and `vehicle` predictors as extra plant states
 //! (`McaPlant::with_predictor`) and tracks the error outputs against 0 on its parametric fast

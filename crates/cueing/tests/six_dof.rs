@@ -1,4 +1,4 @@
-//! The 6-DoF path (issue 13): the longitudinal channel through it is today's longitudinal
+//! The 6-DoF path: the longitudinal channel through it is the longitudinal
 //! controller, the lateral channel is its analogue, mirrored input gives mirrored commands, and
 //! whatever comes in, no leg leaves its stroke and no axis its limit.
 
@@ -277,7 +277,7 @@ fn the_six_dof_config_round_trips_through_toml() {
     assert!(SixDofConfig::from_toml_str("[sideways]\nnp = 3\n").is_err());
 }
 
-/// Issue 13's must-reach on the built-in 6-DoF drive (a validation drive: the tuning never saw
+/// The 6-DoF must-reach on the built-in 6-DoF drive (a validation drive: the tuning never saw
 /// it): the shipped 6-DoF MPC beats the 6-DoF washout on every channel, in RMSE and CC of the
 /// channel's sensed specific force and rate, with no violation, fallback or envelope action.
 #[test]

@@ -1,4 +1,4 @@
-//! Perception-aware tilt (issue 12, point 3): with a tilt-rate limit the MPC renders a sustained
+//! Perception-aware tilt: with a tilt-rate limit the MPC renders a sustained
 //! specific force by tilting, and the tilt is not perceived as a rotation.
 //!
 //! The vehicle accelerates at a steady 2 m/s² for 30 s (no vehicle pitch), so the reference is
@@ -36,7 +36,7 @@ fn config(tilt: Option<f64>, w_pitch: f64) -> CueingConfig {
 fn tilt_rate_limit_keeps_the_tilt_below_the_rotation_threshold() {
     let drive = step_drive();
     let r = 3.0f64.to_radians();
-    // `w_pitch` (the default 300) now weighs only the rotation input: the tilt input is free.
+    // `w_pitch` (300 here) weighs only the rotation input: the tilt input is free.
     let sim = simulate(&config(Some(r), 300.0).validate().unwrap(), &drive).unwrap();
     let tr = &sim.trajectory;
     let worst = (0..tr.len())

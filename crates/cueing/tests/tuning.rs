@@ -388,8 +388,8 @@ fn an_interrupt_discards_the_run() {
     ));
 }
 
-/// `HorizonProblem` without its cheap constraint: the `J_com` bound only rejects in `evaluate`,
-/// as before issue 11 (the optimisers then draw and move candidates in the whole box).
+/// `HorizonProblem` without its cheap constraint: the `J_com` bound only rejects in `evaluate`
+/// (the optimisers then draw and move candidates in the whole box).
 struct Undeclared<'a>(&'a HorizonProblem);
 impl Problem for Undeclared<'_> {
     fn dimension(&self) -> usize {

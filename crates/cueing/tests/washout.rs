@@ -1,4 +1,4 @@
-//! Integration tests of the classical washout filter (issue 7): washout of a sustained step,
+//! Integration tests of the classical washout filter: washout of a sustained step,
 //! the tilt-rate limit, the steady-state specific force from tilt, the workspace on the
 //! built-in scenario, bad parameters, NaN samples, reset and allocation-free stepping.
 
@@ -244,9 +244,9 @@ fn second_order_position_bound_holds_on_builtin() {
     assert_eq!(m.workspace_violations, 0);
 }
 
-/// Without the limiting stage the washout would leave the workspace on the hard stop (as it did
-/// before the safety envelope: peak |x| beyond 0.15 m); now the envelope brakes instead, the
-/// platform stays inside, and the metrics report the interventions.
+/// Without the limiting stage the washout's own commands would leave the workspace on the hard
+/// stop (peak |x| beyond 0.15 m); the envelope brakes instead, the platform stays inside, and
+/// the metrics report the interventions.
 #[test]
 fn without_clip_the_envelope_brakes_and_reports_it() {
     let cfg = CueingConfig::paper().validate().unwrap();

@@ -1,4 +1,4 @@
-//! The washout prior (issue 22.4, `mca_cueing::prior`): λ = 0 is the MPC as it was, bit for bit;
+//! The washout prior (`mca_cueing::prior`): λ = 0 is the MPC without the prior, bit for bit;
 //! a huge λ reproduces the washout through the same closed loop (commands and sensations to
 //! 1e-6) on drives where the QP's constraints let it; a middle λ lies between; configuration
 //! errors are typed and name the field.
