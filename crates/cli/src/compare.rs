@@ -27,7 +27,8 @@ const FILES: [&str; 2] = ["compare.md", "compare.json"];
 #[derive(Args, Debug)]
 pub struct CompareArgs {
     /// An MPC configuration (TOML) to compare; repeat for several. The default MPC
-    /// (`CueingConfig::default()`) is always compared.
+    /// (`CueingConfig::default()`) and the paper's (`CueingConfig::paper()`) are always
+    /// compared.
     #[arg(long, value_name = "FILE")]
     pub config: Vec<PathBuf>,
     /// A washout configuration (TOML) to compare; repeat for several. The default washout is

@@ -67,12 +67,13 @@ enum Command {
     #[command(after_help = status::EXIT_STATUS_HELP)]
     ExportQp(ExportArgs),
     /// Tune the horizons (Np, Nc) with BOA or GA (or evaluate the trial-and-error pair), or —
-    /// with --tune weights|predictor|horizons|washout — the controller for perceptual fidelity
-    /// over training drives with BOA, GA or NSGA-II.
+    /// with --tune weights|predictor|horizons|tilt|pitch-target|excess|prior|washout — the
+    /// controller or the washout for perceptual fidelity over training drives with BOA, GA or
+    /// NSGA-II.
     #[command(after_help = status::EXIT_STATUS_HELP)]
     Tune(tune::TuneArgs),
-    /// Compare the MPC (default, given configurations, preview) with the classical washout
-    /// (default, given) on every drive: compare.md and compare.json.
+    /// Compare the MPC (default, the paper's, given configurations, preview) with the classical
+    /// washout (default, given) on every drive: compare.md and compare.json.
     #[command(after_help = status::EXIT_STATUS_HELP)]
     Compare(compare::CompareArgs),
     /// Reproduce the paper's study: seeded GA and BOA runs, Tables III–IV, Figs. 2–7.
@@ -123,14 +124,14 @@ impl From<SolverArg> for SolverKind {
 
 #[derive(Clone, Copy, Debug, ValueEnum)]
 enum ReferenceArg {
-    /// Hold the current reference over the horizon (causal, default).
+    /// Hold the current reference over the horizon (causal; the paper's reading).
     Constant,
     /// Read the future reference from the recording (offline).
     Preview,
     /// Let the held reference decay to zero with the configuration's `decay_tau` (causal).
     Decay,
     /// As `decay`, from the reference one sample ahead with the current sample held (causal;
-    /// for sharp inputs such as road bumps).
+    /// for sharp inputs such as road bumps; the default configuration's).
     DecayNext,
     /// Hold the scaled vehicle signals and propagate them through the vestibular models (causal).
     Vehicle,
@@ -157,7 +158,7 @@ struct ControllerArgs {
     /// QP backend (default: the configuration's, else native).
     #[arg(long, value_enum)]
     solver: Option<SolverArg>,
-    /// Reference over the prediction horizon (default: the configuration's, else constant).
+    /// Reference over the prediction horizon (default: the configuration's, else decay-next).
     #[arg(long, value_enum)]
     reference: Option<ReferenceArg>,
 }
