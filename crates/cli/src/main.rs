@@ -48,9 +48,9 @@ use std::time::Instant;
 struct Cli {
     #[command(subcommand)]
     command: Command,
-    /// Largest input file read (bytes; K/KiB, M/MiB, G/GiB suffixes): replaces the defaults,
-    /// 128 MiB for recordings and resume state, 1 MiB for configurations. Devices are refused;
-    /// a FIFO or `<(...)` is read up to the cap.
+    /// Largest input file read (bytes; K/KiB, M/MiB, G/GiB, T/TiB suffixes): replaces the
+    /// defaults, 128 MiB for recordings and resume state, 1 MiB for configurations. Devices are
+    /// refused; a FIFO or `<(...)` is read up to the cap.
     #[arg(long, global = true, value_name = "BYTES", value_parser = bytes::parse_bytes)]
     max_input_bytes: Option<u64>,
 }
