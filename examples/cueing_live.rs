@@ -8,7 +8,7 @@
 use mca::cueing::{CueingAlgorithm, CueingConfig, MpcCueing, Scenario, VehicleSample};
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
-    let cfg = CueingConfig::default().validate()?; // (Np, Nc) = (570, 18), constant reference
+    let cfg = CueingConfig::default().validate()?; // (Np, Nc) = (570, 18), decay-next reference
     let mut mca = MpcCueing::new(&cfg)?;
     // Stand-in for the driving simulator: the built-in drive, sample by sample.
     let drive = Scenario::builtin(cfg.dt())?;
