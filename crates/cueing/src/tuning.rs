@@ -1,5 +1,5 @@
 //! Horizon tuning: the fitness of a pair of MPC horizons `(Np, Nc)` (paper §III.A, eq. 16–18;
-//! design §6), as a [`mca_metaheuristics::Problem`] for the BOA and the GA.
+//! docs/model.md §6), as a [`mca_metaheuristics::Problem`] for the BOA and the GA.
 //!
 //! # The fitness
 //!
@@ -16,7 +16,7 @@
 //! `mca simulate`), its rows read as they are recorded — the integrals as rectangle sums
 //! `Σ e_k² · dt` over the `N` samples. The nine terms of eq. 17 ([`FitnessWeights`]) are, per sample `k`:
 //! the sensed specific-force error `f̂ − f̂_ref`, the sensed pitch-rate error `ω̂ − ω̂_ref`
-//! (the paper writes `∫(f̂ − f) dt`; squared errors are meant, design §6), the platform surge
+//! (the paper writes `∫(f̂ − f) dt`; squared errors are meant, docs/model.md §6), the platform surge
 //! `x`, surge velocity `v`, pitch `θ`, the commanded pitch rate `ω_θ`, the commanded surge
 //! acceleration `a_x`, the pitch acceleration `α = Δω_θ/dt` and the surge jerk `Δa_x/dt`
 //! (both counted from rest, like [`crate::Metrics`]).
@@ -25,12 +25,12 @@
 //!
 //! The paper only says the weights were found by trial and error. Our defaults make every term
 //! dimensionless: a sensation error is measured in units of its perception threshold (Reid &
-//! Nahon, design §1: 0.17 m/s² for the specific force, 3.6 °/s for the pitch rate) with weight 1,
+//! Nahon, docs/model.md §1: 0.17 m/s² for the specific force, 3.6 °/s for the pitch rate) with weight 1,
 //! so `w_f = 1/0.17²`, `w_ω = 1/(3.6 °/s)²`; a platform or input term is measured in units of its
 //! Table I limit with weight `10⁻²` (`w_x = 10⁻²/0.15²`, `w_θ = 10⁻²/0.1047²`,
 //! `w_ωθ = 10⁻²/2.35²`, `w_ax = 10⁻²/35²`, `w_α = 10⁻²/43.63²`) — they only break ties in
 //! favour of a calmer platform. The values are read from their one source: the thresholds from
-//! [`mca_vestibular::thresholds`], the limits from [`Limits::paper`]. The surge velocity limit of Table I (15 m/s) is a typo (design
+//! [`mca_vestibular::thresholds`], the limits from [`Limits::paper`]. The surge velocity limit of Table I (15 m/s) is a typo (docs/model.md
 //! §5), so `w_v = 10⁻²/1 (m/s)⁻²`; Table I has no jerk limit, so `w_jerk = 0`.
 //!
 //! `w_com` ([`TuningSettings::w_com`], default [`DEFAULT_W_COM`]) trades the sensation error
@@ -57,9 +57,9 @@
 //!    constraint** ([`Problem::cheap_feasible`]): the GA and the BOA draw their initial
 //!    populations inside it and repair every child or trial point back into it, exactly as
 //!    for `Nc ≤ Np`, so no optimiser candidate is ever spent on (or rejected for) it — only a
-//!    direct [`HorizonProblem::assess`] of an out-of-bound pair gets this rejection. (Before,
-//!    the initial population was drawn in the whole box and a small study, e.g. population 8,
-//!    could lose a run to a population entirely above the bound.) A bound below the smallest
+//!    direct [`HorizonProblem::assess`] of an out-of-bound pair gets this rejection (so a small
+//!    study, e.g. population 8, cannot lose a run to an initial population entirely above the
+//!    bound). A bound below the smallest
 //!    `J_com` of the search space is an [`TuningError::InvalidSetting`];
 //! 2. **it leaves the workspace**: at some sample a platform state `x, v, θ`, a command `a_x, ω_θ`,
 //!    the pitch acceleration `|Δω_θ|/dt` or — with a jerk limit ([`Limits::jerk_max`]) — the
@@ -257,9 +257,9 @@ pub enum CostModel {
 /// The default is the paper's literal reading, [`ThresholdRule::Peak`]: the error must stay
 /// below 3.6 °/s at every sample. With the controller weights of this workspace it rejects a
 /// real part of the search space on the built-in drive but not nearly all of it (the
-/// trial-and-error pair peaks at 0.034 rad/s = 1.9 °/s; see `docs/study.md`). Were it to reject
-/// nearly every candidate (an earlier weighting of the controller did: the hard-stop pitch
-/// rebound made every peak exceed 0.4 rad/s), the RMS reading [`ThresholdRule::Rms`] is the one
+/// trial-and-error pair peaks at 0.034 rad/s = 1.9 °/s; see `docs/study.md`). Where it rejects
+/// nearly every candidate (as it does for a weighting whose hard-stop pitch rebound makes every
+/// peak exceed 0.4 rad/s), the RMS reading [`ThresholdRule::Rms`] is the one
 /// consistent with the paper's Table IV, whose RMS errors (0.0075–0.0193 rad/s) are what a
 /// threshold on a typical error would admit.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize, Default)]
