@@ -22,7 +22,7 @@ use crate::envelope::Plausibility;
 use crate::error::{CueingError, num};
 use serde::{Deserialize, Serialize};
 
-/// How the future reference over the prediction horizon is formed (design §4).
+/// How the future reference over the prediction horizon is formed (docs/model.md §4).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
 #[serde(rename_all = "lowercase")]
 pub enum ReferenceMode {
@@ -406,7 +406,7 @@ pub struct CueingConfig {
     /// `s_r·θ` where the reference expects `s_t·θ`. With a time constant `τ` the MPC tracks
     /// `f̂_ref + Otolith{(s_r − s_t)·g·HP_τ(θ^veh)}` instead of `f̂_ref`: pitch faster than `τ`
     /// (road bumps) keeps its gravity component, slow pitch (grades) is still rendered at `s_t`.
-    /// The metrics always judge by `f̂_ref` (design §4). Not with `reference = "vehicle"`
+    /// The metrics always judge by `f̂_ref` (docs/model.md §4). Not with `reference = "vehicle"`
     /// ([`crate::reference::PitchTarget`]).
     #[serde(with = "pitch_target_serde")]
     pub pitch_target_tau: Option<f64>,

@@ -1,4 +1,4 @@
-//! The MPC-based motion cueing controller (paper §II, design §3–5).
+//! The MPC-based motion cueing controller (paper §II, docs/model.md §3–5).
 //!
 //! Every step `k` the controller
 //!
@@ -54,7 +54,7 @@ fn backend_of(kind: SolverKind) -> mca_mpc::Backend {
     }
 }
 
-/// The condensed-QP weights and bounds of a configuration (design §5), with the output bounds
+/// The condensed-QP weights and bounds of a configuration (docs/model.md §5), with the output bounds
 /// `limits.plan_margin` inside the limits ([`crate::Limits::plan_margin`]).
 ///
 /// With a tilt-rate limit (`limits.tilt_rate_max = r`, perception-aware tilt) the inputs are

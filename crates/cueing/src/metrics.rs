@@ -13,7 +13,7 @@
 //!   (workspace violations; tolerance 1e-9 relative).
 //! * The time during which the sensed angular-velocity error exceeds the perception threshold
 //!   of the trajectory's channel ([`rate_threshold`]: 3.6 °/s in pitch, 3.0 °/s in roll, 2.6 °/s
-//!   in yaw, Reid & Nahon; design §1).
+//!   in yaw, Reid & Nahon; docs/model.md §1).
 //! * Per-step computation time of the algorithm (median, 99th percentile, maximum, µs).
 //! * The **perceptual** RMS of each sensation error ([`perceptual_error`]): an error below the
 //!   channel's perception threshold `τ` (the specific force's of the translation axis, the

@@ -1,4 +1,4 @@
-//! The MCA plant the MPC predicts with (design §3, paper eq. 1–4 and 15).
+//! The MCA plant the MPC predicts with (docs/model.md §3, paper eq. 1–4 and 15).
 //!
 //! Inputs `u = [a_x, ω_θ]` (platform surge acceleration and pitch rate). States, in order:
 //!
@@ -97,7 +97,7 @@ impl VestibularModels {
 }
 
 /// A causal model of the future reference sensations, carried as extra plant states
-/// (design §4; see [`McaPlant::with_predictor`]).
+/// (docs/model.md §4; see [`McaPlant::with_predictor`]).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Predictor {
     /// The held reference `r_k` decays to zero, each sensation with its own time constant (s):

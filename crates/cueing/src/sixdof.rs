@@ -640,7 +640,7 @@ impl ValidatedSixDof {
 }
 
 /// The hexapod pose (its frame: `y` left, `z` up, yaw nose left) of a body-frame pose
-/// `[x, y, z, φ, θ, ψ]` (`y` right, `z` down, yaw nose right; model.md §8).
+/// `[x, y, z, φ, θ, ψ]` (`y` right, `z` down, yaw nose right; docs/model.md §8).
 pub fn to_hexapod_pose(q: &[f64; 6]) -> Pose {
     Pose::new(q[0], -q[1], -q[2], q[3], q[4], -q[5])
 }
