@@ -99,6 +99,27 @@ def main():
         print(f"{c:13s} meets the bar on {tally[c][0]}/{tally[c][1]} excited drives; criteria won: "
               + ", ".join(f"{k} {v[0]}/{v[1]}" for k, v in won[c].items()))
     (a.out / "summary.json").write_text(json.dumps({"rows": rows, "tally": tally, "won": won}, indent=1))
+    # summary.md: per channel and drive, the MPC's RMSEs over the washout's, the correlations and
+    # the time above the rotation threshold (MPC / washout), and whether the bar is met.
+    md = ["| drive | channel | f̂ RMSE ratio | f̂ CC | ω̂ RMSE ratio | ω̂ CC | above (s) | bar |",
+          "|---|---|---:|---:|---:|---:|---:|---|"]
+    def ratio(m, w, k):
+        return f"{m[k] / w[k]:.3f}" if w[k] > 1e-9 else "—"
+    def cc(m, w, k):
+        return "—" if m[k] is None or w[k] is None else f"{m[k]:.3f} / {w[k]:.3f}"
+    for r in rows:
+        crit = {k: v for k, v in r["criteria"].items() if v is not None}
+        if len(crit) <= 1:
+            continue
+        m, w = r["mpc"], r["washout"]
+        md.append(f"| {r['drive']} | {r['channel']} | {ratio(m, w, 'rmse_f_hat')} | {cc(m, w, 'cc_f_hat')} | "
+                  f"{ratio(m, w, 'rmse_w_hat')} | {cc(m, w, 'cc_w_hat')} | "
+                  f"{m['time_above_w_threshold']:.2f} / {w['time_above_w_threshold']:.2f} | "
+                  f"{'met' if r['meets_bar'] else 'not met: ' + ', '.join(k for k, v in crit.items() if not v)} |")
+    md.append("")
+    for c in CH:
+        md.append(f"* {c}: the bar met on {tally[c][0]} of {tally[c][1]} drives that excite the channel")
+    (a.out / "summary.md").write_text("\n".join(md) + "\n")
 
 
 if __name__ == "__main__":

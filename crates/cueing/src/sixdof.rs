@@ -283,51 +283,54 @@ pub fn channel_default(channel: Channel) -> CueingConfig {
 }
 
 /// The per-channel controllers of the shipped 6-DoF default, from the fidelity tuning of each
-/// channel (docs/six-dof.md §7 gives the commands and the results): every channel uses the
-/// `decay-next` predictor with tuned time constants and weights. The lateral, vertical and yaw
-/// channels were tuned on the 6-DoF training drives `data/drives6/train` (the vertical channel
-/// on the three with road bumps), the lateral tilt rate then set to 0.05 rad/s (2.86 °/s, below
-/// the 3.0 °/s roll threshold); the longitudinal channel was refined from
-/// [`CueingConfig::default`] (the longitudinal-only default, which keeps its own weights) on
-/// those four drives and
-/// the five longitudinal training drives `data/drives/train`. Fields a channel does not use (the
-/// vertical channel's rotation weights, the yaw channel's translation weights) keep
-/// [`CueingConfig::default`]'s values.
+/// channel (docs/six-dof.md §7 and docs/fidelity.md §6 give the commands and the results): every
+/// channel uses the `decay-next` predictor with tuned time constants and weights. The
+/// longitudinal, lateral and yaw channels were re-tuned on library v2's training drives
+/// (`data/drives-v2/train`: road, ride, powertrain, IMU): the longitudinal channel with the
+/// frequency split (`transient_hz`), the lateral channel with the washout prior (its false roll
+/// cues on rough roads go), and chosen between candidates on the validation split; the vertical
+/// channel keeps its tuning on `data/drives6/train`, where it already beat the washout on every
+/// validation drive of both libraries. Fields a channel does not use (the vertical channel's
+/// rotation weights, the yaw channel's translation weights) keep [`CueingConfig::default`]'s
+/// values.
 pub fn tuned_channel(cfg: &mut CueingConfig) {
     use crate::config::ReferenceMode::DecayNext;
     let w = &mut cfg.weights;
     match cfg.channel {
         Channel::Longitudinal => {
             cfg.reference = DecayNext;
-            cfg.decay_tau = 408.27837018256577;
-            cfg.decay_tau_w = Some(0.15847983963770537);
+            cfg.decay_tau = 40.827837018261626;
+            cfg.decay_tau_w = Some(0.023934283632502412);
+            cfg.transient_hz = Some(1.1931701950502103);
+            cfg.excess_tau = 0.320877908425129;
             cfg.limits.tilt_rate_max = Some(0.03942935257669403);
-            w.f_hat = 0.022308119575466766;
-            w.w_hat = 0.13822338822297014;
-            w.x = 2.5335941631100996;
-            w.v = 1.4870775090898403;
-            w.theta = 0.10276306240096247;
-            w.w_pitch = 0.647753639503508;
-            w.dw_pitch = 35.16698485469944;
-            w.w_tilt = 0.5056314400055457;
-            w.dw_tilt = 0.03901071168590517;
-            w.w_rot = 7147.986109091923;
+            w.f_hat = 0.6339606670740308;
+            w.w_hat = 0.012695785351111417;
+            w.x = 0.007160623740171606;
+            w.v = 0.010000000000016392;
+            w.theta = 0.002805177218309368;
+            w.w_pitch = 0.09110253956788293;
+            w.dw_pitch = 37.45998508670428;
+            w.w_tilt = 3344.0114446663806;
+            w.dw_tilt = 0.807701607422714;
+            w.w_rot = 11035.783437761258;
         }
         Channel::Lateral => {
             cfg.reference = DecayNext;
             cfg.decay_tau = 1.906978484780401;
             cfg.decay_tau_w = Some(0.22449165289339038);
             cfg.limits.tilt_rate_max = Some(LATERAL_TILT_RATE_MAX);
-            w.f_hat = 0.4742556442889838;
-            w.w_hat = 4.194614764921392;
-            w.x = 10.05208120103098;
-            w.v = 0.02815766517594894;
-            w.theta = 2.2234058219004904;
-            w.w_pitch = 92.48957613583018;
-            w.dw_pitch = 0.16159509919443232;
-            w.w_tilt = 5.749152244603709;
-            w.dw_tilt = 0.009518440557674618;
-            w.w_rot = 94.34165622506242;
+            w.f_hat = 0.13243901205584108;
+            w.w_hat = 4.835308112138647;
+            w.x = 1.1407671062555214;
+            w.v = 0.022335559081309478;
+            w.theta = 0.45869911225870713;
+            w.w_pitch = 68.86863476124711;
+            w.dw_pitch = 0.4567294751686804;
+            w.w_tilt = 2.044559815324535;
+            w.dw_tilt = 0.0160859310903911;
+            w.w_rot = 9.434165622541126;
+            cfg.washout_prior.lambda = 7719934.134842375;
         }
         Channel::Vertical => {
             cfg.reference = DecayNext;
@@ -343,15 +346,12 @@ pub fn tuned_channel(cfg: &mut CueingConfig) {
         }
         Channel::Yaw => {
             cfg.reference = DecayNext;
-            cfg.decay_tau = 0.12512271738763767;
-            cfg.decay_tau_w = Some(0.5122938310136548);
-            w.f_hat = 0.09455763758631147;
-            w.w_hat = 0.05963526856421857;
-            w.x = 0.36130437831303974;
-            w.v = 2.667662951922128;
-            w.theta = 0.020391099013699718;
-            w.w_pitch = 0.3588284347260198;
-            w.dw_pitch = 4.248464351071059;
+            cfg.decay_tau = 5.761693334964489;
+            cfg.decay_tau_w = Some(0.17300371970851983);
+            w.w_hat = 16.971999609711432;
+            w.theta = 0.001000000000000998;
+            w.w_pitch = 0.010000000000022538;
+            w.dw_pitch = 5.616343169277313;
         }
     }
 }
