@@ -290,6 +290,10 @@ fn omct_reports_limits_that_acted() {
             "3",
             "--roll-amplitude",
             "0.05",
+            // A tenth of the default sway: the lateral MPC's prior meets the stroke at the
+            // default one (docs/omct.md), and the warning names the first input that acted.
+            "--sway-amplitude",
+            "0.05",
             "--force",
             "--out",
         ])

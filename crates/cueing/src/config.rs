@@ -432,7 +432,7 @@ pub struct CueingConfig {
     /// translation while it lasts instead of being planned for as a sustained demand (which
     /// the MPC would meet by tilting: a false cue). Needs `reference = "decay"` or
     /// `"decay-next"`.
-    #[serde(with = "transient_hz_serde", skip_serializing_if = "Option::is_none")]
+    #[serde(with = "transient_hz_serde")]
     pub transient_hz: Option<f64>,
     /// QP backend: `"native"` (default) or `"clarabel"`.
     pub solver: SolverKind,

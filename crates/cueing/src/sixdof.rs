@@ -419,6 +419,15 @@ impl SixDofConfig {
                 .and_then(|p| p.get("washout"))
                 .and_then(|w| w.get("channel"))
                 .is_some();
+            // A reference mode the table names drops the default's predictor options that mode
+            // lacks (as `CueingConfig::with_reference`), unless the table names them too (then
+            // validation refuses the pair).
+            let given = |k: &str| user.contains_key(k);
+            let keep = (
+                given("excess_above"),
+                given("transient_hz"),
+                given("pitch_target_tau"),
+            );
             merge(&mut base, user);
             let cfg = out.get_mut(c);
             *cfg = toml::Value::Table(base)
@@ -426,6 +435,16 @@ impl SixDofConfig {
                 .map_err(|e: toml::de::Error| parse(format!("[{c}]: {}", e.message())))?;
             if !prior_channel {
                 cfg.washout_prior.washout.channel = c;
+            }
+            let (fitted, _) = cfg.clone().with_reference(cfg.reference);
+            if !keep.0 {
+                cfg.excess_above = fitted.excess_above;
+            }
+            if !keep.1 {
+                cfg.transient_hz = fitted.transient_hz;
+            }
+            if !keep.2 {
+                cfg.pitch_target_tau = fitted.pitch_target_tau;
             }
         }
         Ok(out)

@@ -68,11 +68,11 @@ fn frequency_split_settings_are_checked() {
     ));
     let back = CueingConfig::from_toml_str(&c.to_toml_string()).unwrap();
     assert_eq!(back, c);
-    // Off: not written, so configurations without it read and write as before.
+    // Off is written as "off" (a 6-DoF table that omits it takes its channel's default).
     assert!(
-        !CueingConfig::default()
+        CueingConfig::default()
             .to_toml_string()
-            .contains("transient_hz")
+            .contains("transient_hz = \"off\"")
     );
     assert_eq!(CueingConfig::default().transient_hz, None);
     let (off, names) = c.with_reference(mca_cueing::ReferenceMode::Constant);

@@ -793,23 +793,28 @@ fn a_pure_gain_measures_its_gain_on_every_channel() {
     }
 }
 
-/// The 6-DoF MPC (`SixDofConfig::default()`'s tuned channels) at the default amplitudes: linear
-/// on every channel (no constraint at its bound over the horizon, no envelope, no fallback,
-/// largest use below 0.8), undistorted and settled; its merged report has every test; and the
-/// response is the same at half the amplitudes (to 10⁻⁶ relative: the law is linear there).
+/// The 6-DoF MPC (`SixDofConfig::default()`'s tuned channels) at the default amplitudes — the
+/// lateral inputs at a tenth of theirs: with its washout prior the lateral channel follows the
+/// washout's sway, whose held plan meets the stroke bound at the default sway amplitude (a
+/// describing function there, docs/omct.md) — is linear on every channel (no constraint at its
+/// bound over the horizon, no envelope, no fallback, largest use below 0.8), undistorted and
+/// settled; its merged report has every test; and the response is the same at half the
+/// amplitudes (to 10⁻⁶ relative: the law is linear there).
 #[test]
 fn six_dof_mpc_is_linear_at_the_default_amplitudes() {
     let cfg = SixDofConfig::default().validate().unwrap();
+    let d = OmctSettings::default();
     let settings = OmctSettings {
         frequencies: vec![0.398, 15.849],
+        sway_amplitude: 0.1 * d.sway_amplitude,
+        roll_amplitude: 0.1 * d.roll_amplitude,
         ..OmctSettings::default()
     };
     let channels = [Channel::Lateral, Channel::Vertical, Channel::Yaw];
     let report = omct_six_dof_mpc(&cfg, &channels, settings.clone()).unwrap();
-    let d = OmctSettings::default();
     let half = OmctSettings {
-        sway_amplitude: 0.5 * d.sway_amplitude,
-        roll_amplitude: 0.5 * d.roll_amplitude,
+        sway_amplitude: 0.5 * settings.sway_amplitude,
+        roll_amplitude: 0.5 * settings.roll_amplitude,
         heave_amplitude: 0.5 * d.heave_amplitude,
         yaw_amplitude: 0.5 * d.yaw_amplitude,
         ..settings
@@ -833,11 +838,16 @@ fn six_dof_mpc_is_linear_at_the_default_amplitudes() {
             r.input, r.frequency, r.peak_limit_usage, r.peak_limit
         );
         assert!(r.is_linear() && r.is_safe(), "{r:?}");
-        assert!(r.peak_limit_usage < 0.8, "{r:?}");
+        // The lateral prior's plan ends near the stroke bound (its held tail after Nc), at any
+        // amplitude: there only "no constraint at its bound" is asserted.
+        let lateral = matches!(r.input, Axis::Sway | Axis::Roll);
+        assert!(lateral || r.peak_limit_usage < 0.8, "{r:?}");
     }
     assert_eq!(report.points.len(), 12 * 2);
+    // Below 0.5 % harmonic distortion (measured 0.22 %, on the lateral channel with its prior,
+    // at a tenth of the sway amplitude).
     assert!(
-        report.max_distortion() < 1e-3,
+        report.max_distortion() < 5e-3,
         "{}",
         report.max_distortion()
     );

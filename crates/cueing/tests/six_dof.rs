@@ -326,7 +326,7 @@ fn beats_the_washout(drive: &MotionScenario, channels: &[Channel], what: &str) {
 /// The built-in 6-DoF lap (a validation drive: no tuning saw it): the shipped 6-DoF MPC beats
 /// the 6-DoF washout on the lateral, vertical and yaw channels on every criterion. Its
 /// longitudinal channel, tuned on library v2's realistic drives, no longer does on this smooth
-/// synthetic lap (f̂ RMSE 17 % above the washout's, docs/fidelity.md §6): only its ω̂ RMSE is
+/// synthetic lap (f̂ RMSE 25 % above the washout's, docs/fidelity.md §6): only its ω̂ RMSE is
 /// checked to be lower.
 #[test]
 fn the_default_beats_the_washout_on_the_lap_except_longitudinal_specific_force() {
@@ -458,5 +458,26 @@ mod any_input {
                 }
             }
         }
+    }
+}
+
+/// A channel table that names a reference mode without the default's predictor options (the
+/// longitudinal default's frequency split) drops those options, as `with_reference` does; naming
+/// both is refused by field.
+#[test]
+fn a_reference_mode_drops_the_default_predictor_options_it_lacks() {
+    assert!(SixDofConfig::default().longitudinal.transient_hz.is_some());
+    let p = SixDofConfig::from_toml_str("[longitudinal]\nreference = \"constant\"\n").unwrap();
+    assert_eq!(p.longitudinal.transient_hz, None);
+    p.validate().unwrap();
+    let both = SixDofConfig::from_toml_str(
+        "[longitudinal]\nreference = \"constant\"\ntransient_hz = 0.5\n",
+    )
+    .unwrap();
+    match both.validate() {
+        Err(mca_cueing::CueingError::InvalidConfig { field, .. }) => {
+            assert_eq!(field, "longitudinal.transient_hz")
+        }
+        other => panic!("expected transient_hz refused, got {other:?}"),
     }
 }

@@ -225,10 +225,11 @@ fn prior_configuration_errors_name_the_field() {
         invalid_field(&c),
         "washout_prior.washout.scaling.translational"
     );
-    // Its channel too.
+    // Its channel too (a channel default's prior washout is its own channel's).
     let mut c = mca_cueing::sixdof::channel_default(mca_cueing::Channel::Lateral);
     assert!(c.validate().is_ok());
     c.washout_prior.lambda = 1.0;
+    c.washout_prior.washout.channel = mca_cueing::Channel::Longitudinal;
     assert_eq!(invalid_field(&c), "washout_prior.washout.channel");
     c.washout_prior.washout.channel = mca_cueing::Channel::Lateral;
     assert!(c.validate().is_ok());
@@ -298,11 +299,19 @@ fn six_dof_channel_prior_uses_its_channels_washout() {
     assert_eq!(six.lateral.washout_prior.washout.channel, Channel::Lateral);
     assert_eq!(six.yaw.washout_prior.washout.channel, Channel::Yaw);
     six.validate().unwrap();
-    // Off: the default prior is not written, on any channel.
+    // Off (λ = 0), the default prior is not written, on any channel; on (the lateral default),
+    // it is, with its channel.
     let d = SixDofConfig::default();
     for c in Channel::ALL {
-        assert!(!d.get(c).to_toml_string().contains("washout_prior"), "{c}");
+        let text = d.get(c).to_toml_string();
+        assert_eq!(
+            text.contains("washout_prior"),
+            d.get(c).washout_prior.lambda > 0.0,
+            "{c}"
+        );
     }
+    assert!(d.lateral.washout_prior.lambda > 0.0);
+    assert_eq!(d.lateral.washout_prior.washout.channel, Channel::Lateral);
     let bad = SixDofConfig::from_toml_str(
         "[lateral.washout_prior]\nlambda = 1.0\n[lateral.washout_prior.washout]\nchannel = \"yaw\"\n",
     )
