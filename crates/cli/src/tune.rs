@@ -121,7 +121,7 @@ pub enum NormaliseArg {
     Both,
 }
 
-/// The cueing channel the fidelity targets tune (`--channel`, issue 13).
+/// The cueing channel the fidelity targets tune (`--channel`).
 #[derive(Clone, Copy, Debug, ValueEnum, PartialEq, Eq)]
 pub enum ChannelArg {
     /// Surge and pitch (longitudinal drives).
@@ -367,8 +367,8 @@ pub struct ResultArgs {
 pub struct TuneArgs {
     /// What to tune: the paper's horizons (default, eq. 16–18 on one scenario), or — for
     /// perceptual fidelity over the training drives (docs/fidelity.md) — the MPC's `weights`,
-    /// its `predictor`, its `horizons` (combine them with commas, e.g. `weights,predictor`),
-    /// or the classical `washout`.
+    /// its `predictor`, `tilt`, `pitch-target`, `excess`, `transient`, `prior` or `horizons`
+    /// (combine them with commas, e.g. `weights,predictor`), or the classical `washout`.
     #[arg(
         long,
         value_enum,
@@ -408,8 +408,8 @@ pub struct TuneArgs {
     #[arg(long, value_name = "M", default_value_t = 0.0)]
     pub margin: f64,
     /// Fidelity targets: the washout every error is normalised by — `default` (the default
-    /// washout, the issue's bar), `tuned` (the `--washout-config` washout, for its "beyond"
-    /// bar: `J ≤ 1` with `--objective worst` then means better than that washout) or `both`
+    /// washout), `tuned` (the `--washout-config` washout: `J ≤ 1` with `--objective worst`
+    /// then means better than that washout) or `both`
     /// (per drive and sensation the better of the two: `J ≤ 1` means better than both).
     #[arg(long, value_enum, default_value = "default")]
     pub normalise_by: NormaliseArg,

@@ -260,7 +260,7 @@ impl Limits {
 pub const ACTUATOR_RATES: [f64; 4] = [1.0, 1.0, 15.0, 26.0];
 
 /// Table I ([`Limits::paper`]) plus the tuned perception-aware tilt-rate limit
-/// [`TUNED_TILT_RATE_MAX`] (the shipped default since issue 12; docs/fidelity.md) and the
+/// [`TUNED_TILT_RATE_MAX`] (the shipped default; docs/fidelity.md) and the
 /// planning margin [`DEFAULT_PLAN_MARGIN`].
 impl Default for Limits {
     fn default() -> Self {
@@ -333,7 +333,7 @@ impl Weights {
 }
 
 /// The tuned weights of the shipped default ([`CueingConfig::default`]): the fidelity tuning of
-/// docs/fidelity.md §5 on the training drives of `data/drives/train` (issue 12, point 7).
+/// docs/fidelity.md §5 on the training drives of `data/drives/train`.
 impl Default for Weights {
     fn default() -> Self {
         Self {
@@ -411,7 +411,7 @@ pub struct CueingConfig {
     #[serde(with = "pitch_target_serde")]
     pub pitch_target_tau: Option<f64>,
     /// The `"decay"`/`"decay-next"` predictor's **excess split** (m/s² of sensed specific force,
-    /// in (0, 100]; `"off"` in TOML = `None`, the default before issue 12's last round). The
+    /// in (0, 100]; `"off"` in TOML = `None`, [`CueingConfig::paper`]'s). The
     /// predicted specific force becomes `clamp(r, ±a)·e^{−t/τ} + (r − clamp(r, ±a))·e^{−t/τ_x}`
     /// (`a = excess_above`, `τ = decay_tau`, `τ_x = excess_tau`): the part of the reference
     /// beyond what the platform is to sustain by tilt is predicted to pass, so the MPC renders
@@ -466,8 +466,7 @@ pub(crate) fn is_default_prior(p: &crate::prior::WashoutPriorConfig) -> bool {
 impl CueingConfig {
     /// The paper's controller as the study runs it (`mca study`, `mca tune --tune
     /// paper-horizons`): `(Np, Nc) = (570, 18)`, the constant (hold) reference, Table I
-    /// ([`Limits::paper`]), the fixed study weights ([`Weights::paper`]). The shipped default
-    /// before issue 12.
+    /// ([`Limits::paper`]), the fixed study weights ([`Weights::paper`]).
     pub fn paper() -> Self {
         Self {
             channel: Channel::Longitudinal,
@@ -493,7 +492,7 @@ impl CueingConfig {
 }
 
 /// The shipped default: the MPC tuned for perceptual fidelity on the training drives
-/// (docs/fidelity.md §5, issue 12): `(Np, Nc) = (570, 18)`, the causal `decay-next` predictor
+/// (docs/fidelity.md §5): `(Np, Nc) = (570, 18)`, the causal `decay-next` predictor
 /// ([`TUNED_DECAY_TAU`]) with the excess split ([`TUNED_EXCESS`]), the pitch target
 /// ([`TUNED_PITCH_TARGET_TAU`]), the perception-aware tilt split ([`TUNED_TILT_RATE_MAX`]) and
 /// the tuned weights ([`Weights::default`]) — the GA's best on the training drives with the

@@ -1,5 +1,5 @@
 //! Tuning the cueing controller itself — its weights, predictor and horizons, or the washout's
-//! filters — for perceptual fidelity over several drives (issue 12, points 4–6).
+//! filters — for perceptual fidelity over several drives.
 //!
 //! The paper tuned its MPC weights by trial and error and tuned only the horizons with the BOA
 //! and the GA ([`crate::tuning`]). Here any set of configuration fields is a search variable
@@ -822,7 +822,7 @@ impl Problem for FidelityProblem {
 }
 
 /// The bi-objective form `(e_f, e_ω)` for NSGA-II: the trade-off between specific-force and
-/// pitch-rate fidelity over the training drives (issue 12, point 5).
+/// pitch-rate fidelity over the training drives.
 impl MultiObjectiveProblem for FidelityProblem {
     fn dimension(&self) -> usize {
         self.params.len()

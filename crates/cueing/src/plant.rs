@@ -143,7 +143,7 @@ impl McaPlant {
     }
 
     /// The plant with any predictor and, if `tilt_split`, the pitch rate split into a
-    /// **tilt-coordination** input and a **rotation** input (perception-aware tilt, issue 12):
+    /// **tilt-coordination** input and a **rotation** input (perception-aware tilt):
     /// `u = [a_x, ω_tilt, ω_rot]`, `θ̇ = ω_tilt + ω_rot`, the canal driven by the sum, and a sixth
     /// output `y₅ = ω_tilt + ω_rot` ([`Y_W_TOTAL`]) so that the total rate can be bounded, and a
     /// seventh `y₆ = ω_rot` ([`Y_W_ROT`]; with a predictor `ω_rot − ρ_rot`, the predicted scaled

@@ -1,4 +1,4 @@
-//! Six-degree-of-freedom cueing: one controller per channel, one platform (issue 13).
+//! Six-degree-of-freedom cueing: one controller per channel, one platform.
 //!
 //! ```text
 //! MotionSample ─► Channel::project ─► 4 × CueingAlgorithm (MPC or washout, channel frame)
