@@ -16,7 +16,10 @@
 //!   the generic path `10 µs + 0.3 ns·m·n + 1.5 ns·n²`, plus `I` active-set iterations of
 //!   `1.5 µs + 0.04 ns·(n² + m_s·n)` each — `I` = 0.5 for a given configuration
 //!   ([`Work::Run`]), `1 + Nc/50` for a tuning candidate with random weights ([`Work::Tuning`]);
-//!   Clarabel `1 ms + (12·n² + 200·n)·m_s ns`;
+//!   Clarabel `1 ms + (12·n² + 200·n)·m_s ns`; with the washout prior (`washout_prior.lambda >
+//!   0`: its `n` input targets are extra parameters of the fast path) `+ 0.25 ns·(n + m)·n` and
+//!   half an iteration more (measured on the built-in lap at 570×18: 0.98 iterations per step
+//!   against 0.07, the lateral step 22–33 µs against 1.4 µs);
 //! * per sample: a run with outputs (`simulate`) 250 B and 6 µs; a loop without outputs
 //!   (tuning, `compare`) 160 B and 0.3 µs; the washout's step 0.3 µs; the 6-DoF outputs
 //!   ([`SixOutputs`]) 24 µs with plots, 12 µs without, 3 µs for a summary;
@@ -76,6 +79,14 @@ pub const PREVIEW_SAMPLE_BYTES: f64 = 40.0;
 /// 6-DoF commands): the default and the shipped configurations measure 0.03–0.16 on the drives
 /// of `data/`, a configuration with bad weights on a busy drive up to 2–10 (not assumed).
 pub const RUN_ITERATIONS: f64 = 0.5;
+
+/// Extra active-set iterations per step with the washout prior (its plan's held tail meets a
+/// stroke bound at most steps: 0.98 iterations per step on the lap against 0.07 without).
+pub const PRIOR_ITERATIONS: f64 = 0.5;
+
+/// Seconds per `(n + m)·n` of the washout prior's input targets in the fast path (0.25 ns,
+/// fitted to the lateral prior's 22–33 µs median step at 570×18, `mca bench-six-dof`).
+pub const PRIOR_SECONDS_PER_NM: f64 = 0.25e-9;
 /// Assumed active-set iterations per step of a tuning candidate (random weights): `1 + Nc/50`
 /// (measured 1.9 at 570×18, 4.0 at 2000×200, 10.6 at 1000×500 on the sparse drive of random
 /// rows 0.99 s apart; 0.03–0.16 on the smooth drives).
@@ -106,6 +117,8 @@ pub struct Shape {
     solver: SolverKind,
     /// The `preview` reference (the generic path at every step, the whole future loaded).
     preview: bool,
+    /// The washout prior is on (`washout_prior.lambda > 0`).
+    prior: bool,
 }
 
 impl Shape {
@@ -131,6 +144,7 @@ impl Shape {
             ms: (p + (3.0 * nu - 1.0) * c).min(m),
             solver: cfg.solver,
             preview: cfg.reference == ReferenceMode::Preview,
+            prior: cfg.washout_prior.lambda > 0.0,
         }
     }
 
@@ -163,7 +177,7 @@ impl Shape {
                 let iterations = match work {
                     Work::Run => RUN_ITERATIONS,
                     Work::Tuning => tuning_iterations(self.nc),
-                };
+                } + if self.prior { PRIOR_ITERATIONS } else { 0.0 };
                 let path = if self.preview {
                     // The generic path: the trajectory gradient, the whole fill and the full
                     // solve.
@@ -175,7 +189,12 @@ impl Shape {
                     // of the rows near their limits (on a busy drive about all kept rows).
                     (0.6 + 0.12e-3 * m + 7e-3 * n + 4e-3 * ms) * 1e-6
                 };
-                path + iterations * self.iteration()
+                let targets = if self.prior {
+                    PRIOR_SECONDS_PER_NM * (n + m) * n
+                } else {
+                    0.0
+                };
+                path + targets + iterations * self.iteration()
             }
         }
     }
