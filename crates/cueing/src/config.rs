@@ -61,6 +61,12 @@ impl ReferenceMode {
             ReferenceMode::Vehicle => "vehicle",
         }
     }
+
+    /// Whether the mode is a decay predictor (`"decay"`, `"decay-next"`): the modes with the
+    /// excess and frequency splits.
+    pub fn is_decay(self) -> bool {
+        matches!(self, ReferenceMode::Decay | ReferenceMode::DecayNext)
+    }
 }
 
 /// Which QP backend solves the condensed problem.
@@ -595,15 +601,11 @@ impl CueingConfig {
     pub fn with_reference(mut self, mode: ReferenceMode) -> (Self, Vec<&'static str>) {
         let mut off = Vec::new();
         self.reference = mode;
-        if self.excess_above.is_some()
-            && !matches!(mode, ReferenceMode::Decay | ReferenceMode::DecayNext)
-        {
+        if self.excess_above.is_some() && !mode.is_decay() {
             self.excess_above = None;
             off.push("excess_above");
         }
-        if self.transient_hz.is_some()
-            && !matches!(mode, ReferenceMode::Decay | ReferenceMode::DecayNext)
-        {
+        if self.transient_hz.is_some() && !mode.is_decay() {
             self.transient_hz = None;
             off.push("transient_hz");
         }
@@ -712,10 +714,7 @@ impl CueingConfig {
                     "must be in (0, 100] m/s² (or \"off\")",
                 ));
             }
-            if !matches!(
-                self.reference,
-                ReferenceMode::Decay | ReferenceMode::DecayNext
-            ) {
+            if !self.reference.is_decay() {
                 return Err(field_err(
                     "excess_above",
                     a,
@@ -734,10 +733,7 @@ impl CueingConfig {
                     ),
                 ));
             }
-            if !matches!(
-                self.reference,
-                ReferenceMode::Decay | ReferenceMode::DecayNext
-            ) {
+            if !self.reference.is_decay() {
                 return Err(field_err(
                     "transient_hz",
                     f,

@@ -5,7 +5,7 @@
 use mca_cueing::channel::Channel;
 use mca_cueing::sixdof::{self, MIDSIZE_BOX, SixDofConfig, derive_box};
 use mca_cueing::{
-    CueingAlgorithm, CueingConfig, MotionSample, MotionScenario, MpcCueing, Scenario,
+    CueingAlgorithm, CueingConfig, Metrics, MotionSample, MotionScenario, MpcCueing, Scenario,
 };
 
 const DT: f64 = 0.01;
@@ -279,8 +279,12 @@ fn the_six_dof_config_round_trips_through_toml() {
 
 /// The shipped 6-DoF MPC against the 6-DoF washout on a drive: on each channel of `channels`,
 /// lower RMSE and higher CC of the channel's sensed specific force and rate; no violation,
-/// fallback or envelope action on any channel.
-fn beats_the_washout(drive: &MotionScenario, channels: &[Channel], what: &str) {
+/// fallback or envelope action on any channel. Returns both runs' per-channel metrics.
+fn beats_the_washout(
+    drive: &MotionScenario,
+    channels: &[Channel],
+    what: &str,
+) -> Vec<(Channel, Metrics, Metrics)> {
     let cfg = SixDofConfig::default().validate().unwrap();
     let mpc = sixdof::simulate(&cfg, drive).unwrap();
     let wo = sixdof::run(
@@ -290,8 +294,10 @@ fn beats_the_washout(drive: &MotionScenario, channels: &[Channel], what: &str) {
     )
     .unwrap();
     assert_eq!(mpc.violations(), 0, "{what}");
+    let mut out = Vec::new();
     for c in Channel::ALL {
         let (m, w) = (mpc.metrics(c), wo.metrics(c));
+        out.push((c, m.clone(), w.clone()));
         assert_eq!((m.infeasible_steps, m.envelope_steps), (0, 0), "{what} {c}");
         if !channels.contains(&c) {
             continue;
@@ -321,6 +327,7 @@ fn beats_the_washout(drive: &MotionScenario, channels: &[Channel], what: &str) {
             );
         }
     }
+    out
 }
 
 /// The built-in 6-DoF lap (a validation drive: no tuning saw it): the shipped 6-DoF MPC beats
@@ -330,22 +337,15 @@ fn beats_the_washout(drive: &MotionScenario, channels: &[Channel], what: &str) {
 /// checked to be lower.
 #[test]
 fn the_default_beats_the_washout_on_the_lap_except_longitudinal_specific_force() {
-    let cfg = SixDofConfig::default().validate().unwrap();
-    let lap = MotionScenario::builtin_lap(cfg.dt()).unwrap();
-    beats_the_washout(
+    let lap = MotionScenario::builtin_lap(SixDofConfig::default().longitudinal.dt).unwrap();
+    let runs = beats_the_washout(
         &lap,
         &[Channel::Lateral, Channel::Vertical, Channel::Yaw],
         "lap",
     );
-    let mpc = sixdof::simulate(&cfg, &lap).unwrap();
-    let wo = sixdof::run(
-        &mut sixdof::washout(&cfg, &Default::default()).unwrap(),
-        &lap,
-        &cfg,
-    )
-    .unwrap();
-    let c = Channel::Longitudinal;
-    assert!(mpc.metrics(c).rmse_w_hat < wo.metrics(c).rmse_w_hat);
+    let (_, m, w) = &runs[0];
+    assert_eq!(runs[0].0, Channel::Longitudinal);
+    assert!(m.rmse_w_hat < w.rmse_w_hat);
 }
 
 /// Two validation drives of library v2 (realistic: road, ride, powertrain, IMU; no tuning saw
