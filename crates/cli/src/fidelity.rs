@@ -255,34 +255,7 @@ fn channel_parts(channel: mca_cueing::Channel) -> &'static str {
 /// `mca simulate6 --config`, `compare6` and `bench-six-dof` (the other channels take their
 /// defaults). Checked by reading it back.
 fn candidate_toml(cand: &Candidate, channel: Option<mca_cueing::Channel>) -> Result<String> {
-    use mca_cueing::sixdof::SixDofConfig;
-    let (Candidate::Mpc(cfg), Some(ch)) = (cand, channel) else {
-        return Ok(cand.to_toml_string());
-    };
-    let mut six = SixDofConfig::default();
-    *six.get_mut(ch) = cfg.clone();
-    let (head, sub) = (format!("[{ch}]"), format!("[{ch}."));
-    let mut out = format!(
-        "# mca tune --channel {ch}: the tuned [{ch}] table of a 6-DoF configuration (mca \
-         simulate6 --config;\n# the other channels take their defaults; the tables of several \
-         channels' tunings can be joined)\n"
-    );
-    let mut keep = false;
-    for line in six.to_toml_string().lines() {
-        if line.starts_with('[') {
-            keep = line == head || line.starts_with(&sub);
-        }
-        if keep {
-            out.push_str(line);
-            out.push('\n');
-        }
-    }
-    let back = SixDofConfig::from_toml_str(&out)
-        .with_context(|| format!("the [{ch}] table written for the tuned configuration"))?;
-    if back.get(ch) != cfg {
-        bail!("the [{ch}] table written for the tuned configuration does not read back as it");
-    }
-    Ok(out)
+    Ok(cand.to_toml_for(channel)?)
 }
 
 /// Score one fixed candidate on the drives (normalised by the default washout, as the tuning).

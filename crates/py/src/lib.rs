@@ -9,6 +9,10 @@
 //! 1e-12). Errors are raised as `mca.McaError` with the library's message. The runs release the
 //! GIL.
 
+mod compare;
+mod omct;
+mod tuning;
+
 use mca_cueing::sixdof::{self, SixDofConfig, SixDofRun};
 use mca_cueing::{
     Channel, CueingConfig, CueingError, Metrics, MotionScenario, Scenario, Trajectory,
@@ -28,11 +32,11 @@ create_exception!(
     "An error of the mca library (bad input, configuration or recording); the message names what and where."
 );
 
-fn err(e: impl std::fmt::Display) -> PyErr {
+pub(crate) fn err(e: impl std::fmt::Display) -> PyErr {
     McaError::new_err(e.to_string())
 }
 
-fn cueing(e: CueingError) -> PyErr {
+pub(crate) fn cueing(e: CueingError) -> PyErr {
     err(e)
 }
 
@@ -40,8 +44,8 @@ fn cueing(e: CueingError) -> PyErr {
 /// `a_x, a_y, a_z` (m/s², specific force without gravity), `w_roll, w_pitch, w_yaw` (rad/s),
 /// `phi, theta, psi` (rad), resampled to `dt`.
 #[pyclass(frozen, module = "mca._mca")]
-struct Recording {
-    motion: MotionScenario,
+pub(crate) struct Recording {
+    pub(crate) motion: MotionScenario,
     /// The longitudinal recording when the recording is the built-in 35 s drive (kept exactly
     /// as `mca simulate` builds it); otherwise made from the motion columns.
     builtin: Option<Scenario>,
@@ -53,7 +57,7 @@ const MOTION: [&str; 9] = [
 
 impl Recording {
     /// The longitudinal recording (`t, a_x, w_pitch[, theta]`) of this recording.
-    fn longitudinal(&self) -> PyResult<Scenario> {
+    pub(crate) fn longitudinal(&self) -> PyResult<Scenario> {
         if let Some(s) = &self.builtin {
             return Ok(s.clone());
         }
@@ -228,7 +232,7 @@ impl Recording {
 }
 
 #[derive(Clone)]
-enum Kind {
+pub(crate) enum Kind {
     Longitudinal(Box<CueingConfig>),
     SixDof(Box<SixDofConfig>),
 }
@@ -236,8 +240,8 @@ enum Kind {
 /// A cueing configuration: the longitudinal-only MPC (`CueingConfig`, docs/cueing.md) or the
 /// 6-DoF MPC (`SixDofConfig`, one table per channel, docs/six-dof.md).
 #[pyclass(frozen, module = "mca._mca")]
-struct Config {
-    kind: Kind,
+pub(crate) struct Config {
+    pub(crate) kind: Kind,
 }
 
 /// Whether a TOML document is a 6-DoF configuration (its top-level tables are channels).
@@ -320,7 +324,7 @@ impl Config {
     }
 }
 
-fn json<'py>(py: Python<'py>, v: &impl serde::Serialize) -> PyResult<Bound<'py, PyAny>> {
+pub(crate) fn json<'py>(py: Python<'py>, v: &impl serde::Serialize) -> PyResult<Bound<'py, PyAny>> {
     let s = serde_json::to_string(v).map_err(err)?;
     py.import("json")?.call_method1("loads", (s,))
 }
@@ -429,22 +433,54 @@ fn simulate<'py>(
             )));
         }
     };
-    match kind {
-        Kind::Longitudinal(c) => {
-            let cfg = c.validate().map_err(cueing)?;
-            let scenario = recording.longitudinal()?;
-            let sim = py
-                .detach(|| match &wcfg {
-                    None => mca_cueing::simulate(&cfg, &scenario),
-                    Some(w) => mca_cueing::simulate_washout(&cfg, &w.validate()?, &scenario),
-                })
-                .map_err(cueing)?;
+    let start = std::time::Instant::now();
+    let run = run_algorithm(py, &kind, recording, wcfg.as_ref())?;
+    let run_ms = start.elapsed().as_secs_f64() * 1e3;
+    let d = match run {
+        Run::Longitudinal(sim) => {
             let d = PyDict::new(py);
             d.set_item("algorithm", algorithm)?;
             d.set_item("trajectory", trajectory(py, &sim.trajectory)?)?;
             d.set_item("metrics", json(py, &sim.metrics)?)?;
             d.set_item("setup_ms", sim.setup_ms)?;
-            Ok(d)
+            d
+        }
+        Run::SixDof(run, setup_ms) => six_dof_result(py, &run, setup_ms)?,
+    };
+    // The library run's own wall time (set-up and closed loop, without the conversion to
+    // Python objects): what the binding's overhead is measured against (scripts/py_overhead.py).
+    d.set_item("run_ms", run_ms)?;
+    Ok(d)
+}
+
+/// One closed-loop run of one algorithm.
+pub(crate) enum Run {
+    /// A longitudinal configuration's run (`mca simulate`).
+    Longitudinal(Box<mca_cueing::Simulation>),
+    /// A 6-DoF configuration's run (`mca simulate6`) and its set-up time (ms).
+    SixDof(Box<SixDofRun>, f64),
+}
+
+/// Run the MPC of `kind` (`washout = None`) or the washout of `washout` in the closed loop of
+/// `kind` over `recording`, through the library functions `mca simulate` / `simulate6` call.
+/// Releases the GIL.
+pub(crate) fn run_algorithm(
+    py: Python<'_>,
+    kind: &Kind,
+    recording: &Recording,
+    washout: Option<&WashoutConfig>,
+) -> PyResult<Run> {
+    match kind {
+        Kind::Longitudinal(c) => {
+            let cfg = c.validate().map_err(cueing)?;
+            let scenario = recording.longitudinal()?;
+            let sim = py
+                .detach(|| match washout {
+                    None => mca_cueing::simulate(&cfg, &scenario),
+                    Some(w) => mca_cueing::simulate_washout(&cfg, &w.validate()?, &scenario),
+                })
+                .map_err(cueing)?;
+            Ok(Run::Longitudinal(Box::new(sim)))
         }
         Kind::SixDof(c) => {
             let cfg = c.validate().map_err(cueing)?;
@@ -452,7 +488,7 @@ fn simulate<'py>(
             let (run, setup_ms) = py
                 .detach(|| -> Result<(SixDofRun, f64), CueingError> {
                     let start = std::time::Instant::now();
-                    match &wcfg {
+                    match washout {
                         None => {
                             let mpcs = sixdof::channel_mpcs(&cfg, Some(scenario))?;
                             let setup = start.elapsed().as_secs_f64() * 1e3;
@@ -467,7 +503,7 @@ fn simulate<'py>(
                     }
                 })
                 .map_err(cueing)?;
-            six_dof_result(py, &run, setup_ms)
+            Ok(Run::SixDof(Box::new(run), setup_ms))
         }
     }
 }
@@ -547,5 +583,9 @@ fn _mca(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<Config>()?;
     m.add_class::<Hexapod>()?;
     m.add_function(wrap_pyfunction!(simulate, m)?)?;
+    m.add_function(wrap_pyfunction!(compare::compare, m)?)?;
+    m.add_function(wrap_pyfunction!(omct::omct, m)?)?;
+    m.add_class::<tuning::FidelityProblem>()?;
+    m.add_class::<tuning::HorizonProblem>()?;
     Ok(())
 }

@@ -295,6 +295,50 @@ impl Candidate {
         }
     }
 
+    /// The configuration as TOML for a tuning of `channel`: without a channel (or for a
+    /// washout) [`Candidate::to_toml_string`]; an MPC tuned on a channel of the 6-DoF controller
+    /// is written as that channel's table of a 6-DoF configuration (`[lateral]`, `[lateral.…]`;
+    /// `mca simulate6 --config` takes the other channels' defaults), checked to read back as the
+    /// candidate.
+    ///
+    /// # Errors
+    /// [`TuningError::Cueing`] if the table written does not read back as the candidate.
+    pub fn to_toml_for(&self, channel: Option<mca_cueing::Channel>) -> Result<String, TuningError> {
+        use mca_cueing::sixdof::SixDofConfig;
+        let (Candidate::Mpc(cfg), Some(ch)) = (self, channel) else {
+            return Ok(self.to_toml_string());
+        };
+        let mut six = SixDofConfig::default();
+        *six.get_mut(ch) = cfg.clone();
+        let (head, sub) = (format!("[{ch}]"), format!("[{ch}."));
+        let mut out = format!(
+            "# mca tune --channel {ch}: the tuned [{ch}] table of a 6-DoF configuration (mca \
+             simulate6 --config;\n# the other channels take their defaults; the tables of several \
+             channels' tunings can be joined)\n"
+        );
+        let mut keep = false;
+        for line in six.to_toml_string().lines() {
+            if line.starts_with('[') {
+                keep = line == head || line.starts_with(&sub);
+            }
+            if keep {
+                out.push_str(line);
+                out.push('\n');
+            }
+        }
+        let back = SixDofConfig::from_toml_str(&out)?;
+        if back.get(ch) != cfg {
+            return Err(TuningError::Cueing(CueingError::InvalidConfig {
+                field: ch.name().into(),
+                value: format!("[{ch}]"),
+                reason: format!(
+                    "the [{ch}] table written for the tuned configuration does not read back as it"
+                ),
+            }));
+        }
+        Ok(out)
+    }
+
     /// Run the candidate over one drive through the common closed loop.
     pub fn run(&self, drive: &Scenario) -> Result<Metrics, CueingError> {
         Ok(self.run_all(std::slice::from_ref(drive), None)?.remove(0))

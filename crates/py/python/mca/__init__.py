@@ -16,9 +16,43 @@ Errors of the library (a bad field, a bad recording) are raised as `mca.McaError
 library's message. See crates/py/README.md.
 """
 
-from ._mca import Config, Hexapod, McaError, Recording, simulate
+from ._mca import (
+    Config,
+    FidelityProblem,
+    Hexapod,
+    HorizonProblem,
+    McaError,
+    Recording,
+    compare,
+    omct,
+    simulate,
+)
 
-__all__ = ["Config", "Hexapod", "McaError", "Recording", "simulate", "from_dataframe"]
+__all__ = [
+    "Config",
+    "FidelityProblem",
+    "Hexapod",
+    "HorizonProblem",
+    "McaError",
+    "Recording",
+    "compare",
+    "from_dataframe",
+    "load_drives",
+    "omct",
+    "simulate",
+]
+
+
+def load_drives(path, dt=0.01, max_samples=1_000_000, max_gap=1.0):
+    """The recordings of a CSV file or of every `*.csv` file of a directory (sorted by name),
+    as `mca tune --scenario DIR` reads a drive library (e.g. `data/drives-v2/train`)."""
+    import pathlib
+
+    p = pathlib.Path(path)
+    files = sorted(p.glob("*.csv")) if p.is_dir() else [p]
+    if not files:
+        raise McaError(f"{path}: no CSV recording")
+    return [Recording.from_csv(f, dt=dt, max_samples=max_samples, max_gap=max_gap) for f in files]
 
 
 def from_dataframe(df, dt=0.01, name="dataframe", max_samples=1_000_000, max_gap=1.0):
