@@ -368,6 +368,12 @@ impl HorizonProblem {
         json(py, &a)
     }
 
+    /// The configuration of `(np, nc)` as TOML (the base configuration with those horizons).
+    fn candidate_toml(&self, np: usize, nc: usize) -> PyResult<String> {
+        let c = self.inner.candidate_config(np, nc).map_err(tuning)?;
+        Ok(c.config().to_toml_string())
+    }
+
     /// `J(Np, Nc)`, or `inf` for a rejected pair.
     fn fitness(&self, py: Python<'_>, np: usize, nc: usize) -> PyResult<f64> {
         let a = py.detach(|| self.inner.assess(np, nc)).map_err(tuning)?;
