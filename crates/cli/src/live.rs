@@ -24,7 +24,8 @@ use mca_live::Controller;
 use mca_live::replay::{SendOptions, send_scenario};
 use mca_live::rt::{Event, Notice, Report, SenderFilter, SpinClock, run};
 use mca_live::safety::{Mode, ReturnLimits, SafetySettings};
-use mca_live::sink::{OutputFormat, Template, TextScale, UdpSink, parse_range};
+use mca_live::serial::{SerialSink, check_capacity};
+use mca_live::sink::{CobsPose, OutputFormat, Sink, Template, TextScale, UdpSink, parse_range};
 use mca_live::source::{UdpSource, decoder_for, encoder_for};
 use mca_live::{Core, CoreSettings, LoopMode, RunOptions, Sampling};
 use std::net::{SocketAddr, UdpSocket};
@@ -48,6 +49,94 @@ pub enum OutputArg {
     Legs,
     /// Text from --template, each value mapped onto an integer range (FlyPT Mover, SimTools).
     Text,
+    /// COBS-framed binary pose (knaufinator's ESP32 firmware): channel 0x01 and x, y, z, roll,
+    /// pitch, yaw as u16 in --range (0:4094 for that firmware), closed by 0x00.
+    Cobs,
+}
+
+impl OutputArg {
+    fn name(self) -> &'static str {
+        match self {
+            OutputArg::Pose => "pose",
+            OutputArg::Legs => "legs",
+            OutputArg::Text => "text",
+            OutputArg::Cobs => "cobs",
+        }
+    }
+}
+
+/// Builds the bench's sink once the platform end is open.
+type SinkOf = Box<dyn FnOnce(OutputFormat) -> Result<Box<dyn Sink>>>;
+
+/// Baud rate of `--to serial:PATH` without `@BAUD`.
+pub const DEFAULT_BAUD: u32 = 115_200;
+
+/// `--to`: the platform controller's UDP address or serial port.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum Destination {
+    /// One datagram per step.
+    Udp(SocketAddr),
+    /// One frame per step on a serial port.
+    Serial {
+        /// The device, e.g. `/dev/ttyUSB0` or `COM3`.
+        path: String,
+        /// Its baud rate (8N1).
+        baud: u32,
+    },
+}
+
+impl std::fmt::Display for Destination {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Destination::Udp(a) => write!(f, "{a}"),
+            Destination::Serial { path, baud } => write!(f, "serial port {path} at {baud} baud"),
+        }
+    }
+}
+
+/// `--to`: `IP:PORT` (UDP) or `serial:PATH[@BAUD]`.
+fn parse_to(s: &str) -> std::result::Result<Destination, String> {
+    if let Some(rest) = s.strip_prefix("serial:") {
+        let (path, baud) = match rest.rsplit_once('@') {
+            Some((p, b)) => (
+                p,
+                b.parse::<u32>()
+                    .ok()
+                    .filter(|&b| b > 0)
+                    .ok_or_else(|| format!("`{b}` in `{s}` is not a baud rate (e.g. 115200)"))?,
+            ),
+            None => (rest, DEFAULT_BAUD),
+        };
+        if path.is_empty() {
+            return Err(format!(
+                "`{s}` names no serial port: serial:/dev/ttyUSB0@115200"
+            ));
+        }
+        return Ok(Destination::Serial {
+            path: path.to_string(),
+            baud,
+        });
+    }
+    s.parse::<SocketAddr>().map(Destination::Udp).map_err(|_| {
+        format!("`{s}` is neither IP:PORT (UDP) nor serial:PATH[@BAUD] (e.g. serial:/dev/ttyUSB0@115200)")
+    })
+}
+
+/// The sink of `to` for `format` at the loop's `dt`: the serial link's capacity checked, a
+/// serial write given one step to finish.
+fn open_sink(to: &Destination, format: OutputFormat, dt: f64) -> Result<Box<dyn Sink>> {
+    Ok(match to {
+        Destination::Udp(a) => Box::new(UdpSink::new(*a, format)?),
+        Destination::Serial { path, baud } => {
+            check_capacity(&format, *baud, 1.0 / dt).context("--to")?;
+            Box::new(SerialSink::open(
+                path,
+                *baud,
+                format,
+                Duration::from_secs_f64(dt),
+            )?)
+        }
+    })
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
@@ -128,10 +217,11 @@ pub struct LiveArgs {
     /// OutSim options stop the run (exit status 1), naming the input that reads them.
     #[arg(long, value_name = "FORMAT", default_value = "generic")]
     input: String,
-    /// UDP address of the platform controller. Sends refused there (nothing listening) are
-    /// counted and warned about.
-    #[arg(long, value_name = "ADDR")]
-    to: SocketAddr,
+    /// The platform controller: a UDP address IP:PORT (sends refused there, nothing listening,
+    /// are counted and warned about), or a serial port serial:PATH[@BAUD] (default 115200 baud,
+    /// 8N1; --output cobs or text; a rate the baud rate cannot carry is refused).
+    #[arg(long, value_name = "ADDR|serial:PATH[@BAUD]", value_parser = parse_to)]
+    to: Destination,
     /// What to send.
     #[arg(long, value_enum, default_value = "pose")]
     output: OutputArg,
@@ -213,6 +303,17 @@ pub struct BenchLiveArgs {
     /// Output form sent to the local listener.
     #[arg(long, value_enum, default_value = "pose")]
     output: OutputArg,
+    /// Integer range of --output text and cobs.
+    #[arg(long, value_name = "LO:HI", default_value = "0:65535")]
+    range: String,
+    /// Send to a serial port instead of UDP: a pseudo-terminal pair made for the run (the loop
+    /// writes to its slave as to a device at --baud, a reader thread decodes the master end);
+    /// needs --output cobs or text. Unix only.
+    #[arg(long)]
+    serial_pty: bool,
+    /// Baud rate declared for --serial-pty (checked against the rate as for a real port).
+    #[arg(long, value_name = "BAUD", default_value_t = DEFAULT_BAUD)]
+    baud: u32,
     #[command(flatten)]
     common: LoopArgs,
     /// Print the result as one JSON object.
@@ -469,6 +570,10 @@ fn output_format(
             let t =
                 Template::parse(template.unwrap_or(DEFAULT_TEMPLATE), r).context("--template")?;
             OutputFormat::Text(t, scale)
+        }
+        OutputArg::Cobs => {
+            let r = parse_range(range, None).context("--range")?;
+            OutputFormat::Cobs(CobsPose::new(r, scale).context("--range")?)
         }
     })
 }
@@ -736,7 +841,7 @@ pub fn run_live(a: LiveArgs) -> Result<i32> {
     }
     let mut source = UdpSource::bind(a.listen)?;
     let listen = source.local_addr()?;
-    let mut sink = UdpSink::new(a.to, format)?;
+    let mut sink = open_sink(&a.to, format, dt)?;
     let mut recorder = match &a.record {
         Some(p) => {
             let comment = format!(
@@ -756,11 +861,7 @@ pub fn run_live(a: LiveArgs) -> Result<i32> {
         "live: listening on {listen} ({}), sending {} to {}; {} ({channels}) at {} Hz ({}); \
          loss timeout {} s, ramp {} s; Ctrl-C returns to neutral and exits",
         a.input,
-        match a.output {
-            OutputArg::Pose => "pose",
-            OutputArg::Legs => "legs",
-            OutputArg::Text => "text",
-        },
+        a.output.name(),
         a.to,
         core.controller_name(),
         1.0 / dt,
@@ -777,7 +878,7 @@ pub fn run_live(a: LiveArgs) -> Result<i32> {
     let rep = run(
         &mut core,
         &mut source,
-        &mut sink,
+        sink.as_mut(),
         &mut clock,
         recorder.as_mut(),
         &opts,
@@ -948,8 +1049,11 @@ pub fn run_bench(a: BenchLiveArgs) -> Result<i32> {
         bail!("--telemetry-rate must be in [10, 1000] Hz");
     }
     let built = controller(&a.common)?;
-    let format = output_format(a.output, None, "0:65535", built.scale)?;
+    let format = output_format(a.output, None, &a.range, built.scale)?;
     let (dt, longitudinal, channels) = (built.dt, built.longitudinal, channels_text(&built));
+    if a.serial_pty {
+        check_capacity(&format, a.baud, 1.0 / dt).context("--baud")?;
+    }
     let mut core = Core::with_controller(
         built.controller,
         decoder_for("generic")?,
@@ -960,15 +1064,26 @@ pub fn run_bench(a: BenchLiveArgs) -> Result<i32> {
     )?;
     let mut source = UdpSource::bind("127.0.0.1:0".parse()?)?;
     let listen = source.local_addr()?;
-    // The platform: a listener counting what arrives.
-    let platform = UdpSocket::bind("127.0.0.1:0")?;
-    platform.set_read_timeout(Some(Duration::from_millis(50)))?;
-    let to = platform.local_addr()?;
+    // The platform: a listener counting what arrives (frames of the wrong length: `bad`).
     let received = Arc::new(AtomicU64::new(0));
+    let bad = Arc::new(AtomicU64::new(0));
     let done = Arc::new(AtomicBool::new(false));
-    let listener = {
+    let (to, listener, sink_of): (String, _, SinkOf) = if a.serial_pty {
+        let (to, listener, open) = pty_platform(
+            &format,
+            a.baud,
+            dt,
+            received.clone(),
+            bad.clone(),
+            done.clone(),
+        )?;
+        (to, listener, open)
+    } else {
+        let platform = UdpSocket::bind("127.0.0.1:0")?;
+        platform.set_read_timeout(Some(Duration::from_millis(50)))?;
+        let to = platform.local_addr()?;
         let (received, done) = (received.clone(), done.clone());
-        std::thread::spawn(move || {
+        let listener = std::thread::spawn(move || {
             let mut buf = [0u8; 2048];
             loop {
                 match platform.recv(&mut buf) {
@@ -979,7 +1094,12 @@ pub fn run_bench(a: BenchLiveArgs) -> Result<i32> {
                     Err(_) => {}
                 }
             }
-        })
+        });
+        (
+            to.to_string(),
+            listener,
+            Box::new(move |f| Ok(Box::new(UdpSink::new(to, f)?) as Box<dyn Sink>)),
+        )
     };
     // The game: the built-in 6-DoF lap (the longitudinal drive for a longitudinal
     // controller) at the telemetry rate, repeated over the run.
@@ -1025,11 +1145,11 @@ pub fn run_bench(a: BenchLiveArgs) -> Result<i32> {
     );
     set_rt_priority(a.common.rt_priority);
     let mut clock = SpinClock::new(Duration::from_micros(a.common.spin_us));
-    let mut sink = UdpSink::new(to, format)?;
+    let mut sink = sink_of(format)?;
     let rep = run(
         &mut core,
         &mut source,
-        &mut sink,
+        sink.as_mut(),
         &mut clock,
         None,
         &opts,
@@ -1061,6 +1181,10 @@ pub fn run_bench(a: BenchLiveArgs) -> Result<i32> {
                 "jitter": p(&rep.jitter), "work": p(&rep.work),
                 "telemetry_rate": a.telemetry_rate, "packets_sent": sent,
                 "packets_accepted": rep.counters.accepted, "outputs_received": got,
+                "outputs_bad": bad.load(Ordering::Relaxed),
+                "output": a.output.name(),
+                "to": if a.serial_pty { "serial-pty" } else { "udp" },
+                "baud": a.serial_pty.then_some(a.baud),
                 "packets_dropped": rep.counters.dropped(),
                 "dropped": rep.counters.drop_reasons().iter()
                     .map(|(k, n)| (k.replace(' ', "_"), serde_json::json!(n)))
@@ -1078,12 +1202,94 @@ pub fn run_bench(a: BenchLiveArgs) -> Result<i32> {
             rep.counters.accepted, rep.counters.steps
         );
     }
-    let code = status::worst(
+    let mut code = status::worst(
         safety_counts(&rep).report("bench-live", rep.counters.steps as usize),
         loop_problems(&rep, "bench-live"),
     );
+    let nbad = bad.load(Ordering::Relaxed);
+    if nbad > 0 {
+        eprintln!("error: bench-live: {nbad} frames arrived damaged on the serial line");
+        code = status::worst(code, status::ERROR);
+    }
     if rep.missed > 0 {
         eprintln!("warning: bench-live: {} missed deadlines", rep.missed);
     }
     Ok(code)
+}
+
+/// The platform of `bench-live --serial-pty`: a pseudo-terminal pair whose slave the loop opens
+/// by its path, as a device, and a thread reading the master end, counting the frames (COBS:
+/// each `0x00`-delimited frame, one of another length than a pose frame's as `bad`; text: each
+/// line). Returns the slave's path, the thread and the sink's constructor.
+#[cfg(unix)]
+fn pty_platform(
+    format: &OutputFormat,
+    baud: u32,
+    dt: f64,
+    received: Arc<AtomicU64>,
+    bad: Arc<AtomicU64>,
+    done: Arc<AtomicBool>,
+) -> Result<(String, std::thread::JoinHandle<()>, SinkOf)> {
+    use mca_live::serial::{SerialPort, TTYPort};
+    use std::io::Read;
+    let cobs = match format {
+        OutputFormat::Cobs(_) => true,
+        OutputFormat::Text(..) => false,
+        _ => bail!("--serial-pty needs --output cobs or --output text"),
+    };
+    let (mut master, slave) = TTYPort::pair().context("cannot open a pseudo-terminal pair")?;
+    let path = slave
+        .name()
+        .context("the pseudo-terminal's slave has no path")?;
+    master.set_timeout(Duration::from_millis(50))?;
+    let listener = std::thread::spawn(move || {
+        let _keep_open = slave;
+        let mut buf = [0u8; 4096];
+        let mut frame = 0usize;
+        let count = |frame: &mut usize| {
+            if cobs && *frame != mca_live::sink::COBS_PAYLOAD_LEN + 1 {
+                bad.fetch_add(1, Ordering::Relaxed);
+            } else {
+                received.fetch_add(1, Ordering::Relaxed);
+            }
+            *frame = 0;
+        };
+        loop {
+            match master.read(&mut buf) {
+                Ok(n) => {
+                    for &b in &buf[..n] {
+                        match (cobs, b) {
+                            (true, 0) | (false, b'\n') => count(&mut frame),
+                            _ => frame += 1,
+                        }
+                    }
+                }
+                Err(_) if done.load(Ordering::SeqCst) => break,
+                Err(_) => {}
+            }
+        }
+    });
+    let p = path.clone();
+    Ok((
+        format!("{path} (pseudo-terminal, {baud} baud)"),
+        listener,
+        Box::new(move |f| {
+            Ok(
+                Box::new(SerialSink::open(&p, baud, f, Duration::from_secs_f64(dt))?)
+                    as Box<dyn Sink>,
+            )
+        }),
+    ))
+}
+
+#[cfg(not(unix))]
+fn pty_platform(
+    _: &OutputFormat,
+    _: u32,
+    _: f64,
+    _: Arc<AtomicU64>,
+    _: Arc<AtomicU64>,
+    _: Arc<AtomicBool>,
+) -> Result<(String, std::thread::JoinHandle<()>, SinkOf)> {
+    bail!("--serial-pty needs a Unix pseudo-terminal")
 }

@@ -690,3 +690,129 @@ fn no_telemetry_on_a_loopback_address_says_how_to_reach_it_from_outside() {
     );
     assert!(err.contains(&format!("--listen 0.0.0.0:{port}")), "{err}");
 }
+
+/// A pseudo-terminal made by Python's standard library (no serialport crate): prints the slave's
+/// path, reads the master end until 1 s passes without data, decodes each `0x00`-delimited COBS
+/// frame with its own decoder and prints one line per frame: its decoded bytes in hex.
+const PTY_COBS_READER: &str = r#"
+import os, select, sys, time, tty
+m, s = os.openpty()
+tty.setraw(s)
+print(os.ttyname(s), flush=True)
+buf, last, start = b"", None, time.time()
+while time.time() - start < 60:
+    r, _, _ = select.select([m], [], [], 0.1)
+    if r:
+        buf += os.read(m, 4096)
+        last = time.time()
+    elif last is not None and time.time() - last > 1.0:
+        break
+def decode(f):
+    out, i = bytearray(), 0
+    while i < len(f):
+        code = f[i]
+        if code == 0 or i + code > len(f):
+            return None
+        out += f[i + 1:i + code]
+        i += code
+        if code < 0xFF and i < len(f):
+            out.append(0)
+    return bytes(out)
+frames = buf.split(b"\0")
+for f in frames[:-1]:
+    d = decode(f)
+    print(d.hex() if d is not None else "bad")
+print("tail", len(frames[-1]))
+"#;
+
+#[test]
+fn serial_out_through_a_pty_sends_cobs_frames_of_the_neutral_pose() {
+    if Command::new("python3").arg("--version").output().is_err() {
+        eprintln!("skipped: no python3 for the pseudo-terminal");
+        return;
+    }
+    let mut py = Command::new("python3")
+        .args(["-c", PTY_COBS_READER])
+        .stdout(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut out = BufReader::new(py.stdout.take().unwrap());
+    let mut path = String::new();
+    out.read_line(&mut path).unwrap();
+    let path = path.trim().to_string();
+    assert!(path.starts_with("/dev/"), "{path}");
+    let o = mca!()
+        .args(["live", "--listen", "127.0.0.1:0"])
+        .args(["--to", &format!("serial:{path}@115200")])
+        .args(["--output", "cobs", "--range", "0:4094"])
+        .args(["--duration", "0.5", "--status-interval", "0"])
+        .args(CTRL)
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(0), "{err}");
+    assert!(
+        err.contains(&format!(
+            "sending cobs to serial port {path} at 115200 baud"
+        )),
+        "{err}"
+    );
+    let lines: Vec<String> = out.lines().map(|l| l.unwrap()).collect();
+    py.wait().unwrap();
+    let (tail, frames) = lines.split_last().unwrap();
+    assert_eq!(tail, "tail 0", "the last frame is closed by its 0x00");
+    // 0.5 s at 100 Hz and the return's steps: some 50 frames, every one the neutral pose:
+    // channel 0x01 and six times 2047 (the middle of 0:4094: pose 0 is the middle of ±max).
+    assert!(frames.len() >= 45, "{} frames", frames.len());
+    let mid = format!("01{}", "ff07".repeat(6));
+    for (k, f) in frames.iter().enumerate() {
+        assert_eq!(f, &mid, "frame {k}");
+    }
+    // The binary packets are refused on a serial port, a rate the baud cannot carry too.
+    let o = mca!()
+        .args(["live", "--listen", "127.0.0.1:0"])
+        .args(["--to", &format!("serial:{path}@115200"), "--output", "pose"])
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(1));
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert!(e.contains("--output cobs or --output text"), "{e}");
+    let o = mca!()
+        .args(["live", "--listen", "127.0.0.1:0"])
+        .args(["--to", &format!("serial:{path}@9600"), "--output", "text"])
+        .args(CTRL)
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(1));
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert!(e.contains("9600 baud carries 26 frames of 37 bytes"), "{e}");
+    for bad in [
+        "serial:",
+        "serial:/dev/x@fast",
+        "serial:/dev/x@0",
+        "nowhere",
+    ] {
+        let o = mca!().args(["live", "--to", bad]).output().unwrap();
+        assert_eq!(o.status.code(), Some(2), "{bad}");
+    }
+}
+
+#[test]
+fn bench_live_through_a_pty_receives_every_frame_intact() {
+    for output in ["cobs", "text"] {
+        let o = mca!()
+            .args(["bench-live", "--duration", "1", "--serial-pty", "--json"])
+            .args(["--output", output, "--status-interval", "0"])
+            .args(CTRL)
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(0), "{err}");
+        let j: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+        assert_eq!(j["to"], "serial-pty");
+        assert_eq!(j["outputs_bad"], 0, "{output}");
+        assert_eq!(j["send_errors"], 0, "{output}");
+        assert_eq!(j["outputs_received"], j["steps"], "{output}: {j}");
+        assert!(j["steps"].as_u64().unwrap() >= 95, "{j}");
+    }
+}

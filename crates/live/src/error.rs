@@ -86,6 +86,14 @@ pub enum LiveError {
         #[source]
         source: std::io::Error,
     },
+    /// Writing a frame to the serial port failed or timed out (built without allocating: the
+    /// loop may meet it every step; the port is named at start).
+    #[error("cannot write to the serial port")]
+    SerialWrite {
+        /// The underlying I/O error (`TimedOut`: the port did not take the frame in time).
+        #[source]
+        source: std::io::Error,
+    },
     /// The cueing library reported an error (configuration, controller, envelope).
     #[error(transparent)]
     Cueing(#[from] mca_cueing::CueingError),

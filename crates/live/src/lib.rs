@@ -14,7 +14,8 @@
 //! * [`generic`]: the documented generic telemetry packet; [`formats`]: game formats.
 //! * [`source`]: the [`Source`] trait, UDP and in-memory sources, format lookup
 //!   ([`source::decoder_for`]).
-//! * [`sink`]: the [`Sink`] trait, the binary pose/legs packet, the text template.
+//! * [`sink`]: the [`Sink`] trait, the binary pose/legs packet, the text template, the COBS
+//!   frame, the UDP sink; [`serial`]: the serial sink (the same encodings on a serial port).
 //! * [`controller`]: the [`Controller`]: the 6-DoF MPC or washout, or a longitudinal
 //!   controller as the 6-DoF algorithm with one active channel.
 //! * [`rt`]: the deterministic [`rt::Core`] and the real-time [`rt::run`] with its
@@ -54,6 +55,7 @@ pub mod record;
 pub mod replay;
 pub mod rt;
 pub mod safety;
+pub mod serial;
 pub mod sink;
 pub mod source;
 pub mod stats;

@@ -510,7 +510,9 @@ impl Core {
         self.counters.send_errors += 1;
         let (to, kind) = match e {
             LiveError::Send { to, source } => (Some(*to), source.kind()),
-            LiveError::Io { source, .. } => (None, source.kind()),
+            LiveError::Io { source, .. } | LiveError::SerialWrite { source } => {
+                (None, source.kind())
+            }
             _ => (None, std::io::ErrorKind::Other),
         };
         if kind == std::io::ErrorKind::ConnectionRefused {

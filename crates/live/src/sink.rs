@@ -399,6 +399,27 @@ impl Template {
         Ok(Self { lit, parts })
     }
 
+    /// The longest rendering in bytes: the literals and, for each placeholder, the longer of its
+    /// range's ends written in decimal (with the sign). Bounds what a serial link must carry.
+    pub fn max_len(&self) -> usize {
+        let digits = |n: i64| {
+            let mut d = usize::from(n < 0) + 1;
+            let mut m = n.unsigned_abs();
+            while m >= 10 {
+                m /= 10;
+                d += 1;
+            }
+            d
+        };
+        self.parts
+            .iter()
+            .map(|p| match *p {
+                Part::Lit(a, b) => b - a,
+                Part::Value { lo, hi, .. } => digits(lo).max(digits(hi)),
+            })
+            .sum()
+    }
+
     /// Render the pose and leg lengths into `buf` (cleared first; no allocation once `buf` has
     /// grown to the longest rendering).
     pub fn render(&self, pose: &[f64; 6], legs: &[f64; 6], scale: &TextScale, buf: &mut Vec<u8>) {
@@ -537,7 +558,74 @@ impl Default for TextScale {
     }
 }
 
-/// How a step is written on the wire.
+/// Channel byte of a COBS pose frame (knaufinator's `COBS_CH_DATA`).
+pub const COBS_CHANNEL_POSE: u8 = 0x01;
+/// Bytes of a COBS pose frame's payload before encoding: the channel byte and six `u16`.
+pub const COBS_PAYLOAD_LEN: usize = 13;
+/// Bytes of a COBS pose frame on the wire: the encoded payload (at most one byte more) and the
+/// `0x00` delimiter.
+pub const COBS_FRAME_MAX: usize = COBS_PAYLOAD_LEN + 2;
+
+/// The binary COBS frame of knaufinator's ESP32 Stewart-platform firmware (its `cobs.h`,
+/// channel `COBS_CH_DATA`): the payload `[0x01, v1 … v6]`, each `v` a little-endian `u16` —
+/// the pose axes `x, y, z, roll, pitch, yaw` mapped linearly from `±` their half-width
+/// ([`TextScale::pose`]) onto `range` (knaufinator's firmware reads `0:4094`), rounded and
+/// clamped as the text form's values — COBS-encoded and closed by one `0x00` byte.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CobsPose {
+    range: (i64, i64),
+    scale: TextScale,
+}
+
+impl CobsPose {
+    /// A frame mapping onto `range` (`0 ≤ lo < hi ≤ 65535`: the values are `u16`).
+    pub fn new(range: (i64, i64), scale: TextScale) -> Result<Self, LiveError> {
+        if !(0 <= range.0 && range.0 < range.1 && range.1 <= i64::from(u16::MAX)) {
+            return Err(LiveError::InvalidConfig {
+                field: "range",
+                reason: format!(
+                    "the COBS frame's values are 16-bit: the range must be within 0:65535 with \
+                     LO below HI, got {}:{}",
+                    range.0, range.1
+                ),
+            });
+        }
+        Ok(Self { range, scale })
+    }
+
+    /// The integer range the axes are mapped onto.
+    pub fn range(&self) -> (i64, i64) {
+        self.range
+    }
+
+    /// The six values of `pose` as sent (before encoding).
+    pub fn values(&self, pose: &[f64; 6]) -> [u16; 6] {
+        let (lo, hi) = self.range;
+        std::array::from_fn(|i| {
+            let (pmin, pmax) = self.scale.pose[i];
+            // In [lo, hi] ⊂ [0, 65535] by construction.
+            map_to_int(pose[i], pmin, pmax, lo, hi) as u16
+        })
+    }
+
+    /// Encode the frame of `pose` into `buf` (cleared first; allocation-free once `buf` holds
+    /// [`COBS_FRAME_MAX`] bytes).
+    pub fn encode(&self, pose: &[f64; 6], buf: &mut Vec<u8>) {
+        let mut raw = [0u8; COBS_PAYLOAD_LEN];
+        raw[0] = COBS_CHANNEL_POSE;
+        for (i, v) in self.values(pose).iter().enumerate() {
+            raw[1 + 2 * i..3 + 2 * i].copy_from_slice(&v.to_le_bytes());
+        }
+        let mut enc = [0u8; COBS_FRAME_MAX];
+        // `enc` holds cobs::max_encoding_length(13) = 14 bytes and the delimiter: cannot fail.
+        let n = cobs::try_encode(&raw, &mut enc).unwrap_or(0);
+        buf.clear();
+        buf.extend_from_slice(&enc[..n]);
+        buf.push(0);
+    }
+}
+
+/// How a step is written on the wire (UDP and serial sinks alike).
 #[derive(Clone, Debug, PartialEq)]
 pub enum OutputFormat {
     /// The binary packet with the pose.
@@ -546,6 +634,8 @@ pub enum OutputFormat {
     Legs,
     /// A text template.
     Text(Template, TextScale),
+    /// The COBS-framed binary pose of knaufinator's firmware.
+    Cobs(CobsPose),
 }
 
 impl OutputFormat {
@@ -567,7 +657,23 @@ impl OutputFormat {
             OutputFormat::Pose => binary(KIND_POSE, &out.pose, buf),
             OutputFormat::Legs => binary(KIND_LEGS, &out.legs, buf),
             OutputFormat::Text(t, scale) => t.render(&out.pose, &out.legs, scale, buf),
+            OutputFormat::Cobs(c) => c.encode(&out.pose, buf),
         }
+    }
+
+    /// The longest encoding of one step in bytes.
+    pub fn max_len(&self) -> usize {
+        match self {
+            OutputFormat::Pose | OutputFormat::Legs => OUTPUT_LEN,
+            OutputFormat::Text(t, _) => t.max_len(),
+            OutputFormat::Cobs(_) => COBS_FRAME_MAX,
+        }
+    }
+
+    /// Whether the encoding delimits itself in a byte stream (a serial line): the COBS frame
+    /// (its `0x00`) and a text template; the binary packets need a datagram around them.
+    pub fn is_framed(&self) -> bool {
+        matches!(self, OutputFormat::Text(..) | OutputFormat::Cobs(_))
     }
 }
 
