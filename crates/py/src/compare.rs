@@ -139,7 +139,7 @@ pub(crate) fn compare<'py>(
         for r in &rows {
             let cell: Cell = if six {
                 let kind = r.config.as_ref().unwrap_or(&six_loop);
-                match run_algorithm(py, kind, rec, r.washout.as_ref())? {
+                match run_algorithm(py, kind, rec, r.washout.as_ref())?.0 {
                     Run::SixDof(run, _) => Channel::ALL
                         .into_iter()
                         .map(|c| (c, run.metrics(c).clone()))
@@ -156,7 +156,7 @@ pub(crate) fn compare<'py>(
                 };
                 let scenario = rec.longitudinal()?;
                 let m = py
-                    .detach(|| cand.run(&scenario))
+                    .detach(|| cand.run(scenario))
                     .map_err(|e| err(format!("{} on drive {}: {e}", r.label, rec.motion.name())))?;
                 vec![(Channel::Longitudinal, m)]
             };

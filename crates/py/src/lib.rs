@@ -46,9 +46,9 @@ pub(crate) fn cueing(e: CueingError) -> PyErr {
 #[pyclass(frozen, module = "mca._mca")]
 pub(crate) struct Recording {
     pub(crate) motion: MotionScenario,
-    /// The longitudinal recording when the recording is the built-in 35 s drive (kept exactly
-    /// as `mca simulate` builds it); otherwise made from the motion columns.
-    builtin: Option<Scenario>,
+    /// The longitudinal recording: the built-in 35 s drive exactly as `mca simulate` builds it,
+    /// otherwise made from the motion columns on first use (once: a run does not copy it).
+    longitudinal: std::sync::OnceLock<Scenario>,
 }
 
 const MOTION: [&str; 9] = [
@@ -57,13 +57,13 @@ const MOTION: [&str; 9] = [
 
 impl Recording {
     /// The longitudinal recording (`t, a_x, w_pitch[, theta]`) of this recording.
-    pub(crate) fn longitudinal(&self) -> PyResult<Scenario> {
-        if let Some(s) = &self.builtin {
-            return Ok(s.clone());
+    pub(crate) fn longitudinal(&self) -> PyResult<&Scenario> {
+        if let Some(s) = self.longitudinal.get() {
+            return Ok(s);
         }
         let m = &self.motion;
         let t0 = m.t().first().copied().unwrap_or(0.0);
-        Scenario::from_samples(
+        let s = Scenario::from_samples(
             m.name(),
             m.dt(),
             t0,
@@ -71,7 +71,15 @@ impl Recording {
             m.w(1).to_vec(),
             m.att(1).map(<[f64]>::to_vec),
         )
-        .map_err(cueing)
+        .map_err(cueing)?;
+        Ok(self.longitudinal.get_or_init(|| s))
+    }
+
+    fn new(motion: MotionScenario) -> Self {
+        Self {
+            motion,
+            longitudinal: std::sync::OnceLock::new(),
+        }
     }
 }
 
@@ -93,15 +101,11 @@ impl Recording {
         match name {
             "builtin" => {
                 let s = Scenario::builtin(dt).map_err(cueing)?;
-                Ok(Self {
-                    motion: MotionScenario::from_longitudinal(&s),
-                    builtin: Some(s),
-                })
+                let r = Self::new(MotionScenario::from_longitudinal(&s));
+                let _ = r.longitudinal.set(s);
+                Ok(r)
             }
-            "builtin-lap" => Ok(Self {
-                motion: MotionScenario::builtin_lap(dt).map_err(cueing)?,
-                builtin: None,
-            }),
+            "builtin-lap" => Ok(Self::new(MotionScenario::builtin_lap(dt).map_err(cueing)?)),
             other => Err(err(format!(
                 "no built-in drive {other:?}: the built-in drives are \"builtin\" and \"builtin-lap\""
             ))),
@@ -119,10 +123,7 @@ impl Recording {
         max_gap: f64,
     ) -> PyResult<Self> {
         let o = read_options(max_samples, max_gap)?;
-        Ok(Self {
-            motion: MotionScenario::from_csv_path_with(&path, dt, &o).map_err(cueing)?,
-            builtin: None,
-        })
+        Ok(Self::new(MotionScenario::from_csv_path_with(&path, dt, &o).map_err(cueing)?))
     }
 
     /// A recording from CSV text (as [`Recording::from_csv`]), named `name`.
@@ -136,10 +137,7 @@ impl Recording {
         max_gap: f64,
     ) -> PyResult<Self> {
         let o = read_options(max_samples, max_gap)?;
-        Ok(Self {
-            motion: MotionScenario::from_csv_str_with(text, dt, name, &o).map_err(cueing)?,
-            builtin: None,
-        })
+        Ok(Self::new(MotionScenario::from_csv_str_with(text, dt, name, &o).map_err(cueing)?))
     }
 
     /// A recording from uniformly sampled arrays (one per motion column, all of one length;
@@ -178,10 +176,7 @@ impl Recording {
         let a = [take(0), take(1), take(2)];
         let w = [take(3), take(4), take(5)];
         let att = [cols[6].take(), cols[7].take(), cols[8].take()];
-        Ok(Self {
-            motion: MotionScenario::from_columns(name, dt, t0, a, w, att).map_err(cueing)?,
-            builtin: None,
-        })
+        Ok(Self::new(MotionScenario::from_columns(name, dt, t0, a, w, att).map_err(cueing)?))
     }
 
     /// The recording's name.
@@ -329,46 +324,44 @@ pub(crate) fn json<'py>(py: Python<'py>, v: &impl serde::Serialize) -> PyResult<
     py.import("json")?.call_method1("loads", (s,))
 }
 
-/// The trajectory's columns (those of `trajectory.csv`) as arrays.
-fn trajectory<'py>(py: Python<'py>, t: &Trajectory) -> PyResult<Bound<'py, PyDict>> {
+/// The trajectory's columns (those of `trajectory.csv`) as arrays; the vectors are moved into
+/// the arrays, not copied (a short column — the step times of a run without a solver — padded).
+fn trajectory(py: Python<'_>, t: Trajectory) -> PyResult<Bound<'_, PyDict>> {
     let d = PyDict::new(py);
     let n = t.len();
-    let f = |v: &[f64]| PyArray1::from_slice(py, v);
-    let pad = |v: &[f64]| {
-        (0..n)
-            .map(|k| v.get(k).copied().unwrap_or(0.0))
-            .collect::<Vec<_>>()
+    let f = |v: Vec<f64>| PyArray1::from_vec(py, v);
+    let pad = |mut v: Vec<f64>| {
+        v.resize(n, 0.0);
+        PyArray1::from_vec(py, v)
     };
-    let flag = |v: &[bool]| {
-        (0..n)
-            .map(|k| v.get(k).copied().unwrap_or(false))
-            .collect::<Vec<_>>()
+    let flag = |mut v: Vec<bool>| {
+        v.resize(n, false);
+        PyArray1::from_vec(py, v)
     };
-    d.set_item("t", f(&t.t))?;
-    d.set_item("a_x_cmd", f(&t.a_x_cmd))?;
-    d.set_item("w_pitch_cmd", f(&t.w_pitch_cmd))?;
-    d.set_item("f_hat_ref", f(&t.f_hat_ref))?;
-    d.set_item("w_hat_ref", f(&t.w_hat_ref))?;
-    d.set_item("f_hat", f(&t.f_hat))?;
-    d.set_item("w_hat", f(&t.w_hat))?;
-    d.set_item("x", f(&t.x))?;
-    d.set_item("v", f(&t.v))?;
-    d.set_item("theta", f(&t.theta))?;
-    d.set_item("step_us", PyArray1::from_vec(py, pad(&t.step_us)))?;
-    let it: Vec<u64> = (0..n)
-        .map(|k| t.iterations.get(k).copied().unwrap_or(0) as u64)
-        .collect();
+    let mut it: Vec<u64> = t.iterations.iter().map(|&k| k as u64).collect();
+    it.resize(n, 0);
+    d.set_item("t", f(t.t))?;
+    d.set_item("a_x_cmd", f(t.a_x_cmd))?;
+    d.set_item("w_pitch_cmd", f(t.w_pitch_cmd))?;
+    d.set_item("f_hat_ref", f(t.f_hat_ref))?;
+    d.set_item("w_hat_ref", f(t.w_hat_ref))?;
+    d.set_item("f_hat", f(t.f_hat))?;
+    d.set_item("w_hat", f(t.w_hat))?;
+    d.set_item("x", f(t.x))?;
+    d.set_item("v", f(t.v))?;
+    d.set_item("theta", f(t.theta))?;
+    d.set_item("step_us", pad(t.step_us))?;
     d.set_item("iterations", PyArray1::from_vec(py, it))?;
-    d.set_item("infeasible", PyArray1::from_vec(py, flag(&t.infeasible)))?;
-    d.set_item("max_slack", PyArray1::from_vec(py, pad(&t.max_slack)))?;
-    d.set_item("envelope", PyArray1::from_vec(py, flag(&t.envelope)))?;
-    d.set_item("implausible", PyArray1::from_vec(py, flag(&t.implausible)))?;
+    d.set_item("infeasible", flag(t.infeasible))?;
+    d.set_item("max_slack", pad(t.max_slack))?;
+    d.set_item("envelope", flag(t.envelope))?;
+    d.set_item("implausible", flag(t.implausible))?;
     Ok(d)
 }
 
 fn channel_run<'py>(py: Python<'py>, t: &Trajectory, m: &Metrics) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
-    d.set_item("trajectory", trajectory(py, t)?)?;
+    d.set_item("trajectory", trajectory(py, t.clone())?)?;
     d.set_item("metrics", json(py, m)?)?;
     Ok(d)
 }
@@ -433,22 +426,22 @@ fn simulate<'py>(
             )));
         }
     };
-    let start = std::time::Instant::now();
-    let run = run_algorithm(py, &kind, recording, wcfg.as_ref())?;
-    let run_ms = start.elapsed().as_secs_f64() * 1e3;
+    let (run, run_ms) = run_algorithm(py, &kind, recording, wcfg.as_ref())?;
     let d = match run {
         Run::Longitudinal(sim) => {
             let d = PyDict::new(py);
             d.set_item("algorithm", algorithm)?;
-            d.set_item("trajectory", trajectory(py, &sim.trajectory)?)?;
+            let sim = *sim;
             d.set_item("metrics", json(py, &sim.metrics)?)?;
             d.set_item("setup_ms", sim.setup_ms)?;
+            d.set_item("trajectory", trajectory(py, sim.trajectory)?)?;
             d
         }
         Run::SixDof(run, setup_ms) => six_dof_result(py, &run, setup_ms)?,
     };
-    // The library run's own wall time (set-up and closed loop, without the conversion to
-    // Python objects): what the binding's overhead is measured against (scripts/py_overhead.py).
+    // The library's own wall time (validation, set-up and closed loop; not the copy of the
+    // recording or the conversion to Python objects): the binding's overhead is measured against it
+    // (scripts/py_overhead.py).
     d.set_item("run_ms", run_ms)?;
     Ok(d)
 }
@@ -462,32 +455,37 @@ pub(crate) enum Run {
 }
 
 /// Run the MPC of `kind` (`washout = None`) or the washout of `washout` in the closed loop of
-/// `kind` over `recording`, through the library functions `mca simulate` / `simulate6` call.
+/// `kind` over `recording`, through the library functions `mca simulate` / `simulate6` call;
+/// with the wall time (ms) of the library's work alone (validation, set-up, closed loop).
 /// Releases the GIL.
 pub(crate) fn run_algorithm(
     py: Python<'_>,
     kind: &Kind,
     recording: &Recording,
     washout: Option<&WashoutConfig>,
-) -> PyResult<Run> {
+) -> PyResult<(Run, f64)> {
     match kind {
         Kind::Longitudinal(c) => {
-            let cfg = c.validate().map_err(cueing)?;
             let scenario = recording.longitudinal()?;
-            let sim = py
-                .detach(|| match washout {
-                    None => mca_cueing::simulate(&cfg, &scenario),
-                    Some(w) => mca_cueing::simulate_washout(&cfg, &w.validate()?, &scenario),
+            let (sim, ms) = py
+                .detach(|| {
+                    let start = std::time::Instant::now();
+                    let cfg = c.validate()?;
+                    let sim = match washout {
+                        None => mca_cueing::simulate(&cfg, scenario),
+                        Some(w) => mca_cueing::simulate_washout(&cfg, &w.validate()?, scenario),
+                    }?;
+                    Ok::<_, CueingError>((sim, start.elapsed().as_secs_f64() * 1e3))
                 })
                 .map_err(cueing)?;
-            Ok(Run::Longitudinal(Box::new(sim)))
+            Ok((Run::Longitudinal(Box::new(sim)), ms))
         }
         Kind::SixDof(c) => {
+            let start = std::time::Instant::now();
             let cfg = c.validate().map_err(cueing)?;
             let scenario = &recording.motion;
             let (run, setup_ms) = py
                 .detach(|| -> Result<(SixDofRun, f64), CueingError> {
-                    let start = std::time::Instant::now();
                     match washout {
                         None => {
                             let mpcs = sixdof::channel_mpcs(&cfg, Some(scenario))?;
@@ -503,7 +501,8 @@ pub(crate) fn run_algorithm(
                     }
                 })
                 .map_err(cueing)?;
-            Ok(Run::SixDof(Box::new(run), setup_ms))
+            let ms = start.elapsed().as_secs_f64() * 1e3;
+            Ok((Run::SixDof(Box::new(run), setup_ms), ms))
         }
     }
 }

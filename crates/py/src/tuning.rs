@@ -153,7 +153,7 @@ impl FidelityProblem {
         let scenarios = drives
             .iter()
             .map(|r| match channel {
-                None => r.longitudinal(),
+                None => r.longitudinal().cloned(),
                 Some(c) => r.motion.channel(c).map_err(cueing),
             })
             .collect::<PyResult<Vec<Scenario>>>()?;
@@ -348,7 +348,7 @@ impl HorizonProblem {
                 serde_json::from_value(v).map_err(|e| err(format!("settings: {e}")))?
             }
         };
-        let scenario = recording.longitudinal()?;
+        let scenario = recording.longitudinal()?.clone();
         Ok(Self {
             inner: HorizonInner::new(&cfg, scenario, settings).map_err(tuning)?,
         })

@@ -88,3 +88,79 @@ def simulate(
     washout: Optional[str] = None,
 ) -> dict[str, Any]:
     """Run the cueing over `recording` (`mca simulate` / `mca simulate6`); see mca/__init__.py."""
+
+def compare(
+    drives: Union[Recording, list[Recording]],
+    configs: Optional[dict[str, Config]] = None,
+    washouts: Optional[dict[str, Optional[str]]] = None,
+    six_dof: bool = False,
+) -> dict[str, Any]:
+    """Several algorithms over several drives (`mca compare` / `mca compare6`): per drive and row
+    the metrics, the wins and each MPC against each washout (`PairTally`)."""
+
+def omct(
+    config: Optional[Config] = None,
+    algorithm: str = "mpc",
+    washout: Optional[str] = None,
+    channels: Optional[list[str]] = None,
+    frequencies: Optional[list[float]] = None,
+    amplitudes: Optional[dict[str, float]] = None,
+) -> dict[str, Any]:
+    """The Objective Motion Cueing Test (`mca omct`): the report's points and runs."""
+
+class FidelityProblem:
+    """The fidelity objective of `mca tune --tune …` over a set of drives."""
+
+    def __init__(
+        self,
+        drives: list[Recording],
+        config: Optional[Config] = None,
+        washout: Optional[str] = None,
+        targets: Optional[list[str]] = None,
+        params: Optional[list[tuple[Any, ...]]] = None,
+        channel: Optional[str] = None,
+        lambda_above: float = 10.0,
+        objective: str = "sum",
+        margin: float = 0.0,
+        error: str = "rmse",
+        normalise_by: Optional[str] = None,
+        best_of_default: bool = False,
+    ) -> None: ...
+    @property
+    def names(self) -> list[str]:
+        """The search variables (dotted configuration fields)."""
+    @property
+    def bounds(self) -> list[tuple[float, float]]:
+        """Each variable's range in the search space (`log10` for a log scale)."""
+    @property
+    def scales(self) -> list[str]:
+        """`"linear"`, `"log"` or `"integer"` per variable."""
+    @property
+    def drives(self) -> list[str]: ...
+    @property
+    def baseline(self) -> list[tuple[float, float]]:
+        """Per drive the default washout's `(f̂ RMSE, ω̂ RMSE)`."""
+    def values(self, x: list[float]) -> list[tuple[str, float]]:
+        """The configuration values of a point of the search space."""
+    def score(self, x: list[float]) -> dict[str, Any]:
+        """`{"accepted", "rejected", "fitness", "e_f", "e_w", "worst", "drives"}`."""
+    def candidate_toml(self, x: list[float]) -> str:
+        """The configuration of `x` as TOML (`best.toml` of `mca tune`)."""
+
+class HorizonProblem:
+    """The paper's horizon fitness `J(Np, Nc)` (eq. 16–18) over one recording."""
+
+    def __init__(
+        self,
+        recording: Recording,
+        config: Optional[Config] = None,
+        settings: Optional[dict[str, Any]] = None,
+    ) -> None: ...
+    @property
+    def bounds(self) -> tuple[tuple[int, int], tuple[int, int]]: ...
+    def assess(self, np: int, nc: int) -> dict[str, Any]:
+        """`{"Accepted": {…}}` or `{"Rejected": {"rejection", "steps_simulated"}}`."""
+    def fitness(self, np: int, nc: int) -> float:
+        """`J(Np, Nc)`, `inf` if rejected."""
+    def candidate_toml(self, np: int, nc: int) -> str:
+        """The base configuration with these horizons, as TOML."""
