@@ -18,8 +18,11 @@ import pytest
 
 import mca
 
-optuna = pytest.importorskip("optuna")
-pytest.importorskip("scipy")
+from conftest import need
+
+
+optuna = need("optuna")
+need("scipy")
 
 from mca import distributed  # noqa: E402
 

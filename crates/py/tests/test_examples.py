@@ -1,6 +1,7 @@
 """The notebook-style example runs as a script: it writes its figure, and the numbers it prints
 are those of `mca.simulate` on the same drive."""
 
+import os
 import pathlib
 import subprocess
 import sys
@@ -9,7 +10,10 @@ import pytest
 
 import mca
 
-pytest.importorskip("matplotlib")
+from conftest import need
+
+
+need("matplotlib")
 
 EXAMPLE = pathlib.Path(__file__).resolve().parents[1] / "examples" / "compare_mpc_washout.py"
 
