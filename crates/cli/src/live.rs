@@ -213,7 +213,8 @@ pub struct LiveArgs {
     from: Option<SenderFilter>,
     /// Telemetry format: generic, outsim (LFS, OutSim ID 0), outsim:id (OutSim ID not 0),
     /// outsim2[:HEX] (OutSimPack2, OutSim Opts), f1 (F1 23/24/25), xplane (X-Plane 12),
-    /// xplane11 (see docs/live-formats.md). Packets that show another format, version or
+    /// xplane11, forza (Forza Data Out), beamng (BeamNG MotionSim), dirt (DiRT Rally 1/2, DiRT
+    /// 4, extradata="3") (see docs/live-formats.md). Packets that show another format, version or
     /// OutSim options stop the run (exit status 1), naming the input that reads them.
     #[arg(long, value_name = "FORMAT", default_value = "generic")]
     input: String,

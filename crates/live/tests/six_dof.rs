@@ -398,7 +398,8 @@ fn six_dof_axes_round_trip_through_the_formats() {
         ..sample(k)
     };
     for name in input_names() {
-        if name == "generic" || name == "f1" {
+        // F1 and DiRT differentiate their rates; DiRT has no vertical acceleration.
+        if name == "generic" || name == "f1" || name == "dirt" {
             continue;
         }
         let mut e = encoder_for(name, false).unwrap();

@@ -8,6 +8,9 @@
 //! | `f1` | EA Sports / Codemasters F1 23, F1 24, F1 25 | `PacketMotionData`, 1349 bytes (other packet ids ignored) |
 //! | `xplane` | X-Plane 12, data output | `DATA` with sets 4, 16, 17 (and 1) |
 //! | `xplane11` | X-Plane 11, data output | the same, set 16 in X-Plane 11's order and unit |
+//! | `forza` | Forza Motorsport 7, Forza Horizon 4/5, Forza Motorsport (2023), Data Out | `Sled` 232, `Dash` 311, Horizon 324, Motorsport 331 bytes |
+//! | `beamng` | BeamNG.drive, MotionSim | `BNG1`, 88 bytes |
+//! | `dirt` | DiRT Rally, DiRT Rally 2.0, DiRT 4, `extradata="3"` | 66 `f32`, 264 bytes |
 //!
 //! Each decoder converts to the body axes and units of docs/model.md §8 ([`Telemetry`]); each
 //! encoder is its inverse, for `mca send` standing in for the game. The layouts, their sources
@@ -19,13 +22,21 @@
 //! [`LiveError::Malformed`]: crate::LiveError::Malformed
 //! [`Telemetry`]: crate::Telemetry
 
+pub mod beamng;
+pub mod dirt;
 pub mod f1;
+pub mod forza;
 mod frame;
 pub mod outsim;
 pub(crate) mod wire;
 pub mod xplane;
 
+pub use beamng::{BeamNgDecoder, BeamNgEncoder, MOTIONSIM_LEN, MOTIONSIM_MAGIC};
+pub use dirt::{DIRT_LEN, DirtDecoder, DirtEncoder};
 pub use f1::{CAR_MOTION_LEN, CARS, F1Decoder, F1Encoder, HEADER_LEN as F1_HEADER_LEN, MOTION_LEN};
+pub use forza::{
+    DASH_LEN, ForzaDecoder, ForzaEncoder, HORIZON_LEN, MOTORSPORT_LEN, SLED_LEN as FORZA_SLED_LEN,
+};
 pub use outsim::{
     MAIN_LEN, OSO_ALL, OSO_DISTANCE, OSO_DRIVE, OSO_EXTRA_1, OSO_HEADER, OSO_ID, OSO_INPUTS,
     OSO_MAIN, OSO_TIME, OSO_WHEELS, OUTSIM_ID_LEN, OUTSIM_LEN, OutSim2Decoder, OutSim2Encoder,
@@ -40,7 +51,17 @@ use crate::telemetry::{Decoder, Encoder};
 
 /// The format names as on the command line. `outsim2` also takes its `OutSim Opts` as
 /// `outsim2:<hex>` (e.g. `outsim2:d` for header, time and main only).
-pub const NAMES: &[&str] = &["outsim", "outsim:id", "outsim2", "f1", "xplane", "xplane11"];
+pub const NAMES: &[&str] = &[
+    "outsim",
+    "outsim:id",
+    "outsim2",
+    "f1",
+    "xplane",
+    "xplane11",
+    "forza",
+    "beamng",
+    "dirt",
+];
 
 /// The `OutSim Opts` of an `outsim2` or `outsim2:<hex>` name; `None` for another name or
 /// options that are not hexadecimal.
@@ -62,6 +83,9 @@ pub fn decoder(name: &str) -> Option<Box<dyn Decoder>> {
         "f1" => Box::new(F1Decoder::new()),
         "xplane" => Box::new(XPlaneDecoder::new(XPlaneVersion::V12)),
         "xplane11" => Box::new(XPlaneDecoder::new(XPlaneVersion::V11)),
+        "forza" => Box::new(ForzaDecoder::new()),
+        "beamng" => Box::new(BeamNgDecoder::new()),
+        "dirt" => Box::new(DirtDecoder::new()),
         _ => Box::new(OutSim2Decoder::new(outsim2_opts(name)?).ok()?),
     })
 }
@@ -74,6 +98,9 @@ pub fn encoder(name: &str) -> Option<Box<dyn Encoder>> {
         "f1" => Box::new(F1Encoder::new()),
         "xplane" => Box::new(XPlaneEncoder::new(XPlaneVersion::V12)),
         "xplane11" => Box::new(XPlaneEncoder::new(XPlaneVersion::V11)),
+        "forza" => Box::new(ForzaEncoder::new()),
+        "beamng" => Box::new(BeamNgEncoder::new()),
+        "dirt" => Box::new(DirtEncoder::new()),
         _ => Box::new(OutSim2Encoder::new(outsim2_opts(name)?).ok()?),
     })
 }
