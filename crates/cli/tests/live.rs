@@ -816,3 +816,79 @@ fn bench_live_through_a_pty_receives_every_frame_intact() {
         assert!(j["steps"].as_u64().unwrap() >= 95, "{j}");
     }
 }
+
+#[test]
+fn beamng_outgauge_on_the_motionsim_port_stops_naming_motionsim() {
+    // BeamNG's OutGauge packet (96 bytes with its ID; the car name "beam" at 4) sent to
+    // `--input beamng`, three times.
+    let mut outgauge = vec![0u8; 96];
+    outgauge[4..8].copy_from_slice(b"beam");
+    let platform = Platform::new();
+    let mut args = vec![
+        "--to",
+        &platform.addr,
+        "--input",
+        "beamng",
+        "--duration",
+        "20",
+    ];
+    args.extend(CTRL);
+    let (child, addr, err) = spawn_live(&args);
+    let game = UdpSocket::bind("127.0.0.1:0").unwrap();
+    for _ in 0..3 {
+        game.send_to(&outgauge, &addr).unwrap();
+        std::thread::sleep(Duration::from_millis(10));
+    }
+    let o = child.wait_with_output().unwrap();
+    let err = err.join().unwrap();
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains("stopped: the packets do not match --input beamng")
+            && err.contains("enable MotionSim"),
+        "{err}"
+    );
+    let _ = platform.packets();
+}
+
+#[test]
+fn forza_beamng_and_dirt_packets_of_mca_send_drive_mca_live() {
+    // `mca send --format F` (our encoder) into `mca live --input F` (our decoder), lock-step:
+    // every packet accepted, none dropped.
+    for format in ["forza", "beamng", "dirt"] {
+        let platform = Platform::new();
+        let mut args = vec![
+            "--to",
+            &platform.addr,
+            "--input",
+            format,
+            "--mode",
+            "lockstep",
+            "--once",
+            "--ramp",
+            "0",
+            "--timeout",
+            "0.3",
+            "--status-interval",
+            "0",
+        ];
+        args.extend(CTRL);
+        let (child, addr, err) = spawn_live(&args);
+        let s = mca!()
+            .args(["send", "--scenario", "builtin-lap", "--format", format])
+            .args(["--to", &addr, "--duration", "1"])
+            .output()
+            .unwrap();
+        assert_eq!(s.status.code(), Some(0), "{format}");
+        let o = child.wait_with_output().unwrap();
+        let err = err.join().unwrap();
+        let out = String::from_utf8_lossy(&o.stdout);
+        assert_eq!(o.status.code(), Some(0), "{format}: {err}\n{out}");
+        assert!(out.contains(", dropped 0 ("), "{format}: {out}");
+        let packets = platform.packets();
+        assert!(
+            packets.iter().filter(|p| p.1 == 2).count() >= 90,
+            "{format}: {} active outputs",
+            packets.iter().filter(|p| p.1 == 2).count()
+        );
+    }
+}

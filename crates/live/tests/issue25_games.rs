@@ -73,19 +73,20 @@ fn forza_menus_other_lengths_and_bad_values_are_told_apart() {
     let menu = &fixture("forza_menu.hex")[0];
     assert!(matches!(d.decode(menu), Ok(None)), "IsRaceOn 0: no motion");
     let sled = &fixture("forza_sled.hex")[0];
-    assert!(matches!(
-        d.decode(&sled[..100]),
-        Err(LiveError::Truncated {
-            len: 100,
-            expected: 232,
-            ..
-        })
-    ));
+    // Another length: another game or format on the port, named (three in a row stop the run).
     let mut long = sled.clone();
     long.push(0);
-    match d.decode(&long) {
-        Err(e @ LiveError::Malformed { .. }) => assert!(e.to_string().contains("233 bytes")),
-        other => panic!("{other:?}"),
+    for p in [
+        &sled[..100],
+        &long[..],
+        &fixture("beamng_motionsim.hex")[0][..],
+    ] {
+        match d.decode(p) {
+            Err(LiveError::Misconfigured { fix, .. }) => {
+                assert!(fix.contains("232 (Sled), 311 (Car Dash)"), "{fix}")
+            }
+            other => panic!("{} bytes: {other:?}", p.len()),
+        }
     }
     let mut nan = sled.clone();
     nan[48..52].copy_from_slice(&f32::NAN.to_le_bytes());
@@ -136,13 +137,25 @@ fn beamng_motionsim_packets_decode() {
 fn beamng_outgauge_and_other_lengths_are_refused_naming_motionsim() {
     let p = &fixture("beamng_motionsim.hex")[0];
     let mut d = BeamNgDecoder::new();
-    // An OutGauge packet (96 bytes, starting with its time and "beam") on the same port.
-    let mut outgauge = vec![0u8; 96];
-    outgauge[4..8].copy_from_slice(b"beam");
-    match d.decode(&outgauge) {
-        Err(e @ LiveError::Malformed { .. }) => assert!(e.to_string().contains("MotionSim")),
-        other => panic!("{other:?}"),
+    // OutGauge packets (92 bytes, 96 with the ID; time, then the car name "beam") on the port.
+    for len in [92, 96] {
+        let mut outgauge = vec![0u8; len];
+        outgauge[4..8].copy_from_slice(b"beam");
+        match d.decode(&outgauge) {
+            Err(LiveError::Misconfigured { fix, .. }) => {
+                assert!(
+                    fix.contains("OutGauge") && fix.contains("enable MotionSim"),
+                    "{fix}"
+                )
+            }
+            other => panic!("{other:?}"),
+        }
     }
+    // Something else without the tag is malformed.
+    assert!(matches!(
+        d.decode(&[0u8; 92]),
+        Err(LiveError::Malformed { .. })
+    ));
     assert!(matches!(
         d.decode(&p[..40]),
         Err(LiveError::Truncated { expected: 88, .. })
@@ -206,19 +219,15 @@ fn dirt_extradata3_packets_decode() {
 fn dirt_other_lengths_name_extradata_3() {
     let p = &fixture("dirt_extradata3.hex")[0];
     let mut d = DirtDecoder::new();
-    assert!(matches!(
-        d.decode(&p[..180]),
-        Err(LiveError::Truncated {
-            len: 180,
-            expected: 264,
-            ..
-        })
-    ));
     let mut long = p.clone();
     long.extend_from_slice(&[0; 4]);
-    match d.decode(&long) {
-        Err(e @ LiveError::Malformed { .. }) => assert!(e.to_string().contains("extradata")),
-        other => panic!("{other:?}"),
+    for q in [&p[..180], &long[..], &p[..64]] {
+        match d.decode(q) {
+            Err(LiveError::Misconfigured { fix, .. }) => {
+                assert!(fix.contains("extradata=\"3\""), "{fix}")
+            }
+            other => panic!("{} bytes: {other:?}", q.len()),
+        }
     }
     let mut zero = p.clone();
     zero[56..68].fill(0);

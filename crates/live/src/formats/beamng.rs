@@ -19,7 +19,9 @@
 //! | 76 | 3 × `f32` | `rollAcc, pitchAcc, yawAcc` | angular accelerations (rad/s²; not used) |
 //!
 //! There is no time stamp: the sample time is the receive time (seconds since the decoder was
-//! made).
+//! made). An OutGauge packet (92 or 96 bytes, car name `"beam"`) is
+//! [`LiveError::Misconfigured`], naming MotionSim: BeamNG sends both, and OutGauge on this port
+//! is the likely mistake; three in a row stop the run.
 //!
 //! Conversion to §8 (docs/live-formats.md): the fields are read in the motion-simulator sense
 //! BeamNG writes them in (its `protocols.lua` negates the vehicle's roll and yaw "as the
@@ -41,6 +43,8 @@ const FORMAT: &str = "beamng";
 pub const MOTIONSIM_LEN: usize = 88;
 /// Its magic.
 pub const MOTIONSIM_MAGIC: [u8; 4] = *b"BNG1";
+/// Length of BeamNG's OutGauge packet without its optional ID (96 with it).
+pub const OUTGAUGE_LEN: usize = 92;
 
 /// Decoder of BeamNG's MotionSim packet (see the [module](self)).
 #[derive(Debug, Clone, Copy)]
@@ -74,11 +78,18 @@ impl Decoder for BeamNgDecoder {
             return Err(truncated(FORMAT, len, MOTIONSIM_LEN));
         }
         if p[..4] != MOTIONSIM_MAGIC {
-            // OutGauge on the same port (BeamNG can send both) is told apart by its magic.
+            // OutGauge (BeamNG can send both) has no magic: its car name at 4 is "beam".
+            if (len == OUTGAUGE_LEN || len == OUTGAUGE_LEN + 4) && p.get(4..8) == Some(b"beam") {
+                return Err(LiveError::Misconfigured {
+                    format: FORMAT,
+                    fix: "these are BeamNG's OutGauge packets (dashboard data, no motion): enable \
+                          MotionSim in BeamNG's Options > Other > Protocols and send it to this \
+                          port, OutGauge to another",
+                });
+            }
             return Err(malformed(
                 FORMAT,
-                "the packet does not start with \"BNG1\" (MotionSim): is it OutGauge? Enable \
-                 MotionSim in BeamNG's Protocols options, on this port",
+                "the packet does not start with \"BNG1\" (MotionSim)",
             ));
         }
         if len < MOTIONSIM_LEN {

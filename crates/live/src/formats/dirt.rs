@@ -34,12 +34,15 @@
 //!
 //! **The senses of the g-forces and of `roll_vector` are read as above, not checked against
 //! the running game**: check them with the manoeuvres of docs/live.md.
+//!
+//! A packet of another length is [`LiveError::Misconfigured`], naming `extradata="3"` (three in
+//! a row stop the run).
 
 use super::frame::{
     Mat3, accel_from_specific_force, column, cross, dot, euler_zyx, exp_so3, gravity_body, log_so3,
     mat_mul, norm, scale, sub, wrap_pi, yaw_rate,
 };
-use super::wire::{Writer, finite_f32_at, finite_vec3_at, malformed, truncated};
+use super::wire::{Writer, finite_f32_at, finite_vec3_at, malformed};
 use crate::error::LiveError;
 use crate::telemetry::{Decoder, Encoder, Telemetry};
 use mca_cueing::scenario::G;
@@ -113,15 +116,13 @@ impl Decoder for DirtDecoder {
     }
 
     fn decode(&mut self, p: &[u8]) -> Result<Option<Telemetry>, LiveError> {
-        let len = p.len();
-        if len < DIRT_LEN {
-            return Err(truncated(FORMAT, len, DIRT_LEN));
-        }
-        if len > DIRT_LEN {
-            return Err(malformed(
-                FORMAT,
-                format!("a packet of {len} bytes; extradata=\"3\" sends {DIRT_LEN}"),
-            ));
+        if p.len() != DIRT_LEN {
+            return Err(LiveError::Misconfigured {
+                format: FORMAT,
+                fix: "the rally titles send 264-byte packets with extradata=\"3\" only: set \
+                      <udp enabled=\"true\" extradata=\"3\" …/> in hardware_settings_config.xml \
+                      (another extradata sends other fields), or another game sends to this port",
+            });
         }
         let t = finite_f32_at(p, 0, FORMAT, "total_time")?;
         let right = finite_vec3_at(

@@ -32,10 +32,12 @@
 //! acceleration is read as the car's acceleration without gravity (Turn 10 calls it
 //! "acceleration", not a g-force). **These signs are derived from the documented axes, not
 //! checked against the running game**: check them with the manoeuvres of docs/live.md.
-//! `IsRaceOn` = 0 gives a well-formed packet without motion (`Ok(None)`).
+//! `IsRaceOn` = 0 gives a well-formed packet without motion (`Ok(None)`). A packet of
+//! another length is [`LiveError::Misconfigured`] (another game or format on the port; three
+//! in a row stop the run, naming it).
 
 use super::frame::{Heading, wrap_pi};
-use super::wire::{Writer, finite_f32_at, i32_at, malformed, truncated, u32_at};
+use super::wire::{Writer, finite_f32_at, i32_at, u32_at};
 use crate::error::LiveError;
 use crate::telemetry::{Decoder, Encoder, Telemetry};
 
@@ -69,17 +71,13 @@ impl Decoder for ForzaDecoder {
 
     fn decode(&mut self, p: &[u8]) -> Result<Option<Telemetry>, LiveError> {
         let len = p.len();
-        if len < SLED_LEN {
-            return Err(truncated(FORMAT, len, SLED_LEN));
-        }
         if !LENGTHS.contains(&len) {
-            return Err(malformed(
-                FORMAT,
-                format!(
-                    "a packet of {len} bytes: Data Out sends 232 (Sled), 311 (Car Dash), 324 \
-                     (Horizon) or 331 (Motorsport 2023)"
-                ),
-            ));
+            return Err(LiveError::Misconfigured {
+                format: FORMAT,
+                fix: "Forza's Data Out packets are 232 (Sled), 311 (Car Dash), 324 (Horizon) or 331 \
+                      (Motorsport 2023) bytes long; these are not: another game or format sends \
+                      to this port (choose its --input, or give Forza its own port)",
+            });
         }
         if i32_at(p, 0) == 0 {
             return Ok(None);
