@@ -1,7 +1,8 @@
 //! Commands out: the [`Sink`] trait, the platform output of a step ([`PlatformOutput`]), its
-//! binary form (pose or leg lengths) and its text form (an axis template such as
+//! binary form (pose or leg lengths), its text form (an axis template such as
 //! `A{l1}B{l2}…`, each value mapped linearly onto an integer range, as FlyPT Mover and SimTools
-//! read), and the UDP sink.
+//! read) and knaufinator's COBS frame ([`CobsPose`]) — the encoder layer [`OutputFormat`] — and
+//! the UDP sink; the serial sink, on the same encoder layer, is [`crate::serial`].
 //!
 //! # The binary output packet (`--output pose` / `--output legs`)
 //!
