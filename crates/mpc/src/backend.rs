@@ -1,9 +1,11 @@
 //! Choosing a QP backend: [`SolverKind`] names the solver, [`Backend`] is a solver with its
 //! settings and builds it behind `Box<dyn QpSolver + Send>`.
 
+#[cfg(feature = "clarabel")]
 use crate::clarabel_backend::{ClarabelSettings, ClarabelSolver};
+use crate::condensed::Condensed;
 use crate::error::MpcError;
-use crate::native::{NativeSettings, NativeSolver};
+use crate::native::{NativeMpcSolver, NativeSettings, NativeSolver};
 use crate::qp::QpSolver;
 use faer::MatRef;
 
@@ -27,7 +29,8 @@ pub enum SolverKind {
         value(help = "The workspace's dense dual active-set solver")
     )]
     Native,
-    /// The Clarabel interior-point solver.
+    /// The Clarabel interior-point solver (feature `clarabel`, on by default).
+    #[cfg(feature = "clarabel")]
     #[cfg_attr(
         feature = "clap",
         value(help = "The Clarabel interior-point solver (about 1000× slower per step)")
@@ -40,6 +43,7 @@ impl SolverKind {
     pub fn as_str(self) -> &'static str {
         match self {
             SolverKind::Native => "native",
+            #[cfg(feature = "clarabel")]
             SolverKind::Clarabel => "clarabel",
         }
     }
@@ -48,6 +52,7 @@ impl SolverKind {
     pub fn backend(self) -> Backend {
         match self {
             SolverKind::Native => Backend::native(),
+            #[cfg(feature = "clarabel")]
             SolverKind::Clarabel => Backend::clarabel(),
         }
     }
@@ -58,7 +63,9 @@ impl SolverKind {
 pub enum Backend {
     /// The native dense dual active-set solver (the real-time one; the default).
     Native(NativeSettings),
-    /// The Clarabel interior-point backend (robust, slower; for cross-checks).
+    /// The Clarabel interior-point backend (robust, slower; for cross-checks; feature
+    /// `clarabel`, on by default).
+    #[cfg(feature = "clarabel")]
     Clarabel(ClarabelSettings),
 }
 
@@ -75,7 +82,8 @@ impl Backend {
         Backend::Native(NativeSettings::default())
     }
 
-    /// The Clarabel backend with default settings.
+    /// The Clarabel backend with default settings (feature `clarabel`).
+    #[cfg(feature = "clarabel")]
     pub fn clarabel() -> Self {
         Backend::Clarabel(ClarabelSettings::default())
     }
@@ -84,6 +92,7 @@ impl Backend {
     pub fn kind(&self) -> SolverKind {
         match self {
             Backend::Native(_) => SolverKind::Native,
+            #[cfg(feature = "clarabel")]
             Backend::Clarabel(_) => SolverKind::Clarabel,
         }
     }
@@ -104,7 +113,29 @@ impl Backend {
     ) -> Result<Box<dyn QpSolver + Send>, MpcError> {
         Ok(match self {
             Backend::Native(s) => Box::new(NativeSolver::new(h, a, s.clone())?),
+            #[cfg(feature = "clarabel")]
             Backend::Clarabel(s) => Box::new(ClarabelSolver::new(h, a, s.clone())?),
+        })
+    }
+}
+
+impl Backend {
+    /// Sets up the hard solver of an [`crate::Mpc`] on `problem.h()` and `a` (the rows `keep`
+    /// of `problem.a()`, `None`: all), with whatever capabilities the backend offers
+    /// ([`QpSolver::parametric_mut`]; the native one prepares its fast path here).
+    ///
+    /// # Errors
+    /// As [`Backend::build`], and as [`crate::ParametricSolver::prepare`].
+    pub(crate) fn build_for_mpc(
+        &self,
+        problem: &Condensed,
+        a: MatRef<'_, f64>,
+        keep: Option<&[usize]>,
+    ) -> Result<Box<dyn QpSolver + Send>, MpcError> {
+        Ok(match self {
+            Backend::Native(s) => Box::new(NativeMpcSolver::new(problem, a, keep, s.clone())?),
+            #[allow(unreachable_patterns)]
+            other => other.build(problem.h(), a)?,
         })
     }
 }
@@ -115,11 +146,16 @@ mod tests {
 
     #[test]
     fn kind_and_backend_agree() {
-        for kind in [SolverKind::Native, SolverKind::Clarabel] {
+        for kind in [
+            SolverKind::Native,
+            #[cfg(feature = "clarabel")]
+            SolverKind::Clarabel,
+        ] {
             assert_eq!(kind.backend().kind(), kind);
             assert_eq!(kind.backend().name(), kind.as_str());
         }
         assert_eq!(Backend::default().kind(), SolverKind::default());
+        #[cfg(feature = "clarabel")]
         assert_eq!(Backend::clarabel().kind(), SolverKind::Clarabel);
     }
 }

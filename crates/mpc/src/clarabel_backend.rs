@@ -29,7 +29,7 @@
 //! row is active when its dual exceeds its slack (`z_k > s_k`); equality rows are always active.
 
 use crate::error::MpcError;
-use crate::native::validate::{validate_constraints, validate_data, validate_hessian};
+use crate::qp::validate::{validate_constraints, validate_data, validate_hessian};
 use crate::qp::{ActiveConstraint, QpSolver, QpStatus, Side, SolveInfo, objective};
 use clarabel::algebra::CscMatrix;
 use clarabel::solver::{

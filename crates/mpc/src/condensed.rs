@@ -1229,7 +1229,7 @@ impl SoftProblem {
 
     /// Per row of [`SoftProblem::a`]: the row of the hard problem's `A` it copies (if any) and
     /// its slack entry `(slack index, coefficient)` (if any), in row order.
-    pub(crate) fn row_sources(&self) -> Vec<crate::native::AugRow> {
+    pub(crate) fn row_sources(&self) -> Vec<crate::qp::SlackRow> {
         let mut rows: Vec<_> = (0..self.n_in).map(|i| (Some(i), None)).collect();
         for (list, sign) in [(&self.lower_ch, 1.0), (&self.upper_ch, -1.0)] {
             for i in 0..self.np {

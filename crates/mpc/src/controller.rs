@@ -3,10 +3,9 @@
 use crate::backend::Backend;
 use crate::condensed::{Bounds, Condensed, Reference, SoftPenalty, SoftProblem, Weights};
 use crate::error::MpcError;
-use crate::native::{AugRow, NativeSolver};
-use crate::parametric::Parametric;
+use crate::native::NativeSolver;
 use crate::plant::{Plant, check_vec};
-use crate::qp::{ActiveConstraint, QpSolver, QpStatus, SolveInfo};
+use crate::qp::{ActiveConstraint, QpSolver, QpStatus, SlackRow};
 use faer::{Mat, MatRef};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
@@ -79,10 +78,13 @@ pub struct MpcStats {
 /// buffers; [`Mpc::step`] allocates nothing.
 pub struct Mpc {
     problem: Condensed,
-    hard: Hard,
-    /// Affine maps `p ↦ (w₀, shifted bounds)` for the native backend (see
+    /// The hard-problem solver, with whatever capabilities its backend offers
+    /// ([`QpSolver::parametric_mut`], [`QpSolver::with_slacks`]).
+    hard: Box<dyn QpSolver + Send>,
+    /// The hard solver's parametric fast path ([`crate::ParametricSolver`]) is prepared, with
+    /// this many input-target entries in its parameter (`None`: no fast path; see
     /// [`Mpc::set_parametric`]).
-    parametric: Option<Parametric>,
+    parametric: Option<usize>,
     use_parametric: bool,
     soft: Option<(SoftProblem, Box<dyn QpSolver + Send>)>,
     /// Rows of `A` (and of the softened `A`) the solvers see; shared with re-weighted copies.
@@ -112,33 +114,12 @@ pub struct Mpc {
     last_soft: bool,
 }
 
-/// The hard-problem solver: the native one is kept concrete for its parametric entry point.
-enum Hard {
-    Native(Box<NativeSolver>),
-    Other(Box<dyn QpSolver + Send>),
-}
-
-impl Hard {
-    fn get(&self) -> &dyn QpSolver {
-        match self {
-            Hard::Native(s) => s.as_ref(),
-            Hard::Other(s) => s.as_ref(),
-        }
-    }
-    fn get_mut(&mut self) -> &mut dyn QpSolver {
-        match self {
-            Hard::Native(s) => s.as_mut(),
-            Hard::Other(s) => s.as_mut(),
-        }
-    }
-}
-
 impl std::fmt::Debug for Mpc {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.debug_struct("Mpc")
             .field("np", &self.problem.np())
             .field("nc", &self.problem.nc())
-            .field("backend", &self.hard.get().name())
+            .field("backend", &self.hard.name())
             .field("parametric", &self.uses_parametric())
             .field("soft", &self.soft.is_some())
             .field("stats", &self.stats)
@@ -232,32 +213,21 @@ impl Mpc {
         let keep = rows.keep.as_deref();
         let a_hard = keep.map(|k| select_rows(problem.a(), k));
         let a_hard_ref = a_hard.as_ref().map_or(problem.a(), |a| a.as_ref());
-        let (hard, parametric) = match &settings.backend {
-            Backend::Native(s) => {
-                let mut solver = NativeSolver::new(problem.h(), a_hard_ref, s.clone())?;
-                solver.set_solution_head(problem.nu());
-                let par = Parametric::new(&problem, &solver, keep, false)?;
-                (Hard::Native(Box::new(solver)), par)
-            }
-            other => (Hard::Other(other.build(problem.h(), a_hard_ref)?), None),
-        };
+        let mut hard = settings.backend.build_for_mpc(&problem, a_hard_ref, keep)?;
+        let parametric = hard.parametric_mut().and_then(|p| p.targets());
         drop(a_hard);
         let soft = match soft {
             Some(sp) => {
-                let solver: Box<dyn QpSolver + Send> = match &hard {
-                    // blockdiag(H, μI): reuse the hard factor and M rows (no refactoring).
-                    Hard::Native(h) => Box::new(NativeSolver::augmented(
-                        h,
-                        sp.num_slacks(),
-                        sp.quadratic_penalty(),
-                        &rows.soft_sources,
-                    )),
-                    Hard::Other(_) => match &rows.soft_keep {
-                        Some(k) => settings
-                            .backend
-                            .build(sp.h(), select_rows(sp.a(), k).as_ref())?,
-                        None => settings.backend.build(sp.h(), sp.a())?,
-                    },
+                // blockdiag(H, μI): a solver that can reuses its own set-up (the native one,
+                // its factor and M rows: no refactoring); else one is built from scratch.
+                let reused =
+                    hard.with_slacks(sp.num_slacks(), sp.quadratic_penalty(), &rows.soft_sources);
+                let solver = match (reused, &rows.soft_keep) {
+                    (Some(s), _) => s,
+                    (None, Some(k)) => settings
+                        .backend
+                        .build(sp.h(), select_rows(sp.a(), k).as_ref())?,
+                    (None, None) => settings.backend.build(sp.h(), sp.a())?,
                 };
                 Some((sp, solver))
             }
@@ -326,7 +296,7 @@ impl Mpc {
 
     /// Name of the QP backend.
     pub fn backend_name(&self) -> &'static str {
-        self.hard.get().name()
+        self.hard.name()
     }
 
     /// Switches the parametric fast path on or off (default: on whenever it is available).
@@ -343,10 +313,10 @@ impl Mpc {
 
     /// Work counters of the hard native solver's last solve (`None` with another backend).
     pub fn native_stats(&self) -> Option<crate::native::NativeStats> {
-        match &self.hard {
-            Hard::Native(s) => Some(s.stats()),
-            Hard::Other(_) => None,
-        }
+        self.hard
+            .as_any()
+            .and_then(|s| s.downcast_ref::<NativeSolver>())
+            .map(NativeSolver::stats)
     }
 
     /// Whether [`Mpc::step`] uses the parametric fast path for constant references.
@@ -373,9 +343,8 @@ impl Mpc {
 
     fn complete_moves(&mut self) {
         if !self.sol_complete {
-            if let Hard::Native(s) = &mut self.hard {
-                s.complete_solution();
-                self.sol.copy_from_slice(s.solution());
+            if let Some(p) = self.hard.parametric_mut() {
+                self.sol.copy_from_slice(p.complete_solution());
             }
             self.sol_complete = true;
         }
@@ -402,12 +371,11 @@ impl Mpc {
     /// # Errors
     /// As building the maps (a fill at the unit vectors).
     pub fn enable_input_targets(&mut self) -> Result<(), MpcError> {
-        if let (Hard::Native(solver), Some(par)) = (&self.hard, &self.parametric) {
-            if par.targets() == 0 {
-                let rebuilt =
-                    Parametric::new(&self.problem, solver, self.rows.keep.as_deref(), true)?;
-                self.use_parametric = self.use_parametric && rebuilt.is_some();
-                self.parametric = rebuilt;
+        if self.parametric == Some(0) {
+            if let Some(p) = self.hard.parametric_mut() {
+                let ok = p.prepare(&self.problem, self.rows.keep.as_deref(), true)?;
+                self.use_parametric = self.use_parametric && ok;
+                self.parametric = if ok { p.targets() } else { None };
             }
         }
         Ok(())
@@ -416,7 +384,7 @@ impl Mpc {
     /// Forgets the solvers' warm starts.
     pub fn reset(&mut self) {
         self.active_full.clear();
-        self.hard.get_mut().reset();
+        self.hard.reset();
         if let Some((_, s)) = self.soft.as_mut() {
             s.reset();
         }
@@ -473,39 +441,32 @@ impl Mpc {
         let step = self.calls - 1;
         check_vec("u_prev", u_prev, self.problem.nu())?;
         // The fast path needs maps with (without) the targets' columns.
-        let fast = match (&self.parametric, target) {
-            (Some(par), Some(_)) => par.targets() > 0,
+        let fast = match (self.parametric, target) {
+            (Some(nt), Some(_)) => nt > 0,
             (Some(_), None) => true,
             (None, _) => false,
         };
-        let (info, filled, t0) = match (&mut self.hard, &mut self.parametric, reference) {
-            (Hard::Native(solver), Some(par), Reference::Constant(r))
-                if self.use_parametric && fast =>
-            {
+        let fast = fast && self.use_parametric;
+        let (info, filled, t0) = match (reference, self.hard.parametric_mut()) {
+            (Reference::Constant(r), Some(par)) if fast => {
                 check_vec("x0", x0, self.problem.nx())?;
                 check_vec("reference (constant)", r, self.problem.ny())?;
                 // Maps built with targets read zeros when a step passes none.
                 let zeros = &self.sol[..0];
                 let t = match target {
                     Some(t) => t,
-                    None if par.targets() > 0 => {
+                    None if self.parametric > Some(0) => {
                         self.g.fill(0.0);
                         &self.g[..]
                     }
                     None => zeros,
                 };
-                if !par.fill(x0, u_prev, r, t) {
-                    return Err(MpcError::NonFinite {
-                        what: "QP data from (x0, u_prev, reference) (overflow)".into(),
-                        index: 0,
-                        value: f64::INFINITY,
-                    });
-                }
+                par.load(x0, u_prev, r, t)?;
                 let t0 = Instant::now();
-                let info: SolveInfo = solver.solve_shifted_head(&par.w0, &mut par.rows);
+                let info = par.solve_loaded();
                 (info, false, t0)
             }
-            (hard, _, reference) => {
+            (reference, _) => {
                 self.problem.fill(
                     x0,
                     u_prev,
@@ -523,23 +484,22 @@ impl Mpc {
                     (&mut self.lo_r, &mut self.hi_r),
                 );
                 let t0 = Instant::now();
-                let info = hard.get_mut().solve(&self.g, lo, hi)?;
+                let info = self.hard.solve(&self.g, lo, hi)?;
                 (info, true, t0)
             }
         };
         let mut iterations = info.iterations;
         let hard_status = info.status;
         let (status, soft_used, max_slack) = if hard_status.is_solved() {
-            match (&mut self.hard, filled) {
+            match (filled, self.hard.parametric_mut()) {
                 // the parametric path recovered only the first move (see `Mpc::moves`)
-                (Hard::Native(h), false) => {
+                (false, Some(par)) => {
                     let nu = self.problem.nu();
-                    self.sol[..nu].copy_from_slice(&h.solution_head()[..nu]);
-                    h.keep_head_solve();
+                    self.sol[..nu].copy_from_slice(&par.accept_first_move()[..nu]);
                     self.sol_complete = false;
                 }
                 _ => {
-                    self.sol.copy_from_slice(self.hard.get().solution());
+                    self.sol.copy_from_slice(self.hard.solution());
                     self.sol_complete = true;
                 }
             }
@@ -574,7 +534,7 @@ impl Mpc {
             let si = solver.solve(&self.gs, los, his)?;
             iterations += si.iterations;
             if !si.status.is_solved() {
-                self.hard.get_mut().reset();
+                self.hard.reset();
                 solver.reset();
                 return Err(MpcError::SolveFailed {
                     step,
@@ -587,10 +547,10 @@ impl Mpc {
             self.sol_complete = true;
             let max_slack = z[n..].iter().fold(0.0f64, |a, &b| a.max(b));
             // the hard solver's warm start came from an infeasible run: start it cold next time
-            self.hard.get_mut().reset();
+            self.hard.reset();
             (si.status, true, max_slack)
         } else {
-            self.hard.get_mut().reset();
+            self.hard.reset();
             return Err(MpcError::SolveFailed {
                 step,
                 reason: format!("hard QP {hard_status:?} and no soft fallback configured"),
@@ -625,7 +585,7 @@ impl Mpc {
         // The active set in rows of the full problem (Condensed::a or SoftProblem::a).
         let (set, map) = match (&self.soft, soft_used) {
             (Some((_, s)), true) => (s.active_set(), self.rows.soft_keep.as_deref()),
-            _ => (self.hard.get().active_set(), self.rows.keep.as_deref()),
+            _ => (self.hard.active_set(), self.rows.keep.as_deref()),
         };
         self.active_full.clear();
         self.active_full
@@ -659,7 +619,7 @@ struct RowPlan {
     /// Rows of [`SoftProblem::a`] the softened solver sees (`None`: all), and per such row the
     /// kept hard row it copies and its slack entry.
     soft_keep: Option<Vec<usize>>,
-    soft_sources: Vec<AugRow>,
+    soft_sources: Vec<SlackRow>,
 }
 
 /// Everything of an [`Mpc`] that does not depend on the weights: the condensed prediction

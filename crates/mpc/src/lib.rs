@@ -189,5 +189,6 @@ pub use controller::{Mpc, MpcSettings, MpcStats, MpcTemplate, StepOutput, StepRe
 pub use error::MpcError;
 pub use plant::Plant;
 pub use qp::{ActiveConstraint, QpSolver, QpStatus, Side, SolveInfo};
+#[cfg(feature = "clarabel")]
 pub mod clarabel_backend;
 pub mod native;

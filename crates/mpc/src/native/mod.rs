@@ -121,14 +121,16 @@
 //! assert_eq!(qp.active_set().len(), 2);
 //! ```
 
+mod fast;
 mod ldl;
-pub(crate) mod validate;
+
+pub(crate) use fast::NativeMpcSolver;
 
 use crate::error::MpcError;
-use crate::qp::{ActiveConstraint, QpSolver, QpStatus, Side, SolveInfo};
+use crate::qp::validate::{validate_constraints, validate_data, validate_hessian};
+use crate::qp::{ActiveConstraint, QpSolver, QpStatus, Side, SlackRow, SolveInfo};
 use faer::MatRef;
 use ldl::{Ldl, dot};
-use validate::{validate_constraints, validate_data, validate_hessian};
 
 /// Settings of the [`NativeSolver`], built in the builder style:
 /// `NativeSettings::default().max_iterations(200).primal_tol(1e-10)`.
@@ -344,10 +346,6 @@ fn screening_subspace(
     }
     (p, vp, pp, rho)
 }
-
-/// One row of an augmented problem (see [`NativeSolver::augmented`]): the base row it copies
-/// and its slack entry `(slack index, coefficient)`.
-pub(crate) type AugRow = (Option<usize>, Option<(usize, f64)>);
 
 /// Rows per chunk of [`RowBounds`] (a multiple of every SIMD width pulp dispatches to).
 pub(crate) const CHUNK: usize = 8;
@@ -765,7 +763,7 @@ impl NativeSolver {
     /// entries `coef/√μ` appended, so this costs `O(m n)` instead of the `O(m n²)` of
     /// [`NativeSolver::new`]. No screening subspace is built (rank 0). Used for the softened
     /// problem of [`crate::SoftProblem`].
-    pub(crate) fn augmented(base: &NativeSolver, ns: usize, mu: f64, rows: &[AugRow]) -> Self {
+    pub(crate) fn augmented(base: &NativeSolver, ns: usize, mu: f64, rows: &[SlackRow]) -> Self {
         let (n0, nz) = (base.n, base.n + ns);
         let mut chol = vec![0.0; nz * nz];
         for i in 0..n0 {
@@ -1483,6 +1481,22 @@ impl QpSolver for NativeSolver {
 
     fn name(&self) -> &'static str {
         "native"
+    }
+
+    /// [`NativeSolver::augmented`]: the factor and `M` rows are reused.
+    fn with_slacks(
+        &self,
+        num_slacks: usize,
+        mu: f64,
+        rows: &[SlackRow],
+    ) -> Option<Box<dyn QpSolver + Send>> {
+        Some(Box::new(NativeSolver::augmented(
+            self, num_slacks, mu, rows,
+        )))
+    }
+
+    fn as_any(&self) -> Option<&dyn std::any::Any> {
+        Some(self)
     }
 }
 

@@ -11,6 +11,11 @@
 //! (once per MPC horizon) and `g`, `lo`, `hi` change at every call (every control step).
 //! An equality row has `lo == hi`.
 
+mod capability;
+pub(crate) mod validate;
+
+pub use capability::{ParametricSolver, SlackRow};
+
 use crate::error::MpcError;
 use faer::MatRef;
 
@@ -98,6 +103,33 @@ pub trait QpSolver {
 
     /// Short name of the backend, for reports (`"native"`, `"clarabel"`).
     fn name(&self) -> &'static str;
+
+    /// The parametric fast path, if the solver has one (see [`ParametricSolver`]; default:
+    /// none, [`crate::Mpc`] then fills `g`, `lo`, `hi` and calls [`QpSolver::solve`]).
+    fn parametric_mut(&mut self) -> Option<&mut dyn ParametricSolver> {
+        None
+    }
+
+    /// The solver of this problem augmented with `num_slacks` slack variables: Hessian
+    /// `blockdiag(H, μ I)` (`mu` = μ > 0) and one row per entry of `rows` (a row of this
+    /// solver's `A` and/or one slack entry, [`SlackRow`]), set up from this solver's own set-up
+    /// (e.g. its factor of `H`) instead of from scratch. Default: `None` (not offered; the
+    /// caller builds the softened solver from its matrices).
+    fn with_slacks(
+        &self,
+        num_slacks: usize,
+        mu: f64,
+        rows: &[SlackRow],
+    ) -> Option<Box<dyn QpSolver + Send>> {
+        let _ = (num_slacks, mu, rows);
+        None
+    }
+
+    /// The concrete solver, for a caller that needs what only it offers (e.g.
+    /// [`crate::native::NativeSolver::stats`]); default `None`.
+    fn as_any(&self) -> Option<&dyn std::any::Any> {
+        None
+    }
 }
 
 /// Objective `½ zᵀHz + gᵀz`, a helper shared by the backends and tests.
