@@ -1,11 +1,16 @@
 //! The receding-horizon controller: condensed problem + QP solver + workspaces.
 
+mod template;
+
+pub use template::MpcTemplate;
+use template::{RowPlan, reweighted};
+
 use crate::backend::Backend;
 use crate::condensed::{Bounds, Condensed, Reference, SoftPenalty, SoftProblem, Weights};
 use crate::error::MpcError;
 use crate::native::NativeSolver;
 use crate::plant::{Plant, check_vec};
-use crate::qp::{ActiveConstraint, QpSolver, QpStatus, SlackRow};
+use crate::qp::{ActiveConstraint, QpSolver, QpStatus, SolveInfo};
 use faer::{Mat, MatRef};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
@@ -440,114 +445,18 @@ impl Mpc {
         self.calls += 1;
         let step = self.calls - 1;
         check_vec("u_prev", u_prev, self.problem.nu())?;
-        // The fast path needs maps with (without) the targets' columns.
-        let fast = match (self.parametric, target) {
-            (Some(nt), Some(_)) => nt > 0,
-            (Some(_), None) => true,
-            (None, _) => false,
-        };
-        let fast = fast && self.use_parametric;
-        let (info, filled, t0) = match (reference, self.hard.parametric_mut()) {
-            (Reference::Constant(r), Some(par)) if fast => {
-                check_vec("x0", x0, self.problem.nx())?;
-                check_vec("reference (constant)", r, self.problem.ny())?;
-                // Maps built with targets read zeros when a step passes none.
-                let zeros = &self.sol[..0];
-                let t = match target {
-                    Some(t) => t,
-                    None if self.parametric > Some(0) => {
-                        self.g.fill(0.0);
-                        &self.g[..]
-                    }
-                    None => zeros,
-                };
-                par.load(x0, u_prev, r, t)?;
-                let t0 = Instant::now();
-                let info = par.solve_loaded();
-                (info, false, t0)
-            }
-            (reference, _) => {
-                self.problem.fill(
-                    x0,
-                    u_prev,
-                    reference,
-                    &mut self.g,
-                    &mut self.lo,
-                    &mut self.hi,
-                )?;
-                if let Some(t) = target {
-                    self.problem.add_input_target(t, &mut self.g)?;
-                }
-                let (lo, hi) = kept_bounds(
-                    self.rows.keep.as_deref(),
-                    (&self.lo, &self.hi),
-                    (&mut self.lo_r, &mut self.hi_r),
-                );
-                let t0 = Instant::now();
-                let info = self.hard.solve(&self.g, lo, hi)?;
-                (info, true, t0)
-            }
-        };
+        let (info, filled, t0) = self.solve_hard(x0, u_prev, reference, target)?;
         let mut iterations = info.iterations;
         let hard_status = info.status;
         let (status, soft_used, max_slack) = if hard_status.is_solved() {
-            match (filled, self.hard.parametric_mut()) {
-                // the parametric path recovered only the first move (see `Mpc::moves`)
-                (false, Some(par)) => {
-                    let nu = self.problem.nu();
-                    self.sol[..nu].copy_from_slice(&par.accept_first_move()[..nu]);
-                    self.sol_complete = false;
-                }
-                _ => {
-                    self.sol.copy_from_slice(self.hard.solution());
-                    self.sol_complete = true;
-                }
-            }
+            self.take_hard_solution(filled);
             (hard_status, false, 0.0)
-        } else if let Some((sp, solver)) = self.soft.as_mut() {
+        } else if self.soft.is_some() {
             if !filled {
-                self.problem.fill(
-                    x0,
-                    u_prev,
-                    reference,
-                    &mut self.g,
-                    &mut self.lo,
-                    &mut self.hi,
-                )?;
-                if let Some(t) = target {
-                    self.problem.add_input_target(t, &mut self.g)?;
-                }
+                self.fill_generic(x0, u_prev, reference, target)?;
             }
-            sp.fill_from_hard(
-                &self.g,
-                &self.lo,
-                &self.hi,
-                &mut self.gs,
-                &mut self.los,
-                &mut self.his,
-            )?;
-            let (los, his) = kept_bounds(
-                self.rows.soft_keep.as_deref(),
-                (&self.los, &self.his),
-                (&mut self.los_r, &mut self.his_r),
-            );
-            let si = solver.solve(&self.gs, los, his)?;
+            let (si, max_slack) = self.solve_soft(step, hard_status)?;
             iterations += si.iterations;
-            if !si.status.is_solved() {
-                self.hard.reset();
-                solver.reset();
-                return Err(MpcError::SolveFailed {
-                    step,
-                    reason: format!("hard QP {hard_status:?}, softened QP {:?}", si.status),
-                });
-            }
-            let z = solver.solution();
-            let n = self.sol.len();
-            self.sol.copy_from_slice(&z[..n]);
-            self.sol_complete = true;
-            let max_slack = z[n..].iter().fold(0.0f64, |a, &b| a.max(b));
-            // the hard solver's warm start came from an infeasible run: start it cold next time
-            self.hard.reset();
             (si.status, true, max_slack)
         } else {
             self.hard.reset();
@@ -557,6 +466,171 @@ impl Mpc {
             });
         };
         let solve_time = t0.elapsed();
+        self.apply_move(step, u_prev)?;
+        self.stats.steps += 1;
+        self.last_soft = soft_used;
+        self.record_active_set(soft_used);
+        if soft_used {
+            self.stats.soft_fallbacks += 1;
+        }
+        Ok(StepOutput {
+            u: &self.u,
+            du: &self.du,
+            report: StepReport {
+                status,
+                hard_status,
+                iterations,
+                soft: soft_used,
+                max_slack,
+                solve_time,
+            },
+        })
+    }
+
+    /// Solves the hard QP: on the parametric fast path when it applies (its maps, a constant
+    /// reference, targets only if the maps have them), else filled by [`Mpc::fill_generic`].
+    /// Returns the solve's summary, whether `g`, `lo`, `hi` were filled, and when the solve
+    /// (not the filling) started.
+    fn solve_hard(
+        &mut self,
+        x0: &[f64],
+        u_prev: &[f64],
+        reference: Reference<'_>,
+        target: Option<&[f64]>,
+    ) -> Result<(SolveInfo, bool, Instant), MpcError> {
+        // The fast path needs maps with (without) the targets' columns.
+        let fast = match (self.parametric, target) {
+            (Some(nt), Some(_)) => nt > 0,
+            (Some(_), None) => true,
+            (None, _) => false,
+        };
+        let fast = fast && self.use_parametric;
+        if let (Reference::Constant(r), Some(par), true) =
+            (reference, self.hard.parametric_mut(), fast)
+        {
+            check_vec("x0", x0, self.problem.nx())?;
+            check_vec("reference (constant)", r, self.problem.ny())?;
+            // Maps built with targets read zeros when a step passes none.
+            let zeros = &self.sol[..0];
+            let t = match target {
+                Some(t) => t,
+                None if self.parametric > Some(0) => {
+                    self.g.fill(0.0);
+                    &self.g[..]
+                }
+                None => zeros,
+            };
+            par.load(x0, u_prev, r, t)?;
+            let t0 = Instant::now();
+            let info = par.solve_loaded();
+            return Ok((info, false, t0));
+        }
+        self.fill_generic(x0, u_prev, reference, target)?;
+        let (lo, hi) = kept_bounds(
+            self.rows.keep.as_deref(),
+            (&self.lo, &self.hi),
+            (&mut self.lo_r, &mut self.hi_r),
+        );
+        let t0 = Instant::now();
+        let info = self.hard.solve(&self.g, lo, hi)?;
+        Ok((info, true, t0))
+    }
+
+    /// Fills `g`, `lo`, `hi` of the hard QP ([`Condensed::fill`], and the input targets'
+    /// gradient term).
+    fn fill_generic(
+        &mut self,
+        x0: &[f64],
+        u_prev: &[f64],
+        reference: Reference<'_>,
+        target: Option<&[f64]>,
+    ) -> Result<(), MpcError> {
+        self.problem.fill(
+            x0,
+            u_prev,
+            reference,
+            &mut self.g,
+            &mut self.lo,
+            &mut self.hi,
+        )?;
+        if let Some(t) = target {
+            self.problem.add_input_target(t, &mut self.g)?;
+        }
+        Ok(())
+    }
+
+    /// Takes the solved hard QP's solution into `sol`: only its first move after the
+    /// parametric path (`filled == false`; see [`Mpc::moves`]), all of it otherwise.
+    fn take_hard_solution(&mut self, filled: bool) {
+        match (filled, self.hard.parametric_mut()) {
+            (false, Some(par)) => {
+                let nu = self.problem.nu();
+                self.sol[..nu].copy_from_slice(&par.accept_first_move()[..nu]);
+                self.sol_complete = false;
+            }
+            _ => {
+                self.sol.copy_from_slice(self.hard.solution());
+                self.sol_complete = true;
+            }
+        }
+    }
+
+    /// The softened fallback, with the hard QP's data filled: solves it, takes its `ΔU` into
+    /// `sol` and starts the hard solver cold next time. Returns the solve's summary and the
+    /// largest slack.
+    ///
+    /// # Errors
+    /// [`MpcError::SolveFailed`] if the softened QP is not solved either (both solvers are
+    /// reset).
+    fn solve_soft(
+        &mut self,
+        step: usize,
+        hard_status: QpStatus,
+    ) -> Result<(SolveInfo, f64), MpcError> {
+        let Some((sp, solver)) = self.soft.as_mut() else {
+            return Err(MpcError::SolveFailed {
+                step,
+                reason: format!("hard QP {hard_status:?} and no soft fallback configured"),
+            });
+        };
+        sp.fill_from_hard(
+            &self.g,
+            &self.lo,
+            &self.hi,
+            &mut self.gs,
+            &mut self.los,
+            &mut self.his,
+        )?;
+        let (los, his) = kept_bounds(
+            self.rows.soft_keep.as_deref(),
+            (&self.los, &self.his),
+            (&mut self.los_r, &mut self.his_r),
+        );
+        let si = solver.solve(&self.gs, los, his)?;
+        if !si.status.is_solved() {
+            self.hard.reset();
+            solver.reset();
+            return Err(MpcError::SolveFailed {
+                step,
+                reason: format!("hard QP {hard_status:?}, softened QP {:?}", si.status),
+            });
+        }
+        let z = solver.solution();
+        let n = self.sol.len();
+        self.sol.copy_from_slice(&z[..n]);
+        self.sol_complete = true;
+        let max_slack = z[n..].iter().fold(0.0f64, |a, &b| a.max(b));
+        // the hard solver's warm start came from an infeasible run: start it cold next time
+        self.hard.reset();
+        Ok((si, max_slack))
+    }
+
+    /// Checks the first move of `sol` against the hard input bounds (to `1e-6·(1 + |bound|)`)
+    /// and sets `du`, `u = u_prev + du`.
+    ///
+    /// # Errors
+    /// [`MpcError::SolveFailed`] if the move violates a bound (the warm starts are reset).
+    fn apply_move(&mut self, step: usize, u_prev: &[f64]) -> Result<(), MpcError> {
         let nu = self.problem.nu();
         let b = self.problem.bounds();
         let tol = |v: f64| 1e-6 * (1.0 + v.abs());
@@ -580,9 +654,12 @@ impl Mpc {
             self.du[i] = du;
             self.u[i] = u;
         }
-        self.stats.steps += 1;
-        self.last_soft = soft_used;
-        // The active set in rows of the full problem (Condensed::a or SoftProblem::a).
+        Ok(())
+    }
+
+    /// The active set of the applied solution in rows of the full problem
+    /// ([`Condensed::a`], or [`SoftProblem::a`] after a fallback).
+    fn record_active_set(&mut self, soft_used: bool) {
         let (set, map) = match (&self.soft, soft_used) {
             (Some((_, s)), true) => (s.active_set(), self.rows.soft_keep.as_deref()),
             _ => (self.hard.active_set(), self.rows.keep.as_deref()),
@@ -593,188 +670,7 @@ impl Mpc {
                 row: map.map_or(a.row, |k| k[a.row]),
                 side: a.side,
             }));
-        if soft_used {
-            self.stats.soft_fallbacks += 1;
-        }
-        Ok(StepOutput {
-            u: &self.u,
-            du: &self.du,
-            report: StepReport {
-                status,
-                hard_status,
-                iterations,
-                soft: soft_used,
-                max_slack,
-                solve_time,
-            },
-        })
     }
-}
-
-/// The weight-independent rows an [`Mpc`]'s solvers are set up on.
-#[derive(Debug)]
-struct RowPlan {
-    /// Rows of [`Condensed::a`] the hard solver sees, increasing (`None`: all).
-    keep: Option<Vec<usize>>,
-    /// Rows of [`SoftProblem::a`] the softened solver sees (`None`: all), and per such row the
-    /// kept hard row it copies and its slack entry.
-    soft_keep: Option<Vec<usize>>,
-    soft_sources: Vec<SlackRow>,
-}
-
-/// Everything of an [`Mpc`] that does not depend on the weights: the condensed prediction
-/// and `A` ([`Condensed`], shared), the rows the presolve keeps, the softened problem's rows
-/// and the [`MpcSettings`] — no solver. Cheap to clone, [`Send`] + [`Sync`]: share one per
-/// horizon between threads and call [`MpcTemplate::with_weights`] for every weight candidate.
-///
-/// ```
-/// use mca_mpc::{Bounds, Condensed, MpcSettings, MpcTemplate, Plant, Reference, Weights};
-///
-/// let a = faer::mat![[1.0, 0.1], [0.0, 1.0]];
-/// let b = faer::mat![[0.005], [0.1]];
-/// let c = faer::mat![[1.0, 0.0], [0.0, 1.0]];
-/// let plant = Plant::strictly_proper(a.as_ref(), b.as_ref(), c.as_ref())?;
-/// let mut bounds = Bounds::unbounded(1, 2);
-/// bounds.y_min[1] = -0.5;
-/// bounds.y_max[1] = 0.5;
-/// let w0 = Weights { q: vec![1.0, 0.0], s: vec![0.0], r: vec![0.1] };
-/// let problem = Condensed::new(&plant, 50, 5, &w0, &bounds)?;
-/// let template = MpcTemplate::new(problem, &MpcSettings::default())?; // presolve once
-/// for r in [0.01, 0.1, 1.0] {
-///     let w = Weights { q: vec![1.0, 0.0], s: vec![0.0], r: vec![r] };
-///     let mut mpc = template.with_weights(&w)?; // H, gradient maps, factor, maps
-///     assert!(mpc.problem().shares_prediction_with(template.problem()));
-///     let out = mpc.step(&[0.0, 0.0], &[0.0], Reference::Constant(&[1.0, 0.0]))?;
-///     assert!(out.u[0] > 0.0);
-/// }
-/// # Ok::<(), mca_mpc::MpcError>(())
-/// ```
-#[derive(Clone, Debug)]
-pub struct MpcTemplate {
-    problem: Condensed,
-    rows: Arc<RowPlan>,
-    soft: Option<SoftProblem>,
-    settings: MpcSettings,
-}
-
-impl MpcTemplate {
-    /// Runs what [`Mpc::from_problem`] does before building solvers: validates the settings'
-    /// soft penalty, runs the presolve ([`MpcSettings::reduce_rows`]) and builds the softened
-    /// problem's rows. `problem`'s weights are those of [`MpcTemplate::build`]; any valid
-    /// weights do for [`MpcTemplate::with_weights`] (no factorisation happens here, so `H` need
-    /// not be positive definite).
-    ///
-    /// # Errors
-    /// [`MpcError::InvalidSetting`] for a bad soft penalty.
-    pub fn new(problem: Condensed, settings: &MpcSettings) -> Result<Self, MpcError> {
-        if let Some(pen) = &settings.soft {
-            pen.validate()?;
-        }
-        let m_full = problem.num_constraints();
-        let keep = if settings.reduce_rows {
-            let k = crate::presolve::kept_rows(&problem)?;
-            (k.len() < m_full).then_some(k)
-        } else {
-            None
-        };
-        let mut soft_keep = None;
-        let mut soft_sources = Vec::new();
-        let soft = match &settings.soft {
-            Some(pen) if !problem.layout().y_channels.is_empty() => {
-                let sp = problem.soften(pen)?;
-                // Soft rows copying a dropped hard row are dropped too (implied the same way).
-                let mut sources = sp.row_sources();
-                if let Some(k) = &keep {
-                    let mut reduced = vec![usize::MAX; m_full];
-                    for (r, &i) in k.iter().enumerate() {
-                        reduced[i] = r;
-                    }
-                    let mut kept_soft = Vec::with_capacity(sources.len());
-                    let mut kept_sources = Vec::with_capacity(sources.len());
-                    for (i, &(src, slack)) in sources.iter().enumerate() {
-                        match src {
-                            Some(s) if reduced[s] == usize::MAX => {}
-                            _ => {
-                                kept_soft.push(i);
-                                kept_sources.push((src.map(|s| reduced[s]), slack));
-                            }
-                        }
-                    }
-                    sources = kept_sources;
-                    soft_keep = Some(kept_soft);
-                }
-                soft_sources = sources;
-                Some(sp)
-            }
-            _ => None,
-        };
-        Ok(Self {
-            problem,
-            rows: Arc::new(RowPlan {
-                keep,
-                soft_keep,
-                soft_sources,
-            }),
-            soft,
-            settings: settings.clone(),
-        })
-    }
-
-    /// A controller with other weights: as [`Mpc::with_weights`] (same result, same errors).
-    ///
-    /// # Errors
-    /// As [`Mpc::with_weights`].
-    pub fn with_weights(&self, weights: &Weights) -> Result<Mpc, MpcError> {
-        reweighted(
-            &self.problem,
-            &self.rows,
-            self.soft.as_ref(),
-            &self.settings,
-            weights,
-        )
-    }
-
-    /// The controller of the template's own problem (its weights as given to
-    /// [`MpcTemplate::new`]): the same as [`Mpc::from_problem`].
-    ///
-    /// # Errors
-    /// As the backend's constructor.
-    pub fn build(&self) -> Result<Mpc, MpcError> {
-        Mpc::assemble(
-            self.problem.clone(),
-            Arc::clone(&self.rows),
-            self.soft.clone(),
-            self.settings.clone(),
-        )
-    }
-
-    /// The condensed problem (with the weights given to [`MpcTemplate::new`]).
-    pub fn problem(&self) -> &Condensed {
-        &self.problem
-    }
-
-    /// The settings.
-    pub fn settings(&self) -> &MpcSettings {
-        &self.settings
-    }
-
-    /// The rows of [`Condensed::a`] the hard solvers work on, as [`Mpc::kept_rows`].
-    pub fn kept_rows(&self) -> Option<&[usize]> {
-        self.rows.keep.as_deref()
-    }
-}
-
-/// [`Mpc::with_weights`] from the weight-independent parts.
-fn reweighted(
-    problem: &Condensed,
-    rows: &Arc<RowPlan>,
-    soft: Option<&SoftProblem>,
-    settings: &MpcSettings,
-    weights: &Weights,
-) -> Result<Mpc, MpcError> {
-    let problem = problem.with_weights(weights)?;
-    let soft = soft.map(|sp| sp.with_hessian_of(&problem));
-    Mpc::assemble(problem, Arc::clone(rows), soft, settings.clone())
 }
 
 /// The rows `keep` of `a`.
