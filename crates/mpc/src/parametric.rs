@@ -161,15 +161,30 @@ pub(crate) struct LazyRows {
     misses: usize,
 }
 
-impl Parametric {
-    /// Builds the maps from the condensed problem and the hard native solver set up on its
-    /// `(H, A)`. Returns `Ok(None)` if the data are not affine with a shared bound offset (which
-    /// [`Condensed::fill`] guarantees; the check guards against a future change of it).
-    /// `keep` lists the rows of `problem.a()` the solver was set up on (`None`: all). With
-    /// `targets`, the parameter also holds the input targets of
-    /// [`Condensed::add_input_target`], `p = [x0; u_prev; r; Ū*]` (`dim p` grows by `Nc·nu`):
-    /// the targets enter `g` linearly and not the bounds, so the maps stay affine.
-    pub(crate) fn new(
+/// The affine maps of [`Parametric`] as evaluated from [`Condensed::fill`] (see
+/// [`AffineMaps::evaluate`]), before `K` is laid out in blocks.
+struct AffineMaps {
+    n: usize,
+    nx: usize,
+    nu: usize,
+    nt: usize,
+    dp: usize,
+    m: usize,
+    w_const: Vec<f64>,
+    w_map: Vec<f64>,
+    lo_const: Vec<f64>,
+    hi_const: Vec<f64>,
+    /// `K`, column-major `m × dp`.
+    k_map: Vec<f64>,
+    k_used: Vec<bool>,
+    k_first: usize,
+    k_last: usize,
+}
+
+impl AffineMaps {
+    /// Evaluates `(w₀, lo − M w₀, hi − M w₀)` at `p = 0` and the unit vectors (arguments as
+    /// [`Parametric::new`]); `Ok(None)` if the data are not affine with a shared bound offset.
+    fn evaluate(
         problem: &Condensed,
         solver: &NativeSolver,
         keep: Option<&[usize]>,
@@ -228,24 +243,9 @@ impl Parametric {
             }
             let col = &mut k_map[j * m..(j + 1) * m];
             for i in 0..m {
-                let dl = lj[i] - lo_const[i];
-                let dh = hj[i] - hi_const[i];
-                let (lf, hf) = (lo_const[i].is_finite(), hi_const[i].is_finite());
-                let d = match (lf, hf) {
-                    (true, true) => {
-                        let scale = 1.0 + lo_const[i].abs().max(hi_const[i].abs()) + dl.abs();
-                        if (dl - dh).abs() > 1e-9 * scale {
-                            return Ok(None);
-                        }
-                        dl
-                    }
-                    (true, false) => dl,
-                    (false, true) => dh,
-                    (false, false) => 0.0,
-                };
-                if !d.is_finite() {
+                let Some(d) = shared_offset(lo_const[i], hi_const[i], lj[i], hj[i]) else {
                     return Ok(None);
-                }
+                };
                 col[i] = d;
                 if d != 0.0 {
                     k_used[j] = true;
@@ -254,6 +254,61 @@ impl Parametric {
                 }
             }
         }
+        Ok(Some(Self {
+            n,
+            nx,
+            nu,
+            nt,
+            dp,
+            m,
+            w_const,
+            w_map,
+            lo_const,
+            hi_const,
+            k_map,
+            k_used,
+            k_first,
+            k_last,
+        }))
+    }
+}
+
+/// The offset `K_i e_j` of row `i` for a unit parameter: the change of its finite bounds from
+/// `(lo0, hi0)` at `p = 0` to `(lo1, hi1)`, which both sides must share (`None` if they do not,
+/// to 1e-9 relative, or if it is not finite); 0 for a row with no finite side.
+fn shared_offset(lo0: f64, hi0: f64, lo1: f64, hi1: f64) -> Option<f64> {
+    let dl = lo1 - lo0;
+    let dh = hi1 - hi0;
+    let d = match (lo0.is_finite(), hi0.is_finite()) {
+        (true, true) => {
+            let scale = 1.0 + lo0.abs().max(hi0.abs()) + dl.abs();
+            if (dl - dh).abs() > 1e-9 * scale {
+                return None;
+            }
+            dl
+        }
+        (true, false) => dl,
+        (false, true) => dh,
+        (false, false) => 0.0,
+    };
+    d.is_finite().then_some(d)
+}
+
+impl LazyRows {
+    /// Lays `K` (column-major `m × dp`, nonzero only on the rows `k_first..k_last` and the
+    /// columns `k_used`) out in blocks of [`BLOCK`] rows and computes `κ_i`, `μ_i`; the bounds
+    /// start at `c_lo`, `c_hi` with no reference yet.
+    #[allow(clippy::too_many_arguments)]
+    fn new(
+        m: usize,
+        dp: usize,
+        lo_const: Vec<f64>,
+        hi_const: Vec<f64>,
+        k_map: &[f64],
+        k_used: Vec<bool>,
+        mut k_first: usize,
+        mut k_last: usize,
+    ) -> Self {
         if k_first > k_last {
             k_first = 0;
             k_last = 0;
@@ -274,7 +329,6 @@ impl Parametric {
                 }
             }
         }
-        drop(k_map);
         // κ_i: the computed norm has a relative error of a few 2⁻⁵³; 1e-10 covers it.
         let kap: Vec<f64> = kap2.iter().map(|v| v.sqrt() * (1.0 + 1e-10)).collect();
         let kap_max = kap.iter().fold(0.0f64, |a, &b| a.max(b));
@@ -285,7 +339,7 @@ impl Parametric {
             .map(|(&l, &h)| 1e-11 * finite_abs(l).max(finite_abs(h)))
             .collect();
         let chunks = m.div_ceil(CHUNK);
-        let rows = LazyRows {
+        LazyRows {
             m,
             dp,
             blo: lo_const.clone(),
@@ -314,7 +368,44 @@ impl Parametric {
             drift_ok: false,
             version: 0,
             misses: 0,
+        }
+    }
+}
+
+impl Parametric {
+    /// Builds the maps from the condensed problem and the hard native solver set up on its
+    /// `(H, A)`. Returns `Ok(None)` if the data are not affine with a shared bound offset (which
+    /// [`Condensed::fill`] guarantees; the check guards against a future change of it).
+    /// `keep` lists the rows of `problem.a()` the solver was set up on (`None`: all). With
+    /// `targets`, the parameter also holds the input targets of
+    /// [`Condensed::add_input_target`], `p = [x0; u_prev; r; Ū*]` (`dim p` grows by `Nc·nu`):
+    /// the targets enter `g` linearly and not the bounds, so the maps stay affine.
+    pub(crate) fn new(
+        problem: &Condensed,
+        solver: &NativeSolver,
+        keep: Option<&[usize]>,
+        targets: bool,
+    ) -> Result<Option<Self>, MpcError> {
+        let Some(maps) = AffineMaps::evaluate(problem, solver, keep, targets)? else {
+            return Ok(None);
         };
+        let AffineMaps {
+            n,
+            nx,
+            nu,
+            nt,
+            dp,
+            m,
+            w_const,
+            w_map,
+            lo_const,
+            hi_const,
+            k_map,
+            k_used,
+            k_first,
+            k_last,
+        } = maps;
+        let rows = LazyRows::new(m, dp, lo_const, hi_const, &k_map, k_used, k_first, k_last);
         Ok(Some(Self {
             n,
             nx,

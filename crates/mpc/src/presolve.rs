@@ -48,7 +48,7 @@ const SCAN_TOL: f64 = 1e-9;
 /// # Errors
 /// Only those of [`Condensed::fill`] on zero data (none for a valid problem).
 pub fn kept_rows(problem: &Condensed) -> Result<Vec<usize>, MpcError> {
-    let (nx, nu, ny) = (problem.nx(), problem.nu(), problem.ny());
+    let (nx, nu) = (problem.nx(), problem.nu());
     let (n, m, np, nc) = (
         problem.num_variables(),
         problem.num_constraints(),
@@ -62,8 +62,65 @@ pub fn kept_rows(problem: &Condensed) -> Result<Vec<usize>, MpcError> {
     if nyc == 0 || np < 3 {
         return Ok((0..m).collect());
     }
-    // Bound constants (at x0 = 0, u_prev = 0) and the offsets' dependence on [x0; u_prev].
     let dp = nx + nu;
+    let (lo0, hi0, kb) = bound_offsets(problem, y0)?;
+    let a = problem.a();
+    let len = n + dp;
+    let inf_norm = |v: &[f64]| v.iter().fold(0.0_f64, |s, x| s.max(x.abs()));
+    let mut rows: Vec<Vec<f64>> = (0..np).map(|_| vec![0.0; len]).collect();
+    for c in 0..nyc {
+        let row_of = |i: usize| i * nyc + c; // step i = 0..np-1 (prediction step i + 1)
+        // Extended rows [G_i, Φ_i, S_i] of the channel's output rows (`A` is column-major:
+        // read it column by column, which is nearly sequential, not row by row).
+        for j in 0..n {
+            let col = a.col(j);
+            for (i, e) in rows.iter_mut().enumerate() {
+                e[j] = col[y0 + row_of(i)];
+            }
+        }
+        for (i, e) in rows.iter_mut().enumerate() {
+            let r = row_of(i);
+            e[n..].copy_from_slice(&kb[r * dp..(r + 1) * dp]);
+        }
+        let same_bounds = |i: usize, k: usize| {
+            let (ri, rk) = (y0 + row_of(i), y0 + row_of(k));
+            lo0[ri] == lo0[rk] && hi0[ri] == hi0[rk]
+        };
+        let mut start = 0usize;
+        while start + 1 < np {
+            // Extend the run [start, end] while the second difference vanishes.
+            let mut end = start + 1;
+            while end + 1 < np && same_bounds(start, end + 1) && same_bounds(start, end) {
+                let (p, q, s) = (&rows[end - 1], &rows[end], &rows[end + 1]);
+                let scale = inf_norm(p).max(inf_norm(q)).max(inf_norm(s));
+                let d2 = (0..len).fold(0.0_f64, |acc, j| acc.max((s[j] - 2.0 * q[j] + p[j]).abs()));
+                if d2 > SCAN_TOL * scale || scale == 0.0 {
+                    break;
+                }
+                end += 1;
+            }
+            if end > start + 1 && interpolated(&rows[start..=end]) {
+                for i in start + 1..end {
+                    keep[y0 + row_of(i)] = false;
+                }
+            }
+            start = end;
+        }
+    }
+    Ok((0..m).filter(|&i| keep[i]).collect())
+}
+
+/// The output rows' bounds at `x0 = 0`, `u_prev = 0`, `r = 0` (`lo0`, `hi0`, all rows) and
+/// their offsets per unit of `p = [x0; u_prev]`: `kb[r·dp + j]` for output row `y0 + r`.
+#[allow(clippy::type_complexity)]
+fn bound_offsets(
+    problem: &Condensed,
+    y0: usize,
+) -> Result<(Vec<f64>, Vec<f64>, Vec<f64>), MpcError> {
+    let (nx, nu, ny) = (problem.nx(), problem.nu(), problem.ny());
+    let (n, m) = (problem.num_variables(), problem.num_constraints());
+    let dp = nx + nu;
+    // Bound constants (at x0 = 0, u_prev = 0) and the offsets' dependence on [x0; u_prev].
     let zeros_r = vec![0.0; ny];
     let mut g = vec![0.0; n];
     let (mut lo0, mut hi0) = (vec![0.0; m], vec![0.0; m]);
@@ -100,61 +157,24 @@ pub fn kept_rows(problem: &Condensed) -> Result<Vec<usize>, MpcError> {
             };
         }
     }
-    let a = problem.a();
-    let len = n + dp;
+    Ok((lo0, hi0, kb))
+}
+
+/// Whether every inner row of the run `rows` (extended rows of consecutive steps) equals the
+/// linear interpolation of its two end rows, to [`RELATIVE_TOL`] of their size.
+fn interpolated(rows: &[Vec<f64>]) -> bool {
     let inf_norm = |v: &[f64]| v.iter().fold(0.0_f64, |s, x| s.max(x.abs()));
-    let mut rows: Vec<Vec<f64>> = (0..np).map(|_| vec![0.0; len]).collect();
-    for c in 0..nyc {
-        let row_of = |i: usize| i * nyc + c; // step i = 0..np-1 (prediction step i + 1)
-        // Extended rows [G_i, Φ_i, S_i] of the channel's output rows (`A` is column-major:
-        // read it column by column, which is nearly sequential, not row by row).
-        for j in 0..n {
-            let col = a.col(j);
-            for (i, e) in rows.iter_mut().enumerate() {
-                e[j] = col[y0 + row_of(i)];
-            }
-        }
-        for (i, e) in rows.iter_mut().enumerate() {
-            let r = row_of(i);
-            e[n..].copy_from_slice(&kb[r * dp..(r + 1) * dp]);
-        }
-        let same_bounds = |i: usize, k: usize| {
-            let (ri, rk) = (y0 + row_of(i), y0 + row_of(k));
-            lo0[ri] == lo0[rk] && hi0[ri] == hi0[rk]
-        };
-        let mut start = 0usize;
-        while start + 1 < np {
-            // Extend the run [start, end] while the second difference vanishes.
-            let mut end = start + 1;
-            while end + 1 < np && same_bounds(start, end + 1) && same_bounds(start, end) {
-                let (p, q, s) = (&rows[end - 1], &rows[end], &rows[end + 1]);
-                let scale = inf_norm(p).max(inf_norm(q)).max(inf_norm(s));
-                let d2 = (0..len).fold(0.0_f64, |acc, j| acc.max((s[j] - 2.0 * q[j] + p[j]).abs()));
-                if d2 > SCAN_TOL * scale || scale == 0.0 {
-                    break;
-                }
-                end += 1;
-            }
-            if end > start + 1 {
-                let (ea, eb) = (&rows[start], &rows[end]);
-                let scale = inf_norm(ea).max(inf_norm(eb));
-                let span = (end - start) as f64;
-                let exact = (start + 1..end).all(|i| {
-                    let t = (i - start) as f64 / span;
-                    let e = &rows[i];
-                    (0..len).all(|j| {
-                        let interp = (1.0 - t) * ea[j] + t * eb[j];
-                        (e[j] - interp).abs() <= RELATIVE_TOL * scale
-                    })
-                });
-                if exact {
-                    for i in start + 1..end {
-                        keep[y0 + row_of(i)] = false;
-                    }
-                }
-            }
-            start = end;
-        }
-    }
-    Ok((0..m).filter(|&i| keep[i]).collect())
+    let (start, end) = (0, rows.len() - 1);
+    let (ea, eb) = (&rows[start], &rows[end]);
+    let len = ea.len();
+    let scale = inf_norm(ea).max(inf_norm(eb));
+    let span = (end - start) as f64;
+    (start + 1..end).all(|i| {
+        let t = (i - start) as f64 / span;
+        let e = &rows[i];
+        (0..len).all(|j| {
+            let interp = (1.0 - t) * ea[j] + t * eb[j];
+            (e[j] - interp).abs() <= RELATIVE_TOL * scale
+        })
+    })
 }

@@ -249,7 +249,7 @@ impl Condensed {
         lo: &mut [f64],
         hi: &mut [f64],
     ) -> Result<(), MpcError> {
-        let (nx, nu, ny, n) = (self.nx, self.nu, self.ny, self.num_variables());
+        let (nx, nu, n) = (self.nx, self.nu, self.num_variables());
         check_vec("x0", x0, nx)?;
         check_vec("u_prev", u_prev, nu)?;
         self.check_reference(&reference)?;
@@ -258,13 +258,17 @@ impl Condensed {
         check_len("lo", lo.len(), m)?;
         check_len("hi", hi.len(), m)?;
 
+        self.fill_gradient(x0, u_prev, reference, g);
+        self.fill_bounds(x0, u_prev, lo, hi);
+        Ok(())
+    }
+
+    /// `g = Kx x0 + Ku u_prev + (Kr r | trajectory term)` ([`Condensed::fill`], data checked).
+    #[inline]
+    fn fill_gradient(&self, x0: &[f64], u_prev: &[f64], reference: Reference<'_>, g: &mut [f64]) {
+        let (nx, nu, ny, n) = (self.nx, self.nu, self.ny, self.num_variables());
         // g = Kx x0 + Ku u_prev + (Kr r | trajectory term)
         g.fill(0.0);
-        let axpy = |dst: &mut [f64], col: &[f64], alpha: f64| {
-            for (d, c) in dst.iter_mut().zip(col) {
-                *d += alpha * c;
-            }
-        };
         for j in 0..nx {
             axpy(g, &self.kg[j * n..(j + 1) * n], x0[j]);
         }
@@ -301,7 +305,12 @@ impl Condensed {
                 }
             }
         }
+    }
 
+    /// The bounds of the Δu, u and output rows ([`Condensed::fill`], data checked).
+    #[inline]
+    fn fill_bounds(&self, x0: &[f64], u_prev: &[f64], lo: &mut [f64], hi: &mut [f64]) {
+        let (nx, nu) = (self.nx, self.nu);
         // Δu rows: constant bounds.
         let lay = &self.fixed.layout;
         let ndu = lay.du_channels.len();
@@ -341,7 +350,6 @@ impl Condensed {
             hi_y[r] = self.fixed.y_hi_rows[r] + off;
             lo_y[r] = self.fixed.y_lo_rows[r] + off;
         }
-        Ok(())
     }
 
     /// Adds the gradient of **input targets** to `g` (as filled by [`Condensed::fill`]).
@@ -382,5 +390,13 @@ impl Condensed {
     /// [`MpcError::InvalidSetting`] for a non-positive or non-finite penalty.
     pub fn soften(&self, penalty: &SoftPenalty) -> Result<SoftProblem, MpcError> {
         SoftProblem::new(self, penalty)
+    }
+}
+
+/// `dst += alpha · col`.
+#[inline(always)]
+fn axpy(dst: &mut [f64], col: &[f64], alpha: f64) {
+    for (d, c) in dst.iter_mut().zip(col) {
+        *d += alpha * c;
     }
 }
