@@ -10,45 +10,47 @@
 
 use crate::error::MpcError;
 use faer::{Mat, MatRef};
+use mca_lti::{Lti, LtiError};
 
 /// A discrete LTI model `x⁺ = A x + B u`, `y = C x + D u` with `nx` states, `nu` inputs and `ny`
 /// outputs.
 ///
 /// All four matrices are validated at construction: consistent dimensions, every entry finite and
-/// at least one state, input and output.
+/// at least one state, input and output. The matrices and the state and output equations are
+/// those of [`mca_lti::Lti`], the type the vestibular models use too.
 #[derive(Clone, Debug)]
 pub struct Plant {
-    a: Mat<f64>,
-    b: Mat<f64>,
-    c: Mat<f64>,
-    d: Mat<f64>,
+    sys: Lti,
 }
 
-fn check_shape(what: &str, m: MatRef<'_, f64>, rows: usize, cols: usize) -> Result<(), MpcError> {
-    if m.nrows() != rows || m.ncols() != cols {
-        return Err(MpcError::Dimension {
-            what: what.to_string(),
-            expected: format!("{rows}x{cols}"),
-            got: format!("{}x{}", m.nrows(), m.ncols()),
-        });
+/// [`MpcError`] for an [`LtiError`] of the matrices `(a, b, c, d)`.
+fn plant_error(e: LtiError, rows_of: impl Fn(&str) -> usize) -> MpcError {
+    match e {
+        LtiError::NotSquare { rows, cols } => MpcError::Dimension {
+            what: "A".into(),
+            expected: format!("{rows}x{rows}"),
+            got: format!("{rows}x{cols}"),
+        },
+        LtiError::Shape {
+            matrix,
+            expected,
+            got,
+        } => MpcError::Dimension {
+            what: matrix.into(),
+            expected: format!("{}x{}", expected.0, expected.1),
+            got: format!("{}x{}", got.0, got.1),
+        },
+        LtiError::NonFinite {
+            matrix,
+            row,
+            col,
+            value,
+        } => MpcError::NonFinite {
+            what: format!("{matrix}[({row}, {col})]"),
+            index: row + col * rows_of(matrix),
+            value,
+        },
     }
-    Ok(())
-}
-
-fn check_finite(what: &str, m: MatRef<'_, f64>) -> Result<(), MpcError> {
-    for j in 0..m.ncols() {
-        for i in 0..m.nrows() {
-            let v = m[(i, j)];
-            if !v.is_finite() {
-                return Err(MpcError::NonFinite {
-                    what: format!("{what}[({i}, {j})]"),
-                    index: i + j * m.nrows(),
-                    value: v,
-                });
-            }
-        }
-    }
-    Ok(())
 }
 
 /// Checks that a slice has length `len` and only finite entries.
@@ -92,20 +94,13 @@ impl Plant {
                 got: format!("({nx}, {nu}, {ny})"),
             });
         }
-        check_shape("A", a, nx, nx)?;
-        check_shape("B", b, nx, nu)?;
-        check_shape("C", c, ny, nx)?;
-        check_shape("D", d, ny, nu)?;
-        check_finite("A", a)?;
-        check_finite("B", b)?;
-        check_finite("C", c)?;
-        check_finite("D", d)?;
-        Ok(Self {
-            a: a.to_owned(),
-            b: b.to_owned(),
-            c: c.to_owned(),
-            d: d.to_owned(),
-        })
+        let rows_of = |m: &str| match m {
+            "A" | "B" => nx,
+            _ => ny,
+        };
+        let sys = Lti::new(a.to_owned(), b.to_owned(), c.to_owned(), d.to_owned())
+            .map_err(|e| plant_error(e, rows_of))?;
+        Ok(Self { sys })
     }
 
     /// Builds a strictly proper plant (`D = 0`), the paper's eq. 2.
@@ -121,33 +116,37 @@ impl Plant {
         Self::new(a, b, c, d.as_ref())
     }
 
+    /// The matrices, as the shared state-space type.
+    pub fn system(&self) -> &Lti {
+        &self.sys
+    }
     /// Number of states `nx`.
     pub fn nx(&self) -> usize {
-        self.a.nrows()
+        self.sys.n_states()
     }
     /// Number of inputs `nu`.
     pub fn nu(&self) -> usize {
-        self.b.ncols()
+        self.sys.n_inputs()
     }
     /// Number of outputs `ny`.
     pub fn ny(&self) -> usize {
-        self.c.nrows()
+        self.sys.n_outputs()
     }
     /// State matrix `A` (nx×nx).
     pub fn a(&self) -> MatRef<'_, f64> {
-        self.a.as_ref()
+        self.sys.a()
     }
     /// Input matrix `B` (nx×nu).
     pub fn b(&self) -> MatRef<'_, f64> {
-        self.b.as_ref()
+        self.sys.b()
     }
     /// Output matrix `C` (ny×nx).
     pub fn c(&self) -> MatRef<'_, f64> {
-        self.c.as_ref()
+        self.sys.c()
     }
     /// Feed-through matrix `D` (ny×nu).
     pub fn d(&self) -> MatRef<'_, f64> {
-        self.d.as_ref()
+        self.sys.d()
     }
 
     /// One step of the state equation: `x_next = A x + B u`. Allocates nothing.
@@ -158,16 +157,7 @@ impl Plant {
         check_vec("x", x, self.nx())?;
         check_vec("u", u, self.nu())?;
         check_len("x_next", x_next.len(), self.nx())?;
-        for (i, xn) in x_next.iter_mut().enumerate() {
-            let mut s = 0.0;
-            for j in 0..self.nx() {
-                s += self.a[(i, j)] * x[j];
-            }
-            for j in 0..self.nu() {
-                s += self.b[(i, j)] * u[j];
-            }
-            *xn = s;
-        }
+        self.sys.state_update(x, u, x_next);
         Ok(())
     }
 
@@ -179,16 +169,7 @@ impl Plant {
         check_vec("x", x, self.nx())?;
         check_vec("u", u, self.nu())?;
         check_len("y", y.len(), self.ny())?;
-        for (i, yi) in y.iter_mut().enumerate() {
-            let mut s = 0.0;
-            for j in 0..self.nx() {
-                s += self.c[(i, j)] * x[j];
-            }
-            for j in 0..self.nu() {
-                s += self.d[(i, j)] * u[j];
-            }
-            *yi = s;
-        }
+        self.sys.output(x, u, y);
         Ok(())
     }
 }

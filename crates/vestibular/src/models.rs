@@ -6,6 +6,33 @@ use crate::filter::DiscreteFilter;
 use crate::ss::{DiscreteStateSpace, StateSpace};
 use crate::tf::{TransferFunction, poly_mul};
 
+/// `state_space`, `discretize` and `filter` of a model from its `transfer_function` (the same
+/// for the otolith and the canal; `$doc` documents `state_space`).
+macro_rules! realisations {
+    ($doc:literal) => {
+        #[doc = $doc]
+        pub fn state_space(&self) -> StateSpace {
+            self.transfer_function().state_space()
+        }
+
+        /// Exact zero-order-hold discretisation with sample time `dt` (keeps `D`).
+        ///
+        /// # Errors
+        /// [`VestibularError::InvalidSampleTime`].
+        pub fn discretize(&self, dt: f64) -> Result<DiscreteStateSpace> {
+            self.state_space().discretize(dt)
+        }
+
+        /// A streaming filter at sample time `dt`, zero initial state.
+        ///
+        /// # Errors
+        /// [`VestibularError::InvalidSampleTime`].
+        pub fn filter(&self, dt: f64) -> Result<DiscreteFilter> {
+            self.discretize(dt)?.filter()
+        }
+    };
+}
+
 fn check(name: &'static str, value: f64, allow_zero: bool) -> Result<()> {
     if !value.is_finite() {
         return Err(VestibularError::InvalidParameter {
@@ -166,26 +193,9 @@ impl OtolithModel {
         TransferFunction::from_validated(num, den)
     }
 
-    /// Continuous state-space realisation (controllable canonical form, 2 states, `D = 0`).
-    pub fn state_space(&self) -> StateSpace {
-        self.transfer_function().state_space()
-    }
-
-    /// Exact zero-order-hold discretisation with sample time `dt`.
-    ///
-    /// # Errors
-    /// [`VestibularError::InvalidSampleTime`].
-    pub fn discretize(&self, dt: f64) -> Result<DiscreteStateSpace> {
-        self.state_space().discretize(dt)
-    }
-
-    /// A streaming filter at sample time `dt`, zero initial state.
-    ///
-    /// # Errors
-    /// [`VestibularError::InvalidSampleTime`].
-    pub fn filter(&self, dt: f64) -> Result<DiscreteFilter> {
-        self.discretize(dt)?.filter()
-    }
+    realisations!(
+        "Continuous state-space realisation (controllable canonical form, 2 states, `D = 0`)."
+    );
 }
 
 /// Semicircular-canal model, angular velocity in, sensed angular velocity out. The general form
@@ -352,25 +362,7 @@ impl CanalModel {
         TransferFunction::from_validated(num, den)
     }
 
-    /// Continuous state-space realisation (controllable canonical form; `D = 1` for the two-pole
-    /// model).
-    pub fn state_space(&self) -> StateSpace {
-        self.transfer_function().state_space()
-    }
-
-    /// Exact zero-order-hold discretisation with sample time `dt` (keeps `D`).
-    ///
-    /// # Errors
-    /// [`VestibularError::InvalidSampleTime`].
-    pub fn discretize(&self, dt: f64) -> Result<DiscreteStateSpace> {
-        self.state_space().discretize(dt)
-    }
-
-    /// A streaming filter at sample time `dt`, zero initial state.
-    ///
-    /// # Errors
-    /// [`VestibularError::InvalidSampleTime`].
-    pub fn filter(&self, dt: f64) -> Result<DiscreteFilter> {
-        self.discretize(dt)?.filter()
-    }
+    realisations!(
+        "Continuous state-space realisation (controllable canonical form; `D = 1` for the two-pole model)."
+    );
 }

@@ -5,60 +5,80 @@ use faer::{Mat, MatRef, c64};
 use crate::error::{Result, VestibularError};
 use crate::expm::{check_finite, zoh};
 use crate::filter::DiscreteFilter;
+use mca_lti::{Lti, LtiError};
 
-fn check_dims(
-    a: MatRef<'_, f64>,
-    b: MatRef<'_, f64>,
-    c: MatRef<'_, f64>,
-    d: MatRef<'_, f64>,
-) -> Result<()> {
-    let n = a.nrows();
-    if a.ncols() != n {
-        return Err(VestibularError::NotSquare {
+/// [`VestibularError`] for an [`LtiError`] (the dimensions or entries of `(A, B, C, D)`).
+fn lti_error(e: LtiError, n: usize, m: usize) -> VestibularError {
+    match e {
+        LtiError::NotSquare { rows, cols } => VestibularError::NotSquare {
             what: "A",
-            rows: n,
-            cols: a.ncols(),
-        });
-    }
-    let checks = [
-        ("B rows (must equal the number of states)", n, b.nrows()),
-        ("C columns (must equal the number of states)", n, c.ncols()),
-        (
-            "D rows (must equal the number of outputs)",
-            c.nrows(),
-            d.nrows(),
-        ),
-        (
-            "D columns (must equal the number of inputs)",
-            b.ncols(),
-            d.ncols(),
-        ),
-    ];
-    for (what, expected, got) in checks {
-        if expected != got {
-            return Err(VestibularError::DimensionMismatch {
+            rows,
+            cols,
+        },
+        LtiError::Shape {
+            matrix,
+            expected,
+            got,
+        } => {
+            let (what, expected, got) = match matrix {
+                "B" => (
+                    "B rows (must equal the number of states)",
+                    expected.0,
+                    got.0,
+                ),
+                "C" => (
+                    "C columns (must equal the number of states)",
+                    expected.1,
+                    got.1,
+                ),
+                _ if expected.0 != got.0 => (
+                    "D rows (must equal the number of outputs)",
+                    expected.0,
+                    got.0,
+                ),
+                _ => (
+                    "D columns (must equal the number of inputs)",
+                    expected.1,
+                    got.1,
+                ),
+            };
+            VestibularError::DimensionMismatch {
                 what,
                 expected,
                 got,
-            });
+            }
+        }
+        LtiError::NonFinite {
+            matrix,
+            row,
+            col,
+            value,
+        } => {
+            let (what, cols) = match matrix {
+                "A" => ("A matrix", n),
+                "B" => ("B matrix", m),
+                "C" => ("C matrix", n),
+                _ => ("D matrix", m),
+            };
+            VestibularError::NonFinite {
+                what,
+                index: row * cols + col,
+                value,
+            }
         }
     }
-    check_finite("A matrix", a)?;
-    check_finite("B matrix", b)?;
-    check_finite("C matrix", c)?;
-    check_finite("D matrix", d)?;
-    Ok(())
+}
+
+/// The validated model of `(A, B, C, D)`.
+fn lti(a: Mat<f64>, b: Mat<f64>, c: Mat<f64>, d: Mat<f64>) -> Result<Lti> {
+    let (n, m) = (a.nrows(), b.ncols());
+    Lti::new(a, b, c, d).map_err(|e| lti_error(e, n, m))
 }
 
 /// Solves `(z I − A) X = B` for complex `z` by Gaussian elimination with partial pivoting and
 /// returns `C X + D`. Small dense kernel; used only for frequency responses (not a hot path).
-fn resolvent_response(
-    a: &Mat<f64>,
-    b: &Mat<f64>,
-    c: &Mat<f64>,
-    d: &Mat<f64>,
-    z: c64,
-) -> Result<Mat<c64>> {
+fn resolvent_response(sys: &Lti, z: c64) -> Result<Mat<c64>> {
+    let (a, b, c, d) = (sys.a(), sys.b(), sys.c(), sys.d());
     for (index, value) in [z.re, z.im].into_iter().enumerate() {
         if !value.is_finite() {
             return Err(VestibularError::NonFinite {
@@ -129,10 +149,7 @@ fn resolvent_response(
 /// Continuous-time linear state-space model `ẋ = A x + B u`, `y = C x + D u` (MIMO).
 #[derive(Debug, Clone)]
 pub struct StateSpace {
-    a: Mat<f64>,
-    b: Mat<f64>,
-    c: Mat<f64>,
-    d: Mat<f64>,
+    sys: Lti,
 }
 
 impl StateSpace {
@@ -143,42 +160,49 @@ impl StateSpace {
     /// [`VestibularError::NotSquare`], [`VestibularError::DimensionMismatch`],
     /// [`VestibularError::NonFinite`].
     pub fn new(a: Mat<f64>, b: Mat<f64>, c: Mat<f64>, d: Mat<f64>) -> Result<Self> {
-        check_dims(a.as_ref(), b.as_ref(), c.as_ref(), d.as_ref())?;
-        Ok(Self { a, b, c, d })
+        Ok(Self {
+            sys: lti(a, b, c, d)?,
+        })
     }
 
     pub(crate) fn from_parts_unchecked(a: Mat<f64>, b: Mat<f64>, c: Mat<f64>, d: Mat<f64>) -> Self {
-        debug_assert!(check_dims(a.as_ref(), b.as_ref(), c.as_ref(), d.as_ref()).is_ok());
-        Self { a, b, c, d }
+        Self {
+            sys: Lti::from_parts_unchecked(a, b, c, d),
+        }
+    }
+
+    /// The matrices, as the state-space type shared with the MPC plant.
+    pub fn system(&self) -> &Lti {
+        &self.sys
     }
 
     /// State matrix `A` (`n×n`).
     pub fn a(&self) -> MatRef<'_, f64> {
-        self.a.as_ref()
+        self.sys.a()
     }
     /// Input matrix `B` (`n×m`).
     pub fn b(&self) -> MatRef<'_, f64> {
-        self.b.as_ref()
+        self.sys.b()
     }
     /// Output matrix `C` (`p×n`).
     pub fn c(&self) -> MatRef<'_, f64> {
-        self.c.as_ref()
+        self.sys.c()
     }
     /// Feed-through matrix `D` (`p×m`).
     pub fn d(&self) -> MatRef<'_, f64> {
-        self.d.as_ref()
+        self.sys.d()
     }
     /// Number of states `n`.
     pub fn n_states(&self) -> usize {
-        self.a.nrows()
+        self.sys.n_states()
     }
     /// Number of inputs `m`.
     pub fn n_inputs(&self) -> usize {
-        self.b.ncols()
+        self.sys.n_inputs()
     }
     /// Number of outputs `p`.
     pub fn n_outputs(&self) -> usize {
-        self.c.nrows()
+        self.sys.n_outputs()
     }
 
     /// Transfer matrix `G(s) = C (sI − A)⁻¹ B + D` at a complex point (`p×m`).
@@ -187,7 +211,7 @@ impl StateSpace {
     /// [`VestibularError::EvaluationAtPole`] if `sI − A` is (numerically) singular;
     /// [`VestibularError::NonFinite`] if `s` is not finite.
     pub fn eval(&self, s: c64) -> Result<Mat<c64>> {
-        resolvent_response(&self.a, &self.b, &self.c, &self.d, s)
+        resolvent_response(&self.sys, s)
     }
 
     /// Frequency response `G(jω)` at angular frequency `omega` (rad/s).
@@ -204,12 +228,9 @@ impl StateSpace {
     /// # Errors
     /// [`VestibularError::InvalidSampleTime`] or a matrix-exponential failure.
     pub fn discretize(&self, dt: f64) -> Result<DiscreteStateSpace> {
-        let (ad, bd) = zoh(self.a.as_ref(), self.b.as_ref(), dt)?;
+        let (ad, bd) = zoh(self.a(), self.b(), dt)?;
         Ok(DiscreteStateSpace {
-            a: ad,
-            b: bd,
-            c: self.c.clone(),
-            d: self.d.clone(),
+            sys: lti(ad, bd, self.c().to_owned(), self.d().to_owned())?,
             dt,
         })
     }
@@ -219,10 +240,7 @@ impl StateSpace {
 /// with sample time `dt` (MIMO).
 #[derive(Debug, Clone)]
 pub struct DiscreteStateSpace {
-    a: Mat<f64>,
-    b: Mat<f64>,
-    c: Mat<f64>,
-    d: Mat<f64>,
+    sys: Lti,
     dt: f64,
 }
 
@@ -235,25 +253,32 @@ impl DiscreteStateSpace {
         if !(dt.is_finite() && dt > 0.0) {
             return Err(VestibularError::InvalidSampleTime { dt });
         }
-        check_dims(a.as_ref(), b.as_ref(), c.as_ref(), d.as_ref())?;
-        Ok(Self { a, b, c, d, dt })
+        Ok(Self {
+            sys: lti(a, b, c, d)?,
+            dt,
+        })
+    }
+
+    /// The matrices, as the state-space type shared with the MPC plant.
+    pub fn system(&self) -> &Lti {
+        &self.sys
     }
 
     /// State matrix `A_d` (`n×n`).
     pub fn a(&self) -> MatRef<'_, f64> {
-        self.a.as_ref()
+        self.sys.a()
     }
     /// Input matrix `B_d` (`n×m`).
     pub fn b(&self) -> MatRef<'_, f64> {
-        self.b.as_ref()
+        self.sys.b()
     }
     /// Output matrix `C` (`p×n`).
     pub fn c(&self) -> MatRef<'_, f64> {
-        self.c.as_ref()
+        self.sys.c()
     }
     /// Feed-through matrix `D` (`p×m`).
     pub fn d(&self) -> MatRef<'_, f64> {
-        self.d.as_ref()
+        self.sys.d()
     }
     /// Sample time in seconds.
     pub fn dt(&self) -> f64 {
@@ -261,15 +286,15 @@ impl DiscreteStateSpace {
     }
     /// Number of states `n`.
     pub fn n_states(&self) -> usize {
-        self.a.nrows()
+        self.sys.n_states()
     }
     /// Number of inputs `m`.
     pub fn n_inputs(&self) -> usize {
-        self.b.ncols()
+        self.sys.n_inputs()
     }
     /// Number of outputs `p`.
     pub fn n_outputs(&self) -> usize {
-        self.c.nrows()
+        self.sys.n_outputs()
     }
 
     /// Transfer matrix `G(z) = C (zI − A)⁻¹ B + D` at a complex point `z`.
@@ -277,7 +302,7 @@ impl DiscreteStateSpace {
     /// # Errors
     /// [`VestibularError::EvaluationAtPole`] or [`VestibularError::NonFinite`].
     pub fn eval_z(&self, z: c64) -> Result<Mat<c64>> {
-        resolvent_response(&self.a, &self.b, &self.c, &self.d, z)
+        resolvent_response(&self.sys, z)
     }
 
     /// Frequency response `G(e^{jω dt})` at angular frequency `omega` (rad/s).
@@ -306,28 +331,18 @@ impl DiscreteStateSpace {
         let (n, m, p) = (self.n_states(), self.n_inputs(), self.n_outputs());
         let mut x = vec![0.0; n];
         let mut xn = vec![0.0; n];
+        let mut uk = vec![0.0; m];
+        let mut yk = vec![0.0; p];
         let mut y = Mat::zeros(u.nrows(), p);
         for k in 0..u.nrows() {
-            for i in 0..p {
-                let mut s = 0.0;
-                for l in 0..n {
-                    s += self.c[(i, l)] * x[l];
-                }
-                for j in 0..m {
-                    s += self.d[(i, j)] * u[(k, j)];
-                }
-                y[(k, i)] = s;
+            for (j, v) in uk.iter_mut().enumerate() {
+                *v = u[(k, j)];
             }
-            for i in 0..n {
-                let mut s = 0.0;
-                for l in 0..n {
-                    s += self.a[(i, l)] * x[l];
-                }
-                for j in 0..m {
-                    s += self.b[(i, j)] * u[(k, j)];
-                }
-                xn[i] = s;
+            self.sys.output(&x, &uk, &mut yk);
+            for (i, &v) in yk.iter().enumerate() {
+                y[(k, i)] = v;
             }
+            self.sys.state_update(&x, &uk, &mut xn);
             std::mem::swap(&mut x, &mut xn);
         }
         Ok(y)
