@@ -323,84 +323,11 @@ impl Algorithm for Ga {
         }
         // Crossover children.
         for k in 0..n_xover {
-            let (p1, p2) = (self.parents[2 * k], self.parents[2 * k + 1]);
-            let row = n_elite + k;
-            let (x1, x2) = (
-                &self.pop[p1 * d..(p1 + 1) * d],
-                &self.pop[p2 * d..(p2 + 1) * d],
-            );
-            let child = &mut self.next[row * d..(row + 1) * d];
-            match self.resolved {
-                GaOperators::MixedInteger {
-                    laplace_b_real,
-                    laplace_b_integer,
-                    ..
-                } => {
-                    for m in 0..d {
-                        let b = if ctx.space.is_integer(m) {
-                            laplace_b_integer
-                        } else {
-                            laplace_b_real
-                        };
-                        let u: f64 = ctx.rng.random();
-                        let u = u.max(f64::MIN_POSITIVE);
-                        let beta = if u <= 0.5 { -b * u.ln() } else { b * u.ln() };
-                        child[m] = x1[m] + beta * (x1[m] - x2[m]).abs();
-                    }
-                    ctx.space.clamp(child);
-                    ctx.space.truncate_integers(child, &mut ctx.rng);
-                }
-                _ => {
-                    for m in 0..d {
-                        child[m] = if ctx.rng.random::<bool>() {
-                            x1[m]
-                        } else {
-                            x2[m]
-                        };
-                    }
-                    ctx.space.round_integers(child);
-                }
-            }
-            ctx.repair(child, x1, &mut self.scratch);
+            self.crossover_child(ctx, k, n_elite);
         }
         // Mutation children.
         for k in 0..n_mut {
-            let p = self.parents[2 * n_xover + k];
-            let row = n_elite + n_xover + k;
-            match self.resolved {
-                GaOperators::MixedInteger {
-                    power_p_real,
-                    power_p_integer,
-                    ..
-                } => {
-                    let (lo, up) = (ctx.space.lower(), ctx.space.upper());
-                    let x = &self.pop[p * d..(p + 1) * d];
-                    let child = &mut self.next[row * d..(row + 1) * d];
-                    for m in 0..d {
-                        let pw = if ctx.space.is_integer(m) {
-                            power_p_integer
-                        } else {
-                            power_p_real
-                        };
-                        let s = ctx.rng.random::<f64>().powf(pw);
-                        let r: f64 = ctx.rng.random();
-                        let t = if up[m] > x[m] {
-                            (x[m] - lo[m]) / (up[m] - x[m])
-                        } else {
-                            f64::INFINITY
-                        };
-                        child[m] = if t < r {
-                            x[m] - s * (x[m] - lo[m])
-                        } else {
-                            x[m] + s * (up[m] - x[m])
-                        };
-                    }
-                    ctx.space.clamp(child);
-                    ctx.space.truncate_integers(child, &mut ctx.rng);
-                    ctx.repair(child, x, &mut self.scratch);
-                }
-                _ => self.adaptive_feasible(ctx, p, row),
-            }
+            self.mutation_child(ctx, k, n_elite, n_xover);
         }
         ctx.evaluator
             .evaluate_batch(&self.next[n_elite * d..], &mut self.next_scores[n_elite..])?;
@@ -424,5 +351,92 @@ impl Ga {
     /// The current population (row-major `pop × d`) and its scores.
     pub fn population(&self) -> (&[f64], &[f64]) {
         (&self.pop, &self.scores)
+    }
+
+    /// Crossover child `k` (row `n_elite + k` of `next`) of the parents `2k`, `2k + 1`:
+    /// Laplace crossover (mixed-integer operators) or uniform crossover, then repaired.
+    fn crossover_child(&mut self, ctx: &mut Context<'_>, k: usize, n_elite: usize) {
+        let d = ctx.space.dimension();
+        let (p1, p2) = (self.parents[2 * k], self.parents[2 * k + 1]);
+        let row = n_elite + k;
+        let (x1, x2) = (
+            &self.pop[p1 * d..(p1 + 1) * d],
+            &self.pop[p2 * d..(p2 + 1) * d],
+        );
+        let child = &mut self.next[row * d..(row + 1) * d];
+        match self.resolved {
+            GaOperators::MixedInteger {
+                laplace_b_real,
+                laplace_b_integer,
+                ..
+            } => {
+                for m in 0..d {
+                    let b = if ctx.space.is_integer(m) {
+                        laplace_b_integer
+                    } else {
+                        laplace_b_real
+                    };
+                    let u: f64 = ctx.rng.random();
+                    let u = u.max(f64::MIN_POSITIVE);
+                    let beta = if u <= 0.5 { -b * u.ln() } else { b * u.ln() };
+                    child[m] = x1[m] + beta * (x1[m] - x2[m]).abs();
+                }
+                ctx.space.clamp(child);
+                ctx.space.truncate_integers(child, &mut ctx.rng);
+            }
+            _ => {
+                for m in 0..d {
+                    child[m] = if ctx.rng.random::<bool>() {
+                        x1[m]
+                    } else {
+                        x2[m]
+                    };
+                }
+                ctx.space.round_integers(child);
+            }
+        }
+        ctx.repair(child, x1, &mut self.scratch);
+    }
+
+    /// Mutation child `k` (row `n_elite + n_xover + k` of `next`) of parent `2 n_xover + k`:
+    /// power mutation (mixed-integer operators) or the adaptive-feasible one.
+    fn mutation_child(&mut self, ctx: &mut Context<'_>, k: usize, n_elite: usize, n_xover: usize) {
+        let d = ctx.space.dimension();
+        let p = self.parents[2 * n_xover + k];
+        let row = n_elite + n_xover + k;
+        match self.resolved {
+            GaOperators::MixedInteger {
+                power_p_real,
+                power_p_integer,
+                ..
+            } => {
+                let (lo, up) = (ctx.space.lower(), ctx.space.upper());
+                let x = &self.pop[p * d..(p + 1) * d];
+                let child = &mut self.next[row * d..(row + 1) * d];
+                for m in 0..d {
+                    let pw = if ctx.space.is_integer(m) {
+                        power_p_integer
+                    } else {
+                        power_p_real
+                    };
+                    let s = ctx.rng.random::<f64>().powf(pw);
+                    let r: f64 = ctx.rng.random();
+                    let t = if up[m] > x[m] {
+                        (x[m] - lo[m]) / (up[m] - x[m])
+                    } else {
+                        f64::INFINITY
+                    };
+                    child[m] = if t < r {
+                        x[m] - s * (x[m] - lo[m])
+                    } else {
+                        x[m] + s * (up[m] - x[m])
+                    };
+                }
+                ctx.space.clamp(child);
+                ctx.space.truncate_integers(child, &mut ctx.rng);
+                ctx.repair(child, x, &mut self.scratch);
+            }
+            _ => self.adaptive_feasible(ctx, p, row),
+        }
     }
 }

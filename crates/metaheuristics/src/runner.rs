@@ -473,34 +473,7 @@ impl<'a, P: Problem> Runner<'a, P> {
                 minimum: 2,
             });
         }
-        let planned_iterations = match (self.max_iterations, self.max_evaluations) {
-            (None, None) => {
-                return Err(Error::InvalidBudget {
-                    what: "give max_iterations and/or max_evaluations",
-                });
-            }
-            (Some(0), _) | (_, Some(0)) => {
-                return Err(Error::InvalidBudget {
-                    what: "a zero budget",
-                });
-            }
-            (Some(t), _) => t,
-            (None, Some(e)) => e.saturating_sub(pop).div_ceil(pop).max(1),
-        };
-        if let Some(s) = self.stall {
-            if s.generations == 0 || s.tolerance.is_nan() || s.tolerance < 0.0 {
-                return Err(Error::InvalidParameter {
-                    name: "stall",
-                    value: s.tolerance,
-                    expected: "generations ≥ 1 and tolerance ≥ 0",
-                });
-            }
-        }
-        if self.cache.is_some() {
-            if let Some(index) = space.integer_mask().iter().position(|&b| !b) {
-                return Err(Error::CacheNeedsIntegerProblem { index });
-            }
-        }
+        let planned_iterations = self.planned_iterations(pop, &space)?;
         let cache = self.cache.clone();
         let problem: &dyn Problem = self.problem;
         let mut ctx = Context {
@@ -569,6 +542,40 @@ impl<'a, P: Problem> Runner<'a, P> {
             wall_time: start.elapsed(),
             history,
         })
+    }
+
+    /// The iterations the budget plans for a population of `pop` (for the observers), after
+    /// checking the budget, the stall rule and that a cache goes with an integer `space`.
+    fn planned_iterations(&self, pop: usize, space: &SearchSpace) -> Result<usize, Error> {
+        let planned = match (self.max_iterations, self.max_evaluations) {
+            (None, None) => {
+                return Err(Error::InvalidBudget {
+                    what: "give max_iterations and/or max_evaluations",
+                });
+            }
+            (Some(0), _) | (_, Some(0)) => {
+                return Err(Error::InvalidBudget {
+                    what: "a zero budget",
+                });
+            }
+            (Some(t), _) => t,
+            (None, Some(e)) => e.saturating_sub(pop).div_ceil(pop).max(1),
+        };
+        if let Some(s) = self.stall {
+            if s.generations == 0 || s.tolerance.is_nan() || s.tolerance < 0.0 {
+                return Err(Error::InvalidParameter {
+                    name: "stall",
+                    value: s.tolerance,
+                    expected: "generations ≥ 1 and tolerance ≥ 0",
+                });
+            }
+        }
+        if self.cache.is_some() {
+            if let Some(index) = space.integer_mask().iter().position(|&b| !b) {
+                return Err(Error::CacheNeedsIntegerProblem { index });
+            }
+        }
+        Ok(planned)
     }
 
     fn record<A: Algorithm>(
