@@ -160,6 +160,56 @@ impl Usage {
             sample: 0,
         }
     }
+
+    /// Sample `k` (at `time`) of a value with a symmetric bound (Cartesian, leg speed): the
+    /// peak of `|v|` (reset at the first sample) and its ratio to the bound, and the violation
+    /// if `|v|` exceeds the bound.
+    fn observe_abs(&mut self, v: f64, k: usize, time: f64) -> Option<Violation> {
+        if v.abs() > self.peak || k == 0 {
+            self.peak = v.abs();
+            self.ratio = self.peak / self.bound;
+            self.sample = k;
+        }
+        (v.abs() > self.bound).then(|| Violation {
+            sample: k,
+            time,
+            limit: self.limit,
+            value: v,
+            bound: self.bound.copysign(v),
+            excess: v.abs() - self.bound,
+        })
+    }
+
+    /// Sample `k` (at `time`) of a leg length `l` against its shortest (`below`) or longest
+    /// length: the extreme length with its stroke usage `stroke()`, and the violation if `l`
+    /// passes the bound.
+    fn observe_length(
+        &mut self,
+        l: f64,
+        below: bool,
+        stroke: impl FnOnce() -> f64,
+        k: usize,
+        time: f64,
+    ) -> Option<Violation> {
+        let (beyond_peak, beyond_bound, excess) = if below {
+            (l < self.peak, l < self.bound, self.bound - l)
+        } else {
+            (l > self.peak, l > self.bound, l - self.bound)
+        };
+        if beyond_peak {
+            self.peak = l;
+            self.ratio = stroke();
+            self.sample = k;
+        }
+        beyond_bound.then(|| Violation {
+            sample: k,
+            time,
+            limit: self.limit,
+            value: l,
+            bound: self.bound,
+            excess,
+        })
+    }
 }
 
 /// The result of a trajectory check.
@@ -333,14 +383,10 @@ impl<'a> TrajectoryChecker<'a> {
         let lengths = g.leg_lengths(&sample.pose)?;
         let speeds = g.leg_speeds(&sample.pose, &sample.velocity)?;
         let time = k as f64 * self.report.dt;
+        // The first violation in the documented order: Cartesian (axis, quantity), leg
+        // lengths (per leg: shortest, longest), leg speeds.
         let mut first: Option<Violation> = None;
-        let mut note = |v: Violation| {
-            if first.is_none() {
-                first = Some(v);
-            }
-        };
         let r = &mut self.report;
-
         for axis in Axis::ALL {
             let values = [
                 sample.pose.get(axis),
@@ -349,77 +395,17 @@ impl<'a> TrajectoryChecker<'a> {
             ];
             for q in Quantity::ALL {
                 let u = &mut r.cartesian[axis.index()][q.index()];
-                let v = values[q.index()];
-                if v.abs() > u.peak || k == 0 {
-                    u.peak = v.abs();
-                    u.ratio = u.peak / u.bound;
-                    u.sample = k;
-                }
-                if v.abs() > u.bound {
-                    note(Violation {
-                        sample: k,
-                        time,
-                        limit: u.limit,
-                        value: v,
-                        bound: u.bound.copysign(v),
-                        excess: v.abs() - u.bound,
-                    });
-                }
+                first = first.or(u.observe_abs(values[q.index()], k, time));
             }
         }
         for leg in 0..6 {
             let l = lengths[leg];
-            let u = &mut r.leg_min_length[leg];
-            if l < u.peak {
-                u.peak = l;
-                u.ratio = g.leg_stroke_usage(leg, l).max(0.0);
-                u.sample = k;
-            }
-            if l < u.bound {
-                note(Violation {
-                    sample: k,
-                    time,
-                    limit: u.limit,
-                    value: l,
-                    bound: u.bound,
-                    excess: u.bound - l,
-                });
-            }
-            let u = &mut r.leg_max_length[leg];
-            if l > u.peak {
-                u.peak = l;
-                u.ratio = g.leg_stroke_usage(leg, l).max(0.0);
-                u.sample = k;
-            }
-            if l > u.bound {
-                note(Violation {
-                    sample: k,
-                    time,
-                    limit: u.limit,
-                    value: l,
-                    bound: u.bound,
-                    excess: l - u.bound,
-                });
-            }
+            let stroke = || g.leg_stroke_usage(leg, l).max(0.0);
+            first = first.or(r.leg_min_length[leg].observe_length(l, true, stroke, k, time));
+            first = first.or(r.leg_max_length[leg].observe_length(l, false, stroke, k, time));
         }
         for leg in 0..6 {
-            let s = speeds[leg];
-            let u = &mut r.leg_speed[leg];
-            if s.abs() > u.peak || k == 0 {
-                u.peak = s.abs();
-                u.ratio = u.peak / u.bound;
-                u.sample = k;
-            }
-            if s.abs() > u.bound {
-                note(Violation {
-                    sample: k,
-                    time,
-                    limit: u.limit,
-                    value: s,
-                    bound: u.bound.copysign(s),
-                    excess: s.abs() - u.bound,
-                });
-            }
+            first = first.or(r.leg_speed[leg].observe_abs(speeds[leg], k, time));
         }
         r.samples += 1;
         if let Some(v) = first {
