@@ -389,32 +389,25 @@ impl Parametric {
         let Some(maps) = AffineMaps::evaluate(problem, solver, keep, targets)? else {
             return Ok(None);
         };
-        let AffineMaps {
-            n,
-            nx,
-            nu,
-            nt,
-            dp,
-            m,
-            w_const,
-            w_map,
-            lo_const,
-            hi_const,
-            k_map,
-            k_used,
-            k_first,
-            k_last,
-        } = maps;
-        let rows = LazyRows::new(m, dp, lo_const, hi_const, &k_map, k_used, k_first, k_last);
+        let rows = LazyRows::new(
+            maps.m,
+            maps.dp,
+            maps.lo_const,
+            maps.hi_const,
+            &maps.k_map,
+            maps.k_used,
+            maps.k_first,
+            maps.k_last,
+        );
         Ok(Some(Self {
-            n,
-            nx,
-            nu,
-            nt,
-            dp,
-            w_const,
-            w_map,
-            w0: vec![0.0; n],
+            n: maps.n,
+            nx: maps.nx,
+            nu: maps.nu,
+            nt: maps.nt,
+            dp: maps.dp,
+            w_const: maps.w_const,
+            w_map: maps.w_map,
+            w0: vec![0.0; maps.n],
             rows,
         }))
     }

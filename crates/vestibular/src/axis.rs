@@ -11,6 +11,37 @@ use std::str::FromStr;
 
 use crate::error::VestibularError;
 
+/// `Display` (the axis's `name()`) and `FromStr` (a name, case-insensitive, surrounding white
+/// space ignored; `$expected` lists them for the error) of an axis enum with `ALL` and `name()`.
+macro_rules! named_axis {
+    ($ty:ident, $expected:literal) => {
+        impl fmt::Display for $ty {
+            fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+                f.write_str(self.name())
+            }
+        }
+
+        impl FromStr for $ty {
+            type Err = VestibularError;
+
+            #[doc = concat!("Parses ", $expected, " (case-insensitive, surrounding whitespace ignored).")]
+            ///
+            /// # Errors
+            /// [`VestibularError::UnknownAxis`] for anything else.
+            fn from_str(s: &str) -> Result<Self, Self::Err> {
+                let t = s.trim();
+                Self::ALL
+                    .into_iter()
+                    .find(|a| a.name().eq_ignore_ascii_case(t))
+                    .ok_or_else(|| VestibularError::UnknownAxis {
+                        given: s.to_owned(),
+                        expected: $expected,
+                    })
+            }
+        }
+    };
+}
+
 /// A translational body axis, sensed by the otoliths (specific force along it).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub enum TranslationAxis {
@@ -45,30 +76,7 @@ impl TranslationAxis {
     }
 }
 
-impl fmt::Display for TranslationAxis {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(self.name())
-    }
-}
-
-impl FromStr for TranslationAxis {
-    type Err = VestibularError;
-
-    /// Parses `x`, `y` or `z` (case-insensitive, surrounding whitespace ignored).
-    ///
-    /// # Errors
-    /// [`VestibularError::UnknownAxis`] for anything else.
-    fn from_str(s: &str) -> Result<Self, Self::Err> {
-        let t = s.trim();
-        Self::ALL
-            .into_iter()
-            .find(|a| a.name().eq_ignore_ascii_case(t))
-            .ok_or_else(|| VestibularError::UnknownAxis {
-                given: s.to_owned(),
-                expected: "x, y or z",
-            })
-    }
-}
+named_axis!(TranslationAxis, "x, y or z");
 
 /// A rotational body axis, sensed by the semicircular canals (angular velocity about it).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
@@ -114,27 +122,4 @@ impl RotationAxis {
     }
 }
 
-impl fmt::Display for RotationAxis {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(self.name())
-    }
-}
-
-impl FromStr for RotationAxis {
-    type Err = VestibularError;
-
-    /// Parses `roll`, `pitch` or `yaw` (case-insensitive, surrounding whitespace ignored).
-    ///
-    /// # Errors
-    /// [`VestibularError::UnknownAxis`] for anything else.
-    fn from_str(s: &str) -> Result<Self, Self::Err> {
-        let t = s.trim();
-        Self::ALL
-            .into_iter()
-            .find(|a| a.name().eq_ignore_ascii_case(t))
-            .ok_or_else(|| VestibularError::UnknownAxis {
-                given: s.to_owned(),
-                expected: "roll, pitch or yaw",
-            })
-    }
-}
+named_axis!(RotationAxis, "roll, pitch or yaw");

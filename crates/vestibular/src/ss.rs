@@ -7,6 +7,45 @@ use crate::expm::{check_finite, zoh};
 use crate::filter::DiscreteFilter;
 use mca_lti::{Lti, LtiError};
 
+/// The accessors of a model holding its matrices in `sys` ([`Lti`]): `system`, `a`, `b`, `c`,
+/// `d`, `n_states`, `n_inputs`, `n_outputs` (`$a`, `$b` name `A` and `B` in the docs).
+macro_rules! lti_accessors {
+    ($a:literal, $b:literal) => {
+        /// The matrices, as the state-space type shared with the MPC plant.
+        pub fn system(&self) -> &Lti {
+            &self.sys
+        }
+        #[doc = concat!("State matrix `", $a, "` (`n×n`).")]
+        pub fn a(&self) -> MatRef<'_, f64> {
+            self.sys.a()
+        }
+        #[doc = concat!("Input matrix `", $b, "` (`n×m`).")]
+        pub fn b(&self) -> MatRef<'_, f64> {
+            self.sys.b()
+        }
+        /// Output matrix `C` (`p×n`).
+        pub fn c(&self) -> MatRef<'_, f64> {
+            self.sys.c()
+        }
+        /// Feed-through matrix `D` (`p×m`).
+        pub fn d(&self) -> MatRef<'_, f64> {
+            self.sys.d()
+        }
+        /// Number of states `n`.
+        pub fn n_states(&self) -> usize {
+            self.sys.n_states()
+        }
+        /// Number of inputs `m`.
+        pub fn n_inputs(&self) -> usize {
+            self.sys.n_inputs()
+        }
+        /// Number of outputs `p`.
+        pub fn n_outputs(&self) -> usize {
+            self.sys.n_outputs()
+        }
+    };
+}
+
 /// [`VestibularError`] for an [`LtiError`] (the dimensions or entries of `(A, B, C, D)`).
 fn lti_error(e: LtiError, n: usize, m: usize) -> VestibularError {
     match e {
@@ -171,39 +210,7 @@ impl StateSpace {
         }
     }
 
-    /// The matrices, as the state-space type shared with the MPC plant.
-    pub fn system(&self) -> &Lti {
-        &self.sys
-    }
-
-    /// State matrix `A` (`n×n`).
-    pub fn a(&self) -> MatRef<'_, f64> {
-        self.sys.a()
-    }
-    /// Input matrix `B` (`n×m`).
-    pub fn b(&self) -> MatRef<'_, f64> {
-        self.sys.b()
-    }
-    /// Output matrix `C` (`p×n`).
-    pub fn c(&self) -> MatRef<'_, f64> {
-        self.sys.c()
-    }
-    /// Feed-through matrix `D` (`p×m`).
-    pub fn d(&self) -> MatRef<'_, f64> {
-        self.sys.d()
-    }
-    /// Number of states `n`.
-    pub fn n_states(&self) -> usize {
-        self.sys.n_states()
-    }
-    /// Number of inputs `m`.
-    pub fn n_inputs(&self) -> usize {
-        self.sys.n_inputs()
-    }
-    /// Number of outputs `p`.
-    pub fn n_outputs(&self) -> usize {
-        self.sys.n_outputs()
-    }
+    lti_accessors!("A", "B");
 
     /// Transfer matrix `G(s) = C (sI − A)⁻¹ B + D` at a complex point (`p×m`).
     ///
@@ -259,42 +266,10 @@ impl DiscreteStateSpace {
         })
     }
 
-    /// The matrices, as the state-space type shared with the MPC plant.
-    pub fn system(&self) -> &Lti {
-        &self.sys
-    }
-
-    /// State matrix `A_d` (`n×n`).
-    pub fn a(&self) -> MatRef<'_, f64> {
-        self.sys.a()
-    }
-    /// Input matrix `B_d` (`n×m`).
-    pub fn b(&self) -> MatRef<'_, f64> {
-        self.sys.b()
-    }
-    /// Output matrix `C` (`p×n`).
-    pub fn c(&self) -> MatRef<'_, f64> {
-        self.sys.c()
-    }
-    /// Feed-through matrix `D` (`p×m`).
-    pub fn d(&self) -> MatRef<'_, f64> {
-        self.sys.d()
-    }
+    lti_accessors!("A_d", "B_d");
     /// Sample time in seconds.
     pub fn dt(&self) -> f64 {
         self.dt
-    }
-    /// Number of states `n`.
-    pub fn n_states(&self) -> usize {
-        self.sys.n_states()
-    }
-    /// Number of inputs `m`.
-    pub fn n_inputs(&self) -> usize {
-        self.sys.n_inputs()
-    }
-    /// Number of outputs `p`.
-    pub fn n_outputs(&self) -> usize {
-        self.sys.n_outputs()
     }
 
     /// Transfer matrix `G(z) = C (zI − A)⁻¹ B + D` at a complex point `z`.

@@ -180,24 +180,13 @@ impl Condensed {
         let sblk = |t: usize| &f.step_resp[t * blk_y..(t + 1) * blk_y];
         let phi_blk = |i: usize| -> &[f64] { &f.phi[(i - 1) * blk_x..i * blk_x] };
         let bb = nu * nu;
-        // out[(i·nu + j)·ny + c] += sign · sa[c,i] sb[c,j]
-        let stsc = |sa: &[f64], sb: &[f64], out: &mut [f64], sign: f64| {
-            for i in 0..nu {
-                for j in 0..nu {
-                    let o = &mut out[(i * nu + j) * ny..(i * nu + j + 1) * ny];
-                    for c in 0..ny {
-                        o[c] += sign * (sa[c * nu + i] * sb[c * nu + j]);
-                    }
-                }
-            }
-        };
         let wb = bb * ny; // one block, all channels
         let mut w = vec![0.0; nc * (nc + 1) / 2 * wb];
         for lp in 0..nc {
             let base = tri(nc, 0, lp) * wb;
             let out = &mut w[base..base + wb];
             for i in lp.max(1)..=np {
-                stsc(sblk(i), sblk(i - lp), out, 1.0);
+                add_st_by_channel(sblk(i), sblk(i - lp), nu, nu, ny, out, 1.0);
             }
         }
         let mut tmp = vec![0.0; wb];
@@ -206,29 +195,18 @@ impl Condensed {
                 let src = tri(nc, l, lp) * wb;
                 tmp.copy_from_slice(&w[src..src + wb]);
                 if l == 0 && lp == 0 {
-                    stsc(sblk(0), sblk(0), &mut tmp, 1.0);
+                    add_st_by_channel(sblk(0), sblk(0), nu, nu, ny, &mut tmp, 1.0);
                 }
-                stsc(sblk(np - l), sblk(np - lp), &mut tmp, -1.0);
+                add_st_by_channel(sblk(np - l), sblk(np - lp), nu, nu, ny, &mut tmp, -1.0);
                 let dst = tri(nc, l + 1, lp + 1) * wb;
                 w[dst..dst + wb].copy_from_slice(&tmp);
             }
         }
-        // out[(i·nx + j)·ny + c] += sign · sa[c,i] ph[c,j]
-        let stpc = |sa: &[f64], ph: &[f64], out: &mut [f64], sign: f64| {
-            for i in 0..nu {
-                for j in 0..nx {
-                    let o = &mut out[(i * nx + j) * ny..(i * nx + j + 1) * ny];
-                    for c in 0..ny {
-                        o[c] += sign * (sa[c * nu + i] * ph[c * nx + j]);
-                    }
-                }
-            }
-        };
         let zb = nu * nx * ny;
         let mut z = vec![0.0; nc * zb];
         let mut cur = vec![0.0; zb];
         for i in 1..=np {
-            stpc(sblk(i), phi_blk(i), &mut cur, 1.0);
+            add_st_by_channel(sblk(i), phi_blk(i), nu, nx, ny, &mut cur, 1.0);
         }
         let mut zt = vec![0.0; zb];
         for l in 0..nc {
@@ -236,9 +214,9 @@ impl Condensed {
             if l + 1 < nc {
                 zt.copy_from_slice(&cur);
                 if l == 0 {
-                    stpc(sblk(0), &f.cm, &mut zt, 1.0);
+                    add_st_by_channel(sblk(0), &f.cm, nu, nx, ny, &mut zt, 1.0);
                 }
-                stpc(sblk(np - l), phi_blk(np), &mut zt, -1.0);
+                add_st_by_channel(sblk(np - l), phi_blk(np), nu, nx, ny, &mut zt, -1.0);
                 // cur = zt · A (per channel)
                 cur.fill(0.0);
                 for i in 0..nu {
@@ -328,24 +306,12 @@ fn hessian_blocks(d: Dims, step_resp: &[f64], q: &[f64]) -> Vec<f64> {
     let Dims { nu, ny, np, nc, .. } = d;
     let blk_y = ny * nu;
     let sblk = |t: usize| &step_resp[t * blk_y..(t + 1) * blk_y];
-    // Sᵀ_a Q S_b (nu×nu, row-major) helper.
-    let stqs = |sa: &[f64], sb: &[f64], out: &mut [f64], sign: f64| {
-        for i in 0..nu {
-            for j in 0..nu {
-                let mut v = 0.0;
-                for c in 0..ny {
-                    v += sa[c * nu + i] * q[c] * sb[c * nu + j];
-                }
-                out[i * nu + j] += sign * v;
-            }
-        }
-    };
     let bb = nu * nu;
     let mut w = vec![0.0; nc * nc * bb]; // block (l, l') at (l*nc + l')*bb
     for lp in 0..nc {
         let out = &mut w[lp * bb..(lp + 1) * bb];
         for i in lp.max(1)..=np {
-            stqs(sblk(i), sblk(i - lp), out, 1.0);
+            add_stq(sblk(i), sblk(i - lp), nu, nu, q, out, 1.0);
         }
     }
     let mut tmp = vec![0.0; bb];
@@ -353,9 +319,9 @@ fn hessian_blocks(d: Dims, step_resp: &[f64], q: &[f64]) -> Vec<f64> {
         for lp in l..nc - 1 {
             tmp.copy_from_slice(&w[(l * nc + lp) * bb..(l * nc + lp + 1) * bb]);
             if l == 0 && lp == 0 {
-                stqs(sblk(0), sblk(0), &mut tmp, 1.0);
+                add_stq(sblk(0), sblk(0), nu, nu, q, &mut tmp, 1.0);
             }
-            stqs(sblk(np - l), sblk(np - lp), &mut tmp, -1.0);
+            add_stq(sblk(np - l), sblk(np - lp), nu, nu, q, &mut tmp, -1.0);
             let dst = ((l + 1) * nc + lp + 1) * bb;
             w[dst..dst + bb].copy_from_slice(&tmp);
         }
@@ -414,20 +380,9 @@ fn kx_maps(
     let sblk = |t: usize| &step_resp[t * blk_y..(t + 1) * blk_y];
     // Φ_i for i ≥ 1 (Φ_0 = C is `cmat`).
     let phi_blk = |i: usize| -> &[f64] { &phi[(i - 1) * blk_x..i * blk_x] };
-    let stq_phi = |sa: &[f64], ph: &[f64], out: &mut [f64], sign: f64| {
-        for i in 0..nu {
-            for j in 0..nx {
-                let mut v = 0.0;
-                for c in 0..ny {
-                    v += sa[c * nu + i] * q[c] * ph[c * nx + j];
-                }
-                out[i * nx + j] += sign * v;
-            }
-        }
-    };
     let mut z = vec![0.0; nu * nx];
     for i in 1..=np {
-        stq_phi(sblk(i), phi_blk(i), &mut z, 1.0);
+        add_stq(sblk(i), phi_blk(i), nu, nx, q, &mut z, 1.0);
     }
     let mut zt = vec![0.0; nu * nx];
     for l in 0..nc {
@@ -439,9 +394,9 @@ fn kx_maps(
         if l + 1 < nc {
             zt.copy_from_slice(&z);
             if l == 0 {
-                stq_phi(sblk(0), cmat, &mut zt, 1.0);
+                add_stq(sblk(0), cmat, nu, nx, q, &mut zt, 1.0);
             }
-            stq_phi(sblk(np - l), phi_blk(np), &mut zt, -1.0);
+            add_stq(sblk(np - l), phi_blk(np), nu, nx, q, &mut zt, -1.0);
             for i in 0..nu {
                 for j in 0..nx {
                     let mut v = 0.0;
@@ -582,5 +537,41 @@ fn constraint_rows(d: Dims, bounds: &Bounds, step_resp: &[f64], phi: &[f64]) -> 
         ko,
         y_lo,
         y_hi,
+    }
+}
+
+/// `out[i·nb + j] += sign · Σ_c sa[c, i] q_c sb[c, j]` for `i < nu`, `j < nb` (`sa` with `nu`
+/// columns, `sb` with `nb`, both row-major over the `q.len()` channels): a block `S_aᵀ Q S_b`
+/// or `S_aᵀ Q Φ`.
+fn add_stq(sa: &[f64], sb: &[f64], nu: usize, nb: usize, q: &[f64], out: &mut [f64], sign: f64) {
+    for i in 0..nu {
+        for j in 0..nb {
+            let mut v = 0.0;
+            for c in 0..q.len() {
+                v += sa[c * nu + i] * q[c] * sb[c * nb + j];
+            }
+            out[i * nb + j] += sign * v;
+        }
+    }
+}
+
+/// `out[(i·nb + j)·ny + c] += sign · sa[c, i] sb[c, j]`: [`add_stq`] per channel `c`,
+/// unweighted (the pieces of [`WeightBasis`]).
+fn add_st_by_channel(
+    sa: &[f64],
+    sb: &[f64],
+    nu: usize,
+    nb: usize,
+    ny: usize,
+    out: &mut [f64],
+    sign: f64,
+) {
+    for i in 0..nu {
+        for j in 0..nb {
+            let o = &mut out[(i * nb + j) * ny..(i * nb + j + 1) * ny];
+            for c in 0..ny {
+                o[c] += sign * (sa[c * nu + i] * sb[c * nb + j]);
+            }
+        }
     }
 }
