@@ -201,7 +201,7 @@ impl Usage {
             self.ratio = stroke();
             self.sample = k;
         }
-        beyond_bound.then(|| Violation {
+        beyond_bound.then_some(Violation {
             sample: k,
             time,
             limit: self.limit,

@@ -146,11 +146,12 @@ mod tests {
 
     #[test]
     fn kind_and_backend_agree() {
-        for kind in [
+        let kinds = [
             SolverKind::Native,
             #[cfg(feature = "clarabel")]
             SolverKind::Clarabel,
-        ] {
+        ];
+        for kind in kinds.iter().copied() {
             assert_eq!(kind.backend().kind(), kind);
             assert_eq!(kind.backend().name(), kind.as_str());
         }

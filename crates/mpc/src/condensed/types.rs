@@ -73,7 +73,7 @@ pub struct RowLayout {
 }
 
 impl RowLayout {
-    /// The rows [`Condensed::new`] builds for `bounds`: one per channel with a finite bound on
+    /// The rows [`Condensed::new`](super::Condensed::new) builds for `bounds`: one per channel with a finite bound on
     /// either side (`Δu`, `u`, output), per move or prediction step.
     pub fn of(bounds: &Bounds) -> Self {
         RowLayout {
@@ -83,7 +83,7 @@ impl RowLayout {
         }
     }
     /// Rows of `A` at horizons `(Np, Nc)`: `Nc·(Δu channels + u channels) + Np·(output
-    /// channels)` ([`Condensed::num_constraints`] of the problem built with this layout).
+    /// channels)` ([`Condensed::num_constraints`](super::Condensed::num_constraints) of the problem built with this layout).
     pub fn rows(&self, np: usize, nc: usize) -> usize {
         nc * (self.du_channels.len() + self.u_channels.len()) + np * self.y_channels.len()
     }

@@ -650,7 +650,8 @@ impl QpSolver for NativeSolver {
         "native"
     }
 
-    /// [`NativeSolver::augmented`]: the factor and `M` rows are reused.
+    /// The augmented solver of the same factor: the factor and `M` rows are reused (no
+    /// refactoring).
     fn with_slacks(
         &self,
         num_slacks: usize,

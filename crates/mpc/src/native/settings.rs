@@ -2,12 +2,12 @@
 
 use crate::error::MpcError;
 
-/// Settings of the [`NativeSolver`], built in the builder style:
+/// Settings of the [`NativeSolver`](super::NativeSolver), built in the builder style:
 /// `NativeSettings::default().max_iterations(200).primal_tol(1e-10)`.
 #[derive(Clone, Debug, PartialEq)]
 pub struct NativeSettings {
     /// Maximum number of working-set changes per solve (default 10 000); reaching it gives
-    /// [`QpStatus::IterationLimit`].
+    /// [`QpStatus::IterationLimit`](crate::QpStatus::IterationLimit).
     pub max_iterations: usize,
     /// Absolute primal feasibility tolerance on `a_iᵀz` (default 1e-9).
     pub primal_tol: f64,
@@ -26,7 +26,7 @@ pub struct NativeSettings {
     /// Start each call from the previous call's working set (default `true`).
     pub warm_start: bool,
     /// Build the screening subspace (tier 2 of the feasibility check, see
-    /// [`NativeSolver::screening_rank`]) at set-up (default `false`). It costs two `m n²`
+    /// [`NativeSolver::screening_rank`](super::NativeSolver::screening_rank)) at set-up (default `false`). It costs two `m n²`
     /// products and an `n × n` eigendecomposition at set-up and `O(p)` per uncertain row per
     /// check; measured on the MPC replay of `benches/mpc_step.rs` it no longer pays for itself
     /// (docs/performance.md), so it is off unless asked for.

@@ -28,7 +28,7 @@ pub type SlackRow = (Option<usize>, Option<(usize, f64)>);
 ///
 /// A step is [`ParametricSolver::load`] (the parameter) then [`ParametricSolver::solve_loaded`]
 /// (the solve, which [`crate::StepReport::solve_time`] times); the solver then holds at least
-/// the first move `Δu(k)` ([`ParametricSolver::first_move`]) and completes the whole `ΔU` on
+/// the first move `Δu(k)` ([`ParametricSolver::accept_first_move`]) and completes the whole `ΔU` on
 /// demand ([`ParametricSolver::complete_solution`]). Results must equal those of
 /// [`Condensed::fill`] + [`QpSolver::solve`](crate::QpSolver::solve) on the same data up to rounding, and the warm start
 /// is shared with [`QpSolver::solve`](crate::QpSolver::solve) (both entry points may be mixed on one solver).
