@@ -3,7 +3,7 @@
 //! See the [crate documentation](crate) for the update rules.
 
 use crate::Error;
-use crate::runner::{Algorithm, Context, finite_mean};
+use crate::runner::{Algorithm, Context, check, check_population, finite_mean};
 use rand::Rng;
 
 /// The power exponent `a` of the fragrance `f = c·|I|^a`.
@@ -214,24 +214,7 @@ impl Algorithm for Boa {
 
     fn initialise(&mut self, ctx: &mut Context<'_>) -> Result<(), Error> {
         let n = self.population;
-        if n < 2 {
-            return Err(Error::PopulationTooSmall {
-                algorithm: "BOA",
-                population: n,
-                minimum: 2,
-            });
-        }
-        let check = |name, value: f64, ok: bool, expected| {
-            if ok {
-                Ok(())
-            } else {
-                Err(Error::InvalidParameter {
-                    name,
-                    value,
-                    expected,
-                })
-            }
-        };
+        check_population("BOA", n, 2)?;
         let p = self.switch_probability;
         check(
             "switch_probability",

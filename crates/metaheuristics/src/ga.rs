@@ -3,7 +3,7 @@
 //! See the [crate documentation](crate) for the operators.
 
 use crate::Error;
-use crate::runner::{Algorithm, Context, finite_mean};
+use crate::runner::{Algorithm, Context, check, check_population, finite_mean};
 use rand::Rng;
 use rand::seq::SliceRandom;
 
@@ -223,29 +223,21 @@ impl Algorithm for Ga {
 
     fn initialise(&mut self, ctx: &mut Context<'_>) -> Result<(), Error> {
         let n = self.population;
-        if n < 2 {
-            return Err(Error::PopulationTooSmall {
-                algorithm: "GA",
-                population: n,
-                minimum: 2,
-            });
-        }
+        check_population("GA", n, 2)?;
         let e = self.elites();
-        if e >= n {
-            return Err(Error::InvalidParameter {
-                name: "elite_count",
-                value: e as f64,
-                expected: "smaller than the population",
-            });
-        }
+        check(
+            "elite_count",
+            e as f64,
+            e < n,
+            "smaller than the population",
+        )?;
         let f = self.crossover_fraction;
-        if !(0.0..=1.0).contains(&f) {
-            return Err(Error::InvalidParameter {
-                name: "crossover_fraction",
-                value: f,
-                expected: "in [0, 1]",
-            });
-        }
+        check(
+            "crossover_fraction",
+            f,
+            (0.0..=1.0).contains(&f),
+            "in [0, 1]",
+        )?;
         self.resolved = match self.operators {
             GaOperators::Auto if ctx.space.any_integer() => GaOperators::MI_LXPM,
             GaOperators::Auto => GaOperators::Continuous,
@@ -264,13 +256,7 @@ impl Algorithm for Ga {
                 ("power_p_real", power_p_real),
                 ("power_p_integer", power_p_integer),
             ] {
-                if !(v.is_finite() && v > 0.0) {
-                    return Err(Error::InvalidParameter {
-                        name,
-                        value: v,
-                        expected: "finite and > 0",
-                    });
-                }
+                check(name, v, v.is_finite() && v > 0.0, "finite and > 0")?;
             }
         }
         let d = ctx.space.dimension();

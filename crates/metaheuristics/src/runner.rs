@@ -639,6 +639,41 @@ pub(crate) fn finite_mean(values: &[f64]) -> f64 {
     }
 }
 
+/// `Ok` if `ok`, else [`Error::InvalidParameter`] for `name = value` (`expected` says what
+/// is allowed): the parameter checks of the algorithms' `initialise`.
+pub(crate) fn check(
+    name: &'static str,
+    value: f64,
+    ok: bool,
+    expected: &'static str,
+) -> Result<(), Error> {
+    if ok {
+        Ok(())
+    } else {
+        Err(Error::InvalidParameter {
+            name,
+            value,
+            expected,
+        })
+    }
+}
+
+/// [`Error::PopulationTooSmall`] unless `population ≥ minimum` (for `algorithm`).
+pub(crate) fn check_population(
+    algorithm: &'static str,
+    population: usize,
+    minimum: usize,
+) -> Result<(), Error> {
+    if population < minimum {
+        return Err(Error::PopulationTooSmall {
+            algorithm,
+            population,
+            minimum,
+        });
+    }
+    Ok(())
+}
+
 /// A [`Error::NoFeasiblePointFound`] from [`SearchSpace`] sampling, with the problem's own
 /// description of its cheap constraints filled in (other errors pass unchanged).
 pub(crate) fn name_cheap_constraint(mut e: Error, describe: impl FnOnce() -> String) -> Error {

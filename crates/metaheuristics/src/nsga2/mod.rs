@@ -108,7 +108,7 @@ pub use sort::{
 use crate::Error;
 use crate::problem::{MultiObjectiveProblem, Rejection, SearchSpace};
 use crate::runner::Rng;
-use crate::runner::name_cheap_constraint;
+use crate::runner::{check_population, name_cheap_constraint};
 use rand::{Rng as _, SeedableRng};
 use rayon::prelude::*;
 use std::cmp::Ordering;
@@ -291,13 +291,7 @@ impl Nsga2 {
     }
 
     fn validate(&self, m: usize, d: usize) -> Result<Settings, Error> {
-        if self.population < MIN_POPULATION {
-            return Err(Error::PopulationTooSmall {
-                algorithm: NAME,
-                population: self.population,
-                minimum: MIN_POPULATION,
-            });
-        }
+        check_population(NAME, self.population, MIN_POPULATION)?;
         if self.generations == 0 {
             return Err(Error::InvalidBudget {
                 what: "NSGA-II needs at least 1 generation",
