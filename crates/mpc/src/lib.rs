@@ -188,7 +188,7 @@ pub use condensed::{Bounds, Condensed, Reference, RowLayout, SoftPenalty, SoftPr
 pub use controller::{Mpc, MpcSettings, MpcStats, MpcTemplate, StepOutput, StepReport};
 pub use error::MpcError;
 pub use plant::Plant;
-pub use qp::{ActiveConstraint, QpSolver, QpStatus, Side, SolveInfo};
+pub use qp::{ActiveConstraint, ParametricSolver, QpSolver, QpStatus, Side, SlackRow, SolveInfo};
 #[cfg(feature = "clarabel")]
 pub mod clarabel_backend;
 pub mod native;
