@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Run `mca compare6` on every drive of a split and tabulate who wins each criterion.
+"""Run `mca compare --channels all` on every drive of a split and tabulate who wins each criterion.
 
     python3 scripts/compare_split.py --mca target/release/mca --split data/drives-v2/validation \
         [--config six.toml] [--washout-config W.toml] [--longitudinal] --out DIR
@@ -16,7 +16,7 @@ f̂ RMSE, f̂ CC, ω̂ RMSE, ω̂ CC and the time above the rotation threshold, 
 meets the issue's bar on that channel (lower RMSEs, no lower CC, no more time above the
 threshold, zero violations). A channel counts as excited by a drive when the washout's scaled
 reference of the sensation is not zero (its RMSE against a platform at rest would be > 0:
-here, when either compare6 RMSE of the sensation is above 1e-9). Writes DIR/summary.json.
+here, when either 6-DoF compare RMSE of the sensation is above 1e-9). Writes DIR/summary.json.
 """
 import argparse
 import json
@@ -40,13 +40,14 @@ def mca_json(cmd, config, washout, path):
 
 
 def run(mca, drive, out, config, washout):
-    cmd = [mca, "compare6", "--scenario", str(drive), "--out", str(out), "--force"]
+    cmd = [mca, "compare", "--channels", "all", "--scenario", str(drive), "--out", str(out), "--force"]
     return mca_json(cmd, config, washout, out / "compare6.json")
 
 
 def run_longitudinal(mca, drives, out, config, washout):
     """One `mca compare` over all drives: per drive stem, the (MPC, washout) rows judged."""
-    cmd = [mca, "compare", "--no-preview", "--allow-expensive", "--out", str(out), "--force"]
+    cmd = [mca, "compare", "--channels", "longitudinal", "--no-preview", "--allow-expensive",
+           "--out", str(out), "--force"]
     for d in drives:
         cmd += ["--scenario", str(d)]
     j = mca_json(cmd, config, washout, out / "compare.json")
@@ -100,7 +101,7 @@ def main():
     ap.add_argument("--config")
     ap.add_argument("--washout-config")
     ap.add_argument("--longitudinal", action="store_true",
-                    help="run `mca compare` (the longitudinal-only MPC) instead of `mca compare6`")
+                    help="run `mca compare` (the longitudinal-only MPC) instead of `mca compare --channels all`")
     ap.add_argument("--out", required=True, type=Path)
     a = ap.parse_args()
     drives = []

@@ -78,7 +78,7 @@ an automotive MEMS IMU — for tuning (**train**), choosing between configuratio
 and a final report (**test**, never used for either). Format: `#` comment lines, the header
 `t,a_x,a_y,a_z,w_roll,w_pitch,w_yaw,phi,theta`, 100 Hz rows from `t = 0` (s, m/s², rad/s, rad;
 body axes x forward, y right, z down, accelerations without gravity, [model.md](../../docs/model.md) §8), read by
-`mca simulate6 --scenario FILE` (the longitudinal `mca simulate --scenario` accepts only
+`mca simulate --channels all --scenario FILE` (the longitudinal `mca simulate --scenario` accepts only
 `t,a_x,w_pitch[,theta]`: write those columns with `--longitudinal DIR`, below). Each file's
 comment lines give its source (package, version, file, window, SHA-256), licence, the generator
 command and seed, the models and every manoeuvre. How the drives are made, the parameters and

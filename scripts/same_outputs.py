@@ -48,13 +48,14 @@ CASES = [
     ("simulate-v1-drive", ["simulate", "--scenario",
                            "data/drives/train/udds_emergency_stop.csv", "--out", "{out}"]),
     ("compare-builtin", ["compare", "--scenario", "builtin", "--out", "{out}"]),
-    ("simulate6-default", ["simulate6", "--out", "{out}"]),
-    ("simulate6-washout", ["simulate6", "--algorithm", "washout", "--out", "{out}"]),
-    ("simulate6-v2-drive", ["simulate6", "--scenario",
+    ("simulate6-default", ["simulate", "--channels", "all", "--out", "{out}"]),
+    ("simulate6-washout", ["simulate", "--channels", "all", "--algorithm", "washout", "--out",
+                           "{out}"]),
+    ("simulate6-v2-drive", ["simulate", "--scenario",
                             "data/drives-v2/validation/wltc_medium_roundabout_rough.csv",
                             "--out", "{out}"]),
-    ("compare6-builtin", ["compare6", "--out", "{out}"]),
-    ("compare6-v2-drive", ["compare6", "--scenario",
+    ("compare6-builtin", ["compare", "--channels", "all", "--out", "{out}"]),
+    ("compare6-v2-drive", ["compare", "--channels", "all", "--scenario",
                            "data/drives-v2/validation/cmap4108468_rural_corners.csv",
                            "--out", "{out}"]),
     ("omct", ["omct", "--algorithm", "both", "--frequencies", "0.5,3.98", "--out", "{out}"]),
@@ -63,6 +64,27 @@ CASES = [
                       "--out", "{out}"]),
 ]
 STUDY = ("study-quick", ["study", "--quick", "--out", "{out}"])
+
+# The 6-DoF commands before one `simulate`/`compare`/`bench` ran every channel set (issue 23.2):
+# `--old-cli` runs the --before binary with these names.
+OLD_NAMES = {"simulate": "simulate6", "compare": "compare6", "bench": "bench-six-dof"}
+
+
+def old_cli(args):
+    """The arguments for a binary of the older CLI: `X --channels all` → `X6`; a drive that
+    chooses the four channels by its columns gets the 6-DoF command too."""
+    if args and args[0] in OLD_NAMES:
+        six = "--channels" in args and args[args.index("--channels") + 1] == "all"
+        six = six or any("drives-v2" in x for x in args)
+        if six:
+            rest = list(args[1:])
+            if "--channels" in rest:
+                i = rest.index("--channels")
+                del rest[i:i + 2]
+            return [OLD_NAMES[args[0]]] + rest
+    if args and args[0] == "bench":
+        return ["bench-qp"] + list(args[1:])
+    return list(args)
 
 # JSON/TOML keys whose values are allowed to differ (timings, paths, versions).
 TIMING_KEYS = re.compile(
@@ -216,6 +238,8 @@ def main():
     ap.add_argument("--tol", type=float, default=1e-9, help="relative tolerance (default 1e-9)")
     ap.add_argument("--study", action="store_true", help="also `mca study --quick` (minutes)")
     ap.add_argument("--only", nargs="*", help="run only these cases (by name)")
+    ap.add_argument("--old-cli", action="store_true",
+                    help="--before has the older commands simulate6/compare6/bench-six-dof/bench-qp")
     a = ap.parse_args()
     if os.path.exists(a.work):
         sys.exit(f"--work {a.work} exists; give a new directory")
@@ -230,7 +254,8 @@ def main():
         codes = {}
         for side, binary in (("before", a.before), ("after", a.after)):
             d = os.path.join(a.work, side, name)
-            cmd = [os.path.abspath(binary)] + [x.replace("{out}", d) for x in args]
+            argv = old_cli(args) if side == "before" and a.old_cli else args
+            cmd = [os.path.abspath(binary)] + [x.replace("{out}", d) for x in argv]
             p = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True)
             codes[side] = p.returncode
             if p.returncode not in (0, 3, 4, 5):

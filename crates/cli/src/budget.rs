@@ -185,14 +185,7 @@ mod tests {
         for n in ["live", "send", "bench-live"] {
             assert!(!guarded(n));
         }
-        for n in [
-            "simulate",
-            "tune",
-            "study",
-            "bench-qp",
-            "simulate6",
-            "compare",
-        ] {
+        for n in ["simulate", "tune", "study", "bench", "simulate", "compare"] {
             assert!(guarded(n));
         }
     }

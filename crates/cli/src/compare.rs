@@ -7,10 +7,11 @@
 use crate::cost::Check;
 use crate::drives::{self, Drive, Split};
 use crate::output::{self, Input};
+use crate::platform::Platform;
 use crate::progress::Status;
 use crate::status::{self, Safety};
 use crate::{ReadArgs, cost};
-use anyhow::{Context, Result};
+use anyhow::{Context, Result, bail};
 use clap::Args;
 use mca_cueing::{CueingConfig, Metrics, ReferenceMode, Scenario, ValidatedConfig, WashoutConfig};
 use mca_tuning::comparison::{self, PairTally, Sense};
@@ -42,6 +43,12 @@ pub struct CompareArgs {
     /// data/drives/train and data/drives/validation (relative to the current directory).
     #[arg(long, value_name = "builtin|FILE|DIR")]
     pub scenario: Vec<String>,
+    /// The channels: `longitudinal`, or `all` (the 6-DoF controller against the 6-DoF washout,
+    /// per channel: compare6.md, compare6.json). Default: as the configurations, else the
+    /// drives, say (a 6-DoF `--config`, `builtin-lap` or a recording with lateral, vertical or
+    /// yaw columns: all).
+    #[arg(long, value_name = "longitudinal|all", value_parser = crate::platform::parse_channel, value_delimiter = ',')]
+    pub channels: Vec<Vec<mca_cueing::Channel>>,
     /// Leave out the MPC with the offline `preview` reference (its generic path is about 50×
     /// slower per step than the causal predictors').
     #[arg(long)]
@@ -304,7 +311,73 @@ struct GroupTally<'a> {
 }
 
 /// `mca compare`.
+/// The platform `mca compare` runs ([`crate::platform::choose`]) over its drives (directories
+/// expanded).
+fn platform(a: &CompareArgs) -> Result<Platform> {
+    let channels: Vec<mca_cueing::Channel> = a.channels.iter().flatten().copied().collect();
+    let configs: Vec<&Path> = a.config.iter().map(PathBuf::as_path).collect();
+    let mut drives: Vec<String> = Vec::new();
+    for s in &a.scenario {
+        if s == "builtin-lap" {
+            drives.push(s.clone());
+            continue;
+        }
+        for d in drives::expand(std::slice::from_ref(s))? {
+            drives.push(
+                d.path
+                    .map_or_else(|| "builtin".to_string(), |p| p.display().to_string()),
+            );
+        }
+    }
+    let refs: Vec<&str> = drives.iter().map(String::as_str).collect();
+    crate::platform::choose(&channels, &configs, &refs)
+}
+
+/// The 6-DoF comparison of `mca compare`'s flags: one drive, one MPC configuration, one washout.
+fn six_compare(a: CompareArgs) -> Result<crate::six_dof::SixCompare> {
+    let lap = ["builtin-lap".to_string()];
+    let given: &[String] = if a.scenario.is_empty() {
+        &lap
+    } else {
+        &a.scenario
+    };
+    let [scenario] = given else {
+        bail!(
+            "the 6-DoF comparison runs one drive (--scenario builtin-lap|builtin|FILE), got {}",
+            given.join(", ")
+        );
+    };
+    if Path::new(scenario).is_dir() {
+        bail!("the 6-DoF comparison runs one drive: --scenario {scenario} is a directory");
+    }
+    if a.config.len() > 1 || a.washout_config.len() > 1 {
+        bail!(
+            "the 6-DoF comparison compares one MPC configuration with one washout: give at most \
+             one --config and one --washout-config"
+        );
+    }
+    Ok(crate::six_dof::SixCompare {
+        scenario: crate::six_dof::SixDrive {
+            scenario: scenario.clone(),
+            samples: a.samples,
+            read: a.read,
+        },
+        config: crate::six_dof::SixConfigSource {
+            config: a.config.into_iter().next(),
+            np: None,
+            nc: None,
+        },
+        washout_config: a.washout_config.into_iter().next(),
+        allow_expensive: a.allow_expensive,
+        force: a.force,
+        out: a.out,
+    })
+}
+
 pub fn run(a: CompareArgs) -> Result<i32> {
+    if platform(&a)? == Platform::SixDof {
+        return crate::six_dof::run_compare(six_compare(a)?);
+    }
     output::install_interrupt(output::OnInterrupt::Exit)?;
     let defaulted = a.scenario.is_empty();
     let scen: Vec<String> = if defaulted {

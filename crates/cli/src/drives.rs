@@ -15,8 +15,11 @@ use std::path::{Path, PathBuf};
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Split {
-    /// The built-in 35 s drive.
+    /// The built-in 35 s longitudinal drive (`builtin`).
     Builtin,
+    /// The built-in 85 s 6-DoF lap (`builtin-lap`).
+    #[serde(rename = "builtin-lap")]
+    BuiltinLap,
     /// A file in a directory named `train` (or `training`).
     Training,
     /// A file in a directory named `validation` (or `val`).
@@ -26,10 +29,11 @@ pub enum Split {
 }
 
 impl Split {
-    /// `builtin`, `training`, `validation` or `other`.
+    /// `builtin`, `builtin-lap`, `training`, `validation` or `other`.
     pub fn as_str(self) -> &'static str {
         match self {
             Split::Builtin => "builtin",
+            Split::BuiltinLap => "builtin-lap",
             Split::Training => "training",
             Split::Validation => "validation",
             Split::Other => "other",
@@ -49,10 +53,10 @@ impl Split {
     }
 }
 
-/// One drive to load: `None` for the built-in drive, else a CSV file.
+/// One drive to load: `None` for a built-in drive (which: its split), else a CSV file.
 #[derive(Clone, Debug, PartialEq)]
 pub struct DriveSpec {
-    /// The CSV file (`None`: the built-in drive).
+    /// The CSV file (`None`: the built-in drive of [`DriveSpec::split`]).
     pub path: Option<PathBuf>,
     /// Its split.
     pub split: Split,
@@ -80,10 +84,14 @@ pub fn expand(specs: &[String]) -> Result<Vec<DriveSpec>> {
         }
     };
     for s in specs {
-        if s == "builtin" {
+        if s == "builtin" || s == "builtin-lap" {
             push(DriveSpec {
                 path: None,
-                split: Split::Builtin,
+                split: if s == "builtin" {
+                    Split::Builtin
+                } else {
+                    Split::BuiltinLap
+                },
             });
             continue;
         }
@@ -119,7 +127,7 @@ pub fn expand(specs: &[String]) -> Result<Vec<DriveSpec>> {
             });
         } else {
             bail!(
-                "--scenario {s}: no such file or directory (give `builtin`, a CSV file or a directory of them)"
+                "--scenario {s}: no such file or directory (give `builtin`, `builtin-lap`, a CSV file or a directory of them)"
             );
         }
     }
@@ -131,7 +139,7 @@ pub fn expand(specs: &[String]) -> Result<Vec<DriveSpec>> {
 pub fn inputs<'a>(specs: &'a [String]) -> Vec<Input<'a>> {
     specs
         .iter()
-        .filter(|s| s.as_str() != "builtin")
+        .filter(|s| s.as_str() != "builtin" && s.as_str() != "builtin-lap")
         .map(|s| ("--scenario", Path::new(s.as_str())))
         .collect()
 }
@@ -148,11 +156,12 @@ pub fn load(
     load_channel(specs, read, dt, samples, allow_expensive, None)
 }
 
-/// [`load`] for one cueing channel: without a channel, longitudinal recordings (`builtin` = the
-/// built-in 35 s drive) as [`load`] does; with one, 6-DoF recordings (`builtin` = the built-in
-/// lap, [`MotionScenario::builtin_lap`]) projected on the channel ([`MotionScenario::channel`];
-/// a longitudinal recording projected on the longitudinal channel is bit for bit what the
-/// longitudinal reader gives).
+/// [`load`] for one cueing channel: without a channel, longitudinal recordings as [`load`]
+/// does; with one, 6-DoF recordings projected on the channel ([`MotionScenario::channel`]; a
+/// longitudinal recording projected on the longitudinal channel is bit for bit what the
+/// longitudinal reader gives). `builtin` is the built-in 35 s drive and `builtin-lap` the 85 s
+/// lap ([`MotionScenario::builtin_lap`]) either way: without a channel, the lap's longitudinal
+/// channel.
 pub fn load_channel(
     specs: &[DriveSpec],
     read: &ReadArgs,
@@ -169,10 +178,18 @@ pub fn load_channel(
         let spec = d
             .path
             .as_ref()
-            .map_or_else(|| "builtin".to_string(), |p| p.display().to_string());
-        let s = if let Some(channel) = channel {
-            let m = load_motion(read, d.path.as_deref(), dt)
-                .with_context(|| format!("drive {spec}"))?;
+            .map_or_else(|| d.split.as_str().to_string(), |p| p.display().to_string());
+        let lap = d.path.is_none() && d.split == Split::BuiltinLap;
+        let s = if let Some(channel) = channel.or(lap.then_some(Channel::Longitudinal)) {
+            let m = match (&d.path, d.split) {
+                (None, Split::Builtin) => MotionScenario::from_longitudinal(
+                    &read
+                        .load("builtin", dt, allow_expensive)
+                        .with_context(|| format!("drive {spec}"))?,
+                ),
+                (path, _) => load_motion(read, path.as_deref(), dt)
+                    .with_context(|| format!("drive {spec}"))?,
+            };
             let m = match samples {
                 Some(n) => m.truncated(n)?,
                 None => m,

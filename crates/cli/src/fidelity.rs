@@ -250,9 +250,9 @@ fn channel_parts(channel: mca_cueing::Channel) -> &'static str {
 
 /// The TOML `mca tune` writes for a candidate (`best.toml`, `front/NNN.toml`): without
 /// `--channel` (or for a washout) the configuration itself, for `mca simulate --config` (or
-/// `--washout-config`; a channel washout cues every channel of `mca simulate6 --algorithm
+/// `--washout-config`; a channel washout cues every channel of `mca simulate --channels all --algorithm
 /// washout`); with `--channel C` an MPC's is the `[C]` table of a 6-DoF configuration, for
-/// `mca simulate6 --config`, `compare6` and `bench-six-dof` (the other channels take their
+/// `mca simulate --channels all --config`, `compare --channels all` and `bench --channels all` (the other channels take their
 /// defaults). Checked by reading it back.
 fn candidate_toml(cand: &Candidate, channel: Option<mca_cueing::Channel>) -> Result<String> {
     Ok(cand.to_toml_for(channel)?)
@@ -900,7 +900,7 @@ pub fn run(args: TuneArgs, given: &[String]) -> Result<i32> {
         Candidate::Mpc(c) => c.dt,
         Candidate::Washout(_) => CueingConfig::default().dt,
     };
-    let specs = drives::expand(&args.fitness.scenario)?;
+    let specs = drives::expand(&args.fitness.scenarios(args.channel))?;
     let drives = drives::load_channel(
         &specs,
         &args.fitness.read,

@@ -17,6 +17,7 @@ mod live;
 mod npy;
 mod omct;
 mod output;
+mod platform;
 mod plots;
 mod progress;
 mod six_dof;
@@ -58,12 +59,15 @@ struct Cli {
 
 #[derive(Subcommand, Debug)]
 enum Command {
-    /// Run the MCA in closed loop over a scenario; write trajectory.csv, metrics.json and SVG plots.
+    /// Run the MCA in closed loop over a drive — the longitudinal channel (trajectory.csv) or the
+    /// four channels of the 6-DoF controller (trajectory-<channel>.csv, pose.csv) — and write
+    /// metrics.json and SVG plots.
     #[command(after_help = status::EXIT_STATUS_HELP)]
     Simulate(SimulateArgs),
-    /// Time the per-step QP (bounds and g filled, QP solved) on the real MCA plant and built-in drive.
+    /// Time the controller's step: the per-step QP (bounds and g filled, QP solved) on the real
+    /// MCA plant and built-in drive, or (--channels all) one whole 6-DoF step.
     #[command(after_help = status::EXIT_STATUS_HELP)]
-    BenchQp(BenchArgs),
+    Bench(BenchArgs),
     /// Export the QPs a closed-loop run solved as NumPy .npy files for peer solvers.
     #[command(after_help = status::EXIT_STATUS_HELP)]
     ExportQp(ExportArgs),
@@ -74,7 +78,8 @@ enum Command {
     #[command(after_help = status::EXIT_STATUS_HELP)]
     Tune(tune::TuneArgs),
     /// Compare the MPC (default, the paper's, given configurations, preview) with the classical
-    /// washout (default, given) on every drive: compare.md and compare.json.
+    /// washout (default, given) on every drive: compare.md and compare.json; with --channels
+    /// all the 6-DoF MPC with the 6-DoF washout per channel: compare6.md and compare6.json.
     #[command(after_help = status::EXIT_STATUS_HELP)]
     Compare(compare::CompareArgs),
     /// Reproduce the paper's study: seeded GA and BOA runs, Tables III–IV, Figs. 2–7.
@@ -93,17 +98,6 @@ enum Command {
     /// Benchmark the live loop on localhost: missed deadlines, jitter percentiles.
     #[command(after_help = status::EXIT_STATUS_HELP)]
     BenchLive(live::BenchLiveArgs),
-    /// Run the 6-DoF cueing (four channels, pose and leg checks) over a drive; write the
-    /// per-channel trajectories, pose.csv, metrics.json and SVG sheets (docs/six-dof-cli.md).
-    #[command(after_help = status::EXIT_STATUS_HELP)]
-    Simulate6(six_dof::Simulate6Args),
-    /// Compare the 6-DoF MPC with the 6-DoF washout on a drive, per channel: compare6.md and
-    /// compare6.json.
-    #[command(after_help = status::EXIT_STATUS_HELP)]
-    Compare6(six_dof::Compare6Args),
-    /// Time one whole 6-DoF step (four channels, pose integration, IK check) per horizon pair.
-    #[command(after_help = status::EXIT_STATUS_HELP)]
-    BenchSixDof(six_dof::BenchSixArgs),
 }
 
 /// Options shared by the commands that build a controller.
@@ -146,7 +140,8 @@ impl ReadArgs {
         Ok(())
     }
 
-    /// Read `builtin` or a CSV file at `dt`, printing the reader's warnings on stderr. Reading
+    /// Read `builtin` or a CSV file at `dt` (of a recording with lateral, vertical or yaw
+    /// columns its longitudinal channel), printing the reader's warnings on stderr. Reading
     /// is bounded by `--max-samples` (checked before anything is allocated); a cap so high that
     /// reading alone could exceed the memory limit needs `allow_expensive`.
     pub fn load(&self, spec: &str, dt: f64, allow_expensive: bool) -> Result<Scenario> {
@@ -166,6 +161,17 @@ impl ReadArgs {
                 );
             }
             Scenario::builtin(dt)?
+        } else if spec == "builtin-lap" {
+            // The 6-DoF lap's longitudinal channel.
+            let m = mca_cueing::MotionScenario::builtin_lap(dt)?;
+            if m.len() > self.max_samples {
+                bail!(
+                    "the built-in lap at dt = {dt} s has {} samples, more than --max-samples = {}",
+                    m.len(),
+                    self.max_samples
+                );
+            }
+            m.channel(Channel::Longitudinal)?
         } else {
             if reading(self.max_samples as f64) > cost::MAX_BYTES && !allow_expensive {
                 bail!(
@@ -175,7 +181,14 @@ impl ReadArgs {
                     cost::fmt_bytes(reading(self.max_samples as f64))
                 );
             }
-            Scenario::from_csv_path_with(spec, dt, &opts)?
+            if platform::recording_has_other_channels(std::path::Path::new(spec))? {
+                // A 6-DoF recording: its longitudinal channel (what the 6-DoF controller's
+                // longitudinal channel and `mca tune --channel longitudinal` see).
+                mca_cueing::MotionScenario::from_csv_path_with(spec, dt, &opts)?
+                    .channel(Channel::Longitudinal)?
+            } else {
+                Scenario::from_csv_path_with(spec, dt, &opts)?
+            }
         };
         for w in s.warnings() {
             eprintln!("warning: scenario {}: {w}", s.name());
@@ -186,9 +199,20 @@ impl ReadArgs {
 
 #[derive(Args, Debug)]
 struct SimulateArgs {
-    /// `builtin` for the built-in 35 s drive, or a CSV file with columns t,a_x,w_pitch[,theta].
-    #[arg(long, default_value = "builtin")]
-    scenario: String,
+    /// `builtin` (the built-in 35 s longitudinal drive), `builtin-lap` (the built-in 85 s 6-DoF
+    /// lap) or a CSV recording (columns t and any of a_x, a_y, a_z, w_roll, w_pitch, w_yaw, phi,
+    /// theta, psi). Default: `builtin`, or `builtin-lap` when `--channels` or `--config` chooses
+    /// all four channels.
+    #[arg(long, value_name = "builtin|builtin-lap|FILE")]
+    scenario: Option<String>,
+    /// The channels to run: `longitudinal`, or `all` (the four channels of the 6-DoF
+    /// controller). Default: as the configuration, else the recording, says (a 6-DoF
+    /// configuration, `builtin-lap` or a recording with lateral, vertical or yaw columns: all).
+    #[arg(long, value_name = "longitudinal|all", value_parser = platform::parse_channel, value_delimiter = ',')]
+    channels: Vec<Vec<Channel>>,
+    /// Keep only the first N samples of the drive (quick runs).
+    #[arg(long, value_name = "N")]
+    samples: Option<usize>,
     /// Prediction horizon Np (default: the configuration's, else 570).
     #[arg(long)]
     np: Option<usize>,
@@ -213,9 +237,16 @@ struct SimulateArgs {
     /// Replace the results an earlier run left in the output directory.
     #[arg(long)]
     force: bool,
+    /// Do not write the SVG plots.
+    #[arg(long)]
+    no_plots: bool,
+    /// Write the default configuration of the platform chosen (`--channels`) as TOML to FILE
+    /// (never over an existing file) and exit.
+    #[arg(long, value_name = "FILE", conflicts_with = "out")]
+    write_config: Option<PathBuf>,
     /// Output directory (created if missing; refused if it holds results, unless --force).
-    #[arg(long, value_name = "DIR")]
-    out: PathBuf,
+    #[arg(long, value_name = "DIR", required_unless_present = "write_config")]
+    out: Option<PathBuf>,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
@@ -228,12 +259,32 @@ enum AlgorithmArg {
 
 #[derive(Args, Debug)]
 struct BenchArgs {
-    /// Comma-separated horizons NPxNC.
-    #[arg(long, default_value = "300x3,450x9,570x18,2000x200")]
-    horizons: String,
-    /// Closed-loop steps per horizon on the built-in drive (at most its 3501 samples).
-    #[arg(long, default_value_t = 3501)]
-    steps: usize,
+    /// Comma-separated horizons NPxNC (set on every channel). Default: 300x3,450x9,570x18,2000x200
+    /// (longitudinal), 300x3,450x9,570x18 (all channels).
+    #[arg(long)]
+    horizons: Option<String>,
+    /// The channels: `longitudinal` (the per-step QP on the built-in drive) or `all` (one whole
+    /// 6-DoF step: four channels, pose integration, leg check). Default: as the configuration,
+    /// else the drive, says (a 6-DoF configuration or `builtin-lap`: all).
+    #[arg(long, value_name = "longitudinal|all", value_parser = platform::parse_channel, value_delimiter = ',')]
+    channels: Vec<Vec<Channel>>,
+    /// The drive: `builtin` (the longitudinal bench's only drive), `builtin-lap` or a CSV
+    /// recording (all channels). Default: `builtin`, or `builtin-lap` when `--channels` or
+    /// `--config` chooses all four channels.
+    #[arg(long, value_name = "builtin|builtin-lap|FILE")]
+    scenario: Option<String>,
+    /// Timed steps per horizon (default and at most: the whole drive, 3501 on `builtin`).
+    #[arg(long)]
+    steps: Option<usize>,
+    /// All channels: untimed steps over the start of the drive before the timed pass (the
+    /// controllers are reset in between).
+    #[arg(long, default_value_t = 500)]
+    warmup: usize,
+    /// All channels: keep only the first N samples of the drive.
+    #[arg(long, value_name = "N")]
+    samples: Option<usize>,
+    #[command(flatten)]
+    read: ReadArgs,
     /// Print one JSON object per horizon instead of a table.
     #[arg(long)]
     json: bool,
@@ -325,7 +376,7 @@ fn main() {
     }
     let res = match cli.command {
         Command::Simulate(a) => cmd_simulate(a),
-        Command::BenchQp(a) => cmd_bench(a),
+        Command::Bench(a) => cmd_bench(a),
         Command::ExportQp(a) => cmd_export(a),
         Command::Tune(a) => tune::run(a, &given_args(&matches, "tune")),
         Command::Study(a) => study::run(a),
@@ -334,9 +385,6 @@ fn main() {
         Command::Live(a) => live::run_live(a),
         Command::Send(a) => live::run_send(a),
         Command::BenchLive(a) => live::run_bench(a),
-        Command::Simulate6(a) => six_dof::run_simulate(a),
-        Command::Compare6(a) => six_dof::run_compare(a),
-        Command::BenchSixDof(a) => six_dof::run_bench(a),
     };
     let code = match res {
         Ok(code) => code,
@@ -390,8 +438,9 @@ fn six_dof_table(e: &CueingError) -> Option<Channel> {
 fn six_dof_hint(p: &std::path::Path, what: &str) -> String {
     format!(
         "hint: {} is a 6-DoF configuration ([longitudinal], [lateral], [vertical], [yaw] \
-         tables), read by `mca simulate6`, `compare6`, `bench-six-dof` and `mca tune --channel \
-         C`; this option takes {what}",
+         tables), read by `mca simulate`, `compare`, `bench` and `omct` on all four channels \
+         (`mca simulate --channels all`, or without --channels) and by `mca tune --channel C`; \
+         this option takes {what}",
         p.display()
     )
 }
@@ -578,7 +627,68 @@ const SIMULATE_FILES: [&str; 5] = [
     "platform.svg",
 ];
 
+/// The 6-DoF run of `mca simulate`'s flags.
+fn six_simulate(a: SimulateArgs, scenario: String) -> Result<six_dof::SixSimulate> {
+    refuse_longitudinal_only(&a.controller)?;
+    Ok(six_dof::SixSimulate {
+        scenario: six_dof::SixDrive {
+            scenario,
+            samples: a.samples,
+            read: a.read,
+        },
+        config: six_dof::SixConfigSource {
+            config: a.controller.config,
+            np: a.np,
+            nc: a.nc,
+        },
+        algorithm: a.algorithm,
+        washout_config: a.washout_config,
+        no_plots: a.no_plots,
+        write_config: a.write_config,
+        allow_expensive: a.allow_expensive,
+        force: a.force,
+        out: a.out,
+    })
+}
+
+/// `--solver` and `--reference` set the longitudinal controller; on the four channels they are
+/// each channel's fields of the 6-DoF configuration.
+fn refuse_longitudinal_only(c: &ControllerArgs) -> Result<()> {
+    for (flag, given) in [
+        ("--solver", c.solver.is_some()),
+        ("--reference", c.reference.is_some()),
+    ] {
+        if given {
+            bail!(
+                "{flag} sets the longitudinal controller; on the four channels set `solver` / \
+                 `reference` in each channel's table of the 6-DoF configuration (--config), or \
+                 run --channels longitudinal"
+            );
+        }
+    }
+    Ok(())
+}
+
 fn cmd_simulate(a: SimulateArgs) -> Result<i32> {
+    let channels: Vec<Channel> = a.channels.iter().flatten().copied().collect();
+    let configs: Vec<&std::path::Path> = a.controller.config.iter().map(|p| p.as_path()).collect();
+    let given: Vec<&str> = a.scenario.as_deref().into_iter().collect();
+    let chosen = platform::choose(&channels, &configs, &given)?;
+    let scenario_arg = a
+        .scenario
+        .clone()
+        .unwrap_or_else(|| chosen.default_drive().to_string());
+    if let Some(p) = &a.write_config
+        && chosen == platform::Platform::Longitudinal
+    {
+        return platform::write_default_config(p, chosen);
+    }
+    if chosen == platform::Platform::SixDof {
+        return six_dof::run_simulate(six_simulate(a, scenario_arg)?);
+    }
+    let Some(out) = a.out.clone() else {
+        bail!("--out is required");
+    };
     output::install_interrupt(OnInterrupt::Exit)?;
     let cfg = build_config(&a.controller, a.np, a.nc)?;
     if a.washout_config.is_some() && a.algorithm != AlgorithmArg::Washout {
@@ -589,7 +699,8 @@ fn cmd_simulate(a: SimulateArgs) -> Result<i32> {
         (None, AlgorithmArg::Washout) => Some(mca_cueing::WashoutConfig::default().validate()?),
         (None, AlgorithmArg::Mpc) => None,
     };
-    let scenario_path = (a.scenario != "builtin").then(|| PathBuf::from(&a.scenario));
+    let scenario_path = (scenario_arg != "builtin" && scenario_arg != "builtin-lap")
+        .then(|| PathBuf::from(&scenario_arg));
     let mut inputs: Vec<Input<'_>> = Vec::new();
     if let Some(p) = &scenario_path {
         inputs.push(("--scenario", p));
@@ -600,24 +711,31 @@ fn cmd_simulate(a: SimulateArgs) -> Result<i32> {
     if let Some(p) = &a.washout_config {
         inputs.push(("--washout-config", p));
     }
-    output::check(&a.out, &SIMULATE_FILES, &inputs, a.force)?;
+    output::check(&out, &SIMULATE_FILES, &inputs, a.force)?;
+    if a.samples.is_some_and(|n| n < 2) {
+        bail!("--samples must be ≥ 2");
+    }
     let estimate = |n: usize| match a.algorithm {
         AlgorithmArg::Mpc => cost::simulate_mpc(&cfg, n),
         AlgorithmArg::Washout => cost::simulate_washout(n),
     };
     // The built-in drive's length is known before it is built; a recording's after reading
     // (which --max-samples bounds).
-    let builtin = (a.scenario == "builtin").then(|| builtin_len(cfg.dt()));
+    let builtin = (scenario_arg == "builtin").then(|| builtin_len(cfg.dt()));
     if let Some(n) = builtin {
         a.read.check_builtin(n, cfg.dt())?;
         estimate(n).check(a.allow_expensive)?;
     }
-    let scenario = a.read.load(&a.scenario, cfg.dt(), a.allow_expensive)?;
+    let scenario = a.read.load(&scenario_arg, cfg.dt(), a.allow_expensive)?;
+    let scenario = match a.samples {
+        Some(n) => scenario.truncated(n)?,
+        None => scenario,
+    };
     if builtin.is_none() {
         estimate(scenario.len()).check(a.allow_expensive)?;
     }
     // The output directory is created and checked before the run.
-    let mut st = output::prepare(&a.out, &SIMULATE_FILES, &inputs, a.force)?;
+    let mut st = output::prepare(&out, &SIMULATE_FILES, &inputs, a.force)?;
 
     let status = Status::new("simulate: setting up the controller");
     let ticker = status.ticker();
@@ -670,11 +788,13 @@ fn cmd_simulate(a: SimulateArgs) -> Result<i32> {
         sim.trajectory.write_csv(&mut w)?;
         w.flush()?;
     }
-    let runs = [plots::Run::new(&sim.trajectory)];
-    status.set("simulate: writing the plots");
-    plots::sensations(&st.path("sensations.svg"), &runs)?;
-    plots::errors(&st.path("errors.svg"), &runs)?;
-    plots::platform(&st.path("platform.svg"), &runs, cfg.limits().into())?;
+    if !a.no_plots {
+        let runs = [plots::Run::new(&sim.trajectory)];
+        status.set("simulate: writing the plots");
+        plots::sensations(&st.path("sensations.svg"), &runs)?;
+        plots::errors(&st.path("errors.svg"), &runs)?;
+        plots::platform(&st.path("platform.svg"), &runs, cfg.limits().into())?;
+    }
     let m = &sim.metrics;
     let json = serde_json::json!({
         "algorithm": algorithm,
@@ -739,7 +859,7 @@ fn cmd_simulate(a: SimulateArgs) -> Result<i32> {
         m.step_us.median,
         m.step_us.p99,
         m.step_us.max,
-        a.out.display()
+        out.display()
     );
     Ok(Safety::of(m).report("simulate", scenario.len()))
 }
@@ -778,10 +898,55 @@ fn tally(s: &mut Safety, d: &StepDiagnostics) {
     s.implausible += usize::from(d.implausible);
 }
 
+/// `mca bench` of the four channels.
+fn six_bench(a: BenchArgs, scenario: String) -> Result<six_dof::SixBench> {
+    refuse_longitudinal_only(&a.controller)?;
+    Ok(six_dof::SixBench {
+        horizons: a
+            .horizons
+            .unwrap_or_else(|| "300x3,450x9,570x18".to_string()),
+        steps: a.steps,
+        warmup: a.warmup,
+        scenario: six_dof::SixDrive {
+            scenario,
+            samples: a.samples,
+            read: a.read,
+        },
+        config: a.controller.config,
+        json: a.json,
+        allow_expensive: a.allow_expensive,
+    })
+}
+
 fn cmd_bench(a: BenchArgs) -> Result<i32> {
+    let channels: Vec<Channel> = a.channels.iter().flatten().copied().collect();
+    let configs: Vec<&std::path::Path> = a.controller.config.iter().map(|p| p.as_path()).collect();
+    let given: Vec<&str> = a.scenario.as_deref().into_iter().collect();
+    let chosen = platform::choose(&channels, &configs, &given)?;
+    let scenario = a
+        .scenario
+        .clone()
+        .unwrap_or_else(|| chosen.default_drive().to_string());
+    if chosen == platform::Platform::SixDof {
+        return six_dof::run_bench(six_bench(a, scenario)?);
+    }
+    if scenario != "builtin" {
+        bail!(
+            "--scenario {scenario}: the longitudinal bench times the QP on the built-in drive; a \
+             recording is timed with --channels all"
+        );
+    }
+    if a.samples.is_some() {
+        bail!("--samples is for --channels all; the longitudinal bench takes --steps N");
+    }
+    let horizons_text = a
+        .horizons
+        .clone()
+        .unwrap_or_else(|| "300x3,450x9,570x18,2000x200".to_string());
+    let steps_arg = a.steps.unwrap_or(builtin_len(0.01));
     output::install_interrupt(OnInterrupt::Exit)?;
-    let horizons = parse_horizons(&a.horizons)?;
-    if a.steps == 0 {
+    let horizons = parse_horizons(&horizons_text)?;
+    if steps_arg == 0 {
         bail!("--steps must be ≥ 1");
     }
     // Validate every horizon before running any.
@@ -791,13 +956,13 @@ fn cmd_bench(a: BenchArgs) -> Result<i32> {
         .collect::<Result<_>>()?;
     let dt = cfgs[0].dt();
     check_builtin(dt, a.allow_expensive)?;
-    check_steps(a.steps, dt)?;
-    let steps = a.steps.min(builtin_len(dt));
+    check_steps(steps_arg, dt)?;
+    let steps = steps_arg.min(builtin_len(dt));
     let sets: Vec<Vec<_>> = cfgs.iter().map(|c| vec![c]).collect();
     cost::bench(&sets, steps, builtin_len(dt)).check(a.allow_expensive)?;
     let scenario = Scenario::builtin(dt)?;
-    let steps = a.steps.min(scenario.len());
-    let status = Status::new("bench-qp");
+    let steps = steps_arg.min(scenario.len());
+    let status = Status::new("bench");
     let ticker = status.ticker();
     if !a.json {
         println!(
@@ -819,11 +984,7 @@ fn cmd_bench(a: BenchArgs) -> Result<i32> {
     }
     let mut code = status::OK;
     for cfg in &cfgs {
-        status.set(format!(
-            "bench-qp: setting up Np={} Nc={}",
-            cfg.np(),
-            cfg.nc()
-        ));
+        status.set(format!("bench: setting up Np={} Nc={}", cfg.np(), cfg.nc()));
         let t0 = Instant::now();
         let mut mpc = MpcCueing::new(cfg)?;
         if cfg.reference() == ReferenceMode::Preview {
@@ -831,7 +992,7 @@ fn cmd_bench(a: BenchArgs) -> Result<i32> {
         }
         let setup_ms = t0.elapsed().as_secs_f64() * 1e3;
         status.count(
-            format!("bench-qp: Np={} Nc={} step", cfg.np(), cfg.nc()),
+            format!("bench: Np={} Nc={} step", cfg.np(), cfg.nc()),
             steps,
         );
         let mut times = Vec::with_capacity(steps);
@@ -884,7 +1045,7 @@ fn cmd_bench(a: BenchArgs) -> Result<i32> {
                 it.median
             );
         }
-        let who = format!("bench-qp {}x{}", cfg.np(), cfg.nc());
+        let who = format!("bench {}x{}", cfg.np(), cfg.nc());
         code = status::worst(code, safety.report(&who, steps));
     }
     drop(ticker);

@@ -1,7 +1,7 @@
 //! `mca omct`: the Objective Motion Cueing Test of the MPC (with any reference predictors) and
 //! the classical washout — gain, phase, distortion and limit activity of every test at every
-//! frequency ([`mca_tuning::omct`]) on the longitudinal channel (`--config`) and the lateral,
-//! vertical and yaw channels of the 6-DoF configuration (`--six-dof-config`); writes
+//! frequency ([`mca_tuning::omct`]) on the longitudinal, lateral, vertical and yaw channels of
+//! `--config` (a longitudinal configuration for the longitudinal channel, or a 6-DoF one); writes
 //! `omct.csv`, `omct.json` and one Bode sheet per test (`<test>.svg`, one line per algorithm).
 //! See `docs/omct.md`.
 
@@ -12,7 +12,7 @@ use crate::progress::Status;
 use crate::status::{self, Safety};
 use anyhow::{Context, Result, bail};
 use clap::{Args, ValueEnum};
-use mca_cueing::sixdof::{SixDofConfig, channel_default};
+use mca_cueing::sixdof::SixDofConfig;
 use mca_cueing::washout::WashoutConfig;
 use mca_cueing::{Channel, CueingConfig, ReferenceMode, SolverKind, ValidatedConfig};
 use mca_tuning::omct::{Axis, Omct, OmctReport, OmctSettings, OmctTest};
@@ -40,21 +40,17 @@ pub struct OmctArgs {
     pub algorithm: AlgorithmsArg,
     /// The channels to test, comma-separated or repeated. Default: all four.
     ///
-    /// Their tests: longitudinal (`--config`): surge, pitch, pitch-to-surge, surge-to-pitch;
-    /// lateral: sway, roll, roll-to-sway, sway-to-roll; vertical: heave; yaw: yaw (these three
-    /// `--six-dof-config`).
+    /// Their tests: longitudinal: surge, pitch, pitch-to-surge, surge-to-pitch; lateral: sway,
+    /// roll, roll-to-sway, sway-to-roll; vertical: heave; yaw: yaw.
     #[arg(long, value_enum, value_delimiter = ',')]
     pub channels: Vec<Channel>,
-    /// MPC configuration of the longitudinal channel (TOML, docs/cueing.md). It also gives the
-    /// closed loop every algorithm runs in on that channel (dt, vestibular models, limits).
-    /// Default: `CueingConfig::default()`.
+    /// MPC configuration (TOML): a longitudinal one (docs/cueing.md) for the longitudinal
+    /// channel — the others take `SixDofConfig::default()`'s tables — or a 6-DoF one
+    /// (docs/six-dof.md; every top-level table a channel) for every channel. It also gives the
+    /// closed loop every algorithm runs in on each channel (dt, vestibular models, limits).
+    /// Default: `CueingConfig::default()` and `SixDofConfig::default()`.
     #[arg(long, value_name = "FILE")]
     pub config: Option<PathBuf>,
-    /// 6-DoF configuration (TOML, docs/six-dof.md) of the lateral, vertical and yaw channels:
-    /// their MPCs and closed loops. Its `[longitudinal]` table is not used (the longitudinal
-    /// tests take `--config`) and must be left out. Default: `SixDofConfig::default()`.
-    #[arg(long, value_name = "FILE")]
-    pub six_dof_config: Option<PathBuf>,
     /// Washout configuration (TOML, docs/washout.md). Default: `WashoutConfig::default()`.
     #[arg(long, value_name = "FILE")]
     pub washout_config: Option<PathBuf>,
@@ -147,9 +143,6 @@ pub fn run(a: OmctArgs) -> Result<i32> {
     if let Some(p) = &a.washout_config {
         inputs.push(("--washout-config", p));
     }
-    if let Some(p) = &a.six_dof_config {
-        inputs.push(("--six-dof-config", p));
-    }
     let names = files();
     let name_refs: Vec<&str> = names.iter().map(String::as_str).collect();
     output::check(&a.out, &name_refs, &inputs, a.force)?;
@@ -175,40 +168,31 @@ pub fn run(a: OmctArgs) -> Result<i32> {
     channels.sort();
     let longitudinal = channels.contains(&Channel::Longitudinal);
     let six_dof_wanted = channels.iter().any(|&c| c != Channel::Longitudinal);
-    if !longitudinal && a.config.is_some() {
-        bail!("--config configures the longitudinal channel, which --channels leaves out");
-    }
-    if !six_dof_wanted && a.six_dof_config.is_some() {
+    // A 6-DoF --config configures every channel; a longitudinal one the longitudinal channel.
+    let six_file = match &a.config {
+        Some(p) if crate::platform::is_six_dof_config(p)? => Some(p),
+        _ => None,
+    };
+    let long_file = a.config.as_ref().filter(|_| six_file.is_none());
+    if !longitudinal && long_file.is_some() {
         bail!(
-            "--six-dof-config configures the lateral, vertical and yaw channels, which \
-             --channels leaves out"
+            "--config is a longitudinal configuration, for the longitudinal channel, which \
+             --channels leaves out (a 6-DoF configuration configures every channel)"
         );
     }
-    let mut six = match &a.six_dof_config {
-        Some(p) => {
-            let six = SixDofConfig::from_toml_path(p)?;
-            if six[Channel::Longitudinal] != channel_default(Channel::Longitudinal) {
-                bail!(
-                    "--six-dof-config {}: its [longitudinal] table is not used by mca omct (the \
-                     longitudinal tests take --config FILE, one channel's configuration); \
-                     leave it out",
-                    p.display()
-                );
-            }
-            six
-        }
+    let mut six = match six_file {
+        Some(p) => SixDofConfig::from_toml_path(p)?,
         None => SixDofConfig::default(),
     };
     let six_what = || {
-        a.six_dof_config
-            .as_ref()
-            .map_or("the default 6-DoF configuration".into(), |p| {
-                format!("--six-dof-config {}", p.display())
-            })
+        six_file.map_or("the default 6-DoF configuration".into(), |p| {
+            format!("--config {}", p.display())
+        })
     };
-    let mut base = match &a.config {
-        Some(p) => crate::read_config(p, None)?,
-        None => CueingConfig::default(),
+    let mut base = match (long_file, six_file) {
+        (Some(p), _) => crate::read_config(p, None)?,
+        (None, Some(_)) => six[Channel::Longitudinal].clone(),
+        (None, None) => CueingConfig::default(),
     };
     if let Some(s) = a.solver {
         base.solver = s;
@@ -470,9 +454,9 @@ pub fn run(a: OmctArgs) -> Result<i32> {
     let json = serde_json::json!({
         "command": cmd,
         "channels": channels.iter().map(|c| c.name()).collect::<Vec<_>>(),
-        "config_file": a.config.as_ref().map(|p| p.display().to_string()),
+        "config_file": long_file.map(|p| p.display().to_string()),
         "config": longitudinal.then(|| base.to_toml_string()),
-        "six_dof_config_file": a.six_dof_config.as_ref().map(|p| p.display().to_string()),
+        "six_dof_config_file": six_file.map(|p| p.display().to_string()),
         "six_dof_config": six_dof_wanted.then(|| six.to_toml_string()),
         "washout_config_file": a.washout_config.as_ref().map(|p| p.display().to_string()),
         "washout_config": washout_wanted.then(|| wcfg.to_toml_string()),

@@ -7,7 +7,7 @@
 //! * [`Staging`] (simulate, simulate6, compare, compare6, export-qp, omct) writes into
 //!   `DIR/.mca-partial-<pid>/` and moves the files into `DIR` only when all of them were
 //!   written; with `--force` the command's earlier results in `DIR` — every file it can write,
-//!   also those this run does not (the SVGs `simulate6 --no-plots` skips) — are replaced as a
+//!   also those this run does not (the SVGs `simulate --channels all --no-plots` skips) — are replaced as a
 //!   whole ([`Staging::commit`]), a user's other files are kept. On an error (drop) or a Ctrl-C
 //!   the staging directory is removed, and so is `DIR` if this command created it and it is
 //!   still empty.

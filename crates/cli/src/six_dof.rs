@@ -1,13 +1,13 @@
 //! The 6-DoF commands (docs/six-dof-cli.md):
 //!
-//! * `mca simulate6` — the 6-DoF closed loop ([`mca_cueing::sixdof::run`]) of the MPC or the
+//! * `mca simulate --channels all` — the 6-DoF closed loop ([`mca_cueing::sixdof::run`]) of the MPC or the
 //!   classical washout over a 6-DoF recording: one `trajectory-<channel>.csv` per channel (its
 //!   channel frame), `pose.csv` (body-frame pose and the six leg lengths per step),
 //!   `metrics.json` and one SVG sheet per channel; `--write-config` writes the default
 //!   [`SixDofConfig`] as TOML.
-//! * `mca compare6` — the 6-DoF MPC against the 6-DoF washout on one drive, per channel:
+//! * `mca compare --channels all` — the 6-DoF MPC against the 6-DoF washout on one drive, per channel:
 //!   `compare6.md` and `compare6.json`.
-//! * `mca bench-six-dof` — wall-clock time of one whole 6-DoF step ([`SixDof::step`]: four
+//! * `mca bench --channels all` — wall-clock time of one whole 6-DoF step ([`SixDof::step`]: four
 //!   channel controllers, the pose integration and the inverse-kinematics check) per horizon
 //!   pair, after a warm-up.
 //!
@@ -24,7 +24,6 @@ use crate::progress::Status;
 use crate::status::{self, Safety};
 use crate::{AlgorithmArg, Counted, ReadArgs, cost, plots};
 use anyhow::{Context, Result, bail};
-use clap::Args;
 use mca_cueing::lap::LAP_DURATION;
 use mca_cueing::scenario::ReadOptions;
 use mca_cueing::sixdof::{self, MIDSIZE_BOX, SixDof, SixDofConfig, SixDofRun, ValidatedSixDof};
@@ -38,121 +37,89 @@ use std::time::Instant;
 /// [`cost::SCENARIO_BYTES`] for four columns, scaled to the ten of the 6-DoF reader.
 const MOTION_SAMPLE_BYTES: f64 = cost::SCENARIO_BYTES * 2.5;
 
-/// The scenario of the 6-DoF commands.
-#[derive(Args, Debug, Clone)]
-pub(crate) struct SixScenarioArgs {
+/// The drive of a 6-DoF run.
+#[derive(Debug, Clone)]
+pub(crate) struct SixDrive {
     /// `builtin-lap` (the built-in 85 s 6-DoF lap), `builtin` (the built-in 35 s longitudinal drive,
     /// the other axes at rest) or a CSV recording (columns t and any of a_x, a_y, a_z, w_roll,
     /// w_pitch, w_yaw, phi, theta, psi; docs/six-dof-cli.md).
-    #[arg(
-        long,
-        default_value = "builtin-lap",
-        value_name = "builtin-lap|builtin|FILE"
-    )]
-    scenario: String,
+    pub(crate) scenario: String,
     /// Keep only the first N samples of the drive (quick runs).
-    #[arg(long, value_name = "N")]
-    samples: Option<usize>,
-    #[command(flatten)]
-    read: ReadArgs,
+    pub(crate) samples: Option<usize>,
+    pub(crate) read: ReadArgs,
 }
 
 /// The 6-DoF controller configuration.
-#[derive(Args, Debug, Clone)]
-pub(crate) struct SixConfigArgs {
+#[derive(Debug, Clone)]
+pub(crate) struct SixConfigSource {
     /// 6-DoF configuration (TOML with [longitudinal], [lateral], [vertical], [yaw] tables; a
-    /// missing table or field takes that channel's default; `mca simulate6 --write-config`
-    /// writes the default).
-    #[arg(long, value_name = "FILE")]
-    config: Option<PathBuf>,
+    /// missing table or field takes that channel's default; `mca simulate --channels all
+    /// --write-config FILE` writes the default).
+    pub(crate) config: Option<PathBuf>,
     /// Prediction horizon Np of every channel (default: the configuration's).
-    #[arg(long)]
-    np: Option<usize>,
+    pub(crate) np: Option<usize>,
     /// Control horizon Nc of every channel (default: the configuration's).
-    #[arg(long)]
-    nc: Option<usize>,
+    pub(crate) nc: Option<usize>,
 }
 
-/// `mca simulate6` arguments.
-#[derive(Args, Debug)]
-pub(crate) struct Simulate6Args {
-    #[command(flatten)]
-    scenario: SixScenarioArgs,
-    #[command(flatten)]
-    config: SixConfigArgs,
+/// What a 6-DoF `mca simulate` runs (built from its flags, [`crate::platform`]).
+#[derive(Debug)]
+pub(crate) struct SixSimulate {
+    pub(crate) scenario: SixDrive,
+    pub(crate) config: SixConfigSource,
     /// Cueing algorithm of every channel: the MPC or the classical washout.
-    #[arg(long, value_enum, default_value = "mpc")]
-    algorithm: AlgorithmArg,
+    pub(crate) algorithm: AlgorithmArg,
     /// TOML file with the washout filter's parameters (docs/washout.md), used on every channel
     /// (no tilt on the vertical and yaw channels); only with `--algorithm washout`.
-    #[arg(long, value_name = "FILE")]
-    washout_config: Option<PathBuf>,
+    pub(crate) washout_config: Option<PathBuf>,
     /// Do not write the SVG sheets.
-    #[arg(long)]
-    no_plots: bool,
+    pub(crate) no_plots: bool,
     /// Write the default 6-DoF configuration as TOML to FILE (never over an existing file)
     /// and exit.
-    #[arg(long, value_name = "FILE", conflicts_with = "out")]
-    write_config: Option<PathBuf>,
+    pub(crate) write_config: Option<PathBuf>,
     /// Run even if the estimated cost exceeds 1 GB of memory or 60 s.
-    #[arg(long)]
-    allow_expensive: bool,
+    pub(crate) allow_expensive: bool,
     /// Replace the results an earlier run left in the output directory.
-    #[arg(long)]
-    force: bool,
+    pub(crate) force: bool,
     /// Output directory (created if missing; refused if it holds results, unless --force).
-    #[arg(long, value_name = "DIR", required_unless_present = "write_config")]
-    out: Option<PathBuf>,
+    pub(crate) out: Option<PathBuf>,
 }
 
-/// `mca compare6` arguments.
-#[derive(Args, Debug)]
-pub(crate) struct Compare6Args {
-    #[command(flatten)]
-    scenario: SixScenarioArgs,
-    #[command(flatten)]
-    config: SixConfigArgs,
+/// What a 6-DoF `mca compare` runs.
+#[derive(Debug)]
+pub(crate) struct SixCompare {
+    pub(crate) scenario: SixDrive,
+    pub(crate) config: SixConfigSource,
     /// TOML file with the washout filter's parameters (default: the published values).
-    #[arg(long, value_name = "FILE")]
-    washout_config: Option<PathBuf>,
+    pub(crate) washout_config: Option<PathBuf>,
     /// Run even if the estimated cost exceeds 1 GB of memory or 60 s.
-    #[arg(long)]
-    allow_expensive: bool,
+    pub(crate) allow_expensive: bool,
     /// Replace the results an earlier compare6 left in the output directory.
-    #[arg(long)]
-    force: bool,
+    pub(crate) force: bool,
     /// Output directory (created if missing; refused if it holds results, unless --force).
-    #[arg(long, value_name = "DIR")]
-    out: PathBuf,
+    pub(crate) out: PathBuf,
 }
 
-/// `mca bench-six-dof` arguments.
-#[derive(Args, Debug)]
-pub(crate) struct BenchSixArgs {
+/// What a 6-DoF `mca bench` runs.
+#[derive(Debug)]
+pub(crate) struct SixBench {
     /// Comma-separated horizons NPxNC, set on every channel.
-    #[arg(long, default_value = "300x3,450x9,570x18")]
-    horizons: String,
+    pub(crate) horizons: String,
     /// Timed 6-DoF steps per horizon (default and at most: the whole drive).
-    #[arg(long, value_name = "N")]
-    steps: Option<usize>,
+    pub(crate) steps: Option<usize>,
     /// Untimed steps over the start of the drive before the timed pass (the controllers are
     /// reset in between).
-    #[arg(long, default_value_t = 500)]
-    warmup: usize,
-    #[command(flatten)]
-    scenario: SixScenarioArgs,
+    pub(crate) warmup: usize,
+    pub(crate) scenario: SixDrive,
     /// 6-DoF configuration (TOML); its horizons are replaced by each --horizons pair.
-    #[arg(long, value_name = "FILE")]
-    config: Option<PathBuf>,
+    pub(crate) config: Option<PathBuf>,
     /// Print one JSON object per horizon instead of a table.
-    #[arg(long)]
-    json: bool,
+    pub(crate) json: bool,
     /// Run even if the estimated cost exceeds 1 GB of memory or 60 s.
-    #[arg(long)]
-    allow_expensive: bool,
+    pub(crate) allow_expensive: bool,
 }
 
-impl SixScenarioArgs {
+impl SixDrive {
     /// The CSV file, if the scenario is one (an input the output directory may not hold).
     fn path(&self) -> Option<PathBuf> {
         (!matches!(self.scenario.as_str(), "builtin" | "builtin-lap"))
@@ -217,7 +184,7 @@ impl SixScenarioArgs {
     }
 }
 
-impl SixConfigArgs {
+impl SixConfigSource {
     fn inputs(&self) -> Vec<Input<'_>> {
         self.config
             .iter()
@@ -519,7 +486,7 @@ fn print_summary(run: &SixDofRun) {
     }
 }
 
-/// Every file `simulate6` can write (the SVGs also with `--no-plots`: `--force` replaces an
+/// Every file `simulate --channels all` can write (the SVGs also with `--no-plots`: `--force` replaces an
 /// earlier run's results as a whole, and without it they count as results).
 fn simulate6_files() -> Vec<String> {
     let mut v: Vec<String> = Channel::ALL
@@ -532,42 +499,10 @@ fn simulate6_files() -> Vec<String> {
     v
 }
 
-/// Write the default configuration to `path`, never over an existing file.
-fn write_default_config(path: &Path) -> Result<i32> {
-    let text = format!(
-        "# mca simulate6 --write-config: the default 6-DoF configuration (docs/six-dof-cli.md).\n\
-         # Every channel is a cueing configuration (docs/cueing.md); the position limits of the\n\
-         # four channels form a box certified against the hexapod's leg strokes.\n{}",
-        SixDofConfig::default().to_toml_string()
-    );
-    let mut f = std::fs::OpenOptions::new()
-        .write(true)
-        .create_new(true)
-        .open(path)
-        .map_err(|e| {
-            if e.kind() == std::io::ErrorKind::AlreadyExists {
-                anyhow::anyhow!(
-                    "--write-config {} already exists; refusing to replace it (remove it or \
-                     choose another name)",
-                    path.display()
-                )
-            } else {
-                anyhow::Error::new(e).context(format!("cannot create {}", path.display()))
-            }
-        })?;
-    f.write_all(text.as_bytes())
-        .with_context(|| format!("cannot write {}", path.display()))?;
-    println!(
-        "wrote the default 6-DoF configuration to {}",
-        path.display()
-    );
-    Ok(status::OK)
-}
-
-/// `mca simulate6`.
-pub(crate) fn run_simulate(a: Simulate6Args) -> Result<i32> {
+/// `mca simulate` of the four channels.
+pub(crate) fn run_simulate(a: SixSimulate) -> Result<i32> {
     if let Some(p) = &a.write_config {
-        return write_default_config(p);
+        return crate::platform::write_default_config(p, crate::platform::Platform::SixDof);
     }
     let Some(out) = a.out.as_deref() else {
         bail!("--out is required");
@@ -601,23 +536,23 @@ pub(crate) fn run_simulate(a: Simulate6Args) -> Result<i32> {
     .check(a.allow_expensive)?;
     let mut st = output::prepare(out, &names, &inputs, a.force)?;
 
-    let status = Status::new("simulate6: setting up");
+    let status = Status::new("simulate: setting up");
     let ticker = status.ticker();
-    let (run, setup_ms) = run_algorithm(&cfg, wcfg.as_ref(), &scenario, &status, "simulate6")?;
+    let (run, setup_ms) = run_algorithm(&cfg, wcfg.as_ref(), &scenario, &status, "simulate")?;
     for c in Channel::ALL {
-        status.set(format!("simulate6: writing trajectory-{c}.csv"));
+        status.set(format!("simulate: writing trajectory-{c}.csv"));
         let mut w = st.create(&format!("trajectory-{c}.csv"))?;
         run.trajectory(c).write_csv(&mut w)?;
         w.flush()?;
     }
-    status.set("simulate6: writing pose.csv");
+    status.set("simulate: writing pose.csv");
     {
         let mut w = st.create("pose.csv")?;
         run.write_pose_csv(&mut w)?;
         w.flush()?;
     }
     if !a.no_plots {
-        status.set("simulate6: writing the plots");
+        status.set("simulate: writing the plots");
         for c in Channel::ALL {
             let path = st.path(&format!("sensations-{c}.svg"));
             let limits = Some(cfg.channel(c).limits().into());
@@ -689,7 +624,7 @@ pub(crate) fn run_simulate(a: Simulate6Args) -> Result<i32> {
         t.max,
         out.display()
     );
-    Ok(report(&run, "simulate6", n))
+    Ok(report(&run, "simulate", n))
 }
 
 /// The configuration of a validated 6-DoF configuration (its channel tables).
@@ -699,11 +634,11 @@ fn six_config(cfg: &ValidatedSixDof) -> SixDofConfig {
     }
 }
 
-/// The files `compare6` writes.
+/// The files `compare --channels all` writes.
 const COMPARE6_FILES: [&str; 2] = ["compare6.md", "compare6.json"];
 
-/// `mca compare6`.
-pub(crate) fn run_compare(a: Compare6Args) -> Result<i32> {
+/// `mca compare --channels all`.
+pub(crate) fn run_compare(a: SixCompare) -> Result<i32> {
     output::install_interrupt(OnInterrupt::Exit)?;
     let cfg = a.config.build()?;
     let wcfg = washout_config(a.washout_config.as_deref(), &cfg)?;
@@ -724,22 +659,23 @@ pub(crate) fn run_compare(a: Compare6Args) -> Result<i32> {
     e.check(a.allow_expensive)?;
     let mut st = output::prepare(&a.out, &COMPARE6_FILES, &inputs, a.force)?;
 
-    let status = Status::new("compare6: setting up");
+    let status = Status::new("compare: setting up");
     let ticker = status.ticker();
-    let (mpc, _) = run_algorithm(&cfg, None, &scenario, &status, "compare6 MPC")?;
-    let (wo, _) = run_algorithm(&cfg, Some(&wcfg), &scenario, &status, "compare6 washout")?;
+    let (mpc, _) = run_algorithm(&cfg, None, &scenario, &status, "compare MPC")?;
+    let (wo, _) = run_algorithm(&cfg, Some(&wcfg), &scenario, &status, "compare washout")?;
     drop(ticker);
     let code = status::worst(
-        report(&mpc, "compare6 MPC", n),
-        report(&wo, "compare6 washout", n),
+        report(&mpc, "compare MPC", n),
+        report(&wo, "compare washout", n),
     );
 
     let cmd: Vec<String> = std::env::args().skip(1).collect();
-    let mut md = String::from("# 6-DoF MPC and washout compared (`mca compare6`)\n\n");
+    let mut md =
+        String::from("# 6-DoF MPC and washout compared (`mca compare --channels all`)\n\n");
     md.push_str(&format!("Command: `mca {}`\n\n", cmd.join(" ")));
     md.push_str(&format!(
         "Drive {} ({n} samples, {:.1} s). Both algorithms run per channel in the same 6-DoF \
-         closed loop (`mca simulate6`). Per channel, in its channel frame: f̂ the sensed specific \
+         closed loop (`mca simulate --channels all`). Per channel, in its channel frame: f̂ the sensed specific \
          force (m/s²), ω̂ the sensed angular rate (rad/s), RMSE and Pearson CC against the \
          scaled vehicle's; the winner has the lower RMSE or the higher CC (*n/a*: undefined, \
          e.g. the CC of a sensation the channel does not cue). *viol.*, *inf.*, *env.*: \
@@ -847,8 +783,8 @@ pub(crate) fn run_compare(a: Compare6Args) -> Result<i32> {
     Ok(code)
 }
 
-/// `mca bench-six-dof`.
-pub(crate) fn run_bench(a: BenchSixArgs) -> Result<i32> {
+/// `mca bench --channels all`.
+pub(crate) fn run_bench(a: SixBench) -> Result<i32> {
     output::install_interrupt(OnInterrupt::Exit)?;
     let horizons = crate::parse_horizons(&a.horizons)?;
     if a.steps == Some(0) {
@@ -881,7 +817,7 @@ pub(crate) fn run_bench(a: BenchSixArgs) -> Result<i32> {
     let e = cost::bench(&sets, steps + warmup, scenario.len());
     e.check(a.allow_expensive)?;
 
-    let status = Status::new("bench-six-dof");
+    let status = Status::new("bench");
     let ticker = status.ticker();
     let l0 = cfgs[0].channel(Channel::Longitudinal);
     if !a.json {
@@ -907,18 +843,15 @@ pub(crate) fn run_bench(a: BenchSixArgs) -> Result<i32> {
     }
     let mut code = status::OK;
     for (cfg, &(np, nc)) in cfgs.iter().zip(&horizons) {
-        status.set(format!("bench-six-dof: setting up Np={np} Nc={nc}"));
+        status.set(format!("bench: setting up Np={np} Nc={nc}"));
         let (mut algo, setup_ms) = mpc_counted(cfg, &scenario, None)?;
-        status.count(
-            format!("bench-six-dof: Np={np} Nc={nc} warm-up step"),
-            warmup,
-        );
+        status.count(format!("bench: Np={np} Nc={nc} warm-up step"), warmup);
         for k in 0..warmup {
             algo.step(&scenario.sample(k))?;
             status.inc();
         }
         algo.reset();
-        status.count(format!("bench-six-dof: Np={np} Nc={nc} step"), steps);
+        status.count(format!("bench: Np={np} Nc={nc} step"), steps);
         let mut times = Vec::with_capacity(steps);
         let mut per: [Vec<f64>; 4] = std::array::from_fn(|_| Vec::with_capacity(steps));
         let mut safety = Safety::default();
@@ -959,10 +892,7 @@ pub(crate) fn run_bench(a: BenchSixArgs) -> Result<i32> {
                 np, nc, setup_ms, t.median, t.p90, t.p99, t.max, med[0], med[1], med[2], med[3]
             );
         }
-        code = status::worst(
-            code,
-            safety.report(&format!("bench-six-dof {np}x{nc}"), steps),
-        );
+        code = status::worst(code, safety.report(&format!("bench {np}x{nc}"), steps));
     }
     drop(ticker);
     if !a.json {

@@ -137,10 +137,11 @@ pub enum ThresholdArg {
 /// Fitness, scenario and search-space options shared by `tune` and `study`.
 #[derive(Args, Debug, Clone)]
 pub struct FitnessArgs {
-    /// `builtin` (the 35 s drive) or a CSV file with columns t,a_x,w_pitch[,theta]. With a
+    /// `builtin` (the 35 s drive), `builtin-lap` (the 85 s 6-DoF lap) or a CSV recording. With a
     /// fidelity target (`tune --tune weights…`) the training drives: repeat it, or give a
-    /// directory (all its .csv files), e.g. `--scenario data/drives/train`.
-    #[arg(long, value_name = "builtin|FILE|DIR", default_value = "builtin")]
+    /// directory (all its .csv files), e.g. `--scenario data/drives/train`. Default: `builtin`,
+    /// or `builtin-lap` with `--channel` (a channel of the 6-DoF controller).
+    #[arg(long, value_name = "builtin|builtin-lap|FILE|DIR")]
     pub scenario: Vec<String>,
     /// Keep only the first N samples of the scenario (of each drive; for quick experiments).
     #[arg(long, value_name = "N")]
@@ -200,9 +201,27 @@ impl FitnessArgs {
         v
     }
 
+    /// The drives given, or the default: `builtin`, or `builtin-lap` for a channel of the 6-DoF
+    /// controller.
+    pub fn scenarios(&self, channel: Option<mca_cueing::Channel>) -> Vec<String> {
+        if self.scenario.is_empty() {
+            vec![
+                if channel.is_some() {
+                    "builtin-lap"
+                } else {
+                    "builtin"
+                }
+                .to_string(),
+            ]
+        } else {
+            self.scenario.clone()
+        }
+    }
+
     /// The one scenario of the horizon tuning and the study (`builtin` or a CSV file).
     pub fn single_scenario(&self) -> Result<&str> {
         match self.scenario.as_slice() {
+            [] => Ok("builtin"),
             [s] if !Path::new(s).is_dir() => Ok(s),
             [s] => bail!(
                 "--scenario {s} is a directory: the paper's horizon tuning and the study take one                  scenario (a directory of training drives is for `mca tune --tune weights|\
@@ -337,7 +356,7 @@ pub struct TuneArgs {
     /// lap) and projected on the channel, the base configuration defaults to the channel's
     /// shipped default and the baseline is the channel's washout (docs/six-dof.md); a target
     /// the channel lacks (`tilt` on `vertical`/`yaw`, …) is refused, and an MPC's best.toml is
-    /// the channel's `[C]` table of a 6-DoF configuration (`mca simulate6 --config`). Without it:
+    /// the channel's `[C]` table of a 6-DoF configuration (`mca simulate --channels all --config`). Without it:
     /// longitudinal recordings (`builtin` = the built-in 35 s drive), as before.
     #[arg(long, value_enum)]
     pub channel: Option<mca_cueing::Channel>,

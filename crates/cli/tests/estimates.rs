@@ -313,7 +313,9 @@ fn six_dof_estimates_hold() {
     let r = holds(
         &d,
         &[
-            "simulate6",
+            "simulate",
+            "--channels",
+            "all",
             "--scenario",
             "builtin-lap",
             "--out",
@@ -331,7 +333,9 @@ fn six_dof_estimates_hold() {
     let r = holds_with(
         &d,
         &[
-            "compare6",
+            "compare",
+            "--channels",
+            "all",
             "--scenario",
             "builtin-lap",
             "--out",
@@ -344,7 +348,9 @@ fn six_dof_estimates_hold() {
     let r = holds(
         &d,
         &[
-            "bench-six-dof",
+            "bench",
+            "--channels",
+            "all",
             "--horizons",
             "570x18,1000x100",
             "--scenario",
@@ -363,7 +369,7 @@ fn bench_and_export_estimates_hold() {
     let r = holds(
         &d,
         &[
-            "bench-qp",
+            "bench",
             "--horizons",
             "570x18,2000x200",
             "--steps",
@@ -376,7 +382,7 @@ fn bench_and_export_estimates_hold() {
     let r = holds(
         &d,
         &[
-            "bench-qp",
+            "bench",
             "--reference",
             "preview",
             "--horizons",
@@ -600,7 +606,7 @@ fn the_three_misses_are_refused() {
     let out = out.to_str().unwrap();
     refused(&["simulate", "--config", cfg, "--scenario", rec, "--out", out]);
     refused(&[
-        "bench-qp",
+        "bench",
         "--config",
         cfg,
         "--horizons",
@@ -619,11 +625,23 @@ fn the_three_misses_are_refused() {
     )
     .unwrap();
     let six = six.to_str().unwrap();
-    for cmd in ["simulate6", "compare6"] {
-        refused(&[cmd, "--config", six, "--scenario", rec, "--out", out]);
+    for cmd in ["simulate", "compare"] {
+        refused(&[
+            cmd,
+            "--channels",
+            "all",
+            "--config",
+            six,
+            "--scenario",
+            rec,
+            "--out",
+            out,
+        ]);
     }
     refused(&[
-        "bench-six-dof",
+        "bench",
+        "--channels",
+        "all",
         "--config",
         six,
         "--horizons",
@@ -635,7 +653,7 @@ fn the_three_misses_are_refused() {
     let r = run(
         &d,
         &[
-            "bench-qp",
+            "bench",
             "--config",
             repo("configs/preview-tuned.toml").to_str().unwrap(),
             "--horizons",

@@ -111,8 +111,8 @@ fn dev_zero_as_scenario_or_config_is_refused_at_once() {
             "--washout-config",
             "/dev/zero",
         ],
-        &["simulate6", "--scenario", "/dev/zero"],
-        &["simulate6", "--config", "/dev/zero"],
+        &["simulate", "--channels", "all", "--scenario", "/dev/zero"],
+        &["simulate", "--channels", "all", "--config", "/dev/zero"],
         &["omct", "--config", "/dev/zero"],
     ];
     for (i, args) in runs.iter().enumerate() {

@@ -307,7 +307,7 @@ fn six_dof_send_into_live_replays_through_simulate6() {
     let got = platform.packets();
     let simulate6 = |scenario: &Path, dir: &str| {
         let o = mca!()
-            .args(["simulate6", "--no-plots", "--scenario"])
+            .args(["simulate", "--channels", "all", "--no-plots", "--scenario"])
             .arg(scenario)
             .args(CTRL)
             .arg("--out")

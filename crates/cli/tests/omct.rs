@@ -351,12 +351,8 @@ fn omct_bad_input_is_an_error() {
             "yaw_amplitude",
         ),
         (
-            vec!["--six-dof-config".into(), six.display().to_string()],
+            vec!["--config".into(), six.display().to_string()],
             "lateral.limits",
-        ),
-        (
-            vec!["--six-dof-config".into(), six_long.display().to_string()],
-            "[longitudinal]",
         ),
         (
             vec![
@@ -366,15 +362,6 @@ fn omct_bad_input_is_an_error() {
                 cfg.display().to_string(),
             ],
             "--config",
-        ),
-        (
-            vec![
-                "--channels".into(),
-                "longitudinal".into(),
-                "--six-dof-config".into(),
-                six.display().to_string(),
-            ],
-            "--six-dof-config",
         ),
     ];
     for (args, needle) in cases {
@@ -395,6 +382,35 @@ fn omct_bad_input_is_an_error() {
         assert!(!stderr.contains("panicked"), "{args:?}: {stderr}");
         assert!(!out.join("omct.csv").exists(), "{args:?}");
     }
+    // A 6-DoF --config gives every channel its table, the longitudinal one included.
+    let o = mca!()
+        .args([
+            "omct",
+            "--algorithm",
+            "mpc",
+            "--channels",
+            "longitudinal,yaw",
+        ])
+        .args(["--frequencies", "1", "--config"])
+        .arg(&six_long)
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("omct.json")).unwrap()).unwrap();
+    let mpcs = json["algorithms"][0]["channel_mpcs"].as_array().unwrap();
+    assert_eq!(mpcs[0]["channel"], "longitudinal");
+    assert_eq!(mpcs[0]["np"], 300, "{mpcs:?}");
+    assert_eq!(json["six_dof_config_file"], six_long.display().to_string());
+    assert!(json["config_file"].is_null());
+    let _ = std::fs::remove_dir_all(&out);
     let _ = std::fs::remove_file(&cfg);
     let _ = std::fs::remove_file(&six);
     let _ = std::fs::remove_file(&six_long);

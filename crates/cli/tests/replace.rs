@@ -38,7 +38,14 @@ fn force_replaces_an_earlier_run_as_a_whole() {
     recording6(&second, 700, 0.8);
     let run = |rec: &Path, extra: &[&str]| {
         mca!()
-            .args(["simulate6", "--algorithm", "washout", "--scenario"])
+            .args([
+                "simulate",
+                "--channels",
+                "all",
+                "--algorithm",
+                "washout",
+                "--scenario",
+            ])
             .arg(rec)
             .args(extra)
             .arg("--out")

@@ -195,9 +195,9 @@ fn expensive_work_is_refused_up_front() {
     );
     // bench-qp has no --out; it must refuse before any work.
     for args in [
-        vec!["bench-qp", "--horizons", "5000x5000"],
-        vec!["bench-qp", "--solver", "clarabel", "--horizons", "2000x200"],
-        vec!["bench-qp", "--config", cfgs, "--horizons", "60x3"],
+        vec!["bench", "--horizons", "5000x5000"],
+        vec!["bench", "--solver", "clarabel", "--horizons", "2000x200"],
+        vec!["bench", "--config", cfgs, "--horizons", "60x3"],
     ] {
         let t = Instant::now();
         let o = mca!().args(&args).output().unwrap();
@@ -208,7 +208,7 @@ fn expensive_work_is_refused_up_front() {
     }
     // The estimate is printed also when it passes.
     let o = mca!()
-        .args(["bench-qp", "--horizons", "60x3", "--steps", "10", "--json"])
+        .args(["bench", "--horizons", "60x3", "--steps", "10", "--json"])
         .output()
         .unwrap();
     assert_eq!(code(&o), 0);

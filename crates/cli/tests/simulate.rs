@@ -1,5 +1,5 @@
 //! Runs the `mca` binary end to end: simulate on the built-in drive and on a CSV, bad input,
-//! bench-qp --json and export-qp.
+//! bench --json and export-qp.
 
 use mca_test_support::cli::temp_path;
 use mca_test_support::mca;
@@ -139,7 +139,7 @@ fn bad_input_fails_cleanly_without_output() {
 fn bench_json_and_export() {
     let o = mca!()
         .args([
-            "bench-qp",
+            "bench",
             "--horizons",
             "60x3,80x4",
             "--steps",
@@ -172,7 +172,7 @@ fn bench_json_and_export() {
         assert_eq!(v["n"].as_u64(), Some(3 * nc));
     }
     let bad = mca!()
-        .args(["bench-qp", "--horizons", "60by3"])
+        .args(["bench", "--horizons", "60by3"])
         .output()
         .unwrap();
     assert!(!bad.status.success());

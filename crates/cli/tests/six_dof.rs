@@ -1,4 +1,4 @@
-//! The 6-DoF commands end to end (`mca simulate6`, `compare6`, `bench-six-dof`): the files and
+//! The 6-DoF commands end to end (`mca simulate --channels all`, `compare --channels all`, `bench --channels all`): the files and
 //! their columns, metrics.json with four safe channels, a box that is not certified as an error
 //! naming the field, the refusal to replace results or a configuration file, the bench's
 //! numbers. Small horizons (Np = 60, Nc = 3 on every channel, from a configuration file) and a
@@ -49,7 +49,7 @@ fn run(cmd: &mut Command) -> (Option<i32>, String, String) {
 
 fn simulate6(dir: &Path, out: &Path, extra: &[&str]) -> (Option<i32>, String, String) {
     run(mca!()
-        .arg("simulate6")
+        .args(["simulate", "--channels", "all"])
         .arg("--scenario")
         .arg(dir.join("drive.csv"))
         .arg("--config")
@@ -165,20 +165,24 @@ fn a_box_that_is_not_certified_is_an_error_naming_the_field() {
 fn write_config_round_trips_and_never_overwrites() {
     let dir = inputs("wcfg");
     let path = dir.join("default.toml");
-    let (code, _, stderr) = run(mca!().args(["simulate6", "--write-config"]).arg(&path));
+    let (code, _, stderr) = run(mca!()
+        .args(["simulate", "--channels", "all", "--write-config"])
+        .arg(&path));
     assert_eq!(code, Some(0), "{stderr}");
     let text = std::fs::read_to_string(&path).unwrap();
     for c in CHANNELS {
         assert!(text.contains(&format!("[{c}]")), "{text}");
     }
-    let (code, _, stderr) = run(mca!().args(["simulate6", "--write-config"]).arg(&path));
+    let (code, _, stderr) = run(mca!()
+        .args(["simulate", "--channels", "all", "--write-config"])
+        .arg(&path));
     assert_eq!(code, Some(1));
     assert!(stderr.contains("already exists"), "{stderr}");
     assert_eq!(std::fs::read_to_string(&path).unwrap(), text);
     // The written default is a valid configuration (short horizons for speed).
     let out = dir.join("out");
     let (code, stdout, stderr) = run(mca!()
-        .arg("simulate6")
+        .args(["simulate", "--channels", "all"])
         .arg("--scenario")
         .arg(dir.join("drive.csv"))
         .arg("--config")
@@ -205,7 +209,7 @@ fn compare6_names_a_winner_per_channel_and_criterion() {
     let dir = inputs("cmp");
     let out = dir.join("out");
     let (code, stdout, stderr) = run(mca!()
-        .arg("compare6")
+        .args(["compare", "--channels", "all"])
         .arg("--scenario")
         .arg(dir.join("drive.csv"))
         .arg("--config")
@@ -234,7 +238,7 @@ fn compare6_names_a_winner_per_channel_and_criterion() {
     // The yaw channel senses no specific force: a tie at zero.
     assert_eq!(ch["yaw"]["winner"]["rmse_f_hat"], "tie");
     let (code, _, stderr) = run(mca!()
-        .arg("compare6")
+        .args(["compare", "--channels", "all"])
         .arg("--scenario")
         .arg(dir.join("drive.csv"))
         .arg("--config")
@@ -251,7 +255,9 @@ fn bench_six_dof_prints_numbers() {
     let dir = inputs("bench");
     let (code, stdout, stderr) = run(mca!()
         .args([
-            "bench-six-dof",
+            "bench",
+            "--channels",
+            "all",
             "--horizons",
             "60x3,80x4",
             "--steps",
@@ -284,7 +290,9 @@ fn bench_six_dof_prints_numbers() {
     }
     let (code, stdout, stderr) = run(mca!()
         .args([
-            "bench-six-dof",
+            "bench",
+            "--channels",
+            "all",
             "--horizons",
             "60x3",
             "--steps",
@@ -308,7 +316,7 @@ fn simulate6_runs_the_builtin_lap_by_default() {
     let dir = inputs("lap");
     let out = dir.join("out");
     let (code, stdout, stderr) = run(mca!()
-        .arg("simulate6")
+        .args(["simulate", "--channels", "all"])
         .arg("--config")
         .arg(dir.join("six.toml"))
         .args(["--samples", "1500", "--no-plots", "--out"])

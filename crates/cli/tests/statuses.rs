@@ -106,7 +106,7 @@ fn tune_refuses_a_target_the_channel_lacks_before_any_work() {
 }
 
 /// `mca tune --tune predictor --channel C` with a tiny budget; its `best.toml` must load in
-/// `mca simulate6 --config` (docs/cli.md) with the tuned values in the channel's table.
+/// `mca simulate --channels all --config` (docs/cli.md) with the tuned values in the channel's table.
 fn tuned_channel_loads_in_simulate6(channel: &str) {
     let d = temp_dir(&format!("best-{channel}"));
     let t = d.join("tune");
@@ -133,7 +133,7 @@ fn tuned_channel_loads_in_simulate6(channel: &str) {
 
     let s = d.join("sim");
     let o = mca!()
-        .args(["simulate6", "--no-plots", "--config"])
+        .args(["simulate", "--channels", "all", "--no-plots", "--config"])
         .arg(t.join("best.toml"))
         .arg("--out")
         .arg(&s)
@@ -149,7 +149,7 @@ fn tuned_channel_loads_in_simulate6(channel: &str) {
     // The other channels keep their defaults: the same as simulate6 without --config.
     let s0 = d.join("sim0");
     let o = mca!()
-        .args(["simulate6", "--no-plots", "--out"])
+        .args(["simulate", "--channels", "all", "--no-plots", "--out"])
         .arg(&s0)
         .output()
         .unwrap();
@@ -160,9 +160,10 @@ fn tuned_channel_loads_in_simulate6(channel: &str) {
             assert_eq!(m["config"][other], m0["config"][other], "{other}");
         }
     }
-    // `mca simulate` (one channel) refuses it with a hint at the 6-DoF commands.
+    // `mca simulate --channels longitudinal` (one channel) refuses it with a hint at the
+    // four channels.
     let o = mca!()
-        .args(["simulate", "--config"])
+        .args(["simulate", "--channels", "longitudinal", "--config"])
         .arg(t.join("best.toml"))
         .arg("--out")
         .arg(d.join("sim1"))
@@ -311,14 +312,29 @@ fn a_six_dof_configuration_where_one_channel_is_read_gets_a_hint() {
     let out = d.join("o");
     let out = out.to_str().unwrap();
     for args in [
-        vec!["compare", "--config", six, "--out", out],
-        vec!["omct", "--config", six, "--out", out],
+        vec![
+            "simulate",
+            "--channels",
+            "longitudinal",
+            "--config",
+            six,
+            "--out",
+            out,
+        ],
+        vec![
+            "compare",
+            "--channels",
+            "longitudinal",
+            "--config",
+            six,
+            "--out",
+            out,
+        ],
         vec!["omct", "--washout-config", six, "--out", out],
         vec!["tune", "--algo", "ga", "--config", six, "--out", out],
         vec![
             "tune", "--tune", "weights", "--algo", "ga", "--config", six, "--out", out,
         ],
-        vec!["simulate", "--config", six, "--out", out],
     ] {
         let o = run(&args);
         let err = stderr(&o);
@@ -327,10 +343,15 @@ fn a_six_dof_configuration_where_one_channel_is_read_gets_a_hint() {
             err.contains("unknown field `longitudinal`")
                 && err.contains("hint:")
                 && err.contains("is a 6-DoF configuration")
-                && err.contains("mca simulate6"),
+                && err.contains("mca simulate --channels all"),
             "{args:?}: {err}"
         );
     }
+    // Where the platform is not fixed to one channel, the 6-DoF configuration runs all four.
+    let o = run(&["compare", "--config", six, "--out", out]);
+    assert!(matches!(code(&o), 0 | 4), "{}", stderr(&o));
+    assert!(d.join("o/compare6.json").exists());
+    let _ = std::fs::remove_dir_all(d.join("o"));
     // An ordinary typo gets no such hint.
     std::fs::write(d.join("typo.toml"), "np_typo = 3\n").unwrap();
     let o = run(&[
@@ -431,7 +452,9 @@ fn a_recorded_psi_is_warned_about_as_unused() {
         let out = d.join(format!("out-{name}"));
         let o = mca!()
             .args([
-                "simulate6",
+                "simulate",
+                "--channels",
+                "all",
                 "--no-plots",
                 "--np",
                 "60",
@@ -492,17 +515,16 @@ fn horizon_flags_are_named_as_flags() {
             "--np 5 is below the control horizon Nc = 18 of the default configuration",
         ),
         (
-            vec!["simulate6", "--np", "0"],
+            vec!["simulate", "--channels", "all", "--np", "0"],
             "--np 0: a horizon must be ≥ 1",
         ),
-        (vec!["simulate6", "--np", "0", "--nc", "0"], "--np 0"),
         (
-            vec!["simulate6", "--np", "5"],
-            "--np 5 is below the control horizon Nc = 18 of the longitudinal channel",
+            vec!["simulate", "--channels", "all", "--np", "0", "--nc", "0"],
+            "--np 0",
         ),
         (
-            vec!["compare6", "--nc", "9", "--np", "4"],
-            "--nc 9 exceeds --np 4",
+            vec!["simulate", "--channels", "all", "--np", "5"],
+            "--np 5 is below the control horizon Nc = 18 of the longitudinal channel",
         ),
     ] {
         let mut a = args.clone();
@@ -514,10 +536,10 @@ fn horizon_flags_are_named_as_flags() {
         assert!(!err.contains("configuration field"), "{args:?}: {err}");
     }
     for args in [
-        vec!["bench-qp", "--horizons", "5x18"],
-        vec!["bench-qp", "--horizons", "0x3"],
-        vec!["bench-six-dof", "--horizons", "300x3,5x18"],
-        vec!["bench-six-dof", "--horizons", "0x0"],
+        vec!["bench", "--horizons", "5x18"],
+        vec!["bench", "--horizons", "0x3"],
+        vec!["bench", "--channels", "all", "--horizons", "300x3,5x18"],
+        vec!["bench", "--channels", "all", "--horizons", "0x0"],
     ] {
         let o = run(&args);
         let err = stderr(&o);
@@ -601,7 +623,7 @@ fn bench_qp_and_export_qp_refuse_more_steps_than_the_drive() {
     let d = temp_dir("steps");
     let out = d.join("o");
     for args in [
-        vec!["bench-qp", "--horizons", "60x3", "--steps", "1000000000"],
+        vec!["bench", "--horizons", "60x3", "--steps", "1000000000"],
         vec![
             "export-qp",
             "--np",
@@ -628,14 +650,7 @@ fn bench_qp_and_export_qp_refuse_more_steps_than_the_drive() {
     }
     assert!(!out.join("meta.json").exists());
     // The whole drive is fine.
-    let o = run(&[
-        "bench-qp",
-        "--horizons",
-        "60x3",
-        "--steps",
-        "3501",
-        "--json",
-    ]);
+    let o = run(&["bench", "--horizons", "60x3", "--steps", "3501", "--json"]);
     assert_eq!(code(&o), 0, "{}", stderr(&o));
     let v: serde_json::Value = serde_json::from_str(stdout(&o).lines().next().unwrap()).unwrap();
     assert_eq!(v["steps"], 3501);
@@ -644,7 +659,9 @@ fn bench_qp_and_export_qp_refuse_more_steps_than_the_drive() {
 #[test]
 fn bench_six_dof_refuses_more_steps_than_the_drive() {
     let o = run(&[
-        "bench-six-dof",
+        "bench",
+        "--channels",
+        "all",
         "--horizons",
         "60x3",
         "--steps",
@@ -659,7 +676,9 @@ fn bench_six_dof_refuses_more_steps_than_the_drive() {
     assert!(!err.contains("cost estimate"), "{err}");
     // At most the drive is fine, and a warm-up longer than the drive is said.
     let o = run(&[
-        "bench-six-dof",
+        "bench",
+        "--channels",
+        "all",
         "--horizons",
         "60x3",
         "--samples",
@@ -792,7 +811,7 @@ fn resuming_a_finished_tune_says_there_is_nothing_left() {
 
 #[test]
 fn a_tuned_channel_washout_loads_in_simulate6() {
-    // docs/cli.md: with --channel a washout's best.toml is for `mca simulate6 --algorithm
+    // docs/cli.md: with --channel a washout's best.toml is for `mca simulate --channels all --algorithm
     // washout --washout-config` (it then cues every channel).
     let d = temp_dir("washout-channel");
     let t = d.join("tune");
@@ -828,7 +847,9 @@ fn a_tuned_channel_washout_loads_in_simulate6() {
     let s = d.join("sim");
     let o = mca!()
         .args([
-            "simulate6",
+            "simulate",
+            "--channels",
+            "all",
             "--algorithm",
             "washout",
             "--no-plots",

@@ -1,5 +1,5 @@
 //! `mca.compare`: several algorithms over several drives, who wins (`mca compare` /
-//! `mca compare6`), with the criteria of `mca_tuning::comparison`.
+//! `mca compare --channels all`), with the criteria of `mca_tuning::comparison`.
 
 use crate::{Config, Kind, Recording, Run, err, json, run_algorithm};
 use mca_cueing::{Channel, CueingConfig, Metrics, WashoutConfig};
@@ -24,7 +24,7 @@ type Cell = Vec<(Channel, Metrics)>;
 /// preset}`, or the `"six-dof"` preset for 6-DoF) and each washout of `washouts` (a dict
 /// label → washout TOML text, `None` for the published values; default `{"washout default":
 /// None}`), every one through the closed loop of `mca simulate` — as `mca compare` (longitudinal
-/// configurations) or `mca compare6` (6-DoF ones; `six_dof=True` picks the 6-DoF defaults).
+/// configurations) or `mca compare --channels all` (6-DoF ones; `six_dof=True` picks the 6-DoF defaults).
 ///
 /// Returns a dict: `"rows"` (label, kind), `"drives"` (per drive its name and per row the
 /// metrics: `"metrics"`, or `"channels"` {channel: metrics} for 6-DoF), `"wins"` (per row and
@@ -42,9 +42,9 @@ pub(crate) fn compare<'py>(
 ) -> PyResult<Bound<'py, PyDict>> {
     let recs: Vec<PyRef<'py, Recording>> = match drives.cast::<Recording>() {
         Ok(r) => vec![r.borrow()],
-        Err(_) => drives.extract().map_err(|_| {
-            err("drives is a Recording or a list of Recording")
-        })?,
+        Err(_) => drives
+            .extract()
+            .map_err(|_| err("drives is a Recording or a list of Recording"))?,
     };
     if recs.is_empty() {
         return Err(err("no drives to compare"));
@@ -123,9 +123,12 @@ pub(crate) fn compare<'py>(
         .enumerate()
         .find(|(i, r)| rows[..*i].iter().any(|q| q.label == r.label))
     {
-        return Err(err(format!("two rows are labelled {:?} (row {i})", r.label)));
+        return Err(err(format!(
+            "two rows are labelled {:?} (row {i})",
+            r.label
+        )));
     }
-    // The closed loop of the washout rows: the 6-DoF default platform (as `mca compare6`); a
+    // The closed loop of the washout rows: the 6-DoF default platform (as `mca compare --channels all`); a
     // longitudinal washout runs in its channel's preset platform (`Candidate::run`, as
     // `mca compare`).
     let six_loop = match rows.iter().find_map(|r| r.config.as_ref()) {

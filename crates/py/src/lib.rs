@@ -5,7 +5,7 @@
 //! The bindings are thin: every run goes through the same library functions as the `mca`
 //! command (`mca_cueing::simulate`, `mca_cueing::simulate_washout`, `mca_cueing::sixdof::simulate`
 //! and `sixdof::run`), so a Python run gives the same trajectory and metrics as `mca simulate` /
-//! `mca simulate6` on the same recording and configuration (crates/py/tests checks this to
+//! `mca simulate --channels all` on the same recording and configuration (crates/py/tests checks this to
 //! 1e-12). Errors are raised as `mca.McaError` with the library's message. The runs release the
 //! GIL.
 
@@ -123,7 +123,9 @@ impl Recording {
         max_gap: f64,
     ) -> PyResult<Self> {
         let o = read_options(max_samples, max_gap)?;
-        Ok(Self::new(MotionScenario::from_csv_path_with(&path, dt, &o).map_err(cueing)?))
+        Ok(Self::new(
+            MotionScenario::from_csv_path_with(&path, dt, &o).map_err(cueing)?,
+        ))
     }
 
     /// A recording from CSV text (as [`Recording::from_csv`]), named `name`.
@@ -137,7 +139,9 @@ impl Recording {
         max_gap: f64,
     ) -> PyResult<Self> {
         let o = read_options(max_samples, max_gap)?;
-        Ok(Self::new(MotionScenario::from_csv_str_with(text, dt, name, &o).map_err(cueing)?))
+        Ok(Self::new(
+            MotionScenario::from_csv_str_with(text, dt, name, &o).map_err(cueing)?,
+        ))
     }
 
     /// A recording from uniformly sampled arrays (one per motion column, all of one length;
@@ -176,7 +180,9 @@ impl Recording {
         let a = [take(0), take(1), take(2)];
         let w = [take(3), take(4), take(5)];
         let att = [cols[6].take(), cols[7].take(), cols[8].take()];
-        Ok(Self::new(MotionScenario::from_columns(name, dt, t0, a, w, att).map_err(cueing)?))
+        Ok(Self::new(
+            MotionScenario::from_columns(name, dt, t0, a, w, att).map_err(cueing)?,
+        ))
     }
 
     /// The recording's name.
@@ -249,7 +255,7 @@ fn is_six_dof(text: &str) -> PyResult<bool> {
 impl Config {
     /// A preset by name: `"default"` (`CueingConfig::default()`, what `mca simulate` runs),
     /// `"paper"` (`CueingConfig::paper()`, the study's controller) or `"six-dof"`
-    /// (`SixDofConfig::default()`, what `mca simulate6` runs).
+    /// (`SixDofConfig::default()`, what `mca simulate --channels all` runs).
     #[staticmethod]
     fn preset(name: &str) -> PyResult<Self> {
         let kind = match name {
@@ -400,7 +406,7 @@ fn six_dof_result<'py>(
 }
 
 /// Run the cueing in closed loop over `recording` (the library's `simulate`; `mca simulate`
-/// for a longitudinal configuration, `mca simulate6` for a 6-DoF one). `config` defaults to
+/// for a longitudinal configuration, `mca simulate --channels all` for a 6-DoF one). `config` defaults to
 /// the `"default"` preset; `algorithm` is `"mpc"` or `"washout"` (the classical washout, in the
 /// closed loop of `config`, with `washout` TOML text or the published values). Returns a dict:
 /// longitudinal `{"algorithm", "trajectory", "metrics", "setup_ms"}`; 6-DoF `{"algorithm",
@@ -450,12 +456,12 @@ fn simulate<'py>(
 pub(crate) enum Run {
     /// A longitudinal configuration's run (`mca simulate`).
     Longitudinal(Box<mca_cueing::Simulation>),
-    /// A 6-DoF configuration's run (`mca simulate6`) and its set-up time (ms).
+    /// A 6-DoF configuration's run (`mca simulate --channels all`) and its set-up time (ms).
     SixDof(Box<SixDofRun>, f64),
 }
 
 /// Run the MPC of `kind` (`washout = None`) or the washout of `washout` in the closed loop of
-/// `kind` over `recording`, through the library functions `mca simulate` / `simulate6` call;
+/// `kind` over `recording`, through the library functions `mca simulate` / `simulate --channels all` call;
 /// with the wall time (ms) of the library's work alone (validation, set-up, closed loop).
 /// Releases the GIL.
 pub(crate) fn run_algorithm(

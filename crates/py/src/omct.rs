@@ -81,7 +81,9 @@ pub(crate) fn omct<'py>(
         .map(|&c| match (c, &six_valid) {
             (Channel::Longitudinal, _) => long.validate().map_err(cueing),
             (c, Some(v)) => Ok(v.channel(c).clone()),
-            (_, None) => Err(err("internal: no 6-DoF configuration for a lateral channel")),
+            (_, None) => Err(err(
+                "internal: no 6-DoF configuration for a lateral channel",
+            )),
         })
         .collect::<PyResult<_>>()?;
     let mut settings = OmctSettings::default();
@@ -107,10 +109,7 @@ pub(crate) fn omct<'py>(
             } = v;
         }
     }
-    let washout = wcfg
-        .map(|w| w.validate())
-        .transpose()
-        .map_err(cueing)?;
+    let washout = wcfg.map(|w| w.validate()).transpose().map_err(cueing)?;
     let report = py
         .detach(|| -> Result<OmctReport, mca_tuning::TuningError> {
             let reports = loops

@@ -87,7 +87,10 @@ impl FidelityProblem {
     #[pyo3(signature = (drives, config = None, washout = None, targets = None, params = None,
         channel = None, lambda_above = 10.0, objective = "sum", margin = 0.0, error = "rmse",
         normalise_by = None, best_of_default = false))]
-    #[allow(clippy::too_many_arguments, reason = "the keyword arguments of a Python constructor")]
+    #[allow(
+        clippy::too_many_arguments,
+        reason = "the keyword arguments of a Python constructor"
+    )]
     fn new(
         py: Python<'_>,
         drives: Vec<PyRef<'_, Recording>>,
@@ -163,9 +166,7 @@ impl FidelityProblem {
                 "sum" => Objective::Sum,
                 "worst" => Objective::Worst,
                 o => {
-                    return Err(err(format!(
-                        "objective = {o:?}: \"sum\" or \"worst\""
-                    )));
+                    return Err(err(format!("objective = {o:?}: \"sum\" or \"worst\"")));
                 }
             },
             margin,
@@ -198,7 +199,11 @@ impl FidelityProblem {
     /// Each variable's search range `(lo, hi)` in the search space (`log10` for a log scale).
     #[getter]
     fn bounds(&self) -> Vec<(f64, f64)> {
-        self.inner.params().iter().map(Param::search_bounds).collect()
+        self.inner
+            .params()
+            .iter()
+            .map(Param::search_bounds)
+            .collect()
     }
 
     /// Each variable's scale: `"linear"`, `"log"` or `"integer"`.
@@ -326,10 +331,7 @@ impl HorizonProblem {
         let settings = match settings {
             None => TuningSettings::default(),
             Some(d) => {
-                let text: String = py
-                    .import("json")?
-                    .call_method1("dumps", (d,))?
-                    .extract()?;
+                let text: String = py.import("json")?.call_method1("dumps", (d,))?.extract()?;
                 // Fields not given keep their defaults.
                 let mut v = serde_json::to_value(TuningSettings::default()).map_err(err)?;
                 let given: serde_json::Value = serde_json::from_str(&text).map_err(err)?;

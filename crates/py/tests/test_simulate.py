@@ -1,5 +1,5 @@
 """The Python bindings against the `mca` command: the same run gives the same trajectory and
-metrics (to 1e-12) as `mca simulate` / `mca simulate6` on the built-in drives, the error
+metrics (to 1e-12) as `mca simulate` / `mca simulate --channels all` on the built-in drives, the error
 messages are the library's, and the hexapod kinematics round-trip.
 
 The `mca` binary is `$MCA_BIN`, else target/release/mca, else target/debug/mca (the test fails
@@ -89,7 +89,7 @@ def test_paper_config_from_toml_equals_mca_simulate_config(tmp_path):
 
 
 def test_six_dof_run_on_the_lap_equals_mca_simulate6(tmp_path):
-    out = run_cli(tmp_path, "simulate6", "--scenario", "builtin-lap")
+    out = run_cli(tmp_path, "simulate", "--scenario", "builtin-lap")
     run = mca.simulate(mca.Recording.builtin("builtin-lap"), mca.Config.preset("six-dof"))
     cli = json.loads((out / "metrics.json").read_text())
     for c in ["longitudinal", "lateral", "vertical", "yaw"]:

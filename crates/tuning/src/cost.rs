@@ -64,7 +64,7 @@ pub const LOOP_BYTES: f64 = 160.0;
 /// Time of a `preview` step (the generic path: the reference trajectory's gradient, the whole
 /// fill and the full solve, instead of the parametric fast path) per entry of the `m × n`
 /// constraint matrix (s). With [`PREVIEW_SECONDS_PER_N2`] and [`PREVIEW_STEP_BASE`] fitted to
-/// the median steps of `mca bench-qp --reference preview` (tilt split): 54 µs at 570×18,
+/// the median steps of `mca bench --reference preview` (tilt split): 54 µs at 570×18,
 /// 386 µs at 1000×100, 2.1 ms at 2000×200, 6.3 ms at 1000×500, 1.1 ms at 3000×100.
 pub const PREVIEW_SECONDS_PER_MN: f64 = 0.3e-9;
 /// Time of a `preview` step per entry of `H` (`n²`; s).
@@ -85,7 +85,7 @@ pub const RUN_ITERATIONS: f64 = 0.5;
 pub const PRIOR_ITERATIONS: f64 = 0.5;
 
 /// Seconds per `(n + m)·n` of the washout prior's input targets in the fast path (0.25 ns,
-/// fitted to the lateral prior's 22–33 µs median step at 570×18, `mca bench-six-dof`).
+/// fitted to the lateral prior's 22–33 µs median step at 570×18, `mca bench --channels all`).
 pub const PRIOR_SECONDS_PER_NM: f64 = 0.25e-9;
 /// Assumed active-set iterations per step of a tuning candidate (random weights): `1 + Nc/50`
 /// (measured 1.9 at 570×18, 4.0 at 2000×200, 10.6 at 1000×500 on the sparse drive of random
@@ -398,11 +398,11 @@ pub fn simulate_washout(samples: usize) -> Estimate {
 /// legs' inverse kinematics are computed in every case).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum SixOutputs {
-    /// Four `trajectory-*.csv`, `pose.csv` and the SVG plots (`simulate6`).
+    /// Four `trajectory-*.csv`, `pose.csv` and the SVG plots (`simulate --channels all`).
     Plots,
-    /// The CSV files only (`simulate6 --no-plots`).
+    /// The CSV files only (`simulate --channels all --no-plots`).
     Csv,
-    /// A summary only (`compare6`).
+    /// A summary only (`compare --channels all`).
     Summary,
 }
 
@@ -419,7 +419,7 @@ impl SixOutputs {
             Self::Summary => 3e-6,
         }
     }
-    /// Memory per sample (bytes): four channel trajectories and the pose (`simulate6` over a
+    /// Memory per sample (bytes): four channel trajectories and the pose (`simulate --channels all` over a
     /// million samples of the sparse lateral drive: 696 MB maximum RSS).
     fn bytes(self) -> f64 {
         700.0
@@ -428,7 +428,7 @@ impl SixOutputs {
 
 /// A closed loop of the 6-DoF MPC (the four channels `channels`, each with its own
 /// horizons, tilt split, reference and solver) over `samples` samples with `outputs` —
-/// `simulate6`, `compare6`.
+/// `simulate --channels all`, `compare --channels all`.
 pub fn six_dof_mpc(channels: &[&ValidatedConfig], samples: usize, outputs: SixOutputs) -> Estimate {
     let s = samples as f64;
     let (mut seconds, mut bytes, mut parts) = (0.0, BASE_BYTES, Vec::new());
@@ -474,7 +474,7 @@ pub fn six_dof_washout(samples: usize, outputs: SixOutputs) -> Estimate {
     }
 }
 
-/// `bench-qp` and `bench-six-dof`: each set of controllers (one per horizon: the one MPC, or
+/// `bench` and `bench --channels all`: each set of controllers (one per horizon: the one MPC, or
 /// the four channels) in turn, set-up and `steps` steps each; memory of the largest set, plus
 /// the drive (`samples`).
 pub fn bench(sets: &[Vec<&ValidatedConfig>], steps: usize, samples: usize) -> Estimate {

@@ -298,7 +298,7 @@ impl Candidate {
     /// The configuration as TOML for a tuning of `channel`: without a channel (or for a
     /// washout) [`Candidate::to_toml_string`]; an MPC tuned on a channel of the 6-DoF controller
     /// is written as that channel's table of a 6-DoF configuration (`[lateral]`, `[lateral.…]`;
-    /// `mca simulate6 --config` takes the other channels' defaults), checked to read back as the
+    /// `mca simulate --channels all --config` takes the other channels' defaults), checked to read back as the
     /// candidate.
     ///
     /// # Errors
@@ -313,7 +313,7 @@ impl Candidate {
         let (head, sub) = (format!("[{ch}]"), format!("[{ch}."));
         let mut out = format!(
             "# mca tune --channel {ch}: the tuned [{ch}] table of a 6-DoF configuration (mca \
-             simulate6 --config;\n# the other channels take their defaults; the tables of several \
+             simulate --channels all --config;\n# the other channels take their defaults; the tables of several \
              channels' tunings can be joined)\n"
         );
         let mut keep = false;

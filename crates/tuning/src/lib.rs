@@ -23,7 +23,7 @@
 //!   whole cueing system, per channel and input axis, at the OMCT frequencies.
 //! * [`comparison`]: who wins — the sensation criteria, the MPC-against-washout verdict, the
 //!   winners among several algorithms and the pairwise tally over drives (`mca compare`,
-//!   `compare6`), the washout bar of the fidelity tuning.
+//!   `compare --channels all`), the washout bar of the fidelity tuning.
 //! * [`cost`]: up-front estimates of the memory and time of a simulation, comparison, tuning or
 //!   study, from the sizes of each controller's QP.
 //! * [`ledger`]: the bookkeeping of a resumable experiment — the outcome (completed or

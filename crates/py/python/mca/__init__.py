@@ -2,7 +2,7 @@
 
 Every run goes through the same library code as the `mca` command, so a run here gives the
 same trajectory and metrics as `mca simulate` (a longitudinal configuration) or
-`mca simulate6` (a 6-DoF one) on the same recording and configuration::
+`mca simulate --channels all` (a 6-DoF one) on the same recording and configuration::
 
     import mca
     rec = mca.Recording.builtin("builtin")             # or Recording.from_csv("drive.csv")
