@@ -27,7 +27,7 @@ mod tune;
 
 use crate::cost::Check;
 use anyhow::{Result, anyhow, bail};
-use clap::{Args, CommandFactory, FromArgMatches, Parser, Subcommand, ValueEnum};
+use clap::{Args, CommandFactory, FromArgMatches, Parser, Subcommand};
 use mca_cueing::scenario::{BUILTIN_DURATION, ReadOptions};
 use mca_cueing::{
     Channel, CueingAlgorithm, CueingConfig, CueingError, MpcCueing, PlatformCommand, ReferenceMode,
@@ -249,13 +249,8 @@ struct SimulateArgs {
     out: Option<PathBuf>,
 }
 
-#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
-enum AlgorithmArg {
-    /// The MPC-based motion cueing algorithm (the paper's).
-    Mpc,
-    /// The classical washout filter (Reid & Nahon), the field's baseline.
-    Washout,
-}
+/// `--algorithm mpc|washout`: the library's enum (clap's `ValueEnum` derived there).
+pub(crate) use mca_cueing::AlgorithmKind as AlgorithmArg;
 
 #[derive(Args, Debug)]
 struct BenchArgs {
@@ -777,10 +772,7 @@ fn cmd_simulate(a: SimulateArgs) -> Result<i32> {
             mca_cueing::simulate_washout(&platform, w, &scenario)?
         }
     };
-    let algorithm = match a.algorithm {
-        AlgorithmArg::Mpc => "mpc",
-        AlgorithmArg::Washout => "washout",
-    };
+    let algorithm = a.algorithm.as_str();
     {
         use std::io::Write;
         status.set("simulate: writing trajectory.csv");

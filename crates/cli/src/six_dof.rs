@@ -560,10 +560,7 @@ pub(crate) fn run_simulate(a: SixSimulate) -> Result<i32> {
         }
     }
     let act = cfg.geometry().actuators();
-    let algorithm = match a.algorithm {
-        AlgorithmArg::Mpc => "mpc",
-        AlgorithmArg::Washout => "washout",
-    };
+    let algorithm = a.algorithm.as_str();
     let json = serde_json::json!({
         "algorithm": algorithm,
         "name": run.algorithm,

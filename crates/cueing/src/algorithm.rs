@@ -6,6 +6,38 @@
 
 use crate::error::CueingError;
 use crate::scenario::VehicleSample;
+use serde::{Deserialize, Serialize};
+
+/// Which cueing algorithm: the MPC-based MCA ([`crate::MpcCueing`]) or the classical washout
+/// filter ([`crate::Washout`]).
+///
+/// With feature `clap` it is a `clap::ValueEnum` (`mca simulate --algorithm`, `mca live
+/// --algorithm`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize, Default)]
+#[serde(rename_all = "lowercase")]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
+pub enum AlgorithmKind {
+    /// The MPC-based motion cueing algorithm (the paper's).
+    #[default]
+    #[cfg_attr(feature = "clap", value(help = "The MPC-based motion cueing algorithm (the paper's)"))]
+    Mpc,
+    /// The classical washout filter (Reid & Nahon), the field's baseline.
+    #[cfg_attr(
+        feature = "clap",
+        value(help = "The classical washout filter (Reid & Nahon), the field's baseline")
+    )]
+    Washout,
+}
+
+impl AlgorithmKind {
+    /// `"mpc"` or `"washout"`.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            AlgorithmKind::Mpc => "mpc",
+            AlgorithmKind::Washout => "washout",
+        }
+    }
+}
 
 /// The command a cueing algorithm sends to the platform for one sample period: held over
 /// `[t_k, t_k + dt)` (zero-order hold), the inputs `u = [a_x, ω_θ]` of the MCA plant (docs/model.md §3).

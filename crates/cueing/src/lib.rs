@@ -93,7 +93,7 @@ pub mod scenario;
 pub mod sixdof;
 pub mod washout;
 
-pub use algorithm::{CueingAlgorithm, PlatformCommand, StepDiagnostics};
+pub use algorithm::{AlgorithmKind, CueingAlgorithm, PlatformCommand, StepDiagnostics};
 pub use channel::{Channel, PerChannel};
 pub use config::{
     CanalPreset, CueingConfig, Limits, MpcSettings, OtolithPreset, PlatformConfig, ReferenceMode,
