@@ -351,7 +351,7 @@ fn set_up(args: &TuneArgs, given: &[String]) -> Result<(Candidate, Vec<Param>)> 
     let mut params = Vec::new();
     let mut idle = Vec::new();
     for target in t {
-        let these = target_params(target.as_str(), &base)?;
+        let these = target_params(*target, &base)?;
         let (acting, without): (Vec<&Param>, Vec<&Param>) =
             these.iter().partition(|p| acts_on(channel, &p.name));
         if acting.is_empty() {

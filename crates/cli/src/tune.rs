@@ -22,7 +22,6 @@ use mca_tuning::tuning::{
     Assessment, CostModel, DEFAULT_W_COM, HorizonProblem, NC_MAX, NC_MIN, NP_MAX, NP_MIN,
     ThresholdRule, TuningError, TuningSettings,
 };
-use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::sync::atomic::AtomicBool;
@@ -64,53 +63,8 @@ impl AlgoArg {
     }
 }
 
-/// What `mca tune` tunes (`--tune`, comma-separated targets may be combined).
-#[derive(Clone, Copy, Debug, ValueEnum, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum TuneTarget {
-    /// The paper's horizon tuning: (Np, Nc) by the fitness of eq. 16–18 on one scenario
-    /// (default; what `mca study` runs).
-    PaperHorizons,
-    /// The MPC cost weights (log scales), for perceptual fidelity over the drives.
-    Weights,
-    /// The decay predictor's time constants `decay_tau`, `decay_tau_w` (log scales).
-    Predictor,
-    /// The horizons `np`, `nc` for perceptual fidelity over the drives.
-    Horizons,
-    /// The perception-aware tilt's rate limit `limits.tilt_rate_max` (log scale).
-    Tilt,
-    /// The time constant `pitch_target_tau` of the MPC's specific-force target for rendered
-    /// vehicle pitch (log scale).
-    PitchTarget,
-    /// The decay predictor's excess split `excess_above`, `excess_tau` (log scales).
-    Excess,
-    /// The decay predictor's frequency split `transient_hz`, `excess_tau` (log scales): the
-    /// part of the specific force above the cut-off is predicted to pass.
-    Transient,
-    /// The washout prior's weight `washout_prior.lambda` (log scale, 1e-3–1e12; its washout is
-    /// the base configuration's `[washout_prior.washout]`).
-    Prior,
-    /// The classical washout's break frequencies, damping ratios and tilt-rate limit.
-    Washout,
-}
-
-impl TuneTarget {
-    /// The name used on the command line and by `mca_tuning::fidelity::target_params`.
-    pub fn as_str(self) -> &'static str {
-        match self {
-            TuneTarget::PaperHorizons => "paper-horizons",
-            TuneTarget::Weights => "weights",
-            TuneTarget::Predictor => "predictor",
-            TuneTarget::Horizons => "horizons",
-            TuneTarget::Tilt => "tilt",
-            TuneTarget::PitchTarget => "pitch-target",
-            TuneTarget::Excess => "excess",
-            TuneTarget::Transient => "transient",
-            TuneTarget::Prior => "prior",
-            TuneTarget::Washout => "washout",
-        }
-    }
-}
+/// What `mca tune` tunes (`--tune`): the library's enum (clap's `ValueEnum` derived there).
+pub use mca_tuning::fidelity::Target as TuneTarget;
 
 /// The washout the fidelity objective normalises by (`--normalise-by`).
 #[derive(Clone, Copy, Debug, ValueEnum, PartialEq, Eq)]

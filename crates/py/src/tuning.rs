@@ -8,7 +8,7 @@ use mca_cueing::sixdof::SixDofConfig;
 use mca_cueing::{Channel, CueingConfig, Scenario, WashoutConfig};
 use mca_tuning::fidelity::{
     Candidate, ErrorMeasure, FidelityProblem as Inner, FidelitySettings, Objective, Param,
-    target_params,
+    Target, target_params,
 };
 use mca_tuning::tuning::{Assessment, HorizonProblem as HorizonInner, TuningSettings};
 use pyo3::prelude::*;
@@ -144,7 +144,13 @@ impl FidelityProblem {
                 });
                 let mut v: Vec<Param> = Vec::new();
                 for name in &t {
-                    for p in target_params(name, &base).map_err(tuning)? {
+                    let target = Target::from_name(name).ok_or_else(|| {
+                        err(format!(
+                            "targets: no target {name:?}; the targets are {}",
+                            Target::ALL.map(Target::as_str).join(", ")
+                        ))
+                    })?;
+                    for p in target_params(target, &base).map_err(tuning)? {
                         if !v.iter().any(|q| q.name == p.name) {
                             v.push(p);
                         }

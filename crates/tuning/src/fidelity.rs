@@ -66,7 +66,7 @@ use mca_cueing::runner::run_closed_loop;
 use mca_cueing::scenario::Scenario;
 use mca_cueing::washout::{WashoutConfig, simulate_washout};
 use mca_metaheuristics::{Evaluation, MultiObjectiveProblem, Problem, Rejection};
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 
@@ -903,7 +903,76 @@ impl MultiObjectiveProblem for FidelityProblem {
     }
 }
 
-/// The parameters of a named tuning target (`mca tune --tune …`).
+/// A tuning target: what `mca tune --tune` tunes (comma-separated targets may be combined).
+/// With feature `clap` it is a `clap::ValueEnum`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
+#[serde(rename_all = "kebab-case")]
+pub enum Target {
+    /// The paper's horizon tuning: (Np, Nc) by the fitness of eq. 16–18 on one scenario
+    /// (default; what `mca study` runs).
+    PaperHorizons,
+    /// The MPC cost weights (log scales), for perceptual fidelity over the drives.
+    Weights,
+    /// The decay predictor's time constants `decay_tau`, `decay_tau_w` (log scales).
+    Predictor,
+    /// The horizons `np`, `nc` for perceptual fidelity over the drives.
+    Horizons,
+    /// The perception-aware tilt's rate limit `limits.tilt_rate_max` (log scale).
+    Tilt,
+    /// The time constant `pitch_target_tau` of the MPC's specific-force target for rendered
+    /// vehicle pitch (log scale).
+    PitchTarget,
+    /// The decay predictor's excess split `excess_above`, `excess_tau` (log scales).
+    Excess,
+    /// The decay predictor's frequency split `transient_hz`, `excess_tau` (log scales): the
+    /// part of the specific force above the cut-off is predicted to pass.
+    Transient,
+    /// The washout prior's weight `washout_prior.lambda` (log scale, 1e-3–1e12; its washout is
+    /// the base configuration's `[washout_prior.washout]`).
+    Prior,
+    /// The classical washout's break frequencies, damping ratios and tilt-rate limit.
+    Washout,
+}
+
+impl Target {
+    /// Every target, in the order of the command line's help.
+    pub const ALL: [Target; 10] = [
+        Target::PaperHorizons,
+        Target::Weights,
+        Target::Predictor,
+        Target::Horizons,
+        Target::Tilt,
+        Target::PitchTarget,
+        Target::Excess,
+        Target::Transient,
+        Target::Prior,
+        Target::Washout,
+    ];
+
+    /// The target of a command-line name (`"weights"`, `"pitch-target"`, …).
+    pub fn from_name(name: &str) -> Option<Self> {
+        Self::ALL.into_iter().find(|t| t.as_str() == name)
+    }
+
+    /// The name used on the command line.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Target::PaperHorizons => "paper-horizons",
+            Target::Weights => "weights",
+            Target::Predictor => "predictor",
+            Target::Horizons => "horizons",
+            Target::Tilt => "tilt",
+            Target::PitchTarget => "pitch-target",
+            Target::Excess => "excess",
+            Target::Transient => "transient",
+            Target::Prior => "prior",
+            Target::Washout => "washout",
+        }
+    }
+}
+
+/// The parameters of a tuning target (`mca tune --tune …`).
 ///
 /// * `"weights"`: the MPC cost weights `f_hat, w_hat, x, v, theta, w_pitch, dw_pitch` on log
 ///   scales over four to six decades around the defaults, plus `w_tilt, dw_tilt, w_rot` when
@@ -921,10 +990,12 @@ impl MultiObjectiveProblem for FidelityProblem {
 /// * `"washout"`: the washout's break frequencies, damping ratios and tilt-rate limit.
 ///
 /// # Errors
-/// [`TuningError::InvalidSetting`] for an unknown target.
-pub fn target_params(target: &str, base: &Candidate) -> Result<Vec<Param>, TuningError> {
+/// [`TuningError::InvalidSetting`] for [`Target::PaperHorizons`] (the horizon tuning of
+/// [`crate::tuning`], not a fidelity target) and for a target the base cannot take (a washout
+/// target of an MPC, an MPC target of a washout).
+pub fn target_params(target: Target, base: &Candidate) -> Result<Vec<Param>, TuningError> {
     let split = matches!(base, Candidate::Mpc(c) if c.limits.tilt_rate_max.is_some());
-    Ok(match (target, base) {
+    Ok(match (target.as_str(), base) {
         ("weights", Candidate::Mpc(_)) => {
             let mut v = vec![
                 Param::log("weights.f_hat", 1e-2, 1e3),
@@ -972,10 +1043,19 @@ pub fn target_params(target: &str, base: &Candidate) -> Result<Vec<Param>, Tunin
             Param::log("rotational.omega_n", 0.05, 5.0),
             Param::linear("rotational.zeta", 0.5, 2.0),
         ],
+        ("paper-horizons", _) => {
+            return Err(TuningError::InvalidSetting {
+                field: "tune",
+                value: target.as_str().to_string(),
+                reason: "the paper's horizon tuning (crate::tuning::HorizonProblem), not a \
+                         fidelity target"
+                    .into(),
+            });
+        }
         _ => {
             return Err(TuningError::InvalidSetting {
                 field: "tune",
-                value: target.to_string(),
+                value: target.as_str().to_string(),
                 reason: "targets: weights, predictor, tilt, pitch-target, excess, transient, \
                          horizons, prior \
                          (MPC), washout (washout)"
@@ -1065,8 +1145,13 @@ mod tests {
             e,
             TuningError::InvalidSetting { field: "param", .. }
         ));
-        assert!(target_params("everything", &base).is_err());
-        assert_eq!(target_params("horizons", &base).unwrap().len(), 2);
+        assert!(Target::from_name("everything").is_none());
+        assert!(target_params(Target::Washout, &base).is_err());
+        assert!(target_params(Target::PaperHorizons, &base).is_err());
+        assert_eq!(target_params(Target::Horizons, &base).unwrap().len(), 2);
+        for t in Target::ALL {
+            assert_eq!(Target::from_name(t.as_str()), Some(t));
+        }
     }
 
     /// The washout scored against itself is exactly 1 + 1 (+ its threshold time).
