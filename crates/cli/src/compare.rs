@@ -334,7 +334,7 @@ fn platform(a: &CompareArgs) -> Result<Platform> {
 }
 
 /// The 6-DoF comparison of `mca compare`'s flags: one drive, one MPC configuration, one washout.
-fn six_compare(a: CompareArgs) -> Result<crate::six_dof::SixCompare> {
+fn six_compare(a: CompareArgs) -> Result<crate::sixdof::SixCompare> {
     let lap = ["builtin-lap".to_string()];
     let given: &[String] = if a.scenario.is_empty() {
         &lap
@@ -356,13 +356,13 @@ fn six_compare(a: CompareArgs) -> Result<crate::six_dof::SixCompare> {
              one --config and one --washout-config"
         );
     }
-    Ok(crate::six_dof::SixCompare {
-        scenario: crate::six_dof::SixDrive {
+    Ok(crate::sixdof::SixCompare {
+        scenario: crate::sixdof::SixDrive {
             scenario: scenario.clone(),
             samples: a.samples,
             read: a.read,
         },
-        config: crate::six_dof::SixConfigSource {
+        config: crate::sixdof::SixConfigSource {
             config: a.config.into_iter().next(),
             np: None,
             nc: None,
@@ -376,7 +376,7 @@ fn six_compare(a: CompareArgs) -> Result<crate::six_dof::SixCompare> {
 
 pub fn run(a: CompareArgs) -> Result<i32> {
     if platform(&a)? == Platform::SixDof {
-        return crate::six_dof::run_compare(six_compare(a)?);
+        return crate::sixdof::run_compare(six_compare(a)?);
     }
     output::install_interrupt(output::OnInterrupt::Exit)?;
     let defaulted = a.scenario.is_empty();

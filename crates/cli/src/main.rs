@@ -20,7 +20,7 @@ mod output;
 mod platform;
 mod plots;
 mod progress;
-mod six_dof;
+mod sixdof;
 mod status;
 mod study;
 mod tune;
@@ -623,15 +623,15 @@ const SIMULATE_FILES: [&str; 5] = [
 ];
 
 /// The 6-DoF run of `mca simulate`'s flags.
-fn six_simulate(a: SimulateArgs, scenario: String) -> Result<six_dof::SixSimulate> {
+fn six_simulate(a: SimulateArgs, scenario: String) -> Result<sixdof::SixSimulate> {
     refuse_longitudinal_only(&a.controller)?;
-    Ok(six_dof::SixSimulate {
-        scenario: six_dof::SixDrive {
+    Ok(sixdof::SixSimulate {
+        scenario: sixdof::SixDrive {
             scenario,
             samples: a.samples,
             read: a.read,
         },
-        config: six_dof::SixConfigSource {
+        config: sixdof::SixConfigSource {
             config: a.controller.config,
             np: a.np,
             nc: a.nc,
@@ -679,7 +679,7 @@ fn cmd_simulate(a: SimulateArgs) -> Result<i32> {
         return platform::write_default_config(p, chosen);
     }
     if chosen == platform::Platform::SixDof {
-        return six_dof::run_simulate(six_simulate(a, scenario_arg)?);
+        return sixdof::run_simulate(six_simulate(a, scenario_arg)?);
     }
     let Some(out) = a.out.clone() else {
         bail!("--out is required");
@@ -891,15 +891,15 @@ fn tally(s: &mut Safety, d: &StepDiagnostics) {
 }
 
 /// `mca bench` of the four channels.
-fn six_bench(a: BenchArgs, scenario: String) -> Result<six_dof::SixBench> {
+fn six_bench(a: BenchArgs, scenario: String) -> Result<sixdof::SixBench> {
     refuse_longitudinal_only(&a.controller)?;
-    Ok(six_dof::SixBench {
+    Ok(sixdof::SixBench {
         horizons: a
             .horizons
             .unwrap_or_else(|| "300x3,450x9,570x18".to_string()),
         steps: a.steps,
         warmup: a.warmup,
-        scenario: six_dof::SixDrive {
+        scenario: sixdof::SixDrive {
             scenario,
             samples: a.samples,
             read: a.read,
@@ -920,7 +920,7 @@ fn cmd_bench(a: BenchArgs) -> Result<i32> {
         .clone()
         .unwrap_or_else(|| chosen.default_drive().to_string());
     if chosen == platform::Platform::SixDof {
-        return six_dof::run_bench(six_bench(a, scenario)?);
+        return sixdof::run_bench(six_bench(a, scenario)?);
     }
     if scenario != "builtin" {
         bail!(
