@@ -665,14 +665,11 @@ fn refuse_longitudinal_only(c: &ControllerArgs) -> Result<()> {
 }
 
 fn cmd_simulate(a: SimulateArgs) -> Result<i32> {
-    let channels: Vec<Channel> = a.channels.iter().flatten().copied().collect();
-    let configs: Vec<&std::path::Path> = a.controller.config.iter().map(|p| p.as_path()).collect();
-    let given: Vec<&str> = a.scenario.as_deref().into_iter().collect();
-    let chosen = platform::choose(&channels, &configs, &given)?;
-    let scenario_arg = a
-        .scenario
-        .clone()
-        .unwrap_or_else(|| chosen.default_drive().to_string());
+    let (chosen, scenario_arg) = platform::choose_one(
+        &a.channels,
+        a.controller.config.as_deref(),
+        a.scenario.as_deref(),
+    )?;
     if let Some(p) = &a.write_config
         && chosen == platform::Platform::Longitudinal
     {
@@ -911,14 +908,11 @@ fn six_bench(a: BenchArgs, scenario: String) -> Result<sixdof::SixBench> {
 }
 
 fn cmd_bench(a: BenchArgs) -> Result<i32> {
-    let channels: Vec<Channel> = a.channels.iter().flatten().copied().collect();
-    let configs: Vec<&std::path::Path> = a.controller.config.iter().map(|p| p.as_path()).collect();
-    let given: Vec<&str> = a.scenario.as_deref().into_iter().collect();
-    let chosen = platform::choose(&channels, &configs, &given)?;
-    let scenario = a
-        .scenario
-        .clone()
-        .unwrap_or_else(|| chosen.default_drive().to_string());
+    let (chosen, scenario) = platform::choose_one(
+        &a.channels,
+        a.controller.config.as_deref(),
+        a.scenario.as_deref(),
+    )?;
     if chosen == platform::Platform::SixDof {
         return sixdof::run_bench(six_bench(a, scenario)?);
     }

@@ -138,6 +138,21 @@ pub fn choose(channels: &[Channel], configs: &[&Path], drives: &[&str]) -> Resul
     Ok(Platform::Longitudinal)
 }
 
+/// The platform of a command with one drive, and that drive (`--scenario`, else the
+/// platform's [`Platform::default_drive`]).
+pub fn choose_one(
+    channels: &[Vec<Channel>],
+    config: Option<&Path>,
+    scenario: Option<&str>,
+) -> Result<(Platform, String)> {
+    let channels: Vec<Channel> = channels.iter().flatten().copied().collect();
+    let configs: Vec<&Path> = config.into_iter().collect();
+    let given: Vec<&str> = scenario.into_iter().collect();
+    let chosen = choose(&channels, &configs, &given)?;
+    let drive = scenario.map_or_else(|| chosen.default_drive().to_string(), str::to_string);
+    Ok((chosen, drive))
+}
+
 /// Parse `--channels`: `all`, or channel names (comma-separated or repeated).
 pub fn parse_channel(s: &str) -> Result<Vec<Channel>, String> {
     if s == "all" {
