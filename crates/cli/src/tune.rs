@@ -22,7 +22,6 @@ use mca_tuning::tuning::{
     Assessment, CostModel, DEFAULT_W_COM, HorizonProblem, NC_MAX, NC_MIN, NP_MAX, NP_MIN,
     ThresholdRule, TuningError, TuningSettings,
 };
-use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::sync::atomic::AtomicBool;
@@ -64,53 +63,8 @@ impl AlgoArg {
     }
 }
 
-/// What `mca tune` tunes (`--tune`, comma-separated targets may be combined).
-#[derive(Clone, Copy, Debug, ValueEnum, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum TuneTarget {
-    /// The paper's horizon tuning: (Np, Nc) by the fitness of eq. 16–18 on one scenario
-    /// (default; what `mca study` runs).
-    PaperHorizons,
-    /// The MPC cost weights (log scales), for perceptual fidelity over the drives.
-    Weights,
-    /// The decay predictor's time constants `decay_tau`, `decay_tau_w` (log scales).
-    Predictor,
-    /// The horizons `np`, `nc` for perceptual fidelity over the drives.
-    Horizons,
-    /// The perception-aware tilt's rate limit `limits.tilt_rate_max` (log scale).
-    Tilt,
-    /// The time constant `pitch_target_tau` of the MPC's specific-force target for rendered
-    /// vehicle pitch (log scale).
-    PitchTarget,
-    /// The decay predictor's excess split `excess_above`, `excess_tau` (log scales).
-    Excess,
-    /// The decay predictor's frequency split `transient_hz`, `excess_tau` (log scales): the
-    /// part of the specific force above the cut-off is predicted to pass.
-    Transient,
-    /// The washout prior's weight `washout_prior.lambda` (log scale, 1e-3–1e12; its washout is
-    /// the base configuration's `[washout_prior.washout]`).
-    Prior,
-    /// The classical washout's break frequencies, damping ratios and tilt-rate limit.
-    Washout,
-}
-
-impl TuneTarget {
-    /// The name used on the command line and by `mca_tuning::fidelity::target_params`.
-    pub fn as_str(self) -> &'static str {
-        match self {
-            TuneTarget::PaperHorizons => "paper-horizons",
-            TuneTarget::Weights => "weights",
-            TuneTarget::Predictor => "predictor",
-            TuneTarget::Horizons => "horizons",
-            TuneTarget::Tilt => "tilt",
-            TuneTarget::PitchTarget => "pitch-target",
-            TuneTarget::Excess => "excess",
-            TuneTarget::Transient => "transient",
-            TuneTarget::Prior => "prior",
-            TuneTarget::Washout => "washout",
-        }
-    }
-}
+/// What `mca tune` tunes (`--tune`): the library's enum (clap's `ValueEnum` derived there).
+pub use mca_tuning::fidelity::Target as TuneTarget;
 
 /// The washout the fidelity objective normalises by (`--normalise-by`).
 #[derive(Clone, Copy, Debug, ValueEnum, PartialEq, Eq)]
@@ -137,10 +91,11 @@ pub enum ThresholdArg {
 /// Fitness, scenario and search-space options shared by `tune` and `study`.
 #[derive(Args, Debug, Clone)]
 pub struct FitnessArgs {
-    /// `builtin` (the 35 s drive) or a CSV file with columns t,a_x,w_pitch[,theta]. With a
+    /// `builtin` (the 35 s drive), `builtin-lap` (the 85 s 6-DoF lap) or a CSV recording. With a
     /// fidelity target (`tune --tune weights…`) the training drives: repeat it, or give a
-    /// directory (all its .csv files), e.g. `--scenario data/drives/train`.
-    #[arg(long, value_name = "builtin|FILE|DIR", default_value = "builtin")]
+    /// directory (all its .csv files), e.g. `--scenario data/drives/train`. Default: `builtin`,
+    /// or `builtin-lap` with `--channel` (a channel of the 6-DoF controller).
+    #[arg(long, value_name = "builtin|builtin-lap|FILE|DIR")]
     pub scenario: Vec<String>,
     /// Keep only the first N samples of the scenario (of each drive; for quick experiments).
     #[arg(long, value_name = "N")]
@@ -200,9 +155,27 @@ impl FitnessArgs {
         v
     }
 
+    /// The drives given, or the default: `builtin`, or `builtin-lap` for a channel of the 6-DoF
+    /// controller.
+    pub fn scenarios(&self, channel: Option<mca_cueing::Channel>) -> Vec<String> {
+        if self.scenario.is_empty() {
+            vec![
+                if channel.is_some() {
+                    "builtin-lap"
+                } else {
+                    "builtin"
+                }
+                .to_string(),
+            ]
+        } else {
+            self.scenario.clone()
+        }
+    }
+
     /// The one scenario of the horizon tuning and the study (`builtin` or a CSV file).
     pub fn single_scenario(&self) -> Result<&str> {
         match self.scenario.as_slice() {
+            [] => Ok("builtin"),
             [s] if !Path::new(s).is_dir() => Ok(s),
             [s] => bail!(
                 "--scenario {s} is a directory: the paper's horizon tuning and the study take one                  scenario (a directory of training drives is for `mca tune --tune weights|\
@@ -337,7 +310,7 @@ pub struct TuneArgs {
     /// lap) and projected on the channel, the base configuration defaults to the channel's
     /// shipped default and the baseline is the channel's washout (docs/six-dof.md); a target
     /// the channel lacks (`tilt` on `vertical`/`yaw`, …) is refused, and an MPC's best.toml is
-    /// the channel's `[C]` table of a 6-DoF configuration (`mca simulate6 --config`). Without it:
+    /// the channel's `[C]` table of a 6-DoF configuration (`mca simulate --channels all --config`). Without it:
     /// longitudinal recordings (`builtin` = the built-in 35 s drive), as before.
     #[arg(long, value_enum)]
     pub channel: Option<mca_cueing::Channel>,

@@ -8,7 +8,7 @@ use mca_cueing::sixdof::SixDofConfig;
 use mca_cueing::{Channel, CueingConfig, Scenario, WashoutConfig};
 use mca_tuning::fidelity::{
     Candidate, ErrorMeasure, FidelityProblem as Inner, FidelitySettings, Objective, Param,
-    target_params,
+    Target, target_params,
 };
 use mca_tuning::tuning::{Assessment, HorizonProblem as HorizonInner, TuningSettings};
 use pyo3::prelude::*;
@@ -87,7 +87,10 @@ impl FidelityProblem {
     #[pyo3(signature = (drives, config = None, washout = None, targets = None, params = None,
         channel = None, lambda_above = 10.0, objective = "sum", margin = 0.0, error = "rmse",
         normalise_by = None, best_of_default = false))]
-    #[allow(clippy::too_many_arguments, reason = "the keyword arguments of a Python constructor")]
+    #[allow(
+        clippy::too_many_arguments,
+        reason = "the keyword arguments of a Python constructor"
+    )]
     fn new(
         py: Python<'_>,
         drives: Vec<PyRef<'_, Recording>>,
@@ -141,7 +144,13 @@ impl FidelityProblem {
                 });
                 let mut v: Vec<Param> = Vec::new();
                 for name in &t {
-                    for p in target_params(name, &base).map_err(tuning)? {
+                    let target = Target::from_name(name).ok_or_else(|| {
+                        err(format!(
+                            "targets: no target {name:?}; the targets are {}",
+                            Target::ALL.map(Target::as_str).join(", ")
+                        ))
+                    })?;
+                    for p in target_params(target, &base).map_err(tuning)? {
                         if !v.iter().any(|q| q.name == p.name) {
                             v.push(p);
                         }
@@ -163,9 +172,7 @@ impl FidelityProblem {
                 "sum" => Objective::Sum,
                 "worst" => Objective::Worst,
                 o => {
-                    return Err(err(format!(
-                        "objective = {o:?}: \"sum\" or \"worst\""
-                    )));
+                    return Err(err(format!("objective = {o:?}: \"sum\" or \"worst\"")));
                 }
             },
             margin,
@@ -198,7 +205,11 @@ impl FidelityProblem {
     /// Each variable's search range `(lo, hi)` in the search space (`log10` for a log scale).
     #[getter]
     fn bounds(&self) -> Vec<(f64, f64)> {
-        self.inner.params().iter().map(Param::search_bounds).collect()
+        self.inner
+            .params()
+            .iter()
+            .map(Param::search_bounds)
+            .collect()
     }
 
     /// Each variable's scale: `"linear"`, `"log"` or `"integer"`.
@@ -326,10 +337,7 @@ impl HorizonProblem {
         let settings = match settings {
             None => TuningSettings::default(),
             Some(d) => {
-                let text: String = py
-                    .import("json")?
-                    .call_method1("dumps", (d,))?
-                    .extract()?;
+                let text: String = py.import("json")?.call_method1("dumps", (d,))?.extract()?;
                 // Fields not given keep their defaults.
                 let mut v = serde_json::to_value(TuningSettings::default()).map_err(err)?;
                 let given: serde_json::Value = serde_json::from_str(&text).map_err(err)?;
