@@ -3,7 +3,7 @@
 //! and the localhost benchmark of the loop's timing (see `docs/live.md`).
 //!
 //! The controller is the 6-DoF algorithm of `mca_cueing::sixdof` (`mca_live::Controller`):
-//! the default 6-DoF configuration, or a 6-DoF `--config` (the `mca simulate6 --write-config`
+//! the default 6-DoF configuration, or a 6-DoF `--config` (the `mca simulate --channels all --write-config`
 //! format); a longitudinal `--config` (the format of `mca simulate`, what `mca live` read
 //! before it drove six degrees of freedom) or `--channels longitudinal` runs the same
 //! algorithm with the longitudinal channel alone.
@@ -158,7 +158,7 @@ pub struct LoopArgs {
     #[arg(long)]
     nc: Option<usize>,
     /// `--config` is a 6-DoF configuration (TOML with [longitudinal], [lateral], [vertical],
-    /// [yaw] tables, `mca simulate6 --write-config`) or a longitudinal one (`mca simulate`'s);
+    /// [yaw] tables, `mca simulate --channels all --write-config`) or a longitudinal one (`mca simulate`'s);
     /// --solver and --reference apply to every channel.
     #[command(flatten)]
     controller: ControllerArgs,
@@ -488,7 +488,7 @@ fn controller(a: &LoopArgs) -> Result<Built> {
             ),
             (None, Some(ChannelsArg::Six)) => bail!(
                 "--channels six needs a 6-DoF --config ([longitudinal], [lateral], [vertical], \
-                 [yaw] tables, mca simulate6 --write-config); {} is a longitudinal one",
+                 [yaw] tables, mca simulate --channels all --write-config); {} is a longitudinal one",
                 p.display()
             ),
             (Some(c), _) => Some(Some(c)),

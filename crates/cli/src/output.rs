@@ -4,7 +4,7 @@
 //! * [`prepare`] refuses an output directory that holds an input of the command (`--scenario`,
 //!   `--config`, …) or, without `--force`, any of the files the command writes; it creates the
 //!   directory and checks that it is writable *before* any simulation runs.
-//! * [`Staging`] (simulate, simulate6, compare, compare6, export-qp, omct) writes into
+//! * [`Staging`] (simulate, compare, export-qp, omct) writes into
 //!   `DIR/.mca-partial-<pid>/` and moves the files into `DIR` only when all of them were
 //!   written; with `--force` the command's earlier results in `DIR` — every file it can write,
 //!   also those this run does not (the SVGs `simulate --channels all --no-plots` skips) — are replaced as a
@@ -85,7 +85,7 @@ fn remove_path(p: &Path) {
 /// What the first Ctrl-C does.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum OnInterrupt {
-    /// Remove the staging files and exit at once (simulate, bench-qp, export-qp).
+    /// Remove the staging files and exit at once (simulate, bench, export-qp).
     Exit,
     /// Set the flag so that the command finishes its current evaluations and keeps the
     /// completed runs (tune, study); a second Ctrl-C exits at once.

@@ -94,7 +94,7 @@ pub(crate) struct SixCompare {
     pub(crate) washout_config: Option<PathBuf>,
     /// Run even if the estimated cost exceeds 1 GB of memory or 60 s.
     pub(crate) allow_expensive: bool,
-    /// Replace the results an earlier compare6 left in the output directory.
+    /// Replace the results an earlier 6-DoF compare left in the output directory.
     pub(crate) force: bool,
     /// Output directory (created if missing; refused if it holds results, unless --force).
     pub(crate) out: PathBuf,

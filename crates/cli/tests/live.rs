@@ -1,6 +1,6 @@
 //! `mca live` and `mca send` through real UDP sockets on 127.0.0.1: a 6-DoF recording sent by
-//! `mca send` into `mca live --mode lockstep` gives the poses of `mca simulate6` on that
-//! recording on all six axes, and the live recording replays through `mca simulate6` to the
+//! `mca send` into `mca live --mode lockstep` gives the poses of `mca simulate --channels all` on that
+//! recording on all six axes, and the live recording replays through `mca simulate --channels all` to the
 //! same commands; the longitudinal-only mode does the same against `mca simulate`;
 //! `--record` refuses to overwrite; Ctrl-C returns to neutral and exits 130; bad options are
 //! refused.
@@ -263,9 +263,9 @@ fn send_into_live_gives_the_poses_of_simulate() {
 
 /// The 6-DoF replay: `mca send` plays a 6-DoF recording (acceleration form: the generic
 /// packet carries every f64 exactly) into `mca live --mode lockstep --ramp 0`, which runs the
-/// 6-DoF MPC; its poses on all six axes equal `mca simulate6`'s on that recording (to 1e-9;
+/// 6-DoF MPC; its poses on all six axes equal `mca simulate --channels all`'s on that recording (to 1e-9;
 /// the pose is the exact integration of the commands, so the commands are equal too), and its
-/// nine-column `--record` replays through `mca simulate6` to the same commands of every
+/// nine-column `--record` replays through `mca simulate --channels all` to the same commands of every
 /// channel as the original recording.
 #[test]
 fn six_dof_send_into_live_replays_through_simulate6() {
@@ -305,7 +305,7 @@ fn six_dof_send_into_live_replays_through_simulate6() {
     );
     assert!(out.contains("recorded 400 rows"), "{out}");
     let got = platform.packets();
-    let simulate6 = |scenario: &Path, dir: &str| {
+    let simulate = |scenario: &Path, dir: &str| {
         let o = mca!()
             .args(["simulate", "--channels", "all", "--no-plots", "--scenario"])
             .arg(scenario)
@@ -316,8 +316,8 @@ fn six_dof_send_into_live_replays_through_simulate6() {
             .unwrap();
         assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     };
-    simulate6(&csv, "sim");
-    simulate6(&rec, "sim-rec");
+    simulate(&csv, "sim");
+    simulate(&rec, "sim-rec");
     let axes = ["x", "y", "z", "roll", "pitch", "yaw"];
     let pose = Table::read(&d.join("sim/pose.csv")).columns(&axes);
     let active: Vec<_> = got.iter().filter(|p| p.1 == 2).collect();
@@ -325,10 +325,10 @@ fn six_dof_send_into_live_replays_through_simulate6() {
     let mut moved = [0.0f64; 6];
     for (k, p) in active.iter().enumerate().take(399) {
         for i in 0..6 {
-            // Live sends the pose at the end of step k; simulate6's row k + 1 is that time.
+            // Live sends the pose at the end of step k; the 6-DoF simulate's row k + 1 is that time.
             assert!(
                 (p.2[i] - pose[i][k + 1]).abs() <= 1e-9,
-                "{} at step {k}: live {} vs simulate6 {}",
+                "{} at step {k}: live {} vs simulate {}",
                 axes[i],
                 p.2[i],
                 pose[i][k + 1]

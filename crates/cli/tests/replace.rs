@@ -64,7 +64,7 @@ fn force_replaces_an_earlier_run_as_a_whole() {
     assert_eq!(svgs(&out).len(), 4, "{:?}", entries(&out));
     std::fs::write(out.join("notes.txt"), "my notes").unwrap();
     std::fs::write(out.join("sensations-extra.svg"), "my own plot").unwrap();
-    // The earlier run's SVGs are results of simulate6: refused without --force, also when the
+    // The earlier run's SVGs are results of the 6-DoF simulate: refused without --force, also when the
     // new run would not write them.
     let o = run(&second, &["--no-plots"]);
     assert_eq!(code(&o), 1, "{}", stderr(&o));

@@ -193,7 +193,7 @@ fn expensive_work_is_refused_up_front() {
         &["simulate", "--config", cfgs, "--max-samples", "100000000"],
         "--allow-expensive",
     );
-    // bench-qp has no --out; it must refuse before any work.
+    // bench has no --out; it must refuse before any work.
     for args in [
         vec!["bench", "--horizons", "5000x5000"],
         vec!["bench", "--solver", "clarabel", "--horizons", "2000x200"],

@@ -146,7 +146,7 @@ fn tuned_channel_loads_in_simulate6(channel: &str) {
         assert_eq!(&cfg[name.as_str()], v, "{channel}.{name}: {cfg}");
     }
     assert_eq!(cfg["channel"], channel);
-    // The other channels keep their defaults: the same as simulate6 without --config.
+    // The other channels keep their defaults: the same as simulate --channels all without --config.
     let s0 = d.join("sim0");
     let o = mca!()
         .args(["simulate", "--channels", "all", "--no-plots", "--out"])

@@ -4,7 +4,7 @@
 //! envelope in the loop.
 //!
 //! * [`Controller::mpc`]: the four channel MPCs of a 6-DoF configuration
-//!   ([`mca_cueing::sixdof::channel_mpcs`], what `mca simulate6` runs).
+//!   ([`mca_cueing::sixdof::channel_mpcs`], what `mca simulate --channels all` runs).
 //! * [`Controller::washout`]: the classical washout on every channel (as
 //!   [`mca_cueing::sixdof::washout`]).
 //! * [`Controller::longitudinal`]: a longitudinal configuration (surge and pitch only, what

@@ -1,4 +1,4 @@
-//! `mca live --record FILE`: the vehicle samples of a run as a 6-DoF CSV that `mca simulate6
+//! `mca live --record FILE`: the vehicle samples of a run as a 6-DoF CSV that `mca simulate --channels all
 //! --scenario` (and `mca send --scenario`) read.
 //!
 //! One row per controller step in which the controller ran (modes `ramp` and `active`), with
@@ -8,7 +8,7 @@
 //! printed exactly (shortest round-trip form). While the telemetry was lost the loop does not
 //! run the controller, so those steps have no row: a recording with a loss longer than 1 s
 //! needs `--max-gap inf` to be read (the gap is then bridged by a straight line). With no loss
-//! and `--ramp 0`, `mca simulate6` on the recording gives the commands of the run to round-off
+//! and `--ramp 0`, `mca simulate --channels all` on the recording gives the commands of the run to round-off
 //! (1e-9; the reader's resampling onto `k·dt` returns a value to an ulp, and the tests check
 //! it; of a longitudinal run: `mca simulate`, which reads the `t,a_x,w_pitch,theta` columns
 //! and refuses the others): [`Recorder::create_longitudinal`] writes its four columns
@@ -23,7 +23,7 @@ use std::fs::{File, OpenOptions};
 use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
 
-/// The columns of a recording (the names `mca simulate6 --scenario` reads).
+/// The columns of a recording (the names `mca simulate --channels all --scenario` reads).
 pub const COLUMNS: [&str; 9] = [
     "t", "a_x", "a_y", "a_z", "w_roll", "w_pitch", "w_yaw", "phi", "theta",
 ];

@@ -27,7 +27,7 @@
 //!
 //! Each accepted sample drives exactly one controller step, at once; nothing is held or
 //! interpolated. With a sender at the controller's rate and no loss this is exactly the
-//! offline closed loop over the same samples (`mca simulate6`,
+//! offline closed loop over the same samples (`mca simulate --channels all`,
 //! [`mca_cueing::sixdof::simulate`]; for a longitudinal controller `mca simulate`,
 //! [`mca_cueing::ClosedLoop`]): the tests check it bit for bit in memory and to 1e-9 through
 //! real sockets. A telemetry loss still returns the

@@ -1,6 +1,6 @@
 //! The live loop in six degrees of freedom, driven deterministically (simulated clock, packets
 //! from memory, the real [`mca_live::rt::run`]): lock-step equals the offline 6-DoF closed loop
-//! (`mca_cueing::sixdof::simulate`, what `mca simulate6` runs) bit for bit, and so does the
+//! (`mca_cueing::sixdof::simulate`, what `mca simulate --channels all` runs) bit for bit, and so does the
 //! replay of its nine-column recording; the neutral return lands every axis; the leg checks
 //! count on all six legs from the whole pose; the 6-DoF axes survive the telemetry formats.
 
