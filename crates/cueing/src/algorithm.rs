@@ -19,7 +19,10 @@ use serde::{Deserialize, Serialize};
 pub enum AlgorithmKind {
     /// The MPC-based motion cueing algorithm (the paper's).
     #[default]
-    #[cfg_attr(feature = "clap", value(help = "The MPC-based motion cueing algorithm (the paper's)"))]
+    #[cfg_attr(
+        feature = "clap",
+        value(help = "The MPC-based motion cueing algorithm (the paper's)")
+    )]
     Mpc,
     /// The classical washout filter (Reid & Nahon), the field's baseline.
     #[cfg_attr(

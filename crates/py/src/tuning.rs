@@ -7,8 +7,8 @@ use crate::{Config, Kind, Recording, cueing, err, json};
 use mca_cueing::sixdof::SixDofConfig;
 use mca_cueing::{Channel, CueingConfig, Scenario, WashoutConfig};
 use mca_tuning::fidelity::{
-    Candidate, ErrorMeasure, FidelityProblem as Inner, FidelitySettings, Objective, Param,
-    Target, target_params,
+    Candidate, ErrorMeasure, FidelityProblem as Inner, FidelitySettings, Objective, Param, Target,
+    target_params,
 };
 use mca_tuning::tuning::{Assessment, HorizonProblem as HorizonInner, TuningSettings};
 use pyo3::prelude::*;
