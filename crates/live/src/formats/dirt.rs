@@ -39,8 +39,8 @@
 //! a row stop the run).
 
 use super::frame::{
-    Mat3, accel_from_specific_force, column, cross, dot, euler_zyx, exp_so3, gravity_body, log_so3,
-    mat_mul, norm, scale, sub, wrap_pi, yaw_rate,
+    Mat3, Orientation, accel_from_specific_force, column, cross, dot, gravity_body, log_so3, norm,
+    scale, sub,
 };
 use super::wire::{Writer, finite_f32_at, finite_vec3_at, malformed};
 use crate::error::LiveError;
@@ -178,19 +178,9 @@ impl Decoder for DirtDecoder {
 /// (world axes X east, Y up, Z north; the orientation kept as the F1 encoder keeps it: from the
 /// attitude and the integrated heading, or the integrated body rates without an attitude), the
 /// lateral and longitudinal specific force in g; every other field 0.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, Default)]
 pub struct DirtEncoder {
-    orientation: Mat3,
-    last_t: Option<f64>,
-}
-
-impl Default for DirtEncoder {
-    fn default() -> Self {
-        Self {
-            orientation: euler_zyx(0.0, 0.0, 0.0),
-            last_t: None,
-        }
-    }
+    orientation: Orientation,
 }
 
 impl DirtEncoder {
@@ -212,18 +202,7 @@ impl Encoder for DirtEncoder {
 
     fn encode(&mut self, s: &Telemetry, buf: &mut Vec<u8>) -> Result<(), LiveError> {
         s.validate(FORMAT)?;
-        let dt = self.last_t.map_or(0.0, |t0| s.t - t0);
-        let dt = if dt > 0.0 && dt.is_finite() { dt } else { 0.0 };
-        self.last_t = Some(s.t);
-        let r = &self.orientation;
-        self.orientation = match s.attitude {
-            Some([phi, theta]) => {
-                let psi = r[1][0].atan2(r[0][0]) + yaw_rate(phi, theta, s.w) * dt;
-                euler_zyx(phi, theta, wrap_pi(psi))
-            }
-            None => mat_mul(r, &exp_so3(scale(s.w, dt))),
-        };
-        let r = &self.orientation;
+        let r = &self.orientation.advance(s);
         let fwd = to_world(column(r, 0));
         let right = to_world(column(r, 1));
         let theta = fwd[1].clamp(-1.0, 1.0).asin();

@@ -69,8 +69,8 @@
 //! (spectating).
 
 use super::frame::{
-    Mat3, accel_from_specific_force, column, cross, dot, euler_zyx, exp_so3, log_so3, mat_mul,
-    norm, scale, specific_force_from_accel, sub, wrap_pi, yaw_rate,
+    Mat3, Orientation, accel_from_specific_force, column, cross, dot, log_so3, norm, scale,
+    specific_force_from_accel, sub,
 };
 use super::wire::{Writer, finite_f32_at, i16_at, malformed, truncated, u16_at, u64_at};
 use crate::error::LiveError;
@@ -290,8 +290,7 @@ impl Decoder for F1Decoder {
 /// 0, no secondary player.
 #[derive(Debug, Clone)]
 pub struct F1Encoder {
-    orientation: Mat3,
-    last_t: Option<f64>,
+    orientation: Orientation,
     frame: u32,
     down_sign: Option<f64>,
 }
@@ -299,8 +298,7 @@ pub struct F1Encoder {
 impl Default for F1Encoder {
     fn default() -> Self {
         Self {
-            orientation: euler_zyx(0.0, 0.0, 0.0),
-            last_t: None,
+            orientation: Orientation::default(),
             frame: 0,
             down_sign: Some(-1.0),
         }
@@ -326,18 +324,7 @@ impl Encoder for F1Encoder {
 
     fn encode(&mut self, sample: &Telemetry, buf: &mut Vec<u8>) -> Result<(), LiveError> {
         sample.validate(FORMAT)?;
-        let dt = self.last_t.map_or(0.0, |t0| sample.t - t0);
-        let dt = if dt > 0.0 && dt.is_finite() { dt } else { 0.0 };
-        self.last_t = Some(sample.t);
-        let r = &self.orientation;
-        self.orientation = match sample.attitude {
-            Some([phi, theta]) => {
-                let psi = r[1][0].atan2(r[0][0]) + yaw_rate(phi, theta, sample.w) * dt;
-                euler_zyx(phi, theta, wrap_pi(psi))
-            }
-            None => mat_mul(r, &exp_so3(scale(sample.w, dt))),
-        };
-        let r = &self.orientation;
+        let r = &self.orientation.advance(sample);
         let fwd = to_wire_direction(column(r, 0));
         let right = to_wire_direction(column(r, 1));
         let Axes { phi, theta, .. } = body_axes(fwd, right, &mut self.down_sign)?;

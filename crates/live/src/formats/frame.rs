@@ -149,6 +149,43 @@ pub(crate) fn wrap_pi(x: f64) -> f64 {
     if y > PI { y - TAU } else { y }
 }
 
+/// The car's orientation an encoder keeps (F1, DiRT): with an attitude `φ, θ` from the sample
+/// and the heading `ψ̇ = (ω_y sin φ + ω_z cos φ) / cos θ` integrated; without one the body rates
+/// integrated, `R ← R exp([ω]× Δt)`, so that a decoder's differentiation gives back `ω`. Starts
+/// level, facing north; a time that does not advance (a replay restarting) holds it.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Orientation {
+    r: Mat3,
+    last_t: Option<f64>,
+}
+
+impl Default for Orientation {
+    fn default() -> Self {
+        Self {
+            r: euler_zyx(0.0, 0.0, 0.0),
+            last_t: None,
+        }
+    }
+}
+
+impl Orientation {
+    /// The orientation at `sample.t` (body to NED).
+    pub(crate) fn advance(&mut self, sample: &crate::telemetry::Telemetry) -> Mat3 {
+        let dt = self.last_t.map_or(0.0, |t0| sample.t - t0);
+        let dt = if dt > 0.0 && dt.is_finite() { dt } else { 0.0 };
+        self.last_t = Some(sample.t);
+        let r = &self.r;
+        self.r = match sample.attitude {
+            Some([phi, theta]) => {
+                let psi = r[1][0].atan2(r[0][0]) + yaw_rate(phi, theta, sample.w) * dt;
+                euler_zyx(phi, theta, wrap_pi(psi))
+            }
+            None => mat_mul(r, &exp_so3(scale(sample.w, dt))),
+        };
+        self.r
+    }
+}
+
 /// The heading an encoder sends: the integral of the sample's yaw rate over the sample times
 /// (a recording carries `ω` and perhaps `φ, θ`, never `ψ`). Starts at ψ = 0 (north).
 #[derive(Clone, Copy, Debug, Default)]
