@@ -289,6 +289,42 @@ impl Config {
         Ok(Self { kind })
     }
 
+    /// A configuration from a TOML file (read bounded, as `mca simulate --config` reads it).
+    #[staticmethod]
+    #[pyo3(signature = (path, six_dof = None))]
+    fn from_file(path: std::path::PathBuf, six_dof: Option<bool>) -> PyResult<Self> {
+        let cap = mca_cueing::input::max_input_bytes(mca_cueing::input::MAX_CONFIG_BYTES);
+        let text =
+            mca_cueing::input::read_bounded_string(&path, "configuration", cap).map_err(cueing)?;
+        Self::from_toml(&text, six_dof)
+    }
+
+    /// A configuration from a dict of the TOML document's tables and fields (e.g.
+    /// `{"np": 300, "nc": 3, "weights": {"f_hat": 2.0}}`; a missing field takes its default).
+    #[staticmethod]
+    #[pyo3(signature = (fields, six_dof = None))]
+    fn from_dict(
+        py: Python<'_>,
+        fields: &Bound<'_, PyDict>,
+        six_dof: Option<bool>,
+    ) -> PyResult<Self> {
+        let text: String = py
+            .import("json")?
+            .call_method1("dumps", (fields,))
+            .map_err(|e| {
+                err(format!(
+                    "the dict is not plain data (numbers, strings, lists, dicts): {e}"
+                ))
+            })?
+            .extract()?;
+        let v: serde_json::Value = serde_json::from_str(&text).map_err(err)?;
+        let t: toml::Value = serde_json::from_value(v)
+            .map_err(|e| err(format!("the dict is not a TOML document: {e}")))?;
+        let text = toml::to_string(&t)
+            .map_err(|e| err(format!("the dict is not a TOML document: {e}")))?;
+        Self::from_toml(&text, six_dof)
+    }
+
     /// Whether this is a 6-DoF configuration.
     #[getter]
     fn is_six_dof(&self) -> bool {

@@ -173,3 +173,19 @@ def test_a_recorded_drive_equals_mca_simulate(tmp_path):
     assert_trajectory(run["trajectory"], read_csv(out / "trajectory.csv"), "drive")
     assert_metrics(run["metrics"], json.loads((out / "metrics.json").read_text())["metrics"],
                    "drive")
+
+
+def test_a_config_from_a_file_or_a_dict_is_the_one_from_its_toml(tmp_path):
+    text = "np = 300\nnc = 3\n[weights]\nf_hat = 2.5\n"
+    path = tmp_path / "c.toml"
+    path.write_text(text)
+    want = mca.Config.from_toml(text).to_toml()
+    assert mca.Config.from_file(path).to_toml() == want
+    assert mca.Config.from_dict({"np": 300, "nc": 3, "weights": {"f_hat": 2.5}}).to_toml() == want
+    assert "np = 300" in want and "f_hat = 2.5" in want
+    six = mca.Config.from_dict({"lateral": {"np": 200}})
+    assert six.is_six_dof and "np = 200" in six.to_toml()
+    with pytest.raises(mca.McaError, match="no_such"):
+        mca.Config.from_dict({"no_such": 1})
+    with pytest.raises(mca.McaError):
+        mca.Config.from_file(tmp_path / "missing.toml")

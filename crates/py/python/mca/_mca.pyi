@@ -56,6 +56,12 @@ class Config:
     @staticmethod
     def from_toml(text: str, six_dof: Optional[bool] = None) -> "Config":
         """From TOML text (6-DoF if every top-level table is a channel, or as `six_dof` says)."""
+    @staticmethod
+    def from_file(path: Union[str, "PathLike[str]"], six_dof: Optional[bool] = None) -> "Config":
+        """From a TOML file."""
+    @staticmethod
+    def from_dict(fields: dict[str, Any], six_dof: Optional[bool] = None) -> "Config":
+        """From a dict of the TOML document's tables and fields (missing fields: defaults)."""
     @property
     def is_six_dof(self) -> bool: ...
     def to_toml(self) -> str:
