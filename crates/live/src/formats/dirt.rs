@@ -39,8 +39,8 @@
 //! a row stop the run).
 
 use super::frame::{
-    Mat3, Orientation, accel_from_specific_force, column, cross, dot, gravity_body, log_so3, norm,
-    scale, sub,
+    BadDirection, Mat3, Orientation, accel_from_specific_force, axes_from_directions, column, dot,
+    gravity_body, log_so3, scale,
 };
 use super::wire::{Writer, finite_f32_at, finite_vec3_at, malformed};
 use crate::error::LiveError;
@@ -61,32 +61,13 @@ fn body_axes(
     right: [f64; 3],
     down_sign: &mut Option<f64>,
 ) -> Result<(Mat3, f64, f64), LiveError> {
-    let nf = norm(fwd);
-    if !(0.5..=1.5).contains(&nf) {
-        return Err(malformed(FORMAT, "pitch_vector is not a unit vector"));
-    }
-    let f = scale(fwd, 1.0 / nf);
-    let r = sub(right, scale(f, dot(right, f)));
-    let nr = norm(r);
-    if !(0.5..=1.5).contains(&nr) {
-        return Err(malformed(
+    axes_from_directions(fwd, right, down_sign, 1.5).map_err(|b| match b {
+        BadDirection::Forward => malformed(FORMAT, "pitch_vector is not a unit vector"),
+        BadDirection::Right => malformed(
             FORMAT,
             "roll_vector is not a unit vector normal to pitch_vector",
-        ));
-    }
-    let r = scale(r, 1.0 / nr);
-    let n = cross(f, r);
-    let sign = if n[1].abs() > 0.1 {
-        let s = if n[1] > 0.0 { -1.0 } else { 1.0 };
-        *down_sign = Some(s);
-        s
-    } else {
-        down_sign.unwrap_or(-1.0)
-    };
-    let d = scale(n, sign);
-    let theta = f[1].clamp(-1.0, 1.0).asin();
-    let phi = (-r[1]).atan2(-d[1]);
-    Ok(([f, r, d], phi, theta))
+        ),
+    })
 }
 
 #[derive(Clone, Copy, Debug)]

@@ -69,8 +69,8 @@
 //! (spectating).
 
 use super::frame::{
-    Mat3, Orientation, accel_from_specific_force, column, cross, dot, log_so3, norm, scale,
-    specific_force_from_accel, sub,
+    BadDirection, Mat3, Orientation, accel_from_specific_force, axes_from_directions, column, dot,
+    log_so3, scale, specific_force_from_accel,
 };
 use super::wire::{Writer, finite_f32_at, i16_at, malformed, truncated, u16_at, u64_at};
 use crate::error::LiveError;
@@ -122,39 +122,19 @@ fn body_axes(
 ) -> Result<Axes, LiveError> {
     let fwd = fwd.map(|v| f64::from(v) / UNIT);
     let right = right.map(|v| f64::from(v) / UNIT);
-    let nf = norm(fwd);
-    if nf < 0.5 {
-        return Err(malformed(
-            FORMAT,
-            "m_worldForwardDir of the player's car is not a unit vector",
-        ));
-    }
-    let f = scale(fwd, 1.0 / nf);
-    let r = sub(right, scale(f, dot(right, f)));
-    let nr = norm(r);
-    if nr < 0.5 {
-        return Err(malformed(
-            FORMAT,
-            "m_worldRightDir of the player's car is not a unit vector normal to m_worldForwardDir",
-        ));
-    }
-    let r = scale(r, 1.0 / nr);
-    let n = cross(f, r);
-    let sign = if n[1].abs() > 0.1 {
-        let s = if n[1] > 0.0 { -1.0 } else { 1.0 };
-        *down_sign = Some(s);
-        s
-    } else {
-        down_sign.unwrap_or(-1.0)
-    };
-    let d = scale(n, sign);
-    let theta = f[1].clamp(-1.0, 1.0).asin();
-    let phi = (-r[1]).atan2(-d[1]);
-    Ok(Axes {
-        axes: [f, r, d],
-        phi,
-        theta,
-    })
+    // The wire's int16 directions are at most unit length: no upper bound to check.
+    let (axes, phi, theta) = axes_from_directions(fwd, right, down_sign, f64::INFINITY)
+        .map_err(|b| match b {
+            BadDirection::Forward => malformed(
+                FORMAT,
+                "m_worldForwardDir of the player's car is not a unit vector",
+            ),
+            BadDirection::Right => malformed(
+                FORMAT,
+                "m_worldRightDir of the player's car is not a unit vector normal to m_worldForwardDir",
+            ),
+        })?;
+    Ok(Axes { axes, phi, theta })
 }
 
 /// The previous motion packet, for the rates.

@@ -149,6 +149,51 @@ pub(crate) fn wrap_pi(x: f64) -> f64 {
     if y > PI { y - TAU } else { y }
 }
 
+/// Which direction vector of a packet is not a unit vector ([`axes_from_directions`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum BadDirection {
+    /// The forward vector.
+    Forward,
+    /// The right vector (or it is parallel to the forward one).
+    Right,
+}
+
+/// The body axes (forward, right, down) in a game's world axes (Y up) and `φ, θ`, from the
+/// packet's forward and right direction vectors (F1, DiRT): the right vector made normal to the
+/// forward one, both normalised; a norm outside `[0.5, max_norm]` is refused. `down_sign` is the
+/// sign that turns `forward × right` (computed as in right-handed axes) into the downward
+/// normal; it is learned from any packet whose car is not on its side and kept for the others.
+pub(crate) fn axes_from_directions(
+    fwd: [f64; 3],
+    right: [f64; 3],
+    down_sign: &mut Option<f64>,
+    max_norm: f64,
+) -> Result<(Mat3, f64, f64), BadDirection> {
+    let nf = norm(fwd);
+    if !(nf >= 0.5 && nf <= max_norm) {
+        return Err(BadDirection::Forward);
+    }
+    let f = scale(fwd, 1.0 / nf);
+    let r = sub(right, scale(f, dot(right, f)));
+    let nr = norm(r);
+    if !(nr >= 0.5 && nr <= max_norm) {
+        return Err(BadDirection::Right);
+    }
+    let r = scale(r, 1.0 / nr);
+    let n = cross(f, r);
+    let sign = if n[1].abs() > 0.1 {
+        let s = if n[1] > 0.0 { -1.0 } else { 1.0 };
+        *down_sign = Some(s);
+        s
+    } else {
+        down_sign.unwrap_or(-1.0)
+    };
+    let d = scale(n, sign);
+    let theta = f[1].clamp(-1.0, 1.0).asin();
+    let phi = (-r[1]).atan2(-d[1]);
+    Ok(([f, r, d], phi, theta))
+}
+
 /// The car's orientation an encoder keeps (F1, DiRT): with an attitude `φ, θ` from the sample
 /// and the heading `ψ̇ = (ω_y sin φ + ω_z cos φ) / cos θ` integrated; without one the body rates
 /// integrated, `R ← R exp([ω]× Δt)`, so that a decoder's differentiation gives back `ω`. Starts
