@@ -254,3 +254,46 @@ impl Heading {
         self.psi
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn axes_from_directions_reads_the_attitude_and_refuses_non_unit_vectors() {
+        // World axes X east, Y up, Z north: a car facing north, pitched up by θ, rolled by φ.
+        let (phi, theta) = (0.2_f64, -0.3_f64);
+        let fwd = [0.0, theta.sin(), theta.cos()];
+        // The right axis rolled about the forward one: level right is east, [1, 0, 0].
+        let up = [0.0, theta.cos(), -theta.sin()];
+        let right = [phi.cos(), -phi.sin() * up[1], -phi.sin() * up[2]];
+        let mut down = None;
+        let (axes, p, t) = axes_from_directions(fwd, right, &mut down, 1.5).unwrap();
+        assert!((t - theta).abs() < 1e-12, "{t}");
+        assert!((p - phi).abs() < 1e-12, "{p}");
+        assert_eq!(down, Some(-1.0));
+        // The down axis is a unit vector normal to both.
+        assert!((norm(axes[2]) - 1.0).abs() < 1e-12);
+        assert!(dot(axes[2], axes[0]).abs() < 1e-12 && dot(axes[2], axes[1]).abs() < 1e-12);
+        // Scaled inputs give the same axes; out-of-range norms are named.
+        let (_, p2, t2) =
+            axes_from_directions(scale(fwd, 1.2), scale(right, 0.8), &mut down, 1.5).unwrap();
+        assert!((p2 - phi).abs() < 1e-12 && (t2 - theta).abs() < 1e-12);
+        assert_eq!(
+            axes_from_directions([0.0; 3], right, &mut down, 1.5),
+            Err(BadDirection::Forward)
+        );
+        assert_eq!(
+            axes_from_directions(scale(fwd, 2.0), right, &mut down, 1.5),
+            Err(BadDirection::Forward)
+        );
+        assert_eq!(
+            axes_from_directions(fwd, fwd, &mut down, 1.5),
+            Err(BadDirection::Right)
+        );
+        assert_eq!(
+            axes_from_directions([f64::NAN, 0.0, 1.0], right, &mut down, f64::INFINITY),
+            Err(BadDirection::Forward)
+        );
+    }
+}
