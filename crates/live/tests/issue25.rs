@@ -19,19 +19,7 @@ use mca_live::rt::Received;
 use mca_live::{Decoder, LiveError};
 
 mod common;
-
-fn fixture(name: &str) -> Vec<Vec<u8>> {
-    let path = format!("{}/tests/fixtures/{name}", env!("CARGO_MANIFEST_DIR"));
-    let text = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{path}: {e}"));
-    text.lines()
-        .map(|l| {
-            (0..l.len())
-                .step_by(2)
-                .map(|i| u8::from_str_radix(&l[i..i + 2], 16).unwrap())
-                .collect()
-        })
-        .collect()
-}
+use common::fixture;
 
 // ---------------------------------------------------------------------------------------------
 // 1. F1 25 accepted, unsupported versions named.

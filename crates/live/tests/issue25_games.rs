@@ -15,18 +15,8 @@ use mca_cueing::scenario::G;
 use mca_live::formats::{BeamNgDecoder, DirtDecoder, ForzaDecoder, decoder, encoder};
 use mca_live::{Decoder, LiveError, Telemetry};
 
-fn fixture(name: &str) -> Vec<Vec<u8>> {
-    let path = format!("{}/tests/fixtures/{name}", env!("CARGO_MANIFEST_DIR"));
-    let text = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{path}: {e}"));
-    text.lines()
-        .map(|l| {
-            (0..l.len())
-                .step_by(2)
-                .map(|i| u8::from_str_radix(&l[i..i + 2], 16).unwrap())
-                .collect()
-        })
-        .collect()
-}
+mod common;
+use common::fixture;
 
 fn close(got: &[f64], want: &[f64], tol: f64, what: &str) {
     assert_eq!(got.len(), want.len());

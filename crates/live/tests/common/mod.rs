@@ -86,3 +86,17 @@ pub fn offline(cfg: &ValidatedConfig, s: &Scenario) -> Trajectory {
         .run(&mut mpc, s)
         .unwrap()
 }
+
+/// The packets of a fixture file of `tests/fixtures/` (one hex-encoded packet per line).
+pub fn fixture(name: &str) -> Vec<Vec<u8>> {
+    let path = format!("{}/tests/fixtures/{name}", env!("CARGO_MANIFEST_DIR"));
+    let text = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{path}: {e}"));
+    text.lines()
+        .map(|l| {
+            (0..l.len())
+                .step_by(2)
+                .map(|i| u8::from_str_radix(&l[i..i + 2], 16).unwrap())
+                .collect()
+        })
+        .collect()
+}
