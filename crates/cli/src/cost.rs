@@ -4,7 +4,7 @@
 //! and refused above its limits unless `--allow-expensive`.
 //!
 //! With `MCA_ESTIMATE_FILE=PATH` ([`ESTIMATE_FILE_ENV`]) every checked estimate is also appended
-//! to `PATH` as a JSON line (for crates/cli/tests/estimates.rs).
+//! to `PATH` as a JSON line (for crates/cli/tests/cli/estimates.rs).
 
 use anyhow::{Context, Result, bail};
 pub use mca_tuning::cost::*;

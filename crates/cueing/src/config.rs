@@ -374,7 +374,7 @@ pub const DEFAULT_PRESET: &str = include_str!("../presets/default.toml");
 /// The paper's controller, `presets/paper.toml` ([`CueingConfig::paper`]).
 pub const PAPER_PRESET: &str = include_str!("../presets/paper.toml");
 
-/// A preset, parsed once. A preset gives every field (`tests/presets.rs` checks it), so reading
+/// A preset, parsed once. A preset gives every field (`tests/cueing/presets.rs` checks it), so reading
 /// it never calls the per-field defaults ([`mod@dflt`]) that read the longitudinal default.
 fn preset(name: &str, text: &str) -> CueingConfig {
     match toml::from_str(text) {

@@ -136,7 +136,7 @@
 //!   30 m; at 20 m/s that would be 9.8 m/s², beyond a road car's 8.)
 //!
 //! All seven drives keep `|a_x|`, `|a_y|` ≤ 8 m/s², `√(a_x² + a_y²)` ≤ 9 m/s², `|a_z|` ≤ 5 m/s²
-//! (`tests/drives6.rs`).
+//! (`tests/cueing/drives6.rs`).
 
 use crate::error::CueingError;
 use crate::motion::MotionScenario;

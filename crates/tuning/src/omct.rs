@@ -108,7 +108,7 @@
 //! simulated plant itself is linear and unbounded, so they make a run unsafe, not nonlinear.
 //!
 //! The simulated closed loop is a channel's; the 6-DoF platform's pose integration and leg
-//! checks ([`mca_cueing::sixdof::SixDof`]) are not run (a test in `tests/omct.rs` checks that the
+//! checks ([`mca_cueing::sixdof::SixDof`]) are not run (a test in `tests/tuning/omct.rs` checks that the
 //! 6-DoF washout platform's body-frame pose gives the same responses).
 //!
 //! ```

@@ -4,7 +4,7 @@
 //! Source of the layout: BeamNG's protocol documentation (documentation.beamng.com, "modding /
 //! protocols") and the game's `lua/vehicle/protocols/motionSim.lua`, as transcribed by the
 //! `RaceTelemetry` 4.4.6.post1 Python package (PyPI; `RaceTelemetry/data_structures/BNG_struct.py`,
-//! `MotionSim`), whose structure builds the fixtures of `crates/live/tests/issue25_games.rs`.
+//! `MotionSim`), whose structure builds the fixtures of `crates/live/tests/live/issue25_games.rs`.
 //! Little-endian, 88 bytes:
 //!
 //! | offset | type | field | meaning |

@@ -5,7 +5,7 @@
 //! Source of the layout: Codemasters' UDP telemetry as transcribed by the `RaceTelemetry`
 //! 4.4.6.post1 Python package (PyPI; `RaceTelemetry/data_structures/Dirt_Rally_struct.py`,
 //! `UDPPacket`, whose first 38 fields — everything up to `engine_rate`, all this decoder
-//! reads — build the fixtures of `crates/live/tests/issue25_games.rs`; its later fields are
+//! reads — build the fixtures of `crates/live/tests/live/issue25_games.rs`; its later fields are
 //! not at the offsets of the 264-byte packet and are not used), and the `cm-telemetry` Rust
 //! crate (`dirt/rally2.rs`), which refuses packets under 256 bytes "please set extradata=3".
 //!

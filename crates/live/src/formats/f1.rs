@@ -2,7 +2,7 @@
 //!
 //! F1 25 (`m_packetFormat` 2025) keeps the 2024 motion layout: 1349 bytes, 22 cars (per the
 //! `f1-packets` 2025.1.1 Python package, `f1/packets.py`, whose fixtures
-//! `crates/live/tests/issue25.rs` decodes). A later format is decoded if its motion packet still
+//! `crates/live/tests/live/issue25.rs` decodes). A later format is decoded if its motion packet still
 //! has that length, and refused as unsupported otherwise; a format before 2023 (F1 22 and older,
 //! another header) is refused as unsupported.
 //!

@@ -3,7 +3,7 @@
 //! Source of the layout: Turn 10's "Forza Motorsport 7 Data Out feature details" (the Forza
 //! forums), as transcribed by the `RaceTelemetry` 4.4.6.post1 Python package (PyPI;
 //! `RaceTelemetry/data_structures/FM7_struct.py` `SledData`, `DashData`; `FH5_struct.py`;
-//! `FM8_struct.py`), whose structures build the fixtures of `crates/live/tests/issue25_games.rs`.
+//! `FM8_struct.py`), whose structures build the fixtures of `crates/live/tests/live/issue25_games.rs`.
 //! Little-endian, packed. Every variant starts with the 232-byte `Sled` block; the game's
 //! "Data Out Packet Format" setting decides what follows:
 //!

@@ -2,7 +2,7 @@
 //!
 //! Every reader takes a slice whose length the caller has already checked against the format's
 //! layout; the decoders check the datagram length before touching a field, so these never see an
-//! offset past the end (the fuzz tests of `tests/formats.rs` hold them to it).
+//! offset past the end (the fuzz tests of `tests/live/formats.rs` hold them to it).
 
 use crate::error::LiveError;
 

@@ -3,10 +3,7 @@
 //! cannot disturb it.
 
 use mca_mpc::{Backend, Bounds, Mpc, MpcSettings, Plant, Reference, Weights};
-use mca_test_support::alloc::{CountingAllocator, allocations_in};
-
-#[global_allocator]
-static ALLOCATOR: CountingAllocator = CountingAllocator;
+use mca_test_support::alloc::allocations_in;
 
 #[test]
 fn step_allocates_nothing_with_the_native_backend() {

@@ -11,12 +11,8 @@ use mca_live::formats::{
     OutSim2Encoder, OutSimDecoder, OutSimEncoder, XPlaneDecoder, XPlaneEncoder, XPlaneVersion,
 };
 use mca_live::{Decoder, Encoder, LiveError, Telemetry};
-use mca_test_support::alloc::{CountingAllocator, allocations_in};
+use mca_test_support::alloc::allocations_in;
 use proptest::prelude::*;
-
-// The per-thread counting allocator (tests run on parallel threads), for the allocation checks.
-#[global_allocator]
-static ALLOCATOR: CountingAllocator = CountingAllocator;
 
 // ---------------------------------------------------------------------------------------------
 // Writing packets by hand, field by field in the order of the published structs.

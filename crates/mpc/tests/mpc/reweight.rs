@@ -9,7 +9,7 @@ use proptest::prelude::*;
 use rand::{Rng, SeedableRng};
 use rand_xoshiro::Xoshiro256PlusPlus;
 
-mod common;
+use crate::common;
 use common::{bounds, plant, random_plant, random_weights, weights};
 
 fn inf_norm(v: impl IntoIterator<Item = f64>) -> f64 {

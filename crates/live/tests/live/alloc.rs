@@ -3,7 +3,7 @@
 //! and last send of a run through ramp, cueing, a telemetry loss, the neutral return, a new ramp
 //! and the final stop — with the UDP sink in the text form and the recorder writing.
 
-mod common;
+use crate::common;
 
 use common::*;
 use mca_live::record::Recorder;
@@ -11,14 +11,8 @@ use mca_live::rt::{RunOptions, Sampling, SimClock, run};
 use mca_live::sink::{OutputFormat, PlatformOutput, Sink, Template, TextScale, UdpSink};
 use mca_live::source::MemorySource;
 use mca_live::{CoreSettings, LiveError};
-use mca_test_support::alloc::{CountingAllocator, assert_installed, thread_allocations};
+use mca_test_support::alloc::{assert_installed, thread_allocations};
 use std::sync::atomic::AtomicBool;
-
-// Counts per thread: the count the probe reads is the loop's thread's (the test thread's). Other
-// threads — e.g. a thread pool that the controller's set-up started, whose workers finish
-// initialising in the background, at any time on a loaded machine — are not the loop.
-#[global_allocator]
-static ALLOCATOR: CountingAllocator = CountingAllocator;
 
 /// Counts the allocations between its second and its last send.
 struct Probe {

@@ -3,10 +3,7 @@
 //! counted by the per-thread counting allocator of `mca-test-support`.
 
 use mca_cueing::{CueingAlgorithm, CueingConfig, MpcCueing, ReferenceMode, Scenario};
-use mca_test_support::alloc::{CountingAllocator, allocations_in};
-
-#[global_allocator]
-static ALLOCATOR: CountingAllocator = CountingAllocator;
+use mca_test_support::alloc::allocations_in;
 
 #[test]
 fn prior_step_allocates_nothing() {

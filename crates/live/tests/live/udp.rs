@@ -3,7 +3,7 @@
 //! packets are counted; a silent sender is followed by the neutral return. Assertions are on
 //! counts and steps, never on wall time.
 
-mod common;
+use crate::common;
 
 use common::*;
 use mca_cueing::Scenario;

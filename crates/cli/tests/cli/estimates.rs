@@ -3,8 +3,8 @@
 //! without `--allow-expensive`.
 //!
 //! The estimates are calibrated for the optimised binary, so these tests exist only in an
-//! optimised build: `cargo test --release -p mca-cli --test estimates` (`.ci/run` runs it after
-//! the workspace tests). In a debug build this file is empty.
+//! optimised build: `cargo test --release -p mca-cli --test cli estimates::` (`.ci/run` runs it after
+//! the workspace tests). In a debug build this module is left out (`main.rs`).
 //!
 //! Each case runs the command with `MCA_ESTIMATE_FILE` (the estimate as JSON: seconds, bytes,
 //! steps, samples) and checks
@@ -15,7 +15,6 @@
 //!   3 × estimate + 0.5 s]` — the estimates assume busy drives and active-set work (docs/cli.md),
 //!   so smooth drives come in below them;
 //! * the memory: the peak resident set within `[estimate / 10, 2 × estimate]`.
-#![cfg(not(debug_assertions))]
 
 use mca_test_support::cli::{repo, temp_dir};
 use mca_test_support::mca;

@@ -1,7 +1,7 @@
 //! The live loop driven deterministically: a simulated clock, packets from memory at given
 //! arrival times, the real [`mca_live::rt::run`]. No socket, no wall time.
 
-mod common;
+use crate::common;
 
 use common::*;
 use mca_cueing::{Limits, Scenario};

@@ -15,7 +15,7 @@ use mca_cueing::scenario::G;
 use mca_live::formats::{BeamNgDecoder, DirtDecoder, ForzaDecoder, decoder, encoder};
 use mca_live::{Decoder, LiveError, Telemetry};
 
-mod common;
+use crate::common;
 use common::fixture;
 
 fn close(got: &[f64], want: &[f64], tol: f64, what: &str) {

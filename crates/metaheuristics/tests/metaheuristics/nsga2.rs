@@ -3,7 +3,7 @@
 //! the Pareto utilities against brute-force / independent computations.
 //!
 //! The measured numbers of `docs/metaheuristics.md` are printed by
-//! `cargo test -p mca-metaheuristics --test nsga2 zdt -- --nocapture --test-threads 1`.
+//! `cargo test -p mca-metaheuristics --test metaheuristics nsga2::zdt -- --nocapture --test-threads 1`.
 
 use mca_metaheuristics::functions::{Zdt, ZdtBenchmark};
 use mca_metaheuristics::{

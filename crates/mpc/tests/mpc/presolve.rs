@@ -8,7 +8,7 @@ use mca_mpc::{Backend, Bounds, Condensed, Mpc, MpcSettings, Plant, Reference, We
 use rand::{Rng, SeedableRng};
 use rand_xoshiro::Xoshiro256PlusPlus;
 
-mod common;
+use crate::common;
 use common::{bounds, plant, weights};
 
 /// `a_iᵀz − lo_i` (or `− hi_i` for a row without lower bound): with `lo_i = y_min − f_i(x0,

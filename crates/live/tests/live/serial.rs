@@ -5,7 +5,6 @@
 //! parsed back with the template's mapping inverted — and must equal the commanded pose (legs)
 //! to half a quantisation step. Also: the link-capacity check, the binary packets refused on
 //! a byte stream, and no allocation per frame.
-#![cfg(unix)]
 
 use mca_live::LiveError;
 use mca_live::safety::Mode;
@@ -13,14 +12,11 @@ use mca_live::serial::{SerialSink, TTYPort, check_capacity};
 use mca_live::sink::{
     COBS_CHANNEL_POSE, CobsPose, OutputFormat, PlatformOutput, Sink, Template, TextScale,
 };
-use mca_test_support::alloc::{CountingAllocator, allocations_in};
+use mca_test_support::alloc::allocations_in;
 use serialport::SerialPort;
 use std::io::Read;
 use std::sync::mpsc;
 use std::time::{Duration, Instant};
-
-#[global_allocator]
-static ALLOCATOR: CountingAllocator = CountingAllocator;
 
 /// A pty pair: the slave's path (for the sink) and a thread reading the master into a channel.
 fn pty() -> (String, mpsc::Receiver<Vec<u8>>, TTYPort) {

@@ -2,11 +2,8 @@
 //! of `mca-test-support`, which counts per thread, so only the measured code's own allocations
 //! count).
 
-use mca_test_support::alloc::{CountingAllocator, allocations_in};
+use mca_test_support::alloc::allocations_in;
 use mca_vestibular::{CanalModel, OtolithModel};
-
-#[global_allocator]
-static ALLOCATOR: CountingAllocator = CountingAllocator;
 
 #[test]
 fn streaming_step_and_filter_into_do_not_allocate() {

@@ -4,8 +4,6 @@
 //! replay of its nine-column recording; the neutral return lands every axis; the leg checks
 //! count on all six legs from the whole pose; the 6-DoF axes survive the telemetry formats.
 
-mod common;
-
 use mca_cueing::sixdof::{self, SixDofConfig, ValidatedSixDof};
 use mca_cueing::{Channel, MotionCommand, MotionSample, MotionScenario, PlatformCommand};
 use mca_hexapod::{ActuatorLimits, Geometry};

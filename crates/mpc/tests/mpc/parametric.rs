@@ -8,7 +8,7 @@ use mca_mpc::{Mpc, MpcSettings, QpSolver, Reference};
 use rand::{Rng, SeedableRng};
 use rand_xoshiro::Xoshiro256PlusPlus;
 
-mod common;
+use crate::common;
 use common::{bounds, plant, weights};
 
 #[test]

@@ -422,7 +422,7 @@ fn results_and_inputs_are_never_overwritten() {
     let _ = std::fs::remove_dir_all(&d);
 }
 
-/// Tiny tuning problem (as in tests/study.rs).
+/// Tiny tuning problem (as in tests/cli/study.rs).
 const TINY: [&str; 12] = [
     "--samples",
     "400",

@@ -18,7 +18,7 @@ use mca_live::formats::F1Decoder;
 use mca_live::rt::Received;
 use mca_live::{Decoder, LiveError};
 
-mod common;
+use crate::common;
 use common::fixture;
 
 // ---------------------------------------------------------------------------------------------

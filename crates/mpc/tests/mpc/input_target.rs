@@ -7,7 +7,7 @@ use mca_mpc::{Condensed, Mpc, MpcSettings, Reference, Weights};
 use rand::{Rng, SeedableRng};
 use rand_xoshiro::Xoshiro256PlusPlus;
 
-mod common;
+use crate::common;
 use common::{bounds, plant, weights};
 
 /// The explicit cost `(R − Y)ᵀQ(R − Y) + Σ_j (u_j − ū_j)ᵀS(u_j − ū_j) + ΔUᵀRΔU`.

@@ -6,15 +6,11 @@ use mca_cueing::washout::{DEFAULT_TILT_RATE_MAX, Washout, WashoutConfig, simulat
 use mca_cueing::{
     CueingAlgorithm, CueingConfig, CueingError, Metrics, Scenario, VehicleSample, run_closed_loop,
 };
-use mca_test_support::alloc::{CountingAllocator, allocations_in};
+use mca_test_support::alloc::allocations_in;
 use proptest::prelude::*;
 
 const G: f64 = 9.81;
 const DT: f64 = 0.01;
-
-// The per-thread counting allocator, for `step_allocates_nothing`.
-#[global_allocator]
-static ALLOCATOR: CountingAllocator = CountingAllocator;
 
 // ---------------------------------------------------------------------------------------------
 
@@ -499,7 +495,7 @@ proptest! {
 }
 
 /// Side-by-side comparison with the MPC cueing on the built-in drive (slow: runs the MPC).
-/// `cargo test -p mca-cueing --test washout -- --ignored --nocapture compare_with_mpc`
+/// `cargo test -p mca-cueing --test cueing -- --ignored --nocapture washout::compare_with_mpc`
 #[test]
 #[ignore = "runs the MPC over the 35 s drive; a comparison, not a check"]
 fn compare_with_mpc() {

@@ -1,0 +1,27 @@
+//! The integration tests of `mca-cueing`, one test binary (one link of the dependency
+//! tree) with a module per subject; run one with `cargo test -p mca-cueing --test cueing <module>::`.
+
+// The per-thread counting allocator (tests run on parallel threads), for the modules that check
+// that a hot loop allocates nothing (`mca_test_support::alloc`).
+#[global_allocator]
+static ALLOCATOR: mca_test_support::alloc::CountingAllocator =
+    mca_test_support::alloc::CountingAllocator;
+
+mod actuators;
+mod config_errors;
+mod drives6;
+mod envelope;
+mod fuzz_readers;
+mod infeasible;
+mod lap;
+mod motion_reader;
+mod pitch_target;
+mod predictors;
+mod presets;
+mod prior_alloc;
+mod scenario_reader;
+mod six_dof;
+mod tilt;
+mod washout;
+mod washout_prior;
+mod workspace;

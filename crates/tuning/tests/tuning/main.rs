@@ -1,0 +1,6 @@
+//! The integration tests of `mca-tuning`, one test binary (one link of the dependency
+//! tree) with a module per subject; run one with `cargo test -p mca-tuning --test tuning <module>::`.
+
+mod fidelity;
+mod omct;
+mod tuning;
