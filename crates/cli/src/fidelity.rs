@@ -572,9 +572,7 @@ fn one_run(
     };
     let interrupted = || interrupt.load(Ordering::Relaxed);
     let out = if algo == AlgoArg::Nsga2 {
-        let nsga = Nsga2::new(s.population, s.iterations)
-            .seed(seed)
-            .reference_point(reference.to_vec());
+        let nsga = Nsga2::new(s.population).reference_point(reference.to_vec());
         let mut obs = |g: &GenerationInfo<'_>| {
             let j: Vec<f64> = g.front_objectives.chunks(2).map(|o| o[0] + o[1]).collect();
             let best = j.iter().copied().fold(f64::INFINITY, f64::min);
@@ -598,7 +596,11 @@ fn one_run(
                 ),
             );
         };
-        let res = nsga.run_with(problem, &mut obs);
+        let res = Runner::multi_objective(problem)
+            .max_iterations(s.iterations)
+            .seed(seed)
+            .observer(&mut obs)
+            .run(nsga);
         if interrupted() {
             return Ok(RunResult::Interrupted);
         }

@@ -6,7 +6,7 @@
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use mca_metaheuristics::functions::{Zdt, ZdtBenchmark};
-use mca_metaheuristics::{Nsga2, non_dominated_fronts};
+use mca_metaheuristics::{Nsga2, Runner, non_dominated_fronts};
 use rand::{Rng, SeedableRng};
 use rand_xoshiro::Xoshiro256PlusPlus;
 use std::hint::black_box;
@@ -22,7 +22,15 @@ fn nsga2(c: &mut Criterion) {
             .build()
             .unwrap();
         g.bench_function(format!("zdt1_pop100_gen250_threads{threads}"), |b| {
-            b.iter(|| pool.install(|| Nsga2::new(100, 250).seed(1).run(&zdt1).unwrap()))
+            b.iter(|| {
+                pool.install(|| {
+                    Runner::multi_objective(&zdt1)
+                        .max_iterations(250)
+                        .seed(1)
+                        .run(Nsga2::new(100))
+                        .unwrap()
+                })
+            })
         });
     }
     // 200 random bi-objective points (a merged population early in a run: many fronts).

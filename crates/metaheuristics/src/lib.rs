@@ -12,6 +12,15 @@
 //! (rayon batch evaluation, order kept) → [`RunReport`] (best point and fitness, objective calls,
 //! cache hits, rejections, wall time, convergence history of best and mean per iteration).
 //!
+//! The same [`Runner`] drives NSGA-II on a [`MultiObjectiveProblem`]
+//! ([`Runner::multi_objective`], then `run(`[`Nsga2`]`)` → [`ParetoReport`]): one loop, one
+//! budget and stop logic (`max_iterations`, `max_evaluations`, [`Stall`]) and one observer
+//! family for both. The [`ProblemKind`] ([`SingleObjective`] or [`MultiObjective`]) says what
+//! an iteration reports: to an [`Observer`] (`dyn Observer` for [`IterationInfo`],
+//! `dyn Observer<MultiObjective>` for [`GenerationInfo`]), to the history
+//! ([`HistoryPoint`] / [`GenerationRecord`]) and to the stall rule (the best fitness / the
+//! front's hypervolume).
+//!
 //! ## Determinism
 //! All random numbers come from one `Xoshiro256PlusPlus::seed_from_u64(seed)` drawn on the
 //! driver thread; the parallel part of an iteration only calls the (pure) objective and collects
@@ -67,12 +76,14 @@
 //! crowding distance, SBX and polynomial mutation, hypervolume — is written out in the
 //! [`nsga2`] module docs). [`MultiObjectiveProblem`] mirrors [`Problem`]: the same box, integer
 //! mask, linear and cheap constraints, but `evaluate(x, objectives)` writes `M` objective values
-//! or returns a [`Rejection`] (with an optional degree of violation). [`Nsga2::new`]`(population,
-//! generations)` (population ≥ 4, generations ≥ 1; defaults `p_c = 0.9`, `η_c = 20`,
-//! `p_m = 1/n`, `η_m = 20`; `.seed(..)`, `.reference_point(..)`) → [`Nsga2::run`] /
-//! [`Nsga2::run_with`] (a [`FrontObserver`] per generation) → [`ParetoReport`]: the final
+//! or returns a [`Rejection`] (with an optional degree of violation). [`Nsga2::new`]`(population)`
+//! (population ≥ 4; defaults `p_c = 0.9`, `η_c = 20`, `p_m = 1/n`, `η_m = 20`;
+//! `.reference_point(..)`) is run by [`Runner::multi_objective`]`(&problem)` (`.seed(..)`,
+//! `.max_iterations(generations)` and/or `.max_evaluations(..)`, `.stall(..)` on the
+//! hypervolume, `.observer(..)` per generation) → [`ParetoReport`]: the final
 //! non-dominated front ([`ParetoPoint`]: decision and objective vectors), objective calls,
-//! rejections and a per-generation [`GenerationRecord`] (front size, hypervolume). Deb's
+//! rejections, the stop reason and a per-generation [`GenerationRecord`] (front size,
+//! hypervolume). Deb's
 //! constrained domination ranks every accepted candidate before every rejected one and rejected
 //! ones by violation alone, so **a rejected candidate is never in the front**; children are
 //! rounded to nearest (as by the GA's continuous operators) and repaired into the feasible
@@ -139,8 +150,9 @@
 //!      linear constraints with a penalty and tournament selection; here repair keeps every
 //!      point feasible, and selection stays rank + stochastic uniform.)
 //!
-//! **Stall stop** ([`Stall`], both algorithms): the average relative change
-//! `|best_{t−1} − best_t| / max(1, |best_{t−1}|)` over the last 50 iterations ≤ 1e-6.
+//! **Stall stop** ([`Stall`], both algorithms; the default): the average relative change
+//! `|best_{t−1} − best_t| / max(1, |best_{t−1}|)` over the last 50 iterations ≤ 1e-6 (for
+//! NSGA-II the same rule on the front's hypervolume).
 //!
 //! ## Example
 //! ```
@@ -198,7 +210,7 @@ pub use cache::EvalCache;
 pub use error::Error;
 pub use ga::{Ga, GaOperators};
 pub use nsga2::{
-    FrontObserver, GenerationInfo, GenerationRecord, Nsga2, ParetoPoint, ParetoReport,
+    GenerationInfo, GenerationRecord, Nsga2, ParetoPoint, ParetoReport,
     constrained_non_dominated_fronts, crowding_distance, dominates, hypervolume,
     non_dominated_fronts,
 };
@@ -206,6 +218,7 @@ pub use problem::{
     Evaluation, LinearConstraint, MultiObjectiveProblem, Problem, Rejection, SearchSpace,
 };
 pub use runner::{
-    Algorithm, Context, ConvergenceRecorder, Evaluator, HistoryPoint, IterationInfo, Observer, Rng,
-    RunReport, Runner, Stall, StopReason,
+    Algorithm, Context, ConvergenceRecorder, Evaluator, HistoryPoint, IterationInfo,
+    MultiObjective, Observer, ProblemKind, Rng, RunReport, Runner, SingleObjective, Stall,
+    StopReason,
 };

@@ -1,6 +1,7 @@
 //! NSGA-II: convergence to the analytic ZDT1/ZDT2 fronts, rejected candidates, constrained
-//! domination, integer variables and constraints, 1 vs 2 threads, observers, bad input, and
-//! the Pareto utilities against brute-force / independent computations.
+//! domination, integer variables and constraints, 1 vs 2 threads, observers, the `Runner`'s
+//! budgets and stall rule, bad input, and the Pareto utilities against brute-force /
+//! independent computations.
 //!
 //! The measured numbers of `docs/metaheuristics.md` are printed by
 //! `cargo test -p mca-metaheuristics --test nsga2 zdt -- --nocapture --test-threads 1`.
@@ -8,8 +9,8 @@
 use mca_metaheuristics::functions::{Zdt, ZdtBenchmark};
 use mca_metaheuristics::{
     Error, GenerationInfo, GenerationRecord, LinearConstraint, MultiObjectiveProblem, Nsga2,
-    ParetoReport, Rejection, constrained_non_dominated_fronts, crowding_distance, dominates,
-    hypervolume, non_dominated_fronts,
+    ParetoReport, Rejection, Runner, Stall, StopReason, constrained_non_dominated_fronts,
+    crowding_distance, dominates, hypervolume, non_dominated_fronts,
 };
 use proptest::prelude::*;
 use std::collections::HashSet;
@@ -228,10 +229,10 @@ fn zdt_converges(which: Zdt, hv_tolerance: f64) {
     );
     let (mut gds, mut gaps) = (Vec::new(), Vec::new());
     for seed in 1..=5 {
-        let report = Nsga2::new(100, 250)
+        let report = Runner::multi_objective(&problem)
+            .max_iterations(250)
             .seed(seed)
-            .reference_point(reference.to_vec())
-            .run(&problem)
+            .run(Nsga2::new(100).reference_point(reference.to_vec()))
             .unwrap();
         assert_eq!(report.evaluations, 100 * 251);
         assert_eq!(report.rejections, 0);
@@ -390,9 +391,11 @@ fn rejected_candidates_never_appear_in_the_front() {
             }
             last = Some(info.record);
         };
-        let report = Nsga2::new(60, 150)
+        let report = Runner::multi_objective(&problem)
+            .max_iterations(150)
             .seed(4)
-            .run_with(&problem, &mut observer)
+            .observer(&mut observer)
+            .run(Nsga2::new(60))
             .unwrap();
         let rejected = problem.rejected.lock().unwrap();
         assert!(report.rejections > 100, "{}", report.rejections);
@@ -450,18 +453,20 @@ impl MultiObjectiveProblem for Slab {
 #[test]
 fn constrained_domination_guides_rejected_populations_to_feasibility() {
     // With violation degrees (Deb's rule, case 2) the population walks onto the slab.
-    let report = Nsga2::new(40, 150)
+    let report = Runner::multi_objective(&Slab { degree: true })
+        .max_iterations(150)
         .seed(2)
-        .run(&Slab { degree: true })
+        .run(Nsga2::new(40))
         .unwrap();
     assert!(report.front.len() > 10, "{}", report.front.len());
     for p in &report.front {
         assert!(p.x[1..].iter().sum::<f64>() <= 0.05);
     }
     // Without them every candidate ties and nothing is accepted: a failed run, typed.
-    let err = Nsga2::new(40, 150)
+    let err = Runner::multi_objective(&Slab { degree: false })
+        .max_iterations(150)
         .seed(2)
-        .run(&Slab { degree: false })
+        .run(Nsga2::new(40))
         .unwrap_err();
     match err {
         Error::RunFailed {
@@ -526,7 +531,11 @@ fn integer_variables_and_constraints_give_the_exact_discrete_front() {
         let problem = Discrete {
             seen: Mutex::new(Vec::new()),
         };
-        let report = Nsga2::new(24, 60).seed(seed).run(&problem).unwrap();
+        let report = Runner::multi_objective(&problem)
+            .max_iterations(60)
+            .seed(seed)
+            .run(Nsga2::new(24))
+            .unwrap();
         let front: Vec<Vec<f64>> = report.front.iter().map(|p| p.x.clone()).collect();
         let expected: Vec<Vec<f64>> = (0..=10)
             .filter(|&a| a != 5)
@@ -567,20 +576,23 @@ fn identical_results_with_one_and_two_threads() {
     for seed in [1, 9] {
         let run = |threads: usize| {
             pool(threads).install(|| {
-                let z = Nsga2::new(40, 60)
+                let z = Runner::multi_objective(&zdt)
+                    .max_iterations(60)
                     .seed(seed)
-                    .reference_point(vec![1.1, 1.1])
-                    .run(&zdt)
+                    .run(Nsga2::new(40).reference_point(vec![1.1, 1.1]))
                     .unwrap();
-                let h = Nsga2::new(30, 40)
+                let h = Runner::multi_objective(&Holed::new(true))
+                    .max_iterations(40)
                     .seed(seed)
-                    .run(&Holed::new(true))
+                    .run(Nsga2::new(30))
                     .unwrap();
-                let d = Nsga2::new(24, 30)
+                let discrete = Discrete {
+                    seen: Mutex::new(Vec::new()),
+                };
+                let d = Runner::multi_objective(&discrete)
+                    .max_iterations(30)
                     .seed(seed)
-                    .run(&Discrete {
-                        seen: Mutex::new(Vec::new()),
-                    })
+                    .run(Nsga2::new(24))
                     .unwrap();
                 (z, h, d)
             })
@@ -592,8 +604,14 @@ fn identical_results_with_one_and_two_threads() {
         assert!(a.1.rejections > 0);
     }
     // A different seed gives a different run.
-    let a = Nsga2::new(40, 20).seed(1).run(&zdt).unwrap();
-    let b = Nsga2::new(40, 20).seed(2).run(&zdt).unwrap();
+    let run = |seed| {
+        Runner::multi_objective(&zdt)
+            .max_iterations(20)
+            .seed(seed)
+            .run(Nsga2::new(40))
+            .unwrap()
+    };
+    let (a, b) = (run(1), run(2));
     assert_ne!(a.front, b.front);
 }
 
@@ -607,10 +625,11 @@ fn observer_sees_every_generation_and_the_report_matches() {
         records.push(info.record);
         last_front = info.front_objectives.to_vec();
     };
-    let report = Nsga2::new(21, 30)
+    let report = Runner::multi_objective(&zdt)
+        .max_iterations(30)
         .seed(5)
-        .reference_point(vec![2.0, 11.0])
-        .run_with(&zdt, &mut observer)
+        .observer(&mut observer)
+        .run(Nsga2::new(21).reference_point(vec![2.0, 11.0]))
         .unwrap();
     assert_eq!(records, report.history);
     assert_eq!(records.len(), 31);
@@ -639,7 +658,10 @@ fn observer_sees_every_generation_and_the_report_matches() {
         assert!(w[0].objectives[1] > w[1].objectives[1]);
     }
     // Without a reference point no hypervolume is recorded.
-    let r = Nsga2::new(8, 2).run(&zdt).unwrap();
+    let r = Runner::multi_objective(&zdt)
+        .max_iterations(2)
+        .run(Nsga2::new(8))
+        .unwrap();
     assert!(r.history.iter().all(|h| h.hypervolume.is_none()));
 }
 
@@ -677,6 +699,96 @@ impl MultiObjectiveProblem for Custom {
     }
 }
 
+#[test]
+fn runner_budgets_and_the_stall_rule_stop_nsga2() {
+    let zdt = ZdtBenchmark::new(Zdt::Zdt1, 8);
+    let nsga = || Nsga2::new(20).reference_point(vec![1.1, 1.1]);
+    let generations = |n| {
+        Runner::multi_objective(&zdt)
+            .seed(3)
+            .max_iterations(n)
+            .run(nsga())
+            .unwrap()
+    };
+    // The long run every stopped one must be a prefix of.
+    let long = generations(200);
+    assert_eq!(long.stop_reason, StopReason::MaxIterations);
+    assert_eq!((long.generations, long.history.len()), (200, 201));
+
+    // Evaluation budget, checked before each generation: 101 candidate evaluations stop the
+    // run after ⌈(101 − 20)/20⌉ = 5 generations (120 calls). The observer sees each of them.
+    let mut seen = Vec::new();
+    let mut observer = |g: &GenerationInfo<'_>| seen.push(g.record);
+    let by_evaluations = Runner::multi_objective(&zdt)
+        .seed(3)
+        .max_evaluations(101)
+        .observer(&mut observer)
+        .run(nsga())
+        .unwrap();
+    assert_eq!(by_evaluations.stop_reason, StopReason::MaxEvaluations);
+    assert_eq!(by_evaluations.generations, 5);
+    assert_eq!(by_evaluations.evaluations, 120);
+    assert_eq!(seen, by_evaluations.history);
+    assert_eq!(seen, long.history[..6]);
+    same(&by_evaluations, &generations(5));
+    // With both budgets the first one reached stops the run.
+    let both = Runner::multi_objective(&zdt)
+        .seed(3)
+        .max_iterations(3)
+        .max_evaluations(101)
+        .run(nsga())
+        .unwrap();
+    assert_eq!(both.stop_reason, StopReason::MaxIterations);
+    same(&both, &generations(3));
+
+    // Stall on the hypervolume: the first generation t ≥ w whose mean relative hypervolume
+    // change over the last w generations is ≤ tol, found here in the long run's history.
+    let (w, tol) = (5, 1e-3);
+    let hv: Vec<f64> = long
+        .history
+        .iter()
+        .map(|h| h.hypervolume.unwrap())
+        .collect();
+    let mean_change = |t: usize| {
+        let sum: f64 = (t - w + 1..=t)
+            .map(|i| (hv[i - 1] - hv[i]).abs() / hv[i - 1].abs().max(1.0))
+            .sum();
+        sum / w as f64
+    };
+    let expected = (w..=200)
+        .find(|&t| mean_change(t) <= tol)
+        .expect("the hypervolume stalls within 200 generations");
+    println!("stall (w = {w}, tol = {tol}) after generation {expected}");
+    assert!(expected > w && expected < 200, "{expected}");
+    let stalled = Runner::multi_objective(&zdt)
+        .seed(3)
+        .max_iterations(200)
+        .stall(Stall {
+            generations: w,
+            tolerance: tol,
+        })
+        .run(nsga())
+        .unwrap();
+    assert_eq!(stalled.stop_reason, StopReason::Stalled);
+    assert_eq!(stalled.generations, expected);
+    assert_eq!(stalled.history, long.history[..=expected]);
+    same(&stalled, &generations(expected));
+
+    // Without a reference point there is no hypervolume to watch; without a budget no run.
+    match Runner::multi_objective(&zdt)
+        .max_iterations(10)
+        .stall(Stall::default())
+        .run(Nsga2::new(20))
+    {
+        Err(Error::InvalidParameter { name: "stall", .. }) => {}
+        other => panic!("{other:?}"),
+    }
+    assert!(matches!(
+        Runner::multi_objective(&zdt).run(nsga()),
+        Err(Error::InvalidBudget { .. })
+    ));
+}
+
 const GOOD: Custom = Custom {
     lower: 0.0,
     m: 2,
@@ -686,10 +798,20 @@ const GOOD: Custom = Custom {
 
 #[test]
 fn bad_settings_and_problems_are_typed_errors() {
-    let run = |n: Nsga2, p: &Custom| n.run(p).unwrap_err();
-    assert!(Nsga2::new(10, 3).run(&GOOD).is_ok());
+    let run = |n: Nsga2, p: &Custom| {
+        Runner::multi_objective(p)
+            .max_iterations(3)
+            .run(n)
+            .unwrap_err()
+    };
+    assert!(
+        Runner::multi_objective(&GOOD)
+            .max_iterations(3)
+            .run(Nsga2::new(10))
+            .is_ok()
+    );
     assert_eq!(
-        run(Nsga2::new(3, 10), &GOOD),
+        run(Nsga2::new(3), &GOOD),
         Error::PopulationTooSmall {
             algorithm: "NSGA-II",
             population: 3,
@@ -697,7 +819,10 @@ fn bad_settings_and_problems_are_typed_errors() {
         }
     );
     assert!(matches!(
-        run(Nsga2::new(10, 0), &GOOD),
+        Runner::multi_objective(&GOOD)
+            .max_iterations(0)
+            .run(Nsga2::new(10))
+            .unwrap_err(),
         Error::InvalidBudget { .. }
     ));
     let bad = |n: Nsga2, name: &str| match run(n, &GOOD) {
@@ -705,28 +830,22 @@ fn bad_settings_and_problems_are_typed_errors() {
         other => panic!("{other:?}"),
     };
     bad(
-        Nsga2::new(10, 3).crossover_probability(1.5),
+        Nsga2::new(10).crossover_probability(1.5),
         "crossover_probability",
     );
     bad(
-        Nsga2::new(10, 3).crossover_probability(f64::NAN),
+        Nsga2::new(10).crossover_probability(f64::NAN),
         "crossover_probability",
     );
     bad(
-        Nsga2::new(10, 3).mutation_probability(-0.1),
+        Nsga2::new(10).mutation_probability(-0.1),
         "mutation_probability",
     );
-    bad(Nsga2::new(10, 3).crossover_eta(-1.0), "crossover_eta");
+    bad(Nsga2::new(10).crossover_eta(-1.0), "crossover_eta");
+    bad(Nsga2::new(10).mutation_eta(f64::INFINITY), "mutation_eta");
+    bad(Nsga2::new(10).reference_point(vec![1.0]), "reference_point");
     bad(
-        Nsga2::new(10, 3).mutation_eta(f64::INFINITY),
-        "mutation_eta",
-    );
-    bad(
-        Nsga2::new(10, 3).reference_point(vec![1.0]),
-        "reference_point",
-    );
-    bad(
-        Nsga2::new(10, 3).reference_point(vec![1.0, f64::NAN]),
+        Nsga2::new(10).reference_point(vec![1.0, f64::NAN]),
         "reference_point",
     );
     // The problem's description.
@@ -735,16 +854,16 @@ fn bad_settings_and_problems_are_typed_errors() {
         ..GOOD
     };
     assert!(matches!(
-        run(Nsga2::new(10, 3), &nan_bound),
+        run(Nsga2::new(10), &nan_bound),
         Error::NonFiniteBound { index: 0, .. }
     ));
     let inverted = Custom { lower: 2.0, ..GOOD };
     assert!(matches!(
-        run(Nsga2::new(10, 3), &inverted),
+        run(Nsga2::new(10), &inverted),
         Error::InvertedBounds { index: 0, .. }
     ));
     let no_objectives = Custom { m: 0, ..GOOD };
-    match run(Nsga2::new(10, 3), &no_objectives) {
+    match run(Nsga2::new(10), &no_objectives) {
         Error::InvalidParameter { name, .. } => assert_eq!(name, "num_objectives"),
         other => panic!("{other:?}"),
     }
@@ -753,7 +872,7 @@ fn bad_settings_and_problems_are_typed_errors() {
         nan_at: Some(1),
         ..GOOD
     };
-    match run(Nsga2::new(10, 3), &nan) {
+    match run(Nsga2::new(10), &nan) {
         Error::NonFiniteFitness { value, point } => {
             assert!(value.is_nan());
             assert_eq!(point.len(), 2);
@@ -763,7 +882,7 @@ fn bad_settings_and_problems_are_typed_errors() {
     }
     for violation in [0.0, -1.0, f64::NAN] {
         let p = Custom { violation, ..GOOD };
-        match run(Nsga2::new(10, 3), &p) {
+        match run(Nsga2::new(10), &p) {
             Error::InvalidParameter { name, .. } => assert_eq!(name, "violation"),
             other => panic!("{other:?}"),
         }
@@ -793,7 +912,12 @@ fn bad_settings_and_problems_are_typed_errors() {
             unreachable!()
         }
     }
-    match Nsga2::new(8, 2).seed(3).run(&Empty).unwrap_err() {
+    match Runner::multi_objective(&Empty)
+        .max_iterations(2)
+        .seed(3)
+        .run(Nsga2::new(8))
+        .unwrap_err()
+    {
         Error::RunFailed {
             algorithm,
             seed,
@@ -824,7 +948,11 @@ fn bad_settings_and_problems_are_typed_errors() {
 fn odd_and_minimal_populations_work() {
     let zdt = ZdtBenchmark::new(Zdt::Zdt1, 5);
     for n in [4, 5, 7] {
-        let r = Nsga2::new(n, 10).seed(1).run(&zdt).unwrap();
+        let r = Runner::multi_objective(&zdt)
+            .max_iterations(10)
+            .seed(1)
+            .run(Nsga2::new(n))
+            .unwrap();
         assert_eq!(r.evaluations, n * 11);
         assert!(!r.front.is_empty() && r.front.len() <= n);
     }
@@ -988,12 +1116,14 @@ impl MultiObjectiveProblem for Tradeoff {
 #[test]
 fn docs_example_finds_the_pareto_segment() {
     let mut generations = 0;
-    let report = Nsga2::new(100, 45)
+    let mut observer = |g: &GenerationInfo<'_>| {
+        generations = g.record.generation;
+    };
+    let report = Runner::multi_objective(&Tradeoff)
+        .max_iterations(45)
         .seed(1)
-        .reference_point(vec![40.0, 40.0])
-        .run_with(&Tradeoff, &mut |g: &GenerationInfo<'_>| {
-            generations = g.record.generation;
-        })
+        .observer(&mut observer)
+        .run(Nsga2::new(100).reference_point(vec![40.0, 40.0]))
         .unwrap();
     assert_eq!(generations, 45);
     assert!(report.front.len() >= 90);

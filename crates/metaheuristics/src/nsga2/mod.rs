@@ -107,7 +107,7 @@ pub use sort::{
 
 use crate::Error;
 use crate::problem::{MultiObjectiveProblem, Rejection, SearchSpace};
-use crate::runner::Rng;
+use crate::runner::{Counts, Drive, MultiObjective, Rng, Runner, StopReason};
 use crate::runner::{check_population, name_cheap_constraint};
 use rand::{Rng as _, SeedableRng};
 use rayon::prelude::*;
@@ -121,15 +121,20 @@ const MIN_POPULATION: usize = 4;
 /// Parents closer than this are not crossed (Deb's `EPS`).
 const SBX_EPS: f64 = 1e-14;
 
-/// The NSGA-II settings: population, generations, seed, variation operators and an optional
-/// hypervolume reference point. Run it with [`Nsga2::run`] or [`Nsga2::run_with`].
+/// The NSGA-II settings: population, variation operators and an optional hypervolume
+/// reference point. Run it with a multi-objective [`Runner`] ([`Runner::multi_objective`]),
+/// which gives the seed, the budget (generations and/or evaluations), the observers and the
+/// stall rule, as for the BOA and the GA.
 ///
 /// ```
 /// use mca_metaheuristics::functions::{Zdt, ZdtBenchmark};
-/// use mca_metaheuristics::Nsga2;
+/// use mca_metaheuristics::{Nsga2, Runner};
 ///
 /// let zdt1 = ZdtBenchmark::new(Zdt::Zdt1, 10);
-/// let report = Nsga2::new(40, 80).seed(3).reference_point(vec![1.1, 1.1]).run(&zdt1)?;
+/// let report = Runner::multi_objective(&zdt1)
+///     .max_iterations(80)
+///     .seed(3)
+///     .run(Nsga2::new(40).reference_point(vec![1.1, 1.1]))?;
 /// assert_eq!(report.evaluations, 40 * 81);
 /// assert_eq!(report.history.len(), 81);
 /// // Exact front: f₂ = 1 − √f₁, hypervolume 1.1² − 1/3 ≈ 0.877 w.r.t. (1.1, 1.1).
@@ -143,8 +148,6 @@ const SBX_EPS: f64 = 1e-14;
 #[derive(Debug, Clone, PartialEq)]
 pub struct Nsga2 {
     population: usize,
-    generations: usize,
-    seed: u64,
     crossover_probability: f64,
     crossover_eta: f64,
     mutation_probability: Option<f64>,
@@ -153,25 +156,17 @@ pub struct Nsga2 {
 }
 
 impl Nsga2 {
-    /// `population` members (at least 4; any parity) evolved for `generations` generations
-    /// (at least 1) after the initial population, seed 0, `p_c = 0.9`, `η_c = 20`,
-    /// `p_m = 1/n`, `η_m = 20` (Deb et al. 2002), no hypervolume reference point.
-    pub fn new(population: usize, generations: usize) -> Self {
+    /// `population` members (at least 4; any parity), `p_c = 0.9`, `η_c = 20`, `p_m = 1/n`,
+    /// `η_m = 20` (Deb et al. 2002), no hypervolume reference point.
+    pub fn new(population: usize) -> Self {
         Self {
             population,
-            generations,
-            seed: 0,
             crossover_probability: 0.9,
             crossover_eta: 20.0,
             mutation_probability: None,
             mutation_eta: 20.0,
             reference_point: None,
         }
-    }
-    /// The seed of the run's `Xoshiro256PlusPlus`.
-    pub fn seed(mut self, seed: u64) -> Self {
-        self.seed = seed;
-        self
     }
     /// Probability `p_c ∈ [0, 1]` that a pair of parents is crossed by SBX (default 0.9).
     pub fn crossover_probability(mut self, p: f64) -> Self {
@@ -194,109 +189,15 @@ impl Nsga2 {
         self
     }
     /// Records the [`hypervolume`] of the front w.r.t. `reference` (one finite coordinate per
-    /// objective) after the initial population and every generation.
+    /// objective) after the initial population and every generation (the measure a
+    /// [`Stall`](crate::Stall) rule watches).
     pub fn reference_point(mut self, reference: Vec<f64>) -> Self {
         self.reference_point = Some(reference);
         self
     }
 
-    /// Runs NSGA-II on `problem`.
-    ///
-    /// # Errors
-    /// As [`Nsga2::run_with`].
-    pub fn run<P: MultiObjectiveProblem + ?Sized>(
-        &self,
-        problem: &P,
-    ) -> Result<ParetoReport, Error> {
-        self.run_with(problem, &mut |_: &GenerationInfo<'_>| {})
-    }
-
-    /// Runs NSGA-II on `problem`, calling `observer` after the initial population (generation
-    /// 0) and after every generation.
-    ///
-    /// # Errors
-    /// Set-up errors: the problem's bounds, integer mask or linear constraints
-    /// ([`SearchSpace::new`]'s errors, e.g. [`Error::NonFiniteBound`]);
-    /// [`Error::PopulationTooSmall`] (below 4); [`Error::InvalidBudget`] (0 generations);
-    /// [`Error::InvalidParameter`] for `num_objectives` 0, a probability outside `[0, 1]`, a
-    /// negative or non-finite distribution index, or a reference point of the wrong length or
-    /// with a non-finite coordinate. During the run: [`Error::NonFiniteFitness`] (a NaN or
-    /// infinite objective), [`Error::InvalidParameter`] named `"violation"` (a rejection with
-    /// violation NaN or `≤ 0`), and [`Error::RunFailed`] when the set-up was valid but there is
-    /// no front: its cause is [`Error::NoFeasiblePointFound`] (no initial point in the region)
-    /// or [`Error::AllRejected`] (every evaluated candidate was rejected).
-    pub fn run_with<P: MultiObjectiveProblem + ?Sized>(
-        &self,
-        problem: &P,
-        observer: &mut dyn FrontObserver,
-    ) -> Result<ParetoReport, Error> {
-        let start = Instant::now();
-        let (lower, upper) = problem.bounds();
-        let space = SearchSpace::new(
-            problem.dimension(),
-            lower,
-            upper,
-            problem.integer_variables(),
-            problem.linear_constraints(),
-        )?;
-        let settings = self.validate(problem.num_objectives(), space.dimension())?;
-        let mut run = Run::new(&space, problem, settings, self.seed);
-        let run_failed = |cause: Error, run: &Run<'_, P>| Error::RunFailed {
-            algorithm: NAME,
-            seed: self.seed,
-            iterations: run.generation,
-            evaluations: run.evaluations,
-            cache_hits: 0,
-            rejections: run.rejections,
-            cause: Box::new(cause),
-        };
-        match run.initialise() {
-            Ok(()) => {}
-            Err(e @ Error::NoFeasiblePointFound { .. }) => return Err(run_failed(e, &run)),
-            Err(e) => return Err(e),
-        }
-        let mut history = Vec::with_capacity(self.generations + 1);
-        run.record(&mut history, observer);
-        for _ in 0..self.generations {
-            run.generation += 1;
-            run.step()?;
-            run.record(&mut history, observer);
-        }
-        if run.front.is_empty() {
-            let cause = Error::AllRejected {
-                evaluations: run.evaluations,
-                last_reason: run.last_reason.clone(),
-            };
-            return Err(run_failed(cause, &run));
-        }
-        let (d, m) = (run.d, run.m);
-        let front = run
-            .front
-            .iter()
-            .map(|&i| ParetoPoint {
-                x: run.x[i * d..(i + 1) * d].to_vec(),
-                objectives: run.f[i * m..(i + 1) * m].to_vec(),
-            })
-            .collect();
-        Ok(ParetoReport {
-            algorithm: NAME,
-            seed: self.seed,
-            front,
-            evaluations: run.evaluations,
-            rejections: run.rejections,
-            generations: run.generation,
-            history,
-            wall_time: start.elapsed(),
-        })
-    }
-
     fn validate(&self, m: usize, d: usize) -> Result<Settings, Error> {
         check_population(NAME, self.population, MIN_POPULATION)?;
-        if self.generations == 0 {
-            return Err(Error::InvalidBudget {
-                what: "NSGA-II needs at least 1 generation",
-            });
-        }
         if m == 0 {
             return Err(Error::InvalidParameter {
                 name: "num_objectives",
@@ -357,6 +258,68 @@ impl Nsga2 {
     }
 }
 
+impl<P: MultiObjectiveProblem + ?Sized> Runner<'_, P, MultiObjective> {
+    /// Runs NSGA-II on the problem: generation 0 is the initial population; every generation
+    /// is reported to the observers ([`GenerationInfo`]) and recorded in
+    /// [`ParetoReport::history`] until the runner's budget or stall rule stops the run.
+    ///
+    /// # Errors
+    /// Set-up errors: the problem's bounds, integer mask or linear constraints
+    /// ([`SearchSpace::new`]'s errors, e.g. [`Error::NonFiniteBound`]);
+    /// [`Error::PopulationTooSmall`] (below 4); [`Error::InvalidBudget`] (no or a zero budget);
+    /// [`Error::InvalidParameter`] for `num_objectives` 0, a probability outside `[0, 1]`, a
+    /// negative or non-finite distribution index, a reference point of the wrong length or
+    /// with a non-finite coordinate, or a `"stall"` rule that is invalid or has no reference
+    /// point (no hypervolume to watch). During the run: [`Error::NonFiniteFitness`] (a NaN or
+    /// infinite objective), [`Error::InvalidParameter`] named `"violation"` (a rejection with
+    /// violation NaN or `≤ 0`), and [`Error::RunFailed`] when the set-up was valid but there is
+    /// no front: its cause is [`Error::NoFeasiblePointFound`] (no initial point in the region)
+    /// or [`Error::AllRejected`] (every evaluated candidate was rejected).
+    pub fn run(mut self, algorithm: Nsga2) -> Result<ParetoReport, Error> {
+        let start = Instant::now();
+        let problem = self.problem;
+        let (lower, upper) = problem.bounds();
+        let space = SearchSpace::new(
+            problem.dimension(),
+            lower,
+            upper,
+            problem.integer_variables(),
+            problem.linear_constraints(),
+        )?;
+        let settings = algorithm.validate(problem.num_objectives(), space.dimension())?;
+        let planned_iterations = self.planned_iterations(settings.n, &space)?;
+        if let (Some(s), None) = (self.stall, &settings.reference) {
+            return Err(Error::InvalidParameter {
+                name: "stall",
+                value: s.tolerance,
+                expected: "NSGA-II's stall rule watches the hypervolume: set Nsga2::reference_point",
+            });
+        }
+        let mut run = Run::new(&space, problem, settings, self.seed);
+        let (stop_reason, history) = self.drive(NAME, planned_iterations, &mut run)?;
+        let (d, m) = (run.d, run.m);
+        let front = run
+            .front
+            .iter()
+            .map(|&i| ParetoPoint {
+                x: run.x[i * d..(i + 1) * d].to_vec(),
+                objectives: run.f[i * m..(i + 1) * m].to_vec(),
+            })
+            .collect();
+        Ok(ParetoReport {
+            algorithm: NAME,
+            seed: self.seed,
+            front,
+            evaluations: run.evaluations,
+            rejections: run.rejections,
+            generations: run.generation,
+            stop_reason,
+            history,
+            wall_time: start.elapsed(),
+        })
+    }
+}
+
 /// One member of the returned front.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ParetoPoint {
@@ -366,7 +329,7 @@ pub struct ParetoPoint {
     pub objectives: Vec<f64>,
 }
 
-/// What [`Nsga2::run`] returns.
+/// What a multi-objective [`Runner`] returns ([`Runner::run`] with an [`Nsga2`]).
 #[derive(Debug, Clone)]
 pub struct ParetoReport {
     /// `"NSGA-II"`.
@@ -383,6 +346,8 @@ pub struct ParetoReport {
     pub rejections: usize,
     /// Generations completed after the initial population.
     pub generations: usize,
+    /// Why the run stopped.
+    pub stop_reason: StopReason,
     /// One record after the initial population (generation 0) and after every generation.
     pub history: Vec<GenerationRecord>,
     /// Wall-clock time of the run.
@@ -405,7 +370,9 @@ pub struct GenerationRecord {
     pub hypervolume: Option<f64>,
 }
 
-/// What a [`FrontObserver`] sees after each generation.
+/// What an NSGA-II generation reports: what an [`Observer`](crate::Observer)`<`[`MultiObjective`]`>` sees
+/// after the initial population and after every generation (e.g. to drive a progress bar or
+/// plot the front as it moves).
 #[derive(Debug, Clone, Copy)]
 pub struct GenerationInfo<'a> {
     /// Generation, counts and hypervolume.
@@ -413,17 +380,4 @@ pub struct GenerationInfo<'a> {
     /// The current front's objective vectors, row-major `front_size × M`, sorted as
     /// [`ParetoReport::front`].
     pub front_objectives: &'a [f64],
-}
-
-/// Called after the initial population and after every generation of [`Nsga2::run_with`]
-/// (e.g. to drive a progress bar or plot the front as it moves). Closures work.
-pub trait FrontObserver {
-    /// Receives the state after a generation.
-    fn observe(&mut self, info: &GenerationInfo<'_>);
-}
-
-impl<F: FnMut(&GenerationInfo<'_>)> FrontObserver for F {
-    fn observe(&mut self, info: &GenerationInfo<'_>) {
-        self(info)
-    }
 }

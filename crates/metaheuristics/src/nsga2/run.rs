@@ -336,31 +336,52 @@ impl<'a, P: MultiObjectiveProblem + ?Sized> Run<'a, P> {
         }
     }
 
-    pub(super) fn record(
-        &mut self,
-        history: &mut Vec<GenerationRecord>,
-        observer: &mut dyn FrontObserver,
-    ) {
-        let hypervolume = self.s.reference.as_deref().map(|r| {
+    /// The hypervolume of the current front w.r.t. the reference point (if one was given).
+    fn front_hypervolume(&self) -> Option<f64> {
+        self.s.reference.as_deref().map(|r| {
             if self.m == 2 {
                 // The front is sorted by f₁ and mutually non-dominated: one sweep.
                 hypervolume_2d_sorted(&self.front_objectives, r)
             } else {
                 hypervolume_unchecked(&self.front_objectives, self.m, r)
             }
-        });
-        let record = GenerationRecord {
-            generation: self.generation,
+        })
+    }
+}
+
+impl<P: MultiObjectiveProblem + ?Sized> Drive<MultiObjective> for Run<'_, P> {
+    fn initialise(&mut self) -> Result<(), Error> {
+        Run::initialise(self)
+    }
+    fn iterate(&mut self) -> Result<(), Error> {
+        self.generation += 1;
+        self.step()
+    }
+    fn counts(&self) -> Counts {
+        Counts {
+            iteration: self.generation,
             evaluations: self.evaluations,
+            cache_hits: 0,
             rejections: self.rejections,
-            front_size: self.front.len(),
-            hypervolume,
-        };
-        history.push(record);
-        observer.observe(&GenerationInfo {
-            record,
+        }
+    }
+    fn info(&self) -> GenerationInfo<'_> {
+        GenerationInfo {
+            record: GenerationRecord {
+                generation: self.generation,
+                evaluations: self.evaluations,
+                rejections: self.rejections,
+                front_size: self.front.len(),
+                hypervolume: self.front_hypervolume(),
+            },
             front_objectives: &self.front_objectives,
-        });
+        }
+    }
+    fn no_result(&self) -> Option<Error> {
+        self.front.is_empty().then(|| Error::AllRejected {
+            evaluations: self.evaluations,
+            last_reason: self.last_reason.clone(),
+        })
     }
 }
 
