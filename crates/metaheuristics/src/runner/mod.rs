@@ -24,7 +24,8 @@ use std::time::{Duration, Instant};
 /// `Xoshiro256PlusPlus::seed_from_u64(seed)`).
 pub type Rng = Xoshiro256PlusPlus;
 
-/// A population-based optimiser driven by the [`Runner`].
+/// A single-objective population-based optimiser ([`Boa`](crate::Boa), [`Ga`](crate::Ga))
+/// driven by the [`Runner`].
 ///
 /// All randomness must be drawn from [`Context::rng`] on the calling (driver) thread; objective
 /// values come only from [`Evaluator::evaluate_batch`]. That makes a run a pure function of the
