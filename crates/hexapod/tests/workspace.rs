@@ -7,7 +7,7 @@ use mca_hexapod::{
     InscribedBoxSettings, Pose, SymmetricLayout,
 };
 use proptest::prelude::*;
-use rand::{Rng, SeedableRng};
+use rand::{RngExt, SeedableRng};
 use rand_xoshiro::Xoshiro256PlusPlus;
 
 const DEG: f64 = std::f64::consts::PI / 180.0;

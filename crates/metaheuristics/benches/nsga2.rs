@@ -7,7 +7,7 @@
 use criterion::{Criterion, criterion_group, criterion_main};
 use mca_metaheuristics::functions::{Zdt, ZdtBenchmark};
 use mca_metaheuristics::{Nsga2, non_dominated_fronts};
-use rand::{Rng, SeedableRng};
+use rand::{RngExt, SeedableRng};
 use rand_xoshiro::Xoshiro256PlusPlus;
 use std::hint::black_box;
 use std::time::Duration;

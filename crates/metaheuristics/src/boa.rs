@@ -4,7 +4,7 @@
 
 use crate::Error;
 use crate::runner::{Algorithm, Context, check, check_population, finite_mean};
-use rand::Rng;
+use rand::RngExt;
 
 /// The power exponent `a` of the fragrance `f = c·|I|^a`.
 #[derive(Debug, Clone, Copy, PartialEq)]

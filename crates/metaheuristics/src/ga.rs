@@ -4,7 +4,7 @@
 
 use crate::Error;
 use crate::runner::{Algorithm, Context, check, check_population, finite_mean};
-use rand::Rng;
+use rand::{Rng, RngExt};
 use rand::seq::SliceRandom;
 
 /// Which variation operators the GA uses.

@@ -1,7 +1,7 @@
 //! The [`Problem`] trait and its validated form, [`SearchSpace`].
 
 use crate::Error;
-use rand::Rng;
+use rand::{Rng, RngExt};
 
 /// The outcome of one objective evaluation.
 #[derive(Debug, Clone, PartialEq)]

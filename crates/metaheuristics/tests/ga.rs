@@ -4,7 +4,7 @@ use mca_metaheuristics::functions::{Benchmark, TestFunction};
 use mca_metaheuristics::{
     Evaluation, Ga, GaOperators, LinearConstraint, Problem, Runner, Stall, StopReason,
 };
-use rand::{Rng, SeedableRng};
+use rand::{RngExt, SeedableRng};
 use rand_xoshiro::Xoshiro256PlusPlus;
 use std::sync::Mutex;
 

@@ -365,7 +365,7 @@ fn reweight_horizons() -> Vec<(usize, usize)> {
 /// Weight candidates as a log-scaled tuner proposes them: every weight of `base` times
 /// `10^u`, `u` uniform in [−1, 1] (zeros stay zero), from a fixed seed.
 fn candidates(base: &Weights, k: usize) -> Vec<Weights> {
-    use rand::{Rng, SeedableRng};
+    use rand::{RngExt, SeedableRng};
     let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(2024);
     let mut scale = |v: &[f64]| -> Vec<f64> {
         v.iter()

@@ -627,7 +627,7 @@ mod tests {
     use crate::native::{ExactRows, NativeSettings};
     use crate::qp::QpSolver;
     use crate::{Bounds, Plant, Weights};
-    use rand::{Rng, SeedableRng};
+    use rand::{RngExt, SeedableRng};
     use rand_xoshiro::Xoshiro256PlusPlus;
 
     const DT: f64 = 0.05;

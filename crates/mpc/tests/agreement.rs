@@ -10,7 +10,7 @@ use mca_mpc::qp::objective;
 use mca_mpc::{MpcError, QpSolver, QpStatus, Side};
 use proptest::prelude::*;
 use proptest::test_runner::{Config, RngSeed};
-use rand::{Rng, SeedableRng};
+use rand::{RngExt, SeedableRng};
 use rand_xoshiro::Xoshiro256PlusPlus;
 
 const INF: f64 = f64::INFINITY;

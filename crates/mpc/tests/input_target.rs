@@ -4,7 +4,7 @@
 //! softened fallback, and a heavy input weight with targets reproduces the targets.
 
 use mca_mpc::{Condensed, Mpc, MpcSettings, Reference, Weights};
-use rand::{Rng, SeedableRng};
+use rand::{RngExt, SeedableRng};
 use rand_xoshiro::Xoshiro256PlusPlus;
 
 mod common;

@@ -5,7 +5,7 @@
 use faer::Mat;
 use mca_mpc::native::{NativeSettings, NativeSolver};
 use mca_mpc::{Mpc, MpcSettings, QpSolver, Reference};
-use rand::{Rng, SeedableRng};
+use rand::{RngExt, SeedableRng};
 use rand_xoshiro::Xoshiro256PlusPlus;
 
 mod common;

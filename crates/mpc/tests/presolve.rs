@@ -5,7 +5,7 @@
 
 use mca_mpc::presolve::kept_rows;
 use mca_mpc::{Backend, Bounds, Condensed, Mpc, MpcSettings, Plant, Reference, Weights};
-use rand::{Rng, SeedableRng};
+use rand::{RngExt, SeedableRng};
 use rand_xoshiro::Xoshiro256PlusPlus;
 
 mod common;

@@ -6,7 +6,7 @@ use mca_mpc::{
     Backend, Bounds, Condensed, Mpc, MpcError, MpcSettings, MpcTemplate, Plant, Reference, Weights,
 };
 use proptest::prelude::*;
-use rand::{Rng, SeedableRng};
+use rand::{Rng, RngExt, SeedableRng};
 use rand_xoshiro::Xoshiro256PlusPlus;
 
 mod common;

@@ -109,7 +109,7 @@ use crate::Error;
 use crate::problem::{MultiObjectiveProblem, Rejection, SearchSpace};
 use crate::runner::Rng;
 use crate::runner::{check_population, name_cheap_constraint};
-use rand::{Rng as _, SeedableRng};
+use rand::{RngExt as _, SeedableRng};
 use rayon::prelude::*;
 use std::cmp::Ordering;
 use std::time::{Duration, Instant};

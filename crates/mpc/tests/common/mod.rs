@@ -2,6 +2,7 @@
 #![allow(dead_code)] // each test crate uses part of it
 
 use mca_mpc::{Bounds, Plant, Weights};
+use rand::RngExt;
 
 pub const DT: f64 = 0.05;
 
