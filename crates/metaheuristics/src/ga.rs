@@ -4,8 +4,8 @@
 
 use crate::Error;
 use crate::runner::{Algorithm, Context, check, check_population, finite_mean};
-use rand::{Rng, RngExt};
 use rand::seq::SliceRandom;
+use rand::{Rng, RngExt};
 
 /// Which variation operators the GA uses.
 #[derive(Debug, Clone, Copy, PartialEq)]
