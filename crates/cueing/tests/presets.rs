@@ -182,16 +182,18 @@ fn old_channel_default(channel: Channel) -> CueingConfig {
 }
 
 /// Every number of `a` and `b` (as TOML values) equal to a relative `tol`, every other value
-/// equal; the paths of the numbers that are not bit-identical are pushed to `moved` (in the
-/// tables' key order, alphabetical).
+/// equal; the paths of the numbers that are not bit-identical are pushed to `moved` (each
+/// table's keys in alphabetical order: a `toml::Table` keeps the fields' order).
 fn compare(a: &toml::Value, b: &toml::Value, tol: f64, path: &str, moved: &mut Vec<String>) {
     use toml::Value as V;
     match (a, b) {
         (V::Table(x), V::Table(y)) => {
-            let (kx, ky): (Vec<_>, Vec<_>) = (x.keys().collect(), y.keys().collect());
+            let (mut kx, mut ky): (Vec<_>, Vec<_>) = (x.keys().collect(), y.keys().collect());
+            kx.sort();
+            ky.sort();
             assert_eq!(kx, ky, "{path}: the same fields");
-            for (k, v) in x {
-                compare(v, &y[k], tol, &format!("{path}.{k}"), moved);
+            for k in kx {
+                compare(&x[k], &y[k], tol, &format!("{path}.{k}"), moved);
             }
         }
         (V::Float(x), V::Float(y)) => {
