@@ -63,7 +63,9 @@ CASES = [
                       "--seed", "1", "--scenario", "data/drives/train", "--samples", "1500",
                       "--out", "{out}"]),
 ]
-STUDY = ("study-quick", ["study", "--quick", "--out", "{out}"])
+# `--allow-expensive`: on a loaded machine the quick study's estimate can pass the 60 s budget,
+# and a budget stop would make the two binaries' counts differ for no reason of their own.
+STUDY = ("study-quick", ["study", "--quick", "--allow-expensive", "--out", "{out}"])
 
 # The 6-DoF commands before one `simulate`/`compare`/`bench` ran every channel set (issue 23.2):
 # `--old-cli` runs the --before binary with these names.
