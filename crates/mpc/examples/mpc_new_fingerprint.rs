@@ -1,4 +1,4 @@
-//! Fingerprint and set-up time of `Mpc::new` on the MCA-like plants of `benches/mpc_step.rs`
+//! Fingerprint and set-up time of `Mpc::new` on the MCA-like plants of `crates/bench/benches/mpc_step.rs`
 //! (`nu = 2, ny = 5` and the tilt-split `nu = 3, ny = 6`).
 //!
 //! For each plant, horizon and path (parametric / generic) it prints a hash of the bits of `H`,

@@ -28,7 +28,7 @@ pub struct NativeSettings {
     /// Build the screening subspace (tier 2 of the feasibility check, see
     /// [`NativeSolver::screening_rank`](super::NativeSolver::screening_rank)) at set-up (default `false`). It costs two `m n²`
     /// products and an `n × n` eigendecomposition at set-up and `O(p)` per uncertain row per
-    /// check; measured on the MPC replay of `benches/mpc_step.rs` it no longer pays for itself
+    /// check; measured on the MPC replay of `crates/bench/benches/mpc_step.rs` it no longer pays for itself
     /// (docs/performance.md), so it is off unless asked for.
     pub subspace_screening: bool,
     /// Relative residual that fixes the rank `p` of the screening subspace: the smallest `p`

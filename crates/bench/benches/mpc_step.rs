@@ -5,7 +5,7 @@
 //! back, so the warm start sees what it would see in the loop. After criterion, a plain replay
 //! prints the median, p99 and max per-step time and how often constraints were active.
 //!
-//! Run: `cargo bench -p mca-mpc --bench mpc_step`; `MPC_REWEIGHT_ONLY=1` prints only what a
+//! Run: `cargo bench -p mca-bench --bench mpc_step`; `MPC_REWEIGHT_ONLY=1` prints only what a
 //! weight-tuning candidate costs (`Mpc::new` against `Mpc::with_weights`).
 
 use criterion::{BenchmarkId, Criterion};

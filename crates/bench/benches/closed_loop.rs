@@ -2,7 +2,7 @@
 //! default configuration (`CueingConfig::default()`, reference `decay-next`) — controller set-up
 //! plus 3501 closed-loop steps — in under 35 ms; also at (300, 3) and (450, 9).
 //!
-//! `cargo bench -p mca-cueing --bench closed_loop`
+//! `cargo bench -p mca-bench --bench closed_loop`
 
 // criterion_group! generates an undocumented public function.
 #![allow(missing_docs)]

@@ -7,7 +7,7 @@
 //! two-sided rows. The sequence is generated once with the native
 //! solver, then replayed back to back (warm) by each backend.
 //!
-//! Run: `cargo bench -p mca-mpc --bench qp_solvers`. Besides criterion's estimates it prints
+//! Run: `cargo bench -p mca-bench --bench qp_solvers`. Besides criterion's estimates it prints
 //! median / p99 / max per-QP times of a plain replay loop (`QP_STATS=1` adds per-step work
 //! counters, `QP_SMALL=1` skips the `(2000, 200)` case).
 
