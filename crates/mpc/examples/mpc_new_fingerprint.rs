@@ -1,11 +1,11 @@
-//! Fingerprint and set-up time of `Mpc::new` on the MCA-like plants of `crates/bench/benches/mpc_step.rs`
-//! (`nu = 2, ny = 5` and the tilt-split `nu = 3, ny = 6`).
+//! Fingerprint and set-up time of `Mpc::new` on the MCA-like plants of the `mpc_step` bench
+//! (`crates/bench/benches/mpc_step.rs`; `nu = 2, ny = 5` and the tilt-split `nu = 3, ny = 6`).
 //!
 //! For each plant, horizon and path (parametric / generic) it prints a hash of the bits of `H`,
 //! of every input of a 1,000-step closed loop (a kick beyond the velocity bound at step 700
 //! exercises the softened fallback where it is infeasible) and of the last move sequence. It
 //! uses only API that predates `Mpc::with_weights`, so the same file (with the plants it includes
-//! from `benches/common/mca_plants.rs`) runs against an older crate: two identical outputs mean
+//! from `crates/bench/benches/common/mca_plants.rs`) runs against an older crate: two identical outputs mean
 //! `Mpc::new` is unchanged bit for bit.
 //!
 //! ```sh
@@ -17,7 +17,7 @@
 use mca_mpc::{Mpc, MpcSettings, Reference};
 use std::hash::{Hash, Hasher};
 
-#[path = "../benches/common/mca_plants.rs"]
+#[path = "../../bench/benches/common/mca_plants.rs"]
 mod mca_plants;
 use mca_plants::{
     bounds, mca_like_plant, mca_tilt_plant, reference, tilt_bounds, tilt_weights, weights,
