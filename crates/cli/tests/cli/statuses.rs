@@ -133,7 +133,16 @@ fn tuned_channel_loads_in_simulate6(channel: &str) {
 
     let s = d.join("sim");
     let o = mca!()
-        .args(["simulate", "--channels", "all", "--no-plots", "--config"])
+        // The configuration is what is checked: 400 samples of the drive are enough.
+        .args([
+            "simulate",
+            "--channels",
+            "all",
+            "--samples",
+            "400",
+            "--no-plots",
+            "--config",
+        ])
         .arg(t.join("best.toml"))
         .arg("--out")
         .arg(&s)
@@ -149,7 +158,15 @@ fn tuned_channel_loads_in_simulate6(channel: &str) {
     // The other channels keep their defaults: the same as simulate --channels all without --config.
     let s0 = d.join("sim0");
     let o = mca!()
-        .args(["simulate", "--channels", "all", "--no-plots", "--out"])
+        .args([
+            "simulate",
+            "--channels",
+            "all",
+            "--samples",
+            "400",
+            "--no-plots",
+            "--out",
+        ])
         .arg(&s0)
         .output()
         .unwrap();
