@@ -131,21 +131,22 @@ fn tuned_channel_loads_in_simulate6(channel: &str) {
     let toml = std::fs::read_to_string(t.join("best.toml")).unwrap();
     assert!(toml.contains(&format!("[{channel}]")), "{toml}");
 
+    // `simulate --channels all` on the first 400 samples (the configuration is what is checked).
+    const SIMULATE: [&str; 7] = [
+        "simulate",
+        "--channels",
+        "all",
+        "--samples",
+        "400",
+        "--no-plots",
+        "--out",
+    ];
     let s = d.join("sim");
     let o = mca!()
-        // The configuration is what is checked: 400 samples of the drive are enough.
-        .args([
-            "simulate",
-            "--channels",
-            "all",
-            "--samples",
-            "400",
-            "--no-plots",
-            "--config",
-        ])
-        .arg(t.join("best.toml"))
-        .arg("--out")
+        .args(SIMULATE)
         .arg(&s)
+        .arg("--config")
+        .arg(t.join("best.toml"))
         .output()
         .unwrap();
     assert!(matches!(code(&o), 0 | 3 | 4 | 5), "{}", stderr(&o));
@@ -157,19 +158,7 @@ fn tuned_channel_loads_in_simulate6(channel: &str) {
     assert_eq!(cfg["channel"], channel);
     // The other channels keep their defaults: the same as simulate --channels all without --config.
     let s0 = d.join("sim0");
-    let o = mca!()
-        .args([
-            "simulate",
-            "--channels",
-            "all",
-            "--samples",
-            "400",
-            "--no-plots",
-            "--out",
-        ])
-        .arg(&s0)
-        .output()
-        .unwrap();
+    let o = mca!().args(SIMULATE).arg(&s0).output().unwrap();
     assert!(s0.join("metrics.json").exists(), "{}", stderr(&o));
     let m0 = json(&s0.join("metrics.json"));
     for other in ["longitudinal", "lateral", "vertical", "yaw"] {
