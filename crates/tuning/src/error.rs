@@ -50,4 +50,84 @@ pub enum TuningError {
         /// Why it is invalid.
         reason: String,
     },
+    /// The best point of a fidelity-tuning run is rejected when it is scored again: the
+    /// objective is not deterministic.
+    #[error(
+        "the best point of {method} run {run} is rejected on re-evaluation ({reason}); the \
+         objective is not deterministic"
+    )]
+    NotDeterministic {
+        /// The method's label, e.g. `"GA"`.
+        method: &'static str,
+        /// The run number.
+        run: usize,
+        /// Why the point is rejected now.
+        reason: String,
+    },
+    /// NSGA-II ended without a front (it cannot when any candidate was accepted).
+    #[error("NSGA-II returned an empty front (run {run})")]
+    EmptyFront {
+        /// The run number.
+        run: usize,
+    },
+    /// A report or `resume` record does not serialise as JSON (the crate's own types always
+    /// do: their maps have string keys).
+    #[error("{what} does not serialise as JSON: {error}")]
+    Serialise {
+        /// What, e.g. `"the resume record"`.
+        what: &'static str,
+        /// serde_json's message.
+        error: String,
+    },
+    /// The recorded runs of an output directory cannot be continued (`--resume`).
+    #[error("cannot resume {dir}: {problem}")]
+    Resume {
+        /// The directory being resumed.
+        dir: String,
+        /// What is wrong with it.
+        problem: ResumeProblem,
+    },
+}
+
+/// Why a directory's recorded runs cannot be continued ([`TuningError::Resume`]).
+#[derive(Debug, Error, Clone, PartialEq)]
+#[non_exhaustive]
+pub enum ResumeProblem {
+    /// The state file cannot be read (missing, not a regular file, too large, not UTF-8).
+    #[error("{0}")]
+    Unreadable(String),
+    /// The state file is not JSON.
+    #[error("{path} is not valid JSON ({error})")]
+    NotJson {
+        /// The state file.
+        path: String,
+        /// The parser's message.
+        error: String,
+    },
+    /// The state file has no `resume` record (another command's or an older version's).
+    #[error("{path} has no `resume` record (written by another command or an older mca)")]
+    NoRecord {
+        /// The state file.
+        path: String,
+    },
+    /// The recorded runs were made with other settings.
+    #[error("its runs were made with other settings ({})", if .0.is_empty() {
+        "the resume record differs".to_string()
+    } else {
+        .0.join("; ")
+    })]
+    OtherSettings(
+        /// What differs, `path: recorded …, now …` ([`crate::ledger::differences`]).
+        Vec<String>,
+    ),
+    /// A list of recorded runs does not parse.
+    #[error("{path} `{field}`: {error}")]
+    BadRecords {
+        /// The state file.
+        path: String,
+        /// The list, e.g. `"runs"`.
+        field: &'static str,
+        /// The parser's message.
+        error: String,
+    },
 }

@@ -29,6 +29,7 @@
 
 use crate::TuningError;
 use crate::study::{Algo, RunRecord};
+use mca_metaheuristics::{GenerationInfo, IterationInfo};
 use serde::{Deserialize, Serialize};
 
 /// A record of one run in a [`Ledger`]: the key that identifies the run and its place in the
@@ -124,6 +125,73 @@ impl<D: Entry, F: Entry<Key = D::Key>> Ledger<D, F> {
             Outcome::Failed(f) => Some(f),
             Outcome::Done(_) => None,
         })
+    }
+}
+
+/// What a run reports while it runs (for a progress display).
+#[derive(Clone, Copy, Debug)]
+pub enum RunEvent<'a> {
+    /// The run starts (before its initial population is evaluated).
+    Started,
+    /// An iteration of a single-objective run (GA, BOA) ended.
+    Iteration(&'a IterationInfo<'a>),
+    /// A generation of an NSGA-II run ended.
+    Generation(&'a GenerationInfo<'a>),
+}
+
+/// Watches the runs of an experiment: each run's progress and outcome (e.g. a progress bar).
+/// Both methods do nothing by default.
+pub trait RunObserver<D: Entry, F> {
+    /// Run `run` reports progress.
+    fn event(&mut self, run: D::Key, event: RunEvent<'_>) {
+        let _ = (run, event);
+    }
+    /// A run ended with `outcome` (before it is added to the ledger).
+    fn outcome(&mut self, outcome: &Outcome<D, F>) {
+        let _ = outcome;
+    }
+}
+
+/// An observer that watches nothing.
+impl<D: Entry, F> RunObserver<D, F> for () {}
+
+impl<D: Entry, F: Entry<Key = D::Key>> Ledger<D, F> {
+    /// Run, in the order given, each run of `keys` that has no outcome yet: `run(key,
+    /// observer)` returns its outcome, or `None` if the experiment was interrupted during it
+    /// (the run is discarded and no further run is started). Each outcome is shown to
+    /// `observer`, recorded, and then `on_run` is called with the ledger (e.g. to write the
+    /// results so far).
+    ///
+    /// Returns `true` if every run of `keys` has an outcome, `false` after an interrupt. A
+    /// resumed experiment (a ledger rebuilt from the recorded outcomes) thus runs only the
+    /// missing runs and ends with the same ledger as one never interrupted, provided each run
+    /// depends only on its key.
+    ///
+    /// # Errors
+    /// The first error of `run` (a set-up error every run would share: the experiment stops)
+    /// or of `on_run`.
+    pub fn run_missing<E: From<TuningError>>(
+        &mut self,
+        keys: &[D::Key],
+        mut run: impl FnMut(
+            D::Key,
+            &mut dyn RunObserver<D, F>,
+        ) -> Result<Option<Outcome<D, F>>, TuningError>,
+        observer: &mut dyn RunObserver<D, F>,
+        on_run: &mut dyn FnMut(&Self) -> Result<(), E>,
+    ) -> Result<bool, E> {
+        for &key in keys {
+            if self.has(key) {
+                continue;
+            }
+            let Some(outcome) = run(key, &mut *observer)? else {
+                return Ok(false);
+            };
+            observer.outcome(&outcome);
+            self.push(outcome);
+            on_run(self)?;
+        }
+        Ok(true)
     }
 }
 

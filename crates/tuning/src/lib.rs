@@ -27,8 +27,11 @@
 //! * [`cost`]: up-front estimates of the memory and time of a simulation, comparison, tuning or
 //!   study, from the sizes of each controller's QP.
 //! * [`ledger`]: the bookkeeping of a resumable experiment — the outcome (completed or
-//!   failed) of each seeded run, in output order — shared by the tuning, the study and the
-//!   fidelity tuning.
+//!   failed) of each seeded run, in output order, and the loop that runs the missing ones —
+//!   shared by the tuning, the study and the fidelity tuning; [`resume`]: the state file a
+//!   resumed experiment continues from (its `resume` record and recorded runs).
+//! * [`horizon_runs`], [`fidelity_runs`]: the seeded runs of the horizon tuning and the study,
+//!   and of the fidelity tuning, with their typed reports (`best.json`, `study.json`).
 //! * [`TuningError`]: the crate's error enum; a failure of the cueing layer underneath is its
 //!   [`TuningError::Cueing`] variant.
 //!
@@ -49,8 +52,11 @@ pub mod comparison;
 pub mod cost;
 pub mod error;
 pub mod fidelity;
+pub mod fidelity_runs;
+pub mod horizon_runs;
 pub mod ledger;
 pub mod omct;
+pub mod resume;
 pub mod study;
 pub mod tuning;
 

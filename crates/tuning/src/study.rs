@@ -101,6 +101,56 @@ impl Algo {
     }
 }
 
+/// A tuning method as a command chooses it (`mca tune --algo`): the study's [`Algo`]s, or
+/// NSGA-II for the fidelity tuning's Pareto front. With feature `clap` it is a
+/// `clap::ValueEnum`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
+#[serde(rename_all = "lowercase")]
+pub enum Method {
+    /// Butterfly optimisation algorithm.
+    Boa,
+    /// Genetic algorithm.
+    Ga,
+    /// The trial-and-error pair (300, 3) (paper horizons only).
+    Tae,
+    /// NSGA-II: the Pareto front of specific-force against pitch-rate error (fidelity targets
+    /// only).
+    Nsga2,
+}
+
+impl Method {
+    /// `boa`, `ga`, `tae` or `nsga2`.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Method::Boa => "boa",
+            Method::Ga => "ga",
+            Method::Tae => "tae",
+            Method::Nsga2 => "nsga2",
+        }
+    }
+
+    /// `BOA`, `GA`, `TAE` or `NSGA-II`, for messages.
+    pub fn label(self) -> &'static str {
+        match self {
+            Method::Ga => "GA",
+            Method::Boa => "BOA",
+            Method::Nsga2 => "NSGA-II",
+            Method::Tae => "TAE",
+        }
+    }
+
+    /// The study's algorithm (`None` for NSGA-II, which the horizon study does not have).
+    pub fn study_algo(self) -> Option<Algo> {
+        match self {
+            Method::Boa => Some(Algo::Boa),
+            Method::Ga => Some(Algo::Ga),
+            Method::Tae => Some(Algo::Tae),
+            Method::Nsga2 => None,
+        }
+    }
+}
+
 /// Budget and algorithm settings of a study.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct StudySettings {

@@ -3,4 +3,5 @@
 
 mod fidelity;
 mod omct;
+mod resume;
 mod tuning;

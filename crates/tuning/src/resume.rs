@@ -1,0 +1,299 @@
+//! Resuming an experiment from its state file (`best.json` of a tuning, `study.json` of the
+//! study): the `resume` record that must be equal for the recorded runs to be continued, and
+//! the runs recorded.
+//!
+//! A state file is the JSON report the experiment writes after every run; its `resume` field
+//! holds the record built by [`horizon_key`] (the horizon tuning, the study) or
+//! [`crate::fidelity_runs::resume_key`] (the fidelity tuning) from everything the runs depend
+//! on. [`read_state`] reads a state file and checks its record against today's; the recorded
+//! outcomes are then read back into a [`crate::ledger::Ledger`] ([`horizon_ledger`],
+//! [`crate::fidelity_runs::ledger`]).
+//!
+//! ```
+//! use mca_tuning::resume::{check_record, records};
+//! use mca_tuning::error::ResumeProblem;
+//!
+//! let key = serde_json::json!({"seed": 1});
+//! let state = serde_json::json!({"resume": {"seed": 1}, "runs": [3, 4]});
+//! check_record("best.json", &state, &key)?;
+//! assert_eq!(records::<u32>("best.json", &state, "runs")?, [3, 4]);
+//! let other = serde_json::json!({"seed": 2});
+//! assert!(matches!(
+//!     check_record("best.json", &state, &other),
+//!     Err(ResumeProblem::OtherSettings(d)) if d == ["seed: recorded 1, now 2"]
+//! ));
+//! # Ok::<(), ResumeProblem>(())
+//! ```
+
+use crate::TuningError;
+use crate::error::ResumeProblem;
+use crate::ledger::{self, FailedRun, HorizonLedger};
+use crate::study::{Algo, RunRecord, StudySettings};
+use crate::tuning::{HorizonProblem, TuningSettings};
+use mca_cueing::CueingConfig;
+use serde::Serialize;
+use std::path::Path;
+
+/// Check that state file `path`'s JSON `state` holds a `resume` record equal to `key`.
+///
+/// # Errors
+/// [`ResumeProblem::NoRecord`] without one, [`ResumeProblem::OtherSettings`] (naming each
+/// difference) if it differs.
+pub fn check_record(
+    path: &str,
+    state: &serde_json::Value,
+    key: &serde_json::Value,
+) -> Result<(), ResumeProblem> {
+    let Some(stored) = state.get("resume") else {
+        return Err(ResumeProblem::NoRecord { path: path.into() });
+    };
+    if stored != key {
+        return Err(ResumeProblem::OtherSettings(ledger::differences(
+            stored, key,
+        )));
+    }
+    Ok(())
+}
+
+/// Read the state file `dir/state` (at most the input size limit of
+/// `mca_cueing::input::max_input_bytes`) and check its `resume` record against `key`; its
+/// JSON.
+///
+/// # Errors
+/// [`TuningError::Resume`] naming `dir` and the problem: the file cannot be read, is not
+/// JSON, has no `resume` record, or one that differs from `key`.
+pub fn read_state(
+    dir: &Path,
+    state: &str,
+    key: &serde_json::Value,
+) -> Result<serde_json::Value, TuningError> {
+    let path = dir.join(state);
+    let fail = |problem| TuningError::Resume {
+        dir: dir.display().to_string(),
+        problem,
+    };
+    let cap = mca_cueing::input::max_input_bytes(mca_cueing::input::MAX_RECORDING_BYTES);
+    let text = mca_cueing::input::read_bounded_string(&path, "state file", cap).map_err(|e| {
+        fail(ResumeProblem::Unreadable(format!(
+            "{e}{}",
+            std::error::Error::source(&e).map_or(String::new(), |s| format!(": {s}"))
+        )))
+    })?;
+    let v: serde_json::Value = serde_json::from_str(&text).map_err(|e| {
+        fail(ResumeProblem::NotJson {
+            path: path.display().to_string(),
+            error: e.to_string(),
+        })
+    })?;
+    check_record(&path.display().to_string(), &v, key).map_err(fail)?;
+    Ok(v)
+}
+
+/// The records of list `field` of a state file's JSON (`[]` if absent), each parsed as `T`
+/// (`path` names the file in the error).
+///
+/// # Errors
+/// [`ResumeProblem::BadRecords`] if a record does not parse.
+pub fn records<T: serde::de::DeserializeOwned>(
+    path: &str,
+    state: &serde_json::Value,
+    field: &'static str,
+) -> Result<Vec<T>, ResumeProblem> {
+    state
+        .get(field)
+        .and_then(|x| x.as_array())
+        .cloned()
+        .unwrap_or_default()
+        .into_iter()
+        .map(serde_json::from_value)
+        .collect::<Result<_, _>>()
+        .map_err(|e| ResumeProblem::BadRecords {
+            path: path.into(),
+            field,
+            error: e.to_string(),
+        })
+}
+
+/// The horizon runs recorded in a state file's JSON (`runs`, the trial-and-error run `tae` of
+/// a study, `failed`).
+///
+/// # Errors
+/// [`ResumeProblem::BadRecords`] if a record does not parse.
+pub fn horizon_ledger(
+    path: &str,
+    state: &serde_json::Value,
+) -> Result<HorizonLedger, ResumeProblem> {
+    let mut done: Vec<RunRecord> = records(path, state, "runs")?;
+    if let Some(t) = state.get("tae").filter(|t| !t.is_null()) {
+        done.push(
+            serde_json::from_value(t.clone()).map_err(|e| ResumeProblem::BadRecords {
+                path: path.into(),
+                field: "tae",
+                error: e.to_string(),
+            })?,
+        );
+    }
+    let failed: Vec<FailedRun> = records(path, state, "failed")?;
+    Ok(HorizonLedger::from_parts(done, failed))
+}
+
+/// The `resume` record of a horizon tuning or a study: everything its runs depend on.
+#[derive(Debug, Serialize)]
+struct HorizonKey<'a> {
+    command: &'a str,
+    algo: Option<Algo>,
+    population: usize,
+    iterations: usize,
+    seed: u64,
+    fitness: &'a TuningSettings,
+    scenario: &'a str,
+    scenario_samples: usize,
+    scenario_fingerprint: String,
+    config: &'a CueingConfig,
+}
+
+/// The `resume` record of a horizon tuning (`command` `"tune"`, its `algo`) or a study
+/// (`"study"`, no `algo`) of `problem` with `budget`, as JSON read back from text (as it will
+/// be compared with the record read from the state file).
+///
+/// # Errors
+/// Only if the record does not serialise (it always does).
+pub fn horizon_key(
+    command: &str,
+    algo: Option<Algo>,
+    budget: &StudySettings,
+    problem: &HorizonProblem,
+) -> Result<serde_json::Value, TuningError> {
+    through_text(&HorizonKey {
+        command,
+        algo,
+        population: budget.population,
+        iterations: budget.iterations,
+        seed: budget.base_seed,
+        fitness: problem.settings(),
+        scenario: problem.scenario().name(),
+        scenario_samples: problem.scenario().len(),
+        scenario_fingerprint: ledger::fingerprint(problem.scenario()),
+        config: problem.config().config(),
+    })
+}
+
+/// `value` (the resume record) as JSON read back from its text (numbers as the file will hold
+/// them).
+pub(crate) fn through_text(value: &impl Serialize) -> Result<serde_json::Value, TuningError> {
+    let err = |e: serde_json::Error| TuningError::Serialise {
+        what: "the resume record",
+        error: e.to_string(),
+    };
+    let text = serde_json::to_string(value).map_err(err)?;
+    serde_json::from_str(&text).map_err(err)
+}
+
+/// A report as the JSON value it is written as: its objects' keys sorted (`serde_json::Map`),
+/// as the reports built with `serde_json::json!` were.
+///
+/// # Errors
+/// [`TuningError::Serialise`] (cannot happen for the crate's reports).
+pub fn to_value(
+    what: &'static str,
+    report: &impl Serialize,
+) -> Result<serde_json::Value, TuningError> {
+    serde_json::to_value(report).map_err(|e| TuningError::Serialise {
+        what,
+        error: e.to_string(),
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::ledger::Outcome;
+
+    #[test]
+    fn a_state_file_round_trips_its_horizon_runs() {
+        let rec = |algo, run, fitness| RunRecord {
+            algo,
+            run,
+            seed: run as u64,
+            np: 100 + run,
+            nc: 5,
+            fitness,
+            j_mca: fitness,
+            j_com: 0.5,
+            evaluations: 7,
+            cache_hits: 1,
+            rejections: 0,
+            iterations: 2,
+            seconds: 0.25,
+            convergence: Vec::new(),
+        };
+        let mut l = HorizonLedger::default();
+        l.push(Outcome::Done(rec(Algo::Ga, 1, 2.5)));
+        l.push(Outcome::Done(rec(Algo::Tae, 0, 9.0)));
+        l.push(Outcome::Failed(FailedRun {
+            algo: Algo::Boa,
+            run: 0,
+            seed: 1001,
+            evaluations: 3,
+            cache_hits: 0,
+            seconds: 0.1,
+            reason: "no feasible candidate".into(),
+        }));
+        // As the study writes them: the seeded runs, the trial-and-error run apart, the failed.
+        let state = serde_json::json!({
+            "runs": l.runs(false),
+            "tae": l.tae(),
+            "failed": l.failed().collect::<Vec<_>>(),
+        });
+        let back = horizon_ledger("study.json", &through_text(&state).unwrap()).unwrap();
+        assert_eq!(back.outcomes(), l.outcomes());
+        // A record that does not parse is named with its list.
+        let bad = serde_json::json!({"runs": [{"algo": "ga"}]});
+        assert!(matches!(
+            horizon_ledger("study.json", &bad),
+            Err(ResumeProblem::BadRecords { field: "runs", .. })
+        ));
+    }
+
+    #[test]
+    fn a_state_file_is_checked_against_the_record() {
+        let dir = std::env::temp_dir().join(format!("mca-resume-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let key = serde_json::json!({"seed": 1, "population": 4});
+        let problem = |r: Result<serde_json::Value, TuningError>| match r {
+            Err(TuningError::Resume { problem, .. }) => problem,
+            other => panic!("{other:?}"),
+        };
+        assert!(matches!(
+            problem(read_state(&dir, "none.json", &key)),
+            ResumeProblem::Unreadable(_)
+        ));
+        std::fs::write(dir.join("bad.json"), "{").unwrap();
+        assert!(matches!(
+            problem(read_state(&dir, "bad.json", &key)),
+            ResumeProblem::NotJson { .. }
+        ));
+        std::fs::write(dir.join("old.json"), r#"{"runs": []}"#).unwrap();
+        assert!(matches!(
+            problem(read_state(&dir, "old.json", &key)),
+            ResumeProblem::NoRecord { .. }
+        ));
+        std::fs::write(
+            dir.join("other.json"),
+            r#"{"resume": {"seed": 2, "population": 4}}"#,
+        )
+        .unwrap();
+        assert_eq!(
+            problem(read_state(&dir, "other.json", &key)),
+            ResumeProblem::OtherSettings(vec!["seed: recorded 2, now 1".into()])
+        );
+        std::fs::write(
+            dir.join("same.json"),
+            r#"{"resume": {"population": 4, "seed": 1}, "runs": []}"#,
+        )
+        .unwrap();
+        let v = read_state(&dir, "same.json", &key).unwrap();
+        assert!(v["runs"].as_array().is_some_and(Vec::is_empty));
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+}
