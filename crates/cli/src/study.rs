@@ -8,21 +8,23 @@
 use crate::cost::Check;
 use crate::status::{self, Safety};
 use crate::tune::{
-    BudgetArgs, FailedRun, FitnessArgs, Ledger, Progress, RESULT_FILES, ResultArgs, Results,
-    convergence_csv, interrupt_flag, report_failed, resume_key, run_many, runs_csv, study_settings,
+    BudgetArgs, FailedRun, FitnessArgs, HorizonProgress, Ledger, Progress, RESULT_FILES,
+    ResultArgs, Results, convergence_csv, interrupt_flag, interrupted, report_failed, runs_csv,
+    study_settings,
 };
-use crate::{Interrupted, cost, output, plots};
+use crate::{cost, output, plots};
 use anyhow::{Context, Result, bail};
 use clap::Args;
 use mca_cueing::{Simulation, WashoutConfig, simulate, simulate_washout};
 use mca_metaheuristics::EvalCache;
+use mca_tuning::horizon_runs::{self, AlgoSummary, Study, study_jobs};
+use mca_tuning::resume;
 use mca_tuning::study::{
-    Algo, ControllerRow, RankSum, RunRecord, StudySettings, best_run, improvement_percent,
-    mean_std, paper, rank_sum,
+    Algo, ControllerRow, RunRecord, StudySettings, best_run, improvement_percent, mean_std, paper,
+    rank_sum,
 };
 use mca_tuning::tuning::{HorizonProblem, TRIAL_AND_ERROR};
 use plotters::prelude::*;
-use serde::Serialize;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -69,131 +71,28 @@ const FINAL_FILES: [&str; 7] = [
     "fig7_platform.svg",
 ];
 
-/// Summary of one algorithm's runs (Table III).
-#[derive(Debug, Serialize)]
-struct AlgoSummary {
-    runs: usize,
-    mean: f64,
-    std: f64,
-    min: f64,
-    max: f64,
-    best_np: Option<usize>,
-    best_nc: Option<usize>,
-    horizons: Vec<(usize, usize)>,
-}
-
-fn summary(runs: &[RunRecord], algo: Algo) -> AlgoSummary {
-    let f: Vec<f64> = runs
-        .iter()
-        .filter(|r| r.algo == algo)
-        .map(|r| r.fitness)
-        .collect();
-    let (mean, std) = mean_std(&f);
-    let best = best_run(runs, algo);
-    AlgoSummary {
-        runs: f.len(),
-        mean,
-        std,
-        min: f.iter().cloned().fold(f64::INFINITY, f64::min),
-        max: f.iter().cloned().fold(f64::NEG_INFINITY, f64::max),
-        best_np: best.map(|b| b.np),
-        best_nc: best.map(|b| b.nc),
-        horizons: runs
-            .iter()
-            .filter(|r| r.algo == algo)
-            .map(|r| (r.np, r.nc))
-            .collect(),
-    }
-}
-
-/// Everything `study.json` holds.
-#[derive(Debug, Serialize)]
-struct StudyJson<'a> {
-    complete: bool,
-    budget: &'a StudySettings,
-    candidate_budget_per_run: usize,
-    fitness: &'a mca_tuning::tuning::TuningSettings,
-    scenario: &'a str,
-    scenario_samples: usize,
-    solver: &'static str,
-    runs: &'a [RunRecord],
-    tae: Option<&'a RunRecord>,
-    failed: &'a [FailedRun],
-    ga: AlgoSummary,
-    boa: AlgoSummary,
-    rank_sum_boa_vs_ga: Option<RankSum>,
-    table4: &'a [ControllerRow],
-    evaluations: usize,
-    cache_hits: usize,
-    distinct_points: usize,
-    cache_hit_rate: f64,
-    wall_seconds: f64,
-    evaluations_per_second: f64,
-    resume: &'a serde_json::Value,
-}
-
-struct Outputs<'a> {
-    settings: &'a StudySettings,
-    key: &'a serde_json::Value,
-    problem: &'a HorizonProblem,
-    cache: &'a EvalCache,
+/// Write `runs.csv`, `convergence.csv` and `study.json` for `ledger` (`table4`: empty until
+/// the end).
+fn write_state(
+    results: &mut Results,
+    study: &Study<'_>,
     start: Instant,
-}
-
-impl Outputs<'_> {
-    fn write(
-        &self,
-        results: &mut Results,
-        ledger: &Ledger,
-        table4: &[ControllerRow],
-        complete: bool,
-    ) -> Result<()> {
-        let runs = ledger.runs(false);
-        let tae = ledger.tae();
-        let failed: Vec<FailedRun> = ledger.failed().cloned().collect();
-        let all = ledger.runs(true);
-        results.write("runs.csv", &runs_csv(ledger.outcomes())?)?;
-        results.write("convergence.csv", &convergence_csv(&runs))?;
-        let evaluations: usize = all.iter().map(|r| r.evaluations).sum();
-        let cache_hits: usize = all.iter().map(|r| r.cache_hits).sum();
-        let wall = self.start.elapsed().as_secs_f64();
-        let ga: Vec<f64> = fitness_of(&runs, Algo::Ga);
-        let boa: Vec<f64> = fitness_of(&runs, Algo::Boa);
-        let json = StudyJson {
-            complete,
-            budget: self.settings,
-            candidate_budget_per_run: self.settings.candidate_budget(),
-            fitness: self.problem.settings(),
-            scenario: self.problem.scenario().name(),
-            scenario_samples: self.problem.scenario().len(),
-            solver: self.problem.config().solver().as_str(),
-            runs: &runs,
-            tae: tae.as_ref(),
-            failed: &failed,
-            ga: summary(&runs, Algo::Ga),
-            boa: summary(&runs, Algo::Boa),
-            rank_sum_boa_vs_ga: rank_sum(&boa, &ga),
-            table4,
-            evaluations,
-            cache_hits,
-            distinct_points: self.cache.len(),
-            cache_hit_rate: cache_hits as f64 / (evaluations + cache_hits).max(1) as f64,
-            wall_seconds: wall,
-            evaluations_per_second: evaluations as f64 / wall.max(1e-9),
-            resume: self.key,
-        };
-        results.write(
-            "study.json",
-            serde_json::to_string_pretty(&json)?.as_bytes(),
-        )
-    }
-}
-
-fn fitness_of(runs: &[RunRecord], algo: Algo) -> Vec<f64> {
-    runs.iter()
-        .filter(|r| r.algo == algo)
-        .map(|r| r.fitness)
-        .collect()
+    ledger: &Ledger,
+    table4: &[ControllerRow],
+    complete: bool,
+) -> Result<()> {
+    let runs = ledger.runs(false);
+    let tae = ledger.tae();
+    let failed: Vec<FailedRun> = ledger.failed().cloned().collect();
+    let all = ledger.runs(true);
+    results.write("runs.csv", &runs_csv(ledger.outcomes())?)?;
+    results.write("convergence.csv", &convergence_csv(&runs))?;
+    let wall = start.elapsed().as_secs_f64();
+    let json = study.report(&runs, tae.as_ref(), &all, &failed, table4, complete, wall);
+    results.write(
+        "study.json",
+        serde_json::to_string_pretty(&json)?.as_bytes(),
+    )
 }
 
 /// The quick (reduced) budget.
@@ -226,8 +125,8 @@ pub fn run(args: StudyArgs) -> Result<i32> {
     let problem = args
         .fitness
         .problem(&interrupt, args.results.allow_expensive)?;
-    let key = resume_key("study", None, &settings, &problem)?;
-    let (mut results, resumed) = Results::open(
+    let key = resume::horizon_key("study", None, &settings, &problem)?;
+    let (mut results, mut ledger) = Results::open(
         &args.out,
         &inputs,
         &args.results,
@@ -235,18 +134,14 @@ pub fn run(args: StudyArgs) -> Result<i32> {
         &key,
         &FINAL_FILES,
     )?;
-    let mut ledger = match resumed {
-        Some(r) => Ledger::from_parts(r.done, r.failed),
-        None => Ledger::default(),
-    };
     let cache = Arc::new(EvalCache::new());
-    let outputs = Outputs {
+    let study = Study {
         settings: &settings,
-        key: &key,
         problem: &problem,
         cache: &cache,
-        start: Instant::now(),
+        key: &key,
     };
+    let start = Instant::now();
     let budget_note = if args.quick {
         "REDUCED budget (--quick)"
     } else if settings.runs == 10 && settings.population == 100 && settings.iterations == 45 {
@@ -256,18 +151,7 @@ pub fn run(args: StudyArgs) -> Result<i32> {
     };
 
     // Trial and error first (it is also a sanity check of the scenario).
-    let (tnp, tnc) = TRIAL_AND_ERROR;
-    let s = problem.settings();
-    let tae_in_space = (s.np_range.0..=s.np_range.1).contains(&tnp)
-        && (s.nc_range.0..=s.nc_range.1).contains(&tnc);
-    let mut jobs: Vec<(Algo, usize)> = Vec::new();
-    if tae_in_space {
-        jobs.push((Algo::Tae, 0));
-    }
-    for r in 0..settings.runs {
-        jobs.push((Algo::Ga, r));
-        jobs.push((Algo::Boa, r));
-    }
+    let jobs = study_jobs(&problem, &settings);
     let todo: Vec<(Algo, usize)> = jobs.iter().copied().filter(|&j| !ledger.has(j)).collect();
     cost::tuning(
         problem.config(),
@@ -299,54 +183,82 @@ pub fn run(args: StudyArgs) -> Result<i32> {
         .map(|&(a, _)| settings.planned_candidates(a))
         .sum();
     let mut progress = Progress::new(total);
-    let complete = run_many(
+    let complete = horizon_runs::run_missing(
         &problem,
         &jobs,
-        settings.runs,
         &settings,
         &cache,
-        &mut progress,
         &interrupt,
         &mut ledger,
-        &mut |l| outputs.write(&mut results, l, &[], false),
+        &mut HorizonProgress {
+            bar: &mut progress,
+            runs: settings.runs,
+            settings: &settings,
+        },
+        &mut |l| write_state(&mut results, &study, start, l, &[], false),
     )?;
     progress.finish();
-    let tuning_seconds = outputs.start.elapsed().as_secs_f64();
-    let runs = ledger.runs(false);
-    let tae = ledger.tae();
-    let failed: Vec<FailedRun> = ledger.failed().cloned().collect();
+    let tuning_seconds = start.elapsed().as_secs_f64();
     if !complete {
-        let recorded = ledger.outcomes().len();
-        if recorded == 0 {
-            return Err(Interrupted(format!(
-                "interrupted before any run completed; nothing written to {}",
-                args.out.display()
-            ))
-            .into());
+        if !ledger.outcomes().is_empty() {
+            write_state(&mut results, &study, start, &ledger, &[], false)?;
         }
-        outputs.write(&mut results, &ledger, &[], false)?;
-        return Err(Interrupted(format!(
-            "interrupted after {recorded} of {} runs; the completed runs are in {} (study.json: \
-             \"complete\": false); continue them with --resume",
-            jobs.len(),
-            args.out.display()
-        ))
-        .into());
+        return Err(interrupted(&ledger, jobs.len(), &args.out, "study.json"));
     }
 
     // Table IV and Figs. 4–7: the three controllers (and the washout baseline).
     eprintln!("tuning done in {tuning_seconds:.1} s; simulating the tuned controllers …");
+    let runs = ledger.runs(false);
+    let (sims, washout_note) = tuned_controllers(&problem, &runs)?;
+    let mut code = status::OK;
+    for (label, _, sim) in &sims {
+        let who = format!("study, {label}");
+        code = status::worst(
+            code,
+            Safety::of(&sim.metrics).report(&who, sim.trajectory.len()),
+        );
+    }
+    let table4: Vec<ControllerRow> = sims
+        .iter()
+        .map(|(l, h, s)| ControllerRow::from_metrics(l, *h, &s.metrics))
+        .collect();
+    write_state(&mut results, &study, start, &ledger, &table4, true)?;
+    let figures_note = figures(&mut results, &problem, &runs, &sims)?;
+    let failed: Vec<FailedRun> = ledger.failed().cloned().collect();
+    let md = study_md(
+        &settings,
+        budget_note,
+        &problem,
+        &runs,
+        ledger.tae().as_ref(),
+        &failed,
+        &table4,
+        &format!("{washout_note}{figures_note}"),
+        &cache,
+        start.elapsed().as_secs_f64(),
+        tuning_seconds,
+    );
+    results.write("study.md", md.as_bytes())?;
+    println!("study written to {}/study.md", results.dir().display());
+    Ok(status::worst(code, report_failed(&failed, jobs.len())))
+}
+
+/// The closed loops of Table IV: trial and error, the GA's and the BOA's best, the washout
+/// (and why the washout was not run, if it was not).
+fn tuned_controllers(
+    problem: &HorizonProblem,
+    runs: &[RunRecord],
+) -> Result<(Vec<LabelledSim>, String)> {
     let cfg = problem.config();
     let scenario = problem.scenario();
-    let mut sims: Vec<LabelledSim> = Vec::new();
-    let mut pairs: Vec<(&str, (usize, usize))> = Vec::new();
-    pairs.push(("TAE", TRIAL_AND_ERROR));
-    if let Some(b) = best_run(&runs, Algo::Ga) {
+    let mut pairs: Vec<(&str, (usize, usize))> = vec![("TAE", TRIAL_AND_ERROR)];
+    if let Some(b) = best_run(runs, Algo::Ga) {
         pairs.push(("GA", (b.np, b.nc)));
     }
-    if let Some(b) = best_run(&runs, Algo::Boa) {
+    if let Some(b) = best_run(runs, Algo::Boa) {
         pairs.push(("BOA", (b.np, b.nc)));
     }
+    let mut sims: Vec<LabelledSim> = Vec::new();
     for (label, (np, nc)) in pairs {
         let c = cfg.with_horizons(np, nc)?;
         let sim = simulate(&c, scenario).with_context(|| format!("simulating {label}"))?;
@@ -360,51 +272,31 @@ pub fn run(args: StudyArgs) -> Result<i32> {
         Ok(sim) => sims.push(("washout".into(), None, sim)),
         Err(e) => washout_note = format!("(washout baseline not run: {e})"),
     }
-    let mut code = status::OK;
-    for (label, _, sim) in &sims {
-        let who = format!("study, {label}");
-        code = status::worst(
-            code,
-            Safety::of(&sim.metrics).report(&who, sim.trajectory.len()),
-        );
-    }
-    let table4: Vec<ControllerRow> = sims
-        .iter()
-        .map(|(l, h, s)| ControllerRow::from_metrics(l, *h, &s.metrics))
-        .collect();
-    outputs.write(&mut results, &ledger, &table4, true)?;
+    Ok((sims, washout_note))
+}
 
-    // Figures.
+/// Figs. 2–7; a note if Figs. 2–3 are not drawn.
+fn figures(
+    results: &mut Results,
+    problem: &HorizonProblem,
+    runs: &[RunRecord],
+    sims: &[LabelledSim],
+) -> Result<String> {
     let mut figures_note = String::new();
     if runs.is_empty() {
         figures_note = "Figs. 2–3 are not drawn: no GA or BOA run completed.".into();
     } else {
-        results.render("fig2_convergence.svg", |p| fig2_convergence(p, &runs))?;
-        results.render("fig3_boxplot.svg", |p| fig3_boxplot(p, &runs))?;
+        results.render("fig2_convergence.svg", |p| fig2_convergence(p, runs))?;
+        results.render("fig3_boxplot.svg", |p| fig3_boxplot(p, runs))?;
     }
+    let scenario = problem.scenario();
     results.render("fig4_reference.svg", |p| fig4_reference(p, scenario))?;
     let trajs: Vec<plots::Run> = sims.iter().map(plot_run).collect();
-    let limits = cfg.limits().into();
+    let limits = problem.config().limits().into();
     results.render("fig5_sensations.svg", |p| plots::sensations(p, &trajs))?;
     results.render("fig6_errors.svg", |p| plots::errors(p, &trajs))?;
     results.render("fig7_platform.svg", |p| plots::platform(p, &trajs, limits))?;
-
-    let md = study_md(
-        &settings,
-        budget_note,
-        &problem,
-        &runs,
-        tae.as_ref(),
-        &failed,
-        &table4,
-        &format!("{washout_note}{figures_note}"),
-        &cache,
-        outputs.start.elapsed().as_secs_f64(),
-        tuning_seconds,
-    );
-    results.write("study.md", md.as_bytes())?;
-    println!("study written to {}/study.md", results.dir().display());
-    Ok(status::worst(code, report_failed(&failed, jobs.len())))
+    Ok(figures_note)
 }
 
 fn opt(v: Option<f64>) -> String {
@@ -465,8 +357,8 @@ fn study_md(
         "| run | GA (ours) | BOA (ours) | GA (paper) | BOA (paper) |"
     );
     let _ = writeln!(m, "|---:|---:|---:|---:|---:|");
-    let ga = fitness_of(runs, Algo::Ga);
-    let boa = fitness_of(runs, Algo::Boa);
+    let ga = horizon_runs::fitness_of(runs, Algo::Ga);
+    let boa = horizon_runs::fitness_of(runs, Algo::Boa);
     let ours = |algo: Algo, i: usize| -> String {
         if let Some(r) = runs.iter().find(|r| r.algo == algo && r.run == i) {
             format!("{:.4}", r.fitness)
@@ -551,7 +443,7 @@ fn study_md(
         (Algo::Ga, paper::GA_HORIZONS),
         (Algo::Boa, paper::BOA_HORIZONS),
     ] {
-        let sm = summary(runs, algo);
+        let sm = AlgoSummary::of(runs, algo);
         let all: Vec<String> = sm
             .horizons
             .iter()
@@ -750,7 +642,7 @@ fn fig3_boxplot(path: &Path, runs: &[RunRecord]) -> Result<()> {
     let data: Vec<(Algo, Vec<f64>)> = [Algo::Ga, Algo::Boa]
         .into_iter()
         .map(|a| {
-            let mut v = fitness_of(runs, a);
+            let mut v = horizon_runs::fitness_of(runs, a);
             v.sort_by(f64::total_cmp);
             (a, v)
         })

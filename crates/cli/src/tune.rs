@@ -16,52 +16,22 @@ use clap::{Args, ValueEnum};
 use indicatif::{ProgressBar, ProgressStyle};
 use mca_cueing::{CueingConfig, Scenario, ValidatedConfig};
 use mca_metaheuristics::{EvalCache, IterationInfo};
-use mca_tuning::ledger::{RunFailure, own_failure};
-use mca_tuning::study::{Algo, RunRecord, StudySettings, run_algorithm};
+use mca_tuning::error::ResumeProblem;
+use mca_tuning::horizon_runs::{self, Study, TuneReport};
+use mca_tuning::ledger::{Entry, RunEvent, RunObserver};
+use mca_tuning::resume;
+use mca_tuning::study::{Algo, RunRecord, StudySettings};
 use mca_tuning::tuning::{
-    Assessment, CostModel, DEFAULT_W_COM, HorizonProblem, NC_MAX, NC_MIN, NP_MAX, NP_MIN,
-    ThresholdRule, TuningError, TuningSettings,
+    Assessment, Breakdown, CostModel, DEFAULT_W_COM, HorizonProblem, NC_MAX, NC_MIN, NP_MAX,
+    NP_MIN, ThresholdRule, TuningError, TuningSettings,
 };
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::sync::atomic::AtomicBool;
 use std::time::{Duration, Instant};
 
-/// Tuning method on the command line.
-#[derive(Clone, Copy, Debug, ValueEnum, PartialEq, Eq)]
-pub enum AlgoArg {
-    /// Butterfly optimisation algorithm.
-    Boa,
-    /// Genetic algorithm.
-    Ga,
-    /// The trial-and-error pair (300, 3) (paper horizons only).
-    Tae,
-    /// NSGA-II: the Pareto front of specific-force against pitch-rate error (fidelity targets
-    /// only).
-    Nsga2,
-}
-
-impl AlgoArg {
-    /// `boa`, `ga`, `tae` or `nsga2`.
-    pub fn as_str(self) -> &'static str {
-        match self {
-            AlgoArg::Boa => "boa",
-            AlgoArg::Ga => "ga",
-            AlgoArg::Tae => "tae",
-            AlgoArg::Nsga2 => "nsga2",
-        }
-    }
-
-    /// The study's algorithm (`None` for NSGA-II, which the horizon study does not have).
-    pub fn study_algo(self) -> Option<Algo> {
-        match self {
-            AlgoArg::Boa => Some(Algo::Boa),
-            AlgoArg::Ga => Some(Algo::Ga),
-            AlgoArg::Tae => Some(Algo::Tae),
-            AlgoArg::Nsga2 => None,
-        }
-    }
-}
+/// Tuning method (`--algo`): the library's enum (clap's `ValueEnum` derived there).
+pub use mca_tuning::study::Method;
 
 /// What `mca tune` tunes (`--tune`): the library's enum (clap's `ValueEnum` derived there).
 pub use mca_tuning::fidelity::Target as TuneTarget;
@@ -300,7 +270,7 @@ pub struct TuneArgs {
     /// Tuning method (`tae` only for the paper's horizons, `nsga2` only for the fidelity
     /// targets).
     #[arg(long, value_enum)]
-    pub algo: AlgoArg,
+    pub algo: Method,
     /// Fidelity targets: the classical washout's TOML file — the base of `--tune washout`, or
     /// (MPC targets) a tuned washout scored on the same drives and drawn in pareto.svg.
     #[arg(long, value_name = "FILE")]
@@ -530,68 +500,37 @@ pub use mca_tuning::ledger::{FailedRun, HorizonLedger as Ledger};
 /// The outcome of one seeded horizon run.
 pub type Outcome = mca_tuning::ledger::Outcome<RunRecord, FailedRun>;
 
-/// Run the seeded runs `jobs` (`(algo, run)`, `runs` per algorithm, for the labels) that the
-/// ledger does not hold yet, feeding the progress bar and calling `on_run` after each (completed
-/// or failed); stops at an interrupt. Returns whether every job has an outcome.
-#[allow(clippy::too_many_arguments)]
-pub fn run_many(
-    problem: &HorizonProblem,
-    jobs: &[(Algo, usize)],
-    runs: usize,
-    settings: &StudySettings,
-    cache: &Arc<EvalCache>,
-    progress: &mut Progress,
-    interrupt: &AtomicBool,
-    ledger: &mut Ledger,
-    on_run: &mut dyn FnMut(&Ledger) -> Result<()>,
-) -> Result<bool> {
-    for &(algo, run) in jobs {
-        if ledger.has((algo, run)) {
-            continue;
+/// The progress of a horizon tuning's or a study's runs on a [`Progress`] bar (`runs` per
+/// algorithm, for the labels).
+pub struct HorizonProgress<'a> {
+    /// The bar.
+    pub bar: &'a mut Progress,
+    /// Runs per algorithm.
+    pub runs: usize,
+    /// The budget (the candidates each run plans).
+    pub settings: &'a StudySettings,
+}
+
+impl RunObserver<RunRecord, FailedRun> for HorizonProgress<'_> {
+    fn event(&mut self, (algo, run): (Algo, usize), event: RunEvent<'_>) {
+        let label = format!("{} {}/{}", algo.as_str().to_uppercase(), run + 1, self.runs);
+        match event {
+            RunEvent::Started => self.bar.start_run(&label),
+            RunEvent::Iteration(info) => self.bar.observe(&label, info),
+            RunEvent::Generation(_) => {}
         }
-        let planned = settings.planned_candidates(algo);
-        let label = format!("{} {}/{}", algo.as_str().to_uppercase(), run + 1, runs);
-        progress.start_run(&label);
-        let start = Instant::now();
-        let mut obs = |info: &IterationInfo<'_>| progress.observe(&label, info);
-        let res = run_algorithm(
-            problem,
-            algo,
-            run,
-            settings,
-            cache,
-            Some(&mut obs),
-            Some(interrupt),
-        );
-        match res {
-            Ok(rec) => {
-                progress.finish_run(&rec, planned);
-                ledger.push(Outcome::Done(rec));
-            }
-            Err(TuningError::Interrupted) => return Ok(false),
-            Err(e) => match own_failure(&e) {
-                Some(RunFailure {
-                    evaluations,
-                    cache_hits,
-                }) => {
-                    let f = FailedRun {
-                        algo,
-                        run,
-                        seed: settings.seed(algo, run),
-                        evaluations,
-                        cache_hits,
-                        seconds: start.elapsed().as_secs_f64(),
-                        reason: e.to_string(),
-                    };
-                    progress.fail_run(&f, planned);
-                    ledger.push(Outcome::Failed(f));
-                }
-                None => return Err(e.into()),
-            },
-        }
-        on_run(ledger)?;
     }
-    Ok(true)
+
+    fn outcome(&mut self, outcome: &Outcome) {
+        match outcome {
+            Outcome::Done(rec) => self
+                .bar
+                .finish_run(rec, self.settings.planned_candidates(rec.algo)),
+            Outcome::Failed(f) => self
+                .bar
+                .fail_run(f, self.settings.planned_candidates(f.algo)),
+        }
+    }
 }
 
 /// Header of `runs.csv`.
@@ -686,31 +625,6 @@ pub const RESULT_FILES: [&str; 15] = [
     "fig7_platform.svg",
 ];
 
-pub use mca_tuning::ledger::fingerprint;
-
-/// What must be the same for `--resume` to continue a directory's runs.
-pub fn resume_key(
-    command: &str,
-    algo: Option<Algo>,
-    budget: &StudySettings,
-    problem: &HorizonProblem,
-) -> Result<serde_json::Value> {
-    let v = serde_json::json!({
-        "command": command,
-        "algo": algo,
-        "population": budget.population,
-        "iterations": budget.iterations,
-        "seed": budget.base_seed,
-        "fitness": problem.settings(),
-        "scenario": problem.scenario().name(),
-        "scenario_samples": problem.scenario().len(),
-        "scenario_fingerprint": fingerprint(problem.scenario()),
-        "config": problem.config().config(),
-    });
-    // Through text, as it will be read back from the file.
-    Ok(serde_json::from_str(&serde_json::to_string(&v)?)?)
-}
-
 /// A tune's or study's output directory: earlier results refused unless `--force` (removed at
 /// the first write) or `--resume` (continued).
 pub struct Results {
@@ -718,18 +632,11 @@ pub struct Results {
     stale: Vec<PathBuf>,
 }
 
-/// The runs recorded in a directory being resumed.
-pub struct Resumed {
-    /// Completed runs (the trial-and-error run included).
-    pub done: Vec<RunRecord>,
-    /// Failed runs.
-    pub failed: Vec<FailedRun>,
-}
-
 impl Results {
     /// Check `dir` before any work (it is created by [`Results::create`]). With `resume`, `state` (e.g. `best.json`) must hold a
-    /// `resume` record equal to `key`; its runs are returned. `regenerated` are files written
-    /// again at the end, removed at the first write when resuming.
+    /// `resume` record equal to `key`; its horizon runs are returned (an empty ledger without
+    /// `--resume`). `regenerated` are files written again at the end, removed at the first
+    /// write when resuming.
     pub fn open(
         dir: &Path,
         inputs: &[Input<'_>],
@@ -737,13 +644,18 @@ impl Results {
         state: &str,
         key: &serde_json::Value,
         regenerated: &[&str],
-    ) -> Result<(Self, Option<Resumed>)> {
+    ) -> Result<(Self, Ledger)> {
         let (results, state) = Self::open_raw(dir, inputs, r, state, key, regenerated)?;
-        let resumed = match state {
-            Some((path, v)) => Some(parse_runs(&path, &v)?),
-            None => None,
+        let ledger = match state {
+            Some((path, v)) => {
+                let l = resume::horizon_ledger(&path.display().to_string(), &v)
+                    .map_err(|p| resume_error(dir, p))?;
+                announce_resumed(&path, l.done().count(), l.failed().count());
+                l
+            }
+            None => Ledger::default(),
         };
-        Ok((results, resumed))
+        Ok((results, ledger))
     }
 
     /// As [`Results::open`], returning the resumed state file (its path and JSON, whose
@@ -762,7 +674,11 @@ impl Results {
         let mut stale = Vec::new();
         if !old.is_empty() {
             if r.resume {
-                resumed = Some((dir.join(state), read_state(dir, state, key)?));
+                let v = resume::read_state(dir, state, key).map_err(|e| match e {
+                    TuningError::Resume { problem, .. } => resume_error(dir, problem),
+                    e => e.into(),
+                })?;
+                resumed = Some((dir.join(state), v));
                 stale = regenerated
                     .iter()
                     .map(|n| dir.join(n))
@@ -831,82 +747,32 @@ impl Results {
     }
 }
 
-/// Read `dir/state` and check its `resume` record against `key`.
-fn read_state(dir: &Path, state: &str, key: &serde_json::Value) -> Result<serde_json::Value> {
-    let path = dir.join(state);
-    let cap = mca_cueing::input::max_input_bytes(mca_cueing::input::MAX_RECORDING_BYTES);
-    let text = mca_cueing::input::read_bounded_string(&path, "state file", cap).map_err(|e| {
-        anyhow::anyhow!(
-            "cannot resume {}: {e}{}; without it the completed runs cannot be checked (use \
-             --force to replace the results)",
-            dir.display(),
-            std::error::Error::source(&e).map_or(String::new(), |s| format!(": {s}"))
-        )
-    })?;
-    let v: serde_json::Value = serde_json::from_str(&text).map_err(|e| {
-        anyhow::anyhow!(
-            "cannot resume {}: {} is not valid JSON ({e})",
-            dir.display(),
-            path.display()
-        )
-    })?;
-    let Some(stored) = v.get("resume") else {
-        bail!(
-            "cannot resume {}: {} has no `resume` record (written by another command or an older \
-             mca); use --force to replace the results",
-            dir.display(),
-            path.display()
-        );
+/// The error of a directory that cannot be resumed, with what to do about it.
+pub fn resume_error(dir: &Path, problem: ResumeProblem) -> anyhow::Error {
+    let hint = match &problem {
+        ResumeProblem::Unreadable(_) => {
+            "; without it the completed runs cannot be checked (use --force to replace the \
+             results)"
+        }
+        ResumeProblem::NoRecord { .. } => "; use --force to replace the results",
+        ResumeProblem::OtherSettings(_) => {
+            "; use the same settings, --force to replace them, or another directory"
+        }
+        _ => "",
     };
-    if stored != key {
-        let diff = mca_tuning::ledger::differences(stored, key);
-        bail!(
-            "cannot resume {}: its runs were made with other settings ({}); use the same \
-             settings, --force to replace them, or another directory",
-            dir.display(),
-            if diff.is_empty() {
-                "the resume record differs".into()
-            } else {
-                diff.join("; ")
-            }
-        );
-    }
-    Ok(v)
+    let e = TuningError::Resume {
+        dir: dir.display().to_string(),
+        problem,
+    };
+    anyhow::anyhow!("{e}{hint}")
 }
 
-/// The records of list `field` of a resume state file (`[]` if absent), each parsed as `T`.
-pub fn resume_list<T: serde::de::DeserializeOwned>(
-    path: &Path,
-    v: &serde_json::Value,
-    field: &str,
-) -> Result<Vec<T>> {
-    v.get(field)
-        .and_then(|x| x.as_array())
-        .cloned()
-        .unwrap_or_default()
-        .into_iter()
-        .map(serde_json::from_value)
-        .collect::<std::result::Result<_, _>>()
-        .map_err(|e| anyhow::anyhow!("cannot resume: {} `{field}`: {e}", path.display()))
-}
-
-/// The completed and failed horizon-tuning runs recorded in a state file.
-fn parse_runs(path: &Path, v: &serde_json::Value) -> Result<Resumed> {
-    let mut done: Vec<RunRecord> = resume_list(path, v, "runs")?;
-    if let Some(t) = v.get("tae").filter(|t| !t.is_null()) {
-        done.push(
-            serde_json::from_value(t.clone())
-                .map_err(|e| anyhow::anyhow!("cannot resume: {} `tae`: {e}", path.display()))?,
-        );
-    }
-    let failed: Vec<FailedRun> = resume_list(path, v, "failed")?;
+/// Say on stderr what a resumed state file `path` holds.
+pub fn announce_resumed(path: &Path, done: usize, failed: usize) {
     eprintln!(
-        "--resume: {} completed and {} failed runs recorded in {}",
-        done.len(),
-        failed.len(),
+        "--resume: {done} completed and {failed} failed runs recorded in {}",
         path.parent().unwrap_or(path).display()
     );
-    Ok(Resumed { done, failed })
 }
 
 /// Study settings from the budget flags (paper defaults) and a run count.
@@ -935,30 +801,7 @@ pub fn run(args: TuneArgs, given: &[String]) -> Result<i32> {
     if args.tune.iter().any(|t| *t != TuneTarget::PaperHorizons) {
         return crate::fidelity::run(args, given);
     }
-    let algo = match args.algo.study_algo() {
-        Some(a) => a,
-        None => bail!(
-            "--algo nsga2 tunes for perceptual fidelity: give a fidelity target, e.g. --tune \
-             weights (the paper's horizon tuning, --tune paper-horizons, uses boa, ga or tae)"
-        ),
-    };
-    for (id, flag) in [
-        ("washout_config", "--washout-config"),
-        ("lambda_above", "--lambda-above"),
-        ("objective", "--objective"),
-        ("margin", "--margin"),
-        ("normalise_by", "--normalise-by"),
-        ("error", "--error"),
-        ("span", "--span"),
-        ("range", "--range"),
-    ] {
-        if given.iter().any(|g| g == id) {
-            bail!(
-                "{flag} applies to the fidelity targets (--tune weights|predictor|horizons|\
-                 washout), not to the paper's horizon tuning"
-            );
-        }
-    }
+    let algo = horizon_algo(&args, given)?;
     let settings = study_settings(&args.budget, args.runs)?;
     let interrupt = interrupt_flag()?;
     let inputs = args.fitness.inputs();
@@ -974,13 +817,9 @@ pub fn run(args: TuneArgs, given: &[String]) -> Result<i32> {
         .fitness
         .problem(&interrupt, args.results.allow_expensive)?;
     let jobs: Vec<(Algo, usize)> = (0..args.runs).map(|r| (algo, r)).collect();
-    let key = resume_key("tune", Some(algo), &settings, &problem)?;
-    let (mut results, resumed) =
+    let key = resume::horizon_key("tune", Some(algo), &settings, &problem)?;
+    let (mut results, mut ledger) =
         Results::open(&args.out, &inputs, &args.results, "best.json", &key, &[])?;
-    let mut ledger = match resumed {
-        Some(r) => Ledger::from_parts(r.done, r.failed),
-        None => Ledger::default(),
-    };
     let todo: Vec<(Algo, usize)> = jobs.iter().copied().filter(|&j| !ledger.has(j)).collect();
     cost::tuning(
         problem.config(),
@@ -999,91 +838,64 @@ pub fn run(args: TuneArgs, given: &[String]) -> Result<i32> {
         .sum();
     let mut progress = Progress::new(total);
     let start = Instant::now();
-    let summary = |ledger: &Ledger, complete: bool, breakdown: Option<serde_json::Value>| {
-        let runs = ledger.runs(true);
-        let failed: Vec<FailedRun> = ledger.failed().cloned().collect();
-        let best = runs.iter().min_by(|a, b| a.fitness.total_cmp(&b.fitness));
-        let evals: usize = runs.iter().map(|r| r.evaluations).sum();
-        let hits: usize = runs.iter().map(|r| r.cache_hits).sum();
-        serde_json::json!({
-            "complete": complete,
-            "algo": algo.as_str(),
-            "runs_requested": args.runs,
-            "runs_completed": runs.len(),
-            "runs_failed": failed.len(),
-            "budget": settings,
-            "fitness": problem.settings(),
-            "scenario": problem.scenario().name(),
-            "scenario_samples": problem.scenario().len(),
-            "best": best,
-            "best_breakdown": breakdown,
-            "evaluations": evals,
-            "cache_hits": hits,
-            "distinct_points": cache.len(),
-            "wall_seconds": start.elapsed().as_secs_f64(),
-            "runs": runs,
-            "failed": failed,
-            "resume": key,
-        })
+    let study = Study {
+        settings: &settings,
+        problem: &problem,
+        cache: &cache,
+        key: &key,
     };
     let write_all = |results: &mut Results,
                      ledger: &Ledger,
                      complete: bool,
-                     breakdown: Option<serde_json::Value>|
+                     breakdown: Option<&Breakdown>|
      -> Result<()> {
+        let runs = ledger.runs(true);
         results.write("runs.csv", &runs_csv(ledger.outcomes())?)?;
-        results.write("convergence.csv", &convergence_csv(&ledger.runs(true)))?;
-        let json = summary(ledger, complete, breakdown);
-        results.write("best.json", serde_json::to_string_pretty(&json)?.as_bytes())
+        results.write("convergence.csv", &convergence_csv(&runs))?;
+        let wall = start.elapsed().as_secs_f64();
+        let report = TuneReport::new(
+            &study, algo, args.runs, ledger, &runs, complete, breakdown, wall,
+        );
+        write_json(
+            results,
+            "best.json",
+            &resume::to_value("best.json", &report)?,
+        )
     };
-    let complete = run_many(
+    let complete = horizon_runs::run_missing(
         &problem,
         &jobs,
-        args.runs,
         &settings,
         &cache,
-        &mut progress,
         &interrupt,
         &mut ledger,
+        &mut HorizonProgress {
+            bar: &mut progress,
+            runs: args.runs,
+            settings: &settings,
+        },
         &mut |l| write_all(&mut results, l, false, None),
     )?;
     progress.finish();
-    let runs = ledger.runs(true);
-    let failed: Vec<FailedRun> = ledger.failed().cloned().collect();
     if !complete {
-        if runs.is_empty() && failed.is_empty() {
-            return Err(Interrupted(format!(
-                "interrupted before any run completed; nothing written to {}",
-                args.out.display()
-            ))
-            .into());
-        }
-        return Err(Interrupted(format!(
-            "interrupted after {} of {} runs ({} failed); the completed runs are in {} \
-             (best.json: \"complete\": false); continue them with --resume",
-            runs.len() + failed.len(),
-            args.runs,
-            failed.len(),
-            args.out.display()
-        ))
-        .into());
+        return Err(interrupted(&ledger, args.runs, &args.out, "best.json"));
     }
+    let runs = ledger.runs(true);
     let best = runs.iter().min_by(|a, b| a.fitness.total_cmp(&b.fitness));
     let breakdown = match best {
         Some(b) => match problem.assess(b.np, b.nc)? {
-            Assessment::Accepted(x) => Some(serde_json::to_value(x)?),
+            Assessment::Accepted(x) => Some(x),
             Assessment::Rejected { .. } => None,
         },
         None => None,
     };
-    write_all(&mut results, &ledger, true, breakdown)?;
-    let wall = start.elapsed().as_secs_f64();
-    let evals: usize = runs.iter().map(|r| r.evaluations).sum();
-    let hits: usize = runs.iter().map(|r| r.cache_hits).sum();
+    write_all(&mut results, &ledger, true, breakdown.as_ref())?;
     if let Some(b) = best {
+        let evals: usize = runs.iter().map(|r| r.evaluations).sum();
+        let hits: usize = runs.iter().map(|r| r.cache_hits).sum();
         println!(
             "best: {} run {} Np = {}, Nc = {}, J = {:.4} (J_MCA {:.4} + w_com·J_com, J_com {:.1}); \
-             {evals} evaluations, {hits} cache hits, {wall:.1} s → {}",
+             {evals} evaluations, {hits} cache hits, {:.1} s → {}",
             b.algo.as_str(),
             b.run,
             b.np,
@@ -1091,13 +903,73 @@ pub fn run(args: TuneArgs, given: &[String]) -> Result<i32> {
             b.fitness,
             b.j_mca,
             b.j_com,
+            start.elapsed().as_secs_f64(),
             args.out.display()
         );
     }
     let s = problem.scenario();
     let implausible = implausible_samples(s, problem.config().plausible());
     let bad = report_implausible(&[(s.name().to_string(), implausible, s.len())]);
+    let failed: Vec<FailedRun> = ledger.failed().cloned().collect();
     Ok(status::worst(report_failed(&failed, args.runs), bad))
+}
+
+/// The horizon tuning's algorithm; the fidelity flags refused.
+fn horizon_algo(args: &TuneArgs, given: &[String]) -> Result<Algo> {
+    let Some(algo) = args.algo.study_algo() else {
+        bail!(
+            "--algo nsga2 tunes for perceptual fidelity: give a fidelity target, e.g. --tune \
+             weights (the paper's horizon tuning, --tune paper-horizons, uses boa, ga or tae)"
+        );
+    };
+    for (id, flag) in [
+        ("washout_config", "--washout-config"),
+        ("lambda_above", "--lambda-above"),
+        ("objective", "--objective"),
+        ("margin", "--margin"),
+        ("normalise_by", "--normalise-by"),
+        ("error", "--error"),
+        ("span", "--span"),
+        ("range", "--range"),
+    ] {
+        if given.iter().any(|g| g == id) {
+            bail!(
+                "{flag} applies to the fidelity targets (--tune weights|predictor|horizons|\
+                 washout), not to the paper's horizon tuning"
+            );
+        }
+    }
+    Ok(algo)
+}
+
+/// Write a report as pretty JSON.
+pub fn write_json(results: &mut Results, name: &str, v: &serde_json::Value) -> Result<()> {
+    results.write(name, serde_json::to_string_pretty(v)?.as_bytes())
+}
+
+/// The error of an interrupted tune (`state`: its state file, e.g. `best.json`), for `runs`
+/// runs in `out`: nothing written, or the runs kept and how to continue them.
+pub fn interrupted<D: Entry, F: Entry<Key = D::Key>>(
+    ledger: &mca_tuning::ledger::Ledger<D, F>,
+    runs: usize,
+    out: &Path,
+    state: &str,
+) -> anyhow::Error {
+    let n = ledger.outcomes().len();
+    if n == 0 {
+        return Interrupted(format!(
+            "interrupted before any run completed; nothing written to {}",
+            out.display()
+        ))
+        .into();
+    }
+    Interrupted(format!(
+        "interrupted after {n} of {runs} runs ({} failed); the completed runs are in {} \
+         ({state}: \"complete\": false); continue them with --resume",
+        ledger.failed().count(),
+        out.display()
+    ))
+    .into()
 }
 
 /// Samples of `s` the plausibility guard `bounds` clips or holds: the same in every candidate's
