@@ -13,10 +13,11 @@ use crate::status::{self, Safety};
 use crate::{ReadArgs, cost};
 use anyhow::{Context, Result, bail};
 use clap::Args;
-use mca_cueing::{CueingConfig, Metrics, ReferenceMode, Scenario, ValidatedConfig, WashoutConfig};
-use mca_tuning::comparison::{self, PairTally, Sense};
+use mca_cueing::{CueingConfig, ReferenceMode, Scenario, ValidatedConfig, WashoutConfig};
+use mca_tuning::comparison::{
+    Cell, CompareReport, DriveResults, Entrant, GroupTally, RowReport, Standings,
+};
 use mca_tuning::fidelity::Candidate;
-use serde::Serialize;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
@@ -91,48 +92,6 @@ impl Row {
         match &self.candidate {
             Candidate::Mpc(c) => c.dt,
             Candidate::Washout(_) => CueingConfig::default().dt,
-        }
-    }
-}
-
-/// The numbers of one algorithm on one drive.
-#[derive(Clone, Debug, Serialize)]
-struct Cell {
-    row: String,
-    rmse_f_hat: f64,
-    cc_f_hat: Option<f64>,
-    rmse_w_hat: f64,
-    cc_w_hat: Option<f64>,
-    time_above_w_threshold: f64,
-    usage_x: f64,
-    usage_theta: f64,
-    envelope_steps: usize,
-    infeasible_steps: usize,
-    workspace_violations: usize,
-    leg_violations: usize,
-    implausible_samples: usize,
-    step_us_median: f64,
-    metrics: Metrics,
-}
-
-impl Cell {
-    fn of(row: &str, m: Metrics) -> Self {
-        Self {
-            row: row.to_string(),
-            rmse_f_hat: m.rmse_f_hat,
-            cc_f_hat: m.cc_f_hat,
-            rmse_w_hat: m.rmse_w_hat,
-            cc_w_hat: m.cc_w_hat,
-            time_above_w_threshold: m.time_above_w_threshold,
-            usage_x: m.usage_x,
-            usage_theta: m.usage_theta,
-            envelope_steps: m.envelope_steps,
-            infeasible_steps: m.infeasible_steps,
-            workspace_violations: m.workspace_violations,
-            leg_violations: m.hexapod.as_ref().map_or(0, |h| h.violations),
-            implausible_samples: m.implausible_samples,
-            step_us_median: m.step_us.median,
-            metrics: m,
         }
     }
 }
@@ -280,36 +239,6 @@ fn o(v: Option<f64>) -> String {
     v.map_or("n/a".into(), |v| format!("{v:.3}"))
 }
 
-/// Rows that win a criterion (smallest value; ties all win) among `idx`
-/// ([`comparison::winners`]).
-fn winners(cells: &[Cell], idx: &[usize], key: impl Fn(&Cell) -> f64) -> Vec<usize> {
-    let values: Vec<f64> = idx.iter().map(|&i| key(&cells[i])).collect();
-    comparison::winners(Sense::Lower, &values)
-        .into_iter()
-        .map(|k| idx[k])
-        .collect()
-}
-
-/// A causal row's wins in `compare.json`: on how many drives it has the lowest RMSE, on the
-/// validation drives and on all.
-#[derive(Serialize)]
-struct RowWins<'a> {
-    row: &'a str,
-    validation_rmse_f: usize,
-    validation_rmse_w: usize,
-    all_rmse_f: usize,
-    all_rmse_w: usize,
-}
-
-/// An MPC-against-washout tally in `compare.json`, with the drives it counts.
-#[derive(Serialize)]
-struct GroupTally<'a> {
-    #[serde(flatten)]
-    tally: &'a PairTally,
-    /// `validation` or `all`.
-    drives_group: &'a str,
-}
-
 /// `mca compare`.
 /// The platform `mca compare` runs ([`crate::platform::choose`]) over its drives (directories
 /// expanded).
@@ -394,31 +323,7 @@ pub fn run(a: CompareArgs) -> Result<i32> {
     }
     output::check(&a.out, &FILES, &inputs, a.force)?;
     let rows = rows(&a)?;
-    let specs = drives::expand(&scen).map_err(|e| {
-        if defaulted {
-            e.context(
-                "the default drives (builtin, data/drives/train, data/drives/validation) are \
-                 relative to the current directory: run from the repository root or pass \
-                 --scenario",
-            )
-        } else {
-            e
-        }
-    })?;
-    // The drives at every sample time the rows use.
-    let mut by_dt: BTreeMap<u64, Vec<Drive>> = BTreeMap::new();
-    for r in &rows {
-        let dt = r.dt();
-        if let std::collections::btree_map::Entry::Vacant(e) = by_dt.entry(dt.to_bits()) {
-            e.insert(drives::load(
-                &specs,
-                &a.read,
-                dt,
-                a.samples,
-                a.allow_expensive,
-            )?);
-        }
-    }
+    let by_dt = load_drives(&a, &scen, defaulted, &rows)?;
     let drives0 = &by_dt[&rows[0].dt().to_bits()];
     let samples: Vec<usize> = drives0.iter().map(|d| d.scenario.len()).collect();
     // Each MPC row over the drives resampled to its own dt.
@@ -441,16 +346,84 @@ pub fn run(a: CompareArgs) -> Result<i32> {
     cost::compare(&mpcs, washouts, &samples).check(a.allow_expensive)?;
     let mut st = output::prepare(&a.out, &FILES, &inputs, a.force)?;
 
+    let (cells, code) = run_all(&rows, &by_dt, drives0.len())?;
+
+    // Summary: wins among the causal rows; MPC against washout, pairwise.
+    let entrants: Vec<Entrant<'_>> = rows
+        .iter()
+        .map(|r| Entrant {
+            label: &r.label,
+            mpc: r.kind() == "mpc",
+            causal: r.causal,
+        })
+        .collect();
+    let standings = Standings::of(&entrants, &cells, &validation_drives(drives0));
+
+    let cmd: Vec<String> = std::env::args().skip(1).collect();
+    let md = compare_md(&cmd, &rows, drives0, &cells, &standings);
+    std::fs::write(st.path("compare.md"), md)?;
+
+    let json = compare_json(&cmd, &rows, drives0, &cells, &standings, code)?;
+    std::fs::write(
+        st.path("compare.json"),
+        serde_json::to_string_pretty(&json)?,
+    )?;
+    st.commit()?;
+    let nv = validation_drives(drives0).len();
+    print_summary(&a.out, rows.len(), drives0.len(), nv, &standings);
+    Ok(code)
+}
+
+/// The drives at every sample time the rows use (key: the bits of `dt`).
+fn load_drives(
+    a: &CompareArgs,
+    scen: &[String],
+    defaulted: bool,
+    rows: &[Row],
+) -> Result<BTreeMap<u64, Vec<Drive>>> {
+    let specs = drives::expand(scen).map_err(|e| {
+        if defaulted {
+            e.context(
+                "the default drives (builtin, data/drives/train, data/drives/validation) are \
+                 relative to the current directory: run from the repository root or pass \
+                 --scenario",
+            )
+        } else {
+            e
+        }
+    })?;
+    let mut by_dt: BTreeMap<u64, Vec<Drive>> = BTreeMap::new();
+    for r in rows {
+        let dt = r.dt();
+        if let std::collections::btree_map::Entry::Vacant(e) = by_dt.entry(dt.to_bits()) {
+            e.insert(drives::load(
+                &specs,
+                &a.read,
+                dt,
+                a.samples,
+                a.allow_expensive,
+            )?);
+        }
+    }
+    Ok(by_dt)
+}
+
+/// Run every row on every drive (each at its own `dt`): `cells[drive][row]`, and the worst
+/// exit status of the runs (each said on stderr).
+fn run_all(
+    rows: &[Row],
+    by_dt: &BTreeMap<u64, Vec<Drive>>,
+    drives: usize,
+) -> Result<(Vec<Vec<Cell>>, i32)> {
     let status = Status::new("compare: starting");
     let ticker = status.ticker();
-    let total = rows.len() * drives0.len();
+    let total = rows.len() * drives;
     let mut code = status::OK;
-    // cells[drive][row]
-    let mut cells: Vec<Vec<Cell>> = Vec::with_capacity(drives0.len());
+    let mut cells: Vec<Vec<Cell>> = Vec::with_capacity(drives);
     let mut k = 0;
-    for di in 0..drives0.len() {
+    for di in 0..drives {
         let mut line = Vec::with_capacity(rows.len());
-        for r in &rows {
+        for r in rows {
             k += 1;
             let drive: &Scenario = &by_dt[&r.dt().to_bits()][di].scenario;
             status.set(format!(
@@ -470,53 +443,26 @@ pub fn run(a: CompareArgs) -> Result<i32> {
         cells.push(line);
     }
     drop(ticker);
+    Ok((cells, code))
+}
 
-    // Summary: wins among the causal rows; MPC against washout, pairwise.
-    let causal: Vec<usize> = (0..rows.len()).filter(|&i| rows[i].causal).collect();
-    let groups: [(&str, Vec<usize>); 2] = [
-        (
-            "validation",
-            (0..drives0.len())
-                .filter(|&i| drives0[i].split == Split::Validation)
-                .collect(),
-        ),
-        ("all", (0..drives0.len()).collect()),
-    ];
-    let mut wins = vec![[0usize; 4]; rows.len()];
-    for (g, (_, set)) in groups.iter().enumerate() {
-        for &di in set {
-            for i in winners(&cells[di], &causal, |c| c.rmse_f_hat) {
-                wins[i][2 * g] += 1;
-            }
-            for i in winners(&cells[di], &causal, |c| c.rmse_w_hat) {
-                wins[i][2 * g + 1] += 1;
-            }
-        }
-    }
-    let mut pairs: Vec<(&str, PairTally)> = Vec::new();
-    for (gname, set) in &groups {
-        for (mi, m) in rows
-            .iter()
-            .enumerate()
-            .filter(|(_, r)| r.kind() == "mpc" && r.causal)
-        {
-            for (wi, w) in rows
-                .iter()
-                .enumerate()
-                .filter(|(_, r)| r.kind() == "washout")
-            {
-                let mut p = PairTally::new(&m.label, &w.label);
-                for &di in set {
-                    p.add(&cells[di][mi].metrics, &cells[di][wi].metrics);
-                }
-                pairs.push((gname, p));
-            }
-        }
-    }
+/// The indices of the validation drives.
+fn validation_drives(drives: &[Drive]) -> Vec<usize> {
+    (0..drives.len())
+        .filter(|&i| drives[i].split == Split::Validation)
+        .collect()
+}
 
+/// `compare.md`: the algorithms, one table per drive, the wins and the pairwise tallies.
+fn compare_md(
+    cmd: &[String],
+    rows: &[Row],
+    drives0: &[Drive],
+    cells: &[Vec<Cell>],
+    standings: &Standings,
+) -> String {
     // compare.md
     let mut md = String::from("# Cueing algorithms compared (`mca compare`)\n\n");
-    let cmd: Vec<String> = std::env::args().skip(1).collect();
     md.push_str(&format!("Command: `mca {}`\n\n", cmd.join(" ")));
     md.push_str(
         "Every algorithm runs in the same closed loop (plant, vestibular models, limits certified \
@@ -529,7 +475,7 @@ pub fn run(a: CompareArgs) -> Result<i32> {
          causal).\n\n",
     );
     md.push_str("| algorithm | configuration |\n|---|---|\n");
-    for r in &rows {
+    for r in rows {
         let what = match (&r.file, &r.candidate) {
             (Some(p), _) => format!("`{}`", p.display()),
             (None, Candidate::Mpc(c)) if c.reference == ReferenceMode::Preview => {
@@ -580,7 +526,7 @@ pub fn run(a: CompareArgs) -> Result<i32> {
         }
         md.push('\n');
     }
-    let nv = groups[0].1.len();
+    let nv = validation_drives(drives0).len();
     md.push_str(&format!(
         "## Summary\n\nWins: the number of drives on which an algorithm has the lowest RMSE among \
          the causal algorithms (the preview MPC excluded; ties count for each), on the {nv} \
@@ -591,11 +537,10 @@ pub fn run(a: CompareArgs) -> Result<i32> {
         "| algorithm | f̂ RMSE wins (validation) | ω̂ RMSE wins (validation) | f̂ RMSE wins (all) | ω̂ RMSE wins (all) |\n\
          |---|---:|---:|---:|---:|\n",
     );
-    for &i in &causal {
-        let w = wins[i];
+    for w in &standings.wins {
         md.push_str(&format!(
             "| {} | {} | {} | {} | {} |\n",
-            rows[i].label, w[0], w[1], w[2], w[3]
+            w.row, w.validation_rmse_f, w.validation_rmse_w, w.all_rmse_f, w.all_rmse_w
         ));
     }
     md.push_str(
@@ -606,7 +551,11 @@ pub fn run(a: CompareArgs) -> Result<i32> {
          | drives | MPC | washout | lower f̂ RMSE | lower ω̂ RMSE | f̂ CC ≥ | ω̂ CC ≥ | above ≤ | MPC safe |\n\
          |---|---|---|---:|---:|---:|---:|---:|---:|\n",
     );
-    for (g, p) in &pairs {
+    for GroupTally {
+        tally: p,
+        drives_group: g,
+    } in &standings.pairs
+    {
         let n = p.drives;
         md.push_str(&format!(
             "| {g} ({n}) | {} | {} | {}/{n} | {}/{n} | {}/{n} | {}/{n} | {}/{n} | {}/{n} |\n",
@@ -620,62 +569,70 @@ pub fn run(a: CompareArgs) -> Result<i32> {
             p.mpc_safe
         ));
     }
-    std::fs::write(st.path("compare.md"), md)?;
+    md
+}
 
-    let json = serde_json::json!({
-        "command": cmd,
-        "rows": rows.iter().map(|r| serde_json::json!({
-            "label": r.label,
-            "kind": r.kind(),
-            "causal": r.causal,
-            "file": r.file.as_ref().map(|p| p.display().to_string()),
-            "config": r.candidate.to_toml_string(),
-        })).collect::<Vec<_>>(),
-        "drives": drives0.iter().zip(&cells).map(|(d, c)| serde_json::json!({
-            "name": d.scenario.name(),
-            "file": d.path.as_ref().map(|p| p.display().to_string()),
-            "split": d.split,
-            "samples": d.scenario.len(),
-            "duration_s": d.scenario.duration(),
-            "theta_recorded": d.scenario.theta().is_some(),
-            "results": c,
-        })).collect::<Vec<_>>(),
-        "wins": causal.iter().map(|&i| RowWins {
-            row: &rows[i].label,
-            validation_rmse_f: wins[i][0],
-            validation_rmse_w: wins[i][1],
-            all_rmse_f: wins[i][2],
-            all_rmse_w: wins[i][3],
-        }).collect::<Vec<_>>(),
-        "pairs": pairs.iter().map(|(g, p)| GroupTally { tally: p, drives_group: g })
-            .collect::<Vec<_>>(),
-        "exit_status": code,
-    });
-    std::fs::write(
-        st.path("compare.json"),
-        serde_json::to_string_pretty(&json)?,
-    )?;
-    st.commit()?;
-    println!(
-        "compared {} algorithms on {} drives ({} validation) → {}",
-        rows.len(),
-        drives0.len(),
-        nv,
-        a.out.join("compare.md").display()
-    );
-    // The validation drives, or (none among them) all the drives compared.
-    let (g, n, which) = if nv > 0 {
-        (0, nv, "validation drives")
-    } else {
-        (1, drives0.len(), "drives (none is a validation drive)")
+/// `compare.json`.
+fn compare_json(
+    cmd: &[String],
+    rows: &[Row],
+    drives0: &[Drive],
+    cells: &[Vec<Cell>],
+    standings: &Standings,
+    code: i32,
+) -> Result<serde_json::Value> {
+    let json = CompareReport {
+        command: cmd,
+        rows: rows
+            .iter()
+            .map(|r| RowReport {
+                label: &r.label,
+                kind: r.kind(),
+                causal: r.causal,
+                file: r.file.as_ref().map(|p| p.display().to_string()),
+                config: r.candidate.to_toml_string(),
+            })
+            .collect(),
+        drives: drives0
+            .iter()
+            .zip(cells)
+            .map(|(d, c)| DriveResults {
+                name: d.scenario.name(),
+                file: d.path.as_ref().map(|p| p.display().to_string()),
+                split: d.split.as_str(),
+                samples: d.scenario.len(),
+                duration_s: d.scenario.duration(),
+                theta_recorded: d.scenario.theta().is_some(),
+                results: c,
+            })
+            .collect(),
+        wins: &standings.wins,
+        pairs: &standings.pairs,
+        exit_status: code,
     };
-    for &i in &causal {
+    Ok(mca_tuning::report_json("compare.json", &json)?)
+}
+
+/// The summary on stdout: the wins on the validation drives, or (none among them) on all.
+fn print_summary(out: &Path, algorithms: usize, drives: usize, nv: usize, standings: &Standings) {
+    println!(
+        "compared {algorithms} algorithms on {drives} drives ({nv} validation) → {}",
+        out.join("compare.md").display()
+    );
+    let (n, which) = if nv > 0 {
+        (nv, "validation drives")
+    } else {
+        (drives, "drives (none is a validation drive)")
+    };
+    for w in &standings.wins {
+        let (f, r) = if nv > 0 {
+            (w.validation_rmse_f, w.validation_rmse_w)
+        } else {
+            (w.all_rmse_f, w.all_rmse_w)
+        };
         println!(
-            "  {:<36} lowest f̂ RMSE on {}/{n} {which}, lowest ω̂ RMSE on {}/{n}",
-            rows[i].label,
-            wins[i][2 * g],
-            wins[i][2 * g + 1]
+            "  {:<36} lowest f̂ RMSE on {f}/{n} {which}, lowest ω̂ RMSE on {r}/{n}",
+            w.row
         );
     }
-    Ok(code)
 }

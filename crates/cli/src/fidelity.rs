@@ -25,7 +25,6 @@ use mca_tuning::fidelity_runs::{
     FidelityRun, FrontPoint, planned,
 };
 use mca_tuning::ledger::{Outcome, RunEvent, RunObserver};
-use mca_tuning::resume;
 use mca_tuning::study::{Algo, StudySettings};
 use std::sync::Arc;
 use std::time::Instant;
@@ -598,7 +597,7 @@ pub fn run(args: TuneArgs, given: &[String]) -> Result<i32> {
         tune::write_json(
             results,
             "best.json",
-            &resume::to_value("best.json", &report)?,
+            &mca_tuning::report_json("best.json", &report)?,
         )
     };
     let all_integer = params.iter().all(|p| p.integer);

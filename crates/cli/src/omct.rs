@@ -15,7 +15,9 @@ use clap::{Args, ValueEnum};
 use mca_cueing::sixdof::SixDofConfig;
 use mca_cueing::washout::WashoutConfig;
 use mca_cueing::{Channel, CueingConfig, ReferenceMode, SolverKind, ValidatedConfig};
-use mca_tuning::omct::{Axis, Omct, OmctReport, OmctSettings, OmctTest};
+use mca_tuning::omct::{
+    AlgorithmReport, Axis, Omct, OmctFile, OmctReport, OmctSettings, OmctTest, TestReport,
+};
 use plotters::prelude::*;
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -112,15 +114,6 @@ enum Subject {
 struct Line {
     label: String,
     subject: Subject,
-}
-
-impl Line {
-    fn kind(&self) -> &'static str {
-        match self.subject {
-            Subject::Mpc(_) => "mpc",
-            Subject::Washout(_) => "washout",
-        }
-    }
 }
 
 /// The validated configuration of a 6-DoF channel `c` (not the longitudinal one, which comes
@@ -335,15 +328,85 @@ pub fn run(a: OmctArgs) -> Result<i32> {
     estimate(&omcts, &lines).check(a.allow_expensive)?;
     let mut st = output::prepare(&a.out, &name_refs, &inputs, a.force)?;
 
+    let (reports, elapsed) = measure(&omcts, &lines)?;
+    let axes: Vec<Axis> = omcts.iter().flat_map(|o| o.axes()).collect();
+
+    let code = safety(&reports);
+
+    let tests: Vec<OmctTest> = OmctTest::ALL
+        .into_iter()
+        .filter(|t| channels.contains(&t.channel()))
+        .collect();
+
+    write_csv(&mut st, &reports)?;
+
+    // omct.json
+    let cmd: Vec<String> = std::env::args().skip(1).collect();
+    let json = OmctFile {
+        command: &cmd,
+        channels: channels.iter().map(|c| c.name()).collect(),
+        config_file: long_file.map(|p| p.display().to_string()),
+        config: longitudinal.then(|| base.to_toml_string()),
+        six_dof_config_file: six_file.map(|p| p.display().to_string()),
+        six_dof_config: six_dof_wanted.then(|| six.to_toml_string()),
+        washout_config_file: a.washout_config.as_ref().map(|p| p.display().to_string()),
+        washout_config: washout_wanted.then(|| wcfg.to_toml_string()),
+        settings: omct.settings(),
+        dt: loops[0].dt(),
+        tests: tests.iter().map(|&t| TestReport::of(t)).collect(),
+        algorithms: reports
+            .iter()
+            .map(|(line, r, secs)| {
+                let mpcs = match &line.subject {
+                    Subject::Mpc(c) => Some(c.as_slice()),
+                    Subject::Washout(_) => None,
+                };
+                AlgorithmReport::new(&line.label, mpcs, r, *secs)
+            })
+            .collect(),
+        wall_seconds: elapsed,
+        exit_status: code,
+    };
+    let json = mca_tuning::report_json("omct.json", &json)?;
+    std::fs::write(st.path("omct.json"), serde_json::to_string_pretty(&json)?)?;
+
+    // Bode sheets.
+    for &test in &tests {
+        let series: Vec<(&str, &OmctReport)> = reports
+            .iter()
+            .map(|(l, r, _)| (l.label.as_str(), r))
+            .collect();
+        bode(&st.path(&format!("{}.svg", test.id())), test, &series)?;
+    }
+    st.commit()?;
+
+    print_summary(
+        &a.out,
+        &reports,
+        &channels,
+        &tests,
+        omcts[0].settings(),
+        &axes,
+        elapsed,
+    );
+    Ok(code)
+}
+
+/// An algorithm measured: its line, report and wall time (s).
+type Measured<'a> = (&'a Line, OmctReport, f64);
+
+/// Measure every algorithm of `lines` on every channel of `omcts`: its report and wall time
+/// each, and the total wall time.
+fn measure<'a>(omcts: &[Omct], lines: &'a [Line]) -> Result<(Vec<Measured<'a>>, f64)> {
     let status = Status::new("omct: starting");
     let ticker = status.ticker();
-    let axes: Vec<Axis> = omcts.iter().flat_map(|o| o.axes()).collect();
-    let runs_per_line = axes.len() * omct.settings().frequencies.len();
+    let axes: usize = omcts.iter().map(|o| o.axes().count()).sum();
+    let runs_per_line = axes * omcts[0].settings().frequencies.len();
     let total = runs_per_line * lines.len();
     let started = AtomicUsize::new(0);
     let start = std::time::Instant::now();
-    let mut reports: Vec<(&Line, OmctReport, f64)> = Vec::new();
-    for line in &lines {
+    let mut reports: Vec<Measured<'a>> = Vec::new();
+    for line in lines {
         let t0 = std::time::Instant::now();
         let progress = || {
             let k = started.fetch_add(1, Ordering::Relaxed) + 1;
@@ -365,9 +428,13 @@ pub fn run(a: OmctArgs) -> Result<i32> {
     let elapsed = start.elapsed().as_secs_f64();
     drop(ticker);
 
-    // Safety (exit status) and linearity, per algorithm.
+    Ok((reports, elapsed))
+}
+
+/// Safety (the exit status, each condition said on stderr) and linearity, per algorithm.
+fn safety(reports: &[Measured<'_>]) -> i32 {
     let mut code = status::OK;
-    for (line, r, _) in &reports {
+    for (line, r, _) in reports {
         let sum = |f: fn(&mca_tuning::omct::OmctRun) -> usize| r.runs.iter().map(f).sum();
         let safety = Safety {
             workspace: sum(|x| x.workspace_violations),
@@ -399,116 +466,66 @@ pub fn run(a: OmctArgs) -> Result<i32> {
         }
     }
 
-    let tests: Vec<OmctTest> = OmctTest::ALL
-        .into_iter()
-        .filter(|t| channels.contains(&t.channel()))
-        .collect();
+    code
+}
 
-    // omct.csv
-    {
-        let mut w = st.create("omct.csv")?;
-        writeln!(
-            w,
-            "test,algorithm,frequency_rad_s,gain,gain_db,phase_deg,distortion,settling,re,im,\
+/// `omct.csv`: one row per test, algorithm and frequency.
+fn write_csv(st: &mut output::Staging, reports: &[Measured<'_>]) -> Result<()> {
+    let mut w = st.create("omct.csv")?;
+    writeln!(
+        w,
+        "test,algorithm,frequency_rad_s,gain,gain_db,phase_deg,distortion,settling,re,im,\
              input,amplitude,limited_steps,peak_limit_usage,peak_limit,envelope_steps,\
              infeasible_steps,workspace_violations,channel"
-        )?;
-        for (line, r, _) in &reports {
-            for p in &r.points {
-                let run = r.run_of(p);
-                let opt = |v: Option<f64>| v.map_or(String::new(), |v| format!("{v:e}"));
-                writeln!(
-                    w,
-                    "{},{},{},{:e},{},{},{},{},{:e},{:e},{},{},{},{},{},{},{},{},{}",
-                    p.test.id(),
-                    line.label,
-                    p.frequency,
-                    p.gain,
-                    if p.gain > 0.0 {
-                        format!("{:.4}", p.gain_db())
-                    } else {
-                        String::new()
-                    },
-                    p.phase_deg.map_or(String::new(), |v| format!("{v:.4}")),
-                    opt(p.distortion),
-                    opt(p.settling),
-                    p.re,
-                    p.im,
-                    p.test.input().as_str(),
-                    run.map_or(f64::NAN, |x| x.amplitude),
-                    run.map_or(0, |x| x.limited_steps),
-                    run.map_or(f64::NAN, |x| x.peak_limit_usage),
-                    run.and_then(|x| x.peak_limit.clone()).unwrap_or_default(),
-                    run.map_or(0, |x| x.envelope_steps),
-                    run.map_or(0, |x| x.infeasible_steps),
-                    run.map_or(0, |x| x.workspace_violations),
-                    p.test.channel(),
-                )?;
-            }
+    )?;
+    for (line, r, _) in reports {
+        for p in &r.points {
+            let run = r.run_of(p);
+            let opt = |v: Option<f64>| v.map_or(String::new(), |v| format!("{v:e}"));
+            writeln!(
+                w,
+                "{},{},{},{:e},{},{},{},{},{:e},{:e},{},{},{},{},{},{},{},{},{}",
+                p.test.id(),
+                line.label,
+                p.frequency,
+                p.gain,
+                if p.gain > 0.0 {
+                    format!("{:.4}", p.gain_db())
+                } else {
+                    String::new()
+                },
+                p.phase_deg.map_or(String::new(), |v| format!("{v:.4}")),
+                opt(p.distortion),
+                opt(p.settling),
+                p.re,
+                p.im,
+                p.test.input().as_str(),
+                run.map_or(f64::NAN, |x| x.amplitude),
+                run.map_or(0, |x| x.limited_steps),
+                run.map_or(f64::NAN, |x| x.peak_limit_usage),
+                run.and_then(|x| x.peak_limit.clone()).unwrap_or_default(),
+                run.map_or(0, |x| x.envelope_steps),
+                run.map_or(0, |x| x.infeasible_steps),
+                run.map_or(0, |x| x.workspace_violations),
+                p.test.channel(),
+            )?;
         }
-        w.flush()?;
     }
+    w.flush()?;
+    Ok(())
+}
 
-    // omct.json
-    let cmd: Vec<String> = std::env::args().skip(1).collect();
-    let json = serde_json::json!({
-        "command": cmd,
-        "channels": channels.iter().map(|c| c.name()).collect::<Vec<_>>(),
-        "config_file": long_file.map(|p| p.display().to_string()),
-        "config": longitudinal.then(|| base.to_toml_string()),
-        "six_dof_config_file": six_file.map(|p| p.display().to_string()),
-        "six_dof_config": six_dof_wanted.then(|| six.to_toml_string()),
-        "washout_config_file": a.washout_config.as_ref().map(|p| p.display().to_string()),
-        "washout_config": washout_wanted.then(|| wcfg.to_toml_string()),
-        "settings": omct.settings(),
-        "dt": loops[0].dt(),
-        "tests": tests.iter().map(|t| serde_json::json!({
-            "id": t.id(),
-            "channel": t.channel().name(),
-            "input": t.input().as_str(),
-            "sensed": t.is_sensed(),
-            "cross_coupling": t.is_cross(),
-            "description": t.description(),
-        })).collect::<Vec<_>>(),
-        "algorithms": reports.iter().map(|(line, r, secs)| serde_json::json!({
-            "label": line.label,
-            "kind": line.kind(),
-            "reference": match &line.subject {
-                Subject::Mpc(c) => Some(c[0].reference().as_str()),
-                Subject::Washout(_) => None,
-            },
-            "channel_mpcs": match &line.subject {
-                Subject::Mpc(c) => c.iter().map(|v| serde_json::json!({
-                    "channel": v.channel().name(),
-                    "np": v.np(),
-                    "nc": v.nc(),
-                    "reference": v.reference().as_str(),
-                })).collect::<Vec<_>>(),
-                Subject::Washout(_) => Vec::new(),
-            },
-            "linear": r.is_linear(),
-            "safe": r.is_safe(),
-            "max_distortion": r.max_distortion(),
-            "max_settling": r.max_settling(),
-            "wall_seconds": secs,
-            "report": r,
-        })).collect::<Vec<_>>(),
-        "wall_seconds": elapsed,
-        "exit_status": code,
-    });
-    std::fs::write(st.path("omct.json"), serde_json::to_string_pretty(&json)?)?;
-
-    // Bode sheets.
-    for &test in &tests {
-        let series: Vec<(&str, &OmctReport)> = reports
-            .iter()
-            .map(|(l, r, _)| (l.label.as_str(), r))
-            .collect();
-        bode(&st.path(&format!("{}.svg", test.id())), test, &series)?;
-    }
-    st.commit()?;
-
-    // Summary on stdout: the direct and cross-coupling tests, one table each.
+/// The summary on stdout: each algorithm, then the direct and cross-coupling tests, one table
+/// each.
+fn print_summary(
+    out: &Path,
+    reports: &[Measured<'_>],
+    channels: &[Channel],
+    tests: &[OmctTest],
+    settings: &OmctSettings,
+    axes: &[Axis],
+    elapsed: f64,
+) {
     println!(
         "OMCT of {} on the {} channel{} at {} frequencies (amplitudes {}) in {:.1} s → {}",
         reports
@@ -522,20 +539,15 @@ pub fn run(a: OmctArgs) -> Result<i32> {
             .collect::<Vec<_>>()
             .join(", "),
         if channels.len() > 1 { "s" } else { "" },
-        omct.settings().frequencies.len(),
+        settings.frequencies.len(),
         axes.iter()
-            .map(|&x| format!(
-                "{} {} {}",
-                x.as_str(),
-                omct.settings().amplitude(x),
-                x.unit()
-            ))
+            .map(|&x| format!("{} {} {}", x.as_str(), settings.amplitude(x), x.unit()))
             .collect::<Vec<_>>()
             .join(", "),
         elapsed,
-        a.out.display()
+        out.display()
     );
-    for (line, r, secs) in &reports {
+    for (line, r, secs) in reports {
         let peak = r
             .runs
             .iter()
@@ -560,14 +572,14 @@ pub fn run(a: OmctArgs) -> Result<i32> {
         println!("\n{}", test.description());
         let mut head = String::from("| ω (rad/s) |");
         let mut rule = String::from("|---:|");
-        for (line, ..) in &reports {
+        for (line, ..) in reports {
             head.push_str(&format!(" {} gain | phase (°) |", line.label));
             rule.push_str("---:|---:|");
         }
         println!("{head}\n{rule}");
-        for (i, w) in omct.settings().frequencies.iter().enumerate() {
+        for (i, w) in settings.frequencies.iter().enumerate() {
             let mut row = format!("| {w:.3} |");
-            for (_, r, _) in &reports {
+            for (_, r, _) in reports {
                 match r.point(test, i) {
                     Some(p) => row.push_str(&format!(
                         " {:.4} | {} |",
@@ -580,7 +592,6 @@ pub fn run(a: OmctArgs) -> Result<i32> {
             println!("{row}");
         }
     }
-    Ok(code)
 }
 
 /// Time of the MPC's limit check per analysed step, per entry of its `m × n` constraint matrix

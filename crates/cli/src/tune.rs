@@ -859,7 +859,7 @@ pub fn run(args: TuneArgs, given: &[String]) -> Result<i32> {
         write_json(
             results,
             "best.json",
-            &resume::to_value("best.json", &report)?,
+            &mca_tuning::report_json("best.json", &report)?,
         )
     };
     let complete = horizon_runs::run_missing(

@@ -10,6 +10,9 @@
 //!   table of the comparison over the drives;
 //! * [`PairTally`]: one MPC against one washout over a set of drives — on how many it has the
 //!   lower RMSE, a CC not lower, no more time above the rate threshold, and a safe run;
+//! * [`Standings`]: who wins a comparison over drives ([`Cell`]s of several algorithms): the
+//!   RMSE wins of each causal algorithm and the [`PairTally`]s, on the validation drives and on
+//!   all (`mca compare`);
 //! * [`Sense::best`]: the bar of several runs on one criterion (the lowest RMSE, the highest
 //!   CC) — the washout bar the fidelity tuning normalises by ([`crate::fidelity`]).
 //!
@@ -282,6 +285,226 @@ impl PairTally {
     }
 }
 
+/// The numbers of one algorithm on one drive (`mca compare`'s table row; `compare.json`'s
+/// `results`).
+#[derive(Clone, Debug, Serialize)]
+pub struct Cell {
+    /// The algorithm's label.
+    pub row: String,
+    /// RMSE of the sensed specific force.
+    pub rmse_f_hat: f64,
+    /// Its CC.
+    pub cc_f_hat: Option<f64>,
+    /// RMSE of the sensed angular rate.
+    pub rmse_w_hat: f64,
+    /// Its CC.
+    pub cc_w_hat: Option<f64>,
+    /// Seconds above the rate threshold.
+    pub time_above_w_threshold: f64,
+    /// Peak `|x|/x_max`.
+    pub usage_x: f64,
+    /// Peak `|θ|/θ_max`.
+    pub usage_theta: f64,
+    /// Steps changed by the safety envelope.
+    pub envelope_steps: usize,
+    /// Infeasible-QP steps.
+    pub infeasible_steps: usize,
+    /// Samples outside the workspace.
+    pub workspace_violations: usize,
+    /// Samples with a leg outside its limits.
+    pub leg_violations: usize,
+    /// Implausible vehicle samples.
+    pub implausible_samples: usize,
+    /// Median step time (µs).
+    pub step_us_median: f64,
+    /// The run's metrics.
+    pub metrics: Metrics,
+}
+
+impl Cell {
+    /// The cell of algorithm `row`'s run with metrics `m`.
+    pub fn of(row: &str, m: Metrics) -> Self {
+        Self {
+            row: row.to_string(),
+            rmse_f_hat: m.rmse_f_hat,
+            cc_f_hat: m.cc_f_hat,
+            rmse_w_hat: m.rmse_w_hat,
+            cc_w_hat: m.cc_w_hat,
+            time_above_w_threshold: m.time_above_w_threshold,
+            usage_x: m.usage_x,
+            usage_theta: m.usage_theta,
+            envelope_steps: m.envelope_steps,
+            infeasible_steps: m.infeasible_steps,
+            workspace_violations: m.workspace_violations,
+            leg_violations: m.hexapod.as_ref().map_or(0, |h| h.violations),
+            implausible_samples: m.implausible_samples,
+            step_us_median: m.step_us.median,
+            metrics: m,
+        }
+    }
+}
+
+/// One compared algorithm, as the standings need it.
+#[derive(Clone, Copy, Debug)]
+pub struct Entrant<'a> {
+    /// Its label.
+    pub label: &'a str,
+    /// An MPC (else a washout).
+    pub mpc: bool,
+    /// Causal (a `preview` MPC is not: it reads the future, it is not ranked).
+    pub causal: bool,
+}
+
+/// A causal algorithm's wins: on how many drives it has the lowest RMSE among the causal
+/// algorithms (ties count for each), on the validation drives and on all.
+#[derive(Clone, Debug, PartialEq, Eq, Serialize)]
+pub struct RowWins {
+    /// The algorithm's label.
+    pub row: String,
+    /// Lowest `f̂` RMSE, validation drives.
+    pub validation_rmse_f: usize,
+    /// Lowest `ω̂` RMSE, validation drives.
+    pub validation_rmse_w: usize,
+    /// Lowest `f̂` RMSE, all drives.
+    pub all_rmse_f: usize,
+    /// Lowest `ω̂` RMSE, all drives.
+    pub all_rmse_w: usize,
+}
+
+/// An MPC-against-washout tally with the drives it counts.
+#[derive(Clone, Debug, PartialEq, Eq, Serialize)]
+pub struct GroupTally {
+    /// The tally.
+    #[serde(flatten)]
+    pub tally: PairTally,
+    /// `validation` or `all`.
+    pub drives_group: &'static str,
+}
+
+/// Who wins a comparison over drives.
+#[derive(Clone, Debug, PartialEq, Eq, Serialize)]
+pub struct Standings {
+    /// Each causal algorithm's wins, in the entrants' order.
+    pub wins: Vec<RowWins>,
+    /// Each causal MPC against each washout, on the validation drives, then on all.
+    pub pairs: Vec<GroupTally>,
+}
+
+impl Standings {
+    /// The standings of `entrants` from `cells[drive][entrant]`; `validation`: the indices of
+    /// the validation drives.
+    pub fn of(entrants: &[Entrant<'_>], cells: &[Vec<Cell>], validation: &[usize]) -> Self {
+        let groups: [(&'static str, Vec<usize>); 2] = [
+            ("validation", validation.to_vec()),
+            ("all", (0..cells.len()).collect()),
+        ];
+        let causal: Vec<usize> = (0..entrants.len())
+            .filter(|&i| entrants[i].causal)
+            .collect();
+        let lowest = |line: &[Cell], key: fn(&Cell) -> f64| -> Vec<usize> {
+            let values: Vec<f64> = causal.iter().map(|&i| key(&line[i])).collect();
+            winners(Sense::Lower, &values)
+                .into_iter()
+                .map(|k| causal[k])
+                .collect()
+        };
+        let mut wins = vec![[0usize; 4]; entrants.len()];
+        for (g, (_, set)) in groups.iter().enumerate() {
+            for &di in set {
+                for i in lowest(&cells[di], |c| c.rmse_f_hat) {
+                    wins[i][2 * g] += 1;
+                }
+                for i in lowest(&cells[di], |c| c.rmse_w_hat) {
+                    wins[i][2 * g + 1] += 1;
+                }
+            }
+        }
+        let mut pairs = Vec::new();
+        for (group, set) in &groups {
+            for (mi, m) in entrants
+                .iter()
+                .enumerate()
+                .filter(|(_, e)| e.mpc && e.causal)
+            {
+                for (wi, w) in entrants.iter().enumerate().filter(|(_, e)| !e.mpc) {
+                    let mut p = PairTally::new(m.label, w.label);
+                    for &di in set {
+                        p.add(&cells[di][mi].metrics, &cells[di][wi].metrics);
+                    }
+                    pairs.push(GroupTally {
+                        tally: p,
+                        drives_group: group,
+                    });
+                }
+            }
+        }
+        Self {
+            wins: causal
+                .iter()
+                .map(|&i| RowWins {
+                    row: entrants[i].label.to_string(),
+                    validation_rmse_f: wins[i][0],
+                    validation_rmse_w: wins[i][1],
+                    all_rmse_f: wins[i][2],
+                    all_rmse_w: wins[i][3],
+                })
+                .collect(),
+            pairs,
+        }
+    }
+}
+
+/// An algorithm in `compare.json`.
+#[derive(Clone, Debug, Serialize)]
+pub struct RowReport<'a> {
+    /// Its label.
+    pub label: &'a str,
+    /// `mpc` or `washout`.
+    pub kind: &'static str,
+    /// Causal (not `preview`).
+    pub causal: bool,
+    /// The file of its configuration (`None`: a default).
+    pub file: Option<String>,
+    /// Its configuration (TOML).
+    pub config: String,
+}
+
+/// A drive in `compare.json`, with every algorithm's results on it.
+#[derive(Clone, Debug, Serialize)]
+pub struct DriveResults<'a> {
+    /// The drive's name.
+    pub name: &'a str,
+    /// Its file (`None`: built in).
+    pub file: Option<String>,
+    /// Its split (`training`, `validation`, …).
+    pub split: &'static str,
+    /// Samples.
+    pub samples: usize,
+    /// Duration (s).
+    pub duration_s: f64,
+    /// Whether the recording holds the vehicle's pitch.
+    pub theta_recorded: bool,
+    /// Each algorithm's results, in the rows' order.
+    pub results: &'a [Cell],
+}
+
+/// `compare.json` of `mca compare` (written through `serde_json::Value`: keys sorted).
+#[derive(Clone, Debug, Serialize)]
+pub struct CompareReport<'a> {
+    /// The command line's arguments.
+    pub command: &'a [String],
+    /// The algorithms.
+    pub rows: Vec<RowReport<'a>>,
+    /// The drives and the results.
+    pub drives: Vec<DriveResults<'a>>,
+    /// [`Standings::wins`].
+    pub wins: &'a [RowWins],
+    /// [`Standings::pairs`].
+    pub pairs: &'a [GroupTally],
+    /// The command's exit status.
+    pub exit_status: i32,
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -374,5 +597,67 @@ mod tests {
         same.add(&m, &m);
         assert_eq!(same.lower_rmse_f + same.lower_rmse_w, 0);
         assert_eq!(same.time_above_not_more, 1);
+    }
+
+    #[test]
+    fn the_standings_rank_only_causal_rows_and_share_ties() {
+        let (m, w) = runs();
+        let mut perfect = m.clone();
+        perfect.rmse_f_hat = 0.0;
+        perfect.rmse_w_hat = 0.0;
+        let entrants = [
+            Entrant {
+                label: "mpc",
+                mpc: true,
+                causal: true,
+            },
+            Entrant {
+                label: "preview",
+                mpc: true,
+                causal: false,
+            },
+            Entrant {
+                label: "washout",
+                mpc: false,
+                causal: true,
+            },
+        ];
+        // Drive 0 (validation): the preview MPC is best, but it is not ranked. Drive 1: the
+        // MPC and the washout are equal (ties win for each).
+        let cells = vec![
+            vec![
+                Cell::of("mpc", m.clone()),
+                Cell::of("preview", perfect.clone()),
+                Cell::of("washout", w.clone()),
+            ],
+            vec![
+                Cell::of("mpc", m.clone()),
+                Cell::of("preview", perfect),
+                Cell::of("washout", m.clone()),
+            ],
+        ];
+        let s = Standings::of(&entrants, &cells, &[0]);
+        let rows: Vec<&str> = s.wins.iter().map(|w| w.row.as_str()).collect();
+        assert_eq!(rows, ["mpc", "washout"]);
+        let f0 = usize::from(m.rmse_f_hat <= w.rmse_f_hat);
+        let f0w = usize::from(w.rmse_f_hat <= m.rmse_f_hat);
+        assert_eq!(s.wins[0].validation_rmse_f, f0);
+        assert_eq!(s.wins[1].validation_rmse_f, f0w);
+        assert_eq!(s.wins[0].all_rmse_f, f0 + 1);
+        assert_eq!(s.wins[1].all_rmse_f, f0w + 1);
+        // One causal MPC against one washout, per group.
+        assert_eq!(s.pairs.len(), 2);
+        assert_eq!(
+            (s.pairs[0].drives_group, s.pairs[0].tally.drives),
+            ("validation", 1)
+        );
+        assert_eq!(
+            (s.pairs[1].drives_group, s.pairs[1].tally.drives),
+            ("all", 2)
+        );
+        let mut t = PairTally::new("mpc", "washout");
+        t.add(&m, &w);
+        t.add(&m, &m);
+        assert_eq!(s.pairs[1].tally, t);
     }
 }

@@ -61,3 +61,18 @@ pub mod study;
 pub mod tuning;
 
 pub use error::TuningError;
+
+/// A report as the JSON value it is written as: its objects' keys sorted (`serde_json::Map`),
+/// as the reports built with `serde_json::json!` were.
+///
+/// # Errors
+/// [`TuningError::Serialise`] (cannot happen for the crate's reports).
+pub fn report_json(
+    what: &'static str,
+    report: &impl serde::Serialize,
+) -> Result<serde_json::Value, TuningError> {
+    serde_json::to_value(report).map_err(|e| TuningError::Serialise {
+        what,
+        error: e.to_string(),
+    })
+}

@@ -1798,6 +1798,141 @@ pub fn omct_six_dof_washout(
     OmctReport::merge(reports)
 }
 
+/// A test in `omct.json` (`mca omct`).
+#[derive(Clone, Debug, Serialize)]
+pub struct TestReport {
+    /// [`OmctTest::id`].
+    pub id: &'static str,
+    /// The channel's name.
+    pub channel: &'static str,
+    /// The input axis.
+    pub input: &'static str,
+    /// [`OmctTest::is_sensed`].
+    pub sensed: bool,
+    /// [`OmctTest::is_cross`].
+    pub cross_coupling: bool,
+    /// [`OmctTest::description`].
+    pub description: &'static str,
+}
+
+impl TestReport {
+    /// The entry of `t`.
+    pub fn of(t: OmctTest) -> Self {
+        Self {
+            id: t.id(),
+            channel: t.channel().name(),
+            input: t.input().as_str(),
+            sensed: t.is_sensed(),
+            cross_coupling: t.is_cross(),
+            description: t.description(),
+        }
+    }
+}
+
+/// One channel's MPC in `omct.json`.
+#[derive(Clone, Debug, Serialize)]
+pub struct ChannelMpc {
+    /// The channel's name.
+    pub channel: &'static str,
+    /// Prediction horizon.
+    pub np: usize,
+    /// Control horizon.
+    pub nc: usize,
+    /// Its reference mode.
+    pub reference: &'static str,
+}
+
+/// One measured algorithm in `omct.json`.
+#[derive(Clone, Debug, Serialize)]
+pub struct AlgorithmReport<'a> {
+    /// Its label.
+    pub label: &'a str,
+    /// `mpc` or `washout`.
+    pub kind: &'static str,
+    /// The MPC's reference mode (its first channel's).
+    pub reference: Option<&'static str>,
+    /// The MPC of each channel tested (empty for the washout).
+    pub channel_mpcs: Vec<ChannelMpc>,
+    /// [`OmctReport::is_linear`].
+    pub linear: bool,
+    /// [`OmctReport::is_safe`].
+    pub safe: bool,
+    /// [`OmctReport::max_distortion`].
+    pub max_distortion: f64,
+    /// [`OmctReport::max_settling`].
+    pub max_settling: f64,
+    /// Wall time of its measurement (s).
+    pub wall_seconds: f64,
+    /// The measurement.
+    pub report: &'a OmctReport,
+}
+
+impl<'a> AlgorithmReport<'a> {
+    /// The entry of algorithm `label` (`mpcs`: its configuration per channel tested, `None`
+    /// for the washout) measured as `report` in `wall_seconds`.
+    pub fn new(
+        label: &'a str,
+        mpcs: Option<&[ValidatedConfig]>,
+        report: &'a OmctReport,
+        wall_seconds: f64,
+    ) -> Self {
+        Self {
+            label,
+            kind: if mpcs.is_some() { "mpc" } else { "washout" },
+            reference: mpcs.and_then(|c| c.first()).map(|c| c.reference().as_str()),
+            channel_mpcs: mpcs
+                .unwrap_or_default()
+                .iter()
+                .map(|v| ChannelMpc {
+                    channel: v.channel().name(),
+                    np: v.np(),
+                    nc: v.nc(),
+                    reference: v.reference().as_str(),
+                })
+                .collect(),
+            linear: report.is_linear(),
+            safe: report.is_safe(),
+            max_distortion: report.max_distortion(),
+            max_settling: report.max_settling(),
+            wall_seconds,
+            report,
+        }
+    }
+}
+
+/// `omct.json` of `mca omct` (written through `serde_json::Value`: keys sorted).
+#[derive(Clone, Debug, Serialize)]
+pub struct OmctFile<'a> {
+    /// The command line's arguments.
+    pub command: &'a [String],
+    /// The channels tested.
+    pub channels: Vec<&'static str>,
+    /// The longitudinal configuration's file.
+    pub config_file: Option<String>,
+    /// The longitudinal configuration (TOML), if tested.
+    pub config: Option<String>,
+    /// The 6-DoF configuration's file.
+    pub six_dof_config_file: Option<String>,
+    /// The 6-DoF configuration (TOML), if a channel of it is tested.
+    pub six_dof_config: Option<String>,
+    /// The washout's file.
+    pub washout_config_file: Option<String>,
+    /// The washout (TOML), if measured.
+    pub washout_config: Option<String>,
+    /// The measurement's settings.
+    pub settings: &'a OmctSettings,
+    /// The sample time (s).
+    pub dt: f64,
+    /// The tests.
+    pub tests: Vec<TestReport>,
+    /// The algorithms measured.
+    pub algorithms: Vec<AlgorithmReport<'a>>,
+    /// Wall time (s).
+    pub wall_seconds: f64,
+    /// The command's exit status.
+    pub exit_status: i32,
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -189,21 +189,6 @@ pub(crate) fn through_text(value: &impl Serialize) -> Result<serde_json::Value, 
     serde_json::from_str(&text).map_err(err)
 }
 
-/// A report as the JSON value it is written as: its objects' keys sorted (`serde_json::Map`),
-/// as the reports built with `serde_json::json!` were.
-///
-/// # Errors
-/// [`TuningError::Serialise`] (cannot happen for the crate's reports).
-pub fn to_value(
-    what: &'static str,
-    report: &impl Serialize,
-) -> Result<serde_json::Value, TuningError> {
-    serde_json::to_value(report).map_err(|e| TuningError::Serialise {
-        what,
-        error: e.to_string(),
-    })
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;

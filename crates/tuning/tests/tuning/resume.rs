@@ -198,7 +198,8 @@ fn a_resumed_horizon_tuning_finds_what_the_uninterrupted_one_finds() {
     let runs = first.runs(true);
     let report = TuneReport::new(&study, Algo::Ga, 2, &first, &runs, false, None, 1.0);
     let text =
-        serde_json::to_string_pretty(&resume::to_value("best.json", &report).unwrap()).unwrap();
+        serde_json::to_string_pretty(&mca_tuning::report_json("best.json", &report).unwrap())
+            .unwrap();
     let state: serde_json::Value = serde_json::from_str(&text).unwrap();
     // Its record is today's; another seed's is not, and says so.
     resume::check_record("best.json", &state, &key).unwrap();
@@ -318,7 +319,7 @@ fn a_resumed_fidelity_tuning_finds_what_the_uninterrupted_one_finds() {
             key: &key,
         };
         let report = experiment.report(&first, false, 1.0, None);
-        let state = resume::to_value("best.json", &report).unwrap();
+        let state = mca_tuning::report_json("best.json", &report).unwrap();
         resume::check_record("best.json", &state, &key).unwrap();
         assert_eq!(state["drives"][0]["split"], "builtin");
         assert!(
