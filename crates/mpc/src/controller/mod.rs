@@ -117,6 +117,9 @@ pub struct Mpc {
     stats: MpcStats,
     calls: usize,
     last_soft: bool,
+    /// Per-row shifts of the output-bound rows (M3), `Np·n_yc`, step-major
+    /// ([`Mpc::set_output_shift`]); `None`: no shift.
+    shift: Option<Vec<f64>>,
 }
 
 impl std::fmt::Debug for Mpc {
@@ -270,6 +273,7 @@ impl Mpc {
             stats: MpcStats::default(),
             calls: 0,
             last_soft: false,
+            shift: None,
             problem,
         })
     }
@@ -364,6 +368,66 @@ impl Mpc {
     /// Whether the last successful step used the softened problem.
     pub fn last_step_was_soft(&self) -> bool {
         self.last_soft
+    }
+
+    /// **Time-varying output bounds**: from the next step on, the output-bound row of step `i`
+    /// and constrained output `c` (M3, [`crate::RowLayout::y_channels`]) reads
+    /// `y_min,c + s ≤ y(k+i)_c ≤ y_max,c + s` with `s = shift[(i−1)·n_yc + c']` (`c'` the
+    /// position of `c` among the constrained outputs; length `Np·n_yc`, step-major, the order
+    /// of the rows); an infinite side stays infinite. `None` removes the shift. The shift
+    /// stays until it is set again (a caller that linearises a constraint about a moving
+    /// trajectory sets it every step); [`Mpc::reset`] keeps it, [`Mpc::with_weights`] does not
+    /// copy it.
+    ///
+    /// While a shift is set every step takes the generic path (fill + solve; the parametric
+    /// maps do not carry it), and the softened fallback relaxes the shifted bounds. The
+    /// matrix `A` is unchanged, so nothing is refactored. Rows the presolve dropped as implied
+    /// ([`MpcSettings::reduce_rows`]) stay dropped, which is exact only if they are not
+    /// shifted: a non-zero shift on a dropped row is refused. Allocates on the first call only.
+    ///
+    /// # Errors
+    /// [`MpcError::Dimension`] for a wrong length, [`MpcError::NonFinite`] for a NaN or
+    /// infinite entry, [`MpcError::InvalidSetting`] for a non-zero shift of a dropped row.
+    pub fn set_output_shift(&mut self, shift: Option<&[f64]>) -> Result<(), MpcError> {
+        let Some(shift) = shift else {
+            self.shift = None;
+            return Ok(());
+        };
+        let lay = self.problem.layout();
+        let rows = self.problem.np() * lay.y_channels.len();
+        crate::plant::check_len("output shift", shift.len(), rows)?;
+        if let Some((index, &value)) = shift.iter().enumerate().find(|(_, v)| !v.is_finite()) {
+            return Err(MpcError::NonFinite {
+                what: "output shift".into(),
+                index,
+                value,
+            });
+        }
+        if let Some(keep) = self.rows.keep.as_deref() {
+            let y0 = lay.y_start(self.problem.nc());
+            // `keep` is increasing: walk it beside the shifted rows.
+            let mut kept = keep.iter().copied().filter(|&r| r >= y0).peekable();
+            for (j, &s) in shift.iter().enumerate() {
+                let row = y0 + j;
+                while kept.next_if(|&r| r < row).is_some() {}
+                let is_kept = kept.peek() == Some(&row);
+                if !is_kept && s != 0.0 {
+                    return Err(MpcError::InvalidSetting {
+                        name: "output shift".into(),
+                        reason: format!(
+                            "row {row} (output-bound row {j}) was dropped by the presolve as \
+                             implied by two others and cannot be shifted; build with \
+                             reduce_rows = false"
+                        ),
+                    });
+                }
+            }
+        }
+        match &mut self.shift {
+            Some(v) => v.copy_from_slice(shift),
+            None => self.shift = Some(shift.to_vec()),
+        }
+        Ok(())
     }
 
     /// Prepares the parametric fast path for [`Mpc::step_with_targets`]: rebuilds its maps with
@@ -504,7 +568,7 @@ impl Mpc {
             (Some(_), None) => true,
             (None, _) => false,
         };
-        let fast = fast && self.use_parametric;
+        let fast = fast && self.use_parametric && self.shift.is_none();
         if let (Reference::Constant(r), Some(par), true) =
             (reference, self.hard.parametric_mut(), fast)
         {
@@ -555,6 +619,13 @@ impl Mpc {
         )?;
         if let Some(t) = target {
             self.problem.add_input_target(t, &mut self.g)?;
+        }
+        if let Some(shift) = &self.shift {
+            let y0 = self.problem.layout().y_start(self.problem.nc());
+            for ((l, h), s) in self.lo[y0..].iter_mut().zip(&mut self.hi[y0..]).zip(shift) {
+                *l += s;
+                *h += s;
+            }
         }
         Ok(())
     }
@@ -692,3 +763,6 @@ fn kept_bounds<'a>(
     }
     (out.0, out.1)
 }
+
+#[cfg(test)]
+mod shift_tests;
