@@ -139,6 +139,17 @@ pub fn check(
     check_parts(geometry, limits, dt, true)
 }
 
+/// [`check`] of the rate and acceleration limits alone, over the position box of `limits`
+/// taken as the domain of poses (not certified itself): the 6-DoF MPC in legs mode, whose leg
+/// rows keep the legs inside their strokes, certifies its rates this way.
+pub fn check_rates_only(
+    geometry: &Geometry,
+    limits: &[AxisLimit],
+    dt: f64,
+) -> Result<Option<Failure>, CueingError> {
+    check_parts(geometry, limits, dt, false)
+}
+
 /// [`check`], with or without the position box (the rates alone when the positions are known to
 /// be certified).
 fn check_parts(

@@ -95,6 +95,12 @@ pub trait CueingAlgorithm {
             ..StepDiagnostics::default()
         }
     }
+
+    /// The MPC controller this algorithm is or wraps (`None` by default): the 6-DoF coupled QP
+    /// ([`crate::legs`]) steps the channel MPCs through it.
+    fn mpc_cueing_mut(&mut self) -> Option<&mut crate::controller::MpcCueing> {
+        None
+    }
 }
 
 impl<T: CueingAlgorithm + ?Sized> CueingAlgorithm for Box<T> {
@@ -109,6 +115,9 @@ impl<T: CueingAlgorithm + ?Sized> CueingAlgorithm for Box<T> {
     }
     fn diagnostics(&self) -> StepDiagnostics {
         (**self).diagnostics()
+    }
+    fn mpc_cueing_mut(&mut self) -> Option<&mut crate::controller::MpcCueing> {
+        (**self).mpc_cueing_mut()
     }
 }
 
@@ -125,5 +134,8 @@ impl<T: CueingAlgorithm + ?Sized> CueingAlgorithm for &mut T {
     }
     fn diagnostics(&self) -> StepDiagnostics {
         (**self).diagnostics()
+    }
+    fn mpc_cueing_mut(&mut self) -> Option<&mut crate::controller::MpcCueing> {
+        (**self).mpc_cueing_mut()
     }
 }

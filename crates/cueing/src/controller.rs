@@ -130,6 +130,30 @@ fn own_weights_and_bounds(cfg: &ValidatedConfig) -> (Weights, Bounds) {
     (weights, bounds)
 }
 
+/// A solved first move for [`MpcCueing::finish`]: `Δu(k)` (length of the MPC's inputs) and
+/// what the solver reported.
+#[derive(Clone, Copy, Debug)]
+pub struct SolvedMove<'a> {
+    /// The first move `Δu(k)`.
+    pub du: &'a [f64],
+    /// Whether the softened QP gave it (counted as an infeasible step).
+    pub soft: bool,
+    /// Solver iterations.
+    pub iterations: usize,
+    /// Largest output slack of the softened solution (0 for a hard solution).
+    pub max_slack: f64,
+}
+
+/// The reference of a prepared step in `r_traj`: all of it as a trajectory, or its first `ny`
+/// entries held.
+fn reference_in(r_traj: &[f64], ny: usize, trajectory: bool) -> Reference<'_> {
+    if trajectory {
+        Reference::Trajectory(r_traj)
+    } else {
+        Reference::Constant(&r_traj[..ny])
+    }
+}
+
 /// Most MPC inputs of any configuration (`[a_x, ω_tilt, ω_rot]`).
 const MAX_NU: usize = 3;
 
@@ -290,6 +314,10 @@ pub struct MpcCueing {
     lead: [f64; 2],
     // Per-step buffers.
     r_traj: Vec<f64>,
+    // The prepared step's reference is `r_traj` as a trajectory (else its first `ny` entries,
+    // held) and the sample's plausibility flag ([`MpcCueing::prepare`]).
+    trajectory_reference: bool,
+    pending_implausible: bool,
     // The last step's hard-QP data, filled only when recording (`set_record_qp`).
     record_qp: bool,
     g: Vec<f64>,
@@ -356,6 +384,8 @@ impl MpcCueing {
             model: PlantSim::new(plant.discrete()),
             mpc,
             r_traj: vec![0.0; cfg.np() * bounds.y_max.len()],
+            trajectory_reference: false,
+            pending_implausible: false,
             lead: match cfg.predictor() {
                 Some(crate::plant::Predictor::Decay { tau, tau_w, .. }) => {
                     [(cfg.dt() / tau).exp(), (cfg.dt() / tau_w).exp()]
@@ -531,10 +561,18 @@ impl MpcCueing {
         }
         u
     }
-}
 
-impl CueingAlgorithm for MpcCueing {
-    fn step(&mut self, sample: &VehicleSample) -> Result<PlatformCommand, CueingError> {
+    /// The first half of a step ([`CueingAlgorithm::step`] is [`MpcCueing::prepare`], the
+    /// solve of [`MpcCueing::qp_data`]'s QP, [`MpcCueing::finish`]): checks the sample, advances
+    /// the reference and the predictor, and sets the internal model's predictor states, so
+    /// that [`MpcCueing::qp_data`] gives this step's QP. A caller that solves the QP itself
+    /// (the 6-DoF coupled QP, [`crate::legs`]) calls `prepare`, solves, then `finish`, once
+    /// per sample.
+    ///
+    /// # Errors
+    /// As [`CueingAlgorithm::step`] before the solve (a bad sample, a preview beyond the
+    /// recording).
+    pub fn prepare(&mut self, sample: &VehicleSample) -> Result<(), CueingError> {
         sample.validate()?;
         let np = self.cfg.np();
         if self.cfg.reference() == ReferenceMode::Preview {
@@ -566,7 +604,7 @@ impl CueingAlgorithm for MpcCueing {
             r[0] += pt.step(self.reference.last_theta())?;
             extra_next = pt.next_held();
         }
-        let implausible = self.reference.last_implausible();
+        self.pending_implausible = self.reference.last_implausible();
         let w_scaled = self.reference.last_inputs()[1];
         match self.cfg.reference() {
             ReferenceMode::Decay => {
@@ -609,9 +647,8 @@ impl CueingAlgorithm for MpcCueing {
         if !self.pred.is_empty() {
             self.model.set_states(self.pred_offset, &self.pred);
         }
-        let x0 = self.model.state();
         let ny = self.ny;
-        let reference = match (&self.preview, self.cfg.reference()) {
+        self.trajectory_reference = match (&self.preview, self.cfg.reference()) {
             (Some(pv), ReferenceMode::Preview) => {
                 let last = pv.len() - 1;
                 for i in 1..=np {
@@ -624,12 +661,12 @@ impl CueingAlgorithm for MpcCueing {
                         row[Y_W_ROT] = rr[2];
                     }
                 }
-                Reference::Trajectory(&self.r_traj)
+                true
             }
             // With a predictor the sensation outputs are tracking errors: reference 0.
             _ if !self.pred.is_empty() => {
                 self.r_traj[..ny].fill(0.0);
-                Reference::Constant(&self.r_traj[..ny])
+                false
             }
             _ => {
                 self.r_traj[..ny].fill(0.0);
@@ -637,67 +674,67 @@ impl CueingAlgorithm for MpcCueing {
                 if ny > Y_W_ROT {
                     self.r_traj[Y_W_ROT] = w_scaled;
                 }
-                Reference::Constant(&self.r_traj[..ny])
+                false
             }
         };
         if let Some(p) = self.prior.as_mut() {
             p.plan(sample)?;
         }
-        if self.record_qp {
-            self.mpc.problem().fill(
-                x0,
-                &self.u_prev[..self.nu],
-                reference,
-                &mut self.g,
-                &mut self.lo,
-                &mut self.hi,
-            )?;
-            if let Some(p) = self.prior.as_ref() {
-                self.mpc
-                    .problem()
-                    .add_input_target(p.targets(), &mut self.g)?;
-            }
+        Ok(())
+    }
+
+    /// The QP of the step [`MpcCueing::prepare`] set up, as [`Mpc::step`] and
+    /// [`Mpc::step_with_targets`] take it: the plant state `x_k`, the previous input
+    /// `u_{k−1}`, the reference over the horizon and the washout prior's input targets (`None`
+    /// without a prior).
+    pub fn qp_data(&self) -> (&[f64], &[f64], Reference<'_>, Option<&[f64]>) {
+        (
+            self.model.state(),
+            &self.u_prev[..self.nu],
+            reference_in(&self.r_traj, self.ny, self.trajectory_reference),
+            self.prior.as_ref().map(|p| p.targets()),
+        )
+    }
+
+    /// The input after the solved move (`None`: no valid move), and the solver's report in
+    /// `diag`.
+    fn accept_solved(
+        &self,
+        solved: Option<SolvedMove<'_>>,
+        diag: &mut StepDiagnostics,
+    ) -> Option<[f64; MAX_NU]> {
+        let Some(out) = solved else {
+            diag.infeasible = true;
+            return None;
+        };
+        diag.iterations = out.iterations;
+        diag.infeasible = out.soft;
+        diag.max_slack = out.max_slack;
+        if out.du.len() != self.nu {
+            diag.infeasible = true;
+            return None;
         }
+        let u = self.accept(&padded(out.du));
+        if u.is_none() {
+            diag.infeasible = true;
+        }
+        u
+    }
+
+    /// The second half of a step ([`MpcCueing::prepare`]): accepts the solved first move
+    /// `Δu(k)` (`None`: neither QP gave one; counted infeasible, the envelope's braking command
+    /// is sent), sends the command through the safety envelope and advances the internal
+    /// model; returns the platform command.
+    pub fn finish(&mut self, solved: Option<SolvedMove<'_>>) -> PlatformCommand {
         let mut diag = StepDiagnostics {
             iterations: 0,
             infeasible: false,
             objective: f64::NAN,
             max_slack: 0.0,
             envelope: false,
-            implausible,
+            implausible: self.pending_implausible,
         };
-        let result = match self.prior.as_ref() {
-            None => self.mpc.step(x0, &self.u_prev[..self.nu], reference),
-            Some(p) => {
-                self.mpc
-                    .step_with_targets(x0, &self.u_prev[..self.nu], reference, p.targets())
-            }
-        };
-        let u = match result {
-            Ok(out) => {
-                diag.iterations = out.report.iterations;
-                diag.infeasible = out.report.soft;
-                diag.max_slack = out.report.max_slack;
-                let du = padded(&out.du[..self.nu]);
-                let u = self.accept(&du);
-                if u.is_none() {
-                    diag.infeasible = true;
-                }
-                u
-            }
-            // Neither the hard nor the softened QP gave a valid move: the safe command below.
-            Err(MpcError::SolveFailed { .. }) => {
-                diag.infeasible = true;
-                None
-            }
-            Err(e) => return Err(e.into()),
-        };
-        if self.record_qp && !diag.infeasible {
-            self.mpc.moves(); // completes ΔU (the fast path recovers only the first move)
-            if let Some(z) = self.mpc.moves_ref() {
-                diag.objective = mca_mpc::qp::objective(self.mpc.problem().h(), &self.g, z);
-            }
-        }
+        let u = self.accept_solved(solved, &mut diag);
         // Neither QP gave a valid move: the envelope's braking command, with no tilt input.
         let wanted = u.unwrap_or_else(|| self.inputs_of(&[0.0; MAX_NU], self.envelope.brake()));
         // The safety envelope has the last word (module `envelope`): whatever the QP, its
@@ -714,10 +751,65 @@ impl CueingAlgorithm for MpcCueing {
         self.u_prev = u;
         self.k += 1;
         self.last = diag;
-        Ok(PlatformCommand {
+        PlatformCommand {
             a_x: sent[0],
             w_pitch: sent[1],
-        })
+        }
+    }
+}
+
+impl CueingAlgorithm for MpcCueing {
+    fn step(&mut self, sample: &VehicleSample) -> Result<PlatformCommand, CueingError> {
+        self.prepare(sample)?;
+        let x0 = self.model.state();
+        let reference = reference_in(&self.r_traj, self.ny, self.trajectory_reference);
+        if self.record_qp {
+            self.mpc.problem().fill(
+                x0,
+                &self.u_prev[..self.nu],
+                reference,
+                &mut self.g,
+                &mut self.lo,
+                &mut self.hi,
+            )?;
+            if let Some(p) = self.prior.as_ref() {
+                self.mpc
+                    .problem()
+                    .add_input_target(p.targets(), &mut self.g)?;
+            }
+        }
+        let result = match self.prior.as_ref() {
+            None => self.mpc.step(x0, &self.u_prev[..self.nu], reference),
+            Some(p) => {
+                self.mpc
+                    .step_with_targets(x0, &self.u_prev[..self.nu], reference, p.targets())
+            }
+        };
+        // The first move, copied out of the MPC's workspace, and the solver's report; `None`:
+        // neither the hard nor the softened QP gave a valid move (the safe command).
+        let mut du = [0.0; MAX_NU];
+        let solved = match result {
+            Ok(out) => {
+                du[..self.nu].copy_from_slice(&out.du[..self.nu]);
+                Some((out.report.soft, out.report.iterations, out.report.max_slack))
+            }
+            Err(MpcError::SolveFailed { .. }) => None,
+            Err(e) => return Err(e.into()),
+        };
+        let nu = self.nu;
+        let cmd = self.finish(solved.map(|(soft, iterations, max_slack)| SolvedMove {
+            du: &du[..nu],
+            soft,
+            iterations,
+            max_slack,
+        }));
+        if self.record_qp && !self.last.infeasible {
+            self.mpc.moves(); // completes ΔU (the fast path recovers only the first move)
+            if let Some(z) = self.mpc.moves_ref() {
+                self.last.objective = mca_mpc::qp::objective(self.mpc.problem().h(), &self.g, z);
+            }
+        }
+        Ok(cmd)
     }
 
     fn reset(&mut self) {
@@ -745,5 +837,9 @@ impl CueingAlgorithm for MpcCueing {
 
     fn diagnostics(&self) -> StepDiagnostics {
         self.last
+    }
+
+    fn mpc_cueing_mut(&mut self) -> Option<&mut MpcCueing> {
+        Some(self)
     }
 }
