@@ -611,6 +611,10 @@ impl<A: CueingAlgorithm> CueingAlgorithm for Counted<A> {
     fn diagnostics(&self) -> StepDiagnostics {
         self.inner.diagnostics()
     }
+    // The 6-DoF coupled QP (`limits = "legs"`) steps the inner MPC itself (not counted here).
+    fn mpc_cueing_mut(&mut self) -> Option<&mut mca_cueing::MpcCueing> {
+        self.inner.mpc_cueing_mut()
+    }
 }
 
 /// The files `simulate` writes.

@@ -626,9 +626,7 @@ pub(crate) fn run_simulate(a: SixSimulate) -> Result<i32> {
 
 /// The configuration of a validated 6-DoF configuration (its channel tables).
 fn six_config(cfg: &ValidatedSixDof) -> SixDofConfig {
-    SixDofConfig {
-        channels: mca_cueing::PerChannel::new(|c| cfg.channel(c).config().clone()),
-    }
+    cfg.config()
 }
 
 /// The files `compare --channels all` writes.

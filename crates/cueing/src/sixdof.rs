@@ -53,6 +53,9 @@ use serde::Serialize;
 use std::time::Instant;
 
 pub use crate::actuators::STROKE_MARGIN;
+pub use crate::legs::{
+    LEGS_ACCELERATION, LEGS_AXES, LegsCoupler, LegsSettings, LegsStats, LimitsMode,
+};
 
 /// The shape of the derived box on the axes other than the longitudinal ones (`y`, `z`, `φ`,
 /// `ψ`; m and rad): Table I's proportions (0.15 m, 0.1047 rad) for each, scaled together by
@@ -215,11 +218,35 @@ pub const MIDSIZE_RATES: ([f64; 6], [f64; 6]) = ([SIX_DOF_VELOCITY; 6], [6.38; 6
 /// assert!(SixDofConfig::from_toml_str("[lateral]\nnp_typo = 1\n").is_err());
 /// # Ok::<(), mca_cueing::CueingError>(())
 /// ```
-#[derive(Clone, Debug, PartialEq, Serialize)]
-#[serde(transparent)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct SixDofConfig {
     /// The configuration of each channel (also `six[channel]`).
     pub channels: PerChannel<CueingConfig>,
+    /// How the platform's legs are kept inside their strokes (`limits = "box" | "legs"` at the
+    /// top of the file; default [`LimitsMode::Box`], docs/six-dof.md §3b).
+    pub limits: LimitsMode,
+    /// The `[legs]` table (used with `limits = "legs"`).
+    pub legs: LegsSettings,
+}
+
+/// The channel tables; with `limits = "legs"`, `limits` first and the `[legs]` table last (a
+/// box configuration serialises exactly as before the option existed).
+impl Serialize for SixDofConfig {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        use serde::ser::SerializeMap;
+        let legs = self.limits == LimitsMode::Legs;
+        let mut m = s.serialize_map(Some(if legs { 6 } else { 4 }))?;
+        if legs {
+            m.serialize_entry("limits", &self.limits)?;
+        }
+        for (c, v) in self.channels.iter() {
+            m.serialize_entry(c.name(), v)?;
+        }
+        if legs {
+            m.serialize_entry("legs", &self.legs)?;
+        }
+        m.end()
+    }
 }
 
 impl std::ops::Index<Channel> for SixDofConfig {
@@ -264,7 +291,11 @@ fn six_dof_preset() -> &'static SixDofConfig {
             cfg.washout_prior.washout.channel = c;
             cfg
         });
-        SixDofConfig { channels }
+        SixDofConfig {
+            channels,
+            limits: LimitsMode::Box,
+            legs: LegsSettings::default(),
+        }
     });
     &PRESET
 }
@@ -308,12 +339,42 @@ impl SixDofConfig {
     pub fn from_toml_str(text: &str) -> Result<Self, CueingError> {
         let parse = |m: String| CueingError::ConfigParse(m);
         let mut root: toml::Table = crate::config::parse_toml(text)?;
+        let mut out = Self::default();
+        if let Some(v) = root.remove("limits") {
+            out.limits = v.try_into().map_err(|e: toml::de::Error| {
+                parse(format!(
+                    "limits: {} (expected \"box\" or \"legs\")",
+                    e.message()
+                ))
+            })?;
+        }
+        if let Some(v) = root.remove("legs") {
+            out.legs = v
+                .try_into()
+                .map_err(|e: toml::de::Error| parse(format!("[legs]: {}", e.message())))?;
+        }
         if let Some(k) = root.keys().find(|k| Channel::from_name(k).is_none()) {
             return Err(parse(format!(
-                "unknown table `{k}` (expected longitudinal, lateral, vertical, yaw)"
+                "unknown table `{k}` (expected longitudinal, lateral, vertical, yaw, legs, or \
+                 the key limits)"
             )));
         }
-        let mut out = Self::default();
+        if out.limits == LimitsMode::Legs {
+            // Legs mode: a channel's position and acceleration limits not given are those of
+            // `LEGS_AXES` and `LEGS_ACCELERATION`.
+            for c in Channel::ALL {
+                let (t, r) = c.hexapod_axes();
+                let l = &mut out.get_mut(c).limits;
+                l.a_max = LEGS_ACCELERATION;
+                l.alpha_max = LEGS_ACCELERATION;
+                if let Some(t) = t {
+                    l.x_max = LEGS_AXES[t.index()];
+                }
+                if let Some(r) = r {
+                    l.theta_max = LEGS_AXES[r.index()];
+                }
+            }
+        }
         for c in Channel::ALL {
             let Some(user) = root.remove(c.name()) else {
                 continue;
@@ -321,7 +382,7 @@ impl SixDofConfig {
             let toml::Value::Table(user) = user else {
                 return Err(parse(format!("`{c}` must be a table ([{c}])")));
             };
-            let mut base = match toml::Value::try_from(channel_default(c)) {
+            let mut base = match toml::Value::try_from(out.get(c).clone()) {
                 Ok(toml::Value::Table(t)) => t,
                 _ => unreachable!("a configuration serialises to a table"),
             };
@@ -430,6 +491,9 @@ impl SixDofConfig {
             }
         }
         let half_widths = position_box(&channels);
+        if self.limits == LimitsMode::Legs {
+            return self.validate_legs(geometry, channels, half_widths);
+        }
         let settings = InscribedBoxSettings {
             stroke_margin: STROKE_MARGIN,
             ..InscribedBoxSettings::default()
@@ -487,6 +551,76 @@ impl SixDofConfig {
             channels,
             geometry: geometry.clone(),
             half_widths,
+            limits: LimitsMode::Box,
+            legs: self.legs,
+        })
+    }
+
+    /// The rest of [`SixDofConfig::validate_for`] with `limits = "legs"`: the channels share
+    /// their horizons, backend and slack weight (one QP), the `[legs]` settings are valid, and
+    /// the rate and acceleration limits are certified against the legs' speed and acceleration
+    /// over the channels' position limits taken as a domain (no position box is certified:
+    /// the QP's leg rows keep the strokes).
+    fn validate_legs(
+        &self,
+        geometry: &Geometry,
+        channels: [ValidatedConfig; 4],
+        half_widths: [f64; 6],
+    ) -> Result<ValidatedSixDof, CueingError> {
+        let first = &channels[0];
+        for (c, v) in Channel::ALL.iter().zip(&channels).skip(1) {
+            let same = [
+                ("np", v.np() == first.np()),
+                ("nc", v.nc() == first.nc()),
+                ("solver", v.solver() == first.solver()),
+                ("weights.slack", v.weights().slack == first.weights().slack),
+            ];
+            if let Some((field, _)) = same.iter().find(|(_, ok)| !ok) {
+                return Err(crate::config::field_err(
+                    &format!("{c}.{field}"),
+                    "…",
+                    &format!(
+                        "with limits = \"legs\" the channels are one QP: every channel must \
+                         share longitudinal.{field}"
+                    ),
+                ));
+            }
+        }
+        let m = self.legs.lin_margin;
+        if !(m.is_finite() && (0.0..=0.05).contains(&m)) {
+            return Err(crate::config::field_err(
+                "legs.lin_margin",
+                m,
+                "must be a length in [0, 0.05] m",
+            ));
+        }
+        let dt = first.dt();
+        let mut all = Vec::with_capacity(24);
+        for (c, v) in Channel::ALL.iter().zip(&channels) {
+            all.extend(crate::actuators::channel_limits(
+                *c,
+                v.limits(),
+                &format!("{c}."),
+            ));
+        }
+        if let Some(f) = crate::actuators::check_rates_only(geometry, &all, dt)? {
+            return Err(crate::config::field_err(
+                "limits",
+                half_widths,
+                &format!(
+                    "with limits = \"legs\" the channels' rate and acceleration limits must \
+                     keep the legs within their speed and acceleration over the channels' \
+                     position limits (x, y, z, roll, pitch, yaw), and they do not ({f:?}); \
+                     lower them or the position limits"
+                ),
+            ));
+        }
+        Ok(ValidatedSixDof {
+            channels,
+            geometry: geometry.clone(),
+            half_widths,
+            limits: LimitsMode::Legs,
+            legs: self.legs,
         })
     }
 }
@@ -530,6 +664,8 @@ pub struct ValidatedSixDof {
     channels: [ValidatedConfig; 4],
     geometry: Geometry,
     half_widths: [f64; 6],
+    limits: LimitsMode,
+    legs: LegsSettings,
 }
 
 impl ValidatedSixDof {
@@ -549,24 +685,56 @@ impl ValidatedSixDof {
     pub fn geometry(&self) -> &Geometry {
         &self.geometry
     }
-    /// The certified position box (order `x, y, z, roll, pitch, yaw`; m, rad).
+    /// The position box of the channels' limits (order `x, y, z, roll, pitch, yaw`; m, rad):
+    /// certified against the strokes with `limits = "box"`, each axis's own bound with
+    /// `limits = "legs"`.
     pub fn half_widths(&self) -> &[f64; 6] {
         &self.half_widths
     }
+    /// How the legs are kept inside their strokes.
+    pub fn limits_mode(&self) -> LimitsMode {
+        self.limits
+    }
+    /// The `[legs]` settings.
+    pub fn legs_settings(&self) -> &LegsSettings {
+        &self.legs
+    }
+    /// The configuration this was validated from.
+    pub fn config(&self) -> SixDofConfig {
+        SixDofConfig {
+            channels: PerChannel::new(|c| self.channel(c).config().clone()),
+            limits: self.limits,
+            legs: self.legs,
+        }
+    }
     /// The 6-DoF algorithm of four channel algorithms (in [`Channel::ALL`] order) on this
-    /// configuration's platform: its `dt`, geometry and certified box ([`SixDof::new`]).
+    /// configuration's platform: its `dt`, geometry and box ([`SixDof::new`]). With
+    /// `limits = "legs"` and an MPC on every channel
+    /// ([`CueingAlgorithm::mpc_cueing_mut`]), the channels are stepped through one coupled QP
+    /// with the leg rows ([`LegsCoupler`]); other algorithms (the washout) run as with the box,
+    /// inside each axis's own limits.
     pub fn platform<A: CueingAlgorithm>(
         &self,
         name: impl Into<String>,
-        channels: [A; 4],
+        mut channels: [A; 4],
     ) -> Result<SixDof<A>, CueingError> {
-        SixDof::new(
+        let coupled = self.limits == LimitsMode::Legs
+            && channels.iter_mut().all(|a| a.mpc_cueing_mut().is_some());
+        let mut six = SixDof::new(
             name,
             channels,
             self.dt(),
             self.geometry.clone(),
             self.half_widths,
-        )
+        )?;
+        if coupled {
+            six.coupler = Some(Box::new(LegsCoupler::new(
+                &self.channels,
+                &self.geometry,
+                &self.legs,
+            )?));
+        }
+        Ok(six)
     }
 }
 
@@ -607,6 +775,8 @@ pub struct SixDof<A> {
     last: SixDofStep,
     rates: LegRateMonitor,
     neutral_legs: [f64; 6],
+    // The coupled QP of legs mode (`None`: each channel steps on its own).
+    coupler: Option<Box<LegsCoupler>>,
 }
 
 impl<A> std::fmt::Debug for SixDof<A> {
@@ -645,6 +815,7 @@ impl<A: CueingAlgorithm> SixDof<A> {
             last: SixDofStep::default(),
             rates,
             neutral_legs,
+            coupler: None,
         })
     }
 
@@ -664,6 +835,10 @@ impl<A: CueingAlgorithm> SixDof<A> {
     pub fn last(&self) -> &SixDofStep {
         &self.last
     }
+    /// The coupled leg-constrained QP (`limits = "legs"` with MPC channels; `None` otherwise).
+    pub fn coupler(&self) -> Option<&LegsCoupler> {
+        self.coupler.as_deref()
+    }
 
     /// Consume a 6-DoF vehicle sample and return the platform command for `[t_k, t_k + dt)`.
     /// A non-finite sample is an error and changes nothing; otherwise every channel steps (each
@@ -671,13 +846,27 @@ impl<A: CueingAlgorithm> SixDof<A> {
     pub fn step(&mut self, sample: &MotionSample) -> Result<MotionCommand, CueingError> {
         sample.validate()?;
         let mut cmd = MotionCommand::default();
-        for (c, algo) in Channel::ALL.iter().zip(self.channels.iter_mut()) {
+        if let Some(coupler) = self.coupler.as_mut() {
+            // One QP for all channels: its time is shared out equally in `channel_us`.
             let start = Instant::now();
-            let u = algo.step(&c.project(sample))?;
-            self.last.channel_us[c.index()] = start.elapsed().as_secs_f64() * 1e6;
-            c.write_command(&u, &mut cmd);
-            self.last.commands[c.index()] = u;
-            self.last.diagnostics[c.index()] = algo.diagnostics();
+            let mut out = [PlatformCommand::default(); 4];
+            coupler.step(&mut self.channels, sample, &self.pos, &self.vel, &mut out)?;
+            let us = start.elapsed().as_secs_f64() * 1e6 / 4.0;
+            for (c, algo) in Channel::ALL.iter().zip(self.channels.iter()) {
+                self.last.channel_us[c.index()] = us;
+                c.write_command(&out[c.index()], &mut cmd);
+                self.last.commands[c.index()] = out[c.index()];
+                self.last.diagnostics[c.index()] = algo.diagnostics();
+            }
+        } else {
+            for (c, algo) in Channel::ALL.iter().zip(self.channels.iter_mut()) {
+                let start = Instant::now();
+                let u = algo.step(&c.project(sample))?;
+                self.last.channel_us[c.index()] = start.elapsed().as_secs_f64() * 1e6;
+                c.write_command(&u, &mut cmd);
+                self.last.commands[c.index()] = u;
+                self.last.diagnostics[c.index()] = algo.diagnostics();
+            }
         }
         // Exact integration of the held command (the channel plants' integrators).
         let dt = self.dt;
@@ -718,6 +907,9 @@ impl<A: CueingAlgorithm> SixDof<A> {
         self.last = SixDofStep::default();
         self.rates.reset();
         self.rates = self.rates.clone().at_rest(self.neutral_legs);
+        if let Some(c) = self.coupler.as_mut() {
+            c.reset();
+        }
     }
 }
 

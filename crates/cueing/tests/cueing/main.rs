@@ -14,6 +14,7 @@ mod envelope;
 mod fuzz_readers;
 mod infeasible;
 mod lap;
+mod legs;
 mod motion_reader;
 mod pitch_target;
 mod predictors;
