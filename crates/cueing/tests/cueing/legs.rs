@@ -344,7 +344,7 @@ fn the_legs_acceleration_is_derived_and_certified() {
         .unwrap();
     eprintln!("derived legs acceleration {a}");
     assert!(
-        LEGS_ACCELERATION <= a && a < LEGS_ACCELERATION * 1.02 + 0.01,
+        (LEGS_ACCELERATION..LEGS_ACCELERATION * 1.02 + 0.01).contains(&a),
         "{LEGS_ACCELERATION} vs derived {a}"
     );
     assert!(a < sixdof::MIDSIZE_RATES.1[0], "{a}");
