@@ -128,7 +128,12 @@ fn the_leg_rows_are_the_inverse_kinematics_linearisation() {
     // chord) plus second order: it shrinks at least linearly, and is small.
     assert!(err(1.0) < 2e-3, "{}", err(1.0));
     for sc in [0.5, 0.25, 0.125] {
-        assert!(err(sc) <= 1.5 * sc * err(1.0), "{sc}: {} vs {}", err(sc), err(1.0));
+        assert!(
+            err(sc) <= 1.5 * sc * err(1.0),
+            "{sc}: {} vs {}",
+            err(sc),
+            err(1.0)
+        );
     }
     // About neutral (where J is exact) it is second order.
     let err0 = |s: f64| {
