@@ -86,6 +86,29 @@ pub fn channel_limits(channel: crate::Channel, limits: &Limits, prefix: &str) ->
     out
 }
 
+/// The limits of a position box `half_widths` (order `x, y, z, roll, pitch, yaw`) with one
+/// velocity limit and one acceleration limit on every axis (no configuration field named): what
+/// the rate derivations ([`crate::sixdof::derive_rates`], [`crate::legs::derive_acceleration`])
+/// certify.
+pub fn uniform_limits(half_widths: &[f64; 6], velocity: f64, acceleration: f64) -> Vec<AxisLimit> {
+    let mut out = Vec::with_capacity(18);
+    for axis in Axis::ALL {
+        for (bound, value) in [
+            (Bound::Position, half_widths[axis.index()]),
+            (Bound::Velocity, velocity),
+            (Bound::Acceleration, acceleration),
+        ] {
+            out.push(AxisLimit {
+                field: String::new(),
+                axis,
+                bound,
+                value,
+            });
+        }
+    }
+    out
+}
+
 /// The position half-widths and rate box of a set of limits (axes without a limit are pinned at
 /// neutral and at rest).
 pub fn boxes(limits: &[AxisLimit]) -> ([f64; 6], RateBox) {

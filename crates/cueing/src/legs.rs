@@ -116,23 +116,8 @@ pub fn derive_acceleration(
     velocity: f64,
     dt: f64,
 ) -> Result<f64, CueingError> {
-    use crate::actuators::{AxisLimit, Bound};
     let ok = |a: f64| -> Result<bool, CueingError> {
-        let mut l = Vec::with_capacity(18);
-        for axis in mca_hexapod::Axis::ALL {
-            for (bound, value) in [
-                (Bound::Position, axes[axis.index()]),
-                (Bound::Velocity, velocity),
-                (Bound::Acceleration, a),
-            ] {
-                l.push(AxisLimit {
-                    field: String::new(),
-                    axis,
-                    bound,
-                    value,
-                });
-            }
-        }
+        let l = crate::actuators::uniform_limits(axes, velocity, a);
         Ok(crate::actuators::check_rates_only(geometry, &l, dt)?.is_none())
     };
     let (mut lo, mut hi) = (0.0, 1000.0);

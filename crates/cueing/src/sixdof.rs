@@ -150,27 +150,9 @@ pub fn derive_rates(
     velocity: f64,
     dt: f64,
 ) -> Result<([f64; 6], [f64; 6]), CueingError> {
-    use crate::actuators::{AxisLimit, Bound};
-    let at = |a: f64| {
-        let mut out = Vec::with_capacity(18);
-        for axis in Axis::ALL {
-            for (bound, value) in [
-                (Bound::Position, half_widths[axis.index()]),
-                (Bound::Velocity, velocity),
-                (Bound::Acceleration, a),
-            ] {
-                out.push(AxisLimit {
-                    field: String::new(),
-                    axis,
-                    bound,
-                    value,
-                });
-            }
-        }
-        out
-    };
     let ok = |a: f64| -> Result<bool, CueingError> {
-        Ok(crate::actuators::check(geometry, &at(a), dt)?.is_none())
+        let l = crate::actuators::uniform_limits(half_widths, velocity, a);
+        Ok(crate::actuators::check(geometry, &l, dt)?.is_none())
     };
     let mut hi = 1.0;
     while hi < 1e6 && ok(hi)? {
