@@ -109,6 +109,24 @@ pub fn uniform_limits(half_widths: &[f64; 6], velocity: f64, acceleration: f64) 
     out
 }
 
+/// The largest `x` in `(lo, hi]` for which `ok(x)` holds, to a relative `1e-4` of `hi`, by
+/// bisection, assuming `ok` holds at `lo` (returned when it holds nowhere above) and is monotone.
+pub(crate) fn bisect_largest(
+    mut lo: f64,
+    mut hi: f64,
+    ok: impl Fn(f64) -> Result<bool, CueingError>,
+) -> Result<f64, CueingError> {
+    while hi - lo > 1e-4 * hi {
+        let mid = 0.5 * (lo + hi);
+        if ok(mid)? {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    Ok(lo)
+}
+
 /// The position half-widths and rate box of a set of limits (axes without a limit are pinned at
 /// neutral and at rest).
 pub fn boxes(limits: &[AxisLimit]) -> ([f64; 6], RateBox) {

@@ -120,18 +120,11 @@ pub fn derive_acceleration(
         let l = crate::actuators::uniform_limits(axes, velocity, a);
         Ok(crate::actuators::check_rates_only(geometry, &l, dt)?.is_none())
     };
-    let (mut lo, mut hi) = (0.0, 1000.0);
+    let hi = 1000.0;
     if ok(hi)? {
         return Ok(hi);
     }
-    while hi - lo > 1e-4 * hi {
-        let mid = 0.5 * (lo + hi);
-        if ok(mid)? {
-            lo = mid;
-        } else {
-            hi = mid;
-        }
-    }
+    let lo = crate::actuators::bisect_largest(0.0, hi, ok)?;
     if lo <= 0.0 {
         return Err(crate::config::field_err(
             "limits",

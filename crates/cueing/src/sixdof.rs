@@ -158,15 +158,7 @@ pub fn derive_rates(
     while hi < 1e6 && ok(hi)? {
         hi *= 2.0;
     }
-    let mut lo = 0.0;
-    while hi - lo > 1e-4 * hi {
-        let mid = 0.5 * (lo + hi);
-        if ok(mid)? {
-            lo = mid;
-        } else {
-            hi = mid;
-        }
-    }
+    let lo = crate::actuators::bisect_largest(0.0, hi, ok)?;
     if lo <= 0.0 {
         return Err(crate::config::field_err(
             "geometry",
