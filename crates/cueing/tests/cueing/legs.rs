@@ -8,7 +8,7 @@ use mca_cueing::channel::Channel;
 use mca_cueing::sixdof::{
     self, LEGS_ACCELERATION, LEGS_AXES, LimitsMode, SixDofConfig, SixDofRun, ValidatedSixDof,
 };
-use mca_cueing::{MotionCommand, MotionSample, MotionScenario, PlatformCommand, Scenario};
+use mca_cueing::{MotionCommand, MotionScenario, PlatformCommand, Scenario};
 use mca_hexapod::{ActuatorLimits, Geometry, Pose, SymmetricLayout};
 use proptest::prelude::*;
 
@@ -304,10 +304,7 @@ fn the_built_in_drives_keep_every_leg_inside() {
     }
 }
 
-/// A value anywhere from tiny to absurd, either sign.
-fn wild() -> impl Strategy<Value = f64> {
-    prop_oneof![-20.0..20.0f64, -1e12..1e12f64, Just(0.0), -1e3..1e3f64]
-}
+use crate::six_dof::any_input::{drive_garbage, wild};
 
 proptest! {
     #![proptest_config(ProptestConfig { cases: 16, failure_persistence: None, ..ProptestConfig::default() })]
@@ -320,23 +317,7 @@ proptest! {
         hold in 1usize..25,
     ) {
         let cfg = legs(60, 3).validate().unwrap();
-        let mut algo = sixdof::mpc(&cfg).unwrap();
-        let mut k = 0usize;
-        for r in &rows {
-            for _ in 0..hold {
-                let s = MotionSample {
-                    t: k as f64 * DT,
-                    a: [r[0], r[1], r[2]],
-                    w: [r[3], r[4], r[5]],
-                    att: [r[6], r[7], r[8]],
-                    att_known: [true, true, true],
-                };
-                algo.step(&s).unwrap();
-                let st = algo.last();
-                prop_assert!(!st.leg_violation && !st.cartesian_violation, "step {k}: {:?} {:?}", st.pose, st.legs);
-                k += 1;
-            }
-        }
+        drive_garbage(&cfg, &rows, hold)?;
     }
 }
 

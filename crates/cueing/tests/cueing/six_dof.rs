@@ -412,13 +412,45 @@ fn every_library_drive_is_cued_inside_the_platform() {
     }
 }
 
-mod any_input {
+pub(crate) mod any_input {
     use super::*;
     use proptest::prelude::*;
 
     /// A value anywhere from tiny to absurd, either sign.
-    fn wild() -> impl Strategy<Value = f64> {
+    pub(crate) fn wild() -> impl Strategy<Value = f64> {
         prop_oneof![-20.0..20.0f64, -1e12..1e12f64, Just(0.0), -1e3..1e3f64]
+    }
+
+    /// Runs the 6-DoF MPC of `cfg` on `rows` (nine values: `a`, `w`, attitude), each held for
+    /// `hold` steps, and fails at the first step with a leg or Cartesian violation.
+    pub(crate) fn drive_garbage(
+        cfg: &mca_cueing::sixdof::ValidatedSixDof,
+        rows: &[[f64; 9]],
+        hold: usize,
+    ) -> Result<(), TestCaseError> {
+        let mut algo = sixdof::mpc(cfg).unwrap();
+        let mut k = 0usize;
+        for r in rows {
+            for _ in 0..hold {
+                let s = MotionSample {
+                    t: k as f64 * DT,
+                    a: [r[0], r[1], r[2]],
+                    w: [r[3], r[4], r[5]],
+                    att: [r[6], r[7], r[8]],
+                    att_known: [true, true, true],
+                };
+                algo.step(&s).unwrap();
+                let st = algo.last();
+                prop_assert!(
+                    !st.leg_violation && !st.cartesian_violation,
+                    "step {k}: {:?} {:?}",
+                    st.pose,
+                    st.legs
+                );
+                k += 1;
+            }
+        }
+        Ok(())
     }
 
     proptest! {
@@ -433,23 +465,7 @@ mod any_input {
             hold in 1usize..25,
         ) {
             let cfg = SixDofConfig::default().with_horizons(60, 3).validate().unwrap();
-            let mut algo = sixdof::mpc(&cfg).unwrap();
-            let mut k = 0usize;
-            for r in &rows {
-                for _ in 0..hold {
-                    let s = MotionSample {
-                        t: k as f64 * DT,
-                        a: [r[0], r[1], r[2]],
-                        w: [r[3], r[4], r[5]],
-                        att: [r[6], r[7], r[8]],
-                        att_known: [true, true, true],
-                    };
-                    algo.step(&s).unwrap();
-                    let st = algo.last();
-                    prop_assert!(!st.leg_violation && !st.cartesian_violation, "step {k}: {:?}", st.pose);
-                    k += 1;
-                }
-            }
+            drive_garbage(&cfg, &rows, hold)?;
         }
     }
 }
