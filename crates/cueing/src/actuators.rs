@@ -352,24 +352,31 @@ pub fn certify(
             format!("these limits could not be certified for the {geometry_name} hexapod's legs"),
         ),
     };
-    // Every field of the failing kinds whose lowering alone certifies the limits, furthest above
-    // its largest admissible value first.
-    let mut fixes: Vec<(usize, f64)> = Vec::new();
-    for (i, l) in limits.iter().enumerate() {
-        if bounds.contains(&l.bound) && l.value > 0.0 {
-            if let Some(b) = largest_admissible(geometry, limits, i, dt)? {
-                if b < l.value {
-                    fixes.push((i, b));
-                }
-            }
-        }
-    }
     let presets = presets();
     let changed = |i: usize| {
         !presets
             .iter()
             .any(|p| p.field == limits[i].field && p.value == limits[i].value)
     };
+    // Every field of the failing kinds whose lowering alone certifies the limits, the changed
+    // ones first, furthest above its largest admissible value first. The message names three:
+    // when three changed fields have a fix, the unchanged ones cannot be among them and are not
+    // searched (each search is a bisection of certifications).
+    let mut fixes: Vec<(usize, f64)> = Vec::new();
+    for pass_changed in [true, false] {
+        if !pass_changed && fixes.len() >= 3 {
+            break;
+        }
+        for (i, l) in limits.iter().enumerate() {
+            if changed(i) == pass_changed && bounds.contains(&l.bound) && l.value > 0.0 {
+                if let Some(b) = largest_admissible(geometry, limits, i, dt)? {
+                    if b < l.value {
+                        fixes.push((i, b));
+                    }
+                }
+            }
+        }
+    }
     fixes.sort_by(|a, b| {
         let r = |&(i, v): &(usize, f64)| (changed(i), limits[i].value / v);
         let (ra, rb) = (r(a), r(b));

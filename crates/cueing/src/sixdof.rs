@@ -257,7 +257,8 @@ pub const MIDSIZE_DEFAULTS: PlatformDefaults = PlatformDefaults {
 /// 0.1047 rad on every axis (certified: [`derive_box`] stops at the scale 1), 0.2 m/s or rad/s
 /// (its legs do not follow [`SIX_DOF_VELOCITY`] on every axis at once with the assumed 1 m/s)
 /// and 1.74 m/s² or rad/s² (its legs' 10 m/s²), the same in both modes (the legs-mode domain
-/// [`LEGS_AXES`] is this box). A test re-derives it.
+/// [`LEGS_AXES`] is this box). A test checks each certified and the next value on its rounding
+/// grid not.
 pub const SIMONA_DEFAULTS: PlatformDefaults = PlatformDefaults {
     box_half_widths: [0.15, 0.15, 0.15, 0.1047, 0.1047, 0.1047],
     box_rates: ([0.2; 6], [1.74; 6]),
@@ -307,7 +308,8 @@ impl PlatformDefaults {
 
     /// The defaults of a built-in geometry at the presets' `dt = 0.01` s: [`MIDSIZE_DEFAULTS`]
     /// or [`SIMONA_DEFAULTS`], the results of [`PlatformDefaults::derive`] shipped as
-    /// constants (deriving takes seconds; a test re-derives both).
+    /// constants (deriving takes seconds; the tests re-derive the midsize ones and check the SIMONA
+    /// ones tight).
     pub const fn of(preset: GeometryPreset) -> Self {
         match preset {
             GeometryPreset::Midsize => MIDSIZE_DEFAULTS,

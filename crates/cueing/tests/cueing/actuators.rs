@@ -4,7 +4,7 @@
 //! acceleration limit (checked by inverse kinematics and finite differences at every step,
 //! independently of the certificate).
 
-use mca_cueing::sixdof::{self, MIDSIZE_BOX, MIDSIZE_RATES, SIX_DOF_VELOCITY, SixDofConfig};
+use mca_cueing::sixdof::{self, SixDofConfig};
 use mca_cueing::{
     Channel, CueingConfig, CueingError, MotionScenario, Scenario, WashoutConfig,
     config::ACTUATOR_RATES,
@@ -78,14 +78,7 @@ fn presets_are_certified_and_rederived() {
     let l = CueingConfig::default().limits;
     assert_eq!([l.v_max, l.w_max, l.a_max, l.alpha_max], ACTUATOR_RATES);
     SixDofConfig::default().validate().unwrap();
-    let (v, a) =
-        sixdof::derive_rates(&Geometry::midsize(), &MIDSIZE_BOX, SIX_DOF_VELOCITY, 0.01).unwrap();
-    assert_eq!(v, MIDSIZE_RATES.0);
-    // Rounded down to 3 digits.
-    assert!(
-        a[0] >= MIDSIZE_RATES.1[0] && a[0] < MIDSIZE_RATES.1[0] + 0.01,
-        "{a:?}"
-    );
+    // (The 6-DoF rates are re-derived by platforms::the_midsize_constants_are_what_the_derivation_gives.)
     // Twice the 6-DoF acceleration is not certified.
     let mut six = SixDofConfig::default();
     six[Channel::Lateral].limits.a_max *= 2.0;

@@ -7,7 +7,7 @@ use mca_cueing::sixdof::{
     self, GeometryPreset, LEGS_ACCELERATION, LEGS_AXES, LimitsMode, MIDSIZE_BOX, MIDSIZE_RATES,
     PlatformDefaults, SixDofConfig,
 };
-use mca_cueing::{Channel, CueingError, MotionScenario};
+use mca_cueing::{Channel, CueingError, MotionScenario, actuators};
 use mca_hexapod::{Geometry, InscribedBoxSettings, Pose};
 
 #[test]
@@ -34,84 +34,104 @@ fn the_midsize_constants_are_what_the_derivation_gives() {
     );
 }
 
+/// Each certificate of the large platform costs ~0.1 s (its box is wide), so deriving its
+/// defaults by bisection takes tens of them; the derivation itself is tested on the midsize
+/// hexapod (above). Here the shipped SIMONA constants are checked to be what that derivation
+/// stands for: each certified, and the next value on its rounding grid not — the velocity's
+/// (2 significant digits), the accelerations' (3), the box at Table I (where `derive_box`
+/// stops).
 #[test]
 fn the_simona_defaults_are_certified_and_tight() {
+    let g = Geometry::simona();
     let d = PlatformDefaults::of(GeometryPreset::Simona);
-    // The shipped constants are what the derivation gives.
-    assert_eq!(
-        d,
-        PlatformDefaults::derive(&Geometry::simona(), 0.01).unwrap()
-    );
     assert_eq!(d, sixdof::SIMONA_DEFAULTS);
     // The large simulator holds Table I on every axis at once (derive_box caps the scale at 1).
     assert_eq!(
         d.box_half_widths,
         [0.15, 0.15, 0.15, 0.1047, 0.1047, 0.1047]
     );
+    assert_eq!(LEGS_AXES, d.box_half_widths);
     let margin = InscribedBoxSettings {
         stroke_margin: sixdof::STROKE_MARGIN,
         ..InscribedBoxSettings::default()
     };
     assert!(
-        Geometry::simona()
-            .check_box(&d.box_half_widths, &margin)
+        g.check_box(&d.box_half_widths, &margin)
             .unwrap()
             .is_certified()
     );
+    assert_eq!(
+        sixdof::derive_box(&g, sixdof::STROKE_MARGIN).unwrap(),
+        d.box_half_widths
+    );
+    // One velocity and one acceleration on every axis, as the derivation gives them.
+    assert_eq!(
+        d.box_rates,
+        ([d.legs_velocity; 6], [d.legs_acceleration; 6])
+    );
+    let (v, a) = (d.legs_velocity, d.legs_acceleration);
+    let boxed = |v: f64, a: f64| {
+        actuators::check(
+            &g,
+            &actuators::uniform_limits(&d.box_half_widths, v, a),
+            0.01,
+        )
+        .unwrap()
+    };
+    let rates = |v: f64, a: f64| {
+        actuators::check_rates_only(&g, &actuators::uniform_limits(&LEGS_AXES, v, a), 0.01).unwrap()
+    };
+    // The legs of the large platform cannot follow 0.25 m/s and rad/s on every axis at once
+    // with 1 m/s (its lever arms are 1.6 m): the velocity is the largest 2-digit one they
+    // follow (with the derivation's probe acceleration of 1e-3).
+    assert!((0.1..sixdof::SIX_DOF_VELOCITY).contains(&v), "{v}");
+    assert_eq!(boxed(v, 1e-3), None);
+    assert!(boxed(v + 0.01, 1e-3).is_some());
+    assert_eq!(rates(v, 1e-3), None);
+    assert!(rates(v + 0.01, 1e-3).is_some());
+    // The acceleration is the largest 3-digit one certified with that velocity, in both modes.
+    assert_eq!(boxed(v, a), None);
+    assert!(boxed(v, a + 0.01).is_some());
+    assert_eq!(rates(v, a), None);
+    assert!(rates(v, a + 0.01).is_some());
+
     for mode in [LimitsMode::Box, LimitsMode::Legs] {
         let cfg = SixDofConfig::for_platform(GeometryPreset::Simona, mode);
-        let v = cfg.validate().unwrap();
-        assert_eq!(v.geometry(), &Geometry::simona());
-        assert_eq!(v.geometry_preset(), GeometryPreset::Simona);
-        let (want_box, want_v, want_a) = match mode {
-            LimitsMode::Box => (d.box_half_widths, d.box_rates.0[0], d.box_rates.1[0]),
-            LimitsMode::Legs => (LEGS_AXES, d.legs_velocity, d.legs_acceleration),
+        let val = cfg.validate().unwrap();
+        assert_eq!(val.geometry(), &Geometry::simona());
+        assert_eq!(val.geometry_preset(), GeometryPreset::Simona);
+        let want_box = match mode {
+            LimitsMode::Box => d.box_half_widths,
+            LimitsMode::Legs => LEGS_AXES,
         };
-        assert_eq!(v.half_widths(), &want_box);
+        assert_eq!(val.half_widths(), &want_box);
         for c in Channel::ALL {
             let l = &cfg[c].limits;
             let (t, r) = c.hexapod_axes();
-            assert_eq!((l.a_max, l.alpha_max), (want_a, want_a), "{c}");
+            assert_eq!((l.a_max, l.alpha_max), (a, a), "{c}");
             if t.is_some() {
-                assert_eq!(l.v_max, want_v, "{c}");
+                assert_eq!(l.v_max, v, "{c}");
             }
             if r.is_some() {
-                assert_eq!(l.w_max, want_v, "{c}");
+                assert_eq!(l.w_max, v, "{c}");
             }
         }
-        // The legs of the large platform cannot follow 0.25 m/s and rad/s on every axis at
-        // once with 1 m/s (its lever arms are 1.6 m): the velocity is the largest they follow.
-        assert!(
-            (0.1..sixdof::SIX_DOF_VELOCITY).contains(&want_v),
-            "{want_v}"
-        );
-        if mode == LimitsMode::Legs {
-            // (Refusals in legs mode are slow to prove: the box mode checks them below.)
-            continue;
-        }
-        let mut faster = cfg.clone();
-        for c in Channel::ALL {
-            let (t, r) = c.hexapod_axes();
-            let l = &mut faster[c].limits;
-            if t.is_some() {
-                l.v_max = sixdof::SIX_DOF_VELOCITY;
-            }
-            if r.is_some() {
-                l.w_max = sixdof::SIX_DOF_VELOCITY;
-            }
-        }
-        assert!(faster.validate().is_err());
-        // 2 % more acceleration on every axis is not certified (the defaults are rounded down
-        // by < 1 %).
-        let mut more = cfg.clone();
-        for c in Channel::ALL {
-            let l = &mut more[c].limits;
-            (l.a_max, l.alpha_max) = (want_a * 1.02, want_a * 1.02);
-        }
-        let e = more.validate().unwrap_err();
-        assert!(matches!(e, CueingError::InvalidConfig { .. }), "{e}");
-        assert!(e.to_string().contains("simona hexapod"), "{e}");
     }
+    // Validation refuses the midsize velocity on SIMONA, naming its legs.
+    let mut faster = SixDofConfig::for_platform(GeometryPreset::Simona, LimitsMode::Box);
+    for c in Channel::ALL {
+        let (t, r) = c.hexapod_axes();
+        let l = &mut faster[c].limits;
+        if t.is_some() {
+            l.v_max = sixdof::SIX_DOF_VELOCITY;
+        }
+        if r.is_some() {
+            l.w_max = sixdof::SIX_DOF_VELOCITY;
+        }
+    }
+    let e = faster.validate().unwrap_err();
+    assert!(matches!(e, CueingError::InvalidConfig { .. }), "{e}");
+    assert!(e.to_string().contains("simona hexapod"), "{e}");
 }
 
 #[test]
