@@ -110,6 +110,13 @@ fn tune_refuses_a_target_the_channel_lacks_before_any_work() {
 fn tuned_channel_loads_in_simulate6(channel: &str) {
     let d = temp_dir(&format!("best-{channel}"));
     let t = d.join("tune");
+    // The start of the lap: the configuration is what is checked, not the fit (its first heave
+    // is at 51 s; a drive without the channel's motion cannot be tuned).
+    let samples = if channel == "vertical" {
+        "6000"
+    } else {
+        "3000"
+    };
     let o = mca!()
         .args([
             "tune",
@@ -120,7 +127,17 @@ fn tuned_channel_loads_in_simulate6(channel: &str) {
             "--algo",
             "ga",
         ])
-        .args(["--pop", "4", "--iters", "1", "--runs", "1", "--out"])
+        .args([
+            "--pop",
+            "4",
+            "--iters",
+            "1",
+            "--runs",
+            "1",
+            "--samples",
+            samples,
+        ])
+        .arg("--out")
         .arg(&t)
         .output()
         .unwrap();
@@ -193,7 +210,17 @@ fn tuned_channel_loads_in_simulate6(channel: &str) {
             "ga",
         ])
         .args([
-            "--pop", "4", "--iters", "1", "--runs", "1", "--span", "0.1", "--config",
+            "--pop",
+            "4",
+            "--iters",
+            "1",
+            "--runs",
+            "1",
+            "--span",
+            "0.1",
+            "--samples",
+            samples,
+            "--config",
         ])
         .arg(t.join("best.toml"))
         .arg("--out")
