@@ -91,16 +91,27 @@ pub fn derive_box(geometry: &Geometry, margin: f64) -> Result<[f64; 6], CueingEr
         }
         h
     };
-    let ok = |s: f64| -> Result<bool, CueingError> {
-        Ok(geometry.check_box(&at(s), &settings)?.is_certified())
-    };
-    if !ok(0.0)? {
+    if !geometry.check_box(&at(0.0), &settings)?.is_certified() {
         return Err(crate::config::field_err(
             "geometry",
             "…",
             "Table I's longitudinal box is not inside the legs' strokes",
         ));
     }
+    largest_certified(geometry, &settings, at)
+}
+
+/// `at(s)` for the largest `s ∈ [0, 1]` (to a relative 1e-3, by bisection; 1 itself if it is
+/// certified) for which [`Geometry::check_box`] certifies the box `at(s)`, assuming `at(0)` is
+/// certified and the boxes grow with `s`.
+fn largest_certified(
+    geometry: &Geometry,
+    settings: &InscribedBoxSettings,
+    at: impl Fn(f64) -> [f64; 6],
+) -> Result<[f64; 6], CueingError> {
+    let ok = |s: f64| -> Result<bool, CueingError> {
+        Ok(geometry.check_box(&at(s), settings)?.is_certified())
+    };
     if ok(1.0)? {
         return Ok(at(1.0));
     }
@@ -114,6 +125,35 @@ pub fn derive_box(geometry: &Geometry, margin: f64) -> Result<[f64; 6], CueingEr
         }
     }
     Ok(at(lo))
+}
+
+/// The largest certified box of the shape `shape` (half-widths, order `x, y, z, roll, pitch,
+/// yaw`; m and rad): `s · shape` for the largest `s ≤ 1` (so no axis exceeds `shape`; to a
+/// relative 1e-3, by bisection) for which [`Geometry::check_box`] certifies it with the stroke
+/// margin `margin`, rounded down to 4 decimals as the defaults are. What a box-shape search
+/// (`mca_tuning::box_shape`) evaluates.
+///
+/// # Errors
+/// [`CueingError::InvalidConfig`] naming `shape` if a value is not finite and positive; the
+/// hexapod's errors for invalid settings.
+pub fn derive_box_along(
+    geometry: &Geometry,
+    shape: &[f64; 6],
+    margin: f64,
+) -> Result<[f64; 6], CueingError> {
+    if shape.iter().any(|w| !(w.is_finite() && *w > 0.0)) {
+        return Err(crate::config::field_err(
+            "shape",
+            format!("{shape:?}"),
+            "every half-width must be finite and positive",
+        ));
+    }
+    let settings = InscribedBoxSettings {
+        stroke_margin: margin,
+        ..InscribedBoxSettings::default()
+    };
+    let b = largest_certified(geometry, &settings, |s| shape.map(|w| s * w))?;
+    Ok(b.map(|h| round_down(h, 1e4)))
 }
 
 /// [`derive_box`] for the crate's midsize geometry ([`Geometry::midsize`]) with
@@ -294,16 +334,33 @@ impl PlatformDefaults {
     /// Those of the derivations (a geometry whose legs cannot hold Table I's longitudinal box).
     pub fn derive(geometry: &Geometry, dt: f64) -> Result<Self, CueingError> {
         let box_half_widths = derive_box(geometry, STROKE_MARGIN)?.map(|h| round_down(h, 1e4));
-        let velocity = default_velocity(geometry, &box_half_widths, dt, false)?;
-        let (v, a) = derive_rates(geometry, &box_half_widths, velocity, dt)?;
+        let box_rates = Self::box_rates(geometry, &box_half_widths, dt)?;
         let legs_velocity = default_velocity(geometry, &LEGS_AXES, dt, true)?;
         let legs = crate::legs::derive_acceleration(geometry, &LEGS_AXES, legs_velocity, dt)?;
         Ok(Self {
             box_half_widths,
-            box_rates: (v, a.map(round_down_3)),
+            box_rates,
             legs_velocity,
             legs_acceleration: round_down_3(legs),
         })
+    }
+
+    /// The rates of the defaults for a given position box `half_widths`, as
+    /// [`PlatformDefaults::derive`] gives them for its own box: the common velocity limit
+    /// ([`SIX_DOF_VELOCITY`] or the largest the legs follow, 2 significant digits) and the
+    /// largest common acceleration certified with it ([`derive_rates`]), rounded down to 3
+    /// significant digits. Returns `(velocity, acceleration)`, order `x, y, z, roll, pitch, yaw`.
+    ///
+    /// # Errors
+    /// Those of the derivations (no positive velocity or acceleration is certified).
+    pub fn box_rates(
+        geometry: &Geometry,
+        half_widths: &[f64; 6],
+        dt: f64,
+    ) -> Result<([f64; 6], [f64; 6]), CueingError> {
+        let velocity = default_velocity(geometry, half_widths, dt, false)?;
+        let (v, a) = derive_rates(geometry, half_widths, velocity, dt)?;
+        Ok((v, a.map(round_down_3)))
     }
 
     /// The defaults of a built-in geometry at the presets' `dt = 0.01` s: [`MIDSIZE_DEFAULTS`]
@@ -488,15 +545,24 @@ impl SixDofConfig {
         }
         let d = PlatformDefaults::of(self.platform);
         let legs = self.limits == LimitsMode::Legs;
-        let (axes, (v, a)) = if legs {
+        let (axes, rates) = if legs {
             (LEGS_AXES, ([d.legs_velocity; 6], [d.legs_acceleration; 6]))
         } else {
             (d.box_half_widths, d.box_rates)
         };
+        self.set_axis_limits(&axes, rates);
+    }
+
+    /// Set every channel's position, rate and acceleration limits from per-axis values (order
+    /// `x, y, z, roll, pitch, yaw`; `axes` the position half-widths, `(v, a)` the velocity and
+    /// acceleration limits): each channel takes its hexapod axes' values
+    /// ([`Channel::hexapod_axes`]), and both of its acceleration limits are set (the unused
+    /// one from the `x` axis). Not validated here: [`SixDofConfig::validate`] certifies them.
+    pub fn set_axis_limits(&mut self, axes: &[f64; 6], (v, a): ([f64; 6], [f64; 6])) {
         for c in Channel::ALL {
             let (t, r) = c.hexapod_axes();
             let l = &mut self.get_mut(c).limits;
-            // Both accelerations on every channel (its unused half keeps the channel's own).
+            // Both accelerations on every channel (the unused one takes the x axis's).
             l.a_max = t.map_or(a[0], |t| a[t.index()]);
             l.alpha_max = r.map_or(a[0], |r| a[r.index()]);
             if let Some(t) = t {

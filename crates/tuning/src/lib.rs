@@ -48,6 +48,7 @@
 //! # Ok::<(), mca_tuning::TuningError>(())
 //! ```
 
+pub mod box_shape;
 pub mod comparison;
 pub mod cost;
 pub mod error;

@@ -1,6 +1,7 @@
 //! The integration tests of `mca-tuning`, one test binary (one link of the dependency
 //! tree) with a module per subject; run one with `cargo test -p mca-tuning --test tuning <module>::`.
 
+mod box_shape;
 mod fidelity;
 mod omct;
 mod resume;
