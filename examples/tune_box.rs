@@ -2,9 +2,12 @@
 //! certificate (`mca_tuning::box_shape`), with the GA, and prints the best box, its rates, the
 //! objective against the shipped box's, and a `--config` file for `mca compare --channels all`.
 //!
-//! `cargo run --release --example tune_box -- DIR [--pop N] [--iters N] [--seed S] [--out FILE]`
+//! `cargo run --release --example tune_box -- DIR [--pop N] [--iters N] [--seed S] [--out FILE]
+//! [--validate VDIR] [--point X1,…,X6]`
 //!
-//! `DIR` holds the training drives (`*.csv`, 6-DoF columns). Every candidate is certified by
+//! `DIR` holds the training drives (`*.csv`, 6-DoF columns); with `--validate`, the shipped and
+//! the best box are also scored on the drives of `VDIR` (the choice between them is made there);
+//! `--point` scores a given search point (six fractions of the per-axis reach) instead of searching. Every candidate is certified by
 //! construction; the objective is the mean normalised sensation error (see the module's docs).
 
 use mca::cueing::MotionScenario;
@@ -15,6 +18,7 @@ use mca::tuning::box_shape::BoxShapeProblem;
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let (mut dir, mut pop, mut iters, mut seed, mut out) = (None, 12, 8, 1u64, None);
+    let (mut validate, mut point) = (None, None::<Vec<f64>>);
     let mut it = args.iter();
     while let Some(a) = it.next() {
         let mut next = || it.next().ok_or(format!("{a} needs a value"));
@@ -23,21 +27,24 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             "--iters" => iters = next()?.parse()?,
             "--seed" => seed = next()?.parse()?,
             "--out" => out = Some(next()?.clone()),
+            "--validate" => validate = Some(next()?.clone()),
+            "--point" => {
+                point = Some(
+                    next()?
+                        .split(',')
+                        .map(str::parse)
+                        .collect::<Result<_, _>>()?,
+                )
+            }
             d => dir = Some(d.to_string()),
         }
     }
-    let dir = dir.ok_or("usage: tune_box DIR [--pop N] [--iters N] [--seed S] [--out FILE]")?;
+    let dir = dir.ok_or(
+        "usage: tune_box DIR [--pop N] [--iters N] [--seed S] [--out FILE] [--validate VDIR]",
+    )?;
     let base = SixDofConfig::default();
     let dt = base.validate()?.dt();
-    let mut paths: Vec<_> = std::fs::read_dir(&dir)?
-        .filter_map(|e| e.ok().map(|e| e.path()))
-        .filter(|p| p.extension().is_some_and(|x| x == "csv"))
-        .collect();
-    paths.sort();
-    let drives = paths
-        .iter()
-        .map(|p| MotionScenario::from_csv_path(p, dt))
-        .collect::<Result<Vec<_>, _>>()?;
+    let drives = read_dir(&dir, dt)?;
     println!("{} training drives from {dir}", drives.len());
     let t0 = std::time::Instant::now();
     let problem = BoxShapeProblem::new(base, drives)?;
@@ -46,22 +53,44 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         "shipped box {:?} (rates {:?}): J = {:?}",
         reference.half_widths, reference.rates, reference.j
     );
-    let r = Runner::new(&problem)
-        .seed(seed)
-        .max_iterations(iters)
-        .run(Ga::new(pop))?;
-    let best = problem.score(&r.best_point)?;
+    let best_point = match point {
+        Some(p) => p,
+        None => {
+            let r = Runner::new(&problem)
+                .seed(seed)
+                .max_iterations(iters)
+                .run(Ga::new(pop))?;
+            println!(
+                "GA (pop {pop}, {iters} iterations, seed {seed}): {} evaluations, {:.0} s",
+                r.evaluations,
+                t0.elapsed().as_secs_f64()
+            );
+            r.best_point
+        }
+    };
+    let best = problem.score(&best_point)?;
     println!(
-        "GA (pop {pop}, {iters} iterations, seed {seed}): {} evaluations, {:.0} s",
-        r.evaluations,
-        t0.elapsed().as_secs_f64()
+        "best point {}",
+        best_point
+            .iter()
+            .map(|x| x.to_string())
+            .collect::<Vec<_>>()
+            .join(",")
     );
-    println!("best point {:?}", r.best_point);
     println!(
         "best box {:?} (rates {:?}): J = {:?} ({:?} for the shipped box)",
         best.half_widths, best.rates, best.j, reference.j
     );
-    let (cfg, _, _) = problem.candidate(&r.best_point)?;
+    if let Some(vdir) = validate {
+        let v = BoxShapeProblem::new(SixDofConfig::default(), read_dir(&vdir, dt)?)?;
+        println!(
+            "validation ({} drives of {vdir}): J = {:?} for the best box, {:?} for the shipped box",
+            v.drives().len(),
+            v.score(&best_point)?.j,
+            v.score_base()?.j
+        );
+    }
+    let (cfg, _, _) = problem.candidate(&best_point)?;
     let text = cfg.to_toml_string();
     match out {
         Some(path) => {
@@ -74,4 +103,17 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         None => print!("{text}"),
     }
     Ok(())
+}
+
+/// The 6-DoF drives (`*.csv`) of `dir`, in name order, resampled to `dt`.
+fn read_dir(dir: &str, dt: f64) -> Result<Vec<MotionScenario>, Box<dyn std::error::Error>> {
+    let mut paths: Vec<_> = std::fs::read_dir(dir)?
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.extension().is_some_and(|x| x == "csv"))
+        .collect();
+    paths.sort();
+    Ok(paths
+        .iter()
+        .map(|p| MotionScenario::from_csv_path(p, dt))
+        .collect::<Result<Vec<_>, _>>()?)
 }

@@ -114,10 +114,7 @@ impl BoxShapeProblem {
     /// # Errors
     /// A wrong length or a value outside `[X_MIN, 1]` ([`TuningError::InvalidSetting`]); the
     /// derivations' errors.
-    pub fn candidate(
-        &self,
-        x: &[f64],
-    ) -> Result<(SixDofConfig, [f64; 6], Rates), TuningError> {
+    pub fn candidate(&self, x: &[f64]) -> Result<(SixDofConfig, [f64; 6], Rates), TuningError> {
         let bad = |reason: &str| TuningError::InvalidSetting {
             field: "x",
             value: format!("{x:?}"),
