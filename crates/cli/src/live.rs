@@ -11,7 +11,7 @@
 use crate::status::{self, Safety};
 use crate::{AlgorithmArg, ControllerArgs, ReadArgs, build_config, cost};
 use anyhow::{Context, Result, bail};
-use clap::{Args, ValueEnum};
+use clap::Args;
 use mca_cueing::lap::LAP_DURATION;
 use mca_cueing::scenario::ReadOptions;
 use mca_cueing::sixdof::{SixDofConfig, ValidatedSixDof};
@@ -20,13 +20,13 @@ use mca_cueing::{
     WashoutConfig,
 };
 use mca_hexapod::Geometry;
-use mca_live::Controller;
 use mca_live::replay::{SendOptions, send_scenario};
 use mca_live::rt::{Event, Notice, Report, SenderFilter, SpinClock, run};
 use mca_live::safety::{Mode, ReturnLimits, SafetySettings};
 use mca_live::serial::{SerialSink, check_capacity};
 use mca_live::sink::{CobsPose, OutputFormat, Sink, Template, TextScale, UdpSink, parse_range};
 use mca_live::source::{UdpSource, decoder_for, encoder_for};
+use mca_live::{ChannelSet, Controller, OutputKind};
 use mca_live::{Core, CoreSettings, LoopMode, RunOptions, Sampling};
 use std::net::{SocketAddr, UdpSocket};
 use std::path::PathBuf;
@@ -40,30 +40,6 @@ const QUIET_LOOPBACK: f64 = 10.0;
 
 /// The default text template (`--output text`).
 pub const DEFAULT_TEMPLATE: &str = "A{l1}B{l2}C{l3}D{l4}E{l5}F{l6}\\n";
-
-#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
-pub enum OutputArg {
-    /// Binary packet with the pose x, y, z, roll, pitch, yaw (docs/live.md).
-    Pose,
-    /// Binary packet with the six leg lengths.
-    Legs,
-    /// Text from --template, each value mapped onto an integer range (FlyPT Mover, SimTools).
-    Text,
-    /// COBS-framed binary pose (knaufinator's ESP32 firmware): channel 0x01 and x, y, z, roll,
-    /// pitch, yaw as u16 in --range (0:4094 for that firmware), closed by 0x00.
-    Cobs,
-}
-
-impl OutputArg {
-    fn name(self) -> &'static str {
-        match self {
-            OutputArg::Pose => "pose",
-            OutputArg::Legs => "legs",
-            OutputArg::Text => "text",
-            OutputArg::Cobs => "cobs",
-        }
-    }
-}
 
 /// Builds the bench's sink once the platform end is open.
 type SinkOf = Box<dyn FnOnce(OutputFormat) -> Result<Box<dyn Sink>>>;
@@ -139,15 +115,6 @@ fn open_sink(to: &Destination, format: OutputFormat, dt: f64) -> Result<Box<dyn 
     })
 }
 
-#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
-pub enum ChannelsArg {
-    /// All four channels (surge+pitch, sway+roll, heave, yaw) of the 6-DoF configuration.
-    Six,
-    /// The longitudinal channel (surge+pitch) alone, of a longitudinal configuration; the
-    /// other axes stay at neutral.
-    Longitudinal,
-}
-
 /// Options of the controller and its safety shared by `live` and `bench-live`.
 #[derive(Args, Debug, Clone)]
 pub struct LoopArgs {
@@ -165,7 +132,7 @@ pub struct LoopArgs {
     /// The channels that cue: `six` (default; the 6-DoF configuration) or `longitudinal`
     /// (surge and pitch alone, the longitudinal configuration). Default: what --config is.
     #[arg(long, value_enum)]
-    channels: Option<ChannelsArg>,
+    channels: Option<ChannelSet>,
     /// Cueing algorithm.
     #[arg(long, value_enum, default_value = "mpc")]
     algorithm: AlgorithmArg,
@@ -225,7 +192,7 @@ pub struct LiveArgs {
     to: Destination,
     /// What to send.
     #[arg(long, value_enum, default_value = "pose")]
-    output: OutputArg,
+    output: OutputKind,
     /// Text template for --output text: {x} {y} {z} {roll} {pitch} {yaw} {l1}…{l6}, each
     /// optionally with its own integer range {l1:0:1023}; \n \r \t \\ escapes, {{ }} braces.
     /// SimTools' <Axis1a>…<Axis6a> and X-Sim's ~a01~…~a06~ are the legs 1–6 (in --range),
@@ -303,7 +270,7 @@ pub struct BenchLiveArgs {
     telemetry_rate: f64,
     /// Output form sent to the local listener.
     #[arg(long, value_enum, default_value = "pose")]
-    output: OutputArg,
+    output: OutputKind,
     /// Integer range of --output text and cobs.
     #[arg(long, value_name = "LO:HI", default_value = "0:65535")]
     range: String,
@@ -397,8 +364,8 @@ struct Built {
     controller: Controller,
     /// The text form's pose ranges (`±` per axis, order x, y, z, roll, pitch, yaw).
     scale: TextScale,
-    /// The longitudinal channel alone (a longitudinal configuration).
-    longitudinal: bool,
+    /// The channels it cues: six, or the longitudinal one alone (a longitudinal configuration).
+    channels: ChannelSet,
     dt: f64,
     /// The hexapod the legs are checked on (a 6-DoF configuration's `platform`).
     geometry: Geometry,
@@ -483,12 +450,12 @@ fn controller(a: &LoopArgs) -> Result<Built> {
     }
     let six = match &a.controller.config {
         Some(p) => match (read_live_config(p)?, a.channels) {
-            (Some(_), Some(ChannelsArg::Longitudinal)) => bail!(
+            (Some(_), Some(ChannelSet::Longitudinal)) => bail!(
                 "--channels longitudinal needs a longitudinal --config (mca simulate's format); \
                  {} is a 6-DoF configuration",
                 p.display()
             ),
-            (None, Some(ChannelsArg::Six)) => bail!(
+            (None, Some(ChannelSet::Six)) => bail!(
                 "--channels six needs a 6-DoF --config ([longitudinal], [lateral], [vertical], \
                  [yaw] tables, mca simulate --channels all --write-config); {} is a longitudinal one",
                 p.display()
@@ -505,7 +472,7 @@ fn controller(a: &LoopArgs) -> Result<Built> {
                 None
             }
         },
-        None if a.channels == Some(ChannelsArg::Longitudinal) => None,
+        None if a.channels == Some(ChannelSet::Longitudinal) => None,
         None => Some(None),
     };
     let washout = || -> Result<WashoutConfig> {
@@ -525,7 +492,7 @@ fn controller(a: &LoopArgs) -> Result<Built> {
             Built {
                 controller,
                 scale: TextScale::of_box(cfg.half_widths(), cfg.geometry()),
-                longitudinal: false,
+                channels: ChannelSet::Six,
                 dt: cfg.dt(),
                 geometry: cfg.geometry().clone(),
             }
@@ -541,7 +508,7 @@ fn controller(a: &LoopArgs) -> Result<Built> {
             Built {
                 controller: Controller::longitudinal(&cfg, algo, &geometry)?,
                 scale: TextScale::new(cfg.limits(), &geometry),
-                longitudinal: true,
+                channels: ChannelSet::Longitudinal,
                 dt: cfg.dt(),
                 geometry,
             }
@@ -549,34 +516,25 @@ fn controller(a: &LoopArgs) -> Result<Built> {
     })
 }
 
-/// The channels a controller cues, for the start line: `6-DoF` or `longitudinal only`.
-fn channels_text(b: &Built) -> &'static str {
-    if b.longitudinal {
-        "longitudinal channel only"
-    } else {
-        "6-DoF: longitudinal, lateral, vertical, yaw"
-    }
-}
-
 fn output_format(
-    o: OutputArg,
+    o: OutputKind,
     template: Option<&str>,
     range: &str,
     scale: TextScale,
 ) -> Result<OutputFormat> {
-    if template.is_some() && o != OutputArg::Text {
+    if template.is_some() && o != OutputKind::Text {
         bail!("--template is only used with --output text");
     }
     Ok(match o {
-        OutputArg::Pose => OutputFormat::Pose,
-        OutputArg::Legs => OutputFormat::Legs,
-        OutputArg::Text => {
+        OutputKind::Pose => OutputFormat::Pose,
+        OutputKind::Legs => OutputFormat::Legs,
+        OutputKind::Text => {
             let r = parse_range(range, None).context("--range")?;
             let t =
                 Template::parse(template.unwrap_or(DEFAULT_TEMPLATE), r).context("--template")?;
             OutputFormat::Text(t, scale)
         }
-        OutputArg::Cobs => {
+        OutputKind::Cobs => {
             let r = parse_range(range, None).context("--range")?;
             OutputFormat::Cobs(CobsPose::new(r, scale).context("--range")?)
         }
@@ -839,7 +797,8 @@ pub fn run_live(a: LiveArgs) -> Result<i32> {
         bail!("--sampling interpolate needs --mode fixed-rate (lock-step steps on each packet)");
     }
     let opts = run_options(&a.common, mode, a.duration, a.once)?;
-    let (dt, longitudinal, channels) = (built.dt, built.longitudinal, channels_text(&built));
+    let (dt, channels) = (built.dt, built.channels.describe());
+    let longitudinal = built.channels == ChannelSet::Longitudinal;
     let mut core = Core::with_controller(built.controller, decoder, settings)?;
     if let Some(f) = a.from {
         core.set_sender(f);
@@ -866,7 +825,7 @@ pub fn run_live(a: LiveArgs) -> Result<i32> {
         "live: listening on {listen} ({}), sending {} to {}; {} ({channels}) at {} Hz ({}); \
          loss timeout {} s, ramp {} s; Ctrl-C returns to neutral and exits",
         a.input,
-        a.output.name(),
+        a.output.as_str(),
         a.to,
         core.controller_name(),
         1.0 / dt,
@@ -1055,7 +1014,8 @@ pub fn run_bench(a: BenchLiveArgs) -> Result<i32> {
     }
     let built = controller(&a.common)?;
     let format = output_format(a.output, None, &a.range, built.scale)?;
-    let (dt, longitudinal, channels) = (built.dt, built.longitudinal, channels_text(&built));
+    let (dt, channels) = (built.dt, built.channels.describe());
+    let longitudinal = built.channels == ChannelSet::Longitudinal;
     if a.serial_pty {
         check_capacity(&format, a.baud, 1.0 / dt).context("--baud")?;
     }
@@ -1188,7 +1148,7 @@ pub fn run_bench(a: BenchLiveArgs) -> Result<i32> {
                 "telemetry_rate": a.telemetry_rate, "packets_sent": sent,
                 "packets_accepted": rep.counters.accepted, "outputs_received": got,
                 "outputs_bad": bad.load(Ordering::Relaxed),
-                "output": a.output.name(),
+                "output": a.output.as_str(),
                 "to": if a.serial_pty { "serial-pty" } else { "udp" },
                 "baud": a.serial_pty.then_some(a.baud),
                 "packets_dropped": rep.counters.dropped(),

@@ -23,6 +23,41 @@ use mca_cueing::{
 };
 use mca_hexapod::Geometry;
 
+/// The channels a live controller cues (`mca live --channels`): all four of a 6-DoF
+/// configuration ([`Controller::mpc`], [`Controller::washout`]) or the longitudinal channel
+/// alone of a longitudinal configuration ([`Controller::longitudinal`]).
+///
+/// Its names (`six`, `longitudinal`) are the same in serde and, with feature `clap`, as a
+/// `clap::ValueEnum`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
+pub enum ChannelSet {
+    /// All four channels (surge+pitch, sway+roll, heave, yaw) of the 6-DoF configuration.
+    Six,
+    /// The longitudinal channel (surge+pitch) alone, of a longitudinal configuration; the
+    /// other axes stay at neutral.
+    Longitudinal,
+}
+
+impl ChannelSet {
+    /// The name: `six` or `longitudinal`.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            ChannelSet::Six => "six",
+            ChannelSet::Longitudinal => "longitudinal",
+        }
+    }
+
+    /// What the set cues, for a start line.
+    pub fn describe(self) -> &'static str {
+        match self {
+            ChannelSet::Six => "6-DoF: longitudinal, lateral, vertical, yaw",
+            ChannelSet::Longitudinal => "longitudinal channel only",
+        }
+    }
+}
+
 /// A boxed channel algorithm the loop can move to its thread.
 pub type ChannelAlgorithm = Box<dyn CueingAlgorithm + Send>;
 

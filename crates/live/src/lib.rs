@@ -61,9 +61,9 @@ pub mod source;
 pub mod stats;
 pub mod telemetry;
 
-pub use controller::{Controller, Still};
+pub use controller::{ChannelSet, Controller, Still};
 pub use error::LiveError;
 pub use rt::{Core, CoreSettings, LoopMode, RunOptions, Sampling};
-pub use sink::{OutputFormat, PlatformOutput, Sink, Template, TemplateError};
+pub use sink::{OutputFormat, OutputKind, PlatformOutput, Sink, Template, TemplateError};
 pub use source::{Source, decoder_for, encoder_for};
 pub use telemetry::{Decoder, Encoder, Telemetry};

@@ -626,6 +626,46 @@ impl CobsPose {
     }
 }
 
+/// What is sent to the platform each step (`mca live --output`): the kind of an
+/// [`OutputFormat`] without its settings (the template, the range, the scale).
+///
+/// Its names (`pose`, `legs`, `text`, `cobs`) are the same in serde and, with feature `clap`,
+/// as a `clap::ValueEnum`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
+pub enum OutputKind {
+    /// Binary packet with the pose x, y, z, roll, pitch, yaw (docs/live.md).
+    Pose,
+    /// Binary packet with the six leg lengths.
+    Legs,
+    /// Text from --template, each value mapped onto an integer range (FlyPT Mover, SimTools).
+    Text,
+    /// COBS-framed binary pose (knaufinator's ESP32 firmware): channel 0x01 and x, y, z, roll,
+    /// pitch, yaw as u16 in --range (0:4094 for that firmware), closed by 0x00.
+    Cobs,
+}
+
+impl OutputKind {
+    /// Every kind.
+    pub const ALL: [OutputKind; 4] = [
+        OutputKind::Pose,
+        OutputKind::Legs,
+        OutputKind::Text,
+        OutputKind::Cobs,
+    ];
+
+    /// The name: `pose`, `legs`, `text` or `cobs`.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            OutputKind::Pose => "pose",
+            OutputKind::Legs => "legs",
+            OutputKind::Text => "text",
+            OutputKind::Cobs => "cobs",
+        }
+    }
+}
+
 /// How a step is written on the wire (UDP and serial sinks alike).
 #[derive(Clone, Debug, PartialEq)]
 pub enum OutputFormat {
@@ -659,6 +699,16 @@ impl OutputFormat {
             OutputFormat::Legs => binary(KIND_LEGS, &out.legs, buf),
             OutputFormat::Text(t, scale) => t.render(&out.pose, &out.legs, scale, buf),
             OutputFormat::Cobs(c) => c.encode(&out.pose, buf),
+        }
+    }
+
+    /// Its kind.
+    pub fn kind(&self) -> OutputKind {
+        match self {
+            OutputFormat::Pose => OutputKind::Pose,
+            OutputFormat::Legs => OutputKind::Legs,
+            OutputFormat::Text(..) => OutputKind::Text,
+            OutputFormat::Cobs(_) => OutputKind::Cobs,
         }
     }
 

@@ -2,9 +2,11 @@
 //! rendering and its typed refusals.
 
 use mca_cueing::MotionCommand;
+use mca_live::ChannelSet;
 use mca_live::safety::Mode;
 use mca_live::sink::{
-    OutputFormat, PlatformOutput, Template, TemplateError, TextScale, decode_output, map_to_int,
+    CobsPose, OutputFormat, OutputKind, PlatformOutput, Template, TemplateError, TextScale,
+    decode_output, map_to_int,
 };
 
 fn output() -> PlatformOutput {
@@ -127,4 +129,45 @@ fn bad_templates_are_refused_with_typed_errors() {
     // The messages name the problem.
     let e = Template::parse("A{foo}", r).unwrap_err().to_string();
     assert!(e.contains("`{foo}`") && e.contains("l1"), "{e}");
+}
+
+/// The kind of each format is the one it encodes (the binary packet's kind field; a text
+/// template's rendering; a COBS frame's delimiter), and each kind's name reads back through serde.
+#[test]
+fn output_kinds_name_the_format_and_read_back() {
+    let o = output();
+    let scale = TextScale::default();
+    let text = Template::parse("{x}", (0, 100)).unwrap();
+    let formats = [
+        OutputFormat::Pose,
+        OutputFormat::Legs,
+        OutputFormat::Text(text, scale),
+        OutputFormat::Cobs(CobsPose::new((0, 4094), scale).unwrap()),
+    ];
+    for f in &formats {
+        let mut buf = Vec::new();
+        f.encode(&o, &mut buf);
+        let k = f.kind();
+        match k {
+            OutputKind::Pose | OutputKind::Legs => {
+                let want = if k == OutputKind::Pose { 1 } else { 2 };
+                assert_eq!(decode_output(&buf).unwrap().kind, want);
+            }
+            OutputKind::Text => assert!(buf.iter().all(u8::is_ascii_digit)),
+            OutputKind::Cobs => assert_eq!(buf.last(), Some(&0)),
+        }
+    }
+    let kinds: Vec<OutputKind> = formats.iter().map(OutputFormat::kind).collect();
+    assert_eq!(kinds, OutputKind::ALL);
+    for k in OutputKind::ALL {
+        let json = serde_json::to_string(&k).unwrap();
+        assert_eq!(json, format!("\"{}\"", k.as_str()));
+        assert_eq!(serde_json::from_str::<OutputKind>(&json).unwrap(), k);
+    }
+    for c in [ChannelSet::Six, ChannelSet::Longitudinal] {
+        let json = serde_json::to_string(&c).unwrap();
+        assert_eq!(json, format!("\"{}\"", c.as_str()));
+        assert_eq!(serde_json::from_str::<ChannelSet>(&json).unwrap(), c);
+    }
+    assert!(serde_json::from_str::<OutputKind>("\"udp\"").is_err());
 }
