@@ -14,9 +14,7 @@ use crate::{ReadArgs, cost};
 use anyhow::{Context, Result, bail};
 use clap::Args;
 use mca_cueing::{CueingConfig, ReferenceMode, Scenario, ValidatedConfig, WashoutConfig};
-use mca_tuning::comparison::{
-    Cell, CompareReport, DriveResults, Entrant, GroupTally, RowReport, Standings,
-};
+use mca_tuning::comparison::{Cell, CompareReport, DriveResults, Entrant, RowReport, Standings};
 use mca_tuning::fidelity::Candidate;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -231,18 +229,6 @@ fn rows(a: &CompareArgs) -> Result<Vec<Row>> {
     Ok(rows)
 }
 
-fn f(v: f64, d: usize) -> String {
-    if v.is_finite() {
-        format!("{v:.d$}")
-    } else {
-        "—".into()
-    }
-}
-
-fn o(v: Option<f64>) -> String {
-    v.map_or("n/a".into(), |v| format!("{v:.3}"))
-}
-
 /// `mca compare`.
 /// The platform `mca compare` runs ([`crate::platform::choose`]) over its drives (directories
 /// expanded).
@@ -364,16 +350,15 @@ pub fn run(a: CompareArgs) -> Result<i32> {
     let standings = Standings::of(&entrants, &cells, &validation_drives(drives0));
 
     let cmd: Vec<String> = std::env::args().skip(1).collect();
-    let md = compare_md(&cmd, &rows, drives0, &cells, &standings);
-    std::fs::write(st.path("compare.md"), md)?;
-
-    let json = compare_json(&cmd, &rows, drives0, &cells, &standings, code)?;
+    let report = compare_report(&cmd, &rows, drives0, &cells, &standings, code);
+    std::fs::write(st.path("compare.md"), report.markdown())?;
+    let json = mca_tuning::report_json("compare.json", &report)?;
     std::fs::write(
         st.path("compare.json"),
         serde_json::to_string_pretty(&json)?,
     )?;
     st.commit()?;
-    let nv = validation_drives(drives0).len();
+    let nv = report.validation_drives();
     print_summary(&a.out, rows.len(), drives0.len(), nv, &standings);
     Ok(code)
 }
@@ -457,166 +442,20 @@ fn validation_drives(drives: &[Drive]) -> Vec<usize> {
         .collect()
 }
 
-/// `compare.md`: the algorithms, one table per drive, the wins and the pairwise tallies.
-fn compare_md(
-    cmd: &[String],
-    rows: &[Row],
-    drives0: &[Drive],
-    cells: &[Vec<Cell>],
-    standings: &Standings,
-) -> String {
-    // compare.md
-    let mut md = String::from("# Cueing algorithms compared (`mca compare`)\n\n");
-    md.push_str(&format!("Command: `mca {}`\n\n", cmd.join(" ")));
-    md.push_str(
-        "Every algorithm runs in the same closed loop (plant, vestibular models, limits certified \
-         against the legs, plausibility guard and safety envelope) as `mca simulate` and the tuning. f̂: sensed \
-         specific force (m/s²), ω̂: sensed pitch rate (rad/s), RMSE and Pearson CC against the \
-         scaled vehicle's; *above*: seconds with |ω̂ − ω̂_ref| above 3.6 °/s; *x*, *θ*: peak \
-         |x|/x_max, |θ|/θ_max; *env.*, *inf.*, *viol.*: steps changed by the safety envelope, \
-         infeasible-QP steps, samples outside the workspace or leg strokes; *step*: median \
-         step time (µs). `preview` reads the future from the recording (offline upper bound, not \
-         causal).\n\n",
-    );
-    md.push_str(&configurations_md(rows));
-    md.push('\n');
-    for (d, cells) in drives0.iter().zip(cells) {
-        md.push_str(&drive_md(d, cells));
-    }
-    md.push_str(&summary_md(drives0, standings));
-    md
-}
-
-/// The table of the algorithms compared and their configurations.
-fn configurations_md(rows: &[Row]) -> String {
-    let mut md = String::new();
-    md.push_str("| algorithm | configuration |\n|---|---|\n");
-    for r in rows {
-        let what = match (&r.file, &r.candidate) {
-            (Some(p), _) => format!("`{}`", p.display()),
-            (None, Candidate::Mpc(c)) if c.reference == ReferenceMode::Preview => {
-                "the first `--config` (or the default) with `reference = \"preview\"` (and no excess split)".into()
-            }
-            (None, Candidate::Mpc(c)) if *c == CueingConfig::paper() => {
-                "`CueingConfig::paper()` (the study's fixed weights)".into()
-            }
-            (None, Candidate::Mpc(_)) => "`CueingConfig::default()`".into(),
-            (None, Candidate::Washout(_)) => "`WashoutConfig::default()`".into(),
-        };
-        md.push_str(&format!("| {} | {what} |\n", r.label));
-    }
-    md
-}
-
-/// One drive's table: every algorithm's numbers on it.
-fn drive_md(d: &Drive, cells: &[Cell]) -> String {
-    let mut md = String::new();
-    md.push_str(&format!(
-        "## {} ({}, {:.1} s, {} samples{})\n\n",
-        d.scenario.name(),
-        d.split.as_str(),
-        d.scenario.duration(),
-        d.scenario.len(),
-        if d.scenario.theta().is_some() {
-            ", vehicle pitch recorded"
-        } else {
-            ""
-        }
-    ));
-    md.push_str(
-        "| algorithm | f̂ RMSE | f̂ CC | ω̂ RMSE | ω̂ CC | above (s) | x | θ | env. | inf. | viol. | step (µs) |\n\
-         |---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n",
-    );
-    for c in cells {
-        md.push_str(&format!(
-            "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |\n",
-            c.row,
-            f(c.rmse_f_hat, 4),
-            o(c.cc_f_hat),
-            f(c.rmse_w_hat, 5),
-            o(c.cc_w_hat),
-            f(c.time_above_w_threshold, 2),
-            f(c.usage_x, 2),
-            f(c.usage_theta, 2),
-            c.envelope_steps,
-            c.infeasible_steps,
-            c.workspace_violations + c.leg_violations,
-            f(c.step_us_median, 1)
-        ));
-    }
-    md.push('\n');
-    md
-}
-
-/// The summary: the wins of every algorithm and each causal MPC against each washout.
-fn summary_md(drives0: &[Drive], standings: &Standings) -> String {
-    let mut md = String::new();
-    let nv = validation_drives(drives0).len();
-    md.push_str(&format!(
-        "## Summary\n\nWins: the number of drives on which an algorithm has the lowest RMSE among \
-         the causal algorithms (the preview MPC excluded; ties count for each), on the {nv} \
-         validation drives and on all {} drives.\n\n",
-        drives0.len()
-    ));
-    md.push_str(
-        "| algorithm | f̂ RMSE wins (validation) | ω̂ RMSE wins (validation) | f̂ RMSE wins (all) | ω̂ RMSE wins (all) |\n\
-         |---|---:|---:|---:|---:|\n",
-    );
-    for w in &standings.wins {
-        md.push_str(&format!(
-            "| {} | {} | {} | {} | {} |\n",
-            w.row, w.validation_rmse_f, w.validation_rmse_w, w.all_rmse_f, w.all_rmse_w
-        ));
-    }
-    md.push_str(
-        "\nEach causal MPC against each washout: on how many drives the MPC has the lower f̂ \
-         and ω̂ RMSE, a CC not lower, no more time above the threshold, and is safe by itself: no \
-         workspace or leg violation and no fallback (infeasible step or safety-envelope \
-         intervention; exit statuses 3 and 4).\n\n\
-         | drives | MPC | washout | lower f̂ RMSE | lower ω̂ RMSE | f̂ CC ≥ | ω̂ CC ≥ | above ≤ | MPC safe |\n\
-         |---|---|---|---:|---:|---:|---:|---:|---:|\n",
-    );
-    for GroupTally {
-        tally: p,
-        drives_group: g,
-    } in &standings.pairs
-    {
-        let n = p.drives;
-        md.push_str(&format!(
-            "| {g} ({n}) | {} | {} | {}/{n} | {}/{n} | {}/{n} | {}/{n} | {}/{n} | {}/{n} |\n",
-            p.mpc,
-            p.washout,
-            p.lower_rmse_f,
-            p.lower_rmse_w,
-            p.cc_f_not_lower,
-            p.cc_w_not_lower,
-            p.time_above_not_more,
-            p.mpc_safe
-        ));
-    }
-    md
-}
-
-/// `compare.json`.
-fn compare_json(
-    cmd: &[String],
-    rows: &[Row],
-    drives0: &[Drive],
-    cells: &[Vec<Cell>],
-    standings: &Standings,
+/// The typed report of `compare.json` and `compare.md`.
+fn compare_report<'a>(
+    cmd: &'a [String],
+    rows: &'a [Row],
+    drives0: &'a [Drive],
+    cells: &'a [Vec<Cell>],
+    standings: &'a Standings,
     code: i32,
-) -> Result<serde_json::Value> {
-    let json = CompareReport {
+) -> CompareReport<'a> {
+    CompareReport {
         command: cmd,
         rows: rows
             .iter()
-            .map(|r| RowReport {
-                label: &r.label,
-                kind: r.kind(),
-                causal: r.causal,
-                file: r.file.as_ref().map(|p| p.display().to_string()),
-                config: r.candidate.to_toml_string(),
-            })
+            .map(|r| RowReport::new(&r.label, &r.candidate, r.causal, r.file.as_deref()))
             .collect(),
         drives: drives0
             .iter()
@@ -634,8 +473,7 @@ fn compare_json(
         wins: &standings.wins,
         pairs: &standings.pairs,
         exit_status: code,
-    };
-    Ok(mca_tuning::report_json("compare.json", &json)?)
+    }
 }
 
 /// The summary on stdout: the wins on the validation drives, or (none among them) on all.

@@ -25,6 +25,7 @@ use mca_tuning::fidelity_runs::{
     FidelityRun, FrontPoint, planned,
 };
 use mca_tuning::ledger::{Outcome, RunEvent, RunObserver};
+use mca_tuning::run_csv::{fidelity_convergence_csv, fidelity_runs_csv, pareto_csv};
 use mca_tuning::study::{Algo, StudySettings};
 use std::sync::Arc;
 use std::time::Instant;
@@ -442,114 +443,6 @@ impl RunObserver<FidelityRun, FailedFidelityRun> for FidelityProgress<'_> {
     }
 }
 
-/// `runs.csv` of a fidelity tuning: one row per run, the best point's parameter values last.
-fn runs_csv(l: &Ledger, params: &[Param]) -> Result<Vec<u8>> {
-    let mut w = csv::Writer::from_writer(Vec::new());
-    let mut header: Vec<String> = "algo,run,seed,fitness,e_f,e_w,front_size,evaluations,\
-                                   cache_hits,rejections,iterations,seconds,status,reason"
-        .split(',')
-        .map(str::to_string)
-        .collect();
-    header.extend(params.iter().map(|p| p.name.clone()));
-    w.write_record(&header)?;
-    let mut rows: Vec<(usize, Vec<String>)> = Vec::new();
-    for r in l.done() {
-        let mut row = vec![
-            r.algo.as_str().to_string(),
-            r.run.to_string(),
-            r.seed.to_string(),
-            r.fitness.to_string(),
-            r.e_f.to_string(),
-            r.e_w.to_string(),
-            r.front
-                .as_ref()
-                .map_or(String::new(), |f| f.len().to_string()),
-            r.evaluations.to_string(),
-            r.cache_hits.to_string(),
-            r.rejections.to_string(),
-            r.iterations.to_string(),
-            format!("{:.3}", r.seconds),
-            "ok".into(),
-            String::new(),
-        ];
-        row.extend(r.values.iter().map(|v| v.to_string()));
-        rows.push((r.run, row));
-    }
-    for f in l.failed() {
-        let mut row = vec![
-            f.algo.as_str().to_string(),
-            f.run.to_string(),
-            f.seed.to_string(),
-            String::new(),
-            String::new(),
-            String::new(),
-            String::new(),
-            f.evaluations.to_string(),
-            String::new(),
-            String::new(),
-            String::new(),
-            format!("{:.3}", f.seconds),
-            "failed".into(),
-            f.reason.clone(),
-        ];
-        row.extend(params.iter().map(|_| String::new()));
-        rows.push((f.run, row));
-    }
-    rows.sort_by_key(|r| r.0);
-    for (_, r) in rows {
-        w.write_record(&r)?;
-    }
-    w.into_inner().map_err(|e| anyhow::anyhow!("runs.csv: {e}"))
-}
-
-/// `convergence.csv`: `algo,run,iteration,best,mean` (NSGA-II: `,front_size,hypervolume`).
-fn convergence_csv(l: &Ledger, nsga: bool) -> Vec<u8> {
-    let o = |v: Option<f64>| v.map_or(String::new(), |v| v.to_string());
-    let mut s = String::from("algo,run,iteration,best,mean");
-    if nsga {
-        s.push_str(",front_size,hypervolume");
-    }
-    s.push('\n');
-    for r in l.done() {
-        for c in &r.convergence {
-            s.push_str(&format!(
-                "{},{},{},{},{}",
-                r.algo.as_str(),
-                r.run,
-                c.iteration,
-                o(c.best),
-                o(c.mean)
-            ));
-            if nsga {
-                s.push_str(&format!(
-                    ",{},{}",
-                    c.front_size.map_or(String::new(), |v| v.to_string()),
-                    o(c.hypervolume)
-                ));
-            }
-            s.push('\n');
-        }
-    }
-    s.into_bytes()
-}
-
-/// `pareto.csv`: `index,run,<parameter values>,e_f,e_w`.
-fn pareto_csv(front: &[FrontPoint], params: &[Param]) -> Result<Vec<u8>> {
-    let mut w = csv::Writer::from_writer(Vec::new());
-    let mut header = vec!["index".to_string(), "run".into()];
-    header.extend(params.iter().map(|p| p.name.clone()));
-    header.extend(["e_f".into(), "e_w".into()]);
-    w.write_record(&header)?;
-    for (i, p) in front.iter().enumerate() {
-        let mut row = vec![format!("{i:03}"), p.run.to_string()];
-        row.extend(p.values.iter().map(|v| v.to_string()));
-        row.extend([p.e_f.to_string(), p.e_w.to_string()]);
-        w.write_record(&row)?;
-    }
-    w.into_inner()
-        .map_err(|e| anyhow::anyhow!("pareto.csv: {e}"))
-}
-
 /// What every write of a fidelity tuning's files needs.
 struct Writer<'a> {
     args: &'a TuneArgs,
@@ -573,8 +466,11 @@ impl Writer<'_> {
         complete: bool,
         result: Option<FidelityResult<'_>>,
     ) -> Result<()> {
-        results.write("runs.csv", &runs_csv(ledger, self.params)?)?;
-        results.write("convergence.csv", &convergence_csv(ledger, self.nsga()))?;
+        results.write("runs.csv", &fidelity_runs_csv(ledger, self.params)?)?;
+        results.write(
+            "convergence.csv",
+            &fidelity_convergence_csv(ledger, self.nsga()),
+        )?;
         let wall = self.start.elapsed().as_secs_f64();
         let report = self.experiment.report(ledger, complete, wall, result);
         tune::write_json(

@@ -725,7 +725,6 @@ fn write_simulation(
     sim: &mca_cueing::Simulation,
     status: &Status,
 ) -> Result<()> {
-    let algorithm = a.algorithm.as_str();
     {
         use std::io::Write;
         status.set("simulate: writing trajectory.csv");
@@ -740,23 +739,10 @@ fn write_simulation(
         plots::errors(&st.path("errors.svg"), &runs)?;
         plots::platform(&st.path("platform.svg"), &runs, cfg.limits().into())?;
     }
-    let m = &sim.metrics;
-    let json = serde_json::json!({
-        "algorithm": algorithm,
-        "scenario": scenario.name(),
-        "samples": scenario.len(),
-        "np": cfg.np(),
-        "nc": cfg.nc(),
-        "solver": cfg.solver().as_str(),
-        "reference": cfg.reference().as_str(),
-        "setup_ms": sim.setup_ms,
-        "metrics": m,
-        "scenario_warnings": scenario.warnings(),
-        "config": cfg.config(),
-    });
+    let report = mca_cueing::report::RunReport::new(a.algorithm, cfg, scenario, sim);
     std::fs::write(
         st.path("metrics.json"),
-        serde_json::to_string_pretty(&json)?,
+        serde_json::to_string_pretty(&report)?,
     )?;
     Ok(())
 }
@@ -956,38 +942,9 @@ fn cmd_bench(a: BenchArgs) -> Result<i32> {
     if chosen == platform::Platform::SixDof {
         return sixdof::run_bench(six_bench(a, scenario)?);
     }
-    if scenario != "builtin" {
-        bail!(
-            "--scenario {scenario}: the longitudinal bench times the QP on the built-in drive; a \
-             recording is timed with --channels all"
-        );
-    }
-    if a.samples.is_some() {
-        bail!("--samples is for --channels all; the longitudinal bench takes --steps N");
-    }
-    let horizons_text = a
-        .horizons
-        .clone()
-        .unwrap_or_else(|| "300x3,450x9,570x18,2000x200".to_string());
-    let steps_arg = a.steps.unwrap_or(builtin_len(0.01));
-    output::install_interrupt(OnInterrupt::Exit)?;
-    let horizons = parse_horizons(&horizons_text)?;
-    if steps_arg == 0 {
-        bail!("--steps must be ≥ 1");
-    }
-    // Validate every horizon before running any.
-    let cfgs: Vec<ValidatedConfig> = horizons
-        .iter()
-        .map(|&(np, nc)| build_config(&a.controller, Some(np), Some(nc)))
-        .collect::<Result<_>>()?;
-    let dt = cfgs[0].dt();
-    check_builtin(dt, a.allow_expensive)?;
-    check_steps(steps_arg, dt)?;
-    let steps = steps_arg.min(builtin_len(dt));
-    let sets: Vec<Vec<_>> = cfgs.iter().map(|c| vec![c]).collect();
-    cost::bench(&sets, steps, builtin_len(dt)).check(a.allow_expensive)?;
-    let scenario = Scenario::builtin(dt)?;
-    let steps = steps_arg.min(scenario.len());
+    let (cfgs, steps) = bench_configs(&a, &scenario)?;
+    let scenario = Scenario::builtin(cfgs[0].dt())?;
+    let steps = steps.min(scenario.len());
     let status = Status::new("bench");
     let ticker = status.ticker();
     if !a.json {
@@ -1010,65 +967,22 @@ fn cmd_bench(a: BenchArgs) -> Result<i32> {
     }
     let mut code = status::OK;
     for cfg in &cfgs {
-        status.set(format!("bench: setting up Np={} Nc={}", cfg.np(), cfg.nc()));
-        let t0 = Instant::now();
-        let mut mpc = MpcCueing::new(cfg)?;
-        if cfg.reference() == ReferenceMode::Preview {
-            mpc.load_preview(&scenario)?;
-        }
-        let setup_ms = t0.elapsed().as_secs_f64() * 1e3;
-        status.count(
-            format!("bench: Np={} Nc={} step", cfg.np(), cfg.nc()),
-            steps,
-        );
-        let mut times = Vec::with_capacity(steps);
-        let mut iters = Vec::with_capacity(steps);
-        let mut safety = Safety::default();
-        for k in 0..steps {
-            let s = scenario.sample(k);
-            let t = Instant::now();
-            mpc.step(&s)?;
-            times.push(t.elapsed().as_secs_f64() * 1e6);
-            let d = mpc.diagnostics();
-            iters.push(d.iterations as f64);
-            tally(&mut safety, &d);
-            status.inc();
-        }
-        let ts = TimingStats::from_samples(&times);
-        let it = TimingStats::from_samples(&iters);
-        // rows the solver works on (the implied rows dropped by the MPC's presolve)
-        let m_solver = mpc
-            .kept_rows()
-            .map_or(mpc.condensed().num_constraints(), |k| k.len());
-        let (n, m) = (
-            mpc.condensed().num_variables(),
-            mpc.condensed().num_constraints(),
-        );
+        let (row, safety) = bench_one(cfg, &scenario, steps, &status)?;
         if a.json {
-            println!(
-                "{}",
-                serde_json::json!({
-                    "np": cfg.np(), "nc": cfg.nc(), "n": n, "m": m, "m_solver": m_solver,
-                    "setup_ms": setup_ms, "median_us": ts.median, "p99_us": ts.p99,
-                    "max_us": ts.max, "iterations_median": it.median,
-                    "solver": cfg.solver().as_str(), "reference": cfg.reference().as_str(),
-                    "steps": steps, "infeasible_steps": safety.infeasible,
-                    "envelope_steps": safety.envelope, "implausible_samples": safety.implausible,
-                })
-            );
+            println!("{}", serde_json::to_string(&row)?);
         } else {
             println!(
                 "{:>6} {:>5} {:>5} {:>6} {:>6} {:>10.2} {:>10.2} {:>10.2} {:>10.2} {:>6}",
-                cfg.np(),
-                cfg.nc(),
-                n,
-                m,
-                m_solver,
-                setup_ms,
-                ts.median,
-                ts.p99,
-                ts.max,
-                it.median
+                row.np,
+                row.nc,
+                row.n,
+                row.m,
+                row.m_solver,
+                row.setup_ms,
+                row.median_us,
+                row.p99_us,
+                row.max_us,
+                row.iterations_median
             );
         }
         let who = format!("bench {}x{}", cfg.np(), cfg.nc());
@@ -1076,6 +990,118 @@ fn cmd_bench(a: BenchArgs) -> Result<i32> {
     }
     drop(ticker);
     Ok(code)
+}
+
+/// The configurations of the longitudinal bench's `--horizons` (every one validated before any
+/// runs, the cost checked) and the steps asked for.
+fn bench_configs(a: &BenchArgs, scenario: &str) -> Result<(Vec<ValidatedConfig>, usize)> {
+    if scenario != "builtin" {
+        bail!(
+            "--scenario {scenario}: the longitudinal bench times the QP on the built-in drive; a \
+             recording is timed with --channels all"
+        );
+    }
+    if a.samples.is_some() {
+        bail!("--samples is for --channels all; the longitudinal bench takes --steps N");
+    }
+    let horizons_text = a
+        .horizons
+        .clone()
+        .unwrap_or_else(|| "300x3,450x9,570x18,2000x200".to_string());
+    let steps_arg = a.steps.unwrap_or(builtin_len(0.01));
+    output::install_interrupt(OnInterrupt::Exit)?;
+    let horizons = parse_horizons(&horizons_text)?;
+    if steps_arg == 0 {
+        bail!("--steps must be ≥ 1");
+    }
+    let cfgs: Vec<ValidatedConfig> = horizons
+        .iter()
+        .map(|&(np, nc)| build_config(&a.controller, Some(np), Some(nc)))
+        .collect::<Result<_>>()?;
+    let dt = cfgs[0].dt();
+    check_builtin(dt, a.allow_expensive)?;
+    check_steps(steps_arg, dt)?;
+    let steps = steps_arg.min(builtin_len(dt));
+    let sets: Vec<Vec<_>> = cfgs.iter().map(|c| vec![c]).collect();
+    cost::bench(&sets, steps, builtin_len(dt)).check(a.allow_expensive)?;
+    Ok((cfgs, steps_arg))
+}
+
+/// One row of the longitudinal bench (`--json`: one JSON object per line).
+#[derive(Debug, serde::Serialize)]
+struct BenchRow {
+    np: usize,
+    nc: usize,
+    /// Variables and constraint rows of the condensed QP, and the rows the solver works on
+    /// (the implied rows dropped by the MPC's presolve).
+    n: usize,
+    m: usize,
+    m_solver: usize,
+    setup_ms: f64,
+    median_us: f64,
+    p99_us: f64,
+    max_us: f64,
+    iterations_median: f64,
+    solver: &'static str,
+    reference: &'static str,
+    steps: usize,
+    infeasible_steps: usize,
+    envelope_steps: usize,
+    implausible_samples: usize,
+}
+
+/// Time `steps` steps of the MPC of `cfg` over `scenario`: the row and what the steps needed.
+fn bench_one(
+    cfg: &ValidatedConfig,
+    scenario: &Scenario,
+    steps: usize,
+    status: &Status,
+) -> Result<(BenchRow, Safety)> {
+    status.set(format!("bench: setting up Np={} Nc={}", cfg.np(), cfg.nc()));
+    let t0 = Instant::now();
+    let mut mpc = MpcCueing::new(cfg)?;
+    if cfg.reference() == ReferenceMode::Preview {
+        mpc.load_preview(scenario)?;
+    }
+    let setup_ms = t0.elapsed().as_secs_f64() * 1e3;
+    status.count(
+        format!("bench: Np={} Nc={} step", cfg.np(), cfg.nc()),
+        steps,
+    );
+    let mut times = Vec::with_capacity(steps);
+    let mut iters = Vec::with_capacity(steps);
+    let mut safety = Safety::default();
+    for k in 0..steps {
+        let s = scenario.sample(k);
+        let t = Instant::now();
+        mpc.step(&s)?;
+        times.push(t.elapsed().as_secs_f64() * 1e6);
+        let d = mpc.diagnostics();
+        iters.push(d.iterations as f64);
+        tally(&mut safety, &d);
+        status.inc();
+    }
+    let ts = TimingStats::from_samples(&times);
+    let qp = mpc.condensed();
+    let row = BenchRow {
+        np: cfg.np(),
+        nc: cfg.nc(),
+        n: qp.num_variables(),
+        m: qp.num_constraints(),
+        m_solver: mpc.kept_rows().map_or(qp.num_constraints(), |k| k.len()),
+        setup_ms,
+        median_us: ts.median,
+        p99_us: ts.p99,
+        max_us: ts.max,
+        iterations_median: TimingStats::from_samples(&iters).median,
+        solver: cfg.solver().as_str(),
+        reference: cfg.reference().as_str(),
+        steps,
+        infeasible_steps: safety.infeasible,
+        envelope_steps: safety.envelope,
+        implausible_samples: safety.implausible,
+    };
+    Ok((row, safety))
 }
 
 /// The files `export-qp` writes.

@@ -25,10 +25,12 @@ use crate::status::{self, Safety};
 use crate::{AlgorithmArg, Counted, ReadArgs, cost, plots};
 use anyhow::{Context, Result, bail};
 use mca_cueing::lap::LAP_DURATION;
+use mca_cueing::report::{SixDofRunReport, StepTiming, axis_names};
 use mca_cueing::scenario::ReadOptions;
 use mca_cueing::sixdof::{self, SixDof, SixDofConfig, SixDofRun, ValidatedSixDof};
 use mca_cueing::{Channel, CueingError, MotionScenario, MpcCueing, WashoutConfig};
-use mca_tuning::comparison::{MpcAgainstWashout, Verdict};
+use mca_tuning::comparison::Verdict;
+use mca_tuning::six_dof_comparison::SixDofComparison;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -363,38 +365,6 @@ fn run_algorithm(
     }
 }
 
-/// Nearest-rank percentile `p` (0–1) of sorted samples (0 for none).
-fn percentile(sorted: &[f64], p: f64) -> f64 {
-    if sorted.is_empty() {
-        return 0.0;
-    }
-    let n = sorted.len();
-    let rank = ((p * n as f64).ceil() as usize).clamp(1, n);
-    sorted[rank - 1]
-}
-
-/// Median, p90, p99 and max of a set of timings (µs).
-#[derive(Clone, Copy, Debug, Default, serde::Serialize)]
-struct Timing {
-    median: f64,
-    p90: f64,
-    p99: f64,
-    max: f64,
-}
-
-impl Timing {
-    fn of(samples: &[f64]) -> Self {
-        let mut s = samples.to_vec();
-        s.sort_by(f64::total_cmp);
-        Self {
-            median: mca_cueing::metrics::TimingStats::from_samples(&s).median,
-            p90: percentile(&s, 0.90),
-            p99: percentile(&s, 0.99),
-            max: s.last().copied().unwrap_or(0.0),
-        }
-    }
-}
-
 /// What a 6-DoF run needed to stay safe, reported on stderr per channel and for the pose
 /// checks; the most severe exit status.
 fn report(run: &SixDofRun, who: &str, samples: usize) -> i32 {
@@ -411,38 +381,6 @@ fn report(run: &SixDofRun, who: &str, samples: usize) -> i32 {
         ..Safety::default()
     };
     status::worst(code, pose.report(&format!("{who} (pose)"), samples))
-}
-
-/// The channel-frame names of a channel's translation and rotation (`None`: unused half).
-fn axis_names(c: Channel) -> (Option<&'static str>, Option<&'static str>) {
-    match c {
-        Channel::Longitudinal => (Some("x"), Some("theta")),
-        Channel::Lateral => (Some("y"), Some("-phi")),
-        Channel::Vertical => (Some("z"), None),
-        Channel::Yaw => (None, Some("psi")),
-    }
-}
-
-/// The per-channel JSON of a run's metrics.
-fn channel_json(cfg: &ValidatedSixDof, run: &SixDofRun) -> serde_json::Value {
-    let mut out = serde_json::Map::new();
-    for c in Channel::ALL {
-        let ch = cfg.channel(c);
-        let (t, r) = axis_names(c);
-        out.insert(
-            c.name().to_string(),
-            serde_json::json!({
-                "np": ch.np(),
-                "nc": ch.nc(),
-                "solver": ch.solver().as_str(),
-                "reference": ch.reference().as_str(),
-                "translation": t,
-                "rotation": r,
-                "metrics": run.metrics(c),
-            }),
-        );
-    }
-    serde_json::Value::Object(out)
 }
 
 /// `1.2345` or `n/a`.
@@ -511,7 +449,6 @@ fn write_simulate6(
     (run, setup_ms): (&SixDofRun, f64),
     status: &Status,
 ) -> Result<()> {
-    let n = scenario.len();
     for c in Channel::ALL {
         status.set(format!("simulate: writing trajectory-{c}.csv"));
         let mut w = st.create(&format!("trajectory-{c}.csv"))?;
@@ -532,31 +469,10 @@ fn write_simulate6(
             plots::channel_sensations(&path, c, &[plots::Run::new(run.trajectory(c))], limits)?;
         }
     }
-    let act = cfg.geometry().actuators();
-    let algorithm = a.algorithm.as_str();
-    let json = serde_json::json!({
-        "algorithm": algorithm,
-        "name": run.algorithm,
-        "scenario": scenario.name(),
-        "samples": n,
-        "dt": cfg.dt(),
-        "setup_ms": setup_ms,
-        "channels": channel_json(cfg, run),
-        "leg_violations": run.leg_violations,
-        "cartesian_violations": run.cartesian_violations,
-        "violations": run.violations(),
-        "leg_range_m": [run.leg_range.0, run.leg_range.1],
-        "leg_stroke_m": [act.min_length, act.max_length],
-        "position_box": cfg.half_widths(),
-        "position_box_axes": ["x", "y", "z", "roll", "pitch", "yaw"],
-        "step_us": Timing::of(&run.step_us),
-        "scenario_warnings": scenario.warnings(),
-        "washout": wcfg,
-        "config": six_config(cfg),
-    });
+    let report = SixDofRunReport::new(a.algorithm, cfg, wcfg, scenario, run, setup_ms);
     std::fs::write(
         st.path("metrics.json"),
-        serde_json::to_string_pretty(&json)?,
+        serde_json::to_string_pretty(&report)?,
     )?;
     Ok(())
 }
@@ -587,7 +503,7 @@ fn print_simulate6(
         ),
     }
     print_summary(run);
-    let t = Timing::of(&run.step_us);
+    let t = StepTiming::of(&run.step_us);
     println!(
         "pose: {} cartesian violations, {} leg violations; legs {:.4}–{:.4} m (stroke {:.4}–{:.4} m)",
         run.cartesian_violations,
@@ -660,82 +576,12 @@ pub(crate) fn run_simulate(a: SixSimulate) -> Result<i32> {
     Ok(report(&run, "simulate", n))
 }
 
-/// The configuration of a validated 6-DoF configuration (its channel tables).
-fn six_config(cfg: &ValidatedSixDof) -> SixDofConfig {
-    cfg.config()
-}
-
-/// Per channel the MPC's verdicts against the washout, in the order of `Criterion::ALL`.
-type Winners = Vec<(Channel, [Verdict; 4])>;
-
-/// `compare6.md`, the per-channel comparisons of `compare6.json` and the winners.
-fn compare6_md(
-    cmd: &[String],
-    scenario: &MotionScenario,
-    mpc: &SixDofRun,
-    wo: &SixDofRun,
-) -> Result<(String, serde_json::Map<String, serde_json::Value>, Winners)> {
-    let n = scenario.len();
-    let mut md =
-        String::from("# 6-DoF MPC and washout compared (`mca compare --channels all`)\n\n");
-    md.push_str(&format!("Command: `mca {}`\n\n", cmd.join(" ")));
-    md.push_str(&format!(
-        "Drive {} ({n} samples, {:.1} s). Both algorithms run per channel in the same 6-DoF \
-         closed loop (`mca simulate --channels all`). Per channel, in its channel frame: f̂ the sensed specific \
-         force (m/s²), ω̂ the sensed angular rate (rad/s), RMSE and Pearson CC against the \
-         scaled vehicle's; the winner has the lower RMSE or the higher CC (*n/a*: undefined, \
-         e.g. the CC of a sensation the channel does not cue). *viol.*, *inf.*, *env.*: \
-         workspace violations, infeasible-QP steps and safety-envelope steps of the channel.\n\n",
-        scenario.name(),
-        scenario.duration()
-    ));
-    md.push_str(
-        "| channel | algorithm | f̂ RMSE | f̂ CC | ω̂ RMSE | ω̂ CC | viol. | inf. | env. |\n\
-         |---|---|---:|---:|---:|---:|---:|---:|---:|\n",
-    );
-    let o = |v: Option<f64>| v.map_or("n/a".to_string(), |v| format!("{v:.4}"));
-    let mut channels = serde_json::Map::new();
-    let mut table = Vec::new();
-    for c in Channel::ALL {
-        let (mm, mw) = (mpc.metrics(c), wo.metrics(c));
-        for (name, m) in [("MPC", mm), ("washout", mw)] {
-            md.push_str(&format!(
-                "| {c} | {name} | {:.5} | {} | {:.5} | {} | {} | {} | {} |\n",
-                m.rmse_f_hat,
-                o(m.cc_f_hat),
-                m.rmse_w_hat,
-                o(m.cc_w_hat),
-                m.workspace_violations,
-                m.infeasible_steps,
-                m.envelope_steps
-            ));
-        }
-        let pair = MpcAgainstWashout::new(mm, mw);
-        table.push((c, pair.winner.in_order()));
-        channels.insert(c.name().to_string(), serde_json::to_value(&pair)?);
-    }
-    md.push_str(
-        "\n## Winners\n\n| channel | f̂ RMSE | f̂ CC | ω̂ RMSE | ω̂ CC |\n|---|---|---|---|---|\n",
-    );
-    for (c, wins) in &table {
-        md.push_str(&format!(
-            "| {c} | {} | {} | {} | {} |\n",
-            wins[0], wins[1], wins[2], wins[3]
-        ));
-    }
-    md.push_str(&format!(
-        "\nPose checks: MPC {} cartesian / {} leg violations, washout {} / {}.\n",
-        mpc.cartesian_violations, mpc.leg_violations, wo.cartesian_violations, wo.leg_violations
-    ));
-    Ok((md, channels, table))
-}
-
 /// The comparison on stdout: per channel the MPC's and the washout's values and the winners.
 fn print_compare6(
     scenario: &MotionScenario,
     mpc: &SixDofRun,
     wo: &SixDofRun,
-    table: &Winners,
+    table: &[(Channel, [Verdict; 4])],
     out: &Path,
 ) {
     let n = scenario.len();
@@ -808,32 +654,14 @@ pub(crate) fn run_compare(a: SixCompare) -> Result<i32> {
     );
 
     let cmd: Vec<String> = std::env::args().skip(1).collect();
-    let (md, channels, table) = compare6_md(&cmd, &scenario, &mpc, &wo)?;
-    std::fs::write(st.path("compare6.md"), &md)?;
-    let json = serde_json::json!({
-        "command": cmd,
-        "scenario": scenario.name(),
-        "samples": n,
-        "dt": cfg.dt(),
-        "mpc": mpc.algorithm,
-        "washout": wo.algorithm,
-        "channels": channels,
-        "pose": {
-            "mpc": {"leg_violations": mpc.leg_violations, "cartesian_violations": mpc.cartesian_violations,
-                    "leg_range_m": [mpc.leg_range.0, mpc.leg_range.1]},
-            "washout": {"leg_violations": wo.leg_violations, "cartesian_violations": wo.cartesian_violations,
-                        "leg_range_m": [wo.leg_range.0, wo.leg_range.1]},
-        },
-        "config": six_config(&cfg),
-        "washout_config": wcfg,
-        "exit_status": code,
-    });
+    let report = SixDofComparison::new(&cmd, &scenario, &cfg, &wcfg, (&mpc, &wo), code);
+    std::fs::write(st.path("compare6.md"), report.markdown())?;
     std::fs::write(
         st.path("compare6.json"),
-        serde_json::to_string_pretty(&json)?,
+        serde_json::to_string_pretty(&report)?,
     )?;
     st.commit()?;
-    print_compare6(&scenario, &mpc, &wo, &table, &a.out);
+    print_compare6(&scenario, &mpc, &wo, &report.winners(), &a.out);
     Ok(code)
 }
 
@@ -849,24 +677,7 @@ pub(crate) fn run_bench(a: SixBench) -> Result<i32> {
         .map(|&(np, nc)| build_config(a.config.as_deref(), Some(np), Some(nc)))
         .collect::<Result<_>>()?;
     let scenario = a.scenario.load(cfgs[0].dt(), a.allow_expensive)?;
-    let n = scenario.len();
-    if let Some(k) = a.steps.filter(|&k| k > n) {
-        bail!(
-            "--steps {k} exceeds the {n} samples of {} (the timed pass runs over the drive once): \
-             give at most {n}, a longer --scenario, or leave --steps out for the whole drive",
-            scenario.name()
-        );
-    }
-    let steps = a.steps.unwrap_or(n);
-    let warmup = a.warmup.min(n);
-    if warmup < a.warmup {
-        eprintln!(
-            "note: --warmup {}: the warm-up runs over the start of the drive, so it is {warmup} \
-             steps (the {n} samples of {})",
-            a.warmup,
-            scenario.name()
-        );
-    }
+    let (steps, warmup) = bench_steps(&a, &scenario)?;
     let sets: Vec<Vec<_>> = cfgs.iter().map(|c| c.channels().iter().collect()).collect();
     let e = cost::bench(&sets, steps + warmup, scenario.len());
     e.check(a.allow_expensive)?;
@@ -897,53 +708,25 @@ pub(crate) fn run_bench(a: SixBench) -> Result<i32> {
     }
     let mut code = status::OK;
     for (cfg, &(np, nc)) in cfgs.iter().zip(&horizons) {
-        status.set(format!("bench: setting up Np={np} Nc={nc}"));
-        let (mut algo, setup_ms) = mpc_counted(cfg, &scenario, None)?;
-        status.count(format!("bench: Np={np} Nc={nc} warm-up step"), warmup);
-        for k in 0..warmup {
-            algo.step(&scenario.sample(k))?;
-            status.inc();
-        }
-        algo.reset();
-        status.count(format!("bench: Np={np} Nc={nc} step"), steps);
-        let mut times = Vec::with_capacity(steps);
-        let mut per: [Vec<f64>; 4] = std::array::from_fn(|_| Vec::with_capacity(steps));
-        let mut safety = Safety::default();
-        for k in 0..steps {
-            let s = scenario.sample(k);
-            let t = Instant::now();
-            algo.step(&s)?;
-            times.push(t.elapsed().as_secs_f64() * 1e6);
-            let last = algo.last();
-            for c in Channel::ALL {
-                per[c.index()].push(last.channel_us[c.index()]);
-                crate::tally(&mut safety, &last.diagnostics[c.index()]);
-            }
-            safety.legs += usize::from(last.leg_violation);
-            safety.workspace += usize::from(last.cartesian_violation);
-            status.inc();
-        }
-        let t = Timing::of(&times);
-        let med: Vec<f64> = per.iter().map(|v| Timing::of(v).median).collect();
+        let (row, safety) = bench_one(cfg, (np, nc), &scenario, (steps, warmup), &status)?;
         if a.json {
-            println!(
-                "{}",
-                serde_json::json!({
-                    "np": np, "nc": nc, "setup_ms": setup_ms, "steps": steps, "warmup": warmup,
-                    "scenario": scenario.name(),
-                    "median_us": t.median, "p90_us": t.p90, "p99_us": t.p99, "max_us": t.max,
-                    "channel_median_us": Channel::ALL.iter().map(|c| (c.name().to_string(),
-                        serde_json::json!(med[c.index()]))).collect::<serde_json::Map<_, _>>(),
-                    "solver": l0.solver().as_str(), "reference": l0.reference().as_str(),
-                    "infeasible_steps": safety.infeasible, "envelope_steps": safety.envelope,
-                    "implausible_samples": safety.implausible,
-                    "leg_violations": safety.legs, "cartesian_violations": safety.workspace,
-                })
-            );
+            println!("{}", serde_json::to_string(&row)?);
         } else {
+            let med = &row.channel_median_us;
+            let t = &row.timing;
             println!(
                 "{:>6} {:>5} {:>9.2} {:>10.2} {:>9.2} {:>9.2} {:>9.2}  {:>8.2} {:>8.2} {:>8.2} {:>8.2}",
-                np, nc, setup_ms, t.median, t.p90, t.p99, t.max, med[0], med[1], med[2], med[3]
+                np,
+                nc,
+                row.setup_ms,
+                t.median_us,
+                t.p90_us,
+                t.p99_us,
+                t.max_us,
+                med["longitudinal"],
+                med["lateral"],
+                med["vertical"],
+                med["yaw"]
             );
         }
         code = status::worst(code, safety.report(&format!("bench {np}x{nc}"), steps));
@@ -955,6 +738,125 @@ pub(crate) fn run_bench(a: SixBench) -> Result<i32> {
         );
     }
     Ok(code)
+}
+
+/// The timed steps (`--steps`, at most the drive's samples) and the warm-up steps (at most the
+/// drive's samples, said on stderr when shortened) of the 6-DoF bench over `scenario`.
+fn bench_steps(a: &SixBench, scenario: &MotionScenario) -> Result<(usize, usize)> {
+    let n = scenario.len();
+    if let Some(k) = a.steps.filter(|&k| k > n) {
+        bail!(
+            "--steps {k} exceeds the {n} samples of {} (the timed pass runs over the drive once): \
+             give at most {n}, a longer --scenario, or leave --steps out for the whole drive",
+            scenario.name()
+        );
+    }
+    let warmup = a.warmup.min(n);
+    if warmup < a.warmup {
+        eprintln!(
+            "note: --warmup {}: the warm-up runs over the start of the drive, so it is {warmup} \
+             steps (the {n} samples of {})",
+            a.warmup,
+            scenario.name()
+        );
+    }
+    Ok((a.steps.unwrap_or(n), warmup))
+}
+
+/// The whole 6-DoF step's timing (µs) in a bench row.
+#[derive(Debug, serde::Serialize)]
+struct BenchTiming {
+    median_us: f64,
+    p90_us: f64,
+    p99_us: f64,
+    max_us: f64,
+}
+
+/// One row of the 6-DoF bench (`--json`: one JSON object per line).
+#[derive(Debug, serde::Serialize)]
+struct BenchRow {
+    np: usize,
+    nc: usize,
+    setup_ms: f64,
+    steps: usize,
+    warmup: usize,
+    scenario: String,
+    #[serde(flatten)]
+    timing: BenchTiming,
+    /// Each channel's median step (µs), by name.
+    channel_median_us: std::collections::BTreeMap<&'static str, f64>,
+    solver: &'static str,
+    reference: &'static str,
+    infeasible_steps: usize,
+    envelope_steps: usize,
+    implausible_samples: usize,
+    leg_violations: usize,
+    cartesian_violations: usize,
+}
+
+/// Time the 6-DoF MPC of `cfg` (horizons `np`, `nc`) over `scenario`: `warmup` steps, a reset,
+/// then `steps` timed steps; the row and what the steps needed.
+fn bench_one(
+    cfg: &ValidatedSixDof,
+    (np, nc): (usize, usize),
+    scenario: &MotionScenario,
+    (steps, warmup): (usize, usize),
+    status: &Status,
+) -> Result<(BenchRow, Safety)> {
+    status.set(format!("bench: setting up Np={np} Nc={nc}"));
+    let (mut algo, setup_ms) = mpc_counted(cfg, scenario, None)?;
+    status.count(format!("bench: Np={np} Nc={nc} warm-up step"), warmup);
+    for k in 0..warmup {
+        algo.step(&scenario.sample(k))?;
+        status.inc();
+    }
+    algo.reset();
+    status.count(format!("bench: Np={np} Nc={nc} step"), steps);
+    let mut times = Vec::with_capacity(steps);
+    let mut per: [Vec<f64>; 4] = std::array::from_fn(|_| Vec::with_capacity(steps));
+    let mut safety = Safety::default();
+    for k in 0..steps {
+        let s = scenario.sample(k);
+        let t = Instant::now();
+        algo.step(&s)?;
+        times.push(t.elapsed().as_secs_f64() * 1e6);
+        let last = algo.last();
+        for c in Channel::ALL {
+            per[c.index()].push(last.channel_us[c.index()]);
+            crate::tally(&mut safety, &last.diagnostics[c.index()]);
+        }
+        safety.legs += usize::from(last.leg_violation);
+        safety.workspace += usize::from(last.cartesian_violation);
+        status.inc();
+    }
+    let t = StepTiming::of(&times);
+    let l0 = cfg.channel(Channel::Longitudinal);
+    let row = BenchRow {
+        np,
+        nc,
+        setup_ms,
+        steps,
+        warmup,
+        scenario: scenario.name().to_string(),
+        timing: BenchTiming {
+            median_us: t.median,
+            p90_us: t.p90,
+            p99_us: t.p99,
+            max_us: t.max,
+        },
+        channel_median_us: Channel::ALL
+            .iter()
+            .map(|c| (c.name(), StepTiming::of(&per[c.index()]).median))
+            .collect(),
+        solver: l0.solver().as_str(),
+        reference: l0.reference().as_str(),
+        infeasible_steps: safety.infeasible,
+        envelope_steps: safety.envelope,
+        implausible_samples: safety.implausible,
+        leg_violations: safety.legs,
+        cartesian_violations: safety.workspace,
+    };
+    Ok((row, safety))
 }
 
 /// The files a run reads (the configuration's, `--scenario`, `--washout-config`): what its

@@ -8,8 +8,7 @@
 use crate::status::{self, Safety};
 use crate::tune::{
     BudgetArgs, FailedRun, FitnessArgs, HorizonProgress, Ledger, Progress, RESULT_FILES,
-    ResultArgs, Results, check_cost, convergence_csv, interrupt_flag, interrupted, report_failed,
-    runs_csv, study_settings,
+    ResultArgs, Results, check_cost, interrupt_flag, interrupted, report_failed, study_settings,
 };
 use crate::{output, plots};
 use anyhow::{Context, Result, bail};
@@ -18,6 +17,7 @@ use mca_cueing::{Simulation, WashoutConfig, simulate, simulate_washout};
 use mca_metaheuristics::EvalCache;
 use mca_tuning::horizon_runs::{self, Study, study_jobs};
 use mca_tuning::resume;
+use mca_tuning::run_csv::{horizon_convergence_csv, horizon_runs_csv};
 use mca_tuning::study::{Algo, ControllerRow, RunRecord, StudySettings, best_run};
 use mca_tuning::study_md::StudyMd;
 use mca_tuning::tuning::{HorizonProblem, TRIAL_AND_ERROR};
@@ -81,8 +81,8 @@ fn write_state(
     let tae = ledger.tae();
     let failed: Vec<FailedRun> = ledger.failed().cloned().collect();
     let all = ledger.runs(true);
-    results.write("runs.csv", &runs_csv(ledger.outcomes())?)?;
-    results.write("convergence.csv", &convergence_csv(&runs))?;
+    results.write("runs.csv", &horizon_runs_csv(ledger.outcomes())?)?;
+    results.write("convergence.csv", &horizon_convergence_csv(&runs))?;
     let wall = start.elapsed().as_secs_f64();
     let json = study.report(&runs, tae.as_ref(), &all, &failed, table4, complete, wall);
     results.write(

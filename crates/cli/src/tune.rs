@@ -20,6 +20,7 @@ use mca_tuning::error::ResumeProblem;
 use mca_tuning::horizon_runs::{self, Study, TuneReport};
 use mca_tuning::ledger::{Entry, RunEvent, RunObserver};
 use mca_tuning::resume;
+use mca_tuning::run_csv::{horizon_convergence_csv, horizon_runs_csv};
 use mca_tuning::study::{Algo, RunRecord, StudySettings};
 use mca_tuning::tuning::{
     Assessment, Breakdown, CostModel, DEFAULT_W_COM, HorizonProblem, NC_MAX, NC_MIN, NP_MAX,
@@ -519,78 +520,6 @@ impl RunObserver<RunRecord, FailedRun> for HorizonProgress<'_> {
     }
 }
 
-/// Header of `runs.csv`.
-pub const RUNS_HEADER: &str =
-    "algo,run,seed,np,nc,fitness,j_mca,j_com,evaluations,cache_hits,seconds,status,reason";
-
-/// Write `runs.csv` (`algo,run,seed,np,nc,fitness,j_mca,j_com,evaluations,cache_hits,seconds,
-/// status,reason`; a failed run has `status` `failed`, its reason, and empty horizons and
-/// fitness).
-pub fn runs_csv(outcomes: &[Outcome]) -> Result<Vec<u8>> {
-    let mut w = csv::Writer::from_writer(Vec::new());
-    w.write_record(RUNS_HEADER.split(','))?;
-    for o in outcomes {
-        match o {
-            Outcome::Done(r) => w.write_record([
-                r.algo.as_str().to_string(),
-                r.run.to_string(),
-                r.seed.to_string(),
-                r.np.to_string(),
-                r.nc.to_string(),
-                r.fitness.to_string(),
-                r.j_mca.to_string(),
-                r.j_com.to_string(),
-                r.evaluations.to_string(),
-                r.cache_hits.to_string(),
-                format!("{:.3}", r.seconds),
-                "ok".into(),
-                String::new(),
-            ])?,
-            Outcome::Failed(f) => w.write_record([
-                f.algo.as_str().to_string(),
-                f.run.to_string(),
-                f.seed.to_string(),
-                String::new(),
-                String::new(),
-                String::new(),
-                String::new(),
-                String::new(),
-                f.evaluations.to_string(),
-                f.cache_hits.to_string(),
-                format!("{:.3}", f.seconds),
-                "failed".into(),
-                f.reason.clone(),
-            ])?,
-        }
-    }
-    w.into_inner().map_err(|e| anyhow::anyhow!("runs.csv: {e}"))
-}
-
-/// `convergence.csv` (`algo,run,iteration,best,mean`; empty fields for `+∞`).
-pub fn convergence_csv(runs: &[RunRecord]) -> Vec<u8> {
-    let mut s = String::from("algo,run,iteration,best,mean\n");
-    let f = |v: f64| {
-        if v.is_finite() {
-            v.to_string()
-        } else {
-            String::new()
-        }
-    };
-    for r in runs {
-        for c in &r.convergence {
-            s.push_str(&format!(
-                "{},{},{},{},{}\n",
-                r.algo.as_str(),
-                r.run,
-                c.iteration,
-                f(c.best),
-                f(c.mean)
-            ));
-        }
-    }
-    s.into_bytes()
-}
-
 /// Every file a tune or a study writes (an output directory holding any of them holds results;
 /// `front` is the directory of the Pareto front's configurations).
 pub const RESULT_FILES: [&str; 15] = [
@@ -867,8 +796,8 @@ pub fn run(args: TuneArgs, given: &[String]) -> Result<i32> {
                      breakdown: Option<&Breakdown>|
      -> Result<()> {
         let runs = ledger.runs(true);
-        results.write("runs.csv", &runs_csv(ledger.outcomes())?)?;
-        results.write("convergence.csv", &convergence_csv(&runs))?;
+        results.write("runs.csv", &horizon_runs_csv(ledger.outcomes())?)?;
+        results.write("convergence.csv", &horizon_convergence_csv(&runs))?;
         let wall = start.elapsed().as_secs_f64();
         let report = TuneReport::new(
             &study, algo, args.runs, ledger, &runs, complete, breakdown, wall,

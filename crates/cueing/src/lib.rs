@@ -89,6 +89,7 @@ pub mod motion;
 pub mod plant;
 pub mod prior;
 pub mod reference;
+pub mod report;
 pub mod runner;
 pub mod scenario;
 pub mod sixdof;

@@ -467,6 +467,9 @@ pub struct RowReport<'a> {
     pub file: Option<String>,
     /// Its configuration (TOML).
     pub config: String,
+    /// Where its configuration comes from, for `compare.md` (a file, or which default).
+    #[serde(skip)]
+    pub configuration: String,
 }
 
 /// A drive in `compare.json`, with every algorithm's results on it.

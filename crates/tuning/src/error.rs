@@ -79,6 +79,14 @@ pub enum TuningError {
         /// serde_json's message.
         error: String,
     },
+    /// A CSV file could not be written (a record of another length than the header's).
+    #[error("{what} cannot be written as CSV: {error}")]
+    Csv {
+        /// The file, e.g. `"runs.csv"`.
+        what: &'static str,
+        /// The csv crate's message.
+        error: String,
+    },
     /// The recorded runs of an output directory cannot be continued (`--resume`).
     #[error("cannot resume {dir}: {problem}")]
     Resume {

@@ -23,7 +23,10 @@
 //!   whole cueing system, per channel and input axis, at the OMCT frequencies.
 //! * [`comparison`]: who wins — the sensation criteria, the MPC-against-washout verdict, the
 //!   winners among several algorithms and the pairwise tally over drives (`mca compare`,
-//!   `compare --channels all`), the washout bar of the fidelity tuning.
+//!   `compare --channels all`), the washout bar of the fidelity tuning; [`comparison_md`]:
+//!   `compare.md`, rendered from the typed report.
+//! * [`six_dof_comparison`]: the 6-DoF MPC against the 6-DoF washout per channel, its typed
+//!   report and Markdown (`compare --channels all`).
 //! * [`cost`]: up-front estimates of the memory and time of a simulation, comparison, tuning or
 //!   study, from the sizes of each controller's QP.
 //! * [`ledger`]: the bookkeeping of a resumable experiment — the outcome (completed or
@@ -31,7 +34,8 @@
 //!   shared by the tuning, the study and the fidelity tuning; [`resume`]: the state file a
 //!   resumed experiment continues from (its `resume` record and recorded runs).
 //! * [`horizon_runs`], [`fidelity_runs`]: the seeded runs of the horizon tuning and the study,
-//!   and of the fidelity tuning, with their typed reports (`best.json`, `study.json`).
+//!   and of the fidelity tuning, with their typed reports (`best.json`, `study.json`);
+//!   [`run_csv`]: their `runs.csv` and `convergence.csv`, and NSGA-II's `pareto.csv`.
 //! * [`TuningError`]: the crate's error enum; a failure of the cueing layer underneath is its
 //!   [`TuningError::Cueing`] variant.
 //!
@@ -49,6 +53,7 @@
 //! ```
 
 pub mod comparison;
+pub mod comparison_md;
 pub mod cost;
 pub mod error;
 pub mod fidelity;
@@ -57,6 +62,8 @@ pub mod horizon_runs;
 pub mod ledger;
 pub mod omct;
 pub mod resume;
+pub mod run_csv;
+pub mod six_dof_comparison;
 pub mod study;
 pub mod study_md;
 pub mod tuning;

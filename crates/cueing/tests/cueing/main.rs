@@ -26,6 +26,7 @@ mod platforms;
 mod predictors;
 mod presets;
 mod prior_alloc;
+mod report;
 mod scenario;
 mod scenario_reader;
 mod six_dof;

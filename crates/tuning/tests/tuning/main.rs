@@ -1,7 +1,10 @@
 //! The integration tests of `mca-tuning`, one test binary (one link of the dependency
 //! tree) with a module per subject; run one with `cargo test -p mca-tuning --test tuning <module>::`.
 
+mod comparison_md;
 mod fidelity;
 mod omct;
 mod resume;
+mod run_csv;
+mod six_dof_comparison;
 mod tuning;

@@ -1,0 +1,253 @@
+//! The typed run reports: what `mca simulate` writes to `metrics.json` (one longitudinal run,
+//! [`RunReport`]; one 6-DoF run, [`SixDofRunReport`]), and the parts another report shares with
+//! them ([`PoseChecks`], [`StepTiming`], [`ChannelReport`]).
+//!
+//! Each is a `serde::Serialize` view over the run and its configuration (nothing is copied
+//! but the few numbers a report derives); `serde_json::to_string_pretty` writes it.
+
+use crate::sixdof::{SixDofConfig, SixDofRun, ValidatedSixDof};
+use crate::{
+    AlgorithmKind, Channel, CueingConfig, Metrics, MotionScenario, Scenario, Simulation,
+    ValidatedConfig, WashoutConfig,
+};
+use serde::Serialize;
+use std::collections::BTreeMap;
+
+/// The `metrics.json` of one longitudinal run (`mca simulate`).
+#[derive(Clone, Debug, Serialize)]
+pub struct RunReport<'a> {
+    /// The algorithm: `mpc` or `washout`.
+    pub algorithm: &'static str,
+    /// The drive's name.
+    pub scenario: &'a str,
+    /// Its number of samples.
+    pub samples: usize,
+    /// The configuration's prediction horizon.
+    pub np: usize,
+    /// The configuration's control horizon.
+    pub nc: usize,
+    /// The configuration's QP solver.
+    pub solver: &'static str,
+    /// The configuration's reference mode.
+    pub reference: &'static str,
+    /// The controller's set-up time (ms).
+    pub setup_ms: f64,
+    /// The run's metrics.
+    pub metrics: &'a Metrics,
+    /// What reading the drive noted.
+    pub scenario_warnings: &'a [String],
+    /// The configuration run.
+    pub config: &'a CueingConfig,
+}
+
+impl<'a> RunReport<'a> {
+    /// The report of `sim`, the run of `algorithm` with `cfg` over `scenario`.
+    pub fn new(
+        algorithm: AlgorithmKind,
+        cfg: &'a ValidatedConfig,
+        scenario: &'a Scenario,
+        sim: &'a Simulation,
+    ) -> Self {
+        Self {
+            algorithm: algorithm.as_str(),
+            scenario: scenario.name(),
+            samples: scenario.len(),
+            np: cfg.np(),
+            nc: cfg.nc(),
+            solver: cfg.solver().as_str(),
+            reference: cfg.reference().as_str(),
+            setup_ms: sim.setup_ms,
+            metrics: &sim.metrics,
+            scenario_warnings: scenario.warnings(),
+            config: cfg.config(),
+        }
+    }
+}
+
+/// Median, 90th, 99th percentile (nearest rank) and maximum of a set of timings (µs).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
+pub struct StepTiming {
+    /// Median (the mean of the two middle values of an even count).
+    pub median: f64,
+    /// 90th percentile (nearest rank).
+    pub p90: f64,
+    /// 99th percentile (nearest rank).
+    pub p99: f64,
+    /// Maximum.
+    pub max: f64,
+}
+
+impl StepTiming {
+    /// Of `samples` (all zeros for none).
+    pub fn of(samples: &[f64]) -> Self {
+        let mut s = samples.to_vec();
+        s.sort_by(f64::total_cmp);
+        Self {
+            median: crate::metrics::TimingStats::from_samples(&s).median,
+            p90: percentile(&s, 0.90),
+            p99: percentile(&s, 0.99),
+            max: s.last().copied().unwrap_or(0.0),
+        }
+    }
+}
+
+/// Nearest-rank percentile `p` (0–1) of sorted samples (0 for none).
+fn percentile(sorted: &[f64], p: f64) -> f64 {
+    if sorted.is_empty() {
+        return 0.0;
+    }
+    let n = sorted.len();
+    let rank = ((p * n as f64).ceil() as usize).clamp(1, n);
+    sorted[rank - 1]
+}
+
+/// The channel-frame names of a channel's translation and rotation (`None`: the half the
+/// channel does not have).
+pub fn axis_names(c: Channel) -> (Option<&'static str>, Option<&'static str>) {
+    match c {
+        Channel::Longitudinal => (Some("x"), Some("theta")),
+        Channel::Lateral => (Some("y"), Some("-phi")),
+        Channel::Vertical => (Some("z"), None),
+        Channel::Yaw => (None, Some("psi")),
+    }
+}
+
+/// One channel of a 6-DoF run: its controller's settings, its axes and its metrics.
+#[derive(Clone, Debug, Serialize)]
+pub struct ChannelReport<'a> {
+    /// Prediction horizon.
+    pub np: usize,
+    /// Control horizon.
+    pub nc: usize,
+    /// QP solver.
+    pub solver: &'static str,
+    /// Reference mode.
+    pub reference: &'static str,
+    /// The name of its translation ([`axis_names`]).
+    pub translation: Option<&'static str>,
+    /// The name of its rotation.
+    pub rotation: Option<&'static str>,
+    /// The channel's metrics.
+    pub metrics: &'a Metrics,
+}
+
+/// The per-channel reports of `run` with `cfg`, keyed by the channel's name.
+pub fn channel_reports<'a>(
+    cfg: &ValidatedSixDof,
+    run: &'a SixDofRun,
+) -> BTreeMap<&'static str, ChannelReport<'a>> {
+    Channel::ALL
+        .iter()
+        .map(|&c| {
+            let ch = cfg.channel(c);
+            let (translation, rotation) = axis_names(c);
+            let r = ChannelReport {
+                np: ch.np(),
+                nc: ch.nc(),
+                solver: ch.solver().as_str(),
+                reference: ch.reference().as_str(),
+                translation,
+                rotation,
+                metrics: run.metrics(c),
+            };
+            (c.name(), r)
+        })
+        .collect()
+}
+
+/// The pose checks of a 6-DoF run (through the hexapod's inverse kinematics and the channels'
+/// position limits): in `metrics.json` and, per algorithm, in `compare6.json`.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct PoseChecks {
+    /// Steps with a leg outside its stroke or beyond its speed or acceleration limit.
+    pub leg_violations: usize,
+    /// Steps with a position outside its channel's limit.
+    pub cartesian_violations: usize,
+    /// Shortest and longest leg over the run (m).
+    pub leg_range_m: [f64; 2],
+}
+
+impl PoseChecks {
+    /// Of `run`.
+    pub fn of(run: &SixDofRun) -> Self {
+        Self {
+            leg_violations: run.leg_violations,
+            cartesian_violations: run.cartesian_violations,
+            leg_range_m: [run.leg_range.0, run.leg_range.1],
+        }
+    }
+}
+
+/// The order of [`SixDofRunReport::position_box`].
+pub const POSE_AXES: [&str; 6] = ["x", "y", "z", "roll", "pitch", "yaw"];
+
+/// The `metrics.json` of one 6-DoF run (`mca simulate --channels all`).
+#[derive(Clone, Debug, Serialize)]
+pub struct SixDofRunReport<'a> {
+    /// The algorithm: `mpc` or `washout`.
+    pub algorithm: &'static str,
+    /// The run's name (the algorithm and its settings).
+    pub name: &'a str,
+    /// The drive's name.
+    pub scenario: &'a str,
+    /// Its number of samples.
+    pub samples: usize,
+    /// Sample time (s).
+    pub dt: f64,
+    /// The controllers' set-up time (ms).
+    pub setup_ms: f64,
+    /// Per channel, by name.
+    pub channels: BTreeMap<&'static str, ChannelReport<'a>>,
+    /// The pose checks.
+    #[serde(flatten)]
+    pub pose: PoseChecks,
+    /// [`SixDofRun::violations`]: 0 for a safe run.
+    pub violations: usize,
+    /// The actuators' stroke: shortest and longest leg (m).
+    pub leg_stroke_m: [f64; 2],
+    /// The position box's half widths, in the order of `position_box_axes`.
+    pub position_box: &'a [f64; 6],
+    /// [`POSE_AXES`].
+    pub position_box_axes: [&'static str; 6],
+    /// The wall-clock time of each whole 6-DoF step (µs).
+    pub step_us: StepTiming,
+    /// What reading the drive noted.
+    pub scenario_warnings: &'a [String],
+    /// The washout's configuration (`None` for the MPC).
+    pub washout: Option<&'a WashoutConfig>,
+    /// The 6-DoF configuration run.
+    pub config: SixDofConfig,
+}
+
+impl<'a> SixDofRunReport<'a> {
+    /// The report of `run` (set up in `setup_ms`), of `algorithm` with `cfg` (and the washout's
+    /// `washout`) over `scenario`.
+    pub fn new(
+        algorithm: AlgorithmKind,
+        cfg: &'a ValidatedSixDof,
+        washout: Option<&'a WashoutConfig>,
+        scenario: &'a MotionScenario,
+        run: &'a SixDofRun,
+        setup_ms: f64,
+    ) -> Self {
+        let act = cfg.geometry().actuators();
+        Self {
+            algorithm: algorithm.as_str(),
+            name: &run.algorithm,
+            scenario: scenario.name(),
+            samples: scenario.len(),
+            dt: cfg.dt(),
+            setup_ms,
+            channels: channel_reports(cfg, run),
+            pose: PoseChecks::of(run),
+            violations: run.violations(),
+            leg_stroke_m: [act.min_length, act.max_length],
+            position_box: cfg.half_widths(),
+            position_box_axes: POSE_AXES,
+            step_us: StepTiming::of(&run.step_us),
+            scenario_warnings: scenario.warnings(),
+            washout,
+            config: cfg.config(),
+        }
+    }
+}
