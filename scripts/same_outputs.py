@@ -13,6 +13,8 @@ output file they write:
   configuration a tuning's `best.json` carries);
 * Markdown: compared line by line after removing the lines that report wall times and the
   table columns whose header names a timing;
+* NumPy `.npy` (`mca export-qp`): same shape, every value equal to the tolerance (with numpy;
+  `step_us.npy`, the wall-clock times, skipped);
 * SVG and other files: skipped (they are drawn from the CSV and JSON above).
 
 The exit status of each command must match too. Usage (a typical before/after check):
@@ -62,6 +64,15 @@ CASES = [
     ("tune-weights", ["tune", "--tune", "weights", "--algo", "ga", "--pop", "4", "--iters", "2",
                       "--seed", "1", "--scenario", "data/drives/train", "--samples", "1500",
                       "--out", "{out}"]),
+    ("tune-horizons", ["tune", "--algo", "ga", "--runs", "1", "--pop", "4", "--iters", "2",
+                       "--seed", "1", "--samples", "600", "--np-max", "200", "--nc-max", "6",
+                       "--out", "{out}"]),
+    ("tune-washout-nsga2", ["tune", "--tune", "washout", "--algo", "nsga2", "--pop", "4",
+                            "--iters", "2", "--seed", "1", "--scenario", "data/drives/train",
+                            "--samples", "800", "--out", "{out}"]),
+    ("export-qp", ["export-qp", "--np", "60", "--nc", "3", "--steps", "200", "--out", "{out}"]),
+    ("export-qp-reduced", ["export-qp", "--np", "60", "--nc", "3", "--steps", "200", "--reduced",
+                           "--out", "{out}"]),
 ]
 # `--allow-expensive`: on a loaded machine the quick study's estimate can pass the 60 s budget,
 # and a budget stop would make the two binaries' counts differ for no reason of their own.
@@ -210,6 +221,25 @@ def cmp_md(pa, pb, out):
         out.append(f"{pa}: {len(la)} lines against {len(lb)}")
 
 
+def cmp_npy(pa, pb, tol, out):
+    try:
+        import numpy as np
+    except ImportError:
+        return
+    if TIMING_KEYS.search(os.path.basename(pa)) or os.path.basename(pa).startswith("step_us"):
+        return
+    a, b = np.load(pa), np.load(pb)
+    if a.shape != b.shape:
+        out.append(f"{pa}: shape {a.shape} against {b.shape}")
+        return
+    scale = np.maximum(1.0, np.maximum(np.abs(a), np.abs(b)))
+    bad = ~((a == b) | (np.abs(a - b) <= tol * scale) | (np.isnan(a) & np.isnan(b)))
+    if bad.any():
+        i = np.argwhere(bad)[0]
+        out.append(f"{pa}: {int(bad.sum())} values differ, first at {tuple(i)}: "
+                   f"{a[tuple(i)]!r} against {b[tuple(i)]!r}")
+
+
 def compare_dirs(da, db, tol, out):
     files = set()
     for d in (da, db):
@@ -230,6 +260,8 @@ def compare_dirs(da, db, tol, out):
             cmp_tree(tomllib.load(open(pa, "rb")), tomllib.load(open(pb, "rb")), tol, rel, out)
         elif ext == ".md":
             cmp_md(pa, pb, out)
+        elif ext == ".npy":
+            cmp_npy(pa, pb, tol, out)
 
 
 def main():

@@ -798,7 +798,6 @@ pub fn run_live(a: LiveArgs) -> Result<i32> {
     }
     let opts = run_options(&a.common, mode, a.duration, a.once)?;
     let (dt, channels) = (built.dt, built.channels.describe());
-    let longitudinal = built.channels == ChannelSet::Longitudinal;
     let mut core = Core::with_controller(built.controller, decoder, settings)?;
     if let Some(f) = a.from {
         core.set_sender(f);
@@ -806,21 +805,7 @@ pub fn run_live(a: LiveArgs) -> Result<i32> {
     let mut source = UdpSource::bind(a.listen)?;
     let listen = source.local_addr()?;
     let mut sink = open_sink(&a.to, format, dt)?;
-    let mut recorder = match &a.record {
-        Some(p) => {
-            let comment = format!(
-                "mca live recording: input {} on {listen}, {} ({channels}) at dt = {dt} s",
-                a.input,
-                core.controller_name(),
-            );
-            Some(if longitudinal {
-                mca_live::record::Recorder::create_longitudinal(p, dt, a.force, &comment)?
-            } else {
-                mca_live::record::Recorder::create(p, dt, a.force, &comment)?
-            })
-        }
-        None => None,
-    };
+    let mut recorder = open_recorder(&a, &core, listen, built.channels, dt)?;
     eprintln!(
         "live: listening on {listen} ({}), sending {} to {}; {} ({channels}) at {} Hz ({}); \
          loss timeout {} s, ramp {} s; Ctrl-C returns to neutral and exits",
@@ -848,23 +833,7 @@ pub fn run_live(a: LiveArgs) -> Result<i32> {
         &opts,
         &stop,
         &mut |e| match e {
-            Event::Status(r) => {
-                eprintln!("{}", status_line(r));
-                if r.counters.packets == 0
-                    && r.elapsed >= QUIET_LOOPBACK
-                    && listen.ip().is_loopback()
-                    && !told_loopback
-                {
-                    told_loopback = true;
-                    eprintln!(
-                        "note: {WHO}: no telemetry in {:.0} s on {listen}: a loopback address \
-                         is reachable from this machine only; for a game on another machine or \
-                         a console use --listen 0.0.0.0:{} and send to this machine's LAN address",
-                        r.elapsed,
-                        listen.port()
-                    );
-                }
-            }
+            Event::Status(r) => status_with_loopback_note(r, listen, &mut told_loopback),
             Event::Notice(n) => eprintln!("{}", notice_line(WHO, &n)),
         },
     )?;
@@ -872,6 +841,55 @@ pub fn run_live(a: LiveArgs) -> Result<i32> {
     if let Some(r) = &recorder {
         println!("recorded {} rows to {}", r.rows(), r.path().display());
     }
+    Ok(live_status(&a, &core, &rep, stop.load(Ordering::SeqCst)))
+}
+
+/// The `--record` file of `mca live` (the longitudinal format's four columns for a
+/// longitudinal controller), its comment naming the input, the controller and the rate.
+fn open_recorder(
+    a: &LiveArgs,
+    core: &Core,
+    listen: SocketAddr,
+    channels: ChannelSet,
+    dt: f64,
+) -> Result<Option<mca_live::record::Recorder>> {
+    let Some(p) = &a.record else {
+        return Ok(None);
+    };
+    let comment = format!(
+        "mca live recording: input {} on {listen}, {} ({}) at dt = {dt} s",
+        a.input,
+        core.controller_name(),
+        channels.describe()
+    );
+    Ok(Some(match channels {
+        ChannelSet::Longitudinal => {
+            mca_live::record::Recorder::create_longitudinal(p, dt, a.force, &comment)?
+        }
+        ChannelSet::Six => mca_live::record::Recorder::create(p, dt, a.force, &comment)?,
+    }))
+}
+
+/// A status line on stderr; once, after [`QUIET_LOOPBACK`] seconds without a datagram on a
+/// loopback `listen`, the note that a game on another machine cannot reach it.
+fn status_with_loopback_note(r: &Report, listen: SocketAddr, told: &mut bool) {
+    eprintln!("{}", status_line(r));
+    if r.counters.packets == 0 && r.elapsed >= QUIET_LOOPBACK && listen.ip().is_loopback() && !*told
+    {
+        *told = true;
+        eprintln!(
+            "note: live: no telemetry in {:.0} s on {listen}: a loopback address \
+             is reachable from this machine only; for a game on another machine or \
+             a console use --listen 0.0.0.0:{} and send to this machine's LAN address",
+            r.elapsed,
+            listen.port()
+        );
+    }
+}
+
+/// The exit status of a live run (missed deadlines and a misconfigured input said on stderr);
+/// an interrupted clean run exits with the interrupt's status.
+fn live_status(a: &LiveArgs, core: &Core, rep: &Report, stopped: bool) -> i32 {
     if rep.missed > 0 {
         eprintln!(
             "warning: live: {} missed deadlines (steps whose command left after the next tick)",
@@ -879,8 +897,8 @@ pub fn run_live(a: LiveArgs) -> Result<i32> {
         );
     }
     let mut code = status::worst(
-        safety_counts(&rep).report("live", rep.counters.steps as usize),
-        loop_problems(&rep, "live"),
+        safety_counts(rep).report("live", rep.counters.steps as usize),
+        loop_problems(rep, "live"),
     );
     if let Some(fix) = core.stopped_misconfigured() {
         eprintln!(
@@ -890,11 +908,11 @@ pub fn run_live(a: LiveArgs) -> Result<i32> {
         );
         code = status::worst(code, status::ERROR);
     }
-    Ok(if code == status::OK && stop.load(Ordering::SeqCst) {
+    if code == status::OK && stopped {
         crate::output::INTERRUPTED
     } else {
         code
-    })
+    }
 }
 
 /// `builtin` (the longitudinal drive, the other axes at rest), `builtin-lap` (the 6-DoF lap)
@@ -1035,37 +1053,16 @@ pub fn run_bench(a: BenchLiveArgs) -> Result<i32> {
     let bad = Arc::new(AtomicU64::new(0));
     let done = Arc::new(AtomicBool::new(false));
     let (to, listener, sink_of): (String, _, SinkOf) = if a.serial_pty {
-        let (to, listener, open) = pty_platform(
+        pty_platform(
             &format,
             a.baud,
             dt,
             received.clone(),
             bad.clone(),
             done.clone(),
-        )?;
-        (to, listener, open)
+        )?
     } else {
-        let platform = UdpSocket::bind("127.0.0.1:0")?;
-        platform.set_read_timeout(Some(Duration::from_millis(50)))?;
-        let to = platform.local_addr()?;
-        let (received, done) = (received.clone(), done.clone());
-        let listener = std::thread::spawn(move || {
-            let mut buf = [0u8; 2048];
-            loop {
-                match platform.recv(&mut buf) {
-                    Ok(_) => {
-                        received.fetch_add(1, Ordering::Relaxed);
-                    }
-                    Err(_) if done.load(Ordering::SeqCst) => break,
-                    Err(_) => {}
-                }
-            }
-        });
-        (
-            to.to_string(),
-            listener,
-            Box::new(move |f| Ok(Box::new(UdpSink::new(to, f)?) as Box<dyn Sink>)),
-        )
+        udp_platform(received.clone(), done.clone())?
     };
     // The game: the built-in 6-DoF lap (the longitudinal drive for a longitudinal
     // controller) at the telemetry rate, repeated over the run.
@@ -1074,31 +1071,8 @@ pub fn run_bench(a: BenchLiveArgs) -> Result<i32> {
     } else {
         MotionScenario::builtin_lap(1.0 / a.telemetry_rate)?
     };
-    let repeat = (a.duration / drive.duration()).ceil() as u32 + 1;
     let drive_name = drive.name().to_string();
-    let sender = {
-        let done = done.clone();
-        std::thread::spawn(move || -> Result<u64> {
-            let sock = UdpSocket::bind("127.0.0.1:0")?;
-            let mut enc = encoder_for("generic", false)?;
-            let mut clock = SpinClock::new(Duration::from_micros(200));
-            // Stops when the loop is done (also after a Ctrl-C).
-            let r = send_scenario(
-                &drive,
-                enc.as_mut(),
-                &sock,
-                listen,
-                &mut clock,
-                &SendOptions {
-                    speed: 1.0,
-                    repeat,
-                    duration: None,
-                },
-                &done,
-            )?;
-            Ok(r.packets)
-        })
-    };
+    let sender = spawn_game(drive, a.duration, listen, done.clone());
     let opts = run_options(&a.common, LoopMode::FixedRate, Some(a.duration), false)?;
     eprintln!(
         "bench-live: {} ({channels}) at {} Hz for {} s; stand-in game ({}) at {} Hz on {listen}, \
@@ -1131,35 +1105,14 @@ pub fn run_bench(a: BenchLiveArgs) -> Result<i32> {
         .map_err(|_| anyhow::anyhow!("sender thread panicked"))??;
     let _ = listener.join();
     let got = received.load(Ordering::Relaxed);
+    let nbad = bad.load(Ordering::Relaxed);
     if a.json {
-        let p = |x: &mca_live::stats::Percentiles| {
-            serde_json::json!({"p50_us": x.p50, "p90_us": x.p90, "p99_us": x.p99,
-                "p999_us": x.p999, "max_us": x.max, "mean_us": x.mean, "n": x.n})
+        let counts = BenchCounts {
+            sent,
+            got,
+            bad: nbad,
         };
-        println!(
-            "{}",
-            serde_json::json!({
-                "controller": core.controller_name(), "dt": dt,
-                "channels": Channel::ALL.iter().zip(core.controller().active())
-                    .filter(|(_, a)| *a).map(|(c, _)| c.name()).collect::<Vec<_>>(),
-                "duration_s": rep.elapsed, "steps": rep.counters.steps,
-                "missed_deadlines": rep.missed, "late_steps": rep.late,
-                "jitter": p(&rep.jitter), "work": p(&rep.work),
-                "telemetry_rate": a.telemetry_rate, "packets_sent": sent,
-                "packets_accepted": rep.counters.accepted, "outputs_received": got,
-                "outputs_bad": bad.load(Ordering::Relaxed),
-                "output": a.output.as_str(),
-                "to": if a.serial_pty { "serial-pty" } else { "udp" },
-                "baud": a.serial_pty.then_some(a.baud),
-                "packets_dropped": rep.counters.dropped(),
-                "dropped": rep.counters.drop_reasons().iter()
-                    .map(|(k, n)| (k.replace(' ', "_"), serde_json::json!(n)))
-                    .collect::<serde_json::Map<_, _>>(),
-                "send_errors": rep.counters.send_errors, "send_refused": rep.counters.send_refused,
-                "losses": rep.counters.losses, "spin_us": a.common.spin_us,
-                "rt_priority": a.common.rt_priority,
-            })
-        );
+        println!("{}", bench_json(&a, &core, &rep, counts));
     } else {
         summary(&rep, true);
         println!(
@@ -1172,7 +1125,6 @@ pub fn run_bench(a: BenchLiveArgs) -> Result<i32> {
         safety_counts(&rep).report("bench-live", rep.counters.steps as usize),
         loop_problems(&rep, "bench-live"),
     );
-    let nbad = bad.load(Ordering::Relaxed);
     if nbad > 0 {
         eprintln!("error: bench-live: {nbad} frames arrived damaged on the serial line");
         code = status::worst(code, status::ERROR);
@@ -1181,6 +1133,97 @@ pub fn run_bench(a: BenchLiveArgs) -> Result<i32> {
         eprintln!("warning: bench-live: {} missed deadlines", rep.missed);
     }
     Ok(code)
+}
+
+/// The bench's platform on UDP: a socket on localhost counting the datagrams that arrive in
+/// `received` until `done`; its address, the listener thread and the sink that sends to it.
+fn udp_platform(
+    received: Arc<AtomicU64>,
+    done: Arc<AtomicBool>,
+) -> Result<(String, std::thread::JoinHandle<()>, SinkOf)> {
+    let platform = UdpSocket::bind("127.0.0.1:0")?;
+    platform.set_read_timeout(Some(Duration::from_millis(50)))?;
+    let to = platform.local_addr()?;
+    let listener = std::thread::spawn(move || {
+        let mut buf = [0u8; 2048];
+        loop {
+            match platform.recv(&mut buf) {
+                Ok(_) => {
+                    received.fetch_add(1, Ordering::Relaxed);
+                }
+                Err(_) if done.load(Ordering::SeqCst) => break,
+                Err(_) => {}
+            }
+        }
+    });
+    let sink_of: SinkOf = Box::new(move |f| Ok(Box::new(UdpSink::new(to, f)?) as Box<dyn Sink>));
+    Ok((to.to_string(), listener, sink_of))
+}
+
+/// The stand-in game: `drive` sent as generic telemetry to `listen` at its own rate, repeated
+/// to outlast `duration`, until `done` (also after a Ctrl-C); the packets it sent.
+fn spawn_game(
+    drive: MotionScenario,
+    duration: f64,
+    listen: SocketAddr,
+    done: Arc<AtomicBool>,
+) -> std::thread::JoinHandle<Result<u64>> {
+    let repeat = (duration / drive.duration()).ceil() as u32 + 1;
+    std::thread::spawn(move || -> Result<u64> {
+        let sock = UdpSocket::bind("127.0.0.1:0")?;
+        let mut enc = encoder_for("generic", false)?;
+        let mut clock = SpinClock::new(Duration::from_micros(200));
+        let r = send_scenario(
+            &drive,
+            enc.as_mut(),
+            &sock,
+            listen,
+            &mut clock,
+            &SendOptions {
+                speed: 1.0,
+                repeat,
+                duration: None,
+            },
+            &done,
+        )?;
+        Ok(r.packets)
+    })
+}
+
+/// What the bench's game sent and its platform received (`bad`: frames of the wrong length).
+struct BenchCounts {
+    sent: u64,
+    got: u64,
+    bad: u64,
+}
+
+/// The `--json` line of `mca bench-live`.
+fn bench_json(a: &BenchLiveArgs, core: &Core, rep: &Report, n: BenchCounts) -> serde_json::Value {
+    let p = |x: &mca_live::stats::Percentiles| {
+        serde_json::json!({"p50_us": x.p50, "p90_us": x.p90, "p99_us": x.p99,
+            "p999_us": x.p999, "max_us": x.max, "mean_us": x.mean, "n": x.n})
+    };
+    serde_json::json!({
+        "controller": core.controller_name(), "dt": core.controller().dt(),
+        "channels": Channel::ALL.iter().zip(core.controller().active())
+            .filter(|(_, a)| *a).map(|(c, _)| c.name()).collect::<Vec<_>>(),
+        "duration_s": rep.elapsed, "steps": rep.counters.steps,
+        "missed_deadlines": rep.missed, "late_steps": rep.late,
+        "jitter": p(&rep.jitter), "work": p(&rep.work),
+        "telemetry_rate": a.telemetry_rate, "packets_sent": n.sent,
+        "packets_accepted": rep.counters.accepted, "outputs_received": n.got,
+        "outputs_bad": n.bad,
+        "output": a.output.as_str(),
+        "to": if a.serial_pty { "serial-pty" } else { "udp" },
+        "baud": a.serial_pty.then_some(a.baud),
+        "packets_dropped": rep.counters.dropped(),
+        "dropped": rep.counters.drop_reasons().iter()
+            .map(|(k, n)| (k.replace(' ', "_"), serde_json::json!(n)))
+            .collect::<serde_json::Map<_, _>>(),
+        "send_errors": rep.counters.send_errors, "send_refused": rep.counters.send_refused,
+        "losses": rep.counters.losses, "spin_us": a.common.spin_us,
+        "rt_priority": a.common.rt_priority,
+    })
 }
 
 /// The platform of `bench-live --serial-pty`: a pseudo-terminal pair whose slave the loop opens

@@ -1119,7 +1119,6 @@ const EXPORT_FILES: [&str; 10] = [
 ];
 
 fn cmd_export(a: ExportArgs) -> Result<i32> {
-    use std::io::Write;
     output::install_interrupt(OnInterrupt::Exit)?;
     let cfg = build_config(&a.controller, Some(a.np), Some(a.nc))?;
     if a.steps == 0 {
@@ -1147,74 +1146,16 @@ fn cmd_export(a: ExportArgs) -> Result<i32> {
     if cfg.reference() == ReferenceMode::Preview {
         mpc.load_preview(&scenario)?;
     }
-    let n = mpc.condensed().num_variables();
     let m_full = mpc.condensed().num_constraints();
     let rows: Vec<usize> = match (a.reduced, mpc.kept_rows()) {
         (true, Some(k)) => k.to_vec(),
         _ => (0..m_full).collect(),
     };
-    let m = rows.len();
-    let (mut g, mut lo, mut hi, mut z) = (
-        Vec::with_capacity(steps * n),
-        Vec::with_capacity(steps * m),
-        Vec::with_capacity(steps * m),
-        Vec::with_capacity(steps * n),
-    );
-    let mut step_us = Vec::with_capacity(steps);
-    let mut objective = Vec::with_capacity(steps);
-    let mut infeasible = Vec::new();
-    let mut safety = Safety::default();
-    mpc.set_record_qp(true);
-    status.count("export-qp: recording step", steps);
-    for k in 0..steps {
-        let s = scenario.sample(k);
-        mpc.step(&s)?;
-        let d = mpc.diagnostics();
-        if d.infeasible {
-            infeasible.push(k);
-        }
-        tally(&mut safety, &d);
-        let (gk, lk, hk) = mpc.last_qp();
-        g.extend_from_slice(gk);
-        lo.extend(rows.iter().map(|&i| lk[i]));
-        hi.extend(rows.iter().map(|&i| hk[i]));
-        z.extend_from_slice(mpc.last_solution());
-        objective.push(d.objective);
-        status.inc();
-    }
-    // Time the same closed loop again without recording: the recording fills `g, lo, hi`
-    // explicitly, which the native solver's parametric fast path never needs. The run is
-    // deterministic, so it solves exactly the QPs exported above.
-    mpc.reset();
-    mpc.set_record_qp(false);
-    status.count("export-qp: timing step", steps);
-    for k in 0..steps {
-        let s = scenario.sample(k);
-        let t = Instant::now();
-        mpc.step(&s)?;
-        step_us.push(t.elapsed().as_secs_f64() * 1e6);
-        status.inc();
-    }
+    let rec = record_qps(&mut mpc, &scenario, steps, &rows, &status)?;
+    let step_us = time_steps(&mut mpc, &scenario, steps, &status)?;
     status.set("export-qp: writing the arrays");
-    let h = mpc.condensed().h();
-    let am = mpc.condensed().a();
-    let hflat: Vec<f64> = (0..n * n).map(|k| h[(k / n, k % n)]).collect();
-    let aflat: Vec<f64> = (0..m * n).map(|k| am[(rows[k / n], k % n)]).collect();
-    let arrays: [(&str, &[f64], usize, Option<usize>); 8] = [
-        ("H.npy", &hflat, n, Some(n)),
-        ("A.npy", &aflat, m, Some(n)),
-        ("g.npy", &g, steps, Some(n)),
-        ("lo.npy", &lo, steps, Some(m)),
-        ("hi.npy", &hi, steps, Some(m)),
-        ("z.npy", &z, steps, Some(n)),
-        ("step_us.npy", &step_us, steps, None),
-        ("objective.npy", &objective, steps, None),
-    ];
-    for (name, data, rows, cols) in arrays {
-        let mut w = st.create(name)?;
-        npy::write_npy(&mut w, data, rows, cols)?;
-        w.flush()?;
-    }
+    write_qp_arrays(&mut st, &mpc, &rows, &rec, &step_us)?;
+    let (n, m) = (mpc.condensed().num_variables(), rows.len());
     let meta = serde_json::json!({
         "problem": "min 0.5 z'Hz + g'z  s.t.  lo <= A z <= hi (one row of g, lo, hi, z per step)",
         "np": cfg.np(), "nc": cfg.nc(), "n": n, "m": m, "steps": steps,
@@ -1223,9 +1164,9 @@ fn cmd_export(a: ExportArgs) -> Result<i32> {
         "dt": cfg.dt(), "scenario": scenario.name(),
         "solver": cfg.solver().as_str(), "reference": cfg.reference().as_str(),
         "step_us": "wall-clock time of the whole controller step (reference, g/lo/hi filled, QP solved)",
-        "infeasible_steps": infeasible,
-        "envelope_steps": safety.envelope,
-        "implausible_samples": safety.implausible,
+        "infeasible_steps": rec.infeasible,
+        "envelope_steps": rec.safety.envelope,
+        "implausible_samples": rec.safety.implausible,
         "config": cfg.config(),
     });
     std::fs::write(st.path("meta.json"), serde_json::to_string_pretty(&meta)?)?;
@@ -1238,5 +1179,111 @@ fn cmd_export(a: ExportArgs) -> Result<i32> {
         cfg.nc(),
         a.out.display()
     );
-    Ok(safety.report("export-qp", steps))
+    Ok(rec.safety.report("export-qp", steps))
+}
+
+/// The QPs of a recorded closed-loop run, one row per step (`lo`, `hi`: the exported `rows`).
+struct RecordedQps {
+    g: Vec<f64>,
+    lo: Vec<f64>,
+    hi: Vec<f64>,
+    z: Vec<f64>,
+    objective: Vec<f64>,
+    /// The steps whose QP was infeasible.
+    infeasible: Vec<usize>,
+    safety: Safety,
+}
+
+/// Run `mpc` over the first `steps` samples of `scenario`, recording each step's QP (`g`, the
+/// bounds of `rows`) and solution.
+fn record_qps(
+    mpc: &mut MpcCueing,
+    scenario: &Scenario,
+    steps: usize,
+    rows: &[usize],
+    status: &Status,
+) -> Result<RecordedQps> {
+    let (n, m) = (mpc.condensed().num_variables(), rows.len());
+    let mut r = RecordedQps {
+        g: Vec::with_capacity(steps * n),
+        lo: Vec::with_capacity(steps * m),
+        hi: Vec::with_capacity(steps * m),
+        z: Vec::with_capacity(steps * n),
+        objective: Vec::with_capacity(steps),
+        infeasible: Vec::new(),
+        safety: Safety::default(),
+    };
+    mpc.set_record_qp(true);
+    status.count("export-qp: recording step", steps);
+    for k in 0..steps {
+        mpc.step(&scenario.sample(k))?;
+        let d = mpc.diagnostics();
+        if d.infeasible {
+            r.infeasible.push(k);
+        }
+        tally(&mut r.safety, &d);
+        let (gk, lk, hk) = mpc.last_qp();
+        r.g.extend_from_slice(gk);
+        r.lo.extend(rows.iter().map(|&i| lk[i]));
+        r.hi.extend(rows.iter().map(|&i| hk[i]));
+        r.z.extend_from_slice(mpc.last_solution());
+        r.objective.push(d.objective);
+        status.inc();
+    }
+    Ok(r)
+}
+
+/// Time the same closed loop again without recording (µs per step): the recording fills
+/// `g, lo, hi` explicitly, which the native solver's parametric fast path never needs. The run
+/// is deterministic, so it solves exactly the QPs recorded.
+fn time_steps(
+    mpc: &mut MpcCueing,
+    scenario: &Scenario,
+    steps: usize,
+    status: &Status,
+) -> Result<Vec<f64>> {
+    mpc.reset();
+    mpc.set_record_qp(false);
+    status.count("export-qp: timing step", steps);
+    let mut step_us = Vec::with_capacity(steps);
+    for k in 0..steps {
+        let s = scenario.sample(k);
+        let t = Instant::now();
+        mpc.step(&s)?;
+        step_us.push(t.elapsed().as_secs_f64() * 1e6);
+        status.inc();
+    }
+    Ok(step_us)
+}
+
+/// The `.npy` files of an export: `H`, the `rows` of `A`, and the recorded steps.
+fn write_qp_arrays(
+    st: &mut output::Staging,
+    mpc: &MpcCueing,
+    rows: &[usize],
+    rec: &RecordedQps,
+    step_us: &[f64],
+) -> Result<()> {
+    use std::io::Write;
+    let (n, m, steps) = (mpc.condensed().num_variables(), rows.len(), step_us.len());
+    let h = mpc.condensed().h();
+    let am = mpc.condensed().a();
+    let hflat: Vec<f64> = (0..n * n).map(|k| h[(k / n, k % n)]).collect();
+    let aflat: Vec<f64> = (0..m * n).map(|k| am[(rows[k / n], k % n)]).collect();
+    let arrays: [(&str, &[f64], usize, Option<usize>); 8] = [
+        ("H.npy", &hflat, n, Some(n)),
+        ("A.npy", &aflat, m, Some(n)),
+        ("g.npy", &rec.g, steps, Some(n)),
+        ("lo.npy", &rec.lo, steps, Some(m)),
+        ("hi.npy", &rec.hi, steps, Some(m)),
+        ("z.npy", &rec.z, steps, Some(n)),
+        ("step_us.npy", step_us, steps, None),
+        ("objective.npy", &rec.objective, steps, None),
+    ];
+    for (name, data, rows, cols) in arrays {
+        let mut w = st.create(name)?;
+        npy::write_npy(&mut w, data, rows, cols)?;
+        w.flush()?;
+    }
+    Ok(())
 }

@@ -263,16 +263,13 @@ fn draw_mark<DB: DrawingBackend>(
     }
 }
 
-/// One panel: the plotting area on the left, the legend in a band of its own on the right (it
-/// never covers a curve); the limit lines, if any, dashed black at `±limit`.
-pub(crate) fn panel<DB: DrawingBackend>(
-    area: &DrawingArea<DB, plotters::coord::Shift>,
+/// The panel's axes ranges `(x0, x1, lo, hi)`: the finite points of every series and the
+/// limit lines, the values padded by 8 % (a default where there is nothing to show).
+fn data_range(
     axes: &Axes<'_>,
     series: &[Series],
     reference: Option<&Series>,
-) -> Result<()> {
-    let title = axes.title;
-    let err = plot_err(title);
+) -> (f64, f64, f64, f64) {
     let (mut x0, mut x1, mut lo, mut hi) = (
         f64::INFINITY,
         f64::NEG_INFINITY,
@@ -302,8 +299,15 @@ pub(crate) fn panel<DB: DrawingBackend>(
         (lo, hi) = (-1.0, 1.0);
     }
     let pad = ((hi - lo) * 0.08).max(1e-9);
-    let (lo, hi) = (lo - pad, hi + pad);
+    (x0, x1, lo - pad, hi + pad)
+}
 
+/// The legend's entries: the reference first, the series, the limit lines last.
+fn legend_entries<'a>(
+    axes: &'a Axes<'_>,
+    series: &'a [Series],
+    reference: Option<&'a Series>,
+) -> Vec<(&'a str, Style)> {
     let mut entries: Vec<(&str, Style)> =
         series.iter().map(|s| (s.label.as_str(), s.style)).collect();
     if let Some(r) = reference {
@@ -312,6 +316,21 @@ pub(crate) fn panel<DB: DrawingBackend>(
     if let Some(l) = &axes.limit {
         entries.push((l.label.as_str(), LIMIT));
     }
+    entries
+}
+
+/// One panel: the plotting area on the left, the legend in a band of its own on the right (it
+/// never covers a curve); the limit lines, if any, dashed black at `±limit`.
+pub(crate) fn panel<DB: DrawingBackend>(
+    area: &DrawingArea<DB, plotters::coord::Shift>,
+    axes: &Axes<'_>,
+    series: &[Series],
+    reference: Option<&Series>,
+) -> Result<()> {
+    let title = axes.title;
+    let err = plot_err(title);
+    let (x0, x1, lo, hi) = data_range(axes, series, reference);
+    let entries = legend_entries(axes, series, reference);
     let labels: Vec<&str> = entries.iter().map(|e| e.0).collect();
     let (w, _) = area.dim_in_pixel();
     let band = legend_width(&labels).max(axes.min_legend).min(w / 2);
