@@ -1064,13 +1064,7 @@ pub fn run_bench(a: BenchLiveArgs) -> Result<i32> {
     } else {
         udp_platform(received.clone(), done.clone())?
     };
-    // The game: the built-in 6-DoF lap (the longitudinal drive for a longitudinal
-    // controller) at the telemetry rate, repeated over the run.
-    let drive = if longitudinal {
-        MotionScenario::from_longitudinal(&mca_cueing::Scenario::builtin(1.0 / a.telemetry_rate)?)
-    } else {
-        MotionScenario::builtin_lap(1.0 / a.telemetry_rate)?
-    };
+    let drive = game_drive(longitudinal, a.telemetry_rate)?;
     let drive_name = drive.name().to_string();
     let sender = spawn_game(drive, a.duration, listen, done.clone());
     let opts = run_options(&a.common, LoopMode::FixedRate, Some(a.duration), false)?;
@@ -1121,18 +1115,23 @@ pub fn run_bench(a: BenchLiveArgs) -> Result<i32> {
             rep.counters.accepted, rep.counters.steps
         );
     }
+    Ok(bench_status(&rep, nbad))
+}
+
+/// The exit status of `mca bench-live` (damaged frames and missed deadlines said on stderr).
+fn bench_status(rep: &Report, damaged: u64) -> i32 {
     let mut code = status::worst(
-        safety_counts(&rep).report("bench-live", rep.counters.steps as usize),
-        loop_problems(&rep, "bench-live"),
+        safety_counts(rep).report("bench-live", rep.counters.steps as usize),
+        loop_problems(rep, "bench-live"),
     );
-    if nbad > 0 {
-        eprintln!("error: bench-live: {nbad} frames arrived damaged on the serial line");
+    if damaged > 0 {
+        eprintln!("error: bench-live: {damaged} frames arrived damaged on the serial line");
         code = status::worst(code, status::ERROR);
     }
     if rep.missed > 0 {
         eprintln!("warning: bench-live: {} missed deadlines", rep.missed);
     }
-    Ok(code)
+    code
 }
 
 /// The bench's platform on UDP: a socket on localhost counting the datagrams that arrive in
@@ -1158,6 +1157,16 @@ fn udp_platform(
     });
     let sink_of: SinkOf = Box::new(move |f| Ok(Box::new(UdpSink::new(to, f)?) as Box<dyn Sink>));
     Ok((to.to_string(), listener, sink_of))
+}
+
+/// The stand-in game's drive: the built-in 6-DoF lap (the longitudinal drive for a
+/// longitudinal controller) at the telemetry rate.
+fn game_drive(longitudinal: bool, rate: f64) -> Result<MotionScenario> {
+    Ok(if longitudinal {
+        MotionScenario::from_longitudinal(&mca_cueing::Scenario::builtin(1.0 / rate)?)
+    } else {
+        MotionScenario::builtin_lap(1.0 / rate)?
+    })
 }
 
 /// The stand-in game: `drive` sent as generic telemetry to `listen` at its own rate, repeated

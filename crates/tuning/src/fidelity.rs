@@ -618,6 +618,105 @@ pub struct FidelityProblem {
     template: Option<CueingTemplate>,
 }
 
+/// What [`FidelityProblem::new`] refuses before any work: no drives, no parameters, a
+/// settings value out of range.
+fn check_inputs(
+    params: &[Param],
+    drives: &[Scenario],
+    settings: &FidelitySettings,
+) -> Result<(), TuningError> {
+    if drives.is_empty() {
+        return Err(TuningError::InvalidSetting {
+            field: "drives",
+            value: "[]".into(),
+            reason: "at least one training drive is needed".into(),
+        });
+    }
+    if params.is_empty() {
+        return Err(TuningError::InvalidSetting {
+            field: "params",
+            value: "[]".into(),
+            reason: "at least one parameter to tune is needed".into(),
+        });
+    }
+    if !(settings.lambda_above.is_finite() && settings.lambda_above >= 0.0) {
+        return Err(TuningError::InvalidSetting {
+            field: "lambda_above",
+            value: format!("{:?}", settings.lambda_above),
+            reason: "must be finite and ≥ 0".into(),
+        });
+    }
+    if !(settings.margin.is_finite() && (0.0..=0.5).contains(&settings.margin)) {
+        return Err(TuningError::InvalidSetting {
+            field: "margin",
+            value: format!("{:?}", settings.margin),
+            reason: "must be in [0, 0.5]".into(),
+        });
+    }
+    Ok(())
+}
+
+/// Per drive the washout bar of the objective: the lowest sensation errors `(f̂, ω̂)` and the
+/// highest CCs (an undefined CC counts as 0) of the normalising washouts — the default washout
+/// of `base`'s channel (or `settings.normalise_by`), and with `best_of_default` the default
+/// too. A sensation the channel lacks (yaw: no translation, vertical: no rotation) has bar ∞
+/// (its normalised error is 0) and CC −1 (no gap).
+fn washout_bars(
+    base: &Candidate,
+    drives: &[Scenario],
+    settings: &FidelitySettings,
+) -> Result<(Vec<(f64, f64)>, Vec<(f64, f64)>), TuningError> {
+    let channel = match base {
+        Candidate::Mpc(c) => c.channel,
+        Candidate::Washout(w) => w.channel,
+    };
+    let mut washouts = vec![Candidate::Washout(WashoutConfig {
+        channel,
+        ..settings.normalise_by.unwrap_or_default()
+    })];
+    if settings.best_of_default && settings.normalise_by.is_some() {
+        washouts.push(Candidate::Washout(WashoutConfig {
+            channel,
+            ..WashoutConfig::default()
+        }));
+    }
+    let mut baseline = Vec::with_capacity(drives.len());
+    let mut baseline_cc = Vec::with_capacity(drives.len());
+    let (has_f, has_w) = (
+        channel.translation().is_some(),
+        channel.rotation().is_some(),
+    );
+    for d in drives {
+        let runs = washouts
+            .iter()
+            .map(|w| w.run(d))
+            .collect::<Result<Vec<_>, _>>()?;
+        let errors: Vec<(f64, f64)> = runs.iter().map(|m| settings.error.errors(m)).collect();
+        let rf = Sense::Lower.best(errors.iter().map(|e| e.0));
+        let rw = Sense::Lower.best(errors.iter().map(|e| e.1));
+        let ccf = Sense::Higher.best(runs.iter().map(|m| m.cc_f_hat.unwrap_or(0.0)));
+        let ccw = Sense::Higher.best(runs.iter().map(|m| m.cc_w_hat.unwrap_or(0.0)));
+        if (has_f && rf <= 0.0) || (has_w && rw <= 0.0) {
+            return Err(TuningError::UnusableScenario {
+                scenario: d.name().to_string(),
+                reason: format!(
+                    "the normalising washout's sensation errors on the {channel} channel are \
+                     0: nothing to normalise by"
+                ),
+            });
+        }
+        baseline.push((
+            if has_f { rf } else { f64::INFINITY },
+            if has_w { rw } else { f64::INFINITY },
+        ));
+        baseline_cc.push((
+            if has_f { ccf } else { -1.0 },
+            if has_w { ccw } else { -1.0 },
+        ));
+    }
+    Ok((baseline, baseline_cc))
+}
+
 impl FidelityProblem {
     /// Build the problem; runs the default washout once per drive for the normalisation.
     ///
@@ -633,93 +732,13 @@ impl FidelityProblem {
         drives: Vec<Scenario>,
         settings: FidelitySettings,
     ) -> Result<Self, TuningError> {
-        if drives.is_empty() {
-            return Err(TuningError::InvalidSetting {
-                field: "drives",
-                value: "[]".into(),
-                reason: "at least one training drive is needed".into(),
-            });
-        }
-        if params.is_empty() {
-            return Err(TuningError::InvalidSetting {
-                field: "params",
-                value: "[]".into(),
-                reason: "at least one parameter to tune is needed".into(),
-            });
-        }
-        if !(settings.lambda_above.is_finite() && settings.lambda_above >= 0.0) {
-            return Err(TuningError::InvalidSetting {
-                field: "lambda_above",
-                value: format!("{:?}", settings.lambda_above),
-                reason: "must be finite and ≥ 0".into(),
-            });
-        }
-        if !(settings.margin.is_finite() && (0.0..=0.5).contains(&settings.margin)) {
-            return Err(TuningError::InvalidSetting {
-                field: "margin",
-                value: format!("{:?}", settings.margin),
-                reason: "must be in [0, 0.5]".into(),
-            });
-        }
+        check_inputs(&params, &drives, &settings)?;
         let mut probe = base.clone();
         for p in &params {
             p.validate()?;
             probe.set(&p.name, p.value(p.search_bounds().0))?;
         }
-        // The baseline: the default washout of the candidate's channel (or the one asked for).
-        let channel = match &base {
-            Candidate::Mpc(c) => c.channel,
-            Candidate::Washout(w) => w.channel,
-        };
-        let mut washouts = vec![Candidate::Washout(WashoutConfig {
-            channel,
-            ..settings.normalise_by.unwrap_or_default()
-        })];
-        if settings.best_of_default && settings.normalise_by.is_some() {
-            washouts.push(Candidate::Washout(WashoutConfig {
-                channel,
-                ..WashoutConfig::default()
-            }));
-        }
-        let mut baseline = Vec::with_capacity(drives.len());
-        let mut baseline_cc = Vec::with_capacity(drives.len());
-        // A channel without a translation (yaw) or a rotation (vertical) has no such sensation:
-        // its terms are left out of the objective.
-        let (has_f, has_w) = (
-            channel.translation().is_some(),
-            channel.rotation().is_some(),
-        );
-        for d in &drives {
-            // The bar per sensation: the lowest error and the highest CC of the washouts
-            // (an undefined CC counts as 0).
-            let runs = washouts
-                .iter()
-                .map(|w| w.run(d))
-                .collect::<Result<Vec<_>, _>>()?;
-            let errors: Vec<(f64, f64)> = runs.iter().map(|m| settings.error.errors(m)).collect();
-            let rf = Sense::Lower.best(errors.iter().map(|e| e.0));
-            let rw = Sense::Lower.best(errors.iter().map(|e| e.1));
-            let ccf = Sense::Higher.best(runs.iter().map(|m| m.cc_f_hat.unwrap_or(0.0)));
-            let ccw = Sense::Higher.best(runs.iter().map(|m| m.cc_w_hat.unwrap_or(0.0)));
-            if (has_f && rf <= 0.0) || (has_w && rw <= 0.0) {
-                return Err(TuningError::UnusableScenario {
-                    scenario: d.name().to_string(),
-                    reason: format!(
-                        "the normalising washout's sensation errors on the {channel} channel are \
-                         0: nothing to normalise by"
-                    ),
-                });
-            }
-            // An absent sensation: baseline ∞ (its normalised error is 0) and CC −1 (no gap).
-            baseline.push((
-                if has_f { rf } else { f64::INFINITY },
-                if has_w { rw } else { f64::INFINITY },
-            ));
-            baseline_cc.push((
-                if has_f { ccf } else { -1.0 },
-                if has_w { ccw } else { -1.0 },
-            ));
-        }
+        let (baseline, baseline_cc) = washout_bars(&base, &drives, &settings)?;
         // Weight-only searches share one template (the slack penalty is not a cost weight).
         let weights_only = params
             .iter()

@@ -301,41 +301,7 @@ pub fn run_algorithm(
     let interrupted = || interrupt.is_some_and(|f| f.load(Ordering::Relaxed));
     let start = std::time::Instant::now();
     if algo == Algo::Tae {
-        let (np, nc) = TRIAL_AND_ERROR;
-        let a = problem.assess(np, nc)?;
-        if interrupted() {
-            return Err(TuningError::Interrupted);
-        }
-        let b = match a {
-            Assessment::Accepted(b) => b,
-            Assessment::Rejected { rejection, .. } => {
-                return Err(TuningError::InvalidSetting {
-                    field: "tae",
-                    value: format!("({np}, {nc})"),
-                    reason: format!("the trial-and-error pair is rejected: {rejection}"),
-                });
-            }
-        };
-        return Ok(RunRecord {
-            algo,
-            run,
-            seed,
-            np,
-            nc,
-            fitness: b.fitness,
-            j_mca: b.j_mca,
-            j_com: b.j_com,
-            evaluations: 1,
-            cache_hits: 0,
-            rejections: 0,
-            iterations: 0,
-            seconds: start.elapsed().as_secs_f64(),
-            convergence: vec![ConvergencePoint {
-                iteration: 0,
-                best: b.fitness,
-                mean: b.fitness,
-            }],
-        });
+        return trial_and_error(problem, run, seed, start, &interrupted);
     }
     let mut runner = Runner::new(problem).seed(seed).cache(cache.clone());
     if let Some(o) = observer {
@@ -356,27 +322,7 @@ pub fn run_algorithm(
     let report = result?;
     let np = report.best_point[0].round() as usize;
     let nc = report.best_point[1].round() as usize;
-    // The best point's split into J_MCA and J_com (a cache-free re-evaluation with eq. 18; with
-    // the measured cost the cached fitness is kept and the split re-measured).
-    let w_com = problem.settings().w_com;
-    let (j_mca, j_com) = match problem.assess(np, nc)? {
-        Assessment::Accepted(b) => match problem.settings().cost {
-            CostModel::Measured if w_com > 0.0 => {
-                (b.j_mca, (report.best_fitness - b.j_mca) / w_com)
-            }
-            _ => (b.j_mca, b.j_com),
-        },
-        Assessment::Rejected { rejection, .. } => {
-            if interrupted() {
-                return Err(TuningError::Interrupted);
-            }
-            return Err(TuningError::InvalidSetting {
-                field: "best",
-                value: format!("({np}, {nc})"),
-                reason: format!("the reported best is rejected on re-evaluation: {rejection}"),
-            });
-        }
-    };
+    let (j_mca, j_com) = best_split(problem, (np, nc), report.best_fitness, &interrupted)?;
     Ok(RunRecord {
         algo,
         run,
@@ -401,6 +347,79 @@ pub fn run_algorithm(
             })
             .collect(),
     })
+}
+
+/// The trial-and-error "run": the pair [`TRIAL_AND_ERROR`] assessed once (an error if it is
+/// rejected).
+fn trial_and_error(
+    problem: &HorizonProblem,
+    run: usize,
+    seed: u64,
+    start: std::time::Instant,
+    interrupted: &dyn Fn() -> bool,
+) -> Result<RunRecord, TuningError> {
+    let (np, nc) = TRIAL_AND_ERROR;
+    let a = problem.assess(np, nc)?;
+    if interrupted() {
+        return Err(TuningError::Interrupted);
+    }
+    let b = match a {
+        Assessment::Accepted(b) => b,
+        Assessment::Rejected { rejection, .. } => {
+            return Err(TuningError::InvalidSetting {
+                field: "tae",
+                value: format!("({np}, {nc})"),
+                reason: format!("the trial-and-error pair is rejected: {rejection}"),
+            });
+        }
+    };
+    Ok(RunRecord {
+        algo: Algo::Tae,
+        run,
+        seed,
+        np,
+        nc,
+        fitness: b.fitness,
+        j_mca: b.j_mca,
+        j_com: b.j_com,
+        evaluations: 1,
+        cache_hits: 0,
+        rejections: 0,
+        iterations: 0,
+        seconds: start.elapsed().as_secs_f64(),
+        convergence: vec![ConvergencePoint {
+            iteration: 0,
+            best: b.fitness,
+            mean: b.fitness,
+        }],
+    })
+}
+
+/// The best point's split into `J_MCA` and `J_com`: a cache-free re-evaluation with eq. 18;
+/// with the measured cost the cached fitness `best_fitness` is kept and the split re-measured.
+fn best_split(
+    problem: &HorizonProblem,
+    (np, nc): (usize, usize),
+    best_fitness: f64,
+    interrupted: &dyn Fn() -> bool,
+) -> Result<(f64, f64), TuningError> {
+    let w_com = problem.settings().w_com;
+    match problem.assess(np, nc)? {
+        Assessment::Accepted(b) => Ok(match problem.settings().cost {
+            CostModel::Measured if w_com > 0.0 => (b.j_mca, (best_fitness - b.j_mca) / w_com),
+            _ => (b.j_mca, b.j_com),
+        }),
+        Assessment::Rejected { rejection, .. } => {
+            if interrupted() {
+                return Err(TuningError::Interrupted);
+            }
+            Err(TuningError::InvalidSetting {
+                field: "best",
+                value: format!("({np}, {nc})"),
+                reason: format!("the reported best is rejected on re-evaluation: {rejection}"),
+            })
+        }
+    }
 }
 
 /// Mean and sample standard deviation (`n − 1`; 0 for one value, NaN for none).

@@ -212,6 +212,22 @@ pub struct JmcaTerms {
 }
 
 impl JmcaTerms {
+    /// The integrals of the sums of squares `sums` (in the order `f̂, ω̂, x, v, θ, ω_pitch, a_x,
+    /// α, jerk`) of samples `dt` apart.
+    fn from_sums(sums: &[f64; 9], dt: f64) -> Self {
+        Self {
+            f_hat: sums[0] * dt,
+            w_hat: sums[1] * dt,
+            x: sums[2] * dt,
+            v: sums[3] * dt,
+            theta: sums[4] * dt,
+            w_pitch: sums[5] * dt,
+            a_x: sums[6] * dt,
+            alpha: sums[7] * dt,
+            jerk: sums[8] * dt,
+        }
+    }
+
     fn as_array(&self) -> [f64; 9] {
         [
             self.f_hat,
@@ -277,6 +293,63 @@ pub enum ThresholdRule {
     TimeFraction(f64),
     /// No threshold rejection (workspace rejection only).
     Off,
+}
+
+/// The threshold rule applied step by step over a run of `n` samples: the statistic so far and
+/// the step at which a rejection becomes certain.
+struct ThresholdWatch {
+    rule: ThresholdRule,
+    thr: f64,
+    n: usize,
+    /// `n·thr²`: the RMS rule's budget for `Σ e_ω²`.
+    rms_budget: f64,
+    /// The time-fraction rule's allowance of samples above `thr`.
+    allowed_above: f64,
+    /// Samples above `thr` so far.
+    above: usize,
+    /// Largest `|e_ω|` so far.
+    peak: f64,
+}
+
+impl ThresholdWatch {
+    fn new(rule: ThresholdRule, thr: f64, n: usize) -> Self {
+        Self {
+            rule,
+            thr,
+            n,
+            rms_budget: n as f64 * thr * thr,
+            allowed_above: match rule {
+                ThresholdRule::TimeFraction(f) => f * n as f64,
+                _ => f64::INFINITY,
+            },
+            above: 0,
+            peak: 0.0,
+        }
+    }
+
+    /// Step `k` with rate error `ew` and `Σ e_ω²` so far `sum_w2`: the rejection, once certain.
+    fn step(&mut self, ew: f64, sum_w2: f64, k: usize) -> Option<Rejection> {
+        let (thr, n) = (self.thr, self.n as f64);
+        self.peak = self.peak.max(ew.abs());
+        self.above += usize::from(ew.abs() > thr);
+        let value = match self.rule {
+            ThresholdRule::Peak => (ew.abs() > thr).then_some(ew.abs()),
+            ThresholdRule::Rms => (sum_w2 > self.rms_budget).then(|| (sum_w2 / n).sqrt()),
+            ThresholdRule::TimeFraction(_) => {
+                (self.above as f64 > self.allowed_above).then(|| self.above as f64 / n)
+            }
+            ThresholdRule::Off => None,
+        }?;
+        Some(Rejection::Threshold {
+            rule: self.rule.label(),
+            step: k,
+            value,
+            threshold: match self.rule {
+                ThresholdRule::TimeFraction(f) => f,
+                _ => thr,
+            },
+        })
+    }
 }
 
 /// `peak`, `rms`, `off` or `time-fraction=F` (`F` a finite number; its range is checked by
@@ -780,19 +853,12 @@ impl HorizonProblem {
         let limits = *cfg.limits();
         let dt = cfg.dt();
         let n = self.scenario.len();
-        let thr = self.settings.w_threshold;
-        let rule = self.settings.threshold_rule;
-        let rms_budget = n as f64 * thr * thr;
-        let allowed_above = match rule {
-            ThresholdRule::TimeFraction(f) => f * n as f64,
-            _ => f64::INFINITY,
-        };
+        let mut watch =
+            ThresholdWatch::new(self.settings.threshold_rule, self.settings.w_threshold, n);
         let measure = self.settings.cost == CostModel::Measured;
         // The plant is simulated by the runner's closed loop; the verdict reads its rows.
         let mut rec = self.closed_loop.recorder(mpc.name(), n)?;
         let mut sums = [0.0f64; 9];
-        let mut peak_w = 0.0f64;
-        let mut above = 0usize;
         for k in 0..n {
             if k % 100 == 0 && self.interrupted() {
                 return Ok(Assessment::Rejected {
@@ -820,42 +886,14 @@ impl HorizonProblem {
             for (acc, v) in sums.iter_mut().zip(e) {
                 *acc += v * v;
             }
-            peak_w = peak_w.max(ew.abs());
-            above += usize::from(ew.abs() > thr);
-            let certain = match rule {
-                ThresholdRule::Peak => (ew.abs() > thr).then_some(ew.abs()),
-                ThresholdRule::Rms => (sums[1] > rms_budget).then(|| (sums[1] / n as f64).sqrt()),
-                ThresholdRule::TimeFraction(_) => {
-                    (above as f64 > allowed_above).then(|| above as f64 / n as f64)
-                }
-                ThresholdRule::Off => None,
-            };
-            if let Some(value) = certain {
+            if let Some(rejection) = watch.step(ew, sums[1], k) {
                 return Ok(Assessment::Rejected {
-                    rejection: Rejection::Threshold {
-                        rule: rule.label(),
-                        step: k,
-                        value,
-                        threshold: match rule {
-                            ThresholdRule::TimeFraction(f) => f,
-                            _ => thr,
-                        },
-                    },
+                    rejection,
                     steps_simulated: k + 1,
                 });
             }
         }
-        let terms = JmcaTerms {
-            f_hat: sums[0] * dt,
-            w_hat: sums[1] * dt,
-            x: sums[2] * dt,
-            v: sums[3] * dt,
-            theta: sums[4] * dt,
-            w_pitch: sums[5] * dt,
-            a_x: sums[6] * dt,
-            alpha: sums[7] * dt,
-            jerk: sums[8] * dt,
-        };
+        let terms = JmcaTerms::from_sums(&sums, dt);
         let median_step_us = if measure {
             TimingStats::from_samples(&rec.trajectory().step_us).median
         } else {
@@ -874,7 +912,7 @@ impl HorizonProblem {
             j_com,
             fitness: j_mca + self.settings.w_com * j_com,
             rms_w_error: (sums[1] / n as f64).sqrt(),
-            peak_w_error: peak_w,
+            peak_w_error: watch.peak,
             median_step_us,
             setup_ms,
         }))
