@@ -656,6 +656,9 @@ fn check_inputs(
     Ok(())
 }
 
+/// One `(f̂, ω̂)` pair per drive.
+type PerDrive = Vec<(f64, f64)>;
+
 /// Per drive the washout bar of the objective: the lowest sensation errors `(f̂, ω̂)` and the
 /// highest CCs (an undefined CC counts as 0) of the normalising washouts — the default washout
 /// of `base`'s channel (or `settings.normalise_by`), and with `best_of_default` the default
@@ -665,7 +668,7 @@ fn washout_bars(
     base: &Candidate,
     drives: &[Scenario],
     settings: &FidelitySettings,
-) -> Result<(Vec<(f64, f64)>, Vec<(f64, f64)>), TuningError> {
+) -> Result<(PerDrive, PerDrive), TuningError> {
     let channel = match base {
         Candidate::Mpc(c) => c.channel,
         Candidate::Washout(w) => w.channel,
