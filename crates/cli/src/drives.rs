@@ -1,66 +1,15 @@
-//! Sets of drives for `mca tune --tune …` and `mca compare`: `--scenario` given several times,
-//! each `builtin`, a CSV file or a directory (all its `*.csv` files, sorted by name), and the
-//! split a drive belongs to, read from its directory (`train/` → training, `validation/` →
-//! validation).
+//! Loading the drives of `mca tune --tune …` and `mca compare`: `--scenario` given several
+//! times, each `builtin`, a CSV file or a directory, expanded and split by
+//! [`mca_tuning::drive_set`], read within the reader's limits.
 
 use crate::ReadArgs;
 use crate::output::Input;
 use anyhow::{Context, Result, bail};
 use mca_cueing::scenario::ReadOptions;
 use mca_cueing::{Channel, MotionScenario, Scenario};
-use serde::Serialize;
+pub use mca_tuning::drive_set::{DriveSpec, Split};
+use mca_tuning::{TuningError, drive_set};
 use std::path::{Path, PathBuf};
-
-/// Which set a drive belongs to (by its directory).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
-#[serde(rename_all = "lowercase")]
-pub enum Split {
-    /// The built-in 35 s longitudinal drive (`builtin`).
-    Builtin,
-    /// The built-in 85 s 6-DoF lap (`builtin-lap`).
-    #[serde(rename = "builtin-lap")]
-    BuiltinLap,
-    /// A file in a directory named `train` (or `training`).
-    Training,
-    /// A file in a directory named `validation` (or `val`).
-    Validation,
-    /// Any other file.
-    Other,
-}
-
-impl Split {
-    /// `builtin`, `builtin-lap`, `training`, `validation` or `other`.
-    pub fn as_str(self) -> &'static str {
-        match self {
-            Split::Builtin => "builtin",
-            Split::BuiltinLap => "builtin-lap",
-            Split::Training => "training",
-            Split::Validation => "validation",
-            Split::Other => "other",
-        }
-    }
-
-    fn of(path: &Path) -> Self {
-        let dir = path
-            .parent()
-            .and_then(|p| p.file_name())
-            .map(|n| n.to_string_lossy().to_lowercase());
-        match dir.as_deref() {
-            Some("train" | "training") => Split::Training,
-            Some("validation" | "val") => Split::Validation,
-            _ => Split::Other,
-        }
-    }
-}
-
-/// One drive to load: `None` for a built-in drive (which: its split), else a CSV file.
-#[derive(Clone, Debug, PartialEq)]
-pub struct DriveSpec {
-    /// The CSV file (`None`: the built-in drive of [`DriveSpec::split`]).
-    pub path: Option<PathBuf>,
-    /// Its split.
-    pub split: Split,
-}
 
 /// A loaded drive.
 #[derive(Clone, Debug)]
@@ -73,65 +22,12 @@ pub struct Drive {
     pub split: Split,
 }
 
-/// Expand `--scenario` values: `builtin`, a CSV file, or a directory (its `*.csv` files,
-/// sorted). A directory without any CSV file is an error; so is a path that does not exist.
-/// Each file is listed once (the first time it is named).
+/// Expand `--scenario` values ([`mca_tuning::drive_set::expand`]), an error naming the flag.
 pub fn expand(specs: &[String]) -> Result<Vec<DriveSpec>> {
-    let mut out: Vec<DriveSpec> = Vec::new();
-    let mut push = |d: DriveSpec| {
-        if !out.contains(&d) {
-            out.push(d);
-        }
-    };
-    for s in specs {
-        if s == "builtin" || s == "builtin-lap" {
-            push(DriveSpec {
-                path: None,
-                split: if s == "builtin" {
-                    Split::Builtin
-                } else {
-                    Split::BuiltinLap
-                },
-            });
-            continue;
-        }
-        let p = Path::new(s);
-        if p.is_dir() {
-            let mut files: Vec<PathBuf> = std::fs::read_dir(p)
-                .with_context(|| format!("--scenario {s}: cannot read the directory"))?
-                .filter_map(|e| e.ok().map(|e| e.path()))
-                .filter(|f| {
-                    f.is_file()
-                        && f.extension()
-                            .is_some_and(|e| e.to_string_lossy().eq_ignore_ascii_case("csv"))
-                })
-                .collect();
-            if files.is_empty() {
-                bail!(
-                    "--scenario {s}: the directory holds no .csv file (a drive directory holds \
-                     CSV recordings with columns t,a_x,w_pitch[,theta])"
-                );
-            }
-            files.sort();
-            for f in files {
-                let split = Split::of(&f);
-                push(DriveSpec {
-                    path: Some(f),
-                    split,
-                });
-            }
-        } else if p.exists() {
-            push(DriveSpec {
-                path: Some(p.to_path_buf()),
-                split: Split::of(p),
-            });
-        } else {
-            bail!(
-                "--scenario {s}: no such file or directory (give `builtin`, `builtin-lap`, a CSV file or a directory of them)"
-            );
-        }
-    }
-    Ok(out)
+    drive_set::expand(specs).map_err(|e| match e {
+        TuningError::DriveSet { spec, reason } => anyhow::anyhow!("--scenario {spec}: {reason}"),
+        e => e.into(),
+    })
 }
 
 /// The inputs among `specs` (for the output-directory check): the files and the directories
@@ -139,7 +35,7 @@ pub fn expand(specs: &[String]) -> Result<Vec<DriveSpec>> {
 pub fn inputs<'a>(specs: &'a [String]) -> Vec<Input<'a>> {
     specs
         .iter()
-        .filter(|s| s.as_str() != "builtin" && s.as_str() != "builtin-lap")
+        .filter(|s| !drive_set::is_builtin(s))
         .map(|s| ("--scenario", Path::new(s.as_str())))
         .collect()
 }
@@ -248,51 +144,4 @@ pub fn load_motion(read: &ReadArgs, path: Option<&Path>, dt: f64) -> Result<Moti
         eprintln!("warning: scenario {}: {w}", m.name());
     }
     Ok(m)
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn splits_follow_the_directory() {
-        assert_eq!(
-            Split::of(Path::new("data/drives/train/a.csv")),
-            Split::Training
-        );
-        assert_eq!(
-            Split::of(Path::new("/x/validation/b.csv")),
-            Split::Validation
-        );
-        assert_eq!(Split::of(Path::new("b.csv")), Split::Other);
-    }
-
-    #[test]
-    fn directories_expand_to_their_csv_files() {
-        let d = std::env::temp_dir().join(format!("mca-drives-unit-{}", std::process::id()));
-        let train = d.join("train");
-        std::fs::create_dir_all(&train).unwrap();
-        std::fs::write(train.join("b.csv"), "t,a_x,w_pitch\n").unwrap();
-        std::fs::write(train.join("a.CSV"), "t,a_x,w_pitch\n").unwrap();
-        std::fs::write(train.join("notes.txt"), "x").unwrap();
-        let specs = expand(&[
-            train.display().to_string(),
-            "builtin".into(),
-            train.join("b.csv").display().to_string(),
-        ])
-        .unwrap();
-        assert_eq!(specs.len(), 3);
-        assert_eq!(
-            specs[0].path.as_deref(),
-            Some(train.join("a.CSV").as_path())
-        );
-        assert_eq!(specs[0].split, Split::Training);
-        assert_eq!(specs[2].split, Split::Builtin);
-        let empty = d.join("empty");
-        std::fs::create_dir_all(&empty).unwrap();
-        let e = expand(&[empty.display().to_string()]).unwrap_err();
-        assert!(e.to_string().contains("no .csv file"), "{e}");
-        assert!(expand(&[d.join("nope").display().to_string()]).is_err());
-        let _ = std::fs::remove_dir_all(&d);
-    }
 }

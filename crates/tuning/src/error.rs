@@ -79,6 +79,15 @@ pub enum TuningError {
         /// serde_json's message.
         error: String,
     },
+    /// A drive spec names nothing to load: no such file or directory, a directory without a
+    /// CSV file, or one that cannot be read.
+    #[error("{spec}: {reason}")]
+    DriveSet {
+        /// The spec as given (`builtin`, a file, a directory).
+        spec: String,
+        /// What is wrong with it.
+        reason: String,
+    },
     /// A CSV file could not be written (a record of another length than the header's).
     #[error("{what} cannot be written as CSV: {error}")]
     Csv {

@@ -27,6 +27,8 @@
 //!   `compare.md`, rendered from the typed report.
 //! * [`six_dof_comparison`]: the 6-DoF MPC against the 6-DoF washout per channel, its typed
 //!   report and Markdown (`compare --channels all`).
+//! * [`drive_set`]: the drives of a tuning or a comparison (`builtin`, files, directories) and
+//!   the split each belongs to (training, validation).
 //! * [`cost`]: up-front estimates of the memory and time of a simulation, comparison, tuning or
 //!   study, from the sizes of each controller's QP.
 //! * [`ledger`]: the bookkeeping of a resumable experiment — the outcome (completed or
@@ -55,6 +57,7 @@
 pub mod comparison;
 pub mod comparison_md;
 pub mod cost;
+pub mod drive_set;
 pub mod error;
 pub mod fidelity;
 pub mod fidelity_runs;

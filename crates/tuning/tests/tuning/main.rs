@@ -2,6 +2,7 @@
 //! tree) with a module per subject; run one with `cargo test -p mca-tuning --test tuning <module>::`.
 
 mod comparison_md;
+mod drive_set;
 mod fidelity;
 mod omct;
 mod resume;
