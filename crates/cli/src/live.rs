@@ -11,7 +11,7 @@
 use crate::status::{self, Safety};
 use crate::{AlgorithmArg, ControllerArgs, ReadArgs, build_config, cost};
 use anyhow::{Context, Result, bail};
-use clap::{Args, ValueEnum};
+use clap::Args;
 use mca_cueing::lap::LAP_DURATION;
 use mca_cueing::scenario::ReadOptions;
 use mca_cueing::sixdof::{SixDofConfig, ValidatedSixDof};
@@ -20,13 +20,13 @@ use mca_cueing::{
     WashoutConfig,
 };
 use mca_hexapod::Geometry;
-use mca_live::Controller;
 use mca_live::replay::{SendOptions, send_scenario};
 use mca_live::rt::{Event, Notice, Report, SenderFilter, SpinClock, run};
 use mca_live::safety::{Mode, ReturnLimits, SafetySettings};
 use mca_live::serial::{SerialSink, check_capacity};
 use mca_live::sink::{CobsPose, OutputFormat, Sink, Template, TextScale, UdpSink, parse_range};
 use mca_live::source::{UdpSource, decoder_for, encoder_for};
+use mca_live::{ChannelSet, Controller, OutputKind};
 use mca_live::{Core, CoreSettings, LoopMode, RunOptions, Sampling};
 use std::net::{SocketAddr, UdpSocket};
 use std::path::PathBuf;
@@ -40,30 +40,6 @@ const QUIET_LOOPBACK: f64 = 10.0;
 
 /// The default text template (`--output text`).
 pub const DEFAULT_TEMPLATE: &str = "A{l1}B{l2}C{l3}D{l4}E{l5}F{l6}\\n";
-
-#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
-pub enum OutputArg {
-    /// Binary packet with the pose x, y, z, roll, pitch, yaw (docs/live.md).
-    Pose,
-    /// Binary packet with the six leg lengths.
-    Legs,
-    /// Text from --template, each value mapped onto an integer range (FlyPT Mover, SimTools).
-    Text,
-    /// COBS-framed binary pose (knaufinator's ESP32 firmware): channel 0x01 and x, y, z, roll,
-    /// pitch, yaw as u16 in --range (0:4094 for that firmware), closed by 0x00.
-    Cobs,
-}
-
-impl OutputArg {
-    fn name(self) -> &'static str {
-        match self {
-            OutputArg::Pose => "pose",
-            OutputArg::Legs => "legs",
-            OutputArg::Text => "text",
-            OutputArg::Cobs => "cobs",
-        }
-    }
-}
 
 /// Builds the bench's sink once the platform end is open.
 type SinkOf = Box<dyn FnOnce(OutputFormat) -> Result<Box<dyn Sink>>>;
@@ -139,15 +115,6 @@ fn open_sink(to: &Destination, format: OutputFormat, dt: f64) -> Result<Box<dyn 
     })
 }
 
-#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
-pub enum ChannelsArg {
-    /// All four channels (surge+pitch, sway+roll, heave, yaw) of the 6-DoF configuration.
-    Six,
-    /// The longitudinal channel (surge+pitch) alone, of a longitudinal configuration; the
-    /// other axes stay at neutral.
-    Longitudinal,
-}
-
 /// Options of the controller and its safety shared by `live` and `bench-live`.
 #[derive(Args, Debug, Clone)]
 pub struct LoopArgs {
@@ -165,7 +132,7 @@ pub struct LoopArgs {
     /// The channels that cue: `six` (default; the 6-DoF configuration) or `longitudinal`
     /// (surge and pitch alone, the longitudinal configuration). Default: what --config is.
     #[arg(long, value_enum)]
-    channels: Option<ChannelsArg>,
+    channels: Option<ChannelSet>,
     /// Cueing algorithm.
     #[arg(long, value_enum, default_value = "mpc")]
     algorithm: AlgorithmArg,
@@ -225,7 +192,7 @@ pub struct LiveArgs {
     to: Destination,
     /// What to send.
     #[arg(long, value_enum, default_value = "pose")]
-    output: OutputArg,
+    output: OutputKind,
     /// Text template for --output text: {x} {y} {z} {roll} {pitch} {yaw} {l1}…{l6}, each
     /// optionally with its own integer range {l1:0:1023}; \n \r \t \\ escapes, {{ }} braces.
     /// SimTools' <Axis1a>…<Axis6a> and X-Sim's ~a01~…~a06~ are the legs 1–6 (in --range),
@@ -303,7 +270,7 @@ pub struct BenchLiveArgs {
     telemetry_rate: f64,
     /// Output form sent to the local listener.
     #[arg(long, value_enum, default_value = "pose")]
-    output: OutputArg,
+    output: OutputKind,
     /// Integer range of --output text and cobs.
     #[arg(long, value_name = "LO:HI", default_value = "0:65535")]
     range: String,
@@ -397,8 +364,8 @@ struct Built {
     controller: Controller,
     /// The text form's pose ranges (`±` per axis, order x, y, z, roll, pitch, yaw).
     scale: TextScale,
-    /// The longitudinal channel alone (a longitudinal configuration).
-    longitudinal: bool,
+    /// The channels it cues: six, or the longitudinal one alone (a longitudinal configuration).
+    channels: ChannelSet,
     dt: f64,
     /// The hexapod the legs are checked on (a 6-DoF configuration's `platform`).
     geometry: Geometry,
@@ -483,12 +450,12 @@ fn controller(a: &LoopArgs) -> Result<Built> {
     }
     let six = match &a.controller.config {
         Some(p) => match (read_live_config(p)?, a.channels) {
-            (Some(_), Some(ChannelsArg::Longitudinal)) => bail!(
+            (Some(_), Some(ChannelSet::Longitudinal)) => bail!(
                 "--channels longitudinal needs a longitudinal --config (mca simulate's format); \
                  {} is a 6-DoF configuration",
                 p.display()
             ),
-            (None, Some(ChannelsArg::Six)) => bail!(
+            (None, Some(ChannelSet::Six)) => bail!(
                 "--channels six needs a 6-DoF --config ([longitudinal], [lateral], [vertical], \
                  [yaw] tables, mca simulate --channels all --write-config); {} is a longitudinal one",
                 p.display()
@@ -505,7 +472,7 @@ fn controller(a: &LoopArgs) -> Result<Built> {
                 None
             }
         },
-        None if a.channels == Some(ChannelsArg::Longitudinal) => None,
+        None if a.channels == Some(ChannelSet::Longitudinal) => None,
         None => Some(None),
     };
     let washout = || -> Result<WashoutConfig> {
@@ -525,7 +492,7 @@ fn controller(a: &LoopArgs) -> Result<Built> {
             Built {
                 controller,
                 scale: TextScale::of_box(cfg.half_widths(), cfg.geometry()),
-                longitudinal: false,
+                channels: ChannelSet::Six,
                 dt: cfg.dt(),
                 geometry: cfg.geometry().clone(),
             }
@@ -541,7 +508,7 @@ fn controller(a: &LoopArgs) -> Result<Built> {
             Built {
                 controller: Controller::longitudinal(&cfg, algo, &geometry)?,
                 scale: TextScale::new(cfg.limits(), &geometry),
-                longitudinal: true,
+                channels: ChannelSet::Longitudinal,
                 dt: cfg.dt(),
                 geometry,
             }
@@ -549,34 +516,25 @@ fn controller(a: &LoopArgs) -> Result<Built> {
     })
 }
 
-/// The channels a controller cues, for the start line: `6-DoF` or `longitudinal only`.
-fn channels_text(b: &Built) -> &'static str {
-    if b.longitudinal {
-        "longitudinal channel only"
-    } else {
-        "6-DoF: longitudinal, lateral, vertical, yaw"
-    }
-}
-
 fn output_format(
-    o: OutputArg,
+    o: OutputKind,
     template: Option<&str>,
     range: &str,
     scale: TextScale,
 ) -> Result<OutputFormat> {
-    if template.is_some() && o != OutputArg::Text {
+    if template.is_some() && o != OutputKind::Text {
         bail!("--template is only used with --output text");
     }
     Ok(match o {
-        OutputArg::Pose => OutputFormat::Pose,
-        OutputArg::Legs => OutputFormat::Legs,
-        OutputArg::Text => {
+        OutputKind::Pose => OutputFormat::Pose,
+        OutputKind::Legs => OutputFormat::Legs,
+        OutputKind::Text => {
             let r = parse_range(range, None).context("--range")?;
             let t =
                 Template::parse(template.unwrap_or(DEFAULT_TEMPLATE), r).context("--template")?;
             OutputFormat::Text(t, scale)
         }
-        OutputArg::Cobs => {
+        OutputKind::Cobs => {
             let r = parse_range(range, None).context("--range")?;
             OutputFormat::Cobs(CobsPose::new(r, scale).context("--range")?)
         }
@@ -839,7 +797,7 @@ pub fn run_live(a: LiveArgs) -> Result<i32> {
         bail!("--sampling interpolate needs --mode fixed-rate (lock-step steps on each packet)");
     }
     let opts = run_options(&a.common, mode, a.duration, a.once)?;
-    let (dt, longitudinal, channels) = (built.dt, built.longitudinal, channels_text(&built));
+    let (dt, channels) = (built.dt, built.channels.describe());
     let mut core = Core::with_controller(built.controller, decoder, settings)?;
     if let Some(f) = a.from {
         core.set_sender(f);
@@ -847,26 +805,12 @@ pub fn run_live(a: LiveArgs) -> Result<i32> {
     let mut source = UdpSource::bind(a.listen)?;
     let listen = source.local_addr()?;
     let mut sink = open_sink(&a.to, format, dt)?;
-    let mut recorder = match &a.record {
-        Some(p) => {
-            let comment = format!(
-                "mca live recording: input {} on {listen}, {} ({channels}) at dt = {dt} s",
-                a.input,
-                core.controller_name(),
-            );
-            Some(if longitudinal {
-                mca_live::record::Recorder::create_longitudinal(p, dt, a.force, &comment)?
-            } else {
-                mca_live::record::Recorder::create(p, dt, a.force, &comment)?
-            })
-        }
-        None => None,
-    };
+    let mut recorder = open_recorder(&a, &core, listen, built.channels, dt)?;
     eprintln!(
         "live: listening on {listen} ({}), sending {} to {}; {} ({channels}) at {} Hz ({}); \
          loss timeout {} s, ramp {} s; Ctrl-C returns to neutral and exits",
         a.input,
-        a.output.name(),
+        a.output.as_str(),
         a.to,
         core.controller_name(),
         1.0 / dt,
@@ -889,23 +833,7 @@ pub fn run_live(a: LiveArgs) -> Result<i32> {
         &opts,
         &stop,
         &mut |e| match e {
-            Event::Status(r) => {
-                eprintln!("{}", status_line(r));
-                if r.counters.packets == 0
-                    && r.elapsed >= QUIET_LOOPBACK
-                    && listen.ip().is_loopback()
-                    && !told_loopback
-                {
-                    told_loopback = true;
-                    eprintln!(
-                        "note: {WHO}: no telemetry in {:.0} s on {listen}: a loopback address \
-                         is reachable from this machine only; for a game on another machine or \
-                         a console use --listen 0.0.0.0:{} and send to this machine's LAN address",
-                        r.elapsed,
-                        listen.port()
-                    );
-                }
-            }
+            Event::Status(r) => status_with_loopback_note(r, listen, &mut told_loopback),
             Event::Notice(n) => eprintln!("{}", notice_line(WHO, &n)),
         },
     )?;
@@ -913,6 +841,55 @@ pub fn run_live(a: LiveArgs) -> Result<i32> {
     if let Some(r) = &recorder {
         println!("recorded {} rows to {}", r.rows(), r.path().display());
     }
+    Ok(live_status(&a, &core, &rep, stop.load(Ordering::SeqCst)))
+}
+
+/// The `--record` file of `mca live` (the longitudinal format's four columns for a
+/// longitudinal controller), its comment naming the input, the controller and the rate.
+fn open_recorder(
+    a: &LiveArgs,
+    core: &Core,
+    listen: SocketAddr,
+    channels: ChannelSet,
+    dt: f64,
+) -> Result<Option<mca_live::record::Recorder>> {
+    let Some(p) = &a.record else {
+        return Ok(None);
+    };
+    let comment = format!(
+        "mca live recording: input {} on {listen}, {} ({}) at dt = {dt} s",
+        a.input,
+        core.controller_name(),
+        channels.describe()
+    );
+    Ok(Some(match channels {
+        ChannelSet::Longitudinal => {
+            mca_live::record::Recorder::create_longitudinal(p, dt, a.force, &comment)?
+        }
+        ChannelSet::Six => mca_live::record::Recorder::create(p, dt, a.force, &comment)?,
+    }))
+}
+
+/// A status line on stderr; once, after [`QUIET_LOOPBACK`] seconds without a datagram on a
+/// loopback `listen`, the note that a game on another machine cannot reach it.
+fn status_with_loopback_note(r: &Report, listen: SocketAddr, told: &mut bool) {
+    eprintln!("{}", status_line(r));
+    if r.counters.packets == 0 && r.elapsed >= QUIET_LOOPBACK && listen.ip().is_loopback() && !*told
+    {
+        *told = true;
+        eprintln!(
+            "note: live: no telemetry in {:.0} s on {listen}: a loopback address \
+             is reachable from this machine only; for a game on another machine or \
+             a console use --listen 0.0.0.0:{} and send to this machine's LAN address",
+            r.elapsed,
+            listen.port()
+        );
+    }
+}
+
+/// The exit status of a live run (missed deadlines and a misconfigured input said on stderr);
+/// an interrupted clean run exits with the interrupt's status.
+fn live_status(a: &LiveArgs, core: &Core, rep: &Report, stopped: bool) -> i32 {
     if rep.missed > 0 {
         eprintln!(
             "warning: live: {} missed deadlines (steps whose command left after the next tick)",
@@ -920,8 +897,8 @@ pub fn run_live(a: LiveArgs) -> Result<i32> {
         );
     }
     let mut code = status::worst(
-        safety_counts(&rep).report("live", rep.counters.steps as usize),
-        loop_problems(&rep, "live"),
+        safety_counts(rep).report("live", rep.counters.steps as usize),
+        loop_problems(rep, "live"),
     );
     if let Some(fix) = core.stopped_misconfigured() {
         eprintln!(
@@ -931,11 +908,11 @@ pub fn run_live(a: LiveArgs) -> Result<i32> {
         );
         code = status::worst(code, status::ERROR);
     }
-    Ok(if code == status::OK && stop.load(Ordering::SeqCst) {
+    if code == status::OK && stopped {
         crate::output::INTERRUPTED
     } else {
         code
-    })
+    }
 }
 
 /// `builtin` (the longitudinal drive, the other axes at rest), `builtin-lap` (the 6-DoF lap)
@@ -1055,7 +1032,8 @@ pub fn run_bench(a: BenchLiveArgs) -> Result<i32> {
     }
     let built = controller(&a.common)?;
     let format = output_format(a.output, None, &a.range, built.scale)?;
-    let (dt, longitudinal, channels) = (built.dt, built.longitudinal, channels_text(&built));
+    let (dt, channels) = (built.dt, built.channels.describe());
+    let longitudinal = built.channels == ChannelSet::Longitudinal;
     if a.serial_pty {
         check_capacity(&format, a.baud, 1.0 / dt).context("--baud")?;
     }
@@ -1075,70 +1053,20 @@ pub fn run_bench(a: BenchLiveArgs) -> Result<i32> {
     let bad = Arc::new(AtomicU64::new(0));
     let done = Arc::new(AtomicBool::new(false));
     let (to, listener, sink_of): (String, _, SinkOf) = if a.serial_pty {
-        let (to, listener, open) = pty_platform(
+        pty_platform(
             &format,
             a.baud,
             dt,
             received.clone(),
             bad.clone(),
             done.clone(),
-        )?;
-        (to, listener, open)
+        )?
     } else {
-        let platform = UdpSocket::bind("127.0.0.1:0")?;
-        platform.set_read_timeout(Some(Duration::from_millis(50)))?;
-        let to = platform.local_addr()?;
-        let (received, done) = (received.clone(), done.clone());
-        let listener = std::thread::spawn(move || {
-            let mut buf = [0u8; 2048];
-            loop {
-                match platform.recv(&mut buf) {
-                    Ok(_) => {
-                        received.fetch_add(1, Ordering::Relaxed);
-                    }
-                    Err(_) if done.load(Ordering::SeqCst) => break,
-                    Err(_) => {}
-                }
-            }
-        });
-        (
-            to.to_string(),
-            listener,
-            Box::new(move |f| Ok(Box::new(UdpSink::new(to, f)?) as Box<dyn Sink>)),
-        )
+        udp_platform(received.clone(), done.clone())?
     };
-    // The game: the built-in 6-DoF lap (the longitudinal drive for a longitudinal
-    // controller) at the telemetry rate, repeated over the run.
-    let drive = if longitudinal {
-        MotionScenario::from_longitudinal(&mca_cueing::Scenario::builtin(1.0 / a.telemetry_rate)?)
-    } else {
-        MotionScenario::builtin_lap(1.0 / a.telemetry_rate)?
-    };
-    let repeat = (a.duration / drive.duration()).ceil() as u32 + 1;
+    let drive = game_drive(longitudinal, a.telemetry_rate)?;
     let drive_name = drive.name().to_string();
-    let sender = {
-        let done = done.clone();
-        std::thread::spawn(move || -> Result<u64> {
-            let sock = UdpSocket::bind("127.0.0.1:0")?;
-            let mut enc = encoder_for("generic", false)?;
-            let mut clock = SpinClock::new(Duration::from_micros(200));
-            // Stops when the loop is done (also after a Ctrl-C).
-            let r = send_scenario(
-                &drive,
-                enc.as_mut(),
-                &sock,
-                listen,
-                &mut clock,
-                &SendOptions {
-                    speed: 1.0,
-                    repeat,
-                    duration: None,
-                },
-                &done,
-            )?;
-            Ok(r.packets)
-        })
-    };
+    let sender = spawn_game(drive, a.duration, listen, done.clone());
     let opts = run_options(&a.common, LoopMode::FixedRate, Some(a.duration), false)?;
     eprintln!(
         "bench-live: {} ({channels}) at {} Hz for {} s; stand-in game ({}) at {} Hz on {listen}, \
@@ -1171,35 +1099,14 @@ pub fn run_bench(a: BenchLiveArgs) -> Result<i32> {
         .map_err(|_| anyhow::anyhow!("sender thread panicked"))??;
     let _ = listener.join();
     let got = received.load(Ordering::Relaxed);
+    let nbad = bad.load(Ordering::Relaxed);
     if a.json {
-        let p = |x: &mca_live::stats::Percentiles| {
-            serde_json::json!({"p50_us": x.p50, "p90_us": x.p90, "p99_us": x.p99,
-                "p999_us": x.p999, "max_us": x.max, "mean_us": x.mean, "n": x.n})
+        let counts = BenchCounts {
+            sent,
+            got,
+            bad: nbad,
         };
-        println!(
-            "{}",
-            serde_json::json!({
-                "controller": core.controller_name(), "dt": dt,
-                "channels": Channel::ALL.iter().zip(core.controller().active())
-                    .filter(|(_, a)| *a).map(|(c, _)| c.name()).collect::<Vec<_>>(),
-                "duration_s": rep.elapsed, "steps": rep.counters.steps,
-                "missed_deadlines": rep.missed, "late_steps": rep.late,
-                "jitter": p(&rep.jitter), "work": p(&rep.work),
-                "telemetry_rate": a.telemetry_rate, "packets_sent": sent,
-                "packets_accepted": rep.counters.accepted, "outputs_received": got,
-                "outputs_bad": bad.load(Ordering::Relaxed),
-                "output": a.output.name(),
-                "to": if a.serial_pty { "serial-pty" } else { "udp" },
-                "baud": a.serial_pty.then_some(a.baud),
-                "packets_dropped": rep.counters.dropped(),
-                "dropped": rep.counters.drop_reasons().iter()
-                    .map(|(k, n)| (k.replace(' ', "_"), serde_json::json!(n)))
-                    .collect::<serde_json::Map<_, _>>(),
-                "send_errors": rep.counters.send_errors, "send_refused": rep.counters.send_refused,
-                "losses": rep.counters.losses, "spin_us": a.common.spin_us,
-                "rt_priority": a.common.rt_priority,
-            })
-        );
+        println!("{}", bench_json(&a, &core, &rep, counts));
     } else {
         summary(&rep, true);
         println!(
@@ -1208,19 +1115,124 @@ pub fn run_bench(a: BenchLiveArgs) -> Result<i32> {
             rep.counters.accepted, rep.counters.steps
         );
     }
+    Ok(bench_status(&rep, nbad))
+}
+
+/// The exit status of `mca bench-live` (damaged frames and missed deadlines said on stderr).
+fn bench_status(rep: &Report, damaged: u64) -> i32 {
     let mut code = status::worst(
-        safety_counts(&rep).report("bench-live", rep.counters.steps as usize),
-        loop_problems(&rep, "bench-live"),
+        safety_counts(rep).report("bench-live", rep.counters.steps as usize),
+        loop_problems(rep, "bench-live"),
     );
-    let nbad = bad.load(Ordering::Relaxed);
-    if nbad > 0 {
-        eprintln!("error: bench-live: {nbad} frames arrived damaged on the serial line");
+    if damaged > 0 {
+        eprintln!("error: bench-live: {damaged} frames arrived damaged on the serial line");
         code = status::worst(code, status::ERROR);
     }
     if rep.missed > 0 {
         eprintln!("warning: bench-live: {} missed deadlines", rep.missed);
     }
-    Ok(code)
+    code
+}
+
+/// The bench's platform on UDP: a socket on localhost counting the datagrams that arrive in
+/// `received` until `done`; its address, the listener thread and the sink that sends to it.
+fn udp_platform(
+    received: Arc<AtomicU64>,
+    done: Arc<AtomicBool>,
+) -> Result<(String, std::thread::JoinHandle<()>, SinkOf)> {
+    let platform = UdpSocket::bind("127.0.0.1:0")?;
+    platform.set_read_timeout(Some(Duration::from_millis(50)))?;
+    let to = platform.local_addr()?;
+    let listener = std::thread::spawn(move || {
+        let mut buf = [0u8; 2048];
+        loop {
+            match platform.recv(&mut buf) {
+                Ok(_) => {
+                    received.fetch_add(1, Ordering::Relaxed);
+                }
+                Err(_) if done.load(Ordering::SeqCst) => break,
+                Err(_) => {}
+            }
+        }
+    });
+    let sink_of: SinkOf = Box::new(move |f| Ok(Box::new(UdpSink::new(to, f)?) as Box<dyn Sink>));
+    Ok((to.to_string(), listener, sink_of))
+}
+
+/// The stand-in game's drive: the built-in 6-DoF lap (the longitudinal drive for a
+/// longitudinal controller) at the telemetry rate.
+fn game_drive(longitudinal: bool, rate: f64) -> Result<MotionScenario> {
+    Ok(if longitudinal {
+        MotionScenario::from_longitudinal(&mca_cueing::Scenario::builtin(1.0 / rate)?)
+    } else {
+        MotionScenario::builtin_lap(1.0 / rate)?
+    })
+}
+
+/// The stand-in game: `drive` sent as generic telemetry to `listen` at its own rate, repeated
+/// to outlast `duration`, until `done` (also after a Ctrl-C); the packets it sent.
+fn spawn_game(
+    drive: MotionScenario,
+    duration: f64,
+    listen: SocketAddr,
+    done: Arc<AtomicBool>,
+) -> std::thread::JoinHandle<Result<u64>> {
+    let repeat = (duration / drive.duration()).ceil() as u32 + 1;
+    std::thread::spawn(move || -> Result<u64> {
+        let sock = UdpSocket::bind("127.0.0.1:0")?;
+        let mut enc = encoder_for("generic", false)?;
+        let mut clock = SpinClock::new(Duration::from_micros(200));
+        let r = send_scenario(
+            &drive,
+            enc.as_mut(),
+            &sock,
+            listen,
+            &mut clock,
+            &SendOptions {
+                speed: 1.0,
+                repeat,
+                duration: None,
+            },
+            &done,
+        )?;
+        Ok(r.packets)
+    })
+}
+
+/// What the bench's game sent and its platform received (`bad`: frames of the wrong length).
+struct BenchCounts {
+    sent: u64,
+    got: u64,
+    bad: u64,
+}
+
+/// The `--json` line of `mca bench-live`.
+fn bench_json(a: &BenchLiveArgs, core: &Core, rep: &Report, n: BenchCounts) -> serde_json::Value {
+    let p = |x: &mca_live::stats::Percentiles| {
+        serde_json::json!({"p50_us": x.p50, "p90_us": x.p90, "p99_us": x.p99,
+            "p999_us": x.p999, "max_us": x.max, "mean_us": x.mean, "n": x.n})
+    };
+    serde_json::json!({
+        "controller": core.controller_name(), "dt": core.controller().dt(),
+        "channels": Channel::ALL.iter().zip(core.controller().active())
+            .filter(|(_, a)| *a).map(|(c, _)| c.name()).collect::<Vec<_>>(),
+        "duration_s": rep.elapsed, "steps": rep.counters.steps,
+        "missed_deadlines": rep.missed, "late_steps": rep.late,
+        "jitter": p(&rep.jitter), "work": p(&rep.work),
+        "telemetry_rate": a.telemetry_rate, "packets_sent": n.sent,
+        "packets_accepted": rep.counters.accepted, "outputs_received": n.got,
+        "outputs_bad": n.bad,
+        "output": a.output.as_str(),
+        "to": if a.serial_pty { "serial-pty" } else { "udp" },
+        "baud": a.serial_pty.then_some(a.baud),
+        "packets_dropped": rep.counters.dropped(),
+        "dropped": rep.counters.drop_reasons().iter()
+            .map(|(k, n)| (k.replace(' ', "_"), serde_json::json!(n)))
+            .collect::<serde_json::Map<_, _>>(),
+        "send_errors": rep.counters.send_errors, "send_refused": rep.counters.send_refused,
+        "losses": rep.counters.losses, "spin_us": a.common.spin_us,
+        "rt_priority": a.common.rt_priority,
+    })
 }
 
 /// The platform of `bench-live --serial-pty`: a pseudo-terminal pair whose slave the loop opens

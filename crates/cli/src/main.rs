@@ -725,7 +725,6 @@ fn write_simulation(
     sim: &mca_cueing::Simulation,
     status: &Status,
 ) -> Result<()> {
-    let algorithm = a.algorithm.as_str();
     {
         use std::io::Write;
         status.set("simulate: writing trajectory.csv");
@@ -740,23 +739,10 @@ fn write_simulation(
         plots::errors(&st.path("errors.svg"), &runs)?;
         plots::platform(&st.path("platform.svg"), &runs, cfg.limits().into())?;
     }
-    let m = &sim.metrics;
-    let json = serde_json::json!({
-        "algorithm": algorithm,
-        "scenario": scenario.name(),
-        "samples": scenario.len(),
-        "np": cfg.np(),
-        "nc": cfg.nc(),
-        "solver": cfg.solver().as_str(),
-        "reference": cfg.reference().as_str(),
-        "setup_ms": sim.setup_ms,
-        "metrics": m,
-        "scenario_warnings": scenario.warnings(),
-        "config": cfg.config(),
-    });
+    let report = mca_cueing::report::RunReport::new(a.algorithm, cfg, scenario, sim);
     std::fs::write(
         st.path("metrics.json"),
-        serde_json::to_string_pretty(&json)?,
+        serde_json::to_string_pretty(&report)?,
     )?;
     Ok(())
 }
@@ -956,38 +942,9 @@ fn cmd_bench(a: BenchArgs) -> Result<i32> {
     if chosen == platform::Platform::SixDof {
         return sixdof::run_bench(six_bench(a, scenario)?);
     }
-    if scenario != "builtin" {
-        bail!(
-            "--scenario {scenario}: the longitudinal bench times the QP on the built-in drive; a \
-             recording is timed with --channels all"
-        );
-    }
-    if a.samples.is_some() {
-        bail!("--samples is for --channels all; the longitudinal bench takes --steps N");
-    }
-    let horizons_text = a
-        .horizons
-        .clone()
-        .unwrap_or_else(|| "300x3,450x9,570x18,2000x200".to_string());
-    let steps_arg = a.steps.unwrap_or(builtin_len(0.01));
-    output::install_interrupt(OnInterrupt::Exit)?;
-    let horizons = parse_horizons(&horizons_text)?;
-    if steps_arg == 0 {
-        bail!("--steps must be ≥ 1");
-    }
-    // Validate every horizon before running any.
-    let cfgs: Vec<ValidatedConfig> = horizons
-        .iter()
-        .map(|&(np, nc)| build_config(&a.controller, Some(np), Some(nc)))
-        .collect::<Result<_>>()?;
-    let dt = cfgs[0].dt();
-    check_builtin(dt, a.allow_expensive)?;
-    check_steps(steps_arg, dt)?;
-    let steps = steps_arg.min(builtin_len(dt));
-    let sets: Vec<Vec<_>> = cfgs.iter().map(|c| vec![c]).collect();
-    cost::bench(&sets, steps, builtin_len(dt)).check(a.allow_expensive)?;
-    let scenario = Scenario::builtin(dt)?;
-    let steps = steps_arg.min(scenario.len());
+    let (cfgs, steps) = bench_configs(&a, &scenario)?;
+    let scenario = Scenario::builtin(cfgs[0].dt())?;
+    let steps = steps.min(scenario.len());
     let status = Status::new("bench");
     let ticker = status.ticker();
     if !a.json {
@@ -1010,65 +967,22 @@ fn cmd_bench(a: BenchArgs) -> Result<i32> {
     }
     let mut code = status::OK;
     for cfg in &cfgs {
-        status.set(format!("bench: setting up Np={} Nc={}", cfg.np(), cfg.nc()));
-        let t0 = Instant::now();
-        let mut mpc = MpcCueing::new(cfg)?;
-        if cfg.reference() == ReferenceMode::Preview {
-            mpc.load_preview(&scenario)?;
-        }
-        let setup_ms = t0.elapsed().as_secs_f64() * 1e3;
-        status.count(
-            format!("bench: Np={} Nc={} step", cfg.np(), cfg.nc()),
-            steps,
-        );
-        let mut times = Vec::with_capacity(steps);
-        let mut iters = Vec::with_capacity(steps);
-        let mut safety = Safety::default();
-        for k in 0..steps {
-            let s = scenario.sample(k);
-            let t = Instant::now();
-            mpc.step(&s)?;
-            times.push(t.elapsed().as_secs_f64() * 1e6);
-            let d = mpc.diagnostics();
-            iters.push(d.iterations as f64);
-            tally(&mut safety, &d);
-            status.inc();
-        }
-        let ts = TimingStats::from_samples(&times);
-        let it = TimingStats::from_samples(&iters);
-        // rows the solver works on (the implied rows dropped by the MPC's presolve)
-        let m_solver = mpc
-            .kept_rows()
-            .map_or(mpc.condensed().num_constraints(), |k| k.len());
-        let (n, m) = (
-            mpc.condensed().num_variables(),
-            mpc.condensed().num_constraints(),
-        );
+        let (row, safety) = bench_one(cfg, &scenario, steps, &status)?;
         if a.json {
-            println!(
-                "{}",
-                serde_json::json!({
-                    "np": cfg.np(), "nc": cfg.nc(), "n": n, "m": m, "m_solver": m_solver,
-                    "setup_ms": setup_ms, "median_us": ts.median, "p99_us": ts.p99,
-                    "max_us": ts.max, "iterations_median": it.median,
-                    "solver": cfg.solver().as_str(), "reference": cfg.reference().as_str(),
-                    "steps": steps, "infeasible_steps": safety.infeasible,
-                    "envelope_steps": safety.envelope, "implausible_samples": safety.implausible,
-                })
-            );
+            println!("{}", serde_json::to_string(&row)?);
         } else {
             println!(
                 "{:>6} {:>5} {:>5} {:>6} {:>6} {:>10.2} {:>10.2} {:>10.2} {:>10.2} {:>6}",
-                cfg.np(),
-                cfg.nc(),
-                n,
-                m,
-                m_solver,
-                setup_ms,
-                ts.median,
-                ts.p99,
-                ts.max,
-                it.median
+                row.np,
+                row.nc,
+                row.n,
+                row.m,
+                row.m_solver,
+                row.setup_ms,
+                row.median_us,
+                row.p99_us,
+                row.max_us,
+                row.iterations_median
             );
         }
         let who = format!("bench {}x{}", cfg.np(), cfg.nc());
@@ -1076,6 +990,118 @@ fn cmd_bench(a: BenchArgs) -> Result<i32> {
     }
     drop(ticker);
     Ok(code)
+}
+
+/// The configurations of the longitudinal bench's `--horizons` (every one validated before any
+/// runs, the cost checked) and the steps asked for.
+fn bench_configs(a: &BenchArgs, scenario: &str) -> Result<(Vec<ValidatedConfig>, usize)> {
+    if scenario != "builtin" {
+        bail!(
+            "--scenario {scenario}: the longitudinal bench times the QP on the built-in drive; a \
+             recording is timed with --channels all"
+        );
+    }
+    if a.samples.is_some() {
+        bail!("--samples is for --channels all; the longitudinal bench takes --steps N");
+    }
+    let horizons_text = a
+        .horizons
+        .clone()
+        .unwrap_or_else(|| "300x3,450x9,570x18,2000x200".to_string());
+    let steps_arg = a.steps.unwrap_or(builtin_len(0.01));
+    output::install_interrupt(OnInterrupt::Exit)?;
+    let horizons = parse_horizons(&horizons_text)?;
+    if steps_arg == 0 {
+        bail!("--steps must be ≥ 1");
+    }
+    let cfgs: Vec<ValidatedConfig> = horizons
+        .iter()
+        .map(|&(np, nc)| build_config(&a.controller, Some(np), Some(nc)))
+        .collect::<Result<_>>()?;
+    let dt = cfgs[0].dt();
+    check_builtin(dt, a.allow_expensive)?;
+    check_steps(steps_arg, dt)?;
+    let steps = steps_arg.min(builtin_len(dt));
+    let sets: Vec<Vec<_>> = cfgs.iter().map(|c| vec![c]).collect();
+    cost::bench(&sets, steps, builtin_len(dt)).check(a.allow_expensive)?;
+    Ok((cfgs, steps_arg))
+}
+
+/// One row of the longitudinal bench (`--json`: one JSON object per line).
+#[derive(Debug, serde::Serialize)]
+struct BenchRow {
+    np: usize,
+    nc: usize,
+    /// Variables and constraint rows of the condensed QP, and the rows the solver works on
+    /// (the implied rows dropped by the MPC's presolve).
+    n: usize,
+    m: usize,
+    m_solver: usize,
+    setup_ms: f64,
+    median_us: f64,
+    p99_us: f64,
+    max_us: f64,
+    iterations_median: f64,
+    solver: &'static str,
+    reference: &'static str,
+    steps: usize,
+    infeasible_steps: usize,
+    envelope_steps: usize,
+    implausible_samples: usize,
+}
+
+/// Time `steps` steps of the MPC of `cfg` over `scenario`: the row and what the steps needed.
+fn bench_one(
+    cfg: &ValidatedConfig,
+    scenario: &Scenario,
+    steps: usize,
+    status: &Status,
+) -> Result<(BenchRow, Safety)> {
+    status.set(format!("bench: setting up Np={} Nc={}", cfg.np(), cfg.nc()));
+    let t0 = Instant::now();
+    let mut mpc = MpcCueing::new(cfg)?;
+    if cfg.reference() == ReferenceMode::Preview {
+        mpc.load_preview(scenario)?;
+    }
+    let setup_ms = t0.elapsed().as_secs_f64() * 1e3;
+    status.count(
+        format!("bench: Np={} Nc={} step", cfg.np(), cfg.nc()),
+        steps,
+    );
+    let mut times = Vec::with_capacity(steps);
+    let mut iters = Vec::with_capacity(steps);
+    let mut safety = Safety::default();
+    for k in 0..steps {
+        let s = scenario.sample(k);
+        let t = Instant::now();
+        mpc.step(&s)?;
+        times.push(t.elapsed().as_secs_f64() * 1e6);
+        let d = mpc.diagnostics();
+        iters.push(d.iterations as f64);
+        tally(&mut safety, &d);
+        status.inc();
+    }
+    let ts = TimingStats::from_samples(&times);
+    let qp = mpc.condensed();
+    let row = BenchRow {
+        np: cfg.np(),
+        nc: cfg.nc(),
+        n: qp.num_variables(),
+        m: qp.num_constraints(),
+        m_solver: mpc.kept_rows().map_or(qp.num_constraints(), |k| k.len()),
+        setup_ms,
+        median_us: ts.median,
+        p99_us: ts.p99,
+        max_us: ts.max,
+        iterations_median: TimingStats::from_samples(&iters).median,
+        solver: cfg.solver().as_str(),
+        reference: cfg.reference().as_str(),
+        steps,
+        infeasible_steps: safety.infeasible,
+        envelope_steps: safety.envelope,
+        implausible_samples: safety.implausible,
+    };
+    Ok((row, safety))
 }
 
 /// The files `export-qp` writes.
@@ -1093,7 +1119,6 @@ const EXPORT_FILES: [&str; 10] = [
 ];
 
 fn cmd_export(a: ExportArgs) -> Result<i32> {
-    use std::io::Write;
     output::install_interrupt(OnInterrupt::Exit)?;
     let cfg = build_config(&a.controller, Some(a.np), Some(a.nc))?;
     if a.steps == 0 {
@@ -1121,74 +1146,16 @@ fn cmd_export(a: ExportArgs) -> Result<i32> {
     if cfg.reference() == ReferenceMode::Preview {
         mpc.load_preview(&scenario)?;
     }
-    let n = mpc.condensed().num_variables();
     let m_full = mpc.condensed().num_constraints();
     let rows: Vec<usize> = match (a.reduced, mpc.kept_rows()) {
         (true, Some(k)) => k.to_vec(),
         _ => (0..m_full).collect(),
     };
-    let m = rows.len();
-    let (mut g, mut lo, mut hi, mut z) = (
-        Vec::with_capacity(steps * n),
-        Vec::with_capacity(steps * m),
-        Vec::with_capacity(steps * m),
-        Vec::with_capacity(steps * n),
-    );
-    let mut step_us = Vec::with_capacity(steps);
-    let mut objective = Vec::with_capacity(steps);
-    let mut infeasible = Vec::new();
-    let mut safety = Safety::default();
-    mpc.set_record_qp(true);
-    status.count("export-qp: recording step", steps);
-    for k in 0..steps {
-        let s = scenario.sample(k);
-        mpc.step(&s)?;
-        let d = mpc.diagnostics();
-        if d.infeasible {
-            infeasible.push(k);
-        }
-        tally(&mut safety, &d);
-        let (gk, lk, hk) = mpc.last_qp();
-        g.extend_from_slice(gk);
-        lo.extend(rows.iter().map(|&i| lk[i]));
-        hi.extend(rows.iter().map(|&i| hk[i]));
-        z.extend_from_slice(mpc.last_solution());
-        objective.push(d.objective);
-        status.inc();
-    }
-    // Time the same closed loop again without recording: the recording fills `g, lo, hi`
-    // explicitly, which the native solver's parametric fast path never needs. The run is
-    // deterministic, so it solves exactly the QPs exported above.
-    mpc.reset();
-    mpc.set_record_qp(false);
-    status.count("export-qp: timing step", steps);
-    for k in 0..steps {
-        let s = scenario.sample(k);
-        let t = Instant::now();
-        mpc.step(&s)?;
-        step_us.push(t.elapsed().as_secs_f64() * 1e6);
-        status.inc();
-    }
+    let rec = record_qps(&mut mpc, &scenario, steps, &rows, &status)?;
+    let step_us = time_steps(&mut mpc, &scenario, steps, &status)?;
     status.set("export-qp: writing the arrays");
-    let h = mpc.condensed().h();
-    let am = mpc.condensed().a();
-    let hflat: Vec<f64> = (0..n * n).map(|k| h[(k / n, k % n)]).collect();
-    let aflat: Vec<f64> = (0..m * n).map(|k| am[(rows[k / n], k % n)]).collect();
-    let arrays: [(&str, &[f64], usize, Option<usize>); 8] = [
-        ("H.npy", &hflat, n, Some(n)),
-        ("A.npy", &aflat, m, Some(n)),
-        ("g.npy", &g, steps, Some(n)),
-        ("lo.npy", &lo, steps, Some(m)),
-        ("hi.npy", &hi, steps, Some(m)),
-        ("z.npy", &z, steps, Some(n)),
-        ("step_us.npy", &step_us, steps, None),
-        ("objective.npy", &objective, steps, None),
-    ];
-    for (name, data, rows, cols) in arrays {
-        let mut w = st.create(name)?;
-        npy::write_npy(&mut w, data, rows, cols)?;
-        w.flush()?;
-    }
+    write_qp_arrays(&mut st, &mpc, &rows, &rec, &step_us)?;
+    let (n, m) = (mpc.condensed().num_variables(), rows.len());
     let meta = serde_json::json!({
         "problem": "min 0.5 z'Hz + g'z  s.t.  lo <= A z <= hi (one row of g, lo, hi, z per step)",
         "np": cfg.np(), "nc": cfg.nc(), "n": n, "m": m, "steps": steps,
@@ -1197,9 +1164,9 @@ fn cmd_export(a: ExportArgs) -> Result<i32> {
         "dt": cfg.dt(), "scenario": scenario.name(),
         "solver": cfg.solver().as_str(), "reference": cfg.reference().as_str(),
         "step_us": "wall-clock time of the whole controller step (reference, g/lo/hi filled, QP solved)",
-        "infeasible_steps": infeasible,
-        "envelope_steps": safety.envelope,
-        "implausible_samples": safety.implausible,
+        "infeasible_steps": rec.infeasible,
+        "envelope_steps": rec.safety.envelope,
+        "implausible_samples": rec.safety.implausible,
         "config": cfg.config(),
     });
     std::fs::write(st.path("meta.json"), serde_json::to_string_pretty(&meta)?)?;
@@ -1212,5 +1179,111 @@ fn cmd_export(a: ExportArgs) -> Result<i32> {
         cfg.nc(),
         a.out.display()
     );
-    Ok(safety.report("export-qp", steps))
+    Ok(rec.safety.report("export-qp", steps))
+}
+
+/// The QPs of a recorded closed-loop run, one row per step (`lo`, `hi`: the exported `rows`).
+struct RecordedQps {
+    g: Vec<f64>,
+    lo: Vec<f64>,
+    hi: Vec<f64>,
+    z: Vec<f64>,
+    objective: Vec<f64>,
+    /// The steps whose QP was infeasible.
+    infeasible: Vec<usize>,
+    safety: Safety,
+}
+
+/// Run `mpc` over the first `steps` samples of `scenario`, recording each step's QP (`g`, the
+/// bounds of `rows`) and solution.
+fn record_qps(
+    mpc: &mut MpcCueing,
+    scenario: &Scenario,
+    steps: usize,
+    rows: &[usize],
+    status: &Status,
+) -> Result<RecordedQps> {
+    let (n, m) = (mpc.condensed().num_variables(), rows.len());
+    let mut r = RecordedQps {
+        g: Vec::with_capacity(steps * n),
+        lo: Vec::with_capacity(steps * m),
+        hi: Vec::with_capacity(steps * m),
+        z: Vec::with_capacity(steps * n),
+        objective: Vec::with_capacity(steps),
+        infeasible: Vec::new(),
+        safety: Safety::default(),
+    };
+    mpc.set_record_qp(true);
+    status.count("export-qp: recording step", steps);
+    for k in 0..steps {
+        mpc.step(&scenario.sample(k))?;
+        let d = mpc.diagnostics();
+        if d.infeasible {
+            r.infeasible.push(k);
+        }
+        tally(&mut r.safety, &d);
+        let (gk, lk, hk) = mpc.last_qp();
+        r.g.extend_from_slice(gk);
+        r.lo.extend(rows.iter().map(|&i| lk[i]));
+        r.hi.extend(rows.iter().map(|&i| hk[i]));
+        r.z.extend_from_slice(mpc.last_solution());
+        r.objective.push(d.objective);
+        status.inc();
+    }
+    Ok(r)
+}
+
+/// Time the same closed loop again without recording (µs per step): the recording fills
+/// `g, lo, hi` explicitly, which the native solver's parametric fast path never needs. The run
+/// is deterministic, so it solves exactly the QPs recorded.
+fn time_steps(
+    mpc: &mut MpcCueing,
+    scenario: &Scenario,
+    steps: usize,
+    status: &Status,
+) -> Result<Vec<f64>> {
+    mpc.reset();
+    mpc.set_record_qp(false);
+    status.count("export-qp: timing step", steps);
+    let mut step_us = Vec::with_capacity(steps);
+    for k in 0..steps {
+        let s = scenario.sample(k);
+        let t = Instant::now();
+        mpc.step(&s)?;
+        step_us.push(t.elapsed().as_secs_f64() * 1e6);
+        status.inc();
+    }
+    Ok(step_us)
+}
+
+/// The `.npy` files of an export: `H`, the `rows` of `A`, and the recorded steps.
+fn write_qp_arrays(
+    st: &mut output::Staging,
+    mpc: &MpcCueing,
+    rows: &[usize],
+    rec: &RecordedQps,
+    step_us: &[f64],
+) -> Result<()> {
+    use std::io::Write;
+    let (n, m, steps) = (mpc.condensed().num_variables(), rows.len(), step_us.len());
+    let h = mpc.condensed().h();
+    let am = mpc.condensed().a();
+    let hflat: Vec<f64> = (0..n * n).map(|k| h[(k / n, k % n)]).collect();
+    let aflat: Vec<f64> = (0..m * n).map(|k| am[(rows[k / n], k % n)]).collect();
+    let arrays: [(&str, &[f64], usize, Option<usize>); 8] = [
+        ("H.npy", &hflat, n, Some(n)),
+        ("A.npy", &aflat, m, Some(n)),
+        ("g.npy", &rec.g, steps, Some(n)),
+        ("lo.npy", &rec.lo, steps, Some(m)),
+        ("hi.npy", &rec.hi, steps, Some(m)),
+        ("z.npy", &rec.z, steps, Some(n)),
+        ("step_us.npy", step_us, steps, None),
+        ("objective.npy", &rec.objective, steps, None),
+    ];
+    for (name, data, rows, cols) in arrays {
+        let mut w = st.create(name)?;
+        npy::write_npy(&mut w, data, rows, cols)?;
+        w.flush()?;
+    }
+    Ok(())
 }

@@ -2,7 +2,11 @@
 //! tree) with a module per subject; run one with `cargo test -p mca-tuning --test tuning <module>::`.
 
 mod box_shape;
+mod comparison_md;
+mod drive_set;
 mod fidelity;
 mod omct;
 mod resume;
+mod run_csv;
+mod six_dof_comparison;
 mod tuning;
