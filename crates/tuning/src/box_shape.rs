@@ -19,11 +19,12 @@
 //! fidelity tuning ([`crate::fidelity`]).
 
 use mca_cueing::sixdof::{self, LEGS_AXES, PlatformDefaults, SixDofConfig};
-use mca_cueing::{Channel, CueingError, Metrics, MotionScenario, WashoutConfig};
+use mca_cueing::{Channel, CueingError, MotionScenario, WashoutConfig};
 use mca_hexapod::Geometry;
 use mca_metaheuristics::{Evaluation, Problem};
 
 use crate::TuningError;
+use crate::fidelity::unsafe_run;
 
 /// Per-axis `(velocity, acceleration)` limits (order `x, y, z, roll, pitch, yaw`).
 pub type Rates = ([f64; 6], [f64; 6]);
@@ -223,18 +224,6 @@ impl BoxShapeProblem {
         out.j = Some(sum / n as f64);
         Ok(out)
     }
-}
-
-/// The reason a channel's run is unsafe, if it is.
-fn unsafe_run(m: &Metrics) -> Option<String> {
-    [
-        (m.workspace_violations, "workspace violations"),
-        (m.infeasible_steps, "infeasible steps"),
-        (m.envelope_steps, "safety-envelope interventions"),
-    ]
-    .into_iter()
-    .find(|(n, _)| *n > 0)
-    .map(|(n, what)| format!("{n} {what}"))
 }
 
 impl Problem for BoxShapeProblem {

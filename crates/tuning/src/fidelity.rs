@@ -505,6 +505,21 @@ impl ErrorMeasure {
     }
 }
 
+/// Why a run is unsafe for tuning, if it is: workspace or leg violations, infeasible steps or
+/// safety-envelope interventions (a candidate with any is rejected).
+pub(crate) fn unsafe_run(m: &Metrics) -> Option<String> {
+    let legs = m.hexapod.as_ref().map_or(0, |h| h.violations);
+    [
+        (m.workspace_violations, "workspace violations"),
+        (legs, "leg violations"),
+        (m.infeasible_steps, "infeasible steps"),
+        (m.envelope_steps, "safety-envelope interventions"),
+    ]
+    .into_iter()
+    .find(|(n, _)| *n > 0)
+    .map(|(n, what)| format!("{n} {what}"))
+}
+
 /// Settings of the fidelity objective.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 pub struct FidelitySettings {
@@ -811,18 +826,6 @@ impl FidelityProblem {
         if self.interrupted() {
             return Ok(Score::rejected("interrupted".into(), Vec::new()));
         }
-        let unsafe_run = |m: &Metrics| -> Option<String> {
-            let legs = m.hexapod.as_ref().map_or(0, |h| h.violations);
-            [
-                (m.workspace_violations, "workspace violations"),
-                (legs, "leg violations"),
-                (m.infeasible_steps, "infeasible steps"),
-                (m.envelope_steps, "safety-envelope interventions"),
-            ]
-            .into_iter()
-            .find(|(n, _)| *n > 0)
-            .map(|(n, what)| format!("{n} {what}"))
-        };
         let runs = match c.run_all_until(&self.drives, self.template.as_ref(), |m| {
             unsafe_run(m).is_some() || self.interrupted()
         }) {
