@@ -4,8 +4,12 @@
 //!
 //! ```text
 //! cargo run --release -p mca-cueing --example legs_vs_box -- [--np N --nc N] [--legs FILE.toml] \
-//!     builtin-lap | DRIVE.csv ...
+//!     [--leg-envelope-off] builtin-lap | DRIVE.csv ...
 //! ```
+//!
+//! Legs mode is reported twice, with the leg-space envelope (`legs`) and, for its cost, with
+//! it switched off (`legs-` ; its commands are then not supervised), when `--leg-envelope-off`
+//! is given.
 
 use mca_cueing::MotionScenario;
 use mca_cueing::channel::Channel;
@@ -64,9 +68,10 @@ fn timed_pass(
     (wall, cpu)
 }
 
-fn report(name: &str, cfg: &ValidatedSixDof, drive: &MotionScenario) {
+fn report(name: &str, cfg: &ValidatedSixDof, drive: &MotionScenario, envelope_on: bool) {
     let t = std::time::Instant::now();
     let mut algo = sixdof::mpc(cfg).unwrap();
+    algo.set_leg_envelope_enabled(envelope_on);
     let setup = t.elapsed().as_secs_f64() * 1e3;
     for (i, c) in Channel::ALL.iter().enumerate() {
         if cfg.channel(*c).reference() == mca_cueing::ReferenceMode::Preview {
@@ -79,6 +84,7 @@ fn report(name: &str, cfg: &ValidatedSixDof, drive: &MotionScenario) {
     let g = cfg.geometry();
     let (range, side) = usage(&r, g);
     let stats = algo.coupler().map(|c| c.stats());
+    let env_stats = algo.leg_envelope().map(|e| e.stats());
     let (mut wall, mut cpu) = timed_pass(&mut algo, drive);
     let skip = wall.len().min(500);
     let (mut wall, mut cpu) = (wall.split_off(skip), cpu.split_off(skip));
@@ -109,6 +115,16 @@ fn report(name: &str, cfg: &ValidatedSixDof, drive: &MotionScenario) {
     if let Some(s) = stats {
         println!("{:<40} {:<5} {:?}", "", name, s);
     }
+    if let Some(s) = env_stats {
+        println!(
+            "{:<40} {:<5} leg envelope: {:?}, steps replaced {}, between samples δ̄ = {:.2} mm",
+            "",
+            name,
+            s,
+            r.leg_envelope_steps,
+            1e3 * algo.leg_envelope().map_or(0.0, |e| e.between_samples())
+        );
+    }
     for c in Channel::ALL {
         let m = r.metrics(c);
         let cc = |v: Option<f64>| v.map_or("—".to_string(), |v| format!("{v:.3}"));
@@ -136,6 +152,10 @@ fn main() {
     let np = take("--np").map(|v| v.parse::<usize>().unwrap());
     let nc = take("--nc").map(|v| v.parse::<usize>().unwrap());
     let legs_file = take("--legs");
+    let off = args.iter().position(|a| a == "--leg-envelope-off");
+    if let Some(i) = off {
+        args.remove(i);
+    }
     let mut boxed = SixDofConfig::default();
     let mut legs = match legs_file {
         Some(f) => SixDofConfig::from_toml_path(f).unwrap(),
@@ -152,7 +172,10 @@ fn main() {
         } else {
             MotionScenario::from_csv_path(d, b.dt()).unwrap()
         };
-        report("box", &b, &drive);
-        report("legs", &l, &drive);
+        report("box", &b, &drive, true);
+        report("legs", &l, &drive, true);
+        if off.is_some() {
+            report("legs-", &l, &drive, false);
+        }
     }
 }

@@ -101,6 +101,47 @@ pub trait CueingAlgorithm {
     fn mpc_cueing_mut(&mut self) -> Option<&mut crate::controller::MpcCueing> {
         None
     }
+
+    /// The first half of a step for a supervisor that may replace the command (the 6-DoF
+    /// leg-space envelope, [`crate::leg_envelope`]): consume the sample and return the command
+    /// the algorithm (and its own safety envelope) would send, without committing it; then
+    /// [`CueingAlgorithm::commit`] once. The default refuses (an algorithm that cannot be
+    /// supervised; [`CueingAlgorithm::braking_command`] is `None` for it).
+    ///
+    /// # Errors
+    /// As [`CueingAlgorithm::step`]; [`CueingError::InvalidConfig`] by default.
+    fn propose(&mut self, _sample: &VehicleSample) -> Result<PlatformCommand, CueingError> {
+        Err(unsupervised(self.name()))
+    }
+
+    /// Send the proposed command, or `replace` instead (through the algorithm's own safety
+    /// envelope, counted as an envelope intervention); returns what was sent.
+    ///
+    /// # Errors
+    /// No step proposed; [`CueingError::InvalidConfig`] by default.
+    fn commit(
+        &mut self,
+        _replace: Option<PlatformCommand>,
+    ) -> Result<PlatformCommand, CueingError> {
+        Err(unsupervised(self.name()))
+    }
+
+    /// The next command of the braking policy of the algorithm's safety envelope from its
+    /// committed state ([`crate::envelope::Envelope::stop_command`]); `None` for an algorithm
+    /// that cannot be supervised (the default).
+    fn braking_command(&self) -> Option<PlatformCommand> {
+        None
+    }
+}
+
+/// The error of [`CueingAlgorithm::propose`] and [`CueingAlgorithm::commit`] by default.
+fn unsupervised(name: &str) -> CueingError {
+    crate::config::field_err(
+        "limits",
+        name,
+        "the leg-space envelope (limits = \"legs\") needs an algorithm that proposes and \
+         commits its steps (the MPC, the washout)",
+    )
 }
 
 impl<T: CueingAlgorithm + ?Sized> CueingAlgorithm for Box<T> {
@@ -118,6 +159,15 @@ impl<T: CueingAlgorithm + ?Sized> CueingAlgorithm for Box<T> {
     }
     fn mpc_cueing_mut(&mut self) -> Option<&mut crate::controller::MpcCueing> {
         (**self).mpc_cueing_mut()
+    }
+    fn propose(&mut self, sample: &VehicleSample) -> Result<PlatformCommand, CueingError> {
+        (**self).propose(sample)
+    }
+    fn commit(&mut self, replace: Option<PlatformCommand>) -> Result<PlatformCommand, CueingError> {
+        (**self).commit(replace)
+    }
+    fn braking_command(&self) -> Option<PlatformCommand> {
+        (**self).braking_command()
     }
 }
 
@@ -137,5 +187,14 @@ impl<T: CueingAlgorithm + ?Sized> CueingAlgorithm for &mut T {
     }
     fn mpc_cueing_mut(&mut self) -> Option<&mut crate::controller::MpcCueing> {
         (**self).mpc_cueing_mut()
+    }
+    fn propose(&mut self, sample: &VehicleSample) -> Result<PlatformCommand, CueingError> {
+        (**self).propose(sample)
+    }
+    fn commit(&mut self, replace: Option<PlatformCommand>) -> Result<PlatformCommand, CueingError> {
+        (**self).commit(replace)
+    }
+    fn braking_command(&self) -> Option<PlatformCommand> {
+        (**self).braking_command()
     }
 }

@@ -326,6 +326,9 @@ pub struct MpcCueing {
     last: StepDiagnostics,
     // The washout prior (`washout_prior.lambda > 0`).
     prior: Option<crate::prior::WashoutPrior>,
+    // A proposed step not yet committed ([`MpcCueing::propose_move`]): the wanted inputs, the
+    // envelope's command and the diagnostics.
+    pending: Option<([f64; MAX_NU], [f64; 2], StepDiagnostics)>,
 }
 
 impl std::fmt::Debug for MpcCueing {
@@ -412,6 +415,7 @@ impl MpcCueing {
             preview: None,
             k: 0,
             last: StepDiagnostics::default(),
+            pending: None,
             prior,
         })
     }
@@ -724,8 +728,17 @@ impl MpcCueing {
     /// The second half of a step ([`MpcCueing::prepare`]): accepts the solved first move
     /// `Δu(k)` (`None`: neither QP gave one; counted infeasible, the envelope's braking command
     /// is sent), sends the command through the safety envelope and advances the internal
-    /// model; returns the platform command.
+    /// model; returns the platform command. [`MpcCueing::propose_move`] then
+    /// [`MpcCueing::commit_move`] with no replacement.
     pub fn finish(&mut self, solved: Option<SolvedMove<'_>>) -> PlatformCommand {
+        self.propose_move(solved);
+        self.commit_move(None).unwrap_or_default()
+    }
+
+    /// The first half of [`MpcCueing::finish`]: the command the safety envelope lets through
+    /// for the solved move, without changing any state; [`MpcCueing::commit_move`] sends it (or
+    /// a replacement, e.g. the leg-space envelope's, [`crate::leg_envelope`]).
+    pub fn propose_move(&mut self, solved: Option<SolvedMove<'_>>) -> PlatformCommand {
         let mut diag = StepDiagnostics {
             iterations: 0,
             infeasible: false,
@@ -742,6 +755,34 @@ impl MpcCueing {
         // inside its limits.
         let (sent, changed) = self.envelope.filter(self.platform(&wanted));
         diag.envelope = changed;
+        self.pending = Some((wanted, sent, diag));
+        PlatformCommand {
+            a_x: sent[0],
+            w_pitch: sent[1],
+        }
+    }
+
+    /// Send the proposed command ([`MpcCueing::propose_move`]), or `replace` instead (through
+    /// the safety envelope again, counted as an envelope intervention), and advance the
+    /// internal model with what was sent; returns it.
+    ///
+    /// # Errors
+    /// [`CueingError::Stream`] if no step is proposed.
+    pub fn commit_move(
+        &mut self,
+        replace: Option<PlatformCommand>,
+    ) -> Result<PlatformCommand, CueingError> {
+        let Some((wanted, mut sent, mut diag)) = self.pending.take() else {
+            return Err(CueingError::Stream {
+                index: self.k,
+                t: f64::NAN,
+                reason: "commit without a proposed step".into(),
+            });
+        };
+        if let Some(r) = replace {
+            sent = self.envelope.filter([r.a_x, r.w_pitch]).0;
+            diag.envelope = true;
+        }
         self.envelope.commit(sent);
         if let Some(p) = self.prior.as_mut() {
             p.commit(sent);
@@ -751,15 +792,15 @@ impl MpcCueing {
         self.u_prev = u;
         self.k += 1;
         self.last = diag;
-        PlatformCommand {
+        Ok(PlatformCommand {
             a_x: sent[0],
             w_pitch: sent[1],
-        }
+        })
     }
-}
 
-impl CueingAlgorithm for MpcCueing {
-    fn step(&mut self, sample: &VehicleSample) -> Result<PlatformCommand, CueingError> {
+    /// Prepare, solve and propose a step ([`MpcCueing::prepare`], the QP,
+    /// [`MpcCueing::propose_move`]).
+    fn propose_step(&mut self, sample: &VehicleSample) -> Result<PlatformCommand, CueingError> {
         self.prepare(sample)?;
         let x0 = self.model.state();
         let reference = reference_in(&self.r_traj, self.ny, self.trajectory_reference);
@@ -797,12 +838,21 @@ impl CueingAlgorithm for MpcCueing {
             Err(e) => return Err(e.into()),
         };
         let nu = self.nu;
-        let cmd = self.finish(solved.map(|(soft, iterations, max_slack)| SolvedMove {
-            du: &du[..nu],
-            soft,
-            iterations,
-            max_slack,
-        }));
+        Ok(
+            self.propose_move(solved.map(|(soft, iterations, max_slack)| SolvedMove {
+                du: &du[..nu],
+                soft,
+                iterations,
+                max_slack,
+            })),
+        )
+    }
+}
+
+impl CueingAlgorithm for MpcCueing {
+    fn step(&mut self, sample: &VehicleSample) -> Result<PlatformCommand, CueingError> {
+        self.propose_step(sample)?;
+        let cmd = self.commit_move(None)?;
         if self.record_qp && !self.last.infeasible {
             self.mpc.moves(); // completes ΔU (the fast path recovers only the first move)
             if let Some(z) = self.mpc.moves_ref() {
@@ -812,12 +862,26 @@ impl CueingAlgorithm for MpcCueing {
         Ok(cmd)
     }
 
+    fn propose(&mut self, sample: &VehicleSample) -> Result<PlatformCommand, CueingError> {
+        self.propose_step(sample)
+    }
+
+    fn commit(&mut self, replace: Option<PlatformCommand>) -> Result<PlatformCommand, CueingError> {
+        self.commit_move(replace)
+    }
+
+    fn braking_command(&self) -> Option<PlatformCommand> {
+        let [a_x, w_pitch] = self.envelope.stop_command();
+        Some(PlatformCommand { a_x, w_pitch })
+    }
+
     fn reset(&mut self) {
         self.reference.reset();
         if let Some(pt) = self.pitch_target.as_mut() {
             pt.reset();
         }
         self.envelope.reset();
+        self.pending = None;
         self.model.reset();
         self.mpc.reset();
         if let Some((_, state)) = self.transient.as_mut() {

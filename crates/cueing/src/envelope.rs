@@ -299,6 +299,19 @@ impl Envelope {
         [a, w]
     }
 
+    /// The next command of the braking policy the stopping argument assumes (module docs),
+    /// from the tracked state: the surge acceleration of [`brake_accel`] and the pitch rate of
+    /// [`brake_rate`]. From an admissible state it is admissible, and from the state it leads to
+    /// the policy continues the same braking path (it is Markov): the leg-space envelope
+    /// ([`crate::leg_envelope`]) simulates this policy on every axis and falls back to it.
+    pub fn stop_command(&self) -> [f64; 2] {
+        let s = &self.state;
+        [
+            brake_accel(s.v, s.a_x, self.a_max, self.da_max, self.dt),
+            brake_rate(s.w_pitch, self.dw_max),
+        ]
+    }
+
     /// Advance the tracked state with the command sent over `[t_k, t_k + dt)`.
     pub fn commit(&mut self, u: [f64; 2]) {
         let dt = self.dt;
@@ -506,6 +519,40 @@ fn jerk_braking_accel(v: f64, a: f64, a_max: f64, da: f64, j: f64, dt: f64) -> f
     }
     let target = -v.signum() * a_max.min((2.0 * j * v.abs()).sqrt());
     target.clamp(lo, hi)
+}
+
+/// The braking policy of a translation (the stopping argument, module docs): from speed `v`
+/// with the last held acceleration `a_prev`, the next acceleration. Without a jerk limit
+/// (`da_max = ∞`) the hardest deceleration that does not reverse the motion,
+/// `clamp(−v/dt, −a_max, a_max)`; with one (`da_max = j_max·dt`) the jerk-limited policy of the
+/// time-optimal switching curve.
+///
+/// ```
+/// use mca_cueing::envelope::brake_accel;
+/// assert_eq!(brake_accel(1.0, 0.0, 5.0, f64::INFINITY, 0.01), -5.0);
+/// assert_eq!(brake_accel(0.01, 0.0, 5.0, f64::INFINITY, 0.01), -1.0);
+/// ```
+pub fn brake_accel(v: f64, a_prev: f64, a_max: f64, da_max: f64, dt: f64) -> f64 {
+    if da_max.is_finite() {
+        if v == 0.0 && a_prev == 0.0 {
+            return 0.0;
+        }
+        jerk_braking_accel(v, a_prev, a_max, da_max, da_max / dt, dt)
+    } else {
+        (-v / dt).clamp(-a_max, a_max)
+    }
+}
+
+/// The braking policy of a rotation whose rate is the held input (module docs): the rate
+/// `ω` moved towards 0 by at most `dw_max = α_max·dt`.
+///
+/// ```
+/// use mca_cueing::envelope::brake_rate;
+/// assert_eq!(brake_rate(0.5, 0.2), 0.3);
+/// assert_eq!(brake_rate(-0.1, 0.2), 0.0);
+/// ```
+pub fn brake_rate(w: f64, dw_max: f64) -> f64 {
+    w - w.clamp(-dw_max, dw_max)
 }
 
 /// Distance travelled braking from speed `v ≥ 0` with held accelerations of at most `a_max`

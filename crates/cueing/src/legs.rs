@@ -23,8 +23,10 @@
 //! re-linearised about itself and solved again (at most [`RELINEARISATIONS`] times), and if it
 //! still fails the previous verified plan, shifted, is used if it verifies from the current
 //! state; only if neither does is an unverified move sent (counted,
-//! [`LegsStats::unverified`]). The per-channel safety envelopes and the exact check of every
-//! commanded pose by [`crate::sixdof::SixDof::step`] keep the last word as with the box.
+//! [`LegsStats::unverified`]). The per-channel safety envelopes, the leg-space envelope
+//! ([`crate::leg_envelope`]: every commanded state stoppable with every leg inside its stroke)
+//! and the exact check of every commanded pose by [`crate::sixdof::SixDof::step`] keep the
+//! last word.
 
 use crate::algorithm::CueingAlgorithm;
 use crate::channel::Channel;
@@ -471,9 +473,11 @@ impl LegsCoupler {
 
     /// One coupled step of four channel MPCs: prepares each channel, solves the stacked QP
     /// with the leg rows linearised along the previous plan, checks the plan by exact inverse
-    /// kinematics (re-solving or falling back, module docs) and finishes each channel with its
-    /// move. `pos`, `vel` are the body-frame pose `[x, y, z, φ, θ, ψ]` and the translational
-    /// speeds at `t_k`. Writes the channel commands into `cmd`, `out[c]` (channel frame).
+    /// kinematics (re-solving or falling back, module docs) and proposes each channel's move
+    /// ([`MpcCueing::propose_move`]: the caller commits them, [`MpcCueing::commit_move`], as
+    /// the leg-space envelope of [`crate::sixdof::SixDof::step`] does). `pos`, `vel` are the
+    /// body-frame pose `[x, y, z, φ, θ, ψ]` and the translational speeds at `t_k`. Writes the
+    /// proposed channel commands into `out[c]` (channel frame).
     ///
     /// # Errors
     /// A channel that is not an MPC; the channels' and the QP's errors (not an infeasible QP,
@@ -605,7 +609,7 @@ impl LegsCoupler {
             let m = mpc_of(algo)?;
             let uo = self.u_off[c];
             let du = &self.moves[uo..uo + self.nus[c]];
-            out[c] = m.finish(chosen.map(|(soft, iterations, max_slack)| SolvedMove {
+            out[c] = m.propose_move(chosen.map(|(soft, iterations, max_slack)| SolvedMove {
                 du,
                 soft,
                 iterations,

@@ -83,6 +83,7 @@ pub mod envelope;
 pub mod error;
 pub mod input;
 pub mod lap;
+pub mod leg_envelope;
 pub mod legs;
 pub mod metrics;
 pub mod motion;

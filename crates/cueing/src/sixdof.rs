@@ -54,6 +54,7 @@ use serde::Serialize;
 use std::time::Instant;
 
 pub use crate::actuators::STROKE_MARGIN;
+pub use crate::leg_envelope::{BrakingState, LegEnvelope, LegEnvelopeStats};
 pub use crate::legs::{
     LEGS_ACCELERATION, LEGS_AXES, LegsCoupler, LegsSettings, LegsStats, LimitsMode,
 };
@@ -916,6 +917,17 @@ impl ValidatedSixDof {
                 &self.legs,
             )?));
         }
+        if self.limits == LimitsMode::Legs {
+            if let Some(a) = six.channels.iter().find(|a| a.braking_command().is_none()) {
+                return Err(crate::config::field_err(
+                    "limits",
+                    a.name(),
+                    "the leg-space envelope (limits = \"legs\") needs channel algorithms that \
+                     propose and commit their steps (the MPC, the washout)",
+                ));
+            }
+            six.leg_envelope = Some(LegEnvelope::new(&self.channels, &self.geometry)?);
+        }
         Ok(six)
     }
 }
@@ -935,6 +947,9 @@ pub struct SixDofStep {
     pub leg_rates: LegRates,
     /// Whether a position is outside its channel limit (tolerance 1e-9 relative).
     pub cartesian_violation: bool,
+    /// Whether the leg-space envelope ([`crate::leg_envelope`], `limits = "legs"`) replaced the
+    /// channels' command, because its state was not stoppable with every leg inside its stroke.
+    pub leg_envelope: bool,
     /// The channels' commands (channel frame, [`Channel::project`]'s frame).
     pub commands: [PlatformCommand; 4],
     /// The channels' diagnostics.
@@ -959,6 +974,10 @@ pub struct SixDof<A> {
     neutral_legs: [f64; 6],
     // The coupled QP of legs mode (`None`: each channel steps on its own).
     coupler: Option<Box<LegsCoupler>>,
+    // The leg-space envelope of legs mode (`None`: the per-channel envelopes and the
+    // certified box keep the legs inside).
+    leg_envelope: Option<LegEnvelope>,
+    leg_envelope_off: bool,
 }
 
 impl<A> std::fmt::Debug for SixDof<A> {
@@ -998,6 +1017,8 @@ impl<A: CueingAlgorithm> SixDof<A> {
             rates,
             neutral_legs,
             coupler: None,
+            leg_envelope: None,
+            leg_envelope_off: false,
         })
     }
 
@@ -1021,6 +1042,15 @@ impl<A: CueingAlgorithm> SixDof<A> {
     pub fn coupler(&self) -> Option<&LegsCoupler> {
         self.coupler.as_deref()
     }
+    /// The leg-space envelope (`limits = "legs"`; `None` with the box).
+    pub fn leg_envelope(&self) -> Option<&LegEnvelope> {
+        self.leg_envelope.as_ref()
+    }
+    /// Switch the leg-space envelope off (`false`) or back on: for tests that show what it
+    /// catches. With it off the channels' commands are sent as they are.
+    pub fn set_leg_envelope_enabled(&mut self, on: bool) {
+        self.leg_envelope_off = !on;
+    }
 
     /// Consume a 6-DoF vehicle sample and return the platform command for `[t_k, t_k + dt)`.
     /// A non-finite sample is an error and changes nothing; otherwise every channel steps (each
@@ -1028,27 +1058,36 @@ impl<A: CueingAlgorithm> SixDof<A> {
     pub fn step(&mut self, sample: &MotionSample) -> Result<MotionCommand, CueingError> {
         sample.validate()?;
         let mut cmd = MotionCommand::default();
+        let supervised = self.leg_envelope.is_some();
         if let Some(coupler) = self.coupler.as_mut() {
-            // One QP for all channels: its time is shared out equally in `channel_us`.
+            // One QP for all channels: its time is shared out equally in `channel_us`. The
+            // coupler proposes the channels' steps; the leg-space envelope commits them.
             let start = Instant::now();
             let mut out = [PlatformCommand::default(); 4];
             coupler.step(&mut self.channels, sample, &self.pos, &self.vel, &mut out)?;
             let us = start.elapsed().as_secs_f64() * 1e6 / 4.0;
-            for (c, algo) in Channel::ALL.iter().zip(self.channels.iter()) {
-                self.last.channel_us[c.index()] = us;
-                c.write_command(&out[c.index()], &mut cmd);
-                self.last.commands[c.index()] = out[c.index()];
-                self.last.diagnostics[c.index()] = algo.diagnostics();
-            }
+            self.last.channel_us = [us; 4];
+            self.last.commands = out;
         } else {
             for (c, algo) in Channel::ALL.iter().zip(self.channels.iter_mut()) {
                 let start = Instant::now();
-                let u = algo.step(&c.project(sample))?;
+                let s = c.project(sample);
+                let u = if supervised {
+                    algo.propose(&s)?
+                } else {
+                    algo.step(&s)?
+                };
                 self.last.channel_us[c.index()] = start.elapsed().as_secs_f64() * 1e6;
-                c.write_command(&u, &mut cmd);
                 self.last.commands[c.index()] = u;
-                self.last.diagnostics[c.index()] = algo.diagnostics();
             }
+        }
+        self.last.leg_envelope = false;
+        if supervised {
+            self.supervise()?;
+        }
+        for (c, algo) in Channel::ALL.iter().zip(self.channels.iter()) {
+            c.write_command(&self.last.commands[c.index()], &mut cmd);
+            self.last.diagnostics[c.index()] = algo.diagnostics();
         }
         // Exact integration of the held command (the channel plants' integrators).
         let dt = self.dt;
@@ -1092,7 +1131,83 @@ impl<A: CueingAlgorithm> SixDof<A> {
         if let Some(c) = self.coupler.as_mut() {
             c.reset();
         }
+        if let Some(e) = self.leg_envelope.as_mut() {
+            e.reset();
+        }
     }
+
+    /// The leg-space envelope's half of a step in legs mode ([`crate::leg_envelope`]): the
+    /// channels' proposed commands (`self.last.commands`) are sent if the state they lead to
+    /// is stoppable with every leg inside its stroke; otherwise the stoppable blend nearest
+    /// them towards the channels' braking commands. Commits every channel; what was sent is
+    /// left in `self.last.commands`.
+    fn supervise(&mut self) -> Result<(), CueingError> {
+        let Some(env) = self.leg_envelope.as_mut() else {
+            return Ok(());
+        };
+        let (pos, vel, dt) = (self.pos, self.vel, self.dt);
+        let ok = |env: &LegEnvelope, cmds: &[PlatformCommand; 4]| {
+            env.check(&BrakingState::after(&pos, &vel, &body_command(cmds), dt))
+                .map(|c| c.stoppable)
+        };
+        let wanted = self.last.commands;
+        let mut send = None;
+        let (mut braked, mut unrecoverable) = (false, false);
+        if !self.leg_envelope_off && !ok(env, &wanted)? {
+            let mut brake = [PlatformCommand::default(); 4];
+            for (b, a) in brake.iter_mut().zip(&self.channels) {
+                // Checked when the envelope was built ([`ValidatedSixDof::platform`]).
+                *b = a.braking_command().unwrap_or_default();
+            }
+            let mix = |l: f64| -> [PlatformCommand; 4] {
+                std::array::from_fn(|i| PlatformCommand {
+                    a_x: brake[i].a_x + l * (wanted[i].a_x - brake[i].a_x),
+                    w_pitch: brake[i].w_pitch + l * (wanted[i].w_pitch - brake[i].w_pitch),
+                })
+            };
+            if ok(env, &brake)? {
+                let (mut lo, mut hi) = (0.0, 1.0);
+                for _ in 0..crate::leg_envelope::HALVINGS {
+                    let m = 0.5 * (lo + hi);
+                    if ok(env, &mix(m))? {
+                        lo = m;
+                    } else {
+                        hi = m;
+                    }
+                }
+                braked = lo == 0.0;
+                send = Some(mix(lo));
+            } else {
+                (braked, unrecoverable) = (true, true);
+                send = Some(brake);
+            }
+        }
+        for (i, a) in self.channels.iter_mut().enumerate() {
+            self.last.commands[i] = a.commit(send.map(|s| s[i]))?;
+        }
+        if let Some(s) = send {
+            // A channel's own envelope may move the replacement by its round-off tolerance:
+            // what was sent is re-checked.
+            let moved = s.iter().zip(&self.last.commands).any(|(x, y)| {
+                (x.a_x - y.a_x).abs() > 1e-12 || (x.w_pitch - y.w_pitch).abs() > 1e-12
+            });
+            if moved && !ok(env, &self.last.commands)? {
+                unrecoverable = true;
+            }
+        }
+        env.count(send.is_some(), braked, unrecoverable);
+        self.last.leg_envelope = send.is_some();
+        Ok(())
+    }
+}
+
+/// The body-frame command of four channel commands.
+fn body_command(cmds: &[PlatformCommand; 4]) -> MotionCommand {
+    let mut m = MotionCommand::default();
+    for c in Channel::ALL {
+        c.write_command(&cmds[c.index()], &mut m);
+    }
+    m
 }
 
 /// The four channel MPCs of a validated configuration, in [`Channel::ALL`] order; a channel in
@@ -1174,6 +1289,9 @@ pub struct SixDofRun {
     pub leg_rate_peaks: (f64, f64),
     /// Steps at which a position was outside its channel limit.
     pub cartesian_violations: usize,
+    /// Steps at which the leg-space envelope replaced the channels' command
+    /// ([`SixDofStep::leg_envelope`]; 0 with the box).
+    pub leg_envelope_steps: usize,
     /// Shortest and longest leg over the run (m).
     pub leg_range: (f64, f64),
 }
@@ -1242,7 +1360,7 @@ pub fn run<A: CueingAlgorithm>(
     let mut legs = Vec::with_capacity(n);
     let mut step_us = Vec::with_capacity(n);
     let (mut prev_pose, mut prev_legs) = ([0.0; 6], neutral);
-    let (mut leg_v, mut cart_v, mut speed_v, mut acc_v) = (0, 0, 0, 0);
+    let (mut leg_v, mut cart_v, mut speed_v, mut acc_v, mut env_v) = (0, 0, 0, 0, 0);
     let (mut peak_s, mut peak_a) = (0.0f64, 0.0f64);
     let (mut lmin, mut lmax) = (f64::INFINITY, f64::NEG_INFINITY);
     for k in 0..n {
@@ -1272,6 +1390,7 @@ pub fn run<A: CueingAlgorithm>(
             peak_a = peak_a.max(st.leg_rates.acceleration[i].abs());
         }
         cart_v += usize::from(st.cartesian_violation);
+        env_v += usize::from(st.leg_envelope);
         for &l in &st.legs {
             lmin = lmin.min(l);
             lmax = lmax.max(l);
@@ -1294,6 +1413,7 @@ pub fn run<A: CueingAlgorithm>(
         leg_acceleration_violations: acc_v,
         leg_rate_peaks: (peak_s, peak_a),
         cartesian_violations: cart_v,
+        leg_envelope_steps: env_v,
         leg_range: (lmin, lmax),
     })
 }

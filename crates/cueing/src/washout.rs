@@ -544,6 +544,19 @@ pub struct Washout {
     envelope: Envelope,
     implausible: bool,
     intervened: bool,
+    pending: Option<PendingStep>,
+}
+
+/// A washout step proposed and not yet committed ([`CueingAlgorithm::propose`]).
+#[derive(Clone, Copy, Debug)]
+struct PendingStep {
+    guard: SampleGuard,
+    implausible: bool,
+    plan: WashoutPlan,
+    sent: [f64; 2],
+    intervened: bool,
+    f_clipped: bool,
+    w_clipped: bool,
 }
 
 impl Washout {
@@ -572,6 +585,7 @@ impl Washout {
             envelope: Envelope::new(&Limits::paper(), dt),
             implausible: false,
             intervened: false,
+            pending: None,
         })
     }
 
@@ -746,6 +760,11 @@ impl CueingAlgorithm for Washout {
     /// `[a_x, ω_θ]` for `[t_k, t_k + dt)`. Allocation-free; a non-finite sample is
     /// [`CueingError::NonFiniteSample`] and leaves the state untouched.
     fn step(&mut self, sample: &VehicleSample) -> Result<PlatformCommand, CueingError> {
+        self.propose(sample)?;
+        self.commit(None)
+    }
+
+    fn propose(&mut self, sample: &VehicleSample) -> Result<PlatformCommand, CueingError> {
         sample.validate()?;
         let mut guard = self.guard;
         let (sample, implausible) = guard.guard(sample);
@@ -768,20 +787,49 @@ impl CueingAlgorithm for Washout {
                 ),
             });
         }
-
         // The safety envelope has the last word (the filters know nothing of the workspace). A
         // pitch-rate correction is taken from the rotational channel, so the tilt keeps its rate
         // limit and the channel states follow the platform's real pitch.
-        let (u, intervened) = self.envelope.filter([a_x, w_pitch]);
-        self.envelope.commit(u);
+        let (sent, intervened) = self.envelope.filter([a_x, w_pitch]);
+        self.pending = Some(PendingStep {
+            guard,
+            implausible,
+            plan,
+            sent,
+            intervened,
+            f_clipped,
+            w_clipped,
+        });
+        Ok(PlatformCommand {
+            a_x: sent[0],
+            w_pitch: sent[1],
+        })
+    }
 
-        // Commit.
-        self.guard = guard;
-        self.implausible = implausible;
-        self.intervened = intervened;
-        self.commit_plan(&plan, u, f_clipped, w_clipped);
-        let [a_x, w_pitch] = u;
+    fn commit(&mut self, replace: Option<PlatformCommand>) -> Result<PlatformCommand, CueingError> {
+        let Some(mut p) = self.pending.take() else {
+            return Err(CueingError::Stream {
+                index: self.counters.steps,
+                t: f64::NAN,
+                reason: "commit without a proposed step".into(),
+            });
+        };
+        if let Some(r) = replace {
+            p.sent = self.envelope.filter([r.a_x, r.w_pitch]).0;
+            p.intervened = true;
+        }
+        self.envelope.commit(p.sent);
+        self.guard = p.guard;
+        self.implausible = p.implausible;
+        self.intervened = p.intervened;
+        self.commit_plan(&p.plan, p.sent, p.f_clipped, p.w_clipped);
+        let [a_x, w_pitch] = p.sent;
         Ok(PlatformCommand { a_x, w_pitch })
+    }
+
+    fn braking_command(&self) -> Option<PlatformCommand> {
+        let [a_x, w_pitch] = self.envelope.stop_command();
+        Some(PlatformCommand { a_x, w_pitch })
     }
 
     fn reset(&mut self) {
@@ -795,6 +843,7 @@ impl CueingAlgorithm for Washout {
         self.envelope.reset();
         self.implausible = false;
         self.intervened = false;
+        self.pending = None;
     }
 
     fn name(&self) -> &str {

@@ -16,6 +16,7 @@ mod fuzz_readers;
 mod infeasible;
 mod input;
 mod lap;
+mod leg_envelope;
 mod legs;
 mod metrics;
 mod motion;
