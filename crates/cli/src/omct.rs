@@ -12,7 +12,7 @@ use crate::progress::Status;
 use crate::status::{self, Safety};
 use anyhow::{Context, Result, bail};
 use clap::{Args, ValueEnum};
-use mca_cueing::sixdof::SixDofConfig;
+use mca_cueing::sixdof::{LimitsMode, SixDofConfig, ValidatedSixDof};
 use mca_cueing::washout::WashoutConfig;
 use mca_cueing::{Channel, CueingConfig, ReferenceMode, SolverKind, ValidatedConfig};
 use mca_tuning::omct::{
@@ -109,6 +109,12 @@ fn files() -> Vec<String> {
 enum Subject {
     Mpc(Vec<ValidatedConfig>),
     Washout(mca_cueing::ValidatedWashout),
+    /// The 6-DoF MPC of a `limits = "legs"` configuration (one coupled QP, the leg-space
+    /// envelope), measured on the whole platform; its channel configurations in `channels`
+    /// order.
+    LegsMpc(ValidatedSixDof, Vec<ValidatedConfig>),
+    /// The 6-DoF washout on that platform (under the leg-space envelope).
+    LegsWashout(ValidatedSixDof, mca_cueing::ValidatedWashout),
 }
 
 struct Line {
@@ -186,7 +192,13 @@ impl<'a> Configs<'a> {
     }
 
     fn six_dof_wanted(&self) -> bool {
-        self.channels.iter().any(|&c| c != Channel::Longitudinal)
+        self.legs() || self.channels.iter().any(|&c| c != Channel::Longitudinal)
+    }
+
+    /// `--config` is a 6-DoF configuration with `limits = "legs"`: every channel is measured
+    /// on the whole platform (`mca_tuning::omct_six`).
+    fn legs(&self) -> bool {
+        self.six_file.is_some() && self.six.limits == LimitsMode::Legs
     }
 
     fn six_what(&self) -> String {
@@ -216,7 +228,9 @@ impl<'a> Configs<'a> {
         let mut loops = Vec::new();
         for &c in &self.channels {
             loops.push(match c {
-                Channel::Longitudinal => long.validate().with_context(|| self.config_what())?,
+                Channel::Longitudinal if !self.legs() => {
+                    long.validate().with_context(|| self.config_what())?
+                }
                 c => of_six(six_valid.as_ref(), c)?,
             });
         }
@@ -302,6 +316,40 @@ fn mpc_lines(a: &OmctArgs, cf: &Configs<'_>, loops: &[ValidatedConfig]) -> Resul
     Ok(lines)
 }
 
+/// The lines of a `limits = "legs"` configuration: its 6-DoF MPC on the whole platform, and
+/// beside it the box MPC — the shipped box default of the same platform at the same horizons
+/// and solver, each channel its own closed loop as without legs.
+fn legs_lines(cf: &Configs<'_>) -> Result<(Vec<Line>, ValidatedSixDof)> {
+    let six = cf.six.validate().with_context(|| cf.six_what())?;
+    let l = six.channel(Channel::Longitudinal);
+    let (np, nc) = (l.np(), l.nc());
+    let mut boxed =
+        SixDofConfig::for_platform(cf.six.platform, LimitsMode::Box).with_horizons(np, nc);
+    for c in Channel::ALL {
+        boxed.get_mut(c).solver = cf.six.get(c).solver;
+    }
+    let boxed = boxed
+        .validate()
+        .context("the box default at the legs configuration's horizons")?;
+    let of = |v: &ValidatedSixDof| -> Vec<ValidatedConfig> {
+        cf.channels.iter().map(|&c| v.channel(c).clone()).collect()
+    };
+    let lines = vec![
+        Line {
+            label: format!("mpc6 legs {np}x{nc} ({})", l.reference().as_str()),
+            subject: Subject::LegsMpc(six.clone(), of(&six)),
+        },
+        Line {
+            label: format!(
+                "mpc box {np}x{nc} ({})",
+                boxed.channel(Channel::Longitudinal).reference().as_str()
+            ),
+            subject: Subject::Mpc(of(&boxed)),
+        },
+    ];
+    Ok((lines, six))
+}
+
 /// The OMCT settings of the flags.
 fn settings_of(a: &OmctArgs) -> OmctSettings {
     let mut settings = OmctSettings {
@@ -363,10 +411,19 @@ pub fn run(a: OmctArgs) -> Result<i32> {
     let cf = Configs::read(&a, channels_of(&a.channels)?)?;
     // The closed loop of every channel tested, in `channels` order.
     let loops = cf.validate(&cf.base, &cf.six)?;
-    let mut lines = if mpc_wanted {
-        mpc_lines(&a, &cf, &loops)?
+    if cf.legs() && !a.reference.is_empty() {
+        bail!(
+            "--reference is not supported with a limits = \"legs\" configuration (its MPC is \
+             measured as configured, one coupled QP); set the reference in the file"
+        );
+    }
+    let (mut lines, legs_six) = if cf.legs() {
+        let (l, six) = legs_lines(&cf)?;
+        (if mpc_wanted { l } else { Vec::new() }, Some(six))
+    } else if mpc_wanted {
+        (mpc_lines(&a, &cf, &loops)?, None)
     } else {
-        Vec::new()
+        (Vec::new(), None)
     };
     let wcfg = match &a.washout_config {
         Some(p) => crate::read_washout_config(p)?,
@@ -377,9 +434,15 @@ pub fn run(a: OmctArgs) -> Result<i32> {
             Some(p) => format!("--washout-config {}", p.display()),
             None => "the default washout".into(),
         })?;
-        lines.push(Line {
-            label: "washout".into(),
-            subject: Subject::Washout(w),
+        lines.push(match legs_six {
+            Some(six) => Line {
+                label: "washout6 legs".into(),
+                subject: Subject::LegsWashout(six, w),
+            },
+            None => Line {
+                label: "washout".into(),
+                subject: Subject::Washout(w),
+            },
         });
     }
     let omcts = omcts_of(&loops, &settings_of(&a))?;
@@ -453,8 +516,8 @@ fn write_json(
             .iter()
             .map(|(line, r, secs)| {
                 let mpcs = match &line.subject {
-                    Subject::Mpc(c) => Some(c.as_slice()),
-                    Subject::Washout(_) => None,
+                    Subject::Mpc(c) | Subject::LegsMpc(_, c) => Some(c.as_slice()),
+                    Subject::Washout(_) | Subject::LegsWashout(..) => None,
                 };
                 AlgorithmReport::new(&line.label, mpcs, r, *secs)
             })
@@ -493,6 +556,8 @@ fn measure<'a>(omcts: &[Omct], lines: &'a [Line]) -> Result<(Vec<Measured<'a>>, 
             .map(|(i, o)| match &line.subject {
                 Subject::Mpc(cfgs) => o.measure_mpc(&cfgs[i], progress),
                 Subject::Washout(w) => o.measure_washout(w, progress),
+                Subject::LegsMpc(six, _) => o.measure_six_dof_mpc(six, progress),
+                Subject::LegsWashout(six, w) => o.measure_six_dof_washout(six, w, progress),
             })
             .collect::<Result<Vec<_>, _>>()
             .and_then(OmctReport::merge)
@@ -513,7 +578,7 @@ fn safety(reports: &[Measured<'_>]) -> i32 {
         let sum = |f: fn(&mca_tuning::omct::OmctRun) -> usize| r.runs.iter().map(f).sum();
         let safety = Safety {
             workspace: sum(|x| x.workspace_violations),
-            legs: 0,
+            legs: sum(|x| x.leg_violations),
             infeasible: sum(|x| x.infeasible_steps),
             envelope: sum(|x| x.envelope_steps),
             implausible: sum(|x| x.implausible_samples),
@@ -678,6 +743,10 @@ const CHECK_SECONDS_PER_MN: f64 = 0.3e-9;
 /// algorithm on every axis of the channels tested, over the worker threads; for the MPC also a
 /// controller set-up per run and the limit check of each analysed step
 /// ([`CHECK_SECONDS_PER_MN`]).
+/// How much a coupled legs-mode step costs against the sum of its four channel MPC steps
+/// (the estimate of `--allow-expensive`).
+const LEGS_COST_FACTOR: f64 = 10.0;
+
 fn estimate(omcts: &[Omct], lines: &[Line]) -> cost::Estimate {
     let threads = cost::threads() as f64;
     let (mut seconds, mut bytes, mut samples, mut steps) = (0.0, 0.0f64, 0usize, 0.0);
@@ -716,6 +785,21 @@ fn estimate(omcts: &[Omct], lines: &[Line]) -> cost::Estimate {
                     }
                     Subject::Washout(_) => {
                         seconds += cost::washout_run(plan.samples());
+                        samples = samples.max(plan.samples());
+                    }
+                    Subject::LegsMpc(six, _) => {
+                        // The coupled step measured ~10× the four channel steps' sum
+                        // (docs/six-dof.md §3b, 300×3 on the lap: ~100 µs against ~10 µs).
+                        for c in Channel::ALL {
+                            let (s, b) = cost::mpc_run(six.channel(c), plan.samples());
+                            seconds += LEGS_COST_FACTOR * s;
+                            bytes = bytes.max(b);
+                        }
+                        steps += plan.samples() as f64;
+                        samples = samples.max(plan.samples());
+                    }
+                    Subject::LegsWashout(..) => {
+                        seconds += 4.0 * cost::washout_run(plan.samples());
                         samples = samples.max(plan.samples());
                     }
                 }

@@ -56,7 +56,15 @@ pub fn is_six_dof_config(path: &Path) -> Result<bool> {
     let v: toml::Table = text
         .parse()
         .with_context(|| format!("--config {}: not TOML", path.display()))?;
-    Ok(!v.is_empty() && v.keys().all(|k| Channel::ALL.iter().any(|c| c.name() == k)))
+    // The 6-DoF file's own top-level keys: `platform`, `[legs]` and `limits` as a string
+    // (`"box"`, `"legs"`); a longitudinal file's `[limits]` is a table.
+    let six_key = |k: &str, val: &toml::Value| {
+        Channel::ALL.iter().any(|c| c.name() == k)
+            || k == "platform"
+            || k == "legs"
+            || (k == "limits" && !val.is_table())
+    };
+    Ok(!v.is_empty() && v.iter().all(|(k, val)| six_key(k, val)))
 }
 
 /// Whether a CSV recording has a column of the lateral, vertical or yaw channel (its header,

@@ -189,6 +189,43 @@ impl Channel {
         }
     }
 
+    /// The 6-DoF vehicle sample whose [`Channel::project`] onto this channel is `s` and onto
+    /// every other channel is at rest: the channel's axes set (with the channel's signs), every
+    /// other axis 0 and not recorded. How a single-channel input (the OMCT's) drives a 6-DoF
+    /// platform.
+    ///
+    /// ```
+    /// use mca_cueing::channel::Channel;
+    /// use mca_cueing::scenario::VehicleSample;
+    /// let s = VehicleSample { t: 0.5, a_x: 1.0, w_pitch: -0.2, theta: Some(0.1) };
+    /// let m = Channel::Lateral.embed(&s);
+    /// assert_eq!(Channel::Lateral.project(&m), s);
+    /// assert_eq!(Channel::Longitudinal.project(&m).a_x, 0.0);
+    /// ```
+    pub fn embed(self, s: &VehicleSample) -> MotionSample {
+        let mut m = MotionSample::rest(s.t);
+        let sign = self.rotation_sign();
+        match self {
+            Channel::Longitudinal => {
+                m.a[0] = s.a_x;
+                m.w[1] = s.w_pitch;
+                if let Some(th) = s.theta {
+                    (m.att[1], m.att_known[1]) = (th, true);
+                }
+            }
+            Channel::Lateral => {
+                m.a[1] = s.a_x;
+                m.w[0] = sign * s.w_pitch;
+                if let Some(th) = s.theta {
+                    (m.att[0], m.att_known[0]) = (sign * th, true);
+                }
+            }
+            Channel::Vertical => m.a[2] = s.a_x,
+            Channel::Yaw => m.w[2] = s.w_pitch,
+        }
+        m
+    }
+
     /// Write the channel's command (channel frame) into the 6-DoF command (body frame); the
     /// unused half of the vertical and yaw channels is dropped.
     pub fn write_command(self, cmd: &PlatformCommand, out: &mut MotionCommand) {

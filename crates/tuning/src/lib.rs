@@ -56,6 +56,7 @@ pub mod fidelity_runs;
 pub mod horizon_runs;
 pub mod ledger;
 pub mod omct;
+pub mod omct_six;
 pub mod resume;
 pub mod study;
 pub mod study_md;

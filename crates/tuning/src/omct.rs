@@ -655,7 +655,11 @@ impl Default for OmctSettings {
 
 /// The error of a bad setting; a number is printed by [`mca_cueing::error::num`] (`1e300`, not 300
 /// digits).
-fn invalid(field: &'static str, value: impl std::fmt::Display, reason: &str) -> TuningError {
+pub(crate) fn invalid(
+    field: &'static str,
+    value: impl std::fmt::Display,
+    reason: &str,
+) -> TuningError {
     let text = value.to_string();
     TuningError::InvalidOmctSetting {
         field,
@@ -831,6 +835,13 @@ pub trait OmctProbe: CueingAlgorithm {
     /// The limits activity of the step just taken (called only while watching).
     fn activity(&mut self) -> LimitActivity {
         LimitActivity::default()
+    }
+
+    /// Steps since the last reset at which a leg of the platform left its stroke or exceeded
+    /// its speed or acceleration, by exact inverse kinematics (a 6-DoF platform,
+    /// [`crate::omct_six::SixDofChannel`]; 0 for a channel algorithm, which has no legs).
+    fn leg_violations(&self) -> usize {
+        0
     }
 }
 
@@ -1142,6 +1153,9 @@ pub struct OmctRun {
     pub implausible_samples: usize,
     /// Samples of the whole run outside the workspace limits ([`Metrics::workspace_violations`]).
     pub workspace_violations: usize,
+    /// Steps of the whole run at which a leg left its stroke or exceeded its speed or
+    /// acceleration ([`OmctProbe::leg_violations`]; 0 for a channel algorithm).
+    pub leg_violations: usize,
     /// Peak `|q|/x_max` of the channel's translation over the analysis window (the
     /// longitudinal channel's `x`, the lateral's `y`, the vertical's `z`).
     pub usage_x: f64,
@@ -1161,9 +1175,10 @@ impl OmctRun {
             && self.implausible_samples == 0
     }
 
-    /// The platform stayed inside its workspace limits over the whole run.
+    /// The platform stayed inside its workspace limits (and its legs inside their strokes)
+    /// over the whole run.
     pub fn is_safe(&self) -> bool {
-        self.workspace_violations == 0
+        self.workspace_violations == 0 && self.leg_violations == 0
     }
 }
 
@@ -1580,6 +1595,7 @@ impl Omct {
         };
         let traj = self.closed_loop.run(&mut watched, scenario)?;
         let (limited, peak_limit) = (watched.limited, watched.peak);
+        let leg_violations = watched.inner.leg_violations();
         let name = watched.name().to_string();
         let metrics = Metrics::compute(&traj, &self.limits);
 
@@ -1663,6 +1679,7 @@ impl Omct {
                 infeasible_steps: count(&traj.infeasible),
                 implausible_samples: count(&traj.implausible),
                 workspace_violations: metrics.workspace_violations,
+                leg_violations,
                 usage_x: peak(&traj.x, self.limits.x_max),
                 usage_theta: peak(&traj.theta, self.limits.theta_max),
             },
