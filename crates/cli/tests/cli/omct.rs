@@ -416,3 +416,148 @@ fn omct_bad_input_is_an_error() {
     let _ = std::fs::remove_file(&six_long);
     let _ = std::fs::remove_dir_all(&out);
 }
+
+/// A `limits = "legs"` configuration: its coupled 6-DoF MPC and the 6-DoF washout measured on
+/// the whole platform, beside the box MPC at the same horizons; every test of every channel,
+/// no leg violation in any run (exact inverse kinematics, counted per run in the JSON); the
+/// 6-DoF washout's longitudinal responses are the channel washout's of a plain `mca omct`
+/// (nothing acts at these amplitudes: driving one axis of the platform is the channel); the
+/// legs and box MPCs are different algorithms (their heave responses differ, the box's heave
+/// limit being 4.47 cm against 15 cm); `--reference` is refused with a legs configuration.
+#[test]
+fn omct_of_a_legs_configuration_runs_on_the_whole_platform() {
+    let out = temp_path("legs");
+    std::fs::create_dir_all(&out).unwrap();
+    let cfg = out.join("legs.toml");
+    let mut text = String::from("limits = \"legs\"\n");
+    for c in ["longitudinal", "lateral", "vertical", "yaw"] {
+        text.push_str(&format!("[{c}]\nnp = 60\nnc = 3\n"));
+    }
+    std::fs::write(&cfg, text).unwrap();
+    let res = out.join("res");
+    let o = mca!()
+        .args(["omct", "--frequencies", "1,10", "--config"])
+        .arg(&cfg)
+        .arg("--out")
+        .arg(&res)
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(0), "{stderr}");
+    let rows = |dir: &std::path::Path| -> (Vec<String>, Vec<Vec<String>>) {
+        let csv = std::fs::read_to_string(dir.join("omct.csv")).unwrap();
+        let mut l = csv.lines();
+        let header = l.next().unwrap().split(',').map(String::from).collect();
+        let rows = l
+            .map(|r| r.split(',').map(String::from).collect())
+            .collect();
+        (header, rows)
+    };
+    let (header, legs_rows) = rows(&res);
+    let col = |n: &str| header.iter().position(|c| c == n).unwrap();
+    let (it, ia, iw, ig) = (
+        col("test"),
+        col("algorithm"),
+        col("frequency_rad_s"),
+        col("gain"),
+    );
+    let algos = [
+        "mpc6 legs 60x3 (decay-next)",
+        "mpc box 60x3 (decay-next)",
+        "washout6 legs",
+    ];
+    assert_eq!(legs_rows.len(), TESTS.len() * 2 * algos.len());
+    for a in algos {
+        for t in TESTS {
+            assert_eq!(
+                legs_rows
+                    .iter()
+                    .filter(|r| r[ia] == a && r[it] == t)
+                    .count(),
+                2,
+                "{a} {t}"
+            );
+        }
+    }
+    let gain = |rows: &[Vec<String>], t: &str, a: &str, w: &str| -> f64 {
+        rows.iter()
+            .find(|r| r[it] == t && r[ia] == a && r[iw] == w)
+            .unwrap_or_else(|| panic!("{t} {a} {w}"))[ig]
+            .parse()
+            .unwrap()
+    };
+    // Every run's legs, checked by inverse kinematics: none out.
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(res.join("omct.json")).unwrap()).unwrap();
+    let algs = json["algorithms"].as_array().unwrap();
+    assert_eq!(algs.len(), 3);
+    for a in algs {
+        let runs = a["report"]["runs"].as_array().unwrap();
+        // One run per input axis (six) and frequency.
+        assert_eq!(runs.len(), 6 * 2, "{}", a["label"]);
+        for r in runs {
+            assert_eq!(r["leg_violations"].as_u64(), Some(0), "{r}");
+        }
+        assert_eq!(a["safe"].as_bool(), Some(true), "{}", a["label"]);
+    }
+    // The plain channel washout of the longitudinal channel.
+    let plain = out.join("plain");
+    let o = mca!()
+        .args([
+            "omct",
+            "--algorithm",
+            "washout",
+            "--channels",
+            "longitudinal",
+            "--frequencies",
+            "1,10",
+            "--out",
+        ])
+        .arg(&plain)
+        .output()
+        .unwrap();
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let (_, plain_rows) = rows(&plain);
+    for t in [
+        "surge",
+        "pitch",
+        "pitch-to-surge",
+        "surge-to-pitch",
+        "sensed-surge",
+    ] {
+        for w in ["1", "10"] {
+            let (x, y) = (
+                gain(&legs_rows, t, "washout6 legs", w),
+                gain(&plain_rows, t, "washout", w),
+            );
+            assert!((x - y).abs() <= 1e-9 * y.abs(), "{t} at {w}: {x} vs {y}");
+        }
+    }
+    let (l, b) = (
+        gain(&legs_rows, "heave", algos[0], "1"),
+        gain(&legs_rows, "heave", algos[1], "1"),
+    );
+    assert!((l - b).abs() > 0.05 * b, "legs {l} vs box {b}");
+    // --reference is the file's business with legs.
+    let o = mca!()
+        .args([
+            "omct",
+            "--reference",
+            "constant",
+            "--frequencies",
+            "1",
+            "--config",
+        ])
+        .arg(&cfg)
+        .arg("--out")
+        .arg(out.join("ref"))
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("legs"));
+}
