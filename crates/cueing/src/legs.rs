@@ -442,6 +442,33 @@ impl LegsCoupler {
         self.mpc.solver_rows()
     }
 
+    /// The active constraint rows of the last solve of the stacked QP (rows of
+    /// [`LegsCoupler::problem`]'s `A`; [`LegsCoupler::row_kind`] names them).
+    pub fn active_set(&self) -> &[mca_mpc::ActiveConstraint] {
+        self.mpc.active_set()
+    }
+
+    /// What constraint row `row` of the stacked QP bounds — `"Δu"`, `"u"`, `"leg length"` or
+    /// `"channel output"` — and for an output row its prediction step (1…Np).
+    pub fn row_kind(&self, row: usize) -> (&'static str, Option<usize>) {
+        let p = self.mpc.problem();
+        let (lay, nc) = (p.layout(), p.nc());
+        if row < lay.u_start(nc) {
+            ("Δu", None)
+        } else if row < lay.y_start(nc) {
+            ("u", None)
+        } else {
+            let k = row - lay.y_start(nc);
+            let n = lay.y_channels.len().max(1);
+            let kind = if leg_rows(n).contains(&(k % n)) {
+                "leg length"
+            } else {
+                "channel output"
+            };
+            (kind, Some(k / n + 1))
+        }
+    }
+
     /// The leg Jacobian `∂L/∂P` (rows legs, columns the hexapod's `x, y, z, φ, θ, ψ`) the QP's
     /// leg rows use: the exact inverse kinematics' at the neutral pose.
     pub fn jacobian(&self) -> &[[f64; 6]; 6] {

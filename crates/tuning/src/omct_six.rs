@@ -94,9 +94,22 @@ impl<A: CueingAlgorithm> CueingAlgorithm for SixDofChannel<A> {
 impl<A: CueingAlgorithm> OmctProbe for SixDofChannel<A> {
     /// The platform's limits: the use of a leg's checked stroke `[L_min + m, L_max − m]` from
     /// its neutral length, and of each axis's own limit; active when one is at 1 − 1e-6 or
-    /// beyond, when the leg-space envelope replaced the command, or when a channel's QP was
-    /// infeasible.
+    /// beyond, when the leg-space envelope replaced the command, when a channel's QP was
+    /// infeasible, or — the coupled QP of legs mode — when a constraint row of its last solve
+    /// was active (any row over the horizon: an input, a rate, a channel output or a leg
+    /// length; reported with usage 1 and its prediction step).
     fn activity(&mut self) -> LimitActivity {
+        if let Some(c) = self.six.coupler() {
+            if let Some(r) = c.active_set().first() {
+                let (limit, step) = c.row_kind(r.row);
+                return LimitActivity {
+                    active: true,
+                    usage: 1.0,
+                    limit,
+                    step,
+                };
+            }
+        }
         let st = self.six.last();
         let mut a = LimitActivity {
             active: st.leg_envelope || st.diagnostics.iter().any(|d| d.infeasible),
