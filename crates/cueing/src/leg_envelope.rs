@@ -33,7 +33,7 @@
 //! ```
 //!
 //! So every leg stays inside `[L_min + m' − δ̄, L_max − m' + δ̄]` ⊂ `[L_min, L_max]` along the
-//! continuous braking path too ([`LegEnvelope::between_samples`]; 2.1 mm on the midsize
+//! continuous braking path too ([`LegEnvelope::between_samples`]; 4.54 mm on the midsize
 //! hexapod's legs-mode defaults, below `m` = 10 mm).
 //!
 //! # The fallback and invariance
