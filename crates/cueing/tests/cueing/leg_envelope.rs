@@ -417,3 +417,50 @@ fn the_bound_between_samples_is_inside_the_margin() {
         assert!(sixdof::mpc(&boxed).unwrap().leg_envelope().is_none());
     }
 }
+
+/// A legs-mode 6-DoF step allocates nothing, the leg-space envelope's checks and
+/// interventions included (the washout on the drive the envelope must catch, and the coupled
+/// MPC on the lap).
+#[test]
+fn a_supervised_step_allocates_nothing() {
+    use mca_test_support::alloc::allocations_in;
+    let cfg = legs(60, 3);
+    let edge: Vec<MotionSample> = (0..400)
+        .map(|k| {
+            let a = if k < 150 { 6.0 } else { 0.0 };
+            MotionSample {
+                t: k as f64 * DT,
+                a: [a, a, -a],
+                w: [0.6 * a.signum(); 3],
+                att: [0.0; 3],
+                att_known: [false; 3],
+            }
+        })
+        .collect();
+    let mut wo = sixdof::washout(&cfg, &WashoutConfig::default()).unwrap();
+    wo.step(&edge[0]).unwrap();
+    let (replaced, n) = allocations_in(|| {
+        let mut replaced = 0;
+        for s in &edge[1..] {
+            wo.step(s).unwrap();
+            replaced += usize::from(wo.last().leg_envelope);
+        }
+        replaced
+    });
+    assert!(replaced > 0, "the envelope never acted");
+    assert_eq!(n, 0, "washout: {n} allocations");
+    let lap: Vec<MotionSample> = MotionScenario::builtin_lap(DT)
+        .unwrap()
+        .samples()
+        .take(1500)
+        .collect();
+    let mut mpc = sixdof::mpc(&cfg).unwrap();
+    mpc.step(&lap[0]).unwrap();
+    mpc.step(&lap[1]).unwrap();
+    let ((), n) = allocations_in(|| {
+        for s in &lap[2..] {
+            mpc.step(s).unwrap();
+        }
+    });
+    assert_eq!(n, 0, "coupled MPC: {n} allocations");
+}
