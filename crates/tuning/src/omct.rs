@@ -1778,27 +1778,39 @@ pub fn omct_washout(
     Omct::new(cfg, settings)?.measure_washout(params, || {})
 }
 
-/// The OMCT of the 6-DoF MPC of `cfg` on `channels` (each channel's MPC in its own closed loop,
-/// [`ValidatedSixDof::channel`]: the channels of a 6-DoF controller are independent, so each
-/// test excites one channel and the others stay at rest), one merged report
-/// ([`OmctReport::merge`]).
+/// The OMCT of the 6-DoF MPC of `cfg` on `channels`, one merged report
+/// ([`OmctReport::merge`]). With the box each channel's MPC runs in its own closed loop
+/// ([`ValidatedSixDof::channel`]: the channels are independent, so each test excites one
+/// channel and the others stay at rest); with `limits = "legs"` the whole platform runs (the
+/// coupled QP and the leg-space envelope, [`Omct::measure_six_dof_mpc`]).
 ///
 /// # Errors
-/// [`OmctReport::merge`]'s (no channel, a channel twice) and [`Omct::measure_mpc`]'s.
+/// [`OmctReport::merge`]'s (no channel, a channel twice), [`Omct::measure_mpc`]'s and
+/// [`Omct::measure_six_dof_mpc`]'s.
 pub fn omct_six_dof_mpc(
     cfg: &ValidatedSixDof,
     channels: &[Channel],
     settings: OmctSettings,
 ) -> Result<OmctReport, TuningError> {
+    let legs = cfg.limits_mode() == mca_cueing::sixdof::LimitsMode::Legs;
     let reports = channels
         .iter()
-        .map(|&c| Omct::new(cfg.channel(c), settings.clone())?.measure_mpc(cfg.channel(c), || {}))
+        .map(|&c| {
+            let o = Omct::new(cfg.channel(c), settings.clone())?;
+            if legs {
+                o.measure_six_dof_mpc(cfg, || {})
+            } else {
+                o.measure_mpc(cfg.channel(c), || {})
+            }
+        })
         .collect::<Result<Vec<_>, _>>()?;
     OmctReport::merge(reports)
 }
 
 /// The OMCT of the 6-DoF washout of `params` ([`mca_cueing::sixdof::washout`]: `params` on every
-/// channel, in each channel's closed loop and with its limits) on `channels`, one merged report.
+/// channel, in each channel's closed loop and with its limits; with `limits = "legs"` on the
+/// whole platform under the leg-space envelope, [`Omct::measure_six_dof_washout`]) on
+/// `channels`, one merged report.
 ///
 /// # Errors
 /// [`OmctReport::merge`]'s and [`Omct::measure_washout`]'s.
@@ -1808,9 +1820,17 @@ pub fn omct_six_dof_washout(
     channels: &[Channel],
     settings: OmctSettings,
 ) -> Result<OmctReport, TuningError> {
+    let legs = cfg.limits_mode() == mca_cueing::sixdof::LimitsMode::Legs;
     let reports = channels
         .iter()
-        .map(|&c| Omct::new(cfg.channel(c), settings.clone())?.measure_washout(params, || {}))
+        .map(|&c| {
+            let o = Omct::new(cfg.channel(c), settings.clone())?;
+            if legs {
+                o.measure_six_dof_washout(cfg, params, || {})
+            } else {
+                o.measure_washout(params, || {})
+            }
+        })
         .collect::<Result<Vec<_>, _>>()?;
     OmctReport::merge(reports)
 }
