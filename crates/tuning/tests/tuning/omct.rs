@@ -939,3 +939,51 @@ fn channel_mismatches_are_errors() {
     .unwrap();
     assert_eq!(lateral.measure_washout(&lat, || {}).unwrap(), one);
 }
+
+/// With `limits = "legs"` the OMCT runs the whole platform (the coupled QP): on one axis at an
+/// amplitude where no leg row binds, the coupled MPC's responses are those of the same channel
+/// MPC alone in its own closed loop (a second, independent computation: four small QPs
+/// against one stacked one) to 1e-6, on every axis; no leg leaves its stroke; and the library
+/// function takes the whole-platform path for a legs configuration.
+#[test]
+fn legs_mode_omct_runs_the_coupled_qp_and_matches_the_channel_qps_where_no_leg_binds() {
+    let legs = SixDofConfig::from_toml_str("limits = \"legs\"\n")
+        .unwrap()
+        .with_horizons(60, 3)
+        .validate()
+        .unwrap();
+    let settings = OmctSettings {
+        frequencies: vec![1.0, 10.0],
+        surge_amplitude: 0.05,
+        sway_amplitude: 0.05,
+        heave_amplitude: 0.03,
+        ..OmctSettings::default()
+    };
+    for c in Channel::ALL {
+        let o = Omct::new(legs.channel(c), settings.clone()).unwrap();
+        let coupled = o.measure_six_dof_mpc(&legs, || {}).unwrap();
+        let alone = o.measure_mpc(legs.channel(c), || {}).unwrap();
+        assert!(coupled.runs.iter().all(|r| r.leg_violations == 0), "{c}");
+        assert_eq!(coupled.points.len(), alone.points.len());
+        for (p, q) in coupled.points.iter().zip(&alone.points) {
+            assert_eq!((p.test, p.frequency), (q.test, q.frequency));
+            let d = (p.response() - q.response()).norm();
+            assert!(
+                d <= 1e-6 * q.gain.max(1e-3),
+                "{c} {:?} at {}: {} vs {}",
+                p.test,
+                p.frequency,
+                p.gain,
+                q.gain
+            );
+        }
+    }
+    let lib =
+        mca_tuning::omct::omct_six_dof_mpc(&legs, &[Channel::Vertical], settings.clone()).unwrap();
+    let direct = Omct::new(legs.channel(Channel::Vertical), settings)
+        .unwrap()
+        .measure_six_dof_mpc(&legs, || {})
+        .unwrap();
+    assert_eq!(lib.points, direct.points);
+    assert!(lib.algorithm.starts_with("mpc6"), "{}", lib.algorithm);
+}
