@@ -5,8 +5,9 @@
 //! 1. `--channels` decides when given: `longitudinal` alone, or all four (`all`, or the four
 //!    names). Another subset is refused (the 6-DoF controller runs its four channels together,
 //!    with one certified box).
-//! 2. Otherwise a `--config` decides: a 6-DoF configuration (every top-level table a channel:
-//!    `[longitudinal]`, `[lateral]`, `[vertical]`, `[yaw]`) runs the four channels, another the
+//! 2. Otherwise a `--config` decides: a 6-DoF configuration (every top-level key a channel table:
+//!    `[longitudinal]`, `[lateral]`, `[vertical]`, `[yaw]`, or a 6-DoF key: `platform`, `[legs]`,
+//!    `limits` as a string) runs the four channels, another the
 //!    longitudinal one. A FIFO (`<(...)`) is not peeked at (what is read would be lost).
 //! 3. Otherwise the recording decides: `builtin-lap`, or a CSV recording with a column of another
 //!    channel (`a_y`, `a_z`, `w_roll`, `w_yaw`, `phi`, `psi`) runs the four channels; `builtin`
@@ -43,7 +44,8 @@ const OTHER_COLUMNS: [&str; 6] = ["a_y", "a_z", "w_roll", "w_yaw", "phi", "psi"]
 /// Bytes read to find a recording's header (comment lines first).
 const HEADER_BYTES: u64 = 64 * 1024;
 
-/// Whether a 6-DoF configuration: every top-level table a channel. A FIFO or `<(...)` (not a
+/// Whether a 6-DoF configuration: every top-level key a channel table or a 6-DoF key
+/// (`platform`, `[legs]`, `limits` as a string). A FIFO or `<(...)` (not a
 /// regular file) is not read here — what is read from it would be gone for the command — and
 /// does not decide (`false`: `--channels all` says it).
 pub fn is_six_dof_config(path: &Path) -> Result<bool> {
