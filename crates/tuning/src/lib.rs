@@ -65,6 +65,7 @@ pub mod fidelity_runs;
 pub mod horizon_runs;
 pub mod ledger;
 pub mod omct;
+pub mod omct_six;
 pub mod resume;
 pub mod run_csv;
 pub mod six_dof_comparison;

@@ -655,7 +655,11 @@ impl Default for OmctSettings {
 
 /// The error of a bad setting; a number is printed by [`mca_cueing::error::num`] (`1e300`, not 300
 /// digits).
-fn invalid(field: &'static str, value: impl std::fmt::Display, reason: &str) -> TuningError {
+pub(crate) fn invalid(
+    field: &'static str,
+    value: impl std::fmt::Display,
+    reason: &str,
+) -> TuningError {
     let text = value.to_string();
     TuningError::InvalidOmctSetting {
         field,
@@ -831,6 +835,13 @@ pub trait OmctProbe: CueingAlgorithm {
     /// The limits activity of the step just taken (called only while watching).
     fn activity(&mut self) -> LimitActivity {
         LimitActivity::default()
+    }
+
+    /// Steps since the last reset at which a leg of the platform left its stroke or exceeded
+    /// its speed or acceleration, by exact inverse kinematics (a 6-DoF platform,
+    /// [`crate::omct_six::SixDofChannel`]; 0 for a channel algorithm, which has no legs).
+    fn leg_violations(&self) -> usize {
+        0
     }
 }
 
@@ -1142,6 +1153,9 @@ pub struct OmctRun {
     pub implausible_samples: usize,
     /// Samples of the whole run outside the workspace limits ([`Metrics::workspace_violations`]).
     pub workspace_violations: usize,
+    /// Steps of the whole run at which a leg left its stroke or exceeded its speed or
+    /// acceleration ([`OmctProbe::leg_violations`]; 0 for a channel algorithm).
+    pub leg_violations: usize,
     /// Peak `|q|/x_max` of the channel's translation over the analysis window (the
     /// longitudinal channel's `x`, the lateral's `y`, the vertical's `z`).
     pub usage_x: f64,
@@ -1161,9 +1175,10 @@ impl OmctRun {
             && self.implausible_samples == 0
     }
 
-    /// The platform stayed inside its workspace limits over the whole run.
+    /// The platform stayed inside its workspace limits (and its legs inside their strokes)
+    /// over the whole run.
     pub fn is_safe(&self) -> bool {
-        self.workspace_violations == 0
+        self.workspace_violations == 0 && self.leg_violations == 0
     }
 }
 
@@ -1580,6 +1595,7 @@ impl Omct {
         };
         let traj = self.closed_loop.run(&mut watched, scenario)?;
         let (limited, peak_limit) = (watched.limited, watched.peak);
+        let leg_violations = watched.inner.leg_violations();
         let name = watched.name().to_string();
         let metrics = Metrics::compute(&traj, &self.limits);
 
@@ -1663,6 +1679,7 @@ impl Omct {
                 infeasible_steps: count(&traj.infeasible),
                 implausible_samples: count(&traj.implausible),
                 workspace_violations: metrics.workspace_violations,
+                leg_violations,
                 usage_x: peak(&traj.x, self.limits.x_max),
                 usage_theta: peak(&traj.theta, self.limits.theta_max),
             },
@@ -1761,27 +1778,39 @@ pub fn omct_washout(
     Omct::new(cfg, settings)?.measure_washout(params, || {})
 }
 
-/// The OMCT of the 6-DoF MPC of `cfg` on `channels` (each channel's MPC in its own closed loop,
-/// [`ValidatedSixDof::channel`]: the channels of a 6-DoF controller are independent, so each
-/// test excites one channel and the others stay at rest), one merged report
-/// ([`OmctReport::merge`]).
+/// The OMCT of the 6-DoF MPC of `cfg` on `channels`, one merged report
+/// ([`OmctReport::merge`]). With the box each channel's MPC runs in its own closed loop
+/// ([`ValidatedSixDof::channel`]: the channels are independent, so each test excites one
+/// channel and the others stay at rest); with `limits = "legs"` the whole platform runs (the
+/// coupled QP and the leg-space envelope, [`Omct::measure_six_dof_mpc`]).
 ///
 /// # Errors
-/// [`OmctReport::merge`]'s (no channel, a channel twice) and [`Omct::measure_mpc`]'s.
+/// [`OmctReport::merge`]'s (no channel, a channel twice), [`Omct::measure_mpc`]'s and
+/// [`Omct::measure_six_dof_mpc`]'s.
 pub fn omct_six_dof_mpc(
     cfg: &ValidatedSixDof,
     channels: &[Channel],
     settings: OmctSettings,
 ) -> Result<OmctReport, TuningError> {
+    let legs = cfg.limits_mode() == mca_cueing::sixdof::LimitsMode::Legs;
     let reports = channels
         .iter()
-        .map(|&c| Omct::new(cfg.channel(c), settings.clone())?.measure_mpc(cfg.channel(c), || {}))
+        .map(|&c| {
+            let o = Omct::new(cfg.channel(c), settings.clone())?;
+            if legs {
+                o.measure_six_dof_mpc(cfg, || {})
+            } else {
+                o.measure_mpc(cfg.channel(c), || {})
+            }
+        })
         .collect::<Result<Vec<_>, _>>()?;
     OmctReport::merge(reports)
 }
 
 /// The OMCT of the 6-DoF washout of `params` ([`mca_cueing::sixdof::washout`]: `params` on every
-/// channel, in each channel's closed loop and with its limits) on `channels`, one merged report.
+/// channel, in each channel's closed loop and with its limits; with `limits = "legs"` on the
+/// whole platform under the leg-space envelope, [`Omct::measure_six_dof_washout`]) on
+/// `channels`, one merged report.
 ///
 /// # Errors
 /// [`OmctReport::merge`]'s and [`Omct::measure_washout`]'s.
@@ -1791,9 +1820,17 @@ pub fn omct_six_dof_washout(
     channels: &[Channel],
     settings: OmctSettings,
 ) -> Result<OmctReport, TuningError> {
+    let legs = cfg.limits_mode() == mca_cueing::sixdof::LimitsMode::Legs;
     let reports = channels
         .iter()
-        .map(|&c| Omct::new(cfg.channel(c), settings.clone())?.measure_washout(params, || {}))
+        .map(|&c| {
+            let o = Omct::new(cfg.channel(c), settings.clone())?;
+            if legs {
+                o.measure_six_dof_washout(cfg, params, || {})
+            } else {
+                o.measure_washout(params, || {})
+            }
+        })
         .collect::<Result<Vec<_>, _>>()?;
     OmctReport::merge(reports)
 }
