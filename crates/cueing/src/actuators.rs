@@ -305,83 +305,21 @@ pub fn certify(
     let Some(failure) = check(geometry, limits, dt)? else {
         return Ok(());
     };
-    let act = geometry.actuators();
-    let (bounds, what): (&[Bound], String) = match failure {
-        Failure::Stroke { leg, length } => (
-            &[Bound::Position],
-            format!(
-                "a pose inside the position limits puts leg {} of the {geometry_name} hexapod at \
-                 {length:.4} m, outside its stroke [{}, {}] m less the {STROKE_MARGIN} m margin",
-                leg + 1,
-                act.min_length,
-                act.max_length
-            ),
-        ),
-        Failure::Rate {
-            leg,
-            quantity,
-            value,
-            limit,
-        } => {
-            let unit = if quantity == LegQuantity::Speed {
-                "m/s"
-            } else {
-                "m/s²"
-            };
-            (
-                if quantity == LegQuantity::Speed {
-                    &[Bound::Velocity]
-                } else {
-                    &[Bound::Acceleration, Bound::Velocity]
-                },
-                format!(
-                    "inside these limits leg {} of the {geometry_name} hexapod reaches {} \
-                     {quantity} of {} {unit}, above its actuator's {limit} {unit}",
-                    leg + 1,
-                    if quantity == LegQuantity::Speed {
-                        "a"
-                    } else {
-                        "an"
-                    },
-                    num(value)
-                ),
-            )
-        }
-        Failure::Undecided => (
-            &[Bound::Acceleration, Bound::Velocity, Bound::Position],
-            format!("these limits could not be certified for the {geometry_name} hexapod's legs"),
-        ),
-    };
+    let (bounds, what) = describe(failure, geometry, geometry_name);
     let presets = presets();
     let changed = |i: usize| {
         !presets
             .iter()
             .any(|p| p.field == limits[i].field && p.value == limits[i].value)
     };
-    // Every field of the failing kinds whose lowering alone certifies the limits, the changed
-    // ones first, furthest above its largest admissible value first. The message names three:
-    // when three changed fields have a fix, the unchanged ones cannot be among them and are not
-    // searched (each search is a bisection of certifications).
-    let mut fixes: Vec<(usize, f64)> = Vec::new();
-    for pass_changed in [true, false] {
-        if !pass_changed && fixes.len() >= 3 {
-            break;
-        }
-        for (i, l) in limits.iter().enumerate() {
-            if changed(i) == pass_changed && bounds.contains(&l.bound) && l.value > 0.0 {
-                if let Some(b) = largest_admissible(geometry, limits, i, dt)? {
-                    if b < l.value {
-                        fixes.push((i, b));
-                    }
-                }
-            }
-        }
-    }
-    fixes.sort_by(|a, b| {
-        let r = |&(i, v): &(usize, f64)| (changed(i), limits[i].value / v);
-        let (ra, rb) = (r(a), r(b));
-        rb.0.cmp(&ra.0).then(rb.1.total_cmp(&ra.1))
-    });
+    // Furthest above its largest admissible value first, the changed fields before the others.
+    let rank = |items: &mut Vec<(usize, f64)>| {
+        items.sort_by(|a, b| {
+            let r = |&(i, v): &(usize, f64)| (changed(i), limits[i].value / v);
+            let (ra, rb) = (r(a), r(b));
+            rb.0.cmp(&ra.0).then(rb.1.total_cmp(&ra.1))
+        });
+    };
     let list = |items: &[(usize, f64)]| {
         items
             .iter()
@@ -390,6 +328,8 @@ pub fn certify(
             .collect::<Vec<_>>()
             .join(", ")
     };
+    let mut fixes = single_fixes(geometry, limits, bounds, dt, &changed)?;
+    rank(&mut fixes);
     let (field, value, hint) = if let Some(&(i, _)) = fixes.first() {
         (
             limits[i].field.clone(),
@@ -401,30 +341,8 @@ pub fn certify(
             ),
         )
     } else {
-        // No single limit fixes it: the largest admissible value of each alone (the other rates
-        // and accelerations at 0, the positions as given).
-        let mut alone: Vec<(usize, f64)> = Vec::new();
-        for (i, l) in limits.iter().enumerate() {
-            if l.bound == Bound::Position || !bounds.contains(&l.bound) || l.value <= 0.0 {
-                continue;
-            }
-            let mut solo: Vec<AxisLimit> = limits.to_vec();
-            for (k, m) in solo.iter_mut().enumerate() {
-                if k != i && m.bound != Bound::Position {
-                    m.value = 0.0;
-                }
-            }
-            if let Some(b) = largest_admissible(geometry, &solo, i, dt)? {
-                if b < l.value {
-                    alone.push((i, b));
-                }
-            }
-        }
-        alone.sort_by(|a, b| {
-            let r = |&(i, v): &(usize, f64)| (changed(i), limits[i].value / v);
-            let (ra, rb) = (r(a), r(b));
-            rb.0.cmp(&ra.0).then(rb.1.total_cmp(&ra.1))
-        });
+        let mut alone = fixes_alone(geometry, limits, bounds, dt)?;
+        rank(&mut alone);
         match alone.first() {
             Some(&(i, _)) => (
                 limits[i].field.clone(),
@@ -443,4 +361,110 @@ pub fn certify(
         }
     };
     Err(field_err(&field, value, &format!("{what}; {hint}")))
+}
+
+/// The kinds of limit a failure asks to lower, and what failed, for a refusal's message.
+fn describe(
+    failure: Failure,
+    geometry: &Geometry,
+    geometry_name: &str,
+) -> (&'static [Bound], String) {
+    let act = geometry.actuators();
+    match failure {
+        Failure::Stroke { leg, length } => (
+            &[Bound::Position],
+            format!(
+                "a pose inside the position limits puts leg {} of the {geometry_name} hexapod at \
+                 {length:.4} m, outside its stroke [{}, {}] m less the {STROKE_MARGIN} m margin",
+                leg + 1,
+                act.min_length,
+                act.max_length
+            ),
+        ),
+        Failure::Rate {
+            leg,
+            quantity,
+            value,
+            limit,
+        } => {
+            let speed = quantity == LegQuantity::Speed;
+            let (unit, article) = if speed { ("m/s", "a") } else { ("m/s²", "an") };
+            (
+                if speed {
+                    &[Bound::Velocity]
+                } else {
+                    &[Bound::Acceleration, Bound::Velocity]
+                },
+                format!(
+                    "inside these limits leg {} of the {geometry_name} hexapod reaches {article} \
+                     {quantity} of {} {unit}, above its actuator's {limit} {unit}",
+                    leg + 1,
+                    num(value)
+                ),
+            )
+        }
+        Failure::Undecided => (
+            &[Bound::Acceleration, Bound::Velocity, Bound::Position],
+            format!("these limits could not be certified for the {geometry_name} hexapod's legs"),
+        ),
+    }
+}
+
+/// Every field of the kinds `bounds` whose lowering alone (the other limits as given)
+/// certifies the limits, with its largest admissible value; the changed ones (`changed`) are
+/// searched first. A refusal names three, changed ones first: when three changed fields have a
+/// fix, the unchanged ones cannot be among them and are not searched (each search is a
+/// bisection of certifications).
+fn single_fixes(
+    geometry: &Geometry,
+    limits: &[AxisLimit],
+    bounds: &[Bound],
+    dt: f64,
+    changed: &impl Fn(usize) -> bool,
+) -> Result<Vec<(usize, f64)>, CueingError> {
+    let mut fixes = Vec::new();
+    for pass_changed in [true, false] {
+        if !pass_changed && fixes.len() >= 3 {
+            break;
+        }
+        for (i, l) in limits.iter().enumerate() {
+            if changed(i) == pass_changed && bounds.contains(&l.bound) && l.value > 0.0 {
+                if let Some(b) = largest_admissible(geometry, limits, i, dt)? {
+                    if b < l.value {
+                        fixes.push((i, b));
+                    }
+                }
+            }
+        }
+    }
+    Ok(fixes)
+}
+
+/// When no single limit fixes it: the largest admissible value of each rate or acceleration
+/// field of the kinds `bounds` alone (the other rates and accelerations at 0, the positions as
+/// given), for the fields it is below.
+fn fixes_alone(
+    geometry: &Geometry,
+    limits: &[AxisLimit],
+    bounds: &[Bound],
+    dt: f64,
+) -> Result<Vec<(usize, f64)>, CueingError> {
+    let mut alone = Vec::new();
+    for (i, l) in limits.iter().enumerate() {
+        if l.bound == Bound::Position || !bounds.contains(&l.bound) || l.value <= 0.0 {
+            continue;
+        }
+        let mut solo: Vec<AxisLimit> = limits.to_vec();
+        for (k, m) in solo.iter_mut().enumerate() {
+            if k != i && m.bound != Bound::Position {
+                m.value = 0.0;
+            }
+        }
+        if let Some(b) = largest_admissible(geometry, &solo, i, dt)? {
+            if b < l.value {
+                alone.push((i, b));
+            }
+        }
+    }
+    Ok(alone)
 }
