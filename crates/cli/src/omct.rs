@@ -430,20 +430,7 @@ pub fn run(a: OmctArgs) -> Result<i32> {
         None => WashoutConfig::default(),
     };
     if washout_wanted {
-        let w = wcfg.validate().with_context(|| match &a.washout_config {
-            Some(p) => format!("--washout-config {}", p.display()),
-            None => "the default washout".into(),
-        })?;
-        lines.push(match legs_six {
-            Some(six) => Line {
-                label: "washout6 legs".into(),
-                subject: Subject::LegsWashout(six, w),
-            },
-            None => Line {
-                label: "washout".into(),
-                subject: Subject::Washout(w),
-            },
-        });
+        lines.push(washout_line(&a, &wcfg, legs_six)?);
     }
     let omcts = omcts_of(&loops, &settings_of(&a))?;
     estimate(&omcts, &lines).check(a.allow_expensive)?;
@@ -487,6 +474,29 @@ pub fn run(a: OmctArgs) -> Result<i32> {
         elapsed,
     );
     Ok(code)
+}
+
+/// The washout's line: the validated `wcfg` on the channel loops, or on the legs platform
+/// `legs_six` when the configuration is `limits = "legs"`.
+fn washout_line(
+    a: &OmctArgs,
+    wcfg: &WashoutConfig,
+    legs_six: Option<ValidatedSixDof>,
+) -> Result<Line> {
+    let w = wcfg.validate().with_context(|| match &a.washout_config {
+        Some(p) => format!("--washout-config {}", p.display()),
+        None => "the default washout".into(),
+    })?;
+    Ok(match legs_six {
+        Some(six) => Line {
+            label: "washout6 legs".into(),
+            subject: Subject::LegsWashout(six, w),
+        },
+        None => Line {
+            label: "washout".into(),
+            subject: Subject::Washout(w),
+        },
+    })
 }
 
 /// `omct.json`: the command, channels, configurations, settings, tests and every algorithm's
