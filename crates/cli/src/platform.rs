@@ -55,18 +55,8 @@ pub fn is_six_dof_config(path: &Path) -> Result<bool> {
     let cap = input::max_input_bytes(input::MAX_CONFIG_BYTES);
     let text = input::read_bounded_string(path, "configuration", cap)
         .with_context(|| format!("--config {}", path.display()))?;
-    let v: toml::Table = text
-        .parse()
-        .with_context(|| format!("--config {}: not TOML", path.display()))?;
-    // The 6-DoF file's own top-level keys: `platform`, `[legs]` and `limits` as a string
-    // (`"box"`, `"legs"`); a longitudinal file's `[limits]` is a table.
-    let six_key = |k: &str, val: &toml::Value| {
-        Channel::ALL.iter().any(|c| c.name() == k)
-            || k == "platform"
-            || k == "legs"
-            || (k == "limits" && !val.is_table())
-    };
-    Ok(!v.is_empty() && v.iter().all(|(k, val)| six_key(k, val)))
+    mca_cueing::sixdof::SixDofConfig::is_six_dof_toml(&text)
+        .map_err(|_| anyhow::anyhow!("--config {}: not TOML", path.display()))
 }
 
 /// Whether a CSV recording has a column of the lateral, vertical or yaw channel (its header,

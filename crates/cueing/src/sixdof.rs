@@ -577,6 +577,27 @@ impl SixDofConfig {
         }
     }
 
+    /// Whether TOML text is a 6-DoF configuration rather than a longitudinal one: not empty and
+    /// every top-level key a 6-DoF one — a channel table (`[longitudinal]`, `[lateral]`,
+    /// `[vertical]`, `[yaw]`), `platform`, `[legs]` or `limits` as a string (`"box"`, `"legs"`;
+    /// a longitudinal file's `[limits]` is a table). How the CLI and the Python bindings tell
+    /// the two kinds of file apart.
+    ///
+    /// # Errors
+    /// [`CueingError::ConfigParse`] if the text is not TOML.
+    pub fn is_six_dof_toml(text: &str) -> Result<bool, CueingError> {
+        let v: toml::Table = text
+            .parse()
+            .map_err(|e: toml::de::Error| CueingError::ConfigParse(e.to_string()))?;
+        let six_key = |k: &str, val: &toml::Value| {
+            Channel::ALL.iter().any(|c| c.name() == k)
+                || k == "platform"
+                || k == "legs"
+                || (k == "limits" && !val.is_table())
+        };
+        Ok(!v.is_empty() && v.iter().all(|(k, val)| six_key(k, val)))
+    }
+
     /// Parse TOML text (see the type's docs for the per-channel defaults).
     pub fn from_toml_str(text: &str) -> Result<Self, CueingError> {
         let parse = |m: String| CueingError::ConfigParse(m);

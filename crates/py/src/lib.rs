@@ -245,10 +245,10 @@ pub(crate) struct Config {
     pub(crate) kind: Kind,
 }
 
-/// Whether a TOML document is a 6-DoF configuration (its top-level tables are channels).
+/// Whether a TOML document is a 6-DoF configuration (`SixDofConfig::is_six_dof_toml`: channel
+/// tables, `platform`, `[legs]`, `limits = "…"`).
 fn is_six_dof(text: &str) -> PyResult<bool> {
-    let v: toml::Table = text.parse().map_err(err)?;
-    Ok(!v.is_empty() && v.keys().all(|k| Channel::ALL.iter().any(|c| c.name() == k)))
+    SixDofConfig::is_six_dof_toml(text).map_err(err)
 }
 
 #[pymethods]
@@ -271,9 +271,9 @@ impl Config {
         Ok(Self { kind })
     }
 
-    /// A configuration from TOML text: a 6-DoF one if every top-level table is a channel
-    /// (`[longitudinal]`, `[lateral]`, `[vertical]`, `[yaw]`), else a longitudinal one; or as
-    /// `six_dof` says.
+    /// A configuration from TOML text: a 6-DoF one if every top-level key is a 6-DoF one (the
+    /// channel tables `[longitudinal]`, `[lateral]`, `[vertical]`, `[yaw]`, `platform`,
+    /// `[legs]`, `limits = "box" | "legs"`), else a longitudinal one; or as `six_dof` says.
     #[staticmethod]
     #[pyo3(signature = (text, six_dof = None))]
     fn from_toml(text: &str, six_dof: Option<bool>) -> PyResult<Self> {

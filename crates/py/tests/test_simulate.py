@@ -189,3 +189,10 @@ def test_a_config_from_a_file_or_a_dict_is_the_one_from_its_toml(tmp_path):
         mca.Config.from_dict({"no_such": 1})
     with pytest.raises(mca.McaError):
         mca.Config.from_file(tmp_path / "missing.toml")
+
+
+def test_a_legs_or_platform_file_is_a_six_dof_configuration():
+    # The same rule as the command line: 6-DoF top-level keys make a 6-DoF configuration.
+    for text in ['limits = "legs"\n', 'platform = "simona"\n', "[lateral]\nnp = 100\n"]:
+        assert repr(mca.Config.from_toml(text)) == "Config(six-dof)", text
+    assert repr(mca.Config.from_toml("[limits]\nx_max = 0.1\n")) != "Config(six-dof)"

@@ -245,3 +245,32 @@ fn a_simona_run_checks_the_simona_legs() {
         );
     }
 }
+
+#[test]
+fn a_six_dof_file_is_told_from_a_longitudinal_one_by_its_top_level_keys() {
+    let six = [
+        "[lateral]\nnp = 100\n",
+        "limits = \"legs\"\n",
+        "platform = \"simona\"\n",
+        "[legs]\nstride = 5\n",
+        "platform = \"midsize\"\nlimits = \"box\"\n[yaw]\nnc = 3\n",
+    ];
+    for text in six {
+        assert!(SixDofConfig::is_six_dof_toml(text).unwrap(), "{text}");
+        // And each parses as what it was told to be.
+        SixDofConfig::from_toml_str(text).unwrap();
+    }
+    let longitudinal = [
+        "np = 100\n",
+        "[limits]\nx_max = 0.1\n",
+        "[lateral]\nnp = 100\n[limits]\nx_max = 0.1\n",
+        "",
+    ];
+    for text in longitudinal {
+        assert!(!SixDofConfig::is_six_dof_toml(text).unwrap(), "{text:?}");
+    }
+    assert!(matches!(
+        SixDofConfig::is_six_dof_toml("np = = 3"),
+        Err(CueingError::ConfigParse(_))
+    ));
+}

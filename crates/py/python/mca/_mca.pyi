@@ -55,7 +55,7 @@ class Config:
         """`"default"`, `"paper"` or `"six-dof"`."""
     @staticmethod
     def from_toml(text: str, six_dof: Optional[bool] = None) -> "Config":
-        """From TOML text (6-DoF if every top-level table is a channel, or as `six_dof` says)."""
+        """From TOML text (6-DoF if every top-level key is a 6-DoF one: channel tables, platform, legs, limits = "box" | "legs"; or as `six_dof` says)."""
     @staticmethod
     def from_file(path: Union[str, "PathLike[str]"], six_dof: Optional[bool] = None) -> "Config":
         """From a TOML file."""
