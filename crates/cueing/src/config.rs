@@ -352,6 +352,58 @@ pub struct Weights {
 }
 
 impl Weights {
+    /// Every weight finite and ≥ 0 (the slack's > 0), and the QP strictly convex: each input's
+    /// weight or its move's weight positive (the tilt rate's when `tilt_rate_limited`, the tilt
+    /// split's input).
+    pub(crate) fn validate(&self, tilt_rate_limited: bool) -> Result<(), CueingError> {
+        let w = self;
+        for (f, v) in [
+            ("weights.f_hat", w.f_hat),
+            ("weights.w_hat", w.w_hat),
+            ("weights.x", w.x),
+            ("weights.v", w.v),
+            ("weights.theta", w.theta),
+            ("weights.a_x", w.a_x),
+            ("weights.w_pitch", w.w_pitch),
+            ("weights.da_x", w.da_x),
+            ("weights.dw_pitch", w.dw_pitch),
+            ("weights.w_tilt", w.w_tilt),
+            ("weights.dw_tilt", w.dw_tilt),
+            ("weights.w_rot", w.w_rot),
+        ] {
+            nonneg(f, v)?;
+        }
+        if tilt_rate_limited && w.dw_tilt + w.w_tilt <= 0.0 {
+            return Err(field_err(
+                "weights.dw_tilt",
+                w.dw_tilt,
+                "weights.dw_tilt and weights.w_tilt cannot both be 0 (the QP must be strictly convex)",
+            ));
+        }
+        if !(w.slack.is_finite() && w.slack > 0.0 && w.slack <= MAX_WEIGHT) {
+            return Err(field_err(
+                "weights.slack",
+                w.slack,
+                &format!("must be finite and in (0, {MAX_WEIGHT:e}]"),
+            ));
+        }
+        if w.da_x + w.a_x <= 0.0 {
+            return Err(field_err(
+                "weights.da_x",
+                w.da_x,
+                "weights.da_x and weights.a_x cannot both be 0 (the QP must be strictly convex)",
+            ));
+        }
+        if w.dw_pitch + w.w_pitch <= 0.0 {
+            return Err(field_err(
+                "weights.dw_pitch",
+                w.dw_pitch,
+                "weights.dw_pitch and weights.w_pitch cannot both be 0 (the QP must be strictly convex)",
+            ));
+        }
+        Ok(())
+    }
+
     /// The fixed weights of the paper's study (`mca study`, Tables III/IV; the paper tuned its
     /// weights by trial and error and gives none, so these are ours, kept unchanged so that the
     /// study's tables stay comparable). No tilt split.
@@ -924,6 +976,15 @@ impl CueingConfig {
         if self.np > 5000 {
             return Err(field_err("np", self.np, "must be ≤ 5000"));
         }
+        self.validate_reference()?;
+        self.weights.validate(self.limits.tilt_rate_max.is_some())?;
+        self.washout_prior.validate(&self.scaling, self.channel)?;
+        Ok(())
+    }
+
+    /// The checks of the reference predictor's settings: the time constants, and the options
+    /// that need a decaying reference.
+    fn validate_reference(&self) -> Result<(), CueingError> {
         for (f, t) in [
             ("decay_tau", Some(self.decay_tau)),
             ("decay_tau_w", self.decay_tau_w),
@@ -940,7 +1001,8 @@ impl CueingConfig {
             return Err(field_err(
                 "pitch_target_tau",
                 t,
-                "does not apply to reference = \"vehicle\" (set it \"off\", or use \"constant\",                  \"decay\", \"decay-next\" or \"preview\")",
+                "does not apply to reference = \"vehicle\" (set it \"off\", or use \"constant\", \
+                 \"decay\", \"decay-next\" or \"preview\")",
             ));
         }
         if let Some(a) = self.excess_above {
@@ -978,52 +1040,6 @@ impl CueingConfig {
                 ));
             }
         }
-        let w = &self.weights;
-        for (f, v) in [
-            ("weights.f_hat", w.f_hat),
-            ("weights.w_hat", w.w_hat),
-            ("weights.x", w.x),
-            ("weights.v", w.v),
-            ("weights.theta", w.theta),
-            ("weights.a_x", w.a_x),
-            ("weights.w_pitch", w.w_pitch),
-            ("weights.da_x", w.da_x),
-            ("weights.dw_pitch", w.dw_pitch),
-            ("weights.w_tilt", w.w_tilt),
-            ("weights.dw_tilt", w.dw_tilt),
-            ("weights.w_rot", w.w_rot),
-        ] {
-            nonneg(f, v)?;
-        }
-        if self.limits.tilt_rate_max.is_some() && w.dw_tilt + w.w_tilt <= 0.0 {
-            return Err(field_err(
-                "weights.dw_tilt",
-                w.dw_tilt,
-                "weights.dw_tilt and weights.w_tilt cannot both be 0 (the QP must be strictly convex)",
-            ));
-        }
-        if !(w.slack.is_finite() && w.slack > 0.0 && w.slack <= MAX_WEIGHT) {
-            return Err(field_err(
-                "weights.slack",
-                w.slack,
-                &format!("must be finite and in (0, {MAX_WEIGHT:e}]"),
-            ));
-        }
-        if w.da_x + w.a_x <= 0.0 {
-            return Err(field_err(
-                "weights.da_x",
-                w.da_x,
-                "weights.da_x and weights.a_x cannot both be 0 (the QP must be strictly convex)",
-            ));
-        }
-        if w.dw_pitch + w.w_pitch <= 0.0 {
-            return Err(field_err(
-                "weights.dw_pitch",
-                w.dw_pitch,
-                "weights.dw_pitch and weights.w_pitch cannot both be 0 (the QP must be strictly convex)",
-            ));
-        }
-        self.washout_prior.validate(&self.scaling, self.channel)?;
         Ok(())
     }
 }

@@ -610,6 +610,21 @@ impl MpcCueing {
         }
         self.pending_implausible = self.reference.last_implausible();
         let w_scaled = self.reference.last_inputs()[1];
+        self.set_predictor(r, extra_next, w_scaled);
+        if !self.pred.is_empty() {
+            self.model.set_states(self.pred_offset, &self.pred);
+        }
+        self.fill_reference(np, r, w_scaled);
+        if let Some(p) = self.prior.as_mut() {
+            p.plan(sample)?;
+        }
+        Ok(())
+    }
+
+    /// The predictor's initial states of this step from the reference `r` (`extra_next`: the
+    /// pitch target's next held value, `w_scaled`: the scaled vehicle pitch rate), for the
+    /// decaying references and the vehicle-hold predictor ([`crate::plant::Predictor`]).
+    fn set_predictor(&mut self, r: [f64; 2], extra_next: f64, w_scaled: f64) {
         match self.cfg.reference() {
             ReferenceMode::Decay => {
                 self.pred[..2].copy_from_slice(&r);
@@ -648,9 +663,11 @@ impl MpcCueing {
             }
             ReferenceMode::Constant | ReferenceMode::Preview => {}
         }
-        if !self.pred.is_empty() {
-            self.model.set_states(self.pred_offset, &self.pred);
-        }
+    }
+
+    /// The reference over the horizon: the recording's next `np` samples (preview), zero
+    /// tracking errors (with a predictor), or `r` held (constant).
+    fn fill_reference(&mut self, np: usize, r: [f64; 2], w_scaled: f64) {
         let ny = self.ny;
         self.trajectory_reference = match (&self.preview, self.cfg.reference()) {
             (Some(pv), ReferenceMode::Preview) => {
@@ -681,10 +698,6 @@ impl MpcCueing {
                 false
             }
         };
-        if let Some(p) = self.prior.as_mut() {
-            p.plan(sample)?;
-        }
-        Ok(())
     }
 
     /// The QP of the step [`MpcCueing::prepare`] set up, as [`Mpc::step`] and

@@ -294,49 +294,8 @@ impl McaPlant {
         c[(Y_THETA, 2)] = 1.0;
         // The predictor: autonomous states, subtracted from the sensation outputs.
         let r0 = 3 + no + nc;
-        match predictor {
-            None => {}
-            Some(Predictor::Decay {
-                tau,
-                tau_w,
-                tau_excess,
-            }) => {
-                a[(r0, r0)] = -1.0 / tau;
-                a[(r0 + 1, r0 + 1)] = -1.0 / tau_w;
-                c[(Y_F_HAT, r0)] = -1.0;
-                c[(Y_W_HAT, r0 + 1)] = -1.0;
-                if tilt_split {
-                    a[(r0 + 2, r0 + 2)] = -1.0 / tau_w;
-                    c[(Y_W_ROT, r0 + 2)] = -1.0;
-                }
-                if let Some(tx) = tau_excess {
-                    let i = r0 + 2 + usize::from(tilt_split);
-                    a[(i, i)] = -1.0 / tx;
-                    c[(Y_F_HAT, i)] = -1.0;
-                }
-            }
-            Some(Predictor::VehicleHold) => {
-                let (po, pc, pf, pw) = (r0, r0 + no, r0 + no + nc, r0 + no + nc + 1);
-                for i in 0..no {
-                    for j in 0..no {
-                        a[(po + i, po + j)] = oto.a()[(i, j)];
-                    }
-                    a[(po + i, pf)] = oto.b()[(i, 0)];
-                    c[(Y_F_HAT, po + i)] = -oto.c()[(0, i)];
-                }
-                c[(Y_F_HAT, pf)] = -oto.d()[(0, 0)];
-                for i in 0..nc {
-                    for j in 0..nc {
-                        a[(pc + i, pc + j)] = can.a()[(i, j)];
-                    }
-                    a[(pc + i, pw)] = can.b()[(i, 0)];
-                    c[(Y_W_HAT, pc + i)] = -can.c()[(0, i)];
-                }
-                c[(Y_W_HAT, pw)] = -can.d()[(0, 0)];
-                if tilt_split {
-                    c[(Y_W_ROT, pw)] = -1.0;
-                }
-            }
+        if let Some(p) = predictor {
+            add_predictor(&mut a, &mut c, p, r0, tilt_split, &oto, &can);
         }
         let continuous = StateSpace::new(a, b, c, d)?;
         let zoh = continuous.discretize(dt)?;
@@ -488,5 +447,63 @@ impl PlantSim {
             self.scratch[i] = s;
         }
         std::mem::swap(&mut self.x, &mut self.scratch);
+    }
+}
+
+/// The predictor's autonomous states from row and column `r0` of the continuous `a`, and their
+/// subtraction from the sensation outputs in `c` ([`McaPlant::with_predictor`] gives the
+/// equations); `oto` and `can` the otolith and canal realisations the plant uses.
+fn add_predictor(
+    a: &mut Mat<f64>,
+    c: &mut Mat<f64>,
+    predictor: Predictor,
+    r0: usize,
+    tilt_split: bool,
+    oto: &StateSpace,
+    can: &StateSpace,
+) {
+    let (no, nc) = (oto.n_states(), can.n_states());
+    match predictor {
+        Predictor::Decay {
+            tau,
+            tau_w,
+            tau_excess,
+        } => {
+            a[(r0, r0)] = -1.0 / tau;
+            a[(r0 + 1, r0 + 1)] = -1.0 / tau_w;
+            c[(Y_F_HAT, r0)] = -1.0;
+            c[(Y_W_HAT, r0 + 1)] = -1.0;
+            if tilt_split {
+                a[(r0 + 2, r0 + 2)] = -1.0 / tau_w;
+                c[(Y_W_ROT, r0 + 2)] = -1.0;
+            }
+            if let Some(tx) = tau_excess {
+                let i = r0 + 2 + usize::from(tilt_split);
+                a[(i, i)] = -1.0 / tx;
+                c[(Y_F_HAT, i)] = -1.0;
+            }
+        }
+        Predictor::VehicleHold => {
+            let (po, pc, pf, pw) = (r0, r0 + no, r0 + no + nc, r0 + no + nc + 1);
+            for i in 0..no {
+                for j in 0..no {
+                    a[(po + i, po + j)] = oto.a()[(i, j)];
+                }
+                a[(po + i, pf)] = oto.b()[(i, 0)];
+                c[(Y_F_HAT, po + i)] = -oto.c()[(0, i)];
+            }
+            c[(Y_F_HAT, pf)] = -oto.d()[(0, 0)];
+            for i in 0..nc {
+                for j in 0..nc {
+                    a[(pc + i, pc + j)] = can.a()[(i, j)];
+                }
+                a[(pc + i, pw)] = can.b()[(i, 0)];
+                c[(Y_W_HAT, pc + i)] = -can.c()[(0, i)];
+            }
+            c[(Y_W_HAT, pw)] = -can.d()[(0, 0)];
+            if tilt_split {
+                c[(Y_W_ROT, pw)] = -1.0;
+            }
+        }
     }
 }

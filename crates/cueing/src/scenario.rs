@@ -759,11 +759,71 @@ impl Recording {
                 reason: format!("{what} (expected {})", spec.expected),
             });
         };
+        let names: Vec<&str> = header.split(',').map(str::trim).collect();
+        let idx = Self::columns(&names, header_line, spec)?;
+        let ncols = names.len();
+        let idx = &idx[..known.len()];
+        let present: Vec<bool> = idx.iter().map(Option::is_some).collect();
+        let mut rec = Recording {
+            spec,
+            lines: Vec::new(),
+            cols: vec![Vec::new(); known.len()],
+            present,
+        };
+        let mut fields: Vec<&str> = Vec::with_capacity(ncols);
+        for (line, l) in lines {
+            fields.clear();
+            fields.extend(l.split(',').map(str::trim));
+            if fields.len() != ncols {
+                return Err(CueingError::Csv {
+                    line,
+                    column: "*".into(),
+                    reason: format!("expected {ncols} fields, found {}", fields.len()),
+                });
+            }
+            let row = Self::row(&fields, line, idx, known)?;
+            if let Some(&p) = rec.cols[0].last() {
+                if row[0] <= p {
+                    return Err(CueingError::Csv {
+                        line,
+                        column: "t".into(),
+                        reason: format!(
+                            "time {} does not increase (previous {})",
+                            num_exact(row[0]),
+                            num_exact(p)
+                        ),
+                    });
+                }
+            }
+            rec.lines.push(line);
+            for (which, col) in rec.cols.iter_mut().enumerate() {
+                if rec.present[which] {
+                    col.push(row[which]);
+                }
+            }
+        }
+        let rows = rec.lines.len();
+        if rows < 2 {
+            return Err(CueingError::InvalidScenario {
+                reason: format!("`{name}` has {rows} data rows; need at least 2"),
+            });
+        }
+        Ok(rec)
+    }
+
+    /// Which column of the header `names` (at line `header_line`) holds each of `spec`'s
+    /// names: every name known and once, the required ones present, a motion column if `spec`
+    /// needs one.
+    fn columns(
+        names: &[&str],
+        header_line: u64,
+        spec: &'static Columns,
+    ) -> Result<[Option<usize>; MAX_COLUMNS], CueingError> {
+        let known = spec.names;
         let header_err = |reason: String| CueingError::CsvHeader {
             line: header_line,
             reason,
         };
-        let names: Vec<&str> = header.split(',').map(str::trim).collect();
         let mut idx: [Option<usize>; MAX_COLUMNS] = [None; MAX_COLUMNS];
         for (c, nm) in names.iter().enumerate() {
             let Some(which) = known.iter().position(|k| k == nm) else {
@@ -799,93 +859,46 @@ impl Recording {
                 known[1..].join(", ")
             )));
         }
-        let ncols = names.len();
-        let idx = &idx[..known.len()];
-        let present: Vec<bool> = idx.iter().map(Option::is_some).collect();
-        let mut rec = Recording {
-            spec,
-            lines: Vec::new(),
-            cols: vec![Vec::new(); known.len()],
-            present,
-        };
-        let mut fields: Vec<&str> = Vec::with_capacity(ncols);
-        for (line, l) in lines {
-            fields.clear();
-            fields.extend(l.split(',').map(str::trim));
-            if fields.len() != ncols {
-                return Err(CueingError::Csv {
-                    line,
-                    column: "*".into(),
-                    reason: format!("expected {ncols} fields, found {}", fields.len()),
-                });
-            }
-            let mut row = [0.0f64; MAX_COLUMNS];
-            for (which, slot) in idx.iter().enumerate() {
-                let Some(c) = *slot else { continue };
-                let s = fields[c];
-                let err = |reason: String| CueingError::Csv {
-                    line,
-                    column: known[which].into(),
-                    reason,
-                };
-                let v: f64 = s
-                    .parse()
-                    .map_err(|_| err(format!("`{}` is not a number", shown(s))))?;
-                if !v.is_finite() {
-                    return Err(err(format!("`{}` is not finite (reads as {v})", shown(s))));
-                }
-                row[which] = v;
-            }
-            if let Some(&p) = rec.cols[0].last() {
-                if row[0] <= p {
-                    return Err(CueingError::Csv {
-                        line,
-                        column: "t".into(),
-                        reason: format!(
-                            "time {} does not increase (previous {})",
-                            num_exact(row[0]),
-                            num_exact(p)
-                        ),
-                    });
-                }
-            }
-            rec.lines.push(line);
-            for (which, col) in rec.cols.iter_mut().enumerate() {
-                if rec.present[which] {
-                    col.push(row[which]);
-                }
-            }
-        }
-        let rows = rec.lines.len();
-        if rows < 2 {
-            return Err(CueingError::InvalidScenario {
-                reason: format!("`{name}` has {rows} data rows; need at least 2"),
-            });
-        }
-        Ok(rec)
+        Ok(idx)
     }
 
-    /// Check the time stamps against `dt` and the options; the number of samples after
-    /// resampling (2 ≤ n ≤ `max_samples`). Notable gaps are pushed onto `warnings`.
-    fn check_times(
+    /// The values of one data row (`fields`, at `line`) in `spec` order, each a finite number.
+    fn row(
+        fields: &[&str],
+        line: u64,
+        idx: &[Option<usize>],
+        known: &[&str],
+    ) -> Result<[f64; MAX_COLUMNS], CueingError> {
+        let mut row = [0.0f64; MAX_COLUMNS];
+        for (which, slot) in idx.iter().enumerate() {
+            let Some(c) = *slot else { continue };
+            let s = fields[c];
+            let err = |reason: String| CueingError::Csv {
+                line,
+                column: known[which].into(),
+                reason,
+            };
+            let v: f64 = s
+                .parse()
+                .map_err(|_| err(format!("`{}` is not a number", shown(s))))?;
+            if !v.is_finite() {
+                return Err(err(format!("`{}` is not finite (reads as {v})", shown(s))));
+            }
+            row[which] = v;
+        }
+        Ok(row)
+    }
+
+    /// Time stamps in a smaller unit than seconds: whole-number time stamps, rows ≥ 1 apart
+    /// (median `median`, over `span`), which the default gap limit would reject anyway.
+    fn not_in_a_smaller_unit(
         &self,
-        dt: f64,
-        name: &str,
+        median: f64,
+        span: f64,
         opts: &ReadOptions,
-        warnings: &mut Vec<String>,
-    ) -> Result<usize, CueingError> {
+    ) -> Result<(), CueingError> {
         let t = &self.cols[0];
         let rows = t.len();
-        let last = rows - 1;
-        let steps: Vec<f64> = t.windows(2).map(|w| w[1] - w[0]).collect();
-        let median = {
-            let mut s = steps.clone();
-            let mid = s.len() / 2;
-            *s.select_nth_unstable_by(mid, f64::total_cmp).1
-        };
-        let span = t[last] - t[0];
-        // Time stamps in a smaller unit than seconds: whole-number time stamps, rows ≥ 1 apart
-        // (median), which the default gap limit would reject anyway.
         if rows >= 3
             && median >= 1.0
             && median >= opts.max_gap
@@ -911,37 +924,13 @@ impl Recording {
                 ),
             });
         }
-        if let Some(i) = steps.iter().position(|&d| d > opts.max_gap) {
-            return Err(CueingError::CsvGap {
-                line: self.lines[i + 1],
-                gap: steps[i],
-                prev_t: t[i],
-                t: t[i + 1],
-                max_gap: opts.max_gap,
-            });
-        }
-        // The resampled length, in floating point so that no span can overflow it, checked
-        // before anything is allocated.
-        let samples = (span / dt + 1e-9).floor() + 1.0;
-        if samples.is_nan() || samples > opts.max_samples as f64 {
-            return Err(CueingError::CsvTooLong {
-                line: self.lines[last],
-                span,
-                dt,
-                samples,
-                max_samples: opts.max_samples,
-            });
-        }
-        if samples < 2.0 {
-            return Err(CueingError::InvalidScenario {
-                reason: format!(
-                    "`{name}` spans {} s, shorter than one dt = {} s",
-                    num(span),
-                    num(dt)
-                ),
-            });
-        }
-        // `t₀ + k·dt` must be representable: double precision resolves about |t|·2⁻⁵² s.
+        Ok(())
+    }
+
+    /// `t₀ + k·dt` must be representable: double precision resolves about |t|·2⁻⁵² s.
+    fn resolvable(&self, dt: f64) -> Result<(), CueingError> {
+        let t = &self.cols[0];
+        let last = t.len() - 1;
         let (big_line, big_t) = if t[0].abs() >= t[last].abs() {
             (self.lines[0], t[0])
         } else {
@@ -961,6 +950,14 @@ impl Recording {
                 ),
             });
         }
+        Ok(())
+    }
+
+    /// The gaps between rows (`steps`, median `median`) above max(GAP_WARN_STEPS·dt,
+    /// GAP_WARN_MEDIAN × median) as warnings (the first MAX_GAP_WARNINGS, then a count), and a
+    /// warning if the rows themselves are that far apart.
+    fn warn_gaps(&self, steps: &[f64], median: f64, dt: f64, warnings: &mut Vec<String>) {
+        let t = &self.cols[0];
         let warn_above = (GAP_WARN_STEPS * dt).max(GAP_WARN_MEDIAN * median);
         let mut count = 0usize;
         let mut largest = (0.0f64, 0u64);
@@ -1002,6 +999,60 @@ impl Recording {
                 num(GAP_WARN_STEPS * dt)
             ));
         }
+    }
+
+    /// Check the time stamps against `dt` and the options; the number of samples after
+    /// resampling (2 ≤ n ≤ `max_samples`). Notable gaps are pushed onto `warnings`.
+    fn check_times(
+        &self,
+        dt: f64,
+        name: &str,
+        opts: &ReadOptions,
+        warnings: &mut Vec<String>,
+    ) -> Result<usize, CueingError> {
+        let t = &self.cols[0];
+        let rows = t.len();
+        let last = rows - 1;
+        let steps: Vec<f64> = t.windows(2).map(|w| w[1] - w[0]).collect();
+        let median = {
+            let mut s = steps.clone();
+            let mid = s.len() / 2;
+            *s.select_nth_unstable_by(mid, f64::total_cmp).1
+        };
+        let span = t[last] - t[0];
+        self.not_in_a_smaller_unit(median, span, opts)?;
+        if let Some(i) = steps.iter().position(|&d| d > opts.max_gap) {
+            return Err(CueingError::CsvGap {
+                line: self.lines[i + 1],
+                gap: steps[i],
+                prev_t: t[i],
+                t: t[i + 1],
+                max_gap: opts.max_gap,
+            });
+        }
+        // The resampled length, in floating point so that no span can overflow it, checked
+        // before anything is allocated.
+        let samples = (span / dt + 1e-9).floor() + 1.0;
+        if samples.is_nan() || samples > opts.max_samples as f64 {
+            return Err(CueingError::CsvTooLong {
+                line: self.lines[last],
+                span,
+                dt,
+                samples,
+                max_samples: opts.max_samples,
+            });
+        }
+        if samples < 2.0 {
+            return Err(CueingError::InvalidScenario {
+                reason: format!(
+                    "`{name}` spans {} s, shorter than one dt = {} s",
+                    num(span),
+                    num(dt)
+                ),
+            });
+        }
+        self.resolvable(dt)?;
+        self.warn_gaps(&steps, median, dt, warnings);
         // 2 ≤ samples ≤ max_samples: exact in usize.
         Ok(samples as usize)
     }
