@@ -702,6 +702,28 @@ impl Core {
     /// for controllers that must stop the loop.
     pub fn step(&mut self, now: f64) -> Result<PlatformOutput, LiveError> {
         let fresh = self.fresh(now);
+        self.advance_mode(fresh);
+        let mode = self.mode;
+        self.last_sample = None;
+        let (wanted, ran) = self.wanted(now, mode);
+        let command = self.enveloped(&wanted, ran);
+        self.finish_return(mode);
+        let (pose, legs) = self.pose_and_legs();
+        let out = PlatformOutput {
+            step: self.counters.steps,
+            t: now,
+            mode,
+            command,
+            pose,
+            legs,
+        };
+        self.counters.steps += 1;
+        self.counters.mode_steps[mode as usize] += 1;
+        Ok(out)
+    }
+
+    /// The mode change of a step with (`fresh`) or without fresh telemetry.
+    fn advance_mode(&mut self, fresh: bool) {
         match self.mode {
             Mode::Idle => {
                 if self.stop {
@@ -730,9 +752,11 @@ impl Core {
             }
             Mode::Stopping => {}
         }
-        let mode = self.mode;
-        self.last_sample = None;
-        // The channel-frame commands each channel wants, and whether its controller ran.
+    }
+
+    /// The channel-frame commands each channel wants at `now` in `mode` (the controller's on a
+    /// fresh sample, the neutral return's otherwise), and whether the controller ran.
+    fn wanted(&mut self, now: f64, mode: Mode) -> ([[f64; 2]; 4], bool) {
         let mut wanted = [[0.0; 2]; 4];
         let mut ran = false;
         match mode {
@@ -789,6 +813,12 @@ impl Core {
                 }
             }
         }
+        (wanted, ran)
+    }
+
+    /// The commands `wanted` through each channel's envelope (committed), counting the steps
+    /// where an envelope acted and where a state left its limits; `ran`: the controller ran.
+    fn enveloped(&mut self, wanted: &[[f64; 2]; 4], ran: bool) -> MotionCommand {
         let tol = |lim: f64| lim * (1.0 + 1e-9) + 1e-12;
         let (mut acted, mut outside) = (false, false);
         let mut command = MotionCommand::default();
@@ -827,6 +857,12 @@ impl Core {
                 .any(|d| d.envelope);
         self.counters.envelope += u64::from(own || acted);
         self.counters.workspace += u64::from(outside);
+        command
+    }
+
+    /// The end of a neutral return in `mode`: at neutral, the loop resets and idles (or
+    /// finishes); bent off its path by the envelope, the return is planned again.
+    fn finish_return(&mut self, mode: Mode) {
         if matches!(mode, Mode::Returning | Mode::Stopping)
             && self.channels.iter().all(|c| c.ret.done())
         {
@@ -851,6 +887,11 @@ impl Core {
                 self.begin_return(mode);
             }
         }
+    }
+
+    /// The pose of the channels' states (body frame, one entry per hexapod axis) and its leg
+    /// lengths, counting legs out of stroke or too fast.
+    fn pose_and_legs(&mut self) -> ([f64; 6], [f64; 6]) {
         // The pose of the channels' states (body frame), one entry per hexapod axis.
         let mut pose = [0.0; 6];
         for ch in Channel::ALL {
@@ -881,17 +922,7 @@ impl Core {
         {
             self.counters.legs += 1;
         }
-        let out = PlatformOutput {
-            step: self.counters.steps,
-            t: now,
-            mode,
-            command,
-            pose,
-            legs,
-        };
-        self.counters.steps += 1;
-        self.counters.mode_steps[mode as usize] += 1;
-        Ok(out)
+        (pose, legs)
     }
 }
 
@@ -1034,6 +1065,7 @@ pub struct Report {
 }
 
 /// The loop's timing state (allocated before the loop).
+#[derive(Default)]
 struct Timing {
     jitter: Histogram,
     work: Histogram,
@@ -1089,12 +1121,7 @@ pub fn run(
 ) -> Result<Report, LiveError> {
     let dt = core.dt();
     let mut buf = vec![0u8; MAX_DATAGRAM];
-    let mut timing = Timing {
-        jitter: Histogram::new(),
-        work: Histogram::new(),
-        late: 0,
-        missed: 0,
-    };
+    let mut timing = Timing::default();
     let start = clock.now();
     let mut next_status = opts.status_every;
     let mut was_active = false;
@@ -1129,39 +1156,8 @@ pub fn run(
                 if core.needs_clock() {
                     clock.sleep_until(next_tick);
                     drain(core, source, &mut buf, &*clock, start);
-                } else {
-                    let now = clock.now() - start;
-                    let wait = match (core.mode(), core.last_receive()) {
-                        (Mode::Ramp | Mode::Active, Some(r)) => {
-                            (r + core.settings().safety.timeout - now).max(0.0) + 1e-4
-                        }
-                        _ => 0.05,
-                    };
-                    let wait = match opts.duration {
-                        Some(d) => wait.min((d - now).max(0.0) + 1e-4),
-                        None => wait,
-                    };
-                    let got = match source.recv(&mut buf, Some(Duration::from_secs_f64(wait))) {
-                        Ok(g) => g,
-                        Err(_) => {
-                            core.counters.recv_errors += 1;
-                            None
-                        }
-                    };
-                    let now = clock.now() - start;
-                    let step_now = match got {
-                        Some(n) => {
-                            core.receive_from(&buf[..n], source.last_sender(), now)
-                                == Received::Accepted
-                        }
-                        // Waited the whole timeout while cueing: the step that sees the loss.
-                        None => {
-                            matches!(core.mode(), Mode::Ramp | Mode::Active) && !core.fresh(now)
-                        }
-                    };
-                    if !step_now {
-                        continue;
-                    }
+                } else if !lock_step_receive(core, source, &mut buf, &*clock, start, opts) {
+                    continue;
                 }
                 wake = clock.now();
                 next_tick = wake + dt;
@@ -1209,6 +1205,43 @@ pub fn run(
     }
     let elapsed = clock.now() - start;
     Ok(report(core, &timing, elapsed, &recorder, true))
+}
+
+/// Lock-step: wait for the next datagram (at most until the telemetry would time out while
+/// cueing, or the run's end) and take it; whether the loop steps now (a sample was accepted, or
+/// the wait saw the telemetry lost while cueing).
+fn lock_step_receive(
+    core: &mut Core,
+    source: &mut dyn Source,
+    buf: &mut [u8],
+    clock: &dyn Clock,
+    start: f64,
+    opts: &RunOptions,
+) -> bool {
+    let now = clock.now() - start;
+    let wait = match (core.mode(), core.last_receive()) {
+        (Mode::Ramp | Mode::Active, Some(r)) => {
+            (r + core.settings().safety.timeout - now).max(0.0) + 1e-4
+        }
+        _ => 0.05,
+    };
+    let wait = match opts.duration {
+        Some(d) => wait.min((d - now).max(0.0) + 1e-4),
+        None => wait,
+    };
+    let got = match source.recv(buf, Some(Duration::from_secs_f64(wait))) {
+        Ok(g) => g,
+        Err(_) => {
+            core.counters.recv_errors += 1;
+            None
+        }
+    };
+    let now = clock.now() - start;
+    match got {
+        Some(n) => core.receive_from(&buf[..n], source.last_sender(), now) == Received::Accepted,
+        // Waited the whole timeout while cueing: the step that sees the loss.
+        None => matches!(core.mode(), Mode::Ramp | Mode::Active) && !core.fresh(now),
+    }
 }
 
 /// Most datagrams read per step: a flood cannot starve the loop.

@@ -293,6 +293,35 @@ pub fn parse_range(text: &str, placeholder: Option<&str>) -> Result<(i64, i64), 
     Ok((lo, hi))
 }
 
+/// The placeholder `{name}` or `{name:LO:HI}` opening at byte `at` of `text`: its field, its
+/// integer range (`range` unless it gives its own) and the byte index of its `}`.
+fn placeholder(
+    text: &str,
+    at: usize,
+    range: (i64, i64),
+) -> Result<(Field, i64, i64, usize), TemplateError> {
+    let b = text.as_bytes();
+    let close = text[at + 1..]
+        .find(['}', '{'])
+        .map(|j| at + 1 + j)
+        .filter(|&j| b[j] == b'}')
+        .ok_or(TemplateError::Unclosed { at })?;
+    let inner = &text[at + 1..close];
+    let (name, rng) = match inner.split_once(':') {
+        Some((n, r)) => (n.trim(), Some(r)),
+        None => (inner.trim(), None),
+    };
+    let field = Field::parse(name).ok_or_else(|| TemplateError::UnknownPlaceholder {
+        name: name.to_string(),
+        at,
+    })?;
+    let (lo, hi) = match rng {
+        Some(r) => parse_range(r, Some(name))?,
+        None => range,
+    };
+    Ok((field, lo, hi, close))
+}
+
 impl Template {
     /// Parse and validate `text` with the default integer range `range` (`lo < hi`).
     pub fn parse(text: &str, range: (i64, i64)) -> Result<Self, TemplateError> {
@@ -347,25 +376,7 @@ impl Template {
                 }
                 b'}' => return Err(TemplateError::StrayClose { at: i }),
                 b'{' => {
-                    let close = text[i + 1..]
-                        .find(['}', '{'])
-                        .map(|j| i + 1 + j)
-                        .filter(|&j| b[j] == b'}')
-                        .ok_or(TemplateError::Unclosed { at: i })?;
-                    let inner = &text[i + 1..close];
-                    let (name, rng) = match inner.split_once(':') {
-                        Some((n, r)) => (n.trim(), Some(r)),
-                        None => (inner.trim(), None),
-                    };
-                    let field =
-                        Field::parse(name).ok_or_else(|| TemplateError::UnknownPlaceholder {
-                            name: name.to_string(),
-                            at: i,
-                        })?;
-                    let (lo, hi) = match rng {
-                        Some(r) => parse_range(r, Some(name))?,
-                        None => range,
-                    };
+                    let (field, lo, hi, close) = placeholder(text, i, range)?;
                     flush(&lit, &mut parts, &mut start);
                     parts.push(Part::Value { field, lo, hi });
                     i = close + 1;
