@@ -49,12 +49,30 @@ pub(crate) fn compare<'py>(
     if recs.is_empty() {
         return Err(err("no drives to compare"));
     }
+    let (rows, six) = rows_of(configs, washouts, six_dof)?;
+    let cells = run_cells(py, &recs, &rows, six)?;
+    let channels: Vec<Channel> = cells[0][0].iter().map(|(c, _)| *c).collect();
+    let out = PyDict::new(py);
+    out.set_item("rows", rows_list(py, &rows)?)?;
+    out.set_item("drives", drives_list(py, &recs, &rows, &cells, six)?)?;
+    out.set_item("wins", wins_list(py, &rows, &cells, &channels)?)?;
+    out.set_item("pairs", pairs_list(py, &rows, &cells, &channels)?)?;
+    Ok(out)
+}
+
+/// The compared rows: the MPCs of `configs` (or the defaults), then the washouts of `washouts`
+/// (or the default one), every label once; and whether they are 6-DoF configurations.
+fn rows_of(
+    configs: Option<&Bound<'_, PyDict>>,
+    washouts: Option<&Bound<'_, PyDict>>,
+    six_dof: bool,
+) -> PyResult<(Vec<Row>, bool)> {
     let mut rows: Vec<Row> = Vec::new();
     match configs {
         Some(d) => {
             for (k, v) in d.iter() {
                 let label: String = k.extract()?;
-                let c: PyRef<'py, Config> = v
+                let c: PyRef<'_, Config> = v
                     .extract()
                     .map_err(|_| err(format!("configs[{label:?}] is not a Config")))?;
                 rows.push(Row {
@@ -128,6 +146,17 @@ pub(crate) fn compare<'py>(
             r.label
         )));
     }
+    Ok((rows, six))
+}
+
+/// `cells[drive][row]`: each row's metrics on each drive, through the closed loop of
+/// `mca compare` (`six`: `mca compare --channels all`).
+fn run_cells(
+    py: Python<'_>,
+    recs: &[PyRef<'_, Recording>],
+    rows: &[Row],
+    six: bool,
+) -> PyResult<Vec<Vec<Cell>>> {
     // The closed loop of the washout rows: the 6-DoF default platform (as `mca compare --channels all`); a
     // longitudinal washout runs in its channel's preset platform (`Candidate::run`, as
     // `mca compare`).
@@ -137,9 +166,9 @@ pub(crate) fn compare<'py>(
     };
     // cells[drive][row]
     let mut cells: Vec<Vec<Cell>> = Vec::with_capacity(recs.len());
-    for rec in &recs {
+    for rec in recs {
         let mut line = Vec::with_capacity(rows.len());
-        for r in &rows {
+        for r in rows {
             let cell: Cell = if six {
                 let kind = r.config.as_ref().unwrap_or(&six_loop);
                 match run_algorithm(py, kind, rec, r.washout.as_ref())?.0 {
@@ -167,18 +196,30 @@ pub(crate) fn compare<'py>(
         }
         cells.push(line);
     }
-    let channels: Vec<Channel> = cells[0][0].iter().map(|(c, _)| *c).collect();
-    let metric = |di: usize, ri: usize, ci: usize| -> &Metrics { &cells[di][ri][ci].1 };
+    Ok(cells)
+}
 
-    let out = PyDict::new(py);
+/// Each row's label and kind.
+fn rows_list<'py>(py: Python<'py>, rows: &[Row]) -> PyResult<Bound<'py, PyList>> {
     let rows_py = PyList::empty(py);
-    for r in &rows {
+    for r in rows {
         let d = PyDict::new(py);
         d.set_item("label", &r.label)?;
         d.set_item("kind", if r.config.is_some() { "mpc" } else { "washout" })?;
         rows_py.append(d)?;
     }
-    out.set_item("rows", rows_py)?;
+    Ok(rows_py)
+}
+
+/// Per drive its name, its length and each row's metrics (per channel for 6-DoF).
+fn drives_list<'py>(
+    py: Python<'py>,
+    recs: &[PyRef<'_, Recording>],
+    rows: &[Row],
+    cells: &[Vec<Cell>],
+    six: bool,
+) -> PyResult<Bound<'py, PyList>> {
+    let metric = |di: usize, ri: usize, ci: usize| -> &Metrics { &cells[di][ri][ci].1 };
     let drives_py = PyList::empty(py);
     for (di, rec) in recs.iter().enumerate() {
         let d = PyDict::new(py);
@@ -190,7 +231,7 @@ pub(crate) fn compare<'py>(
             e.set_item("row", &r.label)?;
             if six {
                 let ch = PyDict::new(py);
-                for (ci, c) in channels.iter().enumerate() {
+                for (ci, (c, _)) in cells[di][ri].iter().enumerate() {
                     ch.set_item(c.name(), json(py, metric(di, ri, ci))?)?;
                 }
                 e.set_item("channels", ch)?;
@@ -202,14 +243,23 @@ pub(crate) fn compare<'py>(
         d.set_item("results", results)?;
         drives_py.append(d)?;
     }
-    out.set_item("drives", drives_py)?;
+    Ok(drives_py)
+}
 
+/// Per row and channel, on how many drives the row has the lowest f̂ and ω̂ RMSE of all rows.
+fn wins_list<'py>(
+    py: Python<'py>,
+    rows: &[Row],
+    cells: &[Vec<Cell>],
+    channels: &[Channel],
+) -> PyResult<Bound<'py, PyList>> {
+    let metric = |di: usize, ri: usize, ci: usize| -> &Metrics { &cells[di][ri][ci].1 };
     let wins = PyList::empty(py);
     let all: Vec<usize> = (0..rows.len()).collect();
     for (ri, r) in rows.iter().enumerate() {
         for (ci, c) in channels.iter().enumerate() {
             let (mut wf, mut ww) = (0usize, 0usize);
-            for di in 0..recs.len() {
+            for di in 0..cells.len() {
                 let f: Vec<f64> = all.iter().map(|&i| metric(di, i, ci).rmse_f_hat).collect();
                 let w: Vec<f64> = all.iter().map(|&i| metric(di, i, ci).rmse_w_hat).collect();
                 wf += usize::from(winners(Sense::Lower, &f).contains(&ri));
@@ -223,14 +273,23 @@ pub(crate) fn compare<'py>(
             wins.append(d)?;
         }
     }
-    out.set_item("wins", wins)?;
+    Ok(wins)
+}
 
+/// Each MPC against each washout per channel, over all drives ([`PairTally`]).
+fn pairs_list<'py>(
+    py: Python<'py>,
+    rows: &[Row],
+    cells: &[Vec<Cell>],
+    channels: &[Channel],
+) -> PyResult<Bound<'py, PyList>> {
+    let metric = |di: usize, ri: usize, ci: usize| -> &Metrics { &cells[di][ri][ci].1 };
     let pairs = PyList::empty(py);
     for (mi, m) in rows.iter().enumerate().filter(|(_, r)| r.config.is_some()) {
         for (wi, w) in rows.iter().enumerate().filter(|(_, r)| r.config.is_none()) {
             for (ci, c) in channels.iter().enumerate() {
                 let mut p = PairTally::new(&m.label, &w.label);
-                for di in 0..recs.len() {
+                for di in 0..cells.len() {
                     p.add(metric(di, mi, ci), metric(di, wi, ci));
                 }
                 let d = json(py, &p)?;
@@ -239,6 +298,5 @@ pub(crate) fn compare<'py>(
             }
         }
     }
-    out.set_item("pairs", pairs)?;
-    Ok(out)
+    Ok(pairs)
 }

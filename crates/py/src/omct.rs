@@ -46,25 +46,7 @@ pub(crate) fn omct<'py>(
             )));
         }
     };
-    let mut chans: Vec<Channel> = Vec::new();
-    for name in channels.unwrap_or_else(|| Channel::ALL.iter().map(|c| c.name().into()).collect()) {
-        let c = Channel::ALL
-            .into_iter()
-            .find(|c| c.name() == name)
-            .ok_or_else(|| {
-                err(format!(
-                    "channel {name:?}: the channels are longitudinal, lateral, vertical, yaw"
-                ))
-            })?;
-        if chans.contains(&c) {
-            return Err(err(format!("channel {name:?} is given twice")));
-        }
-        chans.push(c);
-    }
-    if chans.is_empty() {
-        return Err(err("no channel to test"));
-    }
-    chans.sort();
+    let chans = channels_of(channels)?;
     let (long, six) = match config.map(|c| &c.kind) {
         None => (CueingConfig::default(), SixDofConfig::default()),
         Some(Kind::Longitudinal(c)) => ((**c).clone(), SixDofConfig::default()),
@@ -86,6 +68,56 @@ pub(crate) fn omct<'py>(
             )),
         })
         .collect::<PyResult<_>>()?;
+    let settings = settings_of(frequencies, amplitudes)?;
+    let washout = wcfg.map(|w| w.validate()).transpose().map_err(cueing)?;
+    let report = py
+        .detach(|| -> Result<OmctReport, mca_tuning::TuningError> {
+            let reports = loops
+                .iter()
+                .map(|l| {
+                    let o = Omct::new(l, settings.clone())?;
+                    match &washout {
+                        None => o.measure_mpc(l, || {}),
+                        Some(w) => o.measure_washout(w, || {}),
+                    }
+                })
+                .collect::<Result<Vec<_>, _>>()?;
+            OmctReport::merge(reports)
+        })
+        .map_err(err)?;
+    json(py, &report)
+}
+
+/// The channels named (default: all), each once, in channel order.
+fn channels_of(channels: Option<Vec<String>>) -> PyResult<Vec<Channel>> {
+    let mut chans: Vec<Channel> = Vec::new();
+    for name in channels.unwrap_or_else(|| Channel::ALL.iter().map(|c| c.name().into()).collect()) {
+        let c = Channel::ALL
+            .into_iter()
+            .find(|c| c.name() == name)
+            .ok_or_else(|| {
+                err(format!(
+                    "channel {name:?}: the channels are longitudinal, lateral, vertical, yaw"
+                ))
+            })?;
+        if chans.contains(&c) {
+            return Err(err(format!("channel {name:?} is given twice")));
+        }
+        chans.push(c);
+    }
+    if chans.is_empty() {
+        return Err(err("no channel to test"));
+    }
+    chans.sort();
+    Ok(chans)
+}
+
+/// The OMCT settings with the given frequencies and per-input amplitudes (the defaults
+/// otherwise).
+fn settings_of(
+    frequencies: Option<Vec<f64>>,
+    amplitudes: Option<&Bound<'_, PyDict>>,
+) -> PyResult<OmctSettings> {
     let mut settings = OmctSettings::default();
     if let Some(f) = frequencies {
         settings.frequencies = f;
@@ -109,21 +141,5 @@ pub(crate) fn omct<'py>(
             } = v;
         }
     }
-    let washout = wcfg.map(|w| w.validate()).transpose().map_err(cueing)?;
-    let report = py
-        .detach(|| -> Result<OmctReport, mca_tuning::TuningError> {
-            let reports = loops
-                .iter()
-                .map(|l| {
-                    let o = Omct::new(l, settings.clone())?;
-                    match &washout {
-                        None => o.measure_mpc(l, || {}),
-                        Some(w) => o.measure_washout(w, || {}),
-                    }
-                })
-                .collect::<Result<Vec<_>, _>>()?;
-            OmctReport::merge(reports)
-        })
-        .map_err(err)?;
-    json(py, &report)
+    Ok(settings)
 }

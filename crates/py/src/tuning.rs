@@ -108,57 +108,8 @@ impl FidelityProblem {
     ) -> PyResult<Self> {
         let channel = channel.map(channel_of).transpose()?;
         let on = channel.unwrap_or(Channel::Longitudinal);
-        let base = match (washout, config) {
-            (Some(_), Some(_)) => {
-                return Err(err(
-                    "give config= (an MPC base) or washout= (a washout base), not both",
-                ));
-            }
-            (Some(text), None) => Candidate::Washout(WashoutConfig {
-                channel: on,
-                ..WashoutConfig::from_toml_str(text).map_err(cueing)?
-            }),
-            (None, cfg) => Candidate::Mpc(match (cfg.map(|c| &c.kind), channel) {
-                (None, None) => CueingConfig::default(),
-                (None, Some(c)) => SixDofConfig::default().get(c).clone(),
-                (Some(Kind::Longitudinal(c)), None | Some(Channel::Longitudinal)) => (**c).clone(),
-                (Some(Kind::Longitudinal(_)), Some(c)) => {
-                    return Err(err(format!(
-                        "channel = {:?} needs a 6-DoF config (or none): a longitudinal \
-                         configuration configures the longitudinal channel",
-                        c.name()
-                    )));
-                }
-                (Some(Kind::SixDof(s)), c) => s.get(c.unwrap_or(Channel::Longitudinal)).clone(),
-            }),
-        };
-        let params = match (params, targets) {
-            (Some(_), Some(_)) => return Err(err("give params= or targets=, not both")),
-            (Some(p), None) => params_of(p)?,
-            (None, t) => {
-                let t = t.unwrap_or_else(|| {
-                    vec![match base {
-                        Candidate::Mpc(_) => "weights".into(),
-                        Candidate::Washout(_) => "washout".into(),
-                    }]
-                });
-                let mut v: Vec<Param> = Vec::new();
-                for name in &t {
-                    let target = Target::from_name(name).ok_or_else(|| {
-                        err(format!(
-                            "targets: no target {name:?}; the targets are {}",
-                            Target::ALL.map(Target::as_str).join(", ")
-                        ))
-                    })?;
-                    for p in target_params(target, &base).map_err(tuning)? {
-                        if !v.iter().any(|q| q.name == p.name) {
-                            v.push(p);
-                        }
-                    }
-                }
-                v
-            }
-        };
+        let base = base_of(washout, config, channel, on)?;
+        let params = params_or_targets(params, targets, &base)?;
         let scenarios = drives
             .iter()
             .map(|r| match channel {
@@ -390,4 +341,74 @@ impl HorizonProblem {
             Assessment::Rejected { .. } => f64::INFINITY,
         })
     }
+}
+
+/// The candidate the search starts from: the washout of `washout` (on channel `on`), or the
+/// MPC of `config` (or the default) on `channel`.
+fn base_of(
+    washout: Option<&str>,
+    config: Option<&Config>,
+    channel: Option<Channel>,
+    on: Channel,
+) -> PyResult<Candidate> {
+    Ok(match (washout, config) {
+        (Some(_), Some(_)) => {
+            return Err(err(
+                "give config= (an MPC base) or washout= (a washout base), not both",
+            ));
+        }
+        (Some(text), None) => Candidate::Washout(WashoutConfig {
+            channel: on,
+            ..WashoutConfig::from_toml_str(text).map_err(cueing)?
+        }),
+        (None, cfg) => Candidate::Mpc(match (cfg.map(|c| &c.kind), channel) {
+            (None, None) => CueingConfig::default(),
+            (None, Some(c)) => SixDofConfig::default().get(c).clone(),
+            (Some(Kind::Longitudinal(c)), None | Some(Channel::Longitudinal)) => (**c).clone(),
+            (Some(Kind::Longitudinal(_)), Some(c)) => {
+                return Err(err(format!(
+                    "channel = {:?} needs a 6-DoF config (or none): a longitudinal \
+                     configuration configures the longitudinal channel",
+                    c.name()
+                )));
+            }
+            (Some(Kind::SixDof(s)), c) => s.get(c.unwrap_or(Channel::Longitudinal)).clone(),
+        }),
+    })
+}
+
+/// The search variables: `params` as given, or those of the `targets` (default: the base's
+/// weights or washout), each once.
+fn params_or_targets(
+    params: Option<&Bound<'_, PyList>>,
+    targets: Option<Vec<String>>,
+    base: &Candidate,
+) -> PyResult<Vec<Param>> {
+    Ok(match (params, targets) {
+        (Some(_), Some(_)) => return Err(err("give params= or targets=, not both")),
+        (Some(p), None) => params_of(p)?,
+        (None, t) => {
+            let t = t.unwrap_or_else(|| {
+                vec![match *base {
+                    Candidate::Mpc(_) => "weights".into(),
+                    Candidate::Washout(_) => "washout".into(),
+                }]
+            });
+            let mut v: Vec<Param> = Vec::new();
+            for name in &t {
+                let target = Target::from_name(name).ok_or_else(|| {
+                    err(format!(
+                        "targets: no target {name:?}; the targets are {}",
+                        Target::ALL.map(Target::as_str).join(", ")
+                    ))
+                })?;
+                for p in target_params(target, base).map_err(tuning)? {
+                    if !v.iter().any(|q| q.name == p.name) {
+                        v.push(p);
+                    }
+                }
+            }
+            v
+        }
+    })
 }
