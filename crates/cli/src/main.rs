@@ -18,7 +18,7 @@ mod npy;
 mod omct;
 mod output;
 mod platform;
-mod plots;
+use mca_plot as plots;
 mod progress;
 mod sixdof;
 mod status;

@@ -497,7 +497,10 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
 
 /// Let `f` write a file at a temporary path, then move it to `path` (the temporary file is
 /// removed on an error or a Ctrl-C).
-pub fn render_atomic(path: &Path, f: impl FnOnce(&Path) -> Result<()>) -> Result<()> {
+pub fn render_atomic<E: Into<anyhow::Error>>(
+    path: &Path,
+    f: impl FnOnce(&Path) -> std::result::Result<(), E>,
+) -> Result<()> {
     let name = path
         .file_name()
         .map(|n| n.to_string_lossy().into_owned())
@@ -505,7 +508,7 @@ pub fn render_atomic(path: &Path, f: impl FnOnce(&Path) -> Result<()>) -> Result
     // Keep the extension (plotters picks nothing from it, but a reader might).
     let tmp = path.with_file_name(format!(".mca-partial-{}-{name}", std::process::id()));
     register(&tmp);
-    let res = f(&tmp);
+    let res = f(&tmp).map_err(Into::into);
     let mut list = cleanup_list();
     let res = res.and_then(|()| {
         std::fs::rename(&tmp, path).with_context(|| format!("cannot write {}", path.display()))

@@ -656,7 +656,11 @@ impl Results {
     }
 
     /// Render `name` with `f` into a temporary file, then move it into place.
-    pub fn render(&mut self, name: &str, f: impl FnOnce(&Path) -> Result<()>) -> Result<()> {
+    pub fn render<E: Into<anyhow::Error>>(
+        &mut self,
+        name: &str,
+        f: impl FnOnce(&Path) -> std::result::Result<(), E>,
+    ) -> Result<()> {
         self.clear_stale()?;
         output::render_atomic(&self.dir.join(name), f)
     }

@@ -1,8 +1,9 @@
-//! SVG plots of closed-loop runs in the style of the paper's Figs. 5–7, with plotters' SVG
-//! backend. Every function takes one or more trajectories (any cueing algorithm), so runs can be
-//! overlaid for comparison.
+//! Time plots of closed-loop runs in the style of the paper's Figs. 5–7 (sensations, errors,
+//! platform), the Pareto front of a fidelity tuning, and the styles and panels they share. Every
+//! function takes one or more trajectories (any cueing algorithm), so runs can be overlaid for
+//! comparison.
 
-use anyhow::{Context, Result};
+use crate::PlotError;
 use mca_cueing::Trajectory;
 use plotters::element::DashedPathElement;
 use plotters::prelude::*;
@@ -11,7 +12,7 @@ use std::path::Path;
 
 /// The line colours of every plot (one per series, repeating): the ten colours of the
 /// Tableau 10 palette, pairwise far apart (none is a shade of another).
-pub(crate) const COLORS: [RGBColor; 10] = [
+pub const COLORS: [RGBColor; 10] = [
     RGBColor(31, 119, 180),
     RGBColor(214, 39, 40),
     RGBColor(44, 160, 44),
@@ -26,14 +27,18 @@ pub(crate) const COLORS: [RGBColor; 10] = [
 
 /// The colour of the platform-limit lines (`±x_max`, `±θ_max`, dashed): black, which no run
 /// uses (the reference, also black but solid, is never drawn on a panel with limits).
-pub(crate) const LIMIT_COLOR: RGBColor = RGBColor(0, 0, 0);
+pub const LIMIT_COLOR: RGBColor = RGBColor(0, 0, 0);
 
 /// How a line is stroked: solid, or dashes of `on` pixels every `on + off`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub(crate) enum Dash {
+pub enum Dash {
+    /// A solid line.
     Solid,
+    /// Dashes.
     Dashed {
+        /// Dash length (px).
         on: u32,
+        /// Gap length (px).
         off: u32,
     },
     /// No line: the points alone (their markers).
@@ -43,20 +48,29 @@ pub(crate) enum Dash {
 /// The marker drawn at a few points of a line (besides its colour and dash, so that lines lying
 /// on each other stay distinguishable).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub(crate) enum Mark {
+pub enum Mark {
+    /// No marker.
     None,
+    /// A circle.
     Circle,
+    /// A triangle.
     Triangle,
+    /// A square.
     Square,
+    /// A cross.
     Cross,
 }
 
 /// The stroke of one series: colour, width, dash and marker.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub(crate) struct Style {
+pub struct Style {
+    /// Line colour.
     pub color: RGBColor,
+    /// Line width (px).
     pub width: u32,
+    /// Dash pattern.
     pub dash: Dash,
+    /// Marker.
     pub mark: Mark,
 }
 
@@ -80,7 +94,7 @@ const WIDTHS: [u32; 3] = [3, 2, 1];
 /// styles, then they repeat), so two of the first ten series differ in more than their colour;
 /// the first series are drawn widest (3, 3, 2, 2, then 1 px), so a later, narrower line stays
 /// visible on top of an identical earlier one.
-pub(crate) fn style(i: usize) -> Style {
+pub fn style(i: usize) -> Style {
     Style {
         color: COLORS[i % COLORS.len()],
         width: WIDTHS[(i / 2).min(WIDTHS.len() - 1)],
@@ -106,17 +120,23 @@ const LIMIT: Style = Style {
 };
 
 /// One series of a panel.
-pub(crate) struct Series {
+pub struct Series {
+    /// Legend text.
     pub label: String,
+    /// Abscissae.
     pub x: Vec<f64>,
+    /// Ordinates (as many as `x`).
     pub y: Vec<f64>,
+    /// How it is drawn.
     pub style: Style,
 }
 
 /// A symmetric limit drawn as two dashed lines at `±value`, named in the legend.
 #[derive(Clone, Debug)]
-pub(crate) struct Limit {
+pub struct Limit {
+    /// The limit (> 0; lines at `±value`).
     pub value: f64,
+    /// Legend text.
     pub label: String,
 }
 
@@ -182,10 +202,14 @@ pub fn algorithm_label(name: &str) -> String {
 }
 
 /// The axes and the limit lines of one panel.
-pub(crate) struct Axes<'s> {
+pub struct Axes<'s> {
+    /// Panel title.
     pub title: &'s str,
+    /// Abscissa label.
     pub x_desc: &'s str,
+    /// Ordinate label.
     pub y_desc: &'s str,
+    /// Limit lines, if any.
     pub limit: Option<Limit>,
     /// The least width of the legend band (px), so that the panels of one sheet share their
     /// time axis; 0 for the width the labels need.
@@ -204,8 +228,11 @@ fn legend_width(labels: &[&str]) -> u32 {
     20 + LEGEND_SAMPLE as u32 + 10 + 7 * chars + 10
 }
 
-fn plot_err(what: &str) -> impl Fn(&dyn std::fmt::Display) -> anyhow::Error + '_ {
-    move |e| anyhow::anyhow!("plot {what}: {e}")
+fn plot_err(what: &str) -> impl Fn(&dyn std::fmt::Display) -> PlotError + '_ {
+    move |e| PlotError::Draw {
+        plot: what.to_string(),
+        reason: e.to_string(),
+    }
 }
 
 /// Draws `points` in backend pixels with `style` (its dash; no markers) on `area`.
@@ -214,7 +241,7 @@ fn draw_path<DB: DrawingBackend>(
     points: &[(i32, i32)],
     style: Style,
     what: &str,
-) -> Result<()> {
+) -> Result<(), PlotError> {
     let err = plot_err(what);
     let stroke = style.color.stroke_width(style.width);
     match style.dash {
@@ -239,7 +266,7 @@ fn draw_mark<DB: DrawingBackend>(
     p: (i32, i32),
     style: Style,
     what: &str,
-) -> Result<()> {
+) -> Result<(), PlotError> {
     let err = plot_err(what);
     let c = style.color;
     let r = 4;
@@ -321,12 +348,12 @@ fn legend_entries<'a>(
 
 /// One panel: the plotting area on the left, the legend in a band of its own on the right (it
 /// never covers a curve); the limit lines, if any, dashed black at `±limit`.
-pub(crate) fn panel<DB: DrawingBackend>(
+pub fn panel<DB: DrawingBackend>(
     area: &DrawingArea<DB, plotters::coord::Shift>,
     axes: &Axes<'_>,
     series: &[Series],
     reference: Option<&Series>,
-) -> Result<()> {
+) -> Result<(), PlotError> {
     let title = axes.title;
     let err = plot_err(title);
     let (x0, x1, lo, hi) = data_range(axes, series, reference);
@@ -355,7 +382,7 @@ pub(crate) fn panel<DB: DrawingBackend>(
         let (ox, oy) = inner.get_base_pixel();
         (px - ox, py - oy)
     };
-    let draw = |s: &Series, k: usize| -> Result<()> {
+    let draw = |s: &Series, k: usize| -> Result<(), PlotError> {
         let pts: Vec<(i32, i32)> =
             s.x.iter()
                 .zip(&s.y)
@@ -397,7 +424,7 @@ fn legend<DB: DrawingBackend>(
     top: i32,
     entries: &[(&str, Style)],
     what: &str,
-) -> Result<()> {
+) -> Result<(), PlotError> {
     let err = plot_err(what);
     let height = LEGEND_ROW * entries.len() as i32 + 10;
     let right = band.dim_in_pixel().0 as i32 - 10;
@@ -431,10 +458,9 @@ struct TimePanel<'s> {
     limit: Option<Limit>,
 }
 
-fn two_panels(path: &Path, top: TimePanel<'_>, bottom: TimePanel<'_>) -> Result<()> {
+fn two_panels(path: &Path, top: TimePanel<'_>, bottom: TimePanel<'_>) -> Result<(), PlotError> {
     let root = SVGBackend::new(path, (1250, 720)).into_drawing_area();
-    root.fill(&WHITE)
-        .map_err(|e| anyhow::anyhow!("plot {}: {e}", path.display()))?;
+    root.fill(&WHITE).map_err(|e| PlotError::draw(path, &e))?;
     let areas = root.split_evenly((2, 1));
     // One legend width for both panels (the widest), so that their time axes line up.
     let labels = |p: &TimePanel<'_>| -> Vec<String> {
@@ -455,9 +481,7 @@ fn two_panels(path: &Path, top: TimePanel<'_>, bottom: TimePanel<'_>) -> Result<
         };
         panel(area, &axes, &p.series, p.reference.as_ref())?;
     }
-    root.present()
-        .map_err(|e| anyhow::anyhow!("plot {}: {e}", path.display()))
-        .with_context(|| format!("writing {}", path.display()))?;
+    root.present().map_err(|e| PlotError::write(path, &e))?;
     Ok(())
 }
 
@@ -530,7 +554,7 @@ fn limit(name: &str, value: f64, unit: &str) -> Limit {
 
 /// Fig. 5: sensed pitch rate and sensed specific force of the platform user against the
 /// reference (the first run's reference is drawn).
-pub fn sensations(path: &Path, runs: &[Run<'_>]) -> Result<()> {
+pub fn sensations(path: &Path, runs: &[Run<'_>]) -> Result<(), PlotError> {
     two_panels(
         path,
         sensed(
@@ -560,7 +584,7 @@ pub fn channel_sensations(
     c: mca_cueing::Channel,
     runs: &[Run<'_>],
     limits: Option<PlatformLimits>,
-) -> Result<()> {
+) -> Result<(), PlotError> {
     use mca_cueing::Channel;
     let w = |title| sensed(title, "w_hat (rad/s)", runs, |r| &r.w_hat, |r| &r.w_hat_ref);
     let f = |title| sensed(title, "f_hat (m/s^2)", runs, |r| &r.f_hat, |r| &r.f_hat_ref);
@@ -595,7 +619,7 @@ pub fn channel_sensations(
 }
 
 /// Fig. 6: sensation errors `ω̂ − ω̂_ref` and `f̂ − f̂_ref`.
-pub fn errors(path: &Path, runs: &[Run<'_>]) -> Result<()> {
+pub fn errors(path: &Path, runs: &[Run<'_>]) -> Result<(), PlotError> {
     let mk = |title, y_desc, pick: fn(&Trajectory) -> (&Vec<f64>, &Vec<f64>)| TimePanel {
         title,
         y_desc,
@@ -632,7 +656,7 @@ pub fn errors(path: &Path, runs: &[Run<'_>]) -> Result<()> {
 
 /// Fig. 7: platform pitch angle and surge displacement, with the platform limits `±θ_max` and
 /// `±x_max` (of the configuration the runs used) as dashed lines.
-pub fn platform(path: &Path, runs: &[Run<'_>], limits: PlatformLimits) -> Result<()> {
+pub fn platform(path: &Path, runs: &[Run<'_>], limits: PlatformLimits) -> Result<(), PlotError> {
     two_panels(
         path,
         moved(
@@ -662,8 +686,8 @@ pub struct Marker {
 
 /// The Pareto front of `mca tune --algo nsga2`: `front` as `(e_f, e_ω)` points joined in
 /// order of `e_f`, and `markers` (the washouts' points) on the same axes.
-pub fn pareto(path: &Path, front: &[(f64, f64)], markers: &[Marker]) -> Result<()> {
-    let err = |e: &dyn std::fmt::Display| anyhow::anyhow!("plot {}: {e}", path.display());
+pub fn pareto(path: &Path, front: &[(f64, f64)], markers: &[Marker]) -> Result<(), PlotError> {
+    let err = |e: &dyn std::fmt::Display| PlotError::draw(path, e);
     let all: Vec<(f64, f64)> = front
         .iter()
         .copied()
@@ -753,9 +777,7 @@ pub fn pareto(path: &Path, front: &[(f64, f64)], markers: &[Marker]) -> Result<(
     }
     let top = chart.plotting_area().get_base_pixel().1;
     legend(&legend_area, top, &entries, "pareto")?;
-    root.present()
-        .map_err(|e| err(&e))
-        .with_context(|| format!("writing {}", path.display()))?;
+    root.present().map_err(|e| PlotError::write(path, &e))?;
     Ok(())
 }
 
@@ -841,7 +863,7 @@ mod tests {
         for (name, svg_of) in [
             (
                 "sensations",
-                sensations as fn(&Path, &[Run<'_>]) -> Result<()>,
+                sensations as fn(&Path, &[Run<'_>]) -> Result<(), PlotError>,
             ),
             ("errors", errors),
             ("platform", |p: &Path, r: &[Run<'_>]| platform(p, r, LIMITS)),
