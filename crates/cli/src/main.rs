@@ -30,9 +30,8 @@ use anyhow::{Result, anyhow, bail};
 use clap::{Args, CommandFactory, FromArgMatches, Parser, Subcommand};
 use mca_cueing::scenario::{BUILTIN_DURATION, ReadOptions};
 use mca_cueing::{
-    Channel, CueingAlgorithm, CueingConfig, CueingError, MpcCueing, PlatformCommand, ReferenceMode,
-    Scenario, SolverKind, StepDiagnostics, ValidatedConfig, VehicleSample, metrics::TimingStats,
-    run_closed_loop,
+    Channel, CueingAlgorithm, CueingConfig, CueingError, MpcCueing, ReferenceMode, Scenario,
+    SolverKind, StepDiagnostics, ValidatedConfig, metrics::TimingStats,
 };
 use output::{Input, OnInterrupt};
 use progress::Status;
@@ -588,35 +587,6 @@ fn check_builtin(dt: f64, allow: bool) -> Result<()> {
     Ok(())
 }
 
-/// A controller that counts its steps on a progress display (`None`: counts nothing; the 6-DoF
-/// commands give it to their first channel only, so the count is the 6-DoF step).
-pub(crate) struct Counted<A> {
-    pub(crate) inner: A,
-    pub(crate) status: Option<Status>,
-}
-
-impl<A: CueingAlgorithm> CueingAlgorithm for Counted<A> {
-    fn step(&mut self, sample: &VehicleSample) -> Result<PlatformCommand, CueingError> {
-        if let Some(s) = &self.status {
-            s.inc();
-        }
-        self.inner.step(sample)
-    }
-    fn reset(&mut self) {
-        self.inner.reset()
-    }
-    fn name(&self) -> &str {
-        self.inner.name()
-    }
-    fn diagnostics(&self) -> StepDiagnostics {
-        self.inner.diagnostics()
-    }
-    // The 6-DoF coupled QP (`limits = "legs"`) steps the inner MPC itself (not counted here).
-    fn mpc_cueing_mut(&mut self) -> Option<&mut mca_cueing::MpcCueing> {
-        self.inner.mpc_cueing_mut()
-    }
-}
-
 /// The files `simulate` writes.
 const SIMULATE_FILES: [&str; 5] = [
     "trajectory.csv",
@@ -683,23 +653,7 @@ fn simulate_one(
                 cfg.np(),
                 cfg.nc()
             ));
-            let start = Instant::now();
-            let mut mpc = MpcCueing::new(cfg)?;
-            if cfg.reference() == ReferenceMode::Preview {
-                mpc.load_preview(scenario)?;
-            }
-            let setup_ms = start.elapsed().as_secs_f64() * 1e3;
-            status.count("simulate: step", scenario.len());
-            let mut counted = Counted {
-                inner: &mut mpc,
-                status: Some(status.clone()),
-            };
-            let (trajectory, metrics) = run_closed_loop(&mut counted, scenario, cfg)?;
-            mca_cueing::Simulation {
-                trajectory,
-                metrics,
-                setup_ms,
-            }
+            mca_cueing::simulate_observed(cfg, scenario, &mut status.steps("simulate: step"))?
         }
         Some(w) => {
             status.set(format!(

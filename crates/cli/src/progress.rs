@@ -175,6 +175,34 @@ impl Status {
     }
 }
 
+/// Counts the steps of a closed loop on a [`Status`] ([`Status::steps`]): once the algorithm is
+/// set up and reset (the loop's start), the status shows the text and `done/steps`.
+#[derive(Debug)]
+pub struct StepCount {
+    status: Status,
+    text: String,
+}
+
+impl Status {
+    /// An observer of a closed loop that counts its steps here under `text`
+    /// ([`mca_cueing::StepObserver`]).
+    pub fn steps(&self, text: impl Into<String>) -> StepCount {
+        StepCount {
+            status: self.clone(),
+            text: text.into(),
+        }
+    }
+}
+
+impl<A: mca_cueing::Stepped + ?Sized> mca_cueing::StepObserver<A> for StepCount {
+    fn start(&mut self, _algo: &mut A, steps: usize) {
+        self.status.count(self.text.as_str(), steps);
+    }
+    fn after_step(&mut self, _algo: &mut A, _step: &mca_cueing::Step<'_, A>) {
+        self.status.inc();
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -22,10 +22,11 @@ use crate::cost::Check;
 use crate::output::{self, Input, OnInterrupt};
 use crate::progress::Status;
 use crate::status::{self, Safety};
-use crate::{AlgorithmArg, Counted, ReadArgs, cost, plots};
+use crate::{AlgorithmArg, ReadArgs, cost, plots};
 use anyhow::{Context, Result, bail};
 use mca_cueing::lap::LAP_DURATION;
 use mca_cueing::report::{SixDofRunReport, StepTiming, axis_names};
+use mca_cueing::runner::timed;
 use mca_cueing::scenario::ReadOptions;
 use mca_cueing::sixdof::{self, SixDof, SixDofConfig, SixDofRun, ValidatedSixDof};
 use mca_cueing::{Channel, CueingError, MotionScenario, MpcCueing, WashoutConfig};
@@ -311,24 +312,12 @@ fn estimate_mpc(
     cost::six_dof_mpc(&channels, samples, outputs)
 }
 
-/// The 6-DoF MPC of `cfg` with the preview of the channels in `preview` mode loaded, its first
-/// channel counting the steps on `status` (if given); and its set-up time (ms).
-fn mpc_counted(
-    cfg: &ValidatedSixDof,
-    scenario: &MotionScenario,
-    status: Option<&Status>,
-) -> Result<(SixDof<Counted<MpcCueing>>, f64)> {
-    let start = Instant::now();
-    let mpcs = sixdof::channel_mpcs(cfg, Some(scenario)).context("setting up the channel MPCs")?;
-    let setup_ms = start.elapsed().as_secs_f64() * 1e3;
-    let mut first = true;
-    let channels = mpcs.map(|inner| Counted {
-        inner,
-        status: std::mem::take(&mut first)
-            .then(|| status.cloned())
-            .flatten(),
-    });
-    Ok((cfg.platform(sixdof::mpc_name(cfg), channels)?, setup_ms))
+/// The 6-DoF MPC of `cfg` with the preview of the channels in `preview` mode loaded, and its
+/// set-up time (ms).
+fn mpc(cfg: &ValidatedSixDof, scenario: &MotionScenario) -> Result<(SixDof<MpcCueing>, f64)> {
+    let (mpcs, setup_us) = timed(|| sixdof::channel_mpcs(cfg, Some(scenario)));
+    let mpcs = mpcs.context("setting up the channel MPCs")?;
+    Ok((cfg.platform(sixdof::mpc_name(cfg), mpcs)?, setup_us * 1e-3))
 }
 
 /// Run the 6-DoF MPC (`washout: None`) or washout over `scenario`, counting steps on `status`;
@@ -348,19 +337,20 @@ fn run_algorithm(
                 l.np(),
                 l.nc()
             ));
-            let (mut algo, setup_ms) = mpc_counted(cfg, scenario, Some(status))?;
-            status.count(format!("{who}: MPC 6-DoF step"), scenario.len());
-            Ok((sixdof::run(&mut algo, scenario, cfg)?, setup_ms))
+            let (mut algo, setup_ms) = mpc(cfg, scenario)?;
+            let mut count = status.steps(format!("{who}: MPC 6-DoF step"));
+            Ok((
+                sixdof::run_observed(&mut algo, scenario, cfg, &mut count)?,
+                setup_ms,
+            ))
         }
         Some(w) => {
             status.set(format!(
                 "{who}: washout 6-DoF over {} samples",
                 scenario.len()
             ));
-            let start = Instant::now();
-            let mut algo = sixdof::washout(cfg, w)?;
-            let setup_ms = start.elapsed().as_secs_f64() * 1e3;
-            Ok((sixdof::run(&mut algo, scenario, cfg)?, setup_ms))
+            let (algo, setup_us) = timed(|| sixdof::washout(cfg, w));
+            Ok((sixdof::run(&mut algo?, scenario, cfg)?, setup_us * 1e-3))
         }
     }
 }
@@ -804,7 +794,7 @@ fn bench_one(
     status: &Status,
 ) -> Result<(BenchRow, Safety)> {
     status.set(format!("bench: setting up Np={np} Nc={nc}"));
-    let (mut algo, setup_ms) = mpc_counted(cfg, scenario, None)?;
+    let (mut algo, setup_ms) = mpc(cfg, scenario)?;
     status.count(format!("bench: Np={np} Nc={nc} warm-up step"), warmup);
     for k in 0..warmup {
         algo.step(&scenario.sample(k))?;

@@ -31,6 +31,11 @@
 //! * [`ClosedLoop`] / [`simulate`] / [`run_closed_loop`]: the offline runner for any
 //!   [`CueingAlgorithm`]; [`Metrics`]: RMSE and correlation of the sensations (Table IV), workspace
 //!   use ([`metrics::workspace_violation`], the one workspace rule), threshold time, per-step timing.
+//! * [`StepObserver`]: one way to watch either closed loop (one channel,
+//!   [`ClosedLoop::run_observed`] / [`simulate_observed`], or the 6-DoF platform,
+//!   [`sixdof::run_observed`]) step by step — progress, a window of recording, per-step statistics
+//!   — without wrapping the algorithm; its hooks get the algorithm (`&mut`) and a [`Step`]
+//!   (index, sample, command, diagnostics, the step's time); `()` observes nothing.
 //!
 //! # Configuration: one model, one pattern
 //!
@@ -109,6 +114,9 @@ pub use metrics::Metrics;
 pub use motion::{MotionCommand, MotionSample, MotionScenario};
 pub use plant::{McaPlant, PlantSim, VestibularModels};
 pub use reference::{ReferenceGenerator, reference_sequence, reference_sequence_with};
-pub use runner::{ClosedLoop, Simulation, Trajectory, check_hexapod, run_closed_loop, simulate};
+pub use runner::{
+    ClosedLoop, Simulation, Step, StepObserver, Stepped, Trajectory, check_hexapod,
+    run_closed_loop, simulate, simulate_observed,
+};
 pub use scenario::{Scenario, VehicleSample};
 pub use washout::{ValidatedWashout, Washout, WashoutConfig, simulate_washout};

@@ -10,8 +10,16 @@
 //!
 //! with the platform at rest in the neutral pose at `t_0` (`x_0 = 0`). The wall-clock time of
 //! each `step` call is recorded (µs), as are the algorithm's diagnostics.
+//!
+//! **Observers.** A run can be watched step by step without wrapping the algorithm: a
+//! [`StepObserver`] gets the algorithm (`&mut`) after its reset, before each step and after it,
+//! with a [`Step`] (index, sample, command, diagnostics, step time). [`ClosedLoop::run_observed`],
+//! [`simulate_observed`] and the 6-DoF [`crate::sixdof::run_observed`] take one; the plain
+//! functions run with `()`, the observer that does nothing. The step time is the loop's own
+//! measurement around the step call (the trajectory's `step_us`), so no observer's work is in
+//! it; the observers see it in [`Step::step_us`].
 
-use crate::algorithm::CueingAlgorithm;
+use crate::algorithm::{CueingAlgorithm, PlatformCommand, StepDiagnostics};
 use crate::channel::Channel;
 use crate::config::{Scaling, ValidatedConfig, ValidatedPlatform};
 use crate::controller::MpcCueing;
@@ -20,7 +28,7 @@ use crate::error::CueingError;
 use crate::metrics::{HexapodCheck, Metrics};
 use crate::plant::{McaPlant, NY, PlantSim, VestibularModels, Y_F_HAT, Y_THETA, Y_V, Y_W_HAT, Y_X};
 use crate::reference::ReferenceGenerator;
-use crate::scenario::Scenario;
+use crate::scenario::{Scenario, VehicleSample};
 use mca_hexapod::{Geometry, Pose};
 use std::time::Instant;
 
@@ -177,6 +185,109 @@ impl Trajectory {
     }
 }
 
+/// What a closed loop steps, for its observers ([`StepObserver`]): every [`CueingAlgorithm`]
+/// (one channel: [`VehicleSample`] in, [`PlatformCommand`] out, [`StepDiagnostics`]) and the
+/// 6-DoF platform [`crate::sixdof::SixDof`] (a [`crate::MotionSample`] in, a
+/// [`crate::MotionCommand`] out, its [`crate::sixdof::SixDofStep`]).
+pub trait Stepped {
+    /// The sample one step consumes.
+    type Sample;
+    /// The command one step returns.
+    type Command;
+    /// What a step reports besides its command.
+    type Diagnostics;
+}
+
+impl<T: CueingAlgorithm + ?Sized> Stepped for T {
+    type Sample = VehicleSample;
+    type Command = PlatformCommand;
+    type Diagnostics = StepDiagnostics;
+}
+
+/// One step of a closed loop as its observers see it ([`StepObserver::after_step`]).
+pub struct Step<'a, A: Stepped + ?Sized> {
+    /// The step's index `k` (row `k` of the trajectory).
+    pub index: usize,
+    /// The sample at `t_k`.
+    pub sample: &'a A::Sample,
+    /// The command the algorithm returned for `[t_k, t_k + dt)`.
+    pub command: &'a A::Command,
+    /// What the step reported besides the command.
+    pub diagnostics: &'a A::Diagnostics,
+    /// Wall-clock time of the step call alone (µs): the trajectory's `step_us`.
+    pub step_us: f64,
+}
+
+impl<'a, A: Stepped + ?Sized> Step<'a, A> {
+    /// A step's view.
+    pub fn new(
+        index: usize,
+        sample: &'a A::Sample,
+        command: &'a A::Command,
+        diagnostics: &'a A::Diagnostics,
+        step_us: f64,
+    ) -> Self {
+        Self {
+            index,
+            sample,
+            command,
+            diagnostics,
+            step_us,
+        }
+    }
+}
+
+/// Watches a closed loop ([`ClosedLoop::run_observed`], [`crate::sixdof::run_observed`]) step by
+/// step, with the algorithm at hand (`&mut`: e.g. to switch a recording on before a window of
+/// steps and read what it recorded after each). Every method does nothing by default; `()` is
+/// the loop without an observer, a pair `(a, b)` runs `a`'s hooks, then `b`'s. The hooks run
+/// outside the timed step call and must not allocate per step: the loop allocates nothing
+/// after its start.
+pub trait StepObserver<A: Stepped + ?Sized> {
+    /// After the algorithm's reset, before the first step: the run will take `steps` steps.
+    fn start(&mut self, _algo: &mut A, _steps: usize) {}
+    /// Before step `index` with `sample`.
+    fn before_step(&mut self, _algo: &mut A, _index: usize, _sample: &A::Sample) {}
+    /// After a step (and its trajectory row) was recorded.
+    fn after_step(&mut self, _algo: &mut A, _step: &Step<'_, A>) {}
+}
+
+impl<A: Stepped + ?Sized> StepObserver<A> for () {}
+
+impl<A: Stepped + ?Sized, O: StepObserver<A> + ?Sized> StepObserver<A> for &mut O {
+    fn start(&mut self, algo: &mut A, steps: usize) {
+        (**self).start(algo, steps);
+    }
+    fn before_step(&mut self, algo: &mut A, index: usize, sample: &A::Sample) {
+        (**self).before_step(algo, index, sample);
+    }
+    fn after_step(&mut self, algo: &mut A, step: &Step<'_, A>) {
+        (**self).after_step(algo, step);
+    }
+}
+
+impl<A: Stepped + ?Sized, O1: StepObserver<A>, O2: StepObserver<A>> StepObserver<A> for (O1, O2) {
+    fn start(&mut self, algo: &mut A, steps: usize) {
+        self.0.start(algo, steps);
+        self.1.start(algo, steps);
+    }
+    fn before_step(&mut self, algo: &mut A, index: usize, sample: &A::Sample) {
+        self.0.before_step(algo, index, sample);
+        self.1.before_step(algo, index, sample);
+    }
+    fn after_step(&mut self, algo: &mut A, step: &Step<'_, A>) {
+        self.0.after_step(algo, step);
+        self.1.after_step(algo, step);
+    }
+}
+
+/// `f()` and its wall-clock time (µs): how the closed loops time a step.
+pub fn timed<T>(f: impl FnOnce() -> T) -> (T, f64) {
+    let start = Instant::now();
+    let out = f();
+    (out, start.elapsed().as_secs_f64() * 1e6)
+}
+
 /// Everything the runner needs besides the algorithm: the plant to simulate and the reference.
 #[derive(Clone, Debug)]
 pub struct ClosedLoop {
@@ -232,15 +343,35 @@ impl ClosedLoop {
         algo: &mut A,
         scenario: &Scenario,
     ) -> Result<Trajectory, CueingError> {
+        self.run_observed(algo, scenario, &mut ())
+    }
+
+    /// [`ClosedLoop::run`] with an observer: `obs` sees the algorithm after its reset
+    /// ([`StepObserver::start`]), before each step and after it with the sample, the command,
+    /// the diagnostics and the step's time ([`Step`]). The step time is taken around
+    /// [`CueingAlgorithm::step`] alone, so the observer's own work is not in it.
+    pub fn run_observed<A, O>(
+        &self,
+        algo: &mut A,
+        scenario: &Scenario,
+        obs: &mut O,
+    ) -> Result<Trajectory, CueingError>
+    where
+        A: CueingAlgorithm + ?Sized,
+        O: StepObserver<A> + ?Sized,
+    {
         self.check_dt(scenario.dt())?;
         algo.reset();
         let mut rec = self.recorder(algo.name(), scenario.len())?;
+        obs.start(algo, scenario.len());
         for k in 0..scenario.len() {
             let s = scenario.sample(k);
-            let start = Instant::now();
-            let cmd = algo.step(&s)?;
-            let us = start.elapsed().as_secs_f64() * 1e6;
-            rec.record(&s, cmd, algo.diagnostics(), us, algo.name())?;
+            obs.before_step(algo, k, &s);
+            let (cmd, us) = timed(|| algo.step(&s));
+            let cmd = cmd?;
+            let d = algo.diagnostics();
+            rec.record(&s, cmd, d, us, algo.name())?;
+            obs.after_step(algo, &Step::new(k, &s, &cmd, &d, us));
         }
         Ok(rec.finish())
     }
@@ -293,9 +424,9 @@ impl LoopRecorder {
     /// errors for a non-finite sample.
     pub fn record(
         &mut self,
-        s: &crate::scenario::VehicleSample,
-        cmd: crate::algorithm::PlatformCommand,
-        d: crate::algorithm::StepDiagnostics,
+        s: &VehicleSample,
+        cmd: PlatformCommand,
+        d: StepDiagnostics,
         us: f64,
         algorithm: &str,
     ) -> Result<(), CueingError> {
@@ -420,20 +551,29 @@ pub struct Simulation {
 /// # Ok::<(), mca_cueing::CueingError>(())
 /// ```
 pub fn simulate(cfg: &ValidatedConfig, scenario: &Scenario) -> Result<Simulation, CueingError> {
-    let start = Instant::now();
-    let mut mpc = MpcCueing::new(cfg)?;
-    if cfg.reference() == crate::config::ReferenceMode::Preview {
-        mpc.load_preview(scenario)?;
-    }
-    let setup_ms = start.elapsed().as_secs_f64() * 1e3;
-    let cl = ClosedLoop::from_config(cfg)?;
-    let mut trajectory = cl.run(&mut mpc, scenario)?;
-    trajectory.hexapod = Some(check_hexapod(&trajectory, &Geometry::midsize())?);
-    let metrics = Metrics::compute(&trajectory, cfg.limits());
+    simulate_observed(cfg, scenario, &mut ())
+}
+
+/// [`simulate`] with an observer of the closed loop ([`ClosedLoop::run_observed`]), e.g. to show
+/// progress.
+pub fn simulate_observed<O: StepObserver<MpcCueing> + ?Sized>(
+    cfg: &ValidatedConfig,
+    scenario: &Scenario,
+    obs: &mut O,
+) -> Result<Simulation, CueingError> {
+    let (mpc, setup_us) = timed(|| {
+        let mut mpc = MpcCueing::new(cfg)?;
+        if cfg.reference() == crate::config::ReferenceMode::Preview {
+            mpc.load_preview(scenario)?;
+        }
+        Ok::<_, CueingError>(mpc)
+    });
+    let trajectory = ClosedLoop::from_config(cfg)?.run_observed(&mut mpc?, scenario, obs)?;
+    let (trajectory, metrics) = checked(trajectory, cfg)?;
     Ok(Simulation {
         trajectory,
         metrics,
-        setup_ms,
+        setup_ms: setup_us * 1e-3,
     })
 }
 
@@ -445,8 +585,14 @@ pub fn run_closed_loop<A: CueingAlgorithm + ?Sized>(
     scenario: &Scenario,
     cfg: &ValidatedPlatform,
 ) -> Result<(Trajectory, Metrics), CueingError> {
-    let cl = ClosedLoop::from_config(cfg)?;
-    let mut trajectory = cl.run(algo, scenario)?;
+    checked(ClosedLoop::from_config(cfg)?.run(algo, scenario)?, cfg)
+}
+
+/// The trajectory with its hexapod check (the crate's midsize geometry) and its metrics.
+fn checked(
+    mut trajectory: Trajectory,
+    cfg: &ValidatedPlatform,
+) -> Result<(Trajectory, Metrics), CueingError> {
     trajectory.hexapod = Some(check_hexapod(&trajectory, &Geometry::midsize())?);
     let metrics = Metrics::compute(&trajectory, cfg.limits());
     Ok((trajectory, metrics))

@@ -44,7 +44,7 @@ use crate::controller::MpcCueing;
 use crate::error::CueingError;
 use crate::metrics::Metrics;
 use crate::motion::{MotionCommand, MotionSample, MotionScenario};
-use crate::runner::{ClosedLoop, Trajectory};
+use crate::runner::{ClosedLoop, Step, StepObserver, Stepped, Trajectory};
 use crate::washout::{Washout, WashoutConfig};
 pub use mca_hexapod::GeometryPreset;
 use mca_hexapod::{
@@ -1427,6 +1427,12 @@ impl SixDofRun {
     }
 }
 
+impl<A: CueingAlgorithm> Stepped for SixDof<A> {
+    type Sample = MotionSample;
+    type Command = MotionCommand;
+    type Diagnostics = SixDofStep;
+}
+
 /// Run a 6-DoF algorithm over a recording (after [`SixDof::reset`]): every channel's closed loop
 /// ([`ClosedLoop::recorder`], the runner every other command uses) records its trajectory from
 /// the channel's own commands; the pose and legs are those the algorithm checked, aligned to
@@ -1437,6 +1443,23 @@ pub fn run<A: CueingAlgorithm>(
     scenario: &MotionScenario,
     cfg: &ValidatedSixDof,
 ) -> Result<SixDofRun, CueingError> {
+    run_observed(algo, scenario, cfg, &mut ())
+}
+
+/// [`run`] with an observer ([`StepObserver`], as [`ClosedLoop::run_observed`]'s): it sees the
+/// platform after its reset, before each step and after it with the 6-DoF sample, the body-frame
+/// command, the [`SixDofStep`] and the whole step's time ([`SixDofRun::step_us`], taken around
+/// [`SixDof::step`] alone).
+pub fn run_observed<A, O>(
+    algo: &mut SixDof<A>,
+    scenario: &MotionScenario,
+    cfg: &ValidatedSixDof,
+    obs: &mut O,
+) -> Result<SixDofRun, CueingError>
+where
+    A: CueingAlgorithm,
+    O: StepObserver<SixDof<A>> + ?Sized,
+{
     let n = scenario.len();
     let mut recs = per_channel(|c| {
         let l = ClosedLoop::from_config(cfg.channel(c))?;
@@ -1452,11 +1475,12 @@ pub fn run<A: CueingAlgorithm>(
     let (mut leg_v, mut cart_v, mut speed_v, mut acc_v, mut env_v) = (0, 0, 0, 0, 0);
     let (mut peak_s, mut peak_a) = (0.0f64, 0.0f64);
     let (mut lmin, mut lmax) = (f64::INFINITY, f64::NEG_INFINITY);
+    obs.start(algo, n);
     for k in 0..n {
         let s = scenario.sample(k);
-        let start = Instant::now();
-        algo.step(&s)?;
-        let us = start.elapsed().as_secs_f64() * 1e6;
+        obs.before_step(algo, k, &s);
+        let (cmd, us) = crate::runner::timed(|| algo.step(&s));
+        let cmd = cmd?;
         let st = *algo.last();
         for ((c, rec), a) in Channel::ALL.iter().zip(&mut recs).zip(algo.channels.iter()) {
             let i = c.index();
@@ -1486,6 +1510,7 @@ pub fn run<A: CueingAlgorithm>(
         }
         prev_pose = st.pose;
         prev_legs = st.legs;
+        obs.after_step(algo, &Step::new(k, &s, &cmd, &st, us));
     }
     let channels: [Trajectory; 4] = recs.map(|r| r.finish());
     let metrics =

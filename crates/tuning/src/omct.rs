@@ -14,8 +14,9 @@
 //!
 //! At each frequency `ω` (default the twelve OMCT frequencies `ω_k = 10^(−1 + 0.2k)` rad/s,
 //! `k = 0 … 11`, [`omct_frequencies`]) and for each input [`Axis`] of the channel, one
-//! closed-loop run ([`ClosedLoop::run`]: the plant simulated independently of the algorithm, as
-//! in every other command) is driven by a sinusoid sampled at `t_k = k·dt`, starting at rest at
+//! closed-loop run ([`ClosedLoop::run_observed`]: the plant simulated independently of the
+//! algorithm, as in every other command; the observer switches the algorithm's limit watching,
+//! [`OmctProbe`], over the analysis window) is driven by a sinusoid sampled at `t_k = k·dt`, starting at rest at
 //! `t_0 = 0`. The input is the body-frame vehicle sample of [`Axis::vehicle_sample`] projected
 //! into the channel's frame by [`Channel::project`], as the 6-DoF controller feeds its channels:
 //!
@@ -137,7 +138,7 @@ use mca_cueing::metrics::Metrics;
 use mca_cueing::motion::MotionSample;
 use mca_cueing::plant::VestibularModels;
 use mca_cueing::reference::ReferenceGenerator;
-use mca_cueing::runner::{ClosedLoop, Trajectory};
+use mca_cueing::runner::{ClosedLoop, Step, StepObserver, Trajectory};
 use mca_cueing::scenario::{G, Scenario, VehicleSample};
 use mca_cueing::sixdof::ValidatedSixDof;
 use mca_cueing::washout::Washout;
@@ -958,45 +959,45 @@ impl OmctProbe for MpcCueing {
     }
 }
 
-/// Watches an [`OmctProbe`] over the analysis window while the closed loop runs it.
-struct Watched<'a, A: OmctProbe + ?Sized> {
-    inner: &'a mut A,
+/// The closed loop's observer of an [`OmctProbe`]: switches its watching on at the start of the
+/// analysis window and off at its end (and before the run), and counts the steps in the window
+/// at which a limit acted and the largest use of a limit.
+struct Watch {
     window: std::ops::Range<usize>,
-    k: usize,
     limited: usize,
     peak: LimitActivity,
 }
 
-impl<A: OmctProbe + ?Sized> CueingAlgorithm for Watched<'_, A> {
-    fn step(&mut self, sample: &VehicleSample) -> Result<mca_cueing::PlatformCommand, CueingError> {
-        if self.k == self.window.start {
-            self.inner.watch(true);
-        } else if self.k == self.window.end {
-            self.inner.watch(false);
+impl Watch {
+    fn new(window: std::ops::Range<usize>) -> Self {
+        Self {
+            window,
+            limited: 0,
+            peak: LimitActivity::default(),
         }
-        let cmd = self.inner.step(sample)?;
-        if self.window.contains(&self.k) {
-            let a = self.inner.activity();
+    }
+}
+
+impl<A: OmctProbe + ?Sized> StepObserver<A> for Watch {
+    fn start(&mut self, algo: &mut A, _steps: usize) {
+        algo.watch(false);
+        (self.limited, self.peak) = (0, LimitActivity::default());
+    }
+    fn before_step(&mut self, algo: &mut A, k: usize, _sample: &VehicleSample) {
+        if k == self.window.start {
+            algo.watch(true);
+        } else if k == self.window.end {
+            algo.watch(false);
+        }
+    }
+    fn after_step(&mut self, algo: &mut A, step: &Step<'_, A>) {
+        if self.window.contains(&step.index) {
+            let a = algo.activity();
             self.limited += usize::from(a.active);
             if a.usage > self.peak.usage {
                 self.peak = a;
             }
         }
-        self.k += 1;
-        Ok(cmd)
-    }
-    fn reset(&mut self) {
-        self.inner.watch(false);
-        self.inner.reset();
-        self.k = 0;
-        self.limited = 0;
-        self.peak = LimitActivity::default();
-    }
-    fn name(&self) -> &str {
-        self.inner.name()
-    }
-    fn diagnostics(&self) -> mca_cueing::StepDiagnostics {
-        self.inner.diagnostics()
     }
 }
 
@@ -1586,17 +1587,11 @@ impl Omct {
     ) -> Result<RunResult, TuningError> {
         let plan = self.plan(omega);
         let dt = self.dt;
-        let mut watched = Watched {
-            inner: algo,
-            window: plan.window(),
-            k: 0,
-            limited: 0,
-            peak: LimitActivity::default(),
-        };
-        let traj = self.closed_loop.run(&mut watched, scenario)?;
-        let (limited, peak_limit) = (watched.limited, watched.peak);
-        let leg_violations = watched.inner.leg_violations();
-        let name = watched.name().to_string();
+        let mut watch = Watch::new(plan.window());
+        let traj = self.closed_loop.run_observed(algo, scenario, &mut watch)?;
+        let (limited, peak_limit) = (watch.limited, watch.peak);
+        let leg_violations = algo.leg_violations();
+        let name = algo.name().to_string();
         let metrics = Metrics::compute(&traj, &self.limits);
 
         // The vehicle's own sensations (unit scaling) of the inputs the sensed tests compare

@@ -21,6 +21,7 @@ mod legs;
 mod metrics;
 mod motion;
 mod motion_reader;
+mod observe;
 mod pitch_target;
 mod plant;
 mod platforms;
