@@ -1577,27 +1577,18 @@ impl Omct {
         })
     }
 
-    /// One run and its analysis.
-    fn run<A: OmctProbe>(
+    /// The vehicle's own sensations `(f̂_v, ω̂_v)` (unit scaling) of the first `n` samples of the
+    /// input the sensed tests compare with, in the channel frame (`amp` signed as
+    /// `Channel::project` maps the input): for a translational run f_v and ḟ_v/g, for a
+    /// rotational run g·ρ_v and ω_v.
+    fn vehicle_sensations(
         &self,
-        algo: &mut A,
         axis: Axis,
         omega: f64,
-        scenario: &Scenario,
-    ) -> Result<RunResult, TuningError> {
-        let plan = self.plan(omega);
+        amp: f64,
+        n: usize,
+    ) -> Result<(Vec<f64>, Vec<f64>), TuningError> {
         let dt = self.dt;
-        let mut watch = Watch::new(plan.window());
-        let traj = self.closed_loop.run_observed(algo, scenario, &mut watch)?;
-        let (limited, peak_limit) = (watch.limited, watch.peak);
-        let leg_violations = algo.leg_violations();
-        let name = algo.name().to_string();
-        let metrics = Metrics::compute(&traj, &self.limits);
-
-        // The vehicle's own sensations (unit scaling) of the inputs the sensed tests compare
-        // with, in the channel frame (`amp` signed as `Channel::project` maps the input): for a
-        // translational run f_v and ḟ_v/g, for a rotational run g·ρ_v and ω_v.
-        let amp = self.settings.amplitude(axis) * axis.channel_sign();
         let mut vehicle = ReferenceGenerator::new(
             &self.models,
             Scaling {
@@ -1606,7 +1597,6 @@ impl Omct {
             },
             dt,
         )?;
-        let n = plan.samples();
         let (mut f_hat_v, mut w_hat_v) = (Vec::with_capacity(n), Vec::with_capacity(n));
         for k in 0..n {
             let (s, c) = (omega * k as f64 * dt).sin_cos();
@@ -1624,6 +1614,28 @@ impl Omct {
             f_hat_v.push(fh);
             w_hat_v.push(wh);
         }
+        Ok((f_hat_v, w_hat_v))
+    }
+
+    /// One run and its analysis.
+    fn run<A: OmctProbe>(
+        &self,
+        algo: &mut A,
+        axis: Axis,
+        omega: f64,
+        scenario: &Scenario,
+    ) -> Result<RunResult, TuningError> {
+        let plan = self.plan(omega);
+        let dt = self.dt;
+        let mut watch = Watch::new(plan.window());
+        let traj = self.closed_loop.run_observed(algo, scenario, &mut watch)?;
+        let (limited, peak_limit) = (watch.limited, watch.peak);
+        let leg_violations = algo.leg_violations();
+        let name = algo.name().to_string();
+        let metrics = Metrics::compute(&traj, &self.limits);
+
+        let amp = self.settings.amplitude(axis) * axis.channel_sign();
+        let (f_hat_v, w_hat_v) = self.vehicle_sensations(axis, omega, amp, plan.samples())?;
         // The platform's specific force in the channel frame, `a + g_c ρ`.
         let g_c = self.models.tilt_gain;
         let f_x: Vec<f64> = traj
