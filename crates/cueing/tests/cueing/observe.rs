@@ -6,7 +6,8 @@ use mca_cueing::runner::{ClosedLoop, Step, StepObserver, Stepped};
 use mca_cueing::sixdof::{self, SixDof, SixDofConfig, SixDofRun, ValidatedSixDof};
 use mca_cueing::washout::WashoutConfig;
 use mca_cueing::{
-    CueingAlgorithm, CueingConfig, MotionScenario, MpcCueing, Scenario, Trajectory, Washout,
+    CueingAlgorithm, CueingConfig, MotionScenario, MpcCueing, Scenario, Trajectory,
+    ValidatedConfig, Washout,
 };
 use mca_test_support::alloc::Region;
 
@@ -90,14 +91,19 @@ fn same_but_times(a: &Trajectory, b: &Trajectory) {
     );
 }
 
-fn channel_run<A: CueingAlgorithm>(algo: &mut A, who: &str) {
-    let cfg = CueingConfig {
+/// The default longitudinal MPC at short horizons.
+fn channel_config() -> ValidatedConfig {
+    CueingConfig {
         np: 60,
         nc: 3,
         ..CueingConfig::default()
     }
     .validate()
-    .unwrap();
+    .unwrap()
+}
+
+fn channel_run<A: CueingAlgorithm>(algo: &mut A, who: &str) {
+    let cfg = channel_config();
     let drive = Scenario::builtin(cfg.dt()).unwrap().truncated(600).unwrap();
     let cl = ClosedLoop::from_config(&cfg).unwrap();
     let plain = cl.run(algo, &drive).unwrap();
@@ -125,13 +131,7 @@ fn channel_run<A: CueingAlgorithm>(algo: &mut A, who: &str) {
 
 #[test]
 fn a_channel_loop_shows_each_step_changes_nothing_and_allocates_nothing() {
-    let cfg = CueingConfig {
-        np: 60,
-        nc: 3,
-        ..CueingConfig::default()
-    }
-    .validate()
-    .unwrap();
+    let cfg = channel_config();
     channel_run(&mut MpcCueing::new(&cfg).unwrap(), "MPC");
     let w = WashoutConfig::default().validate().unwrap();
     channel_run(
