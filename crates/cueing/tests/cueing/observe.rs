@@ -127,6 +127,12 @@ fn channel_run<A: CueingAlgorithm>(algo: &mut A, who: &str) {
         seen, recorded,
         "{who}: the commands seen are the recorded ones"
     );
+    // The same through a trait object.
+    let mut log = Log::default();
+    let dynamic: &mut dyn StepObserver<A> = &mut log;
+    let again = cl.run_observed(algo, &drive, dynamic).unwrap();
+    same_but_times(&plain, &again);
+    log.check(&again.step_us, who);
 }
 
 #[test]
