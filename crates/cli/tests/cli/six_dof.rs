@@ -340,3 +340,48 @@ fn simulate6_runs_the_builtin_lap_by_default() {
     }
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// A `limits = "legs"` configuration runs through `simulate` and `bench` (the coupled QP and the
+/// leg-space envelope need the channel MPCs themselves, which the progress counting leaves
+/// alone: it observes the loop), with no leg outside its stroke.
+#[test]
+fn a_legs_configuration_simulates_and_benches() {
+    let dir = inputs("legs");
+    let mut toml = std::fs::read_to_string(dir.join("six.toml")).unwrap();
+    toml.insert_str(0, "limits = \"legs\"\n");
+    std::fs::write(dir.join("six.toml"), toml).unwrap();
+    let out = dir.join("out");
+    let (code, stdout, stderr) = simulate6(&dir, &out, &["--no-plots"]);
+    assert_eq!(code, Some(0), "{stdout}\n{stderr}");
+    let m: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("metrics.json")).unwrap()).unwrap();
+    assert_eq!(m["config"]["limits"], "legs");
+    assert_eq!(
+        (m["samples"].as_u64(), m["leg_violations"].as_u64()),
+        (Some(401), Some(0))
+    );
+    assert_eq!(header(&out.join("pose.csv")).1, 401);
+    let (code, stdout, stderr) = run(mca!()
+        .args([
+            "bench",
+            "--channels",
+            "all",
+            "--json",
+            "--warmup",
+            "10",
+            "--steps",
+            "100",
+        ])
+        .arg("--scenario")
+        .arg(dir.join("drive.csv"))
+        .arg("--config")
+        .arg(dir.join("six.toml"))
+        .args(["--horizons", "60x3"]));
+    assert_eq!(code, Some(0), "{stdout}\n{stderr}");
+    let j: serde_json::Value = serde_json::from_str(stdout.trim()).unwrap();
+    assert_eq!(
+        (j["steps"].as_u64(), j["leg_violations"].as_u64()),
+        (Some(100), Some(0))
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
