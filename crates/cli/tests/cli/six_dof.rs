@@ -1,7 +1,7 @@
 //! The 6-DoF commands end to end (`mca simulate --channels all`, `compare --channels all`, `bench --channels all`): the files and
 //! their columns, metrics.json with four safe channels, a box that is not certified as an error
 //! naming the field, the refusal to replace results or a configuration file, the bench's
-//! numbers. Small horizons (Np = 60, Nc = 3 on every channel, from a configuration file) and a
+//! numbers, a `limits = "legs"` configuration through `simulate` and `bench`. Small horizons (Np = 60, Nc = 3 on every channel, from a configuration file) and a
 //! 4 s recording on all six axes keep them fast.
 
 use mca_test_support::cli::temp_path;
