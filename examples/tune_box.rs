@@ -1,12 +1,17 @@
 //! Searches the shape of the 6-DoF position box by fidelity on a set of training drives under the
 //! certificate (`mca_tuning::box_shape`), with the GA, and prints the best box, its rates, the
-//! objective against the shipped box's, and a `--config` file for `mca compare --channels all`.
+//! objective against the base configuration's box, and a `--config` file for
+//! `mca compare --channels all`.
 //!
 //! `cargo run --release --example tune_box -- DIR [--pop N] [--iters N] [--seed S] [--out FILE]
-//! [--validate VDIR] [--point X1,…,X6]`
+//! [--validate VDIR] [--point X1,…,X6] [--base FILE]`
 //!
-//! `DIR` holds the training drives (`*.csv`, 6-DoF columns); with `--validate`, the shipped and
-//! the best box are also scored on the drives of `VDIR` (the choice between them is made there);
+//! `DIR` holds the training drives (`*.csv`, 6-DoF columns); the base is the shipped 6-DoF
+//! default or the 6-DoF configuration `--base FILE` (its channel tables are kept; its box and the
+//! default washout on it give the reference and the normalisers: the search that chose the
+//! default's box ran from `docs/tuning/v2/six-dof-table-i-box.toml`, the default of the time);
+//! with `--validate`, the base and the best box are also scored on the drives of `VDIR` (the
+//! choice between them is made there);
 //! `--point` scores a given search point (six fractions of the per-axis reach) instead of searching. Every candidate is certified by
 //! construction; the objective is the mean normalised sensation error (see the module's docs).
 
@@ -18,7 +23,7 @@ use mca::tuning::box_shape::BoxShapeProblem;
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let (mut dir, mut pop, mut iters, mut seed, mut out) = (None, 12, 8, 1u64, None);
-    let (mut validate, mut point) = (None, None::<Vec<f64>>);
+    let (mut validate, mut point, mut base_file) = (None, None::<Vec<f64>>, None);
     let mut it = args.iter();
     while let Some(a) = it.next() {
         let mut next = || it.next().ok_or(format!("{a} needs a value"));
@@ -28,6 +33,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             "--seed" => seed = next()?.parse()?,
             "--out" => out = Some(next()?.clone()),
             "--validate" => validate = Some(next()?.clone()),
+            "--base" => base_file = Some(next()?.clone()),
             "--point" => {
                 point = Some(
                     next()?
@@ -40,17 +46,21 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         }
     }
     let dir = dir.ok_or(
-        "usage: tune_box DIR [--pop N] [--iters N] [--seed S] [--out FILE] [--validate VDIR]",
+        "usage: tune_box DIR [--pop N] [--iters N] [--seed S] [--out FILE] [--validate VDIR] \
+         [--point X1,…,X6] [--base FILE]",
     )?;
-    let base = SixDofConfig::default();
+    let base = match &base_file {
+        Some(f) => SixDofConfig::from_toml_str(&std::fs::read_to_string(f)?)?,
+        None => SixDofConfig::default(),
+    };
     let dt = base.validate()?.dt();
     let drives = read_dir(&dir, dt)?;
     println!("{} training drives from {dir}", drives.len());
     let t0 = std::time::Instant::now();
-    let problem = BoxShapeProblem::new(base, drives)?;
+    let problem = BoxShapeProblem::new(base.clone(), drives)?;
     let reference = problem.score_base()?;
     println!(
-        "shipped box {:?} (rates {:?}): J = {:?}",
+        "base box {:?} (rates {:?}): J = {:?}",
         reference.half_widths, reference.rates, reference.j
     );
     let best_point = match point {
@@ -78,13 +88,13 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             .join(",")
     );
     println!(
-        "best box {:?} (rates {:?}): J = {:?} ({:?} for the shipped box)",
+        "best box {:?} (rates {:?}): J = {:?} ({:?} for the base box)",
         best.half_widths, best.rates, best.j, reference.j
     );
     if let Some(vdir) = validate {
-        let v = BoxShapeProblem::new(SixDofConfig::default(), read_dir(&vdir, dt)?)?;
+        let v = BoxShapeProblem::new(base, read_dir(&vdir, dt)?)?;
         println!(
-            "validation ({} drives of {vdir}): J = {:?} for the best box, {:?} for the shipped box",
+            "validation ({} drives of {vdir}): J = {:?} for the best box, {:?} for the base box",
             v.drives().len(),
             v.score(&best_point)?.j,
             v.score_base()?.j

@@ -114,7 +114,7 @@ pub const LEGS_AXES: [f64; 6] = [0.15, 0.15, 0.15, 0.1047, 0.1047, 0.1047];
 /// The acceleration limit (m/s² on the translations, rad/s² on the rotations) a channel takes in
 /// legs mode when its table does not set it: certified with the velocity limit
 /// [`crate::sixdof::SIX_DOF_VELOCITY`] against the legs' speed and acceleration over the whole
-/// per-axis box [`LEGS_AXES`] (the box mode's 6.38 is certified only over the smaller
+/// per-axis box [`LEGS_AXES`] (the box mode's 6.28 is certified only over the smaller
 /// certified box; derived 5.632). A test re-derives it.
 pub const LEGS_ACCELERATION: f64 = 5.63;
 

@@ -16,10 +16,10 @@
 //!   position limits form a box `|q_k| ≤ h_k` about neutral that is **certified** against the
 //!   hexapod's leg strokes by [`mca_hexapod::Geometry::check_box`] (a branch-and-bound proof on a
 //!   Lipschitz bound of the inverse kinematics): every combination of positions inside the limits
-//!   keeps every leg inside its stroke. The longitudinal channel keeps Table I (`|x| ≤ 0.15 m`,
-//!   `|θ| ≤ 0.1047 rad`); the other four axes share the largest common scale of a shape that
-//!   keeps the box certified with a stroke margin. [`SixDofConfig::validate`] re-checks the box of
-//!   any user configuration and rejects one that is not certified.
+//!   keeps every leg inside its stroke. The default box is the largest certified box (with a
+//!   stroke margin) along a shape chosen by fidelity on training drives ([`BOX_SHAPE`], fractions
+//!   of Table I's 0.15 m and 0.1047 rad on each axis). [`SixDofConfig::validate`] re-checks the
+//!   box of any user configuration and rejects one that is not certified.
 //! * **Pose.** The commands are integrated exactly as the channel plants integrate them
 //!   (zero-order hold: `q ← q + v·dt + a·dt²/2`, `v ← v + a·dt`, `ρ ← ρ + ω·dt`) into the pose
 //!   `(x, y, z, φ, θ, ψ)` at `t_{k+1}`, converted to the hexapod's frame (`y` left, `z` up, yaw nose
@@ -39,7 +39,7 @@
 
 use crate::algorithm::{CueingAlgorithm, PlatformCommand, StepDiagnostics};
 use crate::channel::{Channel, PerChannel};
-use crate::config::{CueingConfig, Limits, ValidatedConfig};
+use crate::config::{CueingConfig, ValidatedConfig};
 use crate::controller::MpcCueing;
 use crate::error::CueingError;
 use crate::metrics::Metrics;
@@ -47,9 +47,7 @@ use crate::motion::{MotionCommand, MotionSample, MotionScenario};
 use crate::runner::{ClosedLoop, Trajectory};
 use crate::washout::{Washout, WashoutConfig};
 pub use mca_hexapod::GeometryPreset;
-use mca_hexapod::{
-    Axis, BoxCheck, CartesianLimits, Geometry, InscribedBoxSettings, LegRateMonitor, LegRates, Pose,
-};
+use mca_hexapod::{BoxCheck, Geometry, InscribedBoxSettings, LegRateMonitor, LegRates, Pose};
 use serde::Serialize;
 use std::time::Instant;
 
@@ -59,47 +57,64 @@ pub use crate::legs::{
     LEGS_ACCELERATION, LEGS_AXES, LegsCoupler, LegsSettings, LegsStats, LimitsMode,
 };
 
-/// The shape of the derived box on the axes other than the longitudinal ones (`y`, `z`, `φ`,
-/// `ψ`; m and rad): Table I's proportions (0.15 m, 0.1047 rad) for each, scaled together by
-/// [`derive_box`].
-pub const BOX_SHAPE: [(Axis, f64); 4] = [
-    (Axis::Y, CartesianLimits::TABLE_I_X_POSITION),
-    (Axis::Z, CartesianLimits::TABLE_I_X_POSITION),
-    (Axis::Roll, CartesianLimits::TABLE_I_PITCH_POSITION),
-    (Axis::Yaw, CartesianLimits::TABLE_I_PITCH_POSITION),
+/// The shape of the default box (order `x, y, z, roll, pitch, yaw`): fractions of the per-axis
+/// reach [`LEGS_AXES`] (Table I's 0.15 m and 0.1047 rad on every axis), the point a box-shape
+/// search chose by fidelity on library v2's training drives under the certificate
+/// (`mca_tuning::box_shape`, GA seed 1, chosen over seed 2 on the validation drives;
+/// docs/six-dof.md §3). [`derive_box`] scales it.
+pub const BOX_SHAPE: [f64; 6] = [
+    0.8800951879137171,
+    0.48874013879848477,
+    0.20537282029146386,
+    0.615503301395961,
+    0.7337612431344271,
+    0.8768242064679641,
 ];
 
-/// The per-axis position limits (order `x, y, z, roll, pitch, yaw`) of a box about neutral that
-/// keeps Table I's longitudinal limits (`x`, `θ`, from [`Limits::paper`]) and scales
-/// [`BOX_SHAPE`] by the largest factor `s ≤ 1` (to a relative 1e-3, by bisection) for which
-/// [`Geometry::check_box`] certifies the whole box with the stroke margin `margin`.
+/// The default position box of a geometry (order `x, y, z, roll, pitch, yaw`; m and rad): the
+/// largest certified box along the tuned shape, capped at the per-axis reach. The box
+/// `b(s)_i = min(s · BOX_SHAPE_i, 1) · LEGS_AXES_i` ([`BOX_SHAPE`], [`LEGS_AXES`]) for the
+/// largest `s` (to a relative 1e-3, by bisection) for which [`Geometry::check_box`] certifies
+/// it with the stroke margin `margin`, rounded down to 4 decimals. Where the shape itself is
+/// not certified (`s < 1`, the midsize hexapod: `s ≈ 0.95`) this is
+/// [`derive_box_along`] of the shape; on a platform whose legs hold more, the axes grow
+/// together until each reaches its [`LEGS_AXES`] value (a platform that holds [`LEGS_AXES`]
+/// whole, SIMONA, gets Table I on every axis).
 ///
 /// # Errors
-/// [`CueingError::InvalidConfig`] if even `s = 0` (Table I's longitudinal box alone) is not
-/// certified for this geometry; the hexapod's errors for invalid settings.
+/// [`CueingError::InvalidConfig`] if not even 0.1 % of the shape is certified for this
+/// geometry; the hexapod's errors for invalid settings.
 pub fn derive_box(geometry: &Geometry, margin: f64) -> Result<[f64; 6], CueingError> {
     let settings = InscribedBoxSettings {
         stroke_margin: margin,
         ..InscribedBoxSettings::default()
     };
-    let table = Limits::paper();
-    let at = |s: f64| {
-        let mut h = [0.0; 6];
-        h[Axis::X.index()] = table.x_max;
-        h[Axis::Pitch.index()] = table.theta_max;
-        for (axis, w) in BOX_SHAPE {
-            h[axis.index()] = s * w;
-        }
-        h
+    let certified = |h: &[f64; 6]| -> Result<bool, CueingError> {
+        Ok(geometry.check_box(h, &settings)?.is_certified())
     };
-    if !geometry.check_box(&at(0.0), &settings)?.is_certified() {
+    // The cap itself (every axis at its reach) is the largest box of the path.
+    if certified(&LEGS_AXES)? {
+        return Ok(LEGS_AXES);
+    }
+    let shape: [f64; 6] = std::array::from_fn(|i| BOX_SHAPE[i] * LEGS_AXES[i]);
+    if !certified(&shape.map(|w| 1e-3 * w))? {
         return Err(crate::config::field_err(
             "geometry",
             "…",
-            "Table I's longitudinal box is not inside the legs' strokes",
+            "not even 0.1 % of the default box shape is inside the legs' strokes",
         ));
     }
-    largest_certified(geometry, &settings, at)
+    if !certified(&shape)? {
+        return derive_box_along(geometry, &shape, margin);
+    }
+    // Beyond the shape: s from 1 to the s at which every axis is capped.
+    let s_cap = 1.0 / BOX_SHAPE.iter().copied().fold(f64::INFINITY, f64::min);
+    let at = |t: f64| {
+        let s = 1.0 + t * (s_cap - 1.0);
+        std::array::from_fn(|i| (s * BOX_SHAPE[i]).min(1.0) * LEGS_AXES[i])
+    };
+    let b = largest_certified(geometry, &settings, at)?;
+    Ok(b.map(|h| round_down(h, 1e4)))
 }
 
 /// `at(s)` for the largest `s ∈ [0, 1]` (to a relative 1e-3, by bisection; 1 itself if it is
@@ -158,18 +173,11 @@ pub fn derive_box_along(
 }
 
 /// [`derive_box`] for the crate's midsize geometry ([`Geometry::midsize`]) with
-/// [`STROKE_MARGIN`] (scale 0.2986 of [`BOX_SHAPE`]), rounded down to 4 digits: the position
-/// limits of [`SixDofConfig::default`] (order `x, y, z, roll, pitch, yaw`; m and rad: sway and
-/// heave ±4.47 cm, roll and yaw ±1.79°). A test re-derives them; [`SixDofConfig::validate`]
-/// certifies them.
-pub const MIDSIZE_BOX: [f64; 6] = [
-    CartesianLimits::TABLE_I_X_POSITION,
-    0.0447,
-    0.0447,
-    0.0312,
-    CartesianLimits::TABLE_I_PITCH_POSITION,
-    0.0312,
-];
+/// [`STROKE_MARGIN`] (scale 0.948 of the shape [`BOX_SHAPE`] of [`LEGS_AXES`]): the position
+/// limits of [`SixDofConfig::default`] (order `x, y, z, roll, pitch, yaw`; m and rad: surge
+/// ±12.51 cm, sway ±6.95 cm, heave ±2.92 cm, roll ±3.50°, pitch ±4.17°, yaw ±4.98°). A test
+/// re-derives them; [`SixDofConfig::validate`] certifies them.
+pub const MIDSIZE_BOX: [f64; 6] = [0.1251, 0.0695, 0.0292, 0.0611, 0.0728, 0.087];
 
 /// The velocity limit (m/s on the translations, rad/s on the rotations) of every axis of the
 /// shipped 6-DoF default: about twice the largest rate the shipped 6-DoF MPC reaches on the
@@ -216,7 +224,7 @@ pub fn derive_rates(
 /// dt = 0.01 s, the acceleration rounded down to 3 digits: the rate and acceleration limits of
 /// [`SixDofConfig::default`] (`(velocity, acceleration)`, order `x, y, z, roll, pitch, yaw`; m/s
 /// or rad/s, m/s² or rad/s²). A test re-derives them; [`SixDofConfig::validate`] certifies them.
-pub const MIDSIZE_RATES: ([f64; 6], [f64; 6]) = ([SIX_DOF_VELOCITY; 6], [6.38; 6]);
+pub const MIDSIZE_RATES: ([f64; 6], [f64; 6]) = ([SIX_DOF_VELOCITY; 6], [6.28; 6]);
 
 /// The default limits of the 6-DoF channels on one hexapod: what a channel takes when its table
 /// does not set them (docs/six-dof.md §3c). Every number is derived from the geometry by the
@@ -295,7 +303,7 @@ pub const MIDSIZE_DEFAULTS: PlatformDefaults = PlatformDefaults {
 };
 
 /// [`PlatformDefaults::derive`] for [`Geometry::simona`] at 0.01 s: Table I's 0.15 m and
-/// 0.1047 rad on every axis (certified: [`derive_box`] stops at the scale 1), 0.2 m/s or rad/s
+/// 0.1047 rad on every axis (certified: [`derive_box`] stops at its cap [`LEGS_AXES`]), 0.2 m/s or rad/s
 /// (its legs do not follow [`SIX_DOF_VELOCITY`] on every axis at once with the assumed 1 m/s)
 /// and 1.74 m/s² or rad/s² (its legs' 10 m/s²), the same in both modes (the legs-mode domain
 /// [`LEGS_AXES`] is this box). A test checks each certified and the next value on its rounding
@@ -322,8 +330,8 @@ fn round_down_3(x: f64) -> f64 {
 }
 
 impl PlatformDefaults {
-    /// The defaults of `geometry` at sample time `dt`: [`derive_box`] with [`STROKE_MARGIN`],
-    /// rounded down to 4 decimals; the common velocity limit [`SIX_DOF_VELOCITY`], or the largest
+    /// The defaults of `geometry` at sample time `dt`: [`derive_box`] with [`STROKE_MARGIN`]
+    /// (rounded down to 4 decimals); the common velocity limit [`SIX_DOF_VELOCITY`], or the largest
     /// the legs follow if they do not follow that one (`default_velocity`, 2 significant
     /// digits); [`derive_rates`] over the box with that velocity; the legs-mode velocity the
     /// same way over [`LEGS_AXES`] and its acceleration by
@@ -334,7 +342,7 @@ impl PlatformDefaults {
     /// # Errors
     /// Those of the derivations (a geometry whose legs cannot hold Table I's longitudinal box).
     pub fn derive(geometry: &Geometry, dt: f64) -> Result<Self, CueingError> {
-        let box_half_widths = derive_box(geometry, STROKE_MARGIN)?.map(|h| round_down(h, 1e4));
+        let box_half_widths = derive_box(geometry, STROKE_MARGIN)?;
         let box_rates = Self::box_rates(geometry, &box_half_widths, dt)?;
         let legs_velocity = default_velocity(geometry, &LEGS_AXES, dt, true)?;
         let legs = crate::legs::derive_acceleration(geometry, &LEGS_AXES, legs_velocity, dt)?;

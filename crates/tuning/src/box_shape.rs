@@ -1,20 +1,20 @@
 //! The shape of the 6-DoF position box, chosen by fidelity on training drives under the
 //! certificate (issue 24, deliverable 4).
 //!
-//! The shipped box ([`mca_cueing::sixdof::derive_box`]) keeps paper Table I on surge and pitch
-//! and scales the four other axes together until the whole box is certified inside the legs'
-//! strokes. Any other direction in the six half-widths gives another certified box: a search
-//! variable `x ∈ [X_MIN, 1]⁶` is a *shape* `x_i · LEGS_AXES_i` (fractions of the per-axis
-//! reach the legs mode uses, 0.15 m and 0.1047 rad), and the candidate box is the largest
-//! certified box of that shape ([`mca_cueing::sixdof::derive_box_along`]: `s · shape`, `s ≤ 1`,
-//! by bisection), with the rates the defaults would take for it
-//! ([`PlatformDefaults::box_rates`]). So every candidate is certified by construction, and the
-//! search is over directions only.
+//! Every direction in the six half-widths gives a certified box: a search variable
+//! `x ∈ [X_MIN, 1]⁶` is a *shape* `x_i · LEGS_AXES_i` (fractions of the per-axis reach the legs
+//! mode uses, 0.15 m and 0.1047 rad), and the candidate box is the largest certified box of that
+//! shape ([`mca_cueing::sixdof::derive_box_along`]: `s · shape`, `s ≤ 1`, by bisection), with
+//! the rates the defaults would take for it ([`PlatformDefaults::box_rates`]). So every
+//! candidate is certified by construction, and the search is over directions only. The shipped
+//! default's shape ([`mca_cueing::sixdof::BOX_SHAPE`]) is a point this search chose
+//! (docs/six-dof.md §3).
 //!
 //! The objective is the mean, over the training drives and the channels each drive excites, of
 //! the channel's normalised sensation errors `(E_f/E_f,w + E_ω/E_ω,w)/2` (a term only where the
-//! drive excites it: yaw has no specific force, heave no rotation), where `E_·,w` are the default washout's errors **with the shipped
-//! box** on that drive: the normalisers do not move with the candidate. A candidate whose run
+//! drive excites it: yaw has no specific force, heave no rotation), where `E_·,w` are the default
+//! washout's errors **with the base configuration's box** on that drive: the normalisers do not
+//! move with the candidate. A candidate whose run
 //! has a violation, an infeasible step or a safety-envelope intervention is rejected, as in the
 //! fidelity tuning ([`crate::fidelity`]).
 
@@ -152,7 +152,7 @@ impl BoxShapeProblem {
         self.score_config(&cfg, half_widths, rates)
     }
 
-    /// The objective of the base configuration itself (the shipped box: the reference).
+    /// The objective of the base configuration itself (its own box: the reference).
     ///
     /// # Errors
     /// A closed-loop failure.

@@ -321,8 +321,8 @@ proptest! {
     }
 }
 
-/// `LEGS_ACCELERATION` is the derived limit, rounded down (and the box mode's 6.38 is not
-/// certified over the legs box).
+/// `LEGS_ACCELERATION` is the derived limit, rounded down (and below the box mode's, which is
+/// certified over the smaller certified box only).
 #[test]
 fn the_legs_acceleration_is_derived_and_certified() {
     let g = Geometry::midsize();

@@ -34,18 +34,95 @@ fn the_midsize_constants_are_what_the_derivation_gives() {
     );
 }
 
+/// The shipped midsize box is the box-shape search's choice (docs/six-dof.md §3): the largest
+/// certified box along the tuned shape (`derive_box_along`, the search's own candidate), with
+/// the rates the search gave it — those of the file the search wrote for it.
+#[test]
+fn the_midsize_box_is_the_searched_one() {
+    let g = Geometry::midsize();
+    let shape: [f64; 6] = std::array::from_fn(|i| sixdof::BOX_SHAPE[i] * LEGS_AXES[i]);
+    let along = sixdof::derive_box_along(&g, &shape, sixdof::STROKE_MARGIN).unwrap();
+    assert_eq!(along, MIDSIZE_BOX);
+    assert_eq!(
+        PlatformDefaults::box_rates(&g, &MIDSIZE_BOX, 0.01).unwrap(),
+        MIDSIZE_RATES
+    );
+    let file = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../docs/tuning/v2/box-shape-seed1.toml");
+    let searched = SixDofConfig::from_toml_str(&std::fs::read_to_string(file).unwrap()).unwrap();
+    assert_eq!(searched.validate().unwrap().half_widths(), &MIDSIZE_BOX);
+    // The preset is that file on every field a channel uses (the channel tables' other fields
+    // keep their values).
+    let default = SixDofConfig::default();
+    for c in Channel::ALL {
+        let (d, f) = (&default[c].limits, &searched[c].limits);
+        let (t, r) = c.hexapod_axes();
+        if t.is_some() {
+            assert_eq!(
+                (d.x_max, d.v_max, d.a_max),
+                (f.x_max, f.v_max, f.a_max),
+                "{c}"
+            );
+        }
+        if r.is_some() {
+            let got = (d.theta_max, d.w_max, d.alpha_max);
+            assert_eq!(got, (f.theta_max, f.w_max, f.alpha_max), "{c}");
+        }
+        assert_eq!(default[c].weights, searched[c].weights, "{c}");
+    }
+}
+
+/// On a platform whose legs hold the tuned shape itself but not Table I on every axis, the
+/// default box grows along the shape beyond it, each axis stopping at its `LEGS_AXES` value:
+/// the largest certified box of that path.
+#[test]
+fn the_default_box_grows_along_the_shape_up_to_the_per_axis_reach() {
+    // The midsize layout with 5 cm more stroke at each end.
+    let midsize = Geometry::midsize();
+    let act = mca_hexapod::ActuatorLimits::new(0.80, 1.30, Some(1.0)).unwrap();
+    let g = Geometry::from_joints(
+        *midsize.base_joints(),
+        *midsize.platform_joints(),
+        midsize.neutral_height(),
+        act,
+    )
+    .unwrap();
+    let settings = InscribedBoxSettings {
+        stroke_margin: sixdof::STROKE_MARGIN,
+        ..InscribedBoxSettings::default()
+    };
+    let certified = |h: &[f64; 6]| g.check_box(h, &settings).unwrap().is_certified();
+    let shape: [f64; 6] = std::array::from_fn(|i| sixdof::BOX_SHAPE[i] * LEGS_AXES[i]);
+    assert!(certified(&shape) && !certified(&LEGS_AXES));
+    let b = sixdof::derive_box(&g, sixdof::STROKE_MARGIN).unwrap();
+    assert!(certified(&b), "{b:?}");
+    // Beyond the shape on every axis, within the reach on every axis, and at the reach on some.
+    for k in 0..6 {
+        assert!(shape[k] < b[k] && b[k] <= LEGS_AXES[k], "{k}: {b:?}");
+    }
+    assert!((0..6).any(|k| b[k] == LEGS_AXES[k]), "{b:?}");
+    // The largest: 1 % further along the path (the axes not yet capped) is not certified.
+    let s = (0..6)
+        .filter(|&k| b[k] < LEGS_AXES[k])
+        .map(|k| b[k] / shape[k])
+        .fold(f64::INFINITY, f64::min);
+    let further: [f64; 6] =
+        std::array::from_fn(|k| (1.01 * s * sixdof::BOX_SHAPE[k] + 2e-4).min(1.0) * LEGS_AXES[k]);
+    assert!(!certified(&further), "{b:?} is not the largest");
+}
+
 /// Each certificate of the large platform costs ~0.1 s (its box is wide), so deriving its
 /// defaults by bisection takes tens of them; the derivation itself is tested on the midsize
 /// hexapod (above). Here the shipped SIMONA constants are checked to be what that derivation
 /// stands for: each certified, and the next value on its rounding grid not — the velocity's
-/// (2 significant digits), the accelerations' (3), the box at Table I (where `derive_box`
-/// stops).
+/// (2 significant digits), the accelerations' (3), the box at Table I (the cap `LEGS_AXES`,
+/// where `derive_box` stops).
 #[test]
 fn the_simona_defaults_are_certified_and_tight() {
     let g = Geometry::simona();
     let d = PlatformDefaults::of(GeometryPreset::Simona);
     assert_eq!(d, sixdof::SIMONA_DEFAULTS);
-    // The large simulator holds Table I on every axis at once (derive_box caps the scale at 1).
+    // The large simulator holds Table I on every axis at once (derive_box's cap, LEGS_AXES).
     assert_eq!(
         d.box_half_widths,
         [0.15, 0.15, 0.15, 0.1047, 0.1047, 0.1047]

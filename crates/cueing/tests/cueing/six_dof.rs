@@ -53,8 +53,20 @@ fn the_default_box_is_derived_and_certified() {
             "{k}: {b:?}"
         );
     }
-    // Table I stays the longitudinal default.
-    assert_eq!((MIDSIZE_BOX[0], MIDSIZE_BOX[4]), (0.15, 0.1047));
+    // The box is the tuned shape scaled by one factor below 1 (the shape itself is not
+    // certified on the midsize hexapod), to the 4-decimal rounding.
+    let shape: [f64; 6] = std::array::from_fn(|i| sixdof::BOX_SHAPE[i] * sixdof::LEGS_AXES[i]);
+    let s = MIDSIZE_BOX[0] / shape[0];
+    assert!((0.9..1.0).contains(&s), "{s}");
+    for k in 0..6 {
+        assert!(
+            (MIDSIZE_BOX[k] - s * shape[k]).abs() < 1.5e-4,
+            "{k}: {MIDSIZE_BOX:?}"
+        );
+    }
+    // The paper's study keeps Table I: the longitudinal-only default is not the 6-DoF box.
+    let table_i = CueingConfig::default().limits;
+    assert_eq!((table_i.x_max, table_i.theta_max), (0.15, 0.1047));
     SixDofConfig::default().validate().unwrap();
     // A box a little larger than the derived one is refused, naming the limits.
     let mut cfg = SixDofConfig::default();
