@@ -619,8 +619,8 @@ pub struct OmctSettings {
     pub sway_amplitude: f64,
     /// Amplitude of the vehicle roll angle of the roll runs (rad). Default 0.002, as pitch.
     pub roll_amplitude: f64,
-    /// Amplitude of the vehicle vertical acceleration of the heave runs (m/s²). Default 0.15
-    /// (the shipped 6-DoF vertical MPC uses about two thirds of its ±4.47 cm stroke for it).
+    /// Amplitude of the vehicle vertical acceleration of the heave runs (m/s²). Default 0.1
+    /// (the shipped 6-DoF vertical MPC uses about two thirds of its ±2.92 cm stroke for it).
     pub heave_amplitude: f64,
     /// Amplitude of the vehicle yaw angle of the yaw runs (rad). Default 0.002, as pitch.
     pub yaw_amplitude: f64,
@@ -643,7 +643,7 @@ impl Default for OmctSettings {
             pitch_amplitude: 0.002,
             sway_amplitude: 0.5,
             roll_amplitude: 0.002,
-            heave_amplitude: 0.15,
+            heave_amplitude: 0.1,
             yaw_amplitude: 0.002,
             settle_periods: 2.0,
             settle_min: 60.0,

@@ -423,7 +423,7 @@ fn omct_bad_input_is_an_error() {
 /// 6-DoF washout's longitudinal responses are the channel washout's of a plain `mca omct`
 /// (nothing acts at these amplitudes: driving one axis of the platform is the channel); the
 /// legs and box MPCs are different algorithms (their heave responses differ, the box's heave
-/// limit being 4.47 cm against 15 cm); `--reference` is refused with a legs configuration.
+/// limit being 2.92 cm against 15 cm); `--reference` is refused with a legs configuration.
 #[test]
 fn omct_of_a_legs_configuration_runs_on_the_whole_platform() {
     let out = temp_path("legs");
