@@ -240,7 +240,7 @@ fn build_config(
 
 /// The channel position limits above the certified default box of the configuration's hexapod
 /// ([`sixdof::MIDSIZE_BOX`] on the midsize one), for the message of a configuration whose box is not
-/// certified: ` (lateral.limits.x_max = 0.5 is above the default 0.0447, …)`.
+/// certified: ` (lateral.limits.x_max = 0.5 is above the default 0.0695, …)`.
 fn above_box(cfg: &SixDofConfig) -> String {
     let default_box = sixdof::PlatformDefaults::of(cfg.platform).box_half_widths;
     let mut out = Vec::new();
