@@ -224,6 +224,8 @@ pub fn derive_rates(
 /// dt = 0.01 s, the acceleration rounded down to 3 digits: the rate and acceleration limits of
 /// [`SixDofConfig::default`] (`(velocity, acceleration)`, order `x, y, z, roll, pitch, yaw`; m/s
 /// or rad/s, m/s² or rad/s²). A test re-derives them; [`SixDofConfig::validate`] certifies them.
+// 6.28 m/s² is the derived acceleration (rounded down to 3 digits), not 2π.
+#[allow(clippy::approx_constant)]
 pub const MIDSIZE_RATES: ([f64; 6], [f64; 6]) = ([SIX_DOF_VELOCITY; 6], [6.28; 6]);
 
 /// The default limits of the 6-DoF channels on one hexapod: what a channel takes when its table
