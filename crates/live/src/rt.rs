@@ -690,7 +690,7 @@ impl Core {
             .map(|c| c.ret.plan(&c.env.state()))
             .fold(0.0, f64::max);
         for c in &mut self.channels {
-            c.ret.start_for(&c.env.state(), t);
+            c.ret.start_within(&c.env.state(), t, &c.limits);
         }
     }
 
@@ -802,14 +802,14 @@ impl Core {
                         self.last_sample = None;
                         self.begin_return(Mode::Returning);
                         for (w, c) in wanted.iter_mut().zip(&mut self.channels) {
-                            *w = c.ret.command(&c.env.state());
+                            *w = c.ret.command_in(&c.env, &c.limits);
                         }
                     }
                 }
             }
             Mode::Returning | Mode::Stopping => {
                 for (w, c) in wanted.iter_mut().zip(&mut self.channels) {
-                    *w = c.ret.command(&c.env.state());
+                    *w = c.ret.command_in(&c.env, &c.limits);
                 }
             }
         }

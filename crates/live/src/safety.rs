@@ -201,8 +201,25 @@ fn quintic_peaks(p0: f64, v0: f64, a0: f64, t: f64) -> (f64, f64, f64) {
     (vel, acc, jerk)
 }
 
+/// Largest `|p|` of the quintic from `(p0, v0, a0)` over `[0, T]` (sampled at 200 points plus the
+/// ends).
+fn quintic_reach(p0: f64, v0: f64, a0: f64, t: f64) -> f64 {
+    let [c3, c4, c5] = quintic(p0, v0, a0, t);
+    (0..=200)
+        .map(|i| {
+            let s = t * i as f64 / 200.0;
+            (p0 + v0 * s + 0.5 * a0 * s * s + c3 * s.powi(3) + c4 * s.powi(4) + c5 * s.powi(5))
+                .abs()
+        })
+        .fold(0.0, f64::max)
+}
+
 /// The neutral return of one channel, in its channel frame (translation `x`, rotation `θ`;
-/// see the module docs). The live loop runs one per channel with a common duration.
+/// see the module docs). The live loop runs one per channel with a common duration. A return
+/// whose path would leave the position limits (the platform moving fast towards a limit when
+/// the return begins) first brakes to rest with the envelope's own braking
+/// ([`mca_cueing::Envelope::stop_command`], admissible by construction) and then follows the
+/// path from rest ([`NeutralReturn::braking`], [`NeutralReturn::resume`]).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct NeutralReturn {
     limits: ReturnLimits,
@@ -216,6 +233,8 @@ pub struct NeutralReturn {
     surge_acc: f64,
     pitch_rate: f64,
     pitch_acc: f64,
+    /// Braking to rest before the path ([`NeutralReturn::start_within`]).
+    braking: bool,
 }
 
 impl NeutralReturn {
@@ -229,6 +248,7 @@ impl NeutralReturn {
             surge_acc: 0.0,
             pitch_rate: 0.0,
             pitch_acc: 0.0,
+            braking: false,
         }
     }
 
@@ -270,6 +290,7 @@ impl NeutralReturn {
     /// [`NeutralReturn::plan`] of all channels, so that the platform lands at once), rounded up
     /// to a whole number of steps, at least 3 (the dead-beat landing takes the last two).
     pub fn start_for(&mut self, s: &EnvelopeState, duration: f64) {
+        self.braking = false;
         let n = ((duration / self.dt).ceil() as usize).max(3);
         self.duration = n as f64 * self.dt;
         self.k = 0;
@@ -278,10 +299,56 @@ impl NeutralReturn {
         self.pitch_acc = 0.0;
     }
 
+    /// [`NeutralReturn::start_for`], unless the path of `duration` from `s` would leave the
+    /// position limits `x_max` / `theta_max` of `limits`: then the return brakes to rest first
+    /// ([`NeutralReturn::braking`]; the caller sends the envelope's braking command and calls
+    /// [`NeutralReturn::resume`] once the platform is at rest).
+    pub fn start_within(&mut self, s: &EnvelopeState, duration: f64, limits: &mca_cueing::Limits) {
+        self.start_for(s, duration);
+        let t = self.duration;
+        self.braking = quintic_reach(s.x, s.v, s.a_x, t) > limits.x_max
+            || quintic_reach(s.theta, s.w_pitch, 0.0, t) > limits.theta_max;
+    }
+
+    /// This step's command from the envelope `env` (whose limits are `limits`): while the
+    /// return brakes, the envelope's braking ([`mca_cueing::Envelope::stop_command`]) until the
+    /// platform is at rest (rates and acceleration within 1e-9 of their limits), then the path
+    /// from there ([`NeutralReturn::resume`]); otherwise [`NeutralReturn::command`].
+    pub fn command_in(
+        &mut self,
+        env: &mca_cueing::Envelope,
+        limits: &mca_cueing::Limits,
+    ) -> [f64; 2] {
+        let s = env.state();
+        if self.braking {
+            let tol = 1e-9;
+            let at_rest = s.v.abs() <= tol * limits.v_max
+                && s.a_x.abs() <= tol * limits.a_max
+                && s.w_pitch.abs() <= tol * limits.w_max;
+            if !at_rest {
+                return env.stop_command();
+            }
+            self.resume(&s);
+        }
+        self.command(&s)
+    }
+
+    /// `true` while the return brakes to rest before its path.
+    pub fn braking(&self) -> bool {
+        self.braking
+    }
+
+    /// End the braking at the rest state `s`: the path from there, with its own duration
+    /// ([`NeutralReturn::plan`]).
+    pub fn resume(&mut self, s: &EnvelopeState) {
+        let t = self.plan(s);
+        self.start_for(s, t);
+    }
+
     /// `true` once the planned path and the zero command after it have been sent (the
     /// platform is then at neutral, at rest).
     pub fn done(&self) -> bool {
-        self.k > self.steps_planned()
+        !self.braking && self.k > self.steps_planned()
     }
 
     fn steps_planned(&self) -> usize {

@@ -104,3 +104,51 @@ fn table_i_corners_at_rest_take_four_seconds() {
         "the rate limit set the duration: {peak_w}"
     );
 }
+
+/// Moving fast towards a limit when the return begins: the gentle path would leave the box
+/// (the envelope would have to brake it), so the return brakes to rest with the envelope's own
+/// braking first, then follows its path from rest; the envelope never changes a command, and
+/// the platform ends at neutral.
+#[test]
+fn a_return_towards_a_limit_brakes_first_and_never_needs_the_envelope() {
+    let limits = Limits::default();
+    let dt = 0.01;
+    let mut env = Envelope::new(&limits, dt);
+    // Surge and pitch outwards as hard as the envelope lets them, until near the limits.
+    while env.state().x < 0.9 * limits.x_max {
+        let (u, _) = env.filter([limits.a_max, limits.w_max]);
+        env.commit(u);
+    }
+    let s = env.state();
+    assert!(s.v > 0.1, "moving outwards: {s:?}");
+    // The gentle path alone from here needs the envelope.
+    let mut gentle = NeutralReturn::new(ReturnLimits::default(), dt);
+    gentle.start(&s);
+    let mut e2 = env.clone();
+    let mut cut = 0;
+    while !gentle.done() {
+        let (u, changed) = e2.filter(gentle.command(&e2.state()));
+        cut += usize::from(changed);
+        e2.commit(u);
+    }
+    assert!(
+        cut > 0,
+        "the gentle path from this state needs the envelope"
+    );
+    // The return that brakes first does not.
+    let mut ret = NeutralReturn::new(ReturnLimits::default(), dt);
+    ret.start_within(&s, ret.plan(&s), &limits);
+    assert!(ret.braking());
+    let mut steps = 0;
+    while !ret.done() {
+        let (u, changed) = env.filter(ret.command_in(&env, &limits));
+        assert!(!changed, "step {steps}: the envelope changed {u:?}");
+        env.commit(u);
+        let s = env.state();
+        assert!(s.x.abs() <= limits.x_max && s.theta.abs() <= limits.theta_max);
+        steps += 1;
+        assert!(steps < 5000, "no end");
+    }
+    assert!(!ret.braking());
+    assert!(at_neutral(&env.state(), &limits), "{:?}", env.state());
+}
