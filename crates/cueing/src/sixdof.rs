@@ -752,40 +752,7 @@ impl SixDofConfig {
         if self.limits == LimitsMode::Legs {
             return self.validate_legs(geometry, channels, half_widths);
         }
-        let settings = InscribedBoxSettings {
-            stroke_margin: STROKE_MARGIN,
-            ..InscribedBoxSettings::default()
-        };
-        match geometry.check_box(&half_widths, &settings)? {
-            BoxCheck::Certified { .. } => {}
-            other => {
-                return Err(crate::config::field_err(
-                    "limits",
-                    half_widths,
-                    &format!(
-                        "the channels' position limits (x, y, z, roll, pitch, yaw) = \
-                         (longitudinal.limits.x_max, lateral.limits.x_max, \
-                         vertical.limits.x_max, lateral.limits.theta_max, \
-                         longitudinal.limits.theta_max, yaw.limits.theta_max) are not \
-                         certified inside the hexapod's leg strokes with a {STROKE_MARGIN} m \
-                         margin ({}); lower them{}",
-                        match other {
-                            BoxCheck::Violated { violation, .. } => format!(
-                                "leg {} reaches {:.4} m at pose {:?}",
-                                violation.leg + 1,
-                                violation.length,
-                                violation.pose.to_array()
-                            ),
-                            _ => "undecided within the search budget".to_string(),
-                        },
-                        match preset.map(PlatformDefaults::of) {
-                            Some(d) => format!(" (the default is {:?})", d.box_half_widths),
-                            None => String::new(),
-                        }
-                    ),
-                ));
-            }
-        }
+        certify_position_box(geometry, &half_widths, preset)?;
         // The rates and accelerations of all channels together (the positions are certified
         // above, with the message that names them).
         let mut all = Vec::with_capacity(24);
@@ -1550,4 +1517,49 @@ pub fn simulate(
 ) -> Result<SixDofRun, CueingError> {
     let mut algo = cfg.platform(mpc_name(cfg), channel_mpcs(cfg, Some(scenario))?)?;
     run(&mut algo, scenario, cfg)
+}
+
+/// The channels' position box `half_widths` certified inside `geometry`'s leg strokes with
+/// [`STROKE_MARGIN`]; the error names the six fields, the leg that leaves its stroke, and the
+/// default box of a preset geometry.
+fn certify_position_box(
+    geometry: &Geometry,
+    half_widths: &[f64; 6],
+    preset: Option<GeometryPreset>,
+) -> Result<(), CueingError> {
+    let settings = InscribedBoxSettings {
+        stroke_margin: STROKE_MARGIN,
+        ..InscribedBoxSettings::default()
+    };
+    match geometry.check_box(half_widths, &settings)? {
+        BoxCheck::Certified { .. } => {}
+        other => {
+            return Err(crate::config::field_err(
+                "limits",
+                *half_widths,
+                &format!(
+                    "the channels' position limits (x, y, z, roll, pitch, yaw) = \
+                     (longitudinal.limits.x_max, lateral.limits.x_max, \
+                     vertical.limits.x_max, lateral.limits.theta_max, \
+                     longitudinal.limits.theta_max, yaw.limits.theta_max) are not \
+                     certified inside the hexapod's leg strokes with a {STROKE_MARGIN} m \
+                     margin ({}); lower them{}",
+                    match other {
+                        BoxCheck::Violated { violation, .. } => format!(
+                            "leg {} reaches {:.4} m at pose {:?}",
+                            violation.leg + 1,
+                            violation.length,
+                            violation.pose.to_array()
+                        ),
+                        _ => "undecided within the search budget".to_string(),
+                    },
+                    match preset.map(PlatformDefaults::of) {
+                        Some(d) => format!(" (the default is {:?})", d.box_half_widths),
+                        None => String::new(),
+                    }
+                ),
+            ));
+        }
+    }
+    Ok(())
 }
