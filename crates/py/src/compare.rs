@@ -219,7 +219,7 @@ fn drives_list<'py>(
     cells: &[Vec<Cell>],
     six: bool,
 ) -> PyResult<Bound<'py, PyList>> {
-    let metric = |di: usize, ri: usize, ci: usize| -> &Metrics { &cells[di][ri][ci].1 };
+    let metric = |di: usize, ri: usize, ci: usize| metric_of(cells, di, ri, ci);
     let drives_py = PyList::empty(py);
     for (di, rec) in recs.iter().enumerate() {
         let d = PyDict::new(py);
@@ -253,7 +253,7 @@ fn wins_list<'py>(
     cells: &[Vec<Cell>],
     channels: &[Channel],
 ) -> PyResult<Bound<'py, PyList>> {
-    let metric = |di: usize, ri: usize, ci: usize| -> &Metrics { &cells[di][ri][ci].1 };
+    let metric = |di: usize, ri: usize, ci: usize| metric_of(cells, di, ri, ci);
     let wins = PyList::empty(py);
     let all: Vec<usize> = (0..rows.len()).collect();
     for (ri, r) in rows.iter().enumerate() {
@@ -283,7 +283,7 @@ fn pairs_list<'py>(
     cells: &[Vec<Cell>],
     channels: &[Channel],
 ) -> PyResult<Bound<'py, PyList>> {
-    let metric = |di: usize, ri: usize, ci: usize| -> &Metrics { &cells[di][ri][ci].1 };
+    let metric = |di: usize, ri: usize, ci: usize| metric_of(cells, di, ri, ci);
     let pairs = PyList::empty(py);
     for (mi, m) in rows.iter().enumerate().filter(|(_, r)| r.config.is_some()) {
         for (wi, w) in rows.iter().enumerate().filter(|(_, r)| r.config.is_none()) {
@@ -299,4 +299,9 @@ fn pairs_list<'py>(
         }
     }
     Ok(pairs)
+}
+
+/// The metrics of row `ri` on drive `di`, channel entry `ci`.
+fn metric_of(cells: &[Vec<Cell>], di: usize, ri: usize, ci: usize) -> &Metrics {
+    &cells[di][ri][ci].1
 }
