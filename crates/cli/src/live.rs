@@ -21,8 +21,9 @@ use mca_cueing::{
 };
 use mca_hexapod::Geometry;
 use mca_live::replay::{SendOptions, send_scenario};
-use mca_live::rt::{Event, Notice, Report, SenderFilter, SpinClock, run};
-use mca_live::safety::{Mode, ReturnLimits, SafetySettings};
+use mca_live::report::{self, Bench, LoopbackNote, Severity, bench_json, notice_line, status_line};
+use mca_live::rt::{Event, Report, SenderFilter, SpinClock, run};
+use mca_live::safety::{ReturnLimits, SafetySettings};
 use mca_live::serial::{SerialSink, check_capacity};
 use mca_live::sink::{CobsPose, OutputFormat, Sink, Template, TextScale, UdpSink, parse_range};
 use mca_live::source::{UdpSource, decoder_for, encoder_for};
@@ -33,10 +34,6 @@ use std::path::PathBuf;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::time::Duration;
-
-/// Seconds without any datagram on a loopback `--listen` after which a status line is followed by
-/// the note that a game on another machine cannot reach it.
-const QUIET_LOOPBACK: f64 = 10.0;
 
 /// The default text template (`--output text`).
 pub const DEFAULT_TEMPLATE: &str = "A{l1}B{l2}C{l3}D{l4}E{l5}F{l6}\\n";
@@ -299,54 +296,6 @@ fn parse_from(s: &str) -> std::result::Result<SenderFilter, String> {
         .map_err(|_| format!("`{s}` is neither an IP address nor IP:PORT"))
 }
 
-/// A notice of the loop as a line on stderr (`who`: `live`, `bench-live`).
-fn notice_line(who: &str, n: &Notice) -> String {
-    match *n {
-        Notice::Unsupported {
-            format,
-            version,
-            supported,
-        } => format!(
-            "warning: {who}: {format} packets of version {version} are dropped (counted as \
-             \"unsupported version\"): --input {format} reads {supported}; set the game's UDP \
-             format to one of them"
-        ),
-        Notice::OtherSender { from, locked } => match locked {
-            Some(l) => format!(
-                "warning: {who}: packets from {from} are dropped (counted as \"other sender\"): \
-                 the telemetry comes from {l}, the first sender; two senders on one port would \
-                 be mixed sample by sample. Stop the other sender, or choose with --from ADDR"
-            ),
-            None => format!(
-                "warning: {who}: packets from {from} are dropped (counted as \"other sender\"): \
-                 --from admits another sender"
-            ),
-        },
-        Notice::Misconfigured { format, fix } => {
-            format!("error: {who}: the packets do not match --input {format}: {fix}")
-        }
-        Notice::StoppingMisconfigured => format!(
-            "error: {who}: {} misconfigured packets in a row: returning to neutral and exiting",
-            mca_live::rt::MISCONFIGURED_STOP
-        ),
-        Notice::SendFailed { to, kind } => {
-            let to = to.map_or("the platform".to_string(), |t| t.to_string());
-            if kind == std::io::ErrorKind::ConnectionRefused {
-                format!(
-                    "warning: {who}: sending to {to} is refused (ICMP port unreachable): nothing \
-                     listens on that address; check --to and that the platform controller runs \
-                     (the failed sends are counted)"
-                )
-            } else {
-                format!(
-                    "warning: {who}: cannot send to {to}: {kind} (the failed sends are counted)"
-                )
-            }
-        }
-        _ => format!("warning: {who}: {n:?}"),
-    }
-}
-
 fn safety_of(a: &LoopArgs) -> SafetySettings {
     SafetySettings {
         timeout: a.timeout,
@@ -584,117 +533,6 @@ fn install_stop(what: &'static str) -> Result<Arc<AtomicBool>> {
     Ok(flag)
 }
 
-fn clock_mmss(t: f64) -> String {
-    crate::progress::clock(Duration::from_secs_f64(t.max(0.0)))
-}
-
-/// `dropped N: truncated a, …` with the reasons that happened, or `0 dropped`.
-fn dropped_text(c: &mca_live::rt::Counters) -> String {
-    let n = c.dropped();
-    if n == 0 {
-        return "0 dropped".into();
-    }
-    let reasons: Vec<String> = c
-        .drop_reasons()
-        .iter()
-        .filter(|(_, k)| *k > 0)
-        .map(|(name, k)| format!("{name} {k}"))
-        .collect();
-    format!("{n} dropped: {}", reasons.join(", "))
-}
-
-/// One status line.
-fn status_line(r: &Report) -> String {
-    let c = &r.counters;
-    let timing = if r.jitter.n > 0 {
-        format!(
-            "late {}, missed {}; jitter p99 {:.0} us, max {:.0} us",
-            r.late, r.missed, r.jitter.p99, r.jitter.max
-        )
-    } else {
-        format!("work p99 {:.0} us", r.work.p99)
-    };
-    format!(
-        "[{}] live: {}, {} steps; packets {} ({} accepted, {}, ~{} missing), losses {}; \
-         {timing}; pose x {:+.4} y {:+.4} z {:+.4} m, roll {:+.4} pitch {:+.4} yaw {:+.4} rad",
-        clock_mmss(r.elapsed),
-        r.mode.as_str(),
-        c.steps,
-        c.packets,
-        c.accepted,
-        dropped_text(c),
-        c.missing,
-        c.losses,
-        r.pose[0],
-        r.pose[1],
-        r.pose[2],
-        r.pose[3],
-        r.pose[4],
-        r.pose[5],
-    )
-}
-
-/// The end-of-run summary (stdout).
-fn summary(r: &Report, fixed_rate: bool) {
-    let c = &r.counters;
-    let m = |mode: Mode| c.mode_steps[mode as usize];
-    println!(
-        "{} steps in {:.1} s (idle {}, ramp {}, active {}, returning {}, stopping {})",
-        c.steps,
-        r.elapsed,
-        m(Mode::Idle),
-        m(Mode::Ramp),
-        m(Mode::Active),
-        m(Mode::Returning),
-        m(Mode::Stopping)
-    );
-    println!(
-        "packets {}: accepted {}, ignored {}, dropped {} (truncated {}, malformed {}, \
-         non-finite {}, unsupported version {}, misconfigured {}, out of order {}, other sender \
-         {}), missing ~{}; telemetry losses {}, returns to neutral {}; send errors {} (refused \
-         {})",
-        c.packets,
-        c.accepted,
-        c.ignored,
-        c.dropped(),
-        c.truncated,
-        c.malformed,
-        c.non_finite,
-        c.unsupported,
-        c.misconfigured,
-        c.out_of_order,
-        c.other_sender,
-        c.missing,
-        c.losses,
-        c.returns,
-        c.send_errors,
-        c.send_refused
-    );
-    if fixed_rate {
-        let j = &r.jitter;
-        println!(
-            "timing: jitter p50 {:.0} us, p90 {:.0} us, p99 {:.0} us, p99.9 {:.0} us, max {:.0} \
-             us; late steps {}, missed deadlines {}; work per step p50 {:.0} us, p99 {:.0} us, \
-             max {:.0} us",
-            j.p50,
-            j.p90,
-            j.p99,
-            j.p999,
-            j.max,
-            r.late,
-            r.missed,
-            r.work.p50,
-            r.work.p99,
-            r.work.max
-        );
-    } else {
-        println!(
-            "timing (lock-step): work per step p50 {:.0} us, p99 {:.0} us, max {:.0} us",
-            r.work.p50, r.work.p99, r.work.max
-        );
-    }
-}
-
 fn safety_counts(r: &Report) -> Safety {
     let c = &r.counters;
     Safety {
@@ -706,50 +544,31 @@ fn safety_counts(r: &Report) -> Safety {
     }
 }
 
-/// Warnings for what the loop survived; the status it implies (controller errors: 4, the
-/// platform went home; a recording that could not be written: 1).
+/// Warnings for what the loop survived on stderr; the status they imply (controller errors: 4,
+/// the platform went home; a recording that could not be written: 1).
 fn loop_problems(r: &Report, who: &str) -> i32 {
-    let c = &r.counters;
     let mut code = status::OK;
-    if c.controller_errors > 0 {
-        eprintln!(
-            "warning: {who}: {} controller steps failed and started the neutral return (exit \
-             status {})",
-            c.controller_errors,
-            status::FALLBACK
-        );
-        code = status::worst(code, status::FALLBACK);
-    }
-    if c.record_errors > 0 {
-        eprintln!(
-            "warning: {who}: the recording could not be written and stopped (exit status {})",
-            status::ERROR
-        );
-        code = status::worst(code, status::ERROR);
-    }
-    if c.recv_errors > 0 {
-        eprintln!("warning: {who}: {} socket receive errors", c.recv_errors);
-    }
-    if c.send_errors > 0 {
-        eprintln!(
-            "warning: {who}: {} of {} outputs could not be sent ({} refused: nothing listened on \
-             the platform's address)",
-            c.send_errors, c.steps, c.send_refused
-        );
-    }
-    if c.other_sender > 0 {
-        eprintln!(
-            "warning: {who}: {} packets from another sender were dropped",
-            c.other_sender
-        );
-    }
-    if c.unsupported > 0 {
-        eprintln!(
-            "warning: {who}: {} packets of an unsupported version were dropped",
-            c.unsupported
-        );
+    for f in report::loop_findings(r, who) {
+        let weight = match f.severity {
+            Severity::Warning => status::OK,
+            Severity::Fallback => status::FALLBACK,
+            Severity::Error => status::ERROR,
+        };
+        if weight == status::OK {
+            eprintln!("{}", f.text);
+        } else {
+            eprintln!("{} (exit status {weight})", f.text);
+            code = status::worst(code, weight);
+        }
     }
     code
+}
+
+/// The end-of-run summary on stdout.
+fn summary(r: &Report, fixed_rate: bool) {
+    for line in report::summary(r, fixed_rate) {
+        println!("{line}");
+    }
 }
 
 fn run_options(
@@ -823,7 +642,7 @@ pub fn run_live(a: LiveArgs) -> Result<i32> {
     );
     set_rt_priority(a.common.rt_priority);
     let mut clock = SpinClock::new(Duration::from_micros(a.common.spin_us));
-    let mut told_loopback = false;
+    let mut loopback = LoopbackNote::new(listen);
     let rep = run(
         &mut core,
         &mut source,
@@ -833,7 +652,12 @@ pub fn run_live(a: LiveArgs) -> Result<i32> {
         &opts,
         &stop,
         &mut |e| match e {
-            Event::Status(r) => status_with_loopback_note(r, listen, &mut told_loopback),
+            Event::Status(r) => {
+                eprintln!("{}", status_line(r));
+                if let Some(note) = loopback.check(r) {
+                    eprintln!("{note}");
+                }
+            }
             Event::Notice(n) => eprintln!("{}", notice_line(WHO, &n)),
         },
     )?;
@@ -844,8 +668,7 @@ pub fn run_live(a: LiveArgs) -> Result<i32> {
     Ok(live_status(&a, &core, &rep, stop.load(Ordering::SeqCst)))
 }
 
-/// The `--record` file of `mca live` (the longitudinal format's four columns for a
-/// longitudinal controller), its comment naming the input, the controller and the rate.
+/// The `--record` file of `mca live` ([`report::open_recorder`]).
 fn open_recorder(
     a: &LiveArgs,
     core: &Core,
@@ -856,35 +679,9 @@ fn open_recorder(
     let Some(p) = &a.record else {
         return Ok(None);
     };
-    let comment = format!(
-        "mca live recording: input {} on {listen}, {} ({}) at dt = {dt} s",
-        a.input,
-        core.controller_name(),
-        channels.describe()
-    );
-    Ok(Some(match channels {
-        ChannelSet::Longitudinal => {
-            mca_live::record::Recorder::create_longitudinal(p, dt, a.force, &comment)?
-        }
-        ChannelSet::Six => mca_live::record::Recorder::create(p, dt, a.force, &comment)?,
-    }))
-}
-
-/// A status line on stderr; once, after [`QUIET_LOOPBACK`] seconds without a datagram on a
-/// loopback `listen`, the note that a game on another machine cannot reach it.
-fn status_with_loopback_note(r: &Report, listen: SocketAddr, told: &mut bool) {
-    eprintln!("{}", status_line(r));
-    if r.counters.packets == 0 && r.elapsed >= QUIET_LOOPBACK && listen.ip().is_loopback() && !*told
-    {
-        *told = true;
-        eprintln!(
-            "note: live: no telemetry in {:.0} s on {listen}: a loopback address \
-             is reachable from this machine only; for a game on another machine or \
-             a console use --listen 0.0.0.0:{} and send to this machine's LAN address",
-            r.elapsed,
-            listen.port()
-        );
-    }
+    let name = core.controller_name();
+    let r = report::open_recorder(p, a.force, &a.input, listen, name, channels, dt)?;
+    Ok(Some(r))
 }
 
 /// The exit status of a live run (missed deadlines and a misconfigured input said on stderr);
@@ -1100,22 +897,34 @@ pub fn run_bench(a: BenchLiveArgs) -> Result<i32> {
     let _ = listener.join();
     let got = received.load(Ordering::Relaxed);
     let nbad = bad.load(Ordering::Relaxed);
+    print_bench(&a, &core, &rep, (sent, got, nbad));
+    Ok(bench_status(&rep, nbad))
+}
+
+/// The result of `mca bench-live` on stdout: the `--json` line, or the summary and what the
+/// stand-in game sent and the platform received (`(sent, got, bad)`).
+fn print_bench(a: &BenchLiveArgs, core: &Core, rep: &Report, (sent, got, bad): (u64, u64, u64)) {
     if a.json {
-        let counts = BenchCounts {
+        let bench = Bench {
+            telemetry_rate: a.telemetry_rate,
+            output: a.output.as_str(),
+            serial_baud: a.serial_pty.then_some(a.baud),
+            spin_us: a.common.spin_us,
+            rt_priority: a.common.rt_priority,
             sent,
             got,
-            bad: nbad,
+            bad,
         };
-        println!("{}", bench_json(&a, &core, &rep, counts));
+        let name = core.controller_name();
+        println!("{}", bench_json(name, core.controller(), rep, &bench));
     } else {
-        summary(&rep, true);
+        summary(rep, true);
         println!(
             "stand-in game sent {sent} packets, the loop accepted {}; the platform listener \
              received {got} of {} outputs",
             rep.counters.accepted, rep.counters.steps
         );
     }
-    Ok(bench_status(&rep, nbad))
 }
 
 /// The exit status of `mca bench-live` (damaged frames and missed deadlines said on stderr).
@@ -1196,42 +1005,6 @@ fn spawn_game(
             &done,
         )?;
         Ok(r.packets)
-    })
-}
-
-/// What the bench's game sent and its platform received (`bad`: frames of the wrong length).
-struct BenchCounts {
-    sent: u64,
-    got: u64,
-    bad: u64,
-}
-
-/// The `--json` line of `mca bench-live`.
-fn bench_json(a: &BenchLiveArgs, core: &Core, rep: &Report, n: BenchCounts) -> serde_json::Value {
-    let p = |x: &mca_live::stats::Percentiles| {
-        serde_json::json!({"p50_us": x.p50, "p90_us": x.p90, "p99_us": x.p99,
-            "p999_us": x.p999, "max_us": x.max, "mean_us": x.mean, "n": x.n})
-    };
-    serde_json::json!({
-        "controller": core.controller_name(), "dt": core.controller().dt(),
-        "channels": Channel::ALL.iter().zip(core.controller().active())
-            .filter(|(_, a)| *a).map(|(c, _)| c.name()).collect::<Vec<_>>(),
-        "duration_s": rep.elapsed, "steps": rep.counters.steps,
-        "missed_deadlines": rep.missed, "late_steps": rep.late,
-        "jitter": p(&rep.jitter), "work": p(&rep.work),
-        "telemetry_rate": a.telemetry_rate, "packets_sent": n.sent,
-        "packets_accepted": rep.counters.accepted, "outputs_received": n.got,
-        "outputs_bad": n.bad,
-        "output": a.output.as_str(),
-        "to": if a.serial_pty { "serial-pty" } else { "udp" },
-        "baud": a.serial_pty.then_some(a.baud),
-        "packets_dropped": rep.counters.dropped(),
-        "dropped": rep.counters.drop_reasons().iter()
-            .map(|(k, n)| (k.replace(' ', "_"), serde_json::json!(n)))
-            .collect::<serde_json::Map<_, _>>(),
-        "send_errors": rep.counters.send_errors, "send_refused": rep.counters.send_refused,
-        "losses": rep.counters.losses, "spin_us": a.common.spin_us,
-        "rt_priority": a.common.rt_priority,
     })
 }
 

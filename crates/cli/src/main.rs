@@ -701,62 +701,6 @@ fn write_simulation(
     Ok(())
 }
 
-/// The summary of a simulation on stdout.
-fn print_simulation(
-    a: &SimulateArgs,
-    cfg: &ValidatedConfig,
-    scenario: &Scenario,
-    m: &mca_cueing::Metrics,
-    out: &std::path::Path,
-) {
-    let cc = |c: Option<f64>| c.map_or("n/a".into(), |v| format!("{v:.4}"));
-    if a.algorithm == AlgorithmArg::Washout {
-        println!(
-            "{} ({} samples), classical washout filter",
-            scenario.name(),
-            scenario.len()
-        );
-    } else {
-        println!(
-            "{} ({} samples), Np={} Nc={}, {} solver, {} reference",
-            scenario.name(),
-            scenario.len(),
-            cfg.np(),
-            cfg.nc(),
-            cfg.solver().as_str(),
-            cfg.reference().as_str()
-        );
-    }
-    println!(
-        "RMSE w_hat {:.5} rad/s (CC {}), RMSE f_hat {:.5} m/s^2 (CC {})",
-        m.rmse_w_hat,
-        cc(m.cc_w_hat),
-        m.rmse_f_hat,
-        cc(m.cc_f_hat)
-    );
-    println!(
-        "peak |x| {:.4} m ({:.0}%), |v| {:.4} m/s ({:.1}%), |theta| {:.4} rad ({:.0}%); violations {}, infeasible steps {}, envelope steps {}, implausible samples {}, hexapod leg violations {}",
-        m.peak_x,
-        100.0 * m.usage_x,
-        m.peak_v,
-        100.0 * m.usage_v,
-        m.peak_theta,
-        100.0 * m.usage_theta,
-        m.workspace_violations,
-        m.infeasible_steps,
-        m.envelope_steps,
-        m.implausible_samples,
-        m.hexapod.as_ref().map_or(0, |h| h.violations)
-    );
-    println!(
-        "step time median {:.1} us, p99 {:.1} us, max {:.1} us; wrote {}",
-        m.step_us.median,
-        m.step_us.p99,
-        m.step_us.max,
-        out.display()
-    );
-}
-
 fn cmd_simulate(a: SimulateArgs) -> Result<i32> {
     let (chosen, scenario_arg) = platform::choose_one(
         &a.channels,
@@ -828,7 +772,9 @@ fn cmd_simulate(a: SimulateArgs) -> Result<i32> {
     write_simulation(&mut st, &a, &cfg, &scenario, &sim, &status)?;
     st.commit()?;
     drop(ticker);
-    print_simulation(&a, &cfg, &scenario, &sim.metrics, &out);
+    let washout = a.algorithm == AlgorithmArg::Washout;
+    let summary = mca_cueing::summary::longitudinal_summary;
+    print!("{}", summary(washout, &cfg, &scenario, &sim.metrics, &out));
     let m = &sim.metrics;
     Ok(Safety::of(m).report("simulate", scenario.len()))
 }

@@ -18,8 +18,8 @@ use mca_cueing::{Channel, CueingConfig, ReferenceMode, SolverKind, ValidatedConf
 use mca_tuning::omct::{
     AlgorithmReport, Axis, Omct, OmctFile, OmctReport, OmctSettings, OmctTest, TestReport,
 };
-use std::io::Write;
-use std::path::{Path, PathBuf};
+use mca_tuning::omct_report;
+use std::path::PathBuf;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 /// Which algorithms `mca omct` measures.
@@ -443,7 +443,8 @@ pub fn run(a: OmctArgs) -> Result<i32> {
         .filter(|t| cf.channels.contains(&t.channel()))
         .collect();
 
-    write_csv(&mut st, &reports)?;
+    let texts = measured(&reports);
+    std::fs::write(st.path("omct.csv"), omct_report::omct_csv(&texts))?;
     write_json(
         &mut st,
         &a,
@@ -454,24 +455,21 @@ pub fn run(a: OmctArgs) -> Result<i32> {
         code,
     )?;
     // Bode sheets.
-    let series: Vec<(&str, &OmctReport)> = reports
-        .iter()
-        .map(|(l, r, _)| (l.label.as_str(), r))
-        .collect();
+    let series: Vec<(&str, &OmctReport)> = texts.iter().map(|m| (m.label, m.report)).collect();
     for &test in &tests {
         mca_plot::bode(&st.path(&format!("{}.svg", test.id())), test, &series)?;
     }
     st.commit()?;
 
-    print_summary(
-        &a.out,
-        &reports,
-        &cf.channels,
-        &tests,
-        omcts[0].settings(),
-        &axes,
+    let of = omct_report::SummaryOf {
+        channels: &cf.channels,
+        tests: &tests,
+        settings: omcts[0].settings(),
+        axes: &axes,
         elapsed,
-    );
+        out: &a.out,
+    };
+    print!("{}", omct_report::summary(&texts, &of));
     Ok(code)
 }
 
@@ -594,153 +592,29 @@ fn safety(reports: &[Measured<'_>]) -> i32 {
         };
         let steps: usize = r.runs.iter().map(|x| x.plan.samples()).sum();
         code = status::worst(code, safety.report(&format!("omct: {}", line.label), steps));
-        let limited: Vec<_> = r.runs.iter().filter(|x| x.limited_steps > 0).collect();
-        if !limited.is_empty() {
-            let window: usize = limited.iter().map(|x| x.plan.analysis).sum();
-            let steps: usize = limited.iter().map(|x| x.limited_steps).sum();
-            eprintln!(
-                "warning: omct: {}: a limit acted in {} of {} runs ({steps} of their {window} \
-                 analysed steps; e.g. its limit `{}` acted in the {} run at the input frequency \
-                 ω = {:.4} rad/s): those points are describing functions of the amplitude, not \
-                 the linear response; lower the input's amplitude (--{}-amplitude) to measure \
-                 the linear one",
-                line.label,
-                limited.len(),
-                r.runs.len(),
-                limited[0].peak_limit.as_deref().unwrap_or("a limit"),
-                limited[0].input.as_str(),
-                limited[0].frequency,
-                limited[0].input.as_str(),
-            );
+        let m = omct_report::Measured {
+            label: &line.label,
+            report: r,
+            seconds: 0.0,
+        };
+        if let Some(w) = omct_report::limit_warning(&m) {
+            eprintln!("{w}");
         }
     }
 
     code
 }
 
-/// `omct.csv`: one row per test, algorithm and frequency.
-fn write_csv(st: &mut output::Staging, reports: &[Measured<'_>]) -> Result<()> {
-    let mut w = st.create("omct.csv")?;
-    writeln!(
-        w,
-        "test,algorithm,frequency_rad_s,gain,gain_db,phase_deg,distortion,settling,re,im,\
-             input,amplitude,limited_steps,peak_limit_usage,peak_limit,envelope_steps,\
-             infeasible_steps,workspace_violations,channel"
-    )?;
-    for (line, r, _) in reports {
-        for p in &r.points {
-            let run = r.run_of(p);
-            let opt = |v: Option<f64>| v.map_or(String::new(), |v| format!("{v:e}"));
-            writeln!(
-                w,
-                "{},{},{},{:e},{},{},{},{},{:e},{:e},{},{},{},{},{},{},{},{},{}",
-                p.test.id(),
-                line.label,
-                p.frequency,
-                p.gain,
-                if p.gain > 0.0 {
-                    format!("{:.4}", p.gain_db())
-                } else {
-                    String::new()
-                },
-                p.phase_deg.map_or(String::new(), |v| format!("{v:.4}")),
-                opt(p.distortion),
-                opt(p.settling),
-                p.re,
-                p.im,
-                p.test.input().as_str(),
-                run.map_or(f64::NAN, |x| x.amplitude),
-                run.map_or(0, |x| x.limited_steps),
-                run.map_or(f64::NAN, |x| x.peak_limit_usage),
-                run.and_then(|x| x.peak_limit.clone()).unwrap_or_default(),
-                run.map_or(0, |x| x.envelope_steps),
-                run.map_or(0, |x| x.infeasible_steps),
-                run.map_or(0, |x| x.workspace_violations),
-                p.test.channel(),
-            )?;
-        }
-    }
-    w.flush()?;
-    Ok(())
-}
-
-/// The summary on stdout: each algorithm, then the direct and cross-coupling tests, one table
-/// each.
-fn print_summary(
-    out: &Path,
-    reports: &[Measured<'_>],
-    channels: &[Channel],
-    tests: &[OmctTest],
-    settings: &OmctSettings,
-    axes: &[Axis],
-    elapsed: f64,
-) {
-    println!(
-        "OMCT of {} on the {} channel{} at {} frequencies (amplitudes {}) in {:.1} s → {}",
-        reports
-            .iter()
-            .map(|(l, ..)| l.label.as_str())
-            .collect::<Vec<_>>()
-            .join(", "),
-        channels
-            .iter()
-            .map(|c| c.name())
-            .collect::<Vec<_>>()
-            .join(", "),
-        if channels.len() > 1 { "s" } else { "" },
-        settings.frequencies.len(),
-        axes.iter()
-            .map(|&x| format!("{} {} {}", x.as_str(), settings.amplitude(x), x.unit()))
-            .collect::<Vec<_>>()
-            .join(", "),
-        elapsed,
-        out.display()
-    );
-    for (line, r, secs) in reports {
-        let peak = r
-            .runs
-            .iter()
-            .max_by(|x, y| x.peak_limit_usage.total_cmp(&y.peak_limit_usage));
-        println!(
-            "  {}: {:.1} s, {}, peak limit use {:.2}{}, max distortion {:.1e}, max settling {:.1e}",
-            line.label,
-            secs,
-            if r.is_linear() {
-                "linear (no limit acted)"
-            } else {
-                "LIMITS ACTED (describing function)"
-            },
-            peak.map_or(0.0, |p| p.peak_limit_usage),
-            peak.and_then(|p| p.peak_limit.as_ref())
-                .map_or(String::new(), |l| format!(" ({l})")),
-            r.max_distortion(),
-            r.max_settling()
-        );
-    }
-    for &test in tests.iter().filter(|t| !t.is_sensed()) {
-        println!("\n{}", test.description());
-        let mut head = String::from("| ω (rad/s) |");
-        let mut rule = String::from("|---:|");
-        for (line, ..) in reports {
-            head.push_str(&format!(" {} gain | phase (°) |", line.label));
-            rule.push_str("---:|---:|");
-        }
-        println!("{head}\n{rule}");
-        for (i, w) in settings.frequencies.iter().enumerate() {
-            let mut row = format!("| {w:.3} |");
-            for (_, r, _) in reports {
-                match r.point(test, i) {
-                    Some(p) => row.push_str(&format!(
-                        " {:.4} | {} |",
-                        p.gain,
-                        p.phase_deg.map_or("—".into(), |v| format!("{v:.1}"))
-                    )),
-                    None => row.push_str(" — | — |"),
-                }
-            }
-            println!("{row}");
-        }
-    }
+/// The reports as the text reports see them.
+fn measured<'a>(reports: &'a [Measured<'_>]) -> Vec<omct_report::Measured<'a>> {
+    reports
+        .iter()
+        .map(|(line, r, secs)| omct_report::Measured {
+            label: &line.label,
+            report: r,
+            seconds: *secs,
+        })
+        .collect()
 }
 
 /// Time of the MPC's limit check per analysed step, per entry of its `m × n` constraint matrix

@@ -32,15 +32,7 @@ pub fn stderr_is_terminal() -> bool {
     std::io::stderr().is_terminal()
 }
 
-/// `mm:ss` (or `h:mm:ss`).
-pub fn clock(d: Duration) -> String {
-    let s = d.as_secs();
-    if s >= 3600 {
-        format!("{}:{:02}:{:02}", s / 3600, (s / 60) % 60, s % 60)
-    } else {
-        format!("{:02}:{:02}", s / 60, s % 60)
-    }
-}
+pub use mca_live::report::clock;
 
 /// The time left for `len − pos` more items at the mean rate so far (`elapsed / pos` per item);
 /// `None` before the first item or after the last. Tuning candidates arrive a generation at a

@@ -25,12 +25,12 @@ use crate::status::{self, Safety};
 use crate::{AlgorithmArg, ReadArgs, cost, plots};
 use anyhow::{Context, Result, bail};
 use mca_cueing::lap::LAP_DURATION;
-use mca_cueing::report::{SixDofRunReport, StepTiming, axis_names};
+use mca_cueing::report::{SixDofRunReport, StepTiming};
 use mca_cueing::runner::timed;
 use mca_cueing::scenario::ReadOptions;
 use mca_cueing::sixdof::{self, SixDof, SixDofConfig, SixDofRun, ValidatedSixDof};
+use mca_cueing::summary;
 use mca_cueing::{Channel, CueingError, MotionScenario, MpcCueing, WashoutConfig};
-use mca_tuning::comparison::Verdict;
 use mca_tuning::six_dof_comparison::SixDofComparison;
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -373,48 +373,6 @@ fn report(run: &SixDofRun, who: &str, samples: usize) -> i32 {
     status::worst(code, pose.report(&format!("{who} (pose)"), samples))
 }
 
-/// `1.2345` or `n/a`.
-fn cc(v: Option<f64>) -> String {
-    v.map_or("n/a".into(), |v| format!("{v:.4}"))
-}
-
-/// Print the per-channel summary of a run.
-fn print_summary(run: &SixDofRun) {
-    println!(
-        "{:<13} {:>11} {:>8} {:>11} {:>8} {:>16} {:>16} {:>5} {:>5} {:>5}",
-        "channel",
-        "f_hat RMSE",
-        "f_hat CC",
-        "w_hat RMSE",
-        "w_hat CC",
-        "peak trans (use)",
-        "peak rot (use)",
-        "viol",
-        "inf",
-        "env"
-    );
-    for c in Channel::ALL {
-        let m = run.metrics(c);
-        let (t, r) = axis_names(c);
-        let peak = |name: Option<&str>, v: f64, u: f64| {
-            name.map_or("—".to_string(), |_| format!("{v:.4} ({:.0}%)", 100.0 * u))
-        };
-        println!(
-            "{:<13} {:>11.5} {:>8} {:>11.5} {:>8} {:>16} {:>16} {:>5} {:>5} {:>5}",
-            c.name(),
-            m.rmse_f_hat,
-            cc(m.cc_f_hat),
-            m.rmse_w_hat,
-            cc(m.cc_w_hat),
-            peak(t, m.peak_x, m.usage_x),
-            peak(r, m.peak_theta, m.usage_theta),
-            m.workspace_violations,
-            m.infeasible_steps,
-            m.envelope_steps
-        );
-    }
-}
-
 /// Every file `simulate --channels all` can write (the SVGs also with `--no-plots`: `--force` replaces an
 /// earlier run's results as a whole, and without it they count as results).
 fn simulate6_files() -> Vec<String> {
@@ -467,52 +425,6 @@ fn write_simulate6(
     Ok(())
 }
 
-/// The summary of `simulate --channels all` on stdout.
-fn print_simulate6(
-    algorithm: AlgorithmArg,
-    cfg: &ValidatedSixDof,
-    scenario: &MotionScenario,
-    run: &SixDofRun,
-    out: &Path,
-) {
-    let n = scenario.len();
-    let act = cfg.geometry().actuators();
-    let l = cfg.channel(Channel::Longitudinal);
-    match algorithm {
-        AlgorithmArg::Washout => println!(
-            "{} ({n} samples), 6-DoF classical washout filter",
-            scenario.name()
-        ),
-        AlgorithmArg::Mpc => println!(
-            "{} ({n} samples), 6-DoF MPC, longitudinal Np={} Nc={}, {} solver, {} reference",
-            scenario.name(),
-            l.np(),
-            l.nc(),
-            l.solver().as_str(),
-            l.reference().as_str()
-        ),
-    }
-    print_summary(run);
-    let t = StepTiming::of(&run.step_us);
-    println!(
-        "pose: {} cartesian violations, {} leg violations; legs {:.4}–{:.4} m (stroke {:.4}–{:.4} m)",
-        run.cartesian_violations,
-        run.leg_violations,
-        run.leg_range.0,
-        run.leg_range.1,
-        act.min_length,
-        act.max_length
-    );
-    println!(
-        "6-DoF step time median {:.1} us, p90 {:.1} us, p99 {:.1} us, max {:.1} us; wrote {}",
-        t.median,
-        t.p90,
-        t.p99,
-        t.max,
-        out.display()
-    );
-}
-
 /// `mca simulate` of the four channels.
 pub(crate) fn run_simulate(a: SixSimulate) -> Result<i32> {
     if let Some(p) = &a.write_config {
@@ -562,52 +474,12 @@ pub(crate) fn run_simulate(a: SixSimulate) -> Result<i32> {
     )?;
     st.commit()?;
     drop(ticker);
-    print_simulate6(a.algorithm, &cfg, &scenario, &run, out);
+    let washout = a.algorithm == AlgorithmArg::Washout;
+    print!(
+        "{}",
+        summary::simulate_summary(washout, &cfg, &scenario, &run, out)
+    );
     Ok(report(&run, "simulate", n))
-}
-
-/// The comparison on stdout: per channel the MPC's and the washout's values and the winners.
-fn print_compare6(
-    scenario: &MotionScenario,
-    mpc: &SixDofRun,
-    wo: &SixDofRun,
-    table: &[(Channel, [Verdict; 4])],
-    out: &Path,
-) {
-    let n = scenario.len();
-    let o = |v: Option<f64>| v.map_or("n/a".to_string(), |v| format!("{v:.4}"));
-    println!(
-        "{} ({n} samples): 6-DoF MPC ({}) vs washout",
-        scenario.name(),
-        mpc.algorithm
-    );
-    println!(
-        "{:<13} {:>17} {:>17} {:>17} {:>17}   winners: f_hat RMSE, f_hat CC, w_hat RMSE, w_hat CC",
-        "channel", "f_hat RMSE", "f_hat CC", "w_hat RMSE", "w_hat CC"
-    );
-    let pair = |m: String, w: String| format!("{m} / {w}");
-    for (c, wins) in table {
-        let (mm, mw) = (mpc.metrics(*c), wo.metrics(*c));
-        println!(
-            "{:<13} {:>17} {:>17} {:>17} {:>17}   {}, {}, {}, {}",
-            c.name(),
-            pair(
-                format!("{:.4}", mm.rmse_f_hat),
-                format!("{:.4}", mw.rmse_f_hat)
-            ),
-            pair(o(mm.cc_f_hat), o(mw.cc_f_hat)),
-            pair(
-                format!("{:.5}", mm.rmse_w_hat),
-                format!("{:.5}", mw.rmse_w_hat)
-            ),
-            pair(o(mm.cc_w_hat), o(mw.cc_w_hat)),
-            wins[0],
-            wins[1],
-            wins[2],
-            wins[3]
-        );
-    }
-    println!("(MPC/washout); wrote {}", out.join("compare6.md").display());
 }
 
 /// The files `compare --channels all` writes.
@@ -651,7 +523,7 @@ pub(crate) fn run_compare(a: SixCompare) -> Result<i32> {
         serde_json::to_string_pretty(&report)?,
     )?;
     st.commit()?;
-    print_compare6(&scenario, &mpc, &wo, &report.winners(), &a.out);
+    print!("{}", report.summary(&a.out));
     Ok(code)
 }
 

@@ -31,6 +31,8 @@
 //! * [`ClosedLoop`] / [`simulate`] / [`run_closed_loop`]: the offline runner for any
 //!   [`CueingAlgorithm`]; [`Metrics`]: RMSE and correlation of the sensations (Table IV), workspace
 //!   use ([`metrics::workspace_violation`], the one workspace rule), threshold time, per-step timing.
+//! * [`mod@report`]: the typed `metrics.json` of a run; [`mod@summary`]: the printed summary of a
+//!   6-DoF run.
 //! * [`StepObserver`]: one way to watch either closed loop (one channel,
 //!   [`ClosedLoop::run_observed`] / [`simulate_observed`], or the 6-DoF platform,
 //!   [`sixdof::run_observed`]) step by step — progress, a window of recording, per-step statistics
@@ -99,6 +101,7 @@ pub mod report;
 pub mod runner;
 pub mod scenario;
 pub mod sixdof;
+pub mod summary;
 pub mod washout;
 
 pub use algorithm::{AlgorithmKind, CueingAlgorithm, PlatformCommand, StepDiagnostics};

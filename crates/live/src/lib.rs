@@ -20,6 +20,8 @@
 //!   controller as the 6-DoF algorithm with one active channel.
 //! * [`rt`]: the deterministic [`rt::Core`] and the real-time [`rt::run`] with its
 //!   [`rt::Clock`]; [`safety`]: ramp, loss, neutral return; [`record`]: `--record`.
+//! * [`report`]: what the loop tells its operator: status line, notices, summary, the
+//!   problems a run survived, the bench's `--json` line.
 //!
 //! ```
 //! use mca_cueing::sixdof::SixDofConfig;
@@ -53,6 +55,7 @@ pub mod formats;
 pub mod generic;
 pub mod record;
 pub mod replay;
+pub mod report;
 pub mod rt;
 pub mod safety;
 pub mod serial;

@@ -6,6 +6,8 @@
 //!   surge and pitch with the configured limits `±x_max`, `±θ_max` drawn dashed), and
 //!   [`channel_sensations`] for one channel of a 6-DoF run;
 //! * [`pareto`]: the front of a two-objective tuning with marked points;
+//! * [`study`]: the other figures of `mca study` (the runs' convergence, the box plot of their
+//!   best fitness, the drive's vehicle signals);
 //! * [`bode`]: one Objective Motion Cueing Test sheet (gain over phase against frequency, one
 //!   line per algorithm, hollow markers where a limit acted).
 //!
@@ -25,6 +27,7 @@
 #![warn(missing_docs)]
 
 mod bode;
+pub mod study;
 mod time;
 
 pub use bode::bode;
@@ -43,6 +46,14 @@ pub enum PlotError {
         plot: String,
         /// The backend's message.
         reason: String,
+    },
+    /// A plot was given nothing to draw (the plot and what it lacks).
+    #[error("{plot}: no {what}")]
+    Empty {
+        /// The plot.
+        plot: String,
+        /// What it was given none of (`runs`).
+        what: &'static str,
     },
     /// The finished SVG could not be written.
     #[error("writing {}: {reason}", path.display())]

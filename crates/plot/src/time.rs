@@ -228,7 +228,7 @@ fn legend_width(labels: &[&str]) -> u32 {
     20 + LEGEND_SAMPLE as u32 + 10 + 7 * chars + 10
 }
 
-fn plot_err(what: &str) -> impl Fn(&dyn std::fmt::Display) -> PlotError + '_ {
+pub(crate) fn plot_err(what: &str) -> impl Fn(&dyn std::fmt::Display) -> PlotError + '_ {
     move |e| PlotError::Draw {
         plot: what.to_string(),
         reason: e.to_string(),

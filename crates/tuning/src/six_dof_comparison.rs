@@ -1,6 +1,7 @@
 //! The 6-DoF MPC against the 6-DoF washout on one drive, per channel (`mca compare --channels
 //! all`): the typed report [`SixDofComparison`] (`compare6.json`) and its Markdown
-//! ([`SixDofComparison::markdown`], `compare6.md`).
+//! ([`SixDofComparison::markdown`], `compare6.md`) and the summary it prints
+//! ([`SixDofComparison::summary`]).
 
 use crate::comparison::{MpcAgainstWashout, Verdict};
 use mca_cueing::report::PoseChecks;
@@ -9,6 +10,7 @@ use mca_cueing::{Channel, MotionScenario, WashoutConfig};
 use serde::Serialize;
 use std::collections::BTreeMap;
 use std::fmt::Write;
+use std::path::Path;
 
 /// The pose checks of both algorithms.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
@@ -155,5 +157,52 @@ impl<'a> SixDofComparison<'a> {
             m.cartesian_violations, m.leg_violations, w.cartesian_violations, w.leg_violations
         );
         md
+    }
+
+    /// The summary on stdout (lines ending in `\n`): the drive, then per channel the MPC's and
+    /// the washout's RMSE and CC of both sensations (`MPC / washout`) and the winners, then
+    /// where `compare6.md` went in `out`.
+    pub fn summary(&self, out: &Path) -> String {
+        let mut s = String::new();
+        let _ = writeln!(
+            s,
+            "{} ({} samples): 6-DoF MPC ({}) vs washout",
+            self.scenario, self.samples, self.mpc
+        );
+        let _ = writeln!(
+            s,
+            "{:<13} {:>17} {:>17} {:>17} {:>17}   winners: f_hat RMSE, f_hat CC, w_hat RMSE, w_hat CC",
+            "channel", "f_hat RMSE", "f_hat CC", "w_hat RMSE", "w_hat CC"
+        );
+        let pair = |m: String, w: String| format!("{m} / {w}");
+        for (c, wins) in self.winners() {
+            let p = self.channel(c);
+            let (mm, mw) = (p.mpc, p.washout);
+            let _ = writeln!(
+                s,
+                "{:<13} {:>17} {:>17} {:>17} {:>17}   {}, {}, {}, {}",
+                c.name(),
+                pair(
+                    format!("{:.4}", mm.rmse_f_hat),
+                    format!("{:.4}", mw.rmse_f_hat)
+                ),
+                pair(cc(mm.cc_f_hat), cc(mw.cc_f_hat)),
+                pair(
+                    format!("{:.5}", mm.rmse_w_hat),
+                    format!("{:.5}", mw.rmse_w_hat)
+                ),
+                pair(cc(mm.cc_w_hat), cc(mw.cc_w_hat)),
+                wins[0],
+                wins[1],
+                wins[2],
+                wins[3]
+            );
+        }
+        let _ = writeln!(
+            s,
+            "(MPC/washout); wrote {}",
+            out.join("compare6.md").display()
+        );
+        s
     }
 }

@@ -106,3 +106,77 @@ fn the_six_dof_report_reads_back_as_the_run() {
         serde_json::to_value(washout.channel).unwrap()
     );
 }
+
+/// The printed summary of a 6-DoF run (`mca_cueing::summary`): a row per channel in order,
+/// `—` for the half a channel lacks, and the pose line's counts are the run's.
+#[test]
+fn the_six_dof_summary_has_a_row_per_channel_and_the_run_s_counts() {
+    let cfg = SixDofConfig::default()
+        .with_horizons(60, 3)
+        .validate()
+        .unwrap();
+    let drive = MotionScenario::builtin_lap(cfg.dt())
+        .unwrap()
+        .truncated(300)
+        .unwrap();
+    let washout = mca_cueing::WashoutConfig::default();
+    let run = sixdof::run(&mut sixdof::washout(&cfg, &washout).unwrap(), &drive, &cfg).unwrap();
+    let table = mca_cueing::summary::channel_table(&run);
+    let rows: Vec<&str> = table.lines().collect();
+    assert_eq!(rows.len(), 1 + Channel::ALL.len());
+    assert!(rows[0].starts_with("channel "), "{table}");
+    for (row, c) in rows[1..].iter().zip(Channel::ALL) {
+        assert!(row.starts_with(c.name()), "{row}");
+        // The vertical channel has no rotation, the yaw channel no translation.
+        let dashes = row.matches('—').count();
+        let want = usize::from(matches!(c, Channel::Vertical | Channel::Yaw));
+        assert_eq!(dashes, want, "{row}");
+    }
+    let out = std::path::Path::new("out-dir");
+    let s = mca_cueing::summary::simulate_summary(true, &cfg, &drive, &run, out);
+    assert!(
+        s.starts_with(&format!(
+            "{} (300 samples), 6-DoF classical washout filter\n",
+            drive.name()
+        )),
+        "{s}"
+    );
+    assert!(s.contains(&table), "{s}");
+    let pose = format!(
+        "pose: {} cartesian violations, {} leg violations;",
+        run.cartesian_violations, run.leg_violations
+    );
+    assert!(s.contains(&pose), "{s}");
+    assert!(s.ends_with("; wrote out-dir\n"), "{s}");
+}
+
+/// The printed summary of a longitudinal run: the headline names the horizons, the counts and
+/// peaks are the run's metrics.
+#[test]
+fn the_longitudinal_summary_shows_the_run_s_metrics() {
+    let cfg = CueingConfig::default()
+        .validate()
+        .unwrap()
+        .with_horizons(60, 3)
+        .unwrap();
+    let drive = Scenario::builtin(cfg.dt()).unwrap().truncated(300).unwrap();
+    let sim = mca_cueing::simulate(&cfg, &drive).unwrap();
+    let m = &sim.metrics;
+    let out = std::path::Path::new("o");
+    let s = mca_cueing::summary::longitudinal_summary(false, &cfg, &drive, m, out);
+    let lines: Vec<&str> = s.lines().collect();
+    assert_eq!(lines.len(), 4, "{s}");
+    assert!(lines[0].starts_with(&format!("{} (300 samples), Np=60 Nc=3, ", drive.name())));
+    assert!(lines[1].starts_with(&format!("RMSE w_hat {:.5} rad/s", m.rmse_w_hat)));
+    let counts = format!(
+        "violations {}, infeasible steps {}, envelope steps {}",
+        m.workspace_violations, m.infeasible_steps, m.envelope_steps
+    );
+    assert!(lines[2].contains(&counts), "{s}");
+    assert!(lines[3].ends_with("; wrote o"), "{s}");
+    let w = mca_cueing::summary::longitudinal_summary(true, &cfg, &drive, m, out);
+    assert!(w.starts_with(&format!(
+        "{} (300 samples), classical washout filter\n",
+        drive.name()
+    )));
+}

@@ -105,3 +105,44 @@ fn the_report_reads_back_as_the_two_runs() {
         Some(mpc.leg_violations as u64)
     );
 }
+
+/// The printed summary: a row per channel with both runs' RMSE of the specific force
+/// (`MPC / washout`, 4 decimals) and the winners computed by hand.
+#[test]
+fn the_summary_has_both_runs_values_and_the_winners_per_channel() {
+    let cfg = SixDofConfig::default()
+        .with_horizons(60, 3)
+        .validate()
+        .unwrap();
+    let drive = MotionScenario::builtin_lap(cfg.dt())
+        .unwrap()
+        .truncated(300)
+        .unwrap();
+    let wcfg = WashoutConfig::default();
+    let mpc = sixdof::simulate(&cfg, &drive).unwrap();
+    let wo = sixdof::run(&mut sixdof::washout(&cfg, &wcfg).unwrap(), &drive, &cfg).unwrap();
+    let cmd = vec!["compare".to_string()];
+    let report = SixDofComparison::new(&cmd, &drive, &cfg, &wcfg, (&mpc, &wo), 0);
+    let s = report.summary(std::path::Path::new("dir"));
+    let lines: Vec<&str> = s.lines().collect();
+    assert_eq!(lines.len(), 3 + Channel::ALL.len(), "{s}");
+    assert_eq!(
+        lines[0],
+        format!(
+            "{} (300 samples): 6-DoF MPC ({}) vs washout",
+            drive.name(),
+            mpc.algorithm
+        )
+    );
+    for (line, c) in lines[2..].iter().zip(Channel::ALL) {
+        let (m, w) = (mpc.metrics(c), wo.metrics(c));
+        assert!(line.starts_with(c.name()), "{line}");
+        let rmse = format!("{:.4} / {:.4}", m.rmse_f_hat, w.rmse_f_hat);
+        assert!(line.contains(&rmse), "{line}");
+        assert!(line.ends_with(&by_hand(m, w).join(", ")), "{line}");
+    }
+    assert_eq!(
+        lines[lines.len() - 1],
+        "(MPC/washout); wrote dir/compare6.md"
+    );
+}
