@@ -188,11 +188,12 @@ def cmp_tree(a, b, tol, where, out):
         out.append(f"{where}: {a!r} against {b!r}")
 
 
-def md_lines(path):
-    """The lines of a Markdown file without wall-time lines, and table cells under a timing
-    header (e.g. `step (µs)`) blanked."""
+def md_lines(path, side_dir):
+    """The lines of a Markdown file without wall-time lines, table cells under a timing
+    header (e.g. `step (µs)`) blanked, and the side's own output directory (`side_dir`, which
+    a report's `Command:` line names) written as `{out}`."""
     lines, skip = [], set()
-    for x in open(path).read().splitlines():
+    for x in open(path).read().replace(side_dir, "{out}").splitlines():
         if MD_SKIP.search(x) and not x.startswith("|"):
             continue
         if x.startswith("|"):
@@ -211,8 +212,8 @@ def md_lines(path):
     return lines
 
 
-def cmp_md(pa, pb, out):
-    la, lb = md_lines(pa), md_lines(pb)
+def cmp_md(pa, pb, da, db, out):
+    la, lb = md_lines(pa, da), md_lines(pb, db)
     if la != lb:
         for i, (x, y) in enumerate(zip(la, lb)):
             if x != y:
@@ -259,7 +260,7 @@ def compare_dirs(da, db, tol, out):
         elif ext == ".toml":
             cmp_tree(tomllib.load(open(pa, "rb")), tomllib.load(open(pb, "rb")), tol, rel, out)
         elif ext == ".md":
-            cmp_md(pa, pb, out)
+            cmp_md(pa, pb, da, db, out)
         elif ext == ".npy":
             cmp_npy(pa, pb, tol, out)
 
