@@ -25,7 +25,7 @@
 //!
 //! The lateral channel's rotation is the *negative* roll so that `f_y = a_y − gφ = a + gρ` has
 //! the longitudinal form: a lateral recording then gives exactly the longitudinal channel's
-//! commands with `a_y ↔ a_x`, `−ω_φ ↔ ω_θ` (test `tests/cueing/six_dof.rs`). The vertical and yaw
+//! commands with `a_y ↔ a_x`, `−ω_φ ↔ ω_θ` (test `tests/cueing/sixdof.rs`). The vertical and yaw
 //! channels have no tilt (`g_c = 0`), so their plant separates into the translation and the
 //! rotation half; the unused half is driven by zero and stays at rest (the QP is separable and its
 //! optimum for that half is exactly zero from rest), and its command is not sent.

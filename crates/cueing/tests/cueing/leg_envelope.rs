@@ -350,7 +350,7 @@ proptest! {
     /// independent dense check.
     #[test]
     fn garbage_leaves_every_state_stoppable(
-        rows in proptest::collection::vec(proptest::array::uniform9(crate::six_dof::any_input::wild()), 1..25),
+        rows in proptest::collection::vec(proptest::array::uniform9(crate::sixdof::any_input::wild()), 1..25),
         hold in 1usize..25,
     ) {
         let cfg = legs(60, 3);

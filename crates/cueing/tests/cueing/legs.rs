@@ -304,7 +304,7 @@ fn the_built_in_drives_keep_every_leg_inside() {
     }
 }
 
-use crate::six_dof::any_input::{drive_garbage, wild};
+use crate::sixdof::any_input::{drive_garbage, wild};
 
 proptest! {
     #![proptest_config(ProptestConfig { cases: 16, failure_persistence: None, ..ProptestConfig::default() })]

@@ -31,7 +31,7 @@ mod prior_alloc;
 mod report;
 mod scenario;
 mod scenario_reader;
-mod six_dof;
+mod sixdof;
 mod tilt;
 mod washout;
 mod washout_prior;

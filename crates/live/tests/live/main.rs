@@ -18,5 +18,5 @@ mod neutral;
 #[cfg(unix)]
 mod serial;
 mod sink;
-mod six_dof;
+mod sixdof;
 mod udp;
