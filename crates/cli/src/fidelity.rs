@@ -14,11 +14,13 @@ use crate::drives::{self, Drive};
 use crate::output::{self, Input};
 use crate::tune::{Method, Progress, RESULT_FILES, Results, TuneArgs, TuneTarget};
 use crate::{cost, plots, status, tune};
-use anyhow::{Context, Result, bail};
+use anyhow::{Context, Result, anyhow, bail};
 use mca_cueing::{CueingConfig, Scenario, WashoutConfig};
 use mca_metaheuristics::EvalCache;
+use mca_tuning::TuningError;
 use mca_tuning::fidelity::{
-    Candidate, FidelityProblem, FidelitySettings, Param, Score, target_params,
+    Candidate, ChannelParams, FidelityProblem, FidelitySettings, HorizonBounds, Param, ParamRange,
+    Score, apply_span, target_params_on,
 };
 use mca_tuning::fidelity_runs::{
     self, Baselines, Experiment, FailedFidelityRun, FidelityLedger as Ledger, FidelityResult,
@@ -26,7 +28,7 @@ use mca_tuning::fidelity_runs::{
 };
 use mca_tuning::ledger::{Outcome, RunEvent, RunObserver};
 use mca_tuning::run_csv::{fidelity_convergence_csv, fidelity_runs_csv, pareto_csv};
-use mca_tuning::study::{Algo, StudySettings};
+use mca_tuning::study::StudySettings;
 use std::sync::Arc;
 use std::time::Instant;
 
@@ -48,61 +50,6 @@ const HORIZON_BOUNDS: [(&str, &str); 4] = [
     ("nc_min", "--nc-min"),
     ("nc_max", "--nc-max"),
 ];
-
-/// The channel of a base configuration file: `--channel`'s, which the file may state
-/// (`channel = "…"`) or leave at the default.
-fn own_channel(
-    file: mca_cueing::Channel,
-    wanted: mca_cueing::Channel,
-    flag: &str,
-) -> Result<mca_cueing::Channel> {
-    if file != wanted && file != mca_cueing::Channel::default() {
-        bail!("{flag} configures the {file} channel, but --channel is {wanted}");
-    }
-    Ok(wanted)
-}
-
-/// What a search variable needs of the channel to act on it: `Some("tilt")` (tilt
-/// coordination), `Some("translation")`, `Some("rotation")`, or `None` (every channel).
-fn needs(name: &str) -> Option<&'static str> {
-    match name {
-        "limits.tilt_rate_max"
-        | "pitch_target_tau"
-        | "weights.w_tilt"
-        | "weights.dw_tilt"
-        | "weights.w_rot" => Some("tilt"),
-        "excess_above" | "excess_tau" | "transient_hz" | "weights.f_hat" | "weights.x"
-        | "weights.v" => Some("translation"),
-        "weights.w_hat" | "weights.theta" | "weights.w_pitch" | "weights.dw_pitch"
-        | "decay_tau_w" => Some("rotation"),
-        n if n.starts_with("tilt.") => Some("tilt"),
-        n if n.starts_with("translational.") => Some("translation"),
-        n if n.starts_with("rotational.") => Some("rotation"),
-        _ => None,
-    }
-}
-
-/// Whether search variable `name` can change anything on `channel` (the vertical channel has no
-/// rotation and no tilt, the yaw channel no translation and no tilt; `mca_cueing::channel`).
-fn acts_on(channel: mca_cueing::Channel, name: &str) -> bool {
-    match needs(name) {
-        Some("tilt") => channel.has_tilt(),
-        Some("translation") => channel.translation().is_some(),
-        Some("rotation") => channel.rotation().is_some(),
-        _ => true,
-    }
-}
-
-/// The parts of a channel, for messages.
-fn channel_parts(channel: mca_cueing::Channel) -> &'static str {
-    use mca_cueing::Channel;
-    match channel {
-        Channel::Longitudinal => "surge and pitch, tilt-coordinated",
-        Channel::Lateral => "sway and roll, tilt-coordinated",
-        Channel::Vertical => "heave only: no rotation, no tilt coordination",
-        Channel::Yaw => "yaw only: no translation, no specific force, no tilt coordination",
-    }
-}
 
 /// The TOML `mca tune` writes for a candidate (`best.toml`, `front/NNN.toml`): without
 /// `--channel` (or for a washout) the configuration itself, for `mca simulate --config` (or
@@ -156,205 +103,78 @@ fn check_targets(args: &TuneArgs, is_given: &dyn Fn(&str) -> bool) -> Result<()>
     Ok(())
 }
 
-/// The base candidate (the washout's or the MPC's configuration), validated.
+/// The base candidate (the washout's or the MPC's configuration), on `channel` and validated
+/// ([`Candidate::on_channel`]).
 fn base_candidate(args: &TuneArgs, channel: mca_cueing::Channel) -> Result<Candidate> {
-    let base = if args.tune.contains(&TuneTarget::Washout) {
+    let washout = args.tune.contains(&TuneTarget::Washout);
+    let base = if washout {
         if args.fitness.config.is_some() {
             bail!(
                 "--config is the MPC's base configuration; --tune washout starts from \
                  --washout-config FILE (default: the published values)"
             );
         }
-        let mut w = match &args.washout_config {
+        Candidate::Washout(match &args.washout_config {
             Some(p) => crate::read_washout_config(p)?,
             None => WashoutConfig::default(),
-        };
-        w.channel = own_channel(w.channel, channel, "--washout-config")?;
-        Candidate::Washout(w)
+        })
     } else {
-        let mut c = match &args.fitness.config {
+        Candidate::Mpc(match &args.fitness.config {
             Some(p) => crate::read_config(p, args.channel)?,
             // `--channel C`: that channel's 6-DoF default; no channel: the longitudinal-only
             // default (the controller `mca simulate` runs), as docs/cli.md says.
             None if args.channel.is_some() => mca_cueing::sixdof::channel_default(channel),
             None => CueingConfig::default(),
-        };
-        c.channel = own_channel(c.channel, channel, "--config")?;
-        Candidate::Mpc(c)
+        })
     };
-    // Validate the base now (a bad file is named before any work).
-    match &base {
-        Candidate::Mpc(c) => {
-            c.validate().context("--config")?;
+    let flag = if washout {
+        "--washout-config"
+    } else {
+        "--config"
+    };
+    // Validated now (a bad file is named before any work).
+    base.on_channel(channel).map_err(|e| match e {
+        TuningError::OtherChannel { configured, wanted } => {
+            anyhow!("{flag} configures the {configured} channel, but --channel is {wanted}")
         }
-        Candidate::Washout(w) => {
-            w.validate().context("--washout-config")?;
-        }
-    }
-    Ok(base)
+        e => anyhow::Error::new(e).context(flag),
+    })
 }
 
-/// The parameters of the targets of `--tune` on `channel`: a target none of whose parameters
-/// acts on the channel is refused, the parameters without effect are said on stderr.
-fn target_params_on(
-    targets: &[TuneTarget],
-    base: &Candidate,
-    channel: mca_cueing::Channel,
-) -> Result<Vec<Param>> {
-    let mut params = Vec::new();
-    let mut idle = Vec::new();
-    for target in targets {
-        let these = target_params(*target, base)?;
-        let (acting, without): (Vec<&Param>, Vec<&Param>) =
-            these.iter().partition(|p| acts_on(channel, &p.name));
-        if acting.is_empty() {
-            let what = match needs(&these[0].name) {
-                Some("tilt") => "tilt coordination",
-                Some("translation") => "translation (specific force)",
-                _ => "rotation",
-            };
-            bail!(
-                "--tune {} cannot be tuned on the {channel} channel: {} {} on its {what}, which \
-                 the {channel} channel does not have ({}); choose another --tune target or \
-                 --channel",
-                target.as_str(),
-                these
-                    .iter()
-                    .map(|p| p.name.as_str())
-                    .collect::<Vec<_>>()
-                    .join(", "),
-                if these.len() == 1 { "acts" } else { "act" },
-                channel_parts(channel)
-            );
-        }
-        idle.extend(without.iter().map(|p| p.name.clone()));
-        params.extend(these);
-    }
+/// Check the flags against the targets; the parameters (the idle ones said on stderr) and the
+/// base candidate.
+fn set_up(args: &TuneArgs, given: &[String]) -> Result<(Candidate, Vec<Param>)> {
+    let is_given = |id: &str| given.iter().any(|g| g == id);
+    check_targets(args, &is_given)?;
+    let channel = args.channel.unwrap_or(mca_cueing::Channel::Longitudinal);
+    let base = base_candidate(args, channel)?;
+    let ChannelParams { mut params, idle } = target_params_on(&args.tune, &base, channel)?;
     if !idle.is_empty() {
         eprintln!(
             "note: --channel {channel}: {} {} no effect on this channel ({}); searched, but \
              {} value does not change the result",
             idle.join(", "),
             if idle.len() == 1 { "has" } else { "have" },
-            channel_parts(channel),
+            channel.parts(),
             if idle.len() == 1 { "its" } else { "their" }
         );
     }
-    Ok(params)
-}
-
-/// Apply one `--range NAME=LO:HI` to `params`.
-fn apply_range(spec: &str, params: &mut [Param]) -> Result<()> {
-    let bad = |why: &str| anyhow::anyhow!("--range {spec:?}: {why}");
-    let (name, lohi) = spec
-        .split_once('=')
-        .ok_or_else(|| bad("expected NAME=LO:HI, e.g. weights.w_rot=1e-2:1e8"))?;
-    let (lo, hi) = lohi
-        .split_once(':')
-        .ok_or_else(|| bad("expected NAME=LO:HI, e.g. weights.w_rot=1e-2:1e8"))?;
-    let num = |v: &str| {
-        v.trim()
-            .parse::<f64>()
-            .ok()
-            .filter(|x| x.is_finite())
-            .ok_or_else(|| bad(&format!("{v:?} is not a finite number")))
-    };
-    let (lo, hi) = (num(lo)?, num(hi)?);
-    let names = params.iter().map(|p| p.name.clone()).collect::<Vec<_>>();
-    let Some(p) = params.iter_mut().find(|p| p.name == name.trim()) else {
-        return Err(bad(&format!(
-            "not a tuned variable of this --tune; they are: {}",
-            names.join(", ")
-        )));
-    };
-    if lo >= hi
-        || (p.log && lo <= 0.0)
-        || (p.integer && (lo < 1.0 || lo.fract() != 0.0 || hi.fract() != 0.0))
-    {
-        return Err(bad(if p.log {
-            "need 0 < LO < HI (a log-scaled variable)"
-        } else if p.integer {
-            "need integers 1 ≤ LO < HI"
-        } else {
-            "need LO < HI"
-        }));
-    }
-    (p.lo, p.hi) = (lo, hi);
-    Ok(())
-}
-
-/// `--span`: every parameter's range `span` around the base candidate's value.
-fn apply_span(span: f64, base: &Candidate, params: &mut [Param]) -> Result<()> {
-    if !(span.is_finite() && span > 0.0) {
-        bail!(
-            "--span {}: must be a positive number (decades for log parameters)",
-            mca_cueing::error::num(span)
-        );
-    }
-    for p in params.iter_mut() {
-        // An unset optional field (decay_tau_w, tilt_rate_max) centres on its range.
-        let centre = base.get(&p.name).unwrap_or_else(|| {
-            let (a, b) = p.search_bounds();
-            p.value((a + b) / 2.0)
-        });
-        *p = p.around(centre, span);
-    }
-    Ok(())
-}
-
-/// `--np-min`, `--np-max`, `--nc-min`, `--nc-max` on the searched horizons; their bounds
-/// checked.
-fn apply_horizon_bounds(
-    f: &crate::tune::FitnessArgs,
-    is_given: &dyn Fn(&str) -> bool,
-    params: &mut [Param],
-) -> Result<()> {
-    for p in params.iter_mut() {
-        match p.name.as_str() {
-            "np" if is_given("np_min") || is_given("np_max") => {
-                if is_given("np_min") {
-                    p.lo = f.np_min as f64;
-                }
-                if is_given("np_max") {
-                    p.hi = f.np_max as f64;
-                }
-            }
-            "nc" if is_given("nc_min") || is_given("nc_max") => {
-                if is_given("nc_min") {
-                    p.lo = f.nc_min as f64;
-                }
-                if is_given("nc_max") {
-                    p.hi = f.nc_max as f64;
-                }
-            }
-            _ => {}
-        }
-        if p.integer && !(p.lo >= 1.0 && p.lo <= p.hi) {
-            bail!(
-                "--tune horizons: bad bounds for {}: [{}, {}] (need 1 ≤ min ≤ max)",
-                p.name,
-                p.lo,
-                p.hi
-            );
-        }
-    }
-    Ok(())
-}
-
-/// Check the flags against the targets; the parameters and the base candidate.
-fn set_up(args: &TuneArgs, given: &[String]) -> Result<(Candidate, Vec<Param>)> {
-    let is_given = |id: &str| given.iter().any(|g| g == id);
-    check_targets(args, &is_given)?;
-    let channel = args.channel.unwrap_or(mca_cueing::Channel::Longitudinal);
-    let base = base_candidate(args, channel)?;
-    let mut params = target_params_on(&args.tune, &base, channel)?;
     for spec in &args.range {
-        apply_range(spec, &mut params)?;
+        spec.parse::<ParamRange>()?.apply(&mut params)?;
     }
     if let Some(span) = args.span {
         apply_span(span, &base, &mut params)?;
     }
-    apply_horizon_bounds(&args.fitness, &is_given, &mut params)?;
+    let f = &args.fitness;
+    let bound = |id: &str, v: usize| is_given(id).then_some(v);
+    HorizonBounds {
+        np_min: bound("np_min", f.np_min),
+        np_max: bound("np_max", f.np_max),
+        nc_min: bound("nc_min", f.nc_min),
+        nc_max: bound("nc_max", f.nc_max),
+    }
+    .apply(&mut params)
+    .context("--tune horizons")?;
     Ok((base, params))
 }
 
@@ -719,12 +539,7 @@ fn estimate(
 ) -> Result<cost::Estimate> {
     let samples: Vec<usize> = scenarios.iter().map(Scenario::len).collect();
     let (per_candidate, bytes) = cost::fidelity_candidate(base, params, &samples)?;
-    let all_integer = params.iter().all(|p| p.integer);
-    let per_run = match args.algo {
-        Method::Ga if all_integer => cost::expected_evaluations(Algo::Ga, settings),
-        Method::Boa => settings.planned_candidates(Algo::Boa) as f64,
-        a => planned(a, settings) as f64,
-    };
+    let per_run = cost::fidelity_run_evaluations(args.algo, settings, params);
     let targets: Vec<&str> = args.tune.iter().map(|t| t.as_str()).collect();
     Ok(cost::fidelity_tuning(
         per_candidate,
@@ -824,31 +639,17 @@ fn print_best(
 
 /// The exit status: implausible samples of the drives (said per drive), failed runs.
 fn exit_status(args: &TuneArgs, base: &Candidate, scenarios: &[Scenario], ledger: &Ledger) -> i32 {
-    let bounds = match base {
-        Candidate::Mpc(c) => c.plausible,
-        Candidate::Washout(w) => w.plausible,
-    };
     let implausible: Vec<(String, usize, usize)> = scenarios
         .iter()
         .map(|s| {
-            let n = tune::implausible_samples(s, &bounds);
+            let n = base.plausible().implausible_samples(s);
             (s.name().to_string(), n, s.len())
         })
         .collect();
     let bad = tune::report_implausible(&implausible);
-    if ledger.failed().next().is_none() {
-        return bad;
-    }
     let which: Vec<String> = ledger
         .failed()
         .map(|f| format!("{} run {}", f.algo.as_str(), f.run))
         .collect();
-    eprintln!(
-        "warning: {} of {} runs failed ({}); their reasons are in runs.csv (exit status {})",
-        which.len(),
-        args.runs,
-        which.join(", "),
-        status::RUNS_FAILED
-    );
-    status::worst(status::RUNS_FAILED, bad)
+    status::worst(tune::report_failed_runs(&which, args.runs), bad)
 }

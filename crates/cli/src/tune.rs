@@ -844,7 +844,7 @@ pub fn run(args: TuneArgs, given: &[String]) -> Result<i32> {
         print_best(b, &runs, start, &args.out);
     }
     let s = problem.scenario();
-    let implausible = implausible_samples(s, problem.config().plausible());
+    let implausible = problem.config().plausible().implausible_samples(s);
     let bad = report_implausible(&[(s.name().to_string(), implausible, s.len())]);
     let failed: Vec<FailedRun> = ledger.failed().cloned().collect();
     Ok(status::worst(report_failed(&failed, args.runs), bad))
@@ -908,13 +908,6 @@ pub fn interrupted<D: Entry, F: Entry<Key = D::Key>>(
     .into()
 }
 
-/// Samples of `s` the plausibility guard `bounds` clips or holds: the same in every candidate's
-/// closed loop (the bounds are not tuned).
-pub fn implausible_samples(s: &Scenario, bounds: &mca_cueing::Plausibility) -> usize {
-    let mut guard = mca_cueing::SampleGuard::new(*bounds);
-    s.samples().filter(|x| guard.guard(x).1).count()
-}
-
 /// One stderr line for the implausible samples of the tuning drives (`(name, count, samples)`,
 /// those with a count only); the exit status (5 if any, else 0).
 pub fn report_implausible(drives: &[(String, usize, usize)]) -> i32 {
@@ -937,16 +930,22 @@ pub fn report_implausible(drives: &[(String, usize, usize)]) -> i32 {
 
 /// One stderr line for the failed runs; the exit status.
 pub fn report_failed(failed: &[FailedRun], total: usize) -> i32 {
-    if failed.is_empty() {
-        return status::OK;
-    }
     let which: Vec<String> = failed
         .iter()
         .map(|f| format!("{} run {}", f.algo.as_str(), f.run))
         .collect();
+    report_failed_runs(&which, total)
+}
+
+/// One stderr line for the failed runs named in `which` (e.g. `ga run 2`) of `total`; the exit
+/// status (that of failed runs if any, else 0).
+pub fn report_failed_runs(which: &[String], total: usize) -> i32 {
+    if which.is_empty() {
+        return status::OK;
+    }
     eprintln!(
         "warning: {} of {total} runs failed ({}); their reasons are in runs.csv (exit status {})",
-        failed.len(),
+        which.len(),
         which.join(", "),
         status::RUNS_FAILED
     );

@@ -147,6 +147,18 @@ impl Channel {
         matches!(self, Channel::Longitudinal | Channel::Lateral)
     }
 
+    /// The parts of the channel, for messages: `"surge and pitch, tilt-coordinated"`, `"sway
+    /// and roll, tilt-coordinated"`, `"heave only: no rotation, no tilt coordination"` or
+    /// `"yaw only: no translation, no specific force, no tilt coordination"`.
+    pub const fn parts(self) -> &'static str {
+        match self {
+            Channel::Longitudinal => "surge and pitch, tilt-coordinated",
+            Channel::Lateral => "sway and roll, tilt-coordinated",
+            Channel::Vertical => "heave only: no rotation, no tilt coordination",
+            Channel::Yaw => "yaw only: no translation, no specific force, no tilt coordination",
+        }
+    }
+
     /// Sign of the channel rotation `ρ` relative to the body rotation: `−1` for the lateral
     /// channel (`ρ = −φ`), `+1` otherwise.
     pub const fn rotation_sign(self) -> f64 {

@@ -87,7 +87,7 @@
 
 use crate::config::{Limits, field_err};
 use crate::error::CueingError;
-use crate::scenario::VehicleSample;
+use crate::scenario::{Scenario, VehicleSample};
 use serde::{Deserialize, Serialize};
 
 /// What the plausibility guard does with an implausible field.
@@ -145,6 +145,14 @@ impl Plausibility {
             }
         }
         Ok(())
+    }
+
+    /// The samples of `s` a guard with these bounds clips or holds ([`SampleGuard::guard`]),
+    /// counted from the start of the drive: the same in every closed loop of `s` with these
+    /// bounds.
+    pub fn implausible_samples(&self, s: &Scenario) -> usize {
+        let mut guard = SampleGuard::new(*self);
+        s.samples().filter(|x| guard.guard(x).1).count()
     }
 }
 

@@ -35,7 +35,7 @@
 
 use crate::TuningError;
 use crate::fidelity::{Candidate, Param};
-use crate::study::{Algo, StudySettings};
+use crate::study::{Algo, Method, StudySettings};
 use crate::tuning::{TuningSettings, j_com_paper};
 use mca_cueing::controller::mpc_weights_and_bounds;
 use mca_cueing::{ReferenceMode, SolverKind, ValidatedConfig};
@@ -553,6 +553,18 @@ pub fn expected_evaluations(algo: Algo, s: &StudySettings) -> f64 {
             let children = (s.population - s.elites().min(s.population)) as f64;
             (p + children * s.iterations.min(6) as f64).min(s.candidate_budget() as f64)
         }
+    }
+}
+
+/// Expected objective calls of one fidelity-tuning run of `method` over `params`: with every
+/// parameter an integer (the runs share a cache, repeats are hits) the GA's
+/// ([`expected_evaluations`]); the BOA's planned candidates; otherwise every candidate the run
+/// plans ([`crate::fidelity_runs::planned`]).
+pub fn fidelity_run_evaluations(method: Method, s: &StudySettings, params: &[Param]) -> f64 {
+    match method {
+        Method::Ga if params.iter().all(|p| p.integer) => expected_evaluations(Algo::Ga, s),
+        Method::Boa => s.planned_candidates(Algo::Boa) as f64,
+        m => crate::fidelity_runs::planned(m, s) as f64,
     }
 }
 

@@ -1,6 +1,8 @@
 //! The error type of `mca-tuning`.
 
-use mca_cueing::CueingError;
+use crate::fidelity::Target;
+use crate::fidelity::space::ChannelPart;
+use mca_cueing::{Channel, CueingError};
 use thiserror::Error;
 
 /// Everything that can go wrong when tuning the cueing (horizons, fidelity weights), running
@@ -104,6 +106,91 @@ pub enum TuningError {
         /// What is wrong with it.
         problem: ResumeProblem,
     },
+    /// A tuning target none of whose parameters acts on the channel tuned
+    /// ([`crate::fidelity::space::target_params_on`]).
+    #[error(
+        "--tune {} cannot be tuned on the {channel} channel: {} {} on its {}, which the \
+         {channel} channel does not have ({}); choose another --tune target or --channel",
+        .target.as_str(),
+        .params.join(", "),
+        if .params.len() == 1 { "acts" } else { "act" },
+        .needs.describe(),
+        .channel.parts()
+    )]
+    TargetOffChannel {
+        /// The target.
+        target: Target,
+        /// The channel tuned.
+        channel: Channel,
+        /// The target's parameters (none acts on the channel).
+        params: Vec<String>,
+        /// The part of a channel they act through, which `channel` lacks.
+        needs: ChannelPart,
+    },
+    /// The base configuration of a tuning is of another channel than the one tuned
+    /// ([`crate::fidelity::Candidate::on_channel`]).
+    #[error(
+        "the base configuration is of the {configured} channel, but the {wanted} channel is tuned"
+    )]
+    OtherChannel {
+        /// The configuration's channel.
+        configured: Channel,
+        /// The channel tuned.
+        wanted: Channel,
+    },
+    /// A search range `NAME=LO:HI` that does not parse or does not fit its variable
+    /// ([`crate::fidelity::space::ParamRange`]).
+    #[error("--range {spec:?}: {problem}")]
+    Range {
+        /// The range as given.
+        spec: String,
+        /// What is wrong with it.
+        problem: RangeProblem,
+    },
+    /// A search span that is not a positive number ([`crate::fidelity::space::apply_span`]).
+    #[error(
+        "--span {}: must be a positive number (decades for log parameters)",
+        mca_cueing::error::num(*.span)
+    )]
+    Span {
+        /// The span given.
+        span: f64,
+    },
+    /// An integer search variable whose bounds are not `1 ≤ lo ≤ hi`
+    /// ([`crate::fidelity::space::HorizonBounds::apply`]).
+    #[error("bad bounds for {name}: [{lo}, {hi}] (need 1 ≤ min ≤ max)")]
+    IntegerBounds {
+        /// The variable, e.g. `"np"`.
+        name: String,
+        /// Its lower bound.
+        lo: f64,
+        /// Its upper bound.
+        hi: f64,
+    },
+}
+
+/// What is wrong with a search range `NAME=LO:HI` ([`TuningError::Range`]).
+#[derive(Debug, Error, Clone, PartialEq)]
+#[non_exhaustive]
+pub enum RangeProblem {
+    /// Not of the form `NAME=LO:HI`.
+    #[error("expected NAME=LO:HI, e.g. weights.w_rot=1e-2:1e8")]
+    Syntax,
+    /// A bound (as given) that is not a finite number.
+    #[error("{0:?} is not a finite number")]
+    NotFinite(String),
+    /// The name is none of the tuned variables (listed).
+    #[error("not a tuned variable of this --tune; they are: {}", .0.join(", "))]
+    NotTuned(Vec<String>),
+    /// The bounds of a log-scaled variable are not `0 < LO < HI`.
+    #[error("need 0 < LO < HI (a log-scaled variable)")]
+    LogBounds,
+    /// The bounds of an integer variable are not integers `1 ≤ LO < HI`.
+    #[error("need integers 1 ≤ LO < HI")]
+    IntegerBounds,
+    /// The bounds of a linear variable are not `LO < HI`.
+    #[error("need LO < HI")]
+    Bounds,
 }
 
 /// Why a directory's recorded runs cannot be continued ([`TuningError::Resume`]).

@@ -44,6 +44,10 @@
 //! controller must be safe by itself, not by its safety net. So is one whose configuration does
 //! not validate (e.g. `Nc > Np`).
 //!
+//! The search space on a cueing channel — which variable acts on which channel, the
+//! parameters of the targets on a channel, `mca tune`'s `--range`, `--span` and horizon
+//! bounds — is [`space`].
+//!
 //! ```
 //! use mca_tuning::fidelity::{Candidate, FidelityProblem, FidelitySettings, Param};
 //! use mca_cueing::{CueingConfig, Scenario};
@@ -69,6 +73,12 @@ use mca_metaheuristics::{Evaluation, MultiObjectiveProblem, Problem, Rejection};
 use serde::{Deserialize, Serialize};
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
+
+pub mod space;
+pub use space::{
+    ChannelParams, ChannelPart, HorizonBounds, ParamRange, acts_on, apply_span, needs,
+    target_params_on,
+};
 
 /// One search variable: a configuration field (dotted TOML path) and its range. A log-scaled
 /// parameter is searched as `log10(value)` in `[log10(lo), log10(hi)]`.
@@ -283,6 +293,15 @@ impl Candidate {
             Slot::Real(f) => Some(*f),
             Slot::Optional(f) => *f,
             Slot::Count(f) => Some(*f as f64),
+        }
+    }
+
+    /// The plausibility bounds of the candidate's input guard (not tuned: the same for every
+    /// candidate of a base).
+    pub fn plausible(&self) -> &mca_cueing::Plausibility {
+        match self {
+            Candidate::Mpc(c) => &c.plausible,
+            Candidate::Washout(w) => &w.plausible,
         }
     }
 

@@ -16,7 +16,8 @@
 //!   ([`tuning::HorizonProblem`]).
 //! * [`fidelity`]: tuning the controller itself — weights, predictor, horizons, or the
 //!   washout's filters — for perceptual fidelity over several training drives
-//!   ([`fidelity::FidelityProblem`], single- and multi-objective).
+//!   ([`fidelity::FidelityProblem`], single- and multi-objective); its search space on a
+//!   cueing channel (which variable acts where, `--range`, `--span`) in [`fidelity::space`].
 //! * [`study`]: the paper's study (section IV): seeded BOA and GA runs on a shared cache, their
 //!   statistics (mean, standard deviation, Wilcoxon rank-sum) and Table IV's comparison.
 //! * [`omct`]: the Objective Motion Cueing Test — the frequency response (gain, phase) of the

@@ -543,6 +543,13 @@ fn check_trajectory(
         return Err(format!("{} workspace violations", m.workspace_violations));
     }
     let expected = implausible_rows(s, b);
+    let count = expected.iter().filter(|x| **x).count();
+    if b.implausible_samples(s) != count {
+        return Err(format!(
+            "{} implausible samples counted, {count} flagged",
+            b.implausible_samples(s)
+        ));
+    }
     if tr.implausible != expected {
         let k = (0..tr.len())
             .find(|&k| tr.implausible[k] != expected[k])

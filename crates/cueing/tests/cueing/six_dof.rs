@@ -506,3 +506,30 @@ fn a_reference_mode_drops_the_default_predictor_options_it_lacks() {
         other => panic!("expected transient_hz refused, got {other:?}"),
     }
 }
+
+#[test]
+fn a_channel_describes_the_parts_it_has() {
+    for c in Channel::ALL {
+        let parts = c.parts();
+        assert_eq!(
+            parts.contains("tilt-coordinated"),
+            c.has_tilt(),
+            "{c}: {parts}"
+        );
+        assert_eq!(
+            parts.contains("no tilt coordination"),
+            !c.has_tilt(),
+            "{c}: {parts}"
+        );
+        assert_eq!(
+            parts.contains("no rotation"),
+            c.rotation().is_none(),
+            "{c}: {parts}"
+        );
+        assert_eq!(
+            parts.contains("no translation"),
+            c.translation().is_none(),
+            "{c}: {parts}"
+        );
+    }
+}

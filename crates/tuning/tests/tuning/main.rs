@@ -10,4 +10,5 @@ mod omct_report;
 mod resume;
 mod run_csv;
 mod six_dof_comparison;
+mod space;
 mod tuning;
