@@ -2,7 +2,7 @@
 //! the RMSE and correlation of the sensed specific force and rate, the workspace use and the
 //! pose-check counts.
 //!
-//! `cargo run --release --example six_dof [-- DRIVE.csv] [-- --config SIX.toml]`
+//! `cargo run --release --example sixdof [-- DRIVE.csv] [-- --config SIX.toml]`
 
 use mca::cueing::MotionScenario;
 use mca::cueing::channel::Channel;
