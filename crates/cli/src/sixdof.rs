@@ -25,16 +25,15 @@ use crate::status::{self, Safety};
 use crate::{AlgorithmArg, ReadArgs, cost, plots};
 use anyhow::{Context, Result, bail};
 use mca_cueing::lap::LAP_DURATION;
-use mca_cueing::report::{SixDofRunReport, StepTiming};
-use mca_cueing::runner::timed;
+use mca_cueing::report::SixDofRunReport;
 use mca_cueing::scenario::ReadOptions;
-use mca_cueing::sixdof::{self, SixDof, SixDofConfig, SixDofRun, ValidatedSixDof};
+use mca_cueing::sixdof::{SixDofConfig, SixDofRun, ValidatedSixDof};
+use mca_cueing::sixdof_bench::{self, BenchPass, BenchPhase, BenchProgress};
 use mca_cueing::summary;
-use mca_cueing::{Channel, CueingError, MotionScenario, MpcCueing, WashoutConfig};
+use mca_cueing::{Channel, CueingError, MotionScenario, WashoutConfig};
 use mca_tuning::six_dof_comparison::SixDofComparison;
 use std::io::Write;
 use std::path::{Path, PathBuf};
-use std::time::Instant;
 
 /// Memory per sample of a 6-DoF recording being read (bytes): the longitudinal reader's
 /// [`cost::SCENARIO_BYTES`] for four columns, scaled to the ten of the 6-DoF reader.
@@ -219,14 +218,8 @@ fn build_config(
             |p| format!("the {c} channel of --config {}", p.display()),
         );
         crate::check_horizon_flags(np, nc, (ch.np, ch.nc), &of)?;
-        let ch = cfg.get_mut(c);
-        if let Some(np) = np {
-            ch.np = np;
-        }
-        if let Some(nc) = nc {
-            ch.nc = nc;
-        }
     }
+    cfg.set_horizons(np, nc);
     let what = path.map_or("the default 6-DoF configuration".to_string(), |p| {
         format!("--config {}", p.display())
     });
@@ -240,33 +233,10 @@ fn build_config(
 }
 
 /// The channel position limits above the certified default box of the configuration's hexapod
-/// ([`sixdof::MIDSIZE_BOX`] on the midsize one), for the message of a configuration whose box is not
+/// ([`SixDofConfig::above_default_box`]), for the message of a configuration whose box is not
 /// certified: ` (lateral.limits.x_max = 0.5 is above the default 0.0695, …)`.
 fn above_box(cfg: &SixDofConfig) -> String {
-    let default_box = sixdof::PlatformDefaults::of(cfg.platform).box_half_widths;
-    let mut out = Vec::new();
-    for c in Channel::ALL {
-        let (t, r) = c.hexapod_axes();
-        let l = &cfg.get(c).limits;
-        if let Some(t) = t
-            && l.x_max > default_box[t.index()]
-        {
-            out.push(format!(
-                "{c}.limits.x_max = {} is above the default {}",
-                l.x_max,
-                default_box[t.index()]
-            ));
-        }
-        if let Some(r) = r
-            && l.theta_max > default_box[r.index()]
-        {
-            out.push(format!(
-                "{c}.limits.theta_max = {} is above the default {}",
-                l.theta_max,
-                default_box[r.index()]
-            ));
-        }
-    }
+    let out = cfg.above_default_box();
     if out.is_empty() {
         String::new()
     } else {
@@ -301,25 +271,6 @@ fn washout_config(path: Option<&Path>, cfg: &ValidatedSixDof) -> Result<WashoutC
     Ok(w)
 }
 
-/// The estimated cost of the 6-DoF MPC over `samples` samples with `outputs`: the four channel
-/// controllers, each with its own horizons and options ([`cost::six_dof_mpc`]).
-fn estimate_mpc(
-    cfg: &ValidatedSixDof,
-    samples: usize,
-    outputs: cost::SixOutputs,
-) -> cost::Estimate {
-    let channels: Vec<_> = cfg.channels().iter().collect();
-    cost::six_dof_mpc(&channels, samples, outputs)
-}
-
-/// The 6-DoF MPC of `cfg` with the preview of the channels in `preview` mode loaded, and its
-/// set-up time (ms).
-fn mpc(cfg: &ValidatedSixDof, scenario: &MotionScenario) -> Result<(SixDof<MpcCueing>, f64)> {
-    let (mpcs, setup_us) = timed(|| sixdof::channel_mpcs(cfg, Some(scenario)));
-    let mpcs = mpcs.context("setting up the channel MPCs")?;
-    Ok((cfg.platform(sixdof::mpc_name(cfg), mpcs)?, setup_us * 1e-3))
-}
-
 /// Run the 6-DoF MPC (`washout: None`) or washout over `scenario`, counting steps on `status`;
 /// the run and the set-up time (ms).
 fn run_algorithm(
@@ -337,20 +288,15 @@ fn run_algorithm(
                 l.np(),
                 l.nc()
             ));
-            let (mut algo, setup_ms) = mpc(cfg, scenario)?;
             let mut count = status.steps(format!("{who}: MPC 6-DoF step"));
-            Ok((
-                sixdof::run_observed(&mut algo, scenario, cfg, &mut count)?,
-                setup_ms,
-            ))
+            Ok(sixdof_bench::run_mpc(cfg, scenario, &mut count)?)
         }
         Some(w) => {
             status.set(format!(
                 "{who}: washout 6-DoF over {} samples",
                 scenario.len()
             ));
-            let (algo, setup_us) = timed(|| sixdof::washout(cfg, w));
-            Ok((sixdof::run(&mut algo?, scenario, cfg)?, setup_us * 1e-3))
+            Ok(sixdof_bench::run_washout(cfg, w, scenario)?)
         }
     }
 }
@@ -454,7 +400,7 @@ pub(crate) fn run_simulate(a: SixSimulate) -> Result<i32> {
     let scenario = a.scenario.load(cfg.dt(), a.allow_expensive)?;
     let n = scenario.len();
     match &wcfg {
-        None => estimate_mpc(&cfg, n, cost::SixOutputs::files(!a.no_plots)),
+        None => cost::six_dof_mpc_of(&cfg, n, cost::SixOutputs::files(!a.no_plots)),
         Some(_) => cost::six_dof_washout(n, cost::SixOutputs::files(!a.no_plots)),
     }
     .check(a.allow_expensive)?;
@@ -499,7 +445,7 @@ pub(crate) fn run_compare(a: SixCompare) -> Result<i32> {
     output::check(&a.out, &COMPARE6_FILES, &inputs, a.force)?;
     let scenario = a.scenario.load(cfg.dt(), a.allow_expensive)?;
     let n = scenario.len();
-    let mut e = estimate_mpc(&cfg, n, cost::SixOutputs::Summary);
+    let mut e = cost::six_dof_mpc_of(&cfg, n, cost::SixOutputs::Summary);
     e.seconds += cost::six_dof_washout(n, cost::SixOutputs::Summary).seconds;
     e.detail.push_str(", and 4 channel washout filters");
     e.check(a.allow_expensive)?;
@@ -539,7 +485,8 @@ pub(crate) fn run_bench(a: SixBench) -> Result<i32> {
         .map(|&(np, nc)| build_config(a.config.as_deref(), Some(np), Some(nc)))
         .collect::<Result<_>>()?;
     let scenario = a.scenario.load(cfgs[0].dt(), a.allow_expensive)?;
-    let (steps, warmup) = bench_steps(&a, &scenario)?;
+    let pass = bench_pass(&a, &scenario)?;
+    let (steps, warmup) = (pass.steps, pass.warmup);
     let sets: Vec<Vec<_>> = cfgs.iter().map(|c| c.channels().iter().collect()).collect();
     let e = cost::bench(&sets, steps + warmup, scenario.len());
     e.check(a.allow_expensive)?;
@@ -570,7 +517,20 @@ pub(crate) fn run_bench(a: SixBench) -> Result<i32> {
     }
     let mut code = status::OK;
     for (cfg, &(np, nc)) in cfgs.iter().zip(&horizons) {
-        let (row, safety) = bench_one(cfg, (np, nc), &scenario, (steps, warmup), &status)?;
+        status.set(format!("bench: setting up Np={np} Nc={nc}"));
+        let mut progress = BenchStatus {
+            status: &status,
+            np,
+            nc,
+        };
+        let row = sixdof_bench::bench_mpc(cfg, &scenario, pass, &mut progress)?;
+        let safety = Safety {
+            workspace: row.cartesian_violations,
+            legs: row.leg_violations,
+            infeasible: row.infeasible_steps,
+            envelope: row.envelope_steps,
+            implausible: row.implausible_samples,
+        };
         if a.json {
             println!("{}", serde_json::to_string(&row)?);
         } else {
@@ -602,123 +562,44 @@ pub(crate) fn run_bench(a: SixBench) -> Result<i32> {
     Ok(code)
 }
 
-/// The timed steps (`--steps`, at most the drive's samples) and the warm-up steps (at most the
-/// drive's samples, said on stderr when shortened) of the 6-DoF bench over `scenario`.
-fn bench_steps(a: &SixBench, scenario: &MotionScenario) -> Result<(usize, usize)> {
-    let n = scenario.len();
-    if let Some(k) = a.steps.filter(|&k| k > n) {
-        bail!(
-            "--steps {k} exceeds the {n} samples of {} (the timed pass runs over the drive once): \
-             give at most {n}, a longer --scenario, or leave --steps out for the whole drive",
-            scenario.name()
-        );
-    }
-    let warmup = a.warmup.min(n);
-    if warmup < a.warmup {
+/// The timed and warm-up steps of the 6-DoF bench over `scenario` ([`BenchPass::over`]); a
+/// warm-up shortened to the drive's samples is said on stderr.
+fn bench_pass(a: &SixBench, scenario: &MotionScenario) -> Result<BenchPass> {
+    let pass = BenchPass::over(a.steps, a.warmup, scenario)?;
+    if pass.warmup < a.warmup {
         eprintln!(
-            "note: --warmup {}: the warm-up runs over the start of the drive, so it is {warmup} \
-             steps (the {n} samples of {})",
+            "note: --warmup {}: the warm-up runs over the start of the drive, so it is {} \
+             steps (the {} samples of {})",
             a.warmup,
+            pass.warmup,
+            scenario.len(),
             scenario.name()
         );
     }
-    Ok((a.steps.unwrap_or(n), warmup))
+    Ok(pass)
 }
 
-/// The whole 6-DoF step's timing (µs) in a bench row.
-#[derive(Debug, serde::Serialize)]
-struct BenchTiming {
-    median_us: f64,
-    p90_us: f64,
-    p99_us: f64,
-    max_us: f64,
-}
-
-/// One row of the 6-DoF bench (`--json`: one JSON object per line).
-#[derive(Debug, serde::Serialize)]
-struct BenchRow {
+/// The progress line of one horizon pair of the 6-DoF bench.
+struct BenchStatus<'a> {
+    status: &'a Status,
     np: usize,
     nc: usize,
-    setup_ms: f64,
-    steps: usize,
-    warmup: usize,
-    scenario: String,
-    #[serde(flatten)]
-    timing: BenchTiming,
-    /// Each channel's median step (µs), by name.
-    channel_median_us: std::collections::BTreeMap<&'static str, f64>,
-    solver: &'static str,
-    reference: &'static str,
-    infeasible_steps: usize,
-    envelope_steps: usize,
-    implausible_samples: usize,
-    leg_violations: usize,
-    cartesian_violations: usize,
 }
 
-/// Time the 6-DoF MPC of `cfg` (horizons `np`, `nc`) over `scenario`: `warmup` steps, a reset,
-/// then `steps` timed steps; the row and what the steps needed.
-fn bench_one(
-    cfg: &ValidatedSixDof,
-    (np, nc): (usize, usize),
-    scenario: &MotionScenario,
-    (steps, warmup): (usize, usize),
-    status: &Status,
-) -> Result<(BenchRow, Safety)> {
-    status.set(format!("bench: setting up Np={np} Nc={nc}"));
-    let (mut algo, setup_ms) = mpc(cfg, scenario)?;
-    status.count(format!("bench: Np={np} Nc={nc} warm-up step"), warmup);
-    for k in 0..warmup {
-        algo.step(&scenario.sample(k))?;
-        status.inc();
+impl BenchProgress for BenchStatus<'_> {
+    fn pass(&mut self, phase: BenchPhase, steps: usize) {
+        let (np, nc) = (self.np, self.nc);
+        let what = match phase {
+            BenchPhase::Warmup => "warm-up step",
+            BenchPhase::Timed => "step",
+        };
+        self.status
+            .count(format!("bench: Np={np} Nc={nc} {what}"), steps);
     }
-    algo.reset();
-    status.count(format!("bench: Np={np} Nc={nc} step"), steps);
-    let mut times = Vec::with_capacity(steps);
-    let mut per: [Vec<f64>; 4] = std::array::from_fn(|_| Vec::with_capacity(steps));
-    let mut safety = Safety::default();
-    for k in 0..steps {
-        let s = scenario.sample(k);
-        let t = Instant::now();
-        algo.step(&s)?;
-        times.push(t.elapsed().as_secs_f64() * 1e6);
-        let last = algo.last();
-        for c in Channel::ALL {
-            per[c.index()].push(last.channel_us[c.index()]);
-            crate::tally(&mut safety, &last.diagnostics[c.index()]);
-        }
-        safety.legs += usize::from(last.leg_violation);
-        safety.workspace += usize::from(last.cartesian_violation);
-        status.inc();
+
+    fn step(&mut self) {
+        self.status.inc();
     }
-    let t = StepTiming::of(&times);
-    let l0 = cfg.channel(Channel::Longitudinal);
-    let row = BenchRow {
-        np,
-        nc,
-        setup_ms,
-        steps,
-        warmup,
-        scenario: scenario.name().to_string(),
-        timing: BenchTiming {
-            median_us: t.median,
-            p90_us: t.p90,
-            p99_us: t.p99,
-            max_us: t.max,
-        },
-        channel_median_us: Channel::ALL
-            .iter()
-            .map(|c| (c.name(), StepTiming::of(&per[c.index()]).median))
-            .collect(),
-        solver: l0.solver().as_str(),
-        reference: l0.reference().as_str(),
-        infeasible_steps: safety.infeasible,
-        envelope_steps: safety.envelope,
-        implausible_samples: safety.implausible,
-        leg_violations: safety.legs,
-        cartesian_violations: safety.workspace,
-    };
-    Ok((row, safety))
 }
 
 /// The files a run reads (the configuration's, `--scenario`, `--washout-config`): what its

@@ -185,6 +185,29 @@ pub enum CueingError {
         /// The limit.
         limit: f64,
     },
+    /// The 6-DoF bench was asked for more timed steps than its drive has samples
+    /// ([`crate::sixdof_bench::BenchPass::over`]): the timed pass runs over the drive once.
+    #[error(
+        "--steps {steps} exceeds the {samples} samples of {scenario} (the timed pass runs over \
+         the drive once): give at most {samples}, a longer --scenario, or leave --steps out for \
+         the whole drive"
+    )]
+    BenchSteps {
+        /// The timed steps asked for.
+        steps: usize,
+        /// The drive's samples.
+        samples: usize,
+        /// The drive's name.
+        scenario: String,
+    },
+    /// A channel controller of a 6-DoF MPC could not be set up
+    /// ([`crate::sixdof_bench::timed_mpc`]); the channel's error is the source.
+    #[error("setting up the channel MPCs")]
+    ChannelSetup {
+        /// What went wrong in the channel.
+        #[source]
+        source: Box<CueingError>,
+    },
     /// The vestibular models could not be built or discretised.
     #[error("vestibular model: {0}")]
     Vestibular(#[from] mca_vestibular::VestibularError),

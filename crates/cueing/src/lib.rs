@@ -32,7 +32,7 @@
 //!   [`CueingAlgorithm`]; [`Metrics`]: RMSE and correlation of the sensations (Table IV), workspace
 //!   use ([`metrics::workspace_violation`], the one workspace rule), threshold time, per-step timing.
 //! * [`mod@report`]: the typed `metrics.json` of a run; [`mod@summary`]: the printed summary of a
-//!   6-DoF run.
+//!   6-DoF run; [`mod@sixdof_bench`]: the timed 6-DoF runs and the 6-DoF bench (its typed row).
 //! * [`StepObserver`]: one way to watch either closed loop (one channel,
 //!   [`ClosedLoop::run_observed`] / [`simulate_observed`], or the 6-DoF platform,
 //!   [`sixdof::run_observed`]) step by step — progress, a window of recording, per-step statistics
@@ -101,6 +101,7 @@ pub mod report;
 pub mod runner;
 pub mod scenario;
 pub mod sixdof;
+pub mod sixdof_bench;
 pub mod summary;
 pub mod washout;
 

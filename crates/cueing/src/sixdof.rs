@@ -531,6 +531,52 @@ impl SixDofConfig {
         self
     }
 
+    /// Set the prediction horizon (`np`) and the control horizon (`nc`) of every channel, each
+    /// only where given (`None` keeps each channel's own).
+    pub fn set_horizons(&mut self, np: Option<usize>, nc: Option<usize>) {
+        for (_, cfg) in self.channels.iter_mut() {
+            if let Some(np) = np {
+                cfg.np = np;
+            }
+            if let Some(nc) = nc {
+                cfg.nc = nc;
+            }
+        }
+    }
+
+    /// The channel position limits above the certified default box of the configuration's
+    /// hexapod ([`PlatformDefaults::box_half_widths`], [`MIDSIZE_BOX`] on the midsize one), in
+    /// [`Channel::ALL`] order, translation before rotation, each as
+    /// `lateral.limits.x_max = 0.5 is above the default 0.0695`: why a box that is not certified
+    /// may fail.
+    pub fn above_default_box(&self) -> Vec<String> {
+        let default_box = PlatformDefaults::of(self.platform).box_half_widths;
+        let mut out = Vec::new();
+        for c in Channel::ALL {
+            let (t, r) = c.hexapod_axes();
+            let l = &self.get(c).limits;
+            if let Some(t) = t
+                && l.x_max > default_box[t.index()]
+            {
+                out.push(format!(
+                    "{c}.limits.x_max = {} is above the default {}",
+                    l.x_max,
+                    default_box[t.index()]
+                ));
+            }
+            if let Some(r) = r
+                && l.theta_max > default_box[r.index()]
+            {
+                out.push(format!(
+                    "{c}.limits.theta_max = {} is above the default {}",
+                    l.theta_max,
+                    default_box[r.index()]
+                ));
+            }
+        }
+        out
+    }
+
     /// The shipped default on the hexapod `platform` with the limits mode `limits`: the
     /// preset's channels with the position, rate and acceleration limits of
     /// [`PlatformDefaults::of`] (`platform = "…"` and `limits = "…"` alone in a file).

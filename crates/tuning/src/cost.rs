@@ -426,6 +426,17 @@ impl SixOutputs {
     }
 }
 
+/// [`six_dof_mpc`] of the four channel controllers of a validated 6-DoF configuration, in
+/// [`mca_cueing::Channel::ALL`] order.
+pub fn six_dof_mpc_of(
+    cfg: &mca_cueing::sixdof::ValidatedSixDof,
+    samples: usize,
+    outputs: SixOutputs,
+) -> Estimate {
+    let channels: Vec<_> = cfg.channels().iter().collect();
+    six_dof_mpc(&channels, samples, outputs)
+}
+
 /// A closed loop of the 6-DoF MPC (the four channels `channels`, each with its own
 /// horizons, tilt split, reference and solver) over `samples` samples with `outputs` —
 /// `simulate --channels all`, `compare --channels all`.

@@ -32,6 +32,7 @@ mod report;
 mod scenario;
 mod scenario_reader;
 mod sixdof;
+mod sixdof_bench;
 mod tilt;
 mod washout;
 mod washout_prior;
