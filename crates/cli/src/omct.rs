@@ -18,6 +18,7 @@ use mca_cueing::{Channel, CueingConfig, ReferenceMode, SolverKind, ValidatedConf
 use mca_tuning::omct::{
     AlgorithmReport, Axis, Omct, OmctFile, OmctReport, OmctSettings, OmctTest, TestReport,
 };
+use mca_tuning::omct_plan::{self, OmctLine};
 use mca_tuning::omct_report;
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -102,23 +103,6 @@ fn files() -> Vec<String> {
     let mut f = vec!["omct.csv".to_string(), "omct.json".to_string()];
     f.extend(OmctTest::ALL.iter().map(|t| format!("{}.svg", t.id())));
     f
-}
-
-/// One measured algorithm: for the MPC one validated configuration per channel tested.
-enum Subject {
-    Mpc(Vec<ValidatedConfig>),
-    Washout(mca_cueing::ValidatedWashout),
-    /// The 6-DoF MPC of a `limits = "legs"` configuration (one coupled QP, the leg-space
-    /// envelope), measured on the whole platform; its channel configurations in `channels`
-    /// order.
-    LegsMpc(ValidatedSixDof, Vec<ValidatedConfig>),
-    /// The 6-DoF washout on that platform (under the leg-space envelope).
-    LegsWashout(ValidatedSixDof, mca_cueing::ValidatedWashout),
-}
-
-struct Line {
-    label: String,
-    subject: Subject,
 }
 
 /// The validated configuration of a 6-DoF channel `c` (not the longitudinal one, which comes
@@ -283,7 +267,7 @@ fn channels_of(given: &[Channel]) -> Result<Vec<Channel>> {
 }
 
 /// One MPC line per `--reference` (one with the configurations' own if none is given).
-fn mpc_lines(a: &OmctArgs, cf: &Configs<'_>, loops: &[ValidatedConfig]) -> Result<Vec<Line>> {
+fn mpc_lines(a: &OmctArgs, cf: &Configs<'_>, loops: &[ValidatedConfig]) -> Result<Vec<OmctLine>> {
     let refs: Vec<Option<ReferenceMode>> = if a.reference.is_empty() {
         vec![None]
     } else {
@@ -301,51 +285,20 @@ fn mpc_lines(a: &OmctArgs, cf: &Configs<'_>, loops: &[ValidatedConfig]) -> Resul
             None => loops.to_vec(),
             Some(r) => cf.with_reference(r)?,
         };
-        let first = &cfgs[0];
-        lines.push(Line {
-            label: format!(
-                "mpc {}x{} ({})",
-                first.np(),
-                first.nc(),
-                first.reference().as_str()
-            ),
-            subject: Subject::Mpc(cfgs),
-        });
+        lines.push(OmctLine::mpc(cfgs)?);
     }
     Ok(lines)
 }
 
-/// The lines of a `limits = "legs"` configuration: its 6-DoF MPC on the whole platform, and
-/// beside it the box MPC — the shipped box default of the same platform at the same horizons
-/// and solver, each channel its own closed loop as without legs.
-fn legs_lines(cf: &Configs<'_>) -> Result<(Vec<Line>, ValidatedSixDof)> {
+/// The lines of a `limits = "legs"` configuration ([`OmctLine::legs`]): its 6-DoF MPC on the
+/// whole platform, and beside it the box MPC ([`omct_plan::legs_box_default`]).
+fn legs_lines(cf: &Configs<'_>) -> Result<(Vec<OmctLine>, ValidatedSixDof)> {
     let six = cf.six.validate().with_context(|| cf.six_what())?;
     let l = six.channel(Channel::Longitudinal);
-    let (np, nc) = (l.np(), l.nc());
-    let mut boxed =
-        SixDofConfig::for_platform(cf.six.platform, LimitsMode::Box).with_horizons(np, nc);
-    for c in Channel::ALL {
-        boxed.get_mut(c).solver = cf.six.get(c).solver;
-    }
-    let boxed = boxed
+    let boxed = omct_plan::legs_box_default(&cf.six, (l.np(), l.nc()))
         .validate()
         .context("the box default at the legs configuration's horizons")?;
-    let of = |v: &ValidatedSixDof| -> Vec<ValidatedConfig> {
-        cf.channels.iter().map(|&c| v.channel(c).clone()).collect()
-    };
-    let lines = vec![
-        Line {
-            label: format!("mpc6 legs {np}x{nc} ({})", l.reference().as_str()),
-            subject: Subject::LegsMpc(six.clone(), of(&six)),
-        },
-        Line {
-            label: format!(
-                "mpc box {np}x{nc} ({})",
-                boxed.channel(Channel::Longitudinal).reference().as_str()
-            ),
-            subject: Subject::Mpc(of(&boxed)),
-        },
-    ];
+    let lines = OmctLine::legs(&six, &boxed, &cf.channels).to_vec();
     Ok((lines, six))
 }
 
@@ -432,7 +385,7 @@ pub fn run(a: OmctArgs) -> Result<i32> {
         lines.push(washout_line(&a, &wcfg, legs_six)?);
     }
     let omcts = omcts_of(&loops, &settings_of(&a))?;
-    estimate(&omcts, &lines).check(a.allow_expensive)?;
+    omct_plan::estimate(&omcts, &lines, cost::threads()).check(a.allow_expensive)?;
     let mut st = output::prepare(&a.out, &name_refs, &inputs, a.force)?;
 
     let (reports, elapsed) = measure(&omcts, &lines)?;
@@ -479,21 +432,12 @@ fn washout_line(
     a: &OmctArgs,
     wcfg: &WashoutConfig,
     legs_six: Option<ValidatedSixDof>,
-) -> Result<Line> {
+) -> Result<OmctLine> {
     let w = wcfg.validate().with_context(|| match &a.washout_config {
         Some(p) => format!("--washout-config {}", p.display()),
         None => "the default washout".into(),
     })?;
-    Ok(match legs_six {
-        Some(six) => Line {
-            label: "washout6 legs".into(),
-            subject: Subject::LegsWashout(six, w),
-        },
-        None => Line {
-            label: "washout".into(),
-            subject: Subject::Washout(w),
-        },
-    })
+    Ok(OmctLine::washout(w, legs_six))
 }
 
 /// `omct.json`: the command, channels, configurations, settings, tests and every algorithm's
@@ -521,13 +465,7 @@ fn write_json(
         tests: tests.iter().map(|&t| TestReport::of(t)).collect(),
         algorithms: reports
             .iter()
-            .map(|(line, r, secs)| {
-                let mpcs = match &line.subject {
-                    Subject::Mpc(c) | Subject::LegsMpc(_, c) => Some(c.as_slice()),
-                    Subject::Washout(_) | Subject::LegsWashout(..) => None,
-                };
-                AlgorithmReport::new(&line.label, mpcs, r, *secs)
-            })
+            .map(|(line, r, secs)| AlgorithmReport::new(&line.label, line.mpc_configs(), r, *secs))
             .collect(),
         wall_seconds: elapsed,
         exit_status: code,
@@ -538,11 +476,11 @@ fn write_json(
 }
 
 /// An algorithm measured: its line, report and wall time (s).
-type Measured<'a> = (&'a Line, OmctReport, f64);
+type Measured<'a> = (&'a OmctLine, OmctReport, f64);
 
 /// Measure every algorithm of `lines` on every channel of `omcts`: its report and wall time
 /// each, and the total wall time.
-fn measure<'a>(omcts: &[Omct], lines: &'a [Line]) -> Result<(Vec<Measured<'a>>, f64)> {
+fn measure<'a>(omcts: &[Omct], lines: &'a [OmctLine]) -> Result<(Vec<Measured<'a>>, f64)> {
     let status = Status::new("omct: starting");
     let ticker = status.ticker();
     let axes: usize = omcts.iter().map(|o| o.axes().count()).sum();
@@ -557,19 +495,9 @@ fn measure<'a>(omcts: &[Omct], lines: &'a [Line]) -> Result<(Vec<Measured<'a>>, 
             let k = started.fetch_add(1, Ordering::Relaxed) + 1;
             status.set(format!("omct: {}: {k}/{total} runs started", line.label));
         };
-        let per_channel = omcts
-            .iter()
-            .enumerate()
-            .map(|(i, o)| match &line.subject {
-                Subject::Mpc(cfgs) => o.measure_mpc(&cfgs[i], progress),
-                Subject::Washout(w) => o.measure_washout(w, progress),
-                Subject::LegsMpc(six, _) => o.measure_six_dof_mpc(six, progress),
-                Subject::LegsWashout(six, w) => o.measure_six_dof_washout(six, w, progress),
-            })
-            .collect::<Result<Vec<_>, _>>()
-            .and_then(OmctReport::merge)
+        let report = line
+            .measure(omcts, progress)
             .with_context(|| format!("OMCT of {}", line.label))?;
-        let report = per_channel;
         reports.push((line, report, t0.elapsed().as_secs_f64()));
     }
     let elapsed = start.elapsed().as_secs_f64();
@@ -615,96 +543,4 @@ fn measured<'a>(reports: &'a [Measured<'_>]) -> Vec<omct_report::Measured<'a>> {
             seconds: *secs,
         })
         .collect()
-}
-
-/// Time of the MPC's limit check per analysed step, per entry of its `m × n` constraint matrix
-/// (s): the QP data filled and `A·ΔU` (measured: 34 µs per step at 570×18 with the tilt split,
-/// `m·n = 127 008`).
-const CHECK_SECONDS_PER_MN: f64 = 0.3e-9;
-
-/// Time and memory: every run (settling, analysis, a preview MPC's lookahead) of every
-/// algorithm on every axis of the channels tested, over the worker threads; for the MPC also a
-/// controller set-up per run and the limit check of each analysed step
-/// ([`CHECK_SECONDS_PER_MN`]).
-/// How much a coupled legs-mode step costs against the sum of its four channel MPC steps
-/// (the estimate of `--allow-expensive`).
-const LEGS_COST_FACTOR: f64 = 10.0;
-
-fn estimate(omcts: &[Omct], lines: &[Line]) -> cost::Estimate {
-    let threads = cost::threads() as f64;
-    let (mut seconds, mut bytes, mut samples, mut steps) = (0.0, 0.0f64, 0usize, 0.0);
-    let mut runs = 0usize;
-    for line in lines {
-        for (i, omct) in omcts.iter().enumerate() {
-            for (_axis, &w) in omct
-                .axes()
-                .flat_map(|x| omct.settings().frequencies.iter().map(move |w| (x, w)))
-            {
-                runs += 1;
-                let plan = omct.plan(w);
-                match &line.subject {
-                    Subject::Mpc(cfgs) => {
-                        let cfg = &cfgs[i];
-                        let n = plan.samples()
-                            + if cfg.reference() == ReferenceMode::Preview {
-                                cfg.np()
-                            } else {
-                                0
-                            };
-                        let (s, b) = cost::mpc_run(cfg, n);
-                        let (nv, m) = cost::Shape::of(cfg).dims();
-                        // The check fills the step's QP data again: for the preview reference
-                        // that costs about another generic-path step.
-                        let per_mn = CHECK_SECONDS_PER_MN
-                            + if cfg.reference() == ReferenceMode::Preview {
-                                cost::PREVIEW_SECONDS_PER_MN
-                            } else {
-                                0.0
-                            };
-                        seconds += s + plan.analysis as f64 * per_mn * (nv * m);
-                        steps += n as f64;
-                        bytes = bytes.max(b);
-                        samples = samples.max(n);
-                    }
-                    Subject::Washout(_) => {
-                        seconds += cost::washout_run(plan.samples());
-                        samples = samples.max(plan.samples());
-                    }
-                    Subject::LegsMpc(six, _) => {
-                        // The coupled step measured ~10× the four channel steps' sum
-                        // (docs/six-dof.md §3b, 300×3 on the lap: ~100 µs against ~10 µs).
-                        for c in Channel::ALL {
-                            let (s, b) = cost::mpc_run(six.channel(c), plan.samples());
-                            seconds += LEGS_COST_FACTOR * s;
-                            bytes = bytes.max(b);
-                        }
-                        steps += plan.samples() as f64;
-                        samples = samples.max(plan.samples());
-                    }
-                    Subject::LegsWashout(..) => {
-                        seconds += 4.0 * cost::washout_run(plan.samples());
-                        samples = samples.max(plan.samples());
-                    }
-                }
-            }
-        }
-    }
-    cost::Estimate {
-        bytes: cost::BASE_BYTES + threads * (bytes + samples as f64 * cost::SAMPLE_BYTES),
-        seconds: seconds / threads,
-        steps,
-        samples,
-        detail: format!(
-            "{} algorithm(s) × {} runs ({} at {} frequencies) on {threads} threads",
-            lines.len(),
-            runs / lines.len().max(1),
-            omcts
-                .iter()
-                .flat_map(|o| o.axes())
-                .map(Axis::as_str)
-                .collect::<Vec<_>>()
-                .join(", "),
-            omcts.first().map_or(0, |o| o.settings().frequencies.len())
-        ),
-    }
 }

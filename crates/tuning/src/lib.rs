@@ -22,7 +22,9 @@
 //!   statistics (mean, standard deviation, Wilcoxon rank-sum) and Table IV's comparison.
 //! * [`omct`]: the Objective Motion Cueing Test — the frequency response (gain, phase) of the
 //!   whole cueing system, per channel and input axis, at the OMCT frequencies; [`omct_report`]:
-//!   `omct.csv`, the limit warning and the printed summary of `mca omct`.
+//!   `omct.csv`, the limit warning and the printed summary of `mca omct`; [`omct_plan`]: which
+//!   algorithm `mca omct` measures on which channel with which validated configuration, and
+//!   its cost.
 //! * [`comparison`]: who wins — the sensation criteria, the MPC-against-washout verdict, the
 //!   winners among several algorithms and the pairwise tally over drives (`mca compare`,
 //!   `compare --channels all`), the washout bar of the fidelity tuning; [`comparison_md`]:
@@ -67,6 +69,7 @@ pub mod fidelity_runs;
 pub mod horizon_runs;
 pub mod ledger;
 pub mod omct;
+pub mod omct_plan;
 pub mod omct_report;
 pub mod omct_six;
 pub mod resume;

@@ -6,6 +6,7 @@ mod comparison_md;
 mod drive_set;
 mod fidelity;
 mod omct;
+mod omct_plan;
 mod omct_report;
 mod resume;
 mod run_csv;
