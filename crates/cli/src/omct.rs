@@ -327,8 +327,9 @@ fn omcts_of(loops: &[ValidatedConfig], settings: &OmctSettings) -> Result<Vec<Om
         .collect::<Result<_, _>>()?;
     if let Some(l) = loops.iter().find(|l| l.dt() != loops[0].dt()) {
         bail!(
-            "the {} channel's dt = {} s differs from the {} channel's {} s (--config and \
-             --six-dof-config must share one sample time)",
+            "the {} channel's dt = {} s differs from the {} channel's {} s (a longitudinal \
+             --config tests the other channels with their 6-DoF defaults, which share one \
+             sample time: keep their dt, or give a 6-DoF --config with one dt for every channel)",
             l.channel(),
             l.dt(),
             loops[0].channel(),

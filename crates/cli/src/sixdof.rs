@@ -31,7 +31,7 @@ use mca_cueing::sixdof::{SixDofConfig, SixDofRun, ValidatedSixDof};
 use mca_cueing::sixdof_bench::{self, BenchPass, BenchPhase, BenchProgress};
 use mca_cueing::summary;
 use mca_cueing::{Channel, CueingError, MotionScenario, WashoutConfig};
-use mca_tuning::six_dof_comparison::SixDofComparison;
+use mca_tuning::sixdof_comparison::SixDofComparison;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 

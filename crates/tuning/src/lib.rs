@@ -29,7 +29,7 @@
 //!   winners among several algorithms and the pairwise tally over drives (`mca compare`,
 //!   `compare --channels all`), the washout bar of the fidelity tuning; [`comparison_md`]:
 //!   `compare.md`, rendered from the typed report.
-//! * [`six_dof_comparison`]: the 6-DoF MPC against the 6-DoF washout per channel, its typed
+//! * [`sixdof_comparison`]: the 6-DoF MPC against the 6-DoF washout per channel, its typed
 //!   report and Markdown (`compare --channels all`).
 //! * [`drive_set`]: the drives of a tuning or a comparison (`builtin`, files, directories) and
 //!   the split each belongs to (training, validation).
@@ -74,7 +74,7 @@ pub mod omct_report;
 pub mod omct_six;
 pub mod resume;
 pub mod run_csv;
-pub mod six_dof_comparison;
+pub mod sixdof_comparison;
 pub mod study;
 pub mod study_md;
 pub mod tuning;

@@ -11,6 +11,6 @@ mod omct;
 mod replace;
 mod safety;
 mod simulate;
-mod six_dof;
+mod sixdof;
 mod statuses;
 mod study;

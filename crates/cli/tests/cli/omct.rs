@@ -561,3 +561,38 @@ fn omct_of_a_legs_configuration_runs_on_the_whole_platform() {
     assert_eq!(o.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&o.stderr).contains("legs"));
 }
+
+/// A longitudinal `--config` with another sample time than the 6-DoF defaults the other channels
+/// are tested with is refused before any work, by a message that names the flag that exists.
+#[test]
+fn a_longitudinal_config_with_another_dt_than_the_other_channels_is_refused() {
+    let dir = temp_path("omct-dt");
+    std::fs::create_dir_all(&dir).unwrap();
+    let cfg = dir.join("dt02.toml");
+    std::fs::write(&cfg, "dt = 0.02\n").unwrap();
+    let o = mca!()
+        .args([
+            "omct",
+            "--channels",
+            "longitudinal,lateral",
+            "--frequencies",
+            "1",
+        ])
+        .arg("--config")
+        .arg(&cfg)
+        .arg("--out")
+        .arg(dir.join("out"))
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(1));
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        e.contains(
+            "the lateral channel's dt = 0.01 s differs from the longitudinal channel's 0.02 s"
+        ),
+        "{e}"
+    );
+    assert!(e.contains("give a 6-DoF --config"), "{e}");
+    assert!(!e.contains("--six-dof-config"), "{e}");
+    assert!(!dir.join("out").exists(), "nothing written");
+}

@@ -10,6 +10,6 @@ mod omct_plan;
 mod omct_report;
 mod resume;
 mod run_csv;
-mod six_dof_comparison;
+mod sixdof_comparison;
 mod space;
 mod tuning;

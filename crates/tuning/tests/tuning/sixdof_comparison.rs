@@ -3,7 +3,7 @@
 
 use mca_cueing::sixdof::{self, SixDofConfig};
 use mca_cueing::{Channel, Metrics, MotionScenario, WashoutConfig};
-use mca_tuning::six_dof_comparison::SixDofComparison;
+use mca_tuning::sixdof_comparison::SixDofComparison;
 use serde_json::Value;
 
 /// Who wins by hand: the lower RMSE, the higher CC, `n/a` where either is undefined.
