@@ -1,6 +1,6 @@
 //! The figures of `mca study` that are not runs of a controller: Fig. 2, the convergence of
 //! the GA and BOA runs ([`convergence`]); Fig. 3, the box plot of their best fitness
-//! ([`boxplot`]); Fig. 4, the vehicle signals of the drive ([`reference`]).
+//! ([`boxplot`]); Fig. 4, the vehicle signals of the drive ([`reference()`]).
 
 use crate::PlotError;
 use crate::time::plot_err;
