@@ -738,8 +738,9 @@ fn zeros(name: &str, n: usize) -> Result<Vec<f64>, CueingError> {
 }
 
 impl Recording {
-    /// Header and rows: every value finite, times strictly increasing, the tilt-coordinated
-    /// specific forces (`a_x + g θ`, `a_y − g φ`) of every row finite, at least two rows.
+    /// Header and rows: every value finite, times strictly increasing, at least two rows. (The
+    /// tilt-coordinated specific forces are formed after the plausibility guard, which bounds
+    /// the angles: a finite angle is kept here however large.)
     fn parse(text: &str, name: &str, spec: &'static Columns) -> Result<Self, CueingError> {
         let known = spec.names;
         let mut lines = text

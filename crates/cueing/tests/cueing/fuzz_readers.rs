@@ -10,8 +10,8 @@
 //! bounded list of warnings; a rejection is one of the reader's typed errors whose line lies in
 //! the file; an accepted-and-validated configuration survives a TOML round trip.
 
-use mca_cueing::scenario::{G, MAX_GAP_WARNINGS, ReadOptions};
-use mca_cueing::{CueingConfig, CueingError, Scenario, WashoutConfig};
+use mca_cueing::scenario::{MAX_GAP_WARNINGS, ReadOptions};
+use mca_cueing::{CueingConfig, CueingError, Plausibility, SampleGuard, Scenario, WashoutConfig};
 use proptest::prelude::*;
 use proptest::sample::Index;
 
@@ -261,13 +261,11 @@ fn check_scenario(
             prop_assert!(s.w_pitch().iter().all(|v| v.is_finite()));
             if let Some(th) = s.theta() {
                 prop_assert!(th.iter().all(|v| v.is_finite()));
-                prop_assert!(
-                    s.a_x()
-                        .iter()
-                        .zip(th)
-                        .all(|(a, th)| (a + G * th).is_finite())
-                );
             }
+            prop_assert!(
+                guarded_forces_finite(&s),
+                "f_x after the plausibility guard"
+            );
             prop_assert!(s.samples().all(|v| v.validate().is_ok()));
             prop_assert!(s.warnings().len() <= MAX_GAP_WARNINGS + 2);
         }
@@ -483,6 +481,18 @@ fn defaults_round_trip() {
 
 use mca_cueing::{Channel, MotionScenario};
 
+/// Whether every tilt-coordinated specific force `f = a + g·θ` of `s` is finite once the
+/// default plausibility guard has passed the sample: the readers keep any finite angle
+/// (`-2.46e307` rad is a finite value), and the specific force is formed after the guard
+/// (`mca_cueing::scenario`), which bounds the angle first.
+fn guarded_forces_finite(s: &Scenario) -> bool {
+    let mut guard = SampleGuard::new(Plausibility::default());
+    s.samples().all(|v| {
+        let (g, _) = guard.guard(&v);
+        g.specific_force().is_finite()
+    })
+}
+
 /// The properties of one 6-DoF reader call on a file of `n_lines` lines: those of
 /// [`check_scenario`], for every column and both tilt-coordinated specific forces.
 fn check_motion(
@@ -507,21 +517,15 @@ fn check_motion(
                     prop_assert!(att.iter().all(|v| v.is_finite()));
                 }
             }
-            if let Some(th) = s.att(1) {
-                prop_assert!(
-                    s.a(0)
-                        .iter()
-                        .zip(th)
-                        .all(|(a, th)| (a + G * th).is_finite())
-                );
-            }
-            if let Some(phi) = s.att(0) {
-                prop_assert!(s.a(1).iter().zip(phi).all(|(a, p)| (a - G * p).is_finite()));
-            }
             prop_assert!(s.samples().all(|v| v.validate().is_ok()));
             prop_assert!(s.warnings().len() <= MAX_GAP_WARNINGS + 2);
             for c in Channel::ALL {
-                prop_assert!(s.channel(c).is_ok());
+                let projected = s.channel(c);
+                prop_assert!(projected.is_ok());
+                prop_assert!(
+                    guarded_forces_finite(&projected.unwrap()),
+                    "the {c} channel's specific force after the plausibility guard"
+                );
             }
         }
         Err(e) => {
@@ -652,5 +656,24 @@ proptest! {
         } else {
             check_motion(six, &opts, text.lines().count())?;
         }
+    }
+}
+
+/// The case the mutation fuzzer found (2026-12-25): a pitch angle of −2.46·10³⁰⁷ rad is finite,
+/// so both readers keep it, and `a_x + g θ` of the raw sample overflows; the plausibility guard
+/// bounds the angle to ±θ_max first, so the specific force the closed loops use is finite.
+#[test]
+fn a_huge_finite_angle_is_kept_by_the_readers_and_bounded_by_the_guard() {
+    let csv = "t,a_x,w_pitch,theta\n0,0,0,0\n0.01,0,0,-0.2462488785721e308\n0.02,0,0,0\n";
+    let long = Scenario::from_csv_str(csv, 0.01, "huge").unwrap();
+    let six = MotionScenario::from_csv_str(csv, 0.01, "huge").unwrap();
+    for s in [long, six.channel(Channel::Longitudinal).unwrap()] {
+        let raw = s.samples().nth(1).unwrap();
+        assert_eq!(raw.theta, Some(-0.2462488785721e308));
+        assert!(raw.specific_force().is_infinite());
+        assert!(guarded_forces_finite(&s));
+        let (g, clipped) = SampleGuard::new(Plausibility::default()).guard(&raw);
+        assert!(clipped);
+        assert_eq!(g.theta, Some(-std::f64::consts::FRAC_PI_2));
     }
 }
