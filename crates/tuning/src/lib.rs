@@ -68,6 +68,7 @@ pub mod fidelity;
 pub mod fidelity_runs;
 pub mod horizon_runs;
 pub mod ledger;
+pub mod legs_caps;
 pub mod omct;
 pub mod omct_plan;
 pub mod omct_report;

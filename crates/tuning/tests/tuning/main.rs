@@ -5,6 +5,7 @@ mod box_shape;
 mod comparison_md;
 mod drive_set;
 mod fidelity;
+mod legs_caps;
 mod omct;
 mod omct_plan;
 mod omct_report;

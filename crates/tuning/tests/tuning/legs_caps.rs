@@ -1,0 +1,116 @@
+//! The legs-mode caps search: the start point is the box MPC (a tie, J = 1), a wider point's
+//! objective is the worst ratio computed here a second way from the runs, and bad settings are
+//! typed errors.
+
+use mca_cueing::sixdof::{self, LEGS_AXES, LimitsMode, SixDofConfig};
+use mca_cueing::{Channel, MotionScenario};
+use mca_metaheuristics::{Evaluation, Problem};
+use mca_tuning::TuningError;
+use mca_tuning::legs_caps::LegsCapsProblem;
+
+/// The first 8 s of the built-in lap (longitudinal and lateral motion).
+fn drives() -> Vec<MotionScenario> {
+    let lap = MotionScenario::builtin_lap(0.01).unwrap();
+    vec![lap.truncated(800).unwrap()]
+}
+
+/// The box MPC at short horizons (the set-up of the long ones costs seconds), and the same
+/// tables in legs mode.
+fn configs() -> (SixDofConfig, SixDofConfig) {
+    let reference = SixDofConfig::default().with_horizons(150, 4);
+    let mut base = reference.clone();
+    base.limits = LimitsMode::Legs;
+    (base, reference)
+}
+
+#[test]
+fn the_start_is_the_box_mpc_and_a_wider_point_is_scored_by_its_worst_ratio() {
+    let (base, reference) = configs();
+    let drives = drives();
+    let p = LegsCapsProblem::new(base, &reference, drives.clone()).unwrap();
+    // x = 0: the box's caps and acceleration, so the legs mode gives the box MPC's run.
+    let start = p.score(&[0.0; 6]).unwrap();
+    assert_eq!(&start.caps, p.box_axes());
+    assert_eq!(start.caps, *reference.validate().unwrap().half_widths());
+    let j = start.j.unwrap();
+    assert!((j - 1.0).abs() < 1e-6, "J = {j} at the start");
+
+    // A wider point: caps between the box and LEGS_AXES, a lower certified acceleration, and J
+    // the worst ratio of the criteria, computed again here from the two runs.
+    let x = [0.5, 1.0, 0.3, 0.8, 0.2, 0.6];
+    let (cfg, caps, a) = p.candidate(&x).unwrap();
+    for i in 0..6 {
+        let want = p.box_axes()[i] + x[i] * (LEGS_AXES[i] - p.box_axes()[i]);
+        assert!((caps[i] - want).abs() < 1e-12, "axis {i}");
+    }
+    assert!(a > 0.0 && a <= 6.28, "{a}");
+    let legs = sixdof::simulate(&cfg.validate().unwrap(), &drives[0]).unwrap();
+    let boxed = sixdof::simulate(&reference.validate().unwrap(), &drives[0]).unwrap();
+    assert_eq!(legs.violations(), 0);
+    let mut worst = f64::NEG_INFINITY;
+    for c in Channel::ALL {
+        let (m, r) = (legs.metrics(c), boxed.metrics(c));
+        for (e, re) in [(m.rmse_f_hat, r.rmse_f_hat), (m.rmse_w_hat, r.rmse_w_hat)] {
+            if re > 1e-9 {
+                worst = worst.max(e / re);
+            }
+        }
+        for (cc, rc) in [(m.cc_f_hat, r.cc_f_hat), (m.cc_w_hat, r.cc_w_hat)] {
+            if let (Some(cc), Some(rc)) = (cc, rc) {
+                worst = worst.max((1.0 - cc) / (1.0 - rc));
+            }
+        }
+    }
+    let s = p.score(&x).unwrap();
+    assert!(
+        (s.j.unwrap() - worst).abs() < 1e-12,
+        "{s:?} against {worst}"
+    );
+    assert!(matches!(p.evaluate(&x), Evaluation::Fitness(v) if v == s.j.unwrap()));
+}
+
+#[test]
+fn bad_settings_are_typed_errors() {
+    let (base, reference) = configs();
+    let e = LegsCapsProblem::new(reference.clone(), &reference, drives()).unwrap_err();
+    assert!(
+        matches!(
+            e,
+            TuningError::InvalidSetting {
+                field: "limits",
+                ..
+            }
+        ),
+        "{e}"
+    );
+    let e = LegsCapsProblem::new(base.clone(), &base, drives()).unwrap_err();
+    assert!(
+        matches!(
+            e,
+            TuningError::InvalidSetting {
+                field: "reference.limits",
+                ..
+            }
+        ),
+        "{e}"
+    );
+    let e = LegsCapsProblem::new(base.clone(), &reference, vec![]).unwrap_err();
+    assert!(
+        matches!(
+            e,
+            TuningError::InvalidSetting {
+                field: "drives",
+                ..
+            }
+        ),
+        "{e}"
+    );
+    let p = LegsCapsProblem::new(base, &reference, drives()).unwrap();
+    for x in [vec![0.5; 5], vec![0.5, 0.5, 0.5, 0.5, 0.5, 1.5]] {
+        let e = p.candidate(&x).unwrap_err();
+        assert!(
+            matches!(e, TuningError::InvalidSetting { field: "x", .. }),
+            "{e}"
+        );
+    }
+}

@@ -1,0 +1,116 @@
+//! Searches the per-axis caps of the leg-constrained 6-DoF MPC (`limits = "legs"`) by fidelity
+//! on a set of training drives against the box MPC (`mca_tuning::legs_caps`), with the GA, and
+//! prints the best caps, the objective (the worst ratio to the box MPC over drives, channels
+//! and criteria: below 1 beats it everywhere), the stroke used, and a `--config` file.
+//!
+//! `cargo run --release --example tune_legs -- DIR [--np N --nc N] [--pop N] [--iters N]
+//! [--seed S] [--validate VDIR] [--point X1,…,X6] [--out FILE]`
+//!
+//! `DIR` holds the training drives (`*.csv`, 6-DoF columns). The base is the shipped 6-DoF
+//! default's channel tables in legs mode at the horizons `--np/--nc` (default 300×3, the
+//! horizons the legs mode ships with, docs/six-dof.md §3b); the reference is the shipped default
+//! at the same horizons (the box MPC: at 570×18 the 300×3 yaw channel alone is up to 5× worse
+//! in ω̂ RMSE than the default's, whatever the caps). With `--validate`, the best point and the start
+//! (`x = 0`: the box's caps and rates) are also scored on the drives of `VDIR`;
+//! `--point` scores a given point instead of searching.
+
+use mca::cueing::MotionScenario;
+use mca::cueing::sixdof::{LimitsMode, SixDofConfig};
+use mca::metaheuristics::{Ga, Runner};
+use mca::tuning::legs_caps::LegsCapsProblem;
+
+fn main() -> Result<(), Box<dyn std::error::Error>> {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let (mut dir, mut pop, mut iters, mut seed, mut out) = (None, 12, 6, 1u64, None);
+    let (mut validate, mut point, mut np, mut nc) = (None, None::<Vec<f64>>, 300, 3);
+    let mut it = args.iter();
+    while let Some(a) = it.next() {
+        let mut next = || it.next().ok_or(format!("{a} needs a value"));
+        match a.as_str() {
+            "--pop" => pop = next()?.parse()?,
+            "--iters" => iters = next()?.parse()?,
+            "--seed" => seed = next()?.parse()?,
+            "--np" => np = next()?.parse()?,
+            "--nc" => nc = next()?.parse()?,
+            "--out" => out = Some(next()?.clone()),
+            "--validate" => validate = Some(next()?.clone()),
+            "--point" => {
+                point = Some(
+                    next()?
+                        .split(',')
+                        .map(str::parse)
+                        .collect::<Result<_, _>>()?,
+                )
+            }
+            d => dir = Some(d.to_string()),
+        }
+    }
+    let dir = dir.ok_or(
+        "usage: tune_legs DIR [--np N --nc N] [--pop N] [--iters N] [--seed S] [--validate VDIR] \
+         [--point X1,…,X6] [--out FILE]",
+    )?;
+    let reference = SixDofConfig::default().with_horizons(np, nc);
+    let mut base = reference.clone();
+    base.limits = LimitsMode::Legs;
+    let dt = reference.validate()?.dt();
+    let drives = read_dir(&dir, dt)?;
+    println!("{} training drives from {dir}", drives.len());
+    let t0 = std::time::Instant::now();
+    let problem = LegsCapsProblem::new(base.clone(), &reference, drives)?;
+    let start = problem.score(&[0.0; 6])?;
+    println!("start (x = 0: the box's caps): {start:?}");
+    let best_point = match point {
+        Some(p) => p,
+        None => {
+            let r = Runner::new(&problem)
+                .seed(seed)
+                .max_iterations(iters)
+                .run(Ga::new(pop))?;
+            println!(
+                "GA (pop {pop}, {iters} iterations, seed {seed}): {} evaluations, {:.0} s",
+                r.evaluations,
+                t0.elapsed().as_secs_f64()
+            );
+            r.best_point
+        }
+    };
+    let best = problem.score(&best_point)?;
+    let joined: Vec<_> = best_point.iter().map(|x| x.to_string()).collect();
+    println!("best point {}", joined.join(","));
+    println!("best: {best:?}");
+    if let Some(vdir) = validate {
+        let v = LegsCapsProblem::new(base, &reference, read_dir(&vdir, dt)?)?;
+        println!(
+            "validation ({} drives of {vdir}): best {:?}; start {:?}",
+            v.drives().len(),
+            v.score(&best_point)?,
+            v.score(&[0.0; 6])?
+        );
+    }
+    let (cfg, _, _) = problem.candidate(&best_point)?;
+    let text = cfg.to_toml_string();
+    match out {
+        Some(path) => {
+            if std::path::Path::new(&path).exists() {
+                return Err(format!("{path} exists: not overwritten").into());
+            }
+            std::fs::write(&path, text)?;
+            println!("wrote {path}");
+        }
+        None => print!("{text}"),
+    }
+    Ok(())
+}
+
+/// The 6-DoF drives (`*.csv`) of `dir`, in name order, resampled to `dt`.
+fn read_dir(dir: &str, dt: f64) -> Result<Vec<MotionScenario>, Box<dyn std::error::Error>> {
+    let mut paths: Vec<_> = std::fs::read_dir(dir)?
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.extension().is_some_and(|x| x == "csv"))
+        .collect();
+    paths.sort();
+    Ok(paths
+        .iter()
+        .map(|p| MotionScenario::from_csv_path(p, dt))
+        .collect::<Result<Vec<_>, _>>()?)
+}
