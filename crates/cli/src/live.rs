@@ -15,102 +15,21 @@ use clap::Args;
 use mca_cueing::lap::LAP_DURATION;
 use mca_cueing::scenario::ReadOptions;
 use mca_cueing::sixdof::{SixDofConfig, ValidatedSixDof};
-use mca_cueing::{
-    Channel, CueingAlgorithm, CueingConfig, CueingError, MotionScenario, MpcCueing, Washout,
-    WashoutConfig,
-};
-use mca_hexapod::Geometry;
+use mca_cueing::{Channel, MotionScenario, WashoutConfig};
+use mca_live::bench_rig::{Platform, game_drive, spawn_game};
 use mca_live::replay::{SendOptions, send_scenario};
 use mca_live::report::{self, Bench, LoopbackNote, Severity, bench_json, notice_line, status_line};
 use mca_live::rt::{Event, Report, SenderFilter, SpinClock, run};
 use mca_live::safety::{ReturnLimits, SafetySettings};
-use mca_live::serial::{SerialSink, check_capacity};
-use mca_live::sink::{CobsPose, OutputFormat, Sink, Template, TextScale, UdpSink, parse_range};
+use mca_live::serial::check_capacity;
+use mca_live::setup::{self, Built, Chosen, DEFAULT_BAUD, Destination, Overrides};
 use mca_live::source::{UdpSource, decoder_for, encoder_for};
-use mca_live::{ChannelSet, Controller, OutputKind};
-use mca_live::{Core, CoreSettings, LoopMode, RunOptions, Sampling};
+use mca_live::{ChannelSet, Core, CoreSettings, LoopMode, OutputKind, Sampling};
 use std::net::{SocketAddr, UdpSocket};
 use std::path::PathBuf;
 use std::sync::Arc;
-use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Duration;
-
-/// The default text template (`--output text`).
-pub const DEFAULT_TEMPLATE: &str = "A{l1}B{l2}C{l3}D{l4}E{l5}F{l6}\\n";
-
-/// Builds the bench's sink once the platform end is open.
-type SinkOf = Box<dyn FnOnce(OutputFormat) -> Result<Box<dyn Sink>>>;
-
-/// Baud rate of `--to serial:PATH` without `@BAUD`.
-pub const DEFAULT_BAUD: u32 = 115_200;
-
-/// `--to`: the platform controller's UDP address or serial port.
-#[derive(Clone, Debug, PartialEq, Eq)]
-pub enum Destination {
-    /// One datagram per step.
-    Udp(SocketAddr),
-    /// One frame per step on a serial port.
-    Serial {
-        /// The device, e.g. `/dev/ttyUSB0` or `COM3`.
-        path: String,
-        /// Its baud rate (8N1).
-        baud: u32,
-    },
-}
-
-impl std::fmt::Display for Destination {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        match self {
-            Destination::Udp(a) => write!(f, "{a}"),
-            Destination::Serial { path, baud } => write!(f, "serial port {path} at {baud} baud"),
-        }
-    }
-}
-
-/// `--to`: `IP:PORT` (UDP) or `serial:PATH[@BAUD]`.
-fn parse_to(s: &str) -> std::result::Result<Destination, String> {
-    if let Some(rest) = s.strip_prefix("serial:") {
-        let (path, baud) = match rest.rsplit_once('@') {
-            Some((p, b)) => (
-                p,
-                b.parse::<u32>()
-                    .ok()
-                    .filter(|&b| b > 0)
-                    .ok_or_else(|| format!("`{b}` in `{s}` is not a baud rate (e.g. 115200)"))?,
-            ),
-            None => (rest, DEFAULT_BAUD),
-        };
-        if path.is_empty() {
-            return Err(format!(
-                "`{s}` names no serial port: serial:/dev/ttyUSB0@115200"
-            ));
-        }
-        return Ok(Destination::Serial {
-            path: path.to_string(),
-            baud,
-        });
-    }
-    s.parse::<SocketAddr>().map(Destination::Udp).map_err(|_| {
-        format!("`{s}` is neither IP:PORT (UDP) nor serial:PATH[@BAUD] (e.g. serial:/dev/ttyUSB0@115200)")
-    })
-}
-
-/// The sink of `to` for `format` at the loop's `dt`: the serial link's capacity checked, a
-/// serial write given one step to finish.
-fn open_sink(to: &Destination, format: OutputFormat, dt: f64) -> Result<Box<dyn Sink>> {
-    Ok(match to {
-        Destination::Udp(a) => Box::new(UdpSink::new(*a, format)?),
-        Destination::Serial { path, baud } => {
-            check_capacity(&format, *baud, 1.0 / dt).context("--to")?;
-            Box::new(SerialSink::open(
-                path,
-                *baud,
-                format,
-                Duration::from_secs_f64(dt),
-            )?)
-        }
-    })
-}
 
 /// Options of the controller and its safety shared by `live` and `bench-live`.
 #[derive(Args, Debug, Clone)]
@@ -173,7 +92,7 @@ pub struct LiveArgs {
     /// Take telemetry only from this sender: IP or IP:PORT. Default: the first sender whose
     /// packet is accepted is locked in (until its telemetry is lost); packets from any other
     /// are dropped, counted as "other sender" and warned about.
-    #[arg(long, value_name = "IP[:PORT]", value_parser = parse_from)]
+    #[arg(long, value_name = "IP[:PORT]")]
     from: Option<SenderFilter>,
     /// Telemetry format: generic, outsim (LFS, OutSim ID 0), outsim:id (OutSim ID not 0),
     /// outsim2[:HEX] (OutSimPack2, OutSim Opts), f1 (F1 23/24/25), xplane (X-Plane 12),
@@ -185,7 +104,7 @@ pub struct LiveArgs {
     /// The platform controller: a UDP address IP:PORT (sends refused there, nothing listening,
     /// are counted and warned about), or a serial port serial:PATH[@BAUD] (default 115200 baud,
     /// 8N1; --output cobs or text; a rate the baud rate cannot carry is refused).
-    #[arg(long, value_name = "ADDR|serial:PATH[@BAUD]", value_parser = parse_to)]
+    #[arg(long, value_name = "ADDR|serial:PATH[@BAUD]")]
     to: Destination,
     /// What to send.
     #[arg(long, value_enum, default_value = "pose")]
@@ -286,16 +205,6 @@ pub struct BenchLiveArgs {
     json: bool,
 }
 
-/// `--from`: an IP (any port) or IP:PORT.
-fn parse_from(s: &str) -> std::result::Result<SenderFilter, String> {
-    if let Ok(a) = s.parse::<SocketAddr>() {
-        return Ok(SenderFilter::Only(a.ip(), Some(a.port())));
-    }
-    s.parse::<std::net::IpAddr>()
-        .map(|ip| SenderFilter::Only(ip, None))
-        .map_err(|_| format!("`{s}` is neither an IP address nor IP:PORT"))
-}
-
 fn safety_of(a: &LoopArgs) -> SafetySettings {
     SafetySettings {
         timeout: a.timeout,
@@ -305,44 +214,6 @@ fn safety_of(a: &LoopArgs) -> SafetySettings {
             accel: a.return_accel,
             ..ReturnLimits::default()
         },
-    }
-}
-
-/// The controller of the common options, ready for a core.
-struct Built {
-    controller: Controller,
-    /// The text form's pose ranges (`±` per axis, order x, y, z, roll, pitch, yaw).
-    scale: TextScale,
-    /// The channels it cues: six, or the longitudinal one alone (a longitudinal configuration).
-    channels: ChannelSet,
-    dt: f64,
-    /// The hexapod the legs are checked on (a 6-DoF configuration's `platform`).
-    geometry: Geometry,
-}
-
-/// What kind of configuration `--config` holds: a 6-DoF one (`Ok(Some)`), a longitudinal one
-/// (`Ok(None)`), or neither (the error of the kind it looks like).
-fn read_live_config(p: &std::path::Path) -> Result<Option<SixDofConfig>> {
-    let six = match SixDofConfig::from_toml_path(p) {
-        Ok(c) => return Ok(Some(c)),
-        Err(e) => e,
-    };
-    match CueingConfig::from_toml_path(p) {
-        Ok(_) => Ok(None),
-        // A channel table is an unknown field of the longitudinal format: the file is a 6-DoF
-        // configuration, and the 6-DoF reader's error is the one that names its mistake.
-        Err(CueingError::ConfigParse(m))
-            if Channel::ALL
-                .iter()
-                .any(|c| m.contains(&format!("unknown field `{}`", c.name()))) =>
-        {
-            Err(anyhow::Error::new(six).context(format!("--config {}", p.display())))
-        }
-        Err(e) => Err(anyhow::Error::new(e).context(format!(
-            "--config {} (read as a longitudinal configuration: it has no [longitudinal], \
-             [lateral], [vertical] or [yaw] table)",
-            p.display()
-        ))),
     }
 }
 
@@ -356,6 +227,12 @@ fn six_config(a: &LoopArgs, six: Option<SixDofConfig>) -> Result<ValidatedSixDof
         .map_or("the default 6-DoF configuration".to_string(), |p| {
             format!("--config {}", p.display())
         });
+    let overrides = Overrides {
+        np: a.np,
+        nc: a.nc,
+        solver: a.controller.solver,
+        reference: a.controller.reference,
+    };
     let mut cfg = six.unwrap_or_default();
     for c in Channel::ALL {
         let ch = cfg.get(c);
@@ -365,28 +242,7 @@ fn six_config(a: &LoopArgs, six: Option<SixDofConfig>) -> Result<ValidatedSixDof
             (ch.np, ch.nc),
             &format!("the {c} channel of {what}"),
         )?;
-        let ch = cfg.get_mut(c);
-        if let Some(np) = a.np {
-            ch.np = np;
-        }
-        if let Some(nc) = a.nc {
-            ch.nc = nc;
-        }
-        if let Some(s) = a.controller.solver {
-            ch.solver = s;
-        }
-        if let Some(r) = a.controller.reference {
-            let (with, off) = ch.clone().with_reference(r);
-            if !off.is_empty() {
-                eprintln!(
-                    "note: --reference {} on the {c} channel: {} turned off (not defined for \
-                     this reference mode)",
-                    with.reference.as_str(),
-                    off.join(", ")
-                );
-            }
-            *ch = with;
-        }
+        overrides.apply(cfg.get_mut(c), c, &mut |n| eprintln!("{n}"));
     }
     cfg.validate().with_context(|| what.clone())
 }
@@ -397,95 +253,24 @@ fn controller(a: &LoopArgs) -> Result<Built> {
     if a.washout_config.is_some() && a.algorithm != AlgorithmArg::Washout {
         bail!("--washout-config is only used with --algorithm washout");
     }
-    let six = match &a.controller.config {
-        Some(p) => match (read_live_config(p)?, a.channels) {
-            (Some(_), Some(ChannelSet::Longitudinal)) => bail!(
-                "--channels longitudinal needs a longitudinal --config (mca simulate's format); \
-                 {} is a 6-DoF configuration",
-                p.display()
-            ),
-            (None, Some(ChannelSet::Six)) => bail!(
-                "--channels six needs a 6-DoF --config ([longitudinal], [lateral], [vertical], \
-                 [yaw] tables, mca simulate --channels all --write-config); {} is a longitudinal one",
-                p.display()
-            ),
-            (Some(c), _) => Some(Some(c)),
-            (None, _) => {
-                if a.channels.is_none() {
-                    eprintln!(
-                        "note: --config {} is a longitudinal configuration: cueing surge and \
-                         pitch alone (the other axes stay at neutral)",
-                        p.display()
-                    );
-                }
-                None
-            }
-        },
-        None if a.channels == Some(ChannelSet::Longitudinal) => None,
-        None => Some(None),
-    };
-    let washout = || -> Result<WashoutConfig> {
-        Ok(match &a.washout_config {
-            Some(p) => WashoutConfig::from_toml_path(p)?,
-            None => WashoutConfig::default(),
+    let config = a.controller.config.as_deref();
+    let chosen = setup::choose(config, a.channels, &mut |n| eprintln!("{n}"))?;
+    // The washout of --algorithm washout (`None`: the MPC), read once the configuration is.
+    let washout = || -> Result<Option<WashoutConfig>> {
+        Ok(match (a.algorithm, &a.washout_config) {
+            (AlgorithmArg::Mpc, _) => None,
+            (AlgorithmArg::Washout, Some(p)) => Some(WashoutConfig::from_toml_path(p)?),
+            (AlgorithmArg::Washout, None) => Some(WashoutConfig::default()),
         })
     };
-    let geometry = Geometry::midsize();
-    Ok(match six {
-        Some(six) => {
+    Ok(match chosen {
+        Chosen::Six(six) => {
             let cfg = six_config(a, six)?;
-            let controller = match a.algorithm {
-                AlgorithmArg::Mpc => Controller::mpc(&cfg)?,
-                AlgorithmArg::Washout => Controller::washout(&cfg, &washout()?)?,
-            };
-            Built {
-                controller,
-                scale: TextScale::of_box(cfg.half_widths(), cfg.geometry()),
-                channels: ChannelSet::Six,
-                dt: cfg.dt(),
-                geometry: cfg.geometry().clone(),
-            }
+            Built::six(&cfg, washout()?.as_ref())?
         }
-        None => {
+        Chosen::Longitudinal => {
             let cfg = build_config(&a.controller, a.np, a.nc)?;
-            let algo: Box<dyn CueingAlgorithm + Send> = match a.algorithm {
-                AlgorithmArg::Mpc => Box::new(MpcCueing::new(&cfg)?),
-                AlgorithmArg::Washout => Box::new(
-                    Washout::new(&washout()?.validate()?, cfg.dt())?.with_limits(cfg.limits()),
-                ),
-            };
-            Built {
-                controller: Controller::longitudinal(&cfg, algo, &geometry)?,
-                scale: TextScale::new(cfg.limits(), &geometry),
-                channels: ChannelSet::Longitudinal,
-                dt: cfg.dt(),
-                geometry,
-            }
-        }
-    })
-}
-
-fn output_format(
-    o: OutputKind,
-    template: Option<&str>,
-    range: &str,
-    scale: TextScale,
-) -> Result<OutputFormat> {
-    if template.is_some() && o != OutputKind::Text {
-        bail!("--template is only used with --output text");
-    }
-    Ok(match o {
-        OutputKind::Pose => OutputFormat::Pose,
-        OutputKind::Legs => OutputFormat::Legs,
-        OutputKind::Text => {
-            let r = parse_range(range, None).context("--range")?;
-            let t =
-                Template::parse(template.unwrap_or(DEFAULT_TEMPLATE), r).context("--template")?;
-            OutputFormat::Text(t, scale)
-        }
-        OutputKind::Cobs => {
-            let r = parse_range(range, None).context("--range")?;
-            OutputFormat::Cobs(CobsPose::new(r, scale).context("--range")?)
+            Built::longitudinal(&cfg, washout()?.as_ref())?
         }
     })
 }
@@ -571,41 +356,12 @@ fn summary(r: &Report, fixed_rate: bool) {
     }
 }
 
-fn run_options(
-    a: &LoopArgs,
-    mode: LoopMode,
-    duration: Option<f64>,
-    once: bool,
-) -> Result<RunOptions> {
-    if let Some(d) = duration {
-        if !(d.is_finite() && d > 0.0) {
-            bail!(
-                "--duration must be finite and > 0 s, got {}",
-                mca_cueing::error::num(d)
-            );
-        }
-    }
-    if !(a.status_interval.is_finite() && a.status_interval >= 0.0) {
-        bail!("--status-interval must be ≥ 0 s");
-    }
-    if !(a.late_ms.is_finite() && a.late_ms >= 0.0) {
-        bail!("--late-ms must be ≥ 0");
-    }
-    Ok(RunOptions {
-        mode,
-        duration,
-        once,
-        status_every: a.status_interval,
-        late_after: a.late_ms * 1e-3,
-    })
-}
-
 pub fn run_live(a: LiveArgs) -> Result<i32> {
     const WHO: &str = "live";
     let stop = install_stop("returning the platform to neutral, then exiting")?;
     let built = controller(&a.common)?;
     let decoder = decoder_for(&a.input)?;
-    let format = output_format(a.output, a.template.as_deref(), &a.range, built.scale)?;
+    let format = setup::output_format(a.output, a.template.as_deref(), &a.range, built.scale)?;
     let settings = CoreSettings {
         safety: safety_of(&a.common),
         sampling: a.sampling,
@@ -615,7 +371,8 @@ pub fn run_live(a: LiveArgs) -> Result<i32> {
     if mode == LoopMode::LockStep && a.sampling == Sampling::Interpolate {
         bail!("--sampling interpolate needs --mode fixed-rate (lock-step steps on each packet)");
     }
-    let opts = run_options(&a.common, mode, a.duration, a.once)?;
+    let c = &a.common;
+    let opts = setup::run_options(mode, a.duration, a.once, c.status_interval, c.late_ms)?;
     let (dt, channels) = (built.dt, built.channels.describe());
     let mut core = Core::with_controller(built.controller, decoder, settings)?;
     if let Some(f) = a.from {
@@ -623,7 +380,7 @@ pub fn run_live(a: LiveArgs) -> Result<i32> {
     }
     let mut source = UdpSource::bind(a.listen)?;
     let listen = source.local_addr()?;
-    let mut sink = open_sink(&a.to, format, dt)?;
+    let mut sink = a.to.open(format, dt)?;
     let mut recorder = open_recorder(&a, &core, listen, built.channels, dt)?;
     eprintln!(
         "live: listening on {listen} ({}), sending {} to {}; {} ({channels}) at {} Hz ({}); \
@@ -828,7 +585,7 @@ pub fn run_bench(a: BenchLiveArgs) -> Result<i32> {
         bail!("--telemetry-rate must be in [10, 1000] Hz");
     }
     let built = controller(&a.common)?;
-    let format = output_format(a.output, None, &a.range, built.scale)?;
+    let format = setup::output_format(a.output, None, &a.range, built.scale)?;
     let (dt, channels) = (built.dt, built.channels.describe());
     let longitudinal = built.channels == ChannelSet::Longitudinal;
     if a.serial_pty {
@@ -846,37 +603,36 @@ pub fn run_bench(a: BenchLiveArgs) -> Result<i32> {
     let mut source = UdpSource::bind("127.0.0.1:0".parse()?)?;
     let listen = source.local_addr()?;
     // The platform: a listener counting what arrives (frames of the wrong length: `bad`).
-    let received = Arc::new(AtomicU64::new(0));
-    let bad = Arc::new(AtomicU64::new(0));
     let done = Arc::new(AtomicBool::new(false));
-    let (to, listener, sink_of): (String, _, SinkOf) = if a.serial_pty {
-        pty_platform(
-            &format,
-            a.baud,
-            dt,
-            received.clone(),
-            bad.clone(),
-            done.clone(),
-        )?
+    let mut platform = if a.serial_pty {
+        Platform::pty(&format, a.baud, dt, done.clone())?
     } else {
-        udp_platform(received.clone(), done.clone())?
+        Platform::udp(done.clone())?
     };
     let drive = game_drive(longitudinal, a.telemetry_rate)?;
     let drive_name = drive.name().to_string();
     let sender = spawn_game(drive, a.duration, listen, done.clone());
-    let opts = run_options(&a.common, LoopMode::FixedRate, Some(a.duration), false)?;
+    let c = &a.common;
+    let opts = setup::run_options(
+        LoopMode::FixedRate,
+        Some(a.duration),
+        false,
+        c.status_interval,
+        c.late_ms,
+    )?;
     eprintln!(
         "bench-live: {} ({channels}) at {} Hz for {} s; stand-in game ({}) at {} Hz on {listen}, \
-         platform on {to}",
+         platform on {}",
         core.controller_name(),
         1.0 / dt,
         a.duration,
         drive_name,
-        a.telemetry_rate
+        a.telemetry_rate,
+        platform.to
     );
     set_rt_priority(a.common.rt_priority);
     let mut clock = SpinClock::new(Duration::from_micros(a.common.spin_us));
-    let mut sink = sink_of(format)?;
+    let mut sink = platform.sink(format)?;
     let rep = run(
         &mut core,
         &mut source,
@@ -894,9 +650,7 @@ pub fn run_bench(a: BenchLiveArgs) -> Result<i32> {
     let sent = sender
         .join()
         .map_err(|_| anyhow::anyhow!("sender thread panicked"))??;
-    let _ = listener.join();
-    let got = received.load(Ordering::Relaxed);
-    let nbad = bad.load(Ordering::Relaxed);
+    let (got, nbad) = platform.finish();
     print_bench(&a, &core, &rep, (sent, got, nbad));
     Ok(bench_status(&rep, nbad))
 }
@@ -941,146 +695,4 @@ fn bench_status(rep: &Report, damaged: u64) -> i32 {
         eprintln!("warning: bench-live: {} missed deadlines", rep.missed);
     }
     code
-}
-
-/// The bench's platform on UDP: a socket on localhost counting the datagrams that arrive in
-/// `received` until `done`; its address, the listener thread and the sink that sends to it.
-fn udp_platform(
-    received: Arc<AtomicU64>,
-    done: Arc<AtomicBool>,
-) -> Result<(String, std::thread::JoinHandle<()>, SinkOf)> {
-    let platform = UdpSocket::bind("127.0.0.1:0")?;
-    platform.set_read_timeout(Some(Duration::from_millis(50)))?;
-    let to = platform.local_addr()?;
-    let listener = std::thread::spawn(move || {
-        let mut buf = [0u8; 2048];
-        loop {
-            match platform.recv(&mut buf) {
-                Ok(_) => {
-                    received.fetch_add(1, Ordering::Relaxed);
-                }
-                Err(_) if done.load(Ordering::SeqCst) => break,
-                Err(_) => {}
-            }
-        }
-    });
-    let sink_of: SinkOf = Box::new(move |f| Ok(Box::new(UdpSink::new(to, f)?) as Box<dyn Sink>));
-    Ok((to.to_string(), listener, sink_of))
-}
-
-/// The stand-in game's drive: the built-in 6-DoF lap (the longitudinal drive for a
-/// longitudinal controller) at the telemetry rate.
-fn game_drive(longitudinal: bool, rate: f64) -> Result<MotionScenario> {
-    Ok(if longitudinal {
-        MotionScenario::from_longitudinal(&mca_cueing::Scenario::builtin(1.0 / rate)?)
-    } else {
-        MotionScenario::builtin_lap(1.0 / rate)?
-    })
-}
-
-/// The stand-in game: `drive` sent as generic telemetry to `listen` at its own rate, repeated
-/// to outlast `duration`, until `done` (also after a Ctrl-C); the packets it sent.
-fn spawn_game(
-    drive: MotionScenario,
-    duration: f64,
-    listen: SocketAddr,
-    done: Arc<AtomicBool>,
-) -> std::thread::JoinHandle<Result<u64>> {
-    let repeat = (duration / drive.duration()).ceil() as u32 + 1;
-    std::thread::spawn(move || -> Result<u64> {
-        let sock = UdpSocket::bind("127.0.0.1:0")?;
-        let mut enc = encoder_for("generic", false)?;
-        let mut clock = SpinClock::new(Duration::from_micros(200));
-        let r = send_scenario(
-            &drive,
-            enc.as_mut(),
-            &sock,
-            listen,
-            &mut clock,
-            &SendOptions {
-                speed: 1.0,
-                repeat,
-                duration: None,
-            },
-            &done,
-        )?;
-        Ok(r.packets)
-    })
-}
-
-/// The platform of `bench-live --serial-pty`: a pseudo-terminal pair whose slave the loop opens
-/// by its path, as a device, and a thread reading the master end, counting the frames (COBS:
-/// each `0x00`-delimited frame, one of another length than a pose frame's as `bad`; text: each
-/// line). Returns the slave's path, the thread and the sink's constructor.
-#[cfg(unix)]
-fn pty_platform(
-    format: &OutputFormat,
-    baud: u32,
-    dt: f64,
-    received: Arc<AtomicU64>,
-    bad: Arc<AtomicU64>,
-    done: Arc<AtomicBool>,
-) -> Result<(String, std::thread::JoinHandle<()>, SinkOf)> {
-    use mca_live::serial::{SerialPort, TTYPort};
-    use std::io::Read;
-    let cobs = match format {
-        OutputFormat::Cobs(_) => true,
-        OutputFormat::Text(..) => false,
-        _ => bail!("--serial-pty needs --output cobs or --output text"),
-    };
-    let (mut master, slave) = TTYPort::pair().context("cannot open a pseudo-terminal pair")?;
-    let path = slave
-        .name()
-        .context("the pseudo-terminal's slave has no path")?;
-    master.set_timeout(Duration::from_millis(50))?;
-    let listener = std::thread::spawn(move || {
-        let _keep_open = slave;
-        let mut buf = [0u8; 4096];
-        let mut frame = 0usize;
-        let count = |frame: &mut usize| {
-            if cobs && *frame != mca_live::sink::COBS_PAYLOAD_LEN + 1 {
-                bad.fetch_add(1, Ordering::Relaxed);
-            } else {
-                received.fetch_add(1, Ordering::Relaxed);
-            }
-            *frame = 0;
-        };
-        loop {
-            match master.read(&mut buf) {
-                Ok(n) => {
-                    for &b in &buf[..n] {
-                        match (cobs, b) {
-                            (true, 0) | (false, b'\n') => count(&mut frame),
-                            _ => frame += 1,
-                        }
-                    }
-                }
-                Err(_) if done.load(Ordering::SeqCst) => break,
-                Err(_) => {}
-            }
-        }
-    });
-    let p = path.clone();
-    Ok((
-        format!("{path} (pseudo-terminal, {baud} baud)"),
-        listener,
-        Box::new(move |f| {
-            Ok(
-                Box::new(SerialSink::open(&p, baud, f, Duration::from_secs_f64(dt))?)
-                    as Box<dyn Sink>,
-            )
-        }),
-    ))
-}
-
-#[cfg(not(unix))]
-fn pty_platform(
-    _: &OutputFormat,
-    _: u32,
-    _: f64,
-    _: Arc<AtomicU64>,
-    _: Arc<AtomicU64>,
-    _: Arc<AtomicBool>,
-) -> Result<(String, std::thread::JoinHandle<()>, SinkOf)> {
-    bail!("--serial-pty needs a Unix pseudo-terminal")
 }

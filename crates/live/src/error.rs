@@ -94,6 +94,44 @@ pub enum LiveError {
         #[source]
         source: std::io::Error,
     },
+    /// Options of a live command that are out of range or do not go together (`--duration`,
+    /// `--channels` against `--config`, `--template` without `--output text`, …); `reason`
+    /// names the option and what it needs.
+    #[error("{reason}")]
+    Arguments {
+        /// The message, naming the option.
+        reason: String,
+    },
+    /// The value of `option` (`--to`, `--range`, `--template`, `--baud`) was refused by the
+    /// check in `source`.
+    #[error("{option}")]
+    Option {
+        /// The option, e.g. `"--range"`.
+        option: &'static str,
+        /// Why its value was refused.
+        #[source]
+        source: Box<dyn std::error::Error + Send + Sync>,
+    },
+    /// A configuration file of `mca live` (`--config`, `--washout-config`) did not read;
+    /// `context` names the file and how it was read.
+    #[error("{context}")]
+    Config {
+        /// The file and the reading, e.g. `"--config live.toml"`.
+        context: String,
+        /// The reader's error.
+        #[source]
+        source: mca_cueing::CueingError,
+    },
+    /// An operation of the system failed while setting up the bench's stand-in game or
+    /// platform (`what`); the message is the system's.
+    #[error("{source}")]
+    Os {
+        /// What was being done, e.g. `"bind the platform's UDP socket"`.
+        what: &'static str,
+        /// The system's error.
+        #[source]
+        source: std::io::Error,
+    },
     /// The cueing library reported an error (configuration, controller, envelope).
     #[error(transparent)]
     Cueing(#[from] mca_cueing::CueingError),

@@ -22,6 +22,9 @@
 //!   [`rt::Clock`]; [`safety`]: ramp, loss, neutral return; [`record`]: `--record`.
 //! * [`report`]: what the loop tells its operator: status line, notices, summary, the
 //!   problems a run survived, the bench's `--json` line.
+//! * [`setup`]: what the live commands set up from their options: the destination, the output
+//!   encoding, the loop's options, the controller of a configuration file;
+//!   [`bench_rig`]: the stand-in game and platform of `mca bench-live`.
 //!
 //! ```
 //! use mca_cueing::sixdof::SixDofConfig;
@@ -49,6 +52,7 @@
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 
+pub mod bench_rig;
 pub mod controller;
 pub mod error;
 pub mod formats;
@@ -59,6 +63,7 @@ pub mod report;
 pub mod rt;
 pub mod safety;
 pub mod serial;
+pub mod setup;
 pub mod sink;
 pub mod source;
 pub mod stats;
