@@ -18,6 +18,7 @@ use anyhow::{Context, Result, anyhow, bail};
 use mca_cueing::{CueingConfig, Scenario, WashoutConfig};
 use mca_metaheuristics::EvalCache;
 use mca_tuning::TuningError;
+use mca_tuning::fidelity::space::{check_targets, normalising_washout};
 use mca_tuning::fidelity::{
     Candidate, ChannelParams, FidelityProblem, FidelitySettings, HorizonBounds, Param, ParamRange,
     Score, apply_span, target_params_on,
@@ -27,6 +28,7 @@ use mca_tuning::fidelity_runs::{
     FidelityRun, FrontPoint, planned,
 };
 use mca_tuning::ledger::{Outcome, RunEvent, RunObserver};
+use mca_tuning::progress;
 use mca_tuning::run_csv::{fidelity_convergence_csv, fidelity_runs_csv, pareto_csv};
 use mca_tuning::study::StudySettings;
 use std::sync::Arc;
@@ -34,22 +36,6 @@ use std::time::Instant;
 
 /// Files written again at the end of a run set (removed at the first write when resuming).
 const REGENERATED: [&str; 4] = ["best.toml", "pareto.csv", "pareto.svg", "front"];
-
-/// Flags of the paper's horizon tuning only.
-const HORIZON_ONLY: [(&str, &str); 4] = [
-    ("w_com", "--w-com"),
-    ("cost", "--cost"),
-    ("threshold", "--threshold"),
-    ("j_com_max", "--j-com-max"),
-];
-
-/// Horizon bounds, allowed with `--tune horizons` (they override its ranges).
-const HORIZON_BOUNDS: [(&str, &str); 4] = [
-    ("np_min", "--np-min"),
-    ("np_max", "--np-max"),
-    ("nc_min", "--nc-min"),
-    ("nc_max", "--nc-max"),
-];
 
 /// The TOML `mca tune` writes for a candidate (`best.toml`, `front/NNN.toml`): without
 /// `--channel` (or for a washout) the configuration itself, for `mca simulate --config` (or
@@ -60,47 +46,6 @@ const HORIZON_BOUNDS: [(&str, &str); 4] = [
 /// ([`Candidate::to_toml_for`]).
 fn candidate_toml(cand: &Candidate, channel: Option<mca_cueing::Channel>) -> Result<String> {
     Ok(cand.to_toml_for(channel)?)
-}
-
-/// Refuse the flags that do not go with the fidelity targets of `--tune`.
-fn check_targets(args: &TuneArgs, is_given: &dyn Fn(&str) -> bool) -> Result<()> {
-    let t = &args.tune;
-    if t.contains(&TuneTarget::PaperHorizons) {
-        bail!(
-            "--tune paper-horizons (the paper's horizon tuning) cannot be combined with the \
-             fidelity targets weights, predictor, horizons, washout"
-        );
-    }
-    if t.contains(&TuneTarget::Washout) && t.len() > 1 {
-        bail!(
-            "--tune washout tunes the classical washout; it cannot be combined with the MPC \
-             targets (weights, predictor, horizons)"
-        );
-    }
-    if let Some(d) = t.iter().enumerate().find(|(i, x)| t[..*i].contains(x)) {
-        bail!("--tune names `{}` twice", d.1.as_str());
-    }
-    if args.algo == Method::Tae {
-        bail!(
-            "--algo tae evaluates the paper's trial-and-error horizons; the fidelity targets \
-             are tuned with --algo boa, ga or nsga2"
-        );
-    }
-    for (id, flag) in HORIZON_ONLY {
-        if is_given(id) {
-            bail!(
-                "{flag} belongs to the paper's horizon fitness (eq. 16–18), not to the fidelity \
-                 objective of --tune {} (see docs/fidelity.md)",
-                t[0].as_str()
-            );
-        }
-    }
-    if !t.contains(&TuneTarget::Horizons) {
-        if let Some((_, flag)) = HORIZON_BOUNDS.iter().find(|(id, _)| is_given(id)) {
-            bail!("{flag} bounds the searched horizons: only with --tune horizons");
-        }
-    }
-    Ok(())
 }
 
 /// The base candidate (the washout's or the MPC's configuration), on `channel` and validated
@@ -145,7 +90,7 @@ fn base_candidate(args: &TuneArgs, channel: mca_cueing::Channel) -> Result<Candi
 /// base candidate.
 fn set_up(args: &TuneArgs, given: &[String]) -> Result<(Candidate, Vec<Param>)> {
     let is_given = |id: &str| given.iter().any(|g| g == id);
-    check_targets(args, &is_given)?;
+    check_targets(&args.tune, args.algo, &is_given)?;
     let channel = args.channel.unwrap_or(mca_cueing::Channel::Longitudinal);
     let base = base_candidate(args, channel)?;
     let ChannelParams { mut params, idle } = target_params_on(&args.tune, &base, channel)?;
@@ -187,78 +132,14 @@ struct FidelityProgress<'a> {
     planned: u64,
 }
 
-fn fmt(v: f64) -> String {
-    if v.is_finite() {
-        format!("{v:.4}")
-    } else {
-        "—".into()
-    }
-}
-
 impl RunObserver<FidelityRun, FailedFidelityRun> for FidelityProgress<'_> {
     fn event(&mut self, run: usize, event: RunEvent<'_>) {
-        let tag = format!("{} {}/{}", self.method.label(), run + 1, self.runs);
-        match event {
-            RunEvent::Started => self.bar.update(0, format!("| {tag}: initial population")),
-            RunEvent::Generation(g) => {
-                let best = g
-                    .front_objectives
-                    .chunks(2)
-                    .map(|o| o[0] + o[1])
-                    .fold(f64::INFINITY, f64::min);
-                self.bar.update(
-                    g.record.evaluations as u64,
-                    format!(
-                        "| {tag} gen {} | {} evals, {} rejected | front {}, best J {}",
-                        g.record.generation,
-                        g.record.evaluations,
-                        g.record.rejections,
-                        g.record.front_size,
-                        fmt(best)
-                    ),
-                );
-            }
-            RunEvent::Iteration(info) => self.bar.update(
-                (info.evaluations + info.cache_hits) as u64,
-                format!(
-                    "| {tag} it {} | {} evals, {} rejected | best J {}",
-                    info.iteration,
-                    info.evaluations,
-                    info.rejections,
-                    fmt(info.best_fitness)
-                ),
-            ),
-        }
+        let (position, message) = progress::fidelity_event(self.method, run, self.runs, event);
+        self.bar.update(position, message);
     }
 
     fn outcome(&mut self, outcome: &Outcome<FidelityRun, FailedFidelityRun>) {
-        let name = self.method.label();
-        let text = match outcome {
-            Outcome::Done(r) => match &r.front {
-                Some(f) => format!(
-                    "{name} run {} (seed {}): front of {} points, best J = {:.4} (e_f {:.4}, e_w \
-                     {:.4}), {} evals, {} rejected, {:.1} s",
-                    r.run,
-                    r.seed,
-                    f.len(),
-                    r.fitness,
-                    r.e_f,
-                    r.e_w,
-                    r.evaluations,
-                    r.rejections,
-                    r.seconds
-                ),
-                None => format!(
-                    "{name} run {} (seed {}): J = {:.4} (e_f {:.4}, e_w {:.4}), {} evals, {} \
-                     rejected, {:.1} s",
-                    r.run, r.seed, r.fitness, r.e_f, r.e_w, r.evaluations, r.rejections, r.seconds
-                ),
-            },
-            Outcome::Failed(f) => format!(
-                "warning: {name} run {} (seed {}) failed: {}; continuing with the other runs",
-                f.run, f.seed, f.reason
-            ),
-        };
+        let text = progress::fidelity_outcome(self.method, outcome);
         self.bar.end_run(self.planned, text);
     }
 }
@@ -509,15 +390,7 @@ fn load_drives(args: &TuneArgs, base: &Candidate) -> Result<Vec<Drive>> {
 
 /// The objective's settings of the flags (`tuned`: the `--washout-config` washout).
 fn fidelity_settings(args: &TuneArgs, tuned: Option<&WashoutConfig>) -> Result<FidelitySettings> {
-    let normalise_by = match (args.normalise_by, tuned) {
-        (tune::NormaliseBy::Default, _) => None,
-        (tune::NormaliseBy::Tuned | tune::NormaliseBy::Both, Some(w)) => Some(*w),
-        (arg @ (tune::NormaliseBy::Tuned | tune::NormaliseBy::Both), None) => bail!(
-            "--normalise-by {} needs an MPC target and --washout-config FILE (the washout to \
-             normalise by)",
-            arg.as_str()
-        ),
-    };
+    let normalise_by = normalising_washout(args.normalise_by, tuned)?;
     Ok(FidelitySettings {
         lambda_above: args.lambda_above,
         objective: args.objective,

@@ -19,6 +19,7 @@ use mca_metaheuristics::{EvalCache, IterationInfo};
 use mca_tuning::error::ResumeProblem;
 use mca_tuning::horizon_runs::{self, Study, TuneReport};
 use mca_tuning::ledger::{Entry, RunEvent, RunObserver};
+use mca_tuning::progress::Tally;
 use mca_tuning::resume;
 use mca_tuning::run_csv::{horizon_convergence_csv, horizon_runs_csv};
 use mca_tuning::study::{Algo, RunRecord, StudySettings};
@@ -332,10 +333,8 @@ pub fn interrupt_flag() -> Result<Arc<AtomicBool>> {
 pub struct Progress {
     bar: ProgressBar,
     ticker: Option<Ticker>,
-    done: u64,
-    evaluations: usize,
-    hits: usize,
-    best: f64,
+    /// The finished runs' totals (what the lines say).
+    tally: Tally,
 }
 
 impl Progress {
@@ -370,10 +369,7 @@ impl Progress {
         Self {
             bar,
             ticker,
-            done: 0,
-            evaluations: 0,
-            hits: 0,
-            best: f64::INFINITY,
+            tally: Tally::new(),
         }
     }
 
@@ -393,92 +389,47 @@ impl Progress {
 
     /// Update from a running run (`label` e.g. "GA 3/10").
     pub fn observe(&mut self, label: &str, info: &IterationInfo<'_>) {
-        let (ev, hits) = (
-            self.evaluations + info.evaluations,
-            self.hits + info.cache_hits,
-        );
-        self.bar
-            .set_position(self.done + (info.evaluations + info.cache_hits) as u64);
-        let best = self.best.min(info.best_fitness);
-        self.bar.set_message(format!(
-            "| {label} it {} | {ev} evals, {hits} cache hits | best {}",
-            info.iteration,
-            fmt_best(best)
-        ));
+        let (position, message) = self.tally.iteration(label, info);
+        self.bar.set_position(position);
+        self.bar.set_message(message);
     }
 
     /// Show `pos` candidates done in the current run and a message (any algorithm).
     pub fn update(&mut self, pos: u64, message: String) {
-        self.bar.set_position(self.done + pos);
+        self.bar.set_position(self.tally.done + pos);
         self.bar.set_message(message);
     }
 
     /// A run ended (completed or failed) after `planned` candidates; `text` is printed.
     pub fn end_run(&mut self, planned: u64, text: String) {
-        self.done += planned;
-        self.bar.set_position(self.done);
+        self.tally.done += planned;
+        self.bar.set_position(self.tally.done);
         self.line(text);
     }
 
     /// A run is starting (before its first iteration is reported).
     pub fn start_run(&mut self, label: &str) {
-        self.bar.set_message(format!(
-            "| {label}: initial population | {} evals, {} cache hits | best {}",
-            self.evaluations,
-            self.hits,
-            fmt_best(self.best)
-        ));
+        self.bar.set_message(self.tally.started(label));
     }
 
     /// A run finished.
     pub fn finish_run(&mut self, rec: &RunRecord, planned: u64) {
-        self.done += planned;
-        self.evaluations += rec.evaluations;
-        self.hits += rec.cache_hits;
-        self.best = self.best.min(rec.fitness);
-        self.bar.set_position(self.done);
-        self.line(format!(
-            "{} run {}: Np = {}, Nc = {}, J = {:.4} (J_MCA {:.4}, J_com {:.1}), {} evals, {} hits, {:.1} s",
-            rec.algo.as_str().to_uppercase(),
-            rec.run,
-            rec.np,
-            rec.nc,
-            rec.fitness,
-            rec.j_mca,
-            rec.j_com,
-            rec.evaluations,
-            rec.cache_hits,
-            rec.seconds
-        ));
+        let text = self.tally.finished(rec, planned);
+        self.bar.set_position(self.tally.done);
+        self.line(text);
     }
 
     /// A run failed.
     pub fn fail_run(&mut self, f: &FailedRun, planned: u64) {
-        self.done += planned;
-        self.evaluations += f.evaluations;
-        self.hits += f.cache_hits;
-        self.bar.set_position(self.done);
-        self.line(format!(
-            "warning: {} run {} (seed {}) failed: {}; continuing with the other runs",
-            f.algo.as_str().to_uppercase(),
-            f.run,
-            f.seed,
-            f.reason
-        ));
+        let text = self.tally.failed(f, planned);
+        self.bar.set_position(self.tally.done);
+        self.line(text);
     }
 }
 
 impl Drop for Progress {
     fn drop(&mut self) {
         self.finish();
-    }
-}
-
-fn fmt_best(b: f64) -> String {
-    if b.is_finite() {
-        format!("{b:.4}")
-    } else {
-        "—".into()
     }
 }
 

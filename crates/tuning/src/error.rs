@@ -147,6 +147,9 @@ pub enum TuningError {
         /// What is wrong with it.
         problem: RangeProblem,
     },
+    /// Flags that do not go with the fidelity targets of `mca tune`.
+    #[error("{0}")]
+    Targets(TargetProblem),
     /// A search span that is not a positive number ([`crate::fidelity::space::apply_span`]).
     #[error(
         "--span {}: must be a positive number (decades for log parameters)",
@@ -167,6 +170,59 @@ pub enum TuningError {
         /// Its upper bound.
         hi: f64,
     },
+}
+
+/// Flags of `mca tune` that do not go with its fidelity targets ([`TuningError::Targets`],
+/// [`crate::fidelity::space::check_targets`]).
+#[derive(Debug, Error, Clone, PartialEq, Eq)]
+#[non_exhaustive]
+pub enum TargetProblem {
+    /// `paper-horizons` next to a fidelity target.
+    #[error(
+        "--tune paper-horizons (the paper's horizon tuning) cannot be combined with the \
+         fidelity targets weights, predictor, horizons, washout"
+    )]
+    PaperHorizons,
+    /// `washout` next to an MPC target.
+    #[error(
+        "--tune washout tunes the classical washout; it cannot be combined with the MPC \
+         targets (weights, predictor, horizons)"
+    )]
+    WashoutWithMpc,
+    /// A target named twice.
+    #[error("--tune names `{}` twice", .0.as_str())]
+    Twice(Target),
+    /// `--algo tae` (the paper's pair) for a fidelity target.
+    #[error(
+        "--algo tae evaluates the paper's trial-and-error horizons; the fidelity targets \
+         are tuned with --algo boa, ga or nsga2"
+    )]
+    TrialAndError,
+    /// A flag of the paper's horizon fitness.
+    #[error(
+        "{flag} belongs to the paper's horizon fitness (eq. 16–18), not to the fidelity \
+         objective of --tune {} (see docs/fidelity.md)",
+        .target.as_str()
+    )]
+    HorizonFitness {
+        /// The flag, e.g. `"--w-com"`.
+        flag: &'static str,
+        /// The first target of `--tune`.
+        target: Target,
+    },
+    /// A horizon bound without `--tune horizons`.
+    #[error("{flag} bounds the searched horizons: only with --tune horizons")]
+    HorizonBound {
+        /// The flag, e.g. `"--np-min"`.
+        flag: &'static str,
+    },
+    /// `--normalise-by tuned|both` without a washout to normalise by.
+    #[error(
+        "--normalise-by {} needs an MPC target and --washout-config FILE (the washout to \
+         normalise by)",
+        .0.as_str()
+    )]
+    NoWashoutToNormaliseBy(crate::fidelity::NormaliseBy),
 }
 
 /// What is wrong with a search range `NAME=LO:HI` ([`TuningError::Range`]).

@@ -72,6 +72,7 @@ pub mod omct;
 pub mod omct_plan;
 pub mod omct_report;
 pub mod omct_six;
+pub mod progress;
 pub mod resume;
 pub mod run_csv;
 pub mod sixdof_comparison;

@@ -3,7 +3,8 @@
 //! a channel with the targets that cannot act there refused ([`target_params_on`]), the base
 //! configuration of a tuning on a channel ([`Candidate::on_channel`]), and the changes `mca
 //! tune` makes to the built-in ranges: `--range NAME=LO:HI` ([`ParamRange`]), `--span`
-//! ([`apply_span`]) and the horizon bounds `--np-min` … ([`HorizonBounds`]).
+//! ([`apply_span`]) and the horizon bounds `--np-min` … ([`HorizonBounds`]); the flags that do
+//! not go with the targets ([`check_targets`], [`normalising_washout`]).
 //!
 //! The messages of the errors are those `mca tune` prints (they name its flags).
 //!
@@ -22,9 +23,10 @@
 //! # Ok::<(), mca_tuning::TuningError>(())
 //! ```
 
-use super::{Candidate, Param, Target, target_params};
-use crate::error::{RangeProblem, TuningError};
-use mca_cueing::Channel;
+use super::{Candidate, NormaliseBy, Param, Target, target_params};
+use crate::error::{RangeProblem, TargetProblem, TuningError};
+use crate::study::Method;
+use mca_cueing::{Channel, WashoutConfig};
 use std::str::FromStr;
 
 /// The part of a cueing channel a search variable acts through ([`needs`]).
@@ -322,5 +324,85 @@ impl HorizonBounds {
             }
         }
         Ok(())
+    }
+}
+
+/// The flags of the paper's horizon fitness (their ids as clap names them, and the flags), which
+/// the fidelity targets refuse.
+pub const HORIZON_ONLY: [(&str, &str); 4] = [
+    ("w_com", "--w-com"),
+    ("cost", "--cost"),
+    ("threshold", "--threshold"),
+    ("j_com_max", "--j-com-max"),
+];
+
+/// The horizon bounds (ids and flags), allowed with [`Target::Horizons`] only (they override
+/// its ranges, [`HorizonBounds`]).
+pub const HORIZON_BOUNDS: [(&str, &str); 4] = [
+    ("np_min", "--np-min"),
+    ("np_max", "--np-max"),
+    ("nc_min", "--nc-min"),
+    ("nc_max", "--nc-max"),
+];
+
+/// Refuse what does not go with the fidelity targets `targets` (not empty): the paper's
+/// horizons among them, the washout with an MPC target, a target twice, `--algo tae`, a flag
+/// of the horizon fitness ([`HORIZON_ONLY`]) and, without [`Target::Horizons`], a horizon
+/// bound ([`HORIZON_BOUNDS`]); `is_given` tells whether a flag (by its id) was given.
+///
+/// # Errors
+/// [`TuningError::Targets`] with the first problem, in that order.
+pub fn check_targets(
+    targets: &[Target],
+    method: Method,
+    is_given: &dyn Fn(&str) -> bool,
+) -> Result<(), TuningError> {
+    let refuse = |p| Err(TuningError::Targets(p));
+    if targets.contains(&Target::PaperHorizons) {
+        return refuse(TargetProblem::PaperHorizons);
+    }
+    if targets.contains(&Target::Washout) && targets.len() > 1 {
+        return refuse(TargetProblem::WashoutWithMpc);
+    }
+    if let Some((_, t)) = targets
+        .iter()
+        .enumerate()
+        .find(|(i, x)| targets[..*i].contains(x))
+    {
+        return refuse(TargetProblem::Twice(*t));
+    }
+    if method == Method::Tae {
+        return refuse(TargetProblem::TrialAndError);
+    }
+    if let Some((_, flag)) = HORIZON_ONLY.iter().find(|(id, _)| is_given(id)) {
+        return refuse(TargetProblem::HorizonFitness {
+            flag,
+            target: targets[0],
+        });
+    }
+    if !targets.contains(&Target::Horizons) {
+        if let Some((_, flag)) = HORIZON_BOUNDS.iter().find(|(id, _)| is_given(id)) {
+            return refuse(TargetProblem::HorizonBound { flag });
+        }
+    }
+    Ok(())
+}
+
+/// The washout the errors are normalised by ([`super::FidelitySettings::normalise_by`]) for
+/// `--normalise-by by` with the tuned washout `tuned` (`--washout-config` of an MPC tuning):
+/// `None` for the default washout, `tuned` for `tuned` and `both`.
+///
+/// # Errors
+/// [`TargetProblem::NoWashoutToNormaliseBy`]: `tuned` or `both` without a tuned washout.
+pub fn normalising_washout(
+    by: NormaliseBy,
+    tuned: Option<&WashoutConfig>,
+) -> Result<Option<WashoutConfig>, TuningError> {
+    match (by, tuned) {
+        (NormaliseBy::Default, _) => Ok(None),
+        (NormaliseBy::Tuned | NormaliseBy::Both, Some(w)) => Ok(Some(*w)),
+        (by, None) => Err(TuningError::Targets(TargetProblem::NoWashoutToNormaliseBy(
+            by,
+        ))),
     }
 }

@@ -8,6 +8,7 @@ mod fidelity;
 mod omct;
 mod omct_plan;
 mod omct_report;
+mod progress;
 mod resume;
 mod run_csv;
 mod sixdof_comparison;

@@ -449,3 +449,92 @@ fn horizon_bounds_replace_the_ranges_and_are_checked() {
     let mut p = vec![Param::linear("tilt.zeta", -1.0, 0.5)];
     HorizonBounds::default().apply(&mut p).unwrap();
 }
+
+#[test]
+fn flags_that_do_not_go_with_the_fidelity_targets_are_refused_in_order() {
+    use mca_tuning::error::TargetProblem;
+    use mca_tuning::fidelity::space::{HORIZON_BOUNDS, HORIZON_ONLY, check_targets};
+    use mca_tuning::study::Method;
+    let none = |_: &str| false;
+    let problem = |targets: &[Target], method, given: &[&str]| {
+        let is_given = |id: &str| given.contains(&id);
+        match check_targets(targets, method, &is_given) {
+            Ok(()) => None,
+            Err(TuningError::Targets(p)) => Some(p),
+            Err(e) => panic!("{e}"),
+        }
+    };
+    assert!(check_targets(&[Target::Weights, Target::Predictor], Method::Ga, &none).is_ok());
+    assert_eq!(
+        problem(&[Target::Weights, Target::PaperHorizons], Method::Ga, &[]),
+        Some(TargetProblem::PaperHorizons)
+    );
+    assert_eq!(
+        problem(&[Target::Washout, Target::Weights], Method::Ga, &[]),
+        Some(TargetProblem::WashoutWithMpc)
+    );
+    assert_eq!(
+        problem(
+            &[Target::Weights, Target::Tilt, Target::Weights],
+            Method::Ga,
+            &[]
+        ),
+        Some(TargetProblem::Twice(Target::Weights))
+    );
+    assert_eq!(
+        problem(&[Target::Weights], Method::Tae, &[]),
+        Some(TargetProblem::TrialAndError)
+    );
+    // Every horizon-fitness flag is refused, naming the first target.
+    for (id, flag) in HORIZON_ONLY {
+        assert_eq!(
+            problem(&[Target::Predictor, Target::Weights], Method::Boa, &[id]),
+            Some(TargetProblem::HorizonFitness {
+                flag,
+                target: Target::Predictor
+            })
+        );
+    }
+    // The horizon bounds go with --tune horizons only.
+    for (id, flag) in HORIZON_BOUNDS {
+        assert_eq!(
+            problem(&[Target::Weights], Method::Nsga2, &[id]),
+            Some(TargetProblem::HorizonBound { flag })
+        );
+        assert_eq!(problem(&[Target::Horizons], Method::Nsga2, &[id]), None);
+    }
+    let e = check_targets(&[Target::Washout, Target::Washout], Method::Ga, &none).unwrap_err();
+    assert_eq!(
+        e.to_string(),
+        "--tune washout tunes the classical washout; it cannot be combined with the MPC targets \
+         (weights, predictor, horizons)"
+    );
+}
+
+#[test]
+fn the_normalising_washout_is_the_tuned_one_when_asked_and_needed_then() {
+    use mca_tuning::fidelity::NormaliseBy;
+    use mca_tuning::fidelity::space::normalising_washout;
+    let mut tuned = WashoutConfig::default();
+    tuned.translational.omega_n *= 0.5;
+    assert_eq!(
+        normalising_washout(NormaliseBy::Default, Some(&tuned)).unwrap(),
+        None
+    );
+    assert_eq!(
+        normalising_washout(NormaliseBy::Default, None).unwrap(),
+        None
+    );
+    for by in [NormaliseBy::Tuned, NormaliseBy::Both] {
+        assert_eq!(normalising_washout(by, Some(&tuned)).unwrap(), Some(tuned));
+        let e = normalising_washout(by, None).unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            format!(
+                "--normalise-by {} needs an MPC target and --washout-config FILE (the washout to \
+                 normalise by)",
+                by.as_str()
+            )
+        );
+    }
+}

@@ -1,0 +1,191 @@
+//! `mca_tuning::progress`: the totals and the lines of a tuning's progress display.
+
+use mca_metaheuristics::{GenerationInfo, GenerationRecord, IterationInfo};
+use mca_tuning::fidelity_runs::{FailedFidelityRun, FidelityRun, FrontPoint};
+use mca_tuning::ledger::{FailedRun, Outcome, RunEvent};
+use mca_tuning::progress::{Tally, fidelity_event, fidelity_outcome, fmt_best};
+use mca_tuning::study::{Algo, Method, RunRecord};
+
+fn record(
+    algo: Algo,
+    run: usize,
+    fitness: f64,
+    evaluations: usize,
+    cache_hits: usize,
+) -> RunRecord {
+    RunRecord {
+        algo,
+        run,
+        seed: 7,
+        np: 120,
+        nc: 6,
+        fitness,
+        j_mca: 0.5,
+        j_com: 12.25,
+        evaluations,
+        cache_hits,
+        rejections: 0,
+        iterations: 3,
+        seconds: 1.25,
+        convergence: Vec::new(),
+    }
+}
+
+fn info(
+    iteration: usize,
+    evaluations: usize,
+    cache_hits: usize,
+    best: f64,
+) -> IterationInfo<'static> {
+    IterationInfo {
+        iteration,
+        evaluations,
+        cache_hits,
+        rejections: 2,
+        best_fitness: best,
+        mean_fitness: best + 1.0,
+        best_point: &[],
+    }
+}
+
+#[test]
+fn best_values_print_with_four_decimals_or_a_dash() {
+    assert_eq!(fmt_best(0.123456), "0.1235");
+    assert_eq!(fmt_best(f64::INFINITY), "—");
+    assert_eq!(fmt_best(f64::NAN), "—");
+}
+
+#[test]
+fn the_tally_adds_the_finished_runs_and_positions_the_running_one_after_them() {
+    let mut t = Tally::new();
+    assert_eq!(
+        t.started("GA 1/2"),
+        "| GA 1/2: initial population | 0 evals, 0 cache hits | best —"
+    );
+    let (pos, msg) = t.iteration("GA 1/2", &info(4, 30, 5, 0.75));
+    assert_eq!(pos, 35);
+    assert_eq!(msg, "| GA 1/2 it 4 | 30 evals, 5 cache hits | best 0.7500");
+    let line = t.finished(&record(Algo::Ga, 0, 0.5, 40, 8), 50);
+    assert_eq!(
+        line,
+        "GA run 0: Np = 120, Nc = 6, J = 0.5000 (J_MCA 0.5000, J_com 12.2), 40 evals, 8 hits, 1.2 s"
+    );
+    assert_eq!((t.done, t.evaluations, t.hits, t.best), (50, 40, 8, 0.5));
+    // The second run starts after the first's planned candidates; its totals include the first's,
+    // and a worse iteration does not hide the better best of the finished run.
+    let (pos, msg) = t.iteration("BOA 1/2", &info(1, 10, 0, 0.9));
+    assert_eq!(pos, 60);
+    assert_eq!(msg, "| BOA 1/2 it 1 | 50 evals, 8 cache hits | best 0.5000");
+    let warning = t.failed(
+        &FailedRun {
+            algo: Algo::Boa,
+            run: 1,
+            seed: 9,
+            evaluations: 12,
+            cache_hits: 1,
+            seconds: 0.5,
+            reason: "no feasible candidate".into(),
+        },
+        50,
+    );
+    assert_eq!(
+        warning,
+        "warning: BOA run 1 (seed 9) failed: no feasible candidate; continuing with the other runs"
+    );
+    assert_eq!((t.done, t.evaluations, t.hits, t.best), (100, 52, 9, 0.5));
+}
+
+fn fidelity_run(front: Option<Vec<FrontPoint>>) -> FidelityRun {
+    FidelityRun {
+        algo: Method::Nsga2,
+        run: 2,
+        seed: 11,
+        x: vec![1.0],
+        values: vec![1.0],
+        fitness: 1.5,
+        e_f: 0.75,
+        e_w: 0.75,
+        evaluations: 64,
+        cache_hits: 0,
+        rejections: 3,
+        iterations: 4,
+        seconds: 2.0,
+        convergence: Vec::new(),
+        front,
+    }
+}
+
+#[test]
+fn fidelity_events_say_the_run_and_the_best_sum_on_the_front() {
+    let (pos, msg) = fidelity_event(Method::Ga, 0, 3, RunEvent::Started);
+    assert_eq!((pos, msg.as_str()), (0, "| GA 1/3: initial population"));
+    let (pos, msg) = fidelity_event(Method::Boa, 1, 3, RunEvent::Iteration(&info(5, 20, 4, 0.8)));
+    assert_eq!(pos, 24);
+    assert_eq!(msg, "| BOA 2/3 it 5 | 20 evals, 2 rejected | best J 0.8000");
+    // Objectives (e_f, e_w) of three points: the sums are 1.0, 0.9, 1.3.
+    let objectives = [0.5, 0.5, 0.2, 0.7, 1.0, 0.3];
+    let g = GenerationInfo {
+        record: GenerationRecord {
+            generation: 6,
+            evaluations: 80,
+            rejections: 1,
+            front_size: 3,
+            hypervolume: None,
+        },
+        front_objectives: &objectives,
+    };
+    let (pos, msg) = fidelity_event(Method::Nsga2, 2, 3, RunEvent::Generation(&g));
+    assert_eq!(pos, 80);
+    assert_eq!(
+        msg,
+        "| NSGA-II 3/3 gen 6 | 80 evals, 1 rejected | front 3, best J 0.9000"
+    );
+    let empty = GenerationInfo {
+        front_objectives: &[],
+        ..g
+    };
+    assert!(
+        fidelity_event(Method::Nsga2, 0, 1, RunEvent::Generation(&empty))
+            .1
+            .ends_with("best J —")
+    );
+}
+
+#[test]
+fn fidelity_outcomes_name_the_front_or_the_score_or_the_failure() {
+    let point = FrontPoint {
+        run: 2,
+        x: vec![1.0],
+        values: vec![1.0],
+        e_f: 0.75,
+        e_w: 0.75,
+    };
+    let with_front = fidelity_outcome(
+        Method::Nsga2,
+        &Outcome::Done(fidelity_run(Some(vec![point.clone(), point]))),
+    );
+    assert_eq!(
+        with_front,
+        "NSGA-II run 2 (seed 11): front of 2 points, best J = 1.5000 (e_f 0.7500, e_w 0.7500), 64 evals, 3 rejected, 2.0 s"
+    );
+    let single = fidelity_outcome(Method::Ga, &Outcome::Done(fidelity_run(None)));
+    assert_eq!(
+        single,
+        "GA run 2 (seed 11): J = 1.5000 (e_f 0.7500, e_w 0.7500), 64 evals, 3 rejected, 2.0 s"
+    );
+    let failed = fidelity_outcome(
+        Method::Boa,
+        &Outcome::Failed(FailedFidelityRun {
+            algo: Method::Boa,
+            run: 0,
+            seed: 3,
+            evaluations: 1,
+            seconds: 0.1,
+            reason: "interrupted".into(),
+        }),
+    );
+    assert_eq!(
+        failed,
+        "warning: BOA run 0 (seed 3) failed: interrupted; continuing with the other runs"
+    );
+}
