@@ -12,13 +12,13 @@ use crate::progress::Status;
 use crate::status::{self, Safety};
 use anyhow::{Context, Result, bail};
 use clap::{Args, ValueEnum};
-use mca_cueing::sixdof::{LimitsMode, SixDofConfig, ValidatedSixDof};
+use mca_cueing::sixdof::{SixDofConfig, ValidatedSixDof};
 use mca_cueing::washout::WashoutConfig;
 use mca_cueing::{Channel, CueingConfig, ReferenceMode, SolverKind, ValidatedConfig};
 use mca_tuning::omct::{
     AlgorithmReport, Axis, Omct, OmctFile, OmctReport, OmctSettings, OmctTest, TestReport,
 };
-use mca_tuning::omct_plan::{self, OmctLine};
+use mca_tuning::omct_plan::{self, OmctConfigs, OmctLine};
 use mca_tuning::omct_report;
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -105,201 +105,30 @@ fn files() -> Vec<String> {
     f
 }
 
-/// The validated configuration of a 6-DoF channel `c` (not the longitudinal one, which comes
-/// from `--config`).
-fn of_six(
-    six: Option<&mca_cueing::sixdof::ValidatedSixDof>,
-    c: Channel,
-) -> Result<ValidatedConfig> {
-    six.map(|v| v.channel(c).clone())
-        .with_context(|| format!("the {c} channel needs the 6-DoF configuration"))
-}
-
-/// The configurations `mca omct` reads: a 6-DoF `--config` configures every channel, a
-/// longitudinal one the longitudinal channel.
-struct Configs<'a> {
-    /// `--config` if it is a 6-DoF configuration.
-    six_file: Option<&'a PathBuf>,
-    /// `--config` if it is a longitudinal configuration.
-    long_file: Option<&'a PathBuf>,
-    /// The 6-DoF configuration (`--solver` applied).
-    six: SixDofConfig,
-    /// The longitudinal configuration (`--solver` applied).
-    base: CueingConfig,
-    /// The channels tested, sorted.
-    channels: Vec<Channel>,
-}
-
-impl<'a> Configs<'a> {
-    fn read(a: &'a OmctArgs, channels: Vec<Channel>) -> Result<Self> {
-        let longitudinal = channels.contains(&Channel::Longitudinal);
-        let six_file = match &a.config {
-            Some(p) if crate::platform::is_six_dof_config(p)? => Some(p),
-            _ => None,
-        };
-        let long_file = a.config.as_ref().filter(|_| six_file.is_none());
-        if !longitudinal && long_file.is_some() {
-            bail!(
-                "--config is a longitudinal configuration, for the longitudinal channel, which \
-                 --channels leaves out (a 6-DoF configuration configures every channel)"
-            );
-        }
-        let mut six = match six_file {
-            Some(p) => SixDofConfig::from_toml_path(p)?,
-            None => SixDofConfig::default(),
-        };
-        let mut base = match (long_file, six_file) {
-            (Some(p), _) => crate::read_config(p, None)?,
-            (None, Some(_)) => six[Channel::Longitudinal].clone(),
-            (None, None) => CueingConfig::default(),
-        };
-        if let Some(s) = a.solver {
-            base.solver = s;
-        }
-        if let Some(s) = a.solver {
-            for c in Channel::ALL {
-                six.get_mut(c).solver = s;
-            }
-        }
-        Ok(Self {
-            six_file,
-            long_file,
-            six,
-            base,
-            channels,
-        })
-    }
-
-    fn longitudinal(&self) -> bool {
-        self.channels.contains(&Channel::Longitudinal)
-    }
-
-    fn six_dof_wanted(&self) -> bool {
-        self.legs() || self.channels.iter().any(|&c| c != Channel::Longitudinal)
-    }
-
-    /// `--config` is a 6-DoF configuration with `limits = "legs"`: every channel is measured
-    /// on the whole platform (`mca_tuning::omct_six`).
-    fn legs(&self) -> bool {
-        self.six_file.is_some() && self.six.limits == LimitsMode::Legs
-    }
-
-    fn six_what(&self) -> String {
-        self.six_file
-            .map_or("the default 6-DoF configuration".into(), |p| {
-                format!("--config {}", p.display())
-            })
-    }
-
-    fn config_what(&self) -> String {
-        self.six_file
-            .or(self.long_file)
-            .map_or("the default configuration".into(), |p| {
-                format!("--config {}", p.display())
-            })
-    }
-
-    /// The validated configuration of every channel tested, in `channels` order, from the
-    /// longitudinal configuration `long` and the 6-DoF one `six` (validated together: their box
-    /// is certified as one).
-    fn validate(&self, long: &CueingConfig, six: &SixDofConfig) -> Result<Vec<ValidatedConfig>> {
-        let six_valid = if self.six_dof_wanted() {
-            Some(six.validate().with_context(|| self.six_what())?)
-        } else {
-            None
-        };
-        let mut loops = Vec::new();
-        for &c in &self.channels {
-            loops.push(match c {
-                Channel::Longitudinal if !self.legs() => {
-                    long.validate().with_context(|| self.config_what())?
-                }
-                c => of_six(six_valid.as_ref(), c)?,
-            });
-        }
-        Ok(loops)
-    }
-
-    /// The configurations of every channel tested with the reference `r` (each channel's
-    /// fields not defined for it turned off, said on stderr).
-    fn with_reference(&self, r: ReferenceMode) -> Result<Vec<ValidatedConfig>> {
-        let mut six_r = self.six.clone();
-        let mut long_r = self.base.clone();
-        let mut notes = Vec::new();
-        for &c in &self.channels {
-            let slot = if c == Channel::Longitudinal {
-                &mut long_r
-            } else {
-                six_r.get_mut(c)
-            };
-            let (cfg, off) = slot.clone().with_reference(r);
-            if !off.is_empty() {
-                notes.push(format!("{c}: {}", off.join(", ")));
-            }
-            *slot = cfg;
-        }
-        if !notes.is_empty() {
-            eprintln!(
-                "note: --reference {}: turned off (not defined for this reference \
-                 mode): {}",
-                r.as_str(),
-                notes.join("; ")
-            );
-        }
-        self.validate(&long_r, &six_r)
-    }
-}
-
-/// The channels of `--channels` (default all four), sorted; one given twice is refused.
-fn channels_of(given: &[Channel]) -> Result<Vec<Channel>> {
-    let mut channels: Vec<Channel> = Vec::new();
-    for &c in given {
-        if channels.contains(&c) {
-            bail!("--channels {c} is given twice");
-        }
-        channels.push(c);
-    }
-    if channels.is_empty() {
-        channels = Channel::ALL.to_vec();
-    }
-    channels.sort();
-    Ok(channels)
-}
-
-/// One MPC line per `--reference` (one with the configurations' own if none is given).
-fn mpc_lines(a: &OmctArgs, cf: &Configs<'_>, loops: &[ValidatedConfig]) -> Result<Vec<OmctLine>> {
-    let refs: Vec<Option<ReferenceMode>> = if a.reference.is_empty() {
-        vec![None]
-    } else {
-        a.reference.iter().map(|&r| Some(r)).collect()
+/// The configurations of `--config` and `--solver` for `channels`: a 6-DoF `--config`
+/// configures every channel, a longitudinal one the longitudinal channel.
+fn read_configs(a: &OmctArgs, channels: Vec<Channel>) -> Result<OmctConfigs> {
+    let six_file = match &a.config {
+        Some(p) if crate::platform::is_six_dof_config(p)? => Some(p),
+        _ => None,
     };
-    let mut lines = Vec::new();
-    for (i, &r) in refs.iter().enumerate() {
-        if refs[..i].contains(&r) {
-            bail!(
-                "--reference {} is given twice",
-                r.map_or("", ReferenceMode::as_str)
-            );
-        }
-        let cfgs = match r {
-            None => loops.to_vec(),
-            Some(r) => cf.with_reference(r)?,
-        };
-        lines.push(OmctLine::mpc(cfgs)?);
-    }
-    Ok(lines)
-}
-
-/// The lines of a `limits = "legs"` configuration ([`OmctLine::legs`]): its 6-DoF MPC on the
-/// whole platform, and beside it the box MPC ([`omct_plan::legs_box_default`]).
-fn legs_lines(cf: &Configs<'_>) -> Result<(Vec<OmctLine>, ValidatedSixDof)> {
-    let six = cf.six.validate().with_context(|| cf.six_what())?;
-    let l = six.channel(Channel::Longitudinal);
-    let boxed = omct_plan::legs_box_default(&cf.six, (l.np(), l.nc()))
-        .validate()
-        .context("the box default at the legs configuration's horizons")?;
-    let lines = OmctLine::legs(&six, &boxed, &cf.channels).to_vec();
-    Ok((lines, six))
+    let long_file = a.config.as_ref().filter(|_| six_file.is_none());
+    OmctConfigs::check_long_file(long_file.is_some(), &channels)?;
+    let six = match six_file {
+        Some(p) => SixDofConfig::from_toml_path(p)?,
+        None => SixDofConfig::default(),
+    };
+    let base = match (long_file, six_file) {
+        (Some(p), _) => crate::read_config(p, None)?,
+        (None, Some(_)) => six[Channel::Longitudinal].clone(),
+        (None, None) => CueingConfig::default(),
+    };
+    Ok(OmctConfigs::new(
+        (six_file.cloned(), six),
+        (long_file.cloned(), base),
+        a.solver,
+        channels,
+    ))
 }
 
 /// The OMCT settings of the flags.
@@ -317,26 +146,6 @@ fn settings_of(a: &OmctArgs) -> OmctSettings {
         settings.frequencies = a.frequencies.clone();
     }
     settings
-}
-
-/// One OMCT per channel tested; their sample times must agree.
-fn omcts_of(loops: &[ValidatedConfig], settings: &OmctSettings) -> Result<Vec<Omct>> {
-    let omcts: Vec<Omct> = loops
-        .iter()
-        .map(|l| Omct::new(l, settings.clone()))
-        .collect::<Result<_, _>>()?;
-    if let Some(l) = loops.iter().find(|l| l.dt() != loops[0].dt()) {
-        bail!(
-            "the {} channel's dt = {} s differs from the {} channel's {} s (a longitudinal \
-             --config tests the other channels with their 6-DoF defaults, which share one \
-             sample time: keep their dt, or give a 6-DoF --config with one dt for every channel)",
-            l.channel(),
-            l.dt(),
-            loops[0].channel(),
-            loops[0].dt()
-        );
-    }
-    Ok(omcts)
 }
 
 /// `mca omct`.
@@ -361,9 +170,9 @@ pub fn run(a: OmctArgs) -> Result<i32> {
     if !washout_wanted && a.washout_config.is_some() {
         bail!("--washout-config is not used with --algorithm mpc");
     }
-    let cf = Configs::read(&a, channels_of(&a.channels)?)?;
+    let cf = read_configs(&a, omct_plan::channels(&a.channels)?)?;
     // The closed loop of every channel tested, in `channels` order.
-    let loops = cf.validate(&cf.base, &cf.six)?;
+    let loops = cf.loops()?;
     if cf.legs() && !a.reference.is_empty() {
         bail!(
             "--reference is not supported with a limits = \"legs\" configuration (its MPC is \
@@ -371,10 +180,11 @@ pub fn run(a: OmctArgs) -> Result<i32> {
         );
     }
     let (mut lines, legs_six) = if cf.legs() {
-        let (l, six) = legs_lines(&cf)?;
+        let (l, six) = cf.legs_lines()?;
         (if mpc_wanted { l } else { Vec::new() }, Some(six))
     } else if mpc_wanted {
-        (mpc_lines(&a, &cf, &loops)?, None)
+        let note = &mut |n: String| eprintln!("{n}");
+        (cf.mpc_lines(&a.reference, &loops, note)?, None)
     } else {
         (Vec::new(), None)
     };
@@ -385,7 +195,7 @@ pub fn run(a: OmctArgs) -> Result<i32> {
     if washout_wanted {
         lines.push(washout_line(&a, &wcfg, legs_six)?);
     }
-    let omcts = omcts_of(&loops, &settings_of(&a))?;
+    let omcts = omct_plan::omcts(&loops, &settings_of(&a))?;
     omct_plan::estimate(&omcts, &lines, cost::threads()).check(a.allow_expensive)?;
     let mut st = output::prepare(&a.out, &name_refs, &inputs, a.force)?;
 
@@ -446,7 +256,7 @@ fn washout_line(
 fn write_json(
     st: &mut output::Staging,
     a: &OmctArgs,
-    cf: &Configs<'_>,
+    cf: &OmctConfigs,
     wcfg: &WashoutConfig,
     (omct, first_loop): (&Omct, &ValidatedConfig),
     (tests, reports, elapsed): (&[OmctTest], &[Measured<'_>], f64),
@@ -455,9 +265,9 @@ fn write_json(
     let json = OmctFile {
         command: &std::env::args().skip(1).collect::<Vec<_>>(),
         channels: cf.channels.iter().map(|c| c.name()).collect(),
-        config_file: cf.long_file.map(|p| p.display().to_string()),
+        config_file: cf.long_file.as_ref().map(|p| p.display().to_string()),
         config: cf.longitudinal().then(|| cf.base.to_toml_string()),
-        six_dof_config_file: cf.six_file.map(|p| p.display().to_string()),
+        six_dof_config_file: cf.six_file.as_ref().map(|p| p.display().to_string()),
         six_dof_config: cf.six_dof_wanted().then(|| cf.six.to_toml_string()),
         washout_config_file: a.washout_config.as_ref().map(|p| p.display().to_string()),
         washout_config: (a.algorithm != AlgorithmsArg::Mpc).then(|| wcfg.to_toml_string()),

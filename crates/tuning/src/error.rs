@@ -147,6 +147,20 @@ pub enum TuningError {
         /// What is wrong with it.
         problem: RangeProblem,
     },
+    /// What `mca omct` was asked to measure does not go together
+    /// ([`crate::omct_plan::OmctConfigs`]).
+    #[error("{0}")]
+    OmctPlan(OmctProblem),
+    /// A configuration did not validate; `context` names it (`--config FILE`, `the default
+    /// 6-DoF configuration`, …).
+    #[error("{context}")]
+    Config {
+        /// The configuration, as the command names it.
+        context: String,
+        /// The validation's error.
+        #[source]
+        source: CueingError,
+    },
     /// Flags that do not go with the fidelity targets of `mca tune`.
     #[error("{0}")]
     Targets(TargetProblem),
@@ -169,6 +183,43 @@ pub enum TuningError {
         lo: f64,
         /// Its upper bound.
         hi: f64,
+    },
+}
+
+/// What `mca omct` was asked to measure that does not go together ([`TuningError::OmctPlan`]).
+#[derive(Debug, Error, Clone, PartialEq)]
+#[non_exhaustive]
+pub enum OmctProblem {
+    /// A channel of `--channels` given twice.
+    #[error("--channels {0} is given twice")]
+    ChannelTwice(Channel),
+    /// A `--reference` given twice.
+    #[error("--reference {} is given twice", .0.as_str())]
+    ReferenceTwice(mca_cueing::ReferenceMode),
+    /// A longitudinal `--config` with `--channels` that leave out the longitudinal channel.
+    #[error(
+        "--config is a longitudinal configuration, for the longitudinal channel, which \
+         --channels leaves out (a 6-DoF configuration configures every channel)"
+    )]
+    LongitudinalLeftOut,
+    /// A channel other than the longitudinal one without the 6-DoF configuration validated.
+    #[error("the {0} channel needs the 6-DoF configuration")]
+    NoSixDof(Channel),
+    /// The channels tested have different sample times.
+    #[error(
+        "the {channel} channel's dt = {dt} s differs from the {first} channel's {first_dt} s (a \
+         longitudinal --config tests the other channels with their 6-DoF defaults, which share \
+         one sample time: keep their dt, or give a 6-DoF --config with one dt for every channel)"
+    )]
+    DtMismatch {
+        /// The first channel whose sample time differs.
+        channel: Channel,
+        /// Its sample time (s).
+        dt: f64,
+        /// The first channel tested.
+        first: Channel,
+        /// Its sample time (s).
+        first_dt: f64,
     },
 }
 

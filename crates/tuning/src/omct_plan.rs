@@ -10,12 +10,21 @@
 //!   ([`crate::omct_six`]): the legs MPC ([`OmctSubject::LegsMpc`]) beside the box MPC of the
 //!   shipped box default at the same horizons and solver ([`legs_box_default`],
 //!   [`OmctLine::legs`]), and the 6-DoF washout on that platform ([`OmctSubject::LegsWashout`]).
+//!
+//! [`OmctConfigs`] holds what `--config` configures (a longitudinal configuration for the
+//! longitudinal channel, or a 6-DoF one for every channel) and gives the validated closed loops
+//! of the channels tested ([`channels`]), the MPC lines of the references asked for, and the
+//! OMCTs of those loops ([`omcts`]).
 
 use crate::cost::{self, Estimate};
-use crate::error::TuningError;
-use crate::omct::{Axis, Omct, OmctReport, invalid};
+use crate::error::{OmctProblem, TuningError};
+use crate::omct::{Axis, Omct, OmctReport, OmctSettings, invalid};
 use mca_cueing::sixdof::{LimitsMode, SixDofConfig, ValidatedSixDof};
-use mca_cueing::{Channel, ReferenceMode, ValidatedConfig, ValidatedWashout};
+use mca_cueing::{
+    Channel, CueingConfig, CueingError, ReferenceMode, SolverKind, ValidatedConfig,
+    ValidatedWashout,
+};
+use std::path::{Path, PathBuf};
 
 /// What a line of the OMCT measures.
 #[derive(Clone, Debug)]
@@ -264,5 +273,251 @@ pub fn estimate(omcts: &[Omct], lines: &[OmctLine], threads: usize) -> Estimate 
                 .join(", "),
             omcts.first().map_or(0, |o| o.settings().frequencies.len())
         ),
+    }
+}
+
+/// The channels of `--channels` (`given`; none: all four), sorted.
+///
+/// # Errors
+/// [`OmctProblem::ChannelTwice`]: a channel given twice.
+pub fn channels(given: &[Channel]) -> Result<Vec<Channel>, TuningError> {
+    let mut channels: Vec<Channel> = Vec::new();
+    for &c in given {
+        if channels.contains(&c) {
+            return Err(TuningError::OmctPlan(OmctProblem::ChannelTwice(c)));
+        }
+        channels.push(c);
+    }
+    if channels.is_empty() {
+        channels = Channel::ALL.to_vec();
+    }
+    channels.sort();
+    Ok(channels)
+}
+
+/// One OMCT with `settings` per closed loop of `loops` (one per channel tested).
+///
+/// # Errors
+/// The settings' ([`Omct::new`]); [`OmctProblem::DtMismatch`]: the loops' sample times differ.
+pub fn omcts(loops: &[ValidatedConfig], settings: &OmctSettings) -> Result<Vec<Omct>, TuningError> {
+    let omcts: Vec<Omct> = loops
+        .iter()
+        .map(|l| Omct::new(l, settings.clone()))
+        .collect::<Result<_, _>>()?;
+    if let Some(l) = loops.iter().find(|l| l.dt() != loops[0].dt()) {
+        return Err(TuningError::OmctPlan(OmctProblem::DtMismatch {
+            channel: l.channel(),
+            dt: l.dt(),
+            first: loops[0].channel(),
+            first_dt: loops[0].dt(),
+        }));
+    }
+    Ok(omcts)
+}
+
+/// The configurations `mca omct` measures: a 6-DoF `--config` configures every channel, a
+/// longitudinal one the longitudinal channel (the others take the default 6-DoF tables).
+#[derive(Clone, Debug)]
+pub struct OmctConfigs {
+    /// `--config` if it is a 6-DoF configuration.
+    pub six_file: Option<PathBuf>,
+    /// `--config` if it is a longitudinal configuration.
+    pub long_file: Option<PathBuf>,
+    /// The 6-DoF configuration (the solver applied).
+    pub six: SixDofConfig,
+    /// The longitudinal configuration (the solver applied).
+    pub base: CueingConfig,
+    /// The channels tested, sorted ([`channels`]).
+    pub channels: Vec<Channel>,
+}
+
+/// `what` for a message: `--config FILE`, else `default`.
+fn named(file: Option<&Path>, default: &str) -> String {
+    file.map_or(default.into(), |p| format!("--config {}", p.display()))
+}
+
+impl OmctConfigs {
+    /// Whether a longitudinal configuration file (`long_file`) may be given for `channels`:
+    /// only when they include the longitudinal channel.
+    ///
+    /// # Errors
+    /// [`OmctProblem::LongitudinalLeftOut`].
+    pub fn check_long_file(long_file: bool, channels: &[Channel]) -> Result<(), TuningError> {
+        if long_file && !channels.contains(&Channel::Longitudinal) {
+            return Err(TuningError::OmctPlan(OmctProblem::LongitudinalLeftOut));
+        }
+        Ok(())
+    }
+
+    /// The configurations read (`six` from `six_file`, `base` from `long_file` or the 6-DoF
+    /// configuration's longitudinal table), with `solver` on every channel.
+    pub fn new(
+        (six_file, mut six): (Option<PathBuf>, SixDofConfig),
+        (long_file, mut base): (Option<PathBuf>, CueingConfig),
+        solver: Option<SolverKind>,
+        channels: Vec<Channel>,
+    ) -> Self {
+        if let Some(s) = solver {
+            base.solver = s;
+            for c in Channel::ALL {
+                six.get_mut(c).solver = s;
+            }
+        }
+        Self {
+            six_file,
+            long_file,
+            six,
+            base,
+            channels,
+        }
+    }
+
+    /// Whether the longitudinal channel is tested.
+    pub fn longitudinal(&self) -> bool {
+        self.channels.contains(&Channel::Longitudinal)
+    }
+
+    /// Whether the 6-DoF configuration is used: a channel other than the longitudinal one is
+    /// tested, or the configuration is `limits = "legs"`.
+    pub fn six_dof_wanted(&self) -> bool {
+        self.legs() || self.channels.iter().any(|&c| c != Channel::Longitudinal)
+    }
+
+    /// `--config` is a 6-DoF configuration with `limits = "legs"`: every channel is measured
+    /// on the whole platform ([`crate::omct_six`]).
+    pub fn legs(&self) -> bool {
+        self.six_file.is_some() && self.six.limits == LimitsMode::Legs
+    }
+
+    fn six_what(&self) -> String {
+        named(self.six_file.as_deref(), "the default 6-DoF configuration")
+    }
+
+    fn config_what(&self) -> String {
+        let file = self.six_file.as_deref().or(self.long_file.as_deref());
+        named(file, "the default configuration")
+    }
+
+    /// The validated closed loop of every channel tested, in `channels` order, from the
+    /// configurations held.
+    ///
+    /// # Errors
+    /// [`TuningError::Config`] naming the configuration that does not validate.
+    pub fn loops(&self) -> Result<Vec<ValidatedConfig>, TuningError> {
+        self.validate(&self.base, &self.six)
+    }
+
+    /// The loops of the longitudinal configuration `long` and the 6-DoF one `six` (validated
+    /// together: their box is certified as one).
+    fn validate(
+        &self,
+        long: &CueingConfig,
+        six: &SixDofConfig,
+    ) -> Result<Vec<ValidatedConfig>, TuningError> {
+        let context = |what: String| {
+            move |source: CueingError| TuningError::Config {
+                context: what,
+                source,
+            }
+        };
+        let six_valid = if self.six_dof_wanted() {
+            Some(six.validate().map_err(context(self.six_what()))?)
+        } else {
+            None
+        };
+        let mut loops = Vec::new();
+        for &c in &self.channels {
+            loops.push(match c {
+                Channel::Longitudinal if !self.legs() => {
+                    long.validate().map_err(context(self.config_what()))?
+                }
+                c => match &six_valid {
+                    Some(v) => v.channel(c).clone(),
+                    None => return Err(TuningError::OmctPlan(OmctProblem::NoSixDof(c))),
+                },
+            });
+        }
+        Ok(loops)
+    }
+
+    /// The loops of every channel tested with the reference `r`; the fields a channel's
+    /// configuration does not define for it are turned off, said through `note`.
+    ///
+    /// # Errors
+    /// As [`OmctConfigs::loops`].
+    pub fn with_reference(
+        &self,
+        r: ReferenceMode,
+        note: &mut dyn FnMut(String),
+    ) -> Result<Vec<ValidatedConfig>, TuningError> {
+        let mut six_r = self.six.clone();
+        let mut long_r = self.base.clone();
+        let mut notes = Vec::new();
+        for &c in &self.channels {
+            let slot = if c == Channel::Longitudinal {
+                &mut long_r
+            } else {
+                six_r.get_mut(c)
+            };
+            let (cfg, off) = slot.clone().with_reference(r);
+            if !off.is_empty() {
+                notes.push(format!("{c}: {}", off.join(", ")));
+            }
+            *slot = cfg;
+        }
+        if !notes.is_empty() {
+            note(format!(
+                "note: --reference {}: turned off (not defined for this reference mode): {}",
+                r.as_str(),
+                notes.join("; ")
+            ));
+        }
+        self.validate(&long_r, &six_r)
+    }
+
+    /// One MPC line per reference of `references` (`--reference`; none: one line of `loops`,
+    /// the configurations' own references).
+    ///
+    /// # Errors
+    /// [`OmctProblem::ReferenceTwice`]; the loops' ([`OmctConfigs::with_reference`]).
+    pub fn mpc_lines(
+        &self,
+        references: &[ReferenceMode],
+        loops: &[ValidatedConfig],
+        note: &mut dyn FnMut(String),
+    ) -> Result<Vec<OmctLine>, TuningError> {
+        if references.is_empty() {
+            return Ok(vec![OmctLine::mpc(loops.to_vec())?]);
+        }
+        let mut lines = Vec::new();
+        for (i, &r) in references.iter().enumerate() {
+            if references[..i].contains(&r) {
+                return Err(TuningError::OmctPlan(OmctProblem::ReferenceTwice(r)));
+            }
+            lines.push(OmctLine::mpc(self.with_reference(r, note)?)?);
+        }
+        Ok(lines)
+    }
+
+    /// The lines of a `limits = "legs"` configuration ([`OmctLine::legs`]): its 6-DoF MPC on
+    /// the whole platform, and beside it the box MPC ([`legs_box_default`]); and the validated
+    /// 6-DoF configuration.
+    ///
+    /// # Errors
+    /// [`TuningError::Config`]: the configuration or the box default does not validate.
+    pub fn legs_lines(&self) -> Result<(Vec<OmctLine>, ValidatedSixDof), TuningError> {
+        let six = self.six.validate().map_err(|source| TuningError::Config {
+            context: self.six_what(),
+            source,
+        })?;
+        let l = six.channel(Channel::Longitudinal);
+        let boxed = legs_box_default(&self.six, (l.np(), l.nc()))
+            .validate()
+            .map_err(|source| TuningError::Config {
+                context: "the box default at the legs configuration's horizons".into(),
+                source,
+            })?;
+        let lines = OmctLine::legs(&six, &boxed, &self.channels).to_vec();
+        Ok((lines, six))
     }
 }

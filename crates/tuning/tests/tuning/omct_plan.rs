@@ -4,10 +4,11 @@
 //! and the cost estimate adds up run by run.
 
 use mca_cueing::sixdof::{GeometryPreset, LimitsMode, SixDofConfig};
-use mca_cueing::{Channel, CueingConfig, WashoutConfig};
+use mca_cueing::{Channel, CueingConfig, ReferenceMode, SolverKind, WashoutConfig};
 use mca_tuning::TuningError;
+use mca_tuning::error::OmctProblem;
 use mca_tuning::omct::{Omct, OmctReport, OmctSettings};
-use mca_tuning::omct_plan::{self, OmctLine, OmctSubject};
+use mca_tuning::omct_plan::{self, OmctConfigs, OmctLine, OmctSubject};
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 fn one_frequency() -> OmctSettings {
@@ -161,4 +162,188 @@ fn the_estimate_adds_up_run_by_run() {
     );
     let two = omct_plan::estimate(&omcts, std::slice::from_ref(&mpc), 2);
     assert!((2.0 * two.seconds - m.seconds).abs() <= 1e-12 * m.seconds);
+}
+
+#[test]
+fn the_channels_tested_are_sorted_all_by_default_and_each_once() {
+    assert_eq!(omct_plan::channels(&[]).unwrap(), Channel::ALL.to_vec());
+    assert_eq!(
+        omct_plan::channels(&[Channel::Yaw, Channel::Longitudinal]).unwrap(),
+        vec![Channel::Longitudinal, Channel::Yaw]
+    );
+    let e = omct_plan::channels(&[Channel::Yaw, Channel::Lateral, Channel::Yaw]).unwrap_err();
+    assert!(matches!(
+        e,
+        TuningError::OmctPlan(OmctProblem::ChannelTwice(Channel::Yaw))
+    ));
+    assert_eq!(e.to_string(), "--channels yaw is given twice");
+}
+
+#[test]
+fn the_omcts_of_the_loops_share_one_sample_time() {
+    let six = SixDofConfig::default()
+        .with_horizons(60, 3)
+        .validate()
+        .unwrap();
+    let loops: Vec<_> = [Channel::Longitudinal, Channel::Vertical]
+        .map(|c| six.channel(c).clone())
+        .to_vec();
+    let omcts = omct_plan::omcts(&loops, &one_frequency()).unwrap();
+    assert_eq!(omcts.len(), 2);
+    let mut slow = CueingConfig::default();
+    (slow.np, slow.nc) = (60, 3);
+    slow.dt *= 2.0;
+    let mixed = vec![
+        slow.validate().unwrap(),
+        six.channel(Channel::Vertical).clone(),
+    ];
+    let e = omct_plan::omcts(&mixed, &one_frequency())
+        .err()
+        .expect("refused");
+    let TuningError::OmctPlan(OmctProblem::DtMismatch {
+        channel,
+        dt,
+        first,
+        first_dt,
+    }) = e
+    else {
+        panic!("{e}")
+    };
+    assert_eq!((channel, first), (Channel::Vertical, Channel::Longitudinal));
+    assert_eq!((dt, first_dt), (mixed[1].dt(), mixed[0].dt()));
+}
+
+/// The configurations of the default files, with `long` as the longitudinal one (given as a
+/// file when `file`).
+fn configs(long: CueingConfig, file: bool, channels: &[Channel]) -> OmctConfigs {
+    let six = SixDofConfig::default().with_horizons(60, 3);
+    let long_file = file.then(|| std::path::PathBuf::from("long.toml"));
+    OmctConfigs::new((None, six), (long_file, long), None, channels.to_vec())
+}
+
+fn small() -> CueingConfig {
+    let mut c = CueingConfig::default();
+    (c.np, c.nc) = (40, 2);
+    c
+}
+
+#[test]
+fn the_loops_take_the_longitudinal_file_for_its_channel_and_the_six_dof_tables_else() {
+    let cf = configs(small(), true, &[Channel::Longitudinal, Channel::Lateral]);
+    assert!(cf.longitudinal() && cf.six_dof_wanted() && !cf.legs());
+    let loops = cf.loops().unwrap();
+    assert_eq!(loops.len(), 2);
+    assert_eq!(
+        (loops[0].channel(), loops[0].np()),
+        (Channel::Longitudinal, 40)
+    );
+    assert_eq!((loops[1].channel(), loops[1].np()), (Channel::Lateral, 60));
+    let only = configs(small(), true, &[Channel::Longitudinal]);
+    assert!(!only.six_dof_wanted());
+    // A longitudinal file with channels that leave its channel out is refused.
+    assert!(OmctConfigs::check_long_file(true, &[Channel::Longitudinal]).is_ok());
+    assert!(OmctConfigs::check_long_file(false, &[Channel::Yaw]).is_ok());
+    let e = OmctConfigs::check_long_file(true, &[Channel::Yaw]).unwrap_err();
+    assert!(matches!(
+        e,
+        TuningError::OmctPlan(OmctProblem::LongitudinalLeftOut)
+    ));
+    // A configuration that does not validate is named.
+    let mut bad = small();
+    bad.nc = 50;
+    let e = configs(bad.clone(), true, &[Channel::Longitudinal])
+        .loops()
+        .unwrap_err();
+    let TuningError::Config { context, .. } = &e else {
+        panic!("{e}")
+    };
+    assert_eq!(context, "--config long.toml");
+    let e = configs(bad, false, &[Channel::Longitudinal])
+        .loops()
+        .unwrap_err();
+    assert_eq!(e.to_string(), "the default configuration");
+}
+
+#[test]
+fn the_solver_is_set_on_every_channel() {
+    let six = SixDofConfig::default();
+    let cf = OmctConfigs::new(
+        (None, six),
+        (None, CueingConfig::default()),
+        Some(SolverKind::Clarabel),
+        Channel::ALL.to_vec(),
+    );
+    assert_eq!(cf.base.solver, SolverKind::Clarabel);
+    for c in Channel::ALL {
+        assert_eq!(cf.six.get(c).solver, SolverKind::Clarabel, "{c}");
+    }
+}
+
+#[test]
+fn mpc_lines_follow_the_references_and_say_what_a_reference_turns_off() {
+    let mut long = small();
+    long.transient_hz = Some(0.5);
+    let cf = configs(long, true, &[Channel::Longitudinal, Channel::Yaw]);
+    let loops = cf.loops().unwrap();
+    let mut notes = Vec::new();
+    let own = cf.mpc_lines(&[], &loops, &mut |n| notes.push(n)).unwrap();
+    assert_eq!(own.len(), 1);
+    assert_eq!(
+        own[0].label,
+        format!("mpc 40x2 ({})", loops[0].reference().as_str())
+    );
+    let refs = [ReferenceMode::Constant, ReferenceMode::Vehicle];
+    let two = cf.mpc_lines(&refs, &loops, &mut |n| notes.push(n)).unwrap();
+    assert_eq!(
+        two.iter().map(|l| l.label.as_str()).collect::<Vec<_>>(),
+        ["mpc 40x2 (constant)", "mpc 40x2 (vehicle)"]
+    );
+    for line in &two {
+        let cfgs = line.mpc_configs().unwrap();
+        assert_eq!(cfgs.len(), 2);
+        assert_eq!(cfgs[0].reference(), cfgs[1].reference());
+    }
+    // Neither reference defines the longitudinal transient split: one note per reference,
+    // naming the channel (the yaw channel's default defines nothing they turn off).
+    assert_eq!(notes.len(), 2, "{notes:?}");
+    for (n, r) in notes.iter().zip(refs) {
+        let head = format!(
+            "note: --reference {}: turned off (not defined for this reference mode): longitudinal: ",
+            r.as_str()
+        );
+        assert!(n.starts_with(&head) && n.contains("transient_hz"), "{n}");
+    }
+    let e = cf
+        .mpc_lines(
+            &[ReferenceMode::Vehicle, ReferenceMode::Vehicle],
+            &loops,
+            &mut |_| {},
+        )
+        .unwrap_err();
+    assert_eq!(e.to_string(), "--reference vehicle is given twice");
+}
+
+#[test]
+fn a_legs_configuration_is_a_six_dof_file_with_leg_limits() {
+    let legs =
+        SixDofConfig::for_platform(GeometryPreset::Midsize, LimitsMode::Legs).with_horizons(60, 3);
+    let without_file = OmctConfigs::new(
+        (None, legs.clone()),
+        (None, CueingConfig::default()),
+        None,
+        vec![Channel::Longitudinal],
+    );
+    assert!(!without_file.legs());
+    let cf = OmctConfigs::new(
+        (Some("legs.toml".into()), legs),
+        (None, CueingConfig::default()),
+        None,
+        vec![Channel::Longitudinal, Channel::Vertical],
+    );
+    assert!(cf.legs() && cf.six_dof_wanted());
+    let (lines, six) = cf.legs_lines().unwrap();
+    assert_eq!(lines.len(), 2);
+    assert_eq!(six.channel(Channel::Longitudinal).np(), 60);
+    // With legs, the longitudinal loop is the 6-DoF configuration's, not the longitudinal file's.
+    assert_eq!(cf.loops().unwrap()[0].np(), 60);
 }
