@@ -13,8 +13,9 @@ use crate::status::{self, Safety};
 use crate::{ReadArgs, cost};
 use anyhow::{Context, Result, bail};
 use clap::Args;
-use mca_cueing::{CueingConfig, ReferenceMode, Scenario, ValidatedConfig, WashoutConfig};
+use mca_cueing::{Scenario, ValidatedConfig};
 use mca_tuning::comparison::{Cell, CompareReport, DriveResults, Entrant, RowReport, Standings};
+use mca_tuning::contenders::{Contender as Row, contenders};
 use mca_tuning::fidelity::Candidate;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -68,165 +69,15 @@ pub struct CompareArgs {
     pub out: PathBuf,
 }
 
-/// One compared algorithm.
-#[derive(Clone, Debug)]
-struct Row {
-    label: String,
-    candidate: Candidate,
-    /// Causal (not `preview`).
-    causal: bool,
-    /// The file it came from (`None`: a default).
-    file: Option<PathBuf>,
-}
-
-impl Row {
-    fn kind(&self) -> &'static str {
-        match self.candidate {
-            Candidate::Mpc(_) => "mpc",
-            Candidate::Washout(_) => "washout",
-        }
-    }
-    fn dt(&self) -> f64 {
-        match &self.candidate {
-            Candidate::Mpc(c) => c.dt,
-            Candidate::Washout(_) => CueingConfig::default().dt,
-        }
-    }
-}
-
-fn stem(p: &Path) -> String {
-    p.file_stem().map_or_else(
-        || p.display().to_string(),
-        |s| s.to_string_lossy().into_owned(),
-    )
-}
-
-/// A short name of `p` among `all`: its file stem, or `parent/stem` if another file has the
-/// same stem (e.g. two tunings' `best.toml`, an MPC's and a washout's).
-fn short_name(p: &Path, all: &[PathBuf]) -> String {
-    let s = stem(p);
-    if all.iter().filter(|q| stem(q) == s).count() < 2 {
-        return s;
-    }
-    match p.parent().and_then(|d| d.file_name()) {
-        Some(d) => format!("{}/{s}", d.to_string_lossy()),
-        None => s,
-    }
-}
-
-/// Labels are keys: a repeated one (two different files of one name) names its file, and is
-/// numbered only if that is not unique either.
-fn unique_labels(rows: &mut [Row]) {
-    for i in 1..rows.len() {
-        if rows[..i].iter().any(|r| r.label == rows[i].label) {
-            if let Some(p) = rows[i].file.clone() {
-                let kind = if rows[i].kind() == "mpc" {
-                    "MPC"
-                } else {
-                    "washout"
-                };
-                rows[i].label = format!("{kind} {}", p.display());
-            }
-        }
-        let mut k = 2;
-        let base = rows[i].label.clone();
-        while rows[..i].iter().any(|r| r.label == rows[i].label) {
-            rows[i].label = format!("{base} ({k})");
-            k += 1;
-        }
-    }
-}
-
-/// The rows: default MPC, the paper's MPC (the study's fixed weights, `CueingConfig::paper()`),
-/// the given MPCs, the preview MPC, default washout, given washouts.
+/// The compared algorithms of the flags ([`contenders`]).
 fn rows(a: &CompareArgs) -> Result<Vec<Row>> {
-    let mut rows = vec![
-        Row {
-            label: "MPC default".into(),
-            candidate: Candidate::Mpc(CueingConfig::default()),
-            causal: true,
-            file: None,
-        },
-        Row {
-            label: "MPC paper".into(),
-            candidate: Candidate::Mpc(CueingConfig::paper()),
-            causal: true,
-            file: None,
-        },
-    ];
-    let mut first: Option<(String, CueingConfig)> = None;
-    let files: Vec<PathBuf> = a.config.iter().chain(&a.washout_config).cloned().collect();
-    for p in &a.config {
-        let c = crate::read_config(p, None)?;
-        c.validate()
-            .with_context(|| format!("--config {}", p.display()))?;
-        let causal = c.reference != ReferenceMode::Preview;
-        let name = short_name(p, &files);
-        if first.is_none() {
-            first = Some((name.clone(), c.clone()));
-        }
-        if let Some(same) = rows
-            .iter()
-            .find(|r| matches!(&r.candidate, Candidate::Mpc(x) if *x == c))
-        {
-            eprintln!(
-                "note: --config {} is the same configuration as `{}`: compared once",
-                p.display(),
-                same.label
-            );
-            if let Some((n, _)) = first.as_mut().filter(|(_, f)| *f == c) {
-                *n = same.label.trim_start_matches("MPC ").to_string();
-            }
-            continue;
-        }
-        rows.push(Row {
-            label: format!("MPC {name}"),
-            candidate: Candidate::Mpc(c),
-            causal,
-            file: Some(p.clone()),
-        });
-    }
-    if !a.no_preview {
-        let (name, c) = first.unwrap_or_else(|| ("default".into(), CueingConfig::default()));
-        // The excess split is a predictor's: the preview knows the future.
-        let (c, _) = c.with_reference(ReferenceMode::Preview);
-        rows.push(Row {
-            label: format!("MPC {name}, preview (offline)"),
-            candidate: Candidate::Mpc(c),
-            causal: false,
-            file: None,
-        });
-    }
-    rows.push(Row {
-        label: "washout default".into(),
-        candidate: Candidate::Washout(WashoutConfig::default()),
-        causal: true,
-        file: None,
-    });
-    for p in &a.washout_config {
-        let w = crate::read_washout_config(p)?;
-        w.validate()
-            .with_context(|| format!("--washout-config {}", p.display()))?;
-        if let Some(same) = rows
-            .iter()
-            .find(|r| matches!(&r.candidate, Candidate::Washout(x) if *x == w))
-        {
-            eprintln!(
-                "note: --washout-config {} is the same configuration as `{}`: compared once",
-                p.display(),
-                same.label
-            );
-            continue;
-        }
-        rows.push(Row {
-            label: format!("washout {}", short_name(p, &files)),
-            candidate: Candidate::Washout(w),
-            causal: true,
-            file: Some(p.clone()),
-        });
-    }
-    unique_labels(&mut rows);
-    Ok(rows)
+    contenders(
+        (&a.config, &a.washout_config),
+        !a.no_preview,
+        &mut |p| crate::read_config(p, None),
+        &mut crate::read_washout_config,
+        &mut |n| eprintln!("{n}"),
+    )
 }
 
 /// `mca compare`.
@@ -339,14 +190,7 @@ pub fn run(a: CompareArgs) -> Result<i32> {
     let (cells, code) = run_all(&rows, &by_dt, drives0.len())?;
 
     // Summary: wins among the causal rows; MPC against washout, pairwise.
-    let entrants: Vec<Entrant<'_>> = rows
-        .iter()
-        .map(|r| Entrant {
-            label: &r.label,
-            mpc: r.kind() == "mpc",
-            causal: r.causal,
-        })
-        .collect();
+    let entrants: Vec<Entrant<'_>> = rows.iter().map(Row::entrant).collect();
     let standings = Standings::of(&entrants, &cells, &validation_drives(drives0));
 
     let cmd: Vec<String> = std::env::args().skip(1).collect();

@@ -61,6 +61,7 @@
 pub mod box_shape;
 pub mod comparison;
 pub mod comparison_md;
+pub mod contenders;
 pub mod cost;
 pub mod drive_set;
 pub mod error;

@@ -3,6 +3,7 @@
 
 mod box_shape;
 mod comparison_md;
+mod contenders;
 mod drive_set;
 mod fidelity;
 mod omct;
