@@ -17,6 +17,7 @@ use indicatif::{ProgressBar, ProgressStyle};
 use mca_cueing::{CueingConfig, Scenario, ValidatedConfig};
 use mca_metaheuristics::{EvalCache, IterationInfo};
 use mca_tuning::error::ResumeProblem;
+use mca_tuning::fidelity::space::check_paper_horizons;
 use mca_tuning::horizon_runs::{self, Study, TuneReport};
 use mca_tuning::ledger::{Entry, RunEvent, RunObserver};
 use mca_tuning::progress::Tally;
@@ -619,17 +620,7 @@ impl Results {
 
 /// The error of a directory that cannot be resumed, with what to do about it.
 pub fn resume_error(dir: &Path, problem: ResumeProblem) -> anyhow::Error {
-    let hint = match &problem {
-        ResumeProblem::Unreadable(_) => {
-            "; without it the completed runs cannot be checked (use --force to replace the \
-             results)"
-        }
-        ResumeProblem::NoRecord { .. } => "; use --force to replace the results",
-        ResumeProblem::OtherSettings(_) => {
-            "; use the same settings, --force to replace them, or another directory"
-        }
-        _ => "",
-    };
+    let hint = problem.hint();
     let e = TuningError::Resume {
         dir: dir.display().to_string(),
         problem,
@@ -803,30 +794,8 @@ pub fn run(args: TuneArgs, given: &[String]) -> Result<i32> {
 
 /// The horizon tuning's algorithm; the fidelity flags refused.
 fn horizon_algo(args: &TuneArgs, given: &[String]) -> Result<Algo> {
-    let Some(algo) = args.algo.study_algo() else {
-        bail!(
-            "--algo nsga2 tunes for perceptual fidelity: give a fidelity target, e.g. --tune \
-             weights (the paper's horizon tuning, --tune paper-horizons, uses boa, ga or tae)"
-        );
-    };
-    for (id, flag) in [
-        ("washout_config", "--washout-config"),
-        ("lambda_above", "--lambda-above"),
-        ("objective", "--objective"),
-        ("margin", "--margin"),
-        ("normalise_by", "--normalise-by"),
-        ("error", "--error"),
-        ("span", "--span"),
-        ("range", "--range"),
-    ] {
-        if given.iter().any(|g| g == id) {
-            bail!(
-                "{flag} applies to the fidelity targets (--tune weights|predictor|horizons|\
-                 washout), not to the paper's horizon tuning"
-            );
-        }
-    }
-    Ok(algo)
+    let is_given = |id: &str| given.iter().any(|g| g == id);
+    Ok(check_paper_horizons(args.algo, &is_given)?)
 }
 
 /// Write a report as pretty JSON.
@@ -842,21 +811,7 @@ pub fn interrupted<D: Entry, F: Entry<Key = D::Key>>(
     out: &Path,
     state: &str,
 ) -> anyhow::Error {
-    let n = ledger.outcomes().len();
-    if n == 0 {
-        return Interrupted(format!(
-            "interrupted before any run completed; nothing written to {}",
-            out.display()
-        ))
-        .into();
-    }
-    Interrupted(format!(
-        "interrupted after {n} of {runs} runs ({} failed); the completed runs are in {} \
-         ({state}: \"complete\": false); continue them with --resume",
-        ledger.failed().count(),
-        out.display()
-    ))
-    .into()
+    Interrupted(ledger.interrupted_message(runs, out, state)).into()
 }
 
 /// One stderr line for the implausible samples of the tuning drives (`(name, count, samples)`,

@@ -267,6 +267,21 @@ pub enum TargetProblem {
         /// The flag, e.g. `"--np-min"`.
         flag: &'static str,
     },
+    /// `--algo nsga2` for the paper's horizon tuning.
+    #[error(
+        "--algo nsga2 tunes for perceptual fidelity: give a fidelity target, e.g. --tune \
+         weights (the paper's horizon tuning, --tune paper-horizons, uses boa, ga or tae)"
+    )]
+    Nsga2Horizons,
+    /// A flag of the fidelity targets given for the paper's horizon tuning.
+    #[error(
+        "{flag} applies to the fidelity targets (--tune weights|predictor|horizons|washout), \
+         not to the paper's horizon tuning"
+    )]
+    FidelityFlag {
+        /// The flag, e.g. `"--span"`.
+        flag: &'static str,
+    },
     /// `--normalise-by tuned|both` without a washout to normalise by.
     #[error(
         "--normalise-by {} needs an MPC target and --washout-config FILE (the washout to \
@@ -341,4 +356,22 @@ pub enum ResumeProblem {
         /// The parser's message.
         error: String,
     },
+}
+
+impl ResumeProblem {
+    /// What to do about it, appended to the message of [`TuningError::Resume`] (`""` where
+    /// the message says it): `; use --force to replace the results`, ….
+    pub fn hint(&self) -> &'static str {
+        match self {
+            ResumeProblem::Unreadable(_) => {
+                "; without it the completed runs cannot be checked (use --force to replace the \
+                 results)"
+            }
+            ResumeProblem::NoRecord { .. } => "; use --force to replace the results",
+            ResumeProblem::OtherSettings(_) => {
+                "; use the same settings, --force to replace them, or another directory"
+            }
+            _ => "",
+        }
+    }
 }

@@ -156,6 +156,26 @@ pub trait RunObserver<D: Entry, F> {
 impl<D: Entry, F> RunObserver<D, F> for () {}
 
 impl<D: Entry, F: Entry<Key = D::Key>> Ledger<D, F> {
+    /// What an interrupted experiment of `runs` runs in `out` leaves (`state`: its state file,
+    /// e.g. `best.json`): nothing, or the runs recorded and how to continue them.
+    pub fn interrupted_message(&self, runs: usize, out: &std::path::Path, state: &str) -> String {
+        let n = self.outcomes().len();
+        if n == 0 {
+            return format!(
+                "interrupted before any run completed; nothing written to {}",
+                out.display()
+            );
+        }
+        format!(
+            "interrupted after {n} of {runs} runs ({} failed); the completed runs are in {} \
+             ({state}: \"complete\": false); continue them with --resume",
+            self.failed().count(),
+            out.display()
+        )
+    }
+}
+
+impl<D: Entry, F: Entry<Key = D::Key>> Ledger<D, F> {
     /// Run, in the order given, each run of `keys` that has no outcome yet: `run(key,
     /// observer)` returns its outcome, or `None` if the experiment was interrupted during it
     /// (the run is discarded and no further run is started). Each outcome is shown to

@@ -25,7 +25,7 @@
 
 use super::{Candidate, NormaliseBy, Param, Target, target_params};
 use crate::error::{RangeProblem, TargetProblem, TuningError};
-use crate::study::Method;
+use crate::study::{Algo, Method};
 use mca_cueing::{Channel, WashoutConfig};
 use std::str::FromStr;
 
@@ -405,4 +405,36 @@ pub fn normalising_washout(
             by,
         ))),
     }
+}
+
+/// The flags of the fidelity targets (ids and flags), which the paper's horizon tuning
+/// refuses ([`check_paper_horizons`]).
+pub const FIDELITY_ONLY: [(&str, &str); 8] = [
+    ("washout_config", "--washout-config"),
+    ("lambda_above", "--lambda-above"),
+    ("objective", "--objective"),
+    ("margin", "--margin"),
+    ("normalise_by", "--normalise-by"),
+    ("error", "--error"),
+    ("span", "--span"),
+    ("range", "--range"),
+];
+
+/// The algorithm of the paper's horizon tuning with `method`, refusing NSGA-II and the flags of
+/// the fidelity targets ([`FIDELITY_ONLY`]; `is_given` tells whether a flag, by its id, was
+/// given).
+///
+/// # Errors
+/// [`TuningError::Targets`]: [`TargetProblem::Nsga2Horizons`], [`TargetProblem::FidelityFlag`].
+pub fn check_paper_horizons(
+    method: Method,
+    is_given: &dyn Fn(&str) -> bool,
+) -> Result<Algo, TuningError> {
+    let Some(algo) = method.study_algo() else {
+        return Err(TuningError::Targets(TargetProblem::Nsga2Horizons));
+    };
+    if let Some((_, flag)) = FIDELITY_ONLY.iter().find(|(id, _)| is_given(id)) {
+        return Err(TuningError::Targets(TargetProblem::FidelityFlag { flag }));
+    }
+    Ok(algo)
 }

@@ -189,3 +189,53 @@ fn fidelity_outcomes_name_the_front_or_the_score_or_the_failure() {
         "warning: BOA run 0 (seed 3) failed: interrupted; continuing with the other runs"
     );
 }
+
+#[test]
+fn an_interrupted_experiment_says_what_it_kept_and_how_to_continue() {
+    use mca_tuning::ledger::HorizonLedger;
+    let out = std::path::Path::new("results/t");
+    let empty = HorizonLedger::default();
+    assert_eq!(
+        empty.interrupted_message(4, out, "best.json"),
+        "interrupted before any run completed; nothing written to results/t"
+    );
+    let failed = FailedRun {
+        algo: Algo::Boa,
+        run: 1,
+        seed: 2,
+        evaluations: 0,
+        cache_hits: 0,
+        seconds: 0.0,
+        reason: "x".into(),
+    };
+    let two = HorizonLedger::from_parts(vec![record(Algo::Ga, 0, 1.0, 1, 0)], vec![failed]);
+    assert_eq!(
+        two.interrupted_message(4, out, "study.json"),
+        "interrupted after 2 of 4 runs (1 failed); the completed runs are in results/t \
+         (study.json: \"complete\": false); continue them with --resume"
+    );
+}
+
+#[test]
+fn every_resume_problem_but_the_self_explaining_ones_says_what_to_do() {
+    use mca_tuning::error::ResumeProblem;
+    assert!(
+        ResumeProblem::Unreadable("gone".into())
+            .hint()
+            .contains("--force")
+    );
+    assert_eq!(
+        ResumeProblem::NoRecord { path: "p".into() }.hint(),
+        "; use --force to replace the results"
+    );
+    assert!(
+        ResumeProblem::OtherSettings(vec![])
+            .hint()
+            .contains("the same settings")
+    );
+    let bad = ResumeProblem::NotJson {
+        path: "p".into(),
+        error: "eof".into(),
+    };
+    assert_eq!(bad.hint(), "");
+}

@@ -538,3 +538,30 @@ fn the_normalising_washout_is_the_tuned_one_when_asked_and_needed_then() {
         );
     }
 }
+
+#[test]
+fn the_paper_horizons_refuse_nsga2_and_every_fidelity_flag() {
+    use mca_tuning::error::TargetProblem;
+    use mca_tuning::fidelity::space::{FIDELITY_ONLY, check_paper_horizons};
+    use mca_tuning::study::{Algo, Method};
+    let none = |_: &str| false;
+    assert_eq!(check_paper_horizons(Method::Ga, &none).unwrap(), Algo::Ga);
+    assert_eq!(check_paper_horizons(Method::Boa, &none).unwrap(), Algo::Boa);
+    assert_eq!(check_paper_horizons(Method::Tae, &none).unwrap(), Algo::Tae);
+    assert!(matches!(
+        check_paper_horizons(Method::Nsga2, &none),
+        Err(TuningError::Targets(TargetProblem::Nsga2Horizons))
+    ));
+    for (id, flag) in FIDELITY_ONLY {
+        let given = |g: &str| g == id;
+        let e = check_paper_horizons(Method::Ga, &given).unwrap_err();
+        assert!(
+            matches!(e, TuningError::Targets(TargetProblem::FidelityFlag { flag: f }) if f == flag),
+            "{e}"
+        );
+        assert!(
+            e.to_string()
+                .starts_with(&format!("{flag} applies to the fidelity targets"))
+        );
+    }
+}
