@@ -265,7 +265,7 @@ fn controller(a: &LoopArgs) -> Result<Built> {
     };
     Ok(match chosen {
         Chosen::Six(six) => {
-            let cfg = six_config(a, six)?;
+            let cfg = six_config(a, six.map(|c| *c))?;
             Built::six(&cfg, washout()?.as_ref())?
         }
         Chosen::Longitudinal => {

@@ -257,7 +257,7 @@ pub fn read_config(p: &Path) -> Result<Option<SixDofConfig>, LiveError> {
 #[derive(Debug)]
 pub enum Chosen {
     /// Every channel, of this 6-DoF configuration (`None`: the default one).
-    Six(Option<SixDofConfig>),
+    Six(Option<Box<SixDofConfig>>),
     /// The longitudinal channel alone, of the longitudinal `--config` (or the default).
     Longitudinal,
 }
@@ -290,7 +290,7 @@ pub fn choose(
              [yaw] tables, mca simulate --channels all --write-config); {} is a longitudinal one",
             p.display()
         ))),
-        (Some(c), _) => Ok(Chosen::Six(Some(c))),
+        (Some(c), _) => Ok(Chosen::Six(Some(Box::new(c)))),
         (None, _) => {
             if channels.is_none() {
                 note(format!(

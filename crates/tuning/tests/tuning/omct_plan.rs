@@ -197,9 +197,9 @@ fn the_omcts_of_the_loops_share_one_sample_time() {
         slow.validate().unwrap(),
         six.channel(Channel::Vertical).clone(),
     ];
-    let e = omct_plan::omcts(&mixed, &one_frequency())
-        .err()
-        .expect("refused");
+    let Err(e) = omct_plan::omcts(&mixed, &one_frequency()) else {
+        panic!("different sample times are refused")
+    };
     let TuningError::OmctPlan(OmctProblem::DtMismatch {
         channel,
         dt,
