@@ -10,7 +10,7 @@
 //! use std::sync::atomic::{AtomicBool, Ordering};
 //!
 //! let done = Arc::new(AtomicBool::new(false));
-//! let platform = Platform::udp(done.clone())?;
+//! let mut platform = Platform::udp(done.clone())?;
 //! let mut sink = platform.sink(OutputFormat::Pose)?;
 //! let game = spawn_game(game_drive(false, 100.0)?, 5.0, "127.0.0.1:4444".parse()?, done.clone());
 //! // … the loop reads 127.0.0.1:4444 and writes to `sink` …
