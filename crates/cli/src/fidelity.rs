@@ -411,25 +411,10 @@ fn estimate(
     todo: usize,
 ) -> Result<cost::Estimate> {
     let samples: Vec<usize> = scenarios.iter().map(Scenario::len).collect();
-    let (per_candidate, bytes) = cost::fidelity_candidate(base, params, &samples)?;
-    let per_run = cost::fidelity_run_evaluations(args.algo, settings, params);
-    let targets: Vec<&str> = args.tune.iter().map(|t| t.as_str()).collect();
-    Ok(cost::fidelity_tuning(
-        per_candidate,
-        bytes,
-        per_run * todo as f64,
-        todo as f64 + 3.0,
-        &samples,
-        &if todo == 0 {
-            "no run left to do (every run is recorded): the re-scoring of the best".to_string()
-        } else {
-            format!(
-                "{todo} {} run(s) of --tune {}",
-                args.algo.label(),
-                targets.join(",")
-            )
-        },
-    ))
+    let what = (args.tune.as_slice(), args.algo);
+    Ok(cost::fidelity_runs(
+        what, settings, base, params, &samples, todo,
+    )?)
 }
 
 /// NSGA-II's outputs: `pareto.csv`, `front/NNN.toml` and `pareto.svg` (with the washouts' and

@@ -740,6 +740,42 @@ pub fn fidelity_candidate(
     }
 }
 
+/// The cost of the `todo` fidelity runs of `method` still to do on `targets` from `base`
+/// over `params`, plus the re-scoring of the best and the washouts, over drives of `samples`
+/// samples ([`fidelity_candidate`], [`fidelity_run_evaluations`], [`fidelity_tuning`]).
+///
+/// # Errors
+/// The base configuration's ([`fidelity_candidate`]).
+pub fn fidelity_runs(
+    (targets, method): (&[crate::fidelity::Target], Method),
+    settings: &StudySettings,
+    base: &Candidate,
+    params: &[Param],
+    samples: &[usize],
+    todo: usize,
+) -> Result<Estimate, TuningError> {
+    let (per_candidate, bytes) = fidelity_candidate(base, params, samples)?;
+    let per_run = fidelity_run_evaluations(method, settings, params);
+    let detail = if todo == 0 {
+        "no run left to do (every run is recorded): the re-scoring of the best".to_string()
+    } else {
+        let names: Vec<&str> = targets.iter().map(|t| t.as_str()).collect();
+        format!(
+            "{todo} {} run(s) of --tune {}",
+            method.label(),
+            names.join(",")
+        )
+    };
+    Ok(fidelity_tuning(
+        per_candidate,
+        bytes,
+        per_run * todo as f64,
+        todo as f64 + 3.0,
+        samples,
+        &detail,
+    ))
+}
+
 /// A fidelity tuning: `evaluations` candidates of `per_candidate` seconds (and
 /// `candidate_bytes` controller memory) on the worker threads, plus `extra` candidates run
 /// alone (re-scoring the best, the washouts), over drives of `samples` samples.

@@ -4,6 +4,7 @@
 mod box_shape;
 mod comparison_md;
 mod contenders;
+mod cost;
 mod drive_set;
 mod fidelity;
 mod omct;
