@@ -11,8 +11,8 @@
 
 use crate::cost::Check;
 use crate::drives::{self, Drive};
-use crate::output::{self, Input};
-use crate::tune::{Method, Progress, RESULT_FILES, Results, TuneArgs, TuneTarget};
+use crate::output::Input;
+use crate::tune::{Method, Progress, Results, TuneArgs, TuneTarget};
 use crate::{cost, plots, status, tune};
 use anyhow::{Context, Result, anyhow, bail};
 use mca_cueing::{CueingConfig, Scenario, WashoutConfig};
@@ -272,13 +272,7 @@ pub fn run(args: TuneArgs, given: &[String]) -> Result<i32> {
     if let Some(p) = &args.washout_config {
         inputs.push(("--washout-config", p));
     }
-    output::check_resumable(
-        &args.out,
-        &RESULT_FILES,
-        &inputs,
-        args.results.force,
-        args.results.resume,
-    )?;
+    args.results.check(&args.out, &inputs)?;
     let tuned_washout = tuned_washout(&args, &base)?;
     let drives = load_drives(&args, &base)?;
     let scenarios: Vec<Scenario> = drives.iter().map(|d| d.scenario.clone()).collect();

@@ -5,12 +5,12 @@
 //! and Figs. 2–7 as SVG; `DIR/study.md` puts every number beside the paper's, `DIR/study.json`
 //! holds them all. An interrupted study (Ctrl-C) keeps its completed runs, marked incomplete.
 
+use crate::plots;
 use crate::status::{self, Safety};
 use crate::tune::{
-    BudgetArgs, FailedRun, FitnessArgs, HorizonProgress, Ledger, Progress, RESULT_FILES,
-    ResultArgs, Results, check_cost, interrupt_flag, interrupted, report_failed, study_settings,
+    BudgetArgs, FailedRun, FitnessArgs, HorizonProgress, Ledger, Progress, ResultArgs, Results,
+    check_cost, interrupt_flag, interrupted, report_failed, study_settings,
 };
-use crate::{output, plots};
 use anyhow::{Context, Result};
 use clap::Args;
 use mca_cueing::{Simulation, WashoutConfig, simulate, simulate_washout};
@@ -162,13 +162,7 @@ pub fn run(args: StudyArgs) -> Result<i32> {
     let interrupt = interrupt_flag()?;
     let inputs = args.fitness.inputs();
     // Cheap checks of the output directory first (a bad --out is found before any work).
-    output::check_resumable(
-        &args.out,
-        &RESULT_FILES,
-        &inputs,
-        args.results.force,
-        args.results.resume,
-    )?;
+    args.results.check(&args.out, &inputs)?;
     let problem = args
         .fitness
         .problem(&interrupt, args.results.allow_expensive)?;

@@ -242,6 +242,14 @@ pub struct ResultArgs {
     pub allow_expensive: bool,
 }
 
+impl ResultArgs {
+    /// The cheap checks of a tune's or study's output directory `out`, before any work
+    /// ([`output::check_resumable`] of [`RESULT_FILES`]).
+    pub fn check(&self, out: &Path, inputs: &[Input<'_>]) -> Result<()> {
+        output::check_resumable(out, &RESULT_FILES, inputs, self.force, self.resume)
+    }
+}
+
 /// `mca tune` arguments.
 #[derive(Args, Debug)]
 pub struct TuneArgs {
@@ -710,13 +718,7 @@ pub fn run(args: TuneArgs, given: &[String]) -> Result<i32> {
     let interrupt = interrupt_flag()?;
     let inputs = args.fitness.inputs();
     // Cheap checks of the output directory first (a bad --out is found before any work).
-    output::check_resumable(
-        &args.out,
-        &RESULT_FILES,
-        &inputs,
-        args.results.force,
-        args.results.resume,
-    )?;
+    args.results.check(&args.out, &inputs)?;
     let problem = args
         .fitness
         .problem(&interrupt, args.results.allow_expensive)?;
