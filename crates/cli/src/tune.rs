@@ -17,8 +17,10 @@ use indicatif::{ProgressBar, ProgressStyle};
 use mca_cueing::{CueingConfig, Scenario, ValidatedConfig};
 use mca_metaheuristics::{EvalCache, IterationInfo};
 use mca_tuning::error::ResumeProblem;
+use mca_tuning::fidelity::space::check_paper_horizons;
 use mca_tuning::horizon_runs::{self, Study, TuneReport};
 use mca_tuning::ledger::{Entry, RunEvent, RunObserver};
+use mca_tuning::progress::Tally;
 use mca_tuning::resume;
 use mca_tuning::run_csv::{horizon_convergence_csv, horizon_runs_csv};
 use mca_tuning::study::{Algo, RunRecord, StudySettings};
@@ -240,6 +242,14 @@ pub struct ResultArgs {
     pub allow_expensive: bool,
 }
 
+impl ResultArgs {
+    /// The cheap checks of a tune's or study's output directory `out`, before any work
+    /// ([`output::check_resumable`] of [`RESULT_FILES`]).
+    pub fn check(&self, out: &Path, inputs: &[Input<'_>]) -> Result<()> {
+        output::check_resumable(out, &RESULT_FILES, inputs, self.force, self.resume)
+    }
+}
+
 /// `mca tune` arguments.
 #[derive(Args, Debug)]
 pub struct TuneArgs {
@@ -332,10 +342,8 @@ pub fn interrupt_flag() -> Result<Arc<AtomicBool>> {
 pub struct Progress {
     bar: ProgressBar,
     ticker: Option<Ticker>,
-    done: u64,
-    evaluations: usize,
-    hits: usize,
-    best: f64,
+    /// The finished runs' totals (what the lines say).
+    tally: Tally,
 }
 
 impl Progress {
@@ -370,10 +378,7 @@ impl Progress {
         Self {
             bar,
             ticker,
-            done: 0,
-            evaluations: 0,
-            hits: 0,
-            best: f64::INFINITY,
+            tally: Tally::new(),
         }
     }
 
@@ -393,92 +398,47 @@ impl Progress {
 
     /// Update from a running run (`label` e.g. "GA 3/10").
     pub fn observe(&mut self, label: &str, info: &IterationInfo<'_>) {
-        let (ev, hits) = (
-            self.evaluations + info.evaluations,
-            self.hits + info.cache_hits,
-        );
-        self.bar
-            .set_position(self.done + (info.evaluations + info.cache_hits) as u64);
-        let best = self.best.min(info.best_fitness);
-        self.bar.set_message(format!(
-            "| {label} it {} | {ev} evals, {hits} cache hits | best {}",
-            info.iteration,
-            fmt_best(best)
-        ));
+        let (position, message) = self.tally.iteration(label, info);
+        self.bar.set_position(position);
+        self.bar.set_message(message);
     }
 
     /// Show `pos` candidates done in the current run and a message (any algorithm).
     pub fn update(&mut self, pos: u64, message: String) {
-        self.bar.set_position(self.done + pos);
+        self.bar.set_position(self.tally.done + pos);
         self.bar.set_message(message);
     }
 
     /// A run ended (completed or failed) after `planned` candidates; `text` is printed.
     pub fn end_run(&mut self, planned: u64, text: String) {
-        self.done += planned;
-        self.bar.set_position(self.done);
+        self.tally.done += planned;
+        self.bar.set_position(self.tally.done);
         self.line(text);
     }
 
     /// A run is starting (before its first iteration is reported).
     pub fn start_run(&mut self, label: &str) {
-        self.bar.set_message(format!(
-            "| {label}: initial population | {} evals, {} cache hits | best {}",
-            self.evaluations,
-            self.hits,
-            fmt_best(self.best)
-        ));
+        self.bar.set_message(self.tally.started(label));
     }
 
     /// A run finished.
     pub fn finish_run(&mut self, rec: &RunRecord, planned: u64) {
-        self.done += planned;
-        self.evaluations += rec.evaluations;
-        self.hits += rec.cache_hits;
-        self.best = self.best.min(rec.fitness);
-        self.bar.set_position(self.done);
-        self.line(format!(
-            "{} run {}: Np = {}, Nc = {}, J = {:.4} (J_MCA {:.4}, J_com {:.1}), {} evals, {} hits, {:.1} s",
-            rec.algo.as_str().to_uppercase(),
-            rec.run,
-            rec.np,
-            rec.nc,
-            rec.fitness,
-            rec.j_mca,
-            rec.j_com,
-            rec.evaluations,
-            rec.cache_hits,
-            rec.seconds
-        ));
+        let text = self.tally.finished(rec, planned);
+        self.bar.set_position(self.tally.done);
+        self.line(text);
     }
 
     /// A run failed.
     pub fn fail_run(&mut self, f: &FailedRun, planned: u64) {
-        self.done += planned;
-        self.evaluations += f.evaluations;
-        self.hits += f.cache_hits;
-        self.bar.set_position(self.done);
-        self.line(format!(
-            "warning: {} run {} (seed {}) failed: {}; continuing with the other runs",
-            f.algo.as_str().to_uppercase(),
-            f.run,
-            f.seed,
-            f.reason
-        ));
+        let text = self.tally.failed(f, planned);
+        self.bar.set_position(self.tally.done);
+        self.line(text);
     }
 }
 
 impl Drop for Progress {
     fn drop(&mut self) {
         self.finish();
-    }
-}
-
-fn fmt_best(b: f64) -> String {
-    if b.is_finite() {
-        format!("{b:.4}")
-    } else {
-        "—".into()
     }
 }
 
@@ -668,17 +628,7 @@ impl Results {
 
 /// The error of a directory that cannot be resumed, with what to do about it.
 pub fn resume_error(dir: &Path, problem: ResumeProblem) -> anyhow::Error {
-    let hint = match &problem {
-        ResumeProblem::Unreadable(_) => {
-            "; without it the completed runs cannot be checked (use --force to replace the \
-             results)"
-        }
-        ResumeProblem::NoRecord { .. } => "; use --force to replace the results",
-        ResumeProblem::OtherSettings(_) => {
-            "; use the same settings, --force to replace them, or another directory"
-        }
-        _ => "",
-    };
+    let hint = problem.hint();
     let e = TuningError::Resume {
         dir: dir.display().to_string(),
         problem,
@@ -768,13 +718,7 @@ pub fn run(args: TuneArgs, given: &[String]) -> Result<i32> {
     let interrupt = interrupt_flag()?;
     let inputs = args.fitness.inputs();
     // Cheap checks of the output directory first (a bad --out is found before any work).
-    output::check_resumable(
-        &args.out,
-        &RESULT_FILES,
-        &inputs,
-        args.results.force,
-        args.results.resume,
-    )?;
+    args.results.check(&args.out, &inputs)?;
     let problem = args
         .fitness
         .problem(&interrupt, args.results.allow_expensive)?;
@@ -852,30 +796,8 @@ pub fn run(args: TuneArgs, given: &[String]) -> Result<i32> {
 
 /// The horizon tuning's algorithm; the fidelity flags refused.
 fn horizon_algo(args: &TuneArgs, given: &[String]) -> Result<Algo> {
-    let Some(algo) = args.algo.study_algo() else {
-        bail!(
-            "--algo nsga2 tunes for perceptual fidelity: give a fidelity target, e.g. --tune \
-             weights (the paper's horizon tuning, --tune paper-horizons, uses boa, ga or tae)"
-        );
-    };
-    for (id, flag) in [
-        ("washout_config", "--washout-config"),
-        ("lambda_above", "--lambda-above"),
-        ("objective", "--objective"),
-        ("margin", "--margin"),
-        ("normalise_by", "--normalise-by"),
-        ("error", "--error"),
-        ("span", "--span"),
-        ("range", "--range"),
-    ] {
-        if given.iter().any(|g| g == id) {
-            bail!(
-                "{flag} applies to the fidelity targets (--tune weights|predictor|horizons|\
-                 washout), not to the paper's horizon tuning"
-            );
-        }
-    }
-    Ok(algo)
+    let is_given = |id: &str| given.iter().any(|g| g == id);
+    Ok(check_paper_horizons(args.algo, &is_given)?)
 }
 
 /// Write a report as pretty JSON.
@@ -891,21 +813,7 @@ pub fn interrupted<D: Entry, F: Entry<Key = D::Key>>(
     out: &Path,
     state: &str,
 ) -> anyhow::Error {
-    let n = ledger.outcomes().len();
-    if n == 0 {
-        return Interrupted(format!(
-            "interrupted before any run completed; nothing written to {}",
-            out.display()
-        ))
-        .into();
-    }
-    Interrupted(format!(
-        "interrupted after {n} of {runs} runs ({} failed); the completed runs are in {} \
-         ({state}: \"complete\": false); continue them with --resume",
-        ledger.failed().count(),
-        out.display()
-    ))
-    .into()
+    Interrupted(ledger.interrupted_message(runs, out, state)).into()
 }
 
 /// One stderr line for the implausible samples of the tuning drives (`(name, count, samples)`,

@@ -147,6 +147,23 @@ pub enum TuningError {
         /// What is wrong with it.
         problem: RangeProblem,
     },
+    /// What `mca omct` was asked to measure does not go together
+    /// ([`crate::omct_plan::OmctConfigs`]).
+    #[error("{0}")]
+    OmctPlan(OmctProblem),
+    /// A configuration did not validate; `context` names it (`--config FILE`, `the default
+    /// 6-DoF configuration`, …).
+    #[error("{context}")]
+    Config {
+        /// The configuration, as the command names it.
+        context: String,
+        /// The validation's error.
+        #[source]
+        source: CueingError,
+    },
+    /// Flags that do not go with the fidelity targets of `mca tune`.
+    #[error("{0}")]
+    Targets(TargetProblem),
     /// A search span that is not a positive number ([`crate::fidelity::space::apply_span`]).
     #[error(
         "--span {}: must be a positive number (decades for log parameters)",
@@ -167,6 +184,111 @@ pub enum TuningError {
         /// Its upper bound.
         hi: f64,
     },
+}
+
+/// What `mca omct` was asked to measure that does not go together ([`TuningError::OmctPlan`]).
+#[derive(Debug, Error, Clone, PartialEq)]
+#[non_exhaustive]
+pub enum OmctProblem {
+    /// A channel of `--channels` given twice.
+    #[error("--channels {0} is given twice")]
+    ChannelTwice(Channel),
+    /// A `--reference` given twice.
+    #[error("--reference {} is given twice", .0.as_str())]
+    ReferenceTwice(mca_cueing::ReferenceMode),
+    /// A longitudinal `--config` with `--channels` that leave out the longitudinal channel.
+    #[error(
+        "--config is a longitudinal configuration, for the longitudinal channel, which \
+         --channels leaves out (a 6-DoF configuration configures every channel)"
+    )]
+    LongitudinalLeftOut,
+    /// A channel other than the longitudinal one without the 6-DoF configuration validated.
+    #[error("the {0} channel needs the 6-DoF configuration")]
+    NoSixDof(Channel),
+    /// The channels tested have different sample times.
+    #[error(
+        "the {channel} channel's dt = {dt} s differs from the {first} channel's {first_dt} s (a \
+         longitudinal --config tests the other channels with their 6-DoF defaults, which share \
+         one sample time: keep their dt, or give a 6-DoF --config with one dt for every channel)"
+    )]
+    DtMismatch {
+        /// The first channel whose sample time differs.
+        channel: Channel,
+        /// Its sample time (s).
+        dt: f64,
+        /// The first channel tested.
+        first: Channel,
+        /// Its sample time (s).
+        first_dt: f64,
+    },
+}
+
+/// Flags of `mca tune` that do not go with its fidelity targets ([`TuningError::Targets`],
+/// [`crate::fidelity::space::check_targets`]).
+#[derive(Debug, Error, Clone, PartialEq, Eq)]
+#[non_exhaustive]
+pub enum TargetProblem {
+    /// `paper-horizons` next to a fidelity target.
+    #[error(
+        "--tune paper-horizons (the paper's horizon tuning) cannot be combined with the \
+         fidelity targets weights, predictor, horizons, washout"
+    )]
+    PaperHorizons,
+    /// `washout` next to an MPC target.
+    #[error(
+        "--tune washout tunes the classical washout; it cannot be combined with the MPC \
+         targets (weights, predictor, horizons)"
+    )]
+    WashoutWithMpc,
+    /// A target named twice.
+    #[error("--tune names `{}` twice", .0.as_str())]
+    Twice(Target),
+    /// `--algo tae` (the paper's pair) for a fidelity target.
+    #[error(
+        "--algo tae evaluates the paper's trial-and-error horizons; the fidelity targets \
+         are tuned with --algo boa, ga or nsga2"
+    )]
+    TrialAndError,
+    /// A flag of the paper's horizon fitness.
+    #[error(
+        "{flag} belongs to the paper's horizon fitness (eq. 16–18), not to the fidelity \
+         objective of --tune {} (see docs/fidelity.md)",
+        .target.as_str()
+    )]
+    HorizonFitness {
+        /// The flag, e.g. `"--w-com"`.
+        flag: &'static str,
+        /// The first target of `--tune`.
+        target: Target,
+    },
+    /// A horizon bound without `--tune horizons`.
+    #[error("{flag} bounds the searched horizons: only with --tune horizons")]
+    HorizonBound {
+        /// The flag, e.g. `"--np-min"`.
+        flag: &'static str,
+    },
+    /// `--algo nsga2` for the paper's horizon tuning.
+    #[error(
+        "--algo nsga2 tunes for perceptual fidelity: give a fidelity target, e.g. --tune \
+         weights (the paper's horizon tuning, --tune paper-horizons, uses boa, ga or tae)"
+    )]
+    Nsga2Horizons,
+    /// A flag of the fidelity targets given for the paper's horizon tuning.
+    #[error(
+        "{flag} applies to the fidelity targets (--tune weights|predictor|horizons|washout), \
+         not to the paper's horizon tuning"
+    )]
+    FidelityFlag {
+        /// The flag, e.g. `"--span"`.
+        flag: &'static str,
+    },
+    /// `--normalise-by tuned|both` without a washout to normalise by.
+    #[error(
+        "--normalise-by {} needs an MPC target and --washout-config FILE (the washout to \
+         normalise by)",
+        .0.as_str()
+    )]
+    NoWashoutToNormaliseBy(crate::fidelity::NormaliseBy),
 }
 
 /// What is wrong with a search range `NAME=LO:HI` ([`TuningError::Range`]).
@@ -234,4 +356,22 @@ pub enum ResumeProblem {
         /// The parser's message.
         error: String,
     },
+}
+
+impl ResumeProblem {
+    /// What to do about it, appended to the message of [`TuningError::Resume`] (`""` where
+    /// the message says it): `; use --force to replace the results`, ….
+    pub fn hint(&self) -> &'static str {
+        match self {
+            ResumeProblem::Unreadable(_) => {
+                "; without it the completed runs cannot be checked (use --force to replace the \
+                 results)"
+            }
+            ResumeProblem::NoRecord { .. } => "; use --force to replace the results",
+            ResumeProblem::OtherSettings(_) => {
+                "; use the same settings, --force to replace them, or another directory"
+            }
+            _ => "",
+        }
+    }
 }

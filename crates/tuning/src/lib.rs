@@ -61,6 +61,7 @@
 pub mod box_shape;
 pub mod comparison;
 pub mod comparison_md;
+pub mod contenders;
 pub mod cost;
 pub mod drive_set;
 pub mod error;
@@ -73,6 +74,7 @@ pub mod omct;
 pub mod omct_plan;
 pub mod omct_report;
 pub mod omct_six;
+pub mod progress;
 pub mod resume;
 pub mod run_csv;
 pub mod sixdof_comparison;

@@ -3,12 +3,15 @@
 
 mod box_shape;
 mod comparison_md;
+mod contenders;
+mod cost;
 mod drive_set;
 mod fidelity;
 mod legs_caps;
 mod omct;
 mod omct_plan;
 mod omct_report;
+mod progress;
 mod resume;
 mod run_csv;
 mod sixdof_comparison;
