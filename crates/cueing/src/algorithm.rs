@@ -4,7 +4,9 @@
 //! implementation, so the MPC-based MCA ([`crate::MpcCueing`]) and e.g. a classical washout
 //! filter are evaluated the same way.
 
+use crate::channel::Channel;
 use crate::error::CueingError;
+use crate::motion::MotionCommand;
 use crate::scenario::VehicleSample;
 use serde::{Deserialize, Serialize};
 
@@ -196,5 +198,25 @@ impl<T: CueingAlgorithm + ?Sized> CueingAlgorithm for &mut T {
     }
     fn braking_command(&self) -> Option<PlatformCommand> {
         (**self).braking_command()
+    }
+}
+
+/// Where a channel's command goes in the 6-DoF command.
+impl Channel {
+    /// Write the channel's command (channel frame) into the 6-DoF command (body frame); the
+    /// unused half of the vertical and yaw channels is dropped.
+    pub fn write_command(self, cmd: &PlatformCommand, out: &mut MotionCommand) {
+        match self {
+            Channel::Longitudinal => {
+                out.a[0] = cmd.a_x;
+                out.w[1] = cmd.w_pitch;
+            }
+            Channel::Lateral => {
+                out.a[1] = cmd.a_x;
+                out.w[0] = self.rotation_sign() * cmd.w_pitch;
+            }
+            Channel::Vertical => out.a[2] = cmd.a_x,
+            Channel::Yaw => out.w[2] = cmd.w_pitch,
+        }
     }
 }

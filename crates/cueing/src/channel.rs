@@ -48,9 +48,7 @@
 //! # Ok::<(), mca_cueing::CueingError>(())
 //! ```
 
-use crate::algorithm::PlatformCommand;
-use crate::motion::{MotionCommand, MotionSample};
-use crate::scenario::{G, VehicleSample};
+use crate::scenario::G;
 use mca_hexapod::Axis;
 use mca_vestibular::{RotationAxis, TranslationAxis};
 use serde::{Deserialize, Serialize};
@@ -175,83 +173,6 @@ impl Channel {
             Channel::Lateral => (Some(Axis::Y), Some(Axis::Roll)),
             Channel::Vertical => (Some(Axis::Z), None),
             Channel::Yaw => (None, Some(Axis::Yaw)),
-        }
-    }
-
-    /// The channel-frame sample of a 6-DoF vehicle sample (module docs' table): the
-    /// longitudinal-form [`VehicleSample`] the channel's controller consumes. The attitude enters
-    /// as the tilt angle only where the channel has tilt and the recording has the attitude.
-    pub fn project(self, s: &MotionSample) -> VehicleSample {
-        let sign = self.rotation_sign();
-        let (a, w, tilt) = match self {
-            Channel::Longitudinal => (s.a[0], s.w[1], s.att_known[1].then_some(s.att[1])),
-            Channel::Lateral => (
-                s.a[1],
-                sign * s.w[0],
-                s.att_known[0].then_some(sign * s.att[0]),
-            ),
-            Channel::Vertical => (s.a[2], 0.0, None),
-            Channel::Yaw => (0.0, s.w[2], None),
-        };
-        VehicleSample {
-            t: s.t,
-            a_x: a,
-            w_pitch: w,
-            theta: tilt,
-        }
-    }
-
-    /// The 6-DoF vehicle sample whose [`Channel::project`] onto this channel is `s` and onto
-    /// every other channel is at rest: the channel's axes set (with the channel's signs), every
-    /// other axis 0 and not recorded. How a single-channel input (the OMCT's) drives a 6-DoF
-    /// platform.
-    ///
-    /// ```
-    /// use mca_cueing::channel::Channel;
-    /// use mca_cueing::scenario::VehicleSample;
-    /// let s = VehicleSample { t: 0.5, a_x: 1.0, w_pitch: -0.2, theta: Some(0.1) };
-    /// let m = Channel::Lateral.embed(&s);
-    /// assert_eq!(Channel::Lateral.project(&m), s);
-    /// assert_eq!(Channel::Longitudinal.project(&m).a_x, 0.0);
-    /// ```
-    pub fn embed(self, s: &VehicleSample) -> MotionSample {
-        let mut m = MotionSample::rest(s.t);
-        let sign = self.rotation_sign();
-        match self {
-            Channel::Longitudinal => {
-                m.a[0] = s.a_x;
-                m.w[1] = s.w_pitch;
-                if let Some(th) = s.theta {
-                    (m.att[1], m.att_known[1]) = (th, true);
-                }
-            }
-            Channel::Lateral => {
-                m.a[1] = s.a_x;
-                m.w[0] = sign * s.w_pitch;
-                if let Some(th) = s.theta {
-                    (m.att[0], m.att_known[0]) = (sign * th, true);
-                }
-            }
-            Channel::Vertical => m.a[2] = s.a_x,
-            Channel::Yaw => m.w[2] = s.w_pitch,
-        }
-        m
-    }
-
-    /// Write the channel's command (channel frame) into the 6-DoF command (body frame); the
-    /// unused half of the vertical and yaw channels is dropped.
-    pub fn write_command(self, cmd: &PlatformCommand, out: &mut MotionCommand) {
-        match self {
-            Channel::Longitudinal => {
-                out.a[0] = cmd.a_x;
-                out.w[1] = cmd.w_pitch;
-            }
-            Channel::Lateral => {
-                out.a[1] = cmd.a_x;
-                out.w[0] = self.rotation_sign() * cmd.w_pitch;
-            }
-            Channel::Vertical => out.a[2] = cmd.a_x,
-            Channel::Yaw => out.w[2] = cmd.w_pitch,
         }
     }
 

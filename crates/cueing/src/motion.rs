@@ -21,7 +21,9 @@
 
 use crate::channel::Channel;
 use crate::error::CueingError;
-use crate::scenario::Scenario;
+use crate::scenario::{
+    MOTION, ReadOptions, Scenario, VehicleSample, read_columns, read_file, zeros,
+};
 
 /// Names of the translation axes, the order of `a` (`"x"`, `"y"`, `"z"`).
 pub const TRANSLATIONS: [&str; 3] = ["x", "y", "z"];
@@ -331,5 +333,130 @@ impl MotionScenario {
         };
         let s = Scenario::from_samples(name, self.dt, self.t[0], a, w, th)?;
         Ok(s.with_warnings(self.warnings.clone()))
+    }
+}
+
+/// The projections between the 6-DoF samples and a channel's samples ([`crate::channel`]).
+impl Channel {
+    /// The channel-frame sample of a 6-DoF vehicle sample (module docs' table): the
+    /// longitudinal-form [`VehicleSample`] the channel's controller consumes. The attitude enters
+    /// as the tilt angle only where the channel has tilt and the recording has the attitude.
+    pub fn project(self, s: &MotionSample) -> VehicleSample {
+        let sign = self.rotation_sign();
+        let (a, w, tilt) = match self {
+            Channel::Longitudinal => (s.a[0], s.w[1], s.att_known[1].then_some(s.att[1])),
+            Channel::Lateral => (
+                s.a[1],
+                sign * s.w[0],
+                s.att_known[0].then_some(sign * s.att[0]),
+            ),
+            Channel::Vertical => (s.a[2], 0.0, None),
+            Channel::Yaw => (0.0, s.w[2], None),
+        };
+        VehicleSample {
+            t: s.t,
+            a_x: a,
+            w_pitch: w,
+            theta: tilt,
+        }
+    }
+
+    /// The 6-DoF vehicle sample whose [`Channel::project`] onto this channel is `s` and onto
+    /// every other channel is at rest: the channel's axes set (with the channel's signs), every
+    /// other axis 0 and not recorded. How a single-channel input (the OMCT's) drives a 6-DoF
+    /// platform.
+    ///
+    /// ```
+    /// use mca_cueing::channel::Channel;
+    /// use mca_cueing::scenario::VehicleSample;
+    /// let s = VehicleSample { t: 0.5, a_x: 1.0, w_pitch: -0.2, theta: Some(0.1) };
+    /// let m = Channel::Lateral.embed(&s);
+    /// assert_eq!(Channel::Lateral.project(&m), s);
+    /// assert_eq!(Channel::Longitudinal.project(&m).a_x, 0.0);
+    /// ```
+    pub fn embed(self, s: &VehicleSample) -> MotionSample {
+        let mut m = MotionSample::rest(s.t);
+        let sign = self.rotation_sign();
+        match self {
+            Channel::Longitudinal => {
+                m.a[0] = s.a_x;
+                m.w[1] = s.w_pitch;
+                if let Some(th) = s.theta {
+                    (m.att[1], m.att_known[1]) = (th, true);
+                }
+            }
+            Channel::Lateral => {
+                m.a[1] = s.a_x;
+                m.w[0] = sign * s.w_pitch;
+                if let Some(th) = s.theta {
+                    (m.att[0], m.att_known[0]) = (sign * th, true);
+                }
+            }
+            Channel::Vertical => m.a[2] = s.a_x,
+            Channel::Yaw => m.w[2] = s.w_pitch,
+        }
+        m
+    }
+}
+
+impl MotionScenario {
+    /// Read a 6-DoF CSV recording from text and resample it to `dt`, with the default
+    /// [`ReadOptions`]: a header with `t` and any of [`MOTION_COLUMNS`](crate::scenario::MOTION_COLUMNS) in any order (missing
+    /// accelerations and rates are zero, missing attitude angles are not recorded); see the
+    /// module docs.
+    ///
+    /// ```
+    /// use mca_cueing::MotionScenario;
+    /// let csv = "t,a_y,phi\n0,0,0\n0.02,2,-0.01\n";
+    /// let s = MotionScenario::from_csv_str(csv, 0.01, "demo").unwrap();
+    /// assert_eq!(s.len(), 3);
+    /// assert!((s.a(1)[1] - 1.0).abs() < 1e-12);
+    /// assert_eq!(s.a(0), &[0.0; 3]);
+    /// assert!(s.att(0).is_some() && s.att(1).is_none());
+    /// ```
+    pub fn from_csv_str(text: &str, dt: f64, name: &str) -> Result<Self, CueingError> {
+        Self::from_csv_str_with(text, dt, name, &ReadOptions::default())
+    }
+
+    /// Read a 6-DoF CSV recording from text and resample it to `dt`, with explicit limits
+    /// ([`ReadOptions`]); the hardening of [`Scenario::from_csv_str_with`].
+    pub fn from_csv_str_with(
+        text: &str,
+        dt: f64,
+        name: &str,
+        opts: &ReadOptions,
+    ) -> Result<Self, CueingError> {
+        let (mut cols, warnings) = read_columns(text, dt, name, opts, &MOTION)?;
+        let n = cols[0].as_ref().map_or(0, Vec::len);
+        let t0 = cols[0].as_ref().map_or(0.0, |t| t[0]);
+        // `from_columns` makes its own `t₀ + k·dt`: free this copy first (peak memory).
+        drop(cols[0].take());
+        let mut take = |which: usize| cols[which].take();
+        let zero_or = |c: Option<Vec<f64>>| c.map_or_else(|| zeros(name, n), Ok);
+        let a = [take(1), take(2), take(3)];
+        let w = [take(4), take(5), take(6)];
+        let att = [take(7), take(8), take(9)];
+        let [ax, ay, az] = a;
+        let [wr, wp, wy] = w;
+        let a = [zero_or(ax)?, zero_or(ay)?, zero_or(az)?];
+        let w = [zero_or(wr)?, zero_or(wp)?, zero_or(wy)?];
+        Ok(MotionScenario::from_columns(name, dt, t0, a, w, att)?.with_warnings(warnings))
+    }
+
+    /// Read a 6-DoF CSV recording from a file and resample it to `dt`, with the default
+    /// [`ReadOptions`]. The recording is named after the file stem.
+    pub fn from_csv_path(path: impl AsRef<std::path::Path>, dt: f64) -> Result<Self, CueingError> {
+        Self::from_csv_path_with(path, dt, &ReadOptions::default())
+    }
+
+    /// Read a 6-DoF CSV recording from a file and resample it to `dt`, with explicit limits
+    /// ([`ReadOptions`]). The recording is named after the file stem.
+    pub fn from_csv_path_with(
+        path: impl AsRef<std::path::Path>,
+        dt: f64,
+        opts: &ReadOptions,
+    ) -> Result<Self, CueingError> {
+        let (text, name) = read_file(path.as_ref())?;
+        Self::from_csv_str_with(&text, dt, &name, opts)
     }
 }

@@ -66,7 +66,7 @@
 //! holds the implausible ones (`a_x = 1e308` and `theta = 1e308` alike) before any specific
 //! force or filter sees them, and counts them (`implausible_samples`, exit status 5 of `mca`).
 //!
-//! # 6-DoF CSV recordings ([`MotionScenario::from_csv_str`], [`MotionScenario::from_csv_path`])
+//! # 6-DoF CSV recordings ([`MotionScenario::from_csv_str`](crate::motion::MotionScenario::from_csv_str), [`MotionScenario::from_csv_path`](crate::motion::MotionScenario::from_csv_path))
 //!
 //! The six-degree-of-freedom reader ([`crate::motion`]) reads the same kind of file with a larger column
 //! set, [`MOTION_COLUMNS`], in any order. Body axes (docs/model.md §8): `x` forward, `y` right, `z`
@@ -91,10 +91,10 @@
 //! force by tilt coordination, `f_x = a_x + g θ`, `f_y = a_y − g φ` (computed after the
 //! plausibility guard, so a finite angle never overflows them). Everything else — comments,
 //! BOM, CRLF, the typed errors with line and column, the limits of [`ReadOptions`], the gap and
-//! unit checks, the resampling and the [warnings](MotionScenario::warnings) — is exactly the
+//! unit checks, the resampling and the [warnings](crate::motion::MotionScenario::warnings) — is exactly the
 //! longitudinal reader's. Today's longitudinal files (`t,a_x,w_pitch[,theta]`) are valid 6-DoF
 //! files unchanged: their longitudinal channel
-//! ([`MotionScenario::channel`]`(`[`Channel::Longitudinal`](crate::channel::Channel)`)`) is
+//! ([`MotionScenario::channel`](crate::motion::MotionScenario::channel)`(`[`Channel::Longitudinal`](crate::channel::Channel)`)`) is
 //! bit for bit the [`Scenario`] of [`Scenario::from_csv_str`], which keeps accepting only those
 //! four columns (an `a_y` there is an unknown column).
 //!
@@ -108,7 +108,6 @@
 //! ```
 
 use crate::error::{CueingError, num, num_exact};
-use crate::motion::MotionScenario;
 
 /// Gravitational acceleration (m/s²) used in tilt coordination, paper eq. (1): the vestibular
 /// crate's [`mca_vestibular::thresholds::G`] (one source for the workspace).
@@ -520,7 +519,7 @@ pub const GAP_WARN_MEDIAN: f64 = 1.5;
 pub const MAX_GAP_WARNINGS: usize = 20;
 
 /// Limits of the CSV readers ([`Scenario::from_csv_str_with`], [`Scenario::from_csv_path_with`],
-/// and the 6-DoF [`MotionScenario::from_csv_str_with`], [`MotionScenario::from_csv_path_with`]).
+/// and the 6-DoF [`MotionScenario::from_csv_str_with`](crate::motion::MotionScenario::from_csv_str_with), [`MotionScenario::from_csv_path_with`](crate::motion::MotionScenario::from_csv_path_with)).
 ///
 /// Both bound what a recording can make the reader do: `max_samples` the memory and time of the
 /// resampling (checked before anything is allocated), `max_gap` how long a hole in the recording
@@ -590,7 +589,7 @@ impl ReadOptions {
 
 /// The column set of a CSV reader: the names in the reader's order (`t` first) and which are
 /// required.
-struct Columns {
+pub(crate) struct Columns {
     names: &'static [&'static str],
     /// The first `required` names must be present.
     required: usize,
@@ -612,13 +611,13 @@ const LONGITUDINAL: Columns = Columns {
 };
 
 /// The columns of a 6-DoF recording, in the reader's order: `t`, the accelerations, the rates
-/// and the attitude ([`MotionScenario::from_csv_str`]; module docs for units and signs).
+/// and the attitude ([`MotionScenario::from_csv_str`](crate::motion::MotionScenario::from_csv_str); module docs for units and signs).
 pub const MOTION_COLUMNS: [&str; 10] = [
     "t", "a_x", "a_y", "a_z", "w_roll", "w_pitch", "w_yaw", "phi", "theta", "psi",
 ];
 
 /// The 6-DoF reader's columns.
-const MOTION: Columns = Columns {
+pub(crate) const MOTION: Columns = Columns {
     names: &MOTION_COLUMNS,
     required: 1,
     need_motion: true,
@@ -689,11 +688,11 @@ struct Recording {
 
 /// The resampled columns of a recording: `t` and one per name of the reader's column set
 /// (`None` when absent from the file).
-type Resampled = Vec<Option<Vec<f64>>>;
+pub(crate) type Resampled = Vec<Option<Vec<f64>>>;
 
 /// Read, check and resample a recording with one reader's column set; the columns and the
 /// reader's warnings.
-fn read_columns(
+pub(crate) fn read_columns(
     text: &str,
     dt: f64,
     name: &str,
@@ -715,7 +714,7 @@ fn read_columns(
 }
 
 /// The text of a CSV file and the name of its recording (the file stem).
-fn read_file(path: &std::path::Path) -> Result<(String, String), CueingError> {
+pub(crate) fn read_file(path: &std::path::Path) -> Result<(String, String), CueingError> {
     let cap = crate::input::max_input_bytes(crate::input::MAX_RECORDING_BYTES);
     let bytes = crate::input::read_bounded(path, "scenario", cap)?;
     let text = utf8_text(bytes)?;
@@ -727,7 +726,7 @@ fn read_file(path: &std::path::Path) -> Result<(String, String), CueingError> {
 }
 
 /// A zero column of `n` samples, allocated fallibly.
-fn zeros(name: &str, n: usize) -> Result<Vec<f64>, CueingError> {
+pub(crate) fn zeros(name: &str, n: usize) -> Result<Vec<f64>, CueingError> {
     let mut v = Vec::new();
     v.try_reserve_exact(n)
         .map_err(|e| CueingError::InvalidScenario {
@@ -1125,67 +1124,5 @@ impl Recording {
             }
         }
         Ok(out)
-    }
-}
-
-impl MotionScenario {
-    /// Read a 6-DoF CSV recording from text and resample it to `dt`, with the default
-    /// [`ReadOptions`]: a header with `t` and any of [`MOTION_COLUMNS`] in any order (missing
-    /// accelerations and rates are zero, missing attitude angles are not recorded); see the
-    /// module docs.
-    ///
-    /// ```
-    /// use mca_cueing::MotionScenario;
-    /// let csv = "t,a_y,phi\n0,0,0\n0.02,2,-0.01\n";
-    /// let s = MotionScenario::from_csv_str(csv, 0.01, "demo").unwrap();
-    /// assert_eq!(s.len(), 3);
-    /// assert!((s.a(1)[1] - 1.0).abs() < 1e-12);
-    /// assert_eq!(s.a(0), &[0.0; 3]);
-    /// assert!(s.att(0).is_some() && s.att(1).is_none());
-    /// ```
-    pub fn from_csv_str(text: &str, dt: f64, name: &str) -> Result<Self, CueingError> {
-        Self::from_csv_str_with(text, dt, name, &ReadOptions::default())
-    }
-
-    /// Read a 6-DoF CSV recording from text and resample it to `dt`, with explicit limits
-    /// ([`ReadOptions`]); the hardening of [`Scenario::from_csv_str_with`].
-    pub fn from_csv_str_with(
-        text: &str,
-        dt: f64,
-        name: &str,
-        opts: &ReadOptions,
-    ) -> Result<Self, CueingError> {
-        let (mut cols, warnings) = read_columns(text, dt, name, opts, &MOTION)?;
-        let n = cols[0].as_ref().map_or(0, Vec::len);
-        let t0 = cols[0].as_ref().map_or(0.0, |t| t[0]);
-        // `from_columns` makes its own `t₀ + k·dt`: free this copy first (peak memory).
-        drop(cols[0].take());
-        let mut take = |which: usize| cols[which].take();
-        let zero_or = |c: Option<Vec<f64>>| c.map_or_else(|| zeros(name, n), Ok);
-        let a = [take(1), take(2), take(3)];
-        let w = [take(4), take(5), take(6)];
-        let att = [take(7), take(8), take(9)];
-        let [ax, ay, az] = a;
-        let [wr, wp, wy] = w;
-        let a = [zero_or(ax)?, zero_or(ay)?, zero_or(az)?];
-        let w = [zero_or(wr)?, zero_or(wp)?, zero_or(wy)?];
-        Ok(MotionScenario::from_columns(name, dt, t0, a, w, att)?.with_warnings(warnings))
-    }
-
-    /// Read a 6-DoF CSV recording from a file and resample it to `dt`, with the default
-    /// [`ReadOptions`]. The recording is named after the file stem.
-    pub fn from_csv_path(path: impl AsRef<std::path::Path>, dt: f64) -> Result<Self, CueingError> {
-        Self::from_csv_path_with(path, dt, &ReadOptions::default())
-    }
-
-    /// Read a 6-DoF CSV recording from a file and resample it to `dt`, with explicit limits
-    /// ([`ReadOptions`]). The recording is named after the file stem.
-    pub fn from_csv_path_with(
-        path: impl AsRef<std::path::Path>,
-        dt: f64,
-        opts: &ReadOptions,
-    ) -> Result<Self, CueingError> {
-        let (text, name) = read_file(path.as_ref())?;
-        Self::from_csv_str_with(&text, dt, &name, opts)
     }
 }
