@@ -16,7 +16,8 @@
 //! boxes, so every leg can stop inside its stroke without exceeding its speed or acceleration
 //! limit.
 
-use crate::config::{Limits, field_err};
+use crate::config::Limits;
+use crate::error::field_err;
 use crate::error::{CueingError, num};
 use mca_hexapod::{
     Axis, BoxCheck, Geometry, InscribedBoxSettings, LegQuantity, RateBox, RateCheck,

@@ -138,7 +138,7 @@ pub trait CueingAlgorithm {
 
 /// The error of [`CueingAlgorithm::propose`] and [`CueingAlgorithm::commit`] by default.
 fn unsupervised(name: &str) -> CueingError {
-    crate::config::field_err(
+    crate::error::field_err(
         "limits",
         name,
         "the leg-space envelope (limits = \"legs\") needs an algorithm that proposes and \

@@ -22,7 +22,7 @@
 
 use crate::channel::Channel;
 use crate::envelope::Plausibility;
-use crate::error::{CueingError, num};
+use crate::error::{CueingError, field_err, num};
 use serde::{Deserialize, Serialize};
 
 /// How the future reference over the prediction horizon is formed (docs/model.md §4).
@@ -832,18 +832,6 @@ pub(crate) fn read_toml<T: serde::de::DeserializeOwned>(
         CueingError::ConfigParse(m) => CueingError::ConfigParse(format!("{}: {m}", path.display())),
         e => e,
     })
-}
-
-/// An [`CueingError::InvalidConfig`] naming the field, its value and why it is invalid.
-///
-/// The value is shown in its `Debug` form, which for floats is the shortest round-trip text in
-/// exponent notation where that is shorter (`1e300`, not 301 digits).
-pub(crate) fn field_err(field: &str, value: impl std::fmt::Debug, reason: &str) -> CueingError {
-    CueingError::InvalidConfig {
-        field: field.to_string(),
-        value: format!("{value:?}"),
-        reason: reason.to_string(),
-    }
 }
 
 fn positive(field: &str, v: f64) -> Result<(), CueingError> {

@@ -167,7 +167,7 @@ fn padded(v: &[f64]) -> [f64; MAX_NU] {
 /// A Hessian the backend cannot factor comes from the cost weights: name them.
 fn weights_error(e: MpcError) -> CueingError {
     match e {
-        MpcError::InvalidHessian { reason } => crate::config::field_err(
+        MpcError::InvalidHessian { reason } => crate::error::field_err(
             "weights",
             "[weights]",
             &format!(
@@ -268,7 +268,7 @@ impl CueingTemplate {
         // The prior's weight enters `H` only through the input weights.
         same.washout_prior.lambda = self.cfg.config().washout_prior.lambda;
         if &same != self.cfg.config() {
-            return Err(crate::config::field_err(
+            return Err(crate::error::field_err(
                 "template",
                 "…",
                 "the configuration differs from the template's in more than its weights",

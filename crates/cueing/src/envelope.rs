@@ -85,8 +85,9 @@
 //! }
 //! ```
 
-use crate::config::{Limits, field_err};
+use crate::config::Limits;
 use crate::error::CueingError;
+use crate::error::field_err;
 use crate::scenario::{Scenario, VehicleSample};
 use serde::{Deserialize, Serialize};
 

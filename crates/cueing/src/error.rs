@@ -246,3 +246,15 @@ pub(crate) fn num_exact(x: f64) -> String {
         format!("{x}")
     }
 }
+
+/// An [`CueingError::InvalidConfig`] naming the field, its value and why it is invalid.
+///
+/// The value is shown in its `Debug` form, which for floats is the shortest round-trip text in
+/// exponent notation where that is shorter (`1e300`, not 301 digits).
+pub(crate) fn field_err(field: &str, value: impl std::fmt::Debug, reason: &str) -> CueingError {
+    CueingError::InvalidConfig {
+        field: field.to_string(),
+        value: format!("{value:?}"),
+        reason: reason.to_string(),
+    }
+}

@@ -190,7 +190,7 @@ impl LegEnvelope {
         let (lo, hi) = (act.min_length + m, act.max_length - m);
         let neutral = geometry.leg_lengths(&Pose::NEUTRAL)?;
         if neutral.iter().any(|&l| l < lo || l > hi) {
-            return Err(crate::config::field_err(
+            return Err(crate::error::field_err(
                 "limits",
                 "legs",
                 &format!(

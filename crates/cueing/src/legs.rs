@@ -142,7 +142,7 @@ pub fn derive_acceleration(
     }
     let lo = crate::actuators::bisect_largest(0.0, hi, ok)?;
     if lo <= 0.0 {
-        return Err(crate::config::field_err(
+        return Err(crate::error::field_err(
             "limits",
             axes,
             "no positive acceleration limit is certified over this box with this velocity",
@@ -346,7 +346,7 @@ impl LegsCoupler {
         let check = (act.min_length + m, act.max_length - m);
         let stride = settings.stride;
         if stride == 0 || stride > np.max(1) {
-            return Err(crate::config::field_err(
+            return Err(crate::error::field_err(
                 "legs.stride",
                 stride,
                 &format!("must be a number of steps in [1, Np = {np}]"),
@@ -356,7 +356,7 @@ impl LegsCoupler {
         let plan_hi = check.1 - settings.lin_margin;
         let neutral = geometry.leg_lengths(&Pose::NEUTRAL)?;
         if let Some(l) = neutral.iter().find(|&&l| l <= plan_lo || l >= plan_hi) {
-            return Err(crate::config::field_err(
+            return Err(crate::error::field_err(
                 "legs.lin_margin",
                 settings.lin_margin,
                 &format!(
@@ -723,7 +723,7 @@ fn leg_rows(n_yc: usize) -> std::ops::Range<usize> {
 /// The MPC of a channel algorithm.
 fn mpc_of<A: CueingAlgorithm>(algo: &mut A) -> Result<&mut MpcCueing, CueingError> {
     algo.mpc_cueing_mut().ok_or_else(|| {
-        crate::config::field_err(
+        crate::error::field_err(
             "limits",
             "legs",
             "the coupled leg-constrained QP needs an MPC on every channel",

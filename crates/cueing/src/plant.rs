@@ -179,7 +179,7 @@ impl McaPlant {
                 ("excess_tau", tau_excess.unwrap_or(1.0)),
             ] {
                 if !(t.is_finite() && t > 0.0) {
-                    return Err(crate::config::field_err(f, t, "must be finite and > 0"));
+                    return Err(crate::error::field_err(f, t, "must be finite and > 0"));
                 }
             }
         }

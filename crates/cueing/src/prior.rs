@@ -90,9 +90,10 @@
 //! # Ok::<(), mca_cueing::CueingError>(())
 //! ```
 
-use crate::config::{ReferenceMode, ValidatedConfig, field_err};
+use crate::config::{ReferenceMode, ValidatedConfig};
 use crate::envelope::SampleGuard;
 use crate::error::CueingError;
+use crate::error::field_err;
 use crate::scenario::{Scenario, VehicleSample};
 use crate::washout::{Washout, WashoutConfig, WashoutPlan};
 use serde::{Deserialize, Serialize};

@@ -98,7 +98,7 @@ pub fn derive_box(geometry: &Geometry, margin: f64) -> Result<[f64; 6], CueingEr
     }
     let shape: [f64; 6] = std::array::from_fn(|i| BOX_SHAPE[i] * LEGS_AXES[i]);
     if !certified(&shape.map(|w| 1e-3 * w))? {
-        return Err(crate::config::field_err(
+        return Err(crate::error::field_err(
             "geometry",
             "…",
             "not even 0.1 % of the default box shape is inside the legs' strokes",
@@ -158,7 +158,7 @@ pub fn derive_box_along(
     margin: f64,
 ) -> Result<[f64; 6], CueingError> {
     if shape.iter().any(|w| !(w.is_finite() && *w > 0.0)) {
-        return Err(crate::config::field_err(
+        return Err(crate::error::field_err(
             "shape",
             format!("{shape:?}"),
             "every half-width must be finite and positive",
@@ -210,7 +210,7 @@ pub fn derive_rates(
     }
     let lo = crate::actuators::bisect_largest(0.0, hi, ok)?;
     if lo <= 0.0 {
-        return Err(crate::config::field_err(
+        return Err(crate::error::field_err(
             "geometry",
             velocity,
             "no positive acceleration limits are certified for the legs with this position box \
@@ -280,7 +280,7 @@ fn default_velocity(
         }
     }
     if lo <= 0.0 {
-        return Err(crate::config::field_err(
+        return Err(crate::error::field_err(
             "geometry",
             axes,
             "no positive velocity limit is certified for the legs over this position box",
@@ -775,7 +775,7 @@ impl SixDofConfig {
         let channels = per_channel(|c| {
             let mut cfg = self.get(c).clone();
             if cfg.channel != c && cfg.channel != Channel::default() {
-                return Err(crate::config::field_err(
+                return Err(crate::error::field_err(
                     &format!("{c}.channel"),
                     cfg.channel.name(),
                     &format!("the [{c}] table configures the {c} channel"),
@@ -787,7 +787,7 @@ impl SixDofConfig {
         let dt = channels[0].dt();
         for (c, v) in Channel::ALL.iter().zip(&channels) {
             if v.dt() != dt {
-                return Err(crate::config::field_err(
+                return Err(crate::error::field_err(
                     &format!("{c}.dt"),
                     v.dt(),
                     &format!("every channel must share longitudinal.dt = {dt}"),
@@ -849,7 +849,7 @@ impl SixDofConfig {
                 ("weights.slack", v.weights().slack == first.weights().slack),
             ];
             if let Some((field, _)) = same.iter().find(|(_, ok)| !ok) {
-                return Err(crate::config::field_err(
+                return Err(crate::error::field_err(
                     &format!("{c}.{field}"),
                     "…",
                     &format!(
@@ -861,7 +861,7 @@ impl SixDofConfig {
         }
         let m = self.legs.lin_margin;
         if !(m.is_finite() && (0.0..=0.05).contains(&m)) {
-            return Err(crate::config::field_err(
+            return Err(crate::error::field_err(
                 "legs.lin_margin",
                 m,
                 "must be a length in [0, 0.05] m",
@@ -877,7 +877,7 @@ impl SixDofConfig {
             ));
         }
         if let Some(f) = crate::actuators::check_rates_only(geometry, &all, dt)? {
-            return Err(crate::config::field_err(
+            return Err(crate::error::field_err(
                 "limits",
                 half_widths,
                 &format!(
@@ -1031,7 +1031,7 @@ impl ValidatedSixDof {
         }
         if self.limits == LimitsMode::Legs {
             if let Some(a) = six.channels.iter().find(|a| a.braking_command().is_none()) {
-                return Err(crate::config::field_err(
+                return Err(crate::error::field_err(
                     "limits",
                     a.name(),
                     "the leg-space envelope (limits = \"legs\") needs channel algorithms that \
@@ -1580,7 +1580,7 @@ fn certify_position_box(
     match geometry.check_box(half_widths, &settings)? {
         BoxCheck::Certified { .. } => {}
         other => {
-            return Err(crate::config::field_err(
+            return Err(crate::error::field_err(
                 "limits",
                 *half_widths,
                 &format!(

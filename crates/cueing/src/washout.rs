@@ -107,9 +107,10 @@
 //! ```
 
 use crate::algorithm::{CueingAlgorithm, PlatformCommand, StepDiagnostics};
-use crate::config::{Limits, Scaling, field_err, parse_toml, read_toml};
+use crate::config::{Limits, Scaling, parse_toml, read_toml};
 use crate::envelope::{Envelope, Plausibility, SampleGuard};
 use crate::error::CueingError;
+use crate::error::field_err;
 use crate::scenario::{G, VehicleSample};
 use mca_vestibular::TransferFunction;
 use serde::{Deserialize, Serialize};
