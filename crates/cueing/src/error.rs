@@ -28,9 +28,9 @@ pub enum CueingError {
     /// when it is not a regular file (a FIFO) and sent more than `cap` bytes.
     #[error(
         "{what} {path} {} the cap of {}: not read (raise the cap with {flag} BYTES)",
-        match size { Some(n) => format!("is {}, more than", crate::input::fmt_bytes(*n)),
+        match size { Some(n) => format!("is {}, more than", fmt_bytes(*n)),
                      None => "sent more than".to_string() },
-        crate::input::fmt_bytes(*cap)
+        fmt_bytes(*cap)
     )]
     InputTooLarge {
         /// What the file was meant to be: `"scenario"`, `"configuration"`.
@@ -257,4 +257,19 @@ pub(crate) fn field_err(field: &str, value: impl std::fmt::Debug, reason: &str) 
         value: format!("{value:?}"),
         reason: reason.to_string(),
     }
+}
+
+/// `n` bytes for a message: `1048576 bytes (1.0 MiB)`.
+pub fn fmt_bytes(n: u64) -> String {
+    const UNITS: [&str; 4] = ["KiB", "MiB", "GiB", "TiB"];
+    if n < 1024 {
+        return format!("{n} bytes");
+    }
+    let mut v = n as f64 / 1024.0;
+    let mut u = 0;
+    while v >= 1024.0 && u + 1 < UNITS.len() {
+        v /= 1024.0;
+        u += 1;
+    }
+    format!("{n} bytes ({v:.1} {})", UNITS[u])
 }

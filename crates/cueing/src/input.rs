@@ -27,7 +27,7 @@
 //!
 //! Memory is allocated fallibly in chunks, so even a raised cap gives an error, never an abort.
 
-use crate::CueingError;
+use crate::error::CueingError;
 use std::io::Read;
 use std::path::Path;
 use std::sync::atomic::{AtomicU64, Ordering};
@@ -194,19 +194,4 @@ pub fn read_bounded_string(
             ),
         }
     })
-}
-
-/// `n` bytes for a message: `1048576 bytes (1.0 MiB)`.
-pub fn fmt_bytes(n: u64) -> String {
-    const UNITS: [&str; 4] = ["KiB", "MiB", "GiB", "TiB"];
-    if n < 1024 {
-        return format!("{n} bytes");
-    }
-    let mut v = n as f64 / 1024.0;
-    let mut u = 0;
-    while v >= 1024.0 && u + 1 < UNITS.len() {
-        v /= 1024.0;
-        u += 1;
-    }
-    format!("{n} bytes ({v:.1} {})", UNITS[u])
 }

@@ -1,4 +1,5 @@
 use mca_cueing::CueingError;
+use mca_cueing::error::fmt_bytes;
 use mca_cueing::input::*;
 use std::io::Write;
 use std::path::Path;
