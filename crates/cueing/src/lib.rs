@@ -103,6 +103,7 @@ pub mod scenario;
 pub mod sixdof;
 pub mod sixdof_bench;
 pub mod summary;
+pub mod trajectory;
 pub mod washout;
 
 pub use algorithm::{AlgorithmKind, CueingAlgorithm, PlatformCommand, StepDiagnostics};
@@ -119,8 +120,9 @@ pub use motion::{MotionCommand, MotionSample, MotionScenario};
 pub use plant::{McaPlant, PlantSim, VestibularModels};
 pub use reference::{ReferenceGenerator, reference_sequence, reference_sequence_with};
 pub use runner::{
-    ClosedLoop, Simulation, Step, StepObserver, Stepped, Trajectory, check_hexapod,
-    run_closed_loop, simulate, simulate_observed,
+    ClosedLoop, Simulation, Step, StepObserver, Stepped, check_hexapod, run_closed_loop, simulate,
+    simulate_observed, simulate_washout,
 };
 pub use scenario::{Scenario, VehicleSample};
-pub use washout::{ValidatedWashout, Washout, WashoutConfig, simulate_washout};
+pub use trajectory::Trajectory;
+pub use washout::{ValidatedWashout, Washout, WashoutConfig};

@@ -25,7 +25,7 @@
 //!   feel (e.g. vibration the platform leaves out) than about those above the threshold.
 
 use crate::config::Limits;
-use crate::runner::Trajectory;
+use crate::trajectory::{HexapodCheck, Trajectory};
 use serde::Serialize;
 
 /// Perception threshold of angular velocity in pitch (rad/s): 3.6 °/s (Reid & Nahon; the
@@ -159,34 +159,6 @@ impl TimingStats {
             max: s[n - 1],
         }
     }
-}
-
-/// Result of checking the platform trajectory through the hexapod inverse kinematics.
-#[derive(Clone, Debug, Default, PartialEq, Serialize)]
-pub struct HexapodCheck {
-    /// Shortest leg length reached (m).
-    pub min_leg: f64,
-    /// Longest leg length reached (m).
-    pub max_leg: f64,
-    /// Allowed minimum leg length (m).
-    pub leg_min_allowed: f64,
-    /// Allowed maximum leg length (m).
-    pub leg_max_allowed: f64,
-    /// Largest |leg speed| reached, by finite differences of the lengths (m/s).
-    pub max_leg_speed: f64,
-    /// Largest |leg acceleration| reached, by second differences of the lengths (m/s²).
-    pub max_leg_acceleration: f64,
-    /// The actuators' speed limit (m/s), if any.
-    pub leg_speed_allowed: Option<f64>,
-    /// The actuators' acceleration limit (m/s²), if any.
-    pub leg_acceleration_allowed: Option<f64>,
-    /// Samples at which some leg is faster than its actuator's limit.
-    pub speed_violations: usize,
-    /// Samples at which some leg accelerates beyond its actuator's limit.
-    pub acceleration_violations: usize,
-    /// Samples at which some leg is outside its range, its speed or its acceleration limit (or
-    /// the pose has no IK solution).
-    pub violations: usize,
 }
 
 /// All quality measures of one closed-loop run.

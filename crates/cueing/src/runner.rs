@@ -1,4 +1,4 @@
-//! The offline closed-loop runner and its [`Trajectory`].
+//! The offline closed-loop runner, which records a [`Trajectory`].
 //!
 //! [`run_closed_loop`] feeds a [`Scenario`] sample by sample to any [`CueingAlgorithm`] and
 //! simulates the MCA plant ([`McaPlant`]) with the commands it returns, independently of whatever
@@ -24,166 +24,15 @@ use crate::channel::Channel;
 use crate::config::{Scaling, ValidatedConfig, ValidatedPlatform};
 use crate::controller::MpcCueing;
 use crate::envelope::Plausibility;
-use crate::error::CueingError;
-use crate::metrics::{HexapodCheck, Metrics};
+use crate::error::{CueingError, field_err};
+use crate::metrics::Metrics;
 use crate::plant::{McaPlant, NY, PlantSim, VestibularModels, Y_F_HAT, Y_THETA, Y_V, Y_W_HAT, Y_X};
 use crate::reference::ReferenceGenerator;
 use crate::scenario::{Scenario, VehicleSample};
+use crate::trajectory::{HexapodCheck, Trajectory};
+use crate::washout::{ValidatedWashout, Washout};
 use mca_hexapod::{Geometry, Pose};
 use std::time::Instant;
-
-/// A closed-loop run, one row per sample (column vectors of equal length).
-#[derive(Clone, Debug, Default, PartialEq)]
-pub struct Trajectory {
-    /// Name of the algorithm that produced it.
-    pub algorithm: String,
-    /// The channel it belongs to ([`crate::channel`]; the columns are in its channel frame).
-    pub channel: Channel,
-    /// Sample time (s).
-    pub dt: f64,
-    /// Sample times `t_k` (s).
-    pub t: Vec<f64>,
-    /// Commanded surge acceleration over `[t_k, t_k + dt)` (m/s²).
-    pub a_x_cmd: Vec<f64>,
-    /// Commanded pitch rate over `[t_k, t_k + dt)` (rad/s).
-    pub w_pitch_cmd: Vec<f64>,
-    /// Reference sensed specific force (m/s²).
-    pub f_hat_ref: Vec<f64>,
-    /// Reference sensed pitch rate (rad/s).
-    pub w_hat_ref: Vec<f64>,
-    /// Platform sensed specific force `f̂_k` (m/s²).
-    pub f_hat: Vec<f64>,
-    /// Platform sensed pitch rate `ω̂_k` (rad/s).
-    pub w_hat: Vec<f64>,
-    /// Platform surge `x_k` (m).
-    pub x: Vec<f64>,
-    /// Platform surge velocity `v_k` (m/s).
-    pub v: Vec<f64>,
-    /// Platform pitch `θ_k` (rad).
-    pub theta: Vec<f64>,
-    /// Wall-clock time of each `step` call (µs).
-    pub step_us: Vec<f64>,
-    /// Solver iterations per step.
-    pub iterations: Vec<usize>,
-    /// Whether the step needed the infeasibility fallback.
-    pub infeasible: Vec<bool>,
-    /// Largest output-constraint slack accepted by the softened fallback (0 if not used).
-    pub max_slack: Vec<f64>,
-    /// Whether the safety envelope changed the algorithm's command at this step.
-    pub envelope: Vec<bool>,
-    /// Whether the vehicle sample was implausible (clipped or replaced by the guard).
-    pub implausible: Vec<bool>,
-    /// Hexapod inverse-kinematics check, if run ([`check_hexapod`]).
-    pub hexapod: Option<HexapodCheck>,
-}
-
-impl Trajectory {
-    /// An empty trajectory with room for `n` rows.
-    pub fn with_capacity(algorithm: &str, dt: f64, n: usize) -> Self {
-        let v = || Vec::with_capacity(n);
-        Self {
-            algorithm: algorithm.to_string(),
-            channel: Channel::Longitudinal,
-            dt,
-            t: v(),
-            a_x_cmd: v(),
-            w_pitch_cmd: v(),
-            f_hat_ref: v(),
-            w_hat_ref: v(),
-            f_hat: v(),
-            w_hat: v(),
-            x: v(),
-            v: v(),
-            theta: v(),
-            step_us: v(),
-            iterations: Vec::with_capacity(n),
-            infeasible: Vec::with_capacity(n),
-            max_slack: Vec::with_capacity(n),
-            envelope: Vec::with_capacity(n),
-            implausible: Vec::with_capacity(n),
-            hexapod: None,
-        }
-    }
-
-    /// Append one row of signals: `cmd = [a_x, ω_θ]`, `reference = [f̂_ref, ω̂_ref]`,
-    /// `sensed = [f̂, ω̂]`, `states = [x, v, θ]`.
-    pub fn push_row(
-        &mut self,
-        t: f64,
-        cmd: [f64; 2],
-        reference: [f64; 2],
-        sensed: [f64; 2],
-        states: [f64; 3],
-    ) {
-        self.t.push(t);
-        self.a_x_cmd.push(cmd[0]);
-        self.w_pitch_cmd.push(cmd[1]);
-        self.f_hat_ref.push(reference[0]);
-        self.w_hat_ref.push(reference[1]);
-        self.f_hat.push(sensed[0]);
-        self.w_hat.push(sensed[1]);
-        self.x.push(states[0]);
-        self.v.push(states[1]);
-        self.theta.push(states[2]);
-    }
-
-    /// Number of rows.
-    pub fn len(&self) -> usize {
-        self.t.len()
-    }
-    /// `true` if there are no rows.
-    pub fn is_empty(&self) -> bool {
-        self.t.is_empty()
-    }
-
-    /// The columns of `trajectory.csv`, in order.
-    pub const CSV_COLUMNS: [&'static str; 16] = [
-        "t",
-        "a_x_cmd",
-        "w_pitch_cmd",
-        "f_hat_ref",
-        "w_hat_ref",
-        "f_hat",
-        "w_hat",
-        "x",
-        "v",
-        "theta",
-        "step_us",
-        "iterations",
-        "infeasible",
-        "max_slack",
-        "envelope",
-        "implausible",
-    ];
-
-    /// Write the trajectory as CSV (header [`Trajectory::CSV_COLUMNS`]).
-    pub fn write_csv<W: std::io::Write>(&self, mut w: W) -> std::io::Result<()> {
-        writeln!(w, "{}", Self::CSV_COLUMNS.join(","))?;
-        for k in 0..self.len() {
-            writeln!(
-                w,
-                "{},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:.3},{},{},{:e},{},{}",
-                self.t[k],
-                self.a_x_cmd[k],
-                self.w_pitch_cmd[k],
-                self.f_hat_ref[k],
-                self.w_hat_ref[k],
-                self.f_hat[k],
-                self.w_hat[k],
-                self.x[k],
-                self.v[k],
-                self.theta[k],
-                self.step_us.get(k).copied().unwrap_or(0.0),
-                self.iterations.get(k).copied().unwrap_or(0),
-                u8::from(self.infeasible.get(k).copied().unwrap_or(false)),
-                self.max_slack.get(k).copied().unwrap_or(0.0),
-                u8::from(self.envelope.get(k).copied().unwrap_or(false)),
-                u8::from(self.implausible.get(k).copied().unwrap_or(false)),
-            )?;
-        }
-        Ok(())
-    }
-}
 
 /// What a closed loop steps, for its observers ([`StepObserver`]): every [`CueingAlgorithm`]
 /// (one channel: [`VehicleSample`] in, [`PlatformCommand`] out, [`StepDiagnostics`]) and the
@@ -596,4 +445,62 @@ fn checked(
     trajectory.hexapod = Some(check_hexapod(&trajectory, &Geometry::midsize())?);
     let metrics = Metrics::compute(&trajectory, cfg.limits());
     Ok((trajectory, metrics))
+}
+
+/// Build the washout of `params` at the sample time of `cfg`, run it over `scenario` through the
+/// same closed loop as the MPC ([`run_closed_loop`]: plant, reference and limits
+/// of `cfg`, hexapod check) and compute its metrics: the washout counterpart of
+/// [`simulate`].
+///
+/// # Errors
+/// [`CueingError::InvalidConfig`] naming `"scaling.translational"` / `"scaling.rotational"` if
+/// the washout's scaling differs from `cfg`'s (the reference sensations are computed with
+/// `cfg`'s, so the comparison would be meaningless); otherwise the runner's errors.
+///
+/// ```
+/// use mca_cueing::{PlatformConfig, Scenario};
+/// use mca_cueing::runner::simulate_washout;
+/// use mca_cueing::washout::WashoutConfig;
+/// let cfg = PlatformConfig::longitudinal().validate()?;
+/// let scenario = Scenario::builtin(cfg.dt())?.truncated(500)?;
+/// let sim = simulate_washout(&cfg, &WashoutConfig::default().validate()?, &scenario)?;
+/// assert_eq!(sim.metrics.algorithm, "washout");
+/// assert_eq!(sim.metrics.workspace_violations, 0);
+/// # Ok::<(), mca_cueing::CueingError>(())
+/// ```
+pub fn simulate_washout(
+    cfg: &ValidatedPlatform,
+    params: &ValidatedWashout,
+    scenario: &Scenario,
+) -> Result<Simulation, CueingError> {
+    let (mine, theirs) = (params.config().scaling, *cfg.scaling());
+    if mine.translational != theirs.translational {
+        return Err(field_err(
+            "scaling.translational",
+            mine.translational,
+            &format!(
+                "the washout's scaling must equal the cueing configuration's ({})",
+                theirs.translational
+            ),
+        ));
+    }
+    if mine.rotational != theirs.rotational {
+        return Err(field_err(
+            "scaling.rotational",
+            mine.rotational,
+            &format!(
+                "the washout's scaling must equal the cueing configuration's ({})",
+                theirs.rotational
+            ),
+        ));
+    }
+    let start = std::time::Instant::now();
+    let mut washout = Washout::new(params, cfg.dt())?.with_limits(cfg.limits());
+    let setup_ms = start.elapsed().as_secs_f64() * 1e3;
+    let (trajectory, metrics) = run_closed_loop(&mut washout, scenario, cfg)?;
+    Ok(Simulation {
+        trajectory,
+        metrics,
+        setup_ms,
+    })
 }

@@ -42,7 +42,8 @@
 //! oscillation).
 
 use mca_cueing::envelope::{INTERVENTION_TOL, braking_distance_accel, braking_distance_rate};
-use mca_cueing::washout::{Washout, WashoutConfig, simulate_washout};
+use mca_cueing::runner::simulate_washout;
+use mca_cueing::washout::{Washout, WashoutConfig};
 use mca_cueing::{
     ClosedLoop, CueingAlgorithm, CueingConfig, CueingError, Envelope, Limits, Metrics, MpcCueing,
     Plausibility, Scenario, Trajectory, ValidatedConfig, VehicleSample, simulate,

@@ -1,6 +1,6 @@
 use mca_cueing::config::Limits;
 use mca_cueing::metrics::*;
-use mca_cueing::runner::Trajectory;
+use mca_cueing::trajectory::Trajectory;
 
 #[test]
 fn rmse_and_pearson_known_values() {

@@ -2,7 +2,8 @@
 //! the tilt-rate limit, the steady-state specific force from tilt, the workspace on the
 //! built-in scenario, bad parameters, NaN samples, reset and allocation-free stepping.
 
-use mca_cueing::washout::{DEFAULT_TILT_RATE_MAX, Washout, WashoutConfig, simulate_washout};
+use mca_cueing::runner::simulate_washout;
+use mca_cueing::washout::{DEFAULT_TILT_RATE_MAX, Washout, WashoutConfig};
 use mca_cueing::{
     CueingAlgorithm, CueingConfig, CueingError, Metrics, Scenario, VehicleSample, run_closed_loop,
 };
