@@ -71,7 +71,7 @@ pub struct StepDiagnostics {
     /// wanted, to keep the platform stoppable inside its limits.
     pub envelope: bool,
     /// `true` if the vehicle sample was physically implausible and the plausibility guard
-    /// ([`crate::envelope::Plausibility`]) clipped or replaced it before use.
+    /// ([`crate::plausibility::Plausibility`]) clipped or replaced it before use.
     pub implausible: bool,
 }
 

@@ -21,8 +21,8 @@
 //! ```
 
 use crate::channel::Channel;
-use crate::envelope::Plausibility;
 use crate::error::{CueingError, field_err, num};
+use crate::plausibility::Plausibility;
 use serde::{Deserialize, Serialize};
 
 /// How the future reference over the prediction horizon is formed (docs/model.md §4).

@@ -454,7 +454,7 @@ impl MpcCueing {
             )?),
             None => None,
         };
-        let mut guard = crate::envelope::SampleGuard::new(*self.cfg.plausible());
+        let mut guard = crate::plausibility::SampleGuard::new(*self.cfg.plausible());
         let s_r = self.cfg.scaling().rotational;
         let mut preview = Vec::with_capacity(f.len());
         for ((fk, wk), smp) in f.into_iter().zip(w).zip(scenario.samples()) {

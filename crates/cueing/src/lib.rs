@@ -95,6 +95,7 @@ pub mod legs;
 pub mod metrics;
 pub mod motion;
 pub mod plant;
+pub mod plausibility;
 pub mod prior;
 pub mod reference;
 pub mod report;
@@ -113,11 +114,12 @@ pub use config::{
     Scaling, SolverKind, ValidatedConfig, ValidatedPlatform, VestibularConfig, Weights,
 };
 pub use controller::{MpcCueing, make_solver};
-pub use envelope::{Envelope, ImplausiblePolicy, Plausibility, SampleGuard};
+pub use envelope::Envelope;
 pub use error::CueingError;
 pub use metrics::Metrics;
 pub use motion::{MotionCommand, MotionSample, MotionScenario};
 pub use plant::{McaPlant, PlantSim, VestibularModels};
+pub use plausibility::{ImplausiblePolicy, Plausibility, SampleGuard};
 pub use reference::{ReferenceGenerator, reference_sequence, reference_sequence_with};
 pub use runner::{
     ClosedLoop, Simulation, Step, StepObserver, Stepped, check_hexapod, run_closed_loop, simulate,

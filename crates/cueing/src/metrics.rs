@@ -216,7 +216,7 @@ pub struct Metrics {
     /// horizons does on realistic drives; short horizons, whose plans may end in motion, need it).
     pub envelope_steps: usize,
     /// Vehicle samples the plausibility guard clipped or replaced
-    /// ([`crate::envelope::Plausibility`]).
+    /// ([`crate::plausibility::Plausibility`]).
     pub implausible_samples: usize,
     /// Per-step computation time of the algorithm (µs).
     pub step_us: TimingStats,

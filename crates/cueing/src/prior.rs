@@ -91,9 +91,9 @@
 //! ```
 
 use crate::config::{ReferenceMode, ValidatedConfig};
-use crate::envelope::SampleGuard;
 use crate::error::CueingError;
 use crate::error::field_err;
+use crate::plausibility::SampleGuard;
 use crate::scenario::{Scenario, VehicleSample};
 use crate::washout::{Washout, WashoutConfig, WashoutPlan};
 use serde::{Deserialize, Serialize};

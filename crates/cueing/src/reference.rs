@@ -12,14 +12,14 @@
 //! Output `k` is `C ξ_k + D u_k` with the vehicle sample `u_k` at `t_k` (so the canal's
 //! feed-through acts at once), exactly like the plant outputs.
 //!
-//! Every sample first passes the plausibility guard ([`crate::envelope::SampleGuard`]): a finite
+//! Every sample first passes the plausibility guard ([`crate::plausibility::SampleGuard`]): a finite
 //! but physically impossible value (`a_x = 1e10`) is clipped or held and counted
 //! ([`ReferenceGenerator::last_implausible`]) so that it cannot poison the filters' states.
 
 use crate::config::Scaling;
-use crate::envelope::{Plausibility, SampleGuard};
 use crate::error::CueingError;
 use crate::plant::VestibularModels;
+use crate::plausibility::{Plausibility, SampleGuard};
 use crate::scenario::{Scenario, VehicleSample};
 use mca_vestibular::DiscreteFilter;
 

@@ -108,9 +108,10 @@
 
 use crate::algorithm::{CueingAlgorithm, PlatformCommand, StepDiagnostics};
 use crate::config::{Limits, Scaling, parse_toml, read_toml};
-use crate::envelope::{Envelope, Plausibility, SampleGuard};
+use crate::envelope::Envelope;
 use crate::error::CueingError;
 use crate::error::field_err;
+use crate::plausibility::{Plausibility, SampleGuard};
 use crate::scenario::{G, VehicleSample};
 use mca_vestibular::TransferFunction;
 use serde::{Deserialize, Serialize};

@@ -908,7 +908,7 @@ fn issue_reproduction_spikes_in_every_field() {
 }
 
 // ---- moved from src/envelope.rs
-use mca_cueing::envelope::*;
+use mca_cueing::plausibility::*;
 
 fn sample(a_x: f64, w_pitch: f64, theta: Option<f64>) -> VehicleSample {
     VehicleSample {
