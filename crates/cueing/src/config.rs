@@ -1153,11 +1153,6 @@ impl ValidatedPlatform {
     pub fn channel(&self) -> Channel {
         self.inner.channel
     }
-    /// The vestibular models (and tilt gain) of its channel and presets.
-    pub fn models(&self) -> crate::plant::VestibularModels {
-        let v = &self.inner.vestibular;
-        crate::plant::VestibularModels::for_channel(self.inner.channel, v.otolith, v.canal)
-    }
     /// Sample time (s).
     pub fn dt(&self) -> f64 {
         self.inner.dt
@@ -1236,22 +1231,6 @@ impl ValidatedConfig {
     /// Time constant of the `decay` reference (s).
     pub fn decay_tau(&self) -> f64 {
         self.inner.decay_tau
-    }
-    /// The reference predictor carried as plant states, for the modes that have one.
-    pub fn predictor(&self) -> Option<crate::plant::Predictor> {
-        match self.inner.reference {
-            ReferenceMode::Constant | ReferenceMode::Preview => None,
-            ReferenceMode::Decay | ReferenceMode::DecayNext => {
-                Some(crate::plant::Predictor::Decay {
-                    tau: self.inner.decay_tau,
-                    tau_w: self.inner.decay_tau_w.unwrap_or(self.inner.decay_tau),
-                    tau_excess: (self.inner.excess_above.is_some()
-                        || self.inner.transient_hz.is_some())
-                    .then_some(self.inner.excess_tau),
-                })
-            }
-            ReferenceMode::Vehicle => Some(crate::plant::Predictor::VehicleHold),
-        }
     }
     /// QP backend.
     pub fn solver(&self) -> SolverKind {

@@ -16,7 +16,9 @@
 //! (`exp([[A, B], [0, 0]]·dt)`); `C` and `D` carry over unchanged.
 
 use crate::channel::Channel;
-use crate::config::{CanalPreset, OtolithPreset};
+use crate::config::{
+    CanalPreset, OtolithPreset, ReferenceMode, ValidatedConfig, ValidatedPlatform,
+};
 use crate::error::CueingError;
 use faer::Mat;
 use mca_vestibular::{
@@ -504,6 +506,33 @@ fn add_predictor(
             if tilt_split {
                 c[(Y_W_ROT, pw)] = -1.0;
             }
+        }
+    }
+}
+
+/// The plant models a validated platform's channel and presets select.
+impl ValidatedPlatform {
+    /// The vestibular models (and tilt gain) of its channel and presets.
+    pub fn models(&self) -> VestibularModels {
+        let v = &self.config().vestibular;
+        VestibularModels::for_channel(self.channel(), v.otolith, v.canal)
+    }
+}
+
+/// The predictor a validated configuration's reference mode carries as plant states.
+impl ValidatedConfig {
+    /// The reference predictor carried as plant states, for the modes that have one.
+    pub fn predictor(&self) -> Option<Predictor> {
+        let c = self.config();
+        match c.reference {
+            ReferenceMode::Constant | ReferenceMode::Preview => None,
+            ReferenceMode::Decay | ReferenceMode::DecayNext => Some(Predictor::Decay {
+                tau: c.decay_tau,
+                tau_w: c.decay_tau_w.unwrap_or(c.decay_tau),
+                tau_excess: (c.excess_above.is_some() || c.transient_hz.is_some())
+                    .then_some(c.excess_tau),
+            }),
+            ReferenceMode::Vehicle => Some(Predictor::VehicleHold),
         }
     }
 }
