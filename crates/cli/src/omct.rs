@@ -12,8 +12,8 @@ use crate::progress::Status;
 use crate::status::{self, Safety};
 use anyhow::{Context, Result, bail};
 use clap::{Args, ValueEnum};
+use mca_cueing::config::WashoutConfig;
 use mca_cueing::sixdof::{LimitsMode, SixDofConfig, ValidatedSixDof};
-use mca_cueing::washout::WashoutConfig;
 use mca_cueing::{Channel, CueingConfig, ReferenceMode, SolverKind, ValidatedConfig};
 use mca_tuning::omct::{
     AlgorithmReport, Axis, Omct, OmctFile, OmctReport, OmctSettings, OmctTest, TestReport,

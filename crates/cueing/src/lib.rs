@@ -111,7 +111,8 @@ pub use algorithm::{AlgorithmKind, CueingAlgorithm, PlatformCommand, StepDiagnos
 pub use channel::{Channel, PerChannel};
 pub use config::{
     CanalPreset, CueingConfig, Limits, MpcSettings, OtolithPreset, PlatformConfig, ReferenceMode,
-    Scaling, SolverKind, ValidatedConfig, ValidatedPlatform, VestibularConfig, Weights,
+    Scaling, SolverKind, ValidatedConfig, ValidatedPlatform, ValidatedWashout, VestibularConfig,
+    WashoutConfig, Weights,
 };
 pub use controller::{MpcCueing, make_solver};
 pub use envelope::Envelope;
@@ -127,4 +128,4 @@ pub use runner::{
 };
 pub use scenario::{Scenario, VehicleSample};
 pub use trajectory::Trajectory;
-pub use washout::{ValidatedWashout, Washout, WashoutConfig};
+pub use washout::Washout;

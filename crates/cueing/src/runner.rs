@@ -21,6 +21,7 @@
 
 use crate::algorithm::{CueingAlgorithm, PlatformCommand, StepDiagnostics};
 use crate::channel::Channel;
+use crate::config::ValidatedWashout;
 use crate::config::{Scaling, ValidatedConfig, ValidatedPlatform};
 use crate::controller::MpcCueing;
 use crate::error::{CueingError, field_err};
@@ -30,7 +31,7 @@ use crate::plausibility::Plausibility;
 use crate::reference::ReferenceGenerator;
 use crate::scenario::{Scenario, VehicleSample};
 use crate::trajectory::{HexapodCheck, Trajectory};
-use crate::washout::{ValidatedWashout, Washout};
+use crate::washout::Washout;
 use mca_hexapod::{Geometry, Pose};
 use std::time::Instant;
 
@@ -460,7 +461,7 @@ fn checked(
 /// ```
 /// use mca_cueing::{PlatformConfig, Scenario};
 /// use mca_cueing::runner::simulate_washout;
-/// use mca_cueing::washout::WashoutConfig;
+/// use mca_cueing::config::WashoutConfig;
 /// let cfg = PlatformConfig::longitudinal().validate()?;
 /// let scenario = Scenario::builtin(cfg.dt())?.truncated(500)?;
 /// let sim = simulate_washout(&cfg, &WashoutConfig::default().validate()?, &scenario)?;

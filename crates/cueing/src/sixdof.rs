@@ -39,6 +39,7 @@
 
 use crate::algorithm::{CueingAlgorithm, PlatformCommand, StepDiagnostics};
 use crate::channel::{Channel, PerChannel};
+use crate::config::WashoutConfig;
 use crate::config::{CueingConfig, ValidatedConfig};
 use crate::controller::MpcCueing;
 use crate::error::CueingError;
@@ -46,7 +47,7 @@ use crate::metrics::Metrics;
 use crate::motion::{MotionCommand, MotionSample, MotionScenario};
 use crate::runner::{ClosedLoop, Step, StepObserver, Stepped};
 use crate::trajectory::Trajectory;
-use crate::washout::{Washout, WashoutConfig};
+use crate::washout::Washout;
 pub use mca_hexapod::GeometryPreset;
 use mca_hexapod::{BoxCheck, Geometry, InscribedBoxSettings, LegRateMonitor, LegRates, Pose};
 use serde::Serialize;

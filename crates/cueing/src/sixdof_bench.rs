@@ -22,13 +22,13 @@
 //! ```
 
 use crate::channel::Channel;
+use crate::config::WashoutConfig;
 use crate::controller::MpcCueing;
 use crate::error::CueingError;
 use crate::motion::MotionScenario;
 use crate::report::StepTiming;
 use crate::runner::{StepObserver, timed};
 use crate::sixdof::{self, SixDof, SixDofRun, ValidatedSixDof};
-use crate::washout::WashoutConfig;
 use serde::Serialize;
 use std::collections::BTreeMap;
 use std::time::Instant;

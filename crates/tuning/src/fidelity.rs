@@ -62,6 +62,7 @@
 
 use crate::comparison::Sense;
 use crate::error::TuningError;
+use mca_cueing::config::WashoutConfig;
 use mca_cueing::config::{CueingConfig, PlatformConfig, ReferenceMode, ValidatedPlatform};
 use mca_cueing::controller::{CueingTemplate, MpcCueing};
 use mca_cueing::error::CueingError;
@@ -69,7 +70,6 @@ use mca_cueing::metrics::Metrics;
 use mca_cueing::runner::run_closed_loop;
 use mca_cueing::runner::simulate_washout;
 use mca_cueing::scenario::Scenario;
-use mca_cueing::washout::WashoutConfig;
 use mca_metaheuristics::{Evaluation, MultiObjectiveProblem, Problem, Rejection};
 use serde::{Deserialize, Serialize};
 use std::sync::Arc;

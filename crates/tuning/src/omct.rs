@@ -114,7 +114,8 @@
 //!
 //! ```
 //! use mca_tuning::omct::{Omct, OmctSettings, OmctTest};
-//! use mca_cueing::washout::{Washout, WashoutConfig};
+//! use mca_cueing::config::WashoutConfig;
+//! use mca_cueing::washout::Washout;
 //! use mca_cueing::CueingConfig;
 //!
 //! let cfg = CueingConfig::default().validate()?;
@@ -1564,10 +1565,10 @@ impl Omct {
     /// The washout's errors and the closed loop's.
     pub fn measure_washout(
         &self,
-        params: &mca_cueing::washout::ValidatedWashout,
+        params: &mca_cueing::config::ValidatedWashout,
         on_run: impl Fn() + Sync,
     ) -> Result<OmctReport, TuningError> {
-        let params = mca_cueing::washout::WashoutConfig {
+        let params = mca_cueing::config::WashoutConfig {
             channel: self.channel,
             ..*params.config()
         }
@@ -1780,7 +1781,7 @@ pub fn omct_mpc(cfg: &ValidatedConfig, settings: OmctSettings) -> Result<OmctRep
 /// its safety envelope) of the platform `cfg` (no MPC settings).
 pub fn omct_washout(
     cfg: &mca_cueing::config::ValidatedPlatform,
-    params: &mca_cueing::washout::ValidatedWashout,
+    params: &mca_cueing::config::ValidatedWashout,
     settings: OmctSettings,
 ) -> Result<OmctReport, TuningError> {
     Omct::new(cfg, settings)?.measure_washout(params, || {})
@@ -1824,7 +1825,7 @@ pub fn omct_six_dof_mpc(
 /// [`OmctReport::merge`]'s and [`Omct::measure_washout`]'s.
 pub fn omct_six_dof_washout(
     cfg: &ValidatedSixDof,
-    params: &mca_cueing::washout::ValidatedWashout,
+    params: &mca_cueing::config::ValidatedWashout,
     channels: &[Channel],
     settings: OmctSettings,
 ) -> Result<OmctReport, TuningError> {

@@ -183,7 +183,7 @@ impl Omct {
     pub fn measure_six_dof_washout(
         &self,
         cfg: &ValidatedSixDof,
-        params: &mca_cueing::washout::ValidatedWashout,
+        params: &mca_cueing::config::ValidatedWashout,
         on_run: impl Fn() + Sync,
     ) -> Result<OmctReport, TuningError> {
         let params = *params.config();

@@ -41,9 +41,10 @@
 //! the default horizons only ([`short_horizons_oscillate_after_any_excitation`] documents the
 //! oscillation).
 
+use mca_cueing::config::WashoutConfig;
 use mca_cueing::envelope::{INTERVENTION_TOL, braking_distance_accel, braking_distance_rate};
 use mca_cueing::runner::simulate_washout;
-use mca_cueing::washout::{Washout, WashoutConfig};
+use mca_cueing::washout::Washout;
 use mca_cueing::{
     ClosedLoop, CueingAlgorithm, CueingConfig, CueingError, Envelope, Limits, Metrics, MpcCueing,
     Plausibility, Scenario, Trajectory, ValidatedConfig, VehicleSample, simulate,

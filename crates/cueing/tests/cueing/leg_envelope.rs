@@ -6,8 +6,8 @@
 //! edge moving outwards that the per-channel envelopes let through.
 
 use mca_cueing::channel::Channel;
+use mca_cueing::config::WashoutConfig;
 use mca_cueing::sixdof::{self, BrakingState, SixDof, SixDofConfig, SixDofStep, ValidatedSixDof};
-use mca_cueing::washout::WashoutConfig;
 use mca_cueing::{CueingAlgorithm, MotionCommand, MotionSample, MotionScenario, Scenario};
 use mca_hexapod::{Geometry, Pose};
 use proptest::prelude::*;

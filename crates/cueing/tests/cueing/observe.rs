@@ -2,9 +2,9 @@
 //! trajectory records, change nothing of the run, compose, and the observed loop allocates
 //! nothing after its start (one channel and the 6-DoF platform, the MPC and the washout).
 
+use mca_cueing::config::WashoutConfig;
 use mca_cueing::runner::{ClosedLoop, Step, StepObserver, Stepped};
 use mca_cueing::sixdof::{self, SixDof, SixDofConfig, SixDofRun, ValidatedSixDof};
-use mca_cueing::washout::WashoutConfig;
 use mca_cueing::{
     CueingAlgorithm, CueingConfig, MotionScenario, MpcCueing, Scenario, Trajectory,
     ValidatedConfig, Washout,

@@ -2,8 +2,9 @@
 //! the tilt-rate limit, the steady-state specific force from tilt, the workspace on the
 //! built-in scenario, bad parameters, NaN samples, reset and allocation-free stepping.
 
+use mca_cueing::config::{DEFAULT_TILT_RATE_MAX, WashoutConfig};
 use mca_cueing::runner::simulate_washout;
-use mca_cueing::washout::{DEFAULT_TILT_RATE_MAX, Washout, WashoutConfig};
+use mca_cueing::washout::Washout;
 use mca_cueing::{
     CueingAlgorithm, CueingConfig, CueingError, Metrics, Scenario, VehicleSample, run_closed_loop,
 };
@@ -527,6 +528,7 @@ fn compare_with_mpc() {
 }
 
 // ---- moved from src/washout.rs
+use mca_cueing::config::TranslationalHighPass;
 use mca_cueing::washout::*;
 use mca_vestibular::TransferFunction;
 

@@ -3,8 +3,8 @@
 //! 1e-6) on drives where the QP's constraints let it; a middle λ lies between; configuration
 //! errors are typed and name the field.
 
+use mca_cueing::config::WashoutConfig;
 use mca_cueing::runner::simulate_washout;
-use mca_cueing::washout::WashoutConfig;
 use mca_cueing::{CueingConfig, CueingError, Scenario, Trajectory, simulate};
 
 const DT: f64 = 0.01;

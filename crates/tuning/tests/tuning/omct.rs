@@ -15,8 +15,8 @@
 //!   once the amplitude reaches a limit (washout tilt-rate limiter and clip, MPC constraints);
 //! * determinism over thread counts, and typed errors for bad settings.
 
+use mca_cueing::config::{ValidatedWashout, WashoutConfig};
 use mca_cueing::sixdof::SixDofConfig;
-use mca_cueing::washout::{ValidatedWashout, WashoutConfig};
 use mca_cueing::{
     Channel, CueingAlgorithm, CueingConfig, CueingError, MotionScenario, PlatformCommand,
     ReferenceMode, ValidatedConfig, VehicleSample,
@@ -475,7 +475,7 @@ fn bad_settings_are_errors() {
     let e = omct
         .measure(|_| -> Result<PureGain, CueingError> {
             Err(WashoutConfig {
-                limits: mca_cueing::washout::InputLimits {
+                limits: mca_cueing::config::InputLimits {
                     f_max: -1.0,
                     w_max: 1.0,
                 },

@@ -2,7 +2,7 @@
 //! frequencies: `omct.csv` has a row per point with the header's column count, the limit
 //! warning speaks exactly when a limit acted, and the summary has a table row per frequency.
 
-use mca_cueing::washout::WashoutConfig;
+use mca_cueing::config::WashoutConfig;
 use mca_cueing::{Channel, CueingConfig};
 use mca_tuning::omct::{Axis, OmctReport, OmctSettings, OmctTest, omct_washout};
 use mca_tuning::omct_report::{

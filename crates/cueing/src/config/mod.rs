@@ -20,6 +20,13 @@
 //! assert!(bad.validate().is_err());
 //! ```
 
+mod washout;
+
+pub use washout::{
+    DEFAULT_TILT_RATE_MAX, InputLimits, MAX_LAMBDA, RotationalHighPass, TiltCoordination,
+    TranslationalHighPass, ValidatedWashout, WashoutConfig, WashoutPriorConfig,
+};
+
 use crate::channel::Channel;
 use crate::error::{CueingError, field_err, num};
 use crate::plausibility::Plausibility;
@@ -421,10 +428,10 @@ impl Default for Weights {
 }
 
 /// The longitudinal default, `presets/default.toml` ([`CueingConfig::default`]).
-pub const DEFAULT_PRESET: &str = include_str!("../presets/default.toml");
+pub const DEFAULT_PRESET: &str = include_str!("../../presets/default.toml");
 
 /// The paper's controller, `presets/paper.toml` ([`CueingConfig::paper`]).
-pub const PAPER_PRESET: &str = include_str!("../presets/paper.toml");
+pub const PAPER_PRESET: &str = include_str!("../../presets/paper.toml");
 
 /// A preset, parsed once. A preset gives every field (`tests/cueing/presets.rs` checks it), so reading
 /// it never calls the per-field defaults ([`mod@dflt`]) that read the longitudinal default.
@@ -603,7 +610,7 @@ pub struct CueingConfig {
     /// Default `λ = 0` (no prior: the MPC as without the option); not written by
     /// [`CueingConfig::to_toml_string`] while it is the default.
     #[serde(default, skip_serializing_if = "crate::config::is_default_prior")]
-    pub washout_prior: crate::prior::WashoutPriorConfig,
+    pub washout_prior: WashoutPriorConfig,
 }
 
 /// The **platform** a controller drives, apart from any algorithm's settings: the channel, the
@@ -685,7 +692,7 @@ pub struct MpcSettings {
     pub transient_hz: Option<f64>,
     pub solver: SolverKind,
     pub weights: Weights,
-    pub washout_prior: crate::prior::WashoutPriorConfig,
+    pub washout_prior: WashoutPriorConfig,
 }
 
 impl CueingConfig {
@@ -773,8 +780,8 @@ impl CueingConfig {
 
 /// Whether a washout prior is the default one (λ = 0, the default washout on any channel: a
 /// 6-DoF channel's default prior is its own channel's washout, [`crate::sixdof::channel_default`]).
-pub(crate) fn is_default_prior(p: &crate::prior::WashoutPriorConfig) -> bool {
-    let mut d = crate::prior::WashoutPriorConfig::default();
+pub(crate) fn is_default_prior(p: &WashoutPriorConfig) -> bool {
+    let mut d = WashoutPriorConfig::default();
     d.washout.channel = p.washout.channel;
     *p == d
 }
