@@ -39,8 +39,7 @@
 
 use crate::algorithm::{CueingAlgorithm, PlatformCommand, StepDiagnostics};
 use crate::channel::{Channel, PerChannel};
-use crate::config::WashoutConfig;
-use crate::config::{CueingConfig, ValidatedConfig};
+use crate::config::{CueingConfig, ValidatedConfig, WashoutConfig, six_dof_channel_presets};
 use crate::controller::MpcCueing;
 use crate::error::CueingError;
 use crate::metrics::Metrics;
@@ -459,7 +458,7 @@ impl std::ops::IndexMut<Channel> for SixDofConfig {
     }
 }
 
-/// The shipped 6-DoF default, [`SIX_DOF_PRESET`] (`presets/six-dof.toml`): every channel's
+/// The shipped 6-DoF default, [`SIX_DOF_PRESET`](crate::config::SIX_DOF_PRESET) (`presets/six-dof.toml`): every channel's
 /// position limits from [`MIDSIZE_BOX`] and its rate and acceleration limits from
 /// [`MIDSIZE_RATES`] (certified together against the legs), and the per-channel controllers of
 /// the fidelity tuning of each channel (docs/six-dof.md §7, docs/fidelity.md §3). Complete on its
@@ -470,30 +469,14 @@ impl Default for SixDofConfig {
     }
 }
 
-/// The 6-DoF default, `presets/six-dof.toml` ([`SixDofConfig::default`]).
-pub const SIX_DOF_PRESET: &str = include_str!("../presets/six-dof.toml");
-
-/// [`SIX_DOF_PRESET`], parsed once: each table is a complete [`CueingConfig`] (a test checks it),
-/// read as it is (no merge onto any other default); its washout prior's washout is its channel's.
+/// [`SIX_DOF_PRESET`](crate::config::SIX_DOF_PRESET): its channel tables ([`crate::config::six_dof_channel_presets`]) with the
+/// box limits, the default leg settings and the midsize hexapod, built once.
 fn six_dof_preset() -> &'static SixDofConfig {
-    static PRESET: std::sync::LazyLock<SixDofConfig> = std::sync::LazyLock::new(|| {
-        // A preset is part of the crate, checked by its tests: not an input.
-        let fail = |e: &dyn std::fmt::Display| -> ! { panic!("presets/six-dof.toml: {e}") };
-        let mut root: toml::Table = toml::from_str(SIX_DOF_PRESET).unwrap_or_else(|e| fail(&e));
-        let channels = PerChannel::new(|c| {
-            let table = root
-                .remove(c.name())
-                .unwrap_or_else(|| fail(&format!("no [{c}]")));
-            let mut cfg: CueingConfig = table.try_into().unwrap_or_else(|e| fail(&e));
-            cfg.washout_prior.washout.channel = c;
-            cfg
-        });
-        SixDofConfig {
-            channels,
-            limits: LimitsMode::Box,
-            legs: LegsSettings::default(),
-            platform: GeometryPreset::Midsize,
-        }
+    static PRESET: std::sync::LazyLock<SixDofConfig> = std::sync::LazyLock::new(|| SixDofConfig {
+        channels: six_dof_channel_presets().clone(),
+        limits: LimitsMode::Box,
+        legs: LegsSettings::default(),
+        platform: GeometryPreset::Midsize,
     });
     &PRESET
 }
@@ -501,16 +484,6 @@ fn six_dof_preset() -> &'static SixDofConfig {
 /// The shipped default configuration of one channel: its table of [`SixDofConfig::default`].
 pub fn channel_default(channel: Channel) -> CueingConfig {
     six_dof_preset().get(channel).clone()
-}
-
-/// The platform of `channel` in the shipped 6-DoF default ([`channel_default`]'s platform part,
-/// [`crate::PlatformConfig`]), without the MPC's planning options in its limits (no tilt split,
-/// no planning margin): the closed loop of that channel's washout.
-pub fn channel_platform(channel: Channel) -> crate::config::PlatformConfig {
-    let mut p = channel_default(channel).platform();
-    p.limits.tilt_rate_max = None;
-    p.limits.plan_margin = 0.0;
-    p
 }
 
 impl SixDofConfig {

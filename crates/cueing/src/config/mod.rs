@@ -27,7 +27,7 @@ pub use washout::{
     TranslationalHighPass, ValidatedWashout, WashoutConfig, WashoutPriorConfig,
 };
 
-use crate::channel::Channel;
+use crate::channel::{Channel, PerChannel};
 use crate::error::{CueingError, field_err, num};
 use crate::plausibility::Plausibility;
 use serde::{Deserialize, Serialize};
@@ -433,6 +433,39 @@ pub const DEFAULT_PRESET: &str = include_str!("../../presets/default.toml");
 /// The paper's controller, `presets/paper.toml` ([`CueingConfig::paper`]).
 pub const PAPER_PRESET: &str = include_str!("../../presets/paper.toml");
 
+/// The 6-DoF default, `presets/six-dof.toml` ([`crate::sixdof::SixDofConfig::default`]).
+pub const SIX_DOF_PRESET: &str = include_str!("../../presets/six-dof.toml");
+
+/// The channel tables of [`SIX_DOF_PRESET`], parsed once: each table is a complete
+/// [`CueingConfig`] (a test checks it), read as it is (no merge onto any other default); its
+/// washout prior's washout is its channel's.
+pub(crate) fn six_dof_channel_presets() -> &'static PerChannel<CueingConfig> {
+    static PRESET: std::sync::LazyLock<PerChannel<CueingConfig>> = std::sync::LazyLock::new(|| {
+        // A preset is part of the crate, checked by its tests: not an input.
+        let fail = |e: &dyn std::fmt::Display| -> ! { panic!("presets/six-dof.toml: {e}") };
+        let mut root: toml::Table = toml::from_str(SIX_DOF_PRESET).unwrap_or_else(|e| fail(&e));
+        PerChannel::new(|c| {
+            let table = root
+                .remove(c.name())
+                .unwrap_or_else(|| fail(&format!("no [{c}]")));
+            let mut cfg: CueingConfig = table.try_into().unwrap_or_else(|e| fail(&e));
+            cfg.washout_prior.washout.channel = c;
+            cfg
+        })
+    });
+    &PRESET
+}
+
+/// The platform of `channel` in the shipped 6-DoF default ([`crate::sixdof::channel_default`]'s platform part,
+/// [`PlatformConfig`]), without the MPC's planning options in its limits (no tilt split,
+/// no planning margin): the closed loop of that channel's washout.
+pub fn channel_platform(channel: Channel) -> PlatformConfig {
+    let mut p = six_dof_channel_presets()[channel].platform();
+    p.limits.tilt_rate_max = None;
+    p.limits.plan_margin = 0.0;
+    p
+}
+
 /// A preset, parsed once. A preset gives every field (`tests/cueing/presets.rs` checks it), so reading
 /// it never calls the per-field defaults ([`mod@dflt`]) that read the longitudinal default.
 fn preset(name: &str, text: &str) -> CueingConfig {
@@ -665,12 +698,12 @@ impl PlatformConfig {
     }
 
     /// The preset platform of `channel`: [`PlatformConfig::longitudinal`] for the longitudinal
-    /// channel alone, the 6-DoF default's platform ([`crate::sixdof::channel_platform`]) for the
+    /// channel alone, the 6-DoF default's platform ([`channel_platform`]) for the
     /// others.
     pub fn preset(channel: Channel) -> Self {
         match channel {
             Channel::Longitudinal => Self::longitudinal(),
-            c => crate::sixdof::channel_platform(c),
+            c => channel_platform(c),
         }
     }
 }

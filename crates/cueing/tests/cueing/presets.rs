@@ -8,9 +8,10 @@
 //! 2.3e-12 inside their bounds). The longitudinal default is the only configuration behind
 //! `CueingConfig::default()`: the 6-DoF channels and the washout's platform do not read it.
 
+use mca_cueing::config::SIX_DOF_PRESET;
 use mca_cueing::config::WashoutPriorConfig;
 use mca_cueing::config::{DEFAULT_PRESET, PAPER_PRESET};
-use mca_cueing::sixdof::{MIDSIZE_BOX, MIDSIZE_RATES, SIX_DOF_PRESET, SixDofConfig};
+use mca_cueing::sixdof::{MIDSIZE_BOX, MIDSIZE_RATES, SixDofConfig};
 use mca_cueing::{
     Channel, CueingConfig, Limits, PlatformConfig, ReferenceMode, Scaling, Scenario, SolverKind,
     VestibularConfig, Weights, simulate,
