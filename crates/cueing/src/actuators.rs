@@ -16,7 +16,6 @@
 //! boxes, so every leg can stop inside its stroke without exceeding its speed or acceleration
 //! limit.
 
-use crate::config::Limits;
 use crate::error::field_err;
 use crate::error::{CueingError, num};
 use mca_hexapod::{
@@ -49,42 +48,6 @@ pub struct AxisLimit {
     pub bound: Bound,
     /// Its value.
     pub value: f64,
-}
-
-/// The limits of one channel's configuration on the hexapod's axes (`prefix` is put before the
-/// field names, e.g. `"lateral."`).
-pub fn channel_limits(channel: crate::Channel, limits: &Limits, prefix: &str) -> Vec<AxisLimit> {
-    let (t, r) = channel.hexapod_axes();
-    let mut out = Vec::with_capacity(6);
-    let mut push = |axis: Option<Axis>, fields: [(&str, Bound, f64); 3]| {
-        if let Some(axis) = axis {
-            for (f, bound, value) in fields {
-                out.push(AxisLimit {
-                    field: format!("{prefix}limits.{f}"),
-                    axis,
-                    bound,
-                    value,
-                });
-            }
-        }
-    };
-    push(
-        t,
-        [
-            ("x_max", Bound::Position, limits.x_max),
-            ("v_max", Bound::Velocity, limits.v_max),
-            ("a_max", Bound::Acceleration, limits.a_max),
-        ],
-    );
-    push(
-        r,
-        [
-            ("theta_max", Bound::Position, limits.theta_max),
-            ("w_max", Bound::Velocity, limits.w_max),
-            ("alpha_max", Bound::Acceleration, limits.alpha_max),
-        ],
-    );
-    out
 }
 
 /// The limits of a position box `half_widths` (order `x, y, z, roll, pitch, yaw`) with one

@@ -778,7 +778,7 @@ impl SixDofConfig {
         // above, with the message that names them).
         let mut all = Vec::with_capacity(24);
         for (c, v) in Channel::ALL.iter().zip(&channels) {
-            all.extend(crate::actuators::channel_limits(
+            all.extend(crate::config::channel_limits(
                 *c,
                 v.limits(),
                 &format!("{c}."),
@@ -789,7 +789,7 @@ impl SixDofConfig {
             Channel::ALL
                 .iter()
                 .flat_map(|c| {
-                    crate::actuators::channel_limits(*c, &defaults.get(*c).limits, &format!("{c}."))
+                    crate::config::channel_limits(*c, &defaults.get(*c).limits, &format!("{c}."))
                 })
                 .collect()
         };
@@ -845,7 +845,7 @@ impl SixDofConfig {
         let dt = first.dt();
         let mut all = Vec::with_capacity(24);
         for (c, v) in Channel::ALL.iter().zip(&channels) {
-            all.extend(crate::actuators::channel_limits(
+            all.extend(crate::config::channel_limits(
                 *c,
                 v.limits(),
                 &format!("{c}."),

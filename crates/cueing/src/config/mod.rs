@@ -27,9 +27,11 @@ pub use washout::{
     TranslationalHighPass, ValidatedWashout, WashoutConfig, WashoutPriorConfig,
 };
 
+use crate::actuators::{AxisLimit, Bound};
 use crate::channel::{Channel, PerChannel};
 use crate::error::{CueingError, field_err, num};
 use crate::plausibility::Plausibility;
+use mca_hexapod::Axis;
 use serde::{Deserialize, Serialize};
 
 /// How the future reference over the prediction horizon is formed (docs/model.md §4).
@@ -1163,6 +1165,42 @@ impl PlatformConfig {
     }
 }
 
+/// The limits of one channel's configuration on the hexapod's axes (`prefix` is put before the
+/// field names, e.g. `"lateral."`).
+pub fn channel_limits(channel: Channel, limits: &Limits, prefix: &str) -> Vec<AxisLimit> {
+    let (t, r) = channel.hexapod_axes();
+    let mut out = Vec::with_capacity(6);
+    let mut push = |axis: Option<Axis>, fields: [(&str, Bound, f64); 3]| {
+        if let Some(axis) = axis {
+            for (f, bound, value) in fields {
+                out.push(AxisLimit {
+                    field: format!("{prefix}limits.{f}"),
+                    axis,
+                    bound,
+                    value,
+                });
+            }
+        }
+    };
+    push(
+        t,
+        [
+            ("x_max", Bound::Position, limits.x_max),
+            ("v_max", Bound::Velocity, limits.v_max),
+            ("a_max", Bound::Acceleration, limits.a_max),
+        ],
+    );
+    push(
+        r,
+        [
+            ("theta_max", Bound::Position, limits.theta_max),
+            ("w_max", Bound::Velocity, limits.w_max),
+            ("alpha_max", Bound::Acceleration, limits.alpha_max),
+        ],
+    );
+    out
+}
+
 impl ValidatedPlatform {
     /// Certify the channel's position, rate and acceleration limits against the legs of
     /// `geometry` ([`crate::actuators::certify`]; the message of a refusal cites the channel's
@@ -1173,12 +1211,10 @@ impl ValidatedPlatform {
         geometry_name: &str,
     ) -> Result<(), CueingError> {
         let channel = self.inner.channel;
-        let presets = || {
-            crate::actuators::channel_limits(channel, &PlatformConfig::preset(channel).limits, "")
-        };
+        let presets = || channel_limits(channel, &PlatformConfig::preset(channel).limits, "");
         crate::actuators::certify(
             geometry,
-            &crate::actuators::channel_limits(channel, &self.inner.limits, ""),
+            &channel_limits(channel, &self.inner.limits, ""),
             presets,
             self.inner.dt,
             geometry_name,
