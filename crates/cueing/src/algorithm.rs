@@ -8,6 +8,7 @@ use crate::channel::Channel;
 use crate::error::CueingError;
 use crate::motion::MotionCommand;
 use crate::scenario::VehicleSample;
+use mca_mpc::Reference;
 use serde::{Deserialize, Serialize};
 
 /// Which cueing algorithm: the MPC-based MCA ([`crate::MpcCueing`]) or the classical washout
@@ -98,9 +99,10 @@ pub trait CueingAlgorithm {
         }
     }
 
-    /// The MPC controller this algorithm is or wraps (`None` by default): the 6-DoF coupled QP
-    /// ([`crate::legs`]) steps the channel MPCs through it.
-    fn mpc_cueing_mut(&mut self) -> Option<&mut crate::controller::MpcCueing> {
+    /// The split step this algorithm offers a coupled QP ([`CoupledStep`]; `None` by default):
+    /// the MPC's ([`crate::MpcCueing`]), through which the 6-DoF coupled QP ([`crate::legs`])
+    /// steps the channel MPCs.
+    fn coupled_step_mut(&mut self) -> Option<&mut dyn CoupledStep> {
         None
     }
 
@@ -136,6 +138,41 @@ pub trait CueingAlgorithm {
     }
 }
 
+/// A solved first move for [`crate::MpcCueing::finish`] and [`CoupledStep::propose_move`]: `Δu(k)` (length of the MPC's inputs) and
+/// what the solver reported.
+#[derive(Clone, Copy, Debug)]
+pub struct SolvedMove<'a> {
+    /// The first move `Δu(k)`.
+    pub du: &'a [f64],
+    /// Whether the softened QP gave it (counted as an infeasible step).
+    pub soft: bool,
+    /// Solver iterations.
+    pub iterations: usize,
+    /// Largest output slack of the softened solution (0 for a hard solution).
+    pub max_slack: f64,
+}
+
+/// A channel controller whose step a caller can split around its own solve of the controller's
+/// QP: the 6-DoF coupled QP ([`crate::legs`]) prepares every channel, stacks their QPs with the
+/// leg rows, solves once and hands each channel its first move. The MPC ([`crate::MpcCueing`])
+/// is one ([`CueingAlgorithm::coupled_step_mut`]); the caller commits the proposed commands with
+/// [`CueingAlgorithm::commit`].
+pub trait CoupledStep {
+    /// Check the sample and set up this step's QP (the MPC: [`crate::MpcCueing::prepare`]).
+    ///
+    /// # Errors
+    /// A bad sample, a preview beyond the recording.
+    fn prepare(&mut self, sample: &VehicleSample) -> Result<(), CueingError>;
+
+    /// The QP of the prepared step: the plant state, the previous input, the reference over
+    /// the horizon and the input targets, if any ([`crate::MpcCueing::qp_data`]).
+    fn qp_data(&self) -> (&[f64], &[f64], Reference<'_>, Option<&[f64]>);
+
+    /// The command for the solved first move (`None`: no solution), through the controller's
+    /// safety envelope, without committing it ([`crate::MpcCueing::propose_move`]).
+    fn propose_move(&mut self, solved: Option<SolvedMove<'_>>) -> PlatformCommand;
+}
+
 /// The error of [`CueingAlgorithm::propose`] and [`CueingAlgorithm::commit`] by default.
 fn unsupervised(name: &str) -> CueingError {
     crate::error::field_err(
@@ -159,8 +196,8 @@ impl<T: CueingAlgorithm + ?Sized> CueingAlgorithm for Box<T> {
     fn diagnostics(&self) -> StepDiagnostics {
         (**self).diagnostics()
     }
-    fn mpc_cueing_mut(&mut self) -> Option<&mut crate::controller::MpcCueing> {
-        (**self).mpc_cueing_mut()
+    fn coupled_step_mut(&mut self) -> Option<&mut dyn CoupledStep> {
+        (**self).coupled_step_mut()
     }
     fn propose(&mut self, sample: &VehicleSample) -> Result<PlatformCommand, CueingError> {
         (**self).propose(sample)
@@ -187,8 +224,8 @@ impl<T: CueingAlgorithm + ?Sized> CueingAlgorithm for &mut T {
     fn diagnostics(&self) -> StepDiagnostics {
         (**self).diagnostics()
     }
-    fn mpc_cueing_mut(&mut self) -> Option<&mut crate::controller::MpcCueing> {
-        (**self).mpc_cueing_mut()
+    fn coupled_step_mut(&mut self) -> Option<&mut dyn CoupledStep> {
+        (**self).coupled_step_mut()
     }
     fn propose(&mut self, sample: &VehicleSample) -> Result<PlatformCommand, CueingError> {
         (**self).propose(sample)

@@ -23,7 +23,9 @@
 //!
 //! `H` and `A` are built once per horizon; a step allocates nothing.
 
-use crate::algorithm::{CueingAlgorithm, PlatformCommand, StepDiagnostics};
+use crate::algorithm::{
+    CoupledStep, CueingAlgorithm, PlatformCommand, SolvedMove, StepDiagnostics,
+};
 use crate::config::{Limits, ReferenceMode, SolverKind, ValidatedConfig};
 use crate::envelope::Envelope;
 use crate::error::CueingError;
@@ -128,20 +130,6 @@ fn own_weights_and_bounds(cfg: &ValidatedConfig) -> (Weights, Bounds) {
         }
     };
     (weights, bounds)
-}
-
-/// A solved first move for [`MpcCueing::finish`]: `Δu(k)` (length of the MPC's inputs) and
-/// what the solver reported.
-#[derive(Clone, Copy, Debug)]
-pub struct SolvedMove<'a> {
-    /// The first move `Δu(k)`.
-    pub du: &'a [f64],
-    /// Whether the softened QP gave it (counted as an infeasible step).
-    pub soft: bool,
-    /// Solver iterations.
-    pub iterations: usize,
-    /// Largest output slack of the softened solution (0 for a hard solution).
-    pub max_slack: f64,
 }
 
 /// The reference of a prepared step in `r_traj`: all of it as a trajectory, or its first `ny`
@@ -916,7 +904,23 @@ impl CueingAlgorithm for MpcCueing {
         self.last
     }
 
-    fn mpc_cueing_mut(&mut self) -> Option<&mut MpcCueing> {
+    fn coupled_step_mut(&mut self) -> Option<&mut dyn CoupledStep> {
         Some(self)
+    }
+}
+
+/// The MPC's split step ([`MpcCueing::prepare`], [`MpcCueing::qp_data`],
+/// [`MpcCueing::propose_move`]) for the 6-DoF coupled QP.
+impl CoupledStep for MpcCueing {
+    fn prepare(&mut self, sample: &VehicleSample) -> Result<(), CueingError> {
+        MpcCueing::prepare(self, sample)
+    }
+
+    fn qp_data(&self) -> (&[f64], &[f64], Reference<'_>, Option<&[f64]>) {
+        MpcCueing::qp_data(self)
+    }
+
+    fn propose_move(&mut self, solved: Option<SolvedMove<'_>>) -> PlatformCommand {
+        MpcCueing::propose_move(self, solved)
     }
 }

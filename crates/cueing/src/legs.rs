@@ -28,10 +28,10 @@
 //! and the exact check of every commanded pose by [`crate::sixdof::SixDof::step`] keep the
 //! last word.
 
-use crate::algorithm::CueingAlgorithm;
+use crate::algorithm::{CoupledStep, CueingAlgorithm, SolvedMove};
 use crate::channel::Channel;
 use crate::config::ValidatedConfig;
-use crate::controller::{MpcCueing, SolvedMove, mpc_weights_and_bounds};
+use crate::controller::mpc_weights_and_bounds;
 use crate::error::CueingError;
 use crate::motion::{MotionCommand, MotionSample};
 use crate::plant::{McaPlant, Y_THETA, Y_X};
@@ -501,7 +501,7 @@ impl LegsCoupler {
     /// One coupled step of four channel MPCs: prepares each channel, solves the stacked QP
     /// with the leg rows linearised along the previous plan, checks the plan by exact inverse
     /// kinematics (re-solving or falling back, module docs) and proposes each channel's move
-    /// ([`MpcCueing::propose_move`]: the caller commits them, [`MpcCueing::commit_move`], as
+    /// ([`MpcCueing::propose_move`](crate::MpcCueing::propose_move): the caller commits them, [`MpcCueing::commit_move`](crate::MpcCueing::commit_move), as
     /// the leg-space envelope of [`crate::sixdof::SixDof::step`] does). `pos`, `vel` are the
     /// body-frame pose `[x, y, z, φ, θ, ψ]` and the translational speeds at `t_k`. Writes the
     /// proposed channel commands into `out[c]` (channel frame).
@@ -721,8 +721,8 @@ fn leg_rows(n_yc: usize) -> std::ops::Range<usize> {
 }
 
 /// The MPC of a channel algorithm.
-fn mpc_of<A: CueingAlgorithm>(algo: &mut A) -> Result<&mut MpcCueing, CueingError> {
-    algo.mpc_cueing_mut().ok_or_else(|| {
+fn mpc_of<A: CueingAlgorithm>(algo: &mut A) -> Result<&mut dyn CoupledStep, CueingError> {
+    algo.coupled_step_mut().ok_or_else(|| {
         crate::error::field_err(
             "limits",
             "legs",

@@ -980,7 +980,7 @@ impl ValidatedSixDof {
     /// The 6-DoF algorithm of four channel algorithms (in [`Channel::ALL`] order) on this
     /// configuration's platform: its `dt`, geometry and box ([`SixDof::new`]). With
     /// `limits = "legs"` and an MPC on every channel
-    /// ([`CueingAlgorithm::mpc_cueing_mut`]), the channels are stepped through one coupled QP
+    /// ([`CueingAlgorithm::coupled_step_mut`]), the channels are stepped through one coupled QP
     /// with the leg rows ([`LegsCoupler`]); other algorithms (the washout) run as with the box,
     /// inside each axis's own limits.
     pub fn platform<A: CueingAlgorithm>(
@@ -989,7 +989,7 @@ impl ValidatedSixDof {
         mut channels: [A; 4],
     ) -> Result<SixDof<A>, CueingError> {
         let coupled = self.limits == LimitsMode::Legs
-            && channels.iter_mut().all(|a| a.mpc_cueing_mut().is_some());
+            && channels.iter_mut().all(|a| a.coupled_step_mut().is_some());
         let mut six = SixDof::new(
             name,
             channels,
