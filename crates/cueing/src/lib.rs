@@ -19,17 +19,18 @@
 //! * [`MpcCueing`]: the receding-horizon controller, cost eq. 10 / 13
 //!   `J = (R_ref − Y)ᵀQ(R_ref − Y) + UᵀSU + ΔUᵀRΔU`, constraints eq. 14 with Table I's limits,
 //!   a softened fallback when infeasible; implements [`CueingAlgorithm`].
-//! * [`mod@envelope`]: what keeps a person safe whatever comes in — the plausibility guard on
-//!   every vehicle sample and the safety envelope on every command (stoppability: the platform
-//!   can always brake to rest inside its limits), applied by the MPC and the washout alike.
+//! * [`mod@plausibility`], [`mod@envelope`]: what keeps a person safe whatever comes in — the
+//!   plausibility guard on every vehicle sample and the safety envelope on every command
+//!   (stoppability: the platform can always brake to rest inside its limits), applied by the
+//!   MPC and the washout alike.
 //! * [`mod@channel`], [`mod@motion`], [`mod@sixdof`], [`mod@lap`]: six degrees of freedom
 //!   (`docs/six-dof.md`) — the longitudinal, lateral, vertical and yaw channels, each
 //!   the controller above in its channel frame (`f = a + g_c ρ`: `f_x = a_x + gθ`,
 //!   `f_y = a_y − gφ`, `f_z + g = a_z`), 6-DoF samples and recordings, the 6-DoF runner with the
 //!   pose checked by the hexapod's inverse kinematics at every step inside per-channel limits
 //!   certified against the leg strokes, and the built-in lap and drive library.
-//! * [`ClosedLoop`] / [`simulate`] / [`run_closed_loop`]: the offline runner for any
-//!   [`CueingAlgorithm`]; [`Metrics`]: RMSE and correlation of the sensations (Table IV), workspace
+//! * [`ClosedLoop`] / [`simulate`] / [`run_closed_loop`] / [`simulate_washout`]: the offline
+//!   runner for any [`CueingAlgorithm`], which records a [`Trajectory`] ([`mod@trajectory`]); [`Metrics`]: RMSE and correlation of the sensations (Table IV), workspace
 //!   use ([`metrics::workspace_violation`], the one workspace rule), threshold time, per-step timing.
 //! * [`mod@report`]: the typed `metrics.json` of a run; [`mod@summary`]: the printed summary of a
 //!   6-DoF run; [`mod@sixdof_bench`]: the timed 6-DoF runs and the 6-DoF bench (its typed row).

@@ -2,7 +2,7 @@
 //!
 //! With `washout_prior.lambda = λ > 0` ([`crate::CueingConfig::washout_prior`]) the MPC's cost
 //! gains a term that pulls the planned inputs towards what a classical washout
-//! ([`crate::washout`], any [`WashoutConfig`]) would command on the same samples:
+//! ([`crate::washout`], any [`WashoutConfig`](crate::config::WashoutConfig)) would command on the same samples:
 //!
 //! ```text
 //! J_λ = J + λ Σ_{j=0}^{Nc−1} ‖u_{k+j} − u^wo_{k+j}‖²_{S_p},     S_p = diag(1/a_max², 1/w_max²[, 1/w_max²])
