@@ -20,18 +20,24 @@
 //! assert!(bad.validate().is_err());
 //! ```
 
+mod platform;
 mod washout;
+mod weights;
+
+pub use platform::{
+    ACTUATOR_RATES, CanalPreset, Limits, MAX_SCALING, OtolithPreset, PlatformConfig, Scaling,
+    ValidatedPlatform, VestibularConfig, channel_limits, channel_platform,
+};
+pub use weights::{MAX_WEIGHT, Weights};
 
 pub use washout::{
     DEFAULT_TILT_RATE_MAX, InputLimits, MAX_LAMBDA, RotationalHighPass, TiltCoordination,
     TranslationalHighPass, ValidatedWashout, WashoutConfig, WashoutPriorConfig,
 };
 
-use crate::actuators::{AxisLimit, Bound};
 use crate::channel::{Channel, PerChannel};
-use crate::error::{CueingError, field_err, num};
+use crate::error::{CueingError, field_err};
 use crate::plausibility::Plausibility;
-use mca_hexapod::Axis;
 use serde::{Deserialize, Serialize};
 
 /// How the future reference over the prediction horizon is formed (docs/model.md §4).
@@ -115,114 +121,6 @@ impl ReferenceMode {
 /// solver choice of `mca-mpc`, which owns the solvers.
 pub use mca_mpc::SolverKind;
 
-/// Otolith model preset (vestibular crate; each preset cites its source there).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
-#[serde(rename_all = "kebab-case")]
-pub enum OtolithPreset {
-    /// The paper's eq. 15.a: `K = 0.4, τL = 5.3, τs = 0.016, τa = 13.2` (default).
-    #[default]
-    Paper,
-    /// Young & Meiry (1968): as the paper but `τs = 0.66 s`.
-    YoungMeiry,
-    /// Telban & Cardullo (2005), values as commonly quoted (unverified).
-    TelbanCardullo,
-}
-
-/// Semicircular-canal model preset (vestibular crate).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
-#[serde(rename_all = "kebab-case")]
-pub enum CanalPreset {
-    /// The paper's eq. 15.b: `τ1 = 5.3, τa = 30` (default).
-    #[default]
-    Paper,
-    /// Reid & Nahon (1985) three-pole pitch canal: `τL = 5.3, τs = 0.1, τa = 30`.
-    ReidNahon,
-    /// Telban & Cardullo (2005) with a lead term, values as commonly quoted (unverified).
-    TelbanCardullo,
-}
-
-/// Which vestibular models the plant and the reference use.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
-#[serde(deny_unknown_fields, default)]
-pub struct VestibularConfig {
-    /// Otolith preset: `"paper"` (default), `"young-meiry"`, `"telban-cardullo"`.
-    pub otolith: OtolithPreset,
-    /// Canal preset: `"paper"` (default), `"reid-nahon"`, `"telban-cardullo"`.
-    pub canal: CanalPreset,
-}
-
-/// Pre-scaling of the vehicle signals before the vestibular models (paper §IV: 0.2
-/// translational, 0.5 rotational).
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct Scaling {
-    /// Factor on the vehicle specific force `a_x + g θ` (default 0.2).
-    pub translational: f64,
-    /// Factor on the vehicle pitch rate (default 0.5).
-    pub rotational: f64,
-}
-
-impl Default for Scaling {
-    fn default() -> Self {
-        Self {
-            translational: 0.2,
-            rotational: 0.5,
-        }
-    }
-}
-
-/// Workspace limits of the platform's longitudinal channel (paper Table I). All are symmetric
-/// bounds `|·| ≤ max`.
-///
-/// A field missing from a `[limits]` table takes the longitudinal default's
-/// ([`CueingConfig::default`], `presets/default.toml`).
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct Limits {
-    /// Surge displacement `|x|` (m). Table I: 0.15.
-    #[serde(default = "dflt::limits_x_max")]
-    pub x_max: f64,
-    /// Surge velocity `|v|` (m/s). Table I: 15 (beyond any hexapod's legs; the presets take
-    /// [`ACTUATOR_RATES`]).
-    #[serde(default = "dflt::limits_v_max")]
-    pub v_max: f64,
-    /// Surge acceleration command `|a_x|` (m/s²). Table I: 35.
-    #[serde(default = "dflt::limits_a_max")]
-    pub a_max: f64,
-    /// Pitch angle `|θ|` (rad). Table I: 0.1047 (6°).
-    #[serde(default = "dflt::limits_theta_max")]
-    pub theta_max: f64,
-    /// Pitch-rate command `|ω_θ|` (rad/s). Table I: 2.35.
-    #[serde(default = "dflt::limits_w_max")]
-    pub w_max: f64,
-    /// Pitch acceleration `|Δω_θ|/dt` (rad/s²), enforced as an input-rate limit. Table I: 43.63.
-    #[serde(default = "dflt::limits_alpha_max")]
-    pub alpha_max: f64,
-    /// Optional surge jerk limit `|Δa_x|/dt` (m/s³), ≥ 1; absent = no limit (the paper has
-    /// none, nor has any preset).
-    #[serde(default)]
-    pub jerk_max: Option<f64>,
-    /// Optional **tilt-rate limit** (rad/s): perception-aware tilt. When set, the MPC splits the
-    /// platform pitch rate into a tilt-coordination input `ω_tilt`, bounded by
-    /// `|ω_tilt| ≤ tilt_rate_max` (set it below the 3.6 °/s pitch-rate perception threshold; the
-    /// classical washout's 3 °/s = 0.0524 rad/s is the usual choice), and a rotation input
-    /// `ω_rot` for the vehicle's own pitch; `|ω_tilt + ω_rot| ≤ w_max` and the pitch-acceleration
-    /// limit apply to the sum ([`crate::McaPlant::with_options`]). `"off"` in TOML (`None`) =
-    /// one pitch-rate input (the paper, [`Limits::paper`]). Read by the MPC alone.
-    #[serde(with = "tilt_rate_serde", default = "dflt::limits_tilt_rate_max")]
-    pub tilt_rate_max: Option<f64>,
-    /// Relative margin, in `[0, 0.1]`, by which the MPC *plans* inside the output limits `x_max`,
-    /// `v_max`, `theta_max` (its QP bounds are the limits × `(1 − plan_margin)`; the envelope and
-    /// the metrics still use the limits themselves). A plan that runs the surge up to `x_max` at
-    /// speed (a short horizon, or weights that make the stroke cheap) is inside the QP's
-    /// constraints at every sample but not stoppable by the envelope's exact test (which also
-    /// counts the braking distance between two samples), and the envelope then corrects the
-    /// command. The presets' 0.001 (0.15 mm of the 15 cm stroke); the paper's controller 0
-    /// ([`Limits::paper`], so that the study's tables stay as they are). Read by the MPC alone.
-    #[serde(default = "dflt::limits_plan_margin")]
-    pub plan_margin: f64,
-}
-
 /// An optional number in TOML whose absence has a keyword (TOML has no null, and a missing
 /// field takes the default, which may be `Some`): `keyword_option!(module, "field", "keyword")`.
 macro_rules! keyword_option {
@@ -268,167 +166,6 @@ keyword_option!(excess_above_serde, "excess_above", "off");
 // `transient_hz`: a cut-off frequency (Hz) or "off" (no frequency split).
 keyword_option!(transient_hz_serde, "transient_hz", "off");
 
-impl Limits {
-    /// Table I's positions (the hexapod crate's `CartesianLimits::TABLE_I_*`, the one source)
-    /// with the rates and accelerations of [`ACTUATOR_RATES`]: no jerk limit, no tilt split (the
-    /// paper's single pitch-rate input). Table I's own rates (15 m/s, 2.35 rad/s, 35 m/s²,
-    /// 43.63 rad/s²) are beyond the actuators of any hexapod of this size (the midsize legs'
-    /// 1 m/s: [`crate::actuators`] refuses them); the paper's controller never comes near the
-    /// certified ones (docs/cueing.md §6), so the study's tables are those of Table I.
-    pub fn paper() -> Self {
-        use mca_hexapod::CartesianLimits as T1;
-        let [v_max, w_max, a_max, alpha_max] = ACTUATOR_RATES;
-        Self {
-            x_max: T1::TABLE_I_X_POSITION,
-            v_max,
-            a_max,
-            theta_max: T1::TABLE_I_PITCH_POSITION,
-            w_max,
-            alpha_max,
-            jerk_max: None,
-            tilt_rate_max: None,
-            plan_margin: 0.0,
-        }
-    }
-}
-
-/// The rate and acceleration limits `[v_max, w_max, a_max, alpha_max]` (m/s, rad/s, m/s²,
-/// rad/s²) of [`Limits::paper`] and of the longitudinal presets: round values that, with Table I's
-/// positions, [`crate::actuators::certify`] proves keep the midsize hexapod's legs below their
-/// 1 m/s and 20 m/s² at every pose (the largest admissible values alone are about 1.65 m/s,
-/// 2.0 rad/s, 33 m/s² and 40 rad/s²).
-pub const ACTUATOR_RATES: [f64; 4] = [1.0, 1.0, 15.0, 26.0];
-
-/// The limits of the longitudinal default ([`CueingConfig::default`]): Table I
-/// ([`Limits::paper`]) with its MPC's tuned tilt-rate limit and planning margin.
-impl Default for Limits {
-    fn default() -> Self {
-        default_preset().limits
-    }
-}
-
-/// Weights of the MPC cost (paper eq. 10): `Q` on the outputs, `S` on the inputs, `R` on the
-/// input increments, plus the penalty on the slack of softened output constraints.
-///
-/// A field missing from a `[weights]` table takes the longitudinal default's
-/// ([`CueingConfig::default`], `presets/default.toml`).
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct Weights {
-    /// `Q` on the sensed specific-force error `f̂ − f̂_ref` ((m/s²)⁻²).
-    #[serde(default = "dflt::weights_f_hat")]
-    pub f_hat: f64,
-    /// `Q` on the sensed pitch-rate error `ω̂ − ω̂_ref` ((rad/s)⁻²).
-    #[serde(default = "dflt::weights_w_hat")]
-    pub w_hat: f64,
-    /// `Q` on the platform surge `x` (washout to 0).
-    #[serde(default = "dflt::weights_x")]
-    pub x: f64,
-    /// `Q` on the platform surge velocity `v` (washout to 0).
-    #[serde(default = "dflt::weights_v")]
-    pub v: f64,
-    /// `Q` on the platform pitch `θ` (washout to 0).
-    #[serde(default = "dflt::weights_theta")]
-    pub theta: f64,
-    /// `S` on the surge-acceleration input `a_x`.
-    #[serde(default = "dflt::weights_a_x")]
-    pub a_x: f64,
-    /// `S` on the pitch-rate input `ω_θ`.
-    #[serde(default = "dflt::weights_w_pitch")]
-    pub w_pitch: f64,
-    /// `R` on the surge-acceleration increment `Δa_x`.
-    #[serde(default = "dflt::weights_da_x")]
-    pub da_x: f64,
-    /// `R` on the pitch-rate increment `Δω_θ`.
-    #[serde(default = "dflt::weights_dw_pitch")]
-    pub dw_pitch: f64,
-    /// Penalty on the slack of the output constraints when they have to be softened (used
-    /// only when the hard-constrained QP is infeasible).
-    #[serde(default = "dflt::weights_slack")]
-    pub slack: f64,
-    /// `S` on the tilt-coordination input `ω_tilt` (only with `limits.tilt_rate_max`; then
-    /// `w_pitch` and `dw_pitch` weigh the rotation input `ω_rot`). Paper 0 ([`Weights::paper`]).
-    #[serde(default = "dflt::weights_w_tilt")]
-    pub w_tilt: f64,
-    /// `R` on the tilt-rate increment `Δω_tilt` (only with `limits.tilt_rate_max`). Paper 1.
-    #[serde(default = "dflt::weights_dw_tilt")]
-    pub dw_tilt: f64,
-    /// `Q` on the rotation input's deviation from the scaled vehicle pitch rate,
-    /// `ω_rot − s_r·ω^veh` (only with `limits.tilt_rate_max`): the rotation input is there to
-    /// reproduce the vehicle's own pitch, not to tilt. Paper 0.
-    #[serde(default = "dflt::weights_w_rot")]
-    pub w_rot: f64,
-}
-
-impl Weights {
-    /// Every weight finite and ≥ 0 (the slack's > 0), and the QP strictly convex: each input's
-    /// weight or its move's weight positive (the tilt rate's when `tilt_rate_limited`, the tilt
-    /// split's input).
-    pub(crate) fn validate(&self, tilt_rate_limited: bool) -> Result<(), CueingError> {
-        let w = self;
-        for (f, v) in [
-            ("weights.f_hat", w.f_hat),
-            ("weights.w_hat", w.w_hat),
-            ("weights.x", w.x),
-            ("weights.v", w.v),
-            ("weights.theta", w.theta),
-            ("weights.a_x", w.a_x),
-            ("weights.w_pitch", w.w_pitch),
-            ("weights.da_x", w.da_x),
-            ("weights.dw_pitch", w.dw_pitch),
-            ("weights.w_tilt", w.w_tilt),
-            ("weights.dw_tilt", w.dw_tilt),
-            ("weights.w_rot", w.w_rot),
-        ] {
-            nonneg(f, v)?;
-        }
-        if tilt_rate_limited && w.dw_tilt + w.w_tilt <= 0.0 {
-            return Err(field_err(
-                "weights.dw_tilt",
-                w.dw_tilt,
-                "weights.dw_tilt and weights.w_tilt cannot both be 0 (the QP must be strictly convex)",
-            ));
-        }
-        if !(w.slack.is_finite() && w.slack > 0.0 && w.slack <= MAX_WEIGHT) {
-            return Err(field_err(
-                "weights.slack",
-                w.slack,
-                &format!("must be finite and in (0, {MAX_WEIGHT:e}]"),
-            ));
-        }
-        if w.da_x + w.a_x <= 0.0 {
-            return Err(field_err(
-                "weights.da_x",
-                w.da_x,
-                "weights.da_x and weights.a_x cannot both be 0 (the QP must be strictly convex)",
-            ));
-        }
-        if w.dw_pitch + w.w_pitch <= 0.0 {
-            return Err(field_err(
-                "weights.dw_pitch",
-                w.dw_pitch,
-                "weights.dw_pitch and weights.w_pitch cannot both be 0 (the QP must be strictly convex)",
-            ));
-        }
-        Ok(())
-    }
-
-    /// The fixed weights of the paper's study (`mca study`, Tables III/IV; the paper tuned its
-    /// weights by trial and error and gives none, so these are ours, kept unchanged so that the
-    /// study's tables stay comparable). No tilt split.
-    pub fn paper() -> Self {
-        paper_preset().weights
-    }
-}
-
-/// The tuned weights of the longitudinal default ([`CueingConfig::default`]): the fidelity
-/// tuning of docs/fidelity.md §2 on library v2's training drives.
-impl Default for Weights {
-    fn default() -> Self {
-        default_preset().weights
-    }
-}
-
 /// The longitudinal default, `presets/default.toml` ([`CueingConfig::default`]).
 pub const DEFAULT_PRESET: &str = include_str!("../../presets/default.toml");
 
@@ -456,16 +193,6 @@ pub(crate) fn six_dof_channel_presets() -> &'static PerChannel<CueingConfig> {
         })
     });
     &PRESET
-}
-
-/// The platform of `channel` in the shipped 6-DoF default ([`crate::sixdof::channel_default`]'s platform part,
-/// [`PlatformConfig`]), without the MPC's planning options in its limits (no tilt split,
-/// no planning margin): the closed loop of that channel's washout.
-pub fn channel_platform(channel: Channel) -> PlatformConfig {
-    let mut p = six_dof_channel_presets()[channel].platform();
-    p.limits.tilt_rate_max = None;
-    p.limits.plan_margin = 0.0;
-    p
 }
 
 /// A preset, parsed once. A preset gives every field (`tests/cueing/presets.rs` checks it), so reading
@@ -648,68 +375,6 @@ pub struct CueingConfig {
     pub washout_prior: WashoutPriorConfig,
 }
 
-/// The **platform** a controller drives, apart from any algorithm's settings: the channel, the
-/// sample time, the pre-scaling of the vehicle signals, the vestibular models, the workspace
-/// limits and the plausibility bounds of the vehicle samples. The closed loop
-/// ([`crate::ClosedLoop`]), the safety envelope, the metrics, the washout
-/// ([`crate::simulate_washout`]) and the OMCT read only these; an MPC configuration
-/// ([`CueingConfig`]) is a platform plus [`MpcSettings`] ([`CueingConfig::from_parts`]).
-///
-/// Two fields of [`Limits`] are the MPC's planning options carried in the `[limits]` table:
-/// `tilt_rate_max` (the MPC's tilt split) and `plan_margin`; nothing but the MPC reads them, and
-/// the platform presets ([`PlatformConfig::preset`]) leave them off (`None`, 0).
-#[derive(Clone, Debug, PartialEq, Serialize)]
-pub struct PlatformConfig {
-    /// The channel ([`CueingConfig::channel`]).
-    pub channel: Channel,
-    /// Sample time (s).
-    pub dt: f64,
-    /// Vehicle-signal pre-scaling.
-    pub scaling: Scaling,
-    /// Vestibular model presets.
-    pub vestibular: VestibularConfig,
-    /// Workspace limits.
-    pub limits: Limits,
-    /// Bounds of a physically plausible vehicle sample.
-    pub plausible: Plausibility,
-}
-
-/// The longitudinal-only platform ([`PlatformConfig::longitudinal`]).
-impl Default for PlatformConfig {
-    fn default() -> Self {
-        Self::longitudinal()
-    }
-}
-
-impl PlatformConfig {
-    /// The longitudinal-only platform: Table I's positions with the certified
-    /// [`ACTUATOR_RATES`] ([`Limits::paper`]: no jerk limit, no tilt split, no planning margin),
-    /// `dt = 0.01 s`, the paper's scaling, vestibular models and plausibility bounds. The closed
-    /// loop of the longitudinal washout ([`crate::simulate_washout`]) and the platform part of
-    /// the longitudinal presets ([`CueingConfig::default`], [`CueingConfig::paper`]; a test
-    /// checks they agree).
-    pub fn longitudinal() -> Self {
-        Self {
-            channel: Channel::Longitudinal,
-            dt: crate::scenario::DEFAULT_DT,
-            scaling: Scaling::default(),
-            vestibular: VestibularConfig::default(),
-            limits: Limits::paper(),
-            plausible: Plausibility::default(),
-        }
-    }
-
-    /// The preset platform of `channel`: [`PlatformConfig::longitudinal`] for the longitudinal
-    /// channel alone, the 6-DoF default's platform ([`channel_platform`]) for the
-    /// others.
-    pub fn preset(channel: Channel) -> Self {
-        match channel {
-            Channel::Longitudinal => Self::longitudinal(),
-            c => channel_platform(c),
-        }
-    }
-}
-
 /// The **MPC's settings**, apart from the platform ([`PlatformConfig`]): horizons, the reference
 /// predictor and its options, the QP backend, the cost weights and the washout prior. The fields
 /// mean what the [`CueingConfig`] fields of the same names mean.
@@ -853,12 +518,6 @@ pub struct ValidatedConfig {
     inner: CueingConfig,
 }
 
-/// A platform that passed [`PlatformConfig::validate`].
-#[derive(Clone, Debug, PartialEq)]
-pub struct ValidatedPlatform {
-    inner: PlatformConfig,
-}
-
 /// Parse TOML text into a configuration struct (unknown fields are an error naming the field).
 pub(crate) fn parse_toml<T: serde::de::DeserializeOwned>(text: &str) -> Result<T, CueingError> {
     toml::from_str(text).map_err(|e| CueingError::ConfigParse(e.to_string()))
@@ -874,37 +533,6 @@ pub(crate) fn read_toml<T: serde::de::DeserializeOwned>(
         CueingError::ConfigParse(m) => CueingError::ConfigParse(format!("{}: {m}", path.display())),
         e => e,
     })
-}
-
-fn positive(field: &str, v: f64) -> Result<(), CueingError> {
-    if v.is_finite() && v > 0.0 {
-        Ok(())
-    } else {
-        Err(field_err(
-            field,
-            v,
-            "must be finite and > 0 (a limit ≤ 0 excludes the neutral pose)",
-        ))
-    }
-}
-
-/// Largest accepted pre-scaling factor (`scaling.*`).
-pub const MAX_SCALING: f64 = 10.0;
-
-/// Largest accepted cost weight (`weights.*`): above it `H = 2(GᵀQG + R + TᵀST)` loses every digit
-/// of the smaller terms and its factorisation fails.
-pub const MAX_WEIGHT: f64 = 1e12;
-
-fn nonneg(field: &str, v: f64) -> Result<(), CueingError> {
-    if v.is_finite() && (0.0..=MAX_WEIGHT).contains(&v) {
-        Ok(())
-    } else {
-        Err(field_err(
-            field,
-            v,
-            &format!("weights must be finite and in [0, {MAX_WEIGHT:e}]"),
-        ))
-    }
 }
 
 impl CueingConfig {
@@ -1071,183 +699,6 @@ impl CueingConfig {
             }
         }
         Ok(())
-    }
-}
-
-impl PlatformConfig {
-    /// Check every field and certify the limits against the midsize hexapod
-    /// ([`PlatformConfig::validate_for`]); the error names the first bad field.
-    pub fn validate(&self) -> Result<ValidatedPlatform, CueingError> {
-        self.validate_for(&mca_hexapod::Geometry::midsize(), "midsize")
-    }
-
-    /// Check every field, and certify the channel's position, rate and acceleration limits
-    /// against the legs of `geometry` (called `geometry_name` in messages;
-    /// [`crate::actuators::certify`]): limits beyond what its actuators can do are refused,
-    /// naming the field and its largest admissible value.
-    pub fn validate_for(
-        &self,
-        geometry: &mca_hexapod::Geometry,
-        geometry_name: &str,
-    ) -> Result<ValidatedPlatform, CueingError> {
-        let v = self.validate_fields()?;
-        v.certify(geometry, geometry_name)?;
-        Ok(v)
-    }
-
-    /// Every check of [`PlatformConfig::validate_for`] but the certification against the legs.
-    pub(crate) fn validate_fields(&self) -> Result<ValidatedPlatform, CueingError> {
-        if !(self.dt.is_finite() && self.dt > 0.0 && self.dt <= 0.1) {
-            return Err(field_err("dt", self.dt, "must be in (0, 0.1] s"));
-        }
-        let s = &self.scaling;
-        for (f, v) in [
-            ("scaling.translational", s.translational),
-            ("scaling.rotational", s.rotational),
-        ] {
-            if !(v.is_finite() && (0.0..=MAX_SCALING).contains(&v)) {
-                return Err(field_err(
-                    f,
-                    v,
-                    &format!("must be in [0, {MAX_SCALING}] (a scale factor, 1 = full scale)"),
-                ));
-            }
-        }
-        let l = &self.limits;
-        positive("limits.x_max", l.x_max)?;
-        positive("limits.v_max", l.v_max)?;
-        positive("limits.a_max", l.a_max)?;
-        positive("limits.theta_max", l.theta_max)?;
-        positive("limits.w_max", l.w_max)?;
-        positive("limits.alpha_max", l.alpha_max)?;
-        if !(l.plan_margin.is_finite() && (0.0..=0.1).contains(&l.plan_margin)) {
-            return Err(field_err(
-                "limits.plan_margin",
-                l.plan_margin,
-                "must be in [0, 0.1] (a fraction of each limit)",
-            ));
-        }
-        if let Some(j) = l.jerk_max {
-            if !(j.is_finite() && j >= 1.0) {
-                return Err(field_err(
-                    "limits.jerk_max",
-                    j,
-                    "must be finite and ≥ 1 m/s³ (or absent: no jerk limit)",
-                ));
-            }
-        }
-        if l.theta_max >= std::f64::consts::FRAC_PI_2 {
-            return Err(field_err("limits.theta_max", l.theta_max, "must be < π/2"));
-        }
-        if let (Some(r), false) = (l.tilt_rate_max, self.channel.has_tilt()) {
-            return Err(field_err(
-                "limits.tilt_rate_max",
-                r,
-                &format!(
-                    "the {} channel has no tilt coordination: set it to \"off\"",
-                    self.channel
-                ),
-            ));
-        }
-        if let Some(r) = l.tilt_rate_max {
-            if !(r.is_finite() && r > 0.0 && r <= l.w_max) {
-                return Err(field_err(
-                    "limits.tilt_rate_max",
-                    r,
-                    &format!("must be finite, > 0 and ≤ limits.w_max = {}", num(l.w_max)),
-                ));
-            }
-        }
-        self.plausible.validate("plausible")?;
-        Ok(ValidatedPlatform {
-            inner: self.clone(),
-        })
-    }
-}
-
-/// The limits of one channel's configuration on the hexapod's axes (`prefix` is put before the
-/// field names, e.g. `"lateral."`).
-pub fn channel_limits(channel: Channel, limits: &Limits, prefix: &str) -> Vec<AxisLimit> {
-    let (t, r) = channel.hexapod_axes();
-    let mut out = Vec::with_capacity(6);
-    let mut push = |axis: Option<Axis>, fields: [(&str, Bound, f64); 3]| {
-        if let Some(axis) = axis {
-            for (f, bound, value) in fields {
-                out.push(AxisLimit {
-                    field: format!("{prefix}limits.{f}"),
-                    axis,
-                    bound,
-                    value,
-                });
-            }
-        }
-    };
-    push(
-        t,
-        [
-            ("x_max", Bound::Position, limits.x_max),
-            ("v_max", Bound::Velocity, limits.v_max),
-            ("a_max", Bound::Acceleration, limits.a_max),
-        ],
-    );
-    push(
-        r,
-        [
-            ("theta_max", Bound::Position, limits.theta_max),
-            ("w_max", Bound::Velocity, limits.w_max),
-            ("alpha_max", Bound::Acceleration, limits.alpha_max),
-        ],
-    );
-    out
-}
-
-impl ValidatedPlatform {
-    /// Certify the channel's position, rate and acceleration limits against the legs of
-    /// `geometry` ([`crate::actuators::certify`]; the message of a refusal cites the channel's
-    /// preset limits, [`PlatformConfig::preset`]).
-    fn certify(
-        &self,
-        geometry: &mca_hexapod::Geometry,
-        geometry_name: &str,
-    ) -> Result<(), CueingError> {
-        let channel = self.inner.channel;
-        let presets = || channel_limits(channel, &PlatformConfig::preset(channel).limits, "");
-        crate::actuators::certify(
-            geometry,
-            &channel_limits(channel, &self.inner.limits, ""),
-            presets,
-            self.inner.dt,
-            geometry_name,
-        )
-    }
-
-    /// The underlying platform.
-    pub fn config(&self) -> &PlatformConfig {
-        &self.inner
-    }
-    /// The channel it cues.
-    pub fn channel(&self) -> Channel {
-        self.inner.channel
-    }
-    /// Sample time (s).
-    pub fn dt(&self) -> f64 {
-        self.inner.dt
-    }
-    /// Workspace limits.
-    pub fn limits(&self) -> &Limits {
-        &self.inner.limits
-    }
-    /// Pre-scaling.
-    pub fn scaling(&self) -> &Scaling {
-        &self.inner.scaling
-    }
-    /// Vestibular presets.
-    pub fn vestibular(&self) -> &VestibularConfig {
-        &self.inner.vestibular
-    }
-    /// Plausibility bounds of the vehicle samples.
-    pub fn plausible(&self) -> &Plausibility {
-        &self.inner.plausible
     }
 }
 
