@@ -1,0 +1,633 @@
+//! Six-degree-of-freedom cueing: one controller per channel, one platform.
+//!
+//! ```text
+//! MotionSample ─► Channel::project ─► 4 × CueingAlgorithm (MPC or washout, channel frame)
+//!              ─► MotionCommand (body frame) ─► pose integration ─► hexapod IK check (counted)
+//! ```
+//!
+//! * **Channels.** The longitudinal (surge + pitch), lateral (sway + roll), vertical (heave) and
+//!   yaw channels ([`crate::channel`]) are cued independently, each by its own condensed QP (the
+//!   plant of each channel is the paper's, eq. 1–4 and 15, with the channel's per-axis vestibular
+//!   models and tilt gain). Small-angle decoupling: with `|φ|, |θ| ≤ 0.1 rad` the cross terms of the
+//!   gravity projection (`g·sinθ·cosφ` vs `gθ`) are below 0.5 % and are neglected, as in the
+//!   classical washout.
+//! * **Limits from the whole platform** ([`derive_box`], [`SixDofConfig::default`]). Axes that are
+//!   each inside their limit can together push a leg out of its stroke. The per-channel
+//!   position limits form a box `|q_k| ≤ h_k` about neutral that is **certified** against the
+//!   hexapod's leg strokes by [`mca_hexapod::Geometry::check_box`] (a branch-and-bound proof on a
+//!   Lipschitz bound of the inverse kinematics): every combination of positions inside the limits
+//!   keeps every leg inside its stroke. The default box is the largest certified box (with a
+//!   stroke margin) along a shape chosen by fidelity on training drives ([`BOX_SHAPE`], fractions
+//!   of Table I's 0.15 m and 0.1047 rad on each axis). [`SixDofConfig::validate`] re-checks the
+//!   box of any user configuration and rejects one that is not certified.
+//! * **Pose.** The commands are integrated exactly as the channel plants integrate them
+//!   (zero-order hold: `q ← q + v·dt + a·dt²/2`, `v ← v + a·dt`, `ρ ← ρ + ω·dt`) into the pose
+//!   `(x, y, z, φ, θ, ψ)` at `t_{k+1}`, converted to the hexapod's frame (`y` left, `z` up, yaw nose
+//!   left: [`Pose::from_body_axes`]) and checked by inverse kinematics at every step: leg lengths
+//!   outside the stroke and positions outside the channel limits are counted
+//!   ([`SixDofStep`], [`SixDofRun`]).
+//!
+//! ```
+//! use mca_cueing::sixdof::{SixDof, SixDofConfig};
+//! use mca_cueing::MotionScenario;
+//! let cfg = SixDofConfig::default().with_horizons(60, 3).validate()?;
+//! let drive = MotionScenario::builtin_lap(cfg.dt())?.truncated(300)?;
+//! let run = mca_cueing::sixdof::simulate(&cfg, &drive)?;
+//! assert_eq!((run.leg_violations, run.cartesian_violations), (0, 0));
+//! # Ok::<(), mca_cueing::CueingError>(())
+//! ```
+
+use crate::algorithm::{CueingAlgorithm, PlatformCommand, StepDiagnostics};
+use crate::channel::Channel;
+use crate::config::WashoutConfig;
+use crate::controller::MpcCueing;
+use crate::error::CueingError;
+use crate::metrics::Metrics;
+use crate::motion::{MotionCommand, MotionSample, MotionScenario};
+use crate::runner::{ClosedLoop, Step, StepObserver, Stepped};
+use crate::trajectory::Trajectory;
+use crate::washout::Washout;
+pub use mca_hexapod::GeometryPreset;
+use mca_hexapod::{Geometry, LegRateMonitor, LegRates, Pose};
+use std::time::Instant;
+
+mod config;
+mod limits;
+
+use config::per_channel;
+pub use config::{SixDofConfig, ValidatedSixDof, channel_default};
+pub use limits::{
+    BOX_SHAPE, MIDSIZE_BOX, MIDSIZE_DEFAULTS, MIDSIZE_RATES, PlatformDefaults, SIMONA_DEFAULTS,
+    SIX_DOF_VELOCITY, derive_box, derive_box_along, derive_rates,
+};
+
+pub use crate::actuators::STROKE_MARGIN;
+pub use crate::leg_envelope::{BrakingState, LegEnvelope, LegEnvelopeStats};
+pub use crate::legs::{
+    LEGS_ACCELERATION, LEGS_AXES, LegsCoupler, LegsSettings, LegsStats, LimitsMode,
+};
+
+/// What one 6-DoF step did besides its command.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct SixDofStep {
+    /// The pose `[x, y, z, φ, θ, ψ]` (body frame, m and rad) at `t_{k+1}`, after the command.
+    pub pose: [f64; 6],
+    /// The six actuator lengths (m) at that pose.
+    pub legs: [f64; 6],
+    /// Whether a leg is outside its stroke `[L_min, L_max]` at that pose, or its finite-difference
+    /// speed or acceleration beyond the actuators' limits ([`SixDofStep::leg_rates`]).
+    pub leg_violation: bool,
+    /// The legs' finite-difference speeds and accelerations at this step and whether they
+    /// violate the actuators' limits ([`mca_hexapod::LegRateMonitor`]).
+    pub leg_rates: LegRates,
+    /// Whether a position is outside its channel limit (tolerance 1e-9 relative).
+    pub cartesian_violation: bool,
+    /// Whether the leg-space envelope ([`crate::leg_envelope`], `limits = "legs"`) replaced the
+    /// channels' command, because its state was not stoppable with every leg inside its stroke.
+    pub leg_envelope: bool,
+    /// The channels' commands (channel frame, [`Channel::project`]'s frame).
+    pub commands: [PlatformCommand; 4],
+    /// The channels' diagnostics.
+    pub diagnostics: [StepDiagnostics; 4],
+    /// Wall-clock time of each channel's step (µs).
+    pub channel_us: [f64; 4],
+}
+
+/// A 6-DoF cueing algorithm: one [`CueingAlgorithm`] per channel (in [`Channel::ALL`] order),
+/// the pose integration and the inverse-kinematics check of every commanded pose.
+pub struct SixDof<A> {
+    channels: [A; 4],
+    name: String,
+    dt: f64,
+    geometry: Geometry,
+    half_widths: [f64; 6],
+    // Body-frame positions and speeds `[x, y, z, φ, θ, ψ]` and their rates.
+    pos: [f64; 6],
+    vel: [f64; 3],
+    last: SixDofStep,
+    rates: LegRateMonitor,
+    neutral_legs: [f64; 6],
+    // The coupled QP of legs mode (`None`: each channel steps on its own).
+    coupler: Option<Box<LegsCoupler>>,
+    // The leg-space envelope of legs mode (`None`: the per-channel envelopes and the
+    // certified box keep the legs inside).
+    leg_envelope: Option<LegEnvelope>,
+    leg_envelope_off: bool,
+}
+
+impl<A> std::fmt::Debug for SixDof<A> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("SixDof")
+            .field("name", &self.name)
+            .field("dt", &self.dt)
+            .finish()
+    }
+}
+
+impl<A: CueingAlgorithm> SixDof<A> {
+    /// The 6-DoF algorithm of four channel algorithms (in [`Channel::ALL`] order) at sample time
+    /// `dt`, checked against `geometry` and the position box `half_widths` (order `x, y, z,
+    /// roll, pitch, yaw`).
+    ///
+    /// # Errors
+    /// `dt` not finite and positive.
+    pub fn new(
+        name: impl Into<String>,
+        channels: [A; 4],
+        dt: f64,
+        geometry: Geometry,
+        half_widths: [f64; 6],
+    ) -> Result<Self, CueingError> {
+        let neutral_legs = geometry.leg_lengths(&Pose::NEUTRAL)?;
+        let rates = LegRateMonitor::new(&geometry, dt)?.at_rest(neutral_legs);
+        Ok(Self {
+            channels,
+            name: name.into(),
+            dt,
+            geometry,
+            half_widths,
+            pos: [0.0; 6],
+            vel: [0.0; 3],
+            last: SixDofStep::default(),
+            rates,
+            neutral_legs,
+            coupler: None,
+            leg_envelope: None,
+            leg_envelope_off: false,
+        })
+    }
+
+    /// The channel algorithms.
+    pub fn channels(&self) -> &[A; 4] {
+        &self.channels
+    }
+    /// The channel algorithms, mutably (e.g. to load a preview).
+    pub fn channels_mut(&mut self) -> &mut [A; 4] {
+        &mut self.channels
+    }
+    /// Name for reports.
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+    /// What the last step did.
+    pub fn last(&self) -> &SixDofStep {
+        &self.last
+    }
+    /// The coupled leg-constrained QP (`limits = "legs"` with MPC channels; `None` otherwise).
+    pub fn coupler(&self) -> Option<&LegsCoupler> {
+        self.coupler.as_deref()
+    }
+    /// The leg-space envelope (`limits = "legs"`; `None` with the box).
+    pub fn leg_envelope(&self) -> Option<&LegEnvelope> {
+        self.leg_envelope.as_ref()
+    }
+    /// Switch the leg-space envelope off (`false`) or back on: for tests that show what it
+    /// catches. With it off the channels' commands are sent as they are.
+    pub fn set_leg_envelope_enabled(&mut self, on: bool) {
+        self.leg_envelope_off = !on;
+    }
+
+    /// Consume a 6-DoF vehicle sample and return the platform command for `[t_k, t_k + dt)`.
+    /// A non-finite sample is an error and changes nothing; otherwise every channel steps (each
+    /// keeps its own safety envelope), and the resulting pose is checked.
+    pub fn step(&mut self, sample: &MotionSample) -> Result<MotionCommand, CueingError> {
+        sample.validate()?;
+        let mut cmd = MotionCommand::default();
+        let supervised = self.leg_envelope.is_some();
+        if let Some(coupler) = self.coupler.as_mut() {
+            // One QP for all channels: its time is shared out equally in `channel_us`. The
+            // coupler proposes the channels' steps; the leg-space envelope commits them.
+            let start = Instant::now();
+            let mut out = [PlatformCommand::default(); 4];
+            coupler.step(&mut self.channels, sample, &self.pos, &self.vel, &mut out)?;
+            let us = start.elapsed().as_secs_f64() * 1e6 / 4.0;
+            self.last.channel_us = [us; 4];
+            self.last.commands = out;
+        } else {
+            for (c, algo) in Channel::ALL.iter().zip(self.channels.iter_mut()) {
+                let start = Instant::now();
+                let s = c.project(sample);
+                let u = if supervised {
+                    algo.propose(&s)?
+                } else {
+                    algo.step(&s)?
+                };
+                self.last.channel_us[c.index()] = start.elapsed().as_secs_f64() * 1e6;
+                self.last.commands[c.index()] = u;
+            }
+        }
+        self.last.leg_envelope = false;
+        if supervised {
+            self.supervise()?;
+        }
+        for (c, algo) in Channel::ALL.iter().zip(self.channels.iter()) {
+            c.write_command(&self.last.commands[c.index()], &mut cmd);
+            self.last.diagnostics[c.index()] = algo.diagnostics();
+        }
+        // Exact integration of the held command (the channel plants' integrators).
+        let dt = self.dt;
+        for i in 0..3 {
+            self.pos[i] += self.vel[i] * dt + 0.5 * cmd.a[i] * dt * dt;
+            self.vel[i] += cmd.a[i] * dt;
+            self.pos[3 + i] += cmd.w[i] * dt;
+        }
+        self.last.pose = self.pos;
+        // Body-frame pose and box share the order x, y, z, roll, pitch, yaw.
+        self.last.cartesian_violation = self
+            .pos
+            .iter()
+            .zip(&self.half_widths)
+            .any(|(q, h)| q.abs() > h * (1.0 + 1e-9) + 1e-12);
+        let legs = self
+            .geometry
+            .leg_lengths(&Pose::from_body_axes(&self.pos))?;
+        let act = self.geometry.actuators();
+        self.last.legs = legs;
+        self.last.leg_rates = self.rates.push(&legs);
+        let r = &self.last.leg_rates;
+        self.last.leg_violation = r.speed_violation
+            || r.acceleration_violation
+            || legs
+                .iter()
+                .any(|&l| l < act.min_length || l > act.max_length);
+        Ok(cmd)
+    }
+
+    /// Return every channel and the pose to rest.
+    pub fn reset(&mut self) {
+        for a in &mut self.channels {
+            a.reset();
+        }
+        self.pos = [0.0; 6];
+        self.vel = [0.0; 3];
+        self.last = SixDofStep::default();
+        self.rates.reset();
+        self.rates = self.rates.clone().at_rest(self.neutral_legs);
+        if let Some(c) = self.coupler.as_mut() {
+            c.reset();
+        }
+        if let Some(e) = self.leg_envelope.as_mut() {
+            e.reset();
+        }
+    }
+
+    /// The leg-space envelope's half of a step in legs mode ([`crate::leg_envelope`]): the
+    /// channels' proposed commands (`self.last.commands`) are sent if the state they lead to
+    /// is stoppable with every leg inside its stroke; otherwise the stoppable blend nearest
+    /// them towards the channels' braking commands. Commits every channel; what was sent is
+    /// left in `self.last.commands`.
+    fn supervise(&mut self) -> Result<(), CueingError> {
+        let Some(env) = self.leg_envelope.as_mut() else {
+            return Ok(());
+        };
+        let (pos, vel, dt) = (self.pos, self.vel, self.dt);
+        let ok = |env: &LegEnvelope, cmds: &[PlatformCommand; 4]| {
+            env.check(&BrakingState::after(&pos, &vel, &body_command(cmds), dt))
+                .map(|c| c.stoppable)
+        };
+        let wanted = self.last.commands;
+        let mut send = None;
+        let (mut braked, mut unrecoverable) = (false, false);
+        if !self.leg_envelope_off && !ok(env, &wanted)? {
+            let mut brake = [PlatformCommand::default(); 4];
+            for (b, a) in brake.iter_mut().zip(&self.channels) {
+                // Checked when the envelope was built ([`ValidatedSixDof::platform`]).
+                *b = a.braking_command().unwrap_or_default();
+            }
+            let mix = |l: f64| -> [PlatformCommand; 4] {
+                std::array::from_fn(|i| PlatformCommand {
+                    a_x: brake[i].a_x + l * (wanted[i].a_x - brake[i].a_x),
+                    w_pitch: brake[i].w_pitch + l * (wanted[i].w_pitch - brake[i].w_pitch),
+                })
+            };
+            if ok(env, &brake)? {
+                let (mut lo, mut hi) = (0.0, 1.0);
+                for _ in 0..crate::leg_envelope::HALVINGS {
+                    let m = 0.5 * (lo + hi);
+                    if ok(env, &mix(m))? {
+                        lo = m;
+                    } else {
+                        hi = m;
+                    }
+                }
+                braked = lo == 0.0;
+                send = Some(mix(lo));
+            } else {
+                (braked, unrecoverable) = (true, true);
+                send = Some(brake);
+            }
+        }
+        for (i, a) in self.channels.iter_mut().enumerate() {
+            self.last.commands[i] = a.commit(send.map(|s| s[i]))?;
+        }
+        if let Some(s) = send {
+            // A channel's own envelope may move the replacement by its round-off tolerance:
+            // what was sent is re-checked.
+            let moved = s.iter().zip(&self.last.commands).any(|(x, y)| {
+                (x.a_x - y.a_x).abs() > 1e-12 || (x.w_pitch - y.w_pitch).abs() > 1e-12
+            });
+            if moved && !ok(env, &self.last.commands)? {
+                unrecoverable = true;
+            }
+        }
+        env.count(send.is_some(), braked, unrecoverable);
+        self.last.leg_envelope = send.is_some();
+        Ok(())
+    }
+}
+
+/// The body-frame command of four channel commands.
+fn body_command(cmds: &[PlatformCommand; 4]) -> MotionCommand {
+    let mut m = MotionCommand::default();
+    for c in Channel::ALL {
+        c.write_command(&cmds[c.index()], &mut m);
+    }
+    m
+}
+
+/// The four channel MPCs of a validated configuration, in [`Channel::ALL`] order; a channel in
+/// `preview` mode reads its future from `preview` (without a recording it needs
+/// [`MpcCueing::load_preview`] before stepping).
+pub fn channel_mpcs(
+    cfg: &ValidatedSixDof,
+    preview: Option<&MotionScenario>,
+) -> Result<[MpcCueing; 4], CueingError> {
+    per_channel(|c| {
+        let ch = cfg.channel(c);
+        let mut m = MpcCueing::new(ch)?;
+        if let (Some(s), crate::config::ReferenceMode::Preview) = (preview, ch.reference()) {
+            m.load_preview(&s.channel(c)?)?;
+        }
+        Ok(m)
+    })
+}
+
+/// The name of the 6-DoF MPC of `cfg` (`mpc6-NPxNC`, the longitudinal channel's horizons).
+pub fn mpc_name(cfg: &ValidatedSixDof) -> String {
+    let l = cfg.channel(Channel::Longitudinal);
+    format!("mpc6-{}x{}", l.np(), l.nc())
+}
+
+/// The 6-DoF MPC of a validated configuration (one [`MpcCueing`] per channel,
+/// [`channel_mpcs`]). A channel in `preview` mode needs
+/// [`SixDof::channels_mut`]`[i].load_preview(&scenario.channel(c)?)` ([`simulate`] does it).
+pub fn mpc(cfg: &ValidatedSixDof) -> Result<SixDof<MpcCueing>, CueingError> {
+    cfg.platform(mpc_name(cfg), channel_mpcs(cfg, None)?)
+}
+
+/// The 6-DoF classical washout (Reid & Nahon): the washout of `washout` on every channel, in the
+/// channel frame — translational high-pass, tilt coordination with its rate limit on the
+/// longitudinal and lateral channels (none on the vertical and yaw channels, which have no tilt
+/// axis: [`WashoutConfig::channel`]),
+/// rotational high-pass — each through the safety envelope of its channel's limits in `cfg`;
+/// the pose check is the same as the MPC's.
+pub fn washout(
+    cfg: &ValidatedSixDof,
+    washout: &WashoutConfig,
+) -> Result<SixDof<Washout>, CueingError> {
+    let channels = per_channel(|c| {
+        let w = WashoutConfig {
+            channel: c,
+            ..*washout
+        };
+        Ok::<_, CueingError>(
+            Washout::new(&w.validate()?, cfg.dt())?.with_limits(cfg.channel(c).limits()),
+        )
+    })?;
+    cfg.platform("washout6", channels)
+}
+
+/// A 6-DoF closed-loop run: the channel trajectories (each in its channel frame, as the
+/// longitudinal runner makes them), the pose and actuator lengths per step, the violation counts
+/// and per-channel metrics.
+#[derive(Clone, Debug)]
+pub struct SixDofRun {
+    /// Name of the algorithm.
+    pub algorithm: String,
+    /// The channel trajectories, in [`Channel::ALL`] order.
+    pub channels: [Trajectory; 4],
+    /// Their metrics.
+    pub metrics: [Metrics; 4],
+    /// The pose `[x, y, z, φ, θ, ψ]` (body frame) at `t_k`, one row per sample (row 0 neutral).
+    pub pose: Vec<[f64; 6]>,
+    /// The actuator lengths at that pose (m).
+    pub legs: Vec<[f64; 6]>,
+    /// Wall-clock time of each whole 6-DoF step (all channels and the pose check), µs.
+    pub step_us: Vec<f64>,
+    /// Steps at which a leg was outside its stroke or beyond its speed or acceleration limit.
+    pub leg_violations: usize,
+    /// Steps at which a leg was faster than its actuator's limit (finite differences).
+    pub leg_speed_violations: usize,
+    /// Steps at which a leg accelerated beyond its actuator's limit (second differences).
+    pub leg_acceleration_violations: usize,
+    /// Largest |leg speed| (m/s) and |leg acceleration| (m/s²) over the run.
+    pub leg_rate_peaks: (f64, f64),
+    /// Steps at which a position was outside its channel limit.
+    pub cartesian_violations: usize,
+    /// Steps at which the leg-space envelope replaced the channels' command
+    /// ([`SixDofStep::leg_envelope`]; 0 with the box).
+    pub leg_envelope_steps: usize,
+    /// Shortest and longest leg over the run (m).
+    pub leg_range: (f64, f64),
+}
+
+impl SixDofRun {
+    /// The trajectory of `channel`.
+    pub fn trajectory(&self, channel: Channel) -> &Trajectory {
+        &self.channels[channel.index()]
+    }
+    /// The metrics of `channel`.
+    pub fn metrics(&self, channel: Channel) -> &Metrics {
+        &self.metrics[channel.index()]
+    }
+    /// Total workspace violations, infeasible, envelope steps over the channels and the two
+    /// pose checks: 0 for a safe run.
+    pub fn violations(&self) -> usize {
+        self.leg_violations
+            + self.cartesian_violations
+            + self
+                .metrics
+                .iter()
+                .map(|m| m.workspace_violations)
+                .sum::<usize>()
+    }
+
+    /// The columns of the pose CSV ([`SixDofRun::write_pose_csv`]).
+    pub const POSE_COLUMNS: [&'static str; 14] = [
+        "t", "x", "y", "z", "roll", "pitch", "yaw", "leg1", "leg2", "leg3", "leg4", "leg5", "leg6",
+        "step_us",
+    ];
+
+    /// Write `t`, the pose and the six actuator lengths per step as CSV.
+    pub fn write_pose_csv<W: std::io::Write>(&self, mut w: W) -> std::io::Result<()> {
+        writeln!(w, "{}", Self::POSE_COLUMNS.join(","))?;
+        let t = &self.channels[0].t;
+        for k in 0..self.pose.len() {
+            write!(w, "{}", t[k])?;
+            for v in self.pose[k].iter().chain(&self.legs[k]) {
+                write!(w, ",{v:e}")?;
+            }
+            writeln!(w, ",{:.3}", self.step_us[k])?;
+        }
+        Ok(())
+    }
+}
+
+impl<A: CueingAlgorithm> Stepped for SixDof<A> {
+    type Sample = MotionSample;
+    type Command = MotionCommand;
+    type Diagnostics = SixDofStep;
+}
+
+/// Run a 6-DoF algorithm over a recording (after [`SixDof::reset`]): every channel's closed loop
+/// ([`ClosedLoop::recorder`], the runner every other command uses) records its trajectory from
+/// the channel's own commands; the pose and legs are those the algorithm checked, aligned to
+/// `t_k` (row 0 is neutral). `cfg` gives the channel loops (models, scaling, limits for the
+/// metrics).
+pub fn run<A: CueingAlgorithm>(
+    algo: &mut SixDof<A>,
+    scenario: &MotionScenario,
+    cfg: &ValidatedSixDof,
+) -> Result<SixDofRun, CueingError> {
+    run_observed(algo, scenario, cfg, &mut ())
+}
+
+/// [`run`] with an observer ([`StepObserver`], as [`ClosedLoop::run_observed`]'s): it sees the
+/// platform after its reset, before each step and after it with the 6-DoF sample, the body-frame
+/// command, the [`SixDofStep`] and the whole step's time ([`SixDofRun::step_us`], taken around
+/// [`SixDof::step`] alone).
+pub fn run_observed<A, O>(
+    algo: &mut SixDof<A>,
+    scenario: &MotionScenario,
+    cfg: &ValidatedSixDof,
+    obs: &mut O,
+) -> Result<SixDofRun, CueingError>
+where
+    A: CueingAlgorithm,
+    O: StepObserver<SixDof<A>> + ?Sized,
+{
+    let n = scenario.len();
+    let mut recs = per_channel(|c| {
+        let l = ClosedLoop::from_config(cfg.channel(c))?;
+        l.check_dt(scenario.dt())?;
+        l.recorder(&format!("{}-{c}", algo.name()), n)
+    })?;
+    algo.reset();
+    let neutral = cfg.geometry.leg_lengths(&Pose::NEUTRAL)?;
+    let mut pose = Vec::with_capacity(n);
+    let mut legs = Vec::with_capacity(n);
+    let mut step_us = Vec::with_capacity(n);
+    let (mut prev_pose, mut prev_legs) = ([0.0; 6], neutral);
+    let (mut leg_v, mut cart_v, mut speed_v, mut acc_v, mut env_v) = (0, 0, 0, 0, 0);
+    let (mut peak_s, mut peak_a) = (0.0f64, 0.0f64);
+    let (mut lmin, mut lmax) = (f64::INFINITY, f64::NEG_INFINITY);
+    obs.start(algo, n);
+    for k in 0..n {
+        let s = scenario.sample(k);
+        obs.before_step(algo, k, &s);
+        let (cmd, us) = crate::runner::timed(|| algo.step(&s));
+        let cmd = cmd?;
+        let st = *algo.last();
+        for ((c, rec), a) in Channel::ALL.iter().zip(&mut recs).zip(algo.channels.iter()) {
+            let i = c.index();
+            rec.record(
+                &c.project(&s),
+                st.commands[i],
+                st.diagnostics[i],
+                st.channel_us[i],
+                a.name(),
+            )?;
+        }
+        pose.push(prev_pose);
+        legs.push(prev_legs);
+        step_us.push(us);
+        leg_v += usize::from(st.leg_violation);
+        speed_v += usize::from(st.leg_rates.speed_violation);
+        acc_v += usize::from(st.leg_rates.acceleration_violation);
+        for i in 0..6 {
+            peak_s = peak_s.max(st.leg_rates.speed[i].abs());
+            peak_a = peak_a.max(st.leg_rates.acceleration[i].abs());
+        }
+        cart_v += usize::from(st.cartesian_violation);
+        env_v += usize::from(st.leg_envelope);
+        for &l in &st.legs {
+            lmin = lmin.min(l);
+            lmax = lmax.max(l);
+        }
+        prev_pose = st.pose;
+        prev_legs = st.legs;
+        obs.after_step(algo, &Step::new(k, &s, &cmd, &st, us));
+    }
+    let channels: [Trajectory; 4] = recs.map(|r| r.finish());
+    let metrics =
+        Channel::ALL.map(|c| Metrics::compute(&channels[c.index()], cfg.channel(c).limits()));
+    Ok(SixDofRun {
+        algorithm: algo.name().to_string(),
+        channels,
+        metrics,
+        pose,
+        legs,
+        step_us,
+        leg_violations: leg_v,
+        leg_speed_violations: speed_v,
+        leg_acceleration_violations: acc_v,
+        leg_rate_peaks: (peak_s, peak_a),
+        cartesian_violations: cart_v,
+        leg_envelope_steps: env_v,
+        leg_range: (lmin, lmax),
+    })
+}
+
+/// Build the 6-DoF MPC of `cfg` (loading the preview of channels in `preview` mode) and run it
+/// over `scenario`.
+pub fn simulate(
+    cfg: &ValidatedSixDof,
+    scenario: &MotionScenario,
+) -> Result<SixDofRun, CueingError> {
+    let mut algo = cfg.platform(mpc_name(cfg), channel_mpcs(cfg, Some(scenario))?)?;
+    run(&mut algo, scenario, cfg)
+}
+
+/// The 6-DoF algorithm a validated configuration builds.
+impl ValidatedSixDof {
+    /// The 6-DoF algorithm of four channel algorithms (in [`Channel::ALL`] order) on this
+    /// configuration's platform: its `dt`, geometry and box ([`SixDof::new`]). With
+    /// `limits = "legs"` and an MPC on every channel
+    /// ([`CueingAlgorithm::coupled_step_mut`]), the channels are stepped through one coupled QP
+    /// with the leg rows ([`LegsCoupler`]); other algorithms (the washout) run as with the box,
+    /// inside each axis's own limits.
+    pub fn platform<A: CueingAlgorithm>(
+        &self,
+        name: impl Into<String>,
+        mut channels: [A; 4],
+    ) -> Result<SixDof<A>, CueingError> {
+        let coupled = self.limits == LimitsMode::Legs
+            && channels.iter_mut().all(|a| a.coupled_step_mut().is_some());
+        let mut six = SixDof::new(
+            name,
+            channels,
+            self.dt(),
+            self.geometry.clone(),
+            self.half_widths,
+        )?;
+        if coupled {
+            six.coupler = Some(Box::new(LegsCoupler::new(
+                &self.channels,
+                &self.geometry,
+                &self.legs,
+            )?));
+        }
+        if self.limits == LimitsMode::Legs {
+            if let Some(a) = six.channels.iter().find(|a| a.braking_command().is_none()) {
+                return Err(crate::error::field_err(
+                    "limits",
+                    a.name(),
+                    "the leg-space envelope (limits = \"legs\") needs channel algorithms that \
+                     propose and commit their steps (the MPC, the washout)",
+                ));
+            }
+            six.leg_envelope = Some(LegEnvelope::new(&self.channels, &self.geometry)?);
+        }
+        Ok(six)
+    }
+}
