@@ -4,8 +4,11 @@
 //! implementation, so the MPC-based MCA ([`crate::MpcCueing`]) and e.g. a classical washout
 //! filter are evaluated the same way.
 
+use crate::channel::Channel;
 use crate::error::CueingError;
+use crate::motion::MotionCommand;
 use crate::scenario::VehicleSample;
+use mca_mpc::Reference;
 use serde::{Deserialize, Serialize};
 
 /// Which cueing algorithm: the MPC-based MCA ([`crate::MpcCueing`]) or the classical washout
@@ -69,7 +72,7 @@ pub struct StepDiagnostics {
     /// wanted, to keep the platform stoppable inside its limits.
     pub envelope: bool,
     /// `true` if the vehicle sample was physically implausible and the plausibility guard
-    /// ([`crate::envelope::Plausibility`]) clipped or replaced it before use.
+    /// ([`crate::plausibility::Plausibility`]) clipped or replaced it before use.
     pub implausible: bool,
 }
 
@@ -96,9 +99,10 @@ pub trait CueingAlgorithm {
         }
     }
 
-    /// The MPC controller this algorithm is or wraps (`None` by default): the 6-DoF coupled QP
-    /// ([`crate::legs`]) steps the channel MPCs through it.
-    fn mpc_cueing_mut(&mut self) -> Option<&mut crate::controller::MpcCueing> {
+    /// The split step this algorithm offers a coupled QP ([`CoupledStep`]; `None` by default):
+    /// the MPC's ([`crate::MpcCueing`]), through which the 6-DoF coupled QP ([`crate::legs`])
+    /// steps the channel MPCs.
+    fn coupled_step_mut(&mut self) -> Option<&mut dyn CoupledStep> {
         None
     }
 
@@ -134,9 +138,44 @@ pub trait CueingAlgorithm {
     }
 }
 
+/// A solved first move for [`crate::MpcCueing::finish`] and [`CoupledStep::propose_move`]: `Δu(k)` (length of the MPC's inputs) and
+/// what the solver reported.
+#[derive(Clone, Copy, Debug)]
+pub struct SolvedMove<'a> {
+    /// The first move `Δu(k)`.
+    pub du: &'a [f64],
+    /// Whether the softened QP gave it (counted as an infeasible step).
+    pub soft: bool,
+    /// Solver iterations.
+    pub iterations: usize,
+    /// Largest output slack of the softened solution (0 for a hard solution).
+    pub max_slack: f64,
+}
+
+/// A channel controller whose step a caller can split around its own solve of the controller's
+/// QP: the 6-DoF coupled QP ([`crate::legs`]) prepares every channel, stacks their QPs with the
+/// leg rows, solves once and hands each channel its first move. The MPC ([`crate::MpcCueing`])
+/// is one ([`CueingAlgorithm::coupled_step_mut`]); the caller commits the proposed commands with
+/// [`CueingAlgorithm::commit`].
+pub trait CoupledStep {
+    /// Check the sample and set up this step's QP (the MPC: [`crate::MpcCueing::prepare`]).
+    ///
+    /// # Errors
+    /// A bad sample, a preview beyond the recording.
+    fn prepare(&mut self, sample: &VehicleSample) -> Result<(), CueingError>;
+
+    /// The QP of the prepared step: the plant state, the previous input, the reference over
+    /// the horizon and the input targets, if any ([`crate::MpcCueing::qp_data`]).
+    fn qp_data(&self) -> (&[f64], &[f64], Reference<'_>, Option<&[f64]>);
+
+    /// The command for the solved first move (`None`: no solution), through the controller's
+    /// safety envelope, without committing it ([`crate::MpcCueing::propose_move`]).
+    fn propose_move(&mut self, solved: Option<SolvedMove<'_>>) -> PlatformCommand;
+}
+
 /// The error of [`CueingAlgorithm::propose`] and [`CueingAlgorithm::commit`] by default.
 fn unsupervised(name: &str) -> CueingError {
-    crate::config::field_err(
+    crate::error::field_err(
         "limits",
         name,
         "the leg-space envelope (limits = \"legs\") needs an algorithm that proposes and \
@@ -157,8 +196,8 @@ impl<T: CueingAlgorithm + ?Sized> CueingAlgorithm for Box<T> {
     fn diagnostics(&self) -> StepDiagnostics {
         (**self).diagnostics()
     }
-    fn mpc_cueing_mut(&mut self) -> Option<&mut crate::controller::MpcCueing> {
-        (**self).mpc_cueing_mut()
+    fn coupled_step_mut(&mut self) -> Option<&mut dyn CoupledStep> {
+        (**self).coupled_step_mut()
     }
     fn propose(&mut self, sample: &VehicleSample) -> Result<PlatformCommand, CueingError> {
         (**self).propose(sample)
@@ -185,8 +224,8 @@ impl<T: CueingAlgorithm + ?Sized> CueingAlgorithm for &mut T {
     fn diagnostics(&self) -> StepDiagnostics {
         (**self).diagnostics()
     }
-    fn mpc_cueing_mut(&mut self) -> Option<&mut crate::controller::MpcCueing> {
-        (**self).mpc_cueing_mut()
+    fn coupled_step_mut(&mut self) -> Option<&mut dyn CoupledStep> {
+        (**self).coupled_step_mut()
     }
     fn propose(&mut self, sample: &VehicleSample) -> Result<PlatformCommand, CueingError> {
         (**self).propose(sample)
@@ -196,5 +235,25 @@ impl<T: CueingAlgorithm + ?Sized> CueingAlgorithm for &mut T {
     }
     fn braking_command(&self) -> Option<PlatformCommand> {
         (**self).braking_command()
+    }
+}
+
+/// Where a channel's command goes in the 6-DoF command.
+impl Channel {
+    /// Write the channel's command (channel frame) into the 6-DoF command (body frame); the
+    /// unused half of the vertical and yaw channels is dropped.
+    pub fn write_command(self, cmd: &PlatformCommand, out: &mut MotionCommand) {
+        match self {
+            Channel::Longitudinal => {
+                out.a[0] = cmd.a_x;
+                out.w[1] = cmd.w_pitch;
+            }
+            Channel::Lateral => {
+                out.a[1] = cmd.a_x;
+                out.w[0] = self.rotation_sign() * cmd.w_pitch;
+            }
+            Channel::Vertical => out.a[2] = cmd.a_x,
+            Channel::Yaw => out.w[2] = cmd.w_pitch,
+        }
     }
 }

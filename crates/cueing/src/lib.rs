@@ -19,17 +19,18 @@
 //! * [`MpcCueing`]: the receding-horizon controller, cost eq. 10 / 13
 //!   `J = (R_ref − Y)ᵀQ(R_ref − Y) + UᵀSU + ΔUᵀRΔU`, constraints eq. 14 with Table I's limits,
 //!   a softened fallback when infeasible; implements [`CueingAlgorithm`].
-//! * [`mod@envelope`]: what keeps a person safe whatever comes in — the plausibility guard on
-//!   every vehicle sample and the safety envelope on every command (stoppability: the platform
-//!   can always brake to rest inside its limits), applied by the MPC and the washout alike.
+//! * [`mod@plausibility`], [`mod@envelope`]: what keeps a person safe whatever comes in — the
+//!   plausibility guard on every vehicle sample and the safety envelope on every command
+//!   (stoppability: the platform can always brake to rest inside its limits), applied by the
+//!   MPC and the washout alike.
 //! * [`mod@channel`], [`mod@motion`], [`mod@sixdof`], [`mod@lap`]: six degrees of freedom
 //!   (`docs/six-dof.md`) — the longitudinal, lateral, vertical and yaw channels, each
 //!   the controller above in its channel frame (`f = a + g_c ρ`: `f_x = a_x + gθ`,
 //!   `f_y = a_y − gφ`, `f_z + g = a_z`), 6-DoF samples and recordings, the 6-DoF runner with the
 //!   pose checked by the hexapod's inverse kinematics at every step inside per-channel limits
 //!   certified against the leg strokes, and the built-in lap and drive library.
-//! * [`ClosedLoop`] / [`simulate`] / [`run_closed_loop`]: the offline runner for any
-//!   [`CueingAlgorithm`]; [`Metrics`]: RMSE and correlation of the sensations (Table IV), workspace
+//! * [`ClosedLoop`] / [`simulate`] / [`run_closed_loop`] / [`simulate_washout`]: the offline
+//!   runner for any [`CueingAlgorithm`], which records a [`Trajectory`] ([`mod@trajectory`]); [`Metrics`]: RMSE and correlation of the sensations (Table IV), workspace
 //!   use ([`metrics::workspace_violation`], the one workspace rule), threshold time, per-step timing.
 //! * [`mod@report`]: the typed `metrics.json` of a run; [`mod@summary`]: the printed summary of a
 //!   6-DoF run; [`mod@sixdof_bench`]: the timed 6-DoF runs and the 6-DoF bench (its typed row).
@@ -95,6 +96,7 @@ pub mod legs;
 pub mod metrics;
 pub mod motion;
 pub mod plant;
+pub mod plausibility;
 pub mod prior;
 pub mod reference;
 pub mod report;
@@ -103,24 +105,28 @@ pub mod scenario;
 pub mod sixdof;
 pub mod sixdof_bench;
 pub mod summary;
+pub mod trajectory;
 pub mod washout;
 
 pub use algorithm::{AlgorithmKind, CueingAlgorithm, PlatformCommand, StepDiagnostics};
 pub use channel::{Channel, PerChannel};
 pub use config::{
     CanalPreset, CueingConfig, Limits, MpcSettings, OtolithPreset, PlatformConfig, ReferenceMode,
-    Scaling, SolverKind, ValidatedConfig, ValidatedPlatform, VestibularConfig, Weights,
+    Scaling, SolverKind, ValidatedConfig, ValidatedPlatform, ValidatedWashout, VestibularConfig,
+    WashoutConfig, Weights,
 };
 pub use controller::{MpcCueing, make_solver};
-pub use envelope::{Envelope, ImplausiblePolicy, Plausibility, SampleGuard};
+pub use envelope::Envelope;
 pub use error::CueingError;
 pub use metrics::Metrics;
 pub use motion::{MotionCommand, MotionSample, MotionScenario};
 pub use plant::{McaPlant, PlantSim, VestibularModels};
+pub use plausibility::{ImplausiblePolicy, Plausibility, SampleGuard};
 pub use reference::{ReferenceGenerator, reference_sequence, reference_sequence_with};
 pub use runner::{
-    ClosedLoop, Simulation, Step, StepObserver, Stepped, Trajectory, check_hexapod,
-    run_closed_loop, simulate, simulate_observed,
+    ClosedLoop, Simulation, Step, StepObserver, Stepped, check_hexapod, run_closed_loop, simulate,
+    simulate_observed, simulate_washout,
 };
 pub use scenario::{Scenario, VehicleSample};
-pub use washout::{ValidatedWashout, Washout, WashoutConfig, simulate_washout};
+pub use trajectory::Trajectory;
+pub use washout::Washout;

@@ -2,7 +2,7 @@
 //!
 //! With `washout_prior.lambda = λ > 0` ([`crate::CueingConfig::washout_prior`]) the MPC's cost
 //! gains a term that pulls the planned inputs towards what a classical washout
-//! ([`crate::washout`], any [`WashoutConfig`]) would command on the same samples:
+//! ([`crate::washout`], any [`WashoutConfig`](crate::config::WashoutConfig)) would command on the same samples:
 //!
 //! ```text
 //! J_λ = J + λ Σ_{j=0}^{Nc−1} ‖u_{k+j} − u^wo_{k+j}‖²_{S_p},     S_p = diag(1/a_max², 1/w_max²[, 1/w_max²])
@@ -90,106 +90,11 @@
 //! # Ok::<(), mca_cueing::CueingError>(())
 //! ```
 
-use crate::config::{ReferenceMode, ValidatedConfig, field_err};
-use crate::envelope::SampleGuard;
+use crate::config::{ReferenceMode, ValidatedConfig};
 use crate::error::CueingError;
+use crate::plausibility::SampleGuard;
 use crate::scenario::{Scenario, VehicleSample};
-use crate::washout::{Washout, WashoutConfig, WashoutPlan};
-use serde::{Deserialize, Serialize};
-
-/// Largest accepted `washout_prior.lambda` (beyond it `S + λS_p` loses the MPC's own cost to
-/// rounding entirely and the Hessian's entries approach overflow in products).
-pub const MAX_LAMBDA: f64 = 1e15;
-
-/// The washout-prior option of a [`crate::CueingConfig`] (`[washout_prior]` in TOML).
-///
-/// ```
-/// use mca_cueing::CueingConfig;
-/// // Absent: λ = 0, today's MPC.
-/// let cfg = CueingConfig::from_toml_str("np = 100\n")?;
-/// assert_eq!(cfg.washout_prior.lambda, 0.0);
-/// let cfg = CueingConfig::from_toml_str(
-///     "[washout_prior]\nlambda = 3.0\n[washout_prior.washout.tilt]\nrate_max = 0.04\n",
-/// )?;
-/// assert_eq!(cfg.washout_prior.washout.tilt.rate_max, 0.04);
-/// assert!(cfg.validate().is_ok());
-/// # Ok::<(), mca_cueing::CueingError>(())
-/// ```
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, Default)]
-#[serde(deny_unknown_fields, default)]
-pub struct WashoutPriorConfig {
-    /// The prior's weight λ (finite, in `[0, 1e15]`); 0 (default) = no prior, today's MPC.
-    pub lambda: f64,
-    /// The washout whose commands the prior pulls towards (default: the default washout). Its
-    /// scaling must equal the configuration's (the MPC's reference uses that one). Boxed: it
-    /// is most of the size of a [`crate::CueingConfig`] otherwise.
-    pub washout: Box<WashoutConfig>,
-}
-
-impl WashoutPriorConfig {
-    /// Check λ and the washout (errors name `washout_prior.lambda` /
-    /// `washout_prior.washout.<field>`), against the configuration's `scaling` and `channel`.
-    pub(crate) fn validate(
-        &self,
-        scaling: &crate::config::Scaling,
-        channel: crate::channel::Channel,
-    ) -> Result<(), CueingError> {
-        let l = self.lambda;
-        if !(l.is_finite() && (0.0..=MAX_LAMBDA).contains(&l)) {
-            return Err(field_err(
-                "washout_prior.lambda",
-                l,
-                &format!("must be finite and in [0, {MAX_LAMBDA:e}] (0 = no prior)"),
-            ));
-        }
-        let prefix = |e: CueingError| match e {
-            CueingError::InvalidConfig {
-                field,
-                value,
-                reason,
-            } => CueingError::InvalidConfig {
-                field: format!("washout_prior.washout.{field}"),
-                value,
-                reason,
-            },
-            e => e,
-        };
-        self.washout.validate().map_err(prefix)?;
-        if l == 0.0 {
-            // No prior: the washout is never built, its scaling and channel do not matter.
-            return Ok(());
-        }
-        let w = &self.washout;
-        for (f, mine, theirs) in [
-            (
-                "washout_prior.washout.scaling.translational",
-                w.scaling.translational,
-                scaling.translational,
-            ),
-            (
-                "washout_prior.washout.scaling.rotational",
-                w.scaling.rotational,
-                scaling.rotational,
-            ),
-        ] {
-            if mine != theirs {
-                return Err(field_err(
-                    f,
-                    mine,
-                    &format!("must equal the configuration's scaling ({theirs})"),
-                ));
-            }
-        }
-        if w.channel != channel {
-            return Err(field_err(
-                "washout_prior.washout.channel",
-                w.channel,
-                &format!("must be the configuration's channel ({channel})"),
-            ));
-        }
-        Ok(())
-    }
-}
+use crate::washout::{Washout, WashoutPlan};
 
 /// Most MPC inputs (`[a_x, ω_tilt, ω_rot]`).
 const MAX_NU: usize = 3;

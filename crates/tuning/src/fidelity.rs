@@ -62,13 +62,14 @@
 
 use crate::comparison::Sense;
 use crate::error::TuningError;
+use mca_cueing::config::WashoutConfig;
 use mca_cueing::config::{CueingConfig, PlatformConfig, ReferenceMode, ValidatedPlatform};
 use mca_cueing::controller::{CueingTemplate, MpcCueing};
 use mca_cueing::error::CueingError;
 use mca_cueing::metrics::Metrics;
 use mca_cueing::runner::run_closed_loop;
+use mca_cueing::runner::simulate_washout;
 use mca_cueing::scenario::Scenario;
-use mca_cueing::washout::{WashoutConfig, simulate_washout};
 use mca_metaheuristics::{Evaluation, MultiObjectiveProblem, Problem, Rejection};
 use serde::{Deserialize, Serialize};
 use std::sync::Arc;

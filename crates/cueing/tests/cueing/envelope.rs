@@ -41,8 +41,10 @@
 //! the default horizons only ([`short_horizons_oscillate_after_any_excitation`] documents the
 //! oscillation).
 
+use mca_cueing::config::WashoutConfig;
 use mca_cueing::envelope::{INTERVENTION_TOL, braking_distance_accel, braking_distance_rate};
-use mca_cueing::washout::{Washout, WashoutConfig, simulate_washout};
+use mca_cueing::runner::simulate_washout;
+use mca_cueing::washout::Washout;
 use mca_cueing::{
     ClosedLoop, CueingAlgorithm, CueingConfig, CueingError, Envelope, Limits, Metrics, MpcCueing,
     Plausibility, Scenario, Trajectory, ValidatedConfig, VehicleSample, simulate,
@@ -907,7 +909,7 @@ fn issue_reproduction_spikes_in_every_field() {
 }
 
 // ---- moved from src/envelope.rs
-use mca_cueing::envelope::*;
+use mca_cueing::plausibility::*;
 
 fn sample(a_x: f64, w_pitch: f64, theta: Option<f64>) -> VehicleSample {
     VehicleSample {
