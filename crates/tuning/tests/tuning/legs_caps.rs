@@ -43,7 +43,13 @@ fn the_start_is_the_box_mpc_and_a_wider_point_is_scored_by_its_worst_ratio() {
         let want = p.box_axes()[i] + x[i] * (LEGS_AXES[i] - p.box_axes()[i]);
         assert!((caps[i] - want).abs() < 1e-12, "axis {i}");
     }
-    assert!(a > 0.0 && a <= 6.28, "{a}");
+    let box_a = reference
+        .validate()
+        .unwrap()
+        .channel(Channel::Longitudinal)
+        .limits()
+        .a_max;
+    assert!(a > 0.0 && a <= box_a, "{a} against the box's {box_a}");
     let legs = sixdof::simulate(&cfg.validate().unwrap(), &drives[0]).unwrap();
     let boxed = sixdof::simulate(&reference.validate().unwrap(), &drives[0]).unwrap();
     assert_eq!(legs.violations(), 0);
