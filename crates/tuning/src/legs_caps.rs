@@ -13,11 +13,16 @@
 //! ```
 //!
 //! between the box MPC's certified half-widths `b` (at `x = 0`) and the legs mode's full reach
-//! (at `x = 1`), with the largest common acceleration limit the legs follow over that domain at
-//! the base's velocity limit ([`mca_cueing::legs::derive_acceleration`]), capped at the box
-//! MPC's own acceleration limit. At `x = 0` the caps and the rates are the box MPC's, so the
-//! leg rows (certified away by the box) change nothing and the candidate *is* the box MPC
-//! (the same horizons given): the search starts from a tie.
+//! (at `x = 1`). The accelerations: surge and pitch (the longitudinal channel, whose braking and
+//! launch cues need them) keep the box MPC's acceleration limit `a_box`, and the other four
+//! axes share the largest common limit `≤ a_box` with which the legs follow every motion inside
+//! the caps at the base's velocity limit ([`mca_cueing::actuators::check_rates_only`], by
+//! bisection to 1e-4); if no positive one is certified with surge and pitch at `a_box`, every
+//! axis takes the largest common one ([`mca_cueing::legs::derive_acceleration`]). (One common
+//! limit on all six axes cost the longitudinal channel its correlations as soon as any cap
+//! widened: it lowers surge's and pitch's acceleration too.) At `x = 0` the caps and the rates
+//! are the box MPC's, so the leg rows (certified away by the box) change nothing and the
+//! candidate *is* the box MPC (the same horizons given): the search starts from a tie.
 //!
 //! The objective is the **worst** ratio to the box MPC over the training drives, the channels
 //! each drive excites, and the four criteria of the issue's bar:
@@ -32,6 +37,7 @@
 //! A candidate whose run has a violation, an infeasible step or a safety-envelope intervention
 //! is rejected, as in the fidelity tuning ([`crate::fidelity`]).
 
+use mca_cueing::actuators::{self, Bound};
 use mca_cueing::sixdof::{self, LEGS_AXES, LimitsMode, SixDofConfig};
 use mca_cueing::{Channel, CueingError, Metrics, MotionScenario};
 use mca_hexapod::Geometry;
@@ -39,6 +45,10 @@ use mca_metaheuristics::{Evaluation, Problem};
 
 use crate::TuningError;
 use crate::fidelity::unsafe_run;
+
+/// The axes that keep the box MPC's acceleration limit (surge and pitch; order `x, y, z, roll,
+/// pitch, yaw`).
+pub const KEEP_ACCELERATION: [usize; 2] = [0, 4];
 
 /// Below this an error of the box MPC counts as "the drive does not excite it".
 const EXCITED: f64 = 1e-9;
@@ -64,8 +74,8 @@ pub struct LegsCapsProblem {
 pub struct CapsScore {
     /// The per-axis caps (order `x, y, z, roll, pitch, yaw`; m, rad).
     pub caps: [f64; 6],
-    /// The common acceleration limit of every axis (m/s², rad/s²).
-    pub acceleration: f64,
+    /// The acceleration limits per axis (order `x, y, z, roll, pitch, yaw`; m/s², rad/s²).
+    pub acceleration: [f64; 6],
     /// The objective (worst ratio to the box MPC), `None` if rejected.
     pub j: Option<f64>,
     /// Where the worst ratio is: drive, channel and criterion.
@@ -146,12 +156,12 @@ impl LegsCapsProblem {
         Ok(out)
     }
 
-    /// The configuration of the search point `x`, its caps and its acceleration limit.
+    /// The configuration of the search point `x`, its caps and its acceleration limits.
     ///
     /// # Errors
     /// A wrong length or a value outside `[0, 1]` ([`TuningError::InvalidSetting`]); the
-    /// derivation's errors.
-    pub fn candidate(&self, x: &[f64]) -> Result<(SixDofConfig, [f64; 6], f64), TuningError> {
+    /// certification's errors.
+    pub fn candidate(&self, x: &[f64]) -> Result<(SixDofConfig, [f64; 6], [f64; 6]), TuningError> {
         let bad = |reason: &str| TuningError::InvalidSetting {
             field: "x",
             value: format!("{x:?}"),
@@ -164,12 +174,49 @@ impl LegsCapsProblem {
         let caps = std::array::from_fn(|i| {
             self.box_axes[i] + x[i] * (LEGS_AXES[i] - self.box_axes[i]).max(0.0)
         });
-        let dt = self.base[Channel::Longitudinal].dt;
-        let a = mca_cueing::legs::derive_acceleration(&self.geometry, &caps, self.velocity, dt)?
-            .min(self.max_acceleration);
+        let a = self.accelerations(&caps)?;
         let mut cfg = self.base.clone();
-        cfg.set_axis_limits(&caps, ([self.velocity; 6], [a; 6]));
+        cfg.set_axis_limits(&caps, ([self.velocity; 6], a));
         Ok((cfg, caps, a))
+    }
+
+    /// The acceleration limits for the caps `caps` (the module's docs).
+    fn accelerations(&self, caps: &[f64; 6]) -> Result<[f64; 6], CueingError> {
+        let dt = self.base[Channel::Longitudinal].dt;
+        let a_box = self.max_acceleration;
+        let with = |other: f64| {
+            std::array::from_fn(|i| {
+                if KEEP_ACCELERATION.contains(&i) {
+                    a_box
+                } else {
+                    other
+                }
+            })
+        };
+        let certified = |a: &[f64; 6]| -> Result<bool, CueingError> {
+            let mut l = actuators::uniform_limits(caps, self.velocity, 0.0);
+            for lim in l.iter_mut().filter(|l| l.bound == Bound::Acceleration) {
+                lim.value = a[lim.axis.index()];
+            }
+            Ok(actuators::check_rates_only(&self.geometry, &l, dt)?.is_none())
+        };
+        if certified(&with(a_box))? {
+            return Ok(with(a_box));
+        }
+        let (mut lo, mut hi) = (0.0, a_box);
+        while hi - lo > 1e-4 * a_box {
+            let mid = 0.5 * (lo + hi);
+            if certified(&with(mid))? {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        if lo > 0.0 {
+            return Ok(with(lo));
+        }
+        let a = mca_cueing::legs::derive_acceleration(&self.geometry, caps, self.velocity, dt)?;
+        Ok([a.min(a_box); 6])
     }
 
     /// The training drives.

@@ -32,6 +32,13 @@ fn the_start_is_the_box_mpc_and_a_wider_point_is_scored_by_its_worst_ratio() {
     let start = p.score(&[0.0; 6]).unwrap();
     assert_eq!(&start.caps, p.box_axes());
     assert_eq!(start.caps, *reference.validate().unwrap().half_widths());
+    let box_a = reference
+        .validate()
+        .unwrap()
+        .channel(Channel::Longitudinal)
+        .limits()
+        .a_max;
+    assert_eq!(start.acceleration, [box_a; 6]);
     let j = start.j.unwrap();
     assert!((j - 1.0).abs() < 1e-6, "J = {j} at the start");
 
@@ -43,13 +50,20 @@ fn the_start_is_the_box_mpc_and_a_wider_point_is_scored_by_its_worst_ratio() {
         let want = p.box_axes()[i] + x[i] * (LEGS_AXES[i] - p.box_axes()[i]);
         assert!((caps[i] - want).abs() < 1e-12, "axis {i}");
     }
+    // Surge and pitch keep the box's acceleration where that is certified (it is here), the
+    // others share a lower one, and the configuration validates (the legs follow them).
     let box_a = reference
         .validate()
         .unwrap()
         .channel(Channel::Longitudinal)
         .limits()
         .a_max;
-    assert!(a > 0.0 && a <= box_a, "{a} against the box's {box_a}");
+    assert_eq!([a[0], a[4]], [box_a; 2], "{a:?}");
+    assert!(
+        a.iter().all(|&v| v > 0.0 && v <= box_a),
+        "{a:?} against the box's {box_a}"
+    );
+    assert!([1, 2, 3, 5].iter().all(|&i| a[i] == a[1]), "{a:?}");
     let legs = sixdof::simulate(&cfg.validate().unwrap(), &drives[0]).unwrap();
     let boxed = sixdof::simulate(&reference.validate().unwrap(), &drives[0]).unwrap();
     assert_eq!(legs.violations(), 0);
