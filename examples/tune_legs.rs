@@ -4,7 +4,7 @@
 //! and criteria: below 1 beats it everywhere), the stroke used, and a `--config` file.
 //!
 //! `cargo run --release --example tune_legs -- DIR [--np N --nc N] [--pop N] [--iters N]
-//! [--seed S] [--validate VDIR] [--point X1,…,X6] [--out FILE]`
+//! [--seed S] [--validate VDIR] [--point X1,…,X6] [--report DIR]... [--out FILE]`
 //!
 //! `DIR` holds the training drives (`*.csv`, 6-DoF columns). The base is the shipped 6-DoF
 //! default's channel tables in legs mode at the horizons `--np/--nc` (default 300×3, the
@@ -23,6 +23,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let (mut dir, mut pop, mut iters, mut seed, mut out) = (None, 12, 6, 1u64, None);
     let (mut validate, mut point, mut np, mut nc) = (None, None::<Vec<f64>>, 300, 3);
+    let mut report = Vec::new();
     let mut it = args.iter();
     while let Some(a) = it.next() {
         let mut next = || it.next().ok_or(format!("{a} needs a value"));
@@ -34,6 +35,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             "--nc" => nc = next()?.parse()?,
             "--out" => out = Some(next()?.clone()),
             "--validate" => validate = Some(next()?.clone()),
+            "--report" => report.push(next()?.clone()),
             "--point" => {
                 point = Some(
                     next()?
@@ -47,7 +49,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     }
     let dir = dir.ok_or(
         "usage: tune_legs DIR [--np N --nc N] [--pop N] [--iters N] [--seed S] [--validate VDIR] \
-         [--point X1,…,X6] [--out FILE]",
+         [--point X1,…,X6] [--report DIR]... [--out FILE]",
     )?;
     let reference = SixDofConfig::default().with_horizons(np, nc);
     let mut base = reference.clone();
@@ -79,13 +81,17 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     println!("best point {}", joined.join(","));
     println!("best: {best:?}");
     if let Some(vdir) = validate {
-        let v = LegsCapsProblem::new(base, &reference, read_dir(&vdir, dt)?)?;
+        let v = LegsCapsProblem::new(base.clone(), &reference, read_dir(&vdir, dt)?)?;
         println!(
             "validation ({} drives of {vdir}): best {:?}; start {:?}",
             v.drives().len(),
             v.score(&best_point)?,
             v.score(&[0.0; 6])?
         );
+    }
+    for rdir in &report {
+        let r = LegsCapsProblem::new(base.clone(), &reference, read_dir(rdir, dt)?)?;
+        print_report(rdir, &r.per_drive(&best_point)?);
     }
     let (cfg, _, _) = problem.candidate(&best_point)?;
     let text = cfg.to_toml_string();
@@ -100,6 +106,40 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         None => print!("{text}"),
     }
     Ok(())
+}
+
+/// A Markdown table of the per-drive ratios (below 1: the legs mode better than the box MPC).
+fn print_report(dir: &str, rows: &[mca::tuning::legs_caps::DriveReport]) {
+    use mca::cueing::Channel;
+    println!(
+        "\n{dir}: the legs mode against the box MPC (ratios; `—`: undefined or not excited)\n"
+    );
+    print!("| drive | stroke box → legs |");
+    for c in Channel::ALL {
+        print!(" {c} f̂ RMSE / ω̂ RMSE / f̂ 1−CC / ω̂ 1−CC |");
+    }
+    println!(" worst | violations |");
+    println!("|---|---|{}---|---|", "---|".repeat(4));
+    for r in rows {
+        let f = |v: Option<f64>| v.map_or("—".to_string(), |v| format!("{v:.3}"));
+        print!(
+            "| {} | {:.1} → {:.1} % |",
+            r.drive,
+            100.0 * r.box_stroke,
+            100.0 * r.stroke
+        );
+        for row in &r.ratios {
+            let cells: Vec<_> = row.iter().map(|v| f(*v)).collect();
+            print!(" {} |", cells.join(" / "));
+        }
+        let worst = r
+            .ratios
+            .iter()
+            .flatten()
+            .flatten()
+            .fold(f64::NEG_INFINITY, |a, &b| a.max(b));
+        println!(" {worst:.4} | {} |", r.violations);
+    }
 }
 
 /// The 6-DoF drives (`*.csv`) of `dir`, in name order, resampled to `dt`.

@@ -67,6 +67,8 @@ pub struct LegsCapsProblem {
     drives: Vec<MotionScenario>,
     /// Per drive and channel: the box MPC's criteria, `None` if the drive does not excite it.
     reference: Vec<[Option<Reference>; 4]>,
+    /// Per drive: the fraction of the legs' stroke the box MPC's run used (range).
+    box_stroke: Vec<f64>,
 }
 
 /// A candidate's score: the objective and the caps it stands for.
@@ -135,7 +137,10 @@ impl LegsCapsProblem {
             base,
             drives,
             reference: Vec::new(),
+            box_stroke: Vec::new(),
         };
+        let act = boxed.geometry().actuators();
+        let stroke = act.max_length - act.min_length;
         for d in &out.drives {
             let run = sixdof::simulate(&boxed, d)?;
             if let Some(why) = run_problem(&run) {
@@ -152,6 +157,8 @@ impl LegsCapsProblem {
                 });
             }
             out.reference.push(per);
+            out.box_stroke
+                .push((run.leg_range.1 - run.leg_range.0) / stroke);
         }
         Ok(out)
     }
@@ -276,6 +283,69 @@ impl LegsCapsProblem {
         if worst.0.is_finite() {
             out.j = Some(worst.0);
             out.worst = Some(worst.1);
+        }
+        Ok(out)
+    }
+}
+
+/// One drive of [`LegsCapsProblem::per_drive`]: the candidate against the box MPC.
+#[derive(Clone, Debug, PartialEq)]
+pub struct DriveReport {
+    /// The drive's name.
+    pub drive: String,
+    /// The range of leg stroke the box MPC used (fraction of the stroke).
+    pub box_stroke: f64,
+    /// The range of leg stroke the candidate used.
+    pub stroke: f64,
+    /// Per channel (order of [`Channel::ALL`]): the ratios of the criteria to the box MPC's
+    /// (`f RMSE`, `w RMSE`, `f CC`, `w CC`, each `None` where it is undefined or the channel is
+    /// not excited).
+    pub ratios: [[Option<f64>; 4]; 4],
+    /// Leg and Cartesian violations of the candidate's run.
+    pub violations: usize,
+}
+
+impl LegsCapsProblem {
+    /// The candidate `x` on every drive: stroke used and every ratio to the box MPC, for a
+    /// per-drive report (the objective is the largest of all these ratios).
+    ///
+    /// # Errors
+    /// Those of [`LegsCapsProblem::candidate`] and [`SixDofConfig::validate`]; a closed-loop
+    /// failure.
+    pub fn per_drive(&self, x: &[f64]) -> Result<Vec<DriveReport>, TuningError> {
+        let (cfg, _, _) = self.candidate(x)?;
+        let valid = cfg.validate()?;
+        let act = valid.geometry().actuators();
+        let stroke = act.max_length - act.min_length;
+        let mut out = Vec::with_capacity(self.drives.len());
+        for ((d, reference), &box_stroke) in self
+            .drives
+            .iter()
+            .zip(&self.reference)
+            .zip(&self.box_stroke)
+        {
+            let run = sixdof::simulate(&valid, d)?;
+            let ratios = std::array::from_fn(|k| {
+                let c = Channel::ALL[k];
+                let mut row = [None; 4];
+                if let (Some(r), Some(m)) = (&reference[k], criteria(run.metrics(c))) {
+                    for (ratio, what) in ratios(&m, r) {
+                        let i = ["f RMSE", "w RMSE", "f CC", "w CC"]
+                            .iter()
+                            .position(|w| *w == what)
+                            .unwrap_or(0);
+                        row[i] = Some(ratio);
+                    }
+                }
+                row
+            });
+            out.push(DriveReport {
+                drive: d.name().to_string(),
+                box_stroke,
+                stroke: (run.leg_range.1 - run.leg_range.0) / stroke,
+                ratios,
+                violations: run.violations(),
+            });
         }
         Ok(out)
     }
