@@ -87,6 +87,18 @@ fn the_start_is_the_box_mpc_and_a_wider_point_is_scored_by_its_worst_ratio() {
         "{s:?} against {worst}"
     );
     assert!(matches!(p.evaluate(&x), Evaluation::Fitness(v) if v == s.j.unwrap()));
+    // The per-drive report holds the same ratios: its largest is J, its stroke the score's.
+    let rows = p.per_drive(&x).unwrap();
+    assert_eq!(rows.len(), 1);
+    let largest = rows[0]
+        .ratios
+        .iter()
+        .flatten()
+        .flatten()
+        .fold(f64::MIN, |a, &b| a.max(b));
+    assert_eq!(largest, s.j.unwrap());
+    assert_eq!(rows[0].stroke, s.stroke);
+    assert_eq!(rows[0].violations, 0);
 }
 
 #[test]
