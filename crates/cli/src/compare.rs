@@ -5,7 +5,7 @@
 //! summary of the wins on the validation drives) and `compare.json`.
 
 use crate::cost::Check;
-use crate::drives::{self, Drive, Split};
+use crate::drives;
 use crate::output::{self, Input};
 use crate::platform::Platform;
 use crate::progress::Status;
@@ -14,8 +14,9 @@ use crate::{ReadArgs, cost};
 use anyhow::{Context, Result, bail};
 use clap::Args;
 use mca_cueing::{Scenario, ValidatedConfig};
-use mca_tuning::comparison::{Cell, CompareReport, DriveResults, Entrant, RowReport, Standings};
-use mca_tuning::contenders::{Contender as Row, contenders};
+use mca_tuning::comparison::{Cell, Entrant, Standings};
+use mca_tuning::contenders::{Contender as Row, compare_report, contenders};
+use mca_tuning::drive_set::{Drive, validation_indices};
 use mca_tuning::fidelity::Candidate;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -191,7 +192,7 @@ pub fn run(a: CompareArgs) -> Result<i32> {
 
     // Summary: wins among the causal rows; MPC against washout, pairwise.
     let entrants: Vec<Entrant<'_>> = rows.iter().map(Row::entrant).collect();
-    let standings = Standings::of(&entrants, &cells, &validation_drives(drives0));
+    let standings = Standings::of(&entrants, &cells, &validation_indices(drives0));
 
     let cmd: Vec<String> = std::env::args().skip(1).collect();
     let report = compare_report(&cmd, &rows, drives0, &cells, &standings, code);
@@ -277,47 +278,6 @@ fn run_all(
     }
     drop(ticker);
     Ok((cells, code))
-}
-
-/// The indices of the validation drives.
-fn validation_drives(drives: &[Drive]) -> Vec<usize> {
-    (0..drives.len())
-        .filter(|&i| drives[i].split == Split::Validation)
-        .collect()
-}
-
-/// The typed report of `compare.json` and `compare.md`.
-fn compare_report<'a>(
-    cmd: &'a [String],
-    rows: &'a [Row],
-    drives0: &'a [Drive],
-    cells: &'a [Vec<Cell>],
-    standings: &'a Standings,
-    code: i32,
-) -> CompareReport<'a> {
-    CompareReport {
-        command: cmd,
-        rows: rows
-            .iter()
-            .map(|r| RowReport::new(&r.label, &r.candidate, r.causal, r.file.as_deref()))
-            .collect(),
-        drives: drives0
-            .iter()
-            .zip(cells)
-            .map(|(d, c)| DriveResults {
-                name: d.scenario.name(),
-                file: d.path.as_ref().map(|p| p.display().to_string()),
-                split: d.split.as_str(),
-                samples: d.scenario.len(),
-                duration_s: d.scenario.duration(),
-                theta_recorded: d.scenario.theta().is_some(),
-                results: c,
-            })
-            .collect(),
-        wins: &standings.wins,
-        pairs: &standings.pairs,
-        exit_status: code,
-    }
 }
 
 /// The summary on stdout: the wins on the validation drives, or (none among them) on all.

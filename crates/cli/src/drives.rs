@@ -6,21 +6,10 @@ use crate::ReadArgs;
 use crate::output::Input;
 use anyhow::{Context, Result, bail};
 use mca_cueing::scenario::ReadOptions;
-use mca_cueing::{Channel, MotionScenario, Scenario};
-pub use mca_tuning::drive_set::{DriveSpec, Split};
+use mca_cueing::{Channel, MotionScenario};
+pub use mca_tuning::drive_set::{Drive, DriveSpec, Split};
 use mca_tuning::{TuningError, drive_set};
-use std::path::{Path, PathBuf};
-
-/// A loaded drive.
-#[derive(Clone, Debug)]
-pub struct Drive {
-    /// The samples (named after the file stem, or `builtin`).
-    pub scenario: Scenario,
-    /// The file it came from (`None`: built-in).
-    pub path: Option<PathBuf>,
-    /// Its split.
-    pub split: Split,
-}
+use std::path::Path;
 
 /// Expand `--scenario` values ([`mca_tuning::drive_set::expand`]), an error naming the flag.
 pub fn expand(specs: &[String]) -> Result<Vec<DriveSpec>> {
@@ -100,21 +89,12 @@ pub fn load_channel(
                 None => s,
             }
         };
-        if let Some(o) = out.iter().find(|o| o.scenario.name() == s.name()) {
-            bail!(
-                "two drives are named `{}` ({} and {}); rename one",
-                s.name(),
-                o.path
-                    .as_ref()
-                    .map_or("builtin".into(), |p| p.display().to_string()),
-                spec
-            );
-        }
-        out.push(Drive {
+        let drive = Drive {
             scenario: s,
             path: d.path.clone(),
             split: d.split,
-        });
+        };
+        drive_set::push_unique(&mut out, drive, &spec)?;
     }
     Ok(out)
 }

@@ -295,12 +295,7 @@ pub fn run(args: TuneArgs, given: &[String]) -> Result<i32> {
     let baselines = Baselines::score(channel, tuned_washout.as_ref(), &scenarios, fs)?;
     let sources: Vec<fidelity_runs::DriveSource> = drives
         .iter()
-        .map(|d| {
-            (
-                d.path.as_ref().map(|p| p.display().to_string()),
-                d.split.as_str(),
-            )
-        })
+        .map(|d| (d.file(), d.split.as_str()))
         .collect();
     let writer = Writer {
         args: &args,

@@ -13,7 +13,8 @@
 //! assert_eq!(short_name(&all[2], &all), "x");
 //! ```
 
-use crate::comparison::Entrant;
+use crate::comparison::{Cell, CompareReport, Entrant, RowReport, Standings};
+use crate::drive_set::Drive;
 use crate::error::TuningError;
 use crate::fidelity::Candidate;
 use mca_cueing::{CueingConfig, ReferenceMode, WashoutConfig};
@@ -207,4 +208,32 @@ pub fn contenders<E: From<TuningError>>(
     }
     unique_labels(&mut rows);
     Ok(rows)
+}
+
+/// The typed report of `compare.json` and `compare.md`: the command line `command`, the
+/// contenders `rows`, each drive with its results (`cells[drive][row]`, the drives in the order
+/// of `drives`), the `standings` and the run's exit status.
+pub fn compare_report<'a>(
+    command: &'a [String],
+    rows: &'a [Contender],
+    drives: &'a [Drive],
+    cells: &'a [Vec<Cell>],
+    standings: &'a Standings,
+    exit_status: i32,
+) -> CompareReport<'a> {
+    CompareReport {
+        command,
+        rows: rows
+            .iter()
+            .map(|r| RowReport::new(&r.label, &r.candidate, r.causal, r.file.as_deref()))
+            .collect(),
+        drives: drives
+            .iter()
+            .zip(cells)
+            .map(|(d, c)| d.results(c))
+            .collect(),
+        wins: &standings.wins,
+        pairs: &standings.pairs,
+        exit_status,
+    }
 }

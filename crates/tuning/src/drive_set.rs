@@ -1,9 +1,11 @@
 //! Sets of drives for the fidelity tuning and the comparison: each drive spec `builtin`,
 //! `builtin-lap`, a CSV file or a directory (all its `*.csv` files, sorted by name), and the
 //! [`Split`] a drive belongs to, read from its directory (`train/` → training, `validation/` →
-//! validation).
+//! validation); the loaded [`Drive`]s, each name once, and their entries in `compare.json`.
 
+use crate::comparison::{Cell, DriveResults};
 use crate::error::TuningError;
+use mca_cueing::Scenario;
 use serde::Serialize;
 use std::path::{Path, PathBuf};
 
@@ -133,4 +135,61 @@ pub fn expand(specs: &[String]) -> Result<Vec<DriveSpec>, TuningError> {
         }
     }
     Ok(out)
+}
+
+/// A loaded drive: its samples, the file they came from and its split.
+#[derive(Clone, Debug)]
+pub struct Drive {
+    /// The samples (named after the file stem, or `builtin`).
+    pub scenario: Scenario,
+    /// The file it came from (`None`: built-in).
+    pub path: Option<PathBuf>,
+    /// Its split.
+    pub split: Split,
+}
+
+impl Drive {
+    /// Its file as written in reports (`None`: built in).
+    pub fn file(&self) -> Option<String> {
+        self.path.as_ref().map(|p| p.display().to_string())
+    }
+
+    /// Its entry in `compare.json`: what the drive is, with each algorithm's `results` (in the
+    /// rows' order).
+    pub fn results<'a>(&'a self, results: &'a [Cell]) -> DriveResults<'a> {
+        DriveResults {
+            name: self.scenario.name(),
+            file: self.file(),
+            split: self.split.as_str(),
+            samples: self.scenario.len(),
+            duration_s: self.scenario.duration(),
+            theta_recorded: self.scenario.theta().is_some(),
+            results,
+        }
+    }
+}
+
+/// Add `drive` (loaded from `spec`) to `set`: results are keyed by the drive's name, so a second
+/// drive of a name already in the set is refused.
+///
+/// # Errors
+/// [`TuningError::DuplicateDrive`] naming both drives.
+pub fn push_unique(set: &mut Vec<Drive>, drive: Drive, spec: &str) -> Result<(), TuningError> {
+    let name = drive.scenario.name();
+    if let Some(o) = set.iter().find(|o| o.scenario.name() == name) {
+        return Err(TuningError::DuplicateDrive {
+            name: name.to_string(),
+            first: o.file().unwrap_or_else(|| "builtin".into()),
+            second: spec.to_string(),
+        });
+    }
+    set.push(drive);
+    Ok(())
+}
+
+/// The indices of the validation drives of `drives` (the drives a comparison's verdict is on).
+pub fn validation_indices(drives: &[Drive]) -> Vec<usize> {
+    (0..drives.len())
+        .filter(|&i| drives[i].split == Split::Validation)
+        .collect()
 }

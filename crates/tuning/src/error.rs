@@ -90,6 +90,16 @@ pub enum TuningError {
         /// What is wrong with it.
         reason: String,
     },
+    /// Two drives of a set have the same name (results are keyed by name).
+    #[error("two drives are named `{name}` ({first} and {second}); rename one")]
+    DuplicateDrive {
+        /// The name both drives have.
+        name: String,
+        /// The drive already in the set (its file, or `builtin`).
+        first: String,
+        /// The drive refused (its spec).
+        second: String,
+    },
     /// A CSV file could not be written (a record of another length than the header's).
     #[error("{what} cannot be written as CSV: {error}")]
     Csv {

@@ -1,9 +1,10 @@
 //! Drive sets: a directory expands to its CSV files in name order, each file once, the split
 //! read from the directory; what names nothing is refused with the spec named.
 
+use mca_cueing::Scenario;
 use mca_tuning::TuningError;
-use mca_tuning::drive_set::{Split, expand, is_builtin};
-use std::path::Path;
+use mca_tuning::drive_set::{Drive, Split, expand, is_builtin, push_unique, validation_indices};
+use std::path::{Path, PathBuf};
 
 #[test]
 fn splits_follow_the_directory() {
@@ -70,4 +71,71 @@ fn directories_expand_to_their_csv_files() {
         matches!(expand(std::slice::from_ref(&nope)), Err(TuningError::DriveSet { spec, .. }) if spec == nope)
     );
     let _ = std::fs::remove_dir_all(&d);
+}
+
+fn drive(csv_name: &str, path: Option<&str>, split: Split) -> Drive {
+    let scenario =
+        Scenario::from_csv_str("t,a_x,w_pitch\n0,0,0\n0.01,1,0\n0.02,0,0\n", 0.01, csv_name)
+            .unwrap();
+    Drive {
+        scenario,
+        path: path.map(PathBuf::from),
+        split,
+    }
+}
+
+#[test]
+fn a_second_drive_of_a_name_is_refused_naming_both() {
+    let mut set = Vec::new();
+    push_unique(
+        &mut set,
+        drive("a", Some("x/train/a.csv"), Split::Training),
+        "x/train/a.csv",
+    )
+    .unwrap();
+    push_unique(&mut set, drive("b", None, Split::Builtin), "builtin").unwrap();
+    let e = push_unique(
+        &mut set,
+        drive("a", Some("y/a.csv"), Split::Other),
+        "y/a.csv",
+    )
+    .unwrap_err();
+    assert!(matches!(e, TuningError::DuplicateDrive { .. }));
+    assert_eq!(
+        e.to_string(),
+        "two drives are named `a` (x/train/a.csv and y/a.csv); rename one"
+    );
+    let e = push_unique(
+        &mut set,
+        drive("b", Some("z/b.csv"), Split::Other),
+        "z/b.csv",
+    )
+    .unwrap_err();
+    assert_eq!(
+        e.to_string(),
+        "two drives are named `b` (builtin and z/b.csv); rename one"
+    );
+    assert_eq!(set.len(), 2, "a refused drive is not added");
+}
+
+#[test]
+fn validation_drives_and_report_entries_follow_the_drives() {
+    let set = [
+        drive("t", Some("d/train/t.csv"), Split::Training),
+        drive("v1", Some("d/validation/v1.csv"), Split::Validation),
+        drive("b", None, Split::Builtin),
+        drive("v2", Some("d/val/v2.csv"), Split::Validation),
+    ];
+    assert_eq!(validation_indices(&set), [1, 3]);
+    assert!(validation_indices(&set[..1]).is_empty());
+    let r = set[1].results(&[]);
+    assert_eq!(
+        (r.name, r.file.as_deref(), r.split, r.samples),
+        ("v1", Some("d/validation/v1.csv"), "validation", 3)
+    );
+    assert!(!r.theta_recorded && (r.duration_s - set[1].scenario.duration()).abs() == 0.0);
+    assert_eq!(
+        (set[2].file(), set[2].results(&[]).split),
+        (None, "builtin")
+    );
 }
