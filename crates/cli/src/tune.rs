@@ -21,7 +21,8 @@ use mca_tuning::fidelity::space::check_paper_horizons;
 use mca_tuning::horizon_runs::{self, Study, TuneReport};
 use mca_tuning::ledger::{Entry, RunEvent, RunObserver};
 use mca_tuning::progress::Tally;
-use mca_tuning::resume;
+pub use mca_tuning::resume::RESULT_FILES;
+use mca_tuning::resume::{self, Opening};
 use mca_tuning::run_csv::{horizon_convergence_csv, horizon_runs_csv};
 use mca_tuning::study::{Algo, RunRecord, StudySettings};
 use mca_tuning::tuning::{
@@ -480,26 +481,6 @@ impl RunObserver<RunRecord, FailedRun> for HorizonProgress<'_> {
     }
 }
 
-/// Every file a tune or a study writes (an output directory holding any of them holds results;
-/// `front` is the directory of the Pareto front's configurations).
-pub const RESULT_FILES: [&str; 15] = [
-    "runs.csv",
-    "convergence.csv",
-    "best.json",
-    "best.toml",
-    "pareto.csv",
-    "pareto.svg",
-    "front",
-    "study.json",
-    "study.md",
-    "fig2_convergence.svg",
-    "fig3_boxplot.svg",
-    "fig4_reference.svg",
-    "fig5_sensations.svg",
-    "fig6_errors.svg",
-    "fig7_platform.svg",
-];
-
 /// A tune's or study's output directory: earlier results refused unless `--force` (removed at
 /// the first write) or `--resume` (continued).
 pub struct Results {
@@ -545,38 +526,26 @@ impl Results {
     ) -> Result<(Self, Option<(PathBuf, serde_json::Value)>)> {
         output::check_inputs_outside(dir, inputs)?;
         let old = output::existing(dir, &RESULT_FILES);
-        let mut resumed = None;
-        let mut stale = Vec::new();
-        if !old.is_empty() {
-            if r.resume {
-                let v = resume::read_state(dir, state, key).map_err(|e| match e {
-                    TuningError::Resume { problem, .. } => resume_error(dir, problem),
-                    e => e.into(),
-                })?;
-                resumed = Some((dir.join(state), v));
-                stale = regenerated
-                    .iter()
-                    .map(|n| dir.join(n))
-                    .filter(|p| p.exists())
-                    .collect();
-            } else if r.force {
-                stale = old.iter().map(|n| dir.join(n)).collect();
-            } else {
-                return Err(output::resumable_refusal(dir, &old));
+        let opening = resume::open(dir, old, (r.resume, r.force), state, key, regenerated)
+            .map_err(|e| match e {
+                TuningError::Resume { problem, .. } => resume_error(dir, problem),
+                e => e.into(),
+            })?;
+        let stale = opening.stale().to_vec();
+        let resumed = match opening {
+            Opening::Refuse { old } => return Err(output::resumable_refusal(dir, &old)),
+            Opening::Fresh { resume_asked: true } => {
+                eprintln!(
+                    "--resume: {} holds no earlier results; starting from the first run",
+                    dir.display()
+                );
+                None
             }
-        } else if r.resume {
-            eprintln!(
-                "--resume: {} holds no earlier results; starting from the first run",
-                dir.display()
-            );
-        }
-        Ok((
-            Self {
-                dir: dir.to_path_buf(),
-                stale,
-            },
-            resumed,
-        ))
+            Opening::Resume { path, state, .. } => Some((path, state)),
+            Opening::Fresh { .. } | Opening::Replace { .. } => None,
+        };
+        let dir = dir.to_path_buf();
+        Ok((Self { dir, stale }, resumed))
     }
 
     /// Create the directory and check that it is writable (after the cost estimate passed,

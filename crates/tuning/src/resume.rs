@@ -32,7 +32,7 @@ use crate::study::{Algo, RunRecord, StudySettings};
 use crate::tuning::{HorizonProblem, TuningSettings};
 use mca_cueing::CueingConfig;
 use serde::Serialize;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 /// Check that state file `path`'s JSON `state` holds a `resume` record equal to `key`.
 ///
@@ -187,6 +187,108 @@ pub(crate) fn through_text(value: &impl Serialize) -> Result<serde_json::Value, 
     };
     let text = serde_json::to_string(value).map_err(err)?;
     serde_json::from_str(&text).map_err(err)
+}
+
+/// Every file a tune or a study writes (an output directory holding any of them holds results;
+/// `front` is the directory of the Pareto front's configurations).
+pub const RESULT_FILES: [&str; 15] = [
+    "runs.csv",
+    "convergence.csv",
+    "best.json",
+    "best.toml",
+    "pareto.csv",
+    "pareto.svg",
+    "front",
+    "study.json",
+    "study.md",
+    "fig2_convergence.svg",
+    "fig3_boxplot.svg",
+    "fig4_reference.svg",
+    "fig5_sensations.svg",
+    "fig6_errors.svg",
+    "fig7_platform.svg",
+];
+
+/// What a resumable experiment does with its output directory, decided by [`open`] before any
+/// work.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Opening {
+    /// No earlier results: start from the first run (`resume_asked`: `--resume` was given, and
+    /// there is nothing to continue).
+    Fresh {
+        /// Whether `--resume` was given.
+        resume_asked: bool,
+    },
+    /// Continue the runs recorded in the state file.
+    Resume {
+        /// The state file.
+        path: PathBuf,
+        /// Its JSON, whose `resume` record equals today's.
+        state: serde_json::Value,
+        /// The files written again at the end that exist now (removed at the first write).
+        stale: Vec<PathBuf>,
+    },
+    /// Replace the earlier results (`--force`): each removed at the first write.
+    Replace {
+        /// The earlier results.
+        stale: Vec<PathBuf>,
+    },
+    /// Earlier results and neither `--resume` nor `--force`: refused before any work.
+    Refuse {
+        /// The names of the earlier results.
+        old: Vec<String>,
+    },
+}
+
+impl Opening {
+    /// The files to remove at the first write.
+    pub fn stale(&self) -> &[PathBuf] {
+        match self {
+            Opening::Resume { stale, .. } | Opening::Replace { stale } => stale,
+            Opening::Fresh { .. } | Opening::Refuse { .. } => &[],
+        }
+    }
+}
+
+/// Decide what to do with the output directory `dir` holding the earlier results `old` (names
+/// among [`RESULT_FILES`]): none, a fresh start; with `resume`, continue from the state file
+/// `dir/state` ([`read_state`] against `key`; `regenerated` are the files written again at the
+/// end, stale when they exist); else with `force` replace them all; else refuse. `resume`
+/// wins over `force`.
+///
+/// # Errors
+/// [`TuningError::Resume`] from [`read_state`] when resuming a state file that cannot be
+/// continued.
+pub fn open(
+    dir: &Path,
+    old: Vec<String>,
+    (resume, force): (bool, bool),
+    state: &str,
+    key: &serde_json::Value,
+    regenerated: &[&str],
+) -> Result<Opening, TuningError> {
+    if old.is_empty() {
+        return Ok(Opening::Fresh {
+            resume_asked: resume,
+        });
+    }
+    Ok(if resume {
+        Opening::Resume {
+            state: read_state(dir, state, key)?,
+            path: dir.join(state),
+            stale: regenerated
+                .iter()
+                .map(|n| dir.join(n))
+                .filter(|p| p.exists())
+                .collect(),
+        }
+    } else if force {
+        Opening::Replace {
+            stale: old.iter().map(|n| dir.join(n)).collect(),
+        }
+    } else {
+        Opening::Refuse { old }
+    })
 }
 
 #[cfg(test)]

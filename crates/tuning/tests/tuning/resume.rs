@@ -354,3 +354,51 @@ fn a_resumed_fidelity_tuning_finds_what_the_uninterrupted_one_finds() {
         assert_eq!(l.failed().collect::<Vec<_>>(), [&failed]);
     }
 }
+
+/// An output directory with earlier results: `--resume` wins over `--force` and continues from
+/// the state file (the regenerated files that exist are stale), `--force` replaces every
+/// earlier result, neither refuses; an empty directory starts afresh either way; a state file of
+/// other settings cannot be resumed.
+#[test]
+fn earlier_results_are_resumed_replaced_or_refused() {
+    use resume::{Opening, RESULT_FILES, open};
+    let d = std::env::temp_dir().join(format!("mca-resume-open-{}", std::process::id()));
+    std::fs::create_dir_all(&d).unwrap();
+    let key = serde_json::json!({"seed": 7});
+    let state = serde_json::json!({"resume": {"seed": 7}, "runs": []});
+    std::fs::write(d.join("best.json"), state.to_string()).unwrap();
+    std::fs::write(d.join("runs.csv"), "run\n").unwrap();
+    let old = || vec!["runs.csv".to_string(), "best.json".to_string()];
+    assert!(RESULT_FILES.contains(&"best.json") && RESULT_FILES.contains(&"front"));
+    let regenerated = ["runs.csv", "pareto.csv"];
+    for force in [false, true] {
+        let o = open(&d, old(), (true, force), "best.json", &key, &regenerated).unwrap();
+        assert_eq!(o.stale(), [d.join("runs.csv")], "pareto.csv does not exist");
+        assert!(matches!(&o, Opening::Resume { path, state: s, .. }
+            if *path == d.join("best.json") && *s == state));
+    }
+    let o = open(&d, old(), (false, true), "best.json", &key, &regenerated).unwrap();
+    assert_eq!(
+        o,
+        Opening::Replace {
+            stale: vec![d.join("runs.csv"), d.join("best.json")]
+        }
+    );
+    let o = open(&d, old(), (false, false), "best.json", &key, &regenerated).unwrap();
+    assert_eq!(o, Opening::Refuse { old: old() });
+    assert!(o.stale().is_empty());
+    for resume_asked in [false, true] {
+        let o = open(&d, Vec::new(), (resume_asked, true), "best.json", &key, &[]).unwrap();
+        assert_eq!(o, Opening::Fresh { resume_asked });
+    }
+    let other = serde_json::json!({"seed": 8});
+    let e = open(&d, old(), (true, false), "best.json", &other, &[]).unwrap_err();
+    assert!(matches!(
+        e,
+        TuningError::Resume {
+            problem: ResumeProblem::OtherSettings(_),
+            ..
+        }
+    ));
+    std::fs::remove_dir_all(&d).unwrap();
+}
