@@ -11,22 +11,20 @@ use crate::tune::{
     BudgetArgs, FailedRun, FitnessArgs, HorizonProgress, Ledger, Progress, ResultArgs, Results,
     check_cost, interrupt_flag, interrupted, report_failed, study_settings,
 };
-use anyhow::{Context, Result};
+use anyhow::Result;
 use clap::Args;
-use mca_cueing::{Simulation, WashoutConfig, simulate, simulate_washout};
 use mca_metaheuristics::EvalCache;
 use mca_tuning::horizon_runs::{self, Study, study_jobs};
 use mca_tuning::resume;
 use mca_tuning::run_csv::{horizon_convergence_csv, horizon_runs_csv};
-use mca_tuning::study::{Algo, ControllerRow, RunRecord, StudySettings, best_run};
+use mca_tuning::study::{
+    Algo, ControllerRow, FINAL_FILES, RunRecord, StudySettings, TunedRun, tuned_controllers,
+};
 use mca_tuning::study_md::StudyMd;
-use mca_tuning::tuning::{HorizonProblem, TRIAL_AND_ERROR};
+use mca_tuning::tuning::HorizonProblem;
 use std::path::PathBuf;
 use std::sync::Arc;
 use std::time::Instant;
-
-/// A controller's label, horizons and closed-loop run.
-type LabelledSim = (String, Option<(usize, usize)>, Simulation);
 
 /// `mca study` arguments.
 #[derive(Args, Debug)]
@@ -53,17 +51,6 @@ pub struct StudyArgs {
     pub out: PathBuf,
 }
 
-/// The files written again at the end of a study (removed when a resumed study starts).
-const FINAL_FILES: [&str; 7] = [
-    "study.md",
-    "fig2_convergence.svg",
-    "fig3_boxplot.svg",
-    "fig4_reference.svg",
-    "fig5_sensations.svg",
-    "fig6_errors.svg",
-    "fig7_platform.svg",
-];
-
 /// Write `runs.csv`, `convergence.csv` and `study.json` for `ledger` (`table4`: empty until
 /// the end).
 fn write_state(
@@ -86,27 +73,6 @@ fn write_state(
         "study.json",
         serde_json::to_string_pretty(&json)?.as_bytes(),
     )
-}
-
-/// The quick (reduced) budget.
-fn quick_settings(seed: u64) -> StudySettings {
-    StudySettings {
-        runs: 10,
-        population: 20,
-        iterations: 10,
-        base_seed: seed,
-    }
-}
-
-/// What the study's budget is, for `study.md` and stderr.
-fn budget_note(quick: bool, settings: &StudySettings) -> &'static str {
-    if quick {
-        "REDUCED budget (--quick)"
-    } else if settings.runs == 10 && settings.population == 100 && settings.iterations == 45 {
-        "the paper's budget"
-    } else {
-        "a custom budget"
-    }
 }
 
 /// The study's plan on stderr (and how many runs are still to do).
@@ -136,7 +102,7 @@ fn announce(
 
 /// Table IV's rows of the tuned controllers' runs, and the exit status of their safety (each
 /// condition said on stderr).
-fn table4(sims: &[LabelledSim]) -> (Vec<ControllerRow>, i32) {
+fn table4(sims: &[TunedRun]) -> (Vec<ControllerRow>, i32) {
     let mut code = status::OK;
     for (label, _, sim) in sims {
         let who = format!("study, {label}");
@@ -155,7 +121,7 @@ fn table4(sims: &[LabelledSim]) -> (Vec<ControllerRow>, i32) {
 /// `mca study`.
 pub fn run(args: StudyArgs) -> Result<i32> {
     let settings = if args.quick {
-        quick_settings(args.budget.seed)
+        StudySettings::quick(args.budget.seed)
     } else {
         study_settings(&args.budget, args.runs.unwrap_or(10))?
     };
@@ -183,7 +149,7 @@ pub fn run(args: StudyArgs) -> Result<i32> {
         key: &key,
     };
     let start = Instant::now();
-    let budget_note = budget_note(args.quick, &settings);
+    let budget_note = settings.budget_note(args.quick);
 
     // Trial and error first (it is also a sanity check of the scenario).
     let jobs = study_jobs(&problem, &settings);
@@ -243,44 +209,12 @@ pub fn run(args: StudyArgs) -> Result<i32> {
     Ok(status::worst(code, report_failed(&failed, jobs.len())))
 }
 
-/// The closed loops of Table IV: trial and error, the GA's and the BOA's best, the washout
-/// (and why the washout was not run, if it was not).
-fn tuned_controllers(
-    problem: &HorizonProblem,
-    runs: &[RunRecord],
-) -> Result<(Vec<LabelledSim>, String)> {
-    let cfg = problem.config();
-    let scenario = problem.scenario();
-    let mut pairs: Vec<(&str, (usize, usize))> = vec![("TAE", TRIAL_AND_ERROR)];
-    if let Some(b) = best_run(runs, Algo::Ga) {
-        pairs.push(("GA", (b.np, b.nc)));
-    }
-    if let Some(b) = best_run(runs, Algo::Boa) {
-        pairs.push(("BOA", (b.np, b.nc)));
-    }
-    let mut sims: Vec<LabelledSim> = Vec::new();
-    for (label, (np, nc)) in pairs {
-        let c = cfg.with_horizons(np, nc)?;
-        let sim = simulate(&c, scenario).with_context(|| format!("simulating {label}"))?;
-        sims.push((format!("{label} ({np}, {nc})"), Some((np, nc)), sim));
-    }
-    let mut washout_note = String::new();
-    match WashoutConfig::default()
-        .validate()
-        .and_then(|p| simulate_washout(cfg, &p, scenario))
-    {
-        Ok(sim) => sims.push(("washout".into(), None, sim)),
-        Err(e) => washout_note = format!("(washout baseline not run: {e})"),
-    }
-    Ok((sims, washout_note))
-}
-
 /// Figs. 2–7; a note if Figs. 2–3 are not drawn.
 fn figures(
     results: &mut Results,
     problem: &HorizonProblem,
     runs: &[RunRecord],
-    sims: &[LabelledSim],
+    sims: &[TunedRun],
 ) -> Result<String> {
     let mut figures_note = String::new();
     if runs.is_empty() {
@@ -305,7 +239,7 @@ fn figures(
 
 /// The legend text of a study's run in Figs. 5–7: the algorithm, how its horizons were found
 /// and the horizons (`MPC, GA best (Np=…, Nc=…)`), or `washout`.
-fn plot_run((label, horizons, sim): &LabelledSim) -> plots::Run<'_> {
+fn plot_run((label, horizons, sim): &TunedRun) -> plots::Run<'_> {
     let label = match horizons {
         Some((np, nc)) => {
             let how = match label.split(' ').next().unwrap_or(label) {

@@ -90,6 +90,15 @@ pub enum TuningError {
         /// What is wrong with it.
         reason: String,
     },
+    /// A closed-loop run of a study's controller failed (`label`: `TAE`, `GA`, `BOA`).
+    #[error("simulating {label}")]
+    Simulation {
+        /// The controller.
+        label: String,
+        /// The run's error.
+        #[source]
+        source: CueingError,
+    },
     /// Two drives of a set have the same name (results are keyed by name).
     #[error("two drives are named `{name}` ({first} and {second}); rename one")]
     DuplicateDrive {

@@ -37,6 +37,7 @@
 
 use crate::tuning::{Assessment, CostModel, HorizonProblem, TRIAL_AND_ERROR, TuningError};
 use mca_cueing::metrics::Metrics;
+use mca_cueing::{Simulation, WashoutConfig, simulate, simulate_washout};
 use mca_metaheuristics::{
     Boa, BoaSchedule, EvalCache, Ga, GaOperators, Observer, PowerExponent, Runner, Stall,
 };
@@ -178,6 +179,29 @@ impl StudySettings {
             population: 100,
             iterations: 45,
             base_seed: 1,
+        }
+    }
+
+    /// The reduced budget of `mca study --quick` (a study of a few minutes on 2 cores): 10 runs,
+    /// population 20, 10 iterations, from `seed`.
+    pub fn quick(seed: u64) -> Self {
+        Self {
+            runs: 10,
+            population: 20,
+            iterations: 10,
+            base_seed: seed,
+        }
+    }
+
+    /// What this budget is, for `study.md` and stderr: the reduced one (`quick`), the paper's
+    /// or a custom one.
+    pub fn budget_note(&self, quick: bool) -> &'static str {
+        if quick {
+            "REDUCED budget (--quick)"
+        } else if self.runs == 10 && self.population == 100 && self.iterations == 45 {
+            "the paper's budget"
+        } else {
+            "a custom budget"
         }
     }
 
@@ -651,6 +675,62 @@ pub fn best_run(runs: &[RunRecord], algo: Algo) -> Option<&RunRecord> {
     runs.iter()
         .filter(|r| r.algo == algo)
         .min_by(|a, b| a.fitness.total_cmp(&b.fitness))
+}
+
+/// The files written again at the end of a study (stale when a resumed study starts:
+/// [`crate::resume::open`]'s `regenerated`).
+pub const FINAL_FILES: [&str; 7] = [
+    "study.md",
+    "fig2_convergence.svg",
+    "fig3_boxplot.svg",
+    "fig4_reference.svg",
+    "fig5_sensations.svg",
+    "fig6_errors.svg",
+    "fig7_platform.svg",
+];
+
+/// A controller of Table IV: its label (`GA (12, 5)`, `washout`), its horizons (`None`: the
+/// washout) and its closed-loop run on the study's drive.
+pub type TunedRun = (String, Option<(usize, usize)>, Simulation);
+
+/// The closed loops of Table IV on `problem`'s drive: trial and error, the GA's and the BOA's
+/// best of `runs` (if any), and the default washout, with a note of why the washout was not run
+/// (empty if it was).
+///
+/// # Errors
+/// [`TuningError::Simulation`] naming the controller whose run failed, or the horizons'
+/// [`TuningError::Cueing`].
+pub fn tuned_controllers(
+    problem: &HorizonProblem,
+    runs: &[RunRecord],
+) -> Result<(Vec<TunedRun>, String), TuningError> {
+    let cfg = problem.config();
+    let scenario = problem.scenario();
+    let mut pairs: Vec<(&str, (usize, usize))> = vec![("TAE", TRIAL_AND_ERROR)];
+    if let Some(b) = best_run(runs, Algo::Ga) {
+        pairs.push(("GA", (b.np, b.nc)));
+    }
+    if let Some(b) = best_run(runs, Algo::Boa) {
+        pairs.push(("BOA", (b.np, b.nc)));
+    }
+    let mut sims: Vec<TunedRun> = Vec::new();
+    for (label, (np, nc)) in pairs {
+        let c = cfg.with_horizons(np, nc)?;
+        let sim = simulate(&c, scenario).map_err(|source| TuningError::Simulation {
+            label: label.to_string(),
+            source,
+        })?;
+        sims.push((format!("{label} ({np}, {nc})"), Some((np, nc)), sim));
+    }
+    let mut washout_note = String::new();
+    match WashoutConfig::default()
+        .validate()
+        .and_then(|p| simulate_washout(cfg, &p, scenario))
+    {
+        Ok(sim) => sims.push(("washout".into(), None, sim)),
+        Err(e) => washout_note = format!("(washout baseline not run: {e})"),
+    }
+    Ok((sims, washout_note))
 }
 
 /// The BOA with the study's settings (sensory modality 0.01, power exponent from

@@ -16,4 +16,5 @@ mod resume;
 mod run_csv;
 mod sixdof_comparison;
 mod space;
+mod study;
 mod tuning;
