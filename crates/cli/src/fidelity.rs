@@ -486,17 +486,7 @@ fn print_best(
 
 /// The exit status: implausible samples of the drives (said per drive), failed runs.
 fn exit_status(args: &TuneArgs, base: &Candidate, scenarios: &[Scenario], ledger: &Ledger) -> i32 {
-    let implausible: Vec<(String, usize, usize)> = scenarios
-        .iter()
-        .map(|s| {
-            let n = base.plausible().implausible_samples(s);
-            (s.name().to_string(), n, s.len())
-        })
-        .collect();
-    let bad = tune::report_implausible(&implausible);
-    let which: Vec<String> = ledger
-        .failed()
-        .map(|f| format!("{} run {}", f.algo.as_str(), f.run))
-        .collect();
+    let bad = tune::report_implausible(&base.implausible_samples(scenarios));
+    let which: Vec<String> = ledger.failed().map(|f| f.label()).collect();
     status::worst(tune::report_failed_runs(&which, args.runs), bad)
 }

@@ -807,10 +807,7 @@ pub fn report_implausible(drives: &[(String, usize, usize)]) -> i32 {
 
 /// One stderr line for the failed runs; the exit status.
 pub fn report_failed(failed: &[FailedRun], total: usize) -> i32 {
-    let which: Vec<String> = failed
-        .iter()
-        .map(|f| format!("{} run {}", f.algo.as_str(), f.run))
-        .collect();
+    let which: Vec<String> = failed.iter().map(FailedRun::label).collect();
     report_failed_runs(&which, total)
 }
 

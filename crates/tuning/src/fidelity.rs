@@ -213,6 +213,18 @@ pub enum Candidate {
 }
 
 impl Candidate {
+    /// Per drive, its name, the samples the candidate's plausibility guard clips or holds in
+    /// it, and its length (for the exit status of implausible input).
+    pub fn implausible_samples(&self, drives: &[Scenario]) -> Vec<(String, usize, usize)> {
+        drives
+            .iter()
+            .map(|s| {
+                let n = self.plausible().implausible_samples(s);
+                (s.name().to_string(), n, s.len())
+            })
+            .collect()
+    }
+
     /// The field a dotted path names: the one list of tunable fields behind
     /// [`Candidate::set`] and [`Candidate::get`].
     fn slot(&mut self, name: &str) -> Option<Slot<'_>> {

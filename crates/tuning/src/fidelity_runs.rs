@@ -123,6 +123,13 @@ impl Entry for FidelityRun {
     }
 }
 
+impl FailedFidelityRun {
+    /// The run as a message names it: `ga run 2`.
+    pub fn label(&self) -> String {
+        format!("{} run {}", self.algo.as_str(), self.run)
+    }
+}
+
 impl Entry for FailedFidelityRun {
     type Key = usize;
     type Order = usize;

@@ -235,6 +235,13 @@ pub struct FailedRun {
     pub reason: String,
 }
 
+impl FailedRun {
+    /// The run as a message names it: `ga run 2`.
+    pub fn label(&self) -> String {
+        format!("{} run {}", self.algo.as_str(), self.run)
+    }
+}
+
 /// The output order of the horizon runs: trial and error, then run by run the GA before the
 /// BOA.
 fn horizon_order((algo, run): (Algo, usize)) -> (u8, usize, u8) {

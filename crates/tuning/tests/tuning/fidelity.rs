@@ -152,3 +152,23 @@ fn perceptual_measure_normalises_by_the_washouts_perceptual_errors() {
     }
     assert!((sp.fitness() - sq.fitness()).abs() > 1e-6);
 }
+
+/// The implausible samples of each drive are the candidate's plausibility guard's count, named
+/// by drive with the drive's length: a clean drive counts 0, a spike is counted.
+#[test]
+fn implausible_samples_are_counted_per_drive() {
+    let clean = Scenario::builtin(0.01).unwrap().truncated(100).unwrap();
+    let spiky = Scenario::from_csv_str(
+        "t,a_x,w_pitch\n0,0,0\n0.01,500,0\n0.02,0,0\n0.03,0,0\n",
+        0.01,
+        "spiky",
+    )
+    .unwrap();
+    let base = Candidate::Mpc(CueingConfig::default());
+    let counts = base.implausible_samples(&[clean.clone(), spiky.clone()]);
+    assert_eq!(counts[0], (clean.name().to_string(), 0, 100));
+    assert_eq!(counts[1].0, "spiky");
+    assert_eq!(counts[1].2, spiky.len());
+    assert_eq!(counts[1].1, base.plausible().implausible_samples(&spiky));
+    assert!(counts[1].1 > 0, "a 500 m/s² step is implausible");
+}

@@ -349,6 +349,7 @@ fn a_resumed_fidelity_tuning_finds_what_the_uninterrupted_one_finds() {
             seconds: 0.0,
             reason: "no accepted candidate".into(),
         };
+        assert_eq!(failed.label(), format!("{} run 1", method.as_str()));
         let mut l = FidelityLedger::from_parts(vec![a[0].clone()], vec![failed.clone()]);
         assert!(run(&mut l, method, 2));
         assert_eq!(l.failed().collect::<Vec<_>>(), [&failed]);
@@ -401,4 +402,28 @@ fn earlier_results_are_resumed_replaced_or_refused() {
         }
     ));
     std::fs::remove_dir_all(&d).unwrap();
+}
+
+/// A failed run is named in messages (`runs.csv`'s warning) by its method and number.
+#[test]
+fn failed_runs_are_named_by_method_and_number() {
+    use mca_tuning::ledger::FailedRun;
+    let f = FailedRun {
+        algo: Algo::Boa,
+        run: 3,
+        seed: 0,
+        evaluations: 1,
+        cache_hits: 0,
+        seconds: 0.0,
+        reason: "no feasible candidate".into(),
+    };
+    assert_eq!(f.label(), "boa run 3");
+    assert_eq!(
+        FailedRun {
+            algo: Algo::Ga,
+            ..f
+        }
+        .label(),
+        "ga run 3"
+    );
 }
