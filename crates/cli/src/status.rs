@@ -1,5 +1,10 @@
 //! Exit statuses: a run that left the workspace, needed the fallback or had its input clipped
 //! says so on stderr and exits non-zero, so that scripts and CI can trust status 0.
+//!
+//! Its home is `mca-cueing` (issue 23): [`Safety::of`] reads cueing's `Metrics`, and its users
+//! are both `mca-live` (`Report` counters, loop findings) and `mca-tuning` (OMCT runs), neither
+//! of which may depend on the other; the typed status with `worst` moves there, then the live
+//! and OMCT mappings into those crates, and only `report`'s stderr lines stay here.
 
 use mca_cueing::Metrics;
 
