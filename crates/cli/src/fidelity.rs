@@ -295,12 +295,7 @@ pub fn run(args: TuneArgs, given: &[String]) -> Result<i32> {
     let baselines = Baselines::score(channel, tuned_washout.as_ref(), &scenarios, fs)?;
     let sources: Vec<fidelity_runs::DriveSource> = drives
         .iter()
-        .map(|d| {
-            (
-                d.path.as_ref().map(|p| p.display().to_string()),
-                d.split.as_str(),
-            )
-        })
+        .map(|d| (d.file(), d.split.as_str()))
         .collect();
     let writer = Writer {
         args: &args,
@@ -491,17 +486,7 @@ fn print_best(
 
 /// The exit status: implausible samples of the drives (said per drive), failed runs.
 fn exit_status(args: &TuneArgs, base: &Candidate, scenarios: &[Scenario], ledger: &Ledger) -> i32 {
-    let implausible: Vec<(String, usize, usize)> = scenarios
-        .iter()
-        .map(|s| {
-            let n = base.plausible().implausible_samples(s);
-            (s.name().to_string(), n, s.len())
-        })
-        .collect();
-    let bad = tune::report_implausible(&implausible);
-    let which: Vec<String> = ledger
-        .failed()
-        .map(|f| format!("{} run {}", f.algo.as_str(), f.run))
-        .collect();
+    let bad = tune::report_implausible(&base.implausible_samples(scenarios));
+    let which: Vec<String> = ledger.failed().map(|f| f.label()).collect();
     status::worst(tune::report_failed_runs(&which, args.runs), bad)
 }

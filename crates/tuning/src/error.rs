@@ -90,6 +90,25 @@ pub enum TuningError {
         /// What is wrong with it.
         reason: String,
     },
+    /// A closed-loop run of a study's controller failed (`label`: `TAE`, `GA`, `BOA`).
+    #[error("simulating {label}")]
+    Simulation {
+        /// The controller.
+        label: String,
+        /// The run's error.
+        #[source]
+        source: CueingError,
+    },
+    /// Two drives of a set have the same name (results are keyed by name).
+    #[error("two drives are named `{name}` ({first} and {second}); rename one")]
+    DuplicateDrive {
+        /// The name both drives have.
+        name: String,
+        /// The drive already in the set (its file, or `builtin`).
+        first: String,
+        /// The drive refused (its spec).
+        second: String,
+    },
     /// A CSV file could not be written (a record of another length than the header's).
     #[error("{what} cannot be written as CSV: {error}")]
     Csv {
