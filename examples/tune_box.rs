@@ -15,10 +15,10 @@
 //! `--point` scores a given search point (six fractions of the per-axis reach) instead of searching. Every candidate is certified by
 //! construction; the objective is the mean normalised sensation error (see the module's docs).
 
-use mca::cueing::MotionScenario;
 use mca::cueing::sixdof::SixDofConfig;
 use mca::metaheuristics::{Ga, Runner};
 use mca::tuning::box_shape::BoxShapeProblem;
+use mca::tuning::drive_set::motion_drives;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let args: Vec<String> = std::env::args().skip(1).collect();
@@ -54,7 +54,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         None => SixDofConfig::default(),
     };
     let dt = base.validate()?.dt();
-    let drives = read_dir(&dir, dt)?;
+    let drives = motion_drives(&[dir.clone()], dt)?;
     println!("{} training drives from {dir}", drives.len());
     let t0 = std::time::Instant::now();
     let problem = BoxShapeProblem::new(base.clone(), drives)?;
@@ -92,7 +92,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         best.half_widths, best.rates, best.j, reference.j
     );
     if let Some(vdir) = validate {
-        let v = BoxShapeProblem::new(base, read_dir(&vdir, dt)?)?;
+        let v = BoxShapeProblem::new(base, motion_drives(&[vdir.clone()], dt)?)?;
         println!(
             "validation ({} drives of {vdir}): J = {:?} for the best box, {:?} for the base box",
             v.drives().len(),
@@ -113,17 +113,4 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         None => print!("{text}"),
     }
     Ok(())
-}
-
-/// The 6-DoF drives (`*.csv`) of `dir`, in name order, resampled to `dt`.
-fn read_dir(dir: &str, dt: f64) -> Result<Vec<MotionScenario>, Box<dyn std::error::Error>> {
-    let mut paths: Vec<_> = std::fs::read_dir(dir)?
-        .filter_map(|e| e.ok().map(|e| e.path()))
-        .filter(|p| p.extension().is_some_and(|x| x == "csv"))
-        .collect();
-    paths.sort();
-    Ok(paths
-        .iter()
-        .map(|p| MotionScenario::from_csv_path(p, dt))
-        .collect::<Result<Vec<_>, _>>()?)
 }

@@ -14,9 +14,9 @@
 //! (`x = 0`: the box's caps and rates) are also scored on the drives of `VDIR`;
 //! `--point` scores a given point instead of searching.
 
-use mca::cueing::MotionScenario;
 use mca::cueing::sixdof::{LimitsMode, SixDofConfig};
 use mca::metaheuristics::{Ga, Runner};
+use mca::tuning::drive_set::motion_drives;
 use mca::tuning::legs_caps::LegsCapsProblem;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
@@ -55,7 +55,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut base = reference.clone();
     base.limits = LimitsMode::Legs;
     let dt = reference.validate()?.dt();
-    let drives = read_dir(&dir, dt)?;
+    let drives = motion_drives(&[dir.clone()], dt)?;
     println!("{} training drives from {dir}", drives.len());
     let t0 = std::time::Instant::now();
     let problem = LegsCapsProblem::new(base.clone(), &reference, drives)?;
@@ -81,7 +81,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     println!("best point {}", joined.join(","));
     println!("best: {best:?}");
     if let Some(vdir) = validate {
-        let v = LegsCapsProblem::new(base.clone(), &reference, read_dir(&vdir, dt)?)?;
+        let v = LegsCapsProblem::new(
+            base.clone(),
+            &reference,
+            motion_drives(&[vdir.clone()], dt)?,
+        )?;
         println!(
             "validation ({} drives of {vdir}): best {:?}; start {:?}",
             v.drives().len(),
@@ -90,7 +94,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         );
     }
     for rdir in &report {
-        let r = LegsCapsProblem::new(base.clone(), &reference, read_dir(rdir, dt)?)?;
+        let r = LegsCapsProblem::new(
+            base.clone(),
+            &reference,
+            motion_drives(&[rdir.clone()], dt)?,
+        )?;
         print_report(rdir, &r.per_drive(&best_point)?);
     }
     let (cfg, _, _) = problem.candidate(&best_point)?;
@@ -140,17 +148,4 @@ fn print_report(dir: &str, rows: &[mca::tuning::legs_caps::DriveReport]) {
             .fold(f64::NEG_INFINITY, |a, &b| a.max(b));
         println!(" {worst:.4} | {} |", r.violations);
     }
-}
-
-/// The 6-DoF drives (`*.csv`) of `dir`, in name order, resampled to `dt`.
-fn read_dir(dir: &str, dt: f64) -> Result<Vec<MotionScenario>, Box<dyn std::error::Error>> {
-    let mut paths: Vec<_> = std::fs::read_dir(dir)?
-        .filter_map(|e| e.ok().map(|e| e.path()))
-        .filter(|p| p.extension().is_some_and(|x| x == "csv"))
-        .collect();
-    paths.sort();
-    Ok(paths
-        .iter()
-        .map(|p| MotionScenario::from_csv_path(p, dt))
-        .collect::<Result<Vec<_>, _>>()?)
 }

@@ -5,7 +5,7 @@
 
 use crate::comparison::{Cell, DriveResults};
 use crate::error::TuningError;
-use mca_cueing::Scenario;
+use mca_cueing::{MotionScenario, Scenario};
 use serde::Serialize;
 use std::path::{Path, PathBuf};
 
@@ -135,6 +135,27 @@ pub fn expand(specs: &[String]) -> Result<Vec<DriveSpec>, TuningError> {
         }
     }
     Ok(out)
+}
+
+/// Read drive specs ([`expand`]) as 6-DoF drives at the sample time `dt`: a CSV file as a 6-DoF
+/// recording (a 4-column one is its longitudinal channel), `builtin-lap` the built-in lap,
+/// `builtin` the built-in 35 s drive on the longitudinal channel. What the box-shape and
+/// legs-caps searches read their training and validation drives with.
+///
+/// # Errors
+/// Those of [`expand`]; a recording or built-in drive that does not read
+/// ([`TuningError::Cueing`]).
+pub fn motion_drives(specs: &[String], dt: f64) -> Result<Vec<MotionScenario>, TuningError> {
+    expand(specs)?
+        .into_iter()
+        .map(|d| {
+            Ok(match (d.path, d.split) {
+                (Some(p), _) => MotionScenario::from_csv_path(p, dt)?,
+                (None, Split::BuiltinLap) => MotionScenario::builtin_lap(dt)?,
+                (None, _) => MotionScenario::from_longitudinal(&Scenario::builtin(dt)?),
+            })
+        })
+        .collect()
 }
 
 /// A loaded drive: its samples, the file they came from and its split.

@@ -139,3 +139,32 @@ fn validation_drives_and_report_entries_follow_the_drives() {
         (None, "builtin")
     );
 }
+
+#[test]
+fn motion_drives_read_files_and_the_built_in_drives_as_6_dof_drives() {
+    use mca_cueing::{Channel, MotionScenario};
+    let dir = std::env::temp_dir().join(format!("mca-motion-drives-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let csv = "t,a_x,w_pitch\n0,0.5,0.01\n0.01,0.6,0.02\n0.02,0.7,0.0\n0.03,0.1,0.0\n";
+    std::fs::write(dir.join("a.csv"), csv).unwrap();
+    let specs = [
+        dir.to_string_lossy().into_owned(),
+        "builtin-lap".to_string(),
+    ];
+    let got = mca_tuning::drive_set::motion_drives(&specs, 0.01).unwrap();
+    std::fs::remove_dir_all(&dir).unwrap();
+    assert_eq!(got.len(), 2);
+    // The 4-column file is its longitudinal channel, as the 6-DoF reader reads it.
+    let want = MotionScenario::from_csv_str(csv, 0.01, "a").unwrap();
+    assert_eq!(got[0].a(0), want.a(0));
+    assert_eq!(got[0].w(1), want.w(1));
+    let long = got[0].channel(Channel::Longitudinal).unwrap();
+    assert_eq!(long.len(), 4);
+    assert_eq!(
+        got[1].len(),
+        MotionScenario::builtin_lap(0.01).unwrap().len()
+    );
+    // A path that does not exist is the drive set's typed error.
+    let e = mca_tuning::drive_set::motion_drives(&["/no/such/dir".into()], 0.01).unwrap_err();
+    assert!(matches!(e, mca_tuning::TuningError::DriveSet { .. }), "{e}");
+}
