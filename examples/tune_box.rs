@@ -54,7 +54,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         None => SixDofConfig::default(),
     };
     let dt = base.validate()?.dt();
-    let drives = motion_drives(&[dir.clone()], dt)?;
+    let drives = motion_drives(std::slice::from_ref(&dir), dt)?;
     println!("{} training drives from {dir}", drives.len());
     let t0 = std::time::Instant::now();
     let problem = BoxShapeProblem::new(base.clone(), drives)?;
@@ -92,7 +92,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         best.half_widths, best.rates, best.j, reference.j
     );
     if let Some(vdir) = validate {
-        let v = BoxShapeProblem::new(base, motion_drives(&[vdir.clone()], dt)?)?;
+        let v = BoxShapeProblem::new(base, motion_drives(std::slice::from_ref(&vdir), dt)?)?;
         println!(
             "validation ({} drives of {vdir}): J = {:?} for the best box, {:?} for the base box",
             v.drives().len(),

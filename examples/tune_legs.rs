@@ -55,7 +55,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut base = reference.clone();
     base.limits = LimitsMode::Legs;
     let dt = reference.validate()?.dt();
-    let drives = motion_drives(&[dir.clone()], dt)?;
+    let drives = motion_drives(std::slice::from_ref(&dir), dt)?;
     println!("{} training drives from {dir}", drives.len());
     let t0 = std::time::Instant::now();
     let problem = LegsCapsProblem::new(base.clone(), &reference, drives)?;
@@ -84,7 +84,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         let v = LegsCapsProblem::new(
             base.clone(),
             &reference,
-            motion_drives(&[vdir.clone()], dt)?,
+            motion_drives(std::slice::from_ref(&vdir), dt)?,
         )?;
         println!(
             "validation ({} drives of {vdir}): best {:?}; start {:?}",
@@ -97,7 +97,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         let r = LegsCapsProblem::new(
             base.clone(),
             &reference,
-            motion_drives(&[rdir.clone()], dt)?,
+            motion_drives(std::slice::from_ref(rdir), dt)?,
         )?;
         print_report(rdir, &r.per_drive(&best_point)?);
     }
