@@ -30,8 +30,8 @@ use anyhow::{Result, anyhow, bail};
 use clap::{Args, CommandFactory, FromArgMatches, Parser, Subcommand};
 use mca_cueing::scenario::{BUILTIN_DURATION, ReadOptions};
 use mca_cueing::{
-    Channel, CueingAlgorithm, CueingConfig, CueingError, MpcCueing, ReferenceMode, Scenario,
-    SolverKind, StepDiagnostics, ValidatedConfig, metrics::TimingStats,
+    Channel, CueingAlgorithm, CueingConfig, MpcCueing, ReferenceMode, Scenario, SolverKind,
+    StepDiagnostics, ValidatedConfig, metrics::TimingStats,
 };
 use output::{Input, OnInterrupt};
 use progress::Status;
@@ -417,69 +417,22 @@ fn error_chain(e: &anyhow::Error) -> String {
     s
 }
 
-/// The channel table a TOML parse error complains about (`unknown field `lateral``): the file
-/// is then a 6-DoF configuration.
-fn six_dof_table(e: &CueingError) -> Option<Channel> {
-    let CueingError::ConfigParse(m) = e else {
-        return None;
-    };
-    Channel::ALL
-        .into_iter()
-        .find(|c| m.contains(&format!("unknown field `{}`", c.name())))
-}
-
-/// The hint for a 6-DoF configuration given where one channel's is read.
-fn six_dof_hint(p: &std::path::Path, what: &str) -> String {
-    format!(
-        "hint: {} is a 6-DoF configuration ([longitudinal], [lateral], [vertical], [yaw] \
-         tables), read by `mca simulate`, `compare`, `bench` and `omct` on all four channels \
-         (`mca simulate --channels all`, or without --channels) and by `mca tune --channel C`; \
-         this option takes {what}",
-        p.display()
-    )
-}
-
-/// An MPC configuration file (`--config`). A 6-DoF configuration is refused with a hint, or
-/// with `channel` (`mca tune --channel C`) its `[C]` table is read (a missing table is that
-/// channel's default, `sixdof::channel_default`).
+/// An MPC configuration file (`--config`): [`mca_cueing::sixdof::read_channel_config`], with a
+/// note when a 6-DoF configuration's `[channel]` table was read.
 pub(crate) fn read_config(p: &std::path::Path, channel: Option<Channel>) -> Result<CueingConfig> {
-    match CueingConfig::from_toml_path(p) {
-        Ok(c) => Ok(c),
-        Err(e) => match (six_dof_table(&e), channel) {
-            (None, _) => Err(e.into()),
-            (Some(_), Some(c)) => {
-                let six = mca_cueing::sixdof::SixDofConfig::from_toml_path(p)?;
-                eprintln!(
-                    "note: --config {} is a 6-DoF configuration: using its [{c}] table",
-                    p.display()
-                );
-                Ok(six.get(c).clone())
-            }
-            (Some(_), None) => Err(anyhow!(
-                "{e}\n{}",
-                six_dof_hint(
-                    p,
-                    "one channel's configuration (e.g. the fields of the [longitudinal] table \
-                     without its header)"
-                )
-            )),
-        },
+    let (cfg, table) = mca_cueing::sixdof::read_channel_config(p, channel)?;
+    if let Some(c) = table {
+        eprintln!(
+            "note: --config {} is a 6-DoF configuration: using its [{c}] table",
+            p.display()
+        );
     }
+    Ok(cfg)
 }
 
-/// A washout configuration file (`--washout-config`); a 6-DoF MPC configuration is refused with
-/// a hint.
+/// A washout configuration file (`--washout-config`; [`mca_cueing::WashoutConfig::read`]).
 pub(crate) fn read_washout_config(p: &std::path::Path) -> Result<mca_cueing::WashoutConfig> {
-    mca_cueing::WashoutConfig::from_toml_path(p).map_err(|e| match six_dof_table(&e) {
-        Some(_) => anyhow!(
-            "{e}\n{}",
-            six_dof_hint(
-                p,
-                "a washout configuration (one table of washout parameters)"
-            )
-        ),
-        None => e.into(),
-    })
+    Ok(mca_cueing::WashoutConfig::read(p)?)
 }
 
 /// Check `--np`/`--nc` against each other and against the horizons of the configuration they

@@ -141,6 +141,27 @@ pub enum CueingError {
     /// A configuration file is not valid TOML or has an unknown / mistyped field.
     #[error("configuration parse error: {0}")]
     ConfigParse(String),
+    /// A 6-DoF configuration (a file with [longitudinal], [lateral], [vertical], [yaw] tables)
+    /// given where one channel's configuration or a washout's is read
+    /// ([`crate::config::CueingConfig::read`], [`crate::config::WashoutConfig::read`]): the
+    /// parse error and a hint naming the file and what the option takes.
+    #[error(
+        "{parse}\nhint: {path} is a 6-DoF configuration ([longitudinal], [lateral], [vertical], \
+         [yaw] tables), read by `mca simulate`, `compare`, `bench` and `omct` on all four \
+         channels (`mca simulate --channels all`, or without --channels) and by `mca tune \
+         --channel C`; this option takes {takes}"
+    )]
+    SixDofConfigGiven {
+        /// The file.
+        path: String,
+        /// The channel table the parser found first (`"lateral"`, …).
+        table: String,
+        /// The parse error ([`CueingError::ConfigParse`]): unknown field `lateral`, ….
+        parse: Box<CueingError>,
+        /// What the reader takes instead ([`crate::config::ONE_CHANNEL`],
+        /// [`crate::config::A_WASHOUT`]).
+        takes: &'static str,
+    },
     /// A configuration field has a value outside its valid range.
     #[error("invalid configuration field `{field}` = {value}: {reason}")]
     InvalidConfig {

@@ -40,6 +40,41 @@ use crate::error::{CueingError, field_err};
 use crate::plausibility::Plausibility;
 use serde::{Deserialize, Serialize};
 
+/// What a one-channel configuration option takes ([`CueingError::SixDofConfigGiven`]'s hint).
+pub const ONE_CHANNEL: &str = "one channel's configuration (e.g. the fields of the [longitudinal] \
+                               table without its header)";
+/// What a washout configuration option takes ([`CueingError::SixDofConfigGiven`]'s hint).
+pub const A_WASHOUT: &str = "a washout configuration (one table of washout parameters)";
+
+/// The channel table a TOML parse error complains about (`unknown field `lateral``): the file
+/// is then a 6-DoF configuration.
+pub fn six_dof_table(e: &CueingError) -> Option<Channel> {
+    let CueingError::ConfigParse(m) = e else {
+        return None;
+    };
+    Channel::ALL
+        .into_iter()
+        .find(|c| m.contains(&format!("unknown field `{}`", c.name())))
+}
+
+/// `e`, a 6-DoF configuration's parse error, as [`CueingError::SixDofConfigGiven`] (`path`,
+/// `takes`); any other error unchanged.
+pub(crate) fn six_dof_given(
+    e: CueingError,
+    path: &std::path::Path,
+    takes: &'static str,
+) -> CueingError {
+    match six_dof_table(&e) {
+        Some(c) => CueingError::SixDofConfigGiven {
+            path: path.display().to_string(),
+            table: c.name().to_string(),
+            parse: Box::new(e),
+            takes,
+        },
+        None => e,
+    }
+}
+
 /// How the future reference over the prediction horizon is formed (docs/model.md §4).
 ///
 /// With feature `clap` it is a `clap::ValueEnum` (`mca --reference`; each value's help is the
@@ -574,6 +609,14 @@ impl CueingConfig {
     /// Read and parse a TOML file.
     pub fn from_toml_path(path: impl AsRef<std::path::Path>) -> Result<Self, CueingError> {
         read_toml(path.as_ref())
+    }
+
+    /// Read a one-channel configuration file (`mca --config`): as [`CueingConfig::from_toml_path`],
+    /// but a 6-DoF configuration is refused with [`CueingError::SixDofConfigGiven`], whose hint
+    /// says where such a file is read ([`crate::sixdof::read_channel_config`] reads one of its
+    /// tables instead).
+    pub fn read(path: &std::path::Path) -> Result<Self, CueingError> {
+        Self::from_toml_path(path).map_err(|e| six_dof_given(e, path, ONE_CHANNEL))
     }
 
     /// Serialise to TOML (e.g. to write out the defaults as a template).

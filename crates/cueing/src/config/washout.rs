@@ -195,6 +195,13 @@ impl WashoutConfig {
         read_toml(path.as_ref())
     }
 
+    /// Read a washout configuration file (`mca --washout-config`): as
+    /// [`WashoutConfig::from_toml_path`], but a 6-DoF MPC configuration is refused with
+    /// [`CueingError::SixDofConfigGiven`], whose hint says where such a file is read.
+    pub fn read(path: &std::path::Path) -> Result<Self, CueingError> {
+        Self::from_toml_path(path).map_err(|e| super::six_dof_given(e, path, super::A_WASHOUT))
+    }
+
     /// Serialise to TOML (e.g. to write out the defaults as a template).
     pub fn to_toml_string(&self) -> String {
         toml::to_string_pretty(self).unwrap_or_default()

@@ -110,6 +110,22 @@ pub fn channel_default(channel: Channel) -> CueingConfig {
     six_dof_preset().get(channel).clone()
 }
 
+/// A one-channel configuration file (`mca --config`). A 6-DoF configuration is refused
+/// ([`CueingConfig::read`]: [`CueingError::SixDofConfigGiven`]), or with `channel` (`mca tune
+/// --channel C`) its `[C]` table is read (a missing table is that channel's default,
+/// [`channel_default`]); the channel is returned when its table was read.
+pub fn read_channel_config(
+    path: &std::path::Path,
+    channel: Option<Channel>,
+) -> Result<(CueingConfig, Option<Channel>), CueingError> {
+    match (CueingConfig::read(path), channel) {
+        (Err(CueingError::SixDofConfigGiven { .. }), Some(c)) => {
+            Ok((SixDofConfig::from_toml_path(path)?.get(c).clone(), Some(c)))
+        }
+        (r, _) => Ok((r?, None)),
+    }
+}
+
 impl SixDofConfig {
     /// The configuration of `channel` (`&self[channel]`).
     pub fn get(&self, channel: Channel) -> &CueingConfig {
