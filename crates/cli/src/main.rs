@@ -28,7 +28,7 @@ mod tune;
 use crate::cost::Check;
 use anyhow::{Result, anyhow, bail};
 use clap::{Args, CommandFactory, FromArgMatches, Parser, Subcommand};
-use mca_cueing::scenario::{BUILTIN_DURATION, ReadOptions};
+use mca_cueing::scenario::{ReadOptions, builtin_len, check_builtin_steps};
 use mca_cueing::{
     Channel, CueingAlgorithm, CueingConfig, MpcCueing, ReferenceMode, Scenario, SolverKind,
     StepDiagnostics, ValidatedConfig, metrics::TimingStats,
@@ -128,15 +128,11 @@ pub struct ReadArgs {
 
 impl ReadArgs {
     /// Refuse a built-in drive of `n` samples above `--max-samples`.
-    pub fn check_builtin(&self, n: usize, dt: f64) -> Result<()> {
-        if n > self.max_samples {
-            bail!(
-                "the built-in {BUILTIN_DURATION} s drive at dt = {dt} s has {n} samples, more \
-                 than --max-samples = {}; raise --max-samples or use a larger dt",
-                self.max_samples
-            );
-        }
-        Ok(())
+    pub fn check_builtin(&self, dt: f64) -> Result<usize> {
+        Ok(mca_cueing::scenario::check_builtin_samples(
+            dt,
+            self.max_samples,
+        )?)
     }
 
     /// Read `builtin` or a CSV file at `dt` (of a recording with lateral, vertical or yaw
@@ -150,8 +146,7 @@ impl ReadArgs {
         opts.validate()?;
         let reading = |n: f64| n * cost::SCENARIO_BYTES;
         let s = if spec == "builtin" {
-            let n = builtin_len(dt);
-            self.check_builtin(n, dt)?;
+            let n = self.check_builtin(dt)?;
             if reading(n as f64) > cost::MAX_BYTES && !allow_expensive {
                 bail!(
                     "refusing to start: the built-in drive at dt = {dt} s has {n} samples ({} to \
@@ -435,38 +430,7 @@ pub(crate) fn read_washout_config(p: &std::path::Path) -> Result<mca_cueing::Was
     Ok(mca_cueing::WashoutConfig::read(p)?)
 }
 
-/// Check `--np`/`--nc` against each other and against the horizons of the configuration they
-/// override (`of`, e.g. "the default configuration"), so that the message names the flag, not
-/// the configuration field it was written to.
-pub(crate) fn check_horizon_flags(
-    np: Option<usize>,
-    nc: Option<usize>,
-    cfg: (usize, usize),
-    of: &str,
-) -> Result<()> {
-    for (flag, v) in [("--np", np), ("--nc", nc)] {
-        if v == Some(0) {
-            bail!("{flag} 0: a horizon must be ≥ 1");
-        }
-    }
-    let (p, c) = (np.unwrap_or(cfg.0), nc.unwrap_or(cfg.1));
-    if c > p {
-        match (np, nc) {
-            (Some(_), Some(_)) => bail!(
-                "--nc {c} exceeds --np {p}: the control horizon must not exceed the prediction \
-                 horizon"
-            ),
-            (Some(_), None) => {
-                bail!("--np {p} is below the control horizon Nc = {c} of {of}: give --nc ≤ {p} too")
-            }
-            (None, Some(_)) => bail!(
-                "--nc {c} exceeds the prediction horizon Np = {p} of {of}: give --np ≥ {c} too"
-            ),
-            (None, None) => {}
-        }
-    }
-    Ok(())
-}
+pub(crate) use mca_cueing::config::check_horizon_flags;
 
 /// Configuration from the file (or defaults) with the command-line overrides, validated.
 fn build_config(
@@ -508,34 +472,10 @@ fn build_config(
     Ok(cfg.validate()?)
 }
 
-/// Samples of the built-in drive at `dt`.
-fn builtin_len(dt: f64) -> usize {
-    ((BUILTIN_DURATION / dt).round() as usize).saturating_add(1)
-}
-
-/// Refuse `--steps` above the built-in drive's samples (the steps run over it once), rather
-/// than cap it silently.
-fn check_steps(steps: usize, dt: f64) -> Result<()> {
-    let n = builtin_len(dt);
-    if steps > n {
-        bail!(
-            "--steps {steps} exceeds the {n} samples of the built-in {BUILTIN_DURATION} s drive at \
-             dt = {dt} s (the steps run over it once): give at most {n}"
-        );
-    }
-    Ok(())
-}
-
-/// Refuse a built-in drive too long to build at this `dt` (before building it).
+/// Refuse a built-in drive too long to build at this `dt` (before building it), unless `allow`.
 fn check_builtin(dt: f64, allow: bool) -> Result<()> {
-    let n = builtin_len(dt);
-    let bytes = n as f64 * 40.0;
-    if !allow && (n > mca_cueing::scenario::MAX_SAMPLES || bytes > cost::MAX_BYTES) {
-        bail!(
-            "refusing to start: the built-in {BUILTIN_DURATION} s drive at dt = {dt} s has {n} \
-             samples (more than {}); use a larger dt, or pass --allow-expensive",
-            mca_cueing::scenario::MAX_SAMPLES
-        );
+    if !allow {
+        mca_cueing::scenario::check_builtin_len(dt)?;
     }
     Ok(())
 }
@@ -703,17 +643,16 @@ fn cmd_simulate(a: SimulateArgs) -> Result<i32> {
     };
     // The built-in drive's length is known before it is built; a recording's after reading
     // (which --max-samples bounds).
-    let builtin = (scenario_arg == "builtin").then(|| builtin_len(cfg.dt()));
-    if let Some(n) = builtin {
-        a.read.check_builtin(n, cfg.dt())?;
-        estimate(n).check(a.allow_expensive)?;
+    let builtin = scenario_arg == "builtin";
+    if builtin {
+        estimate(a.read.check_builtin(cfg.dt())?).check(a.allow_expensive)?;
     }
     let scenario = a.read.load(&scenario_arg, cfg.dt(), a.allow_expensive)?;
     let scenario = match a.samples {
         Some(n) => scenario.truncated(n)?,
         None => scenario,
     };
-    if builtin.is_none() {
+    if !builtin {
         estimate(scenario.len()).check(a.allow_expensive)?;
     }
     // The output directory is created and checked before the run.
@@ -873,7 +812,7 @@ fn bench_configs(a: &BenchArgs, scenario: &str) -> Result<(Vec<ValidatedConfig>,
         .collect::<Result<_>>()?;
     let dt = cfgs[0].dt();
     check_builtin(dt, a.allow_expensive)?;
-    check_steps(steps_arg, dt)?;
+    check_builtin_steps(steps_arg, dt)?;
     let steps = steps_arg.min(builtin_len(dt));
     let sets: Vec<Vec<_>> = cfgs.iter().map(|c| vec![c]).collect();
     cost::bench(&sets, steps, builtin_len(dt)).check(a.allow_expensive)?;
@@ -983,7 +922,7 @@ fn cmd_export(a: ExportArgs) -> Result<i32> {
     }
     output::check(&a.out, &EXPORT_FILES, &inputs, a.force)?;
     check_builtin(cfg.dt(), a.allow_expensive)?;
-    check_steps(a.steps, cfg.dt())?;
+    check_builtin_steps(a.steps, cfg.dt())?;
     let steps = a.steps.min(builtin_len(cfg.dt()));
     cost::export(&cfg, steps, builtin_len(cfg.dt())).check(a.allow_expensive)?;
     let mut st = output::prepare(&a.out, &EXPORT_FILES, &inputs, a.force)?;

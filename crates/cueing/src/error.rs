@@ -172,6 +172,71 @@ pub enum CueingError {
         /// Why it is invalid.
         reason: String,
     },
+    /// The horizon overrides `--np`/`--nc` ([`crate::config::check_horizon_flags`]): a zero
+    /// horizon, or `Nc > Np` once they replace the horizons of the configuration `of`; the
+    /// message names the flag, not the configuration field it was written to.
+    #[error("{}", horizon_flags_message(*.np, *.nc, (*.config_np, *.config_nc), .of))]
+    HorizonFlags {
+        /// `--np`, if given.
+        np: Option<usize>,
+        /// `--nc`, if given.
+        nc: Option<usize>,
+        /// The prediction horizon of the configuration overridden.
+        config_np: usize,
+        /// The control horizon of the configuration overridden.
+        config_nc: usize,
+        /// The configuration overridden, e.g. `"the default configuration"`.
+        of: String,
+    },
+    /// The built-in drive at `dt` has more samples than `--max-samples`
+    /// ([`crate::scenario::check_builtin_samples`]).
+    #[error(
+        "the built-in {duration} s drive at dt = {dt} s has {samples} samples, more than \
+         --max-samples = {max_samples}; raise --max-samples or use a larger dt"
+    )]
+    BuiltinSamples {
+        /// The drive's duration ([`crate::scenario::BUILTIN_DURATION`], s).
+        duration: f64,
+        /// The sample time (s).
+        dt: f64,
+        /// The drive's samples at `dt`.
+        samples: usize,
+        /// `--max-samples`.
+        max_samples: usize,
+    },
+    /// The built-in drive at `dt` is too long to build without `--allow-expensive`: more than
+    /// [`crate::scenario::MAX_SAMPLES`] samples ([`crate::scenario::check_builtin_len`]).
+    #[error(
+        "refusing to start: the built-in {duration} s drive at dt = {dt} s has {samples} samples \
+         (more than {max_samples}); use a larger dt, or pass --allow-expensive"
+    )]
+    BuiltinTooLong {
+        /// The drive's duration ([`crate::scenario::BUILTIN_DURATION`], s).
+        duration: f64,
+        /// The largest length built without `--allow-expensive`
+        /// ([`crate::scenario::MAX_SAMPLES`]).
+        max_samples: usize,
+        /// The sample time (s).
+        dt: f64,
+        /// The drive's samples at `dt`.
+        samples: usize,
+    },
+    /// More `--steps` than the built-in drive has samples at `dt`
+    /// ([`crate::scenario::check_builtin_steps`]): the steps run over it once.
+    #[error(
+        "--steps {steps} exceeds the {samples} samples of the built-in {duration} s drive at dt = \
+         {dt} s (the steps run over it once): give at most {samples}"
+    )]
+    BuiltinSteps {
+        /// The drive's duration ([`crate::scenario::BUILTIN_DURATION`], s).
+        duration: f64,
+        /// The steps asked for.
+        steps: usize,
+        /// The drive's samples at `dt`.
+        samples: usize,
+        /// The sample time (s).
+        dt: f64,
+    },
     /// A live vehicle sample contains NaN or infinity. The controller state is untouched.
     #[error("non-finite vehicle sample at t = {t}: field `{field}` = {value}")]
     NonFiniteSample {
@@ -238,6 +303,32 @@ pub enum CueingError {
     /// The MPC layer (condensed QP, solver) reported an error.
     #[error("MPC: {0}")]
     Mpc(#[from] mca_mpc::MpcError),
+}
+
+/// The message of [`CueingError::HorizonFlags`].
+fn horizon_flags_message(
+    np: Option<usize>,
+    nc: Option<usize>,
+    (config_np, config_nc): (usize, usize),
+    of: &str,
+) -> String {
+    for (flag, v) in [("--np", np), ("--nc", nc)] {
+        if v == Some(0) {
+            return format!("{flag} 0: a horizon must be ≥ 1");
+        }
+    }
+    let (p, c) = (np.unwrap_or(config_np), nc.unwrap_or(config_nc));
+    match (np, nc) {
+        (Some(_), Some(_)) => format!(
+            "--nc {c} exceeds --np {p}: the control horizon must not exceed the prediction horizon"
+        ),
+        (Some(_), None) => {
+            format!("--np {p} is below the control horizon Nc = {c} of {of}: give --nc ≤ {p} too")
+        }
+        _ => {
+            format!("--nc {c} exceeds the prediction horizon Np = {p} of {of}: give --np ≥ {c} too")
+        }
+    }
 }
 
 /// A number for an error message, to 12 significant digits (so that a difference of time

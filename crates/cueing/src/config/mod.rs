@@ -57,6 +57,30 @@ pub fn six_dof_table(e: &CueingError) -> Option<Channel> {
         .find(|c| m.contains(&format!("unknown field `{}`", c.name())))
 }
 
+/// Check the horizon overrides `np`, `nc` (`--np`, `--nc`) against each other and against the
+/// horizons `config` of the configuration they override (`of`, e.g. "the default
+/// configuration"): a zero horizon, or a control horizon above the prediction horizon once
+/// they are applied, is [`CueingError::HorizonFlags`], whose message names the flag.
+pub fn check_horizon_flags(
+    np: Option<usize>,
+    nc: Option<usize>,
+    config: (usize, usize),
+    of: &str,
+) -> Result<(), CueingError> {
+    let zero = np == Some(0) || nc == Some(0);
+    let given = np.is_some() || nc.is_some();
+    if zero || (given && nc.unwrap_or(config.1) > np.unwrap_or(config.0)) {
+        return Err(CueingError::HorizonFlags {
+            np,
+            nc,
+            config_np: config.0,
+            config_nc: config.1,
+            of: of.to_string(),
+        });
+    }
+    Ok(())
+}
+
 /// `e`, a 6-DoF configuration's parse error, as [`CueingError::SixDofConfigGiven`] (`path`,
 /// `takes`); any other error unchanged.
 pub(crate) fn six_dof_given(

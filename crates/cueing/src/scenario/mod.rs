@@ -201,6 +201,57 @@ pub const BUILTIN_SEGMENTS: [(f64, f64, f64); 9] = [
 pub const BUILTIN_RELEASE: f64 = 0.25;
 /// Duration of the built-in drive (s).
 pub const BUILTIN_DURATION: f64 = 35.0;
+
+/// Samples of the built-in drive at `dt` (known before it is built).
+pub fn builtin_len(dt: f64) -> usize {
+    ((BUILTIN_DURATION / dt).round() as usize).saturating_add(1)
+}
+
+/// The samples of the built-in drive at `dt`, refused ([`CueingError::BuiltinSamples`]) above
+/// `max_samples` (`--max-samples`).
+pub fn check_builtin_samples(dt: f64, max_samples: usize) -> Result<usize, CueingError> {
+    let samples = builtin_len(dt);
+    if samples > max_samples {
+        return Err(CueingError::BuiltinSamples {
+            duration: BUILTIN_DURATION,
+            dt,
+            samples,
+            max_samples,
+        });
+    }
+    Ok(samples)
+}
+
+/// The samples of the built-in drive at `dt`, refused ([`CueingError::BuiltinTooLong`]) above
+/// [`MAX_SAMPLES`]: a drive too long to build without `--allow-expensive` (checked before
+/// building it).
+pub fn check_builtin_len(dt: f64) -> Result<usize, CueingError> {
+    let samples = builtin_len(dt);
+    if samples > MAX_SAMPLES {
+        return Err(CueingError::BuiltinTooLong {
+            duration: BUILTIN_DURATION,
+            max_samples: MAX_SAMPLES,
+            dt,
+            samples,
+        });
+    }
+    Ok(samples)
+}
+
+/// Refuse ([`CueingError::BuiltinSteps`]) more `steps` than the built-in drive has samples at
+/// `dt` (the steps run over it once), rather than cap them silently.
+pub fn check_builtin_steps(steps: usize, dt: f64) -> Result<(), CueingError> {
+    let samples = builtin_len(dt);
+    if steps > samples {
+        return Err(CueingError::BuiltinSteps {
+            duration: BUILTIN_DURATION,
+            steps,
+            samples,
+            dt,
+        });
+    }
+    Ok(())
+}
 /// Natural frequency of the built-in pitch suspension model (rad/s).
 pub const PITCH_OMEGA_N: f64 = 2.0 * std::f64::consts::PI * 1.2;
 /// Damping ratio of the built-in pitch suspension model.

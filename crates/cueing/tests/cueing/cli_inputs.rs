@@ -85,3 +85,84 @@ fn one_channel_file_reads_plainly() {
         "{e}"
     );
 }
+
+/// The horizon overrides are refused by the flag that breaks `Nc ≤ Np`, with the other
+/// horizon taken from the configuration `of`; overrides that fit, and none at all, pass.
+#[test]
+fn horizon_flags_name_the_flag() {
+    use mca_cueing::config::check_horizon_flags;
+    let msg = |np, nc| {
+        check_horizon_flags(np, nc, (100, 10), "the default configuration")
+            .map_err(|e| e.to_string())
+    };
+    assert_eq!(
+        msg(Some(0), None).unwrap_err(),
+        "--np 0: a horizon must be ≥ 1"
+    );
+    assert_eq!(
+        msg(Some(5), Some(0)).unwrap_err(),
+        "--nc 0: a horizon must be ≥ 1"
+    );
+    assert!(
+        msg(Some(5), Some(6))
+            .unwrap_err()
+            .starts_with("--nc 6 exceeds --np 5:")
+    );
+    let e = msg(Some(5), None).unwrap_err();
+    assert!(
+        e.contains("Nc = 10 of the default configuration: give --nc ≤ 5"),
+        "{e}"
+    );
+    let e = msg(None, Some(101)).unwrap_err();
+    assert!(
+        e.contains("Np = 100 of the default configuration: give --np ≥ 101"),
+        "{e}"
+    );
+    assert!(msg(Some(10), None).is_ok() && msg(None, Some(100)).is_ok());
+    // No override: a configuration's own Nc > Np is validate()'s to refuse, not the flags'.
+    assert!(check_horizon_flags(None, None, (3, 9), "x").is_ok());
+    assert!(matches!(
+        check_horizon_flags(Some(2), None, (3, 9), "x"),
+        Err(CueingError::HorizonFlags {
+            np: Some(2),
+            nc: None,
+            config_np: 3,
+            config_nc: 9,
+            ..
+        })
+    ));
+}
+
+/// The built-in drive's length at `dt` is the length of the drive built, and each check
+/// refuses exactly above its bound, naming the count.
+#[test]
+fn builtin_drive_checks_count_its_samples() {
+    use mca_cueing::scenario::{
+        BUILTIN_DURATION, MAX_SAMPLES, builtin_len, check_builtin_len, check_builtin_samples,
+        check_builtin_steps,
+    };
+    for dt in [0.01, 0.02, 0.05] {
+        let n = mca_cueing::Scenario::builtin(dt)
+            .expect("built-in drive")
+            .len();
+        assert_eq!(builtin_len(dt), n);
+        assert_eq!(check_builtin_samples(dt, n).expect("at the cap"), n);
+        assert!(matches!(
+            check_builtin_samples(dt, n - 1),
+            Err(CueingError::BuiltinSamples { samples, max_samples, .. })
+                if samples == n && max_samples == n - 1
+        ));
+        assert!(check_builtin_steps(n, dt).is_ok());
+        let e = check_builtin_steps(n + 1, dt).expect_err("one step too many");
+        assert!(e.to_string().ends_with(&format!("give at most {n}")), "{e}");
+        assert_eq!(check_builtin_len(dt).expect("small"), n);
+    }
+    let dt = BUILTIN_DURATION / MAX_SAMPLES as f64; // MAX_SAMPLES + 1 samples
+    let e = check_builtin_len(dt).expect_err("above MAX_SAMPLES");
+    assert!(matches!(e, CueingError::BuiltinTooLong { samples, .. } if samples == MAX_SAMPLES + 1));
+    assert!(
+        e.to_string()
+            .contains(&format!("(more than {MAX_SAMPLES})")),
+        "{e}"
+    );
+}
