@@ -4,7 +4,7 @@
 //!   classical washout over a 6-DoF recording: one `trajectory-<channel>.csv` per channel (its
 //!   channel frame), `pose.csv` (body-frame pose and the six leg lengths per step),
 //!   `metrics.json` and one SVG sheet per channel; `--write-config` writes the default
-//!   [`SixDofConfig`] as TOML.
+//!   [`SixDofConfig`](mca_cueing::sixdof::SixDofConfig) as TOML.
 //! * `mca compare --channels all` — the 6-DoF MPC against the 6-DoF washout on one drive, per channel:
 //!   `compare6.md` and `compare6.json`.
 //! * `mca bench --channels all` — wall-clock time of one whole 6-DoF step ([`SixDof::step`]: four
@@ -27,10 +27,10 @@ use anyhow::{Context, Result, bail};
 use mca_cueing::lap::LAP_DURATION;
 use mca_cueing::report::SixDofRunReport;
 use mca_cueing::scenario::ReadOptions;
-use mca_cueing::sixdof::{SixDofConfig, SixDofRun, ValidatedSixDof};
+use mca_cueing::sixdof::{SixDofRun, ValidatedSixDof, build_config};
 use mca_cueing::sixdof_bench::{self, BenchPass, BenchPhase, BenchProgress};
 use mca_cueing::summary;
-use mca_cueing::{Channel, CueingError, MotionScenario, WashoutConfig};
+use mca_cueing::{Channel, MotionScenario, WashoutConfig};
 use mca_tuning::sixdof_comparison::SixDofComparison;
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -196,51 +196,7 @@ impl SixConfigSource {
 
     /// The configuration from the file (or the default) with the horizon overrides, validated.
     fn build(&self) -> Result<ValidatedSixDof> {
-        build_config(self.config.as_deref(), self.np, self.nc)
-    }
-}
-
-/// Read (or default) a 6-DoF configuration, set the horizons of every channel and validate it;
-/// a box that is not certified names the channel limits above the shipped default's.
-fn build_config(
-    path: Option<&Path>,
-    np: Option<usize>,
-    nc: Option<usize>,
-) -> Result<ValidatedSixDof> {
-    let mut cfg = match path {
-        Some(p) => SixDofConfig::from_toml_path(p)?,
-        None => SixDofConfig::default(),
-    };
-    for c in Channel::ALL {
-        let ch = cfg.get(c);
-        let of = path.map_or(
-            format!("the {c} channel of the default 6-DoF configuration"),
-            |p| format!("the {c} channel of --config {}", p.display()),
-        );
-        crate::check_horizon_flags(np, nc, (ch.np, ch.nc), &of)?;
-    }
-    cfg.set_horizons(np, nc);
-    let what = path.map_or("the default 6-DoF configuration".to_string(), |p| {
-        format!("--config {}", p.display())
-    });
-    cfg.validate().map_err(|e| {
-        let hint = match &e {
-            CueingError::InvalidConfig { field, .. } if field == "limits" => above_box(&cfg),
-            _ => String::new(),
-        };
-        anyhow::Error::new(e).context(format!("{what}{hint}"))
-    })
-}
-
-/// The channel position limits above the certified default box of the configuration's hexapod
-/// ([`SixDofConfig::above_default_box`]), for the message of a configuration whose box is not
-/// certified: ` (lateral.limits.x_max = 0.5 is above the default 0.0695, …)`.
-fn above_box(cfg: &SixDofConfig) -> String {
-    let out = cfg.above_default_box();
-    if out.is_empty() {
-        String::new()
-    } else {
-        format!(" ({})", out.join(", "))
+        Ok(build_config(self.config.as_deref(), self.np, self.nc)?)
     }
 }
 
@@ -255,19 +211,7 @@ fn washout_config(path: Option<&Path>, cfg: &ValidatedSixDof) -> Result<WashoutC
         format!("--washout-config {}", p.display())
     });
     w.validate().with_context(|| what.clone())?;
-    for c in Channel::ALL {
-        let s = cfg.channel(c).scaling();
-        if w.scaling != *s {
-            bail!(
-                "{what}: its scaling ({}, {}) must equal the {c} channel's ({}, {}) of the 6-DoF \
-                 configuration, the reference both are measured against",
-                w.scaling.translational,
-                w.scaling.rotational,
-                s.translational,
-                s.rotational
-            );
-        }
-    }
+    cfg.check_washout_scaling(&w, &what)?;
     Ok(w)
 }
 
@@ -483,7 +427,7 @@ pub(crate) fn run_bench(a: SixBench) -> Result<i32> {
     let cfgs: Vec<ValidatedSixDof> = horizons
         .iter()
         .map(|&(np, nc)| build_config(a.config.as_deref(), Some(np), Some(nc)))
-        .collect::<Result<_>>()?;
+        .collect::<Result<_, _>>()?;
     let scenario = a.scenario.load(cfgs[0].dt(), a.allow_expensive)?;
     let pass = bench_pass(&a, &scenario)?;
     let (steps, warmup) = (pass.steps, pass.warmup);

@@ -237,6 +237,42 @@ pub enum CueingError {
         /// The sample time (s).
         dt: f64,
     },
+    /// A 6-DoF configuration did not validate ([`crate::sixdof::build_config`]): `config` names
+    /// it (`--config c.toml`, `the default 6-DoF configuration`), the channel's error is the
+    /// source, and a box that is not certified lists the channel limits above the default box
+    /// ([`crate::sixdof::SixDofConfig::above_default_box`]):
+    /// `--config c.toml (lateral.limits.x_max = 0.5 is above the default 0.0695)`.
+    #[error(
+        "{config}{}",
+        if above_box.is_empty() { String::new() } else { format!(" ({})", above_box.join(", ")) }
+    )]
+    SixDofInvalid {
+        /// The configuration.
+        config: String,
+        /// The channel limits above the default box (empty unless the box is the problem).
+        above_box: Vec<String>,
+        /// Why it did not validate.
+        #[source]
+        source: Box<CueingError>,
+    },
+    /// A washout's scaling differs from a channel's of the 6-DoF configuration it runs with
+    /// ([`crate::sixdof::ValidatedSixDof::check_washout_scaling`]); both are measured against
+    /// the one reference.
+    #[error(
+        "{washout}: its scaling ({}, {}) must equal the {channel} channel's ({}, {}) of the 6-DoF \
+         configuration, the reference both are measured against",
+        .washout_scaling.0, .washout_scaling.1, .channel_scaling.0, .channel_scaling.1
+    )]
+    WashoutScaling {
+        /// The washout (`--washout-config w.toml`, `the default washout`).
+        washout: String,
+        /// The first channel whose scaling differs.
+        channel: String,
+        /// The washout's scaling (translational, rotational).
+        washout_scaling: (f64, f64),
+        /// The channel's scaling (translational, rotational).
+        channel_scaling: (f64, f64),
+    },
     /// A live vehicle sample contains NaN or infinity. The controller state is untouched.
     #[error("non-finite vehicle sample at t = {t}: field `{field}` = {value}")]
     NonFiniteSample {

@@ -5,7 +5,7 @@
 use super::limits::PlatformDefaults;
 use crate::actuators::STROKE_MARGIN;
 use crate::channel::{Channel, PerChannel};
-use crate::config::{CueingConfig, ValidatedConfig, six_dof_channel_presets};
+use crate::config::{CueingConfig, ValidatedConfig, WashoutConfig, six_dof_channel_presets};
 use crate::error::CueingError;
 use crate::legs::{LEGS_AXES, LegsSettings, LimitsMode};
 use mca_hexapod::{BoxCheck, Geometry, GeometryPreset, InscribedBoxSettings};
@@ -561,6 +561,43 @@ fn position_box(channels: &[ValidatedConfig; 4]) -> [f64; 6] {
     h
 }
 
+/// A 6-DoF configuration from `path` (`--config`) or the default, with the horizon overrides
+/// `np`, `nc` (`--np`, `--nc`; [`crate::config::check_horizon_flags`] against every channel's)
+/// set on every channel, validated; a configuration that does not validate is
+/// [`CueingError::SixDofInvalid`], naming it and, for a box that is not certified, the channel
+/// limits above the default box.
+pub fn build_config(
+    path: Option<&std::path::Path>,
+    np: Option<usize>,
+    nc: Option<usize>,
+) -> Result<ValidatedSixDof, CueingError> {
+    let mut cfg = match path {
+        Some(p) => SixDofConfig::from_toml_path(p)?,
+        None => SixDofConfig::default(),
+    };
+    for c in Channel::ALL {
+        let ch = cfg.get(c);
+        let of = path.map_or(
+            format!("the {c} channel of the default 6-DoF configuration"),
+            |p| format!("the {c} channel of --config {}", p.display()),
+        );
+        crate::config::check_horizon_flags(np, nc, (ch.np, ch.nc), &of)?;
+    }
+    cfg.set_horizons(np, nc);
+    cfg.validate().map_err(|e| CueingError::SixDofInvalid {
+        config: path.map_or("the default 6-DoF configuration".to_string(), |p| {
+            format!("--config {}", p.display())
+        }),
+        above_box: match &e {
+            CueingError::InvalidConfig { field, .. } if field == "limits" => {
+                cfg.above_default_box()
+            }
+            _ => Vec::new(),
+        },
+        source: Box::new(e),
+    })
+}
+
 /// A validated [`SixDofConfig`]: four validated channel configurations and the certified box.
 #[derive(Clone, Debug)]
 pub struct ValidatedSixDof {
@@ -584,6 +621,23 @@ impl ValidatedSixDof {
     /// Sample time (s).
     pub fn dt(&self) -> f64 {
         self.channels[0].dt()
+    }
+    /// Refuse ([`CueingError::WashoutScaling`]) a washout `w` (called `what` in the message)
+    /// whose scaling differs from a channel's: every channel's loop measures the washout
+    /// against the reference of its own scaling.
+    pub fn check_washout_scaling(&self, w: &WashoutConfig, what: &str) -> Result<(), CueingError> {
+        for c in Channel::ALL {
+            let s = self.channel(c).scaling();
+            if w.scaling != *s {
+                return Err(CueingError::WashoutScaling {
+                    washout: what.to_string(),
+                    channel: c.name().to_string(),
+                    washout_scaling: (w.scaling.translational, w.scaling.rotational),
+                    channel_scaling: (s.translational, s.rotational),
+                });
+            }
+        }
+        Ok(())
     }
     /// The hexapod the box was certified for.
     pub fn geometry(&self) -> &Geometry {

@@ -55,7 +55,9 @@ mod config;
 mod limits;
 
 use config::per_channel;
-pub use config::{SixDofConfig, ValidatedSixDof, channel_default, read_channel_config};
+pub use config::{
+    SixDofConfig, ValidatedSixDof, build_config, channel_default, read_channel_config,
+};
 pub use limits::{
     BOX_SHAPE, MIDSIZE_BOX, MIDSIZE_DEFAULTS, MIDSIZE_RATES, PlatformDefaults, SIMONA_DEFAULTS,
     SIX_DOF_VELOCITY, derive_box, derive_box_along, derive_rates,

@@ -166,3 +166,76 @@ fn builtin_drive_checks_count_its_samples() {
         "{e}"
     );
 }
+
+/// A 6-DoF configuration built with horizon overrides has them on every channel; an override
+/// that breaks a channel's `Nc ≤ Np` names that channel of the file; a box that is not
+/// certified names the file and the limits above the default box, with the validation error
+/// as the source.
+#[test]
+fn six_dof_build_names_the_channel_and_the_box() {
+    use mca_cueing::sixdof::build_config;
+    use std::error::Error as _;
+    let cfg = build_config(None, Some(40), Some(4)).expect("the default, shorter");
+    for c in Channel::ALL {
+        assert_eq!((cfg.channel(c).np(), cfg.channel(c).nc()), (40, 4), "{c}");
+    }
+    let mut six = SixDofConfig::default();
+    six.get_mut(Channel::Lateral).limits.x_max = 0.5;
+    let p = file("box.toml", &six.to_toml_string());
+    let e = build_config(Some(&p), None, None).expect_err("a box that is not certified");
+    let text = e.to_string();
+    let source = e.source().expect("the validation error").to_string();
+    let CueingError::SixDofInvalid {
+        config, above_box, ..
+    } = e
+    else {
+        panic!("not SixDofInvalid: {text}");
+    };
+    assert_eq!(config, format!("--config {}", p.display()));
+    assert_eq!(above_box, six.above_default_box());
+    assert!(above_box[0].starts_with("lateral.limits.x_max = 0.5 is above the default"));
+    assert_eq!(text, format!("{config} ({})", above_box.join(", ")));
+    assert!(source.contains("`limits`"), "{source}");
+    let e = build_config(Some(&p), Some(2), None).expect_err("Np below every channel's Nc");
+    let CueingError::HorizonFlags { of, .. } = &e else {
+        panic!("not HorizonFlags: {e}");
+    };
+    assert_eq!(
+        of,
+        &format!("the longitudinal channel of --config {}", p.display())
+    );
+}
+
+/// The washout of a 6-DoF run must share every channel's scaling; the refusal names the
+/// washout and the first channel that differs.
+#[test]
+fn washout_scaling_must_match_the_channels() {
+    let cfg = SixDofConfig::default().validate().expect("default");
+    let w = WashoutConfig::default();
+    cfg.check_washout_scaling(&w, "the default washout")
+        .expect("the same scaling");
+    let mut other = w.clone();
+    other.scaling.translational *= 2.0;
+    let e = cfg
+        .check_washout_scaling(&other, "--washout-config w.toml")
+        .expect_err("differs");
+    let text = e.to_string();
+    let CueingError::WashoutScaling {
+        washout,
+        channel,
+        washout_scaling,
+        channel_scaling,
+    } = e
+    else {
+        panic!("not WashoutScaling: {text}");
+    };
+    assert_eq!(
+        (washout.as_str(), channel.as_str()),
+        ("--washout-config w.toml", "longitudinal")
+    );
+    assert_eq!(washout_scaling.0, 2.0 * channel_scaling.0);
+    assert!(
+        text.starts_with("--washout-config w.toml: its scaling ("),
+        "{text}"
+    );
+}
