@@ -432,44 +432,17 @@ pub(crate) fn read_washout_config(p: &std::path::Path) -> Result<mca_cueing::Was
 
 pub(crate) use mca_cueing::config::check_horizon_flags;
 
-/// Configuration from the file (or defaults) with the command-line overrides, validated.
+/// Configuration from the file (or defaults) with the command-line overrides, validated
+/// ([`mca_cueing::config::build_config`]; its notes on stderr).
 fn build_config(
     c: &ControllerArgs,
     np: Option<usize>,
     nc: Option<usize>,
 ) -> Result<ValidatedConfig> {
-    let mut cfg = match &c.config {
-        Some(p) => read_config(p, None)?,
-        None => CueingConfig::default(),
-    };
-    let of = c
-        .config
-        .as_ref()
-        .map_or("the default configuration".into(), |p| {
-            format!("--config {}", p.display())
-        });
-    check_horizon_flags(np, nc, (cfg.np, cfg.nc), &of)?;
-    if let Some(np) = np {
-        cfg.np = np;
-    }
-    if let Some(nc) = nc {
-        cfg.nc = nc;
-    }
-    if let Some(s) = c.solver {
-        cfg.solver = s;
-    }
-    if let Some(r) = c.reference {
-        let (with, off) = cfg.with_reference(r);
-        if !off.is_empty() {
-            eprintln!(
-                "note: --reference {}: {} turned off (not defined for this reference mode)",
-                with.reference.as_str(),
-                off.join(", ")
-            );
-        }
-        cfg = with;
-    }
-    Ok(cfg.validate()?)
+    let path = c.config.as_deref();
+    let note = &mut |n: String| eprintln!("{n}");
+    let build = mca_cueing::config::build_config;
+    Ok(build(path, (np, nc), c.solver, c.reference, note)?)
 }
 
 /// Refuse a built-in drive too long to build at this `dt` (before building it), unless `allow`.

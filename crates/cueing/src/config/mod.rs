@@ -81,6 +81,42 @@ pub fn check_horizon_flags(
     Ok(())
 }
 
+/// A one-channel configuration from `path` (`--config`, read by [`CueingConfig::read`]) or the
+/// default, with the command-line overrides set, validated: the horizons `np`, `nc` (checked
+/// first by [`check_horizon_flags`] against the file's), the QP backend `solver` and the
+/// reference mode `reference`, which turns off what it does not define, said through `note`.
+pub fn build_config(
+    path: Option<&std::path::Path>,
+    (np, nc): (Option<usize>, Option<usize>),
+    solver: Option<SolverKind>,
+    reference: Option<ReferenceMode>,
+    note: &mut dyn FnMut(String),
+) -> Result<ValidatedConfig, CueingError> {
+    let mut cfg = match path {
+        Some(p) => CueingConfig::read(p)?,
+        None => CueingConfig::default(),
+    };
+    let of = path.map_or("the default configuration".into(), |p| {
+        format!("--config {}", p.display())
+    });
+    check_horizon_flags(np, nc, (cfg.np, cfg.nc), &of)?;
+    cfg.np = np.unwrap_or(cfg.np);
+    cfg.nc = nc.unwrap_or(cfg.nc);
+    cfg.solver = solver.unwrap_or(cfg.solver);
+    if let Some(r) = reference {
+        let (with, off) = cfg.with_reference(r);
+        if !off.is_empty() {
+            note(format!(
+                "note: --reference {}: {} turned off (not defined for this reference mode)",
+                with.reference.as_str(),
+                off.join(", ")
+            ));
+        }
+        cfg = with;
+    }
+    cfg.validate()
+}
+
 /// `e`, a 6-DoF configuration's parse error, as [`CueingError::SixDofConfigGiven`] (`path`,
 /// `takes`); any other error unchanged.
 pub(crate) fn six_dof_given(

@@ -239,3 +239,51 @@ fn washout_scaling_must_match_the_channels() {
         "{text}"
     );
 }
+
+/// The one-channel configuration with overrides: the horizons, solver and reference given are
+/// those of the validated configuration; a reference that turns fields off says which through
+/// the note; an override against the file's horizon names the file.
+#[test]
+fn one_channel_build_applies_the_overrides() {
+    use mca_cueing::config::build_config;
+    use mca_cueing::{ReferenceMode, SolverKind};
+    let mut notes = Vec::new();
+    let cfg = build_config(
+        None,
+        (Some(60), Some(3)),
+        Some(SolverKind::Clarabel),
+        Some(ReferenceMode::Vehicle),
+        &mut |n| notes.push(n),
+    )
+    .expect("valid overrides");
+    assert_eq!(
+        (cfg.np(), cfg.nc(), cfg.solver()),
+        (60, 3, SolverKind::Clarabel)
+    );
+    assert_eq!(cfg.reference(), ReferenceMode::Vehicle);
+    let (_, off) = CueingConfig::default().with_reference(ReferenceMode::Vehicle);
+    assert_eq!(notes.len(), 1);
+    assert!(
+        notes[0].starts_with("note: --reference vehicle: "),
+        "{}",
+        notes[0]
+    );
+    assert!(notes[0].contains(&off.join(", ")), "{}", notes[0]);
+    let p = file(
+        "horizons.toml",
+        &CueingConfig {
+            np: 50,
+            nc: 5,
+            ..CueingConfig::default()
+        }
+        .to_toml_string(),
+    );
+    let e = build_config(Some(&p), (None, Some(51)), None, None, &mut |_| {}).expect_err("Nc > Np");
+    assert_eq!(
+        e.to_string(),
+        format!(
+            "--nc 51 exceeds the prediction horizon Np = 50 of --config {}: give --np ≥ 51 too",
+            p.display()
+        )
+    );
+}
