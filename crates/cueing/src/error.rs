@@ -141,7 +141,7 @@ pub enum CueingError {
     /// A configuration file is not valid TOML or has an unknown / mistyped field.
     #[error("configuration parse error: {0}")]
     ConfigParse(String),
-    /// A 6-DoF configuration (a file with [longitudinal], [lateral], [vertical], [yaw] tables)
+    /// A 6-DoF configuration (a file with `[longitudinal]`, `[lateral]`, `[vertical]`, `[yaw]` tables)
     /// given where one channel's configuration or a washout's is read
     /// ([`crate::config::CueingConfig::read`], [`crate::config::WashoutConfig::read`]): the
     /// parse error and a hint naming the file and what the option takes.

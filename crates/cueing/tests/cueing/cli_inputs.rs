@@ -214,7 +214,7 @@ fn washout_scaling_must_match_the_channels() {
     let w = WashoutConfig::default();
     cfg.check_washout_scaling(&w, "the default washout")
         .expect("the same scaling");
-    let mut other = w.clone();
+    let mut other = w;
     other.scaling.translational *= 2.0;
     let e = cfg
         .check_washout_scaling(&other, "--washout-config w.toml")
