@@ -24,7 +24,7 @@ use crate::progress::Status;
 use crate::status::{self, Safety};
 use crate::{AlgorithmArg, ReadArgs, cost, plots};
 use anyhow::{Context, Result, bail};
-use mca_cueing::lap::LAP_DURATION;
+use mca_cueing::lap::check_lap_samples;
 use mca_cueing::report::SixDofRunReport;
 use mca_cueing::scenario::ReadOptions;
 use mca_cueing::sixdof::{SixDofRun, ValidatedSixDof, build_config};
@@ -136,14 +136,7 @@ impl SixDrive {
         }
         let s = match self.scenario.as_str() {
             "builtin-lap" => {
-                let n = ((LAP_DURATION / dt).round() as usize).saturating_add(1);
-                if n > self.read.max_samples {
-                    bail!(
-                        "the built-in {LAP_DURATION} s lap at dt = {dt} s has {n} samples, more \
-                         than --max-samples = {}; raise --max-samples or use a larger dt",
-                        self.read.max_samples
-                    );
-                }
+                let n = check_lap_samples(dt, self.read.max_samples)?;
                 if n as f64 * MOTION_SAMPLE_BYTES > cost::MAX_BYTES && !allow_expensive {
                     bail!(
                         "refusing to start: the built-in lap at dt = {dt} s has {n} samples ({} \

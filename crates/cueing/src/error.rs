@@ -221,6 +221,22 @@ pub enum CueingError {
         /// The drive's samples at `dt`.
         samples: usize,
     },
+    /// The built-in 6-DoF lap at `dt` has more samples than `--max-samples`
+    /// ([`crate::lap::check_lap_samples`], checked before it is built).
+    #[error(
+        "the built-in {duration} s lap at dt = {dt} s has {samples} samples, more than \
+         --max-samples = {max_samples}; raise --max-samples or use a larger dt"
+    )]
+    LapSamples {
+        /// The lap's duration ([`crate::lap::LAP_DURATION`], s).
+        duration: f64,
+        /// The sample time (s).
+        dt: f64,
+        /// The lap's samples at `dt`.
+        samples: usize,
+        /// `--max-samples`.
+        max_samples: usize,
+    },
     /// More `--steps` than the built-in drive has samples at `dt`
     /// ([`crate::scenario::check_builtin_steps`]): the steps run over it once.
     #[error(

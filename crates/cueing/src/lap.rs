@@ -148,6 +148,26 @@ use std::f64::consts::PI;
 /// Duration of the lap (s).
 pub const LAP_DURATION: f64 = 85.0;
 
+/// Samples of the built-in lap at `dt` (known before it is built).
+pub fn lap_len(dt: f64) -> usize {
+    ((LAP_DURATION / dt).round() as usize).saturating_add(1)
+}
+
+/// The samples of the built-in lap at `dt`, refused ([`CueingError::LapSamples`]) above
+/// `max_samples` (`--max-samples`) before the lap is built.
+pub fn check_lap_samples(dt: f64, max_samples: usize) -> Result<usize, CueingError> {
+    let samples = lap_len(dt);
+    if samples > max_samples {
+        return Err(CueingError::LapSamples {
+            duration: LAP_DURATION,
+            dt,
+            samples,
+            max_samples,
+        });
+    }
+    Ok(samples)
+}
+
 /// The raised-cosine transitions of the lap's acceleration profile:
 /// `(start time s, duration s, target level m/s²)`. The final release (to 0 over
 /// [`LAP_STOP_RELEASE`]) is appended at the instant that brings the car exactly to rest.

@@ -287,3 +287,31 @@ fn one_channel_build_applies_the_overrides() {
         )
     );
 }
+
+/// The built-in lap's length at `dt` is that of the lap built, and the `--max-samples` check
+/// refuses exactly above it, before building.
+#[test]
+fn lap_check_counts_its_samples() {
+    use mca_cueing::lap::{LAP_DURATION, check_lap_samples, lap_len};
+    let dt = 0.05;
+    let n = mca_cueing::MotionScenario::builtin_lap(dt)
+        .expect("lap")
+        .len();
+    assert_eq!(
+        (lap_len(dt), check_lap_samples(dt, n).expect("at the cap")),
+        (n, n)
+    );
+    let e = check_lap_samples(dt, n - 1).expect_err("one sample too many");
+    assert_eq!(
+        e.to_string(),
+        format!(
+            "the built-in {LAP_DURATION} s lap at dt = {dt} s has {n} samples, more than \
+             --max-samples = {}; raise --max-samples or use a larger dt",
+            n - 1
+        )
+    );
+    // A dt whose lap no memory holds is refused by its count, before anything is built.
+    let e = check_lap_samples(1e-9, mca_cueing::scenario::MAX_SAMPLES).expect_err("huge");
+    assert!(matches!(e, CueingError::LapSamples { samples, .. } if samples == lap_len(1e-9)));
+    assert!(lap_len(1e-9) > 80_000_000_000);
+}
