@@ -28,10 +28,10 @@ mod tune;
 use crate::cost::Check;
 use anyhow::{Result, anyhow, bail};
 use clap::{Args, CommandFactory, FromArgMatches, Parser, Subcommand};
-use mca_cueing::scenario::{BUILTIN_DURATION, ReadOptions};
+use mca_cueing::scenario::{ReadOptions, builtin_len, check_builtin_steps};
 use mca_cueing::{
-    Channel, CueingAlgorithm, CueingConfig, CueingError, MpcCueing, ReferenceMode, Scenario,
-    SolverKind, StepDiagnostics, ValidatedConfig, metrics::TimingStats,
+    Channel, CueingAlgorithm, CueingConfig, MpcCueing, ReferenceMode, Scenario, SolverKind,
+    StepDiagnostics, ValidatedConfig, metrics::TimingStats,
 };
 use output::{Input, OnInterrupt};
 use progress::Status;
@@ -128,15 +128,11 @@ pub struct ReadArgs {
 
 impl ReadArgs {
     /// Refuse a built-in drive of `n` samples above `--max-samples`.
-    pub fn check_builtin(&self, n: usize, dt: f64) -> Result<()> {
-        if n > self.max_samples {
-            bail!(
-                "the built-in {BUILTIN_DURATION} s drive at dt = {dt} s has {n} samples, more \
-                 than --max-samples = {}; raise --max-samples or use a larger dt",
-                self.max_samples
-            );
-        }
-        Ok(())
+    pub fn check_builtin(&self, dt: f64) -> Result<usize> {
+        Ok(mca_cueing::scenario::check_builtin_samples(
+            dt,
+            self.max_samples,
+        )?)
     }
 
     /// Read `builtin` or a CSV file at `dt` (of a recording with lateral, vertical or yaw
@@ -150,8 +146,7 @@ impl ReadArgs {
         opts.validate()?;
         let reading = |n: f64| n * cost::SCENARIO_BYTES;
         let s = if spec == "builtin" {
-            let n = builtin_len(dt);
-            self.check_builtin(n, dt)?;
+            let n = self.check_builtin(dt)?;
             if reading(n as f64) > cost::MAX_BYTES && !allow_expensive {
                 bail!(
                     "refusing to start: the built-in drive at dt = {dt} s has {n} samples ({} to \
@@ -417,172 +412,43 @@ fn error_chain(e: &anyhow::Error) -> String {
     s
 }
 
-/// The channel table a TOML parse error complains about (`unknown field `lateral``): the file
-/// is then a 6-DoF configuration.
-fn six_dof_table(e: &CueingError) -> Option<Channel> {
-    let CueingError::ConfigParse(m) = e else {
-        return None;
-    };
-    Channel::ALL
-        .into_iter()
-        .find(|c| m.contains(&format!("unknown field `{}`", c.name())))
-}
-
-/// The hint for a 6-DoF configuration given where one channel's is read.
-fn six_dof_hint(p: &std::path::Path, what: &str) -> String {
-    format!(
-        "hint: {} is a 6-DoF configuration ([longitudinal], [lateral], [vertical], [yaw] \
-         tables), read by `mca simulate`, `compare`, `bench` and `omct` on all four channels \
-         (`mca simulate --channels all`, or without --channels) and by `mca tune --channel C`; \
-         this option takes {what}",
-        p.display()
-    )
-}
-
-/// An MPC configuration file (`--config`). A 6-DoF configuration is refused with a hint, or
-/// with `channel` (`mca tune --channel C`) its `[C]` table is read (a missing table is that
-/// channel's default, `sixdof::channel_default`).
+/// An MPC configuration file (`--config`): [`mca_cueing::sixdof::read_channel_config`], with a
+/// note when a 6-DoF configuration's `[channel]` table was read.
 pub(crate) fn read_config(p: &std::path::Path, channel: Option<Channel>) -> Result<CueingConfig> {
-    match CueingConfig::from_toml_path(p) {
-        Ok(c) => Ok(c),
-        Err(e) => match (six_dof_table(&e), channel) {
-            (None, _) => Err(e.into()),
-            (Some(_), Some(c)) => {
-                let six = mca_cueing::sixdof::SixDofConfig::from_toml_path(p)?;
-                eprintln!(
-                    "note: --config {} is a 6-DoF configuration: using its [{c}] table",
-                    p.display()
-                );
-                Ok(six.get(c).clone())
-            }
-            (Some(_), None) => Err(anyhow!(
-                "{e}\n{}",
-                six_dof_hint(
-                    p,
-                    "one channel's configuration (e.g. the fields of the [longitudinal] table \
-                     without its header)"
-                )
-            )),
-        },
+    let (cfg, table) = mca_cueing::sixdof::read_channel_config(p, channel)?;
+    if let Some(c) = table {
+        eprintln!(
+            "note: --config {} is a 6-DoF configuration: using its [{c}] table",
+            p.display()
+        );
     }
+    Ok(cfg)
 }
 
-/// A washout configuration file (`--washout-config`); a 6-DoF MPC configuration is refused with
-/// a hint.
+/// A washout configuration file (`--washout-config`; [`mca_cueing::WashoutConfig::read`]).
 pub(crate) fn read_washout_config(p: &std::path::Path) -> Result<mca_cueing::WashoutConfig> {
-    mca_cueing::WashoutConfig::from_toml_path(p).map_err(|e| match six_dof_table(&e) {
-        Some(_) => anyhow!(
-            "{e}\n{}",
-            six_dof_hint(
-                p,
-                "a washout configuration (one table of washout parameters)"
-            )
-        ),
-        None => e.into(),
-    })
+    Ok(mca_cueing::WashoutConfig::read(p)?)
 }
 
-/// Check `--np`/`--nc` against each other and against the horizons of the configuration they
-/// override (`of`, e.g. "the default configuration"), so that the message names the flag, not
-/// the configuration field it was written to.
-pub(crate) fn check_horizon_flags(
-    np: Option<usize>,
-    nc: Option<usize>,
-    cfg: (usize, usize),
-    of: &str,
-) -> Result<()> {
-    for (flag, v) in [("--np", np), ("--nc", nc)] {
-        if v == Some(0) {
-            bail!("{flag} 0: a horizon must be ≥ 1");
-        }
-    }
-    let (p, c) = (np.unwrap_or(cfg.0), nc.unwrap_or(cfg.1));
-    if c > p {
-        match (np, nc) {
-            (Some(_), Some(_)) => bail!(
-                "--nc {c} exceeds --np {p}: the control horizon must not exceed the prediction \
-                 horizon"
-            ),
-            (Some(_), None) => {
-                bail!("--np {p} is below the control horizon Nc = {c} of {of}: give --nc ≤ {p} too")
-            }
-            (None, Some(_)) => bail!(
-                "--nc {c} exceeds the prediction horizon Np = {p} of {of}: give --np ≥ {c} too"
-            ),
-            (None, None) => {}
-        }
-    }
-    Ok(())
-}
+pub(crate) use mca_cueing::config::check_horizon_flags;
 
-/// Configuration from the file (or defaults) with the command-line overrides, validated.
+/// Configuration from the file (or defaults) with the command-line overrides, validated
+/// ([`mca_cueing::config::build_config`]; its notes on stderr).
 fn build_config(
     c: &ControllerArgs,
     np: Option<usize>,
     nc: Option<usize>,
 ) -> Result<ValidatedConfig> {
-    let mut cfg = match &c.config {
-        Some(p) => read_config(p, None)?,
-        None => CueingConfig::default(),
-    };
-    let of = c
-        .config
-        .as_ref()
-        .map_or("the default configuration".into(), |p| {
-            format!("--config {}", p.display())
-        });
-    check_horizon_flags(np, nc, (cfg.np, cfg.nc), &of)?;
-    if let Some(np) = np {
-        cfg.np = np;
-    }
-    if let Some(nc) = nc {
-        cfg.nc = nc;
-    }
-    if let Some(s) = c.solver {
-        cfg.solver = s;
-    }
-    if let Some(r) = c.reference {
-        let (with, off) = cfg.with_reference(r);
-        if !off.is_empty() {
-            eprintln!(
-                "note: --reference {}: {} turned off (not defined for this reference mode)",
-                with.reference.as_str(),
-                off.join(", ")
-            );
-        }
-        cfg = with;
-    }
-    Ok(cfg.validate()?)
+    let path = c.config.as_deref();
+    let note = &mut |n: String| eprintln!("{n}");
+    let build = mca_cueing::config::build_config;
+    Ok(build(path, (np, nc), c.solver, c.reference, note)?)
 }
 
-/// Samples of the built-in drive at `dt`.
-fn builtin_len(dt: f64) -> usize {
-    ((BUILTIN_DURATION / dt).round() as usize).saturating_add(1)
-}
-
-/// Refuse `--steps` above the built-in drive's samples (the steps run over it once), rather
-/// than cap it silently.
-fn check_steps(steps: usize, dt: f64) -> Result<()> {
-    let n = builtin_len(dt);
-    if steps > n {
-        bail!(
-            "--steps {steps} exceeds the {n} samples of the built-in {BUILTIN_DURATION} s drive at \
-             dt = {dt} s (the steps run over it once): give at most {n}"
-        );
-    }
-    Ok(())
-}
-
-/// Refuse a built-in drive too long to build at this `dt` (before building it).
+/// Refuse a built-in drive too long to build at this `dt` (before building it), unless `allow`.
 fn check_builtin(dt: f64, allow: bool) -> Result<()> {
-    let n = builtin_len(dt);
-    let bytes = n as f64 * 40.0;
-    if !allow && (n > mca_cueing::scenario::MAX_SAMPLES || bytes > cost::MAX_BYTES) {
-        bail!(
-            "refusing to start: the built-in {BUILTIN_DURATION} s drive at dt = {dt} s has {n} \
-             samples (more than {}); use a larger dt, or pass --allow-expensive",
-            mca_cueing::scenario::MAX_SAMPLES
-        );
+    if !allow {
+        mca_cueing::scenario::check_builtin_len(dt)?;
     }
     Ok(())
 }
@@ -750,17 +616,16 @@ fn cmd_simulate(a: SimulateArgs) -> Result<i32> {
     };
     // The built-in drive's length is known before it is built; a recording's after reading
     // (which --max-samples bounds).
-    let builtin = (scenario_arg == "builtin").then(|| builtin_len(cfg.dt()));
-    if let Some(n) = builtin {
-        a.read.check_builtin(n, cfg.dt())?;
-        estimate(n).check(a.allow_expensive)?;
+    let builtin = scenario_arg == "builtin";
+    if builtin {
+        estimate(a.read.check_builtin(cfg.dt())?).check(a.allow_expensive)?;
     }
     let scenario = a.read.load(&scenario_arg, cfg.dt(), a.allow_expensive)?;
     let scenario = match a.samples {
         Some(n) => scenario.truncated(n)?,
         None => scenario,
     };
-    if builtin.is_none() {
+    if !builtin {
         estimate(scenario.len()).check(a.allow_expensive)?;
     }
     // The output directory is created and checked before the run.
@@ -920,7 +785,7 @@ fn bench_configs(a: &BenchArgs, scenario: &str) -> Result<(Vec<ValidatedConfig>,
         .collect::<Result<_>>()?;
     let dt = cfgs[0].dt();
     check_builtin(dt, a.allow_expensive)?;
-    check_steps(steps_arg, dt)?;
+    check_builtin_steps(steps_arg, dt)?;
     let steps = steps_arg.min(builtin_len(dt));
     let sets: Vec<Vec<_>> = cfgs.iter().map(|c| vec![c]).collect();
     cost::bench(&sets, steps, builtin_len(dt)).check(a.allow_expensive)?;
@@ -1030,7 +895,7 @@ fn cmd_export(a: ExportArgs) -> Result<i32> {
     }
     output::check(&a.out, &EXPORT_FILES, &inputs, a.force)?;
     check_builtin(cfg.dt(), a.allow_expensive)?;
-    check_steps(a.steps, cfg.dt())?;
+    check_builtin_steps(a.steps, cfg.dt())?;
     let steps = a.steps.min(builtin_len(cfg.dt()));
     cost::export(&cfg, steps, builtin_len(cfg.dt())).check(a.allow_expensive)?;
     let mut st = output::prepare(&a.out, &EXPORT_FILES, &inputs, a.force)?;

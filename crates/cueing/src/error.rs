@@ -141,6 +141,27 @@ pub enum CueingError {
     /// A configuration file is not valid TOML or has an unknown / mistyped field.
     #[error("configuration parse error: {0}")]
     ConfigParse(String),
+    /// A 6-DoF configuration (a file with `[longitudinal]`, `[lateral]`, `[vertical]`, `[yaw]` tables)
+    /// given where one channel's configuration or a washout's is read
+    /// ([`crate::config::CueingConfig::read`], [`crate::config::WashoutConfig::read`]): the
+    /// parse error and a hint naming the file and what the option takes.
+    #[error(
+        "{parse}\nhint: {path} is a 6-DoF configuration ([longitudinal], [lateral], [vertical], \
+         [yaw] tables), read by `mca simulate`, `compare`, `bench` and `omct` on all four \
+         channels (`mca simulate --channels all`, or without --channels) and by `mca tune \
+         --channel C`; this option takes {takes}"
+    )]
+    SixDofConfigGiven {
+        /// The file.
+        path: String,
+        /// The channel table the parser found first (`"lateral"`, …).
+        table: String,
+        /// The parse error ([`CueingError::ConfigParse`]): unknown field `lateral`, ….
+        parse: Box<CueingError>,
+        /// What the reader takes instead ([`crate::config::ONE_CHANNEL`],
+        /// [`crate::config::A_WASHOUT`]).
+        takes: &'static str,
+    },
     /// A configuration field has a value outside its valid range.
     #[error("invalid configuration field `{field}` = {value}: {reason}")]
     InvalidConfig {
@@ -150,6 +171,123 @@ pub enum CueingError {
         value: String,
         /// Why it is invalid.
         reason: String,
+    },
+    /// The horizon overrides `--np`/`--nc` ([`crate::config::check_horizon_flags`]): a zero
+    /// horizon, or `Nc > Np` once they replace the horizons of the configuration `of`; the
+    /// message names the flag, not the configuration field it was written to.
+    #[error("{}", horizon_flags_message(*.np, *.nc, (*.config_np, *.config_nc), .of))]
+    HorizonFlags {
+        /// `--np`, if given.
+        np: Option<usize>,
+        /// `--nc`, if given.
+        nc: Option<usize>,
+        /// The prediction horizon of the configuration overridden.
+        config_np: usize,
+        /// The control horizon of the configuration overridden.
+        config_nc: usize,
+        /// The configuration overridden, e.g. `"the default configuration"`.
+        of: String,
+    },
+    /// The built-in drive at `dt` has more samples than `--max-samples`
+    /// ([`crate::scenario::check_builtin_samples`]).
+    #[error(
+        "the built-in {duration} s drive at dt = {dt} s has {samples} samples, more than \
+         --max-samples = {max_samples}; raise --max-samples or use a larger dt"
+    )]
+    BuiltinSamples {
+        /// The drive's duration ([`crate::scenario::BUILTIN_DURATION`], s).
+        duration: f64,
+        /// The sample time (s).
+        dt: f64,
+        /// The drive's samples at `dt`.
+        samples: usize,
+        /// `--max-samples`.
+        max_samples: usize,
+    },
+    /// The built-in drive at `dt` is too long to build without `--allow-expensive`: more than
+    /// [`crate::scenario::MAX_SAMPLES`] samples ([`crate::scenario::check_builtin_len`]).
+    #[error(
+        "refusing to start: the built-in {duration} s drive at dt = {dt} s has {samples} samples \
+         (more than {max_samples}); use a larger dt, or pass --allow-expensive"
+    )]
+    BuiltinTooLong {
+        /// The drive's duration ([`crate::scenario::BUILTIN_DURATION`], s).
+        duration: f64,
+        /// The largest length built without `--allow-expensive`
+        /// ([`crate::scenario::MAX_SAMPLES`]).
+        max_samples: usize,
+        /// The sample time (s).
+        dt: f64,
+        /// The drive's samples at `dt`.
+        samples: usize,
+    },
+    /// The built-in 6-DoF lap at `dt` has more samples than `--max-samples`
+    /// ([`crate::lap::check_lap_samples`], checked before it is built).
+    #[error(
+        "the built-in {duration} s lap at dt = {dt} s has {samples} samples, more than \
+         --max-samples = {max_samples}; raise --max-samples or use a larger dt"
+    )]
+    LapSamples {
+        /// The lap's duration ([`crate::lap::LAP_DURATION`], s).
+        duration: f64,
+        /// The sample time (s).
+        dt: f64,
+        /// The lap's samples at `dt`.
+        samples: usize,
+        /// `--max-samples`.
+        max_samples: usize,
+    },
+    /// More `--steps` than the built-in drive has samples at `dt`
+    /// ([`crate::scenario::check_builtin_steps`]): the steps run over it once.
+    #[error(
+        "--steps {steps} exceeds the {samples} samples of the built-in {duration} s drive at dt = \
+         {dt} s (the steps run over it once): give at most {samples}"
+    )]
+    BuiltinSteps {
+        /// The drive's duration ([`crate::scenario::BUILTIN_DURATION`], s).
+        duration: f64,
+        /// The steps asked for.
+        steps: usize,
+        /// The drive's samples at `dt`.
+        samples: usize,
+        /// The sample time (s).
+        dt: f64,
+    },
+    /// A 6-DoF configuration did not validate ([`crate::sixdof::build_config`]): `config` names
+    /// it (`--config c.toml`, `the default 6-DoF configuration`), the channel's error is the
+    /// source, and a box that is not certified lists the channel limits above the default box
+    /// ([`crate::sixdof::SixDofConfig::above_default_box`]):
+    /// `--config c.toml (lateral.limits.x_max = 0.5 is above the default 0.0695)`.
+    #[error(
+        "{config}{}",
+        if above_box.is_empty() { String::new() } else { format!(" ({})", above_box.join(", ")) }
+    )]
+    SixDofInvalid {
+        /// The configuration.
+        config: String,
+        /// The channel limits above the default box (empty unless the box is the problem).
+        above_box: Vec<String>,
+        /// Why it did not validate.
+        #[source]
+        source: Box<CueingError>,
+    },
+    /// A washout's scaling differs from a channel's of the 6-DoF configuration it runs with
+    /// ([`crate::sixdof::ValidatedSixDof::check_washout_scaling`]); both are measured against
+    /// the one reference.
+    #[error(
+        "{washout}: its scaling ({}, {}) must equal the {channel} channel's ({}, {}) of the 6-DoF \
+         configuration, the reference both are measured against",
+        .washout_scaling.0, .washout_scaling.1, .channel_scaling.0, .channel_scaling.1
+    )]
+    WashoutScaling {
+        /// The washout (`--washout-config w.toml`, `the default washout`).
+        washout: String,
+        /// The first channel whose scaling differs.
+        channel: String,
+        /// The washout's scaling (translational, rotational).
+        washout_scaling: (f64, f64),
+        /// The channel's scaling (translational, rotational).
+        channel_scaling: (f64, f64),
     },
     /// A live vehicle sample contains NaN or infinity. The controller state is untouched.
     #[error("non-finite vehicle sample at t = {t}: field `{field}` = {value}")]
@@ -217,6 +355,32 @@ pub enum CueingError {
     /// The MPC layer (condensed QP, solver) reported an error.
     #[error("MPC: {0}")]
     Mpc(#[from] mca_mpc::MpcError),
+}
+
+/// The message of [`CueingError::HorizonFlags`].
+fn horizon_flags_message(
+    np: Option<usize>,
+    nc: Option<usize>,
+    (config_np, config_nc): (usize, usize),
+    of: &str,
+) -> String {
+    for (flag, v) in [("--np", np), ("--nc", nc)] {
+        if v == Some(0) {
+            return format!("{flag} 0: a horizon must be ≥ 1");
+        }
+    }
+    let (p, c) = (np.unwrap_or(config_np), nc.unwrap_or(config_nc));
+    match (np, nc) {
+        (Some(_), Some(_)) => format!(
+            "--nc {c} exceeds --np {p}: the control horizon must not exceed the prediction horizon"
+        ),
+        (Some(_), None) => {
+            format!("--np {p} is below the control horizon Nc = {c} of {of}: give --nc ≤ {p} too")
+        }
+        _ => {
+            format!("--nc {c} exceeds the prediction horizon Np = {p} of {of}: give --np ≥ {c} too")
+        }
+    }
 }
 
 /// A number for an error message, to 12 significant digits (so that a difference of time

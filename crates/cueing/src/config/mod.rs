@@ -40,6 +40,101 @@ use crate::error::{CueingError, field_err};
 use crate::plausibility::Plausibility;
 use serde::{Deserialize, Serialize};
 
+/// What a one-channel configuration option takes ([`CueingError::SixDofConfigGiven`]'s hint).
+pub const ONE_CHANNEL: &str = "one channel's configuration (e.g. the fields of the [longitudinal] \
+                               table without its header)";
+/// What a washout configuration option takes ([`CueingError::SixDofConfigGiven`]'s hint).
+pub const A_WASHOUT: &str = "a washout configuration (one table of washout parameters)";
+
+/// The channel table a TOML parse error complains about (`unknown field `lateral``): the file
+/// is then a 6-DoF configuration.
+pub fn six_dof_table(e: &CueingError) -> Option<Channel> {
+    let CueingError::ConfigParse(m) = e else {
+        return None;
+    };
+    Channel::ALL
+        .into_iter()
+        .find(|c| m.contains(&format!("unknown field `{}`", c.name())))
+}
+
+/// Check the horizon overrides `np`, `nc` (`--np`, `--nc`) against each other and against the
+/// horizons `config` of the configuration they override (`of`, e.g. "the default
+/// configuration"): a zero horizon, or a control horizon above the prediction horizon once
+/// they are applied, is [`CueingError::HorizonFlags`], whose message names the flag.
+pub fn check_horizon_flags(
+    np: Option<usize>,
+    nc: Option<usize>,
+    config: (usize, usize),
+    of: &str,
+) -> Result<(), CueingError> {
+    let zero = np == Some(0) || nc == Some(0);
+    let given = np.is_some() || nc.is_some();
+    if zero || (given && nc.unwrap_or(config.1) > np.unwrap_or(config.0)) {
+        return Err(CueingError::HorizonFlags {
+            np,
+            nc,
+            config_np: config.0,
+            config_nc: config.1,
+            of: of.to_string(),
+        });
+    }
+    Ok(())
+}
+
+/// A one-channel configuration from `path` (`--config`, read by [`CueingConfig::read`]) or the
+/// default, with the command-line overrides set, validated: the horizons `np`, `nc` (checked
+/// first by [`check_horizon_flags`] against the file's), the QP backend `solver` and the
+/// reference mode `reference`, which turns off what it does not define, said through `note`.
+pub fn build_config(
+    path: Option<&std::path::Path>,
+    (np, nc): (Option<usize>, Option<usize>),
+    solver: Option<SolverKind>,
+    reference: Option<ReferenceMode>,
+    note: &mut dyn FnMut(String),
+) -> Result<ValidatedConfig, CueingError> {
+    let mut cfg = match path {
+        Some(p) => CueingConfig::read(p)?,
+        None => CueingConfig::default(),
+    };
+    let of = path.map_or("the default configuration".into(), |p| {
+        format!("--config {}", p.display())
+    });
+    check_horizon_flags(np, nc, (cfg.np, cfg.nc), &of)?;
+    cfg.np = np.unwrap_or(cfg.np);
+    cfg.nc = nc.unwrap_or(cfg.nc);
+    cfg.solver = solver.unwrap_or(cfg.solver);
+    if let Some(r) = reference {
+        let (with, off) = cfg.with_reference(r);
+        if !off.is_empty() {
+            note(format!(
+                "note: --reference {}: {} turned off (not defined for this reference mode)",
+                with.reference.as_str(),
+                off.join(", ")
+            ));
+        }
+        cfg = with;
+    }
+    cfg.validate()
+}
+
+/// `e`, a 6-DoF configuration's parse error, as [`CueingError::SixDofConfigGiven`] (`path`,
+/// `takes`); any other error unchanged.
+pub(crate) fn six_dof_given(
+    e: CueingError,
+    path: &std::path::Path,
+    takes: &'static str,
+) -> CueingError {
+    match six_dof_table(&e) {
+        Some(c) => CueingError::SixDofConfigGiven {
+            path: path.display().to_string(),
+            table: c.name().to_string(),
+            parse: Box::new(e),
+            takes,
+        },
+        None => e,
+    }
+}
+
 /// How the future reference over the prediction horizon is formed (docs/model.md §4).
 ///
 /// With feature `clap` it is a `clap::ValueEnum` (`mca --reference`; each value's help is the
@@ -574,6 +669,14 @@ impl CueingConfig {
     /// Read and parse a TOML file.
     pub fn from_toml_path(path: impl AsRef<std::path::Path>) -> Result<Self, CueingError> {
         read_toml(path.as_ref())
+    }
+
+    /// Read a one-channel configuration file (`mca --config`): as [`CueingConfig::from_toml_path`],
+    /// but a 6-DoF configuration is refused with [`CueingError::SixDofConfigGiven`], whose hint
+    /// says where such a file is read ([`crate::sixdof::read_channel_config`] reads one of its
+    /// tables instead).
+    pub fn read(path: &std::path::Path) -> Result<Self, CueingError> {
+        Self::from_toml_path(path).map_err(|e| six_dof_given(e, path, ONE_CHANNEL))
     }
 
     /// Serialise to TOML (e.g. to write out the defaults as a template).
