@@ -42,6 +42,7 @@ import os
 import pathlib
 import socket
 import sys
+import threading
 import time
 import warnings
 
@@ -376,12 +377,19 @@ def recover_stale(study):
     return n
 
 
-def work(spec, worker=0):
+def work(spec, worker=0, ready=None):
     """One worker: evaluate trials of the study until its budget is done. Returns the number of
-    trials this worker evaluated."""
+    trials this worker evaluated. `ready` (a barrier of the local workers, or None): wait there
+    once the drives are read and the study is open, so that local workers start evaluating
+    together instead of the first one started taking a small budget alone."""
     optuna = _optuna()
     problem = Problem(spec)
     study = open_study(spec, worker)
+    if ready is not None:
+        try:
+            ready.wait(timeout=120)
+        except threading.BrokenBarrierError:
+            pass  # another worker failed or is slow: go on alone (its error is reported)
     budget = spec["trials"]
     nsga = spec["sampler"] == "nsga2"
     me = f"{socket.gethostname()}:{os.getpid()}"
@@ -415,9 +423,9 @@ def work(spec, worker=0):
     return done[0]
 
 
-def _worker_main(spec, worker, queue):
+def _worker_main(spec, worker, queue, ready):
     try:
-        queue.put((worker, work(spec, worker), None))
+        queue.put((worker, work(spec, worker, ready), None))
     except BaseException as e:  # reported by the parent
         queue.put((worker, 0, f"{type(e).__name__}: {e}"))
 
@@ -431,7 +439,10 @@ def run_workers(spec, workers):
     queue = ctx.Queue()
     # Create the study before the workers race to.
     open_study(spec, 0)
-    procs = [ctx.Process(target=_worker_main, args=(spec, w, queue)) for w in range(workers)]
+    ready = ctx.Barrier(workers)
+    procs = [
+        ctx.Process(target=_worker_main, args=(spec, w, queue, ready)) for w in range(workers)
+    ]
     for p in procs:
         p.start()
     out = {}
