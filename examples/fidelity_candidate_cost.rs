@@ -19,17 +19,15 @@
 use mca::cueing::controller::CueingTemplate;
 use mca::cueing::{
     ClosedLoop, CueingAlgorithm, CueingConfig, Envelope, McaPlant, Metrics, PlantSim,
-    ReferenceGenerator, ReferenceMode, Scenario, VestibularModels, check_hexapod,
+    ReferenceGenerator, ReferenceMode, Scenario, Trajectory, ValidatedConfig, VestibularModels,
+    check_hexapod,
 };
 use mca::hexapod::Geometry;
 use mca::tuning::fidelity::{Candidate, FidelityProblem, FidelitySettings, Param};
 use std::time::Instant;
 
 /// The shortest of `reps` timings of `f` (s).
-fn best(
-    reps: usize,
-    mut f: impl FnMut() -> Result<(), Box<dyn std::error::Error>>,
-) -> Result<f64, Box<dyn std::error::Error>> {
+fn best(reps: usize, mut f: impl FnMut() -> Res<()>) -> Res<f64> {
     let mut t = f64::INFINITY;
     for _ in 0..reps {
         let start = Instant::now();
@@ -39,7 +37,9 @@ fn best(
     Ok(t)
 }
 
-fn main() -> Result<(), Box<dyn std::error::Error>> {
+type Res<T> = Result<T, Box<dyn std::error::Error>>;
+
+fn main() -> Res<()> {
     let args: Vec<usize> = std::env::args()
         .skip(1)
         .filter_map(|a| a.parse().ok())
@@ -87,131 +87,197 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     );
     let points = [[2.5, 1.0], [0.0, 2.0], [1.0, -1.0], [3.0, 3.0]];
     for (name, p, with_np) in [("template", &shared, false), ("fresh", &fresh, true)] {
-        let start = Instant::now();
-        let mut out = Vec::new();
-        for x in points {
-            let mut v = x.to_vec();
-            if with_np {
-                v.push(np as f64);
-            }
-            let sc = p.score(&v)?;
-            out.push(if sc.accepted() {
-                format!("{:.4}+{:.4}", sc.e_f, sc.e_w)
-            } else {
-                "rejected".to_string()
-            });
-        }
-        let per = start.elapsed().as_secs_f64() / points.len() as f64;
-        println!(
-            "{name:>8}: {:.3} s per candidate; scores {}",
-            per,
-            out.join(", ")
-        );
+        score_points(name, p, &points, with_np.then_some(np))?;
     }
-
     // The breakdown of one candidate (points[0], from the template).
     let Candidate::Mpc(c) = shared.candidate(&points[0])? else {
         unreachable!("an MPC candidate")
     };
-    let cfg = c.validate()?;
-    let drives = shared.drives();
-    let reps = 5;
-    let template = CueingTemplate::new(&cfg)?;
-    let mut mpc = template.controller(&cfg)?;
-    let setup = best(reps, || {
-        std::hint::black_box(template.controller(&cfg)?);
-        Ok(())
-    })?;
-    let cl = ClosedLoop::from_config(&cfg)?;
-    let mut trajs = Vec::new();
-    let closed = best(reps, || {
-        trajs.clear();
-        for d in drives {
-            trajs.push(cl.run(&mut mpc, d)?);
-        }
-        Ok(())
-    })?;
-    let step = best(reps, || {
-        for d in drives {
-            mpc.reset();
-            for s in d.samples() {
-                std::hint::black_box(mpc.step(&s)?);
-            }
-        }
-        Ok(())
-    })?;
-    let geometry = Geometry::midsize();
-    let checks = best(reps, || {
-        for t in &trajs {
-            std::hint::black_box(check_hexapod(t, &geometry)?);
-            std::hint::black_box(Metrics::compute(t, cfg.limits()));
-        }
-        Ok(())
-    })?;
-    let v = cfg.vestibular();
-    let models = VestibularModels::from_presets(v.otolith, v.canal);
-    let reference = best(reps, || {
-        for d in drives {
-            let mut r = ReferenceGenerator::new(&models, *cfg.scaling(), cfg.dt())?
-                .with_plausibility(*cfg.plausible());
-            for s in d.samples() {
-                std::hint::black_box(r.step(&s)?);
-            }
-        }
-        Ok(())
-    })?;
-    let envelope = best(reps, || {
-        for t in &trajs {
-            let mut env = Envelope::new(cfg.limits(), cfg.dt());
-            for k in 0..t.len() {
-                let (u, changed) = env.filter([t.a_x_cmd[k], t.w_pitch_cmd[k]]);
-                std::hint::black_box(changed);
-                env.commit(u);
-            }
-        }
-        Ok(())
-    })?;
-    let plant = McaPlant::new(&models, cfg.dt())?;
-    let sim = best(reps, || {
-        for t in &trajs {
-            let mut sim = PlantSim::new(plant.discrete());
-            let mut y = [0.0; mca::cueing::plant::NY];
-            for k in 0..t.len() {
-                let u = [t.a_x_cmd[k], t.w_pitch_cmd[k]];
-                sim.output(&u, &mut y);
-                sim.advance(&u);
-            }
-            std::hint::black_box(y);
-        }
-        Ok(())
-    })?;
-    let us = |s: f64| s * 1e6 / samples as f64;
-    println!("per-sample cost of one candidate (best of {reps}, {samples} samples):");
-    println!("  closed loop (ClosedLoop::run)     {:6.3} µs", us(closed));
-    println!("    controller step (MpcCueing)     {:6.3} µs", us(step));
-    println!(
-        "    runner around it                {:6.3} µs",
-        us(closed - step)
-    );
-    println!("  hexapod check + metrics           {:6.3} µs", us(checks));
-    println!(
-        "  set-up (controller from template) {:6.3} µs  ({:.2} ms per candidate)",
-        us(setup),
-        setup * 1e3
-    );
-    println!(
-        "  candidate total                   {:6.3} µs",
-        us(closed + checks + setup)
-    );
-    println!("  parts replayed alone (in the controller step and the runner, each once):");
-    println!(
-        "    reference generator             {:6.3} µs",
-        us(reference)
-    );
-    println!(
-        "    safety envelope filter + commit {:6.3} µs",
-        us(envelope)
-    );
-    println!("    plant simulation (output, step) {:6.3} µs", us(sim));
+    let t = Breakdown::measure(&c.validate()?, shared.drives(), 5)?;
+    t.print(samples);
     Ok(())
+}
+
+/// Scores `points` on `p` (each with `np` appended when the problem pins it) and prints the
+/// wall time per candidate and the scores.
+fn score_points(
+    name: &str,
+    p: &FidelityProblem,
+    points: &[[f64; 2]],
+    np: Option<usize>,
+) -> Res<()> {
+    let start = Instant::now();
+    let mut out = Vec::new();
+    for x in points {
+        let mut v = x.to_vec();
+        if let Some(np) = np {
+            v.push(np as f64);
+        }
+        let sc = p.score(&v)?;
+        out.push(if sc.accepted() {
+            format!("{:.4}+{:.4}", sc.e_f, sc.e_w)
+        } else {
+            "rejected".to_string()
+        });
+    }
+    let per = start.elapsed().as_secs_f64() / points.len() as f64;
+    println!(
+        "{name:>8}: {:.3} s per candidate; scores {}",
+        per,
+        out.join(", ")
+    );
+    Ok(())
+}
+
+/// The best-of-`reps` wall times (s, over all drives) of the parts of one candidate.
+struct Breakdown {
+    reps: usize,
+    setup: f64,
+    closed: f64,
+    step: f64,
+    checks: f64,
+    reference: f64,
+    envelope: f64,
+    sim: f64,
+}
+
+impl Breakdown {
+    fn measure(cfg: &ValidatedConfig, drives: &[Scenario], reps: usize) -> Res<Self> {
+        let template = CueingTemplate::new(cfg)?;
+        let mut mpc = template.controller(cfg)?;
+        let setup = best(reps, || {
+            std::hint::black_box(template.controller(cfg)?);
+            Ok(())
+        })?;
+        let cl = ClosedLoop::from_config(cfg)?;
+        let mut trajs = Vec::new();
+        let closed = best(reps, || {
+            trajs.clear();
+            for d in drives {
+                trajs.push(cl.run(&mut mpc, d)?);
+            }
+            Ok(())
+        })?;
+        let step = best(reps, || {
+            for d in drives {
+                mpc.reset();
+                for s in d.samples() {
+                    std::hint::black_box(mpc.step(&s)?);
+                }
+            }
+            Ok(())
+        })?;
+        let geometry = Geometry::midsize();
+        let checks = best(reps, || {
+            for t in &trajs {
+                std::hint::black_box(check_hexapod(t, &geometry)?);
+                std::hint::black_box(Metrics::compute(t, cfg.limits()));
+            }
+            Ok(())
+        })?;
+        let (reference, envelope, sim) = Self::replayed(cfg, drives, &trajs, reps)?;
+        Ok(Self {
+            reps,
+            setup,
+            closed,
+            step,
+            checks,
+            reference,
+            envelope,
+            sim,
+        })
+    }
+
+    /// The reference generator, the safety envelope and the plant simulation replayed alone.
+    fn replayed(
+        cfg: &ValidatedConfig,
+        drives: &[Scenario],
+        trajs: &[Trajectory],
+        reps: usize,
+    ) -> Res<(f64, f64, f64)> {
+        let v = cfg.vestibular();
+        let models = VestibularModels::from_presets(v.otolith, v.canal);
+        let reference = best(reps, || {
+            for d in drives {
+                let mut r = ReferenceGenerator::new(&models, *cfg.scaling(), cfg.dt())?
+                    .with_plausibility(*cfg.plausible());
+                for s in d.samples() {
+                    std::hint::black_box(r.step(&s)?);
+                }
+            }
+            Ok(())
+        })?;
+        let envelope = best(reps, || {
+            for t in trajs {
+                let mut env = Envelope::new(cfg.limits(), cfg.dt());
+                for k in 0..t.len() {
+                    let (u, changed) = env.filter([t.a_x_cmd[k], t.w_pitch_cmd[k]]);
+                    std::hint::black_box(changed);
+                    env.commit(u);
+                }
+            }
+            Ok(())
+        })?;
+        let plant = McaPlant::new(&models, cfg.dt())?;
+        let sim = best(reps, || {
+            for t in trajs {
+                let mut sim = PlantSim::new(plant.discrete());
+                let mut y = [0.0; mca::cueing::plant::NY];
+                for k in 0..t.len() {
+                    let u = [t.a_x_cmd[k], t.w_pitch_cmd[k]];
+                    sim.output(&u, &mut y);
+                    sim.advance(&u);
+                }
+                std::hint::black_box(y);
+            }
+            Ok(())
+        })?;
+        Ok((reference, envelope, sim))
+    }
+
+    fn print(&self, samples: usize) {
+        let us = |s: f64| s * 1e6 / samples as f64;
+        println!(
+            "per-sample cost of one candidate (best of {}, {samples} samples):",
+            self.reps
+        );
+        println!(
+            "  closed loop (ClosedLoop::run)     {:6.3} µs",
+            us(self.closed)
+        );
+        println!(
+            "    controller step (MpcCueing)     {:6.3} µs",
+            us(self.step)
+        );
+        println!(
+            "    runner around it                {:6.3} µs",
+            us(self.closed - self.step)
+        );
+        println!(
+            "  hexapod check + metrics           {:6.3} µs",
+            us(self.checks)
+        );
+        println!(
+            "  set-up (controller from template) {:6.3} µs  ({:.2} ms per candidate)",
+            us(self.setup),
+            self.setup * 1e3
+        );
+        println!(
+            "  candidate total                   {:6.3} µs",
+            us(self.closed + self.checks + self.setup)
+        );
+        println!("  parts replayed alone (in the controller step and the runner, each once):");
+        println!(
+            "    reference generator             {:6.3} µs",
+            us(self.reference)
+        );
+        println!(
+            "    safety envelope filter + commit {:6.3} µs",
+            us(self.envelope)
+        );
+        println!(
+            "    plant simulation (output, step) {:6.3} µs",
+            us(self.sim)
+        );
+    }
 }

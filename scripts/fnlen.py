@@ -14,10 +14,19 @@ for f in files:
     while i < len(lines):
         m = fnre.match(lines[i])
         if m:
-            depth = 0; started = False; j = i
+            depth = 0; started = False; j = i; par = 0
             while j < len(lines):
                 s = strip(lines[j])
-                if not started and ';' in s and '{' not in s: break
+                if not started:
+                    # a declaration without a body ends at a `;` outside (), [] and <>
+                    # (`[f64; 6]` in an argument list is not the end)
+                    for ch in s:
+                        if ch in '([': par += 1
+                        elif ch in ')]': par -= 1
+                        elif ch == ';' and par == 0 and '{' not in s: break
+                    else:
+                        ch = None
+                    if ch == ';': break
                 depth += s.count('{') - s.count('}')
                 if '{' in s: started = True
                 if started and depth <= 0: break

@@ -56,6 +56,7 @@ CASES = [
     ("simulate6-v2-drive", ["simulate", "--scenario",
                             "data/drives-v2/validation/wltc_medium_roundabout_rough.csv",
                             "--out", "{out}"]),
+    ("simulate6-legs", ["simulate", "--config", "{legs}", "--out", "{out}"]),
     ("compare6-builtin", ["compare", "--channels", "all", "--out", "{out}"]),
     ("compare6-v2-drive", ["compare", "--channels", "all", "--scenario",
                            "data/drives-v2/validation/cmap4108468_rural_corners.csv",
@@ -284,13 +285,20 @@ def main():
         if unknown:
             sys.exit(f"unknown cases: {sorted(unknown)}; known: {[n for n, _ in cases]}")
         cases = [c for c in cases if c[0] in a.only]
+    os.makedirs(a.work)
+    # The 6-DoF default in legs mode (the coupled leg-constrained QP): a partial 6-DoF
+    # configuration that the channels' defaults complete.
+    legs = os.path.join(os.path.abspath(a.work), "legs.toml")
+    with open(legs, "w") as f:
+        f.write('limits = "legs"\n')
     failed = 0
     for name, args in cases:
         codes = {}
         for side, binary in (("before", a.before), ("after", a.after)):
             d = os.path.join(a.work, side, name)
             argv = old_cli(args) if side == "before" and a.old_cli else args
-            cmd = [os.path.abspath(binary)] + [x.replace("{out}", d) for x in argv]
+            cmd = [os.path.abspath(binary)]
+            cmd += [x.replace("{out}", d).replace("{legs}", legs) for x in argv]
             p = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True)
             codes[side] = p.returncode
             if p.returncode not in (0, 3, 4, 5):

@@ -207,6 +207,8 @@ pub struct LegsCoupler {
     shift: Vec<f64>,
     moves: Vec<f64>,
     saved: Vec<f64>,
+    // `(soft, iterations, slack)` of the last solve of this step, whose moves are in `saved`.
+    last_solve: Option<(bool, usize, f64)>,
     u_sim: Vec<f64>,
     // The last applied plan: poses (hexapod frame) and exact leg lengths at steps 1..Np, its
     // moves, and whether it passed the check.
@@ -250,171 +252,45 @@ impl LegsCoupler {
         settings: &LegsSettings,
     ) -> Result<Self, CueingError> {
         let (np, nc, dt) = (channels[0].np(), channels[0].nc(), channels[0].dt());
-        let mut plants = Vec::with_capacity(4);
-        let mut weights = Weights {
-            q: vec![],
-            s: vec![],
-            r: vec![],
-        };
-        let mut bounds = Bounds::unbounded(0, 0);
-        for cfg in channels {
-            let plant = McaPlant::with_options(
-                &cfg.models(),
-                cfg.dt(),
-                cfg.predictor(),
-                cfg.limits().tilt_rate_max.is_some(),
-            )?;
-            let (w, b) = mpc_weights_and_bounds(cfg);
-            weights.q.extend(&w.q);
-            weights.s.extend(&w.s);
-            weights.r.extend(&w.r);
-            bounds.du_min.extend(&b.du_min);
-            bounds.du_max.extend(&b.du_max);
-            bounds.u_min.extend(&b.u_min);
-            bounds.u_max.extend(&b.u_max);
-            bounds.y_min.extend(&b.y_min);
-            bounds.y_max.extend(&b.y_max);
-            plants.push(plant.discrete().clone());
-        }
-        let (mut x_off, mut u_off, mut y_off) = ([0; 4], [0; 4], [0; 4]);
-        let (mut nus, mut nys) = ([0; 4], [0; 4]);
-        let (mut nx, mut nu, mut ny) = (0, 0, 0);
-        for (c, p) in plants.iter().enumerate() {
-            (x_off[c], u_off[c], y_off[c]) = (nx, nu, ny);
-            (nus[c], nys[c]) = (p.nu(), p.ny());
-            nx += p.nx();
-            nu += p.nu();
-            ny += p.ny();
-        }
-        let mut axes = [None; 6];
-        for (c, ch) in Channel::ALL.iter().enumerate() {
-            let (t, r) = ch.hexapod_axes();
-            let (bt, br) = ch.to_body(1.0, 1.0);
-            if let (Some(a), Some(s)) = (t, bt) {
-                axes[a.index()] = Some(AxisSource {
-                    channel: c,
-                    output: Y_X,
-                    sign: s * hexapod_sign(a.index()),
-                });
-            }
-            if let (Some(a), Some(s)) = (r, br) {
-                axes[a.index()] = Some(AxisSource {
-                    channel: c,
-                    output: Y_THETA,
-                    sign: s * hexapod_sign(a.index()),
-                });
-            }
-        }
+        let (plants, mut weights, mut bounds) = stack_channels(channels)?;
+        let lay = Offsets::of(&plants);
         let jac = geometry.pose_jacobian(&Pose::NEUTRAL)?;
-        // The stacked plant: block-diagonal, plus the six linearised leg outputs
-        // y_leg,j = Σ_a J_ja · sign_a · y_{c(a), o(a)} (their constant part is the shift).
-        let a = Mat::from_fn(nx, nx, |i, j| {
-            block(&plants, &x_off, &x_off, i, j, |p| p.a())
-        });
-        let b = Mat::from_fn(nx, nu, |i, j| {
-            block(&plants, &x_off, &u_off, i, j, |p| p.b())
-        });
-        let leg_row =
-            |leg: usize, col: usize, cols: &[usize; 4], m: fn(&Plant) -> faer::MatRef<'_, f64>| {
-                let mut v = 0.0;
-                for (ax, src) in axes.iter().enumerate() {
-                    let Some(s) = src else { continue };
-                    let (c, mm) = (s.channel, m(&plants[s.channel]));
-                    if col >= cols[c] && col < cols[c] + mm.ncols() {
-                        v += jac[leg][ax] * s.sign * mm[(s.output, col - cols[c])];
-                    }
-                }
-                v
-            };
-        let c = Mat::from_fn(ny + 6, nx, |i, j| {
-            if i < ny {
-                block(&plants, &y_off, &x_off, i, j, |p| p.c())
-            } else {
-                leg_row(i - ny, j, &x_off, |p| p.c())
-            }
-        });
-        let d = Mat::from_fn(ny + 6, nu, |i, j| {
-            if i < ny {
-                block(&plants, &y_off, &u_off, i, j, |p| p.d())
-            } else {
-                leg_row(i - ny, j, &u_off, |p| p.d())
-            }
-        });
-        let stacked = Plant::new(a.as_ref(), b.as_ref(), c.as_ref(), d.as_ref())?;
-        let act = geometry.actuators();
-        let m = crate::actuators::STROKE_MARGIN;
-        let check = (act.min_length + m, act.max_length - m);
-        let stride = settings.stride;
-        if stride == 0 || stride > np.max(1) {
-            return Err(crate::error::field_err(
-                "legs.stride",
-                stride,
-                &format!("must be a number of steps in [1, Np = {np}]"),
-            ));
-        }
-        let plan_lo = check.0 + settings.lin_margin;
-        let plan_hi = check.1 - settings.lin_margin;
-        let neutral = geometry.leg_lengths(&Pose::NEUTRAL)?;
-        if let Some(l) = neutral.iter().find(|&&l| l <= plan_lo || l >= plan_hi) {
-            return Err(crate::error::field_err(
-                "legs.lin_margin",
-                settings.lin_margin,
-                &format!(
-                    "a neutral leg ({l:.4} m) is not inside the planned stroke \
-                     [{plan_lo:.4}, {plan_hi:.4}] m"
-                ),
-            ));
-        }
+        let stacked = stacked_plant(&plants, &lay, &axis_sources(), &jac)?;
+        let stroke = PlannedStroke::of(geometry, settings, np)?;
         weights.q.extend([0.0; 6]);
-        bounds.y_min.extend([plan_lo; 6]);
-        bounds.y_max.extend([plan_hi; 6]);
+        bounds.y_min.extend([stroke.plan.0; 6]);
+        bounds.y_max.extend([stroke.plan.1; 6]);
         let problem = Condensed::new(&stacked, np, nc, &weights, &bounds)?;
-        let settings = MpcSettings {
-            backend: channels[0].solver().backend(),
-            soft: Some(SoftPenalty {
-                l1: channels[0].weights().slack,
-                quadratic: 1.0,
-            }),
-            ..MpcSettings::default()
-        };
         let n_yc = problem.layout().y_channels.len();
-        // The leg rows are shifted every step: the presolve keeps them (and drops the
-        // channels' implied rows as with the box), and the shift rides the fast path.
-        let leg_outputs: Vec<usize> = (ny..ny + 6).collect();
-        let mut mpc = Mpc::from_problem_shifted(problem, &settings, &leg_outputs, stride)?;
-        let mut targets_on = false;
-        for cfg in channels {
-            targets_on |= crate::prior::WashoutPrior::new(cfg)?.is_some();
-        }
-        if targets_on {
-            mpc.enable_input_targets()?;
-        }
-        let shift = vec![0.0; np * n_yc];
+        let (mpc, targets_on) = coupled_mpc(channels, problem, lay.ny, settings.stride)?;
+        let (nx, nu, ny) = (lay.nx, lay.nu, lay.ny);
         let n = nc * nu;
+        let neutral = stroke.neutral;
         Ok(Self {
             mpc,
             geometry: geometry.clone(),
             np,
             nc,
             dt,
-            x_off,
-            u_off,
-            y_off,
-            nus,
-            nys,
+            x_off: lay.x_off,
+            u_off: lay.u_off,
+            y_off: lay.y_off,
+            nus: lay.nus,
+            nys: lay.nys,
             nu,
             ny: ny + 6,
             n_yc,
             targets_on,
             jac,
-            check,
+            check: stroke.check,
             x0: vec![0.0; nx],
             u_prev: vec![0.0; nu],
             r: vec![0.0; np * (ny + 6)],
             targets: vec![0.0; n],
-            shift,
+            shift: vec![0.0; np * n_yc],
             moves: vec![0.0; n],
             saved: vec![0.0; n],
+            last_solve: None,
             u_sim: vec![0.0; nu],
             plan: vec![[0.0; 6]; np],
             plan_legs: vec![neutral; np],
@@ -518,6 +394,38 @@ impl LegsCoupler {
         out: &mut [crate::algorithm::PlatformCommand; 4],
     ) -> Result<(), CueingError> {
         self.stats.steps += 1;
+        let trajectory = self.gather(channels, sample)?;
+        self.start_linearisation(pos)?;
+        let mut chosen = self.solve_and_check(pos, vel, trajectory)?;
+        if chosen.is_none() {
+            chosen = self.fall_back(pos, vel)?;
+        }
+        // Keep the applied plan as the next linearisation trajectory and fallback.
+        std::mem::swap(&mut self.plan, &mut self.trial);
+        std::mem::swap(&mut self.plan_legs, &mut self.trial_legs);
+        self.plan_moves.copy_from_slice(&self.moves);
+        self.have_plan = chosen.is_some();
+        for (c, algo) in channels.iter_mut().enumerate() {
+            let m = mpc_of(algo)?;
+            let uo = self.u_off[c];
+            let du = &self.moves[uo..uo + self.nus[c]];
+            out[c] = m.propose_move(chosen.map(|(soft, iterations, max_slack)| SolvedMove {
+                du,
+                soft,
+                iterations,
+                max_slack,
+            }));
+        }
+        Ok(())
+    }
+
+    /// Prepares each channel on `sample` and stacks its QP data (state, previous input,
+    /// reference, input targets); whether some channel's reference is a trajectory.
+    fn gather<A: CueingAlgorithm>(
+        &mut self,
+        channels: &mut [A; 4],
+        sample: &MotionSample,
+    ) -> Result<bool, CueingError> {
         let mut trajectory = false;
         for (c, algo) in channels.iter_mut().enumerate() {
             let m = mpc_of(algo)?;
@@ -549,8 +457,12 @@ impl LegsCoupler {
                 }
             }
         }
-        // The linearisation trajectory: the last plan shifted by one step (its last pose
-        // held), or the current pose held.
+        Ok(trajectory)
+    }
+
+    /// The linearisation trajectory: the last plan shifted by one step (its last pose held),
+    /// or the current body pose `pos` held.
+    fn start_linearisation(&mut self, pos: &[f64; 6]) -> Result<(), CueingError> {
         if self.have_plan {
             self.plan.rotate_left(1);
             self.plan_legs.rotate_left(1);
@@ -565,11 +477,20 @@ impl LegsCoupler {
             self.plan.fill(p);
             self.plan_legs.fill(l);
         }
-        // Solve, check, re-linearise about the plan that failed; the last solved plan
-        // (hard or softened) is kept in `saved` for the last fallback.
+        Ok(())
+    }
+
+    /// Solve, check, re-linearise about the plan that failed: the verified hard solve's
+    /// `(soft, iterations, slack)`, or `None` (then the last solved plan, hard or softened, is
+    /// in `saved` and `last_solve` for [`LegsCoupler::fall_back`]).
+    fn solve_and_check(
+        &mut self,
+        pos: &[f64; 6],
+        vel: &[f64; 3],
+        trajectory: bool,
+    ) -> Result<Option<(bool, usize, f64)>, CueingError> {
         let mut around_trial = false;
-        let mut chosen: Option<(bool, usize, f64)> = None; // (soft, iterations, slack)
-        let mut last: Option<(bool, usize, f64)> = None;
+        self.last_solve = None;
         for attempt in 0..=RELINEARISATIONS {
             self.set_shift(around_trial);
             self.stats.solves += 1;
@@ -594,11 +515,10 @@ impl LegsCoupler {
             };
             self.moves.copy_from_slice(self.mpc.moves());
             self.saved.copy_from_slice(&self.moves);
-            last = Some(report);
+            self.last_solve = Some(report);
             let verified = self.simulate(pos, vel)?;
             if verified && !report.0 {
-                chosen = Some(report);
-                break;
+                return Ok(Some(report));
             }
             if report.0 {
                 // Softened: the hard rows (legs included) had no solution.
@@ -606,44 +526,35 @@ impl LegsCoupler {
             }
             around_trial = true;
         }
-        if chosen.is_none() {
-            // The previous verified plan, shifted, from the current state.
-            if self.have_plan {
-                let n = self.nu;
-                self.moves[..(self.nc - 1) * n].copy_from_slice(&self.plan_moves[n..]);
-                self.moves[(self.nc - 1) * n..].fill(0.0);
-                if self.simulate(pos, vel)? {
-                    self.stats.fallbacks += 1;
-                    chosen = Some((true, 0, 0.0));
-                }
-            }
-            if chosen.is_none() {
-                // Nothing verified: the last solved plan if any (counted), else no move.
-                self.stats.unverified += 1;
-                if let Some(r) = last {
-                    self.moves.copy_from_slice(&self.saved);
-                    self.simulate(pos, vel)?;
-                    chosen = Some((true, r.1, r.2));
-                }
+        Ok(None)
+    }
+
+    /// No solve verified: the previous verified plan, shifted, from the current state if it
+    /// verifies (counted in [`LegsStats::fallbacks`]); else the last solved plan if any, or no
+    /// move (both counted in [`LegsStats::unverified`]).
+    fn fall_back(
+        &mut self,
+        pos: &[f64; 6],
+        vel: &[f64; 3],
+    ) -> Result<Option<(bool, usize, f64)>, CueingError> {
+        if self.have_plan {
+            let n = self.nu;
+            self.moves[..(self.nc - 1) * n].copy_from_slice(&self.plan_moves[n..]);
+            self.moves[(self.nc - 1) * n..].fill(0.0);
+            if self.simulate(pos, vel)? {
+                self.stats.fallbacks += 1;
+                return Ok(Some((true, 0, 0.0)));
             }
         }
-        // Keep the applied plan as the next linearisation trajectory and fallback.
-        std::mem::swap(&mut self.plan, &mut self.trial);
-        std::mem::swap(&mut self.plan_legs, &mut self.trial_legs);
-        self.plan_moves.copy_from_slice(&self.moves);
-        self.have_plan = chosen.is_some();
-        for (c, algo) in channels.iter_mut().enumerate() {
-            let m = mpc_of(algo)?;
-            let uo = self.u_off[c];
-            let du = &self.moves[uo..uo + self.nus[c]];
-            out[c] = m.propose_move(chosen.map(|(soft, iterations, max_slack)| SolvedMove {
-                du,
-                soft,
-                iterations,
-                max_slack,
-            }));
+        self.stats.unverified += 1;
+        match self.last_solve {
+            Some(r) => {
+                self.moves.copy_from_slice(&self.saved);
+                self.simulate(pos, vel)?;
+                Ok(Some((true, r.1, r.2)))
+            }
+            None => Ok(None),
         }
-        Ok(())
     }
 
     /// The shift of the leg rows: `−(L(P̄_i) − J P̄_i)` along the plan (`trial`: the plan just
@@ -752,4 +663,217 @@ fn block(
         }
     }
     0.0
+}
+
+/// The four channels' discrete plants, and their MPC weights and bounds stacked in channel
+/// order.
+fn stack_channels(
+    channels: &[ValidatedConfig; 4],
+) -> Result<(Vec<Plant>, Weights, Bounds), CueingError> {
+    let mut plants = Vec::with_capacity(4);
+    let mut weights = Weights {
+        q: vec![],
+        s: vec![],
+        r: vec![],
+    };
+    let mut bounds = Bounds::unbounded(0, 0);
+    for cfg in channels {
+        let plant = McaPlant::with_options(
+            &cfg.models(),
+            cfg.dt(),
+            cfg.predictor(),
+            cfg.limits().tilt_rate_max.is_some(),
+        )?;
+        let (w, b) = mpc_weights_and_bounds(cfg);
+        weights.q.extend(&w.q);
+        weights.s.extend(&w.s);
+        weights.r.extend(&w.r);
+        bounds.du_min.extend(&b.du_min);
+        bounds.du_max.extend(&b.du_max);
+        bounds.u_min.extend(&b.u_min);
+        bounds.u_max.extend(&b.u_max);
+        bounds.y_min.extend(&b.y_min);
+        bounds.y_max.extend(&b.y_max);
+        plants.push(plant.discrete().clone());
+    }
+    Ok((plants, weights, bounds))
+}
+
+/// Where each channel's states, inputs and outputs sit in the stacked plant, their sizes, and
+/// the stacked sizes (without the leg outputs).
+struct Offsets {
+    x_off: [usize; 4],
+    u_off: [usize; 4],
+    y_off: [usize; 4],
+    nus: [usize; 4],
+    nys: [usize; 4],
+    nx: usize,
+    nu: usize,
+    ny: usize,
+}
+
+impl Offsets {
+    fn of(plants: &[Plant]) -> Self {
+        let mut o = Offsets {
+            x_off: [0; 4],
+            u_off: [0; 4],
+            y_off: [0; 4],
+            nus: [0; 4],
+            nys: [0; 4],
+            nx: 0,
+            nu: 0,
+            ny: 0,
+        };
+        for (c, p) in plants.iter().enumerate() {
+            (o.x_off[c], o.u_off[c], o.y_off[c]) = (o.nx, o.nu, o.ny);
+            (o.nus[c], o.nys[c]) = (p.nu(), p.ny());
+            o.nx += p.nx();
+            o.nu += p.nu();
+            o.ny += p.ny();
+        }
+        o
+    }
+}
+
+/// For each hexapod axis (`x, y, z, φ, θ, ψ`), the channel output it is made of.
+fn axis_sources() -> [Option<AxisSource>; 6] {
+    let mut axes = [None; 6];
+    for (c, ch) in Channel::ALL.iter().enumerate() {
+        let (t, r) = ch.hexapod_axes();
+        let (bt, br) = ch.to_body(1.0, 1.0);
+        if let (Some(a), Some(s)) = (t, bt) {
+            axes[a.index()] = Some(AxisSource {
+                channel: c,
+                output: Y_X,
+                sign: s * hexapod_sign(a.index()),
+            });
+        }
+        if let (Some(a), Some(s)) = (r, br) {
+            axes[a.index()] = Some(AxisSource {
+                channel: c,
+                output: Y_THETA,
+                sign: s * hexapod_sign(a.index()),
+            });
+        }
+    }
+    axes
+}
+
+/// The stacked plant: block-diagonal, plus the six linearised leg outputs
+/// `y_leg,j = Σ_a J_ja · sign_a · y_{c(a), o(a)}` (their constant part is the shift).
+fn stacked_plant(
+    plants: &[Plant],
+    lay: &Offsets,
+    axes: &[Option<AxisSource>; 6],
+    jac: &[[f64; 6]; 6],
+) -> Result<Plant, CueingError> {
+    let (nx, nu, ny) = (lay.nx, lay.nu, lay.ny);
+    let a = Mat::from_fn(nx, nx, |i, j| {
+        block(plants, &lay.x_off, &lay.x_off, i, j, |p| p.a())
+    });
+    let b = Mat::from_fn(nx, nu, |i, j| {
+        block(plants, &lay.x_off, &lay.u_off, i, j, |p| p.b())
+    });
+    let leg_row =
+        |leg: usize, col: usize, cols: &[usize; 4], m: fn(&Plant) -> faer::MatRef<'_, f64>| {
+            let mut v = 0.0;
+            for (ax, src) in axes.iter().enumerate() {
+                let Some(s) = src else { continue };
+                let (c, mm) = (s.channel, m(&plants[s.channel]));
+                if col >= cols[c] && col < cols[c] + mm.ncols() {
+                    v += jac[leg][ax] * s.sign * mm[(s.output, col - cols[c])];
+                }
+            }
+            v
+        };
+    let c = Mat::from_fn(ny + 6, nx, |i, j| {
+        if i < ny {
+            block(plants, &lay.y_off, &lay.x_off, i, j, |p| p.c())
+        } else {
+            leg_row(i - ny, j, &lay.x_off, |p| p.c())
+        }
+    });
+    let d = Mat::from_fn(ny + 6, nu, |i, j| {
+        if i < ny {
+            block(plants, &lay.y_off, &lay.u_off, i, j, |p| p.d())
+        } else {
+            leg_row(i - ny, j, &lay.u_off, |p| p.d())
+        }
+    });
+    Ok(Plant::new(a.as_ref(), b.as_ref(), c.as_ref(), d.as_ref())?)
+}
+
+/// The strokes of the legs: the checked `[L_min + m, L_max − m]`, the planned (the checked less
+/// the linearisation margin on each side) and the neutral leg lengths.
+struct PlannedStroke {
+    check: (f64, f64),
+    plan: (f64, f64),
+    neutral: [f64; 6],
+}
+
+impl PlannedStroke {
+    /// # Errors
+    /// A stride outside `[1, Np]`; a neutral leg outside the planned stroke.
+    fn of(geometry: &Geometry, settings: &LegsSettings, np: usize) -> Result<Self, CueingError> {
+        let act = geometry.actuators();
+        let m = crate::actuators::STROKE_MARGIN;
+        let check = (act.min_length + m, act.max_length - m);
+        let stride = settings.stride;
+        if stride == 0 || stride > np.max(1) {
+            return Err(crate::error::field_err(
+                "legs.stride",
+                stride,
+                &format!("must be a number of steps in [1, Np = {np}]"),
+            ));
+        }
+        let plan_lo = check.0 + settings.lin_margin;
+        let plan_hi = check.1 - settings.lin_margin;
+        let neutral = geometry.leg_lengths(&Pose::NEUTRAL)?;
+        if let Some(l) = neutral.iter().find(|&&l| l <= plan_lo || l >= plan_hi) {
+            return Err(crate::error::field_err(
+                "legs.lin_margin",
+                settings.lin_margin,
+                &format!(
+                    "a neutral leg ({l:.4} m) is not inside the planned stroke \
+                     [{plan_lo:.4}, {plan_hi:.4}] m"
+                ),
+            ));
+        }
+        Ok(Self {
+            check,
+            plan: (plan_lo, plan_hi),
+            neutral,
+        })
+    }
+}
+
+/// The MPC of the stacked problem (the channels' backend and slack weight; the leg rows, the
+/// last six of the `ny` channel outputs, shifted every step and sampled every `stride` steps),
+/// with input targets enabled when some channel has a washout prior (the second value).
+fn coupled_mpc(
+    channels: &[ValidatedConfig; 4],
+    problem: Condensed,
+    ny: usize,
+    stride: usize,
+) -> Result<(Mpc, bool), CueingError> {
+    let settings = MpcSettings {
+        backend: channels[0].solver().backend(),
+        soft: Some(SoftPenalty {
+            l1: channels[0].weights().slack,
+            quadratic: 1.0,
+        }),
+        ..MpcSettings::default()
+    };
+    // The leg rows are shifted every step: the presolve keeps them (and drops the
+    // channels' implied rows as with the box), and the shift rides the fast path.
+    let leg_outputs: Vec<usize> = (ny..ny + 6).collect();
+    let mut mpc = Mpc::from_problem_shifted(problem, &settings, &leg_outputs, stride)?;
+    let mut targets_on = false;
+    for cfg in channels {
+        targets_on |= crate::prior::WashoutPrior::new(cfg)?.is_some();
+    }
+    if targets_on {
+        mpc.enable_input_targets()?;
+    }
+    Ok((mpc, targets_on))
 }

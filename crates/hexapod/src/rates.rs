@@ -169,10 +169,15 @@ impl Geometry {
         let radii = self.platform_joints().map(|b| norm(&b));
         let r_max = radii.iter().copied().fold(0.0, f64::max);
         let (r, c) = (&rates.velocity, &rates.acceleration);
-        let r_rot = r[3] + r[4] + r[5];
-        let c_rot = c[3] + c[4] + c[5];
-        let r_p = (r[0] * r[0] + r[1] * r[1] + r[2] * r[2]).sqrt();
-        let c_p = (c[0] * c[0] + c[1] * c[1] + c[2] * c[2]).sqrt();
+        let bounds = RateBounds {
+            limits,
+            radii,
+            r_rot: r[3] + r[4] + r[5],
+            c_rot: c[3] + c[4] + c[5],
+            r_p: (r[0] * r[0] + r[1] * r[1] + r[2] * r[2]).sqrt(),
+            c_p: (c[0] * c[0] + c[1] * c[1] + c[2] * c[2]).sqrt(),
+            rates,
+        };
         let mut stack: Vec<([f64; 6], [f64; 6])> = vec![([0.0; 6], *half_widths)];
         let mut count = 0usize;
         while let Some((centre, d)) = stack.pop() {
@@ -180,76 +185,16 @@ impl Geometry {
                 return Ok(RateCheck::Undecided { sub_boxes: count });
             }
             count += 1;
-            let pose = Pose::from_array(centre);
-            let lengths = self.raw_leg_lengths(&pose);
-            let g = self.pose_jacobian(&pose)?;
-            let t = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
-            let d_rot = d[3] + d[4] + d[5];
-            let mut certified = true;
-            for leg in 0..6 {
-                let b = radii[leg];
-                let l = lengths[leg];
-                let delta = t + b * d_rot;
-                let w = r_p + b * r_rot;
-                let a = c_p + b * c_rot;
-                let at_centre = |x: &[f64; 6]| (0..6).map(|k| g[leg][k].abs() * x[k]).sum::<f64>();
-                for &(quantity, limit) in &limits {
-                    let Some(limit) = limit else { continue };
-                    let (exact, spatial, fixed) = match quantity {
-                        LegQuantity::Speed => {
-                            (at_centre(r), 2.0 * delta * w / l + b * r_rot * d_rot, 0.0)
-                        }
-                        _ => {
-                            let l_lo = l - delta;
-                            let fixed = b * r_rot * r_rot
-                                + if l_lo > 0.0 {
-                                    w * w / l_lo
-                                } else {
-                                    f64::INFINITY
-                                };
-                            (at_centre(c), 2.0 * delta * a / l + b * c_rot * d_rot, fixed)
-                        }
-                    };
-                    if exact > limit {
-                        return Ok(RateCheck::Violated {
-                            violation: RateViolation {
-                                pose,
-                                leg,
-                                quantity,
-                                value: exact,
-                                limit,
-                            },
-                            sub_boxes: count,
-                        });
-                    }
-                    if exact + spatial + fixed + ROUNDING_SLACK > limit {
-                        if exact + fixed + ROUNDING_SLACK > limit && spatial < 1e-3 * limit {
-                            // Only the velocity products stand in the way: look for rates at
-                            // the centre that really exceed the limit.
-                            if let Some(value) =
-                                self.worst_corner_acceleration(&pose, leg, &g, rates)
-                            {
-                                if value > limit * (1.0 + 1e-6) {
-                                    return Ok(RateCheck::Violated {
-                                        violation: RateViolation {
-                                            pose,
-                                            leg,
-                                            quantity,
-                                            value,
-                                            limit,
-                                        },
-                                        sub_boxes: count,
-                                    });
-                                }
-                            }
-                            return Ok(RateCheck::Undecided { sub_boxes: count });
-                        }
-                        certified = false;
-                    }
+            match self.examine(&centre, &d, &bounds)? {
+                Examined::Certified => continue,
+                Examined::Split => {}
+                Examined::Violated(violation) => {
+                    return Ok(RateCheck::Violated {
+                        violation,
+                        sub_boxes: count,
+                    });
                 }
-            }
-            if certified {
-                continue;
+                Examined::Undecided => return Ok(RateCheck::Undecided { sub_boxes: count }),
             }
             let k_best = (0..6)
                 .max_by(|&i, &j| {
@@ -270,6 +215,101 @@ impl Geometry {
             stack.push((hi, half));
         }
         Ok(RateCheck::Certified { sub_boxes: count })
+    }
+}
+
+/// What [`Geometry::check_rates`] bounds with on every sub-box: the limits, the platform
+/// joints' radii and the rate box's norms.
+struct RateBounds<'a> {
+    limits: [(LegQuantity, Option<f64>); 2],
+    radii: [f64; 6],
+    // Sums of the rotational rates and accelerations, norms of the translational ones.
+    r_rot: f64,
+    c_rot: f64,
+    r_p: f64,
+    c_p: f64,
+    rates: &'a RateBox,
+}
+
+/// The verdict on one sub-box.
+enum Examined {
+    /// Every leg inside its limits over the whole sub-box.
+    Certified,
+    /// The bound is not tight enough: split the sub-box.
+    Split,
+    /// A pose and rates that exceed a limit.
+    Violated(RateViolation),
+    /// Only the velocity-product terms stand between the bound and the limit.
+    Undecided,
+}
+
+impl Geometry {
+    /// The bound on the legs' speeds and accelerations over the sub-box `centre ± d` (module
+    /// docs): the exact value at the centre, plus the spatial term and the fixed
+    /// velocity-product term.
+    fn examine(&self, centre: &[f64; 6], d: &[f64; 6], k: &RateBounds<'_>) -> Result<Examined> {
+        let (r, c) = (&k.rates.velocity, &k.rates.acceleration);
+        let pose = Pose::from_array(*centre);
+        let lengths = self.raw_leg_lengths(&pose);
+        let g = self.pose_jacobian(&pose)?;
+        let t = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
+        let d_rot = d[3] + d[4] + d[5];
+        let mut verdict = Examined::Certified;
+        for leg in 0..6 {
+            let b = k.radii[leg];
+            let l = lengths[leg];
+            let delta = t + b * d_rot;
+            let w = k.r_p + b * k.r_rot;
+            let a = k.c_p + b * k.c_rot;
+            let at_centre = |x: &[f64; 6]| (0..6).map(|j| g[leg][j].abs() * x[j]).sum::<f64>();
+            for &(quantity, limit) in &k.limits {
+                let Some(limit) = limit else { continue };
+                let (exact, spatial, fixed) = match quantity {
+                    LegQuantity::Speed => {
+                        (at_centre(r), 2.0 * delta * w / l + b * k.r_rot * d_rot, 0.0)
+                    }
+                    _ => {
+                        let l_lo = l - delta;
+                        let fixed = b * k.r_rot * k.r_rot
+                            + if l_lo > 0.0 {
+                                w * w / l_lo
+                            } else {
+                                f64::INFINITY
+                            };
+                        (
+                            at_centre(c),
+                            2.0 * delta * a / l + b * k.c_rot * d_rot,
+                            fixed,
+                        )
+                    }
+                };
+                let violation = |value| RateViolation {
+                    pose,
+                    leg,
+                    quantity,
+                    value,
+                    limit,
+                };
+                if exact > limit {
+                    return Ok(Examined::Violated(violation(exact)));
+                }
+                if exact + spatial + fixed + ROUNDING_SLACK > limit {
+                    if exact + fixed + ROUNDING_SLACK > limit && spatial < 1e-3 * limit {
+                        // Only the velocity products stand in the way: look for rates at
+                        // the centre that really exceed the limit.
+                        if let Some(value) = self.worst_corner_acceleration(&pose, leg, &g, k.rates)
+                        {
+                            if value > limit * (1.0 + 1e-6) {
+                                return Ok(Examined::Violated(violation(value)));
+                            }
+                        }
+                        return Ok(Examined::Undecided);
+                    }
+                    verdict = Examined::Split;
+                }
+            }
+        }
+        Ok(verdict)
     }
 }
 
