@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""List Rust functions longer than N lines: `python3 scripts/fnlen.py 100 crates/cli/src/*.rs` (brace matching; braces in strings, chars and comments are skipped roughly)."""
+"""List Rust functions longer than N lines: `python3 scripts/fnlen.py 100 crates/cli/src/*.rs` (brace matching; braces in strings, chars and comments are skipped roughly). Exits 1 if it lists any."""
 import re, sys
 N = int(sys.argv[1]); files = sys.argv[2:]
 fnre = re.compile(r'^\s*(pub(\([^)]*\))?\s+)?(const\s+)?(async\s+)?(unsafe\s+)?fn\s+(\w+)')
@@ -7,6 +7,7 @@ def strip(line):
     line = re.sub(r'"(\\.|[^"\\])*"', '""', line)
     line = re.sub(r"'(\\.|[^'\\])'", "''", line)
     return line.split('//')[0]
+found = 0
 for f in files:
     lines = open(f).read().split('\n')
     in_tests = None
@@ -34,6 +35,8 @@ for f in files:
             n = j - i + 1
             if started and n > N:
                 print(f"{n:5d} {f}:{i+1} {m.group(6)}")
+                found += 1
             i += 1
         else:
             i += 1
+sys.exit(1 if found else 0)
