@@ -1,5 +1,5 @@
 //! The shape of the 6-DoF position box, chosen by fidelity on training drives under the
-//! certificate (issue 24, deliverable 4).
+//! certificate (docs/six-dof.md §3, "The platform as a whole").
 //!
 //! Every direction in the six half-widths gives a certified box: a search variable
 //! `x ∈ [X_MIN, 1]⁶` is a *shape* `x_i · LEGS_AXES_i` (fractions of the per-axis reach the legs
