@@ -4,7 +4,7 @@
 //! and criteria: below 1 beats it everywhere), the stroke used, and a `--config` file.
 //!
 //! `cargo run --release --example tune_legs -- DIR [--np N --nc N] [--pop N] [--iters N]
-//! [--seed S] [--validate VDIR] [--point X1,…,X6] [--report DIR]... [--out FILE]`
+//! [--seed S] [--validate VDIR] [--point X1,…] [--lateral F1,…] [--report DIR]... [--out FILE]`
 //!
 //! `DIR` holds the training drives (`*.csv`, 6-DoF columns). The base is the shipped 6-DoF
 //! default's channel tables in legs mode at the horizons `--np/--nc` (default 300×3, the
@@ -12,18 +12,40 @@
 //! at the same horizons (the box MPC: at 570×18 the 300×3 yaw channel alone is up to 5× worse
 //! in ω̂ RMSE than the default's, whatever the caps). With `--validate`, the best point and the start
 //! (`x = 0`: the box's caps and rates) are also scored on the drives of `VDIR`;
-//! `--point` scores a given point instead of searching.
+//! `--point` scores a given point instead of searching. `--lateral F1,F2,…` also searches
+//! those fields of the lateral channel's table (names of `Candidate::set`, e.g.
+//! `weights.w_hat,washout_prior.lambda`), each on a log scale within a decade of its value,
+//! after the six caps (`--point` then takes 6 + fields values, the fields as log10).
 
+use mca::cueing::Channel;
 use mca::cueing::sixdof::{LimitsMode, SixDofConfig};
 use mca::metaheuristics::{Ga, Runner};
 use mca::tuning::drive_set::motion_drives;
+use mca::tuning::fidelity::{Candidate, Param};
 use mca::tuning::legs_caps::LegsCapsProblem;
 
-fn main() -> Result<(), Box<dyn std::error::Error>> {
+type Res<T> = Result<T, Box<dyn std::error::Error>>;
+
+/// The command line.
+struct Args {
+    dir: String,
+    pop: usize,
+    iters: usize,
+    seed: u64,
+    np: usize,
+    nc: usize,
+    out: Option<String>,
+    validate: Option<String>,
+    point: Option<Vec<f64>>,
+    report: Vec<String>,
+    lateral: Vec<String>,
+}
+
+fn parse_args() -> Res<Args> {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let (mut dir, mut pop, mut iters, mut seed, mut out) = (None, 12, 6, 1u64, None);
     let (mut validate, mut point, mut np, mut nc) = (None, None::<Vec<f64>>, 300, 3);
-    let mut report = Vec::new();
+    let (mut report, mut lateral) = (Vec::new(), Vec::new());
     let mut it = args.iter();
     while let Some(a) = it.next() {
         let mut next = || it.next().ok_or(format!("{a} needs a value"));
@@ -36,6 +58,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             "--out" => out = Some(next()?.clone()),
             "--validate" => validate = Some(next()?.clone()),
             "--report" => report.push(next()?.clone()),
+            "--lateral" => lateral = next()?.split(',').map(str::to_string).collect(),
             "--point" => {
                 point = Some(
                     next()?
@@ -49,8 +72,37 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     }
     let dir = dir.ok_or(
         "usage: tune_legs DIR [--np N --nc N] [--pop N] [--iters N] [--seed S] [--validate VDIR] \
-         [--point X1,…,X6] [--report DIR]... [--out FILE]",
+         [--point X1,…] [--lateral F1,…] [--report DIR]... [--out FILE]",
     )?;
+    Ok(Args {
+        dir,
+        pop,
+        iters,
+        seed,
+        np,
+        nc,
+        out,
+        validate,
+        point,
+        report,
+        lateral,
+    })
+}
+
+fn main() -> Res<()> {
+    let Args {
+        dir,
+        pop,
+        iters,
+        seed,
+        np,
+        nc,
+        out,
+        validate,
+        point,
+        report,
+        lateral,
+    } = parse_args()?;
     let reference = SixDofConfig::default().with_horizons(np, nc);
     let mut base = reference.clone();
     base.limits = LimitsMode::Legs;
@@ -58,8 +110,27 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let drives = motion_drives(std::slice::from_ref(&dir), dt)?;
     println!("{} training drives from {dir}", drives.len());
     let t0 = std::time::Instant::now();
-    let problem = LegsCapsProblem::new(base.clone(), &reference, drives)?;
-    let start = problem.score(&[0.0; 6])?;
+    let table = Candidate::Mpc(base[Channel::Lateral].clone());
+    let mut fields = Vec::new();
+    for f in &lateral {
+        let v = table.get(f).filter(|v| *v > 0.0).ok_or(format!(
+            "--lateral {f}: not a positive tunable field of the lateral table"
+        ))?;
+        fields.push(Param::log(f, v / 10.0, v * 10.0));
+    }
+    let searched = |drives| -> Res<LegsCapsProblem> {
+        Ok(LegsCapsProblem::new(base.clone(), &reference, drives)?
+            .with_channel_params(Channel::Lateral, fields.clone())?)
+    };
+    let problem = searched(drives)?;
+    // The start: the box's caps and the tables' own values.
+    let mut x0 = vec![0.0; 6];
+    x0.extend(
+        fields
+            .iter()
+            .map(|p| table.get(&p.name).unwrap_or(1.0).log10()),
+    );
+    let start = problem.score(&x0)?;
     println!("start (x = 0: the box's caps): {start:?}");
     let best_point = match point {
         Some(p) => p,
@@ -81,24 +152,16 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     println!("best point {}", joined.join(","));
     println!("best: {best:?}");
     if let Some(vdir) = validate {
-        let v = LegsCapsProblem::new(
-            base.clone(),
-            &reference,
-            motion_drives(std::slice::from_ref(&vdir), dt)?,
-        )?;
+        let v = searched(motion_drives(std::slice::from_ref(&vdir), dt)?)?;
         println!(
             "validation ({} drives of {vdir}): best {:?}; start {:?}",
             v.drives().len(),
             v.score(&best_point)?,
-            v.score(&[0.0; 6])?
+            v.score(&x0)?
         );
     }
     for rdir in &report {
-        let r = LegsCapsProblem::new(
-            base.clone(),
-            &reference,
-            motion_drives(std::slice::from_ref(rdir), dt)?,
-        )?;
+        let r = searched(motion_drives(std::slice::from_ref(rdir), dt)?)?;
         print_report(rdir, &r.per_drive(&best_point)?);
     }
     let (cfg, _, _) = problem.candidate(&best_point)?;

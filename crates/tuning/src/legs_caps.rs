@@ -36,6 +36,11 @@
 //! one), so `J < 1` means better than the box MPC on every criterion of every training drive.
 //! A candidate whose run has a violation, an infeasible step or a safety-envelope intervention
 //! is rejected, as in the fidelity tuning ([`crate::fidelity`]).
+//!
+//! The channel tables were tuned for the box; in legs mode a channel with more room may want
+//! other weights. [`LegsCapsProblem::with_channel_params`] appends fields of the channels'
+//! tables (the names of [`Candidate::set`], searched as [`Param`]s) to the six caps, so the caps
+//! and, say, the lateral channel's weights are searched together under the same objective.
 
 use mca_cueing::actuators::{self, Bound};
 use mca_cueing::sixdof::{self, LEGS_AXES, LimitsMode, SixDofConfig};
@@ -44,7 +49,7 @@ use mca_hexapod::Geometry;
 use mca_metaheuristics::{Evaluation, Problem};
 
 use crate::TuningError;
-use crate::fidelity::unsafe_run;
+use crate::fidelity::{Candidate, Param, unsafe_run};
 
 /// The axes that keep the box MPC's acceleration limit (surge and pitch; order `x, y, z, roll,
 /// pitch, yaw`).
@@ -69,6 +74,8 @@ pub struct LegsCapsProblem {
     reference: Vec<[Option<Reference>; 4]>,
     /// Per drive: the fraction of the legs' stroke the box MPC's run used (range).
     box_stroke: Vec<f64>,
+    /// Channel-table fields searched after the six caps (channel, field).
+    params: Vec<(Channel, Param)>,
 }
 
 /// A candidate's score: the objective and the caps it stands for.
@@ -138,6 +145,7 @@ impl LegsCapsProblem {
             drives,
             reference: Vec::new(),
             box_stroke: Vec::new(),
+            params: Vec::new(),
         };
         let act = boxed.geometry().actuators();
         let stroke = act.max_length - act.min_length;
@@ -163,17 +171,47 @@ impl LegsCapsProblem {
         Ok(out)
     }
 
+    /// Also search the fields `params` of `channel`'s table (appended to the point after the
+    /// six caps and any earlier channel's fields, in this order; names of [`Candidate::set`]).
+    ///
+    /// # Errors
+    /// [`TuningError::InvalidSetting`] for a field the channel's MPC table does not have or
+    /// bounds that are not a range.
+    pub fn with_channel_params(
+        mut self,
+        channel: Channel,
+        params: Vec<Param>,
+    ) -> Result<Self, TuningError> {
+        let table = Candidate::Mpc(self.base[channel].clone());
+        for p in params {
+            let (lo, hi) = p.search_bounds();
+            if table.get(&p.name).is_none() || !(lo.is_finite() && hi.is_finite() && lo <= hi) {
+                return Err(TuningError::InvalidSetting {
+                    field: "params",
+                    value: format!("{channel} {}", p.name),
+                    reason: "a tunable field of the channel's MPC table with finite bounds".into(),
+                });
+            }
+            self.params.push((channel, p));
+        }
+        Ok(self)
+    }
+
     /// The configuration of the search point `x`, its caps and its acceleration limits.
     ///
     /// # Errors
-    /// A wrong length or a value outside `[0, 1]` ([`TuningError::InvalidSetting`]); the
-    /// certification's errors.
+    /// A wrong length, a cap coordinate outside `[0, 1]` or a field outside its search bounds
+    /// ([`TuningError::InvalidSetting`]); the certification's errors.
     pub fn candidate(&self, x: &[f64]) -> Result<(SixDofConfig, [f64; 6], [f64; 6]), TuningError> {
         let bad = |reason: &str| TuningError::InvalidSetting {
             field: "x",
             value: format!("{x:?}"),
             reason: reason.into(),
         };
+        if x.len() != 6 + self.params.len() {
+            return Err(bad("six caps and one value per channel field"));
+        }
+        let (x, fields) = x.split_at(6);
         let x: [f64; 6] = x.try_into().map_err(|_| bad("six values"))?;
         if x.iter().any(|v| !(0.0..=1.0).contains(v)) {
             return Err(bad("each in [0, 1]"));
@@ -184,6 +222,17 @@ impl LegsCapsProblem {
         let a = self.accelerations(&caps)?;
         let mut cfg = self.base.clone();
         cfg.set_axis_limits(&caps, ([self.velocity; 6], a));
+        for ((channel, p), &v) in self.params.iter().zip(fields) {
+            let (lo, hi) = p.search_bounds();
+            if !(lo..=hi).contains(&v) {
+                return Err(bad("each channel field inside its search bounds"));
+            }
+            let mut table = Candidate::Mpc(cfg[*channel].clone());
+            table.set(&p.name, p.value(v))?;
+            if let Candidate::Mpc(t) = table {
+                cfg[*channel] = t;
+            }
+        }
         Ok((cfg, caps, a))
     }
 
@@ -391,11 +440,17 @@ fn ratios(m: &Reference, r: &Reference) -> Vec<(f64, &'static str)> {
 
 impl Problem for LegsCapsProblem {
     fn dimension(&self) -> usize {
-        6
+        6 + self.params.len()
     }
 
     fn bounds(&self) -> (Vec<f64>, Vec<f64>) {
-        (vec![0.0; 6], vec![1.0; 6])
+        let (mut lo, mut hi) = (vec![0.0; 6], vec![1.0; 6]);
+        for (_, p) in &self.params {
+            let (l, h) = p.search_bounds();
+            lo.push(l);
+            hi.push(h);
+        }
+        (lo, hi)
     }
 
     fn evaluate(&self, x: &[f64]) -> Evaluation {

@@ -6,6 +6,7 @@ use mca_cueing::sixdof::{self, LEGS_AXES, LimitsMode, SixDofConfig};
 use mca_cueing::{Channel, MotionScenario};
 use mca_metaheuristics::{Evaluation, Problem};
 use mca_tuning::TuningError;
+use mca_tuning::fidelity::Param;
 use mca_tuning::legs_caps::LegsCapsProblem;
 
 /// The first 8 s of the built-in lap (longitudinal and lateral motion).
@@ -145,4 +146,66 @@ fn bad_settings_are_typed_errors() {
             "{e}"
         );
     }
+}
+
+#[test]
+fn channel_fields_are_searched_after_the_caps() {
+    let (base, reference) = configs();
+    let lat = base[Channel::Lateral].weights.w_pitch;
+    let p = LegsCapsProblem::new(base.clone(), &reference, drives())
+        .unwrap()
+        .with_channel_params(
+            Channel::Lateral,
+            vec![Param::log("weights.w_pitch", lat / 100.0, lat * 100.0)],
+        )
+        .unwrap();
+    assert_eq!(p.dimension(), 7);
+    let (lo, hi) = p.bounds();
+    assert!(
+        (lo[6] - (lat / 100.0).log10()).abs() < 1e-12
+            && (hi[6] - (lat * 100.0).log10()).abs() < 1e-12
+    );
+    // The seventh coordinate sets the lateral table's field (log scale) and nothing else.
+    let x = [0.5, 1.0, 0.3, 0.8, 0.2, 0.6, (lat * 10.0).log10()];
+    let (cfg, _, _) = p.candidate(&x).unwrap();
+    let want = lat * 10.0;
+    assert!((cfg[Channel::Lateral].weights.w_pitch - want).abs() < 1e-9 * want);
+    let plain = LegsCapsProblem::new(base, &reference, drives()).unwrap();
+    let (mut other, _, _) = plain.candidate(&x[..6]).unwrap();
+    other[Channel::Lateral].weights.w_pitch = cfg[Channel::Lateral].weights.w_pitch;
+    assert_eq!(other, cfg);
+    // At the table's own value the score is the six-cap score.
+    let mut at_base = x;
+    at_base[6] = lat.log10();
+    let (a, b) = (p.score(&at_base).unwrap(), plain.score(&x[..6]).unwrap());
+    assert!(
+        (a.j.unwrap() - b.j.unwrap()).abs() < 1e-9 * b.j.unwrap(),
+        "{a:?} {b:?}"
+    );
+    // Outside the field's bounds, a wrong length, an unknown field: typed errors.
+    let mut out = x;
+    out[6] = (lat * 1000.0).log10();
+    for bad in [&out[..], &x[..6]] {
+        let e = p.candidate(bad).unwrap_err();
+        assert!(
+            matches!(e, TuningError::InvalidSetting { field: "x", .. }),
+            "{e}"
+        );
+    }
+    let e = plain
+        .with_channel_params(
+            Channel::Lateral,
+            vec![Param::linear("weights.nope", 0.0, 1.0)],
+        )
+        .unwrap_err();
+    assert!(
+        matches!(
+            e,
+            TuningError::InvalidSetting {
+                field: "params",
+                ..
+            }
+        ),
+        "{e}"
+    );
 }
