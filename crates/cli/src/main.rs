@@ -14,7 +14,6 @@ mod cost;
 mod drives;
 mod fidelity;
 mod live;
-mod npy;
 mod omct;
 mod output;
 mod platform;
@@ -26,18 +25,15 @@ mod study;
 mod tune;
 
 use crate::cost::Check;
-use anyhow::{Result, anyhow, bail};
+use anyhow::{Result, bail};
 use clap::{Args, CommandFactory, FromArgMatches, Parser, Subcommand};
+use mca_cueing::bench::{self, QpExport};
 use mca_cueing::scenario::{ReadOptions, builtin_len, check_builtin_steps};
-use mca_cueing::{
-    Channel, CueingAlgorithm, CueingConfig, MpcCueing, ReferenceMode, Scenario, SolverKind,
-    StepDiagnostics, ValidatedConfig, metrics::TimingStats,
-};
+use mca_cueing::{Channel, CueingConfig, ReferenceMode, Scenario, SolverKind, ValidatedConfig};
 use output::{Input, OnInterrupt};
 use progress::Status;
 use status::Safety;
 use std::path::PathBuf;
-use std::time::Instant;
 
 #[derive(Parser, Debug)]
 #[command(
@@ -644,40 +640,6 @@ fn cmd_simulate(a: SimulateArgs) -> Result<i32> {
     Ok(Safety::of(m).report("simulate", scenario.len()))
 }
 
-fn parse_horizons(s: &str) -> Result<Vec<(usize, usize)>> {
-    s.split(',')
-        .map(|h| {
-            let h = h.trim();
-            let (np, nc) = h
-                .split_once(['x', 'X'])
-                .ok_or_else(|| anyhow!("--horizons: `{h}` is not of the form NPxNC"))?;
-            let np: usize = np
-                .parse()
-                .map_err(|_| anyhow!("--horizons: bad Np `{np}` in `{h}`"))?;
-            let nc: usize = nc
-                .parse()
-                .map_err(|_| anyhow!("--horizons: bad Nc `{nc}` in `{h}`"))?;
-            if np == 0 || nc == 0 {
-                bail!("--horizons: `{h}`: a horizon must be ≥ 1");
-            }
-            if nc > np {
-                bail!(
-                    "--horizons: `{h}`: Nc = {nc} exceeds Np = {np} (the control horizon must not \
-                     exceed the prediction horizon)"
-                );
-            }
-            Ok((np, nc))
-        })
-        .collect()
-}
-
-/// Count the safety diagnostics of one controller step.
-fn tally(s: &mut Safety, d: &StepDiagnostics) {
-    s.infeasible += usize::from(d.infeasible);
-    s.envelope += usize::from(d.envelope);
-    s.implausible += usize::from(d.implausible);
-}
-
 /// `mca bench` of the four channels.
 fn six_bench(a: BenchArgs, scenario: String) -> Result<sixdof::SixBench> {
     refuse_longitudinal_only(&a.controller)?;
@@ -707,348 +669,144 @@ fn cmd_bench(a: BenchArgs) -> Result<i32> {
     if chosen == platform::Platform::SixDof {
         return sixdof::run_bench(six_bench(a, scenario)?);
     }
-    let (cfgs, steps) = bench_configs(&a, &scenario)?;
-    let scenario = Scenario::builtin(cfgs[0].dt())?;
-    let steps = steps.min(scenario.len());
-    let status = Status::new("bench");
-    let ticker = status.ticker();
-    if !a.json {
-        println!(
-            "{:>6} {:>5} {:>5} {:>6} {:>6} {:>10} {:>10} {:>10} {:>10} {:>6}  ({} steps, {} solver, {} reference)",
-            "Np",
-            "Nc",
-            "n",
-            "m",
-            "m_solv",
-            "setup ms",
-            "median us",
-            "p99 us",
-            "max us",
-            "iters",
-            steps,
-            cfgs[0].solver().as_str(),
-            cfgs[0].reference().as_str()
-        );
-    }
-    let mut code = status::OK;
-    for cfg in &cfgs {
-        let (row, safety) = bench_one(cfg, &scenario, steps, &status)?;
-        if a.json {
-            println!("{}", serde_json::to_string(&row)?);
-        } else {
-            println!(
-                "{:>6} {:>5} {:>5} {:>6} {:>6} {:>10.2} {:>10.2} {:>10.2} {:>10.2} {:>6}",
-                row.np,
-                row.nc,
-                row.n,
-                row.m,
-                row.m_solver,
-                row.setup_ms,
-                row.median_us,
-                row.p99_us,
-                row.max_us,
-                row.iterations_median
-            );
-        }
-        let who = format!("bench {}x{}", cfg.np(), cfg.nc());
-        code = status::worst(code, safety.report(&who, steps));
-    }
-    drop(ticker);
-    Ok(code)
-}
-
-/// The configurations of the longitudinal bench's `--horizons` (every one validated before any
-/// runs, the cost checked) and the steps asked for.
-fn bench_configs(a: &BenchArgs, scenario: &str) -> Result<(Vec<ValidatedConfig>, usize)> {
-    if scenario != "builtin" {
-        bail!(
-            "--scenario {scenario}: the longitudinal bench times the QP on the built-in drive; a \
-             recording is timed with --channels all"
-        );
-    }
-    if a.samples.is_some() {
-        bail!("--samples is for --channels all; the longitudinal bench takes --steps N");
-    }
-    let horizons_text = a
-        .horizons
-        .clone()
-        .unwrap_or_else(|| "300x3,450x9,570x18,2000x200".to_string());
-    let steps_arg = a.steps.unwrap_or(builtin_len(0.01));
+    let plan = bench::QpBenchPlan::new(&scenario, a.samples, a.horizons.as_deref(), a.steps)?;
     output::install_interrupt(OnInterrupt::Exit)?;
-    let horizons = parse_horizons(&horizons_text)?;
-    if steps_arg == 0 {
-        bail!("--steps must be ≥ 1");
-    }
-    let cfgs: Vec<ValidatedConfig> = horizons
+    let cfgs: Vec<ValidatedConfig> = plan
+        .horizons
         .iter()
         .map(|&(np, nc)| build_config(&a.controller, Some(np), Some(nc)))
         .collect::<Result<_>>()?;
     let dt = cfgs[0].dt();
     check_builtin(dt, a.allow_expensive)?;
-    check_builtin_steps(steps_arg, dt)?;
-    let steps = steps_arg.min(builtin_len(dt));
+    let steps = plan.steps_at(dt)?;
     let sets: Vec<Vec<_>> = cfgs.iter().map(|c| vec![c]).collect();
     cost::bench(&sets, steps, builtin_len(dt)).check(a.allow_expensive)?;
-    Ok((cfgs, steps_arg))
-}
-
-/// One row of the longitudinal bench (`--json`: one JSON object per line).
-#[derive(Debug, serde::Serialize)]
-struct BenchRow {
-    np: usize,
-    nc: usize,
-    /// Variables and constraint rows of the condensed QP, and the rows the solver works on
-    /// (the implied rows dropped by the MPC's presolve).
-    n: usize,
-    m: usize,
-    m_solver: usize,
-    setup_ms: f64,
-    median_us: f64,
-    p99_us: f64,
-    max_us: f64,
-    iterations_median: f64,
-    solver: &'static str,
-    reference: &'static str,
-    steps: usize,
-    infeasible_steps: usize,
-    envelope_steps: usize,
-    implausible_samples: usize,
-}
-
-/// Time `steps` steps of the MPC of `cfg` over `scenario`: the row and what the steps needed.
-fn bench_one(
-    cfg: &ValidatedConfig,
-    scenario: &Scenario,
-    steps: usize,
-    status: &Status,
-) -> Result<(BenchRow, Safety)> {
-    status.set(format!("bench: setting up Np={} Nc={}", cfg.np(), cfg.nc()));
-    let t0 = Instant::now();
-    let mut mpc = MpcCueing::new(cfg)?;
-    if cfg.reference() == ReferenceMode::Preview {
-        mpc.load_preview(scenario)?;
+    let scenario = Scenario::builtin(dt)?;
+    let status = Status::new("bench");
+    let ticker = status.ticker();
+    if !a.json {
+        println!("{}", bench::QpRow::table_header(steps, &cfgs[0]));
     }
-    let setup_ms = t0.elapsed().as_secs_f64() * 1e3;
-    status.count(
-        format!("bench: Np={} Nc={} step", cfg.np(), cfg.nc()),
-        steps,
-    );
-    let mut times = Vec::with_capacity(steps);
-    let mut iters = Vec::with_capacity(steps);
-    let mut safety = Safety::default();
-    for k in 0..steps {
-        let s = scenario.sample(k);
-        let t = Instant::now();
-        mpc.step(&s)?;
-        times.push(t.elapsed().as_secs_f64() * 1e6);
-        let d = mpc.diagnostics();
-        iters.push(d.iterations as f64);
-        tally(&mut safety, &d);
-        status.inc();
+    let mut code = status::OK;
+    for cfg in &cfgs {
+        let row = bench::bench_qp(
+            cfg,
+            &scenario,
+            steps,
+            &mut PassStatus::new(&status, "bench"),
+        )?;
+        match a.json {
+            true => println!("{}", serde_json::to_string(&row)?),
+            false => println!("{}", row.table_line()),
+        }
+        let safety = fallbacks((
+            row.infeasible_steps,
+            row.envelope_steps,
+            row.implausible_samples,
+        ));
+        code = status::worst(
+            code,
+            safety.report(&format!("bench {}x{}", row.np, row.nc), steps),
+        );
     }
-    let ts = TimingStats::from_samples(&times);
-    let qp = mpc.condensed();
-    let row = BenchRow {
-        np: cfg.np(),
-        nc: cfg.nc(),
-        n: qp.num_variables(),
-        m: qp.num_constraints(),
-        m_solver: mpc.kept_rows().map_or(qp.num_constraints(), |k| k.len()),
-        setup_ms,
-        median_us: ts.median,
-        p99_us: ts.p99,
-        max_us: ts.max,
-        iterations_median: TimingStats::from_samples(&iters).median,
-        solver: cfg.solver().as_str(),
-        reference: cfg.reference().as_str(),
-        steps,
-        infeasible_steps: safety.infeasible,
-        envelope_steps: safety.envelope,
-        implausible_samples: safety.implausible,
-    };
-    Ok((row, safety))
+    drop(ticker);
+    Ok(code)
 }
 
-/// The files `export-qp` writes.
-const EXPORT_FILES: [&str; 10] = [
-    "H.npy",
-    "A.npy",
-    "g.npy",
-    "lo.npy",
-    "hi.npy",
-    "z.npy",
-    "step_us.npy",
-    "objective.npy",
-    "meta.json",
-    "rows.json",
-];
+/// What the steps of a longitudinal bench or export needed: `(infeasible, envelope,
+/// implausible)` steps.
+fn fallbacks((infeasible, envelope, implausible): (usize, usize, usize)) -> Safety {
+    Safety {
+        infeasible,
+        envelope,
+        implausible,
+        ..Safety::default()
+    }
+}
+
+/// The progress line of `mca bench` (`bench: setting up Np= Nc=`, then `bench: Np= Nc= step`)
+/// and of `mca export-qp` (`export-qp: setting up Np= Nc=`, then `export-qp: recording step`,
+/// `export-qp: timing step`), with the count of each pass.
+pub(crate) struct PassStatus<'a> {
+    status: &'a Status,
+    /// `bench` or `export-qp`.
+    command: &'static str,
+    /// What each pass's line starts with.
+    label: String,
+}
+
+impl<'a> PassStatus<'a> {
+    /// The progress of `command` on `status`.
+    pub(crate) fn new(status: &'a Status, command: &'static str) -> Self {
+        let label = command.to_string();
+        Self {
+            status,
+            command,
+            label,
+        }
+    }
+}
+
+impl bench::BenchProgress for PassStatus<'_> {
+    fn setup(&mut self, np: usize, nc: usize) {
+        let c = self.command;
+        self.status.set(format!("{c}: setting up Np={np} Nc={nc}"));
+        if c == "bench" {
+            self.label = format!("{c}: Np={np} Nc={nc}");
+        }
+    }
+
+    fn pass(&mut self, phase: bench::BenchPhase, steps: usize) {
+        let what = match (phase, self.command) {
+            (bench::BenchPhase::Warmup, _) => "warm-up step",
+            (bench::BenchPhase::Recording, _) => "recording step",
+            (bench::BenchPhase::Timed, "bench") => "step",
+            (bench::BenchPhase::Timed, _) => "timing step",
+        };
+        let text = match self.command {
+            "bench" => format!("{} {what}", self.label),
+            c => format!("{c}: {what}"),
+        };
+        self.status.count(text, steps);
+    }
+
+    fn step(&mut self) {
+        self.status.inc();
+    }
+}
 
 fn cmd_export(a: ExportArgs) -> Result<i32> {
     output::install_interrupt(OnInterrupt::Exit)?;
     let cfg = build_config(&a.controller, Some(a.np), Some(a.nc))?;
-    if a.steps == 0 {
-        bail!("--steps must be ≥ 1");
-    }
+    bench::check_steps_given(Some(a.steps))?;
     let mut inputs: Vec<Input<'_>> = Vec::new();
     if let Some(p) = &a.controller.config {
         inputs.push(("--config", p));
     }
-    output::check(&a.out, &EXPORT_FILES, &inputs, a.force)?;
+    let files = &QpExport::FILES;
+    output::check(&a.out, files, &inputs, a.force)?;
     check_builtin(cfg.dt(), a.allow_expensive)?;
     check_builtin_steps(a.steps, cfg.dt())?;
     let steps = a.steps.min(builtin_len(cfg.dt()));
     cost::export(&cfg, steps, builtin_len(cfg.dt())).check(a.allow_expensive)?;
-    let mut st = output::prepare(&a.out, &EXPORT_FILES, &inputs, a.force)?;
+    let mut st = output::prepare(&a.out, files, &inputs, a.force)?;
     let scenario = Scenario::builtin(cfg.dt())?;
-    let steps = a.steps.min(scenario.len());
-    let status = Status::new(format!(
-        "export-qp: setting up Np={} Nc={}",
-        cfg.np(),
-        cfg.nc()
-    ));
+    let status = Status::new("export-qp");
     let ticker = status.ticker();
-    let mut mpc = MpcCueing::new(&cfg)?;
-    if cfg.reference() == ReferenceMode::Preview {
-        mpc.load_preview(&scenario)?;
-    }
-    let m_full = mpc.condensed().num_constraints();
-    let rows: Vec<usize> = match (a.reduced, mpc.kept_rows()) {
-        (true, Some(k)) => k.to_vec(),
-        _ => (0..m_full).collect(),
-    };
-    let rec = record_qps(&mut mpc, &scenario, steps, &rows, &status)?;
-    let step_us = time_steps(&mut mpc, &scenario, steps, &status)?;
+    let mut progress = PassStatus::new(&status, "export-qp");
+    let x = QpExport::record(&cfg, &scenario, steps, a.reduced, &mut progress)?;
     status.set("export-qp: writing the arrays");
-    write_qp_arrays(&mut st, &mpc, &rows, &rec, &step_us)?;
-    let (n, m) = (mpc.condensed().num_variables(), rows.len());
-    let meta = serde_json::json!({
-        "problem": "min 0.5 z'Hz + g'z  s.t.  lo <= A z <= hi (one row of g, lo, hi, z per step)",
-        "np": cfg.np(), "nc": cfg.nc(), "n": n, "m": m, "steps": steps,
-        "m_full": m_full, "reduced": m < m_full,
-        "rows": "A, lo, hi hold the rows of the full condensed problem listed in rows.json (all of them unless reduced)",
-        "dt": cfg.dt(), "scenario": scenario.name(),
-        "solver": cfg.solver().as_str(), "reference": cfg.reference().as_str(),
-        "step_us": "wall-clock time of the whole controller step (reference, g/lo/hi filled, QP solved)",
-        "infeasible_steps": rec.infeasible,
-        "envelope_steps": rec.safety.envelope,
-        "implausible_samples": rec.safety.implausible,
-        "config": cfg.config(),
-    });
-    std::fs::write(st.path("meta.json"), serde_json::to_string_pretty(&meta)?)?;
-    std::fs::write(st.path("rows.json"), serde_json::to_string(&rows)?)?;
+    for (name, array) in x.arrays()? {
+        let mut w = st.create(name)?;
+        array.write_to(&mut w)?;
+        std::io::Write::flush(&mut w)?;
+    }
+    let meta = serde_json::to_string_pretty(&x.meta(&cfg, &scenario))?;
+    std::fs::write(st.path("meta.json"), meta)?;
+    std::fs::write(st.path("rows.json"), serde_json::to_string(&x.rows)?)?;
     st.commit()?;
     drop(ticker);
-    println!(
-        "exported {steps} QPs (n = {n}, m = {m} of {m_full} rows) of Np={} Nc={} to {}",
-        cfg.np(),
-        cfg.nc(),
-        a.out.display()
-    );
-    Ok(rec.safety.report("export-qp", steps))
-}
-
-/// The QPs of a recorded closed-loop run, one row per step (`lo`, `hi`: the exported `rows`).
-struct RecordedQps {
-    g: Vec<f64>,
-    lo: Vec<f64>,
-    hi: Vec<f64>,
-    z: Vec<f64>,
-    objective: Vec<f64>,
-    /// The steps whose QP was infeasible.
-    infeasible: Vec<usize>,
-    safety: Safety,
-}
-
-/// Run `mpc` over the first `steps` samples of `scenario`, recording each step's QP (`g`, the
-/// bounds of `rows`) and solution.
-fn record_qps(
-    mpc: &mut MpcCueing,
-    scenario: &Scenario,
-    steps: usize,
-    rows: &[usize],
-    status: &Status,
-) -> Result<RecordedQps> {
-    let (n, m) = (mpc.condensed().num_variables(), rows.len());
-    let mut r = RecordedQps {
-        g: Vec::with_capacity(steps * n),
-        lo: Vec::with_capacity(steps * m),
-        hi: Vec::with_capacity(steps * m),
-        z: Vec::with_capacity(steps * n),
-        objective: Vec::with_capacity(steps),
-        infeasible: Vec::new(),
-        safety: Safety::default(),
-    };
-    mpc.set_record_qp(true);
-    status.count("export-qp: recording step", steps);
-    for k in 0..steps {
-        mpc.step(&scenario.sample(k))?;
-        let d = mpc.diagnostics();
-        if d.infeasible {
-            r.infeasible.push(k);
-        }
-        tally(&mut r.safety, &d);
-        let (gk, lk, hk) = mpc.last_qp();
-        r.g.extend_from_slice(gk);
-        r.lo.extend(rows.iter().map(|&i| lk[i]));
-        r.hi.extend(rows.iter().map(|&i| hk[i]));
-        r.z.extend_from_slice(mpc.last_solution());
-        r.objective.push(d.objective);
-        status.inc();
-    }
-    Ok(r)
-}
-
-/// Time the same closed loop again without recording (µs per step): the recording fills
-/// `g, lo, hi` explicitly, which the native solver's parametric fast path never needs. The run
-/// is deterministic, so it solves exactly the QPs recorded.
-fn time_steps(
-    mpc: &mut MpcCueing,
-    scenario: &Scenario,
-    steps: usize,
-    status: &Status,
-) -> Result<Vec<f64>> {
-    mpc.reset();
-    mpc.set_record_qp(false);
-    status.count("export-qp: timing step", steps);
-    let mut step_us = Vec::with_capacity(steps);
-    for k in 0..steps {
-        let s = scenario.sample(k);
-        let t = Instant::now();
-        mpc.step(&s)?;
-        step_us.push(t.elapsed().as_secs_f64() * 1e6);
-        status.inc();
-    }
-    Ok(step_us)
-}
-
-/// The `.npy` files of an export: `H`, the `rows` of `A`, and the recorded steps.
-fn write_qp_arrays(
-    st: &mut output::Staging,
-    mpc: &MpcCueing,
-    rows: &[usize],
-    rec: &RecordedQps,
-    step_us: &[f64],
-) -> Result<()> {
-    use std::io::Write;
-    let (n, m, steps) = (mpc.condensed().num_variables(), rows.len(), step_us.len());
-    let h = mpc.condensed().h();
-    let am = mpc.condensed().a();
-    let hflat: Vec<f64> = (0..n * n).map(|k| h[(k / n, k % n)]).collect();
-    let aflat: Vec<f64> = (0..m * n).map(|k| am[(rows[k / n], k % n)]).collect();
-    let arrays: [(&str, &[f64], usize, Option<usize>); 8] = [
-        ("H.npy", &hflat, n, Some(n)),
-        ("A.npy", &aflat, m, Some(n)),
-        ("g.npy", &rec.g, steps, Some(n)),
-        ("lo.npy", &rec.lo, steps, Some(m)),
-        ("hi.npy", &rec.hi, steps, Some(m)),
-        ("z.npy", &rec.z, steps, Some(n)),
-        ("step_us.npy", step_us, steps, None),
-        ("objective.npy", &rec.objective, steps, None),
-    ];
-    for (name, data, rows, cols) in arrays {
-        let mut w = st.create(name)?;
-        npy::write_npy(&mut w, data, rows, cols)?;
-        w.flush()?;
-    }
-    Ok(())
+    println!("{}", x.summary(&cfg, &a.out));
+    let safety = fallbacks((x.infeasible.len(), x.envelope_steps, x.implausible_samples));
+    Ok(safety.report("export-qp", steps))
 }

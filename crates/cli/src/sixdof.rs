@@ -24,11 +24,12 @@ use crate::progress::Status;
 use crate::status::{self, Safety};
 use crate::{AlgorithmArg, ReadArgs, cost, plots};
 use anyhow::{Context, Result, bail};
+use mca_cueing::bench::{self, BenchPass, SixDofRow};
 use mca_cueing::lap::check_lap_samples;
 use mca_cueing::report::SixDofRunReport;
 use mca_cueing::scenario::ReadOptions;
 use mca_cueing::sixdof::{SixDofRun, ValidatedSixDof, build_config};
-use mca_cueing::sixdof_bench::{self, BenchPass, BenchPhase, BenchProgress};
+use mca_cueing::sixdof_bench;
 use mca_cueing::summary;
 use mca_cueing::{Channel, MotionScenario, WashoutConfig};
 use mca_tuning::sixdof_comparison::SixDofComparison;
@@ -413,54 +414,29 @@ pub(crate) fn run_compare(a: SixCompare) -> Result<i32> {
 /// `mca bench --channels all`.
 pub(crate) fn run_bench(a: SixBench) -> Result<i32> {
     output::install_interrupt(OnInterrupt::Exit)?;
-    let horizons = crate::parse_horizons(&a.horizons)?;
-    if a.steps == Some(0) {
-        bail!("--steps must be ≥ 1");
-    }
+    let horizons = bench::parse_horizons(&a.horizons)?;
+    bench::check_steps_given(a.steps)?;
     let cfgs: Vec<ValidatedSixDof> = horizons
         .iter()
         .map(|&(np, nc)| build_config(a.config.as_deref(), Some(np), Some(nc)))
         .collect::<Result<_, _>>()?;
     let scenario = a.scenario.load(cfgs[0].dt(), a.allow_expensive)?;
-    let pass = bench_pass(&a, &scenario)?;
-    let (steps, warmup) = (pass.steps, pass.warmup);
+    let pass = BenchPass::over(a.steps, a.warmup, &scenario)?;
+    if let Some(note) = pass.warmup_note(a.warmup, &scenario) {
+        eprintln!("{note}");
+    }
     let sets: Vec<Vec<_>> = cfgs.iter().map(|c| c.channels().iter().collect()).collect();
-    let e = cost::bench(&sets, steps + warmup, scenario.len());
+    let e = cost::bench(&sets, pass.steps + pass.warmup, scenario.len());
     e.check(a.allow_expensive)?;
-
     let status = Status::new("bench");
     let ticker = status.ticker();
-    let l0 = cfgs[0].channel(Channel::Longitudinal);
     if !a.json {
-        println!(
-            "{:>6} {:>5} {:>9} {:>10} {:>9} {:>9} {:>9}  {:>8} {:>8} {:>8} {:>8}  ({} steps after {} warm-up on {}, {} solver, {} reference)",
-            "Np",
-            "Nc",
-            "setup ms",
-            "median us",
-            "p90 us",
-            "p99 us",
-            "max us",
-            "long",
-            "lat",
-            "vert",
-            "yaw",
-            steps,
-            warmup,
-            scenario.name(),
-            l0.solver().as_str(),
-            l0.reference().as_str()
-        );
+        println!("{}", SixDofRow::table_header(pass, &scenario, &cfgs[0]));
     }
     let mut code = status::OK;
-    for (cfg, &(np, nc)) in cfgs.iter().zip(&horizons) {
-        status.set(format!("bench: setting up Np={np} Nc={nc}"));
-        let mut progress = BenchStatus {
-            status: &status,
-            np,
-            nc,
-        };
-        let row = sixdof_bench::bench_mpc(cfg, &scenario, pass, &mut progress)?;
+    for cfg in &cfgs {
+        let mut progress = crate::PassStatus::new(&status, "bench");
+        let row = bench::bench_six_dof(cfg, &scenario, pass, &mut progress)?;
         let safety = Safety {
             workspace: row.cartesian_violations,
             legs: row.leg_violations,
@@ -468,75 +444,18 @@ pub(crate) fn run_bench(a: SixBench) -> Result<i32> {
             envelope: row.envelope_steps,
             implausible: row.implausible_samples,
         };
-        if a.json {
-            println!("{}", serde_json::to_string(&row)?);
-        } else {
-            let med = &row.channel_median_us;
-            let t = &row.timing;
-            println!(
-                "{:>6} {:>5} {:>9.2} {:>10.2} {:>9.2} {:>9.2} {:>9.2}  {:>8.2} {:>8.2} {:>8.2} {:>8.2}",
-                np,
-                nc,
-                row.setup_ms,
-                t.median_us,
-                t.p90_us,
-                t.p99_us,
-                t.max_us,
-                med["longitudinal"],
-                med["lateral"],
-                med["vertical"],
-                med["yaw"]
-            );
+        match a.json {
+            true => println!("{}", serde_json::to_string(&row)?),
+            false => println!("{}", row.table_line()),
         }
-        code = status::worst(code, safety.report(&format!("bench {np}x{nc}"), steps));
+        let who = format!("bench {}x{}", row.np, row.nc);
+        code = status::worst(code, safety.report(&who, pass.steps));
     }
     drop(ticker);
     if !a.json {
-        println!(
-            "(whole 6-DoF step: 4 channel controllers, pose integration and IK check; long/lat/vert/yaw: per-channel median us)"
-        );
+        println!("{}", SixDofRow::TABLE_NOTE);
     }
     Ok(code)
-}
-
-/// The timed and warm-up steps of the 6-DoF bench over `scenario` ([`BenchPass::over`]); a
-/// warm-up shortened to the drive's samples is said on stderr.
-fn bench_pass(a: &SixBench, scenario: &MotionScenario) -> Result<BenchPass> {
-    let pass = BenchPass::over(a.steps, a.warmup, scenario)?;
-    if pass.warmup < a.warmup {
-        eprintln!(
-            "note: --warmup {}: the warm-up runs over the start of the drive, so it is {} \
-             steps (the {} samples of {})",
-            a.warmup,
-            pass.warmup,
-            scenario.len(),
-            scenario.name()
-        );
-    }
-    Ok(pass)
-}
-
-/// The progress line of one horizon pair of the 6-DoF bench.
-struct BenchStatus<'a> {
-    status: &'a Status,
-    np: usize,
-    nc: usize,
-}
-
-impl BenchProgress for BenchStatus<'_> {
-    fn pass(&mut self, phase: BenchPhase, steps: usize) {
-        let (np, nc) = (self.np, self.nc);
-        let what = match phase {
-            BenchPhase::Warmup => "warm-up step",
-            BenchPhase::Timed => "step",
-        };
-        self.status
-            .count(format!("bench: Np={np} Nc={nc} {what}"), steps);
-    }
-
-    fn step(&mut self) {
-        self.status.inc();
-    }
 }
 
 /// The files a run reads (the configuration's, `--scenario`, `--washout-config`): what its

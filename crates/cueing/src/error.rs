@@ -324,7 +324,7 @@ pub enum CueingError {
         limit: f64,
     },
     /// The 6-DoF bench was asked for more timed steps than its drive has samples
-    /// ([`crate::sixdof_bench::BenchPass::over`]): the timed pass runs over the drive once.
+    /// ([`crate::bench::BenchPass::over`]): the timed pass runs over the drive once.
     #[error(
         "--steps {steps} exceeds the {samples} samples of {scenario} (the timed pass runs over \
          the drive once): give at most {samples}, a longer --scenario, or leave --steps out for \
@@ -337,6 +337,41 @@ pub enum CueingError {
         samples: usize,
         /// The drive's name.
         scenario: String,
+    },
+    /// A `--horizons` pair is not `NPxNC` with `1 ≤ Nc ≤ Np`
+    /// ([`crate::bench::parse_horizons`]).
+    #[error("--horizons: {}", horizons_message(.pair, .fault))]
+    Horizons {
+        /// The pair, as given (trimmed).
+        pair: String,
+        /// What is wrong with it.
+        fault: HorizonsFault,
+    },
+    /// `--steps 0`: a bench or an export runs at least one step.
+    #[error("--steps must be ≥ 1")]
+    StepsZero,
+    /// The longitudinal bench was given a drive other than the built-in one
+    /// ([`crate::bench::QpBenchPlan::new`]).
+    #[error(
+        "--scenario {scenario}: the longitudinal bench times the QP on the built-in drive; a \
+         recording is timed with --channels all"
+    )]
+    BenchScenario {
+        /// The drive given.
+        scenario: String,
+    },
+    /// The longitudinal bench was given `--samples` ([`crate::bench::QpBenchPlan::new`]).
+    #[error("--samples is for --channels all; the longitudinal bench takes --steps N")]
+    BenchSamples,
+    /// An `.npy` array's values do not fill its shape ([`crate::bench::NpyArray::new`]).
+    #[error("npy: {values} values for shape {rows}x{cols:?}")]
+    NpyShape {
+        /// The values given.
+        values: usize,
+        /// The rows of the shape.
+        rows: usize,
+        /// Its columns (`None`: a 1-D array).
+        cols: Option<usize>,
     },
     /// A channel controller of a 6-DoF MPC could not be set up
     /// ([`crate::sixdof_bench::timed_mpc`]); the channel's error is the source.
@@ -355,6 +390,42 @@ pub enum CueingError {
     /// The MPC layer (condensed QP, solver) reported an error.
     #[error("MPC: {0}")]
     Mpc(#[from] mca_mpc::MpcError),
+}
+
+/// What is wrong with a `--horizons` pair ([`CueingError::Horizons`]).
+#[derive(Clone, Debug, PartialEq, Eq)]
+#[non_exhaustive]
+pub enum HorizonsFault {
+    /// Not of the form `NPxNC`.
+    NotAPair,
+    /// Its Np is not a number.
+    BadNp,
+    /// Its Nc is not a number.
+    BadNc,
+    /// A horizon is 0.
+    Zero,
+    /// Nc exceeds Np.
+    NcAboveNp {
+        /// The prediction horizon.
+        np: usize,
+        /// The control horizon.
+        nc: usize,
+    },
+}
+
+/// The message of [`CueingError::Horizons`] (after `--horizons: `).
+fn horizons_message(pair: &str, fault: &HorizonsFault) -> String {
+    let (np, nc) = pair.split_once(['x', 'X']).unwrap_or((pair, ""));
+    match fault {
+        HorizonsFault::NotAPair => format!("`{pair}` is not of the form NPxNC"),
+        HorizonsFault::BadNp => format!("bad Np `{np}` in `{pair}`"),
+        HorizonsFault::BadNc => format!("bad Nc `{nc}` in `{pair}`"),
+        HorizonsFault::Zero => format!("`{pair}`: a horizon must be ≥ 1"),
+        HorizonsFault::NcAboveNp { np, nc } => format!(
+            "`{pair}`: Nc = {nc} exceeds Np = {np} (the control horizon must not exceed the \
+             prediction horizon)"
+        ),
+    }
 }
 
 /// The message of [`CueingError::HorizonFlags`].

@@ -33,7 +33,8 @@
 //!   runner for any [`CueingAlgorithm`], which records a [`Trajectory`] ([`mod@trajectory`]); [`Metrics`]: RMSE and correlation of the sensations (Table IV), workspace
 //!   use ([`metrics::workspace_violation`], the one workspace rule), threshold time, per-step timing.
 //! * [`mod@report`]: the typed `metrics.json` of a run; [`mod@summary`]: the printed summary of a
-//!   6-DoF run; [`mod@sixdof_bench`]: the timed 6-DoF runs and the 6-DoF bench (its typed row).
+//!   6-DoF run; [`mod@sixdof_bench`]: the timed 6-DoF runs; [`mod@bench`]: the longitudinal and
+//!   the 6-DoF benches (their typed rows) and the QP export of `mca export-qp`.
 //! * [`StepObserver`]: one way to watch either closed loop (one channel,
 //!   [`ClosedLoop::run_observed`] / [`simulate_observed`], or the 6-DoF platform,
 //!   [`sixdof::run_observed`]) step by step — progress, a window of recording, per-step statistics
@@ -84,6 +85,7 @@
 
 pub mod actuators;
 pub mod algorithm;
+pub mod bench;
 pub mod channel;
 pub mod config;
 pub mod controller;
