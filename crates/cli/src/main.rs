@@ -28,7 +28,7 @@ use crate::cost::Check;
 use anyhow::{Result, bail};
 use clap::{Args, CommandFactory, FromArgMatches, Parser, Subcommand};
 use mca_cueing::bench::{self, QpExport};
-use mca_cueing::scenario::{ReadOptions, builtin_len, check_builtin_steps};
+use mca_cueing::scenario::{ReadOptions, builtin_len};
 use mca_cueing::{Channel, CueingConfig, ReferenceMode, Scenario, SolverKind, ValidatedConfig};
 use output::{Input, OnInterrupt};
 use progress::Status;
@@ -644,9 +644,7 @@ fn cmd_simulate(a: SimulateArgs) -> Result<i32> {
 fn six_bench(a: BenchArgs, scenario: String) -> Result<sixdof::SixBench> {
     refuse_longitudinal_only(&a.controller)?;
     Ok(sixdof::SixBench {
-        horizons: a
-            .horizons
-            .unwrap_or_else(|| "300x3,450x9,570x18".to_string()),
+        horizons: a.horizons.unwrap_or_else(|| bench::SIX_DOF_HORIZONS.into()),
         steps: a.steps,
         warmup: a.warmup,
         scenario: sixdof::SixDrive {
@@ -689,25 +687,13 @@ fn cmd_bench(a: BenchArgs) -> Result<i32> {
     }
     let mut code = status::OK;
     for cfg in &cfgs {
-        let row = bench::bench_qp(
-            cfg,
-            &scenario,
-            steps,
-            &mut PassStatus::new(&status, "bench"),
-        )?;
+        let row = bench::bench_qp(cfg, &scenario, steps, &mut status.clone())?;
         match a.json {
             true => println!("{}", serde_json::to_string(&row)?),
             false => println!("{}", row.table_line()),
         }
-        let safety = fallbacks((
-            row.infeasible_steps,
-            row.envelope_steps,
-            row.implausible_samples,
-        ));
-        code = status::worst(
-            code,
-            safety.report(&format!("bench {}x{}", row.np, row.nc), steps),
-        );
+        let who = format!("bench {}x{}", row.np, row.nc);
+        code = status::worst(code, fallbacks(row.fallbacks()).report(&who, steps));
     }
     drop(ticker);
     Ok(code)
@@ -724,54 +710,18 @@ fn fallbacks((infeasible, envelope, implausible): (usize, usize, usize)) -> Safe
     }
 }
 
-/// The progress line of `mca bench` (`bench: setting up Np= Nc=`, then `bench: Np= Nc= step`)
-/// and of `mca export-qp` (`export-qp: setting up Np= Nc=`, then `export-qp: recording step`,
-/// `export-qp: timing step`), with the count of each pass.
-pub(crate) struct PassStatus<'a> {
-    status: &'a Status,
-    /// `bench` or `export-qp`.
-    command: &'static str,
-    /// What each pass's line starts with.
-    label: String,
-}
-
-impl<'a> PassStatus<'a> {
-    /// The progress of `command` on `status`.
-    pub(crate) fn new(status: &'a Status, command: &'static str) -> Self {
-        let label = command.to_string();
-        Self {
-            status,
-            command,
-            label,
-        }
-    }
-}
-
-impl bench::BenchProgress for PassStatus<'_> {
-    fn setup(&mut self, np: usize, nc: usize) {
-        let c = self.command;
-        self.status.set(format!("{c}: setting up Np={np} Nc={nc}"));
-        if c == "bench" {
-            self.label = format!("{c}: Np={np} Nc={nc}");
-        }
+/// The progress line of `mca bench` and `mca export-qp`.
+impl bench::BenchProgress for Status {
+    fn setup(&mut self, text: &str) {
+        self.set(text);
     }
 
-    fn pass(&mut self, phase: bench::BenchPhase, steps: usize) {
-        let what = match (phase, self.command) {
-            (bench::BenchPhase::Warmup, _) => "warm-up step",
-            (bench::BenchPhase::Recording, _) => "recording step",
-            (bench::BenchPhase::Timed, "bench") => "step",
-            (bench::BenchPhase::Timed, _) => "timing step",
-        };
-        let text = match self.command {
-            "bench" => format!("{} {what}", self.label),
-            c => format!("{c}: {what}"),
-        };
-        self.status.count(text, steps);
+    fn pass(&mut self, _phase: bench::BenchPhase, text: &str, steps: usize) {
+        self.count(text, steps);
     }
 
     fn step(&mut self) {
-        self.status.inc();
+        self.inc();
     }
 }
 
@@ -779,22 +729,18 @@ fn cmd_export(a: ExportArgs) -> Result<i32> {
     output::install_interrupt(OnInterrupt::Exit)?;
     let cfg = build_config(&a.controller, Some(a.np), Some(a.nc))?;
     bench::check_steps_given(Some(a.steps))?;
-    let mut inputs: Vec<Input<'_>> = Vec::new();
-    if let Some(p) = &a.controller.config {
-        inputs.push(("--config", p));
-    }
+    let config = a.controller.config.as_deref();
+    let inputs: Vec<Input<'_>> = config.map(|p| ("--config", p)).into_iter().collect();
     let files = &QpExport::FILES;
     output::check(&a.out, files, &inputs, a.force)?;
     check_builtin(cfg.dt(), a.allow_expensive)?;
-    check_builtin_steps(a.steps, cfg.dt())?;
-    let steps = a.steps.min(builtin_len(cfg.dt()));
+    let steps = bench::builtin_steps(a.steps, cfg.dt())?;
     cost::export(&cfg, steps, builtin_len(cfg.dt())).check(a.allow_expensive)?;
     let mut st = output::prepare(&a.out, files, &inputs, a.force)?;
     let scenario = Scenario::builtin(cfg.dt())?;
     let status = Status::new("export-qp");
     let ticker = status.ticker();
-    let mut progress = PassStatus::new(&status, "export-qp");
-    let x = QpExport::record(&cfg, &scenario, steps, a.reduced, &mut progress)?;
+    let x = QpExport::record(&cfg, &scenario, steps, a.reduced, &mut status.clone())?;
     status.set("export-qp: writing the arrays");
     for (name, array) in x.arrays()? {
         let mut w = st.create(name)?;
@@ -807,6 +753,5 @@ fn cmd_export(a: ExportArgs) -> Result<i32> {
     st.commit()?;
     drop(ticker);
     println!("{}", x.summary(&cfg, &a.out));
-    let safety = fallbacks((x.infeasible.len(), x.envelope_steps, x.implausible_samples));
-    Ok(safety.report("export-qp", steps))
+    Ok(fallbacks(x.fallbacks()).report("export-qp", steps))
 }

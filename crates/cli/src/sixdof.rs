@@ -426,8 +426,7 @@ pub(crate) fn run_bench(a: SixBench) -> Result<i32> {
         eprintln!("{note}");
     }
     let sets: Vec<Vec<_>> = cfgs.iter().map(|c| c.channels().iter().collect()).collect();
-    let e = cost::bench(&sets, pass.steps + pass.warmup, scenario.len());
-    e.check(a.allow_expensive)?;
+    cost::bench(&sets, pass.steps + pass.warmup, scenario.len()).check(a.allow_expensive)?;
     let status = Status::new("bench");
     let ticker = status.ticker();
     if !a.json {
@@ -435,8 +434,7 @@ pub(crate) fn run_bench(a: SixBench) -> Result<i32> {
     }
     let mut code = status::OK;
     for cfg in &cfgs {
-        let mut progress = crate::PassStatus::new(&status, "bench");
-        let row = bench::bench_six_dof(cfg, &scenario, pass, &mut progress)?;
+        let row = bench::bench_six_dof(cfg, &scenario, pass, &mut status.clone())?;
         let safety = Safety {
             workspace: row.cartesian_violations,
             legs: row.leg_violations,

@@ -1,6 +1,6 @@
 //! The QP export (`mca export-qp`): the QPs a closed-loop run solved, for peer solvers.
 
-use super::{BenchPhase, BenchProgress, NpyArray, check_steps};
+use super::{BenchPhase, BenchProgress, NpyArray, check_steps, setup_text};
 use crate::algorithm::CueingAlgorithm;
 use crate::config::{ReferenceMode, ValidatedConfig};
 use crate::controller::MpcCueing;
@@ -75,7 +75,7 @@ impl QpExport {
         progress: &mut (impl BenchProgress + ?Sized),
     ) -> Result<Self, CueingError> {
         check_steps(Some(steps), scenario.len(), scenario.name())?;
-        progress.setup(cfg.np(), cfg.nc());
+        progress.setup(&setup_text("export-qp", cfg.np(), cfg.nc()));
         let mut mpc = MpcCueing::new(cfg)?;
         if cfg.reference() == ReferenceMode::Preview {
             mpc.load_preview(scenario)?;
@@ -124,7 +124,7 @@ impl QpExport {
             rows,
         };
         mpc.set_record_qp(true);
-        progress.pass(BenchPhase::Recording, steps);
+        progress.pass(BenchPhase::Recording, "export-qp: recording step", steps);
         for k in 0..steps {
             mpc.step(&scenario.sample(k))?;
             let d = mpc.diagnostics();
@@ -142,6 +142,12 @@ impl QpExport {
             progress.step();
         }
         Ok(r)
+    }
+
+    /// What the recorded steps needed: (infeasible steps, envelope steps, implausible samples).
+    pub fn fallbacks(&self) -> (usize, usize, usize) {
+        let (e, p) = (self.envelope_steps, self.implausible_samples);
+        (self.infeasible.len(), e, p)
     }
 
     /// The steps exported.
@@ -211,7 +217,7 @@ fn time_steps(
 ) -> Result<Vec<f64>, CueingError> {
     mpc.reset();
     mpc.set_record_qp(false);
-    progress.pass(BenchPhase::Timed, steps);
+    progress.pass(BenchPhase::Timed, "export-qp: timing step", steps);
     let mut step_us = Vec::with_capacity(steps);
     for k in 0..steps {
         let s = scenario.sample(k);

@@ -40,8 +40,8 @@ mod six_dof;
 
 pub use export::QpExport;
 pub use npy::NpyArray;
-pub use qp::{QpBenchPlan, QpRow, bench_qp};
-pub use six_dof::{BenchTiming, SixDofRow, bench_six_dof};
+pub use qp::{LONGITUDINAL_HORIZONS, QpBenchPlan, QpRow, bench_qp, builtin_steps};
+pub use six_dof::{BenchTiming, SIX_DOF_HORIZONS, SixDofRow, bench_six_dof};
 
 use crate::error::{CueingError, HorizonsFault};
 use crate::motion::MotionScenario;
@@ -123,20 +123,28 @@ pub enum BenchPhase {
 }
 
 /// What a bench or an export tells about its progress (a progress line): each controller as
-/// it is set up, each pass as it starts, with its number of steps, then each step of it.
+/// it is set up, each pass as it starts, with its number of steps, then each step of it. Each
+/// call comes with the line to show, e.g. `bench: setting up Np=60 Nc=3`, then
+/// `bench: Np=60 Nc=3 warm-up step` and `bench: Np=60 Nc=3 step` (`mca bench`), or
+/// `export-qp: recording step` and `export-qp: timing step` (`mca export-qp`).
 pub trait BenchProgress {
-    /// The controller of horizons `np`, `nc` is being set up.
-    fn setup(&mut self, _np: usize, _nc: usize) {}
+    /// A controller is being set up.
+    fn setup(&mut self, _text: &str) {}
     /// A pass of `steps` steps starts.
-    fn pass(&mut self, phase: BenchPhase, steps: usize);
+    fn pass(&mut self, phase: BenchPhase, text: &str, steps: usize);
     /// A step of the current pass is done.
     fn step(&mut self);
 }
 
 /// No progress shown.
 impl BenchProgress for () {
-    fn pass(&mut self, _phase: BenchPhase, _steps: usize) {}
+    fn pass(&mut self, _phase: BenchPhase, _text: &str, _steps: usize) {}
     fn step(&mut self) {}
+}
+
+/// The progress line of setting up the controller of horizons `np`, `nc` for `command`.
+fn setup_text(command: &str, np: usize, nc: usize) -> String {
+    format!("{command}: setting up Np={np} Nc={nc}")
 }
 
 /// The pairs of `--horizons` (`NPxNC`, comma-separated; `x` or `X`): each `1 ≤ Nc ≤ Np`, the

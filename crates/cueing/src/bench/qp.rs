@@ -1,6 +1,8 @@
 //! The longitudinal bench: the per-step QP of one MPC on the built-in drive.
 
-use super::{BenchPhase, BenchProgress, check_steps, check_steps_given, parse_horizons};
+use super::{
+    BenchPhase, BenchProgress, check_steps, check_steps_given, parse_horizons, setup_text,
+};
 use crate::algorithm::CueingAlgorithm;
 use crate::config::{ReferenceMode, ValidatedConfig};
 use crate::controller::MpcCueing;
@@ -11,7 +13,7 @@ use serde::Serialize;
 use std::time::Instant;
 
 /// The horizons `mca bench` times without `--horizons` on the longitudinal channel.
-pub const DEFAULT_HORIZONS: &str = "300x3,450x9,570x18,2000x200";
+pub const LONGITUDINAL_HORIZONS: &str = "300x3,450x9,570x18,2000x200";
 
 /// What the longitudinal bench's flags ask for, checked before any configuration is built.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -25,7 +27,7 @@ pub struct QpBenchPlan {
 impl QpBenchPlan {
     /// The plan of `--scenario` (only `builtin`: else [`CueingError::BenchScenario`]),
     /// `--samples` (refused: [`CueingError::BenchSamples`]), `--horizons` (default
-    /// [`DEFAULT_HORIZONS`]; [`parse_horizons`]) and `--steps` (≥ 1: else
+    /// [`LONGITUDINAL_HORIZONS`]; [`parse_horizons`]) and `--steps` (≥ 1: else
     /// [`CueingError::StepsZero`]), checked in this order.
     pub fn new(
         scenario: &str,
@@ -41,7 +43,7 @@ impl QpBenchPlan {
         if samples.is_some() {
             return Err(CueingError::BenchSamples);
         }
-        let horizons = parse_horizons(horizons.unwrap_or(DEFAULT_HORIZONS))?;
+        let horizons = parse_horizons(horizons.unwrap_or(LONGITUDINAL_HORIZONS))?;
         check_steps_given(steps)?;
         Ok(Self {
             horizons,
@@ -52,9 +54,15 @@ impl QpBenchPlan {
     /// The steps timed on the built-in drive at `dt`: more than its samples is
     /// [`CueingError::BuiltinSteps`].
     pub fn steps_at(&self, dt: f64) -> Result<usize, CueingError> {
-        scenario::check_builtin_steps(self.steps, dt)?;
-        Ok(self.steps.min(scenario::builtin_len(dt)))
+        builtin_steps(self.steps, dt)
     }
+}
+
+/// `steps` on the built-in drive at `dt`: more than its samples is
+/// [`CueingError::BuiltinSteps`] (the steps run over it once).
+pub fn builtin_steps(steps: usize, dt: f64) -> Result<usize, CueingError> {
+    scenario::check_builtin_steps(steps, dt)?;
+    Ok(steps.min(scenario::builtin_len(dt)))
 }
 
 /// One row of the longitudinal bench (`--json`: one JSON object per line, fields in this
@@ -117,6 +125,16 @@ impl QpRow {
         )
     }
 
+    /// What the timed steps needed: (infeasible steps, envelope steps, implausible samples).
+    pub fn fallbacks(&self) -> (usize, usize, usize) {
+        let (i, e, p) = (
+            self.infeasible_steps,
+            self.envelope_steps,
+            self.implausible_samples,
+        );
+        (i, e, p)
+    }
+
     /// The row's table line.
     pub fn table_line(&self) -> String {
         format!(
@@ -145,14 +163,16 @@ pub fn bench_qp(
     progress: &mut (impl BenchProgress + ?Sized),
 ) -> Result<QpRow, CueingError> {
     check_steps(Some(steps), scenario.len(), scenario.name())?;
-    progress.setup(cfg.np(), cfg.nc());
+    let (np, nc) = (cfg.np(), cfg.nc());
+    progress.setup(&setup_text("bench", np, nc));
     let t0 = Instant::now();
     let mut mpc = MpcCueing::new(cfg)?;
     if cfg.reference() == ReferenceMode::Preview {
         mpc.load_preview(scenario)?;
     }
     let setup_ms = t0.elapsed().as_secs_f64() * 1e3;
-    progress.pass(BenchPhase::Timed, steps);
+    let text = format!("bench: Np={np} Nc={nc} step");
+    progress.pass(BenchPhase::Timed, &text, steps);
     let mut times = Vec::with_capacity(steps);
     let mut iters = Vec::with_capacity(steps);
     let (mut infeasible, mut envelope, mut implausible) = (0, 0, 0);
@@ -171,8 +191,8 @@ pub fn bench_qp(
     let ts = TimingStats::from_samples(&times);
     let qp = mpc.condensed();
     Ok(QpRow {
-        np: cfg.np(),
-        nc: cfg.nc(),
+        np,
+        nc,
         n: qp.num_variables(),
         m: qp.num_constraints(),
         m_solver: mpc.kept_rows().map_or(qp.num_constraints(), |k| k.len()),

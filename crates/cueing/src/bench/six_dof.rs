@@ -1,6 +1,6 @@
 //! The 6-DoF bench: one whole 6-DoF step of the MPC over a drive.
 
-use super::{BenchPass, BenchPhase, BenchProgress};
+use super::{BenchPass, BenchPhase, BenchProgress, setup_text};
 use crate::channel::Channel;
 use crate::error::CueingError;
 use crate::motion::MotionScenario;
@@ -10,6 +10,9 @@ use crate::sixdof_bench::timed_mpc;
 use serde::Serialize;
 use std::collections::BTreeMap;
 use std::time::Instant;
+
+/// The horizons `mca bench --channels all` times without `--horizons` (on every channel).
+pub const SIX_DOF_HORIZONS: &str = "300x3,450x9,570x18";
 
 /// The whole 6-DoF step's timing (µs) in a [`SixDofRow`].
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
@@ -141,18 +144,21 @@ pub fn bench_six_dof(
     progress: &mut (impl BenchProgress + ?Sized),
 ) -> Result<SixDofRow, CueingError> {
     let l0 = cfg.channel(Channel::Longitudinal);
-    progress.setup(l0.np(), l0.nc());
+    let (np, nc) = (l0.np(), l0.nc());
+    progress.setup(&setup_text("bench", np, nc));
     let (mut algo, setup_ms) = timed_mpc(cfg, scenario)?;
-    progress.pass(BenchPhase::Warmup, pass.warmup);
+    let text = format!("bench: Np={np} Nc={nc} warm-up step");
+    progress.pass(BenchPhase::Warmup, &text, pass.warmup);
     for k in 0..pass.warmup {
         algo.step(&scenario.sample(k))?;
         progress.step();
     }
     algo.reset();
-    progress.pass(BenchPhase::Timed, pass.steps);
+    let text = format!("bench: Np={np} Nc={nc} step");
+    progress.pass(BenchPhase::Timed, &text, pass.steps);
     let mut row = SixDofRow {
-        np: l0.np(),
-        nc: l0.nc(),
+        np,
+        nc,
         setup_ms,
         steps: pass.steps,
         warmup: pass.warmup,
