@@ -8,6 +8,7 @@ static ALLOCATOR: mca_test_support::alloc::CountingAllocator =
     mca_test_support::alloc::CountingAllocator;
 
 mod actuators;
+mod bench;
 mod cli_inputs;
 mod config;
 mod config_errors;
