@@ -146,8 +146,11 @@ impl QpExport {
 
     /// What the recorded steps needed: (infeasible steps, envelope steps, implausible samples).
     pub fn fallbacks(&self) -> (usize, usize, usize) {
-        let (e, p) = (self.envelope_steps, self.implausible_samples);
-        (self.infeasible.len(), e, p)
+        (
+            self.infeasible.len(),
+            self.envelope_steps,
+            self.implausible_samples,
+        )
     }
 
     /// The steps exported.

@@ -127,12 +127,11 @@ impl QpRow {
 
     /// What the timed steps needed: (infeasible steps, envelope steps, implausible samples).
     pub fn fallbacks(&self) -> (usize, usize, usize) {
-        let (i, e, p) = (
+        (
             self.infeasible_steps,
             self.envelope_steps,
             self.implausible_samples,
-        );
-        (i, e, p)
+        )
     }
 
     /// The row's table line.
