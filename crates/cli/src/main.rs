@@ -8,9 +8,9 @@
 //! whether the platform stayed safe ([`status`]).
 
 mod budget;
-mod bytes;
+use mca_cueing::input as bytes;
 mod compare;
-mod cost;
+use mca_tuning::cost;
 mod drives;
 mod fidelity;
 mod live;
@@ -18,8 +18,8 @@ mod npy;
 mod omct;
 mod output;
 mod platform;
+use mca_output::progress;
 use mca_plot as plots;
-mod progress;
 mod sixdof;
 mod status;
 mod study;

@@ -355,6 +355,45 @@ pub enum CueingError {
     /// The MPC layer (condensed QP, solver) reported an error.
     #[error("MPC: {0}")]
     Mpc(#[from] mca_mpc::MpcError),
+    /// A cap on input files (`--max-input-bytes`) that is not a byte count
+    /// ([`crate::input::parse_bytes`]).
+    #[error("{}", byte_count_message(text, problem))]
+    ByteCount {
+        /// The text given.
+        text: String,
+        /// What is wrong with it.
+        problem: ByteCountProblem,
+    },
+}
+
+/// What is wrong with a byte count ([`CueingError::ByteCount`]).
+#[derive(Debug, Clone, PartialEq, Eq)]
+#[non_exhaustive]
+pub enum ByteCountProblem {
+    /// It does not start with a whole number.
+    NotANumber,
+    /// Its unit is none of `K`/`KiB`, `M`/`MiB`, `G`/`GiB`, `T`/`TiB` (nor `B`).
+    UnknownUnit(String),
+    /// It is more than `u64::MAX` bytes.
+    TooLarge,
+    /// It is 0 (a cap must let at least one byte through).
+    Zero,
+}
+
+/// The message of [`CueingError::ByteCount`].
+fn byte_count_message(text: &str, problem: &ByteCountProblem) -> String {
+    match problem {
+        ByteCountProblem::NotANumber => format!(
+            "`{text}` is not a byte count (a whole number, optionally with KiB, MiB, GiB or TiB)"
+        ),
+        ByteCountProblem::UnknownUnit(u) => format!(
+            "unknown unit `{u}` in `{text}` (use KiB, MiB, GiB or TiB, or a number of bytes)"
+        ),
+        ByteCountProblem::TooLarge => {
+            format!("`{text}` is too large (at most {} bytes)", u64::MAX)
+        }
+        ByteCountProblem::Zero => "the cap must be at least 1 byte".into(),
+    }
 }
 
 /// The message of [`CueingError::HorizonFlags`].

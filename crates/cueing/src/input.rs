@@ -27,7 +27,7 @@
 //!
 //! Memory is allocated fallibly in chunks, so even a raised cap gives an error, never an abort.
 
-use crate::error::CueingError;
+use crate::error::{ByteCountProblem, CueingError};
 use std::io::Read;
 use std::path::Path;
 use std::sync::atomic::{AtomicU64, Ordering};
@@ -38,6 +38,46 @@ pub const MAX_RECORDING_BYTES: u64 = 128 << 20;
 
 /// Default cap of a TOML configuration (cueing, 6-DoF, washout): 1 MiB.
 pub const MAX_CONFIG_BYTES: u64 = 1 << 20;
+
+/// Parse a byte count (`--max-input-bytes`): a whole number, optionally followed by `K`/`KiB`,
+/// `M`/`MiB`, `G`/`GiB` or `T`/`TiB` (powers of 1024; case-insensitive, `B` allowed: `512MiB`,
+/// `2G`, `300000000`).
+///
+/// # Errors
+/// [`CueingError::ByteCount`]: no leading number, an unknown unit, 0, or more than `u64::MAX`.
+///
+/// ```
+/// use mca_cueing::input::parse_bytes;
+/// assert_eq!(parse_bytes("512MiB").unwrap(), 512 << 20);
+/// ```
+pub fn parse_bytes(s: &str) -> Result<u64, CueingError> {
+    let refused = |problem| CueingError::ByteCount {
+        text: s.to_string(),
+        problem,
+    };
+    let t = s.trim();
+    let split = t.find(|c: char| !c.is_ascii_digit()).unwrap_or(t.len());
+    let (num, unit) = t.split_at(split);
+    if num.is_empty() {
+        return Err(refused(ByteCountProblem::NotANumber));
+    }
+    let shift = match unit.trim().to_ascii_lowercase().as_str() {
+        "" | "b" => 0,
+        "k" | "kb" | "kib" => 10,
+        "m" | "mb" | "mib" => 20,
+        "g" | "gb" | "gib" => 30,
+        "t" | "tb" | "tib" => 40,
+        u => return Err(refused(ByteCountProblem::UnknownUnit(u.to_string()))),
+    };
+    let n: u64 = num
+        .parse()
+        .map_err(|_| refused(ByteCountProblem::TooLarge))?;
+    if n == 0 {
+        return Err(refused(ByteCountProblem::Zero));
+    }
+    n.checked_mul(1u64 << shift)
+        .ok_or_else(|| refused(ByteCountProblem::TooLarge))
+}
 
 /// The command-line flag that raises the caps (named in [`CueingError::InputTooLarge`]).
 pub const CAP_FLAG: &str = "--max-input-bytes";

@@ -845,6 +845,79 @@ pub fn compare(
     }
 }
 
+/// Largest resident memory (bytes) a command may reach without `--allow-expensive`: the budget
+/// guard ([`crate::budget`]) stops it there, whatever the estimate said.
+pub const BUDGET_BYTES: f64 = MAX_BYTES;
+/// Longest wall time (s) a command may run without `--allow-expensive` (the budget guard).
+pub const BUDGET_SECONDS: f64 = MAX_SECONDS;
+
+/// Environment variable naming a file to which [`Check::check`] writes the estimate as JSON
+/// (`bytes`, `seconds`, `steps`, `samples`): for the tests that compare it with a measured run.
+pub const ESTIMATE_FILE_ENV: &str = "MCA_ESTIMATE_FILE";
+
+/// Write the estimate to the file named by [`ESTIMATE_FILE_ENV`], if set (appended as one
+/// JSON line: a command may check more than one estimate).
+fn record(e: &Estimate) -> Result<(), TuningError> {
+    let Some(path) = std::env::var_os(ESTIMATE_FILE_ENV) else {
+        return Ok(());
+    };
+    use std::io::Write;
+    let line = serde_json::json!({
+        "bytes": e.bytes,
+        "seconds": e.seconds,
+        "steps": e.steps,
+        "samples": e.samples,
+    });
+    let failed = |source| TuningError::EstimateFile {
+        path: path.to_string_lossy().into_owned(),
+        source,
+    };
+    let mut f = std::fs::OpenOptions::new()
+        .create(true)
+        .append(true)
+        .open(&path)
+        .map_err(failed)?;
+    writeln!(f, "{line}").map_err(failed)
+}
+
+/// A command's up-front check of an [`Estimate`]: printed (stderr) and refused above the limits
+/// unless `--allow-expensive`. With `MCA_ESTIMATE_FILE=PATH` ([`ESTIMATE_FILE_ENV`]) every
+/// checked estimate is also appended to `PATH` as a JSON line; the budget guard
+/// ([`crate::budget`]) names the last one checked when it stops a command.
+pub trait Check {
+    /// Print the estimate (stderr) and refuse it above the limits unless `allow`.
+    ///
+    /// # Errors
+    /// [`TuningError::TooExpensive`], or [`TuningError::EstimateFile`] if the estimate cannot be
+    /// recorded.
+    fn check(&self, allow: bool) -> Result<(), TuningError>;
+}
+
+impl Check for Estimate {
+    fn check(&self, allow: bool) -> Result<(), TuningError> {
+        let over = self.exceeds_limits();
+        record(self)?;
+        crate::budget::note_estimate(self.bytes, self.seconds);
+        eprintln!(
+            "cost estimate: {} memory, {} ({})",
+            fmt_bytes(self.bytes),
+            fmt_seconds(self.seconds),
+            self.detail
+        );
+        if over && !allow {
+            return Err(TuningError::TooExpensive {
+                bytes: self.bytes,
+                seconds: self.seconds,
+                detail: self.detail.clone(),
+            });
+        }
+        if over {
+            eprintln!("--allow-expensive: running it anyway");
+        }
+        Ok(())
+    }
+}
+
 /// Horizons of a typical tuned controller (for the study's final simulations).
 const NP_TYPICAL: usize = 1000;
 const NC_TYPICAL: usize = 100;

@@ -203,6 +203,55 @@ pub enum TuningError {
         /// Its upper bound.
         hi: f64,
     },
+    /// A cost estimate above the limits ([`crate::cost::Estimate::exceeds_limits`]) that a
+    /// command was not allowed to run ([`crate::cost::Check`]).
+    #[error(
+        "refusing to start: the estimated cost ({} memory, {}) exceeds the limits of 1 GB and \
+         {} s ({detail}); pass --allow-expensive to run it anyway",
+        crate::cost::fmt_bytes_over(*bytes),
+        crate::cost::fmt_seconds_over(*seconds),
+        crate::cost::MAX_SECONDS
+    )]
+    TooExpensive {
+        /// The estimated peak memory (bytes).
+        bytes: f64,
+        /// The estimated wall time (s).
+        seconds: f64,
+        /// What the estimate is made of ([`crate::cost::Estimate::detail`]).
+        detail: String,
+    },
+    /// The file named by `MCA_ESTIMATE_FILE` ([`crate::cost::ESTIMATE_FILE_ENV`]) could not be
+    /// appended to.
+    #[error("{}={path}", crate::cost::ESTIMATE_FILE_ENV)]
+    EstimateFile {
+        /// The file.
+        path: String,
+        /// The OS error.
+        #[source]
+        source: std::io::Error,
+    },
+    /// A test knob of the budget guard ([`crate::budget::limits`]) that is not a positive number
+    /// (`raises: None`) or that would raise the budget `raises`.
+    #[error(
+        "{knob}={value}: {}",
+        match raises {
+            None => format!("expected a positive number of {unit}"),
+            Some(max) => format!("the test knob can only lower the budget of {max} {unit}"),
+        }
+    )]
+    BudgetKnob {
+        /// The environment variable, e.g. `MCA_BUDGET_SECONDS`.
+        knob: &'static str,
+        /// Its value.
+        value: String,
+        /// The unit of the budget (`s`, `bytes`).
+        unit: &'static str,
+        /// The budget the value exceeds, if it is a positive number.
+        raises: Option<f64>,
+    },
+    /// The watchdog thread of the budget guard could not be started.
+    #[error("cannot start the budget guard")]
+    BudgetGuard(#[source] std::io::Error),
 }
 
 /// What `mca omct` was asked to measure that does not go together ([`TuningError::OmctPlan`]).

@@ -59,6 +59,7 @@
 //! ```
 
 pub mod box_shape;
+pub mod budget;
 pub mod comparison;
 pub mod comparison_md;
 pub mod contenders;

@@ -109,3 +109,44 @@ fn sizes_are_readable() {
     assert_eq!(fmt_bytes(1000), "1000 bytes");
     assert_eq!(fmt_bytes(1 << 20), "1048576 bytes (1.0 MiB)");
 }
+
+#[test]
+fn byte_counts_are_powers_of_1024() {
+    assert_eq!(parse_bytes("300").unwrap(), 300);
+    assert_eq!(parse_bytes("512MiB").unwrap(), 512 << 20);
+    assert_eq!(parse_bytes("2g").unwrap(), 2 << 30);
+    assert_eq!(parse_bytes("1 KiB").unwrap(), 1024);
+    assert_eq!(parse_bytes(" 3 tb ").unwrap(), 3 << 40);
+    assert_eq!(parse_bytes("64B").unwrap(), 64);
+}
+
+#[test]
+fn a_bad_byte_count_names_the_text_and_the_problem() {
+    use mca_cueing::error::ByteCountProblem as P;
+    for (text, problem) in [
+        ("0", P::Zero),
+        ("MiB", P::NotANumber),
+        ("1.5G", P::UnknownUnit(".5g".into())),
+        ("3 parsecs", P::UnknownUnit("parsecs".into())),
+        ("99999999999999999999", P::TooLarge),
+        ("17000000000T", P::TooLarge),
+    ] {
+        match parse_bytes(text) {
+            Err(CueingError::ByteCount {
+                text: t,
+                problem: p,
+            }) => {
+                assert_eq!((t.as_str(), p), (text, problem));
+            }
+            r => panic!("{text}: {r:?}"),
+        }
+    }
+    assert_eq!(
+        parse_bytes("3 parsecs").unwrap_err().to_string(),
+        "unknown unit `parsecs` in `3 parsecs` (use KiB, MiB, GiB or TiB, or a number of bytes)"
+    );
+    assert_eq!(
+        parse_bytes("17000000000T").unwrap_err().to_string(),
+        "`17000000000T` is too large (at most 18446744073709551615 bytes)"
+    );
+}

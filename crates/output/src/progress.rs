@@ -32,7 +32,15 @@ pub fn stderr_is_terminal() -> bool {
     std::io::stderr().is_terminal()
 }
 
-pub use mca_live::report::clock;
+/// A duration as `mm:ss`, or `h:mm:ss` from an hour on (whole seconds).
+pub fn clock(d: Duration) -> String {
+    let s = d.as_secs();
+    if s >= 3600 {
+        format!("{}:{:02}:{:02}", s / 3600, (s / 60) % 60, s % 60)
+    } else {
+        format!("{:02}:{:02}", s / 60, s % 60)
+    }
+}
 
 /// The time left for `len − pos` more items at the mean rate so far (`elapsed / pos` per item);
 /// `None` before the first item or after the last. Tuning candidates arrive a generation at a
@@ -209,5 +217,26 @@ mod tests {
         assert_eq!(eta(50), Duration::from_secs_f64(50.0 * 570.0 / 40.0));
         assert_eq!(mean_rate_eta(0, 610, Duration::from_secs(5)), None);
         assert_eq!(mean_rate_eta(610, 610, Duration::from_secs(5)), None);
+    }
+
+    #[test]
+    fn the_clock_shows_hours_only_from_an_hour_on() {
+        let c = |s| clock(Duration::from_secs_f64(s));
+        assert_eq!(c(0.0), "00:00");
+        assert_eq!(c(61.9), "01:01");
+        assert_eq!(c(3599.0), "59:59");
+        assert_eq!(c(3600.0), "1:00:00");
+        assert_eq!(c(36000.0 + 62.0), "10:01:02");
+    }
+
+    #[test]
+    fn the_status_shows_its_counter_only_while_counting() {
+        let s = Status::new("simulate: setting up");
+        assert_eq!(s.render(), "simulate: setting up");
+        s.count("simulate: step", 3);
+        s.inc();
+        assert_eq!(s.render(), "simulate: step 1/3 (33%)");
+        s.set("writing");
+        assert_eq!(s.render(), "writing");
     }
 }
