@@ -20,7 +20,8 @@
 //!   exists, and the handler removes them before the process exits (status [`INTERRUPTED`] for
 //!   all three signals); a move into place in progress is finished first, so `DIR` never holds
 //!   a half-moved result set. The budget guard (`mca_tuning::budget`) stops a command the same
-//!   way ([`stop_as_interrupted`], [`remove_partial_and_exit`]), with status 1.
+//!   way ([`stop_as_interrupted`], [`remove_partial_and_exit`]), with the status it is given
+//!   (`mca`: 1).
 //!
 //! ```no_run
 //! # fn main() -> Result<(), mca_output::OutputError> {

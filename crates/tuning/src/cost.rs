@@ -5,8 +5,10 @@
 //! `dt`* (not the file's rows), the channel set (the 6-DoF commands: the sum over the four
 //! channels, each with its own options), the washout, the outputs (CSV files, plots),
 //! populations and iterations. Above [`MAX_BYTES`] or [`MAX_SECONDS`] an estimate
-//! [exceeds the limits](Estimate::exceeds_limits) (the `mca` command then refuses to start
-//! unless `--allow-expensive`).
+//! [exceeds the limits](Estimate::exceeds_limits): a command's [`Check`] prints the estimate and
+//! then refuses to start unless `--allow-expensive` ([`TuningError::TooExpensive`]), and the
+//! budget guard ([`crate::budget`]) stops a run that goes past [`BUDGET_SECONDS`] or
+//! [`BUDGET_BYTES`] after all.
 //!
 //! The sizes come from the QP itself: the bounds the controller is built with
 //! (`mca_cueing::controller::mpc_weights_and_bounds`) and `mca_mpc::RowLayout`, the rule

@@ -60,3 +60,30 @@ fn the_estimate_grows_by_one_run_per_run_to_do_and_names_them() {
     assert!((none.seconds - 3.0 * per_candidate).abs() < 1e-9 * none.seconds.max(1.0));
     assert_eq!(none.samples, 4000);
 }
+
+#[test]
+fn an_estimate_above_the_limits_is_refused_unless_allowed() {
+    use mca_tuning::TuningError;
+    use mca_tuning::cost::{Check, Estimate};
+    let estimate = |bytes, seconds| Estimate {
+        bytes,
+        seconds,
+        steps: 1e6,
+        samples: 1000,
+        detail: "a test".into(),
+    };
+    let e = estimate(1.004e9, 30.0).check(false).unwrap_err();
+    assert!(
+        matches!(&e, TuningError::TooExpensive { bytes, detail, .. } if *bytes == 1.004e9 && detail == "a test"),
+        "{e:?}"
+    );
+    // The exceeded quantity reads above its limit (`1.004 GB`, not `1.0 GB`).
+    assert_eq!(
+        e.to_string(),
+        "refusing to start: the estimated cost (1.004 GB memory, 30.0 s) exceeds the limits of \
+         1 GB and 60 s (a test); pass --allow-expensive to run it anyway"
+    );
+    assert!(estimate(1e8, 60.5).check(false).is_err());
+    estimate(1.004e9, 61.0).check(true).unwrap();
+    estimate(cost::MAX_BYTES, cost::MAX_SECONDS).check(false).unwrap();
+}
