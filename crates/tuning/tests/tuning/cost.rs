@@ -85,5 +85,7 @@ fn an_estimate_above_the_limits_is_refused_unless_allowed() {
     );
     assert!(estimate(1e8, 60.5).check(false).is_err());
     estimate(1.004e9, 61.0).check(true).unwrap();
-    estimate(cost::MAX_BYTES, cost::MAX_SECONDS).check(false).unwrap();
+    estimate(cost::MAX_BYTES, cost::MAX_SECONDS)
+        .check(false)
+        .unwrap();
 }
