@@ -34,7 +34,9 @@
 //! * [`drive_set`]: the drives of a tuning or a comparison (`builtin`, files, directories) and
 //!   the split each belongs to (training, validation).
 //! * [`cost`]: up-front estimates of the memory and time of a simulation, comparison, tuning or
-//!   study, from the sizes of each controller's QP.
+//!   study, from the sizes of each controller's QP, and the check that refuses one above its
+//!   limits; [`budget`]: the watchdog that stops a command whose wall time or memory passes its
+//!   budget (an estimate is not a bound).
 //! * [`ledger`]: the bookkeeping of a resumable experiment — the outcome (completed or
 //!   failed) of each seeded run, in output order, and the loop that runs the missing ones —
 //!   shared by the tuning, the study and the fidelity tuning; [`resume`]: the state file a
