@@ -18,15 +18,16 @@ mod npy;
 mod omct;
 mod output;
 mod platform;
+use mca_cueing::simulate_runs as runs;
+use mca_cueing::status;
 use mca_plot as plots;
 mod progress;
 mod sixdof;
-mod status;
 mod study;
 mod tune;
 
 use crate::cost::Check;
-use anyhow::{Result, anyhow, bail};
+use anyhow::{Result, bail};
 use clap::{Args, CommandFactory, FromArgMatches, Parser, Subcommand};
 use mca_cueing::scenario::{ReadOptions, builtin_len, check_builtin_steps};
 use mca_cueing::{
@@ -135,55 +136,30 @@ impl ReadArgs {
         )?)
     }
 
-    /// Read `builtin` or a CSV file at `dt` (of a recording with lateral, vertical or yaw
-    /// columns its longitudinal channel), printing the reader's warnings on stderr. Reading
-    /// is bounded by `--max-samples` (checked before anything is allocated); a cap so high that
-    /// reading alone could exceed the memory limit needs `allow_expensive`.
-    pub fn load(&self, spec: &str, dt: f64, allow_expensive: bool) -> Result<Scenario> {
-        let opts = ReadOptions::default()
+    /// The reader's options: `--max-samples`, `--max-gap`.
+    pub fn options(&self) -> ReadOptions {
+        ReadOptions::default()
             .with_max_samples(self.max_samples)
-            .with_max_gap(self.max_gap);
-        opts.validate()?;
-        let reading = |n: f64| n * cost::SCENARIO_BYTES;
-        let s = if spec == "builtin" {
-            let n = self.check_builtin(dt)?;
-            if reading(n as f64) > cost::MAX_BYTES && !allow_expensive {
-                bail!(
-                    "refusing to start: the built-in drive at dt = {dt} s has {n} samples ({} to \
-                     hold); use a larger dt, or pass --allow-expensive",
-                    cost::fmt_bytes(reading(n as f64))
-                );
-            }
-            Scenario::builtin(dt)?
-        } else if spec == "builtin-lap" {
-            // The 6-DoF lap's longitudinal channel.
-            let m = mca_cueing::MotionScenario::builtin_lap(dt)?;
-            if m.len() > self.max_samples {
-                bail!(
-                    "the built-in lap at dt = {dt} s has {} samples, more than --max-samples = {}",
-                    m.len(),
-                    self.max_samples
-                );
-            }
-            m.channel(Channel::Longitudinal)?
-        } else {
-            if reading(self.max_samples as f64) > cost::MAX_BYTES && !allow_expensive {
-                bail!(
-                    "refusing to start: --max-samples {} lets the recording take up to {} \
-                     before any check; pass --allow-expensive as well",
-                    self.max_samples,
-                    cost::fmt_bytes(reading(self.max_samples as f64))
-                );
-            }
-            if platform::recording_has_other_channels(std::path::Path::new(spec))? {
-                // A 6-DoF recording: its longitudinal channel (what the 6-DoF controller's
-                // longitudinal channel and `mca tune --channel longitudinal` see).
-                mca_cueing::MotionScenario::from_csv_path_with(spec, dt, &opts)?
-                    .channel(Channel::Longitudinal)?
-            } else {
-                Scenario::from_csv_path_with(spec, dt, &opts)?
-            }
+            .with_max_gap(self.max_gap)
+    }
+
+    /// Read `builtin` or a CSV file at `dt` ([`mca_cueing::drive::LongitudinalRead`]: of a
+    /// recording with lateral, vertical or yaw columns its longitudinal channel), printing the
+    /// reader's warnings on stderr. Reading is bounded by `--max-samples` (checked before
+    /// anything is allocated); a cap so high that reading alone could exceed the memory limit
+    /// needs `allow_expensive`.
+    pub fn load(&self, spec: &str, dt: f64, allow_expensive: bool) -> Result<Scenario> {
+        let source = mca_cueing::drive::DriveSource::parse(spec);
+        let read = mca_cueing::drive::LongitudinalRead::new(source, dt, self.options())?;
+        if let Some(bound) = read.bound() {
+            let per_sample = cost::SCENARIO_BYTES;
+            mca_tuning::run_cost::check_reading(bound, per_sample, allow_expensive)?;
+        }
+        let six = match read.source().path() {
+            Some(p) => platform::recording_has_other_channels(p)?,
+            None => false,
         };
+        let s = read.read(six)?;
         for w in s.warnings() {
             eprintln!("warning: scenario {}: {w}", s.name());
         }
@@ -453,87 +429,13 @@ fn check_builtin(dt: f64, allow: bool) -> Result<()> {
     Ok(())
 }
 
-/// The files `simulate` writes.
-const SIMULATE_FILES: [&str; 5] = [
-    "trajectory.csv",
-    "metrics.json",
-    "sensations.svg",
-    "errors.svg",
-    "platform.svg",
-];
-
-/// The 6-DoF run of `mca simulate`'s flags.
-fn six_simulate(a: SimulateArgs, scenario: String) -> Result<sixdof::SixSimulate> {
-    refuse_longitudinal_only(&a.controller)?;
-    Ok(sixdof::SixSimulate {
-        scenario: sixdof::SixDrive {
-            scenario,
-            samples: a.samples,
-            read: a.read,
-        },
-        config: sixdof::SixConfigSource {
-            config: a.controller.config,
-            np: a.np,
-            nc: a.nc,
-        },
-        algorithm: a.algorithm,
-        washout_config: a.washout_config,
-        no_plots: a.no_plots,
-        write_config: a.write_config,
-        allow_expensive: a.allow_expensive,
-        force: a.force,
-        out: a.out,
-    })
-}
-
 /// `--solver` and `--reference` set the longitudinal controller; on the four channels they are
 /// each channel's fields of the 6-DoF configuration.
 fn refuse_longitudinal_only(c: &ControllerArgs) -> Result<()> {
-    for (flag, given) in [
-        ("--solver", c.solver.is_some()),
-        ("--reference", c.reference.is_some()),
-    ] {
-        if given {
-            bail!(
-                "{flag} sets the longitudinal controller; on the four channels set `solver` / \
-                 `reference` in each channel's table of the 6-DoF configuration (--config), or \
-                 run --channels longitudinal"
-            );
-        }
-    }
-    Ok(())
-}
-
-/// The closed loop of `mca simulate`: the MPC of `cfg`, or the washout `wcfg`.
-fn simulate_one(
-    a: &SimulateArgs,
-    cfg: &ValidatedConfig,
-    wcfg: Option<&mca_cueing::ValidatedWashout>,
-    scenario: &Scenario,
-    status: &Status,
-) -> Result<mca_cueing::Simulation> {
-    Ok(match wcfg {
-        None => {
-            status.set(format!(
-                "simulate: setting up the controller (Np={}, Nc={})",
-                cfg.np(),
-                cfg.nc()
-            ));
-            mca_cueing::simulate_observed(cfg, scenario, &mut status.steps("simulate: step"))?
-        }
-        Some(w) => {
-            status.set(format!(
-                "simulate: washout filter over {} samples",
-                scenario.len()
-            ));
-            // The washout's closed loop is a platform: --config's, or the longitudinal one.
-            let platform = match &a.controller.config {
-                Some(_) => cfg.platform().clone(),
-                None => mca_cueing::PlatformConfig::longitudinal().validate()?,
-            };
-            mca_cueing::simulate_washout(&platform, w, scenario)?
-        }
-    })
+    let (solver, reference) = (c.solver.is_some(), c.reference.is_some());
+    Ok(mca_cueing::simulate_runs::refuse_longitudinal_flags(
+        solver, reference,
+    )?)
 }
 
 /// `trajectory.csv`, the plots (unless `--no-plots`) and `metrics.json` of a simulation.
@@ -545,13 +447,12 @@ fn write_simulation(
     sim: &mca_cueing::Simulation,
     status: &Status,
 ) -> Result<()> {
-    {
-        use std::io::Write;
-        status.set("simulate: writing trajectory.csv");
-        let mut w = st.create("trajectory.csv")?;
-        sim.trajectory.write_csv(&mut w)?;
-        w.flush()?;
-    }
+    use std::io::Write;
+    status.set("simulate: writing trajectory.csv");
+    let mut w = st.create("trajectory.csv")?;
+    sim.trajectory.write_csv(&mut w)?;
+    w.flush()?;
+    drop(w);
     if !a.no_plots {
         let runs = [plots::Run::new(&sim.trajectory)];
         status.set("simulate: writing the plots");
@@ -560,10 +461,8 @@ fn write_simulation(
         plots::platform(&st.path("platform.svg"), &runs, cfg.limits().into())?;
     }
     let report = mca_cueing::report::RunReport::new(a.algorithm, cfg, scenario, sim);
-    std::fs::write(
-        st.path("metrics.json"),
-        serde_json::to_string_pretty(&report)?,
-    )?;
+    let json = serde_json::to_string_pretty(&report)?;
+    std::fs::write(st.path("metrics.json"), json)?;
     Ok(())
 }
 
@@ -579,41 +478,24 @@ fn cmd_simulate(a: SimulateArgs) -> Result<i32> {
         return platform::write_default_config(p, chosen);
     }
     if chosen == platform::Platform::SixDof {
-        return sixdof::run_simulate(six_simulate(a, scenario_arg)?);
+        return sixdof::run_simulate(a, scenario_arg);
     }
     let Some(out) = a.out.clone() else {
         bail!("--out is required");
     };
     output::install_interrupt(OnInterrupt::Exit)?;
     let cfg = build_config(&a.controller, a.np, a.nc)?;
-    if a.washout_config.is_some() && a.algorithm != AlgorithmArg::Washout {
-        bail!("--washout-config is only used with --algorithm washout");
-    }
-    let wcfg = match (&a.washout_config, a.algorithm) {
-        (Some(p), _) => Some(read_washout_config(p)?.validate()?),
-        (None, AlgorithmArg::Washout) => Some(mca_cueing::WashoutConfig::default().validate()?),
-        (None, AlgorithmArg::Mpc) => None,
-    };
-    let scenario_path = (scenario_arg != "builtin" && scenario_arg != "builtin-lap")
-        .then(|| PathBuf::from(&scenario_arg));
+    let washout_path = a.washout_config.as_deref();
+    runs::check_washout_flag(washout_path.is_some(), a.algorithm)?;
+    let wcfg = runs::longitudinal_washout(washout_path, a.algorithm)?;
+    let source = mca_cueing::drive::DriveSource::parse(&scenario_arg);
     let mut inputs: Vec<Input<'_>> = Vec::new();
-    if let Some(p) = &scenario_path {
-        inputs.push(("--scenario", p));
-    }
-    if let Some(p) = &a.controller.config {
-        inputs.push(("--config", p));
-    }
-    if let Some(p) = &a.washout_config {
-        inputs.push(("--washout-config", p));
-    }
-    output::check(&out, &SIMULATE_FILES, &inputs, a.force)?;
-    if a.samples.is_some_and(|n| n < 2) {
-        bail!("--samples must be ≥ 2");
-    }
-    let estimate = |n: usize| match a.algorithm {
-        AlgorithmArg::Mpc => cost::simulate_mpc(&cfg, n),
-        AlgorithmArg::Washout => cost::simulate_washout(n),
-    };
+    inputs.extend(source.path().map(|p| ("--scenario", p)));
+    inputs.extend(a.controller.config.as_deref().map(|p| ("--config", p)));
+    inputs.extend(washout_path.map(|p| ("--washout-config", p)));
+    output::check(&out, &runs::SIMULATE_FILES, &inputs, a.force)?;
+    mca_cueing::drive::check_keep(a.samples)?;
+    let estimate = |n| mca_tuning::run_cost::simulate(a.algorithm, &cfg, n);
     // The built-in drive's length is known before it is built; a recording's after reading
     // (which --max-samples bounds).
     let builtin = scenario_arg == "builtin";
@@ -621,54 +503,38 @@ fn cmd_simulate(a: SimulateArgs) -> Result<i32> {
         estimate(a.read.check_builtin(cfg.dt())?).check(a.allow_expensive)?;
     }
     let scenario = a.read.load(&scenario_arg, cfg.dt(), a.allow_expensive)?;
-    let scenario = match a.samples {
-        Some(n) => scenario.truncated(n)?,
-        None => scenario,
-    };
+    let scenario = mca_cueing::drive::keep(scenario, a.samples)?;
     if !builtin {
         estimate(scenario.len()).check(a.allow_expensive)?;
     }
     // The output directory is created and checked before the run.
-    let mut st = output::prepare(&out, &SIMULATE_FILES, &inputs, a.force)?;
+    let mut st = output::prepare(&out, &runs::SIMULATE_FILES, &inputs, a.force)?;
 
     let status = Status::new("simulate: setting up the controller");
     let ticker = status.ticker();
-    let sim = simulate_one(&a, &cfg, wcfg.as_ref(), &scenario, &status)?;
+    status.set(match &wcfg {
+        None => format!(
+            "simulate: setting up the controller (Np={}, Nc={})",
+            cfg.np(),
+            cfg.nc()
+        ),
+        Some(_) => format!("simulate: washout filter over {} samples", scenario.len()),
+    });
+    let given = a.controller.config.is_some();
+    let mut count = status.steps("simulate: step");
+    let sim = runs::simulate_one(&cfg, wcfg.as_ref(), given, &scenario, &mut count)?;
     write_simulation(&mut st, &a, &cfg, &scenario, &sim, &status)?;
     st.commit()?;
     drop(ticker);
     let washout = a.algorithm == AlgorithmArg::Washout;
     let summary = mca_cueing::summary::longitudinal_summary;
     print!("{}", summary(washout, &cfg, &scenario, &sim.metrics, &out));
-    let m = &sim.metrics;
-    Ok(Safety::of(m).report("simulate", scenario.len()))
+    Ok(Safety::of(&sim.metrics).report("simulate", scenario.len()))
 }
 
+/// The pairs of `--horizons` ([`mca_cueing::config::parse_horizons`]).
 fn parse_horizons(s: &str) -> Result<Vec<(usize, usize)>> {
-    s.split(',')
-        .map(|h| {
-            let h = h.trim();
-            let (np, nc) = h
-                .split_once(['x', 'X'])
-                .ok_or_else(|| anyhow!("--horizons: `{h}` is not of the form NPxNC"))?;
-            let np: usize = np
-                .parse()
-                .map_err(|_| anyhow!("--horizons: bad Np `{np}` in `{h}`"))?;
-            let nc: usize = nc
-                .parse()
-                .map_err(|_| anyhow!("--horizons: bad Nc `{nc}` in `{h}`"))?;
-            if np == 0 || nc == 0 {
-                bail!("--horizons: `{h}`: a horizon must be ≥ 1");
-            }
-            if nc > np {
-                bail!(
-                    "--horizons: `{h}`: Nc = {nc} exceeds Np = {np} (the control horizon must not \
-                     exceed the prediction horizon)"
-                );
-            }
-            Ok((np, nc))
-        })
-        .collect()
+    Ok(mca_cueing::config::parse_horizons(s)?)
 }
 
 /// Count the safety diagnostics of one controller step.

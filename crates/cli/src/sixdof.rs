@@ -14,30 +14,28 @@
 //! Every command follows `simulate`'s conventions: output directories are checked before any
 //! work and never overwritten without `--force` ([`crate::output`]), the cost is estimated up
 //! front ([`crate::cost`]), long work shows progress, and the exit status tells whether the
-//! platform stayed safe ([`crate::status`]): each channel's workspace violations, infeasible
-//! and envelope steps and implausible samples, and the pose checks (positions outside the
-//! certified box, legs outside their strokes) of the whole platform.
+//! platform stayed safe ([`mca_cueing::status`]): each channel's workspace violations,
+//! infeasible and envelope steps and implausible samples, and the pose checks (positions
+//! outside the certified box, legs outside their strokes) of the whole platform
+//! ([`mca_cueing::simulate_runs::six_dof_safety`]).
 
 use crate::cost::Check;
 use crate::output::{self, Input, OnInterrupt};
 use crate::progress::Status;
 use crate::status::{self, Safety};
-use crate::{AlgorithmArg, ReadArgs, cost, plots};
-use anyhow::{Context, Result, bail};
-use mca_cueing::lap::check_lap_samples;
+use crate::{AlgorithmArg, ReadArgs, SimulateArgs, cost, plots};
+use anyhow::{Result, bail};
+use mca_cueing::drive::{DriveSource, ReadBound, SixDofRead, check_keep, keep_motion};
 use mca_cueing::report::SixDofRunReport;
-use mca_cueing::scenario::ReadOptions;
+use mca_cueing::simulate_runs::{self as runs, COMPARE_SIX_DOF_FILES};
 use mca_cueing::sixdof::{SixDofRun, ValidatedSixDof, build_config};
 use mca_cueing::sixdof_bench::{self, BenchPass, BenchPhase, BenchProgress};
 use mca_cueing::summary;
 use mca_cueing::{Channel, MotionScenario, WashoutConfig};
+use mca_tuning::run_cost;
 use mca_tuning::sixdof_comparison::SixDofComparison;
 use std::io::Write;
 use std::path::{Path, PathBuf};
-
-/// Memory per sample of a 6-DoF recording being read (bytes): the longitudinal reader's
-/// [`cost::SCENARIO_BYTES`] for four columns, scaled to the ten of the 6-DoF reader.
-const MOTION_SAMPLE_BYTES: f64 = cost::SCENARIO_BYTES * 2.5;
 
 /// The drive of a 6-DoF run.
 #[derive(Debug, Clone)]
@@ -62,29 +60,6 @@ pub(crate) struct SixConfigSource {
     pub(crate) np: Option<usize>,
     /// Control horizon Nc of every channel (default: the configuration's).
     pub(crate) nc: Option<usize>,
-}
-
-/// What a 6-DoF `mca simulate` runs (built from its flags, [`crate::platform`]).
-#[derive(Debug)]
-pub(crate) struct SixSimulate {
-    pub(crate) scenario: SixDrive,
-    pub(crate) config: SixConfigSource,
-    /// Cueing algorithm of every channel: the MPC or the classical washout.
-    pub(crate) algorithm: AlgorithmArg,
-    /// TOML file with the washout filter's parameters (docs/washout.md), used on every channel
-    /// (no tilt on the vertical and yaw channels); only with `--algorithm washout`.
-    pub(crate) washout_config: Option<PathBuf>,
-    /// Do not write the SVG sheets.
-    pub(crate) no_plots: bool,
-    /// Write the default 6-DoF configuration as TOML to FILE (never over an existing file)
-    /// and exit.
-    pub(crate) write_config: Option<PathBuf>,
-    /// Run even if the estimated cost exceeds 1 GB of memory or 60 s.
-    pub(crate) allow_expensive: bool,
-    /// Replace the results an earlier run left in the output directory.
-    pub(crate) force: bool,
-    /// Output directory (created if missing; refused if it holds results, unless --force).
-    pub(crate) out: Option<PathBuf>,
 }
 
 /// What a 6-DoF `mca compare` runs.
@@ -124,58 +99,25 @@ pub(crate) struct SixBench {
 impl SixDrive {
     /// The CSV file, if the scenario is one (an input the output directory may not hold).
     fn path(&self) -> Option<PathBuf> {
-        (!matches!(self.scenario.as_str(), "builtin" | "builtin-lap"))
-            .then(|| PathBuf::from(&self.scenario))
+        DriveSource::parse(&self.scenario)
+            .path()
+            .map(Path::to_path_buf)
     }
 
-    /// Read the drive at `dt` (bounded by `--max-samples`), print the reader's warnings and
-    /// truncate it to `--samples`.
+    /// Read the drive at `dt` ([`SixDofRead`]: bounded by `--max-samples`, its memory checked
+    /// first), print the reader's warnings and truncate it to `--samples`.
     fn load(&self, dt: f64, allow_expensive: bool) -> Result<MotionScenario> {
-        if self.samples.is_some_and(|n| n < 2) {
-            bail!("--samples must be ≥ 2");
+        check_keep(self.samples)?;
+        let source = DriveSource::parse(&self.scenario);
+        let read = SixDofRead::new(source, dt, self.read.options())?;
+        run_cost::check_six_dof_reading(read.bound(), allow_expensive)?;
+        let s = read.read()?;
+        if !matches!(read.bound(), ReadBound::BuiltinLap { .. }) {
+            for w in s.warnings() {
+                eprintln!("warning: scenario {}: {w}", s.name());
+            }
         }
-        let s = match self.scenario.as_str() {
-            "builtin-lap" => {
-                let n = check_lap_samples(dt, self.read.max_samples)?;
-                if n as f64 * MOTION_SAMPLE_BYTES > cost::MAX_BYTES && !allow_expensive {
-                    bail!(
-                        "refusing to start: the built-in lap at dt = {dt} s has {n} samples ({} \
-                         to hold); use a larger dt, or pass --allow-expensive",
-                        cost::fmt_bytes(n as f64 * MOTION_SAMPLE_BYTES)
-                    );
-                }
-                MotionScenario::builtin_lap(dt)?
-            }
-            "builtin" => MotionScenario::from_longitudinal(&self.read.load(
-                "builtin",
-                dt,
-                allow_expensive,
-            )?),
-            path => {
-                let opts = ReadOptions::default()
-                    .with_max_samples(self.read.max_samples)
-                    .with_max_gap(self.read.max_gap);
-                opts.validate()?;
-                let bytes = self.read.max_samples as f64 * MOTION_SAMPLE_BYTES;
-                if bytes > cost::MAX_BYTES && !allow_expensive {
-                    bail!(
-                        "refusing to start: --max-samples {} lets the recording take up to {} \
-                         before any check; pass --allow-expensive as well",
-                        self.read.max_samples,
-                        cost::fmt_bytes(bytes)
-                    );
-                }
-                let s = MotionScenario::from_csv_path_with(path, dt, &opts)?;
-                for w in s.warnings() {
-                    eprintln!("warning: scenario {}: {w}", s.name());
-                }
-                s
-            }
-        };
-        Ok(match self.samples {
-            Some(n) => s.truncated(n)?,
-            None => s,
-        })
+        Ok(keep_motion(s, self.samples)?)
     }
 }
 
@@ -193,21 +135,6 @@ impl SixConfigSource {
     }
 }
 
-/// The washout of `path` (or the default), validated, with the scaling every channel's loop
-/// uses (the reference the washout is measured against).
-fn washout_config(path: Option<&Path>, cfg: &ValidatedSixDof) -> Result<WashoutConfig> {
-    let w = match path {
-        Some(p) => crate::read_washout_config(p)?,
-        None => WashoutConfig::default(),
-    };
-    let what = path.map_or("the default washout".to_string(), |p| {
-        format!("--washout-config {}", p.display())
-    });
-    w.validate().with_context(|| what.clone())?;
-    cfg.check_washout_scaling(&w, &what)?;
-    Ok(w)
-}
-
 /// Run the 6-DoF MPC (`washout: None`) or washout over `scenario`, counting steps on `status`;
 /// the run and the set-up time (ms).
 fn run_algorithm(
@@ -217,67 +144,34 @@ fn run_algorithm(
     status: &Status,
     who: &str,
 ) -> Result<(SixDofRun, f64)> {
-    match washout {
-        None => {
-            let l = cfg.channel(Channel::Longitudinal);
-            status.set(format!(
-                "{who}: setting up the 4 channel MPCs (Np={}, Nc={})",
-                l.np(),
-                l.nc()
-            ));
-            let mut count = status.steps(format!("{who}: MPC 6-DoF step"));
-            Ok(sixdof_bench::run_mpc(cfg, scenario, &mut count)?)
-        }
-        Some(w) => {
-            status.set(format!(
-                "{who}: washout 6-DoF over {} samples",
-                scenario.len()
-            ));
-            Ok(sixdof_bench::run_washout(cfg, w, scenario)?)
-        }
-    }
+    let Some(w) = washout else {
+        let l = cfg.channel(Channel::Longitudinal);
+        let (np, nc) = (l.np(), l.nc());
+        status.set(format!(
+            "{who}: setting up the 4 channel MPCs (Np={np}, Nc={nc})"
+        ));
+        let mut count = status.steps(format!("{who}: MPC 6-DoF step"));
+        return Ok(sixdof_bench::run_mpc(cfg, scenario, &mut count)?);
+    };
+    let n = scenario.len();
+    status.set(format!("{who}: washout 6-DoF over {n} samples"));
+    Ok(sixdof_bench::run_washout(cfg, w, scenario)?)
 }
 
 /// What a 6-DoF run needed to stay safe, reported on stderr per channel and for the pose
 /// checks; the most severe exit status.
 fn report(run: &SixDofRun, who: &str, samples: usize) -> i32 {
-    let mut code = status::OK;
-    for c in Channel::ALL {
-        code = status::worst(
-            code,
-            Safety::of(run.metrics(c)).report(&format!("{who} ({c} channel)"), samples),
-        );
-    }
-    let pose = Safety {
-        workspace: run.cartesian_violations,
-        legs: run.leg_violations,
-        ..Safety::default()
-    };
-    status::worst(code, pose.report(&format!("{who} (pose)"), samples))
-}
-
-/// Every file `simulate --channels all` can write (the SVGs also with `--no-plots`: `--force` replaces an
-/// earlier run's results as a whole, and without it they count as results).
-fn simulate6_files() -> Vec<String> {
-    let mut v: Vec<String> = Channel::ALL
-        .iter()
-        .map(|c| format!("trajectory-{c}.csv"))
-        .collect();
-    v.push("pose.csv".into());
-    v.push("metrics.json".into());
-    v.extend(Channel::ALL.iter().map(|c| format!("sensations-{c}.svg")));
-    v
+    status::report_parts(&runs::six_dof_safety(run), who, samples)
 }
 
 /// The files of `simulate --channels all`: the trajectories, `pose.csv`, the plots (unless
-/// `--no-plots`) and `metrics.json`.
+/// `--no-plots`) and `metrics.json` (`report`).
 fn write_simulate6(
     st: &mut output::Staging,
-    a: &SixSimulate,
     cfg: &ValidatedSixDof,
-    wcfg: Option<&WashoutConfig>,
-    scenario: &MotionScenario,
-    (run, setup_ms): (&SixDofRun, f64),
+    run: &SixDofRun,
+    report: &SixDofRunReport<'_>,
+    plots: bool,
     status: &Status,
 ) -> Result<()> {
     for c in Channel::ALL {
@@ -287,12 +181,11 @@ fn write_simulate6(
         w.flush()?;
     }
     status.set("simulate: writing pose.csv");
-    {
-        let mut w = st.create("pose.csv")?;
-        run.write_pose_csv(&mut w)?;
-        w.flush()?;
-    }
-    if !a.no_plots {
+    let mut w = st.create("pose.csv")?;
+    run.write_pose_csv(&mut w)?;
+    w.flush()?;
+    drop(w);
+    if plots {
         status.set("simulate: writing the plots");
         for c in Channel::ALL {
             let path = st.path(&format!("sensations-{c}.svg"));
@@ -300,16 +193,15 @@ fn write_simulate6(
             plots::channel_sensations(&path, c, &[plots::Run::new(run.trajectory(c))], limits)?;
         }
     }
-    let report = SixDofRunReport::new(a.algorithm, cfg, wcfg, scenario, run, setup_ms);
-    std::fs::write(
-        st.path("metrics.json"),
-        serde_json::to_string_pretty(&report)?,
-    )?;
+    let json = serde_json::to_string_pretty(report)?;
+    std::fs::write(st.path("metrics.json"), json)?;
     Ok(())
 }
 
-/// `mca simulate` of the four channels.
-pub(crate) fn run_simulate(a: SixSimulate) -> Result<i32> {
+/// `mca simulate` of the four channels (`scenario`: the drive chosen).
+pub(crate) fn run_simulate(a: SimulateArgs, scenario: String) -> Result<i32> {
+    let c = &a.controller;
+    runs::refuse_longitudinal_flags(c.solver.is_some(), c.reference.is_some())?;
     if let Some(p) = &a.write_config {
         return crate::platform::write_default_config(p, crate::platform::Platform::SixDof);
     }
@@ -317,47 +209,49 @@ pub(crate) fn run_simulate(a: SixSimulate) -> Result<i32> {
         bail!("--out is required");
     };
     output::install_interrupt(OnInterrupt::Exit)?;
-    if a.washout_config.is_some() && a.algorithm != AlgorithmArg::Washout {
-        bail!("--washout-config is only used with --algorithm washout");
+    runs::check_washout_flag(a.washout_config.is_some(), a.algorithm)?;
+    let (config, drive) = (
+        &c.config,
+        SixDrive {
+            scenario,
+            samples: a.samples,
+            read: a.read.clone(),
+        },
+    );
+    let cfg = SixConfigSource {
+        config: config.clone(),
+        np: a.np,
+        nc: a.nc,
     }
-    let cfg = a.config.build()?;
-    let wcfg = match a.algorithm {
-        AlgorithmArg::Washout => Some(washout_config(a.washout_config.as_deref(), &cfg)?),
-        AlgorithmArg::Mpc => None,
+    .build()?;
+    let washout = a.algorithm == AlgorithmArg::Washout;
+    let wcfg = match washout {
+        true => Some(runs::six_dof_washout(a.washout_config.as_deref(), &cfg)?),
+        false => None,
     };
-    let scenario_path = a.scenario.path();
+    let scenario_path = drive.path();
+    let configs = config.iter().map(|p| ("--config", p.as_path())).collect();
     let inputs = run_inputs(
-        a.config.inputs(),
+        configs,
         scenario_path.as_deref(),
         a.washout_config.as_deref(),
     );
-    let files = simulate6_files();
+    let files = runs::simulate_six_dof_files();
     let names: Vec<&str> = files.iter().map(String::as_str).collect();
     output::check(out, &names, &inputs, a.force)?;
-    let scenario = a.scenario.load(cfg.dt(), a.allow_expensive)?;
+    let scenario = drive.load(cfg.dt(), a.allow_expensive)?;
     let n = scenario.len();
-    match &wcfg {
-        None => cost::six_dof_mpc_of(&cfg, n, cost::SixOutputs::files(!a.no_plots)),
-        Some(_) => cost::six_dof_washout(n, cost::SixOutputs::files(!a.no_plots)),
-    }
-    .check(a.allow_expensive)?;
+    run_cost::simulate_six_dof(&cfg, washout, n, !a.no_plots).check(a.allow_expensive)?;
     let mut st = output::prepare(out, &names, &inputs, a.force)?;
 
     let status = Status::new("simulate: setting up");
     let ticker = status.ticker();
     let (run, setup_ms) = run_algorithm(&cfg, wcfg.as_ref(), &scenario, &status, "simulate")?;
-    write_simulate6(
-        &mut st,
-        &a,
-        &cfg,
-        wcfg.as_ref(),
-        &scenario,
-        (&run, setup_ms),
-        &status,
-    )?;
+    let w = wcfg.as_ref();
+    let metrics = SixDofRunReport::new(a.algorithm, &cfg, w, &scenario, &run, setup_ms);
+    write_simulate6(&mut st, &cfg, &run, &metrics, !a.no_plots, &status)?;
     st.commit()?;
     drop(ticker);
-    let washout = a.algorithm == AlgorithmArg::Washout;
     print!(
         "{}",
         summary::simulate_summary(washout, &cfg, &scenario, &run, out)
@@ -365,28 +259,22 @@ pub(crate) fn run_simulate(a: SixSimulate) -> Result<i32> {
     Ok(report(&run, "simulate", n))
 }
 
-/// The files `compare --channels all` writes.
-const COMPARE6_FILES: [&str; 2] = ["compare6.md", "compare6.json"];
-
 /// `mca compare --channels all`.
 pub(crate) fn run_compare(a: SixCompare) -> Result<i32> {
     output::install_interrupt(OnInterrupt::Exit)?;
     let cfg = a.config.build()?;
-    let wcfg = washout_config(a.washout_config.as_deref(), &cfg)?;
+    let wcfg = runs::six_dof_washout(a.washout_config.as_deref(), &cfg)?;
     let scenario_path = a.scenario.path();
     let inputs = run_inputs(
         a.config.inputs(),
         scenario_path.as_deref(),
         a.washout_config.as_deref(),
     );
-    output::check(&a.out, &COMPARE6_FILES, &inputs, a.force)?;
+    output::check(&a.out, &COMPARE_SIX_DOF_FILES, &inputs, a.force)?;
     let scenario = a.scenario.load(cfg.dt(), a.allow_expensive)?;
     let n = scenario.len();
-    let mut e = cost::six_dof_mpc_of(&cfg, n, cost::SixOutputs::Summary);
-    e.seconds += cost::six_dof_washout(n, cost::SixOutputs::Summary).seconds;
-    e.detail.push_str(", and 4 channel washout filters");
-    e.check(a.allow_expensive)?;
-    let mut st = output::prepare(&a.out, &COMPARE6_FILES, &inputs, a.force)?;
+    run_cost::compare_six_dof(&cfg, n).check(a.allow_expensive)?;
+    let mut st = output::prepare(&a.out, &COMPARE_SIX_DOF_FILES, &inputs, a.force)?;
 
     let status = Status::new("compare: setting up");
     let ticker = status.ticker();

@@ -338,6 +338,60 @@ pub enum CueingError {
         /// The drive's name.
         scenario: String,
     },
+    /// The built-in lap's longitudinal channel at `dt` has more samples than `--max-samples`
+    /// ([`crate::drive::LongitudinalRead::read`], measured once the lap is built).
+    #[error(
+        "the built-in lap at dt = {dt} s has {samples} samples, more than --max-samples = \
+         {max_samples}"
+    )]
+    LapChannelSamples {
+        /// The sample time (s).
+        dt: f64,
+        /// The lap's samples at `dt`.
+        samples: usize,
+        /// `--max-samples`.
+        max_samples: usize,
+    },
+    /// `--samples` below 2 ([`crate::drive::check_keep`]): a run needs two samples.
+    #[error("--samples must be ≥ 2")]
+    KeepSamples {
+        /// The samples asked for.
+        samples: usize,
+    },
+    /// `--washout-config` given to a run of another algorithm
+    /// ([`crate::simulate_runs::check_washout_flag`]).
+    #[error("--washout-config is only used with --algorithm washout")]
+    WashoutConfigUnused,
+    /// A flag of the longitudinal controller given to a 6-DoF run
+    /// ([`crate::simulate_runs::refuse_longitudinal_flags`]).
+    #[error(
+        "{flag} sets the longitudinal controller; on the four channels set `solver` / \
+         `reference` in each channel's table of the 6-DoF configuration (--config), or run \
+         --channels longitudinal"
+    )]
+    LongitudinalOnlyFlag {
+        /// The flag, e.g. `--solver`.
+        flag: &'static str,
+    },
+    /// A washout did not validate for a 6-DoF run ([`crate::simulate_runs::six_dof_washout`]):
+    /// `washout` names it (`--washout-config w.toml`, `the default washout`), its error is the
+    /// source.
+    #[error("{washout}")]
+    WashoutInvalid {
+        /// The washout.
+        washout: String,
+        /// Why it did not validate.
+        #[source]
+        source: Box<CueingError>,
+    },
+    /// A `--horizons` list does not parse ([`crate::config::parse_horizons`]).
+    #[error("--horizons: {}", .problem.message(.pair))]
+    Horizons {
+        /// The pair at fault, e.g. `10x20`.
+        pair: String,
+        /// What is wrong with it.
+        problem: crate::config::HorizonsProblem,
+    },
     /// A channel controller of a 6-DoF MPC could not be set up
     /// ([`crate::sixdof_bench::timed_mpc`]); the channel's error is the source.
     #[error("setting up the channel MPCs")]

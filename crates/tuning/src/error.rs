@@ -203,6 +203,15 @@ pub enum TuningError {
         /// Its upper bound.
         hi: f64,
     },
+    /// Reading a drive could take more memory than [`crate::cost::MAX_BYTES`]
+    /// ([`crate::run_cost::check_reading`]), checked before it is read.
+    #[error("{}", crate::run_cost::reading_message(.bound, *.bytes))]
+    ReadingTooLarge {
+        /// What reading may hold.
+        bound: mca_cueing::drive::ReadBound,
+        /// The memory that would take (bytes).
+        bytes: f64,
+    },
 }
 
 /// What `mca omct` was asked to measure that does not go together ([`TuningError::OmctPlan`]).

@@ -76,6 +76,7 @@ pub mod omct_report;
 pub mod omct_six;
 pub mod progress;
 pub mod resume;
+pub mod run_cost;
 pub mod run_csv;
 pub mod sixdof_comparison;
 pub mod study;

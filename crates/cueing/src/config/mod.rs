@@ -20,10 +20,12 @@
 //! assert!(bad.validate().is_err());
 //! ```
 
+mod horizons;
 mod platform;
 mod washout;
 mod weights;
 
+pub use horizons::{HorizonsProblem, parse_horizons};
 pub use platform::{
     ACTUATOR_RATES, CanalPreset, Limits, MAX_SCALING, OtolithPreset, PlatformConfig, Scaling,
     ValidatedPlatform, VestibularConfig, channel_limits, channel_platform,

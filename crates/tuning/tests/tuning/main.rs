@@ -13,6 +13,7 @@ mod omct_plan;
 mod omct_report;
 mod progress;
 mod resume;
+mod run_cost;
 mod run_csv;
 mod sixdof_comparison;
 mod space;

@@ -1,18 +1,15 @@
-//! Exit statuses: a run that left the workspace, needed the fallback or had its input clipped
-//! says so on stderr and exits non-zero, so that scripts and CI can trust status 0.
-//!
-//! Its home is `mca-cueing` (issue 23): [`Safety::of`] reads cueing's `Metrics`, and its users
-//! are both `mca-live` (`Report` counters, loop findings) and `mca-tuning` (OMCT runs), neither
-//! of which may depend on the other; the typed status with `worst` moves there, then the live
-//! and OMCT mappings into those crates, and only `report`'s stderr lines stay here.
+//! Exit statuses: what a run needed to stay safe ([`Safety`]) and the status a command exits
+//! with, so that scripts and CI can trust status 0. A run that left the workspace, needed the
+//! fallback or had its input clipped says so ([`Safety::warnings`]) and exits non-zero; when
+//! several conditions apply, [`worst`] picks the most severe.
 
-use mca_cueing::Metrics;
+use crate::Metrics;
 
 /// Clean run.
 pub const OK: i32 = 0;
 /// An error (bad flag value, file, configuration; nothing or only partial output written).
 pub const ERROR: i32 = 1;
-/// A usage error found by the argument parser (clap).
+/// A usage error found by the argument parser.
 pub const USAGE: i32 = 2;
 /// The platform left its workspace limits or a hexapod leg its stroke.
 pub const VIOLATION: i32 = 3;
@@ -24,7 +21,7 @@ pub const IMPLAUSIBLE: i32 = 5;
 /// Some tuning runs failed (found no feasible candidate); the others completed.
 pub const RUNS_FAILED: i32 = 6;
 
-/// The exit-status table for `--help` and the docs.
+/// The exit-status table (for `mca --help` and the docs).
 pub const EXIT_STATUS_HELP: &str = "\
 Exit status:
   0    clean run
@@ -37,7 +34,8 @@ Exit status:
   130  interrupted (Ctrl-C, SIGTERM or SIGHUP)
 Outputs are written also with 3-6; when several apply, the lowest (most severe) of 3-6.";
 
-/// The most severe of two statuses (`0` < `6` < `5` < `4` < `3`; `1` and `130` win).
+/// The most severe of two statuses (`0` < `6` < `5` < `4` < `3`; `1`, `2`, `130` and any other
+/// code win over these, and between two of them the first).
 pub fn worst(a: i32, b: i32) -> i32 {
     let rank = |c: i32| match c {
         OK => 0,
@@ -90,67 +88,58 @@ impl Safety {
         }
     }
 
-    /// One stderr line per condition found (`who` names the run, e.g. `simulate`), and the
-    /// exit status.
+    /// One line per condition found, `who: …` (`who` names the run, e.g. `simulate`; `steps`
+    /// is its length), each naming the exit status it sets; none for a clean run.
+    pub fn warnings(&self, who: &str, steps: usize) -> Vec<String> {
+        let conditions = [
+            (
+                self.workspace,
+                "samples outside the workspace limits (workspace violations; exit status",
+                VIOLATION,
+            ),
+            (
+                self.legs,
+                "samples with a hexapod leg outside its stroke (leg violations; exit status",
+                VIOLATION,
+            ),
+            (
+                self.infeasible,
+                "steps had an infeasible QP and used the fallback (exit status",
+                FALLBACK,
+            ),
+            (
+                self.envelope,
+                "steps in which the safety envelope changed the controller's command (exit \
+                 status",
+                FALLBACK,
+            ),
+            (
+                self.implausible,
+                "vehicle samples were implausible and clipped or held (exit status",
+                IMPLAUSIBLE,
+            ),
+        ];
+        conditions
+            .into_iter()
+            .filter(|&(n, _, _)| n > 0)
+            .map(|(n, text, code)| format!("{who}: {n} of {steps} {text} {code})"))
+            .collect()
+    }
+
+    /// Write [`Safety::warnings`] to stderr (`warning: who: …`, one line each) and return the
+    /// exit status ([`Safety::status`]): the command-line report of a run.
     pub fn report(&self, who: &str, steps: usize) -> i32 {
-        let line = |text: String| eprintln!("warning: {who}: {text}");
-        if self.workspace > 0 {
-            line(format!(
-                "{} of {steps} samples outside the workspace limits (workspace violations; exit \
-                 status {VIOLATION})",
-                self.workspace
-            ));
-        }
-        if self.legs > 0 {
-            line(format!(
-                "{} of {steps} samples with a hexapod leg outside its stroke (leg violations; \
-                 exit status {VIOLATION})",
-                self.legs
-            ));
-        }
-        if self.infeasible > 0 {
-            line(format!(
-                "{} of {steps} steps had an infeasible QP and used the fallback (exit status \
-                 {FALLBACK})",
-                self.infeasible
-            ));
-        }
-        if self.envelope > 0 {
-            line(format!(
-                "{} of {steps} steps in which the safety envelope changed the controller's \
-                 command (exit status {FALLBACK})",
-                self.envelope
-            ));
-        }
-        if self.implausible > 0 {
-            line(format!(
-                "{} of {steps} vehicle samples were implausible and clipped or held (exit status \
-                 {IMPLAUSIBLE})",
-                self.implausible
-            ));
+        for w in self.warnings(who, steps) {
+            eprintln!("warning: {w}");
         }
         self.status()
     }
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn the_most_severe_status_wins() {
-        let s = Safety {
-            envelope: 1,
-            implausible: 2,
-            ..Safety::default()
-        };
-        assert_eq!(s.status(), FALLBACK);
-        assert_eq!(Safety::default().status(), OK);
-        let v = Safety { legs: 1, ..s };
-        assert_eq!(v.status(), VIOLATION);
-        assert_eq!(worst(OK, RUNS_FAILED), RUNS_FAILED);
-        assert_eq!(worst(RUNS_FAILED, IMPLAUSIBLE), IMPLAUSIBLE);
-        assert_eq!(worst(VIOLATION, FALLBACK), VIOLATION);
-        assert_eq!(worst(ERROR, VIOLATION), ERROR);
-    }
+/// [`Safety::report`] of each labelled part of one run (`who (label)`, e.g. `simulate (lateral
+/// channel)`), in order; the most severe status.
+pub fn report_parts(parts: &[(String, Safety)], who: &str, steps: usize) -> i32 {
+    parts.iter().fold(OK, |code, (label, s)| {
+        worst(code, s.report(&format!("{who} ({label})"), steps))
+    })
 }
