@@ -390,7 +390,7 @@ pub enum CueingError {
         /// The pair at fault, e.g. `10x20`.
         pair: String,
         /// What is wrong with it.
-        problem: crate::config::HorizonsProblem,
+        problem: HorizonsProblem,
     },
     /// A channel controller of a 6-DoF MPC could not be set up
     /// ([`crate::sixdof_bench::timed_mpc`]); the channel's error is the source.
@@ -409,6 +409,43 @@ pub enum CueingError {
     /// The MPC layer (condensed QP, solver) reported an error.
     #[error("MPC: {0}")]
     Mpc(#[from] mca_mpc::MpcError),
+}
+
+/// What is wrong with one pair of a `--horizons` list ([`CueingError::Horizons`]; `crate::config::parse_horizons`).
+#[derive(Clone, Debug, PartialEq, Eq)]
+#[non_exhaustive]
+pub enum HorizonsProblem {
+    /// Not of the form `NPxNC`.
+    NotAPair,
+    /// Np is not a number.
+    BadNp(String),
+    /// Nc is not a number.
+    BadNc(String),
+    /// A horizon is 0.
+    Zero,
+    /// Nc exceeds Np.
+    NcAboveNp {
+        /// The prediction horizon.
+        np: usize,
+        /// The control horizon.
+        nc: usize,
+    },
+}
+
+impl HorizonsProblem {
+    /// The message about `pair`.
+    pub fn message(&self, pair: &str) -> String {
+        match self {
+            Self::NotAPair => format!("`{pair}` is not of the form NPxNC"),
+            Self::BadNp(np) => format!("bad Np `{np}` in `{pair}`"),
+            Self::BadNc(nc) => format!("bad Nc `{nc}` in `{pair}`"),
+            Self::Zero => format!("`{pair}`: a horizon must be ≥ 1"),
+            Self::NcAboveNp { np, nc } => format!(
+                "`{pair}`: Nc = {nc} exceeds Np = {np} (the control horizon must not exceed the \
+                 prediction horizon)"
+            ),
+        }
+    }
 }
 
 /// The message of [`CueingError::HorizonFlags`].
