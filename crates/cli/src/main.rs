@@ -128,14 +128,6 @@ pub struct ReadArgs {
 }
 
 impl ReadArgs {
-    /// Refuse a built-in drive of `n` samples above `--max-samples`.
-    pub fn check_builtin(&self, dt: f64) -> Result<usize> {
-        Ok(mca_cueing::scenario::check_builtin_samples(
-            dt,
-            self.max_samples,
-        )?)
-    }
-
     /// The reader's options: `--max-samples`, `--max-gap`.
     pub fn options(&self) -> ReadOptions {
         ReadOptions::default()
@@ -500,7 +492,8 @@ fn cmd_simulate(a: SimulateArgs) -> Result<i32> {
     // (which --max-samples bounds).
     let builtin = scenario_arg == "builtin";
     if builtin {
-        estimate(a.read.check_builtin(cfg.dt())?).check(a.allow_expensive)?;
+        let n = mca_cueing::scenario::check_builtin_samples(cfg.dt(), a.read.max_samples)?;
+        estimate(n).check(a.allow_expensive)?;
     }
     let scenario = a.read.load(&scenario_arg, cfg.dt(), a.allow_expensive)?;
     let scenario = mca_cueing::drive::keep(scenario, a.samples)?;
