@@ -203,6 +203,21 @@ impl<A: mca_cueing::Stepped + ?Sized> mca_cueing::StepObserver<A> for StepCount 
     }
 }
 
+/// The progress line of `mca bench` and `mca export-qp`.
+impl mca_cueing::bench::BenchProgress for Status {
+    fn setup(&mut self, text: &str) {
+        self.set(text);
+    }
+
+    fn pass(&mut self, _phase: mca_cueing::bench::BenchPhase, text: &str, steps: usize) {
+        self.count(text, steps);
+    }
+
+    fn step(&mut self) {
+        self.inc();
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -252,6 +252,15 @@ pub enum TuningError {
     /// The watchdog thread of the budget guard could not be started.
     #[error("cannot start the budget guard")]
     BudgetGuard(#[source] std::io::Error),
+    /// Reading a drive could take more memory than [`crate::cost::MAX_BYTES`]
+    /// ([`crate::run_cost::check_reading`]), checked before it is read.
+    #[error("{}", crate::run_cost::reading_message(.bound, *.bytes))]
+    ReadingTooLarge {
+        /// What reading may hold.
+        bound: mca_cueing::drive::ReadBound,
+        /// The memory that would take (bytes).
+        bytes: f64,
+    },
 }
 
 /// What `mca omct` was asked to measure that does not go together ([`TuningError::OmctPlan`]).

@@ -43,7 +43,8 @@ pub use npy::NpyArray;
 pub use qp::{LONGITUDINAL_HORIZONS, QpBenchPlan, QpRow, bench_qp, builtin_steps};
 pub use six_dof::{BenchTiming, SIX_DOF_HORIZONS, SixDofRow, bench_six_dof};
 
-use crate::error::{CueingError, HorizonsFault};
+pub use crate::config::parse_horizons;
+use crate::error::CueingError;
 use crate::motion::MotionScenario;
 
 /// How many steps the 6-DoF bench runs over a drive: the timed steps and the untimed warm-up
@@ -145,31 +146,4 @@ impl BenchProgress for () {
 /// The progress line of setting up the controller of horizons `np`, `nc` for `command`.
 fn setup_text(command: &str, np: usize, nc: usize) -> String {
     format!("{command}: setting up Np={np} Nc={nc}")
-}
-
-/// The pairs of `--horizons` (`NPxNC`, comma-separated; `x` or `X`): each `1 ≤ Nc ≤ Np`, the
-/// first pair that is not is [`CueingError::Horizons`].
-pub fn parse_horizons(s: &str) -> Result<Vec<(usize, usize)>, CueingError> {
-    s.split(',').map(parse_pair).collect()
-}
-
-/// One pair of [`parse_horizons`].
-fn parse_pair(h: &str) -> Result<(usize, usize), CueingError> {
-    let h = h.trim();
-    let fault = |fault| CueingError::Horizons {
-        pair: h.to_string(),
-        fault,
-    };
-    let (np, nc) = h
-        .split_once(['x', 'X'])
-        .ok_or_else(|| fault(HorizonsFault::NotAPair))?;
-    let np: usize = np.parse().map_err(|_| fault(HorizonsFault::BadNp))?;
-    let nc: usize = nc.parse().map_err(|_| fault(HorizonsFault::BadNc))?;
-    if np == 0 || nc == 0 {
-        return Err(fault(HorizonsFault::Zero));
-    }
-    if nc > np {
-        return Err(fault(HorizonsFault::NcAboveNp { np, nc }));
-    }
-    Ok((np, nc))
 }
