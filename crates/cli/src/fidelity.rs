@@ -13,77 +13,42 @@ use crate::cost::Check;
 use crate::drives::{self, Drive};
 use crate::output::Input;
 use crate::tune::{Method, Progress, Results, TuneArgs, TuneTarget};
-use crate::{cost, plots, status, tune};
-use anyhow::{Context, Result, anyhow, bail};
-use mca_cueing::{CueingConfig, Scenario, WashoutConfig};
+use crate::{cost, plots, tune};
+use anyhow::{Context, Result, bail};
+use mca_cueing::{Channel, Scenario};
 use mca_metaheuristics::EvalCache;
-use mca_tuning::TuningError;
-use mca_tuning::fidelity::space::{check_targets, normalising_washout};
+use mca_tuning::fidelity::space::check_targets;
 use mca_tuning::fidelity::{
-    Candidate, ChannelParams, FidelityProblem, FidelitySettings, HorizonBounds, Param, ParamRange,
-    Score, apply_span, target_params_on,
+    Candidate, ChannelParams, FidelityProblem, HorizonBounds, Param, target_params_on,
 };
-use mca_tuning::fidelity_runs::{
-    self, Baselines, Experiment, FailedFidelityRun, FidelityLedger as Ledger, FidelityResult,
-    FidelityRun, FrontPoint, planned,
-};
-use mca_tuning::ledger::{Outcome, RunEvent, RunObserver};
-use mca_tuning::progress;
-use mca_tuning::run_csv::{fidelity_convergence_csv, fidelity_runs_csv, pareto_csv};
-use mca_tuning::study::StudySettings;
+use mca_tuning::fidelity_files::Finale;
+use mca_tuning::fidelity_runs::{self, Baselines, Experiment, FidelityLedger as Ledger, planned};
+use mca_tuning::fidelity_setup as setup;
+use mca_tuning::progress::FidelityProgress;
+use mca_tuning::results;
 use std::sync::Arc;
 use std::time::Instant;
 
 /// Files written again at the end of a run set (removed at the first write when resuming).
 const REGENERATED: [&str; 4] = ["best.toml", "pareto.csv", "pareto.svg", "front"];
 
-/// The TOML `mca tune` writes for a candidate (`best.toml`, `front/NNN.toml`): without
-/// `--channel` (or for a washout) the configuration itself, for `mca simulate --config` (or
-/// `--washout-config`; a channel washout cues every channel of `mca simulate --channels all
-/// --algorithm washout`); with `--channel C` an MPC's is the `[C]` table of a 6-DoF
-/// configuration, for `mca simulate --channels all --config`, `compare --channels all` and
-/// `bench --channels all` (the other channels take their defaults). Checked by reading it back
-/// ([`Candidate::to_toml_for`]).
-fn candidate_toml(cand: &Candidate, channel: Option<mca_cueing::Channel>) -> Result<String> {
-    Ok(cand.to_toml_for(channel)?)
-}
-
-/// The base candidate (the washout's or the MPC's configuration), on `channel` and validated
-/// ([`Candidate::on_channel`]).
-fn base_candidate(args: &TuneArgs, channel: mca_cueing::Channel) -> Result<Candidate> {
+/// The base candidate (the washout's or the MPC's configuration), on `channel` and validated.
+fn base_candidate(args: &TuneArgs, channel: Channel) -> Result<Candidate> {
     let washout = args.tune.contains(&TuneTarget::Washout);
+    setup::check_base_flags(washout, args.fitness.config.is_some())?;
     let base = if washout {
-        if args.fitness.config.is_some() {
-            bail!(
-                "--config is the MPC's base configuration; --tune washout starts from \
-                 --washout-config FILE (default: the published values)"
-            );
-        }
         Candidate::Washout(match &args.washout_config {
             Some(p) => crate::read_washout_config(p)?,
-            None => WashoutConfig::default(),
+            None => Default::default(),
         })
     } else {
         Candidate::Mpc(match &args.fitness.config {
             Some(p) => crate::read_config(p, args.channel)?,
-            // `--channel C`: that channel's 6-DoF default; no channel: the longitudinal-only
-            // default (the controller `mca simulate` runs), as docs/cli.md says.
-            None if args.channel.is_some() => mca_cueing::sixdof::channel_default(channel),
-            None => CueingConfig::default(),
+            None => setup::default_mpc(args.channel),
         })
     };
-    let flag = if washout {
-        "--washout-config"
-    } else {
-        "--config"
-    };
     // Validated now (a bad file is named before any work).
-    base.on_channel(channel).map_err(|e| match e {
-        TuningError::OtherChannel { configured, wanted } => {
-            anyhow!("{flag} configures the {configured} channel, but --channel is {wanted}")
-        }
-        e => anyhow::Error::new(e).context(flag),
-    })
+    Ok(setup::base_on_channel(base, channel)?)
 }
 
 /// Check the flags against the targets; the parameters (the idle ones said on stderr) and the
@@ -91,170 +56,49 @@ fn base_candidate(args: &TuneArgs, channel: mca_cueing::Channel) -> Result<Candi
 fn set_up(args: &TuneArgs, given: &[String]) -> Result<(Candidate, Vec<Param>)> {
     let is_given = |id: &str| given.iter().any(|g| g == id);
     check_targets(&args.tune, args.algo, &is_given)?;
-    let channel = args.channel.unwrap_or(mca_cueing::Channel::Longitudinal);
+    let channel = args.channel.unwrap_or(Channel::Longitudinal);
     let base = base_candidate(args, channel)?;
     let ChannelParams { mut params, idle } = target_params_on(&args.tune, &base, channel)?;
-    if !idle.is_empty() {
-        eprintln!(
-            "note: --channel {channel}: {} {} no effect on this channel ({}); searched, but \
-             {} value does not change the result",
-            idle.join(", "),
-            if idle.len() == 1 { "has" } else { "have" },
-            channel.parts(),
-            if idle.len() == 1 { "its" } else { "their" }
-        );
-    }
-    for spec in &args.range {
-        spec.parse::<ParamRange>()?.apply(&mut params)?;
-    }
-    if let Some(span) = args.span {
-        apply_span(span, &base, &mut params)?;
-    }
-    let f = &args.fitness;
-    let bound = |id: &str, v: usize| is_given(id).then_some(v);
-    HorizonBounds {
+    setup::idle_note(&idle, channel).inspect(|n| eprintln!("{n}"));
+    let (f, bound) = (&args.fitness, |id: &str, v| is_given(id).then_some(v));
+    let bounds = HorizonBounds {
         np_min: bound("np_min", f.np_min),
         np_max: bound("np_max", f.np_max),
         nc_min: bound("nc_min", f.nc_min),
         nc_max: bound("nc_max", f.nc_max),
-    }
-    .apply(&mut params)
-    .context("--tune horizons")?;
+    };
+    setup::refine(&mut params, &base, &args.range, args.span, bounds)?;
     Ok((base, params))
 }
 
-/// The progress of a fidelity tuning's runs on a [`Progress`] bar.
-struct FidelityProgress<'a> {
-    bar: &'a mut Progress,
-    method: Method,
-    runs: usize,
-    /// Candidates one run plans.
-    planned: u64,
-}
-
-impl RunObserver<FidelityRun, FailedFidelityRun> for FidelityProgress<'_> {
-    fn event(&mut self, run: usize, event: RunEvent<'_>) {
-        let (position, message) = progress::fidelity_event(self.method, run, self.runs, event);
-        self.bar.update(position, message);
-    }
-
-    fn outcome(&mut self, outcome: &Outcome<FidelityRun, FailedFidelityRun>) {
-        let text = progress::fidelity_outcome(self.method, outcome);
-        self.bar.end_run(self.planned, text);
-    }
-}
-
-/// What every write of a fidelity tuning's files needs.
-struct Writer<'a> {
-    args: &'a TuneArgs,
-    base: &'a Candidate,
-    params: &'a [Param],
-    scenarios: &'a [Scenario],
-    experiment: Experiment<'a>,
+/// After the last run: `best.toml`, NSGA-II's front, the final state files; the best on stdout.
+fn finish(
+    results: &mut Results,
+    (args, experiment): (&TuneArgs, &Experiment<'_>),
+    ledger: &Ledger,
+    (base, scenarios): (&Candidate, &[Scenario]),
     start: Instant,
-}
-
-impl Writer<'_> {
-    fn nsga(&self) -> bool {
-        self.args.algo == Method::Nsga2
+) -> Result<()> {
+    let problem = experiment.problem;
+    let end = experiment.finale(ledger, base, scenarios)?;
+    if let Some(toml) = end.best_toml(problem, args.channel)? {
+        results.write("best.toml", toml.as_bytes())?;
     }
-
-    /// `runs.csv`, `convergence.csv` and `best.json` of `ledger`.
-    fn write_all(
-        &self,
-        results: &mut Results,
-        ledger: &Ledger,
-        complete: bool,
-        result: Option<FidelityResult<'_>>,
-    ) -> Result<()> {
-        results.write("runs.csv", &fidelity_runs_csv(ledger, self.params)?)?;
-        results.write(
-            "convergence.csv",
-            &fidelity_convergence_csv(ledger, self.nsga()),
-        )?;
-        let wall = self.start.elapsed().as_secs_f64();
-        let report = self.experiment.report(ledger, complete, wall, result);
-        tune::write_json(
-            results,
-            "best.json",
-            &mca_tuning::report_json("best.json", &report)?,
-        )
+    if experiment.nsga() {
+        write_front(results, args, experiment, &end)?;
     }
-
-    /// After the last run: the best candidate, its score per drive, `best.toml`; the front; the
-    /// final files; the best on stdout.
-    fn finish(&self, results: &mut Results, ledger: &Ledger) -> Result<()> {
-        let (args, problem) = (self.args, self.experiment.problem);
-        let (fs, baselines) = (self.experiment.fidelity, self.experiment.baselines);
-        let nsga = self.nsga();
-        let front = ledger.merged_front();
-        let base_score = fidelity_runs::base_score(self.base, self.scenarios, fs)?;
-        let best = match ledger.best_point(nsga, &front) {
-            Some((run, x)) => {
-                let sc = problem.score(&x)?;
-                let toml = candidate_toml(&problem.candidate(&x)?, args.channel)?;
-                results.write("best.toml", toml.as_bytes())?;
-                Some((run, x, sc))
-            }
-            None => None,
-        };
-        if nsga {
-            write_front(
-                results,
-                args,
-                problem,
-                &front,
-                baselines,
-                base_score.as_ref(),
-            )?;
-        }
-        let result = FidelityResult {
-            base: base_score.as_ref().map(fidelity_runs::ScoreReport::of),
-            best: best
-                .as_ref()
-                .map(|(run, x, sc)| self.experiment.best(*run, x, sc)),
-            pareto: nsga.then_some(front.as_slice()),
-        };
-        self.write_all(results, ledger, true, Some(result))?;
-        let wall = self.start.elapsed().as_secs_f64();
-        if let Some((run, _, sc)) = &best {
-            print_best(args, ledger, *run, sc, baselines, wall);
-        }
-        if nsga {
-            println!(
-                "Pareto front: {} points → {}, pareto.svg, front/",
-                front.len(),
-                args.out.join("pareto.csv").display()
-            );
-        }
-        Ok(())
+    let wall = start.elapsed().as_secs_f64();
+    results.write_all(experiment.state_files(
+        ledger,
+        true,
+        wall,
+        Some(end.result(experiment)),
+    )?)?;
+    let wall = start.elapsed().as_secs_f64();
+    for line in end.summary(experiment, ledger, wall, &args.out) {
+        println!("{line}");
     }
-}
-
-/// The results directory and the ledger: empty, or the runs of the `best.json` resumed.
-fn open_ledger(
-    args: &TuneArgs,
-    inputs: &[Input<'_>],
-    key: &serde_json::Value,
-) -> Result<(Results, Ledger)> {
-    let (results, state) = Results::open_raw(
-        &args.out,
-        inputs,
-        &args.results,
-        "best.json",
-        key,
-        &REGENERATED,
-    )?;
-    let ledger = match &state {
-        Some((path, v)) => {
-            let l = fidelity_runs::ledger(&path.display().to_string(), v)
-                .map_err(|p| tune::resume_error(&args.out, p))?;
-            tune::announce_resumed(path, l.done().count(), l.failed().count());
-            l
-        }
-        None => Ledger::default(),
-    };
-    Ok((results, ledger))
+    Ok(())
 }
 
 /// `mca tune --tune weights|predictor|horizons|washout`.
@@ -273,51 +117,67 @@ pub fn run(args: TuneArgs, given: &[String]) -> Result<i32> {
         inputs.push(("--washout-config", p));
     }
     args.results.check(&args.out, &inputs)?;
-    let tuned_washout = tuned_washout(&args, &base)?;
+    let tuned_washout = match (&base, &args.washout_config) {
+        (Candidate::Mpc(_), Some(p)) => {
+            Some(setup::check_tuned_washout(crate::read_washout_config(p)?)?)
+        }
+        _ => None,
+    };
     let drives = load_drives(&args, &base)?;
     let scenarios: Vec<Scenario> = drives.iter().map(|d| d.scenario.clone()).collect();
-    let fs = fidelity_settings(&args, tuned_washout.as_ref())?;
+    let fs = setup::settings(
+        args.lambda_above,
+        (args.objective, args.margin),
+        args.error,
+        args.normalise_by,
+        tuned_washout.as_ref(),
+    )?;
     let problem = FidelityProblem::new(base.clone(), params.clone(), scenarios.clone(), fs)?
         .with_interrupt(interrupt.clone());
     let key = fidelity_runs::resume_key(
         &args.tune, args.algo, &settings, &fs, args.span, &params, &base, &scenarios,
     )?;
-    let (mut results, mut ledger) = open_ledger(&args, &inputs, &key)?;
+    let (mut results, state) = Results::open_raw(
+        &args.out,
+        &inputs,
+        &args.results,
+        "best.json",
+        &key,
+        &REGENERATED,
+    )?;
+    let (mut ledger, line) = results::resumed(&args.out, state.as_ref(), fidelity_runs::ledger)?;
+    line.inspect(|l| eprintln!("{l}"));
     let todo = (0..args.runs).filter(|&r| !ledger.has(r)).count();
-    estimate(&args, &settings, &base, &params, &scenarios, todo)?
+    let samples: Vec<usize> = scenarios.iter().map(Scenario::len).collect();
+    let what = (args.tune.as_slice(), args.algo);
+    cost::fidelity_runs(what, &settings, &base, &params, &samples, todo)?
         .check(args.results.allow_expensive)?;
     results.create()?;
 
     let start = Instant::now();
     // The washouts' points (cheap), judged on the tuned channel (the drives are projected on
     // it): the default (1, 1 + λ·above) and a tuned one.
-    let channel = args.channel.unwrap_or(mca_cueing::Channel::Longitudinal);
+    let channel = args.channel.unwrap_or(Channel::Longitudinal);
     let baselines = Baselines::score(channel, tuned_washout.as_ref(), &scenarios, fs)?;
     let sources: Vec<fidelity_runs::DriveSource> = drives
         .iter()
         .map(|d| (d.file(), d.split.as_str()))
         .collect();
-    let writer = Writer {
-        args: &args,
-        base: &base,
-        params: &params,
-        scenarios: &scenarios,
-        experiment: Experiment {
-            targets: &args.tune,
-            method: args.algo,
-            runs: args.runs,
-            settings: &settings,
-            problem: &problem,
-            fidelity: fs,
-            drives: Experiment::drives(&problem, &sources),
-            baselines: &baselines,
-            key: &key,
-        },
-        start,
+    let experiment = Experiment {
+        targets: &args.tune,
+        method: args.algo,
+        runs: args.runs,
+        settings: &settings,
+        problem: &problem,
+        fidelity: fs,
+        drives: Experiment::drives(&problem, &sources),
+        baselines: &baselines,
+        key: &key,
     };
     let all_integer = params.iter().all(|p| p.integer);
     let cache = all_integer.then(|| Arc::new(EvalCache::new()));
-    let mut progress = Progress::new(todo as u64 * planned(args.algo, &settings));
+    let per_run = planned(args.algo, &settings);
+    let mut progress = Progress::new(todo as u64 * per_run);
     let complete = fidelity_runs::run_missing(
         &problem,
         args.algo,
@@ -327,13 +187,11 @@ pub fn run(args: TuneArgs, given: &[String]) -> Result<i32> {
         &baselines.reference(),
         &interrupt,
         &mut ledger,
-        &mut FidelityProgress {
-            bar: &mut progress,
-            method: args.algo,
-            runs: args.runs,
-            planned: planned(args.algo, &settings),
+        &mut FidelityProgress::new(&mut progress, args.algo, args.runs, per_run),
+        &mut |l| {
+            let wall = start.elapsed().as_secs_f64();
+            results.write_all(experiment.state_files(l, false, wall, None)?)
         },
-        &mut |l| writer.write_all(&mut results, l, false, None),
     )?;
     progress.finish();
     if !complete {
@@ -344,66 +202,29 @@ pub fn run(args: TuneArgs, given: &[String]) -> Result<i32> {
             "best.json",
         ));
     }
-    writer.finish(&mut results, &ledger)?;
-    Ok(exit_status(&args, &base, &scenarios, &ledger))
-}
-
-/// The tuned washout to score next to an MPC tuning (`--washout-config`).
-fn tuned_washout(args: &TuneArgs, base: &Candidate) -> Result<Option<WashoutConfig>> {
-    match (base, &args.washout_config) {
-        (Candidate::Mpc(_), Some(p)) => {
-            let w = crate::read_washout_config(p)?;
-            w.validate().context("--washout-config")?;
-            Ok(Some(w))
-        }
-        _ => Ok(None),
-    }
+    finish(
+        &mut results,
+        (&args, &experiment),
+        &ledger,
+        (&base, &scenarios),
+        start,
+    )?;
+    // The exit status: implausible samples of the drives (said per drive), failed runs.
+    let bad = tune::report_implausible(&base.implausible_samples(&scenarios));
+    let which: Vec<String> = ledger.failed().map(|f| f.label()).collect();
+    Ok(crate::status::worst(
+        tune::report_failed_runs(&which, args.runs),
+        bad,
+    ))
 }
 
 /// The training drives at the base's sample time.
 fn load_drives(args: &TuneArgs, base: &Candidate) -> Result<Vec<Drive>> {
-    let dt = match base {
-        Candidate::Mpc(c) => c.dt,
-        Candidate::Washout(_) => CueingConfig::default().dt,
-    };
     let specs = drives::expand(&args.fitness.scenarios(args.channel))?;
-    drives::load_channel(
-        &specs,
-        &args.fitness.read,
-        dt,
-        args.fitness.samples,
-        args.results.allow_expensive,
-        args.channel,
-    )
-}
-
-/// The objective's settings of the flags (`tuned`: the `--washout-config` washout).
-fn fidelity_settings(args: &TuneArgs, tuned: Option<&WashoutConfig>) -> Result<FidelitySettings> {
-    let normalise_by = normalising_washout(args.normalise_by, tuned)?;
-    Ok(FidelitySettings {
-        lambda_above: args.lambda_above,
-        objective: args.objective,
-        margin: args.margin,
-        normalise_by,
-        best_of_default: args.normalise_by == tune::NormaliseBy::Both,
-        error: args.error,
-    })
-}
-
-/// The cost estimate of the `todo` runs still to do, plus the re-scoring.
-fn estimate(
-    args: &TuneArgs,
-    settings: &StudySettings,
-    base: &Candidate,
-    params: &[Param],
-    scenarios: &[Scenario],
-    todo: usize,
-) -> Result<cost::Estimate> {
-    let samples: Vec<usize> = scenarios.iter().map(Scenario::len).collect();
-    let what = (args.tune.as_slice(), args.algo);
-    Ok(cost::fidelity_runs(
-        what, settings, base, params, &samples, todo,
-    )?)
+    let (read, samples) = (&args.fitness.read, args.fitness.samples);
+    let allow = args.results.allow_expensive;
+    let dt = setup::drive_dt(base);
+    drives::load_channel(&specs, read, dt, samples, allow, args.channel)
 }
 
 /// NSGA-II's outputs: `pareto.csv`, `front/NNN.toml` and `pareto.svg` (with the washouts' and
@@ -411,82 +232,21 @@ fn estimate(
 fn write_front(
     results: &mut Results,
     args: &TuneArgs,
-    problem: &FidelityProblem,
-    front: &[FrontPoint],
-    baselines: &Baselines,
-    base_score: Option<&Score>,
+    experiment: &Experiment<'_>,
+    end: &Finale,
 ) -> Result<()> {
-    results.write("pareto.csv", &pareto_csv(front, problem.params())?)?;
+    let problem = experiment.problem;
+    results.write("pareto.csv", &end.pareto_csv(problem)?)?;
     let dir = results.dir().join("front");
     std::fs::create_dir_all(&dir).with_context(|| format!("cannot create {}", dir.display()))?;
-    for (i, p) in front.iter().enumerate() {
-        let c = problem.candidate(&p.x)?;
-        let toml = candidate_toml(&c, args.channel)?;
-        results.write(&format!("front/{i:03}.toml"), toml.as_bytes())?;
+    for (name, toml) in end.front_tomls(problem, args.channel)? {
+        results.write(&name, toml.as_bytes())?;
     }
-    let d = &baselines.default_washout;
-    let mut markers = vec![plots::Marker {
-        label: "default washout".into(),
-        point: (d.e_f, d.e_w),
-    }];
-    if let Some(s) = baselines.tuned_washout.as_ref().filter(|s| s.accepted()) {
-        markers.push(plots::Marker {
-            label: "tuned washout (--washout-config)".into(),
-            point: (s.e_f, s.e_w),
-        });
-    }
-    if let Some(s) = base_score.filter(|s| s.accepted()) {
-        markers.push(plots::Marker {
-            label: if args.tune.contains(&TuneTarget::Washout) {
-                "base washout (--washout-config)".into()
-            } else {
-                "base MPC configuration".into()
-            },
-            point: (s.e_f, s.e_w),
-        });
-    }
-    let pts: Vec<(f64, f64)> = front.iter().map(|p| (p.e_f, p.e_w)).collect();
+    let markers: Vec<plots::Marker> = end
+        .markers(experiment.baselines, &args.tune)
+        .into_iter()
+        .map(|(label, point)| plots::Marker { label, point })
+        .collect();
+    let pts = end.points();
     results.render("pareto.svg", |path| plots::pareto(path, &pts, &markers))
-}
-
-/// Print the best candidate (run `run`, score `sc`) and its score per drive.
-fn print_best(
-    args: &TuneArgs,
-    ledger: &Ledger,
-    run: usize,
-    sc: &Score,
-    baselines: &Baselines,
-    wall: f64,
-) {
-    let evals: usize = ledger.done().map(|r| r.evaluations).sum();
-    let d = &baselines.default_washout;
-    println!(
-        "best: {} run {run}: J = {:.4} (e_f {:.4}, e_w {:.4}; the default washout: e_f {:.4}, \
-         e_w {:.4}); {evals} evaluations, {wall:.1} s → {}",
-        args.algo.label(),
-        sc.fitness(),
-        sc.e_f,
-        sc.e_w,
-        d.e_f,
-        d.e_w,
-        args.out.join("best.toml").display()
-    );
-    for d in &sc.drives {
-        println!(
-            "  {:<40} f̂ RMSE {:.4} ({:.3}× washout), ω̂ RMSE {:.5} ({:.3}×), above threshold {:.2} s",
-            d.drive,
-            d.metrics.rmse_f_hat,
-            d.n_f,
-            d.metrics.rmse_w_hat,
-            d.n_w,
-            d.metrics.time_above_w_threshold
-        );
-    }
-}
-
-/// The exit status: implausible samples of the drives (said per drive), failed runs.
-fn exit_status(args: &TuneArgs, base: &Candidate, scenarios: &[Scenario], ledger: &Ledger) -> i32 {
-    let bad = tune::report_implausible(&base.implausible_samples(scenarios));
-    let which: Vec<String> = ledger.failed().map(|f| f.label()).collect();
-    status::worst(tune::report_failed_runs(&which, args.runs), bad)
 }

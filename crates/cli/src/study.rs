@@ -8,17 +8,17 @@
 use crate::plots;
 use crate::status::{self, Safety};
 use crate::tune::{
-    BudgetArgs, FailedRun, FitnessArgs, HorizonProgress, Ledger, Progress, ResultArgs, Results,
-    check_cost, interrupt_flag, interrupted, report_failed, study_settings,
+    BudgetArgs, FailedRun, FitnessArgs, Progress, ResultArgs, Results, check_cost, interrupt_flag,
+    interrupted, report_failed, study_settings,
 };
 use anyhow::Result;
 use clap::Args;
 use mca_metaheuristics::EvalCache;
 use mca_tuning::horizon_runs::{self, Study, study_jobs};
+use mca_tuning::progress::HorizonProgress;
 use mca_tuning::resume;
-use mca_tuning::run_csv::{horizon_convergence_csv, horizon_runs_csv};
 use mca_tuning::study::{
-    Algo, ControllerRow, FINAL_FILES, RunRecord, StudySettings, TunedRun, tuned_controllers,
+    self, Algo, ControllerRow, FINAL_FILES, RunRecord, StudySettings, TunedRun, tuned_controllers,
 };
 use mca_tuning::study_md::StudyMd;
 use mca_tuning::tuning::HorizonProblem;
@@ -51,71 +51,15 @@ pub struct StudyArgs {
     pub out: PathBuf,
 }
 
-/// Write `runs.csv`, `convergence.csv` and `study.json` for `ledger` (`table4`: empty until
-/// the end).
-fn write_state(
-    results: &mut Results,
-    study: &Study<'_>,
-    start: Instant,
-    ledger: &Ledger,
-    table4: &[ControllerRow],
-    complete: bool,
-) -> Result<()> {
-    let runs = ledger.runs(false);
-    let tae = ledger.tae();
-    let failed: Vec<FailedRun> = ledger.failed().cloned().collect();
-    let all = ledger.runs(true);
-    results.write("runs.csv", &horizon_runs_csv(ledger.outcomes())?)?;
-    results.write("convergence.csv", &horizon_convergence_csv(&runs))?;
-    let wall = start.elapsed().as_secs_f64();
-    let json = study.report(&runs, tae.as_ref(), &all, &failed, table4, complete, wall);
-    results.write(
-        "study.json",
-        serde_json::to_string_pretty(&json)?.as_bytes(),
-    )
-}
-
-/// The study's plan on stderr (and how many runs are still to do).
-fn announce(
-    problem: &HorizonProblem,
-    settings: &StudySettings,
-    budget_note: &str,
-    todo: usize,
-    jobs: usize,
-) {
-    eprintln!(
-        "study on `{}` ({} samples): {} runs × (GA + BOA), population {}, {} GA generations = {} \
-         candidates per run [{budget_note}]{}",
-        problem.scenario().name(),
-        problem.scenario().len(),
-        settings.runs,
-        settings.population,
-        settings.iterations,
-        settings.candidate_budget(),
-        if todo < jobs {
-            format!("; {} of {} runs still to do", todo, jobs)
-        } else {
-            String::new()
-        }
-    );
-}
-
 /// Table IV's rows of the tuned controllers' runs, and the exit status of their safety (each
 /// condition said on stderr).
 fn table4(sims: &[TunedRun]) -> (Vec<ControllerRow>, i32) {
-    let mut code = status::OK;
-    for (label, _, sim) in sims {
-        let who = format!("study, {label}");
-        code = status::worst(
-            code,
-            Safety::of(&sim.metrics).report(&who, sim.trajectory.len()),
-        );
-    }
-    let table4: Vec<ControllerRow> = sims
-        .iter()
-        .map(|(l, h, s)| ControllerRow::from_metrics(l, *h, &s.metrics))
-        .collect();
-    (table4, code)
+    let code = sims.iter().fold(status::OK, |code, (label, _, sim)| {
+        let safety =
+            Safety::of(&sim.metrics).report(&format!("study, {label}"), sim.trajectory.len());
+        status::worst(code, safety)
+    });
+    (study::table4(sims), code)
 }
 
 /// `mca study`.
@@ -156,8 +100,9 @@ pub fn run(args: StudyArgs) -> Result<i32> {
     let todo: Vec<(Algo, usize)> = jobs.iter().copied().filter(|&j| !ledger.has(j)).collect();
     let total = check_cost(&problem, &settings, &todo, 4, args.results.allow_expensive)?;
     results.create()?;
-    announce(&problem, &settings, budget_note, todo.len(), jobs.len());
+    eprintln!("{}", study.plan_line(budget_note, todo.len(), jobs.len()));
     let mut progress = Progress::new(total);
+    let wall = || start.elapsed().as_secs_f64();
     let complete = horizon_runs::run_missing(
         &problem,
         &jobs,
@@ -165,18 +110,14 @@ pub fn run(args: StudyArgs) -> Result<i32> {
         &cache,
         &interrupt,
         &mut ledger,
-        &mut HorizonProgress {
-            bar: &mut progress,
-            runs: settings.runs,
-            settings: &settings,
-        },
-        &mut |l| write_state(&mut results, &study, start, l, &[], false),
+        &mut HorizonProgress::new(&mut progress, settings.runs, &settings),
+        &mut |l| results.write_all(study.study_files(l, &[], false, wall())?),
     )?;
     progress.finish();
     let tuning_seconds = start.elapsed().as_secs_f64();
     if !complete {
         if !ledger.outcomes().is_empty() {
-            write_state(&mut results, &study, start, &ledger, &[], false)?;
+            results.write_all(study.study_files(&ledger, &[], false, wall())?)?;
         }
         return Err(interrupted(&ledger, jobs.len(), &args.out, "study.json"));
     }
@@ -186,10 +127,10 @@ pub fn run(args: StudyArgs) -> Result<i32> {
     let runs = ledger.runs(false);
     let (sims, washout_note) = tuned_controllers(&problem, &runs)?;
     let (table4, code) = table4(&sims);
-    write_state(&mut results, &study, start, &ledger, &table4, true)?;
-    let figures_note = figures(&mut results, &problem, &runs, &sims)?;
+    results.write_all(study.study_files(&ledger, &table4, true, wall())?)?;
+    figures(&mut results, &problem, &runs, &sims)?;
     let failed: Vec<FailedRun> = ledger.failed().cloned().collect();
-    let washout_note = format!("{washout_note}{figures_note}");
+    let washout_note = format!("{washout_note}{}", study::figures_note(&runs));
     let md = StudyMd {
         s: &settings,
         budget_note,
@@ -200,7 +141,7 @@ pub fn run(args: StudyArgs) -> Result<i32> {
         table4: &table4,
         washout_note: &washout_note,
         cache: &cache,
-        wall: start.elapsed().as_secs_f64(),
+        wall: wall(),
         tuning_wall: tuning_seconds,
     }
     .render();
@@ -209,17 +150,14 @@ pub fn run(args: StudyArgs) -> Result<i32> {
     Ok(status::worst(code, report_failed(&failed, jobs.len())))
 }
 
-/// Figs. 2–7; a note if Figs. 2–3 are not drawn.
+/// Figs. 2–7 (Figs. 2–3 only if a GA or BOA run completed).
 fn figures(
     results: &mut Results,
     problem: &HorizonProblem,
     runs: &[RunRecord],
     sims: &[TunedRun],
-) -> Result<String> {
-    let mut figures_note = String::new();
-    if runs.is_empty() {
-        figures_note = "Figs. 2–3 are not drawn: no GA or BOA run completed.".into();
-    } else {
+) -> Result<()> {
+    if !runs.is_empty() {
         results.render("fig2_convergence.svg", |p| {
             plots::study::convergence(p, runs)
         })?;
@@ -229,31 +167,15 @@ fn figures(
     results.render("fig4_reference.svg", |p| {
         plots::study::reference(p, scenario)
     })?;
-    let trajs: Vec<plots::Run> = sims.iter().map(plot_run).collect();
+    let trajs: Vec<plots::Run> = sims
+        .iter()
+        .map(|s| plots::Run {
+            label: study::legend(s),
+            trajectory: &s.2.trajectory,
+        })
+        .collect();
     let limits = problem.config().limits().into();
     results.render("fig5_sensations.svg", |p| plots::sensations(p, &trajs))?;
     results.render("fig6_errors.svg", |p| plots::errors(p, &trajs))?;
-    results.render("fig7_platform.svg", |p| plots::platform(p, &trajs, limits))?;
-    Ok(figures_note)
-}
-
-/// The legend text of a study's run in Figs. 5–7: the algorithm, how its horizons were found
-/// and the horizons (`MPC, GA best (Np=…, Nc=…)`), or `washout`.
-fn plot_run((label, horizons, sim): &TunedRun) -> plots::Run<'_> {
-    let label = match horizons {
-        Some((np, nc)) => {
-            let how = match label.split(' ').next().unwrap_or(label) {
-                "TAE" => "trial and error",
-                "GA" => "GA best",
-                "BOA" => "BOA best",
-                other => other,
-            };
-            format!("MPC, {how} (Np={np}, Nc={nc})")
-        }
-        None => label.clone(),
-    };
-    plots::Run {
-        label,
-        trajectory: &sim.trajectory,
-    }
+    results.render("fig7_platform.svg", |p| plots::platform(p, &trajs, limits))
 }

@@ -15,19 +15,18 @@ use anyhow::{Result, bail};
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
 use mca_cueing::{CueingConfig, Scenario, ValidatedConfig};
-use mca_metaheuristics::{EvalCache, IterationInfo};
-use mca_tuning::error::ResumeProblem;
+use mca_metaheuristics::EvalCache;
 use mca_tuning::fidelity::space::check_paper_horizons;
-use mca_tuning::horizon_runs::{self, Study, TuneReport};
-use mca_tuning::ledger::{Entry, RunEvent, RunObserver};
-use mca_tuning::progress::Tally;
+use mca_tuning::horizon_runs::{self, Study};
+use mca_tuning::ledger::Entry;
+use mca_tuning::progress::{HorizonProgress, ProgressView};
+use mca_tuning::results::{self, ResultDir, State};
+use mca_tuning::resume;
 pub use mca_tuning::resume::RESULT_FILES;
-use mca_tuning::resume::{self, Opening};
-use mca_tuning::run_csv::{horizon_convergence_csv, horizon_runs_csv};
-use mca_tuning::study::{Algo, RunRecord, StudySettings};
+use mca_tuning::study::{Algo, StudySettings};
 use mca_tuning::tuning::{
-    Assessment, Breakdown, CostModel, DEFAULT_W_COM, HorizonProblem, NC_MAX, NC_MIN, NP_MAX,
-    NP_MIN, ThresholdRule, TuningError, TuningSettings,
+    CostModel, DEFAULT_W_COM, HorizonProblem, NC_MAX, NC_MIN, NP_MAX, NP_MIN, ThresholdRule,
+    TuningError, TuningSettings,
 };
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -339,12 +338,12 @@ pub fn interrupt_flag() -> Result<Arc<AtomicBool>> {
 }
 
 /// A progress bar over all candidates of a set of runs, showing evaluations, cache hits and the
-/// best fitness so far; when stderr is not a terminal, a plain line every few seconds.
+/// best fitness so far; when stderr is not a terminal, a plain line every few seconds. The
+/// observers of the runs ([`mca_tuning::progress::HorizonProgress`], `FidelityProgress`) say
+/// what it shows.
 pub struct Progress {
     bar: ProgressBar,
     ticker: Option<Ticker>,
-    /// The finished runs' totals (what the lines say).
-    tally: Tally,
 }
 
 impl Progress {
@@ -376,19 +375,7 @@ impl Progress {
             bar.enable_steady_tick(Duration::from_millis(250));
             None
         };
-        Self {
-            bar,
-            ticker,
-            tally: Tally::new(),
-        }
-    }
-
-    /// Print a line above the bar (to stderr when the bar is hidden, e.g. not a terminal).
-    pub fn line(&self, text: String) {
-        match &self.ticker {
-            Some(t) => t.line(&text),
-            None => self.bar.println(text),
-        }
+        Self { bar, ticker }
     }
 
     /// Stop showing progress.
@@ -396,44 +383,21 @@ impl Progress {
         self.ticker = None;
         self.bar.finish_and_clear();
     }
+}
 
-    /// Update from a running run (`label` e.g. "GA 3/10").
-    pub fn observe(&mut self, label: &str, info: &IterationInfo<'_>) {
-        let (position, message) = self.tally.iteration(label, info);
+impl ProgressView for Progress {
+    fn position(&mut self, position: u64) {
         self.bar.set_position(position);
+    }
+    fn message(&mut self, message: String) {
         self.bar.set_message(message);
     }
-
-    /// Show `pos` candidates done in the current run and a message (any algorithm).
-    pub fn update(&mut self, pos: u64, message: String) {
-        self.bar.set_position(self.tally.done + pos);
-        self.bar.set_message(message);
-    }
-
-    /// A run ended (completed or failed) after `planned` candidates; `text` is printed.
-    pub fn end_run(&mut self, planned: u64, text: String) {
-        self.tally.done += planned;
-        self.bar.set_position(self.tally.done);
-        self.line(text);
-    }
-
-    /// A run is starting (before its first iteration is reported).
-    pub fn start_run(&mut self, label: &str) {
-        self.bar.set_message(self.tally.started(label));
-    }
-
-    /// A run finished.
-    pub fn finish_run(&mut self, rec: &RunRecord, planned: u64) {
-        let text = self.tally.finished(rec, planned);
-        self.bar.set_position(self.tally.done);
-        self.line(text);
-    }
-
-    /// A run failed.
-    pub fn fail_run(&mut self, f: &FailedRun, planned: u64) {
-        let text = self.tally.failed(f, planned);
-        self.bar.set_position(self.tally.done);
-        self.line(text);
+    /// Above the bar (to stderr when the bar is hidden, e.g. not a terminal).
+    fn line(&mut self, text: String) {
+        match &self.ticker {
+            Some(t) => t.line(&text),
+            None => self.bar.println(text),
+        }
     }
 }
 
@@ -445,48 +409,9 @@ impl Drop for Progress {
 
 pub use mca_tuning::ledger::{FailedRun, HorizonLedger as Ledger};
 
-/// The outcome of one seeded horizon run.
-pub type Outcome = mca_tuning::ledger::Outcome<RunRecord, FailedRun>;
-
-/// The progress of a horizon tuning's or a study's runs on a [`Progress`] bar (`runs` per
-/// algorithm, for the labels).
-pub struct HorizonProgress<'a> {
-    /// The bar.
-    pub bar: &'a mut Progress,
-    /// Runs per algorithm.
-    pub runs: usize,
-    /// The budget (the candidates each run plans).
-    pub settings: &'a StudySettings,
-}
-
-impl RunObserver<RunRecord, FailedRun> for HorizonProgress<'_> {
-    fn event(&mut self, (algo, run): (Algo, usize), event: RunEvent<'_>) {
-        let label = format!("{} {}/{}", algo.as_str().to_uppercase(), run + 1, self.runs);
-        match event {
-            RunEvent::Started => self.bar.start_run(&label),
-            RunEvent::Iteration(info) => self.bar.observe(&label, info),
-            RunEvent::Generation(_) => {}
-        }
-    }
-
-    fn outcome(&mut self, outcome: &Outcome) {
-        match outcome {
-            Outcome::Done(rec) => self
-                .bar
-                .finish_run(rec, self.settings.planned_candidates(rec.algo)),
-            Outcome::Failed(f) => self
-                .bar
-                .fail_run(f, self.settings.planned_candidates(f.algo)),
-        }
-    }
-}
-
 /// A tune's or study's output directory: earlier results refused unless `--force` (removed at
 /// the first write) or `--resume` (continued).
-pub struct Results {
-    dir: PathBuf,
-    stale: Vec<PathBuf>,
-}
+pub struct Results(ResultDir);
 
 impl Results {
     /// Check `dir` before any work (it is created by [`Results::create`]). With `resume`, `state` (e.g. `best.json`) must hold a
@@ -502,20 +427,13 @@ impl Results {
         regenerated: &[&str],
     ) -> Result<(Self, Ledger)> {
         let (results, state) = Self::open_raw(dir, inputs, r, state, key, regenerated)?;
-        let ledger = match state {
-            Some((path, v)) => {
-                let l = resume::horizon_ledger(&path.display().to_string(), &v)
-                    .map_err(|p| resume_error(dir, p))?;
-                announce_resumed(&path, l.done().count(), l.failed().count());
-                l
-            }
-            None => Ledger::default(),
-        };
+        let (ledger, line) = results::resumed(dir, state.as_ref(), resume::horizon_ledger)?;
+        line.inspect(|l| eprintln!("{l}"));
         Ok((results, ledger))
     }
 
     /// As [`Results::open`], returning the resumed state file (its path and JSON, whose
-    /// `resume` record equals `key`) for the caller to parse.
+    /// `resume` record equals `key`) for the caller to read.
     pub fn open_raw(
         dir: &Path,
         inputs: &[Input<'_>],
@@ -523,65 +441,36 @@ impl Results {
         state: &str,
         key: &serde_json::Value,
         regenerated: &[&str],
-    ) -> Result<(Self, Option<(PathBuf, serde_json::Value)>)> {
+    ) -> Result<(Self, Option<State>)> {
         output::check_inputs_outside(dir, inputs)?;
         let old = output::existing(dir, &RESULT_FILES);
-        let opening = resume::open(dir, old, (r.resume, r.force), state, key, regenerated)
-            .map_err(|e| match e {
-                TuningError::Resume { problem, .. } => resume_error(dir, problem),
-                e => e.into(),
-            })?;
-        let stale = opening.stale().to_vec();
-        let resumed = match opening {
-            Opening::Refuse { old } => return Err(output::resumable_refusal(dir, &old)),
-            Opening::Fresh { resume_asked: true } => {
-                eprintln!(
-                    "--resume: {} holds no earlier results; starting from the first run",
-                    dir.display()
-                );
-                None
-            }
-            Opening::Resume { path, state, .. } => Some((path, state)),
-            Opening::Fresh { .. } | Opening::Replace { .. } => None,
-        };
-        let dir = dir.to_path_buf();
-        Ok((Self { dir, stale }, resumed))
+        let opening = resume::open(dir, old, (r.resume, r.force), state, key, regenerated)?;
+        opening.note(dir).inspect(|n| eprintln!("{n}"));
+        let (d, state) = opening
+            .into_parts(dir)
+            .map_err(|old| output::resumable_refusal(dir, &old))?;
+        Ok((Self(d), state))
     }
 
     /// Create the directory and check that it is writable (after the cost estimate passed,
     /// before any run).
     pub fn create(&self) -> Result<()> {
-        output::create_writable(&self.dir).map(|_| ())
+        output::create_writable(self.0.dir()).map(|_| ())
     }
 
     /// The directory.
     pub fn dir(&self) -> &Path {
-        &self.dir
-    }
-
-    fn clear_stale(&mut self) -> Result<()> {
-        for p in self.stale.drain(..) {
-            let removed = if p.is_dir() {
-                std::fs::remove_dir_all(&p)
-            } else {
-                std::fs::remove_file(&p)
-            };
-            match removed {
-                Ok(()) => {}
-                Err(e) if e.kind() == std::io::ErrorKind::NotFound => {}
-                Err(e) => {
-                    return Err(anyhow::Error::new(e)
-                        .context(format!("cannot remove the earlier result {}", p.display())));
-                }
-            }
-        }
-        Ok(())
+        self.0.dir()
     }
 
     /// Write `name` atomically (removing the earlier results first, once).
     pub fn write(&mut self, name: &str, bytes: &[u8]) -> Result<()> {
-        self.clear_stale()?;
-        write_atomic(&self.dir.join(name), bytes)
+        write_atomic(&self.0.path(name)?, bytes)
+    }
+
+    /// Write each of `files` ([`Results::write`]).
+    pub fn write_all(&mut self, files: results::Files) -> Result<()> {
+        files.iter().try_for_each(|(n, b)| self.write(n, b))
     }
 
     /// Render `name` with `f` into a temporary file, then move it into place.
@@ -590,88 +479,35 @@ impl Results {
         name: &str,
         f: impl FnOnce(&Path) -> std::result::Result<(), E>,
     ) -> Result<()> {
-        self.clear_stale()?;
-        output::render_atomic(&self.dir.join(name), f)
+        output::render_atomic(&self.0.path(name)?, f)
     }
-}
-
-/// The error of a directory that cannot be resumed, with what to do about it.
-pub fn resume_error(dir: &Path, problem: ResumeProblem) -> anyhow::Error {
-    let hint = problem.hint();
-    let e = TuningError::Resume {
-        dir: dir.display().to_string(),
-        problem,
-    };
-    anyhow::anyhow!("{e}{hint}")
-}
-
-/// Say on stderr what a resumed state file `path` holds.
-pub fn announce_resumed(path: &Path, done: usize, failed: usize) {
-    eprintln!(
-        "--resume: {done} completed and {failed} failed runs recorded in {}",
-        path.parent().unwrap_or(path).display()
-    );
 }
 
 /// Study settings from the budget flags (paper defaults) and a run count.
 pub fn study_settings(b: &BudgetArgs, runs: usize) -> Result<StudySettings> {
-    let p = StudySettings::paper();
-    let s = StudySettings {
-        runs,
-        population: b.pop.unwrap_or(p.population),
-        iterations: b.iters.unwrap_or(p.iterations),
-        base_seed: b.seed,
-    };
-    s.validate().map_err(|e| match e {
-        TuningError::InvalidSetting { field: "runs", .. } => {
-            anyhow::anyhow!("--runs must be at least 1")
-        }
-        e => e.into(),
-    })?;
-    Ok(s)
+    Ok(StudySettings::from_budget(b.pop, b.iters, b.seed, runs)?)
 }
 
 /// Refuse a horizon tuning whose runs still to do (`todo`, and `with_outputs` runs with
 /// outputs) cost too much unless `allow`; the candidates they plan.
 pub(crate) fn check_cost(
-    problem: &HorizonProblem,
+    p: &HorizonProblem,
     settings: &StudySettings,
     todo: &[(Algo, usize)],
     with_outputs: usize,
     allow: bool,
 ) -> Result<u64> {
+    let samples = p.scenario().len();
     cost::tuning(
-        problem.config(),
-        problem.settings(),
-        problem.scenario().len(),
+        p.config(),
+        p.settings(),
+        samples,
         settings,
         todo,
         with_outputs,
     )
     .check(allow)?;
-    Ok(todo
-        .iter()
-        .map(|&(a, _)| settings.planned_candidates(a))
-        .sum())
-}
-
-/// The best run of a horizon tuning on stdout.
-fn print_best(b: &RunRecord, runs: &[RunRecord], start: Instant, out: &Path) {
-    let evals: usize = runs.iter().map(|r| r.evaluations).sum();
-    let hits: usize = runs.iter().map(|r| r.cache_hits).sum();
-    println!(
-        "best: {} run {} Np = {}, Nc = {}, J = {:.4} (J_MCA {:.4} + w_com·J_com, J_com {:.1}); \
-         {evals} evaluations, {hits} cache hits, {:.1} s → {}",
-        b.algo.as_str(),
-        b.run,
-        b.np,
-        b.nc,
-        b.fitness,
-        b.j_mca,
-        b.j_com,
-        start.elapsed().as_secs_f64(),
-        out.display()
-    );
+    Ok(settings.planned_total(todo))
 }
 
 /// `mca tune`.
@@ -682,7 +518,8 @@ pub fn run(args: TuneArgs, given: &[String]) -> Result<i32> {
     if args.tune.iter().any(|t| *t != TuneTarget::PaperHorizons) {
         return crate::fidelity::run(args, given);
     }
-    let algo = horizon_algo(&args, given)?;
+    let is_given = |id: &str| given.iter().any(|g| g == id);
+    let algo = check_paper_horizons(args.algo, &is_given)?;
     let settings = study_settings(&args.budget, args.runs)?;
     let interrupt = interrupt_flag()?;
     let inputs = args.fitness.inputs();
@@ -707,24 +544,7 @@ pub fn run(args: TuneArgs, given: &[String]) -> Result<i32> {
         cache: &cache,
         key: &key,
     };
-    let write_all = |results: &mut Results,
-                     ledger: &Ledger,
-                     complete: bool,
-                     breakdown: Option<&Breakdown>|
-     -> Result<()> {
-        let runs = ledger.runs(true);
-        results.write("runs.csv", &horizon_runs_csv(ledger.outcomes())?)?;
-        results.write("convergence.csv", &horizon_convergence_csv(&runs))?;
-        let wall = start.elapsed().as_secs_f64();
-        let report = TuneReport::new(
-            &study, algo, args.runs, ledger, &runs, complete, breakdown, wall,
-        );
-        write_json(
-            results,
-            "best.json",
-            &mca_tuning::report_json("best.json", &report)?,
-        )
-    };
+    let what = (algo, args.runs);
     let complete = horizon_runs::run_missing(
         &problem,
         &jobs,
@@ -732,46 +552,28 @@ pub fn run(args: TuneArgs, given: &[String]) -> Result<i32> {
         &cache,
         &interrupt,
         &mut ledger,
-        &mut HorizonProgress {
-            bar: &mut progress,
-            runs: args.runs,
-            settings: &settings,
+        &mut HorizonProgress::new(&mut progress, args.runs, &settings),
+        &mut |l| {
+            let wall = start.elapsed().as_secs_f64();
+            results.write_all(study.tune_files(what, l, false, None, wall)?)
         },
-        &mut |l| write_all(&mut results, l, false, None),
     )?;
     progress.finish();
     if !complete {
         return Err(interrupted(&ledger, args.runs, &args.out, "best.json"));
     }
     let runs = ledger.runs(true);
-    let best = runs.iter().min_by(|a, b| a.fitness.total_cmp(&b.fitness));
-    let breakdown = match best {
-        Some(b) => match problem.assess(b.np, b.nc)? {
-            Assessment::Accepted(x) => Some(x),
-            Assessment::Rejected { .. } => None,
-        },
-        None => None,
-    };
-    write_all(&mut results, &ledger, true, breakdown.as_ref())?;
-    if let Some(b) = best {
-        print_best(b, &runs, start, &args.out);
+    let best = horizon_runs::best_of(&problem, &runs)?;
+    let breakdown = best.as_ref().and_then(|(_, b)| b.as_ref());
+    let wall = start.elapsed().as_secs_f64();
+    results.write_all(study.tune_files(what, &ledger, true, breakdown, wall)?)?;
+    if let Some((b, _)) = best {
+        let secs = start.elapsed().as_secs_f64();
+        println!("{}", horizon_runs::best_line(b, &runs, secs, &args.out));
     }
-    let s = problem.scenario();
-    let implausible = problem.config().plausible().implausible_samples(s);
-    let bad = report_implausible(&[(s.name().to_string(), implausible, s.len())]);
+    let bad = report_implausible(&horizon_runs::implausible(&problem));
     let failed: Vec<FailedRun> = ledger.failed().cloned().collect();
     Ok(status::worst(report_failed(&failed, args.runs), bad))
-}
-
-/// The horizon tuning's algorithm; the fidelity flags refused.
-fn horizon_algo(args: &TuneArgs, given: &[String]) -> Result<Algo> {
-    let is_given = |id: &str| given.iter().any(|g| g == id);
-    Ok(check_paper_horizons(args.algo, &is_given)?)
-}
-
-/// Write a report as pretty JSON.
-pub fn write_json(results: &mut Results, name: &str, v: &serde_json::Value) -> Result<()> {
-    results.write(name, serde_json::to_string_pretty(v)?.as_bytes())
 }
 
 /// The error of an interrupted tune (`state`: its state file, e.g. `best.json`), for `runs`
@@ -785,24 +587,19 @@ pub fn interrupted<D: Entry, F: Entry<Key = D::Key>>(
     Interrupted(ledger.interrupted_message(runs, out, state)).into()
 }
 
+/// Say `warning` on stderr, if any: then the exit status `code`, else 0.
+fn warn(warning: Option<String>, code: i32) -> i32 {
+    warning.map_or(status::OK, |w| {
+        eprintln!("{w}");
+        code
+    })
+}
+
 /// One stderr line for the implausible samples of the tuning drives (`(name, count, samples)`,
 /// those with a count only); the exit status (5 if any, else 0).
 pub fn report_implausible(drives: &[(String, usize, usize)]) -> i32 {
-    let bad: Vec<String> = drives
-        .iter()
-        .filter(|d| d.1 > 0)
-        .map(|(name, n, len)| format!("{name}: {n} of {len}"))
-        .collect();
-    if bad.is_empty() {
-        return status::OK;
-    }
-    eprintln!(
-        "warning: tune: implausible vehicle samples, clipped or held by the plausibility guard \
-         in every candidate's run ({}; exit status {})",
-        bad.join(", "),
-        status::IMPLAUSIBLE
-    );
-    status::IMPLAUSIBLE
+    let code = status::IMPLAUSIBLE;
+    warn(results::implausible_warning(drives, code), code)
 }
 
 /// One stderr line for the failed runs; the exit status.
@@ -814,14 +611,6 @@ pub fn report_failed(failed: &[FailedRun], total: usize) -> i32 {
 /// One stderr line for the failed runs named in `which` (e.g. `ga run 2`) of `total`; the exit
 /// status (that of failed runs if any, else 0).
 pub fn report_failed_runs(which: &[String], total: usize) -> i32 {
-    if which.is_empty() {
-        return status::OK;
-    }
-    eprintln!(
-        "warning: {} of {total} runs failed ({}); their reasons are in runs.csv (exit status {})",
-        which.len(),
-        which.join(", "),
-        status::RUNS_FAILED
-    );
-    status::RUNS_FAILED
+    let code = status::RUNS_FAILED;
+    warn(results::failed_runs_warning(which, total, code), code)
 }

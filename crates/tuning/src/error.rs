@@ -117,8 +117,9 @@ pub enum TuningError {
         /// The csv crate's message.
         error: String,
     },
-    /// The recorded runs of an output directory cannot be continued (`--resume`).
-    #[error("cannot resume {dir}: {problem}")]
+    /// The recorded runs of an output directory cannot be continued (`--resume`); the message
+    /// ends with what to do about it ([`ResumeProblem::hint`]).
+    #[error("cannot resume {dir}: {problem}{}", .problem.hint())]
     Resume {
         /// The directory being resumed.
         dir: String,
@@ -192,6 +193,39 @@ pub enum TuningError {
         /// The span given.
         span: f64,
     },
+    /// An earlier result of an output directory (`--force`, `--resume`) cannot be removed
+    /// ([`crate::results::ResultDir::clear_stale`]).
+    #[error("cannot remove the earlier result {path}")]
+    RemoveResult {
+        /// The file or directory.
+        path: String,
+        /// The file system's error.
+        #[source]
+        source: std::io::Error,
+    },
+    /// `--runs 0` ([`crate::study::StudySettings::from_budget`]).
+    #[error("--runs must be at least 1")]
+    NoRuns,
+    /// A flag's value is refused; the source says why (`--tune horizons`, `--config`, …).
+    #[error("{flag}")]
+    Flag {
+        /// The flag.
+        flag: &'static str,
+        /// Why its value is refused.
+        #[source]
+        source: Box<TuningError>,
+    },
+    /// The base configuration file of a fidelity tuning is of another channel than `--channel`
+    /// ([`crate::fidelity_setup::base_on_channel`]).
+    #[error("{flag} configures the {configured} channel, but --channel is {wanted}")]
+    BaseChannel {
+        /// `--config` or `--washout-config`.
+        flag: &'static str,
+        /// The file's channel.
+        configured: Channel,
+        /// `--channel`.
+        wanted: Channel,
+    },
     /// An integer search variable whose bounds are not `1 ≤ lo ≤ hi`
     /// ([`crate::fidelity::space::HorizonBounds::apply`]).
     #[error("bad bounds for {name}: [{lo}, {hi}] (need 1 ≤ min ≤ max)")]
@@ -259,6 +293,12 @@ pub enum TargetProblem {
          targets (weights, predictor, horizons)"
     )]
     WashoutWithMpc,
+    /// `--config` (the MPC's base) for `--tune washout`.
+    #[error(
+        "--config is the MPC's base configuration; --tune washout starts from \
+         --washout-config FILE (default: the published values)"
+    )]
+    ConfigForWashout,
     /// A target named twice.
     #[error("--tune names `{}` twice", .0.as_str())]
     Twice(Target),

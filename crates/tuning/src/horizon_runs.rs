@@ -12,13 +12,16 @@ use crate::TuningError;
 use crate::ledger::{
     FailedRun, HorizonLedger, Outcome, RunEvent, RunFailure, RunObserver, own_failure,
 };
+use crate::results::{Files, pretty_json};
+use crate::run_csv::{horizon_convergence_csv, horizon_runs_csv};
 use crate::study::{
     Algo, ControllerRow, RankSum, RunRecord, StudySettings, best_run, mean_std, rank_sum,
     run_algorithm,
 };
-use crate::tuning::{Breakdown, HorizonProblem, TRIAL_AND_ERROR, TuningSettings};
+use crate::tuning::{Assessment, Breakdown, HorizonProblem, TRIAL_AND_ERROR, TuningSettings};
 use mca_metaheuristics::{EvalCache, IterationInfo};
 use serde::Serialize;
+use std::path::Path;
 use std::sync::Arc;
 use std::sync::atomic::AtomicBool;
 use std::time::Instant;
@@ -350,5 +353,148 @@ impl<'a> Study<'a> {
             evaluations_per_second: evaluations as f64 / wall_seconds.max(1e-9),
             resume: self.key,
         }
+    }
+}
+
+/// The best of `runs` (smallest fitness) and its fitness terms, assessed again on `problem`
+/// (`None` for the terms if it is rejected now).
+///
+/// # Errors
+/// As [`HorizonProblem::assess`].
+pub fn best_of<'r>(
+    problem: &HorizonProblem,
+    runs: &'r [RunRecord],
+) -> Result<Option<(&'r RunRecord, Option<Breakdown>)>, TuningError> {
+    let Some(best) = runs.iter().min_by(|a, b| a.fitness.total_cmp(&b.fitness)) else {
+        return Ok(None);
+    };
+    let breakdown = match problem.assess(best.np, best.nc)? {
+        Assessment::Accepted(x) => Some(x),
+        Assessment::Rejected { .. } => None,
+    };
+    Ok(Some((best, breakdown)))
+}
+
+/// The line `mca tune` prints for the best run `b` of `runs`, after `seconds`, its results in
+/// `out`.
+pub fn best_line(b: &RunRecord, runs: &[RunRecord], seconds: f64, out: &Path) -> String {
+    let evals: usize = runs.iter().map(|r| r.evaluations).sum();
+    let hits: usize = runs.iter().map(|r| r.cache_hits).sum();
+    format!(
+        "best: {} run {} Np = {}, Nc = {}, J = {:.4} (J_MCA {:.4} + w_com·J_com, J_com {:.1}); \
+         {evals} evaluations, {hits} cache hits, {seconds:.1} s → {}",
+        b.algo.as_str(),
+        b.run,
+        b.np,
+        b.nc,
+        b.fitness,
+        b.j_mca,
+        b.j_com,
+        out.display()
+    )
+}
+
+/// The implausible samples of `problem`'s drive (`(name, count, samples)`), for
+/// [`crate::results::implausible_warning`].
+pub fn implausible(problem: &HorizonProblem) -> Vec<(String, usize, usize)> {
+    let s = problem.scenario();
+    let n = problem.config().plausible().implausible_samples(s);
+    vec![(s.name().to_string(), n, s.len())]
+}
+
+impl Study<'_> {
+    /// The files of a horizon tuning's state (`runs.csv`, `convergence.csv`, `best.json`) for
+    /// `ledger`, of `runs_requested` runs of `algo` after `wall_seconds` (`breakdown`: the best
+    /// pair's terms, the final report).
+    ///
+    /// # Errors
+    /// [`TuningError::Csv`], [`TuningError::Serialise`] (neither happens for these records).
+    pub fn tune_files(
+        &self,
+        (algo, runs_requested): (Algo, usize),
+        ledger: &HorizonLedger,
+        complete: bool,
+        breakdown: Option<&Breakdown>,
+        wall_seconds: f64,
+    ) -> Result<Files, TuningError> {
+        let runs = ledger.runs(true);
+        let csv = horizon_runs_csv(ledger.outcomes())?;
+        let convergence = horizon_convergence_csv(&runs);
+        let report = TuneReport::new(
+            self,
+            algo,
+            runs_requested,
+            ledger,
+            &runs,
+            complete,
+            breakdown,
+            wall_seconds,
+        );
+        Ok(vec![
+            ("runs.csv", csv),
+            ("convergence.csv", convergence),
+            ("best.json", pretty_json("best.json", &report)?),
+        ])
+    }
+
+    /// The files of a study's state (`runs.csv`, `convergence.csv`, `study.json`) for
+    /// `ledger` after `wall_seconds` (`table4`: empty until the end).
+    ///
+    /// # Errors
+    /// As [`Study::tune_files`].
+    pub fn study_files(
+        &self,
+        ledger: &HorizonLedger,
+        table4: &[ControllerRow],
+        complete: bool,
+        wall_seconds: f64,
+    ) -> Result<Files, TuningError> {
+        let runs = ledger.runs(false);
+        let tae = ledger.tae();
+        let failed: Vec<FailedRun> = ledger.failed().cloned().collect();
+        let all = ledger.runs(true);
+        let csv = horizon_runs_csv(ledger.outcomes())?;
+        let convergence = horizon_convergence_csv(&runs);
+        let report = self.report(
+            &runs,
+            tae.as_ref(),
+            &all,
+            &failed,
+            table4,
+            complete,
+            wall_seconds,
+        );
+        // In the report's field order (not through `report_json`).
+        let json = serde_json::to_string_pretty(&report).map_err(|e| TuningError::Serialise {
+            what: "study.json",
+            error: e.to_string(),
+        })?;
+        Ok(vec![
+            ("runs.csv", csv),
+            ("convergence.csv", convergence),
+            ("study.json", json.into_bytes()),
+        ])
+    }
+
+    /// The study's plan, said before its runs: the drive, the budget (`budget_note`: which
+    /// one, [`StudySettings::budget_note`]) and, when resuming, the `todo` of `jobs` runs still
+    /// to do.
+    pub fn plan_line(&self, budget_note: &str, todo: usize, jobs: usize) -> String {
+        let (s, scenario) = (self.settings, self.problem.scenario());
+        format!(
+            "study on `{}` ({} samples): {} runs × (GA + BOA), population {}, {} GA generations \
+             = {} candidates per run [{budget_note}]{}",
+            scenario.name(),
+            scenario.len(),
+            s.runs,
+            s.population,
+            s.iterations,
+            s.candidate_budget(),
+            if todo < jobs {
+                format!("; {todo} of {jobs} runs still to do")
+            } else {
+                String::new()
+            }
+        )
     }
 }

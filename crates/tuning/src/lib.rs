@@ -41,7 +41,10 @@
 //!   resumed experiment continues from (its `resume` record and recorded runs).
 //! * [`horizon_runs`], [`fidelity_runs`]: the seeded runs of the horizon tuning and the study,
 //!   and of the fidelity tuning, with their typed reports (`best.json`, `study.json`);
-//!   [`run_csv`]: their `runs.csv` and `convergence.csv`, and NSGA-II's `pareto.csv`.
+//!   [`run_csv`]: their `runs.csv` and `convergence.csv`, and NSGA-II's `pareto.csv`;
+//!   [`results`]: the output directory once opened (the earlier results removed at the first
+//!   write, the resumed ledger, the closing warnings); [`fidelity_setup`]: a fidelity tuning's
+//!   base and search space from its flags; [`fidelity_files`]: what it writes and prints.
 //! * [`TuningError`]: the crate's error enum; a failure of the cueing layer underneath is its
 //!   [`TuningError::Cueing`] variant.
 //!
@@ -66,7 +69,9 @@ pub mod cost;
 pub mod drive_set;
 pub mod error;
 pub mod fidelity;
+pub mod fidelity_files;
 pub mod fidelity_runs;
+pub mod fidelity_setup;
 pub mod horizon_runs;
 pub mod ledger;
 pub mod legs_caps;
@@ -75,6 +80,7 @@ pub mod omct_plan;
 pub mod omct_report;
 pub mod omct_six;
 pub mod progress;
+pub mod results;
 pub mod resume;
 pub mod run_csv;
 pub mod sixdof_comparison;

@@ -1,7 +1,9 @@
 //! What a tuning's progress display says: the totals of the finished runs ([`Tally`]) and the
 //! message and position of each event of the runs of a horizon tuning or study
 //! ([`Tally::iteration`], [`Tally::finished`], …) and of a fidelity tuning
-//! ([`fidelity_event`], [`fidelity_outcome`]). The caller draws them (a bar, plain lines).
+//! ([`fidelity_event`], [`fidelity_outcome`]), and the observers of the runs that keep those
+//! totals and send them to a [`ProgressView`] ([`HorizonProgress`], [`FidelityProgress`]). The
+//! caller draws them (a bar, plain lines).
 //!
 //! ```
 //! use mca_tuning::progress::{Tally, fmt_best};
@@ -12,8 +14,8 @@
 //! ```
 
 use crate::fidelity_runs::{FailedFidelityRun, FidelityRun};
-use crate::ledger::{FailedRun, Outcome, RunEvent};
-use crate::study::{Method, RunRecord};
+use crate::ledger::{FailedRun, Outcome, RunEvent, RunObserver};
+use crate::study::{Algo, Method, RunRecord, StudySettings};
 use mca_metaheuristics::IterationInfo;
 
 /// A fitness for a progress line: four decimals, `—` before any finite value.
@@ -196,5 +198,111 @@ pub fn fidelity_outcome(
             "warning: {name} run {} (seed {}) failed: {}; continuing with the other runs",
             f.run, f.seed, f.reason
         ),
+    }
+}
+
+/// Where the progress of a set of runs is drawn: a position among all their candidates, a
+/// message beside it, and lines above it.
+pub trait ProgressView {
+    /// Candidates done so far, of every run.
+    fn position(&mut self, position: u64);
+    /// The message beside the position.
+    fn message(&mut self, message: String);
+    /// A line printed above (a run ended).
+    fn line(&mut self, text: String);
+}
+
+/// The progress of the runs of a horizon tuning or a study (`runs` per algorithm, for the
+/// labels `GA 3/10`), with the [`Tally`] of the finished ones, on a [`ProgressView`].
+pub struct HorizonProgress<'a, V: ?Sized> {
+    view: &'a mut V,
+    runs: usize,
+    settings: &'a StudySettings,
+    tally: Tally,
+}
+
+impl<'a, V: ProgressView + ?Sized> HorizonProgress<'a, V> {
+    /// Nothing finished yet; `settings` gives the candidates each run plans.
+    pub fn new(view: &'a mut V, runs: usize, settings: &'a StudySettings) -> Self {
+        Self {
+            view,
+            runs,
+            settings,
+            tally: Tally::new(),
+        }
+    }
+
+    /// The totals of the runs finished so far.
+    pub fn tally(&self) -> &Tally {
+        &self.tally
+    }
+}
+
+impl<V: ProgressView + ?Sized> RunObserver<RunRecord, FailedRun> for HorizonProgress<'_, V> {
+    fn event(&mut self, (algo, run): (Algo, usize), event: RunEvent<'_>) {
+        let label = format!("{} {}/{}", algo.as_str().to_uppercase(), run + 1, self.runs);
+        match event {
+            RunEvent::Started => self.view.message(self.tally.started(&label)),
+            RunEvent::Iteration(info) => {
+                let (position, message) = self.tally.iteration(&label, info);
+                self.view.position(position);
+                self.view.message(message);
+            }
+            RunEvent::Generation(_) => {}
+        }
+    }
+
+    fn outcome(&mut self, outcome: &Outcome<RunRecord, FailedRun>) {
+        let text = match outcome {
+            Outcome::Done(rec) => self
+                .tally
+                .finished(rec, self.settings.planned_candidates(rec.algo)),
+            Outcome::Failed(f) => self
+                .tally
+                .failed(f, self.settings.planned_candidates(f.algo)),
+        };
+        self.view.position(self.tally.done);
+        self.view.line(text);
+    }
+}
+
+/// The progress of a fidelity tuning's `runs` runs of `method`, each planning `planned`
+/// candidates, on a [`ProgressView`] ([`fidelity_event`], [`fidelity_outcome`]).
+pub struct FidelityProgress<'a, V: ?Sized> {
+    view: &'a mut V,
+    method: Method,
+    runs: usize,
+    planned: u64,
+    /// Candidates planned by the runs that ended.
+    done: u64,
+}
+
+impl<'a, V: ProgressView + ?Sized> FidelityProgress<'a, V> {
+    /// Nothing finished yet.
+    pub fn new(view: &'a mut V, method: Method, runs: usize, planned: u64) -> Self {
+        Self {
+            view,
+            method,
+            runs,
+            planned,
+            done: 0,
+        }
+    }
+}
+
+impl<V: ProgressView + ?Sized> RunObserver<FidelityRun, FailedFidelityRun>
+    for FidelityProgress<'_, V>
+{
+    fn event(&mut self, run: usize, event: RunEvent<'_>) {
+        let (position, message) = fidelity_event(self.method, run, self.runs, event);
+        self.view.position(self.done + position);
+        self.view.message(message);
+    }
+
+    fn outcome(&mut self, outcome: &Outcome<FidelityRun, FailedFidelityRun>) {
+        let text = fidelity_outcome(self.method, outcome);
+        self.done += self.planned;
+        self.view.position(self.done);
+        self.view.line(text);
     }
 }
