@@ -12,11 +12,10 @@
 use crate::cost::Check;
 use crate::drives::{self, Drive};
 use crate::output::Input;
-use crate::tune::{Method, Progress, Results, TuneArgs, TuneTarget};
+use crate::tune::{Progress, Results, TuneArgs, TuneTarget};
 use crate::{cost, plots, tune};
-use anyhow::{Context, Result, bail};
+use anyhow::{Context, Result};
 use mca_cueing::{Channel, Scenario};
-use mca_metaheuristics::EvalCache;
 use mca_tuning::fidelity::space::check_targets;
 use mca_tuning::fidelity::{
     Candidate, ChannelParams, FidelityProblem, HorizonBounds, Param, target_params_on,
@@ -24,9 +23,6 @@ use mca_tuning::fidelity::{
 use mca_tuning::fidelity_files::Finale;
 use mca_tuning::fidelity_runs::{self, Baselines, Experiment, FidelityLedger as Ledger, planned};
 use mca_tuning::fidelity_setup as setup;
-use mca_tuning::progress::FidelityProgress;
-use mca_tuning::results;
-use std::sync::Arc;
 use std::time::Instant;
 
 /// Files written again at the end of a run set (removed at the first write when resuming).
@@ -77,7 +73,7 @@ fn finish(
     (args, experiment): (&TuneArgs, &Experiment<'_>),
     ledger: &Ledger,
     (base, scenarios): (&Candidate, &[Scenario]),
-    start: Instant,
+    wall: &dyn Fn() -> f64,
 ) -> Result<()> {
     let problem = experiment.problem;
     let end = experiment.finale(ledger, base, scenarios)?;
@@ -87,15 +83,9 @@ fn finish(
     if experiment.nsga() {
         write_front(results, args, experiment, &end)?;
     }
-    let wall = start.elapsed().as_secs_f64();
-    results.write_all(experiment.state_files(
-        ledger,
-        true,
-        wall,
-        Some(end.result(experiment)),
-    )?)?;
-    let wall = start.elapsed().as_secs_f64();
-    for line in end.summary(experiment, ledger, wall, &args.out) {
+    let result = Some(end.result(experiment));
+    results.write_all(experiment.state_files(ledger, true, wall(), result)?)?;
+    for line in end.summary(experiment, ledger, wall(), &args.out) {
         println!("{line}");
     }
     Ok(())
@@ -105,12 +95,7 @@ fn finish(
 pub fn run(args: TuneArgs, given: &[String]) -> Result<i32> {
     let (base, params) = set_up(&args, given)?;
     let settings = tune::study_settings(&args.budget, args.runs)?;
-    if args.algo == Method::Nsga2 && settings.population < 4 {
-        bail!(
-            "--pop {}: NSGA-II needs a population of at least 4",
-            settings.population
-        );
-    }
+    Experiment::check_population(args.algo, &settings)?;
     let interrupt = tune::interrupt_flag()?;
     let mut inputs: Vec<Input<'_>> = args.fitness.inputs();
     if let Some(p) = &args.washout_config {
@@ -137,16 +122,14 @@ pub fn run(args: TuneArgs, given: &[String]) -> Result<i32> {
     let key = fidelity_runs::resume_key(
         &args.tune, args.algo, &settings, &fs, args.span, &params, &base, &scenarios,
     )?;
-    let (mut results, state) = Results::open_raw(
+    let (mut results, mut ledger) = Results::open(
         &args.out,
         &inputs,
         &args.results,
-        "best.json",
-        &key,
+        ("best.json", &key),
         &REGENERATED,
+        fidelity_runs::ledger,
     )?;
-    let (mut ledger, line) = results::resumed(&args.out, state.as_ref(), fidelity_runs::ledger)?;
-    line.inspect(|l| eprintln!("{l}"));
     let todo = (0..args.runs).filter(|&r| !ledger.has(r)).count();
     let samples: Vec<usize> = scenarios.iter().map(Scenario::len).collect();
     let what = (args.tune.as_slice(), args.algo);
@@ -155,6 +138,7 @@ pub fn run(args: TuneArgs, given: &[String]) -> Result<i32> {
     results.create()?;
 
     let start = Instant::now();
+    let wall = || start.elapsed().as_secs_f64();
     // The washouts' points (cheap), judged on the tuned channel (the drives are projected on
     // it): the default (1, 1 + λ·above) and a tuned one.
     let channel = args.channel.unwrap_or(Channel::Longitudinal);
@@ -174,48 +158,22 @@ pub fn run(args: TuneArgs, given: &[String]) -> Result<i32> {
         baselines: &baselines,
         key: &key,
     };
-    let all_integer = params.iter().all(|p| p.integer);
-    let cache = all_integer.then(|| Arc::new(EvalCache::new()));
-    let per_run = planned(args.algo, &settings);
-    let mut progress = Progress::new(todo as u64 * per_run);
-    let complete = fidelity_runs::run_missing(
-        &problem,
-        args.algo,
-        args.runs,
-        &settings,
-        cache.as_ref(),
-        &baselines.reference(),
-        &interrupt,
-        &mut ledger,
-        &mut FidelityProgress::new(&mut progress, args.algo, args.runs, per_run),
-        &mut |l| {
-            let wall = start.elapsed().as_secs_f64();
-            results.write_all(experiment.state_files(l, false, wall, None)?)
-        },
-    )?;
+    let mut progress = Progress::new(todo as u64 * planned(args.algo, &settings));
+    let complete = experiment.run_missing(&interrupt, &mut ledger, &mut progress, &mut |l| {
+        results.write_all(experiment.state_files(l, false, wall(), None)?)
+    })?;
     progress.finish();
     if !complete {
-        return Err(tune::interrupted(
-            &ledger,
-            args.runs,
-            &args.out,
-            "best.json",
-        ));
+        let state = "best.json";
+        return Err(tune::interrupted(&ledger, args.runs, &args.out, state));
     }
-    finish(
-        &mut results,
-        (&args, &experiment),
-        &ledger,
-        (&base, &scenarios),
-        start,
-    )?;
+    let drives = (&base, scenarios.as_slice());
+    finish(&mut results, (&args, &experiment), &ledger, drives, &wall)?;
     // The exit status: implausible samples of the drives (said per drive), failed runs.
     let bad = tune::report_implausible(&base.implausible_samples(&scenarios));
     let which: Vec<String> = ledger.failed().map(|f| f.label()).collect();
-    Ok(crate::status::worst(
-        tune::report_failed_runs(&which, args.runs),
-        bad,
-    ))
+    let failed = tune::report_failed_runs(&which, args.runs);
+    Ok(crate::status::worst(failed, bad))
 }
 
 /// The training drives at the base's sample time.

@@ -8,19 +8,16 @@
 use crate::plots;
 use crate::status::{self, Safety};
 use crate::tune::{
-    BudgetArgs, FailedRun, FitnessArgs, Progress, ResultArgs, Results, check_cost, interrupt_flag,
-    interrupted, report_failed, study_settings,
+    BudgetArgs, FailedRun, FitnessArgs, HorizonSetUp, Progress, ResultArgs, Results, interrupted,
+    report_failed, study_settings,
 };
 use anyhow::Result;
 use clap::Args;
 use mca_metaheuristics::EvalCache;
-use mca_tuning::horizon_runs::{self, Study, study_jobs};
-use mca_tuning::progress::HorizonProgress;
-use mca_tuning::resume;
+use mca_tuning::horizon_runs::{Study, study_jobs};
 use mca_tuning::study::{
-    self, Algo, ControllerRow, FINAL_FILES, RunRecord, StudySettings, TunedRun, tuned_controllers,
+    self, ControllerRow, FINAL_FILES, RunRecord, StudySettings, TunedRun, tuned_controllers,
 };
-use mca_tuning::study_md::StudyMd;
 use mca_tuning::tuning::HorizonProblem;
 use std::path::PathBuf;
 use std::sync::Arc;
@@ -69,84 +66,54 @@ pub fn run(args: StudyArgs) -> Result<i32> {
     } else {
         study_settings(&args.budget, args.runs.unwrap_or(10))?
     };
-    let interrupt = interrupt_flag()?;
-    let inputs = args.fitness.inputs();
-    // Cheap checks of the output directory first (a bad --out is found before any work).
-    args.results.check(&args.out, &inputs)?;
-    let problem = args
-        .fitness
-        .problem(&interrupt, args.results.allow_expensive)?;
-    let key = resume::horizon_key("study", None, &settings, &problem)?;
-    let (mut results, mut ledger) = Results::open(
-        &args.out,
-        &inputs,
-        &args.results,
-        "study.json",
-        &key,
-        &FINAL_FILES,
-    )?;
+    let dirs = (&args.fitness, &args.results, args.out.as_path());
+    let state = ("study.json", &FINAL_FILES[..]);
+    let mut s = HorizonSetUp::new(dirs, ("study", None), &settings, state)?;
+    // Trial and error first (it is also a sanity check of the scenario).
+    let jobs = study_jobs(&s.problem, &settings);
+    let allow = args.results.allow_expensive;
+    let (todo, total) = s.check_cost(&settings, &jobs, 4, allow)?;
     let cache = Arc::new(EvalCache::new());
     let study = Study {
         settings: &settings,
-        problem: &problem,
+        problem: &s.problem,
         cache: &cache,
-        key: &key,
+        key: &s.key,
     };
     let start = Instant::now();
     let budget_note = settings.budget_note(args.quick);
-
-    // Trial and error first (it is also a sanity check of the scenario).
-    let jobs = study_jobs(&problem, &settings);
-    let todo: Vec<(Algo, usize)> = jobs.iter().copied().filter(|&j| !ledger.has(j)).collect();
-    let total = check_cost(&problem, &settings, &todo, 4, args.results.allow_expensive)?;
-    results.create()?;
-    eprintln!("{}", study.plan_line(budget_note, todo.len(), jobs.len()));
+    eprintln!("{}", study.plan_line(budget_note, todo, jobs.len()));
     let mut progress = Progress::new(total);
     let wall = || start.elapsed().as_secs_f64();
-    let complete = horizon_runs::run_missing(
-        &problem,
-        &jobs,
-        &settings,
-        &cache,
-        &interrupt,
-        &mut ledger,
-        &mut HorizonProgress::new(&mut progress, settings.runs, &settings),
+    let (results, ledger) = (&mut s.results, &mut s.ledger);
+    let complete = study.run_missing(
+        (&jobs, settings.runs),
+        &s.interrupt,
+        ledger,
+        &mut progress,
         &mut |l| results.write_all(study.study_files(l, &[], false, wall())?),
     )?;
     progress.finish();
-    let tuning_seconds = start.elapsed().as_secs_f64();
+    let tuning_seconds = wall();
     if !complete {
         if !ledger.outcomes().is_empty() {
-            results.write_all(study.study_files(&ledger, &[], false, wall())?)?;
+            results.write_all(study.study_files(ledger, &[], false, wall())?)?;
         }
-        return Err(interrupted(&ledger, jobs.len(), &args.out, "study.json"));
+        return Err(interrupted(ledger, jobs.len(), &args.out, "study.json"));
     }
 
     // Table IV and Figs. 4–7: the three controllers (and the washout baseline).
     eprintln!("tuning done in {tuning_seconds:.1} s; simulating the tuned controllers …");
     let runs = ledger.runs(false);
-    let (sims, washout_note) = tuned_controllers(&problem, &runs)?;
+    let (sims, washout_note) = tuned_controllers(&s.problem, &runs)?;
     let (table4, code) = table4(&sims);
-    results.write_all(study.study_files(&ledger, &table4, true, wall())?)?;
-    figures(&mut results, &problem, &runs, &sims)?;
-    let failed: Vec<FailedRun> = ledger.failed().cloned().collect();
-    let washout_note = format!("{washout_note}{}", study::figures_note(&runs));
-    let md = StudyMd {
-        s: &settings,
-        budget_note,
-        problem: &problem,
-        runs: &runs,
-        tae: ledger.tae().as_ref(),
-        failed: &failed,
-        table4: &table4,
-        washout_note: &washout_note,
-        cache: &cache,
-        wall: wall(),
-        tuning_wall: tuning_seconds,
-    }
-    .render();
+    results.write_all(study.study_files(ledger, &table4, true, wall())?)?;
+    figures(results, &s.problem, &runs, &sims)?;
+    let notes = (table4.as_slice(), washout_note.as_str());
+    let md = study.markdown(budget_note, ledger, notes, (wall(), tuning_seconds));
     results.write("study.md", md.as_bytes())?;
     println!("study written to {}/study.md", results.dir().display());
+    let failed: Vec<FailedRun> = ledger.failed().cloned().collect();
     Ok(status::worst(code, report_failed(&failed, jobs.len())))
 }
 

@@ -3,9 +3,8 @@
 //! With `--tune weights|predictor|horizons|washout` it tunes the controller for perceptual
 //! fidelity over several drives instead ([`crate::fidelity`]).
 //!
-//! The pieces shared with `mca study` (fitness options, problem construction, progress, the
-//! run loop that records failed runs and goes on, the result directory with `--force` and
-//! `--resume`, CSV writers) live here too.
+//! The pieces shared with `mca study` (the fitness, budget and result flags, the set-up, the
+//! progress bar, the result directory with `--force` and `--resume`) live here too.
 
 use crate::cost::Check;
 use crate::output::{self, Input, write_atomic};
@@ -16,17 +15,19 @@ use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
 use mca_cueing::{CueingConfig, Scenario, ValidatedConfig};
 use mca_metaheuristics::EvalCache;
+use mca_tuning::error::ResumeProblem;
 use mca_tuning::fidelity::space::check_paper_horizons;
+use mca_tuning::fidelity_setup as setup;
 use mca_tuning::horizon_runs::{self, Study};
-use mca_tuning::ledger::Entry;
-use mca_tuning::progress::{HorizonProgress, ProgressView};
-use mca_tuning::results::{self, ResultDir, State};
+use mca_tuning::ledger::{Entry, Ledger as LedgerOf};
+use mca_tuning::progress::ProgressView;
+use mca_tuning::results::{self, ResultDir};
 use mca_tuning::resume;
 pub use mca_tuning::resume::RESULT_FILES;
 use mca_tuning::study::{Algo, StudySettings};
 use mca_tuning::tuning::{
     CostModel, DEFAULT_W_COM, HorizonProblem, NC_MAX, NC_MIN, NP_MAX, NP_MIN, ThresholdRule,
-    TuningError, TuningSettings,
+    TuningSettings,
 };
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -121,42 +122,13 @@ impl FitnessArgs {
     /// The drives given, or the default: `builtin`, or `builtin-lap` for a channel of the 6-DoF
     /// controller.
     pub fn scenarios(&self, channel: Option<mca_cueing::Channel>) -> Vec<String> {
-        if self.scenario.is_empty() {
-            vec![
-                if channel.is_some() {
-                    "builtin-lap"
-                } else {
-                    "builtin"
-                }
-                .to_string(),
-            ]
-        } else {
-            self.scenario.clone()
-        }
-    }
-
-    /// The one scenario of the horizon tuning and the study (`builtin` or a CSV file).
-    pub fn single_scenario(&self) -> Result<&str> {
-        match self.scenario.as_slice() {
-            [] => Ok("builtin"),
-            [s] if !Path::new(s).is_dir() => Ok(s),
-            [s] => bail!(
-                "--scenario {s} is a directory: the paper's horizon tuning and the study take one                  scenario (a directory of training drives is for `mca tune --tune weights|\
-                 predictor|horizons|washout`)"
-            ),
-            _ => bail!(
-                "--scenario is given {} times: the paper's horizon tuning and the study take one                  scenario (several training drives are for `mca tune --tune weights|predictor|\
-                 horizons|washout`)",
-                self.scenario.len()
-            ),
-        }
+        setup::drive_specs(&self.scenario, channel)
     }
 
     /// The scenario (`allow_expensive`: see [`ReadArgs::load`]).
     pub fn load_scenario(&self, dt: f64, allow_expensive: bool) -> Result<Scenario> {
-        let s = self
-            .read
-            .load(self.single_scenario()?, dt, allow_expensive)?;
+        let spec = horizon_runs::single_scenario(&self.scenario)?;
+        let s = self.read.load(spec, dt, allow_expensive)?;
         Ok(match self.samples {
             Some(n) if n < 2 => bail!("--samples must be ≥ 2"),
             Some(n) => s.truncated(n)?,
@@ -185,13 +157,7 @@ impl FitnessArgs {
     ) -> Result<HorizonProblem> {
         let cfg = self.config()?;
         let scenario = self.load_scenario(cfg.dt(), allow_expensive)?;
-        let problem = HorizonProblem::new(&cfg, scenario, self.settings())
-            .map_err(|e| match e {
-                TuningError::InvalidSetting { .. } => {
-                    anyhow::anyhow!("{e} (the paper's search space is Np ∈ [{NP_MIN}, {NP_MAX}], Nc ∈ [{NC_MIN}, {NC_MAX}])")
-                }
-                e => anyhow::Error::new(e),
-            })?;
+        let problem = horizon_runs::problem(&cfg, scenario, self.settings())?;
         Ok(problem.with_interrupt(interrupt.clone()))
     }
 }
@@ -201,13 +167,7 @@ impl FitnessArgs {
 pub struct MaxBound(pub Option<f64>);
 
 fn parse_max(s: &str) -> std::result::Result<MaxBound, String> {
-    match s {
-        "none" | "off" => Ok(MaxBound(None)),
-        _ => s
-            .parse::<f64>()
-            .map_err(|e| format!("`{s}`: {e} (a number or `none`)"))
-            .map(|v| MaxBound(Some(v))),
-    }
+    horizon_runs::parse_max_bound(s).map(MaxBound)
 }
 
 /// Budget options shared by `tune` and `study`.
@@ -407,41 +367,26 @@ impl Drop for Progress {
     }
 }
 
-pub use mca_tuning::ledger::{FailedRun, HorizonLedger as Ledger};
+pub use mca_tuning::ledger::{FailedRun, HorizonLedger};
 
 /// A tune's or study's output directory: earlier results refused unless `--force` (removed at
 /// the first write) or `--resume` (continued).
 pub struct Results(ResultDir);
 
 impl Results {
-    /// Check `dir` before any work (it is created by [`Results::create`]). With `resume`, `state` (e.g. `best.json`) must hold a
-    /// `resume` record equal to `key`; its horizon runs are returned (an empty ledger without
-    /// `--resume`). `regenerated` are files written again at the end, removed at the first
-    /// write when resuming.
-    pub fn open(
+    /// Check `dir` before any work (it is created by [`Results::create`]). With `resume`,
+    /// `state` (e.g. `best.json`) must hold a `resume` record equal to `key`; its runs are
+    /// read by `read` ([`resume::horizon_ledger`], [`mca_tuning::fidelity_runs::ledger`]; an
+    /// empty ledger without `--resume`). `regenerated` are files written again at the end,
+    /// removed at the first write when resuming.
+    pub fn open<D: Entry, F: Entry<Key = D::Key>>(
         dir: &Path,
         inputs: &[Input<'_>],
         r: &ResultArgs,
-        state: &str,
-        key: &serde_json::Value,
+        (state, key): (&str, &serde_json::Value),
         regenerated: &[&str],
-    ) -> Result<(Self, Ledger)> {
-        let (results, state) = Self::open_raw(dir, inputs, r, state, key, regenerated)?;
-        let (ledger, line) = results::resumed(dir, state.as_ref(), resume::horizon_ledger)?;
-        line.inspect(|l| eprintln!("{l}"));
-        Ok((results, ledger))
-    }
-
-    /// As [`Results::open`], returning the resumed state file (its path and JSON, whose
-    /// `resume` record equals `key`) for the caller to read.
-    pub fn open_raw(
-        dir: &Path,
-        inputs: &[Input<'_>],
-        r: &ResultArgs,
-        state: &str,
-        key: &serde_json::Value,
-        regenerated: &[&str],
-    ) -> Result<(Self, Option<State>)> {
+        read: impl FnOnce(&str, &serde_json::Value) -> Result<LedgerOf<D, F>, ResumeProblem>,
+    ) -> Result<(Self, LedgerOf<D, F>)> {
         output::check_inputs_outside(dir, inputs)?;
         let old = output::existing(dir, &RESULT_FILES);
         let opening = resume::open(dir, old, (r.resume, r.force), state, key, regenerated)?;
@@ -449,7 +394,9 @@ impl Results {
         let (d, state) = opening
             .into_parts(dir)
             .map_err(|old| output::resumable_refusal(dir, &old))?;
-        Ok((Self(d), state))
+        let (ledger, line) = results::resumed(dir, state.as_ref(), read)?;
+        line.inspect(|l| eprintln!("{l}"));
+        Ok((Self(d), ledger))
     }
 
     /// Create the directory and check that it is writable (after the cost estimate passed,
@@ -488,26 +435,74 @@ pub fn study_settings(b: &BudgetArgs, runs: usize) -> Result<StudySettings> {
     Ok(StudySettings::from_budget(b.pop, b.iters, b.seed, runs)?)
 }
 
-/// Refuse a horizon tuning whose runs still to do (`todo`, and `with_outputs` runs with
-/// outputs) cost too much unless `allow`; the candidates they plan.
-pub(crate) fn check_cost(
-    p: &HorizonProblem,
-    settings: &StudySettings,
-    todo: &[(Algo, usize)],
-    with_outputs: usize,
-    allow: bool,
-) -> Result<u64> {
-    let samples = p.scenario().len();
-    cost::tuning(
-        p.config(),
-        p.settings(),
-        samples,
-        settings,
-        todo,
-        with_outputs,
-    )
-    .check(allow)?;
-    Ok(settings.planned_total(todo))
+/// What a horizon tuning and a study set up before their runs ([`HorizonSetUp::new`]).
+pub(crate) struct HorizonSetUp {
+    /// The Ctrl-C flag ([`interrupt_flag`]).
+    pub interrupt: Arc<AtomicBool>,
+    /// The problem.
+    pub problem: HorizonProblem,
+    /// Its `resume` record.
+    pub key: serde_json::Value,
+    /// The output directory.
+    pub results: Results,
+    /// The runs resumed (none without `--resume`).
+    pub ledger: HorizonLedger,
+}
+
+impl HorizonSetUp {
+    /// The set-up of `command` (`tune` of its `algo`, or `study`) with `settings`, its state
+    /// file `state` and the files `regenerated` at the end in `out`.
+    pub fn new(
+        (fitness, r, out): (&FitnessArgs, &ResultArgs, &Path),
+        (command, algo): (&str, Option<Algo>),
+        settings: &StudySettings,
+        (state, regenerated): (&str, &[&str]),
+    ) -> Result<Self> {
+        let interrupt = interrupt_flag()?;
+        let inputs = fitness.inputs();
+        // Cheap checks of the output directory first (a bad --out is found before any work).
+        r.check(out, &inputs)?;
+        let problem = fitness.problem(&interrupt, r.allow_expensive)?;
+        let key = resume::horizon_key(command, algo, settings, &problem)?;
+        let read = resume::horizon_ledger;
+        let (results, ledger) = Results::open(out, &inputs, r, (state, &key), regenerated, read)?;
+        Ok(Self {
+            interrupt,
+            problem,
+            key,
+            results,
+            ledger,
+        })
+    }
+
+    /// Refuse the `jobs` still to do (and `with_outputs` runs with outputs) if they cost too
+    /// much unless `allow`, then create the output directory; how many runs are still to do
+    /// and the candidates they plan.
+    pub fn check_cost(
+        &self,
+        settings: &StudySettings,
+        jobs: &[(Algo, usize)],
+        with_outputs: usize,
+        allow: bool,
+    ) -> Result<(usize, u64)> {
+        let todo: Vec<(Algo, usize)> = jobs
+            .iter()
+            .copied()
+            .filter(|&j| !self.ledger.has(j))
+            .collect();
+        let (p, samples) = (&self.problem, self.problem.scenario().len());
+        cost::tuning(
+            p.config(),
+            p.settings(),
+            samples,
+            settings,
+            &todo,
+            with_outputs,
+        )
+        .check(allow)?;
+        self.results.create()?;
+        Ok((todo.len(), settings.planned_total(&todo)))
+    }
 }
 
 /// `mca tune`.
@@ -521,57 +516,41 @@ pub fn run(args: TuneArgs, given: &[String]) -> Result<i32> {
     let is_given = |id: &str| given.iter().any(|g| g == id);
     let algo = check_paper_horizons(args.algo, &is_given)?;
     let settings = study_settings(&args.budget, args.runs)?;
-    let interrupt = interrupt_flag()?;
-    let inputs = args.fitness.inputs();
-    // Cheap checks of the output directory first (a bad --out is found before any work).
-    args.results.check(&args.out, &inputs)?;
-    let problem = args
-        .fitness
-        .problem(&interrupt, args.results.allow_expensive)?;
+    let dirs = (&args.fitness, &args.results, args.out.as_path());
+    let state = ("best.json", &[][..]);
+    let mut s = HorizonSetUp::new(dirs, ("tune", Some(algo)), &settings, state)?;
     let jobs: Vec<(Algo, usize)> = (0..args.runs).map(|r| (algo, r)).collect();
-    let key = resume::horizon_key("tune", Some(algo), &settings, &problem)?;
-    let (mut results, mut ledger) =
-        Results::open(&args.out, &inputs, &args.results, "best.json", &key, &[])?;
-    let todo: Vec<(Algo, usize)> = jobs.iter().copied().filter(|&j| !ledger.has(j)).collect();
-    let total = check_cost(&problem, &settings, &todo, 0, args.results.allow_expensive)?;
-    results.create()?;
+    let (_, total) = s.check_cost(&settings, &jobs, 0, args.results.allow_expensive)?;
     let cache = Arc::new(EvalCache::new());
     let mut progress = Progress::new(total);
     let start = Instant::now();
+    let wall = || start.elapsed().as_secs_f64();
     let study = Study {
         settings: &settings,
-        problem: &problem,
+        problem: &s.problem,
         cache: &cache,
-        key: &key,
+        key: &s.key,
     };
-    let what = (algo, args.runs);
-    let complete = horizon_runs::run_missing(
-        &problem,
-        &jobs,
-        &settings,
-        &cache,
-        &interrupt,
-        &mut ledger,
-        &mut HorizonProgress::new(&mut progress, args.runs, &settings),
-        &mut |l| {
-            let wall = start.elapsed().as_secs_f64();
-            results.write_all(study.tune_files(what, l, false, None, wall)?)
-        },
+    let (what, results, ledger) = ((algo, args.runs), &mut s.results, &mut s.ledger);
+    let complete = study.run_missing(
+        (&jobs, args.runs),
+        &s.interrupt,
+        ledger,
+        &mut progress,
+        &mut |l| results.write_all(study.tune_files(what, l, false, None, wall())?),
     )?;
     progress.finish();
     if !complete {
-        return Err(interrupted(&ledger, args.runs, &args.out, "best.json"));
+        return Err(interrupted(ledger, args.runs, &args.out, "best.json"));
     }
     let runs = ledger.runs(true);
-    let best = horizon_runs::best_of(&problem, &runs)?;
+    let best = horizon_runs::best_of(&s.problem, &runs)?;
     let breakdown = best.as_ref().and_then(|(_, b)| b.as_ref());
-    let wall = start.elapsed().as_secs_f64();
-    results.write_all(study.tune_files(what, &ledger, true, breakdown, wall)?)?;
+    results.write_all(study.tune_files(what, ledger, true, breakdown, wall())?)?;
     if let Some((b, _)) = best {
-        let secs = start.elapsed().as_secs_f64();
-        println!("{}", horizon_runs::best_line(b, &runs, secs, &args.out));
+        println!("{}", horizon_runs::best_line(b, &runs, wall(), &args.out));
     }
-    let bad = report_implausible(&horizon_runs::implausible(&problem));
+    let bad = report_implausible(&horizon_runs::implausible(&s.problem));
     let failed: Vec<FailedRun> = ledger.failed().cloned().collect();
     Ok(status::worst(report_failed(&failed, args.runs), bad))
 }

@@ -203,6 +203,24 @@ pub enum TuningError {
         #[source]
         source: std::io::Error,
     },
+    /// `--scenario` names a directory or is given several times for the paper's horizon
+    /// tuning or the study ([`crate::horizon_runs::single_scenario`]).
+    #[error("{0}")]
+    OneScenario(String),
+    /// A setting of the paper's horizon tuning out of range, with its search space
+    /// ([`crate::horizon_runs::problem`]).
+    #[error(
+        "{0} (the paper's search space is Np ∈ [{np_min}, {np_max}], Nc ∈ [{nc_min}, {nc_max}])",
+        np_min = crate::tuning::NP_MIN,
+        np_max = crate::tuning::NP_MAX,
+        nc_min = crate::tuning::NC_MIN,
+        nc_max = crate::tuning::NC_MAX
+    )]
+    SearchSpace(Box<TuningError>),
+    /// NSGA-II with a population below 4
+    /// ([`crate::fidelity_runs::Experiment::check_population`]).
+    #[error("--pop {0}: NSGA-II needs a population of at least 4")]
+    NsgaPopulation(usize),
     /// `--runs 0` ([`crate::study::StudySettings::from_budget`]).
     #[error("--runs must be at least 1")]
     NoRuns,

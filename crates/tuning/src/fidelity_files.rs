@@ -7,18 +7,67 @@
 use crate::TuningError;
 use crate::fidelity::{Candidate, FidelityProblem, Score, Target};
 use crate::fidelity_runs::{
-    Baselines, Experiment, FidelityLedger, FidelityResult, FrontPoint, ScoreReport, base_score,
+    self, Baselines, Experiment, FidelityLedger, FidelityResult, FrontPoint, ScoreReport,
+    base_score, planned,
 };
+use crate::progress::{FidelityProgress, ProgressView};
 use crate::results::{Files, pretty_json};
 use crate::run_csv::{fidelity_convergence_csv, fidelity_runs_csv, pareto_csv};
-use crate::study::Method;
+use crate::study::{Method, StudySettings};
 use mca_cueing::{Channel, Scenario};
+use mca_metaheuristics::EvalCache;
 use std::path::Path;
+use std::sync::Arc;
+use std::sync::atomic::AtomicBool;
 
 impl Experiment<'_> {
     /// Whether the runs are NSGA-II's (a front, not one best).
     pub fn nsga(&self) -> bool {
         self.method == Method::Nsga2
+    }
+
+    /// Run the runs that `ledger` holds no outcome of ([`fidelity_runs::run_missing`]; on a
+    /// memo cache shared by the runs when every searched variable is an integer), their
+    /// progress on `view` ([`FidelityProgress`]); after each, `on_run` gets the ledger.
+    /// Returns `false` if interrupted.
+    ///
+    /// # Errors
+    /// As [`fidelity_runs::run_missing`].
+    pub fn run_missing<E: From<TuningError>>(
+        &self,
+        interrupt: &AtomicBool,
+        ledger: &mut FidelityLedger,
+        view: &mut dyn ProgressView,
+        on_run: &mut dyn FnMut(&FidelityLedger) -> Result<(), E>,
+    ) -> Result<bool, E> {
+        let (method, runs, s) = (self.method, self.runs, self.settings);
+        let mut progress = FidelityProgress::new(view, method, runs, planned(method, s));
+        let reference = self.baselines.reference();
+        let all_integer = self.problem.params().iter().all(|p| p.integer);
+        let cache = all_integer.then(|| Arc::new(EvalCache::new()));
+        fidelity_runs::run_missing(
+            self.problem,
+            method,
+            runs,
+            s,
+            cache.as_ref(),
+            &reference,
+            interrupt,
+            ledger,
+            &mut progress,
+            on_run,
+        )
+    }
+
+    /// Refuse NSGA-II with a population below 4.
+    ///
+    /// # Errors
+    /// [`TuningError::NsgaPopulation`].
+    pub fn check_population(method: Method, s: &StudySettings) -> Result<(), TuningError> {
+        if method == Method::Nsga2 && s.population < 4 {
+            return Err(TuningError::NsgaPopulation(s.population));
+        }
+        Ok(())
     }
 
     /// The files of the state (`runs.csv`, `convergence.csv`, `best.json`) for `ledger` after

@@ -153,3 +153,17 @@ pub fn settings(
         error,
     })
 }
+
+/// The drive specs of a tuning: `specs` (`--scenario`), or without any the built-in drive —
+/// `builtin`, or the 6-DoF lap `builtin-lap` for a `channel` of the 6-DoF controller.
+pub fn drive_specs(specs: &[String], channel: Option<Channel>) -> Vec<String> {
+    if !specs.is_empty() {
+        return specs.to_vec();
+    }
+    let builtin = if channel.is_some() {
+        "builtin-lap"
+    } else {
+        "builtin"
+    };
+    vec![builtin.to_string()]
+}

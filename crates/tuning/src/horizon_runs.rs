@@ -12,13 +12,16 @@ use crate::TuningError;
 use crate::ledger::{
     FailedRun, HorizonLedger, Outcome, RunEvent, RunFailure, RunObserver, own_failure,
 };
+use crate::progress::{HorizonProgress, ProgressView};
 use crate::results::{Files, pretty_json};
 use crate::run_csv::{horizon_convergence_csv, horizon_runs_csv};
 use crate::study::{
-    Algo, ControllerRow, RankSum, RunRecord, StudySettings, best_run, mean_std, rank_sum,
-    run_algorithm,
+    Algo, ControllerRow, RankSum, RunRecord, StudySettings, best_run, figures_note, mean_std,
+    rank_sum, run_algorithm,
 };
+use crate::study_md::StudyMd;
 use crate::tuning::{Assessment, Breakdown, HorizonProblem, TRIAL_AND_ERROR, TuningSettings};
+use mca_cueing::{Scenario, ValidatedConfig};
 use mca_metaheuristics::{EvalCache, IterationInfo};
 use serde::Serialize;
 use std::path::Path;
@@ -307,7 +310,7 @@ pub struct Study<'a> {
     /// The problem.
     pub problem: &'a HorizonProblem,
     /// The shared cache.
-    pub cache: &'a EvalCache,
+    pub cache: &'a Arc<EvalCache>,
     /// The `resume` record.
     pub key: &'a serde_json::Value,
 }
@@ -476,6 +479,35 @@ impl Study<'_> {
         ])
     }
 
+    /// `study.md` of the completed study: `ledger`'s runs, Table IV `table4` with the
+    /// washout's note, the budget (`budget_note`), after `wall` seconds (`tuning_wall` of
+    /// them in the runs); the note of the figures not drawn added ([`figures_note`]).
+    pub fn markdown(
+        &self,
+        budget_note: &str,
+        ledger: &HorizonLedger,
+        (table4, washout_note): (&[ControllerRow], &str),
+        (wall, tuning_wall): (f64, f64),
+    ) -> String {
+        let runs = ledger.runs(false);
+        let failed: Vec<FailedRun> = ledger.failed().cloned().collect();
+        let washout_note = format!("{washout_note}{}", figures_note(&runs));
+        StudyMd {
+            s: self.settings,
+            budget_note,
+            problem: self.problem,
+            runs: &runs,
+            tae: ledger.tae().as_ref(),
+            failed: &failed,
+            table4,
+            washout_note: &washout_note,
+            cache: self.cache,
+            wall,
+            tuning_wall,
+        }
+        .render()
+    }
+
     /// The study's plan, said before its runs: the drive, the budget (`budget_note`: which
     /// one, [`StudySettings::budget_note`]) and, when resuming, the `todo` of `jobs` runs still
     /// to do.
@@ -495,6 +527,90 @@ impl Study<'_> {
             } else {
                 String::new()
             }
+        )
+    }
+}
+
+/// The one scenario of the horizon tuning and the study among the `--scenario` specs given
+/// (`builtin` if none).
+///
+/// # Errors
+/// [`TuningError::OneScenario`] for a directory or several specs (training drives are for
+/// the fidelity targets).
+pub fn single_scenario(specs: &[String]) -> Result<&str, TuningError> {
+    let refuse = |reason: String| Err(TuningError::OneScenario(reason));
+    match specs {
+        [] => Ok("builtin"),
+        [s] if !Path::new(s).is_dir() => Ok(s),
+        [s] => refuse(format!(
+            "--scenario {s} is a directory: the paper's horizon tuning and the study take one                  scenario (a directory of training drives is for `mca tune --tune weights|\
+                 predictor|horizons|washout`)"
+        )),
+        _ => refuse(format!(
+            "--scenario is given {} times: the paper's horizon tuning and the study take one                  scenario (several training drives are for `mca tune --tune weights|predictor|\
+                 horizons|washout`)",
+            specs.len()
+        )),
+    }
+}
+
+/// The problem of the horizon tuning and the study: `cfg` on `scenario` with `settings`
+/// ([`HorizonProblem::new`]).
+///
+/// # Errors
+/// As [`HorizonProblem::new`]; a setting out of range as [`TuningError::SearchSpace`] (which
+/// names the paper's search space).
+pub fn problem(
+    cfg: &ValidatedConfig,
+    scenario: Scenario,
+    settings: TuningSettings,
+) -> Result<HorizonProblem, TuningError> {
+    HorizonProblem::new(cfg, scenario, settings).map_err(|e| match e {
+        e @ TuningError::InvalidSetting { .. } => TuningError::SearchSpace(Box::new(e)),
+        e => e,
+    })
+}
+
+/// The optional bound `J_com ≤ Max` (`--j-com-max`): a number, or `none` (`off`) for no bound.
+///
+/// # Errors
+/// The text's problem, for the command line.
+pub fn parse_max_bound(s: &str) -> Result<Option<f64>, String> {
+    match s {
+        "none" | "off" => Ok(None),
+        _ => s
+            .parse::<f64>()
+            .map(Some)
+            .map_err(|e| format!("`{s}`: {e} (a number or `none`)")),
+    }
+}
+
+impl Study<'_> {
+    /// Run the `jobs` that `ledger` holds no outcome of ([`run_missing`]), their progress on
+    /// `view` (`runs` per algorithm, for the labels: [`HorizonProgress`]); after each,
+    /// `on_run` gets the ledger. Returns `false` if interrupted.
+    ///
+    /// # Errors
+    /// As [`run_missing`].
+    pub fn run_missing<E: From<TuningError>>(
+        &self,
+        (jobs, runs): (&[(Algo, usize)], usize),
+        interrupt: &AtomicBool,
+        ledger: &mut HorizonLedger,
+        view: &mut dyn ProgressView,
+        on_run: &mut dyn FnMut(&HorizonLedger) -> Result<(), E>,
+    ) -> Result<bool, E> {
+        let mut progress = HorizonProgress::new(view, runs, self.settings);
+        let (problem, settings, cache) = (self.problem, self.settings, self.cache);
+        run_missing(
+            problem,
+            jobs,
+            settings,
+            cache,
+            interrupt,
+            ledger,
+            &mut progress,
+            on_run,
         )
     }
 }
