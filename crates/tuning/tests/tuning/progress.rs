@@ -239,3 +239,116 @@ fn every_resume_problem_but_the_self_explaining_ones_says_what_to_do() {
     };
     assert_eq!(bad.hint(), "");
 }
+
+/// What a view of the progress was told, in order.
+#[derive(Debug, PartialEq)]
+enum Shown {
+    Position(u64),
+    Message(String),
+    Line(String),
+}
+
+/// A view that records what it is told.
+#[derive(Default)]
+struct View(Vec<Shown>);
+
+impl mca_tuning::progress::ProgressView for View {
+    fn position(&mut self, position: u64) {
+        self.0.push(Shown::Position(position));
+    }
+    fn message(&mut self, message: String) {
+        self.0.push(Shown::Message(message));
+    }
+    fn line(&mut self, text: String) {
+        self.0.push(Shown::Line(text));
+    }
+}
+
+/// The position counts the candidates each finished run planned and the running run's, and
+/// the messages carry the finished runs' totals into the next run.
+#[test]
+fn horizon_progress_positions_the_bar_over_all_runs() {
+    use mca_tuning::ledger::RunObserver;
+    use mca_tuning::progress::HorizonProgress;
+    let s = mca_tuning::study::StudySettings {
+        runs: 2,
+        population: 4,
+        iterations: 2,
+        base_seed: 1,
+    };
+    let planned = s.planned_candidates(Algo::Ga);
+    let mut recorded = View::default();
+    {
+        let mut p = HorizonProgress::new(&mut recorded, 2, &s);
+        p.event((Algo::Ga, 0), RunEvent::Started);
+        p.event((Algo::Ga, 0), RunEvent::Iteration(&info(1, 5, 1, 3.5)));
+        p.outcome(&Outcome::Done(record(Algo::Ga, 0, 3.0, 7, 2)));
+        p.event((Algo::Ga, 1), RunEvent::Started);
+        p.event((Algo::Ga, 1), RunEvent::Iteration(&info(1, 4, 0, 9.0)));
+        let f = FailedRun {
+            algo: Algo::Ga,
+            run: 1,
+            seed: 2,
+            evaluations: 4,
+            cache_hits: 0,
+            seconds: 0.0,
+            reason: "no feasible candidate".into(),
+        };
+        p.outcome(&Outcome::Failed(f));
+        assert_eq!(p.tally().done, 2 * planned);
+        assert_eq!((p.tally().evaluations, p.tally().hits), (11, 2));
+    }
+    let view = recorded.0;
+    assert_eq!(
+        view[0],
+        Shown::Message("| GA 1/2: initial population | 0 evals, 0 cache hits | best —".into())
+    );
+    assert_eq!(view[1], Shown::Position(6));
+    assert_eq!(view[3], Shown::Position(planned));
+    assert!(matches!(&view[4], Shown::Line(l) if l.starts_with("GA run 0: Np = 120")));
+    assert_eq!(
+        view[5],
+        Shown::Message("| GA 2/2: initial population | 7 evals, 2 cache hits | best 3.0000".into())
+    );
+    // The second run's candidates count from the first's plan.
+    assert_eq!(view[6], Shown::Position(planned + 4));
+    assert!(matches!(&view[7], Shown::Message(m) if m.ends_with("best 3.0000")));
+    assert_eq!(view[8], Shown::Position(2 * planned));
+    assert!(
+        matches!(&view[9], Shown::Line(l) if l.starts_with("warning: GA run 1 (seed 2) failed"))
+    );
+    assert_eq!(view.len(), 10);
+}
+
+#[test]
+fn fidelity_progress_counts_each_ended_run_as_planned() {
+    use mca_tuning::ledger::RunObserver;
+    use mca_tuning::progress::FidelityProgress;
+    let mut recorded = View::default();
+    {
+        let mut p = FidelityProgress::new(&mut recorded, Method::Ga, 2, 30);
+        p.event(0, RunEvent::Iteration(&info(1, 10, 2, 1.5)));
+        p.outcome(&Outcome::Failed(FailedFidelityRun {
+            algo: Method::Ga,
+            run: 0,
+            seed: 1,
+            evaluations: 12,
+            seconds: 0.0,
+            reason: "x".into(),
+        }));
+        p.event(1, RunEvent::Started);
+        p.event(1, RunEvent::Iteration(&info(1, 3, 0, 1.5)));
+    }
+    let view = recorded.0;
+    let positions: Vec<u64> = view
+        .iter()
+        .filter_map(|s| match s {
+            Shown::Position(p) => Some(*p),
+            _ => None,
+        })
+        .collect();
+    assert_eq!(positions, [12, 30, 30, 33]);
+    assert!(
+        matches!(&view[3], Shown::Line(l) if l.starts_with("warning: GA run 0 (seed 1) failed"))
+    );
+}
