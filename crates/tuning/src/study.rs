@@ -776,6 +776,40 @@ pub fn study_boa(population: usize) -> Boa {
         .schedule(BoaSchedule::Synchronous)
 }
 
+/// Table IV's rows of the tuned controllers' runs `sims`.
+pub fn table4(sims: &[TunedRun]) -> Vec<ControllerRow> {
+    sims.iter()
+        .map(|(l, h, s)| ControllerRow::from_metrics(l, *h, &s.metrics))
+        .collect()
+}
+
+/// The legend of a tuned controller's run in Figs. 5–7: the algorithm, how its horizons were
+/// found and the horizons (`MPC, GA best (Np=…, Nc=…)`), or its label (`washout`).
+pub fn legend((label, horizons, _): &TunedRun) -> String {
+    match horizons {
+        Some((np, nc)) => {
+            let how = match label.split(' ').next().unwrap_or(label) {
+                "TAE" => "trial and error",
+                "GA" => "GA best",
+                "BOA" => "BOA best",
+                other => other,
+            };
+            format!("MPC, {how} (Np={np}, Nc={nc})")
+        }
+        None => label.clone(),
+    }
+}
+
+/// The note of `study.md` when Figs. 2–3 (of the GA and BOA runs `runs`) are not drawn: `""`
+/// when they are.
+pub fn figures_note(runs: &[RunRecord]) -> &'static str {
+    if runs.is_empty() {
+        "Figs. 2–3 are not drawn: no GA or BOA run completed."
+    } else {
+        ""
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -847,39 +881,5 @@ mod tests {
         let (m, sd) = mean_std(&[2.0, 4.0, 4.0, 4.0, 5.0, 5.0, 7.0, 9.0]);
         assert!((m - 5.0).abs() < 1e-12);
         assert!((sd - (32.0f64 / 7.0).sqrt()).abs() < 1e-12);
-    }
-}
-
-/// Table IV's rows of the tuned controllers' runs `sims`.
-pub fn table4(sims: &[TunedRun]) -> Vec<ControllerRow> {
-    sims.iter()
-        .map(|(l, h, s)| ControllerRow::from_metrics(l, *h, &s.metrics))
-        .collect()
-}
-
-/// The legend of a tuned controller's run in Figs. 5–7: the algorithm, how its horizons were
-/// found and the horizons (`MPC, GA best (Np=…, Nc=…)`), or its label (`washout`).
-pub fn legend((label, horizons, _): &TunedRun) -> String {
-    match horizons {
-        Some((np, nc)) => {
-            let how = match label.split(' ').next().unwrap_or(label) {
-                "TAE" => "trial and error",
-                "GA" => "GA best",
-                "BOA" => "BOA best",
-                other => other,
-            };
-            format!("MPC, {how} (Np={np}, Nc={nc})")
-        }
-        None => label.clone(),
-    }
-}
-
-/// The note of `study.md` when Figs. 2–3 (of the GA and BOA runs `runs`) are not drawn: `""`
-/// when they are.
-pub fn figures_note(runs: &[RunRecord]) -> &'static str {
-    if runs.is_empty() {
-        "Figs. 2–3 are not drawn: no GA or BOA run completed."
-    } else {
-        ""
     }
 }

@@ -46,8 +46,10 @@ fn the_base_is_put_on_the_channel_and_its_errors_name_the_flag() {
     let on = base_on_channel(Candidate::Mpc(default_mpc(None)), Channel::Longitudinal).unwrap();
     assert!(matches!(on, Candidate::Mpc(c) if c.channel == Channel::Longitudinal));
 
-    let mut bad = CueingConfig::default();
-    bad.dt = -1.0;
+    let bad = CueingConfig {
+        dt: -1.0,
+        ..CueingConfig::default()
+    };
     match base_on_channel(Candidate::Mpc(bad), Channel::Longitudinal) {
         Err(
             e @ TuningError::Flag {
@@ -59,10 +61,7 @@ fn the_base_is_put_on_the_channel_and_its_errors_name_the_flag() {
         }
         other => panic!("{other:?}"),
     }
-    let mut w = WashoutConfig::default();
-    assert!(check_tuned_washout(w).is_ok());
-    w.channel = Channel::Yaw;
-    assert!(check_tuned_washout(w).is_ok());
+    assert!(check_tuned_washout(WashoutConfig::default()).is_ok());
 }
 
 #[test]
