@@ -15,8 +15,9 @@ use anyhow::Result;
 use clap::Args;
 use mca_metaheuristics::EvalCache;
 use mca_tuning::horizon_runs::{Study, study_jobs};
+use mca_tuning::horizon_tuning as horizon;
 use mca_tuning::study::{
-    self, ControllerRow, FINAL_FILES, RunRecord, StudySettings, TunedRun, tuned_controllers,
+    ControllerRow, FINAL_FILES, RunRecord, StudySettings, TunedRun, tuned_controllers,
 };
 use mca_tuning::tuning::HorizonProblem;
 use std::path::PathBuf;
@@ -56,7 +57,7 @@ fn table4(sims: &[TunedRun]) -> (Vec<ControllerRow>, i32) {
             Safety::of(&sim.metrics).report(&format!("study, {label}"), sim.trajectory.len());
         status::worst(code, safety)
     });
-    (study::table4(sims), code)
+    (horizon::table4(sims), code)
 }
 
 /// `mca study`.
@@ -137,7 +138,7 @@ fn figures(
     let trajs: Vec<plots::Run> = sims
         .iter()
         .map(|s| plots::Run {
-            label: study::legend(s),
+            label: horizon::legend(s),
             trajectory: &s.2.trajectory,
         })
         .collect();

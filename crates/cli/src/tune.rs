@@ -18,7 +18,8 @@ use mca_metaheuristics::EvalCache;
 use mca_tuning::error::ResumeProblem;
 use mca_tuning::fidelity::space::check_paper_horizons;
 use mca_tuning::fidelity_setup as setup;
-use mca_tuning::horizon_runs::{self, Study};
+use mca_tuning::horizon_runs::Study;
+use mca_tuning::horizon_tuning as horizon;
 use mca_tuning::ledger::{Entry, Ledger as LedgerOf};
 use mca_tuning::progress::ProgressView;
 use mca_tuning::results::{self, ResultDir};
@@ -127,7 +128,7 @@ impl FitnessArgs {
 
     /// The scenario (`allow_expensive`: see [`ReadArgs::load`]).
     pub fn load_scenario(&self, dt: f64, allow_expensive: bool) -> Result<Scenario> {
-        let spec = horizon_runs::single_scenario(&self.scenario)?;
+        let spec = horizon::single_scenario(&self.scenario)?;
         let s = self.read.load(spec, dt, allow_expensive)?;
         Ok(match self.samples {
             Some(n) if n < 2 => bail!("--samples must be ≥ 2"),
@@ -157,7 +158,7 @@ impl FitnessArgs {
     ) -> Result<HorizonProblem> {
         let cfg = self.config()?;
         let scenario = self.load_scenario(cfg.dt(), allow_expensive)?;
-        let problem = horizon_runs::problem(&cfg, scenario, self.settings())?;
+        let problem = horizon::problem(&cfg, scenario, self.settings())?;
         Ok(problem.with_interrupt(interrupt.clone()))
     }
 }
@@ -167,7 +168,7 @@ impl FitnessArgs {
 pub struct MaxBound(pub Option<f64>);
 
 fn parse_max(s: &str) -> std::result::Result<MaxBound, String> {
-    horizon_runs::parse_max_bound(s).map(MaxBound)
+    horizon::parse_max_bound(s).map(MaxBound)
 }
 
 /// Budget options shared by `tune` and `study`.
@@ -544,13 +545,13 @@ pub fn run(args: TuneArgs, given: &[String]) -> Result<i32> {
         return Err(interrupted(ledger, args.runs, &args.out, "best.json"));
     }
     let runs = ledger.runs(true);
-    let best = horizon_runs::best_of(&s.problem, &runs)?;
+    let best = horizon::best_of(&s.problem, &runs)?;
     let breakdown = best.as_ref().and_then(|(_, b)| b.as_ref());
     results.write_all(study.tune_files(what, ledger, true, breakdown, wall())?)?;
     if let Some((b, _)) = best {
-        println!("{}", horizon_runs::best_line(b, &runs, wall(), &args.out));
+        println!("{}", horizon::best_line(b, &runs, wall(), &args.out));
     }
-    let bad = report_implausible(&horizon_runs::implausible(&s.problem));
+    let bad = report_implausible(&horizon::implausible(&s.problem));
     let failed: Vec<FailedRun> = ledger.failed().cloned().collect();
     Ok(status::worst(report_failed(&failed, args.runs), bad))
 }

@@ -204,11 +204,11 @@ pub enum TuningError {
         source: std::io::Error,
     },
     /// `--scenario` names a directory or is given several times for the paper's horizon
-    /// tuning or the study ([`crate::horizon_runs::single_scenario`]).
+    /// tuning or the study ([`crate::horizon_tuning::single_scenario`]).
     #[error("{0}")]
     OneScenario(String),
     /// A setting of the paper's horizon tuning out of range, with its search space
-    /// ([`crate::horizon_runs::problem`]).
+    /// ([`crate::horizon_tuning::problem`]).
     #[error(
         "{0} (the paper's search space is Np ∈ [{np_min}, {np_max}], Nc ∈ [{nc_min}, {nc_max}])",
         np_min = crate::tuning::NP_MIN,

@@ -73,6 +73,7 @@ pub mod fidelity_files;
 pub mod fidelity_runs;
 pub mod fidelity_setup;
 pub mod horizon_runs;
+pub mod horizon_tuning;
 pub mod ledger;
 pub mod legs_caps;
 pub mod omct;

@@ -227,35 +227,6 @@ impl StudySettings {
         Ok(())
     }
 
-    /// The budget of `runs` runs per algorithm from the command's flags: population `pop`
-    /// and `iters` iterations (the paper's where not given), base seed `seed`; validated.
-    ///
-    /// # Errors
-    /// [`TuningError::NoRuns`] for zero runs, else as [`StudySettings::validate`].
-    pub fn from_budget(
-        pop: Option<usize>,
-        iters: Option<usize>,
-        seed: u64,
-        runs: usize,
-    ) -> Result<Self, TuningError> {
-        let p = Self::paper();
-        let s = Self {
-            runs,
-            population: pop.unwrap_or(p.population),
-            iterations: iters.unwrap_or(p.iterations),
-            base_seed: seed,
-        };
-        match s.validate() {
-            Err(TuningError::InvalidSetting { field: "runs", .. }) => Err(TuningError::NoRuns),
-            r => r.map(|()| s),
-        }
-    }
-
-    /// Candidates the runs `jobs` plan in all ([`StudySettings::planned_candidates`]).
-    pub fn planned_total(&self, jobs: &[(Algo, usize)]) -> u64 {
-        jobs.iter().map(|&(a, _)| self.planned_candidates(a)).sum()
-    }
-
     /// The GA's elite count, `ceil(0.05·pop)` (MATLAB's default).
     pub fn elites(&self) -> usize {
         (0.05 * self.population as f64).ceil() as usize
@@ -774,40 +745,6 @@ pub fn study_boa(population: usize) -> Boa {
         })
         .switch_probability(0.5)
         .schedule(BoaSchedule::Synchronous)
-}
-
-/// Table IV's rows of the tuned controllers' runs `sims`.
-pub fn table4(sims: &[TunedRun]) -> Vec<ControllerRow> {
-    sims.iter()
-        .map(|(l, h, s)| ControllerRow::from_metrics(l, *h, &s.metrics))
-        .collect()
-}
-
-/// The legend of a tuned controller's run in Figs. 5–7: the algorithm, how its horizons were
-/// found and the horizons (`MPC, GA best (Np=…, Nc=…)`), or its label (`washout`).
-pub fn legend((label, horizons, _): &TunedRun) -> String {
-    match horizons {
-        Some((np, nc)) => {
-            let how = match label.split(' ').next().unwrap_or(label) {
-                "TAE" => "trial and error",
-                "GA" => "GA best",
-                "BOA" => "BOA best",
-                other => other,
-            };
-            format!("MPC, {how} (Np={np}, Nc={nc})")
-        }
-        None => label.clone(),
-    }
-}
-
-/// The note of `study.md` when Figs. 2–3 (of the GA and BOA runs `runs`) are not drawn: `""`
-/// when they are.
-pub fn figures_note(runs: &[RunRecord]) -> &'static str {
-    if runs.is_empty() {
-        "Figs. 2–3 are not drawn: no GA or BOA run completed."
-    } else {
-        ""
-    }
 }
 
 #[cfg(test)]

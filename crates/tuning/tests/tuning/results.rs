@@ -1,13 +1,14 @@
 //! `mca_tuning::results`: the output directory once opened (earlier results removed at the
 //! first write, the resumed ledger, the closing warnings); the set-up of a horizon tuning
-//! (`horizon_runs::single_scenario`, `parse_max_bound`, `StudySettings::from_budget`) and its
+//! (`horizon_tuning::single_scenario`, `parse_max_bound`, `StudySettings::from_budget`) and its
 //! state files.
 
 use mca_cueing::{CueingConfig, Scenario};
 use mca_metaheuristics::EvalCache;
 use mca_tuning::TuningError;
 use mca_tuning::error::ResumeProblem;
-use mca_tuning::horizon_runs::{self, Study};
+use mca_tuning::horizon_runs::Study;
+use mca_tuning::horizon_tuning;
 use mca_tuning::ledger::{FailedRun, HorizonLedger, Outcome};
 use mca_tuning::results::{
     ResultDir, failed_runs_warning, implausible_warning, pretty_json, resumed,
@@ -262,24 +263,24 @@ fn the_budget_takes_the_papers_values_where_not_given_and_refuses_zero_runs() {
 
 #[test]
 fn the_horizon_tuning_takes_one_scenario_and_an_optional_bound() {
-    assert_eq!(horizon_runs::single_scenario(&[]).unwrap(), "builtin");
+    assert_eq!(horizon_tuning::single_scenario(&[]).unwrap(), "builtin");
     assert_eq!(
-        horizon_runs::single_scenario(&["drive.csv".into()]).unwrap(),
+        horizon_tuning::single_scenario(&["drive.csv".into()]).unwrap(),
         "drive.csv"
     );
     let dir = std::env::temp_dir().display().to_string();
-    let e = horizon_runs::single_scenario(std::slice::from_ref(&dir)).unwrap_err();
+    let e = horizon_tuning::single_scenario(std::slice::from_ref(&dir)).unwrap_err();
     assert!(matches!(&e, TuningError::OneScenario(m) if m.contains("is a directory")));
-    let e = horizon_runs::single_scenario(&["a.csv".into(), "b.csv".into()]).unwrap_err();
+    let e = horizon_tuning::single_scenario(&["a.csv".into(), "b.csv".into()]).unwrap_err();
     assert!(
         e.to_string().starts_with("--scenario is given 2 times"),
         "{e}"
     );
 
-    assert_eq!(horizon_runs::parse_max_bound("none"), Ok(None));
-    assert_eq!(horizon_runs::parse_max_bound("off"), Ok(None));
-    assert_eq!(horizon_runs::parse_max_bound("12.5"), Ok(Some(12.5)));
-    let e = horizon_runs::parse_max_bound("big").unwrap_err();
+    assert_eq!(horizon_tuning::parse_max_bound("none"), Ok(None));
+    assert_eq!(horizon_tuning::parse_max_bound("off"), Ok(None));
+    assert_eq!(horizon_tuning::parse_max_bound("12.5"), Ok(Some(12.5)));
+    let e = horizon_tuning::parse_max_bound("big").unwrap_err();
     assert!(
         e.starts_with("`big`: ") && e.ends_with("(a number or `none`)"),
         "{e}"
@@ -289,7 +290,7 @@ fn the_horizon_tuning_takes_one_scenario_and_an_optional_bound() {
 fn small_problem(settings: TuningSettings) -> Result<HorizonProblem, TuningError> {
     let cfg = CueingConfig::paper().validate().unwrap();
     let drive = Scenario::builtin(cfg.dt()).unwrap().truncated(300).unwrap();
-    horizon_runs::problem(&cfg, drive, settings)
+    horizon_tuning::problem(&cfg, drive, settings)
 }
 
 /// A setting out of range names the paper's search space; the state files of a tuning are its
