@@ -41,10 +41,7 @@
 //!   resumed experiment continues from (its `resume` record and recorded runs).
 //! * [`horizon_runs`], [`fidelity_runs`]: the seeded runs of the horizon tuning and the study,
 //!   and of the fidelity tuning, with their typed reports (`best.json`, `study.json`);
-//!   [`run_csv`]: their `runs.csv` and `convergence.csv`, and NSGA-II's `pareto.csv`;
-//!   [`results`]: the output directory once opened (the earlier results removed at the first
-//!   write, the resumed ledger, the closing warnings); [`fidelity_setup`]: a fidelity tuning's
-//!   base and search space from its flags; [`fidelity_files`]: what it writes and prints.
+//!   [`run_csv`]: their `runs.csv` and `convergence.csv`, and NSGA-II's `pareto.csv`.
 //! * [`TuningError`]: the crate's error enum; a failure of the cueing layer underneath is its
 //!   [`TuningError::Cueing`] variant.
 //!
