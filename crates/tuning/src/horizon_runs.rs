@@ -304,7 +304,7 @@ pub struct Study<'a> {
     /// The problem.
     pub problem: &'a HorizonProblem,
     /// The shared cache.
-    pub cache: &'a EvalCache,
+    pub cache: &'a Arc<EvalCache>,
     /// The `resume` record.
     pub key: &'a serde_json::Value,
 }
