@@ -233,12 +233,14 @@ pub fn single_scenario(specs: &[String]) -> Result<&str, TuningError> {
         [] => Ok("builtin"),
         [s] if !Path::new(s).is_dir() => Ok(s),
         [s] => refuse(format!(
-            "--scenario {s} is a directory: the paper's horizon tuning and the study take one                  scenario (a directory of training drives is for `mca tune --tune weights|\
-                 predictor|horizons|washout`)"
+            "--scenario {s} is a directory: the paper's horizon tuning and the study take one \
+             scenario (a directory of training drives is for `mca tune --tune \
+             weights|predictor|horizons|washout`)"
         )),
         _ => refuse(format!(
-            "--scenario is given {} times: the paper's horizon tuning and the study take one                  scenario (several training drives are for `mca tune --tune weights|predictor|\
-                 horizons|washout`)",
+            "--scenario is given {} times: the paper's horizon tuning and the study take one \
+             scenario (several training drives are for `mca tune --tune \
+             weights|predictor|horizons|washout`)",
             specs.len()
         )),
     }

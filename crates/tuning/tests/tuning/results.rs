@@ -276,6 +276,9 @@ fn the_horizon_tuning_takes_one_scenario_and_an_optional_bound() {
         e.to_string().starts_with("--scenario is given 2 times"),
         "{e}"
     );
+    // One space between words (the message is one line on the terminal).
+    assert!(!e.to_string().contains("  "), "{e}");
+    assert!(e.to_string().contains("take one scenario (several"), "{e}");
 
     assert_eq!(horizon_tuning::parse_max_bound("none"), Ok(None));
     assert_eq!(horizon_tuning::parse_max_bound("off"), Ok(None));
