@@ -11,15 +11,16 @@ use crate::platform::Platform;
 use crate::progress::Status;
 use crate::status::{self, Safety};
 use crate::{ReadArgs, cost};
-use anyhow::{Context, Result, bail};
+use anyhow::Result;
 use clap::Args;
-use mca_cueing::{Scenario, ValidatedConfig};
-use mca_tuning::comparison::{Cell, Entrant, Standings};
+use mca_cueing::ValidatedConfig;
+use mca_tuning::compare_run;
+use mca_tuning::comparison::{Entrant, Standings};
 use mca_tuning::contenders::{Contender as Row, compare_report, contenders};
 use mca_tuning::drive_set::{Drive, validation_indices};
 use mca_tuning::fidelity::Candidate;
 use std::collections::BTreeMap;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 /// The drives compared when no `--scenario` is given.
 pub const DEFAULT_SCENARIOS: [&str; 3] = ["builtin", "data/drives/train", "data/drives/validation"];
@@ -81,72 +82,33 @@ fn rows(a: &CompareArgs) -> Result<Vec<Row>> {
     )
 }
 
-/// `mca compare`.
-/// The platform `mca compare` runs ([`crate::platform::choose`]) over its drives (directories
-/// expanded).
-fn platform(a: &CompareArgs) -> Result<Platform> {
-    let channels: Vec<mca_cueing::Channel> = a.channels.iter().flatten().copied().collect();
-    let configs: Vec<&Path> = a.config.iter().map(PathBuf::as_path).collect();
-    let mut drives: Vec<String> = Vec::new();
-    for s in &a.scenario {
-        if s == "builtin-lap" {
-            drives.push(s.clone());
-            continue;
-        }
-        for d in drives::expand(std::slice::from_ref(s))? {
-            drives.push(
-                d.path
-                    .map_or_else(|| "builtin".to_string(), |p| p.display().to_string()),
-            );
-        }
-    }
-    let refs: Vec<&str> = drives.iter().map(String::as_str).collect();
-    crate::platform::choose(&channels, &configs, &refs)
-}
-
-/// The 6-DoF comparison of `mca compare`'s flags: one drive, one MPC configuration, one washout.
+/// The 6-DoF comparison of `mca compare`'s flags: one drive, one MPC configuration, one washout
+/// ([`compare_run::six_inputs`]).
 fn six_compare(a: CompareArgs) -> Result<crate::sixdof::SixCompare> {
-    let lap = ["builtin-lap".to_string()];
-    let given: &[String] = if a.scenario.is_empty() {
-        &lap
-    } else {
-        &a.scenario
-    };
-    let [scenario] = given else {
-        bail!(
-            "the 6-DoF comparison runs one drive (--scenario builtin-lap|builtin|FILE), got {}",
-            given.join(", ")
-        );
-    };
-    if Path::new(scenario).is_dir() {
-        bail!("the 6-DoF comparison runs one drive: --scenario {scenario} is a directory");
-    }
-    if a.config.len() > 1 || a.washout_config.len() > 1 {
-        bail!(
-            "the 6-DoF comparison compares one MPC configuration with one washout: give at most \
-             one --config and one --washout-config"
-        );
-    }
+    let (scenario, config, washout_config) =
+        compare_run::six_inputs(&a.scenario, &a.config, &a.washout_config)?;
     Ok(crate::sixdof::SixCompare {
         scenario: crate::sixdof::SixDrive {
-            scenario: scenario.clone(),
+            scenario,
             samples: a.samples,
             read: a.read,
         },
         config: crate::sixdof::SixConfigSource {
-            config: a.config.into_iter().next(),
+            config,
             np: None,
             nc: None,
         },
-        washout_config: a.washout_config.into_iter().next(),
+        washout_config,
         allow_expensive: a.allow_expensive,
         force: a.force,
         out: a.out,
     })
 }
 
+/// `mca compare`.
 pub fn run(a: CompareArgs) -> Result<i32> {
-    if platform(&a)? == Platform::SixDof {
+    let channels: Vec<mca_cueing::Channel> = a.channels.iter().flatten().copied().collect();
+    if compare_run::platform(&channels, &a.config, &a.scenario)? == Platform::SixDof {
         return crate::sixdof::run_compare(six_compare(a)?);
     }
     output::install_interrupt(output::OnInterrupt::Exit)?;
@@ -188,7 +150,17 @@ pub fn run(a: CompareArgs) -> Result<i32> {
     cost::compare(&mpcs, washouts, &samples).check(a.allow_expensive)?;
     let mut st = output::prepare(&a.out, &FILES, &inputs, a.force)?;
 
-    let (cells, code) = run_all(&rows, &by_dt, drives0.len())?;
+    let status = Status::new("compare: starting");
+    let ticker = status.ticker();
+    let mut code = status::OK;
+    let cells = compare_run::run_all(
+        &rows,
+        &by_dt,
+        drives0.len(),
+        &mut |s| status.set(s),
+        &mut |who, m, n| code = status::worst(code, Safety::of(m).report(who, n)),
+    )?;
+    drop(ticker);
 
     // Summary: wins among the causal rows; MPC against washout, pairwise.
     let entrants: Vec<Entrant<'_>> = rows.iter().map(Row::entrant).collect();
@@ -204,7 +176,11 @@ pub fn run(a: CompareArgs) -> Result<i32> {
     )?;
     st.commit()?;
     let nv = report.validation_drives();
-    print_summary(&a.out, rows.len(), drives0.len(), nv, &standings);
+    let of = (drives0.len(), nv);
+    print!(
+        "{}",
+        compare_run::summary(&a.out, rows.len(), of, &standings)
+    );
     Ok(code)
 }
 
@@ -240,66 +216,4 @@ fn load_drives(
         }
     }
     Ok(by_dt)
-}
-
-/// Run every row on every drive (each at its own `dt`): `cells[drive][row]`, and the worst
-/// exit status of the runs (each said on stderr).
-fn run_all(
-    rows: &[Row],
-    by_dt: &BTreeMap<u64, Vec<Drive>>,
-    drives: usize,
-) -> Result<(Vec<Vec<Cell>>, i32)> {
-    let status = Status::new("compare: starting");
-    let ticker = status.ticker();
-    let total = rows.len() * drives;
-    let mut code = status::OK;
-    let mut cells: Vec<Vec<Cell>> = Vec::with_capacity(drives);
-    let mut k = 0;
-    for di in 0..drives {
-        let mut line = Vec::with_capacity(rows.len());
-        for r in rows {
-            k += 1;
-            let drive: &Scenario = &by_dt[&r.dt().to_bits()][di].scenario;
-            status.set(format!(
-                "compare: run {k}/{total}: {} on {} ({} samples)",
-                r.label,
-                drive.name(),
-                drive.len()
-            ));
-            let m = r
-                .candidate
-                .run(drive)
-                .with_context(|| format!("{} on drive {}", r.label, drive.name()))?;
-            let who = format!("compare: {} on {}", r.label, drive.name());
-            code = status::worst(code, Safety::of(&m).report(&who, drive.len()));
-            line.push(Cell::of(&r.label, m));
-        }
-        cells.push(line);
-    }
-    drop(ticker);
-    Ok((cells, code))
-}
-
-/// The summary on stdout: the wins on the validation drives, or (none among them) on all.
-fn print_summary(out: &Path, algorithms: usize, drives: usize, nv: usize, standings: &Standings) {
-    println!(
-        "compared {algorithms} algorithms on {drives} drives ({nv} validation) → {}",
-        out.join("compare.md").display()
-    );
-    let (n, which) = if nv > 0 {
-        (nv, "validation drives")
-    } else {
-        (drives, "drives (none is a validation drive)")
-    };
-    for w in &standings.wins {
-        let (f, r) = if nv > 0 {
-            (w.validation_rmse_f, w.validation_rmse_w)
-        } else {
-            (w.all_rmse_f, w.all_rmse_w)
-        };
-        println!(
-            "  {:<36} lowest f̂ RMSE on {f}/{n} {which}, lowest ω̂ RMSE on {r}/{n}",
-            w.row
-        );
-    }
 }

@@ -7,16 +7,13 @@ use crate::output::Input;
 use anyhow::{Context, Result, bail};
 use mca_cueing::scenario::ReadOptions;
 use mca_cueing::{Channel, MotionScenario};
+use mca_tuning::drive_set;
 pub use mca_tuning::drive_set::{Drive, DriveSpec, Split};
-use mca_tuning::{TuningError, drive_set};
 use std::path::Path;
 
-/// Expand `--scenario` values ([`mca_tuning::drive_set::expand`]), an error naming the flag.
+/// Expand `--scenario` values ([`drive_set::expand_scenarios`]), an error naming the flag.
 pub fn expand(specs: &[String]) -> Result<Vec<DriveSpec>> {
-    drive_set::expand(specs).map_err(|e| match e {
-        TuningError::DriveSet { spec, reason } => anyhow::anyhow!("--scenario {spec}: {reason}"),
-        e => e.into(),
-    })
+    Ok(drive_set::expand_scenarios(specs)?)
 }
 
 /// The inputs among `specs` (for the output-directory check): the files and the directories

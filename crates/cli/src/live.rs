@@ -9,27 +9,22 @@
 //! algorithm with the longitudinal channel alone.
 
 use crate::status::{self, Safety};
-use crate::{AlgorithmArg, ControllerArgs, ReadArgs, build_config, cost};
+use crate::{AlgorithmArg, ControllerArgs, ReadArgs, cost};
 use anyhow::{Context, Result, bail};
 use clap::Args;
+use mca_cueing::MotionScenario;
 use mca_cueing::lap::LAP_DURATION;
 use mca_cueing::scenario::ReadOptions;
-use mca_cueing::sixdof::{SixDofConfig, ValidatedSixDof};
-use mca_cueing::{Channel, MotionScenario, WashoutConfig};
-use mca_live::bench_rig::{Platform, game_drive, spawn_game};
-use mca_live::replay::{SendOptions, send_scenario};
-use mca_live::report::{self, Bench, LoopbackNote, Severity, bench_json, notice_line, status_line};
-use mca_live::rt::{Event, Report, SenderFilter, SpinClock, run};
+use mca_live::report::{Finding, Severity};
+use mca_live::rt::{Report, SenderFilter};
 use mca_live::safety::{ReturnLimits, SafetySettings};
-use mca_live::serial::check_capacity;
-use mca_live::setup::{self, Built, Chosen, DEFAULT_BAUD, Destination, Overrides};
-use mca_live::source::{UdpSource, decoder_for, encoder_for};
-use mca_live::{ChannelSet, Core, CoreSettings, LoopMode, OutputKind, Sampling};
-use std::net::{SocketAddr, UdpSocket};
+use mca_live::session::{self, BenchSpec, Ended, LiveSpec, LoopSettings, SendSpec};
+use mca_live::setup::{Built, ControllerSpec, DEFAULT_BAUD, Destination, Overrides};
+use mca_live::{ChannelSet, LoopMode, OutputKind, Sampling};
+use std::net::SocketAddr;
 use std::path::PathBuf;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
-use std::time::Duration;
 
 /// Options of the controller and its safety shared by `live` and `bench-live`.
 #[derive(Args, Debug, Clone)]
@@ -205,101 +200,41 @@ pub struct BenchLiveArgs {
     json: bool,
 }
 
-fn safety_of(a: &LoopArgs) -> SafetySettings {
-    SafetySettings {
-        timeout: a.timeout,
-        ramp: a.ramp,
-        ret: ReturnLimits {
-            rate: a.return_rate,
-            accel: a.return_accel,
-            ..ReturnLimits::default()
+/// The loop's options of the common flags.
+fn settings_of(a: &LoopArgs) -> LoopSettings {
+    let ret = ReturnLimits {
+        rate: a.return_rate,
+        accel: a.return_accel,
+        ..ReturnLimits::default()
+    };
+    LoopSettings {
+        safety: SafetySettings {
+            timeout: a.timeout,
+            ramp: a.ramp,
+            ret,
         },
+        spin_us: a.spin_us,
+        late_ms: a.late_ms,
+        status_interval: a.status_interval,
+        rt_priority: a.rt_priority,
     }
 }
 
-/// The 6-DoF configuration of `six` (or the default) with the common options' horizons,
-/// solver and reference on every channel, validated.
-fn six_config(a: &LoopArgs, six: Option<SixDofConfig>) -> Result<ValidatedSixDof> {
-    let what = a
-        .controller
-        .config
-        .as_ref()
-        .map_or("the default 6-DoF configuration".to_string(), |p| {
-            format!("--config {}", p.display())
-        });
-    let overrides = Overrides {
-        np: a.np,
-        nc: a.nc,
-        solver: a.controller.solver,
-        reference: a.controller.reference,
-    };
-    let mut cfg = six.unwrap_or_default();
-    for c in Channel::ALL {
-        let ch = cfg.get(c);
-        crate::check_horizon_flags(
-            a.np,
-            a.nc,
-            (ch.np, ch.nc),
-            &format!("the {c} channel of {what}"),
-        )?;
-        overrides.apply(cfg.get_mut(c), c, &mut |n| eprintln!("{n}"));
-    }
-    cfg.validate().with_context(|| what.clone())
-}
-
-/// The controller of the common options: the 6-DoF one, or the longitudinal channel alone (a
-/// longitudinal `--config` or `--channels longitudinal`).
+/// The controller of the common options ([`ControllerSpec::build`]; its notes on stderr).
 fn controller(a: &LoopArgs) -> Result<Built> {
-    if a.washout_config.is_some() && a.algorithm != AlgorithmArg::Washout {
-        bail!("--washout-config is only used with --algorithm washout");
-    }
-    let config = a.controller.config.as_deref();
-    let chosen = setup::choose(config, a.channels, &mut |n| eprintln!("{n}"))?;
-    // The washout of --algorithm washout (`None`: the MPC), read once the configuration is.
-    let washout = || -> Result<Option<WashoutConfig>> {
-        Ok(match (a.algorithm, &a.washout_config) {
-            (AlgorithmArg::Mpc, _) => None,
-            (AlgorithmArg::Washout, Some(p)) => Some(WashoutConfig::from_toml_path(p)?),
-            (AlgorithmArg::Washout, None) => Some(WashoutConfig::default()),
-        })
+    let spec = ControllerSpec {
+        config: a.controller.config.as_deref(),
+        channels: a.channels,
+        overrides: Overrides {
+            np: a.np,
+            nc: a.nc,
+            solver: a.controller.solver,
+            reference: a.controller.reference,
+        },
+        algorithm: a.algorithm,
+        washout_config: a.washout_config.as_deref(),
     };
-    Ok(match chosen {
-        Chosen::Six(six) => {
-            let cfg = six_config(a, six.map(|c| *c))?;
-            Built::six(&cfg, washout()?.as_ref())?
-        }
-        Chosen::Longitudinal => {
-            let cfg = build_config(&a.controller, a.np, a.nc)?;
-            Built::longitudinal(&cfg, washout()?.as_ref())?
-        }
-    })
-}
-
-/// Give the calling thread the real-time priority `prio` (SCHED_FIFO) with `chrt -f -p`, which
-/// applies to a thread id on Linux; says on stderr whether it worked. Done before the loop.
-fn set_rt_priority(prio: Option<u8>) {
-    let Some(prio) = prio else { return };
-    let tid = std::fs::read_link("/proc/thread-self")
-        .ok()
-        .and_then(|p| p.file_name().map(|n| n.to_string_lossy().into_owned()));
-    let Some(tid) = tid else {
-        eprintln!("warning: --rt-priority: no /proc/thread-self (Linux only); running without it");
-        return;
-    };
-    let ok = std::process::Command::new("chrt")
-        .args(["-f", "-p", &prio.to_string(), &tid])
-        .stdout(std::process::Stdio::null())
-        .stderr(std::process::Stdio::null())
-        .status()
-        .is_ok_and(|s| s.success());
-    if ok {
-        eprintln!("live: loop thread {tid} runs with SCHED_FIFO priority {prio}");
-    } else {
-        eprintln!(
-            "warning: --rt-priority: `chrt -f -p {prio} {tid}` failed (needs root or \
-             CAP_SYS_NICE, and util-linux's chrt); running without it"
-        );
-    }
+    Ok(spec.build(&mut |n| eprintln!("{n}"))?)
 }
 
 /// The Ctrl-C handler of the live commands: the first sets `flag` (the loop returns to neutral
@@ -318,22 +253,19 @@ fn install_stop(what: &'static str) -> Result<Arc<AtomicBool>> {
     Ok(flag)
 }
 
-fn safety_counts(r: &Report) -> Safety {
-    let c = &r.counters;
-    Safety {
+/// The exit status of a run that ended: the safety counters and `findings` said on stderr
+/// (a finding's weight: a fallback 4, an error 1).
+fn ended_status(who: &str, rep: &Report, findings: &[Finding]) -> i32 {
+    let c = &rep.counters;
+    let safety = Safety {
         workspace: c.workspace as usize,
         legs: c.legs as usize,
         infeasible: c.infeasible as usize,
         envelope: c.envelope as usize,
         implausible: c.implausible as usize,
-    }
-}
-
-/// Warnings for what the loop survived on stderr; the status they imply (controller errors: 4,
-/// the platform went home; a recording that could not be written: 1).
-fn loop_problems(r: &Report, who: &str) -> i32 {
-    let mut code = status::OK;
-    for f in report::loop_findings(r, who) {
+    };
+    let mut code = safety.report(who, c.steps as usize);
+    for f in findings {
         let weight = match f.severity {
             Severity::Warning => status::OK,
             Severity::Fallback => status::FALLBACK,
@@ -349,124 +281,48 @@ fn loop_problems(r: &Report, who: &str) -> i32 {
     code
 }
 
-/// The end-of-run summary on stdout.
-fn summary(r: &Report, fixed_rate: bool) {
-    for line in report::summary(r, fixed_rate) {
+/// The lines of a run that ended on stdout.
+fn print_ended(e: &Ended) {
+    for line in &e.stdout {
         println!("{line}");
     }
 }
 
 pub fn run_live(a: LiveArgs) -> Result<i32> {
-    const WHO: &str = "live";
     let stop = install_stop("returning the platform to neutral, then exiting")?;
     let built = controller(&a.common)?;
-    let decoder = decoder_for(&a.input)?;
-    let format = setup::output_format(a.output, a.template.as_deref(), &a.range, built.scale)?;
-    let settings = CoreSettings {
-        safety: safety_of(&a.common),
+    let spec = LiveSpec {
+        listen: a.listen,
+        from: a.from,
+        input: &a.input,
+        to: &a.to,
+        output: a.output,
+        template: a.template.as_deref(),
+        range: &a.range,
+        mode: a.mode,
         sampling: a.sampling,
-        geometry: built.geometry.clone(),
+        record: a.record.as_deref(),
+        force: a.force,
+        duration: a.duration,
+        once: a.once,
+        settings: settings_of(&a.common),
     };
-    let mode = a.mode;
-    if mode == LoopMode::LockStep && a.sampling == Sampling::Interpolate {
-        bail!("--sampling interpolate needs --mode fixed-rate (lock-step steps on each packet)");
-    }
-    let c = &a.common;
-    let opts = setup::run_options(mode, a.duration, a.once, c.status_interval, c.late_ms)?;
-    let (dt, channels) = (built.dt, built.channels.describe());
-    let mut core = Core::with_controller(built.controller, decoder, settings)?;
-    if let Some(f) = a.from {
-        core.set_sender(f);
-    }
-    let mut source = UdpSource::bind(a.listen)?;
-    let listen = source.local_addr()?;
-    let mut sink = a.to.open(format, dt)?;
-    let mut recorder = open_recorder(&a, &core, listen, built.channels, dt)?;
-    eprintln!(
-        "live: listening on {listen} ({}), sending {} to {}; {} ({channels}) at {} Hz ({}); \
-         loss timeout {} s, ramp {} s; Ctrl-C returns to neutral and exits",
-        a.input,
-        a.output.as_str(),
-        a.to,
-        core.controller_name(),
-        1.0 / dt,
-        match mode {
-            LoopMode::FixedRate => "fixed rate",
-            LoopMode::LockStep => "lock-step",
-        },
-        a.common.timeout,
-        a.common.ramp
-    );
-    set_rt_priority(a.common.rt_priority);
-    let mut clock = SpinClock::new(Duration::from_micros(a.common.spin_us));
-    let mut loopback = LoopbackNote::new(listen);
-    let rep = run(
-        &mut core,
-        &mut source,
-        sink.as_mut(),
-        &mut clock,
-        recorder.as_mut(),
-        &opts,
-        &stop,
-        &mut |e| match e {
-            Event::Status(r) => {
-                eprintln!("{}", status_line(r));
-                if let Some(note) = loopback.check(r) {
-                    eprintln!("{note}");
-                }
-            }
-            Event::Notice(n) => eprintln!("{}", notice_line(WHO, &n)),
-        },
-    )?;
-    summary(&rep, mode == LoopMode::FixedRate);
-    if let Some(r) = &recorder {
-        println!("recorded {} rows to {}", r.rows(), r.path().display());
-    }
-    Ok(live_status(&a, &core, &rep, stop.load(Ordering::SeqCst)))
-}
-
-/// The `--record` file of `mca live` ([`report::open_recorder`]).
-fn open_recorder(
-    a: &LiveArgs,
-    core: &Core,
-    listen: SocketAddr,
-    channels: ChannelSet,
-    dt: f64,
-) -> Result<Option<mca_live::record::Recorder>> {
-    let Some(p) = &a.record else {
-        return Ok(None);
-    };
-    let name = core.controller_name();
-    let r = report::open_recorder(p, a.force, &a.input, listen, name, channels, dt)?;
-    Ok(Some(r))
-}
-
-/// The exit status of a live run (missed deadlines and a misconfigured input said on stderr);
-/// an interrupted clean run exits with the interrupt's status.
-fn live_status(a: &LiveArgs, core: &Core, rep: &Report, stopped: bool) -> i32 {
+    let e = session::live(&spec, built, &stop, &mut |l| eprintln!("{l}"))?;
+    print_ended(&e);
+    let rep = &e.report;
     if rep.missed > 0 {
         eprintln!(
             "warning: live: {} missed deadlines (steps whose command left after the next tick)",
             rep.missed
         );
     }
-    let mut code = status::worst(
-        safety_counts(rep).report("live", rep.counters.steps as usize),
-        loop_problems(rep, "live"),
-    );
-    if let Some(fix) = core.stopped_misconfigured() {
-        eprintln!(
-            "error: live: stopped: the packets do not match --input {}: {fix} (exit status {})",
-            a.input,
-            status::ERROR
-        );
-        code = status::worst(code, status::ERROR);
-    }
-    if code == status::OK && stopped {
+    // An interrupted clean run exits with the interrupt's status.
+    let code = ended_status("live", rep, &e.findings);
+    Ok(if code == status::OK && stop.load(Ordering::SeqCst) {
         crate::output::INTERRUPTED
     } else {
         code
-    }
+    })
 }
 
 /// `builtin` (the longitudinal drive, the other axes at rest), `builtin-lap` (the 6-DoF lap)
@@ -515,59 +371,20 @@ fn load_motion(read: &ReadArgs, spec: &str, dt: f64) -> Result<MotionScenario> {
 
 pub fn run_send(a: SendArgs) -> Result<i32> {
     let stop = install_stop("stopping the sender")?;
-    if !(a.rate.is_finite() && a.rate >= 10.0 && a.rate <= 10_000.0) {
-        bail!(
-            "--rate must be in [10, 10000] Hz, got {}",
-            mca_cueing::error::num(a.rate)
-        );
-    }
-    if a.repeat == 0 {
-        bail!("--repeat must be ≥ 1");
-    }
-    let mut encoder = encoder_for(&a.format, a.specific_force)?;
-    if a.specific_force && a.format != "generic" {
-        bail!("--specific-force is only used with --format generic");
-    }
-    let scenario = load_motion(&a.read, &a.scenario, 1.0 / a.rate)?;
-    let socket = UdpSocket::bind(if a.to.is_ipv4() {
-        "0.0.0.0:0"
-    } else {
-        "[::]:0"
-    })
-    .context("cannot open a UDP socket")?;
-    eprintln!(
-        "send: {} ({} samples at {} Hz, {:.1} s{}) to {} as {}",
-        scenario.name(),
-        scenario.len(),
-        a.rate,
-        scenario.len() as f64 / a.rate / a.speed,
-        if a.repeat > 1 {
-            format!(", {} times", a.repeat)
-        } else {
-            String::new()
-        },
-        a.to,
-        a.format
-    );
-    let mut clock = SpinClock::new(Duration::from_micros(300));
-    let opts = SendOptions {
+    let spec = SendSpec {
+        to: a.to,
+        format: &a.format,
+        specific_force: a.specific_force,
+        rate: a.rate,
         speed: a.speed,
         repeat: a.repeat,
         duration: a.duration,
     };
-    let r = send_scenario(
-        &scenario,
-        encoder.as_mut(),
-        &socket,
-        a.to,
-        &mut clock,
-        &opts,
-        &stop,
-    )?;
-    println!(
-        "sent {} packets in {:.2} s ({} refused by the socket); send jitter p99 {:.0} us, max {:.0} us",
-        r.packets, r.elapsed, r.errors, r.jitter.p99, r.jitter.max
-    );
+    let mut encoder = spec.encoder()?;
+    let scenario = load_motion(&a.read, &a.scenario, 1.0 / a.rate)?;
+    let say = &mut |l| eprintln!("{l}");
+    let r = spec.send(encoder.as_mut(), &scenario, &stop, say)?;
+    println!("{}", r.line());
     Ok(if stop.load(Ordering::SeqCst) {
         crate::output::INTERRUPTED
     } else {
@@ -576,123 +393,30 @@ pub fn run_send(a: SendArgs) -> Result<i32> {
 }
 
 pub fn run_bench(a: BenchLiveArgs) -> Result<i32> {
-    const WHO: &str = "bench-live";
     let stop = install_stop("ending the benchmark")?;
-    if !(a.duration.is_finite() && a.duration > 0.0 && a.duration <= 3600.0) {
-        bail!("--duration must be in (0, 3600] s");
-    }
-    if !(a.telemetry_rate.is_finite() && (10.0..=1000.0).contains(&a.telemetry_rate)) {
-        bail!("--telemetry-rate must be in [10, 1000] Hz");
-    }
-    let built = controller(&a.common)?;
-    let format = setup::output_format(a.output, None, &a.range, built.scale)?;
-    let (dt, channels) = (built.dt, built.channels.describe());
-    let longitudinal = built.channels == ChannelSet::Longitudinal;
-    if a.serial_pty {
-        check_capacity(&format, a.baud, 1.0 / dt).context("--baud")?;
-    }
-    let mut core = Core::with_controller(
-        built.controller,
-        decoder_for("generic")?,
-        CoreSettings {
-            safety: safety_of(&a.common),
-            geometry: built.geometry.clone(),
-            ..CoreSettings::default()
-        },
-    )?;
-    let mut source = UdpSource::bind("127.0.0.1:0".parse()?)?;
-    let listen = source.local_addr()?;
-    // The platform: a listener counting what arrives (frames of the wrong length: `bad`).
-    let done = Arc::new(AtomicBool::new(false));
-    let mut platform = if a.serial_pty {
-        Platform::pty(&format, a.baud, dt, done.clone())?
-    } else {
-        Platform::udp(done.clone())?
+    let spec = BenchSpec {
+        duration: a.duration,
+        telemetry_rate: a.telemetry_rate,
+        output: a.output,
+        range: &a.range,
+        serial_pty: a.serial_pty,
+        baud: a.baud,
+        json: a.json,
+        settings: settings_of(&a.common),
     };
-    let drive = game_drive(longitudinal, a.telemetry_rate)?;
-    let drive_name = drive.name().to_string();
-    let sender = spawn_game(drive, a.duration, listen, done.clone());
-    let c = &a.common;
-    let opts = setup::run_options(
-        LoopMode::FixedRate,
-        Some(a.duration),
-        false,
-        c.status_interval,
-        c.late_ms,
-    )?;
-    eprintln!(
-        "bench-live: {} ({channels}) at {} Hz for {} s; stand-in game ({}) at {} Hz on {listen}, \
-         platform on {}",
-        core.controller_name(),
-        1.0 / dt,
-        a.duration,
-        drive_name,
-        a.telemetry_rate,
-        platform.to
-    );
-    set_rt_priority(a.common.rt_priority);
-    let mut clock = SpinClock::new(Duration::from_micros(a.common.spin_us));
-    let mut sink = platform.sink(format)?;
-    let rep = run(
-        &mut core,
-        &mut source,
-        sink.as_mut(),
-        &mut clock,
-        None,
-        &opts,
-        &stop,
-        &mut |e| match e {
-            Event::Status(r) => eprintln!("{}", status_line(r)),
-            Event::Notice(n) => eprintln!("{}", notice_line(WHO, &n)),
-        },
-    )?;
-    done.store(true, Ordering::SeqCst);
-    let sent = sender
-        .join()
-        .map_err(|_| anyhow::anyhow!("sender thread panicked"))??;
-    let (got, nbad) = platform.finish();
-    print_bench(&a, &core, &rep, (sent, got, nbad));
-    Ok(bench_status(&rep, nbad))
-}
-
-/// The result of `mca bench-live` on stdout: the `--json` line, or the summary and what the
-/// stand-in game sent and the platform received (`(sent, got, bad)`).
-fn print_bench(a: &BenchLiveArgs, core: &Core, rep: &Report, (sent, got, bad): (u64, u64, u64)) {
-    if a.json {
-        let bench = Bench {
-            telemetry_rate: a.telemetry_rate,
-            output: a.output.as_str(),
-            serial_baud: a.serial_pty.then_some(a.baud),
-            spin_us: a.common.spin_us,
-            rt_priority: a.common.rt_priority,
-            sent,
-            got,
-            bad,
-        };
-        let name = core.controller_name();
-        println!("{}", bench_json(name, core.controller(), rep, &bench));
-    } else {
-        summary(rep, true);
-        println!(
-            "stand-in game sent {sent} packets, the loop accepted {}; the platform listener \
-             received {got} of {} outputs",
-            rep.counters.accepted, rep.counters.steps
-        );
-    }
-}
-
-/// The exit status of `mca bench-live` (damaged frames and missed deadlines said on stderr).
-fn bench_status(rep: &Report, damaged: u64) -> i32 {
-    let mut code = status::worst(
-        safety_counts(rep).report("bench-live", rep.counters.steps as usize),
-        loop_problems(rep, "bench-live"),
-    );
-    if damaged > 0 {
-        eprintln!("error: bench-live: {damaged} frames arrived damaged on the serial line");
+    spec.check()?;
+    let built = controller(&a.common)?;
+    let b = spec.run(built, &stop, &mut |l| eprintln!("{l}"))?;
+    print_ended(&b.ended);
+    let mut code = ended_status("bench-live", &b.ended.report, &b.ended.findings);
+    if b.damaged > 0 {
+        let n = b.damaged;
+        eprintln!("error: bench-live: {n} frames arrived damaged on the serial line");
         code = status::worst(code, status::ERROR);
     }
-    if rep.missed > 0 {
-        eprintln!("warning: bench-live: {} missed deadlines", rep.missed);
+    if b.ended.report.missed > 0 {
+        let n = b.ended.report.missed;
+        eprintln!("warning: bench-live: {n} missed deadlines");
     }
-    code
+    Ok(code)
 }

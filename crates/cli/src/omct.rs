@@ -10,18 +10,15 @@ use crate::cost::Check;
 use crate::output::{self, Input};
 use crate::progress::Status;
 use crate::status::{self, Safety};
-use anyhow::{Context, Result, bail};
+use anyhow::{Result, bail};
 use clap::{Args, ValueEnum};
 use mca_cueing::config::WashoutConfig;
-use mca_cueing::sixdof::{SixDofConfig, ValidatedSixDof};
-use mca_cueing::{Channel, CueingConfig, ReferenceMode, SolverKind, ValidatedConfig};
-use mca_tuning::omct::{
-    AlgorithmReport, Axis, Omct, OmctFile, OmctReport, OmctSettings, OmctTest, TestReport,
-};
-use mca_tuning::omct_plan::{self, OmctConfigs, OmctLine};
+use mca_cueing::{Channel, ReferenceMode, SolverKind};
+use mca_tuning::omct::{Axis, OmctReport, OmctSettings, OmctTest};
+use mca_tuning::omct_plan::{self, OmctConfigs};
 use mca_tuning::omct_report;
+use mca_tuning::omct_run::{self, MeasuredLine, Totals};
 use std::path::PathBuf;
-use std::sync::atomic::{AtomicUsize, Ordering};
 
 /// Which algorithms `mca omct` measures.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
@@ -105,32 +102,6 @@ fn files() -> Vec<String> {
     f
 }
 
-/// The configurations of `--config` and `--solver` for `channels`: a 6-DoF `--config`
-/// configures every channel, a longitudinal one the longitudinal channel.
-fn read_configs(a: &OmctArgs, channels: Vec<Channel>) -> Result<OmctConfigs> {
-    let six_file = match &a.config {
-        Some(p) if crate::platform::is_six_dof_config(p)? => Some(p),
-        _ => None,
-    };
-    let long_file = a.config.as_ref().filter(|_| six_file.is_none());
-    OmctConfigs::check_long_file(long_file.is_some(), &channels)?;
-    let six = match six_file {
-        Some(p) => SixDofConfig::from_toml_path(p)?,
-        None => SixDofConfig::default(),
-    };
-    let base = match (long_file, six_file) {
-        (Some(p), _) => crate::read_config(p, None)?,
-        (None, Some(_)) => six[Channel::Longitudinal].clone(),
-        (None, None) => CueingConfig::default(),
-    };
-    Ok(OmctConfigs::new(
-        (six_file.cloned(), six),
-        (long_file.cloned(), base),
-        a.solver,
-        channels,
-    ))
-}
-
 /// The OMCT settings of the flags.
 fn settings_of(a: &OmctArgs) -> OmctSettings {
     let mut settings = OmctSettings {
@@ -170,7 +141,8 @@ pub fn run(a: OmctArgs) -> Result<i32> {
     if !washout_wanted && a.washout_config.is_some() {
         bail!("--washout-config is not used with --algorithm mpc");
     }
-    let cf = read_configs(&a, omct_plan::channels(&a.channels)?)?;
+    let channels = omct_plan::channels(&a.channels)?;
+    let cf = OmctConfigs::read(a.config.as_deref(), a.solver, channels)?;
     // The closed loop of every channel tested, in `channels` order.
     let loops = cf.loops()?;
     if cf.legs() && !a.reference.is_empty() {
@@ -193,13 +165,20 @@ pub fn run(a: OmctArgs) -> Result<i32> {
         None => WashoutConfig::default(),
     };
     if washout_wanted {
-        lines.push(washout_line(&a, &wcfg, legs_six)?);
+        lines.push(omct_run::washout_line(
+            &wcfg,
+            a.washout_config.as_deref(),
+            legs_six,
+        )?);
     }
     let omcts = omct_plan::omcts(&loops, &settings_of(&a))?;
     omct_plan::estimate(&omcts, &lines, cost::threads()).check(a.allow_expensive)?;
     let mut st = output::prepare(&a.out, &name_refs, &inputs, a.force)?;
 
-    let (reports, elapsed) = measure(&omcts, &lines)?;
+    let status = Status::new("omct: starting");
+    let ticker = status.ticker();
+    let (reports, elapsed) = omct_run::measure(&omcts, &lines, &|s| status.set(s))?;
+    drop(ticker);
     let axes: Vec<Axis> = omcts.iter().flat_map(|o| o.axes()).collect();
     let code = safety(&reports);
     let tests: Vec<OmctTest> = OmctTest::ALL
@@ -207,17 +186,18 @@ pub fn run(a: OmctArgs) -> Result<i32> {
         .filter(|t| cf.channels.contains(&t.channel()))
         .collect();
 
-    let texts = measured(&reports);
+    let texts: Vec<omct_report::Measured<'_>> = reports.iter().map(|m| m.measured()).collect();
     std::fs::write(st.path("omct.csv"), omct_report::omct_csv(&texts))?;
-    write_json(
-        &mut st,
-        &a,
-        &cf,
-        &wcfg,
-        (&omcts[0], &loops[0]),
-        (&tests, &reports, elapsed),
-        code,
-    )?;
+    let of = omct_run::RunOf {
+        command: &std::env::args().skip(1).collect::<Vec<_>>(),
+        washout_file: a.washout_config.as_deref(),
+        washout: washout_wanted.then_some(&wcfg),
+        elapsed,
+        exit_status: code,
+    };
+    let json = omct_run::omct_file(&cf, (&omcts[0], &loops[0]), (&tests, &reports), &of);
+    let json = mca_tuning::report_json("omct.json", &json)?;
+    std::fs::write(st.path("omct.json"), serde_json::to_string_pretty(&json)?)?;
     // Bode sheets.
     let series: Vec<(&str, &OmctReport)> = texts.iter().map(|m| (m.label, m.report)).collect();
     for &test in &tests {
@@ -237,121 +217,23 @@ pub fn run(a: OmctArgs) -> Result<i32> {
     Ok(code)
 }
 
-/// The washout's line: the validated `wcfg` on the channel loops, or on the legs platform
-/// `legs_six` when the configuration is `limits = "legs"`.
-fn washout_line(
-    a: &OmctArgs,
-    wcfg: &WashoutConfig,
-    legs_six: Option<ValidatedSixDof>,
-) -> Result<OmctLine> {
-    let w = wcfg.validate().with_context(|| match &a.washout_config {
-        Some(p) => format!("--washout-config {}", p.display()),
-        None => "the default washout".into(),
-    })?;
-    Ok(OmctLine::washout(w, legs_six))
-}
-
-/// `omct.json`: the command, channels, configurations, settings, tests and every algorithm's
-/// report.
-fn write_json(
-    st: &mut output::Staging,
-    a: &OmctArgs,
-    cf: &OmctConfigs,
-    wcfg: &WashoutConfig,
-    (omct, first_loop): (&Omct, &ValidatedConfig),
-    (tests, reports, elapsed): (&[OmctTest], &[Measured<'_>], f64),
-    code: i32,
-) -> Result<()> {
-    let json = OmctFile {
-        command: &std::env::args().skip(1).collect::<Vec<_>>(),
-        channels: cf.channels.iter().map(|c| c.name()).collect(),
-        config_file: cf.long_file.as_ref().map(|p| p.display().to_string()),
-        config: cf.longitudinal().then(|| cf.base.to_toml_string()),
-        six_dof_config_file: cf.six_file.as_ref().map(|p| p.display().to_string()),
-        six_dof_config: cf.six_dof_wanted().then(|| cf.six.to_toml_string()),
-        washout_config_file: a.washout_config.as_ref().map(|p| p.display().to_string()),
-        washout_config: (a.algorithm != AlgorithmsArg::Mpc).then(|| wcfg.to_toml_string()),
-        settings: omct.settings(),
-        dt: first_loop.dt(),
-        tests: tests.iter().map(|&t| TestReport::of(t)).collect(),
-        algorithms: reports
-            .iter()
-            .map(|(line, r, secs)| AlgorithmReport::new(&line.label, line.mpc_configs(), r, *secs))
-            .collect(),
-        wall_seconds: elapsed,
-        exit_status: code,
-    };
-    let json = mca_tuning::report_json("omct.json", &json)?;
-    std::fs::write(st.path("omct.json"), serde_json::to_string_pretty(&json)?)?;
-    Ok(())
-}
-
-/// An algorithm measured: its line, report and wall time (s).
-type Measured<'a> = (&'a OmctLine, OmctReport, f64);
-
-/// Measure every algorithm of `lines` on every channel of `omcts`: its report and wall time
-/// each, and the total wall time.
-fn measure<'a>(omcts: &[Omct], lines: &'a [OmctLine]) -> Result<(Vec<Measured<'a>>, f64)> {
-    let status = Status::new("omct: starting");
-    let ticker = status.ticker();
-    let axes: usize = omcts.iter().map(|o| o.axes().count()).sum();
-    let runs_per_line = axes * omcts[0].settings().frequencies.len();
-    let total = runs_per_line * lines.len();
-    let started = AtomicUsize::new(0);
-    let start = std::time::Instant::now();
-    let mut reports: Vec<Measured<'a>> = Vec::new();
-    for line in lines {
-        let t0 = std::time::Instant::now();
-        let progress = || {
-            let k = started.fetch_add(1, Ordering::Relaxed) + 1;
-            status.set(format!("omct: {}: {k}/{total} runs started", line.label));
-        };
-        let report = line
-            .measure(omcts, progress)
-            .with_context(|| format!("OMCT of {}", line.label))?;
-        reports.push((line, report, t0.elapsed().as_secs_f64()));
-    }
-    let elapsed = start.elapsed().as_secs_f64();
-    drop(ticker);
-
-    Ok((reports, elapsed))
-}
-
 /// Safety (the exit status, each condition said on stderr) and linearity, per algorithm.
-fn safety(reports: &[Measured<'_>]) -> i32 {
+fn safety(reports: &[MeasuredLine<'_>]) -> i32 {
     let mut code = status::OK;
-    for (line, r, _) in reports {
-        let sum = |f: fn(&mca_tuning::omct::OmctRun) -> usize| r.runs.iter().map(f).sum();
+    for m in reports {
+        let t = Totals::of(&m.report);
         let safety = Safety {
-            workspace: sum(|x| x.workspace_violations),
-            legs: sum(|x| x.leg_violations),
-            infeasible: sum(|x| x.infeasible_steps),
-            envelope: sum(|x| x.envelope_steps),
-            implausible: sum(|x| x.implausible_samples),
+            workspace: t.workspace,
+            legs: t.legs,
+            infeasible: t.infeasible,
+            envelope: t.envelope,
+            implausible: t.implausible,
         };
-        let steps: usize = r.runs.iter().map(|x| x.plan.samples()).sum();
-        code = status::worst(code, safety.report(&format!("omct: {}", line.label), steps));
-        let m = omct_report::Measured {
-            label: &line.label,
-            report: r,
-            seconds: 0.0,
-        };
-        if let Some(w) = omct_report::limit_warning(&m) {
+        let who = format!("omct: {}", m.line.label);
+        code = status::worst(code, safety.report(&who, t.steps));
+        if let Some(w) = omct_report::limit_warning(&m.measured()) {
             eprintln!("{w}");
         }
     }
-
     code
-}
-
-/// The reports as the text reports see them.
-fn measured<'a>(reports: &'a [Measured<'_>]) -> Vec<omct_report::Measured<'a>> {
-    reports
-        .iter()
-        .map(|(line, r, secs)| omct_report::Measured {
-            label: &line.label,
-            report: r,
-            seconds: *secs,
-        })
-        .collect()
 }

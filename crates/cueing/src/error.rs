@@ -138,6 +138,57 @@ pub enum CueingError {
         /// Why.
         reason: String,
     },
+    /// A `--config` file looked at to choose the platform
+    /// ([`crate::platform_choice::is_six_dof_config`]) did not read.
+    #[error("--config {path}")]
+    ConfigFile {
+        /// The file.
+        path: String,
+        /// The reader's error.
+        #[source]
+        source: Box<CueingError>,
+    },
+    /// A `--config` file looked at to choose the platform is not TOML.
+    #[error("--config {path}: not TOML")]
+    NotToml {
+        /// The file.
+        path: String,
+    },
+    /// A `--scenario` recording whose header was read to choose the platform
+    /// ([`crate::platform_choice::recording_has_other_channels`]) did not open or read.
+    #[error("--scenario {path}: {what}")]
+    RecordingHeader {
+        /// The file.
+        path: String,
+        /// `"cannot open"` or `"cannot read"`.
+        what: &'static str,
+        /// The system's error.
+        #[source]
+        source: std::io::Error,
+    },
+    /// `--channels` names a subset of the channels other than the longitudinal one alone or all
+    /// four ([`crate::platform_choice::choose`]).
+    #[error(
+        "--channels {channels}: run the longitudinal channel alone or all four (--channels all); \
+         the 6-DoF controller runs its four channels together, within one box certified \
+         against the legs"
+    )]
+    ChannelSubset {
+        /// The channels given, comma-separated.
+        channels: String,
+    },
+    /// Two `--config` files of different kinds (a 6-DoF and a longitudinal one)
+    /// ([`crate::platform_choice::choose`]).
+    #[error(
+        "--config {first} and --config {other}: one is a 6-DoF configuration, the other a \
+         longitudinal one; compare one kind at a time"
+    )]
+    MixedConfigs {
+        /// The first file.
+        first: String,
+        /// The first file of the other kind.
+        other: String,
+    },
     /// A configuration file is not valid TOML or has an unknown / mistyped field.
     #[error("configuration parse error: {0}")]
     ConfigParse(String),

@@ -32,6 +32,8 @@
 //! * [`ClosedLoop`] / [`simulate`] / [`run_closed_loop`] / [`simulate_washout`]: the offline
 //!   runner for any [`CueingAlgorithm`], which records a [`Trajectory`] ([`mod@trajectory`]); [`Metrics`]: RMSE and correlation of the sensations (Table IV), workspace
 //!   use ([`metrics::workspace_violation`], the one workspace rule), threshold time, per-step timing.
+//! * [`mod@platform_choice`]: which platform a command runs (the longitudinal channel alone or
+//!   the four of the 6-DoF controller) from its `--channels`, `--config` files and drives.
 //! * [`mod@report`]: the typed `metrics.json` of a run; [`mod@summary`]: the printed summary of a
 //!   6-DoF run; [`mod@sixdof_bench`]: the timed 6-DoF runs and the 6-DoF bench (its typed row).
 //! * [`StepObserver`]: one way to watch either closed loop (one channel,
@@ -96,6 +98,7 @@ pub mod legs;
 pub mod metrics;
 pub mod motion;
 pub mod plant;
+pub mod platform_choice;
 pub mod plausibility;
 pub mod prior;
 pub mod reference;

@@ -132,6 +132,12 @@ pub enum LiveError {
         #[source]
         source: std::io::Error,
     },
+    /// A thread of a live command (`what`: the bench's stand-in game, `sender`) panicked.
+    #[error("{what} thread panicked")]
+    ThreadPanicked {
+        /// The thread.
+        what: &'static str,
+    },
     /// The cueing library reported an error (configuration, controller, envelope).
     #[error(transparent)]
     Cueing(#[from] mca_cueing::CueingError),

@@ -24,7 +24,8 @@
 //!   problems a run survived, the bench's `--json` line.
 //! * [`setup`]: what the live commands set up from their options: the destination, the output
 //!   encoding, the loop's options, the controller of a configuration file;
-//!   [`bench_rig`]: the stand-in game and platform of `mca bench-live`.
+//!   [`bench_rig`]: the stand-in game and platform of `mca bench-live`; [`session`]: the work of
+//!   `mca live`, `mca send` and `mca bench-live` once the controller is built.
 //!
 //! ```
 //! use mca_cueing::sixdof::SixDofConfig;
@@ -63,6 +64,7 @@ pub mod report;
 pub mod rt;
 pub mod safety;
 pub mod serial;
+pub mod session;
 pub mod setup;
 pub mod sink;
 pub mod source;

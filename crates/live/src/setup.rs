@@ -1,7 +1,7 @@
 //! What `mca live` and `mca bench-live` set up before the loop runs, from their options: the
 //! platform's [`Destination`] and its sink, the sender filter (`--from`), the output encoding
 //! ([`output_format`]), the loop's [`RunOptions`] ([`run_options`]) and the controller of a
-//! configuration file ([`read_config`], [`choose`], [`Built`]).
+//! configuration file ([`read_config`], [`choose`], [`Built`], [`ControllerSpec`]).
 //!
 //! Every check names the option it refuses, in the words the command prints.
 //!
@@ -23,8 +23,8 @@ use crate::sink::{CobsPose, OutputFormat, OutputKind, Sink, Template, TextScale,
 use crate::{ChannelSet, Controller};
 use mca_cueing::sixdof::{SixDofConfig, ValidatedSixDof};
 use mca_cueing::{
-    Channel, CueingConfig, CueingError, MpcCueing, ReferenceMode, SolverKind, ValidatedConfig,
-    Washout, WashoutConfig,
+    AlgorithmKind, Channel, CueingConfig, CueingError, MpcCueing, ReferenceMode, SolverKind,
+    ValidatedConfig, Washout, WashoutConfig,
 };
 use mca_hexapod::Geometry;
 use std::net::SocketAddr;
@@ -402,6 +402,91 @@ impl Built {
             channels: ChannelSet::Longitudinal,
             dt: cfg.dt(),
             geometry,
+        })
+    }
+}
+
+/// What builds the controller of `mca live` and `mca bench-live`: `--config`, `--channels`,
+/// the overrides of every channel, `--algorithm` and `--washout-config`.
+#[derive(Clone, Copy, Debug)]
+pub struct ControllerSpec<'a> {
+    /// `--config` (`None`: the default 6-DoF configuration, or the longitudinal default).
+    pub config: Option<&'a Path>,
+    /// `--channels` (`None`: what `config` is).
+    pub channels: Option<ChannelSet>,
+    /// `--np`, `--nc`, `--solver`, `--reference`.
+    pub overrides: Overrides,
+    /// `--algorithm`.
+    pub algorithm: AlgorithmKind,
+    /// `--washout-config` (with [`AlgorithmKind::Washout`] only; `None`: the default washout).
+    pub washout_config: Option<&'a Path>,
+}
+
+impl ControllerSpec<'_> {
+    /// The controller: the 6-DoF one ([`ControllerSpec::six_config`]), or the longitudinal
+    /// channel alone (a longitudinal `--config` or `--channels longitudinal`; built with
+    /// [`mca_cueing::config::build_config`]); notes on the configuration through `note`.
+    ///
+    /// # Errors
+    /// A `--washout-config` without the washout; the configuration's ([`choose`], the horizon
+    /// flags, validation) and the controller's.
+    pub fn build(&self, note: &mut dyn FnMut(String)) -> Result<Built, LiveError> {
+        if self.washout_config.is_some() && self.algorithm != AlgorithmKind::Washout {
+            return Err(arguments(
+                "--washout-config is only used with --algorithm washout".into(),
+            ));
+        }
+        let chosen = choose(self.config, self.channels, note)?;
+        // The washout of --algorithm washout (`None`: the MPC), read once the configuration is.
+        let washout = || -> Result<Option<WashoutConfig>, LiveError> {
+            Ok(match (self.algorithm, self.washout_config) {
+                (AlgorithmKind::Mpc, _) => None,
+                (AlgorithmKind::Washout, Some(p)) => Some(WashoutConfig::from_toml_path(p)?),
+                (AlgorithmKind::Washout, None) => Some(WashoutConfig::default()),
+            })
+        };
+        match chosen {
+            Chosen::Six(six) => {
+                let cfg = self.six_config(six.map(|c| *c), note)?;
+                Built::six(&cfg, washout()?.as_ref())
+            }
+            Chosen::Longitudinal => {
+                let o = &self.overrides;
+                let build = mca_cueing::config::build_config;
+                let cfg = build(self.config, (o.np, o.nc), o.solver, o.reference, note)?;
+                Built::longitudinal(&cfg, washout()?.as_ref())
+            }
+        }
+    }
+
+    /// The 6-DoF configuration `six` (`None`: the default) with the overrides on every
+    /// channel (each channel's horizons checked against `--np`/`--nc` first), validated;
+    /// notes through `note`.
+    ///
+    /// # Errors
+    /// [`CueingError::HorizonFlags`] naming the channel and the file; the validation's, as
+    /// [`LiveError::Config`] naming the configuration.
+    pub fn six_config(
+        &self,
+        six: Option<SixDofConfig>,
+        note: &mut dyn FnMut(String),
+    ) -> Result<ValidatedSixDof, LiveError> {
+        let what = self
+            .config
+            .map_or("the default 6-DoF configuration".to_string(), |p| {
+                format!("--config {}", p.display())
+            });
+        let o = &self.overrides;
+        let mut cfg = six.unwrap_or_default();
+        for c in Channel::ALL {
+            let ch = cfg.get(c);
+            let of = format!("the {c} channel of {what}");
+            mca_cueing::config::check_horizon_flags(o.np, o.nc, (ch.np, ch.nc), &of)?;
+            o.apply(cfg.get_mut(c), c, note);
+        }
+        cfg.validate().map_err(|source| LiveError::Config {
+            context: what,
+            source,
         })
     }
 }

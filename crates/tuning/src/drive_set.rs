@@ -137,6 +137,18 @@ pub fn expand(specs: &[String]) -> Result<Vec<DriveSpec>, TuningError> {
     Ok(out)
 }
 
+/// [`expand`] of `--scenario` values: a value that does not expand is
+/// [`TuningError::ScenarioFlag`], naming the flag.
+///
+/// # Errors
+/// [`TuningError::ScenarioFlag`]; any other of [`expand`]'s.
+pub fn expand_scenarios(specs: &[String]) -> Result<Vec<DriveSpec>, TuningError> {
+    expand(specs).map_err(|e| match e {
+        TuningError::DriveSet { spec, reason } => TuningError::ScenarioFlag { spec, reason },
+        e => e,
+    })
+}
+
 /// Read drive specs ([`expand`]) as 6-DoF drives at the sample time `dt`: a CSV file as a 6-DoF
 /// recording (a 4-column one is its longitudinal channel), `builtin-lap` the built-in lap,
 /// `builtin` the built-in 35 s drive on the longitudinal channel. What the box-shape and

@@ -90,6 +90,32 @@ pub enum TuningError {
         /// What is wrong with it.
         reason: String,
     },
+    /// A `--scenario` value that does not expand ([`crate::drive_set::expand_scenarios`]).
+    #[error("--scenario {spec}: {reason}")]
+    ScenarioFlag {
+        /// The value as given.
+        spec: String,
+        /// What is wrong with it.
+        reason: String,
+    },
+    /// A run of `mca compare` failed: `label` on the drive `drive`.
+    #[error("{label} on drive {drive}")]
+    CompareRun {
+        /// The contender's label.
+        label: String,
+        /// The drive's name.
+        drive: String,
+        /// The run's error.
+        #[source]
+        source: CueingError,
+    },
+    /// The flags of the 6-DoF comparison name more than it compares
+    /// ([`crate::compare_run::six_inputs`]).
+    #[error("{reason}")]
+    SixCompare {
+        /// What is refused, naming the flags.
+        reason: String,
+    },
     /// A closed-loop run of a study's controller failed (`label`: `TAE`, `GA`, `BOA`).
     #[error("simulating {label}")]
     Simulation {
@@ -170,6 +196,15 @@ pub enum TuningError {
     /// ([`crate::omct_plan::OmctConfigs`]).
     #[error("{0}")]
     OmctPlan(OmctProblem),
+    /// The OMCT of one algorithm (`label`) failed.
+    #[error("OMCT of {label}")]
+    Omct {
+        /// The algorithm's label.
+        label: String,
+        /// The measurement's error.
+        #[source]
+        source: Box<TuningError>,
+    },
     /// A configuration did not validate; `context` names it (`--config FILE`, `the default
     /// 6-DoF configuration`, …).
     #[error("{context}")]

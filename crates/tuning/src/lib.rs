@@ -24,7 +24,10 @@
 //!   whole cueing system, per channel and input axis, at the OMCT frequencies; [`omct_report`]:
 //!   `omct.csv`, the limit warning and the printed summary of `mca omct`; [`omct_plan`]: which
 //!   algorithm `mca omct` measures on which channel with which validated configuration, and
-//!   its cost.
+//!   its cost; [`omct_run`]: the configurations of `--config`, every line measured, the safety
+//!   totals and the typed `omct.json`.
+//! * [`compare_run`]: the run of `mca compare` — its platform, the 6-DoF comparison's inputs,
+//!   every contender on every drive, the printed summary.
 //! * [`comparison`]: who wins — the sensation criteria, the MPC-against-washout verdict, the
 //!   winners among several algorithms and the pairwise tally over drives (`mca compare`,
 //!   `compare --channels all`), the washout bar of the fidelity tuning; [`comparison_md`]:
@@ -59,6 +62,7 @@
 //! ```
 
 pub mod box_shape;
+pub mod compare_run;
 pub mod comparison;
 pub mod comparison_md;
 pub mod contenders;
@@ -73,6 +77,7 @@ pub mod legs_caps;
 pub mod omct;
 pub mod omct_plan;
 pub mod omct_report;
+pub mod omct_run;
 pub mod omct_six;
 pub mod progress;
 pub mod resume;

@@ -25,6 +25,7 @@ mod motion_reader;
 mod observe;
 mod pitch_target;
 mod plant;
+mod platform_choice;
 mod platforms;
 mod predictors;
 mod presets;

@@ -17,6 +17,7 @@ mod loop_sim;
 mod neutral;
 #[cfg(unix)]
 mod serial;
+mod session;
 mod setup;
 mod sink;
 mod sixdof;
