@@ -162,6 +162,28 @@ pub struct LiveSpec<'a> {
     pub settings: LoopSettings,
 }
 
+impl LiveSpec<'_> {
+    /// The line `mca live` says at the start: where it listens and sends, the controller
+    /// `name` on `channels` at `1 / dt`, the mode and the safety's times.
+    fn start_line(&self, listen: SocketAddr, name: &str, channels: ChannelSet, dt: f64) -> String {
+        format!(
+            "live: listening on {listen} ({}), sending {} to {}; {name} ({}) at {} Hz ({}); \
+             loss timeout {} s, ramp {} s; Ctrl-C returns to neutral and exits",
+            self.input,
+            self.output.as_str(),
+            self.to,
+            channels.describe(),
+            1.0 / dt,
+            match self.mode {
+                LoopMode::FixedRate => "fixed rate",
+                LoopMode::LockStep => "lock-step",
+            },
+            self.settings.safety.timeout,
+            self.settings.safety.ramp
+        )
+    }
+}
+
 /// A run of `mca live` or `mca bench-live` that ended.
 #[derive(Debug)]
 pub struct Ended {
@@ -222,21 +244,7 @@ pub fn live(
         )?),
         None => None,
     };
-    say(format!(
-        "live: listening on {listen} ({}), sending {} to {}; {name} ({}) at {} Hz ({}); \
-         loss timeout {} s, ramp {} s; Ctrl-C returns to neutral and exits",
-        spec.input,
-        spec.output.as_str(),
-        spec.to,
-        channels.describe(),
-        1.0 / dt,
-        match spec.mode {
-            LoopMode::FixedRate => "fixed rate",
-            LoopMode::LockStep => "lock-step",
-        },
-        s.safety.timeout,
-        s.safety.ramp
-    ));
+    say(spec.start_line(listen, name, channels, dt));
     rt_priority(s.rt_priority, say);
     let mut clock = s.clock();
     let mut loopback = LoopbackNote::new(listen);

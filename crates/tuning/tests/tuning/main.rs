@@ -2,6 +2,7 @@
 //! tree) with a module per subject; run one with `cargo test -p mca-tuning --test tuning <module>::`.
 
 mod box_shape;
+mod compare_run;
 mod comparison_md;
 mod contenders;
 mod cost;
@@ -11,6 +12,7 @@ mod legs_caps;
 mod omct;
 mod omct_plan;
 mod omct_report;
+mod omct_run;
 mod progress;
 mod resume;
 mod run_csv;
