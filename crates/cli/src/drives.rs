@@ -1,14 +1,14 @@
 //! Loading the drives of `mca tune --tune …` and `mca compare`: `--scenario` given several
 //! times, each `builtin`, a CSV file or a directory, expanded and split by
-//! [`mca_tuning::drive_set`], read within the reader's limits.
+//! [`mca_tuning::drive_set`], read within the reader's limits ([`mca_tuning::drive_load`]).
 
 use crate::ReadArgs;
 use crate::output::Input;
-use anyhow::{Context, Result, bail};
-use mca_cueing::scenario::ReadOptions;
-use mca_cueing::{Channel, MotionScenario};
+use anyhow::Result;
+use mca_cueing::Channel;
+use mca_tuning::drive_load::{self, ReadLimits};
 use mca_tuning::drive_set;
-pub use mca_tuning::drive_set::{Drive, DriveSpec, Split};
+pub use mca_tuning::drive_set::{Drive, DriveSpec};
 use std::path::Path;
 
 /// Expand `--scenario` values ([`drive_set::expand_scenarios`]), an error naming the flag.
@@ -38,12 +38,8 @@ pub fn load(
     load_channel(specs, read, dt, samples, allow_expensive, None)
 }
 
-/// [`load`] for one cueing channel: without a channel, longitudinal recordings as [`load`]
-/// does; with one, 6-DoF recordings projected on the channel ([`MotionScenario::channel`]; a
-/// longitudinal recording projected on the longitudinal channel is bit for bit what the
-/// longitudinal reader gives). `builtin` is the built-in 35 s drive and `builtin-lap` the 85 s
-/// lap ([`MotionScenario::builtin_lap`]) either way: without a channel, the lap's longitudinal
-/// channel.
+/// [`load`] for one cueing channel ([`drive_load::load_channel`]): the longitudinal drives
+/// read by [`ReadArgs::load`], the reader's warnings on stderr.
 pub fn load_channel(
     specs: &[DriveSpec],
     read: &ReadArgs,
@@ -52,73 +48,18 @@ pub fn load_channel(
     allow_expensive: bool,
     channel: Option<Channel>,
 ) -> Result<Vec<Drive>> {
-    let mut out: Vec<Drive> = Vec::with_capacity(specs.len());
-    if samples.is_some_and(|n| n < 2) {
-        bail!("--samples must be ≥ 2");
-    }
-    for d in specs {
-        let spec = d
-            .path
-            .as_ref()
-            .map_or_else(|| d.split.as_str().to_string(), |p| p.display().to_string());
-        let lap = d.path.is_none() && d.split == Split::BuiltinLap;
-        let s = if let Some(channel) = channel.or(lap.then_some(Channel::Longitudinal)) {
-            let m = match (&d.path, d.split) {
-                (None, Split::Builtin) => MotionScenario::from_longitudinal(
-                    &read
-                        .load("builtin", dt, allow_expensive)
-                        .with_context(|| format!("drive {spec}"))?,
-                ),
-                (path, _) => load_motion(read, path.as_deref(), dt)
-                    .with_context(|| format!("drive {spec}"))?,
-            };
-            let m = match samples {
-                Some(n) => m.truncated(n)?,
-                None => m,
-            };
-            m.channel(channel)?
-        } else {
-            let s = read
-                .load(&spec, dt, allow_expensive)
-                .with_context(|| format!("drive {spec}"))?;
-            match samples {
-                Some(n) => s.truncated(n)?,
-                None => s,
-            }
-        };
-        let drive = Drive {
-            scenario: s,
-            path: d.path.clone(),
-            split: d.split,
-        };
-        drive_set::push_unique(&mut out, drive, &spec)?;
-    }
-    Ok(out)
-}
-
-/// Read a 6-DoF recording (`None`: the built-in lap) within `--max-samples` / `--max-gap`,
-/// printing the reader's warnings on stderr.
-pub fn load_motion(read: &ReadArgs, path: Option<&Path>, dt: f64) -> Result<MotionScenario> {
-    let opts = ReadOptions::default()
-        .with_max_samples(read.max_samples)
-        .with_max_gap(read.max_gap);
-    opts.validate()?;
-    let m = match path {
-        None => {
-            let m = MotionScenario::builtin_lap(dt)?;
-            if m.len() > read.max_samples {
-                bail!(
-                    "the built-in lap at dt = {dt} s has {} samples, more than --max-samples = {}",
-                    m.len(),
-                    read.max_samples
-                );
-            }
-            m
-        }
-        Some(p) => MotionScenario::from_csv_path_with(p, dt, &opts)?,
+    let limits = ReadLimits {
+        max_samples: read.max_samples,
+        max_gap: read.max_gap,
     };
-    for w in m.warnings() {
-        eprintln!("warning: scenario {}: {w}", m.name());
-    }
-    Ok(m)
+    let longitudinal = &mut |spec: &str| Ok(read.load(spec, dt, allow_expensive)?);
+    let warn = &mut |w| eprintln!("{w}");
+    let of = (limits, dt, samples);
+    Ok(drive_load::load_channel(
+        specs,
+        of,
+        channel,
+        longitudinal,
+        warn,
+    )?)
 }

@@ -14,15 +14,15 @@ use anyhow::{Context, Result, bail};
 use clap::Args;
 use mca_cueing::MotionScenario;
 use mca_cueing::lap::LAP_DURATION;
-use mca_cueing::scenario::ReadOptions;
 use mca_live::report::{Finding, Severity};
 use mca_live::rt::{Report, SenderFilter};
 use mca_live::safety::{ReturnLimits, SafetySettings};
 use mca_live::session::{self, BenchSpec, Ended, LiveSpec, LoopSettings, SendSpec};
 use mca_live::setup::{Built, ControllerSpec, DEFAULT_BAUD, Destination, Overrides};
 use mca_live::{ChannelSet, LoopMode, OutputKind, Sampling};
+use mca_tuning::drive_load::{ReadLimits, load_motion as load_motion_file};
 use std::net::SocketAddr;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 
@@ -345,10 +345,11 @@ fn load_motion(read: &ReadArgs, spec: &str, dt: f64) -> Result<MotionScenario> {
             Ok(MotionScenario::builtin_lap(dt)?)
         }
         path => {
-            let opts = ReadOptions::default()
-                .with_max_samples(read.max_samples)
-                .with_max_gap(read.max_gap);
-            opts.validate()?;
+            let limits = ReadLimits {
+                max_samples: read.max_samples,
+                max_gap: read.max_gap,
+            };
+            limits.options()?;
             // Ten columns where the longitudinal reader's estimate counts four.
             let bytes = read.max_samples as f64 * cost::SCENARIO_BYTES * 2.5;
             if bytes > cost::MAX_BYTES {
@@ -359,12 +360,9 @@ fn load_motion(read: &ReadArgs, spec: &str, dt: f64) -> Result<MotionScenario> {
                     cost::fmt_bytes(bytes)
                 );
             }
-            let s = MotionScenario::from_csv_path_with(path, dt, &opts)
-                .with_context(|| format!("--scenario {path}"))?;
-            for w in s.warnings() {
-                eprintln!("warning: scenario {}: {w}", s.name());
-            }
-            Ok(s)
+            let warn = &mut |w| eprintln!("{w}");
+            Ok(load_motion_file(limits, Some(Path::new(path)), dt, warn)
+                .with_context(|| format!("--scenario {path}"))?)
         }
     }
 }

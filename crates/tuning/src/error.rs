@@ -116,6 +116,31 @@ pub enum TuningError {
         /// What is refused, naming the flags.
         reason: String,
     },
+    /// `--samples` below 2 ([`crate::drive_load::load_channel`]).
+    #[error("--samples must be ≥ 2")]
+    SamplesFlag,
+    /// A drive of a set did not read (`spec`: as named in the set).
+    #[error("drive {spec}")]
+    Drive {
+        /// The drive (`builtin`, `builtin-lap` or its file).
+        spec: String,
+        /// The reader's error.
+        #[source]
+        source: Box<dyn std::error::Error + Send + Sync>,
+    },
+    /// The built-in lap at `dt` has more samples than `--max-samples`
+    /// ([`crate::drive_load::load_motion`]).
+    #[error(
+        "the built-in lap at dt = {dt} s has {samples} samples, more than --max-samples = {max_samples}"
+    )]
+    LapTooLong {
+        /// The sample time (s).
+        dt: f64,
+        /// The lap's samples at `dt`.
+        samples: usize,
+        /// `--max-samples`.
+        max_samples: usize,
+    },
     /// A closed-loop run of a study's controller failed (`label`: `TAE`, `GA`, `BOA`).
     #[error("simulating {label}")]
     Simulation {

@@ -35,7 +35,8 @@
 //! * [`sixdof_comparison`]: the 6-DoF MPC against the 6-DoF washout per channel, its typed
 //!   report and Markdown (`compare --channels all`).
 //! * [`drive_set`]: the drives of a tuning or a comparison (`builtin`, files, directories) and
-//!   the split each belongs to (training, validation).
+//!   the split each belongs to (training, validation); [`drive_load`]: those drives read at a
+//!   sample time within the reader's limits, on one channel or longitudinal.
 //! * [`cost`]: up-front estimates of the memory and time of a simulation, comparison, tuning or
 //!   study, from the sizes of each controller's QP.
 //! * [`ledger`]: the bookkeeping of a resumable experiment — the outcome (completed or
@@ -67,6 +68,7 @@ pub mod comparison;
 pub mod comparison_md;
 pub mod contenders;
 pub mod cost;
+pub mod drive_load;
 pub mod drive_set;
 pub mod error;
 pub mod fidelity;

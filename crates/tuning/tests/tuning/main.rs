@@ -6,6 +6,7 @@ mod compare_run;
 mod comparison_md;
 mod contenders;
 mod cost;
+mod drive_load;
 mod drive_set;
 mod fidelity;
 mod legs_caps;
