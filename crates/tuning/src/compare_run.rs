@@ -116,7 +116,7 @@ pub fn run_all(
                 .map_err(|source| TuningError::CompareRun {
                     label: r.label.clone(),
                     drive: drive.name().to_string(),
-                    source,
+                    source: Box::new(source),
                 })?;
             on_run(
                 &format!("compare: {} on {}", r.label, drive.name()),

@@ -107,7 +107,7 @@ pub enum TuningError {
         drive: String,
         /// The run's error.
         #[source]
-        source: CueingError,
+        source: Box<CueingError>,
     },
     /// The flags of the 6-DoF comparison name more than it compares
     /// ([`crate::compare_run::six_inputs`]).
