@@ -394,8 +394,6 @@ pub(crate) fn read_washout_config(p: &std::path::Path) -> Result<mca_cueing::Was
     Ok(mca_cueing::WashoutConfig::read(p)?)
 }
 
-pub(crate) use mca_cueing::config::check_horizon_flags;
-
 /// Configuration from the file (or defaults) with the command-line overrides, validated
 /// ([`mca_cueing::config::build_config`]; its notes on stderr).
 fn build_config(

@@ -24,7 +24,10 @@
 //!   whole cueing system, per channel and input axis, at the OMCT frequencies; [`omct_report`]:
 //!   `omct.csv`, the limit warning and the printed summary of `mca omct`; [`omct_plan`]: which
 //!   algorithm `mca omct` measures on which channel with which validated configuration, and
-//!   its cost.
+//!   its cost; [`omct_run`]: the configurations of `--config`, every line measured, the safety
+//!   totals and the typed `omct.json`.
+//! * [`compare_run`]: the run of `mca compare` — its platform, the 6-DoF comparison's inputs,
+//!   every contender on every drive, the printed summary.
 //! * [`comparison`]: who wins — the sensation criteria, the MPC-against-washout verdict, the
 //!   winners among several algorithms and the pairwise tally over drives (`mca compare`,
 //!   `compare --channels all`), the washout bar of the fidelity tuning; [`comparison_md`]:
@@ -32,7 +35,8 @@
 //! * [`sixdof_comparison`]: the 6-DoF MPC against the 6-DoF washout per channel, its typed
 //!   report and Markdown (`compare --channels all`).
 //! * [`drive_set`]: the drives of a tuning or a comparison (`builtin`, files, directories) and
-//!   the split each belongs to (training, validation).
+//!   the split each belongs to (training, validation); [`drive_load`]: those drives read at a
+//!   sample time within the reader's limits, on one channel or longitudinal.
 //! * [`cost`]: up-front estimates of the memory and time of a simulation, comparison, tuning or
 //!   study, from the sizes of each controller's QP, and the check that refuses one above its
 //!   limits; [`budget`]: the watchdog that stops a command whose wall time or memory passes its
@@ -62,10 +66,12 @@
 
 pub mod box_shape;
 pub mod budget;
+pub mod compare_run;
 pub mod comparison;
 pub mod comparison_md;
 pub mod contenders;
 pub mod cost;
+pub mod drive_load;
 pub mod drive_set;
 pub mod error;
 pub mod fidelity;
@@ -79,6 +85,7 @@ pub mod legs_caps;
 pub mod omct;
 pub mod omct_plan;
 pub mod omct_report;
+pub mod omct_run;
 pub mod omct_six;
 pub mod progress;
 pub mod results;

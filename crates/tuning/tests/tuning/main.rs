@@ -2,9 +2,11 @@
 //! tree) with a module per subject; run one with `cargo test -p mca-tuning --test tuning <module>::`.
 
 mod box_shape;
+mod compare_run;
 mod comparison_md;
 mod contenders;
 mod cost;
+mod drive_load;
 mod drive_set;
 mod fidelity;
 mod fidelity_setup;
@@ -12,6 +14,7 @@ mod legs_caps;
 mod omct;
 mod omct_plan;
 mod omct_report;
+mod omct_run;
 mod progress;
 mod results;
 mod resume;
