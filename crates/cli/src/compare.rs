@@ -9,7 +9,7 @@ use crate::drives;
 use crate::output::{self, Input};
 use crate::platform::Platform;
 use crate::progress::Status;
-use crate::status::{self, Safety};
+use crate::status::{self, Safety, SafetyReport};
 use crate::{ReadArgs, cost};
 use anyhow::Result;
 use clap::Args;

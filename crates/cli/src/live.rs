@@ -8,7 +8,7 @@
 //! before it drove six degrees of freedom) or `--channels longitudinal` runs the same
 //! algorithm with the longitudinal channel alone.
 
-use crate::status::{self, Safety};
+use crate::status::{self, Safety, SafetyReport};
 use crate::{AlgorithmArg, ControllerArgs, ReadArgs, cost};
 use anyhow::{Context, Result, bail};
 use clap::Args;

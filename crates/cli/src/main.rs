@@ -10,7 +10,7 @@
 mod budget;
 use mca_cueing::input as bytes;
 mod compare;
-use mca_tuning::cost;
+mod cost;
 mod drives;
 mod fidelity;
 mod live;
@@ -18,7 +18,7 @@ mod omct;
 mod output;
 mod platform;
 use mca_cueing::simulate_runs as runs;
-use mca_cueing::status;
+mod status;
 use mca_output::progress;
 use mca_plot as plots;
 mod sixdof;
@@ -33,7 +33,7 @@ use mca_cueing::scenario::{ReadOptions, builtin_len};
 use mca_cueing::{Channel, CueingConfig, ReferenceMode, Scenario, SolverKind, ValidatedConfig};
 use output::{Input, OnInterrupt};
 use progress::Status;
-use status::Safety;
+use status::{Safety, SafetyReport};
 use std::path::PathBuf;
 
 #[derive(Parser, Debug)]

@@ -9,7 +9,7 @@ use crate::cost;
 use crate::cost::Check;
 use crate::output::{self, Input};
 use crate::progress::Status;
-use crate::status::{self, Safety};
+use crate::status::{self, Safety, SafetyReport};
 use anyhow::{Result, bail};
 use clap::{Args, ValueEnum};
 use mca_cueing::config::WashoutConfig;

@@ -22,7 +22,7 @@
 use crate::cost::Check;
 use crate::output::{self, Input, OnInterrupt};
 use crate::progress::Status;
-use crate::status::{self, Safety};
+use crate::status::{self, Safety, SafetyReport};
 use crate::{AlgorithmArg, ReadArgs, SimulateArgs, cost, plots};
 use anyhow::{Result, bail};
 use mca_cueing::bench::{self, BenchPass, SixDofRow};

@@ -6,7 +6,7 @@
 //! holds them all. An interrupted study (Ctrl-C) keeps its completed runs, marked incomplete.
 
 use crate::plots;
-use crate::status::{self, Safety};
+use crate::status::{self, Safety, SafetyReport};
 use crate::tune::{
     BudgetArgs, FailedRun, FitnessArgs, HorizonSetUp, Progress, ResultArgs, Results, interrupted,
     report_failed, study_settings,

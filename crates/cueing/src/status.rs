@@ -125,21 +125,20 @@ impl Safety {
             .map(|(n, text, code)| format!("{who}: {n} of {steps} {text} {code})"))
             .collect()
     }
-
-    /// Write [`Safety::warnings`] to stderr (`warning: who: …`, one line each) and return the
-    /// exit status ([`Safety::status`]): the command-line report of a run.
-    pub fn report(&self, who: &str, steps: usize) -> i32 {
-        for w in self.warnings(who, steps) {
-            eprintln!("warning: {w}");
-        }
-        self.status()
-    }
 }
 
-/// [`Safety::report`] of each labelled part of one run (`who (label)`, e.g. `simulate (lateral
-/// channel)`), in order; the most severe status.
-pub fn report_parts(parts: &[(String, Safety)], who: &str, steps: usize) -> i32 {
-    parts.iter().fold(OK, |code, (label, s)| {
-        worst(code, s.report(&format!("{who} ({label})"), steps))
-    })
+/// The most severe [`Safety::status`] of the labelled parts of one run (`OK` for none).
+pub fn parts_status(parts: &[(String, Safety)]) -> i32 {
+    parts
+        .iter()
+        .fold(OK, |code, (_, s)| worst(code, s.status()))
+}
+
+/// [`Safety::warnings`] of each labelled part of one run, in order, each under `who (label)`
+/// (e.g. `simulate (lateral channel)`).
+pub fn parts_warnings(parts: &[(String, Safety)], who: &str, steps: usize) -> Vec<String> {
+    parts
+        .iter()
+        .flat_map(|(label, s)| s.warnings(&format!("{who} ({label})"), steps))
+        .collect()
 }

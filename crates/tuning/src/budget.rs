@@ -1,4 +1,4 @@
-//! The runtime budget guard: the cost estimate ([`crate::cost::Check`]) is checked before the
+//! The runtime budget guard: the cost estimate ([`crate::cost::Estimate::admit`]) is checked before the
 //! work, but an estimate is not a bound (a configuration's active-set work per step can be many
 //! times what was assumed). Unless `--allow-expensive` is given, the `mca` command calls
 //! [`start`], which runs a watchdog thread that polls every [`POLL`] and stops the command when

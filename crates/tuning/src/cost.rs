@@ -853,7 +853,7 @@ pub const BUDGET_BYTES: f64 = MAX_BYTES;
 /// Longest wall time (s) a command may run without `--allow-expensive` (the budget guard).
 pub const BUDGET_SECONDS: f64 = MAX_SECONDS;
 
-/// Environment variable naming a file to which [`Check::check`] writes the estimate as JSON
+/// Environment variable naming a file to which [`Estimate::admit`] writes the estimate as JSON
 /// (`bytes`, `seconds`, `steps`, `samples`): for the tests that compare it with a measured run.
 pub const ESTIMATE_FILE_ENV: &str = "MCA_ESTIMATE_FILE";
 
@@ -882,30 +882,29 @@ fn record(e: &Estimate) -> Result<(), TuningError> {
     writeln!(f, "{line}").map_err(failed)
 }
 
-/// A command's up-front check of an [`Estimate`]: printed (stderr) and refused above the limits
-/// unless `--allow-expensive`. With `MCA_ESTIMATE_FILE=PATH` ([`ESTIMATE_FILE_ENV`]) every
-/// checked estimate is also appended to `PATH` as a JSON line; the budget guard
-/// ([`crate::budget`]) names the last one checked when it stops a command.
-pub trait Check {
-    /// Print the estimate (stderr) and refuse it above the limits unless `allow`.
+/// What [`Estimate::admit`] let run: the line a command prints about it and whether it is above
+/// the limits (allowed by `--allow-expensive`).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Admitted {
+    /// `cost estimate: … memory, … (…)`.
+    pub line: String,
+    /// Above the limits (run only because it was allowed).
+    pub over: bool,
+}
+
+impl Estimate {
+    /// A command's up-front check: refused above the limits unless `allow`. With
+    /// `MCA_ESTIMATE_FILE=PATH` ([`ESTIMATE_FILE_ENV`]) every checked estimate is also appended
+    /// to `PATH` as a JSON line; the budget guard ([`crate::budget`]) names the last one checked
+    /// when it stops a command.
     ///
     /// # Errors
     /// [`TuningError::TooExpensive`], or [`TuningError::EstimateFile`] if the estimate cannot be
     /// recorded.
-    fn check(&self, allow: bool) -> Result<(), TuningError>;
-}
-
-impl Check for Estimate {
-    fn check(&self, allow: bool) -> Result<(), TuningError> {
+    pub fn admit(&self, allow: bool) -> Result<Admitted, TuningError> {
         let over = self.exceeds_limits();
         record(self)?;
         crate::budget::note_estimate(self.bytes, self.seconds);
-        eprintln!(
-            "cost estimate: {} memory, {} ({})",
-            fmt_bytes(self.bytes),
-            fmt_seconds(self.seconds),
-            self.detail
-        );
         if over && !allow {
             return Err(TuningError::TooExpensive {
                 bytes: self.bytes,
@@ -913,10 +912,20 @@ impl Check for Estimate {
                 detail: self.detail.clone(),
             });
         }
-        if over {
-            eprintln!("--allow-expensive: running it anyway");
-        }
-        Ok(())
+        Ok(Admitted {
+            line: self.line(),
+            over,
+        })
+    }
+
+    /// `cost estimate: … memory, … (…)`: the line a command prints before the work.
+    pub fn line(&self) -> String {
+        format!(
+            "cost estimate: {} memory, {} ({})",
+            fmt_bytes(self.bytes),
+            fmt_seconds(self.seconds),
+            self.detail
+        )
     }
 }
 

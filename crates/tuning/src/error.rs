@@ -316,7 +316,7 @@ pub enum TuningError {
         hi: f64,
     },
     /// A cost estimate above the limits ([`crate::cost::Estimate::exceeds_limits`]) that a
-    /// command was not allowed to run ([`crate::cost::Check`]).
+    /// command was not allowed to run ([`crate::cost::Estimate::admit`]).
     #[error(
         "refusing to start: the estimated cost ({} memory, {}) exceeds the limits of 1 GB and \
          {} s ({detail}); pass --allow-expensive to run it anyway",

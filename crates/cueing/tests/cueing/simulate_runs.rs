@@ -8,7 +8,7 @@ use mca_cueing::simulate_runs::{
 };
 use mca_cueing::sixdof::build_config;
 use mca_cueing::sixdof_bench::run_washout;
-use mca_cueing::status::{Safety, report_parts, worst};
+use mca_cueing::status::{Safety, parts_status, worst};
 use mca_cueing::{AlgorithmKind, Channel, CueingError, MotionScenario, WashoutConfig};
 use std::path::PathBuf;
 
@@ -117,7 +117,7 @@ fn six_dof_safety_has_a_part_per_channel_and_the_pose() {
         (0, 0, 0)
     );
     let expect = parts.iter().map(|(_, s)| s.status()).fold(0, worst);
-    assert_eq!(report_parts(&parts, "test", lap.len()), expect);
+    assert_eq!(parts_status(&parts), expect);
     assert!(lap.len() < lap_len(cfg.dt()));
 }
 

@@ -2,7 +2,8 @@
 //! condition naming the status it sets.
 
 use mca_cueing::status::{
-    self, FALLBACK, IMPLAUSIBLE, OK, RUNS_FAILED, Safety, VIOLATION, report_parts, worst,
+    self, FALLBACK, IMPLAUSIBLE, OK, RUNS_FAILED, Safety, VIOLATION, parts_status, parts_warnings,
+    worst,
 };
 
 /// The status a warning line names (`… (exit status N)` or `…; exit status N)`).
@@ -81,7 +82,12 @@ fn parts_report_the_worst_part() {
     let safeties = all_safeties();
     for (a, b) in safeties.iter().zip(safeties.iter().rev()) {
         let parts = [("one".to_string(), *a), ("two".to_string(), *b)];
-        assert_eq!(report_parts(&parts, "t", 5), worst(a.status(), b.status()));
+        assert_eq!(parts_status(&parts), worst(a.status(), b.status()));
+        // Each part's warnings, in order, under its label.
+        let mut want = a.warnings("t (one)", 5);
+        want.extend(b.warnings("t (two)", 5));
+        assert_eq!(parts_warnings(&parts, "t", 5), want);
     }
-    assert_eq!(report_parts(&[], "t", 5), OK);
+    assert_eq!(parts_status(&[]), OK);
+    assert!(parts_warnings(&[], "t", 5).is_empty());
 }

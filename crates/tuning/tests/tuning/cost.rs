@@ -64,7 +64,7 @@ fn the_estimate_grows_by_one_run_per_run_to_do_and_names_them() {
 #[test]
 fn an_estimate_above_the_limits_is_refused_unless_allowed() {
     use mca_tuning::TuningError;
-    use mca_tuning::cost::{Check, Estimate};
+    use mca_tuning::cost::{Admitted, Estimate};
     let estimate = |bytes, seconds| Estimate {
         bytes,
         seconds,
@@ -72,7 +72,7 @@ fn an_estimate_above_the_limits_is_refused_unless_allowed() {
         samples: 1000,
         detail: "a test".into(),
     };
-    let e = estimate(1.004e9, 30.0).check(false).unwrap_err();
+    let e = estimate(1.004e9, 30.0).admit(false).unwrap_err();
     assert!(
         matches!(&e, TuningError::TooExpensive { bytes, detail, .. } if *bytes == 1.004e9 && detail == "a test"),
         "{e:?}"
@@ -83,9 +83,17 @@ fn an_estimate_above_the_limits_is_refused_unless_allowed() {
         "refusing to start: the estimated cost (1.004 GB memory, 30.0 s) exceeds the limits of \
          1 GB and 60 s (a test); pass --allow-expensive to run it anyway"
     );
-    assert!(estimate(1e8, 60.5).check(false).is_err());
-    estimate(1.004e9, 61.0).check(true).unwrap();
-    estimate(cost::MAX_BYTES, cost::MAX_SECONDS)
-        .check(false)
+    assert!(estimate(1e8, 60.5).admit(false).is_err());
+    // Allowed above the limits: admitted, and it says so; at the limits: not over.
+    let Admitted { line, over } = estimate(1.004e9, 61.0).admit(true).unwrap();
+    assert!(over);
+    assert_eq!(line, estimate(1.004e9, 61.0).line());
+    assert!(
+        line.starts_with("cost estimate: ") && line.ends_with(" (a test)"),
+        "{line}"
+    );
+    let at = estimate(cost::MAX_BYTES, cost::MAX_SECONDS)
+        .admit(false)
         .unwrap();
+    assert!(!at.over);
 }
