@@ -19,15 +19,8 @@ use std::time::Duration;
 /// Seconds without a datagram on a loopback address after which [`LoopbackNote`] speaks.
 pub const QUIET_LOOPBACK: f64 = 10.0;
 
-/// A duration as `mm:ss`, or `h:mm:ss` from an hour on (whole seconds).
-pub fn clock(d: Duration) -> String {
-    let s = d.as_secs();
-    if s >= 3600 {
-        format!("{}:{:02}:{:02}", s / 3600, (s / 60) % 60, s % 60)
-    } else {
-        format!("{:02}:{:02}", s / 60, s % 60)
-    }
-}
+/// A duration as `mm:ss`, or `h:mm:ss` from an hour on: the one clock of every command's lines.
+pub use mca_output::progress::clock;
 
 /// A notice of the loop as a line for stderr (`who`: `live`, `bench-live`).
 pub fn notice_line(who: &str, n: &Notice) -> String {

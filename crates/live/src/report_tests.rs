@@ -19,14 +19,6 @@ fn report(c: Counters, elapsed: f64) -> Report {
 }
 
 #[test]
-fn clock_switches_to_hours_at_one_hour() {
-    assert_eq!(clock(Duration::from_secs(59)), "00:59");
-    assert_eq!(clock(Duration::from_secs(3599)), "59:59");
-    assert_eq!(clock(Duration::from_secs(3600)), "1:00:00");
-    assert_eq!(clock(Duration::from_secs(3723)), "1:02:03");
-}
-
-#[test]
 fn dropped_text_names_only_the_reasons_that_happened() {
     assert_eq!(dropped_text(&Counters::default()), "0 dropped");
     let c = Counters {
