@@ -90,29 +90,17 @@ fn parse_args() -> Res<Args> {
 }
 
 fn main() -> Res<()> {
-    let Args {
-        dir,
-        pop,
-        iters,
-        seed,
-        np,
-        nc,
-        out,
-        validate,
-        point,
-        report,
-        lateral,
-    } = parse_args()?;
-    let reference = SixDofConfig::default().with_horizons(np, nc);
+    let a = parse_args()?;
+    let reference = SixDofConfig::default().with_horizons(a.np, a.nc);
     let mut base = reference.clone();
     base.limits = LimitsMode::Legs;
     let dt = reference.validate()?.dt();
-    let drives = motion_drives(std::slice::from_ref(&dir), dt)?;
-    println!("{} training drives from {dir}", drives.len());
+    let drives = motion_drives(std::slice::from_ref(&a.dir), dt)?;
+    println!("{} training drives from {}", drives.len(), a.dir);
     let t0 = std::time::Instant::now();
     let table = Candidate::Mpc(base[Channel::Lateral].clone());
     let mut fields = Vec::new();
-    for f in &lateral {
+    for f in &a.lateral {
         let v = table.get(f).filter(|v| *v > 0.0).ok_or(format!(
             "--lateral {f}: not a positive tunable field of the lateral table"
         ))?;
@@ -132,15 +120,18 @@ fn main() -> Res<()> {
     );
     let start = problem.score(&x0)?;
     println!("start (x = 0: the box's caps): {start:?}");
-    let best_point = match point {
+    let best_point = match a.point {
         Some(p) => p,
         None => {
             let r = Runner::new(&problem)
-                .seed(seed)
-                .max_iterations(iters)
-                .run(Ga::new(pop))?;
+                .seed(a.seed)
+                .max_iterations(a.iters)
+                .run(Ga::new(a.pop))?;
             println!(
-                "GA (pop {pop}, {iters} iterations, seed {seed}): {} evaluations, {:.0} s",
+                "GA (pop {}, {} iterations, seed {}): {} evaluations, {:.0} s",
+                a.pop,
+                a.iters,
+                a.seed,
                 r.evaluations,
                 t0.elapsed().as_secs_f64()
             );
@@ -151,7 +142,7 @@ fn main() -> Res<()> {
     let joined: Vec<_> = best_point.iter().map(|x| x.to_string()).collect();
     println!("best point {}", joined.join(","));
     println!("best: {best:?}");
-    if let Some(vdir) = validate {
+    if let Some(vdir) = a.validate {
         let v = searched(motion_drives(std::slice::from_ref(&vdir), dt)?)?;
         println!(
             "validation ({} drives of {vdir}): best {:?}; start {:?}",
@@ -160,13 +151,13 @@ fn main() -> Res<()> {
             v.score(&x0)?
         );
     }
-    for rdir in &report {
+    for rdir in &a.report {
         let r = searched(motion_drives(std::slice::from_ref(rdir), dt)?)?;
         print_report(rdir, &r.per_drive(&best_point)?);
     }
     let (cfg, _, _) = problem.candidate(&best_point)?;
     let text = cfg.to_toml_string();
-    match out {
+    match a.out {
         Some(path) => {
             if std::path::Path::new(&path).exists() {
                 return Err(format!("{path} exists: not overwritten").into());

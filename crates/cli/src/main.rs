@@ -8,22 +8,24 @@
 //! whether the platform stayed safe ([`status`]).
 
 mod budget;
-use mca_cueing::input as bytes;
 mod compare;
 mod cost;
 mod drives;
 mod fidelity;
 mod live;
 mod omct;
-mod output;
 mod platform;
-use mca_cueing::simulate_runs as runs;
-mod status;
-use mca_output::progress;
-use mca_plot as plots;
 mod sixdof;
+mod status;
 mod study;
 mod tune;
+
+// The library modules other files reach as `crate::…`.
+use mca_cueing::input as bytes;
+use mca_cueing::simulate_runs as runs;
+use mca_output as output;
+use mca_output::progress;
+use mca_plot as plots;
 
 use crate::cost::Check;
 use anyhow::{Result, bail};

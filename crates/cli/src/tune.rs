@@ -207,7 +207,13 @@ impl ResultArgs {
     /// The cheap checks of a tune's or study's output directory `out`, before any work
     /// ([`output::check_resumable`] of [`RESULT_FILES`]).
     pub fn check(&self, out: &Path, inputs: &[Input<'_>]) -> Result<()> {
-        output::check_resumable(out, &RESULT_FILES, inputs, self.force, self.resume)
+        Ok(output::check_resumable(
+            out,
+            &RESULT_FILES,
+            inputs,
+            self.force,
+            self.resume,
+        )?)
     }
 }
 
@@ -295,7 +301,7 @@ pub struct TuneArgs {
 /// Install the Ctrl-C handler for tune and study: the first Ctrl-C finishes the current
 /// evaluations and keeps the completed runs, a second one exits at once.
 pub fn interrupt_flag() -> Result<Arc<AtomicBool>> {
-    output::install_interrupt(output::OnInterrupt::Finish)
+    Ok(output::install_interrupt(output::OnInterrupt::Finish)?)
 }
 
 /// A progress bar over all candidates of a set of runs, showing evaluations, cache hits and the
@@ -394,7 +400,7 @@ impl Results {
         opening.note(dir).inspect(|n| eprintln!("{n}"));
         let (d, state) = opening
             .into_parts(dir)
-            .map_err(|old| output::resumable_refusal(dir, &old))?;
+            .map_err(|old| anyhow::Error::from(output::resumable_refusal(dir, &old)))?;
         let (ledger, line) = results::resumed(dir, state.as_ref(), read)?;
         line.inspect(|l| eprintln!("{l}"));
         Ok((Self(d), ledger))
@@ -403,7 +409,8 @@ impl Results {
     /// Create the directory and check that it is writable (after the cost estimate passed,
     /// before any run).
     pub fn create(&self) -> Result<()> {
-        output::create_writable(self.0.dir()).map(|_| ())
+        output::create_writable(self.0.dir())?;
+        Ok(())
     }
 
     /// The directory.
@@ -413,7 +420,7 @@ impl Results {
 
     /// Write `name` atomically (removing the earlier results first, once).
     pub fn write(&mut self, name: &str, bytes: &[u8]) -> Result<()> {
-        write_atomic(&self.0.path(name)?, bytes)
+        Ok(write_atomic(&self.0.path(name)?, bytes)?)
     }
 
     /// Write each of `files` ([`Results::write`]).
@@ -427,7 +434,7 @@ impl Results {
         name: &str,
         f: impl FnOnce(&Path) -> std::result::Result<(), E>,
     ) -> Result<()> {
-        output::render_atomic(&self.0.path(name)?, f)
+        output::render_atomic(&self.0.path(name)?, |p| f(p).map_err(Into::into))
     }
 }
 

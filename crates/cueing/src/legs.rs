@@ -185,12 +185,9 @@ pub struct LegsCoupler {
     nc: usize,
     dt: f64,
     // Per channel: offsets of its states, inputs and outputs in the stacked plant, and sizes.
-    x_off: [usize; 4],
-    u_off: [usize; 4],
-    y_off: [usize; 4],
-    nus: [usize; 4],
-    nys: [usize; 4],
+    lay: Offsets,
     nu: usize,
+    // Outputs of the stacked plant, the six leg outputs included.
     ny: usize,
     n_yc: usize,
     // Some channel has a washout prior: the stacked input targets go to the QP.
@@ -272,11 +269,7 @@ impl LegsCoupler {
             np,
             nc,
             dt,
-            x_off: lay.x_off,
-            u_off: lay.u_off,
-            y_off: lay.y_off,
-            nus: lay.nus,
-            nys: lay.nys,
+            lay,
             nu,
             ny: ny + 6,
             n_yc,
@@ -407,8 +400,8 @@ impl LegsCoupler {
         self.have_plan = chosen.is_some();
         for (c, algo) in channels.iter_mut().enumerate() {
             let m = mpc_of(algo)?;
-            let uo = self.u_off[c];
-            let du = &self.moves[uo..uo + self.nus[c]];
+            let uo = self.lay.u_off[c];
+            let du = &self.moves[uo..uo + self.lay.nus[c]];
             out[c] = m.propose_move(chosen.map(|(soft, iterations, max_slack)| SolvedMove {
                 du,
                 soft,
@@ -431,9 +424,9 @@ impl LegsCoupler {
             let m = mpc_of(algo)?;
             m.prepare(&Channel::ALL[c].project(sample))?;
             let (x0, up, reference, targets) = m.qp_data();
-            self.x0[self.x_off[c]..self.x_off[c] + x0.len()].copy_from_slice(x0);
-            self.u_prev[self.u_off[c]..self.u_off[c] + up.len()].copy_from_slice(up);
-            let (yo, nyc) = (self.y_off[c], self.nys[c]);
+            self.x0[self.lay.x_off[c]..self.lay.x_off[c] + x0.len()].copy_from_slice(x0);
+            self.u_prev[self.lay.u_off[c]..self.lay.u_off[c] + up.len()].copy_from_slice(up);
+            let (yo, nyc) = (self.lay.y_off[c], self.lay.nys[c]);
             match reference {
                 Reference::Constant(r) => {
                     for i in 0..self.np {
@@ -448,7 +441,7 @@ impl LegsCoupler {
                     }
                 }
             }
-            let (uo, nuc) = (self.u_off[c], self.nus[c]);
+            let (uo, nuc) = (self.lay.u_off[c], self.lay.nus[c]);
             for j in 0..self.nc {
                 let dst = &mut self.targets[j * self.nu + uo..j * self.nu + uo + nuc];
                 match targets {
@@ -600,7 +593,7 @@ impl LegsCoupler {
             // The body-frame command of the stacked input.
             let mut cmd = MotionCommand::default();
             for (c, ch) in Channel::ALL.iter().enumerate() {
-                let uc = &u[self.u_off[c]..self.u_off[c] + self.nus[c]];
+                let uc = &u[self.lay.u_off[c]..self.lay.u_off[c] + self.lay.nus[c]];
                 let w = if uc.len() == 3 { uc[1] + uc[2] } else { uc[1] };
                 ch.write_command(
                     &crate::algorithm::PlatformCommand {
