@@ -5,7 +5,7 @@
 //! `dt`* (not the file's rows), the channel set (the 6-DoF commands: the sum over the four
 //! channels, each with its own options), the washout, the outputs (CSV files, plots),
 //! populations and iterations. Above [`MAX_BYTES`] or [`MAX_SECONDS`] an estimate
-//! [exceeds the limits](Estimate::exceeds_limits): a command's [`Check`] prints the estimate and
+//! [exceeds the limits](Estimate::exceeds_limits): a command admits it ([`Estimate::admit`]), prints it and
 //! then refuses to start unless `--allow-expensive` ([`TuningError::TooExpensive`]), and the
 //! budget guard ([`crate::budget`]) stops a run that goes past [`BUDGET_SECONDS`] or
 //! [`BUDGET_BYTES`] after all.
