@@ -11,32 +11,21 @@ use crate::output::{self, Input};
 use crate::progress::Status;
 use crate::status::{self, Safety, SafetyReport};
 use anyhow::{Result, bail};
-use clap::{Args, ValueEnum};
+use clap::Args;
 use mca_cueing::config::WashoutConfig;
 use mca_cueing::{Channel, ReferenceMode, SolverKind};
 use mca_tuning::omct::{Axis, OmctReport, OmctSettings, OmctTest};
-use mca_tuning::omct_plan::{self, OmctConfigs};
+use mca_tuning::omct_plan::{self, OmctAlgorithms, OmctConfigs};
 use mca_tuning::omct_report;
 use mca_tuning::omct_run::{self, MeasuredLine, Totals};
 use std::path::PathBuf;
-
-/// Which algorithms `mca omct` measures.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
-pub enum AlgorithmsArg {
-    /// The MPC-based MCA (once per `--reference`).
-    Mpc,
-    /// The classical washout filter.
-    Washout,
-    /// Both (default).
-    Both,
-}
 
 /// `mca omct` arguments.
 #[derive(Args, Debug)]
 pub struct OmctArgs {
     /// The algorithms to test; `both` puts the MPC and the washout on one sheet per test.
     #[arg(long, value_enum, default_value = "both")]
-    pub algorithm: AlgorithmsArg,
+    pub algorithm: OmctAlgorithms,
     /// The channels to test, comma-separated or repeated. Default: all four.
     ///
     /// Their tests: longitudinal: surge, pitch, pitch-to-surge, surge-to-pitch; lateral: sway,
@@ -133,14 +122,9 @@ pub fn run(a: OmctArgs) -> Result<i32> {
     let name_refs: Vec<&str> = names.iter().map(String::as_str).collect();
     output::check(&a.out, &name_refs, &inputs, a.force)?;
 
-    let mpc_wanted = a.algorithm != AlgorithmsArg::Washout;
-    let washout_wanted = a.algorithm != AlgorithmsArg::Mpc;
-    if !mpc_wanted && !a.reference.is_empty() {
-        bail!("--reference applies to the MPC; it is not used with --algorithm washout");
-    }
-    if !washout_wanted && a.washout_config.is_some() {
-        bail!("--washout-config is not used with --algorithm mpc");
-    }
+    a.algorithm
+        .check(a.reference.len(), a.washout_config.is_some())?;
+    let (mpc_wanted, washout_wanted) = (a.algorithm.mpc(), a.algorithm.washout());
     let channels = omct_plan::channels(&a.channels)?;
     let cf = OmctConfigs::read(a.config.as_deref(), a.solver, channels)?;
     // The closed loop of every channel tested, in `channels` order.

@@ -382,6 +382,12 @@ pub enum OmctProblem {
     /// A channel of `--channels` given twice.
     #[error("--channels {0} is given twice")]
     ChannelTwice(Channel),
+    /// `--reference` with `--algorithm washout` ([`crate::omct_plan::OmctAlgorithms::check`]).
+    #[error("--reference applies to the MPC; it is not used with --algorithm washout")]
+    ReferenceWithoutMpc,
+    /// `--washout-config` with `--algorithm mpc` ([`crate::omct_plan::OmctAlgorithms::check`]).
+    #[error("--washout-config is not used with --algorithm mpc")]
+    WashoutConfigWithoutWashout,
     /// A `--reference` given twice.
     #[error("--reference {} is given twice", .0.as_str())]
     ReferenceTwice(mca_cueing::ReferenceMode),

@@ -26,6 +26,48 @@ use mca_cueing::{
 };
 use std::path::{Path, PathBuf};
 
+/// Which algorithms `mca omct` measures (`--algorithm`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
+pub enum OmctAlgorithms {
+    /// The MPC-based MCA (once per `--reference`).
+    Mpc,
+    /// The classical washout filter.
+    Washout,
+    /// Both (default).
+    Both,
+}
+
+impl OmctAlgorithms {
+    /// The MPC is measured.
+    pub fn mpc(self) -> bool {
+        self != Self::Washout
+    }
+
+    /// The washout is measured.
+    pub fn washout(self) -> bool {
+        self != Self::Mpc
+    }
+
+    /// Refuse the flags of an algorithm not measured: references without the MPC, a washout
+    /// configuration without the washout.
+    ///
+    /// # Errors
+    /// [`OmctProblem::ReferenceWithoutMpc`], [`OmctProblem::WashoutConfigWithoutWashout`] (as
+    /// [`TuningError::OmctPlan`]).
+    pub fn check(self, references: usize, washout_config: bool) -> Result<(), TuningError> {
+        if !self.mpc() && references > 0 {
+            return Err(TuningError::OmctPlan(OmctProblem::ReferenceWithoutMpc));
+        }
+        if !self.washout() && washout_config {
+            return Err(TuningError::OmctPlan(
+                OmctProblem::WashoutConfigWithoutWashout,
+            ));
+        }
+        Ok(())
+    }
+}
+
 /// What a line of the OMCT measures.
 #[derive(Clone, Debug)]
 #[non_exhaustive]

@@ -347,3 +347,32 @@ fn a_legs_configuration_is_a_six_dof_file_with_leg_limits() {
     // With legs, the longitudinal loop is the 6-DoF configuration's, not the longitudinal file's.
     assert_eq!(cf.loops().unwrap()[0].np(), 60);
 }
+
+#[test]
+fn the_algorithms_refuse_the_flags_of_an_algorithm_not_measured() {
+    use mca_tuning::omct_plan::OmctAlgorithms::{Both, Mpc, Washout};
+    assert_eq!(
+        [Mpc, Washout, Both].map(|a| (a.mpc(), a.washout())),
+        [(true, false), (false, true), (true, true)]
+    );
+    for a in [Mpc, Washout, Both] {
+        // With nothing extra every choice is fine; each extra flag needs its algorithm.
+        a.check(0, false).unwrap();
+        assert_eq!(a.check(2, false).is_ok(), a.mpc());
+        assert_eq!(a.check(0, true).is_ok(), a.washout());
+    }
+    let e = Washout.check(1, false).unwrap_err();
+    assert!(
+        matches!(e, TuningError::OmctPlan(OmctProblem::ReferenceWithoutMpc)),
+        "{e}"
+    );
+    assert_eq!(
+        e.to_string(),
+        "--reference applies to the MPC; it is not used with --algorithm washout"
+    );
+    let e = Mpc.check(0, true).unwrap_err();
+    assert_eq!(
+        e.to_string(),
+        "--washout-config is not used with --algorithm mpc"
+    );
+}
