@@ -36,12 +36,12 @@
 mod export;
 mod npy;
 mod qp;
-mod six_dof;
+mod sixdof;
 
 pub use export::QpExport;
 pub use npy::NpyArray;
 pub use qp::{LONGITUDINAL_HORIZONS, QpBenchPlan, QpRow, bench_qp, builtin_steps};
-pub use six_dof::{BenchTiming, SIX_DOF_HORIZONS, SixDofRow, bench_six_dof};
+pub use sixdof::{BenchTiming, SIX_DOF_HORIZONS, SixDofRow, bench_six_dof};
 
 pub use crate::config::parse_horizons;
 use crate::error::CueingError;
