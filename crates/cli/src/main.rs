@@ -613,7 +613,7 @@ fn cmd_export(a: ExportArgs) -> Result<i32> {
         array.write_to(&mut w)?;
         std::io::Write::flush(&mut w)?;
     }
-    let meta = serde_json::to_string_pretty(&x.meta(&cfg, &scenario))?;
+    let meta = x.meta(&cfg, &scenario).to_json_pretty()?;
     std::fs::write(st.path("meta.json"), meta)?;
     std::fs::write(st.path("rows.json"), serde_json::to_string(&x.rows)?)?;
     st.commit()?;

@@ -138,6 +138,15 @@ pub enum LiveError {
         /// The thread.
         what: &'static str,
     },
+    /// A report could not be written as JSON (`what`: e.g. the bench's `--json` line).
+    #[error("cannot write {what} as JSON")]
+    Json {
+        /// The report.
+        what: &'static str,
+        /// serde's error.
+        #[source]
+        source: serde_json::Error,
+    },
     /// The cueing library reported an error (configuration, controller, envelope).
     #[error(transparent)]
     Cueing(#[from] mca_cueing::CueingError),

@@ -12,6 +12,7 @@ use crate::safety::Mode;
 use crate::stats::Percentiles;
 use crate::{ChannelSet, Controller};
 use mca_cueing::Channel;
+use serde::Serialize;
 use std::net::SocketAddr;
 use std::path::Path;
 use std::time::Duration;
@@ -327,35 +328,145 @@ pub struct Bench<'a> {
     pub bad: u64,
 }
 
+/// Percentiles of a timing in the `--json` line of `mca bench-live` (µs).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct JsonPercentiles {
+    /// Median.
+    pub p50_us: f64,
+    /// 90th percentile.
+    pub p90_us: f64,
+    /// 99th percentile.
+    pub p99_us: f64,
+    /// 99.9th percentile.
+    pub p999_us: f64,
+    /// Largest.
+    pub max_us: f64,
+    /// Mean.
+    pub mean_us: f64,
+    /// Samples.
+    pub n: u64,
+}
+
+impl From<&Percentiles> for JsonPercentiles {
+    fn from(x: &Percentiles) -> Self {
+        Self {
+            p50_us: x.p50,
+            p90_us: x.p90,
+            p99_us: x.p99,
+            p999_us: x.p999,
+            max_us: x.max,
+            mean_us: x.mean,
+            n: x.n,
+        }
+    }
+}
+
+/// The `--json` line of `mca bench-live` ([`bench_json`]); written with its keys sorted.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct BenchLine {
+    /// The controller's name.
+    pub controller: String,
+    /// Its sample time (s).
+    pub dt: f64,
+    /// Its active channels.
+    pub channels: Vec<&'static str>,
+    /// Wall time of the run (s).
+    pub duration_s: f64,
+    /// Steps run.
+    pub steps: u64,
+    /// Steps that started after their deadline had passed.
+    pub missed_deadlines: u64,
+    /// Steps late by more than the tolerance.
+    pub late_steps: u64,
+    /// Lateness of each step's start.
+    pub jitter: JsonPercentiles,
+    /// Work of each step.
+    pub work: JsonPercentiles,
+    /// The stand-in game's rate (Hz).
+    pub telemetry_rate: f64,
+    /// Packets the game sent.
+    pub packets_sent: u64,
+    /// Packets the loop accepted.
+    pub packets_accepted: u64,
+    /// Outputs the platform received.
+    pub outputs_received: u64,
+    /// Frames of the wrong length the platform received.
+    pub outputs_bad: u64,
+    /// The output's kind.
+    pub output: String,
+    /// `serial-pty` or `udp`.
+    pub to: &'static str,
+    /// The baud rate of the serial pseudo-terminal, `None` on UDP.
+    pub baud: Option<u32>,
+    /// Packets dropped, all reasons.
+    pub packets_dropped: u64,
+    /// Packets dropped per reason (spaces in a reason's name as `_`).
+    pub dropped: std::collections::BTreeMap<String, u64>,
+    /// Outputs the socket failed to send.
+    pub send_errors: u64,
+    /// Outputs the socket refused.
+    pub send_refused: u64,
+    /// Telemetry losses (gaps).
+    pub losses: u64,
+    /// The spin before each deadline (µs).
+    pub spin_us: u64,
+    /// The real-time priority asked for.
+    pub rt_priority: Option<u8>,
+}
+
+impl BenchLine {
+    /// The line: JSON on one line, keys sorted at every level.
+    ///
+    /// # Errors
+    /// A value serde cannot write (none of the fields is such a value).
+    pub fn to_json(&self) -> Result<String, serde_json::Error> {
+        Ok(serde_json::to_value(self)?.to_string())
+    }
+}
+
 /// The `--json` line of `mca bench-live`: the controller (its `name`, `dt` and active
 /// channels), the run's report `rep` and the bench `b`.
-pub fn bench_json(name: &str, ctrl: &Controller, rep: &Report, b: &Bench) -> serde_json::Value {
-    let p = |x: &Percentiles| {
-        serde_json::json!({"p50_us": x.p50, "p90_us": x.p90, "p99_us": x.p99,
-            "p999_us": x.p999, "max_us": x.max, "mean_us": x.mean, "n": x.n})
-    };
+pub fn bench_json(name: &str, ctrl: &Controller, rep: &Report, b: &Bench) -> BenchLine {
     let c = &rep.counters;
-    serde_json::json!({
-        "controller": name, "dt": ctrl.dt(),
-        "channels": Channel::ALL.iter().zip(ctrl.active())
-            .filter(|(_, a)| *a).map(|(c, _)| c.name()).collect::<Vec<_>>(),
-        "duration_s": rep.elapsed, "steps": c.steps,
-        "missed_deadlines": rep.missed, "late_steps": rep.late,
-        "jitter": p(&rep.jitter), "work": p(&rep.work),
-        "telemetry_rate": b.telemetry_rate, "packets_sent": b.sent,
-        "packets_accepted": c.accepted, "outputs_received": b.got,
-        "outputs_bad": b.bad,
-        "output": b.output,
-        "to": if b.serial_baud.is_some() { "serial-pty" } else { "udp" },
-        "baud": b.serial_baud,
-        "packets_dropped": c.dropped(),
-        "dropped": c.drop_reasons().iter()
-            .map(|(k, n)| (k.replace(' ', "_"), serde_json::json!(n)))
-            .collect::<serde_json::Map<_, _>>(),
-        "send_errors": c.send_errors, "send_refused": c.send_refused,
-        "losses": c.losses, "spin_us": b.spin_us,
-        "rt_priority": b.rt_priority,
-    })
+    BenchLine {
+        controller: name.to_string(),
+        dt: ctrl.dt(),
+        channels: Channel::ALL
+            .iter()
+            .zip(ctrl.active())
+            .filter(|(_, a)| *a)
+            .map(|(c, _)| c.name())
+            .collect(),
+        duration_s: rep.elapsed,
+        steps: c.steps,
+        missed_deadlines: rep.missed,
+        late_steps: rep.late,
+        jitter: (&rep.jitter).into(),
+        work: (&rep.work).into(),
+        telemetry_rate: b.telemetry_rate,
+        packets_sent: b.sent,
+        packets_accepted: c.accepted,
+        outputs_received: b.got,
+        outputs_bad: b.bad,
+        output: b.output.to_string(),
+        to: if b.serial_baud.is_some() {
+            "serial-pty"
+        } else {
+            "udp"
+        },
+        baud: b.serial_baud,
+        packets_dropped: c.dropped(),
+        dropped: c
+            .drop_reasons()
+            .iter()
+            .map(|(k, n)| (k.replace(' ', "_"), *n))
+            .collect(),
+        send_errors: c.send_errors,
+        send_refused: c.send_refused,
+        losses: c.losses,
+        spin_us: b.spin_us,
+        rt_priority: b.rt_priority,
+    }
 }
 
 #[cfg(test)]

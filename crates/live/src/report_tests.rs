@@ -140,3 +140,66 @@ fn a_refused_send_is_told_as_nothing_listening() {
     let n = Notice::StoppingMisconfigured;
     assert!(notice_line("live", &n).contains(&format!("{MISCONFIGURED_STOP} misconfigured")));
 }
+
+/// The bench's `--json` line is the typed [`BenchLine`] with its keys sorted, the same text as
+/// the object built key by key here.
+#[test]
+fn the_bench_line_is_its_fields_with_sorted_keys() {
+    let pct = JsonPercentiles {
+        p50_us: 1.0,
+        p90_us: 2.0,
+        p99_us: 3.5,
+        p999_us: 4.0,
+        max_us: 80.25,
+        mean_us: 0.5,
+        n: 6000,
+    };
+    let line = BenchLine {
+        controller: "six-dof default".into(),
+        dt: 0.01,
+        channels: vec!["longitudinal", "lateral"],
+        duration_s: 60.0,
+        steps: 6000,
+        missed_deadlines: 0,
+        late_steps: 1,
+        jitter: pct,
+        work: JsonPercentiles { n: 5999, ..pct },
+        telemetry_rate: 100.0,
+        packets_sent: 6001,
+        packets_accepted: 6000,
+        outputs_received: 6000,
+        outputs_bad: 0,
+        output: "cobs".into(),
+        to: "serial-pty",
+        baud: Some(115_200),
+        packets_dropped: 1,
+        dropped: [
+            ("out_of_order".to_string(), 1),
+            ("truncated".to_string(), 0),
+        ]
+        .into(),
+        send_errors: 0,
+        send_refused: 0,
+        losses: 0,
+        spin_us: 200,
+        rt_priority: None,
+    };
+    let p = |x: &JsonPercentiles| {
+        serde_json::json!({"p50_us": x.p50_us, "p90_us": x.p90_us, "p99_us": x.p99_us,
+            "p999_us": x.p999_us, "max_us": x.max_us, "mean_us": x.mean_us, "n": x.n})
+    };
+    let by_hand = serde_json::json!({
+        "controller": "six-dof default", "dt": 0.01, "channels": ["longitudinal", "lateral"],
+        "duration_s": 60.0, "steps": 6000, "missed_deadlines": 0, "late_steps": 1,
+        "jitter": p(&line.jitter), "work": p(&line.work), "telemetry_rate": 100.0,
+        "packets_sent": 6001, "packets_accepted": 6000, "outputs_received": 6000,
+        "outputs_bad": 0, "output": "cobs", "to": "serial-pty", "baud": 115_200,
+        "packets_dropped": 1, "dropped": {"out_of_order": 1, "truncated": 0},
+        "send_errors": 0, "send_refused": 0, "losses": 0, "spin_us": 200,
+        "rt_priority": null,
+    });
+    let text = line.to_json().unwrap();
+    assert_eq!(text, by_hand.to_string());
+    assert!(text.starts_with("{\"baud\":115200,\"channels\":"), "{text}");
+    assert!(!text.contains('\n'));
+}

@@ -504,7 +504,7 @@ impl BenchSpec<'_> {
             .join()
             .map_err(|_| LiveError::ThreadPanicked { what: "sender" })??;
         let (got, bad) = platform.finish();
-        let stdout = self.result(&core, &report, (sent, got, bad));
+        let stdout = self.result(&core, &report, (sent, got, bad))?;
         let findings = loop_findings(&report, WHO);
         Ok(BenchEnded {
             ended: Ended {
@@ -518,7 +518,12 @@ impl BenchSpec<'_> {
 
     /// The result on stdout: the `--json` line, or the summary and what the stand-in game sent
     /// and the platform received (`(sent, got, bad)`).
-    fn result(&self, core: &Core, rep: &Report, (sent, got, bad): (u64, u64, u64)) -> Vec<String> {
+    fn result(
+        &self,
+        core: &Core,
+        rep: &Report,
+        (sent, got, bad): (u64, u64, u64),
+    ) -> Result<Vec<String>, LiveError> {
         if self.json {
             let bench = Bench {
                 telemetry_rate: self.telemetry_rate,
@@ -531,7 +536,11 @@ impl BenchSpec<'_> {
                 bad,
             };
             let name = core.controller_name();
-            vec![bench_json(name, core.controller(), rep, &bench).to_string()]
+            let line = bench_json(name, core.controller(), rep, &bench).to_json();
+            Ok(vec![line.map_err(|source| LiveError::Json {
+                what: "the --json line",
+                source,
+            })?])
         } else {
             let mut lines = summary(rep, true).to_vec();
             lines.push(format!(
@@ -539,7 +548,7 @@ impl BenchSpec<'_> {
                  received {got} of {} outputs",
                 rep.counters.accepted, rep.counters.steps
             ));
-            lines
+            Ok(lines)
         }
     }
 }

@@ -2,10 +2,11 @@
 
 use super::{BenchPhase, BenchProgress, NpyArray, check_steps, setup_text};
 use crate::algorithm::CueingAlgorithm;
-use crate::config::{ReferenceMode, ValidatedConfig};
+use crate::config::{CueingConfig, ReferenceMode, ValidatedConfig};
 use crate::controller::MpcCueing;
 use crate::error::CueingError;
 use crate::scenario::Scenario;
+use serde::Serialize;
 use std::path::Path;
 use std::time::Instant;
 
@@ -178,22 +179,29 @@ impl QpExport {
     }
 
     /// `meta.json`: the problem's form and sizes, the run (`cfg`, `scenario`) and what its
-    /// steps needed.
-    pub fn meta(&self, cfg: &ValidatedConfig, scenario: &Scenario) -> serde_json::Value {
+    /// steps needed ([`ExportMeta`]).
+    pub fn meta<'a>(&'a self, cfg: &'a ValidatedConfig, scenario: &'a Scenario) -> ExportMeta<'a> {
         let (n, m, m_full) = (self.n, self.rows.len(), self.m_full);
-        serde_json::json!({
-            "problem": "min 0.5 z'Hz + g'z  s.t.  lo <= A z <= hi (one row of g, lo, hi, z per step)",
-            "np": cfg.np(), "nc": cfg.nc(), "n": n, "m": m, "steps": self.steps(),
-            "m_full": m_full, "reduced": m < m_full,
-            "rows": "A, lo, hi hold the rows of the full condensed problem listed in rows.json (all of them unless reduced)",
-            "dt": cfg.dt(), "scenario": scenario.name(),
-            "solver": cfg.solver().as_str(), "reference": cfg.reference().as_str(),
-            "step_us": "wall-clock time of the whole controller step (reference, g/lo/hi filled, QP solved)",
-            "infeasible_steps": self.infeasible,
-            "envelope_steps": self.envelope_steps,
-            "implausible_samples": self.implausible_samples,
-            "config": cfg.config(),
-        })
+        ExportMeta {
+            problem: ExportMeta::PROBLEM,
+            np: cfg.np(),
+            nc: cfg.nc(),
+            n,
+            m,
+            steps: self.steps(),
+            m_full,
+            reduced: m < m_full,
+            rows: ExportMeta::ROWS,
+            dt: cfg.dt(),
+            scenario: scenario.name(),
+            solver: cfg.solver().as_str(),
+            reference: cfg.reference().as_str(),
+            step_us: ExportMeta::STEP_US,
+            infeasible_steps: &self.infeasible,
+            envelope_steps: self.envelope_steps,
+            implausible_samples: self.implausible_samples,
+            config: cfg.config(),
+        }
     }
 
     /// The line `mca export-qp` prints: what was exported (of `cfg`) to `out`.
@@ -208,6 +216,67 @@ impl QpExport {
             cfg.nc(),
             out.display()
         )
+    }
+}
+
+/// `meta.json` of `mca export-qp` ([`QpExport::meta`]); written with its keys sorted.
+#[derive(Clone, Debug, Serialize)]
+pub struct ExportMeta<'a> {
+    /// The form of every exported QP ([`ExportMeta::PROBLEM`]).
+    pub problem: &'static str,
+    /// Prediction horizon.
+    pub np: usize,
+    /// Control horizon.
+    pub nc: usize,
+    /// Variables of the QP.
+    pub n: usize,
+    /// Rows exported.
+    pub m: usize,
+    /// Steps (QPs) exported.
+    pub steps: usize,
+    /// Rows of the full condensed QP.
+    pub m_full: usize,
+    /// Only the rows the solver works on are exported.
+    pub reduced: bool,
+    /// What the rows are ([`ExportMeta::ROWS`]).
+    pub rows: &'static str,
+    /// Sample time (s).
+    pub dt: f64,
+    /// The drive's name.
+    pub scenario: &'a str,
+    /// The QP solver.
+    pub solver: &'static str,
+    /// The reference generator.
+    pub reference: &'static str,
+    /// What `step_us.npy` holds ([`ExportMeta::STEP_US`]).
+    pub step_us: &'static str,
+    /// The steps whose QP was infeasible.
+    pub infeasible_steps: &'a [usize],
+    /// Steps whose command the safety envelope changed.
+    pub envelope_steps: usize,
+    /// Implausible vehicle samples.
+    pub implausible_samples: usize,
+    /// The configuration run.
+    pub config: &'a CueingConfig,
+}
+
+impl ExportMeta<'_> {
+    /// The QPs' form.
+    pub const PROBLEM: &'static str =
+        "min 0.5 z'Hz + g'z  s.t.  lo <= A z <= hi (one row of g, lo, hi, z per step)";
+    /// The rows of `A`, `lo`, `hi`.
+    pub const ROWS: &'static str = "A, lo, hi hold the rows of the full condensed problem listed \
+                                    in rows.json (all of them unless reduced)";
+    /// The timings.
+    pub const STEP_US: &'static str = "wall-clock time of the whole controller step (reference, \
+                                       g/lo/hi filled, QP solved)";
+
+    /// The JSON text of `meta.json`: pretty-printed, keys sorted at every level.
+    ///
+    /// # Errors
+    /// A value serde cannot write (none of the fields is such a value).
+    pub fn to_json_pretty(&self) -> Result<String, serde_json::Error> {
+        serde_json::to_string_pretty(&serde_json::to_value(self)?)
     }
 }
 

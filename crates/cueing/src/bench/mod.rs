@@ -38,7 +38,7 @@ mod npy;
 mod qp;
 mod sixdof;
 
-pub use export::QpExport;
+pub use export::{ExportMeta, QpExport};
 pub use npy::NpyArray;
 pub use qp::{LONGITUDINAL_HORIZONS, QpBenchPlan, QpRow, bench_qp, builtin_steps};
 pub use sixdof::{BenchTiming, SIX_DOF_HORIZONS, SixDofRow, bench_six_dof};

@@ -8,7 +8,8 @@
 
 use super::sixdof_bench::{N, cfg, spiky};
 use mca_cueing::bench::{
-    self, BenchPass, BenchPhase, BenchProgress, NpyArray, QpBenchPlan, QpExport, SixDofRow,
+    self, BenchPass, BenchPhase, BenchProgress, ExportMeta, NpyArray, QpBenchPlan, QpExport,
+    SixDofRow,
 };
 use mca_cueing::channel::Channel;
 use mca_cueing::error::HorizonsFault;
@@ -434,7 +435,21 @@ fn exported_qps_are_the_ones_solved() {
             );
         }
     }
-    let meta = r.meta(&cfg, &drive);
+    let typed = r.meta(&cfg, &drive);
+    assert_eq!((typed.m, typed.m_full, typed.reduced), (mr, 255, true));
+    // The file is the typed report with its keys sorted (read from the text: a parsed map
+    // would sort them anyway).
+    let text = typed.to_json_pretty().unwrap();
+    let keys: Vec<&str> = text
+        .lines()
+        .filter_map(|l| l.strip_prefix("  \"")?.split_once('"').map(|k| k.0))
+        .collect();
+    let mut sorted = keys.clone();
+    sorted.sort_unstable();
+    assert_eq!(keys.len(), 18, "{keys:?}");
+    assert_eq!(keys, sorted);
+    let meta: serde_json::Value = serde_json::from_str(&text).unwrap();
+    assert_eq!(meta["problem"], ExportMeta::PROBLEM);
     assert_eq!(
         (meta["m"].as_u64(), meta["m_full"].as_u64()),
         (Some(mr as u64), Some(255))
