@@ -864,12 +864,24 @@ fn record(e: &Estimate) -> Result<(), TuningError> {
         return Ok(());
     };
     use std::io::Write;
-    let line = serde_json::json!({
-        "bytes": e.bytes,
-        "seconds": e.seconds,
-        "steps": e.steps,
-        "samples": e.samples,
-    });
+    /// One line of the estimate file (keys in sorted order, as the tests read them).
+    #[derive(serde::Serialize)]
+    struct Line {
+        bytes: f64,
+        samples: usize,
+        seconds: f64,
+        steps: f64,
+    }
+    let line = serde_json::to_string(&Line {
+        bytes: e.bytes,
+        samples: e.samples,
+        seconds: e.seconds,
+        steps: e.steps,
+    })
+    .map_err(|e| TuningError::EstimateFile {
+        path: path.to_string_lossy().into_owned(),
+        source: std::io::Error::other(e),
+    })?;
     let failed = |source| TuningError::EstimateFile {
         path: path.to_string_lossy().into_owned(),
         source,
