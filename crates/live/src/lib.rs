@@ -19,7 +19,8 @@
 //! * [`controller`]: the [`Controller`]: the 6-DoF MPC or washout, or a longitudinal
 //!   controller as the 6-DoF algorithm with one active channel.
 //! * [`rt`]: the deterministic [`rt::Core`] and the real-time [`rt::run`] with its
-//!   [`rt::Clock`]; [`safety`]: ramp, loss, neutral return; [`record`]: `--record`.
+//!   [`clock::Clock`] ([`clock`]: the real spin clock and the simulated one); [`safety`]: ramp,
+//!   loss, neutral return; [`record`]: `--record`.
 //! * [`report`]: what the loop tells its operator: status line, notices, summary, the
 //!   problems a run survived, the bench's `--json` line.
 //! * [`setup`]: what the live commands set up from their options: the destination, the output
@@ -54,6 +55,7 @@
 //! ```
 
 pub mod bench_rig;
+pub mod clock;
 pub mod controller;
 pub mod error;
 pub mod formats;

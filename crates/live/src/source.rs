@@ -4,9 +4,9 @@
 //! A source only moves bytes; decoding, validation and counting happen in the loop
 //! ([`crate::rt::Core::receive`]), so every format is counted the same way.
 
+use crate::clock::Clock;
 use crate::error::LiveError;
 use crate::generic::{GenericDecoder, GenericEncoder};
-use crate::rt::Clock;
 use crate::telemetry::{Decoder, Encoder};
 use std::collections::VecDeque;
 use std::net::{SocketAddr, UdpSocket};
@@ -152,11 +152,11 @@ impl Source for UdpSource {
 }
 
 /// Datagrams from memory, for tests: each is delivered when the shared clock reaches its
-/// arrival time ([`crate::rt::SimClock`]), or at once if no clock is given.
+/// arrival time ([`crate::clock::SimClock`]), or at once if no clock is given.
 #[derive(Debug, Default)]
 pub struct MemorySource {
     queue: VecDeque<(f64, Vec<u8>)>,
-    clock: Option<crate::rt::SimClock>,
+    clock: Option<crate::clock::SimClock>,
 }
 
 impl MemorySource {
@@ -170,7 +170,7 @@ impl MemorySource {
 
     /// Deliver each `(arrival time, datagram)` once `clock` reads at least its time (the list
     /// is sorted by arrival time first).
-    pub fn timed(clock: &crate::rt::SimClock, mut packets: Vec<(f64, Vec<u8>)>) -> Self {
+    pub fn timed(clock: &crate::clock::SimClock, mut packets: Vec<(f64, Vec<u8>)>) -> Self {
         packets.sort_by(|a, b| a.0.total_cmp(&b.0));
         Self {
             queue: packets.into(),
