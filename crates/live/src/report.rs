@@ -361,7 +361,7 @@ impl From<&Percentiles> for JsonPercentiles {
     }
 }
 
-/// The `--json` line of `mca bench-live` ([`bench_json`]); written with its keys sorted.
+/// The `--json` line of `mca bench-live` ([`BenchLine::new`]); written with its keys sorted.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct BenchLine {
     /// The controller's name.
@@ -415,57 +415,57 @@ pub struct BenchLine {
 }
 
 impl BenchLine {
+    /// The `--json` line of `mca bench-live`: the controller (its `name`, `dt` and active
+    /// channels), the run's report `rep` and the bench `b`.
+    pub fn new(name: &str, ctrl: &Controller, rep: &Report, b: &Bench) -> Self {
+        let c = &rep.counters;
+        BenchLine {
+            controller: name.to_string(),
+            dt: ctrl.dt(),
+            channels: Channel::ALL
+                .iter()
+                .zip(ctrl.active())
+                .filter(|(_, a)| *a)
+                .map(|(c, _)| c.name())
+                .collect(),
+            duration_s: rep.elapsed,
+            steps: c.steps,
+            missed_deadlines: rep.missed,
+            late_steps: rep.late,
+            jitter: (&rep.jitter).into(),
+            work: (&rep.work).into(),
+            telemetry_rate: b.telemetry_rate,
+            packets_sent: b.sent,
+            packets_accepted: c.accepted,
+            outputs_received: b.got,
+            outputs_bad: b.bad,
+            output: b.output.to_string(),
+            to: if b.serial_baud.is_some() {
+                "serial-pty"
+            } else {
+                "udp"
+            },
+            baud: b.serial_baud,
+            packets_dropped: c.dropped(),
+            dropped: c
+                .drop_reasons()
+                .iter()
+                .map(|(k, n)| (k.replace(' ', "_"), *n))
+                .collect(),
+            send_errors: c.send_errors,
+            send_refused: c.send_refused,
+            losses: c.losses,
+            spin_us: b.spin_us,
+            rt_priority: b.rt_priority,
+        }
+    }
+
     /// The line: JSON on one line, keys sorted at every level.
     ///
     /// # Errors
     /// A value serde cannot write (none of the fields is such a value).
     pub fn to_json(&self) -> Result<String, serde_json::Error> {
         Ok(serde_json::to_value(self)?.to_string())
-    }
-}
-
-/// The `--json` line of `mca bench-live`: the controller (its `name`, `dt` and active
-/// channels), the run's report `rep` and the bench `b`.
-pub fn bench_json(name: &str, ctrl: &Controller, rep: &Report, b: &Bench) -> BenchLine {
-    let c = &rep.counters;
-    BenchLine {
-        controller: name.to_string(),
-        dt: ctrl.dt(),
-        channels: Channel::ALL
-            .iter()
-            .zip(ctrl.active())
-            .filter(|(_, a)| *a)
-            .map(|(c, _)| c.name())
-            .collect(),
-        duration_s: rep.elapsed,
-        steps: c.steps,
-        missed_deadlines: rep.missed,
-        late_steps: rep.late,
-        jitter: (&rep.jitter).into(),
-        work: (&rep.work).into(),
-        telemetry_rate: b.telemetry_rate,
-        packets_sent: b.sent,
-        packets_accepted: c.accepted,
-        outputs_received: b.got,
-        outputs_bad: b.bad,
-        output: b.output.to_string(),
-        to: if b.serial_baud.is_some() {
-            "serial-pty"
-        } else {
-            "udp"
-        },
-        baud: b.serial_baud,
-        packets_dropped: c.dropped(),
-        dropped: c
-            .drop_reasons()
-            .iter()
-            .map(|(k, n)| (k.replace(' ', "_"), *n))
-            .collect(),
-        send_errors: c.send_errors,
-        send_refused: c.send_refused,
-        losses: c.losses,
-        spin_us: b.spin_us,
-        rt_priority: b.rt_priority,
     }
 }
 

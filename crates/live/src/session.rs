@@ -10,7 +10,7 @@ use crate::error::LiveError;
 use crate::record::Recorder;
 use crate::replay::{SendOptions, SendReport, send_scenario};
 use crate::report::{
-    Bench, Finding, LoopbackNote, Severity, bench_json, loop_findings, notice_line, open_recorder,
+    Bench, BenchLine, Finding, LoopbackNote, Severity, loop_findings, notice_line, open_recorder,
     status_line, summary,
 };
 use crate::rt::{Event, LoopMode, Report, SenderFilter, SpinClock, run};
@@ -536,7 +536,7 @@ impl BenchSpec<'_> {
                 bad,
             };
             let name = core.controller_name();
-            let line = bench_json(name, core.controller(), rep, &bench).to_json();
+            let line = BenchLine::new(name, core.controller(), rep, &bench).to_json();
             Ok(vec![line.map_err(|source| LiveError::Json {
                 what: "the --json line",
                 source,
