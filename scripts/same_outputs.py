@@ -26,6 +26,10 @@ The exit status of each command must match too. Usage (a typical before/after ch
     python3 scripts/same_outputs.py --before /tmp/mca-before/target/release/mca \
         --after target/release/mca --work /tmp/same-outputs [--study] [--only NAME ...]
 
+`--renamed-keys` reads the --before binary's outputs with the older configuration keys
+(`x_max`, `weights.w_pitch`, `pitch_target_tau`, …, `OLD_KEYS`) renamed to today's, for a
+--before binary from before the channel-neutral names; the values are compared as strictly.
+
 Exit status 0 if every output matches, 1 otherwise (the differences are printed).
 """
 
@@ -111,6 +115,69 @@ MD_SKIP = re.compile(r"(wall|took|elapsed|µs|us/step| s\)|seconds|minutes|versi
                      re.IGNORECASE)
 
 
+# `--renamed-keys`: the configuration keys renamed to channel-neutral names (issue 23.8;
+# `mca_cueing::config::OLD_KEYS`). The before side's outputs are read with these renamed, so
+# that a written configuration (a tuning's best.toml, a report's TOML text, a runs.csv header)
+# compares by value; everything else stays strict.
+OLD_KEYS = {
+    "pitch_target_tau": "rotation_target_tau",
+    "limits.x_max": "limits.translation_max",
+    "limits.v_max": "limits.velocity_max",
+    "limits.a_max": "limits.acceleration_max",
+    "limits.theta_max": "limits.rotation_max",
+    "limits.w_max": "limits.rotation_rate_max",
+    "limits.alpha_max": "limits.rotation_acceleration_max",
+    "weights.x": "weights.translation",
+    "weights.v": "weights.velocity",
+    "weights.theta": "weights.rotation",
+    "weights.a_x": "weights.acceleration",
+    "weights.w_pitch": "weights.rotation_rate",
+    "weights.da_x": "weights.d_acceleration",
+    "weights.dw_pitch": "weights.d_rotation_rate",
+}
+RENAME = {"on": False}
+
+
+def renamed_name(s):
+    """A dotted configuration path with its older key renamed (unchanged if not one)."""
+    return OLD_KEYS.get(s, s) if RENAME["on"] else s
+
+
+def renamed_tree(t):
+    """A JSON/TOML tree with the older keys of MPC tables renamed: `[limits]` tables that have
+    `x_max` (not a washout's `f_max`/`w_max` table), `[weights]` tables that have `w_pitch`,
+    `pitch_target_tau` beside `decay_tau`, and keys or strings that are older dotted paths."""
+    if not RENAME["on"]:
+        return t
+    if isinstance(t, list):
+        return [renamed_tree(x) for x in t]
+    if isinstance(t, str):
+        return renamed_name(t)
+    if not isinstance(t, dict):
+        return t
+    out = {}
+    for k, v in t.items():
+        if k in ("limits", "weights") and isinstance(v, dict) and (
+                "x_max" in v or "w_pitch" in v or "a_x" in v):
+            v = {OLD_KEYS.get(f"{k}.{f}", f"{k}.{f}").split(".", 1)[1]: renamed_tree(x)
+                 for f, x in v.items()}
+        elif isinstance(v, (dict, list, str)):
+            v = renamed_tree(v)
+        if k == "pitch_target_tau" and "decay_tau" in t:
+            k = "rotation_target_tau"
+        out[renamed_name(k)] = v
+    return out
+
+
+def renamed_text(x):
+    """A line of text with the older dotted paths renamed."""
+    if not RENAME["on"]:
+        return x
+    for old, new in OLD_KEYS.items():
+        x = re.sub(r"(?<![\w.])" + re.escape(old) + r"(?![\w])", new, x)
+    return x
+
+
 def close(a, b, tol):
     if a == b:
         return True
@@ -132,6 +199,8 @@ def cmp_csv(pa, pb, tol, out):
     if len(ra) != len(rb):
         out.append(f"{pa}: {len(ra)} rows against {len(rb)}")
         return
+    if ra:
+        ra[0] = [renamed_name(h) for h in ra[0]]
     if ra and ra[0] != rb[0]:
         out.append(f"{pa}: header {ra[0]} against {rb[0]}")
         return
@@ -180,7 +249,7 @@ def cmp_tree(a, b, tol, where, out):
         # A configuration written into a report as TOML text (e.g. a tuning's resume base):
         # compared as the TOML files are, its numbers to the tolerance.
         try:
-            ta, tb = tomllib.loads(a), tomllib.loads(b)
+            ta, tb = renamed_tree(tomllib.loads(a)), tomllib.loads(b)
         except tomllib.TOMLDecodeError:
             out.append(f"{where}: {a!r} against {b!r}")
             return
@@ -214,7 +283,7 @@ def md_lines(path, side_dir):
 
 
 def cmp_md(pa, pb, da, db, out):
-    la, lb = md_lines(pa, da), md_lines(pb, db)
+    la, lb = [renamed_text(x) for x in md_lines(pa, da)], md_lines(pb, db)
     if la != lb:
         for i, (x, y) in enumerate(zip(la, lb)):
             if x != y:
@@ -257,9 +326,10 @@ def compare_dirs(da, db, tol, out):
         if ext == ".csv":
             cmp_csv(pa, pb, tol, out)
         elif ext == ".json":
-            cmp_tree(json.load(open(pa)), json.load(open(pb)), tol, rel, out)
+            cmp_tree(renamed_tree(json.load(open(pa))), json.load(open(pb)), tol, rel, out)
         elif ext == ".toml":
-            cmp_tree(tomllib.load(open(pa, "rb")), tomllib.load(open(pb, "rb")), tol, rel, out)
+            before = renamed_tree(tomllib.load(open(pa, "rb")))
+            cmp_tree(before, tomllib.load(open(pb, "rb")), tol, rel, out)
         elif ext == ".md":
             cmp_md(pa, pb, da, db, out)
         elif ext == ".npy":
@@ -274,9 +344,13 @@ def main():
     ap.add_argument("--tol", type=float, default=1e-9, help="relative tolerance (default 1e-9)")
     ap.add_argument("--study", action="store_true", help="also `mca study --quick` (minutes)")
     ap.add_argument("--only", nargs="*", help="run only these cases (by name)")
+    ap.add_argument("--renamed-keys", action="store_true",
+                    help="--before writes the older configuration keys (x_max, weights.w_pitch, "
+                         "…): read its outputs with them renamed")
     ap.add_argument("--old-cli", action="store_true",
                     help="--before has the older commands simulate6/compare6/bench-six-dof/bench-qp")
     a = ap.parse_args()
+    RENAME["on"] = a.renamed_keys
     if os.path.exists(a.work):
         sys.exit(f"--work {a.work} exists; give a new directory")
     cases = CASES + ([STUDY] if a.study else [])
