@@ -5,7 +5,8 @@
 //!
 //! `cargo run --release --example cueing_builtin [-- --preview] [-- --clarabel]`
 
-use mca::cueing::{CueingConfig, ReferenceMode, Scenario, SolverKind, simulate};
+use mca::cueing::{Channel, Recording};
+use mca::cueing::{CueingConfig, ReferenceMode, SolverKind, simulate};
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let args: Vec<String> = std::env::args().skip(1).collect();
@@ -25,7 +26,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         solver,
         ..CueingConfig::paper()
     };
-    let scenario = Scenario::builtin(base.dt)?;
+    let scenario = Recording::builtin(base.dt)?.channel(Channel::Longitudinal)?;
     println!(
         "built-in 35 s drive, {} samples, reference = {}, solver = {}",
         scenario.len(),

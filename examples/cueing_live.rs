@@ -5,20 +5,21 @@
 //!
 //! `cargo run --release --example cueing_live`
 
-use mca::cueing::{CueingAlgorithm, CueingConfig, MpcCueing, Scenario, VehicleSample};
+use mca::cueing::{Channel, Recording};
+use mca::cueing::{ChannelSample, CueingAlgorithm, CueingConfig, MpcCueing};
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let cfg = CueingConfig::default().validate()?; // (Np, Nc) = (570, 18), decay-next reference
     let mut mca = MpcCueing::new(&cfg)?;
     // Stand-in for the driving simulator: the built-in drive, sample by sample.
-    let drive = Scenario::builtin(cfg.dt())?;
+    let drive = Recording::builtin(cfg.dt())?.channel(Channel::Longitudinal)?;
     let mut worst_us = 0.0f64;
     let mut infeasible = 0usize;
     for (k, sample) in drive.samples().enumerate() {
         // Every 700th sample arrives corrupted; the controller must reject it and carry on.
         let incoming = if k % 700 == 350 {
-            VehicleSample {
-                a_x: f64::NAN,
+            ChannelSample {
+                a: f64::NAN,
                 ..sample
             }
         } else {
@@ -32,7 +33,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 if k % 500 == 0 {
                     println!(
                         "t = {:5.2} s  vehicle a_x = {:6.2} m/s²  ->  platform a_x = {:7.4} m/s², ω = {:7.4} rad/s",
-                        sample.t, sample.a_x, cmd.a_x, cmd.w_pitch
+                        sample.t, sample.a, cmd.a_x, cmd.w_pitch
                     );
                 }
             }

@@ -17,9 +17,10 @@
 //! `limits.tilt_rate_max = 3 °/s`; default horizons 570 × 18).
 
 use mca::cueing::controller::CueingTemplate;
+use mca::cueing::{Channel, Recording};
 use mca::cueing::{
-    ClosedLoop, CueingAlgorithm, CueingConfig, Envelope, McaPlant, Metrics, PlantSim,
-    ReferenceGenerator, ReferenceMode, Scenario, Trajectory, ValidatedConfig, VestibularModels,
+    ChannelDrive, ClosedLoop, CueingAlgorithm, CueingConfig, Envelope, McaPlant, Metrics, PlantSim,
+    ReferenceGenerator, ReferenceMode, Trajectory, ValidatedConfig, VestibularModels,
     check_hexapod,
 };
 use mca::hexapod::Geometry;
@@ -64,9 +65,9 @@ fn main() -> Res<()> {
         .collect();
     paths.sort();
     for p in &paths {
-        drives.push(Scenario::from_csv_path(p, base.dt)?);
+        drives.push(Recording::from_csv_path(p, base.dt)?.channel(Channel::Longitudinal)?);
     }
-    let samples: usize = drives.iter().map(Scenario::len).sum();
+    let samples: usize = drives.iter().map(ChannelDrive::len).sum();
     let s = FidelitySettings::default();
     let weights = vec![
         Param::log("weights.w_pitch", 1e-2, 1e4),
@@ -142,7 +143,7 @@ struct Breakdown {
 }
 
 impl Breakdown {
-    fn measure(cfg: &ValidatedConfig, drives: &[Scenario], reps: usize) -> Res<Self> {
+    fn measure(cfg: &ValidatedConfig, drives: &[ChannelDrive], reps: usize) -> Res<Self> {
         let template = CueingTemplate::new(cfg)?;
         let mut mpc = template.controller(cfg)?;
         let setup = best(reps, || {
@@ -191,7 +192,7 @@ impl Breakdown {
     /// The reference generator, the safety envelope and the plant simulation replayed alone.
     fn replayed(
         cfg: &ValidatedConfig,
-        drives: &[Scenario],
+        drives: &[ChannelDrive],
         trajs: &[Trajectory],
         reps: usize,
     ) -> Res<(f64, f64, f64)> {

@@ -1,5 +1,5 @@
 //! Writes the 6-DoF drive library, `mca_cueing::lap::LapSpec::library()`, at dt = 0.01 s as CSV
-//! files `data/drives6/<split>/<name>.csv` (the columns `MotionScenario::from_csv_path`
+//! files `data/drives6/<split>/<name>.csv` (the columns `Recording::from_csv_path`
 //! reads) and prints the table of `data/drives6/README.md`.
 //!
 //! `cargo run --release --example make_drives6 [-- --force] [-- --out DIR]`
@@ -8,7 +8,7 @@
 //! exit status is non-zero). Values are written with 7
 //! significant digits (`{:.6e}`, exact zeros as `0`), the time as `k/100` with two decimals.
 
-use mca::cueing::MotionScenario;
+use mca::cueing::Recording;
 use mca::cueing::lap::{LapProfile, LapSpec};
 use std::fmt::Write as _;
 use std::path::PathBuf;
@@ -26,7 +26,7 @@ fn num(v: f64) -> String {
 }
 
 /// The CSV text of one drive.
-fn csv(spec: &LapSpec, split: &str, s: &MotionScenario) -> String {
+fn csv(spec: &LapSpec, split: &str, s: &Recording) -> String {
     let mut out = String::new();
     let _ = writeln!(out, "# {} ({split}): {}", spec.name, spec.description);
     let _ = writeln!(
@@ -88,7 +88,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     println!("|---|---|---|---|---|---|---|---|---|");
     let mut refused: Vec<String> = Vec::new();
     for (spec, split) in LapSpec::library() {
-        let s = MotionScenario::from_lap_spec(&spec, DT)?;
+        let s = Recording::from_lap_spec(&spec, DT)?;
         let p = LapProfile::from_spec(&spec)?;
         let peak = |c: &[f64]| c.iter().fold(0.0f64, |m, v| m.max(v.abs()));
         let comb = (0..s.len()).fold(0.0f64, |m, k| m.max(s.a(0)[k].hypot(s.a(1)[k])));

@@ -4,7 +4,7 @@
 //!
 //! `cargo run --release --example sixdof [-- DRIVE.csv] [-- --config SIX.toml]`
 
-use mca::cueing::MotionScenario;
+use mca::cueing::Recording;
 use mca::cueing::channel::Channel;
 use mca::cueing::sixdof::{self, SixDofConfig, SixDofRun};
 
@@ -21,8 +21,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     }
     let cfg = cfg.validate()?;
     let scenario = match drive {
-        Some(p) => MotionScenario::from_csv_path(&p, cfg.dt())?,
-        None => MotionScenario::builtin_lap(cfg.dt())?,
+        Some(p) => Recording::from_csv_path(&p, cfg.dt())?,
+        None => Recording::builtin_lap(cfg.dt())?,
     };
     println!(
         "{}: {} samples, box {:?}",

@@ -6,8 +6,9 @@
 //! independently of `mca-vestibular`'s canonical form — integrated with classical RK4 at
 //! `dt/20` under a zero-order hold. The outputs `y_k = C x_k + D u_k` at `t_k` must agree.
 
+use mca::cueing::{Channel, Recording};
 use mca::cueing::{
-    ClosedLoop, CueingAlgorithm, CueingConfig, MpcCueing, Scenario, VehicleSample, simulate,
+    ChannelDrive, ChannelSample, ClosedLoop, CueingAlgorithm, CueingConfig, MpcCueing, simulate,
 };
 
 const G: f64 = 9.81;
@@ -102,7 +103,9 @@ fn closed_loop_matches_independent_continuous_simulation() {
     }
     .validate()
     .unwrap();
-    let scenario = Scenario::builtin(cfg.dt())
+    let scenario = Recording::builtin(cfg.dt())
+        .unwrap()
+        .channel(Channel::Longitudinal)
         .unwrap()
         .truncated(1800)
         .unwrap();
@@ -133,7 +136,12 @@ fn streaming_api_equals_offline_runner_and_rejects_nan_without_state_change() {
     }
     .validate()
     .unwrap();
-    let scenario = Scenario::builtin(cfg.dt()).unwrap().truncated(600).unwrap();
+    let scenario = Recording::builtin(cfg.dt())
+        .unwrap()
+        .channel(Channel::Longitudinal)
+        .unwrap()
+        .truncated(600)
+        .unwrap();
     let mut mpc = MpcCueing::new(&cfg).unwrap();
     let traj = ClosedLoop::from_config(&cfg)
         .unwrap()
@@ -145,7 +153,7 @@ fn streaming_api_equals_offline_runner_and_rejects_nan_without_state_change() {
         let s = scenario.sample(k);
         if k % 50 == 25 {
             let state_before = live.plant_state().to_vec();
-            let bad = VehicleSample { a_x: f64::NAN, ..s };
+            let bad = ChannelSample { a: f64::NAN, ..s };
             assert!(live.step(&bad).is_err());
             assert_eq!(live.plant_state(), &state_before[..]);
             assert_eq!(live.steps(), k);
@@ -175,7 +183,7 @@ mod workspace_property {
             let n = 400;
             let a: Vec<f64> = (0..n).map(|k| levels[k / 50].0).collect();
             let w: Vec<f64> = (0..n).map(|k| levels[k / 50].1).collect();
-            let scenario = Scenario::from_samples("random", cfg.dt(), 0.0, a, w, None).unwrap();
+            let scenario = ChannelDrive::from_samples("random", cfg.dt(), 0.0, a, w, None).unwrap();
             let mut mpc = MpcCueing::new(&cfg).unwrap();
             let traj = ClosedLoop::from_config(&cfg).unwrap().run(&mut mpc, &scenario).unwrap();
             let m = Metrics::compute(&traj, cfg.limits());

@@ -8,7 +8,8 @@
 #![allow(missing_docs)]
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use mca_cueing::{ClosedLoop, CueingConfig, MpcCueing, Scenario};
+use mca_cueing::{Channel, Recording};
+use mca_cueing::{ClosedLoop, CueingConfig, MpcCueing};
 use std::hint::black_box;
 
 fn bench(c: &mut Criterion) {
@@ -22,7 +23,10 @@ fn bench(c: &mut Criterion) {
         }
         .validate()
         .unwrap();
-        let scenario = Scenario::builtin(cfg.dt()).unwrap();
+        let scenario = Recording::builtin(cfg.dt())
+            .unwrap()
+            .channel(Channel::Longitudinal)
+            .unwrap();
         let cl = ClosedLoop::from_config(&cfg).unwrap();
         group.bench_function(format!("setup+run {np}x{nc}"), |b| {
             b.iter(|| {

@@ -38,8 +38,8 @@ pub fn load(
     load_channel(specs, read, dt, samples, allow_expensive, None)
 }
 
-/// [`load`] for one cueing channel ([`drive_load::load_channel`]): the longitudinal drives
-/// read by [`ReadArgs::load`], the reader's warnings on stderr.
+/// [`load`] for one cueing channel ([`drive_load::load_channel`]): the drives a longitudinal
+/// command reads by [`ReadArgs::load`], the reader's warnings on stderr.
 pub fn load_channel(
     specs: &[DriveSpec],
     read: &ReadArgs,
@@ -52,14 +52,10 @@ pub fn load_channel(
         max_samples: read.max_samples,
         max_gap: read.max_gap,
     };
-    let longitudinal = &mut |spec: &str| Ok(read.load(spec, dt, allow_expensive)?);
+    let by_command = &mut |spec: &str| Ok(read.load(spec, dt, allow_expensive)?);
     let warn = &mut |w| eprintln!("{w}");
     let of = (limits, dt, samples);
     Ok(drive_load::load_channel(
-        specs,
-        of,
-        channel,
-        longitudinal,
-        warn,
+        specs, of, channel, by_command, warn,
     )?)
 }

@@ -15,7 +15,7 @@ use crate::output::Input;
 use crate::tune::{Progress, Results, TuneArgs, TuneTarget};
 use crate::{cost, plots, tune};
 use anyhow::{Context, Result};
-use mca_cueing::{Channel, Scenario};
+use mca_cueing::{Channel, ChannelDrive};
 use mca_tuning::fidelity::space::check_targets;
 use mca_tuning::fidelity::{
     Candidate, ChannelParams, FidelityProblem, HorizonBounds, Param, target_params_on,
@@ -72,7 +72,7 @@ fn finish(
     results: &mut Results,
     (args, experiment): (&TuneArgs, &Experiment<'_>),
     ledger: &Ledger,
-    (base, scenarios): (&Candidate, &[Scenario]),
+    (base, scenarios): (&Candidate, &[ChannelDrive]),
     wall: &dyn Fn() -> f64,
 ) -> Result<()> {
     let problem = experiment.problem;
@@ -109,7 +109,7 @@ pub fn run(args: TuneArgs, given: &[String]) -> Result<i32> {
         _ => None,
     };
     let drives = load_drives(&args, &base)?;
-    let scenarios: Vec<Scenario> = drives.iter().map(|d| d.scenario.clone()).collect();
+    let scenarios: Vec<ChannelDrive> = drives.iter().map(|d| d.scenario.clone()).collect();
     let fs = setup::settings(
         args.lambda_above,
         (args.objective, args.margin),
@@ -131,7 +131,7 @@ pub fn run(args: TuneArgs, given: &[String]) -> Result<i32> {
         fidelity_runs::ledger,
     )?;
     let todo = (0..args.runs).filter(|&r| !ledger.has(r)).count();
-    let samples: Vec<usize> = scenarios.iter().map(Scenario::len).collect();
+    let samples: Vec<usize> = scenarios.iter().map(ChannelDrive::len).collect();
     let what = (args.tune.as_slice(), args.algo);
     cost::fidelity_runs(what, &settings, &base, &params, &samples, todo)?
         .check(args.results.allow_expensive)?;

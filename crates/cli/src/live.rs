@@ -12,7 +12,7 @@ use crate::status::{self, Safety, SafetyReport};
 use crate::{AlgorithmArg, ControllerArgs, ReadArgs, cost};
 use anyhow::{Context, Result, bail};
 use clap::Args;
-use mca_cueing::MotionScenario;
+use mca_cueing::Recording;
 use mca_cueing::lap::LAP_DURATION;
 use mca_live::report::{Finding, Severity};
 use mca_live::rt::{Report, SenderFilter};
@@ -327,11 +327,9 @@ pub fn run_live(a: LiveArgs) -> Result<i32> {
 
 /// `builtin` (the longitudinal drive, the other axes at rest), `builtin-lap` (the 6-DoF lap)
 /// or a CSV recording with any of the 6-DoF columns, read at `dt` within the reader's limits.
-fn load_motion(read: &ReadArgs, spec: &str, dt: f64) -> Result<MotionScenario> {
+fn load_motion(read: &ReadArgs, spec: &str, dt: f64) -> Result<Recording> {
     match spec {
-        "builtin" => Ok(MotionScenario::from_longitudinal(
-            &read.load("builtin", dt, false)?,
-        )),
+        "builtin" => read.load("builtin", dt, false),
         "builtin-lap" => {
             let n = ((LAP_DURATION / dt).round() as usize).saturating_add(1);
             if n > read.max_samples {
@@ -342,7 +340,7 @@ fn load_motion(read: &ReadArgs, spec: &str, dt: f64) -> Result<MotionScenario> {
                     read.max_samples
                 );
             }
-            Ok(MotionScenario::builtin_lap(dt)?)
+            Ok(Recording::builtin_lap(dt)?)
         }
         path => {
             let limits = ReadLimits {
@@ -350,7 +348,7 @@ fn load_motion(read: &ReadArgs, spec: &str, dt: f64) -> Result<MotionScenario> {
                 max_gap: read.max_gap,
             };
             limits.options()?;
-            // Ten columns where the longitudinal reader's estimate counts four.
+            // Ten columns where a longitudinal command's estimate counts four.
             let bytes = read.max_samples as f64 * cost::SCENARIO_BYTES * 2.5;
             if bytes > cost::MAX_BYTES {
                 bail!(

@@ -31,8 +31,10 @@ use crate::cost::Check;
 use anyhow::{Result, bail};
 use clap::{Args, CommandFactory, FromArgMatches, Parser, Subcommand};
 use mca_cueing::bench::{self, QpExport};
-use mca_cueing::scenario::{ReadOptions, builtin_len};
-use mca_cueing::{Channel, CueingConfig, ReferenceMode, Scenario, SolverKind, ValidatedConfig};
+use mca_cueing::recording::{ColumnSet, ReadOptions, builtin_len};
+use mca_cueing::{
+    Channel, ChannelDrive, CueingConfig, Recording, ReferenceMode, SolverKind, ValidatedConfig,
+};
 use output::{Input, OnInterrupt};
 use progress::Status;
 use status::{Safety, SafetyReport};
@@ -117,11 +119,11 @@ struct ControllerArgs {
 pub struct ReadArgs {
     /// Largest scenario length after resampling to dt (samples); also caps the built-in drive
     /// at a small dt.
-    #[arg(long, value_name = "N", default_value_t = mca_cueing::scenario::MAX_SAMPLES)]
+    #[arg(long, value_name = "N", default_value_t = mca_cueing::recording::MAX_SAMPLES)]
     pub max_samples: usize,
     /// Largest gap between two rows of a CSV recording (s; `inf` accepts any); a larger hole is
     /// an error rather than a silent straight line.
-    #[arg(long, value_name = "SECONDS", default_value_t = mca_cueing::scenario::MAX_GAP)]
+    #[arg(long, value_name = "SECONDS", default_value_t = mca_cueing::recording::MAX_GAP)]
     pub max_gap: f64,
 }
 
@@ -133,15 +135,19 @@ impl ReadArgs {
             .with_max_gap(self.max_gap)
     }
 
-    /// Read `builtin` or a CSV file at `dt` ([`mca_cueing::drive::LongitudinalRead`]: of a
-    /// recording with lateral, vertical or yaw columns its longitudinal channel), printing the
-    /// reader's warnings on stderr. Reading is bounded by `--max-samples` (checked before
-    /// anything is allocated); a cap so high that reading alone could exceed the memory limit
-    /// needs `allow_expensive`.
-    pub fn load(&self, spec: &str, dt: f64, allow_expensive: bool) -> Result<Scenario> {
+    /// Read `builtin`, `builtin-lap` or a CSV file at `dt` for a longitudinal command
+    /// ([`mca_cueing::drive::DriveRead`]; a recording without lateral, vertical or yaw columns
+    /// with [`ColumnSet::Longitudinal`]), printing the reader's warnings on stderr. The reader's
+    /// options are checked first, whatever the drive; reading is bounded by `--max-samples`
+    /// (checked before anything is allocated); a cap so high that reading alone could exceed
+    /// the memory limit needs `allow_expensive`.
+    pub fn load(&self, spec: &str, dt: f64, allow_expensive: bool) -> Result<Recording> {
         let source = mca_cueing::drive::DriveSource::parse(spec);
-        let read = mca_cueing::drive::LongitudinalRead::new(source, dt, self.options())?;
-        if let Some(bound) = read.bound() {
+        let opts = self.options();
+        opts.validate()?;
+        let read = mca_cueing::drive::DriveRead::new(source, dt, opts)?;
+        let bound = read.bound();
+        if !matches!(bound, mca_cueing::drive::ReadBound::BuiltinLap { .. }) {
             let per_sample = cost::SCENARIO_BYTES;
             mca_tuning::run_cost::check_reading(bound, per_sample, allow_expensive)?;
         }
@@ -149,7 +155,11 @@ impl ReadArgs {
             Some(p) => platform::recording_has_other_channels(p)?,
             None => false,
         };
-        let s = read.read(six)?;
+        let read = match six {
+            true => read,
+            false => read.with_columns(ColumnSet::Longitudinal),
+        };
+        let s = read.read()?;
         for w in s.warnings() {
             eprintln!("warning: scenario {}: {w}", s.name());
         }
@@ -412,7 +422,7 @@ fn build_config(
 /// Refuse a built-in drive too long to build at this `dt` (before building it), unless `allow`.
 fn check_builtin(dt: f64, allow: bool) -> Result<()> {
     if !allow {
-        mca_cueing::scenario::check_builtin_len(dt)?;
+        mca_cueing::recording::check_builtin_len(dt)?;
     }
     Ok(())
 }
@@ -431,7 +441,7 @@ fn write_simulation(
     st: &mut output::Staging,
     a: &SimulateArgs,
     cfg: &ValidatedConfig,
-    scenario: &Scenario,
+    scenario: &ChannelDrive,
     sim: &mca_cueing::Simulation,
     status: &Status,
 ) -> Result<()> {
@@ -488,11 +498,11 @@ fn cmd_simulate(a: SimulateArgs) -> Result<i32> {
     // (which --max-samples bounds).
     let builtin = scenario_arg == "builtin";
     if builtin {
-        let n = mca_cueing::scenario::check_builtin_samples(cfg.dt(), a.read.max_samples)?;
+        let n = mca_cueing::recording::check_builtin_samples(cfg.dt(), a.read.max_samples)?;
         estimate(n).check(a.allow_expensive)?;
     }
     let scenario = a.read.load(&scenario_arg, cfg.dt(), a.allow_expensive)?;
-    let scenario = mca_cueing::drive::keep(scenario, a.samples)?;
+    let scenario = mca_cueing::drive::keep(scenario, a.samples)?.channel(Channel::Longitudinal)?;
     if !builtin {
         estimate(scenario.len()).check(a.allow_expensive)?;
     }
@@ -560,7 +570,7 @@ fn cmd_bench(a: BenchArgs) -> Result<i32> {
     let steps = plan.steps_at(dt)?;
     let sets: Vec<Vec<_>> = cfgs.iter().map(|c| vec![c]).collect();
     cost::bench(&sets, steps, builtin_len(dt)).check(a.allow_expensive)?;
-    let scenario = Scenario::builtin(dt)?;
+    let scenario = Recording::builtin(dt)?.channel(Channel::Longitudinal)?;
     let status = Status::new("bench");
     let ticker = status.ticker();
     if !a.json {
@@ -603,7 +613,7 @@ fn cmd_export(a: ExportArgs) -> Result<i32> {
     let steps = bench::builtin_steps(a.steps, cfg.dt())?;
     cost::export(&cfg, steps, builtin_len(cfg.dt())).check(a.allow_expensive)?;
     let mut st = output::prepare(&a.out, files, &inputs, a.force)?;
-    let scenario = Scenario::builtin(cfg.dt())?;
+    let scenario = Recording::builtin(cfg.dt())?.channel(Channel::Longitudinal)?;
     let status = Status::new("export-qp");
     let ticker = status.ticker();
     let x = QpExport::record(&cfg, &scenario, steps, a.reduced, &mut status.clone())?;

@@ -26,13 +26,13 @@ use crate::status::{self, Safety, SafetyReport};
 use crate::{AlgorithmArg, ReadArgs, SimulateArgs, cost, plots};
 use anyhow::{Result, bail};
 use mca_cueing::bench::{self, BenchPass, SixDofRow};
-use mca_cueing::drive::{DriveSource, ReadBound, SixDofRead, check_keep, keep_motion};
+use mca_cueing::drive::{DriveRead, DriveSource, ReadBound, check_keep, keep};
 use mca_cueing::report::SixDofRunReport;
 use mca_cueing::simulate_runs::{self as runs, COMPARE_SIX_DOF_FILES};
 use mca_cueing::sixdof::{SixDofRun, ValidatedSixDof, build_config};
 use mca_cueing::sixdof_bench;
 use mca_cueing::summary;
-use mca_cueing::{Channel, MotionScenario, WashoutConfig};
+use mca_cueing::{Channel, Recording, WashoutConfig};
 use mca_tuning::run_cost;
 use mca_tuning::sixdof_comparison::SixDofComparison;
 use std::io::Write;
@@ -105,12 +105,12 @@ impl SixDrive {
             .map(Path::to_path_buf)
     }
 
-    /// Read the drive at `dt` ([`SixDofRead`]: bounded by `--max-samples`, its memory checked
+    /// Read the drive at `dt` ([`DriveRead`]: bounded by `--max-samples`, its memory checked
     /// first), print the reader's warnings and truncate it to `--samples`.
-    fn load(&self, dt: f64, allow_expensive: bool) -> Result<MotionScenario> {
+    fn load(&self, dt: f64, allow_expensive: bool) -> Result<Recording> {
         check_keep(self.samples)?;
         let source = DriveSource::parse(&self.scenario);
-        let read = SixDofRead::new(source, dt, self.read.options())?;
+        let read = DriveRead::new(source, dt, self.read.options())?;
         run_cost::check_six_dof_reading(read.bound(), allow_expensive)?;
         let s = read.read()?;
         if !matches!(read.bound(), ReadBound::BuiltinLap { .. }) {
@@ -118,7 +118,7 @@ impl SixDrive {
                 eprintln!("warning: scenario {}: {w}", s.name());
             }
         }
-        Ok(keep_motion(s, self.samples)?)
+        Ok(keep(s, self.samples)?)
     }
 }
 
@@ -141,7 +141,7 @@ impl SixConfigSource {
 fn run_algorithm(
     cfg: &ValidatedSixDof,
     washout: Option<&WashoutConfig>,
-    scenario: &MotionScenario,
+    scenario: &Recording,
     status: &Status,
     who: &str,
 ) -> Result<(SixDofRun, f64)> {

@@ -13,7 +13,7 @@ use crate::{Interrupted, ReadArgs, cost, status};
 use anyhow::{Result, bail};
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
-use mca_cueing::{CueingConfig, Scenario, ValidatedConfig};
+use mca_cueing::{ChannelDrive, CueingConfig, ValidatedConfig};
 use mca_metaheuristics::EvalCache;
 use mca_tuning::error::ResumeProblem;
 use mca_tuning::fidelity::space::check_paper_horizons;
@@ -127,14 +127,15 @@ impl FitnessArgs {
     }
 
     /// The scenario (`allow_expensive`: see [`ReadArgs::load`]).
-    pub fn load_scenario(&self, dt: f64, allow_expensive: bool) -> Result<Scenario> {
+    pub fn load_scenario(&self, dt: f64, allow_expensive: bool) -> Result<ChannelDrive> {
         let spec = horizon::single_scenario(&self.scenario)?;
         let s = self.read.load(spec, dt, allow_expensive)?;
-        Ok(match self.samples {
+        let s = match self.samples {
             Some(n) if n < 2 => bail!("--samples must be ≥ 2"),
             Some(n) => s.truncated(n)?,
             None => s,
-        })
+        };
+        Ok(s.channel(mca_cueing::Channel::Longitudinal)?)
     }
 
     /// The fitness settings.

@@ -11,7 +11,7 @@
 //! it switched off (`legs-` ; its commands are then not supervised), when `--leg-envelope-off`
 //! is given.
 
-use mca_cueing::MotionScenario;
+use mca_cueing::Recording;
 use mca_cueing::channel::Channel;
 use mca_cueing::sixdof::{self, SixDofConfig, SixDofRun, ValidatedSixDof};
 use mca_hexapod::{Geometry, Pose};
@@ -51,7 +51,7 @@ fn thread_cpu() -> f64 {
 /// by the thread's CPU clock: `(wall µs, CPU µs)` per step.
 fn timed_pass(
     algo: &mut sixdof::SixDof<mca_cueing::MpcCueing>,
-    drive: &MotionScenario,
+    drive: &Recording,
 ) -> (Vec<f64>, Vec<f64>) {
     algo.reset();
     let (mut wall, mut cpu) = (
@@ -68,7 +68,7 @@ fn timed_pass(
     (wall, cpu)
 }
 
-fn report(name: &str, cfg: &ValidatedSixDof, drive: &MotionScenario, envelope_on: bool) {
+fn report(name: &str, cfg: &ValidatedSixDof, drive: &Recording, envelope_on: bool) {
     let t = std::time::Instant::now();
     let mut algo = sixdof::mpc(cfg).unwrap();
     algo.set_leg_envelope_enabled(envelope_on);
@@ -168,9 +168,9 @@ fn main() {
     let (b, l) = (boxed.validate().unwrap(), legs.validate().unwrap());
     for d in &args {
         let drive = if d == "builtin-lap" {
-            MotionScenario::builtin_lap(b.dt()).unwrap()
+            Recording::builtin_lap(b.dt()).unwrap()
         } else {
-            MotionScenario::from_csv_path(d, b.dt()).unwrap()
+            Recording::from_csv_path(d, b.dt()).unwrap()
         };
         report("box", &b, &drive, true);
         report("legs", &l, &drive, true);

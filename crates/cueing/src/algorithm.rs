@@ -5,9 +5,9 @@
 //! filter are evaluated the same way.
 
 use crate::channel::Channel;
+use crate::channel_drive::ChannelSample;
 use crate::error::CueingError;
-use crate::motion::MotionCommand;
-use crate::scenario::VehicleSample;
+use crate::recording::MotionCommand;
 use mca_mpc::Reference;
 use serde::{Deserialize, Serialize};
 
@@ -83,7 +83,7 @@ pub struct StepDiagnostics {
 /// return a non-finite command.
 pub trait CueingAlgorithm {
     /// Consume the vehicle sample at `t_k` and return the platform command for `[t_k, t_k + dt)`.
-    fn step(&mut self, sample: &VehicleSample) -> Result<PlatformCommand, CueingError>;
+    fn step(&mut self, sample: &ChannelSample) -> Result<PlatformCommand, CueingError>;
 
     /// Return to the initial state: platform at rest in the neutral pose, filters at rest.
     fn reset(&mut self);
@@ -114,7 +114,7 @@ pub trait CueingAlgorithm {
     ///
     /// # Errors
     /// As [`CueingAlgorithm::step`]; [`CueingError::InvalidConfig`] by default.
-    fn propose(&mut self, _sample: &VehicleSample) -> Result<PlatformCommand, CueingError> {
+    fn propose(&mut self, _sample: &ChannelSample) -> Result<PlatformCommand, CueingError> {
         Err(unsupervised(self.name()))
     }
 
@@ -162,7 +162,7 @@ pub trait CoupledStep {
     ///
     /// # Errors
     /// A bad sample, a preview beyond the recording.
-    fn prepare(&mut self, sample: &VehicleSample) -> Result<(), CueingError>;
+    fn prepare(&mut self, sample: &ChannelSample) -> Result<(), CueingError>;
 
     /// The QP of the prepared step: the plant state, the previous input, the reference over
     /// the horizon and the input targets, if any ([`crate::MpcCueing::qp_data`]).
@@ -184,7 +184,7 @@ fn unsupervised(name: &str) -> CueingError {
 }
 
 impl<T: CueingAlgorithm + ?Sized> CueingAlgorithm for Box<T> {
-    fn step(&mut self, sample: &VehicleSample) -> Result<PlatformCommand, CueingError> {
+    fn step(&mut self, sample: &ChannelSample) -> Result<PlatformCommand, CueingError> {
         (**self).step(sample)
     }
     fn reset(&mut self) {
@@ -199,7 +199,7 @@ impl<T: CueingAlgorithm + ?Sized> CueingAlgorithm for Box<T> {
     fn coupled_step_mut(&mut self) -> Option<&mut dyn CoupledStep> {
         (**self).coupled_step_mut()
     }
-    fn propose(&mut self, sample: &VehicleSample) -> Result<PlatformCommand, CueingError> {
+    fn propose(&mut self, sample: &ChannelSample) -> Result<PlatformCommand, CueingError> {
         (**self).propose(sample)
     }
     fn commit(&mut self, replace: Option<PlatformCommand>) -> Result<PlatformCommand, CueingError> {
@@ -212,7 +212,7 @@ impl<T: CueingAlgorithm + ?Sized> CueingAlgorithm for Box<T> {
 
 /// A borrowed algorithm is an algorithm (e.g. to wrap one for a while without giving it up).
 impl<T: CueingAlgorithm + ?Sized> CueingAlgorithm for &mut T {
-    fn step(&mut self, sample: &VehicleSample) -> Result<PlatformCommand, CueingError> {
+    fn step(&mut self, sample: &ChannelSample) -> Result<PlatformCommand, CueingError> {
         (**self).step(sample)
     }
     fn reset(&mut self) {
@@ -227,7 +227,7 @@ impl<T: CueingAlgorithm + ?Sized> CueingAlgorithm for &mut T {
     fn coupled_step_mut(&mut self) -> Option<&mut dyn CoupledStep> {
         (**self).coupled_step_mut()
     }
-    fn propose(&mut self, sample: &VehicleSample) -> Result<PlatformCommand, CueingError> {
+    fn propose(&mut self, sample: &ChannelSample) -> Result<PlatformCommand, CueingError> {
         (**self).propose(sample)
     }
     fn commit(&mut self, replace: Option<PlatformCommand>) -> Result<PlatformCommand, CueingError> {

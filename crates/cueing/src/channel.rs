@@ -23,8 +23,13 @@
 //! | vertical | `a_z` | — (0) | — | 0 | z (about 1 g) | — |
 //! | yaw | — (0) | `ω_ψ` | `ψ` | 0 | — | yaw |
 //!
-//! The lateral channel's rotation is the *negative* roll so that `f_y = a_y − gφ = a + gρ` has
-//! the longitudinal form: a lateral recording then gives exactly the longitudinal channel's
+//! A vehicle sample in a channel's frame is a [`ChannelSample`](crate::channel_drive::ChannelSample)
+//! ([`Channel::project`]), a recording's view of one channel a
+//! [`ChannelDrive`](crate::channel_drive::ChannelDrive)
+//! ([`Recording::channel`](crate::recording::Recording::channel)).
+//!
+//! The lateral channel's rotation is the *negative* roll so that `f_y = a_y − gφ = a + gρ`, the
+//! channel frame's `f = a + g_c ρ`: a lateral recording then gives exactly the longitudinal channel's
 //! commands with `a_y ↔ a_x`, `−ω_φ ↔ ω_θ` (test `tests/cueing/sixdof.rs`). The vertical and yaw
 //! channels have no tilt (`g_c = 0`), so their plant separates into the translation and the
 //! rotation half; the unused half is driven by zero and stays at rest (the QP is separable and its
@@ -32,7 +37,7 @@
 //!
 //! ```
 //! use mca_cueing::channel::Channel;
-//! use mca_cueing::motion::MotionSample;
+//! use mca_cueing::recording::MotionSample;
 //! let s = MotionSample {
 //!     a: [1.0, 2.0, 3.0],
 //!     w: [0.1, 0.2, 0.3],
@@ -41,17 +46,20 @@
 //!     ..MotionSample::rest(0.0)
 //! };
 //! let lat = Channel::Lateral.project(&s);
-//! assert_eq!((lat.a_x, lat.w_pitch, lat.theta), (2.0, -0.1, Some(-0.01)));
-//! // f_y = a_y − gφ, the longitudinal form a + g·ρ in the channel frame:
+//! assert_eq!((lat.a, lat.w, lat.tilt), (2.0, -0.1, Some(-0.01)));
+//! // f_y = a_y − gφ, in the channel frame a + g·ρ:
 //! assert!((lat.specific_force() - (2.0 - 9.81 * 0.01)).abs() < 1e-15);
-//! assert_eq!(Channel::Vertical.project(&s).w_pitch, 0.0);
+//! assert_eq!(Channel::Vertical.project(&s).w, 0.0);
 //! # Ok::<(), mca_cueing::CueingError>(())
 //! ```
 
-use crate::scenario::G;
 use mca_hexapod::Axis;
 use mca_vestibular::{RotationAxis, TranslationAxis};
 use serde::{Deserialize, Serialize};
+
+/// Gravitational acceleration (m/s²) used in tilt coordination, paper eq. (1): the vestibular
+/// crate's [`mca_vestibular::thresholds::G`] (one source for the workspace).
+pub const G: f64 = mca_vestibular::thresholds::G;
 
 /// One cueing channel (module docs).
 ///

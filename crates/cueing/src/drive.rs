@@ -1,15 +1,17 @@
 //! The drive of a run, named as on the command line (`--scenario`): `builtin` (the built-in
 //! 35 s longitudinal drive), `builtin-lap` (the built-in 85 s 6-DoF lap) or a CSV recording.
 //!
+//! Every drive is read as a [`Recording`]; a command that runs one channel projects it
+//! ([`Recording::channel`]).
+//!
 //! Reading is in two steps so that a caller can check the memory reading may take before
-//! anything is allocated: [`LongitudinalRead::new`] / [`SixDofRead::new`] check the reader's
-//! options and the built-in drives' lengths against `--max-samples` and say what reading may
-//! hold ([`ReadBound`]); `read` then reads.
+//! anything is allocated: [`DriveRead::new`] checks the reader's options and the built-in
+//! drives' lengths against `--max-samples` and says what reading may hold ([`ReadBound`]);
+//! [`DriveRead::read`] then reads.
 
 use crate::error::CueingError;
 use crate::lap::check_lap_samples;
-use crate::scenario::{ReadOptions, check_builtin_samples};
-use crate::{Channel, MotionScenario, Scenario};
+use crate::recording::{ColumnSet, ReadOptions, Recording, check_builtin_samples};
 use std::path::{Path, PathBuf};
 
 /// Where a drive comes from.
@@ -84,90 +86,22 @@ pub fn check_keep(samples: Option<usize>) -> Result<(), CueingError> {
     }
 }
 
-/// The reading of a longitudinal drive (of a 6-DoF recording or the lap, its longitudinal
-/// channel), checked and not yet read.
+/// The reading of a drive, checked and not yet read: the built-in drive, the lap or a CSV
+/// recording, each a [`Recording`] (a caller that runs one channel projects it,
+/// [`Recording::channel`]).
 #[derive(Clone, Debug)]
-pub struct LongitudinalRead {
-    source: DriveSource,
-    dt: f64,
-    opts: ReadOptions,
-    bound: Option<ReadBound>,
-}
-
-impl LongitudinalRead {
-    /// Check `opts` and, for `builtin`, its length at `dt` against `opts.max_samples`
-    /// ([`CueingError::BuiltinSamples`]).
-    pub fn new(source: DriveSource, dt: f64, opts: ReadOptions) -> Result<Self, CueingError> {
-        opts.validate()?;
-        let bound = match &source {
-            DriveSource::Builtin => Some(ReadBound::Builtin {
-                dt,
-                samples: check_builtin_samples(dt, opts.max_samples)?,
-            }),
-            // The lap is built, then measured.
-            DriveSource::BuiltinLap => None,
-            DriveSource::Recording(_) => Some(ReadBound::Recording {
-                max_samples: opts.max_samples,
-            }),
-        };
-        Ok(Self {
-            source,
-            dt,
-            opts,
-            bound,
-        })
-    }
-
-    /// What reading may hold (`None` for the lap, measured once built).
-    pub fn bound(&self) -> Option<ReadBound> {
-        self.bound
-    }
-
-    /// The source.
-    pub fn source(&self) -> &DriveSource {
-        &self.source
-    }
-
-    /// Read the drive: a recording with `six_dof` columns (lateral, vertical or yaw) by the
-    /// 6-DoF reader, its longitudinal channel; the lap's longitudinal channel, refused
-    /// ([`CueingError::LapChannelSamples`]) above `--max-samples`.
-    pub fn read(&self, six_dof: bool) -> Result<Scenario, CueingError> {
-        let dt = self.dt;
-        match &self.source {
-            DriveSource::Builtin => Scenario::builtin(dt),
-            DriveSource::BuiltinLap => {
-                let m = MotionScenario::builtin_lap(dt)?;
-                if m.len() > self.opts.max_samples {
-                    return Err(CueingError::LapChannelSamples {
-                        dt,
-                        samples: m.len(),
-                        max_samples: self.opts.max_samples,
-                    });
-                }
-                m.channel(Channel::Longitudinal)
-            }
-            DriveSource::Recording(p) if six_dof => {
-                MotionScenario::from_csv_path_with(p, dt, &self.opts)?
-                    .channel(Channel::Longitudinal)
-            }
-            DriveSource::Recording(p) => Scenario::from_csv_path_with(p, dt, &self.opts),
-        }
-    }
-}
-
-/// The reading of a 6-DoF drive, checked and not yet read: the lap, a recording, or the
-/// built-in longitudinal drive (the other axes at rest).
-#[derive(Clone, Debug)]
-pub struct SixDofRead {
+pub struct DriveRead {
     source: DriveSource,
     dt: f64,
     opts: ReadOptions,
     bound: ReadBound,
 }
 
-impl SixDofRead {
-    /// Check the lap's length at `dt` ([`CueingError::LapSamples`]), or `opts` and, for
-    /// `builtin`, its length ([`CueingError::BuiltinSamples`]).
+impl DriveRead {
+    /// Check the built-in drives' lengths at `dt` against `opts.max_samples` before they are
+    /// built — the lap's ([`CueingError::LapSamples`]; no other option applies to it) — or
+    /// `opts` ([`CueingError::InvalidReadOption`]) and, for `builtin`, its length
+    /// ([`CueingError::BuiltinSamples`]).
     pub fn new(source: DriveSource, dt: f64, opts: ReadOptions) -> Result<Self, CueingError> {
         let max_samples = opts.max_samples;
         let bound = match &source {
@@ -193,36 +127,35 @@ impl SixDofRead {
         })
     }
 
+    /// The same reading with CSV recordings read with `columns` ([`ReadOptions::columns`]).
+    pub fn with_columns(mut self, columns: ColumnSet) -> Self {
+        self.opts = self.opts.with_columns(columns);
+        self
+    }
+
     /// What reading may hold.
     pub fn bound(&self) -> ReadBound {
         self.bound
     }
 
-    /// Read the drive.
-    pub fn read(&self) -> Result<MotionScenario, CueingError> {
+    /// The source.
+    pub fn source(&self) -> &DriveSource {
+        &self.source
+    }
+
+    /// Read the drive (a CSV recording with the options' column set,
+    /// [`ReadOptions::columns`]).
+    pub fn read(&self) -> Result<Recording, CueingError> {
         match &self.source {
-            DriveSource::Builtin => Ok(MotionScenario::from_longitudinal(&Scenario::builtin(
-                self.dt,
-            )?)),
-            DriveSource::BuiltinLap => MotionScenario::builtin_lap(self.dt),
-            DriveSource::Recording(p) => MotionScenario::from_csv_path_with(p, self.dt, &self.opts),
+            DriveSource::Builtin => Recording::builtin(self.dt),
+            DriveSource::BuiltinLap => Recording::builtin_lap(self.dt),
+            DriveSource::Recording(p) => Recording::from_csv_path_with(p, self.dt, &self.opts),
         }
     }
 }
 
-/// `s`, or its first `samples` (`--samples`; [`Scenario::truncated`]).
-pub fn keep(s: Scenario, samples: Option<usize>) -> Result<Scenario, CueingError> {
-    match samples {
-        Some(n) => s.truncated(n),
-        None => Ok(s),
-    }
-}
-
-/// `s`, or its first `samples` (`--samples`; [`MotionScenario::truncated`]).
-pub fn keep_motion(
-    s: MotionScenario,
-    samples: Option<usize>,
-) -> Result<MotionScenario, CueingError> {
+/// `s`, or its first `samples` (`--samples`; [`Recording::truncated`]).
+pub fn keep(s: Recording, samples: Option<usize>) -> Result<Recording, CueingError> {
     match samples {
         Some(n) => s.truncated(n),
         None => Ok(s),

@@ -7,7 +7,7 @@
 //! filters, to keep the platform inside its workspace:
 //!
 //! ```text
-//! VehicleSample ─► Plausibility guard ─► controller (MPC / washout) ─► Envelope ─► PlatformCommand
+//! ChannelSample ─► Plausibility guard ─► controller (MPC / washout) ─► Envelope ─► PlatformCommand
 //!                  clip or hold, count                                  stoppable, count
 //! ```
 //!

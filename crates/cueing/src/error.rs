@@ -71,8 +71,9 @@ pub enum CueingError {
         reason: String,
     },
     /// The CSV header is missing, names an unknown column (shown with invisible characters
-    /// escaped, e.g. `\u{a0}`), lacks a required column (the longitudinal reader: `t`, `a_x`,
-    /// `w_pitch`; the 6-DoF reader: `t` and at least one motion column) or repeats one.
+    /// escaped, e.g. `\u{a0}`), lacks a required column (`t` and at least one motion column;
+    /// with [`crate::recording::ColumnSet::Longitudinal`] `t`, `a_x` and `w_pitch`) or repeats
+    /// one.
     #[error("scenario CSV header (line {line}): {reason}")]
     CsvHeader {
         /// 1-based line number of the header (after any comment and blank lines).
@@ -81,7 +82,7 @@ pub enum CueingError {
         reason: String,
     },
     /// Two consecutive CSV rows are further apart than the reader accepts
-    /// ([`crate::scenario::ReadOptions::max_gap`]); resampling would bridge the hole with a
+    /// ([`crate::recording::ReadOptions::max_gap`]); resampling would bridge the hole with a
     /// straight line.
     #[error(
         "scenario CSV line {line}, column `t`: gap of {} s since the previous row \
@@ -103,7 +104,7 @@ pub enum CueingError {
         max_gap: f64,
     },
     /// The recording, resampled at `dt`, would have more samples than the reader accepts
-    /// ([`crate::scenario::ReadOptions::max_samples`]). Checked before anything is allocated.
+    /// ([`crate::recording::ReadOptions::max_samples`]). Checked before anything is allocated.
     #[error(
         "scenario CSV line {line}, column `t`: the recording spans {} s, which resampled \
          at dt = {} s gives {} samples, more than max_samples = {max_samples}; \
@@ -122,7 +123,7 @@ pub enum CueingError {
         /// The largest accepted number of samples.
         max_samples: usize,
     },
-    /// A scenario reader option ([`crate::scenario::ReadOptions`]) is out of range.
+    /// A scenario reader option ([`crate::recording::ReadOptions`]) is out of range.
     #[error("scenario reader option `{field}` = {value}: {reason}")]
     InvalidReadOption {
         /// `"max_samples"` or `"max_gap"`.
@@ -240,13 +241,13 @@ pub enum CueingError {
         of: String,
     },
     /// The built-in drive at `dt` has more samples than `--max-samples`
-    /// ([`crate::scenario::check_builtin_samples`]).
+    /// ([`crate::recording::check_builtin_samples`]).
     #[error(
         "the built-in {duration} s drive at dt = {dt} s has {samples} samples, more than \
          --max-samples = {max_samples}; raise --max-samples or use a larger dt"
     )]
     BuiltinSamples {
-        /// The drive's duration ([`crate::scenario::BUILTIN_DURATION`], s).
+        /// The drive's duration ([`crate::recording::BUILTIN_DURATION`], s).
         duration: f64,
         /// The sample time (s).
         dt: f64,
@@ -256,16 +257,16 @@ pub enum CueingError {
         max_samples: usize,
     },
     /// The built-in drive at `dt` is too long to build without `--allow-expensive`: more than
-    /// [`crate::scenario::MAX_SAMPLES`] samples ([`crate::scenario::check_builtin_len`]).
+    /// [`crate::recording::MAX_SAMPLES`] samples ([`crate::recording::check_builtin_len`]).
     #[error(
         "refusing to start: the built-in {duration} s drive at dt = {dt} s has {samples} samples \
          (more than {max_samples}); use a larger dt, or pass --allow-expensive"
     )]
     BuiltinTooLong {
-        /// The drive's duration ([`crate::scenario::BUILTIN_DURATION`], s).
+        /// The drive's duration ([`crate::recording::BUILTIN_DURATION`], s).
         duration: f64,
         /// The largest length built without `--allow-expensive`
-        /// ([`crate::scenario::MAX_SAMPLES`]).
+        /// ([`crate::recording::MAX_SAMPLES`]).
         max_samples: usize,
         /// The sample time (s).
         dt: f64,
@@ -289,13 +290,13 @@ pub enum CueingError {
         max_samples: usize,
     },
     /// More `--steps` than the built-in drive has samples at `dt`
-    /// ([`crate::scenario::check_builtin_steps`]): the steps run over it once.
+    /// ([`crate::recording::check_builtin_steps`]): the steps run over it once.
     #[error(
         "--steps {steps} exceeds the {samples} samples of the built-in {duration} s drive at dt = \
          {dt} s (the steps run over it once): give at most {samples}"
     )]
     BuiltinSteps {
-        /// The drive's duration ([`crate::scenario::BUILTIN_DURATION`], s).
+        /// The drive's duration ([`crate::recording::BUILTIN_DURATION`], s).
         duration: f64,
         /// The steps asked for.
         steps: usize,
@@ -423,20 +424,6 @@ pub enum CueingError {
         rows: usize,
         /// Its columns (`None`: a 1-D array).
         cols: Option<usize>,
-    },
-    /// The built-in lap's longitudinal channel at `dt` has more samples than `--max-samples`
-    /// ([`crate::drive::LongitudinalRead::read`], measured once the lap is built).
-    #[error(
-        "the built-in lap at dt = {dt} s has {samples} samples, more than --max-samples = \
-         {max_samples}"
-    )]
-    LapChannelSamples {
-        /// The sample time (s).
-        dt: f64,
-        /// The lap's samples at `dt`.
-        samples: usize,
-        /// `--max-samples`.
-        max_samples: usize,
     },
     /// `--samples` below 2 ([`crate::drive::check_keep`]): a run needs two samples.
     #[error("--samples must be ≥ 2")]

@@ -17,7 +17,7 @@
 //!
 //! The caps: [`MAX_RECORDING_BYTES`] (128 MiB) for recordings and a tune's or study's state
 //! files, consistent with the reader's default of 1,000,000 samples
-//! ([`crate::scenario::MAX_SAMPLES`]: a recording of a million rows is about 40 MB with the
+//! ([`crate::recording::MAX_SAMPLES`]: a recording of a million rows is about 40 MB with the
 //! longitudinal columns and 100 MB with ten 6-DoF columns at six decimals) and with the 1 GB
 //! memory budget of the `mca` commands: the reader holds the text and every parsed row, up to
 //! about 4.7 bytes per byte of file for the densest rows (a 91 MB file of 7 million rows

@@ -1,4 +1,4 @@
-//! The built-in 6-DoF drive, [`MotionScenario::builtin_lap`]: an 85 s lap of a road
+//! The built-in 6-DoF drive, [`Recording::builtin_lap`]: an 85 s lap of a road
 //! car with a launch from standstill, four corners (two right, two left), braking into a
 //! corner, a double lane change, road bumps and a pothole, and a stop; and the other drives of
 //! its vehicle model, [`LapSpec`] and the drive library [`LapSpec::library`] (below).
@@ -10,7 +10,7 @@
 //!
 //! 1. **Speed.** The longitudinal acceleration `a_x(t)` is a piecewise profile of constant levels
 //!    joined by raised-cosine transitions `a(t) = a₀ + (a₁ − a₀)(1 − cos(π s))/2`,
-//!    `s = (t − t₀)/T` (as [`Scenario::builtin`]), the transitions [`LAP_ACCEL_SEGMENTS`]:
+//!    `s = (t − t₀)/T` (as [`Recording::builtin`]), the transitions [`LAP_ACCEL_SEGMENTS`]:
 //!    standstill until 2 s; launch to 3 m/s² over 0.8 s; a gear-shift dip to 1 m/s² at 5 s and
 //!    back to 2.2 m/s² (0.3 s each); easing off at 9 s (1.5 s) to cruise at 18.01 m/s; on the
 //!    straight after the first corner 2 m/s² from 20 s (1 s) to 24 s (1 s): 26.01 m/s; **braking
@@ -61,11 +61,11 @@
 //! inputs (`a_x`, `v`, `κ`) at `t_k`. All three attitude angles are recorded.
 //!
 //! ```
-//! use mca_cueing::{Channel, MotionScenario};
-//! let lap = MotionScenario::builtin_lap(0.01)?;
+//! use mca_cueing::{Channel, Recording};
+//! let lap = Recording::builtin_lap(0.01)?;
 //! assert_eq!((lap.name(), lap.len()), ("builtin-lap", 8501));
 //! let lateral = lap.channel(Channel::Lateral)?;
-//! assert!(lateral.a_x().iter().any(|&a| a > 5.0) && lateral.a_x().iter().any(|&a| a < -5.0));
+//! assert!(lateral.a().iter().any(|&a| a > 5.0) && lateral.a().iter().any(|&a| a < -5.0));
 //! # Ok::<(), mca_cueing::CueingError>(())
 //! ```
 //!
@@ -76,10 +76,10 @@
 //! the car reaches rest, as the final stop), [`Corner`]s, single or double [`LaneChange`]s,
 //! [`Bump`]s (half-sine as the lap's, or a smooth [`BumpShape::Cosine`] crest or dip), a
 //! duration and the final stop's release — goes through the same model with
-//! [`MotionScenario::from_lap_spec`]. The spec is validated ([`LapProfile::from_spec`]):
+//! [`Recording::from_lap_spec`]. The spec is validated ([`LapProfile::from_spec`]):
 //! finite values, times in order, durations > 0, everything over by the duration, the speed
 //! never negative (an error, never clamped), no bump met below 1 m/s;
-//! [`MotionScenario::builtin_lap`] is `from_lap_spec(&LapSpec::builtin(), dt)`, unchanged bit
+//! [`Recording::builtin_lap`] is `from_lap_spec(&LapSpec::builtin(), dt)`, unchanged bit
 //! for bit.
 //!
 //! # The drive library ([`LapSpec::library`], `data/drives6/`)
@@ -138,11 +138,11 @@
 //! All seven drives keep `|a_x|`, `|a_y|` ≤ 8 m/s², `√(a_x² + a_y²)` ≤ 9 m/s², `|a_z|` ≤ 5 m/s²
 //! (`tests/cueing/drives6.rs`).
 
-use crate::error::CueingError;
-use crate::motion::MotionScenario;
 #[cfg(doc)]
-use crate::scenario::Scenario;
-use crate::scenario::{MAX_SAMPLES, PITCH_GAIN, PITCH_OMEGA_N, PITCH_ZETA};
+use crate::channel_drive::ChannelDrive;
+use crate::error::CueingError;
+use crate::recording::Recording;
+use crate::recording::{MAX_SAMPLES, PITCH_GAIN, PITCH_OMEGA_N, PITCH_ZETA};
 use std::f64::consts::PI;
 
 /// Duration of the lap (s).
@@ -333,7 +333,7 @@ impl Split {
 
 /// A drive of the lap's vehicle model (module docs): the tables of its inputs. The model
 /// (suspension, heave, wheelbase, integration) is the same for every spec;
-/// [`MotionScenario::from_lap_spec`] validates and samples it.
+/// [`Recording::from_lap_spec`] validates and samples it.
 #[derive(Clone, Debug, PartialEq)]
 pub struct LapSpec {
     /// Name of the drive (the scenario's name and the CSV file's stem).
@@ -357,7 +357,7 @@ pub struct LapSpec {
 }
 
 impl LapSpec {
-    /// The built-in lap, [`MotionScenario::builtin_lap`]: the `pub const` tables of this module
+    /// The built-in lap, [`Recording::builtin_lap`]: the `pub const` tables of this module
     /// ([`LAP_ACCEL_SEGMENTS`], [`LAP_STOP_RELEASE`], [`LAP_CORNERS`], [`LAP_LANE_CHANGE`],
     /// [`LAP_BUMPS`], [`LAP_DURATION`]), named `"builtin-lap"`.
     pub fn builtin() -> Self {
@@ -880,12 +880,12 @@ impl LapProfile {
     }
 }
 
-impl MotionScenario {
+impl Recording {
     /// The built-in 85 s 6-DoF lap sampled at `dt` (`0 < dt ≤ 0.1`), named `"builtin-lap"`;
     /// see [`crate::lap`] for how it is made. Samples at `t_k = k·dt` for
     /// `k = 0..=round(85/dt)`, all three attitude angles recorded. The same as
-    /// [`MotionScenario::from_lap_spec`]`(&`[`LapSpec::builtin`]`(), dt)`.
-    pub fn builtin_lap(dt: f64) -> Result<MotionScenario, CueingError> {
+    /// [`Recording::from_lap_spec`]`(&`[`LapSpec::builtin`]`(), dt)`.
+    pub fn builtin_lap(dt: f64) -> Result<Recording, CueingError> {
         Self::from_lap_spec(&LapSpec::builtin(), dt)
     }
 
@@ -894,7 +894,7 @@ impl MotionScenario {
     /// `k = 0..=round(spec.duration/dt)`, all three attitude angles recorded. The spec is
     /// validated first ([`LapProfile::from_spec`]); errors are
     /// [`CueingError::InvalidScenario`].
-    pub fn from_lap_spec(spec: &LapSpec, dt: f64) -> Result<MotionScenario, CueingError> {
+    pub fn from_lap_spec(spec: &LapSpec, dt: f64) -> Result<Recording, CueingError> {
         if !(dt.is_finite() && dt > 0.0 && dt <= 0.1) {
             return Err(CueingError::InvalidScenario {
                 reason: format!("lap {:?} needs 0 < dt ≤ 0.1, got {dt}", spec.name),
@@ -949,7 +949,7 @@ impl MotionScenario {
             }
         }
         let [phi, theta, psi] = att;
-        MotionScenario::from_columns(
+        Recording::from_columns(
             spec.name.as_str(),
             dt,
             0.0,

@@ -55,7 +55,7 @@ use crate::channel::Channel;
 use crate::config::ValidatedConfig;
 use crate::envelope::{brake_accel, brake_rate};
 use crate::error::CueingError;
-use crate::motion::MotionCommand;
+use crate::recording::MotionCommand;
 use mca_hexapod::{Geometry, Pose};
 
 /// The platform state after a command: what the braking path starts from.

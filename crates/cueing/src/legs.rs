@@ -33,8 +33,8 @@ use crate::channel::Channel;
 use crate::config::ValidatedConfig;
 use crate::controller::mpc_weights_and_bounds;
 use crate::error::CueingError;
-use crate::motion::{MotionCommand, MotionSample};
 use crate::plant::{McaPlant, Y_THETA, Y_X};
+use crate::recording::{MotionCommand, MotionSample};
 use faer::Mat;
 use mca_hexapod::{Geometry, Pose};
 use mca_mpc::{

@@ -4,7 +4,7 @@
 //! pitch) of a hexapod (docs/model.md §2–5, §7; user guide `docs/cueing.md`):
 //!
 //! ```text
-//! Scenario ─► plausibility guard ─► reference (scaling, vestibular eq. 15) ─┐
+//! ChannelDrive ─► plausibility guard ─► reference (scaling, vestibular eq. 15) ─┐
 //! McaPlant (eq. 1–4, 15; exact ZOH) ─► Condensed QP (eq. 7–14) ─► QP solver ─► safety envelope
 //!                                                                        ─► PlatformCommand
 //!                     ClosedLoop::run ─► Trajectory ─► Metrics (Table IV) + hexapod IK check
@@ -23,10 +23,13 @@
 //!   plausibility guard on every vehicle sample and the safety envelope on every command
 //!   (stoppability: the platform can always brake to rest inside its limits), applied by the
 //!   MPC and the washout alike.
-//! * [`mod@channel`], [`mod@motion`], [`mod@sixdof`], [`mod@lap`]: six degrees of freedom
+//! * [`mod@recording`], [`mod@channel_drive`]: the drive of a run — a [`Recording`] (read from
+//!   CSV, the built-in drive, the lap) — and one channel's view of it in the channel frame, the
+//!   [`ChannelDrive`] a single-channel controller runs on ([`Recording::channel`]).
+//! * [`mod@channel`], [`mod@sixdof`], [`mod@lap`]: six degrees of freedom
 //!   (`docs/six-dof.md`) — the longitudinal, lateral, vertical and yaw channels, each
 //!   the controller above in its channel frame (`f = a + g_c ρ`: `f_x = a_x + gθ`,
-//!   `f_y = a_y − gφ`, `f_z + g = a_z`), 6-DoF samples and recordings, the 6-DoF runner with the
+//!   `f_y = a_y − gφ`, `f_z + g = a_z`), the 6-DoF runner with the
 //!   pose checked by the hexapod's inverse kinematics at every step inside per-channel limits
 //!   certified against the leg strokes, and the built-in lap and drive library.
 //! * [`ClosedLoop`] / [`simulate`] / [`run_closed_loop`] / [`simulate_washout`]: the offline
@@ -69,10 +72,10 @@
 //! frequency-response measurement (OMCT) build on this crate in `mca-tuning`.
 //!
 //! ```
-//! use mca_cueing::{CueingAlgorithm, CueingConfig, MpcCueing, Scenario, simulate};
+//! use mca_cueing::{Channel, CueingAlgorithm, CueingConfig, MpcCueing, Recording, simulate};
 //!
 //! let cfg = CueingConfig { np: 100, nc: 3, ..CueingConfig::default() }.validate()?;
-//! let drive = Scenario::builtin(cfg.dt())?.truncated(400)?;
+//! let drive = Recording::builtin(cfg.dt())?.channel(Channel::Longitudinal)?.truncated(400)?;
 //! // Offline: the whole drive, with metrics.
 //! let sim = simulate(&cfg, &drive)?;
 //! assert_eq!(sim.metrics.workspace_violations, 0);
@@ -89,6 +92,7 @@ pub mod actuators;
 pub mod algorithm;
 pub mod bench;
 pub mod channel;
+pub mod channel_drive;
 pub mod config;
 pub mod controller;
 pub mod drive;
@@ -99,15 +103,14 @@ pub mod lap;
 pub mod leg_envelope;
 pub mod legs;
 pub mod metrics;
-pub mod motion;
 pub mod plant;
 pub mod platform_choice;
 pub mod plausibility;
 pub mod prior;
+pub mod recording;
 pub mod reference;
 pub mod report;
 pub mod runner;
-pub mod scenario;
 pub mod simulate_runs;
 pub mod sixdof;
 pub mod sixdof_bench;
@@ -118,6 +121,7 @@ pub mod washout;
 
 pub use algorithm::{AlgorithmKind, CueingAlgorithm, PlatformCommand, StepDiagnostics};
 pub use channel::{Channel, PerChannel};
+pub use channel_drive::{ChannelDrive, ChannelSample};
 pub use config::{
     CanalPreset, CueingConfig, Limits, MpcSettings, OtolithPreset, PlatformConfig, ReferenceMode,
     Scaling, SolverKind, ValidatedConfig, ValidatedPlatform, ValidatedWashout, VestibularConfig,
@@ -127,14 +131,13 @@ pub use controller::{MpcCueing, make_solver};
 pub use envelope::Envelope;
 pub use error::CueingError;
 pub use metrics::Metrics;
-pub use motion::{MotionCommand, MotionSample, MotionScenario};
 pub use plant::{McaPlant, PlantSim, VestibularModels};
 pub use plausibility::{ImplausiblePolicy, Plausibility, SampleGuard};
+pub use recording::{MotionCommand, MotionSample, Recording};
 pub use reference::{ReferenceGenerator, reference_sequence, reference_sequence_with};
 pub use runner::{
     ClosedLoop, Simulation, Step, StepObserver, Stepped, check_hexapod, run_closed_loop, simulate,
     simulate_observed, simulate_washout,
 };
-pub use scenario::{Scenario, VehicleSample};
 pub use trajectory::Trajectory;
 pub use washout::Washout;

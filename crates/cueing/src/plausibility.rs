@@ -12,8 +12,8 @@
 //! never poisons the next thousand. Non-finite samples are not guarded but rejected with
 //! [`crate::CueingError::NonFiniteSample`], leaving the controller untouched.
 
+use crate::channel_drive::{ChannelDrive, ChannelSample};
 use crate::error::{CueingError, field_err};
-use crate::scenario::{Scenario, VehicleSample};
 use serde::{Deserialize, Serialize};
 
 /// What the plausibility guard does with an implausible field.
@@ -76,7 +76,7 @@ impl Plausibility {
     /// The samples of `s` a guard with these bounds clips or holds ([`SampleGuard::guard`]),
     /// counted from the start of the drive: the same in every closed loop of `s` with these
     /// bounds.
-    pub fn implausible_samples(&self, s: &Scenario) -> usize {
+    pub fn implausible_samples(&self, s: &ChannelDrive) -> usize {
         let mut guard = SampleGuard::new(*self);
         s.samples().filter(|x| guard.guard(x).1).count()
     }
@@ -110,8 +110,8 @@ impl SampleGuard {
     }
 
     /// The sample to use in place of `s` and whether any field of `s` was implausible. `s` must
-    /// be finite (see [`VehicleSample::validate`]); the time stamp is never changed.
-    pub fn guard(&mut self, s: &VehicleSample) -> (VehicleSample, bool) {
+    /// be finite (see [`ChannelSample::validate`]); the time stamp is never changed.
+    pub fn guard(&mut self, s: &ChannelSample) -> (ChannelSample, bool) {
         let b = &self.bounds;
         let mut out = *s;
         let mut bad = false;
@@ -128,9 +128,9 @@ impl SampleGuard {
             }
         };
         let [la, lw, lt] = &mut self.last;
-        out.a_x = fix(s.a_x, b.a_max, la);
-        out.w_pitch = fix(s.w_pitch, b.w_max, lw);
-        out.theta = s.theta.map(|th| fix(th, b.theta_max, lt));
+        out.a = fix(s.a, b.a_max, la);
+        out.w = fix(s.w, b.w_max, lw);
+        out.tilt = s.tilt.map(|th| fix(th, b.theta_max, lt));
         (out, bad)
     }
 }

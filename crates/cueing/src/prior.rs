@@ -76,11 +76,11 @@
 //! that happens on the library drives is measured in docs/cueing.md §7.
 //!
 //! ```
-//! use mca_cueing::{CueingAlgorithm, CueingConfig, MpcCueing, Scenario};
+//! use mca_cueing::{Channel, CueingAlgorithm, CueingConfig, MpcCueing, Recording};
 //! let mut cfg = CueingConfig { np: 100, nc: 5, ..CueingConfig::default() };
 //! cfg.washout_prior.lambda = 10.0;
 //! let mut mpc = MpcCueing::new(&cfg.validate()?)?;
-//! let scenario = Scenario::builtin(0.01)?.truncated(50)?;
+//! let scenario = Recording::builtin(0.01)?.channel(Channel::Longitudinal)?.truncated(50)?;
 //! for s in scenario.samples() {
 //!     mpc.step(&s)?;
 //! }
@@ -90,10 +90,10 @@
 //! # Ok::<(), mca_cueing::CueingError>(())
 //! ```
 
+use crate::channel_drive::{ChannelDrive, ChannelSample};
 use crate::config::{ReferenceMode, ValidatedConfig};
 use crate::error::CueingError;
 use crate::plausibility::SampleGuard;
-use crate::scenario::{Scenario, VehicleSample};
 use crate::washout::{Washout, WashoutPlan};
 
 /// Most MPC inputs (`[a_x, ω_tilt, ω_rot]`).
@@ -186,7 +186,7 @@ impl WashoutPrior {
 
     /// Load the recording whose future samples the `preview` prediction reads (guarded as the
     /// stream will be, scaled and clipped as the washout does).
-    pub fn load_preview(&mut self, scenario: &Scenario) {
+    pub fn load_preview(&mut self, scenario: &ChannelDrive) {
         let mut guard = SampleGuard::new(self.wo.params().config().plausible);
         let v = scenario
             .samples()
@@ -218,7 +218,7 @@ impl WashoutPrior {
     /// The washout's command for `sample` (the current one; validated by the caller) and its
     /// forward run over the predicted inputs: fills [`WashoutPrior::targets`]. Advances only
     /// the plausibility guard; [`WashoutPrior::commit`] completes the step.
-    pub fn plan(&mut self, sample: &VehicleSample) -> Result<(), CueingError> {
+    pub fn plan(&mut self, sample: &ChannelSample) -> Result<(), CueingError> {
         let (g, _) = self.wo.guard_sample(sample);
         let (f0, w0, fc, wc) = self.wo.scaled_inputs(&g);
         let first = self.wo.plan_scaled(f0, w0);

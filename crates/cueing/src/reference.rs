@@ -16,11 +16,11 @@
 //! but physically impossible value (`a_x = 1e10`) is clipped or held and counted
 //! ([`ReferenceGenerator::last_implausible`]) so that it cannot poison the filters' states.
 
+use crate::channel_drive::{ChannelDrive, ChannelSample};
 use crate::config::Scaling;
 use crate::error::CueingError;
 use crate::plant::VestibularModels;
 use crate::plausibility::{Plausibility, SampleGuard};
-use crate::scenario::{Scenario, VehicleSample};
 use mca_vestibular::DiscreteFilter;
 
 /// Streaming reference generator: one call per vehicle sample, allocation-free.
@@ -87,12 +87,12 @@ impl ReferenceGenerator {
 
     /// The reference `[f̂_ref, ω̂_ref]` at this sample; advances the filters. A non-finite sample
     /// is an error and leaves the state untouched.
-    pub fn step(&mut self, sample: &VehicleSample) -> Result<[f64; 2], CueingError> {
+    pub fn step(&mut self, sample: &ChannelSample) -> Result<[f64; 2], CueingError> {
         sample.validate()?;
         let mut guard = self.guard;
         let (sample, implausible) = guard.guard(sample);
         let f = self.scaling.translational * sample.specific_force();
-        let w = self.scaling.rotational * sample.w_pitch;
+        let w = self.scaling.rotational * sample.w;
         // Both inputs are finite and bounded by the guard (its bounds are capped, see
         // `Plausibility::validate`) and the models are stable, so neither filter can overflow.
         let f_hat = self.otolith.step(f)?;
@@ -100,7 +100,7 @@ impl ReferenceGenerator {
         self.guard = guard;
         self.implausible = implausible;
         self.inputs = [f, w];
-        self.theta = sample.theta.unwrap_or(0.0);
+        self.theta = sample.tilt.unwrap_or(0.0);
         Ok([f_hat, w_hat])
     }
 
@@ -118,7 +118,7 @@ impl ReferenceGenerator {
 /// The whole reference of a scenario: `(f̂_ref, ω̂_ref)`, one value per sample (default
 /// plausibility bounds).
 pub fn reference_sequence(
-    scenario: &Scenario,
+    scenario: &ChannelDrive,
     models: &VestibularModels,
     scaling: Scaling,
 ) -> Result<(Vec<f64>, Vec<f64>), CueingError> {
@@ -127,7 +127,7 @@ pub fn reference_sequence(
 
 /// [`reference_sequence`] with other plausibility bounds.
 pub fn reference_sequence_with(
-    scenario: &Scenario,
+    scenario: &ChannelDrive,
     models: &VestibularModels,
     scaling: Scaling,
     bounds: Plausibility,

@@ -7,7 +7,7 @@
 
 use crate::sixdof::{SixDofConfig, SixDofRun, ValidatedSixDof};
 use crate::{
-    AlgorithmKind, Channel, CueingConfig, Metrics, MotionScenario, Scenario, Simulation,
+    AlgorithmKind, Channel, ChannelDrive, CueingConfig, Metrics, Recording, Simulation,
     ValidatedConfig, WashoutConfig,
 };
 use serde::Serialize;
@@ -45,7 +45,7 @@ impl<'a> RunReport<'a> {
     pub fn new(
         algorithm: AlgorithmKind,
         cfg: &'a ValidatedConfig,
-        scenario: &'a Scenario,
+        scenario: &'a ChannelDrive,
         sim: &'a Simulation,
     ) -> Self {
         Self {
@@ -226,7 +226,7 @@ impl<'a> SixDofRunReport<'a> {
         algorithm: AlgorithmKind,
         cfg: &'a ValidatedSixDof,
         washout: Option<&'a WashoutConfig>,
-        scenario: &'a MotionScenario,
+        scenario: &'a Recording,
         run: &'a SixDofRun,
         setup_ms: f64,
     ) -> Self {

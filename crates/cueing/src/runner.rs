@@ -1,6 +1,6 @@
 //! The offline closed-loop runner, which records a [`Trajectory`].
 //!
-//! [`run_closed_loop`] feeds a [`Scenario`] sample by sample to any [`CueingAlgorithm`] and
+//! [`run_closed_loop`] feeds a [`ChannelDrive`] sample by sample to any [`CueingAlgorithm`] and
 //! simulates the MCA plant ([`McaPlant`]) with the commands it returns, independently of whatever
 //! model the algorithm keeps internally. Row `k` of the trajectory holds
 //!
@@ -21,6 +21,7 @@
 
 use crate::algorithm::{CueingAlgorithm, PlatformCommand, StepDiagnostics};
 use crate::channel::Channel;
+use crate::channel_drive::{ChannelDrive, ChannelSample};
 use crate::config::ValidatedWashout;
 use crate::config::{Scaling, ValidatedConfig, ValidatedPlatform};
 use crate::controller::MpcCueing;
@@ -29,14 +30,13 @@ use crate::metrics::Metrics;
 use crate::plant::{McaPlant, NY, PlantSim, VestibularModels, Y_F_HAT, Y_THETA, Y_V, Y_W_HAT, Y_X};
 use crate::plausibility::Plausibility;
 use crate::reference::ReferenceGenerator;
-use crate::scenario::{Scenario, VehicleSample};
 use crate::trajectory::{HexapodCheck, Trajectory};
 use crate::washout::Washout;
 use mca_hexapod::{Geometry, Pose};
 use std::time::Instant;
 
 /// What a closed loop steps, for its observers ([`StepObserver`]): every [`CueingAlgorithm`]
-/// (one channel: [`VehicleSample`] in, [`PlatformCommand`] out, [`StepDiagnostics`]) and the
+/// (one channel: [`ChannelSample`] in, [`PlatformCommand`] out, [`StepDiagnostics`]) and the
 /// 6-DoF platform [`crate::sixdof::SixDof`] (a [`crate::MotionSample`] in, a
 /// [`crate::MotionCommand`] out, its [`crate::sixdof::SixDofStep`]).
 pub trait Stepped {
@@ -49,7 +49,7 @@ pub trait Stepped {
 }
 
 impl<T: CueingAlgorithm + ?Sized> Stepped for T {
-    type Sample = VehicleSample;
+    type Sample = ChannelSample;
     type Command = PlatformCommand;
     type Diagnostics = StepDiagnostics;
 }
@@ -191,7 +191,7 @@ impl ClosedLoop {
     pub fn run<A: CueingAlgorithm + ?Sized>(
         &self,
         algo: &mut A,
-        scenario: &Scenario,
+        scenario: &ChannelDrive,
     ) -> Result<Trajectory, CueingError> {
         self.run_observed(algo, scenario, &mut ())
     }
@@ -203,7 +203,7 @@ impl ClosedLoop {
     pub fn run_observed<A, O>(
         &self,
         algo: &mut A,
-        scenario: &Scenario,
+        scenario: &ChannelDrive,
         obs: &mut O,
     ) -> Result<Trajectory, CueingError>
     where
@@ -274,7 +274,7 @@ impl LoopRecorder {
     /// errors for a non-finite sample.
     pub fn record(
         &mut self,
-        s: &VehicleSample,
+        s: &ChannelSample,
         cmd: PlatformCommand,
         d: StepDiagnostics,
         us: f64,
@@ -394,13 +394,13 @@ pub struct Simulation {
 /// geometry) and compute the metrics. The convenience entry point of the crate.
 ///
 /// ```no_run
-/// use mca_cueing::{CueingConfig, Scenario, simulate};
+/// use mca_cueing::{Channel, CueingConfig, Recording, simulate};
 /// let cfg = CueingConfig { np: 300, nc: 3, ..Default::default() }.validate()?;
-/// let sim = simulate(&cfg, &Scenario::builtin(cfg.dt())?)?;
+/// let sim = simulate(&cfg, &Recording::builtin(cfg.dt())?.channel(Channel::Longitudinal)?)?;
 /// println!("RMSE ω̂ = {}", sim.metrics.rmse_w_hat);
 /// # Ok::<(), mca_cueing::CueingError>(())
 /// ```
-pub fn simulate(cfg: &ValidatedConfig, scenario: &Scenario) -> Result<Simulation, CueingError> {
+pub fn simulate(cfg: &ValidatedConfig, scenario: &ChannelDrive) -> Result<Simulation, CueingError> {
     simulate_observed(cfg, scenario, &mut ())
 }
 
@@ -408,7 +408,7 @@ pub fn simulate(cfg: &ValidatedConfig, scenario: &Scenario) -> Result<Simulation
 /// progress.
 pub fn simulate_observed<O: StepObserver<MpcCueing> + ?Sized>(
     cfg: &ValidatedConfig,
-    scenario: &Scenario,
+    scenario: &ChannelDrive,
     obs: &mut O,
 ) -> Result<Simulation, CueingError> {
     let (mpc, setup_us) = timed(|| {
@@ -432,7 +432,7 @@ pub fn simulate_observed<O: StepObserver<MpcCueing> + ?Sized>(
 /// a `&ValidatedConfig` is a platform too.
 pub fn run_closed_loop<A: CueingAlgorithm + ?Sized>(
     algo: &mut A,
-    scenario: &Scenario,
+    scenario: &ChannelDrive,
     cfg: &ValidatedPlatform,
 ) -> Result<(Trajectory, Metrics), CueingError> {
     checked(ClosedLoop::from_config(cfg)?.run(algo, scenario)?, cfg)
@@ -459,11 +459,11 @@ fn checked(
 /// `cfg`'s, so the comparison would be meaningless); otherwise the runner's errors.
 ///
 /// ```
-/// use mca_cueing::{PlatformConfig, Scenario};
+/// use mca_cueing::{Channel, PlatformConfig, Recording};
 /// use mca_cueing::runner::simulate_washout;
 /// use mca_cueing::config::WashoutConfig;
 /// let cfg = PlatformConfig::longitudinal().validate()?;
-/// let scenario = Scenario::builtin(cfg.dt())?.truncated(500)?;
+/// let scenario = Recording::builtin(cfg.dt())?.channel(Channel::Longitudinal)?.truncated(500)?;
 /// let sim = simulate_washout(&cfg, &WashoutConfig::default().validate()?, &scenario)?;
 /// assert_eq!(sim.metrics.algorithm, "washout");
 /// assert_eq!(sim.metrics.workspace_violations, 0);
@@ -472,7 +472,7 @@ fn checked(
 pub fn simulate_washout(
     cfg: &ValidatedPlatform,
     params: &ValidatedWashout,
-    scenario: &Scenario,
+    scenario: &ChannelDrive,
 ) -> Result<Simulation, CueingError> {
     let (mine, theirs) = (params.config().scaling, *cfg.scaling());
     if mine.translational != theirs.translational {

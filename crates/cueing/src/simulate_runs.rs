@@ -6,7 +6,7 @@ use crate::error::CueingError;
 use crate::sixdof::{SixDofRun, ValidatedSixDof};
 use crate::status::Safety;
 use crate::{
-    AlgorithmKind, Channel, MpcCueing, PlatformConfig, Scenario, Simulation, StepObserver,
+    AlgorithmKind, Channel, ChannelDrive, MpcCueing, PlatformConfig, Simulation, StepObserver,
     ValidatedConfig, ValidatedWashout, WashoutConfig,
 };
 use std::path::Path;
@@ -78,7 +78,7 @@ pub fn simulate_one<O: StepObserver<MpcCueing> + ?Sized>(
     cfg: &ValidatedConfig,
     washout: Option<&ValidatedWashout>,
     config_given: bool,
-    scenario: &Scenario,
+    scenario: &ChannelDrive,
     obs: &mut O,
 ) -> Result<Simulation, CueingError> {
     match washout {

@@ -4,9 +4,9 @@
 //! ```
 //! use mca_cueing::sixdof::SixDofConfig;
 //! use mca_cueing::sixdof_bench;
-//! use mca_cueing::MotionScenario;
+//! use mca_cueing::Recording;
 //! let cfg = SixDofConfig::default().with_horizons(60, 3).validate()?;
-//! let drive = MotionScenario::builtin_lap(cfg.dt())?.truncated(40)?;
+//! let drive = Recording::builtin_lap(cfg.dt())?.truncated(40)?;
 //! let (run, setup_ms) = sixdof_bench::run_mpc(&cfg, &drive, &mut ())?;
 //! assert!(setup_ms > 0.0);
 //! assert_eq!(run.step_us.len(), 40);
@@ -16,7 +16,7 @@
 use crate::config::WashoutConfig;
 use crate::controller::MpcCueing;
 use crate::error::CueingError;
-use crate::motion::MotionScenario;
+use crate::recording::Recording;
 use crate::runner::{StepObserver, timed};
 use crate::sixdof::{self, SixDof, SixDofRun, ValidatedSixDof};
 
@@ -25,7 +25,7 @@ use crate::sixdof::{self, SixDof, SixDofRun, ValidatedSixDof};
 /// [`CueingError::ChannelSetup`].
 pub fn timed_mpc(
     cfg: &ValidatedSixDof,
-    scenario: &MotionScenario,
+    scenario: &Recording,
 ) -> Result<(SixDof<MpcCueing>, f64), CueingError> {
     let (mpcs, setup_us) = timed(|| sixdof::channel_mpcs(cfg, Some(scenario)));
     let mpcs = mpcs.map_err(|e| CueingError::ChannelSetup {
@@ -38,7 +38,7 @@ pub fn timed_mpc(
 /// its set-up time (ms).
 pub fn run_mpc<O>(
     cfg: &ValidatedSixDof,
-    scenario: &MotionScenario,
+    scenario: &Recording,
     obs: &mut O,
 ) -> Result<(SixDofRun, f64), CueingError>
 where
@@ -56,7 +56,7 @@ where
 pub fn run_washout(
     cfg: &ValidatedSixDof,
     washout: &WashoutConfig,
-    scenario: &MotionScenario,
+    scenario: &Recording,
 ) -> Result<(SixDofRun, f64), CueingError> {
     let (algo, setup_us) = timed(|| sixdof::washout(cfg, washout));
     Ok((sixdof::run(&mut algo?, scenario, cfg)?, setup_us * 1e-3))

@@ -6,7 +6,7 @@
 
 use crate::report::{StepTiming, axis_names};
 use crate::sixdof::{SixDofRun, ValidatedSixDof};
-use crate::{Channel, Metrics, MotionScenario, Scenario, ValidatedConfig};
+use crate::{Channel, ChannelDrive, Metrics, Recording, ValidatedConfig};
 use std::fmt::Write;
 use std::path::Path;
 
@@ -65,7 +65,7 @@ pub fn channel_table(run: &SixDofRun) -> String {
 pub fn simulate_summary(
     washout: bool,
     cfg: &ValidatedSixDof,
-    scenario: &MotionScenario,
+    scenario: &Recording,
     run: &SixDofRun,
     out: &Path,
 ) -> String {
@@ -118,7 +118,7 @@ pub fn simulate_summary(
 pub fn longitudinal_summary(
     washout: bool,
     cfg: &ValidatedConfig,
-    scenario: &Scenario,
+    scenario: &ChannelDrive,
     m: &Metrics,
     out: &Path,
 ) -> String {

@@ -3,7 +3,7 @@
 //!
 //! # The algorithm
 //!
-//! Driven by the same [`VehicleSample`] stream as the MPC cueing ([`crate::MpcCueing`]) and
+//! Driven by the same [`ChannelSample`] stream as the MPC cueing ([`crate::MpcCueing`]) and
 //! returning the same command `u = [a_x, ω_θ]` (platform surge acceleration and pitch rate, the
 //! inputs of the MCA plant, docs/model.md §3):
 //!
@@ -87,14 +87,14 @@
 //! # Example
 //!
 //! ```
-//! use mca_cueing::{CueingAlgorithm, VehicleSample};
+//! use mca_cueing::{CueingAlgorithm, ChannelSample};
 //! use mca_cueing::config::WashoutConfig;
 //! use mca_cueing::washout::Washout;
 //!
 //! let params = WashoutConfig::default().validate()?;
 //! let mut w = Washout::new(&params, 0.01)?;
 //! // A sustained 2 m/s² vehicle acceleration: the platform first surges, then tilts.
-//! let s = VehicleSample { t: 0.0, a_x: 2.0, w_pitch: 0.0, theta: None };
+//! let s = ChannelSample { t: 0.0, a: 2.0, w: 0.0, tilt: None };
 //! let first = w.step(&s)?;
 //! assert!(first.a_x > 0.0);
 //! for _ in 0..6000 {
@@ -108,12 +108,12 @@
 //! ```
 
 use crate::algorithm::{CueingAlgorithm, PlatformCommand, StepDiagnostics};
+use crate::channel_drive::ChannelSample;
 use crate::config::{Limits, ValidatedWashout, WashoutConfig};
 use crate::envelope::Envelope;
 use crate::error::CueingError;
 use crate::error::field_err;
 use crate::plausibility::SampleGuard;
-use crate::scenario::VehicleSample;
 use mca_vestibular::TransferFunction;
 
 /// Maximum state dimension of a channel filter (the third-order surge filter).
@@ -430,19 +430,19 @@ impl Washout {
 
     /// The scaled, clipped filter inputs `(f_s, w_s, f_clipped, w_clipped)` of a guarded
     /// sample.
-    pub(crate) fn scaled_inputs(&self, sample: &VehicleSample) -> (f64, f64, bool, bool) {
+    pub(crate) fn scaled_inputs(&self, sample: &ChannelSample) -> (f64, f64, bool, bool) {
         let cfg = self.params.config();
         let (f_s, fc) = scale_clip(
             cfg.scaling.translational,
             sample.specific_force(),
             cfg.limits.f_max,
         );
-        let (w_s, wc) = scale_clip(cfg.scaling.rotational, sample.w_pitch, cfg.limits.w_max);
+        let (w_s, wc) = scale_clip(cfg.scaling.rotational, sample.w, cfg.limits.w_max);
         (f_s, w_s, fc, wc)
     }
 
     /// The plausibility guard's verdict on a sample, advancing the guard.
-    pub(crate) fn guard_sample(&mut self, sample: &VehicleSample) -> (VehicleSample, bool) {
+    pub(crate) fn guard_sample(&mut self, sample: &ChannelSample) -> (ChannelSample, bool) {
         let r = self.guard.guard(sample);
         self.implausible = r.1;
         r
@@ -479,12 +479,12 @@ impl CueingAlgorithm for Washout {
     /// One sample: scale and clip, filter, tilt-coordinate with rate limit; returns
     /// `[a_x, ω_θ]` for `[t_k, t_k + dt)`. Allocation-free; a non-finite sample is
     /// [`CueingError::NonFiniteSample`] and leaves the state untouched.
-    fn step(&mut self, sample: &VehicleSample) -> Result<PlatformCommand, CueingError> {
+    fn step(&mut self, sample: &ChannelSample) -> Result<PlatformCommand, CueingError> {
         self.propose(sample)?;
         self.commit(None)
     }
 
-    fn propose(&mut self, sample: &VehicleSample) -> Result<PlatformCommand, CueingError> {
+    fn propose(&mut self, sample: &ChannelSample) -> Result<PlatformCommand, CueingError> {
         sample.validate()?;
         let mut guard = self.guard;
         let (sample, implausible) = guard.guard(sample);
@@ -495,7 +495,7 @@ impl CueingAlgorithm for Washout {
             sample.specific_force(),
             cfg.limits.f_max,
         );
-        let (w_s, w_clipped) = scale_clip(cfg.scaling.rotational, sample.w_pitch, cfg.limits.w_max);
+        let (w_s, w_clipped) = scale_clip(cfg.scaling.rotational, sample.w, cfg.limits.w_max);
         let plan = self.plan_scaled(f_s, w_s);
         let (a_x, w_pitch) = (plan.a_x, plan.w_tilt + plan.w_rot);
         if !(a_x.is_finite() && w_pitch.is_finite()) {

@@ -25,7 +25,7 @@ use crate::replay::{SendOptions, send_scenario};
 use crate::rt::SpinClock;
 use crate::sink::{OutputFormat, Sink, UdpSink};
 use crate::source::encoder_for;
-use mca_cueing::MotionScenario;
+use mca_cueing::Recording;
 use std::net::{SocketAddr, UdpSocket};
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
@@ -229,11 +229,11 @@ fn read_frames(
 ///
 /// # Errors
 /// The drive's (a rate whose sample time the built-in drives refuse).
-pub fn game_drive(longitudinal: bool, rate: f64) -> Result<MotionScenario, LiveError> {
+pub fn game_drive(longitudinal: bool, rate: f64) -> Result<Recording, LiveError> {
     Ok(if longitudinal {
-        MotionScenario::from_longitudinal(&mca_cueing::Scenario::builtin(1.0 / rate)?)
+        Recording::builtin(1.0 / rate)?
     } else {
-        MotionScenario::builtin_lap(1.0 / rate)?
+        Recording::builtin_lap(1.0 / rate)?
     })
 }
 
@@ -241,7 +241,7 @@ pub fn game_drive(longitudinal: bool, rate: f64) -> Result<MotionScenario, LiveE
 /// to outlast `duration` (s), until `done` (also after a Ctrl-C); the thread returns the
 /// packets it sent.
 pub fn spawn_game(
-    drive: MotionScenario,
+    drive: Recording,
     duration: f64,
     listen: SocketAddr,
     done: Arc<AtomicBool>,

@@ -18,8 +18,8 @@
 use crate::error::LiveError;
 use mca_cueing::sixdof::{SixDof, ValidatedSixDof, channel_default, channel_mpcs, mpc_name};
 use mca_cueing::{
-    Channel, CueingAlgorithm, CueingError, Limits, PlatformCommand, ReferenceMode, ValidatedConfig,
-    VehicleSample, Washout, WashoutConfig,
+    Channel, ChannelSample, CueingAlgorithm, CueingError, Limits, PlatformCommand, ReferenceMode,
+    ValidatedConfig, Washout, WashoutConfig,
 };
 use mca_hexapod::Geometry;
 
@@ -67,7 +67,7 @@ pub type ChannelAlgorithm = Box<dyn CueingAlgorithm + Send>;
 pub struct Still;
 
 impl CueingAlgorithm for Still {
-    fn step(&mut self, sample: &VehicleSample) -> Result<PlatformCommand, CueingError> {
+    fn step(&mut self, sample: &ChannelSample) -> Result<PlatformCommand, CueingError> {
         sample.validate()?;
         Ok(PlatformCommand::default())
     }

@@ -22,7 +22,7 @@
 //! (`docs/live-formats.md`): `a = f + g_body` with `g_body = g (−sin θ, sin φ cos θ,
 //! cos φ cos θ)` — for small angles the relations of §8, `f_x = a_x + g θ`, `f_y = a_y − g φ`,
 //! `f_z = a_z − g` — θ = φ = 0 when the attitude is absent, `g = 9.81` m/s²
-//! ([`mca_cueing::scenario::G`]).
+//! ([`mca_cueing::channel::G`]).
 //!
 //! A datagram shorter than its flags require is [`LiveError::Truncated`]; a wrong magic, unknown
 //! flag bits or a datagram longer than its flags say is [`LiveError::Malformed`]; another version
@@ -44,7 +44,7 @@
 use crate::error::LiveError;
 use crate::formats::wire::{f64_at, u16_at};
 use crate::telemetry::{Decoder, Encoder, Telemetry};
-use mca_cueing::scenario::G;
+use mca_cueing::channel::G;
 
 /// The format's name on the command line.
 pub const NAME: &str = "generic";

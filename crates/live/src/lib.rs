@@ -30,7 +30,7 @@
 //!
 //! ```
 //! use mca_cueing::sixdof::SixDofConfig;
-//! use mca_cueing::MotionScenario;
+//! use mca_cueing::Recording;
 //! use mca_live::generic::GenericEncoder;
 //! use mca_live::rt::{Core, CoreSettings};
 //! use mca_live::{Controller, Encoder};
@@ -38,7 +38,7 @@
 //! let cfg = SixDofConfig::default().with_horizons(60, 3).validate()?;
 //! let mut core = Core::with_controller(Controller::mpc(&cfg)?,
 //!     mca_live::source::decoder_for("generic")?, CoreSettings::default())?;
-//! let lap = MotionScenario::builtin_lap(cfg.dt())?.truncated(300)?;
+//! let lap = Recording::builtin_lap(cfg.dt())?.truncated(300)?;
 //! let (mut enc, mut buf) = (GenericEncoder::default(), Vec::new());
 //! for (k, s) in lap.samples().enumerate() {
 //!     let t = k as f64 * cfg.dt();

@@ -10,18 +10,18 @@ use crate::error::LiveError;
 use crate::rt::Clock;
 use crate::stats::{Histogram, Percentiles};
 use crate::telemetry::{Encoder, Telemetry};
-use mca_cueing::{MotionSample, MotionScenario, VehicleSample};
+use mca_cueing::{ChannelSample, MotionSample, Recording};
 use std::net::{SocketAddr, UdpSocket};
 use std::sync::atomic::{AtomicBool, Ordering};
 
 /// The §8 telemetry of a longitudinal sample: `a = (a_x, 0, 0)`, `ω = (0, ω_θ, 0)`, attitude
 /// `(0, θ)` when θ is known.
-pub fn telemetry_of(s: &VehicleSample) -> Telemetry {
+pub fn telemetry_of(s: &ChannelSample) -> Telemetry {
     Telemetry {
         t: s.t,
-        a: [s.a_x, 0.0, 0.0],
-        w: [0.0, s.w_pitch, 0.0],
-        attitude: s.theta.map(|th| [0.0, th]),
+        a: [s.a, 0.0, 0.0],
+        w: [0.0, s.w, 0.0],
+        attitude: s.tilt.map(|th| [0.0, th]),
     }
 }
 
@@ -76,7 +76,7 @@ pub struct SendReport {
 /// Send `scenario` to `to` through `socket` in `encoder`'s format (see the module docs). Stops
 /// early when `stop` is set.
 pub fn send_scenario(
-    scenario: &MotionScenario,
+    scenario: &Recording,
     encoder: &mut dyn Encoder,
     socket: &UdpSocket,
     to: SocketAddr,

@@ -21,7 +21,7 @@ use crate::sink::OutputKind;
 use crate::source::{UdpSource, decoder_for, encoder_for};
 use crate::telemetry::Encoder;
 use crate::{ChannelSet, Core, CoreSettings, Sampling};
-use mca_cueing::MotionScenario;
+use mca_cueing::Recording;
 use std::net::{SocketAddr, UdpSocket};
 use std::path::Path;
 use std::sync::Arc;
@@ -342,7 +342,7 @@ impl SendSpec<'_> {
     pub fn send(
         &self,
         encoder: &mut dyn Encoder,
-        scenario: &MotionScenario,
+        scenario: &Recording,
         stop: &AtomicBool,
         say: &mut dyn FnMut(String),
     ) -> Result<SendReport, LiveError> {

@@ -7,7 +7,7 @@
 //! angles. A format that sends specific force (a "g-force") is converted by its decoder.
 
 use crate::error::LiveError;
-use mca_cueing::scenario::VehicleSample;
+use mca_cueing::channel_drive::ChannelSample;
 use mca_cueing::{Channel, MotionSample};
 
 /// One telemetry sample in body axes (docs/model.md §8).
@@ -74,7 +74,7 @@ impl Telemetry {
 
     /// The longitudinal channel's sample ([`Channel::project`] of [`Telemetry::motion`]):
     /// `a_x`, `ω_y` and, if known, `θ`.
-    pub fn longitudinal(&self) -> VehicleSample {
+    pub fn longitudinal(&self) -> ChannelSample {
         Channel::Longitudinal.project(&self.motion())
     }
 }

@@ -16,9 +16,9 @@
 //! sits in a band beside the charts, never on the curves.
 //!
 //! ```no_run
-//! use mca_cueing::{CueingConfig, Scenario, simulate};
+//! use mca_cueing::{Channel, CueingConfig, Recording, simulate};
 //! let cfg = CueingConfig::default().validate()?;
-//! let sim = simulate(&cfg, &Scenario::builtin(cfg.dt())?)?;
+//! let sim = simulate(&cfg, &Recording::builtin(cfg.dt())?.channel(Channel::Longitudinal)?)?;
 //! let runs = [mca_plot::Run::new(&sim.trajectory)];
 //! mca_plot::sensations(std::path::Path::new("sensations.svg"), &runs)?;
 //! mca_plot::platform(std::path::Path::new("platform.svg"), &runs, cfg.limits().into())?;

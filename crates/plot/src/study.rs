@@ -4,7 +4,7 @@
 
 use crate::PlotError;
 use crate::time::plot_err;
-use mca_cueing::Scenario;
+use mca_cueing::ChannelDrive;
 use mca_tuning::horizon_runs;
 use mca_tuning::study::{Algo, RunRecord};
 use plotters::prelude::*;
@@ -164,7 +164,7 @@ pub fn boxplot(path: &Path, runs: &[RunRecord]) -> Result<(), PlotError> {
 }
 
 /// Fig. 4: the vehicle signals (longitudinal acceleration and pitch rate).
-pub fn reference(path: &Path, scenario: &Scenario) -> Result<(), PlotError> {
+pub fn reference(path: &Path, scenario: &ChannelDrive) -> Result<(), PlotError> {
     let err4 = plot_err("fig4");
     let root = SVGBackend::new(path, (1000, 700)).into_drawing_area();
     root.fill(&WHITE).map_err(|e| err4(&e))?;
@@ -174,12 +174,12 @@ pub fn reference(path: &Path, scenario: &Scenario) -> Result<(), PlotError> {
         (
             "(a) vehicle longitudinal acceleration",
             "a_x (m/s²)",
-            samples.iter().map(|s| (s.t, s.a_x)).collect(),
+            samples.iter().map(|s| (s.t, s.a)).collect(),
         ),
         (
             "(b) vehicle pitch rate",
             "ω_θ (rad/s)",
-            samples.iter().map(|s| (s.t, s.w_pitch)).collect(),
+            samples.iter().map(|s| (s.t, s.w)).collect(),
         ),
     ];
     for (area, (title, ylab, pts)) in panels.iter().zip(series) {

@@ -15,8 +15,7 @@ mod tuning;
 
 use mca_cueing::sixdof::{self, SixDofConfig, SixDofRun};
 use mca_cueing::{
-    Channel, CueingConfig, CueingError, Metrics, MotionScenario, Scenario, Trajectory,
-    WashoutConfig,
+    Channel, ChannelDrive, CueingConfig, CueingError, Metrics, Trajectory, WashoutConfig,
 };
 use mca_hexapod::{Geometry, Pose};
 use numpy::{PyArray1, PyArrayMethods, PyReadonlyArray1};
@@ -45,10 +44,10 @@ pub(crate) fn cueing(e: CueingError) -> PyErr {
 /// `phi, theta, psi` (rad), resampled to `dt`.
 #[pyclass(frozen, module = "mca._mca")]
 pub(crate) struct Recording {
-    pub(crate) motion: MotionScenario,
-    /// The longitudinal recording: the built-in 35 s drive exactly as `mca simulate` builds it,
-    /// otherwise made from the motion columns on first use (once: a run does not copy it).
-    longitudinal: std::sync::OnceLock<Scenario>,
+    pub(crate) motion: mca_cueing::Recording,
+    /// The longitudinal channel's drive, made from the recording on first use (once: a run does
+    /// not copy it).
+    longitudinal: std::sync::OnceLock<ChannelDrive>,
 }
 
 const MOTION: [&str; 9] = [
@@ -56,26 +55,17 @@ const MOTION: [&str; 9] = [
 ];
 
 impl Recording {
-    /// The longitudinal recording (`t, a_x, w_pitch[, theta]`) of this recording.
-    pub(crate) fn longitudinal(&self) -> PyResult<&Scenario> {
+    /// The longitudinal channel's drive of this recording
+    /// ([`mca_cueing::Recording::channel`]).
+    pub(crate) fn longitudinal(&self) -> PyResult<&ChannelDrive> {
         if let Some(s) = self.longitudinal.get() {
             return Ok(s);
         }
-        let m = &self.motion;
-        let t0 = m.t().first().copied().unwrap_or(0.0);
-        let s = Scenario::from_samples(
-            m.name(),
-            m.dt(),
-            t0,
-            m.a(0).to_vec(),
-            m.w(1).to_vec(),
-            m.att(1).map(<[f64]>::to_vec),
-        )
-        .map_err(cueing)?;
+        let s = self.motion.channel(Channel::Longitudinal).map_err(cueing)?;
         Ok(self.longitudinal.get_or_init(|| s))
     }
 
-    fn new(motion: MotionScenario) -> Self {
+    fn new(motion: mca_cueing::Recording) -> Self {
         Self {
             motion,
             longitudinal: std::sync::OnceLock::new(),
@@ -83,8 +73,8 @@ impl Recording {
     }
 }
 
-fn read_options(max_samples: usize, max_gap: f64) -> PyResult<mca_cueing::scenario::ReadOptions> {
-    let o = mca_cueing::scenario::ReadOptions::default()
+fn read_options(max_samples: usize, max_gap: f64) -> PyResult<mca_cueing::recording::ReadOptions> {
+    let o = mca_cueing::recording::ReadOptions::default()
         .with_max_samples(max_samples)
         .with_max_gap(max_gap);
     o.validate().map_err(cueing)?;
@@ -99,13 +89,12 @@ impl Recording {
     #[pyo3(signature = (name = "builtin", dt = 0.01))]
     fn builtin(name: &str, dt: f64) -> PyResult<Self> {
         match name {
-            "builtin" => {
-                let s = Scenario::builtin(dt).map_err(cueing)?;
-                let r = Self::new(MotionScenario::from_longitudinal(&s));
-                let _ = r.longitudinal.set(s);
-                Ok(r)
-            }
-            "builtin-lap" => Ok(Self::new(MotionScenario::builtin_lap(dt).map_err(cueing)?)),
+            "builtin" => Ok(Self::new(
+                mca_cueing::Recording::builtin(dt).map_err(cueing)?,
+            )),
+            "builtin-lap" => Ok(Self::new(
+                mca_cueing::Recording::builtin_lap(dt).map_err(cueing)?,
+            )),
             other => Err(err(format!(
                 "no built-in drive {other:?}: the built-in drives are \"builtin\" and \"builtin-lap\""
             ))),
@@ -124,7 +113,7 @@ impl Recording {
     ) -> PyResult<Self> {
         let o = read_options(max_samples, max_gap)?;
         Ok(Self::new(
-            MotionScenario::from_csv_path_with(&path, dt, &o).map_err(cueing)?,
+            mca_cueing::Recording::from_csv_path_with(&path, dt, &o).map_err(cueing)?,
         ))
     }
 
@@ -140,7 +129,7 @@ impl Recording {
     ) -> PyResult<Self> {
         let o = read_options(max_samples, max_gap)?;
         Ok(Self::new(
-            MotionScenario::from_csv_str_with(text, dt, name, &o).map_err(cueing)?,
+            mca_cueing::Recording::from_csv_str_with(text, dt, name, &o).map_err(cueing)?,
         ))
     }
 
@@ -181,7 +170,7 @@ impl Recording {
         let w = [take(3), take(4), take(5)];
         let att = [cols[6].take(), cols[7].take(), cols[8].take()];
         Ok(Self::new(
-            MotionScenario::from_columns(name, dt, t0, a, w, att).map_err(cueing)?,
+            mca_cueing::Recording::from_columns(name, dt, t0, a, w, att).map_err(cueing)?,
         ))
     }
 

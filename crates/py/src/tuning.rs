@@ -5,7 +5,7 @@
 
 use crate::{Config, Kind, Recording, cueing, err, json};
 use mca_cueing::sixdof::SixDofConfig;
-use mca_cueing::{Channel, CueingConfig, Scenario, WashoutConfig};
+use mca_cueing::{Channel, ChannelDrive, CueingConfig, WashoutConfig};
 use mca_tuning::fidelity::{
     Candidate, ErrorMeasure, FidelityProblem as Inner, FidelitySettings, Objective, Param, Target,
     target_params,
@@ -116,7 +116,7 @@ impl FidelityProblem {
                 None => r.longitudinal().cloned(),
                 Some(c) => r.motion.channel(c).map_err(cueing),
             })
-            .collect::<PyResult<Vec<Scenario>>>()?;
+            .collect::<PyResult<Vec<ChannelDrive>>>()?;
         let settings = FidelitySettings {
             lambda_above,
             objective: match objective {

@@ -19,7 +19,7 @@
 //! fidelity tuning ([`crate::fidelity`]).
 
 use mca_cueing::sixdof::{self, LEGS_AXES, PlatformDefaults, SixDofConfig};
-use mca_cueing::{Channel, CueingError, MotionScenario, WashoutConfig};
+use mca_cueing::{Channel, CueingError, Recording, WashoutConfig};
 use mca_hexapod::Geometry;
 use mca_metaheuristics::{Evaluation, Problem};
 
@@ -40,7 +40,7 @@ const EXCITED: f64 = 1e-9;
 pub struct BoxShapeProblem {
     base: SixDofConfig,
     geometry: Geometry,
-    drives: Vec<MotionScenario>,
+    drives: Vec<Recording>,
     /// Per drive and channel: the washout's `(E_f, E_ω)` with the base box, `None` if the drive
     /// does not excite the channel.
     baseline: Vec<[Option<(f64, f64)>; 4]>,
@@ -67,7 +67,7 @@ impl BoxShapeProblem {
     /// [`TuningError::InvalidSetting`] for a legs-mode base or no drive; the cueing errors of
     /// the base configuration or of the washout's runs; [`TuningError::UnusableScenario`] for a
     /// drive that excites no channel.
-    pub fn new(base: SixDofConfig, drives: Vec<MotionScenario>) -> Result<Self, TuningError> {
+    pub fn new(base: SixDofConfig, drives: Vec<Recording>) -> Result<Self, TuningError> {
         if base.limits != sixdof::LimitsMode::Box {
             return Err(TuningError::InvalidSetting {
                 field: "limits",
@@ -138,7 +138,7 @@ impl BoxShapeProblem {
     }
 
     /// The training drives.
-    pub fn drives(&self) -> &[MotionScenario] {
+    pub fn drives(&self) -> &[Recording] {
         &self.drives
     }
 

@@ -7,7 +7,7 @@ use crate::contenders::Contender;
 use crate::drive_set::{Drive, expand_scenarios};
 use crate::error::TuningError;
 use mca_cueing::platform_choice::{Platform, choose};
-use mca_cueing::{Channel, Metrics, Scenario};
+use mca_cueing::{Channel, ChannelDrive, Metrics};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
@@ -103,7 +103,7 @@ pub fn run_all(
         let mut line = Vec::with_capacity(rows.len());
         for r in rows {
             k += 1;
-            let drive: &Scenario = &by_dt[&r.dt().to_bits()][di].scenario;
+            let drive: &ChannelDrive = &by_dt[&r.dt().to_bits()][di].scenario;
             progress(format!(
                 "compare: run {k}/{total}: {} on {} ({} samples)",
                 r.label,

@@ -511,12 +511,18 @@ pub struct CompareReport<'a> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use mca_cueing::{CueingConfig, Scenario, WashoutConfig, simulate, simulate_washout};
+    use mca_cueing::{Channel, Recording};
+    use mca_cueing::{CueingConfig, WashoutConfig, simulate, simulate_washout};
 
     /// The default MPC's and the default washout's metrics on the start of the built-in drive.
     fn runs() -> (Metrics, Metrics) {
         let cfg = CueingConfig::default().validate().unwrap();
-        let drive = Scenario::builtin(cfg.dt()).unwrap().truncated(600).unwrap();
+        let drive = Recording::builtin(cfg.dt())
+            .unwrap()
+            .channel(Channel::Longitudinal)
+            .unwrap()
+            .truncated(600)
+            .unwrap();
         let m = simulate(&cfg, &drive).unwrap().metrics;
         let params = WashoutConfig::default().validate().unwrap();
         let w = simulate_washout(&cfg, &params, &drive).unwrap().metrics;

@@ -1,13 +1,12 @@
 //! Loading the drives of a set ([`crate::drive_set`]) at a sample time, within the reader's
-//! limits (`--max-samples`, `--max-gap`: [`ReadLimits`]): longitudinal drives through the
-//! command's own reader of `builtin` and CSV files ([`ReadScenario`]), or 6-DoF recordings
-//! projected on one cueing channel ([`load_channel`], [`load_motion`]). The reader's warnings
-//! go to a callback, one line each.
+//! limits (`--max-samples`, `--max-gap`: [`ReadLimits`]): recordings read by the command's own
+//! reader of `builtin` and CSV files ([`ReadRecording`]) or by [`load_motion`], projected on one
+//! cueing channel ([`load_channel`]). The reader's warnings go to a callback, one line each.
 
 use crate::drive_set::{Drive, DriveSpec, Split, push_unique};
 use crate::error::TuningError;
-use mca_cueing::scenario::ReadOptions;
-use mca_cueing::{Channel, MotionScenario, Scenario};
+use mca_cueing::recording::ReadOptions;
+use mca_cueing::{Channel, Recording};
 use std::path::Path;
 
 /// The limits of the scenario readers: `--max-samples` and `--max-gap`.
@@ -33,10 +32,10 @@ impl ReadLimits {
     }
 }
 
-/// A command's reader of a longitudinal drive: `builtin` or a CSV file (named as given) at the
-/// sample time of the call.
-pub type ReadScenario<'a> =
-    dyn FnMut(&str) -> Result<Scenario, Box<dyn std::error::Error + Send + Sync>> + 'a;
+/// A command's reader of a drive: `builtin` or a CSV file (named as given) at the sample time of
+/// the call.
+pub type ReadRecording<'a> =
+    dyn FnMut(&str) -> Result<Recording, Box<dyn std::error::Error + Send + Sync>> + 'a;
 
 /// Read a 6-DoF recording (`None`: the built-in lap) at `dt` within `limits`, its warnings
 /// through `warn` (`warning: scenario NAME: …`).
@@ -48,11 +47,11 @@ pub fn load_motion(
     path: Option<&Path>,
     dt: f64,
     warn: &mut dyn FnMut(String),
-) -> Result<MotionScenario, TuningError> {
+) -> Result<Recording, TuningError> {
     let opts = limits.options()?;
     let m = match path {
         None => {
-            let m = MotionScenario::builtin_lap(dt)?;
+            let m = Recording::builtin_lap(dt)?;
             if m.len() > limits.max_samples {
                 return Err(TuningError::LapTooLong {
                     dt,
@@ -62,7 +61,7 @@ pub fn load_motion(
             }
             m
         }
-        Some(p) => MotionScenario::from_csv_path_with(p, dt, &opts)?,
+        Some(p) => Recording::from_csv_path_with(p, dt, &opts)?,
     };
     for w in m.warnings() {
         warn(format!("warning: scenario {}: {w}", m.name()));
@@ -71,11 +70,10 @@ pub fn load_motion(
 }
 
 /// Load the drives `specs` at `dt` (`samples`: only the first N samples of each, N ≥ 2), each
-/// name once ([`push_unique`]). Without a `channel`, longitudinal drives through `read`; with
-/// one, 6-DoF recordings ([`load_motion`]) projected on the channel
-/// ([`MotionScenario::channel`]; a longitudinal recording projected on the longitudinal
-/// channel is bit for bit what the longitudinal reader gives), `builtin` through `read`.
-/// `builtin-lap` is the 85 s lap either way: without a channel, its longitudinal channel.
+/// name once ([`push_unique`]), projected on `channel` (`None`: the longitudinal one,
+/// [`Recording::channel`]). Without a `channel`, every drive through `read` but `builtin-lap`;
+/// with one, 6-DoF recordings ([`load_motion`]), `builtin` through `read`. `builtin-lap` is the
+/// 85 s lap either way ([`load_motion`]).
 ///
 /// # Errors
 /// [`TuningError::SamplesFlag`]; a drive that does not read ([`TuningError::Drive`] naming
@@ -84,7 +82,7 @@ pub fn load_channel(
     specs: &[DriveSpec],
     (limits, dt, samples): (ReadLimits, f64, Option<usize>),
     channel: Option<Channel>,
-    read: &mut ReadScenario<'_>,
+    read: &mut ReadRecording<'_>,
     warn: &mut dyn FnMut(String),
 ) -> Result<Vec<Drive>, TuningError> {
     let mut out: Vec<Drive> = Vec::with_capacity(specs.len());
@@ -101,28 +99,19 @@ pub fn load_channel(
             source,
         };
         let lap = d.path.is_none() && d.split == Split::BuiltinLap;
-        let s = if let Some(channel) = channel.or(lap.then_some(Channel::Longitudinal)) {
-            let m = match (&d.path, d.split) {
-                (None, Split::Builtin) => {
-                    MotionScenario::from_longitudinal(&read("builtin").map_err(named)?)
-                }
-                (path, _) => load_motion(limits, path.as_deref(), dt, warn)
-                    .map_err(|e| named(Box::new(e)))?,
-            };
-            let m = match samples {
-                Some(n) => m.truncated(n)?,
-                None => m,
-            };
-            m.channel(channel)?
-        } else {
-            let s = read(&spec).map_err(named)?;
-            match samples {
-                Some(n) => s.truncated(n)?,
-                None => s,
+        let m = match (&d.path, d.split) {
+            (None, Split::Builtin) => read("builtin").map_err(named)?,
+            (path, _) if channel.is_some() || lap => {
+                load_motion(limits, path.as_deref(), dt, warn).map_err(|e| named(Box::new(e)))?
             }
+            _ => read(&spec).map_err(named)?,
+        };
+        let m = match samples {
+            Some(n) => m.truncated(n)?,
+            None => m,
         };
         let drive = Drive {
-            scenario: s,
+            scenario: m.channel(channel.unwrap_or(Channel::Longitudinal))?,
             path: d.path.clone(),
             split: d.split,
         };

@@ -5,7 +5,7 @@
 
 use crate::comparison::{Cell, DriveResults};
 use crate::error::TuningError;
-use mca_cueing::{MotionScenario, Scenario};
+use mca_cueing::{ChannelDrive, Recording};
 use serde::Serialize;
 use std::path::{Path, PathBuf};
 
@@ -157,14 +157,14 @@ pub fn expand_scenarios(specs: &[String]) -> Result<Vec<DriveSpec>, TuningError>
 /// # Errors
 /// Those of [`expand`]; a recording or built-in drive that does not read
 /// ([`TuningError::Cueing`]).
-pub fn motion_drives(specs: &[String], dt: f64) -> Result<Vec<MotionScenario>, TuningError> {
+pub fn motion_drives(specs: &[String], dt: f64) -> Result<Vec<Recording>, TuningError> {
     expand(specs)?
         .into_iter()
         .map(|d| {
             Ok(match (d.path, d.split) {
-                (Some(p), _) => MotionScenario::from_csv_path(p, dt)?,
-                (None, Split::BuiltinLap) => MotionScenario::builtin_lap(dt)?,
-                (None, _) => MotionScenario::from_longitudinal(&Scenario::builtin(dt)?),
+                (Some(p), _) => Recording::from_csv_path(p, dt)?,
+                (None, Split::BuiltinLap) => Recording::builtin_lap(dt)?,
+                (None, _) => Recording::builtin(dt)?,
             })
         })
         .collect()
@@ -174,7 +174,7 @@ pub fn motion_drives(specs: &[String], dt: f64) -> Result<Vec<MotionScenario>, T
 #[derive(Clone, Debug)]
 pub struct Drive {
     /// The samples (named after the file stem, or `builtin`).
-    pub scenario: Scenario,
+    pub scenario: ChannelDrive,
     /// The file it came from (`None`: built-in).
     pub path: Option<PathBuf>,
     /// Its split.
@@ -196,7 +196,7 @@ impl Drive {
             split: self.split.as_str(),
             samples: self.scenario.len(),
             duration_s: self.scenario.duration(),
-            theta_recorded: self.scenario.theta().is_some(),
+            theta_recorded: self.scenario.tilt().is_some(),
             results,
         }
     }

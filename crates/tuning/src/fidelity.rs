@@ -50,8 +50,8 @@
 //!
 //! ```
 //! use mca_tuning::fidelity::{Candidate, FidelityProblem, FidelitySettings, Param};
-//! use mca_cueing::{CueingConfig, Scenario};
-//! let drive = Scenario::builtin(0.01)?.truncated(400)?;
+//! use mca_cueing::{Channel, CueingConfig, Recording};
+//! let drive = Recording::builtin(0.01)?.channel(Channel::Longitudinal)?.truncated(400)?;
 //! let base = Candidate::Mpc(CueingConfig { np: 60, nc: 3, ..CueingConfig::default() });
 //! let params = vec![Param::log("weights.w_pitch", 1e-1, 1e3)];
 //! let p = FidelityProblem::new(base, params, vec![drive], FidelitySettings::default())?;
@@ -62,6 +62,7 @@
 
 use crate::comparison::Sense;
 use crate::error::TuningError;
+use mca_cueing::channel_drive::ChannelDrive;
 use mca_cueing::config::WashoutConfig;
 use mca_cueing::config::{CueingConfig, PlatformConfig, ReferenceMode, ValidatedPlatform};
 use mca_cueing::controller::{CueingTemplate, MpcCueing};
@@ -69,7 +70,6 @@ use mca_cueing::error::CueingError;
 use mca_cueing::metrics::Metrics;
 use mca_cueing::runner::run_closed_loop;
 use mca_cueing::runner::simulate_washout;
-use mca_cueing::scenario::Scenario;
 use mca_metaheuristics::{Evaluation, MultiObjectiveProblem, Problem, Rejection};
 use serde::{Deserialize, Serialize};
 use std::sync::Arc;
@@ -215,7 +215,7 @@ pub enum Candidate {
 impl Candidate {
     /// Per drive, its name, the samples the candidate's plausibility guard clips or holds in
     /// it, and its length (for the exit status of implausible input).
-    pub fn implausible_samples(&self, drives: &[Scenario]) -> Vec<(String, usize, usize)> {
+    pub fn implausible_samples(&self, drives: &[ChannelDrive]) -> Vec<(String, usize, usize)> {
         drives
             .iter()
             .map(|s| {
@@ -372,7 +372,7 @@ impl Candidate {
     }
 
     /// Run the candidate over one drive through the common closed loop.
-    pub fn run(&self, drive: &Scenario) -> Result<Metrics, CueingError> {
+    pub fn run(&self, drive: &ChannelDrive) -> Result<Metrics, CueingError> {
         Ok(self.run_all(std::slice::from_ref(drive), None)?.remove(0))
     }
 
@@ -380,7 +380,7 @@ impl Candidate {
     /// see [`CueingTemplate`]), stopping after the first drive for which `stop` is true.
     fn run_all_until(
         &self,
-        drives: &[Scenario],
+        drives: &[ChannelDrive],
         template: Option<&CueingTemplate>,
         mut stop: impl FnMut(&Metrics) -> bool,
     ) -> Result<Vec<Metrics>, CueingError> {
@@ -422,7 +422,7 @@ impl Candidate {
 
     fn run_all(
         &self,
-        drives: &[Scenario],
+        drives: &[ChannelDrive],
         template: Option<&CueingTemplate>,
     ) -> Result<Vec<Metrics>, CueingError> {
         self.run_all_until(drives, template, |_| false)
@@ -652,7 +652,7 @@ impl Score {
 pub struct FidelityProblem {
     base: Candidate,
     params: Vec<Param>,
-    drives: Vec<Scenario>,
+    drives: Vec<ChannelDrive>,
     /// Per drive: the default washout's `(E_f, E_ω)`.
     baseline: Vec<(f64, f64)>,
     /// Per drive: the default washout's correlation coefficients `(CC_f, CC_ω)` (0 where
@@ -669,7 +669,7 @@ pub struct FidelityProblem {
 /// settings value out of range.
 fn check_inputs(
     params: &[Param],
-    drives: &[Scenario],
+    drives: &[ChannelDrive],
     settings: &FidelitySettings,
 ) -> Result<(), TuningError> {
     if drives.is_empty() {
@@ -713,7 +713,7 @@ type PerDrive = Vec<(f64, f64)>;
 /// (its normalised error is 0) and CC −1 (no gap).
 fn washout_bars(
     base: &Candidate,
-    drives: &[Scenario],
+    drives: &[ChannelDrive],
     settings: &FidelitySettings,
 ) -> Result<(PerDrive, PerDrive), TuningError> {
     let channel = match base {
@@ -779,7 +779,7 @@ impl FidelityProblem {
     pub fn new(
         base: Candidate,
         params: Vec<Param>,
-        drives: Vec<Scenario>,
+        drives: Vec<ChannelDrive>,
         settings: FidelitySettings,
     ) -> Result<Self, TuningError> {
         check_inputs(&params, &drives, &settings)?;
@@ -821,7 +821,7 @@ impl FidelityProblem {
         &self.params
     }
     /// The training drives.
-    pub fn drives(&self) -> &[Scenario] {
+    pub fn drives(&self) -> &[ChannelDrive] {
         &self.drives
     }
     /// The default washout's `(E_f, E_ω)` per drive.
@@ -1153,9 +1153,15 @@ pub fn target_params(target: Target, base: &Candidate) -> Result<Vec<Param>, Tun
 #[cfg(test)]
 mod tests {
     use super::*;
+    use mca_cueing::{Channel, Recording};
 
-    fn drive() -> Scenario {
-        Scenario::builtin(0.01).unwrap().truncated(500).unwrap()
+    fn drive() -> ChannelDrive {
+        Recording::builtin(0.01)
+            .unwrap()
+            .channel(Channel::Longitudinal)
+            .unwrap()
+            .truncated(500)
+            .unwrap()
     }
 
     #[test]
@@ -1243,7 +1249,13 @@ mod tests {
     #[test]
     fn worst_objective_is_the_largest_normalised_term() {
         let base = Candidate::Washout(WashoutConfig::default());
-        let drives = vec![drive(), Scenario::builtin(0.01).unwrap()];
+        let drives = vec![
+            drive(),
+            Recording::builtin(0.01)
+                .unwrap()
+                .channel(Channel::Longitudinal)
+                .unwrap(),
+        ];
         let params = vec![Param::linear("tilt.rate_max", 0.01, 0.06)];
         let worst = FidelitySettings {
             objective: Objective::Worst,
@@ -1290,7 +1302,13 @@ mod tests {
         let mut tuned = WashoutConfig::default();
         tuned.tilt.rate_max = 0.02;
         tuned.translational.omega_n *= 2.0;
-        let drives = vec![drive(), Scenario::builtin(0.01).unwrap()];
+        let drives = vec![
+            drive(),
+            Recording::builtin(0.01)
+                .unwrap()
+                .channel(Channel::Longitudinal)
+                .unwrap(),
+        ];
         let params = vec![Param::linear("tilt.rate_max", 0.01, 0.06)];
         let s = FidelitySettings {
             normalise_by: Some(tuned),
@@ -1315,7 +1333,13 @@ mod tests {
         let mut tuned = WashoutConfig::default();
         tuned.tilt.rate_max = 0.02;
         tuned.translational.omega_n *= 2.0;
-        let drives = vec![drive(), Scenario::builtin(0.01).unwrap()];
+        let drives = vec![
+            drive(),
+            Recording::builtin(0.01)
+                .unwrap()
+                .channel(Channel::Longitudinal)
+                .unwrap(),
+        ];
         let params = vec![Param::linear("tilt.rate_max", 0.01, 0.06)];
         let base = Candidate::Washout(tuned);
         let with = |normalise_by, best_of_default| FidelitySettings {
@@ -1386,7 +1410,13 @@ mod tests {
         let p = FidelityProblem::new(
             base,
             vec![Param::linear("tilt.rate_max", rate, rate)],
-            vec![drive(), Scenario::builtin(0.01).unwrap()],
+            vec![
+                drive(),
+                Recording::builtin(0.01)
+                    .unwrap()
+                    .channel(Channel::Longitudinal)
+                    .unwrap(),
+            ],
             FidelitySettings::default(),
         )
         .unwrap();
@@ -1448,7 +1478,12 @@ mod tests {
         let p = FidelityProblem::new(
             base,
             vec![Param::log("weights.x", 1e-3, 1.0)],
-            vec![Scenario::builtin(0.01).unwrap()],
+            vec![
+                Recording::builtin(0.01)
+                    .unwrap()
+                    .channel(Channel::Longitudinal)
+                    .unwrap(),
+            ],
             FidelitySettings::default(),
         )
         .unwrap();

@@ -14,7 +14,7 @@ use crate::progress::{FidelityProgress, ProgressView};
 use crate::results::{Files, pretty_json};
 use crate::run_csv::{fidelity_convergence_csv, fidelity_runs_csv, pareto_csv};
 use crate::study::{Method, StudySettings};
-use mca_cueing::{Channel, Scenario};
+use mca_cueing::{Channel, ChannelDrive};
 use mca_metaheuristics::EvalCache;
 use std::path::Path;
 use std::sync::Arc;
@@ -101,7 +101,7 @@ impl Experiment<'_> {
         &self,
         ledger: &FidelityLedger,
         base: &Candidate,
-        drives: &[Scenario],
+        drives: &[ChannelDrive],
     ) -> Result<Finale, TuningError> {
         let front = ledger.merged_front();
         let base_score = base_score(base, drives, self.fidelity)?;

@@ -20,7 +20,7 @@ use crate::fidelity::{
 use crate::ledger::{self, Entry, Ledger, Outcome, RunEvent, RunObserver};
 use crate::resume;
 use crate::study::{Algo, Method, StudySettings};
-use mca_cueing::{Channel, Scenario, WashoutConfig};
+use mca_cueing::{Channel, ChannelDrive, WashoutConfig};
 use mca_metaheuristics::{
     EvalCache, Ga, GaOperators, GenerationInfo, IterationInfo, Nsga2, Runner, Stall, dominates,
 };
@@ -484,7 +484,7 @@ pub fn run_missing<E: From<TuningError>>(
 /// The candidate cannot be run ([`FidelityProblem::new`], [`FidelityProblem::score`]).
 pub fn score_candidate(
     c: &Candidate,
-    drives: &[Scenario],
+    drives: &[ChannelDrive],
     s: FidelitySettings,
 ) -> Result<Score, TuningError> {
     // A parameter set to the value the candidate already has.
@@ -518,7 +518,7 @@ impl Baselines {
     pub fn score(
         channel: Channel,
         tuned: Option<&WashoutConfig>,
-        drives: &[Scenario],
+        drives: &[ChannelDrive],
         s: FidelitySettings,
     ) -> Result<Self, TuningError> {
         let default_washout = score_candidate(
@@ -557,7 +557,7 @@ impl Baselines {
 /// As [`score_candidate`].
 pub fn base_score(
     base: &Candidate,
-    drives: &[Scenario],
+    drives: &[ChannelDrive],
     s: FidelitySettings,
 ) -> Result<Option<Score>, TuningError> {
     match base {
@@ -884,7 +884,7 @@ pub fn resume_key(
     span: Option<f64>,
     params: &[Param],
     base: &Candidate,
-    drives: &[Scenario],
+    drives: &[ChannelDrive],
 ) -> Result<serde_json::Value, TuningError> {
     resume::through_text(&FidelityKey {
         command: "tune",

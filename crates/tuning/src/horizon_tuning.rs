@@ -14,7 +14,7 @@ use crate::run_csv::{horizon_convergence_csv, horizon_runs_csv};
 use crate::study::{Algo, ControllerRow, RunRecord, StudySettings, TunedRun};
 use crate::study_md::StudyMd;
 use crate::tuning::{Assessment, Breakdown, HorizonProblem, TuningSettings};
-use mca_cueing::{Scenario, ValidatedConfig};
+use mca_cueing::{ChannelDrive, ValidatedConfig};
 use std::path::Path;
 use std::sync::atomic::AtomicBool;
 
@@ -254,7 +254,7 @@ pub fn single_scenario(specs: &[String]) -> Result<&str, TuningError> {
 /// names the paper's search space).
 pub fn problem(
     cfg: &ValidatedConfig,
-    scenario: Scenario,
+    scenario: ChannelDrive,
     settings: TuningSettings,
 ) -> Result<HorizonProblem, TuningError> {
     HorizonProblem::new(cfg, scenario, settings).map_err(|e| match e {

@@ -327,7 +327,7 @@ pub fn own_failure(e: &TuningError) -> Option<RunFailure> {
 }
 
 /// A 64-bit FNV-1a fingerprint of a scenario's samples (for `--resume`).
-pub fn fingerprint(s: &mca_cueing::Scenario) -> String {
+pub fn fingerprint(s: &mca_cueing::ChannelDrive) -> String {
     let mut h: u64 = 0xcbf2_9ce4_8422_2325;
     let mut eat = |x: f64| {
         for b in x.to_bits().to_le_bytes() {
@@ -338,9 +338,9 @@ pub fn fingerprint(s: &mca_cueing::Scenario) -> String {
     eat(s.dt());
     for k in 0..s.len() {
         eat(s.t()[k]);
-        eat(s.a_x()[k]);
-        eat(s.w_pitch()[k]);
-        if let Some(th) = s.theta() {
+        eat(s.a()[k]);
+        eat(s.w()[k]);
+        if let Some(th) = s.tilt() {
             eat(th[k]);
         }
     }
@@ -397,6 +397,7 @@ fn short(v: &serde_json::Value) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use mca_cueing::{Channel, Recording};
 
     fn rec(algo: Algo, run: usize, fitness: f64) -> RunRecord {
         RunRecord {
@@ -482,7 +483,10 @@ mod tests {
 
     #[test]
     fn the_fingerprint_follows_the_samples() {
-        let s = mca_cueing::Scenario::builtin(0.01).unwrap();
+        let s = Recording::builtin(0.01)
+            .unwrap()
+            .channel(Channel::Longitudinal)
+            .unwrap();
         let cut = s.truncated(500).unwrap();
         assert_eq!(fingerprint(&s), fingerprint(&s.clone()));
         assert_ne!(fingerprint(&s), fingerprint(&cut));

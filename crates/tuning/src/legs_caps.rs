@@ -44,7 +44,7 @@
 
 use mca_cueing::actuators::{self, Bound};
 use mca_cueing::sixdof::{self, LEGS_AXES, LimitsMode, SixDofConfig};
-use mca_cueing::{Channel, CueingError, Metrics, MotionScenario};
+use mca_cueing::{Channel, CueingError, Metrics, Recording};
 use mca_hexapod::Geometry;
 use mca_metaheuristics::{Evaluation, Problem};
 
@@ -69,7 +69,7 @@ pub struct LegsCapsProblem {
     box_axes: [f64; 6],
     velocity: f64,
     max_acceleration: f64,
-    drives: Vec<MotionScenario>,
+    drives: Vec<Recording>,
     /// Per drive and channel: the box MPC's criteria, `None` if the drive does not excite it.
     reference: Vec<[Option<Reference>; 4]>,
     /// Per drive: the fraction of the legs' stroke the box MPC's run used (range).
@@ -108,7 +108,7 @@ impl LegsCapsProblem {
     pub fn new(
         base: SixDofConfig,
         reference: &SixDofConfig,
-        drives: Vec<MotionScenario>,
+        drives: Vec<Recording>,
     ) -> Result<Self, TuningError> {
         let bad = |field: &'static str, value: String, reason: &str| TuningError::InvalidSetting {
             field,
@@ -276,7 +276,7 @@ impl LegsCapsProblem {
     }
 
     /// The training drives.
-    pub fn drives(&self) -> &[MotionScenario] {
+    pub fn drives(&self) -> &[Recording] {
         &self.drives
     }
 

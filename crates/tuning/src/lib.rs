@@ -5,7 +5,7 @@
 //! controller itself lives in `mca-cueing` and knows nothing of this crate.
 //!
 //! ```text
-//! recording / built-in drive ─► Scenario ─► closed loop (MpcCueing or Washout, mca-cueing)
+//! recording / built-in drive ─► ChannelDrive ─► closed loop (MpcCueing or Washout, mca-cueing)
 //!     ─► Trajectory ─► Metrics and the workspace rule (mca-cueing)
 //!     ─► fitness (tuning: eq. 16–18; fidelity: against the washout) ─► BOA / GA / NSGA-II
 //!        (mca-metaheuristics) ─► tuned horizons or configuration ─► study statistics
@@ -52,11 +52,11 @@
 //!   [`TuningError::Cueing`] variant.
 //!
 //! ```
-//! use mca_cueing::{CueingConfig, Scenario};
+//! use mca_cueing::{Channel, CueingConfig, Recording};
 //! use mca_tuning::tuning::{Assessment, HorizonProblem, TuningSettings};
 //!
 //! let cfg = CueingConfig::paper().validate()?;
-//! let drive = Scenario::builtin(cfg.dt())?.truncated(300)?;
+//! let drive = Recording::builtin(cfg.dt())?.channel(Channel::Longitudinal)?.truncated(300)?;
 //! let problem = HorizonProblem::new(&cfg, drive, TuningSettings::default())?;
 //! if let Assessment::Accepted(b) = problem.assess(40, 3)? {
 //!     assert!(b.fitness >= b.j_mca);

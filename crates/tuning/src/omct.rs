@@ -132,15 +132,16 @@
 use crate::error::TuningError;
 use mca_cueing::algorithm::CueingAlgorithm;
 use mca_cueing::channel::Channel;
+use mca_cueing::channel::G;
+use mca_cueing::channel_drive::{ChannelDrive, ChannelSample};
 use mca_cueing::config::{Limits, Scaling, ValidatedConfig};
 use mca_cueing::controller::MpcCueing;
 use mca_cueing::error::CueingError;
 use mca_cueing::metrics::Metrics;
-use mca_cueing::motion::MotionSample;
 use mca_cueing::plant::VestibularModels;
+use mca_cueing::recording::MotionSample;
 use mca_cueing::reference::ReferenceGenerator;
 use mca_cueing::runner::{ClosedLoop, Step, StepObserver};
-use mca_cueing::scenario::{G, Scenario, VehicleSample};
 use mca_cueing::sixdof::ValidatedSixDof;
 use mca_cueing::trajectory::Trajectory;
 use mca_cueing::washout::Washout;
@@ -264,9 +265,9 @@ impl Axis {
             .channel()
             .project(&self.vehicle_sample(1.0, 1.0, 0.25 * PI));
         if self.is_rotation() {
-            s.w_pitch.signum()
+            s.w.signum()
         } else {
-            s.a_x.signum()
+            s.a.signum()
         }
     }
 }
@@ -715,7 +716,7 @@ impl OmctSettings {
 
     /// Check every field for sample time `dt`; the error
     /// ([`TuningError::InvalidOmctSetting`]) names the first bad one. A run may not exceed
-    /// [`mca_cueing::scenario::MAX_SAMPLES`] samples.
+    /// [`mca_cueing::recording::MAX_SAMPLES`] samples.
     pub fn validate(&self, dt: f64) -> Result<(), TuningError> {
         if !(dt.is_finite() && dt > 0.0) {
             return Err(invalid("dt", dt, "must be finite and > 0"));
@@ -787,14 +788,14 @@ impl OmctSettings {
         let samples = (self.settle_periods * 2.0 * PI / w0).max(self.settle_min) / dt
             + (self.analysis_periods as f64 * 2.0 * PI / w0).max(self.analysis_min + 2.0 * PI / w0)
                 / dt;
-        if samples > mca_cueing::scenario::MAX_SAMPLES as f64 {
+        if samples > mca_cueing::recording::MAX_SAMPLES as f64 {
             return Err(invalid(
                 "frequencies",
                 w0,
                 &format!(
                     "the run at the lowest frequency would take about {samples:.3e} samples, more \
                      than {}: raise the lowest frequency",
-                    mca_cueing::scenario::MAX_SAMPLES
+                    mca_cueing::recording::MAX_SAMPLES
                 ),
             ));
         }
@@ -985,7 +986,7 @@ impl<A: OmctProbe + ?Sized> StepObserver<A> for Watch {
         algo.watch(false);
         (self.limited, self.peak) = (0, LimitActivity::default());
     }
-    fn before_step(&mut self, algo: &mut A, k: usize, _sample: &VehicleSample) {
+    fn before_step(&mut self, algo: &mut A, k: usize, _sample: &ChannelSample) {
         if k == self.window.start {
             algo.watch(true);
         } else if k == self.window.end {
@@ -1408,7 +1409,7 @@ impl Omct {
     /// # Errors
     /// [`TuningError::InvalidOmctSetting`] naming `axis` if it is not an axis of the channel
     /// tested.
-    pub fn input(&self, axis: Axis, omega: f64) -> Result<Scenario, TuningError> {
+    pub fn input(&self, axis: Axis, omega: f64) -> Result<ChannelDrive, TuningError> {
         if axis.channel() != self.channel {
             return Err(invalid(
                 "axis",
@@ -1428,10 +1429,10 @@ impl Omct {
                 let s = self
                     .channel
                     .project(&axis.vehicle_sample(amp, omega, k as f64 * dt));
-                (s.a_x, s.w_pitch)
+                (s.a, s.w)
             })
             .unzip();
-        Ok(Scenario::from_samples(
+        Ok(ChannelDrive::from_samples(
             format!("omct-{}-{omega:.4}", axis.as_str()),
             dt,
             0.0,
@@ -1451,7 +1452,7 @@ impl Omct {
     pub fn measure<A, F>(&self, make: F) -> Result<OmctReport, TuningError>
     where
         A: OmctProbe,
-        F: Fn(&Scenario) -> Result<A, CueingError> + Sync,
+        F: Fn(&ChannelDrive) -> Result<A, CueingError> + Sync,
     {
         let jobs: Vec<(Axis, f64)> = self
             .axes()
@@ -1541,7 +1542,7 @@ impl Omct {
             ));
         }
         let preview = cfg.reference() == mca_cueing::config::ReferenceMode::Preview;
-        let make = |scenario: &Scenario| {
+        let make = |scenario: &ChannelDrive| {
             on_run();
             let mut mpc = MpcCueing::new(cfg)?;
             if preview {
@@ -1607,11 +1608,11 @@ impl Omct {
             } else {
                 (amp * s, amp * omega * c / G)
             };
-            let [fh, wh] = vehicle.step(&VehicleSample {
+            let [fh, wh] = vehicle.step(&ChannelSample {
                 t: k as f64 * dt,
-                a_x: f,
-                w_pitch: w,
-                theta: None,
+                a: f,
+                w,
+                tilt: None,
             })?;
             f_hat_v.push(fh);
             w_hat_v.push(wh);
@@ -1625,7 +1626,7 @@ impl Omct {
         algo: &mut A,
         axis: Axis,
         omega: f64,
-        scenario: &Scenario,
+        scenario: &ChannelDrive,
     ) -> Result<RunResult, TuningError> {
         let plan = self.plan(omega);
         let dt = self.dt;

@@ -16,8 +16,8 @@ use crate::error::TuningError;
 use crate::omct::{LimitActivity, Omct, OmctProbe, OmctReport};
 use mca_cueing::algorithm::{CueingAlgorithm, PlatformCommand, StepDiagnostics};
 use mca_cueing::channel::Channel;
+use mca_cueing::channel_drive::ChannelSample;
 use mca_cueing::error::CueingError;
-use mca_cueing::scenario::VehicleSample;
 use mca_cueing::sixdof::{self, SixDof, ValidatedSixDof};
 use mca_hexapod::Pose;
 
@@ -70,7 +70,7 @@ impl<A: CueingAlgorithm> SixDofChannel<A> {
 }
 
 impl<A: CueingAlgorithm> CueingAlgorithm for SixDofChannel<A> {
-    fn step(&mut self, sample: &VehicleSample) -> Result<PlatformCommand, CueingError> {
+    fn step(&mut self, sample: &ChannelSample) -> Result<PlatformCommand, CueingError> {
         self.six.step(&self.channel.embed(sample))?;
         let st = self.six.last();
         self.leg_violations += usize::from(st.leg_violation);

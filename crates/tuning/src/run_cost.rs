@@ -8,13 +8,13 @@ use mca_cueing::drive::ReadBound;
 use mca_cueing::sixdof::ValidatedSixDof;
 use mca_cueing::{AlgorithmKind, ValidatedConfig};
 
-/// Memory per sample of a 6-DoF recording being read (bytes): the longitudinal reader's
-/// [`SCENARIO_BYTES`] for four columns, scaled to the ten of the 6-DoF reader.
+/// Memory per sample of a recording being read with all ten columns (bytes): [`SCENARIO_BYTES`]
+/// for four columns, scaled to ten.
 pub const MOTION_SAMPLE_BYTES: f64 = SCENARIO_BYTES * 2.5;
 
 /// Refuse ([`TuningError::ReadingTooLarge`]) reading a drive whose `bound` at
-/// `bytes_per_sample` ([`SCENARIO_BYTES`] for the longitudinal reader, [`MOTION_SAMPLE_BYTES`]
-/// for the 6-DoF one) may take more than [`MAX_BYTES`], unless `allow` (`--allow-expensive`).
+/// `bytes_per_sample` ([`SCENARIO_BYTES`] for a longitudinal command, [`MOTION_SAMPLE_BYTES`]
+/// for a 6-DoF one) may take more than [`MAX_BYTES`], unless `allow` (`--allow-expensive`).
 pub fn check_reading(
     bound: ReadBound,
     bytes_per_sample: f64,
@@ -28,7 +28,7 @@ pub fn check_reading(
 }
 
 /// [`check_reading`] of a 6-DoF drive: the built-in longitudinal drive at [`SCENARIO_BYTES`]
-/// per sample (read by the longitudinal reader), the lap and recordings at
+/// per sample (its four columns), the lap and recordings at
 /// [`MOTION_SAMPLE_BYTES`].
 pub fn check_six_dof_reading(bound: ReadBound, allow: bool) -> Result<(), TuningError> {
     let per_sample = match bound {

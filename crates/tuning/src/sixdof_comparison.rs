@@ -6,7 +6,7 @@
 use crate::comparison::{MpcAgainstWashout, Verdict};
 use mca_cueing::report::PoseChecks;
 use mca_cueing::sixdof::{SixDofConfig, SixDofRun, ValidatedSixDof};
-use mca_cueing::{Channel, MotionScenario, WashoutConfig};
+use mca_cueing::{Channel, Recording, WashoutConfig};
 use serde::Serialize;
 use std::collections::BTreeMap;
 use std::fmt::Write;
@@ -61,7 +61,7 @@ impl<'a> SixDofComparison<'a> {
     /// `scenario` by `command`, ending with `exit_status`).
     pub fn new(
         command: &'a [String],
-        scenario: &'a MotionScenario,
+        scenario: &'a Recording,
         cfg: &ValidatedSixDof,
         washout_config: &'a WashoutConfig,
         (mpc, washout): (&'a SixDofRun, &'a SixDofRun),

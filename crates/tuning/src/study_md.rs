@@ -72,7 +72,7 @@ impl StudyMd<'_> {
         let _ = writeln!(m, "# Horizon-tuning study (paper section IV)\n");
         let _ = writeln!(
             m,
-            "Scenario `{}` ({} samples, dt = {} s); {} runs of GA and BOA, population {}, {} GA \
+            "ChannelDrive `{}` ({} samples, dt = {} s); {} runs of GA and BOA, population {}, {} GA \
              generations, {} candidates per run (the BOA gets the same candidate budget) — {}. \
              Fitness eq. 16–18 with w_com = {}, cost model {:?}, threshold rule `{}`, J_com ≤ Max: {}. \
              QP backend `{}`.\n",

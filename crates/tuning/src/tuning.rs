@@ -81,10 +81,10 @@
 //!
 //! ```
 //! use mca_tuning::tuning::{Assessment, HorizonProblem, TuningSettings};
-//! use mca_cueing::{CueingConfig, Scenario};
+//! use mca_cueing::{Channel, CueingConfig, Recording};
 //! let cfg = CueingConfig::paper().validate()?;
 //! // A shortened drive keeps the example fast.
-//! let scenario = Scenario::builtin(cfg.dt())?.truncated(300)?;
+//! let scenario = Recording::builtin(cfg.dt())?.channel(Channel::Longitudinal)?.truncated(300)?;
 //! let problem = HorizonProblem::new(&cfg, scenario, TuningSettings::default())?;
 //! match problem.assess(40, 3)? {
 //!     Assessment::Accepted(b) => {
@@ -97,12 +97,12 @@
 
 pub use crate::error::TuningError;
 use mca_cueing::algorithm::CueingAlgorithm;
+use mca_cueing::channel_drive::ChannelDrive;
 use mca_cueing::config::{Limits, ReferenceMode, ValidatedConfig};
 use mca_cueing::controller::MpcCueing;
 use mca_cueing::metrics::{PITCH_RATE_THRESHOLD, TimingStats, WorkspaceViolation};
 use mca_cueing::reference::reference_sequence_with;
 use mca_cueing::runner::ClosedLoop;
-use mca_cueing::scenario::Scenario;
 use mca_cueing::trajectory::Trajectory;
 use mca_metaheuristics::{Evaluation, LinearConstraint, Problem};
 use serde::{Deserialize, Serialize};
@@ -650,7 +650,7 @@ impl Assessment {
 #[derive(Debug)]
 pub struct HorizonProblem {
     cfg: ValidatedConfig,
-    scenario: Scenario,
+    scenario: ChannelDrive,
     settings: TuningSettings,
     closed_loop: ClosedLoop,
     w_ref: Vec<f64>,
@@ -682,7 +682,7 @@ impl HorizonProblem {
     /// scenario down (`[scaling]`) or choose another [`ThresholdRule`].
     pub fn new(
         cfg: &ValidatedConfig,
-        scenario: Scenario,
+        scenario: ChannelDrive,
         settings: TuningSettings,
     ) -> Result<Self, TuningError> {
         settings.validate()?;
@@ -763,7 +763,7 @@ impl HorizonProblem {
         &self.cfg
     }
     /// The scenario.
-    pub fn scenario(&self) -> &Scenario {
+    pub fn scenario(&self) -> &ChannelDrive {
         &self.scenario
     }
 

@@ -2,10 +2,10 @@
 
 use super::{BenchPhase, BenchProgress, NpyArray, check_steps, setup_text};
 use crate::algorithm::CueingAlgorithm;
+use crate::channel_drive::ChannelDrive;
 use crate::config::{CueingConfig, ReferenceMode, ValidatedConfig};
 use crate::controller::MpcCueing;
 use crate::error::CueingError;
-use crate::scenario::Scenario;
 use serde::Serialize;
 use std::path::Path;
 use std::time::Instant;
@@ -70,7 +70,7 @@ impl QpExport {
     /// recorded).
     pub fn record(
         cfg: &ValidatedConfig,
-        scenario: &Scenario,
+        scenario: &ChannelDrive,
         steps: usize,
         reduced: bool,
         progress: &mut (impl BenchProgress + ?Sized),
@@ -102,7 +102,7 @@ impl QpExport {
     /// The recorded pass of [`QpExport::record`] (`H`, `A` and the step times left empty).
     fn recorded(
         mpc: &mut MpcCueing,
-        scenario: &Scenario,
+        scenario: &ChannelDrive,
         steps: usize,
         rows: Vec<usize>,
         progress: &mut (impl BenchProgress + ?Sized),
@@ -180,7 +180,11 @@ impl QpExport {
 
     /// `meta.json`: the problem's form and sizes, the run (`cfg`, `scenario`) and what its
     /// steps needed ([`ExportMeta`]).
-    pub fn meta<'a>(&'a self, cfg: &'a ValidatedConfig, scenario: &'a Scenario) -> ExportMeta<'a> {
+    pub fn meta<'a>(
+        &'a self,
+        cfg: &'a ValidatedConfig,
+        scenario: &'a ChannelDrive,
+    ) -> ExportMeta<'a> {
         let (n, m, m_full) = (self.n, self.rows.len(), self.m_full);
         ExportMeta {
             problem: ExportMeta::PROBLEM,
@@ -283,7 +287,7 @@ impl ExportMeta<'_> {
 /// Time the closed loop of `mpc` again from its reset, unrecorded (µs per step).
 fn time_steps(
     mpc: &mut MpcCueing,
-    scenario: &Scenario,
+    scenario: &ChannelDrive,
     steps: usize,
     progress: &mut (impl BenchProgress + ?Sized),
 ) -> Result<Vec<f64>, CueingError> {

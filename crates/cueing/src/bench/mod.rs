@@ -20,12 +20,12 @@
 //! ```
 //! use mca_cueing::bench::{self, BenchPass};
 //! use mca_cueing::sixdof::SixDofConfig;
-//! use mca_cueing::{CueingConfig, MotionScenario, Scenario};
+//! use mca_cueing::{Channel, CueingConfig, Recording};
 //! let cfg = CueingConfig::default().validate()?.with_horizons(60, 3)?;
-//! let row = bench::bench_qp(&cfg, &Scenario::builtin(cfg.dt())?, 20, &mut ())?;
+//! let row = bench::bench_qp(&cfg, &Recording::builtin(cfg.dt())?.channel(Channel::Longitudinal)?, 20, &mut ())?;
 //! assert_eq!((row.np, row.nc, row.steps), (60, 3, 20));
 //! let cfg = SixDofConfig::default().with_horizons(60, 3).validate()?;
-//! let drive = MotionScenario::builtin_lap(cfg.dt())?.truncated(40)?;
+//! let drive = Recording::builtin_lap(cfg.dt())?.truncated(40)?;
 //! let pass = BenchPass::over(Some(20), 100, &drive)?;
 //! assert_eq!((pass.steps, pass.warmup), (20, 40));
 //! let row = bench::bench_six_dof(&cfg, &drive, pass, &mut ())?;
@@ -45,7 +45,7 @@ pub use sixdof::{BenchTiming, SIX_DOF_HORIZONS, SixDofRow, bench_six_dof};
 
 pub use crate::config::parse_horizons;
 use crate::error::CueingError;
-use crate::motion::MotionScenario;
+use crate::recording::Recording;
 
 /// How many steps the 6-DoF bench runs over a drive: the timed steps and the untimed warm-up
 /// before them (both from the drive's start).
@@ -64,7 +64,7 @@ impl BenchPass {
     pub fn over(
         steps: Option<usize>,
         warmup: usize,
-        scenario: &MotionScenario,
+        scenario: &Recording,
     ) -> Result<Self, CueingError> {
         let steps = check_steps(steps, scenario.len(), scenario.name())?;
         Ok(Self {
@@ -74,7 +74,7 @@ impl BenchPass {
     }
 
     /// The note that the warm-up asked for (`--warmup`) was shortened to the drive, if it was.
-    pub fn warmup_note(&self, asked: usize, scenario: &MotionScenario) -> Option<String> {
+    pub fn warmup_note(&self, asked: usize, scenario: &Recording) -> Option<String> {
         (self.warmup < asked).then(|| {
             format!(
                 "note: --warmup {asked}: the warm-up runs over the start of the drive, so it is \

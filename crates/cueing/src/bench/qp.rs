@@ -4,11 +4,12 @@ use super::{
     BenchPhase, BenchProgress, check_steps, check_steps_given, parse_horizons, setup_text,
 };
 use crate::algorithm::CueingAlgorithm;
+use crate::channel_drive::ChannelDrive;
 use crate::config::{ReferenceMode, ValidatedConfig};
 use crate::controller::MpcCueing;
 use crate::error::CueingError;
 use crate::metrics::TimingStats;
-use crate::scenario::{self, Scenario};
+use crate::recording;
 use serde::Serialize;
 use std::time::Instant;
 
@@ -47,7 +48,7 @@ impl QpBenchPlan {
         check_steps_given(steps)?;
         Ok(Self {
             horizons,
-            steps: steps.unwrap_or(scenario::builtin_len(0.01)),
+            steps: steps.unwrap_or(recording::builtin_len(0.01)),
         })
     }
 
@@ -61,8 +62,8 @@ impl QpBenchPlan {
 /// `steps` on the built-in drive at `dt`: more than its samples is
 /// [`CueingError::BuiltinSteps`] (the steps run over it once).
 pub fn builtin_steps(steps: usize, dt: f64) -> Result<usize, CueingError> {
-    scenario::check_builtin_steps(steps, dt)?;
-    Ok(steps.min(scenario::builtin_len(dt)))
+    recording::check_builtin_steps(steps, dt)?;
+    Ok(steps.min(recording::builtin_len(dt)))
 }
 
 /// One row of the longitudinal bench (`--json`: one JSON object per line, fields in this
@@ -157,7 +158,7 @@ impl QpRow {
 /// step; the row, with what the steps needed.
 pub fn bench_qp(
     cfg: &ValidatedConfig,
-    scenario: &Scenario,
+    scenario: &ChannelDrive,
     steps: usize,
     progress: &mut (impl BenchProgress + ?Sized),
 ) -> Result<QpRow, CueingError> {

@@ -3,7 +3,7 @@
 use super::{BenchPass, BenchPhase, BenchProgress, setup_text};
 use crate::channel::Channel;
 use crate::error::CueingError;
-use crate::motion::MotionScenario;
+use crate::recording::Recording;
 use crate::report::StepTiming;
 use crate::sixdof::ValidatedSixDof;
 use crate::sixdof_bench::timed_mpc;
@@ -81,11 +81,7 @@ impl SixDofRow {
 
     /// The table's header line: the columns, then the pass over `scenario` and the solver and
     /// reference of `cfg`'s longitudinal channel.
-    pub fn table_header(
-        pass: BenchPass,
-        scenario: &MotionScenario,
-        cfg: &ValidatedSixDof,
-    ) -> String {
+    pub fn table_header(pass: BenchPass, scenario: &Recording, cfg: &ValidatedSixDof) -> String {
         let l0 = cfg.channel(Channel::Longitudinal);
         format!(
             "{:>6} {:>5} {:>9} {:>10} {:>9} {:>9} {:>9}  {:>8} {:>8} {:>8} {:>8}  ({} steps after {} warm-up on {}, {} solver, {} reference)",
@@ -139,7 +135,7 @@ impl SixDofRow {
 /// steps needed (each channel's diagnostics, the pose checks).
 pub fn bench_six_dof(
     cfg: &ValidatedSixDof,
-    scenario: &MotionScenario,
+    scenario: &Recording,
     pass: BenchPass,
     progress: &mut (impl BenchProgress + ?Sized),
 ) -> Result<SixDofRow, CueingError> {

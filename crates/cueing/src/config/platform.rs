@@ -202,7 +202,7 @@ impl PlatformConfig {
     pub fn longitudinal() -> Self {
         Self {
             channel: Channel::Longitudinal,
-            dt: crate::scenario::DEFAULT_DT,
+            dt: crate::recording::DEFAULT_DT,
             scaling: Scaling::default(),
             vestibular: VestibularConfig::default(),
             limits: Limits::paper(),

@@ -4,9 +4,9 @@
 
 use super::{Scaling, parse_toml, read_toml};
 use crate::channel::Channel;
+use crate::channel::G;
 use crate::error::{CueingError, field_err};
 use crate::plausibility::Plausibility;
-use crate::scenario::G;
 use mca_vestibular::TransferFunction;
 use serde::{Deserialize, Serialize};
 

@@ -31,12 +31,12 @@ use problem::{mpc_settings, plant_of, weights_error};
 use crate::algorithm::{
     CoupledStep, CueingAlgorithm, PlatformCommand, SolvedMove, StepDiagnostics,
 };
+use crate::channel_drive::{ChannelDrive, ChannelSample};
 use crate::config::{ReferenceMode, ValidatedConfig};
 use crate::envelope::Envelope;
 use crate::error::CueingError;
 use crate::plant::{McaPlant, PlantSim, VestibularModels, Y_W_ROT};
 use crate::reference::{PitchTarget, ReferenceGenerator, reference_sequence_with};
-use crate::scenario::{Scenario, VehicleSample};
 use mca_mpc::{Condensed, Mpc, MpcError, Reference};
 
 /// The reference of a prepared step in `r_traj`: all of it as a trajectory, or its first `ny`
@@ -213,7 +213,7 @@ impl MpcCueing {
 
     /// Load the recording whose future reference the `preview` mode reads. The controller then
     /// expects that recording's samples in order (it checks the time stamps).
-    pub fn load_preview(&mut self, scenario: &Scenario) -> Result<(), CueingError> {
+    pub fn load_preview(&mut self, scenario: &ChannelDrive) -> Result<(), CueingError> {
         let models = self.cfg.models();
         let (f, w) = reference_sequence_with(
             scenario,
@@ -239,10 +239,10 @@ impl MpcCueing {
         for ((fk, wk), smp) in f.into_iter().zip(w).zip(scenario.samples()) {
             let g = guard.guard(&smp).0;
             let fk = match target.as_mut() {
-                Some(pt) => fk + pt.step(g.theta.unwrap_or(0.0))?,
+                Some(pt) => fk + pt.step(g.tilt.unwrap_or(0.0))?,
                 None => fk,
             };
-            preview.push([fk, wk, s_r * g.w_pitch]);
+            preview.push([fk, wk, s_r * g.w]);
         }
         self.preview = Some(preview);
         if let Some(p) = self.prior.as_mut() {
@@ -355,7 +355,7 @@ impl MpcCueing {
     /// # Errors
     /// As [`CueingAlgorithm::step`] before the solve (a bad sample, a preview beyond the
     /// recording).
-    pub fn prepare(&mut self, sample: &VehicleSample) -> Result<(), CueingError> {
+    pub fn prepare(&mut self, sample: &ChannelSample) -> Result<(), CueingError> {
         sample.validate()?;
         let np = self.cfg.np();
         if self.cfg.reference() == ReferenceMode::Preview {
@@ -592,7 +592,7 @@ impl MpcCueing {
 
     /// Prepare, solve and propose a step ([`MpcCueing::prepare`], the QP,
     /// [`MpcCueing::propose_move`]).
-    fn propose_step(&mut self, sample: &VehicleSample) -> Result<PlatformCommand, CueingError> {
+    fn propose_step(&mut self, sample: &ChannelSample) -> Result<PlatformCommand, CueingError> {
         self.prepare(sample)?;
         let x0 = self.model.state();
         let reference = reference_in(&self.r_traj, self.ny, self.trajectory_reference);
@@ -642,7 +642,7 @@ impl MpcCueing {
 }
 
 impl CueingAlgorithm for MpcCueing {
-    fn step(&mut self, sample: &VehicleSample) -> Result<PlatformCommand, CueingError> {
+    fn step(&mut self, sample: &ChannelSample) -> Result<PlatformCommand, CueingError> {
         self.propose_step(sample)?;
         let cmd = self.commit_move(None)?;
         if self.record_qp && !self.last.infeasible {
@@ -654,7 +654,7 @@ impl CueingAlgorithm for MpcCueing {
         Ok(cmd)
     }
 
-    fn propose(&mut self, sample: &VehicleSample) -> Result<PlatformCommand, CueingError> {
+    fn propose(&mut self, sample: &ChannelSample) -> Result<PlatformCommand, CueingError> {
         self.propose_step(sample)
     }
 
@@ -703,7 +703,7 @@ impl CueingAlgorithm for MpcCueing {
 /// The MPC's split step ([`MpcCueing::prepare`], [`MpcCueing::qp_data`],
 /// [`MpcCueing::propose_move`]) for the 6-DoF coupled QP.
 impl CoupledStep for MpcCueing {
-    fn prepare(&mut self, sample: &VehicleSample) -> Result<(), CueingError> {
+    fn prepare(&mut self, sample: &ChannelSample) -> Result<(), CueingError> {
         MpcCueing::prepare(self, sample)
     }
 

@@ -29,9 +29,9 @@
 //!
 //! ```
 //! use mca_cueing::sixdof::{SixDof, SixDofConfig};
-//! use mca_cueing::MotionScenario;
+//! use mca_cueing::Recording;
 //! let cfg = SixDofConfig::default().with_horizons(60, 3).validate()?;
-//! let drive = MotionScenario::builtin_lap(cfg.dt())?.truncated(300)?;
+//! let drive = Recording::builtin_lap(cfg.dt())?.truncated(300)?;
 //! let run = mca_cueing::sixdof::simulate(&cfg, &drive)?;
 //! assert_eq!((run.leg_violations, run.cartesian_violations), (0, 0));
 //! # Ok::<(), mca_cueing::CueingError>(())
@@ -43,7 +43,7 @@ use crate::config::WashoutConfig;
 use crate::controller::MpcCueing;
 use crate::error::CueingError;
 use crate::metrics::Metrics;
-use crate::motion::{MotionCommand, MotionSample, MotionScenario};
+use crate::recording::{MotionCommand, MotionSample, Recording};
 use crate::runner::{ClosedLoop, Step, StepObserver, Stepped};
 use crate::trajectory::Trajectory;
 use crate::washout::Washout;
@@ -352,7 +352,7 @@ fn body_command(cmds: &[PlatformCommand; 4]) -> MotionCommand {
 /// [`MpcCueing::load_preview`] before stepping).
 pub fn channel_mpcs(
     cfg: &ValidatedSixDof,
-    preview: Option<&MotionScenario>,
+    preview: Option<&Recording>,
 ) -> Result<[MpcCueing; 4], CueingError> {
     per_channel(|c| {
         let ch = cfg.channel(c);
@@ -488,7 +488,7 @@ impl<A: CueingAlgorithm> Stepped for SixDof<A> {
 /// metrics).
 pub fn run<A: CueingAlgorithm>(
     algo: &mut SixDof<A>,
-    scenario: &MotionScenario,
+    scenario: &Recording,
     cfg: &ValidatedSixDof,
 ) -> Result<SixDofRun, CueingError> {
     run_observed(algo, scenario, cfg, &mut ())
@@ -500,7 +500,7 @@ pub fn run<A: CueingAlgorithm>(
 /// [`SixDof::step`] alone).
 pub fn run_observed<A, O>(
     algo: &mut SixDof<A>,
-    scenario: &MotionScenario,
+    scenario: &Recording,
     cfg: &ValidatedSixDof,
     obs: &mut O,
 ) -> Result<SixDofRun, CueingError>
@@ -582,10 +582,7 @@ where
 
 /// Build the 6-DoF MPC of `cfg` (loading the preview of channels in `preview` mode) and run it
 /// over `scenario`.
-pub fn simulate(
-    cfg: &ValidatedSixDof,
-    scenario: &MotionScenario,
-) -> Result<SixDofRun, CueingError> {
+pub fn simulate(cfg: &ValidatedSixDof, scenario: &Recording) -> Result<SixDofRun, CueingError> {
     let mut algo = cfg.platform(mpc_name(cfg), channel_mpcs(cfg, Some(scenario))?)?;
     run(&mut algo, scenario, cfg)
 }

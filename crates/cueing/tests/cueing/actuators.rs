@@ -6,7 +6,7 @@
 
 use mca_cueing::sixdof::{self, SixDofConfig};
 use mca_cueing::{
-    Channel, CueingConfig, CueingError, MotionScenario, Scenario, WashoutConfig,
+    Channel, ChannelDrive, CueingConfig, CueingError, Recording, WashoutConfig,
     config::ACTUATOR_RATES,
 };
 use mca_hexapod::{Geometry, LegRateMonitor, Pose};
@@ -87,13 +87,13 @@ fn presets_are_certified_and_rederived() {
 }
 
 /// Square waves inside the plausibility guard on every axis (the input).
-fn square_waves(n: usize) -> MotionScenario {
+fn square_waves(n: usize) -> Recording {
     let sq = |k: usize, p: f64| {
         let t = k as f64 * 0.01;
         if t % p < p / 2.0 { 1.0 } else { -1.0 }
     };
     let col = |amp: f64, p: f64| (0..n).map(|k| amp * sq(k, p)).collect::<Vec<f64>>();
-    MotionScenario::from_columns(
+    Recording::from_columns(
         "square",
         0.01,
         0.0,
@@ -204,7 +204,7 @@ fn accepted_config() -> impl Strategy<Value = CueingConfig> {
 }
 
 /// Piecewise-constant random segments inside the plausibility guard.
-fn random_drive() -> impl Strategy<Value = Scenario> {
+fn random_drive() -> impl Strategy<Value = ChannelDrive> {
     prop::collection::vec(
         (-99.0f64..99.0, -9.9f64..9.9, -1.5f64..1.5, 1usize..60),
         5..20,
@@ -218,7 +218,7 @@ fn random_drive() -> impl Strategy<Value = Scenario> {
                 th.push(t);
             }
         }
-        Scenario::from_samples("random", 0.01, 0.0, a, w, Some(th)).unwrap()
+        ChannelDrive::from_samples("random", 0.01, 0.0, a, w, Some(th)).unwrap()
     })
 }
 
@@ -246,7 +246,7 @@ proptest! {
 }
 
 /// Random segments on all nine columns inside the plausibility guard.
-fn random_drive6() -> impl Strategy<Value = MotionScenario> {
+fn random_drive6() -> impl Strategy<Value = Recording> {
     prop::collection::vec(
         (
             prop::array::uniform3(-99.0f64..99.0),
@@ -270,8 +270,7 @@ fn random_drive6() -> impl Strategy<Value = MotionScenario> {
                 theta.push(att[1]);
             }
         }
-        MotionScenario::from_columns("random6", 0.01, 0.0, a, w, [Some(phi), Some(theta), None])
-            .unwrap()
+        Recording::from_columns("random6", 0.01, 0.0, a, w, [Some(phi), Some(theta), None]).unwrap()
     })
 }
 

@@ -7,6 +7,7 @@
 //! flags' checks name the flag.
 
 use super::sixdof_bench::{N, cfg, spiky};
+use mca_cueing::Recording;
 use mca_cueing::bench::{
     self, BenchPass, BenchPhase, BenchProgress, ExportMeta, NpyArray, QpBenchPlan, QpExport,
     SixDofRow,
@@ -14,7 +15,7 @@ use mca_cueing::bench::{
 use mca_cueing::channel::Channel;
 use mca_cueing::error::HorizonsFault;
 use mca_cueing::sixdof;
-use mca_cueing::{CueingConfig, CueingError, Scenario, ValidatedConfig, simulate};
+use mca_cueing::{ChannelDrive, CueingConfig, CueingError, ValidatedConfig, simulate};
 
 /// Records the passes and counts the steps it is told about.
 #[derive(Default)]
@@ -169,14 +170,16 @@ fn qp_cfg(np: usize, nc: usize) -> ValidatedConfig {
 
 /// A 6 s longitudinal drive of strong braking and accelerating with one implausible spike
 /// (`a_x = 1e3` at t = 1 s, clipped by the plausibility guard).
-fn qp_drive() -> Scenario {
+fn qp_drive() -> ChannelDrive {
     let mut csv = String::from("t,a_x,w_pitch\n");
     for k in 0..=600 {
         let t = k as f64 * 0.01;
         let a = if k == 100 { 1e3 } else { 6.0 * (1.3 * t).sin() };
         csv.push_str(&format!("{t},{a},{}\n", 0.05 * (0.7 * t).cos()));
     }
-    Scenario::from_csv_str(&csv, 0.01, "qp-drive").unwrap()
+    Recording::from_csv_str(&csv, 0.01, "qp-drive")
+        .and_then(|r| r.channel(Channel::Longitudinal))
+        .unwrap()
 }
 
 #[test]
@@ -304,7 +307,7 @@ fn qp_bench_plan_checks_the_flags_in_order() {
         plan.horizons,
         bench::parse_horizons(bench::LONGITUDINAL_HORIZONS).unwrap()
     );
-    assert_eq!(plan.steps, mca_cueing::scenario::builtin_len(0.01));
+    assert_eq!(plan.steps, mca_cueing::recording::builtin_len(0.01));
     assert_eq!(plan.steps_at(0.01).unwrap(), plan.steps);
     // The default steps do not fit the built-in drive at a larger dt: refused, not capped.
     assert!(matches!(

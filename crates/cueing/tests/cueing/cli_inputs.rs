@@ -137,12 +137,12 @@ fn horizon_flags_name_the_flag() {
 /// refuses exactly above its bound, naming the count.
 #[test]
 fn builtin_drive_checks_count_its_samples() {
-    use mca_cueing::scenario::{
+    use mca_cueing::recording::{
         BUILTIN_DURATION, MAX_SAMPLES, builtin_len, check_builtin_len, check_builtin_samples,
         check_builtin_steps,
     };
     for dt in [0.01, 0.02, 0.05] {
-        let n = mca_cueing::Scenario::builtin(dt)
+        let n = mca_cueing::Recording::builtin(dt)
             .expect("built-in drive")
             .len();
         assert_eq!(builtin_len(dt), n);
@@ -294,9 +294,7 @@ fn one_channel_build_applies_the_overrides() {
 fn lap_check_counts_its_samples() {
     use mca_cueing::lap::{LAP_DURATION, check_lap_samples, lap_len};
     let dt = 0.05;
-    let n = mca_cueing::MotionScenario::builtin_lap(dt)
-        .expect("lap")
-        .len();
+    let n = mca_cueing::Recording::builtin_lap(dt).expect("lap").len();
     assert_eq!(
         (lap_len(dt), check_lap_samples(dt, n).expect("at the cap")),
         (n, n)
@@ -311,7 +309,7 @@ fn lap_check_counts_its_samples() {
         )
     );
     // A dt whose lap no memory holds is refused by its count, before anything is built.
-    let e = check_lap_samples(1e-9, mca_cueing::scenario::MAX_SAMPLES).expect_err("huge");
+    let e = check_lap_samples(1e-9, mca_cueing::recording::MAX_SAMPLES).expect_err("huge");
     assert!(matches!(e, CueingError::LapSamples { samples, .. } if samples == lap_len(1e-9)));
     assert!(lap_len(1e-9) > 80_000_000_000);
 }

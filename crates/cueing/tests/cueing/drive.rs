@@ -1,12 +1,10 @@
 //! The drive of a run by its `--scenario` name (`mca_cueing::drive`): what reading may hold,
 //! known and checked before the drive is read, and the drive read.
 
-use mca_cueing::drive::{
-    DriveSource, LongitudinalRead, ReadBound, SixDofRead, check_keep, keep, keep_motion,
-};
+use mca_cueing::drive::{DriveRead, DriveSource, ReadBound, check_keep, keep};
 use mca_cueing::lap::lap_len;
-use mca_cueing::scenario::ReadOptions;
-use mca_cueing::{Channel, CueingError, MotionScenario, Scenario};
+use mca_cueing::recording::{ColumnSet, ReadOptions};
+use mca_cueing::{Channel, CueingError, Recording};
 use std::path::Path;
 
 #[test]
@@ -20,19 +18,20 @@ fn sources_by_name() {
 }
 
 /// The bound of the built-in drive is its length, known before it is built; the drive read
-/// has that length.
+/// has that length and is the built-in recording.
 #[test]
 fn the_builtin_drive_is_measured_before_it_is_read() {
     for dt in [0.01, 0.02] {
-        let read = LongitudinalRead::new(DriveSource::Builtin, dt, ReadOptions::default()).unwrap();
-        let Some(ReadBound::Builtin { samples, .. }) = read.bound() else {
+        let read = DriveRead::new(DriveSource::Builtin, dt, ReadOptions::default()).unwrap();
+        let ReadBound::Builtin { samples, .. } = read.bound() else {
             panic!("{:?}", read.bound());
         };
-        assert_eq!(read.read(false).unwrap().len(), samples);
-        assert_eq!(Scenario::builtin(dt).unwrap().len(), samples);
+        let m = read.read().unwrap();
+        assert_eq!(m.len(), samples);
+        assert_eq!(m, Recording::builtin(dt).unwrap());
     }
     let small = ReadOptions::default().with_max_samples(100);
-    let e = LongitudinalRead::new(DriveSource::Builtin, 0.01, small).unwrap_err();
+    let e = DriveRead::new(DriveSource::Builtin, 0.01, small).unwrap_err();
     assert!(
         matches!(
             e,
@@ -47,61 +46,31 @@ fn the_builtin_drive_is_measured_before_it_is_read() {
 }
 
 /// A recording is bounded by `--max-samples` only, and bad reader options are refused before
-/// the file is opened (this one does not exist).
+/// the file is opened (this one does not exist), and before the built-in drive is built; the
+/// lap takes none of them but `--max-samples`.
 #[test]
 fn a_recording_is_bounded_by_max_samples_and_options_are_checked_first() {
     let src = DriveSource::parse("/nonexistent/drive.csv");
     let opts = ReadOptions::default().with_max_samples(1234);
-    let read = LongitudinalRead::new(src.clone(), 0.01, opts).unwrap();
-    assert_eq!(
-        read.bound(),
-        Some(ReadBound::Recording { max_samples: 1234 })
-    );
-    assert_eq!(read.bound().unwrap().samples(), 1234);
-    assert!(matches!(read.read(false), Err(CueingError::Io { .. })));
+    let read = DriveRead::new(src.clone(), 0.01, opts).unwrap();
+    assert_eq!(read.bound(), ReadBound::Recording { max_samples: 1234 });
+    assert_eq!(read.bound().samples(), 1234);
+    assert!(matches!(read.read(), Err(CueingError::Io { .. })));
     let bad = ReadOptions::default().with_max_gap(0.0);
-    assert!(matches!(
-        LongitudinalRead::new(src.clone(), 0.01, bad),
-        Err(CueingError::InvalidReadOption { .. })
-    ));
-    assert!(matches!(
-        SixDofRead::new(src, 0.01, bad),
-        Err(CueingError::InvalidReadOption { .. })
-    ));
+    for src in [src, DriveSource::Builtin] {
+        assert!(matches!(
+            DriveRead::new(src, 0.01, bad),
+            Err(CueingError::InvalidReadOption { .. })
+        ));
+    }
+    assert!(DriveRead::new(DriveSource::BuiltinLap, 0.01, bad).is_ok());
 }
 
-/// The lap's longitudinal channel is the lap's, refused once built above `--max-samples`.
+/// The lap's bound is its length before it is built (refused above `--max-samples`); its
+/// longitudinal channel is the lap's.
 #[test]
-fn the_laps_longitudinal_channel() {
-    let read = LongitudinalRead::new(DriveSource::BuiltinLap, 0.02, ReadOptions::default());
-    let read = read.unwrap();
-    assert_eq!(read.bound(), None);
-    let lap = MotionScenario::builtin_lap(0.02).unwrap();
-    let s = read.read(false).unwrap();
-    assert_eq!(s.a_x(), lap.channel(Channel::Longitudinal).unwrap().a_x());
-    let small = ReadOptions::default().with_max_samples(100);
-    let e = LongitudinalRead::new(DriveSource::BuiltinLap, 0.02, small)
-        .unwrap()
-        .read(false)
-        .unwrap_err();
-    assert_eq!(
-        e.to_string(),
-        format!(
-            "the built-in lap at dt = 0.02 s has {} samples, more than --max-samples = 100",
-            lap_len(0.02)
-        )
-    );
-    let CueingError::LapChannelSamples { samples, .. } = e else {
-        panic!("{e}");
-    };
-    assert_eq!(samples, lap.len());
-}
-
-/// The 6-DoF reading: the lap's bound is its length before it is built (refused above
-/// `--max-samples`), and `builtin` is the longitudinal drive with the other axes at rest.
-#[test]
-fn six_dof_drives() {
-    let read = SixDofRead::new(DriveSource::BuiltinLap, 0.02, ReadOptions::default()).unwrap();
+fn the_lap() {
+    let read = DriveRead::new(DriveSource::BuiltinLap, 0.02, ReadOptions::default()).unwrap();
     assert_eq!(
         read.bound(),
         ReadBound::BuiltinLap {
@@ -109,24 +78,38 @@ fn six_dof_drives() {
             samples: lap_len(0.02)
         }
     );
-    assert_eq!(read.read().unwrap().len(), lap_len(0.02));
+    let lap = Recording::builtin_lap(0.02).unwrap();
+    assert_eq!(read.read().unwrap(), lap);
     let small = ReadOptions::default().with_max_samples(100);
-    assert!(matches!(
-        SixDofRead::new(DriveSource::BuiltinLap, 0.02, small),
-        Err(CueingError::LapSamples { .. })
-    ));
-    let read = SixDofRead::new(DriveSource::Builtin, 0.01, ReadOptions::default()).unwrap();
-    let m = read.read().unwrap();
-    assert_eq!(read.bound().samples(), m.len());
-    let s = Scenario::builtin(0.01).unwrap();
-    assert_eq!(m.channel(Channel::Longitudinal).unwrap().a_x(), s.a_x());
-    assert!(
-        m.channel(Channel::Lateral)
-            .unwrap()
-            .a_x()
-            .iter()
-            .all(|&a| a == 0.0)
+    let e = DriveRead::new(DriveSource::BuiltinLap, 0.02, small).unwrap_err();
+    assert_eq!(
+        e.to_string(),
+        format!(
+            "the built-in 85 s lap at dt = 0.02 s has {} samples, more than --max-samples = \
+             100; raise --max-samples or use a larger dt",
+            lap.len()
+        )
     );
+    assert!(matches!(e, CueingError::LapSamples { samples, .. } if samples == lap.len()));
+}
+
+/// A file is read with the options' column set: the longitudinal columns refuse a lateral one.
+#[test]
+fn a_file_is_read_with_the_column_set() {
+    let dir = std::env::temp_dir().join(format!("mca-drive-read-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("lateral.csv");
+    std::fs::write(&path, "t,a_x,w_pitch,a_y\n0,0,0,0\n0.01,1,0,2\n").unwrap();
+    let src = DriveSource::parse(path.to_str().unwrap());
+    let read = DriveRead::new(src, 0.01, ReadOptions::default()).unwrap();
+    let m = read.read().unwrap();
+    assert_eq!((m.a(0)[1], m.a(1)[1]), (1.0, 2.0));
+    let e = read
+        .with_columns(ColumnSet::Longitudinal)
+        .read()
+        .unwrap_err();
+    assert!(e.to_string().contains("unknown column 4 `a_y`"), "{e}");
+    let _ = std::fs::remove_dir_all(&dir);
 }
 
 #[test]
@@ -136,10 +119,14 @@ fn samples_kept() {
         Err(CueingError::KeepSamples { samples: 1 })
     ));
     assert!(check_keep(Some(2)).is_ok() && check_keep(None).is_ok());
-    let s = Scenario::builtin(0.01).unwrap();
-    assert_eq!(keep(s.clone(), Some(10)).unwrap().len(), 10);
-    assert_eq!(keep(s.clone(), None).unwrap().len(), s.len());
-    let m = MotionScenario::from_longitudinal(&s);
-    assert_eq!(keep_motion(m.clone(), Some(7)).unwrap().len(), 7);
-    assert_eq!(keep_motion(m, None).unwrap().len(), s.len());
+    let m = Recording::builtin(0.01).unwrap();
+    assert_eq!(keep(m.clone(), Some(7)).unwrap().len(), 7);
+    assert_eq!(keep(m.clone(), None).unwrap(), m);
+    // Kept, then projected: the channel's first samples.
+    let lon = m.channel(Channel::Longitudinal).unwrap();
+    let kept = keep(m, Some(10)).unwrap();
+    assert_eq!(
+        kept.channel(Channel::Longitudinal).unwrap(),
+        lon.truncated(10).unwrap()
+    );
 }

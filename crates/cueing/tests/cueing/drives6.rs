@@ -5,7 +5,7 @@
 use mca_cueing::lap::{
     AccelSegment, Bump, BumpShape, Corner, LaneChange, LapProfile, LapSpec, Split,
 };
-use mca_cueing::{CueingError, MotionScenario};
+use mca_cueing::{CueingError, Recording};
 use std::collections::HashSet;
 use std::path::PathBuf;
 
@@ -28,7 +28,7 @@ fn all() -> Vec<(LapSpec, Split)> {
     v
 }
 
-fn columns(s: &MotionScenario) -> Vec<(&'static str, &[f64])> {
+fn columns(s: &Recording) -> Vec<(&'static str, &[f64])> {
     vec![
         ("a_x", s.a(0)),
         ("a_y", s.a(1)),
@@ -46,14 +46,14 @@ fn columns(s: &MotionScenario) -> Vec<(&'static str, &[f64])> {
 fn committed_files_are_the_specs_drives() {
     for (spec, split) in LapSpec::library() {
         let path = file(&spec, split);
-        let read = MotionScenario::from_csv_path(&path, DT)
+        let read = Recording::from_csv_path(&path, DT)
             .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-        let made = MotionScenario::from_lap_spec(&spec, DT).unwrap();
+        let made = Recording::from_lap_spec(&spec, DT).unwrap();
         assert_eq!(read.len(), made.len(), "{}", spec.name);
         // No gap or coarse-row warning; only that the recorded yaw angle is not used.
         assert_eq!(
             read.warnings(),
-            [mca_cueing::motion::PSI_UNUSED],
+            [mca_cueing::recording::PSI_UNUSED],
             "{}",
             spec.name
         );
@@ -126,7 +126,7 @@ fn no_other_files_in_the_library_directories() {
 #[test]
 fn speed_never_negative_and_rest_to_rest() {
     for (spec, _) in all() {
-        let s = MotionScenario::from_lap_spec(&spec, DT).unwrap();
+        let s = Recording::from_lap_spec(&spec, DT).unwrap();
         let p = LapProfile::from_spec(&spec).unwrap();
         // The trapezoidal integral of the sampled a_x: never below zero, the closed-form speed.
         let mut v = 0.0f64;
@@ -160,7 +160,7 @@ fn speed_never_negative_and_rest_to_rest() {
 #[test]
 fn road_car_magnitudes() {
     for (spec, _) in all() {
-        let s = MotionScenario::from_lap_spec(&spec, DT).unwrap();
+        let s = Recording::from_lap_spec(&spec, DT).unwrap();
         for m in s.samples() {
             m.validate().unwrap();
             let name = &spec.name;
@@ -189,7 +189,7 @@ fn each_drive_has_what_its_docs_say() {
     let radii =
         |s: &LapSpec| -> Vec<f64> { s.corners.iter().map(|c| 1.0 / c.curvature.abs()).collect() };
     let peak = |s: &LapSpec, i: usize| {
-        let m = MotionScenario::from_lap_spec(s, DT).unwrap();
+        let m = Recording::from_lap_spec(s, DT).unwrap();
         m.a(i).iter().fold(0.0f64, |a, v| a.max(v.abs()))
     };
 
@@ -204,7 +204,7 @@ fn each_drive_has_what_its_docs_say() {
             .windows(2)
             .all(|w| w[0].curvature * w[1].curvature < 0.0)
     );
-    let psi = MotionScenario::from_lap_spec(&slalom, DT).unwrap();
+    let psi = Recording::from_lap_spec(&slalom, DT).unwrap();
     assert!(psi.att(2).unwrap().last().unwrap().abs() < 1e-6);
     assert!(peak(&slalom, 1) > 5.0);
 
@@ -271,7 +271,7 @@ fn each_drive_has_what_its_docs_say() {
     let mountain = get("mountain");
     assert!(radii(&mountain).iter().all(|r| (15.0..=30.0).contains(r)));
     let p = LapProfile::from_spec(&mountain).unwrap();
-    let s = MotionScenario::from_lap_spec(&mountain, DT).unwrap();
+    let s = Recording::from_lap_spec(&mountain, DT).unwrap();
     let at = |t: f64| (t / DT).round() as usize;
     for c in &mountain.corners {
         let end = c.start + 2.0 * c.ramp + c.hold;
@@ -334,7 +334,7 @@ fn train_and_validation_disjoint() {
 
 /// The reason of an `InvalidScenario` error.
 fn reason(spec: &LapSpec) -> String {
-    match MotionScenario::from_lap_spec(spec, DT) {
+    match Recording::from_lap_spec(spec, DT) {
         Err(CueingError::InvalidScenario { reason }) => {
             // The profile refuses the same spec.
             assert!(LapProfile::from_spec(spec).is_err());
@@ -390,7 +390,7 @@ fn small() -> LapSpec {
 
 #[test]
 fn a_valid_small_spec() {
-    let s = MotionScenario::from_lap_spec(&small(), DT).unwrap();
+    let s = Recording::from_lap_spec(&small(), DT).unwrap();
     assert_eq!((s.name(), s.len()), ("small", 2001));
     let p = LapProfile::from_spec(&small()).unwrap();
     assert!((p.speed(6.0) - 6.0).abs() < 1e-12);
@@ -571,7 +571,7 @@ fn non_finite_and_non_positive_values_are_errors() {
     // dt out of range.
     for dt in [0.0, -0.01, 0.2, f64::NAN] {
         assert!(matches!(
-            MotionScenario::from_lap_spec(&small(), dt),
+            Recording::from_lap_spec(&small(), dt),
             Err(CueingError::InvalidScenario { .. })
         ));
     }

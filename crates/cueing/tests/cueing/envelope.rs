@@ -46,8 +46,8 @@ use mca_cueing::envelope::{INTERVENTION_TOL, braking_distance_accel, braking_dis
 use mca_cueing::runner::simulate_washout;
 use mca_cueing::washout::Washout;
 use mca_cueing::{
-    ClosedLoop, CueingAlgorithm, CueingConfig, CueingError, Envelope, Limits, Metrics, MpcCueing,
-    Plausibility, Scenario, Trajectory, ValidatedConfig, VehicleSample, simulate,
+    ChannelDrive, ChannelSample, ClosedLoop, CueingAlgorithm, CueingConfig, CueingError, Envelope,
+    Limits, Metrics, MpcCueing, Plausibility, Trajectory, ValidatedConfig, simulate,
 };
 use proptest::prelude::*;
 
@@ -497,13 +497,13 @@ fn mpc_config() -> impl Strategy<Value = ValidatedConfig> {
 }
 
 /// Samples that the default plausibility guard rejects, counted independently.
-fn implausible_rows(s: &Scenario, b: &Plausibility) -> Vec<bool> {
+fn implausible_rows(s: &ChannelDrive, b: &Plausibility) -> Vec<bool> {
     (0..s.len())
         .map(|k| {
             let x = s.sample(k);
-            x.a_x.abs() > b.a_max
-                || x.w_pitch.abs() > b.w_max
-                || x.theta.is_some_and(|t| t.abs() > b.theta_max)
+            x.a.abs() > b.a_max
+                || x.w.abs() > b.w_max
+                || x.tilt.is_some_and(|t| t.abs() > b.theta_max)
         })
         .collect()
 }
@@ -512,7 +512,7 @@ fn implausible_rows(s: &Scenario, b: &Plausibility) -> Vec<bool> {
 fn check_trajectory(
     tr: &Trajectory,
     l: &Limits,
-    s: &Scenario,
+    s: &ChannelDrive,
     b: &Plausibility,
 ) -> Result<(), String> {
     let (mut a_prev, mut w_prev) = (0.0, 0.0);
@@ -570,7 +570,7 @@ fn default_washout(limits: &Limits) -> Washout {
 }
 
 /// A vehicle sample with one non-finite field (`0`: t, `1`: a_x, `2`: ω_θ, `3`: θ).
-fn poisoned(s: VehicleSample, field: usize, bad: f64) -> (VehicleSample, &'static str) {
+fn poisoned(s: ChannelSample, field: usize, bad: f64) -> (ChannelSample, &'static str) {
     let mut p = s;
     let name = match field {
         0 => {
@@ -578,15 +578,15 @@ fn poisoned(s: VehicleSample, field: usize, bad: f64) -> (VehicleSample, &'stati
             "t"
         }
         1 => {
-            p.a_x = bad;
+            p.a = bad;
             "a_x"
         }
         2 => {
-            p.w_pitch = bad;
+            p.w = bad;
             "w_pitch"
         }
         _ => {
-            p.theta = Some(bad);
+            p.tilt = Some(bad);
             "theta"
         }
     };
@@ -598,7 +598,7 @@ fn poisoned(s: VehicleSample, field: usize, bad: f64) -> (VehicleSample, &'stati
 fn check_rejection<A: CueingAlgorithm, S: PartialEq + std::fmt::Debug>(
     algo: &mut A,
     twin: &mut A,
-    good: &Scenario,
+    good: &ChannelDrive,
     bad: &[Option<(usize, f64)>],
     snapshot: impl Fn(&A) -> S,
 ) -> Result<usize, String> {
@@ -645,7 +645,7 @@ proptest! {
     /// (b) The MPC with small horizons and random limits, on random finite streams.
     #[test]
     fn mpc_stays_inside_on_random_streams(cfg in mpc_config(), (a, w, th) in finite_stream()) {
-        let s = Scenario::from_samples("random", DT, 0.0, a, w, th).unwrap();
+        let s = ChannelDrive::from_samples("random", DT, 0.0, a, w, th).unwrap();
         let mut mpc = MpcCueing::new(&cfg).unwrap();
         let cl = ClosedLoop::from_config(&cfg).unwrap();
         let tr = cl.run(&mut mpc, &s);
@@ -657,7 +657,7 @@ proptest! {
     /// (b) The washout, with the envelope of random limits, on random finite streams.
     #[test]
     fn washout_stays_inside_on_random_streams(cfg in mpc_config(), (a, w, th) in finite_stream()) {
-        let s = Scenario::from_samples("random", DT, 0.0, a, w, th).unwrap();
+        let s = ChannelDrive::from_samples("random", DT, 0.0, a, w, th).unwrap();
         let mut wo = default_washout(cfg.limits());
         let cl = ClosedLoop::from_config(&cfg).unwrap();
         let tr = cl.run(&mut wo, &s);
@@ -674,7 +674,7 @@ proptest! {
     ) {
         let n = a.len();
         let th = th.unwrap_or_else(|| vec![0.0; n]);
-        let s = Scenario::from_samples("random", DT, 0.0, a, w, Some(th)).unwrap();
+        let s = ChannelDrive::from_samples("random", DT, 0.0, a, w, Some(th)).unwrap();
         let (mut m1, mut m2) = (MpcCueing::new(&cfg).unwrap(), MpcCueing::new(&cfg).unwrap());
         let r = check_rejection(&mut m1, &mut m2, &s, &bad, |m| (m.plant_state().to_vec(), m.steps()));
         prop_assert!(r.is_ok(), "mpc: {}", r.unwrap_err());
@@ -697,11 +697,11 @@ fn recovery_base(n: usize, amp: f64) -> [Vec<f64>; 3] {
 
 const SPIKE_ROW: usize = 100;
 
-fn spiked(base: &[Vec<f64>; 3], field: usize, value: f64) -> Scenario {
+fn spiked(base: &[Vec<f64>; 3], field: usize, value: f64) -> ChannelDrive {
     let mut cols = base.clone();
     cols[field][SPIKE_ROW] = value;
     let [a, w, th] = cols;
-    Scenario::from_samples("spike", DT, 0.0, a, w, Some(th)).unwrap()
+    ChannelDrive::from_samples("spike", DT, 0.0, a, w, Some(th)).unwrap()
 }
 
 /// The last row at which the commands of two runs differ by more than 1e-6 (`None`: never).
@@ -725,7 +725,7 @@ fn check_recovery<A: CueingAlgorithm>(
     let n = SPIKE_ROW + bound + 500;
     let base = recovery_base(n, amp);
     let [a, w, th] = base.clone();
-    let clean = Scenario::from_samples("clean", DT, 0.0, a, w, Some(th)).unwrap();
+    let clean = ChannelDrive::from_samples("clean", DT, 0.0, a, w, Some(th)).unwrap();
     let spike = spiked(&base, field, value);
     let cl = ClosedLoop::from_config(cfg).unwrap();
     let tc = cl.run(algo, &clean).map_err(|e| e.to_string())?;
@@ -840,7 +840,7 @@ fn short_horizons_oscillate_after_any_excitation() {
     let n = 20_000;
     let mut a = vec![0.0; n];
     a[100..300].fill(1.0);
-    let s = Scenario::from_samples("pulse", DT, 0.0, a, vec![0.0; n], None).unwrap();
+    let s = ChannelDrive::from_samples("pulse", DT, 0.0, a, vec![0.0; n], None).unwrap();
     let mut mpc = MpcCueing::new(&cfg).unwrap();
     let tr = ClosedLoop::from_config(&cfg)
         .unwrap()
@@ -857,7 +857,7 @@ fn short_horizons_oscillate_after_any_excitation() {
 
 /// The issue's recording: `a_x = sin(0.01 k)`, 1000 rows, one implausible row at 100 in
 /// `field` (`0`: a_x, `1`: ω_θ, `2`: θ; the other columns zero, θ recorded only for field 2).
-fn issue_recording(field: usize, spike: f64) -> Scenario {
+fn issue_recording(field: usize, spike: f64) -> ChannelDrive {
     let n = 1000;
     let mut a: Vec<f64> = (0..n).map(|k| (0.01 * k as f64).sin()).collect();
     let mut w = vec![0.0; n];
@@ -867,10 +867,10 @@ fn issue_recording(field: usize, spike: f64) -> Scenario {
         1 => w[SPIKE_ROW] = spike,
         _ => th.as_mut().unwrap()[SPIKE_ROW] = spike,
     }
-    Scenario::from_samples("issue", DT, 0.0, a, w, th).unwrap()
+    ChannelDrive::from_samples("issue", DT, 0.0, a, w, th).unwrap()
 }
 
-fn check_issue_run(sim: &mca_cueing::Simulation, cfg: &ValidatedConfig, s: &Scenario) {
+fn check_issue_run(sim: &mca_cueing::Simulation, cfg: &ValidatedConfig, s: &ChannelDrive) {
     let m = &sim.metrics;
     assert_eq!(m.workspace_violations, 0, "{}", m.algorithm);
     assert_eq!(
@@ -911,12 +911,12 @@ fn issue_reproduction_spikes_in_every_field() {
 // ---- moved from src/envelope.rs
 use mca_cueing::plausibility::*;
 
-fn sample(a_x: f64, w_pitch: f64, theta: Option<f64>) -> VehicleSample {
-    VehicleSample {
+fn sample(a_x: f64, w_pitch: f64, theta: Option<f64>) -> ChannelSample {
+    ChannelSample {
         t: 0.0,
-        a_x,
-        w_pitch,
-        theta,
+        a: a_x,
+        w: w_pitch,
+        tilt: theta,
     }
 }
 
@@ -942,7 +942,7 @@ fn guard_clips_or_holds_and_counts() {
     assert!(bad);
     assert_eq!(s, sample(2.5, 0.4, Some(0.01)), "the last plausible values");
     g.reset();
-    assert_eq!(g.guard(&sample(1e9, 0.0, None)).0.a_x, 0.0);
+    assert_eq!(g.guard(&sample(1e9, 0.0, None)).0.a, 0.0);
 }
 
 #[test]

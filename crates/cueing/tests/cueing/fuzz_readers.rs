@@ -10,8 +10,11 @@
 //! bounded list of warnings; a rejection is one of the reader's typed errors whose line lies in
 //! the file; an accepted-and-validated configuration survives a TOML round trip.
 
-use mca_cueing::scenario::{MAX_GAP_WARNINGS, ReadOptions};
-use mca_cueing::{CueingConfig, CueingError, Plausibility, SampleGuard, Scenario, WashoutConfig};
+use crate::{longitudinal, longitudinal_file};
+use mca_cueing::recording::{MAX_GAP_WARNINGS, ReadOptions};
+use mca_cueing::{
+    ChannelDrive, CueingConfig, CueingError, Plausibility, SampleGuard, WashoutConfig,
+};
 use proptest::prelude::*;
 use proptest::sample::Index;
 
@@ -245,7 +248,7 @@ fn dt() -> impl Strategy<Value = f64> {
 
 /// The properties of one reader call on a file of `n_lines` lines.
 fn check_scenario(
-    res: Result<Scenario, CueingError>,
+    res: Result<ChannelDrive, CueingError>,
     opts: &ReadOptions,
     n_lines: usize,
 ) -> Result<(), TestCaseError> {
@@ -257,9 +260,9 @@ fn check_scenario(
                 s.t().windows(2).all(|w| w[1] > w[0]),
                 "times not increasing"
             );
-            prop_assert!(s.a_x().iter().all(|v| v.is_finite()));
-            prop_assert!(s.w_pitch().iter().all(|v| v.is_finite()));
-            if let Some(th) = s.theta() {
+            prop_assert!(s.a().iter().all(|v| v.is_finite()));
+            prop_assert!(s.w().iter().all(|v| v.is_finite()));
+            if let Some(th) = s.tilt() {
                 prop_assert!(th.iter().all(|v| v.is_finite()));
             }
             prop_assert!(
@@ -290,7 +293,7 @@ fn check_scenario(
 
 fn read_bytes(bytes: &[u8], dt: f64, opts: &ReadOptions) -> Result<(), TestCaseError> {
     let text = String::from_utf8_lossy(bytes);
-    let res = Scenario::from_csv_str_with(&text, dt, "fuzz", opts);
+    let res = longitudinal(&text, dt, "fuzz", opts);
     check_scenario(res, opts, text.lines().count())
 }
 
@@ -341,7 +344,7 @@ proptest! {
     #[test]
     fn csv_valid_files_are_read(csv in valid_csv(), dt in dt()) {
         // Unmutated valid files are accepted (rows at most 50 ms apart, well below max_gap).
-        let res = Scenario::from_csv_str(&csv, dt, "valid");
+        let res = longitudinal(&csv, dt, "valid", &ReadOptions::default());
         prop_assert!(res.is_ok() || matches!(res, Err(CueingError::InvalidScenario { .. })),
             "{:?}", res.err());
         check_scenario(res, &ReadOptions::default(), csv.lines().count())?;
@@ -375,7 +378,7 @@ proptest! {
             t += 10f64.powf(l);
             text.push_str(&format!("{t},-1,0\n"));
         }
-        let res = Scenario::from_csv_str_with(&text, 0.01, "times", &opts);
+        let res = longitudinal(&text, 0.01, "times", &opts);
         check_scenario(res, &opts, text.lines().count())?;
     }
 }
@@ -396,7 +399,7 @@ proptest! {
         let path = dir.join(format!("f{seed}.csv"));
         std::fs::write(&path, &bytes).unwrap();
         let opts = ReadOptions::default();
-        let res = Scenario::from_csv_path_with(&path, 0.01, &opts);
+        let res = longitudinal_file(&path, 0.01, &opts);
         let _ = std::fs::remove_file(&path);
         let n_lines = bytes.split(|&b| b == b'\n').count();
         check_scenario(res, &opts, n_lines)?;
@@ -477,15 +480,15 @@ fn defaults_round_trip() {
     assert!(w.validate().is_ok());
 }
 
-// ---- The 6-DoF reader (issue 13): `MotionScenario::from_csv_*`. ----
+// ---- All the motion columns (`ColumnSet::Motion`): `Recording::from_csv_*`. ----
 
-use mca_cueing::{Channel, MotionScenario};
+use mca_cueing::{Channel, Recording};
 
 /// Whether every tilt-coordinated specific force `f = a + g·θ` of `s` is finite once the
 /// default plausibility guard has passed the sample: the readers keep any finite angle
 /// (`-2.46e307` rad is a finite value), and the specific force is formed after the guard
 /// (`mca_cueing::scenario`), which bounds the angle first.
-fn guarded_forces_finite(s: &Scenario) -> bool {
+fn guarded_forces_finite(s: &ChannelDrive) -> bool {
     let mut guard = SampleGuard::new(Plausibility::default());
     s.samples().all(|v| {
         let (g, _) = guard.guard(&v);
@@ -496,7 +499,7 @@ fn guarded_forces_finite(s: &Scenario) -> bool {
 /// The properties of one 6-DoF reader call on a file of `n_lines` lines: those of
 /// [`check_scenario`], for every column and both tilt-coordinated specific forces.
 fn check_motion(
-    res: Result<MotionScenario, CueingError>,
+    res: Result<Recording, CueingError>,
     opts: &ReadOptions,
     n_lines: usize,
 ) -> Result<(), TestCaseError> {
@@ -549,7 +552,7 @@ fn check_motion(
 
 fn read_motion_bytes(bytes: &[u8], dt: f64, opts: &ReadOptions) -> Result<(), TestCaseError> {
     let text = String::from_utf8_lossy(bytes);
-    let res = MotionScenario::from_csv_str_with(&text, dt, "fuzz", opts);
+    let res = Recording::from_csv_str_with(&text, dt, "fuzz", opts);
     check_motion(res, opts, text.lines().count())
 }
 
@@ -571,7 +574,7 @@ const MOTION_TOKENS: &[&str] = &[
 /// order, 2–40 rows.
 fn valid_motion_csv() -> impl Strategy<Value = String> {
     (
-        Just(mca_cueing::scenario::MOTION_COLUMNS.to_vec()).prop_shuffle(),
+        Just(mca_cueing::recording::MOTION_COLUMNS.to_vec()).prop_shuffle(),
         prop::collection::vec(any::<bool>(), 9),
         prop::collection::vec(
             (0.001f64..0.05, prop::collection::vec(-5.0f64..5.0, 9)),
@@ -579,7 +582,7 @@ fn valid_motion_csv() -> impl Strategy<Value = String> {
         ),
     )
         .prop_map(|(order, keep, rows)| {
-            let all = mca_cueing::scenario::MOTION_COLUMNS;
+            let all = mca_cueing::recording::MOTION_COLUMNS;
             let kept = |c: &str| {
                 let i = all.iter().position(|k| *k == c).unwrap();
                 i == 0 || keep[i - 1] || (i == 1 && keep.iter().all(|k| !k))
@@ -638,8 +641,8 @@ proptest! {
         read_motion_bytes(&bytes, dt, &opts)?;
     }
 
-    /// Arbitrary mutations of longitudinal files: whatever the longitudinal reader accepts, the
-    /// 6-DoF reader accepts too, and its longitudinal channel is the same scenario.
+    /// Arbitrary mutations of longitudinal files: whatever the longitudinal columns accept, all
+    /// the motion columns accept too, and the longitudinal channel is the same drive.
     #[test]
     fn motion_csv_reads_longitudinal_files_alike(
         csv in valid_csv(),
@@ -649,8 +652,8 @@ proptest! {
     ) {
         let bytes = apply(csv.into_bytes(), &muts);
         let text = String::from_utf8_lossy(&bytes);
-        let six = MotionScenario::from_csv_str_with(&text, dt, "f", &opts);
-        if let Ok(old) = Scenario::from_csv_str_with(&text, dt, "f", &opts) {
+        let six = Recording::from_csv_str_with(&text, dt, "f", &opts);
+        if let Ok(old) = longitudinal(&text, dt, "f", &opts) {
             let six = six.map_err(|e| TestCaseError::fail(e.to_string()))?;
             prop_assert_eq!(six.channel(Channel::Longitudinal).ok(), Some(old));
         } else {
@@ -665,15 +668,15 @@ proptest! {
 #[test]
 fn a_huge_finite_angle_is_kept_by_the_readers_and_bounded_by_the_guard() {
     let csv = "t,a_x,w_pitch,theta\n0,0,0,0\n0.01,0,0,-0.2462488785721e308\n0.02,0,0,0\n";
-    let long = Scenario::from_csv_str(csv, 0.01, "huge").unwrap();
-    let six = MotionScenario::from_csv_str(csv, 0.01, "huge").unwrap();
+    let long = longitudinal(csv, 0.01, "huge", &ReadOptions::default()).unwrap();
+    let six = Recording::from_csv_str(csv, 0.01, "huge").unwrap();
     for s in [long, six.channel(Channel::Longitudinal).unwrap()] {
         let raw = s.samples().nth(1).unwrap();
-        assert_eq!(raw.theta, Some(-0.2462488785721e308));
+        assert_eq!(raw.tilt, Some(-0.2462488785721e308));
         assert!(raw.specific_force().is_infinite());
         assert!(guarded_forces_finite(&s));
         let (g, clipped) = SampleGuard::new(Plausibility::default()).guard(&raw);
         assert!(clipped);
-        assert_eq!(g.theta, Some(-std::f64::consts::FRAC_PI_2));
+        assert_eq!(g.tilt, Some(-std::f64::consts::FRAC_PI_2));
     }
 }

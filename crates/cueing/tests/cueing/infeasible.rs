@@ -69,9 +69,9 @@
 
 use mca_cueing::controller::mpc_weights_and_bounds;
 use mca_cueing::{
-    CueingAlgorithm, CueingConfig, CueingError, Envelope, McaPlant, Metrics, MpcCueing,
-    PlatformCommand, ReferenceGenerator, Scenario, SolverKind, StepDiagnostics, Trajectory,
-    ValidatedConfig, VehicleSample, VestibularModels, run_closed_loop,
+    ChannelDrive, ChannelSample, CueingAlgorithm, CueingConfig, CueingError, Envelope, McaPlant,
+    Metrics, MpcCueing, PlatformCommand, ReferenceGenerator, SolverKind, StepDiagnostics,
+    Trajectory, ValidatedConfig, VestibularModels, run_closed_loop,
 };
 use mca_mpc::{Mpc, MpcSettings, Reference, SoftPenalty};
 
@@ -152,7 +152,7 @@ impl Probe {
 }
 
 impl CueingAlgorithm for Probe {
-    fn step(&mut self, s: &VehicleSample) -> Result<PlatformCommand, CueingError> {
+    fn step(&mut self, s: &ChannelSample) -> Result<PlatformCommand, CueingError> {
         let x0 = self.inner.plant_state().to_vec();
         let [f_ref, w_ref] = self.reference.step(s)?;
         let r = [f_ref, w_ref, 0.0, 0.0, 0.0];
@@ -209,18 +209,18 @@ fn segments(segs: &[(usize, f64)]) -> Vec<f64> {
 }
 
 /// The surge drive: at rest 0.5 s, `+a` for 2 s, coasting 2 s, `−a` for 2 s, coasting 2.5 s.
-fn surge_drive(a: f64) -> Scenario {
+fn surge_drive(a: f64) -> ChannelDrive {
     let a_x = segments(&[(50, 0.0), (200, a), (200, 0.0), (200, -a), (250, 0.0)]);
     let n = a_x.len();
-    Scenario::from_samples("infeasible-surge", DT, 0.0, a_x, vec![0.0; n], None).unwrap()
+    ChannelDrive::from_samples("infeasible-surge", DT, 0.0, a_x, vec![0.0; n], None).unwrap()
 }
 
 /// The pitch drive: vehicle pitch rate 0 for 0.5 s, `+w` for 0.5 s, 0 for 0.5 s, `−w` for
 /// 0.5 s, 0 for 2.5 s.
-fn pitch_drive(w: f64) -> Scenario {
+fn pitch_drive(w: f64) -> ChannelDrive {
     let w_pitch = segments(&[(50, 0.0), (50, w), (50, 0.0), (50, -w), (250, 0.0)]);
     let n = w_pitch.len();
-    Scenario::from_samples("infeasible-pitch", DT, 0.0, vec![0.0; n], w_pitch, None).unwrap()
+    ChannelDrive::from_samples("infeasible-pitch", DT, 0.0, vec![0.0; n], w_pitch, None).unwrap()
 }
 
 fn config(solver: SolverKind, edit: impl FnOnce(&mut CueingConfig)) -> ValidatedConfig {

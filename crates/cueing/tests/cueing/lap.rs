@@ -1,19 +1,19 @@
-//! The built-in 6-DoF lap ([`MotionScenario::builtin_lap`]): shape, realism and the
+//! The built-in 6-DoF lap ([`Recording::builtin_lap`]): shape, realism and the
 //! consistency of its vehicle model.
 
 use mca_cueing::lap::{
     LAP_BUMPS, LAP_CORNERS, LAP_DURATION, LAP_LANE_CHANGE, LapProfile, LapSpec, ROLL_GAIN,
 };
-use mca_cueing::{Channel, CueingError, MotionScenario};
+use mca_cueing::{Channel, CueingError, Recording};
 
-fn lap() -> MotionScenario {
-    MotionScenario::builtin_lap(0.01).unwrap()
+fn lap() -> Recording {
+    Recording::builtin_lap(0.01).unwrap()
 }
 
 #[test]
 fn length_dt_and_name() {
     for dt in [0.01, 0.005, 0.02, 0.1] {
-        let s = MotionScenario::builtin_lap(dt).unwrap();
+        let s = Recording::builtin_lap(dt).unwrap();
         assert_eq!(s.len(), (LAP_DURATION / dt).round() as usize + 1, "dt={dt}");
         assert_eq!((s.dt(), s.name()), (dt, "builtin-lap"));
         assert!((s.duration() - LAP_DURATION).abs() < 1e-9);
@@ -172,8 +172,8 @@ fn bumps_are_felt_vertically_and_in_pitch() {
 fn deterministic() {
     assert_eq!(lap(), lap());
     assert_eq!(
-        MotionScenario::builtin_lap(0.02).unwrap(),
-        MotionScenario::builtin_lap(0.02).unwrap()
+        Recording::builtin_lap(0.02).unwrap(),
+        Recording::builtin_lap(0.02).unwrap()
     );
 }
 
@@ -182,7 +182,7 @@ fn dt_out_of_range_is_an_error() {
     for dt in [0.0, -0.01, 0.1000001, 1.0, f64::NAN, f64::INFINITY] {
         assert!(
             matches!(
-                MotionScenario::builtin_lap(dt),
+                Recording::builtin_lap(dt),
                 Err(CueingError::InvalidScenario { .. })
             ),
             "dt={dt}"
@@ -192,7 +192,7 @@ fn dt_out_of_range_is_an_error() {
 
 /// FNV-1a (64 bit) over the little-endian bits of every sample, column by column (`a_x, a_y,
 /// a_z, w_roll, w_pitch, w_yaw, phi, theta, psi`), and the sums of squares per column.
-fn checksum(s: &MotionScenario) -> (u64, Vec<f64>) {
+fn checksum(s: &Recording) -> (u64, Vec<f64>) {
     let mut cols: Vec<&[f64]> = vec![s.a(0), s.a(1), s.a(2), s.w(0), s.w(1), s.w(2)];
     for i in 0..3 {
         cols.push(s.att(i).unwrap());
@@ -269,7 +269,7 @@ fn bit_for_bit_the_pre_lap_spec_output() {
         ),
     ];
     for (dt, n, hash, sums) in expected {
-        let s = MotionScenario::builtin_lap(dt).unwrap();
+        let s = Recording::builtin_lap(dt).unwrap();
         assert_eq!(s.len(), n, "dt={dt}");
         let (h, ss) = checksum(&s);
         assert_eq!(ss, sums, "dt={dt}");
@@ -326,7 +326,7 @@ fn bit_for_bit_the_pre_lap_spec_output() {
     );
     // The spec route is the same function.
     assert_eq!(
-        MotionScenario::from_lap_spec(&LapSpec::builtin(), 0.01).unwrap(),
+        Recording::from_lap_spec(&LapSpec::builtin(), 0.01).unwrap(),
         s
     );
     assert_eq!(

@@ -8,7 +8,7 @@
 use mca_cueing::channel::Channel;
 use mca_cueing::config::WashoutConfig;
 use mca_cueing::sixdof::{self, BrakingState, SixDof, SixDofConfig, SixDofStep, ValidatedSixDof};
-use mca_cueing::{CueingAlgorithm, MotionCommand, MotionSample, MotionScenario, Scenario};
+use mca_cueing::{CueingAlgorithm, MotionCommand, MotionSample, Recording};
 use mca_hexapod::{Geometry, Pose};
 use proptest::prelude::*;
 
@@ -158,7 +158,7 @@ impl Checker {
 fn run_checked<A: CueingAlgorithm>(
     algo: &mut SixDof<A>,
     cfg: &ValidatedSixDof,
-    drive: &MotionScenario,
+    drive: &Recording,
 ) -> Result<(usize, usize), String> {
     let samples: Vec<MotionSample> = drive.samples().collect();
     run_samples(algo, cfg, drive.name(), &samples)
@@ -186,9 +186,9 @@ fn run_samples<A: CueingAlgorithm>(
 }
 
 /// A recording of samples (uniform, from 0).
-fn scenario_of(name: &str, samples: &[MotionSample]) -> MotionScenario {
+fn scenario_of(name: &str, samples: &[MotionSample]) -> Recording {
     let col = |f: &dyn Fn(&MotionSample) -> f64| samples.iter().map(f).collect::<Vec<f64>>();
-    MotionScenario::from_columns(
+    Recording::from_columns(
         name,
         DT,
         0.0,
@@ -199,7 +199,7 @@ fn scenario_of(name: &str, samples: &[MotionSample]) -> MotionScenario {
     .unwrap()
 }
 
-fn library() -> Vec<MotionScenario> {
+fn library() -> Vec<Recording> {
     let dir = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../data/drives6");
     let mut drives = vec![];
     for split in ["train", "validation"] {
@@ -210,7 +210,7 @@ fn library() -> Vec<MotionScenario> {
             .collect();
         files.sort();
         for f in files {
-            drives.push(MotionScenario::from_csv_path(&f, DT).unwrap());
+            drives.push(Recording::from_csv_path(&f, DT).unwrap());
         }
     }
     assert_eq!(drives.len(), 6);
@@ -224,8 +224,8 @@ fn library() -> Vec<MotionScenario> {
 fn every_drive_is_stoppable_inside_the_strokes() {
     let cfg = legs(300, 3);
     let mut drives = vec![
-        MotionScenario::builtin_lap(DT).unwrap(),
-        MotionScenario::from_longitudinal(&Scenario::builtin(DT).unwrap()),
+        Recording::builtin_lap(DT).unwrap(),
+        Recording::builtin(DT).unwrap(),
     ];
     drives.extend(library());
     let mut mpc = sixdof::mpc(&cfg).unwrap();
@@ -449,7 +449,7 @@ fn a_supervised_step_allocates_nothing() {
     });
     assert!(replaced > 0, "the envelope never acted");
     assert_eq!(n, 0, "washout: {n} allocations");
-    let lap: Vec<MotionSample> = MotionScenario::builtin_lap(DT)
+    let lap: Vec<MotionSample> = Recording::builtin_lap(DT)
         .unwrap()
         .samples()
         .take(1500)

@@ -8,7 +8,7 @@ use mca_cueing::channel::Channel;
 use mca_cueing::sixdof::{
     self, LEGS_ACCELERATION, LEGS_AXES, LimitsMode, SixDofConfig, SixDofRun, ValidatedSixDof,
 };
-use mca_cueing::{MotionCommand, MotionScenario, PlatformCommand, Scenario};
+use mca_cueing::{MotionCommand, PlatformCommand, Recording};
 use mca_hexapod::{ActuatorLimits, Geometry, Pose, SymmetricLayout};
 use proptest::prelude::*;
 
@@ -218,7 +218,7 @@ fn the_stacked_leg_outputs_follow_the_channel_frames() {
     }
 }
 
-fn run(cfg: &ValidatedSixDof, drive: &MotionScenario) -> SixDofRun {
+fn run(cfg: &ValidatedSixDof, drive: &Recording) -> SixDofRun {
     sixdof::simulate(cfg, drive).unwrap()
 }
 
@@ -236,10 +236,7 @@ fn with_the_legs_out_of_reach_the_coupled_qp_is_the_channel_qps() {
         base.validate_for(&g).unwrap(),
         coupled.validate_for(&g).unwrap(),
     );
-    let drive = MotionScenario::builtin_lap(DT)
-        .unwrap()
-        .truncated(2500)
-        .unwrap();
+    let drive = Recording::builtin_lap(DT).unwrap().truncated(2500).unwrap();
     let (rb, rl) = (run(&b, &drive), run(&l, &drive));
     let mut largest = 0.0f64;
     for c in Channel::ALL {
@@ -271,8 +268,8 @@ fn the_built_in_drives_keep_every_leg_inside() {
         .with_horizons(150, 5)
         .validate()
         .unwrap();
-    let lap = MotionScenario::builtin_lap(DT).unwrap();
-    let long = MotionScenario::from_longitudinal(&Scenario::builtin(DT).unwrap());
+    let lap = Recording::builtin_lap(DT).unwrap();
+    let long = Recording::builtin(DT).unwrap();
     for drive in [&lap, &long] {
         let mut algo = sixdof::mpc(&cfg).unwrap();
         let r = sixdof::run(&mut algo, drive, &cfg).unwrap();

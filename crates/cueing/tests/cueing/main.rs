@@ -43,3 +43,29 @@ mod tilt;
 mod washout;
 mod washout_prior;
 mod workspace;
+
+use mca_cueing::recording::{ColumnSet, ReadOptions};
+use mca_cueing::{Channel, ChannelDrive, CueingError, Recording};
+
+/// `text` read with `opts` as a longitudinal command reads a file without lateral, vertical or
+/// yaw columns (the longitudinal columns only, [`ColumnSet::Longitudinal`]), on the
+/// longitudinal channel.
+pub(crate) fn longitudinal(
+    text: &str,
+    dt: f64,
+    name: &str,
+    opts: &ReadOptions,
+) -> Result<ChannelDrive, CueingError> {
+    let opts = opts.with_columns(ColumnSet::Longitudinal);
+    Recording::from_csv_str_with(text, dt, name, &opts)?.channel(Channel::Longitudinal)
+}
+
+/// [`longitudinal`] of a file.
+pub(crate) fn longitudinal_file(
+    path: impl AsRef<std::path::Path>,
+    dt: f64,
+    opts: &ReadOptions,
+) -> Result<ChannelDrive, CueingError> {
+    let opts = opts.with_columns(ColumnSet::Longitudinal);
+    Recording::from_csv_path_with(path, dt, &opts)?.channel(Channel::Longitudinal)
+}

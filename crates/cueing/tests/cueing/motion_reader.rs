@@ -1,10 +1,12 @@
-//! The 6-DoF CSV reader (`MotionScenario::from_csv_*`): a longitudinal file read by it
-//! and projected on the longitudinal channel is bit for bit what the longitudinal reader gives;
-//! all ten columns round-trip; missing columns are zero or not recorded; bad input is a typed
-//! error naming the line and the column.
+//! The CSV reader (`Recording::from_csv_*`): a longitudinal file read with all the motion
+//! columns allowed and projected on the longitudinal channel is bit for bit what the
+//! longitudinal columns only (`ColumnSet::Longitudinal`) give; all ten columns round-trip;
+//! missing columns are zero or not recorded; bad input is a typed error naming the line and the
+//! column.
 
-use mca_cueing::scenario::{MOTION_COLUMNS, ReadOptions};
-use mca_cueing::{Channel, CueingError, MotionScenario, Scenario};
+use crate::{longitudinal, longitudinal_file};
+use mca_cueing::recording::{MOTION_COLUMNS, ReadOptions};
+use mca_cueing::{Channel, CueingError, Recording};
 
 /// Longitudinal files: with and without `theta`, columns in other orders, irregular rows that
 /// need resampling, comments, CRLF and a BOM, a warned gap.
@@ -49,11 +51,11 @@ fn longitudinal_files() -> Vec<(&'static str, String)> {
 }
 
 #[test]
-fn longitudinal_files_project_to_the_longitudinal_reader_bit_for_bit() {
+fn longitudinal_files_project_to_the_longitudinal_columns_bit_for_bit() {
     for (name, csv) in longitudinal_files() {
         for dt in [0.01, 0.001, 0.05] {
-            let old = Scenario::from_csv_str(&csv, dt, name);
-            let new = MotionScenario::from_csv_str(&csv, dt, name);
+            let old = longitudinal(&csv, dt, name, &ReadOptions::default());
+            let new = Recording::from_csv_str(&csv, dt, name);
             let (old, new) = match (old, new) {
                 (Ok(o), Ok(n)) => (o, n),
                 (Err(a), Err(b)) => {
@@ -66,9 +68,9 @@ fn longitudinal_files_project_to_the_longitudinal_reader_bit_for_bit() {
             assert_eq!(lon, old, "{name} dt={dt}");
             let bits = |c: &[f64]| c.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
             assert_eq!(bits(lon.t()), bits(old.t()));
-            assert_eq!(bits(lon.a_x()), bits(old.a_x()));
-            assert_eq!(bits(lon.w_pitch()), bits(old.w_pitch()));
-            assert_eq!(lon.theta().map(bits), old.theta().map(bits));
+            assert_eq!(bits(lon.a()), bits(old.a()));
+            assert_eq!(bits(lon.w()), bits(old.w()));
+            assert_eq!(lon.tilt().map(bits), old.tilt().map(bits));
             assert_eq!(new.warnings(), old.warnings());
             // The other axes are zero, the other angles not recorded.
             for i in [1, 2] {
@@ -78,12 +80,12 @@ fn longitudinal_files_project_to_the_longitudinal_reader_bit_for_bit() {
                 assert!(new.w(i).iter().all(|&v| v == 0.0), "{name}");
                 assert!(new.att(i).is_none(), "{name}");
             }
-            assert_eq!(new.att(1).is_some(), old.theta().is_some());
+            assert_eq!(new.att(1).is_some(), old.tilt().is_some());
         }
     }
-    // The gap file warns, and both readers say the same.
+    // The gap file warns, and both column sets say the same.
     let (_, gap) = &longitudinal_files()[5];
-    let s = MotionScenario::from_csv_str(gap, 0.01, "gap").unwrap();
+    let s = Recording::from_csv_str(gap, 0.01, "gap").unwrap();
     assert!(
         s.warnings()[0].starts_with("line 4: gap of 0.49 s"),
         "{:?}",
@@ -98,12 +100,12 @@ fn the_file_readers_agree_too() {
     let (_, csv) = &longitudinal_files()[2];
     let path = dir.join("lap-one.csv");
     std::fs::write(&path, csv).unwrap();
-    let old = Scenario::from_csv_path(&path, 0.01).unwrap();
-    let new = MotionScenario::from_csv_path(&path, 0.01).unwrap();
+    let old = longitudinal_file(&path, 0.01, &ReadOptions::default()).unwrap();
+    let new = Recording::from_csv_path(&path, 0.01).unwrap();
     assert_eq!(new.name(), "lap-one");
     assert_eq!(new.channel(Channel::Longitudinal).unwrap(), old);
     let opts = ReadOptions::default().with_max_samples(10);
-    let e = MotionScenario::from_csv_path_with(&path, 0.01, &opts).unwrap_err();
+    let e = Recording::from_csv_path_with(&path, 0.01, &opts).unwrap_err();
     assert!(
         matches!(
             e,
@@ -116,11 +118,11 @@ fn the_file_readers_agree_too() {
     );
     let missing = dir.join("missing.csv");
     assert!(matches!(
-        MotionScenario::from_csv_path(&missing, 0.01),
+        Recording::from_csv_path(&missing, 0.01),
         Err(CueingError::Io { .. })
     ));
     std::fs::write(&path, b"t,a_y\n0,0\n0.01,\xff\n").unwrap();
-    let e = MotionScenario::from_csv_path(&path, 0.01).unwrap_err();
+    let e = Recording::from_csv_path(&path, 0.01).unwrap_err();
     assert!(matches!(e, CueingError::Csv { line: 3, .. }), "{e}");
     let _ = std::fs::remove_dir_all(&dir);
 }
@@ -153,10 +155,10 @@ fn a_full_file_round_trips() {
             .collect();
         csv += &(row.join(",") + "\n");
     }
-    let s = MotionScenario::from_csv_str(&csv, 0.5, "full").unwrap();
+    let s = Recording::from_csv_str(&csv, 0.5, "full").unwrap();
     assert_eq!((s.len(), s.name(), s.dt()), (6, "full", 0.5));
     // The only warning: the yaw angle is read but not used (issue 21).
-    assert_eq!(s.warnings(), [mca_cueing::motion::PSI_UNUSED]);
+    assert_eq!(s.warnings(), [mca_cueing::recording::PSI_UNUSED]);
     for k in 0..6 {
         assert_eq!(s.t()[k], k as f64 * 0.5);
         for i in 0..3 {
@@ -168,7 +170,7 @@ fn a_full_file_round_trips() {
         assert_eq!(m.att_known, [true; 3]);
     }
     // Resampled at a finer dt: linear interpolation of every column.
-    let f = MotionScenario::from_csv_str(&csv, 0.25, "full").unwrap();
+    let f = Recording::from_csv_str(&csv, 0.25, "full").unwrap();
     assert_eq!(f.len(), 11);
     let mid = |c: usize| 0.5 * (value(c, 1) + value(c, 2));
     assert!((f.a(1)[3] - mid(2)).abs() < 1e-12);
@@ -176,14 +178,14 @@ fn a_full_file_round_trips() {
     assert!((f.att(0).unwrap()[3] - mid(7)).abs() < 1e-12);
     // The lateral channel sees a_y and −φ.
     let lat = s.channel(Channel::Lateral).unwrap();
-    assert_eq!(lat.a_x(), s.a(1));
-    assert_eq!(lat.theta().unwrap()[2], -value(7, 2));
+    assert_eq!(lat.a(), s.a(1));
+    assert_eq!(lat.tilt().unwrap()[2], -value(7, 2));
 }
 
 #[test]
 fn a_subset_file_gives_zeros_and_unrecorded_angles() {
     let csv = "psi,a_z,t,w_roll\n0.1,-2,0,0.5\n0.2,-1,0.01,0.25\n0.3,0,0.02,0\n";
-    let s = MotionScenario::from_csv_str(csv, 0.01, "sub").unwrap();
+    let s = Recording::from_csv_str(csv, 0.01, "sub").unwrap();
     assert_eq!(s.len(), 3);
     assert_eq!(s.a(2), &[-2.0, -1.0, 0.0]);
     assert_eq!(s.w(0), &[0.5, 0.25, 0.0]);
@@ -195,13 +197,13 @@ fn a_subset_file_gives_zeros_and_unrecorded_angles() {
     }
     assert_eq!(s.sample(1).att_known, [false, false, true]);
     // Only one motion column.
-    let one = MotionScenario::from_csv_str("t,w_yaw\n0,1\n1,2\n", 0.5, "one").unwrap();
+    let one = Recording::from_csv_str("t,w_yaw\n0,1\n1,2\n", 0.5, "one").unwrap();
     assert_eq!(one.w(2), &[1.0, 1.5, 2.0]);
     assert_eq!(one.a(0), &[0.0; 3]);
 }
 
 fn err_of(csv: &str) -> CueingError {
-    MotionScenario::from_csv_str(csv, 0.01, "bad").unwrap_err()
+    Recording::from_csv_str(csv, 0.01, "bad").unwrap_err()
 }
 
 fn csv_at(e: &CueingError) -> (u64, &str, &str) {
@@ -277,13 +279,11 @@ fn bad_input_is_a_typed_error_naming_line_and_column() {
     assert!(reason.contains("does not increase"), "{reason}");
     // Finite angles are read as they are, however large (issue 21): the plausibility guard
     // clips them before a_y − g·phi or a_x + g·theta is formed.
-    let s =
-        MotionScenario::from_csv_str("t,a_y,phi\n0,0,0\n0.01,-1.7e308,1e307\n", 0.01, "x").unwrap();
+    let s = Recording::from_csv_str("t,a_y,phi\n0,0,0\n0.01,-1.7e308,1e307\n", 0.01, "x").unwrap();
     assert_eq!(s.att(0).unwrap(), [0.0, 1e307]);
-    let s = MotionScenario::from_csv_str("t,a_x,theta\n0,1.7e308,1e307\n0.01,0,0\n", 0.01, "x")
-        .unwrap();
+    let s = Recording::from_csv_str("t,a_x,theta\n0,1.7e308,1e307\n0.01,0,0\n", 0.01, "x").unwrap();
     assert_eq!(s.att(1).unwrap()[0], 1e307);
-    // Gap, too long, too short, ms-looking time stamps: the longitudinal reader's errors.
+    // Gap, too long, too short, ms-looking time stamps: the longitudinal columns' errors.
     assert!(matches!(
         err_of("t,a_y\n0,0\n0.5,1\n3.5,1\n"),
         CueingError::CsvGap { line: 4, .. }
@@ -295,17 +295,23 @@ fn bad_input_is_a_typed_error_naming_line_and_column() {
     let e = err_of("t,a_y\n0,0\n10,0\n20,0\n30,0\n");
     assert!(csv_at(&e).2.contains("milliseconds"), "{e}");
     let opts = ReadOptions::default().with_max_samples(5);
-    let e = MotionScenario::from_csv_str_with("t,a_y\n0,0\n0.5,0\n", 0.01, "x", &opts).unwrap_err();
+    let e = Recording::from_csv_str_with("t,a_y\n0,0\n0.5,0\n", 0.01, "x", &opts).unwrap_err();
     assert!(matches!(e, CueingError::CsvTooLong { line: 3, .. }), "{e}");
     assert!(matches!(
-        MotionScenario::from_csv_str("t,a_y\n0,0\n1,0\n", 0.0, "x"),
+        Recording::from_csv_str("t,a_y\n0,0\n1,0\n", 0.0, "x"),
         Err(CueingError::InvalidScenario { .. })
     ));
 }
 
 #[test]
-fn the_longitudinal_reader_still_rejects_the_new_columns() {
-    let e = Scenario::from_csv_str("t,a_x,w_pitch,a_y\n0,0,0,0\n", 0.01, "x").unwrap_err();
+fn the_longitudinal_columns_reject_the_other_channels_columns() {
+    let e = longitudinal(
+        "t,a_x,w_pitch,a_y\n0,0,0,0\n",
+        0.01,
+        "x",
+        &ReadOptions::default(),
+    )
+    .unwrap_err();
     assert_eq!(
         e.to_string(),
         "scenario CSV header (line 1): unknown column 4 `a_y` (allowed: t, a_x, w_pitch, theta)"

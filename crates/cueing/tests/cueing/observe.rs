@@ -2,12 +2,12 @@
 //! trajectory records, change nothing of the run, compose, and the observed loop allocates
 //! nothing after its start (one channel and the 6-DoF platform, the MPC and the washout).
 
+use mca_cueing::Channel;
 use mca_cueing::config::WashoutConfig;
 use mca_cueing::runner::{ClosedLoop, Step, StepObserver, Stepped};
 use mca_cueing::sixdof::{self, SixDof, SixDofConfig, SixDofRun, ValidatedSixDof};
 use mca_cueing::{
-    CueingAlgorithm, CueingConfig, MotionScenario, MpcCueing, Scenario, Trajectory,
-    ValidatedConfig, Washout,
+    CueingAlgorithm, CueingConfig, MpcCueing, Recording, Trajectory, ValidatedConfig, Washout,
 };
 use mca_test_support::alloc::Region;
 
@@ -104,7 +104,12 @@ fn channel_config() -> ValidatedConfig {
 
 fn channel_run<A: CueingAlgorithm>(algo: &mut A, who: &str) {
     let cfg = channel_config();
-    let drive = Scenario::builtin(cfg.dt()).unwrap().truncated(600).unwrap();
+    let drive = Recording::builtin(cfg.dt())
+        .unwrap()
+        .channel(Channel::Longitudinal)
+        .unwrap()
+        .truncated(600)
+        .unwrap();
     let cl = ClosedLoop::from_config(&cfg).unwrap();
     let plain = cl.run(algo, &drive).unwrap();
     let mut log = Log::default();
@@ -164,7 +169,7 @@ impl<A: CueingAlgorithm> StepObserver<SixDof<A>> for Poses<'_> {
 }
 
 fn six_run<A: CueingAlgorithm>(algo: &mut SixDof<A>, cfg: &ValidatedSixDof, who: &str) {
-    let drive = MotionScenario::builtin_lap(cfg.dt())
+    let drive = Recording::builtin_lap(cfg.dt())
         .unwrap()
         .truncated(600)
         .unwrap();

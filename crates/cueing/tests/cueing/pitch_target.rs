@@ -5,9 +5,9 @@
 //! target adds `Otolith{(s_r − s_t)·g·HP_τ(θ)}` to what the MPC tracks (never to what the
 //! metrics judge by).
 
+use mca_cueing::channel::G;
 use mca_cueing::reference::PitchTarget;
-use mca_cueing::scenario::G;
-use mca_cueing::{CueingConfig, CueingError, Scaling, Scenario, VestibularModels, simulate};
+use mca_cueing::{ChannelDrive, CueingConfig, CueingError, Scaling, VestibularModels, simulate};
 use mca_vestibular::OtolithModel;
 
 const DT: f64 = 0.01;
@@ -59,7 +59,8 @@ fn on_road_bumps_the_pitch_target_renders_more_of_the_pitch() {
     let t = |k: usize| k as f64 * DT;
     let theta: Vec<f64> = (0..n).map(|k| amp * (w * t(k)).sin()).collect();
     let rate: Vec<f64> = (0..n).map(|k| amp * w * (w * t(k)).cos()).collect();
-    let drive = Scenario::from_samples("bumps", DT, 0.0, vec![0.0; n], rate, Some(theta)).unwrap();
+    let drive =
+        ChannelDrive::from_samples("bumps", DT, 0.0, vec![0.0; n], rate, Some(theta)).unwrap();
     let run = |tau: Option<f64>| {
         let v1 = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
             .join("../../docs/tuning/v1/default-v1.toml");
@@ -115,7 +116,8 @@ fn a_slow_grade_is_left_to_the_translational_scale() {
             }
         })
         .collect();
-    let drive = Scenario::from_samples("grade", DT, 0.0, vec![0.0; n], rate, Some(theta)).unwrap();
+    let drive =
+        ChannelDrive::from_samples("grade", DT, 0.0, vec![0.0; n], rate, Some(theta)).unwrap();
     let run = |tau: Option<f64>| {
         let c = CueingConfig {
             pitch_target_tau: tau,

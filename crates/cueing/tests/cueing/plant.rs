@@ -1,5 +1,5 @@
+use mca_cueing::channel::G;
 use mca_cueing::plant::*;
-use mca_cueing::scenario::G;
 
 /// Steady state of the continuous plant under constant tilt: with θ = θ₀ held (ω = 0,
 /// a_x = 0) the otolith senses K·g·θ₀ after its transients.

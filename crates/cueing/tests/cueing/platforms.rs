@@ -7,7 +7,7 @@ use mca_cueing::sixdof::{
     self, GeometryPreset, LEGS_ACCELERATION, LEGS_AXES, LimitsMode, MIDSIZE_BOX, MIDSIZE_RATES,
     PlatformDefaults, SixDofConfig,
 };
-use mca_cueing::{Channel, CueingError, MotionScenario, actuators};
+use mca_cueing::{Channel, CueingError, Recording, actuators};
 use mca_hexapod::{Geometry, InscribedBoxSettings, Pose};
 
 #[test]
@@ -288,7 +288,7 @@ fn the_selected_geometry_is_the_one_certified() {
 
 #[test]
 fn a_simona_run_checks_the_simona_legs() {
-    let drive = MotionScenario::builtin_lap(0.01)
+    let drive = Recording::builtin_lap(0.01)
         .unwrap()
         .truncated(400)
         .unwrap();

@@ -12,9 +12,10 @@
 //! plant's predictor outputs.
 
 use mca_cueing::controller::mpc_weights_and_bounds;
+use mca_cueing::{Channel, Recording};
 use mca_cueing::{
-    CueingAlgorithm, CueingConfig, McaPlant, MpcCueing, ReferenceGenerator, ReferenceMode,
-    Scenario, ValidatedConfig, VehicleSample, VestibularModels,
+    ChannelSample, CueingAlgorithm, CueingConfig, McaPlant, MpcCueing, ReferenceGenerator,
+    ReferenceMode, ValidatedConfig, VestibularModels,
 };
 use mca_mpc::{Backend, Mpc, MpcSettings, Reference, SoftPenalty};
 
@@ -43,7 +44,7 @@ fn explicit_reference(
     tau: f64,
     dt: f64,
     generator: &ReferenceGenerator,
-    s: &VehicleSample,
+    s: &ChannelSample,
     out: &mut [f64],
 ) {
     match mode {
@@ -109,7 +110,12 @@ fn agree(mode: ReferenceMode, tau: f64) {
     let mut mirror = mirror_mpc(&plain, &cfg);
     let mut mpc = MpcCueing::new(&cfg).unwrap();
     let mut generator = ReferenceGenerator::new(&models, *cfg.scaling(), dt).unwrap();
-    let drive = Scenario::builtin(dt).unwrap().truncated(1200).unwrap();
+    let drive = Recording::builtin(dt)
+        .unwrap()
+        .channel(Channel::Longitudinal)
+        .unwrap()
+        .truncated(1200)
+        .unwrap();
     let mut r_traj = vec![0.0; NP * 5];
     let mut u_prev = [0.0; 2];
     let mut worst = 0.0f64;
@@ -159,7 +165,12 @@ fn vehicle_predictor_equals_the_filters_driven_by_the_held_sample() {
 /// A very long decay time constant is the constant hold.
 #[test]
 fn decay_with_a_long_time_constant_is_the_constant_hold() {
-    let drive = Scenario::builtin(0.01).unwrap().truncated(600).unwrap();
+    let drive = Recording::builtin(0.01)
+        .unwrap()
+        .channel(Channel::Longitudinal)
+        .unwrap()
+        .truncated(600)
+        .unwrap();
     let mut a = MpcCueing::new(&config(ReferenceMode::Decay, 1e6)).unwrap();
     let mut b = MpcCueing::new(&config(ReferenceMode::Constant, 1.0)).unwrap();
     for s in drive.samples() {
@@ -215,8 +226,13 @@ fn agree_split(
     let mut mpc = MpcCueing::new(&cfg).unwrap();
     let mut generator = ReferenceGenerator::new(&models, *cfg.scaling(), dt).unwrap();
     let mut target = pitch_tau.map(|t| PitchTarget::new(&models, *cfg.scaling(), t, dt).unwrap());
-    let drive = Scenario::builtin(dt).unwrap().truncated(1200).unwrap();
-    assert!(drive.samples().any(|s| s.theta.unwrap_or(0.0) != 0.0));
+    let drive = Recording::builtin(dt)
+        .unwrap()
+        .channel(Channel::Longitudinal)
+        .unwrap()
+        .truncated(1200)
+        .unwrap();
+    assert!(drive.samples().any(|s| s.tilt.unwrap_or(0.0) != 0.0));
     let mut r_traj = vec![0.0; NP * NY];
     let mut u_prev = [0.0; 3];
     let (mut worst, mut rotating) = (0.0f64, 0);
@@ -231,12 +247,12 @@ fn agree_split(
         let next = g.step(&s).unwrap();
         let (p_now, p_next) = match target.as_mut() {
             Some(t) => {
-                let p = t.step(s.theta.unwrap_or(0.0)).unwrap();
+                let p = t.step(s.tilt.unwrap_or(0.0)).unwrap();
                 (p, t.next_held())
             }
             None => (0.0, 0.0),
         };
-        let w = s_r * s.w_pitch;
+        let w = s_r * s.w;
         for i in 1..=NP {
             let (f0, w0, lag) = match mode {
                 ReferenceMode::Decay => (now[0] + p_now, now[1], i as f64),

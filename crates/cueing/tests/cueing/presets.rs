@@ -8,12 +8,13 @@
 //! 2.3e-12 inside their bounds). The longitudinal default is the only configuration behind
 //! `CueingConfig::default()`: the 6-DoF channels and the washout's platform do not read it.
 
+use mca_cueing::Recording;
 use mca_cueing::config::SIX_DOF_PRESET;
 use mca_cueing::config::WashoutPriorConfig;
 use mca_cueing::config::{DEFAULT_PRESET, PAPER_PRESET};
 use mca_cueing::sixdof::{MIDSIZE_BOX, MIDSIZE_RATES, SixDofConfig};
 use mca_cueing::{
-    Channel, CueingConfig, Limits, PlatformConfig, ReferenceMode, Scaling, Scenario, SolverKind,
+    Channel, CueingConfig, Limits, PlatformConfig, ReferenceMode, Scaling, SolverKind,
     VestibularConfig, Weights, simulate,
 };
 use std::path::PathBuf;
@@ -418,7 +419,14 @@ fn the_default_is_causal_with_the_tilt_split_and_the_paper_is_not() {
 #[test]
 fn the_default_runs_the_builtin_drive_safely() {
     let cfg = CueingConfig::default().validate().unwrap();
-    let sim = simulate(&cfg, &Scenario::builtin(cfg.dt()).unwrap()).unwrap();
+    let sim = simulate(
+        &cfg,
+        &Recording::builtin(cfg.dt())
+            .unwrap()
+            .channel(Channel::Longitudinal)
+            .unwrap(),
+    )
+    .unwrap();
     let m = &sim.metrics;
     assert_eq!(m.workspace_violations, 0);
     assert_eq!(m.infeasible_steps, 0);

@@ -2,7 +2,8 @@
 //! the horizon, the input targets and the parametric fast path with them) allocates nothing,
 //! counted by the per-thread counting allocator of `mca-test-support`.
 
-use mca_cueing::{CueingAlgorithm, CueingConfig, MpcCueing, ReferenceMode, Scenario};
+use mca_cueing::{Channel, Recording};
+use mca_cueing::{CueingAlgorithm, CueingConfig, MpcCueing, ReferenceMode};
 use mca_test_support::alloc::allocations_in;
 
 #[test]
@@ -20,7 +21,10 @@ fn prior_step_allocates_nothing() {
         }
         cfg.washout_prior.lambda = 50.0;
         let mut mpc = MpcCueing::new(&cfg.validate().unwrap()).unwrap();
-        let scenario = Scenario::builtin(0.01).unwrap();
+        let scenario = Recording::builtin(0.01)
+            .unwrap()
+            .channel(Channel::Longitudinal)
+            .unwrap();
         if reference == ReferenceMode::Preview {
             mpc.load_preview(&scenario).unwrap();
         }

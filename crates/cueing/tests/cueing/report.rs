@@ -3,7 +3,7 @@
 
 use mca_cueing::report::{POSE_AXES, RunReport, SixDofRunReport, StepTiming};
 use mca_cueing::sixdof::{self, SixDofConfig};
-use mca_cueing::{AlgorithmKind, Channel, CueingConfig, MotionScenario, Scenario};
+use mca_cueing::{AlgorithmKind, Channel, CueingConfig, Recording};
 use serde_json::Value;
 
 #[test]
@@ -27,7 +27,12 @@ fn the_longitudinal_report_reads_back_as_the_run() {
         .unwrap()
         .with_horizons(60, 3)
         .unwrap();
-    let drive = Scenario::builtin(cfg.dt()).unwrap().truncated(400).unwrap();
+    let drive = Recording::builtin(cfg.dt())
+        .unwrap()
+        .channel(Channel::Longitudinal)
+        .unwrap()
+        .truncated(400)
+        .unwrap();
     let sim = mca_cueing::simulate(&cfg, &drive).unwrap();
     let text =
         serde_json::to_string_pretty(&RunReport::new(AlgorithmKind::Mpc, &cfg, &drive, &sim))
@@ -53,7 +58,7 @@ fn the_six_dof_report_reads_back_as_the_run() {
         .with_horizons(60, 3)
         .validate()
         .unwrap();
-    let drive: MotionScenario = MotionScenario::builtin_lap(cfg.dt())
+    let drive: Recording = Recording::builtin_lap(cfg.dt())
         .unwrap()
         .truncated(500)
         .unwrap();
@@ -115,7 +120,7 @@ fn the_six_dof_summary_has_a_row_per_channel_and_the_run_s_counts() {
         .with_horizons(60, 3)
         .validate()
         .unwrap();
-    let drive = MotionScenario::builtin_lap(cfg.dt())
+    let drive = Recording::builtin_lap(cfg.dt())
         .unwrap()
         .truncated(300)
         .unwrap();
@@ -159,7 +164,12 @@ fn the_longitudinal_summary_shows_the_run_s_metrics() {
         .unwrap()
         .with_horizons(60, 3)
         .unwrap();
-    let drive = Scenario::builtin(cfg.dt()).unwrap().truncated(300).unwrap();
+    let drive = Recording::builtin(cfg.dt())
+        .unwrap()
+        .channel(Channel::Longitudinal)
+        .unwrap()
+        .truncated(300)
+        .unwrap();
     let sim = mca_cueing::simulate(&cfg, &drive).unwrap();
     let m = &sim.metrics;
     let out = std::path::Path::new("o");

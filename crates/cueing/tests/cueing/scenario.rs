@@ -1,9 +1,13 @@
-use mca_cueing::CueingError;
-use mca_cueing::scenario::*;
+use crate::longitudinal;
+use mca_cueing::recording::{PITCH_GAIN, ReadOptions};
+use mca_cueing::{Channel, ChannelSample, CueingError, Recording};
 
 #[test]
 fn builtin_has_expected_shape_and_comes_to_rest() {
-    let s = Scenario::builtin(0.01).unwrap();
+    let s = Recording::builtin(0.01)
+        .unwrap()
+        .channel(Channel::Longitudinal)
+        .unwrap();
     assert_eq!(s.len(), 3501);
     assert!((s.duration() - 35.0).abs() < 1e-9);
     // Exact trapezoidal integral of a_x: speed never negative (beyond discretisation noise)
@@ -12,7 +16,7 @@ fn builtin_has_expected_shape_and_comes_to_rest() {
     let mut vmin = 0.0f64;
     let mut vmax = 0.0f64;
     for k in 1..s.len() {
-        v += 0.5 * (s.a_x()[k - 1] + s.a_x()[k]) * s.dt();
+        v += 0.5 * (s.a()[k - 1] + s.a()[k]) * s.dt();
         vmin = vmin.min(v);
         vmax = vmax.max(v);
     }
@@ -20,15 +24,18 @@ fn builtin_has_expected_shape_and_comes_to_rest() {
     assert!(vmin > -1e-3, "speed went negative: {vmin}");
     assert!(vmax > 15.0 && vmax < 30.0, "top speed {vmax}");
     // Standstill at the start and end.
-    assert_eq!(s.a_x()[0], 0.0);
-    assert!(s.a_x()[s.len() - 1].abs() < 1e-12);
+    assert_eq!(s.a()[0], 0.0);
+    assert!(s.a()[s.len() - 1].abs() < 1e-12);
 }
 
 #[test]
 fn builtin_pitch_rate_is_derivative_of_pitch() {
-    let s = Scenario::builtin(0.01).unwrap();
-    let th = s.theta().unwrap();
-    let w = s.w_pitch();
+    let s = Recording::builtin(0.01)
+        .unwrap()
+        .channel(Channel::Longitudinal)
+        .unwrap();
+    let th = s.tilt().unwrap();
+    let w = s.w();
     // Central difference of θ matches θ̇ to O(dt²).
     for k in 1..s.len() - 1 {
         let d = (th[k + 1] - th[k - 1]) / (2.0 * s.dt());
@@ -43,23 +50,23 @@ fn builtin_pitch_rate_is_derivative_of_pitch() {
 
 #[test]
 fn builtin_rejects_bad_dt() {
-    assert!(Scenario::builtin(0.0).is_err());
-    assert!(Scenario::builtin(f64::NAN).is_err());
+    assert!(Recording::builtin(0.0).is_err());
+    assert!(Recording::builtin(f64::NAN).is_err());
 }
 
 #[test]
 fn csv_any_order_and_resampling() {
     let csv = "# comment\ntheta,t,a_x,w_pitch\n0,0,0,0\n0.1,0.05,1.0,2.0\n\n0.1,0.1,1.0,2.0\n";
-    let s = Scenario::from_csv_str(csv, 0.01, "x").unwrap();
+    let s = longitudinal(csv, 0.01, "x", &ReadOptions::default()).unwrap();
     assert_eq!(s.len(), 11);
-    assert!((s.a_x()[2] - 0.4).abs() < 1e-12);
-    assert!((s.w_pitch()[3] - 1.2).abs() < 1e-12);
-    assert!((s.theta().unwrap()[1] - 0.02).abs() < 1e-12);
-    assert!((s.a_x()[10] - 1.0).abs() < 1e-12);
+    assert!((s.a()[2] - 0.4).abs() < 1e-12);
+    assert!((s.w()[3] - 1.2).abs() < 1e-12);
+    assert!((s.tilt().unwrap()[1] - 0.02).abs() < 1e-12);
+    assert!((s.a()[10] - 1.0).abs() < 1e-12);
 }
 
 fn err_of(csv: &str) -> CueingError {
-    Scenario::from_csv_str(csv, 0.01, "x").unwrap_err()
+    longitudinal(csv, 0.01, "x", &ReadOptions::default()).unwrap_err()
 }
 
 #[test]
@@ -109,11 +116,11 @@ fn csv_errors_name_line_and_column() {
 
 #[test]
 fn sample_validation_names_field() {
-    let s = VehicleSample {
+    let s = ChannelSample {
         t: 0.0,
-        a_x: 1.0,
-        w_pitch: f64::NAN,
-        theta: None,
+        a: 1.0,
+        w: f64::NAN,
+        tilt: None,
     };
     match s.validate().unwrap_err() {
         CueingError::NonFiniteSample { field, .. } => assert_eq!(field, "w_pitch"),

@@ -3,17 +3,18 @@
 //! time stamps in the wrong unit, huge time stamps, BOMs and invisible characters, header line
 //! numbers after comments, overflow in the specific force, UTF-8, and what `Io` says.
 
-use mca_cueing::scenario::{MAX_GAP, MAX_GAP_WARNINGS, MAX_SAMPLES, ReadOptions};
-use mca_cueing::{CueingConfig, CueingError, Scenario, WashoutConfig};
+use crate::{longitudinal, longitudinal_file};
+use mca_cueing::recording::{MAX_GAP, MAX_GAP_WARNINGS, MAX_SAMPLES, ReadOptions};
+use mca_cueing::{ChannelDrive, CueingConfig, CueingError, WashoutConfig};
 
 const DT: f64 = 0.01;
 
-fn read(csv: &str) -> Result<Scenario, CueingError> {
-    Scenario::from_csv_str(csv, DT, "x")
+fn read(csv: &str) -> Result<ChannelDrive, CueingError> {
+    read_with(csv, &ReadOptions::default())
 }
 
-fn read_with(csv: &str, opts: &ReadOptions) -> Result<Scenario, CueingError> {
-    Scenario::from_csv_str_with(csv, DT, "x", opts)
+fn read_with(csv: &str, opts: &ReadOptions) -> Result<ChannelDrive, CueingError> {
+    longitudinal(csv, DT, "x", opts)
 }
 
 /// `t,a_x,w_pitch` rows at the given times, `a_x = t`.
@@ -127,7 +128,7 @@ fn millisecond_time_stamps_are_named() {
     let times: Vec<f64> = (0..=100).map(|i| 10.0 * i as f64).collect();
     let s = read_with(&csv_at(&times), &ReadOptions::default().with_max_gap(20.0)).unwrap();
     assert_eq!(s.len(), 100_001);
-    assert!((s.a_x()[12_345] - 123.45).abs() < 1e-9);
+    assert!((s.a()[12_345] - 123.45).abs() < 1e-9);
 }
 
 #[test]
@@ -264,7 +265,7 @@ fn a_three_second_hole_is_an_error_then_a_warning() {
          (gaps above max(10·dt, 1.5 × median row step) = 0.1 s are reported)"
     );
     // The hole really is a straight line (a_x = t at both ends).
-    let a = s.a_x()[250]; // t = 2.5, halfway between (1, 1) and (4, 4)
+    let a = s.a()[250]; // t = 2.5, halfway between (1, 1) and (4, 4)
     assert!((a - 2.5).abs() < 1e-9, "{a}");
     // Truncation keeps the warnings.
     assert_eq!(s.truncated(10).unwrap().warnings(), s.warnings());
@@ -330,7 +331,7 @@ fn bom_is_stripped_and_invisible_characters_are_escaped() {
     assert_eq!(s.len(), 2);
     // With CRLF line ends too (Excel).
     let s = read("\u{feff}t,a_x,w_pitch\r\n0,0,0\r\n0.01,1,0\r\n").unwrap();
-    assert_eq!(s.a_x(), [0.0, 1.0]);
+    assert_eq!(s.a(), [0.0, 1.0]);
     // A second BOM is a character of the name: shown escaped.
     let e = read("\u{feff}\u{feff}t,a_x,w_pitch\n0,0,0\n0.01,1,0\n").unwrap_err();
     assert_eq!(
@@ -406,15 +407,15 @@ fn header_line_is_right_after_comments() {
 fn extreme_values_name_line_and_column() {
     // a_x from +max to -max: the difference overflows; the interpolation does not.
     let s = read("t,a_x,w_pitch\n0,0,0\n0.01,1.797e308,0\n0.02,-1.797e308,0\n").unwrap();
-    assert_eq!(s.a_x(), [0.0, 1.797e308, -1.797e308]);
+    assert_eq!(s.a(), [0.0, 1.797e308, -1.797e308]);
     let s = read("t,a_x,w_pitch\n0,1.797e308,0\n0.02,-1.797e308,0\n").unwrap();
-    assert_eq!(s.a_x()[1], 0.0);
-    assert!(s.a_x().iter().all(|v| v.is_finite()));
+    assert_eq!(s.a()[1], 0.0);
+    assert!(s.a().iter().all(|v| v.is_finite()));
     // Every finite value is read as it is, theta as a_x (issue 21): the plausibility guard
     // clips it before the specific force a_x + g·theta is formed.
     let s = read("t,a_x,w_pitch,theta\n0,0,0,0\n0.01,1.797e308,0,1e307\n0.02,0,0,1e308\n").unwrap();
-    assert_eq!(s.theta().unwrap(), [0.0, 1e307, 1e308]);
-    assert_eq!(s.a_x()[1], 1.797e308);
+    assert_eq!(s.tilt().unwrap(), [0.0, 1e307, 1e308]);
+    assert_eq!(s.a()[1], 1.797e308);
     // Values that read as infinity.
     let e = read("t,a_x,w_pitch\n0,0,0\n0.01,0,1e400\n").unwrap_err();
     assert_eq!(csv_line_column(&e), (3, "w_pitch"));
@@ -424,7 +425,7 @@ fn extreme_values_name_line_and_column() {
     );
     // Tiny values are fine.
     let s = read("t,a_x,w_pitch\n0,5e-324,0\n0.01,-5e-324,1e-300\n").unwrap();
-    assert!(s.a_x().iter().chain(s.w_pitch()).all(|v| v.is_finite()));
+    assert!(s.a().iter().chain(s.w()).all(|v| v.is_finite()));
 }
 
 #[test]
@@ -433,7 +434,7 @@ fn utf8_problems_name_the_line() {
     std::fs::create_dir_all(&dir).unwrap();
     let p = dir.join("latin1.csv");
     std::fs::write(&p, b"t,a_x,w_pitch\n0,0,0\n0.01,1,0\n# caf\xe9\n").unwrap();
-    let e = Scenario::from_csv_path(&p, DT).unwrap_err();
+    let e = longitudinal_file(&p, DT, &ReadOptions::default()).unwrap_err();
     assert_eq!(csv_line_column(&e), (4, "*"));
     assert_eq!(
         e.to_string(),
@@ -446,15 +447,14 @@ fn utf8_problems_name_the_line() {
         .chain("t,a_x,w_pitch\n".encode_utf16().flat_map(u16::to_le_bytes))
         .collect();
     std::fs::write(&p, utf16).unwrap();
-    let e = Scenario::from_csv_path(&p, DT).unwrap_err();
+    let e = longitudinal_file(&p, DT, &ReadOptions::default()).unwrap_err();
     assert!(e.to_string().contains("the file is UTF-16"), "{e}");
     // A UTF-8 file with a BOM read from disk.
     let p = dir.join("bom.csv");
     std::fs::write(&p, "\u{feff}t,a_x,w_pitch\n0,0,0\n0.01,1,0\n").unwrap();
-    let s = Scenario::from_csv_path(&p, DT).unwrap();
+    let s = longitudinal_file(&p, DT, &ReadOptions::default()).unwrap();
     assert_eq!(s.name(), "bom");
-    let s =
-        Scenario::from_csv_path_with(&p, DT, &ReadOptions::default().with_max_gap(0.5)).unwrap();
+    let s = longitudinal_file(&p, DT, &ReadOptions::default().with_max_gap(0.5)).unwrap();
     assert_eq!(s.len(), 2);
     let _ = std::fs::remove_dir_all(&dir);
 }
@@ -463,7 +463,7 @@ fn utf8_problems_name_the_line() {
 fn io_errors_say_what_was_read_and_give_the_os_error_once() {
     use std::error::Error as _;
     let missing = std::env::temp_dir().join("mca-definitely-missing-dir/none.csv");
-    let e = Scenario::from_csv_path(&missing, DT).unwrap_err();
+    let e = longitudinal_file(&missing, DT, &ReadOptions::default()).unwrap_err();
     assert_eq!(
         e.to_string(),
         format!("cannot read scenario {}", missing.display())

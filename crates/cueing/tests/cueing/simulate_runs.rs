@@ -9,7 +9,7 @@ use mca_cueing::simulate_runs::{
 use mca_cueing::sixdof::build_config;
 use mca_cueing::sixdof_bench::run_washout;
 use mca_cueing::status::{Safety, parts_status, worst};
-use mca_cueing::{AlgorithmKind, Channel, CueingError, MotionScenario, WashoutConfig};
+use mca_cueing::{AlgorithmKind, Channel, CueingError, Recording, WashoutConfig};
 use std::path::PathBuf;
 
 /// A file `name` in a fresh temporary directory of this test, holding `text`.
@@ -95,7 +95,7 @@ fn the_washout_of_a_six_dof_run_is_named_when_refused() {
 #[test]
 fn six_dof_safety_has_a_part_per_channel_and_the_pose() {
     let cfg = build_config(None, None, None).unwrap();
-    let lap = MotionScenario::builtin_lap(cfg.dt())
+    let lap = Recording::builtin_lap(cfg.dt())
         .unwrap()
         .truncated(600)
         .unwrap();

@@ -4,15 +4,16 @@
 
 use mca_cueing::channel::Channel;
 use mca_cueing::sixdof::{self, MIDSIZE_BOX, SixDofConfig, derive_box};
-use mca_cueing::{
-    CueingAlgorithm, CueingConfig, Metrics, MotionSample, MotionScenario, MpcCueing, Scenario,
-};
+use mca_cueing::{CueingAlgorithm, CueingConfig, Metrics, MotionSample, MpcCueing, Recording};
 
 const DT: f64 = 0.01;
 
 /// A 6-DoF drive made from the built-in longitudinal one plus corners, a lane change and bumps.
-fn synthetic(n: usize) -> MotionScenario {
-    let long = Scenario::builtin(DT).unwrap();
+fn synthetic(n: usize) -> Recording {
+    let long = Recording::builtin(DT)
+        .unwrap()
+        .channel(Channel::Longitudinal)
+        .unwrap();
     let n = n.min(long.len());
     let t: Vec<f64> = (0..n).map(|k| k as f64 * DT).collect();
     let a_y: Vec<f64> = t
@@ -29,13 +30,13 @@ fn synthetic(n: usize) -> MotionScenario {
             -3.0 * (-b * b).exp() * (8.0 * t).sin()
         })
         .collect();
-    MotionScenario::from_columns(
+    Recording::from_columns(
         "synthetic",
         DT,
         0.0,
-        [long.a_x()[..n].to_vec(), a_y, a_z],
-        [w_roll, long.w_pitch()[..n].to_vec(), w_yaw],
-        [Some(phi), Some(long.theta().unwrap()[..n].to_vec()), None],
+        [long.a()[..n].to_vec(), a_y, a_z],
+        [w_roll, long.w()[..n].to_vec(), w_yaw],
+        [Some(phi), Some(long.tilt().unwrap()[..n].to_vec()), None],
     )
     .unwrap()
 }
@@ -78,11 +79,12 @@ fn the_default_box_is_derived_and_certified() {
 
 #[test]
 fn a_longitudinal_recording_gives_todays_trajectory() {
-    let long = Scenario::builtin(DT).unwrap().truncated(1500).unwrap();
+    let rec = Recording::builtin(DT).unwrap().truncated(1500).unwrap();
+    let long = rec.channel(Channel::Longitudinal).unwrap();
     let cfg = quick().validate().unwrap();
     let lc = cfg.channel(Channel::Longitudinal).clone();
     let today = mca_cueing::simulate(&lc, &long).unwrap().trajectory;
-    let run = sixdof::simulate(&cfg, &MotionScenario::from_longitudinal(&long)).unwrap();
+    let run = sixdof::simulate(&cfg, &rec).unwrap();
     let six = run.trajectory(Channel::Longitudinal);
     assert_eq!(six.len(), today.len());
     let cols = |t: &mca_cueing::Trajectory| {
@@ -130,7 +132,12 @@ fn sway_and_roll_are_the_analogue_of_surge_and_pitch() {
     // With the longitudinal controller's settings (Table I, the same paper models on every
     // axis), the lateral channel fed a_y = a_x, φ = −θ, ω_φ = −ω_θ commands a_y = a_x and
     // ω_φ = −ω_θ.
-    let long = Scenario::builtin(DT).unwrap().truncated(1200).unwrap();
+    let long = Recording::builtin(DT)
+        .unwrap()
+        .channel(Channel::Longitudinal)
+        .unwrap()
+        .truncated(1200)
+        .unwrap();
     let mut base = CueingConfig {
         np: 100,
         nc: 4,
@@ -148,9 +155,9 @@ fn sway_and_roll_are_the_analogue_of_surge_and_pitch() {
     for s in long.samples() {
         let m = MotionSample {
             t: s.t,
-            a: [0.0, s.a_x, 0.0],
-            w: [-s.w_pitch, 0.0, 0.0],
-            att: [-s.theta.unwrap(), 0.0, 0.0],
+            a: [0.0, s.a, 0.0],
+            w: [-s.w, 0.0, 0.0],
+            att: [-s.tilt.unwrap(), 0.0, 0.0],
             att_known: [true, false, false],
         };
         let a = lon.step(&s).unwrap();
@@ -295,7 +302,7 @@ fn the_six_dof_config_round_trips_through_toml() {
 /// lower RMSE and higher CC of the channel's sensed specific force and rate; no violation,
 /// fallback or envelope action on any channel. Returns both runs' per-channel metrics.
 fn beats_the_washout(
-    drive: &MotionScenario,
+    drive: &Recording,
     channels: &[Channel],
     what: &str,
 ) -> Vec<(Channel, Metrics, Metrics)> {
@@ -351,8 +358,7 @@ fn beats_the_washout(
 /// checked to be lower.
 #[test]
 fn the_default_beats_the_washout_on_the_lap_except_longitudinal_specific_force() {
-    let lap =
-        MotionScenario::builtin_lap(SixDofConfig::default()[Channel::Longitudinal].dt).unwrap();
+    let lap = Recording::builtin_lap(SixDofConfig::default()[Channel::Longitudinal].dt).unwrap();
     let runs = beats_the_washout(
         &lap,
         &[Channel::Lateral, Channel::Vertical, Channel::Yaw],
@@ -372,7 +378,7 @@ fn the_default_beats_the_washout_on_realistic_validation_drives() {
     let dir = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR"))
         .join("../../data/drives-v2/validation");
     for name in ["cmap4108468_rough_slow", "wltc_low_urban_corners"] {
-        let drive = MotionScenario::from_csv_path(dir.join(format!("{name}.csv")), 0.01).unwrap();
+        let drive = Recording::from_csv_path(dir.join(format!("{name}.csv")), 0.01).unwrap();
         beats_the_washout(
             &drive,
             &[Channel::Longitudinal, Channel::Vertical, Channel::Yaw],
@@ -387,7 +393,7 @@ fn the_default_beats_the_washout_on_realistic_validation_drives() {
 fn every_library_drive_is_cued_inside_the_platform() {
     let cfg = SixDofConfig::default().validate().unwrap();
     let dir = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../data/drives6");
-    let mut drives = vec![MotionScenario::builtin_lap(cfg.dt()).unwrap()];
+    let mut drives = vec![Recording::builtin_lap(cfg.dt()).unwrap()];
     for split in ["train", "validation"] {
         let mut files: Vec<_> = std::fs::read_dir(dir.join(split))
             .unwrap()
@@ -396,7 +402,7 @@ fn every_library_drive_is_cued_inside_the_platform() {
             .collect();
         files.sort();
         for f in files {
-            drives.push(MotionScenario::from_csv_path(&f, cfg.dt()).unwrap());
+            drives.push(Recording::from_csv_path(&f, cfg.dt()).unwrap());
         }
     }
     assert_eq!(drives.len(), 7);

@@ -2,7 +2,7 @@
 //! configuration helpers the commands build on (`SixDofConfig::set_horizons`,
 //! `SixDofConfig::above_default_box`).
 
-use mca_cueing::MotionScenario;
+use mca_cueing::Recording;
 use mca_cueing::channel::Channel;
 use mca_cueing::sixdof::{self, MIDSIZE_BOX, SixDofConfig};
 use mca_cueing::sixdof_bench;
@@ -12,7 +12,7 @@ pub(crate) const N: usize = 300;
 
 /// A 6-DoF drive of smooth surge, sway and yaw with implausible spikes (clipped by the
 /// plausibility guard) on the lateral and yaw channels: rows 50 and 120 (a_y) and 80 (w_yaw).
-pub(crate) fn spiky() -> MotionScenario {
+pub(crate) fn spiky() -> Recording {
     let t: Vec<f64> = (0..N).map(|k| k as f64 * DT).collect();
     let a_x: Vec<f64> = t.iter().map(|&t| 2.0 * (0.8 * t).sin()).collect();
     let mut a_y: Vec<f64> = t.iter().map(|&t| 1.5 * (1.1 * t).sin()).collect();
@@ -20,7 +20,7 @@ pub(crate) fn spiky() -> MotionScenario {
     a_y[50] = 300.0;
     a_y[120] = -250.0;
     w_yaw[80] = 25.0;
-    MotionScenario::from_columns(
+    Recording::from_columns(
         "spiky",
         DT,
         0.0,

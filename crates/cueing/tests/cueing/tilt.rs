@@ -11,14 +11,14 @@
 //! faster than the threshold — the contrast shows what the split does: the tilt input is free
 //! but slow, and `w_pitch` weighs only the rotation input.
 
+use mca_cueing::channel::G;
 use mca_cueing::metrics::PITCH_RATE_THRESHOLD;
-use mca_cueing::scenario::G;
-use mca_cueing::{CueingConfig, Scenario, simulate};
+use mca_cueing::{ChannelDrive, CueingConfig, simulate};
 
-fn step_drive() -> Scenario {
+fn step_drive() -> ChannelDrive {
     let n = 3000;
     let a_x: Vec<f64> = (0..n).map(|k| if k < 50 { 0.0 } else { 2.0 }).collect();
-    Scenario::from_samples("step", 0.01, 0.0, a_x, vec![0.0; n], None).unwrap()
+    ChannelDrive::from_samples("step", 0.01, 0.0, a_x, vec![0.0; n], None).unwrap()
 }
 
 fn config(tilt: Option<f64>, w_pitch: f64) -> CueingConfig {
@@ -88,7 +88,8 @@ fn rotation_input_tracks_the_vehicle_pitch_rate() {
     let w: Vec<f64> = (0..n)
         .map(|k| 0.2 * (2.0 * std::f64::consts::PI * 0.5 * k as f64 * 0.01).sin())
         .collect();
-    let drive = Scenario::from_samples("pitch", 0.01, 0.0, vec![0.0; n], w.clone(), None).unwrap();
+    let drive =
+        ChannelDrive::from_samples("pitch", 0.01, 0.0, vec![0.0; n], w.clone(), None).unwrap();
     let rms = |v: &[f64]| (v.iter().map(|x| x * x).sum::<f64>() / v.len() as f64).sqrt();
     let target: Vec<f64> = w.iter().map(|x| 0.5 * x).collect();
     for mode in [ReferenceMode::Decay, ReferenceMode::Preview] {

@@ -5,8 +5,9 @@
 use mca_cueing::config::{DEFAULT_TILT_RATE_MAX, WashoutConfig};
 use mca_cueing::runner::simulate_washout;
 use mca_cueing::washout::Washout;
+use mca_cueing::{Channel, Recording};
 use mca_cueing::{
-    CueingAlgorithm, CueingConfig, CueingError, Metrics, Scenario, VehicleSample, run_closed_loop,
+    ChannelSample, CueingAlgorithm, CueingConfig, CueingError, Metrics, run_closed_loop,
 };
 use mca_test_support::alloc::allocations_in;
 use proptest::prelude::*;
@@ -16,12 +17,12 @@ const DT: f64 = 0.01;
 
 // ---------------------------------------------------------------------------------------------
 
-fn step_sample(k: usize, a_x: f64) -> VehicleSample {
-    VehicleSample {
+fn step_sample(k: usize, a_x: f64) -> ChannelSample {
+    ChannelSample {
         t: k as f64 * DT,
-        a_x,
-        w_pitch: 0.0,
-        theta: None,
+        a: a_x,
+        w: 0.0,
+        tilt: None,
     }
 }
 
@@ -127,7 +128,10 @@ fn tilt_rate_never_exceeds_its_limit_and_limit_is_reached() {
 #[test]
 fn washout_internal_platform_matches_independent_integration() {
     let cfg = WashoutConfig::default();
-    let s = Scenario::builtin(DT).unwrap();
+    let s = Recording::builtin(DT)
+        .unwrap()
+        .channel(Channel::Longitudinal)
+        .unwrap();
     let mut w = washout(&cfg);
     let mut p = Platform::default();
     for smp in s.samples() {
@@ -146,7 +150,10 @@ fn washout_internal_platform_matches_independent_integration() {
 #[test]
 fn builtin_scenario_closed_loop_stays_in_workspace() {
     let cfg = CueingConfig::paper().validate().unwrap();
-    let scenario = Scenario::builtin(cfg.dt()).unwrap();
+    let scenario = Recording::builtin(cfg.dt())
+        .unwrap()
+        .channel(Channel::Longitudinal)
+        .unwrap();
     let mut w = washout(&WashoutConfig::default());
     let (traj, m): (_, Metrics) = run_closed_loop(&mut w, &scenario, &cfg).unwrap();
     println!(
@@ -197,7 +204,10 @@ fn builtin_scenario_closed_loop_stays_in_workspace() {
 #[test]
 fn second_order_position_bound_holds_on_builtin() {
     let cfg = CueingConfig::paper().validate().unwrap();
-    let scenario = Scenario::builtin(cfg.dt()).unwrap();
+    let scenario = Recording::builtin(cfg.dt())
+        .unwrap()
+        .channel(Channel::Longitudinal)
+        .unwrap();
     let mut wc = WashoutConfig::default();
     wc.translational.order = 2;
     let mut w = washout(&wc);
@@ -218,7 +228,10 @@ fn second_order_position_bound_holds_on_builtin() {
 #[test]
 fn without_clip_the_envelope_brakes_and_reports_it() {
     let cfg = CueingConfig::paper().validate().unwrap();
-    let scenario = Scenario::builtin(cfg.dt()).unwrap();
+    let scenario = Recording::builtin(cfg.dt())
+        .unwrap()
+        .channel(Channel::Longitudinal)
+        .unwrap();
     let mut wc = WashoutConfig::default();
     wc.limits.f_max = 100.0;
     wc.translational.order = 2;
@@ -255,11 +268,11 @@ fn rotational_channel_step_responses() {
     let mut cfg = WashoutConfig::default();
     cfg.rotational.omega_n = om;
     let mut w = washout(&cfg);
-    let smp = |k: usize| VehicleSample {
+    let smp = |k: usize| ChannelSample {
         t: k as f64 * DT,
-        a_x: 0.0,
-        w_pitch: 0.2,
-        theta: None,
+        a: 0.0,
+        w: 0.2,
+        tilt: None,
     };
     for k in 0..3000 {
         w.step(&smp(k)).unwrap();
@@ -281,7 +294,12 @@ fn rotational_channel_step_responses() {
 #[test]
 fn simulate_washout_matches_runner_and_checks_scaling() {
     let cfg = CueingConfig::paper().validate().unwrap();
-    let scenario = Scenario::builtin(DT).unwrap().truncated(1200).unwrap();
+    let scenario = Recording::builtin(DT)
+        .unwrap()
+        .channel(Channel::Longitudinal)
+        .unwrap()
+        .truncated(1200)
+        .unwrap();
     let params = WashoutConfig::default().validate().unwrap();
     let sim = simulate_washout(&cfg, &params, &scenario).unwrap();
     let mut w = Washout::new(&params, DT).unwrap();
@@ -391,19 +409,19 @@ fn nan_sample_is_an_error_and_leaves_state_untouched() {
     let mut twin = w.clone();
     let before = (w.platform(), w.counters(), w.last_step());
     let bad = [
-        VehicleSample {
-            a_x: f64::NAN,
+        ChannelSample {
+            a: f64::NAN,
             ..step_sample(50, 0.0)
         },
-        VehicleSample {
-            w_pitch: f64::INFINITY,
+        ChannelSample {
+            w: f64::INFINITY,
             ..step_sample(50, 0.0)
         },
-        VehicleSample {
-            theta: Some(f64::NAN),
+        ChannelSample {
+            tilt: Some(f64::NAN),
             ..step_sample(50, 0.0)
         },
-        VehicleSample {
+        ChannelSample {
             t: f64::NAN,
             ..step_sample(50, 0.0)
         },
@@ -425,7 +443,10 @@ fn nan_sample_is_an_error_and_leaves_state_untouched() {
 
 #[test]
 fn reset_restores_the_initial_behaviour() {
-    let s = Scenario::builtin(DT).unwrap();
+    let s = Recording::builtin(DT)
+        .unwrap()
+        .channel(Channel::Longitudinal)
+        .unwrap();
     let mut w = washout(&WashoutConfig::default());
     let first: Vec<_> = s
         .samples()
@@ -449,8 +470,11 @@ fn reset_restores_the_initial_behaviour() {
 
 #[test]
 fn step_allocates_nothing() {
-    let s = Scenario::builtin(DT).unwrap();
-    let samples: Vec<VehicleSample> = s.samples().collect();
+    let s = Recording::builtin(DT)
+        .unwrap()
+        .channel(Channel::Longitudinal)
+        .unwrap();
+    let samples: Vec<ChannelSample> = s.samples().collect();
     let mut w = washout(&WashoutConfig::default());
     let (acc, n) = allocations_in(|| {
         let mut acc = 0.0;
@@ -459,8 +483,8 @@ fn step_allocates_nothing() {
             acc += c.a_x + c.w_pitch;
         }
         // The error path of a NaN sample allocates nothing either.
-        let _ = w.step(&VehicleSample {
-            a_x: f64::NAN,
+        let _ = w.step(&ChannelSample {
+            a: f64::NAN,
             ..samples[0]
         });
         acc
@@ -485,7 +509,7 @@ proptest! {
         cfg.limits.f_max = f_max;
         let mut w = washout(&cfg);
         for (k, (a, om, th)) in seq.iter().enumerate() {
-            let s = VehicleSample { t: k as f64 * DT, a_x: *a, w_pitch: *om, theta: Some(*th) };
+            let s = ChannelSample { t: k as f64 * DT, a: *a, w: *om, tilt: Some(*th) };
             let c = w.step(&s).unwrap();
             prop_assert!(c.a_x.is_finite() && c.w_pitch.is_finite());
             let info = w.last_step();
@@ -501,7 +525,10 @@ proptest! {
 #[test]
 #[ignore = "runs the MPC over the 35 s drive; a comparison, not a check"]
 fn compare_with_mpc() {
-    let scenario = Scenario::builtin(DT).unwrap();
+    let scenario = Recording::builtin(DT)
+        .unwrap()
+        .channel(Channel::Longitudinal)
+        .unwrap();
     let mut rows = Vec::new();
     let base = CueingConfig::paper().validate().unwrap();
     let mut w = washout(&WashoutConfig::default());
@@ -532,12 +559,12 @@ use mca_cueing::config::TranslationalHighPass;
 use mca_cueing::washout::*;
 use mca_vestibular::TransferFunction;
 
-fn sample(a_x: f64, w_pitch: f64) -> VehicleSample {
-    VehicleSample {
+fn sample(a_x: f64, w_pitch: f64) -> ChannelSample {
+    ChannelSample {
         t: 0.0,
-        a_x,
-        w_pitch,
-        theta: None,
+        a: a_x,
+        w: w_pitch,
+        tilt: None,
     }
 }
 

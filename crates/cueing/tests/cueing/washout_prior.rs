@@ -5,21 +5,19 @@
 
 use mca_cueing::config::WashoutConfig;
 use mca_cueing::runner::simulate_washout;
-use mca_cueing::{CueingConfig, CueingError, Scenario, Trajectory, simulate};
+use mca_cueing::{Channel, Recording};
+use mca_cueing::{ChannelDrive, CueingConfig, CueingError, Trajectory, simulate};
 
 const DT: f64 = 0.01;
 
 /// A library drive's longitudinal channel (library v2 drives have all nine columns).
-fn read(path: &std::path::Path) -> Scenario {
-    Scenario::from_csv_path(path, DT)
-        .or_else(|_| {
-            mca_cueing::MotionScenario::from_csv_path(path, DT)?
-                .channel(mca_cueing::Channel::Longitudinal)
-        })
+fn read(path: &std::path::Path) -> ChannelDrive {
+    mca_cueing::Recording::from_csv_path(path, DT)
+        .and_then(|r| r.channel(mca_cueing::Channel::Longitudinal))
         .unwrap_or_else(|e| panic!("{}: {e}", path.display()))
 }
 
-fn drive(rel: &str) -> Scenario {
+fn drive(rel: &str) -> ChannelDrive {
     read(std::path::Path::new(&format!(
         "{}/../../{rel}",
         env!("CARGO_MANIFEST_DIR")
@@ -53,7 +51,10 @@ fn lambda_zero_is_todays_mpc_bit_for_bit() {
     off.washout_prior.washout.tilt.rate_max = 0.02;
     off.washout_prior.washout.translational.omega_n = 1.0;
     assert_eq!(off.washout_prior.lambda, 0.0);
-    let scenario = Scenario::builtin(DT).unwrap();
+    let scenario = Recording::builtin(DT)
+        .unwrap()
+        .channel(Channel::Longitudinal)
+        .unwrap();
     let a = simulate(&base.validate().unwrap(), &scenario)
         .unwrap()
         .trajectory;
@@ -102,7 +103,7 @@ const SHORT_HORIZON_DRIVES: [&str; 4] = [
     "data/drives-v2/train/udds_stop_and_go_rough.csv",
 ];
 
-fn assert_limit(cfg: &CueingConfig, s: &Scenario) {
+fn assert_limit(cfg: &CueingConfig, s: &ChannelDrive) {
     let v = cfg.validate().unwrap();
     let params = WashoutConfig::default().validate().unwrap();
     let mpc = simulate(&v, s).unwrap();
@@ -126,7 +127,10 @@ fn huge_lambda_reproduces_the_washout_at_the_default_horizons() {
     cfg.washout_prior.lambda = 1e12;
     for (d, n) in DEFAULT_HORIZON_DRIVES {
         let s = if d == "builtin" {
-            Scenario::builtin(DT).unwrap()
+            Recording::builtin(DT)
+                .unwrap()
+                .channel(Channel::Longitudinal)
+                .unwrap()
         } else {
             drive(d)
         };
@@ -153,7 +157,10 @@ fn where_the_tail_binds_the_limit_stays_near_the_washout() {
     let mut cfg = CueingConfig::default();
     cfg.washout_prior.lambda = 1e12;
     let v = cfg.validate().unwrap();
-    let s = Scenario::builtin(DT).unwrap();
+    let s = Recording::builtin(DT)
+        .unwrap()
+        .channel(Channel::Longitudinal)
+        .unwrap();
     let mpc = simulate(&v, &s).unwrap();
     let wo = simulate_washout(&v, &WashoutConfig::default().validate().unwrap(), &s).unwrap();
     assert!(max_diff(&mpc.trajectory, &wo.trajectory) > 1e-3);
@@ -269,7 +276,12 @@ fn survey_the_limit() {
         v.sort();
         paths.extend(v);
     }
-    let mut scenarios = vec![Scenario::builtin(DT).unwrap()];
+    let mut scenarios = vec![
+        Recording::builtin(DT)
+            .unwrap()
+            .channel(Channel::Longitudinal)
+            .unwrap(),
+    ];
     scenarios.extend(paths.iter().map(|p| read(p)));
     for s in &scenarios {
         let mpc = simulate(&v, s).unwrap();

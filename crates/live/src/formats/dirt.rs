@@ -45,7 +45,7 @@ use super::frame::{
 use super::wire::{Writer, finite_f32_at, finite_vec3_at, malformed};
 use crate::error::LiveError;
 use crate::telemetry::{Decoder, Encoder, Telemetry};
-use mca_cueing::scenario::G;
+use mca_cueing::channel::G;
 
 const FORMAT: &str = "dirt";
 /// Length of the packet with `extradata="3"`.

@@ -75,7 +75,7 @@ use super::frame::{
 use super::wire::{Writer, finite_f32_at, i16_at, malformed, truncated, u16_at, u64_at};
 use crate::error::LiveError;
 use crate::telemetry::{Decoder, Encoder, Telemetry};
-use mca_cueing::scenario::G;
+use mca_cueing::channel::G;
 
 const FORMAT: &str = "f1";
 /// Length of `PacketHeader` (F1 23, F1 24).

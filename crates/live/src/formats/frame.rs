@@ -5,7 +5,7 @@
 //! (right side down positive). The world frame of this module is north-east-down (NED); each
 //! format maps its own world axes onto it.
 
-use mca_cueing::scenario::G;
+use mca_cueing::channel::G;
 
 /// A 3×3 matrix, rows first.
 pub(crate) type Mat3 = [[f64; 3]; 3];

@@ -51,7 +51,7 @@ use super::frame::{Heading, accel_from_specific_force, specific_force_from_accel
 use super::wire::{Writer, finite_f32_at, i32_at, malformed, truncated};
 use crate::error::LiveError;
 use crate::telemetry::{Decoder, Encoder, Telemetry};
-use mca_cueing::scenario::G;
+use mca_cueing::channel::G;
 
 /// The 4-byte tag of a data-output packet.
 pub const MAGIC: &[u8; 4] = b"DATA";

@@ -145,7 +145,7 @@ fn senders_notices_and_misconfigured_packets_do_not_allocate() {
     assert_installed();
     let cfg = cfg();
     // X-Plane 12 packets of the moving built-in lap, read as X-Plane 11's.
-    let lap = mca_cueing::MotionScenario::builtin_lap(0.01).unwrap();
+    let lap = mca_cueing::Recording::builtin_lap(0.01).unwrap();
     let mut enc = mca_live::encoder_for("xplane", false).unwrap();
     let packets: Vec<Vec<u8>> = lap
         .samples()

@@ -5,7 +5,7 @@
 
 use std::f64::consts::{FRAC_PI_2, PI};
 
-use mca_cueing::scenario::G;
+use mca_cueing::channel::G;
 use mca_live::formats::{
     self, F1Decoder, F1Encoder, OSO_ALL, OSO_HEADER, OSO_MAIN, OSO_TIME, OutSim2Decoder,
     OutSim2Encoder, OutSimDecoder, OutSimEncoder, XPlaneDecoder, XPlaneEncoder, XPlaneVersion,

@@ -85,8 +85,8 @@ fn attitude_and_specific_force_byte_exact() {
     let rest = fixture(1, 7, 3.0, [0.0, 0.0, -g], [0.0; 3], None);
     let d = GenericDecoder.decode(&rest).unwrap().unwrap();
     assert_eq!(d.a, [0.0, 0.0, 0.0]);
-    assert_eq!(d.longitudinal().a_x, 0.0);
-    assert_eq!(d.longitudinal().theta, None);
+    assert_eq!(d.longitudinal().a, 0.0);
+    assert_eq!(d.longitudinal().tilt, None);
 }
 
 #[test]

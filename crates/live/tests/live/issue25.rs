@@ -13,7 +13,7 @@
 //!   `OutSimPack2`, `OSO`): `AngVel` (0, 0, −0.5), `Pitch` 0.05, `Roll` 0.02, `Accel` (1, 2, 0),
 //!   `Time` 1000, 1010, 1020 ms.
 
-use mca_cueing::scenario::G;
+use mca_cueing::channel::G;
 use mca_live::formats::F1Decoder;
 use mca_live::rt::Received;
 use mca_live::{Decoder, LiveError};
@@ -184,7 +184,7 @@ fn xplane_version_is_identified_from_the_packets() {
 
 #[test]
 fn xplane_encoders_round_trip_the_built_in_lap_without_a_false_alarm() {
-    let lap = mca_cueing::MotionScenario::builtin_lap(0.01).unwrap();
+    let lap = mca_cueing::Recording::builtin_lap(0.01).unwrap();
     for name in ["xplane", "xplane11"] {
         let mut e = mca_live::encoder_for(name, false).unwrap();
         let mut d = mca_live::decoder_for(name).unwrap();

@@ -11,7 +11,7 @@
 //! `docs/live-formats.md` states; and that our encoders write the fields where that
 //! implementation puts them.
 
-use mca_cueing::scenario::G;
+use mca_cueing::channel::G;
 use mca_live::formats::{BeamNgDecoder, DirtDecoder, ForzaDecoder, decoder, encoder};
 use mca_live::{Decoder, LiveError, Telemetry};
 

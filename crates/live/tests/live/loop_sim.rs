@@ -2,9 +2,10 @@
 //! arrival times, the real [`mca_live::rt::run`]. No socket, no wall time.
 
 use crate::common;
+use mca_cueing::{Channel, Recording};
 
 use common::*;
-use mca_cueing::{Limits, Scenario};
+use mca_cueing::Limits;
 use mca_live::rt::{LoopMode, RunOptions, Sampling, SimClock, run};
 use mca_live::safety::Mode;
 use mca_live::sink::{MemorySink, PlatformOutput};
@@ -122,7 +123,10 @@ fn telemetry_rate_is_independent_of_the_loop_rate() {
         (50.0, Sampling::Interpolate),
         (333.0, Sampling::Hold),
     ] {
-        let s = Scenario::builtin(1.0 / rate).unwrap();
+        let s = Recording::builtin(1.0 / rate)
+            .unwrap()
+            .channel(Channel::Longitudinal)
+            .unwrap();
         let n = (8.0 * rate) as usize;
         let s = s.truncated(n).unwrap();
         let pk: Vec<_> = packets(&s, false)
@@ -505,7 +509,10 @@ fn the_recording_replays_offline_to_the_same_commands() {
     .unwrap();
     let text = std::fs::read_to_string(&path).unwrap();
     assert!(text.starts_with("# mca live test\n# second line\nt,a_x,w_pitch,theta\n"));
-    let replay = Scenario::from_csv_str(&text, 0.01, "run").unwrap();
+    let replay = Recording::from_csv_str(&text, 0.01, "run")
+        .unwrap()
+        .channel(Channel::Longitudinal)
+        .unwrap();
     // Every cueing step has its row: the 500 samples (the first held from t = 0.002 to the
     // first tick) plus the steps holding the last one until the timeout.
     let cueing: Vec<_> = sink

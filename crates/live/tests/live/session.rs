@@ -2,7 +2,7 @@
 //! commands' options, and the checks and the sender of `mca send` and `mca bench-live`.
 
 use mca_cueing::sixdof::SixDofConfig;
-use mca_cueing::{AlgorithmKind, Channel, CueingConfig, CueingError, MotionScenario, SolverKind};
+use mca_cueing::{AlgorithmKind, Channel, CueingConfig, CueingError, Recording, SolverKind};
 use mca_live::session::{BenchSpec, LoopSettings, SendSpec};
 use mca_live::setup::{ControllerSpec, Overrides};
 use mca_live::{ChannelSet, LiveError, OutputKind};
@@ -166,10 +166,7 @@ fn the_sender_sends_every_sample_of_every_repeat() {
     let rx = UdpSocket::bind("127.0.0.1:0").unwrap();
     rx.set_read_timeout(Some(Duration::from_secs(5))).unwrap();
     let s = send_spec(rx.local_addr().unwrap());
-    let lap = MotionScenario::builtin_lap(1e-3)
-        .unwrap()
-        .truncated(15)
-        .unwrap();
+    let lap = Recording::builtin_lap(1e-3).unwrap().truncated(15).unwrap();
     let mut said = Vec::new();
     let mut enc = s.encoder().unwrap();
     let r = s

@@ -5,7 +5,7 @@
 //! count on all six legs from the whole pose; the 6-DoF axes survive the telemetry formats.
 
 use mca_cueing::sixdof::{self, SixDofConfig, ValidatedSixDof};
-use mca_cueing::{Channel, MotionCommand, MotionSample, MotionScenario, PlatformCommand};
+use mca_cueing::{Channel, MotionCommand, MotionSample, PlatformCommand, Recording};
 use mca_hexapod::{ActuatorLimits, Geometry};
 use mca_live::generic::GenericEncoder;
 use mca_live::record::{COLUMNS, Recorder};
@@ -26,9 +26,9 @@ fn cfg6() -> ValidatedSixDof {
 }
 
 /// A drive that moves every axis from its first sample, with the attitude; `n` samples.
-fn lively6(dt: f64, n: usize) -> MotionScenario {
+fn lively6(dt: f64, n: usize) -> Recording {
     let col = |f: &dyn Fn(f64) -> f64| (0..n).map(|k| f(k as f64 * dt)).collect::<Vec<_>>();
-    MotionScenario::from_columns(
+    Recording::from_columns(
         "lively6",
         dt,
         0.0,
@@ -52,10 +52,10 @@ fn lively6(dt: f64, n: usize) -> MotionScenario {
 }
 
 /// The same with only the lateral axes moving (sway and roll, strongly).
-fn lateral_only(dt: f64, n: usize) -> MotionScenario {
+fn lateral_only(dt: f64, n: usize) -> Recording {
     let col = |f: &dyn Fn(f64) -> f64| (0..n).map(|k| f(k as f64 * dt)).collect::<Vec<_>>();
     let z = || vec![0.0; n];
-    MotionScenario::from_columns(
+    Recording::from_columns(
         "lateral",
         dt,
         0.0,
@@ -84,7 +84,7 @@ fn core6(cfg: &ValidatedSixDof, geometry: Geometry, timeout: f64) -> Core {
 }
 
 /// The generic packets (acceleration form) of `s`, one every `dt` from `t0`.
-fn packets(s: &MotionScenario, t0: f64) -> Vec<(f64, Vec<u8>)> {
+fn packets(s: &Recording, t0: f64) -> Vec<(f64, Vec<u8>)> {
     let mut enc = GenericEncoder::new(false);
     s.samples()
         .enumerate()
@@ -191,7 +191,7 @@ fn lockstep_six_dof_equals_simulate6_and_its_recording_replays() {
     // The recording: the nine columns, one row per step, and the same commands offline.
     let text = std::fs::read_to_string(&path).unwrap();
     assert!(text.starts_with(&format!("# six-dof test\n{}\n", COLUMNS.join(","))));
-    let replay = MotionScenario::from_csv_str(&text, cfg.dt(), "rec6").unwrap();
+    let replay = Recording::from_csv_str(&text, cfg.dt(), "rec6").unwrap();
     assert_eq!(replay.len(), 500);
     // The reader resamples onto t_k = k·dt by linear interpolation between rows: a row that
     // falls on the grid comes back exactly or as `v_{k-1} + 1·(v_k − v_{k-1})`, within an ulp

@@ -6,7 +6,7 @@
 use crate::common;
 
 use common::*;
-use mca_cueing::Scenario;
+use mca_cueing::ChannelDrive;
 use mca_live::replay::{SendOptions, SendReport, send_scenario};
 use mca_live::rt::{LoopMode, Report, RunOptions, SpinClock, run};
 use mca_live::safety::Mode;
@@ -83,7 +83,7 @@ fn once(mode: LoopMode) -> RunOptions {
 /// Send `scenario` in the generic format (specific force or acceleration form) to `addr` at
 /// `speed` times real time, from a fresh socket.
 fn send_generic(
-    scenario: &Scenario,
+    scenario: &ChannelDrive,
     specific_force: bool,
     speed: f64,
     addr: SocketAddr,
@@ -95,8 +95,19 @@ fn send_generic(
         speed,
         ..SendOptions::default()
     };
+    // The longitudinal drive as a recording: the other axes at rest.
+    let z = || vec![0.0; scenario.len()];
+    let recording = mca_cueing::Recording::from_columns(
+        scenario.name(),
+        scenario.dt(),
+        scenario.t()[0],
+        [scenario.a().to_vec(), z(), z()],
+        [z(), scenario.w().to_vec(), z()],
+        [None, scenario.tilt().map(<[f64]>::to_vec), None],
+    )
+    .unwrap();
     send_scenario(
-        &mca_cueing::MotionScenario::from_longitudinal(scenario),
+        &recording,
         &mut enc,
         &sock,
         addr,

@@ -3,7 +3,7 @@
 //! way from the 6-DoF runs, and bad settings are typed errors.
 
 use mca_cueing::sixdof::{self, LEGS_AXES, LimitsMode, SixDofConfig};
-use mca_cueing::{Channel, MotionScenario, WashoutConfig};
+use mca_cueing::{Channel, Recording, WashoutConfig};
 use mca_hexapod::{Geometry, InscribedBoxSettings};
 use mca_metaheuristics::{Evaluation, Problem};
 use mca_tuning::TuningError;
@@ -11,9 +11,9 @@ use mca_tuning::box_shape::{BoxShapeProblem, X_MIN};
 
 /// Two 8 s windows of the built-in lap: its start (longitudinal and lateral motion) and the
 /// stretch with its first heave (from 50 s).
-fn drives() -> Vec<MotionScenario> {
-    let lap = MotionScenario::builtin_lap(0.01).unwrap();
-    let late = MotionScenario::from_columns(
+fn drives() -> Vec<Recording> {
+    let lap = Recording::builtin_lap(0.01).unwrap();
+    let late = Recording::from_columns(
         "lap-51s",
         0.01,
         0.0,
@@ -127,7 +127,7 @@ fn bad_settings_are_typed_errors() {
         })
     ));
     // A drive that excites nothing cannot normalise the objective.
-    let still = MotionScenario::from_columns(
+    let still = Recording::from_columns(
         "still",
         0.01,
         0.0,

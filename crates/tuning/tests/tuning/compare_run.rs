@@ -1,8 +1,9 @@
 //! The run of `mca compare` (`mca_tuning::compare_run`): the platform of its flags, the inputs
 //! of the 6-DoF comparison, every contender on every drive, the printed summary.
 
+use mca_cueing::Recording;
 use mca_cueing::platform_choice::Platform;
-use mca_cueing::{Channel, CueingConfig, Scenario, WashoutConfig};
+use mca_cueing::{Channel, CueingConfig, WashoutConfig};
 use mca_tuning::TuningError;
 use mca_tuning::compare_run::{platform, run_all, six_inputs, summary};
 use mca_tuning::comparison::{RowWins, Standings};
@@ -95,7 +96,12 @@ fn every_contender_runs_on_every_drive() {
         let dt = r.dt();
         let drives = [120, 80]
             .map(|n| Drive {
-                scenario: Scenario::builtin(dt).unwrap().truncated(n).unwrap(),
+                scenario: Recording::builtin(dt)
+                    .unwrap()
+                    .channel(Channel::Longitudinal)
+                    .unwrap()
+                    .truncated(n)
+                    .unwrap(),
                 path: None,
                 split: Split::Builtin,
             })
@@ -154,7 +160,12 @@ fn a_failed_run_names_the_contender_and_the_drive() {
     };
     let dt = bad.dt();
     let drive = Drive {
-        scenario: Scenario::builtin(dt).unwrap().truncated(50).unwrap(),
+        scenario: Recording::builtin(dt)
+            .unwrap()
+            .channel(Channel::Longitudinal)
+            .unwrap()
+            .truncated(50)
+            .unwrap(),
         path: None,
         split: Split::Builtin,
     };

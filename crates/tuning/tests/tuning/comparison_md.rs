@@ -1,7 +1,8 @@
 //! `compare.md` rendered from the typed report: every number in its tables reads back as the
 //! report's, and the wins are the lowest RMSEs, counted here again.
 
-use mca_cueing::{CueingConfig, Scenario, WashoutConfig};
+use mca_cueing::{Channel, Recording};
+use mca_cueing::{CueingConfig, WashoutConfig};
 use mca_tuning::comparison::{Cell, CompareReport, DriveResults, Entrant, RowReport, Standings};
 use mca_tuning::fidelity::Candidate;
 
@@ -19,7 +20,10 @@ fn table_rows(md: &str) -> Vec<Vec<&str>> {
 fn the_markdown_reads_back_as_the_report() {
     let mpc = Candidate::Mpc(CueingConfig::default());
     let wo = Candidate::Washout(WashoutConfig::default());
-    let full = Scenario::builtin(CueingConfig::default().dt).unwrap();
+    let full = Recording::builtin(CueingConfig::default().dt)
+        .unwrap()
+        .channel(Channel::Longitudinal)
+        .unwrap();
     // Two drives: the start of the built-in drive (training) and a longer start (validation).
     let drives = [full.truncated(300).unwrap(), full.truncated(500).unwrap()];
     let splits = ["training", "validation"];
@@ -64,7 +68,7 @@ fn the_markdown_reads_back_as_the_report() {
                 split,
                 samples: d.len(),
                 duration_s: d.duration(),
-                theta_recorded: d.theta().is_some(),
+                theta_recorded: d.tilt().is_some(),
                 results: c,
             })
             .collect(),

@@ -1,8 +1,8 @@
 //! Loading a set's drives (`mca_tuning::drive_load`): within the reader's limits, on one
 //! channel or longitudinal, each name once, every error naming the drive.
 
-use mca_cueing::scenario::ReadOptions;
-use mca_cueing::{Channel, MotionScenario, Scenario};
+use mca_cueing::recording::{ColumnSet, ReadOptions};
+use mca_cueing::{Channel, Recording};
 use mca_tuning::TuningError;
 use mca_tuning::drive_load::{ReadLimits, load_channel, load_motion};
 use mca_tuning::drive_set::{DriveSpec, Split, expand};
@@ -36,15 +36,17 @@ fn chain(e: &dyn std::error::Error) -> String {
     s
 }
 
-/// The longitudinal reader a command would pass: the built-in drive or a CSV file at `dt`.
+/// The reader a longitudinal command would pass: the built-in drive or a CSV file (the
+/// longitudinal columns only) at `dt`.
 fn reader(
     dt: f64,
-) -> impl FnMut(&str) -> Result<Scenario, Box<dyn std::error::Error + Send + Sync>> {
+) -> impl FnMut(&str) -> Result<Recording, Box<dyn std::error::Error + Send + Sync>> {
     move |spec| {
         Ok(if spec == "builtin" {
-            Scenario::builtin(dt)?
+            Recording::builtin(dt)?
         } else {
-            Scenario::from_csv_path_with(spec, dt, &ReadOptions::default())?
+            let opts = ReadOptions::default().with_columns(ColumnSet::Longitudinal);
+            Recording::from_csv_path_with(spec, dt, &opts)?
         })
     }
 }
@@ -72,8 +74,8 @@ fn a_longitudinal_recording_on_its_channel_is_what_the_longitudinal_reader_gives
     assert_eq!(on.len(), 2);
     for (a, b) in on.iter().zip(&plain) {
         assert_eq!(a.scenario.name(), b.scenario.name());
-        assert_eq!(a.scenario.a_x(), b.scenario.a_x());
-        assert_eq!(a.scenario.w_pitch(), b.scenario.w_pitch());
+        assert_eq!(a.scenario.a(), b.scenario.a());
+        assert_eq!(a.scenario.w(), b.scenario.w());
         assert_eq!((a.path.as_ref(), a.split), (b.path.as_ref(), b.split));
     }
     // `samples` keeps the first N of each.
@@ -94,11 +96,11 @@ fn the_lap_is_its_longitudinal_channel_without_a_channel_and_refused_above_the_c
     let set = specs(&["builtin-lap"]);
     assert_eq!(set[0].split, Split::BuiltinLap);
     let got = load_channel(&set, (LIMITS, dt, None), None, &mut reader(dt), &mut |_| {}).unwrap();
-    let lap = MotionScenario::builtin_lap(dt)
+    let lap = Recording::builtin_lap(dt)
         .unwrap()
         .channel(Channel::Longitudinal)
         .unwrap();
-    assert_eq!(got[0].scenario.a_x(), lap.a_x());
+    assert_eq!(got[0].scenario.a(), lap.a());
     let small = ReadLimits {
         max_samples: 100,
         ..LIMITS

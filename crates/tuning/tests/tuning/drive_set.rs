@@ -1,7 +1,7 @@
 //! Drive sets: a directory expands to its CSV files in name order, each file once, the split
 //! read from the directory; what names nothing is refused with the spec named.
 
-use mca_cueing::Scenario;
+use mca_cueing::{Channel, Recording};
 use mca_tuning::TuningError;
 use mca_tuning::drive_set::{Drive, Split, expand, is_builtin, push_unique, validation_indices};
 use std::path::{Path, PathBuf};
@@ -75,7 +75,8 @@ fn directories_expand_to_their_csv_files() {
 
 fn drive(csv_name: &str, path: Option<&str>, split: Split) -> Drive {
     let scenario =
-        Scenario::from_csv_str("t,a_x,w_pitch\n0,0,0\n0.01,1,0\n0.02,0,0\n", 0.01, csv_name)
+        Recording::from_csv_str("t,a_x,w_pitch\n0,0,0\n0.01,1,0\n0.02,0,0\n", 0.01, csv_name)
+            .and_then(|r| r.channel(Channel::Longitudinal))
             .unwrap();
     Drive {
         scenario,
@@ -142,7 +143,7 @@ fn validation_drives_and_report_entries_follow_the_drives() {
 
 #[test]
 fn motion_drives_read_files_and_the_built_in_drives_as_6_dof_drives() {
-    use mca_cueing::{Channel, MotionScenario};
+    use mca_cueing::{Channel, Recording};
     let dir = std::env::temp_dir().join(format!("mca-motion-drives-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let csv = "t,a_x,w_pitch\n0,0.5,0.01\n0.01,0.6,0.02\n0.02,0.7,0.0\n0.03,0.1,0.0\n";
@@ -154,16 +155,13 @@ fn motion_drives_read_files_and_the_built_in_drives_as_6_dof_drives() {
     let got = mca_tuning::drive_set::motion_drives(&specs, 0.01).unwrap();
     std::fs::remove_dir_all(&dir).unwrap();
     assert_eq!(got.len(), 2);
-    // The 4-column file is its longitudinal channel, as the 6-DoF reader reads it.
-    let want = MotionScenario::from_csv_str(csv, 0.01, "a").unwrap();
+    // The 4-column file is its longitudinal channel, as the reader reads it.
+    let want = Recording::from_csv_str(csv, 0.01, "a").unwrap();
     assert_eq!(got[0].a(0), want.a(0));
     assert_eq!(got[0].w(1), want.w(1));
     let long = got[0].channel(Channel::Longitudinal).unwrap();
     assert_eq!(long.len(), 4);
-    assert_eq!(
-        got[1].len(),
-        MotionScenario::builtin_lap(0.01).unwrap().len()
-    );
+    assert_eq!(got[1].len(), Recording::builtin_lap(0.01).unwrap().len());
     // A path that does not exist is the drive set's typed error.
     let e = mca_tuning::drive_set::motion_drives(&["/no/such/dir".into()], 0.01).unwrap_err();
     assert!(matches!(e, mca_tuning::TuningError::DriveSet { .. }), "{e}");

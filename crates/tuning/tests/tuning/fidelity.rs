@@ -7,12 +7,16 @@
 //! and the BOA, with a small budget, must end within one grid step of it and no worse than the
 //! grid's best value (up to the grid's resolution).
 
-use mca_cueing::{CueingConfig, Scenario};
+use mca_cueing::CueingConfig;
+use mca_cueing::{Channel, Recording};
 use mca_metaheuristics::{Boa, Ga, Problem, Runner};
 use mca_tuning::fidelity::{Candidate, FidelityProblem, FidelitySettings, Param};
 
 fn problem() -> FidelityProblem {
-    let builtin = Scenario::builtin(0.01).unwrap();
+    let builtin = Recording::builtin(0.01)
+        .unwrap()
+        .channel(Channel::Longitudinal)
+        .unwrap();
     // Two windows: the launch and the braking half of the drive (both start at rest is not
     // needed: the closed loop starts the platform at rest).
     let a = builtin.truncated(900).unwrap();
@@ -113,7 +117,10 @@ fn tuned_configuration_round_trips_through_toml() {
 fn perceptual_measure_normalises_by_the_washouts_perceptual_errors() {
     use mca_cueing::WashoutConfig;
     use mca_tuning::fidelity::ErrorMeasure;
-    let builtin = Scenario::builtin(0.01).unwrap();
+    let builtin = Recording::builtin(0.01)
+        .unwrap()
+        .channel(Channel::Longitudinal)
+        .unwrap();
     let drives = vec![
         builtin.truncated(900).unwrap(),
         builtin.truncated(1800).unwrap(),
@@ -157,12 +164,18 @@ fn perceptual_measure_normalises_by_the_washouts_perceptual_errors() {
 /// by drive with the drive's length: a clean drive counts 0, a spike is counted.
 #[test]
 fn implausible_samples_are_counted_per_drive() {
-    let clean = Scenario::builtin(0.01).unwrap().truncated(100).unwrap();
-    let spiky = Scenario::from_csv_str(
+    let clean = Recording::builtin(0.01)
+        .unwrap()
+        .channel(Channel::Longitudinal)
+        .unwrap()
+        .truncated(100)
+        .unwrap();
+    let spiky = Recording::from_csv_str(
         "t,a_x,w_pitch\n0,0,0\n0.01,500,0\n0.02,0,0\n0.03,0,0\n",
         0.01,
         "spiky",
     )
+    .and_then(|r| r.channel(Channel::Longitudinal))
     .unwrap();
     let base = Candidate::Mpc(CueingConfig::default());
     let counts = base.implausible_samples(&[clean.clone(), spiky.clone()]);

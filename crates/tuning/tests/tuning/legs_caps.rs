@@ -3,15 +3,15 @@
 //! typed errors.
 
 use mca_cueing::sixdof::{self, LEGS_AXES, LimitsMode, SixDofConfig};
-use mca_cueing::{Channel, MotionScenario};
+use mca_cueing::{Channel, Recording};
 use mca_metaheuristics::{Evaluation, Problem};
 use mca_tuning::TuningError;
 use mca_tuning::fidelity::Param;
 use mca_tuning::legs_caps::LegsCapsProblem;
 
 /// The first 8 s of the built-in lap (longitudinal and lateral motion).
-fn drives() -> Vec<MotionScenario> {
-    let lap = MotionScenario::builtin_lap(0.01).unwrap();
+fn drives() -> Vec<Recording> {
+    let lap = Recording::builtin_lap(0.01).unwrap();
     vec![lap.truncated(800).unwrap()]
 }
 

@@ -18,8 +18,8 @@
 use mca_cueing::config::{ValidatedWashout, WashoutConfig};
 use mca_cueing::sixdof::SixDofConfig;
 use mca_cueing::{
-    Channel, CueingAlgorithm, CueingConfig, CueingError, MotionScenario, PlatformCommand,
-    ReferenceMode, ValidatedConfig, VehicleSample,
+    Channel, ChannelSample, CueingAlgorithm, CueingConfig, CueingError, PlatformCommand, Recording,
+    ReferenceMode, ValidatedConfig,
 };
 use mca_tuning::TuningError;
 use mca_tuning::omct::{
@@ -185,10 +185,10 @@ struct PureGain {
 }
 
 impl CueingAlgorithm for PureGain {
-    fn step(&mut self, s: &VehicleSample) -> Result<PlatformCommand, CueingError> {
+    fn step(&mut self, s: &ChannelSample) -> Result<PlatformCommand, CueingError> {
         Ok(PlatformCommand {
             a_x: self.k_t * s.specific_force(),
-            w_pitch: self.k_r * s.w_pitch,
+            w_pitch: self.k_r * s.w,
         })
     }
     fn reset(&mut self) {}
@@ -658,7 +658,7 @@ fn six_dof_tests_equal_the_platform_pose_in_the_body_frame() {
             let col = |f: &dyn Fn(&mca_cueing::MotionSample) -> f64| -> Vec<f64> {
                 samples.iter().map(f).collect()
             };
-            let scenario = MotionScenario::from_columns(
+            let scenario = Recording::from_columns(
                 format!("{}-{omega}", axis.as_str()),
                 dt,
                 0.0,

@@ -3,7 +3,8 @@
 //! (`horizon_tuning::single_scenario`, `parse_max_bound`, `StudySettings::from_budget`) and its
 //! state files.
 
-use mca_cueing::{CueingConfig, Scenario};
+use mca_cueing::CueingConfig;
+use mca_cueing::{Channel, Recording};
 use mca_metaheuristics::EvalCache;
 use mca_tuning::TuningError;
 use mca_tuning::error::ResumeProblem;
@@ -292,7 +293,12 @@ fn the_horizon_tuning_takes_one_scenario_and_an_optional_bound() {
 
 fn small_problem(settings: TuningSettings) -> Result<HorizonProblem, TuningError> {
     let cfg = CueingConfig::paper().validate().unwrap();
-    let drive = Scenario::builtin(cfg.dt()).unwrap().truncated(300).unwrap();
+    let drive = Recording::builtin(cfg.dt())
+        .unwrap()
+        .channel(Channel::Longitudinal)
+        .unwrap()
+        .truncated(300)
+        .unwrap();
     horizon_tuning::problem(&cfg, drive, settings)
 }
 

@@ -3,7 +3,8 @@
 //! the runs of the same experiment run uninterrupted — for the generic ledger loop, the
 //! horizon tuning and the fidelity tuning.
 
-use mca_cueing::{CueingConfig, Scenario};
+use mca_cueing::CueingConfig;
+use mca_cueing::{Channel, Recording};
 use mca_metaheuristics::EvalCache;
 use mca_tuning::TuningError;
 use mca_tuning::error::ResumeProblem;
@@ -153,7 +154,12 @@ fn same_horizon_run(a: &RunRecord, b: &RunRecord) {
 #[test]
 fn a_resumed_horizon_tuning_finds_what_the_uninterrupted_one_finds() {
     let cfg = CueingConfig::paper().validate().unwrap();
-    let drive = Scenario::builtin(cfg.dt()).unwrap().truncated(300).unwrap();
+    let drive = Recording::builtin(cfg.dt())
+        .unwrap()
+        .channel(Channel::Longitudinal)
+        .unwrap()
+        .truncated(300)
+        .unwrap();
     let settings = TuningSettings {
         np_range: (5, 60),
         nc_range: (2, 6),
@@ -226,7 +232,12 @@ fn a_resumed_horizon_tuning_finds_what_the_uninterrupted_one_finds() {
 }
 
 fn fidelity_problem() -> FidelityProblem {
-    let drive = Scenario::builtin(0.01).unwrap().truncated(400).unwrap();
+    let drive = Recording::builtin(0.01)
+        .unwrap()
+        .channel(Channel::Longitudinal)
+        .unwrap()
+        .truncated(400)
+        .unwrap();
     let base = Candidate::Mpc(CueingConfig {
         np: 60,
         nc: 3,

@@ -52,8 +52,8 @@ fn reading_is_refused_above_the_memory_limit() {
     );
 }
 
-/// A 6-DoF reading holds the ten columns of the 6-DoF reader, except the built-in
-/// longitudinal drive, read by the longitudinal reader.
+/// A 6-DoF reading holds the ten columns of a recording, except the built-in longitudinal
+/// drive, counted at its four columns.
 #[test]
 fn six_dof_reading_counts_ten_columns_but_for_the_builtin_drive() {
     let n = most(MOTION_SAMPLE_BYTES) + 1;

@@ -2,7 +2,7 @@
 //! the winners are the lower RMSE and the higher CC, computed here again.
 
 use mca_cueing::sixdof::{self, SixDofConfig};
-use mca_cueing::{Channel, Metrics, MotionScenario, WashoutConfig};
+use mca_cueing::{Channel, Metrics, Recording, WashoutConfig};
 use mca_tuning::sixdof_comparison::SixDofComparison;
 use serde_json::Value;
 
@@ -31,7 +31,7 @@ fn the_report_reads_back_as_the_two_runs() {
         .with_horizons(60, 3)
         .validate()
         .unwrap();
-    let drive = MotionScenario::builtin_lap(cfg.dt())
+    let drive = Recording::builtin_lap(cfg.dt())
         .unwrap()
         .truncated(300)
         .unwrap();
@@ -114,7 +114,7 @@ fn the_summary_has_both_runs_values_and_the_winners_per_channel() {
         .with_horizons(60, 3)
         .validate()
         .unwrap();
-    let drive = MotionScenario::builtin_lap(cfg.dt())
+    let drive = Recording::builtin_lap(cfg.dt())
         .unwrap()
         .truncated(300)
         .unwrap();

@@ -1,7 +1,8 @@
 //! The study's set-up: its budgets, and the controllers of Table IV run on the study's drive
 //! (trial and error, the best of each algorithm, the washout).
 
-use mca_cueing::{CueingConfig, Scenario, WashoutConfig, simulate, simulate_washout};
+use mca_cueing::{Channel, Recording};
+use mca_cueing::{CueingConfig, WashoutConfig, simulate, simulate_washout};
 use mca_tuning::study::{Algo, FINAL_FILES, RunRecord, StudySettings, TunedRun, tuned_controllers};
 use mca_tuning::tuning::{HorizonProblem, TRIAL_AND_ERROR, TuningSettings};
 
@@ -48,7 +49,12 @@ fn record(algo: Algo, run: usize, (np, nc): (usize, usize), fitness: f64) -> Run
 #[test]
 fn table4_runs_trial_and_error_each_algorithms_best_and_the_washout() {
     let cfg = CueingConfig::paper().validate().unwrap();
-    let drive = Scenario::builtin(cfg.dt()).unwrap().truncated(200).unwrap();
+    let drive = Recording::builtin(cfg.dt())
+        .unwrap()
+        .channel(Channel::Longitudinal)
+        .unwrap()
+        .truncated(200)
+        .unwrap();
     let settings = TuningSettings {
         np_range: (5, 60),
         nc_range: (2, 6),

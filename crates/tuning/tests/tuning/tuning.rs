@@ -1,7 +1,8 @@
 //! Horizon tuning (paper eq. 16–18) and the study pipeline, on a shortened built-in drive so that
 //! every test runs in well under a second of simulation.
 
-use mca_cueing::{CueingConfig, Scenario, ValidatedConfig, simulate};
+use mca_cueing::{Channel, Recording};
+use mca_cueing::{ChannelDrive, CueingConfig, ValidatedConfig, simulate};
 use mca_metaheuristics::{Boa, Error, EvalCache, Evaluation, Ga, GaOperators, Problem, Runner};
 use mca_tuning::study::{Algo, StudySettings, best_run, run_algorithm};
 use mca_tuning::tuning::{
@@ -17,8 +18,13 @@ fn cfg() -> ValidatedConfig {
     CueingConfig::paper().validate().unwrap()
 }
 
-fn scenario() -> Scenario {
-    Scenario::builtin(0.01).unwrap().truncated(SAMPLES).unwrap()
+fn scenario() -> ChannelDrive {
+    Recording::builtin(0.01)
+        .unwrap()
+        .channel(Channel::Longitudinal)
+        .unwrap()
+        .truncated(SAMPLES)
+        .unwrap()
 }
 
 fn small_settings() -> TuningSettings {
@@ -100,7 +106,10 @@ fn rejections_carry_reasons_and_abort_early() {
     // threshold, which the full run confirms.
     let peak = match HorizonProblem::new(
         &cfg(),
-        Scenario::builtin(0.01).unwrap(),
+        Recording::builtin(0.01)
+            .unwrap()
+            .channel(Channel::Longitudinal)
+            .unwrap(),
         TuningSettings {
             threshold_rule: ThresholdRule::Peak,
             ..small_settings()
@@ -220,7 +229,9 @@ fn bad_input_is_a_typed_error() {
         let t = k as f64 * 0.01;
         csv.push_str(&format!("{t},0,{}\n", 2.0 * (10.0 * t).sin()));
     }
-    let violent = Scenario::from_csv_str(&csv, 0.01, "violent").unwrap();
+    let violent = Recording::from_csv_str(&csv, 0.01, "violent")
+        .and_then(|r| r.channel(Channel::Longitudinal))
+        .unwrap();
     match HorizonProblem::new(&c, violent, TuningSettings::default()) {
         Err(TuningError::UnusableScenario { scenario, reason }) => {
             assert_eq!(scenario, "violent");

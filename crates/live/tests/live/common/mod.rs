@@ -1,7 +1,8 @@
 //! Helpers shared by the live-loop tests.
 #![allow(dead_code)]
 
-use mca_cueing::{ClosedLoop, CueingConfig, MpcCueing, Scenario, Trajectory, ValidatedConfig};
+use mca_cueing::{Channel, Recording};
+use mca_cueing::{ChannelDrive, ClosedLoop, CueingConfig, MpcCueing, Trajectory, ValidatedConfig};
 use mca_live::generic::GenericEncoder;
 use mca_live::replay::telemetry_of;
 use mca_live::rt::{Core, CoreSettings};
@@ -50,24 +51,29 @@ pub fn core_for(cfg: &ValidatedConfig, input: &str, ramp: f64, timeout: f64) -> 
 }
 
 /// The built-in drive's first `n` samples.
-pub fn drive(cfg: &ValidatedConfig, n: usize) -> Scenario {
-    Scenario::builtin(cfg.dt()).unwrap().truncated(n).unwrap()
+pub fn drive(cfg: &ValidatedConfig, n: usize) -> ChannelDrive {
+    Recording::builtin(cfg.dt())
+        .unwrap()
+        .channel(Channel::Longitudinal)
+        .unwrap()
+        .truncated(n)
+        .unwrap()
 }
 
 /// A drive that moves from its first sample on (the built-in one stands still for 2 s):
 /// launches and brakes with pitch, `n` samples.
-pub fn lively(cfg: &ValidatedConfig, n: usize) -> Scenario {
+pub fn lively(cfg: &ValidatedConfig, n: usize) -> ChannelDrive {
     let dt = cfg.dt();
     let a: Vec<f64> = (0..n)
         .map(|k| 3.0 * (k as f64 * dt * 0.9).sin() + 1.0)
         .collect();
     let w: Vec<f64> = (0..n).map(|k| 0.05 * (k as f64 * dt * 2.1).cos()).collect();
     let th: Vec<f64> = (0..n).map(|k| 0.01 * (k as f64 * dt * 2.1).sin()).collect();
-    Scenario::from_samples("lively", dt, 0.0, a, w, Some(th)).unwrap()
+    ChannelDrive::from_samples("lively", dt, 0.0, a, w, Some(th)).unwrap()
 }
 
 /// The generic packets of a scenario (acceleration form, or specific force).
-pub fn packets(s: &Scenario, specific_force: bool) -> Vec<Vec<u8>> {
+pub fn packets(s: &ChannelDrive, specific_force: bool) -> Vec<Vec<u8>> {
     let mut enc = GenericEncoder::new(specific_force);
     s.samples()
         .map(|x| {
@@ -79,7 +85,7 @@ pub fn packets(s: &Scenario, specific_force: bool) -> Vec<Vec<u8>> {
 }
 
 /// The offline closed loop of the MPC of `cfg` over `s`.
-pub fn offline(cfg: &ValidatedConfig, s: &Scenario) -> Trajectory {
+pub fn offline(cfg: &ValidatedConfig, s: &ChannelDrive) -> Trajectory {
     let mut mpc = MpcCueing::new(cfg).unwrap();
     ClosedLoop::from_config(cfg)
         .unwrap()

@@ -1,4 +1,5 @@
-//! Six-degree-of-freedom vehicle motion: samples, recordings and platform commands.
+//! Vehicle recordings: six-degree-of-freedom samples, the recording of a drive ([`Recording`]),
+//! its CSV reader, the built-in longitudinal drive ([`mod@builtin`]) and platform commands.
 //!
 //! Body axes (docs/model.md §8): `x` forward, `y` right, `z` down; roll `φ` positive right side down,
 //! pitch `θ` positive nose up, yaw `ψ` positive nose right. Arrays are indexed
@@ -11,26 +12,117 @@
 //! * `w` — the body angular rates `ω_φ, ω_θ, ω_ψ` (rad/s);
 //! * `att` — the attitude `φ, θ, ψ` (rad), when recorded (`att_known`): roll and pitch add the
 //!   tilt of gravity to the specific force, `f_x = a_x + gθ`, `f_y = a_y − gφ` (small angles);
-//!   without them `a_x`, `a_y` are taken as the specific forces themselves (as the longitudinal
-//!   reader does without `theta`).
+//!   without them `a_x`, `a_y` are taken as the specific forces themselves.
 //!
-//! A [`MotionScenario`] is a uniformly sampled recording of them; [`MotionScenario::channel`]
-//! gives one channel's longitudinal-form [`Scenario`] ([`crate::channel`]), so that a
-//! longitudinal-only recording projected on the longitudinal channel *is* the [`Scenario`] the
-//! longitudinal reader gives.
+//! A [`Recording`] is a uniformly sampled recording of them: every drive is one, read from a CSV
+//! file ([`Recording::from_csv_str`], [`Recording::from_csv_path`]) or built in (the 35 s
+//! longitudinal drive [`Recording::builtin`], a recording with the four columns `t, a_x,
+//! w_pitch, theta`; the 85 s lap [`Recording::builtin_lap`], [`crate::lap`]).
+//! [`Recording::channel`] gives one channel's view of it in the channel frame, the
+//! [`ChannelDrive`] a single-channel controller, the metrics and the tuning work on
+//! ([`Channel::project`] of every sample, [`crate::channel`]).
+//!
+//! # CSV recordings ([`Recording::from_csv_str`], [`Recording::from_csv_path`])
+//!
+//! A header line with the columns [`MOTION_COLUMNS`], in any order, then one numeric row per
+//! sample, `t` in seconds. Body axes as above:
+//!
+//! | column | quantity | unit | positive |
+//! |---|---|---|---|
+//! | `t` | time (required) | s | — |
+//! | `a_x` | longitudinal acceleration | m/s² | forward |
+//! | `a_y` | lateral acceleration | m/s² | to the right (a right turn) |
+//! | `a_z` | vertical acceleration about rest, **without gravity** | m/s² | down |
+//! | `w_roll` | roll rate `ω_φ` | rad/s | right side down |
+//! | `w_pitch` | pitch rate `ω_θ` | rad/s | nose up |
+//! | `w_yaw` | yaw rate `ω_ψ` | rad/s | nose right |
+//! | `phi` | roll angle `φ` | rad | right side down |
+//! | `theta` | pitch angle `θ` | rad | nose up |
+//! | `psi` | yaw angle (heading) `ψ` | rad | nose right |
+//!
+//! `t` is required, plus **any** non-empty subset of the others: a missing acceleration or rate
+//! column is **zero**, a missing attitude column is "not recorded" (the channel then takes the
+//! acceleration as the specific force). Roll and pitch enter the specific force by tilt
+//! coordination, `f_x = a_x + g θ`, `f_y = a_y − g φ` (computed after the plausibility guard, so
+//! a finite angle never overflows them). Other columns are an error, so typos are caught. With
+//! [`ColumnSet::Longitudinal`] ([`ReadOptions::with_columns`]) the reader takes only the
+//! longitudinal channel's columns, `t,a_x,w_pitch` and optionally `theta` (what a longitudinal
+//! command reads a file without lateral, vertical or yaw columns with): a missing `a_x` or
+//! `w_pitch` is an error, and so is any other column.
+//!
+//! Blank lines and lines starting with `#` are skipped; a UTF-8 byte order mark and CRLF line
+//! ends are accepted. Times must increase strictly. The recording is resampled to `dt` by linear
+//! interpolation onto `t₀ + k·dt` for all `k` with `t₀ + k·dt ≤ t_last`.
+//!
+//! The reader's work is bounded ([`ReadOptions`], used by the `*_with` variants; the plain
+//! functions use the defaults):
+//!
+//! * **Bytes.** `*_path` functions read the file through [`crate::input::read_bounded`]: at
+//!   most [`crate::input::MAX_RECORDING_BYTES`] (128 MiB; `mca --max-input-bytes`), devices
+//!   refused, a FIFO read up to the cap ([`CueingError::InputTooLarge`],
+//!   [`CueingError::NotAFile`]).
+//! * **Length.** At most [`ReadOptions::max_samples`] samples after resampling (default
+//!   [`MAX_SAMPLES`] = 1,000,000, ≈ 2.8 h at 100 Hz), computed in floating point and checked
+//!   before anything is allocated ([`CueingError::CsvTooLong`]); allocation itself is fallible,
+//!   so even a raised cap gives an error, never an abort.
+//! * **Gaps.** Two consecutive rows further apart than [`ReadOptions::max_gap`] (default
+//!   [`MAX_GAP`] = 1 s) are an error naming the line and the gap ([`CueingError::CsvGap`]):
+//!   resampling would bridge the hole with a straight line. Accepted gaps larger than
+//!   `max(10·dt, 1.5 × median row step)` ([`GAP_WARN_STEPS`], [`GAP_WARN_MEDIAN`]) and a median
+//!   row step larger than `10·dt` are listed in [`Recording::warnings`].
+//! * **Units.** Whole-number time stamps whose median step is ≥ 1 and ≥ `max_gap` look like
+//!   milliseconds (or µs, ns) and are an error saying so; raising `max_gap` above the step
+//!   accepts them as seconds. Time stamps so large that double precision cannot resolve
+//!   `dt/100` (|t| ≳ 4.5·10¹¹ s at 100 Hz) are an error too.
+//!
+//! A malformed line, a value that is not a finite number (`nan`, `inf`, `1e400`), a
+//! non-increasing time, a missing or unknown column (shown with invisible characters escaped,
+//! `\u{feff}`) or a file that is not UTF-8 is a [`CueingError`] naming the line (1-based,
+//! counting comment and blank lines) and the column. Every finite value is read as it is, in
+//! every column alike: the plausibility guard of the closed loop ([`crate::envelope`]) clips or
+//! holds the implausible ones (`a_x = 1e308` and `theta = 1e308` alike) before any specific
+//! force or filter sees them, and counts them (`implausible_samples`, exit status 5 of `mca`).
+//!
+//! ```
+//! use mca_cueing::recording::{ColumnSet, ReadOptions};
+//! use mca_cueing::{Channel, Recording};
+//! let csv = "t,a_x,w_pitch,theta\n0,0,0,0\n0.05,1,0.1,0.003\n0.1,1,0,0.003\n";
+//! let six = Recording::from_csv_str(csv, 0.01, "drive")?;
+//! assert!(six.a(1).iter().all(|&v| v == 0.0) && six.att(0).is_none());
+//! // The longitudinal columns only: the same recording.
+//! let opts = ReadOptions::default().with_columns(ColumnSet::Longitudinal);
+//! assert_eq!(Recording::from_csv_str_with(csv, 0.01, "drive", &opts)?, six);
+//! let long = six.channel(Channel::Longitudinal)?;
+//! assert_eq!((long.a()[5], long.tilt().unwrap()[5]), (1.0, 0.003));
+//! # Ok::<(), mca_cueing::CueingError>(())
+//! ```
+
+pub mod builtin;
+mod reader;
+
+pub use builtin::{
+    BUILTIN_DURATION, BUILTIN_RELEASE, BUILTIN_SEGMENTS, PITCH_GAIN, PITCH_OMEGA_N, PITCH_ZETA,
+    builtin_len, check_builtin_len, check_builtin_samples, check_builtin_steps,
+};
+pub use reader::{
+    ColumnSet, GAP_WARN_MEDIAN, GAP_WARN_STEPS, MAX_GAP, MAX_GAP_WARNINGS, MAX_SAMPLES,
+    MOTION_COLUMNS, ReadOptions,
+};
 
 use crate::channel::Channel;
+use crate::channel_drive::{ChannelDrive, ChannelSample};
 use crate::error::CueingError;
-use crate::scenario::{
-    MOTION, ReadOptions, Scenario, VehicleSample, read_columns, read_file, zeros,
-};
+use reader::{read_file, read_motion_columns, zeros};
+
+/// Default sample time of the study: 100 Hz.
+pub const DEFAULT_DT: f64 = 0.01;
 
 /// Names of the translation axes, the order of `a` (`"x"`, `"y"`, `"z"`).
 pub const TRANSLATIONS: [&str; 3] = ["x", "y", "z"];
 /// Names of the rotation axes, the order of `w` and `att` (`"roll"`, `"pitch"`, `"yaw"`).
 pub const ROTATIONS: [&str; 3] = ["roll", "pitch", "yaw"];
 
-/// The reader's warning for a recording with the yaw angle `psi` ([`MotionScenario::with_warnings`]):
+/// The reader's warning for a recording with the yaw angle `psi` ([`Recording::with_warnings`]):
 /// no channel uses it — the yaw channel cues the yaw rate `w_yaw` and has no tilt coordination
 /// ([`Channel::project`]), so a heading enters no specific force — and its values are not
 /// checked by the plausibility guard either.
@@ -126,9 +218,9 @@ impl MotionCommand {
     }
 }
 
-/// A uniformly sampled 6-DoF vehicle recording.
+/// A uniformly sampled 6-DoF vehicle recording: the drive of a run (module docs).
 #[derive(Clone, Debug, PartialEq)]
-pub struct MotionScenario {
+pub struct Recording {
     name: String,
     dt: f64,
     t: Vec<f64>,
@@ -138,7 +230,7 @@ pub struct MotionScenario {
     warnings: Vec<String>,
 }
 
-impl MotionScenario {
+impl Recording {
     /// Build a recording from uniformly sampled columns starting at `t0` (validated: equal
     /// lengths ≥ 2, finite values, `dt > 0`); an absent attitude column is "not recorded".
     pub fn from_columns(
@@ -192,22 +284,6 @@ impl MotionScenario {
         })
     }
 
-    /// A longitudinal recording as a 6-DoF one (the other axes zero, `theta` recorded iff the
-    /// scenario has it).
-    pub fn from_longitudinal(s: &Scenario) -> Self {
-        let n = s.len();
-        let z = || vec![0.0; n];
-        Self {
-            name: s.name().to_string(),
-            dt: s.dt(),
-            t: s.t().to_vec(),
-            a: [s.a_x().to_vec(), z(), z()],
-            w: [z(), s.w_pitch().to_vec(), z()],
-            att: [None, s.theta().map(<[f64]>::to_vec), None],
-            warnings: s.warnings().to_vec(),
-        }
-    }
-
     /// The same recording with other warnings (the CSV reader's), plus [`PSI_UNUSED`] if it
     /// has the yaw angle `psi`.
     pub fn with_warnings(mut self, warnings: Vec<String>) -> Self {
@@ -228,7 +304,7 @@ impl MotionScenario {
     pub fn warnings(&self) -> &[String] {
         &self.warnings
     }
-    /// Name (file stem or `"builtin-lap"`).
+    /// Name (the CSV file stem, `"builtin"` or `"builtin-lap"`).
     pub fn name(&self) -> &str {
         &self.name
     }
@@ -313,35 +389,37 @@ impl MotionScenario {
         m
     }
 
-    /// One channel's longitudinal-form recording ([`Channel::project`] of every sample): the
-    /// [`Scenario`] its controller, the tuning and the metrics work on.
-    pub fn channel(&self, channel: Channel) -> Result<Scenario, CueingError> {
+    /// One channel's view of the recording in the channel frame ([`Channel::project`] of every
+    /// sample): the [`ChannelDrive`] its controller, the tuning and the metrics work on, with
+    /// the recording's warnings. Named as the recording on the longitudinal channel,
+    /// `NAME-CHANNEL` on another.
+    pub fn channel(&self, channel: Channel) -> Result<ChannelDrive, CueingError> {
         let n = self.len();
-        let (mut a, mut w, mut th) = (Vec::with_capacity(n), Vec::with_capacity(n), Vec::new());
+        let (mut a, mut w, mut tilt) = (Vec::with_capacity(n), Vec::with_capacity(n), Vec::new());
         for s in self.samples() {
             let v = channel.project(&s);
-            a.push(v.a_x);
-            w.push(v.w_pitch);
+            a.push(v.a);
+            w.push(v.w);
             // The tilt angle is there on every sample or on none (a recorded column).
-            th.extend(v.theta);
+            tilt.extend(v.tilt);
         }
-        let th = (!th.is_empty()).then_some(th);
+        let tilt = (!tilt.is_empty()).then_some(tilt);
         let name = if channel == Channel::Longitudinal {
             self.name.clone()
         } else {
             format!("{}-{}", self.name, channel.name())
         };
-        let s = Scenario::from_samples(name, self.dt, self.t[0], a, w, th)?;
+        let s = ChannelDrive::from_samples(name, self.dt, self.t[0], a, w, tilt)?;
         Ok(s.with_warnings(self.warnings.clone()))
     }
 }
 
 /// The projections between the 6-DoF samples and a channel's samples ([`crate::channel`]).
 impl Channel {
-    /// The channel-frame sample of a 6-DoF vehicle sample (module docs' table): the
-    /// longitudinal-form [`VehicleSample`] the channel's controller consumes. The attitude enters
-    /// as the tilt angle only where the channel has tilt and the recording has the attitude.
-    pub fn project(self, s: &MotionSample) -> VehicleSample {
+    /// The channel-frame sample of a 6-DoF vehicle sample ([`crate::channel`]'s table): the
+    /// [`ChannelSample`] the channel's controller consumes. The attitude enters as the tilt angle
+    /// only where the channel has tilt and the recording has the attitude.
+    pub fn project(self, s: &MotionSample) -> ChannelSample {
         let sign = self.rotation_sign();
         let (a, w, tilt) = match self {
             Channel::Longitudinal => (s.a[0], s.w[1], s.att_known[1].then_some(s.att[1])),
@@ -353,12 +431,7 @@ impl Channel {
             Channel::Vertical => (s.a[2], 0.0, None),
             Channel::Yaw => (0.0, s.w[2], None),
         };
-        VehicleSample {
-            t: s.t,
-            a_x: a,
-            w_pitch: w,
-            theta: tilt,
-        }
+        ChannelSample { t: s.t, a, w, tilt }
     }
 
     /// The 6-DoF vehicle sample whose [`Channel::project`] onto this channel is `s` and onto
@@ -368,47 +441,47 @@ impl Channel {
     ///
     /// ```
     /// use mca_cueing::channel::Channel;
-    /// use mca_cueing::scenario::VehicleSample;
-    /// let s = VehicleSample { t: 0.5, a_x: 1.0, w_pitch: -0.2, theta: Some(0.1) };
+    /// use mca_cueing::channel_drive::ChannelSample;
+    /// let s = ChannelSample { t: 0.5, a: 1.0, w: -0.2, tilt: Some(0.1) };
     /// let m = Channel::Lateral.embed(&s);
     /// assert_eq!(Channel::Lateral.project(&m), s);
-    /// assert_eq!(Channel::Longitudinal.project(&m).a_x, 0.0);
+    /// assert_eq!(Channel::Longitudinal.project(&m).a, 0.0);
     /// ```
-    pub fn embed(self, s: &VehicleSample) -> MotionSample {
+    pub fn embed(self, s: &ChannelSample) -> MotionSample {
         let mut m = MotionSample::rest(s.t);
         let sign = self.rotation_sign();
         match self {
             Channel::Longitudinal => {
-                m.a[0] = s.a_x;
-                m.w[1] = s.w_pitch;
-                if let Some(th) = s.theta {
+                m.a[0] = s.a;
+                m.w[1] = s.w;
+                if let Some(th) = s.tilt {
                     (m.att[1], m.att_known[1]) = (th, true);
                 }
             }
             Channel::Lateral => {
-                m.a[1] = s.a_x;
-                m.w[0] = sign * s.w_pitch;
-                if let Some(th) = s.theta {
+                m.a[1] = s.a;
+                m.w[0] = sign * s.w;
+                if let Some(th) = s.tilt {
                     (m.att[0], m.att_known[0]) = (sign * th, true);
                 }
             }
-            Channel::Vertical => m.a[2] = s.a_x,
-            Channel::Yaw => m.w[2] = s.w_pitch,
+            Channel::Vertical => m.a[2] = s.a,
+            Channel::Yaw => m.w[2] = s.w,
         }
         m
     }
 }
 
-impl MotionScenario {
-    /// Read a 6-DoF CSV recording from text and resample it to `dt`, with the default
-    /// [`ReadOptions`]: a header with `t` and any of [`MOTION_COLUMNS`](crate::scenario::MOTION_COLUMNS) in any order (missing
-    /// accelerations and rates are zero, missing attitude angles are not recorded); see the
-    /// module docs.
+impl Recording {
+    /// Read a CSV recording from text and resample it to `dt`, with the default
+    /// [`ReadOptions`] (at most [`MAX_SAMPLES`] samples, gaps of at most [`MAX_GAP`] s): a
+    /// header with `t` and any of [`MOTION_COLUMNS`] in any order (missing accelerations and
+    /// rates are zero, missing attitude angles are not recorded); see the module docs.
     ///
     /// ```
-    /// use mca_cueing::MotionScenario;
+    /// use mca_cueing::Recording;
     /// let csv = "t,a_y,phi\n0,0,0\n0.02,2,-0.01\n";
-    /// let s = MotionScenario::from_csv_str(csv, 0.01, "demo").unwrap();
+    /// let s = Recording::from_csv_str(csv, 0.01, "demo").unwrap();
     /// assert_eq!(s.len(), 3);
     /// assert!((s.a(1)[1] - 1.0).abs() < 1e-12);
     /// assert_eq!(s.a(0), &[0.0; 3]);
@@ -418,15 +491,36 @@ impl MotionScenario {
         Self::from_csv_str_with(text, dt, name, &ReadOptions::default())
     }
 
-    /// Read a 6-DoF CSV recording from text and resample it to `dt`, with explicit limits
-    /// ([`ReadOptions`]); the hardening of [`Scenario::from_csv_str_with`].
+    /// Read a CSV recording from text and resample it to `dt`, with explicit limits and column
+    /// set ([`ReadOptions`]: the largest number of samples after resampling, the largest gap
+    /// between consecutive rows, the columns the file may have). Gaps that are accepted but
+    /// notable are listed in [`Recording::warnings`].
+    ///
+    /// ```
+    /// use mca_cueing::recording::ReadOptions;
+    /// use mca_cueing::{CueingError, Recording};
+    ///
+    /// // A 3 s hole between the second and the third row.
+    /// let csv = "t,a_x,w_pitch\n0,0,0\n0.5,1,0\n3.5,1,0\n4,0,0\n";
+    /// let e = Recording::from_csv_str(csv, 0.01, "holey").unwrap_err();
+    /// assert!(matches!(e, CueingError::CsvGap { line: 4, .. }), "{e}");
+    /// // Accept it explicitly: it is bridged by a straight line and reported.
+    /// let opts = ReadOptions::default().with_max_gap(5.0);
+    /// let s = Recording::from_csv_str_with(csv, 0.01, "holey", &opts).unwrap();
+    /// assert_eq!(s.len(), 401);
+    /// assert!(s.warnings()[0].starts_with("line 4: gap of 3 s"), "{:?}", s.warnings());
+    /// // A cap on the resampled length, checked before anything is allocated.
+    /// let opts = ReadOptions::default().with_max_gap(5.0).with_max_samples(100);
+    /// let e = Recording::from_csv_str_with(csv, 0.01, "holey", &opts).unwrap_err();
+    /// assert!(matches!(e, CueingError::CsvTooLong { line: 5, max_samples: 100, .. }), "{e}");
+    /// ```
     pub fn from_csv_str_with(
         text: &str,
         dt: f64,
         name: &str,
         opts: &ReadOptions,
     ) -> Result<Self, CueingError> {
-        let (mut cols, warnings) = read_columns(text, dt, name, opts, &MOTION)?;
+        let (mut cols, warnings) = read_motion_columns(text, dt, name, opts)?;
         let n = cols[0].as_ref().map_or(0, Vec::len);
         let t0 = cols[0].as_ref().map_or(0.0, |t| t[0]);
         // `from_columns` makes its own `t₀ + k·dt`: free this copy first (peak memory).
@@ -440,17 +534,17 @@ impl MotionScenario {
         let [wr, wp, wy] = w;
         let a = [zero_or(ax)?, zero_or(ay)?, zero_or(az)?];
         let w = [zero_or(wr)?, zero_or(wp)?, zero_or(wy)?];
-        Ok(MotionScenario::from_columns(name, dt, t0, a, w, att)?.with_warnings(warnings))
+        Ok(Recording::from_columns(name, dt, t0, a, w, att)?.with_warnings(warnings))
     }
 
-    /// Read a 6-DoF CSV recording from a file and resample it to `dt`, with the default
+    /// Read a CSV recording from a file and resample it to `dt`, with the default
     /// [`ReadOptions`]. The recording is named after the file stem.
     pub fn from_csv_path(path: impl AsRef<std::path::Path>, dt: f64) -> Result<Self, CueingError> {
         Self::from_csv_path_with(path, dt, &ReadOptions::default())
     }
 
-    /// Read a 6-DoF CSV recording from a file and resample it to `dt`, with explicit limits
-    /// ([`ReadOptions`]). The recording is named after the file stem.
+    /// Read a CSV recording from a file and resample it to `dt`, with explicit limits and
+    /// column set ([`ReadOptions`]). The recording is named after the file stem.
     pub fn from_csv_path_with(
         path: impl AsRef<std::path::Path>,
         dt: f64,

@@ -1,13 +1,12 @@
-//! The CSV readers' shared machinery: the limits a recording is read under ([`ReadOptions`],
-//! [`MAX_SAMPLES`], [`MAX_GAP`]), the column sets, the parse, the time checks and the
-//! resampling onto `t₀ + k·dt` (the longitudinal reader, [`crate::Scenario::from_csv_str`], and
-//! the 6-DoF one, [`crate::MotionScenario::from_csv_str`]).
+//! The CSV reader of [`Recording::from_csv_str`](crate::recording::Recording::from_csv_str):
+//! the limits a recording is read under ([`ReadOptions`], [`MAX_SAMPLES`], [`MAX_GAP`]), the
+//! column sets ([`ColumnSet`]), the parse, the time checks and the resampling onto
+//! `t₀ + k·dt`.
 
 use crate::error::{CueingError, num, num_exact};
 
-/// Default cap on the length of a CSV scenario after resampling: 1,000,000 samples (≈ 2.8 h at
-/// 100 Hz, 32 MB for the four columns of the longitudinal reader, 80 MB for the ten of the
-/// 6-DoF reader). Raise it with [`ReadOptions::with_max_samples`]
+/// Default cap on the length of a CSV recording after resampling: 1,000,000 samples (≈ 2.8 h at
+/// 100 Hz, 80 MB for its ten columns). Raise it with [`ReadOptions::with_max_samples`]
 /// (`mca --max-samples`).
 pub const MAX_SAMPLES: usize = 1_000_000;
 
@@ -16,7 +15,7 @@ pub const MAX_SAMPLES: usize = 1_000_000;
 /// [`ReadOptions::with_max_gap`] (`mca --max-gap`).
 pub const MAX_GAP: f64 = 1.0;
 
-/// A gap between rows is reported in [`Scenario::warnings`](crate::scenario::Scenario::warnings) when it exceeds `GAP_WARN_STEPS · dt`
+/// A gap between rows is reported in [`Recording::warnings`](crate::recording::Recording::warnings) when it exceeds `GAP_WARN_STEPS · dt`
 /// (and [`GAP_WARN_MEDIAN`] times the median row step, so that a regular but coarse recording
 /// does not warn on every row).
 pub const GAP_WARN_STEPS: f64 = 10.0;
@@ -24,19 +23,21 @@ pub const GAP_WARN_STEPS: f64 = 10.0;
 /// See [`GAP_WARN_STEPS`].
 pub const GAP_WARN_MEDIAN: f64 = 1.5;
 
-/// At most this many gaps are listed one by one in [`Scenario::warnings`](crate::scenario::Scenario::warnings); the rest are
+/// At most this many gaps are listed one by one in [`Recording::warnings`](crate::recording::Recording::warnings); the rest are
 /// summarised in one more message.
 pub const MAX_GAP_WARNINGS: usize = 20;
 
-/// Limits of the CSV readers ([`Scenario::from_csv_str_with`](crate::scenario::Scenario::from_csv_str_with), [`Scenario::from_csv_path_with`](crate::scenario::Scenario::from_csv_path_with),
-/// and the 6-DoF [`MotionScenario::from_csv_str_with`](crate::motion::MotionScenario::from_csv_str_with), [`MotionScenario::from_csv_path_with`](crate::motion::MotionScenario::from_csv_path_with)).
+/// Limits and column set of the CSV reader
+/// ([`Recording::from_csv_str_with`](crate::recording::Recording::from_csv_str_with),
+/// [`Recording::from_csv_path_with`](crate::recording::Recording::from_csv_path_with)).
 ///
-/// Both bound what a recording can make the reader do: `max_samples` the memory and time of the
-/// resampling (checked before anything is allocated), `max_gap` how long a hole in the recording
-/// may be bridged by linear interpolation.
+/// The limits bound what a recording can make the reader do: `max_samples` the memory and time
+/// of the resampling (checked before anything is allocated), `max_gap` how long a hole in the
+/// recording may be bridged by linear interpolation; `columns` says which columns the file may
+/// have.
 ///
 /// ```
-/// use mca_cueing::scenario::{ReadOptions, MAX_GAP, MAX_SAMPLES};
+/// use mca_cueing::recording::{ReadOptions, MAX_GAP, MAX_SAMPLES};
 ///
 /// let d = ReadOptions::default();
 /// assert_eq!((d.max_samples, d.max_gap), (MAX_SAMPLES, MAX_GAP));
@@ -52,6 +53,8 @@ pub struct ReadOptions {
     /// Largest accepted gap between consecutive rows (s, > 0; `f64::INFINITY` accepts any).
     /// Default [`MAX_GAP`].
     pub max_gap: f64,
+    /// The columns the file may have. Default [`ColumnSet::Motion`].
+    pub columns: ColumnSet,
 }
 
 impl Default for ReadOptions {
@@ -59,8 +62,22 @@ impl Default for ReadOptions {
         Self {
             max_samples: MAX_SAMPLES,
             max_gap: MAX_GAP,
+            columns: ColumnSet::Motion,
         }
     }
+}
+
+/// The columns a CSV recording may have ([`ReadOptions::columns`]).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[non_exhaustive]
+pub enum ColumnSet {
+    /// `t` and any non-empty subset of the nine motion columns of [`MOTION_COLUMNS`].
+    #[default]
+    Motion,
+    /// The longitudinal channel's columns only: `t`, `a_x` and `w_pitch` required, `theta`
+    /// optional, any other column an error (how a longitudinal command reads a file without
+    /// lateral, vertical or yaw columns).
+    Longitudinal,
 }
 
 impl ReadOptions {
@@ -73,6 +90,12 @@ impl ReadOptions {
     /// Set [`ReadOptions::max_gap`] (s).
     pub fn with_max_gap(mut self, max_gap: f64) -> Self {
         self.max_gap = max_gap;
+        self
+    }
+
+    /// Set [`ReadOptions::columns`].
+    pub fn with_columns(mut self, columns: ColumnSet) -> Self {
+        self.columns = columns;
         self
     }
 
@@ -97,13 +120,13 @@ impl ReadOptions {
     }
 }
 
-/// The column set of a CSV reader: the names in the reader's order (`t` first) and which are
+/// The column set of a [`ColumnSet`]: the names in the reader's order (`t` first) and which are
 /// required.
-pub(crate) struct Columns {
+struct Columns {
     names: &'static [&'static str],
     /// The first `required` names must be present.
     required: usize,
-    /// At least one name after `t` must be present (the 6-DoF reader).
+    /// At least one name after `t` must be present ([`ColumnSet::Motion`]).
     need_motion: bool,
     /// The header the reader expects, for the message about a file without one.
     expected: &'static str,
@@ -111,8 +134,8 @@ pub(crate) struct Columns {
     allowed: &'static str,
 }
 
-/// The longitudinal reader's columns ([`Scenario::from_csv_str`]).
-pub(super) const LONGITUDINAL: Columns = Columns {
+/// The columns of [`ColumnSet::Longitudinal`].
+const LONGITUDINAL: Columns = Columns {
     names: &["t", "a_x", "w_pitch", "theta"],
     required: 3,
     need_motion: false,
@@ -121,13 +144,14 @@ pub(super) const LONGITUDINAL: Columns = Columns {
 };
 
 /// The columns of a 6-DoF recording, in the reader's order: `t`, the accelerations, the rates
-/// and the attitude ([`MotionScenario::from_csv_str`](crate::motion::MotionScenario::from_csv_str); module docs for units and signs).
+/// and the attitude ([`Recording::from_csv_str`](crate::recording::Recording::from_csv_str);
+/// [`crate::recording`] for units and signs).
 pub const MOTION_COLUMNS: [&str; 10] = [
     "t", "a_x", "a_y", "a_z", "w_roll", "w_pitch", "w_yaw", "phi", "theta", "psi",
 ];
 
-/// The 6-DoF reader's columns.
-pub(crate) const MOTION: Columns = Columns {
+/// The columns of [`ColumnSet::Motion`].
+const MOTION: Columns = Columns {
     names: &MOTION_COLUMNS,
     required: 1,
     need_motion: true,
@@ -136,7 +160,7 @@ pub(crate) const MOTION: Columns = Columns {
     allowed: "t, a_x, a_y, a_z, w_roll, w_pitch, w_yaw, phi, theta, psi",
 };
 
-/// The largest number of columns of any reader.
+/// The largest number of columns of any column set.
 const MAX_COLUMNS: usize = MOTION_COLUMNS.len();
 
 /// Text from a file for an error message: invisible and control characters escaped
@@ -185,7 +209,7 @@ fn utf8_text(bytes: Vec<u8>) -> Result<String, CueingError> {
 }
 
 /// The rows of a CSV recording as read, before resampling.
-struct Recording {
+struct Rows {
     /// The reader's column set.
     spec: &'static Columns,
     /// 1-based file line of each row.
@@ -196,13 +220,35 @@ struct Recording {
     present: Vec<bool>,
 }
 
-/// The resampled columns of a recording: `t` and one per name of the reader's column set
-/// (`None` when absent from the file).
+/// The resampled columns of a recording: `t` and one per name of a column set (`None` when
+/// absent from the file).
 pub(crate) type Resampled = Vec<Option<Vec<f64>>>;
 
-/// Read, check and resample a recording with one reader's column set; the columns and the
-/// reader's warnings.
-pub(crate) fn read_columns(
+/// Read, check and resample a recording with `opts`' column set; the columns in
+/// [`MOTION_COLUMNS`] order (`None` where the file has none) and the reader's warnings.
+pub(crate) fn read_motion_columns(
+    text: &str,
+    dt: f64,
+    name: &str,
+    opts: &ReadOptions,
+) -> Result<(Resampled, Vec<String>), CueingError> {
+    let spec = match opts.columns {
+        ColumnSet::Motion => &MOTION,
+        ColumnSet::Longitudinal => &LONGITUDINAL,
+    };
+    let (mut cols, warnings) = read_columns(text, dt, name, opts, spec)?;
+    let mut out: Resampled = vec![None; MOTION_COLUMNS.len()];
+    for (which, nm) in spec.names.iter().enumerate() {
+        if let Some(slot) = MOTION_COLUMNS.iter().position(|m| m == nm) {
+            out[slot] = cols[which].take();
+        }
+    }
+    Ok((out, warnings))
+}
+
+/// Read, check and resample a recording with one column set; the columns and the reader's
+/// warnings.
+fn read_columns(
     text: &str,
     dt: f64,
     name: &str,
@@ -217,7 +263,7 @@ pub(crate) fn read_columns(
     opts.validate()?;
     // A UTF-8 byte order mark (Excel writes one) is not part of the first column's name.
     let text = text.strip_prefix('\u{feff}').unwrap_or(text);
-    let rec = Recording::parse(text, name, spec)?;
+    let rec = Rows::parse(text, name, spec)?;
     let mut warnings = Vec::new();
     let n = rec.check_times(dt, name, opts, &mut warnings)?;
     Ok((rec.resample(name, dt, n)?, warnings))
@@ -246,7 +292,7 @@ pub(crate) fn zeros(name: &str, n: usize) -> Result<Vec<f64>, CueingError> {
     Ok(v)
 }
 
-impl Recording {
+impl Rows {
     /// Header and rows: every value finite, times strictly increasing, at least two rows. (The
     /// tilt-coordinated specific forces are formed after the plausibility guard, which bounds
     /// the angles: a finite angle is kept here however large.)
@@ -274,7 +320,7 @@ impl Recording {
         let ncols = names.len();
         let idx = &idx[..known.len()];
         let present: Vec<bool> = idx.iter().map(Option::is_some).collect();
-        let mut rec = Recording {
+        let mut rec = Rows {
             spec,
             lines: Vec::new(),
             cols: vec![Vec::new(); known.len()],
