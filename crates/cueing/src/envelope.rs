@@ -123,13 +123,13 @@ impl Envelope {
     pub fn new(limits: &Limits, dt: f64) -> Self {
         Self {
             dt,
-            x_max: limits.x_max,
-            v_max: limits.v_max,
-            a_max: limits.a_max,
+            x_max: limits.translation_max,
+            v_max: limits.velocity_max,
+            a_max: limits.acceleration_max,
             da_max: limits.jerk_max.map_or(f64::INFINITY, |j| j * dt),
-            theta_max: limits.theta_max,
-            w_max: limits.w_max,
-            dw_max: limits.alpha_max * dt,
+            theta_max: limits.rotation_max,
+            w_max: limits.rotation_rate_max,
+            dw_max: limits.rotation_acceleration_max * dt,
             state: EnvelopeState::default(),
         }
     }

@@ -155,22 +155,22 @@ impl LegEnvelope {
             let (t, r) = c.hexapod_axes();
             if let Some(t) = t {
                 let i = t.index();
-                a_max[i] = l.a_max;
+                a_max[i] = l.acceleration_max;
                 da_max[i] = l.jerk_max.map_or(f64::INFINITY, |j| j * dt);
-                v_max[i] = l.v_max;
+                v_max[i] = l.velocity_max;
                 // Braking from v_max, plus the jerk ramps (as the channel envelope bounds it).
                 let ramp = if da_max[i].is_finite() {
-                    4.0 * l.a_max / da_max[i]
+                    4.0 * l.acceleration_max / da_max[i]
                 } else {
                     0.0
                 };
-                steps = steps.max(ramp + l.v_max / (l.a_max * dt));
+                steps = steps.max(ramp + l.velocity_max / (l.acceleration_max * dt));
             }
             if let Some(r) = r {
                 let i = r.index() - 3;
-                dw_max[i] = l.alpha_max * dt;
-                w_max[i] = l.w_max;
-                steps = steps.max(l.w_max / dw_max[i]);
+                dw_max[i] = l.rotation_acceleration_max * dt;
+                w_max[i] = l.rotation_rate_max;
+                steps = steps.max(l.rotation_rate_max / dw_max[i]);
             }
         }
         let r_b = geometry

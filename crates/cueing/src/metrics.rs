@@ -277,9 +277,9 @@ impl Metrics {
             peak_a_x: peak(&traj.a_x_cmd),
             peak_w_pitch: peak(&traj.w_pitch_cmd),
             peak_alpha,
-            usage_x: peak_x / limits.x_max,
-            usage_v: peak_v / limits.v_max,
-            usage_theta: peak_theta / limits.theta_max,
+            usage_x: peak_x / limits.translation_max,
+            usage_v: peak_v / limits.velocity_max,
+            usage_theta: peak_theta / limits.rotation_max,
             workspace_violations: violations,
             time_above_w_threshold: above as f64 * dt,
             w_threshold: threshold,
@@ -336,12 +336,12 @@ pub fn workspace_violation(
     let jerk = (u[0] - prev[0]) / tr.dt;
     let tol = |lim: f64| lim * (1.0 + 1e-9) + 1e-12;
     let checks = [
-        ("x", tr.x[k], limits.x_max),
-        ("v", tr.v[k], limits.v_max),
-        ("theta", tr.theta[k], limits.theta_max),
-        ("a_x", u[0], limits.a_max),
-        ("w_pitch", u[1], limits.w_max),
-        ("alpha", alpha, limits.alpha_max),
+        ("x", tr.x[k], limits.translation_max),
+        ("v", tr.v[k], limits.velocity_max),
+        ("theta", tr.theta[k], limits.rotation_max),
+        ("a_x", u[0], limits.acceleration_max),
+        ("w_pitch", u[1], limits.rotation_rate_max),
+        ("alpha", alpha, limits.rotation_acceleration_max),
         ("jerk", jerk, limits.jerk_max.unwrap_or(f64::INFINITY)),
     ];
     checks

@@ -306,8 +306,8 @@ impl WashoutPrior {
 fn own_input_weights(cfg: &ValidatedConfig) -> [f64; MAX_NU] {
     let w = cfg.weights();
     match cfg.limits().tilt_rate_max {
-        None => [w.a_x, w.w_pitch, 0.0],
-        Some(_) => [w.a_x, w.w_tilt, w.w_pitch],
+        None => [w.acceleration, w.rotation_rate, 0.0],
+        Some(_) => [w.acceleration, w.w_tilt, w.rotation_rate],
     }
 }
 
@@ -315,7 +315,10 @@ fn own_input_weights(cfg: &ValidatedConfig) -> [f64; MAX_NU] {
 /// on every pitch-rate input (0 beyond the inputs).
 pub fn normalisation(cfg: &ValidatedConfig) -> [f64; MAX_NU] {
     let l = cfg.limits();
-    let (a, w) = (1.0 / (l.a_max * l.a_max), 1.0 / (l.w_max * l.w_max));
+    let (a, w) = (
+        1.0 / (l.acceleration_max * l.acceleration_max),
+        1.0 / (l.rotation_rate_max * l.rotation_rate_max),
+    );
     match l.tilt_rate_max {
         None => [a, w, 0.0],
         Some(_) => [a, w, w],

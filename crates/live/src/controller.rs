@@ -190,7 +190,7 @@ impl Controller {
             });
         }
         let l = *cfg.limits();
-        let half_widths = [l.x_max, 0.0, 0.0, 0.0, l.theta_max, 0.0];
+        let half_widths = [l.translation_max, 0.0, 0.0, 0.0, l.rotation_max, 0.0];
         let name = algo.name().to_string();
         let channels: [ChannelAlgorithm; 4] =
             [algo, Box::new(Still), Box::new(Still), Box::new(Still)];

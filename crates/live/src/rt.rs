@@ -833,11 +833,11 @@ impl Core {
             c.env.commit(sent);
             let s = c.env.state();
             let l = &c.limits;
-            outside |= s.x.abs() > tol(l.x_max)
-                || s.v.abs() > tol(l.v_max)
-                || s.theta.abs() > tol(l.theta_max)
-                || sent[0].abs() > tol(l.a_max)
-                || sent[1].abs() > tol(l.w_max);
+            outside |= s.x.abs() > tol(l.translation_max)
+                || s.v.abs() > tol(l.velocity_max)
+                || s.theta.abs() > tol(l.rotation_max)
+                || sent[0].abs() > tol(l.acceleration_max)
+                || sent[1].abs() > tol(l.rotation_rate_max);
             ch.write_command(
                 &PlatformCommand {
                     a_x: sent[0],

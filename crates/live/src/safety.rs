@@ -166,11 +166,11 @@ pub fn ramp_gain(k: usize, n: usize) -> f64 {
 /// (1e-12 of each limit).
 pub fn at_neutral(s: &EnvelopeState, limits: &mca_cueing::Limits) -> bool {
     let tol = 1e-12;
-    s.x.abs() <= tol * limits.x_max
-        && s.v.abs() <= tol * limits.v_max
-        && s.theta.abs() <= tol * limits.theta_max
-        && s.a_x.abs() <= tol * limits.a_max
-        && s.w_pitch.abs() <= tol * limits.w_max
+    s.x.abs() <= tol * limits.translation_max
+        && s.v.abs() <= tol * limits.velocity_max
+        && s.theta.abs() <= tol * limits.rotation_max
+        && s.a_x.abs() <= tol * limits.acceleration_max
+        && s.w_pitch.abs() <= tol * limits.rotation_rate_max
 }
 
 /// Coefficients `[c3, c4, c5]` of the quintic `p(τ) = p0 + v0 τ + a0 τ²/2 + c3 τ³ + c4 τ⁴ + c5 τ⁵`
@@ -306,8 +306,8 @@ impl NeutralReturn {
     pub fn start_within(&mut self, s: &EnvelopeState, duration: f64, limits: &mca_cueing::Limits) {
         self.start_for(s, duration);
         let t = self.duration;
-        self.braking = quintic_reach(s.x, s.v, s.a_x, t) > limits.x_max
-            || quintic_reach(s.theta, s.w_pitch, 0.0, t) > limits.theta_max;
+        self.braking = quintic_reach(s.x, s.v, s.a_x, t) > limits.translation_max
+            || quintic_reach(s.theta, s.w_pitch, 0.0, t) > limits.rotation_max;
     }
 
     /// This step's command from the envelope `env` (whose limits are `limits`): while the
@@ -322,9 +322,9 @@ impl NeutralReturn {
         let s = env.state();
         if self.braking {
             let tol = 1e-9;
-            let at_rest = s.v.abs() <= tol * limits.v_max
-                && s.a_x.abs() <= tol * limits.a_max
-                && s.w_pitch.abs() <= tol * limits.w_max;
+            let at_rest = s.v.abs() <= tol * limits.velocity_max
+                && s.a_x.abs() <= tol * limits.acceleration_max
+                && s.w_pitch.abs() <= tol * limits.rotation_rate_max;
             if !at_rest {
                 return env.stop_command();
             }

@@ -548,7 +548,7 @@ impl TextScale {
     /// The ranges of a longitudinal platform's limits (x, y, z: `±x_max`; roll, pitch, yaw:
     /// `±theta_max`) and the geometry's actuators.
     pub fn new(limits: &Limits, geometry: &Geometry) -> Self {
-        let (x, th) = (limits.x_max, limits.theta_max);
+        let (x, th) = (limits.translation_max, limits.rotation_max);
         Self::of_box(&[x, x, x, th, th, th], geometry)
     }
 

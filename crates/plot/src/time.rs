@@ -153,8 +153,8 @@ pub struct PlatformLimits {
 impl From<&mca_cueing::config::Limits> for PlatformLimits {
     fn from(l: &mca_cueing::config::Limits) -> Self {
         Self {
-            x_max: l.x_max,
-            theta_max: l.theta_max,
+            x_max: l.translation_max,
+            theta_max: l.rotation_max,
         }
     }
 }

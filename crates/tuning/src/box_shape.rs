@@ -163,10 +163,11 @@ impl BoxShapeProblem {
             let l = &self.base[c].limits;
             let (t, q) = c.hexapod_axes();
             if let Some(t) = t {
-                (r.0[t.index()], r.1[t.index()]) = (l.v_max, l.a_max);
+                (r.0[t.index()], r.1[t.index()]) = (l.velocity_max, l.acceleration_max);
             }
             if let Some(q) = q {
-                (r.0[q.index()], r.1[q.index()]) = (l.w_max, l.alpha_max);
+                (r.0[q.index()], r.1[q.index()]) =
+                    (l.rotation_rate_max, l.rotation_acceleration_max);
             }
             r
         });

@@ -700,7 +700,10 @@ pub fn fidelity_candidate(
             let mut cfg = cfg.clone();
             if params.iter().any(|p| p.name == "limits.tilt_rate_max") {
                 // The rate's value does not change the QP's size: any admissible one will do.
-                cfg.limits.tilt_rate_max = cfg.limits.tilt_rate_max.or(Some(cfg.limits.w_max));
+                cfg.limits.tilt_rate_max = cfg
+                    .limits
+                    .tilt_rate_max
+                    .or(Some(cfg.limits.rotation_rate_max));
             }
             let layout = QpLayout::of(&cfg.validate()?);
             let work = if params.iter().any(|p| p.name.starts_with("weights.")) {

@@ -236,20 +236,20 @@ impl Candidate {
                     "nc" => Slot::Count(&mut c.nc),
                     "decay_tau" => Slot::Real(&mut c.decay_tau),
                     "decay_tau_w" => Slot::Optional(&mut c.decay_tau_w),
-                    "pitch_target_tau" => Slot::Optional(&mut c.pitch_target_tau),
+                    "pitch_target_tau" => Slot::Optional(&mut c.rotation_target_tau),
                     "excess_above" => Slot::Optional(&mut c.excess_above),
                     "excess_tau" => Slot::Real(&mut c.excess_tau),
                     "transient_hz" => Slot::Optional(&mut c.transient_hz),
                     "limits.tilt_rate_max" => Slot::Optional(&mut c.limits.tilt_rate_max),
                     "weights.f_hat" => Slot::Real(&mut w.f_hat),
                     "weights.w_hat" => Slot::Real(&mut w.w_hat),
-                    "weights.x" => Slot::Real(&mut w.x),
-                    "weights.v" => Slot::Real(&mut w.v),
-                    "weights.theta" => Slot::Real(&mut w.theta),
-                    "weights.a_x" => Slot::Real(&mut w.a_x),
-                    "weights.w_pitch" => Slot::Real(&mut w.w_pitch),
-                    "weights.da_x" => Slot::Real(&mut w.da_x),
-                    "weights.dw_pitch" => Slot::Real(&mut w.dw_pitch),
+                    "weights.x" => Slot::Real(&mut w.translation),
+                    "weights.v" => Slot::Real(&mut w.velocity),
+                    "weights.theta" => Slot::Real(&mut w.rotation),
+                    "weights.a_x" => Slot::Real(&mut w.acceleration),
+                    "weights.w_pitch" => Slot::Real(&mut w.rotation_rate),
+                    "weights.da_x" => Slot::Real(&mut w.d_acceleration),
+                    "weights.dw_pitch" => Slot::Real(&mut w.d_rotation_rate),
                     "weights.w_tilt" => Slot::Real(&mut w.w_tilt),
                     "weights.dw_tilt" => Slot::Real(&mut w.dw_tilt),
                     "weights.w_rot" => Slot::Real(&mut w.w_rot),
@@ -1175,7 +1175,7 @@ mod tests {
         let Candidate::Mpc(c) = p.candidate(&[1.0, 4.4, 1.5]).unwrap() else {
             unreachable!()
         };
-        assert!((c.weights.w_pitch - 10.0).abs() < 1e-12);
+        assert!((c.weights.rotation_rate - 10.0).abs() < 1e-12);
         assert_eq!((c.nc, c.decay_tau), (4, 1.5));
         let back = CueingConfig::from_toml_str(&c.to_toml_string()).unwrap();
         assert_eq!(back, c);

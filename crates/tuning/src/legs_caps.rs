@@ -139,8 +139,8 @@ impl LegsCapsProblem {
         let mut out = Self {
             geometry: valid.geometry().clone(),
             box_axes: *boxed.half_widths(),
-            velocity: valid.channel(Channel::Longitudinal).limits().v_max,
-            max_acceleration: lo.a_max.min(lo.alpha_max),
+            velocity: valid.channel(Channel::Longitudinal).limits().velocity_max,
+            max_acceleration: lo.acceleration_max.min(lo.rotation_acceleration_max),
             base,
             drives,
             reference: Vec::new(),

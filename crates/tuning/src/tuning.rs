@@ -1055,7 +1055,7 @@ mod tests {
             rest,
             rest,
             rest,
-            ([0.0; 2], [l.x_max * (1.0 + 1e-10), 0.0, 0.0]),
+            ([0.0; 2], [l.translation_max * (1.0 + 1e-10), 0.0, 0.0]),
         ]);
         assert_eq!(workspace_violation(&tr, 3, &l), None);
         let tr = rows(&[rest, rest, rest, ([0.0; 2], [-0.1501, 0.0, 0.0])]);
@@ -1071,9 +1071,9 @@ mod tests {
         }
         // α = Δω_θ/dt from rest: 1.01·α_max·dt in one step of dt = 0.01 s.
         for (u, what) in [
-            ([1.003 * l.a_max, 0.0], "a_x"),
-            ([0.0, -1.02 * l.w_max], "w_pitch"),
-            ([0.0, 1.01 * l.alpha_max * 0.01], "alpha"),
+            ([1.003 * l.acceleration_max, 0.0], "a_x"),
+            ([0.0, -1.02 * l.rotation_rate_max], "w_pitch"),
+            ([0.0, 1.01 * l.rotation_acceleration_max * 0.01], "alpha"),
             ([0.0, f64::NAN], "w_pitch"),
         ] {
             match workspace_violation(&rows(&[(u, [0.0; 3])]), 0, &l) {

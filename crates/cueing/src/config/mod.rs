@@ -10,7 +10,7 @@
 //!
 //! ```
 //! use mca_cueing::CueingConfig;
-//! let cfg: CueingConfig = toml::from_str("np = 300\nnc = 3\n[limits]\nx_max = 0.2\n").unwrap();
+//! let cfg: CueingConfig = toml::from_str("np = 300\nnc = 3\n[limits]\ntranslation_max = 0.2\n").unwrap();
 //! let v = cfg.validate().unwrap();
 //! assert_eq!((v.np(), v.nc()), (300, 3));
 //! // Unknown fields are rejected, naming the field:
@@ -256,8 +256,8 @@ macro_rules! keyword_option {
 keyword_option!(tilt_rate_serde, "limits.tilt_rate_max", "off");
 // `decay_tau_w`: a time constant (s) or "same" (= decay_tau).
 keyword_option!(decay_tau_w_serde, "decay_tau_w", "same");
-// `pitch_target_tau`: a time constant (s) or "off" (the MPC tracks the reference as it is).
-keyword_option!(pitch_target_serde, "pitch_target_tau", "off");
+// `rotation_target_tau`: a time constant (s) or "off" (the MPC tracks the reference as it is).
+keyword_option!(rotation_target_serde, "rotation_target_tau", "off");
 // `excess_above`: a sensed specific force (m/s²) or "off" (no excess split).
 keyword_option!(excess_above_serde, "excess_above", "off");
 // `transient_hz`: a cut-off frequency (Hz) or "off" (no frequency split).
@@ -335,7 +335,7 @@ mod dflt {
         reference: ReferenceMode = reference;
         decay_tau: f64 = decay_tau;
         decay_tau_w: Option<f64> = decay_tau_w;
-        pitch_target_tau: Option<f64> = pitch_target_tau;
+        rotation_target_tau: Option<f64> = rotation_target_tau;
         excess_above: Option<f64> = excess_above;
         excess_tau: f64 = excess_tau;
         transient_hz: Option<f64> = transient_hz;
@@ -345,23 +345,23 @@ mod dflt {
         limits: Limits = limits;
         weights: Weights = weights;
         plausible: Plausibility = plausible;
-        limits_x_max: f64 = limits.x_max;
-        limits_v_max: f64 = limits.v_max;
-        limits_a_max: f64 = limits.a_max;
-        limits_theta_max: f64 = limits.theta_max;
-        limits_w_max: f64 = limits.w_max;
-        limits_alpha_max: f64 = limits.alpha_max;
+        limits_translation_max: f64 = limits.translation_max;
+        limits_velocity_max: f64 = limits.velocity_max;
+        limits_acceleration_max: f64 = limits.acceleration_max;
+        limits_rotation_max: f64 = limits.rotation_max;
+        limits_rotation_rate_max: f64 = limits.rotation_rate_max;
+        limits_rotation_acceleration_max: f64 = limits.rotation_acceleration_max;
         limits_tilt_rate_max: Option<f64> = limits.tilt_rate_max;
         limits_plan_margin: f64 = limits.plan_margin;
         weights_f_hat: f64 = weights.f_hat;
         weights_w_hat: f64 = weights.w_hat;
-        weights_x: f64 = weights.x;
-        weights_v: f64 = weights.v;
-        weights_theta: f64 = weights.theta;
-        weights_a_x: f64 = weights.a_x;
-        weights_w_pitch: f64 = weights.w_pitch;
-        weights_da_x: f64 = weights.da_x;
-        weights_dw_pitch: f64 = weights.dw_pitch;
+        weights_translation: f64 = weights.translation;
+        weights_velocity: f64 = weights.velocity;
+        weights_rotation: f64 = weights.rotation;
+        weights_acceleration: f64 = weights.acceleration;
+        weights_rotation_rate: f64 = weights.rotation_rate;
+        weights_d_acceleration: f64 = weights.d_acceleration;
+        weights_d_rotation_rate: f64 = weights.d_rotation_rate;
         weights_slack: f64 = weights.slack;
         weights_w_tilt: f64 = weights.w_tilt;
         weights_dw_tilt: f64 = weights.dw_tilt;
@@ -380,8 +380,8 @@ pub struct CueingConfig {
     /// The channel this configuration cues ([`crate::channel`]): `"longitudinal"` (default;
     /// surge and pitch, the paper's), `"lateral"` (sway and roll), `"vertical"` (heave) or
     /// `"yaw"`. It selects the per-axis vestibular models and the tilt gain; the limits and
-    /// weights are read in the channel frame (`x`/`a_x` = the channel's translation, `θ`/`ω_θ` =
-    /// its rotation).
+    /// weights are read in the channel frame (`translation…` = the channel's translation,
+    /// `rotation…` = its rotation).
     #[serde(default = "dflt::channel")]
     pub channel: Channel,
     /// Sample time (s). Default 0.01 (100 Hz).
@@ -401,24 +401,26 @@ pub struct CueingConfig {
     /// the longitudinal default's (the paper's controller: 1.0, unused with its constant reference).
     #[serde(default = "dflt::decay_tau")]
     pub decay_tau: f64,
-    /// Time constant of the `"decay"`/`"decay-next"` reference's pitch rate (s), in (0, 1e6]; absent = the same
+    /// Time constant of the `"decay"`/`"decay-next"` reference's rotation rate (s), in (0, 1e6]; absent = the same
     /// as `decay_tau`. Vehicle pitch rates are short (bumps, pitching on braking), specific
     /// forces are often sustained: a short `decay_tau_w` with a long `decay_tau` predicts both.
     /// `"same"` in TOML (`None`) = `decay_tau`.
     #[serde(with = "decay_tau_w_serde")]
     #[serde(default = "dflt::decay_tau_w")]
     pub decay_tau_w: Option<f64>,
-    /// The MPC's specific-force target for the vehicle pitch it renders (s, in (0, 1e6]; `"off"`
-    /// in TOML = `None`, the paper's). The rotation is pre-scaled by `s_r`, the specific force by
-    /// `s_t`, so a faithfully rendered vehicle pitch `θ` tilts the platform's gravity vector by
-    /// `s_r·θ` where the reference expects `s_t·θ`. With a time constant `τ` the MPC tracks
-    /// `f̂_ref + Otolith{(s_r − s_t)·g·HP_τ(θ^veh)}` instead of `f̂_ref`: pitch faster than `τ`
-    /// (road bumps) keeps its gravity component, slow pitch (grades) is still rendered at `s_t`.
-    /// The metrics always judge by `f̂_ref` (docs/model.md §4). Not with `reference = "vehicle"`
-    /// ([`crate::reference::PitchTarget`]).
-    #[serde(with = "pitch_target_serde")]
-    #[serde(default = "dflt::pitch_target_tau")]
-    pub pitch_target_tau: Option<f64>,
+    /// The MPC's specific-force target for the vehicle rotation `ρ` it renders (pitch θ on the
+    /// longitudinal channel, roll on the lateral one; s, in (0, 1e6]; `"off"` in TOML = `None`,
+    /// the paper's; older key `pitch_target_tau`). The rotation is pre-scaled by `s_r`, the
+    /// specific force by `s_t`, so a faithfully rendered vehicle rotation `ρ` tilts the
+    /// platform's gravity vector by `s_r·ρ` where the reference expects `s_t·ρ`. With a time
+    /// constant `τ` the MPC tracks `f̂_ref + Otolith{(s_r − s_t)·g_c·HP_τ(ρ^veh)}` instead of
+    /// `f̂_ref`: rotation faster than `τ` (road bumps) keeps its gravity component, slow rotation
+    /// (grades, banked roads) is still rendered at `s_t`. No effect on the channels without tilt
+    /// (`g_c = 0`). The metrics always judge by `f̂_ref` (docs/model.md §4). Not with
+    /// `reference = "vehicle"` ([`crate::reference::PitchTarget`]).
+    #[serde(with = "rotation_target_serde", alias = "pitch_target_tau")]
+    #[serde(default = "dflt::rotation_target_tau")]
+    pub rotation_target_tau: Option<f64>,
     /// The `"decay"`/`"decay-next"` predictor's **excess split** (m/s² of sensed specific force,
     /// in (0, 100]; `"off"` in TOML = `None`, [`CueingConfig::paper`]'s). The
     /// predicted specific force becomes `clamp(r, ±a)·e^{−t/τ} + (r − clamp(r, ±a))·e^{−t/τ_x}`
@@ -483,7 +485,7 @@ pub struct MpcSettings {
     pub reference: ReferenceMode,
     pub decay_tau: f64,
     pub decay_tau_w: Option<f64>,
-    pub pitch_target_tau: Option<f64>,
+    pub rotation_target_tau: Option<f64>,
     pub excess_above: Option<f64>,
     pub excess_tau: f64,
     pub transient_hz: Option<f64>,
@@ -509,7 +511,7 @@ impl CueingConfig {
             reference,
             decay_tau,
             decay_tau_w,
-            pitch_target_tau,
+            rotation_target_tau,
             excess_above,
             excess_tau,
             transient_hz,
@@ -525,7 +527,7 @@ impl CueingConfig {
             reference,
             decay_tau,
             decay_tau_w,
-            pitch_target_tau,
+            rotation_target_tau,
             excess_above,
             excess_tau,
             transient_hz,
@@ -559,7 +561,7 @@ impl CueingConfig {
             reference: self.reference,
             decay_tau: self.decay_tau,
             decay_tau_w: self.decay_tau_w,
-            pitch_target_tau: self.pitch_target_tau,
+            rotation_target_tau: self.rotation_target_tau,
             excess_above: self.excess_above,
             excess_tau: self.excess_tau,
             transient_hz: self.transient_hz,
@@ -594,7 +596,7 @@ impl CueingConfig {
 
 /// The longitudinal default, [`DEFAULT_PRESET`] (`presets/default.toml`): the MPC tuned for
 /// perceptual fidelity on library v2's training drives (docs/fidelity.md §2): `(Np, Nc) = (570,
-/// 18)`, the causal `decay-next` predictor with the frequency split, the excess split, the pitch
+/// 18)`, the causal `decay-next` predictor with the frequency split, the excess split, the rotation
 /// target, the perception-aware tilt split and the tuned weights — the GA's best (seed 7 of four)
 /// on the training drives' longitudinal columns with the minimax objective, chosen on the
 /// validation drives. What `mca simulate`, `compare` and `tune` run without
@@ -613,6 +615,60 @@ impl Default for CueingConfig {
 pub struct ValidatedConfig {
     platform: ValidatedPlatform,
     inner: CueingConfig,
+}
+
+/// The older keys of a one-channel configuration ([`CueingConfig`]) that are read as the
+/// channel-neutral fields named beside them, as dotted paths `(old, field)`: the longitudinal
+/// names of the channel-frame limits, weights and rotation target. Serde reads each old key as
+/// an alias of its field; a table giving both keys of one field is refused (`duplicate field`).
+pub const OLD_KEYS: [(&str, &str); 14] = [
+    ("pitch_target_tau", "rotation_target_tau"),
+    ("limits.x_max", "limits.translation_max"),
+    ("limits.v_max", "limits.velocity_max"),
+    ("limits.a_max", "limits.acceleration_max"),
+    ("limits.theta_max", "limits.rotation_max"),
+    ("limits.w_max", "limits.rotation_rate_max"),
+    ("limits.alpha_max", "limits.rotation_acceleration_max"),
+    ("weights.x", "weights.translation"),
+    ("weights.v", "weights.velocity"),
+    ("weights.theta", "weights.rotation"),
+    ("weights.a_x", "weights.acceleration"),
+    ("weights.w_pitch", "weights.rotation_rate"),
+    ("weights.da_x", "weights.d_acceleration"),
+    ("weights.dw_pitch", "weights.d_rotation_rate"),
+];
+
+/// The field a configuration path names: `path` itself, or the field of an older key
+/// ([`OLD_KEYS`]), e.g. `"weights.w_pitch"` → `"weights.rotation_rate"`.
+pub fn current_key(path: &str) -> &str {
+    OLD_KEYS
+        .iter()
+        .find(|(old, _)| *old == path)
+        .map_or(path, |(_, new)| new)
+}
+
+/// Give the older keys ([`OLD_KEYS`]) of a one-channel configuration's TOML table their fields'
+/// names, where the table does not also give the field's own key (then both stay, and reading
+/// the table refuses the pair as a duplicate field).
+pub(crate) fn rename_old_keys(table: &mut toml::Table) {
+    for (old, new) in OLD_KEYS {
+        let (section, old_key, new_key) = match (old.split_once('.'), new.split_once('.')) {
+            (Some((s, o)), Some((_, n))) => (Some(s), o, n),
+            _ => (None, old, new),
+        };
+        let t = match section {
+            Some(s) => match table.get_mut(s) {
+                Some(toml::Value::Table(t)) => t,
+                _ => continue,
+            },
+            None => &mut *table,
+        };
+        if !t.contains_key(new_key) {
+            if let Some(v) = t.remove(old_key) {
+                t.insert(new_key.to_string(), v);
+            }
+        }
+    }
 }
 
 /// Parse TOML text into a configuration struct (unknown fields are an error naming the field).
@@ -635,14 +691,14 @@ pub(crate) fn read_toml<T: serde::de::DeserializeOwned>(
 impl CueingConfig {
     /// The same configuration with another reference mode, without the options that mode does
     /// not have: the excess and frequency splits (`excess_above`, `transient_hz`) exist only for
-    /// `"decay"` and `"decay-next"`, the pitch target (`pitch_target_tau`) not for `"vehicle"`. Returns the names of the
+    /// `"decay"` and `"decay-next"`, the rotation target (`rotation_target_tau`) not for `"vehicle"`. Returns the names of the
     /// options it turned off (for a caller to report), e.g. `mca simulate --reference vehicle` on
     /// the default.
     ///
     /// ```
     /// use mca_cueing::{CueingConfig, ReferenceMode};
     /// let (c, off) = CueingConfig::default().with_reference(ReferenceMode::Vehicle);
-    /// assert_eq!(off, ["excess_above", "transient_hz", "pitch_target_tau"]);
+    /// assert_eq!(off, ["excess_above", "transient_hz", "rotation_target_tau"]);
     /// assert!(c.validate().is_ok());
     /// ```
     pub fn with_reference(mut self, mode: ReferenceMode) -> (Self, Vec<&'static str>) {
@@ -656,9 +712,9 @@ impl CueingConfig {
             self.transient_hz = None;
             off.push("transient_hz");
         }
-        if self.pitch_target_tau.is_some() && mode == ReferenceMode::Vehicle {
-            self.pitch_target_tau = None;
-            off.push("pitch_target_tau");
+        if self.rotation_target_tau.is_some() && mode == ReferenceMode::Vehicle {
+            self.rotation_target_tau = None;
+            off.push("rotation_target_tau");
         }
         (self, off)
     }
@@ -751,7 +807,7 @@ impl CueingConfig {
         for (f, t) in [
             ("decay_tau", Some(self.decay_tau)),
             ("decay_tau_w", self.decay_tau_w),
-            ("pitch_target_tau", self.pitch_target_tau),
+            ("rotation_target_tau", self.rotation_target_tau),
             ("excess_tau", Some(self.excess_tau)),
         ] {
             if let Some(t) = t {
@@ -760,9 +816,9 @@ impl CueingConfig {
                 }
             }
         }
-        if let (Some(t), ReferenceMode::Vehicle) = (self.pitch_target_tau, self.reference) {
+        if let (Some(t), ReferenceMode::Vehicle) = (self.rotation_target_tau, self.reference) {
             return Err(field_err(
-                "pitch_target_tau",
+                "rotation_target_tau",
                 t,
                 "does not apply to reference = \"vehicle\" (set it \"off\", or use \"constant\", \
                  \"decay\", \"decay-next\" or \"preview\")",
@@ -856,9 +912,9 @@ impl ValidatedConfig {
     pub fn transient_hz(&self) -> Option<f64> {
         self.inner.transient_hz
     }
-    /// Time constant of the MPC's pitch target (`pitch_target_tau`), if on.
-    pub fn pitch_target_tau(&self) -> Option<f64> {
-        self.inner.pitch_target_tau
+    /// Time constant of the MPC's rotation target (`rotation_target_tau`), if on.
+    pub fn rotation_target_tau(&self) -> Option<f64> {
+        self.inner.rotation_target_tau
     }
     /// Time constant of the `decay` reference (s).
     pub fn decay_tau(&self) -> f64 {

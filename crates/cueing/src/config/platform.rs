@@ -53,9 +53,9 @@ pub struct VestibularConfig {
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct Scaling {
-    /// Factor on the vehicle specific force `a_x + g θ` (default 0.2).
+    /// Factor on the vehicle specific force `a + g_c ρ` of the channel (default 0.2).
     pub translational: f64,
-    /// Factor on the vehicle pitch rate (default 0.5).
+    /// Factor on the vehicle rotation rate `ω` of the channel (default 0.5).
     pub rotational: f64,
 }
 
@@ -68,49 +68,60 @@ impl Default for Scaling {
     }
 }
 
-/// Workspace limits of the platform's longitudinal channel (paper Table I). All are symmetric
-/// bounds `|·| ≤ max`.
+/// Workspace limits of one channel of the platform, in its channel frame ([`crate::channel`]:
+/// translation `q` with acceleration `a`, rotation `ρ` with rate `ω`), with paper Table I's
+/// longitudinal values. All are symmetric bounds `|·| ≤ max`.
 ///
 /// A field missing from a `[limits]` table takes the longitudinal default's
 /// ([`CueingConfig::default`](crate::config::CueingConfig::default), `presets/default.toml`).
+/// Each field also accepts its older longitudinal key (`x_max`, `v_max`, `a_max`, `theta_max`,
+/// `w_max`, `alpha_max`); a table giving both a field's keys is refused (`duplicate field`).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Limits {
-    /// Surge displacement `|x|` (m). Table I: 0.15.
-    #[serde(default = "dflt::limits_x_max")]
-    pub x_max: f64,
-    /// Surge velocity `|v|` (m/s). Table I: 15 (beyond any hexapod's legs; the presets take
-    /// [`ACTUATOR_RATES`]).
-    #[serde(default = "dflt::limits_v_max")]
-    pub v_max: f64,
-    /// Surge acceleration command `|a_x|` (m/s²). Table I: 35.
-    #[serde(default = "dflt::limits_a_max")]
-    pub a_max: f64,
-    /// Pitch angle `|θ|` (rad). Table I: 0.1047 (6°).
-    #[serde(default = "dflt::limits_theta_max")]
-    pub theta_max: f64,
-    /// Pitch-rate command `|ω_θ|` (rad/s). Table I: 2.35.
-    #[serde(default = "dflt::limits_w_max")]
-    pub w_max: f64,
-    /// Pitch acceleration `|Δω_θ|/dt` (rad/s²), enforced as an input-rate limit. Table I: 43.63.
-    #[serde(default = "dflt::limits_alpha_max")]
-    pub alpha_max: f64,
-    /// Optional surge jerk limit `|Δa_x|/dt` (m/s³), ≥ 1; absent = no limit (the paper has
-    /// none, nor has any preset).
+    /// Translation of the channel's axis `|q|` (m): surge x, sway y, heave z (none on yaw).
+    /// Table I (surge): 0.15.
+    #[serde(alias = "x_max", default = "dflt::limits_translation_max")]
+    pub translation_max: f64,
+    /// Translation velocity `|q̇|` (m/s): surge, sway or heave velocity. Table I (surge): 15
+    /// (beyond any hexapod's legs; the presets take [`ACTUATOR_RATES`]).
+    #[serde(alias = "v_max", default = "dflt::limits_velocity_max")]
+    pub velocity_max: f64,
+    /// Translation acceleration command `|a|` (m/s²): `a_x`, `a_y` or `a_z`. Table I (surge): 35.
+    #[serde(alias = "a_max", default = "dflt::limits_acceleration_max")]
+    pub acceleration_max: f64,
+    /// Rotation of the channel `|ρ|` (rad): pitch θ, roll (`ρ = −φ`), yaw ψ (none on vertical). Table I
+    /// (pitch): 0.1047 (6°).
+    #[serde(alias = "theta_max", default = "dflt::limits_rotation_max")]
+    pub rotation_max: f64,
+    /// Rotation-rate command `|ω|` (rad/s): pitch, roll or yaw rate. Table I (pitch): 2.35.
+    #[serde(alias = "w_max", default = "dflt::limits_rotation_rate_max")]
+    pub rotation_rate_max: f64,
+    /// Rotation acceleration `|Δω|/dt` (rad/s²), enforced as an input-rate limit. Table I
+    /// (pitch): 43.63.
+    #[serde(
+        alias = "alpha_max",
+        default = "dflt::limits_rotation_acceleration_max"
+    )]
+    pub rotation_acceleration_max: f64,
+    /// Optional translation jerk limit `|Δa|/dt` (m/s³; surge, sway or heave jerk), ≥ 1;
+    /// absent = no limit (the paper has none, nor has any preset).
     #[serde(default)]
     pub jerk_max: Option<f64>,
     /// Optional **tilt-rate limit** (rad/s): perception-aware tilt. When set, the MPC splits the
-    /// platform pitch rate into a tilt-coordination input `ω_tilt`, bounded by
-    /// `|ω_tilt| ≤ tilt_rate_max` (set it below the 3.6 °/s pitch-rate perception threshold; the
-    /// classical washout's 3 °/s = 0.0524 rad/s is the usual choice), and a rotation input
-    /// `ω_rot` for the vehicle's own pitch; `|ω_tilt + ω_rot| ≤ w_max` and the pitch-acceleration
-    /// limit apply to the sum ([`crate::McaPlant::with_options`]). `"off"` in TOML (`None`) =
-    /// one pitch-rate input (the paper, [`Limits::paper`]). Read by the MPC alone.
+    /// platform's rotation rate (pitch, roll) into a tilt-coordination input `ω_tilt`, bounded by
+    /// `|ω_tilt| ≤ tilt_rate_max` (set it below the 3.6 °/s rotation-rate perception threshold;
+    /// the classical washout's 3 °/s = 0.0524 rad/s is the usual choice), and a rotation input
+    /// `ω_rot` for the vehicle's own rotation; `|ω_tilt + ω_rot| ≤ rotation_rate_max` and the
+    /// rotation-acceleration limit apply to the sum ([`crate::McaPlant::with_options`]). `"off"`
+    /// in TOML (`None`) = one rotation-rate input (the paper, [`Limits::paper`]). Only on the
+    /// channels with tilt (longitudinal, lateral). Read by the MPC alone.
     #[serde(with = "tilt_rate_serde", default = "dflt::limits_tilt_rate_max")]
     pub tilt_rate_max: Option<f64>,
-    /// Relative margin, in `[0, 0.1]`, by which the MPC *plans* inside the output limits `x_max`,
-    /// `v_max`, `theta_max` (its QP bounds are the limits × `(1 − plan_margin)`; the envelope and
-    /// the metrics still use the limits themselves). A plan that runs the surge up to `x_max` at
+    /// Relative margin, in `[0, 0.1]`, by which the MPC *plans* inside the output limits
+    /// `translation_max`, `velocity_max`, `rotation_max` (its QP bounds are the limits ×
+    /// `(1 − plan_margin)`; the envelope and the metrics still use the limits themselves). A plan
+    /// that runs the translation up to `translation_max` at
     /// speed (a short horizon, or weights that make the stroke cheap) is inside the QP's
     /// constraints at every sample but not stoppable by the envelope's exact test (which also
     /// counts the braking distance between two samples), and the envelope then corrects the
@@ -129,14 +140,19 @@ impl Limits {
     /// certified ones (docs/cueing.md §6), so the study's tables are those of Table I.
     pub fn paper() -> Self {
         use mca_hexapod::CartesianLimits as T1;
-        let [v_max, w_max, a_max, alpha_max] = ACTUATOR_RATES;
+        let [
+            velocity_max,
+            rotation_rate_max,
+            acceleration_max,
+            rotation_acceleration_max,
+        ] = ACTUATOR_RATES;
         Self {
-            x_max: T1::TABLE_I_X_POSITION,
-            v_max,
-            a_max,
-            theta_max: T1::TABLE_I_PITCH_POSITION,
-            w_max,
-            alpha_max,
+            translation_max: T1::TABLE_I_X_POSITION,
+            velocity_max,
+            acceleration_max,
+            rotation_max: T1::TABLE_I_PITCH_POSITION,
+            rotation_rate_max,
+            rotation_acceleration_max,
             jerk_max: None,
             tilt_rate_max: None,
             plan_margin: 0.0,
@@ -144,8 +160,8 @@ impl Limits {
     }
 }
 
-/// The rate and acceleration limits `[v_max, w_max, a_max, alpha_max]` (m/s, rad/s, m/s²,
-/// rad/s²) of [`Limits::paper`] and of the longitudinal presets: round values that, with Table I's
+/// The rate and acceleration limits `[velocity_max, rotation_rate_max, acceleration_max,
+/// rotation_acceleration_max]` (m/s, rad/s, m/s², rad/s²) of [`Limits::paper`] and of the longitudinal presets: round values that, with Table I's
 /// positions, [`crate::actuators::certify`] proves keep the midsize hexapod's legs below their
 /// 1 m/s and 20 m/s² at every pose (the largest admissible values alone are about 1.65 m/s,
 /// 2.0 rad/s, 33 m/s² and 40 rad/s²).
@@ -292,12 +308,15 @@ impl PlatformConfig {
             }
         }
         let l = &self.limits;
-        positive("limits.x_max", l.x_max)?;
-        positive("limits.v_max", l.v_max)?;
-        positive("limits.a_max", l.a_max)?;
-        positive("limits.theta_max", l.theta_max)?;
-        positive("limits.w_max", l.w_max)?;
-        positive("limits.alpha_max", l.alpha_max)?;
+        positive("limits.translation_max", l.translation_max)?;
+        positive("limits.velocity_max", l.velocity_max)?;
+        positive("limits.acceleration_max", l.acceleration_max)?;
+        positive("limits.rotation_max", l.rotation_max)?;
+        positive("limits.rotation_rate_max", l.rotation_rate_max)?;
+        positive(
+            "limits.rotation_acceleration_max",
+            l.rotation_acceleration_max,
+        )?;
         if !(l.plan_margin.is_finite() && (0.0..=0.1).contains(&l.plan_margin)) {
             return Err(field_err(
                 "limits.plan_margin",
@@ -314,8 +333,12 @@ impl PlatformConfig {
                 ));
             }
         }
-        if l.theta_max >= std::f64::consts::FRAC_PI_2 {
-            return Err(field_err("limits.theta_max", l.theta_max, "must be < π/2"));
+        if l.rotation_max >= std::f64::consts::FRAC_PI_2 {
+            return Err(field_err(
+                "limits.rotation_max",
+                l.rotation_max,
+                "must be < π/2",
+            ));
         }
         if let (Some(r), false) = (l.tilt_rate_max, self.channel.has_tilt()) {
             return Err(field_err(
@@ -328,11 +351,14 @@ impl PlatformConfig {
             ));
         }
         if let Some(r) = l.tilt_rate_max {
-            if !(r.is_finite() && r > 0.0 && r <= l.w_max) {
+            if !(r.is_finite() && r > 0.0 && r <= l.rotation_rate_max) {
                 return Err(field_err(
                     "limits.tilt_rate_max",
                     r,
-                    &format!("must be finite, > 0 and ≤ limits.w_max = {}", num(l.w_max)),
+                    &format!(
+                        "must be finite, > 0 and ≤ limits.rotation_rate_max = {}",
+                        num(l.rotation_rate_max)
+                    ),
                 ));
             }
         }
@@ -363,17 +389,29 @@ pub fn channel_limits(channel: Channel, limits: &Limits, prefix: &str) -> Vec<Ax
     push(
         t,
         [
-            ("x_max", Bound::Position, limits.x_max),
-            ("v_max", Bound::Velocity, limits.v_max),
-            ("a_max", Bound::Acceleration, limits.a_max),
+            ("translation_max", Bound::Position, limits.translation_max),
+            ("velocity_max", Bound::Velocity, limits.velocity_max),
+            (
+                "acceleration_max",
+                Bound::Acceleration,
+                limits.acceleration_max,
+            ),
         ],
     );
     push(
         r,
         [
-            ("theta_max", Bound::Position, limits.theta_max),
-            ("w_max", Bound::Velocity, limits.w_max),
-            ("alpha_max", Bound::Acceleration, limits.alpha_max),
+            ("rotation_max", Bound::Position, limits.rotation_max),
+            (
+                "rotation_rate_max",
+                Bound::Velocity,
+                limits.rotation_rate_max,
+            ),
+            (
+                "rotation_acceleration_max",
+                Bound::Acceleration,
+                limits.rotation_acceleration_max,
+            ),
         ],
     );
     out

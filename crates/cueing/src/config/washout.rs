@@ -24,7 +24,8 @@ pub struct InputLimits {
     /// critically damped tilt filter the tilt angle stays below `f_max/g` = 0.0917 rad, inside
     /// Table I's 0.1047 rad, with margin for the rotational channel.
     pub f_max: f64,
-    /// Clip `|w_s| ≤ w_max` of the scaled pitch rate (rad/s). Default 0.35 (≈ 20 °/s).
+    /// Clip `|w_s| ≤ w_max` of the scaled rotation rate of the channel (pitch, roll or yaw rate;
+    /// rad/s). Default 0.35 (≈ 20 °/s).
     pub w_max: f64,
 }
 

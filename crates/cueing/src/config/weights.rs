@@ -5,54 +5,59 @@ use crate::error::{CueingError, field_err};
 use serde::{Deserialize, Serialize};
 
 /// Weights of the MPC cost (paper eq. 10): `Q` on the outputs, `S` on the inputs, `R` on the
-/// input increments, plus the penalty on the slack of softened output constraints.
+/// input increments, plus the penalty on the slack of softened output constraints. Every
+/// weight is on a quantity of the channel frame ([`crate::channel`]: translation `q` with
+/// acceleration `a`, rotation `ρ` with rate `ω`, sensed specific force `f̂` and rotation rate `ω̂`).
 ///
 /// A field missing from a `[weights]` table takes the longitudinal default's
 /// ([`CueingConfig::default`](crate::config::CueingConfig::default), `presets/default.toml`).
+/// Each renamed field also accepts its older longitudinal key (`x`, `v`, `theta`, `a_x`,
+/// `w_pitch`, `da_x`, `dw_pitch`); a table giving both a field's keys is refused (`duplicate
+/// field`).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Weights {
     /// `Q` on the sensed specific-force error `f̂ − f̂_ref` ((m/s²)⁻²).
     #[serde(default = "dflt::weights_f_hat")]
     pub f_hat: f64,
-    /// `Q` on the sensed pitch-rate error `ω̂ − ω̂_ref` ((rad/s)⁻²).
+    /// `Q` on the sensed rotation-rate error `ω̂ − ω̂_ref` ((rad/s)⁻²; pitch, roll or yaw rate).
     #[serde(default = "dflt::weights_w_hat")]
     pub w_hat: f64,
-    /// `Q` on the platform surge `x` (washout to 0).
-    #[serde(default = "dflt::weights_x")]
-    pub x: f64,
-    /// `Q` on the platform surge velocity `v` (washout to 0).
-    #[serde(default = "dflt::weights_v")]
-    pub v: f64,
-    /// `Q` on the platform pitch `θ` (washout to 0).
-    #[serde(default = "dflt::weights_theta")]
-    pub theta: f64,
-    /// `S` on the surge-acceleration input `a_x`.
-    #[serde(default = "dflt::weights_a_x")]
-    pub a_x: f64,
-    /// `S` on the pitch-rate input `ω_θ`.
-    #[serde(default = "dflt::weights_w_pitch")]
-    pub w_pitch: f64,
-    /// `R` on the surge-acceleration increment `Δa_x`.
-    #[serde(default = "dflt::weights_da_x")]
-    pub da_x: f64,
-    /// `R` on the pitch-rate increment `Δω_θ`.
-    #[serde(default = "dflt::weights_dw_pitch")]
-    pub dw_pitch: f64,
+    /// `Q` on the platform's translation `q` (surge x, sway y, heave z; washout to 0).
+    #[serde(alias = "x", default = "dflt::weights_translation")]
+    pub translation: f64,
+    /// `Q` on the platform's translation velocity `q̇` (washout to 0).
+    #[serde(alias = "v", default = "dflt::weights_velocity")]
+    pub velocity: f64,
+    /// `Q` on the platform's rotation `ρ` (pitch θ, roll, yaw ψ; washout to 0).
+    #[serde(alias = "theta", default = "dflt::weights_rotation")]
+    pub rotation: f64,
+    /// `S` on the translation-acceleration input `a` (`a_x`, `a_y`, `a_z`).
+    #[serde(alias = "a_x", default = "dflt::weights_acceleration")]
+    pub acceleration: f64,
+    /// `S` on the rotation-rate input `ω` (pitch, roll or yaw rate).
+    #[serde(alias = "w_pitch", default = "dflt::weights_rotation_rate")]
+    pub rotation_rate: f64,
+    /// `R` on the translation-acceleration increment `Δa`.
+    #[serde(alias = "da_x", default = "dflt::weights_d_acceleration")]
+    pub d_acceleration: f64,
+    /// `R` on the rotation-rate increment `Δω`.
+    #[serde(alias = "dw_pitch", default = "dflt::weights_d_rotation_rate")]
+    pub d_rotation_rate: f64,
     /// Penalty on the slack of the output constraints when they have to be softened (used
     /// only when the hard-constrained QP is infeasible).
     #[serde(default = "dflt::weights_slack")]
     pub slack: f64,
     /// `S` on the tilt-coordination input `ω_tilt` (only with `limits.tilt_rate_max`; then
-    /// `w_pitch` and `dw_pitch` weigh the rotation input `ω_rot`). Paper 0 ([`Weights::paper`]).
+    /// `rotation_rate` and `d_rotation_rate` weigh the rotation input `ω_rot`). Paper 0 ([`Weights::paper`]).
     #[serde(default = "dflt::weights_w_tilt")]
     pub w_tilt: f64,
     /// `R` on the tilt-rate increment `Δω_tilt` (only with `limits.tilt_rate_max`). Paper 1.
     #[serde(default = "dflt::weights_dw_tilt")]
     pub dw_tilt: f64,
-    /// `Q` on the rotation input's deviation from the scaled vehicle pitch rate,
+    /// `Q` on the rotation input's deviation from the scaled vehicle rotation rate,
     /// `ω_rot − s_r·ω^veh` (only with `limits.tilt_rate_max`): the rotation input is there to
-    /// reproduce the vehicle's own pitch, not to tilt. Paper 0.
+    /// reproduce the vehicle's own rotation (pitch, roll), not to tilt. Paper 0.
     #[serde(default = "dflt::weights_w_rot")]
     pub w_rot: f64,
 }
@@ -66,13 +71,13 @@ impl Weights {
         for (f, v) in [
             ("weights.f_hat", w.f_hat),
             ("weights.w_hat", w.w_hat),
-            ("weights.x", w.x),
-            ("weights.v", w.v),
-            ("weights.theta", w.theta),
-            ("weights.a_x", w.a_x),
-            ("weights.w_pitch", w.w_pitch),
-            ("weights.da_x", w.da_x),
-            ("weights.dw_pitch", w.dw_pitch),
+            ("weights.translation", w.translation),
+            ("weights.velocity", w.velocity),
+            ("weights.rotation", w.rotation),
+            ("weights.acceleration", w.acceleration),
+            ("weights.rotation_rate", w.rotation_rate),
+            ("weights.d_acceleration", w.d_acceleration),
+            ("weights.d_rotation_rate", w.d_rotation_rate),
             ("weights.w_tilt", w.w_tilt),
             ("weights.dw_tilt", w.dw_tilt),
             ("weights.w_rot", w.w_rot),
@@ -93,18 +98,18 @@ impl Weights {
                 &format!("must be finite and in (0, {MAX_WEIGHT:e}]"),
             ));
         }
-        if w.da_x + w.a_x <= 0.0 {
+        if w.d_acceleration + w.acceleration <= 0.0 {
             return Err(field_err(
-                "weights.da_x",
-                w.da_x,
-                "weights.da_x and weights.a_x cannot both be 0 (the QP must be strictly convex)",
+                "weights.d_acceleration",
+                w.d_acceleration,
+                "weights.d_acceleration and weights.acceleration cannot both be 0 (the QP must be strictly convex)",
             ));
         }
-        if w.dw_pitch + w.w_pitch <= 0.0 {
+        if w.d_rotation_rate + w.rotation_rate <= 0.0 {
             return Err(field_err(
-                "weights.dw_pitch",
-                w.dw_pitch,
-                "weights.dw_pitch and weights.w_pitch cannot both be 0 (the QP must be strictly convex)",
+                "weights.d_rotation_rate",
+                w.d_rotation_rate,
+                "weights.d_rotation_rate and weights.rotation_rate cannot both be 0 (the QP must be strictly convex)",
             ));
         }
         Ok(())

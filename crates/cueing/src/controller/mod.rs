@@ -186,7 +186,7 @@ impl MpcCueing {
             lo: vec![0.0; m],
             hi: vec![0.0; m],
             reference,
-            pitch_target: match cfg.pitch_target_tau() {
+            pitch_target: match cfg.rotation_target_tau() {
                 Some(tau) => Some(PitchTarget::new(models, *cfg.scaling(), tau, cfg.dt())?),
                 None => None,
             },
@@ -224,7 +224,7 @@ impl MpcCueing {
         // One guarded pass over the recording, as the stream will see it: the pitch target of
         // the vehicle pitch (added to the specific force) and the scaled vehicle pitch rate the
         // rotation input tracks (tilt split).
-        let mut target = match self.cfg.pitch_target_tau() {
+        let mut target = match self.cfg.rotation_target_tau() {
             Some(tau) => Some(PitchTarget::new(
                 &models,
                 *self.cfg.scaling(),

@@ -56,46 +56,50 @@ fn own_weights_and_bounds(cfg: &ValidatedConfig) -> (Weights, Bounds) {
     // stoppability check (which also counts the braking distance between two samples) does not
     // have to correct a plan that touches a limit.
     let keep = 1.0 - l.plan_margin;
-    let (xm, vm, tm) = (l.x_max * keep, l.v_max * keep, l.theta_max * keep);
+    let (xm, vm, tm) = (
+        l.translation_max * keep,
+        l.velocity_max * keep,
+        l.rotation_max * keep,
+    );
     let y_min = vec![f64::NEG_INFINITY, f64::NEG_INFINITY, -xm, -vm, -tm];
     let y_max = vec![f64::INFINITY, f64::INFINITY, xm, vm, tm];
-    let q = vec![w.f_hat, w.w_hat, w.x, w.v, w.theta];
+    let q = vec![w.f_hat, w.w_hat, w.translation, w.velocity, w.rotation];
     let (weights, bounds) = match l.tilt_rate_max {
         None => (
             Weights {
                 q,
-                s: vec![w.a_x, w.w_pitch],
-                r: vec![w.da_x, w.dw_pitch],
+                s: vec![w.acceleration, w.rotation_rate],
+                r: vec![w.d_acceleration, w.d_rotation_rate],
             },
             Bounds {
-                du_min: vec![-jerk, -l.alpha_max * dt],
-                du_max: vec![jerk, l.alpha_max * dt],
-                u_min: vec![-l.a_max, -l.w_max],
-                u_max: vec![l.a_max, l.w_max],
+                du_min: vec![-jerk, -l.rotation_acceleration_max * dt],
+                du_max: vec![jerk, l.rotation_acceleration_max * dt],
+                u_min: vec![-l.acceleration_max, -l.rotation_rate_max],
+                u_max: vec![l.acceleration_max, l.rotation_rate_max],
                 y_min,
                 y_max,
             },
         ),
         Some(r) => {
-            let dw = l.alpha_max * dt;
+            let dw = l.rotation_acceleration_max * dt;
             let dt_tilt = (2.0 * r).min(0.5 * dw);
             let dt_rot = dw - dt_tilt;
             let mut q = q;
             q.extend([0.0, w.w_rot]);
             let (mut y_min, mut y_max) = (y_min, y_max);
-            y_min.extend([-l.w_max, f64::NEG_INFINITY]);
-            y_max.extend([l.w_max, f64::INFINITY]);
+            y_min.extend([-l.rotation_rate_max, f64::NEG_INFINITY]);
+            y_max.extend([l.rotation_rate_max, f64::INFINITY]);
             (
                 Weights {
                     q,
-                    s: vec![w.a_x, w.w_tilt, w.w_pitch],
-                    r: vec![w.da_x, w.dw_tilt, w.dw_pitch],
+                    s: vec![w.acceleration, w.w_tilt, w.rotation_rate],
+                    r: vec![w.d_acceleration, w.dw_tilt, w.d_rotation_rate],
                 },
                 Bounds {
                     du_min: vec![-jerk, -dt_tilt, -dt_rot],
                     du_max: vec![jerk, dt_tilt, dt_rot],
-                    u_min: vec![-l.a_max, -r, -(l.w_max + r)],
-                    u_max: vec![l.a_max, r, l.w_max + r],
+                    u_min: vec![-l.acceleration_max, -r, -(l.rotation_rate_max + r)],
+                    u_max: vec![l.acceleration_max, r, l.rotation_rate_max + r],
                     y_min,
                     y_max,
                 },

@@ -23,7 +23,7 @@ use serde::Serialize;
 /// use mca_cueing::Channel::Lateral;
 /// let c = SixDofConfig::from_toml_str("[lateral]\nnp = 300\n[lateral.weights]\nf_hat = 2.0\n")?;
 /// assert_eq!((c[Lateral].np, c[Lateral].weights.f_hat), (300, 2.0));
-/// assert_eq!(c[Lateral].limits.x_max, MIDSIZE_BOX[1]);
+/// assert_eq!(c[Lateral].limits.translation_max, MIDSIZE_BOX[1]);
 /// assert!(SixDofConfig::from_toml_str("[lateral]\nnp_typo = 1\n").is_err());
 /// # Ok::<(), mca_cueing::CueingError>(())
 /// ```
@@ -162,7 +162,7 @@ impl SixDofConfig {
     /// The channel position limits above the certified default box of the configuration's
     /// hexapod ([`PlatformDefaults::box_half_widths`], [`MIDSIZE_BOX`](crate::sixdof::MIDSIZE_BOX) on the midsize one), in
     /// [`Channel::ALL`] order, translation before rotation, each as
-    /// `lateral.limits.x_max = 0.5 is above the default 0.0695`: why a box that is not certified
+    /// `lateral.limits.translation_max = 0.5 is above the default 0.0695`: why a box that is not certified
     /// may fail.
     pub fn above_default_box(&self) -> Vec<String> {
         let default_box = PlatformDefaults::of(self.platform).box_half_widths;
@@ -171,20 +171,20 @@ impl SixDofConfig {
             let (t, r) = c.hexapod_axes();
             let l = &self.get(c).limits;
             if let Some(t) = t
-                && l.x_max > default_box[t.index()]
+                && l.translation_max > default_box[t.index()]
             {
                 out.push(format!(
-                    "{c}.limits.x_max = {} is above the default {}",
-                    l.x_max,
+                    "{c}.limits.translation_max = {} is above the default {}",
+                    l.translation_max,
                     default_box[t.index()]
                 ));
             }
             if let Some(r) = r
-                && l.theta_max > default_box[r.index()]
+                && l.rotation_max > default_box[r.index()]
             {
                 out.push(format!(
-                    "{c}.limits.theta_max = {} is above the default {}",
-                    l.theta_max,
+                    "{c}.limits.rotation_max = {} is above the default {}",
+                    l.rotation_max,
                     default_box[r.index()]
                 ));
             }
@@ -235,15 +235,15 @@ impl SixDofConfig {
             let (t, r) = c.hexapod_axes();
             let l = &mut self.get_mut(c).limits;
             // Both accelerations on every channel (the unused one takes the x axis's).
-            l.a_max = t.map_or(a[0], |t| a[t.index()]);
-            l.alpha_max = r.map_or(a[0], |r| a[r.index()]);
+            l.acceleration_max = t.map_or(a[0], |t| a[t.index()]);
+            l.rotation_acceleration_max = r.map_or(a[0], |r| a[r.index()]);
             if let Some(t) = t {
-                l.x_max = axes[t.index()];
-                l.v_max = v[t.index()];
+                l.translation_max = axes[t.index()];
+                l.velocity_max = v[t.index()];
             }
             if let Some(r) = r {
-                l.theta_max = axes[r.index()];
-                l.w_max = v[r.index()];
+                l.rotation_max = axes[r.index()];
+                l.rotation_rate_max = v[r.index()];
             }
         }
     }
@@ -301,9 +301,12 @@ impl SixDofConfig {
             let Some(user) = root.remove(c.name()) else {
                 continue;
             };
-            let toml::Value::Table(user) = user else {
+            let toml::Value::Table(mut user) = user else {
                 return Err(parse(format!("`{c}` must be a table ([{c}])")));
             };
+            // Older keys take the fields' names before the merge onto the default (which writes
+            // the names); a table with both keys of a field keeps both and is refused below.
+            crate::config::rename_old_keys(&mut user);
             let mut base = match toml::Value::try_from(out.get(c).clone()) {
                 Ok(toml::Value::Table(t)) => t,
                 _ => unreachable!("a configuration serialises to a table"),
@@ -321,7 +324,7 @@ impl SixDofConfig {
             let keep = (
                 given("excess_above"),
                 given("transient_hz"),
-                given("pitch_target_tau"),
+                given("rotation_target_tau"),
             );
             merge(&mut base, user);
             let cfg = out.get_mut(c);
@@ -339,7 +342,7 @@ impl SixDofConfig {
                 cfg.transient_hz = fitted.transient_hz;
             }
             if !keep.2 {
-                cfg.pitch_target_tau = fitted.pitch_target_tau;
+                cfg.rotation_target_tau = fitted.rotation_target_tau;
             }
         }
         Ok(out)
@@ -363,7 +366,7 @@ impl SixDofConfig {
         toml::to_string_pretty(self).unwrap_or_default()
     }
 
-    /// Validate every channel (errors name the channel: `lateral.limits.x_max`), check that they
+    /// Validate every channel (errors name the channel: `lateral.limits.translation_max`), check that they
     /// share one `dt` and that each table's `channel` is its own (or left at the default), and
     /// certify the position box of the limits against the hexapod of
     /// [`SixDofConfig::platform`] ([`SixDofConfig::validate_for`]).
@@ -552,10 +555,10 @@ fn position_box(channels: &[ValidatedConfig; 4]) -> [f64; 6] {
     for (c, cfg) in Channel::ALL.iter().zip(channels) {
         let (t, r) = c.hexapod_axes();
         if let Some(t) = t {
-            h[t.index()] = cfg.limits().x_max;
+            h[t.index()] = cfg.limits().translation_max;
         }
         if let Some(r) = r {
-            h[r.index()] = cfg.limits().theta_max;
+            h[r.index()] = cfg.limits().rotation_max;
         }
     }
     h
@@ -693,9 +696,9 @@ fn certify_position_box(
                 *half_widths,
                 &format!(
                     "the channels' position limits (x, y, z, roll, pitch, yaw) = \
-                     (longitudinal.limits.x_max, lateral.limits.x_max, \
-                     vertical.limits.x_max, lateral.limits.theta_max, \
-                     longitudinal.limits.theta_max, yaw.limits.theta_max) are not \
+                     (longitudinal.limits.translation_max, lateral.limits.translation_max, \
+                     vertical.limits.translation_max, lateral.limits.rotation_max, \
+                     longitudinal.limits.rotation_max, yaw.limits.rotation_max) are not \
                      certified inside the hexapod's leg strokes with a {STROKE_MARGIN} m \
                      margin ({}); lower them{}",
                     match other {

@@ -38,10 +38,10 @@ fn absurd_limits_are_refused_naming_the_field_and_its_largest_value() {
     for field in ["v_max", "w_max", "a_max", "alpha_max"] {
         let mut c = CueingConfig::default();
         let set = |c: &mut CueingConfig, v: f64| match field {
-            "v_max" => c.limits.v_max = v,
-            "w_max" => c.limits.w_max = v,
-            "a_max" => c.limits.a_max = v,
-            _ => c.limits.alpha_max = v,
+            "v_max" => c.limits.velocity_max = v,
+            "w_max" => c.limits.rotation_rate_max = v,
+            "a_max" => c.limits.acceleration_max = v,
+            _ => c.limits.rotation_acceleration_max = v,
         };
         set(&mut c, 1e300);
         let (f, reason) = refusal(&c);
@@ -61,12 +61,12 @@ fn absurd_limits_are_refused_naming_the_field_and_its_largest_value() {
 #[test]
 fn a_position_beyond_the_stroke_is_refused_with_its_largest_value() {
     let mut c = CueingConfig::default();
-    c.limits.x_max = 0.5;
+    c.limits.translation_max = 0.5;
     let (f, reason) = refusal(&c);
     assert_eq!(f, "limits.x_max", "{reason}");
     let best = named_value(&reason, "limits.x_max");
     assert!(best > 0.15 && best < 0.5, "{best}");
-    c.limits.x_max = best;
+    c.limits.translation_max = best;
     c.validate().unwrap();
 }
 
@@ -76,12 +76,20 @@ fn presets_are_certified_and_rederived() {
     CueingConfig::default().validate().unwrap();
     CueingConfig::paper().validate().unwrap();
     let l = CueingConfig::default().limits;
-    assert_eq!([l.v_max, l.w_max, l.a_max, l.alpha_max], ACTUATOR_RATES);
+    assert_eq!(
+        [
+            l.velocity_max,
+            l.rotation_rate_max,
+            l.acceleration_max,
+            l.rotation_acceleration_max
+        ],
+        ACTUATOR_RATES
+    );
     SixDofConfig::default().validate().unwrap();
     // (The 6-DoF rates are re-derived by platforms::the_midsize_constants_are_what_the_derivation_gives.)
     // Twice the 6-DoF acceleration is not certified.
     let mut six = SixDofConfig::default();
-    six[Channel::Lateral].limits.a_max *= 2.0;
+    six[Channel::Lateral].limits.acceleration_max *= 2.0;
     let e = six.validate().unwrap_err().to_string();
     assert!(e.contains("lateral.limits.a_max"), "{e}");
 }
@@ -195,8 +203,14 @@ fn accepted_config() -> impl Strategy<Value = CueingConfig> {
                     ..CueingConfig::default()
                 };
                 let l = &mut c.limits;
-                (l.x_max, l.theta_max, l.v_max, l.w_max, l.a_max, l.alpha_max) =
-                    (x_max, theta_max, v_max, w_max, a_max, alpha_max);
+                (
+                    l.translation_max,
+                    l.rotation_max,
+                    l.velocity_max,
+                    l.rotation_rate_max,
+                    l.acceleration_max,
+                    l.rotation_acceleration_max,
+                ) = (x_max, theta_max, v_max, w_max, a_max, alpha_max);
                 l.tilt_rate_max = l.tilt_rate_max.map(|r| r.min(w_max));
                 c.validate().ok().map(|_| c)
             },

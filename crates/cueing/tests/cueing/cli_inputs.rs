@@ -180,7 +180,7 @@ fn six_dof_build_names_the_channel_and_the_box() {
         assert_eq!((cfg.channel(c).np(), cfg.channel(c).nc()), (40, 4), "{c}");
     }
     let mut six = SixDofConfig::default();
-    six.get_mut(Channel::Lateral).limits.x_max = 0.5;
+    six.get_mut(Channel::Lateral).limits.translation_max = 0.5;
     let p = file("box.toml", &six.to_toml_string());
     let e = build_config(Some(&p), None, None).expect_err("a box that is not certified");
     let text = e.to_string();

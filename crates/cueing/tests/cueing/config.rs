@@ -12,12 +12,12 @@ fn field_of(e: CueingError) -> String {
 fn defaults_are_table_one_and_validate() {
     let c = CueingConfig::default();
     // Table I's positions; rates certified against the legs (ACTUATOR_RATES).
-    assert_eq!(c.limits.x_max, 0.15);
-    assert_eq!(c.limits.v_max, 1.0);
-    assert_eq!(c.limits.a_max, 15.0);
-    assert_eq!(c.limits.theta_max, 0.1047);
-    assert_eq!(c.limits.w_max, 1.0);
-    assert_eq!(c.limits.alpha_max, 26.0);
+    assert_eq!(c.limits.translation_max, 0.15);
+    assert_eq!(c.limits.velocity_max, 1.0);
+    assert_eq!(c.limits.acceleration_max, 15.0);
+    assert_eq!(c.limits.rotation_max, 0.1047);
+    assert_eq!(c.limits.rotation_rate_max, 1.0);
+    assert_eq!(c.limits.rotation_acceleration_max, 26.0);
     assert!(c.validate().is_ok());
     // Empty TOML = defaults; TOML round trip.
     assert_eq!(CueingConfig::from_toml_str("").unwrap(), c);
@@ -74,10 +74,10 @@ fn bad_fields_are_named() {
     c.weights.w_hat = -1.0;
     assert_eq!(field_of(c.validate().unwrap_err()), "weights.w_hat");
     c = CueingConfig::default();
-    c.limits.x_max = 0.0;
+    c.limits.translation_max = 0.0;
     assert_eq!(field_of(c.validate().unwrap_err()), "limits.x_max");
     c = CueingConfig::default();
-    c.limits.theta_max = -0.1;
+    c.limits.rotation_max = -0.1;
     assert_eq!(field_of(c.validate().unwrap_err()), "limits.theta_max");
     c = CueingConfig::default();
     c.dt = f64::NAN;

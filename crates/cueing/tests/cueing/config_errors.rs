@@ -12,8 +12,8 @@ fn singular_hessian_names_the_weights() {
         ..CueingConfig::paper()
     };
     let w = &mut c.weights;
-    (w.f_hat, w.w_hat, w.x, w.v, w.theta) = (0.0, 0.0, 0.0, 0.0, 0.0);
-    (w.a_x, w.da_x) = (1e-300, 0.0);
+    (w.f_hat, w.w_hat, w.translation, w.velocity, w.rotation) = (0.0, 0.0, 0.0, 0.0, 0.0);
+    (w.acceleration, w.d_acceleration) = (1e-300, 0.0);
     let cfg = c.validate().expect("each field is in range");
     match MpcCueing::new(&cfg) {
         Err(CueingError::InvalidConfig { field, reason, .. }) => {

@@ -81,14 +81,23 @@ fn limits_and_dt() -> impl Strategy<Value = (Limits, f64)> {
         0.001f64..0.05,
     )
         .prop_map(
-            |(x_max, v_max, a_max, theta_max, w_max, alpha_max, jerk_max, dt)| {
+            |(
+                translation_max,
+                velocity_max,
+                acceleration_max,
+                rotation_max,
+                rotation_rate_max,
+                rotation_acceleration_max,
+                jerk_max,
+                dt,
+            )| {
                 let limits = Limits {
-                    x_max,
-                    v_max,
-                    a_max,
-                    theta_max,
-                    w_max,
-                    alpha_max,
+                    translation_max,
+                    velocity_max,
+                    acceleration_max,
+                    rotation_max,
+                    rotation_rate_max,
+                    rotation_acceleration_max,
                     jerk_max,
                     tilt_rate_max: None,
                     plan_margin: 0.0,
@@ -220,13 +229,13 @@ impl Shadow {
 fn surge_admissible(s: &Shadow, a: f64, l: &Limits, dt: f64) -> Result<(), String> {
     let x1 = s.x + s.v * dt + 0.5 * a * dt * dt;
     let v1 = s.v + a * dt;
-    let (lo, hi) = simulate_accel_braking(x1, v1, l.a_max, dt);
+    let (lo, hi) = simulate_accel_braking(x1, v1, l.acceleration_max, dt);
     // Bisection ends and the closed form agree with the simulation to round-off.
-    let tol = l.x_max * (1.0 + REL) + 1e-15;
-    if !(within(x1, l.x_max) && within(v1, l.v_max) && lo >= -tol && hi <= tol) {
+    let tol = l.translation_max * (1.0 + REL) + 1e-15;
+    if !(within(x1, l.translation_max) && within(v1, l.velocity_max) && lo >= -tol && hi <= tol) {
         return Err(format!(
             "a = {a}: x⁺ = {x1}, v⁺ = {v1}, braking reaches [{lo}, {hi}] (x_max {})",
-            l.x_max
+            l.translation_max
         ));
     }
     Ok(())
@@ -235,12 +244,12 @@ fn surge_admissible(s: &Shadow, a: f64, l: &Limits, dt: f64) -> Result<(), Strin
 /// Check that pitch rate `w` is admissible from `s` by simulation.
 fn pitch_admissible(s: &Shadow, w: f64, l: &Limits, dt: f64) -> Result<(), String> {
     let th1 = s.th + w * dt;
-    let (lo, hi) = simulate_rate_braking(th1, w, l.alpha_max * dt, dt);
-    let tol = l.theta_max * (1.0 + REL) + 1e-15;
+    let (lo, hi) = simulate_rate_braking(th1, w, l.rotation_acceleration_max * dt, dt);
+    let tol = l.rotation_max * (1.0 + REL) + 1e-15;
     if !(lo >= -tol && hi <= tol) {
         return Err(format!(
             "ω = {w}: θ⁺ = {th1}, braking reaches [{lo}, {hi}] (θ_max {})",
-            l.theta_max
+            l.rotation_max
         ));
     }
     Ok(())
@@ -256,19 +265,22 @@ fn run_envelope(
     let mut env = Envelope::new(l, dt);
     let mut sh = Shadow::default();
     let da = l.jerk_max.map_or(f64::INFINITY, |j| j * dt);
-    let dw = l.alpha_max * dt;
+    let dw = l.rotation_acceleration_max * dt;
     let (mut steps, mut changed_count) = (0, 0);
     for &(n, ws, wp) in stream {
         for i in 0..n {
             let k = steps;
             steps += 1;
-            let wanted = [ws.value(i, l.a_max), wp.value(i, l.w_max)];
+            let wanted = [
+                ws.value(i, l.acceleration_max),
+                wp.value(i, l.rotation_rate_max),
+            ];
             let (alo, ahi) = env.surge_interval();
             let (wlo, whi) = env.pitch_interval();
             // Never empty, finite, inside the input and rate limits.
             for (name, lo, hi, lim, prev, rate) in [
-                ("surge", alo, ahi, l.a_max, sh.a, da),
-                ("pitch", wlo, whi, l.w_max, sh.w, dw),
+                ("surge", alo, ahi, l.acceleration_max, sh.a, da),
+                ("pitch", wlo, whi, l.rotation_rate_max, sh.w, dw),
             ] {
                 if !(lo.is_finite() && hi.is_finite() && lo <= hi) {
                     return Err(format!("step {k}: {name} interval [{lo}, {hi}]"));
@@ -312,15 +324,15 @@ fn run_envelope(
             let moved = |i: usize, lim: f64| {
                 !wanted[i].is_finite() || (u[i] - wanted[i]).abs() > INTERVENTION_TOL * lim
             };
-            if changed != (moved(0, l.a_max) || moved(1, l.w_max)) {
+            if changed != (moved(0, l.acceleration_max) || moved(1, l.rotation_rate_max)) {
                 return Err(format!("step {k}: flag {changed} for {wanted:?} → {u:?}"));
             }
             changed_count += usize::from(changed);
             // The command itself: input, rate and jerk limits from the previous command.
-            if !(within(u[0], l.a_max)
-                && within(u[1], l.w_max)
-                && (u[0] - sh.a).abs() <= da * (1.0 + REL) + 1e-15 * l.a_max
-                && (u[1] - sh.w).abs() <= dw * (1.0 + REL) + 1e-15 * l.w_max)
+            if !(within(u[0], l.acceleration_max)
+                && within(u[1], l.rotation_rate_max)
+                && (u[0] - sh.a).abs() <= da * (1.0 + REL) + 1e-15 * l.acceleration_max
+                && (u[1] - sh.w).abs() <= dw * (1.0 + REL) + 1e-15 * l.rotation_rate_max)
             {
                 return Err(format!("step {k}: command {u:?} after {:?}", [sh.a, sh.w]));
             }
@@ -328,16 +340,19 @@ fn run_envelope(
             env.commit(u);
             sh.apply(u, dt);
             let st = env.state();
-            if !(within(sh.x, l.x_max) && within(sh.v, l.v_max) && within(sh.th, l.theta_max)) {
+            if !(within(sh.x, l.translation_max)
+                && within(sh.v, l.velocity_max)
+                && within(sh.th, l.rotation_max))
+            {
                 return Err(format!(
                     "step {k}: platform outside: x = {}, v = {}, θ = {} (limits {l:?})",
                     sh.x, sh.v, sh.th
                 ));
             }
             let close = |a: f64, b: f64, lim: f64| (a - b).abs() <= 1e-9 * lim;
-            if !(close(st.x, sh.x, l.x_max)
-                && close(st.v, sh.v, l.v_max)
-                && close(st.theta, sh.th, l.theta_max)
+            if !(close(st.x, sh.x, l.translation_max)
+                && close(st.v, sh.v, l.velocity_max)
+                && close(st.theta, sh.th, l.rotation_max)
                 && st.a_x == u[0]
                 && st.w_pitch == u[1])
             {
@@ -405,7 +420,7 @@ proptest! {
 #[test]
 fn tiny_stroke_with_a_jerk_limit_under_bang_bang() {
     let limits = Limits {
-        x_max: 1e-5,
+        translation_max: 1e-5,
         jerk_max: Some(5.0),
         ..Limits::default()
     };
@@ -431,7 +446,7 @@ fn tiny_stroke_with_a_jerk_limit_under_bang_bang() {
 #[test]
 fn jerk_limited_surge_keeps_the_velocity_limit() {
     let limits = Limits {
-        v_max: 0.1,
+        velocity_max: 0.1,
         jerk_max: Some(100.0),
         ..Limits::default()
     };
@@ -441,12 +456,12 @@ fn jerk_limited_surge_keeps_the_velocity_limit() {
         let (u, _) = env.filter([1e9, 0.0]);
         env.commit(u);
         peak = peak.max(env.state().v.abs());
-        assert!(within(env.state().x, limits.x_max));
+        assert!(within(env.state().x, limits.translation_max));
     }
     assert!(
-        within(peak, limits.v_max),
+        within(peak, limits.velocity_max),
         "peak |v| = {peak} > v_max = {}",
-        limits.v_max
+        limits.velocity_max
     );
 }
 
@@ -489,9 +504,9 @@ fn mpc_config() -> impl Strategy<Value = ValidatedConfig> {
                 nc,
                 ..CueingConfig::paper()
             };
-            c.limits.x_max = x_max;
+            c.limits.translation_max = x_max;
             c.limits.jerk_max = jerk_max;
-            c.limits.alpha_max = alpha_max;
+            c.limits.rotation_acceleration_max = alpha_max;
             c.validate().unwrap()
         })
 }
@@ -518,10 +533,14 @@ fn check_trajectory(
     let (mut a_prev, mut w_prev) = (0.0, 0.0);
     for k in 0..tr.len() {
         let (a, w) = (tr.a_x_cmd[k], tr.w_pitch_cmd[k]);
-        if !(a.is_finite() && w.is_finite() && within(a, l.a_max) && within(w, l.w_max)) {
+        if !(a.is_finite()
+            && w.is_finite()
+            && within(a, l.acceleration_max)
+            && within(w, l.rotation_rate_max))
+        {
             return Err(format!("row {k}: command ({a}, {w})"));
         }
-        if !within((w - w_prev) / DT, l.alpha_max) {
+        if !within((w - w_prev) / DT, l.rotation_acceleration_max) {
             return Err(format!("row {k}: |Δω|/dt = {}", (w - w_prev).abs() / DT));
         }
         if let Some(j) = l.jerk_max {
@@ -530,9 +549,9 @@ fn check_trajectory(
             }
         }
         (a_prev, w_prev) = (a, w);
-        if !(within(tr.x[k], l.x_max)
-            && within(tr.v[k], l.v_max)
-            && within(tr.theta[k], l.theta_max))
+        if !(within(tr.x[k], l.translation_max)
+            && within(tr.v[k], l.velocity_max)
+            && within(tr.theta[k], l.rotation_max))
         {
             return Err(format!(
                 "row {k}: platform outside: x = {}, v = {}, θ = {}",
@@ -848,7 +867,11 @@ fn short_horizons_oscillate_after_any_excitation() {
         .unwrap();
     check_trajectory(&tr, cfg.limits(), &s, cfg.plausible()).unwrap();
     let tail = |v: &[f64]| v[n - 3000..].iter().fold(0.0f64, |m, x| m.max(x.abs()));
-    assert!(tail(&tr.x) > 0.9 * cfg.limits().x_max, "{}", tail(&tr.x));
+    assert!(
+        tail(&tr.x) > 0.9 * cfg.limits().translation_max,
+        "{}",
+        tail(&tr.x)
+    );
     assert!(tail(&tr.a_x_cmd) > 0.05, "{}", tail(&tr.a_x_cmd));
 }
 
@@ -965,13 +988,17 @@ fn admissible_commands_pass_unchanged() {
     let env = Envelope::new(&Limits::default(), 0.01);
     let l = Limits::default();
     // From rest the pitch rate may change by α_max·dt in one step.
-    for u in [[0.0, 0.0], [1.5, 0.1], [-l.a_max, -l.alpha_max * 0.01]] {
+    for u in [
+        [0.0, 0.0],
+        [1.5, 0.1],
+        [-l.acceleration_max, -l.rotation_acceleration_max * 0.01],
+    ] {
         assert_eq!(env.filter(u), (u, false));
     }
     // Beyond the rate limit from rest: clipped, counted.
     let (u, changed) = env.filter([0.0, 1.0]);
     assert!(changed);
-    assert!((u[1] - l.alpha_max * 0.01).abs() < 1e-15);
+    assert!((u[1] - l.rotation_acceleration_max * 0.01).abs() < 1e-15);
 }
 
 /// Driving at the wall as hard as allowed: the envelope brakes in time, the platform stops
@@ -990,8 +1017,12 @@ fn stops_at_the_walls() {
         for k in 0..3000 {
             let sign = if k < 1500 { 1.0 } else { -1.0 };
             let (u, _) = env.filter([sign * 1e3, sign * 1e3]);
-            assert!(u[0].abs() <= limits.a_max && u[1].abs() <= limits.w_max);
-            assert!((u[1] - prev[1]).abs() <= limits.alpha_max * dt * (1.0 + 1e-12));
+            assert!(
+                u[0].abs() <= limits.acceleration_max && u[1].abs() <= limits.rotation_rate_max
+            );
+            assert!(
+                (u[1] - prev[1]).abs() <= limits.rotation_acceleration_max * dt * (1.0 + 1e-12)
+            );
             if let Some(j) = jerk {
                 assert!((u[0] - prev[0]).abs() <= j * dt * (1.0 + 1e-12), "k = {k}");
             }
@@ -1000,14 +1031,17 @@ fn stops_at_the_walls() {
             let s = env.state();
             peak = [peak[0].max(s.x.abs()), peak[1].max(s.theta.abs())];
             assert!(
-                s.x.abs() <= limits.x_max * (1.0 + 1e-9),
+                s.x.abs() <= limits.translation_max * (1.0 + 1e-9),
                 "k = {k}: x = {}",
                 s.x
             );
-            assert!(s.theta.abs() <= limits.theta_max * (1.0 + 1e-9), "k = {k}");
+            assert!(
+                s.theta.abs() <= limits.rotation_max * (1.0 + 1e-9),
+                "k = {k}"
+            );
         }
         // It used the workspace (the check is not vacuous).
-        assert!(peak[0] > 0.99 * limits.x_max && peak[1] > 0.99 * limits.theta_max);
+        assert!(peak[0] > 0.99 * limits.translation_max && peak[1] > 0.99 * limits.rotation_max);
     }
 }
 
@@ -1057,10 +1091,10 @@ fn brakes_from_an_unsafe_state() {
         (s.v - 2.0).abs() < 1e-12 && (s.theta - 0.1).abs() < 1e-12,
         "{s:?}"
     );
-    assert!(s.a_x == 0.0 && s.w_pitch == 2.0 && s.v > limits.v_max);
+    assert!(s.a_x == 0.0 && s.w_pitch == 2.0 && s.v > limits.velocity_max);
     let (u, changed) = env.filter([0.0, 0.0]);
     assert!(changed);
-    assert_eq!(u[0], -limits.a_max);
-    assert!((u[1] - (2.0 - limits.alpha_max * 0.01)).abs() < 1e-12);
+    assert_eq!(u[0], -limits.acceleration_max);
+    assert!((u[1] - (2.0 - limits.rotation_acceleration_max * 0.01)).abs() < 1e-12);
     assert_eq!(env.brake(), u);
 }

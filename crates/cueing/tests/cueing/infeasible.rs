@@ -238,8 +238,8 @@ fn config(solver: SolverKind, edit: impl FnOnce(&mut CueingConfig)) -> Validated
 /// The surge configuration: 5 cm stroke, 1 m/s², optional jerk limit.
 fn surge_config(solver: SolverKind, jerk_max: Option<f64>) -> ValidatedConfig {
     config(solver, |c| {
-        c.limits.x_max = X_MAX;
-        c.limits.a_max = A_MAX;
+        c.limits.translation_max = X_MAX;
+        c.limits.acceleration_max = A_MAX;
         c.limits.jerk_max = jerk_max;
     })
 }
@@ -333,28 +333,33 @@ fn hard_margins(cfg: &ValidatedConfig, tr: &Trajectory, k: usize) -> (f64, f64) 
             c: th,
             p: DT,
             q: DT * held,
-            lo: -l.theta_max,
-            hi: l.theta_max,
+            lo: -l.rotation_max,
+            hi: l.rotation_max,
         });
         surge.push(Row {
             c: v,
             p: DT,
             q: DT * held,
-            lo: -l.v_max,
-            hi: l.v_max,
+            lo: -l.velocity_max,
+            hi: l.velocity_max,
         });
         surge.push(Row {
             c: x + v * jf * DT,
             p: DT * DT * (jf - 0.5),
             q: DT * DT * held * held / 2.0,
-            lo: -l.x_max,
-            hi: l.x_max,
+            lo: -l.translation_max,
+            hi: l.translation_max,
         });
     }
     let da = l.jerk_max.map_or(f64::INFINITY, |j| j * DT);
     (
-        two_move_margin(a_prev, da, l.a_max, &surge) / l.a_max,
-        two_move_margin(w_prev, l.alpha_max * DT, l.w_max, &pitch) / l.w_max,
+        two_move_margin(a_prev, da, l.acceleration_max, &surge) / l.acceleration_max,
+        two_move_margin(
+            w_prev,
+            l.rotation_acceleration_max * DT,
+            l.rotation_rate_max,
+            &pitch,
+        ) / l.rotation_rate_max,
     )
 }
 
@@ -363,9 +368,9 @@ fn hard_margins(cfg: &ValidatedConfig, tr: &Trajectory, k: usize) -> (f64, f64) 
 fn violation(cfg: &ValidatedConfig, s: [f64; 3]) -> f64 {
     let l = cfg.limits();
     [
-        s[0].abs() / l.x_max - 1.0,
-        s[1].abs() / l.v_max - 1.0,
-        s[2].abs() / l.theta_max - 1.0,
+        s[0].abs() / l.translation_max - 1.0,
+        s[1].abs() / l.velocity_max - 1.0,
+        s[2].abs() / l.rotation_max - 1.0,
     ]
     .into_iter()
     .fold(f64::NEG_INFINITY, f64::max)
@@ -476,18 +481,21 @@ fn check_run(cfg: &ValidatedConfig, probe: &Probe, tr: &Trajectory, m: &Metrics)
     for k in 0..n {
         let (a, w) = (tr.a_x_cmd[k], tr.w_pitch_cmd[k]);
         assert!(a.is_finite() && w.is_finite(), "step {k}");
-        assert!(a.abs() <= eps(l.a_max), "step {k}: a_x = {a}");
-        assert!(w.abs() <= eps(l.w_max), "step {k}: ω = {w}");
+        assert!(a.abs() <= eps(l.acceleration_max), "step {k}: a_x = {a}");
+        assert!(w.abs() <= eps(l.rotation_rate_max), "step {k}: ω = {w}");
         let alpha = (w - w_prev).abs() / DT;
-        assert!(alpha <= eps(l.alpha_max), "step {k}: |Δω|/dt = {alpha}");
+        assert!(
+            alpha <= eps(l.rotation_acceleration_max),
+            "step {k}: |Δω|/dt = {alpha}"
+        );
         if let Some(j) = l.jerk_max {
             let jerk = (a - a_prev).abs() / DT;
             assert!(jerk <= eps(j), "step {k}: |Δa_x|/dt = {jerk}");
         }
         (a_prev, w_prev) = (a, w);
     }
-    assert!(m.peak_a_x <= eps(l.a_max) && m.peak_w_pitch <= eps(l.w_max));
-    assert!(m.peak_alpha <= eps(l.alpha_max));
+    assert!(m.peak_a_x <= eps(l.acceleration_max) && m.peak_w_pitch <= eps(l.rotation_rate_max));
+    assert!(m.peak_alpha <= eps(l.rotation_acceleration_max));
 
     // (3) Zero workspace violations, at every row and after the last command (the mirror
     // envelope's state), and no leg out of range.
@@ -589,7 +597,9 @@ fn check_exact_feasibility(cfg: &ValidatedConfig, tr: &Trajectory) -> usize {
 #[test]
 fn pitch_drive_exercises_the_softened_fallback_inside_the_envelope() {
     // A slow pitch actuator (see the module docs), otherwise Table I.
-    let cfg = config(SolverKind::Native, |c| c.limits.alpha_max = 2.0);
+    let cfg = config(SolverKind::Native, |c| {
+        c.limits.rotation_acceleration_max = 2.0
+    });
     let mut probe = Probe::new(&cfg);
     let (tr, m) = run_closed_loop(&mut probe, &pitch_drive(10.0), &cfg).expect("no error");
     let sum = check_run(&cfg, &probe, &tr, &m);

@@ -47,10 +47,10 @@ impl Checker {
             );
             let (t, r) = c.hexapod_axes();
             if let Some(t) = t {
-                a_max[t.index()] = l.a_max;
+                a_max[t.index()] = l.acceleration_max;
             }
             if let Some(r) = r {
-                dw_max[r.index() - 3] = l.alpha_max * cfg.dt();
+                dw_max[r.index() - 3] = l.rotation_acceleration_max * cfg.dt();
             }
         }
         let act = cfg.geometry().actuators();
@@ -398,11 +398,11 @@ fn the_bound_between_samples_is_inside_the_margin() {
             let l = cfg.channel(c).limits();
             let (ta, ra) = c.hexapod_axes();
             if ta.is_some() {
-                let d = l.v_max * DT / 2.0 + l.a_max * DT * DT / 8.0;
+                let d = l.velocity_max * DT / 2.0 + l.acceleration_max * DT * DT / 8.0;
                 t2 += d * d;
             }
             if ra.is_some() {
-                w += l.w_max;
+                w += l.rotation_rate_max;
             }
         }
         let expected: f64 = f64::sqrt(t2) + r_b * w * DT / 2.0;

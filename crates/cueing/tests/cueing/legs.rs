@@ -49,11 +49,14 @@ fn the_option_parses_defaults_and_round_trips() {
     .unwrap();
     assert_eq!(c.limits, LimitsMode::Legs);
     assert_eq!(c.legs.lin_margin, 0.004);
-    assert_eq!(c[Channel::Longitudinal].limits.x_max, LEGS_AXES[0]);
-    assert_eq!(c[Channel::Lateral].limits.x_max, 0.1);
-    assert_eq!(c[Channel::Lateral].limits.theta_max, LEGS_AXES[3]);
-    assert_eq!(c[Channel::Vertical].limits.x_max, LEGS_AXES[2]);
-    assert_eq!(c[Channel::Yaw].limits.theta_max, LEGS_AXES[5]);
+    assert_eq!(
+        c[Channel::Longitudinal].limits.translation_max,
+        LEGS_AXES[0]
+    );
+    assert_eq!(c[Channel::Lateral].limits.translation_max, 0.1);
+    assert_eq!(c[Channel::Lateral].limits.rotation_max, LEGS_AXES[3]);
+    assert_eq!(c[Channel::Vertical].limits.translation_max, LEGS_AXES[2]);
+    assert_eq!(c[Channel::Yaw].limits.rotation_max, LEGS_AXES[5]);
     let text = c.to_toml_string();
     assert_eq!(SixDofConfig::from_toml_str(&text).unwrap(), c, "{text}");
     let v = c.validate().unwrap();

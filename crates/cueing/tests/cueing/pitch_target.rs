@@ -64,7 +64,7 @@ fn on_road_bumps_the_pitch_target_renders_more_of_the_pitch() {
         let v1 = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
             .join("../../docs/tuning/v1/default-v1.toml");
         let c = CueingConfig {
-            pitch_target_tau: tau,
+            rotation_target_tau: tau,
             ..CueingConfig::from_toml_path(v1).unwrap()
         };
         simulate(&c.validate().unwrap(), &drive).unwrap()
@@ -118,7 +118,7 @@ fn a_slow_grade_is_left_to_the_translational_scale() {
     let drive = Scenario::from_samples("grade", DT, 0.0, vec![0.0; n], rate, Some(theta)).unwrap();
     let run = |tau: Option<f64>| {
         let c = CueingConfig {
-            pitch_target_tau: tau,
+            rotation_target_tau: tau,
             ..CueingConfig::default()
         };
         simulate(&c.validate().unwrap(), &drive).unwrap()
@@ -149,9 +149,9 @@ fn a_slow_grade_is_left_to_the_translational_scale() {
 #[test]
 fn the_setting_is_checked_and_round_trips() {
     let c = CueingConfig::from_toml_str("pitch_target_tau = \"off\"").unwrap();
-    assert_eq!(c.pitch_target_tau, None);
+    assert_eq!(c.rotation_target_tau, None);
     let c = CueingConfig::from_toml_str("pitch_target_tau = 0.25").unwrap();
-    assert_eq!(c.pitch_target_tau, Some(0.25));
+    assert_eq!(c.rotation_target_tau, Some(0.25));
     let back = CueingConfig::from_toml_str(&c.to_toml_string()).unwrap();
     assert_eq!(back, c);
     for bad in [

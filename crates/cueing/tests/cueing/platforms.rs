@@ -59,14 +59,26 @@ fn the_midsize_box_is_the_searched_one() {
         let (t, r) = c.hexapod_axes();
         if t.is_some() {
             assert_eq!(
-                (d.x_max, d.v_max, d.a_max),
-                (f.x_max, f.v_max, f.a_max),
+                (d.translation_max, d.velocity_max, d.acceleration_max),
+                (f.translation_max, f.velocity_max, f.acceleration_max),
                 "{c}"
             );
         }
         if r.is_some() {
-            let got = (d.theta_max, d.w_max, d.alpha_max);
-            assert_eq!(got, (f.theta_max, f.w_max, f.alpha_max), "{c}");
+            let got = (
+                d.rotation_max,
+                d.rotation_rate_max,
+                d.rotation_acceleration_max,
+            );
+            assert_eq!(
+                got,
+                (
+                    f.rotation_max,
+                    f.rotation_rate_max,
+                    f.rotation_acceleration_max
+                ),
+                "{c}"
+            );
         }
         assert_eq!(default[c].weights, searched[c].weights, "{c}");
     }
@@ -185,12 +197,16 @@ fn the_simona_defaults_are_certified_and_tight() {
         for c in Channel::ALL {
             let l = &cfg[c].limits;
             let (t, r) = c.hexapod_axes();
-            assert_eq!((l.a_max, l.alpha_max), (a, a), "{c}");
+            assert_eq!(
+                (l.acceleration_max, l.rotation_acceleration_max),
+                (a, a),
+                "{c}"
+            );
             if t.is_some() {
-                assert_eq!(l.v_max, v, "{c}");
+                assert_eq!(l.velocity_max, v, "{c}");
             }
             if r.is_some() {
-                assert_eq!(l.w_max, v, "{c}");
+                assert_eq!(l.rotation_rate_max, v, "{c}");
             }
         }
     }
@@ -200,10 +216,10 @@ fn the_simona_defaults_are_certified_and_tight() {
         let (t, r) = c.hexapod_axes();
         let l = &mut faster[c].limits;
         if t.is_some() {
-            l.v_max = sixdof::SIX_DOF_VELOCITY;
+            l.velocity_max = sixdof::SIX_DOF_VELOCITY;
         }
         if r.is_some() {
-            l.w_max = sixdof::SIX_DOF_VELOCITY;
+            l.rotation_rate_max = sixdof::SIX_DOF_VELOCITY;
         }
     }
     let e = faster.validate().unwrap_err();
@@ -234,9 +250,9 @@ fn the_platform_key_parses_and_round_trips() {
     // A table's own limit wins over the platform's default; the others keep it.
     let u = SixDofConfig::from_toml_str("platform = \"simona\"\n[lateral.limits]\nx_max = 0.1\n")
         .unwrap();
-    assert_eq!(u[Channel::Lateral].limits.x_max, 0.1);
-    assert_eq!(u[Channel::Lateral].limits.theta_max, 0.1047);
-    assert_eq!(u[Channel::Vertical].limits.x_max, 0.15);
+    assert_eq!(u[Channel::Lateral].limits.translation_max, 0.1);
+    assert_eq!(u[Channel::Lateral].limits.rotation_max, 0.1047);
+    assert_eq!(u[Channel::Vertical].limits.translation_max, 0.15);
     u.validate().unwrap();
 }
 

@@ -193,7 +193,7 @@ fn agree_split(
     c.limits.tilt_rate_max = Some(0.05);
     c.weights.w_rot = 100.0;
     c.weights.w_tilt = 0.5;
-    c.pitch_target_tau = pitch_tau;
+    c.rotation_target_tau = pitch_tau;
     if let Some((a, tx)) = excess {
         c.excess_above = Some(a);
         c.excess_tau = tx;

@@ -29,7 +29,7 @@ fn old_default() -> CueingConfig {
         reference: ReferenceMode::DecayNext,
         decay_tau: 77.64138162713488,
         decay_tau_w: Some(0.0020000000000005035),
-        pitch_target_tau: Some(0.020000000000003643),
+        rotation_target_tau: Some(0.020000000000003643),
         excess_above: Some(0.5396611308954321),
         excess_tau: 0.31850510319659514,
         transient_hz: None,
@@ -44,13 +44,13 @@ fn old_default() -> CueingConfig {
         weights: Weights {
             f_hat: 0.040351908592122586,
             w_hat: 1.8430791003878115,
-            x: 0.003162277660170507,
-            v: 0.12291746399397917,
-            theta: 0.03490157272482915,
-            a_x: 1e-3,
-            w_pitch: 0.010000000000003804,
-            da_x: 1e-2,
-            dw_pitch: 99.99999999993078,
+            translation: 0.003162277660170507,
+            velocity: 0.12291746399397917,
+            rotation: 0.03490157272482915,
+            acceleration: 1e-3,
+            rotation_rate: 0.010000000000003804,
+            d_acceleration: 1e-2,
+            d_rotation_rate: 99.99999999993078,
             slack: 1e6,
             w_tilt: 0.9622998037608805,
             dw_tilt: 1.5499309506485885,
@@ -67,20 +67,20 @@ fn old_paper() -> CueingConfig {
         reference: ReferenceMode::Constant,
         decay_tau: 1.0,
         decay_tau_w: None,
-        pitch_target_tau: None,
+        rotation_target_tau: None,
         excess_above: None,
         excess_tau: 0.5,
         limits: Limits::paper(),
         weights: Weights {
             f_hat: 1.0,
             w_hat: 10.0,
-            x: 1.0,
-            v: 0.1,
-            theta: 0.1,
-            a_x: 1e-3,
-            w_pitch: 300.0,
-            da_x: 1e-2,
-            dw_pitch: 1.0,
+            translation: 1.0,
+            velocity: 0.1,
+            rotation: 0.1,
+            acceleration: 1e-3,
+            rotation_rate: 300.0,
+            d_acceleration: 1e-2,
+            d_rotation_rate: 1.0,
             slack: 1e6,
             w_tilt: 0.0,
             dw_tilt: 1.0,
@@ -98,14 +98,14 @@ fn old_channel_default(channel: Channel) -> CueingConfig {
     let mut limits = base.limits;
     let (rate, acc) = MIDSIZE_RATES;
     if let Some(t) = t {
-        limits.x_max = MIDSIZE_BOX[t.index()];
-        limits.v_max = rate[t.index()];
-        limits.a_max = acc[t.index()];
+        limits.translation_max = MIDSIZE_BOX[t.index()];
+        limits.velocity_max = rate[t.index()];
+        limits.acceleration_max = acc[t.index()];
     }
     if let Some(r) = r {
-        limits.theta_max = MIDSIZE_BOX[r.index()];
-        limits.w_max = rate[r.index()];
-        limits.alpha_max = acc[r.index()];
+        limits.rotation_max = MIDSIZE_BOX[r.index()];
+        limits.rotation_rate_max = rate[r.index()];
+        limits.rotation_acceleration_max = acc[r.index()];
     }
     if !channel.has_tilt() {
         limits.tilt_rate_max = None;
@@ -113,7 +113,7 @@ fn old_channel_default(channel: Channel) -> CueingConfig {
     let mut cfg = CueingConfig {
         channel,
         limits,
-        pitch_target_tau: None,
+        rotation_target_tau: None,
         excess_above: None,
         reference: ReferenceMode::DecayNext,
         ..base
@@ -128,11 +128,11 @@ fn old_channel_default(channel: Channel) -> CueingConfig {
             cfg.limits.tilt_rate_max = Some(0.03942935257669403);
             w.f_hat = 0.6339606670740308;
             w.w_hat = 0.012695785351111417;
-            w.x = 0.007160623740171606;
-            w.v = 0.010000000000016392;
-            w.theta = 0.002805177218309368;
-            w.w_pitch = 0.09110253956788293;
-            w.dw_pitch = 37.45998508670428;
+            w.translation = 0.007160623740171606;
+            w.velocity = 0.010000000000016392;
+            w.rotation = 0.002805177218309368;
+            w.rotation_rate = 0.09110253956788293;
+            w.d_rotation_rate = 37.45998508670428;
             w.w_tilt = 3344.0114446663806;
             w.dw_tilt = 0.807701607422714;
             w.w_rot = 11035.783437761258;
@@ -143,11 +143,11 @@ fn old_channel_default(channel: Channel) -> CueingConfig {
             cfg.limits.tilt_rate_max = Some(0.05);
             w.f_hat = 0.13243901205584108;
             w.w_hat = 4.835308112138647;
-            w.x = 1.1407671062555214;
-            w.v = 0.022335559081309478;
-            w.theta = 0.45869911225870713;
-            w.w_pitch = 68.86863476124711;
-            w.dw_pitch = 0.4567294751686804;
+            w.translation = 1.1407671062555214;
+            w.velocity = 0.022335559081309478;
+            w.rotation = 0.45869911225870713;
+            w.rotation_rate = 68.86863476124711;
+            w.d_rotation_rate = 0.4567294751686804;
             w.w_tilt = 2.044559815324535;
             w.dw_tilt = 0.0160859310903911;
             w.w_rot = 9.434165622541126;
@@ -158,19 +158,19 @@ fn old_channel_default(channel: Channel) -> CueingConfig {
             cfg.decay_tau_w = Some(0.08454380059339187);
             w.f_hat = 243.29694241385715;
             w.w_hat = 0.6955047292143715;
-            w.x = 74.01619559208164;
-            w.v = 0.4690032280590611;
-            w.theta = 0.1936741444138803;
-            w.w_pitch = 0.15872265932034077;
-            w.dw_pitch = 0.08659762464766076;
+            w.translation = 74.01619559208164;
+            w.velocity = 0.4690032280590611;
+            w.rotation = 0.1936741444138803;
+            w.rotation_rate = 0.15872265932034077;
+            w.d_rotation_rate = 0.08659762464766076;
         }
         Channel::Yaw => {
             cfg.decay_tau = 5.761693334964489;
             cfg.decay_tau_w = Some(0.17300371970851983);
             w.w_hat = 16.971999609711432;
-            w.theta = 0.001000000000000998;
-            w.w_pitch = 0.010000000000022538;
-            w.dw_pitch = 5.616343169277313;
+            w.rotation = 0.001000000000000998;
+            w.rotation_rate = 0.010000000000022538;
+            w.d_rotation_rate = 5.616343169277313;
         }
     }
     cfg.washout_prior.washout.channel = channel;
@@ -407,11 +407,11 @@ fn the_default_is_causal_with_the_tilt_split_and_the_paper_is_not() {
     assert_eq!(d.reference, ReferenceMode::DecayNext);
     // Below the 3.6 °/s pitch-rate threshold.
     assert!(d.limits.tilt_rate_max.unwrap() < 3.6_f64.to_radians());
-    assert!(d.excess_above.is_some() && d.pitch_target_tau.is_some());
+    assert!(d.excess_above.is_some() && d.rotation_target_tau.is_some());
     let p = CueingConfig::paper();
     assert_eq!(p.reference, ReferenceMode::Constant);
     assert_eq!(p.limits.tilt_rate_max, None);
-    assert_eq!((p.excess_above, p.pitch_target_tau), (None, None));
+    assert_eq!((p.excess_above, p.rotation_target_tau), (None, None));
     assert_eq!((d.np, d.nc, d.dt), (p.np, p.nc, p.dt));
 }
 
@@ -424,5 +424,5 @@ fn the_default_runs_the_builtin_drive_safely() {
     assert_eq!(m.infeasible_steps, 0);
     assert_eq!(m.envelope_steps, 0);
     assert_eq!(m.hexapod.as_ref().unwrap().violations, 0);
-    assert!(m.peak_w_pitch <= cfg.limits().w_max + 1e-9);
+    assert!(m.peak_w_pitch <= cfg.limits().rotation_rate_max + 1e-9);
 }

@@ -66,12 +66,15 @@ fn the_default_box_is_derived_and_certified() {
     }
     // The paper's study keeps Table I: the longitudinal-only default is not the 6-DoF box.
     let table_i = CueingConfig::default().limits;
-    assert_eq!((table_i.x_max, table_i.theta_max), (0.15, 0.1047));
+    assert_eq!(
+        (table_i.translation_max, table_i.rotation_max),
+        (0.15, 0.1047)
+    );
     SixDofConfig::default().validate().unwrap();
     // A box a little larger than the derived one is refused, naming the limits.
     let mut cfg = SixDofConfig::default();
-    cfg[Channel::Lateral].limits.x_max = 0.15;
-    cfg[Channel::Lateral].limits.theta_max = 0.1047;
+    cfg[Channel::Lateral].limits.translation_max = 0.15;
+    cfg[Channel::Lateral].limits.rotation_max = 0.1047;
     let e = cfg.validate().unwrap_err().to_string();
     assert!(e.contains("limits") && e.contains("certified"), "{e}");
 }
@@ -138,7 +141,7 @@ fn sway_and_roll_are_the_analogue_of_surge_and_pitch() {
     };
     // Rates that the legs allow on the sway/roll axes as well (Table I's positions there are
     // certified only with slower rates).
-    (base.limits.v_max, base.limits.w_max) = (0.5, 0.5);
+    (base.limits.velocity_max, base.limits.rotation_rate_max) = (0.5, 0.5);
     let lat_cfg = CueingConfig {
         channel: Channel::Lateral,
         ..base.clone()
@@ -287,7 +290,7 @@ fn the_six_dof_config_round_trips_through_toml() {
     let p =
         SixDofConfig::from_toml_str("[lateral]\nnp = 300\n[yaw.limits]\nw_max = 1.0\n").unwrap();
     assert_eq!(p[Channel::Lateral].np, 300);
-    assert_eq!(p[Channel::Yaw].limits.w_max, 1.0);
+    assert_eq!(p[Channel::Yaw].limits.rotation_rate_max, 1.0);
     assert!(SixDofConfig::from_toml_str("[sideways]\nnp = 3\n").is_err());
 }
 

@@ -75,8 +75,8 @@ fn set_horizons_sets_only_what_is_given() {
 fn above_default_box_names_each_limit_above_it() {
     let mut c = SixDofConfig::default();
     assert!(c.above_default_box().is_empty());
-    c.get_mut(Channel::Lateral).limits.x_max = 0.5;
-    c.get_mut(Channel::Yaw).limits.theta_max = 1.0;
+    c.get_mut(Channel::Lateral).limits.translation_max = 0.5;
+    c.get_mut(Channel::Yaw).limits.rotation_max = 1.0;
     // The lateral channel's translation is the hexapod's y (index 1), the yaw's rotation ψ (5).
     assert_eq!(
         c.above_default_box(),

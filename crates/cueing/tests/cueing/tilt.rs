@@ -28,7 +28,7 @@ fn config(tilt: Option<f64>, w_pitch: f64) -> CueingConfig {
         ..CueingConfig::paper()
     };
     c.limits.tilt_rate_max = tilt;
-    c.weights.w_pitch = w_pitch;
+    c.weights.rotation_rate = w_pitch;
     c
 }
 

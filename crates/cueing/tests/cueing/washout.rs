@@ -235,9 +235,9 @@ fn without_clip_the_envelope_brakes_and_reports_it() {
     // The same filters with the envelope's limits lifted leave the Table I box: the check above
     // is not vacuous.
     let mut free = washout(&wc).with_limits(&mca_cueing::Limits {
-        x_max: 1e3,
-        v_max: 1e3,
-        theta_max: 1.5,
+        translation_max: 1e3,
+        velocity_max: 1e3,
+        rotation_max: 1.5,
         ..mca_cueing::Limits::default()
     });
     let (_, m_free) = run_closed_loop(&mut free, &scenario, &cfg).unwrap();

@@ -19,8 +19,8 @@ fn default_box_is_inside_the_leg_strokes() {
     let mut margin = f64::INFINITY;
     for i in 0..=n {
         for j in 0..=n {
-            let x = l.x_max * (2.0 * i as f64 / n as f64 - 1.0);
-            let th = l.theta_max * (2.0 * j as f64 / n as f64 - 1.0);
+            let x = l.translation_max * (2.0 * i as f64 / n as f64 - 1.0);
+            let th = l.rotation_max * (2.0 * j as f64 / n as f64 - 1.0);
             for len in g.leg_lengths(&Pose::surge_pitch(x, th)).unwrap() {
                 margin = margin.min(len - act.min_length).min(act.max_length - len);
             }
@@ -83,19 +83,19 @@ fn the_tuner_and_the_metrics_share_one_workspace_rule() {
                 // Mostly increments from the last command, so that α and the jerk straddle their
                 // limits too; sometimes a command drawn against its own limit.
                 a = if unit(seed) < 0.2 {
-                    near(seed, l.a_max)
+                    near(seed, l.acceleration_max)
                 } else {
                     (a + near(seed, 400.0) * dt).clamp(-30.0, 30.0)
                 };
                 w = if unit(seed) < 0.2 {
-                    near(seed, l.w_max)
+                    near(seed, l.rotation_rate_max)
                 } else {
-                    (w + near(seed, l.alpha_max) * dt).clamp(-2.0, 2.0)
+                    (w + near(seed, l.rotation_acceleration_max) * dt).clamp(-2.0, 2.0)
                 };
                 let states = [
-                    near(seed, l.x_max),
-                    near(seed, l.v_max),
-                    near(seed, l.theta_max),
+                    near(seed, l.translation_max),
+                    near(seed, l.velocity_max),
+                    near(seed, l.rotation_max),
                 ];
                 tr.push_row(k as f64 * dt, [a, w], [0.0; 2], [0.0; 2], states);
             }

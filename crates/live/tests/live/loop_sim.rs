@@ -166,7 +166,7 @@ fn telemetry_rate_is_independent_of_the_loop_rate() {
             assert!(
                 outs.windows(2)
                     .all(|w| (w[1].command.w[1] - w[0].command.w[1]).abs()
-                        <= Limits::default().alpha_max * 0.01 * (1.0 + 1e-9))
+                        <= Limits::default().rotation_acceleration_max * 0.01 * (1.0 + 1e-9))
             );
         }
     }
@@ -178,15 +178,23 @@ fn check_limits(outs: &[PlatformOutput]) {
     let mut prev = [0.0f64; 2];
     for o in outs {
         let (a, w) = (o.command.a[0], o.command.w[1]);
-        assert!(a.abs() <= l.a_max && w.abs() <= l.w_max, "step {}", o.step);
         assert!(
-            (w - prev[1]).abs() <= l.alpha_max * 0.01 * (1.0 + 1e-9),
+            a.abs() <= l.acceleration_max && w.abs() <= l.rotation_rate_max,
+            "step {}",
+            o.step
+        );
+        assert!(
+            (w - prev[1]).abs() <= l.rotation_acceleration_max * 0.01 * (1.0 + 1e-9),
             "pitch acceleration at step {}",
             o.step
         );
-        assert!(o.pose[0].abs() <= l.x_max * (1.0 + 1e-9), "x at {}", o.step);
         assert!(
-            o.pose[4].abs() <= l.theta_max * (1.0 + 1e-9),
+            o.pose[0].abs() <= l.translation_max * (1.0 + 1e-9),
+            "x at {}",
+            o.step
+        );
+        assert!(
+            o.pose[4].abs() <= l.rotation_max * (1.0 + 1e-9),
             "θ at {}",
             o.step
         );

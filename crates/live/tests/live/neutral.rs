@@ -30,13 +30,13 @@ fn return_from(seed: u64, wild_steps: usize) -> (usize, f64, f64, f64) {
     while !ret.done() {
         let want = ret.command(&env.state());
         let (u, _) = env.filter(want);
-        assert!(u[0].abs() <= limits.a_max && u[1].abs() <= limits.w_max);
-        assert!((u[1] - prev_w).abs() <= limits.alpha_max * dt * (1.0 + 1e-9));
+        assert!(u[0].abs() <= limits.acceleration_max && u[1].abs() <= limits.rotation_rate_max);
+        assert!((u[1] - prev_w).abs() <= limits.rotation_acceleration_max * dt * (1.0 + 1e-9));
         prev_w = u[1];
         env.commit(u);
         let s = env.state();
-        assert!(s.x.abs() <= limits.x_max * (1.0 + 1e-9));
-        assert!(s.theta.abs() <= limits.theta_max * (1.0 + 1e-9));
+        assert!(s.x.abs() <= limits.translation_max * (1.0 + 1e-9));
+        assert!(s.theta.abs() <= limits.rotation_max * (1.0 + 1e-9));
         peak_a = peak_a.max(u[0].abs());
         steps += 1;
         assert!(steps < 5000, "no end");
@@ -115,8 +115,8 @@ fn a_return_towards_a_limit_brakes_first_and_never_needs_the_envelope() {
     let dt = 0.01;
     let mut env = Envelope::new(&limits, dt);
     // Surge and pitch outwards as hard as the envelope lets them, until near the limits.
-    while env.state().x < 0.9 * limits.x_max {
-        let (u, _) = env.filter([limits.a_max, limits.w_max]);
+    while env.state().x < 0.9 * limits.translation_max {
+        let (u, _) = env.filter([limits.acceleration_max, limits.rotation_rate_max]);
         env.commit(u);
     }
     let s = env.state();
@@ -145,7 +145,7 @@ fn a_return_towards_a_limit_brakes_first_and_never_needs_the_envelope() {
         assert!(!changed, "step {steps}: the envelope changed {u:?}");
         env.commit(u);
         let s = env.state();
-        assert!(s.x.abs() <= limits.x_max && s.theta.abs() <= limits.theta_max);
+        assert!(s.x.abs() <= limits.translation_max && s.theta.abs() <= limits.rotation_max);
         steps += 1;
         assert!(steps < 5000, "no end");
     }

@@ -101,7 +101,7 @@ fn tuned_configuration_round_trips_through_toml() {
     let text = c.to_toml_string();
     let back = CueingConfig::from_toml_str(&text).unwrap();
     assert_eq!(&back, cfg);
-    assert!((back.weights.w_pitch - 10f64.powf(1.234)).abs() < 1e-9);
+    assert!((back.weights.rotation_rate - 10f64.powf(1.234)).abs() < 1e-9);
     // And the file simulates as is.
     back.validate().unwrap();
 }

@@ -38,7 +38,7 @@ fn the_start_is_the_box_mpc_and_a_wider_point_is_scored_by_its_worst_ratio() {
         .unwrap()
         .channel(Channel::Longitudinal)
         .limits()
-        .a_max;
+        .acceleration_max;
     assert_eq!(start.acceleration, [box_a; 6]);
     let j = start.j.unwrap();
     assert!((j - 1.0).abs() < 1e-6, "J = {j} at the start");
@@ -58,7 +58,7 @@ fn the_start_is_the_box_mpc_and_a_wider_point_is_scored_by_its_worst_ratio() {
         .unwrap()
         .channel(Channel::Longitudinal)
         .limits()
-        .a_max;
+        .acceleration_max;
     assert_eq!([a[0], a[4]], [box_a; 2], "{a:?}");
     assert!(
         a.iter().all(|&v| v > 0.0 && v <= box_a),
@@ -151,7 +151,7 @@ fn bad_settings_are_typed_errors() {
 #[test]
 fn channel_fields_are_searched_after_the_caps() {
     let (base, reference) = configs();
-    let lat = base[Channel::Lateral].weights.w_pitch;
+    let lat = base[Channel::Lateral].weights.rotation_rate;
     let p = LegsCapsProblem::new(base.clone(), &reference, drives())
         .unwrap()
         .with_channel_params(
@@ -169,10 +169,10 @@ fn channel_fields_are_searched_after_the_caps() {
     let x = [0.5, 1.0, 0.3, 0.8, 0.2, 0.6, (lat * 10.0).log10()];
     let (cfg, _, _) = p.candidate(&x).unwrap();
     let want = lat * 10.0;
-    assert!((cfg[Channel::Lateral].weights.w_pitch - want).abs() < 1e-9 * want);
+    assert!((cfg[Channel::Lateral].weights.rotation_rate - want).abs() < 1e-9 * want);
     let plain = LegsCapsProblem::new(base, &reference, drives()).unwrap();
     let (mut other, _, _) = plain.candidate(&x[..6]).unwrap();
-    other[Channel::Lateral].weights.w_pitch = cfg[Channel::Lateral].weights.w_pitch;
+    other[Channel::Lateral].weights.rotation_rate = cfg[Channel::Lateral].weights.rotation_rate;
     assert_eq!(other, cfg);
     // At the table's own value the score is the six-cap score.
     let mut at_base = x;

@@ -52,8 +52,8 @@ fn legs_lines_measure_the_platform_beside_its_box_default() {
     // The box line's limits are the box default's, not the legs configuration's.
     let lat = &bx.mpc_configs().unwrap()[0];
     assert_eq!(
-        lat.limits().x_max,
-        boxed.channel(Channel::Lateral).limits().x_max
+        lat.limits().translation_max,
+        boxed.channel(Channel::Lateral).limits().translation_max
     );
     let w = WashoutConfig::default().validate().unwrap();
     let wl = OmctLine::washout(w, Some(six));

@@ -340,7 +340,7 @@ fn a_range_fits_its_variable_or_changes_nothing() {
 #[test]
 fn a_span_centres_each_range_on_the_base_value() {
     let mut cfg = CueingConfig::default();
-    cfg.weights.x = 0.1;
+    cfg.weights.translation = 0.1;
     cfg.np = 200;
     cfg.decay_tau_w = None;
     let base = Candidate::Mpc(cfg);
