@@ -69,7 +69,7 @@ fn main() -> Res<()> {
     let samples: usize = drives.iter().map(Scenario::len).sum();
     let s = FidelitySettings::default();
     let weights = vec![
-        Param::log("weights.w_pitch", 1e-2, 1e4),
+        Param::log("weights.rotation_rate", 1e-2, 1e4),
         Param::log("weights.w_tilt", 1e-3, 1e4),
     ];
     let shared = FidelityProblem::new(

@@ -40,7 +40,7 @@ pub enum Bound {
 /// One limit of a configuration on one axis of the hexapod.
 #[derive(Clone, Debug, PartialEq)]
 pub struct AxisLimit {
-    /// The configuration field (e.g. `"lateral.limits.v_max"`).
+    /// The configuration field (e.g. `"lateral.limits.velocity_max"`).
     pub field: String,
     /// The hexapod axis it bounds.
     pub axis: Axis,

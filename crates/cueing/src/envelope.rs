@@ -73,8 +73,8 @@
 //!     let (u, _) = env.filter([1e9, 1e9]);
 //!     env.commit(u);
 //!     let s = env.state();
-//!     assert!(s.x.abs() <= limits.x_max * (1.0 + 1e-9));
-//!     assert!(s.theta.abs() <= limits.theta_max * (1.0 + 1e-9));
+//!     assert!(s.x.abs() <= limits.translation_max * (1.0 + 1e-9));
+//!     assert!(s.theta.abs() <= limits.rotation_max * (1.0 + 1e-9));
 //! }
 //! ```
 

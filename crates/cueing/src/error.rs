@@ -216,7 +216,7 @@ pub enum CueingError {
     /// A configuration field has a value outside its valid range.
     #[error("invalid configuration field `{field}` = {value}: {reason}")]
     InvalidConfig {
-        /// Dotted field name, e.g. `"limits.x_max"` or `"weights.q_f"`.
+        /// Dotted field name, e.g. `"limits.translation_max"` or `"weights.q_f"`.
         field: String,
         /// The value given, as text.
         value: String,
@@ -308,7 +308,7 @@ pub enum CueingError {
     /// it (`--config c.toml`, `the default 6-DoF configuration`), the channel's error is the
     /// source, and a box that is not certified lists the channel limits above the default box
     /// ([`crate::sixdof::SixDofConfig::above_default_box`]):
-    /// `--config c.toml (lateral.limits.x_max = 0.5 is above the default 0.0695)`.
+    /// `--config c.toml (lateral.limits.translation_max = 0.5 is above the default 0.0695)`.
     #[error(
         "{config}{}",
         if above_box.is_empty() { String::new() } else { format!(" ({})", above_box.join(", ")) }

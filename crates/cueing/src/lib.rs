@@ -80,7 +80,7 @@
 //! let mut mca = MpcCueing::new(&cfg)?;
 //! for s in drive.samples() {
 //!     let cmd = mca.step(&s)?;
-//!     assert!(cmd.a_x.abs() <= cfg.limits().a_max);
+//!     assert!(cmd.a_x.abs() <= cfg.limits().acceleration_max);
 //! }
 //! # Ok::<(), mca_cueing::CueingError>(())
 //! ```

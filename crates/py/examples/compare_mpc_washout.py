@@ -77,11 +77,11 @@ for name, run in runs.items():
     ax[1].plot(t, tr["w_hat"], color=color, ls=ls, lw=1, label=name)
     ax[2].plot(t, tr["x"], color=color, ls=ls, lw=1, label=name)
 peak = max(abs(v) for run in runs.values() for v in run["trajectory"]["x"])
-# The surge limit of the platform, read from the configuration (±x_max drawn on the plot).
+# The surge limit of the platform, read from the configuration (translation_max, drawn as ±x_max).
 x_max = next(
     float(line.split("=")[1])
     for line in mca.Config.preset("default").to_toml().splitlines()
-    if line.replace(" ", "").startswith("x_max=")
+    if line.replace(" ", "").startswith("translation_max=")
 )
 for sign in (1, -1):
     ax[2].axhline(sign * x_max, color="gray", lw=0.8, ls=":", label="±x_max" if sign > 0 else None)

@@ -53,7 +53,7 @@
 //! use mca_cueing::{CueingConfig, Scenario};
 //! let drive = Scenario::builtin(0.01)?.truncated(400)?;
 //! let base = Candidate::Mpc(CueingConfig { np: 60, nc: 3, ..CueingConfig::default() });
-//! let params = vec![Param::log("weights.w_pitch", 1e-1, 1e3)];
+//! let params = vec![Param::log("weights.rotation_rate", 1e-1, 1e3)];
 //! let p = FidelityProblem::new(base, params, vec![drive], FidelitySettings::default())?;
 //! let score = p.score(&[2.0])?; // w_pitch = 10^2
 //! assert!(score.accepted() && score.e_f > 0.0 && score.e_w > 0.0);
@@ -80,6 +80,18 @@ pub use space::{
     ChannelParams, ChannelPart, HorizonBounds, ParamRange, acts_on, apply_span, needs,
     target_params_on,
 };
+
+/// The MPC search variable an older name means (`"weights.w_pitch"` → `"weights.rotation_rate"`,
+/// `"pitch_target_tau"` → `"rotation_target_tau"`: [`mca_cueing::config::OLD_KEYS`] but the
+/// limits, none of which an MPC tuning searches); every other name as it is (the washout's
+/// `"limits.w_max"` among them).
+pub fn param_name(name: &str) -> &str {
+    if name.starts_with("limits.") {
+        name
+    } else {
+        mca_cueing::config::current_key(name)
+    }
+}
 
 /// One search variable: a configuration field (dotted TOML path) and its range. A log-scaled
 /// parameter is searched as `log10(value)` in `[log10(lo), log10(hi)]`.
@@ -231,25 +243,25 @@ impl Candidate {
         Some(match self {
             Candidate::Mpc(c) => {
                 let w = &mut c.weights;
-                match name {
+                match param_name(name) {
                     "np" => Slot::Count(&mut c.np),
                     "nc" => Slot::Count(&mut c.nc),
                     "decay_tau" => Slot::Real(&mut c.decay_tau),
                     "decay_tau_w" => Slot::Optional(&mut c.decay_tau_w),
-                    "pitch_target_tau" => Slot::Optional(&mut c.rotation_target_tau),
+                    "rotation_target_tau" => Slot::Optional(&mut c.rotation_target_tau),
                     "excess_above" => Slot::Optional(&mut c.excess_above),
                     "excess_tau" => Slot::Real(&mut c.excess_tau),
                     "transient_hz" => Slot::Optional(&mut c.transient_hz),
                     "limits.tilt_rate_max" => Slot::Optional(&mut c.limits.tilt_rate_max),
                     "weights.f_hat" => Slot::Real(&mut w.f_hat),
                     "weights.w_hat" => Slot::Real(&mut w.w_hat),
-                    "weights.x" => Slot::Real(&mut w.translation),
-                    "weights.v" => Slot::Real(&mut w.velocity),
-                    "weights.theta" => Slot::Real(&mut w.rotation),
-                    "weights.a_x" => Slot::Real(&mut w.acceleration),
-                    "weights.w_pitch" => Slot::Real(&mut w.rotation_rate),
-                    "weights.da_x" => Slot::Real(&mut w.d_acceleration),
-                    "weights.dw_pitch" => Slot::Real(&mut w.d_rotation_rate),
+                    "weights.translation" => Slot::Real(&mut w.translation),
+                    "weights.velocity" => Slot::Real(&mut w.velocity),
+                    "weights.rotation" => Slot::Real(&mut w.rotation),
+                    "weights.acceleration" => Slot::Real(&mut w.acceleration),
+                    "weights.rotation_rate" => Slot::Real(&mut w.rotation_rate),
+                    "weights.d_acceleration" => Slot::Real(&mut w.d_acceleration),
+                    "weights.d_rotation_rate" => Slot::Real(&mut w.d_rotation_rate),
                     "weights.w_tilt" => Slot::Real(&mut w.w_tilt),
                     "weights.dw_tilt" => Slot::Real(&mut w.dw_tilt),
                     "weights.w_rot" => Slot::Real(&mut w.w_rot),
@@ -273,9 +285,9 @@ impl Candidate {
         })
     }
 
-    /// Set one field by its dotted path.
+    /// Set one field by its dotted path (for the MPC, an older name as well: [`param_name`]).
     ///
-    /// MPC: `np`, `nc`, `decay_tau`, `decay_tau_w`, `pitch_target_tau`, `excess_above`,
+    /// MPC: `np`, `nc`, `decay_tau`, `decay_tau_w`, `rotation_target_tau`, `excess_above`,
     /// `excess_tau`, `transient_hz`, `weights.{f_hat, w_hat, x, v, theta, a_x, w_pitch, da_x,
     /// dw_pitch, w_tilt, dw_tilt, w_rot}`, `limits.tilt_rate_max`, `washout_prior.lambda`.
     /// Washout: `translational.{omega_n, zeta, omega_b}`, `tilt.{omega_n, zeta, rate_max}`,
@@ -1005,7 +1017,7 @@ pub enum Target {
     Horizons,
     /// The perception-aware tilt's rate limit `limits.tilt_rate_max` (log scale).
     Tilt,
-    /// The time constant `pitch_target_tau` of the MPC's specific-force target for rendered
+    /// The time constant `rotation_target_tau` of the MPC's specific-force target for rendered
     /// vehicle pitch (log scale).
     PitchTarget,
     /// The decay predictor's excess split `excess_above`, `excess_tau` (log scales).
@@ -1064,7 +1076,7 @@ impl Target {
 ///   the base has a tilt-rate limit;
 /// * `"predictor"`: `decay_tau` and `decay_tau_w` (log, 0.02–1e3 s);
 /// * `"tilt"`: `limits.tilt_rate_max` (log, 0.005–0.0524 rad/s);
-/// * `"pitch-target"`: `pitch_target_tau` (log, 0.02–100 s);
+/// * `"pitch-target"`: `rotation_target_tau` (log, 0.02–100 s);
 /// * `"excess"`: `excess_above` (log, 0.05–2 m/s²) and `excess_tau` (log, 0.05–10 s);
 /// * `"transient"`: the frequency split `transient_hz` (log, 0.05–10 Hz) and `excess_tau`
 ///   (log, 0.01–10 s);
@@ -1085,11 +1097,11 @@ pub fn target_params(target: Target, base: &Candidate) -> Result<Vec<Param>, Tun
             let mut v = vec![
                 Param::log("weights.f_hat", 1e-2, 1e3),
                 Param::log("weights.w_hat", 1e-4, 1e3),
-                Param::log("weights.x", 1e-3, 1e2),
-                Param::log("weights.v", 1e-3, 1e2),
-                Param::log("weights.theta", 1e-3, 1e2),
-                Param::log("weights.w_pitch", 1e-2, 1e6),
-                Param::log("weights.dw_pitch", 1e-3, 1e2),
+                Param::log("weights.translation", 1e-3, 1e2),
+                Param::log("weights.velocity", 1e-3, 1e2),
+                Param::log("weights.rotation", 1e-3, 1e2),
+                Param::log("weights.rotation_rate", 1e-2, 1e6),
+                Param::log("weights.d_rotation_rate", 1e-3, 1e2),
             ];
             if split {
                 v.extend([
@@ -1105,7 +1117,7 @@ pub fn target_params(target: Target, base: &Candidate) -> Result<Vec<Param>, Tun
             Param::log("decay_tau_w", 2e-3, 1e3),
         ],
         ("tilt", Candidate::Mpc(_)) => vec![Param::log("limits.tilt_rate_max", 5e-3, 0.0524)],
-        ("pitch-target", Candidate::Mpc(_)) => vec![Param::log("pitch_target_tau", 2e-2, 1e2)],
+        ("pitch-target", Candidate::Mpc(_)) => vec![Param::log("rotation_target_tau", 2e-2, 1e2)],
         ("excess", Candidate::Mpc(_)) => vec![
             Param::log("excess_above", 0.05, 2.0),
             Param::log("excess_tau", 0.05, 10.0),
@@ -1166,7 +1178,7 @@ mod tests {
             ..CueingConfig::paper()
         });
         let params = vec![
-            Param::log("weights.w_pitch", 1e-1, 1e3),
+            Param::log("weights.rotation_rate", 1e-1, 1e3),
             Param::integer("nc", 2, 10),
             Param::linear("decay_tau", 0.5, 2.0),
         ];
@@ -1221,7 +1233,7 @@ mod tests {
         assert!(e.to_string().contains("weights.nope"), "{e}");
         let e = FidelityProblem::new(
             base.clone(),
-            vec![Param::log("weights.x", 0.0, 2.0)],
+            vec![Param::log("weights.translation", 0.0, 2.0)],
             d(),
             s,
         )
@@ -1361,7 +1373,7 @@ mod tests {
 
     #[test]
     fn around_narrows_inside_the_range() {
-        let p = Param::log("weights.x", 1e-3, 1e2);
+        let p = Param::log("weights.translation", 1e-3, 1e2);
         let a = p.around(1.0, 0.5);
         assert!((a.lo - 10f64.powf(-0.5)).abs() < 1e-15 && (a.hi - 10f64.powf(0.5)).abs() < 1e-12);
         let b = p.around(50.0, 1.0);
@@ -1409,7 +1421,7 @@ mod tests {
         });
         let drives = vec![drive()];
         let s = FidelitySettings::default();
-        let w = Param::log("weights.w_pitch", 1e-1, 1e3);
+        let w = Param::log("weights.rotation_rate", 1e-1, 1e3);
         let shared =
             FidelityProblem::new(base.clone(), vec![w.clone()], drives.clone(), s).unwrap();
         assert!(shared.template.is_some());
@@ -1447,7 +1459,7 @@ mod tests {
         });
         let p = FidelityProblem::new(
             base,
-            vec![Param::log("weights.x", 1e-3, 1.0)],
+            vec![Param::log("weights.translation", 1e-3, 1.0)],
             vec![Scenario::builtin(0.01).unwrap()],
             FidelitySettings::default(),
         )

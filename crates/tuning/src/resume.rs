@@ -34,7 +34,8 @@ use mca_cueing::CueingConfig;
 use serde::Serialize;
 use std::path::{Path, PathBuf};
 
-/// Check that state file `path`'s JSON `state` holds a `resume` record equal to `key`.
+/// Check that state file `path`'s JSON `state` holds a `resume` record equal to `key` (its
+/// older configuration names read as today's, [`with_current_keys`]).
 ///
 /// # Errors
 /// [`ResumeProblem::NoRecord`] without one, [`ResumeProblem::OtherSettings`] (naming each
@@ -47,12 +48,83 @@ pub fn check_record(
     let Some(stored) = state.get("resume") else {
         return Err(ResumeProblem::NoRecord { path: path.into() });
     };
-    if stored != key {
+    let stored = with_current_keys(stored);
+    if stored != *key {
         return Err(ResumeProblem::OtherSettings(ledger::differences(
-            stored, key,
+            &stored, key,
         )));
     }
     Ok(())
+}
+
+/// A recorded `resume` record with today's names of the configuration fields that had older
+/// ones ([`mca_cueing::config::OLD_KEYS`]), so that results written before the fields were
+/// renamed still resume: the keys of its `config` (a horizon tuning's or a study's
+/// configuration), the names of its searched variables `params[].name`
+/// ([`crate::fidelity::param_name`]) and the keys of its `base` (a fidelity tuning's
+/// configuration as TOML text, an MPC's only: a washout's has no renamed field). Nothing else
+/// changes: a record written today is returned as it is.
+pub fn with_current_keys(stored: &serde_json::Value) -> serde_json::Value {
+    let mut out = stored.clone();
+    if let Some(serde_json::Value::Object(config)) = out.get_mut("config") {
+        rename_json_keys(config);
+    }
+    if let Some(serde_json::Value::Array(params)) = out.get_mut("params") {
+        for p in params {
+            if let Some(serde_json::Value::String(name)) = p.get_mut("name") {
+                *name = crate::fidelity::param_name(name).to_string();
+            }
+        }
+    }
+    if let Some(serde_json::Value::String(base)) = out.get_mut("base") {
+        *base = rename_toml_keys(base);
+    }
+    out
+}
+
+/// The older keys of [`mca_cueing::config::OLD_KEYS`] in a configuration's JSON object given
+/// their fields' names, where the field's own key is not there too.
+fn rename_json_keys(config: &mut serde_json::Map<String, serde_json::Value>) {
+    for (old, new) in mca_cueing::config::OLD_KEYS {
+        let (table, old, new) = match (old.split_once('.'), new.split_once('.')) {
+            (Some((t, o)), Some((_, n))) => match config.get_mut(t) {
+                Some(serde_json::Value::Object(t)) => (t, o, n),
+                _ => continue,
+            },
+            _ => (&mut *config, old, new),
+        };
+        if !table.contains_key(new) {
+            if let Some(v) = table.remove(old) {
+                table.insert(new.to_string(), v);
+            }
+        }
+    }
+}
+
+/// The older keys of [`mca_cueing::config::OLD_KEYS`] in the TOML text of a one-channel MPC
+/// configuration as [`CueingConfig::to_toml_string`] writes it (`key = value` lines under
+/// `[table]` headers) given their fields' names; any other text (a washout's) unchanged.
+fn rename_toml_keys(text: &str) -> String {
+    if !text.lines().any(|l| l.starts_with("np = ")) {
+        return text.to_string();
+    }
+    let mut table = "";
+    let mut out = String::with_capacity(text.len());
+    for line in text.split_inclusive('\n') {
+        if let Some(t) = line.trim_end().strip_prefix('[') {
+            table = t.strip_suffix(']').unwrap_or(t);
+        }
+        let renamed = mca_cueing::config::OLD_KEYS.iter().find_map(|(old, new)| {
+            let (t, old, new) = match (old.split_once('.'), new.split_once('.')) {
+                (Some((t, o)), Some((_, n))) => (t, o, n),
+                _ => ("", *old, *new),
+            };
+            let rest = line.strip_prefix(old)?.strip_prefix(" = ")?;
+            (t == table).then(|| format!("{new} = {rest}"))
+        });
+        out.push_str(renamed.as_deref().unwrap_or(line));
+    }
+    out
 }
 
 /// Read the state file `dir/state` (at most the input size limit of

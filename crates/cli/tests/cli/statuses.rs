@@ -290,13 +290,13 @@ fn a_variable_without_effect_on_the_channel_is_named() {
         .unwrap_or_else(|| panic!("{err}"));
     for w in [
         "weights.w_hat",
-        "weights.theta",
-        "weights.w_pitch",
-        "weights.dw_pitch",
+        "weights.rotation",
+        "weights.rotation_rate",
+        "weights.d_rotation_rate",
     ] {
         assert!(note.contains(w), "{note}");
     }
-    for w in ["weights.f_hat", "weights.x", "weights.v"] {
+    for w in ["weights.f_hat", "weights.translation", "weights.velocity"] {
         assert!(!note.contains(w), "{note}");
     }
 }

@@ -65,7 +65,7 @@ pub struct MpcCueing {
     cfg: ValidatedConfig,
     mpc: Mpc,
     reference: ReferenceGenerator,
-    // The MPC's extra specific-force target for rendered vehicle pitch (`pitch_target_tau`).
+    // The MPC's extra specific-force target for rendered vehicle pitch (`rotation_target_tau`).
     pitch_target: Option<PitchTarget>,
     // The excess split (`excess_above`, or `+∞` with only `transient_hz`): the level held and
     // `e^{dt/τ_x}` (its state is the predictor's last).

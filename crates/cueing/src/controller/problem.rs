@@ -117,7 +117,7 @@ pub(super) fn weights_error(e: MpcError) -> CueingError {
             "[weights]",
             &format!(
                 "the cost weights make H = 2(GᵀQG + R + TᵀST) numerically singular ({reason}); \
-                 raise weights.da_x / weights.dw_pitch or lower the largest weight"
+                 raise weights.d_acceleration / weights.d_rotation_rate or lower the largest weight"
             ),
         ),
         e => e.into(),
@@ -158,7 +158,7 @@ pub(super) fn mpc_settings(cfg: &ValidatedConfig) -> MpcSettings {
 /// let base = CueingConfig { np: 100, nc: 4, ..CueingConfig::default() };
 /// let template = CueingTemplate::new(&base.validate()?)?;
 /// let mut other = base.clone();
-/// other.weights.w_pitch = 3.0;
+/// other.weights.rotation_rate = 3.0;
 /// let mpc = template.controller(&other.validate()?)?;
 /// // Anything but the weights must match the template:
 /// let horizons = CueingConfig { np: 90, ..base };

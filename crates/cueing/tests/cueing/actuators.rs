@@ -63,8 +63,8 @@ fn a_position_beyond_the_stroke_is_refused_with_its_largest_value() {
     let mut c = CueingConfig::default();
     c.limits.translation_max = 0.5;
     let (f, reason) = refusal(&c);
-    assert_eq!(f, "limits.x_max", "{reason}");
-    let best = named_value(&reason, "limits.x_max");
+    assert_eq!(f, "limits.translation_max", "{reason}");
+    let best = named_value(&reason, "limits.translation_max");
     assert!(best > 0.15 && best < 0.5, "{best}");
     c.limits.translation_max = best;
     c.validate().unwrap();
@@ -91,7 +91,7 @@ fn presets_are_certified_and_rederived() {
     let mut six = SixDofConfig::default();
     six[Channel::Lateral].limits.acceleration_max *= 2.0;
     let e = six.validate().unwrap_err().to_string();
-    assert!(e.contains("lateral.limits.a_max"), "{e}");
+    assert!(e.contains("lateral.limits.acceleration_max"), "{e}");
 }
 
 /// Square waves inside the plausibility guard on every axis (the input).

@@ -193,7 +193,7 @@ fn six_dof_build_names_the_channel_and_the_box() {
     };
     assert_eq!(config, format!("--config {}", p.display()));
     assert_eq!(above_box, six.above_default_box());
-    assert!(above_box[0].starts_with("lateral.limits.x_max = 0.5 is above the default"));
+    assert!(above_box[0].starts_with("lateral.limits.translation_max = 0.5 is above the default"));
     assert_eq!(text, format!("{config} ({})", above_box.join(", ")));
     assert!(source.contains("`limits`"), "{source}");
     let e = build_config(Some(&p), Some(2), None).expect_err("Np below every channel's Nc");

@@ -50,7 +50,7 @@ fn frequency_split_settings_are_checked() {
     );
     for mode in ["constant", "vehicle", "preview"] {
         let toml = format!(
-            "reference = \"{mode}\"\npitch_target_tau = \"off\"\nexcess_above = \"off\"\n\
+            "reference = \"{mode}\"\nrotation_target_tau = \"off\"\nexcess_above = \"off\"\n\
              transient_hz = 0.5"
         );
         assert_eq!(field_of(&toml), "transient_hz", "{toml}");
@@ -98,7 +98,7 @@ fn excess_split_settings_are_checked() {
     assert_eq!(field_of("excess_tau = 0.0"), "excess_tau");
     for mode in ["constant", "vehicle", "preview"] {
         let toml =
-            format!("reference = \"{mode}\"\npitch_target_tau = \"off\"\nexcess_above = 0.5");
+            format!("reference = \"{mode}\"\nrotation_target_tau = \"off\"\nexcess_above = 0.5");
         assert_eq!(field_of(&toml), "excess_above", "{toml}");
     }
     let c = CueingConfig::from_toml_str("excess_above = 0.4\nexcess_tau = 0.7").unwrap();

@@ -1,4 +1,4 @@
-//! The MPC's pitch target (`pitch_target_tau`): with the paper's pre-scaling a
+//! The MPC's pitch target (`rotation_target_tau`): with the paper's pre-scaling a
 //! faithfully rendered vehicle pitch `s_r·θ` tilts the platform's gravity vector by `s_r·g·θ`
 //! while the specific-force reference holds only `s_t·g·θ`; the MPC then spends its tilt input
 //! cancelling the difference on every road bump, and the rendered bump is too small. The pitch
@@ -148,33 +148,33 @@ fn a_slow_grade_is_left_to_the_translational_scale() {
 
 #[test]
 fn the_setting_is_checked_and_round_trips() {
-    let c = CueingConfig::from_toml_str("pitch_target_tau = \"off\"").unwrap();
+    let c = CueingConfig::from_toml_str("rotation_target_tau = \"off\"").unwrap();
     assert_eq!(c.rotation_target_tau, None);
-    let c = CueingConfig::from_toml_str("pitch_target_tau = 0.25").unwrap();
+    let c = CueingConfig::from_toml_str("rotation_target_tau = 0.25").unwrap();
     assert_eq!(c.rotation_target_tau, Some(0.25));
     let back = CueingConfig::from_toml_str(&c.to_toml_string()).unwrap();
     assert_eq!(back, c);
     for bad in [
-        "pitch_target_tau = -1.0",
-        "pitch_target_tau = 0.0",
-        "pitch_target_tau = nan",
+        "rotation_target_tau = -1.0",
+        "rotation_target_tau = 0.0",
+        "rotation_target_tau = nan",
     ] {
         let e = CueingConfig::from_toml_str(bad)
             .unwrap()
             .validate()
             .unwrap_err();
         assert!(
-            matches!(&e, CueingError::InvalidConfig { field, .. } if field == "pitch_target_tau"),
+            matches!(&e, CueingError::InvalidConfig { field, .. } if field == "rotation_target_tau"),
             "{bad}: {e}"
         );
     }
-    let e = CueingConfig::from_toml_str("reference = \"vehicle\"\npitch_target_tau = 0.2")
+    let e = CueingConfig::from_toml_str("reference = \"vehicle\"\nrotation_target_tau = 0.2")
         .unwrap()
         .validate()
         .unwrap_err();
-    assert!(e.to_string().contains("pitch_target_tau"), "{e}");
+    assert!(e.to_string().contains("rotation_target_tau"), "{e}");
     assert!(
-        CueingConfig::from_toml_str("pitch_target_tau = \"on\"").is_err(),
+        CueingConfig::from_toml_str("rotation_target_tau = \"on\"").is_err(),
         "a keyword other than \"off\" is a parse error"
     );
 }

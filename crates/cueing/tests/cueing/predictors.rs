@@ -169,7 +169,7 @@ fn decay_with_a_long_time_constant_is_the_constant_hold() {
 }
 
 /// With the tilt split the predictors also carry the rotation input's reference (the scaled
-/// vehicle pitch rate `s_r·ω_k`, decaying with `τ_ω`), and with `pitch_target_tau` the
+/// vehicle pitch rate `s_r·ω_k`, decaying with `τ_ω`), and with `rotation_target_tau` the
 /// specific-force target gains the pitch target ([`mca_cueing::reference::PitchTarget`], tested
 /// against its own independent filter in `tests/cueing/pitch_target.rs`). The explicit trajectory has
 /// the split plant's seven outputs `[f̂, ω̂, x, v, θ, ω_tilt + ω_rot, ω_rot]`:

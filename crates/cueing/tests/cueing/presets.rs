@@ -270,7 +270,7 @@ fn the_presets_are_complete_and_valid() {
 }
 
 /// How far the tuning left a value inside the search bound it was rounded to (relative; the
-/// largest is the yaw channel's `weights.w_pitch`, 0.010000000000022538).
+/// largest is the yaw channel's `weights.rotation_rate`, 0.010000000000022538).
 const TOL: f64 = 3e-12;
 
 #[test]
@@ -289,7 +289,7 @@ fn the_presets_are_the_old_literals() {
     // Exactly the values on a search bound were rounded (to the bound).
     assert_eq!(
         moved,
-        ["decay_tau_w", "pitch_target_tau", "weights.dw_pitch"]
+        ["decay_tau_w", "rotation_target_tau", "weights.d_rotation_rate"]
     );
     // The default before library v2, kept as a file, is the v1 literals.
     let mut moved = Vec::new();
@@ -299,9 +299,9 @@ fn the_presets_are_the_old_literals() {
         moved,
         [
             "decay_tau_w",
-            "pitch_target_tau",
-            "weights.dw_pitch",
-            "weights.w_pitch",
+            "rotation_target_tau",
+            "weights.d_rotation_rate",
+            "weights.rotation_rate",
         ]
     );
     assert_eq!(CueingConfig::paper(), old_paper());
@@ -322,9 +322,9 @@ fn the_presets_are_the_old_literals() {
     assert_eq!(
         moved,
         [
-            "longitudinal.weights.v",
-            "yaw.weights.theta",
-            "yaw.weights.w_pitch"
+            "longitudinal.weights.velocity",
+            "yaw.weights.rotation",
+            "yaw.weights.rotation_rate"
         ]
     );
 }

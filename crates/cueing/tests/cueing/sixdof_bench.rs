@@ -82,11 +82,11 @@ fn above_default_box_names_each_limit_above_it() {
         c.above_default_box(),
         [
             format!(
-                "lateral.limits.x_max = 0.5 is above the default {}",
+                "lateral.limits.translation_max = 0.5 is above the default {}",
                 MIDSIZE_BOX[1]
             ),
             format!(
-                "yaw.limits.theta_max = 1 is above the default {}",
+                "yaw.limits.rotation_max = 1 is above the default {}",
                 MIDSIZE_BOX[5]
             ),
         ]

@@ -17,8 +17,8 @@
 //! let base = Candidate::Mpc(CueingConfig::default());
 //! let mut on = target_params_on(&[Target::Weights], &base, Channel::Vertical)?;
 //! assert!(on.idle.contains(&"weights.w_hat".to_string())); // no rotation on the vertical channel
-//! "weights.x=1e-2:10".parse::<ParamRange>()?.apply(&mut on.params)?;
-//! let x = on.params.iter().find(|p| p.name == "weights.x").unwrap();
+//! "weights.translation=1e-2:10".parse::<ParamRange>()?.apply(&mut on.params)?;
+//! let x = on.params.iter().find(|p| p.name == "weights.translation").unwrap();
 //! assert_eq!((x.lo, x.hi), (1e-2, 10.0));
 //! # Ok::<(), mca_tuning::TuningError>(())
 //! ```
@@ -62,22 +62,23 @@ impl ChannelPart {
 }
 
 /// The part of a channel search variable `name` ([`Candidate::set`]'s names) needs to act on
-/// it: the tilt's limit and weights, the pitch target and the washout's `tilt.*` need tilt
+/// it: the tilt's limit and weights, the rotation target and the washout's `tilt.*` need tilt
 /// coordination; the excess and frequency splits, the specific-force, position and velocity
 /// weights and the washout's `translational.*` need the translation; the rotation's weights,
 /// the pitch-rate predictor `decay_tau_w` and the washout's `rotational.*` need the rotation.
 /// `None` for a variable that acts on every channel (`np`, `nc`, `decay_tau`,
-/// `washout_prior.lambda`, an unknown name).
+/// `washout_prior.lambda`, an unknown name). An older MPC name is read as its current one
+/// ([`crate::fidelity::param_name`]).
 pub fn needs(name: &str) -> Option<ChannelPart> {
-    match name {
+    match crate::fidelity::param_name(name) {
         "limits.tilt_rate_max"
-        | "pitch_target_tau"
+        | "rotation_target_tau"
         | "weights.w_tilt"
         | "weights.dw_tilt"
         | "weights.w_rot" => Some(ChannelPart::Tilt),
-        "excess_above" | "excess_tau" | "transient_hz" | "weights.f_hat" | "weights.x"
-        | "weights.v" => Some(ChannelPart::Translation),
-        "weights.w_hat" | "weights.theta" | "weights.w_pitch" | "weights.dw_pitch"
+        "excess_above" | "excess_tau" | "transient_hz" | "weights.f_hat" | "weights.translation"
+        | "weights.velocity" => Some(ChannelPart::Translation),
+        "weights.w_hat" | "weights.rotation" | "weights.rotation_rate" | "weights.d_rotation_rate"
         | "decay_tau_w" => Some(ChannelPart::Rotation),
         n if n.starts_with("tilt.") => Some(ChannelPart::Tilt),
         n if n.starts_with("translational.") => Some(ChannelPart::Translation),
@@ -226,7 +227,8 @@ impl FromStr for ParamRange {
 }
 
 impl ParamRange {
-    /// Set the range of the parameter of `params` it names.
+    /// Set the range of the parameter of `params` it names (an older MPC name names its
+    /// current one, [`crate::fidelity::param_name`]).
     ///
     /// # Errors
     /// [`TuningError::Range`] (nothing changed) with [`RangeProblem::NotTuned`] for a name not
@@ -239,7 +241,11 @@ impl ParamRange {
             problem,
         };
         let names = params.iter().map(|p| p.name.clone()).collect::<Vec<_>>();
-        let Some(p) = params.iter_mut().find(|p| p.name == self.name) else {
+        let name = crate::fidelity::param_name(&self.name);
+        let Some(p) = params
+            .iter_mut()
+            .find(|p| p.name == self.name || p.name == name)
+        else {
             return Err(bad(RangeProblem::NotTuned(names)));
         };
         let (lo, hi) = (self.lo, self.hi);

@@ -23,7 +23,7 @@ fn problem() -> FidelityProblem {
     });
     FidelityProblem::new(
         base,
-        vec![Param::log("weights.w_pitch", 1e-1, 1e4)],
+        vec![Param::log("weights.rotation_rate", 1e-1, 1e4)],
         vec![a, builtin.truncated(1800).unwrap()],
         FidelitySettings::default(),
     )
@@ -123,7 +123,7 @@ fn perceptual_measure_normalises_by_the_washouts_perceptual_errors() {
         nc: 3,
         ..CueingConfig::paper()
     });
-    let params = vec![Param::log("weights.w_pitch", 1e-1, 1e4)];
+    let params = vec![Param::log("weights.rotation_rate", 1e-1, 1e4)];
     let make = |error| {
         FidelityProblem::new(
             base.clone(),

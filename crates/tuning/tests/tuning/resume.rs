@@ -234,7 +234,7 @@ fn fidelity_problem() -> FidelityProblem {
     });
     FidelityProblem::new(
         base,
-        vec![Param::log("weights.w_pitch", 1e-1, 1e4)],
+        vec![Param::log("weights.rotation_rate", 1e-1, 1e4)],
         vec![drive],
         FidelitySettings::default(),
     )

@@ -47,7 +47,7 @@ fn has(channel: Channel, part: ChannelPart) -> bool {
 fn each_search_variable_acts_on_the_channels_that_have_its_part() {
     let expected = [
         ("limits.tilt_rate_max", Some(ChannelPart::Tilt)),
-        ("pitch_target_tau", Some(ChannelPart::Tilt)),
+        ("rotation_target_tau", Some(ChannelPart::Tilt)),
         ("weights.w_tilt", Some(ChannelPart::Tilt)),
         ("weights.dw_tilt", Some(ChannelPart::Tilt)),
         ("weights.w_rot", Some(ChannelPart::Tilt)),
@@ -57,13 +57,13 @@ fn each_search_variable_acts_on_the_channels_that_have_its_part() {
         ("excess_tau", Some(ChannelPart::Translation)),
         ("transient_hz", Some(ChannelPart::Translation)),
         ("weights.f_hat", Some(ChannelPart::Translation)),
-        ("weights.x", Some(ChannelPart::Translation)),
-        ("weights.v", Some(ChannelPart::Translation)),
+        ("weights.translation", Some(ChannelPart::Translation)),
+        ("weights.velocity", Some(ChannelPart::Translation)),
         ("translational.omega_b", Some(ChannelPart::Translation)),
         ("weights.w_hat", Some(ChannelPart::Rotation)),
-        ("weights.theta", Some(ChannelPart::Rotation)),
-        ("weights.w_pitch", Some(ChannelPart::Rotation)),
-        ("weights.dw_pitch", Some(ChannelPart::Rotation)),
+        ("weights.rotation", Some(ChannelPart::Rotation)),
+        ("weights.rotation_rate", Some(ChannelPart::Rotation)),
+        ("weights.d_rotation_rate", Some(ChannelPart::Rotation)),
         ("decay_tau_w", Some(ChannelPart::Rotation)),
         ("rotational.zeta", Some(ChannelPart::Rotation)),
         ("np", None),
@@ -260,21 +260,21 @@ fn ranges_parse_or_say_why_not() {
         assert_eq!(problem(spec), RangeProblem::Syntax, "{spec}");
     }
     assert_eq!(
-        problem("weights.x=1:inf"),
+        problem("weights.translation=1:inf"),
         RangeProblem::NotFinite("inf".into())
     );
     assert_eq!(
-        problem("weights.x=NaN:1"),
+        problem("weights.translation=NaN:1"),
         RangeProblem::NotFinite("NaN".into())
     );
     // LO first; the text as given (untrimmed).
     assert_eq!(problem("x= a :b"), RangeProblem::NotFinite(" a ".into()));
     assert_eq!(
-        "weights.x=1:inf"
+        "weights.translation=1:inf"
             .parse::<ParamRange>()
             .unwrap_err()
             .to_string(),
-        "--range \"weights.x=1:inf\": \"inf\" is not a finite number"
+        "--range \"weights.translation=1:inf\": \"inf\" is not a finite number"
     );
     assert_eq!(
         "weights.w_rot"
@@ -283,14 +283,14 @@ fn ranges_parse_or_say_why_not() {
             .to_string(),
         "--range \"weights.w_rot\": expected NAME=LO:HI, e.g. weights.w_rot=1e-2:1e8"
     );
-    let r: ParamRange = " weights.x = 1e-2 : 10 ".parse().unwrap();
-    assert_eq!((r.name.as_str(), r.lo, r.hi), ("weights.x", 1e-2, 10.0));
+    let r: ParamRange = " weights.translation = 1e-2 : 10 ".parse().unwrap();
+    assert_eq!((r.name.as_str(), r.lo, r.hi), ("weights.translation", 1e-2, 10.0));
 }
 
 #[test]
 fn a_range_fits_its_variable_or_changes_nothing() {
     let params = vec![
-        Param::log("weights.x", 1e-3, 1e2),
+        Param::log("weights.translation", 1e-3, 1e2),
         Param::integer("np", 50, 1000),
         Param::linear("tilt.zeta", 1.0, 2.0),
     ];
@@ -306,7 +306,7 @@ fn a_range_fits_its_variable_or_changes_nothing() {
         }
         (_, r) => panic!("{spec}: {r:?}"),
     };
-    for spec in ["weights.x=0:1", "weights.x=-1:1", "weights.x=2:1"] {
+    for spec in ["weights.translation=0:1", "weights.translation=-1:1", "weights.translation=2:1"] {
         assert_eq!(refused(spec), RangeProblem::LogBounds, "{spec}");
     }
     for spec in ["np=0:10", "np=1.5:10", "np=2:10.5", "np=10:10"] {
@@ -317,7 +317,7 @@ fn a_range_fits_its_variable_or_changes_nothing() {
     }
     assert_eq!(
         refused("decay_tau=1:2"),
-        RangeProblem::NotTuned(vec!["weights.x".into(), "np".into(), "tilt.zeta".into()])
+        RangeProblem::NotTuned(vec!["weights.translation".into(), "np".into(), "tilt.zeta".into()])
     );
     assert!(
         RangeProblem::NotTuned(vec!["a".into(), "b".into()])
@@ -332,7 +332,7 @@ fn a_range_fits_its_variable_or_changes_nothing() {
     let (p, r) = apply("tilt.zeta=-1:0.5");
     r.unwrap();
     assert_eq!(p[2], Param::linear("tilt.zeta", -1.0, 0.5));
-    let (p, r) = apply("weights.x=1e-5:1e8");
+    let (p, r) = apply("weights.translation=1e-5:1e8");
     r.unwrap();
     assert!(p[0].log && (p[0].lo, p[0].hi) == (1e-5, 1e8));
 }
@@ -345,7 +345,7 @@ fn a_span_centres_each_range_on_the_base_value() {
     cfg.decay_tau_w = None;
     let base = Candidate::Mpc(cfg);
     let params = vec![
-        Param::log("weights.x", 1e-3, 1e2),
+        Param::log("weights.translation", 1e-3, 1e2),
         Param::linear("decay_tau", 0.0, 10.0),
         Param::integer("np", 50, 1000),
         Param::log("decay_tau_w", 1e-2, 1e2),
@@ -443,7 +443,7 @@ fn horizon_bounds_replace_the_ranges_and_are_checked() {
     // The check covers every integer variable, however its bounds were set; not the others.
     let mut p = vec![
         Param::integer("order", 0, 3),
-        Param::log("weights.x", 1e-3, 1e2),
+        Param::log("weights.translation", 1e-3, 1e2),
     ];
     assert!(HorizonBounds::default().apply(&mut p).is_err());
     let mut p = vec![Param::linear("tilt.zeta", -1.0, 0.5)];

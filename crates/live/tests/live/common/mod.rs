@@ -15,7 +15,7 @@ use mca_live::{Encoder, source::decoder_for};
 pub fn cfg() -> ValidatedConfig {
     CueingConfig::from_toml_str(
         "np = 150\nnc = 4\nreference = \"decay-next\"\ndecay_tau = 852.2\ndecay_tau_w = 0.069\n\
-         pitch_target_tau = \"off\"\nexcess_above = \"off\"\n\
+         rotation_target_tau = \"off\"\nexcess_above = \"off\"\n\
          [limits]\ntilt_rate_max = 0.0364\nplan_margin = 0.001\n\
          [weights]\nf_hat = 0.0295\nw_hat = 0.131\nx = 3.58\nv = 3.03\ntheta = 0.0776\n\
          w_pitch = 0.332\ndw_pitch = 46.0\nw_tilt = 0.864\ndw_tilt = 0.0622\nw_rot = 12064.0\n",
