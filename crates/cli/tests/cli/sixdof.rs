@@ -150,7 +150,10 @@ fn a_box_that_is_not_certified_is_an_error_naming_the_field() {
     let out = dir.join("out");
     let (code, _, stderr) = simulate6(&dir, &out, &[]);
     assert_eq!(code, Some(1), "{stderr}");
-    assert!(stderr.contains("lateral.limits.translation_max"), "{stderr}");
+    assert!(
+        stderr.contains("lateral.limits.translation_max"),
+        "{stderr}"
+    );
     assert!(stderr.contains("not"), "{stderr}");
     assert!(!out.exists(), "nothing is written");
     // A field that no channel has.

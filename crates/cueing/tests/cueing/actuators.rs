@@ -35,12 +35,17 @@ fn named_value(reason: &str, field: &str) -> f64 {
 
 #[test]
 fn absurd_limits_are_refused_naming_the_field_and_its_largest_value() {
-    for field in ["v_max", "w_max", "a_max", "alpha_max"] {
+    for field in [
+        "velocity_max",
+        "rotation_rate_max",
+        "acceleration_max",
+        "rotation_acceleration_max",
+    ] {
         let mut c = CueingConfig::default();
         let set = |c: &mut CueingConfig, v: f64| match field {
-            "v_max" => c.limits.velocity_max = v,
-            "w_max" => c.limits.rotation_rate_max = v,
-            "a_max" => c.limits.acceleration_max = v,
+            "velocity_max" => c.limits.velocity_max = v,
+            "rotation_rate_max" => c.limits.rotation_rate_max = v,
+            "acceleration_max" => c.limits.acceleration_max = v,
             _ => c.limits.rotation_acceleration_max = v,
         };
         set(&mut c, 1e300);

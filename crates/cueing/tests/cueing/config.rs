@@ -75,7 +75,10 @@ fn bad_fields_are_named() {
     assert_eq!(field_of(c.validate().unwrap_err()), "weights.w_hat");
     c = CueingConfig::default();
     c.limits.translation_max = 0.0;
-    assert_eq!(field_of(c.validate().unwrap_err()), "limits.translation_max");
+    assert_eq!(
+        field_of(c.validate().unwrap_err()),
+        "limits.translation_max"
+    );
     c = CueingConfig::default();
     c.limits.rotation_max = -0.1;
     assert_eq!(field_of(c.validate().unwrap_err()), "limits.rotation_max");

@@ -12,6 +12,7 @@ mod bench;
 mod cli_inputs;
 mod config;
 mod config_errors;
+mod config_keys;
 mod drive;
 mod drives6;
 mod envelope;

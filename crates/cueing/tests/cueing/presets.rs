@@ -289,7 +289,11 @@ fn the_presets_are_the_old_literals() {
     // Exactly the values on a search bound were rounded (to the bound).
     assert_eq!(
         moved,
-        ["decay_tau_w", "rotation_target_tau", "weights.d_rotation_rate"]
+        [
+            "decay_tau_w",
+            "rotation_target_tau",
+            "weights.d_rotation_rate"
+        ]
     );
     // The default before library v2, kept as a file, is the v1 literals.
     let mut moved = Vec::new();

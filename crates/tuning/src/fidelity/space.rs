@@ -76,9 +76,16 @@ pub fn needs(name: &str) -> Option<ChannelPart> {
         | "weights.w_tilt"
         | "weights.dw_tilt"
         | "weights.w_rot" => Some(ChannelPart::Tilt),
-        "excess_above" | "excess_tau" | "transient_hz" | "weights.f_hat" | "weights.translation"
+        "excess_above"
+        | "excess_tau"
+        | "transient_hz"
+        | "weights.f_hat"
+        | "weights.translation"
         | "weights.velocity" => Some(ChannelPart::Translation),
-        "weights.w_hat" | "weights.rotation" | "weights.rotation_rate" | "weights.d_rotation_rate"
+        "weights.w_hat"
+        | "weights.rotation"
+        | "weights.rotation_rate"
+        | "weights.d_rotation_rate"
         | "decay_tau_w" => Some(ChannelPart::Rotation),
         n if n.starts_with("tilt.") => Some(ChannelPart::Tilt),
         n if n.starts_with("translational.") => Some(ChannelPart::Translation),

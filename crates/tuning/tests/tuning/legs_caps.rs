@@ -156,7 +156,11 @@ fn channel_fields_are_searched_after_the_caps() {
         .unwrap()
         .with_channel_params(
             Channel::Lateral,
-            vec![Param::log("weights.rotation_rate", lat / 100.0, lat * 100.0)],
+            vec![Param::log(
+                "weights.rotation_rate",
+                lat / 100.0,
+                lat * 100.0,
+            )],
         )
         .unwrap();
     assert_eq!(p.dimension(), 7);

@@ -284,7 +284,10 @@ fn ranges_parse_or_say_why_not() {
         "--range \"weights.w_rot\": expected NAME=LO:HI, e.g. weights.w_rot=1e-2:1e8"
     );
     let r: ParamRange = " weights.translation = 1e-2 : 10 ".parse().unwrap();
-    assert_eq!((r.name.as_str(), r.lo, r.hi), ("weights.translation", 1e-2, 10.0));
+    assert_eq!(
+        (r.name.as_str(), r.lo, r.hi),
+        ("weights.translation", 1e-2, 10.0)
+    );
 }
 
 #[test]
@@ -306,7 +309,11 @@ fn a_range_fits_its_variable_or_changes_nothing() {
         }
         (_, r) => panic!("{spec}: {r:?}"),
     };
-    for spec in ["weights.translation=0:1", "weights.translation=-1:1", "weights.translation=2:1"] {
+    for spec in [
+        "weights.translation=0:1",
+        "weights.translation=-1:1",
+        "weights.translation=2:1",
+    ] {
         assert_eq!(refused(spec), RangeProblem::LogBounds, "{spec}");
     }
     for spec in ["np=0:10", "np=1.5:10", "np=2:10.5", "np=10:10"] {
@@ -317,7 +324,11 @@ fn a_range_fits_its_variable_or_changes_nothing() {
     }
     assert_eq!(
         refused("decay_tau=1:2"),
-        RangeProblem::NotTuned(vec!["weights.translation".into(), "np".into(), "tilt.zeta".into()])
+        RangeProblem::NotTuned(vec![
+            "weights.translation".into(),
+            "np".into(),
+            "tilt.zeta".into()
+        ])
     );
     assert!(
         RangeProblem::NotTuned(vec!["a".into(), "b".into()])
