@@ -11,6 +11,7 @@ mod drive_set;
 mod fidelity;
 mod fidelity_setup;
 mod legs_caps;
+mod old_names;
 mod omct;
 mod omct_plan;
 mod omct_report;
