@@ -167,7 +167,7 @@ impl Controller {
 
     /// A longitudinal controller `algo` of the configuration `cfg` (surge and pitch) as the
     /// 6-DoF algorithm with one active channel: the other three run [`Still`]; the position box
-    /// of the pose check is `cfg`'s `x_max` and `theta_max` (the other axes 0). The inactive
+    /// of the pose check is `cfg`'s `translation_max` and `rotation_max` (the other axes 0). The inactive
     /// channels' envelopes take their shipped default limits
     /// ([`mca_cueing::sixdof::channel_default`]; their commands are zero, so they never act).
     ///

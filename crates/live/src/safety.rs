@@ -300,7 +300,7 @@ impl NeutralReturn {
     }
 
     /// [`NeutralReturn::start_for`], unless the path of `duration` from `s` would leave the
-    /// position limits `x_max` / `theta_max` of `limits`: then the return brakes to rest first
+    /// position limits `translation_max` / `rotation_max` of `limits`: then the return brakes to rest first
     /// ([`NeutralReturn::braking`]; the caller sends the envelope's braking command and calls
     /// [`NeutralReturn::resume`] once the platform is at rest).
     pub fn start_within(&mut self, s: &EnvelopeState, duration: f64, limits: &mca_cueing::Limits) {

@@ -33,7 +33,7 @@
 //! `{l1}` … `{l6}`. Each value is mapped linearly from its physical range onto the integer range
 //! of the placeholder — `{l1:0:1023}` — or of the whole template (`--range`, default
 //! `0:65535`), rounded and clamped: the pose axes from `−max` to `+max` of the platform's
-//! limits (x, y, z: `±x_max`; roll, pitch, yaw: `±theta_max`), the legs from the actuators'
+//! limits (x, y, z: `±translation_max`; roll, pitch, yaw: `±rotation_max`), the legs from the actuators'
 //! shortest to longest length. Escapes `\n`, `\r`, `\t`, `\\`; literal braces `{{` and `}}`.
 //!
 //! SimTools- and X-Sim-style output strings are accepted as well: SimTools' `<Axis1a>` …
@@ -545,8 +545,8 @@ pub struct TextScale {
 }
 
 impl TextScale {
-    /// The ranges of a longitudinal platform's limits (x, y, z: `±x_max`; roll, pitch, yaw:
-    /// `±theta_max`) and the geometry's actuators.
+    /// The ranges of a longitudinal platform's limits (x, y, z: `±translation_max`; roll, pitch, yaw:
+    /// `±rotation_max`) and the geometry's actuators.
     pub fn new(limits: &Limits, geometry: &Geometry) -> Self {
         let (x, th) = (limits.translation_max, limits.rotation_max);
         Self::of_box(&[x, x, x, th, th, th], geometry)
