@@ -161,9 +161,10 @@ impl Limits {
 }
 
 /// The rate and acceleration limits `[velocity_max, rotation_rate_max, acceleration_max,
-/// rotation_acceleration_max]` (m/s, rad/s, m/s², rad/s²) of [`Limits::paper`] and of the longitudinal presets: round values that, with Table I's
-/// positions, [`crate::actuators::certify`] proves keep the midsize hexapod's legs below their
-/// 1 m/s and 20 m/s² at every pose (the largest admissible values alone are about 1.65 m/s,
+/// rotation_acceleration_max]` (m/s, rad/s, m/s², rad/s²) of [`Limits::paper`] and of the
+/// longitudinal presets: round values that, with Table I's positions,
+/// [`crate::actuators::certify`] proves keep the midsize hexapod's legs below their 1 m/s and
+/// 20 m/s² at every pose (the largest admissible values alone are about 1.65 m/s,
 /// 2.0 rad/s, 33 m/s² and 40 rad/s²).
 pub const ACTUATOR_RATES: [f64; 4] = [1.0, 1.0, 15.0, 26.0];
 
