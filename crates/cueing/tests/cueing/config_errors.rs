@@ -12,8 +12,8 @@ fn singular_hessian_names_the_weights() {
         ..CueingConfig::paper()
     };
     let w = &mut c.weights;
-    (w.f_hat, w.w_hat, w.x, w.v, w.theta) = (0.0, 0.0, 0.0, 0.0, 0.0);
-    (w.a_x, w.da_x) = (1e-300, 0.0);
+    (w.f_hat, w.w_hat, w.translation, w.velocity, w.rotation) = (0.0, 0.0, 0.0, 0.0, 0.0);
+    (w.acceleration, w.d_acceleration) = (1e-300, 0.0);
     let cfg = c.validate().expect("each field is in range");
     match MpcCueing::new(&cfg) {
         Err(CueingError::InvalidConfig { field, reason, .. }) => {
@@ -50,7 +50,7 @@ fn frequency_split_settings_are_checked() {
     );
     for mode in ["constant", "vehicle", "preview"] {
         let toml = format!(
-            "reference = \"{mode}\"\npitch_target_tau = \"off\"\nexcess_above = \"off\"\n\
+            "reference = \"{mode}\"\nrotation_target_tau = \"off\"\nexcess_above = \"off\"\n\
              transient_hz = 0.5"
         );
         assert_eq!(field_of(&toml), "transient_hz", "{toml}");
@@ -98,7 +98,7 @@ fn excess_split_settings_are_checked() {
     assert_eq!(field_of("excess_tau = 0.0"), "excess_tau");
     for mode in ["constant", "vehicle", "preview"] {
         let toml =
-            format!("reference = \"{mode}\"\npitch_target_tau = \"off\"\nexcess_above = 0.5");
+            format!("reference = \"{mode}\"\nrotation_target_tau = \"off\"\nexcess_above = 0.5");
         assert_eq!(field_of(&toml), "excess_above", "{toml}");
     }
     let c = CueingConfig::from_toml_str("excess_above = 0.4\nexcess_tau = 0.7").unwrap();

@@ -27,7 +27,7 @@ fn problem() -> FidelityProblem {
     });
     FidelityProblem::new(
         base,
-        vec![Param::log("weights.w_pitch", 1e-1, 1e4)],
+        vec![Param::log("weights.rotation_rate", 1e-1, 1e4)],
         vec![a, builtin.truncated(1800).unwrap()],
         FidelitySettings::default(),
     )
@@ -105,7 +105,7 @@ fn tuned_configuration_round_trips_through_toml() {
     let text = c.to_toml_string();
     let back = CueingConfig::from_toml_str(&text).unwrap();
     assert_eq!(&back, cfg);
-    assert!((back.weights.w_pitch - 10f64.powf(1.234)).abs() < 1e-9);
+    assert!((back.weights.rotation_rate - 10f64.powf(1.234)).abs() < 1e-9);
     // And the file simulates as is.
     back.validate().unwrap();
 }
@@ -130,7 +130,7 @@ fn perceptual_measure_normalises_by_the_washouts_perceptual_errors() {
         nc: 3,
         ..CueingConfig::paper()
     });
-    let params = vec![Param::log("weights.w_pitch", 1e-1, 1e4)];
+    let params = vec![Param::log("weights.rotation_rate", 1e-1, 1e4)];
     let make = |error| {
         FidelityProblem::new(
             base.clone(),
