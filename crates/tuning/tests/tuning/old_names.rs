@@ -4,7 +4,7 @@
 //! `resume` record with the old keys) still resumes.
 
 use mca_cueing::config::{OLD_KEYS, WashoutConfig};
-use mca_cueing::{CueingConfig, Scenario};
+use mca_cueing::{Channel, CueingConfig, Recording};
 use mca_tuning::error::ResumeProblem;
 use mca_tuning::fidelity::{
     Candidate, FidelitySettings, Param, ParamRange, Target, needs, param_name,
@@ -106,7 +106,12 @@ fn with_old_toml_keys(text: &str) -> String {
 }
 
 fn fidelity_key(base: &Candidate, params: &[Param]) -> serde_json::Value {
-    let drive = Scenario::builtin(0.01).unwrap().truncated(200).unwrap();
+    let drive = Recording::builtin(0.01)
+        .unwrap()
+        .channel(Channel::Longitudinal)
+        .unwrap()
+        .truncated(200)
+        .unwrap();
     let budget = StudySettings {
         runs: 2,
         population: 4,
@@ -176,7 +181,12 @@ fn a_washout_record_is_left_as_it_is() {
 #[test]
 fn a_horizon_tuning_recorded_with_the_old_names_resumes() {
     let cfg = CueingConfig::paper().validate().unwrap();
-    let drive = Scenario::builtin(cfg.dt()).unwrap().truncated(200).unwrap();
+    let drive = Recording::builtin(cfg.dt())
+        .unwrap()
+        .channel(Channel::Longitudinal)
+        .unwrap()
+        .truncated(200)
+        .unwrap();
     let problem = HorizonProblem::new(&cfg, drive, TuningSettings::default()).unwrap();
     let budget = StudySettings::default();
     let key = resume::horizon_key("tune", Some(Algo::Ga), &budget, &problem).unwrap();
