@@ -317,13 +317,15 @@ impl LegsCoupler {
         self.mpc.active_set()
     }
 
-    /// What constraint row `row` of the stacked QP bounds — `"Δu"`, `"u"`, `"leg length"` or
-    /// `"channel output"` — and for an output row its prediction step (1…Np).
+    /// What constraint row `row` of the stacked QP bounds — `"Δu"`, `"Δu sum"` (a rate sum,
+    /// [`mca_mpc::RateSum`]), `"u"`, `"leg length"` or `"channel output"` — and for an output row its prediction step (1…Np).
     pub fn row_kind(&self, row: usize) -> (&'static str, Option<usize>) {
         let p = self.mpc.problem();
         let (lay, nc) = (p.layout(), p.nc());
-        if row < lay.u_start(nc) {
+        if row < lay.sum_start(nc) {
             ("Δu", None)
+        } else if row < lay.u_start(nc) {
+            ("Δu sum", None)
         } else if row < lay.y_start(nc) {
             ("u", None)
         } else {
@@ -678,6 +680,14 @@ fn stack_channels(
             cfg.limits().tilt_rate_max.is_some(),
         )?;
         let (w, b) = mpc_weights_and_bounds(cfg);
+        // A channel's rate sums on its inputs, at their place in the stacked inputs.
+        let u_off = bounds.du_min.len();
+        bounds
+            .du_sums
+            .extend(b.du_sums.iter().map(|sum| mca_mpc::RateSum {
+                inputs: sum.inputs.iter().map(|i| i + u_off).collect(),
+                ..sum.clone()
+            }));
         weights.q.extend(&w.q);
         weights.s.extend(&w.s);
         weights.r.extend(&w.r);

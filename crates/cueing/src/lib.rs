@@ -120,8 +120,8 @@ pub use algorithm::{AlgorithmKind, CueingAlgorithm, PlatformCommand, StepDiagnos
 pub use channel::{Channel, PerChannel};
 pub use config::{
     CanalPreset, CueingConfig, Limits, MpcSettings, OtolithPreset, PlatformConfig, ReferenceMode,
-    Scaling, SolverKind, ValidatedConfig, ValidatedPlatform, ValidatedWashout, VestibularConfig,
-    WashoutConfig, Weights,
+    Scaling, SolverKind, TiltAcceleration, ValidatedConfig, ValidatedPlatform, ValidatedWashout,
+    VestibularConfig, WashoutConfig, Weights,
 };
 pub use controller::{MpcCueing, make_solver};
 pub use envelope::Envelope;

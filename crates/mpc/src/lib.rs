@@ -58,9 +58,13 @@
 //!
 //! ```text
 //! M1:  Δu_min ≤ Δu(k+j) ≤ Δu_max                              j = 0..Nc−1
+//! M1s: s_min ≤ Σ_{i∈I_s} Δu_i(k+j) ≤ s_max                    j = 0..Nc−1, each rate sum s
 //! M2:  u_min − u(k−1) ≤ (T ΔU)_j ≤ u_max − u(k−1)             j = 0..Nc−1
 //! M3:  y_min − f_i ≤ (G ΔU)_i ≤ y_max − f_i                   i = 1..Np, constrained outputs
 //! ```
+//!
+//! The rate sums ([`RateSum`], M1s) bound the increment of a sum of inputs: two inputs that
+//! add up to one physical rate share its acceleration limit instead of each taking a fixed part.
 //!
 //! # What is precomputed, what a step costs
 //!
@@ -184,7 +188,9 @@ pub mod presolve;
 pub mod qp;
 
 pub use backend::{Backend, SolverKind};
-pub use condensed::{Bounds, Condensed, Reference, RowLayout, SoftPenalty, SoftProblem, Weights};
+pub use condensed::{
+    Bounds, Condensed, RateSum, Reference, RowLayout, SoftPenalty, SoftProblem, Weights,
+};
 pub use controller::{Mpc, MpcSettings, MpcStats, MpcTemplate, StepOutput, StepReport};
 pub use error::MpcError;
 pub use plant::Plant;

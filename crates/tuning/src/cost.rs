@@ -138,7 +138,7 @@ impl QpLayout {
     /// The QP at horizons `(np, nc)`.
     pub fn at(&self, np: usize, nc: usize) -> Shape {
         let m = self.rows.rows(np, nc);
-        let inputs = nc * (self.rows.du_channels.len() + self.rows.u_channels.len());
+        let inputs = self.rows.y_start(nc);
         let outputs = self.rows.y_channels.len();
         // The presolve (`mca_mpc::presolve`) drops the tail of the outputs that are affine in
         // the prediction step once the input is held (velocity, tilt, rate): about `Nc` rows of

@@ -905,7 +905,8 @@ impl OmctProbe for MpcCueing {
         let a = problem.a();
         let layout = problem.layout();
         let nc = problem.nc();
-        let (u_start, y_start) = (layout.u_start(nc), layout.y_start(nc));
+        let (sum_start, u_start, y_start) =
+            (layout.sum_start(nc), layout.u_start(nc), layout.y_start(nc));
         let split = problem.nu() == 3;
         let input = |c: usize| match (c, split) {
             (0, _) => "a_x",
@@ -943,9 +944,11 @@ impl OmctProbe for MpcCueing {
             let usage = (v - 0.5 * (l + h)).abs() / (0.5 * (h - l));
             if usage > out.usage {
                 out.usage = usage;
-                (out.limit, out.step) = if i < u_start {
+                (out.limit, out.step) = if i < sum_start {
                     let n = layout.du_channels.len().max(1);
                     (rate(layout.du_channels[i % n]), None)
+                } else if i < u_start {
+                    ("Δω_θ (total)", None)
                 } else if i < y_start {
                     let n = layout.u_channels.len().max(1);
                     (input(layout.u_channels[(i - u_start) % n]), None)

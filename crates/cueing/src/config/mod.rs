@@ -214,6 +214,25 @@ impl ReferenceMode {
     }
 }
 
+/// How an MPC with the tilt split (`limits.tilt_rate_max`) bounds the changes of its two
+/// pitch-rate inputs, the tilt `ω_tilt` and the rotation `ω_rot`, whose sum is the platform's
+/// pitch rate and whose sum's change per step is bounded by the pitch-acceleration limit
+/// `alpha_max·dt` (`tilt_acceleration` in TOML).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "lowercase")]
+pub enum TiltAcceleration {
+    /// A box on each input's change: the tilt's at most `min(2·tilt_rate_max, alpha_max·dt/2)`,
+    /// the rotation's the rest of `alpha_max·dt` — inside the limit, but a change of the total
+    /// rate carried by one input alone gets only its part (the default, the tuned presets').
+    #[default]
+    Split,
+    /// One row per move on the sum, `|Δω_tilt + Δω_rot| ≤ alpha_max·dt` (exactly the
+    /// platform's limit), with the tilt's change at most `min(2·tilt_rate_max, alpha_max·dt)`
+    /// and the rotation's at most `alpha_max·dt` plus that: every command the platform can
+    /// follow, among them every classical washout's (its tilt and rotation share the limit).
+    Shared,
+}
+
 /// Which QP backend solves the condensed problem (`solver = "native"` or `"clarabel"`): the
 /// solver choice of `mca-mpc`, which owns the solvers.
 pub use mca_mpc::SolverKind;
@@ -445,6 +464,11 @@ pub struct CueingConfig {
     #[serde(with = "transient_hz_serde")]
     #[serde(default = "dflt::transient_hz")]
     pub transient_hz: Option<f64>,
+    /// How the tilt and rotation inputs of the tilt split share the pitch-acceleration limit:
+    /// `"split"` (default) or `"shared"` ([`TiltAcceleration`]); not written while it is the
+    /// default. Used only with `limits.tilt_rate_max`.
+    #[serde(default, skip_serializing_if = "is_split")]
+    pub tilt_acceleration: TiltAcceleration,
     /// QP backend: `"native"` (default) or `"clarabel"`.
     #[serde(default = "dflt::solver")]
     pub solver: SolverKind,
@@ -487,6 +511,7 @@ pub struct MpcSettings {
     pub excess_above: Option<f64>,
     pub excess_tau: f64,
     pub transient_hz: Option<f64>,
+    pub tilt_acceleration: TiltAcceleration,
     pub solver: SolverKind,
     pub weights: Weights,
     pub washout_prior: WashoutPriorConfig,
@@ -513,6 +538,7 @@ impl CueingConfig {
             excess_above,
             excess_tau,
             transient_hz,
+            tilt_acceleration,
             solver,
             weights,
             washout_prior,
@@ -529,6 +555,7 @@ impl CueingConfig {
             excess_above,
             excess_tau,
             transient_hz,
+            tilt_acceleration,
             solver,
             scaling,
             vestibular,
@@ -563,6 +590,7 @@ impl CueingConfig {
             excess_above: self.excess_above,
             excess_tau: self.excess_tau,
             transient_hz: self.transient_hz,
+            tilt_acceleration: self.tilt_acceleration,
             solver: self.solver,
             weights: self.weights,
             washout_prior: self.washout_prior.clone(),
@@ -573,6 +601,11 @@ impl CueingConfig {
     pub fn into_parts(self) -> (PlatformConfig, MpcSettings) {
         (self.platform(), self.mpc())
     }
+}
+
+/// Whether the tilt inputs share the pitch-acceleration limit the default way (`"split"`).
+fn is_split(t: &TiltAcceleration) -> bool {
+    *t == TiltAcceleration::Split
 }
 
 /// Whether a washout prior is the default one (λ = 0, the default washout on any channel: a
@@ -803,6 +836,14 @@ impl CueingConfig {
                 ));
             }
         }
+        if self.tilt_acceleration == TiltAcceleration::Shared && self.limits.tilt_rate_max.is_none()
+        {
+            return Err(field_err(
+                "tilt_acceleration",
+                "shared",
+                "needs the tilt split, limits.tilt_rate_max (or \"split\")",
+            ));
+        }
         Ok(())
     }
 }
@@ -867,6 +908,10 @@ impl ValidatedConfig {
     /// QP backend.
     pub fn solver(&self) -> SolverKind {
         self.inner.solver
+    }
+    /// How the tilt split's inputs share the pitch-acceleration limit.
+    pub fn tilt_acceleration(&self) -> TiltAcceleration {
+        self.inner.tilt_acceleration
     }
     /// A copy with other horizons, validated again.
     pub fn with_horizons(&self, np: usize, nc: usize) -> Result<ValidatedConfig, CueingError> {

@@ -4,10 +4,10 @@
 //! their weights ([`CueingTemplate`]).
 
 use super::MpcCueing;
-use crate::config::{Limits, SolverKind, ValidatedConfig};
+use crate::config::{Limits, SolverKind, TiltAcceleration, ValidatedConfig};
 use crate::error::CueingError;
 use crate::plant::{McaPlant, VestibularModels};
-use mca_mpc::{Bounds, Condensed, MpcError, MpcSettings, QpSolver, SoftPenalty, Weights};
+use mca_mpc::{Bounds, Condensed, MpcError, MpcSettings, QpSolver, RateSum, SoftPenalty, Weights};
 
 /// A QP backend behind the [`QpSolver`] trait, `Send` so runs can go to worker threads.
 pub type BoxedSolver = Box<dyn QpSolver + Send>;
@@ -74,12 +74,30 @@ fn own_weights_and_bounds(cfg: &ValidatedConfig) -> (Weights, Bounds) {
                 u_max: vec![l.a_max, l.w_max],
                 y_min,
                 y_max,
+                du_sums: Vec::new(),
             },
         ),
         Some(r) => {
             let dw = l.alpha_max * dt;
-            let dt_tilt = (2.0 * r).min(0.5 * dw);
-            let dt_rot = dw - dt_tilt;
+            let shared = cfg.tilt_acceleration() == TiltAcceleration::Shared;
+            // Split: a box on each change, summing to the limit. Shared: the limit on the sum
+            // (a rate-sum row), each change only as large as the sum allows.
+            let (dt_tilt, dt_rot) = if shared {
+                let t = (2.0 * r).min(dw);
+                (t, dw + t)
+            } else {
+                let t = (2.0 * r).min(0.5 * dw);
+                (t, dw - t)
+            };
+            let du_sums = if shared {
+                vec![RateSum {
+                    inputs: vec![1, 2],
+                    min: -dw,
+                    max: dw,
+                }]
+            } else {
+                Vec::new()
+            };
             let mut q = q;
             q.extend([0.0, w.w_rot]);
             let (mut y_min, mut y_max) = (y_min, y_max);
@@ -98,6 +116,7 @@ fn own_weights_and_bounds(cfg: &ValidatedConfig) -> (Weights, Bounds) {
                     u_max: vec![l.a_max, r, l.w_max + r],
                     y_min,
                     y_max,
+                    du_sums,
                 },
             )
         }

@@ -33,6 +33,7 @@ fn old_default() -> CueingConfig {
         excess_above: Some(0.5396611308954321),
         excess_tau: 0.31850510319659514,
         transient_hz: None,
+        tilt_acceleration: Default::default(),
         solver: SolverKind::Native,
         scaling: Scaling::default(),
         vestibular: VestibularConfig::default(),

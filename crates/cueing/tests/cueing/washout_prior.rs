@@ -336,3 +336,69 @@ fn six_dof_channel_prior_uses_its_channels_washout() {
         other => panic!("expected the channel refused, got {other:?}"),
     }
 }
+
+/// The tilt split's inputs must share the pitch-acceleration limit for the limit to be the
+/// washout: on a rough road the washout changes its roll rate faster than either half of the
+/// limit allows one input (`tilt_acceleration = "split"` then parts from it within a few samples),
+/// while with `"shared"` the QP's only bound is the platform's, on the sum, and a huge λ
+/// reproduces the washout (the lateral channel of a rough validation drive, at a short tail so
+/// that the stroke bounds do not bind).
+#[test]
+fn shared_tilt_acceleration_lets_the_limit_follow_the_washout_on_a_rough_road() {
+    use mca_cueing::config::TiltAcceleration;
+    use mca_cueing::{Channel, MotionScenario, sixdof::SixDofConfig};
+    let path = format!(
+        "{}/../../data/drives-v2/validation/cmap4108468_rough_slow.csv",
+        env!("CARGO_MANIFEST_DIR")
+    );
+    let s = MotionScenario::from_csv_path(&path, DT)
+        .unwrap()
+        .channel(Channel::Lateral)
+        .unwrap()
+        .truncated(600)
+        .unwrap();
+    let mut cfg = SixDofConfig::default()[Channel::Lateral].clone();
+    (cfg.np, cfg.nc) = (100, 50);
+    cfg.washout_prior.lambda = 1e12;
+    let params = cfg.washout_prior.washout.validate().unwrap();
+    let run = |t: TiltAcceleration| {
+        let c = CueingConfig {
+            tilt_acceleration: t,
+            ..cfg.clone()
+        };
+        let v = c.validate().unwrap();
+        let mpc = simulate(&v, &s).unwrap();
+        let wo = simulate_washout(&v, &params, &s).unwrap();
+        assert_eq!(mpc.metrics.infeasible_steps, 0);
+        max_diff(&mpc.trajectory, &wo.trajectory)
+    };
+    let shared = run(TiltAcceleration::Shared);
+    assert!(shared < 1e-6, "shared: {shared:e}");
+    let split = run(TiltAcceleration::Split);
+    assert!(split > 1e-3, "split: {split:e}");
+}
+
+/// `tilt_acceleration = "shared"` needs the tilt split; refused by name without it.
+#[test]
+fn shared_tilt_acceleration_needs_the_tilt_split() {
+    let mut cfg = CueingConfig::paper();
+    cfg.tilt_acceleration = mca_cueing::config::TiltAcceleration::Shared;
+    assert_eq!(invalid_field(&cfg), "tilt_acceleration");
+    let text = "tilt_acceleration = \"shared\"\n";
+    let c = CueingConfig::from_toml_str(text).unwrap();
+    assert_eq!(
+        c.tilt_acceleration,
+        mca_cueing::config::TiltAcceleration::Shared
+    );
+    c.validate().unwrap();
+    // The default is not written (configurations written before the option stay as they were).
+    assert!(
+        !CueingConfig::default()
+            .to_toml_string()
+            .contains("tilt_acceleration")
+    );
+    assert!(
+        c.to_toml_string()
+            .contains("tilt_acceleration = \"shared\"")
+    );
+}

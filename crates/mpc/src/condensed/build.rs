@@ -37,6 +37,7 @@ impl Condensed {
         check_bound_pair("du", &bounds.du_min, &bounds.du_max, nu)?;
         check_bound_pair("u", &bounds.u_min, &bounds.u_max, nu)?;
         check_bound_pair("y", &bounds.y_min, &bounds.y_max, ny)?;
+        check_rate_sums(&bounds.du_sums, nu)?;
         let d = Dims { nx, nu, ny, np, nc };
         let n = nc * nu;
         let (phi, step_resp) = prediction(plant, np);
@@ -469,6 +470,35 @@ fn fill_ku_kr(
     }
 }
 
+/// Check the rate sums ([`RateSum`](super::RateSum)): inputs `< nu`, distinct, at least one;
+/// bounds not NaN and not inverted.
+fn check_rate_sums(sums: &[super::RateSum], nu: usize) -> Result<(), MpcError> {
+    for (k, s) in sums.iter().enumerate() {
+        let what = format!("du_sums[{k}]");
+        let mut seen = vec![false; nu];
+        if s.inputs.is_empty() {
+            return Err(MpcError::InvalidSetting {
+                name: format!("{what}.inputs"),
+                reason: "no input to sum".to_string(),
+            });
+        }
+        for &i in &s.inputs {
+            if i >= nu || seen[i] {
+                return Err(MpcError::InvalidSetting {
+                    name: format!("{what}.inputs"),
+                    reason: format!(
+                        "input {i} is {} (the inputs summed are distinct indices below {nu})",
+                        if i >= nu { "out of range" } else { "repeated" }
+                    ),
+                });
+            }
+            seen[i] = true;
+        }
+        check_bound_pair(&what, &[s.min], &[s.max], 1)?;
+    }
+    Ok(())
+}
+
 /// The constraint rows of a problem: the layout, `A` (M1 Δu rows, M2 u rows, M3 output rows),
 /// and for the output rows the offsets `Ko [x0; u_prev]` (column-major `n_out × (nx+nu)`) and
 /// bounds.
@@ -498,7 +528,16 @@ fn constraint_rows(d: Dims, bounds: &Bounds, step_resp: &[f64], phi: &[f64]) -> 
             a[(j * ndu + k, j * nu + ch)] = 1.0;
         }
     }
-    let u0 = nc * ndu;
+    let s0 = layout.sum_start(nc);
+    let nsum = layout.du_sums;
+    for j in 0..nc {
+        for (k, sum) in bounds.du_sums.iter().enumerate() {
+            for &ch in &sum.inputs {
+                a[(s0 + j * nsum + k, j * nu + ch)] = 1.0;
+            }
+        }
+    }
+    let u0 = layout.u_start(nc);
     for j in 0..nc {
         for (k, &ch) in layout.u_channels.iter().enumerate() {
             for l in 0..=j {
@@ -506,7 +545,7 @@ fn constraint_rows(d: Dims, bounds: &Bounds, step_resp: &[f64], phi: &[f64]) -> 
             }
         }
     }
-    let y0 = u0 + nc * nuc;
+    let y0 = layout.y_start(nc);
     let mut ko = vec![0.0; n_out * (nx + nu)];
     let mut y_lo = vec![0.0; n_out];
     let mut y_hi = vec![0.0; n_out];

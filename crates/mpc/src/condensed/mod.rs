@@ -9,7 +9,7 @@ mod soft;
 mod types;
 
 pub use soft::{SoftPenalty, SoftProblem};
-pub use types::{Bounds, Reference, RowLayout, Weights};
+pub use types::{Bounds, RateSum, Reference, RowLayout, Weights};
 use types::{check_bound_pair, check_weights};
 
 use crate::error::MpcError;
@@ -323,6 +323,14 @@ impl Condensed {
             }
         }
         debug_assert_eq!(row, self.nc * ndu);
+        // rate-sum rows: constant bounds.
+        for _ in 0..self.nc {
+            for sum in &self.fixed.bounds.du_sums {
+                lo[row] = sum.min;
+                hi[row] = sum.max;
+                row += 1;
+            }
+        }
         // u rows: u_min − u_prev ≤ Σ_{l≤j} Δu_l ≤ u_max − u_prev.
         for _ in 0..self.nc {
             for &ch in &lay.u_channels {

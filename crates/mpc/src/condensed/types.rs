@@ -15,7 +15,8 @@ pub struct Weights {
     pub r: Vec<f64>,
 }
 
-/// Box bounds of eq. 14, per channel; `±∞` switches a side off.
+/// Box bounds of eq. 14, per channel; `±∞` switches a side off; and bounds on the increment of
+/// sums of inputs ([`RateSum`]).
 ///
 /// Input-increment and input bounds apply to the `Nc` moves (the input is held afterwards, so the
 /// held value is the last move's); output bounds apply at each of the `Np` predicted steps.
@@ -33,6 +34,24 @@ pub struct Bounds {
     pub y_min: Vec<f64>,
     /// Upper bound on `y` (length `ny`).
     pub y_max: Vec<f64>,
+    /// Bounds on the increment of sums of inputs, `min ≤ Σ_{i ∈ inputs} Δu_i ≤ max` at every move
+    /// (empty: none).
+    pub du_sums: Vec<RateSum>,
+}
+
+/// A bound on the increment of a sum of inputs at every move, `min ≤ Σ_{i ∈ inputs} Δu_{j,i} ≤
+/// max` for `j = 0..Nc−1`: one row per move of `A` ([`RowLayout::du_sums`]). For inputs that add
+/// up to one physical quantity (e.g. two rotation rates of one axis, whose sum's rate of change
+/// is the axis's angular acceleration), where a box on each increment would split the
+/// quantity's limit between them.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RateSum {
+    /// The inputs summed (indices `< nu`, distinct, at least one).
+    pub inputs: Vec<usize>,
+    /// Lower bound on the sum's increment (may be `−∞`).
+    pub min: f64,
+    /// Upper bound on the sum's increment (may be `+∞`).
+    pub max: f64,
 }
 
 impl Bounds {
@@ -45,6 +64,7 @@ impl Bounds {
             u_max: vec![f64::INFINITY; nu],
             y_min: vec![f64::NEG_INFINITY; ny],
             y_max: vec![f64::INFINITY; ny],
+            du_sums: Vec::new(),
         }
     }
 }
@@ -65,6 +85,8 @@ pub enum Reference<'a> {
 pub struct RowLayout {
     /// Input channels with a finite `Δu` bound; one row per move and channel, move-major.
     pub du_channels: Vec<usize>,
+    /// Number of [`RateSum`] rows per move (after the `Δu` rows, move-major).
+    pub du_sums: usize,
     /// Input channels with a finite `u` bound; one row per move and channel, move-major.
     pub u_channels: Vec<usize>,
     /// Output channels with a finite bound; one row per prediction step `i = 1..Np` and channel,
@@ -78,22 +100,28 @@ impl RowLayout {
     pub fn of(bounds: &Bounds) -> Self {
         RowLayout {
             du_channels: finite_channels(&bounds.du_min, &bounds.du_max),
+            du_sums: bounds.du_sums.len(),
             u_channels: finite_channels(&bounds.u_min, &bounds.u_max),
             y_channels: finite_channels(&bounds.y_min, &bounds.y_max),
         }
     }
-    /// Rows of `A` at horizons `(Np, Nc)`: `Nc·(Δu channels + u channels) + Np·(output
-    /// channels)` ([`Condensed::num_constraints`](super::Condensed::num_constraints) of the problem built with this layout).
+    /// Rows of `A` at horizons `(Np, Nc)`: `Nc·(Δu channels + rate sums + u channels) +
+    /// Np·(output channels)` ([`Condensed::num_constraints`](super::Condensed::num_constraints)
+    /// of the problem built with this layout).
     pub fn rows(&self, np: usize, nc: usize) -> usize {
-        nc * (self.du_channels.len() + self.u_channels.len()) + np * self.y_channels.len()
+        self.y_start(nc) + np * self.y_channels.len()
+    }
+    /// Index of the first rate-sum row ([`RateSum`]).
+    pub fn sum_start(&self, nc: usize) -> usize {
+        nc * self.du_channels.len()
     }
     /// Index of the first input-bound row.
     pub fn u_start(&self, nc: usize) -> usize {
-        nc * self.du_channels.len()
+        nc * (self.du_channels.len() + self.du_sums)
     }
     /// Index of the first output-bound row.
     pub fn y_start(&self, nc: usize) -> usize {
-        nc * (self.du_channels.len() + self.u_channels.len())
+        nc * (self.du_channels.len() + self.du_sums + self.u_channels.len())
     }
 }
 

@@ -1,7 +1,7 @@
 //! The condensed prediction and QP data against independent, naive computations.
 
 use faer::Mat;
-use mca_mpc::{Bounds, Condensed, MpcError, Plant, Reference, Weights};
+use mca_mpc::{Bounds, Condensed, MpcError, Plant, RateSum, Reference, Weights};
 use proptest::prelude::*;
 
 /// Random plant, horizons and data, from a flat vector of numbers in [-1, 1].
@@ -180,11 +180,18 @@ proptest! {
         bounds.u_max[nu - 1] = 2.0;
         bounds.y_min[0] = -1.5;
         bounds.y_max[ny - 1] = 1.25;
+        // A rate sum over every input, and (with two inputs) one over the last alone.
+        bounds.du_sums.push(RateSum { inputs: (0..nu).collect(), min: -0.3, max: 0.4 });
+        if nu > 1 {
+            bounds.du_sums.push(RateSum { inputs: vec![nu - 1], min: f64::NEG_INFINITY, max: 0.2 });
+        }
         let prob = Condensed::new(&bt.plant, np, nc, &bt.weights, &bounds).unwrap();
         let lay = prob.layout().clone();
         let n = nc * nu;
         let m = prob.num_constraints();
-        prop_assert_eq!(m, nc * (lay.du_channels.len() + lay.u_channels.len()) + np * lay.y_channels.len());
+        let nsum = bounds.du_sums.len();
+        prop_assert_eq!(lay.du_sums, nsum);
+        prop_assert_eq!(m, nc * (lay.du_channels.len() + nsum + lay.u_channels.len()) + np * lay.y_channels.len());
         let (mut gv, mut lo, mut hi) = (vec![0.0; n], vec![0.0; m], vec![0.0; m]);
         let rc = vec![0.0; ny];
         prob.fill(&bt.x0, &bt.u_prev, Reference::Constant(&rc), &mut gv, &mut lo, &mut hi).unwrap();
@@ -200,6 +207,16 @@ proptest! {
                 row += 1;
             }
         }
+        prop_assert_eq!(row, lay.sum_start(nc));
+        for j in 0..nc {
+            for sum in &bounds.du_sums {
+                let v: f64 = sum.inputs.iter().map(|&i| bt.du[j * nu + i]).sum();
+                prop_assert!(close(az[row], v, 1e-12));
+                prop_assert_eq!((lo[row], hi[row]), (sum.min, sum.max));
+                row += 1;
+            }
+        }
+        prop_assert_eq!(row, lay.u_start(nc));
         for j in 0..nc {
             for &ch in &lay.u_channels {
                 let u: f64 = bt.u_prev[ch] + (0..=j).map(|l| bt.du[l * nu + ch]).sum::<f64>();
@@ -295,6 +312,34 @@ fn bad_horizons_and_settings_are_typed_errors() {
     assert!(matches!(
         Condensed::new(&p, 5, 2, &w, &short),
         Err(MpcError::Dimension { .. })
+    ));
+    // Rate sums: inputs in range, distinct, at least one; bounds neither NaN nor inverted.
+    let sum = |inputs: Vec<usize>, min: f64, max: f64| {
+        let mut s = b.clone();
+        s.du_sums.push(RateSum { inputs, min, max });
+        Condensed::new(&p, 5, 2, &w, &s).map(|_| ())
+    };
+    assert!(sum(vec![0], -1.0, 1.0).is_ok());
+    for (inputs, what) in [
+        (vec![], "no input"),
+        (vec![1], "out of range"),
+        (vec![0, 0], "repeated"),
+    ] {
+        match sum(inputs, -1.0, 1.0) {
+            Err(MpcError::InvalidSetting { name, reason }) => {
+                assert_eq!(name, "du_sums[0].inputs");
+                assert!(reason.contains(what), "{reason}");
+            }
+            other => panic!("{other:?}"),
+        }
+    }
+    assert!(matches!(
+        sum(vec![0], 1.0, -1.0),
+        Err(MpcError::InvertedBounds { ref what, .. }) if what == "du_sums[0]"
+    ));
+    assert!(matches!(
+        sum(vec![0], f64::NAN, 1.0),
+        Err(MpcError::NonFinite { .. })
     ));
 }
 

@@ -2,7 +2,7 @@
 //! and bad input.
 
 use mca_mpc::{
-    Backend, Bounds, Condensed, Mpc, MpcError, MpcSettings, Plant, QpStatus, Reference,
+    Backend, Bounds, Condensed, Mpc, MpcError, MpcSettings, Plant, QpStatus, RateSum, Reference,
     SoftPenalty, Weights,
 };
 
@@ -451,5 +451,64 @@ fn trajectory_reference_equal_to_constant_gives_the_same_move() {
         for i in 0..2 {
             assert!((u1[i] - u2[i]).abs() < 1e-7);
         }
+    }
+}
+
+/// A rate sum ([`RateSum`]) bounds the sum of two inputs' increments at every move: on a plant
+/// whose acceleration is the sum of its two inputs, asked to move fast, every planned move sits
+/// inside the sum's bound and the first on it (not on either input's wider box), both backends
+/// agree, and without the row the same problem moves the sum further.
+#[test]
+fn rate_sum_bounds_the_sum_of_increments() {
+    let a = faer::mat![[1.0, DT], [0.0, 1.0]];
+    let h = 0.5 * DT * DT;
+    let b = faer::mat![[h, h], [DT, DT]];
+    let c = faer::mat![[1.0, 0.0], [0.0, 1.0]];
+    let d = faer::mat![[0.0, 0.0], [0.0, 0.0]];
+    let p = Plant::new(a.as_ref(), b.as_ref(), c.as_ref(), d.as_ref()).unwrap();
+    let w = Weights {
+        q: vec![10.0, 0.1],
+        s: vec![1e-3, 2e-3],
+        r: vec![1e-3, 1e-3],
+    };
+    let mut free = Bounds::unbounded(2, 2);
+    free.du_min = vec![-1.0; 2];
+    free.du_max = vec![1.0; 2];
+    free.u_min = vec![-5.0; 2];
+    free.u_max = vec![5.0; 2];
+    let mut summed = free.clone();
+    summed.du_sums.push(RateSum {
+        inputs: vec![0, 1],
+        min: -0.3,
+        max: 0.3,
+    });
+    let (x0, u_prev, r) = ([-1.0, 0.0], [0.1, -0.05], [0.0, 0.0]);
+    let mut firsts = Vec::new();
+    for backend in backends() {
+        let settings = MpcSettings {
+            backend,
+            ..MpcSettings::default()
+        };
+        let mut mpc = Mpc::new(&p, 20, 4, &w, &summed, &settings).unwrap();
+        let out = mpc.step(&x0, &u_prev, Reference::Constant(&r)).unwrap();
+        assert_eq!(out.report.status, QpStatus::Solved);
+        let u = out.u.to_vec();
+        let moves = mpc.moves().to_vec();
+        for j in 0..4 {
+            let s = moves[2 * j] + moves[2 * j + 1];
+            assert!(s.abs() <= 0.3 + 1e-9, "move {j}: {s}");
+        }
+        let first = (u[0] - u_prev[0]) + (u[1] - u_prev[1]);
+        assert!((first - 0.3).abs() < 1e-6, "{first}");
+        firsts.push(u);
+        let mut unsummed = Mpc::new(&p, 20, 4, &w, &free, &settings).unwrap();
+        let out = unsummed
+            .step(&x0, &u_prev, Reference::Constant(&r))
+            .unwrap();
+        let first = (out.u[0] - u_prev[0]) + (out.u[1] - u_prev[1]);
+        assert!(first > 0.3 + 0.1, "{first}");
+    }
+    for (a, b) in firsts[0].iter().zip(&firsts[1]) {
+        assert!((a - b).abs() < 1e-6, "{:?}", firsts);
     }
 }
