@@ -143,26 +143,29 @@ def renamed_name(s):
     return OLD_KEYS.get(s, s) if RENAME["on"] else s
 
 
-def renamed_tree(t):
+def renamed_tree(t, parent=None):
     """A JSON/TOML tree with the older keys of MPC tables renamed: `[limits]` tables that have
-    `x_max` (not a washout's `f_max`/`w_max` table), `[weights]` tables that have `w_pitch`,
+    `x_max` (not a washout's `f_max`/`w_max` table), `[weights]` tables that have `w_pitch`
+    (not the horizon tuning's `fitness.weights`, eq. 16-18, whose names stay),
     `pitch_target_tau` beside `decay_tau`, and keys or strings that are older dotted paths."""
     if not RENAME["on"]:
         return t
     if isinstance(t, list):
-        return [renamed_tree(x) for x in t]
+        return [renamed_tree(x, parent) for x in t]
     if isinstance(t, str):
         return renamed_name(t)
     if not isinstance(t, dict):
         return t
     out = {}
     for k, v in t.items():
-        if k in ("limits", "weights") and isinstance(v, dict) and (
+        if parent == "fitness" and k == "weights":
+            pass
+        elif k in ("limits", "weights") and isinstance(v, dict) and (
                 "x_max" in v or "w_pitch" in v or "a_x" in v):
-            v = {OLD_KEYS.get(f"{k}.{f}", f"{k}.{f}").split(".", 1)[1]: renamed_tree(x)
+            v = {OLD_KEYS.get(f"{k}.{f}", f"{k}.{f}").split(".", 1)[1]: renamed_tree(x, k)
                  for f, x in v.items()}
         elif isinstance(v, (dict, list, str)):
-            v = renamed_tree(v)
+            v = renamed_tree(v, k)
         if k == "pitch_target_tau" and "decay_tau" in t:
             k = "rotation_target_tau"
         out[renamed_name(k)] = v
@@ -176,6 +179,35 @@ def renamed_text(x):
     for old, new in OLD_KEYS.items():
         x = re.sub(r"(?<![\w.])" + re.escape(old) + r"(?![\w])", new, x)
     return x
+
+
+def old_key_copy(path, work):
+    """A copy of the configuration file `path` with today's keys written as the older ones
+    (the reverse of `OLD_KEYS`: MPC `[limits]` and `[weights]` tables, not a washout's or the
+    plausibility guard's; `rotation_target_tau`), for a --before binary that knows only those.
+    Returns the copy's path."""
+    new_to_old = {}
+    for old, new in OLD_KEYS.items():
+        sec_new = new.split(".")
+        sec_old = old.split(".")
+        new_to_old[(sec_new[0] if len(sec_new) == 2 else "", sec_new[-1])] = sec_old[-1]
+    lines, section = [], ""
+    for x in open(os.path.join(ROOT, path)).read().splitlines():
+        m = re.match(r"^\[(.*)\]\s*$", x)
+        if m:
+            section = m.group(1)
+        else:
+            k = re.match(r"^(\w+)(\s*=.*)$", x)
+            last = section.split(".")[-1] if section else ""
+            table = last if last in ("limits", "weights") and "washout" not in section else ""
+            if k and (table, k.group(1)) in new_to_old and (table or "." not in section):
+                x = new_to_old[(table, k.group(1))] + k.group(2)
+        lines.append(x)
+    out = os.path.join(work, "old-keys", path.replace("/", "_"))
+    os.makedirs(os.path.dirname(out), exist_ok=True)
+    with open(out, "w") as f:
+        f.write("\n".join(lines) + "\n")
+    return out
 
 
 def close(a, b, tol):
@@ -371,6 +403,9 @@ def main():
         for side, binary in (("before", a.before), ("after", a.after)):
             d = os.path.join(a.work, side, name)
             argv = old_cli(args) if side == "before" and a.old_cli else args
+            if side == "before" and a.renamed_keys:
+                argv = [old_key_copy(x, a.work) if x.endswith(".toml")
+                        and os.path.exists(os.path.join(ROOT, x)) else x for x in argv]
             cmd = [os.path.abspath(binary)]
             cmd += [x.replace("{out}", d).replace("{legs}", legs) for x in argv]
             p = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True)
