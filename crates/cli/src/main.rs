@@ -148,7 +148,7 @@ impl ReadArgs {
         let read = mca_cueing::drive::DriveRead::new(source, dt, opts)?;
         let bound = read.bound();
         if !matches!(bound, mca_cueing::drive::ReadBound::BuiltinLap { .. }) {
-            let per_sample = cost::SCENARIO_BYTES;
+            let per_sample = mca_tuning::run_cost::LONGITUDINAL_READ_BYTES;
             mca_tuning::run_cost::check_reading(bound, per_sample, allow_expensive)?;
         }
         let six = match read.source().path() {

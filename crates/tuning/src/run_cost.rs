@@ -12,9 +12,14 @@ use mca_cueing::{AlgorithmKind, ValidatedConfig};
 /// for four columns, scaled to ten.
 pub const MOTION_SAMPLE_BYTES: f64 = SCENARIO_BYTES * 2.5;
 
+/// Memory per sample of a longitudinal command's reading (bytes): the recording it reads
+/// ([`MOTION_SAMPLE_BYTES`]: one recording type, its absent axes zero) and the longitudinal
+/// channel's view of it ([`SCENARIO_BYTES`]), both held while the view is built.
+pub const LONGITUDINAL_READ_BYTES: f64 = MOTION_SAMPLE_BYTES + SCENARIO_BYTES;
+
 /// Refuse ([`TuningError::ReadingTooLarge`]) reading a drive whose `bound` at
-/// `bytes_per_sample` ([`SCENARIO_BYTES`] for a longitudinal command, [`MOTION_SAMPLE_BYTES`]
-/// for a 6-DoF one) may take more than [`MAX_BYTES`], unless `allow` (`--allow-expensive`).
+/// `bytes_per_sample` ([`LONGITUDINAL_READ_BYTES`] for a longitudinal command,
+/// [`MOTION_SAMPLE_BYTES`] for a 6-DoF one) may take more than [`MAX_BYTES`], unless `allow` (`--allow-expensive`).
 pub fn check_reading(
     bound: ReadBound,
     bytes_per_sample: f64,
