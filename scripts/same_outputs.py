@@ -134,6 +134,9 @@ OLD_KEYS = {
     "weights.w_pitch": "weights.rotation_rate",
     "weights.da_x": "weights.d_acceleration",
     "weights.dw_pitch": "weights.d_rotation_rate",
+    "plausible.a_max": "plausible.acceleration_max",
+    "plausible.w_max": "plausible.rotation_rate_max",
+    "plausible.theta_max": "plausible.tilt_max",
 }
 RENAME = {"on": False}
 
@@ -145,7 +148,8 @@ def renamed_name(s):
 
 def renamed_tree(t, parent=None):
     """A JSON/TOML tree with the older keys of MPC tables renamed: `[limits]` tables that have
-    `x_max` (not a washout's `f_max`/`w_max` table), `[weights]` tables that have `w_pitch`
+    `x_max` (not a washout's `f_max`/`w_max` table), `[plausible]` tables (an MPC's and a
+    washout's), `[weights]` tables that have `w_pitch`
     (not the horizon tuning's `fitness.weights`, eq. 16-18, whose names stay),
     `pitch_target_tau` beside `decay_tau`, and keys or strings that are older dotted paths."""
     if not RENAME["on"]:
@@ -160,8 +164,8 @@ def renamed_tree(t, parent=None):
     for k, v in t.items():
         if parent == "fitness" and k == "weights":
             pass
-        elif k in ("limits", "weights") and isinstance(v, dict) and (
-                "x_max" in v or "w_pitch" in v or "a_x" in v):
+        elif k in ("limits", "weights", "plausible") and isinstance(v, dict) and (
+                "x_max" in v or "w_pitch" in v or "a_x" in v or "theta_max" in v):
             v = {OLD_KEYS.get(f"{k}.{f}", f"{k}.{f}").split(".", 1)[1]: renamed_tree(x, k)
                  for f, x in v.items()}
         elif isinstance(v, (dict, list, str)):
@@ -183,8 +187,8 @@ def renamed_text(x):
 
 def old_key_copy(path, work):
     """A copy of the configuration file `path` with today's keys written as the older ones
-    (the reverse of `OLD_KEYS`: MPC `[limits]` and `[weights]` tables, not a washout's or the
-    plausibility guard's; `rotation_target_tau`), for a --before binary that knows only those.
+    (the reverse of `OLD_KEYS`: MPC `[limits]` and `[weights]` tables, not a washout's
+    `[limits]`; every `[plausible]` table; `rotation_target_tau`), for a --before binary that knows only those.
     Returns the copy's path."""
     new_to_old = {}
     for old, new in OLD_KEYS.items():
@@ -200,6 +204,7 @@ def old_key_copy(path, work):
             k = re.match(r"^(\w+)(\s*=.*)$", x)
             last = section.split(".")[-1] if section else ""
             table = last if last in ("limits", "weights") and "washout" not in section else ""
+            table = "plausible" if last == "plausible" else table
             if k and (table, k.group(1)) in new_to_old and (table or "." not in section):
                 x = new_to_old[(table, k.group(1))] + k.group(2)
         lines.append(x)

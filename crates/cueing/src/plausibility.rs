@@ -1,9 +1,9 @@
 //! The **plausibility guard**: the input half of the safety layer every cueing controller
 //! applies ([`crate::envelope`] has the output half, the safety envelope).
 //!
-//! A finite sample is *implausible* when a vehicle cannot produce it: `|a_x| > a_max`
-//! (default 100 m/s², about 10 g), `|ω_θ| > w_max` (default 10 rad/s) or `|θ| > theta_max`
-//! (default π/2). Each implausible field is either clipped to its bound ([`ImplausiblePolicy::Clip`],
+//! A finite sample of a channel ([`ChannelSample`]) is *implausible* when a vehicle cannot
+//! produce it: `|a| > acceleration_max` (default 100 m/s², about 10 g), `|ω| >
+//! rotation_rate_max` (default 10 rad/s) or `|tilt| > tilt_max` (default π/2). Each implausible field is either clipped to its bound ([`ImplausiblePolicy::Clip`],
 //! the default) or replaced by the last plausible value of that field
 //! ([`ImplausiblePolicy::Hold`]; 0 before the first one), and the step is counted
 //! ([`crate::StepDiagnostics::implausible`]). The bounds are far above any real driving (a hard
@@ -31,12 +31,19 @@ pub enum ImplausiblePolicy {
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct Plausibility {
-    /// Largest plausible `|a_x|` of the vehicle (m/s²). Default 100 (about 10 g).
-    pub a_max: f64,
-    /// Largest plausible `|ω_θ|` of the vehicle (rad/s). Default 10.
-    pub w_max: f64,
-    /// Largest plausible `|θ|` of the vehicle (rad). Default π/2.
-    pub theta_max: f64,
+    /// Largest plausible vehicle acceleration along the channel's translation axis, `|a|`
+    /// (m/s²; `a_x`, `a_y`, `a_z` on the longitudinal, lateral, vertical channel). Default 100
+    /// (about 10 g). `a_max` in older files.
+    #[serde(alias = "a_max")]
+    pub acceleration_max: f64,
+    /// Largest plausible vehicle rate about the channel's rotation axis, `|ω|` (rad/s; pitch,
+    /// roll, yaw rate). Default 10. `w_max` in older files.
+    #[serde(alias = "w_max")]
+    pub rotation_rate_max: f64,
+    /// Largest plausible vehicle tilt angle of the channel, `|θ|` or `|φ|` (rad). Default π/2.
+    /// `theta_max` in older files.
+    #[serde(alias = "theta_max")]
+    pub tilt_max: f64,
     /// `"clip"` (default) or `"hold"`.
     pub policy: ImplausiblePolicy,
 }
@@ -44,23 +51,23 @@ pub struct Plausibility {
 impl Default for Plausibility {
     fn default() -> Self {
         Self {
-            a_max: 100.0,
-            w_max: 10.0,
-            theta_max: std::f64::consts::FRAC_PI_2,
+            acceleration_max: 100.0,
+            rotation_rate_max: 10.0,
+            tilt_max: std::f64::consts::FRAC_PI_2,
             policy: ImplausiblePolicy::Clip,
         }
     }
 }
 
 impl Plausibility {
-    /// Check the bounds: `0 < a_max ≤ 1000` m/s², `0 < w_max ≤ 100` rad/s,
-    /// `0 < theta_max ≤ π/2` (the caps keep every filter state of the reference and the washout
+    /// Check the bounds: `0 < acceleration_max ≤ 1000` m/s², `0 < rotation_rate_max ≤ 100`
+    /// rad/s, `0 < tilt_max ≤ π/2` (the caps keep every filter state of the reference and the washout
     /// far from overflow). `section` prefixes the field names in the error (e.g. `"plausible"`).
     pub fn validate(&self, section: &str) -> Result<(), CueingError> {
         for (f, v, cap) in [
-            ("a_max", self.a_max, 1000.0),
-            ("w_max", self.w_max, 100.0),
-            ("theta_max", self.theta_max, std::f64::consts::FRAC_PI_2),
+            ("acceleration_max", self.acceleration_max, 1000.0),
+            ("rotation_rate_max", self.rotation_rate_max, 100.0),
+            ("tilt_max", self.tilt_max, std::f64::consts::FRAC_PI_2),
         ] {
             if !(v.is_finite() && v > 0.0 && v <= cap) {
                 return Err(field_err(
@@ -128,9 +135,9 @@ impl SampleGuard {
             }
         };
         let [la, lw, lt] = &mut self.last;
-        out.a = fix(s.a, b.a_max, la);
-        out.w = fix(s.w, b.w_max, lw);
-        out.tilt = s.tilt.map(|th| fix(th, b.theta_max, lt));
+        out.a = fix(s.a, b.acceleration_max, la);
+        out.w = fix(s.w, b.rotation_rate_max, lw);
+        out.tilt = s.tilt.map(|th| fix(th, b.tilt_max, lt));
         (out, bad)
     }
 }

@@ -62,7 +62,7 @@ pub fn check_record(
 /// renamed still resume: the keys of its `config` (a horizon tuning's or a study's
 /// configuration), the names of its searched variables `params[].name`
 /// ([`crate::fidelity::param_name`]) and the keys of its `base` (a fidelity tuning's
-/// configuration as TOML text, an MPC's only: a washout's has no renamed field). Nothing else
+/// configuration as TOML text; of a washout's, the plausibility bounds'). Nothing else
 /// changes: a record written today is returned as it is.
 pub fn with_current_keys(stored: &serde_json::Value) -> serde_json::Value {
     let mut out = stored.clone();
@@ -103,11 +103,10 @@ fn rename_json_keys(config: &mut serde_json::Map<String, serde_json::Value>) {
 
 /// The older keys of [`mca_cueing::config::OLD_KEYS`] in the TOML text of a one-channel MPC
 /// configuration as [`CueingConfig::to_toml_string`] writes it (`key = value` lines under
-/// `[table]` headers) given their fields' names; any other text (a washout's) unchanged.
+/// `[table]` headers) given their fields' names; in a washout's text (and a prior's washout
+/// inside an MPC's) only its `[plausible]` keys, the one table it shares with the MPC.
 fn rename_toml_keys(text: &str) -> String {
-    if !text.lines().any(|l| l.starts_with("np = ")) {
-        return text.to_string();
-    }
+    let mpc = text.lines().any(|l| l.starts_with("np = "));
     let mut table = "";
     let mut out = String::with_capacity(text.len());
     for line in text.split_inclusive('\n') {
@@ -120,7 +119,12 @@ fn rename_toml_keys(text: &str) -> String {
                 _ => ("", *old, *new),
             };
             let rest = line.strip_prefix(old)?.strip_prefix(" = ")?;
-            (t == table).then(|| format!("{new} = {rest}"))
+            let here = if t == "plausible" {
+                table == "plausible" || table.ends_with(".plausible")
+            } else {
+                mpc && t == table
+            };
+            here.then(|| format!("{new} = {rest}"))
         });
         out.push_str(renamed.as_deref().unwrap_or(line));
     }

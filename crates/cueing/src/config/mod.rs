@@ -652,9 +652,9 @@ pub struct ValidatedConfig {
 
 /// The older keys of a one-channel configuration ([`CueingConfig`]) that are read as the
 /// channel-neutral fields named beside them, as dotted paths `(old, field)`: the longitudinal
-/// names of the channel-frame limits, weights and rotation target. Serde reads each old key as
+/// names of the channel-frame limits, weights, rotation target and plausibility bounds. Serde reads each old key as
 /// an alias of its field; a table giving both keys of one field is refused (`duplicate field`).
-pub const OLD_KEYS: [(&str, &str); 14] = [
+pub const OLD_KEYS: [(&str, &str); 17] = [
     ("pitch_target_tau", "rotation_target_tau"),
     ("limits.x_max", "limits.translation_max"),
     ("limits.v_max", "limits.velocity_max"),
@@ -669,6 +669,9 @@ pub const OLD_KEYS: [(&str, &str); 14] = [
     ("weights.w_pitch", "weights.rotation_rate"),
     ("weights.da_x", "weights.d_acceleration"),
     ("weights.dw_pitch", "weights.d_rotation_rate"),
+    ("plausible.a_max", "plausible.acceleration_max"),
+    ("plausible.w_max", "plausible.rotation_rate_max"),
+    ("plausible.theta_max", "plausible.tilt_max"),
 ];
 
 /// The field a configuration path names: `path` itself, or the field of an older key
@@ -682,9 +685,27 @@ pub fn current_key(path: &str) -> &str {
 
 /// Give the older keys ([`OLD_KEYS`]) of a one-channel configuration's TOML table their fields'
 /// names, where the table does not also give the field's own key (then both stay, and reading
-/// the table refuses the pair as a duplicate field).
+/// the table refuses the pair as a duplicate field); the washout prior's washout shares the
+/// plausibility table's struct, and its `[plausible]` keys are renamed too.
 pub(crate) fn rename_old_keys(table: &mut toml::Table) {
-    for (old, new) in OLD_KEYS {
+    let prior_washout = table
+        .get_mut("washout_prior")
+        .and_then(|p| p.get_mut("washout"))
+        .and_then(|w| w.as_table_mut());
+    if let Some(w) = prior_washout {
+        let mut plausible = toml::Table::new();
+        if let Some(p) = w.remove("plausible") {
+            plausible.insert("plausible".to_string(), p);
+        }
+        rename_keys(&mut plausible, |old| old.starts_with("plausible."));
+        w.extend(plausible);
+    }
+    rename_keys(table, |_| true);
+}
+
+/// [`rename_old_keys`] of the pairs of [`OLD_KEYS`] whose old key `which` selects.
+fn rename_keys(table: &mut toml::Table, which: impl Fn(&str) -> bool) {
+    for (old, new) in OLD_KEYS.into_iter().filter(|(old, _)| which(old)) {
         let (section, old_key, new_key) = match (old.split_once('.'), new.split_once('.')) {
             (Some((s, o)), Some((_, n))) => (Some(s), o, n),
             _ => (None, old, new),

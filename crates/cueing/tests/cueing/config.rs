@@ -55,8 +55,11 @@ fn absurd_values_are_named_compactly() {
     c.scaling.translational = 1e10;
     assert_eq!(field_of(c.validate().unwrap_err()), "scaling.translational");
     c = CueingConfig::default();
-    c.plausible.a_max = f64::INFINITY;
-    assert_eq!(field_of(c.validate().unwrap_err()), "plausible.a_max");
+    c.plausible.acceleration_max = f64::INFINITY;
+    assert_eq!(
+        field_of(c.validate().unwrap_err()),
+        "plausible.acceleration_max"
+    );
     c = CueingConfig::default();
     c.weights.slack = 1e13;
     assert_eq!(field_of(c.validate().unwrap_err()), "weights.slack");

@@ -95,6 +95,31 @@ fn old_and_new_rotation_target_keys_load_to_equal_configurations() {
     }
 }
 
+/// The plausibility bounds, in an MPC's and in a washout's configuration (one struct).
+#[test]
+fn old_and_new_plausibility_keys_load_to_equal_configurations() {
+    let old = "[plausible]\na_max = 50.0\nw_max = 5.0\ntheta_max = 1.0\n";
+    let new = "[plausible]\nacceleration_max = 50.0\nrotation_rate_max = 5.0\ntilt_max = 1.0\n";
+    let (o, n) = (
+        CueingConfig::from_toml_str(old).unwrap(),
+        CueingConfig::from_toml_str(new).unwrap(),
+    );
+    assert_eq!(o, n);
+    let p = n.plausible;
+    assert_eq!(
+        (p.acceleration_max, p.rotation_rate_max, p.tilt_max),
+        (50.0, 5.0, 1.0)
+    );
+    assert_ne!(p, mca_cueing::Plausibility::default());
+    n.validate().unwrap();
+    let (o, n) = (
+        WashoutConfig::from_toml_str(old).unwrap(),
+        WashoutConfig::from_toml_str(new).unwrap(),
+    );
+    assert_eq!(o, n);
+    assert_eq!(n.plausible.tilt_max, 1.0);
+}
+
 /// A 6-DoF channel table is merged onto its channel's default: the old keys are read there too
 /// (the default writes the new ones).
 #[test]

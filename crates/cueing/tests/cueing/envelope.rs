@@ -516,9 +516,9 @@ fn implausible_rows(s: &ChannelDrive, b: &Plausibility) -> Vec<bool> {
     (0..s.len())
         .map(|k| {
             let x = s.sample(k);
-            x.a.abs() > b.a_max
-                || x.w.abs() > b.w_max
-                || x.tilt.is_some_and(|t| t.abs() > b.theta_max)
+            x.a.abs() > b.acceleration_max
+                || x.w.abs() > b.rotation_rate_max
+                || x.tilt.is_some_and(|t| t.abs() > b.tilt_max)
         })
         .collect()
 }
@@ -973,11 +973,11 @@ fn plausibility_bounds_are_validated() {
     assert!(Plausibility::default().validate("plausible").is_ok());
     for bad in [0.0, -1.0, f64::NAN, 1e4] {
         let p = Plausibility {
-            a_max: bad,
+            acceleration_max: bad,
             ..Plausibility::default()
         };
         let e = p.validate("plausible").unwrap_err();
-        assert!(e.to_string().contains("plausible.a_max"), "{e}");
+        assert!(e.to_string().contains("plausible.acceleration_max"), "{e}");
     }
 }
 

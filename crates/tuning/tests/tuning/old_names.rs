@@ -176,6 +176,17 @@ fn a_washout_record_is_left_as_it_is() {
     let key = fidelity_key(&base, &params);
     assert!(key["base"].as_str().unwrap().contains("\nw_max = "));
     assert_eq!(resume::with_current_keys(&key), key);
+    // Written before the plausibility bounds had channel-neutral names: those keys (and only
+    // those: the washout's own `w_max` stays) are read as today's.
+    let mut old = key.clone();
+    let base = key["base"].as_str().unwrap();
+    let older = base
+        .replace("\nacceleration_max = ", "\na_max = ")
+        .replace("\nrotation_rate_max = ", "\nw_max = ")
+        .replace("\ntilt_max = ", "\ntheta_max = ");
+    assert_ne!(older, base);
+    old["base"] = serde_json::Value::String(older);
+    assert_eq!(resume::with_current_keys(&old), key);
 }
 
 #[test]
