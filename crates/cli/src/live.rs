@@ -13,7 +13,7 @@ use crate::{AlgorithmArg, ControllerArgs, ReadArgs, cost};
 use anyhow::{Context, Result, bail};
 use clap::Args;
 use mca_cueing::Recording;
-use mca_cueing::lap::LAP_DURATION;
+use mca_cueing::recording::lap::LAP_DURATION;
 use mca_live::report::{Finding, Severity};
 use mca_live::rt::{Report, SenderFilter};
 use mca_live::safety::{ReturnLimits, SafetySettings};

@@ -10,7 +10,7 @@
 //! [`DriveRead::read`] then reads.
 
 use crate::error::CueingError;
-use crate::lap::check_lap_samples;
+use crate::recording::lap::check_lap_samples;
 use crate::recording::{ColumnSet, ReadOptions, Recording, check_builtin_samples};
 use std::path::{Path, PathBuf};
 

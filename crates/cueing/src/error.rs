@@ -274,13 +274,13 @@ pub enum CueingError {
         samples: usize,
     },
     /// The built-in 6-DoF lap at `dt` has more samples than `--max-samples`
-    /// ([`crate::lap::check_lap_samples`], checked before it is built).
+    /// ([`crate::recording::lap::check_lap_samples`], checked before it is built).
     #[error(
         "the built-in {duration} s lap at dt = {dt} s has {samples} samples, more than \
          --max-samples = {max_samples}; raise --max-samples or use a larger dt"
     )]
     LapSamples {
-        /// The lap's duration ([`crate::lap::LAP_DURATION`], s).
+        /// The lap's duration ([`crate::recording::lap::LAP_DURATION`], s).
         duration: f64,
         /// The sample time (s).
         dt: f64,

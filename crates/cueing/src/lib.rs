@@ -99,7 +99,6 @@ pub mod drive;
 pub mod envelope;
 pub mod error;
 pub mod input;
-pub mod lap;
 pub mod leg_envelope;
 pub mod legs;
 pub mod metrics;

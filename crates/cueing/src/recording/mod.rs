@@ -98,6 +98,7 @@
 //! ```
 
 pub mod builtin;
+pub mod lap;
 mod reader;
 
 pub use builtin::{

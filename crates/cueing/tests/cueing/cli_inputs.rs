@@ -292,7 +292,7 @@ fn one_channel_build_applies_the_overrides() {
 /// refuses exactly above it, before building.
 #[test]
 fn lap_check_counts_its_samples() {
-    use mca_cueing::lap::{LAP_DURATION, check_lap_samples, lap_len};
+    use mca_cueing::recording::lap::{LAP_DURATION, check_lap_samples, lap_len};
     let dt = 0.05;
     let n = mca_cueing::Recording::builtin_lap(dt).expect("lap").len();
     assert_eq!(

@@ -2,7 +2,7 @@
 //! known and checked before the drive is read, and the drive read.
 
 use mca_cueing::drive::{DriveRead, DriveSource, ReadBound, check_keep, keep};
-use mca_cueing::lap::lap_len;
+use mca_cueing::recording::lap::lap_len;
 use mca_cueing::recording::{ColumnSet, ReadOptions};
 use mca_cueing::{Channel, CueingError, Recording};
 use std::path::Path;

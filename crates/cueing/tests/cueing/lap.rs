@@ -1,7 +1,7 @@
 //! The built-in 6-DoF lap ([`Recording::builtin_lap`]): shape, realism and the
 //! consistency of its vehicle model.
 
-use mca_cueing::lap::{
+use mca_cueing::recording::lap::{
     LAP_BUMPS, LAP_CORNERS, LAP_DURATION, LAP_LANE_CHANGE, LapProfile, LapSpec, ROLL_GAIN,
 };
 use mca_cueing::{Channel, CueingError, Recording};

@@ -1,7 +1,7 @@
 //! The runs of `mca simulate` and `mca compare --channels all` (`mca_cueing::simulate_runs`):
 //! which washout a run takes, the flags a run refuses, what a 6-DoF run needed to stay safe.
 
-use mca_cueing::lap::lap_len;
+use mca_cueing::recording::lap::lap_len;
 use mca_cueing::simulate_runs::{
     check_washout_flag, longitudinal_washout, refuse_longitudinal_flags, simulate_six_dof_files,
     six_dof_safety, six_dof_washout,

@@ -381,7 +381,7 @@ fn the_pty_platform_counts_cobs_frames_and_refuses_datagram_packets() {
 #[test]
 fn the_stand_in_game_sends_its_drive_until_done() {
     let lap = game_drive(false, 100.0).unwrap();
-    assert!((lap.duration() - mca_cueing::lap::LAP_DURATION).abs() < 0.02);
+    assert!((lap.duration() - mca_cueing::recording::lap::LAP_DURATION).abs() < 0.02);
     let long = game_drive(true, 50.0).unwrap();
     assert!((long.dt() - 0.02).abs() < 1e-12);
     let listen = UdpSocket::bind("127.0.0.1:0").unwrap();
