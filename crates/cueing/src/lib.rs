@@ -26,7 +26,7 @@
 //! * [`mod@recording`], [`mod@channel_drive`]: the drive of a run — a [`Recording`] (read from
 //!   CSV, the built-in drive, the lap) — and one channel's view of it in the channel frame, the
 //!   [`ChannelDrive`] a single-channel controller runs on ([`Recording::channel`]).
-//! * [`mod@channel`], [`mod@sixdof`], [`mod@lap`]: six degrees of freedom
+//! * [`mod@channel`], [`mod@sixdof`], [`recording::lap`]: six degrees of freedom
 //!   (`docs/six-dof.md`) — the longitudinal, lateral, vertical and yaw channels, each
 //!   the controller above in its channel frame (`f = a + g_c ρ`: `f_x = a_x + gθ`,
 //!   `f_y = a_y − gφ`, `f_z + g = a_z`), the 6-DoF runner with the

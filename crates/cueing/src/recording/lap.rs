@@ -882,7 +882,7 @@ impl LapProfile {
 
 impl Recording {
     /// The built-in 85 s 6-DoF lap sampled at `dt` (`0 < dt ≤ 0.1`), named `"builtin-lap"`;
-    /// see [`crate::lap`] for how it is made. Samples at `t_k = k·dt` for
+    /// see [`crate::recording::lap`] for how it is made. Samples at `t_k = k·dt` for
     /// `k = 0..=round(85/dt)`, all three attitude angles recorded. The same as
     /// [`Recording::from_lap_spec`]`(&`[`LapSpec::builtin`]`(), dt)`.
     pub fn builtin_lap(dt: f64) -> Result<Recording, CueingError> {

@@ -17,7 +17,7 @@
 //! A [`Recording`] is a uniformly sampled recording of them: every drive is one, read from a CSV
 //! file ([`Recording::from_csv_str`], [`Recording::from_csv_path`]) or built in (the 35 s
 //! longitudinal drive [`Recording::builtin`], a recording with the four columns `t, a_x,
-//! w_pitch, theta`; the 85 s lap [`Recording::builtin_lap`], [`crate::lap`]).
+//! w_pitch, theta`; the 85 s lap [`Recording::builtin_lap`], [`lap`]).
 //! [`Recording::channel`] gives one channel's view of it in the channel frame, the
 //! [`ChannelDrive`] a single-channel controller, the metrics and the tuning work on
 //! ([`Channel::project`] of every sample, [`crate::channel`]).
