@@ -1167,13 +1167,16 @@ mod tests {
     use super::*;
     use mca_cueing::{Channel, Recording};
 
-    fn drive() -> ChannelDrive {
+    /// The built-in drive's longitudinal channel.
+    fn builtin() -> ChannelDrive {
         Recording::builtin(0.01)
             .unwrap()
             .channel(Channel::Longitudinal)
             .unwrap()
-            .truncated(500)
-            .unwrap()
+    }
+
+    fn drive() -> ChannelDrive {
+        builtin().truncated(500).unwrap()
     }
 
     #[test]
@@ -1261,13 +1264,7 @@ mod tests {
     #[test]
     fn worst_objective_is_the_largest_normalised_term() {
         let base = Candidate::Washout(WashoutConfig::default());
-        let drives = vec![
-            drive(),
-            Recording::builtin(0.01)
-                .unwrap()
-                .channel(Channel::Longitudinal)
-                .unwrap(),
-        ];
+        let drives = vec![drive(), builtin()];
         let params = vec![Param::linear("tilt.rate_max", 0.01, 0.06)];
         let worst = FidelitySettings {
             objective: Objective::Worst,
@@ -1314,13 +1311,7 @@ mod tests {
         let mut tuned = WashoutConfig::default();
         tuned.tilt.rate_max = 0.02;
         tuned.translational.omega_n *= 2.0;
-        let drives = vec![
-            drive(),
-            Recording::builtin(0.01)
-                .unwrap()
-                .channel(Channel::Longitudinal)
-                .unwrap(),
-        ];
+        let drives = vec![drive(), builtin()];
         let params = vec![Param::linear("tilt.rate_max", 0.01, 0.06)];
         let s = FidelitySettings {
             normalise_by: Some(tuned),
@@ -1345,13 +1336,7 @@ mod tests {
         let mut tuned = WashoutConfig::default();
         tuned.tilt.rate_max = 0.02;
         tuned.translational.omega_n *= 2.0;
-        let drives = vec![
-            drive(),
-            Recording::builtin(0.01)
-                .unwrap()
-                .channel(Channel::Longitudinal)
-                .unwrap(),
-        ];
+        let drives = vec![drive(), builtin()];
         let params = vec![Param::linear("tilt.rate_max", 0.01, 0.06)];
         let base = Candidate::Washout(tuned);
         let with = |normalise_by, best_of_default| FidelitySettings {
@@ -1422,13 +1407,7 @@ mod tests {
         let p = FidelityProblem::new(
             base,
             vec![Param::linear("tilt.rate_max", rate, rate)],
-            vec![
-                drive(),
-                Recording::builtin(0.01)
-                    .unwrap()
-                    .channel(Channel::Longitudinal)
-                    .unwrap(),
-            ],
+            vec![drive(), builtin()],
             FidelitySettings::default(),
         )
         .unwrap();
@@ -1490,12 +1469,7 @@ mod tests {
         let p = FidelityProblem::new(
             base,
             vec![Param::log("weights.translation", 1e-3, 1.0)],
-            vec![
-                Recording::builtin(0.01)
-                    .unwrap()
-                    .channel(Channel::Longitudinal)
-                    .unwrap(),
-            ],
+            vec![builtin()],
             FidelitySettings::default(),
         )
         .unwrap();

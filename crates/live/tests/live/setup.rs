@@ -10,25 +10,12 @@ use mca_live::setup::{
 };
 use mca_live::sink::{OutputFormat, OutputKind, TextScale};
 use mca_live::{ChannelSet, LiveError, PlatformOutput};
+use mca_test_support::error_chain as chain;
 use std::net::{IpAddr, SocketAddr, UdpSocket};
 use std::path::PathBuf;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
-
-/// The messages of an error and its sources joined by `: ` (what the CLI prints).
-fn chain(e: &dyn std::error::Error) -> String {
-    let mut s = e.to_string();
-    let mut cause = e.source();
-    while let Some(c) = cause {
-        let t = c.to_string();
-        if !s.contains(&t) {
-            s = format!("{s}: {t}");
-        }
-        cause = c.source();
-    }
-    s
-}
 
 /// A file `name` with `text` in a fresh directory of this test process.
 fn file(name: &str, text: &str) -> PathBuf {

@@ -3,6 +3,7 @@
 
 use mca_cueing::recording::{ColumnSet, ReadOptions};
 use mca_cueing::{Channel, Recording};
+use mca_test_support::error_chain as chain;
 use mca_tuning::TuningError;
 use mca_tuning::drive_load::{ReadLimits, load_channel, load_motion};
 use mca_tuning::drive_set::{DriveSpec, Split, expand};
@@ -21,20 +22,6 @@ const LIMITS: ReadLimits = ReadLimits {
     max_samples: 100_000,
     max_gap: 1.0,
 };
-
-/// The messages of an error and its sources joined by `: ` (what the CLI prints).
-fn chain(e: &dyn std::error::Error) -> String {
-    let mut s = e.to_string();
-    let mut cause = e.source();
-    while let Some(c) = cause {
-        let t = c.to_string();
-        if !s.contains(&t) {
-            s = format!("{s}: {t}");
-        }
-        cause = c.source();
-    }
-    s
-}
 
 /// The reader a longitudinal command would pass: the built-in drive or a CSV file (the
 /// longitudinal columns only) at `dt`.
