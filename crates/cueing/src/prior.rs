@@ -91,7 +91,7 @@
 //! ```
 
 use crate::channel_drive::{ChannelDrive, ChannelSample};
-use crate::config::{ReferenceMode, ValidatedConfig};
+use crate::config::{PriorTail, ReferenceMode, ValidatedConfig};
 use crate::error::CueingError;
 use crate::plausibility::SampleGuard;
 use crate::washout::{Washout, WashoutPlan};
@@ -124,9 +124,13 @@ pub struct WashoutPrior {
     wo: Washout,
     scratch: Washout,
     plan: Option<(WashoutPlan, bool, bool)>,
-    // `u^wo_{k+j}` in MPC inputs, then the combined targets `ū_j` (both `Nc·nu`).
+    // The moves of the washout's forward run: `Nc`, or `Np + 1` with the washout tail.
+    moves: usize,
+    // `u^wo_{k+j}` in MPC inputs (`moves·nu`), then the combined targets `ū_j` (`Nc·nu`).
     wo_inputs: Vec<f64>,
     targets: Vec<f64>,
+    // The washout tail's prediction (`tail = "washout"`, [`WashoutPrior::attach_tail`]).
+    tail: Option<Tail>,
     // `(f_s, w_s)` of the loaded recording (preview mode).
     preview: Option<Vec<[f64; 2]>>,
     k: usize,
@@ -162,6 +166,10 @@ impl WashoutPrior {
             ReferenceMode::Preview => Future::Preview,
         };
         let n = cfg.nc() * nu;
+        let moves = match p.tail {
+            PriorTail::Held => cfg.nc(),
+            PriorTail::Washout => cfg.np() + 1,
+        };
         Ok(Some(Self {
             lambda: p.lambda,
             nu,
@@ -172,8 +180,10 @@ impl WashoutPrior {
             scratch: wo.clone(),
             wo,
             plan: None,
-            wo_inputs: vec![0.0; n],
+            moves,
+            wo_inputs: vec![0.0; moves * nu],
             targets: vec![0.0; n],
+            tail: None,
             preview: None,
             k: 0,
         }))
@@ -199,15 +209,51 @@ impl WashoutPrior {
         self.preview = Some(v);
     }
 
-    /// The washout's commands `u^wo_{k..k+Nc−1}` of the last [`WashoutPrior::plan`], in MPC
-    /// inputs (move-major, `Nc·nu`).
+    /// The washout's commands `u^wo_{k..k+Nc−1}` of the last [`WashoutPrior::plan`] (with the
+    /// washout tail `u^wo_{k..k+Np}`), in MPC inputs (move-major, `nu` per move).
     pub fn washout_inputs(&self) -> &[f64] {
         &self.wo_inputs
     }
 
-    /// The QP's input targets `ū_j = λ s_p u^wo_j / (s + λ s_p)` of the last plan.
+    /// The QP's input targets of the last plan: `ū_j = λ s_p u^wo_j / (s + λ s_p)`, plus with
+    /// the washout tail the targets `ē_j` that carry its gradient (module docs).
     pub fn targets(&self) -> &[f64] {
         &self.targets
+    }
+
+    /// With the washout tail, the output-bound shift of the last plan, `−y^tail` on the
+    /// constrained outputs (for [`mca_mpc::Mpc::set_output_shift`]); `None` with the held tail.
+    pub fn output_shift(&self) -> Option<&[f64]> {
+        self.tail.as_ref().map(|t| &t.shift[..])
+    }
+
+    /// With the washout tail, the predicted outputs `y^tail(k+1..k+Np)` of the tail's input
+    /// changes alone (step-major, `Np·ny`); `None` with the held tail.
+    pub fn tail_response(&self) -> Option<&[f64]> {
+        self.tail.as_ref().map(|t| &t.y[..])
+    }
+
+    /// Whether the plan continues with the washout's changes after the `Nc` moves
+    /// (`washout_prior.tail = "washout"`).
+    pub fn has_washout_tail(&self) -> bool {
+        self.moves > self.nc
+    }
+
+    /// Set up the washout tail's prediction on the MPC's own model: `plant` (the discrete plant
+    /// of the condensed problem) and `problem` (its weights `Q` and the raised `S + λS_p`, its
+    /// constrained outputs). Called by the controller when `tail = "washout"`; without it the
+    /// tail's inputs are planned but no shift or gradient is formed.
+    ///
+    /// # Errors
+    /// [`CueingError::InvalidConfig`] if an input weight of `problem` is not positive (the
+    /// tail's gradient is carried by input targets, which needs `S + λS_p > 0`).
+    pub fn attach_tail(
+        &mut self,
+        plant: &mca_mpc::Plant,
+        problem: &mca_mpc::Condensed,
+    ) -> Result<(), CueingError> {
+        self.tail = Some(Tail::new(plant, problem)?);
+        Ok(())
     }
 
     /// The washout copy (tracking the real platform).
@@ -224,13 +270,13 @@ impl WashoutPrior {
         let first = self.wo.plan_scaled(f0, w0);
         self.scratch.copy_state_from(&self.wo);
         let mut plan = first;
-        for j in 0..self.nc {
+        for j in 0..self.moves {
             if j > 0 {
                 let (f, w) = self.predicted(j, f0, w0);
                 plan = self.scratch.plan_scaled(f, w);
             }
             self.write(j, &plan);
-            if j + 1 < self.nc {
+            if j + 1 < self.moves {
                 let sent = [plan.a_x, plan.w_tilt + plan.w_rot];
                 self.scratch.commit_plan(&plan, sent, false, false);
             }
@@ -241,6 +287,9 @@ impl WashoutPrior {
                 t: sample.t,
                 reason: format!("the washout prior's command became non-finite ({bad})"),
             });
+        }
+        if let Some(tail) = self.tail.as_mut() {
+            tail.update(&self.wo_inputs, self.nc, &mut self.targets);
         }
         self.plan = Some((first, fc, wc));
         Ok(())
@@ -277,8 +326,10 @@ impl WashoutPrior {
                 row[2] = plan.w_tilt + plan.w_rot - tilt;
             }
         }
-        for i in 0..nu {
-            self.targets[j * nu + i] = self.gain[i] * self.wo_inputs[j * nu + i];
+        if j < self.nc {
+            for i in 0..nu {
+                self.targets[j * nu + i] = self.gain[i] * self.wo_inputs[j * nu + i];
+            }
         }
     }
 
@@ -298,7 +349,196 @@ impl WashoutPrior {
         self.plan = None;
         self.wo_inputs.fill(0.0);
         self.targets.fill(0.0);
+        if let Some(t) = self.tail.as_mut() {
+            t.y.fill(0.0);
+            t.shift.fill(0.0);
+        }
         self.k = 0;
+    }
+}
+
+/// The washout tail's prediction on the MPC's model (module docs, "The washout tail"): the
+/// plant's matrices (row-major), the output weights, the raised input weights, the
+/// constrained outputs, and the per-step buffers.
+#[derive(Clone, Debug)]
+struct Tail {
+    nx: usize,
+    nu: usize,
+    ny: usize,
+    np: usize,
+    a: Vec<f64>,
+    b: Vec<f64>,
+    c: Vec<f64>,
+    d: Vec<f64>,
+    q: Vec<f64>,
+    s: Vec<f64>,
+    y_channels: Vec<usize>,
+    // Tail input changes `o_j` (`(Np + 1)·nu`), the tail response `y^tail` (`Np·ny`), its
+    // weighted copy `Q y^tail`, the shift (`Np·n_yc`), `GᵀQy^tail` (`Nc·nu`), and state
+    // buffers (`nx` each).
+    o: Vec<f64>,
+    y: Vec<f64>,
+    qy: Vec<f64>,
+    shift: Vec<f64>,
+    grad: Vec<f64>,
+    x: Vec<f64>,
+    xn: Vec<f64>,
+    w: Vec<f64>,
+    wsum: Vec<f64>,
+    qsum: Vec<f64>,
+}
+
+impl Tail {
+    fn new(plant: &mca_mpc::Plant, problem: &mca_mpc::Condensed) -> Result<Self, CueingError> {
+        let flat = |m: faer::MatRef<'_, f64>| -> Vec<f64> {
+            (0..m.nrows() * m.ncols())
+                .map(|k| m[(k / m.ncols(), k % m.ncols())])
+                .collect()
+        };
+        let (nx, nu, ny, np) = (plant.nx(), plant.nu(), plant.ny(), problem.np());
+        let s = problem.weights().s.clone();
+        if let Some(bad) = s.iter().find(|v| !(**v > 0.0)) {
+            return Err(crate::error::field_err(
+                "washout_prior.tail",
+                bad,
+                "the washout tail needs every input weight plus λ·s_p positive",
+            ));
+        }
+        let y_channels = problem.layout().y_channels.clone();
+        Ok(Self {
+            nx,
+            nu,
+            ny,
+            np,
+            a: flat(plant.a()),
+            b: flat(plant.b()),
+            c: flat(plant.c()),
+            d: flat(plant.d()),
+            q: problem.weights().q.clone(),
+            s,
+            o: vec![0.0; (np + 1) * nu],
+            y: vec![0.0; np * ny],
+            qy: vec![0.0; np * ny],
+            shift: vec![0.0; np * y_channels.len()],
+            y_channels,
+            grad: vec![0.0; problem.nc() * nu],
+            x: vec![0.0; nx],
+            xn: vec![0.0; nx],
+            w: vec![0.0; nx],
+            wsum: vec![0.0; nx],
+            qsum: vec![0.0; ny],
+        })
+    }
+
+    /// From the washout's inputs `u^wo_{0..Np}` (MPC inputs, move-major): the tail's input
+    /// changes, its response, the bound shift, and the targets that carry its gradient, added to
+    /// `targets` (`Nc·nu`, holding the prior's own).
+    fn update(&mut self, wo: &[f64], nc: usize, targets: &mut [f64]) {
+        let (nu, ny, np) = (self.nu, self.ny, self.np);
+        let last = &wo[(nc - 1) * nu..nc * nu];
+        self.o.fill(0.0);
+        for j in nc..=np {
+            for i in 0..nu {
+                self.o[j * nu + i] = wo[j * nu + i] - last[i];
+            }
+        }
+        self.forward(nc);
+        let n_yc = self.y_channels.len();
+        for i in 0..np {
+            for (c, &ch) in self.y_channels.iter().enumerate() {
+                self.shift[i * n_yc + c] = -self.y[i * ny + ch];
+            }
+            for c in 0..ny {
+                self.qy[i * ny + c] = self.q[c] * self.y[i * ny + c];
+            }
+        }
+        self.gradient(nc);
+        // `Tᵀ S̃ E = −GᵀQy`: `S̃ E_l = −(v_l − v_{l+1})`, `v_Nc = 0`.
+        for l in 0..nc {
+            for i in 0..nu {
+                let next = if l + 1 < nc { self.grad[(l + 1) * nu + i] } else { 0.0 };
+                targets[l * nu + i] -= (self.grad[l * nu + i] - next) / self.s[i];
+            }
+        }
+    }
+
+    /// `y^tail(k+i) = C x_i + D o_i`, `x_i = A x_{i−1} + B o_{i−1}`, `x_0 = 0` (zero up to
+    /// `i = Nc − 1`, since `o_j = 0` for `j < Nc`).
+    fn forward(&mut self, nc: usize) {
+        let (nx, nu, ny, np) = (self.nx, self.nu, self.ny, self.np);
+        self.y[..(nc - 1).min(np) * ny].fill(0.0);
+        self.x.fill(0.0);
+        for i in nc..=np {
+            // x_i from x_{i−1} (x_nc = 0: o_{nc−1} = 0 and x_{nc−1} = 0).
+            if i > nc {
+                let o = &self.o[(i - 1) * nu..i * nu];
+                for r in 0..nx {
+                    let mut v = 0.0;
+                    for k in 0..nx {
+                        v += self.a[r * nx + k] * self.x[k];
+                    }
+                    for k in 0..nu {
+                        v += self.b[r * nu + k] * o[k];
+                    }
+                    self.xn[r] = v;
+                }
+                std::mem::swap(&mut self.x, &mut self.xn);
+            }
+            let o = &self.o[i * nu..(i + 1) * nu];
+            for r in 0..ny {
+                let mut v = 0.0;
+                for k in 0..nx {
+                    v += self.c[r * nx + k] * self.x[k];
+                }
+                for k in 0..nu {
+                    v += self.d[r * nu + k] * o[k];
+                }
+                self.y[(i - 1) * ny + r] = v;
+            }
+        }
+    }
+
+    /// `v = GᵀQy^tail` (`Nc·nu`) by the adjoint recursion: `v_l = Dᵀ Σ_{i ≥ max(l,1)} q_i + Bᵀ
+    /// Σ_{m=l}^{Np−1} w_m`, `w_m = Cᵀ q_{m+1} + Aᵀ w_{m+1}`, `w_Np = 0` (`q_i = Q y^tail(k+i)`).
+    fn gradient(&mut self, nc: usize) {
+        let (nx, nu, ny, np) = (self.nx, self.nu, self.ny, self.np);
+        self.w.fill(0.0);
+        self.wsum.fill(0.0);
+        self.qsum.fill(0.0);
+        for m in (0..np).rev() {
+            let q = &self.qy[m * ny..(m + 1) * ny];
+            for r in 0..nx {
+                let mut v = 0.0;
+                for k in 0..ny {
+                    v += self.c[k * nx + r] * q[k];
+                }
+                for k in 0..nx {
+                    v += self.a[k * nx + r] * self.w[k];
+                }
+                self.xn[r] = v;
+            }
+            std::mem::swap(&mut self.w, &mut self.xn);
+            for r in 0..nx {
+                self.wsum[r] += self.w[r];
+            }
+            for k in 0..ny {
+                self.qsum[k] += q[k];
+            }
+            if m < nc {
+                // Σ_{i ≥ max(m,1)} q_i: qsum holds Σ_{i ≥ m+1}; add q_m for m ≥ 1.
+                for b in 0..nu {
+                    let mut v = 0.0;
+                    for k in 0..ny {
+                        let extra = if m >= 1 { self.qy[(m - 1) * ny + k] } else { 0.0 };
+                        v += self.d[k * nu + b] * (self.qsum[k] + extra);
+                    }
+                    for r in 0..nx {
+                        v += self.b[r * nu + b] * self.wsum[r];
+                    }
+                    self.grad[m * nu + b] = v;
+                }
+            }
+        }
     }
 }
 

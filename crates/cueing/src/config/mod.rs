@@ -34,7 +34,7 @@ pub use weights::{MAX_WEIGHT, Weights};
 
 pub use washout::{
     DEFAULT_TILT_RATE_MAX, InputLimits, MAX_LAMBDA, RotationalHighPass, TiltCoordination,
-    TranslationalHighPass, ValidatedWashout, WashoutConfig, WashoutPriorConfig,
+    TranslationalHighPass, ValidatedWashout, WashoutConfig, WashoutPriorConfig, PriorTail,
 };
 
 use crate::channel::{Channel, PerChannel};

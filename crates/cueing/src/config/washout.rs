@@ -327,6 +327,40 @@ pub struct WashoutPriorConfig {
     /// scaling must equal the configuration's (the MPC's reference uses that one). Boxed: it
     /// is most of the size of a [`crate::CueingConfig`] otherwise.
     pub washout: Box<WashoutConfig>,
+    /// How the plan continues after the `Nc` moves ([`PriorTail`]; default `"held"`, not
+    /// written while it is the default).
+    #[serde(skip_serializing_if = "PriorTail::is_held")]
+    pub tail: PriorTail,
+}
+
+/// How the MPC's planned input continues after its `Nc` moves when it has a washout prior
+/// (`washout_prior.tail`; the maths in [`crate::prior`]).
+///
+/// ```
+/// use mca_cueing::{CueingConfig, config::PriorTail};
+/// let cfg = CueingConfig::from_toml_str("[washout_prior]\nlambda = 1.0\ntail = \"washout\"\n")?;
+/// assert_eq!(cfg.washout_prior.tail, PriorTail::Washout);
+/// // The washout's plan is the prior's: without a prior there is none to follow.
+/// let cfg = CueingConfig::from_toml_str("[washout_prior]\ntail = \"washout\"\n")?;
+/// assert!(cfg.validate().unwrap_err().to_string().contains("washout_prior.tail"));
+/// # Ok::<(), mca_cueing::CueingError>(())
+/// ```
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum PriorTail {
+    /// The last move held to `Np` (paper eq. 11), as without a prior.
+    #[default]
+    Held,
+    /// The last move plus the washout plan's changes after it, `u_j = u_{Nc−1} + u^wo_j −
+    /// u^wo_{Nc−1}` for `j ≥ Nc`: with `λ → ∞` the whole predicted plan is the washout's.
+    Washout,
+}
+
+impl PriorTail {
+    /// Whether it is the default, `"held"`.
+    pub fn is_held(&self) -> bool {
+        *self == PriorTail::Held
+    }
 }
 
 impl WashoutPriorConfig {
@@ -354,6 +388,13 @@ impl WashoutPriorConfig {
             e => e,
         };
         self.washout.validate().map_err(prefix)?;
+        if l == 0.0 && self.tail == PriorTail::Washout {
+            return Err(field_err(
+                "washout_prior.tail",
+                "washout",
+                "needs a washout prior, washout_prior.lambda > 0 (or tail = \"held\")",
+            ));
+        }
         if l == 0.0 {
             // No prior: the washout is never built, its scaling and channel do not matter.
             return Ok(());

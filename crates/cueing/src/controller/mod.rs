@@ -143,9 +143,12 @@ impl MpcCueing {
         mut mpc: Mpc,
     ) -> Result<Self, CueingError> {
         let (_, bounds) = mpc_weights_and_bounds(cfg);
-        let prior = crate::prior::WashoutPrior::new(cfg)?;
-        if prior.is_some() {
+        let mut prior = crate::prior::WashoutPrior::new(cfg)?;
+        if let Some(p) = prior.as_mut() {
             mpc.enable_input_targets()?;
+            if p.has_washout_tail() {
+                p.attach_tail(plant.discrete(), mpc.problem())?;
+            }
         }
         let n = mpc.problem().num_variables();
         let m = mpc.problem().num_constraints();
@@ -596,6 +599,9 @@ impl MpcCueing {
         self.prepare(sample)?;
         let x0 = self.model.state();
         let reference = reference_in(&self.r_traj, self.ny, self.trajectory_reference);
+        if let Some(shift) = self.prior.as_ref().and_then(|p| p.output_shift()) {
+            self.mpc.set_output_shift(Some(shift))?;
+        }
         if self.record_qp {
             self.mpc.problem().fill(
                 x0,
@@ -609,6 +615,13 @@ impl MpcCueing {
                 self.mpc
                     .problem()
                     .add_input_target(p.targets(), &mut self.g)?;
+                if let Some(shift) = p.output_shift() {
+                    let y0 = self.mpc.problem().layout().y_start(self.mpc.problem().nc());
+                    for ((l, h), s) in self.lo[y0..].iter_mut().zip(&mut self.hi[y0..]).zip(shift) {
+                        *l += s;
+                        *h += s;
+                    }
+                }
             }
         }
         let result = match self.prior.as_ref() {

@@ -156,6 +156,12 @@ pub(super) fn plant_of(cfg: &ValidatedConfig) -> Result<(VestibularModels, McaPl
 }
 
 /// The `mca-mpc` settings of a configuration (backend, softened fallback).
+/// Whether the configuration's washout prior continues with the washout's plan after `Nc`.
+fn has_washout_tail(cfg: &ValidatedConfig) -> bool {
+    let p = &cfg.config().washout_prior;
+    p.lambda > 0.0 && p.tail == crate::config::PriorTail::Washout
+}
+
 pub(super) fn mpc_settings(cfg: &ValidatedConfig) -> MpcSettings {
     MpcSettings {
         backend: cfg.solver().backend(),
@@ -163,6 +169,8 @@ pub(super) fn mpc_settings(cfg: &ValidatedConfig) -> MpcSettings {
             l1: cfg.weights().slack,
             quadratic: 1.0,
         }),
+        // The washout tail shifts the output bounds every step: keep every output row.
+        reduce_rows: !has_washout_tail(cfg),
         ..MpcSettings::default()
     }
 }

@@ -258,6 +258,12 @@ fn survey_the_limit() {
     let mut cfg = CueingConfig::default();
     cfg.washout_prior.lambda = std::env::var("PRIOR_LAMBDA").map_or(1e12, |v| v.parse().unwrap());
     cfg.np = std::env::var("PRIOR_NP").map_or(cfg.np, |v| v.parse().unwrap());
+    if std::env::var("PRIOR_TAIL").is_ok_and(|v| v == "washout") {
+        cfg.washout_prior.tail = mca_cueing::config::PriorTail::Washout;
+    }
+    if std::env::var("PRIOR_SHARED").is_ok() {
+        cfg.tilt_acceleration = mca_cueing::config::TiltAcceleration::Shared;
+    }
     let v = cfg.validate().unwrap();
     let params = WashoutConfig::default().validate().unwrap();
     let root = format!("{}/../..", env!("CARGO_MANIFEST_DIR"));
