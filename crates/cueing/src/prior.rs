@@ -366,10 +366,16 @@ struct Tail {
     nu: usize,
     ny: usize,
     np: usize,
-    a: Vec<f64>,
-    b: Vec<f64>,
-    c: Vec<f64>,
-    d: Vec<f64>,
+    // `A`, `B`, `C`, `D` and their transposes, by rows of their non-zero entries (the plant's
+    // blocks are sparse; the predictor's states are not reached by the inputs at all).
+    a: Csr,
+    b: Csr,
+    c: Csr,
+    d: Csr,
+    at: Csr,
+    bt: Csr,
+    ct: Csr,
+    dt: Csr,
     q: Vec<f64>,
     s: Vec<f64>,
     y_channels: Vec<usize>,
@@ -386,15 +392,46 @@ struct Tail {
     w: Vec<f64>,
     wsum: Vec<f64>,
     qsum: Vec<f64>,
+    qd: Vec<f64>,
+}
+
+/// A matrix by rows of its non-zero entries (compressed sparse rows).
+#[derive(Clone, Debug)]
+struct Csr {
+    start: Vec<usize>,
+    col: Vec<usize>,
+    val: Vec<f64>,
+}
+
+impl Csr {
+    fn of(m: faer::MatRef<'_, f64>) -> Self {
+        let (mut start, mut col, mut val) = (vec![0], vec![], vec![]);
+        for r in 0..m.nrows() {
+            for c in 0..m.ncols() {
+                if m[(r, c)] != 0.0 {
+                    col.push(c);
+                    val.push(m[(r, c)]);
+                }
+            }
+            start.push(col.len());
+        }
+        Self { start, col, val }
+    }
+
+    /// `out = M x`, or `out += M x` with `add`.
+    fn apply(&self, x: &[f64], out: &mut [f64], add: bool) {
+        for (r, o) in out.iter_mut().enumerate() {
+            let mut v = if add { *o } else { 0.0 };
+            for e in self.start[r]..self.start[r + 1] {
+                v += self.val[e] * x[self.col[e]];
+            }
+            *o = v;
+        }
+    }
 }
 
 impl Tail {
     fn new(plant: &mca_mpc::Plant, problem: &mca_mpc::Condensed) -> Result<Self, CueingError> {
-        let flat = |m: faer::MatRef<'_, f64>| -> Vec<f64> {
-            (0..m.nrows() * m.ncols())
-                .map(|k| m[(k / m.ncols(), k % m.ncols())])
-                .collect()
-        };
         let (nx, nu, ny, np) = (plant.nx(), plant.nu(), plant.ny(), problem.np());
         let s = problem.weights().s.clone();
         if let Some(bad) = s.iter().find(|v| !(**v > 0.0)) {
@@ -410,10 +447,14 @@ impl Tail {
             nu,
             ny,
             np,
-            a: flat(plant.a()),
-            b: flat(plant.b()),
-            c: flat(plant.c()),
-            d: flat(plant.d()),
+            a: Csr::of(plant.a()),
+            b: Csr::of(plant.b()),
+            c: Csr::of(plant.c()),
+            d: Csr::of(plant.d()),
+            at: Csr::of(plant.a().transpose()),
+            bt: Csr::of(plant.b().transpose()),
+            ct: Csr::of(plant.c().transpose()),
+            dt: Csr::of(plant.d().transpose()),
             q: problem.weights().q.clone(),
             s,
             o: vec![0.0; (np + 1) * nu],
@@ -427,6 +468,7 @@ impl Tail {
             w: vec![0.0; nx],
             wsum: vec![0.0; nx],
             qsum: vec![0.0; ny],
+            qd: vec![0.0; ny],
         })
     }
 
@@ -456,7 +498,11 @@ impl Tail {
         // `Tᵀ S̃ E = −GᵀQy`: `S̃ E_l = −(v_l − v_{l+1})`, `v_Nc = 0`.
         for l in 0..nc {
             for i in 0..nu {
-                let next = if l + 1 < nc { self.grad[(l + 1) * nu + i] } else { 0.0 };
+                let next = if l + 1 < nc {
+                    self.grad[(l + 1) * nu + i]
+                } else {
+                    0.0
+                };
                 targets[l * nu + i] -= (self.grad[l * nu + i] - next) / self.s[i];
             }
         }
@@ -465,36 +511,21 @@ impl Tail {
     /// `y^tail(k+i) = C x_i + D o_i`, `x_i = A x_{i−1} + B o_{i−1}`, `x_0 = 0` (zero up to
     /// `i = Nc − 1`, since `o_j = 0` for `j < Nc`).
     fn forward(&mut self, nc: usize) {
-        let (nx, nu, ny, np) = (self.nx, self.nu, self.ny, self.np);
+        let (nu, ny, np) = (self.nu, self.ny, self.np);
         self.y[..(nc - 1).min(np) * ny].fill(0.0);
         self.x.fill(0.0);
         for i in nc..=np {
             // x_i from x_{i−1} (x_nc = 0: o_{nc−1} = 0 and x_{nc−1} = 0).
             if i > nc {
                 let o = &self.o[(i - 1) * nu..i * nu];
-                for r in 0..nx {
-                    let mut v = 0.0;
-                    for k in 0..nx {
-                        v += self.a[r * nx + k] * self.x[k];
-                    }
-                    for k in 0..nu {
-                        v += self.b[r * nu + k] * o[k];
-                    }
-                    self.xn[r] = v;
-                }
+                self.a.apply(&self.x, &mut self.xn, false);
+                self.b.apply(o, &mut self.xn, true);
                 std::mem::swap(&mut self.x, &mut self.xn);
             }
             let o = &self.o[i * nu..(i + 1) * nu];
-            for r in 0..ny {
-                let mut v = 0.0;
-                for k in 0..nx {
-                    v += self.c[r * nx + k] * self.x[k];
-                }
-                for k in 0..nu {
-                    v += self.d[r * nu + k] * o[k];
-                }
-                self.y[(i - 1) * ny + r] = v;
-            }
+            let y = &mut self.y[(i - 1) * ny..i * ny];
+            self.c.apply(&self.x, y, false);
+            self.d.apply(o, y, true);
         }
     }
 
@@ -507,16 +538,8 @@ impl Tail {
         self.qsum.fill(0.0);
         for m in (0..np).rev() {
             let q = &self.qy[m * ny..(m + 1) * ny];
-            for r in 0..nx {
-                let mut v = 0.0;
-                for k in 0..ny {
-                    v += self.c[k * nx + r] * q[k];
-                }
-                for k in 0..nx {
-                    v += self.a[k * nx + r] * self.w[k];
-                }
-                self.xn[r] = v;
-            }
+            self.ct.apply(q, &mut self.xn, false);
+            self.at.apply(&self.w, &mut self.xn, true);
             std::mem::swap(&mut self.w, &mut self.xn);
             for r in 0..nx {
                 self.wsum[r] += self.w[r];
@@ -526,17 +549,17 @@ impl Tail {
             }
             if m < nc {
                 // Σ_{i ≥ max(m,1)} q_i: qsum holds Σ_{i ≥ m+1}; add q_m for m ≥ 1.
-                for b in 0..nu {
-                    let mut v = 0.0;
-                    for k in 0..ny {
-                        let extra = if m >= 1 { self.qy[(m - 1) * ny + k] } else { 0.0 };
-                        v += self.d[k * nu + b] * (self.qsum[k] + extra);
-                    }
-                    for r in 0..nx {
-                        v += self.b[r * nu + b] * self.wsum[r];
-                    }
-                    self.grad[m * nu + b] = v;
+                for k in 0..ny {
+                    let extra = if m >= 1 {
+                        self.qy[(m - 1) * ny + k]
+                    } else {
+                        0.0
+                    };
+                    self.qd[k] = self.qsum[k] + extra;
                 }
+                let g = &mut self.grad[m * nu..(m + 1) * nu];
+                self.dt.apply(&self.qd, g, false);
+                self.bt.apply(&self.wsum, g, true);
             }
         }
     }
@@ -562,5 +585,111 @@ pub fn normalisation(cfg: &ValidatedConfig) -> [f64; MAX_NU] {
     match l.tilt_rate_max {
         None => [a, w, 0.0],
         Some(_) => [a, w, w],
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::CueingConfig;
+    use crate::controller::mpc_weights_and_bounds;
+    use crate::plant::McaPlant;
+    use mca_mpc::Condensed;
+
+    /// The tail's response, gradient and targets against a second computation: the plant
+    /// simulated step by step ([`mca_mpc::Plant::step`]), the dense prediction matrix `G`
+    /// (`GᵀQy`), and the input-target gradient `−2TᵀS̃E` ([`Condensed::add_input_target`]),
+    /// which must equal the tail's `2GᵀQy`.
+    #[test]
+    fn tail_matches_the_dense_prediction() {
+        for tilt_split in [false, true] {
+            let mut cfg = CueingConfig {
+                np: 40,
+                nc: 6,
+                ..CueingConfig::default()
+            };
+            cfg.washout_prior.lambda = 3.0;
+            cfg.washout_prior.tail = PriorTail::Washout;
+            if tilt_split {
+                cfg.limits.tilt_rate_max = Some(0.05);
+            }
+            let v = cfg.validate().unwrap();
+            let plant = McaPlant::with_options(
+                &v.models(),
+                v.dt(),
+                v.predictor(),
+                v.limits().tilt_rate_max.is_some(),
+            )
+            .unwrap();
+            let (w, b) = mpc_weights_and_bounds(&v);
+            let p = Condensed::new(plant.discrete(), v.np(), v.nc(), &w, &b).unwrap();
+            let mut tail = Tail::new(plant.discrete(), &p).unwrap();
+            let (nu, ny, np, nc) = (p.nu(), p.ny(), p.np(), p.nc());
+            // Deterministic washout inputs (a small LCG).
+            let mut seed = 12345u64;
+            let wo: Vec<f64> = (0..(np + 1) * nu)
+                .map(|_| {
+                    seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1);
+                    (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+                })
+                .collect();
+            let mut targets = vec![0.0; nc * nu];
+            tail.update(&wo, nc, &mut targets);
+            // Step by step: u_j = o_j (zero before Nc).
+            let d = plant.discrete();
+            let (mut x, mut xn, mut y) = (vec![0.0; d.nx()], vec![0.0; d.nx()], vec![0.0; ny]);
+            let o = |j: usize| -> Vec<f64> {
+                (0..nu)
+                    .map(|i| {
+                        if j < nc {
+                            0.0
+                        } else {
+                            wo[j * nu + i] - wo[(nc - 1) * nu + i]
+                        }
+                    })
+                    .collect()
+            };
+            let mut dense_y = vec![0.0; np * ny];
+            for i in 1..=np {
+                d.step(&x, &o(i - 1), &mut xn).unwrap();
+                std::mem::swap(&mut x, &mut xn);
+                d.output(&x, &o(i), &mut y).unwrap();
+                dense_y[(i - 1) * ny..i * ny].copy_from_slice(&y);
+            }
+            let scale = dense_y.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+            assert!(scale > 1e-3, "the test inputs move the plant");
+            for (a, b) in tail.y.iter().zip(&dense_y) {
+                assert!((a - b).abs() <= 1e-12 * (1.0 + scale), "{a} vs {b}");
+            }
+            // The shift is −y on the constrained outputs.
+            let yc = &p.layout().y_channels;
+            for i in 0..np {
+                for (c, &ch) in yc.iter().enumerate() {
+                    assert_eq!(tail.shift[i * yc.len() + c], -tail.y[i * ny + ch]);
+                }
+            }
+            // GᵀQy, dense.
+            let g = p.prediction_matrix();
+            for col in 0..nc * nu {
+                let dense: f64 = (0..np * ny)
+                    .map(|r| g[(r, col)] * w.q[r % ny] * dense_y[r])
+                    .sum();
+                let a = tail.grad[col];
+                assert!(
+                    (a - dense).abs() <= 1e-9 * (1.0 + dense.abs()),
+                    "{a} vs {dense}"
+                );
+            }
+            // The targets carry the gradient: −2TᵀS̃E = 2GᵀQy.
+            let mut grad = vec![0.0; nc * nu];
+            p.add_input_target(&targets, &mut grad).unwrap();
+            for (a, b) in grad.iter().zip(&tail.grad) {
+                assert!(
+                    (a - 2.0 * b).abs() <= 1e-9 * (1.0 + b.abs()),
+                    "{a} vs {}",
+                    2.0 * b
+                );
+            }
+        }
     }
 }

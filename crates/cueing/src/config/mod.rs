@@ -33,8 +33,8 @@ pub use platform::{
 pub use weights::{MAX_WEIGHT, Weights};
 
 pub use washout::{
-    DEFAULT_TILT_RATE_MAX, InputLimits, MAX_LAMBDA, RotationalHighPass, TiltCoordination,
-    TranslationalHighPass, ValidatedWashout, WashoutConfig, WashoutPriorConfig, PriorTail,
+    DEFAULT_TILT_RATE_MAX, InputLimits, MAX_LAMBDA, PriorTail, RotationalHighPass,
+    TiltCoordination, TranslationalHighPass, ValidatedWashout, WashoutConfig, WashoutPriorConfig,
 };
 
 use crate::channel::{Channel, PerChannel};

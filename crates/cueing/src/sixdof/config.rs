@@ -477,6 +477,16 @@ impl SixDofConfig {
                 ));
             }
         }
+        for (c, v) in Channel::ALL.iter().zip(&channels) {
+            if v.config().washout_prior.tail == crate::config::PriorTail::Washout {
+                return Err(crate::error::field_err(
+                    &format!("{c}.washout_prior.tail"),
+                    "washout",
+                    "the washout tail is not available with limits = \"legs\" (the coupled QP \
+                     shifts its own output bounds); use tail = \"held\" or limits = \"box\"",
+                ));
+            }
+        }
         let m = self.legs.lin_margin;
         if !(m.is_finite() && (0.0..=0.05).contains(&m)) {
             return Err(crate::error::field_err(

@@ -171,6 +171,90 @@ fn where_the_tail_binds_the_limit_stays_near_the_washout() {
     assert!((a - b).abs() < 0.05 * b, "f̂ RMSE {a} vs the washout's {b}");
 }
 
+/// With the washout tail (`washout_prior.tail = "washout"`) the plan after the `Nc` moves is
+/// the washout's own, so a huge λ reproduces the washout at the default horizons on the drives
+/// where the held tail binds: the whole built-in drive (compare the test above), an emergency
+/// stop on a rough road, and the lateral channel (tilt acceleration shared) of a rough drive
+/// with lane changes. Where the washout's own plan leaves the stroke (a corner, where the
+/// washout needs its safety envelope), the limit plans inside it instead and needs no envelope.
+#[test]
+fn huge_lambda_with_the_washout_tail_reproduces_the_washout_at_the_default_horizons() {
+    use mca_cueing::config::{PriorTail, TiltAcceleration};
+    use mca_cueing::sixdof::SixDofConfig;
+    let mut cfg = CueingConfig::default();
+    cfg.washout_prior.lambda = 1e12;
+    cfg.washout_prior.tail = PriorTail::Washout;
+    let builtin = Recording::builtin(DT)
+        .unwrap()
+        .channel(Channel::Longitudinal)
+        .unwrap();
+    assert_limit(&cfg, &builtin);
+    assert_limit(
+        &cfg,
+        &drive("data/drives-v2/train/udds_emergency_stop_rough.csv")
+            .truncated(1500)
+            .unwrap(),
+    );
+    let lateral = |rel: &str, n: usize| {
+        let path = format!("{}/../../{rel}", env!("CARGO_MANIFEST_DIR"));
+        Recording::from_csv_path(&path, DT)
+            .unwrap()
+            .channel(Channel::Lateral)
+            .unwrap()
+            .truncated(n)
+            .unwrap()
+    };
+    let mut lat = SixDofConfig::default()[Channel::Lateral].clone();
+    lat.washout_prior.lambda = 1e12;
+    lat.washout_prior.tail = PriorTail::Washout;
+    lat.tilt_acceleration = TiltAcceleration::Shared;
+    let v = lat.validate().unwrap();
+    let params = lat.washout_prior.washout.validate().unwrap();
+    let both = |s: &ChannelDrive| {
+        let mpc = simulate(&v, s).unwrap();
+        let wo = simulate_washout(&v, &params, s).unwrap();
+        assert_eq!(mpc.metrics.infeasible_steps, 0);
+        (mpc, wo)
+    };
+    let (mpc, wo) = both(&lateral(
+        "data/drives-v2/validation/cmap4108468_urban_lane_change_rough.csv",
+        2000,
+    ));
+    let d = max_diff(&mpc.trajectory, &wo.trajectory);
+    assert!(d < 1e-6, "lateral: {d:e}");
+    let (mpc, wo) = both(&lateral(
+        "data/drives-v2/validation/cmap4108468_rural_corners.csv",
+        2500,
+    ));
+    assert!(
+        wo.metrics.envelope_steps > 0,
+        "the washout needs its envelope here"
+    );
+    assert_eq!(mpc.metrics.envelope_steps, 0);
+}
+
+/// The washout tail needs a prior (λ > 0) and is refused with the leg constraints, by name.
+#[test]
+fn washout_tail_configuration_errors_name_the_field() {
+    use mca_cueing::config::PriorTail;
+    use mca_cueing::sixdof::SixDofConfig;
+    let mut cfg = CueingConfig::default();
+    cfg.washout_prior.tail = PriorTail::Washout;
+    assert!(invalid_field(&cfg).contains("washout_prior.tail"));
+    let mut six = SixDofConfig::from_toml_str("limits = \"legs\"\n").unwrap();
+    six[Channel::Lateral].washout_prior.lambda = 1.0;
+    six[Channel::Lateral].washout_prior.tail = PriorTail::Washout;
+    let e = six.validate().unwrap_err().to_string();
+    assert!(e.contains("lateral.washout_prior.tail"), "{e}");
+    // Written only when it is not the default, and read back.
+    cfg.washout_prior.lambda = 2.0;
+    let text = cfg.to_toml_string();
+    assert!(text.contains("tail = \"washout\""), "{text}");
+    assert_eq!(CueingConfig::from_toml_str(&text).unwrap(), cfg);
+    cfg.washout_prior.tail = PriorTail::Held;
+    assert!(!cfg.to_toml_string().contains("tail"));
+}
+
 #[test]
 fn middle_lambdas_move_from_the_mpc_to_the_washout() {
     let s = drive("data/drives/validation/wltc_low_stop_and_go.csv");
@@ -255,7 +339,15 @@ fn prior_configuration_errors_name_the_field() {
 #[test]
 #[ignore]
 fn survey_the_limit() {
-    let mut cfg = CueingConfig::default();
+    // PRIOR_CHANNEL=lateral: the 6-DoF default's lateral table on the 6-DoF drives (library v2).
+    let channel = match std::env::var("PRIOR_CHANNEL").as_deref() {
+        Ok("lateral") => Channel::Lateral,
+        _ => Channel::Longitudinal,
+    };
+    let mut cfg = match channel {
+        Channel::Lateral => mca_cueing::sixdof::SixDofConfig::default()[Channel::Lateral].clone(),
+        _ => CueingConfig::default(),
+    };
     cfg.washout_prior.lambda = std::env::var("PRIOR_LAMBDA").map_or(1e12, |v| v.parse().unwrap());
     cfg.np = std::env::var("PRIOR_NP").map_or(cfg.np, |v| v.parse().unwrap());
     if std::env::var("PRIOR_TAIL").is_ok_and(|v| v == "washout") {
@@ -265,15 +357,19 @@ fn survey_the_limit() {
         cfg.tilt_acceleration = mca_cueing::config::TiltAcceleration::Shared;
     }
     let v = cfg.validate().unwrap();
-    let params = WashoutConfig::default().validate().unwrap();
+    let params = cfg.washout_prior.washout.validate().unwrap();
     let root = format!("{}/../..", env!("CARGO_MANIFEST_DIR"));
     let mut paths = vec![];
-    for dir in [
-        "data/drives/train",
-        "data/drives/validation",
-        "data/drives-v2/train",
-        "data/drives-v2/validation",
-    ] {
+    let dirs: &[&str] = match channel {
+        Channel::Lateral => &["data/drives-v2/train", "data/drives-v2/validation"],
+        _ => &[
+            "data/drives/train",
+            "data/drives/validation",
+            "data/drives-v2/train",
+            "data/drives-v2/validation",
+        ],
+    };
+    for dir in dirs {
         let mut v: Vec<_> = std::fs::read_dir(format!("{root}/{dir}"))
             .unwrap()
             .map(|e| e.unwrap().path())
@@ -282,13 +378,22 @@ fn survey_the_limit() {
         v.sort();
         paths.extend(v);
     }
-    let mut scenarios = vec![
-        Recording::builtin(DT)
-            .unwrap()
-            .channel(Channel::Longitudinal)
-            .unwrap(),
-    ];
-    scenarios.extend(paths.iter().map(|p| read(p)));
+    let mut scenarios = vec![];
+    if channel == Channel::Longitudinal {
+        scenarios.push(
+            Recording::builtin(DT)
+                .unwrap()
+                .channel(Channel::Longitudinal)
+                .unwrap(),
+        );
+        scenarios.extend(paths.iter().map(|p| read(p)));
+    } else {
+        scenarios.extend(paths.iter().map(|p| {
+            Recording::from_csv_path(p, DT)
+                .and_then(|r| r.channel(channel))
+                .unwrap()
+        }));
+    }
     for s in &scenarios {
         let mpc = simulate(&v, s).unwrap();
         let wo = simulate_washout(&v, &params, s).unwrap();
@@ -298,11 +403,13 @@ fn survey_the_limit() {
             (t.a_x_cmd[k] - w.a_x_cmd[k]).abs() + (t.w_pitch_cmd[k] - w.w_pitch_cmd[k]).abs() > 1e-6
         });
         println!(
-            "{:40} max diff {:.3e}  first step off {:?}  infeasible {}  f̂ RMSE {:.6} vs washout {:.6}",
+            "{:40} max diff {:.3e}  first step off {:?}  infeasible {}  envelope {} (washout {})  f̂ RMSE {:.6} vs washout {:.6}",
             s.name(),
             max_diff(t, w),
             first,
             mpc.metrics.infeasible_steps,
+            mpc.metrics.envelope_steps,
+            wo.metrics.envelope_steps,
             rmse(&t.f_hat, &t.f_hat_ref),
             rmse(&w.f_hat, &w.f_hat_ref),
         );
