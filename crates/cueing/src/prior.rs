@@ -73,7 +73,40 @@
 //! held tail is the one that can bind: a washout surge acceleration still non-zero at
 //! `k + Nc − 1`, held for the rest of the horizon, drives the predicted stroke out of its bounds,
 //! and the QP then bends the plan (the first move included) away from the washout's. How often
-//! that happens on the library drives is measured in docs/cueing.md §7.
+//! that happens on the library drives is measured in docs/cueing.md §3c.
+//!
+//! # The washout tail (`washout_prior.tail = "washout"`)
+//!
+//! With the option the plan after the `Nc` moves is not held but continues with the washout's
+//! own plan: the scratch washout runs `Np + 1` moves (`u^wo_{k..k+Np}`), and the predicted input
+//! beyond the moves is
+//!
+//! ```text
+//! u_{k+j} = u_{k+Nc−1} + o_j,    o_j = u^wo_{k+j} − u^wo_{k+Nc−1}   (j ≥ Nc;  o_j = 0 for j < Nc)
+//! ```
+//!
+//! so with `λ → ∞` (`u_{k+j} = u^wo_{k+j}` for `j < Nc`) the whole predicted plan is the
+//! washout's, and the QP's constraints see the washout's own predicted motion. The known
+//! offsets `o` add their response `y^tail = Γ o` to the predicted outputs, `Y = f + GΔU +
+//! y^tail` (`y^tail(k+i) = C x_i + D o_i`, `x_i = A x_{i−1} + B o_{i−1}`, `x_0 = 0`, on the
+//! MPC's own model). In the condensed QP this is
+//!
+//! * the output bounds shifted by `−y^tail` on the constrained outputs
+//!   ([`mca_mpc::Mpc::set_output_shift`]; the presolve keeps every output row), and
+//! * the gradient's extra `2GᵀQ y^tail`, computed by the adjoint recursion `v_l = Dᵀ Σ_{i ≥
+//!   max(l,1)} q_i + Bᵀ Σ_{m=l}^{Np−1} w_m`, `w_m = Cᵀ q_{m+1} + Aᵀ w_{m+1}`, `w_Np = 0`,
+//!   `q_i = Q y^tail(k+i)` (`O(Np·nnz)` instead of the dense `O(Np·Nc·nu·ny)`), and carried by
+//!   extra input targets `E`: `−2Tᵀ(S + λS_p)E = 2v` is `(S + λS_p)E_l = −(v_l − v_{l+1})`
+//!   (`v_Nc = 0`), so the parametric fast path with its targets stays exact.
+//!
+//! It is an option, not the default: at `λ = 0` it is not the MPC without the prior (its tail
+//! is the washout's), and it needs `λ > 0` (refused otherwise) and the box limits (refused with
+//! `limits = "legs"`, whose coupled QP shifts its own bounds). It costs `Np + 1` washout steps
+//! and two sparse passes over the horizon per control step. With it `λ = 1e12` reproduces the
+//! washout at (570, 18) to 2e-10 on every longitudinal drive of both libraries; it departs only
+//! where the washout's own predicted plan leaves the QP's bounds (on cornering drives, where the
+//! washout needs its safety envelope, the limit plans inside the stroke instead; docs/cueing.md
+//! §3c).
 //!
 //! ```
 //! use mca_cueing::{Channel, CueingAlgorithm, CueingConfig, MpcCueing, Recording};

@@ -28,7 +28,8 @@
 //!   Clarabel `1 ms + (12·n² + 200·n)·m_s ns`; with the washout prior (`washout_prior.lambda >
 //!   0`: its `n` input targets are extra parameters of the fast path) `+ 0.25 ns·(n + m)·n` and
 //!   half an iteration more (measured on the built-in lap at 570×18: 0.98 iterations per step
-//!   against 0.07, the lateral step 22–33 µs against 1.4 µs);
+//!   against 0.07, the lateral step 22–33 µs against 1.4 µs); with its washout tail
+//!   (`washout_prior.tail = "washout"`) every row kept (`m_s = m`) and `+ 0.3 µs·Np`;
 //! * per sample: a run with outputs (`simulate`) 250 B and 6 µs; a loop without outputs
 //!   (tuning, `compare`) 160 B and 0.3 µs; the washout's step 0.3 µs; the 6-DoF outputs
 //!   ([`SixOutputs`]) 24 µs with plots, 12 µs without, 3 µs for a summary;
@@ -89,6 +90,11 @@ pub const PRIOR_ITERATIONS: f64 = 0.5;
 /// Seconds per `(n + m)·n` of the washout prior's input targets in the fast path (0.25 ns,
 /// fitted to the lateral prior's 22–33 µs median step at 570×18, `mca bench --channels all`).
 pub const PRIOR_SECONDS_PER_NM: f64 = 0.25e-9;
+/// Seconds per prediction step of the washout tail (`washout_prior.tail = "washout"`): the
+/// scratch washout's `Np + 1` moves and the two sparse passes over the horizon (0.3 µs, fitted
+/// to the lateral channel's median step at 570×18 on `cmap4108468_rough_slow`, 194 µs with the
+/// tail against 33 µs without, `mca simulate --channels all`'s `step_us`).
+pub const TAIL_SECONDS_PER_NP: f64 = 0.3e-6;
 /// Assumed active-set iterations per step of a tuning candidate (random weights): `1 + Nc/50`
 /// (measured 1.9 at 570×18, 4.0 at 2000×200, 10.6 at 1000×500 on the sparse drive of random
 /// rows 0.99 s apart; 0.03–0.16 on the smooth drives).
@@ -119,6 +125,8 @@ pub struct QpLayout {
     preview: bool,
     /// The washout prior is on (`washout_prior.lambda > 0`).
     prior: bool,
+    /// Its plan continues with the washout's after the moves (`washout_prior.tail`).
+    tail: bool,
 }
 
 impl QpLayout {
@@ -132,6 +140,8 @@ impl QpLayout {
             solver: c.solver,
             preview: c.reference == ReferenceMode::Preview,
             prior: c.washout_prior.lambda > 0.0,
+            tail: c.washout_prior.lambda > 0.0
+                && c.washout_prior.tail == mca_cueing::config::PriorTail::Washout,
         }
     }
 
@@ -147,7 +157,8 @@ impl QpLayout {
             0 => 0,
             k => np + (k - 1) * nc,
         };
-        let kept = inputs + tail;
+        // The washout tail keeps every row (its shift moves them all).
+        let kept = if self.tail { m } else { inputs + tail };
         Shape {
             np,
             nc,
@@ -158,6 +169,7 @@ impl QpLayout {
             solver: self.solver,
             preview: self.preview,
             prior: self.prior,
+            tail: self.tail,
         }
     }
 }
@@ -182,6 +194,8 @@ pub struct Shape {
     preview: bool,
     /// The washout prior is on (`washout_prior.lambda > 0`).
     prior: bool,
+    /// With the washout tail.
+    tail: bool,
 }
 
 impl Shape {
@@ -241,7 +255,12 @@ impl Shape {
                 } else {
                     0.0
                 };
-                path + targets + iterations * self.iteration()
+                let tail = if self.tail {
+                    TAIL_SECONDS_PER_NP * self.np as f64
+                } else {
+                    0.0
+                };
+                path + targets + tail + iterations * self.iteration()
             }
         }
     }
