@@ -467,7 +467,10 @@ impl Tail {
     fn new(plant: &mca_mpc::Plant, problem: &mca_mpc::Condensed) -> Result<Self, CueingError> {
         let (nx, nu, ny, np) = (plant.nx(), plant.nu(), plant.ny(), problem.np());
         let s = problem.weights().s.clone();
-        if let Some(bad) = s.iter().find(|v| !(**v > 0.0)) {
+        if let Some(bad) = s
+            .iter()
+            .find(|v| v.partial_cmp(&&0.0) != Some(std::cmp::Ordering::Greater))
+        {
             return Err(crate::error::field_err(
                 "washout_prior.tail",
                 bad,

@@ -171,7 +171,6 @@ pub(super) fn mpc_settings(cfg: &ValidatedConfig) -> MpcSettings {
         }),
         // The washout tail shifts the output bounds every step: keep every output row.
         reduce_rows: !has_washout_tail(cfg),
-        ..MpcSettings::default()
     }
 }
 
