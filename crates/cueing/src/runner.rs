@@ -39,6 +39,8 @@ use std::time::Instant;
 /// (one channel: [`ChannelSample`] in, [`PlatformCommand`] out, [`StepDiagnostics`]) and the
 /// 6-DoF platform [`crate::sixdof::SixDof`] (a [`crate::MotionSample`] in, a
 /// [`crate::MotionCommand`] out, its [`crate::sixdof::SixDofStep`]).
+/// The closed loop ([`run_loop`]) drives it through these three methods, named apart from the
+/// algorithms' own `reset`, `step` and `diagnostics` (which they call).
 pub trait Stepped {
     /// The sample one step consumes.
     type Sample;
@@ -46,12 +48,29 @@ pub trait Stepped {
     type Command;
     /// What a step reports besides its command.
     type Diagnostics;
+    /// Return to rest before a run ([`CueingAlgorithm::reset`], [`crate::sixdof::SixDof::reset`]).
+    fn rewind(&mut self);
+    /// One step: the command for `[t_k, t_k + dt)` ([`CueingAlgorithm::step`],
+    /// [`crate::sixdof::SixDof::step`]).
+    fn advance(&mut self, sample: &Self::Sample) -> Result<Self::Command, CueingError>;
+    /// What the last step reported besides its command ([`CueingAlgorithm::diagnostics`],
+    /// [`crate::sixdof::SixDof::last`]).
+    fn step_report(&self) -> Self::Diagnostics;
 }
 
 impl<T: CueingAlgorithm + ?Sized> Stepped for T {
     type Sample = ChannelSample;
     type Command = PlatformCommand;
     type Diagnostics = StepDiagnostics;
+    fn rewind(&mut self) {
+        self.reset();
+    }
+    fn advance(&mut self, sample: &ChannelSample) -> Result<PlatformCommand, CueingError> {
+        self.step(sample)
+    }
+    fn step_report(&self) -> StepDiagnostics {
+        self.diagnostics()
+    }
 }
 
 /// One step of a closed loop as its observers see it ([`StepObserver::after_step`]).
@@ -129,6 +148,51 @@ impl<A: Stepped + ?Sized, O1: StepObserver<A>, O2: StepObserver<A>> StepObserver
         self.0.after_step(algo, step);
         self.1.after_step(algo, step);
     }
+}
+
+/// What a closed loop ([`run_loop`]) keeps of each step: one channel's trajectory
+/// ([`LoopRecorder`]), or the 6-DoF platform's channel trajectories, poses and counts.
+pub trait StepRecorder<A: Stepped + ?Sized> {
+    /// Record `step` of `algo` (after the step, before the observers' [`StepObserver::after_step`]).
+    ///
+    /// # Errors
+    /// Whatever makes the step unrecordable (e.g. a non-finite command); the run stops with it.
+    fn record(&mut self, algo: &A, step: &Step<'_, A>) -> Result<(), CueingError>;
+}
+
+/// The closed loop, the one every run goes through (one channel: [`ClosedLoop::run_observed`];
+/// the 6-DoF platform: [`crate::sixdof::run_observed`]): [`Stepped::rewind`], then for each of
+/// the `steps` samples (`sample(k)`) the observers' [`StepObserver::before_step`], the step
+/// (timed alone: [`Step::step_us`]), its report, `rec`'s record and the observers'
+/// [`StepObserver::after_step`]. Allocates nothing itself.
+///
+/// # Errors
+/// The first error of a step or of `rec`; the run stops there.
+pub fn run_loop<A, R, O>(
+    algo: &mut A,
+    steps: usize,
+    sample: impl Fn(usize) -> A::Sample,
+    rec: &mut R,
+    obs: &mut O,
+) -> Result<(), CueingError>
+where
+    A: Stepped + ?Sized,
+    R: StepRecorder<A> + ?Sized,
+    O: StepObserver<A> + ?Sized,
+{
+    algo.rewind();
+    obs.start(algo, steps);
+    for k in 0..steps {
+        let s = sample(k);
+        obs.before_step(algo, k, &s);
+        let (cmd, us) = timed(|| algo.advance(&s));
+        let cmd = cmd?;
+        let d = algo.step_report();
+        let step = Step::new(k, &s, &cmd, &d, us);
+        rec.record(algo, &step)?;
+        obs.after_step(algo, &step);
+    }
+    Ok(())
 }
 
 /// `f()` and its wall-clock time (µs): how the closed loops time a step.
@@ -211,18 +275,8 @@ impl ClosedLoop {
         O: StepObserver<A> + ?Sized,
     {
         self.check_dt(scenario.dt())?;
-        algo.reset();
         let mut rec = self.recorder(algo.name(), scenario.len())?;
-        obs.start(algo, scenario.len());
-        for k in 0..scenario.len() {
-            let s = scenario.sample(k);
-            obs.before_step(algo, k, &s);
-            let (cmd, us) = timed(|| algo.step(&s));
-            let cmd = cmd?;
-            let d = algo.diagnostics();
-            rec.record(&s, cmd, d, us, algo.name())?;
-            obs.after_step(algo, &Step::new(k, &s, &cmd, &d, us));
-        }
+        run_loop(algo, scenario.len(), |k| scenario.sample(k), &mut rec, obs)?;
         Ok(rec.finish())
     }
 
@@ -263,6 +317,20 @@ pub struct LoopRecorder {
     sim: PlantSim,
     y: [f64; NY],
     traj: Trajectory,
+}
+
+/// A channel's recorder in [`run_loop`]: [`LoopRecorder::record`] of each step.
+impl<A: CueingAlgorithm + ?Sized> StepRecorder<A> for LoopRecorder {
+    fn record(&mut self, algo: &A, step: &Step<'_, A>) -> Result<(), CueingError> {
+        LoopRecorder::record(
+            self,
+            step.sample,
+            *step.command,
+            *step.diagnostics,
+            step.step_us,
+            algo.name(),
+        )
+    }
 }
 
 impl LoopRecorder {
@@ -495,13 +563,13 @@ pub fn simulate_washout(
             ),
         ));
     }
-    let start = std::time::Instant::now();
-    let mut washout = Washout::new(params, cfg.dt())?.with_limits(cfg.limits());
-    let setup_ms = start.elapsed().as_secs_f64() * 1e3;
+    let (washout, setup_us) =
+        timed(|| Ok::<_, CueingError>(Washout::new(params, cfg.dt())?.with_limits(cfg.limits())));
+    let mut washout = washout?;
     let (trajectory, metrics) = run_closed_loop(&mut washout, scenario, cfg)?;
     Ok(Simulation {
         trajectory,
         metrics,
-        setup_ms,
+        setup_ms: setup_us * 1e-3,
     })
 }

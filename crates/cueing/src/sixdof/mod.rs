@@ -42,17 +42,15 @@ use crate::channel::Channel;
 use crate::config::WashoutConfig;
 use crate::controller::MpcCueing;
 use crate::error::CueingError;
-use crate::metrics::Metrics;
 use crate::recording::{MotionCommand, MotionSample, Recording};
-use crate::runner::{ClosedLoop, Step, StepObserver, Stepped};
-use crate::trajectory::Trajectory;
+use crate::runner::timed;
 use crate::washout::Washout;
 pub use mca_hexapod::GeometryPreset;
 use mca_hexapod::{Geometry, LegRateMonitor, LegRates, Pose};
-use std::time::Instant;
 
 mod config;
 mod limits;
+mod run;
 
 use config::per_channel;
 pub use config::{
@@ -68,6 +66,7 @@ pub use crate::leg_envelope::{BrakingState, LegEnvelope, LegEnvelopeStats};
 pub use crate::legs::{
     LEGS_ACCELERATION, LEGS_AXES, LegsCoupler, LegsSettings, LegsStats, LimitsMode,
 };
+pub use run::{SixDofRun, run, run_observed, simulate};
 
 /// What one 6-DoF step did besides its command.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -191,42 +190,62 @@ impl<A: CueingAlgorithm> SixDof<A> {
 
     /// Consume a 6-DoF vehicle sample and return the platform command for `[t_k, t_k + dt)`.
     /// A non-finite sample is an error and changes nothing; otherwise every channel steps (each
-    /// keeps its own safety envelope), and the resulting pose is checked.
+    /// keeps its own safety envelope, each timed: [`SixDofStep::channel_us`]), and the resulting
+    /// pose is checked.
     pub fn step(&mut self, sample: &MotionSample) -> Result<MotionCommand, CueingError> {
         sample.validate()?;
-        let mut cmd = MotionCommand::default();
         let supervised = self.leg_envelope.is_some();
-        if let Some(coupler) = self.coupler.as_mut() {
-            // One QP for all channels: its time is shared out equally in `channel_us`. The
-            // coupler proposes the channels' steps; the leg-space envelope commits them.
-            let start = Instant::now();
-            let mut out = [PlatformCommand::default(); 4];
-            coupler.step(&mut self.channels, sample, &self.pos, &self.vel, &mut out)?;
-            let us = start.elapsed().as_secs_f64() * 1e6 / 4.0;
-            self.last.channel_us = [us; 4];
-            self.last.commands = out;
-        } else {
-            for (c, algo) in Channel::ALL.iter().zip(self.channels.iter_mut()) {
-                let start = Instant::now();
-                let s = c.project(sample);
-                let u = if supervised {
-                    algo.propose(&s)?
-                } else {
-                    algo.step(&s)?
-                };
-                self.last.channel_us[c.index()] = start.elapsed().as_secs_f64() * 1e6;
-                self.last.commands[c.index()] = u;
-            }
-        }
+        self.step_channels(sample, supervised)?;
         self.last.leg_envelope = false;
         if supervised {
             self.supervise()?;
         }
+        let mut cmd = MotionCommand::default();
         for (c, algo) in Channel::ALL.iter().zip(self.channels.iter()) {
             c.write_command(&self.last.commands[c.index()], &mut cmd);
             self.last.diagnostics[c.index()] = algo.diagnostics();
         }
-        // Exact integration of the held command (the channel plants' integrators).
+        self.check_pose(&cmd)?;
+        Ok(cmd)
+    }
+
+    /// The channels' half of a step: their commands (proposed only, when `supervised` by the
+    /// leg-space envelope) and times in `self.last`.
+    fn step_channels(
+        &mut self,
+        sample: &MotionSample,
+        supervised: bool,
+    ) -> Result<(), CueingError> {
+        if let Some(coupler) = self.coupler.as_mut() {
+            // One QP for all channels: its time is shared out equally in `channel_us`. The
+            // coupler proposes the channels' steps; the leg-space envelope commits them.
+            let mut out = [PlatformCommand::default(); 4];
+            let (done, us) =
+                timed(|| coupler.step(&mut self.channels, sample, &self.pos, &self.vel, &mut out));
+            done?;
+            self.last.channel_us = [us / 4.0; 4];
+            self.last.commands = out;
+        } else {
+            for (c, algo) in Channel::ALL.iter().zip(self.channels.iter_mut()) {
+                let (u, us) = timed(|| {
+                    let s = c.project(sample);
+                    match supervised {
+                        true => algo.propose(&s),
+                        false => algo.step(&s),
+                    }
+                });
+                let u = u?;
+                self.last.channel_us[c.index()] = us;
+                self.last.commands[c.index()] = u;
+            }
+        }
+        Ok(())
+    }
+
+    /// Integrate the held body-frame command `cmd` exactly (the channel plants' integrators)
+    /// into the pose at `t_{k+1}` and check it: positions against the box, legs against their
+    /// strokes and rates (`self.last`).
+    fn check_pose(&mut self, cmd: &MotionCommand) -> Result<(), CueingError> {
         let dt = self.dt;
         for i in 0..3 {
             self.pos[i] += self.vel[i] * dt + 0.5 * cmd.a[i] * dt * dt;
@@ -252,7 +271,7 @@ impl<A: CueingAlgorithm> SixDof<A> {
             || legs
                 .iter()
                 .any(|&l| l < act.min_length || l > act.max_length);
-        Ok(cmd)
+        Ok(())
     }
 
     /// Return every channel and the pose to rest.
@@ -397,194 +416,6 @@ pub fn washout(
         )
     })?;
     cfg.platform("washout6", channels)
-}
-
-/// A 6-DoF closed-loop run: the channel trajectories (each in its channel frame, as the
-/// longitudinal runner makes them), the pose and actuator lengths per step, the violation counts
-/// and per-channel metrics.
-#[derive(Clone, Debug)]
-pub struct SixDofRun {
-    /// Name of the algorithm.
-    pub algorithm: String,
-    /// The channel trajectories, in [`Channel::ALL`] order.
-    pub channels: [Trajectory; 4],
-    /// Their metrics.
-    pub metrics: [Metrics; 4],
-    /// The pose `[x, y, z, φ, θ, ψ]` (body frame) at `t_k`, one row per sample (row 0 neutral).
-    pub pose: Vec<[f64; 6]>,
-    /// The actuator lengths at that pose (m).
-    pub legs: Vec<[f64; 6]>,
-    /// Wall-clock time of each whole 6-DoF step (all channels and the pose check), µs.
-    pub step_us: Vec<f64>,
-    /// Steps at which a leg was outside its stroke or beyond its speed or acceleration limit.
-    pub leg_violations: usize,
-    /// Steps at which a leg was faster than its actuator's limit (finite differences).
-    pub leg_speed_violations: usize,
-    /// Steps at which a leg accelerated beyond its actuator's limit (second differences).
-    pub leg_acceleration_violations: usize,
-    /// Largest |leg speed| (m/s) and |leg acceleration| (m/s²) over the run.
-    pub leg_rate_peaks: (f64, f64),
-    /// Steps at which a position was outside its channel limit.
-    pub cartesian_violations: usize,
-    /// Steps at which the leg-space envelope replaced the channels' command
-    /// ([`SixDofStep::leg_envelope`]; 0 with the box).
-    pub leg_envelope_steps: usize,
-    /// Shortest and longest leg over the run (m).
-    pub leg_range: (f64, f64),
-}
-
-impl SixDofRun {
-    /// The trajectory of `channel`.
-    pub fn trajectory(&self, channel: Channel) -> &Trajectory {
-        &self.channels[channel.index()]
-    }
-    /// The metrics of `channel`.
-    pub fn metrics(&self, channel: Channel) -> &Metrics {
-        &self.metrics[channel.index()]
-    }
-    /// Total workspace violations, infeasible, envelope steps over the channels and the two
-    /// pose checks: 0 for a safe run.
-    pub fn violations(&self) -> usize {
-        self.leg_violations
-            + self.cartesian_violations
-            + self
-                .metrics
-                .iter()
-                .map(|m| m.workspace_violations)
-                .sum::<usize>()
-    }
-
-    /// The columns of the pose CSV ([`SixDofRun::write_pose_csv`]).
-    pub const POSE_COLUMNS: [&'static str; 14] = [
-        "t", "x", "y", "z", "roll", "pitch", "yaw", "leg1", "leg2", "leg3", "leg4", "leg5", "leg6",
-        "step_us",
-    ];
-
-    /// Write `t`, the pose and the six actuator lengths per step as CSV.
-    pub fn write_pose_csv<W: std::io::Write>(&self, mut w: W) -> std::io::Result<()> {
-        writeln!(w, "{}", Self::POSE_COLUMNS.join(","))?;
-        let t = &self.channels[0].t;
-        for k in 0..self.pose.len() {
-            write!(w, "{}", t[k])?;
-            for v in self.pose[k].iter().chain(&self.legs[k]) {
-                write!(w, ",{v:e}")?;
-            }
-            writeln!(w, ",{:.3}", self.step_us[k])?;
-        }
-        Ok(())
-    }
-}
-
-impl<A: CueingAlgorithm> Stepped for SixDof<A> {
-    type Sample = MotionSample;
-    type Command = MotionCommand;
-    type Diagnostics = SixDofStep;
-}
-
-/// Run a 6-DoF algorithm over a recording (after [`SixDof::reset`]): every channel's closed loop
-/// ([`ClosedLoop::recorder`], the runner every other command uses) records its trajectory from
-/// the channel's own commands; the pose and legs are those the algorithm checked, aligned to
-/// `t_k` (row 0 is neutral). `cfg` gives the channel loops (models, scaling, limits for the
-/// metrics).
-pub fn run<A: CueingAlgorithm>(
-    algo: &mut SixDof<A>,
-    scenario: &Recording,
-    cfg: &ValidatedSixDof,
-) -> Result<SixDofRun, CueingError> {
-    run_observed(algo, scenario, cfg, &mut ())
-}
-
-/// [`run`] with an observer ([`StepObserver`], as [`ClosedLoop::run_observed`]'s): it sees the
-/// platform after its reset, before each step and after it with the 6-DoF sample, the body-frame
-/// command, the [`SixDofStep`] and the whole step's time ([`SixDofRun::step_us`], taken around
-/// [`SixDof::step`] alone).
-pub fn run_observed<A, O>(
-    algo: &mut SixDof<A>,
-    scenario: &Recording,
-    cfg: &ValidatedSixDof,
-    obs: &mut O,
-) -> Result<SixDofRun, CueingError>
-where
-    A: CueingAlgorithm,
-    O: StepObserver<SixDof<A>> + ?Sized,
-{
-    let n = scenario.len();
-    let mut recs = per_channel(|c| {
-        let l = ClosedLoop::from_config(cfg.channel(c))?;
-        l.check_dt(scenario.dt())?;
-        l.recorder(&format!("{}-{c}", algo.name()), n)
-    })?;
-    algo.reset();
-    let neutral = cfg.geometry.leg_lengths(&Pose::NEUTRAL)?;
-    let mut pose = Vec::with_capacity(n);
-    let mut legs = Vec::with_capacity(n);
-    let mut step_us = Vec::with_capacity(n);
-    let (mut prev_pose, mut prev_legs) = ([0.0; 6], neutral);
-    let (mut leg_v, mut cart_v, mut speed_v, mut acc_v, mut env_v) = (0, 0, 0, 0, 0);
-    let (mut peak_s, mut peak_a) = (0.0f64, 0.0f64);
-    let (mut lmin, mut lmax) = (f64::INFINITY, f64::NEG_INFINITY);
-    obs.start(algo, n);
-    for k in 0..n {
-        let s = scenario.sample(k);
-        obs.before_step(algo, k, &s);
-        let (cmd, us) = crate::runner::timed(|| algo.step(&s));
-        let cmd = cmd?;
-        let st = *algo.last();
-        for ((c, rec), a) in Channel::ALL.iter().zip(&mut recs).zip(algo.channels.iter()) {
-            let i = c.index();
-            rec.record(
-                &c.project(&s),
-                st.commands[i],
-                st.diagnostics[i],
-                st.channel_us[i],
-                a.name(),
-            )?;
-        }
-        pose.push(prev_pose);
-        legs.push(prev_legs);
-        step_us.push(us);
-        leg_v += usize::from(st.leg_violation);
-        speed_v += usize::from(st.leg_rates.speed_violation);
-        acc_v += usize::from(st.leg_rates.acceleration_violation);
-        for i in 0..6 {
-            peak_s = peak_s.max(st.leg_rates.speed[i].abs());
-            peak_a = peak_a.max(st.leg_rates.acceleration[i].abs());
-        }
-        cart_v += usize::from(st.cartesian_violation);
-        env_v += usize::from(st.leg_envelope);
-        for &l in &st.legs {
-            lmin = lmin.min(l);
-            lmax = lmax.max(l);
-        }
-        prev_pose = st.pose;
-        prev_legs = st.legs;
-        obs.after_step(algo, &Step::new(k, &s, &cmd, &st, us));
-    }
-    let channels: [Trajectory; 4] = recs.map(|r| r.finish());
-    let metrics =
-        Channel::ALL.map(|c| Metrics::compute(&channels[c.index()], cfg.channel(c).limits()));
-    Ok(SixDofRun {
-        algorithm: algo.name().to_string(),
-        channels,
-        metrics,
-        pose,
-        legs,
-        step_us,
-        leg_violations: leg_v,
-        leg_speed_violations: speed_v,
-        leg_acceleration_violations: acc_v,
-        leg_rate_peaks: (peak_s, peak_a),
-        cartesian_violations: cart_v,
-        leg_envelope_steps: env_v,
-        leg_range: (lmin, lmax),
-    })
-}
-
-/// Build the 6-DoF MPC of `cfg` (loading the preview of channels in `preview` mode) and run it
-/// over `scenario`.
-pub fn simulate(cfg: &ValidatedSixDof, scenario: &Recording) -> Result<SixDofRun, CueingError> {
-    let mut algo = cfg.platform(mpc_name(cfg), channel_mpcs(cfg, Some(scenario))?)?;
-    run(&mut algo, scenario, cfg)
 }
 
 /// The 6-DoF algorithm a validated configuration builds.
