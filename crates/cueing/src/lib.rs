@@ -40,9 +40,10 @@
 //! * [`mod@report`]: the typed `metrics.json` of a run; [`mod@summary`]: the printed summary of a
 //!   6-DoF run; [`mod@sixdof_bench`]: the timed 6-DoF runs; [`mod@bench`]: the longitudinal and
 //!   the 6-DoF benches (their typed rows) and the QP export of `mca export-qp`.
-//! * [`StepObserver`]: one way to watch either closed loop (one channel,
-//!   [`ClosedLoop::run_observed`] / [`simulate_observed`], or the 6-DoF platform,
-//!   [`sixdof::run_observed`]) step by step — progress, a window of recording, per-step statistics
+//! * [`run_loop`]: the one closed loop both runs go through (one channel,
+//!   [`ClosedLoop::run_observed`], or the 6-DoF platform, [`sixdof::run_observed`]), each with
+//!   its [`StepRecorder`]; [`StepObserver`]: one way to watch it (also through
+//!   [`simulate_observed`]) step by step — progress, a window of recording, per-step statistics
 //!   — without wrapping the algorithm; its hooks get the algorithm (`&mut`) and a [`Step`]
 //!   (index, sample, command, diagnostics, the step's time); `()` observes nothing.
 //!
@@ -135,8 +136,8 @@ pub use plausibility::{ImplausiblePolicy, Plausibility, SampleGuard};
 pub use recording::{MotionCommand, MotionSample, Recording};
 pub use reference::{ReferenceGenerator, reference_sequence, reference_sequence_with};
 pub use runner::{
-    ClosedLoop, Simulation, Step, StepObserver, Stepped, check_hexapod, run_closed_loop, simulate,
-    simulate_observed, simulate_washout,
+    ClosedLoop, Simulation, Step, StepObserver, StepRecorder, Stepped, check_hexapod,
+    run_closed_loop, run_loop, simulate, simulate_observed, simulate_washout,
 };
 pub use trajectory::Trajectory;
 pub use washout::Washout;

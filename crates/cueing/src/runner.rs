@@ -11,6 +11,14 @@
 //! with the platform at rest in the neutral pose at `t_0` (`x_0 = 0`). The wall-clock time of
 //! each `step` call is recorded (µs), as are the algorithm's diagnostics.
 //!
+//! **One closed loop.** [`run_loop`] is the loop every offline run goes through: it resets what
+//! it steps ([`Stepped`]: a channel's [`CueingAlgorithm`], or the 6-DoF platform
+//! [`crate::sixdof::SixDof`]), times each step call alone and hands each step to a
+//! [`StepRecorder`] (a channel's [`LoopRecorder`]: the plant simulation above; the 6-DoF run's:
+//! every channel's recorder and the pose check's rows) and to the observers.
+//! [`ClosedLoop::run_observed`] is it with one [`LoopRecorder`], [`crate::sixdof::run_observed`]
+//! with the 6-DoF run's recorder.
+//!
 //! **Observers.** A run can be watched step by step without wrapping the algorithm: a
 //! [`StepObserver`] gets the algorithm (`&mut`) after its reset, before each step and after it,
 //! with a [`Step`] (index, sample, command, diagnostics, step time). [`ClosedLoop::run_observed`],
