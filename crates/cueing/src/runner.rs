@@ -40,7 +40,7 @@ use crate::plausibility::Plausibility;
 use crate::reference::ReferenceGenerator;
 use crate::trajectory::{HexapodCheck, Trajectory};
 use crate::washout::Washout;
-use mca_hexapod::{Geometry, Pose};
+use mca_hexapod::{Geometry, LegRateMonitor, LegRates, Pose};
 use std::time::Instant;
 
 /// What a closed loop steps, for its observers ([`StepObserver`]): every [`CueingAlgorithm`]
@@ -419,25 +419,44 @@ pub fn check_hexapod(traj: &Trajectory, geometry: &Geometry) -> Result<HexapodCh
         leg_acceleration_allowed: act.max_acceleration,
         ..HexapodCheck::default()
     };
-    let mut rates = mca_hexapod::LegRateMonitor::new(geometry, traj.dt)?
-        .at_rest(geometry.leg_lengths(&Pose::NEUTRAL)?);
+    let mut rates =
+        LegRateMonitor::new(geometry, traj.dt)?.at_rest(geometry.leg_lengths(&Pose::NEUTRAL)?);
     for k in 0..traj.len() {
         let pose = channel_pose(traj.channel, traj.x[k], traj.theta[k]);
-        let legs = geometry.leg_lengths(&pose)?;
-        let mut bad = false;
+        let (legs, _, bad) = check_legs(geometry, &mut rates, &pose)?;
         for l in legs {
             c.min_leg = c.min_leg.min(l);
             c.max_leg = c.max_leg.max(l);
-            bad |= l < act.min_length || l > act.max_length;
         }
-        let r = rates.push(&legs);
-        c.violations += usize::from(bad || r.speed_violation || r.acceleration_violation);
+        c.violations += usize::from(bad);
     }
     c.max_leg_speed = rates.peak_speed;
     c.max_leg_acceleration = rates.peak_acceleration;
     c.speed_violations = rates.speed_violations;
     c.acceleration_violations = rates.acceleration_violations;
     Ok(c)
+}
+
+/// The legs of `geometry` at `pose`, their finite-difference rates (pushed into `rates`) and
+/// whether they violate the actuators: a leg outside its stroke `[L_min, L_max]`, or beyond its
+/// speed or acceleration limit. The one leg check of [`check_hexapod`] and of every pose the 6-DoF
+/// platform commands ([`crate::sixdof::SixDof::step`]).
+pub(crate) fn check_legs(
+    geometry: &Geometry,
+    rates: &mut LegRateMonitor,
+    pose: &Pose,
+) -> Result<([f64; 6], LegRates, bool), CueingError> {
+    let legs = geometry.leg_lengths(pose)?;
+    let act = geometry.actuators();
+    let r = rates.push(&legs);
+    let outside = legs
+        .iter()
+        .any(|&l| l < act.min_length || l > act.max_length);
+    Ok((
+        legs,
+        r,
+        outside || r.speed_violation || r.acceleration_violation,
+    ))
 }
 
 /// The hexapod pose of a channel's translation `q` and rotation `ρ` (channel frame), the other

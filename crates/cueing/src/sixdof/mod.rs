@@ -43,7 +43,7 @@ use crate::config::WashoutConfig;
 use crate::controller::MpcCueing;
 use crate::error::CueingError;
 use crate::recording::{MotionCommand, MotionSample, Recording};
-use crate::runner::timed;
+use crate::runner::{check_legs, timed};
 use crate::washout::Washout;
 pub use mca_hexapod::GeometryPreset;
 use mca_hexapod::{Geometry, LegRateMonitor, LegRates, Pose};
@@ -259,18 +259,9 @@ impl<A: CueingAlgorithm> SixDof<A> {
             .iter()
             .zip(&self.half_widths)
             .any(|(q, h)| q.abs() > h * (1.0 + 1e-9) + 1e-12);
-        let legs = self
-            .geometry
-            .leg_lengths(&Pose::from_body_axes(&self.pos))?;
-        let act = self.geometry.actuators();
-        self.last.legs = legs;
-        self.last.leg_rates = self.rates.push(&legs);
-        let r = &self.last.leg_rates;
-        self.last.leg_violation = r.speed_violation
-            || r.acceleration_violation
-            || legs
-                .iter()
-                .any(|&l| l < act.min_length || l > act.max_length);
+        let pose = Pose::from_body_axes(&self.pos);
+        let (legs, rates, bad) = check_legs(&self.geometry, &mut self.rates, &pose)?;
+        (self.last.legs, self.last.leg_rates, self.last.leg_violation) = (legs, rates, bad);
         Ok(())
     }
 
