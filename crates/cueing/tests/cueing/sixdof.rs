@@ -128,6 +128,22 @@ fn a_longitudinal_recording_gives_todays_trajectory() {
         assert!((run.pose[k][0] - today.x[k]).abs() < 1e-12);
         assert!((run.pose[k][4] - today.theta[k]).abs() < 1e-12);
     }
+    // One leg check on the same rows: the legs of the pose at `t_k` (row 0 neutral) span what
+    // the one-channel run's hexapod check (the midsize geometry, the platform's too) found at
+    // its rows `t_0 .. t_{N-1}`; the platform also checked the pose after the last step.
+    let h = today.hexapod.as_ref().unwrap();
+    let span = |rows: &[[f64; 6]]| {
+        rows.iter()
+            .flatten()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &l| {
+                (lo.min(l), hi.max(l))
+            })
+    };
+    let (lo, hi) = span(&run.legs);
+    assert!((lo - h.min_leg).abs() < 1e-12 && (hi - h.max_leg).abs() < 1e-12);
+    let (lo, hi) = span(&run.legs[1..]);
+    assert!(run.leg_range.0 <= lo && run.leg_range.1 >= hi);
+    assert_eq!((run.leg_violations, h.violations), (0, 0));
 }
 
 #[test]
