@@ -527,3 +527,91 @@ fn shared_tilt_acceleration_needs_the_tilt_split() {
             .contains("tilt_acceleration = \"shared\"")
     );
 }
+
+/// The washout tail's prediction against a second computation, after some steps of a drive:
+/// its response `y^tail` against the step responses of the condensed problem (`Σ_j S_{i−j}
+/// Δo_j`, `o_j = u^wo_j − u^wo_{Nc−1}` for `j ≥ Nc`), the bound shift (`−y^tail` on the
+/// constrained outputs), and the targets: beyond the prior's own `ū`, they must carry the
+/// gradient `2GᵀQy^tail` with the dense `G` (`−2Tᵀ(S + λS_p)E = 2GᵀQy`).
+#[test]
+fn washout_tail_matches_the_dense_prediction() {
+    use mca_cueing::config::PriorTail;
+    use mca_cueing::{CueingAlgorithm, MpcCueing};
+    for tilt_split in [false, true] {
+        let mut cfg = CueingConfig {
+            np: 60,
+            nc: 7,
+            ..CueingConfig::default()
+        };
+        cfg.washout_prior.lambda = 3.0;
+        cfg.washout_prior.tail = PriorTail::Washout;
+        cfg.limits.tilt_rate_max = if tilt_split { Some(0.05) } else { None };
+        let v = cfg.validate().unwrap();
+        let mut mpc = MpcCueing::new(&v).unwrap();
+        let s = drive("data/drives-v2/train/udds_emergency_stop_rough.csv");
+        for smp in s.samples().take(700) {
+            mpc.step(&smp).unwrap();
+        }
+        let p = mpc.condensed().clone();
+        let prior = mpc.prior().unwrap();
+        let (nu, ny, np, nc) = (p.nu(), p.ny(), p.np(), p.nc());
+        let wo = prior.washout_inputs();
+        assert_eq!(wo.len(), (np + 1) * nu);
+        let o = |j: usize, i: usize| {
+            if j < nc {
+                0.0
+            } else {
+                wo[j * nu + i] - wo[(nc - 1) * nu + i]
+            }
+        };
+        // y(k+i) = Σ_{j ≤ i} S_{i−j} Δo_j.
+        let mut dense = vec![0.0; np * ny];
+        for i in 1..=np {
+            for j in nc..=i {
+                let sr = p.step_response(i - j).unwrap();
+                for c in 0..ny {
+                    for b in 0..nu {
+                        let d = o(j, b) - if j > 0 { o(j - 1, b) } else { 0.0 };
+                        dense[(i - 1) * ny + c] += sr[c * nu + b] * d;
+                    }
+                }
+            }
+        }
+        let y = prior.tail_response().unwrap();
+        let scale = dense.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        assert!(scale > 1e-4, "the drive moves the tail ({scale:e})");
+        for (a, b) in y.iter().zip(&dense) {
+            assert!((a - b).abs() <= 1e-9 * (1.0 + scale), "{a} vs {b}");
+        }
+        let yc = &p.layout().y_channels;
+        let shift = prior.output_shift().unwrap();
+        for i in 0..np {
+            for (c, &ch) in yc.iter().enumerate() {
+                assert_eq!(shift[i * yc.len() + c], -y[i * ny + ch]);
+            }
+        }
+        // The targets beyond the prior's own ū = (1 − s/s̃)·u^wo carry 2GᵀQy.
+        let w = cfg.weights;
+        let own = if tilt_split {
+            vec![w.acceleration, w.w_tilt, w.rotation_rate]
+        } else {
+            vec![w.acceleration, w.rotation_rate]
+        };
+        let raised = &p.weights().s;
+        let extra: Vec<f64> = (0..nc * nu)
+            .map(|k| prior.targets()[k] - (1.0 - own[k % nu] / raised[k % nu]) * wo[k])
+            .collect();
+        let mut grad = vec![0.0; nc * nu];
+        p.add_input_target(&extra, &mut grad).unwrap();
+        let g = p.prediction_matrix();
+        let q = &p.weights().q;
+        for (col, a) in grad.iter().enumerate() {
+            let b: f64 = (0..np * ny).map(|r| g[(r, col)] * q[r % ny] * y[r]).sum();
+            assert!(
+                (a - 2.0 * b).abs() <= 1e-7 * (1.0 + b.abs()),
+                "{a} vs {}",
+                2.0 * b
+            );
+        }
+    }
+}
