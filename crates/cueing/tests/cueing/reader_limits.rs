@@ -1,4 +1,4 @@
-//! The CSV scenario reader's limits and messages: bounded work
+//! The CSV reader's limits and messages: bounded work
 //! (`ReadOptions::max_samples`, checked before allocating), gaps (`max_gap` errors, warnings),
 //! time stamps in the wrong unit, huge time stamps, BOMs and invisible characters, header line
 //! numbers after comments, overflow in the specific force, UTF-8, and what `Io` says.

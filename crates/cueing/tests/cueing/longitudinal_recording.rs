@@ -1,3 +1,7 @@
+//! The built-in 35 s drive (shape, rest, its pitch rate the derivative of its pitch, bad `dt`),
+//! longitudinal CSV recordings (any column order, resampling, errors naming the line and the
+//! column) and the sample check naming the field.
+
 use crate::longitudinal;
 use mca_cueing::recording::{PITCH_GAIN, ReadOptions};
 use mca_cueing::{Channel, ChannelSample, CueingError, Recording};
