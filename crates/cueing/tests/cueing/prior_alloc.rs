@@ -1,5 +1,6 @@
 //! `MpcCueing::step` with the washout prior on (λ > 0: the washout copy, its forward run over
-//! the horizon, the input targets and the parametric fast path with them) allocates nothing,
+//! the horizon, the input targets and the parametric fast path with them; with the washout
+//! tail also its response, bound shift and gradient) allocates nothing,
 //! counted by the per-thread counting allocator of `mca-test-support`.
 
 use mca_cueing::{Channel, Recording};
@@ -8,7 +9,13 @@ use mca_test_support::alloc::allocations_in;
 
 #[test]
 fn prior_step_allocates_nothing() {
-    for reference in [ReferenceMode::DecayNext, ReferenceMode::Preview] {
+    use mca_cueing::config::PriorTail;
+    let cases = [
+        (ReferenceMode::DecayNext, PriorTail::Held),
+        (ReferenceMode::Preview, PriorTail::Held),
+        (ReferenceMode::DecayNext, PriorTail::Washout),
+    ];
+    for (reference, tail) in cases {
         let mut cfg = CueingConfig {
             np: 200,
             nc: 10,
@@ -20,6 +27,7 @@ fn prior_step_allocates_nothing() {
             cfg.transient_hz = None;
         }
         cfg.washout_prior.lambda = 50.0;
+        cfg.washout_prior.tail = tail;
         let mut mpc = MpcCueing::new(&cfg.validate().unwrap()).unwrap();
         let scenario = Recording::builtin(0.01)
             .unwrap()
@@ -38,7 +46,10 @@ fn prior_step_allocates_nothing() {
             moved
         });
         assert!(mpc.prior().is_some());
-        assert!(moved > 0.01, "{reference:?}: the platform never moved");
-        assert_eq!(n, 0, "{reference:?}: step allocated {n} times");
+        assert!(
+            moved > 0.01,
+            "{reference:?}, {tail:?}: the platform never moved"
+        );
+        assert_eq!(n, 0, "{reference:?}, {tail:?}: step allocated {n} times");
     }
 }
