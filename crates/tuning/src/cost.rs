@@ -140,8 +140,7 @@ impl QpLayout {
             solver: c.solver,
             preview: c.reference == ReferenceMode::Preview,
             prior: c.washout_prior.lambda > 0.0,
-            tail: c.washout_prior.lambda > 0.0
-                && c.washout_prior.tail == mca_cueing::config::PriorTail::Washout,
+            tail: c.washout_prior.has_washout_tail(),
         }
     }
 

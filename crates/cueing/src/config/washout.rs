@@ -364,6 +364,12 @@ impl PriorTail {
 }
 
 impl WashoutPriorConfig {
+    /// Whether the MPC has a prior whose plan continues with the washout's after the `Nc` moves
+    /// (`lambda > 0` and `tail = "washout"`).
+    pub fn has_washout_tail(&self) -> bool {
+        self.lambda > 0.0 && self.tail == PriorTail::Washout
+    }
+
     /// Check λ and the washout (errors name `washout_prior.lambda` /
     /// `washout_prior.washout.<field>`), against the configuration's `scaling` and `channel`.
     pub(crate) fn validate(&self, scaling: &Scaling, channel: Channel) -> Result<(), CueingError> {

@@ -155,13 +155,7 @@ pub(super) fn plant_of(cfg: &ValidatedConfig) -> Result<(VestibularModels, McaPl
     Ok((models, plant))
 }
 
-/// The `mca-mpc` settings of a configuration (backend, softened fallback).
-/// Whether the configuration's washout prior continues with the washout's plan after `Nc`.
-fn has_washout_tail(cfg: &ValidatedConfig) -> bool {
-    let p = &cfg.config().washout_prior;
-    p.lambda > 0.0 && p.tail == crate::config::PriorTail::Washout
-}
-
+/// The `mca-mpc` settings of a configuration (backend, softened fallback, the presolve).
 pub(super) fn mpc_settings(cfg: &ValidatedConfig) -> MpcSettings {
     MpcSettings {
         backend: cfg.solver().backend(),
@@ -170,7 +164,7 @@ pub(super) fn mpc_settings(cfg: &ValidatedConfig) -> MpcSettings {
             quadratic: 1.0,
         }),
         // The washout tail shifts the output bounds every step: keep every output row.
-        reduce_rows: !has_washout_tail(cfg),
+        reduce_rows: !cfg.config().washout_prior.has_washout_tail(),
     }
 }
 
