@@ -391,8 +391,8 @@ impl WashoutPrior {
 }
 
 /// The washout tail's prediction on the MPC's model (module docs, "The washout tail"): the
-/// plant's matrices (row-major), the output weights, the raised input weights, the
-/// constrained outputs, and the per-step buffers.
+/// plant's matrices and their transposes (sparse rows), the output weights, the raised input
+/// weights, the constrained outputs, and the per-step buffers.
 #[derive(Clone, Debug)]
 struct Tail {
     nx: usize,
