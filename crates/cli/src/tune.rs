@@ -253,12 +253,13 @@ pub struct TuneArgs {
     /// threshold in the pitch-rate objective.
     #[arg(long, value_name = "LAMBDA", default_value_t = 10.0)]
     pub lambda_above: f64,
-    /// Fidelity targets, BOA and GA: the single objective — `sum` (`e_f + e_w`) or `worst`
+    /// Fidelity targets, BOA and GA: the single objective — `sum` (`e_f + e_w`), `worst`
     /// (the largest per-drive normalised error of either sensation: below 1 beats the default
-    /// washout on every training drive).
+    /// washout on every training drive) or `worst-mean` (the mean of that largest drive term and
+    /// the drive terms' average: a tie on the hardest drive is broken by the others).
     #[arg(long, value_enum, default_value = "sum")]
     pub objective: mca_tuning::fidelity::Objective,
-    /// Fidelity targets, `--objective worst`: the margin M every training RMSE ratio must keep
+    /// Fidelity targets, `--objective worst` or `worst-mean`: the margin M every training RMSE ratio must keep
     /// below the default washout's (the ratios enter the minimax as ratio + M; 0.05: J ≤ 1
     /// means every RMSE at least 5 % below the washout's). In [0, 0.5].
     #[arg(long, value_name = "M", default_value_t = 0.0)]

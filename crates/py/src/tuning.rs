@@ -122,8 +122,11 @@ impl FidelityProblem {
             objective: match objective {
                 "sum" => Objective::Sum,
                 "worst" => Objective::Worst,
+                "worst-mean" => Objective::WorstMean,
                 o => {
-                    return Err(err(format!("objective = {o:?}: \"sum\" or \"worst\"")));
+                    return Err(err(format!(
+                        "objective = {o:?}: \"sum\", \"worst\" or \"worst-mean\""
+                    )));
                 }
             },
             margin,

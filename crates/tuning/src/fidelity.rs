@@ -24,7 +24,10 @@
 //! or, with [`Objective::Worst`], the worst normalised error over drives and sensations,
 //! `J(c) = max_d max(E_f(c,d)/E_f(washout,d), E_ω(c,d)/E_ω(washout,d) + λ·T_>(c,d)/T(d),
 //! 1 + ΔCC_f(c,d), 1 + ΔCC_ω(c,d))`, `ΔCC = max(0, CC(washout) − CC(c))`, the RMSE ratios
-//! raised by a margin `m` if asked ([`FidelitySettings::margin`]). The normalising washout can
+//! raised by a margin `m` if asked ([`FidelitySettings::margin`]); with
+//! [`Objective::WorstMean`], the mean of that worst drive term and the drive terms' average
+//! (`J = ½(max_d s(d) + mean_d s(d))`, so that among candidates that tie on the hardest drive the
+//! one better on the others wins). The normalising washout can
 //! be another one ([`FidelitySettings::normalise_by`], e.g. the washout tuned on the same
 //! drives), or the better of that one and the default per drive and sensation (lower RMSE,
 //! higher CC: [`FidelitySettings::best_of_default`], both bars at once)
@@ -479,14 +482,27 @@ pub enum Objective {
         value(help = "`J = max over drives of max(n_f, n_w + λ·above)`")
     )]
     Worst,
+    /// `J = ½ (max_d s(d) + (1/D) Σ_d s(d))`, with `s(d) = max(n_f(d), n_ω(d) + λ·T_>(d)/T(d),
+    /// 1 + ΔCC_f(d), 1 + ΔCC_ω(d))` the drive's worst term of [`Objective::Worst`]: the worst
+    /// drive and the mean drive weigh the same. Where the family contains the washout (a prior
+    /// with the washout tail), the washout scores `J = 1` here as with `Worst`, but a candidate
+    /// that ties it on the hardest drive and beats it on the others scores below 1, where the
+    /// minimax alone cannot tell the two apart.
+    #[serde(rename = "worst-mean")]
+    #[cfg_attr(
+        feature = "clap",
+        value(help = "`J = (max_d s + mean_d s) / 2`, s = a drive's worst term")
+    )]
+    WorstMean,
 }
 
 impl Objective {
-    /// `"sum"` or `"worst"`.
+    /// `"sum"`, `"worst"` or `"worst-mean"`.
     pub fn as_str(self) -> &'static str {
         match self {
             Objective::Sum => "sum",
             Objective::Worst => "worst",
+            Objective::WorstMean => "worst-mean",
         }
     }
 }
@@ -571,7 +587,7 @@ pub struct FidelitySettings {
     pub lambda_above: f64,
     /// What the BOA and the GA minimise. Default [`Objective::Sum`].
     pub objective: Objective,
-    /// [`Objective::Worst`] only: the margin `m` the RMSE ratios must keep below the default
+    /// [`Objective::Worst`] and [`Objective::WorstMean`] only: the margin `m` the RMSE ratios must keep below the default
     /// washout's — the terms `n_f(d)`, `n_ω(d) + λ·above(d)` become `n_f(d) + m`,
     /// `n_ω(d) + m + λ·above(d)`, so `J ≤ 1` means every training RMSE at least `m` below the
     /// washout's (room for drives the tuning never saw). In `[0, 0.5]`; default 0.
@@ -883,7 +899,7 @@ impl FidelityProblem {
             Err(e) => return Err(e.into()),
         };
         let mut drives = Vec::with_capacity(runs.len());
-        let (mut sf, mut sw, mut sa, mut worst) = (0.0, 0.0, 0.0, 0.0_f64);
+        let (mut sf, mut sw, mut sa, mut worst, mut s_sum) = (0.0, 0.0, 0.0, 0.0_f64, 0.0);
         let lambda = self.settings.lambda_above;
         for (((m, d), &(bf, bw)), &(cf, cw)) in runs
             .into_iter()
@@ -911,11 +927,12 @@ impl FidelityProblem {
             sa += s.above;
             let cc_gap = |cc: Option<f64>, base: f64| 1.0 + (base - cc.unwrap_or(0.0)).max(0.0);
             let m = self.settings.margin;
-            worst = worst
-                .max(s.n_f + m)
+            let s_d = (s.n_f + m)
                 .max(s.n_w + m + lambda * s.above)
                 .max(cc_gap(s.metrics.cc_f_hat, cf))
                 .max(cc_gap(s.metrics.cc_w_hat, cw));
+            worst = worst.max(s_d);
+            s_sum += s_d;
             drives.push(s);
         }
         if drives.len() < self.drives.len() {
@@ -930,6 +947,7 @@ impl FidelityProblem {
             j: match self.settings.objective {
                 Objective::Sum => e_f + e_w,
                 Objective::Worst => worst,
+                Objective::WorstMean => 0.5 * (worst + s_sum / nd),
             },
             rejected: None,
             drives,

@@ -714,6 +714,9 @@ fn objective_text(fs: &FidelitySettings) -> &'static str {
         Objective::Worst => {
             "J = max_d max(E_f/E_f(washout) + margin, E_w/E_w(washout) + margin + lambda * T_above/T, 1 + dCC_f, 1 + dCC_w) (mca_tuning::fidelity, Objective::Worst)"
         }
+        Objective::WorstMean => {
+            "J = (max_d s(d) + mean_d s(d)) / 2; s(d) = max(E_f/E_f(washout) + margin, E_w/E_w(washout) + margin + lambda * T_above/T, 1 + dCC_f, 1 + dCC_w) (mca_tuning::fidelity, Objective::WorstMean)"
+        }
     }
 }
 

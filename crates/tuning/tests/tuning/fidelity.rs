@@ -185,3 +185,103 @@ fn implausible_samples_are_counted_per_drive() {
     assert_eq!(counts[1].1, base.plausible().implausible_samples(&spiky));
     assert!(counts[1].1 > 0, "a 500 m/s² step is implausible");
 }
+
+/// The three single objectives, recomputed from the per-drive results by hand: `Sum` is the
+/// mean ratios summed, `Worst` the largest drive term `s(d)`, `WorstMean` the mean of the largest
+/// and the average `s(d)`; the default washout itself scores exactly 1 under both minimax forms.
+#[test]
+fn the_single_objectives_follow_their_formulas() {
+    use mca_cueing::WashoutConfig;
+    use mca_tuning::fidelity::Objective;
+    let builtin = Recording::builtin(0.01)
+        .unwrap()
+        .channel(Channel::Longitudinal)
+        .unwrap();
+    let drives = vec![
+        builtin.truncated(900).unwrap(),
+        builtin.truncated(1800).unwrap(),
+        builtin.clone(),
+    ];
+    let mpc = Candidate::Mpc(CueingConfig {
+        np: 80,
+        nc: 3,
+        ..CueingConfig::paper()
+    });
+    let make = |base: &Candidate, params: Vec<Param>, objective| {
+        FidelityProblem::new(
+            base.clone(),
+            params,
+            drives.clone(),
+            FidelitySettings {
+                objective,
+                ..FidelitySettings::default()
+            },
+        )
+        .unwrap()
+    };
+    let w_pitch = || vec![Param::log("weights.rotation_rate", 1e-1, 1e4)];
+    let washout = Candidate::Washout(WashoutConfig::default());
+    let cc = |d: &mca_cueing::ChannelDrive| {
+        let m = washout.run(d).unwrap();
+        (m.cc_f_hat.unwrap(), m.cc_w_hat.unwrap())
+    };
+    let lambda = FidelitySettings::default().lambda_above;
+    let x = [1.5];
+    let s = make(&mpc, w_pitch(), Objective::Sum).score(&x).unwrap();
+    assert!(s.accepted());
+    let terms: Vec<f64> = s
+        .drives
+        .iter()
+        .zip(&drives)
+        .map(|(r, d)| {
+            let (cf, cw) = cc(d);
+            let gap = |c: Option<f64>, b: f64| 1.0 + (b - c.unwrap()).max(0.0);
+            (r.n_f)
+                .max(r.n_w + lambda * r.above)
+                .max(gap(r.metrics.cc_f_hat, cf))
+                .max(gap(r.metrics.cc_w_hat, cw))
+        })
+        .collect();
+    let n = drives.len() as f64;
+    let sum = s
+        .drives
+        .iter()
+        .map(|r| r.n_f + r.n_w + lambda * r.above)
+        .sum::<f64>()
+        / n;
+    let worst = terms.iter().cloned().fold(0.0, f64::max);
+    let mean = terms.iter().sum::<f64>() / n;
+    assert!(
+        (s.fitness() - sum).abs() < 1e-12,
+        "{} vs {sum}",
+        s.fitness()
+    );
+    let w = make(&mpc, w_pitch(), Objective::Worst).score(&x).unwrap();
+    assert!(
+        (w.fitness() - worst).abs() < 1e-12,
+        "{} vs {worst}",
+        w.fitness()
+    );
+    let wm = make(&mpc, w_pitch(), Objective::WorstMean)
+        .score(&x)
+        .unwrap();
+    let want = 0.5 * (worst + mean);
+    assert!(
+        (wm.fitness() - want).abs() < 1e-12,
+        "{} vs {want}",
+        wm.fitness()
+    );
+    // The drives differ, so the mean term is not the worst one: the forms tell apart.
+    assert!(mean < worst - 1e-6, "{mean} {worst}");
+    // The default washout, normalised by itself: every drive term is 1.
+    let zeta = WashoutConfig::default().tilt.zeta;
+    for objective in [Objective::Worst, Objective::WorstMean] {
+        let p = make(
+            &washout,
+            vec![Param::linear("tilt.zeta", 1.0, 2.0)],
+            objective,
+        );
+        let j = p.score(&[zeta]).unwrap().fitness();
+        assert!((j - 1.0).abs() < 1e-12, "{objective:?}: {j}");
+    }
+}
