@@ -662,7 +662,7 @@ def _parser():
         q.add_argument("--max-samples", type=int, default=1_000_000)
         q.add_argument("--max-gap", type=float, default=1.0)
         q.add_argument("--lambda-above", type=float, default=10.0)
-        q.add_argument("--objective", choices=["sum", "worst"], default="sum")
+        q.add_argument("--objective", choices=["sum", "worst", "worst-mean"], default="sum")
         q.add_argument("--sampler", choices=SAMPLERS, default="tpe")
         q.add_argument("--seed", type=int, default=1)
         q.add_argument("--population", type=int, default=20, help="NSGA-II population")
