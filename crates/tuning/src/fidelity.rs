@@ -12,8 +12,9 @@
 //! same plant, reference and metrics as every comparison) gives the RMSE of the sensed specific
 //! force `E_f(c, d)`, of the sensed pitch rate `E_ω(c, d)`, and the time `T_>(c, d)` with the
 //! sensed pitch-rate error above the 3.6 °/s perception threshold. Each error is **normalised
-//! per drive by the default classical washout's** on the same drive (computed once, when the
-//! problem is built), so every drive weighs the same and `1` means "as good as the washout":
+//! per drive by the default classical washout's** on the same drive and the same platform (the
+//! MPC base's `dt`, plant and limits; computed once, when the problem is built), so every drive
+//! weighs the same and `1` means "as good as the washout":
 //!
 //! ```text
 //! e_f(c) = (1/D) Σ_d E_f(c, d) / E_f(washout, d)
@@ -420,7 +421,7 @@ impl Candidate {
                 }
             }
             Candidate::Washout(w) => {
-                let cfg = washout_loop(w)?;
+                let cfg = washout_loop(w, None)?;
                 let params = w.validate()?;
                 for d in drives {
                     let m = simulate_washout(&cfg, &params, d)?.metrics;
@@ -444,11 +445,18 @@ impl Candidate {
     }
 }
 
-/// The closed loop the washout is judged in: the preset platform of its channel (plant, limits;
-/// [`PlatformConfig::preset`]: Table I's for the longitudinal channel alone, the 6-DoF default's
-/// for the others) with the washout's scaling and plausibility bounds. No MPC configuration.
-fn washout_loop(w: &WashoutConfig) -> Result<ValidatedPlatform, CueingError> {
-    let base = PlatformConfig::preset(w.channel);
+/// The closed loop the washout is judged in: `on` (the platform of the MPC candidate it
+/// normalises: the same `dt`, plant and limits, as the 6-DoF washout runs inside each channel's
+/// limits, [`mca_cueing::sixdof::washout`]) or, without one, the preset platform of its channel
+/// ([`PlatformConfig::preset`]: Table I's for the longitudinal channel alone, the 6-DoF default's
+/// for the others), with the washout's scaling and plausibility bounds.
+fn washout_loop(
+    w: &WashoutConfig,
+    on: Option<&PlatformConfig>,
+) -> Result<ValidatedPlatform, CueingError> {
+    let base = on
+        .cloned()
+        .unwrap_or_else(|| PlatformConfig::preset(w.channel));
     PlatformConfig {
         scaling: w.scaling,
         plausible: w.plausible,
@@ -738,7 +746,9 @@ type PerDrive = Vec<(f64, f64)>;
 /// highest CCs (an undefined CC counts as 0) of the normalising washouts — the default washout
 /// of `base`'s channel (or `settings.normalise_by`), and with `best_of_default` the default
 /// too. A sensation the channel lacks (yaw: no translation, vertical: no rotation) has bar ∞
-/// (its normalised error is 0) and CC −1 (no gap).
+/// (its normalised error is 0) and CC −1 (no gap). The washouts run on an MPC base's own
+/// platform (its `dt`, plant and limits: on a 6-DoF channel the certified box, where the bar of
+/// `mca compare --channels all` runs its washout), on a washout base's preset platform.
 fn washout_bars(
     base: &Candidate,
     drives: &[ChannelDrive],
@@ -748,15 +758,15 @@ fn washout_bars(
         Candidate::Mpc(c) => c.channel,
         Candidate::Washout(w) => w.channel,
     };
-    let mut washouts = vec![Candidate::Washout(WashoutConfig {
+    let mut washouts = vec![WashoutConfig {
         channel,
         ..settings.normalise_by.unwrap_or_default()
-    })];
+    }];
     if settings.best_of_default && settings.normalise_by.is_some() {
-        washouts.push(Candidate::Washout(WashoutConfig {
+        washouts.push(WashoutConfig {
             channel,
             ..WashoutConfig::default()
-        }));
+        });
     }
     let mut baseline = Vec::with_capacity(drives.len());
     let mut baseline_cc = Vec::with_capacity(drives.len());
@@ -764,10 +774,19 @@ fn washout_bars(
         channel.translation().is_some(),
         channel.rotation().is_some(),
     );
+    // An MPC candidate is judged against the washout on its own platform (the bar's washout).
+    let on = match base {
+        Candidate::Mpc(c) => Some(c.platform()),
+        Candidate::Washout(_) => None,
+    };
+    let loops = washouts
+        .iter()
+        .map(|w| Ok((washout_loop(w, on.as_ref())?, w.validate()?)))
+        .collect::<Result<Vec<_>, CueingError>>()?;
     for d in drives {
-        let runs = washouts
+        let runs = loops
             .iter()
-            .map(|w| w.run(d))
+            .map(|(cfg, params)| simulate_washout(cfg, params, d).map(|s| s.metrics))
             .collect::<Result<Vec<_>, _>>()?;
         let errors: Vec<(f64, f64)> = runs.iter().map(|m| settings.error.errors(m)).collect();
         let rf = Sense::Lower.best(errors.iter().map(|e| e.0));

@@ -285,3 +285,53 @@ fn the_single_objectives_follow_their_formulas() {
         assert!((j - 1.0).abs() < 1e-12, "{objective:?}: {j}");
     }
 }
+
+/// An MPC candidate of a 6-DoF channel is normalised by the washout on that channel's own
+/// platform — the certified box — exactly as `mca compare --channels all` runs it
+/// (`sixdof::washout` over the whole recording), not by the washout on Table I's limits: on
+/// the built-in drive the two differ (the box's washout needs its envelope), and the
+/// normaliser is the 6-DoF run's to 1e-12.
+#[test]
+fn a_six_dof_channel_is_normalised_by_the_washout_in_its_box() {
+    use mca_cueing::WashoutConfig;
+    use mca_cueing::sixdof::{self, SixDofConfig};
+    let recording = Recording::builtin(0.01).unwrap();
+    let six = SixDofConfig::default();
+    let cfg = six.validate().unwrap();
+    let run = sixdof::run(
+        &mut sixdof::washout(&cfg, &WashoutConfig::default()).unwrap(),
+        &recording,
+        &cfg,
+    )
+    .unwrap();
+    let bar = run.metrics(Channel::Longitudinal);
+    let long = six.get(Channel::Longitudinal).clone();
+    let p = FidelityProblem::new(
+        Candidate::Mpc(long),
+        vec![Param::log("weights.rotation_rate", 1e-2, 1e6)],
+        vec![recording.channel(Channel::Longitudinal).unwrap()],
+        FidelitySettings::default(),
+    )
+    .unwrap();
+    let (bf, bw) = p.baseline()[0];
+    assert!(
+        (bf - bar.rmse_f_hat).abs() < 1e-12,
+        "{bf} vs {}",
+        bar.rmse_f_hat
+    );
+    assert!(
+        (bw - bar.rmse_w_hat).abs() < 1e-12,
+        "{bw} vs {}",
+        bar.rmse_w_hat
+    );
+    // Table I's washout (the longitudinal-only platform) is another one here.
+    let table_i = Candidate::Washout(WashoutConfig::default())
+        .run(&recording.channel(Channel::Longitudinal).unwrap())
+        .unwrap();
+    assert!(bar.envelope_steps > 0 && table_i.envelope_steps == 0);
+    assert!(
+        (table_i.rmse_f_hat - bf).abs() > 1e-3,
+        "{} {bf}",
+        table_i.rmse_f_hat
+    );
+}
