@@ -12,19 +12,29 @@ use mca_cueing::{Channel, Recording};
 use mca_metaheuristics::{Boa, Ga, Problem, Runner};
 use mca_tuning::fidelity::{Candidate, FidelityProblem, FidelitySettings, Param};
 
-fn problem() -> FidelityProblem {
-    let builtin = Recording::builtin(0.01)
+/// The built-in 35 s drive's longitudinal channel.
+fn builtin_longitudinal() -> mca_cueing::ChannelDrive {
+    Recording::builtin(0.01)
         .unwrap()
         .channel(Channel::Longitudinal)
-        .unwrap();
-    // Two windows: the launch and the braking half of the drive (both start at rest is not
-    // needed: the closed loop starts the platform at rest).
-    let a = builtin.truncated(900).unwrap();
-    let base = Candidate::Mpc(CueingConfig {
+        .unwrap()
+}
+
+/// The paper's MPC at small horizons (`Np` 80, `Nc` 3): cheap to score.
+fn small_mpc() -> Candidate {
+    Candidate::Mpc(CueingConfig {
         np: 80,
         nc: 3,
         ..CueingConfig::paper()
-    });
+    })
+}
+
+fn problem() -> FidelityProblem {
+    let builtin = builtin_longitudinal();
+    // Two windows: the launch and the braking half of the drive (both start at rest is not
+    // needed: the closed loop starts the platform at rest).
+    let a = builtin.truncated(900).unwrap();
+    let base = small_mpc();
     FidelityProblem::new(
         base,
         vec![Param::log("weights.rotation_rate", 1e-1, 1e4)],
@@ -117,19 +127,12 @@ fn tuned_configuration_round_trips_through_toml() {
 fn perceptual_measure_normalises_by_the_washouts_perceptual_errors() {
     use mca_cueing::WashoutConfig;
     use mca_tuning::fidelity::ErrorMeasure;
-    let builtin = Recording::builtin(0.01)
-        .unwrap()
-        .channel(Channel::Longitudinal)
-        .unwrap();
+    let builtin = builtin_longitudinal();
     let drives = vec![
         builtin.truncated(900).unwrap(),
         builtin.truncated(1800).unwrap(),
     ];
-    let base = Candidate::Mpc(CueingConfig {
-        np: 80,
-        nc: 3,
-        ..CueingConfig::paper()
-    });
+    let base = small_mpc();
     let params = vec![Param::log("weights.rotation_rate", 1e-1, 1e4)];
     let make = |error| {
         FidelityProblem::new(
@@ -193,20 +196,13 @@ fn implausible_samples_are_counted_per_drive() {
 fn the_single_objectives_follow_their_formulas() {
     use mca_cueing::WashoutConfig;
     use mca_tuning::fidelity::Objective;
-    let builtin = Recording::builtin(0.01)
-        .unwrap()
-        .channel(Channel::Longitudinal)
-        .unwrap();
+    let builtin = builtin_longitudinal();
     let drives = vec![
         builtin.truncated(900).unwrap(),
         builtin.truncated(1800).unwrap(),
         builtin.clone(),
     ];
-    let mpc = Candidate::Mpc(CueingConfig {
-        np: 80,
-        nc: 3,
-        ..CueingConfig::paper()
-    });
+    let mpc = small_mpc();
     let make = |base: &Candidate, params: Vec<Param>, objective| {
         FidelityProblem::new(
             base.clone(),
