@@ -67,8 +67,8 @@
 use crate::comparison::Sense;
 use crate::error::TuningError;
 use mca_cueing::channel_drive::ChannelDrive;
-use mca_cueing::config::WashoutConfig;
 use mca_cueing::config::{CueingConfig, PlatformConfig, ReferenceMode, ValidatedPlatform};
+use mca_cueing::config::{ValidatedWashout, WashoutConfig};
 use mca_cueing::controller::{CueingTemplate, MpcCueing};
 use mca_cueing::error::CueingError;
 use mca_cueing::metrics::Metrics;
@@ -421,8 +421,7 @@ impl Candidate {
                 }
             }
             Candidate::Washout(w) => {
-                let cfg = washout_loop(w, None)?;
-                let params = w.validate()?;
+                let (cfg, params) = washout_loop(w, None)?;
                 for d in drives {
                     let m = simulate_washout(&cfg, &params, d)?.metrics;
                     let done = stop(&m);
@@ -449,20 +448,22 @@ impl Candidate {
 /// normalises: the same `dt`, plant and limits, as the 6-DoF washout runs inside each channel's
 /// limits, [`mca_cueing::sixdof::washout`]) or, without one, the preset platform of its channel
 /// ([`PlatformConfig::preset`]: Table I's for the longitudinal channel alone, the 6-DoF default's
-/// for the others), with the washout's scaling and plausibility bounds.
+/// for the others), with the washout's scaling and plausibility bounds; and the washout's
+/// validated parameters.
 fn washout_loop(
     w: &WashoutConfig,
     on: Option<&PlatformConfig>,
-) -> Result<ValidatedPlatform, CueingError> {
+) -> Result<(ValidatedPlatform, ValidatedWashout), CueingError> {
     let base = on
         .cloned()
         .unwrap_or_else(|| PlatformConfig::preset(w.channel));
-    PlatformConfig {
+    let platform = PlatformConfig {
         scaling: w.scaling,
         plausible: w.plausible,
         ..base
     }
-    .validate()
+    .validate()?;
+    Ok((platform, w.validate()?))
 }
 
 /// The single objective the BOA and the GA minimise (NSGA-II always works on `(e_f, e_ω)`).
@@ -595,10 +596,10 @@ pub struct FidelitySettings {
     pub lambda_above: f64,
     /// What the BOA and the GA minimise. Default [`Objective::Sum`].
     pub objective: Objective,
-    /// [`Objective::Worst`] and [`Objective::WorstMean`] only: the margin `m` the RMSE ratios must keep below the default
-    /// washout's — the terms `n_f(d)`, `n_ω(d) + λ·above(d)` become `n_f(d) + m`,
-    /// `n_ω(d) + m + λ·above(d)`, so `J ≤ 1` means every training RMSE at least `m` below the
-    /// washout's (room for drives the tuning never saw). In `[0, 0.5]`; default 0.
+    /// [`Objective::Worst`] and [`Objective::WorstMean`] only: the margin `m` the RMSE ratios
+    /// must keep below the default washout's — the terms `n_f(d)`, `n_ω(d) + λ·above(d)` become
+    /// `n_f(d) + m`, `n_ω(d) + m + λ·above(d)`, so `J ≤ 1` means every training RMSE at least
+    /// `m` below the washout's (room for drives the tuning never saw). In `[0, 0.5]`; default 0.
     pub margin: f64,
     /// The washout every error is normalised by (its channel is the candidate's): `None` = the
     /// default washout ([`WashoutConfig::default`], the bar); `Some(w)` = e.g. the washout
@@ -781,8 +782,8 @@ fn washout_bars(
     };
     let loops = washouts
         .iter()
-        .map(|w| Ok((washout_loop(w, on.as_ref())?, w.validate()?)))
-        .collect::<Result<Vec<_>, CueingError>>()?;
+        .map(|w| washout_loop(w, on.as_ref()))
+        .collect::<Result<Vec<_>, _>>()?;
     for d in drives {
         let runs = loops
             .iter()
