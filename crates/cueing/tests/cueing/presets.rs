@@ -1,7 +1,8 @@
 //! The presets (`crates/cueing/presets/*.toml`, loaded with `include_str!`): each parses, gives
 //! every field, validates, and equals its source — the paper's and the 6-DoF preset what the
 //! code built before they were data (the Rust literals of `CueingConfig::paper` and
-//! `sixdof::channel_default`, copied below once, at the time of the move), the longitudinal
+//! `sixdof::channel_default`, copied below once, at the time of the move; the 6-DoF longitudinal
+//! table since then the tuning's docs/tuning/v2/longitudinal-wm-seed6.toml), the longitudinal
 //! default the tuning's `best.toml` it was adopted from (docs/tuning/v2/longitudinal-only-2-seed7.toml;
 //! the default before it, the v1 literals below, is docs/tuning/v1/default-v1.toml) — to 3e-12
 //! relative where a value on a search bound was written as the bound (the tuning left them up to
@@ -93,7 +94,8 @@ fn old_paper() -> CueingConfig {
 }
 
 /// `sixdof::channel_default` before the presets: the old longitudinal default with the
-/// channel's limits and its tuned controller (`sixdof::tuned_channel`).
+/// channel's limits and its tuned controller (`sixdof::tuned_channel`), for the channels not
+/// re-tuned since.
 fn old_channel_default(channel: Channel) -> CueingConfig {
     let base = old_default();
     let (t, r) = channel.hexapod_axes();
@@ -122,23 +124,8 @@ fn old_channel_default(channel: Channel) -> CueingConfig {
     };
     let w = &mut cfg.weights;
     match channel {
-        Channel::Longitudinal => {
-            cfg.decay_tau = 40.827837018261626;
-            cfg.decay_tau_w = Some(0.023934283632502412);
-            cfg.transient_hz = Some(1.1931701950502103);
-            cfg.excess_tau = 0.320877908425129;
-            cfg.limits.tilt_rate_max = Some(0.03942935257669403);
-            w.f_hat = 0.6339606670740308;
-            w.w_hat = 0.012695785351111417;
-            w.translation = 0.007160623740171606;
-            w.velocity = 0.010000000000016392;
-            w.rotation = 0.002805177218309368;
-            w.rotation_rate = 0.09110253956788293;
-            w.d_rotation_rate = 37.45998508670428;
-            w.w_tilt = 3344.0114446663806;
-            w.dw_tilt = 0.807701607422714;
-            w.w_rot = 11035.783437761258;
-        }
+        // Re-tuned since the move: compared with its tuning file.
+        Channel::Longitudinal => unreachable!("the longitudinal table is its tuning file"),
         Channel::Lateral => {
             cfg.decay_tau = 1.906978484780401;
             cfg.decay_tau_w = Some(0.22449165289339038);
@@ -272,7 +259,7 @@ fn the_presets_are_complete_and_valid() {
 }
 
 /// How far the tuning left a value inside the search bound it was rounded to (relative; the
-/// largest is the yaw channel's `weights.rotation_rate`, 0.010000000000022538).
+/// largest is the 6-DoF longitudinal `weights.velocity`, 0.0010000000000029675).
 const TOL: f64 = 3e-12;
 
 #[test]
@@ -314,21 +301,28 @@ fn the_presets_are_the_old_literals() {
     assert_eq!(Weights::paper(), old_paper().weights);
     assert_eq!(Weights::default(), CueingConfig::default().weights);
     assert_eq!(Limits::default(), CueingConfig::default().limits);
+    // The 6-DoF preset: the longitudinal table the tuning's `best.toml` it was adopted from,
+    // the other channels the literals.
     let six = SixDofConfig::default();
     let mut moved = Vec::new();
+    let long = Channel::Longitudinal;
+    let tuned =
+        SixDofConfig::from_toml_path(repo().join("docs/tuning/v2/longitudinal-wm-seed6.toml"))
+            .unwrap();
     for c in Channel::ALL {
-        compare(
-            &value(six.get(c)),
-            &value(&old_channel_default(c)),
-            TOL,
-            c.name(),
-            &mut moved,
-        );
+        let want = if c == long {
+            tuned.get(c).clone()
+        } else {
+            old_channel_default(c)
+        };
+        compare(&value(six.get(c)), &value(&want), TOL, c.name(), &mut moved);
     }
     assert_eq!(
         moved,
         [
             "longitudinal.weights.velocity",
+            "longitudinal.weights.w_hat",
+            "longitudinal.weights.w_tilt",
             "yaw.weights.rotation",
             "yaw.weights.rotation_rate"
         ]
