@@ -32,7 +32,7 @@ fn csv(spec: &LapSpec, split: &str, s: &Recording) -> String {
     let _ = writeln!(
         out,
         "# {:.2} s at {DT} s ({} rows), from rest to rest; the drive is documented in the module \
-         docs of mca_cueing::recording::lap (crates/cueing/src/recording/lap.rs)",
+         docs of mca_cueing::recording::lap (crates/cueing/src/recording/lap/mod.rs)",
         s.duration(),
         s.len()
     );
