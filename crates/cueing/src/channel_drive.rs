@@ -76,6 +76,25 @@ impl ChannelSample {
     }
 }
 
+/// The checks shared by the constructors of uniformly sampled drives,
+/// [`ChannelDrive::from_samples`] and
+/// [`Recording::from_columns`](crate::recording::Recording::from_columns), before their columns:
+/// `dt` finite and > 0, the start time `t0` finite, at least 2 samples (`n`); errors are
+/// [`CueingError::InvalidScenario`].
+pub(crate) fn check_uniform(dt: f64, t0: f64, n: usize) -> Result<(), CueingError> {
+    let invalid = |reason: String| CueingError::InvalidScenario { reason };
+    if !(dt.is_finite() && dt > 0.0) {
+        return Err(invalid(format!("dt must be finite and > 0, got {dt}")));
+    }
+    if !t0.is_finite() {
+        return Err(invalid(format!("start time must be finite, got {t0}")));
+    }
+    if n < 2 {
+        return Err(invalid(format!("need at least 2 samples, got {n}")));
+    }
+    Ok(())
+}
+
 /// One channel's drive: a uniformly sampled channel-frame signal (module docs).
 #[derive(Clone, Debug, PartialEq)]
 pub struct ChannelDrive {
@@ -101,16 +120,8 @@ impl ChannelDrive {
         tilt: Option<Vec<f64>>,
     ) -> Result<Self, CueingError> {
         let invalid = |reason: String| CueingError::InvalidScenario { reason };
-        if !(dt.is_finite() && dt > 0.0) {
-            return Err(invalid(format!("dt must be finite and > 0, got {dt}")));
-        }
-        if !t0.is_finite() {
-            return Err(invalid(format!("start time must be finite, got {t0}")));
-        }
         let n = a.len();
-        if n < 2 {
-            return Err(invalid(format!("need at least 2 samples, got {n}")));
-        }
+        check_uniform(dt, t0, n)?;
         if w.len() != n {
             return Err(invalid(format!("w has {} samples, a has {n}", w.len())));
         }

@@ -111,7 +111,7 @@ pub use reader::{
 };
 
 use crate::channel::Channel;
-use crate::channel_drive::{ChannelDrive, ChannelSample};
+use crate::channel_drive::{ChannelDrive, ChannelSample, check_uniform};
 use crate::error::CueingError;
 use reader::{read_file, read_motion_columns, zeros};
 
@@ -243,16 +243,8 @@ impl Recording {
         att: [Option<Vec<f64>>; 3],
     ) -> Result<Self, CueingError> {
         let invalid = |reason: String| CueingError::InvalidScenario { reason };
-        if !(dt.is_finite() && dt > 0.0) {
-            return Err(invalid(format!("dt must be finite and > 0, got {dt}")));
-        }
-        if !t0.is_finite() {
-            return Err(invalid(format!("start time must be finite, got {t0}")));
-        }
         let n = a[0].len();
-        if n < 2 {
-            return Err(invalid(format!("need at least 2 samples, got {n}")));
-        }
+        check_uniform(dt, t0, n)?;
         let names = [
             "a_x", "a_y", "a_z", "w_roll", "w_pitch", "w_yaw", "phi", "theta", "psi",
         ];
