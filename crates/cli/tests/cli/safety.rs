@@ -92,7 +92,7 @@ fn exit_status_reports_the_fallback_and_implausible_samples() {
     // Outputs are written all the same.
     assert!(out.join("trajectory.csv").exists() && out.join("platform.svg").exists());
 
-    // One glitched sample (issue 11): counted, said, and the status is not 0.
+    // One glitched sample: counted, said, and the status is not 0.
     let spike = d.join("spike.csv");
     csv(&spike, 1000, 0.01, |k| {
         if k == 100 {
@@ -372,7 +372,7 @@ fn results_and_inputs_are_never_overwritten() {
     assert_eq!(json(&out.join("metrics.json"))["np"], 80);
     assert!(partial_dirs(&out).is_empty());
 
-    // The input recording inside the output directory (issue 11: it was replaced).
+    // The input recording inside the output directory (it must not be replaced).
     let data = d.join("data");
     std::fs::create_dir_all(&data).unwrap();
     let rec = data.join("trajectory.csv");

@@ -157,7 +157,7 @@ fn a_full_file_round_trips() {
     }
     let s = Recording::from_csv_str(&csv, 0.5, "full").unwrap();
     assert_eq!((s.len(), s.name(), s.dt()), (6, "full", 0.5));
-    // The only warning: the yaw angle is read but not used (issue 21).
+    // The only warning: the yaw angle is read but not used.
     assert_eq!(s.warnings(), [mca_cueing::recording::PSI_UNUSED]);
     for k in 0..6 {
         assert_eq!(s.t()[k], k as f64 * 0.5);
@@ -277,7 +277,7 @@ fn bad_input_is_a_typed_error_naming_line_and_column() {
     let (line, column, reason) = csv_at(&e);
     assert_eq!((line, column), (5, "t"));
     assert!(reason.contains("does not increase"), "{reason}");
-    // Finite angles are read as they are, however large (issue 21): the plausibility guard
+    // Finite angles are read as they are, however large: the plausibility guard
     // clips them before a_y − g·phi or a_x + g·theta is formed.
     let s = Recording::from_csv_str("t,a_y,phi\n0,0,0\n0.01,-1.7e308,1e307\n", 0.01, "x").unwrap();
     assert_eq!(s.att(0).unwrap(), [0.0, 1e307]);

@@ -411,7 +411,7 @@ fn extreme_values_name_line_and_column() {
     let s = read("t,a_x,w_pitch\n0,1.797e308,0\n0.02,-1.797e308,0\n").unwrap();
     assert_eq!(s.a()[1], 0.0);
     assert!(s.a().iter().all(|v| v.is_finite()));
-    // Every finite value is read as it is, theta as a_x (issue 21): the plausibility guard
+    // Every finite value is read as it is, theta as a_x: the plausibility guard
     // clips it before the specific force a_x + g·theta is formed.
     let s = read("t,a_x,w_pitch,theta\n0,0,0,0\n0.01,1.797e308,0,1e307\n0.02,0,0,1e308\n").unwrap();
     assert_eq!(s.tilt().unwrap(), [0.0, 1e307, 1e308]);

@@ -163,7 +163,7 @@ fn the_optimum_on_the_band_is_found() {
 #[test]
 fn undeclared_band_fails_small_runs_declared_band_does_not() {
     // With the band only enforced by rejection, a population of 8 drawn in the box almost
-    // surely misses it (P(one point hits) ≈ 0.8 %), and the run fails — the bug of issue 11.
+    // surely misses it (P(one point hits) ≈ 0.8 %), and the run fails.
     let mut failed = 0;
     for seed in 0..10 {
         let p = Band::new(false);
