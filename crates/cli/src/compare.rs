@@ -143,7 +143,7 @@ pub fn run(a: CompareArgs) -> Result<i32> {
                         .collect(),
                 )
             })),
-            Candidate::Washout(_) => None,
+            Candidate::Washout { .. } => None,
         })
         .collect::<Result<_, _>>()?;
     let washouts = rows.len() - mpcs.len();

@@ -28,12 +28,12 @@ use std::time::Instant;
 /// Files written again at the end of a run set (removed at the first write when resuming).
 const REGENERATED: [&str; 4] = ["best.toml", "pareto.csv", "pareto.svg", "front"];
 
-/// The base candidate (the washout's or the MPC's configuration), on `channel` and validated.
-fn base_candidate(args: &TuneArgs, channel: Channel) -> Result<Candidate> {
+/// The base candidate (the washout's or the MPC's configuration), on `--channel` and validated.
+fn base_candidate(args: &TuneArgs) -> Result<Candidate> {
     let washout = args.tune.contains(&TuneTarget::Washout);
     setup::check_base_flags(washout, args.fitness.config.is_some())?;
     let base = if washout {
-        Candidate::Washout(match &args.washout_config {
+        Candidate::washout(match &args.washout_config {
             Some(p) => crate::read_washout_config(p)?,
             None => Default::default(),
         })
@@ -43,8 +43,9 @@ fn base_candidate(args: &TuneArgs, channel: Channel) -> Result<Candidate> {
             None => setup::default_mpc(args.channel),
         })
     };
-    // Validated now (a bad file is named before any work).
-    Ok(setup::base_on_channel(base, channel)?)
+    // Validated now (a bad file is named before any work); a washout with `--channel` in
+    // that channel's box, without on Table I's limits.
+    Ok(setup::base_on_channel(base, args.channel)?)
 }
 
 /// Check the flags against the targets; the parameters (the idle ones said on stderr) and the
@@ -53,7 +54,7 @@ fn set_up(args: &TuneArgs, given: &[String]) -> Result<(Candidate, Vec<Param>)> 
     let is_given = |id: &str| given.iter().any(|g| g == id);
     check_targets(&args.tune, args.algo, &is_given)?;
     let channel = args.channel.unwrap_or(Channel::Longitudinal);
-    let base = base_candidate(args, channel)?;
+    let base = base_candidate(args)?;
     let ChannelParams { mut params, idle } = target_params_on(&args.tune, &base, channel)?;
     setup::idle_note(&idle, channel).inspect(|n| eprintln!("{n}"));
     let (f, bound) = (&args.fitness, |id: &str, v| is_given(id).then_some(v));
@@ -139,10 +140,9 @@ pub fn run(args: TuneArgs, given: &[String]) -> Result<i32> {
 
     let start = Instant::now();
     let wall = || start.elapsed().as_secs_f64();
-    // The washouts' points (cheap), judged on the tuned channel (the drives are projected on
-    // it): the default (1, 1 + λ·above) and a tuned one.
-    let channel = args.channel.unwrap_or(Channel::Longitudinal);
-    let baselines = Baselines::score(channel, tuned_washout.as_ref(), &scenarios, fs)?;
+    // The washouts' points (cheap), judged on the base's channel (the drives are projected on
+    // it) and platform, as the normaliser: the default (1, 1 + λ·above) and a tuned one.
+    let baselines = Baselines::score(&base, tuned_washout.as_ref(), &scenarios, fs)?;
     let sources: Vec<fidelity_runs::DriveSource> = drives
         .iter()
         .map(|d| (d.file(), d.split.as_str()))

@@ -183,7 +183,7 @@ fn run_cells(
             } else {
                 let cand = match (&r.config, r.washout) {
                     (Some(Kind::Longitudinal(c)), _) => Candidate::Mpc((**c).clone()),
-                    (_, Some(w)) => Candidate::Washout(w),
+                    (_, Some(w)) => Candidate::washout(w),
                     _ => return Err(err("internal: a row is an MPC or a washout")),
                 };
                 let scenario = rec.longitudinal()?;

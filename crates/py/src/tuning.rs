@@ -81,8 +81,8 @@ impl FidelityProblem {
     /// not given, those of the `targets` (`mca tune --tune` names: `"weights"`, `"predictor"`,
     /// `"tilt"`, `"pitch-target"`, `"excess"`, `"transient"`, `"horizons"`, `"prior"`,
     /// `"washout"`; default `["weights"]`, or `["washout"]` for a washout). `channel` (default
-    /// longitudinal) projects the drives on one channel, as `mca tune --channel`. The objective
-    /// settings are those of `mca tune`'s flags.
+    /// longitudinal) projects the drives on one channel, as `mca tune --channel` (a washout base
+    /// then runs in that channel's box). The objective settings are those of `mca tune`'s flags.
     #[new]
     #[pyo3(signature = (drives, config = None, washout = None, targets = None, params = None,
         channel = None, lambda_above = 10.0, objective = "sum", margin = 0.0, error = "rmse",
@@ -346,8 +346,8 @@ impl HorizonProblem {
     }
 }
 
-/// The candidate the search starts from: the washout of `washout` (on channel `on`), or the
-/// MPC of `config` (or the default) on `channel`.
+/// The candidate the search starts from: the washout of `washout` (on channel `on`; with
+/// `channel`, in that channel's box), or the MPC of `config` (or the default) on `channel`.
 fn base_of(
     washout: Option<&str>,
     config: Option<&Config>,
@@ -360,10 +360,17 @@ fn base_of(
                 "give config= (an MPC base) or washout= (a washout base), not both",
             ));
         }
-        (Some(text), None) => Candidate::Washout(WashoutConfig {
-            channel: on,
-            ..WashoutConfig::from_toml_str(text).map_err(cueing)?
-        }),
+        (Some(text), None) => {
+            let w = Candidate::washout(WashoutConfig {
+                channel: on,
+                ..WashoutConfig::from_toml_str(text).map_err(cueing)?
+            });
+            // On a 6-DoF channel in its box, as `mca tune --channel`.
+            match channel {
+                Some(c) => w.on_channel(c).map_err(tuning)?,
+                None => w,
+            }
+        }
         (None, cfg) => Candidate::Mpc(match (cfg.map(|c| &c.kind), channel) {
             (None, None) => CueingConfig::default(),
             (None, Some(c)) => SixDofConfig::default().get(c).clone(),
@@ -394,7 +401,7 @@ fn params_or_targets(
             let t = t.unwrap_or_else(|| {
                 vec![match *base {
                     Candidate::Mpc(_) => "weights".into(),
-                    Candidate::Washout(_) => "washout".into(),
+                    Candidate::Washout { .. } => "washout".into(),
                 }]
             });
             let mut v: Vec<Param> = Vec::new();

@@ -38,13 +38,13 @@ impl<'a> RowReport<'a> {
                 "`CueingConfig::paper()` (the study's fixed weights)".into()
             }
             (None, Candidate::Mpc(_)) => "`CueingConfig::default()`".into(),
-            (None, Candidate::Washout(_)) => "`WashoutConfig::default()`".into(),
+            (None, Candidate::Washout { .. }) => "`WashoutConfig::default()`".into(),
         };
         Self {
             label,
             kind: match candidate {
                 Candidate::Mpc(_) => "mpc",
-                Candidate::Washout(_) => "washout",
+                Candidate::Washout { .. } => "washout",
             },
             causal,
             file: file.map(|p| p.display().to_string()),

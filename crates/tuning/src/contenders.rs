@@ -38,7 +38,7 @@ impl Contender {
     pub fn kind(&self) -> &'static str {
         match self.candidate {
             Candidate::Mpc(_) => "mpc",
-            Candidate::Washout(_) => "washout",
+            Candidate::Washout { .. } => "washout",
         }
     }
 
@@ -46,7 +46,7 @@ impl Contender {
     pub fn dt(&self) -> f64 {
         match &self.candidate {
             Candidate::Mpc(c) => c.dt,
-            Candidate::Washout(_) => CueingConfig::default().dt,
+            Candidate::Washout { .. } => CueingConfig::default().dt,
         }
     }
 
@@ -187,14 +187,14 @@ pub fn contenders<E: From<TuningError>>(
         let label = format!("MPC {name}, preview (offline)");
         rows.push(Contender::new(label, Candidate::Mpc(c), false, None));
     }
-    let default = Candidate::Washout(WashoutConfig::default());
+    let default = Candidate::washout(WashoutConfig::default());
     rows.push(Contender::new("washout default", default, true, None));
     for p in washouts {
         let w = read_washout(p)?;
         w.validate().map_err(invalid("--washout-config", p))?;
         let same = rows
             .iter()
-            .find(|r| matches!(&r.candidate, Candidate::Washout(x) if *x == w));
+            .find(|r| matches!(&r.candidate, Candidate::Washout { washout, .. } if *washout == w));
         if let Some(same) = same {
             note(format!(
                 "note: --washout-config {} is the same configuration as `{}`: compared once",
@@ -204,7 +204,7 @@ pub fn contenders<E: From<TuningError>>(
             continue;
         }
         let label = format!("washout {}", short_name(p, &files));
-        rows.push(Contender::new(label, Candidate::Washout(w), true, Some(p)));
+        rows.push(Contender::new(label, Candidate::washout(w), true, Some(p)));
     }
     unique_labels(&mut rows);
     Ok(rows)

@@ -713,7 +713,7 @@ pub fn fidelity_candidate(
 ) -> Result<(f64, f64), TuningError> {
     let total: usize = samples.iter().sum();
     match base {
-        Candidate::Washout(_) => Ok((washout_run(total), 0.0)),
+        Candidate::Washout { .. } => Ok((washout_run(total), 0.0)),
         Candidate::Mpc(cfg) => {
             let mut cfg = cfg.clone();
             if params.iter().any(|p| p.name == "limits.tilt_rate_max") {

@@ -213,8 +213,8 @@ enum Slot<'a> {
     Count(&'a mut usize),
 }
 
-/// What is tuned: an MPC cueing configuration or a classical washout configuration, with its
-/// base values for every field that is not a search variable.
+/// What is tuned: an MPC cueing configuration or a classical washout configuration (with the
+/// platform it runs on), with its base values for every field that is not a search variable.
 #[derive(Clone, Debug, PartialEq)]
 #[allow(
     clippy::large_enum_variant,
@@ -223,12 +223,43 @@ enum Slot<'a> {
 pub enum Candidate {
     /// The MPC cueing controller ([`mca_cueing::MpcCueing`]).
     Mpc(CueingConfig),
-    /// The classical washout ([`mca_cueing::Washout`]); closed loop and limits of its channel's
-    /// preset platform ([`PlatformConfig::preset`], with the washout's scaling).
-    Washout(WashoutConfig),
+    /// The classical washout ([`mca_cueing::Washout`]) in the closed loop of `platform`, with
+    /// the washout's scaling and plausibility bounds ([`Candidate::washout`]: the preset).
+    Washout {
+        /// The washout's configuration (what is tuned and written).
+        washout: WashoutConfig,
+        /// Its `dt`, plant and limits; `None`: its channel's preset ([`PlatformConfig::preset`]).
+        platform: Option<PlatformConfig>,
+    },
 }
 
 impl Candidate {
+    /// The washout `w` on its channel's preset platform ([`PlatformConfig::preset`]: Table I's
+    /// limits for the longitudinal channel alone, the 6-DoF default's box for the others).
+    pub fn washout(w: WashoutConfig) -> Self {
+        Candidate::Washout {
+            washout: w,
+            platform: None,
+        }
+    }
+
+    /// The cueing channel the candidate is configured for.
+    pub fn channel(&self) -> mca_cueing::Channel {
+        match self {
+            Candidate::Mpc(c) => c.channel,
+            Candidate::Washout { washout, .. } => washout.channel,
+        }
+    }
+
+    /// The platform a washout is run on next to this candidate (its normaliser, the washout
+    /// points of its tuning): an MPC's own, a washout's own; `None`: the channel's preset.
+    pub fn washout_platform(&self) -> Option<PlatformConfig> {
+        match self {
+            Candidate::Mpc(c) => Some(c.platform()),
+            Candidate::Washout { platform, .. } => platform.clone(),
+        }
+    }
+
     /// Per drive, its name, the samples the candidate's plausibility guard clips or holds in
     /// it, and its length (for the exit status of implausible input).
     pub fn implausible_samples(&self, drives: &[ChannelDrive]) -> Vec<(String, usize, usize)> {
@@ -273,7 +304,7 @@ impl Candidate {
                     _ => return None,
                 }
             }
-            Candidate::Washout(c) => Slot::Real(match name {
+            Candidate::Washout { washout: c, .. } => Slot::Real(match name {
                 "translational.omega_n" => &mut c.translational.omega_n,
                 "translational.zeta" => &mut c.translational.zeta,
                 "translational.omega_b" => &mut c.translational.omega_b,
@@ -330,16 +361,17 @@ impl Candidate {
     pub fn plausible(&self) -> &mca_cueing::Plausibility {
         match self {
             Candidate::Mpc(c) => &c.plausible,
-            Candidate::Washout(w) => &w.plausible,
+            Candidate::Washout { washout, .. } => &washout.plausible,
         }
     }
 
     /// The configuration as TOML, accepted as is by `mca simulate --config` (MPC) or
-    /// `--washout-config` (washout).
+    /// `--washout-config` (washout; its platform is not written: the channel and the command
+    /// that reads it imply it).
     pub fn to_toml_string(&self) -> String {
         match self {
             Candidate::Mpc(c) => c.to_toml_string(),
-            Candidate::Washout(c) => c.to_toml_string(),
+            Candidate::Washout { washout, .. } => washout.to_toml_string(),
         }
     }
 
@@ -420,8 +452,8 @@ impl Candidate {
                     }
                 }
             }
-            Candidate::Washout(w) => {
-                let (cfg, params) = washout_loop(w, None)?;
+            Candidate::Washout { washout, platform } => {
+                let (cfg, params) = washout_loop(washout, platform.as_ref())?;
                 for d in drives {
                     let m = simulate_washout(&cfg, &params, d)?.metrics;
                     let done = stop(&m);
@@ -444,12 +476,12 @@ impl Candidate {
     }
 }
 
-/// The closed loop the washout is judged in: `on` (the platform of the MPC candidate it
-/// normalises: the same `dt`, plant and limits, as the 6-DoF washout runs inside each channel's
-/// limits, [`mca_cueing::sixdof::washout`]) or, without one, the preset platform of its channel
-/// ([`PlatformConfig::preset`]: Table I's for the longitudinal channel alone, the 6-DoF default's
-/// for the others), with the washout's scaling and plausibility bounds; and the washout's
-/// validated parameters.
+/// The closed loop the washout is judged in: `on` (a washout candidate's platform, or that of
+/// the candidate it normalises: the same `dt`, plant and limits, as the 6-DoF washout runs
+/// inside each channel's limits, [`mca_cueing::sixdof::washout`]) or, without one, the preset
+/// platform of its channel ([`PlatformConfig::preset`]: Table I's for the longitudinal channel
+/// alone, the 6-DoF default's for the others), with the washout's scaling and plausibility
+/// bounds; and the washout's validated parameters.
 fn washout_loop(
     w: &WashoutConfig,
     on: Option<&PlatformConfig>,
@@ -747,18 +779,15 @@ type PerDrive = Vec<(f64, f64)>;
 /// highest CCs (an undefined CC counts as 0) of the normalising washouts — the default washout
 /// of `base`'s channel (or `settings.normalise_by`), and with `best_of_default` the default
 /// too. A sensation the channel lacks (yaw: no translation, vertical: no rotation) has bar ∞
-/// (its normalised error is 0) and CC −1 (no gap). The washouts run on an MPC base's own
-/// platform (its `dt`, plant and limits: on a 6-DoF channel the certified box, where the bar of
-/// `mca compare --channels all` runs its washout), on a washout base's preset platform.
+/// (its normalised error is 0) and CC −1 (no gap). The washouts run on the base's platform
+/// ([`Candidate::washout_platform`]: its `dt`, plant and limits; on a 6-DoF channel the
+/// certified box, where the bar of `mca compare --channels all` runs its washout).
 fn washout_bars(
     base: &Candidate,
     drives: &[ChannelDrive],
     settings: &FidelitySettings,
 ) -> Result<(PerDrive, PerDrive), TuningError> {
-    let channel = match base {
-        Candidate::Mpc(c) => c.channel,
-        Candidate::Washout(w) => w.channel,
-    };
+    let channel = base.channel();
     let mut washouts = vec![WashoutConfig {
         channel,
         ..settings.normalise_by.unwrap_or_default()
@@ -775,11 +804,8 @@ fn washout_bars(
         channel.translation().is_some(),
         channel.rotation().is_some(),
     );
-    // An MPC candidate is judged against the washout on its own platform (the bar's washout).
-    let on = match base {
-        Candidate::Mpc(c) => Some(c.platform()),
-        Candidate::Washout(_) => None,
-    };
+    // A candidate is judged against the washout on its own platform (the bar's washout).
+    let on = base.washout_platform();
     let loops = washouts
         .iter()
         .map(|w| washout_loop(w, on.as_ref()))
@@ -1168,7 +1194,7 @@ pub fn target_params(target: Target, base: &Candidate) -> Result<Vec<Param>, Tun
             vec![Param::integer("np", 50, 1000), Param::integer("nc", 2, 30)]
         }
         ("prior", Candidate::Mpc(_)) => vec![Param::log("washout_prior.lambda", 1e-3, 1e12)],
-        ("washout", Candidate::Washout(_)) => vec![
+        ("washout", Candidate::Washout { .. }) => vec![
             Param::log("translational.omega_n", 0.3, 10.0),
             Param::linear("translational.zeta", 0.5, 3.0),
             Param::log("translational.omega_b", 0.01, 2.0),
@@ -1301,7 +1327,7 @@ mod tests {
     /// The washout scored against itself is exactly 1 + 1 (+ its threshold time).
     #[test]
     fn worst_objective_is_the_largest_normalised_term() {
-        let base = Candidate::Washout(WashoutConfig::default());
+        let base = Candidate::washout(WashoutConfig::default());
         let drives = vec![drive(), builtin()];
         let params = vec![Param::linear("tilt.rate_max", 0.01, 0.06)];
         let worst = FidelitySettings {
@@ -1355,7 +1381,7 @@ mod tests {
             normalise_by: Some(tuned),
             ..FidelitySettings::default()
         };
-        let p = FidelityProblem::new(Candidate::Washout(tuned), params, drives, s).unwrap();
+        let p = FidelityProblem::new(Candidate::washout(tuned), params, drives, s).unwrap();
         let own = p.score(&[0.02]).unwrap();
         for d in &own.drives {
             assert!(
@@ -1376,7 +1402,7 @@ mod tests {
         tuned.translational.omega_n *= 2.0;
         let drives = vec![drive(), builtin()];
         let params = vec![Param::linear("tilt.rate_max", 0.01, 0.06)];
-        let base = Candidate::Washout(tuned);
+        let base = Candidate::washout(tuned);
         let with = |normalise_by, best_of_default| FidelitySettings {
             normalise_by,
             best_of_default,
@@ -1440,7 +1466,7 @@ mod tests {
 
     #[test]
     fn the_default_washout_scores_one() {
-        let base = Candidate::Washout(WashoutConfig::default());
+        let base = Candidate::washout(WashoutConfig::default());
         let rate = WashoutConfig::default().tilt.rate_max;
         let p = FidelityProblem::new(
             base,

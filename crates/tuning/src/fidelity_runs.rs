@@ -20,7 +20,8 @@ use crate::fidelity::{
 use crate::ledger::{self, Entry, Ledger, Outcome, RunEvent, RunObserver};
 use crate::resume;
 use crate::study::{Algo, Method, StudySettings};
-use mca_cueing::{Channel, ChannelDrive, WashoutConfig};
+use mca_cueing::config::PlatformConfig;
+use mca_cueing::{ChannelDrive, WashoutConfig};
 use mca_metaheuristics::{
     EvalCache, Ga, GaOperators, GenerationInfo, IterationInfo, Nsga2, Runner, Stall, dominates,
 };
@@ -490,7 +491,7 @@ pub fn score_candidate(
     // A parameter set to the value the candidate already has.
     let (name, v) = match c {
         Candidate::Mpc(cfg) => ("weights.f_hat", cfg.weights.f_hat),
-        Candidate::Washout(w) => ("tilt.rate_max", w.tilt.rate_max),
+        Candidate::Washout { washout, .. } => ("tilt.rate_max", washout.tilt.rate_max),
     };
     let p = FidelityProblem::new(
         c.clone(),
@@ -504,37 +505,32 @@ pub fn score_candidate(
 /// The washouts a fidelity tuning is judged against, scored on its drives.
 #[derive(Clone, Debug)]
 pub struct Baselines {
-    /// The default washout on the tuned channel.
+    /// The default washout on the tuned channel and platform.
     pub default_washout: Score,
-    /// The `--washout-config` washout (an MPC tuning's), on the tuned channel.
+    /// The `--washout-config` washout (an MPC tuning's), on the tuned channel and platform.
     pub tuned_washout: Option<Score>,
 }
 
 impl Baselines {
-    /// Score the default washout and `tuned` (if any) on `channel` of `drives`.
+    /// Score the default washout and `tuned` (if any) on `drives`, on the channel and platform
+    /// of the tuning's `base` ([`Candidate::washout_platform`]: where its normaliser runs them).
     ///
     /// # Errors
     /// As [`score_candidate`].
     pub fn score(
-        channel: Channel,
+        base: &Candidate,
         tuned: Option<&WashoutConfig>,
         drives: &[ChannelDrive],
         s: FidelitySettings,
     ) -> Result<Self, TuningError> {
-        let default_washout = score_candidate(
-            &Candidate::Washout(WashoutConfig {
-                channel,
-                ..WashoutConfig::default()
-            }),
-            drives,
-            s,
-        )?;
+        let (channel, platform) = (base.channel(), base.washout_platform());
+        let on = |w: &WashoutConfig| Candidate::Washout {
+            washout: WashoutConfig { channel, ..*w },
+            platform: platform.clone(),
+        };
+        let default_washout = score_candidate(&on(&WashoutConfig::default()), drives, s)?;
         let tuned_washout = match tuned {
-            Some(w) => Some(score_candidate(
-                &Candidate::Washout(WashoutConfig { channel, ..*w }),
-                drives,
-                s,
-            )?),
+            Some(w) => Some(score_candidate(&on(w), drives, s)?),
             None => None,
         };
         Ok(Self {
@@ -544,9 +540,11 @@ impl Baselines {
     }
 
     /// NSGA-II's hypervolume reference point: twice the default washout's objectives
-    /// (`e_ω` at least 1).
+    /// (`e_ω` at least 1; 1 if the washout is rejected, e.g. it needs the safety envelope in a
+    /// 6-DoF channel's box, so that the point stays finite).
     pub fn reference(&self) -> [f64; 2] {
-        [2.0, 2.0 * self.default_washout.e_w.max(1.0)]
+        let e_w = Some(self.default_washout.e_w).filter(|e| e.is_finite());
+        [2.0, 2.0 * e_w.unwrap_or(1.0).max(1.0)]
     }
 }
 
@@ -561,7 +559,7 @@ pub fn base_score(
     s: FidelitySettings,
 ) -> Result<Option<Score>, TuningError> {
     match base {
-        Candidate::Washout(w) if *w == WashoutConfig::default() => Ok(None),
+        Candidate::Washout { washout, .. } if *washout == WashoutConfig::default() => Ok(None),
         _ => score_candidate(base, drives, s).map(Some),
     }
 }
@@ -870,11 +868,14 @@ struct FidelityKey<'a> {
     error: Option<ErrorMeasure>,
     #[serde(skip_serializing_if = "Option::is_none")]
     normalise_by: Option<&'static str>,
+    /// A washout base's platform where it is not its channel's preset (its TOML does not say).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    washout_platform: Option<PlatformConfig>,
 }
 
 /// The `resume` record of a fidelity tuning: everything that must be equal for a resumed
 /// tuning to continue the recorded runs (targets, method, budget, objective, `span`, the
-/// searched ranges, the base configuration, each drive's samples).
+/// searched ranges, the base configuration and a washout's platform, each drive's samples).
 ///
 /// # Errors
 /// Only if the record does not serialise (it always does).
@@ -915,6 +916,12 @@ pub fn resume_key(
             (false, _) => None,
             (true, false) => Some("tuned"),
             (true, true) => Some("both"),
+        },
+        washout_platform: match base {
+            Candidate::Washout { platform, .. } => platform
+                .clone()
+                .filter(|p| *p != PlatformConfig::preset(base.channel())),
+            Candidate::Mpc(_) => None,
         },
     })
 }

@@ -20,6 +20,7 @@ use crate::fidelity::{
     Candidate, ErrorMeasure, FidelitySettings, HorizonBounds, NormaliseBy, Objective, Param,
     ParamRange, apply_span,
 };
+use mca_cueing::config::PlatformConfig;
 use mca_cueing::{Channel, CueingConfig, WashoutConfig};
 
 /// Refuse `--config` (the MPC's base) for `--tune washout` (`washout`), before any file is
@@ -46,19 +47,29 @@ pub fn default_mpc(channel: Option<Channel>) -> CueingConfig {
 /// The flag that gives `base`: `--washout-config` for a washout, `--config` for an MPC.
 fn base_flag(base: &Candidate) -> &'static str {
     match base {
-        Candidate::Washout(_) => "--washout-config",
+        Candidate::Washout { .. } => "--washout-config",
         Candidate::Mpc(_) => "--config",
     }
 }
 
-/// `base` on `channel` and validated ([`Candidate::on_channel`]), the errors naming its flag.
+/// `base` on `channel` of the 6-DoF controller (`--channel`, [`Candidate::on_channel`]: a
+/// washout in that channel's box) or, without one, on the longitudinal channel alone
+/// ([`Candidate::longitudinal_only`]: a washout on Table I's limits), validated, the errors
+/// naming its flag.
 ///
 /// # Errors
 /// [`TuningError::BaseChannel`] if the file configures another channel, else
 /// [`TuningError::Flag`] around the validation's error.
-pub fn base_on_channel(base: Candidate, channel: Channel) -> Result<Candidate, TuningError> {
+pub fn base_on_channel(
+    base: Candidate,
+    channel: Option<Channel>,
+) -> Result<Candidate, TuningError> {
     let flag = base_flag(&base);
-    base.on_channel(channel).map_err(|e| match e {
+    match channel {
+        Some(c) => base.on_channel(c),
+        None => base.longitudinal_only(),
+    }
+    .map_err(|e| match e {
         TuningError::OtherChannel { configured, wanted } => TuningError::BaseChannel {
             flag,
             configured,
@@ -124,12 +135,11 @@ pub fn check_tuned_washout(w: WashoutConfig) -> Result<WashoutConfig, TuningErro
     Ok(w)
 }
 
-/// The sample time of the training drives: the MPC's, or the default one for a washout.
+/// The sample time of the training drives: that of the base's platform (the MPC's, a
+/// washout's, or its channel's preset: [`Candidate::washout_platform`]).
 pub fn drive_dt(base: &Candidate) -> f64 {
-    match base {
-        Candidate::Mpc(c) => c.dt,
-        Candidate::Washout(_) => CueingConfig::default().dt,
-    }
+    base.washout_platform()
+        .map_or_else(|| PlatformConfig::preset(base.channel()).dt, |p| p.dt)
 }
 
 /// The objective's settings: `λ`, the objective and its margin, the error measure, and the

@@ -1,10 +1,11 @@
 //! The search space of a fidelity tuning on a cueing channel: which part of a channel each
 //! search variable acts through ([`needs`], [`acts_on`]), the parameters of a set of targets on
 //! a channel with the targets that cannot act there refused ([`target_params_on`]), the base
-//! configuration of a tuning on a channel ([`Candidate::on_channel`]), and the changes `mca
-//! tune` makes to the built-in ranges: `--range NAME=LO:HI` ([`ParamRange`]), `--span`
-//! ([`apply_span`]) and the horizon bounds `--np-min` … ([`HorizonBounds`]); the flags that do
-//! not go with the targets ([`check_targets`], [`normalising_washout`]).
+//! configuration of a tuning on a channel ([`Candidate::on_channel`], or longitudinal-only:
+//! [`Candidate::longitudinal_only`]), and the changes `mca tune` makes to the built-in ranges:
+//! `--range NAME=LO:HI` ([`ParamRange`]), `--span` ([`apply_span`]) and the horizon bounds
+//! `--np-min` … ([`HorizonBounds`]); the flags that do not go with the targets
+//! ([`check_targets`], [`normalising_washout`]).
 //!
 //! The messages of the errors are those `mca tune` prints (they name its flags).
 //!
@@ -26,6 +27,7 @@
 use super::{Candidate, NormaliseBy, Param, Target, target_params};
 use crate::error::{RangeProblem, TargetProblem, TuningError};
 use crate::study::{Algo, Method};
+use mca_cueing::config::channel_platform;
 use mca_cueing::{Channel, WashoutConfig};
 use std::str::FromStr;
 
@@ -150,18 +152,39 @@ pub fn target_params_on(
 }
 
 impl Candidate {
-    /// The base of a tuning on `channel`: its configuration's `channel` set to `channel` (a
-    /// configuration that states none is at the default, longitudinal, and is taken as
-    /// `channel`'s), validated.
+    /// The base of a tuning on `channel` of the 6-DoF controller (`mca tune --channel`): as
+    /// [`Candidate::longitudinal_only`] but on `channel`, and a washout put on that channel's
+    /// platform of the 6-DoF default ([`channel_platform`]: the certified box, where `mca
+    /// compare --channels all` runs it).
     ///
     /// # Errors
     /// [`TuningError::OtherChannel`] for a configuration of another channel than `channel`
     /// (other than the default), checked first; [`TuningError::Cueing`] for one that does not
     /// validate.
-    pub fn on_channel(mut self, channel: Channel) -> Result<Self, TuningError> {
+    pub fn on_channel(self, channel: Channel) -> Result<Self, TuningError> {
+        let mut c = self.checked_on(channel)?;
+        if let Candidate::Washout { platform, .. } = &mut c {
+            *platform = Some(channel_platform(channel));
+        }
+        Ok(c)
+    }
+
+    /// The base of a longitudinal-only tuning (`mca tune` without `--channel`): its
+    /// configuration's `channel` set to the longitudinal one (which a configuration that states
+    /// none is at), validated; a washout keeps its platform (`None`: Table I's limits).
+    ///
+    /// # Errors
+    /// As [`Candidate::on_channel`].
+    pub fn longitudinal_only(self) -> Result<Self, TuningError> {
+        self.checked_on(Channel::Longitudinal)
+    }
+
+    /// The candidate with its configuration's `channel` set to `channel` (a configuration that
+    /// states none is at the default, longitudinal, and is taken as `channel`'s), validated.
+    fn checked_on(mut self, channel: Channel) -> Result<Self, TuningError> {
         let own = match &mut self {
             Candidate::Mpc(c) => &mut c.channel,
-            Candidate::Washout(w) => &mut w.channel,
+            Candidate::Washout { washout, .. } => &mut washout.channel,
         };
         if *own != channel && *own != Channel::default() {
             return Err(TuningError::OtherChannel {
@@ -174,8 +197,8 @@ impl Candidate {
             Candidate::Mpc(c) => {
                 c.validate()?;
             }
-            Candidate::Washout(w) => {
-                w.validate()?;
+            Candidate::Washout { washout, .. } => {
+                washout.validate()?;
             }
         }
         Ok(self)

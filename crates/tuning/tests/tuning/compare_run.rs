@@ -88,7 +88,7 @@ fn every_contender_runs_on_every_drive() {
         ..CueingConfig::default()
     };
     let rows = [
-        row("w", Candidate::Washout(WashoutConfig::default())),
+        row("w", Candidate::washout(WashoutConfig::default())),
         row("w2", Candidate::Mpc(slow)),
     ];
     let mut by_dt = BTreeMap::new();

@@ -19,7 +19,7 @@ fn table_rows(md: &str) -> Vec<Vec<&str>> {
 #[test]
 fn the_markdown_reads_back_as_the_report() {
     let mpc = Candidate::Mpc(CueingConfig::default());
-    let wo = Candidate::Washout(WashoutConfig::default());
+    let wo = Candidate::washout(WashoutConfig::default());
     let full = Recording::builtin(CueingConfig::default().dt)
         .unwrap()
         .channel(Channel::Longitudinal)

@@ -150,7 +150,7 @@ fn perceptual_measure_normalises_by_the_washouts_perceptual_errors() {
     let x = 1.5;
     let (sp, sq) = (plain.score(&[x]).unwrap(), perceptual.score(&[x]).unwrap());
     assert!(sp.accepted() && sq.accepted());
-    let washout = Candidate::Washout(WashoutConfig::default());
+    let washout = Candidate::washout(WashoutConfig::default());
     for (d, (a, b)) in drives.iter().zip(sp.drives.iter().zip(&sq.drives)) {
         let w = washout.run(d).unwrap();
         let m = &b.metrics;
@@ -216,7 +216,7 @@ fn the_single_objectives_follow_their_formulas() {
         .unwrap()
     };
     let w_pitch = || vec![Param::log("weights.rotation_rate", 1e-1, 1e4)];
-    let washout = Candidate::Washout(WashoutConfig::default());
+    let washout = Candidate::washout(WashoutConfig::default());
     let cc = |d: &mca_cueing::ChannelDrive| {
         let m = washout.run(d).unwrap();
         (m.cc_f_hat.unwrap(), m.cc_w_hat.unwrap())
@@ -321,7 +321,7 @@ fn a_six_dof_channel_is_normalised_by_the_washout_in_its_box() {
         bar.rmse_w_hat
     );
     // Table I's washout (the longitudinal-only platform) is another one here.
-    let table_i = Candidate::Washout(WashoutConfig::default())
+    let table_i = Candidate::washout(WashoutConfig::default())
         .run(&recording.channel(Channel::Longitudinal).unwrap())
         .unwrap();
     assert!(bar.envelope_steps > 0 && table_i.envelope_steps == 0);
@@ -330,4 +330,174 @@ fn a_six_dof_channel_is_normalised_by_the_washout_in_its_box() {
         "{} {bf}",
         table_i.rmse_f_hat
     );
+}
+
+/// The default 6-DoF configuration's longitudinal channel of the default washout over
+/// `recording`, as `mca compare --channels all` runs it (`sixdof::washout`).
+fn six_dof_washout(recording: &Recording) -> mca_cueing::metrics::Metrics {
+    use mca_cueing::WashoutConfig;
+    use mca_cueing::sixdof::{self, SixDofConfig};
+    let cfg = SixDofConfig::default().validate().unwrap();
+    let mut washout = sixdof::washout(&cfg, &WashoutConfig::default()).unwrap();
+    let run = sixdof::run(&mut washout, recording, &cfg).unwrap();
+    run.metrics(Channel::Longitudinal).clone()
+}
+
+/// `a` and `b` agree to 1e-12 in every error, correlation, threshold time and safety count.
+fn same_metrics(a: &mca_cueing::metrics::Metrics, b: &mca_cueing::metrics::Metrics) {
+    let reals = |m: &mca_cueing::metrics::Metrics| {
+        [
+            m.rmse_f_hat,
+            m.rmse_w_hat,
+            m.perceptual_f_hat,
+            m.perceptual_w_hat,
+            m.cc_f_hat.unwrap_or(f64::NAN),
+            m.cc_w_hat.unwrap_or(f64::NAN),
+            m.time_above_w_threshold,
+            m.peak_x,
+            m.peak_theta,
+        ]
+    };
+    for (x, y) in reals(a).into_iter().zip(reals(b)) {
+        assert!((x - y).abs() < 1e-12, "{x} vs {y}");
+    }
+    let counts = |m: &mca_cueing::metrics::Metrics| {
+        (
+            m.samples,
+            m.envelope_steps,
+            m.workspace_violations,
+            m.infeasible_steps,
+        )
+    };
+    assert_eq!(counts(a), counts(b));
+}
+
+/// The washout base of `mca tune --tune washout --channel longitudinal` runs in the 6-DoF
+/// longitudinal channel's box, as `mca compare --channels all` runs the washout it is judged
+/// as: scored by the tuning on the first 4 s of the built-in drive, its metrics are the 6-DoF
+/// run's; over the whole drive too, where the box's washout needs its safety envelope (so the
+/// tuning rejects it, naming the envelope) and Table I's does not.
+#[test]
+fn a_six_dof_washout_candidate_runs_in_its_box() {
+    use mca_cueing::WashoutConfig;
+    use mca_tuning::fidelity_setup::base_on_channel;
+    let default = WashoutConfig::default();
+    let base = base_on_channel(Candidate::washout(default), Some(Channel::Longitudinal)).unwrap();
+    let params = || vec![Param::linear("tilt.zeta", 1.0, 2.0)];
+    let problem = |d: mca_cueing::ChannelDrive| {
+        FidelityProblem::new(base.clone(), params(), vec![d], FidelitySettings::default()).unwrap()
+    };
+    let full = Recording::builtin(0.01).unwrap();
+    let short = full.truncated(400).unwrap();
+    let s = problem(short.channel(Channel::Longitudinal).unwrap())
+        .score(&[default.tilt.zeta])
+        .unwrap();
+    assert!(s.accepted(), "{:?}", s.rejected);
+    same_metrics(&s.drives[0].metrics, &six_dof_washout(&short));
+    // The whole drive: the box's envelope acts, Table I's platform needs none.
+    let whole = full.channel(Channel::Longitudinal).unwrap();
+    let in_box = base.run(&whole).unwrap();
+    same_metrics(&in_box, &six_dof_washout(&full));
+    let table_i = Candidate::washout(default).run(&whole).unwrap();
+    assert!(in_box.envelope_steps > 0 && table_i.envelope_steps == 0);
+    assert!((in_box.rmse_f_hat - table_i.rmse_f_hat).abs() > 1e-3);
+    let s = problem(whole).score(&[default.tilt.zeta]).unwrap();
+    let why = s.rejected.unwrap_or_default();
+    assert!(why.contains("safety-envelope"), "{why}");
+}
+
+/// Without `--channel` (the longitudinal-only `mca tune --tune washout`) the washout base stays
+/// on its channel's preset platform, Table I's limits: its runs are those of the washout in
+/// `PlatformConfig::preset(Longitudinal)`'s closed loop, and it is normalised by itself there.
+#[test]
+fn a_longitudinal_only_washout_candidate_runs_on_table_i() {
+    use mca_cueing::WashoutConfig;
+    use mca_cueing::config::PlatformConfig;
+    use mca_cueing::runner::simulate_washout;
+    use mca_tuning::fidelity_setup::base_on_channel;
+    let default = WashoutConfig::default();
+    let base = base_on_channel(Candidate::washout(default), None).unwrap();
+    assert_eq!(base, Candidate::washout(default));
+    let preset = PlatformConfig {
+        scaling: default.scaling,
+        plausible: default.plausible,
+        ..PlatformConfig::preset(Channel::Longitudinal)
+    }
+    .validate()
+    .unwrap();
+    let whole = builtin_longitudinal();
+    let want = simulate_washout(&preset, &default.validate().unwrap(), &whole)
+        .unwrap()
+        .metrics;
+    same_metrics(&base.run(&whole).unwrap(), &want);
+    assert_eq!(want.envelope_steps, 0);
+    let p = FidelityProblem::new(
+        base,
+        vec![Param::linear("tilt.zeta", 1.0, 2.0)],
+        vec![whole],
+        FidelitySettings::default(),
+    )
+    .unwrap();
+    let s = p.score(&[default.tilt.zeta]).unwrap();
+    assert!(s.accepted() && (s.e_f - 1.0).abs() < 1e-12, "{s:?}");
+    same_metrics(&s.drives[0].metrics, &want);
+}
+
+/// The washout points of an MPC tuning on the 6-DoF longitudinal channel run where its
+/// normaliser runs the washout, on the MPC's platform (the box): on drives where the box's
+/// washout needs no envelope its errors are the normaliser's (ratios 1: `e_f = 1`, `e_ω = 1 +
+/// λ·above`) and its score — threshold term and `J` — is that of the washout candidate on the
+/// MPC's platform; on the whole built-in drive it needs the envelope as the 6-DoF run does, so
+/// it is rejected there (Table I's washout is not), and NSGA-II's reference point stays finite.
+#[test]
+fn an_mpc_tunings_washout_points_run_on_its_platform() {
+    use mca_cueing::WashoutConfig;
+    use mca_tuning::fidelity_runs::{Baselines, score_candidate};
+    use mca_tuning::fidelity_setup::{base_on_channel, default_mpc};
+    let long = Some(Channel::Longitudinal);
+    let mpc = base_on_channel(Candidate::Mpc(default_mpc(long)), long).unwrap();
+    let Candidate::Mpc(cfg) = &mpc else {
+        unreachable!()
+    };
+    let whole = builtin_longitudinal();
+    let drives = vec![whole.truncated(300).unwrap(), whole.truncated(400).unwrap()];
+    let s = FidelitySettings::default();
+    let p = FidelityProblem::new(
+        mpc.clone(),
+        vec![Param::log("weights.rotation_rate", 1e-2, 1e6)],
+        drives.clone(),
+        s,
+    )
+    .unwrap();
+    let b = Baselines::score(&mpc, None, &drives, s).unwrap();
+    let d = &b.default_washout;
+    assert!(d.accepted(), "{:?}", d.rejected);
+    assert!((d.e_f - 1.0).abs() < 1e-12, "{}", d.e_f);
+    for (r, &(bf, bw)) in d.drives.iter().zip(p.baseline()) {
+        assert!((r.metrics.rmse_f_hat - bf).abs() < 1e-12);
+        assert!((r.metrics.rmse_w_hat - bw).abs() < 1e-12);
+        assert!((r.n_f - 1.0).abs() < 1e-12 && (r.n_w - 1.0).abs() < 1e-12);
+    }
+    let above = d.drives.iter().map(|r| r.above).sum::<f64>() / drives.len() as f64;
+    let threshold = s.lambda_above * above;
+    assert!((d.e_w - 1.0 - threshold).abs() < 1e-12, "{}", d.e_w);
+    let on_mpc = Candidate::Washout {
+        washout: WashoutConfig::default(),
+        platform: Some(cfg.platform()),
+    };
+    let want = score_candidate(&on_mpc, &drives, s).unwrap();
+    assert!((d.j - want.j).abs() < 1e-12 && (d.e_w - want.e_w).abs() < 1e-12);
+    assert_eq!(b.reference(), [2.0, 2.0 * d.e_w.max(1.0)]);
+    // The whole drive: the box's washout needs its envelope, as in the 6-DoF run.
+    let full = Recording::builtin(0.01).unwrap();
+    let steps = six_dof_washout(&full).envelope_steps;
+    let b = Baselines::score(&mpc, None, std::slice::from_ref(&whole), s).unwrap();
+    let why = b.default_washout.rejected.clone().unwrap_or_default();
+    assert!(
+        why.starts_with(&format!("{steps} safety-envelope interventions")),
+        "{why}"
+    );
+    let table_i = score_candidate(&Candidate::washout(WashoutConfig::default()), &[whole], s);
+    assert!(table_i.unwrap().accepted());
+    assert!(b.reference().iter().all(|v| v.is_finite()));
 }

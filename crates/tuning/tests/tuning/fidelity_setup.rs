@@ -32,25 +32,29 @@ fn a_washout_tuning_refuses_the_mpcs_config() {
 /// names its flag, the validation's error its source.
 #[test]
 fn the_base_is_put_on_the_channel_and_its_errors_name_the_flag() {
-    let lateral = Candidate::Washout(WashoutConfig {
+    let lateral = Candidate::washout(WashoutConfig {
         channel: Channel::Lateral,
         ..WashoutConfig::default()
     });
-    let e = base_on_channel(lateral.clone(), Channel::Yaw).unwrap_err();
+    let e = base_on_channel(lateral.clone(), Some(Channel::Yaw)).unwrap_err();
     assert_eq!(
         e.to_string(),
         "--washout-config configures the lateral channel, but --channel is yaw"
     );
-    assert!(base_on_channel(lateral, Channel::Lateral).is_ok());
+    assert!(base_on_channel(lateral, Some(Channel::Lateral)).is_ok());
     // A default-channel base takes the channel tuned.
-    let on = base_on_channel(Candidate::Mpc(default_mpc(None)), Channel::Longitudinal).unwrap();
+    let on = base_on_channel(
+        Candidate::Mpc(default_mpc(None)),
+        Some(Channel::Longitudinal),
+    )
+    .unwrap();
     assert!(matches!(on, Candidate::Mpc(c) if c.channel == Channel::Longitudinal));
 
     let bad = CueingConfig {
         dt: -1.0,
         ..CueingConfig::default()
     };
-    match base_on_channel(Candidate::Mpc(bad), Channel::Longitudinal) {
+    match base_on_channel(Candidate::Mpc(bad), Some(Channel::Longitudinal)) {
         Err(
             e @ TuningError::Flag {
                 flag: "--config", ..
@@ -64,6 +68,37 @@ fn the_base_is_put_on_the_channel_and_its_errors_name_the_flag() {
     assert!(check_tuned_washout(WashoutConfig::default()).is_ok());
 }
 
+/// With `--channel` a washout base is put on that channel's platform of the 6-DoF default
+/// (its `dt`, plant and box) — for the lateral, vertical and yaw channels the preset it ran on
+/// before, for the longitudinal one not Table I's; without `--channel` it keeps its preset.
+#[test]
+fn a_washout_base_on_a_channel_takes_the_channels_six_dof_platform() {
+    use mca_cueing::config::{PlatformConfig, channel_platform};
+    let on = |c| base_on_channel(Candidate::washout(WashoutConfig::default()), c).unwrap();
+    for c in Channel::ALL {
+        let Candidate::Washout { washout, platform } = on(Some(c)) else {
+            unreachable!()
+        };
+        assert_eq!(washout.channel, c);
+        let platform = platform.unwrap();
+        assert_eq!(platform, channel_platform(c));
+        let box_limits = mca_cueing::sixdof::channel_default(c).platform().limits;
+        assert_eq!(
+            (
+                platform.limits.translation_max,
+                platform.limits.rotation_max
+            ),
+            (box_limits.translation_max, box_limits.rotation_max)
+        );
+        assert_eq!(
+            platform == PlatformConfig::preset(c),
+            c != Channel::Longitudinal
+        );
+        assert_eq!(drive_dt(&on(Some(c))), platform.dt);
+    }
+    assert_eq!(on(None), Candidate::washout(WashoutConfig::default()));
+}
+
 #[test]
 fn the_drives_default_to_the_builtin_one_of_the_controller() {
     assert_eq!(drive_specs(&[], None), ["builtin"]);
@@ -75,7 +110,7 @@ fn the_drives_default_to_the_builtin_one_of_the_controller() {
         ..CueingConfig::default()
     });
     assert_eq!(drive_dt(&mpc), 0.02);
-    let washout = Candidate::Washout(WashoutConfig::default());
+    let washout = Candidate::washout(WashoutConfig::default());
     assert_eq!(drive_dt(&washout), CueingConfig::default().dt);
     assert_eq!(
         default_mpc(Some(Channel::Yaw)),

@@ -43,10 +43,10 @@ fn old_variable_names_are_the_new_fields() {
     // The limits are no MPC search variable: their old names are left alone, and the washout's
     // own `limits.w_max` is its field.
     assert_eq!(param_name("limits.w_max"), "limits.w_max");
-    let mut w = Candidate::Washout(WashoutConfig::default());
+    let mut w = Candidate::washout(WashoutConfig::default());
     w.set("limits.w_max", 0.25).unwrap();
     assert_eq!(w.get("limits.w_max"), Some(0.25));
-    let Candidate::Washout(wc) = &w else {
+    let Candidate::Washout { washout: wc, .. } = &w else {
         unreachable!()
     };
     assert_eq!(wc.limits.w_max, 0.25);
@@ -171,7 +171,7 @@ fn a_fidelity_tuning_recorded_with_the_old_names_resumes() {
 
 #[test]
 fn a_washout_record_is_left_as_it_is() {
-    let base = Candidate::Washout(WashoutConfig::default());
+    let base = Candidate::washout(WashoutConfig::default());
     let params = [Param::linear("limits.w_max", 0.1, 1.0)];
     let key = fidelity_key(&base, &params);
     assert!(key["base"].as_str().unwrap().contains("\nw_max = "));
@@ -187,6 +187,31 @@ fn a_washout_record_is_left_as_it_is() {
     assert_ne!(older, base);
     old["base"] = serde_json::Value::String(older);
     assert_eq!(resume::with_current_keys(&old), key);
+}
+
+/// A washout base's platform is in the record only where it is not its channel's preset (the
+/// 6-DoF longitudinal box): a tuning on Table I's limits does not resume in the box, and the
+/// records of the other channels' washouts (already in their box) are what they were.
+#[test]
+fn a_washout_record_names_its_platform_only_off_the_preset() {
+    use mca_tuning::fidelity_setup::base_on_channel;
+    let params = [Param::linear("limits.w_max", 0.1, 1.0)];
+    let key = |c| {
+        let base = base_on_channel(Candidate::washout(WashoutConfig::default()), c).unwrap();
+        fidelity_key(&base, &params)
+    };
+    let (table_i, in_box) = (key(None), key(Some(Channel::Longitudinal)));
+    assert!(table_i.get("washout_platform").is_none());
+    assert_eq!(table_i["base"], in_box["base"]);
+    let limits = &in_box["washout_platform"]["limits"];
+    let box_limits = mca_cueing::sixdof::channel_default(Channel::Longitudinal).limits;
+    assert_eq!(limits["translation_max"], box_limits.translation_max);
+    assert_ne!(resume::with_current_keys(&in_box), table_i);
+    assert!(
+        key(Some(Channel::Lateral))
+            .get("washout_platform")
+            .is_none()
+    );
 }
 
 #[test]

@@ -231,6 +231,15 @@ fn a_resumed_horizon_tuning_finds_what_the_uninterrupted_one_finds() {
     }
 }
 
+/// The MPC tuned by [`fidelity_problem`].
+fn fidelity_base() -> Candidate {
+    Candidate::Mpc(CueingConfig {
+        np: 60,
+        nc: 3,
+        ..CueingConfig::paper()
+    })
+}
+
 fn fidelity_problem() -> FidelityProblem {
     let drive = Recording::builtin(0.01)
         .unwrap()
@@ -238,13 +247,8 @@ fn fidelity_problem() -> FidelityProblem {
         .unwrap()
         .truncated(400)
         .unwrap();
-    let base = Candidate::Mpc(CueingConfig {
-        np: 60,
-        nc: 3,
-        ..CueingConfig::paper()
-    });
     FidelityProblem::new(
-        base,
+        fidelity_base(),
         vec![Param::log("weights.rotation_rate", 1e-1, 1e4)],
         vec![drive],
         FidelitySettings::default(),
@@ -271,13 +275,7 @@ fn a_resumed_fidelity_tuning_finds_what_the_uninterrupted_one_finds() {
     };
     let never = AtomicBool::new(false);
     let fs = FidelitySettings::default();
-    let baselines = Baselines::score(
-        mca_cueing::Channel::Longitudinal,
-        None,
-        problem.drives(),
-        fs,
-    )
-    .unwrap();
+    let baselines = Baselines::score(&fidelity_base(), None, problem.drives(), fs).unwrap();
     let reference = baselines.reference();
     let run = |ledger: &mut FidelityLedger, method: Method, runs: usize| {
         fidelity_runs::run_missing(

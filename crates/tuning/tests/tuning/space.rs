@@ -25,7 +25,7 @@ fn targets() -> Vec<(Target, Candidate)> {
         .filter(|t| *t != Target::PaperHorizons)
         .map(|t| {
             let base = if t == Target::Washout {
-                Candidate::Washout(WashoutConfig::default())
+                Candidate::washout(WashoutConfig::default())
             } else {
                 mpc()
             };
@@ -187,7 +187,7 @@ fn a_target_is_refused_on_a_channel_where_none_of_its_parameters_acts() {
     .unwrap();
     assert_eq!(on.idle, ["decay_tau_w"]);
     assert_eq!(on.params.len(), 4);
-    let w = Candidate::Washout(WashoutConfig::default());
+    let w = Candidate::washout(WashoutConfig::default());
     let on = target_params_on(&[Target::Washout], &w, Channel::Vertical).unwrap();
     assert!(
         on.idle
@@ -222,7 +222,7 @@ fn the_base_is_taken_on_the_channel_tuned() {
         channel: Channel::Yaw,
         ..WashoutConfig::default()
     };
-    let e = Candidate::Washout(w)
+    let e = Candidate::washout(w)
         .on_channel(Channel::Vertical)
         .unwrap_err();
     assert!(matches!(
