@@ -624,7 +624,9 @@ pub struct OmctSettings {
     /// Amplitude of the vehicle roll angle of the roll runs (rad). Default 0.002, as pitch.
     pub roll_amplitude: f64,
     /// Amplitude of the vehicle vertical acceleration of the heave runs (m/s²). Default 0.1
-    /// (the shipped 6-DoF vertical MPC uses about two thirds of its ±2.92 cm stroke for it).
+    /// (the shipped 6-DoF vertical MPC's plan reaches its ±2.92 cm stroke below 2.5 rad/s at
+    /// this amplitude and at a half and a quarter of it: a describing function there,
+    /// docs/omct.md).
     pub heave_amplitude: f64,
     /// Amplitude of the vehicle yaw angle of the yaw runs (rad). Default 0.002, as pitch.
     pub yaw_amplitude: f64,

@@ -51,8 +51,7 @@ fn the_midsize_box_is_the_searched_one() {
         .join("../../docs/tuning/v2/box-shape-seed1.toml");
     let searched = SixDofConfig::from_toml_str(&std::fs::read_to_string(file).unwrap()).unwrap();
     assert_eq!(searched.validate().unwrap().half_widths(), &MIDSIZE_BOX);
-    // The preset is that file on every field a channel uses (the channel tables' other fields
-    // keep their values).
+    // The preset has that file's limits (the channel tables' other fields keep their values).
     let default = SixDofConfig::default();
     for c in Channel::ALL {
         let (d, f) = (&default[c].limits, &searched[c].limits);
@@ -80,7 +79,11 @@ fn the_midsize_box_is_the_searched_one() {
                 "{c}"
             );
         }
-        assert_eq!(default[c].weights, searched[c].weights, "{c}");
+        // The longitudinal and vertical tables were re-tuned since, inside this box (the
+        // presets test checks them against their tuning files).
+        if matches!(c, Channel::Lateral | Channel::Yaw) {
+            assert_eq!(default[c].weights, searched[c].weights, "{c}");
+        }
     }
 }
 

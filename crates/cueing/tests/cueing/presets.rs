@@ -2,7 +2,8 @@
 //! every field, validates, and equals its source — the paper's and the 6-DoF preset what the
 //! code built before they were data (the Rust literals of `CueingConfig::paper` and
 //! `sixdof::channel_default`, copied below once, at the time of the move; the 6-DoF longitudinal
-//! table since then the tuning's docs/tuning/v2/longitudinal-wm-seed6.toml), the longitudinal
+//! and vertical tables since then the tunings' docs/tuning/v2/longitudinal-wm-seed6.toml and
+//! vertical.toml), the longitudinal
 //! default the tuning's `best.toml` it was adopted from (docs/tuning/v2/longitudinal-only-2-seed7.toml;
 //! the default before it, the v1 literals below, is docs/tuning/v1/default-v1.toml) — to 3e-12
 //! relative where a value on a search bound was written as the bound (the tuning left them up to
@@ -124,7 +125,7 @@ fn old_channel_default(channel: Channel) -> CueingConfig {
     };
     let w = &mut cfg.weights;
     match channel {
-        // Re-tuned since the move: compared with its tuning file.
+        // Re-tuned since the move (as the vertical table): compared with its tuning file.
         Channel::Longitudinal => unreachable!("the longitudinal table is its tuning file"),
         Channel::Lateral => {
             cfg.decay_tau = 1.906978484780401;
@@ -142,17 +143,7 @@ fn old_channel_default(channel: Channel) -> CueingConfig {
             w.w_rot = 9.434165622541126;
             cfg.washout_prior.lambda = 7719934.134842375;
         }
-        Channel::Vertical => {
-            cfg.decay_tau = 0.0215802715411291;
-            cfg.decay_tau_w = Some(0.08454380059339187);
-            w.f_hat = 243.29694241385715;
-            w.w_hat = 0.6955047292143715;
-            w.translation = 74.01619559208164;
-            w.velocity = 0.4690032280590611;
-            w.rotation = 0.1936741444138803;
-            w.rotation_rate = 0.15872265932034077;
-            w.d_rotation_rate = 0.08659762464766076;
-        }
+        Channel::Vertical => unreachable!("the vertical table is its tuning file"),
         Channel::Yaw => {
             cfg.decay_tau = 5.761693334964489;
             cfg.decay_tau_w = Some(0.17300371970851983);
@@ -309,11 +300,13 @@ fn the_presets_are_the_old_literals() {
     let tuned =
         SixDofConfig::from_toml_path(repo().join("docs/tuning/v2/longitudinal-wm-seed6.toml"))
             .unwrap();
+    let vertical =
+        SixDofConfig::from_toml_path(repo().join("docs/tuning/v2/vertical.toml")).unwrap();
     for c in Channel::ALL {
-        let want = if c == long {
-            tuned.get(c).clone()
-        } else {
-            old_channel_default(c)
+        let want = match c {
+            Channel::Longitudinal => tuned.get(c).clone(),
+            Channel::Vertical => vertical.get(c).clone(),
+            _ => old_channel_default(c),
         };
         compare(&value(six.get(c)), &value(&want), TOL, c.name(), &mut moved);
     }
@@ -323,6 +316,9 @@ fn the_presets_are_the_old_literals() {
             "longitudinal.weights.velocity",
             "longitudinal.weights.w_hat",
             "longitudinal.weights.w_tilt",
+            "vertical.decay_tau",
+            "vertical.weights.translation",
+            "vertical.weights.velocity",
             "yaw.weights.rotation",
             "yaw.weights.rotation_rate"
         ]

@@ -23,7 +23,7 @@ use mca_cueing::{
 };
 use mca_tuning::TuningError;
 use mca_tuning::omct::{
-    Axis, Omct, OmctProbe, OmctReport, OmctSettings, OmctTest, TestKind, hold_factor,
+    Axis, Omct, OmctProbe, OmctReport, OmctRun, OmctSettings, OmctTest, TestKind, hold_factor,
     omct_frequencies, omct_mpc, omct_six_dof_mpc, omct_six_dof_washout, omct_washout, ramp_factor,
 };
 use mca_vestibular::c64;
@@ -797,10 +797,13 @@ fn a_pure_gain_measures_its_gain_on_every_channel() {
 /// The 6-DoF MPC (`SixDofConfig::default()`'s tuned channels) at the default amplitudes — the
 /// lateral inputs at a tenth of theirs: with its washout prior the lateral channel follows the
 /// washout's sway, whose held plan meets the stroke bound at the default sway amplitude (a
-/// describing function there, docs/omct.md) — is linear on every channel (no constraint at its
-/// bound over the horizon, no envelope, no fallback, largest use below 0.8), undistorted and
-/// settled; its merged report has every test; and the response is the same at half the
-/// amplitudes (to 10⁻⁶ relative: the law is linear there).
+/// describing function there, docs/omct.md) — is linear on the lateral and yaw channels and on
+/// heave at the high frequency (no constraint at its bound over the horizon, no envelope, no
+/// fallback, largest use below 0.8), undistorted and settled, and the response is the same at
+/// half the amplitudes (to 10⁻⁶ relative: the law is linear there). The vertical table plans on
+/// its heave stroke at the low frequency at any amplitude (its plan's held tail reaches the
+/// bound; checked at the default amplitude and a half and a quarter of it): a describing
+/// function there, safe. Its merged report has every test.
 #[test]
 fn six_dof_mpc_is_linear_at_the_default_amplitudes() {
     let cfg = SixDofConfig::default().validate().unwrap();
@@ -818,41 +821,53 @@ fn six_dof_mpc_is_linear_at_the_default_amplitudes() {
         roll_amplitude: 0.5 * settings.roll_amplitude,
         heave_amplitude: 0.5 * d.heave_amplitude,
         yaw_amplitude: 0.5 * d.yaw_amplitude,
-        ..settings
+        ..settings.clone()
     };
     let small = omct_six_dof_mpc(&cfg, &channels, half).unwrap();
     for (r, q) in report.runs.iter().zip(&small.runs) {
         assert_eq!(q.amplitude, 0.5 * r.amplitude, "{:?}", r.input);
     }
+    // The low-frequency heave runs: on the stroke bound at every amplitude tried.
+    let quarter = OmctSettings {
+        heave_amplitude: 0.25 * d.heave_amplitude,
+        ..settings.clone()
+    };
+    let tiny = omct_six_dof_mpc(&cfg, &[Channel::Vertical], quarter).unwrap();
+    let low_heave = |r: &OmctRun| r.input == Axis::Heave && r.frequency < 1.0;
+    for r in report.runs.iter().chain(&small.runs).chain(&tiny.runs) {
+        assert!(r.is_safe(), "{r:?}");
+        if low_heave(r) {
+            assert!(!r.is_linear() && r.peak_limit_usage > 0.99, "{r:?}");
+        }
+    }
     for (p, q) in report.points.iter().zip(&small.points) {
         assert_eq!((p.test, p.frequency), (q.test, q.frequency));
+        if low_heave(report.run_of(p).unwrap()) {
+            continue;
+        }
         assert!(
             (p.response() - q.response()).norm() < 1e-6 * p.gain.max(1e-6),
             "{:?} {}: {p:?} vs {q:?}",
             p.test,
             p.frequency
         );
+        // Below 0.5 % harmonic distortion (measured 0.22 %, on the lateral channel with its
+        // prior, at a tenth of the sway amplitude), and settled.
+        assert!(p.distortion.unwrap() < 5e-3, "{p:?}");
+        assert!(p.settling.unwrap() < 1e-2, "{p:?}");
     }
-    for r in &report.runs {
+    for r in report.runs.iter().filter(|r| !low_heave(r)) {
         println!(
             "{:?} {:.3}: peak {:.3} ({:?})",
             r.input, r.frequency, r.peak_limit_usage, r.peak_limit
         );
-        assert!(r.is_linear() && r.is_safe(), "{r:?}");
+        assert!(r.is_linear(), "{r:?}");
         // The lateral prior's plan ends near the stroke bound (its held tail after Nc), at any
         // amplitude: there only "no constraint at its bound" is asserted.
         let lateral = matches!(r.input, Axis::Sway | Axis::Roll);
         assert!(lateral || r.peak_limit_usage < 0.8, "{r:?}");
     }
     assert_eq!(report.points.len(), 12 * 2);
-    // Below 0.5 % harmonic distortion (measured 0.22 %, on the lateral channel with its prior,
-    // at a tenth of the sway amplitude).
-    assert!(
-        report.max_distortion() < 5e-3,
-        "{}",
-        report.max_distortion()
-    );
-    assert!(report.max_settling() < 1e-2, "{}", report.max_settling());
     for p in &report.points {
         assert!(p.gain.is_finite() && p.gain > 0.0, "{p:?}");
     }
