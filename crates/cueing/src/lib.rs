@@ -94,6 +94,7 @@ pub mod algorithm;
 pub mod bench;
 pub mod channel;
 pub mod channel_drive;
+pub mod closed_loop;
 pub mod config;
 pub mod controller;
 pub mod drive;
@@ -122,6 +123,7 @@ pub mod washout;
 pub use algorithm::{AlgorithmKind, CueingAlgorithm, PlatformCommand, StepDiagnostics};
 pub use channel::{Channel, PerChannel};
 pub use channel_drive::{ChannelDrive, ChannelSample};
+pub use closed_loop::{ClosedLoop, Step, StepObserver, StepRecorder, Stepped, run_loop};
 pub use config::{
     CanalPreset, CueingConfig, Limits, MpcSettings, OtolithPreset, PlatformConfig, ReferenceMode,
     Scaling, SolverKind, TiltAcceleration, ValidatedConfig, ValidatedPlatform, ValidatedWashout,
@@ -135,9 +137,6 @@ pub use plant::{McaPlant, PlantSim, VestibularModels};
 pub use plausibility::{ImplausiblePolicy, Plausibility, SampleGuard};
 pub use recording::{MotionCommand, MotionSample, Recording};
 pub use reference::{ReferenceGenerator, reference_sequence, reference_sequence_with};
-pub use runner::{
-    ClosedLoop, Simulation, Step, StepObserver, StepRecorder, Stepped, check_hexapod,
-    run_closed_loop, run_loop, simulate, simulate_observed, simulate_washout,
-};
+pub use runner::{Simulation, run_closed_loop, simulate, simulate_observed, simulate_washout};
 pub use trajectory::Trajectory;
 pub use washout::Washout;

@@ -1,478 +1,32 @@
-//! The offline closed-loop runner, which records a [`Trajectory`].
+//! The offline single-channel runs ([`simulate`], [`simulate_washout`], [`run_closed_loop`]),
+//! which record a [`Trajectory`] and its [`Metrics`] ([`Simulation`]).
 //!
-//! [`run_closed_loop`] feeds a [`ChannelDrive`] sample by sample to any [`CueingAlgorithm`] and
-//! simulates the MCA plant ([`McaPlant`]) with the commands it returns, independently of whatever
-//! model the algorithm keeps internally. Row `k` of the trajectory holds
-//!
-//! * `t_k`, the command `u_k = [a_x, ω_θ]` applied over `[t_k, t_k + dt)`,
-//! * the reference sensations `f̂_ref[k]`, `ω̂_ref[k]` ([`crate::reference`]),
-//! * the platform sensations and states `y_k = C x_k + D u_k = [f̂, ω̂, x, v, θ]` at `t_k`,
-//!
-//! with the platform at rest in the neutral pose at `t_0` (`x_0 = 0`). The wall-clock time of
-//! each `step` call is recorded (µs), as are the algorithm's diagnostics.
-//!
-//! **One closed loop.** [`run_loop`] is the loop every offline run goes through: it resets what
-//! it steps ([`Stepped`]: a channel's [`CueingAlgorithm`], or the 6-DoF platform
-//! [`crate::sixdof::SixDof`]), times each step call alone and hands each step to a
-//! [`StepRecorder`] (a channel's [`LoopRecorder`]: the plant simulation above; the 6-DoF run's:
-//! every channel's recorder and the pose check's rows) and to the observers.
-//! [`ClosedLoop::run_observed`] is it with one [`LoopRecorder`], [`crate::sixdof::run_observed`]
-//! with the 6-DoF run's recorder.
-//!
-//! **Observers.** A run can be watched step by step without wrapping the algorithm: a
-//! [`StepObserver`] gets the algorithm (`&mut`) after its reset, before each step and after it,
-//! with a [`Step`] (index, sample, command, diagnostics, step time). [`ClosedLoop::run_observed`],
-//! [`simulate_observed`] and the 6-DoF [`crate::sixdof::run_observed`] take one; the plain
-//! functions run with `()`, the observer that does nothing. The step time is the loop's own
-//! measurement around the step call (the trajectory's `step_us`), so no observer's work is in
-//! it; the observers see it in [`Step::step_us`].
+//! A single-channel run is a run of the one platform: the 6-DoF algorithm with one active
+//! channel ([`SixDof::one_channel`]: the other channels are still) on the crate's midsize
+//! geometry, through the closed loop every run goes through ([`crate::closed_loop`], re-exported
+//! here). The channel's closed loop records the trajectory ([`ClosedLoop::recorder`]: row `k`
+//! holds `t_k`, the command, the reference sensations and the platform's sensations and states at
+//! `t_k`, the step's diagnostics and time), and every pose the platform commands is checked by
+//! the platform's inverse kinematics ([`SixDof::step`]): the trajectory's
+//! [`Trajectory::hexapod`] ([`crate::sixdof::run_channel`]).
 
-use crate::algorithm::{CueingAlgorithm, PlatformCommand, StepDiagnostics};
+pub use crate::closed_loop::{
+    ClosedLoop, LoopRecorder, Step, StepObserver, StepRecorder, Stepped, run_loop, timed,
+};
+
+use crate::algorithm::CueingAlgorithm;
 use crate::channel::Channel;
-use crate::channel_drive::{ChannelDrive, ChannelSample};
+use crate::channel_drive::ChannelDrive;
 use crate::config::ValidatedWashout;
-use crate::config::{Scaling, ValidatedConfig, ValidatedPlatform};
+use crate::config::{ValidatedConfig, ValidatedPlatform};
 use crate::controller::MpcCueing;
 use crate::error::{CueingError, field_err};
 use crate::metrics::Metrics;
-use crate::plant::{McaPlant, NY, PlantSim, VestibularModels, Y_F_HAT, Y_THETA, Y_V, Y_W_HAT, Y_X};
-use crate::plausibility::Plausibility;
-use crate::reference::ReferenceGenerator;
-use crate::trajectory::{HexapodCheck, Trajectory};
+use crate::recording::MotionSample;
+use crate::sixdof::{ChannelSlot, SixDof, run_channel};
+use crate::trajectory::Trajectory;
 use crate::washout::Washout;
-use mca_hexapod::{Geometry, LegRateMonitor, LegRates, Pose};
-use std::time::Instant;
-
-/// What a closed loop steps, for its observers ([`StepObserver`]): every [`CueingAlgorithm`]
-/// (one channel: [`ChannelSample`] in, [`PlatformCommand`] out, [`StepDiagnostics`]) and the
-/// 6-DoF platform [`crate::sixdof::SixDof`] (a [`crate::MotionSample`] in, a
-/// [`crate::MotionCommand`] out, its [`crate::sixdof::SixDofStep`]).
-/// The closed loop ([`run_loop`]) drives it through these three methods, named apart from the
-/// algorithms' own `reset`, `step` and `diagnostics` (which they call).
-pub trait Stepped {
-    /// The sample one step consumes.
-    type Sample;
-    /// The command one step returns.
-    type Command;
-    /// What a step reports besides its command.
-    type Diagnostics;
-    /// Return to rest before a run ([`CueingAlgorithm::reset`], [`crate::sixdof::SixDof::reset`]).
-    fn rewind(&mut self);
-    /// One step: the command for `[t_k, t_k + dt)` ([`CueingAlgorithm::step`],
-    /// [`crate::sixdof::SixDof::step`]).
-    fn advance(&mut self, sample: &Self::Sample) -> Result<Self::Command, CueingError>;
-    /// What the last step reported besides its command ([`CueingAlgorithm::diagnostics`],
-    /// [`crate::sixdof::SixDof::last`]).
-    fn step_report(&self) -> Self::Diagnostics;
-}
-
-impl<T: CueingAlgorithm + ?Sized> Stepped for T {
-    type Sample = ChannelSample;
-    type Command = PlatformCommand;
-    type Diagnostics = StepDiagnostics;
-    fn rewind(&mut self) {
-        self.reset();
-    }
-    fn advance(&mut self, sample: &ChannelSample) -> Result<PlatformCommand, CueingError> {
-        self.step(sample)
-    }
-    fn step_report(&self) -> StepDiagnostics {
-        self.diagnostics()
-    }
-}
-
-/// One step of a closed loop as its observers see it ([`StepObserver::after_step`]).
-pub struct Step<'a, A: Stepped + ?Sized> {
-    /// The step's index `k` (row `k` of the trajectory).
-    pub index: usize,
-    /// The sample at `t_k`.
-    pub sample: &'a A::Sample,
-    /// The command the algorithm returned for `[t_k, t_k + dt)`.
-    pub command: &'a A::Command,
-    /// What the step reported besides the command.
-    pub diagnostics: &'a A::Diagnostics,
-    /// Wall-clock time of the step call alone (µs): the trajectory's `step_us`.
-    pub step_us: f64,
-}
-
-impl<'a, A: Stepped + ?Sized> Step<'a, A> {
-    /// A step's view.
-    pub fn new(
-        index: usize,
-        sample: &'a A::Sample,
-        command: &'a A::Command,
-        diagnostics: &'a A::Diagnostics,
-        step_us: f64,
-    ) -> Self {
-        Self {
-            index,
-            sample,
-            command,
-            diagnostics,
-            step_us,
-        }
-    }
-}
-
-/// Watches a closed loop ([`ClosedLoop::run_observed`], [`crate::sixdof::run_observed`]) step by
-/// step, with the algorithm at hand (`&mut`: e.g. to switch a recording on before a window of
-/// steps and read what it recorded after each). Every method does nothing by default; `()` is
-/// the loop without an observer, a pair `(a, b)` runs `a`'s hooks, then `b`'s. The hooks run
-/// outside the timed step call and must not allocate per step: the loop allocates nothing
-/// after its start.
-pub trait StepObserver<A: Stepped + ?Sized> {
-    /// After the algorithm's reset, before the first step: the run will take `steps` steps.
-    fn start(&mut self, _algo: &mut A, _steps: usize) {}
-    /// Before step `index` with `sample`.
-    fn before_step(&mut self, _algo: &mut A, _index: usize, _sample: &A::Sample) {}
-    /// After a step (and its trajectory row) was recorded.
-    fn after_step(&mut self, _algo: &mut A, _step: &Step<'_, A>) {}
-}
-
-impl<A: Stepped + ?Sized> StepObserver<A> for () {}
-
-impl<A: Stepped + ?Sized, O: StepObserver<A> + ?Sized> StepObserver<A> for &mut O {
-    fn start(&mut self, algo: &mut A, steps: usize) {
-        (**self).start(algo, steps);
-    }
-    fn before_step(&mut self, algo: &mut A, index: usize, sample: &A::Sample) {
-        (**self).before_step(algo, index, sample);
-    }
-    fn after_step(&mut self, algo: &mut A, step: &Step<'_, A>) {
-        (**self).after_step(algo, step);
-    }
-}
-
-impl<A: Stepped + ?Sized, O1: StepObserver<A>, O2: StepObserver<A>> StepObserver<A> for (O1, O2) {
-    fn start(&mut self, algo: &mut A, steps: usize) {
-        self.0.start(algo, steps);
-        self.1.start(algo, steps);
-    }
-    fn before_step(&mut self, algo: &mut A, index: usize, sample: &A::Sample) {
-        self.0.before_step(algo, index, sample);
-        self.1.before_step(algo, index, sample);
-    }
-    fn after_step(&mut self, algo: &mut A, step: &Step<'_, A>) {
-        self.0.after_step(algo, step);
-        self.1.after_step(algo, step);
-    }
-}
-
-/// What a closed loop ([`run_loop`]) keeps of each step: one channel's trajectory
-/// ([`LoopRecorder`]), or the 6-DoF platform's channel trajectories, poses and counts.
-pub trait StepRecorder<A: Stepped + ?Sized> {
-    /// Record `step` of `algo` (after the step, before the observers' [`StepObserver::after_step`]).
-    ///
-    /// # Errors
-    /// Whatever makes the step unrecordable (e.g. a non-finite command); the run stops with it.
-    fn record(&mut self, algo: &A, step: &Step<'_, A>) -> Result<(), CueingError>;
-}
-
-/// The closed loop, the one every run goes through (one channel: [`ClosedLoop::run_observed`];
-/// the 6-DoF platform: [`crate::sixdof::run_observed`]): [`Stepped::rewind`], then for each of
-/// the `steps` samples (`sample(k)`) the observers' [`StepObserver::before_step`], the step
-/// (timed alone: [`Step::step_us`]), its report, `rec`'s record and the observers'
-/// [`StepObserver::after_step`]. Allocates nothing itself.
-///
-/// # Errors
-/// The first error of a step or of `rec`; the run stops there.
-pub fn run_loop<A, R, O>(
-    algo: &mut A,
-    steps: usize,
-    sample: impl Fn(usize) -> A::Sample,
-    rec: &mut R,
-    obs: &mut O,
-) -> Result<(), CueingError>
-where
-    A: Stepped + ?Sized,
-    R: StepRecorder<A> + ?Sized,
-    O: StepObserver<A> + ?Sized,
-{
-    algo.rewind();
-    obs.start(algo, steps);
-    for k in 0..steps {
-        let s = sample(k);
-        obs.before_step(algo, k, &s);
-        let (cmd, us) = timed(|| algo.advance(&s));
-        let cmd = cmd?;
-        let d = algo.step_report();
-        let step = Step::new(k, &s, &cmd, &d, us);
-        rec.record(algo, &step)?;
-        obs.after_step(algo, &step);
-    }
-    Ok(())
-}
-
-/// `f()` and its wall-clock time (µs): how the closed loops time a step.
-pub fn timed<T>(f: impl FnOnce() -> T) -> (T, f64) {
-    let start = Instant::now();
-    let out = f();
-    (out, start.elapsed().as_secs_f64() * 1e6)
-}
-
-/// Everything the runner needs besides the algorithm: the plant to simulate and the reference.
-#[derive(Clone, Debug)]
-pub struct ClosedLoop {
-    channel: Channel,
-    plant: McaPlant,
-    models: VestibularModels,
-    scaling: Scaling,
-    plausible: Plausibility,
-}
-
-impl ClosedLoop {
-    /// A closed loop with the given vestibular models, scaling and sample time.
-    pub fn new(models: VestibularModels, scaling: Scaling, dt: f64) -> Result<Self, CueingError> {
-        Ok(Self {
-            channel: Channel::Longitudinal,
-            plant: McaPlant::new(&models, dt)?,
-            models,
-            scaling,
-            plausible: Plausibility::default(),
-        })
-    }
-
-    /// The same with other plausibility bounds for the reference sensations (the vehicle
-    /// samples are guarded as the controllers guard them, [`crate::envelope`]).
-    pub fn with_plausibility(mut self, bounds: Plausibility) -> Self {
-        self.plausible = bounds;
-        self
-    }
-
-    /// The closed loop a configuration describes.
-    pub fn from_config(cfg: &ValidatedPlatform) -> Result<Self, CueingError> {
-        Ok(Self::new(cfg.models(), *cfg.scaling(), cfg.dt())?
-            .with_plausibility(*cfg.plausible())
-            .for_channel(cfg.channel()))
-    }
-
-    /// The same loop labelled as `channel`'s (its trajectories carry it, and the metrics use
-    /// that channel's perception threshold). The models must be the channel's
-    /// ([`VestibularModels::for_channel`]).
-    pub fn for_channel(mut self, channel: Channel) -> Self {
-        self.channel = channel;
-        self
-    }
-
-    /// The simulated plant.
-    pub fn plant(&self) -> &McaPlant {
-        &self.plant
-    }
-
-    /// Run `algo` over `scenario` (after [`CueingAlgorithm::reset`]).
-    pub fn run<A: CueingAlgorithm + ?Sized>(
-        &self,
-        algo: &mut A,
-        scenario: &ChannelDrive,
-    ) -> Result<Trajectory, CueingError> {
-        self.run_observed(algo, scenario, &mut ())
-    }
-
-    /// [`ClosedLoop::run`] with an observer: `obs` sees the algorithm after its reset
-    /// ([`StepObserver::start`]), before each step and after it with the sample, the command,
-    /// the diagnostics and the step's time ([`Step`]). The step time is taken around
-    /// [`CueingAlgorithm::step`] alone, so the observer's own work is not in it.
-    pub fn run_observed<A, O>(
-        &self,
-        algo: &mut A,
-        scenario: &ChannelDrive,
-        obs: &mut O,
-    ) -> Result<Trajectory, CueingError>
-    where
-        A: CueingAlgorithm + ?Sized,
-        O: StepObserver<A> + ?Sized,
-    {
-        self.check_dt(scenario.dt())?;
-        let mut rec = self.recorder(algo.name(), scenario.len())?;
-        run_loop(algo, scenario.len(), |k| scenario.sample(k), &mut rec, obs)?;
-        Ok(rec.finish())
-    }
-
-    /// An error unless `dt` is the loop's sample time.
-    pub fn check_dt(&self, dt: f64) -> Result<(), CueingError> {
-        let own = self.plant.dt();
-        if (dt - own).abs() > 1e-12 * own.max(1.0) {
-            return Err(CueingError::InvalidScenario {
-                reason: format!("scenario dt = {dt} differs from the controller's dt = {own}"),
-            });
-        }
-        Ok(())
-    }
-
-    /// The closed loop in streaming form: feed it each sample with the command an algorithm
-    /// returned for it ([`LoopRecorder::record`]), in time order from rest, and it simulates the
-    /// plant and appends the trajectory row. [`ClosedLoop::run`] is this around one algorithm; the
-    /// 6-DoF runner ([`crate::sixdof`]) drives one recorder per channel.
-    pub fn recorder(&self, algorithm: &str, capacity: usize) -> Result<LoopRecorder, CueingError> {
-        let dt = self.plant.dt();
-        Ok(LoopRecorder {
-            reference: ReferenceGenerator::new(&self.models, self.scaling, dt)?
-                .with_plausibility(self.plausible),
-            sim: PlantSim::new(self.plant.discrete()),
-            y: [0.0; NY],
-            traj: Trajectory {
-                channel: self.channel,
-                ..Trajectory::with_capacity(algorithm, dt, capacity)
-            },
-        })
-    }
-}
-
-/// One closed loop in streaming form ([`ClosedLoop::recorder`]).
-#[derive(Clone, Debug)]
-pub struct LoopRecorder {
-    reference: ReferenceGenerator,
-    sim: PlantSim,
-    y: [f64; NY],
-    traj: Trajectory,
-}
-
-/// A channel's recorder in [`run_loop`]: [`LoopRecorder::record`] of each step.
-impl<A: CueingAlgorithm + ?Sized> StepRecorder<A> for LoopRecorder {
-    fn record(&mut self, algo: &A, step: &Step<'_, A>) -> Result<(), CueingError> {
-        LoopRecorder::record(
-            self,
-            step.sample,
-            *step.command,
-            *step.diagnostics,
-            step.step_us,
-            algo.name(),
-        )
-    }
-}
-
-impl LoopRecorder {
-    /// Record sample `s`, the command `cmd` the algorithm returned for it (held over
-    /// `[t_k, t_k + dt)`), its diagnostics and step time (µs); advance the plant.
-    ///
-    /// # Errors
-    /// [`CueingError::Stream`] for a non-finite command (naming `algorithm`); the reference's
-    /// errors for a non-finite sample.
-    pub fn record(
-        &mut self,
-        s: &ChannelSample,
-        cmd: PlatformCommand,
-        d: StepDiagnostics,
-        us: f64,
-        algorithm: &str,
-    ) -> Result<(), CueingError> {
-        let k = self.traj.len();
-        let u = [cmd.a_x, cmd.w_pitch];
-        if !(u[0].is_finite() && u[1].is_finite()) {
-            return Err(CueingError::Stream {
-                index: k,
-                t: s.t,
-                reason: format!("algorithm {algorithm} returned a non-finite command"),
-            });
-        }
-        let r = self.reference.step(s)?;
-        let y = &mut self.y;
-        self.sim.output(&u, y);
-        self.traj.push_row(
-            s.t,
-            u,
-            r,
-            [y[Y_F_HAT], y[Y_W_HAT]],
-            [y[Y_X], y[Y_V], y[Y_THETA]],
-        );
-        let traj = &mut self.traj;
-        traj.step_us.push(us);
-        traj.iterations.push(d.iterations);
-        traj.infeasible.push(d.infeasible);
-        traj.max_slack.push(d.max_slack);
-        traj.envelope.push(d.envelope);
-        traj.implausible.push(d.implausible);
-        self.sim.advance(&u);
-        Ok(())
-    }
-
-    /// The trajectory so far.
-    pub fn trajectory(&self) -> &Trajectory {
-        &self.traj
-    }
-
-    /// The platform states `[x, v, θ]` after the last recorded step (at `t_k + dt`).
-    pub fn platform_state(&self) -> [f64; 3] {
-        let x = self.sim.state();
-        [x[0], x[1], x[2]]
-    }
-
-    /// The recorded trajectory.
-    pub fn finish(self) -> Trajectory {
-        self.traj
-    }
-}
-
-/// Check the platform trajectory through the hexapod inverse kinematics: the pose of the
-/// trajectory's channel (`(x_k, θ_k)` on its translation and rotation axes, e.g. surge and pitch;
-/// the other axes neutral) must put every leg inside its range, and the legs' finite-difference
-/// speeds and accelerations ([`mca_hexapod::LegRateMonitor`], from rest at neutral) must stay
-/// inside the actuators' limits.
-pub fn check_hexapod(traj: &Trajectory, geometry: &Geometry) -> Result<HexapodCheck, CueingError> {
-    let act = geometry.actuators();
-    let mut c = HexapodCheck {
-        min_leg: f64::INFINITY,
-        max_leg: f64::NEG_INFINITY,
-        leg_min_allowed: act.min_length,
-        leg_max_allowed: act.max_length,
-        leg_speed_allowed: act.max_speed,
-        leg_acceleration_allowed: act.max_acceleration,
-        ..HexapodCheck::default()
-    };
-    let mut rates =
-        LegRateMonitor::new(geometry, traj.dt)?.at_rest(geometry.leg_lengths(&Pose::NEUTRAL)?);
-    for k in 0..traj.len() {
-        let pose = channel_pose(traj.channel, traj.x[k], traj.theta[k]);
-        let (legs, _, bad) = check_legs(geometry, &mut rates, &pose)?;
-        for l in legs {
-            c.min_leg = c.min_leg.min(l);
-            c.max_leg = c.max_leg.max(l);
-        }
-        c.violations += usize::from(bad);
-    }
-    c.max_leg_speed = rates.peak_speed;
-    c.max_leg_acceleration = rates.peak_acceleration;
-    c.speed_violations = rates.speed_violations;
-    c.acceleration_violations = rates.acceleration_violations;
-    Ok(c)
-}
-
-/// The legs of `geometry` at `pose`, their finite-difference rates (pushed into `rates`) and
-/// whether they violate the actuators: a leg outside its stroke `[L_min, L_max]`, or beyond its
-/// speed or acceleration limit. The one leg check of [`check_hexapod`] and of every pose the 6-DoF
-/// platform commands ([`crate::sixdof::SixDof::step`]).
-pub(crate) fn check_legs(
-    geometry: &Geometry,
-    rates: &mut LegRateMonitor,
-    pose: &Pose,
-) -> Result<([f64; 6], LegRates, bool), CueingError> {
-    let legs = geometry.leg_lengths(pose)?;
-    let act = geometry.actuators();
-    let r = rates.push(&legs);
-    let outside = legs
-        .iter()
-        .any(|&l| l < act.min_length || l > act.max_length);
-    Ok((
-        legs,
-        r,
-        outside || r.speed_violation || r.acceleration_violation,
-    ))
-}
-
-/// The hexapod pose of a channel's translation `q` and rotation `ρ` (channel frame), the other
-/// axes neutral.
-fn channel_pose(channel: Channel, q: f64, rho: f64) -> Pose {
-    let (t, r) = channel.to_body(q, rho);
-    let mut body = [0.0; 6];
-    let (ta, ra) = channel.hexapod_axes();
-    if let (Some(a), Some(v)) = (ta, t) {
-        body[a.index()] = v;
-    }
-    if let (Some(a), Some(v)) = (ra, r) {
-        body[a.index()] = v;
-    }
-    mca_hexapod::Pose::from_body_axes(&body)
-}
+use mca_hexapod::Geometry;
 
 /// Result of [`simulate`]: the trajectory and its metrics.
 #[derive(Clone, Debug)]
@@ -499,8 +53,9 @@ pub fn simulate(cfg: &ValidatedConfig, scenario: &ChannelDrive) -> Result<Simula
     simulate_observed(cfg, scenario, &mut ())
 }
 
-/// [`simulate`] with an observer of the closed loop ([`ClosedLoop::run_observed`]), e.g. to show
-/// progress.
+/// [`simulate`] with an observer of the closed loop, e.g. to show progress: it sees the MPC
+/// after its reset, before each step and after it with the channel's sample, command,
+/// diagnostics and step time, as [`ClosedLoop::run_observed`]'s observers do.
 pub fn simulate_observed<O: StepObserver<MpcCueing> + ?Sized>(
     cfg: &ValidatedConfig,
     scenario: &ChannelDrive,
@@ -513,8 +68,12 @@ pub fn simulate_observed<O: StepObserver<MpcCueing> + ?Sized>(
         }
         Ok::<_, CueingError>(mpc)
     });
-    let trajectory = ClosedLoop::from_config(cfg)?.run_observed(&mut mpc?, scenario, obs)?;
-    let (trajectory, metrics) = checked(trajectory, cfg)?;
+    let mut mpc = mpc?;
+    let mut watch = ChannelObserver {
+        obs,
+        channel: cfg.channel(),
+    };
+    let (trajectory, metrics) = run_one(&mut mpc, scenario, cfg, &mut watch)?;
     Ok(Simulation {
         trajectory,
         metrics,
@@ -523,28 +82,86 @@ pub fn simulate_observed<O: StepObserver<MpcCueing> + ?Sized>(
 }
 
 /// Run any algorithm over a scenario with the closed loop of the platform `cfg` and compute its
-/// metrics (hexapod check included). For plugging in other algorithms (e.g. a washout filter);
-/// a `&ValidatedConfig` is a platform too.
+/// metrics (hexapod check included): the algorithm cues `cfg`'s channel of the platform with
+/// one active channel ([`SixDof::one_channel`], the crate's midsize geometry). For plugging in
+/// other algorithms (e.g. a washout filter); a `&ValidatedConfig` is a platform too.
 pub fn run_closed_loop<A: CueingAlgorithm + ?Sized>(
     algo: &mut A,
     scenario: &ChannelDrive,
     cfg: &ValidatedPlatform,
 ) -> Result<(Trajectory, Metrics), CueingError> {
-    checked(ClosedLoop::from_config(cfg)?.run(algo, scenario)?, cfg)
+    run_one(algo, scenario, cfg, &mut ())
 }
 
-/// The trajectory with its hexapod check (the crate's midsize geometry) and its metrics.
-fn checked(
-    mut trajectory: Trajectory,
+/// The platform of `cfg` with `algo` on its one active channel, run over `scenario`
+/// ([`run_channel`]; its trajectory carries the hexapod check), and the metrics.
+fn run_one<A, O>(
+    algo: &mut A,
+    scenario: &ChannelDrive,
     cfg: &ValidatedPlatform,
-) -> Result<(Trajectory, Metrics), CueingError> {
-    trajectory.hexapod = Some(check_hexapod(&trajectory, &Geometry::midsize())?);
+    obs: &mut O,
+) -> Result<(Trajectory, Metrics), CueingError>
+where
+    A: CueingAlgorithm + ?Sized,
+    O: for<'a> StepObserver<SixDof<ChannelSlot<&'a mut A>>>,
+{
+    let closed_loop = ClosedLoop::from_config(cfg)?;
+    let mut platform = SixDof::one_channel(cfg, ChannelSlot::Active(algo), Geometry::midsize())?;
+    let trajectory = run_channel(&mut platform, scenario, &closed_loop, obs)?;
     let metrics = Metrics::compute(&trajectory, cfg.limits());
     Ok((trajectory, metrics))
 }
 
+/// A channel algorithm's observer watching the platform it cues ([`run_one`]): it sees the
+/// algorithm, the channel's sample ([`Channel::project`]), command, diagnostics and step time.
+struct ChannelObserver<'o, O: ?Sized> {
+    obs: &'o mut O,
+    channel: Channel,
+}
+
+impl<'a, M, O> StepObserver<SixDof<ChannelSlot<&'a mut M>>> for ChannelObserver<'_, O>
+where
+    M: CueingAlgorithm + ?Sized,
+    O: StepObserver<M> + ?Sized,
+{
+    fn start(&mut self, algo: &mut SixDof<ChannelSlot<&'a mut M>>, steps: usize) {
+        if let Some(m) = algo.channels_mut()[self.channel.index()].active_mut() {
+            self.obs.start(&mut **m, steps);
+        }
+    }
+    fn before_step(
+        &mut self,
+        algo: &mut SixDof<ChannelSlot<&'a mut M>>,
+        index: usize,
+        sample: &MotionSample,
+    ) {
+        let s = self.channel.project(sample);
+        if let Some(m) = algo.channels_mut()[self.channel.index()].active_mut() {
+            self.obs.before_step(&mut **m, index, &s);
+        }
+    }
+    fn after_step(
+        &mut self,
+        algo: &mut SixDof<ChannelSlot<&'a mut M>>,
+        step: &Step<'_, SixDof<ChannelSlot<&'a mut M>>>,
+    ) {
+        let (st, i) = (step.diagnostics, self.channel.index());
+        let s = self.channel.project(step.sample);
+        let seen = Step::new(
+            step.index,
+            &s,
+            &st.commands[i],
+            &st.diagnostics[i],
+            st.channel_us[i],
+        );
+        if let Some(m) = algo.channels_mut()[i].active_mut() {
+            self.obs.after_step(&mut **m, &seen);
+        }
+    }
+}
+
 /// Build the washout of `params` at the sample time of `cfg`, run it over `scenario` through the
-/// same closed loop as the MPC ([`run_closed_loop`]: plant, reference and limits
+/// same platform and closed loop as the MPC ([`run_closed_loop`]: plant, reference and limits
 /// of `cfg`, hexapod check) and compute its metrics: the washout counterpart of
 /// [`simulate`].
 ///

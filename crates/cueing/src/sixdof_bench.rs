@@ -13,11 +13,11 @@
 //! # Ok::<(), mca_cueing::CueingError>(())
 //! ```
 
+use crate::closed_loop::{StepObserver, timed};
 use crate::config::WashoutConfig;
 use crate::controller::MpcCueing;
 use crate::error::CueingError;
 use crate::recording::Recording;
-use crate::runner::{StepObserver, timed};
 use crate::sixdof::{self, SixDof, SixDofRun, ValidatedSixDof};
 
 /// The 6-DoF MPC of `cfg`, with the preview of the channels in `preview` mode loaded from

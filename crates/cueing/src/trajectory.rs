@@ -1,6 +1,6 @@
 //! The record of a closed-loop run: its [`Trajectory`] (one row per sample, written by the
-//! runner, [`crate::runner`]) and the result of its hexapod check ([`HexapodCheck`],
-//! [`crate::runner::check_hexapod`]), from which [`crate::metrics`] computes the measures.
+//! closed loop, [`crate::closed_loop`]) and the result of its hexapod check ([`HexapodCheck`],
+//! [`crate::sixdof::run_channel`]), from which [`crate::metrics`] computes the measures.
 
 use crate::channel::Channel;
 use serde::Serialize;
@@ -46,7 +46,7 @@ pub struct Trajectory {
     pub envelope: Vec<bool>,
     /// Whether the vehicle sample was implausible (clipped or replaced by the guard).
     pub implausible: Vec<bool>,
-    /// Hexapod inverse-kinematics check, if run ([`crate::runner::check_hexapod`]).
+    /// Hexapod inverse-kinematics check, if run ([`crate::sixdof::run_channel`]).
     pub hexapod: Option<HexapodCheck>,
 }
 

@@ -9,17 +9,18 @@
 //!   [`mca_cueing::sixdof::washout`]).
 //! * [`Controller::longitudinal`]: a longitudinal configuration (surge and pitch only, what
 //!   `mca live` ran before it drove six degrees of freedom): the **same** 6-DoF algorithm with
-//!   one active channel; the lateral, vertical and yaw channels run [`Still`] (zero commands),
-//!   so their axes stay at neutral exactly.
+//!   one active channel ([`SixDof::one_channel`], as every single-channel run of
+//!   `mca_cueing::runner`); the lateral, vertical and yaw channels are [`Still`] (zero
+//!   commands), so their axes stay at neutral exactly.
 //!
 //! The preview reference reads the future of a recording and cannot run live: every
 //! constructor refuses it, naming the channel.
 
 use crate::error::LiveError;
+pub use mca_cueing::sixdof::Still;
 use mca_cueing::sixdof::{SixDof, ValidatedSixDof, channel_default, channel_mpcs, mpc_name};
 use mca_cueing::{
-    Channel, ChannelSample, CueingAlgorithm, CueingError, Limits, PlatformCommand, ReferenceMode,
-    ValidatedConfig, Washout, WashoutConfig,
+    Channel, CueingAlgorithm, Limits, ReferenceMode, ValidatedConfig, Washout, WashoutConfig,
 };
 use mca_hexapod::Geometry;
 
@@ -60,22 +61,6 @@ impl ChannelSet {
 
 /// A boxed channel algorithm the loop can move to its thread.
 pub type ChannelAlgorithm = Box<dyn CueingAlgorithm + Send>;
-
-/// A channel algorithm that never moves the platform: the inactive channels of
-/// [`Controller::longitudinal`]. It validates its sample like every algorithm and commands zero.
-#[derive(Clone, Copy, Debug, Default)]
-pub struct Still;
-
-impl CueingAlgorithm for Still {
-    fn step(&mut self, sample: &ChannelSample) -> Result<PlatformCommand, CueingError> {
-        sample.validate()?;
-        Ok(PlatformCommand::default())
-    }
-    fn reset(&mut self) {}
-    fn name(&self) -> &str {
-        "still"
-    }
-}
 
 /// The 6-DoF algorithm of a live core and its channels' envelope limits (module docs).
 pub struct Controller {
@@ -166,10 +151,11 @@ impl Controller {
     }
 
     /// A longitudinal controller `algo` of the configuration `cfg` (surge and pitch) as the
-    /// 6-DoF algorithm with one active channel: the other three run [`Still`]; the position box
-    /// of the pose check is `cfg`'s `translation_max` and `rotation_max` (the other axes 0). The inactive
-    /// channels' envelopes take their shipped default limits
-    /// ([`mca_cueing::sixdof::channel_default`]; their commands are zero, so they never act).
+    /// 6-DoF algorithm with one active channel ([`SixDof::one_channel`]): the other three are
+    /// [`Still`]; the position box of the pose check is `cfg`'s `translation_max` and
+    /// `rotation_max` (the other axes 0). The inactive channels' envelopes take their shipped
+    /// default limits ([`mca_cueing::sixdof::channel_default`]; their commands are zero, so they
+    /// never act).
     ///
     /// # Errors
     /// The preview reference; a configuration of another channel; the cueing library's errors.
@@ -190,18 +176,14 @@ impl Controller {
             });
         }
         let l = *cfg.limits();
-        let half_widths = [l.translation_max, 0.0, 0.0, 0.0, l.rotation_max, 0.0];
-        let name = algo.name().to_string();
-        let channels: [ChannelAlgorithm; 4] =
-            [algo, Box::new(Still), Box::new(Still), Box::new(Still)];
-        let algo = SixDof::new(name, channels, cfg.dt(), geometry.clone(), half_widths)?;
+        let algo = SixDof::one_channel(cfg, algo, geometry.clone())?;
         Ok(Self {
+            active: algo.active(),
             algo,
             limits: Channel::ALL.map(|c| match c {
                 Channel::Longitudinal => l,
                 c => channel_default(c).limits,
             }),
-            active: [true, false, false, false],
             dt: cfg.dt(),
         })
     }

@@ -39,17 +39,18 @@
 
 use crate::algorithm::{CueingAlgorithm, PlatformCommand, StepDiagnostics};
 use crate::channel::Channel;
+use crate::closed_loop::timed;
 use crate::config::WashoutConfig;
 use crate::controller::MpcCueing;
 use crate::error::CueingError;
 use crate::recording::{MotionCommand, MotionSample, Recording};
-use crate::runner::{check_legs, timed};
 use crate::washout::Washout;
 pub use mca_hexapod::GeometryPreset;
 use mca_hexapod::{Geometry, LegRateMonitor, LegRates, Pose};
 
 mod config;
 mod limits;
+mod one;
 mod run;
 
 use config::per_channel;
@@ -66,6 +67,7 @@ pub use crate::leg_envelope::{BrakingState, LegEnvelope, LegEnvelopeStats};
 pub use crate::legs::{
     LEGS_ACCELERATION, LEGS_AXES, LegsCoupler, LegsSettings, LegsStats, LimitsMode,
 };
+pub use one::{ChannelSlot, Still, run_channel};
 pub use run::{SixDofRun, run, run_observed, simulate};
 
 /// What one 6-DoF step did besides its command.
@@ -98,6 +100,8 @@ pub struct SixDofStep {
 /// the pose integration and the inverse-kinematics check of every commanded pose.
 pub struct SixDof<A> {
     channels: [A; 4],
+    // Which channels step (the others command zero: [`SixDof::one_channel`]).
+    active: [bool; 4],
     name: String,
     dt: f64,
     geometry: Geometry,
@@ -143,6 +147,7 @@ impl<A: CueingAlgorithm> SixDof<A> {
         let rates = LegRateMonitor::new(&geometry, dt)?.at_rest(neutral_legs);
         Ok(Self {
             channels,
+            active: [true; 4],
             name: name.into(),
             dt,
             geometry,
@@ -169,6 +174,15 @@ impl<A: CueingAlgorithm> SixDof<A> {
     /// Name for reports.
     pub fn name(&self) -> &str {
         &self.name
+    }
+    /// Which channels (in [`Channel::ALL`] order) step: all four, or the one of
+    /// [`SixDof::one_channel`]. An inactive channel is not stepped; its command is zero.
+    pub fn active(&self) -> [bool; 4] {
+        self.active
+    }
+    /// The hexapod whose legs check every pose.
+    pub fn geometry(&self) -> &Geometry {
+        &self.geometry
     }
     /// What the last step did.
     pub fn last(&self) -> &SixDofStep {
@@ -227,6 +241,11 @@ impl<A: CueingAlgorithm> SixDof<A> {
             self.last.commands = out;
         } else {
             for (c, algo) in Channel::ALL.iter().zip(self.channels.iter_mut()) {
+                if !self.active[c.index()] {
+                    self.last.channel_us[c.index()] = 0.0;
+                    self.last.commands[c.index()] = PlatformCommand::default();
+                    continue;
+                }
                 let (u, us) = timed(|| {
                     let s = c.project(sample);
                     match supervised {
@@ -346,6 +365,28 @@ impl<A: CueingAlgorithm> SixDof<A> {
         self.last.leg_envelope = send.is_some();
         Ok(())
     }
+}
+
+/// The legs of `geometry` at `pose`, their finite-difference rates (pushed into `rates`) and
+/// whether they violate the actuators: a leg outside its stroke `[L_min, L_max]`, or beyond its
+/// speed or acceleration limit. The leg check of every pose the platform commands
+/// ([`SixDof::step`]).
+fn check_legs(
+    geometry: &Geometry,
+    rates: &mut LegRateMonitor,
+    pose: &Pose,
+) -> Result<([f64; 6], LegRates, bool), CueingError> {
+    let legs = geometry.leg_lengths(pose)?;
+    let act = geometry.actuators();
+    let r = rates.push(&legs);
+    let outside = legs
+        .iter()
+        .any(|&l| l < act.min_length || l > act.max_length);
+    Ok((
+        legs,
+        r,
+        outside || r.speed_violation || r.acceleration_violation,
+    ))
 }
 
 /// The body-frame command of four channel commands.

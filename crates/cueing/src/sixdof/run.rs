@@ -1,16 +1,16 @@
 //! The 6-DoF closed-loop run: [`SixDof`] through the closed loop every run goes through
-//! ([`crate::runner::run_loop`]), recorded by every channel's closed loop
+//! ([`crate::closed_loop::run_loop`]), recorded by every channel's closed loop
 //! ([`ClosedLoop::recorder`]) and by the pose check's rows and counts ([`SixDofRun`]).
 
 use super::{SixDof, SixDofStep, ValidatedSixDof, channel_mpcs, mpc_name, per_channel};
 use crate::algorithm::CueingAlgorithm;
 use crate::channel::Channel;
+use crate::closed_loop::{
+    ClosedLoop, LoopRecorder, Step, StepObserver, StepRecorder, Stepped, run_loop,
+};
 use crate::error::CueingError;
 use crate::metrics::Metrics;
 use crate::recording::{MotionCommand, MotionSample, Recording};
-use crate::runner::{
-    ClosedLoop, LoopRecorder, Step, StepObserver, StepRecorder, Stepped, run_loop,
-};
 use crate::trajectory::Trajectory;
 use mca_hexapod::Pose;
 

@@ -27,6 +27,7 @@ mod metrics;
 mod motion;
 mod motion_reader;
 mod observe;
+mod one_platform;
 mod pitch_target;
 mod plant;
 mod platform_choice;
