@@ -8,9 +8,10 @@
 //! template) down into its parts, each the best of 5 passes over all drives (docs/performance.md,
 //! "Per-step cost of the closed loop"): the whole closed loop (`ClosedLoop::run`), the
 //! controller's `step` alone, what the runner adds around it (its own reference generator,
-//! the plant simulation, the trajectory, the step timing), the hexapod check and the metrics,
-//! and, replayed in isolation, the reference generator, the safety envelope and the plant
-//! simulation.
+//! the plant simulation, the trajectory, the step timing), what the candidate's run
+//! (`run_closed_loop`: the platform with one active channel, its hexapod check in every step)
+//! and the metrics add, and, replayed in isolation, the reference generator, the safety
+//! envelope and the plant simulation.
 //!
 //! `cargo run --release --example fidelity_candidate_cost [-- NP NC]`
 //! (base: `reference = "decay"`, `decay_tau = 1e6`, `decay_tau_w = 0.05`,
@@ -21,9 +22,8 @@ use mca::cueing::{Channel, Recording};
 use mca::cueing::{
     ChannelDrive, ClosedLoop, CueingAlgorithm, CueingConfig, Envelope, McaPlant, Metrics, PlantSim,
     ReferenceGenerator, ReferenceMode, Trajectory, ValidatedConfig, VestibularModels,
-    check_hexapod,
+    run_closed_loop,
 };
-use mca::hexapod::Geometry;
 use mca::tuning::fidelity::{Candidate, FidelityProblem, FidelitySettings, Param};
 use std::time::Instant;
 
@@ -137,6 +137,7 @@ struct Breakdown {
     closed: f64,
     step: f64,
     checks: f64,
+    metrics: f64,
     reference: f64,
     envelope: f64,
     sim: f64,
@@ -168,10 +169,17 @@ impl Breakdown {
             }
             Ok(())
         })?;
-        let geometry = Geometry::midsize();
-        let checks = best(reps, || {
+        // The candidate's run: the closed loop on the platform with one active channel, its
+        // pose check in every step, and the metrics.
+        let platform = best(reps, || {
+            for d in drives {
+                std::hint::black_box(run_closed_loop(&mut mpc, d, cfg)?);
+            }
+            Ok(())
+        })?;
+        let checks = platform - closed;
+        let metrics = best(reps, || {
             for t in &trajs {
-                std::hint::black_box(check_hexapod(t, &geometry)?);
                 std::hint::black_box(Metrics::compute(t, cfg.limits()));
             }
             Ok(())
@@ -183,6 +191,7 @@ impl Breakdown {
             closed,
             step,
             checks,
+            metrics,
             reference,
             envelope,
             sim,
@@ -255,8 +264,12 @@ impl Breakdown {
             us(self.closed - self.step)
         );
         println!(
-            "  hexapod check + metrics           {:6.3} µs",
+            "  platform + metrics (run_closed_loop − ClosedLoop::run) {:6.3} µs",
             us(self.checks)
+        );
+        println!(
+            "    of which the metrics            {:6.3} µs",
+            us(self.metrics)
         );
         println!(
             "  set-up (controller from template) {:6.3} µs  ({:.2} ms per candidate)",

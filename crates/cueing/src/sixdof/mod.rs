@@ -110,6 +110,8 @@ pub struct SixDof<A> {
     pos: [f64; 6],
     vel: [f64; 3],
     last: SixDofStep,
+    // Steps that returned a command since the reset.
+    steps: usize,
     rates: LegRateMonitor,
     neutral_legs: [f64; 6],
     // The coupled QP of legs mode (`None`: each channel steps on its own).
@@ -155,6 +157,7 @@ impl<A: CueingAlgorithm> SixDof<A> {
             pos: [0.0; 6],
             vel: [0.0; 3],
             last: SixDofStep::default(),
+            steps: 0,
             rates,
             neutral_legs,
             coupler: None,
@@ -203,9 +206,13 @@ impl<A: CueingAlgorithm> SixDof<A> {
     }
 
     /// Consume a 6-DoF vehicle sample and return the platform command for `[t_k, t_k + dt)`.
-    /// A non-finite sample is an error and changes nothing; otherwise every channel steps (each
-    /// keeps its own safety envelope, each timed: [`SixDofStep::channel_us`]), and the resulting
-    /// pose is checked.
+    /// A non-finite sample is an error and changes nothing; otherwise every active channel steps
+    /// (each keeps its own safety envelope, each timed: [`SixDofStep::channel_us`]), and the
+    /// resulting pose is checked.
+    ///
+    /// # Errors
+    /// A non-finite sample; [`CueingError::Stream`] naming the channel algorithm that returned a
+    /// non-finite command (and the step's index since the reset); a channel's own errors.
     pub fn step(&mut self, sample: &MotionSample) -> Result<MotionCommand, CueingError> {
         sample.validate()?;
         let supervised = self.leg_envelope.is_some();
@@ -216,10 +223,19 @@ impl<A: CueingAlgorithm> SixDof<A> {
         }
         let mut cmd = MotionCommand::default();
         for (c, algo) in Channel::ALL.iter().zip(self.channels.iter()) {
-            c.write_command(&self.last.commands[c.index()], &mut cmd);
+            let u = &self.last.commands[c.index()];
+            if !(u.a_x.is_finite() && u.w_pitch.is_finite()) {
+                return Err(CueingError::Stream {
+                    index: self.steps,
+                    t: sample.t,
+                    reason: format!("algorithm {} returned a non-finite command", algo.name()),
+                });
+            }
+            c.write_command(u, &mut cmd);
             self.last.diagnostics[c.index()] = algo.diagnostics();
         }
         self.check_pose(&cmd)?;
+        self.steps += 1;
         Ok(cmd)
     }
 
@@ -292,6 +308,7 @@ impl<A: CueingAlgorithm> SixDof<A> {
         self.pos = [0.0; 6];
         self.vel = [0.0; 3];
         self.last = SixDofStep::default();
+        self.steps = 0;
         self.rates.reset();
         self.rates = self.rates.clone().at_rest(self.neutral_legs);
         if let Some(c) = self.coupler.as_mut() {

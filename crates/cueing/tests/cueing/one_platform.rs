@@ -218,3 +218,38 @@ fn still_commands_zero_and_validates_its_sample() {
     };
     assert!(s.step(&bad).is_err());
 }
+
+/// An algorithm that breaks its contract at step 5: a non-finite command.
+struct Broken(usize);
+
+impl CueingAlgorithm for Broken {
+    fn step(
+        &mut self,
+        _: &mca_cueing::ChannelSample,
+    ) -> Result<mca_cueing::PlatformCommand, mca_cueing::CueingError> {
+        self.0 += 1;
+        let a_x = if self.0 > 5 { f64::NAN } else { 0.0 };
+        Ok(mca_cueing::PlatformCommand { a_x, w_pitch: 0.0 })
+    }
+    fn reset(&mut self) {
+        self.0 = 0;
+    }
+    fn name(&self) -> &str {
+        "broken"
+    }
+}
+
+#[test]
+fn a_non_finite_command_stops_the_run_naming_the_algorithm_and_the_sample() {
+    let cfg = PlatformConfig::longitudinal().validate().unwrap();
+    let drive = Recording::builtin(DT)
+        .unwrap()
+        .channel(Channel::Longitudinal)
+        .unwrap();
+    let e = run_closed_loop(&mut Broken(0), &drive, &cfg).unwrap_err();
+    assert!(
+        matches!(&e, mca_cueing::CueingError::Stream { index: 5, reason, .. }
+            if reason == "algorithm broken returned a non-finite command"),
+        "{e}"
+    );
+}
