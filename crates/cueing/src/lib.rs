@@ -33,7 +33,8 @@
 //!   pose checked by the hexapod's inverse kinematics at every step inside per-channel limits
 //!   certified against the leg strokes, and the built-in lap and drive library.
 //! * [`ClosedLoop`] / [`simulate`] / [`run_closed_loop`] / [`simulate_washout`]: the offline
-//!   runner for any [`CueingAlgorithm`], which records a [`Trajectory`] ([`mod@trajectory`]); [`Metrics`]: RMSE and correlation of the sensations (Table IV), workspace
+//!   runner for any [`CueingAlgorithm`] (on the 6-DoF platform with one active channel,
+//!   [`sixdof::SixDof::one_channel`]), which records a [`Trajectory`] ([`mod@trajectory`]); [`Metrics`]: RMSE and correlation of the sensations (Table IV), workspace
 //!   use ([`metrics::workspace_violation`], the one workspace rule), threshold time, per-step timing.
 //! * [`mod@platform_choice`]: which platform a command runs (the longitudinal channel alone or
 //!   the four of the 6-DoF controller) from its `--channels`, `--config` files and drives.

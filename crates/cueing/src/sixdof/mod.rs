@@ -26,6 +26,9 @@
 //!   left: [`Pose::from_body_axes`]) and checked by inverse kinematics at every step: leg lengths
 //!   outside the stroke and positions outside the channel limits are counted
 //!   ([`SixDofStep`], [`SixDofRun`]).
+//! * **One active channel.** A single-channel configuration runs as this platform with its
+//!   channel active and the other three [`Still`] ([`SixDof::one_channel`], [`run_channel`]):
+//!   what `mca_cueing::runner`'s runs and a longitudinal live controller do.
 //!
 //! ```
 //! use mca_cueing::sixdof::{SixDof, SixDofConfig};
@@ -92,7 +95,8 @@ pub struct SixDofStep {
     pub commands: [PlatformCommand; 4],
     /// The channels' diagnostics.
     pub diagnostics: [StepDiagnostics; 4],
-    /// Wall-clock time of each channel's step (µs).
+    /// Wall-clock time of each channel's step (µs; 0 for a channel that is not active,
+    /// [`SixDof::active`]).
     pub channel_us: [f64; 4],
 }
 

@@ -14,8 +14,8 @@ use crate::recording::{MotionCommand, MotionSample, Recording};
 use crate::trajectory::Trajectory;
 use mca_hexapod::Pose;
 
-/// A 6-DoF closed-loop run: the channel trajectories (each in its channel frame, as the
-/// longitudinal runner makes them), the pose and actuator lengths per step, the violation counts
+/// A 6-DoF closed-loop run: the channel trajectories (each in its channel frame, as a
+/// single-channel run makes them), the pose and actuator lengths per step, the violation counts
 /// and per-channel metrics.
 #[derive(Clone, Debug)]
 pub struct SixDofRun {
