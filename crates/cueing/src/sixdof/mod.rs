@@ -187,10 +187,6 @@ impl<A: CueingAlgorithm> SixDof<A> {
     pub fn active(&self) -> [bool; 4] {
         self.active
     }
-    /// The hexapod whose legs check every pose.
-    pub fn geometry(&self) -> &Geometry {
-        &self.geometry
-    }
     /// What the last step did.
     pub fn last(&self) -> &SixDofStep {
         &self.last
