@@ -33,7 +33,8 @@
 //!   pose checked by the hexapod's inverse kinematics at every step inside per-channel limits
 //!   certified against the leg strokes, and the built-in lap and drive library.
 //! * [`ClosedLoop`] / [`simulate`] / [`run_closed_loop`] / [`simulate_washout`]: the offline
-//!   runner for any [`CueingAlgorithm`], which records a [`Trajectory`] ([`mod@trajectory`]); [`Metrics`]: RMSE and correlation of the sensations (Table IV), workspace
+//!   runner for any [`CueingAlgorithm`] (on the 6-DoF platform with one active channel,
+//!   [`sixdof::SixDof::one_channel`]), which records a [`Trajectory`] ([`mod@trajectory`]); [`Metrics`]: RMSE and correlation of the sensations (Table IV), workspace
 //!   use ([`metrics::workspace_violation`], the one workspace rule), threshold time, per-step timing.
 //! * [`mod@platform_choice`]: which platform a command runs (the longitudinal channel alone or
 //!   the four of the 6-DoF controller) from its `--channels`, `--config` files and drives.
@@ -94,6 +95,7 @@ pub mod algorithm;
 pub mod bench;
 pub mod channel;
 pub mod channel_drive;
+pub mod closed_loop;
 pub mod config;
 pub mod controller;
 pub mod drive;
@@ -122,6 +124,7 @@ pub mod washout;
 pub use algorithm::{AlgorithmKind, CueingAlgorithm, PlatformCommand, StepDiagnostics};
 pub use channel::{Channel, PerChannel};
 pub use channel_drive::{ChannelDrive, ChannelSample};
+pub use closed_loop::{ClosedLoop, Step, StepObserver, StepRecorder, Stepped, run_loop};
 pub use config::{
     CanalPreset, CueingConfig, Limits, MpcSettings, OtolithPreset, PlatformConfig, ReferenceMode,
     Scaling, SolverKind, TiltAcceleration, ValidatedConfig, ValidatedPlatform, ValidatedWashout,
@@ -135,9 +138,6 @@ pub use plant::{McaPlant, PlantSim, VestibularModels};
 pub use plausibility::{ImplausiblePolicy, Plausibility, SampleGuard};
 pub use recording::{MotionCommand, MotionSample, Recording};
 pub use reference::{ReferenceGenerator, reference_sequence, reference_sequence_with};
-pub use runner::{
-    ClosedLoop, Simulation, Step, StepObserver, StepRecorder, Stepped, check_hexapod,
-    run_closed_loop, run_loop, simulate, simulate_observed, simulate_washout,
-};
+pub use runner::{Simulation, run_closed_loop, simulate, simulate_observed, simulate_washout};
 pub use trajectory::Trajectory;
 pub use washout::Washout;

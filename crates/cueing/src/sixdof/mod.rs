@@ -26,6 +26,9 @@
 //!   left: [`Pose::from_body_axes`]) and checked by inverse kinematics at every step: leg lengths
 //!   outside the stroke and positions outside the channel limits are counted
 //!   ([`SixDofStep`], [`SixDofRun`]).
+//! * **One active channel.** A single-channel configuration runs as this platform with its
+//!   channel active and the other three [`Still`] ([`SixDof::one_channel`], [`run_channel`]):
+//!   what `mca_cueing::runner`'s runs and a longitudinal live controller do.
 //!
 //! ```
 //! use mca_cueing::sixdof::{SixDof, SixDofConfig};
@@ -39,17 +42,18 @@
 
 use crate::algorithm::{CueingAlgorithm, PlatformCommand, StepDiagnostics};
 use crate::channel::Channel;
+use crate::closed_loop::timed;
 use crate::config::WashoutConfig;
 use crate::controller::MpcCueing;
 use crate::error::CueingError;
 use crate::recording::{MotionCommand, MotionSample, Recording};
-use crate::runner::{check_legs, timed};
 use crate::washout::Washout;
 pub use mca_hexapod::GeometryPreset;
 use mca_hexapod::{Geometry, LegRateMonitor, LegRates, Pose};
 
 mod config;
 mod limits;
+mod one;
 mod run;
 
 use config::per_channel;
@@ -66,6 +70,7 @@ pub use crate::leg_envelope::{BrakingState, LegEnvelope, LegEnvelopeStats};
 pub use crate::legs::{
     LEGS_ACCELERATION, LEGS_AXES, LegsCoupler, LegsSettings, LegsStats, LimitsMode,
 };
+pub use one::{ChannelSlot, Still, run_channel};
 pub use run::{SixDofRun, run, run_observed, simulate};
 
 /// What one 6-DoF step did besides its command.
@@ -90,7 +95,8 @@ pub struct SixDofStep {
     pub commands: [PlatformCommand; 4],
     /// The channels' diagnostics.
     pub diagnostics: [StepDiagnostics; 4],
-    /// Wall-clock time of each channel's step (µs).
+    /// Wall-clock time of each channel's step (µs; 0 for a channel that is not active,
+    /// [`SixDof::active`]).
     pub channel_us: [f64; 4],
 }
 
@@ -98,6 +104,8 @@ pub struct SixDofStep {
 /// the pose integration and the inverse-kinematics check of every commanded pose.
 pub struct SixDof<A> {
     channels: [A; 4],
+    // Which channels step (the others command zero: [`SixDof::one_channel`]).
+    active: [bool; 4],
     name: String,
     dt: f64,
     geometry: Geometry,
@@ -106,6 +114,8 @@ pub struct SixDof<A> {
     pos: [f64; 6],
     vel: [f64; 3],
     last: SixDofStep,
+    // Steps that returned a command since the reset.
+    steps: usize,
     rates: LegRateMonitor,
     neutral_legs: [f64; 6],
     // The coupled QP of legs mode (`None`: each channel steps on its own).
@@ -143,6 +153,7 @@ impl<A: CueingAlgorithm> SixDof<A> {
         let rates = LegRateMonitor::new(&geometry, dt)?.at_rest(neutral_legs);
         Ok(Self {
             channels,
+            active: [true; 4],
             name: name.into(),
             dt,
             geometry,
@@ -150,6 +161,7 @@ impl<A: CueingAlgorithm> SixDof<A> {
             pos: [0.0; 6],
             vel: [0.0; 3],
             last: SixDofStep::default(),
+            steps: 0,
             rates,
             neutral_legs,
             coupler: None,
@@ -170,6 +182,11 @@ impl<A: CueingAlgorithm> SixDof<A> {
     pub fn name(&self) -> &str {
         &self.name
     }
+    /// Which channels (in [`Channel::ALL`] order) step: all four, or the one of
+    /// [`SixDof::one_channel`]. An inactive channel is not stepped; its command is zero.
+    pub fn active(&self) -> [bool; 4] {
+        self.active
+    }
     /// What the last step did.
     pub fn last(&self) -> &SixDofStep {
         &self.last
@@ -189,9 +206,13 @@ impl<A: CueingAlgorithm> SixDof<A> {
     }
 
     /// Consume a 6-DoF vehicle sample and return the platform command for `[t_k, t_k + dt)`.
-    /// A non-finite sample is an error and changes nothing; otherwise every channel steps (each
-    /// keeps its own safety envelope, each timed: [`SixDofStep::channel_us`]), and the resulting
-    /// pose is checked.
+    /// A non-finite sample is an error and changes nothing; otherwise every active channel steps
+    /// (each keeps its own safety envelope, each timed: [`SixDofStep::channel_us`]), and the
+    /// resulting pose is checked.
+    ///
+    /// # Errors
+    /// A non-finite sample; [`CueingError::Stream`] naming the channel algorithm that returned a
+    /// non-finite command (and the step's index since the reset); a channel's own errors.
     pub fn step(&mut self, sample: &MotionSample) -> Result<MotionCommand, CueingError> {
         sample.validate()?;
         let supervised = self.leg_envelope.is_some();
@@ -202,10 +223,19 @@ impl<A: CueingAlgorithm> SixDof<A> {
         }
         let mut cmd = MotionCommand::default();
         for (c, algo) in Channel::ALL.iter().zip(self.channels.iter()) {
-            c.write_command(&self.last.commands[c.index()], &mut cmd);
+            let u = &self.last.commands[c.index()];
+            if !(u.a_x.is_finite() && u.w_pitch.is_finite()) {
+                return Err(CueingError::Stream {
+                    index: self.steps,
+                    t: sample.t,
+                    reason: format!("algorithm {} returned a non-finite command", algo.name()),
+                });
+            }
+            c.write_command(u, &mut cmd);
             self.last.diagnostics[c.index()] = algo.diagnostics();
         }
         self.check_pose(&cmd)?;
+        self.steps += 1;
         Ok(cmd)
     }
 
@@ -227,6 +257,11 @@ impl<A: CueingAlgorithm> SixDof<A> {
             self.last.commands = out;
         } else {
             for (c, algo) in Channel::ALL.iter().zip(self.channels.iter_mut()) {
+                if !self.active[c.index()] {
+                    self.last.channel_us[c.index()] = 0.0;
+                    self.last.commands[c.index()] = PlatformCommand::default();
+                    continue;
+                }
                 let (u, us) = timed(|| {
                     let s = c.project(sample);
                     match supervised {
@@ -273,6 +308,7 @@ impl<A: CueingAlgorithm> SixDof<A> {
         self.pos = [0.0; 6];
         self.vel = [0.0; 3];
         self.last = SixDofStep::default();
+        self.steps = 0;
         self.rates.reset();
         self.rates = self.rates.clone().at_rest(self.neutral_legs);
         if let Some(c) = self.coupler.as_mut() {
@@ -346,6 +382,28 @@ impl<A: CueingAlgorithm> SixDof<A> {
         self.last.leg_envelope = send.is_some();
         Ok(())
     }
+}
+
+/// The legs of `geometry` at `pose`, their finite-difference rates (pushed into `rates`) and
+/// whether they violate the actuators: a leg outside its stroke `[L_min, L_max]`, or beyond its
+/// speed or acceleration limit. The leg check of every pose the platform commands
+/// ([`SixDof::step`]).
+fn check_legs(
+    geometry: &Geometry,
+    rates: &mut LegRateMonitor,
+    pose: &Pose,
+) -> Result<([f64; 6], LegRates, bool), CueingError> {
+    let legs = geometry.leg_lengths(pose)?;
+    let act = geometry.actuators();
+    let r = rates.push(&legs);
+    let outside = legs
+        .iter()
+        .any(|&l| l < act.min_length || l > act.max_length);
+    Ok((
+        legs,
+        r,
+        outside || r.speed_violation || r.acceleration_violation,
+    ))
 }
 
 /// The body-frame command of four channel commands.

@@ -1,21 +1,21 @@
 //! The 6-DoF closed-loop run: [`SixDof`] through the closed loop every run goes through
-//! ([`crate::runner::run_loop`]), recorded by every channel's closed loop
+//! ([`crate::closed_loop::run_loop`]), recorded by every channel's closed loop
 //! ([`ClosedLoop::recorder`]) and by the pose check's rows and counts ([`SixDofRun`]).
 
 use super::{SixDof, SixDofStep, ValidatedSixDof, channel_mpcs, mpc_name, per_channel};
 use crate::algorithm::CueingAlgorithm;
 use crate::channel::Channel;
+use crate::closed_loop::{
+    ClosedLoop, LoopRecorder, Step, StepObserver, StepRecorder, Stepped, run_loop,
+};
 use crate::error::CueingError;
 use crate::metrics::Metrics;
 use crate::recording::{MotionCommand, MotionSample, Recording};
-use crate::runner::{
-    ClosedLoop, LoopRecorder, Step, StepObserver, StepRecorder, Stepped, run_loop,
-};
 use crate::trajectory::Trajectory;
 use mca_hexapod::Pose;
 
-/// A 6-DoF closed-loop run: the channel trajectories (each in its channel frame, as the
-/// longitudinal runner makes them), the pose and actuator lengths per step, the violation counts
+/// A 6-DoF closed-loop run: the channel trajectories (each in its channel frame, as a
+/// single-channel run makes them), the pose and actuator lengths per step, the violation counts
 /// and per-channel metrics.
 #[derive(Clone, Debug)]
 pub struct SixDofRun {
