@@ -59,9 +59,10 @@ pub const WASHOUT_STEP: f64 = 0.3e-6;
 /// Process base memory (bytes).
 pub const BASE_BYTES: f64 = 10e6;
 /// Time per sample of a closed loop without outputs besides the controller step (s):
-/// reference, plant, trajectory, metrics and hexapod check (a washout tuning over the training
-/// drives measured 0.34 µs per sample for the loop and the washout's step together).
-pub const LOOP_SECONDS: f64 = 0.3e-6;
+/// reference, plant, trajectory, metrics and the one-channel platform step with its hexapod
+/// check (docs/performance.md: 0.17 µs for the runner and 0.37 µs for the platform and the
+/// metrics per sample, 2026-12-25).
+pub const LOOP_SECONDS: f64 = 0.5e-6;
 /// Memory per sample of a closed loop without outputs (trajectory and metrics; bytes).
 pub const LOOP_BYTES: f64 = 160.0;
 /// Time of a `preview` step (the generic path: the reference trajectory's gradient, the whole
