@@ -5,17 +5,31 @@
 //! the full 6-DoF MPC whose other channels see no motion gives the same channel trajectory; the
 //! hexapod check covers every pose of the trajectory; the loop allocates nothing per step.
 
-use mca_cueing::config::WashoutConfig;
+use mca_cueing::config::{ValidatedPlatform, WashoutConfig};
 use mca_cueing::sixdof::{self, ChannelSlot, SixDof, SixDofConfig, SixDofRun, Still};
 use mca_cueing::trajectory::HexapodCheck;
 use mca_cueing::{
-    Channel, CueingAlgorithm, MpcCueing, PlatformConfig, Recording, Trajectory, Washout,
-    run_closed_loop, simulate,
+    Channel, ChannelDrive, CueingAlgorithm, MpcCueing, PlatformConfig, Recording, Trajectory,
+    Washout, run_closed_loop, simulate,
 };
 use mca_hexapod::{Geometry, Pose};
 use mca_test_support::alloc::allocations_in;
 
 const DT: f64 = 0.01;
+
+/// Table I's longitudinal platform, the built-in drive's longitudinal channel and the default
+/// washout inside that platform's limits.
+fn washout_on_the_builtin_drive() -> (ValidatedPlatform, ChannelDrive, Washout) {
+    let cfg = PlatformConfig::longitudinal().validate().unwrap();
+    let drive = Recording::builtin(DT)
+        .unwrap()
+        .channel(Channel::Longitudinal)
+        .unwrap();
+    let wo = Washout::new(&WashoutConfig::default().validate().unwrap(), DT)
+        .unwrap()
+        .with_limits(cfg.limits());
+    (cfg, drive, wo)
+}
 
 /// Every recorded column of two trajectories, bit for bit (not the step times).
 fn assert_same_rows(a: &Trajectory, b: &Trajectory) {
@@ -149,14 +163,7 @@ fn six_dof_mpc_without_other_motion_is_the_longitudinal_run() {
 
 #[test]
 fn hexapod_check_covers_every_pose_of_the_trajectory() {
-    let cfg = PlatformConfig::longitudinal().validate().unwrap();
-    let drive = Recording::builtin(DT)
-        .unwrap()
-        .channel(Channel::Longitudinal)
-        .unwrap();
-    let mut wo = Washout::new(&WashoutConfig::default().validate().unwrap(), DT)
-        .unwrap()
-        .with_limits(cfg.limits());
+    let (cfg, drive, mut wo) = washout_on_the_builtin_drive();
     let (traj, m) = run_closed_loop(&mut wo, &drive, &cfg).unwrap();
     let h = traj.hexapod.as_ref().unwrap();
     assert_eq!(m.hexapod.as_ref(), Some(h));
@@ -180,14 +187,7 @@ fn hexapod_check_covers_every_pose_of_the_trajectory() {
 
 #[test]
 fn single_channel_run_allocates_nothing_per_step() {
-    let cfg = PlatformConfig::longitudinal().validate().unwrap();
-    let drive = Recording::builtin(DT)
-        .unwrap()
-        .channel(Channel::Longitudinal)
-        .unwrap();
-    let mut wo = Washout::new(&WashoutConfig::default().validate().unwrap(), DT)
-        .unwrap()
-        .with_limits(cfg.limits());
+    let (cfg, drive, mut wo) = washout_on_the_builtin_drive();
     let mut count = |n: usize| {
         let d = drive.truncated(n).unwrap();
         let (traj, runs) = allocations_in(|| run_closed_loop(&mut wo, &d, &cfg).unwrap().0);
