@@ -441,6 +441,7 @@ fn write_simulation(
     st: &mut output::Staging,
     a: &SimulateArgs,
     cfg: &ValidatedConfig,
+    washout: Option<&mca_cueing::config::ValidatedWashout>,
     scenario: &ChannelDrive,
     sim: &mca_cueing::Simulation,
     status: &Status,
@@ -458,7 +459,8 @@ fn write_simulation(
         plots::errors(&st.path("errors.svg"), &runs)?;
         plots::platform(&st.path("platform.svg"), &runs, cfg.limits().into())?;
     }
-    let report = mca_cueing::report::RunReport::new(a.algorithm, cfg, scenario, sim);
+    let report =
+        mca_cueing::report::RunReport::one_channel(a.algorithm, cfg, washout, scenario, sim);
     let json = serde_json::to_string_pretty(&report)?;
     std::fs::write(st.path("metrics.json"), json)?;
     Ok(())
@@ -522,7 +524,7 @@ fn cmd_simulate(a: SimulateArgs) -> Result<i32> {
     let given = a.controller.config.is_some();
     let mut count = status.steps("simulate: step");
     let sim = runs::simulate_one(&cfg, wcfg.as_ref(), given, &scenario, &mut count)?;
-    write_simulation(&mut st, &a, &cfg, &scenario, &sim, &status)?;
+    write_simulation(&mut st, &a, &cfg, wcfg.as_ref(), &scenario, &sim, &status)?;
     st.commit()?;
     drop(ticker);
     let washout = a.algorithm == AlgorithmArg::Washout;

@@ -27,7 +27,7 @@ use crate::{AlgorithmArg, ReadArgs, SimulateArgs, cost, plots};
 use anyhow::{Result, bail};
 use mca_cueing::bench::{self, BenchPass, SixDofRow};
 use mca_cueing::drive::{DriveRead, DriveSource, ReadBound, check_keep, keep};
-use mca_cueing::report::SixDofRunReport;
+use mca_cueing::report::RunReport;
 use mca_cueing::simulate_runs::{self as runs, COMPARE_SIX_DOF_FILES};
 use mca_cueing::sixdof::{SixDofRun, ValidatedSixDof, build_config};
 use mca_cueing::sixdof_bench;
@@ -171,7 +171,7 @@ fn write_simulate6(
     st: &mut output::Staging,
     cfg: &ValidatedSixDof,
     run: &SixDofRun,
-    report: &SixDofRunReport<'_>,
+    report: &RunReport<'_>,
     plots: bool,
     status: &Status,
 ) -> Result<()> {
@@ -249,7 +249,7 @@ pub(crate) fn run_simulate(a: SimulateArgs, scenario: String) -> Result<i32> {
     let ticker = status.ticker();
     let (run, setup_ms) = run_algorithm(&cfg, wcfg.as_ref(), &scenario, &status, "simulate")?;
     let w = wcfg.as_ref();
-    let metrics = SixDofRunReport::new(a.algorithm, &cfg, w, &scenario, &run, setup_ms);
+    let metrics = RunReport::six_dof(a.algorithm, &cfg, w, &scenario, &run, setup_ms);
     write_simulate6(&mut st, &cfg, &run, &metrics, !a.no_plots, &status)?;
     st.commit()?;
     drop(ticker);

@@ -1,68 +1,19 @@
-//! The typed run reports: what `mca simulate` writes to `metrics.json` (one longitudinal run,
-//! [`RunReport`]; one 6-DoF run, [`SixDofRunReport`]), and the parts another report shares with
-//! them ([`PoseChecks`], [`StepTiming`], [`ChannelReport`]).
+//! The typed run report: what `mca simulate` writes to `metrics.json` ([`RunReport`], one
+//! schema for a single-channel run and a 6-DoF run), and the parts another report shares with
+//! it ([`PoseChecks`], [`StepTiming`], [`ChannelReport`]).
 //!
 //! Each is a `serde::Serialize` view over the run and its configuration (nothing is copied
 //! but the few numbers a report derives); `serde_json::to_string_pretty` writes it.
 
+use crate::config::ValidatedWashout;
 use crate::sixdof::{SixDofConfig, SixDofRun, ValidatedSixDof};
+use crate::trajectory::Trajectory;
 use crate::{
     AlgorithmKind, Channel, ChannelDrive, CueingConfig, Metrics, Recording, Simulation,
     ValidatedConfig, WashoutConfig,
 };
 use serde::Serialize;
 use std::collections::BTreeMap;
-
-/// The `metrics.json` of one longitudinal run (`mca simulate`).
-#[derive(Clone, Debug, Serialize)]
-pub struct RunReport<'a> {
-    /// The algorithm: `mpc` or `washout`.
-    pub algorithm: &'static str,
-    /// The drive's name.
-    pub scenario: &'a str,
-    /// Its number of samples.
-    pub samples: usize,
-    /// The configuration's prediction horizon.
-    pub np: usize,
-    /// The configuration's control horizon.
-    pub nc: usize,
-    /// The configuration's QP solver.
-    pub solver: &'static str,
-    /// The configuration's reference mode.
-    pub reference: &'static str,
-    /// The controller's set-up time (ms).
-    pub setup_ms: f64,
-    /// The run's metrics.
-    pub metrics: &'a Metrics,
-    /// What reading the drive noted.
-    pub scenario_warnings: &'a [String],
-    /// The configuration run.
-    pub config: &'a CueingConfig,
-}
-
-impl<'a> RunReport<'a> {
-    /// The report of `sim`, the run of `algorithm` with `cfg` over `scenario`.
-    pub fn new(
-        algorithm: AlgorithmKind,
-        cfg: &'a ValidatedConfig,
-        scenario: &'a ChannelDrive,
-        sim: &'a Simulation,
-    ) -> Self {
-        Self {
-            algorithm: algorithm.as_str(),
-            scenario: scenario.name(),
-            samples: scenario.len(),
-            np: cfg.np(),
-            nc: cfg.nc(),
-            solver: cfg.solver().as_str(),
-            reference: cfg.reference().as_str(),
-            setup_ms: sim.setup_ms,
-            metrics: &sim.metrics,
-            scenario_warnings: scenario.warnings(),
-            config: cfg.config(),
-        }
-    }
-}
 
 /// Median, 90th, 99th percentile (nearest rank) and maximum of a set of timings (µs).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
@@ -112,7 +63,7 @@ pub fn axis_names(c: Channel) -> (Option<&'static str>, Option<&'static str>) {
     }
 }
 
-/// One channel of a 6-DoF run: its controller's settings, its axes and its metrics.
+/// One channel of a run: its controller's settings, its axes and its metrics.
 #[derive(Clone, Debug, Serialize)]
 pub struct ChannelReport<'a> {
     /// Prediction horizon.
@@ -155,8 +106,10 @@ pub fn channel_reports<'a>(
         .collect()
 }
 
-/// The pose checks of a 6-DoF run (through the hexapod's inverse kinematics and the channels'
-/// position limits): in `metrics.json` and, per algorithm, in `compare6.json`.
+/// The pose checks of a run (through the hexapod's inverse kinematics and the position box): in
+/// `metrics.json` and, per algorithm, in `compare6.json`. A 6-DoF run checks the pose after
+/// each step; a single-channel run the pose of each row of its trajectory (`t_0` neutral to
+/// `t_{N-1}`: [`crate::trajectory::HexapodCheck`]).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 pub struct PoseChecks {
     /// Steps with a leg outside its stroke or beyond its speed or acceleration limit.
@@ -176,14 +129,38 @@ impl PoseChecks {
             leg_range_m: [run.leg_range.0, run.leg_range.1],
         }
     }
+
+    /// Of a single-channel run's trajectory (its hexapod and position box checks; 0 for a
+    /// check not run).
+    pub fn of_trajectory(t: &Trajectory) -> Self {
+        let h = t.hexapod.clone().unwrap_or_default();
+        Self {
+            leg_violations: h.violations,
+            cartesian_violations: t.position_box.map_or(0, |b| b.violations),
+            leg_range_m: [h.min_leg, h.max_leg],
+        }
+    }
 }
 
-/// The order of [`SixDofRunReport::position_box`].
+/// The order of [`RunReport::position_box`].
 pub const POSE_AXES: [&str; 6] = ["x", "y", "z", "roll", "pitch", "yaw"];
 
-/// The `metrics.json` of one 6-DoF run (`mca simulate --channels all`).
+/// The configuration of a run in its [`RunReport`]: serialized as the configuration file
+/// itself (untagged), a [`CueingConfig`] for a single-channel run, a [`SixDofConfig`] for a
+/// 6-DoF run; the report's `channels` tell which (one channel or four).
 #[derive(Clone, Debug, Serialize)]
-pub struct SixDofRunReport<'a> {
+#[serde(untagged)]
+pub enum RunConfig<'a> {
+    /// A single-channel run's configuration.
+    OneChannel(&'a CueingConfig),
+    /// A 6-DoF run's configuration.
+    SixDof(Box<SixDofConfig>),
+}
+
+/// The `metrics.json` of one run (`mca simulate`, a single-channel run or a 6-DoF run: the
+/// platform with the channels it cues).
+#[derive(Clone, Debug, Serialize)]
+pub struct RunReport<'a> {
     /// The algorithm: `mpc` or `washout`.
     pub algorithm: &'static str,
     /// The run's name (the algorithm and its settings).
@@ -196,33 +173,80 @@ pub struct SixDofRunReport<'a> {
     pub dt: f64,
     /// The controllers' set-up time (ms).
     pub setup_ms: f64,
-    /// Per channel, by name.
+    /// The channels the run cues, by name (a single-channel run: its one channel).
     pub channels: BTreeMap<&'static str, ChannelReport<'a>>,
     /// The pose checks.
     #[serde(flatten)]
     pub pose: PoseChecks,
-    /// [`SixDofRun::violations`]: 0 for a safe run.
+    /// The pose checks' violations and the channels' workspace violations: 0 for a safe run
+    /// ([`SixDofRun::violations`]).
     pub violations: usize,
     /// The actuators' stroke: shortest and longest leg (m).
     pub leg_stroke_m: [f64; 2],
-    /// The position box's half widths, in the order of `position_box_axes`.
-    pub position_box: &'a [f64; 6],
+    /// The position box's half widths, in the order of `position_box_axes` (a single-channel
+    /// run: its translation and rotation limits on its axes, 0 elsewhere).
+    pub position_box: [f64; 6],
     /// [`POSE_AXES`].
     pub position_box_axes: [&'static str; 6],
-    /// The wall-clock time of each whole 6-DoF step (µs).
+    /// The wall-clock time of each step (µs): the whole 6-DoF step of a 6-DoF run, the
+    /// channel's step of a single-channel run.
     pub step_us: StepTiming,
     /// What reading the drive noted.
     pub scenario_warnings: &'a [String],
     /// The washout's configuration (`None` for the MPC).
     pub washout: Option<&'a WashoutConfig>,
-    /// The 6-DoF configuration run.
-    pub config: SixDofConfig,
+    /// The configuration run.
+    pub config: RunConfig<'a>,
 }
 
-impl<'a> SixDofRunReport<'a> {
-    /// The report of `run` (set up in `setup_ms`), of `algorithm` with `cfg` (and the washout's
+impl<'a> RunReport<'a> {
+    /// The report of the single-channel run `sim` of `algorithm` with `cfg` (and the washout's
     /// `washout`) over `scenario`.
-    pub fn new(
+    pub fn one_channel(
+        algorithm: AlgorithmKind,
+        cfg: &'a ValidatedConfig,
+        washout: Option<&'a ValidatedWashout>,
+        scenario: &'a ChannelDrive,
+        sim: &'a Simulation,
+    ) -> Self {
+        let (translation, rotation) = axis_names(cfg.channel());
+        let channel = ChannelReport {
+            np: cfg.np(),
+            nc: cfg.nc(),
+            solver: cfg.solver().as_str(),
+            reference: cfg.reference().as_str(),
+            translation,
+            rotation,
+            metrics: &sim.metrics,
+        };
+        let t = &sim.trajectory;
+        let pose = PoseChecks::of_trajectory(t);
+        let h = t.hexapod.clone().unwrap_or_default();
+        Self {
+            algorithm: algorithm.as_str(),
+            name: &sim.metrics.algorithm,
+            scenario: scenario.name(),
+            samples: scenario.len(),
+            dt: cfg.dt(),
+            setup_ms: sim.setup_ms,
+            channels: BTreeMap::from([(cfg.channel().name(), channel)]),
+            pose,
+            violations: pose.leg_violations
+                + pose.cartesian_violations
+                + sim.metrics.workspace_violations,
+            leg_stroke_m: [h.leg_min_allowed, h.leg_max_allowed],
+            position_box: t.position_box.map_or([0.0; 6], |b| b.half_widths),
+            position_box_axes: POSE_AXES,
+            step_us: StepTiming::of(&t.step_us),
+            scenario_warnings: scenario.warnings(),
+            washout: washout.map(ValidatedWashout::config),
+            config: RunConfig::OneChannel(cfg.config()),
+        }
+    }
+
+    /// The report of the 6-DoF run `run` (set up in `setup_ms`), of `algorithm` with `cfg` (and
+    /// the washout's `washout`) over `scenario`.
+    pub fn six_dof(
         algorithm: AlgorithmKind,
         cfg: &'a ValidatedSixDof,
         washout: Option<&'a WashoutConfig>,
@@ -242,12 +266,12 @@ impl<'a> SixDofRunReport<'a> {
             pose: PoseChecks::of(run),
             violations: run.violations(),
             leg_stroke_m: [act.min_length, act.max_length],
-            position_box: cfg.half_widths(),
+            position_box: *cfg.half_widths(),
             position_box_axes: POSE_AXES,
             step_us: StepTiming::of(&run.step_us),
             scenario_warnings: scenario.warnings(),
             washout,
-            config: cfg.config(),
+            config: RunConfig::SixDof(Box::new(cfg.config())),
         }
     }
 }

@@ -48,6 +48,9 @@ pub struct Trajectory {
     pub implausible: Vec<bool>,
     /// Hexapod inverse-kinematics check, if run ([`crate::sixdof::run_channel`]).
     pub hexapod: Option<HexapodCheck>,
+    /// The platform's check of the rows' poses against its position box, if run
+    /// ([`crate::sixdof::run_channel`]).
+    pub position_box: Option<PositionBoxCheck>,
 }
 
 impl Trajectory {
@@ -75,6 +78,7 @@ impl Trajectory {
             envelope: Vec::with_capacity(n),
             implausible: Vec::with_capacity(n),
             hexapod: None,
+            position_box: None,
         }
     }
 
@@ -156,6 +160,16 @@ impl Trajectory {
         }
         Ok(())
     }
+}
+
+/// Result of checking the poses of a trajectory's rows against the platform's position box
+/// (the pose `t_0` neutral to `t_{N-1}`, as [`HexapodCheck`]).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
+pub struct PositionBoxCheck {
+    /// The box's half widths, in the order `x, y, z, roll, pitch, yaw` (m, rad).
+    pub half_widths: [f64; 6],
+    /// Rows whose pose has a position outside the box.
+    pub violations: usize,
 }
 
 /// Result of checking the platform trajectory through the hexapod inverse kinematics.

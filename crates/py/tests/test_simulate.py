@@ -58,6 +58,11 @@ def assert_trajectory(py, csv_cols, what):
         assert_close(py[k], v, f"{what}.{k}")
 
 
+def channel_metrics(out, channel="longitudinal"):
+    """The metrics of `channel` in the `metrics.json` of `mca simulate --out out`."""
+    return json.loads((out / "metrics.json").read_text())["channels"][channel]["metrics"]
+
+
 def assert_metrics(py, cli, what):
     assert set(py) == set(cli), what
     for k, v in cli.items():
@@ -74,8 +79,7 @@ def test_longitudinal_run_equals_mca_simulate(tmp_path, algorithm):
     out = run_cli(tmp_path, "simulate", "--algorithm", algorithm)
     run = mca.simulate(mca.Recording.builtin("builtin"), algorithm=algorithm)
     assert_trajectory(run["trajectory"], read_csv(out / "trajectory.csv"), algorithm)
-    assert_metrics(run["metrics"], json.loads((out / "metrics.json").read_text())["metrics"],
-                   algorithm)
+    assert_metrics(run["metrics"], channel_metrics(out), algorithm)
 
 
 def test_paper_config_from_toml_equals_mca_simulate_config(tmp_path):
@@ -171,8 +175,7 @@ def test_a_recorded_drive_equals_mca_simulate(tmp_path):
     out = run_cli(tmp_path, "simulate", "--scenario", str(drive))
     run = mca.simulate(mca.Recording.from_csv(drive))
     assert_trajectory(run["trajectory"], read_csv(out / "trajectory.csv"), "drive")
-    assert_metrics(run["metrics"], json.loads((out / "metrics.json").read_text())["metrics"],
-                   "drive")
+    assert_metrics(run["metrics"], channel_metrics(out), "drive")
 
 
 def test_a_config_from_a_file_or_a_dict_is_the_one_from_its_toml(tmp_path):

@@ -117,7 +117,9 @@ fn weight_tuning_writes_a_config_that_simulate_accepts() {
         let m = json(&sim.join("metrics.json"));
         for k in ["rmse_f_hat", "rmse_w_hat", "time_above_w_threshold"] {
             let (a, t) = (
-                m["metrics"][k].as_f64().unwrap(),
+                m["channels"]["longitudinal"]["metrics"][k]
+                    .as_f64()
+                    .unwrap(),
                 drives[i]["metrics"][k].as_f64().unwrap(),
             );
             assert!(
@@ -215,8 +217,12 @@ fn normalise_by_both_divides_by_the_better_washout() {
             assert_eq!(code(&o), 0, "{}", stderr(&o));
             let m = json(&sim.join("metrics.json"));
             (
-                m["metrics"]["rmse_f_hat"].as_f64().unwrap(),
-                m["metrics"]["rmse_w_hat"].as_f64().unwrap(),
+                m["channels"]["longitudinal"]["metrics"]["rmse_f_hat"]
+                    .as_f64()
+                    .unwrap(),
+                m["channels"]["longitudinal"]["metrics"]["rmse_w_hat"]
+                    .as_f64()
+                    .unwrap(),
             )
         };
         let (def, tun) = (washout(None, "default"), washout(Some(&tuned), "tuned"));
@@ -275,11 +281,11 @@ fn washout_tuning_round_trips_through_washout_config() {
     let m = json(&sim.join("metrics.json"));
     let t = &b["best"]["score"]["drives"][0]["metrics"];
     assert_eq!(
-        m["metrics"]["rmse_f_hat"].as_f64(),
+        m["channels"]["longitudinal"]["metrics"]["rmse_f_hat"].as_f64(),
         t["rmse_f_hat"].as_f64()
     );
     assert_eq!(
-        m["metrics"]["rmse_w_hat"].as_f64(),
+        m["channels"]["longitudinal"]["metrics"]["rmse_w_hat"].as_f64(),
         t["rmse_w_hat"].as_f64()
     );
     assert_eq!(b["params"].as_array().unwrap().len(), 8);

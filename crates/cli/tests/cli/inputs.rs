@@ -297,7 +297,8 @@ fn a_file_over_the_cap_names_the_flag_and_one_under_it_is_read() {
     let m: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(d.join("cfg-raised/metrics.json")).unwrap())
             .unwrap();
-    assert_eq!((m["np"].as_u64(), m["nc"].as_u64()), (Some(60), Some(3)));
+    let ch = &m["channels"]["longitudinal"];
+    assert_eq!((ch["np"].as_u64(), ch["nc"].as_u64()), (Some(60), Some(3)));
     let _ = std::fs::remove_dir_all(&d);
 }
 
@@ -365,6 +366,7 @@ fn resume_state_and_substituted_configs_go_through_the_bounded_reader() {
     let m: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(d.join("sim/metrics.json")).unwrap())
             .unwrap();
-    assert_eq!((m["np"].as_u64(), m["nc"].as_u64()), (Some(60), Some(3)));
+    let ch = &m["channels"]["longitudinal"];
+    assert_eq!((ch["np"].as_u64(), ch["nc"].as_u64()), (Some(60), Some(3)));
     let _ = std::fs::remove_dir_all(&d);
 }

@@ -78,7 +78,7 @@ fn exit_status_reports_the_fallback_and_implausible_samples() {
         .arg(&out)
         .output()
         .unwrap();
-    let m = json(&out.join("metrics.json"))["metrics"].clone();
+    let m = json(&out.join("metrics.json"))["channels"]["longitudinal"]["metrics"].clone();
     assert_eq!(m["workspace_violations"], 0);
     let env = m["envelope_steps"].as_u64().unwrap();
     assert!(env > 0);
@@ -111,7 +111,7 @@ fn exit_status_reports_the_fallback_and_implausible_samples() {
             .arg(&out)
             .output()
             .unwrap();
-        let m = json(&out.join("metrics.json"))["metrics"].clone();
+        let m = json(&out.join("metrics.json"))["channels"]["longitudinal"]["metrics"].clone();
         assert!(
             m["implausible_samples"].as_u64().unwrap() >= 1,
             "{algo}: {m}"
@@ -369,7 +369,10 @@ fn results_and_inputs_are_never_overwritten() {
     assert_eq!(std::fs::read(out.join("trajectory.csv")).unwrap(), before);
     let o = run("80", &["--force"]);
     assert_eq!(code(&o), 0, "{}", stderr(&o));
-    assert_eq!(json(&out.join("metrics.json"))["np"], 80);
+    assert_eq!(
+        json(&out.join("metrics.json"))["channels"]["longitudinal"]["np"],
+        80
+    );
     assert!(partial_dirs(&out).is_empty());
 
     // The input recording inside the output directory (it must not be replaced).

@@ -35,8 +35,16 @@ fn check_outputs(out: &std::path::Path, rows: usize) {
     assert!(data.iter().all(|r| r[ix].abs() <= 0.15 + 1e-9));
     let m: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("metrics.json")).unwrap()).unwrap();
-    assert!(m["metrics"]["rmse_w_hat"].as_f64().unwrap() > 0.0);
-    assert_eq!(m["metrics"]["workspace_violations"].as_u64(), Some(0));
+    assert!(
+        m["channels"]["longitudinal"]["metrics"]["rmse_w_hat"]
+            .as_f64()
+            .unwrap()
+            > 0.0
+    );
+    assert_eq!(
+        m["channels"]["longitudinal"]["metrics"]["workspace_violations"].as_u64(),
+        Some(0)
+    );
     for svg in ["sensations.svg", "errors.svg", "platform.svg"] {
         let s = std::fs::read_to_string(out.join(svg)).unwrap();
         assert!(s.starts_with("<svg") && s.contains("polyline"), "{svg}");
@@ -297,7 +305,12 @@ fn simulate_washout_baseline() {
     assert_eq!(m["algorithm"].as_str(), Some("washout"));
     // The washout commands differ from the MPC's: its sensed specific force tracks the
     // reference with a correlation the MPC does not reach on this drive (docs/washout.md).
-    assert!(m["metrics"]["cc_f_hat"].as_f64().unwrap() > 0.5);
+    assert!(
+        m["channels"]["longitudinal"]["metrics"]["cc_f_hat"]
+            .as_f64()
+            .unwrap()
+            > 0.5
+    );
 
     // A washout parameter file with a bad value is refused, naming the field, with no output.
     let bad = temp_path("washout-bad");
@@ -316,4 +329,88 @@ fn simulate_washout_baseline() {
     let err = String::from_utf8_lossy(&st.stderr);
     assert!(err.contains("rate_max"), "{err}");
     assert!(!out2.join("metrics.json").exists());
+}
+
+/// `metrics.json` of `mca simulate ARGS --no-plots --out OUT`, run to success.
+fn simulate_report(out: &std::path::Path, args: &[&str]) -> serde_json::Value {
+    let o = mca!()
+        .arg("simulate")
+        .args(args)
+        .args(["--no-plots", "--out"])
+        .arg(out)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    serde_json::from_str(&std::fs::read_to_string(out.join("metrics.json")).unwrap()).unwrap()
+}
+
+/// The keys of a JSON object.
+fn keys(v: &serde_json::Value) -> Vec<&str> {
+    v.as_object().unwrap().keys().map(String::as_str).collect()
+}
+
+/// One schema: a single-channel run and a four-channel run write the same top-level keys and
+/// the same keys per channel; the single-channel report holds its one channel, whose metrics
+/// are the library's run of the same configuration over the same drive.
+#[test]
+fn single_and_four_channel_reports_share_one_schema() {
+    use mca_cueing::{Channel, CueingConfig, Recording};
+    let dir = temp_path("one-schema");
+    let short = ["--np", "60", "--nc", "3", "--samples", "400"];
+    let one = simulate_report(
+        &dir.join("one"),
+        &[&["--scenario", "builtin"], &short[..]].concat(),
+    );
+    let four = simulate_report(
+        &dir.join("four"),
+        &[
+            &["--channels", "all", "--scenario", "builtin-lap"],
+            &short[..],
+        ]
+        .concat(),
+    );
+    assert_eq!(keys(&one), keys(&four));
+    assert_eq!(keys(&one["channels"]), ["longitudinal"]);
+    assert_eq!(keys(&four["channels"]).len(), 4);
+    let per_channel = keys(&one["channels"]["longitudinal"]);
+    for (c, ch) in four["channels"].as_object().unwrap() {
+        assert_eq!(keys(ch), per_channel, "{c}");
+        assert_eq!(
+            keys(&ch["metrics"]),
+            keys(&one["channels"]["longitudinal"]["metrics"])
+        );
+    }
+    assert_eq!(keys(&one["step_us"]), keys(&four["step_us"]));
+    // The single-channel box: its limits on surge and pitch, 0 elsewhere.
+    let cfg = CueingConfig {
+        np: 60,
+        nc: 3,
+        ..Default::default()
+    }
+    .validate()
+    .unwrap();
+    let l = cfg.limits();
+    let want = [l.translation_max, 0.0, 0.0, 0.0, l.rotation_max, 0.0];
+    assert_eq!(one["position_box"], serde_json::json!(want));
+    // The configuration written is the one the library runs.
+    let back: CueingConfig = serde_json::from_value(one["config"].clone()).unwrap();
+    assert_eq!(&back, cfg.config());
+    let drive = Recording::builtin(cfg.dt())
+        .unwrap()
+        .truncated(400)
+        .unwrap()
+        .channel(Channel::Longitudinal)
+        .unwrap();
+    let sim = mca_cueing::simulate(&cfg, &drive).unwrap();
+    // Through the same text, so that both numbers are parsed alike; the wall-clock step
+    // times differ from run to run.
+    let text = serde_json::to_string(&sim.metrics).unwrap();
+    let mut lib: serde_json::Value = serde_json::from_str(&text).unwrap();
+    let mut cli = one["channels"]["longitudinal"]["metrics"].clone();
+    for m in [&mut lib, &mut cli] {
+        m.as_object_mut().unwrap().remove("step_us").unwrap();
+    }
+    assert_eq!(cli, lib);
+    assert_eq!(one["samples"], 400);
+    let _ = std::fs::remove_dir_all(&dir);
 }

@@ -438,7 +438,10 @@ fn theta_and_a_x_follow_one_rule_for_extreme_values() {
         let (o, out) = simulate(&format!("{col}{val}"), Some((col, val, 150)));
         assert_eq!(code(&o), 5, "{col} = {val}: {}", stderr(&o));
         let m = json(&out.join("metrics.json"));
-        assert_eq!(m["metrics"]["implausible_samples"], 1, "{col} = {val}");
+        assert_eq!(
+            m["channels"]["longitudinal"]["metrics"]["implausible_samples"], 1,
+            "{col} = {val}"
+        );
         let traj = std::fs::read_to_string(out.join("trajectory.csv")).unwrap();
         // Every number of the run is finite (the guard clipped the sample before the filters).
         for line in traj.lines().skip(1) {

@@ -12,7 +12,7 @@ use crate::channel_drive::{ChannelDrive, ChannelSample};
 use crate::closed_loop::{ClosedLoop, LoopRecorder, Step, StepObserver, StepRecorder, run_loop};
 use crate::config::ValidatedPlatform;
 use crate::error::CueingError;
-use crate::trajectory::{HexapodCheck, Trajectory};
+use crate::trajectory::{HexapodCheck, PositionBoxCheck, Trajectory};
 use mca_hexapod::{Geometry, LegRates, Pose};
 
 /// A channel algorithm that never moves the platform: the inactive channels of
@@ -194,17 +194,20 @@ where
     )?;
     let mut trajectory = rec.rec.finish();
     trajectory.hexapod = Some(rec.check);
+    trajectory.position_box = Some(rec.position_box);
     Ok(trajectory)
 }
 
-/// What [`run_channel`] records of each step: the channel's closed loop and the hexapod check.
+/// What [`run_channel`] records of each step: the channel's closed loop, the hexapod check and
+/// the position box check.
 struct ChannelRecorder {
     channel: Channel,
     rec: LoopRecorder,
     check: HexapodCheck,
+    position_box: PositionBoxCheck,
     // The check of the pose at `t_k`, row `k`'s: the last step's (neutral at rest before the
-    // first).
-    at_t: ([f64; 6], LegRates, bool),
+    // first), and whether a position is outside the box.
+    at_t: ([f64; 6], LegRates, bool, bool),
 }
 
 impl ChannelRecorder {
@@ -227,13 +230,18 @@ impl ChannelRecorder {
                 leg_acceleration_allowed: act.max_acceleration,
                 ..HexapodCheck::default()
             },
-            at_t: (neutral, LegRates::default(), outside),
+            position_box: PositionBoxCheck {
+                half_widths: algo.half_widths,
+                violations: 0,
+            },
+            at_t: (neutral, LegRates::default(), outside, false),
         })
     }
 
     /// Count the check of row `k`'s pose ([`ChannelRecorder::at_t`]).
     fn count_row(&mut self) {
-        let (legs, r, bad) = &self.at_t;
+        let (legs, r, bad, out_of_box) = &self.at_t;
+        self.position_box.violations += usize::from(*out_of_box);
         let c = &mut self.check;
         for &l in legs {
             c.min_leg = c.min_leg.min(l);
@@ -260,7 +268,12 @@ impl<A: CueingAlgorithm> StepRecorder<SixDof<A>> for ChannelRecorder {
             algo.channels()[i].name(),
         )?;
         self.count_row();
-        self.at_t = (st.legs, st.leg_rates, st.leg_violation);
+        self.at_t = (
+            st.legs,
+            st.leg_rates,
+            st.leg_violation,
+            st.cartesian_violation,
+        );
         Ok(())
     }
 }

@@ -83,6 +83,7 @@ fn single_channel_run_is_the_one_channel_platform_of_the_six_dof_runner() {
         let h = single.trajectory.hexapod.as_ref().unwrap();
         assert_check_is_run(h, &run);
         assert_eq!(run.cartesian_violations, 0);
+        assert_eq!(single.trajectory.position_box.unwrap().violations, 0);
         // The still channels command nothing: their axes stay at neutral exactly.
         for d in Channel::ALL.into_iter().filter(|&d| d != c) {
             let t = run.trajectory(d);

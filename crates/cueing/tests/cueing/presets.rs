@@ -296,7 +296,6 @@ fn the_presets_are_the_old_literals() {
     // the other channels the literals.
     let six = SixDofConfig::default();
     let mut moved = Vec::new();
-    let long = Channel::Longitudinal;
     let tuned =
         SixDofConfig::from_toml_path(repo().join("docs/tuning/v2/longitudinal-wm-seed6.toml"))
             .unwrap();

@@ -1,7 +1,7 @@
 //! The typed run reports (`metrics.json`): what is written reads back as the run's values, the
 //! timing percentiles are the nearest-rank ones, the totals add up from their parts.
 
-use mca_cueing::report::{POSE_AXES, RunReport, SixDofRunReport, StepTiming};
+use mca_cueing::report::{POSE_AXES, RunReport, StepTiming};
 use mca_cueing::sixdof::{self, SixDofConfig};
 use mca_cueing::{AlgorithmKind, Channel, CueingConfig, Recording};
 use serde_json::Value;
@@ -34,19 +34,41 @@ fn the_longitudinal_report_reads_back_as_the_run() {
         .truncated(400)
         .unwrap();
     let sim = mca_cueing::simulate(&cfg, &drive).unwrap();
-    let text =
-        serde_json::to_string_pretty(&RunReport::new(AlgorithmKind::Mpc, &cfg, &drive, &sim))
-            .unwrap();
+    let report = RunReport::one_channel(AlgorithmKind::Mpc, &cfg, None, &drive, &sim);
+    let text = serde_json::to_string_pretty(&report).unwrap();
     let v: Value = serde_json::from_str(&text).unwrap();
     assert_eq!(v["algorithm"], "mpc");
     assert_eq!(v["samples"], 400);
-    assert_eq!((v["np"].as_u64(), v["nc"].as_u64()), (Some(60), Some(3)));
-    assert_eq!(v["metrics"]["samples"], 400);
+    // The one channel the run cues, and only it.
+    assert_eq!(v["channels"].as_object().unwrap().len(), 1);
+    let ch = &v["channels"]["longitudinal"];
+    assert_eq!((ch["np"].as_u64(), ch["nc"].as_u64()), (Some(60), Some(3)));
     assert_eq!(
-        v["metrics"]["rmse_f_hat"].as_f64(),
-        Some(sim.metrics.rmse_f_hat)
+        (&ch["translation"], &ch["rotation"]),
+        (&"x".into(), &"theta".into())
     );
-    assert_eq!(v["metrics"]["peak_x"].as_f64(), Some(sim.metrics.peak_x));
+    let m = &ch["metrics"];
+    assert_eq!(m["samples"], 400);
+    assert_eq!(m["rmse_f_hat"].as_f64(), Some(sim.metrics.rmse_f_hat));
+    assert_eq!(m["peak_x"].as_f64(), Some(sim.metrics.peak_x));
+    // The pose checks are the trajectory's hexapod check; the box is the channel's limits on
+    // its axes (surge and pitch), 0 elsewhere.
+    let h = sim.trajectory.hexapod.as_ref().unwrap();
+    assert_eq!(v["leg_violations"].as_u64(), Some(h.violations as u64));
+    assert_eq!(v["leg_range_m"][0].as_f64(), Some(h.min_leg));
+    assert_eq!(v["leg_range_m"][1].as_f64(), Some(h.max_leg));
+    assert_eq!(v["leg_stroke_m"][1].as_f64(), Some(h.leg_max_allowed));
+    let l = cfg.limits();
+    let want = [l.translation_max, 0.0, 0.0, 0.0, l.rotation_max, 0.0];
+    for (k, w) in want.iter().enumerate() {
+        assert_eq!(v["position_box"][k].as_f64(), Some(*w), "{k}");
+    }
+    let cart = v["cartesian_violations"].as_u64().unwrap();
+    assert_eq!(
+        v["violations"].as_u64(),
+        Some(h.violations as u64 + cart + sim.metrics.workspace_violations as u64)
+    );
+    assert!(v["washout"].is_null());
     // The configuration written is the one run: it reads back as a configuration.
     let back: CueingConfig = serde_json::from_value(v["config"].clone()).unwrap();
     assert_eq!(&back, cfg.config());
@@ -64,7 +86,7 @@ fn the_six_dof_report_reads_back_as_the_run() {
         .unwrap();
     let washout = mca_cueing::WashoutConfig::default();
     let run = sixdof::run(&mut sixdof::washout(&cfg, &washout).unwrap(), &drive, &cfg).unwrap();
-    let report = SixDofRunReport::new(
+    let report = RunReport::six_dof(
         AlgorithmKind::Washout,
         &cfg,
         Some(&washout),
