@@ -63,16 +63,20 @@ fn assert_same_rows(a: &Trajectory, b: &Trajectory) {
     assert_eq!(a.implausible, b.implausible);
 }
 
-/// The hexapod check is the 6-DoF run's check of the poses of the trajectory's rows (`t_0`
-/// neutral to `t_{N-1}`; the run also counts the pose after the last step).
-fn assert_check_is_run(h: &HexapodCheck, run: &SixDofRun) {
-    let (lo, hi) = run
-        .legs
+/// The shortest and the longest leg of a 6-DoF run.
+fn leg_range(run: &SixDofRun) -> (f64, f64) {
+    run.legs
         .iter()
         .flatten()
         .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &l| {
             (lo.min(l), hi.max(l))
-        });
+        })
+}
+
+/// The hexapod check is the 6-DoF run's check of the poses of the trajectory's rows (`t_0`
+/// neutral to `t_{N-1}`; the run also counts the pose after the last step).
+fn assert_check_is_run(h: &HexapodCheck, run: &SixDofRun) {
+    let (lo, hi) = leg_range(run);
     assert_eq!((h.min_leg, h.max_leg), (lo, hi));
     assert!(h.violations <= run.leg_violations);
     assert!(h.speed_violations <= run.leg_speed_violations);
@@ -148,13 +152,7 @@ fn six_dof_mpc_without_other_motion_is_the_longitudinal_run() {
     }
     let h = single.trajectory.hexapod.as_ref().unwrap();
     let close = |a: f64, b: f64| (a - b).abs() <= 1e-12;
-    let (lo, hi) = run
-        .legs
-        .iter()
-        .flatten()
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &l| {
-            (lo.min(l), hi.max(l))
-        });
+    let (lo, hi) = leg_range(&run);
     assert!(
         close(h.min_leg, lo) && close(h.max_leg, hi),
         "{h:?} vs {lo}, {hi}"
