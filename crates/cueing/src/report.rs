@@ -82,6 +82,22 @@ pub struct ChannelReport<'a> {
     pub metrics: &'a Metrics,
 }
 
+impl<'a> ChannelReport<'a> {
+    /// The report of a channel run with `cfg` (its channel's axes) that gave `metrics`.
+    pub fn of(cfg: &ValidatedConfig, metrics: &'a Metrics) -> Self {
+        let (translation, rotation) = axis_names(cfg.channel());
+        Self {
+            np: cfg.np(),
+            nc: cfg.nc(),
+            solver: cfg.solver().as_str(),
+            reference: cfg.reference().as_str(),
+            translation,
+            rotation,
+            metrics,
+        }
+    }
+}
+
 /// The per-channel reports of `run` with `cfg`, keyed by the channel's name.
 pub fn channel_reports<'a>(
     cfg: &ValidatedSixDof,
@@ -89,20 +105,7 @@ pub fn channel_reports<'a>(
 ) -> BTreeMap<&'static str, ChannelReport<'a>> {
     Channel::ALL
         .iter()
-        .map(|&c| {
-            let ch = cfg.channel(c);
-            let (translation, rotation) = axis_names(c);
-            let r = ChannelReport {
-                np: ch.np(),
-                nc: ch.nc(),
-                solver: ch.solver().as_str(),
-                reference: ch.reference().as_str(),
-                translation,
-                rotation,
-                metrics: run.metrics(c),
-            };
-            (c.name(), r)
-        })
+        .map(|&c| (c.name(), ChannelReport::of(cfg.channel(c), run.metrics(c))))
         .collect()
 }
 
@@ -209,16 +212,7 @@ impl<'a> RunReport<'a> {
         scenario: &'a ChannelDrive,
         sim: &'a Simulation,
     ) -> Self {
-        let (translation, rotation) = axis_names(cfg.channel());
-        let channel = ChannelReport {
-            np: cfg.np(),
-            nc: cfg.nc(),
-            solver: cfg.solver().as_str(),
-            reference: cfg.reference().as_str(),
-            translation,
-            rotation,
-            metrics: &sim.metrics,
-        };
+        let channel = ChannelReport::of(cfg, &sim.metrics);
         let t = &sim.trajectory;
         let pose = PoseChecks::of_trajectory(t);
         let h = t.hexapod.clone().unwrap_or_default();
